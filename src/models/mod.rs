@@ -1,0 +1,5 @@
+//! Mechanical systems as hybrid systems: the passive compass biped, and small analytic test
+//! models (harmonic oscillator, bouncing ball) used by tests and benchmarks.
+
+pub mod compass;
+pub mod test_models;
