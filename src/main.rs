@@ -1,1 +1,343 @@
-fn main() {}
+//! The `orbitscope` command line: headless analyses of hybrid cycles.
+//!
+//! Until the interactive app lands, running `orbitscope` with no arguments prints the analysis
+//! of the compass gait at the lecture's slope.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
+use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
+use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "orbitscope",
+    version,
+    about = "Orbital stability of hybrid cycles"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Find the periodic cycle of a system and analyse its stability.
+    Analyze {
+        /// Which system.
+        system: System,
+        #[command(flatten)]
+        walker: WalkerArgs,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Walk from the gait (or a perturbed start) and report every step.
+    Simulate {
+        /// Which system.
+        system: System,
+        #[command(flatten)]
+        walker: WalkerArgs,
+        /// Number of steps.
+        #[arg(long)]
+        steps: usize,
+        /// Perturbation added to x*(0+), e.g. `q1=0.01,dq2=-0.05` (rad, rad/s).
+        #[arg(long)]
+        perturb: Option<String>,
+        /// Write the per-step table as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum System {
+    /// The passive compass biped.
+    Compass,
+}
+
+#[derive(Args, Debug, Clone)]
+struct WalkerArgs {
+    /// Slope ψ in degrees (default: the lecture's 0.05 rad).
+    #[arg(long, conflicts_with = "slope_rad", allow_hyphen_values = true)]
+    slope_deg: Option<f64>,
+    /// Slope ψ in radians.
+    #[arg(long, allow_hyphen_values = true)]
+    slope_rad: Option<f64>,
+    /// Leg mass m, kg.
+    #[arg(long, allow_hyphen_values = true)]
+    leg_mass_kg: Option<f64>,
+    /// Hip mass m_H, kg.
+    #[arg(long, allow_hyphen_values = true)]
+    hip_mass_kg: Option<f64>,
+    /// Foot → leg centre of mass distance a, m.
+    #[arg(long, allow_hyphen_values = true)]
+    a_m: Option<f64>,
+    /// Leg centre of mass → hip distance b, m.
+    #[arg(long, allow_hyphen_values = true)]
+    b_m: Option<f64>,
+    /// Gravity g, m/s².
+    #[arg(long, allow_hyphen_values = true)]
+    gravity_m_s2: Option<f64>,
+}
+
+impl WalkerArgs {
+    fn params(&self) -> Result<CompassParams> {
+        let mut p = CompassParams::default();
+        if let Some(d) = self.slope_deg {
+            p.slope_rad = d.to_radians();
+        }
+        if let Some(r) = self.slope_rad {
+            p.slope_rad = r;
+        }
+        let set = |dst: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *dst = v;
+            }
+        };
+        set(&mut p.leg_mass_kg, self.leg_mass_kg);
+        set(&mut p.hip_mass_kg, self.hip_mass_kg);
+        set(&mut p.a_m, self.a_m);
+        set(&mut p.b_m, self.b_m);
+        set(&mut p.gravity_m_s2, self.gravity_m_s2);
+        p.validate().context("invalid walker parameters")?;
+        Ok(p)
+    }
+}
+
+fn parse_perturbation(s: &str) -> Result<CompassState> {
+    let mut d = CompassState::zeros();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let Some((name, value)) = part.split_once('=') else {
+            bail!("perturbation '{part}' is not NAME=VALUE (names: q1, dq1, q2, dq2)");
+        };
+        let idx = match name.trim() {
+            "q1" => 0,
+            "dq1" => 1,
+            "q2" => 2,
+            "dq2" => 3,
+            other => bail!("unknown state component '{other}' (names: q1, dq1, q2, dq2)"),
+        };
+        let v: f64 = value
+            .trim()
+            .parse()
+            .with_context(|| format!("perturbation value '{value}' for {name} is not a number"))?;
+        if !v.is_finite() {
+            bail!("perturbation value for {name} is not finite");
+        }
+        d[idx] += v;
+    }
+    Ok(d)
+}
+
+fn fmt_c(c: &[f64; 2]) -> String {
+    if c[1] == 0.0 {
+        format!("{:+.10}", c[0])
+    } else {
+        format!(
+            "{:+.10} {:+.10}i  (|.| = {:.10})",
+            c[0],
+            c[1],
+            c[0].hypot(c[1])
+        )
+    }
+}
+
+fn print_report(r: &CompassReport) {
+    let v4 = |v: &[f64; 4]| format!("[{:+.8}, {:+.8}, {:+.8}, {:+.8}]", v[0], v[1], v[2], v[3]);
+    println!("Passive compass biped, period-1 gait");
+    println!(
+        "  slope                 {:.6} rad = {:.4} deg",
+        r.slope_rad, r.slope_deg
+    );
+    println!("  period Te             {:.10} s", r.period_s);
+    println!("  x*(0+) [q1 dq1 q2 dq2] {}", v4(&r.fixed_point));
+    println!("  x*(Te-)               {}", v4(&r.pre_impact));
+    println!("  f*(0)                 {}", v4(&r.field_at_start));
+    println!("  m+                    {}", v4(&r.guard_normal));
+    println!("  cos(m+, f*(0))        {:.6}", r.cos_normal_field);
+    println!(
+        "  Newton                {} iterations, residual {:.2e}",
+        r.newton_iterations, r.newton_residual
+    );
+    println!("  Poincare map on T Gamma+ (basis e1=(1,0,-1,0), e2=(0,1,0,0), e3=(0,0,0,1)):");
+    for row in &r.poincare_jacobian {
+        println!("    [{:+.10} {:+.10} {:+.10}]", row[0], row[1], row[2]);
+    }
+    println!("  multipliers (exact: variational equations + saltation)");
+    for c in &r.multipliers {
+        println!("    {}", fmt_c(c));
+    }
+    println!("  multipliers (central differences of the return map)");
+    for c in &r.multipliers_fd {
+        println!("    {}", fmt_c(c));
+    }
+    println!("  max |J_exact - J_fd|  {:.2e}", r.jacobian_fd_max_diff);
+    println!("  spectral radius       {:.10}", r.spectral_radius);
+    println!(
+        "  contraction per step  {}  (simulated walkers, steps {}..{} of {}, {})",
+        r.contraction_per_step
+            .map_or("undetermined".to_string(), |c| format!("{c:.10}")),
+        r.contraction.window[0],
+        r.contraction.window[1],
+        r.contraction.steps,
+        r.contraction.dominant
+    );
+    println!(
+        "  gait is {}",
+        if r.spectral_radius < 1.0 {
+            "STABLE"
+        } else {
+            "UNSTABLE"
+        }
+    );
+    println!("Lecture comparison");
+    for item in &r.lecture_comparison {
+        println!(
+            "  {:<18} lecture {:<22} ours {:<26} {}",
+            item.quantity,
+            item.lecture,
+            item.ours,
+            if item.agrees { "ok" } else { "DIFFERS" }
+        );
+        println!("      {}", item.explanation);
+    }
+}
+
+fn analyze(walker: &WalkerArgs, json: bool) -> Result<()> {
+    let params = walker.params()?;
+    let report = analyze_compass(&params)?;
+    if json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        print_report(&report);
+    }
+    Ok(())
+}
+
+fn simulate(
+    walker: &WalkerArgs,
+    n_steps: usize,
+    perturb: Option<&str>,
+    csv: Option<&PathBuf>,
+) -> Result<()> {
+    let params = walker.params()?;
+    let delta = match perturb {
+        Some(s) => parse_perturbation(s)?,
+        None => CompassState::zeros(),
+    };
+    let opts = GaitOptions::default();
+    let model = CompassBiped::new(params)?;
+    let gait = find_gait_cold(&params, &opts)?;
+    let mut out = match csv {
+        Some(path) => Some(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write CSV file {}", path.display()))?,
+        )),
+        None => None,
+    };
+    let x0 = gait.fixed_point + delta;
+    let result = walk(&model, &x0, n_steps, &opts);
+    println!(
+        "gait at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
+        params.slope_rad.to_degrees(),
+        gait.period_s,
+        delta[0],
+        delta[1],
+        delta[2],
+        delta[3]
+    );
+    println!(
+        "{:>5} {:>12} {:>12} {:>13} {:>13} {:>13} {:>13} {:>11}",
+        "step", "t_s", "period_s", "q1", "dq1", "q2", "dq2", "|x-x*|"
+    );
+    if let Some(w) = out.as_mut() {
+        writeln!(
+            w,
+            "step,t_s,period_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,distance_to_gait"
+        )?;
+    }
+    let mut t = 0.0;
+    for (k, s) in result.steps.iter().enumerate() {
+        t += s.duration_s;
+        let x = s.post;
+        let dist = (x - gait.fixed_point).norm();
+        println!(
+            "{:>5} {:>12.6} {:>12.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>11.3e}",
+            k + 1,
+            t,
+            s.duration_s,
+            x[0],
+            x[1],
+            x[2],
+            x[3],
+            dist
+        );
+        if let Some(w) = out.as_mut() {
+            writeln!(
+                w,
+                "{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}",
+                k + 1,
+                t,
+                s.duration_s,
+                x[0],
+                x[1],
+                x[2],
+                x[3],
+                dist
+            )?;
+        }
+    }
+    if let Some(mut w) = out {
+        w.flush()?;
+    }
+    if let Some(e) = result.failure {
+        bail!("the walk of {n_steps} steps failed {e}");
+    }
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => analyze(
+            &WalkerArgs {
+                slope_deg: None,
+                slope_rad: None,
+                leg_mass_kg: None,
+                hip_mass_kg: None,
+                a_m: None,
+                b_m: None,
+                gravity_m_s2: None,
+            },
+            false,
+        ),
+        Some(Command::Analyze {
+            system: System::Compass,
+            walker,
+            json,
+        }) => analyze(&walker, json),
+        Some(Command::Simulate {
+            system: System::Compass,
+            walker,
+            steps,
+            perturb,
+            csv,
+        }) => simulate(&walker, steps, perturb.as_deref(), csv.as_ref()),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -28,15 +28,15 @@ pub enum GaitError {
     #[error(transparent)]
     Params(#[from] ParamError),
     /// The simulation failed during a step (a fall, a grazing impact, …).
-    #[error("step {step}: {source}")]
+    #[error("in step {}: {source}", step + 1)]
     Sim {
-        /// Index of the step (0 = first) in which it happened.
+        /// Index of the step (0 = first) in which it happened; printed 1-based.
         step: usize,
         /// The underlying failure.
         source: SimError,
     },
     /// No heel strike within the allowed duration.
-    #[error("step {step}: no heel strike within {max_s} s")]
+    #[error("in step {}: no heel strike within {max_s} s", step + 1)]
     NoHeelStrike {
         /// Index of the step.
         step: usize,
@@ -384,4 +384,37 @@ pub fn find_gait_cold(params: &CompassParams, opts: &GaitOptions) -> Result<Gait
         }
     }
     Ok(gait)
+}
+
+/// A walk of several steps; it keeps the steps made before a failure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Walk {
+    /// Completed steps, in order.
+    pub steps: Vec<StepRecord>,
+    /// Why the walk ended early, if it did.
+    pub failure: Option<GaitError>,
+}
+
+/// Walks up to `n_steps` steps from `x0`.
+pub fn walk(model: &CompassBiped, x0: &CompassState, n_steps: usize, opts: &GaitOptions) -> Walk {
+    let mut steps = Vec::with_capacity(n_steps);
+    let mut x = *x0;
+    for k in 0..n_steps {
+        match walk_step(model, &x, opts, k) {
+            Ok(s) => {
+                x = s.post;
+                steps.push(s);
+            }
+            Err(e) => {
+                return Walk {
+                    steps,
+                    failure: Some(e),
+                };
+            }
+        }
+    }
+    Walk {
+        steps,
+        failure: None,
+    }
 }

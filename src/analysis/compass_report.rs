@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::compass_gait::{
     GaitError, GaitOptions, SectionPoint, eigenvalues_sorted, find_gait, find_gait_cold,
-    section_coords, section_point, walk_step,
+    section_coords, section_point, walk, walk_step,
 };
 use crate::dynamics::{HybridSystem, SimOptions};
 use crate::models::compass::{
@@ -26,7 +26,7 @@ use crate::models::compass::{
 /// Measured contraction of a perturbed walker towards the gait.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ContractionMeasurement {
-    /// Steps walked by each of the two perturbed walkers.
+    /// Steps both perturbed walkers completed (fewer than asked if one fell).
     pub steps: usize,
     /// Size of the initial perturbation on Γ+ (along (1,1,1)/√3 in (q1, q̇1, q̇2)).
     pub perturbation: f64,
@@ -36,8 +36,8 @@ pub struct ContractionMeasurement {
     pub window: [usize; 2],
     /// "complex pair" (area estimator) or "real" (norm estimator), decided from the data.
     pub dominant: &'static str,
-    /// The measured contraction factor per step.
-    pub per_step: f64,
+    /// The measured contraction factor per step (`None` when too few steps were usable).
+    pub per_step: Option<f64>,
 }
 
 /// One number of the lecture next to ours.
@@ -88,8 +88,8 @@ pub struct CompassReport {
     pub jacobian_fd_max_diff: f64,
     /// Largest multiplier modulus (exact route).
     pub spectral_radius: f64,
-    /// Per-step contraction measured by simulating perturbed walkers.
-    pub contraction_per_step: f64,
+    /// Per-step contraction measured by simulating perturbed walkers (null if undetermined).
+    pub contraction_per_step: Option<f64>,
     /// Details of that measurement.
     pub contraction: ContractionMeasurement,
     /// Newton iterations from the cold guess.
@@ -142,60 +142,68 @@ pub fn return_map_jacobian_fd(
     Ok((j2 * 4.0 - j1) / 3.0)
 }
 
-/// Walks two walkers from z* ± δv for `steps` steps and measures the contraction per step.
+/// Walks two walkers from z* ± δv for up to `steps` steps and measures the contraction per
+/// step (or growth, for an unstable gait) on the steps where the difference of the two walkers
+/// is both linear (δ|d_k| ≤ 1e-3) and above the integration noise (1e4 × rtol).
+///
+/// A walker that falls simply ends its sequence: the measurement uses the steps before.
 pub fn measure_contraction(
     model: &CompassBiped,
     z_star: &SectionPoint,
     steps: usize,
     delta: f64,
     opts: &GaitOptions,
-) -> Result<ContractionMeasurement, GaitError> {
+) -> ContractionMeasurement {
     let v = Vector3::new(1.0, 1.0, 1.0).normalize();
-    let walk = |z0: SectionPoint| -> Result<Vec<SectionPoint>, GaitError> {
-        let mut zs = Vec::with_capacity(steps + 1);
-        let mut x = section_point(model, &z0);
-        zs.push(z0);
-        for k in 0..steps {
-            x = walk_step(model, &x, opts, k)?.post;
-            zs.push(section_coords(&x));
-        }
-        Ok(zs)
+    let walk_from = |z0: SectionPoint| -> Vec<SectionPoint> {
+        let w = walk(model, &section_point(model, &z0), steps, opts);
+        std::iter::once(z0)
+            .chain(w.steps.iter().map(|s| section_coords(&s.post)))
+            .collect()
     };
-    let plus = walk(z_star + v * delta)?;
-    let minus = walk(z_star - v * delta)?;
+    let plus = walk_from(z_star + v * delta);
+    let minus = walk_from(z_star - v * delta);
     let d: Vec<Vector3<f64>> = plus
         .iter()
         .zip(&minus)
         .map(|(a, b)| (a - b) / (2.0 * delta))
         .collect();
-    // Window: from step 12 (faster modes gone) while the signal |d_k| δ stays above the
-    // integration noise (1e4 × rtol).
     let noise = 1e4 * opts.sim.integrator.rtol;
-    let k0 = 12.min(steps.saturating_sub(2));
-    let mut k1 = k0 + 1;
-    while k1 + 1 < d.len() && d[k1 + 1].norm() * delta > noise {
-        k1 += 1;
-    }
-    let k1 = k1.min(d.len() - 2).max(k0 + 1);
-    let aligned = (k0..k1).all(|k| {
-        let c = d[k].dot(&d[k + 1]) / (d[k].norm() * d[k + 1].norm());
-        c.abs() > 1.0 - 1e-6
-    });
-    let span = (k1 - k0) as f64;
-    let (dominant, per_step) = if aligned {
-        ("real", (d[k1].norm() / d[k0].norm()).powf(1.0 / span))
-    } else {
-        let area = |k: usize| d[k].cross(&d[k + 1]).norm();
-        ("complex pair", (area(k1) / area(k0)).powf(0.5 / span))
+    let valid = |k: usize| {
+        let s = d[k].norm() * delta;
+        s > noise && s <= 1e-3
     };
-    Ok(ContractionMeasurement {
-        steps,
+    // The contiguous run of valid steps from the start; measure on its tail from step 12 on
+    // (the faster modes have died out by then) when it is long enough.
+    let mut last = 0;
+    while last + 1 < d.len() && valid(last + 1) {
+        last += 1;
+    }
+    let first = 12.min(last.saturating_sub(2));
+    let (dominant, per_step) = if last < first + 2 {
+        ("undetermined", None)
+    } else {
+        let (k0, k1) = (first, last - 1);
+        let span = (k1 - k0) as f64;
+        let aligned = (k0..k1).all(|k| {
+            let c = d[k].dot(&d[k + 1]) / (d[k].norm() * d[k + 1].norm());
+            c.abs() > 1.0 - 1e-6
+        });
+        if aligned {
+            ("real", Some((d[k1].norm() / d[k0].norm()).powf(1.0 / span)))
+        } else {
+            let area = |k: usize| d[k].cross(&d[k + 1]).norm();
+            ("complex pair", Some((area(k1) / area(k0)).powf(0.5 / span)))
+        }
+    };
+    ContractionMeasurement {
+        steps: plus.len().min(minus.len()) - 1,
         perturbation: delta,
         distance_to_gait: plus.iter().map(|z| (z - z_star).norm()).collect(),
-        window: [k0, k1],
+        window: [first, last.saturating_sub(1)],
         dominant,
         per_step,
-    })
+    }
 }
 
 fn round_to(x: f64, digits: i32) -> f64 {
@@ -219,7 +227,7 @@ pub fn analyze_compass(params: &CompassParams) -> Result<CompassReport, GaitErro
     };
     let j_fd = return_map_jacobian_fd(&model, &z_star, 1e-4, &fd_opts)?;
     let mult_fd = eigenvalues_sorted(&j_fd);
-    let contraction = measure_contraction(&model, &z_star, 40, 1e-4, &fd_opts)?;
+    let contraction = measure_contraction(&model, &z_star, 40, 1e-4, &fd_opts);
 
     // Energy along the arc: start and end of the continuous motion.
     let e0 = model.energy_j(&gait.fixed_point);

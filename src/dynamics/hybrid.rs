@@ -288,6 +288,8 @@ pub struct HybridSim<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: 
     sign: [f64; MAX_GUARDS],
     /// A guard is armed once it is strictly on its pre-crossing side (beyond `event_tol`).
     armed: [bool; MAX_GUARDS],
+    /// The state sits on this guard after a reset (|g| ≤ `event_tol`), not yet armed.
+    on_guard: [bool; MAX_GUARDS],
     n_guards: usize,
     steps: u64,
     last_event_t_s: f64,
@@ -307,6 +309,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
             opts,
             sign: [1.0; MAX_GUARDS],
             armed: [false; MAX_GUARDS],
+            on_guard: [false; MAX_GUARDS],
             n_guards,
             steps: 0,
             last_event_t_s: f64::NEG_INFINITY,
@@ -335,6 +338,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
                 }
             };
             self.armed[i] = self.sign[i] * g > self.opts.event_tol;
+            self.on_guard[i] = (self.sign[i] * g).abs() <= self.opts.event_tol;
         }
     }
 
@@ -403,9 +407,26 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
                     self.armed[i] = false;
                 }
             } else if h_new <= 0.0 {
+                if self.on_guard[i]
+                    && h_new < -self.opts.event_tol
+                    && sys.guard_enabled(i, &x_new)
+                    && sys.guards()[i].kind == GuardKind::Reset
+                {
+                    // The reset left the state on this guard and the flow went straight on to
+                    // its firing side: the resets accumulate in no time (e.g. a ball whose
+                    // bounces no longer lift it by event_tol).
+                    return Err(SimError::Zeno {
+                        guard: sys.guards()[i].name,
+                        count: self.short_events + 1,
+                        min_interval_s: self.opts.zeno_min_interval_s,
+                        t_s: t_old,
+                    });
+                }
                 self.armed[i] = false;
+                self.on_guard[i] = false;
             } else if h_new > self.opts.event_tol {
                 self.armed[i] = true;
+                self.on_guard[i] = false;
             }
         }
         let Some((t_ev, i)) = first else {

@@ -303,11 +303,11 @@ impl CompassBiped {
         Matrix2::new(c.p1, m12, m12, c.p3)
     }
 
-    /// Total mechanical energy ½ q̇ᵀ M q̇ + V(q), J.
+    /// Total mechanical energy ½ q̇ᵀ M q̇ + V(q), J, with the potential measured from the
+    /// stance foot (so it is comparable only within one continuous arc).
     pub fn energy_j(&self, x: &CompassState) -> f64 {
         let c = &self.coeffs;
-        let dq = Vector2::new(x[1], x[3]);
-        let kinetic = 0.5 * dq.dot(&(self.mass_matrix(x[0], x[2]) * dq));
+        let kinetic = self.kinetic_energy_j(x);
         let potential = c.p4 * (x[0].cos() - 1.0) + c.p5 * (1.0 - x[2].cos());
         kinetic + potential
     }
@@ -366,22 +366,27 @@ impl CompassBiped {
             .sum()
     }
 
-    /// Angular momentum of the swing leg about the hip, kg m²/s.
-    pub fn swing_leg_momentum_about_hip(&self, x: &CompassState) -> f64 {
+    /// Angular momentum of one leg's point mass about the hip, with absolute velocities
+    /// (stance foot fixed), kg m²/s. `stance = true` for the stance leg.
+    ///
+    /// For the leg that leaves the ground at an impact this is conserved across the impact:
+    /// the only impulse on it acts at the hip.
+    pub fn leg_momentum_about_hip(&self, x: &CompassState, stance: bool) -> f64 {
         let p = self.points(x, Vector2::zeros());
         let v = self.mass_velocities(x);
-        let d = p.swing_mass - p.hip;
-        let dv = v[2] - v[1];
-        self.params.leg_mass_kg * (d.x * dv.y - d.y * dv.x)
+        let (r, v) = if stance {
+            (p.stance_mass, v[0])
+        } else {
+            (p.swing_mass, v[2])
+        };
+        let d = r - p.hip;
+        self.params.leg_mass_kg * (d.x * v.y - d.y * v.x)
     }
 
-    /// Angular momentum of the stance leg about the hip, kg m²/s.
-    pub fn stance_leg_momentum_about_hip(&self, x: &CompassState) -> f64 {
-        let p = self.points(x, Vector2::zeros());
-        let v = self.mass_velocities(x);
-        let d = p.stance_mass - p.hip;
-        let dv = v[0] - v[1];
-        self.params.leg_mass_kg * (d.x * dv.y - d.y * dv.x)
+    /// Kinetic energy ½ q̇ᵀ M q̇, J.
+    pub fn kinetic_energy_j(&self, x: &CompassState) -> f64 {
+        let dq = Vector2::new(x[1], x[3]);
+        0.5 * dq.dot(&(self.mass_matrix(x[0], x[2]) * dq))
     }
 
     /// The non-trivial heel-strike branch q1 + q2 + 2ψ.
