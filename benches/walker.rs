@@ -1,1 +1,47 @@
-fn main() {}
+//! Benchmarks of the hybrid core on the passive compass biped.
+//!
+//! - `walk_step/tol_1e-10`: one gait step (heel strike to heel strike) at rtol = atol = 1e-10,
+//!   plain state; steps per second = 1 / time.
+//! - `walk_step_variational/tol_1e-12`: the same with the variational equations and saltation.
+//! - `gait_cold/lecture_slope`: Newton from the cold guess + exact Jacobian + multipliers.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use orbitscope::analysis::compass_gait::{
+    GaitOptions, find_gait_cold, walk_step, walk_step_variational,
+};
+use orbitscope::dynamics::{HybridSim, SimOptions};
+use orbitscope::models::compass::{CompassBiped, CompassParams};
+
+fn benches(c: &mut Criterion) {
+    let params = CompassParams::default();
+    let model = CompassBiped::new(params).expect("valid");
+    let gait = find_gait_cold(&params, &GaitOptions::default()).expect("gait");
+    let opts10 = GaitOptions {
+        sim: SimOptions::with_tol(1e-10),
+        ..GaitOptions::default()
+    };
+    // Work per step, printed once for the record.
+    let mut sim = HybridSim::new(&model, 0.0, gait.fixed_point, opts10.sim).expect("start");
+    let _ = sim.advance(10.0);
+    let st = sim.stats();
+    eprintln!(
+        "one gait step at 1e-10: {} field evaluations, {} accepted / {} rejected steps",
+        st.n_fev, st.n_accepted, st.n_rejected
+    );
+
+    c.bench_function("walk_step/tol_1e-10", |b| {
+        b.iter(|| walk_step(&model, black_box(&gait.fixed_point), &opts10, 0))
+    });
+    let opts12 = GaitOptions::default();
+    c.bench_function("walk_step_variational/tol_1e-12", |b| {
+        b.iter(|| walk_step_variational(&model, black_box(&gait.fixed_point), &opts12))
+    });
+    c.bench_function("gait_cold/lecture_slope", |b| {
+        b.iter(|| find_gait_cold(black_box(&params), &opts12))
+    });
+}
+
+criterion_group!(walker, benches);
+criterion_main!(walker);

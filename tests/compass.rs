@@ -1,6 +1,6 @@
 //! Laws and lecture numbers of the passive compass biped.
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector2;
 use orbitscope::analysis::compass_gait::{
     GaitError, GaitOptions, find_gait, find_gait_cold, section_coords, section_point, walk,
     walk_step_variational,
@@ -345,7 +345,6 @@ fn newton_converges_from_the_cold_guess_across_the_stable_range() {
     let g0 = lecture_gait();
     let g = find_gait(&p, &section_coords(&g0.fixed_point), &opts).unwrap();
     assert!(g.iterations <= 4);
-    let _ = Vector3::<f64>::zeros();
 }
 
 #[test]

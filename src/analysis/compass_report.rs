@@ -275,10 +275,7 @@ fn lecture_comparison(
     let mut items = Vec::new();
     // Slope: which one reproduces the printed period?
     let stated = params.with_slope_rad(LECTURE_STATED_SLOPE_DEG.to_radians());
-    let guess = section_coords(&section_point(
-        &CompassBiped::new(*params).unwrap_or_else(|_| unreachable_model()),
-        &SectionPoint::from(super::compass_gait::DEFAULT_GUESS),
-    ));
+    let guess = SectionPoint::from(super::compass_gait::DEFAULT_GUESS);
     let t_stated = find_gait(&stated, &guess, opts).map(|g| g.period_s).ok();
     let t_rad = find_gait(&params.with_slope_rad(LECTURE_SLOPE_RAD), &guess, opts)
         .map(|g| g.period_s)
@@ -357,12 +354,4 @@ fn lecture_comparison(
         ),
     });
     items
-}
-
-/// Placeholder never reached: `params` were validated before this is called.
-fn unreachable_model() -> CompassBiped {
-    match CompassBiped::new(CompassParams::default()) {
-        Ok(m) => m,
-        Err(_) => unreachable!("default parameters are valid"),
-    }
 }

@@ -9,6 +9,9 @@
 //! The integrator holds no reference to the right-hand side: each call takes it as a closure,
 //! which lets a caller change the field between steps (after an impact) without rebuilding.
 
+// The tableau is kept digit for digit as published; f64 rounds it.
+#![allow(clippy::excessive_precision, clippy::unreadable_literal)]
+
 use super::state::OdeState;
 
 const N_STAGES: usize = 12;
@@ -498,10 +501,9 @@ impl<S: OdeState> Dop853<S> {
         let h = self.t - self.t_old;
         for s in 13..N_EXT {
             let mut ys = self.y_old;
-            for j in 0..s {
-                let a = A[s][j];
-                if a != 0.0 {
-                    ys.add_scaled(h * a, &self.k[j]);
+            for (a, kj) in A[s].iter().zip(&self.k).take(s) {
+                if *a != 0.0 {
+                    ys.add_scaled(h * a, kj);
                 }
             }
             self.k[s] = f(self.t_old + C[s] * h, &ys);

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The one command that passes all tests on a fresh Debian machine.
+#
+# It installs the system packages the tests need (with apt-get, when missing and when run as
+# root), then builds and runs every test in release mode (the numerical tests simulate hundreds
+# of walker steps; release keeps them at a few seconds).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# System packages needed by the tests. The headless rendering tests (software Vulkan,
+# lavapipe) will add mesa-vulkan-drivers here when the renderer lands.
+PACKAGES=()
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "missing system packages: ${missing[*]} (run as root or install them)" >&2
+        exit 1
+    fi
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
+fi
+
+cargo test --release --all-targets --locked
+cargo test --release --doc --locked

@@ -1,0 +1,137 @@
+//! The command line: JSON keys, exit codes and error messages.
+
+use std::process::Command;
+
+fn orbitscope(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn analyze_json_has_the_documented_keys() {
+    let (code, out, err) = orbitscope(&["analyze", "compass", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    for key in [
+        "slope_rad",
+        "period_s",
+        "fixed_point",
+        "pre_impact",
+        "field_at_start",
+        "guard_normal",
+        "cos_normal_field",
+        "poincare_jacobian",
+        "multipliers",
+        "multipliers_fd",
+        "contraction_per_step",
+        "lecture_comparison",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["fixed_point"].as_array().unwrap().len(), 4);
+    assert_eq!(v["poincare_jacobian"].as_array().unwrap().len(), 3);
+    assert_eq!(v["multipliers"].as_array().unwrap().len(), 3);
+    let te = v["period_s"].as_f64().unwrap();
+    assert!((te - 0.7324).abs() < 5e-5);
+}
+
+#[test]
+fn slope_options_are_honoured() {
+    let (code, out, _) = orbitscope(&["analyze", "compass", "--slope-deg", "3", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!((v["slope_rad"].as_f64().unwrap() - 3f64.to_radians()).abs() < 1e-15);
+    let (code, _, _) = orbitscope(&[
+        "analyze",
+        "compass",
+        "--slope-deg",
+        "3",
+        "--slope-rad",
+        "0.05",
+    ]);
+    assert_ne!(code, 0, "the two slope options conflict");
+}
+
+#[test]
+fn invalid_arguments_give_one_clear_message() {
+    for (args, needle) in [
+        (
+            vec!["analyze", "compass", "--leg-mass-kg", "-1"],
+            "leg_mass_kg",
+        ),
+        (vec!["analyze", "compass", "--a-m", "0"], "a_m"),
+        (vec!["analyze", "compass", "--b-m", "NaN"], "b_m"),
+        (
+            vec!["analyze", "compass", "--slope-deg", "-2"],
+            "no gait found",
+        ),
+        (
+            vec!["simulate", "compass", "--steps", "3", "--perturb", "q3=1"],
+            "unknown state component",
+        ),
+        (
+            vec!["simulate", "compass", "--steps", "3", "--perturb", "q1=abc"],
+            "not a number",
+        ),
+    ] {
+        let (code, _, err) = orbitscope(&args);
+        assert_ne!(code, 0, "{args:?} should fail");
+        assert!(err.contains(needle), "{args:?}: stderr was {err}");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    }
+}
+
+#[test]
+fn simulate_reports_steps_and_falls() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("walk.csv");
+    let (code, out, err) = orbitscope(&[
+        "simulate",
+        "compass",
+        "--steps",
+        "30",
+        "--perturb",
+        "dq1=0.05,dq2=-0.05",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.lines().count() >= 32);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows.len(), 31);
+    // The perturbed walker converges back to the gait.
+    let last_dist: f64 = rows[30].split(',').next_back().unwrap().parse().unwrap();
+    assert!(last_dist < 1e-5, "distance after 30 steps {last_dist}");
+
+    let (code, _, err) = orbitscope(&[
+        "simulate",
+        "compass",
+        "--steps",
+        "20",
+        "--perturb",
+        "dq1=-0.6",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("in step 1") && err.contains("fall"), "{err}");
+
+    let (code, _, err) = orbitscope(&[
+        "simulate",
+        "compass",
+        "--steps",
+        "2",
+        "--csv",
+        "/nonexistent-dir/x.csv",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("cannot write CSV"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
