@@ -4,10 +4,12 @@
 //! Nothing here knows about rendering or the UI.
 
 pub mod autodiff;
+pub mod control;
 pub mod dop853;
 pub mod hybrid;
 pub mod state;
 
+pub use control::{ClosedLoop, ControlledField, Feedback};
 pub use dop853::{Dop853, IntegratorOptions, IntegratorStats, StepError};
 pub use hybrid::{
     CrossingDirection, EventRecord, FlowState, GuardInfo, GuardKind, HybridSim, HybridSystem,
