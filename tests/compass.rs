@@ -325,7 +325,9 @@ fn uphill_has_no_gait_and_says_so() {
 #[test]
 fn newton_converges_from_the_cold_guess_across_the_stable_range() {
     let opts = GaitOptions::default();
-    for deg in [1.0, 2.0, 3.0, 4.0] {
+    // Down to small slopes the cold start stays on the long-step gait family (stable there;
+    // the short-step gait that Newton would find from the guess at 0.2° is unstable).
+    for deg in [0.2, 1.0, 2.0, 3.0, 4.0] {
         let p = CompassParams::default().with_slope_rad(f64::to_radians(deg));
         let g = find_gait_cold(&p, &opts).unwrap();
         // It is a fixed point of the independently simulated return map.

@@ -333,15 +333,15 @@ pub const DEFAULT_GUESS: [f64; 3] = [0.2, -1.0, -0.5];
 
 /// Finds the period-1 gait with no guess from the caller.
 ///
-/// Newton starts from [`DEFAULT_GUESS`]; if that fails (far from the reference slope) the gait
-/// is solved at [`REFERENCE_SLOPE_RAD`] and followed in the slope with a secant predictor and
-/// step halving, each point warm-started from the last.
+/// Newton starts from [`DEFAULT_GUESS`] at [`REFERENCE_SLOPE_RAD`] (the lecture's long-step
+/// gait) and the gait is then followed in the slope to the target with a secant predictor and
+/// step halving, each point warm-started from the last. Following the branch, rather than
+/// starting Newton at the target slope, keeps the answer on the same gait family: at slopes
+/// below about 0.4° the default guess lies in the Newton basin of the other, short-step
+/// (unstable) period-1 gait.
 pub fn find_gait_cold(params: &CompassParams, opts: &GaitOptions) -> Result<Gait, GaitError> {
     params.validate()?;
     let guess = SectionPoint::from(DEFAULT_GUESS);
-    if let Ok(g) = find_gait(params, &guess, opts) {
-        return Ok(g);
-    }
     let target = params.slope_rad;
     let mut gait = find_gait(&params.with_slope_rad(REFERENCE_SLOPE_RAD), &guess, opts)?;
     let mut prev: Option<(f64, SectionPoint)> = None;
