@@ -61,7 +61,7 @@ enum System {
     Compass,
 }
 
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, Default)]
 struct WalkerArgs {
     /// Slope ψ in degrees (default: the lecture's 0.05 rad).
     #[arg(long, conflicts_with = "slope_rad", allow_hyphen_values = true)]
@@ -267,30 +267,24 @@ fn simulate(
         t += s.duration_s;
         let x = s.post;
         let dist = (x - gait.fixed_point).norm();
+        let row = [t, s.duration_s, x[0], x[1], x[2], x[3], dist];
         println!(
             "{:>5} {:>12.6} {:>12.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>11.3e}",
             k + 1,
-            t,
-            s.duration_s,
-            x[0],
-            x[1],
-            x[2],
-            x[3],
-            dist
+            row[0],
+            row[1],
+            row[2],
+            row[3],
+            row[4],
+            row[5],
+            row[6]
         );
         if let Some(w) = out.as_mut() {
-            writeln!(
-                w,
-                "{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}",
-                k + 1,
-                t,
-                s.duration_s,
-                x[0],
-                x[1],
-                x[2],
-                x[3],
-                dist
-            )?;
+            write!(w, "{}", k + 1)?;
+            for v in row {
+                write!(w, ",{v:.17e}")?;
+            }
+            writeln!(w)?;
         }
     }
     if let Some(mut w) = out {
@@ -304,18 +298,7 @@ fn simulate(
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        None => analyze(
-            &WalkerArgs {
-                slope_deg: None,
-                slope_rad: None,
-                leg_mass_kg: None,
-                hip_mass_kg: None,
-                a_m: None,
-                b_m: None,
-                gravity_m_s2: None,
-            },
-            false,
-        ),
+        None => analyze(&WalkerArgs::default(), false),
         Some(Command::Analyze {
             system: System::Compass,
             walker,
