@@ -7,5 +7,8 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod app;
 pub mod dynamics;
+pub mod live;
 pub mod models;
+pub mod render;

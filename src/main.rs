@@ -1,7 +1,5 @@
-//! The `orbitscope` command line: headless analyses of hybrid cycles.
-//!
-//! Until the interactive app lands, running `orbitscope` with no arguments prints the analysis
-//! of the compass gait at the lecture's slope.
+//! The `orbitscope` command line: the interactive app (the default), the offscreen
+//! `screenshot`, and the headless analyses of hybrid cycles.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -12,6 +10,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
+use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
+use orbitscope::live::{Scenario, SessionConfig};
 use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
 
 #[derive(Parser, Debug)]
@@ -53,6 +53,71 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// Open the interactive app (what `orbitscope` with no subcommand does).
+    App {
+        /// Which system.
+        #[arg(long, value_enum, default_value = "compass")]
+        scenario: ScenarioArg,
+        #[command(flatten)]
+        walker: WalkerArgs,
+        /// Start paused.
+        #[arg(long)]
+        paused: bool,
+        /// Exit after this many frames (smoke tests).
+        #[arg(long)]
+        exit_after_frames: Option<u64>,
+        /// Screenshot file (written at exit with --exit-after-frames, else by the S key).
+        #[arg(long)]
+        screenshot_out: Option<PathBuf>,
+    },
+    /// Render one frame of the app (scene, plots and panels) to a PNG file with no window.
+    Screenshot {
+        /// Which system.
+        #[arg(long, value_enum, default_value = "compass")]
+        scenario: ScenarioArg,
+        #[command(flatten)]
+        walker: WalkerArgs,
+        /// Simulated time of the frame, s (the walker starts on the gait at t = 0).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        time_s: f64,
+        /// Image size, WIDTHxHEIGHT px.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Output PNG file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn parse_size(s: &str) -> Result<[u32; 2]> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size must look like 1280x720, got {s:?}"))?;
+    let parse = |v: &str| -> Result<u32> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .with_context(|| format!("--size must look like 1280x720, got {s:?}"))?;
+        if !(16..=8192).contains(&n) {
+            bail!("--size sides must lie in 16..=8192 px, got {s:?}");
+        }
+        Ok(n)
+    };
+    Ok([parse(w)?, parse(h)?])
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum ScenarioArg {
+    /// The passive compass biped.
+    Compass,
+}
+
+impl ScenarioArg {
+    fn scenario(self) -> Scenario {
+        match self {
+            ScenarioArg::Compass => Scenario::Compass,
+        }
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug)]
@@ -296,9 +361,61 @@ fn simulate(
     Ok(())
 }
 
+fn session_config(
+    scenario: ScenarioArg,
+    walker: &WalkerArgs,
+    playing: bool,
+) -> Result<SessionConfig> {
+    Ok(SessionConfig {
+        scenario: scenario.scenario(),
+        params: walker.params()?,
+        playing,
+        speed: 1.0,
+    })
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        None => analyze(&WalkerArgs::default(), false),
+        None => run_app(AppOptions {
+            config: session_config(ScenarioArg::Compass, &WalkerArgs::default(), true)?,
+            ..Default::default()
+        }),
+        Some(Command::App {
+            scenario,
+            walker,
+            paused,
+            exit_after_frames,
+            screenshot_out,
+        }) => run_app(AppOptions {
+            config: session_config(scenario, &walker, !paused)?,
+            exit_after_frames,
+            screenshot_out,
+        }),
+        Some(Command::Screenshot {
+            scenario,
+            walker,
+            time_s,
+            size,
+            out,
+        }) => {
+            let report = capture(&CaptureOptions {
+                config: session_config(scenario, &walker, true)?,
+                time_s,
+                size: parse_size(&size)?,
+                out: out.clone(),
+            })?;
+            println!(
+                "wrote {} ({}x{} px, t = {:.3} s, {}; rendered in {:.0} ms on {})",
+                out.display(),
+                report.layout.full.w,
+                report.layout.full.h,
+                report.snapshot.t_s,
+                report.snapshot.status.text,
+                report.render_ms,
+                report.adapter
+            );
+            Ok(())
+        }
         Some(Command::Analyze {
             system: System::Compass,
             walker,

@@ -1,0 +1,250 @@
+//! One frame of the app, shared by the window and the offscreen capture: run the egui UI, build
+//! the scene from the snapshot, and (offscreen) render and read back.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context as _, bail};
+
+use super::ui::{UiAction, UiModel, draw_ui};
+use crate::live::{Session, SessionConfig, Snapshot};
+use crate::render::draw::{DrawList, ViewportDraw};
+use crate::render::offscreen::{Offscreen, write_png};
+use crate::render::scene::{Layout, build_scene, palette};
+use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
+
+/// The CPU side of a frame.
+pub struct ComposedFrame {
+    /// egui's output (shapes already tessellated into `primitives`).
+    pub primitives: Vec<egui::ClippedPrimitive>,
+    /// egui texture changes.
+    pub textures_delta: egui::TexturesDelta,
+    /// What the user asked for.
+    pub actions: Vec<UiAction>,
+    /// egui wants another frame soon.
+    pub repaint: bool,
+    /// Platform output (cursor, clipboard) for the window.
+    pub platform_output: egui::PlatformOutput,
+    /// The layout used.
+    pub layout: Layout,
+}
+
+/// Runs the UI and builds the scene into `draw`.
+pub fn compose(
+    ctx: &egui::Context,
+    raw: egui::RawInput,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    size_px: [u32; 2],
+    pixels_per_point: f32,
+    draw: &mut DrawList,
+) -> ComposedFrame {
+    let layout = Layout::new(size_px[0], size_px[1], pixels_per_point);
+    let mut actions = Vec::new();
+    let out = ctx.run_ui(raw, |ui| {
+        actions = draw_ui(ui, model, snap, &layout);
+    });
+    match snap {
+        Some(s) => build_scene(s, &model.scene, &layout, draw),
+        None => {
+            draw.viewports.clear();
+            draw.clear = palette::CLEAR;
+            for r in [
+                layout.mechanism,
+                layout.phase,
+                layout.section3d,
+                layout.multipliers,
+            ] {
+                draw.viewports.push(ViewportDraw::new(
+                    r,
+                    glam::Mat4::IDENTITY,
+                    Some(palette::VIEW_BG),
+                ));
+            }
+        }
+    }
+    let repaint = out
+        .viewport_output
+        .get(&egui::ViewportId::ROOT)
+        .is_some_and(|v| v.repaint_delay.is_zero());
+    let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
+    ComposedFrame {
+        primitives,
+        textures_delta: out.textures_delta,
+        actions,
+        repaint,
+        platform_output: out.platform_output,
+        layout,
+    }
+}
+
+/// Raw input of a `size_px` screen with no events.
+pub fn quiet_input(size_px: [u32; 2], pixels_per_point: f32, time_s: f64) -> egui::RawInput {
+    let size = egui::vec2(size_px[0] as f32, size_px[1] as f32) / pixels_per_point;
+    let mut raw = egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)),
+        time: Some(time_s),
+        ..Default::default()
+    };
+    raw.viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .native_pixels_per_point = Some(pixels_per_point);
+    raw
+}
+
+/// A windowless renderer for screenshots, tests and benchmarks.
+pub struct OffscreenApp {
+    /// The GPU.
+    pub gpu: Gpu,
+    renderer: Renderer,
+    target: Offscreen,
+    ctx: egui::Context,
+    draw: DrawList,
+}
+
+impl OffscreenApp {
+    /// A renderer for `size` px images.
+    pub fn new(size: [u32; 2]) -> anyhow::Result<Self> {
+        let gpu = Gpu::headless()?;
+        let target = Offscreen::new(&gpu, size)?;
+        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        Ok(Self {
+            gpu,
+            renderer,
+            target,
+            ctx: egui::Context::default(),
+            draw: DrawList::default(),
+        })
+    }
+
+    /// The scene of the last frame.
+    pub fn draw_list(&self) -> &DrawList {
+        &self.draw
+    }
+
+    /// Renders one frame (UI at 1 px per point) and returns its RGBA pixels and the layout.
+    pub fn render(
+        &mut self,
+        model: &mut UiModel,
+        snap: &Snapshot,
+        time_s: f64,
+    ) -> anyhow::Result<(Vec<u8>, Layout)> {
+        let size = self.target.size();
+        // egui lays text out in its first pass; a second pass with the same input settles it.
+        let mut textures = egui::TexturesDelta::default();
+        let mut frame = None;
+        for _ in 0..2 {
+            let f = compose(
+                &self.ctx,
+                quiet_input(size, 1.0, time_s),
+                model,
+                Some(snap),
+                size,
+                1.0,
+                &mut self.draw,
+            );
+            textures.append(f.textures_delta.clone());
+            frame = Some(f);
+        }
+        let frame = frame.expect("two passes ran");
+        let scope = self
+            .gpu
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
+        self.renderer.render(
+            &self.gpu,
+            self.target.view(),
+            size,
+            &self.draw,
+            Some(EguiFrame {
+                primitives: &frame.primitives,
+                textures_delta: &textures,
+                pixels_per_point: 1.0,
+            }),
+        );
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            bail!("GPU validation error: {e}");
+        }
+        let rgba = self.target.read_rgba(&self.gpu)?;
+        Ok((rgba, frame.layout))
+    }
+}
+
+/// What `orbitscope screenshot` renders.
+#[derive(Clone, Debug)]
+pub struct CaptureOptions {
+    /// The session (scenario, walker, slope).
+    pub config: SessionConfig,
+    /// Simulated time of the frame, s.
+    pub time_s: f64,
+    /// Image size, px.
+    pub size: [u32; 2],
+    /// Output file.
+    pub out: PathBuf,
+}
+
+/// What a capture did.
+pub struct CaptureReport {
+    /// The adapter used.
+    pub adapter: String,
+    /// The snapshot rendered.
+    pub snapshot: Snapshot,
+    /// Where the views were.
+    pub layout: Layout,
+    /// Rendering and read-back time, ms.
+    pub render_ms: f64,
+}
+
+/// The session state at `time_s`, advanced in the app's 60 Hz ticks (deterministic).
+pub fn snapshot_at(config: SessionConfig, time_s: f64) -> anyhow::Result<Snapshot> {
+    if !time_s.is_finite() || !(0.0..=3600.0).contains(&time_s) {
+        bail!("--time-s must lie in [0, 3600] s, got {time_s}");
+    }
+    let mut session = Session::new(SessionConfig {
+        playing: true,
+        ..config
+    });
+    let dt = 1.0 / 60.0;
+    while session.t_s() < time_s - 1e-9 {
+        let before = session.t_s();
+        session.simulate((time_s - session.t_s()).min(dt));
+        if session.t_s() <= before {
+            break; // fell or failed: the status says so
+        }
+    }
+    Ok(session.snapshot())
+}
+
+/// Checks that `path` can be written before any rendering is done.
+fn check_writable(path: &Path) -> anyhow::Result<()> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// Renders the frame of `opts` and writes it as PNG.
+pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
+    check_writable(&opts.out)?;
+    let snapshot = snapshot_at(opts.config, opts.time_s)?;
+    let started = Instant::now();
+    let mut app = OffscreenApp::new(opts.size)?;
+    let mut model = UiModel::new(
+        opts.config.scenario,
+        opts.config.params.slope_rad,
+        opts.config.speed,
+    );
+    let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
+    let render_ms = started.elapsed().as_secs_f64() * 1e3;
+    write_png(&opts.out, opts.size, &rgba)?;
+    Ok(CaptureReport {
+        adapter: app.gpu.adapter_summary(),
+        snapshot,
+        layout,
+        render_ms,
+    })
+}

@@ -1,0 +1,419 @@
+//! The egui panels: controls on the left, the status bar, view titles and the numbers panel.
+//!
+//! [`draw_ui`] is a pure function of the UI model and the latest snapshot; it returns the
+//! actions the user asked for, so the window, the offscreen capture and the UI tests all run
+//! the same code.
+
+use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
+
+use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
+use crate::render::draw::RectPx;
+use crate::render::scene::{
+    Layout, OrbitCamera, SIDE_PANEL_PT, STATE_LABELS, STATUS_BAR_PT, SceneOptions,
+};
+
+/// Range of the slope slider, degrees.
+pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
+/// Label of the slope slider (the UI tests find it by this).
+pub const SLOPE_LABEL: &str = "slope ψ (deg)";
+
+/// What the user asked for in a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum UiAction {
+    /// Send to the worker.
+    Command(Command),
+    /// Save a PNG of this frame.
+    Screenshot,
+    /// Save the current trajectory as CSV.
+    ExportCsv,
+    /// Start a fresh worker.
+    RestartWorker,
+}
+
+/// State of the UI (what is not in the simulation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UiModel {
+    /// Scenario chosen in the menu.
+    pub scenario: Scenario,
+    /// Slope slider, degrees.
+    pub slope_deg: f64,
+    /// Perturbation of x*(0+) applied at reset, and the kick.
+    pub perturbation: [f64; 4],
+    /// Speed factor.
+    pub speed: f64,
+    /// Scene options (layers, camera, 3-D axes).
+    pub scene: SceneOptions,
+    /// Help overlay shown.
+    pub show_help: bool,
+    /// A message of the UI itself (screenshot saved, worker gone), shown instead of the
+    /// worker's status until the next worker message.
+    pub notice: Option<Status>,
+    /// The worker has stopped.
+    pub worker_gone: bool,
+}
+
+impl UiModel {
+    /// The model for a session at `slope_rad`.
+    pub fn new(scenario: Scenario, slope_rad: f64, speed: f64) -> Self {
+        Self {
+            scenario,
+            slope_deg: slope_rad.to_degrees(),
+            perturbation: [0.0; 4],
+            speed,
+            scene: SceneOptions::default(),
+            show_help: false,
+            notice: None,
+            worker_gone: false,
+        }
+    }
+}
+
+fn status_color(level: StatusLevel) -> Color32 {
+    match level {
+        StatusLevel::Info => Color32::from_rgb(200, 210, 220),
+        StatusLevel::Warning => Color32::from_rgb(240, 190, 60),
+        StatusLevel::Error => Color32::from_rgb(255, 110, 100),
+    }
+}
+
+fn to_rect(r: &RectPx, ppp: f32) -> Rect {
+    Rect::from_min_size(
+        Pos2::new(r.x / ppp, r.y / ppp),
+        Vec2::new(r.w / ppp, r.h / ppp),
+    )
+}
+
+/// Draws the whole UI and returns the actions of this frame.
+pub fn draw_ui(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    layout: &Layout,
+) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    let ctx = ui.ctx().clone();
+    let ppp = ctx.pixels_per_point();
+    keyboard(&ctx, model, &mut actions);
+
+    egui::Panel::bottom("status")
+        .exact_size(STATUS_BAR_PT)
+        .show(ui, |ui| {
+            ui.horizontal_centered(|ui| {
+                let status = model
+                    .notice
+                    .clone()
+                    .or_else(|| snap.map(|s| s.status.clone()))
+                    .unwrap_or_else(|| Status::info("starting the simulation…"));
+                ui.label(RichText::new(&status.text).color(status_color(status.level)));
+            });
+        });
+
+    egui::Panel::left("controls")
+        .exact_size(SIDE_PANEL_PT)
+        .resizable(false)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                controls(ui, model, snap, &mut actions);
+            });
+        });
+
+    egui::CentralPanel::no_frame().show(ui, |ui| {
+        view_overlays(ui, model, snap, layout, ppp);
+    });
+
+    if model.show_help {
+        let mut open = true;
+        egui::Window::new("Help")
+            .open(&mut open)
+            .collapsible(false)
+            .anchor(Align2::CENTER_CENTER, Vec2::ZERO)
+            .show(&ctx, |ui| {
+                ui.label("space: play / pause");
+                ui.label("R: reset to the gait (plus the perturbation)");
+                ui.label("S: screenshot (PNG in the working directory)");
+                ui.label("H or F1: this help");
+                ui.label("drag the 3-D view to orbit, scroll to zoom");
+                ui.separator();
+                ui.label("Phase portrait: (q1, dq1) blue and (q2, dq2) pink for the cycle, green for the live walker; dashed grey: impacts.");
+                ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
+            });
+        model.show_help &= open;
+    }
+    actions
+}
+
+fn keyboard(ctx: &egui::Context, model: &mut UiModel, actions: &mut Vec<UiAction>) {
+    if ctx.egui_wants_keyboard_input() {
+        return;
+    }
+    ctx.input(|i| {
+        if i.key_pressed(egui::Key::Space) {
+            actions.push(UiAction::Command(Command::TogglePlay));
+        }
+        if i.key_pressed(egui::Key::R) {
+            actions.push(UiAction::Command(Command::Reset));
+        }
+        if i.key_pressed(egui::Key::S) {
+            actions.push(UiAction::Screenshot);
+        }
+        if i.key_pressed(egui::Key::H) || i.key_pressed(egui::Key::F1) {
+            model.show_help = !model.show_help;
+        }
+    });
+}
+
+fn controls(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
+    ui.heading("orbitscope");
+    ui.label("Orbital stability of hybrid cycles");
+    ui.separator();
+
+    egui::ComboBox::from_label("scenario")
+        .selected_text(model.scenario.name())
+        .show_ui(ui, |ui| {
+            for s in Scenario::ALL {
+                if ui
+                    .selectable_value(&mut model.scenario, s, s.name())
+                    .changed()
+                {
+                    actions.push(UiAction::Command(Command::SetScenario(s)));
+                }
+            }
+        });
+
+    let slope = ui.add(
+        egui::Slider::new(&mut model.slope_deg, SLOPE_RANGE_DEG)
+            .text(SLOPE_LABEL)
+            .max_decimals(3),
+    );
+    if slope.changed() {
+        actions.push(UiAction::Command(Command::SetSlope {
+            slope_rad: model.slope_deg.to_radians(),
+        }));
+    }
+
+    ui.separator();
+    ui.label(RichText::new("Playback").strong());
+    ui.horizontal(|ui| {
+        let playing = snap.is_some_and(|s| s.playing);
+        if ui.button(if playing { "pause" } else { "play" }).clicked() {
+            actions.push(UiAction::Command(Command::TogglePlay));
+        }
+        if ui
+            .button("step")
+            .on_hover_text("advance to the next impact")
+            .clicked()
+        {
+            actions.push(UiAction::Command(Command::StepOnce));
+        }
+        if ui.button("reset").clicked() {
+            actions.push(UiAction::Command(Command::Reset));
+        }
+    });
+    if ui
+        .add(
+            egui::Slider::new(&mut model.speed, 0.05..=4.0)
+                .logarithmic(true)
+                .text("speed ×"),
+        )
+        .changed()
+    {
+        actions.push(UiAction::Command(Command::SetSpeed(model.speed)));
+    }
+
+    ui.separator();
+    ui.label(RichText::new("Perturbation of x*(0+)").strong());
+    let mut changed = false;
+    egui::Grid::new("perturbation")
+        .num_columns(2)
+        .show(ui, |ui| {
+            for (k, label) in ["δq1 (rad)", "δdq1 (rad/s)", "δq2 (rad)", "δdq2 (rad/s)"]
+                .into_iter()
+                .enumerate()
+            {
+                ui.label(label);
+                changed |= ui
+                    .add(
+                        egui::DragValue::new(&mut model.perturbation[k])
+                            .speed(0.001)
+                            .range(-1.0..=1.0)
+                            .max_decimals(4),
+                    )
+                    .changed();
+                ui.end_row();
+            }
+        });
+    if changed {
+        actions.push(UiAction::Command(Command::SetPerturbation {
+            dx: model.perturbation,
+        }));
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("kick")
+            .on_hover_text("add the perturbation to the current state now")
+            .clicked()
+        {
+            actions.push(UiAction::Command(Command::Kick {
+                dx: model.perturbation,
+            }));
+        }
+        if ui.button("zero").clicked() {
+            model.perturbation = [0.0; 4];
+            actions.push(UiAction::Command(Command::SetPerturbation { dx: [0.0; 4] }));
+        }
+    });
+
+    ui.separator();
+    ui.label(RichText::new("Layers").strong());
+    let l = &mut model.scene.layers;
+    ui.checkbox(&mut l.cycle, "cycle");
+    ui.checkbox(&mut l.history, "live trajectory");
+    ui.checkbox(&mut l.sections, "tangent planes of Γ±");
+    ui.checkbox(&mut l.moving_section, "moving section S(τ)");
+    ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
+    ui.checkbox(&mut l.footprints, "footprints");
+
+    ui.label(RichText::new("3-D view axes").strong());
+    ui.horizontal(|ui| {
+        for (k, name) in ["x", "y", "z"].into_iter().enumerate() {
+            egui::ComboBox::from_id_salt(("axis", k))
+                .width(52.0)
+                .selected_text(format!("{name}: {}", STATE_LABELS[model.scene.axes[k]]))
+                .show_ui(ui, |ui| {
+                    for (j, lab) in STATE_LABELS.iter().enumerate() {
+                        ui.selectable_value(&mut model.scene.axes[k], j, *lab);
+                    }
+                });
+        }
+    });
+    if ui.button("reset camera").clicked() {
+        model.scene.camera = OrbitCamera::default();
+    }
+
+    ui.separator();
+    ui.horizontal(|ui| {
+        if ui.button("screenshot (S)").clicked() {
+            actions.push(UiAction::Screenshot);
+        }
+        if ui.button("export CSV").clicked() {
+            actions.push(UiAction::ExportCsv);
+        }
+        if ui.button("help (H)").clicked() {
+            model.show_help = !model.show_help;
+        }
+    });
+    if model.worker_gone && ui.button("restart simulation worker").clicked() {
+        actions.push(UiAction::RestartWorker);
+    }
+
+    ui.separator();
+    numbers(ui, snap);
+}
+
+fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>) {
+    ui.label(RichText::new("Numbers").strong());
+    let Some(s) = snap else {
+        ui.label("no data yet");
+        return;
+    };
+    ui.monospace(format!("t = {:.3} s, step {}", s.t_s, s.step_index));
+    match &s.gait {
+        Some(g) => {
+            ui.monospace(format!(
+                "ψ  = {:.4}° ({:.5} rad)",
+                g.slope_rad.to_degrees(),
+                g.slope_rad
+            ));
+            ui.monospace(format!("Te = {:.6} s", g.period_s));
+            let x = g.fixed_point;
+            ui.monospace(format!(
+                "x*(0+) = [{:.4}, {:.4},\n          {:.4}, {:.4}]",
+                x[0], x[1], x[2], x[3]
+            ));
+            ui.monospace("multipliers:");
+            for m in &g.multipliers {
+                let modulus = (m[0] * m[0] + m[1] * m[1]).sqrt();
+                ui.monospace(format!(
+                    "  {:+.5} {:+.5}i  |λ| = {:.5}",
+                    m[0], m[1], modulus
+                ));
+            }
+            let stable = g.spectral_radius < 1.0;
+            ui.monospace(format!(
+                "ρ = {:.5} ({})",
+                g.spectral_radius,
+                if stable { "stable" } else { "unstable" }
+            ));
+            ui.monospace(format!(
+                "Newton: {} it, |P(z)−z| = {:.1e}, {:.1} ms",
+                g.newton_iterations, g.newton_residual, g.solve_ms
+            ));
+        }
+        None => {
+            ui.label("no period-1 gait at this slope");
+        }
+    }
+}
+
+fn view_overlays(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    layout: &Layout,
+    ppp: f32,
+) {
+    let painter = ui.painter().clone();
+    let title = |r: &RectPx, text: String| {
+        let rect = to_rect(r, ppp);
+        painter.text(
+            rect.left_top() + Vec2::new(6.0, 4.0),
+            Align2::LEFT_TOP,
+            text,
+            FontId::proportional(13.0),
+            Color32::from_rgb(40, 40, 40),
+        );
+    };
+    let slope = snap.map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());
+    title(
+        &layout.mechanism,
+        format!("compass biped on ψ = {slope:.3}°"),
+    );
+    title(
+        &layout.phase,
+        "phase portrait: (q1, dq1) blue, (q2, dq2) pink, live green".to_string(),
+    );
+    let a = model.scene.axes;
+    title(
+        &layout.section3d,
+        format!(
+            "sections Γ± and S(τ) in ({}, {}, {})",
+            STATE_LABELS[a[0]], STATE_LABELS[a[1]], STATE_LABELS[a[2]]
+        ),
+    );
+    title(
+        &layout.multipliers,
+        "multipliers and the unit circle".to_string(),
+    );
+
+    // Orbit camera: drag to rotate, scroll to zoom.
+    let rect = to_rect(&layout.section3d, ppp);
+    let resp = ui.interact(rect, ui.scope_id().with("orbit"), Sense::drag());
+    if resp.dragged() {
+        let d = resp.drag_delta();
+        let cam = &mut model.scene.camera;
+        cam.yaw_rad -= 0.01 * d.x;
+        cam.pitch_rad = (cam.pitch_rad + 0.01 * d.y).clamp(-1.5, 1.5);
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            let cam = &mut model.scene.camera;
+            cam.distance = (cam.distance * (-0.002 * scroll).exp()).clamp(1.5, 50.0);
+        }
+    }
+}

@@ -1,0 +1,392 @@
+//! The winit window: event loop, surface, egui-winit input, and the worker's wake-ups.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use anyhow::Context as _;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
+use winit::window::{Window, WindowId};
+
+use super::frame::compose;
+use super::ui::{UiAction, UiModel};
+use super::write_history_csv;
+use crate::live::{SessionConfig, Snapshot, Status, WorkerError, WorkerHandle};
+use crate::render::draw::DrawList;
+use crate::render::offscreen::{Offscreen, write_png};
+use crate::render::{EguiFrame, Gpu, Renderer};
+
+/// Options of the windowed app.
+#[derive(Clone, Debug, Default)]
+pub struct AppOptions {
+    /// The session to start.
+    pub config: SessionConfig,
+    /// Exit (status 0) after this many frames (smoke tests).
+    pub exit_after_frames: Option<u64>,
+    /// Where the screenshot taken at exit (with `exit_after_frames`) or by S goes; default
+    /// `orbitscope-<n>.png` in the working directory.
+    pub screenshot_out: Option<PathBuf>,
+}
+
+/// Wake-up sent by the worker.
+#[derive(Debug, Clone, Copy)]
+struct Wake;
+
+struct WindowState {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: Gpu,
+    renderer: Renderer,
+    egui: egui_winit::State,
+    draw: DrawList,
+    last_primitives: Vec<egui::ClippedPrimitive>,
+    last_ppp: f32,
+}
+
+struct App {
+    opts: AppOptions,
+    proxy: EventLoopProxy<Wake>,
+    window: Option<WindowState>,
+    worker: Option<WorkerHandle>,
+    ui: UiModel,
+    snapshot: Option<Snapshot>,
+    frames: u64,
+    screenshots: u32,
+    fatal: Option<anyhow::Error>,
+}
+
+/// Opens the window and runs until it is closed.
+pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
+    let event_loop = EventLoop::<Wake>::with_user_event()
+        .build()
+        .context("cannot open a window (no display? set DISPLAY or WAYLAND_DISPLAY, or use `orbitscope screenshot`)")?;
+    let proxy = event_loop.create_proxy();
+    let ui = UiModel::new(
+        opts.config.scenario,
+        opts.config.params.slope_rad,
+        opts.config.speed,
+    );
+    let mut app = App {
+        opts,
+        proxy,
+        window: None,
+        worker: None,
+        ui,
+        snapshot: None,
+        frames: 0,
+        screenshots: 0,
+        fatal: None,
+    };
+    event_loop.run_app(&mut app).context("event loop failed")?;
+    drop(app.worker.take());
+    match app.fatal.take() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+impl App {
+    fn spawn_worker(&mut self) -> anyhow::Result<()> {
+        let proxy = Mutex::new(self.proxy.clone());
+        let waker: crate::live::Waker = Arc::new(move || {
+            if let Ok(p) = proxy.lock() {
+                let _ = p.send_event(Wake);
+            }
+        });
+        self.worker = Some(
+            WorkerHandle::spawn(self.opts.config, waker)
+                .context("cannot start the simulation thread")?,
+        );
+        self.ui.worker_gone = false;
+        Ok(())
+    }
+
+    fn create_window(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        let attrs = Window::default_attributes()
+            .with_title("orbitscope — compass biped")
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .context("cannot create the window")?,
+        );
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface = instance
+            .create_surface(window.clone())
+            .context("cannot create a drawing surface for the window")?;
+        let gpu = Gpu::with_instance(instance, Some(&surface))?;
+        let size = window.inner_size();
+        let caps = surface.get_capabilities(&gpu.adapter);
+        // egui-wgpu and our shaders write gamma-space colours: prefer a non-sRGB format.
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or_else(|| caps.formats.first().copied())
+            .context("the surface supports no format")?;
+        let mut config = surface
+            .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
+            .context("the window surface is not supported by the adapter")?;
+        config.format = format;
+        config.usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        config.present_mode = wgpu::PresentMode::AutoVsync;
+        config.view_formats = vec![];
+        surface.configure(&gpu.device, &config);
+        gpu.device.on_uncaptured_error(Arc::new(|e| {
+            eprintln!("warning: GPU error: {e}");
+        }));
+        let renderer = Renderer::new(&gpu.device, format);
+        let ctx = egui::Context::default();
+        let egui = egui_winit::State::new(
+            ctx,
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            window.theme(),
+            Some(gpu.device.limits().max_texture_dimension_2d as usize),
+        );
+        self.window = Some(WindowState {
+            window,
+            surface,
+            config,
+            gpu,
+            renderer,
+            egui,
+            draw: DrawList::default(),
+            last_primitives: Vec::new(),
+            last_ppp: 1.0,
+        });
+        Ok(())
+    }
+
+    fn poll_worker(&mut self) {
+        let Some(worker) = &self.worker else { return };
+        match worker.latest() {
+            Ok(Some(s)) => {
+                if self
+                    .snapshot
+                    .as_ref()
+                    .is_none_or(|old| old.status != s.status)
+                {
+                    self.ui.notice = None;
+                }
+                self.snapshot = Some(s);
+            }
+            Ok(None) => {}
+            Err(WorkerError::Gone) | Err(WorkerError::Busy) => {
+                if !self.ui.worker_gone {
+                    self.ui.worker_gone = true;
+                    self.ui.notice = Some(Status::error(
+                        "the simulation worker stopped; use \"restart simulation worker\"",
+                    ));
+                }
+            }
+        }
+    }
+
+    /// Draws one frame; returns the actions the UI produced.
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        self.poll_worker();
+        let Some(mut w) = self.window.take() else {
+            return;
+        };
+        let actions = self.draw_frame(&mut w);
+        self.window = Some(w);
+        let shot = actions.contains(&UiAction::Screenshot);
+        self.handle(actions);
+        self.frames += 1;
+        let exiting = self
+            .opts
+            .exit_after_frames
+            .is_some_and(|n| self.frames >= n);
+        if shot || (exiting && self.opts.screenshot_out.is_some()) {
+            let path = self.next_screenshot_path();
+            let result = self.window.as_mut().map(|w| save_screenshot(w, &path));
+            self.ui.notice = Some(match result {
+                Some(Ok(())) => Status::info(format!("screenshot saved to {}", path.display())),
+                Some(Err(e)) => {
+                    if exiting {
+                        self.fatal = Some(anyhow::anyhow!("{e:#}"));
+                    }
+                    Status::error(format!("{e:#}"))
+                }
+                None => Status::error("no window"),
+            });
+        }
+        if exiting {
+            event_loop.exit();
+        }
+    }
+
+    /// Runs the UI, builds the scene and presents it.
+    fn draw_frame(&mut self, w: &mut WindowState) -> Vec<UiAction> {
+        let raw = w.egui.take_egui_input(&w.window);
+        let ppp = w.window.scale_factor() as f32;
+        let size = [w.config.width, w.config.height];
+        let ctx = w.egui.egui_ctx().clone();
+        let frame = compose(
+            &ctx,
+            raw,
+            &mut self.ui,
+            self.snapshot.as_ref(),
+            size,
+            ppp,
+            &mut w.draw,
+        );
+        w.egui
+            .handle_platform_output(&w.window, frame.platform_output.clone());
+        let texture = match w.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                w.surface.configure(&w.gpu.device, &w.config);
+                w.window.request_redraw();
+                return frame.actions;
+            }
+            _ => {
+                w.window.request_redraw();
+                return frame.actions;
+            }
+        };
+        let view = texture
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        w.renderer.render(
+            &w.gpu,
+            &view,
+            size,
+            &w.draw,
+            Some(EguiFrame {
+                primitives: &frame.primitives,
+                textures_delta: &frame.textures_delta,
+                pixels_per_point: ppp,
+            }),
+        );
+        w.window.pre_present_notify();
+        w.gpu.queue.present(texture);
+        w.last_primitives = frame.primitives;
+        w.last_ppp = ppp;
+        if frame.repaint || self.opts.exit_after_frames.is_some() {
+            w.window.request_redraw();
+        }
+        frame.actions
+    }
+
+    fn handle(&mut self, actions: Vec<UiAction>) {
+        for a in actions {
+            match a {
+                UiAction::Command(cmd) => {
+                    if let Some(w) = &self.worker
+                        && let Err(e) = w.send(cmd)
+                    {
+                        self.ui.notice = Some(Status::warning(e.to_string()));
+                        self.ui.worker_gone |= e == WorkerError::Gone;
+                    }
+                }
+                UiAction::Screenshot => {} // after the frame is presented
+                UiAction::ExportCsv => {
+                    if let Some(s) = &self.snapshot {
+                        let path = PathBuf::from(format!("orbitscope-trajectory-{}.csv", s.seq));
+                        self.ui.notice = Some(match write_history_csv(&path, s) {
+                            Ok(()) => {
+                                Status::info(format!("trajectory saved to {}", path.display()))
+                            }
+                            Err(e) => {
+                                Status::error(format!("cannot write {}: {e}", path.display()))
+                            }
+                        });
+                    }
+                }
+                UiAction::RestartWorker => {
+                    if let Err(e) = self.spawn_worker() {
+                        self.ui.notice = Some(Status::error(format!("{e:#}")));
+                    }
+                }
+            }
+        }
+    }
+
+    fn next_screenshot_path(&mut self) -> PathBuf {
+        self.screenshots += 1;
+        match &self.opts.screenshot_out {
+            Some(p) if self.screenshots == 1 => p.clone(),
+            _ => PathBuf::from(format!("orbitscope-{}.png", self.screenshots)),
+        }
+    }
+}
+
+/// Renders the last frame again into an offscreen target of the surface's format and saves it.
+fn save_screenshot(w: &mut WindowState, path: &std::path::Path) -> anyhow::Result<()> {
+    std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let size = [w.config.width, w.config.height];
+    let target = Offscreen::with_format(&w.gpu, size, w.config.format)?;
+    // The egui textures are already on the GPU: render with no texture changes.
+    let delta = egui::TexturesDelta::default();
+    w.renderer.render(
+        &w.gpu,
+        target.view(),
+        size,
+        &w.draw,
+        Some(EguiFrame {
+            primitives: &w.last_primitives,
+            textures_delta: &delta,
+            pixels_per_point: w.last_ppp,
+        }),
+    );
+    let rgba = target.read_rgba(&w.gpu)?;
+    write_png(path, size, &rgba)?;
+    Ok(())
+}
+
+impl ApplicationHandler<Wake> for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        if let Err(e) = self.create_window(event_loop) {
+            self.fatal = Some(e);
+            event_loop.exit();
+            return;
+        }
+        if self.worker.is_none()
+            && let Err(e) = self.spawn_worker()
+        {
+            self.ui.notice = Some(Status::error(format!("{e:#}")));
+        }
+        if let Some(w) = &self.window {
+            w.window.request_redraw();
+        }
+    }
+
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: Wake) {
+        if let Some(w) = &self.window {
+            w.window.request_redraw();
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(w) = self.window.as_mut() else {
+            return;
+        };
+        let response = w.egui.on_window_event(&w.window, &event);
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                w.config.width = size.width.max(1);
+                w.config.height = size.height.max(1);
+                w.surface.configure(&w.gpu.device, &w.config);
+                w.window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            _ => {
+                if response.repaint {
+                    w.window.request_redraw();
+                }
+            }
+        }
+    }
+}

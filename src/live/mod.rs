@@ -1,0 +1,14 @@
+//! The live simulation behind the app: a [`Session`] (one walker, its gait and its recent
+//! history, advanced in real time) and the [`worker`] thread that owns a session and talks to the
+//! UI through bounded channels of [`Command`]s in and [`Snapshot`]s out.
+//!
+//! Nothing here uses a GPU or UI crate: the app and the offscreen capture consume the
+//! [`Snapshot`] as plain data, and the tests drive a session or a worker directly.
+
+mod session;
+mod snapshot;
+pub mod worker;
+
+pub use session::{Command, Session, SessionConfig};
+pub use snapshot::{GaitView, Sample, Scenario, Snapshot, Status, StatusLevel, WalkerPose};
+pub use worker::{Waker, WorkerError, WorkerHandle};

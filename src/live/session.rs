@@ -1,0 +1,493 @@
+//! One walker advanced in real time, with its gait, footprints and state history.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector4};
+
+use super::snapshot::{GaitView, Sample, Scenario, Snapshot, Status, WalkerPose};
+use crate::analysis::compass_gait::{
+    Gait, GaitError, GaitOptions, find_gait, find_gait_cold, section_coords,
+};
+use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+
+/// Samples of the cycle kept for drawing.
+const CYCLE_SAMPLES: usize = 241;
+/// History length kept, samples.
+const HISTORY_LEN: usize = 1500;
+/// Footprints kept.
+const FOOTPRINTS_LEN: usize = 24;
+/// Longest simulated time per advance, s (a stalled UI does not make the walker jump).
+const MAX_ADVANCE_S: f64 = 0.25;
+/// Largest allowed speed factor.
+pub const MAX_SPEED: f64 = 8.0;
+/// Smallest allowed speed factor.
+pub const MIN_SPEED: f64 = 0.01;
+
+/// A request to the simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Switch the scenario (resets).
+    SetScenario(Scenario),
+    /// Change the slope ψ, rad: re-solves the gait warm-started from the current one and resets
+    /// the walker onto it.
+    SetSlope {
+        /// New slope, rad.
+        slope_rad: f64,
+    },
+    /// Set the perturbation added to x*(0+) at every reset.
+    SetPerturbation {
+        /// (δq1, δq̇1, δq2, δq̇2).
+        dx: [f64; 4],
+    },
+    /// Add `dx` to the current state now.
+    Kick {
+        /// (δq1, δq̇1, δq2, δq̇2).
+        dx: [f64; 4],
+    },
+    /// Run.
+    Play,
+    /// Stop.
+    Pause,
+    /// Run if stopped, stop if running.
+    TogglePlay,
+    /// While paused: advance to just after the next impact.
+    StepOnce,
+    /// Simulated seconds per real second (clamped to [`MIN_SPEED`], [`MAX_SPEED`]).
+    SetSpeed(f64),
+    /// Back to x*(0+) plus the perturbation.
+    Reset,
+    /// Stop the worker.
+    Shutdown,
+    /// Makes the worker panic (tests of the UI's survival).
+    #[doc(hidden)]
+    DebugPanic,
+}
+
+/// How a session starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SessionConfig {
+    /// The system.
+    pub scenario: Scenario,
+    /// The walker (slope included).
+    pub params: CompassParams,
+    /// Start running.
+    pub playing: bool,
+    /// Speed factor.
+    pub speed: f64,
+}
+
+impl Default for SessionConfig {
+    fn default() -> Self {
+        Self {
+            scenario: Scenario::Compass,
+            params: CompassParams::default(),
+            playing: true,
+            speed: 1.0,
+        }
+    }
+}
+
+/// A walker simulated in real time.
+pub struct Session {
+    scenario: Scenario,
+    params: CompassParams,
+    model: Option<CompassBiped>,
+    gait: Option<Arc<GaitView>>,
+    last_gait: Option<Gait>,
+    gait_opts: GaitOptions,
+    sim_opts: SimOptions,
+    t_s: f64,
+    x: CompassState,
+    stance_foot: Vector2<f64>,
+    step_index: usize,
+    step_start_s: f64,
+    footprints: VecDeque<[f64; 2]>,
+    history: VecDeque<Sample>,
+    perturbation: [f64; 4],
+    playing: bool,
+    speed: f64,
+    fallen: bool,
+    status: Status,
+    seq: u64,
+}
+
+impl Session {
+    /// A session at the configured slope; a failure to find the gait is reported in the status.
+    pub fn new(config: SessionConfig) -> Self {
+        let mut s = Self {
+            scenario: config.scenario,
+            params: config.params,
+            model: None,
+            gait: None,
+            last_gait: None,
+            gait_opts: GaitOptions::default(),
+            sim_opts: SimOptions::with_tol(1e-10),
+            t_s: 0.0,
+            x: CompassState::zeros(),
+            stance_foot: Vector2::zeros(),
+            step_index: 0,
+            step_start_s: 0.0,
+            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
+            history: VecDeque::with_capacity(HISTORY_LEN),
+            perturbation: [0.0; 4],
+            playing: config.playing,
+            speed: config.speed.clamp(MIN_SPEED, MAX_SPEED),
+            fallen: false,
+            status: Status::info(""),
+            seq: 0,
+        };
+        s.set_slope(config.params.slope_rad);
+        s
+    }
+
+    /// The walker's parameters.
+    pub fn params(&self) -> &CompassParams {
+        &self.params
+    }
+
+    /// The current gait, if any.
+    pub fn gait(&self) -> Option<&Arc<GaitView>> {
+        self.gait.as_ref()
+    }
+
+    /// Simulation time, s.
+    pub fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// Applies a command. [`Command::Shutdown`] is the worker's business and is ignored here.
+    pub fn apply(&mut self, cmd: Command) {
+        match cmd {
+            Command::SetScenario(s) => {
+                self.scenario = s;
+                self.reset();
+            }
+            Command::SetSlope { slope_rad } => self.set_slope(slope_rad),
+            Command::SetPerturbation { dx } => {
+                if dx.iter().all(|v| v.is_finite()) {
+                    self.perturbation = dx;
+                } else {
+                    self.status = Status::error("perturbation ignored: not a finite number");
+                }
+            }
+            Command::Kick { dx } => {
+                if self.fallen || self.model.is_none() {
+                    self.status = Status::warning("nothing to kick: reset the walker first");
+                } else if dx.iter().all(|v| v.is_finite()) {
+                    self.x += Vector4::from(dx);
+                    self.status = Status::info(format!(
+                        "kicked by ({:.3}, {:.3}, {:.3}, {:.3})",
+                        dx[0], dx[1], dx[2], dx[3]
+                    ));
+                } else {
+                    self.status = Status::error("kick ignored: not a finite number");
+                }
+            }
+            Command::Play => self.playing = !self.fallen && self.model.is_some(),
+            Command::Pause => self.playing = false,
+            Command::TogglePlay => {
+                if self.playing {
+                    self.playing = false;
+                } else {
+                    self.apply(Command::Play);
+                }
+            }
+            Command::StepOnce => {
+                self.playing = false;
+                let start = self.step_index;
+                // Bounded: a walker that does not strike in 5 s has a problem the status shows.
+                let mut budget_s = self.gait_opts.max_step_duration_s;
+                while self.step_index == start && !self.fallen && budget_s > 0.0 {
+                    self.simulate(0.05);
+                    budget_s -= 0.05;
+                }
+            }
+            Command::SetSpeed(v) => {
+                if v.is_finite() {
+                    self.speed = v.clamp(MIN_SPEED, MAX_SPEED);
+                }
+            }
+            Command::Reset => self.reset(),
+            Command::Shutdown => {}
+            Command::DebugPanic => panic!("debug panic requested"),
+        }
+    }
+
+    /// Advances by `dt_s` of real time (times the speed factor) if running.
+    pub fn advance(&mut self, dt_s: f64) {
+        if self.playing && dt_s > 0.0 {
+            self.simulate((dt_s * self.speed).min(MAX_ADVANCE_S));
+        }
+    }
+
+    /// Simulates `dt_s` seconds (running or not), recording history, impacts and falls.
+    pub fn simulate(&mut self, dt_s: f64) {
+        let Some(model) = self.model.as_ref() else {
+            return;
+        };
+        if self.fallen || dt_s <= 0.0 {
+            return;
+        }
+        let t_end = self.t_s + dt_s;
+        let mut sim = match HybridSim::new(model, self.t_s, self.x, self.sim_opts) {
+            Ok(sim) => sim,
+            Err(e) => return self.fail(e),
+        };
+        loop {
+            match sim.step(t_end) {
+                Ok(StepOutcome::InternalStep) => {
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(sim.t(), sim.state(), false),
+                    );
+                }
+                Ok(StepOutcome::Event(ev)) => {
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(ev.t_s, &ev.pre, false),
+                    );
+                    let swing_foot = model.points(&ev.pre, self.stance_foot).swing_foot;
+                    self.stance_foot = swing_foot;
+                    push_bounded(
+                        &mut self.footprints,
+                        FOOTPRINTS_LEN,
+                        [swing_foot.x, swing_foot.y],
+                    );
+                    self.step_index += 1;
+                    self.step_start_s = ev.t_s;
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(ev.t_s, &ev.post, true),
+                    );
+                }
+                Ok(StepOutcome::EndTime) => {
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(sim.t(), sim.state(), false),
+                    );
+                    break;
+                }
+                Err(e) => {
+                    self.t_s = sim.t();
+                    self.x = *sim.state();
+                    return self.fail(e);
+                }
+            }
+        }
+        self.t_s = sim.t();
+        self.x = *sim.state();
+    }
+
+    fn fail(&mut self, e: SimError) {
+        self.playing = false;
+        self.fallen = true;
+        self.status = match &e {
+            SimError::Terminal { t_s, state, .. } => {
+                if state.len() == 4 {
+                    self.x = CompassState::from_column_slice(state);
+                }
+                Status::error(format!(
+                    "the walker fell at step {} (t = {:.2} s); press R to reset",
+                    self.step_index + 1,
+                    t_s
+                ))
+            }
+            other => Status::error(format!(
+                "simulation stopped at step {}: {other}; press R to reset",
+                self.step_index + 1
+            )),
+        };
+    }
+
+    /// Re-solves the gait at a new slope (warm start from the current gait, then a cold start)
+    /// and resets the walker onto it.
+    fn set_slope(&mut self, slope_rad: f64) {
+        let params = self.params.with_slope_rad(slope_rad);
+        let model = match CompassBiped::new(params) {
+            Ok(m) => m,
+            Err(e) => {
+                self.status = Status::error(format!("slope not changed: {e}"));
+                return;
+            }
+        };
+        self.params = params;
+        self.model = Some(model);
+        let started = Instant::now();
+        let solved: Result<Gait, GaitError> = match &self.last_gait {
+            Some(g) => find_gait(&params, &section_coords(&g.fixed_point), &self.gait_opts)
+                .or_else(|_| find_gait_cold(&params, &self.gait_opts)),
+            None => find_gait_cold(&params, &self.gait_opts),
+        };
+        let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+        match solved {
+            Ok(g) => {
+                let view = gait_view(self.model.as_ref().expect("set above"), &g, solve_ms);
+                self.status = Status::info(format!(
+                    "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} (solved in {:.1} ms)",
+                    slope_rad.to_degrees(),
+                    g.period_s,
+                    g.spectral_radius(),
+                    solve_ms
+                ));
+                self.gait = Some(Arc::new(view));
+                self.last_gait = Some(g);
+            }
+            Err(e) => {
+                self.gait = None;
+                self.status = Status::error(format!(
+                    "no gait at ψ = {:.3}°: {e}",
+                    slope_rad.to_degrees()
+                ));
+            }
+        }
+        self.reset_keeping_status();
+    }
+
+    fn reset(&mut self) {
+        self.reset_keeping_status();
+        if self.gait.is_some() {
+            self.status = Status::info("reset to the gait's post-impact state");
+        }
+    }
+
+    fn reset_keeping_status(&mut self) {
+        self.t_s = 0.0;
+        self.step_index = 0;
+        self.step_start_s = 0.0;
+        self.history.clear();
+        self.footprints.clear();
+        self.stance_foot = Vector2::zeros();
+        self.fallen = false;
+        // Without a gait the walker starts from the last gait's state (or the default guess) so
+        // the user sees what happens at this slope.
+        let start = match (&self.gait, &self.last_gait) {
+            (Some(g), _) => Vector4::from(g.fixed_point),
+            (None, Some(g)) => g.fixed_point,
+            (None, None) => {
+                let psi = self.params.slope_rad;
+                let z = crate::analysis::compass_gait::DEFAULT_GUESS;
+                Vector4::new(z[0], z[1], -z[0] - 2.0 * psi, z[2])
+            }
+        };
+        self.x = start + Vector4::from(self.perturbation);
+        self.footprints.push_back([0.0, 0.0]);
+        self.history.push_back(sample(0.0, &self.x, false));
+    }
+
+    /// The published view of the session.
+    pub fn snapshot(&mut self) -> Snapshot {
+        self.seq += 1;
+        let pose = match &self.model {
+            Some(m) => {
+                let p = m.points(&self.x, self.stance_foot);
+                let a = |v: Vector2<f64>| [v.x, v.y];
+                WalkerPose {
+                    stance_foot: a(p.stance_foot),
+                    stance_mass: a(p.stance_mass),
+                    hip: a(p.hip),
+                    swing_mass: a(p.swing_mass),
+                    swing_foot: a(p.swing_foot),
+                }
+            }
+            None => WalkerPose::default(),
+        };
+        Snapshot {
+            seq: self.seq,
+            scenario: self.scenario,
+            params: self.params,
+            t_s: self.t_s,
+            state: self.x.into(),
+            step_index: self.step_index,
+            step_phase_s: self.t_s - self.step_start_s,
+            pose,
+            footprints: self.footprints.iter().copied().collect(),
+            history: self.history.iter().copied().collect(),
+            gait: self.gait.clone(),
+            status: self.status.clone(),
+            playing: self.playing,
+            speed: self.speed,
+            perturbation: self.perturbation,
+            fallen: self.fallen,
+        }
+    }
+
+    /// After a panic inside the session: a fresh session at the same slope, with the message.
+    pub fn recovered(config: SessionConfig, message: &str) -> Self {
+        let mut s = Self::new(SessionConfig {
+            playing: false,
+            ..config
+        });
+        s.status = Status::error(format!(
+            "internal error in the simulation worker ({message}); the walker was reset"
+        ));
+        s
+    }
+
+    /// The configuration that recreates this session.
+    pub fn config(&self) -> SessionConfig {
+        SessionConfig {
+            scenario: self.scenario,
+            params: self.params,
+            playing: self.playing,
+            speed: self.speed,
+        }
+    }
+}
+
+fn sample(t_s: f64, x: &CompassState, after_impact: bool) -> Sample {
+    Sample {
+        t_s,
+        x: (*x).into(),
+        after_impact,
+    }
+}
+
+fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
+    if q.len() == cap {
+        q.pop_front();
+    }
+    q.push_back(v);
+}
+
+/// Samples the cycle and collects what the views draw.
+fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64) -> GaitView {
+    let mut cycle = Vec::with_capacity(CYCLE_SAMPLES);
+    let mut cycle_field = Vec::with_capacity(CYCLE_SAMPLES);
+    let mut push = |x: &CompassState| {
+        cycle.push((*x).into());
+        cycle_field.push(model.field(0.0, x).into());
+    };
+    push(&g.fixed_point);
+    if let Ok(mut sim) = HybridSim::new(model, 0.0, g.fixed_point, SimOptions::with_tol(1e-11)) {
+        for k in 1..CYCLE_SAMPLES - 1 {
+            let t = g.period_s * k as f64 / (CYCLE_SAMPLES - 1) as f64;
+            match sim.advance(t) {
+                Ok(None) => push(sim.state()),
+                _ => break,
+            }
+        }
+    }
+    push(&g.pre_impact);
+    GaitView {
+        slope_rad: g.params.slope_rad,
+        period_s: g.period_s,
+        fixed_point: g.fixed_point.into(),
+        pre_impact: g.pre_impact.into(),
+        multipliers: g.multipliers.iter().map(|c| [c.re, c.im]).collect(),
+        spectral_radius: g.spectral_radius(),
+        cycle,
+        cycle_field,
+        normal_post: model.lecture_guard_normal(&g.fixed_point).into(),
+        normal_pre: model.lecture_guard_normal(&g.pre_impact).into(),
+        newton_iterations: g.iterations,
+        newton_residual: g.residual,
+        solve_ms,
+    }
+}

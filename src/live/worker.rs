@@ -1,0 +1,206 @@
+//! The simulation worker thread.
+//!
+//! The worker owns a [`Session`]. The UI sends [`Command`]s through a bounded channel (never
+//! blocking: a full queue is reported as [`WorkerError::Busy`]) and reads the latest
+//! [`Snapshot`] from a second bounded channel. Every snapshot carries the whole view of the
+//! session, so a snapshot the UI never reads loses nothing. After publishing, the worker calls
+//! the [`Waker`] (the app wakes its event loop with it).
+//!
+//! A panic inside the session is caught: the worker replaces the session with a fresh one at the
+//! same slope and reports the panic in the status line. If the thread is gone anyway, the handle
+//! says so with [`WorkerError::Gone`] and the UI can [`WorkerHandle::restart`] it.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError, TrySendError};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use super::session::{Command, Session, SessionConfig};
+use super::snapshot::Snapshot;
+
+/// Called by the worker after it publishes a snapshot.
+pub type Waker = Arc<dyn Fn() + Send + Sync>;
+
+/// Commands queued before the UI gets [`WorkerError::Busy`].
+pub const COMMAND_QUEUE: usize = 64;
+/// Snapshots queued for the UI (the worker drops newer ones while the queue is full).
+pub const SNAPSHOT_QUEUE: usize = 4;
+/// Tick of the real-time simulation.
+pub const TICK: Duration = Duration::from_micros(16_667);
+
+/// Why a command did not reach the worker.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum WorkerError {
+    /// The command queue is full (the worker is busy).
+    #[error("the simulation worker is busy; command dropped")]
+    Busy,
+    /// The worker thread has stopped.
+    #[error("the simulation worker has stopped")]
+    Gone,
+}
+
+/// The UI's end of the worker.
+pub struct WorkerHandle {
+    commands: SyncSender<Command>,
+    snapshots: Receiver<Snapshot>,
+    thread: Option<JoinHandle<()>>,
+    config: SessionConfig,
+    waker: Waker,
+}
+
+impl WorkerHandle {
+    /// Starts the worker thread ("orbitscope-sim").
+    pub fn spawn(config: SessionConfig, waker: Waker) -> std::io::Result<Self> {
+        let (cmd_tx, cmd_rx) = std::sync::mpsc::sync_channel(COMMAND_QUEUE);
+        let (snap_tx, snap_rx) = std::sync::mpsc::sync_channel(SNAPSHOT_QUEUE);
+        let w = waker.clone();
+        let thread = std::thread::Builder::new()
+            .name("orbitscope-sim".into())
+            .spawn(move || run(config, cmd_rx, snap_tx, w))?;
+        Ok(Self {
+            commands: cmd_tx,
+            snapshots: snap_rx,
+            thread: Some(thread),
+            config,
+            waker,
+        })
+    }
+
+    /// Queues a command without blocking.
+    pub fn send(&self, cmd: Command) -> Result<(), WorkerError> {
+        self.commands.try_send(cmd).map_err(|e| match e {
+            TrySendError::Full(_) => WorkerError::Busy,
+            TrySendError::Disconnected(_) => WorkerError::Gone,
+        })
+    }
+
+    /// The newest snapshot published since the last call, if any.
+    pub fn latest(&self) -> Result<Option<Snapshot>, WorkerError> {
+        let mut last = None;
+        loop {
+            match self.snapshots.try_recv() {
+                Ok(s) => last = Some(s),
+                Err(TryRecvError::Empty) => return Ok(last),
+                Err(TryRecvError::Disconnected) => {
+                    return if last.is_some() {
+                        Ok(last)
+                    } else {
+                        Err(WorkerError::Gone)
+                    };
+                }
+            }
+        }
+    }
+
+    /// Waits up to `timeout` for a snapshot satisfying `pred` (for tests and the offscreen
+    /// capture); snapshots that do not satisfy it are consumed.
+    pub fn wait_for(
+        &self,
+        timeout: Duration,
+        mut pred: impl FnMut(&Snapshot) -> bool,
+    ) -> Result<Option<Snapshot>, WorkerError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            match self.snapshots.recv_timeout(left) {
+                Ok(s) if pred(&s) => return Ok(Some(s)),
+                Ok(_) => {}
+                Err(RecvTimeoutError::Timeout) => return Ok(None),
+                Err(RecvTimeoutError::Disconnected) => return Err(WorkerError::Gone),
+            }
+        }
+    }
+
+    /// True while the thread runs.
+    pub fn is_alive(&self) -> bool {
+        self.thread.as_ref().is_some_and(|t| !t.is_finished())
+    }
+
+    /// Replaces a stopped (or running) worker by a fresh one with the starting configuration.
+    pub fn restart(&mut self) -> std::io::Result<()> {
+        let fresh = Self::spawn(self.config, self.waker.clone())?;
+        let old = std::mem::replace(self, fresh);
+        drop(old);
+        Ok(())
+    }
+}
+
+impl Drop for WorkerHandle {
+    fn drop(&mut self) {
+        let _ = self.commands.try_send(Command::Shutdown);
+        if let Some(t) = self.thread.take() {
+            // The worker checks its queue at least every tick.
+            let _ = t.join();
+        }
+    }
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "panic".to_string()
+    }
+}
+
+fn run(
+    config: SessionConfig,
+    commands: Receiver<Command>,
+    snapshots: SyncSender<Snapshot>,
+    waker: Waker,
+) {
+    let mut session = match catch_unwind(|| Session::new(config)) {
+        Ok(s) => s,
+        Err(p) => Session::recovered(config, &panic_message(p.as_ref())),
+    };
+    let publish = |session: &mut Session| -> bool {
+        let snap = session.snapshot();
+        match snapshots.try_send(snap) {
+            Ok(()) | Err(TrySendError::Full(_)) => {
+                waker();
+                true
+            }
+            Err(TrySendError::Disconnected(_)) => false,
+        }
+    };
+    if !publish(&mut session) {
+        return;
+    }
+    let mut last_tick = Instant::now();
+    loop {
+        let next_tick = last_tick + TICK;
+        match commands.recv_timeout(next_tick.saturating_duration_since(Instant::now())) {
+            Ok(Command::Shutdown) | Err(RecvTimeoutError::Disconnected) => return,
+            Ok(cmd) => {
+                let cfg = session.config();
+                if let Err(p) = catch_unwind(AssertUnwindSafe(|| session.apply(cmd))) {
+                    session = Session::recovered(cfg, &panic_message(p.as_ref()));
+                }
+                // Answer at once: the UI shows the effect of a command in its next frame.
+                if !publish(&mut session) {
+                    return;
+                }
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+        }
+        let now = Instant::now();
+        if now >= next_tick {
+            let dt = (now - last_tick).as_secs_f64();
+            last_tick = now;
+            let cfg = session.config();
+            let playing = cfg.playing;
+            if let Err(p) = catch_unwind(AssertUnwindSafe(|| session.advance(dt))) {
+                session = Session::recovered(cfg, &panic_message(p.as_ref()));
+            }
+            if playing && !publish(&mut session) {
+                return;
+            }
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! Thick line segments (`shaders/lines.wgsl`): curves, axes, arrows. One instance per segment,
+//! expanded in the vertex shader to a quad of a constant pixel width.
+
+use super::draw::{DrawList, LineInstance};
+use super::{GrowBuffer, ViewUniforms, begin_pass, pipeline, set_view};
+
+/// WGSL source.
+pub const WGSL: &str = include_str!("../../shaders/lines.wgsl");
+
+/// The pass.
+pub struct LinePass {
+    pipeline: wgpu::RenderPipeline,
+    instances: GrowBuffer,
+}
+
+impl LinePass {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        uniforms: &wgpu::BindGroupLayout,
+    ) -> Self {
+        let attrs = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x4
+        ];
+        let mut attrs = attrs;
+        // Skip the padding float between `b` and `color`.
+        attrs[3].offset = 32;
+        let layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineInstance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &attrs,
+        };
+        Self {
+            pipeline: pipeline(
+                device,
+                "lines",
+                WGSL,
+                uniforms,
+                &[Some(layout)],
+                format,
+                wgpu::BlendState::ALPHA_BLENDING,
+            ),
+            instances: GrowBuffer::new(device, "line instances"),
+        }
+    }
+
+    pub(crate) fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, list: &DrawList) {
+        let chunks = list
+            .viewports
+            .iter()
+            .map(|v| bytemuck::cast_slice(&v.lines));
+        self.instances.upload(device, queue, chunks);
+    }
+
+    pub(crate) fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size: [u32; 2],
+        list: &DrawList,
+        uniforms: &wgpu::BindGroup,
+    ) {
+        let mut pass = begin_pass(encoder, target, "lines", None);
+        pass.set_pipeline(&self.pipeline);
+        pass.set_vertex_buffer(0, self.instances.buffer.slice(..));
+        let mut first = 0u32;
+        for (i, v) in list.viewports.iter().enumerate() {
+            let n = v.lines.len() as u32;
+            if n > 0 && set_view(&mut pass, &v.rect, size) {
+                pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
+                pass.draw(0..6, first..first + n);
+            }
+            first += n;
+        }
+    }
+}

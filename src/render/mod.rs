@@ -1,0 +1,447 @@
+//! The wgpu renderer: one render pass per primitive kind, each a Rust file here and a WGSL file
+//! in `shaders/`, all rendering into a `&wgpu::TextureView` so that the window and the offscreen
+//! capture share one path.
+//!
+//! - [`shapes`]: filled triangles (view backgrounds, ground, legs, masses, markers); clears.
+//! - [`lines`]: instanced thick segments (curves, axes, arrows), width in pixels.
+//! - [`planes`]: translucent, alpha-blended planes (section tangent planes).
+//! - egui, last, through `egui-wgpu`.
+//!
+//! The scene itself is built on the CPU by [`scene`] into a plain [`draw::DrawList`].
+
+pub mod draw;
+pub mod lines;
+pub mod offscreen;
+pub mod planes;
+pub mod scene;
+pub mod shapes;
+
+use glam::Mat4;
+
+use draw::{DrawList, RectPx};
+
+/// Colour format of every target (non-sRGB, as egui-wgpu expects).
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Rendering failures.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No GPU adapter (not even a software one) could be found.
+    #[error(
+        "no GPU adapter available ({0}); install a Vulkan driver (e.g. Debian's mesa-vulkan-drivers for the software rasterizer lavapipe)"
+    )]
+    NoAdapter(String),
+    /// The adapter refused to create a device.
+    #[error("could not create a GPU device: {0}")]
+    Device(String),
+    /// Reading the image back failed.
+    #[error("reading the rendered image back failed: {0}")]
+    Readback(String),
+    /// A size of zero or beyond the adapter's limit.
+    #[error("invalid image size {0}x{1} (each side must be 1..={2})")]
+    Size(u32, u32, u32),
+    /// A validation error raised by wgpu.
+    #[error("GPU validation error: {0}")]
+    Validation(String),
+}
+
+/// Instance, adapter, device and queue.
+pub struct Gpu {
+    /// The wgpu instance.
+    pub instance: wgpu::Instance,
+    /// The adapter in use.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+impl Gpu {
+    /// A device with no window (backends from `WGPU_BACKEND`, all by default).
+    pub fn headless() -> Result<Self, RenderError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        Self::with_instance(instance, None)
+    }
+
+    /// A device on `instance`, compatible with `surface` when given.
+    pub fn with_instance(
+        instance: wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, RenderError> {
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: surface,
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("orbitscope"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// "name (backend, device type)".
+    pub fn adapter_summary(&self) -> String {
+        let info = self.adapter.get_info();
+        format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+}
+
+/// Per-viewport uniform block (matches `View` in the WGSL files).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct ViewUniform {
+    view_proj: [[f32; 4]; 4],
+    size_px: [f32; 2],
+    _pad: [f32; 2],
+}
+
+/// Byte stride of one uniform entry (the dynamic-offset alignment every adapter accepts).
+const UNIFORM_STRIDE: u64 = 256;
+
+/// The uniform buffer shared by the passes: for viewport i, entry 2i is its view-projection and
+/// entry 2i+1 the identity (clip-space drawing, used for backgrounds).
+pub(crate) struct ViewUniforms {
+    layout: wgpu::BindGroupLayout,
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    capacity: usize,
+    staging: Vec<u8>,
+}
+
+impl ViewUniforms {
+    fn new(device: &wgpu::Device) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("view uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<ViewUniform>() as u64
+                    ),
+                },
+                count: None,
+            }],
+        });
+        let (buffer, bind_group) = Self::allocate(device, &layout, 16);
+        Self {
+            layout,
+            buffer,
+            bind_group,
+            capacity: 16,
+            staging: Vec::new(),
+        }
+    }
+
+    fn allocate(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        entries: usize,
+    ) -> (wgpu::Buffer, wgpu::BindGroup) {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("view uniforms"),
+            size: UNIFORM_STRIDE * entries as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("view uniforms"),
+            layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<ViewUniform>() as u64),
+                }),
+            }],
+        });
+        (buffer, bind_group)
+    }
+
+    fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, list: &DrawList) {
+        let entries = 2 * list.viewports.len().max(1);
+        if entries > self.capacity {
+            self.capacity = entries.next_power_of_two();
+            let (b, g) = Self::allocate(device, &self.layout, self.capacity);
+            self.buffer = b;
+            self.bind_group = g;
+        }
+        self.staging.clear();
+        self.staging.resize(UNIFORM_STRIDE as usize * entries, 0);
+        for (i, v) in list.viewports.iter().enumerate() {
+            for (j, m) in [v.view_proj, Mat4::IDENTITY].into_iter().enumerate() {
+                let u = ViewUniform {
+                    view_proj: m.to_cols_array_2d(),
+                    size_px: [v.rect.w, v.rect.h],
+                    _pad: [0.0; 2],
+                };
+                let at = (2 * i + j) * UNIFORM_STRIDE as usize;
+                self.staging[at..at + std::mem::size_of::<ViewUniform>()]
+                    .copy_from_slice(bytemuck::bytes_of(&u));
+            }
+        }
+        queue.write_buffer(&self.buffer, 0, &self.staging);
+    }
+
+    /// Dynamic offset of viewport `i` (`clip_space` for the identity entry).
+    fn offset(i: usize, clip_space: bool) -> u32 {
+        ((2 * i + usize::from(clip_space)) as u64 * UNIFORM_STRIDE) as u32
+    }
+}
+
+/// Sets viewport and scissor of `rect`, clamped to the target; false when nothing is visible.
+pub(crate) fn set_view(pass: &mut wgpu::RenderPass<'_>, rect: &RectPx, target: [u32; 2]) -> bool {
+    let x0 = rect.x.max(0.0).floor() as u32;
+    let y0 = rect.y.max(0.0).floor() as u32;
+    let x1 = ((rect.x + rect.w).ceil().max(0.0) as u32).min(target[0]);
+    let y1 = ((rect.y + rect.h).ceil().max(0.0) as u32).min(target[1]);
+    if x1 <= x0 || y1 <= y0 || rect.w <= 0.0 || rect.h <= 0.0 {
+        return false;
+    }
+    pass.set_viewport(rect.x, rect.y, rect.w, rect.h, 0.0, 1.0);
+    pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
+    true
+}
+
+/// A vertex buffer that grows as needed.
+pub(crate) struct GrowBuffer {
+    buffer: wgpu::Buffer,
+    capacity: u64,
+    label: &'static str,
+}
+
+impl GrowBuffer {
+    fn new(device: &wgpu::Device, label: &'static str) -> Self {
+        let capacity = 1 << 16;
+        Self {
+            buffer: Self::create(device, label, capacity),
+            capacity,
+            label,
+        }
+    }
+
+    fn create(device: &wgpu::Device, label: &'static str, size: u64) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Uploads the concatenation of `chunks`.
+    fn upload<'a>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        chunks: impl Iterator<Item = &'a [u8]> + Clone,
+    ) {
+        let total: u64 = chunks.clone().map(|c| c.len() as u64).sum();
+        if total > self.capacity {
+            self.capacity = total.next_power_of_two();
+            self.buffer = Self::create(device, self.label, self.capacity);
+        }
+        let mut at = 0;
+        for c in chunks {
+            if !c.is_empty() {
+                queue.write_buffer(&self.buffer, at, c);
+            }
+            at += c.len() as u64;
+        }
+    }
+}
+
+/// Creates a render pipeline with the shared uniform layout.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    wgsl: &str,
+    uniforms: &wgpu::BindGroupLayout,
+    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    format: wgpu::TextureFormat,
+    blend: wgpu::BlendState,
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(uniforms)],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers,
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: Some(blend),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// The egui part of a frame.
+pub struct EguiFrame<'a> {
+    /// Tessellated egui output.
+    pub primitives: &'a [egui::ClippedPrimitive],
+    /// Texture changes of this frame.
+    pub textures_delta: &'a egui::TexturesDelta,
+    /// Scale.
+    pub pixels_per_point: f32,
+}
+
+/// All passes of a frame.
+pub struct Renderer {
+    uniforms: ViewUniforms,
+    shapes: shapes::ShapePass,
+    lines: lines::LinePass,
+    planes: planes::PlanePass,
+    egui: egui_wgpu::Renderer,
+    format: wgpu::TextureFormat,
+}
+
+impl Renderer {
+    /// Pipelines for targets of `format`.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let uniforms = ViewUniforms::new(device);
+        Self {
+            shapes: shapes::ShapePass::new(device, format, &uniforms.layout),
+            lines: lines::LinePass::new(device, format, &uniforms.layout),
+            planes: planes::PlanePass::new(device, format, &uniforms.layout),
+            egui: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE),
+            uniforms,
+            format,
+        }
+    }
+
+    /// The target format the pipelines were built for.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    /// Renders the scene and (optionally) egui into `target` of `size` px and submits.
+    pub fn render(
+        &mut self,
+        gpu: &Gpu,
+        target: &wgpu::TextureView,
+        size: [u32; 2],
+        scene: &DrawList,
+        egui: Option<EguiFrame<'_>>,
+    ) -> wgpu::SubmissionIndex {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        self.uniforms.upload(device, queue, scene);
+        self.shapes.upload(device, queue, scene);
+        self.lines.upload(device, queue, scene);
+        self.planes.upload(device, queue, scene);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        let bg = &self.uniforms.bind_group;
+        self.shapes.record(&mut encoder, target, size, scene, bg);
+        self.lines.record(&mut encoder, target, size, scene, bg);
+        self.planes.record(&mut encoder, target, size, scene, bg);
+        let mut extra = Vec::new();
+        if let Some(e) = &egui {
+            for (id, deltas) in &e.textures_delta.set {
+                for delta in deltas {
+                    self.egui.update_texture(device, queue, *id, delta);
+                }
+            }
+            let screen = egui_wgpu::ScreenDescriptor {
+                size_in_pixels: size,
+                pixels_per_point: e.pixels_per_point,
+            };
+            extra = self
+                .egui
+                .update_buffers(device, queue, &mut encoder, e.primitives, &screen);
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            let mut pass = pass.forget_lifetime();
+            self.egui.render(&mut pass, e.primitives, &screen);
+        }
+        extra.push(encoder.finish());
+        let index = queue.submit(extra);
+        if let Some(e) = &egui {
+            for id in &e.textures_delta.free {
+                self.egui.free_texture(id);
+            }
+        }
+        index
+    }
+}
+
+/// Begins a pass on `target` (cleared to `clear` if given).
+pub(crate) fn begin_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    label: &str,
+    clear: Option<draw::Rgba>,
+) -> wgpu::RenderPass<'e> {
+    let load = match clear {
+        Some(c) => wgpu::LoadOp::Clear(wgpu::Color {
+            r: c[0] as f64,
+            g: c[1] as f64,
+            b: c[2] as f64,
+            a: c[3] as f64,
+        }),
+        None => wgpu::LoadOp::Load,
+    };
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        ..Default::default()
+    })
+}

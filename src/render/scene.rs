@@ -1,0 +1,618 @@
+//! From a [`Snapshot`] to a [`DrawList`]: the walker on its slope, the combined phase portrait,
+//! the 3-D view of the Poincaré sections and the multipliers on the unit circle.
+//!
+//! Pure CPU code (glam maths, no GPU): the tests call it to know where things must appear in a
+//! rendered image.
+
+use glam::{Mat4, Vec3};
+
+use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
+use crate::live::{GaitView, Snapshot};
+
+/// The colours of the scene (straight RGBA, 0..1). Public so that the tests can look for them.
+pub mod palette {
+    use super::Rgba;
+
+    const fn rgb(r: u8, g: u8, b: u8) -> Rgba {
+        [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0]
+    }
+
+    /// Whole-target clear colour.
+    pub const CLEAR: Rgba = rgb(24, 26, 31);
+    /// Viewport background.
+    pub const VIEW_BG: Rgba = rgb(250, 250, 247);
+    /// Sky of the mechanism view.
+    pub const SKY: Rgba = rgb(236, 242, 250);
+    /// Ground.
+    pub const GROUND: Rgba = rgb(120, 104, 84);
+    /// Stance leg.
+    pub const STANCE_LEG: Rgba = rgb(30, 90, 200);
+    /// Swing leg.
+    pub const SWING_LEG: Rgba = rgb(220, 100, 20);
+    /// Hip mass.
+    pub const HIP: Rgba = rgb(40, 40, 48);
+    /// Leg masses.
+    pub const LEG_MASS: Rgba = rgb(70, 70, 80);
+    /// Footprints.
+    pub const FOOTPRINT: Rgba = rgb(200, 60, 60);
+    /// Axes and the unit circle.
+    pub const AXIS: Rgba = rgb(150, 150, 150);
+    /// Cycle, stance-leg coordinates (q1, q̇1).
+    pub const CYCLE_Q1: Rgba = rgb(20, 110, 190);
+    /// Cycle, swing-leg coordinates (q2, q̇2).
+    pub const CYCLE_Q2: Rgba = rgb(200, 50, 120);
+    /// Impact jumps.
+    pub const JUMP: Rgba = rgb(110, 110, 110);
+    /// Live trajectory.
+    pub const LIVE: Rgba = rgb(30, 160, 70);
+    /// Current state marker.
+    pub const CURRENT: Rgba = rgb(10, 10, 10);
+    /// Cycle in the 3-D view.
+    pub const CYCLE_3D: Rgba = rgb(60, 60, 170);
+    /// Tangent plane of Γ+ (post-impact section).
+    pub const PLANE_GAMMA_PLUS: Rgba = [0.85, 0.25, 0.25, 0.35];
+    /// Tangent plane of Γ−.
+    pub const PLANE_GAMMA_MINUS: Rgba = [0.95, 0.6, 0.1, 0.3];
+    /// Moving orthogonal section S(τ).
+    pub const PLANE_MOVING: Rgba = [0.2, 0.6, 0.3, 0.3];
+    /// Normal m+ arrow.
+    pub const NORMAL: Rgba = rgb(200, 30, 30);
+    /// Field f*(0) arrow.
+    pub const FIELD: Rgba = rgb(40, 40, 200);
+    /// Multipliers.
+    pub const MULTIPLIER: Rgba = rgb(200, 30, 30);
+}
+
+/// Height of the status bar at the bottom, px at 1 px per point.
+pub const STATUS_BAR_PT: f32 = 26.0;
+/// Width of the control panel on the left, points.
+pub const SIDE_PANEL_PT: f32 = 300.0;
+
+/// Where each view is, px.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// The whole target.
+    pub full: RectPx,
+    /// The walker.
+    pub mechanism: RectPx,
+    /// The combined phase portrait.
+    pub phase: RectPx,
+    /// The 3-D view of the sections.
+    pub section3d: RectPx,
+    /// The multipliers.
+    pub multipliers: RectPx,
+}
+
+impl Layout {
+    /// The layout of a `width_px × height_px` target with `pixels_per_point`.
+    pub fn new(width_px: u32, height_px: u32, pixels_per_point: f32) -> Self {
+        let (w, h) = (width_px as f32, height_px as f32);
+        let side = (SIDE_PANEL_PT * pixels_per_point).min(0.5 * w).round();
+        let bar = (STATUS_BAR_PT * pixels_per_point).min(0.2 * h).round();
+        let sx = side;
+        let sw = (w - side).max(2.0);
+        let sh = (h - bar).max(2.0);
+        let left_w = (0.55 * sw).round();
+        let top_h = (0.55 * sh).round();
+        let right_top_h = (0.62 * sh).round();
+        let gap = 4.0;
+        Self {
+            full: RectPx::new(0.0, 0.0, w, h),
+            mechanism: RectPx::new(sx, 0.0, left_w, top_h).inset(gap),
+            phase: RectPx::new(sx, top_h, left_w, sh - top_h).inset(gap),
+            section3d: RectPx::new(sx + left_w, 0.0, sw - left_w, right_top_h).inset(gap),
+            multipliers: RectPx::new(sx + left_w, right_top_h, sw - left_w, sh - right_top_h)
+                .inset(gap),
+        }
+    }
+}
+
+/// Which layers are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layers {
+    /// Recent trajectory in the phase portrait and the 3-D view.
+    pub history: bool,
+    /// The cycle.
+    pub cycle: bool,
+    /// Tangent planes of Γ±.
+    pub sections: bool,
+    /// The moving orthogonal section S(τ) at the time cursor.
+    pub moving_section: bool,
+    /// The normal m+ and the field f*(0).
+    pub arrows: bool,
+    /// Footprints.
+    pub footprints: bool,
+}
+
+impl Default for Layers {
+    fn default() -> Self {
+        Self {
+            history: true,
+            cycle: true,
+            sections: true,
+            moving_section: true,
+            arrows: true,
+            footprints: true,
+        }
+    }
+}
+
+/// Orbit camera of the 3-D view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCamera {
+    /// Rotation about the vertical axis, rad.
+    pub yaw_rad: f32,
+    /// Elevation, rad (clamped to ±1.5).
+    pub pitch_rad: f32,
+    /// Distance from the centre of the unit cube.
+    pub distance: f32,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self {
+            yaw_rad: 0.7,
+            pitch_rad: 0.45,
+            distance: 5.6,
+        }
+    }
+}
+
+impl OrbitCamera {
+    /// View-projection for a viewport of the given aspect.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let pitch = self.pitch_rad.clamp(-1.5, 1.5);
+        let d = self.distance.clamp(1.5, 50.0);
+        let eye = Vec3::new(
+            d * pitch.cos() * self.yaw_rad.sin(),
+            d * pitch.sin(),
+            d * pitch.cos() * self.yaw_rad.cos(),
+        );
+        let view = glam::camera::rh::view::look_at_mat4(eye, Vec3::ZERO, Vec3::Y);
+        let proj = glam::camera::rh::proj::directx::perspective(0.6, aspect.max(0.05), 0.1, 100.0);
+        proj * view
+    }
+}
+
+/// Options of the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneOptions {
+    /// Layer toggles.
+    pub layers: Layers,
+    /// The 3-D view's camera.
+    pub camera: OrbitCamera,
+    /// State components shown on the 3-D view's x, y, z axes (indices into (q1, q̇1, q2, q̇2)).
+    pub axes: [usize; 3],
+    /// Visible width of the mechanism view, m.
+    pub mechanism_width_m: f32,
+}
+
+impl Default for SceneOptions {
+    fn default() -> Self {
+        Self {
+            layers: Layers::default(),
+            camera: OrbitCamera::default(),
+            axes: [0, 2, 1],
+            mechanism_width_m: 2.4,
+        }
+    }
+}
+
+/// Names of the state components, for axis labels (ASCII "d" for the time derivative: egui's
+/// default fonts do not draw the combining dot of q̇).
+pub const STATE_LABELS: [&str; 4] = ["q1", "dq1", "q2", "dq2"];
+
+/// Orthographic map of the world box [x0, x1] × [y0, y1] to clip space.
+pub fn ortho(x0: f32, x1: f32, y0: f32, y1: f32) -> Mat4 {
+    glam::camera::rh::proj::directx::orthographic(x0, x1, y0, y1, -10.0, 10.0)
+}
+
+/// The mechanism view's world box (x0, x1, y0, y1), m: centred on the hip horizontally.
+pub fn mechanism_box(snap: &Snapshot, rect: &RectPx, width_m: f32) -> [f32; 4] {
+    let hip = snap.pose.hip;
+    let cx = hip[0] as f32;
+    let ground_y = -(cx * (snap.params.slope_rad as f32).tan());
+    let h = width_m / rect.aspect();
+    let cy = ground_y + 0.42 * h;
+    [
+        cx - 0.5 * width_m,
+        cx + 0.5 * width_m,
+        cy - 0.5 * h,
+        cy + 0.5 * h,
+    ]
+}
+
+/// Bounds of the phase portrait (q0, q1, dq0, dq1), from the cycle and the history.
+pub fn phase_box(snap: &Snapshot) -> [f32; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut add = |q: f64, dq: f64| {
+        if q.is_finite() && dq.is_finite() {
+            b[0] = b[0].min(q);
+            b[1] = b[1].max(q);
+            b[2] = b[2].min(dq);
+            b[3] = b[3].max(dq);
+        }
+    };
+    if let Some(g) = &snap.gait {
+        for x in &g.cycle {
+            add(x[0], x[1]);
+            add(x[2], x[3]);
+        }
+    }
+    for s in &snap.history {
+        add(s.x[0], s.x[1]);
+        add(s.x[2], s.x[3]);
+    }
+    add(snap.state[0], snap.state[1]);
+    add(snap.state[2], snap.state[3]);
+    if !b[0].is_finite() {
+        return [-1.0, 1.0, -1.0, 1.0];
+    }
+    // Limit how far a diverging trajectory can stretch the axes.
+    let pad = |lo: f64, hi: f64, cap: f64| {
+        let (lo, hi) = (lo.max(-cap), hi.min(cap));
+        let m = 0.08 * (hi - lo).max(1e-3);
+        ((lo - m) as f32, (hi + m) as f32)
+    };
+    let (q0, q1) = pad(b[0], b[1], 4.0);
+    let (d0, d1) = pad(b[2], b[3], 20.0);
+    [q0, q1, d0, d1]
+}
+
+/// Normalization of the 3-D view: centre and per-axis scale that map the cycle's bounding box
+/// onto [−1, 1]³.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CubeMap {
+    /// Chosen components.
+    pub axes: [usize; 3],
+    /// Centre, state units.
+    pub centre: [f64; 3],
+    /// Scale, 1 / half-range.
+    pub scale: [f64; 3],
+}
+
+impl CubeMap {
+    /// From the gait's cycle (or the history when there is no gait).
+    pub fn new(snap: &Snapshot, axes: [usize; 3]) -> Self {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut add = |x: &[f64; 4]| {
+            for k in 0..3 {
+                let v = x[axes[k]];
+                if v.is_finite() {
+                    lo[k] = lo[k].min(v);
+                    hi[k] = hi[k].max(v);
+                }
+            }
+        };
+        match &snap.gait {
+            Some(g) => g.cycle.iter().for_each(&mut add),
+            None => snap.history.iter().for_each(|s| add(&s.x)),
+        }
+        let mut centre = [0.0; 3];
+        let mut scale = [1.0; 3];
+        for k in 0..3 {
+            if lo[k].is_finite() {
+                centre[k] = 0.5 * (lo[k] + hi[k]);
+                scale[k] = 1.0 / (0.5 * (hi[k] - lo[k])).max(1e-3);
+            }
+        }
+        Self {
+            axes,
+            centre,
+            scale,
+        }
+    }
+
+    /// A state mapped into the cube.
+    pub fn point(&self, x: &[f64; 4]) -> Vec3 {
+        let c = |k: usize| ((x[self.axes[k]] - self.centre[k]) * self.scale[k]) as f32;
+        Vec3::new(c(0), c(1), c(2))
+    }
+
+    /// A tangent vector mapped into the cube.
+    pub fn vector(&self, v: &[f64; 4]) -> Vec3 {
+        let c = |k: usize| (v[self.axes[k]] * self.scale[k]) as f32;
+        Vec3::new(c(0), c(1), c(2))
+    }
+
+    /// A covector (plane normal) mapped into the cube: components divided by the scale.
+    pub fn normal(&self, n: &[f64; 4]) -> Vec3 {
+        let c = |k: usize| (n[self.axes[k]] / self.scale[k]) as f32;
+        Vec3::new(c(0), c(1), c(2))
+    }
+}
+
+/// Builds the whole scene.
+pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
+    out.viewports.clear();
+    out.clear = palette::CLEAR;
+    out.viewports
+        .push(mechanism_view(snap, opts, &layout.mechanism));
+    out.viewports.push(phase_view(snap, opts, &layout.phase));
+    out.viewports
+        .push(section_view(snap, opts, &layout.section3d));
+    out.viewports
+        .push(multiplier_view(snap, &layout.multipliers));
+}
+
+fn v2(p: [f64; 2]) -> Vec3 {
+    Vec3::new(p[0] as f32, p[1] as f32, 0.0)
+}
+
+fn mechanism_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = mechanism_box(snap, rect, opts.mechanism_width_m);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::SKY));
+    let psi = snap.params.slope_rad as f32;
+    let ground = |x: f32| Vec3::new(x, -x * psi.tan(), 0.0);
+    let (gl, gr) = (ground(x0 - 1.0), ground(x1 + 1.0));
+    let depth = Vec3::new(0.0, -(y1 - y0) * 2.0, 0.0);
+    v.quad(gl, gr, gr + depth, gl + depth, palette::GROUND);
+    let l = snap.params.leg_length_m() as f32;
+    if opts.layers.footprints {
+        let dir = Vec3::new(psi.cos(), -psi.sin(), 0.0);
+        for f in &snap.footprints {
+            let c = v2(*f);
+            v.bar(
+                c - dir * 0.04 * l,
+                c + dir * 0.04 * l,
+                0.02 * l,
+                palette::FOOTPRINT,
+            );
+        }
+    }
+    let p = &snap.pose;
+    let leg_w = 0.035 * l;
+    v.bar(v2(p.hip), v2(p.swing_foot), leg_w, palette::SWING_LEG);
+    v.bar(v2(p.stance_foot), v2(p.hip), leg_w, palette::STANCE_LEG);
+    let m = snap.params.leg_mass_kg as f32;
+    let mh = snap.params.hip_mass_kg as f32;
+    let r_leg = 0.045 * l * (m / 5.0).cbrt().clamp(0.5, 2.0);
+    let r_hip = 0.07 * l * (mh.max(0.0) / 10.0).cbrt().clamp(0.3, 2.0);
+    v.disc(v2(p.swing_mass), r_leg, palette::LEG_MASS);
+    v.disc(v2(p.stance_mass), r_leg, palette::LEG_MASS);
+    v.disc(v2(p.hip), r_hip, palette::HIP);
+    v.disc(v2(p.stance_foot), 0.015 * l, palette::HIP);
+    v
+}
+
+fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [q0, q1, d0, d1] = phase_box(snap);
+    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
+    let pt = |q: f64, dq: f64| Vec3::new(q as f32, dq as f32, 0.0);
+    if q0 < 0.0 && q1 > 0.0 {
+        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
+    }
+    if d0 < 0.0 && d1 > 0.0 {
+        v.line(pt(q0 as f64, 0.0), pt(q1 as f64, 0.0), 1.0, palette::AXIS);
+    }
+    let dash = 0.02 * (d1 - d0);
+    if let (true, Some(g)) = (opts.layers.cycle, &snap.gait) {
+        v.polyline(
+            g.cycle.iter().map(|x| pt(x[0], x[1])),
+            2.5,
+            palette::CYCLE_Q1,
+        );
+        v.polyline(
+            g.cycle.iter().map(|x| pt(x[2], x[3])),
+            2.5,
+            palette::CYCLE_Q2,
+        );
+        // Impacts: the stance leg becomes the swing leg and vice versa; the angles swap, the
+        // velocities jump.
+        let (pre, post) = (&g.pre_impact, &g.fixed_point);
+        v.dashed(
+            pt(pre[0], pre[1]),
+            pt(post[2], post[3]),
+            dash,
+            1.5,
+            palette::JUMP,
+        );
+        v.dashed(
+            pt(pre[2], pre[3]),
+            pt(post[0], post[1]),
+            dash,
+            1.5,
+            palette::JUMP,
+        );
+    }
+    if opts.layers.history {
+        for w in snap.history.windows(2) {
+            let (a, b) = (&w[0].x, &w[1].x);
+            if w[1].after_impact {
+                v.dashed(pt(a[0], a[1]), pt(b[2], b[3]), dash, 1.0, palette::JUMP);
+                v.dashed(pt(a[2], a[3]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
+            } else {
+                v.line(pt(a[0], a[1]), pt(b[0], b[1]), 1.5, palette::LIVE);
+                v.line(pt(a[2], a[3]), pt(b[2], b[3]), 1.5, palette::LIVE);
+            }
+        }
+    }
+    // Current state: a 9 px square (a zero-length segment), over the curves.
+    let s = &snap.state;
+    for (q, dq) in [(s[0], s[1]), (s[2], s[3])] {
+        v.line(pt(q, dq), pt(q, dq), 9.0, palette::CURRENT);
+    }
+    v
+}
+
+/// An arrow from `a` along `d` (cube units) with a small head.
+fn arrow(v: &mut ViewportDraw, a: Vec3, d: Vec3, width_px: f32, color: Rgba) {
+    let b = a + d;
+    v.line(a, b, width_px, color);
+    let dir = d.normalize_or_zero();
+    let side = dir
+        .cross(Vec3::Y)
+        .normalize_or(dir.cross(Vec3::X).normalize_or_zero());
+    let head = 0.18 * d.length();
+    v.line(b, b - dir * head + side * 0.5 * head, width_px, color);
+    v.line(b, b - dir * head - side * 0.5 * head, width_px, color);
+}
+
+/// A plane through `p` (cube units) with normal `n`, half size `h`.
+fn section_plane(v: &mut ViewportDraw, p: Vec3, n: Vec3, h: f32, color: Rgba) {
+    let n = n.normalize_or_zero();
+    if n == Vec3::ZERO {
+        return;
+    }
+    let helper = if n.x.abs() < 0.8 { Vec3::X } else { Vec3::Y };
+    let u = n.cross(helper).normalize();
+    let w = n.cross(u);
+    v.plane(p, u * h, w * h, color);
+}
+
+fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let mut v = ViewportDraw::new(
+        *rect,
+        opts.camera.view_proj(rect.aspect()),
+        Some(palette::VIEW_BG),
+    );
+    let map = CubeMap::new(snap, opts.axes);
+    // Cube edges and the three axis directions.
+    let c = |i: u32| {
+        Vec3::new(
+            if i & 1 == 0 { -1.0 } else { 1.0 },
+            if i & 2 == 0 { -1.0 } else { 1.0 },
+            if i & 4 == 0 { -1.0 } else { 1.0 },
+        )
+    };
+    for i in 0..8u32 {
+        for bit in [1, 2, 4] {
+            if i & bit == 0 {
+                v.line(c(i), c(i | bit), 1.0, palette::AXIS);
+            }
+        }
+    }
+    let origin = Vec3::splat(-1.0);
+    for (k, col) in [
+        [0.8, 0.1, 0.1, 1.0],
+        [0.1, 0.6, 0.1, 1.0],
+        [0.1, 0.1, 0.8, 1.0],
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut e = Vec3::ZERO;
+        e[k] = 2.0;
+        v.line(origin, origin + e, 2.0, col);
+    }
+    if opts.layers.history {
+        let pts: Vec<Vec3> = snap.history.iter().map(|s| map.point(&s.x)).collect();
+        for (w, s) in pts.windows(2).zip(snap.history.windows(2)) {
+            if s[1].after_impact {
+                v.line(w[0], w[1], 1.0, palette::JUMP);
+            } else if w[0].abs().max_element() < 4.0 && w[1].abs().max_element() < 4.0 {
+                v.line(w[0], w[1], 1.5, palette::LIVE);
+            }
+        }
+    }
+    let Some(g) = &snap.gait else {
+        return v;
+    };
+    if opts.layers.cycle {
+        v.polyline(g.cycle.iter().map(|x| map.point(x)), 3.0, palette::CYCLE_3D);
+        v.line(
+            map.point(&g.pre_impact),
+            map.point(&g.fixed_point),
+            1.5,
+            palette::JUMP,
+        );
+    }
+    let post = map.point(&g.fixed_point);
+    let pre = map.point(&g.pre_impact);
+    if opts.layers.arrows {
+        let nrm = map.normal(&g.normal_post).normalize_or_zero() * 0.6;
+        arrow(&mut v, post, nrm, 2.5, palette::NORMAL);
+        let f0 = g.cycle_field.first().copied().unwrap_or_default();
+        let fd = map.vector(&f0).normalize_or_zero() * 0.6;
+        arrow(&mut v, post, fd, 2.5, palette::FIELD);
+    }
+    let tau = snap.step_phase_s.clamp(0.0, g.period_s);
+    let (xc, fc) = g.at_phase(tau);
+    let cursor = map.point(&xc);
+    let r = 0.04;
+    v.line(
+        cursor - Vec3::X * r,
+        cursor + Vec3::X * r,
+        4.0,
+        palette::CURRENT,
+    );
+    v.line(
+        cursor - Vec3::Y * r,
+        cursor + Vec3::Y * r,
+        4.0,
+        palette::CURRENT,
+    );
+    if opts.layers.sections {
+        section_plane(
+            &mut v,
+            post,
+            map.normal(&g.normal_post),
+            0.55,
+            palette::PLANE_GAMMA_PLUS,
+        );
+        section_plane(
+            &mut v,
+            pre,
+            map.normal(&g.normal_pre),
+            0.55,
+            palette::PLANE_GAMMA_MINUS,
+        );
+    }
+    if opts.layers.moving_section {
+        // The orthogonal moving section at the cursor: normal f(x*(τ)) in the state metric,
+        // sliced at the cycle's values of the component not shown.
+        section_plane(&mut v, cursor, map.normal(&fc), 0.45, palette::PLANE_MOVING);
+    }
+    v
+}
+
+fn multiplier_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
+    let rho = snap
+        .gait
+        .as_ref()
+        .map_or(1.0, |g: &std::sync::Arc<GaitView>| {
+            if g.spectral_radius.is_finite() {
+                g.spectral_radius as f32
+            } else {
+                1.0
+            }
+        });
+    let half = 1.25 * rho.clamp(1.0, 50.0);
+    let a = rect.aspect();
+    let (hx, hy) = if a >= 1.0 {
+        (half * a, half)
+    } else {
+        (half, half / a)
+    };
+    let mut v = ViewportDraw::new(*rect, ortho(-hx, hx, -hy, hy), Some(palette::VIEW_BG));
+    v.line(
+        Vec3::new(-hx, 0.0, 0.0),
+        Vec3::new(hx, 0.0, 0.0),
+        1.0,
+        palette::AXIS,
+    );
+    v.line(
+        Vec3::new(0.0, -hy, 0.0),
+        Vec3::new(0.0, hy, 0.0),
+        1.0,
+        palette::AXIS,
+    );
+    let circle = (0..=128).map(|k| {
+        let t = k as f32 / 128.0 * std::f32::consts::TAU;
+        Vec3::new(t.cos(), t.sin(), 0.0)
+    });
+    v.polyline(circle, 1.5, palette::AXIS);
+    if let Some(g) = &snap.gait {
+        for m in &g.multipliers {
+            let c = Vec3::new(m[0] as f32, m[1] as f32, 0.0);
+            v.disc(c, 0.045 * half, palette::MULTIPLIER);
+        }
+    }
+    v
+}

@@ -1,0 +1,273 @@
+//! Offscreen rendering on the machine's adapter (lavapipe in CI): the pixels of a screenshot
+//! are checked against where the kinematics and the scene geometry put things.
+
+use std::process::Command;
+
+use glam::Vec3;
+use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
+use orbitscope::live::SessionConfig;
+use orbitscope::render::draw::{Rgba, ViewportDraw, project_to_px};
+use orbitscope::render::scene::palette;
+
+const W: u32 = 1280;
+const H: u32 = 720;
+
+struct Image {
+    rgba: Vec<u8>,
+    w: u32,
+    h: u32,
+}
+
+impl Image {
+    fn px(&self, x: f32, y: f32) -> [u8; 3] {
+        let (x, y) = (x.round() as i64, y.round() as i64);
+        assert!(
+            x >= 0 && y >= 0 && x < self.w as i64 && y < self.h as i64,
+            "({x}, {y}) off image"
+        );
+        let i = 4 * (y as usize * self.w as usize + x as usize);
+        [self.rgba[i], self.rgba[i + 1], self.rgba[i + 2]]
+    }
+
+    /// Pixels of `color` (±tol per channel) inside the rectangle.
+    fn count(&self, r: &orbitscope::render::draw::RectPx, color: [u8; 3], tol: u8) -> usize {
+        let mut n = 0;
+        for y in r.y as u32..(r.y + r.h) as u32 {
+            for x in r.x as u32..(r.x + r.w) as u32 {
+                if close(self.px(x as f32, y as f32), color, tol) {
+                    n += 1;
+                }
+            }
+        }
+        n
+    }
+}
+
+fn u8s(c: Rgba) -> [u8; 3] {
+    [
+        (c[0] * 255.0).round() as u8,
+        (c[1] * 255.0).round() as u8,
+        (c[2] * 255.0).round() as u8,
+    ]
+}
+
+fn close(a: [u8; 3], b: [u8; 3], tol: u8) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= tol)
+}
+
+fn blend(top: Rgba, below: Rgba) -> [u8; 3] {
+    let a = top[3];
+    u8s([
+        top[0] * a + below[0] * (1.0 - a),
+        top[1] * a + below[1] * (1.0 - a),
+        top[2] * a + below[2] * (1.0 - a),
+        1.0,
+    ])
+}
+
+fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>) {
+    let snap = snapshot_at(SessionConfig::default(), time_s).expect("snapshot");
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Default::default(), snap.params.slope_rad, 1.0);
+    let (rgba, _layout) = app.render(&mut model, &snap, time_s).expect("render");
+    let views = app.draw_list().viewports.clone();
+    (Image { rgba, w: W, h: H }, snap, views)
+}
+
+#[test]
+fn legs_and_hip_are_where_the_kinematics_put_them() {
+    let (img, snap, views) = render(1.2);
+    let mech = &views[0];
+    let p = snap.pose;
+    let at = |a: [f64; 2], b: [f64; 2], t: f64| {
+        Vec3::new(
+            (a[0] + t * (b[0] - a[0])) as f32,
+            (a[1] + t * (b[1] - a[1])) as f32,
+            0.0,
+        )
+    };
+    // A quarter of the way up the stance leg (between the foot and the leg mass).
+    let (x, y) = project_to_px(mech, at(p.stance_foot, p.hip, 0.25)).unwrap();
+    assert!(mech.rect.contains(x, y));
+    assert_eq!(
+        img.px(x, y),
+        u8s(palette::STANCE_LEG),
+        "stance leg at ({x}, {y})"
+    );
+    // Three quarters of the way down the swing leg.
+    let (x, y) = project_to_px(mech, at(p.hip, p.swing_foot, 0.8)).unwrap();
+    assert_eq!(
+        img.px(x, y),
+        u8s(palette::SWING_LEG),
+        "swing leg at ({x}, {y})"
+    );
+    let (x, y) = project_to_px(mech, at(p.hip, p.hip, 0.0)).unwrap();
+    assert_eq!(img.px(x, y), u8s(palette::HIP), "hip at ({x}, {y})");
+    // Sky above the hip, ground well below the stance foot.
+    let (x, y) = project_to_px(mech, at(p.hip, p.hip, 0.0) + Vec3::new(0.0, 0.3, 0.0)).unwrap();
+    assert_eq!(img.px(x, y), u8s(palette::SKY));
+    let (x, y) = project_to_px(
+        mech,
+        at(p.stance_foot, p.stance_foot, 0.0) - Vec3::new(0.0, 0.1, 0.0),
+    )
+    .unwrap();
+    assert_eq!(img.px(x, y), u8s(palette::GROUND));
+    // The legs' colours appear nowhere else on the image's scene part but in this view.
+    let right = orbitscope::render::draw::RectPx::new(
+        views[2].rect.x,
+        0.0,
+        W as f32 - views[2].rect.x,
+        H as f32 - 30.0,
+    );
+    assert_eq!(img.count(&right, u8s(palette::STANCE_LEG), 0), 0);
+}
+
+#[test]
+fn phase_portrait_draws_the_cycle_and_the_live_state() {
+    let (img, snap, views) = render(1.2);
+    let phase = &views[1];
+    let g = snap.gait.as_ref().expect("gait");
+    let q1 = img.count(&phase.rect, u8s(palette::CYCLE_Q1), 2);
+    let q2 = img.count(&phase.rect, u8s(palette::CYCLE_Q2), 2);
+    let live = img.count(&phase.rect, u8s(palette::LIVE), 2);
+    assert!(
+        q1 > 300 && q2 > 300 && live > 300,
+        "cycle q1 {q1}, q2 {q2}, live {live} px"
+    );
+    // Near the projection of every 20th cycle sample there is a curve pixel.
+    let curve = [
+        u8s(palette::CYCLE_Q1),
+        u8s(palette::LIVE),
+        u8s(palette::CYCLE_Q2),
+    ];
+    for x in g.cycle.iter().step_by(20) {
+        for (q, dq) in [(x[0], x[1]), (x[2], x[3])] {
+            let (px, py) = project_to_px(phase, Vec3::new(q as f32, dq as f32, 0.0)).unwrap();
+            let hit = (-2..=2).any(|dx| {
+                (-2..=2).any(|dy| {
+                    let c = img.px(px + dx as f32, py + dy as f32);
+                    curve.iter().any(|k| close(c, *k, 2))
+                })
+            });
+            assert!(hit, "no curve pixel near ({px}, {py}) for ({q}, {dq})");
+        }
+    }
+    // The current-state marker.
+    let s = snap.state;
+    let (px, py) = project_to_px(phase, Vec3::new(s[0] as f32, s[1] as f32, 0.0)).unwrap();
+    assert_eq!(img.px(px, py), u8s(palette::CURRENT));
+    // Multipliers: the dominant one is drawn where it lies on the complex plane.
+    let m = g.multipliers[0];
+    let mv = &views[3];
+    let (px, py) = project_to_px(mv, Vec3::new(m[0] as f32, m[1] as f32, 0.0)).unwrap();
+    assert_eq!(img.px(px, py), u8s(palette::MULTIPLIER));
+}
+
+#[test]
+fn section_plane_is_blended_over_the_background() {
+    let (img, _snap, views) = render(1.2);
+    let view = &views[2];
+    assert!(view.planes.len() >= 18, "Γ+, Γ− and S(τ) planes");
+    // The first plane is Γ+; sample it at plane coordinates off its grid lines and rim.
+    let v = &view.planes[0..6];
+    let corner = |k: usize| Vec3::from(v[k].pos);
+    let (c00, c10, c11) = (corner(0), corner(1), corner(2));
+    let (du, dv) = ((c10 - c00) * 0.5, (c11 - c10) * 0.5);
+    let centre = c00 + du + dv;
+    let expect = blend(palette::PLANE_GAMMA_PLUS, palette::VIEW_BG);
+    let mut blended = 0;
+    let mut samples = 0;
+    for (su, sv) in [
+        (0.25, 0.25),
+        (-0.25, 0.25),
+        (0.25, -0.25),
+        (-0.25, -0.25),
+        (0.75, 0.25),
+        (-0.75, -0.25),
+        (0.25, 0.75),
+    ] {
+        let p = centre + du * su + dv * sv;
+        let (x, y) = project_to_px(view, p).unwrap();
+        if !view.rect.contains(x, y) {
+            continue;
+        }
+        samples += 1;
+        if close(img.px(x, y), expect, 3) {
+            blended += 1;
+        }
+    }
+    assert!(samples >= 4, "plane mostly off screen");
+    // Some samples may lie behind a curve or the other plane; most see the plain blend.
+    assert!(
+        blended * 2 > samples,
+        "{blended} of {samples} samples show the Γ+ blend {expect:?}"
+    );
+    // The blend differs from both the background and the plane's own colour.
+    assert!(
+        !close(expect, u8s(palette::VIEW_BG), 10)
+            && !close(expect, u8s(palette::PLANE_GAMMA_PLUS), 10)
+    );
+}
+
+#[test]
+fn screenshot_command_writes_a_png_and_rejects_bad_paths() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-shot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("frame.png");
+    let run = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            o.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (code, err) = run(&[
+        "screenshot",
+        "--slope-deg",
+        "3",
+        "--time-s",
+        "0.5",
+        "--size",
+        "640x360",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (640, 360));
+
+    let (code, err) = run(&["screenshot", "--out", "/nonexistent-dir/x.png"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("cannot write /nonexistent-dir/x.png"), "{err}");
+    let (code, err) = run(&[
+        "screenshot",
+        "--size",
+        "12x9000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--size"), "{err}");
+    let (code, err) = run(&[
+        "screenshot",
+        "--time-s",
+        "-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--time-s"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn rendering_is_deterministic_for_a_given_time() {
+    let (a, _, _) = render(0.9);
+    let (b, _, _) = render(0.9);
+    assert!(a.rgba == b.rgba, "two renders of t = 0.9 s differ");
+}
