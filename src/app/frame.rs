@@ -131,6 +131,8 @@ impl OffscreenApp {
         time_s: f64,
     ) -> anyhow::Result<(Vec<u8>, Layout)> {
         let size = self.target.size();
+        // Offscreen frames are a function of the snapshot: no wall-clock numbers.
+        model.show_timings = false;
         // egui lays text out in its first pass; a second pass with the same input settles it.
         let mut textures = egui::TexturesDelta::default();
         let mut frame = None;

@@ -50,6 +50,8 @@ pub struct UiModel {
     pub notice: Option<Status>,
     /// The worker has stopped.
     pub worker_gone: bool,
+    /// Show wall-clock timings (off in offscreen captures, which are deterministic).
+    pub show_timings: bool,
 }
 
 impl UiModel {
@@ -64,6 +66,7 @@ impl UiModel {
             show_help: false,
             notice: None,
             worker_gone: false,
+            show_timings: true,
         }
     }
 }
@@ -312,10 +315,10 @@ fn controls(
     }
 
     ui.separator();
-    numbers(ui, snap);
+    numbers(ui, snap, model.show_timings);
 }
 
-fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>) {
+fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
     ui.label(RichText::new("Numbers").strong());
     let Some(s) = snap else {
         ui.label("no data yet");
@@ -350,9 +353,12 @@ fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>) {
                 if stable { "stable" } else { "unstable" }
             ));
             ui.monospace(format!(
-                "Newton: {} it, |P(z)−z| = {:.1e}, {:.1} ms",
-                g.newton_iterations, g.newton_residual, g.solve_ms
+                "Newton: {} it, |P(z)−z| = {:.1e}",
+                g.newton_iterations, g.newton_residual
             ));
+            if show_timings {
+                ui.monospace(format!("solved in {:.2} ms", g.solve_ms));
+            }
         }
         None => {
             ui.label("no period-1 gait at this slope");

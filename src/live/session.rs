@@ -330,11 +330,11 @@ impl Session {
             Ok(g) => {
                 let view = gait_view(self.model.as_ref().expect("set above"), &g, solve_ms);
                 self.status = Status::info(format!(
-                    "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} (solved in {:.1} ms)",
+                    "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
                     slope_rad.to_degrees(),
                     g.period_s,
                     g.spectral_radius(),
-                    solve_ms
+                    g.iterations
                 ));
                 self.gait = Some(Arc::new(view));
                 self.last_gait = Some(g);

@@ -392,15 +392,29 @@ fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDr
         v.line(pt(q0 as f64, 0.0), pt(q1 as f64, 0.0), 1.0, palette::AXIS);
     }
     let dash = 0.02 * (d1 - d0);
+    // The live trajectory first and wide, the cycle over it and thin: both stay visible when the
+    // walker is on the cycle.
+    if opts.layers.history {
+        for w in snap.history.windows(2) {
+            let (a, b) = (&w[0].x, &w[1].x);
+            if w[1].after_impact {
+                v.dashed(pt(a[0], a[1]), pt(b[2], b[3]), dash, 1.0, palette::JUMP);
+                v.dashed(pt(a[2], a[3]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
+            } else {
+                v.line(pt(a[0], a[1]), pt(b[0], b[1]), 4.0, palette::LIVE);
+                v.line(pt(a[2], a[3]), pt(b[2], b[3]), 4.0, palette::LIVE);
+            }
+        }
+    }
     if let (true, Some(g)) = (opts.layers.cycle, &snap.gait) {
         v.polyline(
             g.cycle.iter().map(|x| pt(x[0], x[1])),
-            2.5,
+            1.5,
             palette::CYCLE_Q1,
         );
         v.polyline(
             g.cycle.iter().map(|x| pt(x[2], x[3])),
-            2.5,
+            1.5,
             palette::CYCLE_Q2,
         );
         // Impacts: the stance leg becomes the swing leg and vice versa; the angles swap, the
@@ -420,18 +434,6 @@ fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDr
             1.5,
             palette::JUMP,
         );
-    }
-    if opts.layers.history {
-        for w in snap.history.windows(2) {
-            let (a, b) = (&w[0].x, &w[1].x);
-            if w[1].after_impact {
-                v.dashed(pt(a[0], a[1]), pt(b[2], b[3]), dash, 1.0, palette::JUMP);
-                v.dashed(pt(a[2], a[3]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
-            } else {
-                v.line(pt(a[0], a[1]), pt(b[0], b[1]), 1.5, palette::LIVE);
-                v.line(pt(a[2], a[3]), pt(b[2], b[3]), 1.5, palette::LIVE);
-            }
-        }
     }
     // Current state: a 9 px square (a zero-length segment), over the curves.
     let s = &snap.state;
