@@ -7,9 +7,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# System packages needed by the tests. The headless rendering tests (software Vulkan,
-# lavapipe) will add mesa-vulkan-drivers here when the renderer lands.
-PACKAGES=()
+# System packages needed by the tests: the software Vulkan driver (lavapipe) for the real
+# rendering tests, and a virtual X server for the windowed smoke test.
+PACKAGES=(mesa-vulkan-drivers libvulkan1 xvfb xauth)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -21,8 +21,11 @@ if [ ${#missing[@]} -gt 0 ]; then
         exit 1
     fi
     apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# Mesa's device-select layer warns about XDG_RUNTIME_DIR on headless machines; it is not needed.
+export NODEVICE_SELECT=1
 
 cargo test --release --all-targets --locked
 cargo test --release --doc --locked

@@ -238,7 +238,7 @@ fn controls(
                 .into_iter()
                 .enumerate()
             {
-                ui.label(label);
+                let name = ui.label(label);
                 changed |= ui
                     .add(
                         egui::DragValue::new(&mut model.perturbation[k])
@@ -246,6 +246,7 @@ fn controls(
                             .range(-1.0..=1.0)
                             .max_decimals(4),
                     )
+                    .labelled_by(name.id)
                     .changed();
                 ui.end_row();
             }
@@ -291,7 +292,9 @@ fn controls(
                     for (j, lab) in STATE_LABELS.iter().enumerate() {
                         ui.selectable_value(&mut model.scene.axes[k], j, *lab);
                     }
-                });
+                })
+                .response
+                .accessible_name(format!("3-D view {name} axis"));
         }
     });
     if ui.button("reset camera").clicked() {

@@ -1,0 +1,124 @@
+//! The egui panels driven as a user would (egui_kittest): moving the slope slider sends the
+//! command, and the worker answers with the gait at the new slope.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use orbitscope::app::ui::{SLOPE_LABEL, SLOPE_RANGE_DEG, UiAction, UiModel, draw_ui};
+use orbitscope::live::{Command, SessionConfig, Snapshot, WorkerHandle};
+use orbitscope::render::scene::Layout;
+
+struct State {
+    model: UiModel,
+    snap: Option<Snapshot>,
+    actions: Vec<UiAction>,
+}
+
+fn harness(snap: Option<Snapshot>) -> Harness<'static, State> {
+    let layout = Layout::new(1280, 800, 1.0);
+    let state = State {
+        model: UiModel::new(Default::default(), 0.05, 1.0),
+        snap,
+        actions: Vec::new(),
+    };
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(
+            move |ui, st: &mut State| {
+                let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
+                st.actions.extend(a);
+            },
+            state,
+        )
+}
+
+#[test]
+fn moving_the_slope_slider_sends_the_command_and_the_gait_arrives() {
+    let worker = WorkerHandle::spawn(SessionConfig::default(), Arc::new(|| {})).unwrap();
+    let first = worker
+        .wait_for(Duration::from_secs(20), |s| s.gait.is_some())
+        .unwrap()
+        .unwrap();
+    let mut h = harness(Some(first));
+    h.run();
+    h.state_mut().actions.clear();
+
+    // A click in the middle of the slider's rail moves it to the middle of its range.
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, SLOPE_LABEL);
+    slider.click();
+    h.run();
+    let slope_rad = h
+        .state()
+        .actions
+        .iter()
+        .find_map(|a| match a {
+            UiAction::Command(Command::SetSlope { slope_rad }) => Some(*slope_rad),
+            _ => None,
+        })
+        .expect("the slider sent SetSlope");
+    let (lo, hi) = (*SLOPE_RANGE_DEG.start(), *SLOPE_RANGE_DEG.end());
+    let mid = 0.5 * (lo + hi);
+    assert!(
+        (slope_rad.to_degrees() - mid).abs() < 0.05 * (hi - lo),
+        "slider at {}°, expected about {mid}°",
+        slope_rad.to_degrees()
+    );
+    assert!((h.state().model.slope_deg - slope_rad.to_degrees()).abs() < 1e-12);
+
+    // The command reaches the worker, and the new gait comes back.
+    worker.send(Command::SetSlope { slope_rad }).unwrap();
+    let snap = worker
+        .wait_for(Duration::from_secs(20), |s| {
+            s.gait
+                .as_ref()
+                .is_some_and(|g| (g.slope_rad - slope_rad).abs() < 1e-15)
+        })
+        .unwrap()
+        .expect("gait at the new slope");
+    let period = snap.gait.as_ref().unwrap().period_s;
+    h.state_mut().snap = Some(snap);
+    h.run();
+    // The numbers panel shows it.
+    let shown = format!("Te = {period:.6} s");
+    assert!(h.query_by_label(&shown).is_some(), "panel lacks {shown:?}");
+}
+
+#[test]
+fn keyboard_shortcuts_map_to_actions() {
+    let mut h = harness(None);
+    h.run();
+    h.state_mut().actions.clear();
+    h.key_press(egui::Key::Space);
+    h.key_press(egui::Key::R);
+    h.key_press(egui::Key::S);
+    h.run();
+    let a = &h.state().actions;
+    assert!(a.contains(&UiAction::Command(Command::TogglePlay)), "{a:?}");
+    assert!(a.contains(&UiAction::Command(Command::Reset)), "{a:?}");
+    assert!(a.contains(&UiAction::Screenshot), "{a:?}");
+    h.key_press(egui::Key::H);
+    h.run();
+    assert!(h.state().model.show_help);
+    assert!(h.query_by_label_contains("space: play / pause").is_some());
+}
+
+#[test]
+fn perturbation_and_kick_send_the_vector() {
+    let mut h = harness(None);
+    h.run();
+    h.state_mut().model.perturbation = [0.01, 0.0, 0.0, -0.02];
+    h.state_mut().actions.clear();
+    h.get_by_label("kick").click();
+    h.run();
+    assert!(
+        h.state()
+            .actions
+            .contains(&UiAction::Command(Command::Kick {
+                dx: [0.01, 0.0, 0.0, -0.02]
+            })),
+        "{:?}",
+        h.state().actions
+    );
+}

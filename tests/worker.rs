@@ -1,0 +1,183 @@
+//! The simulation worker: it answers commands, survives failing analyses and panics, and the
+//! session reports falls.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+use orbitscope::live::{
+    Command, Session, SessionConfig, Snapshot, StatusLevel, WorkerError, WorkerHandle,
+};
+
+const WAIT: Duration = Duration::from_secs(20);
+
+fn spawn() -> (WorkerHandle, Arc<AtomicUsize>) {
+    let wakes = Arc::new(AtomicUsize::new(0));
+    let w = wakes.clone();
+    let handle = WorkerHandle::spawn(
+        SessionConfig::default(),
+        Arc::new(move || {
+            w.fetch_add(1, Ordering::Relaxed);
+        }),
+    )
+    .expect("thread starts");
+    (handle, wakes)
+}
+
+fn slope_is(s: &Snapshot, deg: f64) -> bool {
+    (s.params.slope_rad - deg.to_radians()).abs() < 1e-12
+}
+
+#[test]
+fn worker_answers_a_slope_change_with_the_new_gait() {
+    let (w, wakes) = spawn();
+    let first = w
+        .wait_for(WAIT, |s| s.gait.is_some())
+        .unwrap()
+        .expect("first gait");
+    assert!((first.gait.as_ref().unwrap().period_s - 0.7324148).abs() < 1e-6);
+    w.send(Command::SetSlope {
+        slope_rad: 3f64.to_radians(),
+    })
+    .unwrap();
+    let s = w
+        .wait_for(WAIT, |s| slope_is(s, 3.0))
+        .unwrap()
+        .expect("snapshot at 3°");
+    let g = s.gait.as_ref().expect("a gait at 3°");
+    assert!((g.slope_rad - 3f64.to_radians()).abs() < 1e-15);
+    assert!(g.spectral_radius < 1.0);
+    assert_eq!(s.status.level, StatusLevel::Info);
+    // Running: time advances and the UI gets woken up.
+    let later = w
+        .wait_for(WAIT, |x| x.t_s > s.t_s + 0.1)
+        .unwrap()
+        .expect("time runs");
+    assert!(later.step_index <= 10);
+    assert!(wakes.load(Ordering::Relaxed) >= 3);
+}
+
+#[test]
+fn worker_survives_a_slope_without_gait_and_a_panic() {
+    let (w, _) = spawn();
+    w.wait_for(WAIT, |s| s.gait.is_some()).unwrap().unwrap();
+    // Uphill: a passive walker has no gait; an error in the status, not a crash.
+    w.send(Command::SetSlope {
+        slope_rad: (-3f64).to_radians(),
+    })
+    .unwrap();
+    let s = w
+        .wait_for(WAIT, |s| slope_is(s, -3.0))
+        .unwrap()
+        .expect("answer at -3°");
+    assert!(s.gait.is_none());
+    assert_eq!(s.status.level, StatusLevel::Error);
+    assert!(s.status.text.contains("no gait"), "{}", s.status.text);
+    // An invalid slope is refused with a message.
+    w.send(Command::SetSlope {
+        slope_rad: f64::NAN,
+    })
+    .unwrap();
+    let s = w
+        .wait_for(WAIT, |s| s.status.text.contains("slope not changed"))
+        .unwrap()
+        .expect("refusal");
+    assert!(slope_is(&s, -3.0));
+    // A panic inside the session: reported, and the worker keeps answering.
+    w.send(Command::DebugPanic).unwrap();
+    let s = w
+        .wait_for(WAIT, |s| s.status.text.contains("internal error"))
+        .unwrap()
+        .expect("panic reported");
+    assert_eq!(s.status.level, StatusLevel::Error);
+    w.send(Command::SetSlope {
+        slope_rad: 2f64.to_radians(),
+    })
+    .unwrap();
+    let s = w
+        .wait_for(WAIT, |s| slope_is(s, 2.0) && s.gait.is_some())
+        .unwrap()
+        .expect("back to work after the panic");
+    assert!(w.is_alive());
+    assert_eq!(s.status.level, StatusLevel::Info);
+}
+
+#[test]
+fn a_dropped_worker_stops_and_a_restart_works() {
+    let (mut w, _) = spawn();
+    w.send(Command::Shutdown).unwrap();
+    let gone = w.wait_for(WAIT, |_| false);
+    assert_eq!(gone, Err(WorkerError::Gone));
+    let t0 = std::time::Instant::now();
+    while w.is_alive() && t0.elapsed() < WAIT {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(!w.is_alive());
+    assert_eq!(w.send(Command::Play), Err(WorkerError::Gone));
+    w.restart().unwrap();
+    assert!(w.wait_for(WAIT, |s| s.gait.is_some()).unwrap().is_some());
+}
+
+#[test]
+fn session_reports_a_fall_and_recovers_on_reset() {
+    let mut s = Session::new(SessionConfig::default());
+    s.apply(Command::SetPerturbation {
+        dx: [0.0, -0.8, 0.0, 0.0],
+    });
+    s.apply(Command::Reset);
+    for _ in 0..600 {
+        s.advance(1.0 / 60.0);
+    }
+    let snap = s.snapshot();
+    assert!(snap.fallen, "{:?}", snap.status);
+    assert!(!snap.playing);
+    assert!(
+        snap.status.text.contains("fell at step"),
+        "{}",
+        snap.status.text
+    );
+    // Playing a fallen walker does nothing; a reset with no perturbation walks again.
+    s.apply(Command::Play);
+    assert!(!s.snapshot().playing);
+    s.apply(Command::SetPerturbation { dx: [0.0; 4] });
+    s.apply(Command::Reset);
+    s.apply(Command::Play);
+    for _ in 0..120 {
+        s.advance(1.0 / 60.0);
+    }
+    let snap = s.snapshot();
+    assert!(!snap.fallen && snap.step_index >= 2, "{:?}", snap.status);
+}
+
+#[test]
+fn session_steps_impacts_and_footprints_follow_the_gait() {
+    let mut s = Session::new(SessionConfig {
+        playing: false,
+        ..Default::default()
+    });
+    let te = s.gait().unwrap().period_s;
+    let x0 = s.snapshot().state;
+    for k in 1..=3 {
+        s.apply(Command::StepOnce);
+        let snap = s.snapshot();
+        assert_eq!(snap.step_index, k);
+        // Just after the k-th impact, on the cycle: back at x*(0+) (to integration accuracy).
+        assert!((snap.t_s - k as f64 * te).abs() < 0.06, "t = {}", snap.t_s);
+        let after = snap.history.iter().rev().find(|h| h.after_impact).unwrap();
+        assert!((after.t_s - k as f64 * te).abs() < 1e-8);
+        for i in 0..4 {
+            assert!((after.x[i] - x0[i]).abs() < 1e-7, "component {i}");
+        }
+        // Footprints: one step length apart along the slope, on the slope line.
+        let f = &snap.footprints;
+        let (a, b) = (f[f.len() - 2], f[f.len() - 1]);
+        let step_len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        let expected = 2.0 * (0.5 * (x0[0] - x0[2])).sin(); // 2 l sin(half inter-leg angle), l = 1
+        assert!(
+            (step_len - expected).abs() < 1e-7,
+            "{step_len} vs {expected}"
+        );
+        let slope = -(b[1] - a[1]) / (b[0] - a[0]);
+        assert!((slope - 0.05f64.tan()).abs() < 1e-7);
+    }
+}
