@@ -165,8 +165,8 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
         assert!((snap.t_s - k as f64 * te).abs() < 0.06, "t = {}", snap.t_s);
         let after = snap.history.iter().rev().find(|h| h.after_impact).unwrap();
         assert!((after.t_s - k as f64 * te).abs() < 1e-8);
-        for i in 0..4 {
-            assert!((after.x[i] - x0[i]).abs() < 1e-7, "component {i}");
+        for (i, (a, b)) in after.x.iter().zip(x0).enumerate() {
+            assert!((a - b).abs() < 1e-7, "component {i}");
         }
         // Footprints: one step length apart along the slope, on the slope line.
         let f = &snap.footprints;
