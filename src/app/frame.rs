@@ -124,52 +124,77 @@ impl OffscreenApp {
     }
 
     /// Renders one frame (UI at 1 px per point) and returns its RGBA pixels and the layout.
+    /// The UI runs twice (egui settles its layout in the second pass), so the image depends
+    /// only on the snapshot, the model and the time.
     pub fn render(
         &mut self,
         model: &mut UiModel,
         snap: &Snapshot,
         time_s: f64,
     ) -> anyhow::Result<(Vec<u8>, Layout)> {
+        let mut textures = egui::TexturesDelta::default();
+        let first = self.compose(model, snap, time_s);
+        textures.append(first.textures_delta);
+        let mut frame = self.compose(model, snap, time_s);
+        textures.append(std::mem::take(&mut frame.textures_delta));
+        frame.textures_delta = textures;
+        let rgba = self.render_composed(&frame)?;
+        Ok((rgba, frame.layout))
+    }
+
+    /// The CPU half of a frame: UI, tessellation and scene (kept for [`Self::render_composed`]).
+    pub fn compose(&mut self, model: &mut UiModel, snap: &Snapshot, time_s: f64) -> ComposedFrame {
         let size = self.target.size();
         // Offscreen frames are a function of the snapshot: no wall-clock numbers.
         model.show_timings = false;
-        // egui lays text out in its first pass; a second pass with the same input settles it.
-        let mut textures = egui::TexturesDelta::default();
-        let mut frame = None;
-        for _ in 0..2 {
-            let f = compose(
-                &self.ctx,
-                quiet_input(size, 1.0, time_s),
-                model,
-                Some(snap),
-                size,
-                1.0,
-                &mut self.draw,
-            );
-            textures.append(f.textures_delta.clone());
-            frame = Some(f);
-        }
-        let frame = frame.expect("two passes ran");
-        let scope = self
-            .gpu
-            .device
-            .push_error_scope(wgpu::ErrorFilter::Validation);
+        compose(
+            &self.ctx,
+            quiet_input(size, 1.0, time_s),
+            model,
+            Some(snap),
+            size,
+            1.0,
+            &mut self.draw,
+        )
+    }
+
+    /// The GPU half: renders the last composed scene and `frame`'s egui output, reads it back.
+    pub fn render_composed(&mut self, frame: &ComposedFrame) -> anyhow::Result<Vec<u8>> {
+        self.render_parts(Some(frame), true)
+    }
+
+    /// The GPU half in parts (for the benchmarks' breakdown): the scene, egui if given, and
+    /// the read-back if asked (else only a wait for the GPU). Returns the pixels read back.
+    pub fn render_parts(
+        &mut self,
+        frame: Option<&ComposedFrame>,
+        read_back: bool,
+    ) -> anyhow::Result<Vec<u8>> {
+        let size = self.target.size();
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         self.renderer.render(
             &self.gpu,
             self.target.view(),
             size,
             &self.draw,
-            Some(EguiFrame {
+            frame.map(|frame| EguiFrame {
                 primitives: &frame.primitives,
-                textures_delta: &textures,
+                textures_delta: &frame.textures_delta,
                 pixels_per_point: 1.0,
             }),
         );
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("GPU validation error: {e}");
         }
-        let rgba = self.target.read_rgba(&self.gpu)?;
-        Ok((rgba, frame.layout))
+        if read_back {
+            Ok(self.target.read_rgba(&self.gpu)?)
+        } else {
+            self.gpu
+                .device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| anyhow::anyhow!("GPU wait failed: {e}"))?;
+            Ok(Vec::new())
+        }
     }
 }
 

@@ -98,7 +98,11 @@ pub fn draw_ui(
     let ppp = ctx.pixels_per_point();
     keyboard(&ctx, model, &mut actions);
 
+    // The panels are not filled by egui: the renderer's clear colour is their background (a
+    // full-height egui fill costs more than the whole scene on a software rasterizer).
+    let panel_frame = egui::Frame::side_top_panel(ui.style()).fill(Color32::TRANSPARENT);
     egui::Panel::bottom("status")
+        .frame(panel_frame)
         .exact_size(STATUS_BAR_PT)
         .show(ui, |ui| {
             ui.horizontal_centered(|ui| {
@@ -112,6 +116,7 @@ pub fn draw_ui(
         });
 
     egui::Panel::left("controls")
+        .frame(panel_frame)
         .exact_size(SIDE_PANEL_PT)
         .resizable(false)
         .show(ui, |ui| {

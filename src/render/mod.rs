@@ -342,7 +342,14 @@ impl Renderer {
             shapes: shapes::ShapePass::new(device, format, &uniforms.layout),
             lines: lines::LinePass::new(device, format, &uniforms.layout),
             planes: planes::PlanePass::new(device, format, &uniforms.layout),
-            egui: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE),
+            egui: egui_wgpu::Renderer::new(
+                device,
+                format,
+                egui_wgpu::RendererOptions {
+                    dithering: false,
+                    ..Default::default()
+                },
+            ),
             uniforms,
             format,
         }

@@ -1,0 +1,69 @@
+//! Benchmarks of the app's frame on this machine's adapter (lavapipe on the CI machines).
+//!
+//! - `frame/compose_1280x720`: the CPU half — egui UI pass, tessellation and the scene build.
+//! - `frame/gpu_1280x720`: the GPU half — upload, the shapes/lines/planes/egui passes and the
+//!   read-back of 1280×720 RGBA.
+//! - `frame/gpu_no_readback_1280x720`, `frame/gpu_scene_only_1280x720`: the breakdown — the
+//!   same without the read-back, and the scene passes alone (no egui, no read-back).
+//! - `frame/full_1280x720`: both, i.e. one offscreen frame in steady state.
+//! - `scene/build`: the scene alone (snapshot → draw list).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
+use orbitscope::live::SessionConfig;
+use orbitscope::render::draw::DrawList;
+use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
+
+fn benches(c: &mut Criterion) {
+    let snap = snapshot_at(SessionConfig::default(), 1.0).expect("snapshot");
+    let mut app = match OffscreenApp::new([1280, 720]) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("no adapter, render benchmarks skipped: {e:#}");
+            return;
+        }
+    };
+    eprintln!("adapter: {}", app.gpu.adapter_summary());
+    let mut model = UiModel::new(Default::default(), snap.params.slope_rad, 1.0);
+    app.render(&mut model, &snap, 1.0).expect("first frame");
+    let (v, t, l, p) = app.draw_list().counts();
+    eprintln!("scene: {v} viewports, {t} triangles, {l} line segments, {p} planes");
+
+    let mut g = c.benchmark_group("frame");
+    g.sample_size(30);
+    g.bench_function("compose_1280x720", |b| {
+        b.iter(|| black_box(app.compose(&mut model, &snap, 1.0)))
+    });
+    let frame = app.compose(&mut model, &snap, 1.0);
+    g.bench_function("gpu_1280x720", |b| {
+        b.iter(|| black_box(app.render_composed(&frame).expect("render")))
+    });
+    g.bench_function("gpu_no_readback_1280x720", |b| {
+        b.iter(|| black_box(app.render_parts(Some(&frame), false).expect("render")))
+    });
+    g.bench_function("gpu_scene_only_1280x720", |b| {
+        b.iter(|| black_box(app.render_parts(None, false).expect("render")))
+    });
+    g.bench_function("full_1280x720", |b| {
+        b.iter(|| {
+            let f = app.compose(&mut model, &snap, 1.0);
+            black_box(app.render_composed(&f).expect("render"))
+        })
+    });
+    g.finish();
+
+    let layout = Layout::new(1280, 720, 1.0);
+    let opts = SceneOptions::default();
+    let mut draw = DrawList::default();
+    c.bench_function("scene/build", |b| {
+        b.iter(|| {
+            build_scene(black_box(&snap), &opts, &layout, &mut draw);
+            black_box(draw.viewports.len())
+        })
+    });
+}
+
+criterion_group!(render, benches);
+criterion_main!(render);
