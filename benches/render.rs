@@ -7,16 +7,47 @@
 //!   same without the read-back, and the scene passes alone (no egui, no read-back).
 //! - `frame/full_1280x720`: both, i.e. one offscreen frame in steady state.
 //! - `scene/build`: the scene alone (snapshot → draw list).
+//! - `worker/slope_to_gait`: latency from sending a slope change to the worker until the
+//!   snapshot with the re-solved gait (warm start, 0.1° away) is in the UI's hands.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
-use orbitscope::live::SessionConfig;
+use orbitscope::live::{Command, SessionConfig, WorkerHandle};
 use orbitscope::render::draw::DrawList;
 use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
 
+fn worker_latency(c: &mut Criterion) {
+    let config = SessionConfig {
+        playing: false,
+        ..Default::default()
+    };
+    let worker = WorkerHandle::spawn(config, std::sync::Arc::new(|| {})).expect("worker");
+    let wait = std::time::Duration::from_secs(10);
+    worker
+        .wait_for(wait, |s| s.gait.is_some())
+        .expect("alive")
+        .expect("first gait");
+    let mut k = 0u64;
+    c.bench_function("worker/slope_to_gait", |b| {
+        b.iter(|| {
+            k += 1;
+            let slope_rad = if k % 2 == 0 { 2.9f64 } else { 3.0 }.to_radians();
+            worker.send(Command::SetSlope { slope_rad }).expect("sent");
+            let s = worker
+                .wait_for(wait, |s| {
+                    s.gait.as_ref().is_some_and(|g| g.slope_rad == slope_rad)
+                })
+                .expect("alive")
+                .expect("new gait");
+            black_box(s.seq)
+        })
+    });
+}
+
 fn benches(c: &mut Criterion) {
+    worker_latency(c);
     let snap = snapshot_at(SessionConfig::default(), 1.0).expect("snapshot");
     let mut app = match OffscreenApp::new([1280, 720]) {
         Ok(a) => a,

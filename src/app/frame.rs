@@ -171,7 +171,10 @@ impl OffscreenApp {
         read_back: bool,
     ) -> anyhow::Result<Vec<u8>> {
         let size = self.target.size();
-        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let scope = self
+            .gpu
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
         self.renderer.render(
             &self.gpu,
             self.target.view(),

@@ -9,6 +9,6 @@ mod session;
 mod snapshot;
 pub mod worker;
 
-pub use session::{Command, Session, SessionConfig};
+pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{GaitView, Sample, Scenario, Snapshot, Status, StatusLevel, WalkerPose};
 pub use worker::{Waker, WorkerError, WorkerHandle};
