@@ -33,7 +33,7 @@ fn worker_latency(c: &mut Criterion) {
     c.bench_function("worker/slope_to_gait", |b| {
         b.iter(|| {
             k += 1;
-            let slope_rad = if k % 2 == 0 { 2.9f64 } else { 3.0 }.to_radians();
+            let slope_rad = if k.is_multiple_of(2) { 2.9f64 } else { 3.0 }.to_radians();
             worker.send(Command::SetSlope { slope_rad }).expect("sent");
             let s = worker
                 .wait_for(wait, |s| {
