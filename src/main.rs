@@ -10,6 +10,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
+use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
 use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
@@ -36,6 +37,10 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+        /// Add the virtual holonomic constraint, the hybrid transverse linearization (A0, L,
+        /// Φ⊥(Te), the comparison with the lecture's A0) and the moving Poincaré sections.
+        #[arg(long)]
+        transverse: bool,
     },
     /// Walk from the gait (or a perturbed start) and report every step.
     Simulate {
@@ -274,15 +279,92 @@ fn print_report(r: &CompassReport) {
     }
 }
 
-fn analyze(walker: &WalkerArgs, json: bool) -> Result<()> {
+fn analyze(walker: &WalkerArgs, json: bool, transverse: bool) -> Result<()> {
     let params = walker.params()?;
     let report = analyze_compass(&params)?;
+    let extra = if transverse {
+        let gait = find_gait_cold(&params, &GaitOptions::default())?;
+        Some(analyze_transverse(&gait).context("transverse analysis failed")?)
+    } else {
+        None
+    };
     if json {
-        println!("{}", serde_json::to_string(&report)?);
+        let mut v = serde_json::to_value(&report)?;
+        if let (Some(t), Some(obj)) = (&extra, v.as_object_mut()) {
+            obj.insert("vhc".into(), serde_json::to_value(&t.vhc)?);
+            obj.insert("transverse".into(), serde_json::to_value(&t.transverse)?);
+            obj.insert("sections".into(), serde_json::to_value(&t.sections)?);
+        }
+        println!("{}", serde_json::to_string(&v)?);
     } else {
         print_report(&report);
+        if let Some(t) = &extra {
+            print_transverse(t);
+        }
     }
     Ok(())
+}
+
+fn print_matrix(name: &str, m: &[[f64; 3]; 3]) {
+    for (i, row) in m.iter().enumerate() {
+        let label = if i == 0 { name } else { "" };
+        println!(
+            "  {label:<22}[{:+.9} {:+.9} {:+.9}]",
+            row[0], row[1], row[2]
+        );
+    }
+}
+
+fn print_eigs(name: &str, v: &[[f64; 2]]) {
+    let parts: Vec<String> = v
+        .iter()
+        .map(|c| format!("{:+.9}{:+.9}i (|.| = {:.9})", c[0], c[1], c[0].hypot(c[1])))
+        .collect();
+    println!("  {name:<22}{}", parts.join(", "));
+}
+
+fn print_transverse(t: &orbitscope::analysis::transverse_report::TransverseReport) {
+    let tr = &t.transverse;
+    println!("Virtual holonomic constraint and hybrid transverse linearization");
+    println!("  constraint            {}", t.vhc.generator);
+    println!(
+        "  annihilator B⊥        [{}, {}]  (of the hip-torque input)",
+        t.vhc.annihilator[0], t.vhc.annihilator[1]
+    );
+    println!("  |phi' − dq2/dq1|      {:.2e}", t.vhc.phi_prime_mismatch);
+    println!("  max |I| on the cycle  {:.2e}", tr.max_integral_on_cycle);
+    println!("  x_perp                [I, y, dy], y = q2 − phi(q1)");
+    print_matrix("A0 = L Phi_perp(Te)", &tr.a0);
+    print_matrix("L", &tr.jump);
+    print_matrix("Phi_perp(Te)", &tr.arc_transition);
+    println!(
+        "  Phi_perp two routes   {:.2e} (integrating A(tau) vs projected variational equations)",
+        tr.arc_transition_route_difference
+    );
+    print_eigs("eig(A0)", &tr.eigenvalues);
+    println!("  vs Poincare map       {:.2e}", tr.eigenvalues_vs_poincare);
+    let c = &tr.lecture_a0_comparison;
+    print_matrix("lecture A0", &c.lecture_a0);
+    print_eigs("eig(lecture A0)", &c.lecture_eigenvalues);
+    print_eigs("eig(A0), no proj.", &c.without_projection_eigenvalues);
+    println!(
+        "  trace lecture / ours  {:+.6} / {:+.6}",
+        c.trace[0], c.trace[1]
+    );
+    println!(
+        "  det lecture / ours    {:+.6} / {:+.6}",
+        c.determinant[0], c.determinant[1]
+    );
+    println!("  comparison            {}", c.explanation);
+    println!("Moving Poincare sections (eigenvalues of the linearized return map)");
+    for s in &t.sections {
+        println!(
+            "  {:<22}{} phases, max |eig − multipliers| = {:.2e}",
+            s.family,
+            s.tau_s.len(),
+            s.max_difference
+        );
+    }
 }
 
 fn simulate(
@@ -420,7 +502,8 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Compass,
             walker,
             json,
-        }) => analyze(&walker, json),
+            transverse,
+        }) => analyze(&walker, json, transverse),
         Some(Command::Simulate {
             system: System::Compass,
             walker,

@@ -1,4 +1,7 @@
 //! Analysis of hybrid cycles: return maps, Newton shooting, multipliers.
 
+pub mod chebyshev;
 pub mod compass_gait;
 pub mod compass_report;
+pub mod transverse;
+pub mod transverse_report;

@@ -52,6 +52,10 @@ pub const HEEL_STRIKE: usize = 0;
 /// Index of the fall guard.
 pub const FALL: usize = 1;
 
+/// Input matrix B of a hip torque (acting on the swing leg, reacting on the stance leg) in the
+/// coordinates (q1, q2): generalized forces B u.
+pub const HIP_TORQUE_INPUT: [f64; 2] = [-1.0, 1.0];
+
 /// Physical parameters of the compass biped.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CompassParams {
@@ -310,6 +314,21 @@ impl CompassBiped {
         let kinetic = self.kinetic_energy_j(x);
         let potential = c.p4 * (x[0].cos() - 1.0) + c.p5 * (1.0 - x[2].cos());
         kinetic + potential
+    }
+
+    /// The terms of `M(q) q̈ + C(q, q̇) q̇ + G(q) = B u` (u = 0 for the passive walker):
+    /// returns (C(q, q̇) q̇, G(q)). With a hip torque u acting on the swing leg against the
+    /// stance leg, B = [`HIP_TORQUE_INPUT`].
+    pub fn coriolis_and_gravity(
+        &self,
+        q: Vector2<f64>,
+        dq: Vector2<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let c = &self.coeffs;
+        let s12 = (q[0] - q[1]).sin();
+        let cdq = Vector2::new(-c.p2 * s12 * dq[1] * dq[1], c.p2 * s12 * dq[0] * dq[0]);
+        let g = Vector2::new(-c.p4 * q[0].sin(), c.p5 * q[1].sin());
+        (cdq, g)
     }
 
     /// The F2(q⁻) matrix of the impact map: q̇⁺ = F2 q̇⁻.

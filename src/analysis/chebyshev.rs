@@ -1,0 +1,153 @@
+//! Chebyshev series on an interval: fit at Chebyshev nodes, evaluation (Clenshaw), derivative
+//! and antiderivative series. Used to represent functions of the generator θ along a cycle
+//! (the recovered constraint φ(θ), the reduced-dynamics coefficients) with derivatives that are
+//! consistent to round-off. Evaluation does not allocate.
+
+/// A Chebyshev series `Σ c_j T_j(u)`, `u = (2x − lo − hi)/(hi − lo)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chebyshev {
+    lo: f64,
+    hi: f64,
+    coeffs: Vec<f64>,
+}
+
+impl Chebyshev {
+    /// Interpolates `f` at `n` Chebyshev points of the first kind on [lo, hi].
+    pub fn fit(lo: f64, hi: f64, n: usize, mut f: impl FnMut(f64) -> f64) -> Self {
+        let n = n.max(1);
+        let nodes = Self::nodes(lo, hi, n);
+        let values: Vec<f64> = nodes.iter().map(|&x| f(x)).collect();
+        Self::from_values(lo, hi, &values)
+    }
+
+    /// The `n` Chebyshev points of the first kind on [lo, hi] (the order [`Self::from_values`]
+    /// expects).
+    pub fn nodes(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                let u = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos();
+                0.5 * (lo + hi) + 0.5 * (hi - lo) * u
+            })
+            .collect()
+    }
+
+    /// The interpolant of `values` given at [`Self::nodes`].
+    pub fn from_values(lo: f64, hi: f64, values: &[f64]) -> Self {
+        let n = values.len();
+        let mut coeffs = vec![0.0; n];
+        for (j, c) in coeffs.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (k, v) in values.iter().enumerate() {
+                s += v * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5) / n as f64).cos();
+            }
+            *c = 2.0 * s / n as f64;
+        }
+        if let Some(c0) = coeffs.first_mut() {
+            *c0 *= 0.5;
+        }
+        Self { lo, hi, coeffs }
+    }
+
+    /// The interval.
+    pub fn domain(&self) -> (f64, f64) {
+        (self.lo, self.hi)
+    }
+
+    /// Coefficients c_j.
+    pub fn coeffs(&self) -> &[f64] {
+        &self.coeffs
+    }
+
+    /// Value at x (Clenshaw's recurrence; x may lie slightly outside the interval).
+    pub fn eval(&self, x: f64) -> f64 {
+        let u = (2.0 * x - self.lo - self.hi) / (self.hi - self.lo);
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for &c in self.coeffs.iter().skip(1).rev() {
+            let b0 = 2.0 * u * b1 - b2 + c;
+            b2 = b1;
+            b1 = b0;
+        }
+        u * b1 - b2 + self.coeffs.first().copied().unwrap_or(0.0)
+    }
+
+    /// The series of the derivative d/dx.
+    pub fn derivative(&self) -> Self {
+        let n = self.coeffs.len();
+        if n <= 1 {
+            return Self {
+                lo: self.lo,
+                hi: self.hi,
+                coeffs: vec![0.0],
+            };
+        }
+        let mut d = vec![0.0; n];
+        // c'_{j−1} = c'_{j+1} + 2 j c_j
+        for j in (1..n).rev() {
+            d[j - 1] = d.get(j + 1).copied().unwrap_or(0.0) + 2.0 * j as f64 * self.coeffs[j];
+        }
+        d[0] *= 0.5;
+        d.truncate(n - 1);
+        let scale = 2.0 / (self.hi - self.lo);
+        for c in &mut d {
+            *c *= scale;
+        }
+        Self {
+            lo: self.lo,
+            hi: self.hi,
+            coeffs: d,
+        }
+    }
+
+    /// The series of an antiderivative, zero at x = lo.
+    pub fn integral(&self) -> Self {
+        let n = self.coeffs.len();
+        let half = 0.5 * (self.hi - self.lo);
+        let mut a = vec![0.0; n + 1];
+        let c = |j: usize| self.coeffs.get(j).copied().unwrap_or(0.0);
+        // ∫T0 = T1, ∫T1 = T2/4 (+const), ∫Tj = T_{j+1}/(2(j+1)) − T_{j−1}/(2(j−1)).
+        for (j, aj) in a.iter_mut().enumerate().skip(1) {
+            let cm = if j == 1 { 2.0 * c(0) } else { c(j - 1) };
+            *aj = half * (cm - c(j + 1)) / (2.0 * j as f64);
+        }
+        let mut out = Self {
+            lo: self.lo,
+            hi: self.hi,
+            coeffs: a,
+        };
+        let at_lo = out.eval(self.lo);
+        out.coeffs[0] -= at_lo;
+        out
+    }
+
+    /// Largest magnitude of the last `k` coefficients (a size of the truncation error).
+    pub fn tail(&self, k: usize) -> f64 {
+        self.coeffs
+            .iter()
+            .rev()
+            .take(k)
+            .fold(0.0, |m, c| m.max(c.abs()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_derivative_and_integral_of_a_smooth_function() {
+        let f = Chebyshev::fit(-0.4, 0.3, 24, |x| (2.0 * x).sin() + x * x * x);
+        let d = f.derivative();
+        let dd = d.derivative();
+        let i = f.integral();
+        for k in 0..=50 {
+            let x = -0.4 + 0.7 * k as f64 / 50.0;
+            assert!((f.eval(x) - ((2.0 * x).sin() + x.powi(3))).abs() < 1e-14);
+            let err = (d.eval(x) - (2.0 * (2.0 * x).cos() + 3.0 * x * x)).abs();
+            // Differentiating an interpolant loses about n² ulps near the ends.
+            assert!(err < 1e-11, "x = {x}: derivative error {err:e}");
+            assert!((dd.eval(x) - (-4.0 * (2.0 * x).sin() + 6.0 * x)).abs() < 1e-8);
+            let exact = |x: f64| -0.5 * (2.0 * x).cos() + x.powi(4) / 4.0;
+            assert!((i.eval(x) - (exact(x) - exact(-0.4))).abs() < 1e-14);
+        }
+    }
+}
