@@ -4,6 +4,10 @@
 //!   plain state; steps per second = 1 / time.
 //! - `walk_step_variational/tol_1e-12`: the same with the variational equations and saltation.
 //! - `gait_cold/lecture_slope`: Newton from the cold guess + exact Jacobian + multipliers.
+//! - `transverse/vhc_from_gait`: the constraint q2 = φ(q1) and the reduced-dynamics series
+//!   recovered from the gait (θ-parametrized integration, 128-point Chebyshev fits).
+//! - `transverse/linearization_1000`: A(τ), B(τ) on 1000 points, Φ⊥(Te) by integrating A, the
+//!   jump L and A0 (plus the variational cross-check step).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -11,6 +15,7 @@ use std::hint::black_box;
 use orbitscope::analysis::compass_gait::{
     GaitOptions, find_gait_cold, walk_step, walk_step_variational,
 };
+use orbitscope::analysis::transverse::{CycleVhc, transverse_linearization};
 use orbitscope::dynamics::{HybridSim, SimOptions};
 use orbitscope::models::compass::{CompassBiped, CompassParams};
 
@@ -40,6 +45,13 @@ fn benches(c: &mut Criterion) {
     });
     c.bench_function("gait_cold/lecture_slope", |b| {
         b.iter(|| find_gait_cold(black_box(&params), &opts12))
+    });
+    c.bench_function("transverse/vhc_from_gait", |b| {
+        b.iter(|| CycleVhc::from_gait(&model, black_box(&gait)).expect("vhc"))
+    });
+    let vhc = CycleVhc::from_gait(&model, &gait).expect("vhc");
+    c.bench_function("transverse/linearization_1000", |b| {
+        b.iter(|| transverse_linearization(&model, black_box(&gait), &vhc, 1000).expect("A0"))
     });
 }
 
