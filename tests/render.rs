@@ -43,6 +43,12 @@ impl Image {
     }
 }
 
+/// The θ̇ at the vertical middle of a 2-D viewport.
+fn red_mid(v: &ViewportDraw) -> f32 {
+    let inv = v.view_proj.inverse();
+    (inv * glam::Vec4::new(0.0, 0.0, 0.0, 1.0)).y
+}
+
 fn u8s(c: Rgba) -> [u8; 3] {
     [
         (c[0] * 255.0).round() as u8,
@@ -152,6 +158,22 @@ fn phase_portrait_draws_the_cycle_and_the_live_state() {
             assert!(hit, "no curve pixel near ({px}, {py}) for ({q}, {dq})");
         }
     }
+    // The reduced-dynamics plane: the level set I = 0 (the cycle's arc) and the live state,
+    // with γ+ at θ = θ*(0+).
+    let red = &views[4];
+    let arc = img.count(&red.rect, u8s(palette::CYCLE_Q1), 2)
+        + img.count(&red.rect, u8s(palette::LIVE), 2);
+    assert!(
+        arc > 150,
+        "reduced plane: {arc} px of the cycle's level set"
+    );
+    let r = g.reduced.as_ref().expect("constraint recovered");
+    let (px, py) = project_to_px(red, Vec3::new(r.theta_plus as f32, red_mid(red), 0.0)).unwrap();
+    assert_eq!(
+        img.px(px, py),
+        u8s(palette::NORMAL),
+        "γ+ line at ({px}, {py})"
+    );
     // The current-state marker.
     let s = snap.state;
     let (px, py) = project_to_px(phase, Vec3::new(s[0] as f32, s[1] as f32, 0.0)).unwrap();

@@ -58,9 +58,11 @@ impl Chebyshev {
         &self.coeffs
     }
 
-    /// Value at x (Clenshaw's recurrence; x may lie slightly outside the interval).
+    /// Value at x (Clenshaw's recurrence). Outside the interval the series is evaluated at the
+    /// nearer end: a high-degree series grows like e^{n·acosh|u|} there, so extrapolating it
+    /// would be meaningless.
     pub fn eval(&self, x: f64) -> f64 {
-        let u = (2.0 * x - self.lo - self.hi) / (self.hi - self.lo);
+        let u = ((2.0 * x - self.lo - self.hi) / (self.hi - self.lo)).clamp(-1.0, 1.0);
         let (mut b1, mut b2) = (0.0, 0.0);
         for &c in self.coeffs.iter().skip(1).rev() {
             let b0 = 2.0 * u * b1 - b2 + c;

@@ -68,6 +68,8 @@ pub enum TransverseError {
 }
 
 /// A virtual holonomic constraint q2 = φ(q1) recovered from a cycle, with the reduced dynamics.
+/// Its series are defined for θ between θ*(Te−) and θ*(0+); outside, they take the value at the
+/// nearer end.
 #[derive(Clone, Debug)]
 pub struct CycleVhc {
     model: CompassBiped,

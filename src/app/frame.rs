@@ -54,6 +54,7 @@ pub fn compose(
                 layout.phase,
                 layout.section3d,
                 layout.multipliers,
+                layout.reduced,
             ] {
                 draw.viewports.push(ViewportDraw::new(
                     r,

@@ -409,9 +409,13 @@ fn view_overlays(
             STATE_LABELS[a[0]], STATE_LABELS[a[1]], STATE_LABELS[a[2]]
         ),
     );
+    title(&layout.multipliers, "multipliers".to_string());
+    let integral = snap
+        .and_then(|s| s.integral)
+        .map_or(String::new(), |i| format!(", I = {i:+.4}"));
     title(
-        &layout.multipliers,
-        "multipliers and the unit circle".to_string(),
+        &layout.reduced,
+        format!("reduced dynamics: I level sets, γ±{integral}"),
     );
 
     // Orbit camera: drag to rotate, scroll to zoom.

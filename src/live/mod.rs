@@ -10,5 +10,7 @@ mod snapshot;
 pub mod worker;
 
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
-pub use snapshot::{GaitView, Sample, Scenario, Snapshot, Status, StatusLevel, WalkerPose};
+pub use snapshot::{
+    GaitView, ReducedView, Sample, Scenario, Snapshot, Status, StatusLevel, WalkerPose,
+};
 pub use worker::{Waker, WorkerError, WorkerHandle};

@@ -6,10 +6,11 @@ use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 
-use super::snapshot::{GaitView, Sample, Scenario, Snapshot, Status, WalkerPose};
+use super::snapshot::{GaitView, ReducedView, Sample, Scenario, Snapshot, Status, WalkerPose};
 use crate::analysis::compass_gait::{
     Gait, GaitError, GaitOptions, find_gait, find_gait_cold, section_coords,
 };
+use crate::analysis::transverse::CycleVhc;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::models::compass::{CompassBiped, CompassParams, CompassState};
 
@@ -97,6 +98,7 @@ pub struct Session {
     model: Option<CompassBiped>,
     gait: Option<Arc<GaitView>>,
     last_gait: Option<Gait>,
+    vhc: Option<CycleVhc>,
     gait_opts: GaitOptions,
     sim_opts: SimOptions,
     t_s: f64,
@@ -123,6 +125,7 @@ impl Session {
             model: None,
             gait: None,
             last_gait: None,
+            vhc: None,
             gait_opts: GaitOptions::default(),
             sim_opts: SimOptions::with_tol(1e-10),
             t_s: 0.0,
@@ -328,7 +331,9 @@ impl Session {
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
         match solved {
             Ok(g) => {
-                let view = gait_view(self.model.as_ref().expect("set above"), &g, solve_ms);
+                let model = self.model.as_ref().expect("set above");
+                self.vhc = CycleVhc::from_gait(model, &g).ok();
+                let view = gait_view(model, &g, solve_ms, self.vhc.as_ref());
                 self.status = Status::info(format!(
                     "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
                     slope_rad.to_degrees(),
@@ -341,6 +346,7 @@ impl Session {
             }
             Err(e) => {
                 self.gait = None;
+                self.vhc = None;
                 self.status = Status::error(format!(
                     "no gait at ψ = {:.3}°: {e}",
                     slope_rad.to_degrees()
@@ -415,6 +421,16 @@ impl Session {
             speed: self.speed,
             perturbation: self.perturbation,
             fallen: self.fallen,
+            // I about the cycle, where q1 lies on the constraint's domain.
+            integral: self.vhc.as_ref().and_then(|v| {
+                let (a, b) = (
+                    v.theta_end.min(v.theta_start),
+                    v.theta_end.max(v.theta_start),
+                );
+                (a..=b)
+                    .contains(&self.x[0])
+                    .then(|| self.x[1] * self.x[1] - v.theta_dot_sq(0, self.x[0]))
+            }),
         }
     }
 
@@ -457,7 +473,7 @@ fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
 }
 
 /// Samples the cycle and collects what the views draw.
-fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64) -> GaitView {
+fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64, vhc: Option<&CycleVhc>) -> GaitView {
     let mut cycle = Vec::with_capacity(CYCLE_SAMPLES);
     let mut cycle_field = Vec::with_capacity(CYCLE_SAMPLES);
     let mut push = |x: &CompassState| {
@@ -489,5 +505,21 @@ fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64) -> GaitView {
         newton_iterations: g.iterations,
         newton_residual: g.residual,
         solve_ms,
+        reduced: vhc.map(reduced_view),
+    }
+}
+
+fn reduced_view(v: &CycleVhc) -> ReducedView {
+    let (a, b) = (
+        v.theta_end.min(v.theta_start),
+        v.theta_end.max(v.theta_start),
+    );
+    let theta: Vec<f64> = (0..=120).map(|k| a + (b - a) * k as f64 / 120.0).collect();
+    let theta_dot_sq = theta.iter().map(|&t| v.theta_dot_sq(0, t)).collect();
+    ReducedView {
+        theta_plus: v.theta_start,
+        theta_minus: v.theta_end,
+        theta,
+        theta_dot_sq,
     }
 }

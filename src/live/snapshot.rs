@@ -131,6 +131,23 @@ pub struct GaitView {
     pub newton_residual: f64,
     /// Wall-clock time of the solve, ms.
     pub solve_ms: f64,
+    /// The reduced dynamics on the constraint q2 = φ(q1) recovered from the cycle, if it
+    /// could be recovered.
+    pub reduced: Option<ReducedView>,
+}
+
+/// The (θ, θ̇) plane of the constraint manifold Z: θ = q1, the cycle's θ̇*(θ)² and the curves
+/// γ± = Γ± ∩ Z (the lines θ = θ±).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReducedView {
+    /// θ*(0+): γ+ is the line θ = θ+.
+    pub theta_plus: f64,
+    /// θ*(Te−): γ− is the line θ = θ−.
+    pub theta_minus: f64,
+    /// A θ grid over the arc (with a margin), rad.
+    pub theta: Vec<f64>,
+    /// θ̇*(θ)² at the grid: the level set I = 0 is θ̇² = this, and I = c is θ̇² = this + c.
+    pub theta_dot_sq: Vec<f64>,
 }
 
 impl GaitView {
@@ -187,4 +204,6 @@ pub struct Snapshot {
     pub perturbation: [f64; 4],
     /// True after a fall (the walker stays down until a reset).
     pub fallen: bool,
+    /// I(q1, q̇1) of the current state about the cycle (None without a constraint).
+    pub integral: Option<f64>,
 }

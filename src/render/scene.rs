@@ -81,6 +81,8 @@ pub struct Layout {
     pub section3d: RectPx,
     /// The multipliers.
     pub multipliers: RectPx,
+    /// The (θ, θ̇) plane of the reduced dynamics with γ±.
+    pub reduced: RectPx,
 }
 
 impl Layout {
@@ -96,13 +98,20 @@ impl Layout {
         let top_h = (0.55 * sh).round();
         let right_top_h = (0.62 * sh).round();
         let gap = 4.0;
+        let mult_w = (sh - right_top_h).min(0.45 * (sw - left_w)).round();
         Self {
             full: RectPx::new(0.0, 0.0, w, h),
             mechanism: RectPx::new(sx, 0.0, left_w, top_h).inset(gap),
             phase: RectPx::new(sx, top_h, left_w, sh - top_h).inset(gap),
             section3d: RectPx::new(sx + left_w, 0.0, sw - left_w, right_top_h).inset(gap),
-            multipliers: RectPx::new(sx + left_w, right_top_h, sw - left_w, sh - right_top_h)
-                .inset(gap),
+            multipliers: RectPx::new(sx + left_w, right_top_h, mult_w, sh - right_top_h).inset(gap),
+            reduced: RectPx::new(
+                sx + left_w + mult_w,
+                right_top_h,
+                sw - left_w - mult_w,
+                sh - right_top_h,
+            )
+            .inset(gap),
         }
     }
 }
@@ -339,6 +348,115 @@ pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &
         .push(section_view(snap, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(snap, &layout.multipliers));
+    out.viewports
+        .push(reduced_view(snap, opts, &layout.reduced));
+}
+
+/// Bounds (θ0, θ1, θ̇0, θ̇1) of the reduced-dynamics plane.
+pub fn reduced_box(snap: &Snapshot) -> [f32; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut add = |t: f64, td: f64| {
+        if t.is_finite() && td.is_finite() {
+            b[0] = b[0].min(t);
+            b[1] = b[1].max(t);
+            b[2] = b[2].min(td);
+            b[3] = b[3].max(td);
+        }
+    };
+    if let Some(r) = snap.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
+        for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
+            add(*t, -y.max(0.0).sqrt());
+        }
+    }
+    for s in &snap.history {
+        add(s.x[0], s.x[1]);
+    }
+    if !b[0].is_finite() {
+        return [-1.0, 1.0, -2.0, 0.0];
+    }
+    let pad = |lo: f64, hi: f64, cap: f64| {
+        let (lo, hi) = (lo.max(-cap), hi.min(cap));
+        let m = 0.12 * (hi - lo).max(1e-3);
+        ((lo - m) as f32, (hi + m) as f32)
+    };
+    let (t0, t1) = pad(b[0], b[1], 3.0);
+    let (d0, d1) = pad(b[2], b[3], 20.0);
+    [t0, t1, d0, d1]
+}
+
+fn reduced_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, d0, d1] = reduced_box(snap);
+    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, d0, d1), Some(palette::VIEW_BG));
+    let pt = |t: f64, td: f64| Vec3::new(t as f32, td as f32, 0.0);
+    if t0 < 0.0 && t1 > 0.0 {
+        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
+    }
+    let Some(g) = &snap.gait else {
+        return v;
+    };
+    let Some(r) = &g.reduced else {
+        return v;
+    };
+    // Level sets I = c of the reduced dynamics: θ̇ = −√(θ̇*(θ)² + c) (the walker's θ̇ < 0).
+    let ymax = r.theta_dot_sq.iter().copied().fold(0.0, f64::max).max(1e-6);
+    for k in -3i32..=3 {
+        let c = 0.25 * ymax * k as f64;
+        let color = if k == 0 {
+            palette::CYCLE_Q1
+        } else {
+            palette::AXIS
+        };
+        let width = if k == 0 { 2.5 } else { 1.0 };
+        let mut prev: Option<Vec3> = None;
+        for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
+            let s = y + c;
+            let p = (s >= 0.0).then(|| pt(*t, -s.sqrt()));
+            if let (Some(a), Some(b)) = (prev, p) {
+                v.line(a, b, width, color);
+            }
+            prev = p;
+        }
+    }
+    // γ+ and γ−: the lines θ = θ±, and the cycle's jump between them.
+    v.line(
+        pt(r.theta_plus, d0 as f64),
+        pt(r.theta_plus, d1 as f64),
+        2.0,
+        palette::NORMAL,
+    );
+    v.line(
+        pt(r.theta_minus, d0 as f64),
+        pt(r.theta_minus, d1 as f64),
+        2.0,
+        palette::SWING_LEG,
+    );
+    let dash = 0.02 * (t1 - t0);
+    let (pre, post) = (&g.pre_impact, &g.fixed_point);
+    v.dashed(
+        pt(pre[0], pre[1]),
+        pt(post[0], post[1]),
+        dash,
+        1.5,
+        palette::JUMP,
+    );
+    if opts.layers.history {
+        for w in snap.history.windows(2) {
+            let (a, b) = (&w[0].x, &w[1].x);
+            if w[1].after_impact {
+                v.dashed(pt(a[0], a[1]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
+            } else {
+                v.line(pt(a[0], a[1]), pt(b[0], b[1]), 1.5, palette::LIVE);
+            }
+        }
+    }
+    let s = &snap.state;
+    v.line(pt(s[0], s[1]), pt(s[0], s[1]), 9.0, palette::CURRENT);
+    v
 }
 
 fn v2(p: [f64; 2]) -> Vec3 {
