@@ -10,6 +10,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
+use orbitscope::analysis::planner::plan_toy_cycle;
 use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
@@ -129,6 +130,8 @@ impl ScenarioArg {
 enum System {
     /// The passive compass biped.
     Compass,
+    /// The lecture's toy system θ̈ + θ = 0 on θ > 0, θ̇⁺ = θ̇⁻ sin θ̇⁻ at θ = 0.
+    Toy,
 }
 
 #[derive(Args, Debug, Clone, Default)]
@@ -504,6 +507,11 @@ fn run(cli: Cli) -> Result<()> {
             json,
             transverse,
         }) => analyze(&walker, json, transverse),
+        Some(Command::Analyze {
+            system: System::Toy,
+            json,
+            ..
+        }) => analyze_toy(json),
         Some(Command::Simulate {
             system: System::Compass,
             walker,
@@ -511,7 +519,50 @@ fn run(cli: Cli) -> Result<()> {
             perturb,
             csv,
         }) => simulate(&walker, steps, perturb.as_deref(), csv.as_ref()),
+        Some(Command::Simulate {
+            system: System::Toy,
+            ..
+        }) => bail!("simulate supports the compass biped only; try `orbitscope analyze toy`"),
     }
+}
+
+fn analyze_toy(json: bool) -> Result<()> {
+    let mut cycles = Vec::new();
+    for n in 0..=5 {
+        // A guess a quarter turn away from the answer: the planner must find it.
+        let guess = 2.0 * std::f64::consts::PI * n as f64 + 1.2;
+        cycles.push(plan_toy_cycle(n, guess).with_context(|| format!("toy cycle n = {n}"))?);
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&serde_json::json!({ "cycles": cycles }))?
+        );
+        return Ok(());
+    }
+    println!(
+        "Toy system: theta'' + theta = 0 on theta > 0; at theta = 0: dtheta+ = dtheta- sin(dtheta-)"
+    );
+    println!(
+        "  n  dtheta+ (planner)   2 pi n + pi/2       |diff|     residual   min sing. val.  P'(v*)     P''(v*)"
+    );
+    for c in &cycles {
+        println!(
+            "  {}  {:<18.12} {:<18.12} {:.1e}    {:.1e}    {:.1e}         {:.6}   {:.4}",
+            c.n,
+            c.theta_dot_plus,
+            c.analytic,
+            (c.theta_dot_plus - c.analytic).abs(),
+            c.residual,
+            c.smallest_singular_value,
+            c.multiplier,
+            c.second_derivative
+        );
+    }
+    if let Some(c) = cycles.first() {
+        println!("  stability: {}", c.verdict);
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -135,3 +135,43 @@ fn simulate_reports_steps_and_falls() {
     assert!(err.contains("cannot write CSV"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn analyze_compass_transverse_adds_vhc_transverse_and_sections() {
+    let (code, out, err) = orbitscope(&["analyze", "compass", "--transverse", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    let samples = v["vhc"]["samples"].as_array().expect("vhc samples");
+    assert!(samples.len() > 10);
+    for key in ["phi", "dphi", "ddphi", "alpha", "beta", "gamma"] {
+        assert!(samples[0].get(key).is_some(), "vhc sample lacks {key}");
+    }
+    let t = &v["transverse"];
+    assert_eq!(t["a0"].as_array().unwrap().len(), 3);
+    assert!(t["eigenvalues_vs_poincare"].as_f64().unwrap() < 1e-8);
+    assert!(
+        t["lecture_a0_comparison"]["explanation"]
+            .as_str()
+            .unwrap()
+            .len()
+            > 100
+    );
+    let sections = v["sections"].as_array().unwrap();
+    assert_eq!(sections.len(), 4);
+    for s in sections {
+        assert!(s["max_difference"].as_f64().unwrap() < 1e-8, "{s}");
+    }
+}
+
+#[test]
+fn analyze_toy_finds_the_six_cycles() {
+    let (code, out, err) = orbitscope(&["analyze", "toy", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let cycles = v["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 6);
+    for (n, c) in cycles.iter().enumerate() {
+        let exact = 2.0 * std::f64::consts::PI * n as f64 + std::f64::consts::FRAC_PI_2;
+        assert!((c["theta_dot_plus"].as_f64().unwrap() - exact).abs() < 1e-7);
+    }
+}

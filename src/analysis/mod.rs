@@ -3,5 +3,6 @@
 pub mod chebyshev;
 pub mod compass_gait;
 pub mod compass_report;
+pub mod planner;
 pub mod transverse;
 pub mod transverse_report;

@@ -3,3 +3,4 @@
 
 pub mod compass;
 pub mod test_models;
+pub mod toy;

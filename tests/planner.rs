@@ -1,0 +1,46 @@
+//! The planner on the lecture's toy system: its cycles against the analytic answer, and the
+//! second-order stability verdict against direct simulation.
+
+use orbitscope::analysis::planner::{plan_toy_cycle, simulate_toy_return};
+use orbitscope::models::toy::ToySystem;
+
+#[test]
+fn toy_cycles_are_found_at_the_analytic_velocities() {
+    for n in 0..=5 {
+        let exact = ToySystem::cycle_velocity(n);
+        // Start 0.3 rad away.
+        let c = plan_toy_cycle(n, exact + 0.3).expect("cycle");
+        assert!(
+            (c.theta_dot_plus - exact).abs() < 1e-7,
+            "n = {n}: {} vs {exact}",
+            c.theta_dot_plus
+        );
+        assert!((c.theta_dot_minus + exact).abs() < 1e-7);
+        assert!(c.residual < 1e-12);
+        // Degenerate: multiplier 1, second derivative −v*.
+        assert!((c.multiplier - 1.0).abs() < 1e-5, "{}", c.multiplier);
+        assert!(
+            (c.second_derivative + exact).abs() < 1e-3 * exact.max(1.0),
+            "{}",
+            c.second_derivative
+        );
+    }
+}
+
+#[test]
+fn toy_cycle_is_semi_stable_as_the_second_order_says() {
+    let v = ToySystem::cycle_velocity(1);
+    // From above: δ_{k+1} ≈ δ_k − (v/2) δ_k², shrinking; from below: growing.
+    let (mut up, mut down) = (v + 0.01, v - 0.01);
+    let (mut pred_up, mut pred_down) = (0.01f64, -0.01f64);
+    for _ in 0..5 {
+        up = simulate_toy_return(up);
+        down = simulate_toy_return(down);
+        pred_up -= 0.5 * v * pred_up * pred_up;
+        pred_down -= 0.5 * v * pred_down * pred_down;
+    }
+    assert!(up - v > 0.0 && up - v < 0.01, "{}", up - v);
+    assert!(down - v < -0.01, "{}", down - v);
+    assert!(((up - v) - pred_up).abs() < 1e-3 * 0.01 + 0.05 * pred_up.abs());
+    assert!(((down - v) - pred_down).abs() < 0.05 * pred_down.abs());
+}
