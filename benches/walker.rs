@@ -4,6 +4,8 @@
 //!   plain state; steps per second = 1 / time.
 //! - `walk_step_variational/tol_1e-12`: the same with the variational equations and saltation.
 //! - `gait_cold/lecture_slope`: Newton from the cold guess + exact Jacobian + multipliers.
+//! - `continuation/period1_1000_slopes`: the period-1 gait followed over 1000 slopes from 0.5°
+//!   to 4° with multipliers and bifurcation detection (one located).
 //! - `transverse/vhc_from_gait`: the constraint q2 = φ(q1) and the reduced-dynamics series
 //!   recovered from the gait (θ-parametrized integration, 128-point Chebyshev fits).
 //! - `transverse/linearization_1000`: A(τ), B(τ) on 1000 points, Φ⊥(Te) by integrating A, the
@@ -15,6 +17,7 @@ use std::hint::black_box;
 use orbitscope::analysis::compass_gait::{
     GaitOptions, find_gait_cold, walk_step, walk_step_variational,
 };
+use orbitscope::analysis::continuation::{ContinuationOptions, continue_branch, period_one};
 use orbitscope::analysis::transverse::{CycleVhc, transverse_linearization};
 use orbitscope::dynamics::{HybridSim, SimOptions};
 use orbitscope::models::compass::{CompassBiped, CompassParams};
@@ -46,6 +49,23 @@ fn benches(c: &mut Criterion) {
     c.bench_function("gait_cold/lecture_slope", |b| {
         b.iter(|| find_gait_cold(black_box(&params), &opts12))
     });
+    let slopes: Vec<f64> = (0..1000)
+        .map(|k| (0.5 + 3.5 * k as f64 / 999.0).to_radians())
+        .collect();
+    let start = period_one(&params.with_slope_rad(slopes[0]), &opts12).expect("start");
+    let mut g = c.benchmark_group("continuation");
+    g.sample_size(10);
+    g.bench_function("period1_1000_slopes", |b| {
+        b.iter(|| {
+            continue_branch(
+                &params,
+                black_box(start.clone()),
+                &slopes,
+                &ContinuationOptions::default(),
+            )
+        })
+    });
+    g.finish();
     c.bench_function("transverse/vhc_from_gait", |b| {
         b.iter(|| CycleVhc::from_gait(&model, black_box(&gait)).expect("vhc"))
     });

@@ -11,6 +11,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
 use orbitscope::analysis::planner::plan_toy_cycle;
+use orbitscope::analysis::sweep::{SweepOptions, sweep};
 use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
@@ -58,6 +59,36 @@ enum Command {
         /// Write the per-step table as CSV.
         #[arg(long)]
         csv: Option<PathBuf>,
+    },
+    /// Follow the gait over a slope range: branches with multipliers, located bifurcations
+    /// (period doubling, fold, complex pair turning real), the period-doubling cascade and the
+    /// brute-force bifurcation diagram.
+    Sweep {
+        /// Which system.
+        system: System,
+        /// Slopes, degrees: FROM:TO:N (N ≥ 2 points, FROM < TO).
+        #[arg(long, allow_hyphen_values = true)]
+        slope_deg: String,
+        #[command(flatten)]
+        body: BodyArgs,
+        /// Follow the cascade up to this period.
+        #[arg(long, default_value_t = 8)]
+        max_period: usize,
+        /// Transient steps of the brute-force walks.
+        #[arg(long, default_value_t = 150)]
+        transient: usize,
+        /// Steps recorded after the transient.
+        #[arg(long, default_value_t = 24)]
+        keep: usize,
+        /// Write the branch points and the brute-force diagram as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Plot the bifurcation diagram as PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
@@ -142,6 +173,13 @@ struct WalkerArgs {
     /// Slope ψ in radians.
     #[arg(long, allow_hyphen_values = true)]
     slope_rad: Option<f64>,
+    #[command(flatten)]
+    body: BodyArgs,
+}
+
+/// The walker's masses and lengths (everything but the slope).
+#[derive(Args, Debug, Clone, Default)]
+struct BodyArgs {
     /// Leg mass m, kg.
     #[arg(long, allow_hyphen_values = true)]
     leg_mass_kg: Option<f64>,
@@ -159,15 +197,8 @@ struct WalkerArgs {
     gravity_m_s2: Option<f64>,
 }
 
-impl WalkerArgs {
-    fn params(&self) -> Result<CompassParams> {
-        let mut p = CompassParams::default();
-        if let Some(d) = self.slope_deg {
-            p.slope_rad = d.to_radians();
-        }
-        if let Some(r) = self.slope_rad {
-            p.slope_rad = r;
-        }
+impl BodyArgs {
+    fn apply(&self, p: &mut CompassParams) {
         let set = |dst: &mut f64, v: Option<f64>| {
             if let Some(v) = v {
                 *dst = v;
@@ -178,6 +209,19 @@ impl WalkerArgs {
         set(&mut p.a_m, self.a_m);
         set(&mut p.b_m, self.b_m);
         set(&mut p.gravity_m_s2, self.gravity_m_s2);
+    }
+}
+
+impl WalkerArgs {
+    fn params(&self) -> Result<CompassParams> {
+        let mut p = CompassParams::default();
+        if let Some(d) = self.slope_deg {
+            p.slope_rad = d.to_radians();
+        }
+        if let Some(r) = self.slope_rad {
+            p.slope_rad = r;
+        }
+        self.body.apply(&mut p);
         p.validate().context("invalid walker parameters")?;
         Ok(p)
     }
@@ -523,7 +567,294 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Toy,
             ..
         }) => bail!("simulate supports the compass biped only; try `orbitscope analyze toy`"),
+        Some(Command::Sweep {
+            system: System::Compass,
+            slope_deg,
+            body,
+            max_period,
+            transient,
+            keep,
+            csv,
+            png,
+            json,
+        }) => run_sweep(
+            &slope_deg,
+            &body,
+            max_period,
+            transient,
+            keep,
+            csv.as_ref(),
+            png.as_ref(),
+            json,
+        ),
+        Some(Command::Sweep {
+            system: System::Toy,
+            ..
+        }) => bail!("sweep supports the compass biped only"),
     }
+}
+
+fn parse_range(s: &str) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let bad =
+        || anyhow::anyhow!("--slope-deg must look like FROM:TO:N (e.g. 0.5:6:111), got {s:?}");
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let a: f64 = parts[0].trim().parse().map_err(|_| bad())?;
+    let b: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
+    if !(a.is_finite() && b.is_finite()) || a >= b {
+        bail!("--slope-deg range must have FROM < TO, got {s:?}");
+    }
+    if n < 2 {
+        bail!("--slope-deg needs N ≥ 2 points, got {n}");
+    }
+    if n > 100_000 {
+        bail!("--slope-deg N = {n} is too many points (at most 100000)");
+    }
+    if a <= -45.0 || b >= 45.0 {
+        bail!("--slope-deg range must lie in (-45, 45) degrees");
+    }
+    Ok((0..n)
+        .map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).to_radians())
+        .collect())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_sweep(
+    range: &str,
+    body: &BodyArgs,
+    max_period: usize,
+    transient: usize,
+    keep: usize,
+    csv: Option<&PathBuf>,
+    png: Option<&PathBuf>,
+    json: bool,
+) -> Result<()> {
+    let slopes = parse_range(range)?;
+    let mut params = CompassParams::default();
+    body.apply(&mut params);
+    params.validate().context("invalid walker parameters")?;
+    if keep == 0 {
+        bail!("--keep must be at least 1");
+    }
+    // Fail on unwritable outputs before the work.
+    for p in [csv, png].into_iter().flatten() {
+        std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    let bar = indicatif::ProgressBar::new(slopes.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("brute force {bar:40} {pos}/{len} slopes ({eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let started = std::time::Instant::now();
+    let report = sweep(
+        &params,
+        &SweepOptions {
+            slopes_rad: slopes,
+            transient_steps: transient,
+            kept_steps: keep,
+            max_period: max_period.max(1),
+        },
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    let elapsed = started.elapsed().as_secs_f64();
+    if let Some(path) = csv {
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write {}", path.display()))?,
+        );
+        writeln!(
+            w,
+            "kind,period,slope_deg,inter_leg_rad,cycle_period_s,spectral_radius,stable"
+        )?;
+        for b in &report.branches {
+            for p in &b.points {
+                for a in &p.inter_leg_rad {
+                    writeln!(
+                        w,
+                        "branch,{},{:.9},{:.12},{:.12},{:.12},{}",
+                        b.period, p.slope_deg, a, p.cycle_period_s, p.spectral_radius, p.stable
+                    )?;
+                }
+            }
+        }
+        for (s, v) in &report.brute_force {
+            for a in v {
+                writeln!(w, "brute_force,,{s:.9},{a:.12},,,")?;
+            }
+        }
+        w.flush()?;
+    }
+    if let Some(path) = png {
+        plot_sweep(&report, path)?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&report)?);
+        return Ok(());
+    }
+    println!(
+        "Sweep of the compass gait over {} slopes ({:.1} s)",
+        report.brute_force.len(),
+        elapsed
+    );
+    for b in &report.branches {
+        let stable: Vec<&orbitscope::analysis::sweep::BranchPointReport> =
+            b.points.iter().filter(|p| p.stable).collect();
+        let range =
+            |v: &[&orbitscope::analysis::sweep::BranchPointReport]| match (v.first(), v.last()) {
+                (Some(a), Some(z)) => format!("{:.4}° … {:.4}°", a.slope_deg, z.slope_deg),
+                _ => "none".to_string(),
+            };
+        let all: Vec<&_> = b.points.iter().collect();
+        println!(
+            "  period-{} branch: {} points over {}, stable over {}{}",
+            b.period,
+            b.points.len(),
+            range(&all),
+            range(&stable),
+            b.ended.as_ref().map_or(String::new(), |e| format!("; {e}"))
+        );
+    }
+    println!("Bifurcations:");
+    for b in &report.bifurcations {
+        println!(
+            "  {} at ψ = {:.7}° ({:.9} rad) on the period-{} branch",
+            b.kind, b.slope_deg, b.slope_rad, b.period
+        );
+    }
+    for n in &report.notes {
+        println!("  note: {n}");
+    }
+    let falls = report
+        .brute_force
+        .iter()
+        .filter(|(_, v)| v.is_empty())
+        .count();
+    println!(
+        "Brute force: {} slopes, {} steps after {} transient steps each; the walker fell at {} of them",
+        report.brute_force.len(),
+        keep,
+        transient,
+        falls
+    );
+    Ok(())
+}
+
+fn plot_sweep(
+    report: &orbitscope::analysis::sweep::SweepReport,
+    path: &std::path::Path,
+) -> Result<()> {
+    use orbitscope::app::plot::{PlotSpec, Series, Style, render_plot_png};
+    let mut series = Vec::new();
+    let brute: Vec<[f64; 2]> = report
+        .brute_force
+        .iter()
+        .flat_map(|(s, v)| v.iter().map(move |a| [*s, *a]))
+        .collect();
+    let colors = [
+        [0.1, 0.35, 0.8, 1.0],
+        [0.1, 0.6, 0.25, 1.0],
+        [0.8, 0.45, 0.05, 1.0],
+        [0.6, 0.1, 0.6, 1.0],
+    ];
+    for (bi, b) in report.branches.iter().enumerate() {
+        let color = colors[bi.min(colors.len() - 1)];
+        let n = b.period;
+        for stable in [true, false] {
+            // One polyline per impact index and per run of equal stability.
+            let mut parts: Vec<Vec<[f64; 2]>> = Vec::new();
+            for k in 0..n {
+                let mut cur: Vec<[f64; 2]> = Vec::new();
+                for p in &b.points {
+                    if p.stable == stable {
+                        cur.push([p.slope_deg, p.inter_leg_rad[k]]);
+                    } else if !cur.is_empty() {
+                        parts.push(std::mem::take(&mut cur));
+                    }
+                }
+                if !cur.is_empty() {
+                    parts.push(cur);
+                }
+            }
+            series.push(Series {
+                name: format!(
+                    "period {n}, {}",
+                    if stable {
+                        "stable"
+                    } else {
+                        "unstable (dashed)"
+                    }
+                ),
+                color,
+                style: if stable {
+                    Style::Line(2.5)
+                } else {
+                    Style::Dashed(1.5)
+                },
+                parts,
+            });
+        }
+    }
+    let marks: Vec<[f64; 2]> = report
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == "period doubling")
+        .filter_map(|b| {
+            report
+                .branches
+                .iter()
+                .find(|br| br.period == b.period)
+                .and_then(|br| {
+                    br.points.iter().min_by(|x, y| {
+                        (x.slope_deg - b.slope_deg)
+                            .abs()
+                            .total_cmp(&(y.slope_deg - b.slope_deg).abs())
+                    })
+                })
+                .map(|p| [b.slope_deg, p.inter_leg_rad[0]])
+        })
+        .collect();
+    series.push(Series {
+        name: "brute force (walked)".into(),
+        color: [0.15, 0.15, 0.15, 0.55],
+        style: Style::Points(2.0),
+        parts: vec![brute],
+    });
+    series.push(Series {
+        name: "period doubling".into(),
+        color: [0.85, 0.1, 0.1, 1.0],
+        style: Style::Markers(9.0),
+        parts: vec![marks],
+    });
+    let xs: Vec<f64> = report.brute_force.iter().map(|(s, _)| *s).collect();
+    let ys: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.parts.iter().flatten().map(|p| p[1]))
+        .filter(|v| v.is_finite())
+        .collect();
+    let (x0, x1) = (
+        xs.first().copied().unwrap_or(0.0),
+        xs.last().copied().unwrap_or(1.0),
+    );
+    let (y0, y1) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    let pad = 0.05 * (y1 - y0).max(1e-3);
+    let spec = PlotSpec {
+        title: "Compass gait: bifurcation diagram in the slope".into(),
+        x_label: "slope ψ (degrees)".into(),
+        y_label: "post-impact inter-leg angle q1 − q2 (rad)".into(),
+        x_range: [x0, x1],
+        y_range: [y0 - pad, y1 + pad],
+        series,
+        raster: None,
+    };
+    render_plot_png(&spec, [1200, 760], path)
 }
 
 fn analyze_toy(json: bool) -> Result<()> {

@@ -175,3 +175,59 @@ fn analyze_toy_finds_the_six_cycles() {
         assert!((c["theta_dot_plus"].as_f64().unwrap() - exact).abs() < 1e-7);
     }
 }
+
+#[test]
+fn sweep_reports_the_cascade_and_rejects_bad_ranges() {
+    let (code, out, err) = orbitscope(&[
+        "sweep",
+        "compass",
+        "--slope-deg",
+        "4:5.1:23",
+        "--keep",
+        "4",
+        "--transient",
+        "40",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let pd: Vec<f64> = v["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "period doubling")
+        .map(|b| b["slope_deg"].as_f64().unwrap())
+        .collect();
+    assert!(pd.len() >= 2, "{pd:?}");
+    assert!((pd[0] - 4.3909).abs() < 1e-3);
+    let periods: Vec<u64> = v["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["period"].as_u64().unwrap())
+        .collect();
+    assert!(periods.starts_with(&[1, 2, 4]), "{periods:?}");
+    assert_eq!(v["brute_force"].as_array().unwrap().len(), 23);
+
+    for (range, needle) in [
+        ("5:4:10", "FROM < TO"),
+        ("1:2:0", "N ≥ 2"),
+        ("1:2", "FROM:TO:N"),
+        ("a:2:5", "FROM:TO:N"),
+        ("1:60:5", "(-45, 45)"),
+    ] {
+        let (code, _, err) = orbitscope(&["sweep", "compass", "--slope-deg", range]);
+        assert_eq!(code, 1, "{range}");
+        assert!(err.contains(needle), "{range}: {err}");
+    }
+    let (code, _, err) = orbitscope(&[
+        "sweep",
+        "compass",
+        "--slope-deg",
+        "1:2:3",
+        "--csv",
+        "/nonexistent-dir/s.csv",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("cannot write /nonexistent-dir/s.csv"), "{err}");
+}

@@ -3,6 +3,8 @@
 pub mod chebyshev;
 pub mod compass_gait;
 pub mod compass_report;
+pub mod continuation;
 pub mod planner;
+pub mod sweep;
 pub mod transverse;
 pub mod transverse_report;

@@ -5,6 +5,7 @@
 //! and draws the snapshots it gets back.
 
 pub mod frame;
+pub mod plot;
 pub mod ui;
 pub mod window;
 

@@ -1,0 +1,209 @@
+//! `orbitscope sweep`: the period-1 gait followed over a slope range, the period-doubling
+//! cascade followed by branch switching, the located bifurcations, and the brute-force
+//! bifurcation diagram, as plain data.
+
+use serde::Serialize;
+
+use super::compass_gait::{GaitError, GaitOptions};
+use super::continuation::{
+    Branch, ContinuationOptions, PeriodicOrbit, brute_force, continue_branch, period_one,
+    switch_at_period_doubling,
+};
+use crate::models::compass::CompassParams;
+
+/// Options of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepOptions {
+    /// Increasing slopes, rad.
+    pub slopes_rad: Vec<f64>,
+    /// Transient steps of the brute-force walks.
+    pub transient_steps: usize,
+    /// Steps recorded after the transient.
+    pub kept_steps: usize,
+    /// Follow the cascade up to this period.
+    pub max_period: usize,
+}
+
+/// One point of a branch.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchPointReport {
+    /// Slope, degrees.
+    pub slope_deg: f64,
+    /// Post-impact inter-leg angles of the n steps, rad.
+    pub inter_leg_rad: Vec<f64>,
+    /// Duration of the whole cycle (n steps), s.
+    pub cycle_period_s: f64,
+    /// Multipliers (re, im) of the n-fold map.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Largest modulus.
+    pub spectral_radius: f64,
+    /// ρ < 1.
+    pub stable: bool,
+}
+
+/// A branch.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchReport {
+    /// Impacts per cycle.
+    pub period: usize,
+    /// Its points.
+    pub points: Vec<BranchPointReport>,
+    /// Why it ended early.
+    pub ended: Option<String>,
+}
+
+/// A located bifurcation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BifurcationReport {
+    /// What happens.
+    pub kind: String,
+    /// Period of the branch it is on.
+    pub period: usize,
+    /// Slope, degrees.
+    pub slope_deg: f64,
+    /// Slope, rad.
+    pub slope_rad: f64,
+    /// Multipliers there.
+    pub multipliers: Vec<[f64; 2]>,
+}
+
+/// The whole sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepReport {
+    /// Branches: period 1 first, then the cascade.
+    pub branches: Vec<BranchReport>,
+    /// Bifurcations, by slope.
+    pub bifurcations: Vec<BifurcationReport>,
+    /// Brute force: (slope in degrees, inter-leg angles of the kept steps; empty = fell).
+    pub brute_force: Vec<(f64, Vec<f64>)>,
+    /// Remarks (branches not found, switches that failed).
+    pub notes: Vec<String>,
+}
+
+fn point_report(o: &PeriodicOrbit) -> BranchPointReport {
+    BranchPointReport {
+        slope_deg: o.slope_rad.to_degrees(),
+        inter_leg_rad: o.inter_leg_angles(),
+        cycle_period_s: o.step_durations_s.iter().sum(),
+        multipliers: o.multipliers.iter().map(|c| [c.re, c.im]).collect(),
+        spectral_radius: o.spectral_radius(),
+        stable: o.spectral_radius() < 1.0,
+    }
+}
+
+/// Runs the sweep; `progress` is called once per brute-force slope.
+pub fn sweep(
+    params: &CompassParams,
+    opts: &SweepOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepReport, GaitError> {
+    let copts = ContinuationOptions::default();
+    let gopts = GaitOptions::default();
+    let slopes = &opts.slopes_rad;
+    let mut notes = Vec::new();
+    // Period 1 from the first slope where it is found.
+    let mut start = None;
+    for (i, &s) in slopes.iter().enumerate() {
+        match period_one(&params.with_slope_rad(s), &gopts) {
+            Ok(o) => {
+                if i > 0 {
+                    notes.push(format!(
+                        "no period-1 gait found below ψ = {:.4}°",
+                        s.to_degrees()
+                    ));
+                }
+                start = Some((i, o));
+                break;
+            }
+            Err(e) if i + 1 == slopes.len() => return Err(e),
+            Err(_) => {}
+        }
+    }
+    let (i0, o) = start.expect("returned above when none is found");
+    let mut branches: Vec<Branch> = vec![continue_branch(params, o, &slopes[i0..], &copts)];
+    // The cascade: switch at every period doubling, follow the doubled orbit upwards in ψ.
+    let mut k = 0;
+    while k < branches.len() {
+        let pds: Vec<_> = branches[k]
+            .bifurcations
+            .iter()
+            .filter(|b| b.kind == super::continuation::BifurcationKind::PeriodDoubling)
+            .cloned()
+            .collect();
+        let n = branches[k].period;
+        for b in pds {
+            if 2 * n > opts.max_period {
+                continue;
+            }
+            match switch_at_period_doubling(params, &b, &gopts) {
+                Some(o2) => {
+                    let up = o2.slope_rad > b.slope_rad;
+                    let mut grid = vec![o2.slope_rad];
+                    if up {
+                        grid.extend(slopes.iter().copied().filter(|s| *s > o2.slope_rad));
+                    } else {
+                        grid.extend(slopes.iter().rev().copied().filter(|s| *s < o2.slope_rad));
+                    }
+                    let mut br = continue_branch(params, o2, &grid, &copts);
+                    if !up {
+                        br.points.reverse();
+                    }
+                    branches.push(br);
+                }
+                None => notes.push(format!(
+                    "no period-{} orbit found next to the period doubling at ψ = {:.6}°",
+                    2 * n,
+                    b.slope_rad.to_degrees()
+                )),
+            }
+        }
+        k += 1;
+    }
+    // Brute force from the period-1 branch (or its last point beyond its end).
+    let p1: Vec<(f64, nalgebra::Vector3<f64>)> = branches[0]
+        .points
+        .iter()
+        .map(|o| (o.slope_rad, o.points[0]))
+        .collect();
+    let start_at = |s: f64| -> Option<nalgebra::Vector3<f64>> {
+        p1.iter()
+            .min_by(|a, b| (a.0 - s).abs().total_cmp(&(b.0 - s).abs()))
+            .map(|p| p.1)
+    };
+    let brute = brute_force(
+        params,
+        slopes,
+        &start_at,
+        opts.transient_steps,
+        opts.kept_steps,
+        progress,
+    );
+    let mut bifurcations: Vec<BifurcationReport> = branches
+        .iter()
+        .flat_map(|b| b.bifurcations.iter())
+        .map(|b| BifurcationReport {
+            kind: b.kind.words().to_string(),
+            period: b.period,
+            slope_deg: b.slope_rad.to_degrees(),
+            slope_rad: b.slope_rad,
+            multipliers: b.orbit.multipliers.iter().map(|c| [c.re, c.im]).collect(),
+        })
+        .collect();
+    bifurcations.sort_by(|a, b| a.slope_rad.total_cmp(&b.slope_rad));
+    Ok(SweepReport {
+        branches: branches
+            .iter()
+            .map(|b| BranchReport {
+                period: b.period,
+                points: b.points.iter().map(point_report).collect(),
+                ended: b.ended.clone(),
+            })
+            .collect(),
+        bifurcations,
+        brute_force: brute
+            .into_iter()
+            .map(|(s, v)| (s.to_degrees(), v))
+            .collect(),
+        notes,
+    })
+}

@@ -1,0 +1,276 @@
+//! Plots as PNG files for the command line (`sweep --png`, `basin --png`), drawn by the app's
+//! renderer offscreen: the data with the line and shape passes, axes, ticks, labels and the
+//! legend with egui's text.
+
+use std::path::Path;
+
+use anyhow::{Context as _, bail};
+use egui::{Align2, Color32, FontId, Pos2, Stroke};
+use glam::Vec3;
+
+use super::frame::quiet_input;
+use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
+use crate::render::offscreen::{Offscreen, write_png};
+use crate::render::scene::ortho;
+use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Style {
+    /// Small squares of this size, px.
+    Points(f32),
+    /// A polyline of this width, px.
+    Line(f32),
+    /// A dashed polyline of this width, px.
+    Dashed(f32),
+    /// Big markers (e.g. bifurcations), px.
+    Markers(f32),
+}
+
+/// One series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// Colour.
+    pub color: Rgba,
+    /// Style.
+    pub style: Style,
+    /// Polylines (each a list of points; points styles use all of them).
+    pub parts: Vec<Vec<[f64; 2]>>,
+}
+
+/// A filled cell raster (for basins): `values[row][col]` indexes `colors`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Raster {
+    /// Cells, row 0 at the bottom (y0).
+    pub cells: Vec<Vec<usize>>,
+    /// Colour of each class.
+    pub colors: Vec<Rgba>,
+    /// Legend text of each class.
+    pub names: Vec<String>,
+}
+
+/// A plot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotSpec {
+    /// Title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// x range.
+    pub x_range: [f64; 2],
+    /// y range.
+    pub y_range: [f64; 2],
+    /// Series, drawn in order.
+    pub series: Vec<Series>,
+    /// Optional raster under the series.
+    pub raster: Option<Raster>,
+}
+
+fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    let span = (hi - lo).abs().max(1e-12);
+    let raw = span / n as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| span / s <= n as f64)
+        .unwrap_or(10.0 * mag);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * step {
+        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
+        t += step;
+    }
+    out
+}
+
+fn color32(c: Rgba) -> Color32 {
+    Color32::from_rgba_unmultiplied(
+        (c[0] * 255.0) as u8,
+        (c[1] * 255.0) as u8,
+        (c[2] * 255.0) as u8,
+        (c[3] * 255.0) as u8,
+    )
+}
+
+/// Renders the plot to a `size` PNG at `path`.
+pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::Result<()> {
+    std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let [x0, x1] = spec.x_range;
+    let [y0, y1] = spec.y_range;
+    if !(x1 > x0 && y1 > y0 && x0.is_finite() && y1.is_finite()) {
+        bail!("nothing to plot (empty or invalid ranges)");
+    }
+    let gpu = Gpu::headless()?;
+    let target = Offscreen::new(&gpu, size)?;
+    let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
+    let (w, h) = (size[0] as f32, size[1] as f32);
+    let plot = RectPx::new(90.0, 50.0, w - 90.0 - 230.0, h - 50.0 - 70.0);
+    let mut v = ViewportDraw::new(
+        plot,
+        ortho(x0 as f32, x1 as f32, y0 as f32, y1 as f32),
+        Some([1.0, 1.0, 1.0, 1.0]),
+    );
+    let p = |q: [f64; 2]| Vec3::new(q[0] as f32, q[1] as f32, 0.0);
+    if let Some(r) = &spec.raster {
+        let rows = r.cells.len();
+        for (i, row) in r.cells.iter().enumerate() {
+            let cols = row.len();
+            for (j, &c) in row.iter().enumerate() {
+                let xa = x0 + (x1 - x0) * j as f64 / cols as f64;
+                let xb = x0 + (x1 - x0) * (j + 1) as f64 / cols as f64;
+                let ya = y0 + (y1 - y0) * i as f64 / rows as f64;
+                let yb = y0 + (y1 - y0) * (i + 1) as f64 / rows as f64;
+                let col = r.colors.get(c).copied().unwrap_or([0.5, 0.5, 0.5, 1.0]);
+                v.quad(p([xa, ya]), p([xb, ya]), p([xb, yb]), p([xa, yb]), col);
+            }
+        }
+    }
+    let grid = [0.9, 0.9, 0.9, 1.0];
+    let xt = nice_ticks(x0, x1, 8);
+    let yt = nice_ticks(y0, y1, 6);
+    for &t in &xt {
+        v.line(p([t, y0]), p([t, y1]), 1.0, grid);
+    }
+    for &t in &yt {
+        v.line(p([x0, t]), p([x1, t]), 1.0, grid);
+    }
+    for s in &spec.series {
+        for part in &s.parts {
+            match s.style {
+                Style::Points(px) | Style::Markers(px) => {
+                    for q in part {
+                        v.line(p(*q), p(*q), px, s.color);
+                    }
+                }
+                Style::Line(px) => v.polyline(part.iter().map(|q| p(*q)), px, s.color),
+                Style::Dashed(px) => {
+                    let dash = 0.01 * (x1 - x0) as f32;
+                    for wdw in part.windows(2) {
+                        v.dashed(p(wdw[0]), p(wdw[1]), dash, px, s.color);
+                    }
+                }
+            }
+        }
+    }
+    let mut draw = DrawList {
+        viewports: vec![v],
+        clear: [1.0, 1.0, 1.0, 1.0],
+    };
+    draw.viewports[0].background = Some([1.0, 1.0, 1.0, 1.0]);
+
+    // Text and frame with egui.
+    let ctx = egui::Context::default();
+    let to_px = |x: f64, y: f64| {
+        Pos2::new(
+            plot.x + ((x - x0) / (x1 - x0)) as f32 * plot.w,
+            plot.y + (1.0 - ((y - y0) / (y1 - y0)) as f32) * plot.h,
+        )
+    };
+    let mut textures = egui::TexturesDelta::default();
+    let mut prims = Vec::new();
+    for _ in 0..2 {
+        let out = ctx.run_ui(quiet_input(size, 1.0, 0.0), |ui| {
+            let painter = ui.ctx().layer_painter(egui::LayerId::background());
+            let black = Color32::from_rgb(20, 20, 20);
+            let font = FontId::proportional(14.0);
+            let frame =
+                egui::Rect::from_min_size(Pos2::new(plot.x, plot.y), egui::vec2(plot.w, plot.h));
+            painter.rect_stroke(
+                frame,
+                0.0,
+                Stroke::new(1.0, black),
+                egui::StrokeKind::Outside,
+            );
+            for &t in &xt {
+                let q = to_px(t, y0);
+                painter.line_segment([q, q + egui::vec2(0.0, 5.0)], Stroke::new(1.0, black));
+                painter.text(
+                    q + egui::vec2(0.0, 7.0),
+                    Align2::CENTER_TOP,
+                    format!("{t}"),
+                    font.clone(),
+                    black,
+                );
+            }
+            for &t in &yt {
+                let q = to_px(x0, t);
+                painter.line_segment([q, q - egui::vec2(5.0, 0.0)], Stroke::new(1.0, black));
+                painter.text(
+                    q - egui::vec2(8.0, 0.0),
+                    Align2::RIGHT_CENTER,
+                    format!("{t:.3}"),
+                    font.clone(),
+                    black,
+                );
+            }
+            painter.text(
+                Pos2::new(plot.x + 0.5 * plot.w, 18.0),
+                Align2::CENTER_CENTER,
+                &spec.title,
+                FontId::proportional(18.0),
+                black,
+            );
+            painter.text(
+                Pos2::new(plot.x + 0.5 * plot.w, plot.y + plot.h + 40.0),
+                Align2::CENTER_CENTER,
+                &spec.x_label,
+                font.clone(),
+                black,
+            );
+            painter.text(
+                Pos2::new(12.0, plot.y - 22.0),
+                Align2::LEFT_CENTER,
+                &spec.y_label,
+                font.clone(),
+                black,
+            );
+            // Legend.
+            let mut y = plot.y + 10.0;
+            let lx = plot.x + plot.w + 20.0;
+            let mut entry = |name: &str, c: Color32| {
+                painter.rect_filled(
+                    egui::Rect::from_min_size(Pos2::new(lx, y - 6.0), egui::vec2(22.0, 12.0)),
+                    2.0,
+                    c,
+                );
+                painter.text(
+                    Pos2::new(lx + 30.0, y),
+                    Align2::LEFT_CENTER,
+                    name,
+                    font.clone(),
+                    black,
+                );
+                y += 22.0;
+            };
+            for s in &spec.series {
+                entry(&s.name, color32(s.color));
+            }
+            if let Some(r) = &spec.raster {
+                for (name, c) in r.names.iter().zip(&r.colors) {
+                    entry(name, color32(*c));
+                }
+            }
+        });
+        textures.append(out.textures_delta);
+        prims = ctx.tessellate(out.shapes, 1.0);
+    }
+    renderer.render(
+        &gpu,
+        target.view(),
+        size,
+        &draw,
+        Some(EguiFrame {
+            primitives: &prims,
+            textures_delta: &textures,
+            pixels_per_point: 1.0,
+        }),
+    );
+    let rgba = target.read_rgba(&gpu)?;
+    write_png(path, size, &rgba)?;
+    Ok(())
+}
