@@ -6,6 +6,8 @@
 //! - `gait_cold/lecture_slope`: Newton from the cold guess + exact Jacobian + multipliers.
 //! - `continuation/period1_1000_slopes`: the period-1 gait followed over 1000 slopes from 0.5°
 //!   to 4° with multipliers and bifurcation detection (one located).
+//! - `continuation/basin_64x64_50_steps`: a 64×64 basin on Γ+ with up to 50 steps per point
+//!   (rayon over rows).
 //! - `transverse/vhc_from_gait`: the constraint q2 = φ(q1) and the reduced-dynamics series
 //!   recovered from the gait (θ-parametrized integration, 128-point Chebyshev fits).
 //! - `transverse/linearization_1000`: A(τ), B(τ) on 1000 points, Φ⊥(Te) by integrating A, the
@@ -14,6 +16,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
+use orbitscope::analysis::basin::{BasinOptions, basin};
 use orbitscope::analysis::compass_gait::{
     GaitOptions, find_gait_cold, walk_step, walk_step_variational,
 };
@@ -64,6 +67,13 @@ fn benches(c: &mut Criterion) {
                 &ContinuationOptions::default(),
             )
         })
+    });
+    g.bench_function("basin_64x64_50_steps", |b| {
+        let opts = BasinOptions {
+            grid: 64,
+            ..BasinOptions::default()
+        };
+        b.iter(|| basin(black_box(&params), &opts).expect("basin"))
     });
     g.finish();
     c.bench_function("transverse/vhc_from_gait", |b| {

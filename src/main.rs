@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+use orbitscope::analysis::basin::{BasinOptions, Fate, basin};
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
 use orbitscope::analysis::planner::plan_toy_cycle;
@@ -89,6 +90,32 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Classify starting points on a 2-D slice of Γ+ through the gait (δq̇1, δq̇2 offsets):
+    /// converge (in how many steps), another periodic attractor, fall (after how many steps).
+    Basin {
+        /// Which system.
+        system: System,
+        #[command(flatten)]
+        walker: WalkerArgs,
+        /// Cells per side.
+        #[arg(long, default_value_t = 256)]
+        grid: usize,
+        /// Steps walked per point.
+        #[arg(long, default_value_t = 50)]
+        max_steps: usize,
+        /// Half-range of the δq̇1 offsets, rad/s.
+        #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]
+        range_dq1: f64,
+        /// Half-range of the δq̇2 offsets, rad/s.
+        #[arg(long, default_value_t = 1.5, allow_hyphen_values = true)]
+        range_dq2: f64,
+        /// Plot the basin as PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// Write the grid as CSV (dq1, dq2, fate, steps).
+        #[arg(long)]
+        csv: Option<PathBuf>,
     },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
@@ -591,6 +618,31 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Toy,
             ..
         }) => bail!("sweep supports the compass biped only"),
+        Some(Command::Basin {
+            system: System::Compass,
+            walker,
+            grid,
+            max_steps,
+            range_dq1,
+            range_dq2,
+            png,
+            csv,
+        }) => run_basin(
+            &walker,
+            BasinOptions {
+                grid,
+                max_steps,
+                range_dq1,
+                range_dq2,
+                ..BasinOptions::default()
+            },
+            png.as_deref(),
+            csv.as_deref(),
+        ),
+        Some(Command::Basin {
+            system: System::Toy,
+            ..
+        }) => bail!("basin supports the compass biped only"),
     }
 }
 
@@ -855,6 +907,135 @@ fn plot_sweep(
         raster: None,
     };
     render_plot_png(&spec, [1200, 760], path)
+}
+
+fn run_basin(
+    walker: &WalkerArgs,
+    opts: BasinOptions,
+    png: Option<&std::path::Path>,
+    csv: Option<&std::path::Path>,
+) -> Result<()> {
+    let params = walker.params()?;
+    if !(1..=4096).contains(&opts.grid) {
+        bail!("--grid must lie in 1..=4096, got {}", opts.grid);
+    }
+    if opts.max_steps == 0 {
+        bail!("--max-steps must be at least 1");
+    }
+    for (name, v) in [
+        ("--range-dq1", opts.range_dq1),
+        ("--range-dq2", opts.range_dq2),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= 20.0) {
+            bail!("{name} must lie in (0, 20] rad/s, got {v}");
+        }
+    }
+    for p in [csv, png].into_iter().flatten() {
+        std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    let started = std::time::Instant::now();
+    let b = basin(&params, &opts)?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let [conv, per, fell, und] = b.counts();
+    let total = (opts.grid * opts.grid) as f64;
+    println!(
+        "Basin of the gait at ψ = {:.4}° on Γ+ through z* = (q1, dq1, dq2) = ({:.6}, {:.6}, {:.6})",
+        params.slope_rad.to_degrees(),
+        b.fixed_point[0],
+        b.fixed_point[1],
+        b.fixed_point[2]
+    );
+    println!(
+        "  grid {g}x{g}, dq1 ± {:.3} rad/s, dq2 ± {:.3} rad/s, up to {} steps; {:.1} s on {} threads",
+        opts.range_dq1,
+        opts.range_dq2,
+        opts.max_steps,
+        elapsed,
+        rayon::current_num_threads(),
+        g = opts.grid
+    );
+    println!(
+        "  converged {:.1}%, other periodic {:.1}%, fell {:.1}%, undecided {:.1}%",
+        100.0 * conv as f64 / total,
+        100.0 * per as f64 / total,
+        100.0 * fell as f64 / total,
+        100.0 * und as f64 / total
+    );
+    if let Some(path) = csv {
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write {}", path.display()))?,
+        );
+        writeln!(w, "dq1_offset_rad_s,dq2_offset_rad_s,fate,steps")?;
+        for (row, d2) in b.fates.iter().zip(&b.dq2) {
+            for (f, d1) in row.iter().zip(&b.dq1) {
+                let (name, k) = match f {
+                    Fate::Converged(k) => ("converged", *k),
+                    Fate::Periodic(p) => ("periodic", *p),
+                    Fate::Fell(k) => ("fell", *k),
+                    Fate::Undecided => ("undecided", 0),
+                };
+                writeln!(w, "{d1:.9},{d2:.9},{name},{k}")?;
+            }
+        }
+        w.flush()?;
+    }
+    if let Some(path) = png {
+        use orbitscope::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
+        let class = |f: &Fate| match f {
+            Fate::Converged(k) if *k <= 10 => 0,
+            Fate::Converged(k) if *k <= 25 => 1,
+            Fate::Converged(_) => 2,
+            Fate::Periodic(_) => 3,
+            Fate::Fell(k) if *k <= 2 => 4,
+            Fate::Fell(_) => 5,
+            Fate::Undecided => 6,
+        };
+        let raster = Raster {
+            cells: b
+                .fates
+                .iter()
+                .map(|r| r.iter().map(class).collect())
+                .collect(),
+            colors: vec![
+                [0.05, 0.35, 0.75, 1.0],
+                [0.35, 0.6, 0.9, 1.0],
+                [0.7, 0.85, 1.0, 1.0],
+                [0.2, 0.7, 0.3, 1.0],
+                [0.55, 0.1, 0.1, 1.0],
+                [0.95, 0.55, 0.45, 1.0],
+                [0.8, 0.8, 0.8, 1.0],
+            ],
+            names: vec![
+                "converged in ≤ 10 steps".into(),
+                "converged in 11–25 steps".into(),
+                format!("converged in 26–{} steps", opts.max_steps),
+                "other periodic attractor".into(),
+                "fell in step 1 or 2".into(),
+                "fell later".into(),
+                "undecided".into(),
+            ],
+        };
+        let spec = PlotSpec {
+            title: format!(
+                "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
+                params.slope_rad.to_degrees()
+            ),
+            x_label: "δq̇1 offset (rad/s)".replace("q̇", "dq"),
+            y_label: "δdq2 offset (rad/s)".into(),
+            x_range: [-opts.range_dq1, opts.range_dq1],
+            y_range: [-opts.range_dq2, opts.range_dq2],
+            series: vec![Series {
+                name: "the gait".into(),
+                color: [0.0, 0.0, 0.0, 1.0],
+                style: Style::Markers(9.0),
+                parts: vec![vec![[0.0, 0.0]]],
+            }],
+            raster: Some(raster),
+        };
+        render_plot_png(&spec, [1100, 800], path)?;
+    }
+    Ok(())
 }
 
 fn analyze_toy(json: bool) -> Result<()> {

@@ -231,3 +231,38 @@ fn sweep_reports_the_cascade_and_rejects_bad_ranges() {
     assert_eq!(code, 1);
     assert!(err.contains("cannot write /nonexistent-dir/s.csv"), "{err}");
 }
+
+#[test]
+fn basin_command_classifies_and_rejects_bad_options() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-basin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("b.csv");
+    let (code, out, err) = orbitscope(&[
+        "basin",
+        "compass",
+        "--grid",
+        "12",
+        "--max-steps",
+        "30",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("converged"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 1 + 12 * 12);
+    assert!(text.contains(",converged,") && text.contains(",fell,"));
+    for (args, needle) in [
+        (vec!["--grid", "0"], "--grid"),
+        (vec!["--max-steps", "0"], "--max-steps"),
+        (vec!["--range-dq1", "-1"], "--range-dq1"),
+        (vec!["--png", "/nonexistent-dir/b.png"], "cannot write"),
+    ] {
+        let mut a = vec!["basin", "compass"];
+        a.extend(args.iter());
+        let (code, _, err) = orbitscope(&a);
+        assert_eq!(code, 1, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,5 +1,6 @@
 //! Analysis of hybrid cycles: return maps, Newton shooting, multipliers.
 
+pub mod basin;
 pub mod chebyshev;
 pub mod compass_gait;
 pub mod compass_report;

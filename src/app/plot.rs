@@ -70,6 +70,18 @@ pub struct PlotSpec {
     pub raster: Option<Raster>,
 }
 
+/// Tick positions and the number of decimals that print them exactly.
+fn ticks_with_decimals(lo: f64, hi: f64, n: usize) -> (Vec<f64>, usize) {
+    let t = nice_ticks(lo, hi, n);
+    let step = if t.len() > 1 {
+        t[1] - t[0]
+    } else {
+        (hi - lo).abs().max(1e-12)
+    };
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    (t, decimals.min(9))
+}
+
 fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let span = (hi - lo).abs().max(1e-12);
     let raw = span / n as f64;
@@ -131,8 +143,8 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
         }
     }
     let grid = [0.9, 0.9, 0.9, 1.0];
-    let xt = nice_ticks(x0, x1, 8);
-    let yt = nice_ticks(y0, y1, 6);
+    let (xt, xd) = ticks_with_decimals(x0, x1, 8);
+    let (yt, yd) = ticks_with_decimals(y0, y1, 6);
     for &t in &xt {
         v.line(p([t, y0]), p([t, y1]), 1.0, grid);
     }
@@ -192,7 +204,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 painter.text(
                     q + egui::vec2(0.0, 7.0),
                     Align2::CENTER_TOP,
-                    format!("{t}"),
+                    format!("{t:.xd$}"),
                     font.clone(),
                     black,
                 );
@@ -203,7 +215,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 painter.text(
                     q - egui::vec2(8.0, 0.0),
                     Align2::RIGHT_CENTER,
-                    format!("{t:.3}"),
+                    format!("{t:.yd$}"),
                     font.clone(),
                     black,
                 );
