@@ -11,7 +11,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use orbitscope::analysis::basin::{BasinOptions, Fate, basin};
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
-use orbitscope::analysis::planner::plan_toy_cycle;
+use orbitscope::analysis::planner::{VhcBasis, plan_compass_cycle, plan_toy_cycle};
 use orbitscope::analysis::sweep::{SweepOptions, sweep};
 use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
@@ -116,6 +116,24 @@ enum Command {
         /// Write the grid as CSV (dq1, dq2, fate, steps).
         #[arg(long)]
         csv: Option<PathBuf>,
+    },
+    /// Plan a hybrid cycle of the actuated compass (hip torque) on a parametric virtual
+    /// holonomic constraint q2 = φ(q1, P): solve for P and the boundary values, report the
+    /// torque, and check the cycle by simulating the closed loop.
+    Plan {
+        /// Which system.
+        system: System,
+        #[command(flatten)]
+        walker: WalkerArgs,
+        /// Basis and degree of φ: bezier:K or cheb:K.
+        #[arg(long, default_value = "bezier:6")]
+        vhc: String,
+        /// Impacts per cycle (1).
+        #[arg(long, default_value_t = 1)]
+        jumps: usize,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
@@ -643,6 +661,57 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Toy,
             ..
         }) => bail!("basin supports the compass biped only"),
+        Some(Command::Plan {
+            system: System::Compass,
+            walker,
+            vhc,
+            jumps,
+            json,
+        }) => {
+            let params = walker.params()?;
+            let (basis, degree) = VhcBasis::parse(&vhc)?;
+            let c = plan_compass_cycle(&params, basis, degree, jumps)?;
+            if json {
+                println!("{}", serde_json::to_string(&c)?);
+                return Ok(());
+            }
+            println!(
+                "Planned cycle of the actuated compass at ψ = {:.4}° with φ = {vhc} on [{:.3}, {:.3}] rad",
+                params.slope_rad.to_degrees(),
+                c.domain[0],
+                c.domain[1]
+            );
+            println!(
+                "  residual              {:.2e} ({} iterations)",
+                c.residual, c.iterations
+            );
+            for (k, a) in c.arcs.iter().enumerate() {
+                let b = a.boundary;
+                println!(
+                    "  arc {}: theta+ {:+.6}, theta- {:+.6}, dtheta+ {:+.6}, dtheta- {:+.6}",
+                    k + 1,
+                    b[0],
+                    b[1],
+                    b[2],
+                    b[3]
+                );
+                println!(
+                    "         duration {:.6} s, max |hip torque| {:.3} N·m, min dtheta² {:.4}",
+                    a.duration_s, a.max_torque_nm, a.min_theta_dot_sq
+                );
+                let coeffs: Vec<String> = a.coeffs.iter().map(|v| format!("{v:+.6}")).collect();
+                println!("         P = [{}]", coeffs.join(", "));
+            }
+            println!(
+                "  check: computed-torque closed loop from the planned start returns to it within {:.2e} after {:.6} s",
+                c.simulated_return_error, c.simulated_period_s
+            );
+            Ok(())
+        }
+        Some(Command::Plan {
+            system: System::Toy,
+            ..
+        }) => bail!("for the toy system use `orbitscope analyze toy`"),
     }
 }
 

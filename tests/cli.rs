@@ -266,3 +266,22 @@ fn basin_command_classifies_and_rejects_bad_options() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn plan_compass_reports_a_closed_cycle_and_rejects_bad_bases() {
+    let (code, out, err) = orbitscope(&["plan", "compass", "--vhc", "bezier:6", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(v["residual"].as_f64().unwrap() <= 1e-10);
+    assert!(v["simulated_return_error"].as_f64().unwrap() < 1e-8);
+    assert_eq!(v["arcs"][0]["coeffs"].as_array().unwrap().len(), 7);
+    for (vhc, needle) in [
+        ("foo:3", "unknown basis"),
+        ("bezier", "bezier:6"),
+        ("cheb:1", "degree"),
+    ] {
+        let (code, _, err) = orbitscope(&["plan", "compass", "--vhc", vhc]);
+        assert_eq!(code, 1, "{vhc}");
+        assert!(err.contains(needle), "{vhc}: {err}");
+    }
+}

@@ -44,3 +44,32 @@ fn toy_cycle_is_semi_stable_as_the_second_order_says() {
     assert!(((up - v) - pred_up).abs() < 1e-3 * 0.01 + 0.05 * pred_up.abs());
     assert!(((down - v) - pred_down).abs() < 0.05 * pred_down.abs());
 }
+
+#[test]
+fn planned_actuated_cycle_closes_in_simulation() {
+    use orbitscope::analysis::planner::{MID_SPEED, VhcBasis, plan_compass_cycle};
+    use orbitscope::models::compass::CompassParams;
+    for (basis, degree) in [(VhcBasis::Bezier, 6), (VhcBasis::Chebyshev, 8)] {
+        let c = plan_compass_cycle(&CompassParams::default(), basis, degree, 1).expect("plan");
+        assert!(c.residual <= 1e-10, "{basis:?}: residual {:e}", c.residual);
+        let arc = &c.arcs[0];
+        // The design requirements hold.
+        assert!((arc.boundary[0] - 0.2).abs() < 1e-10);
+        assert!(arc.min_theta_dot_sq > 0.0 && arc.min_theta_dot_sq <= MID_SPEED * MID_SPEED + 1e-9);
+        // Second route: the actuated walker under computed torque, simulated from the planned
+        // start, strikes the ground and lands back on the start.
+        assert!(
+            c.simulated_return_error < 1e-8,
+            "{basis:?}: {:e}",
+            c.simulated_return_error
+        );
+        assert!(
+            (c.simulated_period_s - arc.duration_s).abs() < 1e-6,
+            "{} vs {}",
+            c.simulated_period_s,
+            arc.duration_s
+        );
+        assert!(arc.max_torque_nm.is_finite() && arc.max_torque_nm > 0.0);
+    }
+    assert!(plan_compass_cycle(&CompassParams::default(), VhcBasis::Bezier, 6, 2).is_err());
+}

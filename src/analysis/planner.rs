@@ -15,6 +15,8 @@
 
 use nalgebra::{DMatrix, DVector, Vector2};
 
+use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+
 /// Options of the solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolveOptions {
@@ -74,6 +76,29 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
+/// Central-difference Jacobian of `residual` at z into `jac` (rp, rm: scratch).
+fn fd_jacobian(
+    residual: &mut dyn FnMut(&[f64], &mut [f64]),
+    z: &[f64],
+    rel_step: f64,
+    jac: &mut DMatrix<f64>,
+    rp: &mut [f64],
+    rm: &mut [f64],
+) {
+    let mut zz = z.to_vec();
+    for j in 0..z.len() {
+        let h = rel_step * z[j].abs().max(1.0);
+        zz[j] = z[j] + h;
+        residual(&zz, rp);
+        zz[j] = z[j] - h;
+        residual(&zz, rm);
+        zz[j] = z[j];
+        for i in 0..rp.len() {
+            jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
+        }
+    }
+}
+
 /// Solves r(z) = 0 (n_res ≥ len(z) equations; least squares if overdetermined).
 pub fn solve(
     mut residual: impl FnMut(&[f64], &mut [f64]),
@@ -92,24 +117,6 @@ pub fn solve(
     let mut jac = DMatrix::zeros(n_res, n);
     let (mut rp, mut rm, mut rt) = (vec![0.0; n_res], vec![0.0; n_res], vec![0.0; n_res]);
     let mut zt = z.clone();
-    let jacobian = |z: &[f64],
-                    jac: &mut DMatrix<f64>,
-                    residual: &mut dyn FnMut(&[f64], &mut [f64]),
-                    rp: &mut [f64],
-                    rm: &mut [f64]| {
-        let mut zz = z.to_vec();
-        for j in 0..n {
-            let h = opts.fd_step * z[j].abs().max(1.0);
-            zz[j] = z[j] + h;
-            residual(&zz, rp);
-            zz[j] = z[j] - h;
-            residual(&zz, rm);
-            zz[j] = z[j];
-            for i in 0..n_res {
-                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
-            }
-        }
-    };
     let mut it = 0;
     while it < opts.max_iterations {
         let norm = max_abs(&r);
@@ -117,7 +124,7 @@ pub fn solve(
             break;
         }
         it += 1;
-        jacobian(&z, &mut jac, &mut residual, &mut rp, &mut rm);
+        fd_jacobian(&mut residual, &z, opts.fd_step, &mut jac, &mut rp, &mut rm);
         let jt = jac.transpose();
         let jtj = &jt * &jac;
         let g = &jt * DVector::from_column_slice(&r);
@@ -151,7 +158,7 @@ pub fn solve(
         }
     }
     let residual_norm = max_abs(&r);
-    jacobian(&z, &mut jac, &mut residual, &mut rp, &mut rm);
+    fd_jacobian(&mut residual, &z, opts.fd_step, &mut jac, &mut rp, &mut rm);
     let singular_values = jac
         .clone()
         .svd(false, false)
@@ -282,4 +289,532 @@ pub fn simulate_toy_return(v: f64) -> f64 {
         Ok(Some(ev)) => ev.post[1],
         _ => f64::NAN,
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The compass biped.
+
+/// Basis of the parametric constraint q2 = φ(q1, P).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum VhcBasis {
+    /// Chebyshev polynomials on the domain.
+    Chebyshev,
+    /// Bernstein polynomials (a Bézier curve) on the domain.
+    Bezier,
+}
+
+impl VhcBasis {
+    /// Parses `bezier:K` or `cheb:K` (K = degree).
+    pub fn parse(s: &str) -> Result<(Self, usize), PlanError> {
+        let (kind, deg) = s.split_once(':').ok_or_else(|| {
+            PlanError::Invalid(format!(
+                "--vhc must look like bezier:6 or cheb:40, got {s:?}"
+            ))
+        })?;
+        let basis = match kind {
+            "bezier" => VhcBasis::Bezier,
+            "cheb" | "chebyshev" => VhcBasis::Chebyshev,
+            _ => {
+                return Err(PlanError::Invalid(format!(
+                    "unknown basis {kind:?} (bezier or cheb)"
+                )));
+            }
+        };
+        let degree: usize = deg
+            .parse()
+            .map_err(|_| PlanError::Invalid(format!("degree {deg:?} is not a number")))?;
+        if !(3..=80).contains(&degree) {
+            return Err(PlanError::Invalid(format!(
+                "degree must lie in 3..=80, got {degree}"
+            )));
+        }
+        Ok((basis, degree))
+    }
+}
+
+/// φ, φ′, φ″ of a parametric constraint at θ.
+fn eval_basis(basis: VhcBasis, c: &[f64], lo: f64, hi: f64, theta: f64) -> (f64, f64, f64) {
+    let n = c.len();
+    match basis {
+        VhcBasis::Chebyshev => {
+            let s = 2.0 / (hi - lo);
+            let u = (2.0 * theta - lo - hi) / (hi - lo);
+            let (mut t0, mut t1) = (1.0, u);
+            let (mut d0, mut d1) = (0.0, 1.0);
+            let (mut e0, mut e1) = (0.0, 0.0);
+            let mut f = c[0];
+            let mut df = 0.0;
+            let mut ddf = 0.0;
+            if n > 1 {
+                f += c[1] * t1;
+                df += c[1] * d1;
+            }
+            for &ck in c.iter().skip(2) {
+                let t2 = 2.0 * u * t1 - t0;
+                let d2 = 2.0 * t1 + 2.0 * u * d1 - d0;
+                let e2 = 4.0 * d1 + 2.0 * u * e1 - e0;
+                f += ck * t2;
+                df += ck * d2;
+                ddf += ck * e2;
+                (t0, t1, d0, d1, e0, e1) = (t1, t2, d1, d2, e1, e2);
+            }
+            (f, df * s, ddf * s * s)
+        }
+        VhcBasis::Bezier => {
+            let s = 1.0 / (hi - lo);
+            let u = (theta - lo) * s;
+            let deg = n - 1;
+            let bern = |coef: &mut [f64]| -> f64 {
+                // de Casteljau in place.
+                let m = coef.len();
+                for r in 1..m {
+                    for i in 0..m - r {
+                        coef[i] = (1.0 - u) * coef[i] + u * coef[i + 1];
+                    }
+                }
+                coef.first().copied().unwrap_or(0.0)
+            };
+            let mut w = [0.0; 96];
+            w[..n].copy_from_slice(c);
+            let f = bern(&mut w[..n]);
+            let mut d = [0.0; 96];
+            for i in 0..deg {
+                d[i] = deg as f64 * (c[i + 1] - c[i]);
+            }
+            let df = if deg >= 1 { bern(&mut d[..deg]) } else { 0.0 };
+            let mut dd = [0.0; 96];
+            for i in 0..deg.saturating_sub(1) {
+                dd[i] = (deg * (deg - 1)) as f64 * (c[i + 2] - 2.0 * c[i + 1] + c[i]);
+            }
+            let ddf = if deg >= 2 {
+                bern(&mut dd[..deg - 1])
+            } else {
+                0.0
+            };
+            (f, df * s, ddf * s * s)
+        }
+    }
+}
+
+/// α, β, γ (B⊥ = [1, 1]) and the swing-leg torque u that keeps q2 = φ(q1) for a motion with
+/// θ̇² = `td2` and θ̈ = `tdd` (u = row 2 of M q̈ + C q̇ + G with the hip-torque input [−1, 1]).
+fn reduced_terms(
+    model: &CompassBiped,
+    theta: f64,
+    (p, dp, ddp): (f64, f64, f64),
+) -> (f64, f64, f64, [f64; 3]) {
+    let q = Vector2::new(theta, p);
+    let d = Vector2::new(1.0, dp);
+    let m = model.mass_matrix(q[0], q[1]);
+    let (cd, g) = model.coriolis_and_gravity(q, d);
+    let md = m * d;
+    let mdd = m * Vector2::new(0.0, ddp);
+    let alpha = md[0] + md[1];
+    let beta = mdd[0] + cd[0] + mdd[1] + cd[1];
+    let gamma = g[0] + g[1];
+    // Row 2 of the equations: u = (M Φ′)_2 θ̈ + (M Φ″ + C Φ′)_2 θ̇² + G_2.
+    (alpha, beta, gamma, [md[1], mdd[1] + cd[1], g[1]])
+}
+
+/// Least-squares Bézier coefficients of degree `deg` fitting f on `dom`.
+fn bezier_fit(deg: usize, dom: (f64, f64), f: &dyn Fn(f64) -> f64) -> Vec<f64> {
+    let m = 4 * (deg + 1);
+    let mut a = DMatrix::zeros(m, deg + 1);
+    let mut rhs = DVector::zeros(m);
+    for i in 0..m {
+        let u = (i as f64 + 0.5) / m as f64;
+        let th = dom.0 + u * (dom.1 - dom.0);
+        for j in 0..=deg {
+            a[(i, j)] = binomial(deg, j) * u.powi(j as i32) * (1.0 - u).powi((deg - j) as i32);
+        }
+        rhs[i] = f(th);
+    }
+    let svd = a.svd(true, true);
+    svd.solve(&rhs, 1e-14)
+        .map(|v| v.as_slice().to_vec())
+        .unwrap_or_else(|_| vec![0.0; deg + 1])
+}
+
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+}
+
+/// Integrates Y = θ̇² along the arc from (a, x²) to b with RK4, calling `visit(θ, Y, Y′)` at
+/// each grid point. Returns Y(b).
+#[allow(clippy::too_many_arguments)]
+fn integrate_arc(
+    model: &CompassBiped,
+    basis: VhcBasis,
+    c: &[f64],
+    dom: (f64, f64),
+    a: f64,
+    b: f64,
+    x: f64,
+    steps: usize,
+    mut visit: impl FnMut(f64, f64, f64, [f64; 3]),
+) -> f64 {
+    let rhs = |th: f64, y: f64| -> (f64, [f64; 3]) {
+        let (al, be, ga, row2) = reduced_terms(model, th, eval_basis(basis, c, dom.0, dom.1, th));
+        (-2.0 * (be * y + ga) / al, row2)
+    };
+    let h = (b - a) / steps as f64;
+    let mut th = a;
+    let mut y = x * x;
+    for k in 0..=steps {
+        let (k1, row2) = rhs(th, y);
+        visit(th, y, k1, row2);
+        if k == steps {
+            break;
+        }
+        let (k2, _) = rhs(th + 0.5 * h, y + 0.5 * h * k1);
+        let (k3, _) = rhs(th + 0.5 * h, y + 0.5 * h * k2);
+        let (k4, _) = rhs(th + h, y + h * k3);
+        y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        th = a + h * (k + 1) as f64;
+    }
+    y
+}
+
+/// Hip torque on the constraint at a grid point (θ̈ = Y′/2).
+fn torque(row2: [f64; 3], y: f64, dy: f64) -> f64 {
+    row2[0] * 0.5 * dy + row2[1] * y + row2[2]
+}
+
+/// Minimum-norm Gauss–Newton for an underdetermined system (fewer equations than unknowns):
+/// δ = −Jᵀ(JJᵀ)⁻¹ r with step halving, so the solution stays as close to the guess as the
+/// equations allow.
+pub fn solve_min_norm(
+    mut residual: impl FnMut(&[f64], &mut [f64]),
+    n_res: usize,
+    z0: &[f64],
+    opts: &SolveOptions,
+) -> Result<Solution, PlanError> {
+    let n = z0.len();
+    let mut z = z0.to_vec();
+    let mut r = vec![0.0; n_res];
+    residual(&z, &mut r);
+    if r.iter().any(|v| !v.is_finite()) {
+        return Err(PlanError::NotFinite("initial guess".into()));
+    }
+    let (mut rp, mut rm, mut rt) = (vec![0.0; n_res], vec![0.0; n_res], vec![0.0; n_res]);
+    let mut jac = DMatrix::zeros(n_res, n);
+    let mut it = 0;
+    let mut zt = z.clone();
+    while it < opts.max_iterations && max_abs(&r) > opts.tol {
+        it += 1;
+        fd_jacobian(&mut residual, &z, opts.fd_step, &mut jac, &mut rp, &mut rm);
+        let jjt = &jac * jac.transpose();
+        let mu = 1e-14 * jjt.trace().max(1e-300);
+        let a = jjt + DMatrix::identity(n_res, n_res) * mu;
+        let Some(w) = a.lu().solve(&DVector::from_column_slice(&r)) else {
+            break;
+        };
+        let step = jac.transpose() * w;
+        let mut lambda = 1.0;
+        let mut ok = false;
+        for _ in 0..30 {
+            for k in 0..n {
+                zt[k] = z[k] - lambda * step[k];
+            }
+            residual(&zt, &mut rt);
+            if rt.iter().all(|v| v.is_finite()) && max_abs(&rt) < max_abs(&r) {
+                z.copy_from_slice(&zt);
+                r.copy_from_slice(&rt);
+                ok = true;
+                break;
+            }
+            lambda *= 0.5;
+        }
+        if !ok {
+            break;
+        }
+    }
+    let res = max_abs(&r);
+    if res > opts.tol.max(1e-10) {
+        return Err(PlanError::Stalled {
+            residual: res,
+            iterations: it,
+            z,
+        });
+    }
+    fd_jacobian(&mut residual, &z, opts.fd_step, &mut jac, &mut rp, &mut rm);
+    let singular_values = jac.svd(false, false).singular_values.as_slice().to_vec();
+    Ok(Solution {
+        z,
+        residual: res,
+        iterations: it,
+        singular_values,
+    })
+}
+
+/// Stance-leg speed |θ̇| required at mid-arc by [`plan_compass_cycle`], rad/s.
+pub const MID_SPEED: f64 = 0.6;
+
+/// One planned arc of an actuated compass cycle.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PlannedArc {
+    /// Coefficients P of φ.
+    pub coeffs: Vec<f64>,
+    /// (θ+, θ−, θ̇+, θ̇−) of the arc.
+    pub boundary: [f64; 4],
+    /// Its start state (q1, q̇1, q2, q̇2).
+    pub start_state: [f64; 4],
+    /// Duration ∫ dθ/θ̇, s.
+    pub duration_s: f64,
+    /// Largest |u| of the hip torque along the arc, N·m.
+    pub max_torque_nm: f64,
+    /// Smallest θ̇² on the arc (> 0: the arc is traversed).
+    pub min_theta_dot_sq: f64,
+}
+
+/// A cycle of the actuated compass planned with φ(θ, P).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PlannedCycle {
+    /// Basis of φ.
+    pub basis: VhcBasis,
+    /// Degree.
+    pub degree: usize,
+    /// Domain of the basis, rad.
+    pub domain: [f64; 2],
+    /// The arcs (one per impact).
+    pub arcs: Vec<PlannedArc>,
+    /// max |r| of the planning equations.
+    pub residual: f64,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Second route: the actuated walker under computed torque that enforces each arc's
+    /// constraint, simulated from the first arc's start: after the last impact it must be back
+    /// at the start. Largest |x(end) − x(start)| over the cycle.
+    pub simulated_return_error: f64,
+    /// The simulated cycle duration, s.
+    pub simulated_period_s: f64,
+}
+
+/// Computed-torque feedback enforcing q2 = φ(q1): ÿ = −kp y − kd ẏ with y = q2 − φ(q1).
+struct ConstraintTorque<'a> {
+    model: &'a CompassBiped,
+    basis: VhcBasis,
+    coeffs: &'a [f64],
+    dom: (f64, f64),
+}
+
+impl ConstraintTorque<'_> {
+    const KP: f64 = 400.0;
+    const KD: f64 = 40.0;
+
+    fn torque(&self, x: &CompassState) -> f64 {
+        use crate::dynamics::ControlledField;
+        let f0 = self
+            .model
+            .field_u(0.0, x, &nalgebra::SVector::<f64, 1>::new(0.0));
+        let f1 = self
+            .model
+            .field_u(0.0, x, &nalgebra::SVector::<f64, 1>::new(1.0));
+        let (p, dp, ddp) = eval_basis(self.basis, self.coeffs, self.dom.0, self.dom.1, x[0]);
+        let y = x[2] - p;
+        let yd = x[3] - dp * x[1];
+        let drift = f0[3] - dp * f0[1] - ddp * x[1] * x[1];
+        let gain = (f1[3] - f0[3]) - dp * (f1[1] - f0[1]);
+        (-Self::KP * y - Self::KD * yd - drift) / gain
+    }
+}
+
+impl crate::dynamics::Feedback<4, 1> for ConstraintTorque<'_> {
+    fn input(&self, _t: f64, x: &CompassState) -> nalgebra::SVector<f64, 1> {
+        nalgebra::SVector::<f64, 1>::new(self.torque(x))
+    }
+    /// Central differences (this feedback is used for simulation, not for variational
+    /// equations).
+    fn input_jacobian(&self, _t: f64, x: &CompassState) -> nalgebra::SMatrix<f64, 1, 4> {
+        let mut j = nalgebra::SMatrix::<f64, 1, 4>::zeros();
+        for k in 0..4 {
+            let h = 1e-6 * x[k].abs().max(1.0);
+            let (mut a, mut b) = (*x, *x);
+            a[k] += h;
+            b[k] -= h;
+            j[k] = (self.torque(&a) - self.torque(&b)) / (2.0 * h);
+        }
+        j
+    }
+}
+
+/// Plans a cycle of the actuated compass with `jumps` impacts (1 for now), each arc on its own
+/// constraint q2 = φ_k(q1, P_k) of the given basis and degree: the hybrid conditions plus two
+/// design requirements (step angle θ+ = 0.2 rad, |θ̇| = [`MID_SPEED`] at mid-arc) are solved for
+/// the coefficients and boundary values closest to a rough symmetric guess, and the hip torque
+/// that keeps the constraint is reported. Verified by simulating the closed loop under
+/// computed torque.
+pub fn plan_compass_cycle(
+    params: &CompassParams,
+    basis: VhcBasis,
+    degree: usize,
+    jumps: usize,
+) -> Result<PlannedCycle, PlanError> {
+    // The equations are written for any number of arcs, but from the symmetric guess the
+    // two-arc search ends with a swing foot rising through Γ− (rejected below): only one jump
+    // is offered until a better guess or an inequality-aware solver exists.
+    if jumps != 1 {
+        return Err(PlanError::Invalid(format!(
+            "planning with {jumps} jumps is not supported yet (1 jump only)"
+        )));
+    }
+    let model = CompassBiped::new(*params).map_err(|e| PlanError::Invalid(e.to_string()))?;
+    let psi = params.slope_rad;
+    let nc = degree + 1;
+    let per = nc + 4;
+    let steps = 400;
+    let guess_a = |k: usize| if jumps == 2 && k == 1 { 0.22 } else { 0.20 };
+    let dom = (-0.2 - 2.0 * psi - 0.15, 0.24 + 0.15);
+    let mut z0 = Vec::with_capacity(per * jumps);
+    for k in 0..jumps {
+        let a = guess_a(k);
+        let b = -guess_a((k + 1) % jumps) - 2.0 * psi;
+        // Legs swap over the step (φ(a) ≈ b, φ(b) ≈ a for a symmetric step) and the swing
+        // leg passes the stance leg.
+        let phi = |th: f64| -th - 2.0 * psi + 4.0 * (a - th) * (th - b);
+        let c = match basis {
+            VhcBasis::Chebyshev => super::chebyshev::Chebyshev::fit(dom.0, dom.1, nc, phi)
+                .coeffs()
+                .to_vec(),
+            VhcBasis::Bezier => bezier_fit(degree, dom, &phi),
+        };
+        z0.extend_from_slice(&c);
+        z0.extend_from_slice(&[a, b, -1.1, -1.4]);
+    }
+    let arc = |z: &[f64], k: usize| -> (Vec<f64>, [f64; 4]) {
+        let s = &z[k * per..(k + 1) * per];
+        (s[..nc].to_vec(), [s[nc], s[nc + 1], s[nc + 2], s[nc + 3]])
+    };
+    // Per arc: the 6 hybrid conditions and two design requirements: the step angle θ+ (the
+    // guess) and θ̇ = MID_SPEED at mid-arc, which keeps θ̇² away from zero (the stance leg must
+    // pass the vertical).
+    let n_res = 8 * jumps;
+    let res = |z: &[f64], r: &mut [f64]| {
+        for k in 0..jumps {
+            let (c, [a, b, x, y]) = arc(z, k);
+            let (cn, [an, _, xn, _]) = arc(z, (k + 1) % jumps);
+            let (pb, dpb, _) = eval_basis(basis, &c, dom.0, dom.1, b);
+            let (pan, dpan, _) = eval_basis(basis, &cn, dom.0, dom.1, an);
+            let o = 6 * k;
+            r[o] = b + pb + 2.0 * psi; // this arc ends on Γ−
+            r[o + 1] = an - pb; // positions swap into the next arc's start
+            r[o + 2] = pan - b;
+            let v = model.impact_velocity_map(b, pb) * Vector2::new(y, dpb * y);
+            r[o + 3] = v[0] - xn;
+            r[o + 4] = v[1] - dpan * xn;
+            let mut y_mid = f64::NAN;
+            let mut i = 0;
+            let yb = integrate_arc(&model, basis, &c, dom, a, b, x, steps, |_, yv, _, _| {
+                if i == steps / 2 {
+                    y_mid = yv;
+                }
+                i += 1;
+            });
+            r[o + 5] = y * y - yb;
+            r[6 * jumps + 2 * k] = a - guess_a(k);
+            r[6 * jumps + 2 * k + 1] = y_mid - MID_SPEED * MID_SPEED;
+        }
+    };
+    let opts = SolveOptions {
+        tol: 1e-11,
+        max_iterations: 60,
+        fd_step: 1e-7,
+    };
+    let sol = solve_min_norm(res, n_res, &z0, &opts)?;
+    let mut arcs = Vec::new();
+    for k in 0..jumps {
+        let (c, bnd) = arc(&sol.z, k);
+        let [a, b, x, _] = bnd;
+        let (pa, dpa, _) = eval_basis(basis, &c, dom.0, dom.1, a);
+        let (mut max_u, mut min_y, mut dur) = (0.0f64, f64::INFINITY, 0.0);
+        let mut prev: Option<(f64, f64)> = None;
+        integrate_arc(&model, basis, &c, dom, a, b, x, 4000, |th, yv, dy, row2| {
+            max_u = max_u.max(torque(row2, yv, dy).abs());
+            min_y = min_y.min(yv);
+            let td = yv.max(0.0).sqrt();
+            if let Some((t0, v0)) = prev {
+                dur += (th - t0).abs() * 0.5 * (1.0 / v0 + 1.0 / td);
+            }
+            prev = Some((th, td));
+        });
+        // The heel strike must be a crossing of Γ− with g = q1 + q2 + 2ψ decreasing:
+        // ġ = θ̇−(1 + φ′(θ−)) < 0.
+        let (_, dpb, _) = eval_basis(basis, &c, dom.0, dom.1, b);
+        let g_dot = bnd[3] * (1.0 + dpb);
+        if g_dot >= 0.0 {
+            return Err(PlanError::Invalid(format!(
+                "the planned arc {} meets Γ− with the swing foot rising (dg/dt = {g_dot:.3e})",
+                k + 1
+            )));
+        }
+        if min_y <= 0.0 {
+            return Err(PlanError::Invalid(format!(
+                "the planned arc {} stops (θ̇ = 0) before reaching Γ− (min θ̇² = {min_y:.3e}; \
+                 boundary (θ+, θ−, θ̇+, θ̇−) = ({:.4}, {:.4}, {:.4}, {:.4}))",
+                k + 1,
+                bnd[0],
+                bnd[1],
+                bnd[2],
+                bnd[3]
+            )));
+        }
+        arcs.push(PlannedArc {
+            coeffs: c,
+            boundary: bnd,
+            start_state: [a, x, pa, dpa * x],
+            duration_s: dur,
+            max_torque_nm: max_u,
+            min_theta_dot_sq: min_y,
+        });
+    }
+    // Second route: simulate the closed loop arc by arc from the first start.
+    let mut xk = CompassState::from(arcs[0].start_state);
+    let mut period = 0.0;
+    for (k, arc) in arcs.iter().enumerate() {
+        let fb = ConstraintTorque {
+            model: &model,
+            basis,
+            coeffs: &arc.coeffs,
+            dom,
+        };
+        let cl = crate::dynamics::ClosedLoop {
+            plant: &model,
+            feedback: &fb,
+        };
+        let mut sim = crate::dynamics::HybridSim::new(
+            &cl,
+            0.0,
+            xk,
+            crate::dynamics::SimOptions::with_tol(1e-11),
+        )
+        .map_err(|e| PlanError::NotFinite(e.to_string()))?;
+        match sim.advance(5.0) {
+            Ok(Some(ev)) => {
+                period += ev.t_s;
+                xk = ev.post;
+            }
+            Ok(None) => {
+                return Err(PlanError::NotFinite(
+                    "the simulated arc never reached Γ−".into(),
+                ));
+            }
+            Err(e) => {
+                return Err(PlanError::NotFinite(format!(
+                    "simulated arc {}: {e}",
+                    k + 1
+                )));
+            }
+        }
+    }
+    let start = CompassState::from(arcs[0].start_state);
+    Ok(PlannedCycle {
+        basis,
+        degree,
+        domain: [dom.0, dom.1],
+        arcs,
+        residual: sol.residual,
+        iterations: sol.iterations,
+        simulated_return_error: (xk - start).abs().max(),
+        simulated_period_s: period,
+    })
 }

@@ -244,6 +244,25 @@ fn accelerations<D: DualNum<Primitive = f64> + Copy>(
     (ddq1, ddq2)
 }
 
+/// Accelerations with a hip torque u (input matrix [`HIP_TORQUE_INPUT`]), generic over dual
+/// numbers: M q̈ = r + B u.
+#[inline]
+fn accelerations_u<D: DualNum<Primitive = f64> + Copy>(
+    c: &Coefficients,
+    q1: D,
+    dq1: D,
+    q2: D,
+    dq2: D,
+    u: D,
+) -> (D, D) {
+    let (s12, c12) = (q1 - q2).sin_cos();
+    let r1 = s12 * dq2 * dq2 * c.p2 + q1.sin() * c.p4 + u * HIP_TORQUE_INPUT[0];
+    let r2 = -(s12 * dq1 * dq1 * c.p2 + q2.sin() * c.p5) + u * HIP_TORQUE_INPUT[1];
+    let m12 = c12 * (-c.p2);
+    let det = -(m12 * m12) + c.p1 * c.p3;
+    ((r1 * c.p3 - m12 * r2) / det, (r2 * c.p1 - m12 * r1) / det)
+}
+
 /// Post-impact velocity matrix F2(q⁻) (stance/swing order), generic over dual numbers.
 #[inline]
 fn impact_velocity_matrix<D: DualNum<Primitive = f64> + Copy>(
@@ -493,6 +512,36 @@ impl HybridSystem<4> for CompassBiped {
                 ]
             },
             x,
+        )
+    }
+}
+
+/// The compass biped with a hip torque u (N·m) between the legs: the actuated compass. Its
+/// guards and impacts are the passive walker's; with u = 0 the field is the passive one.
+impl crate::dynamics::ControlledField<4, 1> for CompassBiped {
+    fn field_u(&self, _t_s: f64, x: &CompassState, u: &nalgebra::SVector<f64, 1>) -> CompassState {
+        let (a1, a2) = accelerations_u(&self.coeffs, x[0], x[1], x[2], x[3], u[0]);
+        Vector4::new(x[1], a1, x[3], a2)
+    }
+
+    fn field_u_jacobians(
+        &self,
+        _t_s: f64,
+        x: &CompassState,
+        u: &nalgebra::SVector<f64, 1>,
+    ) -> (SMatrix<f64, 4, 4>, SMatrix<f64, 4, 1>) {
+        let c = self.coeffs;
+        let xu = nalgebra::SVector::<f64, 5>::new(x[0], x[1], x[2], x[3], u[0]);
+        let j = jacobian(
+            |v: &[Dual64; 5]| {
+                let (a1, a2) = accelerations_u(&c, v[0], v[1], v[2], v[3], v[4]);
+                [v[1], a1, v[3], a2]
+            },
+            &xu,
+        );
+        (
+            j.fixed_view::<4, 4>(0, 0).into_owned(),
+            j.fixed_view::<4, 1>(0, 4).into_owned(),
         )
     }
 }
