@@ -9,9 +9,11 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use orbitscope::analysis::basin::{BasinOptions, Fate, basin};
-use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold, walk};
+use orbitscope::analysis::compass_gait::{GaitOptions, find_gait, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
-use orbitscope::analysis::planner::{VhcBasis, plan_compass_cycle, plan_toy_cycle};
+use orbitscope::analysis::planner::{
+    VhcBasis, hunt_passive_gait, plan_compass_cycle, plan_toy_cycle,
+};
 use orbitscope::analysis::sweep::{SweepOptions, sweep};
 use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
@@ -131,6 +133,14 @@ enum Command {
         /// Impacts per cycle (1).
         #[arg(long, default_value_t = 1)]
         jumps: usize,
+        /// Design step angle θ+ (stance-leg angle just after the impact), rad.
+        #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
+        step_rad: f64,
+        /// Hunt for a passive gait instead: homotopy from the planned actuated cycle to zero hip
+        /// torque, then raise the degree (uses a Chebyshev φ; --vhc cheb:K sets the final degree,
+        /// default 40).
+        #[arg(long)]
+        hunt: bool,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -666,11 +676,77 @@ fn run(cli: Cli) -> Result<()> {
             walker,
             vhc,
             jumps,
+            step_rad,
+            hunt,
             json,
         }) => {
             let params = walker.params()?;
+            if hunt {
+                let degree = if vhc == "bezier:6" {
+                    40
+                } else {
+                    match VhcBasis::parse(&vhc)? {
+                        (VhcBasis::Chebyshev, d) => d,
+                        (VhcBasis::Bezier, _) => {
+                            bail!("--hunt uses a Chebyshev constraint (--vhc cheb:K)")
+                        }
+                    }
+                };
+                let h = hunt_passive_gait(&params, degree, step_rad)?;
+                let x = h.fixed_point;
+                let check = find_gait(
+                    &params,
+                    &nalgebra::Vector3::new(x[0], x[1], x[3]),
+                    &GaitOptions::default(),
+                );
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string(&serde_json::json!({
+                            "hunted": h,
+                            "newton_from_hunted": check.as_ref().ok().map(|g| serde_json::json!({
+                                "fixed_point": [g.fixed_point[0], g.fixed_point[1], g.fixed_point[2], g.fixed_point[3]],
+                                "period_s": g.period_s,
+                                "spectral_radius": g.spectral_radius(),
+                            })),
+                        }))?
+                    );
+                    return Ok(());
+                }
+                let a = &h.cycle.arcs[0];
+                println!(
+                    "Passive gait hunted with a Chebyshev constraint of degree {} ({} homotopy/degree stages)",
+                    h.cycle.degree, h.stages
+                );
+                println!("  residual              {:.2e}", h.cycle.residual);
+                println!(
+                    "  x*(0+)                [{:+.9}, {:+.9}, {:+.9}, {:+.9}]",
+                    x[0], x[1], x[2], x[3]
+                );
+                println!("  period                {:.9} s", a.duration_s);
+                println!("  max |hip torque| on the arc {:.2e} N·m", a.max_torque_nm);
+                match check {
+                    Ok(g) => {
+                        let d = (0..4)
+                            .map(|i| (x[i] - g.fixed_point[i]).abs())
+                            .fold(0.0, f64::max);
+                        println!(
+                            "  Newton shooting from it: |Δx*(0+)| = {d:.2e}, Te = {:.9} s, ρ = {:.4} ({})",
+                            g.period_s,
+                            g.spectral_radius(),
+                            if g.spectral_radius() < 1.0 {
+                                "stable"
+                            } else {
+                                "unstable"
+                            }
+                        );
+                    }
+                    Err(e) => println!("  Newton shooting from it failed: {e}"),
+                }
+                return Ok(());
+            }
             let (basis, degree) = VhcBasis::parse(&vhc)?;
-            let c = plan_compass_cycle(&params, basis, degree, jumps)?;
+            let c = plan_compass_cycle(&params, basis, degree, jumps, step_rad)?;
             if json {
                 println!("{}", serde_json::to_string(&c)?);
                 return Ok(());

@@ -50,7 +50,7 @@ fn planned_actuated_cycle_closes_in_simulation() {
     use orbitscope::analysis::planner::{MID_SPEED, VhcBasis, plan_compass_cycle};
     use orbitscope::models::compass::CompassParams;
     for (basis, degree) in [(VhcBasis::Bezier, 6), (VhcBasis::Chebyshev, 8)] {
-        let c = plan_compass_cycle(&CompassParams::default(), basis, degree, 1).expect("plan");
+        let c = plan_compass_cycle(&CompassParams::default(), basis, degree, 1, 0.2).expect("plan");
         assert!(c.residual <= 1e-10, "{basis:?}: residual {:e}", c.residual);
         let arc = &c.arcs[0];
         // The design requirements hold.
@@ -71,5 +71,36 @@ fn planned_actuated_cycle_closes_in_simulation() {
         );
         assert!(arc.max_torque_nm.is_finite() && arc.max_torque_nm > 0.0);
     }
-    assert!(plan_compass_cycle(&CompassParams::default(), VhcBasis::Bezier, 6, 2).is_err());
+    assert!(plan_compass_cycle(&CompassParams::default(), VhcBasis::Bezier, 6, 2, 0.2).is_err());
+}
+
+#[test]
+fn hunting_finds_a_passive_gait_that_newton_shooting_confirms() {
+    use orbitscope::analysis::compass_gait::{GaitOptions, SectionPoint, find_gait};
+    use orbitscope::analysis::planner::hunt_passive_gait;
+    use orbitscope::models::compass::CompassParams;
+    let params = CompassParams::default();
+    let h = hunt_passive_gait(&params, 40, 0.2).expect("hunt");
+    assert!(h.cycle.residual <= 1e-10, "{:e}", h.cycle.residual);
+    // The hip torque the constraint needs vanishes along the whole arc (not only at the
+    // collocation points).
+    assert!(
+        h.cycle.arcs[0].max_torque_nm < 1e-3,
+        "{}",
+        h.cycle.arcs[0].max_torque_nm
+    );
+    let x = h.fixed_point;
+    let g = find_gait(
+        &params,
+        &SectionPoint::new(x[0], x[1], x[3]),
+        &GaitOptions::default(),
+    )
+    .expect("Newton shooting from the hunted point");
+    let d = (0..4)
+        .map(|i| (x[i] - g.fixed_point[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(d <= 1e-6, "x*(0+) differs by {d:e}");
+    assert!((h.cycle.arcs[0].duration_s - g.period_s).abs() < 1e-6);
+    // It is the short-step gait of this slope (unstable), not the lecture's long-step one.
+    assert!((g.period_s - 0.5838).abs() < 1e-3 && g.spectral_radius() > 1.0);
 }

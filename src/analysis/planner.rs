@@ -547,6 +547,37 @@ pub fn solve_min_norm(
     })
 }
 
+/// Start state, duration, torque and θ̇² bounds of an arc on a fine grid.
+fn arc_summary(
+    model: &CompassBiped,
+    basis: VhcBasis,
+    c: &[f64],
+    dom: (f64, f64),
+    bnd: [f64; 4],
+) -> PlannedArc {
+    let [a, b, x, _] = bnd;
+    let (pa, dpa, _) = eval_basis(basis, c, dom.0, dom.1, a);
+    let (mut max_u, mut min_y, mut dur) = (0.0f64, f64::INFINITY, 0.0);
+    let mut prev: Option<(f64, f64)> = None;
+    integrate_arc(model, basis, c, dom, a, b, x, 4000, |th, yv, dy, row2| {
+        max_u = max_u.max(torque(row2, yv, dy).abs());
+        min_y = min_y.min(yv);
+        let td = yv.max(0.0).sqrt();
+        if let Some((t0, v0)) = prev {
+            dur += (th - t0).abs() * 0.5 * (1.0 / v0 + 1.0 / td);
+        }
+        prev = Some((th, td));
+    });
+    PlannedArc {
+        coeffs: c.to_vec(),
+        boundary: bnd,
+        start_state: [a, x, pa, dpa * x],
+        duration_s: dur,
+        max_torque_nm: max_u,
+        min_theta_dot_sq: min_y,
+    }
+}
+
 /// Stance-leg speed |θ̇| required at mid-arc by [`plan_compass_cycle`], rad/s.
 pub const MID_SPEED: f64 = 0.6;
 
@@ -640,7 +671,7 @@ impl crate::dynamics::Feedback<4, 1> for ConstraintTorque<'_> {
 
 /// Plans a cycle of the actuated compass with `jumps` impacts (1 for now), each arc on its own
 /// constraint q2 = φ_k(q1, P_k) of the given basis and degree: the hybrid conditions plus two
-/// design requirements (step angle θ+ = 0.2 rad, |θ̇| = [`MID_SPEED`] at mid-arc) are solved for
+/// design requirements (step angle θ+ = `step_rad`, |θ̇| = [`MID_SPEED`] at mid-arc) are solved for
 /// the coefficients and boundary values closest to a rough symmetric guess, and the hip torque
 /// that keeps the constraint is reported. Verified by simulating the closed loop under
 /// computed torque.
@@ -649,7 +680,13 @@ pub fn plan_compass_cycle(
     basis: VhcBasis,
     degree: usize,
     jumps: usize,
+    step_rad: f64,
 ) -> Result<PlannedCycle, PlanError> {
+    if !(step_rad.is_finite() && step_rad > 0.02 && step_rad < 0.6) {
+        return Err(PlanError::Invalid(format!(
+            "the step angle θ+ must lie in (0.02, 0.6) rad, got {step_rad}"
+        )));
+    }
     // The equations are written for any number of arcs, but from the symmetric guess the
     // two-arc search ends with a swing foot rising through Γ− (rejected below): only one jump
     // is offered until a better guess or an inequality-aware solver exists.
@@ -663,8 +700,16 @@ pub fn plan_compass_cycle(
     let nc = degree + 1;
     let per = nc + 4;
     let steps = 400;
-    let guess_a = |k: usize| if jumps == 2 && k == 1 { 0.22 } else { 0.20 };
-    let dom = (-0.2 - 2.0 * psi - 0.15, 0.24 + 0.15);
+    let guess_a = |k: usize| {
+        if jumps == 2 && k == 1 {
+            step_rad + 0.02
+        } else {
+            step_rad
+        }
+    };
+    // A domain just wider than the arc: a Chebyshev series on a much larger interval represents
+    // the arc badly at high degree (the hunt raises the degree).
+    let dom = (-step_rad - 2.0 * psi - 0.04, step_rad + 0.04);
     let mut z0 = Vec::with_capacity(per * jumps);
     for k in 0..jumps {
         let a = guess_a(k);
@@ -724,19 +769,9 @@ pub fn plan_compass_cycle(
     let mut arcs = Vec::new();
     for k in 0..jumps {
         let (c, bnd) = arc(&sol.z, k);
-        let [a, b, x, _] = bnd;
-        let (pa, dpa, _) = eval_basis(basis, &c, dom.0, dom.1, a);
-        let (mut max_u, mut min_y, mut dur) = (0.0f64, f64::INFINITY, 0.0);
-        let mut prev: Option<(f64, f64)> = None;
-        integrate_arc(&model, basis, &c, dom, a, b, x, 4000, |th, yv, dy, row2| {
-            max_u = max_u.max(torque(row2, yv, dy).abs());
-            min_y = min_y.min(yv);
-            let td = yv.max(0.0).sqrt();
-            if let Some((t0, v0)) = prev {
-                dur += (th - t0).abs() * 0.5 * (1.0 / v0 + 1.0 / td);
-            }
-            prev = Some((th, td));
-        });
+        let b = bnd[1];
+        let summary = arc_summary(&model, basis, &c, dom, bnd);
+        let min_y = summary.min_theta_dot_sq;
         // The heel strike must be a crossing of Γ− with g = q1 + q2 + 2ψ decreasing:
         // ġ = θ̇−(1 + φ′(θ−)) < 0.
         let (_, dpb, _) = eval_basis(basis, &c, dom.0, dom.1, b);
@@ -758,14 +793,7 @@ pub fn plan_compass_cycle(
                 bnd[3]
             )));
         }
-        arcs.push(PlannedArc {
-            coeffs: c,
-            boundary: bnd,
-            start_state: [a, x, pa, dpa * x],
-            duration_s: dur,
-            max_torque_nm: max_u,
-            min_theta_dot_sq: min_y,
-        });
+        arcs.push(summary);
     }
     // Second route: simulate the closed loop arc by arc from the first start.
     let mut xk = CompassState::from(arcs[0].start_state);
@@ -816,5 +844,145 @@ pub fn plan_compass_cycle(
         iterations: sol.iterations,
         simulated_return_error: (xk - start).abs().max(),
         simulated_period_s: period,
+    })
+}
+
+/// A passive gait found by the constraint search alone ("hunting for gaits").
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HuntedGait {
+    /// The constraint and its cycle (torque ≈ 0).
+    pub cycle: PlannedCycle,
+    /// x*(0+) of the passive gait it represents.
+    pub fixed_point: [f64; 4],
+    /// Homotopy stages used.
+    pub stages: usize,
+}
+
+/// Hunts a passive gait: starting from the actuated cycle of [`plan_compass_cycle`]
+/// (Chebyshev φ of degree 16), a homotopy in s ∈ [0, 1] trades the two design requirements
+/// (weight 1 − s) for zero hip torque at collocation points (weight s); at s = 1 the torque
+/// vanishes at degree − 1 points. The degree is then raised in steps of 8 to `degree`, each a
+/// square Newton-type solve, so that the torque vanishes on the whole arc in the limit. The
+/// gait found is the passive gait the homotopy reaches from the design (step angle `step_rad`,
+/// |θ̇| = 0.6 rad/s at mid-arc).
+pub fn hunt_passive_gait(
+    params: &CompassParams,
+    degree: usize,
+    step_rad: f64,
+) -> Result<HuntedGait, PlanError> {
+    let basis = VhcBasis::Chebyshev;
+    let first_degree = 16.min(degree);
+    let start = plan_compass_cycle(params, basis, first_degree, 1, step_rad)?;
+    let model = CompassBiped::new(*params).map_err(|e| PlanError::Invalid(e.to_string()))?;
+    let psi = params.slope_rad;
+    let dom = (start.domain[0], start.domain[1]);
+    let steps = 400;
+    let mut z: Vec<f64> = start.arcs[0].coeffs.clone();
+    z.extend_from_slice(&start.arcs[0].boundary);
+    let schedule = [
+        0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99, 1.0,
+    ];
+    let mut stages: Vec<(usize, f64)> = schedule.iter().map(|&s| (first_degree, s)).collect();
+    let mut d = first_degree;
+    while d < degree {
+        d = (d + 8).min(degree);
+        stages.push((d, 1.0));
+    }
+    let mut iterations = start.iterations;
+    let mut last_res = f64::NAN;
+    let mut cur_deg = first_degree;
+    for &(deg, s) in &stages {
+        if deg != cur_deg {
+            // Same function, more coefficients: pad the Chebyshev series with zeros.
+            let mut c = z[..cur_deg + 1].to_vec();
+            let bnd = z[cur_deg + 1..].to_vec();
+            c.resize(deg + 1, 0.0);
+            c.extend_from_slice(&bnd);
+            z = c;
+            cur_deg = deg;
+        }
+        let nc = deg + 1;
+        let k_nodes = deg - 1;
+        let wd = 1.0 - s;
+        let res = |z: &[f64], r: &mut [f64]| {
+            let c = &z[..nc];
+            let (a, b, x, y) = (z[nc], z[nc + 1], z[nc + 2], z[nc + 3]);
+            let (pa, dpa, _) = eval_basis(basis, c, dom.0, dom.1, a);
+            let (pb, dpb, _) = eval_basis(basis, c, dom.0, dom.1, b);
+            r[0] = b + pb + 2.0 * psi;
+            r[1] = a - pb;
+            r[2] = pa - b;
+            let v = model.impact_velocity_map(b, pb) * Vector2::new(y, dpb * y);
+            r[3] = v[0] - x;
+            r[4] = v[1] - dpa * x;
+            let mut us = vec![0.0; steps + 1];
+            let mut y_mid = f64::NAN;
+            let mut i = 0;
+            let yb = integrate_arc(&model, basis, c, dom, a, b, x, steps, |_, yv, dy, row2| {
+                us[i] = torque(row2, yv, dy);
+                if i == steps / 2 {
+                    y_mid = yv;
+                }
+                i += 1;
+            });
+            r[5] = y * y - yb;
+            r[6] = wd * (a - step_rad);
+            r[7] = wd * (y_mid - MID_SPEED * MID_SPEED);
+            // Torque in units of the gravity torque scale m g l so it weighs like the rest.
+            let scale = 1.0 / (params.leg_mass_kg * params.gravity_m_s2 * params.leg_length_m());
+            for j in 0..k_nodes {
+                let t =
+                    0.5 * (1.0 - (std::f64::consts::PI * (j as f64 + 0.5) / k_nodes as f64).cos());
+                let idx = ((t * steps as f64).round() as usize).min(steps);
+                r[8 + j] = s * scale * us[idx];
+            }
+        };
+        let opts = SolveOptions {
+            tol: 1e-12,
+            max_iterations: 60,
+            fd_step: 1e-7,
+        };
+        let sol = match solve(res, 8 + k_nodes, &z, &opts) {
+            Ok(sol) => sol,
+            Err(PlanError::Stalled {
+                residual,
+                iterations,
+                z,
+            }) if s < 1.0 && residual.is_finite() => Solution {
+                z,
+                residual,
+                iterations,
+                singular_values: vec![],
+            },
+            Err(e) => return Err(e),
+        };
+        if std::env::var_os("ORBITSCOPE_DEBUG_PLAN").is_some() {
+            eprintln!(
+                "deg {deg} s = {s}: residual {:.3e}, boundary {:?}",
+                sol.residual,
+                &sol.z[nc..]
+            );
+        }
+        iterations += sol.iterations;
+        last_res = sol.residual;
+        z = sol.z;
+    }
+    let nc = cur_deg + 1;
+    let (c, bnd) = (z[..nc].to_vec(), [z[nc], z[nc + 1], z[nc + 2], z[nc + 3]]);
+    let summary = arc_summary(&model, basis, &c, dom, bnd);
+    let fixed_point = summary.start_state;
+    Ok(HuntedGait {
+        cycle: PlannedCycle {
+            basis,
+            degree: cur_deg,
+            domain: [dom.0, dom.1],
+            arcs: vec![summary],
+            residual: last_res,
+            iterations,
+            simulated_return_error: f64::NAN,
+            simulated_period_s: f64::NAN,
+        },
+        fixed_point,
+        stages: stages.len(),
     })
 }
