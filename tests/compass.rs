@@ -369,3 +369,43 @@ fn report_lists_every_lecture_number() {
     let nn: f64 = n.iter().map(|v| v * v).sum::<f64>().sqrt();
     assert!((r.cos_normal_field - dot / (nf * nn)).abs() < 1e-15);
 }
+
+#[test]
+fn equation_terms_and_the_actuated_field_match_the_passive_field() {
+    use nalgebra::{SVector, Vector2, Vector4};
+    use orbitscope::dynamics::{ControlledField, HybridSystem};
+    use orbitscope::models::compass::{CompassBiped, CompassParams, HIP_TORQUE_INPUT};
+    let m = CompassBiped::new(CompassParams::default()).unwrap();
+    for x in [
+        Vector4::new(0.1, -0.7, -0.2, 1.3),
+        Vector4::new(-0.3, -1.5, 0.25, -2.0),
+    ] {
+        let f = m.field(0.0, &x);
+        // M⁻¹(−C q̇ − G) from the separate terms equals the field's accelerations.
+        let (cd, g) = m.coriolis_and_gravity(Vector2::new(x[0], x[2]), Vector2::new(x[1], x[3]));
+        let mm = m.mass_matrix(x[0], x[2]);
+        let acc = mm.try_inverse().unwrap() * (-cd - g);
+        assert!((acc[0] - f[1]).abs() < 1e-12 && (acc[1] - f[3]).abs() < 1e-12);
+        // The actuated field: u = 0 is the passive field; u enters as M⁻¹ B u.
+        let u0 = SVector::<f64, 1>::new(0.0);
+        assert!((m.field_u(0.0, &x, &u0) - f).abs().max() < 1e-14);
+        let u = SVector::<f64, 1>::new(2.5);
+        let fu = m.field_u(0.0, &x, &u);
+        let du = mm.try_inverse().unwrap() * Vector2::from(HIP_TORQUE_INPUT) * 2.5;
+        assert!((fu[1] - f[1] - du[0]).abs() < 1e-12 && (fu[3] - f[3] - du[1]).abs() < 1e-12);
+        // Exact Jacobians against central differences.
+        let (fx, fuj) = m.field_u_jacobians(0.0, &x, &u);
+        let h = 1e-6;
+        for j in 0..4 {
+            let (mut a, mut b) = (x, x);
+            a[j] += h;
+            b[j] -= h;
+            let col = (m.field_u(0.0, &a, &u) - m.field_u(0.0, &b, &u)) / (2.0 * h);
+            assert!((col - fx.column(j)).abs().max() < 1e-7);
+        }
+        let col = (m.field_u(0.0, &x, &SVector::<f64, 1>::new(2.5 + h))
+            - m.field_u(0.0, &x, &SVector::<f64, 1>::new(2.5 - h)))
+            / (2.0 * h);
+        assert!((col - fuj.column(0)).abs().max() < 1e-7);
+    }
+}

@@ -71,7 +71,21 @@ fn planned_actuated_cycle_closes_in_simulation() {
         );
         assert!(arc.max_torque_nm.is_finite() && arc.max_torque_nm > 0.0);
     }
-    assert!(plan_compass_cycle(&CompassParams::default(), VhcBasis::Bezier, 6, 2, 0.2).is_err());
+    // Two jumps: a limping cycle, the second step 0.02 rad longer.
+    let c = plan_compass_cycle(&CompassParams::default(), VhcBasis::Bezier, 6, 2, 0.2).unwrap();
+    assert_eq!(c.arcs.len(), 2);
+    assert!(c.residual <= 1e-10);
+    assert!((c.arcs[1].boundary[0] - c.arcs[0].boundary[0] - 0.02).abs() < 1e-10);
+    // Arc 1 ends where arc 2 starts (legs swapped) and vice versa.
+    assert!((c.arcs[0].boundary[1] + 0.22 + 2.0 * 0.05).abs() < 1e-10);
+    assert!(
+        c.simulated_return_error < 1e-8,
+        "{:e}",
+        c.simulated_return_error
+    );
+    let planned: f64 = c.arcs.iter().map(|a| a.duration_s).sum();
+    assert!((c.simulated_period_s - planned).abs() < 1e-6);
+    assert!(plan_compass_cycle(&CompassParams::default(), VhcBasis::Bezier, 6, 3, 0.2).is_err());
 }
 
 #[test]

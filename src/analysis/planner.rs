@@ -578,6 +578,9 @@ fn arc_summary(
     }
 }
 
+/// Extra step angle of the second arc of a two-jump cycle, rad.
+pub const STEP_ASYMMETRY: f64 = 0.02;
+
 /// Stance-leg speed |θ̇| required at mid-arc by [`plan_compass_cycle`], rad/s.
 pub const MID_SPEED: f64 = 0.6;
 
@@ -669,12 +672,13 @@ impl crate::dynamics::Feedback<4, 1> for ConstraintTorque<'_> {
     }
 }
 
-/// Plans a cycle of the actuated compass with `jumps` impacts (1 for now), each arc on its own
+/// Plans a cycle of the actuated compass with `jumps` impacts (1 or 2), each arc on its own
 /// constraint q2 = φ_k(q1, P_k) of the given basis and degree: the hybrid conditions plus two
 /// design requirements (step angle θ+ = `step_rad`, |θ̇| = [`MID_SPEED`] at mid-arc) are solved for
 /// the coefficients and boundary values closest to a rough symmetric guess, and the hip torque
-/// that keeps the constraint is reported. Verified by simulating the closed loop under
-/// computed torque.
+/// that keeps the constraint is reported. With two jumps the second arc's step is
+/// [`STEP_ASYMMETRY`] longer (a limping period-2 cycle), reached by continuation from the
+/// symmetric cycle. Verified by simulating the closed loop under computed torque.
 pub fn plan_compass_cycle(
     params: &CompassParams,
     basis: VhcBasis,
@@ -690,9 +694,9 @@ pub fn plan_compass_cycle(
     // The equations are written for any number of arcs, but from the symmetric guess the
     // two-arc search ends with a swing foot rising through Γ− (rejected below): only one jump
     // is offered until a better guess or an inequality-aware solver exists.
-    if jumps != 1 {
+    if !(1..=2).contains(&jumps) {
         return Err(PlanError::Invalid(format!(
-            "planning with {jumps} jumps is not supported yet (1 jump only)"
+            "--jumps must be 1 or 2, got {jumps}"
         )));
     }
     let model = CompassBiped::new(*params).map_err(|e| PlanError::Invalid(e.to_string()))?;
@@ -700,16 +704,20 @@ pub fn plan_compass_cycle(
     let nc = degree + 1;
     let per = nc + 4;
     let steps = 400;
-    let guess_a = |k: usize| {
+    // Two jumps: the second arc's step angle is STEP_ASYMMETRY larger, reached by continuation
+    // from the symmetric cycle (both arcs alike, a one-jump cycle walked twice).
+    let design_a = |k: usize, sigma: f64| {
         if jumps == 2 && k == 1 {
-            step_rad + 0.02
+            step_rad + sigma * STEP_ASYMMETRY
         } else {
             step_rad
         }
     };
-    // A domain just wider than the arc: a Chebyshev series on a much larger interval represents
-    // the arc badly at high degree (the hunt raises the degree).
-    let dom = (-step_rad - 2.0 * psi - 0.04, step_rad + 0.04);
+    let guess_a = |k: usize| design_a(k, 0.0);
+    let wide = if jumps == 2 { STEP_ASYMMETRY } else { 0.0 };
+    // A domain just wider than the arcs: a Chebyshev series on a much larger interval
+    // represents an arc badly at high degree (the hunt raises the degree).
+    let dom = (-step_rad - wide - 2.0 * psi - 0.04, step_rad + wide + 0.04);
     let mut z0 = Vec::with_capacity(per * jumps);
     for k in 0..jumps {
         let a = guess_a(k);
@@ -734,38 +742,50 @@ pub fn plan_compass_cycle(
     // guess) and θ̇ = MID_SPEED at mid-arc, which keeps θ̇² away from zero (the stance leg must
     // pass the vertical).
     let n_res = 8 * jumps;
-    let res = |z: &[f64], r: &mut [f64]| {
-        for k in 0..jumps {
-            let (c, [a, b, x, y]) = arc(z, k);
-            let (cn, [an, _, xn, _]) = arc(z, (k + 1) % jumps);
-            let (pb, dpb, _) = eval_basis(basis, &c, dom.0, dom.1, b);
-            let (pan, dpan, _) = eval_basis(basis, &cn, dom.0, dom.1, an);
-            let o = 6 * k;
-            r[o] = b + pb + 2.0 * psi; // this arc ends on Γ−
-            r[o + 1] = an - pb; // positions swap into the next arc's start
-            r[o + 2] = pan - b;
-            let v = model.impact_velocity_map(b, pb) * Vector2::new(y, dpb * y);
-            r[o + 3] = v[0] - xn;
-            r[o + 4] = v[1] - dpan * xn;
-            let mut y_mid = f64::NAN;
-            let mut i = 0;
-            let yb = integrate_arc(&model, basis, &c, dom, a, b, x, steps, |_, yv, _, _| {
-                if i == steps / 2 {
-                    y_mid = yv;
-                }
-                i += 1;
-            });
-            r[o + 5] = y * y - yb;
-            r[6 * jumps + 2 * k] = a - guess_a(k);
-            r[6 * jumps + 2 * k + 1] = y_mid - MID_SPEED * MID_SPEED;
-        }
+    let sigmas: &[f64] = if jumps == 2 {
+        &[0.0, 0.25, 0.5, 0.75, 1.0]
+    } else {
+        &[0.0]
     };
-    let opts = SolveOptions {
-        tol: 1e-11,
-        max_iterations: 60,
-        fd_step: 1e-7,
-    };
-    let sol = solve_min_norm(res, n_res, &z0, &opts)?;
+    let mut z_cur = z0;
+    let mut sol = None;
+    for &sigma in sigmas {
+        let res = |z: &[f64], r: &mut [f64]| {
+            for k in 0..jumps {
+                let (c, [a, b, x, y]) = arc(z, k);
+                let (cn, [an, _, xn, _]) = arc(z, (k + 1) % jumps);
+                let (pb, dpb, _) = eval_basis(basis, &c, dom.0, dom.1, b);
+                let (pan, dpan, _) = eval_basis(basis, &cn, dom.0, dom.1, an);
+                let o = 6 * k;
+                r[o] = b + pb + 2.0 * psi; // this arc ends on Γ−
+                r[o + 1] = an - pb; // positions swap into the next arc's start
+                r[o + 2] = pan - b;
+                let v = model.impact_velocity_map(b, pb) * Vector2::new(y, dpb * y);
+                r[o + 3] = v[0] - xn;
+                r[o + 4] = v[1] - dpan * xn;
+                let mut y_mid = f64::NAN;
+                let mut i = 0;
+                let yb = integrate_arc(&model, basis, &c, dom, a, b, x, steps, |_, yv, _, _| {
+                    if i == steps / 2 {
+                        y_mid = yv;
+                    }
+                    i += 1;
+                });
+                r[o + 5] = y * y - yb;
+                r[6 * jumps + 2 * k] = a - design_a(k, sigma);
+                r[6 * jumps + 2 * k + 1] = y_mid - MID_SPEED * MID_SPEED;
+            }
+        };
+        let opts = SolveOptions {
+            tol: 1e-11,
+            max_iterations: 60,
+            fd_step: 1e-7,
+        };
+        let s = solve_min_norm(res, n_res, &z_cur, &opts)?;
+        z_cur = s.z.clone();
+        sol = Some(s);
+    }
+    let sol = sol.expect("at least one continuation step");
     let mut arcs = Vec::new();
     for k in 0..jumps {
         let (c, bnd) = arc(&sol.z, k);
