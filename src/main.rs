@@ -435,6 +435,10 @@ fn print_transverse(t: &orbitscope::analysis::transverse_report::TransverseRepor
     );
     println!("  |phi' − dq2/dq1|      {:.2e}", t.vhc.phi_prime_mismatch);
     println!("  max |I| on the cycle  {:.2e}", tr.max_integral_on_cycle);
+    println!(
+        "  gamma+/gamma-         theta = {:+.6} / {:+.6} rad; jump dtheta+ = {:.6} dtheta- (leaves Z by {:.1e})",
+        t.vhc.gamma_plus_theta, t.vhc.gamma_minus_theta, t.vhc.jump_gain, t.vhc.jump_leaves_z
+    );
     println!("  x_perp                [I, y, dy], y = q2 − phi(q1)");
     print_matrix("A0 = L Phi_perp(Te)", &tr.a0);
     print_matrix("L", &tr.jump);

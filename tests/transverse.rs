@@ -141,3 +141,14 @@ fn lecture_a0_comparison_is_computed_not_copied() {
     // The determinants agree (volume change of the impact), the traces do not.
     assert!((tl.monodromy_post.determinant() / lecture.determinant() - 1.0).abs() < 0.01);
 }
+
+#[test]
+fn jump_map_on_gamma_maps_the_cycle_onto_itself() {
+    let (_, gait, vhc) = setup();
+    let (delta, eps) = vhc.jump_map_gain();
+    // θ̇*(0+) = δ θ̇*(Te−), and the recovered constraint is invariant under the impact.
+    assert!((delta * gait.pre_impact[1] - gait.fixed_point[1]).abs() < 1e-9);
+    assert!(eps.abs() < 1e-9, "{eps:e}");
+    // The cycle's own reduced dynamics: θ̇*² at both ends of the arc.
+    assert!((vhc.theta_dot_sq(0, vhc.theta_end) - gait.pre_impact[1].powi(2)).abs() < 1e-9);
+}

@@ -331,6 +331,20 @@ impl CycleVhc {
         )
     }
 
+    /// The jump map 𝓕 on the constraint manifold Z: a state on γ− = Γ− ∩ Z,
+    /// (θ−, φ(θ−), θ̇, φ′(θ−) θ̇), is mapped by the impact to θ̇⁺ = δ θ̇ at θ = θ+ (the map is
+    /// linear in the velocities); returns (δ, ε) where ε θ̇ = ẏ⁺ is how far the post-impact
+    /// velocity leaves Z (0 when Z is invariant under the impact, as for the recovered
+    /// constraint of a cycle).
+    pub fn jump_map_gain(&self) -> (f64, f64) {
+        let th = self.theta_end;
+        let f2 = self.model.impact_velocity_map(th, self.phi(0, th));
+        let v = f2 * Vector2::new(1.0, self.phi(1, th));
+        let delta = v[0];
+        let eps = v[1] - self.phi(1, self.theta_start) * delta;
+        (delta, eps)
+    }
+
     /// A(x) and B(x) of the transverse linearization at a point x of the cycle.
     pub fn a_b(&self, x: &CompassState) -> (Matrix3<f64>, Vector3<f64>) {
         let f = self.model.field(0.0, x);

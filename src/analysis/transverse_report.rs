@@ -35,6 +35,14 @@ pub struct VhcReport {
     pub phi_prime_mismatch: f64,
     /// Samples from θ*(0+) to θ*(Te−).
     pub samples: Vec<VhcSample>,
+    /// γ+ = Γ+ ∩ Z and γ− = Γ− ∩ Z are the lines θ = θ+ and θ = θ− of the (θ, θ̇) plane, rad.
+    pub gamma_plus_theta: f64,
+    /// See `gamma_plus_theta`.
+    pub gamma_minus_theta: f64,
+    /// The jump map on them: θ̇⁺ = δ θ̇⁻.
+    pub jump_gain: f64,
+    /// ẏ⁺ = ε θ̇⁻: how far the impact leaves Z (0 for the cycle's own constraint).
+    pub jump_leaves_z: f64,
 }
 
 /// The lecture's A0 against ours.
@@ -251,6 +259,10 @@ pub fn analyze_transverse(gait: &Gait) -> Result<TransverseReport, TransverseErr
             annihilator: super::transverse::ANNIHILATOR,
             phi_prime_mismatch: vhc.phi_prime_mismatch,
             samples: vhc.samples(41),
+            gamma_plus_theta: vhc.theta_start,
+            gamma_minus_theta: vhc.theta_end,
+            jump_gain: vhc.jump_map_gain().0,
+            jump_leaves_z: vhc.jump_map_gain().1,
         },
         transverse,
         sections,
