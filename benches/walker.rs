@@ -8,6 +8,9 @@
 //!   to 4° with multipliers and bifurcation detection (one located).
 //! - `continuation/basin_64x64_50_steps`: a 64×64 basin on Γ+ with up to 50 steps per point
 //!   (rayon over rows).
+//! - `lqr/design_from_scratch_4.6deg`: gait (cold) + constraint + transverse linearization on
+//!   2001 points + periodic hybrid Riccati + gains, at a slope where the passive gait is
+//!   unstable; `lqr/closed_loop_one_step`: one step of the walker under the LQR torque.
 //! - `transverse/vhc_from_gait`: the constraint q2 = φ(q1) and the reduced-dynamics series
 //!   recovered from the gait (θ-parametrized integration, 128-point Chebyshev fits).
 //! - `transverse/linearization_1000`: A(τ), B(τ) on 1000 points, Φ⊥(Te) by integrating A, the
@@ -20,6 +23,7 @@ use orbitscope::analysis::basin::{BasinOptions, basin};
 use orbitscope::analysis::compass_gait::{
     GaitOptions, find_gait_cold, walk_step, walk_step_variational,
 };
+use orbitscope::analysis::compass_lqr::{LqrWeights, design, walk_controlled};
 use orbitscope::analysis::continuation::{ContinuationOptions, continue_branch, period_one};
 use orbitscope::analysis::transverse::{CycleVhc, transverse_linearization};
 use orbitscope::dynamics::{HybridSim, SimOptions};
@@ -74,6 +78,19 @@ fn benches(c: &mut Criterion) {
             ..BasinOptions::default()
         };
         b.iter(|| basin(black_box(&params), &opts).expect("basin"))
+    });
+    g.finish();
+    let p46 = params.with_slope_rad(4.6f64.to_radians());
+    let mut g = c.benchmark_group("lqr");
+    g.sample_size(20);
+    g.bench_function("design_from_scratch_4.6deg", |b| {
+        b.iter(|| design(black_box(&p46), LqrWeights::default()).expect("design"))
+    });
+    let d = design(&p46, LqrWeights::default()).expect("design");
+    let x0 =
+        d.gait.fixed_point + orbitscope::models::compass::CompassState::new(0.0, 0.02, 0.0, -0.05);
+    g.bench_function("closed_loop_one_step", |b| {
+        b.iter(|| walk_controlled(&d, black_box(&x0), 1, true))
     });
     g.finish();
     c.bench_function("transverse/vhc_from_gait", |b| {

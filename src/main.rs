@@ -62,6 +62,17 @@ enum Command {
         /// Write the per-step table as CSV.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Hip-torque controller (the actuated compass): `on` = hybrid transverse LQR on the
+        /// period-1 gait, `off` = the same walker with u = 0. Without this option: the passive
+        /// walker's step table.
+        #[arg(long, value_parser = ["on", "off"])]
+        controller: Option<String>,
+        /// LQR state weights diag(Q) on x⊥ = [I, y, dy] (also used at the impact).
+        #[arg(long, default_value = "1,10,1")]
+        q: String,
+        /// LQR input weight R on the hip torque.
+        #[arg(long, default_value_t = 0.1)]
+        r: f64,
     },
     /// Follow the gait over a slope range: branches with multipliers, located bifurcations
     /// (period doubling, fold, complex pair turning real), the period-doubling cascade and the
@@ -473,6 +484,99 @@ fn print_transverse(t: &orbitscope::analysis::transverse_report::TransverseRepor
     }
 }
 
+#[allow(clippy::too_many_arguments)]
+fn simulate_controlled(
+    walker: &WalkerArgs,
+    n_steps: usize,
+    perturb: Option<&str>,
+    csv: Option<&PathBuf>,
+    on: bool,
+    q: &str,
+    r: f64,
+) -> Result<()> {
+    use orbitscope::analysis::compass_lqr::{LqrWeights, design, walk_controlled};
+    let params = walker.params()?;
+    let qv: Vec<f64> = q
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--q must be three numbers like 1,10,1, got {q:?}"))?;
+    if qv.len() != 3 || qv.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+        bail!("--q must be three non-negative numbers like 1,10,1, got {q:?}");
+    }
+    if !(r.is_finite() && r > 0.0) {
+        bail!("--r must be a positive number, got {r}");
+    }
+    let weights = LqrWeights {
+        q: [qv[0], qv[1], qv[2]],
+        q_jump: [qv[0], qv[1], qv[2]],
+        r,
+        ..LqrWeights::default()
+    };
+    let delta = match perturb {
+        Some(s) => parse_perturbation(s)?,
+        None => CompassState::new(0.0, 0.02, 0.0, -0.05),
+    };
+    let mut out = match csv {
+        Some(path) => Some(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write CSV file {}", path.display()))?,
+        )),
+        None => None,
+    };
+    let d = design(&params, weights).context("controller design failed")?;
+    let rho_cl = d.riccati.closed_loop_radius();
+    println!(
+        "actuated compass at {:.4} deg: period-1 gait Te = {:.6} s, open-loop rho = {:.6} ({}); hybrid transverse LQR (Q = diag({q}), R = {r}): closed-loop rho = {:.6}, Riccati periodic after {} periods",
+        params.slope_rad.to_degrees(),
+        d.gait.period_s,
+        d.gait.spectral_radius(),
+        if d.gait.spectral_radius() < 1.0 {
+            "stable"
+        } else {
+            "unstable"
+        },
+        rho_cl,
+        d.riccati.periods
+    );
+    println!(
+        "controller {}; start x0 = x*(0+) + [{}, {}, {}, {}]",
+        if on { "ON" } else { "OFF (u = 0)" },
+        delta[0],
+        delta[1],
+        delta[2],
+        delta[3]
+    );
+    let w = walk_controlled(&d, &(d.gait.fixed_point + delta), n_steps, on);
+    if let Some(o) = out.as_mut() {
+        writeln!(o, "step,distance_to_gait,max_hip_torque_nm")?;
+    }
+    println!("  step  |z - z*| on Gamma+   max |u| (N m)");
+    for (k, (dist, u)) in w.distances.iter().zip(&w.max_torque_nm).enumerate() {
+        println!("  {:>4}  {dist:<20.6e} {u:.3e}", k + 1);
+        if let Some(o) = out.as_mut() {
+            writeln!(o, "{},{dist:.12e},{u:.9}", k + 1)?;
+        }
+    }
+    if let Some(mut o) = out {
+        o.flush()?;
+    }
+    if on {
+        if let Some(c) = w.contraction(2) {
+            println!("  measured contraction per step {c:.6} (predicted {rho_cl:.6})");
+        }
+    } else if let Some(last) = w.distances.last() {
+        println!(
+            "  open loop: |z - z*| = {last:.3e} after {} steps (the unstable gait is left)",
+            w.distances.len()
+        );
+    }
+    if let Some(f) = w.failure {
+        bail!("the walk of {n_steps} steps failed: {f}");
+    }
+    Ok(())
+}
+
 fn simulate(
     walker: &WalkerArgs,
     n_steps: usize,
@@ -621,7 +725,21 @@ fn run(cli: Cli) -> Result<()> {
             steps,
             perturb,
             csv,
-        }) => simulate(&walker, steps, perturb.as_deref(), csv.as_ref()),
+            controller,
+            q,
+            r,
+        }) => match controller {
+            Some(mode) => simulate_controlled(
+                &walker,
+                steps,
+                perturb.as_deref(),
+                csv.as_ref(),
+                mode == "on",
+                &q,
+                r,
+            ),
+            None => simulate(&walker, steps, perturb.as_deref(), csv.as_ref()),
+        },
         Some(Command::Simulate {
             system: System::Toy,
             ..

@@ -285,3 +285,34 @@ fn plan_compass_reports_a_closed_cycle_and_rejects_bad_bases() {
         assert!(err.contains(needle), "{vhc}: {err}");
     }
 }
+
+#[test]
+fn simulate_with_the_lqr_controller_contracts_and_without_it_does_not() {
+    for (mode, needles) in [
+        ("on", ["closed-loop rho", "measured contraction per step"]),
+        ("off", ["closed-loop rho", "open loop"]),
+    ] {
+        let args = [
+            "simulate",
+            "compass",
+            "--slope-deg",
+            "4.6",
+            "--steps",
+            "10",
+            "--controller",
+            mode,
+        ];
+        let (code, out, err) = orbitscope(&args);
+        assert_eq!(code, 0, "{err}");
+        for n in needles {
+            assert!(out.contains(n), "{mode}: {out}");
+        }
+    }
+    for (args, needle) in [(vec!["--q", "1,2"], "--q"), (vec!["--r", "0"], "--r")] {
+        let mut a = vec!["simulate", "compass", "--steps", "2", "--controller", "on"];
+        a.extend(args.iter());
+        let (code, _, err) = orbitscope(&a);
+        assert_eq!(code, 1, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

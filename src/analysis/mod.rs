@@ -3,8 +3,10 @@
 pub mod basin;
 pub mod chebyshev;
 pub mod compass_gait;
+pub mod compass_lqr;
 pub mod compass_report;
 pub mod continuation;
+pub mod lqr;
 pub mod planner;
 pub mod sweep;
 pub mod transverse;

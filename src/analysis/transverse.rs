@@ -382,6 +382,8 @@ pub const LECTURE_A0: [[f64; 3]; 3] = [
 pub struct TransverseLinearization {
     /// Sample times τ on [0, Te], s.
     pub tau_s: Vec<f64>,
+    /// The cycle x*(τ) at the samples.
+    pub states: Vec<CompassState>,
     /// A(τ) at the samples.
     pub a: Vec<Matrix3<f64>>,
     /// B(τ) (hip torque) at the samples.
@@ -443,6 +445,7 @@ pub fn transverse_linearization(
     let err = |e: crate::dynamics::StepError| TransverseError::Integration(e.to_string());
     let mut ode = Dop853::new(&mut rhs, 0.0, s0, opts).map_err(err)?;
     let mut tau_s = Vec::with_capacity(n_samples);
+    let mut states = Vec::with_capacity(n_samples);
     let mut a = Vec::with_capacity(n_samples);
     let mut b = Vec::with_capacity(n_samples);
     let mut max_i: f64 = 0.0;
@@ -456,6 +459,7 @@ pub fn transverse_linearization(
         let (ak, bk) = vhc.a_b(&x);
         max_i = max_i.max(vhc.transverse(&x)[0].abs());
         tau_s.push(t);
+        states.push(x);
         a.push(ak);
         b.push(bk);
     }
@@ -489,6 +493,7 @@ pub fn transverse_linearization(
     let monodromy_pre = arc_transition * jump;
     Ok(TransverseLinearization {
         tau_s,
+        states,
         a,
         b,
         jump,

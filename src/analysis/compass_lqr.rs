@@ -1,0 +1,280 @@
+//! The actuated compass (hip torque) stabilized on its period-1 gait by the hybrid transverse
+//! LQR: the gait's constraint and transverse linearization ([`super::transverse`]) with the hip
+//! torque as input, the periodic Riccati solution ([`super::lqr`]), and the feedback
+//! u = −K(τ) x⊥ on the nonlinear walker, τ read off the stance angle (θ = q1 is strictly
+//! monotone along the step, so the θ = const moving section fixes the phase). u* = 0: the
+//! gait is passive, the torque only corrects.
+
+use nalgebra::{Matrix1, Matrix3, SMatrix, SVector};
+
+use super::chebyshev::Chebyshev;
+use super::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, section_coords};
+use super::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
+use super::transverse::{
+    CycleVhc, TransverseError, TransverseLinearization, transverse_linearization,
+};
+use crate::dynamics::{ClosedLoop, Feedback, HybridSim, SimOptions};
+use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+
+/// Samples of A(τ), B(τ) for the Riccati sweep (odd).
+pub const LQR_SAMPLES: usize = 2001;
+
+/// Weights of the design.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrWeights {
+    /// Q = diag(q_i) on x⊥ = [I, y, ẏ].
+    pub q: [f64; 3],
+    /// R on the hip torque.
+    pub r: f64,
+    /// Q_jump = diag at the impact.
+    pub q_jump: [f64; 3],
+    /// Torque limit of the nonlinear feedback, N·m.
+    pub max_torque_nm: f64,
+}
+
+impl Default for LqrWeights {
+    fn default() -> Self {
+        Self {
+            q: [1.0, 10.0, 1.0],
+            r: 0.1,
+            q_jump: [1.0, 10.0, 1.0],
+            max_torque_nm: 30.0,
+        }
+    }
+}
+
+/// Why the design failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CompassLqrError {
+    /// No gait.
+    #[error(transparent)]
+    Gait(#[from] GaitError),
+    /// The linearization failed.
+    #[error(transparent)]
+    Transverse(#[from] TransverseError),
+    /// The Riccati iteration failed.
+    #[error(transparent)]
+    Lqr(#[from] LqrError),
+}
+
+/// The design.
+#[derive(Clone, Debug)]
+pub struct CompassLqr {
+    /// The walker.
+    pub model: CompassBiped,
+    /// The (possibly unstable) passive gait.
+    pub gait: Gait,
+    /// Its constraint.
+    pub vhc: CycleVhc,
+    /// Its transverse linearization with the hip torque as input.
+    pub linearization: TransverseLinearization,
+    /// The Riccati solution and gains.
+    pub riccati: PeriodicRiccati<3, 1>,
+    /// Weights used.
+    pub weights: LqrWeights,
+    /// K(θ) as smooth series in θ = q1 (one per component of x⊥): the feedback on the
+    /// nonlinear walker must be smooth, or the integrator crawls through the kinks of a
+    /// sampled gain.
+    pub gain_series: [Chebyshev; 3],
+}
+
+/// Designs the controller at `params.slope_rad`.
+pub fn design(params: &CompassParams, weights: LqrWeights) -> Result<CompassLqr, CompassLqrError> {
+    let gait = find_gait_cold(params, &GaitOptions::default())?;
+    let model = CompassBiped::new(*params).map_err(GaitError::from)?;
+    let vhc = CycleVhc::from_gait(&model, &gait)?;
+    let tl = transverse_linearization(&model, &gait, &vhc, LQR_SAMPLES)?;
+    let tl_states_ok = tl.states.windows(2).all(|w| w[1][0] < w[0][0]);
+    if !tl_states_ok {
+        return Err(CompassLqrError::Transverse(TransverseError::NotMonotone {
+            t_s: f64::NAN,
+            dq1: 0.0,
+        }));
+    }
+    let prob = HybridLqrProblem::<3, 1> {
+        tau_s: tl.tau_s.clone(),
+        a: tl.a.clone(),
+        b: tl
+            .b
+            .iter()
+            .map(|b| SMatrix::<f64, 3, 1>::from_column_slice(b.as_slice()))
+            .collect(),
+        jump: tl.jump,
+        q: Matrix3::from_diagonal(&weights.q.into()),
+        r: Matrix1::new(weights.r),
+        q_jump: Matrix3::from_diagonal(&weights.q_jump.into()),
+    };
+    let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
+    let (lo, hi) = (
+        gait.pre_impact[0].min(gait.fixed_point[0]),
+        gait.pre_impact[0].max(gait.fixed_point[0]),
+    );
+    let sampled = |j: usize, theta: f64| -> f64 {
+        let s = &tl.states;
+        let last = s.len() - 1;
+        let idx = s.partition_point(|x| x[0] > theta).clamp(1, last);
+        let (a, b) = (idx - 1, idx);
+        let w = ((s[a][0] - theta) / (s[a][0] - s[b][0])).clamp(0.0, 1.0);
+        riccati.k[a][j] * (1.0 - w) + riccati.k[b][j] * w
+    };
+    let gain_series = [0, 1, 2].map(|j| Chebyshev::fit(lo, hi, 64, |th| sampled(j, th)));
+    Ok(CompassLqr {
+        gain_series,
+        model,
+        gait,
+        vhc,
+        linearization: tl.clone(),
+        riccati,
+        weights,
+    })
+}
+
+/// The feedback on the nonlinear walker.
+pub struct TransverseFeedback<'a> {
+    design: &'a CompassLqr,
+    /// Off: u = 0 (the passive walker).
+    pub enabled: bool,
+}
+
+impl<'a> TransverseFeedback<'a> {
+    /// The feedback of a design.
+    pub fn new(design: &'a CompassLqr, enabled: bool) -> Self {
+        Self { design, enabled }
+    }
+
+    /// The gain at θ: linear interpolation between the samples that bracket θ on the
+    /// decreasing sequence θ*(τ_k), clamped at the ends of the arc.
+    pub fn gain_sampled(&self, theta: f64) -> SMatrix<f64, 1, 3> {
+        let s = &self.design.linearization.states;
+        let k = &self.design.riccati.k;
+        let last = s.len() - 1;
+        if theta >= s[0][0] {
+            return k[0];
+        }
+        if theta <= s[last][0] {
+            return k[last];
+        }
+        let (mut lo, mut hi) = (0usize, last);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if s[mid][0] > theta {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let w = (s[lo][0] - theta) / (s[lo][0] - s[hi][0]);
+        k[lo] * (1.0 - w) + k[hi] * w
+    }
+
+    /// The torque at x, N·m (saturated).
+    pub fn torque(&self, x: &CompassState) -> f64 {
+        if !self.enabled {
+            return 0.0;
+        }
+        let xp = self.design.vhc.transverse(x);
+        let g = &self.design.gain_series;
+        let th = x[0];
+        let u = -(g[0].eval(th) * xp[0] + g[1].eval(th) * xp[1] + g[2].eval(th) * xp[2]);
+        let m = self.design.weights.max_torque_nm;
+        u.clamp(-m, m)
+    }
+}
+
+impl Feedback<4, 1> for TransverseFeedback<'_> {
+    fn input(&self, _t: f64, x: &CompassState) -> SVector<f64, 1> {
+        SVector::<f64, 1>::new(self.torque(x))
+    }
+    /// Central differences (used only if variational equations are run on the closed loop).
+    fn input_jacobian(&self, _t: f64, x: &CompassState) -> SMatrix<f64, 1, 4> {
+        let mut j = SMatrix::<f64, 1, 4>::zeros();
+        for i in 0..4 {
+            let h = 1e-7 * x[i].abs().max(1.0);
+            let (mut a, mut b) = (*x, *x);
+            a[i] += h;
+            b[i] -= h;
+            j[i] = (self.torque(&a) - self.torque(&b)) / (2.0 * h);
+        }
+        j
+    }
+}
+
+/// One walk of the (possibly controlled) walker.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlledWalk {
+    /// Distance |z_k − z*| on Γ+ after each completed step (z = (q1, q̇1, q̇2)).
+    pub distances: Vec<f64>,
+    /// Largest |u| used in each step, N·m.
+    pub max_torque_nm: Vec<f64>,
+    /// Why the walk ended early (a fall …).
+    pub failure: Option<String>,
+}
+
+impl ControlledWalk {
+    /// Geometric-mean contraction per step over steps `from..` (where the distance is still
+    /// well above the integration noise).
+    pub fn contraction(&self, from: usize) -> Option<f64> {
+        let d: Vec<f64> = self
+            .distances
+            .iter()
+            .copied()
+            .skip(from)
+            .take_while(|d| *d > 1e-8)
+            .collect();
+        if d.len() < 3 {
+            return None;
+        }
+        Some((d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
+    }
+}
+
+/// Walks `n` steps from `x0` with the controller on or off.
+pub fn walk_controlled(
+    design: &CompassLqr,
+    x0: &CompassState,
+    n: usize,
+    controller: bool,
+) -> ControlledWalk {
+    let fb = TransverseFeedback::new(design, controller);
+    let cl = ClosedLoop {
+        plant: &design.model,
+        feedback: &fb,
+    };
+    let z_star = section_coords(&design.gait.fixed_point);
+    let mut out = ControlledWalk {
+        distances: Vec::with_capacity(n),
+        max_torque_nm: Vec::with_capacity(n),
+        failure: None,
+    };
+    let mut sim = match HybridSim::new(&cl, 0.0, *x0, SimOptions::with_tol(1e-11)) {
+        Ok(s) => s,
+        Err(e) => {
+            out.failure = Some(e.to_string());
+            return out;
+        }
+    };
+    let mut umax: f64 = 0.0;
+    while out.distances.len() < n {
+        let t_end = sim.t() + 5.0;
+        match sim.step(t_end) {
+            Ok(crate::dynamics::StepOutcome::InternalStep) => {
+                umax = umax.max(fb.torque(sim.state()).abs());
+            }
+            Ok(crate::dynamics::StepOutcome::Event(ev)) => {
+                out.distances
+                    .push((section_coords(&ev.post) - z_star).norm());
+                out.max_torque_nm.push(umax);
+                umax = 0.0;
+            }
+            Ok(crate::dynamics::StepOutcome::EndTime) => {
+                out.failure = Some("no heel strike within 5 s".into());
+                break;
+            }
+            Err(e) => {
+                out.failure = Some(format!("step {}: {e}", out.distances.len() + 1));
+                break;
+            }
+        }
+    }
+    out
+}
