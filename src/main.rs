@@ -213,12 +213,15 @@ fn parse_size(s: &str) -> Result<[u32; 2]> {
 enum ScenarioArg {
     /// The passive compass biped.
     Compass,
+    /// The compass biped with a hip torque under the hybrid transverse LQR.
+    CompassLqr,
 }
 
 impl ScenarioArg {
     fn scenario(self) -> Scenario {
         match self {
             ScenarioArg::Compass => Scenario::Compass,
+            ScenarioArg::CompassLqr => Scenario::ActuatedCompass,
         }
     }
 }

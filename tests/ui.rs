@@ -122,3 +122,38 @@ fn perturbation_and_kick_send_the_vector() {
         h.state().actions
     );
 }
+
+#[test]
+fn gains_panel_of_the_actuated_scenario_sends_gains_and_switches() {
+    let mut h = harness(None);
+    h.state_mut().model.scenario = orbitscope::live::Scenario::ActuatedCompass;
+    h.run();
+    h.state_mut().actions.clear();
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "R on torque")
+        .click();
+    h.run();
+    let r = h
+        .state()
+        .actions
+        .iter()
+        .find_map(|a| match a {
+            UiAction::Command(Command::SetGains { r, .. }) => Some(*r),
+            _ => None,
+        })
+        .expect("SetGains sent");
+    // The click moved R away from the default 0.1, within the slider's range.
+    assert!(
+        (0.001..=100.0).contains(&r) && (r - 0.1).abs() > 1e-3,
+        "R = {r}"
+    );
+    assert_eq!(h.state().model.gains_r, r);
+    h.get_by_label("controller on").click();
+    h.run();
+    assert!(
+        h.state()
+            .actions
+            .contains(&UiAction::Command(Command::SetController(false))),
+        "{:?}",
+        h.state().actions
+    );
+}

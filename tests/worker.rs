@@ -181,3 +181,43 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
         assert!((slope - 0.05f64.tan()).abs() < 1e-7);
     }
 }
+
+#[test]
+fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
+    use orbitscope::live::Scenario;
+    let params =
+        orbitscope::models::compass::CompassParams::default().with_slope_rad(4.6f64.to_radians());
+    let run = |on: bool| -> f64 {
+        let mut s = Session::new(SessionConfig {
+            scenario: Scenario::ActuatedCompass,
+            params,
+            playing: true,
+            speed: 1.0,
+        });
+        let c = s.snapshot().controller.expect("controller designed");
+        assert!(c.open_loop_radius > 1.0 && c.closed_loop_radius < 0.5);
+        s.apply(Command::SetController(on));
+        s.apply(Command::SetPerturbation {
+            dx: [0.0, 0.02, 0.0, -0.05],
+        });
+        s.apply(Command::Reset);
+        for _ in 0..600 {
+            s.advance(1.0 / 60.0);
+        }
+        let snap = s.snapshot();
+        assert!(!snap.fallen, "{:?}", snap.status);
+        let z = snap.gait.as_ref().unwrap().fixed_point;
+        let last = snap.history.iter().rev().find(|h| h.after_impact).unwrap();
+        (last.x[0] - z[0])
+            .abs()
+            .max((last.x[1] - z[1]).abs())
+            .max((last.x[3] - z[3]).abs())
+    };
+    let on = run(true);
+    let off = run(false);
+    assert!(
+        on < 1e-6,
+        "with the LQR the walker is back on the gait: {on:e}"
+    );
+    assert!(off > 1e-3, "without it the unstable gait is left: {off:e}");
+}

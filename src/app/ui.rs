@@ -52,6 +52,10 @@ pub struct UiModel {
     pub worker_gone: bool,
     /// Show wall-clock timings (off in offscreen captures, which are deterministic).
     pub show_timings: bool,
+    /// LQR weights diag(Q) of the actuated scenario.
+    pub gains_q: [f64; 3],
+    /// LQR weight R.
+    pub gains_r: f64,
 }
 
 impl UiModel {
@@ -67,6 +71,8 @@ impl UiModel {
             notice: None,
             worker_gone: false,
             show_timings: true,
+            gains_q: crate::analysis::compass_lqr::LqrWeights::default().q,
+            gains_r: crate::analysis::compass_lqr::LqrWeights::default().r,
         }
     }
 }
@@ -277,6 +283,39 @@ fn controls(
         }
     });
 
+    if model.scenario == Scenario::ActuatedCompass {
+        ui.separator();
+        ui.label(RichText::new("Hip-torque controller (transverse LQR)").strong());
+        let on = snap.and_then(|s| s.controller).is_none_or(|c| c.on);
+        let mut want = on;
+        if ui.checkbox(&mut want, "controller on").changed() {
+            actions.push(UiAction::Command(Command::SetController(want)));
+        }
+        let mut changed = false;
+        for (k, name) in ["Q on I", "Q on y", "Q on dy"].into_iter().enumerate() {
+            changed |= ui
+                .add(
+                    egui::Slider::new(&mut model.gains_q[k], 0.01..=1000.0)
+                        .logarithmic(true)
+                        .text(name),
+                )
+                .changed();
+        }
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut model.gains_r, 0.001..=100.0)
+                    .logarithmic(true)
+                    .text("R on torque"),
+            )
+            .changed();
+        if changed {
+            actions.push(UiAction::Command(Command::SetGains {
+                q: model.gains_q,
+                r: model.gains_r,
+            }));
+        }
+    }
+
     ui.separator();
     ui.label(RichText::new("Layers").strong());
     let l = &mut model.scene.layers;
@@ -372,6 +411,17 @@ fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
             ui.label("no period-1 gait at this slope");
         }
     }
+    if let Some(c) = &s.controller {
+        ui.monospace(format!(
+            "LQR: ρ open {:.4} → closed {:.4}",
+            c.open_loop_radius, c.closed_loop_radius
+        ));
+        ui.monospace(format!(
+            "hip torque {:+.3} N·m ({})",
+            c.torque_nm,
+            if c.on { "on" } else { "off" }
+        ));
+    }
 }
 
 fn view_overlays(
@@ -393,9 +443,16 @@ fn view_overlays(
         );
     };
     let slope = snap.map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());
+    let torque = snap.and_then(|s| s.controller).map_or(String::new(), |c| {
+        format!(
+            ", hip torque {:+.2} N·m ({})",
+            c.torque_nm,
+            if c.on { "LQR on" } else { "off" }
+        )
+    });
     title(
         &layout.mechanism,
-        format!("compass biped on ψ = {slope:.3}°"),
+        format!("compass biped on ψ = {slope:.3}°{torque}"),
     );
     title(
         &layout.phase,

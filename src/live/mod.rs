@@ -11,6 +11,7 @@ pub mod worker;
 
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{
-    GaitView, ReducedView, Sample, Scenario, Snapshot, Status, StatusLevel, WalkerPose,
+    ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, StatusLevel,
+    WalkerPose,
 };
 pub use worker::{Waker, WorkerError, WorkerHandle};

@@ -6,11 +6,15 @@ use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 
-use super::snapshot::{GaitView, ReducedView, Sample, Scenario, Snapshot, Status, WalkerPose};
+use super::snapshot::{
+    ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, WalkerPose,
+};
 use crate::analysis::compass_gait::{
     Gait, GaitError, GaitOptions, find_gait, find_gait_cold, section_coords,
 };
+use crate::analysis::compass_lqr::{CompassLqr, LqrWeights, TransverseFeedback, design};
 use crate::analysis::transverse::CycleVhc;
+use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::models::compass::{CompassBiped, CompassParams, CompassState};
 
@@ -60,6 +64,15 @@ pub enum Command {
     SetSpeed(f64),
     /// Back to x*(0+) plus the perturbation.
     Reset,
+    /// Switch the hip-torque controller of the actuated scenario on or off.
+    SetController(bool),
+    /// New LQR weights: diag(Q) on x⊥ = [I, y, ẏ] (also at the impact) and R; redesigns.
+    SetGains {
+        /// diag(Q).
+        q: [f64; 3],
+        /// R.
+        r: f64,
+    },
     /// Stop the worker.
     Shutdown,
     /// Makes the worker panic (tests of the UI's survival).
@@ -99,6 +112,10 @@ pub struct Session {
     gait: Option<Arc<GaitView>>,
     last_gait: Option<Gait>,
     vhc: Option<CycleVhc>,
+    controller: Option<CompassLqr>,
+    controller_on: bool,
+    weights: LqrWeights,
+    last_torque_nm: f64,
     gait_opts: GaitOptions,
     sim_opts: SimOptions,
     t_s: f64,
@@ -126,6 +143,10 @@ impl Session {
             gait: None,
             last_gait: None,
             vhc: None,
+            controller: None,
+            controller_on: true,
+            weights: LqrWeights::default(),
+            last_torque_nm: 0.0,
             gait_opts: GaitOptions::default(),
             sim_opts: SimOptions::with_tol(1e-10),
             t_s: 0.0,
@@ -166,7 +187,26 @@ impl Session {
         match cmd {
             Command::SetScenario(s) => {
                 self.scenario = s;
-                self.reset();
+                self.redesign();
+                self.reset_keeping_status();
+            }
+            Command::SetController(on) => {
+                self.controller_on = on;
+                self.status = Status::info(if on {
+                    "hip-torque controller on"
+                } else {
+                    "hip-torque controller off (the passive walker)"
+                });
+            }
+            Command::SetGains { q, r } => {
+                if q.iter().all(|v| v.is_finite() && *v >= 0.0) && r.is_finite() && r > 0.0 {
+                    self.weights.q = q;
+                    self.weights.q_jump = q;
+                    self.weights.r = r;
+                    self.redesign();
+                } else {
+                    self.status = Status::error("gains ignored: Q must be ≥ 0 and R > 0");
+                }
             }
             Command::SetSlope { slope_rad } => self.set_slope(slope_rad),
             Command::SetPerturbation { dx } => {
@@ -228,17 +268,46 @@ impl Session {
 
     /// Simulates `dt_s` seconds (running or not), recording history, impacts and falls.
     pub fn simulate(&mut self, dt_s: f64) {
-        let Some(model) = self.model.as_ref() else {
+        let Some(model) = self.model.clone() else {
             return;
         };
         if self.fallen || dt_s <= 0.0 {
             return;
         }
         let t_end = self.t_s + dt_s;
-        let mut sim = match HybridSim::new(model, self.t_s, self.x, self.sim_opts) {
-            Ok(sim) => sim,
-            Err(e) => return self.fail(e),
+        // The design is taken out for the borrow of the closed loop and put back.
+        let ctrl = self.controller.take();
+        let result = match (&ctrl, self.scenario) {
+            (Some(d), Scenario::ActuatedCompass) => {
+                let fb = TransverseFeedback::new(d, self.controller_on);
+                let cl = ClosedLoop {
+                    plant: &model,
+                    feedback: &fb,
+                };
+                let r = self.run(&cl, &model, t_end);
+                self.last_torque_nm = fb.torque(&self.x);
+                r
+            }
+            _ => {
+                self.last_torque_nm = 0.0;
+                self.run(&model, &model, t_end)
+            }
         };
+        self.controller = ctrl;
+        if let Err(e) = result {
+            self.fail(e);
+        }
+    }
+
+    /// Integrates `sys` (the walker, or the walker in closed loop) to `t_end`, recording
+    /// history, impacts and footprints.
+    fn run<H: HybridSystem<4>>(
+        &mut self,
+        sys: &H,
+        model: &CompassBiped,
+        t_end: f64,
+    ) -> Result<(), SimError> {
+        let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
         loop {
             match sim.step(t_end) {
                 Ok(StepOutcome::InternalStep) => {
@@ -280,12 +349,13 @@ impl Session {
                 Err(e) => {
                     self.t_s = sim.t();
                     self.x = *sim.state();
-                    return self.fail(e);
+                    return Err(e);
                 }
             }
         }
         self.t_s = sim.t();
         self.x = *sim.state();
+        Ok(())
     }
 
     fn fail(&mut self, e: SimError) {
@@ -343,6 +413,7 @@ impl Session {
                 ));
                 self.gait = Some(Arc::new(view));
                 self.last_gait = Some(g);
+                self.redesign();
             }
             Err(e) => {
                 self.gait = None;
@@ -354,6 +425,29 @@ impl Session {
             }
         }
         self.reset_keeping_status();
+    }
+
+    /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
+    fn redesign(&mut self) {
+        if self.scenario != Scenario::ActuatedCompass {
+            self.controller = None;
+            return;
+        }
+        match design(&self.params, self.weights) {
+            Ok(d) => {
+                self.status = Status::info(format!(
+                    "hybrid transverse LQR at ψ = {:.3}°: open-loop ρ = {:.4}, closed-loop ρ = {:.4}",
+                    self.params.slope_rad.to_degrees(),
+                    d.gait.spectral_radius(),
+                    d.riccati.closed_loop_radius()
+                ));
+                self.controller = Some(d);
+            }
+            Err(e) => {
+                self.controller = None;
+                self.status = Status::error(format!("controller design failed: {e}"));
+            }
+        }
     }
 
     fn reset(&mut self) {
@@ -422,6 +516,14 @@ impl Session {
             perturbation: self.perturbation,
             fallen: self.fallen,
             // I about the cycle, where q1 lies on the constraint's domain.
+            controller: self.controller.as_ref().map(|d| ControllerView {
+                on: self.controller_on,
+                q: self.weights.q,
+                r: self.weights.r,
+                open_loop_radius: d.gait.spectral_radius(),
+                closed_loop_radius: d.riccati.closed_loop_radius(),
+                torque_nm: self.last_torque_nm,
+            }),
             integral: self.vhc.as_ref().and_then(|v| {
                 let (a, b) = (
                     v.theta_end.min(v.theta_start),

@@ -10,16 +10,20 @@ pub enum Scenario {
     /// The passive compass biped on a slope.
     #[default]
     Compass,
+    /// The compass biped with a hip torque, stabilized on its period-1 gait by the hybrid
+    /// transverse LQR (switchable, with adjustable Q and R).
+    ActuatedCompass,
 }
 
 impl Scenario {
     /// All scenarios, in menu order.
-    pub const ALL: [Scenario; 1] = [Scenario::Compass];
+    pub const ALL: [Scenario; 2] = [Scenario::Compass, Scenario::ActuatedCompass];
 
     /// Name for menus and the command line.
     pub fn name(self) -> &'static str {
         match self {
             Scenario::Compass => "compass",
+            Scenario::ActuatedCompass => "compass-lqr",
         }
     }
 
@@ -206,4 +210,23 @@ pub struct Snapshot {
     pub fallen: bool,
     /// I(q1, q̇1) of the current state about the cycle (None without a constraint).
     pub integral: Option<f64>,
+    /// The controller of the actuated scenario, if designed.
+    pub controller: Option<ControllerView>,
+}
+
+/// The hybrid transverse LQR of the actuated compass, as shown in the panels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerView {
+    /// Whether the torque is applied.
+    pub on: bool,
+    /// diag(Q) on x⊥ = [I, y, ẏ].
+    pub q: [f64; 3],
+    /// R.
+    pub r: f64,
+    /// Largest open-loop multiplier modulus.
+    pub open_loop_radius: f64,
+    /// Largest closed-loop multiplier modulus (linear prediction).
+    pub closed_loop_radius: f64,
+    /// Hip torque at the current state, N·m.
+    pub torque_nm: f64,
 }
