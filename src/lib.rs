@@ -12,3 +12,4 @@ pub mod dynamics;
 pub mod live;
 pub mod models;
 pub mod render;
+pub mod scenario;

@@ -19,6 +19,7 @@ use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
 use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
+use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -156,11 +157,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Scenario files: write a built-in one, or check a file.
+    Scenario {
+        #[command(subcommand)]
+        action: ScenarioAction,
+    },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
-        /// Which system.
-        #[arg(long, value_enum, default_value = "compass")]
-        scenario: ScenarioArg,
         #[command(flatten)]
         walker: WalkerArgs,
         /// Start paused.
@@ -175,9 +178,6 @@ enum Command {
     },
     /// Render one frame of the app (scene, plots and panels) to a PNG file with no window.
     Screenshot {
-        /// Which system.
-        #[arg(long, value_enum, default_value = "compass")]
-        scenario: ScenarioArg,
         #[command(flatten)]
         walker: WalkerArgs,
         /// Simulated time of the frame, s (the walker starts on the gait at t = 0).
@@ -189,6 +189,23 @@ enum Command {
         /// Output PNG file.
         #[arg(long)]
         out: PathBuf,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum ScenarioAction {
+    /// Print a built-in scenario (compass, compass-lqr, toy) as a starting point.
+    Dump {
+        /// Built-in name.
+        name: String,
+        /// Write it to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Validate a scenario file (or a built-in name) and print what it sets.
+    Check {
+        /// File or built-in name.
+        file: String,
     },
 }
 
@@ -210,23 +227,6 @@ fn parse_size(s: &str) -> Result<[u32; 2]> {
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug)]
-enum ScenarioArg {
-    /// The passive compass biped.
-    Compass,
-    /// The compass biped with a hip torque under the hybrid transverse LQR.
-    CompassLqr,
-}
-
-impl ScenarioArg {
-    fn scenario(self) -> Scenario {
-        match self {
-            ScenarioArg::Compass => Scenario::Compass,
-            ScenarioArg::CompassLqr => Scenario::ActuatedCompass,
-        }
-    }
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug)]
 enum System {
     /// The passive compass biped.
     Compass,
@@ -236,6 +236,10 @@ enum System {
 
 #[derive(Args, Debug, Clone, Default)]
 struct WalkerArgs {
+    /// Scenario: a built-in name (compass, compass-lqr, toy) or a TOML file; the options
+    /// below override its values. `orbitscope scenario dump NAME` writes a starting point.
+    #[arg(long)]
+    scenario: Option<String>,
     /// Slope ψ in degrees (default: the lecture's 0.05 rad).
     #[arg(long, conflicts_with = "slope_rad", allow_hyphen_values = true)]
     slope_deg: Option<f64>,
@@ -282,17 +286,30 @@ impl BodyArgs {
 }
 
 impl WalkerArgs {
-    fn params(&self) -> Result<CompassParams> {
-        let mut p = CompassParams::default();
+    /// The scenario (built-in "compass" by default) with the command-line overrides applied.
+    fn loaded(&self) -> Result<LoadedScenario> {
+        let mut sc = scenario::load(self.scenario.as_deref().unwrap_or("compass"))?;
+        let p = &mut sc.params;
         if let Some(d) = self.slope_deg {
             p.slope_rad = d.to_radians();
         }
         if let Some(r) = self.slope_rad {
             p.slope_rad = r;
         }
-        self.body.apply(&mut p);
+        self.body.apply(p);
         p.validate().context("invalid walker parameters")?;
-        Ok(p)
+        Ok(sc)
+    }
+
+    fn params(&self) -> Result<CompassParams> {
+        let sc = self.loaded()?;
+        if sc.kind == ScenarioKind::Toy {
+            bail!(
+                "scenario {} is the toy system, which has no walker (try `orbitscope analyze toy`)",
+                sc.source
+            );
+        }
+        Ok(sc.params)
     }
 }
 
@@ -656,45 +673,49 @@ fn simulate(
     Ok(())
 }
 
-fn session_config(
-    scenario: ScenarioArg,
-    walker: &WalkerArgs,
-    playing: bool,
-) -> Result<SessionConfig> {
+fn session_config(walker: &WalkerArgs, playing: bool) -> Result<SessionConfig> {
+    let sc = walker.loaded()?;
+    let scenario = match sc.kind {
+        ScenarioKind::Compass => Scenario::Compass,
+        ScenarioKind::ActuatedCompass => Scenario::ActuatedCompass,
+        ScenarioKind::Toy => bail!(
+            "the app shows the compass scenarios; for the toy system use `orbitscope analyze toy`"
+        ),
+    };
     Ok(SessionConfig {
-        scenario: scenario.scenario(),
-        params: walker.params()?,
+        scenario,
+        params: sc.params,
         playing,
         speed: 1.0,
+        lqr_weights: sc.controller.weights,
+        controller_on: sc.controller.enabled,
     })
 }
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => run_app(AppOptions {
-            config: session_config(ScenarioArg::Compass, &WalkerArgs::default(), true)?,
+            config: session_config(&WalkerArgs::default(), true)?,
             ..Default::default()
         }),
         Some(Command::App {
-            scenario,
             walker,
             paused,
             exit_after_frames,
             screenshot_out,
         }) => run_app(AppOptions {
-            config: session_config(scenario, &walker, !paused)?,
+            config: session_config(&walker, !paused)?,
             exit_after_frames,
             screenshot_out,
         }),
         Some(Command::Screenshot {
-            scenario,
             walker,
             time_s,
             size,
             out,
         }) => {
             let report = capture(&CaptureOptions {
-                config: session_config(scenario, &walker, true)?,
+                config: session_config(&walker, true)?,
                 time_s,
                 size: parse_size(&size)?,
                 out: out.clone(),
@@ -913,6 +934,55 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Toy,
             ..
         }) => bail!("for the toy system use `orbitscope analyze toy`"),
+        Some(Command::Scenario {
+            action: ScenarioAction::Dump { name, out },
+        }) => {
+            let text = scenario::builtin_text(&name).with_context(|| {
+                format!(
+                    "unknown built-in scenario {name:?} (built-in: {})",
+                    scenario::BUILTIN.map(|b| b.0).join(", ")
+                )
+            })?;
+            match out {
+                Some(path) => std::fs::write(&path, text)
+                    .with_context(|| format!("cannot write {}", path.display()))?,
+                None => print!("{text}"),
+            }
+            Ok(())
+        }
+        Some(Command::Scenario {
+            action: ScenarioAction::Check { file },
+        }) => {
+            let sc = scenario::load(&file)?;
+            let p = sc.params;
+            println!(
+                "{}: valid {:?} scenario — {}",
+                sc.source, sc.kind, sc.description
+            );
+            if sc.kind != ScenarioKind::Toy {
+                println!(
+                    "  walker: m = {} kg, mH = {} kg, a = {} m, b = {} m, g = {} m/s², ψ = {} rad ({:.4}°)",
+                    p.leg_mass_kg,
+                    p.hip_mass_kg,
+                    p.a_m,
+                    p.b_m,
+                    p.gravity_m_s2,
+                    p.slope_rad,
+                    p.slope_rad.to_degrees()
+                );
+            }
+            if sc.kind == ScenarioKind::ActuatedCompass {
+                let w = sc.controller.weights;
+                println!(
+                    "  controller: {}, Q = diag({:?}), R = {}, |u| ≤ {} N·m",
+                    if sc.controller.enabled { "on" } else { "off" },
+                    w.q,
+                    w.r,
+                    w.max_torque_nm
+                );
+            }
+            Ok(())
+        }
     }
 }
 

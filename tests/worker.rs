@@ -191,8 +191,7 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
         let mut s = Session::new(SessionConfig {
             scenario: Scenario::ActuatedCompass,
             params,
-            playing: true,
-            speed: 1.0,
+            ..SessionConfig::default()
         });
         let c = s.snapshot().controller.expect("controller designed");
         assert!(c.open_loop_radius > 1.0 && c.closed_loop_radius < 0.5);

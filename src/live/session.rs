@@ -91,6 +91,10 @@ pub struct SessionConfig {
     pub playing: bool,
     /// Speed factor.
     pub speed: f64,
+    /// LQR weights of the actuated scenario.
+    pub lqr_weights: LqrWeights,
+    /// Start with the hip-torque controller on (actuated scenario).
+    pub controller_on: bool,
 }
 
 impl Default for SessionConfig {
@@ -100,6 +104,8 @@ impl Default for SessionConfig {
             params: CompassParams::default(),
             playing: true,
             speed: 1.0,
+            lqr_weights: LqrWeights::default(),
+            controller_on: true,
         }
     }
 }
@@ -144,8 +150,8 @@ impl Session {
             last_gait: None,
             vhc: None,
             controller: None,
-            controller_on: true,
-            weights: LqrWeights::default(),
+            controller_on: config.controller_on,
+            weights: config.lqr_weights,
             last_torque_nm: 0.0,
             gait_opts: GaitOptions::default(),
             sim_opts: SimOptions::with_tol(1e-10),
@@ -555,6 +561,8 @@ impl Session {
             params: self.params,
             playing: self.playing,
             speed: self.speed,
+            lqr_weights: self.weights,
+            controller_on: self.controller_on,
         }
     }
 }

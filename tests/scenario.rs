@@ -1,0 +1,114 @@
+//! Scenario files: the built-ins parse and round-trip, every error names the file, the line,
+//! the field, the value and the allowed range; random edits of a valid file never panic.
+
+use orbitscope::scenario::{BUILTIN, ScenarioError, ScenarioKind, builtin_text, load, parse};
+use proptest::prelude::*;
+
+#[test]
+fn builtins_parse_and_match_their_defaults() {
+    for (name, text) in BUILTIN {
+        let s = parse(name, text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(load(name).unwrap(), s);
+    }
+    let c = load("compass").unwrap();
+    assert_eq!(c.kind, ScenarioKind::Compass);
+    assert_eq!(
+        c.params,
+        orbitscope::models::compass::CompassParams::default()
+    );
+    let a = load("compass-lqr").unwrap();
+    assert_eq!(a.kind, ScenarioKind::ActuatedCompass);
+    assert!((a.params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
+    assert_eq!(a.controller.weights.q, [1.0, 10.0, 1.0]);
+    assert_eq!(load("toy").unwrap().kind, ScenarioKind::Toy);
+}
+
+fn err(text: &str) -> String {
+    match parse("my.toml", text) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn errors_name_file_line_field_value_and_range() {
+    let base = builtin_text("compass").unwrap();
+    // Unknown field, with a suggestion.
+    let e = err(&base.replace("leg_mass_kg = 5.0", "leg_mas_kg = 5.0"));
+    assert!(e.starts_with("my.toml:13:"), "{e}");
+    assert!(
+        e.contains("unknown field `leg_mas_kg`") && e.contains("did you mean `leg_mass_kg`"),
+        "{e}"
+    );
+    // Out of range.
+    let e = err(&base.replace("hip_mass_kg = 10.0", "hip_mass_kg = -3.0"));
+    assert_eq!(
+        e,
+        "my.toml:15: walker.hip_mass_kg = -3 is out of range: it must be >= 0 kg"
+    );
+    let e = err(&base.replace("slope_rad = 0.05", "slope_rad = 1.0"));
+    assert!(
+        e.starts_with("my.toml:24: walker.slope_rad = 1 is out of range"),
+        "{e}"
+    );
+    // Wrong type.
+    let e = err(&base.replace("a_m = 0.5", "a_m = \"half\""));
+    assert!(e.starts_with("my.toml:17:"), "{e}");
+    // Unknown kind, both slopes, controller ranges.
+    assert!(err("[scenario]\nkind = \"walker\"\n").contains("scenario.kind = \"walker\""));
+    assert!(
+        err("[scenario]\nkind = \"compass\"\n[walker]\nslope_rad = 0.1\nslope_deg = 3\n")
+            .contains("walker.slope_deg")
+    );
+    let e = err("[scenario]\nkind = \"compass-lqr\"\n[controller]\nr = 0\n");
+    assert_eq!(
+        e,
+        "my.toml:4: controller.r = 0 is out of range: it must be > 0"
+    );
+    assert!(
+        err("[scenario]\nkind = \"compass-lqr\"\n[controller]\nq = [1, -1, 1]\n")
+            .contains("controller.q")
+    );
+    // Syntax error and a missing section.
+    assert!(err("[scenario\nkind = 3").starts_with("my.toml:1:"));
+    assert!(err("[walker]\na_m = 1.0\n").contains("scenario"));
+    // Files.
+    match load("/nonexistent/dir/s.toml") {
+        Err(ScenarioError::Unknown { name }) => assert_eq!(name, "/nonexistent/dir/s.toml"),
+        other => panic!("{other:?}"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Random byte edits of a valid file: an error or a valid scenario, never a panic.
+    #[test]
+    fn edited_files_never_panic(pos in 0usize..800, len in 0usize..12, junk in "[ -~\\n]{0,12}") {
+        let base = builtin_text("compass-lqr").unwrap();
+        let mut text: String = base.chars().collect();
+        let p = pos.min(text.len());
+        let p = (0..=p).rev().find(|i| text.is_char_boundary(*i)).unwrap_or(0);
+        let end = (p + len).min(text.len());
+        let end = (end..=text.len()).find(|i| text.is_char_boundary(*i)).unwrap_or(text.len());
+        text.replace_range(p..end, &junk);
+        if let Ok(s) = parse("fuzz.toml", &text) {
+            prop_assert!(s.params.validate().is_ok());
+        }
+    }
+
+    /// Random walker values: accepted exactly when the walker validates, with a message naming
+    /// the field otherwise.
+    #[test]
+    fn random_values_are_validated(m in -10.0f64..20.0, mh in -10.0f64..30.0, a in -1.0f64..2.0, psi in -1.0f64..1.0) {
+        let text = format!("[scenario]\nkind = \"compass\"\n[walker]\nleg_mass_kg = {m}\nhip_mass_kg = {mh}\na_m = {a}\nslope_rad = {psi}\n");
+        let p = orbitscope::models::compass::CompassParams { leg_mass_kg: m, hip_mass_kg: mh, a_m: a, slope_rad: psi, ..Default::default() };
+        match parse("r.toml", &text) {
+            Ok(s) => prop_assert!(p.validate().is_ok() && s.params == p),
+            Err(e) => {
+                prop_assert!(p.validate().is_err());
+                prop_assert!(e.to_string().starts_with("r.toml:"), "{}", e);
+            }
+        }
+    }
+}
