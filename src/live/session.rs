@@ -137,6 +137,7 @@ pub struct Session {
     fallen: bool,
     status: Status,
     seq: u64,
+    solves: u64,
 }
 
 impl Session {
@@ -168,6 +169,7 @@ impl Session {
             fallen: false,
             status: Status::info(""),
             seq: 0,
+            solves: 0,
         };
         s.set_slope(config.params.slope_rad);
         s
@@ -399,6 +401,7 @@ impl Session {
         self.params = params;
         self.model = Some(model);
         let started = Instant::now();
+        self.solves += 1;
         let solved: Result<Gait, GaitError> = match &self.last_gait {
             Some(g) => find_gait(&params, &section_coords(&g.fixed_point), &self.gait_opts)
                 .or_else(|_| find_gait_cold(&params, &self.gait_opts)),
@@ -521,6 +524,7 @@ impl Session {
             speed: self.speed,
             perturbation: self.perturbation,
             fallen: self.fallen,
+            gait_solves: self.solves,
             // I about the cycle, where q1 lies on the constraint's domain.
             controller: self.controller.as_ref().map(|d| ControllerView {
                 on: self.controller_on,

@@ -208,6 +208,8 @@ pub struct Snapshot {
     pub perturbation: [f64; 4],
     /// True after a fall (the walker stays down until a reset).
     pub fallen: bool,
+    /// Gait solves since the session started (slope changes actually applied).
+    pub gait_solves: u64,
     /// I(q1, q̇1) of the current state about the cycle (None without a constraint).
     pub integral: Option<f64>,
     /// The controller of the actuated scenario, if designed.

@@ -177,10 +177,25 @@ fn run(
         let next_tick = last_tick + TICK;
         match commands.recv_timeout(next_tick.saturating_duration_since(Instant::now())) {
             Ok(Command::Shutdown) | Err(RecvTimeoutError::Disconnected) => return,
-            Ok(cmd) => {
-                let cfg = session.config();
-                if let Err(p) = catch_unwind(AssertUnwindSafe(|| session.apply(cmd))) {
-                    session = Session::recovered(cfg, &panic_message(p.as_ref()));
+            Ok(first) => {
+                // Take everything that is queued and coalesce bursts (a slider drag sends a
+                // command per frame): only the last of a run of the same setting is applied.
+                let mut batch = vec![first];
+                while let Ok(c) = commands.try_recv() {
+                    batch.push(c);
+                }
+                let shutdown = batch.iter().any(|c| matches!(c, Command::Shutdown));
+                for cmd in coalesce(batch) {
+                    if matches!(cmd, Command::Shutdown) {
+                        continue;
+                    }
+                    let cfg = session.config();
+                    if let Err(p) = catch_unwind(AssertUnwindSafe(|| session.apply(cmd))) {
+                        session = Session::recovered(cfg, &panic_message(p.as_ref()));
+                    }
+                }
+                if shutdown {
+                    return;
                 }
                 // Answer at once: the UI shows the effect of a command in its next frame.
                 if !publish(&mut session) {
@@ -203,4 +218,33 @@ fn run(
             }
         }
     }
+}
+
+/// Drops every command that a later command of the same setting in the batch overrides
+/// (slope, gains, speed, perturbation, controller switch); everything else keeps its order.
+pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
+    let key = |c: &Command| -> Option<u8> {
+        match c {
+            Command::SetSlope { .. } => Some(0),
+            Command::SetGains { .. } => Some(1),
+            Command::SetSpeed(_) => Some(2),
+            Command::SetPerturbation { .. } => Some(3),
+            Command::SetController(_) => Some(4),
+            _ => None,
+        }
+    };
+    let mut out: Vec<Command> = Vec::with_capacity(batch.len());
+    for c in batch {
+        if let Some(k) = key(&c) {
+            // A later setting replaces an earlier one only if nothing else came between them
+            // (a Reset after a SetSlope must see that slope).
+            if let Some(last) = out.last()
+                && key(last) == Some(k)
+            {
+                out.pop();
+            }
+        }
+        out.push(c);
+    }
+    out
 }

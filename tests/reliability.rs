@@ -1,0 +1,141 @@
+//! Reliability: the laws of the core over random walkers, typed errors for random invalid
+//! ones, coalescing of command bursts, and determinism of a session under a command sequence.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use nalgebra::Vector2;
+use orbitscope::dynamics::{HybridSim, HybridSystem, SimOptions};
+use orbitscope::live::worker::coalesce;
+use orbitscope::live::{Command, Session, SessionConfig, WorkerHandle};
+use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Energy is conserved on every arc and the angular momentum about the new stance foot
+    /// across every impact, for random walkers and starts.
+    #[test]
+    fn laws_hold_for_random_walkers(
+        m in 0.5f64..20.0, mh in 0.0f64..30.0, a in 0.2f64..0.8, b in 0.2f64..0.8,
+        psi in 0.0f64..0.1, q1 in 0.1f64..0.3, dq1 in -1.5f64..-0.6, dq2 in -1.0f64..0.5,
+    ) {
+        let p = CompassParams { leg_mass_kg: m, hip_mass_kg: mh, a_m: a, b_m: b, slope_rad: psi, ..Default::default() };
+        let model = CompassBiped::new(p).unwrap();
+        let x0 = CompassState::new(q1, dq1, -q1 - 2.0 * psi, dq2);
+        let mut sim = HybridSim::new(&model, 0.0, x0, SimOptions::default()).unwrap();
+        let mut e0 = model.energy_j(&x0);
+        for _ in 0..3 {
+            match sim.advance(5.0) {
+                Ok(Some(ev)) => {
+                    let e_pre = model.energy_j(&ev.pre);
+                    prop_assert!((e_pre - e0).abs() <= 1e-9 * e0.abs().max(1.0), "arc energy {e0} → {e_pre}");
+                    let foot = model.points(&ev.pre, Vector2::zeros()).swing_foot;
+                    let h_pre = model.angular_momentum_about(&ev.pre, Vector2::zeros(), foot);
+                    let h_post = model.angular_momentum_about(&ev.post, foot, foot);
+                    prop_assert!((h_pre - h_post).abs() <= 1e-10 * h_pre.abs().max(1e-6));
+                    e0 = model.energy_j(&ev.post);
+                }
+                // A random start may fall or not strike in time: a typed outcome, not a panic.
+                Ok(None) | Err(_) => break,
+            }
+        }
+    }
+
+    /// Random (also non-finite) parameters: a typed error or a valid walker, and the field
+    /// never produces NaN from finite states of a valid one.
+    #[test]
+    fn invalid_parameters_give_typed_errors(
+        m in prop_oneof![Just(f64::NAN), Just(f64::INFINITY), -5.0f64..10.0],
+        a in prop_oneof![Just(-0.0), -1.0f64..2.0],
+        psi in -2.0f64..2.0,
+    ) {
+        let p = CompassParams { leg_mass_kg: m, a_m: a, slope_rad: psi, ..Default::default() };
+        match CompassBiped::new(p) {
+            Ok(model) => {
+                prop_assert!(p.validate().is_ok());
+                let f = model.field(0.0, &CompassState::new(0.1, -1.0, -0.2, 0.3));
+                prop_assert!(f.iter().all(|v| v.is_finite()));
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}
+
+#[test]
+fn coalescing_keeps_the_last_of_a_run_and_the_order_of_the_rest() {
+    let s = |d: f64| Command::SetSlope { slope_rad: d };
+    let out = coalesce(vec![
+        s(0.01),
+        s(0.02),
+        s(0.03),
+        Command::Reset,
+        s(0.04),
+        Command::SetSpeed(2.0),
+        Command::SetSpeed(3.0),
+    ]);
+    assert_eq!(
+        out,
+        vec![s(0.03), Command::Reset, s(0.04), Command::SetSpeed(3.0)]
+    );
+}
+
+#[test]
+fn a_burst_of_slider_commands_is_coalesced_by_the_worker() {
+    let w = WorkerHandle::spawn(SessionConfig::default(), Arc::new(|| {})).unwrap();
+    w.wait_for(Duration::from_secs(20), |s| s.gait.is_some())
+        .unwrap()
+        .unwrap();
+    let n = 60;
+    for k in 0..n {
+        let slope_rad = (2.0 + 0.01 * k as f64).to_radians();
+        w.send(Command::SetSlope { slope_rad })
+            .expect("the queue holds the burst");
+    }
+    let last = (2.0 + 0.01 * (n - 1) as f64).to_radians();
+    let s = w
+        .wait_for(Duration::from_secs(20), |s| {
+            (s.params.slope_rad - last).abs() < 1e-15
+        })
+        .unwrap()
+        .expect("the last slope arrives");
+    assert!(s.gait.is_some());
+    // One solve at start, and far fewer than one per command after.
+    assert!(
+        s.gait_solves < 1 + n as u64 / 3,
+        "{} solves for {n} commands",
+        s.gait_solves
+    );
+}
+
+#[test]
+fn a_session_is_deterministic_under_a_command_sequence() {
+    let run = || {
+        let mut s = Session::new(SessionConfig::default());
+        let cmds = [
+            Command::SetSlope { slope_rad: 0.06 },
+            Command::SetPerturbation {
+                dx: [0.01, 0.0, -0.01, 0.05],
+            },
+            Command::Reset,
+            Command::Kick {
+                dx: [0.0, 0.02, 0.0, 0.0],
+            },
+            Command::SetSpeed(2.0),
+        ];
+        for c in cmds {
+            s.apply(c);
+            for _ in 0..45 {
+                s.advance(1.0 / 60.0);
+            }
+        }
+        s.snapshot()
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.t_s.to_bits(), b.t_s.to_bits());
+    assert_eq!(a.state.map(f64::to_bits), b.state.map(f64::to_bits));
+    assert_eq!(a.history, b.history);
+    assert_eq!(a.footprints, b.footprints);
+    assert_eq!(a.step_index, b.step_index);
+}
