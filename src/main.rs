@@ -162,6 +162,17 @@ enum Command {
         #[command(subcommand)]
         action: ScenarioAction,
     },
+    /// Long run: walk many gait steps and render many offscreen frames of the live session;
+    /// reports the drift from the fixed point, the frame-time distribution and the memory.
+    /// (`scripts/soak.sh` runs it with the defaults; not part of the test command.)
+    Soak {
+        /// Gait steps to walk (passive walker at the lecture's slope, from x*(0+)).
+        #[arg(long, default_value_t = 1_000_000)]
+        steps: usize,
+        /// Offscreen 1280×720 frames of the app, each advancing the session by 1/60 s.
+        #[arg(long, default_value_t = 10_000)]
+        frames: usize,
+    },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
         #[command(flatten)]
@@ -934,6 +945,7 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Toy,
             ..
         }) => bail!("for the toy system use `orbitscope analyze toy`"),
+        Some(Command::Soak { steps, frames }) => soak(steps, frames),
         Some(Command::Scenario {
             action: ScenarioAction::Dump { name, out },
         }) => {
@@ -1375,6 +1387,94 @@ fn run_basin(
         };
         render_plot_png(&spec, [1100, 800], path)?;
     }
+    Ok(())
+}
+
+/// Resident and peak resident memory, kB (Linux /proc; zeros elsewhere).
+fn memory_kb() -> (u64, u64) {
+    let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let field = |name: &str| {
+        text.lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0)
+    };
+    (field("VmRSS:"), field("VmHWM:"))
+}
+
+fn soak(steps: usize, frames: usize) -> Result<()> {
+    use orbitscope::analysis::compass_gait::{section_coords, walk_step};
+    use orbitscope::live::Session;
+    let params = CompassParams::default();
+    let model = CompassBiped::new(params)?;
+    let gait = find_gait_cold(&params, &GaitOptions::default())?;
+    let opts = GaitOptions {
+        sim: orbitscope::dynamics::SimOptions::with_tol(1e-10),
+        ..GaitOptions::default()
+    };
+    let z_star = section_coords(&gait.fixed_point);
+    let (rss0, _) = memory_kb();
+    let started = std::time::Instant::now();
+    let mut x = gait.fixed_point;
+    let mut max_drift: f64 = 0.0;
+    let mut rss_mid = 0;
+    for k in 0..steps {
+        let s = walk_step(&model, &x, &opts, k)
+            .with_context(|| format!("soak walk, step {}", k + 1))?;
+        x = s.post;
+        max_drift = max_drift.max((section_coords(&x) - z_star).norm());
+        if k == steps / 2 {
+            rss_mid = memory_kb().0;
+        }
+    }
+    let walk_s = started.elapsed().as_secs_f64();
+    let final_drift = (section_coords(&x) - z_star).norm();
+    let (rss_walk, _) = memory_kb();
+    println!(
+        "walk: {steps} steps in {walk_s:.1} s ({:.2} µs/step); drift from x*(0+): max {max_drift:.3e}, final {final_drift:.3e}; RSS {rss0} → {rss_mid} → {rss_walk} kB",
+        1e6 * walk_s / steps.max(1) as f64
+    );
+    if frames > 0 {
+        let mut session = Session::new(SessionConfig::default());
+        let mut app = orbitscope::app::OffscreenApp::new([1280, 720])?;
+        let mut ui = orbitscope::app::UiModel::new(Scenario::Compass, params.slope_rad, 1.0);
+        let mut times = Vec::with_capacity(frames);
+        let mut rss_frames = Vec::new();
+        for f in 0..frames {
+            let t0 = std::time::Instant::now();
+            session.advance(1.0 / 60.0);
+            let snap = session.snapshot();
+            let frame = app.compose(&mut ui, &snap, snap.t_s);
+            app.render_composed(&frame)?;
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+            if f % (frames / 4).max(1) == 0 {
+                rss_frames.push(memory_kb().0);
+            }
+        }
+        let snap = session.snapshot();
+        if snap.fallen {
+            bail!("the live walker fell during the soak: {}", snap.status.text);
+        }
+        let mut sorted = times.clone();
+        sorted.sort_by(f64::total_cmp);
+        let q = |p: f64| {
+            sorted[((p * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
+        };
+        println!(
+            "frames: {frames} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
+            times.iter().sum::<f64>() / 1e3,
+            q(0.5),
+            q(0.95),
+            q(0.99),
+            q(1.0),
+            snap.step_index,
+            snap.t_s,
+            rss_frames
+        );
+    }
+    let (rss, hwm) = memory_kb();
+    println!("memory: RSS {rss} kB, peak {hwm} kB");
     Ok(())
 }
 
