@@ -20,8 +20,9 @@ use crate::models::compass::{CompassBiped, CompassParams, CompassState};
 
 /// Samples of the cycle kept for drawing.
 const CYCLE_SAMPLES: usize = 241;
-/// History length kept, samples.
-const HISTORY_LEN: usize = 1500;
+/// History length kept, samples (about 30 steps of the walker: long enough for a transient,
+/// short enough that drawing it stays within a frame on a software rasterizer).
+const HISTORY_LEN: usize = 600;
 /// Footprints kept.
 const FOOTPRINTS_LEN: usize = 24;
 /// Longest simulated time per advance, s (a stalled UI does not make the walker jump).
