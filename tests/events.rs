@@ -216,3 +216,57 @@ fn saltation_maps_the_transition_matrix_of_a_wall_bounce() {
         }
     }
 }
+
+/// Loose tolerances and a long first step: steps much longer than the dip below the wall.
+fn loose() -> SimOptions {
+    let mut o = SimOptions::with_tol(1e-5);
+    o.integrator.first_step_s = Some(0.5);
+    o
+}
+
+#[test]
+fn a_dip_through_the_guard_inside_one_step_is_not_missed() {
+    // x = cos t dips below −0.999 for |t − π| < acos(0.999) ≈ 0.0447 s: a step of the loose
+    // integrator spans the whole dip, with x above the wall at both of its ends.
+    let osc = Oscillator {
+        omega_rad_s: 1.0,
+        level_m: -0.999,
+    };
+    let mut sim = HybridSim::new(&osc, 0.0, Vector2::new(1.0, 0.0), loose()).unwrap();
+    let ev = sim
+        .advance(4.0)
+        .unwrap()
+        .expect("the wall is hit inside a step");
+    // On the wall, first crossing. At this tolerance the trajectory's amplitude is off by
+    // ~1e-5, which moves the entry into the shallow dip by ~1e-4 s.
+    assert!(osc.guard(0, &ev.pre).abs() <= 1e-12);
+    let t_exact = std::f64::consts::PI - 0.999f64.acos();
+    assert!(
+        (ev.t_s - t_exact).abs() < 1e-3,
+        "hit at {} instead of {t_exact}",
+        ev.t_s
+    );
+    assert!(ev.pre[1] < 0.0, "entering the wall, not leaving it");
+}
+
+#[test]
+fn a_tangential_touch_is_a_grazing_error() {
+    // The oscillator's lowest point lies 1e-10 above the wall, within event_tol = 1e-9, and
+    // between two step ends (a long first step; tolerance 1e-12 keeps the amplitude exact).
+    let osc = Oscillator {
+        omega_rad_s: 1.0,
+        level_m: -1.0 - 1e-10,
+    };
+    let opts = SimOptions {
+        event_tol: 1e-9,
+        ..SimOptions::default()
+    };
+    let mut sim = HybridSim::new(&osc, 0.0, Vector2::new(1.0, 0.0), opts).unwrap();
+    match sim.advance(4.0) {
+        Err(SimError::Grazing { guard, t_s, .. }) => {
+            assert_eq!(guard, "wall");
+            assert!((t_s - std::f64::consts::PI).abs() < 1e-4, "at {t_s}");
+        }
+        other => panic!("expected a grazing error, got {other:?}"),
+    }
+}

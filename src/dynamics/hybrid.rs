@@ -73,6 +73,21 @@ pub trait HybridSystem<const N: usize> {
     fn reset_jacobian(&self, i: usize, x: &SVector<f64, N>) -> SMatrix<f64, N, N>;
 }
 
+/// Smallest value on [0, dt] of the cubic Hermite interpolant through (0, h0, d0) and
+/// (dt, h1, d1): a cheap estimate of how deep a guard dips inside a step.
+fn hermite_minimum(h0: f64, d0: f64, h1: f64, d1: f64, dt: f64) -> f64 {
+    let eval = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * h0
+            + (s3 - 2.0 * s2 + s) * dt * d0
+            + (-2.0 * s3 + 3.0 * s2) * h1
+            + (s3 - s2) * dt * d1
+    };
+    (0..=16)
+        .map(|k| eval(k as f64 / 16.0))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Why a hybrid simulation stopped early.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -290,6 +305,10 @@ pub struct HybridSim<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: 
     armed: [bool; MAX_GUARDS],
     /// The state sits on this guard after a reset (|g| ≤ `event_tol`), not yet armed.
     on_guard: [bool; MAX_GUARDS],
+    /// sign·g at the start of the current step.
+    h_prev: [f64; MAX_GUARDS],
+    /// d/dt (sign·g) at the start of the current step.
+    hdot_prev: [f64; MAX_GUARDS],
     n_guards: usize,
     steps: u64,
     last_event_t_s: f64,
@@ -310,6 +329,8 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
             sign: [1.0; MAX_GUARDS],
             armed: [false; MAX_GUARDS],
             on_guard: [false; MAX_GUARDS],
+            h_prev: [0.0; MAX_GUARDS],
+            hdot_prev: [0.0; MAX_GUARDS],
             n_guards,
             steps: 0,
             last_event_t_s: f64::NEG_INFINITY,
@@ -323,6 +344,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
     /// Arms the guards from the current state (after the start or a reset).
     fn arm_all(&mut self) {
         let x = *self.integ.y().point();
+        let f = self.sys.field(self.integ.t(), &x);
         for i in 0..self.n_guards {
             let g = self.sys.guard(i, &x);
             let info = self.sys.guards()[i];
@@ -339,7 +361,47 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
             };
             self.armed[i] = self.sign[i] * g > self.opts.event_tol;
             self.on_guard[i] = (self.sign[i] * g).abs() <= self.opts.event_tol;
+            self.h_prev[i] = self.sign[i] * g;
+            self.hdot_prev[i] = self.sign[i] * self.sys.guard_gradient(i, &x).dot(&f);
         }
+    }
+
+    /// Minimum of sign·g over [a, b] on the dense output (golden section; the caller knows
+    /// the guard turns around inside). Returns (t, h) at the minimum.
+    fn guard_minimum(&mut self, i: usize, a: f64, b: f64) -> (f64, f64) {
+        let sign = self.sign[i];
+        let sys = self.sys;
+        let r = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (a, b);
+        let mut c = b - r * (b - a);
+        let mut d = a + r * (b - a);
+        let mut fc = sign * sys.guard(i, self.dense(c).point());
+        let mut fd = sign * sys.guard(i, self.dense(d).point());
+        for _ in 0..40 {
+            if fc <= 0.0 {
+                return (c, fc);
+            }
+            if fd <= 0.0 {
+                return (d, fd);
+            }
+            if fc < fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - r * (b - a);
+                fc = sign * sys.guard(i, self.dense(c).point());
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + r * (b - a);
+                fd = sign * sys.guard(i, self.dense(d).point());
+            }
+            if (b - a).abs() <= 1e-10 * (1.0 + a.abs()) {
+                break;
+            }
+        }
+        if fc < fd { (c, fc) } else { (d, fd) }
     }
 
     /// Current time, s.
@@ -393,9 +455,61 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         let x_new = *self.integ.y().point();
         let t_old = self.integ.t_old();
         let t_new = self.integ.t();
+        let f_new = sys.field(t_new, &x_new);
         let mut first: Option<(f64, usize)> = None;
+        let mut h_end = [0.0; MAX_GUARDS];
+        let mut hdot_end = [0.0; MAX_GUARDS];
         for i in 0..self.n_guards {
             let h_new = self.sign[i] * sys.guard(i, &x_new);
+            let hdot_new = self.sign[i] * sys.guard_gradient(i, &x_new).dot(&f_new);
+            h_end[i] = h_new;
+            hdot_end[i] = hdot_new;
+            if self.armed[i]
+                && h_new > 0.0
+                && self.hdot_prev[i] < 0.0
+                && hdot_new > 0.0
+                && hermite_minimum(
+                    self.h_prev[i],
+                    self.hdot_prev[i],
+                    h_new,
+                    hdot_new,
+                    t_new - t_old,
+                ) <= 0.5 * self.h_prev[i].min(h_new)
+            {
+                // The guard turned around inside the step: it may have been crossed and
+                // recrossed (both ends on the safe side), or touched tangentially.
+                let (t_min, h_min) = self.guard_minimum(i, t_old, t_new);
+                if h_min <= 0.0 {
+                    let t_root = self.locate(i, t_old, t_min);
+                    let x_root = *self.dense(t_root).point();
+                    if sys.guard_enabled(i, &x_root) {
+                        if first.is_none_or(|(t, _)| t_root < t) {
+                            first = Some((t_root, i));
+                        }
+                    } else {
+                        self.armed[i] = false;
+                    }
+                    continue;
+                }
+                if h_min <= self.opts.event_tol {
+                    let x_min = *self.dense(t_min).point();
+                    if sys.guard_enabled(i, &x_min) {
+                        let info = sys.guards()[i];
+                        if info.kind == GuardKind::Terminal {
+                            return Err(SimError::Terminal {
+                                guard: info.name,
+                                t_s: t_min,
+                                state: x_min.iter().copied().collect(),
+                            });
+                        }
+                        return Err(SimError::Grazing {
+                            guard: info.name,
+                            t_s: t_min,
+                            cos_angle: 0.0,
+                        });
+                    }
+                }
+            }
             if self.armed[i] && h_new <= 0.0 {
                 let t_root = self.locate(i, t_old, t_new);
                 let x_root = *self.dense(t_root).point();
@@ -429,6 +543,8 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
                 self.on_guard[i] = false;
             }
         }
+        self.h_prev = h_end;
+        self.hdot_prev = hdot_end;
         let Some((t_ev, i)) = first else {
             return Ok(if t_new >= t_end_s {
                 StepOutcome::EndTime
