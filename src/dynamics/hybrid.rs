@@ -366,6 +366,26 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         }
     }
 
+    /// Locates the crossing of guard `i` in [t_a, t_b]; keeps it in `first` if it is enabled
+    /// there and earlier than the current first, disarms the guard otherwise.
+    fn consider_crossing(
+        &mut self,
+        i: usize,
+        t_a: f64,
+        t_b: f64,
+        first: &mut Option<(f64, usize)>,
+    ) {
+        let t_root = self.locate(i, t_a, t_b);
+        let x_root = *self.dense(t_root).point();
+        if self.sys.guard_enabled(i, &x_root) {
+            if first.is_none_or(|(t, _)| t_root < t) {
+                *first = Some((t_root, i));
+            }
+        } else {
+            self.armed[i] = false;
+        }
+    }
+
     /// Minimum of sign·g over [a, b] on the dense output (golden section; the caller knows
     /// the guard turns around inside). Returns (t, h) at the minimum.
     fn guard_minimum(&mut self, i: usize, a: f64, b: f64) -> (f64, f64) {
@@ -480,15 +500,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
                 // recrossed (both ends on the safe side), or touched tangentially.
                 let (t_min, h_min) = self.guard_minimum(i, t_old, t_new);
                 if h_min <= 0.0 {
-                    let t_root = self.locate(i, t_old, t_min);
-                    let x_root = *self.dense(t_root).point();
-                    if sys.guard_enabled(i, &x_root) {
-                        if first.is_none_or(|(t, _)| t_root < t) {
-                            first = Some((t_root, i));
-                        }
-                    } else {
-                        self.armed[i] = false;
-                    }
+                    self.consider_crossing(i, t_old, t_min, &mut first);
                     continue;
                 }
                 if h_min <= self.opts.event_tol {
@@ -511,15 +523,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
                 }
             }
             if self.armed[i] && h_new <= 0.0 {
-                let t_root = self.locate(i, t_old, t_new);
-                let x_root = *self.dense(t_root).point();
-                if sys.guard_enabled(i, &x_root) {
-                    if first.is_none_or(|(t, _)| t_root < t) {
-                        first = Some((t_root, i));
-                    }
-                } else {
-                    self.armed[i] = false;
-                }
+                self.consider_crossing(i, t_old, t_new, &mut first);
             } else if h_new <= 0.0 {
                 if self.on_guard[i]
                     && h_new < -self.opts.event_tol
