@@ -685,22 +685,7 @@ fn simulate(
 }
 
 fn session_config(walker: &WalkerArgs, playing: bool) -> Result<SessionConfig> {
-    let sc = walker.loaded()?;
-    let scenario = match sc.kind {
-        ScenarioKind::Compass => Scenario::Compass,
-        ScenarioKind::ActuatedCompass => Scenario::ActuatedCompass,
-        ScenarioKind::Toy => bail!(
-            "the app shows the compass scenarios; for the toy system use `orbitscope analyze toy`"
-        ),
-    };
-    Ok(SessionConfig {
-        scenario,
-        params: sc.params,
-        playing,
-        speed: 1.0,
-        lqr_weights: sc.controller.weights,
-        controller_on: sc.controller.enabled,
-    })
+    orbitscope::app::window::config_from_scenario(&walker.loaded()?, playing)
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -157,3 +157,33 @@ fn gains_panel_of_the_actuated_scenario_sends_gains_and_switches() {
         h.state().actions
     );
 }
+
+#[test]
+fn open_field_sends_the_scenario_and_the_session_loads_it() {
+    let mut h = harness(None);
+    h.run();
+    h.state_mut().model.scenario_path = "compass-lqr".into();
+    h.state_mut().actions.clear();
+    h.get_by_label("open").click();
+    h.run();
+    assert!(
+        h.state()
+            .actions
+            .contains(&UiAction::OpenScenario("compass-lqr".into())),
+        "{:?}",
+        h.state().actions
+    );
+    // What the window does with it: the configuration, then the worker's Load command.
+    let config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
+    assert_eq!(config.scenario, orbitscope::live::Scenario::ActuatedCompass);
+    let mut s = orbitscope::live::Session::new(SessionConfig::default());
+    s.apply(Command::Load(config));
+    let snap = s.snapshot();
+    assert!((snap.params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
+    assert!(snap.controller.is_some() && snap.gait.is_some());
+    let err = orbitscope::app::window::open_scenario("toy")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("analyze toy"), "{err}");
+    assert!(orbitscope::app::window::open_scenario("/no/such/file.toml").is_err());
+}

@@ -28,6 +28,8 @@ pub enum UiAction {
     ExportCsv,
     /// Start a fresh worker.
     RestartWorker,
+    /// Load a scenario (built-in name or TOML file) and restart the session with it.
+    OpenScenario(String),
 }
 
 /// State of the UI (what is not in the simulation).
@@ -52,6 +54,8 @@ pub struct UiModel {
     pub worker_gone: bool,
     /// Show wall-clock timings (off in offscreen captures, which are deterministic).
     pub show_timings: bool,
+    /// Scenario file (or built-in name) typed in the "open" field.
+    pub scenario_path: String,
     /// LQR weights diag(Q) of the actuated scenario.
     pub gains_q: [f64; 3],
     /// LQR weight R.
@@ -71,6 +75,7 @@ impl UiModel {
             notice: None,
             worker_gone: false,
             show_timings: true,
+            scenario_path: String::new(),
             gains_q: crate::analysis::compass_lqr::LqrWeights::default().q,
             gains_r: crate::analysis::compass_lqr::LqrWeights::default().r,
         }
@@ -199,6 +204,19 @@ fn controls(
             }
         });
 
+    ui.horizontal(|ui| {
+        let field = ui.add(
+            egui::TextEdit::singleline(&mut model.scenario_path)
+                .hint_text("scenario file or name")
+                .desired_width(170.0),
+        );
+        let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        if (ui.button("open").clicked() || enter) && !model.scenario_path.trim().is_empty() {
+            actions.push(UiAction::OpenScenario(
+                model.scenario_path.trim().to_string(),
+            ));
+        }
+    });
     let slope = ui.add(
         egui::Slider::new(&mut model.slope_deg, SLOPE_RANGE_DEG)
             .text(SLOPE_LABEL)

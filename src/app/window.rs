@@ -12,7 +12,7 @@ use winit::window::{Window, WindowId};
 use super::frame::compose;
 use super::ui::{UiAction, UiModel};
 use super::write_history_csv;
-use crate::live::{SessionConfig, Snapshot, Status, WorkerError, WorkerHandle};
+use crate::live::{Command, SessionConfig, Snapshot, Status, WorkerError, WorkerHandle};
 use crate::render::draw::DrawList;
 use crate::render::offscreen::{Offscreen, write_png};
 use crate::render::{EguiFrame, Gpu, Renderer};
@@ -27,6 +27,36 @@ pub struct AppOptions {
     /// Where the screenshot taken at exit (with `exit_after_frames`) or by S goes; default
     /// `orbitscope-<n>.png` in the working directory.
     pub screenshot_out: Option<PathBuf>,
+}
+
+/// The session configuration of a loaded scenario.
+pub fn config_from_scenario(
+    sc: &crate::scenario::LoadedScenario,
+    playing: bool,
+) -> anyhow::Result<SessionConfig> {
+    use crate::live::Scenario;
+    use crate::scenario::ScenarioKind;
+    let scenario = match sc.kind {
+        ScenarioKind::Compass => Scenario::Compass,
+        ScenarioKind::ActuatedCompass => Scenario::ActuatedCompass,
+        ScenarioKind::Toy => anyhow::bail!(
+            "{}: the app shows the compass scenarios; for the toy system use `orbitscope analyze toy`",
+            sc.source
+        ),
+    };
+    Ok(SessionConfig {
+        scenario,
+        params: sc.params,
+        playing,
+        speed: 1.0,
+        lqr_weights: sc.controller.weights,
+        controller_on: sc.controller.enabled,
+    })
+}
+
+/// The session configuration of a scenario (built-in name or TOML file).
+pub fn open_scenario(name_or_path: &str) -> anyhow::Result<SessionConfig> {
+    config_from_scenario(&crate::scenario::load(name_or_path)?, true)
 }
 
 /// Wake-up sent by the worker.
@@ -301,6 +331,23 @@ impl App {
                         });
                     }
                 }
+                UiAction::OpenScenario(path) => match open_scenario(&path) {
+                    Ok(config) => {
+                        self.ui.scenario = config.scenario;
+                        self.ui.slope_deg = config.params.slope_rad.to_degrees();
+                        self.ui.gains_q = config.lqr_weights.q;
+                        self.ui.gains_r = config.lqr_weights.r;
+                        self.opts.config = config;
+                        if let Some(w) = &self.worker
+                            && let Err(e) = w.send(Command::Load(config))
+                        {
+                            self.ui.notice = Some(Status::warning(e.to_string()));
+                        } else {
+                            self.ui.notice = Some(Status::info(format!("opened {path}")));
+                        }
+                    }
+                    Err(e) => self.ui.notice = Some(Status::error(format!("{e:#}"))),
+                },
                 UiAction::RestartWorker => {
                     if let Err(e) = self.spawn_worker() {
                         self.ui.notice = Some(Status::error(format!("{e:#}")));

@@ -74,6 +74,8 @@ pub enum Command {
         /// R.
         r: f64,
     },
+    /// Replace the session by a fresh one with this configuration (a scenario file opened).
+    Load(SessionConfig),
     /// Stop the worker.
     Shutdown,
     /// Makes the worker panic (tests of the UI's survival).
@@ -263,6 +265,11 @@ impl Session {
                 }
             }
             Command::Reset => self.reset(),
+            Command::Load(config) => {
+                let seq = self.seq;
+                *self = Session::new(config);
+                self.seq = seq;
+            }
             Command::Shutdown => {}
             Command::DebugPanic => panic!("debug panic requested"),
         }
