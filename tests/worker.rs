@@ -67,12 +67,18 @@ fn worker_survives_a_slope_without_gait_and_a_panic() {
     })
     .unwrap();
     let s = w
-        .wait_for(WAIT, |s| slope_is(s, -3.0))
+        .wait_for(WAIT, |s| s.status.text.contains("no gait"))
         .unwrap()
         .expect("answer at -3°");
-    assert!(s.gait.is_none());
+    // The last good gait, its slope and the walker are kept.
     assert_eq!(s.status.level, StatusLevel::Error);
-    assert!(s.status.text.contains("no gait"), "{}", s.status.text);
+    assert!(
+        s.status.text.contains("kept the gait at ψ = 2.865°"),
+        "{}",
+        s.status.text
+    );
+    assert!(slope_is(&s, 0.05f64.to_degrees()));
+    assert!(s.gait.is_some() && !s.fallen);
     // An invalid slope is refused with a message.
     w.send(Command::SetSlope {
         slope_rad: f64::NAN,
@@ -82,7 +88,7 @@ fn worker_survives_a_slope_without_gait_and_a_panic() {
         .wait_for(WAIT, |s| s.status.text.contains("slope not changed"))
         .unwrap()
         .expect("refusal");
-    assert!(slope_is(&s, -3.0));
+    assert!(slope_is(&s, 0.05f64.to_degrees()));
     // A panic inside the session: reported, and the worker keeps answering.
     w.send(Command::DebugPanic).unwrap();
     let s = w

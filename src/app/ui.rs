@@ -222,6 +222,14 @@ fn controls(
             .text(SLOPE_LABEL)
             .max_decimals(3),
     );
+    // A slope that was refused (no gait there): the slider follows the slope that was kept.
+    if let Some(s) = snap
+        && !slope.dragged()
+        && !slope.changed()
+        && s.status.text.contains("kept the gait")
+    {
+        model.slope_deg = s.params.slope_rad.to_degrees();
+    }
     if slope.changed() {
         actions.push(UiAction::Command(Command::SetSlope {
             slope_rad: model.slope_deg.to_radians(),

@@ -433,6 +433,18 @@ impl Session {
                 self.redesign();
             }
             Err(e) => {
+                if let (Some(_), Some(g)) = (&self.gait, &self.last_gait) {
+                    // Keep the last good gait, its slope and the walker as they are.
+                    let kept = g.params;
+                    self.params = kept;
+                    self.model = CompassBiped::new(kept).ok();
+                    self.status = Status::error(format!(
+                        "no gait at ψ = {:.3}°: {e}; kept the gait at ψ = {:.3}°",
+                        slope_rad.to_degrees(),
+                        kept.slope_rad.to_degrees()
+                    ));
+                    return;
+                }
                 self.gait = None;
                 self.vhc = None;
                 self.status = Status::error(format!(
