@@ -2,7 +2,7 @@
 //! expanded in the vertex shader to a quad of a constant pixel width.
 
 use super::draw::{DrawList, LineInstance};
-use super::{GrowBuffer, ViewUniforms, begin_pass, pipeline, set_view};
+use super::{GrowBuffer, pipeline, record_items};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/lines.wgsl");
@@ -60,17 +60,17 @@ impl LinePass {
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
-        let mut pass = begin_pass(encoder, target, "lines", None);
-        pass.set_pipeline(&self.pipeline);
-        pass.set_vertex_buffer(0, self.instances.buffer.slice(..));
-        let mut first = 0u32;
-        for (i, v) in list.viewports.iter().enumerate() {
-            let n = v.lines.len() as u32;
-            if n > 0 && set_view(&mut pass, &v.rect, size) {
-                pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
-                pass.draw(0..6, first..first + n);
-            }
-            first += n;
-        }
+        record_items(
+            encoder,
+            target,
+            size,
+            list,
+            uniforms,
+            "lines",
+            &self.pipeline,
+            &self.instances.buffer,
+            |v| v.lines.len() as u32,
+            |pass, r| pass.draw(0..6, r),
+        );
     }
 }

@@ -422,6 +422,35 @@ impl Renderer {
     }
 }
 
+/// Records a pass that draws, in each visible viewport, that viewport's `count(v)` consecutive
+/// items of `buffer` (the lines pass draws them as instances, the planes pass as vertices).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn record_items(
+    encoder: &mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    size: [u32; 2],
+    list: &DrawList,
+    uniforms: &wgpu::BindGroup,
+    label: &str,
+    pipeline: &wgpu::RenderPipeline,
+    buffer: &wgpu::Buffer,
+    count: impl Fn(&draw::ViewportDraw) -> u32,
+    draw: impl Fn(&mut wgpu::RenderPass<'_>, std::ops::Range<u32>),
+) {
+    let mut pass = begin_pass(encoder, target, label, None);
+    pass.set_pipeline(pipeline);
+    pass.set_vertex_buffer(0, buffer.slice(..));
+    let mut first = 0u32;
+    for (i, v) in list.viewports.iter().enumerate() {
+        let n = count(v);
+        if n > 0 && set_view(&mut pass, &v.rect, size) {
+            pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
+            draw(&mut pass, first..first + n);
+        }
+        first += n;
+    }
+}
+
 /// Begins a pass on `target` (cleared to `clear` if given).
 pub(crate) fn begin_pass<'e>(
     encoder: &'e mut wgpu::CommandEncoder,

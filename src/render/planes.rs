@@ -2,7 +2,7 @@
 //! and the moving section S(τ), alpha-blended over the curves, with a rim and a faint grid.
 
 use super::draw::{DrawList, PlaneVertex};
-use super::{GrowBuffer, ViewUniforms, begin_pass, pipeline, set_view};
+use super::{GrowBuffer, pipeline, record_items};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/planes.wgsl");
@@ -55,17 +55,17 @@ impl PlanePass {
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
-        let mut pass = begin_pass(encoder, target, "planes", None);
-        pass.set_pipeline(&self.pipeline);
-        pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
-        let mut first = 0u32;
-        for (i, v) in list.viewports.iter().enumerate() {
-            let n = v.planes.len() as u32;
-            if n > 0 && set_view(&mut pass, &v.rect, size) {
-                pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
-                pass.draw(first..first + n, 0..1);
-            }
-            first += n;
-        }
+        record_items(
+            encoder,
+            target,
+            size,
+            list,
+            uniforms,
+            "planes",
+            &self.pipeline,
+            &self.vertices.buffer,
+            |v| v.planes.len() as u32,
+            |pass, r| pass.draw(r, 0..1),
+        );
     }
 }
