@@ -99,6 +99,21 @@ fn fd_jacobian(
     }
 }
 
+/// The guess and its residual, which must be finite.
+fn start(
+    residual: &mut dyn FnMut(&[f64], &mut [f64]),
+    n_res: usize,
+    z0: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), PlanError> {
+    let z = z0.to_vec();
+    let mut r = vec![0.0; n_res];
+    residual(&z, &mut r);
+    if r.iter().any(|v| !v.is_finite()) {
+        return Err(PlanError::NotFinite("initial guess".into()));
+    }
+    Ok((z, r))
+}
+
 /// Solves r(z) = 0 (n_res ≥ len(z) equations; least squares if overdetermined).
 pub fn solve(
     mut residual: impl FnMut(&[f64], &mut [f64]),
@@ -107,12 +122,7 @@ pub fn solve(
     opts: &SolveOptions,
 ) -> Result<Solution, PlanError> {
     let n = z0.len();
-    let mut z = z0.to_vec();
-    let mut r = vec![0.0; n_res];
-    residual(&z, &mut r);
-    if r.iter().any(|v| !v.is_finite()) {
-        return Err(PlanError::NotFinite("initial guess".into()));
-    }
+    let (mut z, mut r) = start(&mut residual, n_res, z0)?;
     let mut lambda = 1e-3;
     let mut jac = DMatrix::zeros(n_res, n);
     let (mut rp, mut rm, mut rt) = (vec![0.0; n_res], vec![0.0; n_res], vec![0.0; n_res]);
@@ -490,12 +500,7 @@ pub fn solve_min_norm(
     opts: &SolveOptions,
 ) -> Result<Solution, PlanError> {
     let n = z0.len();
-    let mut z = z0.to_vec();
-    let mut r = vec![0.0; n_res];
-    residual(&z, &mut r);
-    if r.iter().any(|v| !v.is_finite()) {
-        return Err(PlanError::NotFinite("initial guess".into()));
-    }
+    let (mut z, mut r) = start(&mut residual, n_res, z0)?;
     let (mut rp, mut rm, mut rt) = (vec![0.0; n_res], vec![0.0; n_res], vec![0.0; n_res]);
     let mut jac = DMatrix::zeros(n_res, n);
     let mut it = 0;
