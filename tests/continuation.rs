@@ -92,3 +92,15 @@ fn period_two_gait_has_two_impacts_whose_composition_gives_its_multipliers() {
     assert!(o2.spectral_radius() < 1.0);
     assert!((o2.multipliers[0].re - 1.0).abs() < 0.1);
 }
+
+#[test]
+fn a_sweep_over_no_slopes_is_an_error_not_a_panic() {
+    use orbitscope::analysis::sweep::{SweepOptions, sweep};
+    let opts = SweepOptions {
+        slopes_rad: vec![],
+        transient_steps: 1,
+        kept_steps: 1,
+        max_period: 1,
+    };
+    assert!(sweep(&CompassParams::default(), &opts, &|| {}).is_err());
+}

@@ -236,12 +236,13 @@ pub fn continue_branch(
     opts: &ContinuationOptions,
 ) -> Branch {
     let n = start.period;
+    let mut last = start.clone();
     let mut points = vec![start];
     let mut bifurcations = Vec::new();
     let mut ended = None;
     let mut prev: Option<(f64, SectionPoint)> = None;
     'grid: for &target in slopes.iter().skip(1) {
-        let mut cur = points.last().expect("start").clone();
+        let mut cur = last.clone();
         let mut h = target - cur.slope_rad;
         loop {
             let next = if (target - cur.slope_rad).abs() <= h.abs() * (1.0 + 1e-12) {
@@ -278,6 +279,7 @@ pub fn continue_branch(
                     let reached = next == target;
                     cur = o;
                     if reached {
+                        last = cur.clone();
                         points.push(cur);
                         continue 'grid;
                     }

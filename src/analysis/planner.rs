@@ -790,7 +790,7 @@ pub fn plan_compass_cycle(
         z_cur = s.z.clone();
         sol = Some(s);
     }
-    let sol = sol.expect("at least one continuation step");
+    let sol = sol.ok_or_else(|| PlanError::Invalid("no continuation step was taken".into()))?;
     let mut arcs = Vec::new();
     for k in 0..jumps {
         let (c, bnd) = arc(&sol.z, k);

@@ -119,7 +119,13 @@ pub fn sweep(
             Err(_) => {}
         }
     }
-    let (i0, o) = start.expect("returned above when none is found");
+    let Some((i0, o)) = start else {
+        return Err(GaitError::NoGait {
+            slope_deg: f64::NAN,
+            near: [f64::NAN; 3],
+            reason: "the sweep was given no slopes".into(),
+        });
+    };
     let mut branches: Vec<Branch> = vec![continue_branch(params, o, &slopes[i0..], &copts)];
     // The cascade: switch at every period doubling, follow the doubled orbit upwards in ψ.
     let mut k = 0;

@@ -407,7 +407,7 @@ impl Session {
             }
         };
         self.params = params;
-        self.model = Some(model);
+        self.model = Some(model.clone());
         let started = Instant::now();
         self.solves += 1;
         let solved: Result<Gait, GaitError> = match &self.last_gait {
@@ -418,9 +418,8 @@ impl Session {
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
         match solved {
             Ok(g) => {
-                let model = self.model.as_ref().expect("set above");
-                self.vhc = CycleVhc::from_gait(model, &g).ok();
-                let view = gait_view(model, &g, solve_ms, self.vhc.as_ref());
+                self.vhc = CycleVhc::from_gait(&model, &g).ok();
+                let view = gait_view(&model, &g, solve_ms, self.vhc.as_ref());
                 self.status = Status::info(format!(
                     "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
                     slope_rad.to_degrees(),

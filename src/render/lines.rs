@@ -31,15 +31,7 @@ impl LinePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(
-                device,
-                "lines",
-                WGSL,
-                uniforms,
-                &[Some(layout)],
-                format,
-                wgpu::BlendState::ALPHA_BLENDING,
-            ),
+            pipeline: pipeline(device, "lines", WGSL, uniforms, layout, format),
             instances: GrowBuffer::new(device, "line instances"),
         }
     }

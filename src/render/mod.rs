@@ -267,17 +267,18 @@ impl GrowBuffer {
     }
 }
 
-/// Creates a render pipeline with the shared uniform layout.
-#[allow(clippy::too_many_arguments)]
+/// Creates an alpha-blended render pipeline with the shared uniform layout and one vertex
+/// buffer.
 pub(crate) fn pipeline(
     device: &wgpu::Device,
     label: &str,
     wgsl: &str,
     uniforms: &wgpu::BindGroupLayout,
-    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    buffer: wgpu::VertexBufferLayout<'_>,
     format: wgpu::TextureFormat,
-    blend: wgpu::BlendState,
 ) -> wgpu::RenderPipeline {
+    let buffers = [Some(buffer)];
+    let blend = wgpu::BlendState::ALPHA_BLENDING;
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(wgsl.into()),
@@ -294,7 +295,7 @@ pub(crate) fn pipeline(
             module: &module,
             entry_point: Some("vs_main"),
             compilation_options: Default::default(),
-            buffers,
+            buffers: &buffers,
         },
         primitive: wgpu::PrimitiveState::default(),
         depth_stencil: None,

@@ -26,15 +26,7 @@ impl PlanePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(
-                device,
-                "planes",
-                WGSL,
-                uniforms,
-                &[Some(layout)],
-                format,
-                wgpu::BlendState::ALPHA_BLENDING,
-            ),
+            pipeline: pipeline(device, "planes", WGSL, uniforms, layout, format),
             vertices: GrowBuffer::new(device, "plane vertices"),
         }
     }

@@ -37,15 +37,7 @@ impl ShapePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(
-                device,
-                "shapes",
-                WGSL,
-                uniforms,
-                &[Some(layout)],
-                format,
-                wgpu::BlendState::ALPHA_BLENDING,
-            ),
+            pipeline: pipeline(device, "shapes", WGSL, uniforms, layout, format),
             vertices: GrowBuffer::new(device, "shape vertices"),
             backgrounds: Vec::new(),
         }
