@@ -72,6 +72,24 @@ impl Chebyshev {
         u * b1 - b2 + self.coeffs.first().copied().unwrap_or(0.0)
     }
 
+    /// Value at x for any scalar type (dual numbers give the derivatives of the interpolant);
+    /// outside the interval the series is evaluated at the nearer end, with zero derivative.
+    pub fn eval_generic<T: num_dual::DualNum<Primitive = f64> + Copy>(&self, x: T) -> T {
+        let mut u = (x * 2.0 - self.lo - self.hi) / (self.hi - self.lo);
+        if u.re() > 1.0 {
+            u = T::from(1.0);
+        } else if u.re() < -1.0 {
+            u = T::from(-1.0);
+        }
+        let (mut b1, mut b2) = (T::zero(), T::zero());
+        for &c in self.coeffs.iter().skip(1).rev() {
+            let b0 = u * b1 * 2.0 - b2 + c;
+            b2 = b1;
+            b1 = b0;
+        }
+        u * b1 - b2 + self.coeffs.first().copied().unwrap_or(0.0)
+    }
+
     /// The series of the derivative d/dx.
     pub fn derivative(&self) -> Self {
         let n = self.coeffs.len();

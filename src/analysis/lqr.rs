@@ -41,7 +41,7 @@ pub enum LqrError {
     Invalid(String),
     /// P grew without bound: the pair is not stabilizable (or Q, R are badly scaled).
     #[error(
-        "the hybrid Riccati iteration diverged (|P| = {norm:.3e} after {periods} periods): the cycle is not stabilizable with this input"
+        "the hybrid Riccati iteration diverged (|P| = {norm:.3e} after {periods} periods): the cycle is not stabilizable with this input, or the weights make the Riccati equation too stiff for the sample grid (try a larger R)"
     )]
     NotStabilizable {
         /// |P| reached.

@@ -8,6 +8,8 @@ pub mod compass_report;
 pub mod continuation;
 pub mod lqr;
 pub mod planner;
+pub mod propeller;
+pub mod propeller_control;
 pub mod sweep;
 pub mod transverse;
 pub mod transverse_report;

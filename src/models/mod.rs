@@ -2,5 +2,6 @@
 //! models (harmonic oscillator, bouncing ball) used by tests and benchmarks.
 
 pub mod compass;
+pub mod devil_stick;
 pub mod test_models;
 pub mod toy;

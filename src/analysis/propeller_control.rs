@@ -1,0 +1,772 @@
+//! Orbital stabilization of the devil stick's propeller cycle by the hybrid transverse LQR.
+//!
+//! **Partial feedback linearization.** With y = (r − ϱ(φ), θ − ϑ(φ)) and q̈ = a0(x) + B(x) u,
+//! ÿ = N(x) u + n0(x) with N = E B, n0 = E a0 − (ϱ″, ϑ″) φ̇², E = [[1, 0, −ϱ′], [0, 1, −ϑ′]].
+//! N is invertible wherever α ≠ 0 (its null direction would be Φ′, and b⊥·Φ′ = α), so
+//! u = N⁻¹(v − n0) gives ÿ = v: the new inputs v are the outputs' accelerations.
+//!
+//! **Transverse coordinates** x⊥ = [I, y1, y2, ẏ1, ẏ2] with I = φ̇² − s*(φ) (s* the cycle's
+//! φ̇², [`PropellerPlan::spin_sq`]); on the constraint İ = −(2φ̇β/α) I, as for any integral of
+//! the reduced dynamics. The linearization along the cycle is A = (d/dt Dh + Dh Df̃) Dh⁺,
+//! B = Dh ∂f̃/∂v (f̃: the field under the PFL), with Dh and d/dt Dh exact (hyper-dual numbers);
+//! the y rows of A and B come out as double integrators (a test). The jump at the contact reset
+//! (guard φ = 2π, identity on the state up to 2π shifts) is L = Dh⁺ᵣ · DΔ · (I − f̃⁻nᵀ/nᵀf̃⁻) ·
+//! Dh⁻⁺: the field jumps there (the contact point does), so L ≠ I.
+//!
+//! **Controller.** The periodic Riccati solution ([`super::lqr`]) gives K(τ); the feedback on
+//! the nonlinear stick is v = −K(φ) x⊥(x) with K as smooth series in the phase φ (the φ = const
+//! moving section), u = N⁻¹(v − n0), then saturated into the friction cone: Fn clipped to
+//! [`StickLqrWeights::min_normal_n`, `max_normal_n`], Ft to ±μ Fn.
+//!
+//! **Open loop** replays the nominal forces u*(t mod T) in time.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{Complex, SMatrix, SVector};
+use num_dual::{Dual64, DualNum, HyperDual64};
+
+use super::chebyshev::Chebyshev;
+use super::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
+use super::propeller::{PropellerError, PropellerPlan, PropellerSpec, plan_propeller};
+use crate::dynamics::autodiff::jacobian;
+use crate::dynamics::{
+    ClosedLoop, ControlledField, Dop853, Feedback, HybridSim, HybridSystem, IntegratorOptions,
+    SimOptions, StepOutcome, Variational,
+};
+use crate::models::devil_stick::{
+    CONTACT_RESET, DevilStick, StickInput, StickParams, StickState, accelerations,
+};
+
+/// Samples of A(τ), B(τ) (odd).
+pub const STICK_LQR_SAMPLES: usize = 2001;
+/// Chebyshev nodes of each gain series K_ij(φ).
+pub const GAIN_NODES: usize = 64;
+
+/// 5×5 and 5×2 matrices of the transverse system.
+pub type M5 = SMatrix<f64, 5, 5>;
+/// Input matrix of the transverse system.
+pub type M52 = SMatrix<f64, 5, 2>;
+
+/// Transverse coordinates [I, y1, y2, ẏ1, ẏ2] at x, for any scalar type.
+pub fn transverse<T: DualNum<Primitive = f64> + Copy>(plan: &PropellerPlan, x: &[T; 6]) -> [T; 5] {
+    let [[r, r1, _], [th, th1, _]] = plan.shape.jet(x[2]);
+    let s = plan.spin_sq.eval_generic(x[2]);
+    [
+        x[5] * x[5] - s,
+        x[0] - r,
+        x[1] - th,
+        x[3] - r1 * x[5],
+        x[4] - th1 * x[5],
+    ]
+}
+
+/// The input u = N⁻¹(v − n0) that makes ÿ = v, for any scalar type.
+pub fn pfl_input<T: DualNum<Primitive = f64> + Copy>(
+    plan: &PropellerPlan,
+    x: &[T; 6],
+    v: &[T; 2],
+) -> [T; 2] {
+    let p = &plan.model.params;
+    let d0 = plan.model.contact_offset_m;
+    let z = T::zero();
+    let a0 = accelerations(p, d0, x, &[z, z]);
+    let b1 = accelerations(p, d0, x, &[T::one(), z]);
+    let b2 = accelerations(p, d0, x, &[z, T::one()]);
+    let [[_, r1, r2], [_, th1, th2]] = plan.shape.jet(x[2]);
+    let w2 = x[5] * x[5];
+    // E·(column) for a 3-vector c: (c0 − ϱ′c2, c1 − ϑ′c2).
+    let e = |c: [T; 3]| [c[0] - r1 * c[2], c[1] - th1 * c[2]];
+    let ea0 = e(a0);
+    let n0 = [ea0[0] - r2 * w2, ea0[1] - th2 * w2];
+    let c1 = e([b1[0] - a0[0], b1[1] - a0[1], b1[2] - a0[2]]);
+    let c2 = e([b2[0] - a0[0], b2[1] - a0[1], b2[2] - a0[2]]);
+    // N = [c1 c2]; solve N u = v − n0.
+    let (r0, r1v) = (v[0] - n0[0], v[1] - n0[1]);
+    let det = c1[0] * c2[1] - c2[0] * c1[1];
+    [
+        (r0 * c2[1] - c2[0] * r1v) / det,
+        (c1[0] * r1v - c1[1] * r0) / det,
+    ]
+}
+
+fn pfl_field<T: DualNum<Primitive = f64> + Copy>(
+    plan: &PropellerPlan,
+    x: &[T; 6],
+    v: &[T; 2],
+) -> [T; 6] {
+    let u = pfl_input(plan, x, v);
+    let a = accelerations(&plan.model.params, plan.model.contact_offset_m, x, &u);
+    [x[3], x[4], x[5], a[0], a[1], a[2]]
+}
+
+/// The field with the PFL and v = 0 at x (f64).
+pub fn nominal_field(plan: &PropellerPlan, x: &StickState) -> StickState {
+    let xa: [f64; 6] = (*x).into();
+    StickState::from(pfl_field(plan, &xa, &[0.0, 0.0]))
+}
+
+/// Dh(x) and d/dt Dh along f (hyper-dual numbers: one pass per state component).
+pub fn transverse_jacobians(
+    plan: &PropellerPlan,
+    x: &StickState,
+    f: &StickState,
+) -> (SMatrix<f64, 5, 6>, SMatrix<f64, 5, 6>) {
+    let mut dh = SMatrix::<f64, 5, 6>::zeros();
+    let mut dh_dot = SMatrix::<f64, 5, 6>::zeros();
+    for j in 0..6 {
+        let xs: [HyperDual64; 6] = core::array::from_fn(|i| {
+            HyperDual64::new(x[i], if i == j { 1.0 } else { 0.0 }, f[i], 0.0)
+        });
+        let h = transverse(plan, &xs);
+        for i in 0..5 {
+            dh[(i, j)] = h[i].eps1;
+            dh_dot[(i, j)] = h[i].eps1eps2;
+        }
+    }
+    (dh, dh_dot)
+}
+
+fn right_inverse(dh: &SMatrix<f64, 5, 6>) -> SMatrix<f64, 6, 5> {
+    let g = dh * dh.transpose();
+    dh.transpose() * g.try_inverse().unwrap_or_else(M5::zeros)
+}
+
+/// A(x), B(x) of the transverse linearization at a point of the cycle.
+pub fn a_b(plan: &PropellerPlan, x: &StickState) -> (M5, M52) {
+    let f = nominal_field(plan, x);
+    let (dh, dh_dot) = transverse_jacobians(plan, x, &f);
+    let mut xv = SVector::<f64, 8>::zeros();
+    xv.fixed_rows_mut::<6>(0).copy_from(x);
+    let j = jacobian(
+        |z: &[Dual64; 8]| {
+            let xs: [Dual64; 6] = core::array::from_fn(|i| z[i]);
+            pfl_field(plan, &xs, &[z[6], z[7]])
+        },
+        &xv,
+    );
+    let df: SMatrix<f64, 6, 6> = j.fixed_columns::<6>(0).into();
+    let dfv: SMatrix<f64, 6, 2> = j.fixed_columns::<2>(6).into();
+    ((dh_dot + dh * df) * right_inverse(&dh), dh * dfv)
+}
+
+/// The hybrid transverse linearization of the planned cycle.
+#[derive(Clone, Debug)]
+pub struct StickLinearization {
+    /// Uniform grid on [0, T], s.
+    pub tau_s: Vec<f64>,
+    /// x*(τ).
+    pub states: Vec<StickState>,
+    /// A(τ).
+    pub a: Vec<M5>,
+    /// B(τ) (inputs v after the PFL).
+    pub b: Vec<M52>,
+    /// Nominal forces u*(τ), N.
+    pub nominal_force: Vec<StickInput>,
+    /// Jump L at the contact reset.
+    pub jump: M5,
+    /// |φ*(T) − 2π| from the time integration of the reduced dynamics, rad.
+    pub phase_closure_rad: f64,
+    /// Largest |Dh f*| along the cycle (0 up to round-off: h is constant on the cycle).
+    pub max_dh_f: f64,
+}
+
+/// Why the design failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StickControlError {
+    /// The plan failed.
+    #[error(transparent)]
+    Plan(#[from] PropellerError),
+    /// The Riccati iteration failed.
+    #[error(transparent)]
+    Lqr(#[from] LqrError),
+    /// Integration along the cycle failed.
+    #[error("integrating the cycle failed: {0}")]
+    Integration(String),
+    /// Bad weights.
+    #[error("invalid controller weights: {0}")]
+    Weights(String),
+}
+
+/// Linearizes along the cycle on `n` samples (odd).
+pub fn linearize(plan: &PropellerPlan, n: usize) -> Result<StickLinearization, StickControlError> {
+    let n = if n.is_multiple_of(2) { n + 1 } else { n }.max(3);
+    let period = plan.period_s;
+    let mut rhs = |_t: f64, y: &SVector<f64, 2>| -> SVector<f64, 2> {
+        let [a, b, g] = plan.abg(y[0]);
+        SVector::<f64, 2>::new(y[1], -(b * y[1] * y[1] + g) / a)
+    };
+    let err = |e: crate::dynamics::StepError| StickControlError::Integration(e.to_string());
+    let y0 = SVector::<f64, 2>::new(0.0, plan.spin0_rad_s);
+    let opts = IntegratorOptions {
+        rtol: 1e-13,
+        atol: 1e-13,
+        ..Default::default()
+    };
+    let mut ode = Dop853::new(&mut rhs, 0.0, y0, opts).map_err(err)?;
+    let mut out = StickLinearization {
+        tau_s: Vec::with_capacity(n),
+        states: Vec::with_capacity(n),
+        a: Vec::with_capacity(n),
+        b: Vec::with_capacity(n),
+        nominal_force: Vec::with_capacity(n),
+        jump: M5::zeros(),
+        phase_closure_rad: 0.0,
+        max_dh_f: 0.0,
+    };
+    for k in 0..n {
+        let t = period * k as f64 / (n - 1) as f64;
+        while ode.t() < t {
+            ode.step(&mut rhs, period).map_err(err)?;
+        }
+        let y = if k == 0 { y0 } else { ode.dense(&mut rhs, t) };
+        let [[r, r1, _], [th, th1, _]] = plan.shape.jet(y[0]);
+        let x = StickState::new(r, th, y[0], r1 * y[1], th1 * y[1], y[1]);
+        let (a, b) = a_b(plan, &x);
+        let f = nominal_field(plan, &x);
+        let (dh, _) = transverse_jacobians(plan, &x, &f);
+        out.max_dh_f = out.max_dh_f.max((dh * f).abs().max());
+        let xa: [f64; 6] = x.into();
+        out.nominal_force
+            .push(StickInput::from(pfl_input(plan, &xa, &[0.0, 0.0])));
+        out.tau_s.push(t);
+        out.states.push(x);
+        out.a.push(a);
+        out.b.push(b);
+    }
+    let pre = out.states[n - 1];
+    out.phase_closure_rad = (pre[2] - TAU).abs();
+    let model = &plan.model;
+    let f_minus = nominal_field(plan, &pre);
+    let nrm = model.guard_gradient(CONTACT_RESET, &pre);
+    let post = model.reset(CONTACT_RESET, &pre);
+    let proj = SMatrix::<f64, 6, 6>::identity() - f_minus * nrm.transpose() / nrm.dot(&f_minus);
+    let (dh_pre, _) = transverse_jacobians(plan, &pre, &f_minus);
+    let (dh_post, _) = transverse_jacobians(plan, &post, &nominal_field(plan, &post));
+    out.jump = dh_post * model.reset_jacobian(CONTACT_RESET, &pre) * proj * right_inverse(&dh_pre);
+    Ok(out)
+}
+
+/// Weights and limits of the controller.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StickLqrWeights {
+    /// Q = diag on x⊥ = [I, y1, y2, ẏ1, ẏ2] (units: rad²/s², m, rad, m/s, rad/s).
+    pub q: [f64; 5],
+    /// R = diag on v = (ÿ1, ÿ2) (m/s², rad/s²).
+    pub r: [f64; 2],
+    /// Q added at the reset.
+    pub q_jump: [f64; 5],
+    /// Smallest normal force the saturation allows, N (> 0: the hand only pushes).
+    pub min_normal_n: f64,
+    /// Largest normal force, N.
+    pub max_normal_n: f64,
+}
+
+impl Default for StickLqrWeights {
+    fn default() -> Self {
+        Self {
+            q: [1.0, 1000.0, 100.0, 10.0, 1.0],
+            r: [1.0, 1.0],
+            q_jump: [1.0, 1000.0, 100.0, 10.0, 1.0],
+            min_normal_n: 0.05,
+            max_normal_n: 30.0,
+        }
+    }
+}
+
+impl StickLqrWeights {
+    /// Checks the weights.
+    pub fn validate(&self) -> Result<(), StickControlError> {
+        let bad = |m: String| Err(StickControlError::Weights(m));
+        if self
+            .q
+            .iter()
+            .chain(&self.q_jump)
+            .any(|v| !v.is_finite() || *v < 0.0)
+        {
+            return bad("Q entries must be finite and ≥ 0".into());
+        }
+        if self.r.iter().any(|v| !v.is_finite() || *v <= 0.0) {
+            return bad("R entries must be finite and > 0".into());
+        }
+        if !(self.min_normal_n > 0.0
+            && self.max_normal_n > self.min_normal_n
+            && self.max_normal_n.is_finite())
+        {
+            return bad(format!(
+                "need 0 < min_normal_n < max_normal_n (got {} and {})",
+                self.min_normal_n, self.max_normal_n
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The designed controller.
+#[derive(Clone, Debug)]
+pub struct StickController {
+    /// The cycle.
+    pub plan: PropellerPlan,
+    /// Its transverse linearization.
+    pub linearization: StickLinearization,
+    /// The Riccati solution.
+    pub riccati: PeriodicRiccati<5, 2>,
+    /// Weights used.
+    pub weights: StickLqrWeights,
+    /// K_ij(φ), row-major (2 × 5).
+    pub gain_series: Vec<Chebyshev>,
+    /// u*(t) on [0, T]: (Ft, Fn) series for the open loop.
+    pub nominal_series: [Chebyshev; 2],
+}
+
+/// Plans the cycle and designs the controller.
+pub fn design(
+    params: &StickParams,
+    spec: &PropellerSpec,
+    weights: StickLqrWeights,
+) -> Result<StickController, StickControlError> {
+    weights.validate()?;
+    let plan = plan_propeller(params, spec)?;
+    design_for(plan, weights)
+}
+
+/// Designs the controller for a planned cycle.
+pub fn design_for(
+    plan: PropellerPlan,
+    weights: StickLqrWeights,
+) -> Result<StickController, StickControlError> {
+    design_with_samples(plan, weights, STICK_LQR_SAMPLES)
+}
+
+/// [`design_for`] with `samples` samples of A, B (odd; the Riccati sweep's RK4 step is two
+/// sample intervals).
+pub fn design_with_samples(
+    plan: PropellerPlan,
+    weights: StickLqrWeights,
+    samples: usize,
+) -> Result<StickController, StickControlError> {
+    weights.validate()?;
+    let lin = linearize(&plan, samples)?;
+    let prob = HybridLqrProblem::<5, 2> {
+        tau_s: lin.tau_s.clone(),
+        a: lin.a.clone(),
+        b: lin.b.clone(),
+        jump: lin.jump,
+        q: M5::from_diagonal(&weights.q.into()),
+        r: SMatrix::<f64, 2, 2>::from_diagonal(&weights.r.into()),
+        q_jump: M5::from_diagonal(&weights.q_jump.into()),
+    };
+    let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
+    let phis: Vec<f64> = lin.states.iter().map(|x| x[2]).collect();
+    let sampled = |i: usize, j: usize, phi: f64| -> f64 {
+        let last = phis.len() - 1;
+        let idx = phis.partition_point(|p| *p < phi).clamp(1, last);
+        let (a, b) = (idx - 1, idx);
+        let w = ((phi - phis[a]) / (phis[b] - phis[a])).clamp(0.0, 1.0);
+        riccati.k[a][(i, j)] * (1.0 - w) + riccati.k[b][(i, j)] * w
+    };
+    let gain_series = (0..10)
+        .map(|ij| Chebyshev::fit(0.0, TAU, GAIN_NODES, |phi| sampled(ij / 5, ij % 5, phi)))
+        .collect();
+    let period = plan.period_s;
+    let n = lin.tau_s.len();
+    let nominal = |c: usize, t: f64| -> f64 {
+        let pos = (t / period * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
+        let a = (pos.floor() as usize).min(n - 2);
+        let w = pos - a as f64;
+        lin.nominal_force[a][c] * (1.0 - w) + lin.nominal_force[a + 1][c] * w
+    };
+    let nominal_series = [0, 1].map(|c| Chebyshev::fit(0.0, period, 128, |t| nominal(c, t)));
+    Ok(StickController {
+        plan,
+        linearization: lin,
+        riccati,
+        weights,
+        gain_series,
+        nominal_series,
+    })
+}
+
+/// Which input the stick gets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StickMode {
+    /// PFL + transverse LQR, saturated into the friction cone.
+    Controlled,
+    /// The nominal forces u*(t mod T), no feedback.
+    OpenLoop,
+}
+
+/// The feedback on the nonlinear stick.
+pub struct StickFeedback<'a> {
+    ctrl: &'a StickController,
+    mode: StickMode,
+}
+
+impl<'a> StickFeedback<'a> {
+    /// The feedback of a design.
+    pub fn new(ctrl: &'a StickController, mode: StickMode) -> Self {
+        Self { ctrl, mode }
+    }
+
+    fn unsaturated<T: DualNum<Primitive = f64> + Copy>(&self, x: &[T; 6]) -> [T; 2] {
+        let plan = &self.ctrl.plan;
+        let h = transverse(plan, x);
+        let g = &self.ctrl.gain_series;
+        let mut v = [T::zero(); 2];
+        for (i, vi) in v.iter_mut().enumerate() {
+            for (j, hj) in h.iter().enumerate() {
+                *vi -= g[5 * i + j].eval_generic(x[2]) * *hj;
+            }
+        }
+        pfl_input(plan, x, &v)
+    }
+
+    /// The force the controller wants (before saturation) and what it applies, N.
+    pub fn forces(&self, t_s: f64, x: &StickState) -> (StickInput, StickInput) {
+        let want = match self.mode {
+            StickMode::Controlled => {
+                let xa: [f64; 6] = (*x).into();
+                StickInput::from(self.unsaturated(&xa))
+            }
+            StickMode::OpenLoop => {
+                let t = t_s.rem_euclid(self.ctrl.plan.period_s);
+                let s = &self.ctrl.nominal_series;
+                StickInput::new(s[0].eval(t), s[1].eval(t))
+            }
+        };
+        (want, self.saturate(&want).0)
+    }
+
+    /// Clips into the friction cone; returns the clipped force and (Fn clipped, Ft clipped).
+    fn saturate(&self, u: &StickInput) -> (StickInput, bool, bool) {
+        if self.mode == StickMode::OpenLoop {
+            return (*u, false, false);
+        }
+        let w = &self.ctrl.weights;
+        let mu = self.ctrl.plan.model.params.friction_coeff;
+        let fnn = u[1].clamp(w.min_normal_n, w.max_normal_n);
+        let ft = u[0].clamp(-mu * fnn, mu * fnn);
+        (StickInput::new(ft, fnn), fnn != u[1], ft != u[0])
+    }
+}
+
+impl Feedback<6, 2> for StickFeedback<'_> {
+    fn input(&self, t_s: f64, x: &StickState) -> StickInput {
+        self.forces(t_s, x).1
+    }
+    /// Exact (AD) where the saturation is inactive; clipped components follow their bound.
+    fn input_jacobian(&self, _t_s: f64, x: &StickState) -> SMatrix<f64, 2, 6> {
+        if self.mode == StickMode::OpenLoop {
+            return SMatrix::zeros();
+        }
+        let j = jacobian(|z: &[Dual64; 6]| self.unsaturated(z), x);
+        let xa: [f64; 6] = (*x).into();
+        let want = StickInput::from(self.unsaturated(&xa));
+        let (sat, fn_clip, ft_clip) = self.saturate(&want);
+        let mut out = j;
+        if fn_clip {
+            out.row_mut(1).fill(0.0);
+        }
+        if ft_clip {
+            let mu = self.ctrl.plan.model.params.friction_coeff;
+            let row1 = out.row(1).into_owned();
+            out.set_row(0, &(row1 * mu * sat[0].signum()));
+        }
+        out
+    }
+}
+
+/// A perturbation of the cycle's start x*(0) on the section φ = 0.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct StickPerturbation {
+    /// δr, m.
+    pub r_m: f64,
+    /// δθ, rad.
+    pub theta_rad: f64,
+    /// δṙ, m/s.
+    pub dr_m_s: f64,
+    /// δθ̇, rad/s.
+    pub dtheta_rad_s: f64,
+    /// δφ̇, rad/s.
+    pub dphi_rad_s: f64,
+}
+
+impl StickPerturbation {
+    /// No perturbation.
+    pub const ZERO: Self = Self {
+        r_m: 0.0,
+        theta_rad: 0.0,
+        dr_m_s: 0.0,
+        dtheta_rad_s: 0.0,
+        dphi_rad_s: 0.0,
+    };
+    /// The documented default: position and velocity together (δr = 5 mm, δθ = 0.02 rad,
+    /// δṙ = 0.05 m/s, δθ̇ = 0.2 rad/s, δφ̇ = 0.3 rad/s).
+    pub const DEFAULT: Self = Self {
+        r_m: 0.005,
+        theta_rad: 0.02,
+        dr_m_s: 0.05,
+        dtheta_rad_s: 0.2,
+        dphi_rad_s: 0.3,
+    };
+    /// The default's position part.
+    pub const POSITION: Self = Self {
+        dr_m_s: 0.0,
+        dtheta_rad_s: 0.0,
+        dphi_rad_s: 0.0,
+        ..Self::DEFAULT
+    };
+    /// The default's velocity part.
+    pub const VELOCITY: Self = Self {
+        r_m: 0.0,
+        theta_rad: 0.0,
+        ..Self::DEFAULT
+    };
+
+    /// Names accepted by [`Self::set`].
+    pub const NAMES: [&'static str; 5] = ["r", "theta", "dr", "dtheta", "dphi"];
+
+    /// Sets one component by name.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), String> {
+        if !value.is_finite() {
+            return Err(format!(
+                "perturbation {name} = {value} is not a finite number"
+            ));
+        }
+        match name {
+            "r" => self.r_m = value,
+            "theta" => self.theta_rad = value,
+            "dr" => self.dr_m_s = value,
+            "dtheta" => self.dtheta_rad_s = value,
+            "dphi" => self.dphi_rad_s = value,
+            _ => {
+                return Err(format!(
+                    "unknown perturbation '{name}' (known: {})",
+                    Self::NAMES.join(", ")
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// x*(0) + δ.
+    pub fn apply(&self, x0: &StickState) -> StickState {
+        let mut x = *x0;
+        x[0] += self.r_m;
+        x[1] += self.theta_rad;
+        x[3] += self.dr_m_s;
+        x[4] += self.dtheta_rad_s;
+        x[5] += self.dphi_rad_s;
+        x
+    }
+}
+
+/// One recorded sample of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSample {
+    /// Time, s.
+    pub t_s: f64,
+    /// State.
+    pub state: StickState,
+    /// Applied force (Ft, Fn), N.
+    pub force_n: StickInput,
+    /// x⊥.
+    pub transverse: [f64; 5],
+}
+
+/// A simulated run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StickRun {
+    /// x⊥ just after each contact reset (index 0: the start).
+    pub transverse_at_resets: Vec<[f64; 5]>,
+    /// Times of the resets, s.
+    pub reset_times_s: Vec<f64>,
+    /// Largest applied |Ft| and Fn, N.
+    pub max_force_n: [f64; 2],
+    /// Fraction of the recorded samples where the wanted force was clipped.
+    pub saturated_fraction: f64,
+    /// Why the run ended early (the stick dropped, the integration failed).
+    pub dropped: Option<String>,
+    /// Samples every `record_dt` (empty if not asked for).
+    pub samples: Vec<RunSample>,
+}
+
+impl StickRun {
+    /// Geometric-mean contraction of |x⊥| per revolution over resets `from..` while it is above
+    /// the integration noise.
+    pub fn contraction(&self, from: usize) -> Option<f64> {
+        let d: Vec<f64> = self
+            .transverse_at_resets
+            .iter()
+            .map(scaled_norm)
+            .skip(from)
+            .take_while(|d| *d > 1e-8)
+            .collect();
+        if d.len() < 3 {
+            return None;
+        }
+        Some((d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
+    }
+
+    /// Revolutions completed.
+    pub fn revolutions(&self) -> usize {
+        self.reset_times_s.len()
+    }
+}
+
+/// |x⊥| with I scaled to the units of the others (I / (2 φ̇ ≈ 20 rad/s) ≈ δφ̇).
+pub fn scaled_norm(v: &[f64; 5]) -> f64 {
+    let w = [0.05, 1.0, 1.0, 1.0, 1.0];
+    v.iter()
+        .zip(w)
+        .map(|(a, w)| (a * w) * (a * w))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Simulates `periods` revolutions from x0 (on φ = 0).
+pub fn simulate(
+    ctrl: &StickController,
+    x0: &StickState,
+    periods: usize,
+    mode: StickMode,
+    record_dt_s: Option<f64>,
+) -> StickRun {
+    let fb = StickFeedback::new(ctrl, mode);
+    let plan = &ctrl.plan;
+    let cl = ClosedLoop {
+        plant: &plan.model,
+        feedback: &fb,
+    };
+    let xa: [f64; 6] = (*x0).into();
+    let mut run = StickRun {
+        transverse_at_resets: vec![transverse(plan, &xa)],
+        reset_times_s: Vec::new(),
+        max_force_n: [0.0; 2],
+        saturated_fraction: 0.0,
+        dropped: None,
+        samples: Vec::new(),
+    };
+    let mut opts = SimOptions::with_tol(1e-11);
+    opts.max_steps = 2_000_000;
+    let mut sim = match HybridSim::new(&cl, 0.0, *x0, opts) {
+        Ok(s) => s,
+        Err(e) => {
+            run.dropped = Some(e.to_string());
+            return run;
+        }
+    };
+    let (mut n_samples, mut n_sat) = (0usize, 0usize);
+    let mut next_record = 0.0;
+    let horizon = periods as f64 * plan.period_s * 3.0 + 1.0;
+    let mut record = |t: f64, x: &StickState, run: &mut StickRun| {
+        let (want, got) = fb.forces(t, x);
+        n_samples += 1;
+        if want != got {
+            n_sat += 1;
+        }
+        run.max_force_n[0] = run.max_force_n[0].max(got[0].abs());
+        run.max_force_n[1] = run.max_force_n[1].max(got[1]);
+        if record_dt_s.is_some() {
+            let xa: [f64; 6] = (*x).into();
+            run.samples.push(RunSample {
+                t_s: t,
+                state: *x,
+                force_n: got,
+                transverse: transverse(plan, &xa),
+            });
+        }
+    };
+    let dt = record_dt_s.unwrap_or(plan.period_s / 50.0).max(1e-4);
+    while run.reset_times_s.len() < periods {
+        let outcome = sim.step(horizon);
+        match outcome {
+            Ok(StepOutcome::InternalStep) => {
+                while next_record <= sim.t() {
+                    let x = sim.dense(next_record);
+                    record(next_record, &x, &mut run);
+                    next_record += dt;
+                }
+            }
+            Ok(StepOutcome::Event(ev)) => {
+                // The dense output of the step cut by the reset is gone: one exact sample at
+                // the reset instead of the interpolated ones.
+                if next_record <= ev.t_s {
+                    record(ev.t_s, &ev.post, &mut run);
+                    while next_record <= ev.t_s {
+                        next_record += dt;
+                    }
+                }
+                let xa: [f64; 6] = ev.post.into();
+                run.transverse_at_resets.push(transverse(plan, &xa));
+                run.reset_times_s.push(ev.t_s);
+            }
+            Ok(StepOutcome::EndTime) => {
+                run.dropped = Some(format!(
+                    "no contact reset for {:.2} s: the stick is not turning",
+                    horizon
+                ));
+                break;
+            }
+            Err(e) => {
+                run.dropped = Some(format!("revolution {}: {e}", run.reset_times_s.len() + 1));
+                break;
+            }
+        }
+    }
+    run.saturated_fraction = n_sat as f64 / n_samples.max(1) as f64;
+    run
+}
+
+/// Monodromy of the nonlinear closed loop from x*(0) over one revolution (variational
+/// equations and the saltation matrix of the reset), and its eigenvalues by decreasing modulus:
+/// one of them is the trivial 1 (the flow direction), the others are the Poincaré multipliers.
+pub fn closed_loop_monodromy(
+    ctrl: &StickController,
+) -> Result<(SMatrix<f64, 6, 6>, Vec<Complex<f64>>), StickControlError> {
+    let fb = StickFeedback::new(ctrl, StickMode::Controlled);
+    let cl = ClosedLoop {
+        plant: &ctrl.plan.model,
+        feedback: &fb,
+    };
+    let x0 = ctrl.linearization.states[0];
+    let err = |e: crate::dynamics::SimError| StickControlError::Integration(e.to_string());
+    let mut sim = HybridSim::new(
+        &cl,
+        0.0,
+        Variational::identity_at(x0),
+        SimOptions::with_tol(1e-12),
+    )
+    .map_err(err)?;
+    let ev = sim
+        .advance(3.0 * ctrl.plan.period_s)
+        .map_err(err)?
+        .ok_or_else(|| StickControlError::Integration("no contact reset".into()))?;
+    let m = ev.post.phi;
+    let d = nalgebra::DMatrix::from_column_slice(6, 6, m.as_slice());
+    let mut v: Vec<Complex<f64>> = d.complex_eigenvalues().iter().copied().collect();
+    v.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    Ok((m, v))
+}
+
+impl StickController {
+    /// Closed-loop spectral radius of the linear monodromy.
+    pub fn closed_loop_radius(&self) -> f64 {
+        self.riccati.closed_loop_radius()
+    }
+
+    /// The model under the nominal PFL field, as a plant for [`ClosedLoop`].
+    pub fn model(&self) -> &DevilStick {
+        &self.plan.model
+    }
+
+    /// x*(0).
+    pub fn start(&self) -> StickState {
+        self.linearization.states[0]
+    }
+
+    /// The plant's field with the applied input (for tests and the app).
+    pub fn field(&self, mode: StickMode, t_s: f64, x: &StickState) -> StickState {
+        let fb = StickFeedback::new(self, mode);
+        self.plan.model.field_u(t_s, x, &fb.input(t_s, x))
+    }
+}
