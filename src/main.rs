@@ -1,6 +1,8 @@
 //! The `orbitscope` command line: the interactive app (the default), the offscreen
 //! `screenshot`, and the headless analyses of hybrid cycles.
 
+mod stick_cli;
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,10 +56,15 @@ enum Command {
         system: System,
         #[command(flatten)]
         walker: WalkerArgs,
-        /// Number of steps.
+        /// Number of steps (the compass).
         #[arg(long)]
-        steps: usize,
-        /// Perturbation added to x*(0+), e.g. `q1=0.01,dq2=-0.05` (rad, rad/s).
+        steps: Option<usize>,
+        /// Number of revolutions (the devil stick).
+        #[arg(long)]
+        periods: Option<usize>,
+        /// Perturbation added to the start: compass x*(0+), e.g. `q1=0.01,dq2=-0.05` (rad,
+        /// rad/s); devil stick x*(0) on φ = 0, `default` or e.g. `r=0.005,dphi=0.3` (names r,
+        /// theta, dr, dtheta, dphi in m, rad, m/s, rad/s).
         #[arg(long)]
         perturb: Option<String>,
         /// Write the per-step table as CSV.
@@ -68,12 +75,14 @@ enum Command {
         /// walker's step table.
         #[arg(long, value_parser = ["on", "off"])]
         controller: Option<String>,
-        /// LQR state weights diag(Q) on x⊥ = [I, y, dy] (also used at the impact).
-        #[arg(long, default_value = "1,10,1")]
-        q: String,
-        /// LQR input weight R on the hip torque.
-        #[arg(long, default_value_t = 0.1)]
-        r: f64,
+        /// LQR state weights diag(Q) on x⊥ (also used at the jump): compass [I, y, dy]
+        /// (default 1,10,1), devil stick [I, y1, y2, dy1, dy2] (default: the scenario's).
+        #[arg(long)]
+        q: Option<String>,
+        /// LQR input weight(s) R: compass one number on the hip torque (default 0.1), devil
+        /// stick two numbers on v (default: the scenario's).
+        #[arg(long)]
+        r: Option<String>,
     },
     /// Follow the gait over a slope range: branches with multipliers, located bifurcations
     /// (period doubling, fold, complex pair turning real), the period-doubling cascade and the
@@ -243,11 +252,13 @@ enum System {
     Compass,
     /// The lecture's toy system θ̈ + θ = 0 on θ > 0, θ̇⁺ = θ̇⁻ sin θ̇⁻ at θ = 0.
     Toy,
+    /// The devil stick's propeller motion (planned, held by the hybrid transverse LQR).
+    DevilStick,
 }
 
 #[derive(Args, Debug, Clone, Default)]
 struct WalkerArgs {
-    /// Scenario: a built-in name (compass, compass-lqr, toy) or a TOML file; the options
+    /// Scenario: a built-in name (compass, compass-lqr, toy, devil-stick) or a TOML file; the options
     /// below override its values. `orbitscope scenario dump NAME` writes a starting point.
     #[arg(long)]
     scenario: Option<String>,
@@ -739,31 +750,78 @@ fn run(cli: Cli) -> Result<()> {
             json,
             ..
         }) => analyze_toy(json),
+        Some(Command::Analyze {
+            system: System::DevilStick,
+            walker,
+            json,
+            ..
+        }) => stick_cli::analyze(walker.scenario.as_deref(), json),
         Some(Command::Simulate {
             system: System::Compass,
             walker,
             steps,
+            periods,
             perturb,
             csv,
             controller,
             q,
             r,
-        }) => match controller {
-            Some(mode) => simulate_controlled(
-                &walker,
-                steps,
-                perturb.as_deref(),
-                csv.as_ref(),
-                mode == "on",
-                &q,
+        }) => {
+            if periods.is_some() {
+                bail!("--periods is for the devil stick; the compass takes --steps N");
+            }
+            let steps = steps.context("simulate compass needs --steps N")?;
+            match controller {
+                Some(mode) => {
+                    let r = match r {
+                        None => 0.1,
+                        Some(r) => r.trim().parse::<f64>().map_err(|_| {
+                            anyhow::anyhow!("--r must be a positive number, got {r:?}")
+                        })?,
+                    };
+                    simulate_controlled(
+                        &walker,
+                        steps,
+                        perturb.as_deref(),
+                        csv.as_ref(),
+                        mode == "on",
+                        q.as_deref().unwrap_or("1,10,1"),
+                        r,
+                    )
+                }
+                None => simulate(&walker, steps, perturb.as_deref(), csv.as_ref()),
+            }
+        }
+        Some(Command::Simulate {
+            system: System::DevilStick,
+            walker,
+            steps,
+            periods,
+            perturb,
+            csv,
+            controller,
+            q,
+            r,
+        }) => {
+            if steps.is_some() {
+                bail!("--steps is for the compass; the devil stick takes --periods N");
+            }
+            stick_cli::simulate(&stick_cli::SimulateArgs {
+                scenario: walker.scenario,
+                periods: periods.context("simulate devil-stick needs --periods N")?,
+                perturb,
+                controller,
+                csv,
+                q,
                 r,
-            ),
-            None => simulate(&walker, steps, perturb.as_deref(), csv.as_ref()),
-        },
+            })
+        }
         Some(Command::Simulate {
             system: System::Toy,
             ..
-        }) => bail!("simulate supports the compass biped only; try `orbitscope analyze toy`"),
+        }) => bail!(
+            "simulate supports the compass biped and the devil stick; try `orbitscope analyze toy`"
+        ),
         Some(Command::Sweep {
             system: System::Compass,
             slope_deg,
@@ -785,7 +843,7 @@ fn run(cli: Cli) -> Result<()> {
             json,
         ),
         Some(Command::Sweep {
-            system: System::Toy,
+            system: System::Toy | System::DevilStick,
             ..
         }) => bail!("sweep supports the compass biped only"),
         Some(Command::Basin {
@@ -810,7 +868,7 @@ fn run(cli: Cli) -> Result<()> {
             csv.as_deref(),
         ),
         Some(Command::Basin {
-            system: System::Toy,
+            system: System::Toy | System::DevilStick,
             ..
         }) => bail!("basin supports the compass biped only"),
         Some(Command::Plan {
@@ -930,6 +988,12 @@ fn run(cli: Cli) -> Result<()> {
             system: System::Toy,
             ..
         }) => bail!("for the toy system use `orbitscope analyze toy`"),
+        Some(Command::Plan {
+            system: System::DevilStick,
+            ..
+        }) => bail!(
+            "the devil stick's propeller cycle is planned by `orbitscope analyze devil-stick`"
+        ),
         Some(Command::Soak { steps, frames }) => soak(steps, frames),
         Some(Command::Scenario {
             action: ScenarioAction::Dump { name, out },

@@ -6,16 +6,23 @@
 use serde::Deserialize;
 
 use crate::analysis::compass_lqr::LqrWeights;
+use crate::analysis::propeller::{PropellerShape, PropellerSpec};
+use crate::analysis::propeller_control::StickLqrWeights;
 use crate::models::compass::{CompassParams, ParamError};
+use crate::models::devil_stick::StickParams;
 
 /// The built-in scenarios: (name, TOML text).
-pub const BUILTIN: [(&str, &str); 3] = [
+pub const BUILTIN: [(&str, &str); 4] = [
     ("compass", include_str!("../assets/scenarios/compass.toml")),
     (
         "compass-lqr",
         include_str!("../assets/scenarios/compass-lqr.toml"),
     ),
     ("toy", include_str!("../assets/scenarios/toy.toml")),
+    (
+        "devil-stick",
+        include_str!("../assets/scenarios/devil-stick.toml"),
+    ),
 ];
 
 /// Which system a scenario describes.
@@ -27,6 +34,21 @@ pub enum ScenarioKind {
     ActuatedCompass,
     /// The lecture's toy system.
     Toy,
+    /// The devil stick's propeller motion under the hybrid transverse LQR.
+    DevilStick,
+}
+
+/// The devil-stick part of a scenario.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StickScenario {
+    /// The stick.
+    pub params: StickParams,
+    /// What the planner is asked for.
+    pub spec: PropellerSpec,
+    /// Controller weights and force limits.
+    pub weights: StickLqrWeights,
+    /// Start with the controller on.
+    pub controller_on: bool,
 }
 
 /// Controller settings of the actuated scenario.
@@ -51,6 +73,8 @@ pub struct LoadedScenario {
     pub params: CompassParams,
     /// The controller (defaults where the file is silent).
     pub controller: ControllerSettings,
+    /// The devil stick (defaults where the file is silent; used by `devil-stick`).
+    pub stick: StickScenario,
 }
 
 /// Why a scenario could not be used.
@@ -111,6 +135,39 @@ struct RawFile {
     scenario: RawHeader,
     walker: Option<RawWalker>,
     controller: Option<RawController>,
+    stick: Option<RawStick>,
+    propeller: Option<RawPropeller>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStick {
+    mass_kg: Option<f64>,
+    length_m: Option<f64>,
+    hand_radius_m: Option<f64>,
+    friction_coeff: Option<f64>,
+    gravity_m_s2: Option<f64>,
+    reach_m: Option<f64>,
+    min_radius_m: Option<f64>,
+    min_spin_rad_s: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPropeller {
+    period_s: Option<f64>,
+    radius_m: Option<f64>,
+    angle_deg: Option<f64>,
+    contact_offset_guess_m: Option<f64>,
+    search_harmonics: Option<usize>,
+    search_evaluations: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum NumOrList {
+    One(f64),
+    Many(Vec<f64>),
 }
 
 #[derive(Deserialize)]
@@ -136,12 +193,31 @@ struct RawWalker {
 #[serde(deny_unknown_fields)]
 struct RawController {
     enabled: Option<bool>,
-    q: Option<[f64; 3]>,
-    r: Option<f64>,
+    q: Option<Vec<f64>>,
+    r: Option<NumOrList>,
     max_torque_nm: Option<f64>,
+    min_normal_n: Option<f64>,
+    max_normal_n: Option<f64>,
 }
 
-const KNOWN_FIELDS: [&str; 16] = [
+const KNOWN_FIELDS: [&str; 33] = [
+    "max_normal_n",
+    "stick",
+    "propeller",
+    "mass_kg",
+    "length_m",
+    "hand_radius_m",
+    "friction_coeff",
+    "reach_m",
+    "min_radius_m",
+    "min_spin_rad_s",
+    "period_s",
+    "radius_m",
+    "angle_deg",
+    "contact_offset_guess_m",
+    "search_harmonics",
+    "search_evaluations",
+    "min_normal_n",
     "scenario",
     "walker",
     "controller",
@@ -238,12 +314,13 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         "compass" => ScenarioKind::Compass,
         "compass-lqr" => ScenarioKind::ActuatedCompass,
         "toy" => ScenarioKind::Toy,
+        "devil-stick" => ScenarioKind::DevilStick,
         other => {
             return Err(range(
                 "scenario",
                 "kind",
                 format!("{other:?}"),
-                "one of \"compass\", \"compass-lqr\", \"toy\"",
+                "one of \"compass\", \"compass-lqr\", \"toy\", \"devil-stick\"",
             ));
         }
     };
@@ -301,25 +378,38 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         if let Some(e) = c.enabled {
             controller.enabled = e;
         }
-        if let Some(q) = c.q {
-            if q.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(range(
-                    "controller",
-                    "q",
-                    format!("{q:?}"),
-                    "three numbers ≥ 0",
-                ));
+        if kind != ScenarioKind::DevilStick {
+            if let Some(q) = &c.q {
+                let q3: Option<[f64; 3]> = q.as_slice().try_into().ok();
+                match q3 {
+                    Some(q3) if q3.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+                        controller.weights.q = q3;
+                        controller.weights.q_jump = q3;
+                    }
+                    _ => {
+                        return Err(range(
+                            "controller",
+                            "q",
+                            format!("{q:?}"),
+                            "three numbers ≥ 0",
+                        ));
+                    }
+                }
             }
-            controller.weights.q = q;
-            controller.weights.q_jump = q;
-        }
-        if let Some(r) = c.r {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(range("controller", "r", r.to_string(), "> 0"));
+            match &c.r {
+                Some(NumOrList::One(r)) if r.is_finite() && *r > 0.0 => controller.weights.r = *r,
+                Some(NumOrList::One(r)) => {
+                    return Err(range("controller", "r", r.to_string(), "> 0"));
+                }
+                Some(NumOrList::Many(r)) => {
+                    return Err(range("controller", "r", format!("{r:?}"), "one number > 0"));
+                }
+                None => {}
             }
-            controller.weights.r = r;
         }
-        if let Some(m) = c.max_torque_nm {
+        if let Some(m) = c.max_torque_nm
+            && kind != ScenarioKind::DevilStick
+        {
             if !(m.is_finite() && m > 0.0 && m <= 1e4) {
                 return Err(range(
                     "controller",
@@ -331,13 +421,179 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
             controller.weights.max_torque_nm = m;
         }
     }
+    let stick = parse_stick(&raw, kind, &range)?;
     Ok(LoadedScenario {
         source: source.to_string(),
         kind,
         description: raw.scenario.description.unwrap_or_default(),
         params,
         controller,
+        stick,
     })
+}
+
+/// The devil-stick sections ([stick], [propeller], and [controller] for kind "devil-stick").
+fn parse_stick(
+    raw: &RawFile,
+    kind: ScenarioKind,
+    range: &dyn Fn(&str, &str, String, &str) -> ScenarioError,
+) -> Result<StickScenario, ScenarioError> {
+    let mut out = StickScenario {
+        params: StickParams::default(),
+        spec: PropellerSpec::default(),
+        weights: StickLqrWeights::default(),
+        controller_on: true,
+    };
+    let set = |dst: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *dst = v;
+        }
+    };
+    if let Some(s) = &raw.stick {
+        let p = &mut out.params;
+        set(&mut p.mass_kg, s.mass_kg);
+        set(&mut p.length_m, s.length_m);
+        set(&mut p.hand_radius_m, s.hand_radius_m);
+        set(&mut p.friction_coeff, s.friction_coeff);
+        set(&mut p.gravity_m_s2, s.gravity_m_s2);
+        set(&mut p.reach_m, s.reach_m);
+        set(&mut p.min_radius_m, s.min_radius_m);
+        set(&mut p.min_spin_rad_s, s.min_spin_rad_s);
+    }
+    out.params
+        .validate()
+        .map_err(|e| range("stick", e.field, e.value.to_string(), e.allowed))?;
+    if let Some(pr) = &raw.propeller {
+        let sp = &mut out.spec;
+        set(&mut sp.period_s, pr.period_s);
+        if !(sp.period_s.is_finite() && sp.period_s > 0.05 && sp.period_s < 10.0) {
+            return Err(range(
+                "propeller",
+                "period_s",
+                sp.period_s.to_string(),
+                "in (0.05, 10) s",
+            ));
+        }
+        let mut shape = PropellerShape::centripetal(pr.radius_m.unwrap_or(sp.shape.radius_m));
+        if !(shape.radius_m.is_finite() && shape.radius_m >= 0.02 && shape.radius_m <= 0.3) {
+            return Err(range(
+                "propeller",
+                "radius_m",
+                shape.radius_m.to_string(),
+                "in [0.02, 0.3] m",
+            ));
+        }
+        if let Some(a) = pr.angle_deg {
+            if !(a.is_finite() && a.abs() <= 180.0) {
+                return Err(range(
+                    "propeller",
+                    "angle_deg",
+                    a.to_string(),
+                    "in [−180, 180]°",
+                ));
+            }
+            shape.angle_rad = a.to_radians();
+        }
+        sp.shape = shape;
+        set(&mut sp.contact_offset_guess_m, pr.contact_offset_guess_m);
+        let half = 0.5 * out.params.length_m;
+        if !(sp.contact_offset_guess_m.is_finite() && sp.contact_offset_guess_m.abs() < half) {
+            return Err(range(
+                "propeller",
+                "contact_offset_guess_m",
+                sp.contact_offset_guess_m.to_string(),
+                "on the stick (|d0| < length/2)",
+            ));
+        }
+        if let Some(h) = pr.search_harmonics {
+            if h > crate::analysis::propeller::HARMONICS {
+                return Err(range(
+                    "propeller",
+                    "search_harmonics",
+                    h.to_string(),
+                    "0, 1 or 2",
+                ));
+            }
+            sp.search_harmonics = h;
+        }
+        if let Some(n) = pr.search_evaluations {
+            if n > 20_000 {
+                return Err(range(
+                    "propeller",
+                    "search_evaluations",
+                    n.to_string(),
+                    "at most 20000",
+                ));
+            }
+            sp.search_evaluations = n;
+        }
+    }
+    if kind == ScenarioKind::DevilStick
+        && let Some(c) = &raw.controller
+    {
+        if let Some(e) = c.enabled {
+            out.controller_on = e;
+        }
+        let w = &mut out.weights;
+        if let Some(q) = &c.q {
+            let q5: Option<[f64; 5]> = q.as_slice().try_into().ok();
+            match q5 {
+                Some(q5) if q5.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+                    w.q = q5;
+                    w.q_jump = q5;
+                }
+                _ => {
+                    return Err(range(
+                        "controller",
+                        "q",
+                        format!("{q:?}"),
+                        "five numbers ≥ 0 (on I, y1, y2, ẏ1, ẏ2)",
+                    ));
+                }
+            }
+        }
+        match &c.r {
+            Some(NumOrList::Many(r)) => match <[f64; 2]>::try_from(r.as_slice()) {
+                Ok(r2) if r2.iter().all(|v| v.is_finite() && *v > 0.0) => w.r = r2,
+                _ => {
+                    return Err(range(
+                        "controller",
+                        "r",
+                        format!("{r:?}"),
+                        "two numbers > 0 (on v1, v2)",
+                    ));
+                }
+            },
+            Some(NumOrList::One(r)) => {
+                return Err(range(
+                    "controller",
+                    "r",
+                    r.to_string(),
+                    "two numbers > 0 (on v1, v2)",
+                ));
+            }
+            None => {}
+        }
+        set(&mut w.min_normal_n, c.min_normal_n);
+        set(&mut w.max_normal_n, c.max_normal_n);
+        if !(w.min_normal_n.is_finite() && w.min_normal_n > 0.0) {
+            return Err(range(
+                "controller",
+                "min_normal_n",
+                w.min_normal_n.to_string(),
+                "> 0 N (the hand only pushes)",
+            ));
+        }
+        if !(w.max_normal_n.is_finite() && w.max_normal_n > w.min_normal_n) {
+            return Err(range(
+                "controller",
+                "max_normal_n",
+                w.max_normal_n.to_string(),
+                "a finite number > min_normal_n",
+            ));
+        }
+    }
+    Ok(out)
 }
 
 /// The TOML text of a built-in scenario.

@@ -214,17 +214,7 @@ impl ControlledWalk {
     /// Geometric-mean contraction per step over steps `from..` (where the distance is still
     /// well above the integration noise).
     pub fn contraction(&self, from: usize) -> Option<f64> {
-        let d: Vec<f64> = self
-            .distances
-            .iter()
-            .copied()
-            .skip(from)
-            .take_while(|d| *d > 1e-8)
-            .collect();
-        if d.len() < 3 {
-            return None;
-        }
-        Some((d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
+        super::lqr::geometric_contraction(self.distances.iter().copied().skip(from))
     }
 }
 

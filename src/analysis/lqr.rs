@@ -92,6 +92,16 @@ impl<const N: usize, const M: usize> PeriodicRiccati<N, M> {
     }
 }
 
+/// Geometric-mean contraction per period of a sequence of distances to a cycle, over the
+/// prefix still above the integration noise (1e-8); `None` with fewer than 3 such values.
+pub fn geometric_contraction(distances: impl Iterator<Item = f64>) -> Option<f64> {
+    let d: Vec<f64> = distances.take_while(|d| *d > 1e-8).collect();
+    if d.len() < 3 {
+        return None;
+    }
+    Some((d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
+}
+
 fn eig<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<Complex<f64>> {
     let d = nalgebra::DMatrix::from_column_slice(N, N, m.as_slice());
     let mut v: Vec<Complex<f64>> = d.complex_eigenvalues().iter().copied().collect();

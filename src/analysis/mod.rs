@@ -10,6 +10,7 @@ pub mod lqr;
 pub mod planner;
 pub mod propeller;
 pub mod propeller_control;
+pub mod propeller_report;
 pub mod sweep;
 pub mod transverse;
 pub mod transverse_report;

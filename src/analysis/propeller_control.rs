@@ -594,17 +594,9 @@ impl StickRun {
     /// Geometric-mean contraction of |x⊥| per revolution over resets `from..` while it is above
     /// the integration noise.
     pub fn contraction(&self, from: usize) -> Option<f64> {
-        let d: Vec<f64> = self
-            .transverse_at_resets
-            .iter()
-            .map(scaled_norm)
-            .skip(from)
-            .take_while(|d| *d > 1e-8)
-            .collect();
-        if d.len() < 3 {
-            return None;
-        }
-        Some((d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
+        super::lqr::geometric_contraction(
+            self.transverse_at_resets.iter().map(scaled_norm).skip(from),
+        )
     }
 
     /// Revolutions completed.

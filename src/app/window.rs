@@ -43,6 +43,10 @@ pub fn config_from_scenario(
             "{}: the app shows the compass scenarios; for the toy system use `orbitscope analyze toy`",
             sc.source
         ),
+        ScenarioKind::DevilStick => anyhow::bail!(
+            "{}: the app does not draw the devil stick yet; use `orbitscope analyze devil-stick` and `orbitscope simulate devil-stick`",
+            sc.source
+        ),
     };
     Ok(SessionConfig {
         scenario,

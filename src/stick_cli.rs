@@ -1,0 +1,332 @@
+//! The devil stick's commands: `analyze devil-stick` and `simulate devil-stick`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use orbitscope::analysis::propeller_control::{
+    StickLqrWeights, StickMode, StickPerturbation, design, scaled_norm, simulate as run_stick,
+};
+use orbitscope::analysis::propeller_report::{Cplx, analyze_stick};
+use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
+
+fn load(name: Option<&str>) -> Result<LoadedScenario> {
+    let sc = scenario::load(name.unwrap_or("devil-stick"))?;
+    if sc.kind != ScenarioKind::DevilStick {
+        bail!(
+            "scenario {} is a {:?} scenario, not a devil stick (try --scenario devil-stick)",
+            sc.source,
+            sc.kind
+        );
+    }
+    Ok(sc)
+}
+
+fn fmt_c(v: &[Cplx]) -> String {
+    v.iter()
+        .map(|z| {
+            if z.im.abs() < 1e-12 {
+                format!("{:+.6}", z.re)
+            } else {
+                format!("{:+.6}{:+.6}i", z.re, z.im)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `analyze devil-stick [--json]`.
+pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
+    let sc = load(scenario)?;
+    let st = sc.stick;
+    let (r, _) =
+        analyze_stick(&st.params, &st.spec, st.weights).context("devil stick analysis failed")?;
+    if json {
+        println!("{}", serde_json::to_string(&r)?);
+        return Ok(());
+    }
+    let p = &r.params;
+    println!(
+        "Devil stick ({}): m = {} kg, L = {} m, J = mL²/12 = {:.4e} kg·m², ρ = {} m, μ = {}, g = {} m/s²",
+        sc.source,
+        p.mass_kg,
+        p.length_m,
+        r.inertia_kg_m2,
+        p.hand_radius_m,
+        p.friction_coeff,
+        p.gravity_m_s2
+    );
+    let s = &r.shape;
+    println!(
+        "planned propeller cycle (searched {} shapes, {} rejected; {:.0} ms):",
+        r.search.evaluations, r.search.rejected, r.plan_ms
+    );
+    println!(
+        "  constraint r = {:.5} + {:+.5} cos φ {:+.5} sin φ m,  θ = φ {:+.5} {:+.5} cos φ {:+.5} sin φ rad",
+        s.radius_m,
+        s.r_harmonics_m[0][0],
+        s.r_harmonics_m[0][1],
+        s.angle_rad,
+        s.theta_harmonics_rad[0][0],
+        s.theta_harmonics_rad[0][1]
+    );
+    println!(
+        "  period T = {:.12} s (asked {} s), φ̇(0) = {:.6} rad/s, d0 = {:.6} m (contact from {:.4} to {:.4} m)",
+        r.period_s,
+        r.spec.period_s,
+        r.spin0_rad_s,
+        r.contact_offset_m,
+        r.contact_range_m[1],
+        r.contact_range_m[0]
+    );
+    let c = &r.residuals;
+    println!(
+        "  residuals: φ̇ continuity {:.1e} rad/s, period {:.1e} s, r {:.1e} m, θ {:.1e} rad, velocities {:.1e} (max {:.1e}); {} iterations, singular values {:?}",
+        c.spin_continuity_rad_s,
+        c.period_s,
+        c.radius_m,
+        c.theta_rad,
+        c.velocities,
+        r.residual_max,
+        r.planner_iterations,
+        r.planner_singular_values
+            .iter()
+            .map(|v| format!("{v:.3e}"))
+            .collect::<Vec<_>>()
+    );
+    let m = &r.margin;
+    println!(
+        "  friction cone: margin ≥ {:.4} rad of atan μ = {:.4} rad (at φ = {:.3} rad; start shape {:.4} rad), Fn in [{:.3}, {:.3}] N, |Ft|/Fn ≤ {:.4} (μ = {})",
+        m.min_margin_rad,
+        m.cone_half_angle_rad,
+        m.at_phi_rad,
+        r.search.start_margin_rad,
+        m.min_normal_n,
+        m.max_normal_n,
+        m.max_friction_ratio,
+        p.friction_coeff
+    );
+    println!(
+        "hybrid transverse linearization (x⊥ = [I, y1, y2, ẏ1, ẏ2], v = (ÿ1, ÿ2) after PFL; {:.0} ms with the Riccati solve):",
+        r.design_ms
+    );
+    println!(
+        "  phase closure |φ*(T) − 2π| = {:.1e} rad, max |Dh f*| = {:.1e}",
+        r.phase_closure_rad, r.max_dh_f
+    );
+    let jump_dev = r
+        .jump
+        .iter()
+        .enumerate()
+        .flat_map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .map(move |(j, v)| (v - if i == j { 1.0 } else { 0.0 }).abs())
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "  jump L at the contact reset: |L − I| = {jump_dev:.1e} (x⊥ is continuous across the reset; the field jumps only along φ)"
+    );
+    println!(
+        "  open-loop multipliers (v = 0): {}",
+        fmt_c(&r.open_loop_multipliers)
+    );
+    println!(
+        "LQR: Q = diag({:?}), R = diag({:?}); Riccati periodic after {} periods (residual {:.1e})",
+        r.weights.q, r.weights.r, r.riccati_periods, r.riccati_residual
+    );
+    println!(
+        "  closed-loop multipliers (linear): {}  → ρ = {:.6}",
+        fmt_c(&r.closed_loop_multipliers),
+        r.closed_loop_radius
+    );
+    println!(
+        "  nonlinear closed loop, variational monodromy: {}",
+        fmt_c(&r.closed_loop_variational_multipliers)
+    );
+    println!("  K(0) = {:.3?}", r.gain_at_start);
+    println!("  max |K| over the cycle = {:.3?}", r.gain_max_abs);
+    println!(
+        "evidence ({} revolutions):",
+        orbitscope::analysis::propeller_report::EVIDENCE_REVOLUTIONS
+    );
+    for e in &r.evidence {
+        println!(
+            "  {:<9} controller on: contraction {} per revolution, max |Ft| {:.3} N, max Fn {:.3} N, clipped {:.1} % | open loop: growth {} per revolution, {}",
+            e.name,
+            e.closed_loop_contraction
+                .map_or("n/a".into(), |v| format!("{v:.4}")),
+            e.closed_loop_max_force_n[0],
+            e.closed_loop_max_force_n[1],
+            100.0 * e.closed_loop_saturated_fraction,
+            e.open_loop_growth
+                .map_or("n/a".into(), |v| format!("{v:.3}")),
+            e.open_loop_dropped.as_deref().map_or(
+                format!("{} revolutions", e.open_loop_revolutions),
+                |d| format!("dropped: {d}")
+            )
+        );
+    }
+    Ok(())
+}
+
+/// Options of `simulate devil-stick`.
+pub struct SimulateArgs {
+    /// Scenario name or file.
+    pub scenario: Option<String>,
+    /// Revolutions.
+    pub periods: usize,
+    /// `default` or NAME=VALUE,…
+    pub perturb: Option<String>,
+    /// "on" / "off".
+    pub controller: Option<String>,
+    /// CSV of the time samples.
+    pub csv: Option<PathBuf>,
+    /// Q override.
+    pub q: Option<String>,
+    /// R override.
+    pub r: Option<String>,
+}
+
+fn numbers<const K: usize>(s: &str, what: &str) -> Result<[f64; K]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("{what} must be {K} comma-separated numbers, got {s:?}"))?;
+    <[f64; K]>::try_from(v.as_slice())
+        .map_err(|_| anyhow::anyhow!("{what} must be {K} comma-separated numbers, got {s:?}"))
+}
+
+fn perturbation(s: Option<&str>) -> Result<StickPerturbation> {
+    let Some(s) = s else {
+        return Ok(StickPerturbation::ZERO);
+    };
+    if s.trim() == "default" {
+        return Ok(StickPerturbation::DEFAULT);
+    }
+    let mut p = StickPerturbation::ZERO;
+    for part in s.split(',').map(str::trim).filter(|x| !x.is_empty()) {
+        let (name, value) = part
+            .split_once('=')
+            .with_context(|| format!("--perturb: expected NAME=VALUE, got {part:?}"))?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--perturb: {name} = {value:?} is not a number"))?;
+        p.set(name.trim(), v)
+            .map_err(|e| anyhow::anyhow!("--perturb: {e}"))?;
+    }
+    Ok(p)
+}
+
+/// `simulate devil-stick --periods N …`; an error (exit ≠ 0) when the stick drops.
+pub fn simulate(a: &SimulateArgs) -> Result<()> {
+    if a.periods == 0 || a.periods > 100_000 {
+        bail!("--periods must be in 1..=100000, got {}", a.periods);
+    }
+    let sc = load(a.scenario.as_deref())?;
+    let mut w: StickLqrWeights = sc.stick.weights;
+    if let Some(q) = &a.q {
+        w.q = numbers::<5>(q, "--q")?;
+        w.q_jump = w.q;
+    }
+    if let Some(r) = &a.r {
+        w.r = numbers::<2>(r, "--r")?;
+    }
+    let on = match a.controller.as_deref() {
+        None => sc.stick.controller_on,
+        Some(m) => m == "on",
+    };
+    let pert = perturbation(a.perturb.as_deref())?;
+    let ctrl = design(&sc.stick.params, &sc.stick.spec, w).context("controller design failed")?;
+    let x0 = pert.apply(&ctrl.start());
+    let mode = if on {
+        StickMode::Controlled
+    } else {
+        StickMode::OpenLoop
+    };
+    let dt = ctrl.plan.period_s / 100.0;
+    let run = run_stick(&ctrl, &x0, a.periods, mode, a.csv.as_ref().map(|_| dt));
+    println!(
+        "devil stick, {} ({}); T = {:.6} s, closed-loop ρ = {:.4}; start x*(0) + δ with δ = {:?}",
+        if on {
+            "controller on (PFL + hybrid transverse LQR, saturated into the friction cone)"
+        } else {
+            "open loop (nominal forces u*(t))"
+        },
+        sc.source,
+        ctrl.plan.period_s,
+        ctrl.closed_loop_radius(),
+        pert
+    );
+    println!(
+        "  rev   t_reset [s]    |x⊥|        I          y1 [m]       y2 [rad]     ẏ1 [m/s]     ẏ2 [rad/s]"
+    );
+    for (k, xp) in run.transverse_at_resets.iter().enumerate() {
+        let t = if k == 0 {
+            0.0
+        } else {
+            run.reset_times_s[k - 1]
+        };
+        println!(
+            "  {k:>3}   {t:<12.6}  {:<10.3e}  {:<+10.3e} {:<+12.3e} {:<+12.3e} {:<+12.3e} {:<+12.3e}",
+            scaled_norm(xp),
+            xp[0],
+            xp[1],
+            xp[2],
+            xp[3],
+            xp[4]
+        );
+    }
+    if let Some(c) = run.contraction(0) {
+        println!("  contraction per revolution: {c:.4}");
+    }
+    println!(
+        "  largest force applied: |Ft| {:.3} N, Fn {:.3} N; clipped into the cone in {:.1} % of the samples",
+        run.max_force_n[0],
+        run.max_force_n[1],
+        100.0 * run.saturated_fraction
+    );
+    if let Some(path) = &a.csv {
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write {}", path.display()))?,
+        );
+        writeln!(
+            f,
+            "t_s,r_m,theta_rad,phi_rad,dr_m_s,dtheta_rad_s,dphi_rad_s,ft_n,fn_n,i,y1_m,y2_rad,dy1_m_s,dy2_rad_s"
+        )?;
+        for s in &run.samples {
+            let x = &s.state;
+            let v = &s.transverse;
+            writeln!(
+                f,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                s.t_s,
+                x[0],
+                x[1],
+                x[2],
+                x[3],
+                x[4],
+                x[5],
+                s.force_n[0],
+                s.force_n[1],
+                v[0],
+                v[1],
+                v[2],
+                v[3],
+                v[4]
+            )?;
+        }
+        f.flush()?;
+        println!("  wrote {} ({} samples)", path.display(), run.samples.len());
+    }
+    if let Some(d) = &run.dropped {
+        bail!(
+            "the stick was dropped after {} revolutions: {d}",
+            run.revolutions()
+        );
+    }
+    Ok(())
+}
