@@ -316,3 +316,72 @@ fn simulate_with_the_lqr_controller_contracts_and_without_it_does_not() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn devil_stick_analyze_json_and_simulate_exit_codes() {
+    let (code, out, err) = orbitscope(&["analyze", "devil-stick", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "params",
+        "shape",
+        "period_s",
+        "residual_max",
+        "margin",
+        "closed_loop_multipliers",
+        "closed_loop_radius",
+        "open_loop_multipliers",
+        "gain_at_start",
+        "evidence",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!(v["residual_max"].as_f64().unwrap() <= 1e-10);
+    assert!(v["margin"]["min_margin_rad"].as_f64().unwrap() > 0.0);
+    assert!(v["closed_loop_radius"].as_f64().unwrap() < 1.0);
+    // Controller on: the stick keeps turning (exit 0); off: it drops (exit ≠ 0, reason given).
+    let (code, out, err) = orbitscope(&[
+        "simulate",
+        "devil-stick",
+        "--periods",
+        "4",
+        "--perturb",
+        "default",
+        "--controller",
+        "on",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("contraction per revolution"));
+    let (code, _, err) = orbitscope(&[
+        "simulate",
+        "devil-stick",
+        "--periods",
+        "6",
+        "--perturb",
+        "default",
+        "--controller",
+        "off",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("dropped"), "{err}");
+    // Bad input: one-line errors.
+    let (code, _, err) = orbitscope(&[
+        "simulate",
+        "devil-stick",
+        "--periods",
+        "2",
+        "--perturb",
+        "spin=1",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("unknown perturbation 'spin'"), "{err}");
+    let (code, _, err) = orbitscope(&["simulate", "devil-stick", "--periods", "2", "--r", "1"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--r must be 2"), "{err}");
+    let (code, _, err) = orbitscope(&["simulate", "devil-stick", "--steps", "2"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--periods"), "{err}");
+    let (code, _, err) = orbitscope(&["analyze", "devil-stick", "--scenario", "compass"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("not a devil stick"), "{err}");
+}

@@ -112,3 +112,27 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn devil_stick_scenario_loads_and_its_errors_name_the_field() {
+    let sc = orbitscope::scenario::load("devil-stick").unwrap();
+    assert_eq!(sc.kind, orbitscope::scenario::ScenarioKind::DevilStick);
+    assert_eq!(sc.stick.params.friction_coeff, 0.6);
+    assert_eq!(sc.stick.weights.r, [1.0, 1.0]);
+    let err = |text: &str| {
+        orbitscope::scenario::parse("s.toml", text)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let head = "[scenario]\nkind = \"devil-stick\"\n";
+    assert!(
+        err(&format!("{head}[stick]\nmass_kg = -1\n")).contains("s.toml:4: stick.mass_kg = -1")
+    );
+    assert!(err(&format!("{head}[controller]\nq = [1, 2, 3]\n")).contains("five numbers"));
+    assert!(err(&format!("{head}[controller]\nr = 1\n")).contains("two numbers"));
+    assert!(err(&format!("{head}[propeller]\nperiod_s = 0\n")).contains("propeller.period_s"));
+    assert!(
+        err(&format!("{head}[stick]\nfriction_coef = 0.5\n")).contains("did you mean `friction_coeff`")
+    );
+}

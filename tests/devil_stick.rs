@@ -1,0 +1,299 @@
+//! The devil stick: the planned propeller cycle (conditions, friction cone, forces), the hybrid
+//! transverse linearization (structure, second routes), the Riccati solution and the nonlinear
+//! closed loop against the open loop.
+
+use std::f64::consts::TAU;
+use std::sync::OnceLock;
+
+use orbitscope::analysis::propeller::{PropellerSpec, abg, cone_margin_rad, plan_propeller};
+use orbitscope::analysis::propeller_control::{
+    StickController, StickLqrWeights, StickMode, StickPerturbation, closed_loop_monodromy,
+    design_for, nominal_field, scaled_norm, simulate, transverse,
+};
+use orbitscope::dynamics::{ControlledField, Feedback, HybridSim, SimOptions};
+use orbitscope::models::devil_stick::StickParams;
+
+fn controller() -> &'static StickController {
+    static C: OnceLock<StickController> = OnceLock::new();
+    C.get_or_init(|| {
+        let plan = plan_propeller(&StickParams::default(), &PropellerSpec::default()).unwrap();
+        design_for(plan, StickLqrWeights::default()).unwrap()
+    })
+}
+
+#[test]
+fn planned_cycle_meets_the_conditions_and_the_friction_cone() {
+    let c = controller();
+    let plan = &c.plan;
+    assert!(plan.residuals.max_abs() <= 1e-10, "{:?}", plan.residuals);
+    assert!((plan.period_s - 0.5).abs() < 1e-10);
+    // The search improved the margin and every sample is inside the cone, pushing.
+    assert!(plan.search.final_margin_rad > plan.search.start_margin_rad);
+    assert!(plan.margin.min_margin_rad > 0.1, "{:?}", plan.margin);
+    let mu = plan.model.params.friction_coeff;
+    let samples = plan.samples(721);
+    assert_eq!(samples.len(), 721);
+    let j = plan.model.params.inertia_kg_m2();
+    for s in &samples {
+        let [ft, fnn] = s.force_n;
+        assert!(fnn > 0.2 * 0.2 * 9.81, "Fn = {fnn} at φ = {}", s.phi_rad);
+        assert!(ft.abs() <= mu * fnn);
+        assert!(cone_margin_rad(mu, ft, fnn) >= plan.margin.min_margin_rad - 1e-3);
+        // The third equation holds by the reduced dynamics: φ̈ = d Fn / J.
+        let want = s.contact_m * fnn / j;
+        assert!(
+            (s.phi_ddot - want).abs() < 1e-9 * (1.0 + want.abs()),
+            "{} vs {want}",
+            s.phi_ddot
+        );
+    }
+    // The contact point passes the centre of mass during the revolution.
+    assert!(samples[0].contact_m > 0.0 && samples[720].contact_m < 0.0);
+}
+
+#[test]
+fn the_full_model_under_the_nominal_pfl_returns_to_the_start() {
+    // Second route for the cycle conditions: the 6-D model with u = N⁻¹(0 − n0) (the PFL with
+    // v = 0) from x*(0), through the contact reset.
+    let c = controller();
+    let plan = &c.plan;
+    struct Nominal<'a>(&'a StickController);
+    impl Feedback<6, 2> for Nominal<'_> {
+        fn input(&self, _t: f64, x: &nalgebra::SVector<f64, 6>) -> nalgebra::SVector<f64, 2> {
+            let xa: [f64; 6] = (*x).into();
+            nalgebra::SVector::<f64, 2>::from(orbitscope::analysis::propeller_control::pfl_input(
+                &self.0.plan,
+                &xa,
+                &[0.0, 0.0],
+            ))
+        }
+        fn input_jacobian(
+            &self,
+            _t: f64,
+            _x: &nalgebra::SVector<f64, 6>,
+        ) -> nalgebra::SMatrix<f64, 2, 6> {
+            nalgebra::SMatrix::zeros()
+        }
+    }
+    let fb = Nominal(c);
+    let cl = orbitscope::dynamics::ClosedLoop {
+        plant: &plan.model,
+        feedback: &fb,
+    };
+    let x0 = c.start();
+    let mut sim = HybridSim::new(&cl, 0.0, x0, SimOptions::with_tol(1e-12)).unwrap();
+    let ev = sim.advance(1.0).unwrap().expect("a contact reset");
+    assert!(
+        (ev.t_s - plan.period_s).abs() < 1e-9,
+        "reset at {} s",
+        ev.t_s
+    );
+    let err = (ev.post - x0).abs().max();
+    eprintln!(
+        "nominal PFL run returns within {err:.2e} after {} s",
+        ev.t_s
+    );
+    assert!(err < 1e-8, "returned within {err:e}");
+    // Nominal forces along it agree with the planner's samples at the start.
+    let f = plan.model.field_u(0.0, &x0, &fb.input(0.0, &x0));
+    assert!((f - nominal_field(plan, &x0)).norm() < 1e-12);
+}
+
+#[test]
+fn transverse_linearization_has_the_expected_structure() {
+    let c = controller();
+    let lin = &c.linearization;
+    assert!(lin.phase_closure_rad < 1e-10);
+    assert!(lin.max_dh_f < 1e-6, "Dh f* = {:e}", lin.max_dh_f);
+    for (a, b) in lin.a.iter().zip(&lin.b).step_by(50) {
+        // ẏ = ẏ, ÿ = v: double integrators in the y rows.
+        for i in 1..5 {
+            for j in 0..5 {
+                let want = if (i == 1 && j == 3) || (i == 2 && j == 4) {
+                    1.0
+                } else {
+                    0.0
+                };
+                assert!(
+                    (a[(i, j)] - want).abs() < 1e-6,
+                    "A[{i},{j}] = {}",
+                    a[(i, j)]
+                );
+            }
+        }
+        assert!((b[(3, 0)] - 1.0).abs() < 1e-9 && b[(3, 1)].abs() < 1e-9);
+        assert!((b[(4, 1)] - 1.0).abs() < 1e-9 && b[(4, 0)].abs() < 1e-9);
+        assert!(b[(1, 0)].abs() + b[(2, 1)].abs() < 1e-9);
+    }
+    // x⊥ is continuous across the reset (the state is, and h differs only in φ's column,
+    // which the projection removes): L = I.
+    assert!(
+        (lin.jump - nalgebra::SMatrix::<f64, 5, 5>::identity())
+            .abs()
+            .max()
+            < 1e-8
+    );
+    // Open loop (v = 0): y are double integrators (multipliers 1), and the I multiplier is the
+    // slope of the φ̇² return map, exp(−2 ∫ β/α dφ) (a third route).
+    let plan = &c.plan;
+    let n = 4000;
+    let h = TAU / n as f64;
+    let ratio = |phi: f64| {
+        let [a, b, _] = abg(
+            &plan.model.params,
+            &plan.shape,
+            plan.contact_offset_m(),
+            phi,
+        );
+        b / a
+    };
+    let integral: f64 = (0..n)
+        .map(|k| {
+            let p = k as f64 * h;
+            h / 6.0 * (ratio(p) + 4.0 * ratio(p + 0.5 * h) + ratio(p + h))
+        })
+        .sum();
+    let lambda_i = (-2.0 * integral).exp();
+    let open = &c.riccati.open_loop_multipliers;
+    let closest = open
+        .iter()
+        .map(|z| (z.re - lambda_i).abs() + z.im.abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest < 1e-6, "I multiplier {lambda_i} not among {open:?}");
+    assert!(open.iter().all(|z| (z.norm() - 1.0).abs() < 1e-3));
+}
+
+#[test]
+fn riccati_is_periodic_and_the_closed_loop_multipliers_agree_by_two_routes() {
+    let c = controller();
+    assert!(c.riccati.periodicity_residual < 1e-10);
+    let rho = c.closed_loop_radius();
+    assert!(rho < 0.5, "closed-loop ρ = {rho}");
+    // The nonlinear closed loop's monodromy from the variational equations (with the
+    // saltation at the reset) has the trivial 1 and the linear closed-loop multipliers.
+    let (_, var) = closed_loop_monodromy(c).unwrap();
+    assert!((var[0].re - 1.0).abs() < 1e-6 && var[0].im.abs() < 1e-6);
+    for z in &c.riccati.closed_loop_multipliers {
+        let d = var[1..]
+            .iter()
+            .map(|w| (w - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-3, "linear multiplier {z} vs variational {var:?}");
+    }
+}
+
+#[test]
+fn nonlinear_closed_loop_contracts_and_the_open_loop_drops_the_stick() {
+    let c = controller();
+    let rho = c.closed_loop_radius();
+    for p in [
+        StickPerturbation::POSITION,
+        StickPerturbation::VELOCITY,
+        StickPerturbation::DEFAULT,
+    ] {
+        let x0 = p.apply(&c.start());
+        let on = simulate(c, &x0, 8, StickMode::Controlled, None);
+        assert!(on.dropped.is_none(), "{:?}", on.dropped);
+        assert_eq!(on.revolutions(), 8);
+        let d: Vec<f64> = on.transverse_at_resets.iter().map(scaled_norm).collect();
+        assert!(d[8] < 1e-3 * d[0], "{d:?}");
+        let mu = c.plan.model.params.friction_coeff;
+        assert!(on.max_force_n[0] <= mu * on.max_force_n[1] + 1e-12);
+        let off = simulate(c, &x0, 8, StickMode::OpenLoop, None);
+        assert!(
+            off.dropped.is_some(),
+            "open loop kept the stick: {:?}",
+            off.transverse_at_resets
+        );
+        // Small perturbation: the measured contraction per revolution is the predicted one.
+        let mut small = p;
+        small.r_m *= 0.1;
+        small.theta_rad *= 0.1;
+        small.dr_m_s *= 0.1;
+        small.dtheta_rad_s *= 0.1;
+        small.dphi_rad_s *= 0.1;
+        let run = simulate(c, &small.apply(&c.start()), 8, StickMode::Controlled, None);
+        let k = run.contraction(0).unwrap();
+        eprintln!("measured contraction {k:.4} vs predicted ρ = {rho:.4} ({p:?})");
+        assert!(
+            (k / rho - 1.0).abs() < 0.3,
+            "measured {k} vs predicted {rho}"
+        );
+    }
+}
+
+#[test]
+fn the_one_revolution_map_matches_the_linear_prediction() {
+    // x⊥ after one revolution from a small perturbation ≈ M_cl x⊥(0).
+    let c = controller();
+    let mut p = StickPerturbation::ZERO;
+    p.r_m = 1e-4;
+    p.dphi_rad_s = 5e-3;
+    p.dtheta_rad_s = -2e-3;
+    let x0 = p.apply(&c.start());
+    let run = simulate(c, &x0, 1, StickMode::Controlled, None);
+    let x0p = nalgebra::SVector::<f64, 5>::from(run.transverse_at_resets[0]);
+    let x1p = nalgebra::SVector::<f64, 5>::from(run.transverse_at_resets[1]);
+    let pred = c.riccati.closed_loop_monodromy * x0p;
+    let err = (x1p - pred).norm() / pred.norm();
+    eprintln!("one revolution: nonlinear vs linear relative error {err:.2e}");
+    assert!(
+        err < 0.05,
+        "nonlinear {x1p:?} vs linear {pred:?} (rel {err:e})"
+    );
+    // And x⊥ of the cycle itself is zero.
+    let xa: [f64; 6] = c.start().into();
+    assert!(transverse(&c.plan, &xa).iter().all(|v| v.abs() < 1e-9));
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let p = StickParams {
+        friction_coeff: -1.0,
+        ..Default::default()
+    };
+    assert!(plan_propeller(&p, &PropellerSpec::default()).is_err());
+    let spec = PropellerSpec {
+        period_s: f64::NAN,
+        ..Default::default()
+    };
+    assert!(plan_propeller(&StickParams::default(), &spec).is_err());
+    // A hand stick so thick that the contact runs off the stick in one revolution.
+    let thick = StickParams {
+        hand_radius_m: 0.2,
+        ..Default::default()
+    };
+    assert!(
+        plan_propeller(
+            &thick,
+            &PropellerSpec {
+                search_evaluations: 20,
+                ..Default::default()
+            }
+        )
+        .is_err()
+    );
+    let plan = plan_propeller(
+        &StickParams::default(),
+        &PropellerSpec {
+            search_evaluations: 0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let w = StickLqrWeights {
+        r: [0.0, 1.0],
+        ..Default::default()
+    };
+    assert!(design_for(plan.clone(), w).is_err());
+    // Weights that make the sweep too stiff: a clear error, not NaN gains.
+    let w = StickLqrWeights {
+        r: [1e-4, 1e-4],
+        ..Default::default()
+    };
+    let e = design_for(plan, w)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(e.is_empty() || e.contains("Riccati"), "{e}");
+}
