@@ -133,6 +133,7 @@ fn devil_stick_scenario_loads_and_its_errors_name_the_field() {
     assert!(err(&format!("{head}[controller]\nr = 1\n")).contains("two numbers"));
     assert!(err(&format!("{head}[propeller]\nperiod_s = 0\n")).contains("propeller.period_s"));
     assert!(
-        err(&format!("{head}[stick]\nfriction_coef = 0.5\n")).contains("did you mean `friction_coeff`")
+        err(&format!("{head}[stick]\nfriction_coef = 0.5\n"))
+            .contains("did you mean `friction_coeff`")
     );
 }
