@@ -297,6 +297,15 @@ fn integ_opts() -> IntegratorOptions {
     }
 }
 
+/// d/dφ (s, t) = (−2(β s + γ)/α, 1/√s); NaN where s ≤ 0 or α ≈ 0 (no cycle there).
+fn revolution_rhs(p: &StickParams, shape: &PropellerShape, d0: f64, phi: f64, y: &Y2) -> Y2 {
+    let [a, b, g] = abg(p, shape, d0, phi);
+    if y[0] <= 0.0 || a.abs() < 1e-3 * p.inertia_kg_m2() / p.mass_kg {
+        return Y2::new(f64::NAN, f64::NAN);
+    }
+    Y2::new(-2.0 * (b * y[0] + g) / a, 1.0 / y[0].sqrt())
+}
+
 /// Integrates (s, t) over φ ∈ [0, 2π] from s(0) = s0, calling `sample(φ, s, s′)` at `n`
 /// uniform φ (when n > 0). Returns (s(2π), duration) or None where s ≤ 0 or α ≈ 0.
 fn integrate_revolution(
@@ -307,14 +316,7 @@ fn integrate_revolution(
     n: usize,
     mut sample: impl FnMut(f64, f64, f64),
 ) -> Option<(f64, f64)> {
-    let jmin = 1e-3 * p.inertia_kg_m2() / p.mass_kg;
-    let mut rhs = |phi: f64, y: &Y2| -> Y2 {
-        let [a, b, g] = abg(p, shape, d0, phi);
-        if y[0] <= 0.0 || a.abs() < jmin {
-            return Y2::new(f64::NAN, f64::NAN);
-        }
-        Y2::new(-2.0 * (b * y[0] + g) / a, 1.0 / y[0].sqrt())
-    };
+    let mut rhs = |phi: f64, y: &Y2| revolution_rhs(p, shape, d0, phi, y);
     if s0.is_nan() || s0 <= 0.0 {
         return None;
     }
@@ -612,10 +614,7 @@ pub fn plan_propeller(
     sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut values = vec![0.0; SPIN_SERIES_NODES];
     {
-        let mut rhs = |phi: f64, y: &Y2| -> Y2 {
-            let [a, b, g] = abg(params, &shape, d0, phi);
-            Y2::new(-2.0 * (b * y[0] + g) / a, 1.0 / y[0].max(1e-300).sqrt())
-        };
+        let mut rhs = |phi: f64, y: &Y2| revolution_rhs(params, &shape, d0, phi, y);
         let err = |e: crate::dynamics::StepError| PropellerError::Unusable(e.to_string());
         let mut ode = Dop853::new(&mut rhs, 0.0, Y2::new(s0, 0.0), integ_opts()).map_err(err)?;
         for (i, phi) in sorted {
