@@ -206,6 +206,10 @@ enum Command {
         /// Image size, WIDTHxHEIGHT px.
         #[arg(long, default_value = "1280x720")]
         size: String,
+        /// Perturbation of the start: walker q1=…,dq1=…,q2=…,dq2=… (added to x*(0+)); devil
+        /// stick `default` or r=…,theta=…,dr=…,dtheta=…,dphi=… (added to x*(0)).
+        #[arg(long, allow_hyphen_values = true)]
+        perturb: Option<String>,
         /// Output PNG file.
         #[arg(long)]
         out: PathBuf,
@@ -719,10 +723,21 @@ fn run(cli: Cli) -> Result<()> {
             walker,
             time_s,
             size,
+            perturb,
             out,
         }) => {
+            let mut config = session_config(&walker, true)?;
+            if let Some(p) = perturb.as_deref() {
+                if config.scenario == orbitscope::live::Scenario::DevilStick {
+                    let d = stick_cli::perturbation(Some(p))?;
+                    config.stick_perturbation =
+                        [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
+                } else {
+                    config.perturbation = parse_perturbation(p)?.into();
+                }
+            }
             let report = capture(&CaptureOptions {
-                config: session_config(&walker, true)?,
+                config,
                 time_s,
                 size: parse_size(&size)?,
                 out: out.clone(),

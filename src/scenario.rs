@@ -51,6 +51,18 @@ pub struct StickScenario {
     pub controller_on: bool,
 }
 
+impl Default for StickScenario {
+    /// The values of `assets/scenarios/devil-stick.toml` (a test checks they agree).
+    fn default() -> Self {
+        Self {
+            params: StickParams::default(),
+            spec: PropellerSpec::default(),
+            weights: StickLqrWeights::default(),
+            controller_on: true,
+        }
+    }
+}
+
 /// Controller settings of the actuated scenario.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerSettings {

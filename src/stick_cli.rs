@@ -198,7 +198,9 @@ fn numbers<const K: usize>(s: &str, what: &str) -> Result<[f64; K]> {
         .map_err(|_| anyhow::anyhow!("{what} must be {K} comma-separated numbers, got {s:?}"))
 }
 
-fn perturbation(s: Option<&str>) -> Result<StickPerturbation> {
+/// Parses `--perturb` for the stick: `default` or `NAME=VALUE,…` (names r, theta, dr, dtheta,
+/// dphi); none is zero.
+pub fn perturbation(s: Option<&str>) -> Result<StickPerturbation> {
     let Some(s) = s else {
         return Ok(StickPerturbation::ZERO);
     };

@@ -385,3 +385,53 @@ fn devil_stick_analyze_json_and_simulate_exit_codes() {
     assert_ne!(code, 0);
     assert!(err.contains("not a devil stick"), "{err}");
 }
+
+#[test]
+fn screenshot_of_the_devil_stick_with_a_perturbation() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-stick-shot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("stick.png");
+    let (code, stdout, err) = orbitscope(&[
+        "screenshot",
+        "--scenario",
+        "devil-stick",
+        "--perturb",
+        "default",
+        "--time-s",
+        "1.2",
+        "--size",
+        "640x400",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(stdout.contains("closed-loop"), "{stdout}");
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // A bad perturbation name is a one-line error naming the known ones.
+    let (code, _, err) = orbitscope(&[
+        "screenshot",
+        "--scenario",
+        "devil-stick",
+        "--perturb",
+        "q1=0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("unknown perturbation 'q1'") && err.contains("dphi"),
+        "{err}"
+    );
+    // The walker takes its own names.
+    let (code, _, err) = orbitscope(&[
+        "screenshot",
+        "--perturb",
+        "dphi=0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("q1, dq1, q2, dq2"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -35,6 +35,30 @@ fn oscillator_crossing_is_located_to_1e_12() {
 }
 
 #[test]
+fn a_run_continued_just_before_a_crossing_fires_it_at_once() {
+    // A simulation cut within event_tol before a bounce (as the app's real-time ticks can be)
+    // and continued from there: the bounce fires at the start, it is not taken for Zeno
+    // behaviour of a reset that left the state on the guard.
+    let ball = BouncingBall {
+        gravity_m_s2: 9.81,
+        restitution: 0.8,
+    };
+    for h0 in [1e-13, 0.0, -1e-13] {
+        let mut sim =
+            HybridSim::new(&ball, 2.0, Vector2::new(h0, -3.0), SimOptions::default()).unwrap();
+        let ev = sim
+            .advance(10.0)
+            .unwrap_or_else(|e| panic!("h0 = {h0:e}: {e}"))
+            .expect("the bounce");
+        assert!(ev.t_s - 2.0 <= 1e-12, "h0 = {h0:e}: bounce at {}", ev.t_s);
+        assert!((ev.post[1] - 2.4).abs() < 1e-9, "{:?}", ev.post);
+        // The next bounce is a full flight later: 2 · 2.4 / g.
+        let ev2 = sim.advance(10.0).unwrap().unwrap();
+        assert!((ev2.t_s - ev.t_s - 4.8 / 9.81).abs() < 1e-10, "{}", ev2.t_s);
+    }
+}
+
+#[test]
 fn falling_ball_crossing_time_is_analytic_and_bounces_do_not_refire() {
     let ball = BouncingBall {
         gravity_m_s2: 9.81,

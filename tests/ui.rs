@@ -177,7 +177,7 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
     let config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
     assert_eq!(config.scenario, orbitscope::live::Scenario::ActuatedCompass);
     let mut s = orbitscope::live::Session::new(SessionConfig::default());
-    s.apply(Command::Load(config));
+    s.apply(Command::Load(Box::new(config)));
     let snap = s.snapshot();
     assert!((snap.params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
     assert!(snap.controller.is_some() && snap.gait.is_some());

@@ -264,11 +264,7 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     let snapshot = snapshot_at(opts.config, opts.time_s)?;
     let started = Instant::now();
     let mut app = OffscreenApp::new(opts.size)?;
-    let mut model = UiModel::new(
-        opts.config.scenario,
-        opts.config.params.slope_rad,
-        opts.config.speed,
-    );
+    let mut model = UiModel::from_config(&opts.config);
     let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
     let render_ms = started.elapsed().as_secs_f64() * 1e3;
     write_png(&opts.out, opts.size, &rgba)?;

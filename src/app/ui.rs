@@ -6,16 +6,28 @@
 
 use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
 
-use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
+use crate::analysis::propeller_control::{StickLqrWeights, StickPerturbation};
+use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel, StickFrame};
 use crate::render::draw::RectPx;
 use crate::render::scene::{
     Layout, OrbitCamera, SIDE_PANEL_PT, STATE_LABELS, STATUS_BAR_PT, SceneOptions,
 };
+use crate::render::stick_scene::STICK_LABELS;
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
 /// Label of the slope slider (the UI tests find it by this).
 pub const SLOPE_LABEL: &str = "slope ψ (deg)";
+/// Labels of the devil stick's Q sliders (the UI tests find them by these).
+pub const STICK_Q_LABELS: [&str; 5] = [
+    "Q on I",
+    "Q on y1 (r)",
+    "Q on y2 (θ)",
+    "Q on dy1",
+    "Q on dy2",
+];
+/// Labels of the devil stick's R sliders.
+pub const STICK_R_LABELS: [&str; 2] = ["R on v1 (ddr)", "R on v2 (ddθ)"];
 
 /// What the user asked for in a frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,6 +72,12 @@ pub struct UiModel {
     pub gains_q: [f64; 3],
     /// LQR weight R.
     pub gains_r: f64,
+    /// Devil stick: perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) applied at reset, and the kick.
+    pub stick_perturbation: [f64; 5],
+    /// Devil stick: diag(Q) on x⊥ = [I, y1, y2, ẏ1, ẏ2].
+    pub stick_q: [f64; 5],
+    /// Devil stick: diag(R) on v = (ÿ1, ÿ2).
+    pub stick_r: [f64; 2],
 }
 
 impl UiModel {
@@ -78,7 +96,25 @@ impl UiModel {
             scenario_path: String::new(),
             gains_q: crate::analysis::compass_lqr::LqrWeights::default().q,
             gains_r: crate::analysis::compass_lqr::LqrWeights::default().r,
+            stick_perturbation: [0.0; 5],
+            stick_q: StickLqrWeights::default().q,
+            stick_r: StickLqrWeights::default().r,
         }
+    }
+}
+
+impl UiModel {
+    /// The model showing a session's configuration: scenario, slope, speed, gains and
+    /// perturbations (so the panels show what a scenario file set).
+    pub fn from_config(config: &crate::live::SessionConfig) -> Self {
+        let mut m = Self::new(config.scenario, config.params.slope_rad, config.speed);
+        m.gains_q = config.lqr_weights.q;
+        m.gains_r = config.lqr_weights.r;
+        m.stick_q = config.stick.weights.q;
+        m.stick_r = config.stick.weights.r;
+        m.perturbation = config.perturbation;
+        m.stick_perturbation = config.stick_perturbation;
+        m
     }
 }
 
@@ -147,14 +183,26 @@ pub fn draw_ui(
             .collapsible(false)
             .anchor(Align2::CENTER_CENTER, Vec2::ZERO)
             .show(&ctx, |ui| {
+                let stick = model.scenario == Scenario::DevilStick;
                 ui.label("space: play / pause");
-                ui.label("R: reset to the gait (plus the perturbation)");
+                ui.label(if stick {
+                    "R: reset to the cycle's start x*(0) (plus the perturbation)"
+                } else {
+                    "R: reset to the gait (plus the perturbation)"
+                });
                 ui.label("S: screenshot (PNG in the working directory)");
                 ui.label("H or F1: this help");
                 ui.label("drag the 3-D view to orbit, scroll to zoom");
                 ui.separator();
-                ui.label("Phase portrait: (q1, dq1) blue and (q2, dq2) pink for the cycle, green for the live walker; dashed grey: impacts.");
-                ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
+                if stick {
+                    ui.label("Stick: purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.");
+                    ui.label("Phase portrait: (φ, dφ) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
+                    ui.label("3-D view: red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = moving orthogonal section at the cycle point of the current φ.");
+                    ui.label("Multipliers: blue = open loop (PFL, v = 0), red = closed loop (transverse LQR). Bottom right: log10 |x_perp| of the transverse state x_perp = [I, y1, y2, dy1, dy2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.");
+                } else {
+                    ui.label("Phase portrait: (q1, dq1) blue and (q2, dq2) pink for the cycle, green for the live walker; dashed grey: impacts.");
+                    ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
+                }
             });
         model.show_help &= open;
     }
@@ -217,6 +265,46 @@ fn controls(
             ));
         }
     });
+    let stick = model.scenario == Scenario::DevilStick;
+    if !stick {
+        slope_slider(ui, model, snap, actions);
+    }
+    playback(ui, model, snap, actions);
+    if stick {
+        stick_controls(ui, model, snap.and_then(|s| s.stick.as_ref()), actions);
+    } else {
+        compass_controls(ui, model, snap, actions);
+    }
+    layers(ui, model);
+    ui.separator();
+    ui.horizontal(|ui| {
+        if ui.button("screenshot (S)").clicked() {
+            actions.push(UiAction::Screenshot);
+        }
+        if ui.button("export CSV").clicked() {
+            actions.push(UiAction::ExportCsv);
+        }
+        if ui.button("help (H)").clicked() {
+            model.show_help = !model.show_help;
+        }
+    });
+    if model.worker_gone && ui.button("restart simulation worker").clicked() {
+        actions.push(UiAction::RestartWorker);
+    }
+
+    ui.separator();
+    match snap.and_then(|s| s.stick.as_ref()) {
+        Some(f) => stick_numbers(ui, snap, f, model.show_timings),
+        None => numbers(ui, snap, model.show_timings),
+    }
+}
+
+fn slope_slider(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
     let slope = ui.add(
         egui::Slider::new(&mut model.slope_deg, SLOPE_RANGE_DEG)
             .text(SLOPE_LABEL)
@@ -235,7 +323,15 @@ fn controls(
             slope_rad: model.slope_deg.to_radians(),
         }));
     }
+}
 
+fn playback(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
+    let stick = model.scenario == Scenario::DevilStick;
     ui.separator();
     ui.label(RichText::new("Playback").strong());
     ui.horizontal(|ui| {
@@ -245,7 +341,11 @@ fn controls(
         }
         if ui
             .button("step")
-            .on_hover_text("advance to the next impact")
+            .on_hover_text(if stick {
+                "advance to the next contact reset"
+            } else {
+                "advance to the next impact"
+            })
             .clicked()
         {
             actions.push(UiAction::Command(Command::StepOnce));
@@ -264,7 +364,14 @@ fn controls(
     {
         actions.push(UiAction::Command(Command::SetSpeed(model.speed)));
     }
+}
 
+fn compass_controls(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
     ui.separator();
     ui.label(RichText::new("Perturbation of x*(0+)").strong());
     let mut changed = false;
@@ -341,7 +448,116 @@ fn controls(
             }));
         }
     }
+}
 
+/// The devil stick's perturbation, kick and controller panel.
+fn stick_controls(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    frame: Option<&StickFrame>,
+    actions: &mut Vec<UiAction>,
+) {
+    ui.separator();
+    ui.label(RichText::new("Perturbation of x*(0) on φ = 0").strong());
+    let mut changed = false;
+    egui::Grid::new("stick perturbation")
+        .num_columns(2)
+        .show(ui, |ui| {
+            let rows: [(&str, f64, f64); 5] = [
+                ("δr (m)", 0.0005, 0.1),
+                ("δθ (rad)", 0.001, 0.5),
+                ("δdr (m/s)", 0.005, 1.0),
+                ("δdθ (rad/s)", 0.01, 5.0),
+                ("δdφ (rad/s)", 0.01, 5.0),
+            ];
+            for (k, (label, speed, max)) in rows.into_iter().enumerate() {
+                let name = ui.label(label);
+                changed |= ui
+                    .add(
+                        egui::DragValue::new(&mut model.stick_perturbation[k])
+                            .speed(speed)
+                            .range(-max..=max)
+                            .max_decimals(4),
+                    )
+                    .labelled_by(name.id)
+                    .changed();
+                ui.end_row();
+            }
+        });
+    let set = |model: &mut UiModel, dx: [f64; 5], actions: &mut Vec<UiAction>| {
+        model.stick_perturbation = dx;
+        actions.push(UiAction::Command(Command::SetStickPerturbation { dx }));
+    };
+    if changed {
+        set(model, model.stick_perturbation, actions);
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("kick")
+            .on_hover_text("add the perturbation to the current state now")
+            .clicked()
+        {
+            actions.push(UiAction::Command(Command::KickStick {
+                dx: model.stick_perturbation,
+            }));
+        }
+        if ui
+            .button("default")
+            .on_hover_text("the documented default perturbation (position and velocity)")
+            .clicked()
+        {
+            let d = StickPerturbation::DEFAULT;
+            set(
+                model,
+                [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s],
+                actions,
+            );
+        }
+        if ui.button("zero").clicked() {
+            set(model, [0.0; 5], actions);
+        }
+    });
+
+    ui.separator();
+    ui.label(RichText::new("Hand controller (hybrid transverse LQR)").strong());
+    let on = frame.is_none_or(|f| f.controller_on);
+    let mut want = on;
+    if ui
+        .checkbox(&mut want, "controller on")
+        .on_hover_text("off: the hand replays the nominal forces u*(t)")
+        .changed()
+    {
+        actions.push(UiAction::Command(Command::SetController(want)));
+    }
+    let mut changed = false;
+    for (k, name) in STICK_Q_LABELS.into_iter().enumerate() {
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut model.stick_q[k], 0.01..=10_000.0)
+                    .logarithmic(true)
+                    .text(name),
+            )
+            .changed();
+    }
+    for (k, name) in STICK_R_LABELS.into_iter().enumerate() {
+        changed |= ui
+            .add(
+                egui::Slider::new(&mut model.stick_r[k], 0.01..=100.0)
+                    .logarithmic(true)
+                    .text(name),
+            )
+            .changed();
+    }
+    if changed {
+        actions.push(UiAction::Command(Command::SetStickGains {
+            q: model.stick_q,
+            r: model.stick_r,
+        }));
+    }
+}
+
+fn layers(ui: &mut egui::Ui, model: &mut UiModel) {
+    let stick = model.scenario == Scenario::DevilStick;
     ui.separator();
     ui.label(RichText::new("Layers").strong());
     let l = &mut model.scene.layers;
@@ -349,18 +565,29 @@ fn controls(
     ui.checkbox(&mut l.history, "live trajectory");
     ui.checkbox(&mut l.sections, "tangent planes of Γ±");
     ui.checkbox(&mut l.moving_section, "moving section S(τ)");
-    ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
-    ui.checkbox(&mut l.footprints, "footprints");
+    if stick {
+        ui.checkbox(&mut l.arrows, "hand forces, normal and field");
+        ui.checkbox(&mut l.footprints, "centre-of-mass trail");
+    } else {
+        ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
+        ui.checkbox(&mut l.footprints, "footprints");
+    }
 
     ui.label(RichText::new("3-D view axes").strong());
+    let (labels, axes): (&[&str], &mut [usize; 3]) = if stick {
+        (&STICK_LABELS, &mut model.scene.stick_axes)
+    } else {
+        (&STATE_LABELS, &mut model.scene.axes)
+    };
     ui.horizontal(|ui| {
         for (k, name) in ["x", "y", "z"].into_iter().enumerate() {
+            let current = labels.get(axes[k]).copied().unwrap_or("?");
             egui::ComboBox::from_id_salt(("axis", k))
                 .width(52.0)
-                .selected_text(format!("{name}: {}", STATE_LABELS[model.scene.axes[k]]))
+                .selected_text(format!("{name}: {current}"))
                 .show_ui(ui, |ui| {
-                    for (j, lab) in STATE_LABELS.iter().enumerate() {
-                        ui.selectable_value(&mut model.scene.axes[k], j, *lab);
+                    for (j, lab) in labels.iter().enumerate() {
+                        ui.selectable_value(&mut axes[k], j, *lab);
                     }
                 })
                 .response
@@ -370,25 +597,76 @@ fn controls(
     if ui.button("reset camera").clicked() {
         model.scene.camera = OrbitCamera::default();
     }
+}
 
-    ui.separator();
-    ui.horizontal(|ui| {
-        if ui.button("screenshot (S)").clicked() {
-            actions.push(UiAction::Screenshot);
+fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, show_timings: bool) {
+    ui.label(RichText::new("Numbers").strong());
+    let t = snap.map_or(0.0, |s| s.t_s);
+    ui.monospace(format!("t = {t:.3} s, revolution {}", f.revolution));
+    let Some(c) = &f.cycle else {
+        ui.label("no propeller cycle (see the status line)");
+        return;
+    };
+    ui.monospace(format!(
+        "T = {:.4} s, dφ*(0) = {:.3} rad/s",
+        c.period_s, c.spin0_rad_s
+    ));
+    ui.monospace(format!(
+        "d0 = {:.5} m, residual {:.1e}",
+        c.contact_offset_m, c.residual
+    ));
+    ui.monospace(format!(
+        "cone margin {:.3} of {:.3} rad",
+        c.min_margin_rad, c.cone_half_angle_rad
+    ));
+    ui.monospace(format!(
+        "Fn* in [{:.2}, {:.2}] N",
+        c.normal_range_n[0], c.normal_range_n[1]
+    ));
+    let x = f.state;
+    ui.monospace(format!(
+        "x = [{:.4}, {:.3}, {:.3},\n     {:.3}, {:.3}, {:.3}]",
+        x[0], x[1], x[2], x[3], x[4], x[5]
+    ));
+    ui.monospace(format!(
+        "Ft = {:+.3} N, Fn = {:+.3} N{}",
+        f.force_n[0],
+        f.force_n[1],
+        if f.force_n != f.wanted_force_n {
+            " (clipped)"
+        } else {
+            ""
         }
-        if ui.button("export CSV").clicked() {
-            actions.push(UiAction::ExportCsv);
+    ));
+    ui.monospace(format!("|x_perp| = {:.2e}", f.transverse_norm));
+    if let Some(k) = &f.controller {
+        let rho = |v: &[[f64; 2]]| {
+            v.iter()
+                .map(|m| (m[0] * m[0] + m[1] * m[1]).sqrt())
+                .fold(0.0, f64::max)
+        };
+        ui.monospace(format!(
+            "LQR: ρ open {:.4} → closed {:.4}",
+            rho(&k.open_loop_multipliers),
+            k.closed_loop_radius
+        ));
+        ui.monospace("closed-loop multipliers:");
+        for m in &k.closed_loop_multipliers {
+            ui.monospace(format!(
+                "  {:+.4} {:+.4}i  |λ| = {:.4}",
+                m[0],
+                m[1],
+                (m[0] * m[0] + m[1] * m[1]).sqrt()
+            ));
         }
-        if ui.button("help (H)").clicked() {
-            model.show_help = !model.show_help;
+        ui.monospace(format!(
+            "Riccati periodic after {} periods",
+            k.riccati_periods
+        ));
+        if show_timings {
+            ui.monospace(format!("designed in {:.0} ms", k.design_ms));
         }
-    });
-    if model.worker_gone && ui.button("restart simulation worker").clicked() {
-        actions.push(UiAction::RestartWorker);
     }
-
-    ui.separator();
-    numbers(ui, snap, model.show_timings);
 }
 
 fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
@@ -468,6 +746,11 @@ fn view_overlays(
             Color32::from_rgb(40, 40, 40),
         );
     };
+    if let Some(f) = snap.and_then(|s| s.stick.as_ref()) {
+        stick_titles(f, model, layout, &title);
+        orbit_camera(ui, model, layout, ppp);
+        return;
+    }
     let slope = snap.map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());
     let torque = snap.and_then(|s| s.controller).map_or(String::new(), |c| {
         format!(
@@ -500,7 +783,57 @@ fn view_overlays(
         &layout.reduced,
         format!("reduced dynamics: I level sets, γ±{integral}"),
     );
+    orbit_camera(ui, model, layout, ppp);
+}
 
+fn stick_titles(
+    f: &StickFrame,
+    model: &UiModel,
+    layout: &Layout,
+    title: &impl Fn(&RectPx, String),
+) {
+    let mode = if f.controller_on {
+        "LQR on"
+    } else {
+        "controller off"
+    };
+    title(
+        &layout.mechanism,
+        format!(
+            "devil stick ({mode}): Ft {:+.2} N, Fn {:+.2} N",
+            f.force_n[0], f.force_n[1]
+        ),
+    );
+    title(
+        &layout.phase,
+        "phase portrait: (phi, dphi) blue, (th, dth) pink, live green; grey: I level sets"
+            .to_string(),
+    );
+    let a = model.scene.stick_axes;
+    let lab = |k: usize| STICK_LABELS.get(a[k]).copied().unwrap_or("?");
+    title(
+        &layout.section3d,
+        format!(
+            "sections phi = 0, 2pi and S in ({}, {}, {})",
+            lab(0),
+            lab(1),
+            lab(2)
+        ),
+    );
+    title(&layout.multipliers, "open (blue), closed (red)".to_string());
+    let rho = f.controller.as_ref().map_or(String::new(), |c| {
+        format!(", ρ = {:.3}/rev", c.closed_loop_radius)
+    });
+    title(
+        &layout.reduced,
+        format!(
+            "log10 |x_perp| {:.1}{rho}",
+            f.transverse_norm.max(1e-300).log10()
+        ),
+    );
+}
+
+fn orbit_camera(ui: &mut egui::Ui, model: &mut UiModel, layout: &Layout, ppp: f32) {
     // Orbit camera: drag to rotate, scroll to zoom.
     let rect = to_rect(&layout.section3d, ppp);
     let resp = ui.interact(rect, ui.scope_id().with("orbit"), Sense::drag());

@@ -43,10 +43,7 @@ pub fn config_from_scenario(
             "{}: the app shows the compass scenarios; for the toy system use `orbitscope analyze toy`",
             sc.source
         ),
-        ScenarioKind::DevilStick => anyhow::bail!(
-            "{}: the app does not draw the devil stick yet; use `orbitscope analyze devil-stick` and `orbitscope simulate devil-stick`",
-            sc.source
-        ),
+        ScenarioKind::DevilStick => Scenario::DevilStick,
     };
     Ok(SessionConfig {
         scenario,
@@ -55,6 +52,9 @@ pub fn config_from_scenario(
         speed: 1.0,
         lqr_weights: sc.controller.weights,
         controller_on: sc.controller.enabled,
+        stick: sc.stick,
+        perturbation: [0.0; 4],
+        stick_perturbation: [0.0; 5],
     })
 }
 
@@ -97,11 +97,7 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         .build()
         .context("cannot open a window (no display? set DISPLAY or WAYLAND_DISPLAY, or use `orbitscope screenshot`)")?;
     let proxy = event_loop.create_proxy();
-    let ui = UiModel::new(
-        opts.config.scenario,
-        opts.config.params.slope_rad,
-        opts.config.speed,
-    );
+    let ui = UiModel::from_config(&opts.config);
     let mut app = App {
         opts,
         proxy,
@@ -139,7 +135,7 @@ impl App {
 
     fn create_window(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
         let attrs = Window::default_attributes()
-            .with_title("orbitscope — compass biped")
+            .with_title(format!("orbitscope — {}", self.opts.config.scenario.name()))
             .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
         let window = Arc::new(
             event_loop
@@ -337,13 +333,19 @@ impl App {
                 }
                 UiAction::OpenScenario(path) => match open_scenario(&path) {
                     Ok(config) => {
-                        self.ui.scenario = config.scenario;
-                        self.ui.slope_deg = config.params.slope_rad.to_degrees();
-                        self.ui.gains_q = config.lqr_weights.q;
-                        self.ui.gains_r = config.lqr_weights.r;
+                        // The panels show the file's settings; view options stay as they are.
+                        let fresh = UiModel::from_config(&config);
+                        self.ui.scenario = fresh.scenario;
+                        self.ui.slope_deg = fresh.slope_deg;
+                        self.ui.gains_q = fresh.gains_q;
+                        self.ui.gains_r = fresh.gains_r;
+                        self.ui.stick_q = fresh.stick_q;
+                        self.ui.stick_r = fresh.stick_r;
+                        self.ui.perturbation = fresh.perturbation;
+                        self.ui.stick_perturbation = fresh.stick_perturbation;
                         self.opts.config = config;
                         if let Some(w) = &self.worker
-                            && let Err(e) = w.send(Command::Load(config))
+                            && let Err(e) = w.send(Command::Load(Box::new(config)))
                         {
                             self.ui.notice = Some(Status::warning(e.to_string()));
                         } else {

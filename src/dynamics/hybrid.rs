@@ -338,6 +338,15 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
             events: 0,
         };
         sim.arm_all();
+        // A start within `event_tol` of a guard that flows into its firing side is a crossing
+        // about to happen (a run cut just before an event and continued), not a state a reset
+        // left on the guard: it is armed and fires at once.
+        for i in 0..n_guards {
+            if sim.on_guard[i] && sim.hdot_prev[i] < 0.0 {
+                sim.armed[i] = true;
+                sim.on_guard[i] = false;
+            }
+        }
         Ok(sim)
     }
 

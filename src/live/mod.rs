@@ -1,5 +1,5 @@
 //! The live simulation behind the app: a [`Session`] (one walker, its gait and its recent
-//! history, advanced in real time) and the [`worker`] thread that owns a session and talks to the
+//! history, advanced in real time, or the devil stick of a [`StickSession`]) and the [`worker`] thread that owns a session and talks to the
 //! UI through bounded channels of [`Command`]s in and [`Snapshot`]s out.
 //!
 //! Nothing here uses a GPU or UI crate: the app and the offscreen capture consume the
@@ -7,11 +7,13 @@
 
 mod session;
 mod snapshot;
+mod stick;
 pub mod worker;
 
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{
     ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, StatusLevel,
-    WalkerPose,
+    StickControllerView, StickCycleView, StickFrame, StickSample, WalkerPose,
 };
+pub use stick::StickSession;
 pub use worker::{Waker, WorkerError, WorkerHandle};

@@ -1,4 +1,5 @@
-//! One walker advanced in real time, with its gait, footprints and state history.
+//! One walker advanced in real time, with its gait, footprints and state history — or, in the
+//! devil-stick scenario, the [`StickSession`] the session hands its commands to.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -9,6 +10,7 @@ use nalgebra::{Vector2, Vector4};
 use super::snapshot::{
     ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, WalkerPose,
 };
+use super::stick::StickSession;
 use crate::analysis::compass_gait::{
     Gait, GaitError, GaitOptions, find_gait, find_gait_cold, section_coords,
 };
@@ -17,6 +19,7 @@ use crate::analysis::transverse::CycleVhc;
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+use crate::scenario::StickScenario;
 
 /// Samples of the cycle kept for drawing.
 const CYCLE_SAMPLES: usize = 241;
@@ -74,8 +77,26 @@ pub enum Command {
         /// R.
         r: f64,
     },
+    /// Devil stick: new diag(Q) on x⊥ = [I, y1, y2, ẏ1, ẏ2] (also at the reset) and diag(R) on
+    /// v = (ÿ1, ÿ2); redesigns on the same cycle.
+    SetStickGains {
+        /// diag(Q).
+        q: [f64; 5],
+        /// diag(R).
+        r: [f64; 2],
+    },
+    /// Devil stick: the perturbation (δr, δθ, δṙ, δθ̇, δφ̇) added to x*(0) at every reset.
+    SetStickPerturbation {
+        /// m, rad, m/s, rad/s, rad/s.
+        dx: [f64; 5],
+    },
+    /// Devil stick: add (δr, δθ, δṙ, δθ̇, δφ̇) to the current state now.
+    KickStick {
+        /// m, rad, m/s, rad/s, rad/s.
+        dx: [f64; 5],
+    },
     /// Replace the session by a fresh one with this configuration (a scenario file opened).
-    Load(SessionConfig),
+    Load(Box<SessionConfig>),
     /// Stop the worker.
     Shutdown,
     /// Makes the worker panic (tests of the UI's survival).
@@ -98,6 +119,12 @@ pub struct SessionConfig {
     pub lqr_weights: LqrWeights,
     /// Start with the hip-torque controller on (actuated scenario).
     pub controller_on: bool,
+    /// The devil stick (stick, propeller spec, gains, controller switch).
+    pub stick: StickScenario,
+    /// The walker's perturbation (δq1, δq̇1, δq2, δq̇2) of x*(0+) at every reset.
+    pub perturbation: [f64; 4],
+    /// The stick's perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) at every reset.
+    pub stick_perturbation: [f64; 5],
 }
 
 impl Default for SessionConfig {
@@ -109,6 +136,9 @@ impl Default for SessionConfig {
             speed: 1.0,
             lqr_weights: LqrWeights::default(),
             controller_on: true,
+            stick: StickScenario::default(),
+            perturbation: [0.0; 4],
+            stick_perturbation: [0.0; 5],
         }
     }
 }
@@ -141,6 +171,11 @@ pub struct Session {
     status: Status,
     seq: u64,
     solves: u64,
+    stick_config: StickScenario,
+    /// The stick's perturbation for its creation.
+    stick_perturbation: [f64; 5],
+    /// The devil stick, created when the scenario first becomes [`Scenario::DevilStick`].
+    stick: Option<StickSession>,
 }
 
 impl Session {
@@ -166,16 +201,86 @@ impl Session {
             step_start_s: 0.0,
             footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
             history: VecDeque::with_capacity(HISTORY_LEN),
-            perturbation: [0.0; 4],
+            perturbation: if config.perturbation.iter().all(|v| v.is_finite()) {
+                config.perturbation
+            } else {
+                [0.0; 4]
+            },
             playing: config.playing,
             speed: config.speed.clamp(MIN_SPEED, MAX_SPEED),
             fallen: false,
             status: Status::info(""),
             seq: 0,
             solves: 0,
+            stick_config: config.stick,
+            stick_perturbation: config.stick_perturbation,
+            stick: None,
         };
         s.set_slope(config.params.slope_rad);
+        if s.scenario == Scenario::DevilStick {
+            s.enter_stick();
+        }
         s
+    }
+
+    /// The stick session while the scenario is the devil stick.
+    fn stick_mut(&mut self) -> Option<&mut StickSession> {
+        if self.scenario == Scenario::DevilStick {
+            self.stick.as_mut()
+        } else {
+            None
+        }
+    }
+
+    /// Switches to the devil stick: plans and designs on first use, else resets the stick.
+    fn enter_stick(&mut self) {
+        match &mut self.stick {
+            Some(st) => st.reset(),
+            None => {
+                self.stick = Some(StickSession::new(
+                    self.stick_config,
+                    self.stick_perturbation,
+                ))
+            }
+        }
+        if self.stick.as_ref().is_some_and(|s| !s.ready()) {
+            self.playing = false;
+        }
+    }
+
+    /// Commands of the devil-stick scenario; the ones it does not take are answered in the
+    /// status line.
+    fn apply_stick(&mut self, cmd: Command) {
+        let Some(st) = self.stick.as_mut() else {
+            return;
+        };
+        match cmd {
+            Command::SetController(on) => st.set_controller(on),
+            Command::SetStickGains { q, r } => st.set_gains(q, r),
+            Command::SetStickPerturbation { dx } => st.set_perturbation(dx),
+            Command::KickStick { dx } => st.kick(dx),
+            Command::Play => self.playing = st.ready() && !st.dropped(),
+            Command::Reset => {
+                st.reset();
+            }
+            Command::StepOnce => {
+                self.playing = false;
+                let start = st.revolution();
+                // Bounded: a revolution lasts T (0.5 s by default); 5 s is a stalled stick.
+                let mut budget_s = 5.0;
+                while st.revolution() == start && !st.dropped() && budget_s > 0.0 {
+                    st.simulate(0.05);
+                    budget_s -= 0.05;
+                }
+            }
+            Command::SetSlope { .. } | Command::SetGains { .. } | Command::Kick { .. } => {
+                st.set_status(Status::warning(
+                    "that setting belongs to the compass scenarios; the devil stick has its own panel",
+                ));
+            }
+            Command::SetPerturbation { .. } => {}
+            _ => {}
+        }
     }
 
     /// The walker's parameters.
@@ -190,16 +295,56 @@ impl Session {
 
     /// Simulation time, s.
     pub fn t_s(&self) -> f64 {
-        self.t_s
+        match (&self.stick, self.scenario) {
+            (Some(st), Scenario::DevilStick) => st.t_s(),
+            _ => self.t_s,
+        }
     }
 
     /// Applies a command. [`Command::Shutdown`] is the worker's business and is ignored here.
     pub fn apply(&mut self, cmd: Command) {
+        if self.scenario == Scenario::DevilStick
+            && !matches!(
+                cmd,
+                Command::SetScenario(_)
+                    | Command::Load(_)
+                    | Command::Shutdown
+                    | Command::DebugPanic
+                    | Command::Pause
+                    | Command::TogglePlay
+                    | Command::SetSpeed(_)
+            )
+        {
+            self.apply_stick(cmd);
+            return;
+        }
         match cmd {
             Command::SetScenario(s) => {
                 self.scenario = s;
+                if s == Scenario::DevilStick {
+                    self.enter_stick();
+                    return;
+                }
                 self.redesign();
                 self.reset_keeping_status();
+            }
+            Command::SetStickGains { q, r } => {
+                // Kept for when the stick is shown.
+                self.stick_config.weights.q = q;
+                self.stick_config.weights.q_jump = q;
+                self.stick_config.weights.r = r;
+                if let Some(st) = &mut self.stick {
+                    st.set_gains(q, r);
+                }
+            }
+            Command::SetStickPerturbation { dx } => match &mut self.stick {
+                Some(st) => st.set_perturbation(dx),
+                None if dx.iter().all(|v| v.is_finite()) => self.stick_perturbation = dx,
+                None => {}
+            },
+            Command::KickStick { .. } => {
+                self.status =
+                    Status::warning("that is the devil stick's kick; switch the scenario");
             }
             Command::SetController(on) => {
                 self.controller_on = on;
@@ -267,7 +412,7 @@ impl Session {
             Command::Reset => self.reset(),
             Command::Load(config) => {
                 let seq = self.seq;
-                *self = Session::new(config);
+                *self = Session::new(*config);
                 self.seq = seq;
             }
             Command::Shutdown => {}
@@ -284,6 +429,13 @@ impl Session {
 
     /// Simulates `dt_s` seconds (running or not), recording history, impacts and falls.
     pub fn simulate(&mut self, dt_s: f64) {
+        if let Some(st) = self.stick_mut() {
+            st.simulate(dt_s);
+            if st.dropped() {
+                self.playing = false;
+            }
+            return;
+        }
         let Some(model) = self.model.clone() else {
             return;
         };
@@ -512,6 +664,31 @@ impl Session {
     /// The published view of the session.
     pub fn snapshot(&mut self) -> Snapshot {
         self.seq += 1;
+        if let (Some(st), Scenario::DevilStick) = (&self.stick, self.scenario) {
+            let frame = st.frame();
+            return Snapshot {
+                seq: self.seq,
+                scenario: self.scenario,
+                params: self.params,
+                t_s: st.t_s(),
+                state: [0.0; 4],
+                step_index: frame.revolution,
+                step_phase_s: frame.time_since_reset_s,
+                pose: WalkerPose::default(),
+                footprints: Vec::new(),
+                history: Vec::new(),
+                gait: None,
+                status: st.status().clone(),
+                playing: self.playing,
+                speed: self.speed,
+                perturbation: self.perturbation,
+                fallen: frame.dropped,
+                gait_solves: self.solves,
+                integral: None,
+                controller: None,
+                stick: Some(frame),
+            };
+        }
         let pose = match &self.model {
             Some(m) => {
                 let p = m.points(&self.x, self.stance_foot);
@@ -562,6 +739,7 @@ impl Session {
                     .contains(&self.x[0])
                     .then(|| self.x[1] * self.x[1] - v.theta_dot_sq(0, self.x[0]))
             }),
+            stick: None,
         }
     }
 
@@ -571,9 +749,18 @@ impl Session {
             playing: false,
             ..config
         });
-        s.status = Status::error(format!(
-            "internal error in the simulation worker ({message}); the walker was reset"
+        let what = if s.scenario == Scenario::DevilStick {
+            "stick"
+        } else {
+            "walker"
+        };
+        let status = Status::error(format!(
+            "internal error in the simulation worker ({message}); the {what} was reset"
         ));
+        if let Some(st) = s.stick_mut() {
+            st.set_status(status.clone());
+        }
+        s.status = status;
         s
     }
 
@@ -586,6 +773,15 @@ impl Session {
             speed: self.speed,
             lqr_weights: self.weights,
             controller_on: self.controller_on,
+            stick: self
+                .stick
+                .as_ref()
+                .map_or(self.stick_config, |s| s.config()),
+            perturbation: self.perturbation,
+            stick_perturbation: self
+                .stick
+                .as_ref()
+                .map_or(self.stick_perturbation, |s| s.perturbation()),
         }
     }
 }

@@ -3,6 +3,7 @@
 use std::sync::Arc;
 
 use crate::models::compass::CompassParams;
+use crate::models::devil_stick::StickParams;
 
 /// Which system is simulated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -13,17 +14,25 @@ pub enum Scenario {
     /// The compass biped with a hip torque, stabilized on its period-1 gait by the hybrid
     /// transverse LQR (switchable, with adjustable Q and R).
     ActuatedCompass,
+    /// The devil stick's propeller motion under the hybrid transverse LQR (switchable, with
+    /// adjustable Q and R).
+    DevilStick,
 }
 
 impl Scenario {
     /// All scenarios, in menu order.
-    pub const ALL: [Scenario; 2] = [Scenario::Compass, Scenario::ActuatedCompass];
+    pub const ALL: [Scenario; 3] = [
+        Scenario::Compass,
+        Scenario::ActuatedCompass,
+        Scenario::DevilStick,
+    ];
 
     /// Name for menus and the command line.
     pub fn name(self) -> &'static str {
         match self {
             Scenario::Compass => "compass",
             Scenario::ActuatedCompass => "compass-lqr",
+            Scenario::DevilStick => "devil-stick",
         }
     }
 
@@ -157,20 +166,31 @@ pub struct ReducedView {
 impl GaitView {
     /// The cycle sample nearest to phase `tau_s` ∈ [0, Te] and the field there.
     pub fn at_phase(&self, tau_s: f64) -> ([f64; 4], [f64; 4]) {
-        let n = self.cycle.len();
-        if n == 0 {
-            return ([0.0; 4], [0.0; 4]);
-        }
-        let u = (tau_s / self.period_s).clamp(0.0, 1.0) * (n - 1) as f64;
-        let i = (u.floor() as usize).min(n.saturating_sub(2));
-        let w = (u - i as f64).clamp(0.0, 1.0);
-        let j = (i + 1).min(n - 1);
-        let lerp = |a: &[f64; 4], b: &[f64; 4]| std::array::from_fn(|k| a[k] + w * (b[k] - a[k]));
-        (
-            lerp(&self.cycle[i], &self.cycle[j]),
-            lerp(&self.cycle_field[i], &self.cycle_field[j]),
-        )
+        interpolate(&self.cycle, &self.cycle_field, tau_s / self.period_s)
     }
+}
+
+/// Linear interpolation of uniformly spaced samples (and the field at them) at the fraction
+/// `u` ∈ [0, 1] of the way from the first to the last (clamped).
+fn interpolate<const N: usize>(
+    cycle: &[[f64; N]],
+    field: &[[f64; N]],
+    u: f64,
+) -> ([f64; N], [f64; N]) {
+    let n = cycle.len().min(field.len());
+    if n == 0 {
+        return ([0.0; N], [0.0; N]);
+    }
+    let u = if u.is_finite() {
+        u.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * (n - 1) as f64;
+    let i = (u.floor() as usize).min(n.saturating_sub(2));
+    let w = (u - i as f64).clamp(0.0, 1.0);
+    let j = (i + 1).min(n - 1);
+    let lerp = |a: &[f64; N], b: &[f64; N]| std::array::from_fn(|k| a[k] + w * (b[k] - a[k]));
+    (lerp(&cycle[i], &cycle[j]), lerp(&field[i], &field[j]))
 }
 
 /// Everything the UI and the renderer need for one frame.
@@ -214,6 +234,9 @@ pub struct Snapshot {
     pub integral: Option<f64>,
     /// The controller of the actuated scenario, if designed.
     pub controller: Option<ControllerView>,
+    /// The devil stick (only in [`Scenario::DevilStick`]; the walker's fields then describe
+    /// no motion: no gait, no history).
+    pub stick: Option<StickFrame>,
 }
 
 /// The hybrid transverse LQR of the actuated compass, as shown in the panels.
@@ -231,4 +254,115 @@ pub struct ControllerView {
     pub closed_loop_radius: f64,
     /// Hip torque at the current state, N·m.
     pub torque_nm: f64,
+}
+
+/// One point of the devil stick's history.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StickSample {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// State (r, θ, φ, ṙ, θ̇, φ̇), m, rad, rad, m/s, rad/s, rad/s.
+    pub x: [f64; 6],
+    /// Applied hand force (Ft, Fn), N.
+    pub force_n: [f64; 2],
+    /// The controller wanted a force outside the friction cone (it was clipped).
+    pub clipped: bool,
+    /// |x⊥| with I scaled (see `propeller_control::scaled_norm`).
+    pub transverse_norm: f64,
+    /// True for the first sample after a contact reset (φ jumped from 2π to 0).
+    pub after_reset: bool,
+}
+
+/// The planned propeller cycle, sampled uniformly in φ ∈ [0, 2π].
+#[derive(Clone, Debug, PartialEq)]
+pub struct StickCycleView {
+    /// Revolution period T, s.
+    pub period_s: f64,
+    /// φ̇*(0), rad/s.
+    pub spin0_rad_s: f64,
+    /// Contact point at φ = 0, m.
+    pub contact_offset_m: f64,
+    /// Largest residual of the cycle conditions.
+    pub residual: f64,
+    /// Smallest friction-cone margin along the cycle, rad.
+    pub min_margin_rad: f64,
+    /// Cone half-angle atan μ, rad.
+    pub cone_half_angle_rad: f64,
+    /// Smallest and largest nominal normal force, N.
+    pub normal_range_n: [f64; 2],
+    /// Nominal (Ft, Fn) at the samples, N.
+    pub forces_n: Vec<[f64; 2]>,
+    /// x*(φ) at the samples.
+    pub cycle: Vec<[f64; 6]>,
+    /// The nominal closed-loop field at the samples.
+    pub cycle_field: Vec<[f64; 6]>,
+    /// The stick's points (centre of mass, ends, contact, hand) at the samples, m.
+    pub points: Vec<[[f64; 2]; 5]>,
+}
+
+impl StickCycleView {
+    /// The cycle and its field interpolated at φ (clamped to [0, 2π]).
+    pub fn at_phi(&self, phi_rad: f64) -> ([f64; 6], [f64; 6]) {
+        interpolate(
+            &self.cycle,
+            &self.cycle_field,
+            phi_rad / std::f64::consts::TAU,
+        )
+    }
+}
+
+/// The devil stick's hybrid transverse LQR, as shown in the panels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StickControllerView {
+    /// diag(Q) on x⊥ = [I, y1, y2, ẏ1, ẏ2].
+    pub q: [f64; 5],
+    /// diag(R) on v = (ÿ1, ÿ2).
+    pub r: [f64; 2],
+    /// Open-loop transverse multipliers (re, im).
+    pub open_loop_multipliers: Vec<[f64; 2]>,
+    /// Closed-loop transverse multipliers (re, im), linear prediction.
+    pub closed_loop_multipliers: Vec<[f64; 2]>,
+    /// Largest closed-loop modulus.
+    pub closed_loop_radius: f64,
+    /// Periods the Riccati sweep took to become periodic.
+    pub riccati_periods: usize,
+    /// Wall-clock time of the design, ms.
+    pub design_ms: f64,
+}
+
+/// Everything the devil-stick views draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StickFrame {
+    /// The stick.
+    pub params: StickParams,
+    /// The planned cycle (None when planning failed).
+    pub cycle: Option<Arc<StickCycleView>>,
+    /// The controller (None when the design failed).
+    pub controller: Option<Arc<StickControllerView>>,
+    /// Whether the feedback is applied (else the nominal forces are replayed).
+    pub controller_on: bool,
+    /// Current state (r, θ, φ, ṙ, θ̇, φ̇).
+    pub state: [f64; 6],
+    /// Centre of mass, end at +L/2, end at −L/2, contact point, hand-stick centre, m.
+    pub points: [[f64; 2]; 5],
+    /// The same points of the cycle's state at the current φ (the "ghost").
+    pub nominal_points: [[f64; 2]; 5],
+    /// Applied hand force (Ft, Fn), N.
+    pub force_n: [f64; 2],
+    /// Force the controller wanted before the friction-cone clipping, N.
+    pub wanted_force_n: [f64; 2],
+    /// x⊥ = [I, y1, y2, ẏ1, ẏ2] now.
+    pub transverse: [f64; 5],
+    /// Its scaled norm.
+    pub transverse_norm: f64,
+    /// Revolutions since the last reset.
+    pub revolution: usize,
+    /// Time since the last contact reset, s.
+    pub time_since_reset_s: f64,
+    /// Recent samples, oldest first.
+    pub history: Vec<StickSample>,
+    /// The perturbation (δr, δθ, δṙ, δθ̇, δφ̇) added to x*(0) at every reset.
+    pub perturbation: [f64; 5],
+    /// True after a drop.
+    pub dropped: bool,
 }

@@ -221,7 +221,8 @@ fn run(
 }
 
 /// Drops every command that a later command of the same setting in the batch overrides
-/// (slope, gains, speed, perturbation, controller switch); everything else keeps its order.
+/// (slope, gains, speed, perturbation, controller switch, the stick's gains and perturbation);
+/// everything else keeps its order.
 pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
     let key = |c: &Command| -> Option<u8> {
         match c {
@@ -230,6 +231,8 @@ pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
             Command::SetSpeed(_) => Some(2),
             Command::SetPerturbation { .. } => Some(3),
             Command::SetController(_) => Some(4),
+            Command::SetStickGains { .. } => Some(5),
+            Command::SetStickPerturbation { .. } => Some(6),
             _ => None,
         }
     };

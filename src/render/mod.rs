@@ -15,6 +15,7 @@ pub mod offscreen;
 pub mod planes;
 pub mod scene;
 pub mod shapes;
+pub mod stick_scene;
 
 use glam::Mat4;
 

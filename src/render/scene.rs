@@ -61,6 +61,14 @@ pub mod palette {
     pub const FIELD: Rgba = rgb(40, 40, 200);
     /// Multipliers.
     pub const MULTIPLIER: Rgba = rgb(200, 30, 30);
+    /// The devil stick's centre stick.
+    pub const STICK: Rgba = rgb(150, 40, 180);
+    /// The hand stick (seen end-on).
+    pub const HAND: Rgba = rgb(90, 60, 30);
+    /// The contact point.
+    pub const CONTACT: Rgba = rgb(250, 200, 0);
+    /// The cycle's pose at the current φ, behind the stick.
+    pub const GHOST: Rgba = rgb(200, 200, 214);
 }
 
 /// Height of the status bar at the bottom, px at 1 px per point.
@@ -194,6 +202,8 @@ pub struct SceneOptions {
     pub axes: [usize; 3],
     /// Visible width of the mechanism view, m.
     pub mechanism_width_m: f32,
+    /// The devil stick's components on the 3-D view's axes (indices into (r, θ, φ, ṙ, θ̇, φ̇)).
+    pub stick_axes: [usize; 3],
 }
 
 impl Default for SceneOptions {
@@ -203,6 +213,7 @@ impl Default for SceneOptions {
             camera: OrbitCamera::default(),
             axes: [0, 2, 1],
             mechanism_width_m: 2.4,
+            stick_axes: [2, 0, 5],
         }
     }
 }
@@ -274,7 +285,7 @@ pub fn phase_box(snap: &Snapshot) -> [f32; 4] {
 }
 
 /// Normalization of the 3-D view: centre and per-axis scale that map the cycle's bounding box
-/// onto [−1, 1]³.
+/// onto [−1, 1]³. Works on states of any dimension (the walker's four, the stick's six).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CubeMap {
     /// Chosen components.
@@ -288,9 +299,22 @@ pub struct CubeMap {
 impl CubeMap {
     /// From the gait's cycle (or the history when there is no gait).
     pub fn new(snap: &Snapshot, axes: [usize; 3]) -> Self {
+        match &snap.gait {
+            Some(g) => Self::fit(g.cycle.iter(), axes),
+            None => Self::fit(snap.history.iter().map(|s| &s.x), axes),
+        }
+    }
+
+    /// The map of the bounding box of `states` on the chosen components (clamped to the
+    /// states' dimension).
+    pub fn fit<'a, const N: usize>(
+        states: impl Iterator<Item = &'a [f64; N]>,
+        axes: [usize; 3],
+    ) -> Self {
+        let axes = axes.map(|a| a.min(N - 1));
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        let mut add = |x: &[f64; 4]| {
+        for x in states {
             for k in 0..3 {
                 let v = x[axes[k]];
                 if v.is_finite() {
@@ -298,10 +322,6 @@ impl CubeMap {
                     hi[k] = hi[k].max(v);
                 }
             }
-        };
-        match &snap.gait {
-            Some(g) => g.cycle.iter().for_each(&mut add),
-            None => snap.history.iter().for_each(|s| add(&s.x)),
         }
         let mut centre = [0.0; 3];
         let mut scale = [1.0; 3];
@@ -319,19 +339,19 @@ impl CubeMap {
     }
 
     /// A state mapped into the cube.
-    pub fn point(&self, x: &[f64; 4]) -> Vec3 {
+    pub fn point(&self, x: &[f64]) -> Vec3 {
         let c = |k: usize| ((x[self.axes[k]] - self.centre[k]) * self.scale[k]) as f32;
         Vec3::new(c(0), c(1), c(2))
     }
 
     /// A tangent vector mapped into the cube.
-    pub fn vector(&self, v: &[f64; 4]) -> Vec3 {
+    pub fn vector(&self, v: &[f64]) -> Vec3 {
         let c = |k: usize| (v[self.axes[k]] * self.scale[k]) as f32;
         Vec3::new(c(0), c(1), c(2))
     }
 
     /// A covector (plane normal) mapped into the cube: components divided by the scale.
-    pub fn normal(&self, n: &[f64; 4]) -> Vec3 {
+    pub fn normal(&self, n: &[f64]) -> Vec3 {
         let c = |k: usize| (n[self.axes[k]] / self.scale[k]) as f32;
         Vec3::new(c(0), c(1), c(2))
     }
@@ -339,6 +359,10 @@ impl CubeMap {
 
 /// Builds the whole scene.
 pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
+    if let Some(frame) = &snap.stick {
+        super::stick_scene::build_stick_scene(snap, frame, opts, layout, out);
+        return;
+    }
     out.viewports.clear();
     out.clear = palette::CLEAR;
     out.viewports
@@ -562,7 +586,7 @@ fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDr
 }
 
 /// An arrow from `a` along `d` (cube units) with a small head.
-fn arrow(v: &mut ViewportDraw, a: Vec3, d: Vec3, width_px: f32, color: Rgba) {
+pub(crate) fn arrow(v: &mut ViewportDraw, a: Vec3, d: Vec3, width_px: f32, color: Rgba) {
     let b = a + d;
     v.line(a, b, width_px, color);
     let dir = d.normalize_or_zero();
@@ -574,26 +598,8 @@ fn arrow(v: &mut ViewportDraw, a: Vec3, d: Vec3, width_px: f32, color: Rgba) {
     v.line(b, b - dir * head - side * 0.5 * head, width_px, color);
 }
 
-/// A plane through `p` (cube units) with normal `n`, half size `h`.
-fn section_plane(v: &mut ViewportDraw, p: Vec3, n: Vec3, h: f32, color: Rgba) {
-    let n = n.normalize_or_zero();
-    if n == Vec3::ZERO {
-        return;
-    }
-    let helper = if n.x.abs() < 0.8 { Vec3::X } else { Vec3::Y };
-    let u = n.cross(helper).normalize();
-    let w = n.cross(u);
-    v.plane(p, u * h, w * h, color);
-}
-
-fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
-    let mut v = ViewportDraw::new(
-        *rect,
-        opts.camera.view_proj(rect.aspect()),
-        Some(palette::VIEW_BG),
-    );
-    let map = CubeMap::new(snap, opts.axes);
-    // Cube edges and the three axis directions.
+/// The edges of the cube [−1, 1]³ and its three axis directions (red x, green y, blue z).
+pub(crate) fn cube_frame(v: &mut ViewportDraw) {
     let c = |i: u32| {
         Vec3::new(
             if i & 1 == 0 { -1.0 } else { 1.0 },
@@ -621,6 +627,28 @@ fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
         e[k] = 2.0;
         v.line(origin, origin + e, 2.0, col);
     }
+}
+
+/// A plane through `p` (cube units) with normal `n`, half size `h`.
+pub(crate) fn section_plane(v: &mut ViewportDraw, p: Vec3, n: Vec3, h: f32, color: Rgba) {
+    let n = n.normalize_or_zero();
+    if n == Vec3::ZERO {
+        return;
+    }
+    let helper = if n.x.abs() < 0.8 { Vec3::X } else { Vec3::Y };
+    let u = n.cross(helper).normalize();
+    let w = n.cross(u);
+    v.plane(p, u * h, w * h, color);
+}
+
+fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let mut v = ViewportDraw::new(
+        *rect,
+        opts.camera.view_proj(rect.aspect()),
+        Some(palette::VIEW_BG),
+    );
+    let map = CubeMap::new(snap, opts.axes);
+    cube_frame(&mut v);
     if opts.layers.history {
         let pts: Vec<Vec3> = snap.history.iter().map(|s| map.point(&s.x)).collect();
         for (w, s) in pts.windows(2).zip(snap.history.windows(2)) {

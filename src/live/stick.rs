@@ -1,0 +1,412 @@
+//! The devil stick advanced in real time: the planned propeller cycle, the hybrid transverse
+//! LQR (switchable, with adjustable Q and R) and the stick's recent history.
+//!
+//! A [`StickSession`] is owned by the [`super::Session`] while the scenario is
+//! [`super::Scenario::DevilStick`]; it publishes a [`StickFrame`] of plain data in every
+//! snapshot. Planning (with the friction-cone search) runs once when the session starts; a
+//! change of the gains only redesigns the controller on the same cycle.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::Status;
+use super::snapshot::{StickControllerView, StickCycleView, StickFrame, StickSample};
+use crate::analysis::propeller_control::{
+    StickController, StickFeedback, StickMode, StickPerturbation, design, design_for,
+    nominal_field, scaled_norm, transverse,
+};
+use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
+use crate::models::devil_stick::StickState;
+use crate::scenario::StickScenario;
+
+/// History kept, samples (about eight revolutions at the integrator's step).
+const HISTORY_LEN: usize = 800;
+/// Samples of the cycle kept for drawing (uniform in φ).
+const CYCLE_SAMPLES: usize = 241;
+
+/// The devil stick simulated in real time.
+pub struct StickSession {
+    config: StickScenario,
+    ctrl: Option<StickController>,
+    cycle: Option<Arc<StickCycleView>>,
+    controller_view: Option<Arc<StickControllerView>>,
+    sim_opts: SimOptions,
+    t_s: f64,
+    x: StickState,
+    revolution: usize,
+    reset_time_s: f64,
+    history: VecDeque<StickSample>,
+    perturbation: [f64; 5],
+    dropped: bool,
+    status: Status,
+}
+
+/// The perturbation as the analysis' type.
+fn perturbation_of(dx: &[f64; 5]) -> StickPerturbation {
+    StickPerturbation {
+        r_m: dx[0],
+        theta_rad: dx[1],
+        dr_m_s: dx[2],
+        dtheta_rad_s: dx[3],
+        dphi_rad_s: dx[4],
+    }
+}
+
+impl StickSession {
+    /// Plans the cycle and designs the controller, and starts at x*(0) + `perturbation`
+    /// (δr, δθ, δṙ, δθ̇, δφ̇; ignored unless finite); a failure is reported in the status (and
+    /// the session then has nothing to simulate).
+    pub fn new(config: StickScenario, perturbation: [f64; 5]) -> Self {
+        let mut s = Self {
+            config,
+            ctrl: None,
+            cycle: None,
+            controller_view: None,
+            sim_opts: SimOptions::with_tol(1e-10),
+            t_s: 0.0,
+            x: StickState::zeros(),
+            revolution: 0,
+            reset_time_s: 0.0,
+            history: VecDeque::with_capacity(HISTORY_LEN),
+            perturbation: if perturbation.iter().all(|v| v.is_finite()) {
+                perturbation
+            } else {
+                [0.0; 5]
+            },
+            dropped: false,
+            status: Status::info(""),
+        };
+        let started = Instant::now();
+        match design(&config.params, &config.spec, config.weights) {
+            Ok(c) => {
+                let ms = started.elapsed().as_secs_f64() * 1e3;
+                s.cycle = Some(Arc::new(cycle_view(&c)));
+                s.install(c, ms);
+                s.status = Status::info(format!(
+                    "propeller cycle planned and controller designed: T = {:.3} s, closed-loop ρ = {:.4}",
+                    s.config.spec.period_s,
+                    s.ctrl.as_ref().map_or(f64::NAN, |c| c.closed_loop_radius())
+                ));
+            }
+            Err(e) => {
+                s.status = Status::error(format!("no devil-stick cycle: {e}"));
+            }
+        }
+        s.reset_keeping_status();
+        s
+    }
+
+    fn install(&mut self, c: StickController, design_ms: f64) {
+        let r = &c.riccati;
+        let cplx = |v: &[nalgebra::Complex<f64>]| v.iter().map(|z| [z.re, z.im]).collect();
+        self.controller_view = Some(Arc::new(StickControllerView {
+            q: c.weights.q,
+            r: c.weights.r,
+            open_loop_multipliers: cplx(&r.open_loop_multipliers),
+            closed_loop_multipliers: cplx(&r.closed_loop_multipliers),
+            closed_loop_radius: c.closed_loop_radius(),
+            riccati_periods: r.periods,
+            design_ms,
+        }));
+        self.ctrl = Some(c);
+    }
+
+    /// The configuration that recreates this session (current gains and switch included).
+    pub fn config(&self) -> StickScenario {
+        self.config
+    }
+
+    /// Simulation time, s.
+    pub fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// The perturbation added to x*(0) at every reset.
+    pub fn perturbation(&self) -> [f64; 5] {
+        self.perturbation
+    }
+
+    /// True once the stick was dropped (until a reset).
+    pub fn dropped(&self) -> bool {
+        self.dropped
+    }
+
+    /// True when there is a cycle to run on.
+    pub fn ready(&self) -> bool {
+        self.ctrl.is_some()
+    }
+
+    /// Revolutions completed since the last reset.
+    pub fn revolution(&self) -> usize {
+        self.revolution
+    }
+
+    /// The status line.
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+
+    /// Replaces the status line.
+    pub fn set_status(&mut self, s: Status) {
+        self.status = s;
+    }
+
+    /// Switches the feedback on (PFL + transverse LQR) or off (the nominal forces replayed).
+    pub fn set_controller(&mut self, on: bool) {
+        self.config.controller_on = on;
+        self.status = Status::info(if on {
+            "devil-stick controller on (PFL + hybrid transverse LQR, saturated into the friction cone)"
+        } else {
+            "devil-stick controller off: the hand replays the nominal forces u*(t)"
+        });
+    }
+
+    /// New weights diag(Q) (also at the reset) and diag(R); redesigns on the same cycle. A
+    /// failed design keeps the previous controller.
+    pub fn set_gains(&mut self, q: [f64; 5], r: [f64; 2]) {
+        let mut w = self.config.weights;
+        w.q = q;
+        w.q_jump = q;
+        w.r = r;
+        if let Err(e) = w.validate() {
+            self.status = Status::error(format!("gains ignored: {e}"));
+            return;
+        }
+        let Some(plan) = self.ctrl.as_ref().map(|c| c.plan.clone()) else {
+            self.status = Status::error("gains ignored: there is no cycle to design for");
+            return;
+        };
+        let started = Instant::now();
+        match design_for(plan, w) {
+            Ok(c) => {
+                let ms = started.elapsed().as_secs_f64() * 1e3;
+                self.config.weights = w;
+                let rho = c.closed_loop_radius();
+                self.install(c, ms);
+                self.status = Status::info(format!(
+                    "transverse LQR redesigned: closed-loop ρ = {rho:.4} (Q and R as set)"
+                ));
+            }
+            Err(e) => {
+                self.status = Status::error(format!(
+                    "controller design failed ({e}); kept the previous gains"
+                ));
+            }
+        }
+    }
+
+    /// Sets the perturbation (δr, δθ, δṙ, δθ̇, δφ̇) added to x*(0) at every reset.
+    pub fn set_perturbation(&mut self, dx: [f64; 5]) {
+        if dx.iter().all(|v| v.is_finite()) {
+            self.perturbation = dx;
+        } else {
+            self.status = Status::error("perturbation ignored: not a finite number");
+        }
+    }
+
+    /// Adds (δr, δθ, δṙ, δθ̇, δφ̇) to the current state now.
+    pub fn kick(&mut self, dx: [f64; 5]) {
+        if self.dropped || self.ctrl.is_none() {
+            self.status = Status::warning("nothing to kick: reset the stick first");
+        } else if dx.iter().all(|v| v.is_finite()) {
+            self.x = perturbation_of(&dx).apply(&self.x);
+            self.status = Status::info(format!(
+                "kicked by δr = {:.4} m, δθ = {:.4} rad, δdr = {:.3} m/s, δdθ = {:.3} rad/s, δdφ = {:.3} rad/s",
+                dx[0], dx[1], dx[2], dx[3], dx[4]
+            ));
+        } else {
+            self.status = Status::error("kick ignored: not a finite number");
+        }
+    }
+
+    /// Back to x*(0) plus the perturbation.
+    pub fn reset(&mut self) {
+        self.reset_keeping_status();
+        if self.ctrl.is_some() {
+            self.status = Status::info("reset to the cycle's start x*(0) plus the perturbation");
+        }
+    }
+
+    fn reset_keeping_status(&mut self) {
+        self.t_s = 0.0;
+        self.revolution = 0;
+        self.reset_time_s = 0.0;
+        self.history.clear();
+        self.dropped = false;
+        let Some(c) = &self.ctrl else {
+            return;
+        };
+        self.x = perturbation_of(&self.perturbation).apply(&c.start());
+        let s = self.sample(c, self.t_s, &self.x, false);
+        self.history.push_back(s);
+    }
+
+    fn mode(&self) -> StickMode {
+        if self.config.controller_on {
+            StickMode::Controlled
+        } else {
+            StickMode::OpenLoop
+        }
+    }
+
+    fn sample(
+        &self,
+        c: &StickController,
+        t_s: f64,
+        x: &StickState,
+        after_reset: bool,
+    ) -> StickSample {
+        let (want, got) = StickFeedback::new(c, self.mode()).forces(t_s, x);
+        let xa: [f64; 6] = (*x).into();
+        let h = transverse(&c.plan, &xa);
+        StickSample {
+            t_s,
+            x: xa,
+            force_n: got.into(),
+            clipped: want != got,
+            transverse_norm: scaled_norm(&h),
+            after_reset,
+        }
+    }
+
+    fn push(&mut self, s: StickSample) {
+        if self.history.len() == HISTORY_LEN {
+            self.history.pop_front();
+        }
+        self.history.push_back(s);
+    }
+
+    /// Simulates `dt_s` seconds, recording history and resets; a drop ends the run.
+    pub fn simulate(&mut self, dt_s: f64) {
+        if self.dropped || dt_s <= 0.0 || !dt_s.is_finite() {
+            return;
+        }
+        // Taken out for the borrow of the closed loop, put back below.
+        let Some(ctrl) = self.ctrl.take() else {
+            return;
+        };
+        let result = self.run(&ctrl, self.t_s + dt_s);
+        self.ctrl = Some(ctrl);
+        if let Err(e) = result {
+            self.dropped = true;
+            self.status = Status::error(match &e {
+                SimError::Terminal { guard, t_s, .. } => format!(
+                    "{guard} (revolution {}, t = {t_s:.2} s); press R to reset",
+                    self.revolution + 1
+                ),
+                other => format!(
+                    "simulation stopped at revolution {}: {other}; press R to reset",
+                    self.revolution + 1
+                ),
+            });
+        }
+    }
+
+    fn run(&mut self, ctrl: &StickController, t_end: f64) -> Result<(), SimError> {
+        let fb = StickFeedback::new(ctrl, self.mode());
+        let cl = ClosedLoop {
+            plant: &ctrl.plan.model,
+            feedback: &fb,
+        };
+        let mut sim = HybridSim::new(&cl, self.t_s, self.x, self.sim_opts)?;
+        let outcome = loop {
+            match sim.step(t_end) {
+                Ok(StepOutcome::InternalStep) => {
+                    let s = self.sample(ctrl, sim.t(), sim.state(), false);
+                    self.push(s);
+                }
+                Ok(StepOutcome::Event(ev)) => {
+                    let s = self.sample(ctrl, ev.t_s, &ev.pre, false);
+                    self.push(s);
+                    self.revolution += 1;
+                    self.reset_time_s = ev.t_s;
+                    let s = self.sample(ctrl, ev.t_s, &ev.post, true);
+                    self.push(s);
+                }
+                Ok(StepOutcome::EndTime) => {
+                    let s = self.sample(ctrl, sim.t(), sim.state(), false);
+                    self.push(s);
+                    break Ok(());
+                }
+                Err(e) => break Err(e),
+            }
+        };
+        self.t_s = sim.t();
+        self.x = *sim.state();
+        if let Err(SimError::Terminal { state, .. }) = &outcome
+            && state.len() == 6
+        {
+            self.x = StickState::from_column_slice(state);
+        }
+        outcome
+    }
+
+    /// The published view.
+    pub fn frame(&self) -> StickFrame {
+        let xa: [f64; 6] = self.x.into();
+        let (points, nominal_points, force, wanted, h) = match &self.ctrl {
+            Some(c) => {
+                let model = &c.plan.model;
+                let (want, got) = StickFeedback::new(c, self.mode()).forces(self.t_s, &self.x);
+                let nominal = c
+                    .plan
+                    .state_at_phi(self.x[2].clamp(0.0, std::f64::consts::TAU));
+                (
+                    model.points(&self.x),
+                    model.points(&nominal),
+                    got.into(),
+                    want.into(),
+                    transverse(&c.plan, &xa),
+                )
+            }
+            None => ([[0.0; 2]; 5], [[0.0; 2]; 5], [0.0; 2], [0.0; 2], [0.0; 5]),
+        };
+        StickFrame {
+            params: self.config.params,
+            cycle: self.cycle.clone(),
+            controller: self.controller_view.clone(),
+            controller_on: self.config.controller_on,
+            state: xa,
+            points,
+            nominal_points,
+            force_n: force,
+            wanted_force_n: wanted,
+            transverse: h,
+            transverse_norm: scaled_norm(&h),
+            revolution: self.revolution,
+            time_since_reset_s: self.t_s - self.reset_time_s,
+            history: self.history.iter().copied().collect(),
+            perturbation: self.perturbation,
+            dropped: self.dropped,
+        }
+    }
+}
+
+/// The cycle sampled uniformly in φ, and what the views draw from it.
+fn cycle_view(c: &StickController) -> StickCycleView {
+    let plan = &c.plan;
+    let samples = plan.samples(CYCLE_SAMPLES);
+    let cycle: Vec<[f64; 6]> = samples.iter().map(|s| s.state).collect();
+    let cycle_field = cycle
+        .iter()
+        .map(|x| nominal_field(plan, &StickState::from(*x)).into())
+        .collect();
+    let points = cycle
+        .iter()
+        .map(|x| plan.model.points(&StickState::from(*x)))
+        .collect();
+    StickCycleView {
+        period_s: plan.period_s,
+        spin0_rad_s: plan.spin0_rad_s,
+        contact_offset_m: plan.contact_offset_m(),
+        residual: plan.residuals.max_abs(),
+        min_margin_rad: plan.margin.min_margin_rad,
+        cone_half_angle_rad: plan.margin.cone_half_angle_rad,
+        normal_range_n: [plan.margin.min_normal_n, plan.margin.max_normal_n],
+        forces_n: samples.iter().map(|s| s.force_n).collect(),
+        cycle,
+        cycle_field,
+        points,
+    }
+}

@@ -1,0 +1,492 @@
+//! The devil-stick scene: the stick on the hand stick with the hand's forces, the combined
+//! phase portrait with the level sets of I, the 3-D view of the reset sections, the open- and
+//! closed-loop multipliers, and the transverse state |x⊥| on a log scale against the
+//! closed-loop prediction.
+//!
+//! It fills the same five viewports as the walker's scene ([`super::scene::Layout`]); pure CPU
+//! code like the rest of the scene builder.
+
+use std::f64::consts::TAU;
+
+use glam::Vec3;
+
+use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
+use super::scene::{CubeMap, Layout, SceneOptions, arrow, ortho, palette, section_plane};
+use crate::live::{Snapshot, StickCycleView, StickFrame};
+
+/// Names of the stick's state components, for axis labels (ASCII, as for the walker).
+pub const STICK_LABELS: [&str; 6] = ["r", "th", "phi", "dr", "dth", "dphi"];
+
+/// Scale of the force arrows in the mechanism view, m per N.
+pub const FORCE_ARROW_M_PER_N: f32 = 0.04;
+
+/// Smallest drawn radius of the hand stick, m (a 1 cm stick would be a few pixels wide).
+pub const MIN_HAND_DRAW_M: f32 = 0.015;
+
+/// The mechanism view's world box (x0, x1, y0, y1), m: the hand's reach, centred on the pole.
+pub fn stick_box(frame: &StickFrame, rect: &RectPx) -> [f32; 4] {
+    let half_h = 1.2 * frame.params.reach_m.max(0.5 * frame.params.length_m) as f32;
+    let half_w = half_h * rect.aspect();
+    [-half_w, half_w, -half_h, half_h]
+}
+
+/// Bounds (angle0, angle1, rate0, rate1) of the phase portrait, from the cycle and the history.
+pub fn stick_phase_box(frame: &StickFrame) -> [f32; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut add = |q: f64, dq: f64| {
+        if q.is_finite() && dq.is_finite() {
+            b[0] = b[0].min(q);
+            b[1] = b[1].max(q);
+            b[2] = b[2].min(dq);
+            b[3] = b[3].max(dq);
+        }
+    };
+    if let Some(c) = &frame.cycle {
+        for x in &c.cycle {
+            add(x[1], x[4]);
+            add(x[2], x[5]);
+        }
+    }
+    for s in &frame.history {
+        add(s.x[1], s.x[4]);
+        add(s.x[2], s.x[5]);
+    }
+    if !b[0].is_finite() {
+        return [-1.0, 7.0, 0.0, 20.0];
+    }
+    let pad = |lo: f64, hi: f64, cap: f64| {
+        let (lo, hi) = (lo.max(-cap), hi.min(cap));
+        let m = 0.08 * (hi - lo).max(1e-3);
+        ((lo - m) as f32, (hi + m) as f32)
+    };
+    let (q0, q1) = pad(b[0], b[1], 10.0);
+    let (d0, d1) = pad(b[2], b[3], 60.0);
+    [q0, q1, d0, d1]
+}
+
+/// Bounds (t0, t1, log0, log1) of the transverse-state plot.
+pub fn transverse_box(frame: &StickFrame) -> [f32; 4] {
+    let (t0, t1) = match (frame.history.first(), frame.history.last()) {
+        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
+        (Some(a), _) => (a.t_s, a.t_s + 1.0),
+        _ => (0.0, 1.0),
+    };
+    let logs = frame
+        .history
+        .iter()
+        .map(|s| log_norm(s.transverse_norm))
+        .chain(std::iter::once(log_norm(frame.transverse_norm)));
+    let (lo, hi) = logs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    let lo = lo.min(-3.0).floor().max(LOG_FLOOR);
+    let hi = hi.max(0.0).ceil().min(3.0);
+    [t0 as f32, t1 as f32, lo as f32 - 0.3, hi as f32 + 0.3]
+}
+
+/// Lowest decade drawn (|x⊥| below it is integration noise).
+const LOG_FLOOR: f64 = -10.0;
+
+fn log_norm(v: f64) -> f64 {
+    if v > 0.0 && v.is_finite() {
+        v.log10().max(LOG_FLOOR)
+    } else {
+        LOG_FLOOR
+    }
+}
+
+/// Builds the devil-stick scene.
+pub fn build_stick_scene(
+    snap: &Snapshot,
+    frame: &StickFrame,
+    opts: &SceneOptions,
+    layout: &Layout,
+    out: &mut DrawList,
+) {
+    let _ = snap;
+    out.viewports.clear();
+    out.clear = palette::CLEAR;
+    out.viewports
+        .push(mechanism_view(frame, opts, &layout.mechanism));
+    out.viewports.push(phase_view(frame, opts, &layout.phase));
+    out.viewports
+        .push(section_view(frame, opts, &layout.section3d));
+    out.viewports
+        .push(multiplier_view(frame, &layout.multipliers));
+    out.viewports.push(transverse_view(frame, &layout.reduced));
+}
+
+fn v2(p: [f64; 2]) -> Vec3 {
+    Vec3::new(p[0] as f32, p[1] as f32, 0.0)
+}
+
+fn circle(v: &mut ViewportDraw, c: Vec3, r: f32, width_px: f32, color: Rgba) {
+    let pts = (0..=96).map(|k| {
+        let t = k as f32 / 96.0 * std::f32::consts::TAU;
+        c + Vec3::new(r * t.cos(), r * t.sin(), 0.0)
+    });
+    v.polyline(pts, width_px, color);
+}
+
+fn mechanism_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = stick_box(frame, rect);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::SKY));
+    let p = &frame.params;
+    // The hand's reach (a drop when the centre of mass leaves it) and the pole.
+    circle(&mut v, Vec3::ZERO, p.reach_m as f32, 1.0, palette::AXIS);
+    let s = 0.02;
+    v.line(
+        Vec3::new(-s, 0.0, 0.0),
+        Vec3::new(s, 0.0, 0.0),
+        1.0,
+        palette::AXIS,
+    );
+    v.line(
+        Vec3::new(0.0, -s, 0.0),
+        Vec3::new(0.0, s, 0.0),
+        1.0,
+        palette::AXIS,
+    );
+    let Some(cycle) = &frame.cycle else {
+        return v;
+    };
+    let stick_w = 0.022 * p.length_m as f32;
+    // The cycle's pose at the current φ (ghost), then the path of the centre of mass.
+    if opts.layers.cycle {
+        let g = &frame.nominal_points;
+        v.bar(v2(g[2]), v2(g[1]), stick_w, palette::GHOST);
+        v.polyline(
+            cycle.points.iter().map(|q| v2(q[0])),
+            1.5,
+            palette::CYCLE_Q1,
+        );
+        v.polyline(
+            cycle.points.iter().map(|q| v2(q[4])),
+            1.0,
+            palette::CYCLE_Q2,
+        );
+    }
+    // Trail of the centre of mass (the "footprints" layer of the walker).
+    if opts.layers.footprints || opts.layers.history {
+        let n = frame.history.len();
+        let from = n.saturating_sub(120);
+        v.polyline(
+            frame.history[from..].iter().map(|s| {
+                let (r, th) = (s.x[0], s.x[1]);
+                Vec3::new((r * th.cos()) as f32, (r * th.sin()) as f32, 0.0)
+            }),
+            2.0,
+            palette::LIVE,
+        );
+    }
+    let q = &frame.points;
+    v.bar(v2(q[2]), v2(q[1]), stick_w, palette::STICK);
+    v.disc(v2(q[0]), 1.4 * stick_w, palette::HIP);
+    v.disc(
+        v2(q[4]),
+        (p.hand_radius_m as f32).max(MIN_HAND_DRAW_M),
+        palette::HAND,
+    );
+    v.disc(v2(q[3]), 0.5 * stick_w, palette::CONTACT);
+    if opts.layers.arrows {
+        let phi = frame.state[2] as f32;
+        let t = Vec3::new(phi.cos(), phi.sin(), 0.0);
+        let nrm = Vec3::new(-phi.sin(), phi.cos(), 0.0);
+        let c = v2(q[3]);
+        let [ft, fnn] = frame.force_n;
+        let k = FORCE_ARROW_M_PER_N;
+        if fnn.abs() > 1e-6 {
+            arrow(&mut v, c, nrm * (k * fnn as f32), 2.5, palette::NORMAL);
+        }
+        if ft.abs() > 1e-6 {
+            arrow(&mut v, c, t * (k * ft as f32), 2.5, palette::FIELD);
+        }
+    }
+    v
+}
+
+fn phase_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [q0, q1, d0, d1] = stick_phase_box(frame);
+    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
+    let pt = |q: f64, dq: f64| Vec3::new(q as f32, dq as f32, 0.0);
+    if q0 < 0.0 && q1 > 0.0 {
+        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
+    }
+    if d0 < 0.0 && d1 > 0.0 {
+        v.line(pt(q0 as f64, 0.0), pt(q1 as f64, 0.0), 1.0, palette::AXIS);
+    }
+    let dash = 0.02 * (d1 - d0);
+    if let (true, Some(c)) = (opts.layers.cycle, &frame.cycle) {
+        level_sets(&mut v, c);
+        // γ+ (φ = 0, after the reset) and γ− (φ = 2π, before it).
+        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 2.0, palette::NORMAL);
+        v.line(
+            pt(TAU, d0 as f64),
+            pt(TAU, d1 as f64),
+            2.0,
+            palette::SWING_LEG,
+        );
+    }
+    if opts.layers.history {
+        for w in frame.history.windows(2) {
+            let (a, b) = (&w[0].x, &w[1].x);
+            if w[1].after_reset {
+                v.dashed(pt(a[2], a[5]), pt(b[2], b[5]), dash, 1.0, palette::JUMP);
+                v.dashed(pt(a[1], a[4]), pt(b[1], b[4]), dash, 1.0, palette::JUMP);
+            } else {
+                v.line(pt(a[2], a[5]), pt(b[2], b[5]), 4.0, palette::LIVE);
+                v.line(pt(a[1], a[4]), pt(b[1], b[4]), 4.0, palette::LIVE);
+            }
+        }
+    }
+    if let (true, Some(c)) = (opts.layers.cycle, &frame.cycle) {
+        v.polyline(
+            c.cycle.iter().map(|x| pt(x[2], x[5])),
+            1.5,
+            palette::CYCLE_Q1,
+        );
+        v.polyline(
+            c.cycle.iter().map(|x| pt(x[1], x[4])),
+            1.5,
+            palette::CYCLE_Q2,
+        );
+        // The contact reset: φ → φ − 2π, θ → θ − 2π, velocities continuous.
+        if let (Some(first), Some(last)) = (c.cycle.first(), c.cycle.last()) {
+            v.dashed(
+                pt(last[2], last[5]),
+                pt(first[2], first[5]),
+                dash,
+                1.5,
+                palette::JUMP,
+            );
+            v.dashed(
+                pt(last[1], last[4]),
+                pt(first[1], first[4]),
+                dash,
+                1.5,
+                palette::JUMP,
+            );
+        }
+    }
+    let s = &frame.state;
+    for (q, dq) in [(s[2], s[5]), (s[1], s[4])] {
+        v.line(pt(q, dq), pt(q, dq), 9.0, palette::CURRENT);
+    }
+    v
+}
+
+/// Level sets I = c of the reduced dynamics in (φ, φ̇): φ̇ = √(φ̇*(φ)² + c).
+fn level_sets(v: &mut ViewportDraw, c: &StickCycleView) {
+    let smax = c.cycle.iter().map(|x| x[5] * x[5]).fold(0.0, f64::max);
+    for k in -3i32..=3 {
+        if k == 0 {
+            continue; // the cycle itself is drawn over the live trajectory
+        }
+        let level = 0.12 * smax * k as f64;
+        let mut prev: Option<Vec3> = None;
+        for x in &c.cycle {
+            let s = x[5] * x[5] + level;
+            let p = (s >= 0.0).then(|| Vec3::new(x[2] as f32, s.sqrt() as f32, 0.0));
+            if let (Some(a), Some(b)) = (prev, p) {
+                v.line(a, b, 1.0, palette::AXIS);
+            }
+            prev = p;
+        }
+    }
+}
+
+fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let mut v = ViewportDraw::new(
+        *rect,
+        opts.camera.view_proj(rect.aspect()),
+        Some(palette::VIEW_BG),
+    );
+    let map = match &frame.cycle {
+        Some(c) => CubeMap::fit(c.cycle.iter(), opts.stick_axes),
+        None => CubeMap::fit(frame.history.iter().map(|s| &s.x), opts.stick_axes),
+    };
+    super::scene::cube_frame(&mut v);
+    if opts.layers.history {
+        let pts: Vec<Vec3> = frame.history.iter().map(|s| map.point(&s.x)).collect();
+        for (w, s) in pts.windows(2).zip(frame.history.windows(2)) {
+            if s[1].after_reset {
+                v.line(w[0], w[1], 1.0, palette::JUMP);
+            } else if w[0].abs().max_element() < 4.0 && w[1].abs().max_element() < 4.0 {
+                v.line(w[0], w[1], 1.5, palette::LIVE);
+            }
+        }
+    }
+    let Some(c) = &frame.cycle else {
+        return v;
+    };
+    let (Some(first), Some(last)) = (c.cycle.first(), c.cycle.last()) else {
+        return v;
+    };
+    if opts.layers.cycle {
+        v.polyline(c.cycle.iter().map(|x| map.point(x)), 3.0, palette::CYCLE_3D);
+        v.line(map.point(last), map.point(first), 1.5, palette::JUMP);
+    }
+    let post = map.point(first);
+    let pre = map.point(last);
+    // Γ is φ = 2π before the reset and φ = 0 after it: the normal is e_φ at both ends.
+    let e_phi = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    if opts.layers.arrows {
+        arrow(
+            &mut v,
+            post,
+            map.normal(&e_phi).normalize_or_zero() * 0.6,
+            2.5,
+            palette::NORMAL,
+        );
+        let f0 = c.cycle_field.first().copied().unwrap_or_default();
+        arrow(
+            &mut v,
+            post,
+            map.vector(&f0).normalize_or_zero() * 0.6,
+            2.5,
+            palette::FIELD,
+        );
+    }
+    let phi = frame.state[2].clamp(0.0, TAU);
+    let (xc, fc) = c.at_phi(phi);
+    let cursor = map.point(&xc);
+    let r = 0.04;
+    v.line(
+        cursor - Vec3::X * r,
+        cursor + Vec3::X * r,
+        4.0,
+        palette::CURRENT,
+    );
+    v.line(
+        cursor - Vec3::Y * r,
+        cursor + Vec3::Y * r,
+        4.0,
+        palette::CURRENT,
+    );
+    if opts.layers.sections {
+        let n = map.normal(&e_phi);
+        section_plane(&mut v, post, n, 0.55, palette::PLANE_GAMMA_PLUS);
+        section_plane(&mut v, pre, n, 0.55, palette::PLANE_GAMMA_MINUS);
+    }
+    if opts.layers.moving_section {
+        section_plane(&mut v, cursor, map.normal(&fc), 0.45, palette::PLANE_MOVING);
+    }
+    v
+}
+
+fn multiplier_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
+    let (open, closed) = match &frame.controller {
+        Some(c) => (
+            c.open_loop_multipliers.as_slice(),
+            c.closed_loop_multipliers.as_slice(),
+        ),
+        None => (&[][..], &[][..]),
+    };
+    let rho = open
+        .iter()
+        .chain(closed)
+        .map(|m| (m[0] * m[0] + m[1] * m[1]).sqrt() as f32)
+        .filter(|m| m.is_finite())
+        .fold(1.0f32, f32::max);
+    let half = 1.25 * rho.clamp(1.0, 50.0);
+    let a = rect.aspect();
+    let (hx, hy) = if a >= 1.0 {
+        (half * a, half)
+    } else {
+        (half, half / a)
+    };
+    let mut v = ViewportDraw::new(*rect, ortho(-hx, hx, -hy, hy), Some(palette::VIEW_BG));
+    v.line(
+        Vec3::new(-hx, 0.0, 0.0),
+        Vec3::new(hx, 0.0, 0.0),
+        1.0,
+        palette::AXIS,
+    );
+    v.line(
+        Vec3::new(0.0, -hy, 0.0),
+        Vec3::new(0.0, hy, 0.0),
+        1.0,
+        palette::AXIS,
+    );
+    circle(&mut v, Vec3::ZERO, 1.0, 1.5, palette::AXIS);
+    for m in open {
+        v.disc(
+            Vec3::new(m[0] as f32, m[1] as f32, 0.0),
+            0.06 * half,
+            palette::FIELD,
+        );
+    }
+    for m in closed {
+        v.disc(
+            Vec3::new(m[0] as f32, m[1] as f32, 0.0),
+            0.045 * half,
+            palette::MULTIPLIER,
+        );
+    }
+    v
+}
+
+fn transverse_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, l0, l1] = transverse_box(frame);
+    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, l0, l1), Some(palette::VIEW_BG));
+    let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
+    // Decades.
+    let mut d = l0.ceil();
+    while d <= l1 {
+        v.line(
+            pt(t0 as f64, d as f64),
+            pt(t1 as f64, d as f64),
+            if d == 0.0 { 1.5 } else { 1.0 },
+            palette::AXIS,
+        );
+        d += 1.0;
+    }
+    let dash = 0.02 * (l1 - l0);
+    for s in frame.history.iter().filter(|s| s.after_reset) {
+        v.dashed(
+            pt(s.t_s, l0 as f64),
+            pt(s.t_s, l1 as f64),
+            dash,
+            1.0,
+            palette::JUMP,
+        );
+    }
+    v.polyline(
+        frame
+            .history
+            .iter()
+            .map(|s| pt(s.t_s, log_norm(s.transverse_norm))),
+        2.0,
+        palette::LIVE,
+    );
+    // The linear closed-loop prediction from the largest deviation in the window:
+    // |x⊥| ∝ ρ^(t/T).
+    if let (true, Some(c), Some(cy)) = (frame.controller_on, &frame.controller, &frame.cycle)
+        && let Some(peak) = frame
+            .history
+            .iter()
+            .max_by(|a, b| a.transverse_norm.total_cmp(&b.transverse_norm))
+        && c.closed_loop_radius > 0.0
+        && peak.transverse_norm > 0.0
+    {
+        let slope = c.closed_loop_radius.log10() / cy.period_s;
+        let l_peak = log_norm(peak.transverse_norm);
+        let t_end = (peak.t_s + (l_peak - LOG_FLOOR) / -slope.min(-1e-9)).min(t1 as f64);
+        v.dashed(
+            pt(peak.t_s, l_peak),
+            pt(t_end, l_peak + slope * (t_end - peak.t_s)),
+            dash,
+            2.0,
+            palette::NORMAL,
+        );
+    }
+    let l = log_norm(frame.transverse_norm);
+    let t = frame.history.last().map_or(0.0, |s| s.t_s);
+    v.line(pt(t, l), pt(t, l), 9.0, palette::CURRENT);
+    v
+}

@@ -1,0 +1,416 @@
+//! The devil stick in the app: the live session (real-time ticks) against the analysis' one-shot
+//! run, the controller switch and gains, the worker's survival, the panels as a user drives
+//! them, and the rendered stick where its kinematics put it.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use glam::Vec3;
+use orbitscope::analysis::lqr::geometric_contraction;
+use orbitscope::analysis::propeller_control::{
+    StickMode, StickPerturbation, design, scaled_norm, simulate,
+};
+use orbitscope::app::ui::{STICK_Q_LABELS, UiAction, UiModel, draw_ui};
+use orbitscope::app::{OffscreenApp, snapshot_at};
+use orbitscope::live::{
+    Command, Scenario, Session, SessionConfig, Snapshot, StatusLevel, WorkerHandle,
+};
+use orbitscope::render::draw::{RectPx, project_to_px};
+use orbitscope::render::scene::{Layout, palette};
+use orbitscope::scenario::StickScenario;
+
+fn stick_config() -> SessionConfig {
+    SessionConfig {
+        scenario: Scenario::DevilStick,
+        ..SessionConfig::default()
+    }
+}
+
+fn default_dx() -> [f64; 5] {
+    let d = StickPerturbation::DEFAULT;
+    [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s]
+}
+
+/// Runs a session in the app's 60 Hz ticks for `t_s` seconds.
+fn run_ticks(s: &mut Session, t_s: f64) {
+    let n = (t_s * 60.0).round() as usize;
+    for _ in 0..n {
+        s.advance(1.0 / 60.0);
+    }
+}
+
+#[test]
+fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
+    let mut s = Session::new(stick_config());
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().expect("stick frame");
+    let cycle = f.cycle.as_ref().expect("cycle planned");
+    let ctrl_view = f.controller.as_ref().expect("controller designed");
+    assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
+    assert!(snap.gait.is_none() && snap.history.is_empty());
+    assert!(cycle.residual < 1e-10);
+    let rho = ctrl_view.closed_loop_radius;
+    assert!(rho < 0.5, "ρ = {rho}");
+
+    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::Reset);
+    run_ticks(&mut s, 8.0 * cycle.period_s + 0.05);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    assert!(!f.dropped, "{:?}", snap.status);
+    assert_eq!(f.revolution, 8);
+    let live: Vec<(f64, f64)> = f
+        .history
+        .iter()
+        .filter(|h| h.after_reset)
+        .map(|h| (h.t_s, h.transverse_norm))
+        .collect();
+    assert_eq!(live.len(), 8);
+
+    // Second route: the analysis' uninterrupted run from the same start.
+    let ctrl = design(
+        &StickScenario::default().params,
+        &StickScenario::default().spec,
+        StickScenario::default().weights,
+    )
+    .unwrap();
+    let x0 = StickPerturbation::DEFAULT.apply(&ctrl.start());
+    let run = simulate(&ctrl, &x0, 8, StickMode::Controlled, None);
+    assert!(run.dropped.is_none());
+    for (k, (t, n)) in live.iter().enumerate() {
+        let n_ref = scaled_norm(&run.transverse_at_resets[k + 1]);
+        assert!(
+            (t - run.reset_times_s[k]).abs() < 1e-7,
+            "reset {k}: {t} vs {}",
+            run.reset_times_s[k]
+        );
+        // The ticks restart the integrator 60 times a second; |x⊥| agrees while it is above
+        // the integration noise.
+        if n_ref > 1e-7 {
+            assert!(
+                (n - n_ref).abs() <= 1e-3 * n_ref,
+                "reset {k}: |x⊥| {n:e} vs {n_ref:e}"
+            );
+        }
+    }
+    // Contraction per revolution (the report's estimator: geometric mean from the start while
+    // above the noise), live vs the one-shot run and vs the linear prediction ρ.
+    let n0 = scaled_norm(&run.transverse_at_resets[0]);
+    let live_k = geometric_contraction(std::iter::once(n0).chain(live.iter().map(|l| l.1)))
+        .expect("enough resets above the noise");
+    let run_k = run.contraction(0).unwrap();
+    assert!(
+        (live_k - run_k).abs() <= 1e-3 * run_k,
+        "live {live_k} vs one-shot {run_k}"
+    );
+    assert!(
+        (live_k - rho).abs() <= 0.3 * rho,
+        "measured {live_k} per revolution vs ρ {rho} ({live:?})"
+    );
+}
+
+#[test]
+fn controller_switch_drops_the_stick_and_reset_recovers() {
+    let mut s = Session::new(stick_config());
+    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::SetController(false));
+    s.apply(Command::Reset);
+    run_ticks(&mut s, 5.0);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    assert!(f.dropped && snap.fallen, "{:?}", snap.status);
+    assert!(!snap.playing);
+    assert_eq!(snap.status.level, StatusLevel::Error);
+    assert!(snap.status.text.contains("dropped"), "{}", snap.status.text);
+    assert!(
+        f.revolution <= 5,
+        "dropped after {} revolutions",
+        f.revolution
+    );
+
+    s.apply(Command::SetController(true));
+    s.apply(Command::Reset);
+    s.apply(Command::Play);
+    let snap = s.snapshot();
+    assert!(!snap.fallen && snap.playing && snap.t_s == 0.0);
+    // One revolution by the step button: the reset comes at T.
+    s.apply(Command::SetStickPerturbation { dx: [0.0; 5] });
+    s.apply(Command::Reset);
+    s.apply(Command::StepOnce);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    assert_eq!(f.revolution, 1);
+    let period = f.cycle.as_ref().unwrap().period_s;
+    assert!(
+        (f.time_since_reset_s - (snap.t_s - period)).abs() < 1e-12,
+        "reset at {}",
+        snap.t_s - f.time_since_reset_s
+    );
+    assert!((snap.t_s - f.time_since_reset_s - period).abs() < 1e-9);
+}
+
+#[test]
+fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
+    let mut s = Session::new(stick_config());
+    let before = s.snapshot().stick.unwrap().controller.unwrap();
+    s.apply(Command::SetStickGains {
+        q: [1.0, 1000.0, 100.0, 10.0, 1.0],
+        r: [0.0, 1.0],
+    });
+    let snap = s.snapshot();
+    assert_eq!(snap.status.level, StatusLevel::Error);
+    assert!(
+        snap.status.text.contains("gains ignored"),
+        "{}",
+        snap.status.text
+    );
+    assert_eq!(*snap.stick.unwrap().controller.unwrap(), *before);
+
+    s.apply(Command::SetStickGains {
+        q: [1.0, 100.0, 10.0, 1.0, 1.0],
+        r: [10.0, 10.0],
+    });
+    let snap = s.snapshot();
+    let after = snap.stick.as_ref().unwrap().controller.clone().unwrap();
+    assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
+    assert_eq!(after.r, [10.0, 10.0]);
+    // Cheaper control: slower contraction, still stable.
+    assert!(
+        after.closed_loop_radius > before.closed_loop_radius && after.closed_loop_radius < 1.0,
+        "{} → {}",
+        before.closed_loop_radius,
+        after.closed_loop_radius
+    );
+    // The configuration that recreates the session keeps the gains.
+    assert_eq!(s.config().stick.weights.r, [10.0, 10.0]);
+
+    // Compass settings are answered, not applied; switching scenarios keeps both systems.
+    s.apply(Command::SetSlope { slope_rad: 0.05 });
+    assert_eq!(s.snapshot().status.level, StatusLevel::Warning);
+    s.apply(Command::SetScenario(Scenario::Compass));
+    let snap = s.snapshot();
+    assert!(snap.stick.is_none() && snap.gait.is_some());
+    s.apply(Command::SetScenario(Scenario::DevilStick));
+    let snap = s.snapshot();
+    assert_eq!(snap.stick.unwrap().controller.unwrap().r, [10.0, 10.0]);
+}
+
+#[test]
+fn worker_survives_a_panic_in_the_stick_scenario() {
+    let worker = WorkerHandle::spawn(stick_config(), Arc::new(|| {})).unwrap();
+    let wait = Duration::from_secs(30);
+    worker
+        .wait_for(wait, |s| {
+            s.stick.as_ref().is_some_and(|f| f.cycle.is_some())
+        })
+        .unwrap()
+        .expect("the stick arrives");
+    worker.send(Command::DebugPanic).unwrap();
+    let s = worker
+        .wait_for(wait, |s| s.status.text.contains("internal error"))
+        .unwrap()
+        .expect("the panic is reported");
+    assert_eq!(s.scenario, Scenario::DevilStick);
+    assert!(s.stick.is_some_and(|f| f.cycle.is_some()));
+    assert!(worker.is_alive());
+}
+
+struct UiState {
+    model: UiModel,
+    snap: Option<Snapshot>,
+    actions: Vec<UiAction>,
+}
+
+#[test]
+fn stick_panel_sends_gains_perturbation_kick_and_switch() {
+    let layout = Layout::new(1280, 800, 1.0);
+    let snap = Session::new(stick_config()).snapshot();
+    let state = UiState {
+        model: UiModel::new(Scenario::DevilStick, 0.05, 1.0),
+        snap: Some(snap),
+        actions: Vec::new(),
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(
+            move |ui, st: &mut UiState| {
+                let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
+                st.actions.extend(a);
+            },
+            state,
+        );
+    h.run();
+    h.state_mut().actions.clear();
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, STICK_Q_LABELS[1])
+        .click();
+    h.run();
+    let q = h
+        .state()
+        .actions
+        .iter()
+        .find_map(|a| match a {
+            UiAction::Command(Command::SetStickGains { q, .. }) => Some(*q),
+            _ => None,
+        })
+        .expect("SetStickGains sent");
+    assert!(
+        (q[1] - 1000.0).abs() > 1.0 && (0.01..=10_000.0).contains(&q[1]),
+        "{q:?}"
+    );
+    assert_eq!(q[0], 1.0);
+
+    h.state_mut().actions.clear();
+    h.get_by_label("default").click();
+    h.run();
+    h.get_by_label("kick").click();
+    h.run();
+    h.get_by_label("controller on").click();
+    h.run();
+    let acts = &h.state().actions;
+    assert!(
+        acts.contains(&UiAction::Command(Command::SetStickPerturbation {
+            dx: default_dx()
+        })),
+        "{acts:?}"
+    );
+    assert!(
+        acts.contains(&UiAction::Command(Command::KickStick { dx: default_dx() })),
+        "{acts:?}"
+    );
+    assert!(
+        acts.contains(&UiAction::Command(Command::SetController(false))),
+        "{acts:?}"
+    );
+    // The compass' slope slider is not offered for the stick.
+    assert!(h.query_by_label(orbitscope::app::ui::SLOPE_LABEL).is_none());
+}
+
+#[test]
+fn rendered_stick_is_where_its_kinematics_put_it() {
+    const W: u32 = 1280;
+    const H: u32 = 720;
+    let mut s = Session::new(stick_config());
+    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::Reset);
+    // Just after the fourth contact reset: the contact point (and the hand) are d ≈ d0 from
+    // the centre of mass, clear of its disc (mid-revolution they pass over it).
+    run_ticks(&mut s, 2.0 + 1.0 / 60.0);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);
+    // The centre-of-mass trail would cross the disc checked below.
+    model.scene.layers.footprints = false;
+    model.scene.layers.history = false;
+    let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
+    let views = app.draw_list().viewports.clone();
+    let px = |x: f32, y: f32| -> [u8; 3] {
+        let i = 4 * (y.round() as usize * W as usize + x.round() as usize);
+        [rgba[i], rgba[i + 1], rgba[i + 2]]
+    };
+    let u8s = |c: [f32; 4]| c.map(|v| (v * 255.0).round() as u8);
+    let rgb = |c: [f32; 4]| {
+        let a = u8s(c);
+        [a[0], a[1], a[2]]
+    };
+    let mech = &views[0];
+    assert_eq!(mech.rect, layout.mechanism);
+    let p = f.points;
+    let along = |a: [f64; 2], b: [f64; 2], t: f64| {
+        Vec3::new(
+            (a[0] + t * (b[0] - a[0])) as f32,
+            (a[1] + t * (b[1] - a[1])) as f32,
+            0.0,
+        )
+    };
+    // Two thirds of the way from the centre of mass to each end (clear of the discs).
+    for end in [p[1], p[2]] {
+        let (x, y) = project_to_px(mech, along(p[0], end, 0.66)).unwrap();
+        assert!(mech.rect.contains(x, y));
+        assert_eq!(px(x, y), rgb(palette::STICK), "stick at ({x}, {y})");
+    }
+    // The stick's colour appears nowhere outside the mechanism view.
+    let count = |r: &RectPx, c: [u8; 3]| {
+        let mut n = 0;
+        for y in r.y as u32..(r.y + r.h) as u32 {
+            for x in r.x as u32..(r.x + r.w) as u32 {
+                if px(x as f32, y as f32) == c {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    // The centre-of-mass disc: its colour fills a square inside it (the hand disc, about d0
+    // away, stays clear of the square).
+    let (cx, cy) = project_to_px(mech, along(p[0], p[0], 0.0)).unwrap();
+    let scale = mech.rect.h / (2.0 * 1.2 * 0.5); // px per m: the view is ±1.2 reach high
+    let half = 0.7 * 1.4 * 0.022 * 0.7 * scale; // inside the disc of radius 1.4 stick widths
+    let square = RectPx::new(cx - half, cy - half, 2.0 * half, 2.0 * half);
+    let hip = count(&square, rgb(palette::HIP));
+    assert!(
+        hip as f32 > 0.8 * square.w * square.h,
+        "{hip} centre-of-mass pixels in {square:?}"
+    );
+    let right = RectPx::new(
+        views[2].rect.x,
+        0.0,
+        W as f32 - views[2].rect.x,
+        H as f32 - 30.0,
+    );
+    assert_eq!(count(&right, rgb(palette::STICK)), 0);
+    // Closed-loop multipliers in red where they are, open-loop ones in blue.
+    let c = f.controller.as_ref().unwrap();
+    let mult = &views[3];
+    let m = c.closed_loop_multipliers[0];
+    let (x, y) = project_to_px(mult, Vec3::new(m[0] as f32, m[1] as f32, 0.0)).unwrap();
+    assert_eq!(
+        px(x, y),
+        rgb(palette::MULTIPLIER),
+        "closed-loop λ at ({x}, {y})"
+    );
+    // (The open-loop ones sit on the unit circle and the real axis, whose lines are drawn over
+    // the discs: look inside the disc, off both lines.)
+    let m = c.open_loop_multipliers[0];
+    let (x, y) = project_to_px(
+        mult,
+        Vec3::new(m[0] as f32 - 0.035, m[1] as f32 + 0.035, 0.0),
+    )
+    .unwrap();
+    assert_eq!(px(x, y), rgb(palette::FIELD), "open-loop λ at ({x}, {y})");
+    // The transverse state is drawn (live colour) and decays: its last point is below the
+    // first in the plot.
+    let tv = &views[4];
+    assert!(count(&tv.rect, rgb(palette::LIVE)) > 50);
+    let first = f.history.first().unwrap();
+    let last = f.history.last().unwrap();
+    assert!(first.t_s == 0.0, "the history reaches back to the start");
+    assert!(
+        last.transverse_norm < 0.1 * first.transverse_norm,
+        "{:e} → {:e}",
+        first.transverse_norm,
+        last.transverse_norm
+    );
+    // Rendering is a function of the snapshot: the same frame again is the same image.
+    let (again, _) = app.render(&mut model, &snap, snap.t_s).unwrap();
+    assert!(again == rgba);
+}
+
+#[test]
+fn screenshot_of_the_stick_scenario_runs_from_a_config() {
+    let config = orbitscope::app::window::open_scenario("devil-stick").unwrap();
+    assert_eq!(config.scenario, Scenario::DevilStick);
+    // The file's values are the defaults (its guess of d0 is ρπ to 7 digits).
+    let mut from_file = config.stick;
+    assert!((from_file.spec.contact_offset_guess_m - 0.01 * std::f64::consts::PI).abs() < 1e-7);
+    from_file.spec.contact_offset_guess_m = StickScenario::default().spec.contact_offset_guess_m;
+    assert_eq!(from_file, StickScenario::default());
+    let snap = snapshot_at(config, 1.1).unwrap();
+    let f = snap.stick.expect("stick frame");
+    assert!(!f.dropped, "{:?}", snap.status);
+    assert_eq!(f.revolution, 2);
+    // On the cycle (no perturbation), x⊥ stays at the integration noise.
+    assert!(f.transverse_norm < 1e-6, "{:e}", f.transverse_norm);
+}
