@@ -242,46 +242,66 @@ pub fn mechanism_box(snap: &Snapshot, rect: &RectPx, width_m: f32) -> [f32; 4] {
     ]
 }
 
+/// A growing bounding box of plot points (x, y) that ignores non-finite points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlotBounds {
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl Default for PlotBounds {
+    fn default() -> Self {
+        Self {
+            lo: [f64::INFINITY; 2],
+            hi: [f64::NEG_INFINITY; 2],
+        }
+    }
+}
+
+impl PlotBounds {
+    /// Includes (x, y) if both are finite.
+    pub fn add(&mut self, x: f64, y: f64) {
+        if x.is_finite() && y.is_finite() {
+            for (k, v) in [x, y].into_iter().enumerate() {
+                self.lo[k] = self.lo[k].min(v);
+                self.hi[k] = self.hi[k].max(v);
+            }
+        }
+    }
+
+    /// (x0, x1, y0, y1): each range clamped to ±cap (a diverging trajectory cannot stretch
+    /// the axes without limit) and padded by `margin` of its width; `empty` when no point was
+    /// added.
+    pub fn padded(&self, cap: [f64; 2], margin: f64, empty: [f32; 4]) -> [f32; 4] {
+        if !self.lo[0].is_finite() {
+            return empty;
+        }
+        let pad = |k: usize| {
+            let (lo, hi) = (self.lo[k].max(-cap[k]), self.hi[k].min(cap[k]));
+            let m = margin * (hi - lo).max(1e-3);
+            ((lo - m) as f32, (hi + m) as f32)
+        };
+        let ((x0, x1), (y0, y1)) = (pad(0), pad(1));
+        [x0, x1, y0, y1]
+    }
+}
+
 /// Bounds of the phase portrait (q0, q1, dq0, dq1), from the cycle and the history.
 pub fn phase_box(snap: &Snapshot) -> [f32; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    let mut add = |q: f64, dq: f64| {
-        if q.is_finite() && dq.is_finite() {
-            b[0] = b[0].min(q);
-            b[1] = b[1].max(q);
-            b[2] = b[2].min(dq);
-            b[3] = b[3].max(dq);
-        }
-    };
+    let mut b = PlotBounds::default();
     if let Some(g) = &snap.gait {
         for x in &g.cycle {
-            add(x[0], x[1]);
-            add(x[2], x[3]);
+            b.add(x[0], x[1]);
+            b.add(x[2], x[3]);
         }
     }
     for s in &snap.history {
-        add(s.x[0], s.x[1]);
-        add(s.x[2], s.x[3]);
+        b.add(s.x[0], s.x[1]);
+        b.add(s.x[2], s.x[3]);
     }
-    add(snap.state[0], snap.state[1]);
-    add(snap.state[2], snap.state[3]);
-    if !b[0].is_finite() {
-        return [-1.0, 1.0, -1.0, 1.0];
-    }
-    // Limit how far a diverging trajectory can stretch the axes.
-    let pad = |lo: f64, hi: f64, cap: f64| {
-        let (lo, hi) = (lo.max(-cap), hi.min(cap));
-        let m = 0.08 * (hi - lo).max(1e-3);
-        ((lo - m) as f32, (hi + m) as f32)
-    };
-    let (q0, q1) = pad(b[0], b[1], 4.0);
-    let (d0, d1) = pad(b[2], b[3], 20.0);
-    [q0, q1, d0, d1]
+    b.add(snap.state[0], snap.state[1]);
+    b.add(snap.state[2], snap.state[3]);
+    b.padded([4.0, 20.0], 0.08, [-1.0, 1.0, -1.0, 1.0])
 }
 
 /// Normalization of the 3-D view: centre and per-axis scale that map the cycle's bounding box
@@ -378,39 +398,16 @@ pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &
 
 /// Bounds (θ0, θ1, θ̇0, θ̇1) of the reduced-dynamics plane.
 pub fn reduced_box(snap: &Snapshot) -> [f32; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    let mut add = |t: f64, td: f64| {
-        if t.is_finite() && td.is_finite() {
-            b[0] = b[0].min(t);
-            b[1] = b[1].max(t);
-            b[2] = b[2].min(td);
-            b[3] = b[3].max(td);
-        }
-    };
+    let mut b = PlotBounds::default();
     if let Some(r) = snap.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
         for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
-            add(*t, -y.max(0.0).sqrt());
+            b.add(*t, -y.max(0.0).sqrt());
         }
     }
     for s in &snap.history {
-        add(s.x[0], s.x[1]);
+        b.add(s.x[0], s.x[1]);
     }
-    if !b[0].is_finite() {
-        return [-1.0, 1.0, -2.0, 0.0];
-    }
-    let pad = |lo: f64, hi: f64, cap: f64| {
-        let (lo, hi) = (lo.max(-cap), hi.min(cap));
-        let m = 0.12 * (hi - lo).max(1e-3);
-        ((lo - m) as f32, (hi + m) as f32)
-    };
-    let (t0, t1) = pad(b[0], b[1], 3.0);
-    let (d0, d1) = pad(b[2], b[3], 20.0);
-    [t0, t1, d0, d1]
+    b.padded([3.0, 20.0], 0.12, [-1.0, 1.0, -2.0, 0.0])
 }
 
 fn reduced_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
@@ -523,65 +520,126 @@ fn mechanism_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewpo
     v
 }
 
-fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
-    let [q0, q1, d0, d1] = phase_box(snap);
-    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
-    let pt = |q: f64, dq: f64| Vec3::new(q as f32, dq as f32, 0.0);
-    if q0 < 0.0 && q1 > 0.0 {
-        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
+/// The lecture's combined phase portrait: two (q, q̇) pairs of a state in one plane, the
+/// cycle thin over the live trajectory, jumps dashed. At a jump, pair k before it continues
+/// as pair k after it, or (`swap_at_jump`, the walker's legs trading roles) as the other pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CombinedPortrait {
+    /// State indices (q, q̇) of the first (blue) and second (pink) pair.
+    pub pairs: [[usize; 2]; 2],
+    /// The pairs trade places at a jump.
+    pub swap_at_jump: bool,
+}
+
+impl CombinedPortrait {
+    fn pt(x: &[f64], p: [usize; 2]) -> Vec3 {
+        Vec3::new(x[p[0]] as f32, x[p[1]] as f32, 0.0)
     }
-    if d0 < 0.0 && d1 > 0.0 {
-        v.line(pt(q0 as f64, 0.0), pt(q1 as f64, 0.0), 1.0, palette::AXIS);
+
+    fn after_jump(&self, k: usize) -> [usize; 2] {
+        self.pairs[if self.swap_at_jump { 1 - k } else { k }]
     }
-    let dash = 0.02 * (d1 - d0);
-    // The live trajectory first and wide, the cycle over it and thin: both stay visible when the
-    // walker is on the cycle.
-    if opts.layers.history {
-        for w in snap.history.windows(2) {
-            let (a, b) = (&w[0].x, &w[1].x);
-            if w[1].after_impact {
-                v.dashed(pt(a[0], a[1]), pt(b[2], b[3]), dash, 1.0, palette::JUMP);
-                v.dashed(pt(a[2], a[3]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
-            } else {
-                v.line(pt(a[0], a[1]), pt(b[0], b[1]), 4.0, palette::LIVE);
-                v.line(pt(a[2], a[3]), pt(b[2], b[3]), 4.0, palette::LIVE);
+
+    /// The axes q = 0 and q̇ = 0 where they are inside the box (q0, q1, dq0, dq1).
+    pub fn axes(v: &mut ViewportDraw, b: [f32; 4]) {
+        let [q0, q1, d0, d1] = b;
+        if q0 < 0.0 && q1 > 0.0 {
+            v.line(
+                Vec3::new(0.0, d0, 0.0),
+                Vec3::new(0.0, d1, 0.0),
+                1.0,
+                palette::AXIS,
+            );
+        }
+        if d0 < 0.0 && d1 > 0.0 {
+            v.line(
+                Vec3::new(q0, 0.0, 0.0),
+                Vec3::new(q1, 0.0, 0.0),
+                1.0,
+                palette::AXIS,
+            );
+        }
+    }
+
+    /// The live trajectory, wide (drawn first, so the cycle stays visible over it); `get` gives
+    /// a sample's state and whether a jump led to it.
+    pub fn history<T>(
+        &self,
+        v: &mut ViewportDraw,
+        samples: &[T],
+        get: impl Fn(&T) -> (&[f64], bool),
+        dash: f32,
+    ) {
+        for w in samples.windows(2) {
+            let ((a, _), (b, jumped)) = (get(&w[0]), get(&w[1]));
+            for (k, p) in self.pairs.into_iter().enumerate() {
+                if jumped {
+                    let q = self.after_jump(k);
+                    v.dashed(Self::pt(a, p), Self::pt(b, q), dash, 1.0, palette::JUMP);
+                } else {
+                    v.line(Self::pt(a, p), Self::pt(b, p), 4.0, palette::LIVE);
+                }
             }
         }
     }
+
+    /// The cycle (blue and pink) and its jump from `pre` to `post`, dashed.
+    pub fn cycle<const N: usize>(
+        &self,
+        v: &mut ViewportDraw,
+        cycle: &[[f64; N]],
+        pre: &[f64; N],
+        post: &[f64; N],
+        dash: f32,
+    ) {
+        for (p, color) in self
+            .pairs
+            .into_iter()
+            .zip([palette::CYCLE_Q1, palette::CYCLE_Q2])
+        {
+            v.polyline(cycle.iter().map(|x| Self::pt(x, p)), 1.5, color);
+        }
+        for (k, p) in self.pairs.into_iter().enumerate() {
+            let q = self.after_jump(k);
+            v.dashed(
+                Self::pt(pre, p),
+                Self::pt(post, q),
+                dash,
+                1.5,
+                palette::JUMP,
+            );
+        }
+    }
+
+    /// The current state: a 9 px square per pair (a zero-length segment), over the curves.
+    pub fn current(&self, v: &mut ViewportDraw, x: &[f64]) {
+        for p in self.pairs {
+            v.line(Self::pt(x, p), Self::pt(x, p), 9.0, palette::CURRENT);
+        }
+    }
+}
+
+/// The walker's portrait: (q1, q̇1) and (q2, q̇2), which trade places at an impact (the stance
+/// leg becomes the swing leg: the angles swap, the velocities jump).
+const WALKER_PORTRAIT: CombinedPortrait = CombinedPortrait {
+    pairs: [[0, 1], [2, 3]],
+    swap_at_jump: true,
+};
+
+fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let b = phase_box(snap);
+    let [q0, q1, d0, d1] = b;
+    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
+    CombinedPortrait::axes(&mut v, b);
+    let dash = 0.02 * (d1 - d0);
+    let p = WALKER_PORTRAIT;
+    if opts.layers.history {
+        p.history(&mut v, &snap.history, |s| (&s.x, s.after_impact), dash);
+    }
     if let (true, Some(g)) = (opts.layers.cycle, &snap.gait) {
-        v.polyline(
-            g.cycle.iter().map(|x| pt(x[0], x[1])),
-            1.5,
-            palette::CYCLE_Q1,
-        );
-        v.polyline(
-            g.cycle.iter().map(|x| pt(x[2], x[3])),
-            1.5,
-            palette::CYCLE_Q2,
-        );
-        // Impacts: the stance leg becomes the swing leg and vice versa; the angles swap, the
-        // velocities jump.
-        let (pre, post) = (&g.pre_impact, &g.fixed_point);
-        v.dashed(
-            pt(pre[0], pre[1]),
-            pt(post[2], post[3]),
-            dash,
-            1.5,
-            palette::JUMP,
-        );
-        v.dashed(
-            pt(pre[2], pre[3]),
-            pt(post[0], post[1]),
-            dash,
-            1.5,
-            palette::JUMP,
-        );
+        p.cycle(&mut v, &g.cycle, &g.pre_impact, &g.fixed_point, dash);
     }
-    // Current state: a 9 px square (a zero-length segment), over the curves.
-    let s = &snap.state;
-    for (q, dq) in [(s[0], s[1]), (s[2], s[3])] {
-        v.line(pt(q, dq), pt(q, dq), 9.0, palette::CURRENT);
-    }
+    p.current(&mut v, &snap.state);
     v
 }
 
@@ -683,19 +741,7 @@ fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
     let tau = snap.step_phase_s.clamp(0.0, g.period_s);
     let (xc, fc) = g.at_phase(tau);
     let cursor = map.point(&xc);
-    let r = 0.04;
-    v.line(
-        cursor - Vec3::X * r,
-        cursor + Vec3::X * r,
-        4.0,
-        palette::CURRENT,
-    );
-    v.line(
-        cursor - Vec3::Y * r,
-        cursor + Vec3::Y * r,
-        4.0,
-        palette::CURRENT,
-    );
+    cursor_cross(&mut v, cursor);
     if opts.layers.sections {
         section_plane(
             &mut v,
@@ -720,17 +766,10 @@ fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
     v
 }
 
-fn multiplier_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
-    let rho = snap
-        .gait
-        .as_ref()
-        .map_or(1.0, |g: &std::sync::Arc<GaitView>| {
-            if g.spectral_radius.is_finite() {
-                g.spectral_radius as f32
-            } else {
-                1.0
-            }
-        });
+/// The complex plane with the unit circle, scaled to show moduli up to `rho` (at least 1);
+/// returns the viewport and the half-height of its view (for marker sizes).
+pub(crate) fn multiplier_plane(rect: &RectPx, rho: f32) -> (ViewportDraw, f32) {
+    let rho = if rho.is_finite() { rho } else { 1.0 };
     let half = 1.25 * rho.clamp(1.0, 50.0);
     let a = rect.aspect();
     let (hx, hy) = if a >= 1.0 {
@@ -756,6 +795,22 @@ fn multiplier_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
         Vec3::new(t.cos(), t.sin(), 0.0)
     });
     v.polyline(circle, 1.5, palette::AXIS);
+    (v, half)
+}
+
+/// The phase cursor of the 3-D view: a small cross at `p` (cube units).
+pub(crate) fn cursor_cross(v: &mut ViewportDraw, p: Vec3) {
+    let r = 0.04;
+    v.line(p - Vec3::X * r, p + Vec3::X * r, 4.0, palette::CURRENT);
+    v.line(p - Vec3::Y * r, p + Vec3::Y * r, 4.0, palette::CURRENT);
+}
+
+fn multiplier_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
+    let rho = snap
+        .gait
+        .as_ref()
+        .map_or(1.0, |g: &std::sync::Arc<GaitView>| g.spectral_radius as f32);
+    let (mut v, half) = multiplier_plane(rect, rho);
     if let Some(g) = &snap.gait {
         for m in &g.multipliers {
             let c = Vec3::new(m[0] as f32, m[1] as f32, 0.0);

@@ -11,7 +11,10 @@ use std::f64::consts::TAU;
 use glam::Vec3;
 
 use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
-use super::scene::{CubeMap, Layout, SceneOptions, arrow, ortho, palette, section_plane};
+use super::scene::{
+    CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cursor_cross,
+    multiplier_plane, ortho, palette, section_plane,
+};
 use crate::live::{Snapshot, StickCycleView, StickFrame};
 
 /// Names of the stick's state components, for axis labels (ASCII, as for the walker).
@@ -32,41 +35,18 @@ pub fn stick_box(frame: &StickFrame, rect: &RectPx) -> [f32; 4] {
 
 /// Bounds (angle0, angle1, rate0, rate1) of the phase portrait, from the cycle and the history.
 pub fn stick_phase_box(frame: &StickFrame) -> [f32; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    let mut add = |q: f64, dq: f64| {
-        if q.is_finite() && dq.is_finite() {
-            b[0] = b[0].min(q);
-            b[1] = b[1].max(q);
-            b[2] = b[2].min(dq);
-            b[3] = b[3].max(dq);
-        }
-    };
+    let mut b = PlotBounds::default();
     if let Some(c) = &frame.cycle {
         for x in &c.cycle {
-            add(x[1], x[4]);
-            add(x[2], x[5]);
+            b.add(x[1], x[4]);
+            b.add(x[2], x[5]);
         }
     }
     for s in &frame.history {
-        add(s.x[1], s.x[4]);
-        add(s.x[2], s.x[5]);
+        b.add(s.x[1], s.x[4]);
+        b.add(s.x[2], s.x[5]);
     }
-    if !b[0].is_finite() {
-        return [-1.0, 7.0, 0.0, 20.0];
-    }
-    let pad = |lo: f64, hi: f64, cap: f64| {
-        let (lo, hi) = (lo.max(-cap), hi.min(cap));
-        let m = 0.08 * (hi - lo).max(1e-3);
-        ((lo - m) as f32, (hi + m) as f32)
-    };
-    let (q0, q1) = pad(b[0], b[1], 10.0);
-    let (d0, d1) = pad(b[2], b[3], 60.0);
-    [q0, q1, d0, d1]
+    b.padded([10.0, 60.0], 0.08, [-1.0, 7.0, 0.0, 20.0])
 }
 
 /// Bounds (t0, t1, log0, log1) of the transverse-state plot.
@@ -210,73 +190,38 @@ fn mechanism_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Vie
     v
 }
 
+/// The stick's portrait: (φ, φ̇) and (θ, θ̇); the contact reset shifts both angles by −2π and
+/// keeps the velocities.
+const STICK_PORTRAIT: CombinedPortrait = CombinedPortrait {
+    pairs: [[2, 5], [1, 4]],
+    swap_at_jump: false,
+};
+
 fn phase_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
-    let [q0, q1, d0, d1] = stick_phase_box(frame);
-    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
-    let pt = |q: f64, dq: f64| Vec3::new(q as f32, dq as f32, 0.0);
-    if q0 < 0.0 && q1 > 0.0 {
-        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
-    }
-    if d0 < 0.0 && d1 > 0.0 {
-        v.line(pt(q0 as f64, 0.0), pt(q1 as f64, 0.0), 1.0, palette::AXIS);
-    }
+    let b = stick_phase_box(frame);
+    let [_, _, d0, d1] = b;
+    let mut v = ViewportDraw::new(*rect, ortho(b[0], b[1], d0, d1), Some(palette::VIEW_BG));
+    CombinedPortrait::axes(&mut v, b);
     let dash = 0.02 * (d1 - d0);
+    let p = STICK_PORTRAIT;
+    let vertical = |x: f64| (Vec3::new(x as f32, d0, 0.0), Vec3::new(x as f32, d1, 0.0));
     if let (true, Some(c)) = (opts.layers.cycle, &frame.cycle) {
         level_sets(&mut v, c);
         // γ+ (φ = 0, after the reset) and γ− (φ = 2π, before it).
-        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 2.0, palette::NORMAL);
-        v.line(
-            pt(TAU, d0 as f64),
-            pt(TAU, d1 as f64),
-            2.0,
-            palette::SWING_LEG,
-        );
+        let (a, e) = vertical(0.0);
+        v.line(a, e, 2.0, palette::NORMAL);
+        let (a, e) = vertical(TAU);
+        v.line(a, e, 2.0, palette::SWING_LEG);
     }
     if opts.layers.history {
-        for w in frame.history.windows(2) {
-            let (a, b) = (&w[0].x, &w[1].x);
-            if w[1].after_reset {
-                v.dashed(pt(a[2], a[5]), pt(b[2], b[5]), dash, 1.0, palette::JUMP);
-                v.dashed(pt(a[1], a[4]), pt(b[1], b[4]), dash, 1.0, palette::JUMP);
-            } else {
-                v.line(pt(a[2], a[5]), pt(b[2], b[5]), 4.0, palette::LIVE);
-                v.line(pt(a[1], a[4]), pt(b[1], b[4]), 4.0, palette::LIVE);
-            }
-        }
+        p.history(&mut v, &frame.history, |s| (&s.x, s.after_reset), dash);
     }
-    if let (true, Some(c)) = (opts.layers.cycle, &frame.cycle) {
-        v.polyline(
-            c.cycle.iter().map(|x| pt(x[2], x[5])),
-            1.5,
-            palette::CYCLE_Q1,
-        );
-        v.polyline(
-            c.cycle.iter().map(|x| pt(x[1], x[4])),
-            1.5,
-            palette::CYCLE_Q2,
-        );
-        // The contact reset: φ → φ − 2π, θ → θ − 2π, velocities continuous.
-        if let (Some(first), Some(last)) = (c.cycle.first(), c.cycle.last()) {
-            v.dashed(
-                pt(last[2], last[5]),
-                pt(first[2], first[5]),
-                dash,
-                1.5,
-                palette::JUMP,
-            );
-            v.dashed(
-                pt(last[1], last[4]),
-                pt(first[1], first[4]),
-                dash,
-                1.5,
-                palette::JUMP,
-            );
-        }
+    if let (true, Some(c)) = (opts.layers.cycle, &frame.cycle)
+        && let (Some(first), Some(last)) = (c.cycle.first(), c.cycle.last())
+    {
+        p.cycle(&mut v, &c.cycle, last, first, dash);
     }
-    let s = &frame.state;
-    for (q, dq) in [(s[2], s[5]), (s[1], s[4])] {
-        v.line(pt(q, dq), pt(q, dq), 9.0, palette::CURRENT);
-    }
+    p.current(&mut v, &frame.state);
     v
 }
 
@@ -355,19 +300,7 @@ fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     let phi = frame.state[2].clamp(0.0, TAU);
     let (xc, fc) = c.at_phi(phi);
     let cursor = map.point(&xc);
-    let r = 0.04;
-    v.line(
-        cursor - Vec3::X * r,
-        cursor + Vec3::X * r,
-        4.0,
-        palette::CURRENT,
-    );
-    v.line(
-        cursor - Vec3::Y * r,
-        cursor + Vec3::Y * r,
-        4.0,
-        palette::CURRENT,
-    );
+    cursor_cross(&mut v, cursor);
     if opts.layers.sections {
         let n = map.normal(&e_phi);
         section_plane(&mut v, post, n, 0.55, palette::PLANE_GAMMA_PLUS);
@@ -393,27 +326,7 @@ fn multiplier_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
         .map(|m| (m[0] * m[0] + m[1] * m[1]).sqrt() as f32)
         .filter(|m| m.is_finite())
         .fold(1.0f32, f32::max);
-    let half = 1.25 * rho.clamp(1.0, 50.0);
-    let a = rect.aspect();
-    let (hx, hy) = if a >= 1.0 {
-        (half * a, half)
-    } else {
-        (half, half / a)
-    };
-    let mut v = ViewportDraw::new(*rect, ortho(-hx, hx, -hy, hy), Some(palette::VIEW_BG));
-    v.line(
-        Vec3::new(-hx, 0.0, 0.0),
-        Vec3::new(hx, 0.0, 0.0),
-        1.0,
-        palette::AXIS,
-    );
-    v.line(
-        Vec3::new(0.0, -hy, 0.0),
-        Vec3::new(0.0, hy, 0.0),
-        1.0,
-        palette::AXIS,
-    );
-    circle(&mut v, Vec3::ZERO, 1.0, 1.5, palette::AXIS);
+    let (mut v, half) = multiplier_plane(rect, rho);
     for m in open {
         v.disc(
             Vec3::new(m[0] as f32, m[1] as f32, 0.0),
