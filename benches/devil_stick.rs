@@ -1,12 +1,18 @@
-//! Devil stick: planning (shape search + equality solve), linearization + Riccati + gains, and
-//! one closed-loop revolution of the nonlinear stick.
+//! Devil stick: planning (shape search + equality solve), linearization + Riccati + gains,
+//! one closed-loop revolution of the nonlinear stick, and the app's share: one 60 Hz tick of the
+//! live session, its snapshot, and the scene built from it.
+
+use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use orbitscope::analysis::propeller::{PropellerSpec, plan_propeller};
 use orbitscope::analysis::propeller_control::{
     StickLqrWeights, StickMode, StickPerturbation, design_for, simulate,
 };
+use orbitscope::live::{Scenario, Session, SessionConfig};
 use orbitscope::models::devil_stick::StickParams;
+use orbitscope::render::draw::DrawList;
+use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
 
 fn benches(c: &mut Criterion) {
     let params = StickParams::default();
@@ -33,6 +39,32 @@ fn benches(c: &mut Criterion) {
     let x0 = StickPerturbation::DEFAULT.apply(&ctrl.start());
     g.bench_function("closed_loop_revolution", |b| {
         b.iter(|| simulate(&ctrl, &x0, 1, StickMode::Controlled, None))
+    });
+    g.finish();
+
+    // The app: a session on the stick after the default perturbation, mid-run.
+    let mut session = Session::new(SessionConfig {
+        scenario: Scenario::DevilStick,
+        stick_perturbation: [0.005, 0.02, 0.05, 0.2, 0.3],
+        ..SessionConfig::default()
+    });
+    for _ in 0..60 {
+        session.advance(1.0 / 60.0);
+    }
+    let mut g = c.benchmark_group("devil_stick_app");
+    // The session keeps running (it is back on the cycle after the first second): the steady
+    // cost of a tick with a full history.
+    g.bench_function("tick_1_60_s", |b| b.iter(|| session.advance(1.0 / 60.0)));
+    g.bench_function("snapshot", |b| b.iter(|| black_box(session.snapshot())));
+    let snap = session.snapshot();
+    let layout = Layout::new(1280, 720, 1.0);
+    let opts = SceneOptions::default();
+    let mut draw = DrawList::default();
+    g.bench_function("scene_build", |b| {
+        b.iter(|| {
+            build_scene(black_box(&snap), &opts, &layout, &mut draw);
+            black_box(draw.viewports.len())
+        })
     });
     g.finish();
 }
