@@ -286,14 +286,57 @@ fn bad_input_is_an_error_not_a_panic() {
         ..Default::default()
     };
     assert!(design_for(plan.clone(), w).is_err());
-    // Weights that make the sweep too stiff: a clear error, not NaN gains.
+    // Weights that make the closed loop too fast for the grid: a clear error, not NaN gains.
     let w = StickLqrWeights {
-        r: [1e-4, 1e-4],
+        r: [1e-5, 1e-5],
         ..Default::default()
     };
-    let e = design_for(plan, w)
-        .err()
-        .map(|e| e.to_string())
-        .unwrap_or_default();
-    assert!(e.is_empty() || e.contains("Riccati"), "{e}");
+    let e = design_for(plan, w).expect_err("refused").to_string();
+    assert!(e.contains("larger R"), "{e}");
+}
+
+#[test]
+fn stiff_weights_are_integrated_in_substeps_and_agree_with_a_finer_grid() {
+    use orbitscope::analysis::propeller_control::design_with_samples;
+    let plan = controller().plan.clone();
+    // The default weights need no substeps: the grid's own RK4 steps are stable.
+    assert_eq!(controller().riccati.max_substeps, 1);
+    let weights = |r: f64| StickLqrWeights {
+        r: [r, r],
+        ..Default::default()
+    };
+    // (R, relative agreement of ρ between the 2001- and the 8001-sample grids)
+    for (r, tol) in [(0.1, 1e-3), (0.01, 1e-2)] {
+        let coarse = design_with_samples(plan.clone(), weights(r), 2001).unwrap();
+        let fine = design_with_samples(plan.clone(), weights(r), 8001).unwrap();
+        assert!(
+            coarse.riccati.max_substeps > 1,
+            "R = {r}: no substeps needed"
+        );
+        assert!(coarse.riccati.periodicity_residual < 1e-10);
+        let (a, b) = (coarse.closed_loop_radius(), fine.closed_loop_radius());
+        assert!(
+            (a - b).abs() <= tol * b,
+            "R = {r}: ρ {a} on 2001 samples vs {b} on 8001"
+        );
+        assert!(
+            a < controller().closed_loop_radius(),
+            "cheaper input, faster decay"
+        );
+    }
+    // Second route at R = 0.1: the nonlinear closed loop's variational monodromy.
+    let c = design_with_samples(plan.clone(), weights(0.1), 2001).unwrap();
+    let (_, var) = closed_loop_monodromy(&c).unwrap();
+    for z in &c.riccati.closed_loop_multipliers {
+        let d = var[1..]
+            .iter()
+            .map(|w| (w - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 2e-3, "linear multiplier {z} vs variational {var:?}");
+    }
+    // R = 1e-4: closed-loop time constants far below the grid step: an error, not a number.
+    let e = design_with_samples(plan, weights(1e-4), 2001)
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("faster than the sample grid"), "{e}");
 }

@@ -9,7 +9,8 @@
 //!
 //! The periodic solution is found by iterating the Riccati map over whole periods (backward
 //! RK4 over the arc on the sample grid, then the jump), which converges when (A, B, L) is
-//! stabilizable; divergence is reported as not stabilizable.
+//! stabilizable; divergence is reported as not stabilizable. Where the Riccati flow is too
+//! stiff for a grid step (large Q against small R), that interval is integrated in substeps.
 
 use nalgebra::{Complex, SMatrix};
 
@@ -41,13 +42,26 @@ pub enum LqrError {
     Invalid(String),
     /// P grew without bound: the pair is not stabilizable (or Q, R are badly scaled).
     #[error(
-        "the hybrid Riccati iteration diverged (|P| = {norm:.3e} after {periods} periods): the cycle is not stabilizable with this input, or the weights make the Riccati equation too stiff for the sample grid (try a larger R)"
+        "the hybrid Riccati iteration diverged (|P| = {norm:.3e} after {periods} periods): the cycle is not stabilizable with this input, or Q and R are badly scaled"
     )]
     NotStabilizable {
         /// |P| reached.
         norm: f64,
         /// Periods iterated.
         periods: usize,
+    },
+    /// The closed loop is faster than the sample grid can represent: its gains change within
+    /// a grid step, so the sampled K(τ) and the monodromy from it would be wrong.
+    #[error(
+        "the closed loop is faster than the sample grid resolves (fastest time constant about {time_constant_s:.1e} s against a grid step of {step_s:.1e} s, {substeps} RK4 substeps per step): use a larger R or a smaller Q"
+    )]
+    Unresolved {
+        /// Substeps the forward closed-loop sweep needed on its worst interval.
+        substeps: usize,
+        /// Grid step of the RK4 sweep, s.
+        step_s: f64,
+        /// Time constant 1/|λ| of the fastest closed-loop mode, s (estimate).
+        time_constant_s: f64,
     },
     /// No convergence in the allowed periods.
     #[error(
@@ -80,6 +94,9 @@ pub struct PeriodicRiccati<const N: usize, const M: usize> {
     pub open_loop_monodromy: SMatrix<f64, N, N>,
     /// Its eigenvalues.
     pub open_loop_multipliers: Vec<Complex<f64>>,
+    /// Most RK4 substeps a grid interval needed, backward sweep or forward monodromy (1: the
+    /// grid's own steps were stable everywhere).
+    pub max_substeps: usize,
 }
 
 impl<const N: usize, const M: usize> PeriodicRiccati<N, M> {
@@ -100,6 +117,69 @@ pub fn geometric_contraction(distances: impl Iterator<Item = f64>) -> Option<f64
         return None;
     }
     Some((d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
+}
+
+/// Most substeps per grid step the closed-loop monodromy may need before the result counts as
+/// unresolved ([`LqrError::Unresolved`]): beyond this the gains vary faster than their samples
+/// (the grid-refinement test measures the monodromy's error: 1e-5 relative at 4 substeps, 0.6 %
+/// at 18).
+pub const MAX_RESOLVED_SUBSTEPS: usize = 24;
+
+/// Lagrange weights of the nodes u = 0, 1/2, 1 at u (quadratic interpolation across one RK4
+/// interval of the grid: its start, midpoint and end samples).
+fn quad_weights(u: f64) -> [f64; 3] {
+    [
+        2.0 * (u - 0.5) * (u - 1.0),
+        -4.0 * u * (u - 1.0),
+        2.0 * u * (u - 0.5),
+    ]
+}
+
+/// An upper bound of the spectral radius of `g` that is close to it: ‖g⁸‖^(1/8) (three
+/// squarings; the Frobenius norm of g itself overestimates badly for the transverse systems,
+/// whose coordinates have very different scales).
+fn spectral_bound<const N: usize>(g: &SMatrix<f64, N, N>) -> f64 {
+    let g2 = g * g;
+    let g4 = g2 * g2;
+    let g8 = g4 * g4;
+    g8.norm().powf(0.125)
+}
+
+/// Substeps for an RK4 interval of length |hh| where the linear flow's rate is about `rate`:
+/// explicit RK4 is stable for |λ h| ≲ 2.8; intervals that would exceed |λ h| = 1.5 are cut
+/// into an even number of substeps (so the midpoint sample is a substep boundary).
+fn substeps(rate: f64, hh: f64) -> usize {
+    if !rate.is_finite() {
+        return 1;
+    }
+    let m = ((rate * hh.abs() / 1.5).ceil() as usize).clamp(1, 1_000_000);
+    if m == 1 { 1 } else { m + m % 2 }
+}
+
+/// RK4 over one interval of length `hh` in `m` substeps; `f(u, y)` is the derivative at the
+/// fraction u ∈ [0, 1] of the interval. Returns the end value and the value at the midpoint
+/// (m even) when `m > 1`.
+fn rk4_interval<const N: usize>(
+    y0: SMatrix<f64, N, N>,
+    hh: f64,
+    m: usize,
+    f: impl Fn(f64, &SMatrix<f64, N, N>) -> SMatrix<f64, N, N>,
+) -> (SMatrix<f64, N, N>, Option<SMatrix<f64, N, N>>) {
+    let (dh, du) = (hh / m as f64, 1.0 / m as f64);
+    let mut y = y0;
+    let mut mid = None;
+    for j in 0..m {
+        let u = j as f64 * du;
+        let k1 = f(u, &y);
+        let k2 = f(u + 0.5 * du, &(y + k1 * (0.5 * dh)));
+        let k3 = f(u + 0.5 * du, &(y + k2 * (0.5 * dh)));
+        let k4 = f(u + du, &(y + k3 * dh));
+        y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dh / 6.0);
+        if m > 1 && j + 1 == m / 2 {
+            mid = Some(y);
+        }
+    }
+    (y, mid)
 }
 
 fn eig<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<Complex<f64>> {
@@ -141,31 +221,57 @@ pub fn solve_periodic_riccati<const N: usize, const M: usize>(
         .ok_or_else(|| LqrError::Invalid("R must be symmetric positive definite".into()))?
         .inverse();
     // dP/dτ = −(AᵀP + PA − P B R⁻¹ Bᵀ P + Q)
-    let rhs = |k: usize, p: &SMatrix<f64, N, N>| -> SMatrix<f64, N, N> {
-        let (a, b) = (&prob.a[k], &prob.b[k]);
+    let rhs_ab = |a: &SMatrix<f64, N, N>,
+                  b: &SMatrix<f64, N, M>,
+                  p: &SMatrix<f64, N, N>|
+     -> SMatrix<f64, N, N> {
         -(a.transpose() * p + p * a - p * b * rinv * b.transpose() * p + prob.q)
     };
+    let rhs = |k: usize, p: &SMatrix<f64, N, N>| rhs_ab(&prob.a[k], &prob.b[k], p);
     let mut p = vec![SMatrix::<f64, N, N>::zeros(); n];
     let mut p_end = prob.q;
     let mut periods = 0;
     let mut change = f64::INFINITY;
+    let mut max_substeps = 1usize;
     while periods < max_periods {
         periods += 1;
+        max_substeps = 1;
         p[n - 1] = p_end;
         let mut k = n - 1;
         while k >= 2 {
             // Backward RK4 from τ_k to τ_{k−2}, step −2h, midpoint τ_{k−1}.
             let hh = -2.0 * h;
             let y = p[k];
-            let k1 = rhs(k, &y);
-            let k2 = rhs(k - 1, &(y + k1 * (0.5 * hh)));
-            let k3 = rhs(k - 1, &(y + k2 * (0.5 * hh)));
-            let k4 = rhs(k - 2, &(y + k3 * hh));
-            let next = y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
-            let sym = (next + next.transpose()) * 0.5;
-            // Intermediate point for the gains: average of the RK stages' midpoint estimate.
-            p[k - 1] = (y + sym) * 0.5 + (k1 - k4) * (hh / 8.0);
-            p[k - 2] = sym;
+            // Stiffness: the Riccati flow linearized at P moves δP with the closed-loop
+            // matrix A − B R⁻¹ Bᵀ P on both sides. Where the grid step is too long for it
+            // (large Q against small R, or P far from its periodic value in the first
+            // periods), the interval is cut into substeps with A and B interpolated
+            // quadratically through its three samples.
+            let g = prob.a[k] - prob.b[k] * rinv * prob.b[k].transpose() * y;
+            let m = substeps(2.0 * spectral_bound(&g), hh);
+            if m == 1 {
+                let k1 = rhs(k, &y);
+                let k2 = rhs(k - 1, &(y + k1 * (0.5 * hh)));
+                let k3 = rhs(k - 1, &(y + k2 * (0.5 * hh)));
+                let k4 = rhs(k - 2, &(y + k3 * hh));
+                let next = y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
+                let sym = (next + next.transpose()) * 0.5;
+                // Intermediate point for the gains: average of the RK stages' midpoint
+                // estimate.
+                p[k - 1] = (y + sym) * 0.5 + (k1 - k4) * (hh / 8.0);
+                p[k - 2] = sym;
+            } else {
+                max_substeps = max_substeps.max(m);
+                let (end, mid) = rk4_interval(y, hh, m, |u, y| {
+                    let w = quad_weights(u);
+                    let a = prob.a[k] * w[0] + prob.a[k - 1] * w[1] + prob.a[k - 2] * w[2];
+                    let b = prob.b[k] * w[0] + prob.b[k - 1] * w[1] + prob.b[k - 2] * w[2];
+                    rhs_ab(&a, &b, &((y + y.transpose()) * 0.5))
+                });
+                let mid = mid.unwrap_or(end);
+                p[k - 1] = (mid + mid.transpose()) * 0.5;
+                p[k - 2] = (end + end.transpose()) * 0.5;
+            }
             k -= 2;
         }
         let new_end = prob.jump.transpose() * p[0] * prob.jump + prob.q_jump;
@@ -187,34 +293,54 @@ pub fn solve_periodic_riccati<const N: usize, const M: usize>(
     let gains: Vec<SMatrix<f64, M, N>> = (0..n)
         .map(|k| rinv * prob.b[k].transpose() * p[k])
         .collect();
-    // Closed- and open-loop monodromies by forward RK4 on the same grid.
-    let forward = |closed: bool| -> SMatrix<f64, N, N> {
-        let f = |k: usize, phi: &SMatrix<f64, N, N>| -> SMatrix<f64, N, N> {
-            let a = if closed {
+    // Closed- and open-loop monodromies by forward RK4 on the same grid (in substeps where
+    // the closed loop is too fast for the grid step, A, B and K interpolated quadratically).
+    let forward = |closed: bool| -> (SMatrix<f64, N, N>, usize) {
+        let mut most = 1usize;
+        let a_cl = |k: usize| {
+            if closed {
                 prob.a[k] - prob.b[k] * gains[k]
             } else {
                 prob.a[k]
-            };
-            a * phi
+            }
         };
         let mut phi = SMatrix::<f64, N, N>::identity();
         let mut k = 0;
         while k + 2 < n {
             let hh = 2.0 * h;
-            let k1 = f(k, &phi);
-            let k2 = f(k + 1, &(phi + k1 * (0.5 * hh)));
-            let k3 = f(k + 1, &(phi + k2 * (0.5 * hh)));
-            let k4 = f(k + 2, &(phi + k3 * hh));
-            phi += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
+            let (a0, a1, a2) = (a_cl(k), a_cl(k + 1), a_cl(k + 2));
+            let m = substeps(
+                spectral_bound(&a0)
+                    .max(spectral_bound(&a1))
+                    .max(spectral_bound(&a2)),
+                hh,
+            );
+            most = most.max(m);
+            // A − BK interpolated as a whole (exact at the samples, like the grid RK4).
+            phi = rk4_interval(phi, hh, m, |u, y| {
+                let w = quad_weights(u);
+                (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
+            })
+            .0;
             k += 2;
         }
-        prob.jump * phi
+        (prob.jump * phi, most)
     };
-    let closed = forward(true);
-    let open = forward(false);
+    let (closed, closed_substeps) = forward(true);
+    let (open, open_substeps) = forward(false);
+    if closed_substeps > MAX_RESOLVED_SUBSTEPS {
+        let rate = closed_substeps as f64 * 1.5 / (2.0 * h);
+        return Err(LqrError::Unresolved {
+            substeps: closed_substeps,
+            step_s: 2.0 * h,
+            time_constant_s: 1.0 / rate,
+        });
+    }
+    let max_substeps = max_substeps.max(closed_substeps).max(open_substeps);
     let residual = (p[n - 1] - (prob.jump.transpose() * p[0] * prob.jump + prob.q_jump)).norm()
         / p[n - 1].norm().max(1e-300);
     Ok(PeriodicRiccati {
+        max_substeps,
         closed_loop_multipliers: eig(&closed),
         open_loop_multipliers: eig(&open),
         p,
