@@ -340,3 +340,93 @@ fn stiff_weights_are_integrated_in_substeps_and_agree_with_a_finer_grid() {
         .to_string();
     assert!(e.contains("faster than the sample grid"), "{e}");
 }
+
+#[test]
+fn saturation_goes_to_the_nearest_point_of_the_cone_with_an_exact_jacobian() {
+    use orbitscope::analysis::propeller_control::StickFeedback;
+    let c = controller();
+    let mu = c.plan.model.params.friction_coeff;
+    let fb = StickFeedback::new(c, StickMode::Controlled);
+    // Samples of a run from a large perturbation, where the feedback asks for forces outside
+    // the cone.
+    let big = StickPerturbation {
+        r_m: 0.01,
+        theta_rad: 0.04,
+        dr_m_s: 0.1,
+        dtheta_rad_s: 0.4,
+        dphi_rad_s: 0.6,
+    };
+    let run = simulate(
+        c,
+        &big.apply(&c.start()),
+        2,
+        StickMode::Controlled,
+        Some(0.002),
+    );
+    let mut checked = 0;
+    for s in &run.samples {
+        let (want, got) = fb.forces(s.t_s, &s.state);
+        assert!(got[1] >= c.weights.min_normal_n && got[0].abs() <= mu * got[1] * (1.0 + 1e-12));
+        let inside_range = (c.weights.min_normal_n..=c.weights.max_normal_n).contains(&got[1]);
+        if want == got || !inside_range || got[1] == c.weights.min_normal_n {
+            continue;
+        }
+        // Nearest point: the correction is normal to the cone's edge (±μ, 1).
+        let edge = [got[0].signum() * mu, 1.0];
+        let d = [want[0] - got[0], want[1] - got[1]];
+        assert!(
+            (d[0] * edge[0] + d[1] * edge[1]).abs() <= 1e-9 * (1.0 + want.norm()),
+            "want {want:?} → {got:?}"
+        );
+        // The Jacobian through the PFL and the projection vs central differences.
+        let j = fb.input_jacobian(s.t_s, &s.state);
+        for k in 0..6 {
+            let h = 1e-6 * (1.0 + s.state[k].abs());
+            let mut xp = s.state;
+            let mut xm = s.state;
+            xp[k] += h;
+            xm[k] -= h;
+            let fd = (fb.input(s.t_s, &xp) - fb.input(s.t_s, &xm)) / (2.0 * h);
+            let err = (fd - j.column(k)).norm();
+            assert!(
+                err <= 1e-5 * (1.0 + fd.norm()),
+                "∂u/∂x{k}: {:?} vs {:?}",
+                j.column(k),
+                fd
+            );
+        }
+        checked += 1;
+        if checked == 10 {
+            break;
+        }
+    }
+    assert!(checked > 0, "no projected sample found");
+}
+
+#[test]
+fn faster_gains_hold_the_stick_from_the_default_perturbation() {
+    // With Ft clipped alone (the first saturation), R = 0.3–0.5 dropped the stick from the
+    // default perturbation (60 % of the samples clipped); the nearest point of the cone holds
+    // it for the whole range of R.
+    let plan = controller().plan.clone();
+    let x0 = StickPerturbation::DEFAULT.apply(&controller().start());
+    for r in [0.5, 0.3, 0.1] {
+        let c = design_for(
+            plan.clone(),
+            StickLqrWeights {
+                r: [r, r],
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let run = simulate(&c, &x0, 6, StickMode::Controlled, None);
+        assert!(run.dropped.is_none(), "R = {r}: {:?}", run.dropped);
+        let k = run.contraction(0).unwrap();
+        assert!(k < 0.35, "R = {r}: {k} per revolution");
+        assert!(
+            run.saturated_fraction < 0.1,
+            "R = {r}: {}",
+            run.saturated_fraction
+        );
+    }
+}

@@ -301,9 +301,12 @@ fn rendered_stick_is_where_its_kinematics_put_it() {
     let f = snap.stick.as_ref().unwrap();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);
-    // The centre-of-mass trail would cross the disc checked below.
+    // The centre-of-mass trail, the cycle's paths and the force arrows (lines, drawn over the
+    // shapes) would cross the disc checked below.
     model.scene.layers.footprints = false;
     model.scene.layers.history = false;
+    model.scene.layers.arrows = false;
+    model.scene.layers.cycle = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     let views = app.draw_list().viewports.clone();
     let px = |x: f32, y: f32| -> [u8; 3] {
@@ -350,6 +353,7 @@ fn rendered_stick_is_where_its_kinematics_put_it() {
     let half = 0.7 * 1.4 * 0.022 * 0.7 * scale; // inside the disc of radius 1.4 stick widths
     let square = RectPx::new(cx - half, cy - half, 2.0 * half, 2.0 * half);
     let hip = count(&square, rgb(palette::HIP));
+
     assert!(
         hip as f32 > 0.8 * square.w * square.h,
         "{hip} centre-of-mass pixels in {square:?}"

@@ -15,8 +15,9 @@
 //!
 //! **Controller.** The periodic Riccati solution ([`super::lqr`]) gives K(τ); the feedback on
 //! the nonlinear stick is v = −K(φ) x⊥(x) with K as smooth series in the phase φ (the φ = const
-//! moving section), u = N⁻¹(v − n0), then saturated into the friction cone: Fn clipped to
-//! [`StickLqrWeights::min_normal_n`, `max_normal_n`], Ft to ±μ Fn.
+//! moving section), u = N⁻¹(v − n0), then saturated into the friction cone: a force outside it
+//! goes to the cone's nearest point, then Fn is limited to
+//! [`StickLqrWeights::min_normal_n`, `max_normal_n`] and Ft to ±μ Fn.
 //!
 //! **Open loop** replays the nominal forces u*(t mod T) in time.
 
@@ -436,16 +437,42 @@ impl<'a> StickFeedback<'a> {
         (want, self.saturate(&want).0)
     }
 
-    /// Clips into the friction cone; returns the clipped force and (Fn clipped, Ft clipped).
-    fn saturate(&self, u: &StickInput) -> (StickInput, bool, bool) {
+    /// Saturates into the friction cone and returns the force and the saturation's Jacobian.
+    /// A force outside the cone |Ft| ≤ μFn goes to the nearest point of the cone (pressing
+    /// harder buys friction; clipping Ft alone would drop the tangential push the feedback
+    /// asked for); then Fn is limited to [min_normal_n, max_normal_n] and Ft to ±μFn.
+    fn saturate(&self, u: &StickInput) -> (StickInput, SMatrix<f64, 2, 2>) {
+        let mut jac = SMatrix::<f64, 2, 2>::identity();
         if self.mode == StickMode::OpenLoop {
-            return (*u, false, false);
+            return (*u, jac);
         }
         let w = &self.ctrl.weights;
         let mu = self.ctrl.plan.model.params.friction_coeff;
-        let fnn = u[1].clamp(w.min_normal_n, w.max_normal_n);
-        let ft = u[0].clamp(-mu * fnn, mu * fnn);
-        (StickInput::new(ft, fnn), fnn != u[1], ft != u[0])
+        let mut v = *u;
+        if v[0].abs() > mu * v[1] {
+            // Nearest point of the cone: on the boundary ray e = (±μ, 1)/√(1 + μ²), or the
+            // apex when u points away from it.
+            let e = StickInput::new(v[0].signum() * mu, 1.0) / (1.0 + mu * mu).sqrt();
+            let s = e.dot(&v);
+            if s > 0.0 {
+                v = e * s;
+                jac = e * e.transpose();
+            } else {
+                v = StickInput::zeros();
+                jac = SMatrix::zeros();
+            }
+        }
+        if v[1] < w.min_normal_n || v[1] > w.max_normal_n {
+            v[1] = v[1].clamp(w.min_normal_n, w.max_normal_n);
+            jac.row_mut(1).fill(0.0);
+        }
+        if v[0].abs() > mu * v[1] {
+            let sign = v[0].signum();
+            v[0] = sign * mu * v[1];
+            let row1 = jac.row(1).into_owned();
+            jac.set_row(0, &(row1 * (sign * mu)));
+        }
+        (v, jac)
     }
 }
 
@@ -453,7 +480,8 @@ impl Feedback<6, 2> for StickFeedback<'_> {
     fn input(&self, t_s: f64, x: &StickState) -> StickInput {
         self.forces(t_s, x).1
     }
-    /// Exact (AD) where the saturation is inactive; clipped components follow their bound.
+    /// Exact (AD) through the PFL and the saturation (piecewise linear: its Jacobian where the
+    /// force is outside the cone is the projector onto the cone's edge).
     fn input_jacobian(&self, _t_s: f64, x: &StickState) -> SMatrix<f64, 2, 6> {
         if self.mode == StickMode::OpenLoop {
             return SMatrix::zeros();
@@ -461,17 +489,7 @@ impl Feedback<6, 2> for StickFeedback<'_> {
         let j = jacobian(|z: &[Dual64; 6]| self.unsaturated(z), x);
         let xa: [f64; 6] = (*x).into();
         let want = StickInput::from(self.unsaturated(&xa));
-        let (sat, fn_clip, ft_clip) = self.saturate(&want);
-        let mut out = j;
-        if fn_clip {
-            out.row_mut(1).fill(0.0);
-        }
-        if ft_clip {
-            let mu = self.ctrl.plan.model.params.friction_coeff;
-            let row1 = out.row(1).into_owned();
-            out.set_row(0, &(row1 * mu * sat[0].signum()));
-        }
-        out
+        self.saturate(&want).1 * j
     }
 }
 
