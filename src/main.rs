@@ -210,6 +210,9 @@ enum Command {
         /// stick `default` or r=…,theta=…,dr=…,dtheta=…,dphi=… (added to x*(0)).
         #[arg(long, allow_hyphen_values = true)]
         perturb: Option<String>,
+        /// Show the walker's bifurcation diagram (ψ = 0.5°..6°) in the bottom-right view.
+        #[arg(long)]
+        diagram: bool,
         /// Output PNG file.
         #[arg(long)]
         out: PathBuf,
@@ -724,6 +727,7 @@ fn run(cli: Cli) -> Result<()> {
             time_s,
             size,
             perturb,
+            diagram,
             out,
         }) => {
             let mut config = session_config(&walker, true)?;
@@ -741,6 +745,7 @@ fn run(cli: Cli) -> Result<()> {
                 time_s,
                 size: parse_size(&size)?,
                 out: out.clone(),
+                diagram,
             })?;
             println!(
                 "wrote {} ({}x{} px, t = {:.3} s, {}; rendered in {:.0} ms on {})",

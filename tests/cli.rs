@@ -435,3 +435,25 @@ fn screenshot_of_the_devil_stick_with_a_perturbation() {
     assert!(err.contains("q1, dq1, q2, dq2"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn screenshot_with_the_bifurcation_diagram() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-diagram-shot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("diagram.png");
+    let (code, stdout, err) = orbitscope(&[
+        "screenshot",
+        "--diagram",
+        "--size",
+        "640x400",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(
+        stdout.contains("bifurcation diagram over 0.5°..6°") && stdout.contains("period doubling"),
+        "{stdout}"
+    );
+    assert_eq!(&std::fs::read(&out).unwrap()[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).ok();
+}

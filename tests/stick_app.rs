@@ -5,20 +5,17 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use glam::Vec3;
 use orbitscope::analysis::lqr::geometric_contraction;
 use orbitscope::analysis::propeller_control::{
     StickMode, StickPerturbation, design, scaled_norm, simulate,
 };
-use orbitscope::app::ui::{STICK_Q_LABELS, UiAction, UiModel, draw_ui};
+use orbitscope::app::ui::{STICK_Q_LABELS, UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
-use orbitscope::live::{
-    Command, Scenario, Session, SessionConfig, Snapshot, StatusLevel, WorkerHandle,
-};
+use orbitscope::live::{Command, Scenario, Session, SessionConfig, StatusLevel, WorkerHandle};
 use orbitscope::render::draw::{RectPx, project_to_px};
-use orbitscope::render::scene::{Layout, palette};
+use orbitscope::render::scene::palette;
 use orbitscope::scenario::StickScenario;
 
 fn stick_config() -> SessionConfig {
@@ -217,30 +214,12 @@ fn worker_survives_a_panic_in_the_stick_scenario() {
     assert!(worker.is_alive());
 }
 
-struct UiState {
-    model: UiModel,
-    snap: Option<Snapshot>,
-    actions: Vec<UiAction>,
-}
+mod common;
 
 #[test]
 fn stick_panel_sends_gains_perturbation_kick_and_switch() {
-    let layout = Layout::new(1280, 800, 1.0);
     let snap = Session::new(stick_config()).snapshot();
-    let state = UiState {
-        model: UiModel::new(Scenario::DevilStick, 0.05, 1.0),
-        snap: Some(snap),
-        actions: Vec::new(),
-    };
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .build_ui_state(
-            move |ui, st: &mut UiState| {
-                let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
-                st.actions.extend(a);
-            },
-            state,
-        );
+    let mut h = common::harness(UiModel::new(Scenario::DevilStick, 0.05, 1.0), Some(snap));
     h.run();
     h.state_mut().actions.clear();
     h.get_by_role_and_label(egui::accesskit::Role::Slider, STICK_Q_LABELS[1])

@@ -4,34 +4,14 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use orbitscope::app::ui::{SLOPE_LABEL, SLOPE_RANGE_DEG, UiAction, UiModel, draw_ui};
+use orbitscope::app::ui::{SLOPE_LABEL, SLOPE_RANGE_DEG, UiAction, UiModel};
 use orbitscope::live::{Command, SessionConfig, Snapshot, WorkerHandle};
-use orbitscope::render::scene::Layout;
 
-struct State {
-    model: UiModel,
-    snap: Option<Snapshot>,
-    actions: Vec<UiAction>,
-}
+mod common;
 
-fn harness(snap: Option<Snapshot>) -> Harness<'static, State> {
-    let layout = Layout::new(1280, 800, 1.0);
-    let state = State {
-        model: UiModel::new(Default::default(), 0.05, 1.0),
-        snap,
-        actions: Vec::new(),
-    };
-    Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .build_ui_state(
-            move |ui, st: &mut State| {
-                let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
-                st.actions.extend(a);
-            },
-            state,
-        )
+fn harness(snap: Option<Snapshot>) -> egui_kittest::Harness<'static, common::UiState> {
+    common::harness(UiModel::new(Default::default(), 0.05, 1.0), snap)
 }
 
 #[test]

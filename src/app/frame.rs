@@ -213,6 +213,8 @@ pub struct CaptureOptions {
     pub size: [u32; 2],
     /// Output file.
     pub out: PathBuf,
+    /// Show the bifurcation diagram in the bottom-right view (computed first).
+    pub diagram: bool,
 }
 
 /// What a capture did.
@@ -229,6 +231,15 @@ pub struct CaptureReport {
 
 /// The session state at `time_s`, advanced in the app's 60 Hz ticks (deterministic).
 pub fn snapshot_at(config: SessionConfig, time_s: f64) -> anyhow::Result<Snapshot> {
+    snapshot_after(config, &[], time_s)
+}
+
+/// [`snapshot_at`] after applying `commands` to the fresh session.
+pub fn snapshot_after(
+    config: SessionConfig,
+    commands: &[crate::live::Command],
+    time_s: f64,
+) -> anyhow::Result<Snapshot> {
     if !time_s.is_finite() || !(0.0..=3600.0).contains(&time_s) {
         bail!("--time-s must lie in [0, 3600] s, got {time_s}");
     }
@@ -236,6 +247,9 @@ pub fn snapshot_at(config: SessionConfig, time_s: f64) -> anyhow::Result<Snapsho
         playing: true,
         ..config
     });
+    for c in commands {
+        session.apply(c.clone());
+    }
     let dt = 1.0 / 60.0;
     while session.t_s() < time_s - 1e-9 {
         let before = session.t_s();
@@ -261,10 +275,16 @@ fn check_writable(path: &Path) -> anyhow::Result<()> {
 /// Renders the frame of `opts` and writes it as PNG.
 pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     check_writable(&opts.out)?;
-    let snapshot = snapshot_at(opts.config, opts.time_s)?;
+    let commands = if opts.diagram {
+        vec![super::ui::DIAGRAM_REQUEST]
+    } else {
+        Vec::new()
+    };
+    let snapshot = snapshot_after(opts.config, &commands, opts.time_s)?;
     let started = Instant::now();
     let mut app = OffscreenApp::new(opts.size)?;
     let mut model = UiModel::from_config(&opts.config);
+    model.scene.diagram = opts.diagram;
     let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
     let render_ms = started.elapsed().as_secs_f64() * 1e3;
     write_png(&opts.out, opts.size, &rgba)?;

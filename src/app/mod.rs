@@ -9,7 +9,9 @@ pub mod plot;
 pub mod ui;
 pub mod window;
 
-pub use frame::{CaptureOptions, CaptureReport, OffscreenApp, capture, snapshot_at};
+pub use frame::{
+    CaptureOptions, CaptureReport, OffscreenApp, capture, snapshot_after, snapshot_at,
+};
 pub use ui::{UiAction, UiModel};
 pub use window::{AppOptions, run_app};
 

@@ -10,7 +10,7 @@ use crate::analysis::propeller_control::{StickLqrWeights, StickPerturbation};
 use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel, StickFrame};
 use crate::render::draw::RectPx;
 use crate::render::scene::{
-    Layout, OrbitCamera, SIDE_PANEL_PT, STATE_LABELS, STATUS_BAR_PT, SceneOptions,
+    Layout, OrbitCamera, SIDE_PANEL_PT, STATE_LABELS, STATUS_BAR_PT, SceneOptions, diagram_slope_at,
 };
 use crate::render::stick_scene::STICK_LABELS;
 
@@ -26,6 +26,14 @@ pub const STICK_Q_LABELS: [&str; 5] = [
     "Q on dy1",
     "Q on dy2",
 ];
+/// Label of the bifurcation-diagram switch (the UI tests find it by this).
+pub const DIAGRAM_LABEL: &str = "bifurcation diagram (bottom right)";
+/// What the switch asks the worker for: ψ = 0.5°..6° in 0.05° steps.
+pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
+    from_deg: 0.5,
+    to_deg: 6.0,
+    slopes: 111,
+};
 /// Labels of the devil stick's R sliders.
 pub const STICK_R_LABELS: [&str; 2] = ["R on v1 (ddr)", "R on v2 (ddθ)"];
 
@@ -173,7 +181,7 @@ pub fn draw_ui(
         });
 
     egui::CentralPanel::no_frame().show(ui, |ui| {
-        view_overlays(ui, model, snap, layout, ppp);
+        view_overlays(ui, model, snap, layout, ppp, &mut actions);
     });
 
     if model.show_help {
@@ -202,6 +210,7 @@ pub fn draw_ui(
                 } else {
                     ui.label("Phase portrait: (q1, dq1) blue and (q2, dq2) pink for the cycle, green for the live walker; dashed grey: impacts.");
                     ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
+                    ui.label("Bifurcation diagram (layer switch): inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.");
                 }
             });
         model.show_help &= open;
@@ -275,7 +284,7 @@ fn controls(
     } else {
         compass_controls(ui, model, snap, actions);
     }
-    layers(ui, model);
+    layers(ui, model, snap, actions);
     ui.separator();
     ui.horizontal(|ui| {
         if ui.button("screenshot (S)").clicked() {
@@ -556,7 +565,12 @@ fn stick_controls(
     }
 }
 
-fn layers(ui: &mut egui::Ui, model: &mut UiModel) {
+fn layers(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
     let stick = model.scenario == Scenario::DevilStick;
     ui.separator();
     ui.label(RichText::new("Layers").strong());
@@ -571,6 +585,16 @@ fn layers(ui: &mut egui::Ui, model: &mut UiModel) {
     } else {
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
+        let have = snap.is_some_and(|s| s.diagram.is_some());
+        if ui
+            .checkbox(&mut model.scene.diagram, DIAGRAM_LABEL)
+            .on_hover_text("the period-1 branch, the period-doubling cascade and the walks over ψ = 0.5°..6° (orbitscope sweep); click in it to walk at that slope")
+            .changed()
+            && model.scene.diagram
+            && !have
+        {
+            actions.push(UiAction::Command(DIAGRAM_REQUEST));
+        }
     }
 
     ui.label(RichText::new("3-D view axes").strong());
@@ -734,6 +758,7 @@ fn view_overlays(
     snap: Option<&Snapshot>,
     layout: &Layout,
     ppp: f32,
+    actions: &mut Vec<UiAction>,
 ) {
     let painter = ui.painter().clone();
     let title = |r: &RectPx, text: String| {
@@ -776,13 +801,36 @@ fn view_overlays(
         ),
     );
     title(&layout.multipliers, "multipliers".to_string());
-    let integral = snap
-        .and_then(|s| s.integral)
-        .map_or(String::new(), |i| format!(", I = {i:+.4}"));
-    title(
-        &layout.reduced,
-        format!("reduced dynamics: I level sets, γ±{integral}"),
-    );
+    match snap.and_then(|s| s.diagram.as_ref()) {
+        Some(d) if model.scene.diagram => {
+            title(
+                &layout.reduced,
+                "bifurcation: q1 − q2 at impact vs ψ (click: go)".to_string(),
+            );
+            // A click picks the slope under the pointer.
+            let rect = to_rect(&layout.reduced, ppp);
+            let resp = ui.interact(rect, ui.scope_id().with("diagram"), Sense::click());
+            if resp.clicked()
+                && let Some(pos) = resp.interact_pointer_pos()
+            {
+                let deg = diagram_slope_at(d, &layout.reduced, pos.x * ppp);
+                let deg = deg.clamp(*SLOPE_RANGE_DEG.start(), *SLOPE_RANGE_DEG.end());
+                model.slope_deg = deg;
+                actions.push(UiAction::Command(Command::SetSlope {
+                    slope_rad: deg.to_radians(),
+                }));
+            }
+        }
+        _ => {
+            let integral = snap
+                .and_then(|s| s.integral)
+                .map_or(String::new(), |i| format!(", I = {i:+.4}"));
+            title(
+                &layout.reduced,
+                format!("reduced dynamics: I level sets, γ±{integral}"),
+            );
+        }
+    }
     orbit_camera(ui, model, layout, ppp);
 }
 

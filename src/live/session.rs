@@ -15,6 +15,7 @@ use crate::analysis::compass_gait::{
     Gait, GaitError, GaitOptions, find_gait, find_gait_cold, section_coords,
 };
 use crate::analysis::compass_lqr::{CompassLqr, LqrWeights, TransverseFeedback, design};
+use crate::analysis::sweep::{SweepOptions, SweepReport, sweep};
 use crate::analysis::transverse::CycleVhc;
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
@@ -94,6 +95,17 @@ pub enum Command {
     KickStick {
         /// m, rad, m/s, rad/s, rad/s.
         dx: [f64; 5],
+    },
+    /// Compute the bifurcation diagram of this walker over slopes `from_deg`..`to_deg`
+    /// (`slopes` points): the period-1 branch, the period-doubling cascade and the brute-force
+    /// walks (what `orbitscope sweep` computes).
+    ComputeDiagram {
+        /// First slope, degrees (> 0).
+        from_deg: f64,
+        /// Last slope, degrees (> from_deg, ≤ 30).
+        to_deg: f64,
+        /// Number of slopes (2..=1000).
+        slopes: usize,
     },
     /// Replace the session by a fresh one with this configuration (a scenario file opened).
     Load(Box<SessionConfig>),
@@ -176,6 +188,8 @@ pub struct Session {
     stick_perturbation: [f64; 5],
     /// The devil stick, created when the scenario first becomes [`Scenario::DevilStick`].
     stick: Option<StickSession>,
+    /// The walker's bifurcation diagram, once asked for.
+    diagram: Option<Arc<SweepReport>>,
 }
 
 impl Session {
@@ -215,6 +229,7 @@ impl Session {
             stick_config: config.stick,
             stick_perturbation: config.stick_perturbation,
             stick: None,
+            diagram: None,
         };
         s.set_slope(config.params.slope_rad);
         if s.scenario == Scenario::DevilStick {
@@ -273,7 +288,10 @@ impl Session {
                     budget_s -= 0.05;
                 }
             }
-            Command::SetSlope { .. } | Command::SetGains { .. } | Command::Kick { .. } => {
+            Command::SetSlope { .. }
+            | Command::SetGains { .. }
+            | Command::Kick { .. }
+            | Command::ComputeDiagram { .. } => {
                 st.set_status(Status::warning(
                     "that setting belongs to the compass scenarios; the devil stick has its own panel",
                 ));
@@ -346,6 +364,11 @@ impl Session {
                 self.status =
                     Status::warning("that is the devil stick's kick; switch the scenario");
             }
+            Command::ComputeDiagram {
+                from_deg,
+                to_deg,
+                slopes,
+            } => self.compute_diagram(from_deg, to_deg, slopes),
             Command::SetController(on) => {
                 self.controller_on = on;
                 self.status = Status::info(if on {
@@ -607,6 +630,48 @@ impl Session {
         self.reset_keeping_status();
     }
 
+    /// The bifurcation diagram over `from_deg`..`to_deg` (what `orbitscope sweep` computes:
+    /// 150 transient and 24 kept steps per brute-force slope, the cascade up to period 8).
+    fn compute_diagram(&mut self, from_deg: f64, to_deg: f64, slopes: usize) {
+        if !(from_deg.is_finite() && to_deg.is_finite() && from_deg > 0.0 && to_deg > from_deg)
+            || to_deg > 30.0
+            || !(2..=1000).contains(&slopes)
+        {
+            self.status = Status::error(format!(
+                "bifurcation diagram not computed: need 0 < from < to ≤ 30° and 2..1000 slopes (got {from_deg}°..{to_deg}°, {slopes})"
+            ));
+            return;
+        }
+        let slopes_rad: Vec<f64> = (0..slopes)
+            .map(|k| (from_deg + (to_deg - from_deg) * k as f64 / (slopes - 1) as f64).to_radians())
+            .collect();
+        let opts = SweepOptions {
+            slopes_rad,
+            transient_steps: 150,
+            kept_steps: 24,
+            max_period: 8,
+        };
+        match sweep(&self.params, &opts, &|| {}) {
+            Ok(r) => {
+                let pd = r
+                    .bifurcations
+                    .iter()
+                    .find(|b| b.kind == "period doubling")
+                    .map_or(String::new(), |b| {
+                        format!("; first period doubling at ψ = {:.4}°", b.slope_deg)
+                    });
+                self.status = Status::info(format!(
+                    "bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes, {} branches){pd}",
+                    r.branches.len()
+                ));
+                self.diagram = Some(Arc::new(r));
+            }
+            Err(e) => {
+                self.status = Status::error(format!("bifurcation diagram not computed: {e}"));
+            }
+        }
+    }
+
     /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
     fn redesign(&mut self) {
         if self.scenario != Scenario::ActuatedCompass {
@@ -687,6 +752,7 @@ impl Session {
                 integral: None,
                 controller: None,
                 stick: Some(frame),
+                diagram: None,
             };
         }
         let pose = match &self.model {
@@ -740,6 +806,7 @@ impl Session {
                     .then(|| self.x[1] * self.x[1] - v.theta_dot_sq(0, self.x[0]))
             }),
             stick: None,
+            diagram: self.diagram.clone(),
         }
     }
 

@@ -237,6 +237,8 @@ pub struct Snapshot {
     /// The devil stick (only in [`Scenario::DevilStick`]; the walker's fields then describe
     /// no motion: no gait, no history).
     pub stick: Option<StickFrame>,
+    /// The walker's bifurcation diagram, once computed ([`super::Command::ComputeDiagram`]).
+    pub diagram: Option<Arc<crate::analysis::sweep::SweepReport>>,
 }
 
 /// The hybrid transverse LQR of the actuated compass, as shown in the panels.

@@ -233,6 +233,7 @@ pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
             Command::SetController(_) => Some(4),
             Command::SetStickGains { .. } => Some(5),
             Command::SetStickPerturbation { .. } => Some(6),
+            Command::ComputeDiagram { .. } => Some(7),
             _ => None,
         }
     };

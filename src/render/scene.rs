@@ -7,6 +7,7 @@
 use glam::{Mat4, Vec3};
 
 use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
+use crate::analysis::sweep::SweepReport;
 use crate::live::{GaitView, Snapshot};
 
 /// The colours of the scene (straight RGBA, 0..1). Public so that the tests can look for them.
@@ -61,6 +62,13 @@ pub mod palette {
     pub const FIELD: Rgba = rgb(40, 40, 200);
     /// Multipliers.
     pub const MULTIPLIER: Rgba = rgb(200, 30, 30);
+    /// Branches of the bifurcation diagram: period 1, 2, 4, 8 and beyond.
+    pub const BRANCHES: [Rgba; 4] = [
+        rgb(25, 90, 205),
+        rgb(25, 150, 65),
+        rgb(205, 115, 15),
+        rgb(150, 25, 150),
+    ];
     /// The devil stick's centre stick.
     pub const STICK: Rgba = rgb(150, 40, 180);
     /// The hand stick (seen end-on).
@@ -204,6 +212,9 @@ pub struct SceneOptions {
     pub mechanism_width_m: f32,
     /// The devil stick's components on the 3-D view's axes (indices into (r, θ, φ, ṙ, θ̇, φ̇)).
     pub stick_axes: [usize; 3],
+    /// The walker's bottom-right view shows the bifurcation diagram (when computed) instead of
+    /// the reduced dynamics.
+    pub diagram: bool,
 }
 
 impl Default for SceneOptions {
@@ -214,6 +225,7 @@ impl Default for SceneOptions {
             axes: [0, 2, 1],
             mechanism_width_m: 2.4,
             stick_axes: [2, 0, 5],
+            diagram: false,
         }
     }
 }
@@ -392,8 +404,99 @@ pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &
         .push(section_view(snap, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(snap, &layout.multipliers));
-    out.viewports
-        .push(reduced_view(snap, opts, &layout.reduced));
+    match (&snap.diagram, opts.diagram) {
+        (Some(d), true) => out.viewports.push(diagram_view(snap, d, &layout.reduced)),
+        _ => out
+            .viewports
+            .push(reduced_view(snap, opts, &layout.reduced)),
+    }
+}
+
+/// Bounds (ψ0, ψ1 in degrees, angle0, angle1 in rad) of the bifurcation diagram: the swept
+/// slopes, and the inter-leg angles of the branches and of the walks.
+pub fn diagram_box(d: &SweepReport) -> [f32; 4] {
+    let mut b = PlotBounds::default();
+    for br in &d.branches {
+        for p in &br.points {
+            for a in &p.inter_leg_rad {
+                b.add(p.slope_deg, *a);
+            }
+        }
+    }
+    for (s, v) in &d.brute_force {
+        for a in v {
+            b.add(*s, *a);
+        }
+    }
+    let [_, _, y0, y1] = b.padded([90.0, 10.0], 0.08, [0.0, 1.0, 0.0, 1.0]);
+    // The x range is exactly the swept slopes (a click maps to a slope of the sweep).
+    match (d.brute_force.first(), d.brute_force.last()) {
+        (Some(a), Some(z)) if z.0 > a.0 => [a.0 as f32, z.0 as f32, y0, y1],
+        _ => b.padded([90.0, 10.0], 0.08, [0.0, 1.0, 0.0, 1.0]),
+    }
+}
+
+/// The slope (degrees) under a pixel column of the diagram viewport.
+pub fn diagram_slope_at(d: &SweepReport, rect: &RectPx, x_px: f32) -> f64 {
+    let [x0, x1, _, _] = diagram_box(d);
+    let u = ((x_px - rect.x) / rect.w.max(1.0)).clamp(0.0, 1.0);
+    (x0 + u * (x1 - x0)) as f64
+}
+
+fn diagram_view(snap: &Snapshot, d: &SweepReport, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = diagram_box(d);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let pt = |s: f64, a: f64| Vec3::new(s as f32, a as f32, 0.0);
+    // The walks: a small square per kept step.
+    for (s, angles) in &d.brute_force {
+        for a in angles {
+            v.line(pt(*s, *a), pt(*s, *a), 2.5, palette::AXIS);
+        }
+    }
+    // Branches by period: stable solid, unstable dashed; one polyline per impact index.
+    let dash = 0.015 * (y1 - y0);
+    for (bi, br) in d.branches.iter().enumerate() {
+        let color = palette::BRANCHES[bi.min(palette::BRANCHES.len() - 1)];
+        for k in 0..br.period {
+            for w in br.points.windows(2) {
+                let (a, b) = (&w[0], &w[1]);
+                let (pa, pb) = (
+                    pt(a.slope_deg, a.inter_leg_rad[k]),
+                    pt(b.slope_deg, b.inter_leg_rad[k]),
+                );
+                if a.stable && b.stable {
+                    v.line(pa, pb, 2.5, color);
+                } else {
+                    v.dashed(pa, pb, dash, 1.2, color);
+                }
+            }
+        }
+    }
+    for b in d
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == "period doubling")
+    {
+        v.line(
+            pt(b.slope_deg, y0 as f64),
+            pt(b.slope_deg, y0 as f64 + 0.06 * (y1 - y0) as f64),
+            3.0,
+            palette::MULTIPLIER,
+        );
+    }
+    // The walker now: its slope, and the inter-leg angles of its recent impacts.
+    let psi = snap.params.slope_rad.to_degrees();
+    v.line(
+        pt(psi, y0 as f64),
+        pt(psi, y1 as f64),
+        1.5,
+        palette::CURRENT,
+    );
+    for s in snap.history.iter().filter(|s| s.after_impact) {
+        let a = s.x[0] - s.x[2];
+        v.line(pt(psi, a), pt(psi, a), 7.0, palette::LIVE);
+    }
+    v
 }
 
 /// Bounds (θ0, θ1, θ̇0, θ̇1) of the reduced-dynamics plane.

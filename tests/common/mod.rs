@@ -1,0 +1,40 @@
+//! Shared by the UI tests: the app's panels in an egui_kittest harness of 1280×800 points.
+
+use egui_kittest::Harness;
+use orbitscope::app::ui::{UiAction, UiModel, draw_ui};
+use orbitscope::live::Snapshot;
+use orbitscope::render::scene::Layout;
+
+/// What the harness keeps between frames.
+pub struct UiState {
+    /// The UI model.
+    pub model: UiModel,
+    /// The snapshot drawn.
+    pub snap: Option<Snapshot>,
+    /// Every action the UI produced so far.
+    pub actions: Vec<UiAction>,
+}
+
+/// The layout the harness draws with.
+pub fn layout() -> Layout {
+    Layout::new(1280, 800, 1.0)
+}
+
+/// A harness drawing `model` and `snap` with [`draw_ui`].
+pub fn harness(model: UiModel, snap: Option<Snapshot>) -> Harness<'static, UiState> {
+    let layout = layout();
+    let state = UiState {
+        model,
+        snap,
+        actions: Vec::new(),
+    };
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(
+            move |ui, st: &mut UiState| {
+                let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
+                st.actions.extend(a);
+            },
+            state,
+        )
+}
