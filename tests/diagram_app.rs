@@ -16,6 +16,9 @@ use orbitscope::render::scene::{diagram_box, diagram_slope_at, palette};
 fn with_diagram() -> Snapshot {
     let mut s = Session::new(SessionConfig::default());
     s.apply(DIAGRAM_REQUEST);
+    // The diagram is computed on its own thread while the walker walks on.
+    assert!(s.snapshot().diagram_pending);
+    s.finish_jobs();
     for _ in 0..60 {
         s.advance(1.0 / 60.0);
     }
@@ -158,4 +161,48 @@ fn switch_asks_for_the_diagram_and_a_click_sets_the_slope() {
         .expect("SetSlope sent");
     assert!((got - want).abs() < 1e-3, "{got} vs {want}");
     assert!((h.state().model.slope_deg - want).abs() < 1e-3);
+}
+
+#[test]
+fn worker_keeps_answering_while_the_diagram_is_computed_and_publishes_it_paused() {
+    use orbitscope::live::WorkerHandle;
+    use std::time::{Duration, Instant};
+    let worker = WorkerHandle::spawn(
+        SessionConfig {
+            playing: false,
+            ..SessionConfig::default()
+        },
+        Arc::new(|| {}),
+    )
+    .unwrap();
+    let wait = Duration::from_secs(30);
+    worker
+        .wait_for(wait, |s| s.gait.is_some())
+        .unwrap()
+        .unwrap();
+    worker.send(DIAGRAM_REQUEST).unwrap();
+    let pending = worker
+        .wait_for(wait, |s| s.diagram_pending)
+        .unwrap()
+        .expect("the request is acknowledged");
+    assert!(pending.diagram.is_none());
+    // A command during the computation is answered at once (the sweep has its own thread).
+    let asked = Instant::now();
+    worker.send(Command::SetSpeed(0.5)).unwrap();
+    let answer = worker
+        .wait_for(wait, |s| s.speed == 0.5)
+        .unwrap()
+        .expect("answered");
+    let latency = asked.elapsed();
+    assert!(
+        answer.diagram_pending && latency < Duration::from_millis(300),
+        "answered after {latency:?}, pending {}",
+        answer.diagram_pending
+    );
+    // Paused, the finished diagram is still published.
+    let done = worker
+        .wait_for(wait, |s| s.diagram.is_some())
+        .unwrap()
+        .expect("the diagram arrives");
+    assert!(!done.diagram_pending && !done.playing);
 }

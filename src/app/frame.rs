@@ -250,6 +250,7 @@ pub fn snapshot_after(
     for c in commands {
         session.apply(c.clone());
     }
+    session.finish_jobs();
     let dt = 1.0 / 60.0;
     while session.t_s() < time_s - 1e-9 {
         let before = session.t_s();

@@ -821,6 +821,12 @@ fn view_overlays(
                 }));
             }
         }
+        _ if model.scene.diagram && snap.is_some_and(|s| s.diagram_pending) => {
+            title(
+                &layout.reduced,
+                "bifurcation diagram: computing… (reduced dynamics meanwhile)".to_string(),
+            );
+        }
         _ => {
             let integral = snap
                 .and_then(|s| s.integral)

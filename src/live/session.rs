@@ -3,6 +3,7 @@
 
 use std::collections::VecDeque;
 use std::sync::Arc;
+use std::sync::mpsc::TryRecvError;
 use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
@@ -190,6 +191,17 @@ pub struct Session {
     stick: Option<StickSession>,
     /// The walker's bifurcation diagram, once asked for.
     diagram: Option<Arc<SweepReport>>,
+    /// The diagram being computed.
+    diagram_job: Option<DiagramJob>,
+    /// Something arrived from another thread since the last [`Self::take_news`].
+    news: bool,
+}
+
+/// A bifurcation diagram computed on its own thread.
+struct DiagramJob {
+    rx: std::sync::mpsc::Receiver<Result<SweepReport, String>>,
+    /// "0.5°..6° (111 slopes" — completed in the status line when it arrives.
+    label: String,
 }
 
 impl Session {
@@ -230,6 +242,8 @@ impl Session {
             stick_perturbation: config.stick_perturbation,
             stick: None,
             diagram: None,
+            diagram_job: None,
+            news: false,
         };
         s.set_slope(config.params.slope_rad);
         if s.scenario == Scenario::DevilStick {
@@ -445,6 +459,7 @@ impl Session {
 
     /// Advances by `dt_s` of real time (times the speed factor) if running.
     pub fn advance(&mut self, dt_s: f64) {
+        self.poll_diagram(false);
         if self.playing && dt_s > 0.0 {
             self.simulate((dt_s * self.speed).min(MAX_ADVANCE_S));
         }
@@ -651,8 +666,52 @@ impl Session {
             kept_steps: 24,
             max_period: 8,
         };
-        match sweep(&self.params, &opts, &|| {}) {
-            Ok(r) => {
+        // On a thread of its own (about a second on two cores): the walker keeps walking;
+        // [`Self::poll_diagram`] picks the result up.
+        let params = self.params;
+        let (tx, rx) = std::sync::mpsc::channel();
+        let spawned = std::thread::Builder::new()
+            .name("orbitscope-sweep".into())
+            .spawn(move || {
+                let _ = tx.send(sweep(&params, &opts, &|| {}).map_err(|e| e.to_string()));
+            });
+        match spawned {
+            Ok(_) => {
+                self.diagram_job = Some(DiagramJob {
+                    rx,
+                    label: format!("{from_deg}°..{to_deg}° ({slopes} slopes"),
+                });
+                self.status = Status::info(format!(
+                    "computing the bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes)…"
+                ));
+            }
+            Err(e) => {
+                self.status = Status::error(format!(
+                    "bifurcation diagram not computed: cannot start its thread ({e})"
+                ));
+            }
+        }
+    }
+
+    /// Takes the bifurcation diagram if its thread has finished (waits for it with `block`).
+    fn poll_diagram(&mut self, block: bool) {
+        let Some(job) = &self.diagram_job else {
+            return;
+        };
+        let got = if block {
+            job.rx.recv().map_err(|_| TryRecvError::Disconnected)
+        } else {
+            job.rx.try_recv()
+        };
+        let label = job.label.clone();
+        if matches!(got, Err(TryRecvError::Empty)) {
+            return;
+        }
+        // Arrived by itself (not waited for): the worker publishes it even while paused.
+        self.news |= !block;
+        match got {
+            Err(TryRecvError::Empty) => {}
+            Ok(Ok(r)) => {
                 let pd = r
                     .bifurcations
                     .iter()
@@ -661,15 +720,32 @@ impl Session {
                         format!("; first period doubling at ψ = {:.4}°", b.slope_deg)
                     });
                 self.status = Status::info(format!(
-                    "bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes, {} branches){pd}",
+                    "bifurcation diagram over {label}, {} branches){pd}",
                     r.branches.len()
                 ));
                 self.diagram = Some(Arc::new(r));
             }
-            Err(e) => {
+            Ok(Err(e)) => {
                 self.status = Status::error(format!("bifurcation diagram not computed: {e}"));
             }
+            Err(TryRecvError::Disconnected) => {
+                self.status =
+                    Status::error("bifurcation diagram not computed: its thread stopped (panic)");
+            }
         }
+        self.diagram_job = None;
+    }
+
+    /// True once after a result from another thread arrived (the worker then publishes a
+    /// snapshot even while paused).
+    pub fn take_news(&mut self) -> bool {
+        std::mem::take(&mut self.news)
+    }
+
+    /// Waits for the work started on other threads (the bifurcation diagram), for
+    /// deterministic captures and tests.
+    pub fn finish_jobs(&mut self) {
+        self.poll_diagram(true);
     }
 
     /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
@@ -729,6 +805,7 @@ impl Session {
     /// The published view of the session.
     pub fn snapshot(&mut self) -> Snapshot {
         self.seq += 1;
+        self.poll_diagram(false);
         if let (Some(st), Scenario::DevilStick) = (&self.stick, self.scenario) {
             let frame = st.frame();
             return Snapshot {
@@ -753,6 +830,7 @@ impl Session {
                 controller: None,
                 stick: Some(frame),
                 diagram: None,
+                diagram_pending: false,
             };
         }
         let pose = match &self.model {
@@ -807,6 +885,7 @@ impl Session {
             }),
             stick: None,
             diagram: self.diagram.clone(),
+            diagram_pending: self.diagram_job.is_some(),
         }
     }
 

@@ -239,6 +239,8 @@ pub struct Snapshot {
     pub stick: Option<StickFrame>,
     /// The walker's bifurcation diagram, once computed ([`super::Command::ComputeDiagram`]).
     pub diagram: Option<Arc<crate::analysis::sweep::SweepReport>>,
+    /// A bifurcation diagram is being computed (on its own thread).
+    pub diagram_pending: bool,
 }
 
 /// The hybrid transverse LQR of the actuated compass, as shown in the panels.

@@ -213,7 +213,7 @@ fn run(
             if let Err(p) = catch_unwind(AssertUnwindSafe(|| session.advance(dt))) {
                 session = Session::recovered(cfg, &panic_message(p.as_ref()));
             }
-            if playing && !publish(&mut session) {
+            if (playing || session.take_news()) && !publish(&mut session) {
                 return;
             }
         }
