@@ -48,6 +48,7 @@ fn benches(c: &mut Criterion) {
         stick_perturbation: [0.005, 0.02, 0.05, 0.2, 0.3],
         ..SessionConfig::default()
     });
+    session.finish_jobs();
     for _ in 0..60 {
         session.advance(1.0 / 60.0);
     }

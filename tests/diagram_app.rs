@@ -166,7 +166,7 @@ fn switch_asks_for_the_diagram_and_a_click_sets_the_slope() {
 #[test]
 fn worker_keeps_answering_while_the_diagram_is_computed_and_publishes_it_paused() {
     use orbitscope::live::WorkerHandle;
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
     let worker = WorkerHandle::spawn(
         SessionConfig {
             playing: false,
@@ -187,13 +187,7 @@ fn worker_keeps_answering_while_the_diagram_is_computed_and_publishes_it_paused(
         .expect("the request is acknowledged");
     assert!(pending.diagram.is_none());
     // A command during the computation is answered at once (the sweep has its own thread).
-    let asked = Instant::now();
-    worker.send(Command::SetSpeed(0.5)).unwrap();
-    let answer = worker
-        .wait_for(wait, |s| s.speed == 0.5)
-        .unwrap()
-        .expect("answered");
-    let latency = asked.elapsed();
+    let (latency, answer) = common::speed_answer(&worker);
     assert!(
         answer.diagram_pending && latency < Duration::from_millis(300),
         "answered after {latency:?}, pending {}",

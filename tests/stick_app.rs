@@ -25,6 +25,13 @@ fn stick_config() -> SessionConfig {
     }
 }
 
+/// A session on the stick with its plan made (it is made on a thread of its own).
+fn stick_session() -> Session {
+    let mut s = Session::new(stick_config());
+    s.finish_jobs();
+    s
+}
+
 fn default_dx() -> [f64; 5] {
     let d = StickPerturbation::DEFAULT;
     [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s]
@@ -40,7 +47,7 @@ fn run_ticks(s: &mut Session, t_s: f64) {
 
 #[test]
 fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
-    let mut s = Session::new(stick_config());
+    let mut s = stick_session();
     let snap = s.snapshot();
     let f = snap.stick.as_ref().expect("stick frame");
     let cycle = f.cycle.as_ref().expect("cycle planned");
@@ -110,7 +117,7 @@ fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
 
 #[test]
 fn controller_switch_drops_the_stick_and_reset_recovers() {
-    let mut s = Session::new(stick_config());
+    let mut s = stick_session();
     s.apply(Command::SetStickPerturbation { dx: default_dx() });
     s.apply(Command::SetController(false));
     s.apply(Command::Reset);
@@ -150,7 +157,7 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
 
 #[test]
 fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
-    let mut s = Session::new(stick_config());
+    let mut s = stick_session();
     let before = s.snapshot().stick.unwrap().controller.unwrap();
     s.apply(Command::SetStickGains {
         q: [1.0, 1000.0, 100.0, 10.0, 1.0],
@@ -210,15 +217,26 @@ fn worker_survives_a_panic_in_the_stick_scenario() {
         .unwrap()
         .expect("the panic is reported");
     assert_eq!(s.scenario, Scenario::DevilStick);
-    assert!(s.stick.is_some_and(|f| f.cycle.is_some()));
     assert!(worker.is_alive());
+    // The fresh session plans again on its own thread; the panic stays in the status line.
+    let s = worker
+        .wait_for(wait, |s| {
+            s.stick.as_ref().is_some_and(|f| f.cycle.is_some())
+        })
+        .unwrap()
+        .expect("the stick is planned again");
+    assert!(
+        s.status.text.contains("internal error") && s.status.text.contains("planned"),
+        "{}",
+        s.status.text
+    );
 }
 
 mod common;
 
 #[test]
 fn stick_panel_sends_gains_perturbation_kick_and_switch() {
-    let snap = Session::new(stick_config()).snapshot();
+    let snap = stick_session().snapshot();
     let mut h = common::harness(UiModel::new(Scenario::DevilStick, 0.05, 1.0), Some(snap));
     h.run();
     h.state_mut().actions.clear();
@@ -270,7 +288,7 @@ fn stick_panel_sends_gains_perturbation_kick_and_switch() {
 fn rendered_stick_is_where_its_kinematics_put_it() {
     const W: u32 = 1280;
     const H: u32 = 720;
-    let mut s = Session::new(stick_config());
+    let mut s = stick_session();
     s.apply(Command::SetStickPerturbation { dx: default_dx() });
     s.apply(Command::Reset);
     // Just after the fourth contact reset: the contact point (and the hand) are d ≈ d0 from
@@ -396,4 +414,36 @@ fn screenshot_of_the_stick_scenario_runs_from_a_config() {
     assert_eq!(f.revolution, 2);
     // On the cycle (no perturbation), x⊥ stays at the integration noise.
     assert!(f.transverse_norm < 1e-6, "{:e}", f.transverse_norm);
+}
+
+#[test]
+fn worker_keeps_answering_while_the_stick_is_planned_and_publishes_the_plan_paused() {
+    let worker = WorkerHandle::spawn(
+        SessionConfig {
+            playing: false,
+            ..stick_config()
+        },
+        Arc::new(|| {}),
+    )
+    .unwrap();
+    let wait = Duration::from_secs(30);
+    let first = worker
+        .wait_for(wait, |s| s.stick.is_some())
+        .unwrap()
+        .expect("a first snapshot");
+    let (latency, answer) = common::speed_answer(&worker);
+    let planning = answer.stick.as_ref().is_some_and(|f| f.planning);
+    // (On a fast machine the plan may be done already; then only the latency is checked.)
+    assert!(
+        latency < Duration::from_millis(300),
+        "answered after {latency:?} (first snapshot planning: {}, answer planning: {planning})",
+        first.stick.as_ref().is_some_and(|f| f.planning)
+    );
+    let done = worker
+        .wait_for(wait, |s| {
+            s.stick.as_ref().is_some_and(|f| f.cycle.is_some())
+        })
+        .unwrap()
+        .expect("the plan is published while paused");
+    assert!(!done.playing && !done.stick.unwrap().planning);
 }

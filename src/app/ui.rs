@@ -628,7 +628,11 @@ fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, sho
     let t = snap.map_or(0.0, |s| s.t_s);
     ui.monospace(format!("t = {t:.3} s, revolution {}", f.revolution));
     let Some(c) = &f.cycle else {
-        ui.label("no propeller cycle (see the status line)");
+        ui.label(if f.planning {
+            "planning the propeller cycle…"
+        } else {
+            "no propeller cycle (see the status line)"
+        });
         return;
     };
     ui.monospace(format!(

@@ -272,7 +272,7 @@ impl Session {
                 ))
             }
         }
-        if self.stick.as_ref().is_some_and(|s| !s.ready()) {
+        if self.stick.as_ref().is_some_and(|s| !s.can_run()) {
             self.playing = false;
         }
     }
@@ -288,7 +288,7 @@ impl Session {
             Command::SetStickGains { q, r } => st.set_gains(q, r),
             Command::SetStickPerturbation { dx } => st.set_perturbation(dx),
             Command::KickStick { dx } => st.kick(dx),
-            Command::Play => self.playing = st.ready() && !st.dropped(),
+            Command::Play => self.playing = st.can_run(),
             Command::Reset => {
                 st.reset();
             }
@@ -460,6 +460,9 @@ impl Session {
     /// Advances by `dt_s` of real time (times the speed factor) if running.
     pub fn advance(&mut self, dt_s: f64) {
         self.poll_diagram(false);
+        if let Some(st) = &mut self.stick {
+            st.poll(false);
+        }
         if self.playing && dt_s > 0.0 {
             self.simulate((dt_s * self.speed).min(MAX_ADVANCE_S));
         }
@@ -739,13 +742,17 @@ impl Session {
     /// True once after a result from another thread arrived (the worker then publishes a
     /// snapshot even while paused).
     pub fn take_news(&mut self) -> bool {
-        std::mem::take(&mut self.news)
+        let stick = self.stick.as_mut().is_some_and(|s| s.take_news());
+        std::mem::take(&mut self.news) | stick
     }
 
     /// Waits for the work started on other threads (the bifurcation diagram), for
     /// deterministic captures and tests.
     pub fn finish_jobs(&mut self) {
         self.poll_diagram(true);
+        if let Some(st) = &mut self.stick {
+            st.poll(true);
+        }
     }
 
     /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
@@ -806,6 +813,9 @@ impl Session {
     pub fn snapshot(&mut self) -> Snapshot {
         self.seq += 1;
         self.poll_diagram(false);
+        if let Some(st) = &mut self.stick {
+            st.poll(false);
+        }
         if let (Some(st), Scenario::DevilStick) = (&self.stick, self.scenario) {
             let frame = st.frame();
             return Snapshot {

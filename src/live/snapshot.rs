@@ -369,4 +369,6 @@ pub struct StickFrame {
     pub perturbation: [f64; 5],
     /// True after a drop.
     pub dropped: bool,
+    /// The cycle is still being planned (on its own thread).
+    pub planning: bool,
 }

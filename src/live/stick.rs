@@ -10,11 +10,13 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::Status;
+use std::sync::mpsc::{Receiver, TryRecvError};
+
 use super::snapshot::{StickControllerView, StickCycleView, StickFrame, StickSample};
+use super::{Status, StatusLevel};
 use crate::analysis::propeller_control::{
-    StickController, StickFeedback, StickMode, StickPerturbation, design, design_for,
-    nominal_field, scaled_norm, transverse,
+    StickControlError, StickController, StickFeedback, StickMode, StickPerturbation, design,
+    design_for, nominal_field, scaled_norm, transverse,
 };
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::models::devil_stick::StickState;
@@ -31,6 +33,9 @@ pub struct StickSession {
     ctrl: Option<StickController>,
     cycle: Option<Arc<StickCycleView>>,
     controller_view: Option<Arc<StickControllerView>>,
+    /// The plan being made on its own thread.
+    job: Option<PlanJob>,
+    news: bool,
     sim_opts: SimOptions,
     t_s: f64,
     x: StickState,
@@ -41,6 +46,9 @@ pub struct StickSession {
     dropped: bool,
     status: Status,
 }
+
+/// The plan (controller and its design time, ms) from the planning thread.
+type PlanJob = Receiver<Result<(StickController, f64), StickControlError>>;
 
 /// The perturbation as the analysis' type.
 fn perturbation_of(dx: &[f64; 5]) -> StickPerturbation {
@@ -54,15 +62,18 @@ fn perturbation_of(dx: &[f64; 5]) -> StickPerturbation {
 }
 
 impl StickSession {
-    /// Plans the cycle and designs the controller, and starts at x*(0) + `perturbation`
-    /// (δr, δθ, δṙ, δθ̇, δφ̇; ignored unless finite); a failure is reported in the status (and
-    /// the session then has nothing to simulate).
+    /// Starts planning the cycle and designing the controller on a thread of its own (the
+    /// shape search takes a few tenths of a second; the worker keeps answering meanwhile), and
+    /// will start at x*(0) + `perturbation` (δr, δθ, δṙ, δθ̇, δφ̇; ignored unless finite). A
+    /// failure is reported in the status, and the session then has nothing to simulate.
     pub fn new(config: StickScenario, perturbation: [f64; 5]) -> Self {
         let mut s = Self {
             config,
             ctrl: None,
             cycle: None,
             controller_view: None,
+            job: None,
+            news: false,
             sim_opts: SimOptions::with_tol(1e-10),
             t_s: 0.0,
             x: StickState::zeros(),
@@ -77,24 +88,89 @@ impl StickSession {
             dropped: false,
             status: Status::info(""),
         };
-        let started = Instant::now();
-        match design(&config.params, &config.spec, config.weights) {
-            Ok(c) => {
-                let ms = started.elapsed().as_secs_f64() * 1e3;
-                s.cycle = Some(Arc::new(cycle_view(&c)));
-                s.install(c, ms);
-                s.status = Status::info(format!(
-                    "propeller cycle planned and controller designed: T = {:.3} s, closed-loop ρ = {:.4}",
-                    s.config.spec.period_s,
-                    s.ctrl.as_ref().map_or(f64::NAN, |c| c.closed_loop_radius())
-                ));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let spawned = std::thread::Builder::new()
+            .name("orbitscope-plan".into())
+            .spawn(move || {
+                let started = Instant::now();
+                let r = design(&config.params, &config.spec, config.weights);
+                let _ = tx.send(r.map(|c| (c, started.elapsed().as_secs_f64() * 1e3)));
+            });
+        match spawned {
+            Ok(_) => {
+                s.job = Some(rx);
+                s.status = Status::info(
+                    "planning the propeller cycle (friction-cone shape search) and designing the controller…",
+                );
             }
             Err(e) => {
-                s.status = Status::error(format!("no devil-stick cycle: {e}"));
+                s.status = Status::error(format!("cannot start the planning thread: {e}"));
             }
         }
-        s.reset_keeping_status();
         s
+    }
+
+    /// Takes the plan if its thread has finished (waits for it with `block`).
+    pub fn poll(&mut self, block: bool) {
+        let Some(rx) = &self.job else {
+            return;
+        };
+        let got = if block {
+            rx.recv().map_err(|_| TryRecvError::Disconnected)
+        } else {
+            rx.try_recv()
+        };
+        if matches!(got, Err(TryRecvError::Empty)) {
+            return;
+        }
+        self.job = None;
+        self.news |= !block;
+        // An error shown before the plan arrived (e.g. a recovered panic) stays in front.
+        let earlier = (self.status.level == StatusLevel::Error).then(|| self.status.text.clone());
+        match got {
+            Ok(Ok((c, ms))) => {
+                self.cycle = Some(Arc::new(cycle_view(&c)));
+                let wanted = self.config.weights;
+                let used = c.weights;
+                self.install(c, ms);
+                self.status = Status::info(format!(
+                    "propeller cycle planned and controller designed: T = {:.3} s, closed-loop ρ = {:.4}",
+                    self.config.spec.period_s,
+                    self.ctrl
+                        .as_ref()
+                        .map_or(f64::NAN, |c| c.closed_loop_radius())
+                ));
+                self.config.weights = used;
+                if wanted != used {
+                    // Gains set while the plan was being made.
+                    self.set_gains(wanted.q, wanted.r);
+                }
+                self.reset_keeping_status();
+            }
+            Ok(Err(e)) => self.status = Status::error(format!("no devil-stick cycle: {e}")),
+            Err(_) => {
+                self.status = Status::error("no devil-stick cycle: the planning thread stopped")
+            }
+        }
+        if let Some(text) = earlier {
+            self.status = Status::error(format!("{text} — {}", self.status.text));
+        }
+    }
+
+    /// True once after the plan arrived by itself (the worker then publishes a snapshot even
+    /// while paused).
+    pub fn take_news(&mut self) -> bool {
+        std::mem::take(&mut self.news)
+    }
+
+    /// True while the plan is being made.
+    pub fn planning(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// There is (or will be) a cycle to run on, and the stick is not dropped.
+    pub fn can_run(&self) -> bool {
+        (self.ctrl.is_some() || self.job.is_some()) && !self.dropped
     }
 
     fn install(&mut self, c: StickController, design_ms: f64) {
@@ -174,7 +250,12 @@ impl StickSession {
             return;
         }
         let Some(plan) = self.ctrl.as_ref().map(|c| c.plan.clone()) else {
-            self.status = Status::error("gains ignored: there is no cycle to design for");
+            if self.job.is_some() {
+                self.config.weights = w;
+                self.status = Status::info("gains kept: they apply once the cycle is planned");
+            } else {
+                self.status = Status::error("gains ignored: there is no cycle to design for");
+            }
             return;
         };
         let started = Instant::now();
@@ -279,6 +360,7 @@ impl StickSession {
 
     /// Simulates `dt_s` seconds, recording history and resets; a drop ends the run.
     pub fn simulate(&mut self, dt_s: f64) {
+        self.poll(false);
         if self.dropped || dt_s <= 0.0 || !dt_s.is_finite() {
             return;
         }
@@ -379,6 +461,7 @@ impl StickSession {
             history: self.history.iter().copied().collect(),
             perturbation: self.perturbation,
             dropped: self.dropped,
+            planning: self.job.is_some(),
         }
     }
 }

@@ -1,8 +1,14 @@
-//! Shared by the UI tests: the app's panels in an egui_kittest harness of 1280×800 points.
+//! Shared by the app tests: the panels in an egui_kittest harness of 1280×800 points, and the
+//! worker's answer time.
+
+// Each test crate includes this module and uses a part of it.
+#![allow(dead_code)]
+
+use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use orbitscope::app::ui::{UiAction, UiModel, draw_ui};
-use orbitscope::live::Snapshot;
+use orbitscope::live::{Command, Snapshot, WorkerHandle};
 use orbitscope::render::scene::Layout;
 
 /// What the harness keeps between frames.
@@ -37,4 +43,15 @@ pub fn harness(model: UiModel, snap: Option<Snapshot>) -> Harness<'static, UiSta
             },
             state,
         )
+}
+
+/// Sends a speed change to the worker and returns how long it took to answer, with the answer.
+pub fn speed_answer(worker: &WorkerHandle) -> (Duration, Snapshot) {
+    let asked = Instant::now();
+    worker.send(Command::SetSpeed(0.5)).unwrap();
+    let answer = worker
+        .wait_for(Duration::from_secs(30), |s| s.speed == 0.5)
+        .unwrap()
+        .expect("answered");
+    (asked.elapsed(), answer)
 }
