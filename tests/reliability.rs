@@ -139,3 +139,95 @@ fn a_session_is_deterministic_under_a_command_sequence() {
     assert_eq!(a.footprints, b.footprints);
     assert_eq!(a.step_index, b.step_index);
 }
+
+/// One step of a random session: a command, or some real time passing.
+#[derive(Clone, Debug)]
+enum Op {
+    Cmd(Command),
+    Advance(f64),
+}
+
+/// Finite values of a useful size, and the ones a careless caller sends.
+fn value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -2.0..2.0f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(-1e300),
+        1 => Just(0.0),
+    ]
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    use orbitscope::live::Scenario;
+    let scenario = prop_oneof![
+        Just(Scenario::Compass),
+        Just(Scenario::ActuatedCompass),
+        Just(Scenario::DevilStick),
+    ];
+    prop_oneof![
+        2 => scenario.prop_map(|s| Op::Cmd(Command::SetScenario(s))),
+        3 => (0.0..0.5f64).prop_map(Op::Advance),
+        1 => value().prop_map(|v| Op::Cmd(Command::SetSlope { slope_rad: 0.05 * v })),
+        1 => prop::array::uniform5(value()).prop_map(|dx| Op::Cmd(Command::SetStickPerturbation {
+            dx: dx.map(|v| 0.01 * v),
+        })),
+        1 => prop::array::uniform5(value()).prop_map(|dx| Op::Cmd(Command::KickStick { dx })),
+        1 => prop::array::uniform4(value()).prop_map(|dx| Op::Cmd(Command::Kick { dx })),
+        1 => (prop::array::uniform5(value()), prop::array::uniform2(value()))
+            .prop_map(|(q, r)| Op::Cmd(Command::SetStickGains {
+                q: q.map(|v| 10f64.powf(2.0 * v)),
+                r: r.map(|v| 10f64.powf(v)),
+            })),
+        1 => (prop::array::uniform3(value()), value()).prop_map(|(q, r)| Op::Cmd(
+            Command::SetGains { q, r }
+        )),
+        1 => any::<bool>().prop_map(|b| Op::Cmd(Command::SetController(b))),
+        1 => value().prop_map(|v| Op::Cmd(Command::SetSpeed(4.0 * v))),
+        1 => (value(), value(), 0usize..8).prop_map(|(a, b, n)| Op::Cmd(
+            Command::ComputeDiagram { from_deg: 3.0 + a, to_deg: 3.5 + b, slopes: n }
+        )),
+        1 => Just(Op::Cmd(Command::StepOnce)),
+        1 => Just(Op::Cmd(Command::Reset)),
+        1 => Just(Op::Cmd(Command::TogglePlay)),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Any sequence of commands (bad values included) across the walker and the devil stick
+    /// leaves a session that answers with a snapshot whose state is finite unless it says the
+    /// walker fell or the stick dropped.
+    #[test]
+    fn random_command_sequences_over_both_systems_never_break_a_session(
+        ops in prop::collection::vec(op(), 1..14)
+    ) {
+        let mut s = Session::new(SessionConfig::default());
+        for o in ops {
+            match o {
+                Op::Cmd(c) => s.apply(c),
+                Op::Advance(t) => {
+                    for _ in 0..(t * 60.0) as usize {
+                        s.advance(1.0 / 60.0);
+                    }
+                }
+            }
+        }
+        s.finish_jobs();
+        s.advance(1.0 / 60.0);
+        let snap = s.snapshot();
+        prop_assert!(!snap.status.text.is_empty());
+        match &snap.stick {
+            Some(f) => prop_assert!(
+                f.dropped || f.cycle.is_none() || f.state.iter().all(|v| v.is_finite()),
+                "{:?} {:?}", f.state, snap.status
+            ),
+            None => prop_assert!(
+                snap.fallen || snap.gait.is_none() || snap.state.iter().all(|v| v.is_finite()),
+                "{:?} {:?}", snap.state, snap.status
+            ),
+        }
+        prop_assert!(snap.speed.is_finite() && snap.speed > 0.0);
+    }
+}

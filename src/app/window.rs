@@ -350,6 +350,12 @@ impl App {
                             self.ui.notice = Some(Status::warning(e.to_string()));
                         } else {
                             self.ui.notice = Some(Status::info(format!("opened {path}")));
+                            // The diagram belongs to the walker: compute it for the new one.
+                            if self.ui.scene.diagram
+                                && let Some(w) = &self.worker
+                            {
+                                let _ = w.send(super::ui::DIAGRAM_REQUEST);
+                            }
                         }
                     }
                     Err(e) => self.ui.notice = Some(Status::error(format!("{e:#}"))),
