@@ -293,3 +293,33 @@ fn rendering_is_deterministic_for_a_given_time() {
     let (b, _, _) = render(0.9);
     assert!(a.rgba == b.rgba, "two renders of t = 0.9 s differ");
 }
+
+#[test]
+fn actuated_compass_shows_passive_and_closed_loop_multipliers() {
+    let config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
+    let snap = snapshot_at(config, 0.5).expect("snapshot");
+    let c = snap.controller.expect("controller designed");
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::from_config(&config);
+    let (rgba, _) = app.render(&mut model, &snap, 0.5).expect("render");
+    let img = Image { rgba, w: W, h: H };
+    let mult = &app.draw_list().viewports[3];
+    // Closed loop (red): the dominant transverse multiplier, inside ρ = 0.114.
+    let m = c.closed_loop_multipliers[0];
+    assert!((m[0].hypot(m[1]) - c.closed_loop_radius).abs() < 1e-12);
+    let (x, y) = project_to_px(mult, Vec3::new(m[0] as f32, m[1] as f32, 0.0)).unwrap();
+    // (Off the real axis line, which is drawn over the discs, when the multiplier is real.)
+    let y = if m[1].abs() < 0.02 { y - 2.0 } else { y };
+    assert_eq!(
+        img.px(x, y),
+        u8s(palette::MULTIPLIER),
+        "closed-loop λ at ({x}, {y})"
+    );
+    // Open loop (blue): the passive gait's multiplier outside the unit circle (ρ = 1.2).
+    let g = snap.gait.as_ref().unwrap();
+    let m = g.multipliers[0];
+    assert!(m[0].hypot(m[1]) > 1.0);
+    let (x, y) = project_to_px(mult, Vec3::new(m[0] as f32, m[1] as f32, 0.0)).unwrap();
+    let y = if m[1].abs() < 0.02 { y - 3.0 } else { y };
+    assert_eq!(img.px(x, y), u8s(palette::FIELD), "passive λ at ({x}, {y})");
+}

@@ -804,7 +804,12 @@ fn view_overlays(
             STATE_LABELS[a[0]], STATE_LABELS[a[1]], STATE_LABELS[a[2]]
         ),
     );
-    title(&layout.multipliers, "multipliers".to_string());
+    let mult_title = if snap.and_then(|s| s.controller).is_some_and(|c| c.on) {
+        "passive (blue), LQR (red)"
+    } else {
+        "multipliers"
+    };
+    title(&layout.multipliers, mult_title.to_string());
     match snap.and_then(|s| s.diagram.as_ref()) {
         Some(d) if model.scene.diagram => {
             title(

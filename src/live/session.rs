@@ -882,6 +882,12 @@ impl Session {
                 r: self.weights.r,
                 open_loop_radius: d.gait.spectral_radius(),
                 closed_loop_radius: d.riccati.closed_loop_radius(),
+                closed_loop_multipliers: std::array::from_fn(|k| {
+                    d.riccati
+                        .closed_loop_multipliers
+                        .get(k)
+                        .map_or([f64::NAN; 2], |z| [z.re, z.im])
+                }),
                 torque_nm: self.last_torque_nm,
             }),
             integral: self.vhc.as_ref().and_then(|v| {

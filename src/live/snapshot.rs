@@ -256,6 +256,8 @@ pub struct ControllerView {
     pub open_loop_radius: f64,
     /// Largest closed-loop multiplier modulus (linear prediction).
     pub closed_loop_radius: f64,
+    /// The closed-loop transverse multipliers (re, im), by decreasing modulus.
+    pub closed_loop_multipliers: [[f64; 2]; 3],
     /// Hip torque at the current state, N·m.
     pub torque_nm: f64,
 }

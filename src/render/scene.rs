@@ -914,10 +914,29 @@ fn multiplier_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
         .as_ref()
         .map_or(1.0, |g: &std::sync::Arc<GaitView>| g.spectral_radius as f32);
     let (mut v, half) = multiplier_plane(rect, rho);
+    // With the hip-torque LQR: the passive gait's multipliers in blue (open loop), the closed
+    // loop's transverse multipliers in red, as for the devil stick.
+    let closed = snap.controller.filter(|c| c.on);
     if let Some(g) = &snap.gait {
+        let color = if closed.is_some() {
+            palette::FIELD
+        } else {
+            palette::MULTIPLIER
+        };
+        let r = if closed.is_some() { 0.06 } else { 0.045 };
         for m in &g.multipliers {
             let c = Vec3::new(m[0] as f32, m[1] as f32, 0.0);
-            v.disc(c, 0.045 * half, palette::MULTIPLIER);
+            v.disc(c, r * half, color);
+        }
+    }
+    if let Some(c) = closed {
+        for m in c
+            .closed_loop_multipliers
+            .iter()
+            .filter(|m| m[0].is_finite())
+        {
+            let z = Vec3::new(m[0] as f32, m[1] as f32, 0.0);
+            v.disc(z, 0.045 * half, palette::MULTIPLIER);
         }
     }
     v
