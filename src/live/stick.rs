@@ -3,14 +3,14 @@
 //!
 //! A [`StickSession`] is owned by the [`super::Session`] while the scenario is
 //! [`super::Scenario::DevilStick`]; it publishes a [`StickFrame`] of plain data in every
-//! snapshot. Planning (with the friction-cone search) runs once when the session starts; a
-//! change of the gains only redesigns the controller on the same cycle.
+//! snapshot. Planning (with the friction-cone search, a few tenths of a second) runs once, on a
+//! thread of its own, when the session starts; a change of the gains only redesigns the
+//! controller on the same cycle.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
-use std::time::Instant;
-
 use std::sync::mpsc::{Receiver, TryRecvError};
+use std::time::Instant;
 
 use super::snapshot::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::{Status, StatusLevel};
@@ -206,11 +206,6 @@ impl StickSession {
     /// True once the stick was dropped (until a reset).
     pub fn dropped(&self) -> bool {
         self.dropped
-    }
-
-    /// True when there is a cycle to run on.
-    pub fn ready(&self) -> bool {
-        self.ctrl.is_some()
     }
 
     /// Revolutions completed since the last reset.

@@ -392,7 +392,7 @@ impl CubeMap {
 /// Builds the whole scene.
 pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
     if let Some(frame) = &snap.stick {
-        super::stick_scene::build_stick_scene(snap, frame, opts, layout, out);
+        super::stick_scene::build_stick_scene(frame, opts, layout, out);
         return;
     }
     out.viewports.clear();

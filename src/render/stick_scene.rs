@@ -15,7 +15,7 @@ use super::scene::{
     CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cursor_cross,
     multiplier_plane, ortho, palette, section_plane,
 };
-use crate::live::{Snapshot, StickCycleView, StickFrame};
+use crate::live::{StickCycleView, StickFrame};
 
 /// Names of the stick's state components, for axis labels (ASCII, as for the walker).
 pub const STICK_LABELS: [&str; 6] = ["r", "th", "phi", "dr", "dth", "dphi"];
@@ -82,13 +82,11 @@ fn log_norm(v: f64) -> f64 {
 
 /// Builds the devil-stick scene.
 pub fn build_stick_scene(
-    snap: &Snapshot,
     frame: &StickFrame,
     opts: &SceneOptions,
     layout: &Layout,
     out: &mut DrawList,
 ) {
-    let _ = snap;
     out.viewports.clear();
     out.clear = palette::CLEAR;
     out.viewports
