@@ -323,3 +323,39 @@ fn actuated_compass_shows_passive_and_closed_loop_multipliers() {
     let y = if m[1].abs() < 0.02 { y - 3.0 } else { y };
     assert_eq!(img.px(x, y), u8s(palette::FIELD), "passive λ at ({x}, {y})");
 }
+
+#[test]
+fn actuated_compass_settling_view_shows_the_predicted_decay() {
+    use orbitscope::render::scene::impact_distances;
+    let mut config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
+    config.perturbation = [0.0, 0.02, 0.0, -0.05];
+    let snap = snapshot_at(config, 6.0).expect("snapshot");
+    let c = snap.controller.expect("controller");
+    let d = impact_distances(&snap);
+    assert!(d.len() >= 6, "{} impacts", d.len());
+    // The live walker's per-step contraction (impacts 1..5, above the noise) against the
+    // linear prediction ρ.
+    let k = (d[5].1 / d[1].1).powf(1.0 / 4.0);
+    assert!(
+        (k - c.closed_loop_radius).abs() < 0.2 * c.closed_loop_radius,
+        "{k} per step vs ρ = {}",
+        c.closed_loop_radius
+    );
+    assert!(snap.history.iter().any(|s| s.torque_nm.abs() > 0.01));
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::from_config(&config);
+    let (rgba, layout) = app.render(&mut model, &snap, 6.0).expect("render");
+    let img = Image { rgba, w: W, h: H };
+    let view = &app.draw_list().viewports[4];
+    assert_eq!(view.rect, layout.reduced);
+    for &(t, dist) in &d[1..4] {
+        let (x, y) = project_to_px(view, Vec3::new(t as f32, dist.log10() as f32, 0.0)).unwrap();
+        assert_eq!(
+            img.px(x, y),
+            u8s(palette::LIVE),
+            "impact at t = {t} ({x}, {y})"
+        );
+    }
+    // The torque curve is drawn (orange) in the view.
+    assert!(img.count(&view.rect, u8s(palette::SWING_LEG), 0) > 20);
+}

@@ -21,7 +21,7 @@ use std::path::Path;
 use crate::live::Snapshot;
 
 /// Writes the snapshot's state history as CSV: for the walker
-/// `t_s,q1,dq1,q2,dq2,after_impact`, for the devil stick
+/// `t_s,q1,dq1,q2,dq2,after_impact,hip_torque_nm`, for the devil stick
 /// `t_s,r,theta,phi,dr,dtheta,dphi,ft,fn,transverse_norm,clipped,after_reset`.
 pub fn write_history_csv(path: &Path, snap: &Snapshot) -> std::io::Result<()> {
     let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
@@ -46,17 +46,21 @@ pub fn write_history_csv(path: &Path, snap: &Snapshot) -> std::io::Result<()> {
         }
         return w.flush();
     }
-    writeln!(w, "t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact")?;
+    writeln!(
+        w,
+        "t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm"
+    )?;
     for s in &snap.history {
         writeln!(
             w,
-            "{:.9},{:.12},{:.12},{:.12},{:.12},{}",
+            "{:.9},{:.12},{:.12},{:.12},{:.12},{},{:.9}",
             s.t_s,
             s.x[0],
             s.x[1],
             s.x[2],
             s.x[3],
-            u8::from(s.after_impact)
+            u8::from(s.after_impact),
+            s.torque_nm
         )?;
     }
     w.flush()

@@ -830,6 +830,18 @@ fn view_overlays(
                 }));
             }
         }
+        _ if snap.is_some_and(|s| s.controller.is_some()) && !model.scene.diagram => {
+            let peak = snap.map_or(0.0, |s| {
+                s.history
+                    .iter()
+                    .map(|h| h.torque_nm.abs())
+                    .fold(0.0, f64::max)
+            });
+            title(
+                &layout.reduced,
+                format!("log10 |x − x*| per step, torque ≤ {peak:.2} N·m"),
+            );
+        }
         _ if model.scene.diagram && snap.is_some_and(|s| s.diagram_pending) => {
             title(
                 &layout.reduced,

@@ -493,13 +493,13 @@ impl Session {
                     plant: &model,
                     feedback: &fb,
                 };
-                let r = self.run(&cl, &model, t_end);
+                let r = self.run(&cl, &model, t_end, &|x| fb.torque(x));
                 self.last_torque_nm = fb.torque(&self.x);
                 r
             }
             _ => {
                 self.last_torque_nm = 0.0;
-                self.run(&model, &model, t_end)
+                self.run(&model, &model, t_end, &|_| 0.0)
             }
         };
         self.controller = ctrl;
@@ -509,13 +509,20 @@ impl Session {
     }
 
     /// Integrates `sys` (the walker, or the walker in closed loop) to `t_end`, recording
-    /// history, impacts and footprints.
+    /// history (with the hip torque `torque` applies), impacts and footprints.
     fn run<H: HybridSystem<4>>(
         &mut self,
         sys: &H,
         model: &CompassBiped,
         t_end: f64,
+        torque: &dyn Fn(&CompassState) -> f64,
     ) -> Result<(), SimError> {
+        let sample = |t_s: f64, x: &CompassState, after_impact: bool| Sample {
+            t_s,
+            x: (*x).into(),
+            after_impact,
+            torque_nm: torque(x),
+        };
         let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
         loop {
             match sim.step(t_end) {
@@ -806,7 +813,12 @@ impl Session {
         };
         self.x = start + Vector4::from(self.perturbation);
         self.footprints.push_back([0.0, 0.0]);
-        self.history.push_back(sample(0.0, &self.x, false));
+        self.history.push_back(Sample {
+            t_s: 0.0,
+            x: self.x.into(),
+            after_impact: false,
+            torque_nm: 0.0,
+        });
     }
 
     /// The published view of the session.
@@ -945,14 +957,6 @@ impl Session {
                 .as_ref()
                 .map_or(self.stick_perturbation, |s| s.perturbation()),
         }
-    }
-}
-
-fn sample(t_s: f64, x: &CompassState, after_impact: bool) -> Sample {
-    Sample {
-        t_s,
-        x: (*x).into(),
-        after_impact,
     }
 }
 

@@ -98,6 +98,8 @@ pub struct Sample {
     /// True for the first sample after an impact: the history jumps here from the previous
     /// (pre-impact) sample.
     pub after_impact: bool,
+    /// Hip torque applied here, N·m (0 for the passive walker).
+    pub torque_nm: f64,
 }
 
 /// World-frame positions of the walker's points, m (x along the level ground, y up).

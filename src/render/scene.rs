@@ -404,12 +404,107 @@ pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &
         .push(section_view(snap, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(snap, &layout.multipliers));
-    match (&snap.diagram, opts.diagram) {
-        (Some(d), true) => out.viewports.push(diagram_view(snap, d, &layout.reduced)),
+    match (&snap.diagram, opts.diagram, &snap.controller) {
+        (Some(d), true, _) => out.viewports.push(diagram_view(snap, d, &layout.reduced)),
+        (_, _, Some(_)) => out.viewports.push(settling_view(snap, &layout.reduced)),
         _ => out
             .viewports
             .push(reduced_view(snap, opts, &layout.reduced)),
     }
+}
+
+/// The distance to the gait just after each impact in the history, |x(k) − x*(0+)|, with its
+/// time.
+pub fn impact_distances(snap: &Snapshot) -> Vec<(f64, f64)> {
+    let Some(g) = &snap.gait else {
+        return Vec::new();
+    };
+    let z = g.fixed_point;
+    snap.history
+        .iter()
+        .filter(|s| s.after_impact)
+        .map(|s| {
+            let d = (0..4).map(|k| (s.x[k] - z[k]).powi(2)).sum::<f64>().sqrt();
+            (s.t_s, d)
+        })
+        .collect()
+}
+
+/// Bounds (t0, t1, log0, log1) of the settling view: the history's time span, the decades of
+/// the impact distances (at least 1e-3..1, at most 1e-10..10).
+pub fn settling_box(snap: &Snapshot) -> [f32; 4] {
+    let (t0, t1) = match (snap.history.first(), snap.history.last()) {
+        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
+        (Some(a), _) => (a.t_s, a.t_s + 1.0),
+        _ => (0.0, 1.0),
+    };
+    let logs = impact_distances(snap)
+        .into_iter()
+        .map(|(_, d)| d.max(1e-10).log10());
+    let (lo, hi) = logs.fold((-3.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = (lo.floor().max(-10.0), hi.ceil().min(1.0));
+    [t0 as f32, t1 as f32, lo as f32 - 0.3, hi as f32 + 0.3]
+}
+
+/// The actuated walker settling: log10 of the distance to the gait after each impact (green)
+/// against the closed-loop prediction ρ^k from the first one (dashed red), and the hip torque
+/// (orange, scaled to the top band of the view; its peak is in the view's title).
+fn settling_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, l0, l1] = settling_box(snap);
+    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, l0, l1), Some(palette::VIEW_BG));
+    let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
+    let mut d = l0.ceil();
+    while d <= l1 {
+        let w = if d == 0.0 { 1.5 } else { 1.0 };
+        v.line(
+            pt(t0 as f64, d as f64),
+            pt(t1 as f64, d as f64),
+            w,
+            palette::AXIS,
+        );
+        d += 1.0;
+    }
+    // Torque: its own scale, in the top quarter of the view.
+    let peak = snap
+        .history
+        .iter()
+        .map(|s| s.torque_nm.abs())
+        .fold(0.0, f64::max);
+    if peak > 0.0 {
+        // Below the view's title line.
+        let (mid, half) = (l1 as f64 - 0.2 * (l1 - l0) as f64, 0.08 * (l1 - l0) as f64);
+        v.line(pt(t0 as f64, mid), pt(t1 as f64, mid), 1.0, palette::AXIS);
+        v.polyline(
+            snap.history
+                .iter()
+                .map(|s| pt(s.t_s, mid + half * s.torque_nm / peak)),
+            1.5,
+            palette::SWING_LEG,
+        );
+    }
+    let dist = impact_distances(snap);
+    let log = |d: f64| d.max(1e-10).log10();
+    v.polyline(dist.iter().map(|&(t, d)| pt(t, log(d))), 2.0, palette::LIVE);
+    for &(t, d) in &dist {
+        v.line(pt(t, log(d)), pt(t, log(d)), 7.0, palette::LIVE);
+    }
+    if let (Some(c), Some(g), Some(&(ta, da))) = (snap.controller, &snap.gait, dist.first())
+        && c.on
+        && c.closed_loop_radius > 0.0
+        && da > 0.0
+    {
+        // ρ per step: the line through the first impact with slope log10 ρ per period.
+        let slope = c.closed_loop_radius.log10() / g.period_s;
+        let tb = (ta + (log(da) + 10.0) / -slope.min(-1e-9)).min(t1 as f64);
+        v.dashed(
+            pt(ta, log(da)),
+            pt(tb, log(da) + slope * (tb - ta)),
+            0.02 * (l1 - l0),
+            2.0,
+            palette::NORMAL,
+        );
+    }
+    v
 }
 
 /// Bounds (ψ0, ψ1 in degrees, angle0, angle1 in rad) of the bifurcation diagram: the swept
