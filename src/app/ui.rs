@@ -210,6 +210,7 @@ pub fn draw_ui(
                 } else {
                     ui.label("Phase portrait: (q1, dq1) blue and (q2, dq2) pink for the cycle, green for the live walker; dashed grey: impacts.");
                     ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
+                    ui.label("compass-lqr: bottom right = log10 of the distance to the gait after each impact (green) against the closed-loop prediction (dashed red), hip torque on top (orange); multipliers: passive gait blue, LQR red.");
                     ui.label("Bifurcation diagram (layer switch): inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.");
                 }
             });
