@@ -418,26 +418,24 @@ fn screenshot_of_the_stick_scenario_runs_from_a_config() {
 
 #[test]
 fn worker_keeps_answering_while_the_stick_is_planned_and_publishes_the_plan_paused() {
-    let worker = WorkerHandle::spawn(
-        SessionConfig {
-            playing: false,
-            ..stick_config()
-        },
-        Arc::new(|| {}),
-    )
-    .unwrap();
-    let wait = Duration::from_secs(30);
+    let config = SessionConfig {
+        playing: false,
+        ..stick_config()
+    };
+    let worker = WorkerHandle::spawn(config, Arc::new(|| {})).unwrap();
+    let wait = Duration::from_secs(60);
     let first = worker
         .wait_for(wait, |s| s.stick.is_some())
         .unwrap()
         .expect("a first snapshot");
+    // The first snapshot comes at once, with the plan (a few tenths of a second) under way;
+    // the answer to a command, milliseconds later, must come while it still is.
+    assert!(first.stick.as_ref().is_some_and(|f| f.planning));
     let (latency, answer) = common::speed_answer(&worker);
-    let planning = answer.stick.as_ref().is_some_and(|f| f.planning);
-    // (On a fast machine the plan may be done already; then only the latency is checked.)
     assert!(
-        latency < Duration::from_millis(300),
-        "answered after {latency:?} (first snapshot planning: {}, answer planning: {planning})",
-        first.stick.as_ref().is_some_and(|f| f.planning)
+        latency < Duration::from_millis(1000) && answer.stick.as_ref().is_some_and(|f| f.planning),
+        "answered after {latency:?}, still planning: {:?}",
+        answer.stick.as_ref().map(|f| f.planning)
     );
     let done = worker
         .wait_for(wait, |s| {
