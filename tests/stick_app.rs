@@ -445,3 +445,49 @@ fn worker_keeps_answering_while_the_stick_is_planned_and_publishes_the_plan_paus
         .expect("the plan is published while paused");
     assert!(!done.playing && !done.stick.unwrap().planning);
 }
+
+#[test]
+fn rendered_phase_portrait_puts_the_cycle_where_its_states_are() {
+    const W: u32 = 1280;
+    const H: u32 = 720;
+    // On the cycle (no perturbation), a quarter revolution in.
+    let mut s = stick_session();
+    run_ticks(&mut s, 0.125);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    let cycle = f.cycle.as_ref().unwrap();
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);
+    // The live trajectory lies under the cycle here; without it the cycle's colours show.
+    model.scene.layers.history = false;
+    let (rgba, _) = app.render(&mut model, &snap, snap.t_s).expect("render");
+    // The pixel that contains the point (the curves are 1.5 px wide).
+    let px = |x: f32, y: f32| -> [u8; 3] {
+        let i = 4 * (y.floor() as usize * W as usize + x.floor() as usize);
+        [rgba[i], rgba[i + 1], rgba[i + 2]]
+    };
+    let rgb = |c: [f32; 4]| {
+        let a = c.map(|v| (v * 255.0).round() as u8);
+        [a[0], a[1], a[2]]
+    };
+    let phase = &app.draw_list().viewports[1];
+    // Three quarters of the way round: (φ, φ̇) in blue, (θ, θ̇) in pink.
+    let x = cycle.cycle[cycle.cycle.len() * 3 / 4];
+    for (q, dq, color) in [
+        (x[2], x[5], palette::CYCLE_Q1),
+        (x[1], x[4], palette::CYCLE_Q2),
+    ] {
+        let (u, v) = project_to_px(phase, Vec3::new(q as f32, dq as f32, 0.0)).unwrap();
+        assert!(phase.rect.contains(u, v));
+        assert_eq!(px(u, v), rgb(color), "cycle at ({q}, {dq}) → ({u}, {v})");
+    }
+    // γ+ at φ = 0 (red) and γ− at φ = 2π (orange), away from the curves at the view's top.
+    let top = phase.rect.y + 0.1 * phase.rect.h;
+    for (phi, color) in [
+        (0.0f32, palette::NORMAL),
+        (std::f32::consts::TAU, palette::SWING_LEG),
+    ] {
+        let (u, _) = project_to_px(phase, Vec3::new(phi, 0.0, 0.0)).unwrap();
+        assert_eq!(px(u, top), rgb(color), "γ line at φ = {phi}");
+    }
+}
