@@ -491,3 +491,49 @@ fn rendered_phase_portrait_puts_the_cycle_where_its_states_are() {
         assert_eq!(px(u, top), rgb(color), "γ line at φ = {phi}");
     }
 }
+
+#[test]
+fn forces_view_draws_the_nominal_forces_and_the_cone() {
+    const W: u32 = 1280;
+    const H: u32 = 720;
+    let mut s = stick_session();
+    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::Reset);
+    run_ticks(&mut s, 1.0);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    let cycle = f.cycle.as_ref().unwrap();
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);
+    model.scene.stick_forces = true;
+    let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
+    if let Ok(p) = std::env::var("ORBITSCOPE_TEST_PNG") {
+        orbitscope::render::offscreen::write_png(std::path::Path::new(&p), [W, H], &rgba).unwrap();
+    }
+    let view = &app.draw_list().viewports[4];
+    assert_eq!(view.rect, layout.reduced);
+    let px = |x: f32, y: f32| -> [u8; 3] {
+        let i = 4 * (y.floor() as usize * W as usize + x.floor() as usize);
+        [rgba[i], rgba[i + 1], rgba[i + 2]]
+    };
+    let rgb = |c: [f32; 4]| {
+        let a = c.map(|v| (v * 255.0).round() as u8);
+        [a[0], a[1], a[2]]
+    };
+    // The nominal Fn* (red) and Ft* (blue) where the cycle's samples put them (a third of the
+    // way round, clear of φ = 0 where the live squares pile up after each reset).
+    let k = cycle.cycle.len() / 3;
+    let (phi, force) = (cycle.cycle[k][2], cycle.forces_n[k]);
+    for (value, color) in [(force[1], palette::NORMAL), (force[0], palette::FIELD)] {
+        let (u, v) = project_to_px(view, Vec3::new(phi as f32, value as f32, 0.0)).unwrap();
+        assert!(view.rect.contains(u, v));
+        assert_eq!(
+            px(u, v),
+            rgb(color),
+            "force {value} N at φ = {phi} → ({u}, {v})"
+        );
+    }
+    // The nominal forces lie inside the cone they are drawn against.
+    let mu = f.params.friction_coeff;
+    assert!(cycle.forces_n.iter().all(|f| f[0].abs() <= mu * f[1]));
+}

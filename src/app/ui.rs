@@ -26,6 +26,8 @@ pub const STICK_Q_LABELS: [&str; 5] = [
     "Q on dy1",
     "Q on dy2",
 ];
+/// Label of the devil stick's forces-view switch.
+pub const STICK_FORCES_LABEL: &str = "forces along the cycle (bottom right)";
 /// Label of the bifurcation-diagram switch (the UI tests find it by this).
 pub const DIAGRAM_LABEL: &str = "bifurcation diagram (bottom right)";
 /// What the switch asks the worker for: ψ = 0.5°..6° in 0.05° steps.
@@ -583,6 +585,8 @@ fn layers(
     if stick {
         ui.checkbox(&mut l.arrows, "hand forces, normal and field");
         ui.checkbox(&mut l.footprints, "centre-of-mass trail");
+        ui.checkbox(&mut model.scene.stick_forces, STICK_FORCES_LABEL)
+            .on_hover_text("the nominal Fn* and Ft* along φ with the friction cone ±μFn*, and the forces the hand applies now");
     } else {
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
@@ -897,6 +901,13 @@ fn stick_titles(
         ),
     );
     title(&layout.multipliers, "open (blue), closed (red)".to_string());
+    if model.scene.stick_forces {
+        title(
+            &layout.reduced,
+            format!("Fn* red, Ft* blue vs phi; Fn {:+.2} N now", f.force_n[1]),
+        );
+        return;
+    }
     let rho = f.controller.as_ref().map_or(String::new(), |c| {
         format!(", ρ = {:.3}/rev", c.closed_loop_radius)
     });

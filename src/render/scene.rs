@@ -212,6 +212,8 @@ pub struct SceneOptions {
     pub mechanism_width_m: f32,
     /// The devil stick's components on the 3-D view's axes (indices into (r, θ, φ, ṙ, θ̇, φ̇)).
     pub stick_axes: [usize; 3],
+    /// The devil stick's bottom-right view shows the forces along the cycle instead of |x⊥|.
+    pub stick_forces: bool,
     /// The walker's bottom-right view shows the bifurcation diagram (when computed) instead of
     /// the reduced dynamics.
     pub diagram: bool,
@@ -225,6 +227,7 @@ impl Default for SceneOptions {
             axes: [0, 2, 1],
             mechanism_width_m: 2.4,
             stick_axes: [2, 0, 5],
+            stick_forces: false,
             diagram: false,
         }
     }

@@ -96,7 +96,87 @@ pub fn build_stick_scene(
         .push(section_view(frame, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(frame, &layout.multipliers));
-    out.viewports.push(transverse_view(frame, &layout.reduced));
+    out.viewports.push(if opts.stick_forces {
+        forces_view(frame, &layout.reduced)
+    } else {
+        transverse_view(frame, &layout.reduced)
+    });
+}
+
+/// Bounds (φ0, φ1, F0, F1 in N) of the forces view: φ over the revolution, the forces of the
+/// cycle, its cone ±μFn* and the live forces (capped at the saturation's largest Fn).
+pub fn forces_box(frame: &StickFrame) -> [f32; 4] {
+    let mu = frame.params.friction_coeff;
+    let mut b = PlotBounds::default();
+    b.add(0.0, 0.0);
+    if let Some(c) = &frame.cycle {
+        for (x, f) in c.cycle.iter().zip(&c.forces_n) {
+            b.add(x[2], f[1]);
+            b.add(x[2], mu * f[1]);
+            b.add(x[2], -mu * f[1]);
+        }
+    }
+    for s in &frame.history {
+        b.add(s.x[2], s.force_n[0]);
+        b.add(s.x[2], s.force_n[1]);
+    }
+    let [_, _, y0, y1] = b.padded([10.0, 40.0], 0.08, [0.0, 1.0, -1.0, 1.0]);
+    [-0.1, (TAU + 0.1) as f32, y0, y1]
+}
+
+/// The hand's forces along the cycle against φ: the nominal Fn* (red) and Ft* (blue), the
+/// friction cone ±μFn* (grey dashed), the floor of Fn (grey), and the live applied forces
+/// (green squares; darker where the feedback was clipped into the cone).
+fn forces_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = forces_box(frame);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let pt = |phi: f64, f: f64| Vec3::new(phi as f32, f as f32, 0.0);
+    v.line(pt(x0 as f64, 0.0), pt(x1 as f64, 0.0), 1.0, palette::AXIS);
+    let Some(c) = &frame.cycle else {
+        return v;
+    };
+    let mu = frame.params.friction_coeff;
+    let dash = 0.015 * (y1 - y0);
+    for sign in [1.0, -1.0] {
+        for w in c.cycle.windows(2).zip(c.forces_n.windows(2)) {
+            let ((a, b), (fa, fb)) = ((&w.0[0], &w.0[1]), (&w.1[0], &w.1[1]));
+            v.dashed(
+                pt(a[2], sign * mu * fa[1]),
+                pt(b[2], sign * mu * fb[1]),
+                dash,
+                1.0,
+                palette::AXIS,
+            );
+        }
+    }
+    for s in &frame.history {
+        let color = if s.clipped {
+            palette::CURRENT
+        } else {
+            palette::LIVE
+        };
+        v.line(
+            pt(s.x[2], s.force_n[0]),
+            pt(s.x[2], s.force_n[0]),
+            3.0,
+            color,
+        );
+        v.line(
+            pt(s.x[2], s.force_n[1]),
+            pt(s.x[2], s.force_n[1]),
+            3.0,
+            color,
+        );
+    }
+    let nominal = |k: usize| {
+        c.cycle
+            .iter()
+            .zip(&c.forces_n)
+            .map(move |(x, f)| pt(x[2], f[k]))
+    };
+    v.polyline(nominal(1), 2.0, palette::NORMAL);
+    v.polyline(nominal(0), 2.0, palette::FIELD);
+    v
 }
 
 fn v2(p: [f64; 2]) -> Vec3 {
