@@ -306,15 +306,8 @@ fn rendered_stick_is_where_its_kinematics_put_it() {
     model.scene.layers.cycle = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     let views = app.draw_list().viewports.clone();
-    let px = |x: f32, y: f32| -> [u8; 3] {
-        let i = 4 * (y.round() as usize * W as usize + x.round() as usize);
-        [rgba[i], rgba[i + 1], rgba[i + 2]]
-    };
-    let u8s = |c: [f32; 4]| c.map(|v| (v * 255.0).round() as u8);
-    let rgb = |c: [f32; 4]| {
-        let a = u8s(c);
-        [a[0], a[1], a[2]]
-    };
+    let px = |x: f32, y: f32| common::pixel(&rgba, W, x.round(), y.round());
+    let rgb = common::rgb;
     let mech = &views[0];
     assert_eq!(mech.rect, layout.mechanism);
     let p = f.points;
@@ -462,14 +455,8 @@ fn rendered_phase_portrait_puts_the_cycle_where_its_states_are() {
     model.scene.layers.history = false;
     let (rgba, _) = app.render(&mut model, &snap, snap.t_s).expect("render");
     // The pixel that contains the point (the curves are 1.5 px wide).
-    let px = |x: f32, y: f32| -> [u8; 3] {
-        let i = 4 * (y.floor() as usize * W as usize + x.floor() as usize);
-        [rgba[i], rgba[i + 1], rgba[i + 2]]
-    };
-    let rgb = |c: [f32; 4]| {
-        let a = c.map(|v| (v * 255.0).round() as u8);
-        [a[0], a[1], a[2]]
-    };
+    let px = |x: f32, y: f32| common::pixel(&rgba, W, x, y);
+    let rgb = common::rgb;
     let phase = &app.draw_list().viewports[1];
     // Three quarters of the way round: (φ, φ̇) in blue, (θ, θ̇) in pink.
     let x = cycle.cycle[cycle.cycle.len() * 3 / 4];
@@ -512,14 +499,8 @@ fn forces_view_draws_the_nominal_forces_and_the_cone() {
     }
     let view = &app.draw_list().viewports[4];
     assert_eq!(view.rect, layout.reduced);
-    let px = |x: f32, y: f32| -> [u8; 3] {
-        let i = 4 * (y.floor() as usize * W as usize + x.floor() as usize);
-        [rgba[i], rgba[i + 1], rgba[i + 2]]
-    };
-    let rgb = |c: [f32; 4]| {
-        let a = c.map(|v| (v * 255.0).round() as u8);
-        [a[0], a[1], a[2]]
-    };
+    let px = |x: f32, y: f32| common::pixel(&rgba, W, x, y);
+    let rgb = common::rgb;
     // The nominal Fn* (red) and Ft* (blue) where the cycle's samples put them (a third of the
     // way round, clear of φ = 0 where the live squares pile up after each reset).
     let k = cycle.cycle.len() / 3;

@@ -55,3 +55,15 @@ pub fn speed_answer(worker: &WorkerHandle) -> (Duration, Snapshot) {
         .expect("answered");
     (asked.elapsed(), answer)
 }
+
+/// An RGB colour of the scene's palette as bytes.
+pub fn rgb(c: [f32; 4]) -> [u8; 3] {
+    let a = c.map(|v| (v * 255.0).round() as u8);
+    [a[0], a[1], a[2]]
+}
+
+/// The pixel of an RGBA image `width` pixels wide that contains the point (x, y).
+pub fn pixel(rgba: &[u8], width: u32, x: f32, y: f32) -> [u8; 3] {
+    let i = 4 * (y.floor() as usize * width as usize + x.floor() as usize);
+    [rgba[i], rgba[i + 1], rgba[i + 2]]
+}
