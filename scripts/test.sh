@@ -8,8 +8,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # System packages needed by the tests: the software Vulkan driver (lavapipe) for the real
-# rendering tests, and a virtual X server for the windowed smoke test.
-PACKAGES=(mesa-vulkan-drivers libvulkan1 xvfb xauth)
+# rendering tests, a virtual X server for the windowed tests, xdotool for their synthetic
+# input and x11-apps for xwd (the window's pixels read back from the X server).
+PACKAGES=(mesa-vulkan-drivers libvulkan1 xvfb xauth xdotool x11-apps)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -151,7 +151,8 @@ enum Command {
         /// Basis and degree of φ: bezier:K or cheb:K.
         #[arg(long, default_value = "bezier:6")]
         vhc: String,
-        /// Impacts per cycle (1).
+        /// Impacts per cycle: 1 (a symmetric gait) or 2 (a limping gait, the second step
+        /// 0.02 rad longer).
         #[arg(long, default_value_t = 1)]
         jumps: usize,
         /// Design step angle θ+ (stance-leg angle just after the impact), rad.
@@ -195,6 +196,10 @@ enum Command {
         /// Screenshot file (written at exit with --exit-after-frames, else by the S key).
         #[arg(long)]
         screenshot_out: Option<PathBuf>,
+        /// Rewrite this JSON file after every frame with what the window shows (title, status,
+        /// widgets and their bounds, the snapshot drawn): for tests that drive the window.
+        #[arg(long)]
+        probe: Option<PathBuf>,
     },
     /// Render one frame of the app (scene, plots and panels) to a PNG file with no window.
     Screenshot {
@@ -221,7 +226,7 @@ enum Command {
 
 #[derive(Subcommand, Debug)]
 enum ScenarioAction {
-    /// Print a built-in scenario (compass, compass-lqr, toy) as a starting point.
+    /// Print a built-in scenario (compass, compass-lqr, toy, devil-stick) as a starting point.
     Dump {
         /// Built-in name.
         name: String,
@@ -428,7 +433,11 @@ fn print_report(r: &CompassReport) {
             "UNSTABLE"
         }
     );
-    println!("Lecture comparison");
+    if let Some(note) = &r.lecture_comparison_note {
+        println!("Lecture comparison: {note}");
+    } else {
+        println!("Lecture comparison");
+    }
     for item in &r.lecture_comparison {
         println!(
             "  {:<18} lecture {:<22} ours {:<26} {}",
@@ -461,7 +470,7 @@ fn analyze(walker: &WalkerArgs, json: bool, transverse: bool) -> Result<()> {
     } else {
         print_report(&report);
         if let Some(t) = &extra {
-            print_transverse(t);
+            print_transverse(t, report.lecture_comparison_note.as_deref());
         }
     }
     Ok(())
@@ -485,7 +494,12 @@ fn print_eigs(name: &str, v: &[[f64; 2]]) {
     println!("  {name:<22}{}", parts.join(", "));
 }
 
-fn print_transverse(t: &orbitscope::analysis::transverse_report::TransverseReport) {
+/// The transverse report; the comparison with the lecture's A0 only where the lecture's
+/// numbers apply (`not_compared` says why not).
+fn print_transverse(
+    t: &orbitscope::analysis::transverse_report::TransverseReport,
+    not_compared: Option<&str>,
+) {
     let tr = &t.transverse;
     println!("Virtual holonomic constraint and hybrid transverse linearization");
     println!("  constraint            {}", t.vhc.generator);
@@ -510,6 +524,23 @@ fn print_transverse(t: &orbitscope::analysis::transverse_report::TransverseRepor
     print_eigs("eig(A0)", &tr.eigenvalues);
     println!("  vs Poincare map       {:.2e}", tr.eigenvalues_vs_poincare);
     let c = &tr.lecture_a0_comparison;
+    if let Some(why) = not_compared {
+        println!("  lecture A0            {why}");
+    } else {
+        print_lecture_a0(c);
+    }
+    println!("Moving Poincare sections (eigenvalues of the linearized return map)");
+    for s in &t.sections {
+        println!(
+            "  {:<22}{} phases, max |eig − multipliers| = {:.2e}",
+            s.family,
+            s.tau_s.len(),
+            s.max_difference
+        );
+    }
+}
+
+fn print_lecture_a0(c: &orbitscope::analysis::transverse_report::LectureA0Comparison) {
     print_matrix("lecture A0", &c.lecture_a0);
     print_eigs("eig(lecture A0)", &c.lecture_eigenvalues);
     print_eigs("eig(A0), no proj.", &c.without_projection_eigenvalues);
@@ -522,15 +553,6 @@ fn print_transverse(t: &orbitscope::analysis::transverse_report::TransverseRepor
         c.determinant[0], c.determinant[1]
     );
     println!("  comparison            {}", c.explanation);
-    println!("Moving Poincare sections (eigenvalues of the linearized return map)");
-    for s in &t.sections {
-        println!(
-            "  {:<22}{} phases, max |eig − multipliers| = {:.2e}",
-            s.family,
-            s.tau_s.len(),
-            s.max_difference
-        );
-    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -717,10 +739,12 @@ fn run(cli: Cli) -> Result<()> {
             paused,
             exit_after_frames,
             screenshot_out,
+            probe,
         }) => run_app(AppOptions {
             config: session_config(&walker, !paused)?,
             exit_after_frames,
             screenshot_out,
+            probe,
         }),
         Some(Command::Screenshot {
             walker,
@@ -1233,7 +1257,10 @@ fn plot_sweep(
         [0.8, 0.45, 0.05, 1.0],
         [0.6, 0.1, 0.6, 1.0],
     ];
-    for (bi, b) in report.branches.iter().enumerate() {
+    // Longer periods are drawn first, so that a period-2n branch near its birth (where it is
+    // close to the period-n one) does not hide the period-n curve; the legend lists period 1
+    // first.
+    for (bi, b) in report.branches.iter().enumerate().rev() {
         let color = colors[bi.min(colors.len() - 1)];
         let n = b.period;
         for stable in [true, false] {
@@ -1290,6 +1317,15 @@ fn plot_sweep(
                 .map(|p| [b.slope_deg, p.inter_leg_rad[0]])
         })
         .collect();
+    // Legend: the branches in period order (they were pushed in reverse), then the rest.
+    let n_branch_series = series.len();
+    let mut legend_order: Vec<usize> = (0..n_branch_series)
+        .rev()
+        .collect::<Vec<_>>()
+        .chunks(2)
+        .flat_map(|c| c.iter().rev().copied().collect::<Vec<_>>())
+        .collect();
+    legend_order.extend(n_branch_series..n_branch_series + 2);
     series.push(Series {
         name: "brute force (walked)".into(),
         color: [0.15, 0.15, 0.15, 0.55],
@@ -1324,6 +1360,7 @@ fn plot_sweep(
         y_label: "post-impact inter-leg angle q1 − q2 (rad)".into(),
         x_range: [x0, x1],
         y_range: [y0 - pad, y1 + pad],
+        legend_order: Some(legend_order),
         series,
         raster: None,
     };
@@ -1403,9 +1440,26 @@ fn run_basin(
     }
     if let Some(path) = png {
         use orbitscope::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
+        // Convergence classes from the data: the steps the converged starts took, split into
+        // three equal ranges between the fewest and the most.
+        let steps: Vec<usize> = b
+            .fates
+            .iter()
+            .flatten()
+            .filter_map(|f| match f {
+                Fate::Converged(k) => Some(*k),
+                _ => None,
+            })
+            .collect();
+        let (kmin, kmax) = (
+            steps.iter().copied().min().unwrap_or(0),
+            steps.iter().copied().max().unwrap_or(0),
+        );
+        let third = (kmax - kmin) / 3;
+        let (b1, b2) = (kmin + third, kmin + 2 * third);
         let class = |f: &Fate| match f {
-            Fate::Converged(k) if *k <= 10 => 0,
-            Fate::Converged(k) if *k <= 25 => 1,
+            Fate::Converged(k) if *k <= b1 => 0,
+            Fate::Converged(k) if *k <= b2 => 1,
             Fate::Converged(_) => 2,
             Fate::Periodic(_) => 3,
             Fate::Fell(k) if *k <= 2 => 4,
@@ -1428,9 +1482,9 @@ fn run_basin(
                 [0.8, 0.8, 0.8, 1.0],
             ],
             names: vec![
-                "converged in ≤ 10 steps".into(),
-                "converged in 11–25 steps".into(),
-                format!("converged in 26–{} steps", opts.max_steps),
+                format!("converged in {kmin}–{b1} steps"),
+                format!("converged in {}–{b2} steps", b1 + 1),
+                format!("converged in {}–{kmax} steps", b2 + 1),
                 "other periodic attractor".into(),
                 "fell in step 1 or 2".into(),
                 "fell later".into(),
@@ -1453,6 +1507,7 @@ fn run_basin(
                 parts: vec![vec![[0.0, 0.0]]],
             }],
             raster: Some(raster),
+            legend_order: None,
         };
         render_plot_png(&spec, [1100, 800], path)?;
     }
@@ -1586,13 +1641,43 @@ fn analyze_toy(json: bool) -> Result<()> {
     Ok(())
 }
 
+/// Mesa's device-select Vulkan layer asks the Wayland compositor for the default GPU; with no
+/// XDG_RUNTIME_DIR there is no compositor to ask, and libwayland prints "error: XDG_RUNTIME_DIR
+/// is invalid or not set in the environment." twice on every successful render. The layer is
+/// then of no use (wgpu picks the adapter itself), so it is switched off for this process.
+fn quiet_vulkan_device_select() {
+    let runtime_dir_ok =
+        std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
+    if !runtime_dir_ok && std::env::var_os("NODEVICE_SELECT").is_none() {
+        // SAFETY: called first thing in main, before any other thread exists.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_vulkan_device_select();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes in one line, each cause once: many library errors already print
+/// their source in their own message (`in step 1: fall …`), and `{:#}` would repeat it.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if !text.contains(&part) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&part);
+        }
+    }
+    text
 }

@@ -62,7 +62,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
         r.search.evaluations, r.search.rejected, r.plan_ms
     );
     println!(
-        "  constraint r = {:.5} + {:+.5} cos φ {:+.5} sin φ m,  θ = φ {:+.5} {:+.5} cos φ {:+.5} sin φ rad",
+        "  constraint r = {:.5} {:+.5} cos φ {:+.5} sin φ m,  θ = φ {:+.5} {:+.5} cos φ {:+.5} sin φ rad",
         s.radius_m,
         s.r_harmonics_m[0][0],
         s.r_harmonics_m[0][1],
@@ -161,11 +161,14 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
             100.0 * e.closed_loop_saturated_fraction,
             e.open_loop_growth
                 .map_or("n/a".into(), |v| format!("{v:.3}")),
-            e.open_loop_dropped.as_deref().map_or(
-                format!("{} revolutions", e.open_loop_revolutions),
-                |d| format!("dropped: {d}")
-            )
+            e.open_loop_dropped
+                .as_deref()
+                .map_or(format!("{} revolutions", e.open_loop_revolutions), |d| d
+                    .to_string())
         );
+    }
+    if let Some(w) = &r.saturation_warning {
+        println!("warning: {w}");
     }
     Ok(())
 }
@@ -251,7 +254,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
     let dt = ctrl.plan.period_s / 100.0;
     let run = run_stick(&ctrl, &x0, a.periods, mode, a.csv.as_ref().map(|_| dt));
     println!(
-        "devil stick, {} ({}); T = {:.6} s, closed-loop ρ = {:.4}; start x*(0) + δ with δ = {:?}",
+        "devil stick, {} ({}); T = {:.6} s, closed-loop ρ = {:.4}; start x*(0) + δ with {}",
         if on {
             "controller on (PFL + hybrid transverse LQR, saturated into the friction cone)"
         } else {
@@ -290,6 +293,16 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         run.max_force_n[1],
         100.0 * run.saturated_fraction
     );
+    if on
+        && run.saturated_fraction
+            > orbitscope::analysis::propeller_control::SATURATION_WARN_FRACTION
+    {
+        println!(
+            "warning: the feedback saturates: {:.0} % of the samples were clipped into the friction cone; the linear ρ = {:.4} does not describe this run",
+            100.0 * run.saturated_fraction,
+            ctrl.closed_loop_radius()
+        );
+    }
     if let Some(path) = &a.csv {
         let mut f = std::io::BufWriter::new(
             std::fs::File::create(path)
@@ -325,10 +338,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         println!("  wrote {} ({} samples)", path.display(), run.samples.len());
     }
     if let Some(d) = &run.dropped {
-        bail!(
-            "the stick was dropped after {} revolutions: {d}",
-            run.revolutions()
-        );
+        bail!("{d}");
     }
     Ok(())
 }

@@ -104,3 +104,87 @@ fn a_sweep_over_no_slopes_is_an_error_not_a_panic() {
     };
     assert!(sweep(&CompassParams::default(), &opts, &|| {}).is_err());
 }
+
+/// The cascade from a sweep: the period-doubling slopes of each period and every bifurcation's
+/// kind.
+fn cascade(a_deg: f64, b_deg: f64, count: usize) -> (Vec<(usize, f64)>, Vec<String>) {
+    use orbitscope::analysis::sweep::{SweepOptions, sweep};
+    let opts = SweepOptions {
+        slopes_rad: grid(a_deg, b_deg, count),
+        transient_steps: 0,
+        kept_steps: 1,
+        max_period: 8,
+    };
+    let r = sweep(&CompassParams::default(), &opts, &|| {}).unwrap();
+    // No branch point is a shorter orbit traversed again: its copies would coincide.
+    for b in &r.branches {
+        for p in &b.points {
+            let n = b.period;
+            for d in (1..n).filter(|d| n % d == 0) {
+                let gap = (0..n)
+                    .map(|k| (p.inter_leg_rad[k] - p.inter_leg_rad[(k + d) % n]).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    gap > 1e-6,
+                    "period-{n} point at {}° repeats after {d} impacts (inter-leg angles {:?}, grid {a_deg}:{b_deg}:{count})",
+                    p.slope_deg,
+                    p.inter_leg_rad
+                );
+            }
+        }
+    }
+    let pds = r
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == "period doubling")
+        .map(|b| (b.period, b.slope_deg))
+        .collect();
+    let kinds = r.bifurcations.iter().map(|b| b.kind.clone()).collect();
+    (pds, kinds)
+}
+
+#[test]
+fn the_cascade_does_not_depend_on_the_grid_and_has_no_spurious_folds() {
+    // The app's grid (which used to accept the period-2 orbit traversed twice as "period 4"),
+    // a fine grid around the cascade and a coarse one.
+    let grids = [(0.5, 6.0, 111), (4.3, 5.1, 161), (1.0, 5.6, 47)];
+    let results: Vec<_> = grids.iter().map(|&(a, b, n)| cascade(a, b, n)).collect();
+    for ((pds, kinds), g) in results.iter().zip(&grids) {
+        assert!(
+            !kinds.iter().any(|k| k.starts_with("fold")),
+            "grid {g:?}: a fold on the cascade: {kinds:?}"
+        );
+        let periods: Vec<usize> = pds.iter().map(|p| p.0).collect();
+        assert_eq!(periods, [1, 2, 4, 8], "grid {g:?}: {pds:?}");
+    }
+    for k in 0..4 {
+        let s: Vec<f64> = results.iter().map(|r| r.0[k].1).collect();
+        let spread = s.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - s.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(
+            spread < 1e-6,
+            "period doubling {k}: {s:?}° (spread {spread:e}°)"
+        );
+    }
+    // The period-doubling slopes shrink towards Feigenbaum's ratio.
+    let s: Vec<f64> = results[0].0.iter().map(|p| p.1).collect();
+    let ratio = (s[2] - s[1]) / (s[3] - s[2]);
+    assert!((4.0..5.5).contains(&ratio), "interval ratio {ratio}");
+}
+
+#[test]
+fn a_repeated_orbit_is_not_primitive() {
+    let p = CompassParams::default().with_slope_rad(3f64.to_radians());
+    let o1 = period_one(&p, &GaitOptions::default()).unwrap();
+    assert!(o1.is_primitive());
+    // Newton on the two-fold map from the period-1 point converges to it traversed twice.
+    let o2 = orbitscope::analysis::continuation::find_periodic(
+        &p,
+        &o1.points[0],
+        2,
+        &GaitOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(o2.primitive_period(1e-7), 1);
+    assert!(!o2.is_primitive());
+}

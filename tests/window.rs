@@ -68,3 +68,204 @@ fn app_opens_the_devil_stick() {
     );
     assert!(n > 100, "only {n} stick pixels");
 }
+
+#[path = "common/xwindow.rs"]
+mod xwindow;
+
+use orbitscope::render::scene::palette;
+use serde_json::Value;
+use xwindow::{XApp, point};
+
+fn u8s(c: [f32; 4]) -> [u8; 3] {
+    [0, 1, 2].map(|i| (c[i] * 255.0).round() as u8)
+}
+
+fn snap_str<'a>(p: &'a Value, key: &str) -> &'a str {
+    p["snapshot"][key].as_str().unwrap_or("")
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// Opens the scenario menu and picks `name`.
+fn pick_scenario(app: &XApp, name: &str) {
+    let menu = app.widget_where("the scenario menu", |w| {
+        w["role"] == "ComboBox"
+            && w["label"].is_null()
+            && ["compass", "compass-lqr", "devil-stick"]
+                .contains(&w["value"].as_str().unwrap_or(""))
+    });
+    app.click_widget(&menu);
+    app.click("Button", name);
+}
+
+/// Pauses with the panel's button and returns a frame drawn paused (the screen then shows the
+/// state the frame's snapshot has).
+fn freeze(app: &XApp) -> Value {
+    if app.probe()["snapshot"]["playing"] == true {
+        app.click("Button", "pause");
+    }
+    let p = app.wait("paused", 20.0, |p| p["snapshot"]["playing"] == false);
+    let seq = p["snapshot"]["seq"].clone();
+    app.frames(2);
+    let p = app.probe();
+    assert_eq!(
+        p["snapshot"]["seq"], seq,
+        "a paused session publishes nothing new"
+    );
+    p
+}
+
+/// Plays again with the panel's button.
+fn resume(app: &XApp) {
+    app.click("Button", "play");
+    app.wait("playing", 20.0, |p| p["snapshot"]["playing"] == true);
+}
+
+/// The walker is drawn where its kinematics put it: stance-leg colour a quarter of the way
+/// from the stance foot to the hip, swing-leg colour a quarter from the hip to the swing foot.
+fn assert_walker_drawn(app: &XApp) {
+    let p = &freeze(app);
+    let m = &p["snapshot"]["mechanism_px"];
+    let (fx, fy) = point(&m["stance_foot"]);
+    let (hx, hy) = point(&m["hip"]);
+    let (sx, sy) = point(&m["swing_foot"]);
+    let img = app.screenshot();
+    let at = |a: (f64, f64), b: (f64, f64), t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+    let (x, y) = at((fx, fy), (hx, hy), 0.3);
+    assert!(
+        img.near(x, y, 2.0, u8s(palette::STANCE_LEG), 8) > 0,
+        "no stance leg at ({x}, {y}): {}",
+        app.save_screenshot("no-stance-leg").display()
+    );
+    let (x, y) = at((hx, hy), (sx, sy), 0.3);
+    assert!(
+        img.near(x, y, 2.0, u8s(palette::SWING_LEG), 8) > 0,
+        "no swing leg at ({x}, {y}): {}",
+        app.save_screenshot("no-swing-leg").display()
+    );
+    assert_eq!(
+        img.count(view_rect(p), u8s(palette::STICK), 8),
+        0,
+        "stick pixels in the walker's view"
+    );
+    resume(app);
+}
+
+/// The mechanism view's rectangle [x, y, w, h].
+fn view_rect(p: &Value) -> [f64; 4] {
+    let v = &p["snapshot"]["mechanism_px"]["view"];
+    [num(&v[0]), num(&v[1]), num(&v[2]), num(&v[3])]
+}
+
+/// The devil stick is drawn where its kinematics put it (two thirds from the centre of mass
+/// to each end), and no walker is drawn.
+fn assert_stick_drawn(app: &XApp) {
+    let p = &freeze(app);
+    let m = &p["snapshot"]["mechanism_px"];
+    let c = point(&m["centre_of_mass"]);
+    let img = app.screenshot();
+    for end in ["end_a", "end_b"] {
+        let e = point(&m[end]);
+        let (x, y) = (c.0 + 0.66 * (e.0 - c.0), c.1 + 0.66 * (e.1 - c.1));
+        assert!(
+            img.near(x, y, 2.0, u8s(palette::STICK), 8) > 0,
+            "no stick at ({x}, {y}): {}",
+            app.save_screenshot("no-stick").display()
+        );
+    }
+    let r = view_rect(p);
+    assert_eq!(
+        img.count(r, u8s(palette::STANCE_LEG), 8),
+        0,
+        "a stance leg in the stick's view"
+    );
+    assert_eq!(
+        img.count(r, u8s(palette::SWING_LEG), 8),
+        0,
+        "a swing leg in the stick's view"
+    );
+    resume(app);
+}
+
+/// Issue 13.1: the scenario menu switches the simulation, the views, the title, the status
+/// and the numbers, not only the panels — in every direction.
+#[test]
+fn the_scenario_menu_switches_the_simulation_views_and_title() {
+    let app = XApp::start("menu", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    assert_eq!(app.title(), "orbitscope — compass");
+    assert_walker_drawn(&app);
+
+    for (from_lqr, steps) in [(false, 0), (true, 1)] {
+        if from_lqr {
+            // compass-lqr → devil-stick as well.
+            pick_scenario(&app, "compass-lqr");
+            app.wait("the actuated compass", 30.0, |p| {
+                snap_str(p, "scenario") == "compass-lqr"
+                    && !p["snapshot"]["controller_on"].is_null()
+            });
+            assert_eq!(app.title(), "orbitscope — compass-lqr");
+        }
+        pick_scenario(&app, "devil-stick");
+        let p = app.wait("the devil stick, planned and spinning", 60.0, |p| {
+            snap_str(p, "scenario") == "devil-stick"
+                && p["snapshot"]["stick"]["planning"] == false
+                && num(&p["snapshot"]["t_s"]) > 0.3
+        });
+        assert_eq!(
+            app.title(),
+            "orbitscope — devil-stick",
+            "after {steps} switches"
+        );
+        assert!(
+            !snap_str(&p, "status").contains("compass")
+                && !snap_str(&p, "status").contains("walker"),
+            "status: {}",
+            snap_str(&p, "status")
+        );
+        // The Numbers panel shows the stick's numbers.
+        let labels: Vec<String> = p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|w| w["value"].as_str().map(str::to_string))
+            .collect();
+        assert!(
+            labels.iter().any(|l| l.starts_with("LQR: ρ open")),
+            "{labels:?}"
+        );
+        assert!(
+            !labels.iter().any(|l| l.starts_with("Te = ")),
+            "walker numbers left: {labels:?}"
+        );
+        assert_stick_drawn(&app);
+
+        // The stick's controller switch reaches the stick.
+        app.click("CheckBox", "controller on");
+        let p = app.wait("the stick's controller off", 20.0, |p| {
+            p["snapshot"]["stick"]["controller_on"] == false
+        });
+        let cb = p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|w| w["role"] == "CheckBox" && w["label"] == "controller on")
+            .cloned()
+            .unwrap();
+        assert_eq!(cb["toggled"], false, "the box follows the stick");
+        app.click("CheckBox", "controller on");
+        app.wait("the stick's controller on", 20.0, |p| {
+            p["snapshot"]["stick"]["controller_on"] == true
+        });
+
+        // And back to the walker.
+        pick_scenario(&app, "compass");
+        app.wait("the walker again", 30.0, |p| {
+            snap_str(p, "scenario") == "compass" && num(&p["snapshot"]["t_s"]) > 0.2
+        });
+        assert_eq!(app.title(), "orbitscope — compass");
+        assert_walker_drawn(&app);
+    }
+}

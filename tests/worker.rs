@@ -162,13 +162,40 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
         ..Default::default()
     });
     let te = s.gait().unwrap().period_s;
+    let x_pre = s.gait().unwrap().pre_impact;
     let x0 = s.snapshot().state;
     for k in 1..=3 {
+        // The first press stops exactly at the k-th impact, before the jump: x*(Te−), on the
+        // ground with both feet, the step not yet counted.
+        s.apply(Command::StepOnce);
+        let snap = s.snapshot();
+        assert_eq!(snap.step_index, k - 1);
+        assert!(!snap.playing);
+        assert!((snap.t_s - k as f64 * te).abs() < 1e-8, "t = {}", snap.t_s);
+        for (i, (a, b)) in snap.state.iter().zip(x_pre).enumerate() {
+            assert!((a - b).abs() < 1e-7, "pre-impact component {i}: {a} vs {b}");
+        }
+        assert!(
+            snap.status.text.contains("before the jump"),
+            "{:?}",
+            snap.status
+        );
+        let p = snap.pose;
+        assert!(
+            (p.swing_foot[1]
+                - (-(p.swing_foot[0] - p.stance_foot[0]) * 0.05f64.tan() + p.stance_foot[1]))
+                .abs()
+                < 1e-9,
+            "the swing foot is on the slope at the impact"
+        );
+        // The second applies the impact map at the same instant: x*(0+).
         s.apply(Command::StepOnce);
         let snap = s.snapshot();
         assert_eq!(snap.step_index, k);
-        // Just after the k-th impact, on the cycle: back at x*(0+) (to integration accuracy).
-        assert!((snap.t_s - k as f64 * te).abs() < 0.06, "t = {}", snap.t_s);
+        assert!((snap.t_s - k as f64 * te).abs() < 1e-8, "t = {}", snap.t_s);
+        for (i, (a, b)) in snap.state.iter().zip(x0).enumerate() {
+            assert!((a - b).abs() < 1e-7, "post-impact component {i}");
+        }
         let after = snap.history.iter().rev().find(|h| h.after_impact).unwrap();
         assert!((after.t_s - k as f64 * te).abs() < 1e-8);
         for (i, (a, b)) in after.x.iter().zip(x0).enumerate() {

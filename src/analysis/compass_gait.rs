@@ -58,6 +58,17 @@ pub enum GaitError {
     },
 }
 
+impl GaitError {
+    /// The reason without the "no gait found near … at slope …" frame of a [`GaitError::NoGait`]
+    /// (for messages that already say where).
+    pub fn innermost(&self) -> String {
+        match self {
+            GaitError::NoGait { reason, .. } => reason.clone(),
+            other => other.to_string(),
+        }
+    }
+}
+
 /// Options of the gait computations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaitOptions {
@@ -334,19 +345,39 @@ pub const DEFAULT_GUESS: [f64; 3] = [0.2, -1.0, -0.5];
 /// Finds the period-1 gait with no guess from the caller.
 ///
 /// Newton starts from [`DEFAULT_GUESS`] at [`REFERENCE_SLOPE_RAD`] (the lecture's long-step
-/// gait) and the gait is then followed in the slope to the target with a secant predictor and
-/// step halving, each point warm-started from the last. Following the branch, rather than
-/// starting Newton at the target slope, keeps the answer on the same gait family: at slopes
-/// below about 0.4° the default guess lies in the Newton basin of the other, short-step
-/// (unstable) period-1 gait.
+/// gait) and the gait is then followed in the slope to the target by [`follow_gait`].
+/// Following the branch, rather than starting Newton at the target slope, keeps the answer on
+/// the same gait family: at slopes below about 0.4° the default guess lies in the Newton basin
+/// of the other, short-step (unstable) period-1 gait, and so does a warm start from 2.9° at 10°.
 pub fn find_gait_cold(params: &CompassParams, opts: &GaitOptions) -> Result<Gait, GaitError> {
     params.validate()?;
     let guess = SectionPoint::from(DEFAULT_GUESS);
-    let target = params.slope_rad;
-    let mut gait = find_gait(&params.with_slope_rad(REFERENCE_SLOPE_RAD), &guess, opts)?;
+    let gait = find_gait(&params.with_slope_rad(REFERENCE_SLOPE_RAD), &guess, opts)?;
+    follow_gait(&gait, params.slope_rad, opts)
+}
+
+/// Largest slope step of [`follow_gait`], rad (0.29°): small enough that the secant predictor
+/// stays in the Newton basin of the gait being followed and never jumps to another family.
+pub const MAX_FOLLOW_STEP_RAD: f64 = 0.005;
+
+/// Follows the gait `from` in the slope to `target_slope_rad` (natural-parameter
+/// continuation: secant predictor, steps of at most [`MAX_FOLLOW_STEP_RAD`], halved where
+/// Newton fails, each point warm-started from the last), so that the answer is the same gait
+/// family at the new slope. Where the family ends (a fold, a fall, no convergence down to
+/// steps of 1e-7 rad) the error says where.
+pub fn follow_gait(
+    from: &Gait,
+    target_slope_rad: f64,
+    opts: &GaitOptions,
+) -> Result<Gait, GaitError> {
+    let params = from.params.with_slope_rad(target_slope_rad);
+    params.validate()?;
+    let start_deg = from.params.slope_rad.to_degrees();
+    let target = target_slope_rad;
+    let mut gait = from.clone();
     let mut prev: Option<(f64, SectionPoint)> = None;
-    let mut slope = REFERENCE_SLOPE_RAD;
-    let mut dslope = (target - slope).clamp(-0.005, 0.005);
+    let mut slope = from.params.slope_rad;
+    let mut dslope = (target - slope).clamp(-MAX_FOLLOW_STEP_RAD, MAX_FOLLOW_STEP_RAD);
     let min_dslope = 1e-7;
     while slope != target {
         let next = if (target - slope).abs() <= dslope.abs() {
@@ -364,7 +395,7 @@ pub fn find_gait_cold(params: &CompassParams, opts: &GaitOptions) -> Result<Gait
                 prev = Some((slope, z));
                 slope = next;
                 gait = g;
-                dslope *= 1.5;
+                dslope = (dslope * 1.5).clamp(-MAX_FOLLOW_STEP_RAD, MAX_FOLLOW_STEP_RAD);
             }
             Err(e) => {
                 dslope *= 0.5;
@@ -374,9 +405,9 @@ pub fn find_gait_cold(params: &CompassParams, opts: &GaitOptions) -> Result<Gait
                         slope_deg: target.to_degrees(),
                         near: [z[0], z[1], z[2]],
                         reason: format!(
-                            "the gait branch from {:.4} deg ends near {:.6} deg ({e})",
-                            REFERENCE_SLOPE_RAD.to_degrees(),
-                            slope.to_degrees()
+                            "the gait followed from {start_deg:.4} deg ends near {:.6} deg ({})",
+                            slope.to_degrees(),
+                            e.innermost()
                         ),
                     });
                 }

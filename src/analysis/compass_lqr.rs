@@ -80,7 +80,14 @@ pub struct CompassLqr {
 
 /// Designs the controller at `params.slope_rad`.
 pub fn design(params: &CompassParams, weights: LqrWeights) -> Result<CompassLqr, CompassLqrError> {
-    let gait = find_gait_cold(params, &GaitOptions::default())?;
+    design_on(&find_gait_cold(params, &GaitOptions::default())?, weights)
+}
+
+/// [`design`] on a given gait (the one the app shows, followed in the slope from where the
+/// user was: at some slopes two period-1 gaits coexist).
+pub fn design_on(gait: &Gait, weights: LqrWeights) -> Result<CompassLqr, CompassLqrError> {
+    let gait = gait.clone();
+    let params = &gait.params;
     let model = CompassBiped::new(*params).map_err(GaitError::from)?;
     let vhc = CycleVhc::from_gait(&model, &gait)?;
     let tl = transverse_linearization(&model, &gait, &vhc, LQR_SAMPLES)?;

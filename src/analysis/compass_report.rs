@@ -98,8 +98,21 @@ pub struct CompassReport {
     pub newton_residual: f64,
     /// Relative energy change along the gait's continuous arc.
     pub arc_energy_drift: f64,
-    /// The lecture's printed numbers next to ours.
+    /// The lecture's printed numbers next to ours (only for the lecture's walker at its slope,
+    /// see [`lecture_applies`]; empty elsewhere).
     pub lecture_comparison: Vec<LectureItem>,
+    /// Why there is no comparison, where there is none.
+    pub lecture_comparison_note: Option<String>,
+}
+
+/// The lecture's numbers describe the Goswami walker (the default parameters) at ψ = 0.05 rad,
+/// which the lecture prints as 2.87°: at either slope (to 0.005°) with those parameters the
+/// comparison is made, elsewhere it would compare different gaits.
+pub fn lecture_applies(params: &CompassParams) -> bool {
+    let deg = params.slope_rad.to_degrees();
+    let at_slope = (deg - LECTURE_SLOPE_RAD.to_degrees()).abs() < 0.005
+        || (deg - LECTURE_STATED_SLOPE_DEG).abs() < 0.005;
+    at_slope && params.with_slope_rad(LECTURE_SLOPE_RAD) == CompassParams::default()
 }
 
 fn arr4(x: &CompassState) -> [f64; 4] {
@@ -234,7 +247,27 @@ pub fn analyze_compass(params: &CompassParams) -> Result<CompassReport, GaitErro
     let e1 = model.energy_j(&gait.pre_impact);
     let arc_energy_drift = (e1 - e0).abs() / e0.abs().max(f64::MIN_POSITIVE);
 
-    let lecture_comparison = lecture_comparison(params, &gait.period_s, &f0, &m_plus, &opts);
+    let (lecture_comparison, lecture_comparison_note) = if lecture_applies(params) {
+        (
+            lecture_comparison(params, &gait.period_s, &f0, &m_plus, &opts),
+            None,
+        )
+    } else {
+        (
+            Vec::new(),
+            Some(format!(
+                "not compared with the lecture: its numbers are for the Goswami walker (m = 5 kg, \
+                 m_H = 10 kg, a = b = 0.5 m) at psi = 0.05 rad (printed 2.87 deg); this is psi = \
+                 {:.4} deg{}",
+                params.slope_rad.to_degrees(),
+                if params.with_slope_rad(LECTURE_SLOPE_RAD) == CompassParams::default() {
+                    ""
+                } else {
+                    " with other walker parameters"
+                }
+            )),
+        )
+    };
     let basis = super::compass_gait::section_basis();
     Ok(CompassReport {
         slope_rad: params.slope_rad,
@@ -258,13 +291,13 @@ pub fn analyze_compass(params: &CompassParams) -> Result<CompassReport, GaitErro
         newton_residual: gait.residual,
         arc_energy_drift,
         lecture_comparison,
+        lecture_comparison_note,
     })
 }
 
 /// The lecture's printed numbers, each next to ours with an explanation.
 ///
-/// The comparison is only meaningful at the lecture's slope; at other slopes the items are
-/// still listed (and mostly disagree).
+/// Only made where [`lecture_applies`]; every explanation is computed from our numbers.
 fn lecture_comparison(
     params: &CompassParams,
     period_s: &f64,
@@ -334,10 +367,18 @@ fn lecture_comparison(
         lecture: "[-0.26, 0, 0.26, 0]".into(),
         ours: format!("[{:.4}, 0, {:.4}, 0]", m_plus[0], m_plus[2]),
         agrees: round_to(m_plus[0], 2) == -0.26 && round_to(m_plus[2], 2) == 0.26,
-        explanation: "m+ = (-sin(q1+psi), 0, sin(q2+psi), 0); on the impact branch \
-                      q2 + psi = -(q1 + psi), so its 1st and 3rd entries are equal; the printed \
-                      +0.26 has a sign slip (magnitude agrees)"
-            .into(),
+        explanation: format!(
+            "m+ = (-sin(q1+psi), 0, sin(q2+psi), 0); on the impact branch q2 + psi = -(q1 + psi), \
+             so its 1st and 3rd entries are equal ({:.4} and {:.4}); the printed +0.26 has a sign \
+             slip (magnitude {})",
+            m_plus[0],
+            m_plus[2],
+            if round_to(m_plus[2].abs(), 2) == 0.26 {
+                "agrees"
+            } else {
+                "differs too"
+            }
+        ),
     });
     let cos_ours = m_plus.dot(f0) / (m_plus.norm() * f0.norm());
     let dot_printed = printed_m.dot(f0);

@@ -46,6 +46,25 @@ impl PeriodicOrbit {
         self.multipliers.first().map_or(f64::NAN, |c| c.norm())
     }
 
+    /// The smallest d ≥ 1 with z_{k+d} = z_k for every k (to `tol`): the number of impacts of
+    /// the orbit's primitive cycle. A period-2n orbit of Newton's that is a period-n orbit
+    /// traversed twice has primitive period n.
+    pub fn primitive_period(&self, tol: f64) -> usize {
+        let n = self.points.len();
+        (1..n)
+            .filter(|d| n % d == 0)
+            .find(|&d| (0..n).all(|k| (self.points[k] - self.points[(k + d) % n]).norm() <= tol))
+            .unwrap_or(n)
+    }
+
+    /// True unless the orbit is a shorter orbit repeated ([`Self::primitive_period`] with a
+    /// tolerance far above Newton's: a repeated orbit's copies agree to the Newton tolerance,
+    /// a genuine period-2n orbit's halves differ like the square root of the distance in ψ
+    /// from its period doubling — 1e-5 within 1e-10 rad of it).
+    pub fn is_primitive(&self) -> bool {
+        self.primitive_period(REPEAT_TOL) == self.period
+    }
+
     /// Post-impact inter-leg angle q1 − q2 of each step, rad.
     pub fn inter_leg_angles(&self) -> Vec<f64> {
         self.points
@@ -54,6 +73,10 @@ impl PeriodicOrbit {
             .collect()
     }
 }
+
+/// Two post-impact points of an orbit closer than this on Γ+ are the same point (a repeated
+/// orbit); see [`PeriodicOrbit::is_primitive`].
+pub const REPEAT_TOL: f64 = 1e-7;
 
 /// The points, step durations, end point and product Jacobian of an n-fold return.
 type NFold = (Vec<SectionPoint>, Vec<f64>, SectionPoint, Matrix3<f64>);
@@ -228,7 +251,11 @@ impl Default for ContinuationOptions {
 }
 
 /// Follows a period-n orbit from `start` over the increasing or decreasing slopes `slopes`
-/// (start.slope_rad first), with sub-steps where a grid step fails.
+/// (start.slope_rad first), with sub-steps where a grid step fails. A step whose Newton solve
+/// lands on a shorter orbit repeated (near a period doubling the period-2n orbit is close to
+/// the period-n one traversed twice, and a long predictor step falls onto it) is a failed step
+/// too: the branch is never continued on a repeated orbit, so its test functions are those of
+/// its primitive period.
 pub fn continue_branch(
     params: &CompassParams,
     start: PeriodicOrbit,
@@ -257,7 +284,23 @@ pub fn continue_branch(
                 }
                 _ => z,
             };
-            match find_periodic(&params.with_slope_rad(next), &guess, n, &opts.gait) {
+            let solved = find_periodic(&params.with_slope_rad(next), &guess, n, &opts.gait)
+                .and_then(|o| {
+                    if o.is_primitive() {
+                        Ok(o)
+                    } else {
+                        Err(GaitError::NoGait {
+                            slope_deg: next.to_degrees(),
+                            near: [o.points[0][0], o.points[0][1], o.points[0][2]],
+                            reason: format!(
+                                "Newton found the period-{} orbit traversed {} times",
+                                o.primitive_period(REPEAT_TOL),
+                                n / o.primitive_period(REPEAT_TOL)
+                            ),
+                        })
+                    }
+                });
+            match solved {
                 Ok(o) => {
                     let f0 = test_functions(&cur.jacobian);
                     let f1 = test_functions(&o.jacobian);
@@ -330,6 +373,9 @@ fn locate(
         let w = (s - sa) / (sb - sa);
         let guess = za + (zb - za) * w;
         let o = find_periodic(&params.with_slope_rad(s), &guess, n, &opts.gait).ok()?;
+        if !o.is_primitive() {
+            return None;
+        }
         let f = test_functions(&o.jacobian)[k];
         if f.signum() == fb.signum() {
             (sb, fb, zb) = (s, f, o.points[0]);
@@ -379,9 +425,9 @@ pub fn switch_at_period_doubling(
             let p = params.with_slope_rad(bif.slope_rad + ds);
             let guess = o.points[0] + v * eps;
             if let Ok(p2) = find_periodic(&p, &guess, 2 * o.period, opts) {
-                // A genuine doubled orbit: its two halves differ.
-                let d = (p2.points[0] - p2.points[o.period]).norm();
-                if d > 1e-5 {
+                // A genuine doubled orbit: its two halves differ (clearly: 100 × the repeat
+                // tolerance, so that the first continuation step does not fall back).
+                if p2.primitive_period(100.0 * REPEAT_TOL) == p2.period {
                     return Some(p2);
                 }
             }

@@ -578,6 +578,16 @@ impl StickPerturbation {
     }
 }
 
+impl std::fmt::Display for StickPerturbation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "δr = {} m, δθ = {} rad, δṙ = {} m/s, δθ̇ = {} rad/s, δφ̇ = {} rad/s",
+            self.r_m, self.theta_rad, self.dr_m_s, self.dtheta_rad_s, self.dphi_rad_s
+        )
+    }
+}
+
 /// One recorded sample of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunSample {
@@ -718,7 +728,7 @@ pub fn simulate(
                 break;
             }
             Err(e) => {
-                run.dropped = Some(format!("revolution {}: {e}", run.reset_times_s.len() + 1));
+                run.dropped = Some(format!("{e} (revolution {})", run.reset_times_s.len() + 1));
                 break;
             }
         }
@@ -778,5 +788,64 @@ impl StickController {
     pub fn field(&self, mode: StickMode, t_s: f64, x: &StickState) -> StickState {
         let fb = StickFeedback::new(self, mode);
         self.plan.model.field_u(t_s, x, &fb.input(t_s, x))
+    }
+}
+
+/// Share of the samples clipped into the friction cone above which the linear closed-loop ρ
+/// is said not to describe the loop (a saturated feedback is not the linear one).
+pub const SATURATION_WARN_FRACTION: f64 = 0.10;
+
+/// Revolutions of the saturation check the app runs after every design.
+pub const SATURATION_CHECK_REVOLUTIONS: usize = 3;
+
+/// The nonlinear closed loop from the default perturbation ([`StickPerturbation::DEFAULT`]):
+/// how much of the feedback was clipped into the friction cone, and whether the stick was held.
+/// The linear ρ assumes an unsaturated feedback; this says when that assumption fails.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SaturationCheck {
+    /// Revolutions simulated (asked).
+    pub revolutions_asked: usize,
+    /// Revolutions completed.
+    pub revolutions: usize,
+    /// Fraction of the samples where the wanted force was clipped.
+    pub saturated_fraction: f64,
+    /// Why the run ended early (the stick dropped).
+    pub dropped: Option<String>,
+}
+
+impl SaturationCheck {
+    /// Runs the check over `revolutions` revolutions.
+    pub fn run(ctrl: &StickController, revolutions: usize) -> Self {
+        let x0 = StickPerturbation::DEFAULT.apply(&ctrl.start());
+        Self::from_run(
+            &simulate(ctrl, &x0, revolutions, StickMode::Controlled, None),
+            revolutions,
+        )
+    }
+
+    /// The check read off a run of `revolutions` revolutions.
+    pub fn from_run(run: &StickRun, revolutions: usize) -> Self {
+        Self {
+            revolutions_asked: revolutions,
+            revolutions: run.revolutions(),
+            saturated_fraction: run.saturated_fraction,
+            dropped: run.dropped.clone(),
+        }
+    }
+
+    /// A warning when the feedback saturates (more than [`SATURATION_WARN_FRACTION`] of the
+    /// samples clipped) or the stick is dropped; `None` when the linear ρ can be trusted.
+    pub fn warning(&self) -> Option<String> {
+        let pct = 100.0 * self.saturated_fraction;
+        match &self.dropped {
+            Some(why) => Some(format!(
+                "the feedback saturates: from the default perturbation {pct:.0} % of the samples were clipped into the friction cone and the stick fell ({why}); the linear ρ does not describe this loop"
+            )),
+            None if self.saturated_fraction > SATURATION_WARN_FRACTION => Some(format!(
+                "the feedback saturates: from the default perturbation {pct:.0} % of the samples were clipped into the friction cone over {} revolutions; the linear ρ overstates the contraction",
+                self.revolutions
+            )),
+            None => None,
+        }
     }
 }

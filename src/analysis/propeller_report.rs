@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use super::propeller::{ConeMargin, CycleResiduals, PropellerShape, PropellerSpec, SearchReport};
 use super::propeller_control::{
-    StickControlError, StickController, StickLqrWeights, StickMode, StickPerturbation,
-    closed_loop_monodromy, design_for, simulate,
+    SaturationCheck, StickControlError, StickController, StickLqrWeights, StickMode,
+    StickPerturbation, closed_loop_monodromy, design_for, simulate,
 };
 use crate::models::devil_stick::StickParams;
 
@@ -51,6 +51,8 @@ pub struct PerturbationEvidence {
     pub closed_loop_max_force_n: [f64; 2],
     /// Fraction of samples where the wanted force was clipped into the cone.
     pub closed_loop_saturated_fraction: f64,
+    /// Why the controlled run ended early (the stick dropped), if it did.
+    pub closed_loop_dropped: Option<String>,
     /// |x⊥| growth per revolution without feedback (nominal forces in time).
     pub open_loop_growth: Option<f64>,
     /// Revolutions completed open loop.
@@ -117,6 +119,11 @@ pub struct StickReport {
     pub gain_max_abs: Vec<Vec<f64>>,
     /// Perturbed runs.
     pub evidence: Vec<PerturbationEvidence>,
+    /// The controlled run from the default perturbation ("both"), read as a saturation check.
+    pub saturation: SaturationCheck,
+    /// Set when the feedback saturates or the stick is dropped from the default perturbation:
+    /// the linear ρ then misleads.
+    pub saturation_warning: Option<String>,
     /// Planning time (search + final solve), ms.
     pub plan_ms: f64,
     /// Linearization + Riccati + gains, ms.
@@ -139,6 +146,7 @@ pub fn analyze_stick(
     let plan = &ctrl.plan;
     let (_, var) = closed_loop_monodromy(&ctrl)?;
     let mut evidence = Vec::new();
+    let mut saturation = None;
     for (name, p) in [
         ("position", StickPerturbation::POSITION),
         ("velocity", StickPerturbation::VELOCITY),
@@ -152,6 +160,9 @@ pub fn analyze_stick(
             StickMode::Controlled,
             None,
         );
+        if p == StickPerturbation::DEFAULT {
+            saturation = Some(SaturationCheck::from_run(&on, EVIDENCE_REVOLUTIONS));
+        }
         let off = simulate(&ctrl, &x0, EVIDENCE_REVOLUTIONS, StickMode::OpenLoop, None);
         let growth = {
             let d: Vec<f64> = off
@@ -169,6 +180,7 @@ pub fn analyze_stick(
             closed_loop_revolutions: on.revolutions(),
             closed_loop_max_force_n: on.max_force_n,
             closed_loop_saturated_fraction: on.saturated_fraction,
+            closed_loop_dropped: on.dropped.clone(),
             open_loop_growth: growth,
             open_loop_revolutions: off.revolutions(),
             open_loop_dropped: off.dropped,
@@ -185,6 +197,8 @@ pub fn analyze_stick(
     }
     let rho = plan.model.params.hand_radius_m;
     let d0 = plan.contact_offset_m();
+    let saturation =
+        saturation.unwrap_or_else(|| SaturationCheck::run(&ctrl, EVIDENCE_REVOLUTIONS));
     let report = StickReport {
         params: plan.model.params,
         inertia_kg_m2: plan.model.params.inertia_kg_m2(),
@@ -215,6 +229,8 @@ pub fn analyze_stick(
         gain_at_start: rows(&ctrl.riccati.k[0]),
         gain_max_abs: rows(&kmax),
         evidence,
+        saturation_warning: saturation.warning(),
+        saturation,
         plan_ms,
         design_ms,
     };

@@ -40,9 +40,13 @@ pub fn compose(
     draw: &mut DrawList,
 ) -> ComposedFrame {
     let layout = Layout::new(size_px[0], size_px[1], pixels_per_point);
+    // egui may run the UI more than once in a frame (a pass whose layout changed is discarded
+    // and redone — opening the devil stick's panels does it). Only the first pass sees the
+    // input events, so the actions of every pass are kept: keeping only the last pass's lost
+    // the scenario menu's command while the menu itself had switched.
     let mut actions = Vec::new();
     let out = ctx.run_ui(raw, |ui| {
-        actions = draw_ui(ui, model, snap, &layout);
+        actions.extend(draw_ui(ui, model, snap, &layout));
     });
     match snap {
         Some(s) => build_scene(s, &model.scene, &layout, draw),

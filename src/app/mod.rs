@@ -6,6 +6,7 @@
 
 pub mod frame;
 pub mod plot;
+pub mod probe;
 pub mod ui;
 pub mod window;
 

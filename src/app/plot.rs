@@ -68,6 +68,8 @@ pub struct PlotSpec {
     pub series: Vec<Series>,
     /// Optional raster under the series.
     pub raster: Option<Raster>,
+    /// The order of the series in the legend (indices into `series`); `None`: drawing order.
+    pub legend_order: Option<Vec<usize>>,
 }
 
 /// Tick positions and the number of decimals that print them exactly.
@@ -241,15 +243,52 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 font.clone(),
                 black,
             );
-            // Legend.
+            // Legend: each swatch drawn in its series' style (a dashed series gets dashes).
             let mut y = plot.y + 10.0;
             let lx = plot.x + plot.w + 20.0;
-            let mut entry = |name: &str, c: Color32| {
-                painter.rect_filled(
-                    egui::Rect::from_min_size(Pos2::new(lx, y - 6.0), egui::vec2(22.0, 12.0)),
-                    2.0,
-                    c,
-                );
+            let mut entry = |name: &str, c: Color32, style: Option<Style>| {
+                let (a, b) = (Pos2::new(lx, y), Pos2::new(lx + 22.0, y));
+                match style {
+                    None => {
+                        painter.rect_filled(
+                            egui::Rect::from_min_size(
+                                Pos2::new(lx, y - 6.0),
+                                egui::vec2(22.0, 12.0),
+                            ),
+                            2.0,
+                            c,
+                        );
+                    }
+                    Some(Style::Line(w)) => {
+                        painter.line_segment([a, b], Stroke::new(w, c));
+                    }
+                    Some(Style::Dashed(w)) => {
+                        for k in 0..3 {
+                            let x = lx + 9.0 * k as f32;
+                            painter.line_segment(
+                                [Pos2::new(x, y), Pos2::new(x + 5.0, y)],
+                                Stroke::new(w, c),
+                            );
+                        }
+                    }
+                    Some(Style::Points(w)) => {
+                        for k in 0..4 {
+                            let q = Pos2::new(lx + 2.0 + 6.0 * k as f32, y);
+                            painter.rect_filled(
+                                egui::Rect::from_center_size(q, egui::vec2(w, w)),
+                                0.0,
+                                c,
+                            );
+                        }
+                    }
+                    Some(Style::Markers(w)) => {
+                        painter.rect_filled(
+                            egui::Rect::from_center_size(Pos2::new(lx + 11.0, y), egui::vec2(w, w)),
+                            0.0,
+                            c,
+                        );
+                    }
+                }
                 painter.text(
                     Pos2::new(lx + 30.0, y),
                     Align2::LEFT_CENTER,
@@ -259,12 +298,19 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 );
                 y += 22.0;
             };
-            for s in &spec.series {
-                entry(&s.name, color32(s.color));
+            let order: Vec<usize> = spec
+                .legend_order
+                .clone()
+                .unwrap_or_else(|| (0..spec.series.len()).collect());
+            for s in order.iter().filter_map(|&i| spec.series.get(i)) {
+                entry(&s.name, color32(s.color), Some(s.style));
             }
             if let Some(r) = &spec.raster {
-                for (name, c) in r.names.iter().zip(&r.colors) {
-                    entry(name, color32(*c));
+                // Only the classes that occur.
+                for (k, (name, c)) in r.names.iter().zip(&r.colors).enumerate() {
+                    if r.cells.iter().flatten().any(|&v| v == k) {
+                        entry(name, color32(*c), None);
+                    }
                 }
             }
         });

@@ -128,10 +128,13 @@ impl UiModel {
     }
 }
 
+/// Colour of warnings in the panels.
+const WARN_COLOR: Color32 = Color32::from_rgb(240, 190, 60);
+
 fn status_color(level: StatusLevel) -> Color32 {
     match level {
         StatusLevel::Info => Color32::from_rgb(200, 210, 220),
-        StatusLevel::Warning => Color32::from_rgb(240, 190, 60),
+        StatusLevel::Warning => WARN_COLOR,
         StatusLevel::Error => Color32::from_rgb(255, 110, 100),
     }
 }
@@ -320,7 +323,7 @@ fn slope_slider(
     let slope = ui.add(
         egui::Slider::new(&mut model.slope_deg, SLOPE_RANGE_DEG)
             .text(SLOPE_LABEL)
-            .max_decimals(3),
+            .custom_formatter(|v, _| format!("{v:.3}")),
     );
     // A slope that was refused (no gait there): the slider follows the slope that was kept.
     if let Some(s) = snap
@@ -683,6 +686,23 @@ fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, sho
             rho(&k.open_loop_multipliers),
             k.closed_loop_radius
         ));
+        let clipped = format!(
+            "clipped into the cone: {:.0} % (default kick)",
+            100.0 * k.saturated_fraction
+        );
+        match &k.saturation_warning {
+            Some(w) => {
+                ui.label(RichText::new(clipped).monospace().color(WARN_COLOR))
+                    .on_hover_text(w);
+                ui.label(
+                    RichText::new("the feedback saturates: ρ is not the loop's rate")
+                        .color(WARN_COLOR),
+                );
+            }
+            None => {
+                ui.monospace(clipped);
+            }
+        }
         ui.monospace("closed-loop multipliers:");
         for m in &k.closed_loop_multipliers {
             ui.monospace(format!(

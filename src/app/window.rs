@@ -27,6 +27,9 @@ pub struct AppOptions {
     /// Where the screenshot taken at exit (with `exit_after_frames`) or by S goes; default
     /// `orbitscope-<n>.png` in the working directory.
     pub screenshot_out: Option<PathBuf>,
+    /// Rewrite this file after every frame with an account of what the window shows
+    /// ([`super::probe`]; the real-window tests read it).
+    pub probe: Option<PathBuf>,
 }
 
 /// The session configuration of a loaded scenario.
@@ -63,6 +66,11 @@ pub fn open_scenario(name_or_path: &str) -> anyhow::Result<SessionConfig> {
     config_from_scenario(&crate::scenario::load(name_or_path)?, true)
 }
 
+/// The window's title for a scenario.
+fn window_title(scenario: crate::live::Scenario) -> String {
+    format!("orbitscope — {}", scenario.name())
+}
+
 /// Wake-up sent by the worker.
 #[derive(Debug, Clone, Copy)]
 struct Wake;
@@ -77,6 +85,8 @@ struct WindowState {
     draw: DrawList,
     last_primitives: Vec<egui::ClippedPrimitive>,
     last_ppp: f32,
+    /// The title the window has now (it follows the scenario the views show).
+    title: String,
 }
 
 struct App {
@@ -89,6 +99,7 @@ struct App {
     frames: u64,
     screenshots: u32,
     fatal: Option<anyhow::Error>,
+    probe: Option<super::probe::ProbeWriter>,
 }
 
 /// Opens the window and runs until it is closed.
@@ -98,6 +109,7 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         .context("cannot open a window (no display? set DISPLAY or WAYLAND_DISPLAY, or use `orbitscope screenshot`)")?;
     let proxy = event_loop.create_proxy();
     let ui = UiModel::from_config(&opts.config);
+    let probe = opts.probe.as_deref().map(super::probe::ProbeWriter::new);
     let mut app = App {
         opts,
         proxy,
@@ -108,6 +120,7 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         frames: 0,
         screenshots: 0,
         fatal: None,
+        probe,
     };
     event_loop.run_app(&mut app).context("event loop failed")?;
     drop(app.worker.take());
@@ -134,8 +147,9 @@ impl App {
     }
 
     fn create_window(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        let title = window_title(self.opts.config.scenario);
         let attrs = Window::default_attributes()
-            .with_title(format!("orbitscope — {}", self.opts.config.scenario.name()))
+            .with_title(&title)
             .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
         let window = Arc::new(
             event_loop
@@ -171,6 +185,10 @@ impl App {
         }));
         let renderer = Renderer::new(&gpu.device, format);
         let ctx = egui::Context::default();
+        if self.probe.is_some() {
+            // The probe lists the widgets from egui's accessibility tree.
+            ctx.enable_accesskit();
+        }
         let egui = egui_winit::State::new(
             ctx,
             egui::ViewportId::ROOT,
@@ -189,6 +207,7 @@ impl App {
             draw: DrawList::default(),
             last_primitives: Vec::new(),
             last_ppp: 1.0,
+            title,
         });
         Ok(())
     }
@@ -224,6 +243,14 @@ impl App {
         let Some(mut w) = self.window.take() else {
             return;
         };
+        // The title names the system the views show (the snapshot's, not the menu's).
+        if let Some(s) = &self.snapshot {
+            let title = window_title(s.scenario);
+            if title != w.title {
+                w.window.set_title(&title);
+                w.title = title;
+            }
+        }
         let actions = self.draw_frame(&mut w);
         self.window = Some(w);
         let shot = actions.contains(&UiAction::Screenshot);
@@ -267,6 +294,10 @@ impl App {
             ppp,
             &mut w.draw,
         );
+        let widgets = match (&self.probe, &frame.platform_output.accesskit_update) {
+            (Some(_), Some(update)) => super::probe::widgets(update, ppp),
+            _ => Vec::new(),
+        };
         w.egui
             .handle_platform_output(&w.window, frame.platform_output.clone());
         let texture = match w.surface.get_current_texture() {
@@ -300,6 +331,20 @@ impl App {
         w.gpu.queue.present(texture);
         w.last_primitives = frame.primitives;
         w.last_ppp = ppp;
+        if let Some(p) = &self.probe {
+            let report = super::probe::frame_report(
+                self.frames + 1,
+                &w.title,
+                self.ui.scenario.name(),
+                self.ui.notice.as_ref().map(|n| n.text.as_str()),
+                self.snapshot.as_ref(),
+                &w.draw,
+                &widgets,
+            );
+            if let Err(e) = p.write(&report) {
+                eprintln!("warning: cannot write the probe file: {e}");
+            }
+        }
         if frame.repaint || self.opts.exit_after_frames.is_some() {
             w.window.request_redraw();
         }

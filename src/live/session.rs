@@ -12,10 +12,8 @@ use super::snapshot::{
     ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, WalkerPose,
 };
 use super::stick::StickSession;
-use crate::analysis::compass_gait::{
-    Gait, GaitError, GaitOptions, find_gait, find_gait_cold, section_coords,
-};
-use crate::analysis::compass_lqr::{CompassLqr, LqrWeights, TransverseFeedback, design};
+use crate::analysis::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
+use crate::analysis::compass_lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
 use crate::analysis::sweep::{SweepOptions, SweepReport, sweep};
 use crate::analysis::transverse::CycleVhc;
 use crate::dynamics::ClosedLoop;
@@ -195,6 +193,30 @@ pub struct Session {
     diagram_job: Option<DiagramJob>,
     /// Something arrived from another thread since the last [`Self::take_news`].
     news: bool,
+    /// "step" stopped the walker at an impact, just before the jump: the walker shows
+    /// x(Te−) and the impact map has not been applied yet.
+    held_impact: Option<HeldImpact>,
+}
+
+/// An impact the walker was stopped at (by "step"), not yet applied.
+#[derive(Clone, Copy, Debug)]
+struct HeldImpact {
+    /// When it happens, s.
+    t_s: f64,
+    /// The state just after it, x(0+).
+    post: CompassState,
+    /// Hip torque at x(0+), N·m (for the history).
+    torque_nm: f64,
+}
+
+/// How far [`Session::run`] goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RunUntil {
+    /// To the end time, through impacts.
+    EndTime,
+    /// To the end time or the next impact, whichever comes first; an impact is held (the
+    /// walker stops at x(Te−)).
+    Impact,
 }
 
 /// A bifurcation diagram computed on its own thread.
@@ -244,6 +266,7 @@ impl Session {
             diagram: None,
             diagram_job: None,
             news: false,
+            held_impact: None,
         };
         s.set_slope(config.params.slope_rad);
         if s.scenario == Scenario::DevilStick {
@@ -413,6 +436,7 @@ impl Session {
                 if self.fallen || self.model.is_none() {
                     self.status = Status::warning("nothing to kick: reset the walker first");
                 } else if dx.iter().all(|v| v.is_finite()) {
+                    self.apply_held_impact();
                     self.x += Vector4::from(dx);
                     self.status = Status::info(format!(
                         "kicked by ({:.3}, {:.3}, {:.3}, {:.3})",
@@ -433,13 +457,7 @@ impl Session {
             }
             Command::StepOnce => {
                 self.playing = false;
-                let start = self.step_index;
-                // Bounded: a walker that does not strike in 5 s has a problem the status shows.
-                let mut budget_s = self.gait_opts.max_step_duration_s;
-                while self.step_index == start && !self.fallen && budget_s > 0.0 {
-                    self.simulate(0.05);
-                    budget_s -= 0.05;
-                }
+                self.step_to_impact();
             }
             Command::SetSpeed(v) => {
                 if v.is_finite() {
@@ -477,13 +495,85 @@ impl Session {
             }
             return;
         }
-        let Some(model) = self.model.clone() else {
-            return;
-        };
         if self.fallen || dt_s <= 0.0 {
             return;
         }
-        let t_end = self.t_s + dt_s;
+        self.apply_held_impact();
+        self.run_for(self.t_s + dt_s, RunUntil::EndTime);
+    }
+
+    /// "step": from anywhere, on to the next impact and stop just before its jump, at x(Te−)
+    /// (the impact time found by the integrator's event location); from there, apply the
+    /// impact map and stop at x(0+).
+    fn step_to_impact(&mut self) {
+        if self.fallen || self.model.is_none() {
+            return;
+        }
+        if let Some(h) = self.held_impact {
+            self.apply_held_impact();
+            self.status = Status::info(format!(
+                "impact {} at t = {:.6} s: the jump to x(0+) = [{}]; step again to walk to the next impact",
+                self.step_index,
+                h.t_s,
+                fmt_state(&h.post)
+            ));
+            return;
+        }
+        // Bounded: a walker that does not strike in 5 s has a problem the status shows.
+        let t_end = self.t_s + self.gait_opts.max_step_duration_s;
+        self.run_for(t_end, RunUntil::Impact);
+        if self.held_impact.is_some() {
+            self.status = Status::info(format!(
+                "stopped at impact {} (t = {:.6} s), just before the jump: x(Te−) = [{}]; step again for the impact map",
+                self.step_index + 1,
+                self.t_s,
+                fmt_state(&self.x)
+            ));
+        } else if !self.fallen {
+            self.status = Status::warning(format!(
+                "no impact within {:.1} s (t = {:.3} s)",
+                self.gait_opts.max_step_duration_s, self.t_s
+            ));
+        }
+    }
+
+    /// Applies the impact "step" stopped at (if any): the walker jumps to x(0+), the swing foot
+    /// becomes the stance foot.
+    fn apply_held_impact(&mut self) {
+        let Some(h) = self.held_impact.take() else {
+            return;
+        };
+        let pre = self.x;
+        if let Some(model) = &self.model {
+            let swing_foot = model.points(&pre, self.stance_foot).swing_foot;
+            self.stance_foot = swing_foot;
+            push_bounded(
+                &mut self.footprints,
+                FOOTPRINTS_LEN,
+                [swing_foot.x, swing_foot.y],
+            );
+        }
+        self.step_index += 1;
+        self.step_start_s = h.t_s;
+        self.x = h.post;
+        push_bounded(
+            &mut self.history,
+            HISTORY_LEN,
+            Sample {
+                t_s: h.t_s,
+                x: h.post.into(),
+                after_impact: true,
+                torque_nm: h.torque_nm,
+            },
+        );
+    }
+
+    /// Integrates to `t_end` (or to the next impact, `until`), with the controller of the
+    /// actuated scenario; a failure stops the walker with the reason.
+    fn run_for(&mut self, t_end: f64, until: RunUntil) {
+        let Some(model) = self.model.clone() else {
+            return;
+        };
         // The design is taken out for the borrow of the closed loop and put back.
         let ctrl = self.controller.take();
         let result = match (&ctrl, self.scenario) {
@@ -493,13 +583,13 @@ impl Session {
                     plant: &model,
                     feedback: &fb,
                 };
-                let r = self.run(&cl, &model, t_end, &|x| fb.torque(x));
+                let r = self.run(&cl, &model, t_end, until, &|x| fb.torque(x));
                 self.last_torque_nm = fb.torque(&self.x);
                 r
             }
             _ => {
                 self.last_torque_nm = 0.0;
-                self.run(&model, &model, t_end, &|_| 0.0)
+                self.run(&model, &model, t_end, until, &|_| 0.0)
             }
         };
         self.controller = ctrl;
@@ -509,12 +599,14 @@ impl Session {
     }
 
     /// Integrates `sys` (the walker, or the walker in closed loop) to `t_end`, recording
-    /// history (with the hip torque `torque` applies), impacts and footprints.
+    /// history (with the hip torque `torque` applies), impacts and footprints; with
+    /// [`RunUntil::Impact`] it stops at the first impact, before its jump.
     fn run<H: HybridSystem<4>>(
         &mut self,
         sys: &H,
         model: &CompassBiped,
         t_end: f64,
+        until: RunUntil,
         torque: &dyn Fn(&CompassState) -> f64,
     ) -> Result<(), SimError> {
         let sample = |t_s: f64, x: &CompassState, after_impact: bool| Sample {
@@ -539,6 +631,16 @@ impl Session {
                         HISTORY_LEN,
                         sample(ev.t_s, &ev.pre, false),
                     );
+                    if until == RunUntil::Impact {
+                        self.t_s = ev.t_s;
+                        self.x = ev.pre;
+                        self.held_impact = Some(HeldImpact {
+                            t_s: ev.t_s,
+                            post: ev.post,
+                            torque_nm: torque(&ev.post),
+                        });
+                        return Ok(());
+                    }
                     let swing_foot = model.points(&ev.pre, self.stance_foot).swing_foot;
                     self.stance_foot = swing_foot;
                     push_bounded(
@@ -610,9 +712,11 @@ impl Session {
         self.model = Some(model.clone());
         let started = Instant::now();
         self.solves += 1;
+        // Followed from the current gait in small slope steps, so that a round trip through
+        // steep slopes comes back on the same gait family (a direct warm start at 10° lands on
+        // the short-step gait, and the way back stays there).
         let solved: Result<Gait, GaitError> = match &self.last_gait {
-            Some(g) => find_gait(&params, &section_coords(&g.fixed_point), &self.gait_opts)
-                .or_else(|_| find_gait_cold(&params, &self.gait_opts)),
+            Some(g) => follow_gait(g, slope_rad, &self.gait_opts),
             None => find_gait_cold(&params, &self.gait_opts),
         };
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -638,8 +742,9 @@ impl Session {
                     self.params = kept;
                     self.model = CompassBiped::new(kept).ok();
                     self.status = Status::error(format!(
-                        "no gait at ψ = {:.3}°: {e}; kept the gait at ψ = {:.3}°",
+                        "no gait at ψ = {:.3}° on this gait's branch: {}; kept the gait at ψ = {:.3}°",
                         slope_rad.to_degrees(),
+                        e.innermost(),
                         kept.slope_rad.to_degrees()
                     ));
                     return;
@@ -647,8 +752,9 @@ impl Session {
                 self.gait = None;
                 self.vhc = None;
                 self.status = Status::error(format!(
-                    "no gait at ψ = {:.3}°: {e}",
-                    slope_rad.to_degrees()
+                    "no gait at ψ = {:.3}°: {}",
+                    slope_rad.to_degrees(),
+                    e.innermost()
                 ));
             }
         }
@@ -768,7 +874,12 @@ impl Session {
             self.controller = None;
             return;
         }
-        match design(&self.params, self.weights) {
+        // On the session's own gait: the controller stabilizes the gait the views show.
+        let designed = match &self.last_gait {
+            Some(g) if self.gait.is_some() => design_on(g, self.weights),
+            _ => design(&self.params, self.weights),
+        };
+        match designed {
             Ok(d) => {
                 self.status = Status::info(format!(
                     "hybrid transverse LQR at ψ = {:.3}°: open-loop ρ = {:.4}, closed-loop ρ = {:.4}",
@@ -793,6 +904,7 @@ impl Session {
     }
 
     fn reset_keeping_status(&mut self) {
+        self.held_impact = None;
         self.t_s = 0.0;
         self.step_index = 0;
         self.step_start_s = 0.0;
@@ -958,6 +1070,11 @@ impl Session {
                 .map_or(self.stick_perturbation, |s| s.perturbation()),
         }
     }
+}
+
+/// A walker state for the status line.
+fn fmt_state(x: &CompassState) -> String {
+    format!("{:+.5}, {:+.5}, {:+.5}, {:+.5}", x[0], x[1], x[2], x[3])
 }
 
 fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {

@@ -336,6 +336,11 @@ pub struct StickControllerView {
     pub riccati_periods: usize,
     /// Wall-clock time of the design, ms.
     pub design_ms: f64,
+    /// The closed loop from the default perturbation: the fraction of its samples clipped
+    /// into the friction cone.
+    pub saturated_fraction: f64,
+    /// Set when that run saturates or drops the stick (the linear ρ then misleads).
+    pub saturation_warning: Option<String>,
 }
 
 /// Everything the devil-stick views draw.

@@ -15,8 +15,9 @@ use std::time::Instant;
 use super::snapshot::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::{Status, StatusLevel};
 use crate::analysis::propeller_control::{
-    StickControlError, StickController, StickFeedback, StickMode, StickPerturbation, design,
-    design_for, nominal_field, scaled_norm, transverse,
+    SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
+    StickFeedback, StickMode, StickPerturbation, design, design_for, nominal_field, scaled_norm,
+    transverse,
 };
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::models::devil_stick::StickState;
@@ -133,7 +134,7 @@ impl StickSession {
                 let wanted = self.config.weights;
                 let used = c.weights;
                 self.install(c, ms);
-                self.status = Status::info(format!(
+                self.status = self.with_saturation(format!(
                     "propeller cycle planned and controller designed: T = {:.3} s, closed-loop ρ = {:.4}",
                     self.config.spec.period_s,
                     self.ctrl
@@ -174,6 +175,9 @@ impl StickSession {
     }
 
     fn install(&mut self, c: StickController, design_ms: f64) {
+        // The linear ρ assumes the feedback stays inside the friction cone: check it on the
+        // nonlinear loop from the default perturbation.
+        let check = SaturationCheck::run(&c, SATURATION_CHECK_REVOLUTIONS);
         let r = &c.riccati;
         let cplx = |v: &[nalgebra::Complex<f64>]| v.iter().map(|z| [z.re, z.im]).collect();
         self.controller_view = Some(Arc::new(StickControllerView {
@@ -184,8 +188,22 @@ impl StickSession {
             closed_loop_radius: c.closed_loop_radius(),
             riccati_periods: r.periods,
             design_ms,
+            saturated_fraction: check.saturated_fraction,
+            saturation_warning: check.warning(),
         }));
         self.ctrl = Some(c);
+    }
+
+    /// `text` as the status, with the design's saturation warning (a warning then).
+    fn with_saturation(&self, text: String) -> Status {
+        match self
+            .controller_view
+            .as_ref()
+            .and_then(|v| v.saturation_warning.as_ref())
+        {
+            Some(w) => Status::warning(format!("{text} — but {w}")),
+            None => Status::info(text),
+        }
     }
 
     /// The configuration that recreates this session (current gains and switch included).
@@ -260,7 +278,7 @@ impl StickSession {
                 self.config.weights = w;
                 let rho = c.closed_loop_radius();
                 self.install(c, ms);
-                self.status = Status::info(format!(
+                self.status = self.with_saturation(format!(
                     "transverse LQR redesigned: closed-loop ρ = {rho:.4} (Q and R as set)"
                 ));
             }

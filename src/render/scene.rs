@@ -692,8 +692,21 @@ fn mechanism_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewpo
     let ground = |x: f32| Vec3::new(x, -x * psi.tan(), 0.0);
     let (gl, gr) = (ground(x0 - 1.0), ground(x1 + 1.0));
     let depth = Vec3::new(0.0, -(y1 - y0) * 2.0, 0.0);
-    v.quad(gl, gr, gr + depth, gl + depth, palette::GROUND);
     let l = snap.params.leg_length_m() as f32;
+    let p = &snap.pose;
+    let leg_w = 0.035 * l;
+    v.bar(v2(p.hip), v2(p.swing_foot), leg_w, palette::SWING_LEG);
+    v.bar(v2(p.stance_foot), v2(p.hip), leg_w, palette::STANCE_LEG);
+    let m = snap.params.leg_mass_kg as f32;
+    let mh = snap.params.hip_mass_kg as f32;
+    let r_leg = 0.045 * l * (m / 5.0).cbrt().clamp(0.5, 2.0);
+    let r_hip = 0.07 * l * (mh.max(0.0) / 10.0).cbrt().clamp(0.3, 2.0);
+    v.disc(v2(p.swing_mass), r_leg, palette::LEG_MASS);
+    v.disc(v2(p.stance_mass), r_leg, palette::LEG_MASS);
+    v.disc(v2(p.hip), r_hip, palette::HIP);
+    // The ground over the walker: what the point-foot model puts below the slope (the swing
+    // foot scuffing at mid-stance, the legs after a fall) is hidden, as it would be.
+    v.quad(gl, gr, gr + depth, gl + depth, palette::GROUND);
     if opts.layers.footprints {
         let dir = Vec3::new(psi.cos(), -psi.sin(), 0.0);
         for f in &snap.footprints {
@@ -706,17 +719,6 @@ fn mechanism_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewpo
             );
         }
     }
-    let p = &snap.pose;
-    let leg_w = 0.035 * l;
-    v.bar(v2(p.hip), v2(p.swing_foot), leg_w, palette::SWING_LEG);
-    v.bar(v2(p.stance_foot), v2(p.hip), leg_w, palette::STANCE_LEG);
-    let m = snap.params.leg_mass_kg as f32;
-    let mh = snap.params.hip_mass_kg as f32;
-    let r_leg = 0.045 * l * (m / 5.0).cbrt().clamp(0.5, 2.0);
-    let r_hip = 0.07 * l * (mh.max(0.0) / 10.0).cbrt().clamp(0.3, 2.0);
-    v.disc(v2(p.swing_mass), r_leg, palette::LEG_MASS);
-    v.disc(v2(p.stance_mass), r_leg, palette::LEG_MASS);
-    v.disc(v2(p.hip), r_hip, palette::HIP);
     v.disc(v2(p.stance_foot), 0.015 * l, palette::HIP);
     v
 }
