@@ -228,7 +228,7 @@ enum Command {
 enum ScenarioAction {
     /// Print a built-in scenario (compass, compass-lqr, toy, devil-stick) as a starting point.
     Dump {
-        /// Built-in name.
+        /// Built-in name: compass, compass-lqr, toy or devil-stick.
         name: String,
         /// Write it to this file instead of standard output.
         #[arg(long)]

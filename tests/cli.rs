@@ -457,3 +457,91 @@ fn screenshot_with_the_bifurcation_diagram() {
     assert_eq!(&std::fs::read(&out).unwrap()[1..4], b"PNG");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `orbitscope` with an environment like a fresh headless machine's: no XDG_RUNTIME_DIR and
+/// none of the test script's Mesa settings.
+fn orbitscope_bare_env(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+        .args(args)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Issue 13.6: the texts a new user reads.
+#[test]
+fn an_offscreen_render_succeeds_without_alarming_errors() {
+    let out = std::env::temp_dir().join(format!("orbitscope-quiet-{}.png", std::process::id()));
+    let (code, _, err) = orbitscope_bare_env(&[
+        "screenshot",
+        "--size",
+        "320x200",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("error"), "stderr on success: {err}");
+    std::fs::remove_file(&out).ok();
+}
+
+#[test]
+fn the_lecture_comparison_is_made_only_where_the_lecture_applies() {
+    let (code, out, err) = orbitscope(&["analyze", "compass", "--slope-deg", "20"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("not compared with the lecture"), "{out}");
+    assert!(!out.contains("magnitude agrees"), "{out}");
+    let (_, json, _) = orbitscope(&["analyze", "compass", "--slope-deg", "20", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
+    assert_eq!(v["lecture_comparison"].as_array().map(Vec::len), Some(0));
+    assert!(v["lecture_comparison_note"].is_string());
+    // At the lecture's slope it is made, with notes computed from our numbers.
+    let (_, out, _) = orbitscope(&["analyze", "compass"]);
+    assert!(
+        out.contains("m+ ") && out.contains("magnitude agrees"),
+        "{out}"
+    );
+}
+
+#[test]
+fn errors_say_each_cause_once() {
+    let (code, _, err) = orbitscope(&["analyze", "compass", "--slope-deg", "0"]);
+    assert_eq!(code, 1);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert_eq!(err.matches("hip reached the slope").count(), 1, "{err}");
+}
+
+#[test]
+fn devil_stick_text_has_no_debug_formatting() {
+    let (_, out, err) = orbitscope(&[
+        "simulate",
+        "devil-stick",
+        "--periods",
+        "1",
+        "--perturb",
+        "default",
+    ]);
+    assert!(!out.contains("StickPerturbation {"), "{out}");
+    assert!(out.contains("δr = 0.005 m"), "{out}{err}");
+    let (_, out, _) = orbitscope(&["analyze", "devil-stick"]);
+    assert!(!out.contains("+ +") && !out.contains("+ -"), "{out}");
+    assert!(!out.contains("dropped: revolution"), "{out}");
+    assert_eq!(
+        out.matches("dropped: ").count(),
+        out.matches("open loop: growth").count(),
+        "each drop said once: {out}"
+    );
+}
+
+#[test]
+fn help_texts_name_what_is_there() {
+    let (_, out, _) = orbitscope(&["scenario", "dump", "--help"]);
+    assert!(out.contains("devil-stick"), "{out}");
+    let (_, out, _) = orbitscope(&["plan", "--help"]);
+    assert!(out.contains("2 (a limping gait"), "{out}");
+}

@@ -430,3 +430,33 @@ fn faster_gains_hold_the_stick_from_the_default_perturbation() {
         );
     }
 }
+
+/// Issue 13.5: a gain whose feedback saturates the hand is reported, not only its linear ρ.
+/// R on v1 = 0.02 has about the default's linear ρ (0.210 vs 0.209), yet the default kick
+/// drops the stick with most of the samples clipped into the friction cone.
+#[test]
+fn a_saturating_gain_is_reported_and_the_default_is_not() {
+    use orbitscope::analysis::propeller_control::{SATURATION_WARN_FRACTION, SaturationCheck};
+    let c = controller();
+    let fine = SaturationCheck::run(c, 3);
+    assert!(
+        fine.dropped.is_none() && fine.saturated_fraction < SATURATION_WARN_FRACTION,
+        "{fine:?}"
+    );
+    assert!(fine.warning().is_none());
+
+    let w = StickLqrWeights {
+        r: [0.02, 1.0],
+        ..StickLqrWeights::default()
+    };
+    let hard = design_for(c.plan.clone(), w).unwrap();
+    assert!(
+        hard.closed_loop_radius() < c.closed_loop_radius(),
+        "the linear ρ looks better"
+    );
+    let check = SaturationCheck::run(&hard, 3);
+    assert!(check.dropped.is_some(), "{check:?}");
+    assert!(check.saturated_fraction > 0.5, "{check:?}");
+    let text = check.warning().expect("a warning");
+    assert!(text.contains("saturates") && text.contains("ρ"), "{text}");
+}

@@ -139,20 +139,38 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
     s.apply(Command::Play);
     let snap = s.snapshot();
     assert!(!snap.fallen && snap.playing && snap.t_s == 0.0);
-    // One revolution by the step button: the reset comes at T.
+    // One revolution by the step button: it stops just before the reset, at T and φ = 2π…
     s.apply(Command::SetStickPerturbation { dx: [0.0; 5] });
     s.apply(Command::Reset);
     s.apply(Command::StepOnce);
     let snap = s.snapshot();
     let f = snap.stick.as_ref().unwrap();
-    assert_eq!(f.revolution, 1);
     let period = f.cycle.as_ref().unwrap().period_s;
+    assert_eq!(f.revolution, 0);
+    assert!((snap.t_s - period).abs() < 1e-9, "stopped at {}", snap.t_s);
     assert!(
-        (f.time_since_reset_s - (snap.t_s - period)).abs() < 1e-12,
-        "reset at {}",
-        snap.t_s - f.time_since_reset_s
+        (f.state[2] - std::f64::consts::TAU).abs() < 1e-9,
+        "φ = {}",
+        f.state[2]
     );
-    assert!((snap.t_s - f.time_since_reset_s - period).abs() < 1e-9);
+    assert!(
+        snap.status.text.contains("just before it"),
+        "{:?}",
+        snap.status
+    );
+    // …and the next press applies it at the same instant: φ counted from 0 again.
+    s.apply(Command::StepOnce);
+    let snap = s.snapshot();
+    let f = snap.stick.as_ref().unwrap();
+    assert_eq!(f.revolution, 1);
+    assert!((snap.t_s - period).abs() < 1e-9);
+    assert!(f.time_since_reset_s.abs() < 1e-12);
+    assert!(f.state[2].abs() < 1e-9, "φ = {}", f.state[2]);
+    assert!(
+        snap.status.text.contains("contact reset 1"),
+        "{:?}",
+        snap.status
+    );
 }
 
 #[test]

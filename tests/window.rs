@@ -123,30 +123,13 @@ fn resume(app: &XApp) {
     app.wait("playing", 20.0, |p| p["snapshot"]["playing"] == true);
 }
 
-/// The walker is drawn where its kinematics put it: stance-leg colour a quarter of the way
-/// from the stance foot to the hip, swing-leg colour a quarter from the hip to the swing foot.
+/// The walker is drawn where its kinematics put it (paused for the check), with no stick.
 fn assert_walker_drawn(app: &XApp) {
-    let p = &freeze(app);
-    let m = &p["snapshot"]["mechanism_px"];
-    let (fx, fy) = point(&m["stance_foot"]);
-    let (hx, hy) = point(&m["hip"]);
-    let (sx, sy) = point(&m["swing_foot"]);
-    let img = app.screenshot();
-    let at = |a: (f64, f64), b: (f64, f64), t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-    let (x, y) = at((fx, fy), (hx, hy), 0.3);
-    assert!(
-        img.near(x, y, 2.0, u8s(palette::STANCE_LEG), 8) > 0,
-        "no stance leg at ({x}, {y}): {}",
-        app.save_screenshot("no-stance-leg").display()
-    );
-    let (x, y) = at((hx, hy), (sx, sy), 0.3);
-    assert!(
-        img.near(x, y, 2.0, u8s(palette::SWING_LEG), 8) > 0,
-        "no swing leg at ({x}, {y}): {}",
-        app.save_screenshot("no-swing-leg").display()
-    );
+    let p = freeze(app);
+    assert_walker_on_screen(app);
     assert_eq!(
-        img.count(view_rect(p), u8s(palette::STICK), 8),
+        app.screenshot()
+            .count(view_rect(&p), u8s(palette::STICK), 8),
         0,
         "stick pixels in the walker's view"
     );
@@ -267,5 +250,147 @@ fn the_scenario_menu_switches_the_simulation_views_and_title() {
         });
         assert_eq!(app.title(), "orbitscope — compass");
         assert_walker_drawn(&app);
+    }
+}
+
+/// Types `value` into the slope field next to the slope slider and presses Enter.
+fn type_slope(app: &XApp, value: &str) {
+    let field = app.widget_where("the slope field", |w| {
+        w["role"] == "SpinButton" && {
+            let r = xwindow::rect(w);
+            // The drag value on the slope slider's row (the first spin button from the top).
+            r[1] > 90.0 && r[1] < 125.0
+        }
+    });
+    app.click_widget(&field);
+    app.frames(2);
+    app.key("ctrl+a");
+    app.type_text(value);
+    app.key("Return");
+}
+
+/// Issue 13.2: a round trip through a steep slope comes back to the same gait (continuation
+/// from the current gait, not a jump to the short-step family), and says where it is.
+#[test]
+fn a_slope_round_trip_through_10_degrees_stays_on_the_gait_family() {
+    let app = XApp::start("slope", &[]);
+    let p0 = app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let te0 = num(&p0["snapshot"]["period_s"]);
+    let rho0 = num(&p0["snapshot"]["spectral_radius"]);
+    // The app opens at the lecture's ψ = 0.05 rad (not the 3-decimal 2.865° of the field).
+    assert!(
+        (num(&p0["snapshot"]["slope_rad"]) - 0.05).abs() < 1e-15,
+        "{}",
+        p0["snapshot"]["slope_rad"]
+    );
+    assert!(
+        (te0 - 0.7324).abs() < 1e-4 && (rho0 - 0.5821).abs() < 1e-4,
+        "Te {te0}, ρ {rho0}"
+    );
+
+    type_slope(&app, "10");
+    let p = app.wait("the gait at 10°", 60.0, |p| {
+        (num(&p["snapshot"]["slope_rad"]).to_degrees() - 10.0).abs() < 1e-9
+    });
+    // The long-step family at 10° (Te 0.8256 s; the short-step gait there is far shorter).
+    let te10 = num(&p["snapshot"]["period_s"]);
+    assert!(
+        (te10 - 0.8256).abs() < 1e-3,
+        "Te at 10° = {te10}: {}",
+        snap_str(&p, "status")
+    );
+
+    type_slope(&app, "2.865");
+    let p = app.wait("the gait back at 2.865°", 60.0, |p| {
+        (num(&p["snapshot"]["slope_rad"]).to_degrees() - 2.865).abs() < 1e-9
+    });
+    let te = num(&p["snapshot"]["period_s"]);
+    let rho = num(&p["snapshot"]["spectral_radius"]);
+    assert!(
+        (te - 0.732418).abs() < 1e-5 && (rho - 0.5821).abs() < 1e-3,
+        "back at 2.865°: Te = {te}, ρ = {rho} ({})",
+        snap_str(&p, "status")
+    );
+    // The status line says which gait it is.
+    let status = p["widgets"].as_array().unwrap().iter().any(|w| {
+        w["value"]
+            .as_str()
+            .is_some_and(|v| v.contains("Te = 0.7324 s, ρ = 0.5821"))
+    });
+    assert!(status, "the status line shows the gait");
+}
+
+fn state(p: &Value, key: &str) -> [f64; 4] {
+    std::array::from_fn(|i| num(&p["snapshot"][key][i]))
+}
+
+fn max_diff(a: [f64; 4], b: [f64; 4]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 13.4: "step" stops exactly at the impact, at x*(Te−), and the next press shows the
+/// jump to x*(0+) at the same instant; the window shows the walker in those poses.
+#[test]
+fn step_freezes_at_the_impact_and_then_shows_the_jump() {
+    let app = XApp::start("step", &["--paused"]);
+    let p = app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let te = num(&p["snapshot"]["period_s"]);
+    let (pre, post) = (state(&p, "pre_impact"), state(&p, "fixed_point"));
+    for k in 1..=2u64 {
+        app.click("Button", "step");
+        let p = app.wait("the stop before the impact", 20.0, |p| {
+            (num(&p["snapshot"]["t_s"]) - k as f64 * te).abs() < 1e-8
+        });
+        assert_eq!(p["snapshot"]["step_index"].as_u64(), Some(k - 1));
+        let d = max_diff(state(&p, "state"), pre);
+        assert!(d < 1e-7, "impact {k}: x(Te−) off the cycle's by {d:e}");
+        assert!(
+            snap_str(&p, "status").contains("before the jump"),
+            "{}",
+            snap_str(&p, "status")
+        );
+        // Both feet on the slope in the picture: the swing foot is where the kinematics put it.
+        assert_walker_on_screen(&app);
+
+        app.click("Button", "step");
+        let p = app.wait("the jump", 20.0, |p| {
+            p["snapshot"]["step_index"].as_u64() == Some(k)
+        });
+        assert!(
+            (num(&p["snapshot"]["t_s"]) - k as f64 * te).abs() < 1e-8,
+            "the jump takes no time"
+        );
+        let d = max_diff(state(&p, "state"), post);
+        assert!(d < 1e-7, "impact {k}: x(0+) off the cycle's by {d:e}");
+        assert!(
+            snap_str(&p, "status").contains("the jump to x(0+)"),
+            "{}",
+            snap_str(&p, "status")
+        );
+        assert_walker_on_screen(&app);
+    }
+}
+
+/// The paused walker is drawn where its kinematics put it: stance-leg colour 30 % of the way
+/// from the stance foot to the hip, swing-leg colour 30 % from the hip to the swing foot.
+fn assert_walker_on_screen(app: &XApp) {
+    assert_eq!(app.probe()["snapshot"]["playing"], false);
+    let p = app.frames(2);
+    let m = &p["snapshot"]["mechanism_px"];
+    let img = app.screenshot();
+    for (a, b, c) in [
+        ("stance_foot", "hip", palette::STANCE_LEG),
+        ("hip", "swing_foot", palette::SWING_LEG),
+    ] {
+        let (a, b) = (point(&m[a]), point(&m[b]));
+        let (x, y) = (a.0 + 0.3 * (b.0 - a.0), a.1 + 0.3 * (b.1 - a.1));
+        assert!(
+            img.near(x, y, 2.0, u8s(c), 8) > 0,
+            "leg not at ({x}, {y}): {}",
+            app.save_screenshot("leg").display()
+        );
     }
 }

@@ -135,6 +135,16 @@ pub fn frame_report(
             "fixed_point": s.gait.as_ref().map(|g| g.fixed_point),
             "pre_impact": s.gait.as_ref().map(|g| g.pre_impact),
             "controller_on": s.controller.map(|c| c.on),
+            "controller": s.controller.map(|c| json!({
+                "q": c.q,
+                "r": c.r,
+                "closed_loop_radius": c.closed_loop_radius,
+            })),
+            "speed": s.speed,
+            "perturbation": s.perturbation,
+            "history_len": s.history.len(),
+            "diagram": s.diagram.is_some(),
+            "diagram_pending": s.diagram_pending,
             "stick": s.stick.as_ref().map(|f| json!({
                 "state": f.state,
                 "revolution": f.revolution,
@@ -142,6 +152,14 @@ pub fn frame_report(
                 "dropped": f.dropped,
                 "planning": f.planning,
                 "controller_on": f.controller_on,
+                "perturbation": f.perturbation,
+                "history_len": f.history.len(),
+                "controller": f.controller.as_ref().map(|c| json!({
+                    "q": c.q,
+                    "r": c.r,
+                    "closed_loop_radius": c.closed_loop_radius,
+                    "saturation_warning": c.saturation_warning,
+                })),
             })),
             "mechanism_px": mechanism_points_px(s, draw),
         })

@@ -317,13 +317,7 @@ impl Session {
             }
             Command::StepOnce => {
                 self.playing = false;
-                let start = st.revolution();
-                // Bounded: a revolution lasts T (0.5 s by default); 5 s is a stalled stick.
-                let mut budget_s = 5.0;
-                while st.revolution() == start && !st.dropped() && budget_s > 0.0 {
-                    st.simulate(0.05);
-                    budget_s -= 0.05;
-                }
+                st.step_to_reset();
             }
             Command::SetSlope { .. }
             | Command::SetGains { .. }

@@ -46,6 +46,9 @@ pub struct StickSession {
     perturbation: [f64; 5],
     dropped: bool,
     status: Status,
+    /// "step" stopped the stick at a contact reset, just before it: the time and x(T−) are
+    /// shown, this is x(0+) (the contact point back at d0, φ and θ relabelled by −2π).
+    held_reset: Option<(f64, StickState)>,
 }
 
 /// The plan (controller and its design time, ms) from the planning thread.
@@ -88,6 +91,7 @@ impl StickSession {
             },
             dropped: false,
             status: Status::info(""),
+            held_reset: None,
         };
         let (tx, rx) = std::sync::mpsc::channel();
         let spawned = std::thread::Builder::new()
@@ -304,6 +308,7 @@ impl StickSession {
         if self.dropped || self.ctrl.is_none() {
             self.status = Status::warning("nothing to kick: reset the stick first");
         } else if dx.iter().all(|v| v.is_finite()) {
+            self.apply_held_reset();
             self.x = perturbation_of(&dx).apply(&self.x);
             self.status = Status::info(format!(
                 "kicked by δr = {:.4} m, δθ = {:.4} rad, δdr = {:.3} m/s, δdθ = {:.3} rad/s, δdφ = {:.3} rad/s",
@@ -323,6 +328,7 @@ impl StickSession {
     }
 
     fn reset_keeping_status(&mut self) {
+        self.held_reset = None;
         self.t_s = 0.0;
         self.revolution = 0;
         self.reset_time_s = 0.0;
@@ -377,11 +383,65 @@ impl StickSession {
         if self.dropped || dt_s <= 0.0 || !dt_s.is_finite() {
             return;
         }
+        self.apply_held_reset();
+        self.run_for(self.t_s + dt_s, false);
+    }
+
+    /// "step": on to the next contact reset and stop just before it (φ = 2π); from there,
+    /// apply the reset (the contact point jumps back to d0) and stop just after it.
+    pub fn step_to_reset(&mut self) {
+        self.poll(false);
+        if self.dropped || self.ctrl.is_none() {
+            return;
+        }
+        if let Some((t_s, _)) = self.held_reset {
+            self.apply_held_reset();
+            self.status = Status::info(format!(
+                "contact reset {} at t = {t_s:.6} s: the contact point is back at d0 and φ, θ are counted from 0 again; step again for the next one",
+                self.revolution
+            ));
+            return;
+        }
+        // Bounded: a revolution lasts T (0.5 s by default); 5 s is a stalled stick.
+        self.run_for(self.t_s + 5.0, true);
+        if self.held_reset.is_some() {
+            self.status = Status::info(format!(
+                "stopped at contact reset {} (t = {:.6} s, φ = {:.6} rad), just before it; step again for the reset",
+                self.revolution + 1,
+                self.t_s,
+                self.x[2]
+            ));
+        } else if !self.dropped {
+            self.status = Status::warning(format!(
+                "no contact reset within 5 s (t = {:.3} s)",
+                self.t_s
+            ));
+        }
+    }
+
+    /// Applies the contact reset "step" stopped at, if any.
+    fn apply_held_reset(&mut self) {
+        let Some((t_s, post)) = self.held_reset.take() else {
+            return;
+        };
+        self.revolution += 1;
+        self.reset_time_s = t_s;
+        self.x = post;
+        if let Some(ctrl) = self.ctrl.take() {
+            let s = self.sample(&ctrl, t_s, &post, true);
+            self.push(s);
+            self.ctrl = Some(ctrl);
+        }
+    }
+
+    /// Integrates to `t_end` (or, `until_reset`, to the next contact reset, which is then held);
+    /// a drop ends the run with the reason.
+    fn run_for(&mut self, t_end: f64, until_reset: bool) {
         // Taken out for the borrow of the closed loop, put back below.
         let Some(ctrl) = self.ctrl.take() else {
             return;
         };
-        let result = self.run(&ctrl, self.t_s + dt_s);
+        let result = self.run(&ctrl, t_end, until_reset);
         self.ctrl = Some(ctrl);
         if let Err(e) = result {
             self.dropped = true;
@@ -398,7 +458,12 @@ impl StickSession {
         }
     }
 
-    fn run(&mut self, ctrl: &StickController, t_end: f64) -> Result<(), SimError> {
+    fn run(
+        &mut self,
+        ctrl: &StickController,
+        t_end: f64,
+        until_reset: bool,
+    ) -> Result<(), SimError> {
         let fb = StickFeedback::new(ctrl, self.mode());
         let cl = ClosedLoop {
             plant: &ctrl.plan.model,
@@ -414,6 +479,12 @@ impl StickSession {
                 Ok(StepOutcome::Event(ev)) => {
                     let s = self.sample(ctrl, ev.t_s, &ev.pre, false);
                     self.push(s);
+                    if until_reset {
+                        self.t_s = ev.t_s;
+                        self.x = ev.pre;
+                        self.held_reset = Some((ev.t_s, ev.post));
+                        return Ok(());
+                    }
                     self.revolution += 1;
                     self.reset_time_s = ev.t_s;
                     let s = self.sample(ctrl, ev.t_s, &ev.post, true);

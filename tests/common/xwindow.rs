@@ -167,7 +167,10 @@ impl XApp {
             cmdline.push_str(&format!(" '{a}'"));
         }
         cmdline.push_str(&format!(" --probe '{}'", probe_path.display()));
+        // The app's working directory is the scratch directory: its screenshots and CSV
+        // exports land there.
         let runner = Command::new("xvfb-run")
+            .current_dir(&dir)
             .args(["-a", "-s", "-screen 0 1400x900x24"])
             .args(["sh", "-c", &cmdline])
             .env_remove("WAYLAND_DISPLAY")
@@ -209,8 +212,11 @@ impl XApp {
             .expect("the app's window is on the X server")
             .trim()
             .to_string();
-        // The pointer over the window: without a window manager the keyboard focus follows it.
-        app.xdotool(&["mousemove", "--window", &app.wid.clone(), "640", "400"]);
+        // No window manager gives the window the keyboard focus: the test does, as a user's
+        // click on the window would.
+        let wid = app.wid.clone();
+        app.xdotool(&["windowfocus", "--sync", &wid]);
+        app.xdotool(&["mousemove", "--window", &wid, "640", "400"]);
         app
     }
 
