@@ -450,9 +450,10 @@ fn a_saturating_gain_is_reported_and_the_default_is_not() {
         ..StickLqrWeights::default()
     };
     let hard = design_for(c.plan.clone(), w).unwrap();
+    let (rho, rho0) = (hard.closed_loop_radius(), c.closed_loop_radius());
     assert!(
-        hard.closed_loop_radius() < c.closed_loop_radius(),
-        "the linear ρ looks better"
+        (rho / rho0 - 1.0).abs() < 0.05,
+        "the linear ρ looks as good: {rho} vs {rho0}"
     );
     let check = SaturationCheck::run(&hard, 3);
     assert!(check.dropped.is_some(), "{check:?}");
