@@ -100,21 +100,22 @@ fn pick_scenario(app: &XApp, name: &str) {
     app.click("Button", name);
 }
 
-/// Pauses with the panel's button and returns a frame drawn paused (the screen then shows the
-/// state the frame's snapshot has).
+/// Pauses with the panel's button and returns a frame drawn paused whose snapshot is the one
+/// the screen shows (two frames in a row with the same snapshot).
 fn freeze(app: &XApp) -> Value {
     if app.probe()["snapshot"]["playing"] == true {
         app.click("Button", "pause");
     }
-    let p = app.wait("paused", 20.0, |p| p["snapshot"]["playing"] == false);
-    let seq = p["snapshot"]["seq"].clone();
-    app.frames(2);
-    let p = app.probe();
-    assert_eq!(
-        p["snapshot"]["seq"], seq,
-        "a paused session publishes nothing new"
-    );
-    p
+    app.wait("paused", 20.0, |p| p["snapshot"]["playing"] == false);
+    let mut last = app.frames(1);
+    for _ in 0..50 {
+        let p = app.frames(1);
+        if p["snapshot"]["seq"] == last["snapshot"]["seq"] {
+            return p;
+        }
+        last = p;
+    }
+    panic!("a paused session keeps publishing: {}", last["snapshot"]);
 }
 
 /// Plays again with the panel's button.
@@ -393,4 +394,622 @@ fn assert_walker_on_screen(app: &XApp) {
             app.save_screenshot("leg").display()
         );
     }
+}
+
+/// What one control did: (control, expected, seen).
+struct Table {
+    rows: Vec<[String; 3]>,
+}
+
+impl Table {
+    fn row(&mut self, control: &str, expected: &str, seen: String) {
+        eprintln!("| {control} | {expected} | {seen} |");
+        self.rows.push([control.into(), expected.into(), seen]);
+    }
+}
+
+/// The view rectangle `k` of the frame [x, y, w, h] (0 mechanism, 1 phase portrait, 2 3-D,
+/// 3 multipliers, 4 bottom right).
+fn view(p: &Value, k: usize) -> [f64; 4] {
+    let v = &p["views_px"][k];
+    [num(&v[0]), num(&v[1]), num(&v[2]), num(&v[3])]
+}
+
+/// Pixels that differ between two images inside `r`.
+fn changed(a: &xwindow::XImage, b: &xwindow::XImage, r: [f64; 4]) -> usize {
+    let mut n = 0;
+    for y in r[1] as u32..((r[1] + r[3]) as u32).min(a.h) {
+        for x in r[0] as u32..((r[0] + r[2]) as u32).min(a.w) {
+            if a.px(x as f64, y as f64) != b.px(x as f64, y as f64) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// The union of the five views.
+fn all_views(p: &Value) -> [f64; 4] {
+    let (x0, y0) = (view(p, 0)[0], view(p, 0)[1]);
+    let b = view(p, 4);
+    [x0, y0, b[0] + b[2] - x0, b[1] + b[3] - y0]
+}
+
+/// The widget of `role` on the row of the label `row_label` (egui lays a slider or a drag
+/// value and its label out on one line).
+fn on_row(app: &XApp, role: &str, row_label: &str) -> Value {
+    let label = app.widget_where(&format!("the label {row_label:?}"), |w| {
+        w["role"] == "Label" && w["value"].as_str() == Some(row_label)
+    });
+    let r = xwindow::rect(&label);
+    let yc = 0.5 * (r[1] + r[3]);
+    app.widget_where(&format!("a {role} on the row of {row_label:?}"), |w| {
+        let q = xwindow::rect(w);
+        w["role"] == role && (0.5 * (q[1] + q[3]) - yc).abs() < 5.0
+    })
+}
+
+/// Types `text` into the drag value on the row of `row_label`.
+fn type_into(app: &XApp, row_label: &str, text: &str) {
+    let w = on_row(app, "SpinButton", row_label);
+    app.click_widget(&w);
+    app.frames(2);
+    app.key("ctrl+a");
+    app.type_text(text);
+    app.key("Return");
+}
+
+/// Clicks the slider on the row of `row_label` at `fraction` of its rail.
+fn slide(app: &XApp, row_label: &str, fraction: f64) {
+    let w = on_row(app, "Slider", row_label);
+    let r = xwindow::rect(&w);
+    app.click_at(r[0] + fraction * (r[2] - r[0]), 0.5 * (r[1] + r[3]));
+}
+
+/// Toggles the check box twice (paused): the views change, and come back.
+fn layer_toggles(app: &XApp, t: &mut Table, label: &str, k: Option<usize>) {
+    let p = app.frames(2);
+    let r = k.map_or_else(|| all_views(&p), |k| view(&p, k));
+    let before = app.screenshot();
+    app.click("CheckBox", label);
+    app.wait("the box unticked", 10.0, |p| {
+        p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["label"] == label && w["toggled"] == false)
+    });
+    app.frames(2);
+    let off = app.screenshot();
+    let n_off = changed(&before, &off, r);
+    app.click("CheckBox", label);
+    app.wait("the box ticked", 10.0, |p| {
+        p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["label"] == label && w["toggled"] == true)
+    });
+    app.frames(2);
+    let on = app.screenshot();
+    let n_back = changed(&before, &on, r);
+    assert!(n_off > 20, "layer {label:?}: only {n_off} pixels changed");
+    assert_eq!(n_back, 0, "layer {label:?}: the view did not come back");
+    t.row(
+        &format!("layer \"{label}\""),
+        "its drawing disappears, then returns",
+        format!("{n_off} px changed off, 0 px different when back on"),
+    );
+}
+
+/// One pass over every control of every scenario through the real window: each one is used as
+/// a user would, and its effect is read back (the snapshot the next frames draw, the window's
+/// pixels, the files it writes). The table it prints is in the closing note of issue 13.
+#[test]
+fn every_control_of_every_scenario_does_what_it_says() {
+    let app = XApp::start("controls", &["--paused"]);
+    let mut t = Table { rows: Vec::new() };
+    let p = app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let te = num(&p["snapshot"]["period_s"]);
+
+    // Playback.
+    app.click("Button", "play");
+    let p = app.wait("playing", 10.0, |p| {
+        p["snapshot"]["playing"] == true && num(&p["snapshot"]["t_s"]) > 0.2
+    });
+    t.row(
+        "play",
+        "the walker walks",
+        format!("t = {:.2} s", num(&p["snapshot"]["t_s"])),
+    );
+    app.click("Button", "pause");
+    let p = app.wait("paused", 10.0, |p| p["snapshot"]["playing"] == false);
+    let t_paused = num(&p["snapshot"]["t_s"]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let p = app.frames(2);
+    assert_eq!(num(&p["snapshot"]["t_s"]), t_paused);
+    t.row("pause", "time stops", format!("t stays {t_paused:.3} s"));
+    app.click("Button", "reset");
+    let p = app.wait("reset", 10.0, |p| num(&p["snapshot"]["t_s"]) == 0.0);
+    assert_eq!(p["snapshot"]["step_index"].as_u64(), Some(0));
+    t.row("reset", "back to x*(0+) at t = 0", "t = 0, step 0".into());
+    app.click("Button", "step");
+    let p = app.wait("the impact", 10.0, |p| {
+        (num(&p["snapshot"]["t_s"]) - te).abs() < 1e-8
+    });
+    t.row(
+        "step",
+        "stop at x*(Te−), then the jump",
+        format!("t = {:.9} s = Te", num(&p["snapshot"]["t_s"])),
+    );
+    app.click("Button", "reset");
+    app.wait("reset", 10.0, |p| num(&p["snapshot"]["t_s"]) == 0.0);
+    type_into(&app, "speed ×", "2");
+    let p = app.wait("speed 2", 10.0, |p| num(&p["snapshot"]["speed"]) == 2.0);
+    t.row(
+        "speed field",
+        "speed × 2",
+        format!("speed {}", p["snapshot"]["speed"]),
+    );
+    slide(&app, "speed ×", 0.1);
+    let p = app.wait("a slow speed", 10.0, |p| num(&p["snapshot"]["speed"]) < 0.2);
+    t.row(
+        "speed slider",
+        "slower at the left",
+        format!("speed {:.3}", num(&p["snapshot"]["speed"])),
+    );
+
+    // Perturbation, kick, zero.
+    for (k, row) in ["δq1 (rad)", "δdq1 (rad/s)", "δq2 (rad)", "δdq2 (rad/s)"]
+        .iter()
+        .enumerate()
+    {
+        type_into(&app, row, "0.01");
+        app.wait(&format!("perturbation {k}"), 10.0, |p| {
+            num(&p["snapshot"]["perturbation"][k]) == 0.01
+        });
+    }
+    t.row(
+        "δq1, δdq1, δq2, δdq2 fields",
+        "the perturbation",
+        "0.01 each in the session".into(),
+    );
+    app.click("Button", "reset");
+    let p = app.wait("reset with the perturbation", 10.0, |p| {
+        num(&p["snapshot"]["t_s"]) == 0.0
+            && (num(&p["snapshot"]["state"][0]) - num(&p["snapshot"]["fixed_point"][0]) - 0.01)
+                .abs()
+                < 1e-12
+    });
+    t.row(
+        "reset (perturbed)",
+        "x*(0+) + δ",
+        format!(
+            "q1 − q1* = {:.4}",
+            num(&p["snapshot"]["state"][0]) - num(&p["snapshot"]["fixed_point"][0])
+        ),
+    );
+    let before = state(&p, "state");
+    app.click("Button", "kick");
+    let p = app.wait("the kick", 10.0, |p| {
+        snap_str(p, "status").starts_with("kicked")
+    });
+    let after = state(&p, "state");
+    let d = (0..4)
+        .map(|i| (after[i] - before[i] - 0.01).abs())
+        .fold(0.0, f64::max);
+    assert!(d < 1e-12, "kick added {after:?} − {before:?}");
+    t.row(
+        "kick",
+        "x += δ now",
+        format!("every component +0.01 (to {d:.0e})"),
+    );
+    app.click("Button", "zero");
+    app.wait("zero", 10.0, |p| {
+        (0..4).all(|k| num(&p["snapshot"]["perturbation"][k]) == 0.0)
+    });
+    t.row("zero", "δ = 0", "δ = 0 in the session".into());
+    app.click("Button", "reset");
+    app.wait("reset", 10.0, |p| num(&p["snapshot"]["t_s"]) == 0.0);
+    app.click("Button", "step");
+    app.wait("the impact", 10.0, |p| {
+        (num(&p["snapshot"]["t_s"]) - te).abs() < 1e-8
+    });
+
+    // Layers (paused mid-run, so that every layer has something to draw).
+    for (label, k) in [
+        ("cycle", None),
+        ("live trajectory", None),
+        ("tangent planes of Γ±", Some(2)),
+        ("moving section S(τ)", Some(2)),
+        ("normal m+ and field f*(0)", Some(2)),
+        ("footprints", Some(0)),
+    ] {
+        layer_toggles(&app, &mut t, label, k);
+    }
+
+    // The 3-D view: axes, orbit by dragging, reset camera.
+    let p = app.frames(2);
+    let r3 = view(&p, 2);
+    let before = app.screenshot();
+    app.click("ComboBox", "3-D view x axis");
+    app.click("Button", "dq2");
+    app.wait("x: dq2", 10.0, |p| {
+        p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["label"] == "3-D view x axis" && w["value"] == "x: dq2")
+    });
+    app.frames(2);
+    let n = changed(&before, &app.screenshot(), r3);
+    assert!(n > 200, "axis change: {n} px");
+    t.row(
+        "3-D x axis → dq2",
+        "the 3-D view redrawn in (dq2, q2, dq1)",
+        format!("{n} px changed"),
+    );
+    app.click("ComboBox", "3-D view x axis");
+    app.click("Button", "q1");
+    app.frames(3);
+    assert_eq!(
+        changed(&before, &app.screenshot(), r3),
+        0,
+        "axis back to q1"
+    );
+    let (cx, cy) = (r3[0] + 0.5 * r3[2], r3[1] + 0.5 * r3[3]);
+    app.xdotool(&[
+        "mousemove",
+        "--window",
+        &app.wid,
+        &format!("{cx}"),
+        &format!("{cy}"),
+    ]);
+    app.frames(1);
+    app.xdotool(&["mousedown", "1"]);
+    for dx in [20, 40, 60, 80] {
+        app.xdotool(&[
+            "mousemove",
+            "--window",
+            &app.wid,
+            &format!("{}", cx + dx as f64),
+            &format!("{cy}"),
+        ]);
+        app.frames(1);
+    }
+    app.xdotool(&["mouseup", "1"]);
+    app.frames(2);
+    let n = changed(&before, &app.screenshot(), r3);
+    assert!(n > 200, "orbit: {n} px");
+    t.row(
+        "drag in the 3-D view",
+        "the camera orbits",
+        format!("{n} px changed"),
+    );
+    app.click("Button", "reset camera");
+    app.frames(3);
+    let n = changed(&before, &app.screenshot(), r3);
+    assert_eq!(n, 0, "reset camera");
+    t.row(
+        "reset camera",
+        "the first view again",
+        "0 px different".into(),
+    );
+
+    // Screenshot, CSV, help, keys.
+    app.click("Button", "screenshot (S)");
+    let shot = app.dir.join("orbitscope-1.png");
+    app.wait("the screenshot", 20.0, |_| shot.exists());
+    t.row(
+        "screenshot (S)",
+        "a PNG of the window",
+        format!("{} written", shot.file_name().unwrap().to_string_lossy()),
+    );
+    app.key("s");
+    let shot2 = app.dir.join("orbitscope-2.png");
+    app.wait("the screenshot by key", 20.0, |_| shot2.exists());
+    t.row("key S", "another PNG", "orbitscope-2.png written".into());
+    app.click("Button", "export CSV");
+    let csv = app.wait("the CSV", 20.0, |p| {
+        p["notice"]
+            .as_str()
+            .is_some_and(|n| n.starts_with("trajectory saved"))
+    });
+    let name = csv["notice"]
+        .as_str()
+        .unwrap()
+        .trim_start_matches("trajectory saved to ")
+        .to_string();
+    let text = std::fs::read_to_string(app.dir.join(&name)).unwrap();
+    assert!(
+        text.starts_with("t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s"),
+        "{text:.80}"
+    );
+    t.row(
+        "export CSV",
+        "the history as CSV",
+        format!("{name}, {} rows", text.lines().count() - 1),
+    );
+    let has_help = |p: &Value| {
+        p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["value"] == "space: play / pause")
+    };
+    app.click("Button", "help (H)");
+    app.wait("the help", 10.0, has_help);
+    app.key("h");
+    app.wait("no help", 10.0, |p| !has_help(p));
+    t.row(
+        "help (H), key H",
+        "the help window opens, closes",
+        "opened, closed".into(),
+    );
+    app.key("space");
+    app.wait("playing by key", 10.0, |p| p["snapshot"]["playing"] == true);
+    app.key("space");
+    app.wait("paused by key", 10.0, |p| p["snapshot"]["playing"] == false);
+    t.row("key space", "play / pause", "played, paused".into());
+    app.key("r");
+    app.wait("reset by key", 10.0, |p| num(&p["snapshot"]["t_s"]) == 0.0);
+    t.row("key R", "reset", "t = 0".into());
+
+    // The slope slider and the bifurcation diagram.
+    slide(&app, "slope ψ (deg)", 0.3);
+    let p = app.wait("a new slope", 30.0, |p| {
+        (num(&p["snapshot"]["slope_rad"]) - 0.05).abs() > 1e-3
+            && !p["snapshot"]["period_s"].is_null()
+    });
+    t.row(
+        "slope slider",
+        "the gait at the new ψ",
+        format!(
+            "ψ = {:.3}°, Te = {:.4} s",
+            num(&p["snapshot"]["slope_rad"]).to_degrees(),
+            num(&p["snapshot"]["period_s"])
+        ),
+    );
+    type_slope(&app, "2.8647889756541");
+    app.wait("back at 0.05 rad", 30.0, |p| {
+        (num(&p["snapshot"]["slope_rad"]) - 0.05).abs() < 1e-12
+    });
+    let p = app.frames(2);
+    let before = app.screenshot();
+    app.click("CheckBox", "bifurcation diagram (bottom right)");
+    let p2 = app.wait("the diagram", 60.0, |p| p["snapshot"]["diagram"] == true);
+    app.frames(2);
+    let n = changed(&before, &app.screenshot(), view(&p, 4));
+    assert!(n > 500, "diagram: {n} px");
+    t.row(
+        "bifurcation diagram",
+        "the sweep in the bottom-right view",
+        format!("{}; {n} px changed", snap_str(&p2, "status")),
+    );
+    app.click("CheckBox", "bifurcation diagram (bottom right)");
+    app.frames(2);
+
+    // The open field.
+    let field = app.widget_where("the open field", |w| w["role"] == "TextInput");
+    app.click_widget(&field);
+    app.type_text("compass-lqr");
+    app.key("Return");
+    app.wait("compass-lqr opened", 30.0, |p| {
+        snap_str(p, "scenario") == "compass-lqr" && !p["snapshot"]["controller"].is_null()
+    });
+    assert_eq!(app.title(), "orbitscope — compass-lqr");
+    t.row(
+        "open field + Enter",
+        "the scenario file opens",
+        "compass-lqr, title follows".into(),
+    );
+
+    // compass-lqr: the controller switch and the gains.
+    app.click("CheckBox", "controller on");
+    app.wait("controller off", 10.0, |p| {
+        p["snapshot"]["controller_on"] == false
+    });
+    app.click("CheckBox", "controller on");
+    app.wait("controller on", 10.0, |p| {
+        p["snapshot"]["controller_on"] == true
+    });
+    t.row(
+        "controller on (compass-lqr)",
+        "switches the hip torque",
+        "off, on".into(),
+    );
+    for (k, row) in ["Q on I", "Q on y", "Q on dy"].iter().enumerate() {
+        let q0 = num(&app.probe()["snapshot"]["controller"]["q"][k]);
+        slide(&app, row, 0.2);
+        let p = app.wait(&format!("{row} changed"), 30.0, |p| {
+            (num(&p["snapshot"]["controller"]["q"][k]) - q0).abs() > 1e-9
+        });
+        t.row(
+            &format!("{row} slider"),
+            "redesign with the new weight",
+            format!(
+                "q = {:.3} → {:.3}, ρ = {:.4}",
+                q0,
+                num(&p["snapshot"]["controller"]["q"][k]),
+                num(&p["snapshot"]["controller"]["closed_loop_radius"])
+            ),
+        );
+    }
+    let r0 = num(&app.probe()["snapshot"]["controller"]["r"]);
+    slide(&app, "R on torque", 0.7);
+    let p = app.wait("R changed", 30.0, |p| {
+        (num(&p["snapshot"]["controller"]["r"]) - r0).abs() > 1e-9
+    });
+    t.row(
+        "R on torque slider",
+        "redesign with the new R",
+        format!(
+            "R = {r0:.3} → {:.3}, ρ = {:.4}",
+            num(&p["snapshot"]["controller"]["r"]),
+            num(&p["snapshot"]["controller"]["closed_loop_radius"])
+        ),
+    );
+
+    // The devil stick.
+    pick_scenario(&app, "devil-stick");
+    app.wait("the stick planned", 60.0, |p| {
+        snap_str(p, "scenario") == "devil-stick"
+            && p["snapshot"]["stick"]["planning"] == false
+            && !p["snapshot"]["stick"]["controller"].is_null()
+    });
+    t.row(
+        "scenario menu → devil-stick",
+        "the stick's simulation, views, title",
+        app.title(),
+    );
+    let rows = [
+        "δr (m)",
+        "δθ (rad)",
+        "δdr (m/s)",
+        "δdθ (rad/s)",
+        "δdφ (rad/s)",
+    ];
+    for (k, row) in rows.iter().enumerate() {
+        type_into(&app, row, "0.002");
+        app.wait(&format!("stick perturbation {k}"), 10.0, |p| {
+            num(&p["snapshot"]["stick"]["perturbation"][k]) == 0.002
+        });
+    }
+    t.row(
+        "δr … δdφ fields",
+        "the stick's perturbation",
+        "0.002 each in the session".into(),
+    );
+    app.click("Button", "default");
+    let p = app.wait("the default perturbation", 10.0, |p| {
+        num(&p["snapshot"]["stick"]["perturbation"][0]) == 0.005
+    });
+    t.row(
+        "default",
+        "the documented perturbation",
+        format!("{}", p["snapshot"]["stick"]["perturbation"]),
+    );
+    app.click("Button", "zero");
+    app.wait("zero", 10.0, |p| {
+        (0..5).all(|k| num(&p["snapshot"]["stick"]["perturbation"][k]) == 0.0)
+    });
+    t.row("zero (stick)", "δ = 0", "δ = 0 in the session".into());
+    freeze(&app);
+    app.click("Button", "reset");
+    let p = app.wait("reset", 10.0, |p| num(&p["snapshot"]["t_s"]) == 0.0);
+    let before: Vec<f64> = (0..6)
+        .map(|i| num(&p["snapshot"]["stick"]["state"][i]))
+        .collect();
+    app.click("Button", "default");
+    app.wait("the default perturbation", 10.0, |p| {
+        num(&p["snapshot"]["stick"]["perturbation"][0]) == 0.005
+    });
+    app.click("Button", "kick");
+    let p = app.wait("the kick", 10.0, |p| {
+        snap_str(p, "status").starts_with("kicked")
+    });
+    let dr = num(&p["snapshot"]["stick"]["state"][0]) - before[0];
+    assert!((dr - 0.005).abs() < 1e-12, "δr = {dr}");
+    t.row("kick (stick)", "x += δ now", format!("δr = {dr:.4} m"));
+    app.click("Button", "step");
+    let p = app.wait("before the reset", 10.0, |p| {
+        snap_str(p, "status").contains("just before it")
+    });
+    t.row(
+        "step (stick)",
+        "stop just before the contact reset",
+        format!("t = {:.4} s", num(&p["snapshot"]["t_s"])),
+    );
+    app.click("Button", "step");
+    app.wait("the reset", 10.0, |p| {
+        p["snapshot"]["stick"]["revolution"] == 1
+    });
+    t.row("step again", "the contact reset", "revolution 1".into());
+    app.click("CheckBox", "controller on");
+    app.wait("stick controller off", 10.0, |p| {
+        p["snapshot"]["stick"]["controller_on"] == false
+    });
+    app.click("CheckBox", "controller on");
+    app.wait("stick controller on", 10.0, |p| {
+        p["snapshot"]["stick"]["controller_on"] == true
+    });
+    t.row(
+        "controller on (stick)",
+        "switches the feedback",
+        "off, on".into(),
+    );
+    for (k, row) in [
+        "Q on I",
+        "Q on y1 (r)",
+        "Q on y2 (θ)",
+        "Q on dy1",
+        "Q on dy2",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let q0 = num(&app.probe()["snapshot"]["stick"]["controller"]["q"][k]);
+        slide(&app, row, 0.6);
+        let p = app.wait(&format!("{row} changed"), 30.0, |p| {
+            (num(&p["snapshot"]["stick"]["controller"]["q"][k]) - q0).abs() > 1e-9
+        });
+        t.row(
+            &format!("{row} slider (stick)"),
+            "redesign on the same cycle",
+            format!(
+                "q = {q0:.3} → {:.3}, ρ = {:.4}",
+                num(&p["snapshot"]["stick"]["controller"]["q"][k]),
+                num(&p["snapshot"]["stick"]["controller"]["closed_loop_radius"])
+            ),
+        );
+    }
+    for (k, row) in ["R on v1 (ddr)", "R on v2 (ddθ)"].iter().enumerate() {
+        let r0 = num(&app.probe()["snapshot"]["stick"]["controller"]["r"][k]);
+        slide(&app, row, 0.7);
+        let p = app.wait(&format!("{row} changed"), 30.0, |p| {
+            (num(&p["snapshot"]["stick"]["controller"]["r"][k]) - r0).abs() > 1e-9
+        });
+        t.row(
+            &format!("{row} slider (stick)"),
+            "redesign on the same cycle",
+            format!(
+                "R = {r0:.3} → {:.3}, ρ = {:.4}",
+                num(&p["snapshot"]["stick"]["controller"]["r"][k]),
+                num(&p["snapshot"]["stick"]["controller"]["closed_loop_radius"])
+            ),
+        );
+    }
+    for (label, k) in [
+        ("cycle", None),
+        ("live trajectory", None),
+        ("tangent planes of Γ±", Some(2)),
+        ("moving section S(τ)", Some(2)),
+        ("hand forces, normal and field", None),
+        ("centre-of-mass trail", Some(0)),
+    ] {
+        layer_toggles(&app, &mut t, label, k);
+    }
+    let p = app.frames(2);
+    let before = app.screenshot();
+    app.click("CheckBox", "forces along the cycle (bottom right)");
+    app.frames(3);
+    let n = changed(&before, &app.screenshot(), view(&p, 4));
+    assert!(n > 500, "forces view: {n} px");
+    t.row(
+        "forces along the cycle",
+        "the forces view bottom right",
+        format!("{n} px changed"),
+    );
+
+    let table: String = t
+        .rows
+        .iter()
+        .map(|r| format!("| {} | {} | {} |\n", r[0], r[1], r[2]))
+        .collect();
+    std::fs::write(app.dir.join("controls.md"), &table).unwrap();
+    eprintln!(
+        "{} controls checked; table in {}",
+        t.rows.len(),
+        app.dir.join("controls.md").display()
+    );
 }

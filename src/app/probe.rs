@@ -1,8 +1,9 @@
 //! What the window shows, in words and numbers: with `orbitscope app --probe FILE` the app
 //! rewrites FILE (atomically) after every presented frame with a JSON account of that frame —
 //! the window title, the status line, the text and bounds of every widget (egui's accessibility
-//! tree, the same one a screen reader gets), the snapshot's scenario, time and state, and where
-//! the mechanism view put the system's points on screen.
+//! tree, the same one a screen reader gets), the views' rectangles (mechanism, phase portrait,
+//! 3-D sections, multipliers, bottom right), the snapshot's scenario, time, state and settings,
+//! and where the mechanism view put the system's points on screen.
 //!
 //! The real-window tests (`tests/window.rs`) drive the app with synthetic X input (xdotool),
 //! find the controls they click in this account, read the pixels back from the X server and
@@ -164,9 +165,15 @@ pub fn frame_report(
             "mechanism_px": mechanism_points_px(s, draw),
         })
     });
+    let views: Vec<[f32; 4]> = draw
+        .viewports
+        .iter()
+        .map(|v| [v.rect.x, v.rect.y, v.rect.w, v.rect.h])
+        .collect();
     json!({
         "frame": frame,
         "title": title,
+        "views_px": views,
         "ui_scenario": ui_scenario,
         "notice": notice,
         "snapshot": snapshot,

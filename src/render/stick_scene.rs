@@ -229,8 +229,9 @@ fn mechanism_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Vie
             palette::CYCLE_Q2,
         );
     }
-    // Trail of the centre of mass (the "footprints" layer of the walker).
-    if opts.layers.footprints || opts.layers.history {
+    // Trail of the centre of mass: its own switch ("centre-of-mass trail", the walker's
+    // "footprints" layer), so that unticking it hides it whatever the live-trajectory switch.
+    if opts.layers.footprints {
         let n = frame.history.len();
         let from = n.saturating_sub(120);
         v.polyline(
