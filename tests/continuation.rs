@@ -120,7 +120,7 @@ fn cascade(a_deg: f64, b_deg: f64, count: usize) -> (Vec<(usize, f64)>, Vec<Stri
     for b in &r.branches {
         for p in &b.points {
             let n = b.period;
-            for d in (1..n).filter(|d| n % d == 0) {
+            for d in (1..n).filter(|d| n.is_multiple_of(*d)) {
                 let gap = (0..n)
                     .map(|k| (p.inter_leg_rad[k] - p.inter_leg_rad[(k + d) % n]).abs())
                     .fold(0.0, f64::max);

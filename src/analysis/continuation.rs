@@ -52,7 +52,7 @@ impl PeriodicOrbit {
     pub fn primitive_period(&self, tol: f64) -> usize {
         let n = self.points.len();
         (1..n)
-            .filter(|d| n % d == 0)
+            .filter(|d| n.is_multiple_of(*d))
             .find(|&d| (0..n).all(|k| (self.points[k] - self.points[(k + d) % n]).norm() <= tol))
             .unwrap_or(n)
     }

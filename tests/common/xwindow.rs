@@ -156,6 +156,10 @@ impl XApp {
             std::env::temp_dir().join(format!("orbitscope-xapp-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
+        // `xvfb-run -a` picks the first free display number; two tests starting at once could
+        // pick the same one. Starts are taken one at a time, until the server is up.
+        static STARTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        let starting = STARTING.lock().unwrap_or_else(|e| e.into_inner());
         let probe_path = dir.join("probe.json");
         let env_file = dir.join("x.env");
         let mut cmdline = format!(
@@ -190,6 +194,7 @@ impl XApp {
             assert!(Instant::now() < deadline, "the X server did not start");
             std::thread::sleep(Duration::from_millis(50));
         };
+        drop(starting);
         let parts: Vec<&str> = text.split_whitespace().collect();
         let mut app = XApp {
             runner,
@@ -292,14 +297,6 @@ impl XApp {
             right = !right;
             std::thread::sleep(Duration::from_millis(40));
         }
-    }
-
-    /// The widgets of the latest frame.
-    pub fn widgets(&self) -> Vec<Value> {
-        self.probe()["widgets"]
-            .as_array()
-            .cloned()
-            .unwrap_or_default()
     }
 
     /// The first widget satisfying `pred`, waiting (20 s at most) for one to be shown.
