@@ -253,3 +253,29 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
     );
     assert!(off > 1e-3, "without it the unstable gait is left: {off:e}");
 }
+
+/// A UI that stalls (a minimized window draws no frames) finds the newest snapshot when it
+/// looks again, not an old one: the answer to the last command is what it shows.
+#[test]
+fn a_stalled_ui_reads_the_newest_snapshot() {
+    let (w, wakes) = spawn();
+    w.wait_for(WAIT, |s| s.gait.is_some()).unwrap().unwrap();
+    w.send(Command::Pause).unwrap();
+    w.wait_for(WAIT, |s| !s.playing).unwrap().unwrap();
+    // Eight answered commands while nobody reads (each waits for the worker's wake-up, so
+    // that every one is its own batch and gets its own snapshot).
+    for k in 1..=8 {
+        let before = wakes.load(Ordering::Relaxed);
+        w.send(Command::SetSpeed(0.1 * k as f64)).unwrap();
+        let t = std::time::Instant::now();
+        while wakes.load(Ordering::Relaxed) == before && t.elapsed() < WAIT {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+    let s = w.latest().unwrap().expect("a snapshot");
+    assert!((s.speed - 0.8).abs() < 1e-12, "the UI sees speed {}", s.speed);
+    assert!(!s.playing);
+    // Nothing newer is pending: a paused worker publishes nothing more.
+    std::thread::sleep(Duration::from_millis(100));
+    assert!(w.latest().unwrap().is_none());
+}

@@ -1,18 +1,21 @@
 //! The simulation worker thread.
 //!
 //! The worker owns a [`Session`]. The UI sends [`Command`]s through a bounded channel (never
-//! blocking: a full queue is reported as [`WorkerError::Busy`]) and reads the latest
-//! [`Snapshot`] from a second bounded channel. Every snapshot carries the whole view of the
-//! session, so a snapshot the UI never reads loses nothing. After publishing, the worker calls
-//! the [`Waker`] (the app wakes its event loop with it).
+//! blocking: a full queue is reported as [`WorkerError::Busy`]) and reads the newest
+//! [`Snapshot`] from a one-place slot that every publication overwrites. Every snapshot carries
+//! the whole view of the session, so a snapshot the UI never reads loses nothing, and the one
+//! it reads is always the newest (a queue that drops what arrives when full would keep stale
+//! snapshots after a stalled UI — e.g. the answer to "pause" lost, the window showing a running
+//! walker until the next command). After publishing, the worker calls the [`Waker`] (the app
+//! wakes its event loop with it).
 //!
 //! A panic inside the session is caught: the worker replaces the session with a fresh one at the
 //! same slope and reports the panic in the status line. If the thread is gone anyway, the handle
 //! says so with [`WorkerError::Gone`] and the UI can [`WorkerHandle::restart`] it.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::Arc;
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError, TrySendError};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -24,8 +27,6 @@ pub type Waker = Arc<dyn Fn() + Send + Sync>;
 
 /// Commands queued before the UI gets [`WorkerError::Busy`].
 pub const COMMAND_QUEUE: usize = 64;
-/// Snapshots queued for the UI (the worker drops newer ones while the queue is full).
-pub const SNAPSHOT_QUEUE: usize = 4;
 /// Tick of the real-time simulation.
 pub const TICK: Duration = Duration::from_micros(16_667);
 
@@ -40,10 +41,47 @@ pub enum WorkerError {
     Gone,
 }
 
+/// The newest snapshot, written by the worker, taken by the UI.
+#[derive(Default)]
+struct Latest {
+    slot: Mutex<Slot>,
+    changed: Condvar,
+}
+
+#[derive(Default)]
+struct Slot {
+    /// Published and not taken yet.
+    snapshot: Option<Snapshot>,
+    /// The worker thread has ended.
+    closed: bool,
+}
+
+impl Latest {
+    fn lock(&self) -> MutexGuard<'_, Slot> {
+        // A panic while holding the lock leaves a valid slot (an assignment): go on.
+        self.slot.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn publish(&self, snap: Snapshot) {
+        self.lock().snapshot = Some(snap);
+        self.changed.notify_all();
+    }
+}
+
+/// Marks the slot closed when the worker thread ends, however it ends.
+struct CloseOnDrop(Arc<Latest>);
+
+impl Drop for CloseOnDrop {
+    fn drop(&mut self) {
+        self.0.lock().closed = true;
+        self.0.changed.notify_all();
+    }
+}
+
 /// The UI's end of the worker.
 pub struct WorkerHandle {
     commands: SyncSender<Command>,
-    snapshots: Receiver<Snapshot>,
+    latest: Arc<Latest>,
     thread: Option<JoinHandle<()>>,
     config: SessionConfig,
     waker: Waker,
@@ -53,14 +91,17 @@ impl WorkerHandle {
     /// Starts the worker thread ("orbitscope-sim").
     pub fn spawn(config: SessionConfig, waker: Waker) -> std::io::Result<Self> {
         let (cmd_tx, cmd_rx) = std::sync::mpsc::sync_channel(COMMAND_QUEUE);
-        let (snap_tx, snap_rx) = std::sync::mpsc::sync_channel(SNAPSHOT_QUEUE);
-        let w = waker.clone();
+        let latest = Arc::new(Latest::default());
+        let (w, l) = (waker.clone(), latest.clone());
         let thread = std::thread::Builder::new()
             .name("orbitscope-sim".into())
-            .spawn(move || run(config, cmd_rx, snap_tx, w))?;
+            .spawn(move || {
+                let _close = CloseOnDrop(l.clone());
+                run(config, cmd_rx, &l, w)
+            })?;
         Ok(Self {
             commands: cmd_tx,
-            snapshots: snap_rx,
+            latest,
             thread: Some(thread),
             config,
             waker,
@@ -77,41 +118,44 @@ impl WorkerHandle {
 
     /// The newest snapshot published since the last call, if any.
     pub fn latest(&self) -> Result<Option<Snapshot>, WorkerError> {
-        let mut last = None;
-        loop {
-            match self.snapshots.try_recv() {
-                Ok(s) => last = Some(s),
-                Err(TryRecvError::Empty) => return Ok(last),
-                Err(TryRecvError::Disconnected) => {
-                    return if last.is_some() {
-                        Ok(last)
-                    } else {
-                        Err(WorkerError::Gone)
-                    };
-                }
-            }
+        let mut slot = self.latest.lock();
+        match slot.snapshot.take() {
+            Some(s) => Ok(Some(s)),
+            None if slot.closed => Err(WorkerError::Gone),
+            None => Ok(None),
         }
     }
 
-    /// Waits up to `timeout` for a snapshot satisfying `pred` (for tests and the offscreen
-    /// capture); snapshots that do not satisfy it are consumed.
+    /// Waits up to `timeout` for a newest snapshot satisfying `pred` (for tests and the
+    /// offscreen capture); snapshots that do not satisfy it are consumed, and snapshots
+    /// overwritten before this looked are not seen (wait for states that last).
     pub fn wait_for(
         &self,
         timeout: Duration,
         mut pred: impl FnMut(&Snapshot) -> bool,
     ) -> Result<Option<Snapshot>, WorkerError> {
         let deadline = Instant::now() + timeout;
+        let mut slot = self.latest.lock();
         loop {
+            if let Some(s) = slot.snapshot.take() {
+                if pred(&s) {
+                    return Ok(Some(s));
+                }
+                continue;
+            }
+            if slot.closed {
+                return Err(WorkerError::Gone);
+            }
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() {
                 return Ok(None);
             }
-            match self.snapshots.recv_timeout(left) {
-                Ok(s) if pred(&s) => return Ok(Some(s)),
-                Ok(_) => {}
-                Err(RecvTimeoutError::Timeout) => return Ok(None),
-                Err(RecvTimeoutError::Disconnected) => return Err(WorkerError::Gone),
-            }
+            slot = self
+                .latest
+                .changed
+                .wait_timeout(slot, left)
+                .map(|(g, _)| g)
+                .unwrap_or_else(|e| e.into_inner().0);
         }
     }
 
@@ -149,29 +193,17 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-fn run(
-    config: SessionConfig,
-    commands: Receiver<Command>,
-    snapshots: SyncSender<Snapshot>,
-    waker: Waker,
-) {
+fn run(config: SessionConfig, commands: Receiver<Command>, latest: &Latest, waker: Waker) {
     let mut session = match catch_unwind(|| Session::new(config)) {
         Ok(s) => s,
         Err(p) => Session::recovered(config, &panic_message(p.as_ref())),
     };
-    let publish = |session: &mut Session| -> bool {
-        let snap = session.snapshot();
-        match snapshots.try_send(snap) {
-            Ok(()) | Err(TrySendError::Full(_)) => {
-                waker();
-                true
-            }
-            Err(TrySendError::Disconnected(_)) => false,
-        }
+    // (The UI's end going away shows as a disconnected command channel.)
+    let publish = |session: &mut Session| {
+        latest.publish(session.snapshot());
+        waker();
     };
-    if !publish(&mut session) {
-        return;
-    }
+    publish(&mut session);
     let mut last_tick = Instant::now();
     loop {
         let next_tick = last_tick + TICK;
@@ -198,9 +230,7 @@ fn run(
                     return;
                 }
                 // Answer at once: the UI shows the effect of a command in its next frame.
-                if !publish(&mut session) {
-                    return;
-                }
+                publish(&mut session);
             }
             Err(RecvTimeoutError::Timeout) => {}
         }
@@ -213,8 +243,8 @@ fn run(
             if let Err(p) = catch_unwind(AssertUnwindSafe(|| session.advance(dt))) {
                 session = Session::recovered(cfg, &panic_message(p.as_ref()));
             }
-            if (playing || session.take_news()) && !publish(&mut session) {
-                return;
+            if playing || session.take_news() {
+                publish(&mut session);
             }
         }
     }
