@@ -359,3 +359,41 @@ fn actuated_compass_settling_view_shows_the_predicted_decay() {
     // The torque curve is drawn (orange) in the view.
     assert!(img.count(&view.rect, u8s(palette::SWING_LEG), 0) > 20);
 }
+
+/// A dashed line made of many short segments is dashed along its length (the dashes run on
+/// across vertices), not drawn solid one segment per dash.
+#[test]
+fn dashes_run_across_the_vertices_of_a_polyline() {
+    use orbitscope::render::draw::RectPx;
+    let mut v = ViewportDraw::new(
+        RectPx::new(0.0, 0.0, 100.0, 100.0),
+        glam::Mat4::IDENTITY,
+        None,
+    );
+    // 1000 segments of 0.001 along x (length 1), dashes of 0.1: five dashes.
+    let pts = (0..=1000).map(|k| Vec3::new(k as f32 * 0.001, 0.0, 0.0));
+    v.dashed_polyline(pts, 0.1, 1.0, [0.0, 0.0, 0.0, 1.0]);
+    // Each dash covers 100 segments; the drawn length is half the line.
+    let drawn: f32 = v
+        .lines
+        .iter()
+        .map(|l| (Vec3::from(l.b) - Vec3::from(l.a)).length())
+        .sum();
+    assert!((drawn - 0.5).abs() < 1e-3, "drawn length {drawn}");
+    // Pieces joined end to end make one dash.
+    let mut dashes: Vec<f32> = Vec::new();
+    let mut last_end: Option<Vec3> = None;
+    for l in &v.lines {
+        let (a, b) = (Vec3::from(l.a), Vec3::from(l.b));
+        let len = (b - a).length();
+        match (last_end, dashes.last_mut()) {
+            (Some(e), Some(d)) if (a - e).length() < 1e-6 => *d += len,
+            _ => dashes.push(len),
+        }
+        last_end = Some(b);
+    }
+    // Rounding may leave a sliver of a sixth dash at the very end.
+    let long: Vec<f32> = dashes.iter().copied().filter(|d| *d > 1e-3).collect();
+    assert_eq!(long.len(), 5, "{dashes:?}");
+    assert!(long.iter().all(|d| (d - 0.1).abs() < 1e-3), "{dashes:?}");
+}

@@ -273,7 +273,11 @@ fn a_stalled_ui_reads_the_newest_snapshot() {
         }
     }
     let s = w.latest().unwrap().expect("a snapshot");
-    assert!((s.speed - 0.8).abs() < 1e-12, "the UI sees speed {}", s.speed);
+    assert!(
+        (s.speed - 0.8).abs() < 1e-12,
+        "the UI sees speed {}",
+        s.speed
+    );
     assert!(!s.playing);
     // Nothing newer is pending: a paused worker publishes nothing more.
     std::thread::sleep(Duration::from_millis(100));

@@ -164,9 +164,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 Style::Line(px) => v.polyline(part.iter().map(|q| p(*q)), px, s.color),
                 Style::Dashed(px) => {
                     let dash = 0.01 * (x1 - x0) as f32;
-                    for wdw in part.windows(2) {
-                        v.dashed(p(wdw[0]), p(wdw[1]), dash, px, s.color);
-                    }
+                    v.dashed_polyline(part.iter().map(|q| p(*q)), dash, px, s.color);
                 }
             }
         }

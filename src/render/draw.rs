@@ -150,6 +150,45 @@ impl ViewportDraw {
         }
     }
 
+    /// A dashed polyline whose dashes run on across its vertices (dash and gap `dash` long,
+    /// world units): a line of many short segments is dashed like one of a few long ones.
+    pub fn dashed_polyline(
+        &mut self,
+        points: impl IntoIterator<Item = Vec3>,
+        dash: f32,
+        width_px: f32,
+        color: Rgba,
+    ) {
+        if dash <= 0.0 {
+            return;
+        }
+        // Distance left in the current dash or gap, and whether it is a dash.
+        let (mut left, mut on) = (dash, true);
+        let mut prev: Option<Vec3> = None;
+        let mut drawn = 0usize;
+        for p in points {
+            let Some(mut a) = prev.replace(p) else {
+                continue;
+            };
+            let mut len = (p - a).length();
+            while len > 0.0 && drawn < 100_000 {
+                let step = left.min(len);
+                let b = a.lerp(p, step / len);
+                if on {
+                    self.line(a, b, width_px, color);
+                    drawn += 1;
+                }
+                left -= step;
+                len -= step;
+                a = b;
+                if left <= 0.0 {
+                    on = !on;
+                    left = dash;
+                }
+            }
+        }
+    }
+
     /// Adds a filled triangle.
     pub fn triangle(&mut self, a: Vec3, b: Vec3, c: Vec3, color: Rgba) {
         for p in [a, b, c] {

@@ -556,6 +556,9 @@ fn diagram_view(snap: &Snapshot, d: &SweepReport, rect: &RectPx) -> ViewportDraw
     for (bi, br) in d.branches.iter().enumerate() {
         let color = palette::BRANCHES[bi.min(palette::BRANCHES.len() - 1)];
         for k in 0..br.period {
+            // Runs of segments: solid where both ends are stable, dashed (one dash pattern along
+            // the run) elsewhere.
+            let mut run: Vec<Vec3> = Vec::new();
             for w in br.points.windows(2) {
                 let (a, b) = (&w[0], &w[1]);
                 let (pa, pb) = (
@@ -563,11 +566,16 @@ fn diagram_view(snap: &Snapshot, d: &SweepReport, rect: &RectPx) -> ViewportDraw
                     pt(b.slope_deg, b.inter_leg_rad[k]),
                 );
                 if a.stable && b.stable {
+                    v.dashed_polyline(run.drain(..), dash, 1.2, color);
                     v.line(pa, pb, 2.5, color);
                 } else {
-                    v.dashed(pa, pb, dash, 1.2, color);
+                    if run.is_empty() {
+                        run.push(pa);
+                    }
+                    run.push(pb);
                 }
             }
+            v.dashed_polyline(run, dash, 1.2, color);
         }
     }
     for b in d
