@@ -40,6 +40,15 @@ fn benches(c: &mut Criterion) {
     g.bench_function("closed_loop_revolution", |b| {
         b.iter(|| simulate(&ctrl, &x0, 1, StickMode::Controlled, None))
     });
+    // What the app adds to every design: does the feedback stay inside the friction cone?
+    g.bench_function("saturation_check", |b| {
+        b.iter(|| {
+            orbitscope::analysis::propeller_control::SaturationCheck::run(
+                &ctrl,
+                orbitscope::analysis::propeller_control::SATURATION_CHECK_REVOLUTIONS,
+            )
+        })
+    });
     g.finish();
 
     // The app: a session on the stick after the default perturbation, mid-run.

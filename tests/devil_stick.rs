@@ -460,4 +460,18 @@ fn a_saturating_gain_is_reported_and_the_default_is_not() {
     assert!(check.saturated_fraction > 0.5, "{check:?}");
     let text = check.warning().expect("a warning");
     assert!(text.contains("saturates") && text.contains("ρ"), "{text}");
+    // The check runs at tolerance 1e-8 (it is made after every design in the app); the
+    // evidence runs at 1e-11 read the same fraction and the same drop.
+    for (ctrl, quick) in [(c, &fine), (&hard, &check)] {
+        let x0 = StickPerturbation::DEFAULT.apply(&ctrl.start());
+        let run = simulate(ctrl, &x0, 3, StickMode::Controlled, None);
+        assert!(
+            (run.saturated_fraction - quick.saturated_fraction).abs() < 0.01,
+            "{} vs {}",
+            run.saturated_fraction,
+            quick.saturated_fraction
+        );
+        assert_eq!(run.dropped.is_some(), quick.dropped.is_some());
+        assert_eq!(run.revolutions(), quick.revolutions);
+    }
 }

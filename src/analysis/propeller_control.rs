@@ -651,6 +651,18 @@ pub fn simulate(
     mode: StickMode,
     record_dt_s: Option<f64>,
 ) -> StickRun {
+    simulate_with_tol(ctrl, x0, periods, mode, record_dt_s, 1e-11)
+}
+
+/// [`simulate`] with the integrator's tolerance `tol` (relative and absolute).
+pub fn simulate_with_tol(
+    ctrl: &StickController,
+    x0: &StickState,
+    periods: usize,
+    mode: StickMode,
+    record_dt_s: Option<f64>,
+    tol: f64,
+) -> StickRun {
     let fb = StickFeedback::new(ctrl, mode);
     let plan = &ctrl.plan;
     let cl = ClosedLoop {
@@ -666,7 +678,7 @@ pub fn simulate(
         dropped: None,
         samples: Vec::new(),
     };
-    let mut opts = SimOptions::with_tol(1e-11);
+    let mut opts = SimOptions::with_tol(tol);
     opts.max_steps = 2_000_000;
     let mut sim = match HybridSim::new(&cl, 0.0, *x0, opts) {
         Ok(s) => s,
@@ -814,13 +826,12 @@ pub struct SaturationCheck {
 }
 
 impl SaturationCheck {
-    /// Runs the check over `revolutions` revolutions.
+    /// Runs the check over `revolutions` revolutions (at tolerance 1e-8: it counts clipped
+    /// samples and drops, it measures no contraction; the app runs it after every design).
     pub fn run(ctrl: &StickController, revolutions: usize) -> Self {
         let x0 = StickPerturbation::DEFAULT.apply(&ctrl.start());
-        Self::from_run(
-            &simulate(ctrl, &x0, revolutions, StickMode::Controlled, None),
-            revolutions,
-        )
+        let run = simulate_with_tol(ctrl, &x0, revolutions, StickMode::Controlled, None, 1e-8);
+        Self::from_run(&run, revolutions)
     }
 
     /// The check read off a run of `revolutions` revolutions.
