@@ -5,11 +5,13 @@
 //! Nothing here uses a GPU or UI crate: the app and the offscreen capture consume the
 //! [`Snapshot`] as plain data, and the tests drive a session or a worker directly.
 
+pub mod job;
 mod session;
 mod snapshot;
 mod stick;
 pub mod worker;
 
+pub use job::{BackgroundJob, JobPoll};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{
     ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, StatusLevel,

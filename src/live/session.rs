@@ -3,11 +3,11 @@
 
 use std::collections::VecDeque;
 use std::sync::Arc;
-use std::sync::mpsc::TryRecvError;
 use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 
+use super::job::{BackgroundJob, JobPoll};
 use super::snapshot::{
     ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, WalkerPose,
 };
@@ -219,12 +219,9 @@ enum RunUntil {
     Impact,
 }
 
-/// A bifurcation diagram computed on its own thread.
-struct DiagramJob {
-    rx: std::sync::mpsc::Receiver<Result<SweepReport, String>>,
-    /// "0.5°..6° (111 slopes" — completed in the status line when it arrives.
-    label: String,
-}
+/// A bifurcation diagram computed on its own thread; its label ("0.5°..6° (111 slopes") is
+/// completed in the status line when it arrives.
+type DiagramJob = BackgroundJob<Result<SweepReport, String>>;
 
 impl Session {
     /// A session at the configured slope; a failure to find the gait is reported in the status.
@@ -779,18 +776,14 @@ impl Session {
         // On a thread of its own (about a second on two cores): the walker keeps walking;
         // [`Self::poll_diagram`] picks the result up.
         let params = self.params;
-        let (tx, rx) = std::sync::mpsc::channel();
-        let spawned = std::thread::Builder::new()
-            .name("orbitscope-sweep".into())
-            .spawn(move || {
-                let _ = tx.send(sweep(&params, &opts, &|| {}).map_err(|e| e.to_string()));
-            });
+        let spawned = BackgroundJob::spawn(
+            "orbitscope-sweep",
+            format!("{from_deg}°..{to_deg}° ({slopes} slopes"),
+            move || sweep(&params, &opts, &|| {}).map_err(|e| e.to_string()),
+        );
         match spawned {
-            Ok(_) => {
-                self.diagram_job = Some(DiagramJob {
-                    rx,
-                    label: format!("{from_deg}°..{to_deg}° ({slopes} slopes"),
-                });
+            Ok(job) => {
+                self.diagram_job = Some(job);
                 self.status = Status::info(format!(
                     "computing the bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes)…"
                 ));
@@ -808,20 +801,16 @@ impl Session {
         let Some(job) = &self.diagram_job else {
             return;
         };
-        let got = if block {
-            job.rx.recv().map_err(|_| TryRecvError::Disconnected)
-        } else {
-            job.rx.try_recv()
-        };
-        let label = job.label.clone();
-        if matches!(got, Err(TryRecvError::Empty)) {
+        let got = job.poll(block);
+        let label = job.label().to_string();
+        if matches!(got, JobPoll::Pending) {
             return;
         }
         // Arrived by itself (not waited for): the worker publishes it even while paused.
         self.news |= !block;
         match got {
-            Err(TryRecvError::Empty) => {}
-            Ok(Ok(r)) => {
+            JobPoll::Pending => {}
+            JobPoll::Done(Ok(r)) => {
                 let pd = r
                     .bifurcations
                     .iter()
@@ -835,10 +824,10 @@ impl Session {
                 ));
                 self.diagram = Some(Arc::new(r));
             }
-            Ok(Err(e)) => {
+            JobPoll::Done(Err(e)) => {
                 self.status = Status::error(format!("bifurcation diagram not computed: {e}"));
             }
-            Err(TryRecvError::Disconnected) => {
+            JobPoll::Lost => {
                 self.status =
                     Status::error("bifurcation diagram not computed: its thread stopped (panic)");
             }

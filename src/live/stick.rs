@@ -7,9 +7,9 @@
 //! thread of its own, when the session starts; a change of the gains only redesigns the
 //! controller on the same cycle.
 
+use super::job::{BackgroundJob, JobPoll};
 use std::collections::VecDeque;
 use std::sync::Arc;
-use std::sync::mpsc::{Receiver, TryRecvError};
 use std::time::Instant;
 
 use super::snapshot::{StickControllerView, StickCycleView, StickFrame, StickSample};
@@ -52,7 +52,7 @@ pub struct StickSession {
 }
 
 /// The plan (controller and its design time, ms) from the planning thread.
-type PlanJob = Receiver<Result<(StickController, f64), StickControlError>>;
+type PlanJob = BackgroundJob<Result<(StickController, f64), StickControlError>>;
 
 /// The perturbation as the analysis' type.
 fn perturbation_of(dx: &[f64; 5]) -> StickPerturbation {
@@ -93,17 +93,14 @@ impl StickSession {
             status: Status::info(""),
             held_reset: None,
         };
-        let (tx, rx) = std::sync::mpsc::channel();
-        let spawned = std::thread::Builder::new()
-            .name("orbitscope-plan".into())
-            .spawn(move || {
-                let started = Instant::now();
-                let r = design(&config.params, &config.spec, config.weights);
-                let _ = tx.send(r.map(|c| (c, started.elapsed().as_secs_f64() * 1e3)));
-            });
+        let spawned = BackgroundJob::spawn("orbitscope-plan", "the propeller cycle", move || {
+            let started = Instant::now();
+            let r = design(&config.params, &config.spec, config.weights);
+            r.map(|c| (c, started.elapsed().as_secs_f64() * 1e3))
+        });
         match spawned {
-            Ok(_) => {
-                s.job = Some(rx);
+            Ok(job) => {
+                s.job = Some(job);
                 s.status = Status::info(
                     "planning the propeller cycle (friction-cone shape search) and designing the controller…",
                 );
@@ -117,15 +114,11 @@ impl StickSession {
 
     /// Takes the plan if its thread has finished (waits for it with `block`).
     pub fn poll(&mut self, block: bool) {
-        let Some(rx) = &self.job else {
+        let Some(job) = &self.job else {
             return;
         };
-        let got = if block {
-            rx.recv().map_err(|_| TryRecvError::Disconnected)
-        } else {
-            rx.try_recv()
-        };
-        if matches!(got, Err(TryRecvError::Empty)) {
+        let got = job.poll(block);
+        if matches!(got, JobPoll::Pending) {
             return;
         }
         self.job = None;
@@ -133,7 +126,7 @@ impl StickSession {
         // An error shown before the plan arrived (e.g. a recovered panic) stays in front.
         let earlier = (self.status.level == StatusLevel::Error).then(|| self.status.text.clone());
         match got {
-            Ok(Ok((c, ms))) => {
+            JobPoll::Done(Ok((c, ms))) => {
                 self.cycle = Some(Arc::new(cycle_view(&c)));
                 let wanted = self.config.weights;
                 let used = c.weights;
@@ -152,8 +145,10 @@ impl StickSession {
                 }
                 self.reset_keeping_status();
             }
-            Ok(Err(e)) => self.status = Status::error(format!("no devil-stick cycle: {e}")),
-            Err(_) => {
+            JobPoll::Done(Err(e)) => {
+                self.status = Status::error(format!("no devil-stick cycle: {e}"))
+            }
+            JobPoll::Lost | JobPoll::Pending => {
                 self.status = Status::error("no devil-stick cycle: the planning thread stopped")
             }
         }

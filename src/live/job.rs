@@ -1,0 +1,99 @@
+//! Work that takes longer than a frame, done on a named thread of its own while the worker
+//! keeps answering: the bifurcation diagram, the devil stick's planning. One helper for all of
+//! them — spawn, poll without blocking (or wait, for deterministic captures), and tell a
+//! finished job from one whose thread died.
+
+use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
+use std::time::Duration;
+
+/// A computation running on its own thread.
+pub struct BackgroundJob<T> {
+    rx: Receiver<T>,
+    label: String,
+}
+
+/// What [`BackgroundJob::poll`] found.
+#[derive(Debug, PartialEq)]
+pub enum JobPoll<T> {
+    /// Still running.
+    Pending,
+    /// Finished with this result.
+    Done(T),
+    /// The thread ended without a result (it panicked).
+    Lost,
+}
+
+impl<T: Send + 'static> BackgroundJob<T> {
+    /// Runs `work` on a thread named `thread_name`; `label` says what it computes (for status
+    /// lines). Fails only when the thread cannot be started.
+    pub fn spawn(
+        thread_name: &str,
+        label: impl Into<String>,
+        work: impl FnOnce() -> T + Send + 'static,
+    ) -> std::io::Result<Self> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::Builder::new()
+            .name(thread_name.into())
+            .spawn(move || {
+                // The receiver may be gone (the job was replaced): nothing to tell then.
+                let _ = tx.send(work());
+            })?;
+        Ok(Self {
+            rx,
+            label: label.into(),
+        })
+    }
+}
+
+impl<T> BackgroundJob<T> {
+    /// What the job computes.
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+
+    /// The result if the job has finished; with `block`, waits for it.
+    pub fn poll(&self, block: bool) -> JobPoll<T> {
+        if block {
+            return match self.rx.recv() {
+                Ok(v) => JobPoll::Done(v),
+                Err(_) => JobPoll::Lost,
+            };
+        }
+        match self.rx.try_recv() {
+            Ok(v) => JobPoll::Done(v),
+            Err(TryRecvError::Empty) => JobPoll::Pending,
+            Err(TryRecvError::Disconnected) => JobPoll::Lost,
+        }
+    }
+
+    /// The result if the job finishes within `timeout`.
+    pub fn wait(&self, timeout: Duration) -> JobPoll<T> {
+        match self.rx.recv_timeout(timeout) {
+            Ok(v) => JobPoll::Done(v),
+            Err(RecvTimeoutError::Timeout) => JobPoll::Pending,
+            Err(RecvTimeoutError::Disconnected) => JobPoll::Lost,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_job_reports_its_result_and_a_panicking_one_is_lost() {
+        let job = BackgroundJob::spawn("test-job", "two", || 1 + 1).unwrap();
+        assert_eq!(job.label(), "two");
+        assert_eq!(job.wait(Duration::from_secs(10)), JobPoll::Done(2));
+        let slow = BackgroundJob::spawn("test-slow", "slow", || {
+            std::thread::sleep(Duration::from_millis(200));
+            3
+        })
+        .unwrap();
+        assert_eq!(slow.poll(false), JobPoll::Pending);
+        assert_eq!(slow.poll(true), JobPoll::Done(3));
+        let lost =
+            BackgroundJob::<i32>::spawn("test-panic", "panics", || panic!("on purpose")).unwrap();
+        assert_eq!(lost.poll(true), JobPoll::Lost);
+    }
+}
