@@ -1,0 +1,44 @@
+//! The layering: the numerical core (`dynamics`, `models`, `analysis`), the scenario files and
+//! the live simulation compile without any GPU or UI crate — nothing there names egui, wgpu,
+//! winit or glam, nor the renderer or the app.
+
+use std::path::Path;
+
+/// Words that would pull a GPU or UI crate (or the layers that use them) into the core.
+const FORBIDDEN: [&str; 6] = ["egui", "wgpu", "winit", "glam", "crate::render", "crate::app"];
+
+fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    for dir in ["dynamics", "models", "analysis", "live"] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    files.push(root.join("scenario.rs"));
+    assert!(files.len() > 20, "found only {files:?}");
+    let mut offences = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            // Code only: doc and line comments may mention the layers they stay out of.
+            let code = line.split("//").next().unwrap_or("");
+            for word in FORBIDDEN {
+                if code.contains(word) {
+                    offences.push(format!("{}:{}: {}", f.display(), n + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(offences.is_empty(), "GPU/UI names in the core:\n{}", offences.join("\n"));
+}
