@@ -2,6 +2,11 @@
 //! and antiderivative series. Used to represent functions of the generator θ along a cycle
 //! (the recovered constraint φ(θ), the reduced-dynamics coefficients) with derivatives that are
 //! consistent to round-off. Evaluation does not allocate.
+//!
+//! A high-degree series is exact but slow to evaluate where it is evaluated millions of times
+//! (Clenshaw's recurrence is a chain of dependent operations: degree 127 costs ~1 µs): a
+//! [`Piecewise`] re-expands it on equal pieces in degree 7, checked against the series, for
+//! the feedback laws that run inside the integrator.
 
 /// A Chebyshev series `Σ c_j T_j(u)`, `u = (2x − lo − hi)/(hi − lo)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -146,6 +151,106 @@ impl Chebyshev {
             .rev()
             .take(k)
             .fold(0.0, |m, c| m.max(c.abs()))
+    }
+}
+
+/// Coefficients per piece of a [`Piecewise`] (local degree 7).
+const PIECE_COEFFS: usize = 8;
+
+/// A [`Chebyshev`] series re-expanded on equal pieces as local degree-7 Chebyshev series:
+/// evaluation is an index and eight Clenshaw steps, whatever the degree of the series. Built
+/// by [`Chebyshev::piecewise`], which doubles the number of pieces until the re-expansion
+/// agrees with the series to the asked tolerance between its interpolation points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piecewise {
+    lo: f64,
+    hi: f64,
+    pieces_per_unit: f64,
+    coeffs: Vec<[f64; PIECE_COEFFS]>,
+    max_error: f64,
+}
+
+impl Chebyshev {
+    /// The piecewise re-expansion with at least 16 and at most 4096 pieces, fine enough that
+    /// it differs from the series by at most `tol` (checked at 5 points between the nodes of
+    /// every piece); the deviation reached is [`Piecewise::max_error`].
+    pub fn piecewise(&self, tol: f64) -> Piecewise {
+        let mut n = 32usize;
+        loop {
+            let p = Piecewise::build(self, n);
+            if p.max_error <= tol || n >= 4096 {
+                return p;
+            }
+            // The local error falls like the piece width to the 8th: aim at once for the
+            // width that meets the tolerance (with a margin), in powers of two.
+            let factor = (1.3 * (p.max_error / tol).powf(1.0 / 8.0)).max(2.0);
+            n = (n as f64 * factor).min(4096.0) as usize;
+            n = n.next_power_of_two().min(4096);
+        }
+    }
+}
+
+impl Piecewise {
+    fn build(series: &Chebyshev, n: usize) -> Self {
+        const M: usize = PIECE_COEFFS;
+        let pi = std::f64::consts::PI;
+        // The local interpolation at M Chebyshev points, as one matrix for every piece (as in
+        // [`Chebyshev::from_values`]): nodes u_k, coefficients c_j = Σ_k W[j][k] f(u_k).
+        let nodes: [f64; M] = std::array::from_fn(|k| (pi * (k as f64 + 0.5) / M as f64).cos());
+        let weights: [[f64; M]; M] = std::array::from_fn(|j| {
+            std::array::from_fn(|k| {
+                let w = 2.0 / M as f64 * (pi * j as f64 * (k as f64 + 0.5) / M as f64).cos();
+                if j == 0 { 0.5 * w } else { w }
+            })
+        });
+        let (lo, hi) = series.domain();
+        let w = (hi - lo) / n as f64;
+        let mut out = Self {
+            lo,
+            hi,
+            pieces_per_unit: n as f64 / (hi - lo),
+            coeffs: Vec::with_capacity(n),
+            max_error: 0.0,
+        };
+        for i in 0..n {
+            let mid = lo + w * (i as f64 + 0.5);
+            let values: [f64; M] = std::array::from_fn(|k| series.eval(mid + 0.5 * w * nodes[k]));
+            let c: [f64; M] =
+                std::array::from_fn(|j| (0..M).map(|k| weights[j][k] * values[k]).sum());
+            out.coeffs.push(c);
+            for k in 0..5 {
+                let x = lo + w * (i as f64 + (k as f64 + 0.5) / 5.0);
+                out.max_error = out.max_error.max((out.eval(x) - series.eval(x)).abs());
+            }
+        }
+        out
+    }
+
+    /// Largest deviation from the series found when it was built.
+    pub fn max_error(&self) -> f64 {
+        self.max_error
+    }
+
+    /// Number of pieces.
+    pub fn pieces(&self) -> usize {
+        self.coeffs.len()
+    }
+
+    /// Value at x; outside the interval, the value at the nearer end (as [`Chebyshev::eval`]).
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        let n = self.coeffs.len();
+        let t = ((x.clamp(self.lo, self.hi) - self.lo) * self.pieces_per_unit).max(0.0);
+        let i = (t as usize).min(n - 1);
+        let u = (2.0 * (t - i as f64) - 1.0).clamp(-1.0, 1.0);
+        let c = &self.coeffs[i];
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for &ck in c[1..].iter().rev() {
+            let b0 = 2.0 * u * b1 - b2 + ck;
+            b2 = b1;
+            b1 = b0;
+        }
+        u * b1 - b2 + c[0]
     }
 }
 

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix1, Matrix3, SMatrix, SVector};
 
-use super::chebyshev::Chebyshev;
+use super::chebyshev::{Chebyshev, Piecewise};
 use super::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, section_coords};
 use super::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
 use super::transverse::{
@@ -76,6 +76,42 @@ pub struct CompassLqr {
     /// nonlinear walker must be smooth, or the integrator crawls through the kinks of a
     /// sampled gain.
     pub gain_series: [Chebyshev; 3],
+    /// The feedback's functions of θ re-expanded for speed (see [`FastFeedback`]).
+    pub fast: FastFeedback,
+}
+
+/// What the feedback evaluates at every field evaluation — θ̇*²(θ), φ(θ), φ′(θ) for x⊥ and
+/// the three gains K(θ) — as [`Piecewise`] re-expansions of their series (degree 127 and 63:
+/// ~1 µs per evaluation by Clenshaw's chain, ~80× a passive walker step; the re-expansion
+/// agrees with them to [`FAST_FEEDBACK_TOL`] relative).
+#[derive(Clone, Debug)]
+pub struct FastFeedback {
+    /// θ̇*², φ, φ′.
+    pub transverse: [Piecewise; 3],
+    /// K(θ), one per component of x⊥.
+    pub gains: [Piecewise; 3],
+}
+
+/// Relative tolerance of the re-expansions of [`FastFeedback`] (relative to the sum of the
+/// absolute coefficients, a bound of the function): far below the 1e-4 at which the closed
+/// loop's ρ and contraction are compared, and near the series' own rounding.
+pub const FAST_FEEDBACK_TOL: f64 = 1e-12;
+
+impl FastFeedback {
+    fn new(vhc: &CycleVhc, gains: &[Chebyshev; 3]) -> Self {
+        let fast = |c: &Chebyshev| {
+            let scale = c.coeffs().iter().map(|v| v.abs()).sum::<f64>().max(1e-300);
+            c.piecewise(FAST_FEEDBACK_TOL * scale)
+        };
+        Self {
+            transverse: [
+                fast(vhc.theta_dot_sq_series(0)),
+                fast(vhc.phi_series(0)),
+                fast(vhc.phi_series(1)),
+            ],
+            gains: [fast(&gains[0]), fast(&gains[1]), fast(&gains[2])],
+        }
+    }
 }
 
 /// Designs the controller at `params.slope_rad`.
@@ -125,7 +161,9 @@ pub fn design_on(gait: &Gait, weights: LqrWeights) -> Result<CompassLqr, Compass
         riccati.k[a][j] * (1.0 - w) + riccati.k[b][j] * w
     };
     let gain_series = [0, 1, 2].map(|j| Chebyshev::fit(lo, hi, 64, |th| sampled(j, th)));
+    let fast = FastFeedback::new(&vhc, &gain_series);
     Ok(CompassLqr {
+        fast,
         gain_series,
         model,
         gait,
@@ -141,12 +179,26 @@ pub struct TransverseFeedback<'a> {
     design: &'a CompassLqr,
     /// Off: u = 0 (the passive walker).
     pub enabled: bool,
+    /// Evaluate the full series instead of their re-expansions (the reference).
+    pub series: bool,
 }
 
 impl<'a> TransverseFeedback<'a> {
     /// The feedback of a design.
     pub fn new(design: &'a CompassLqr, enabled: bool) -> Self {
-        Self { design, enabled }
+        Self {
+            design,
+            enabled,
+            series: false,
+        }
+    }
+
+    /// The same feedback from the full series (slow; the reference for the fast one).
+    pub fn from_series(design: &'a CompassLqr, enabled: bool) -> Self {
+        Self {
+            series: true,
+            ..Self::new(design, enabled)
+        }
     }
 
     /// The gain at θ: linear interpolation between the samples that bracket θ on the
@@ -176,6 +228,28 @@ impl<'a> TransverseFeedback<'a> {
 
     /// The torque at x, N·m (saturated).
     pub fn torque(&self, x: &CompassState) -> f64 {
+        if !self.enabled {
+            return 0.0;
+        }
+        if self.series {
+            return self.torque_series(x);
+        }
+        let th = x[0];
+        let [ysq, phi, dphi] = &self.design.fast.transverse;
+        // x⊥ = [I, y, ẏ] as in [`CycleVhc::transverse`].
+        let xp = [
+            x[1] * x[1] - ysq.eval(th),
+            x[2] - phi.eval(th),
+            x[3] - dphi.eval(th) * x[1],
+        ];
+        let g = &self.design.fast.gains;
+        let u = -(g[0].eval(th) * xp[0] + g[1].eval(th) * xp[1] + g[2].eval(th) * xp[2]);
+        let m = self.design.weights.max_torque_nm;
+        u.clamp(-m, m)
+    }
+
+    /// [`Self::torque`] from the full series (the reference the fast form is checked against).
+    pub fn torque_series(&self, x: &CompassState) -> f64 {
         if !self.enabled {
             return 0.0;
         }
@@ -232,10 +306,19 @@ pub fn walk_controlled(
     n: usize,
     controller: bool,
 ) -> ControlledWalk {
-    let fb = TransverseFeedback::new(design, controller);
+    walk_with_feedback(design, &TransverseFeedback::new(design, controller), x0, n)
+}
+
+/// [`walk_controlled`] with a given feedback (e.g. [`TransverseFeedback::from_series`]).
+pub fn walk_with_feedback(
+    design: &CompassLqr,
+    fb: &TransverseFeedback<'_>,
+    x0: &CompassState,
+    n: usize,
+) -> ControlledWalk {
     let cl = ClosedLoop {
         plant: &design.model,
-        feedback: &fb,
+        feedback: fb,
     };
     let z_star = section_coords(&design.gait.fixed_point);
     let mut out = ControlledWalk {

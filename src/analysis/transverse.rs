@@ -244,6 +244,16 @@ impl CycleVhc {
         self.y_sq[k.min(2)].eval(theta)
     }
 
+    /// The series of φ^(k) (k ≤ 3) in θ.
+    pub fn phi_series(&self, k: usize) -> &Chebyshev {
+        &self.phi[k.min(3)]
+    }
+
+    /// The series of d^k/dθ^k θ̇*² (k ≤ 2) in θ.
+    pub fn theta_dot_sq_series(&self, k: usize) -> &Chebyshev {
+        &self.y_sq[k.min(2)]
+    }
+
     /// W = α θ̈ + β θ̇² + γ for a state and its acceleration θ̈ = q̈1.
     pub fn reduced_residual(&self, theta: f64, theta_dot: f64, theta_ddot: f64) -> f64 {
         let (a, b, g) = self.abg(theta);
