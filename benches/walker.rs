@@ -92,6 +92,11 @@ fn benches(c: &mut Criterion) {
     g.bench_function("closed_loop_one_step", |b| {
         b.iter(|| walk_controlled(&d, black_box(&x0), 1, true))
     });
+    // The same step with the controller off (same walker, start, tolerance and code path):
+    // the passive baseline the closed loop is compared with.
+    g.bench_function("open_loop_one_step", |b| {
+        b.iter(|| walk_controlled(&d, black_box(&x0), 1, false))
+    });
     g.finish();
     c.bench_function("transverse/vhc_from_gait", |b| {
         b.iter(|| CycleVhc::from_gait(&model, black_box(&gait)).expect("vhc"))

@@ -5,7 +5,14 @@
 use std::path::Path;
 
 /// Words that would pull a GPU or UI crate (or the layers that use them) into the core.
-const FORBIDDEN: [&str; 6] = ["egui", "wgpu", "winit", "glam", "crate::render", "crate::app"];
+const FORBIDDEN: [&str; 6] = [
+    "egui",
+    "wgpu",
+    "winit",
+    "glam",
+    "crate::render",
+    "crate::app",
+];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -40,5 +47,9 @@ fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
             }
         }
     }
-    assert!(offences.is_empty(), "GPU/UI names in the core:\n{}", offences.join("\n"));
+    assert!(
+        offences.is_empty(),
+        "GPU/UI names in the core:\n{}",
+        offences.join("\n")
+    );
 }

@@ -110,23 +110,33 @@ fn the_fast_feedback_is_the_series_feedback() {
     use orbitscope::analysis::compass_lqr::{
         FAST_FEEDBACK_TOL, TransverseFeedback, design, walk_controlled, walk_with_feedback,
     };
-    let p = orbitscope::models::compass::CompassParams::default().with_slope_rad(4.6f64.to_radians());
+    let p =
+        orbitscope::models::compass::CompassParams::default().with_slope_rad(4.6f64.to_radians());
     let d = design(&p, Default::default()).unwrap();
-    for (k, f) in d.fast.transverse.iter().chain(&d.fast.gains).enumerate() {
-        eprintln!("function {k}: {} pieces, max deviation {:.1e}", f.pieces(), f.max_error());
-        assert!(f.pieces() < 4096, "function {k} needed the most pieces");
-    }
+    let f = &d.fast.functions;
+    eprintln!("{} pieces, max deviations {:?}", f.pieces(), f.max_errors());
+    assert!(f.pieces() < 4096, "the re-expansion needed the most pieces");
     let fb = TransverseFeedback::new(&d, true);
-    let x0 = d.gait.fixed_point + orbitscope::models::compass::CompassState::new(0.0, 0.02, 0.0, -0.05);
+    let x0 =
+        d.gait.fixed_point + orbitscope::models::compass::CompassState::new(0.0, 0.02, 0.0, -0.05);
     // States along the cycle and off it (the walk from x0), and beyond the arc's ends.
     let mut worst: f64 = 0.0;
     for k in 0..=2000 {
         let s = k as f64 / 2000.0;
-        let th = d.gait.fixed_point[0] + (d.gait.pre_impact[0] - d.gait.fixed_point[0]) * (1.2 * s - 0.1);
-        let x = orbitscope::models::compass::CompassState::new(th, x0[1] * (1.0 + 0.1 * s), -th - 0.1 * s, x0[3]);
+        let th = d.gait.fixed_point[0]
+            + (d.gait.pre_impact[0] - d.gait.fixed_point[0]) * (1.2 * s - 0.1);
+        let x = orbitscope::models::compass::CompassState::new(
+            th,
+            x0[1] * (1.0 + 0.1 * s),
+            -th - 0.1 * s,
+            x0[3],
+        );
         worst = worst.max((fb.torque(&x) - fb.torque_series(&x)).abs());
     }
-    assert!(worst < 1e-10, "torque differs by {worst:e} N·m (tol {FAST_FEEDBACK_TOL:e} relative)");
+    assert!(
+        worst < 1e-10,
+        "torque differs by {worst:e} N·m (tol {FAST_FEEDBACK_TOL:e} relative)"
+    );
     // The nonlinear closed loop: the same contraction with either form (to 1e-4), and the
     // same distances to the gait after each step.
     let fast = walk_controlled(&d, &x0, 8, true);
@@ -135,7 +145,10 @@ fn the_fast_feedback_is_the_series_feedback() {
     // noise (~1e-9 at tolerance 1e-11: the last steps differ by that much either way).
     let rate = |d: &[f64]| (d[5] / d[1]).powf(0.25);
     let (rf, rs) = (rate(&fast.distances), rate(&slow.distances));
-    eprintln!("contraction fast {rf:.8}, series {rs:.8}, ρ = {:.6}", d.riccati.closed_loop_radius());
+    eprintln!(
+        "contraction fast {rf:.8}, series {rs:.8}, ρ = {:.6}",
+        d.riccati.closed_loop_radius()
+    );
     assert!((rf - rs).abs() < 1e-4, "{rf} vs {rs}");
     for (a, b) in fast.distances.iter().zip(&slow.distances) {
         assert!((a - b).abs() <= 1e-9 + 1e-6 * b, "{a} vs {b}");

@@ -77,6 +77,24 @@ impl Chebyshev {
         u * b1 - b2 + self.coeffs.first().copied().unwrap_or(0.0)
     }
 
+    /// Values at M points at once: M independent Clenshaw chains run side by side (several
+    /// times faster than M calls of [`Self::eval`], whose chain is one long dependency).
+    pub fn eval_many<const M: usize>(&self, xs: [f64; M]) -> [f64; M] {
+        let u: [f64; M] = std::array::from_fn(|k| {
+            ((2.0 * xs[k] - self.lo - self.hi) / (self.hi - self.lo)).clamp(-1.0, 1.0)
+        });
+        let (mut b1, mut b2) = ([0.0; M], [0.0; M]);
+        for &c in self.coeffs.iter().skip(1).rev() {
+            for k in 0..M {
+                let b0 = 2.0 * u[k] * b1[k] - b2[k] + c;
+                b2[k] = b1[k];
+                b1[k] = b0;
+            }
+        }
+        let c0 = self.coeffs.first().copied().unwrap_or(0.0);
+        std::array::from_fn(|k| u[k] * b1[k] - b2[k] + c0)
+    }
+
     /// Value at x for any scalar type (dual numbers give the derivatives of the interpolant);
     /// outside the interval the series is evaluated at the nearer end, with zero derivative.
     pub fn eval_generic<T: num_dual::DualNum<Primitive = f64> + Copy>(&self, x: T) -> T {
@@ -214,13 +232,14 @@ impl Piecewise {
         };
         for i in 0..n {
             let mid = lo + w * (i as f64 + 0.5);
-            let values: [f64; M] = std::array::from_fn(|k| series.eval(mid + 0.5 * w * nodes[k]));
+            let values = series.eval_many::<M>(std::array::from_fn(|k| mid + 0.5 * w * nodes[k]));
             let c: [f64; M] =
                 std::array::from_fn(|j| (0..M).map(|k| weights[j][k] * values[k]).sum());
             out.coeffs.push(c);
-            for k in 0..5 {
-                let x = lo + w * (i as f64 + (k as f64 + 0.5) / 5.0);
-                out.max_error = out.max_error.max((out.eval(x) - series.eval(x)).abs());
+            let checks: [f64; 5] =
+                std::array::from_fn(|k| lo + w * (i as f64 + (k as f64 + 0.5) / 5.0));
+            for (x, v) in checks.into_iter().zip(series.eval_many(checks)) {
+                out.max_error = out.max_error.max((out.eval(x) - v).abs());
             }
         }
         out
@@ -251,6 +270,82 @@ impl Piecewise {
             b1 = b0;
         }
         u * b1 - b2 + c[0]
+    }
+}
+
+/// K series on one interval re-expanded on the same pieces ([`Piecewise`] for several
+/// functions of one variable): one index and K interleaved Clenshaw chains per evaluation —
+/// independent chains that the processor runs side by side.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PiecewiseBundle<const K: usize> {
+    lo: f64,
+    hi: f64,
+    pieces_per_unit: f64,
+    coeffs: Vec<[[f64; PIECE_COEFFS]; K]>,
+    max_errors: [f64; K],
+}
+
+impl<const K: usize> PiecewiseBundle<K> {
+    /// The bundle of `series` (on one interval, that of the first) with the fewest pieces (a
+    /// power of two, ≤ 4096) at which every function is within its `tols[k]` of its series.
+    pub fn new(series: [&Chebyshev; K], tols: [f64; K]) -> Self {
+        // A coarse build of each tells the width it needs (the error falls like the width to
+        // the 8th); all are then built at the finest, and refined while one is off.
+        let mut n = series
+            .iter()
+            .zip(tols)
+            .map(|(s, t)| {
+                let e = Piecewise::build(s, 32).max_error;
+                let factor = (1.3 * (e / t).powf(1.0 / 8.0)).max(1.0);
+                ((32.0 * factor) as usize).next_power_of_two()
+            })
+            .max()
+            .unwrap_or(1)
+            .min(4096);
+        let mut parts: Vec<Piecewise> = series.iter().map(|s| Piecewise::build(s, n)).collect();
+        while n < 4096 && parts.iter().zip(tols).any(|(p, t)| p.max_error > t) {
+            n *= 2;
+            parts = series.iter().map(|s| Piecewise::build(s, n)).collect();
+        }
+        let (lo, hi) = series.first().map_or((0.0, 1.0), |s| s.domain());
+        Self {
+            lo,
+            hi,
+            pieces_per_unit: n as f64 / (hi - lo),
+            coeffs: (0..n)
+                .map(|i| std::array::from_fn(|k| parts[k].coeffs[i]))
+                .collect(),
+            max_errors: std::array::from_fn(|k| parts[k].max_error),
+        }
+    }
+
+    /// Largest deviation of each function from its series found when it was built.
+    pub fn max_errors(&self) -> [f64; K] {
+        self.max_errors
+    }
+
+    /// Number of pieces.
+    pub fn pieces(&self) -> usize {
+        self.coeffs.len()
+    }
+
+    /// The K values at x (outside the interval, at the nearer end).
+    #[inline]
+    pub fn eval(&self, x: f64) -> [f64; K] {
+        let n = self.coeffs.len();
+        let t = ((x.clamp(self.lo, self.hi) - self.lo) * self.pieces_per_unit).max(0.0);
+        let i = (t as usize).min(n - 1);
+        let u = (2.0 * (t - i as f64) - 1.0).clamp(-1.0, 1.0);
+        let c = &self.coeffs[i];
+        let (mut b1, mut b2) = ([0.0; K], [0.0; K]);
+        for j in (1..PIECE_COEFFS).rev() {
+            for k in 0..K {
+                let b0 = 2.0 * u * b1[k] - b2[k] + c[k][j];
+                b2[k] = b1[k];
+                b1[k] = b0;
+            }
+        }
+        std::array::from_fn(|k| u * b1[k] - b2[k] + c[k][0])
     }
 }
 

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix1, Matrix3, SMatrix, SVector};
 
-use super::chebyshev::{Chebyshev, Piecewise};
+use super::chebyshev::{Chebyshev, PiecewiseBundle};
 use super::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, section_coords};
 use super::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
 use super::transverse::{
@@ -86,10 +86,8 @@ pub struct CompassLqr {
 /// agrees with them to [`FAST_FEEDBACK_TOL`] relative).
 #[derive(Clone, Debug)]
 pub struct FastFeedback {
-    /// θ̇*², φ, φ′.
-    pub transverse: [Piecewise; 3],
-    /// K(θ), one per component of x⊥.
-    pub gains: [Piecewise; 3],
+    /// θ̇*², φ, φ′ and the three gains K(θ) (one per component of x⊥), on common pieces.
+    pub functions: PiecewiseBundle<6>,
 }
 
 /// Relative tolerance of the re-expansions of [`FastFeedback`] (relative to the sum of the
@@ -99,17 +97,19 @@ pub const FAST_FEEDBACK_TOL: f64 = 1e-12;
 
 impl FastFeedback {
     fn new(vhc: &CycleVhc, gains: &[Chebyshev; 3]) -> Self {
-        let fast = |c: &Chebyshev| {
-            let scale = c.coeffs().iter().map(|v| v.abs()).sum::<f64>().max(1e-300);
-            c.piecewise(FAST_FEEDBACK_TOL * scale)
-        };
+        let series = [
+            vhc.theta_dot_sq_series(0),
+            vhc.phi_series(0),
+            vhc.phi_series(1),
+            &gains[0],
+            &gains[1],
+            &gains[2],
+        ];
+        let tols = series.map(|c| {
+            FAST_FEEDBACK_TOL * c.coeffs().iter().map(|v| v.abs()).sum::<f64>().max(1e-300)
+        });
         Self {
-            transverse: [
-                fast(vhc.theta_dot_sq_series(0)),
-                fast(vhc.phi_series(0)),
-                fast(vhc.phi_series(1)),
-            ],
-            gains: [fast(&gains[0]), fast(&gains[1]), fast(&gains[2])],
+            functions: PiecewiseBundle::new(series, tols),
         }
     }
 }
@@ -234,16 +234,10 @@ impl<'a> TransverseFeedback<'a> {
         if self.series {
             return self.torque_series(x);
         }
-        let th = x[0];
-        let [ysq, phi, dphi] = &self.design.fast.transverse;
+        let [ysq, phi, dphi, k0, k1, k2] = self.design.fast.functions.eval(x[0]);
         // x⊥ = [I, y, ẏ] as in [`CycleVhc::transverse`].
-        let xp = [
-            x[1] * x[1] - ysq.eval(th),
-            x[2] - phi.eval(th),
-            x[3] - dphi.eval(th) * x[1],
-        ];
-        let g = &self.design.fast.gains;
-        let u = -(g[0].eval(th) * xp[0] + g[1].eval(th) * xp[1] + g[2].eval(th) * xp[2]);
+        let xp = [x[1] * x[1] - ysq, x[2] - phi, x[3] - dphi * x[1]];
+        let u = -(k0 * xp[0] + k1 * xp[1] + k2 * xp[2]);
         let m = self.design.weights.max_torque_nm;
         u.clamp(-m, m)
     }
