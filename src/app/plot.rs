@@ -131,16 +131,22 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
     );
     let p = |q: [f64; 2]| Vec3::new(q[0] as f32, q[1] as f32, 0.0);
     if let Some(r) = &spec.raster {
+        // One quad per run of equal cells in a row: a 1000×1000 basin is a few ten thousand
+        // quads instead of a million (192 bytes of vertices each).
         let rows = r.cells.len();
         for (i, row) in r.cells.iter().enumerate() {
             let cols = row.len();
-            for (j, &c) in row.iter().enumerate() {
+            let ya = y0 + (y1 - y0) * i as f64 / rows as f64;
+            let yb = y0 + (y1 - y0) * (i + 1) as f64 / rows as f64;
+            let mut j = 0;
+            while j < cols {
+                let c = row[j];
+                let end = row[j..].iter().position(|&v| v != c).map_or(cols, |n| j + n);
                 let xa = x0 + (x1 - x0) * j as f64 / cols as f64;
-                let xb = x0 + (x1 - x0) * (j + 1) as f64 / cols as f64;
-                let ya = y0 + (y1 - y0) * i as f64 / rows as f64;
-                let yb = y0 + (y1 - y0) * (i + 1) as f64 / rows as f64;
+                let xb = x0 + (x1 - x0) * end as f64 / cols as f64;
                 let col = r.colors.get(c).copied().unwrap_or([0.5, 0.5, 0.5, 1.0]);
                 v.quad(p([xa, ya]), p([xb, ya]), p([xb, yb]), p([xa, yb]), col);
+                j = end;
             }
         }
     }
