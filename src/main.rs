@@ -1496,8 +1496,8 @@ fn run_basin(
                 "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
                 params.slope_rad.to_degrees()
             ),
-            x_label: "δq̇1 offset (rad/s)".replace("q̇", "dq"),
-            y_label: "δdq2 offset (rad/s)".into(),
+            x_label: "δq̇1 offset (rad/s)".into(),
+            y_label: "δq̇2 offset (rad/s)".into(),
             x_range: [-opts.range_dq1, opts.range_dq1],
             y_range: [-opts.range_dq2, opts.range_dq2],
             series: vec![Series {

@@ -167,3 +167,33 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
     assert!(err.contains("analyze toy"), "{err}");
     assert!(orbitscope::app::window::open_scenario("/no/such/file.toml").is_err());
 }
+
+/// The panels' symbols are drawn, not dropped: with the app's fonts every character of q̇1,
+/// φ̇, x⊥ and r̈ — the combining marks included — comes out as a glyph with ink (egui drops a
+/// mark that its base letter's font lacks; a missing glyph would be tofu or nothing).
+#[test]
+fn the_lecture_symbols_have_glyphs() {
+    let ctx = egui::Context::default();
+    orbitscope::app::fonts::install(&ctx);
+    let _ = ctx.run_ui(Default::default(), |_| {});
+    for text in ["δq̇1", "φ̇", "x⊥", "r̈", "Γ±"] {
+        let galley = ctx.fonts_mut(|f| {
+            f.layout_no_wrap(
+                text.into(),
+                egui::FontId::proportional(14.0),
+                egui::Color32::WHITE,
+            )
+        });
+        let inked = galley
+            .rows
+            .iter()
+            .flat_map(|r| r.glyphs.iter())
+            .filter(|g| g.uv_rect.size.x > 0.0 && g.uv_rect.size.y > 0.0)
+            .count();
+        assert_eq!(
+            inked,
+            text.chars().count(),
+            "{text:?}: a character without ink"
+        );
+    }
+}

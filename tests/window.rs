@@ -560,7 +560,7 @@ fn every_control_of_every_scenario_does_what_it_says() {
     );
 
     // Perturbation, kick, zero.
-    for (k, row) in ["δq1 (rad)", "δdq1 (rad/s)", "δq2 (rad)", "δdq2 (rad/s)"]
+    for (k, row) in ["δq1 (rad)", "δq̇1 (rad/s)", "δq2 (rad)", "δq̇2 (rad/s)"]
         .iter()
         .enumerate()
     {
@@ -570,7 +570,7 @@ fn every_control_of_every_scenario_does_what_it_says() {
         });
     }
     t.row(
-        "δq1, δdq1, δq2, δdq2 fields",
+        "δq1, δq̇1, δq2, δq̇2 fields",
         "the perturbation",
         "0.01 each in the session".into(),
     );
@@ -633,20 +633,20 @@ fn every_control_of_every_scenario_does_what_it_says() {
     let r3 = view(&p, 2);
     let before = app.screenshot();
     app.click("ComboBox", "3-D view x axis");
-    app.click("Button", "dq2");
-    app.wait("x: dq2", 10.0, |p| {
+    app.click("Button", "q̇2");
+    app.wait("x: q̇2", 10.0, |p| {
         p["widgets"]
             .as_array()
             .unwrap()
             .iter()
-            .any(|w| w["label"] == "3-D view x axis" && w["value"] == "x: dq2")
+            .any(|w| w["label"] == "3-D view x axis" && w["value"] == "x: q̇2")
     });
     app.frames(2);
     let n = changed(&before, &app.screenshot(), r3);
     assert!(n > 200, "axis change: {n} px");
     t.row(
-        "3-D x axis → dq2",
-        "the 3-D view redrawn in (dq2, q2, dq1)",
+        "3-D x axis → q̇2",
+        "the 3-D view redrawn in (q̇2, q2, q̇1)",
         format!("{n} px changed"),
     );
     app.click("ComboBox", "3-D view x axis");
@@ -818,7 +818,7 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "switches the hip torque",
         "off, on".into(),
     );
-    for (k, row) in ["Q on I", "Q on y", "Q on dy"].iter().enumerate() {
+    for (k, row) in ["Q on I", "Q on y", "Q on ẏ"].iter().enumerate() {
         let q0 = num(&app.probe()["snapshot"]["controller"]["q"][k]);
         slide(&app, row, 0.2);
         let p = app.wait(&format!("{row} changed"), 30.0, |p| {
@@ -865,9 +865,9 @@ fn every_control_of_every_scenario_does_what_it_says() {
     let rows = [
         "δr (m)",
         "δθ (rad)",
-        "δdr (m/s)",
+        "δṙ (m/s)",
         "δdθ (rad/s)",
-        "δdφ (rad/s)",
+        "δφ̇ (rad/s)",
     ];
     for (k, row) in rows.iter().enumerate() {
         type_into(&app, row, "0.002");
@@ -876,7 +876,7 @@ fn every_control_of_every_scenario_does_what_it_says() {
         });
     }
     t.row(
-        "δr … δdφ fields",
+        "δr … δφ̇ fields",
         "the stick's perturbation",
         "0.002 each in the session".into(),
     );
@@ -938,15 +938,9 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "switches the feedback",
         "off, on".into(),
     );
-    for (k, row) in [
-        "Q on I",
-        "Q on y1 (r)",
-        "Q on y2 (θ)",
-        "Q on dy1",
-        "Q on dy2",
-    ]
-    .iter()
-    .enumerate()
+    for (k, row) in ["Q on I", "Q on y1 (r)", "Q on y2 (θ)", "Q on ẏ1", "Q on ẏ2"]
+        .iter()
+        .enumerate()
     {
         let q0 = num(&app.probe()["snapshot"]["stick"]["controller"]["q"][k]);
         slide(&app, row, 0.6);
@@ -963,7 +957,7 @@ fn every_control_of_every_scenario_does_what_it_says() {
             ),
         );
     }
-    for (k, row) in ["R on v1 (ddr)", "R on v2 (ddθ)"].iter().enumerate() {
+    for (k, row) in ["R on v1 (r̈)", "R on v2 (ddθ)"].iter().enumerate() {
         let r0 = num(&app.probe()["snapshot"]["stick"]["controller"]["r"][k]);
         slide(&app, row, 0.7);
         let p = app.wait(&format!("{row} changed"), 30.0, |p| {

@@ -118,7 +118,11 @@ impl OffscreenApp {
             gpu,
             renderer,
             target,
-            ctx: egui::Context::default(),
+            ctx: {
+                let ctx = egui::Context::default();
+                super::fonts::install(&ctx);
+                ctx
+            },
             draw: DrawList::default(),
         })
     }

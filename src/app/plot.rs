@@ -141,7 +141,10 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
             let mut j = 0;
             while j < cols {
                 let c = row[j];
-                let end = row[j..].iter().position(|&v| v != c).map_or(cols, |n| j + n);
+                let end = row[j..]
+                    .iter()
+                    .position(|&v| v != c)
+                    .map_or(cols, |n| j + n);
                 let xa = x0 + (x1 - x0) * j as f64 / cols as f64;
                 let xb = x0 + (x1 - x0) * end as f64 / cols as f64;
                 let col = r.colors.get(c).copied().unwrap_or([0.5, 0.5, 0.5, 1.0]);
@@ -183,6 +186,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
 
     // Text and frame with egui.
     let ctx = egui::Context::default();
+    super::fonts::install(&ctx);
     let to_px = |x: f64, y: f64| {
         Pos2::new(
             plot.x + ((x - x0) / (x1 - x0)) as f32 * plot.w,

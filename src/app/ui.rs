@@ -19,13 +19,8 @@ pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
 /// Label of the slope slider (the UI tests find it by this).
 pub const SLOPE_LABEL: &str = "slope ψ (deg)";
 /// Labels of the devil stick's Q sliders (the UI tests find them by these).
-pub const STICK_Q_LABELS: [&str; 5] = [
-    "Q on I",
-    "Q on y1 (r)",
-    "Q on y2 (θ)",
-    "Q on dy1",
-    "Q on dy2",
-];
+pub const STICK_Q_LABELS: [&str; 5] =
+    ["Q on I", "Q on y1 (r)", "Q on y2 (θ)", "Q on ẏ1", "Q on ẏ2"];
 /// Label of the devil stick's forces-view switch.
 pub const STICK_FORCES_LABEL: &str = "forces along the cycle (bottom right)";
 /// Label of the bifurcation-diagram switch (the UI tests find it by this).
@@ -37,7 +32,7 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
     slopes: 111,
 };
 /// Labels of the devil stick's R sliders.
-pub const STICK_R_LABELS: [&str; 2] = ["R on v1 (ddr)", "R on v2 (ddθ)"];
+pub const STICK_R_LABELS: [&str; 2] = ["R on v1 (r̈)", "R on v2 (ddθ)"];
 
 /// What the user asked for in a frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -209,11 +204,11 @@ pub fn draw_ui(
                 ui.separator();
                 if stick {
                     ui.label("Stick: purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.");
-                    ui.label("Phase portrait: (φ, dφ) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
+                    ui.label("Phase portrait: (φ, φ̇) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
                     ui.label("3-D view: red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = moving orthogonal section at the cycle point of the current φ.");
-                    ui.label("Multipliers: blue = open loop (PFL, v = 0), red = closed loop (transverse LQR). Bottom right: log10 |x_perp| of the transverse state x_perp = [I, y1, y2, dy1, dy2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.");
+                    ui.label("Multipliers: blue = open loop (PFL, v = 0), red = closed loop (transverse LQR). Bottom right: log10 |x⊥| of the transverse state x⊥ = [I, y1, y2, ẏ1, ẏ2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.");
                 } else {
-                    ui.label("Phase portrait: (q1, dq1) blue and (q2, dq2) pink for the cycle, green for the live walker; dashed grey: impacts.");
+                    ui.label("Phase portrait: (q1, q̇1) blue and (q2, q̇2) pink for the cycle, green for the live walker; dashed grey: impacts.");
                     ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
                     ui.label("compass-lqr: bottom right = log10 of the distance to the gait after each impact (green) against the closed-loop prediction (dashed red), hip torque on top (orange); multipliers: passive gait blue, LQR red.");
                     ui.label("Bifurcation diagram (layer switch): inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.");
@@ -393,7 +388,7 @@ fn compass_controls(
     egui::Grid::new("perturbation")
         .num_columns(2)
         .show(ui, |ui| {
-            for (k, label) in ["δq1 (rad)", "δdq1 (rad/s)", "δq2 (rad)", "δdq2 (rad/s)"]
+            for (k, label) in ["δq1 (rad)", "δq̇1 (rad/s)", "δq2 (rad)", "δq̇2 (rad/s)"]
                 .into_iter()
                 .enumerate()
             {
@@ -440,7 +435,7 @@ fn compass_controls(
             actions.push(UiAction::Command(Command::SetController(want)));
         }
         let mut changed = false;
-        for (k, name) in ["Q on I", "Q on y", "Q on dy"].into_iter().enumerate() {
+        for (k, name) in ["Q on I", "Q on y", "Q on ẏ"].into_iter().enumerate() {
             changed |= ui
                 .add(
                     egui::Slider::new(&mut model.gains_q[k], 0.01..=1000.0)
@@ -481,9 +476,9 @@ fn stick_controls(
             let rows: [(&str, f64, f64); 5] = [
                 ("δr (m)", 0.0005, 0.1),
                 ("δθ (rad)", 0.001, 0.5),
-                ("δdr (m/s)", 0.005, 1.0),
+                ("δṙ (m/s)", 0.005, 1.0),
                 ("δdθ (rad/s)", 0.01, 5.0),
-                ("δdφ (rad/s)", 0.01, 5.0),
+                ("δφ̇ (rad/s)", 0.01, 5.0),
             ];
             for (k, (label, speed, max)) in rows.into_iter().enumerate() {
                 let name = ui.label(label);
@@ -644,7 +639,7 @@ fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, sho
         return;
     };
     ui.monospace(format!(
-        "T = {:.4} s, dφ*(0) = {:.3} rad/s",
+        "T = {:.4} s, φ̇*(0) = {:.3} rad/s",
         c.period_s, c.spin0_rad_s
     ));
     ui.monospace(format!(
@@ -674,7 +669,7 @@ fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, sho
             ""
         }
     ));
-    ui.monospace(format!("|x_perp| = {:.2e}", f.transverse_norm));
+    ui.monospace(format!("|x⊥| = {:.2e}", f.transverse_norm));
     if let Some(k) = &f.controller {
         let rho = |v: &[[f64; 2]]| {
             v.iter()
@@ -819,7 +814,7 @@ fn view_overlays(
     );
     title(
         &layout.phase,
-        "phase portrait: (q1, dq1) blue, (q2, dq2) pink, live green".to_string(),
+        "phase portrait: (q1, q̇1) blue, (q2, q̇2) pink, live green".to_string(),
     );
     let a = model.scene.axes;
     title(
@@ -906,15 +901,14 @@ fn stick_titles(
     );
     title(
         &layout.phase,
-        "phase portrait: (phi, dphi) blue, (th, dth) pink, live green; grey: I level sets"
-            .to_string(),
+        "phase portrait: (φ, φ̇) blue, (θ, dθ) pink, live green; grey: I level sets".to_string(),
     );
     let a = model.scene.stick_axes;
     let lab = |k: usize| STICK_LABELS.get(a[k]).copied().unwrap_or("?");
     title(
         &layout.section3d,
         format!(
-            "sections phi = 0, 2pi and S in ({}, {}, {})",
+            "sections φ = 0, 2π and S in ({}, {}, {})",
             lab(0),
             lab(1),
             lab(2)
@@ -924,7 +918,7 @@ fn stick_titles(
     if model.scene.stick_forces {
         title(
             &layout.reduced,
-            format!("Fn* red, Ft* blue vs phi; Fn {:+.2} N now", f.force_n[1]),
+            format!("Fn* red, Ft* blue vs φ; Fn {:+.2} N now", f.force_n[1]),
         );
         return;
     }
@@ -934,7 +928,7 @@ fn stick_titles(
     title(
         &layout.reduced,
         format!(
-            "log10 |x_perp| {:.1}{rho}",
+            "log10 |x⊥| {:.1}{rho}",
             f.transverse_norm.max(1e-300).log10()
         ),
     );

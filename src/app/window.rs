@@ -185,6 +185,7 @@ impl App {
         }));
         let renderer = Renderer::new(&gpu.device, format);
         let ctx = egui::Context::default();
+        super::fonts::install(&ctx);
         if self.probe.is_some() {
             // The probe lists the widgets from egui's accessibility tree.
             ctx.enable_accesskit();

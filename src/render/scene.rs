@@ -235,7 +235,7 @@ impl Default for SceneOptions {
 
 /// Names of the state components, for axis labels (ASCII "d" for the time derivative: egui's
 /// default fonts do not draw the combining dot of q̇).
-pub const STATE_LABELS: [&str; 4] = ["q1", "dq1", "q2", "dq2"];
+pub const STATE_LABELS: [&str; 4] = ["q1", "q̇1", "q2", "q̇2"];
 
 /// Orthographic map of the world box [x0, x1] × [y0, y1] to clip space.
 pub fn ortho(x0: f32, x1: f32, y0: f32, y1: f32) -> Mat4 {

@@ -18,7 +18,7 @@ use super::scene::{
 use crate::live::{StickCycleView, StickFrame};
 
 /// Names of the stick's state components, for axis labels (ASCII, as for the walker).
-pub const STICK_LABELS: [&str; 6] = ["r", "th", "phi", "dr", "dth", "dphi"];
+pub const STICK_LABELS: [&str; 6] = ["r", "θ", "φ", "ṙ", "dθ", "φ̇"];
 
 /// Scale of the force arrows in the mechanism view, m per N.
 pub const FORCE_ARROW_M_PER_N: f32 = 0.04;

@@ -34,8 +34,10 @@ pub fn harness(model: UiModel, snap: Option<Snapshot>) -> Harness<'static, UiSta
         snap,
         actions: Vec::new(),
     };
+    // The app's fonts (the panels use q̇, φ̇, x⊥), installed before the first frame.
     Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
+        .with_context_setup(orbitscope::app::fonts::install)
         .build_ui_state(
             move |ui, st: &mut UiState| {
                 let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
