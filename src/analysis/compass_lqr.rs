@@ -81,7 +81,7 @@ pub struct CompassLqr {
 }
 
 /// What the feedback evaluates at every field evaluation — θ̇*²(θ), φ(θ), φ′(θ) for x⊥ and
-/// the three gains K(θ) — as [`Piecewise`] re-expansions of their series (degree 127 and 63:
+/// the three gains K(θ) — as [`PiecewiseBundle`] re-expansions of their series (degree 127 and 63:
 /// ~1 µs per evaluation by Clenshaw's chain, ~80× a passive walker step; the re-expansion
 /// agrees with them to [`FAST_FEEDBACK_TOL`] relative).
 #[derive(Clone, Debug)]
