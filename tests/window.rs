@@ -150,12 +150,18 @@ fn assert_stick_drawn(app: &XApp) {
     let m = &p["snapshot"]["mechanism_px"];
     let c = point(&m["centre_of_mass"]);
     let img = app.screenshot();
+    // Along each half of the stick, clear of the discs at the centre; the thin lines drawn
+    // over it (trails, paths, force arrows) may cross one point or two, not most of them.
     for end in ["end_a", "end_b"] {
         let e = point(&m[end]);
-        let (x, y) = (c.0 + 0.66 * (e.0 - c.0), c.1 + 0.66 * (e.1 - c.1));
+        let pts = [0.45, 0.6, 0.75, 0.9].map(|t| (c.0 + t * (e.0 - c.0), c.1 + t * (e.1 - c.1)));
+        let seen = pts
+            .iter()
+            .filter(|q| img.near(q.0, q.1, 1.0, u8s(palette::STICK), 8) > 0)
+            .count();
         assert!(
-            img.near(x, y, 2.0, u8s(palette::STICK), 8) > 0,
-            "no stick at ({x}, {y}): {}",
+            seen >= 3,
+            "the stick at {seen} of {pts:?}: {}",
             app.save_screenshot("no-stick").display()
         );
     }
@@ -382,15 +388,40 @@ fn assert_walker_on_screen(app: &XApp) {
     let p = app.frames(2);
     let m = &p["snapshot"]["mechanism_px"];
     let img = app.screenshot();
-    for (a, b, c) in [
-        ("stance_foot", "hip", palette::STANCE_LEG),
-        ("hip", "swing_foot", palette::SWING_LEG),
-    ] {
-        let (a, b) = (point(&m[a]), point(&m[b]));
-        let (x, y) = (a.0 + 0.3 * (b.0 - a.0), a.1 + 0.3 * (b.1 - a.1));
+    let (foot, hip, swing) = (
+        point(&m["stance_foot"]),
+        point(&m["hip"]),
+        point(&m["swing_foot"]),
+    );
+    let at = |a: (f64, f64), b: (f64, f64), t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+    // The stance leg is drawn over the swing leg: always visible (away from the leg mass at
+    // the middle).
+    let (x, y) = at(foot, hip, 0.3);
+    assert!(
+        img.near(x, y, 2.0, u8s(palette::STANCE_LEG), 8) > 0,
+        "stance leg not at ({x}, {y}): {}",
+        app.save_screenshot("leg").display()
+    );
+    // The swing leg where it is farthest from the stance leg; around mid-stance the two
+    // overlap and the swing leg is hidden behind the stance leg (then it is not checked).
+    let dist_to_stance = |q: (f64, f64)| {
+        let (d, e) = (
+            (hip.0 - foot.0, hip.1 - foot.1),
+            (q.0 - foot.0, q.1 - foot.1),
+        );
+        let t = ((e.0 * d.0 + e.1 * d.1) / (d.0 * d.0 + d.1 * d.1)).clamp(0.0, 1.0);
+        ((e.0 - t * d.0).powi(2) + (e.1 - t * d.1).powi(2)).sqrt()
+    };
+    let (q, d) = [0.25, 0.75, 0.9]
+        .map(|t| at(hip, swing, t))
+        .into_iter()
+        .map(|q| (q, dist_to_stance(q)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    if d > 8.0 {
         assert!(
-            img.near(x, y, 2.0, u8s(c), 8) > 0,
-            "leg not at ({x}, {y}): {}",
+            img.near(q.0, q.1, 2.0, u8s(palette::SWING_LEG), 8) > 0,
+            "swing leg not at {q:?}: {}",
             app.save_screenshot("leg").display()
         );
     }
