@@ -3,10 +3,17 @@
 use std::process::Command;
 
 fn orbitscope(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
-        .args(args)
-        .output()
-        .expect("binary runs");
+    orbitscope_without(args, &[])
+}
+
+/// `orbitscope` with the environment variables `unset` removed.
+fn orbitscope_without(args: &[&str], unset: &[&str]) -> (i32, String, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitscope"));
+    cmd.args(args);
+    for v in unset {
+        cmd.env_remove(v);
+    }
+    let out = cmd.output().expect("binary runs");
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -458,33 +465,21 @@ fn screenshot_with_the_bifurcation_diagram() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `orbitscope` with an environment like a fresh headless machine's: no XDG_RUNTIME_DIR and
-/// none of the test script's Mesa settings.
-fn orbitscope_bare_env(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
-        .args(args)
-        .env_remove("XDG_RUNTIME_DIR")
-        .env_remove("NODEVICE_SELECT")
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 /// Issue 13.6: the texts a new user reads.
 #[test]
 fn an_offscreen_render_succeeds_without_alarming_errors() {
     let out = std::env::temp_dir().join(format!("orbitscope-quiet-{}.png", std::process::id()));
-    let (code, _, err) = orbitscope_bare_env(&[
-        "screenshot",
-        "--size",
-        "320x200",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = orbitscope_without(
+        &[
+            "screenshot",
+            "--size",
+            "320x200",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        // Like a fresh headless machine: none of the test script's Mesa settings.
+        &["XDG_RUNTIME_DIR", "NODEVICE_SELECT"],
+    );
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("error"), "stderr on success: {err}");
     std::fs::remove_file(&out).ok();

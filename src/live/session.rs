@@ -574,13 +574,13 @@ impl Session {
                     plant: &model,
                     feedback: &fb,
                 };
-                let r = self.run(&cl, &model, t_end, until, &|x| fb.torque(x));
+                let r = self.run(&cl, t_end, until, &|x| fb.torque(x));
                 self.last_torque_nm = fb.torque(&self.x);
                 r
             }
             _ => {
                 self.last_torque_nm = 0.0;
-                self.run(&model, &model, t_end, until, &|_| 0.0)
+                self.run(&model, t_end, until, &|_| 0.0)
             }
         };
         self.controller = ctrl;
@@ -595,7 +595,6 @@ impl Session {
     fn run<H: HybridSystem<4>>(
         &mut self,
         sys: &H,
-        model: &CompassBiped,
         t_end: f64,
         until: RunUntil,
         torque: &dyn Fn(&CompassState) -> f64,
@@ -622,30 +621,19 @@ impl Session {
                         HISTORY_LEN,
                         sample(ev.t_s, &ev.pre, false),
                     );
+                    // The walker is at x(Te−); the impact is applied at once, or held there
+                    // ("step").
+                    self.t_s = ev.t_s;
+                    self.x = ev.pre;
+                    self.held_impact = Some(HeldImpact {
+                        t_s: ev.t_s,
+                        post: ev.post,
+                        torque_nm: torque(&ev.post),
+                    });
                     if until == RunUntil::Impact {
-                        self.t_s = ev.t_s;
-                        self.x = ev.pre;
-                        self.held_impact = Some(HeldImpact {
-                            t_s: ev.t_s,
-                            post: ev.post,
-                            torque_nm: torque(&ev.post),
-                        });
                         return Ok(());
                     }
-                    let swing_foot = model.points(&ev.pre, self.stance_foot).swing_foot;
-                    self.stance_foot = swing_foot;
-                    push_bounded(
-                        &mut self.footprints,
-                        FOOTPRINTS_LEN,
-                        [swing_foot.x, swing_foot.y],
-                    );
-                    self.step_index += 1;
-                    self.step_start_s = ev.t_s;
-                    push_bounded(
-                        &mut self.history,
-                        HISTORY_LEN,
-                        sample(ev.t_s, &ev.post, true),
-                    );
+                    self.apply_held_impact();
                 }
                 Ok(StepOutcome::EndTime) => {
                     push_bounded(
