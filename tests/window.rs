@@ -533,6 +533,30 @@ fn layer_toggles(app: &XApp, t: &mut Table, label: &str, k: Option<usize>) {
     );
 }
 
+/// Moves a gain slider (`row_label`) to `fraction` of its rail and waits for the redesign:
+/// the weight read at `weight(p)` in the frames' account changes; the table gets a row with
+/// it and the closed-loop ρ at `rho(p)`.
+fn gain_slider(
+    app: &XApp,
+    t: &mut Table,
+    row_label: &str,
+    fraction: f64,
+    control: &str,
+    weight: impl Fn(&Value) -> f64,
+    rho: impl Fn(&Value) -> f64,
+) {
+    let w0 = weight(&app.probe());
+    slide(app, row_label, fraction);
+    let p = app.wait(&format!("{row_label} changed"), 30.0, |p| {
+        (weight(p) - w0).abs() > 1e-9
+    });
+    t.row(
+        control,
+        "redesign with the new weight",
+        format!("{w0:.3} → {:.3}, ρ = {:.4}", weight(&p), rho(&p)),
+    );
+}
+
 /// One pass over every control of every scenario through the real window: each one is used as
 /// a user would, and its effect is read back (the snapshot the next frames draw, the window's
 /// pixels, the files it writes). The table it prints is in the closing note of issue 13.
@@ -849,36 +873,20 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "switches the hip torque",
         "off, on".into(),
     );
+    let lqr = |p: &Value| num(&p["snapshot"]["controller"]["closed_loop_radius"]);
     for (k, row) in ["Q on I", "Q on y", "Q on ẏ"].iter().enumerate() {
-        let q0 = num(&app.probe()["snapshot"]["controller"]["q"][k]);
-        slide(&app, row, 0.2);
-        let p = app.wait(&format!("{row} changed"), 30.0, |p| {
-            (num(&p["snapshot"]["controller"]["q"][k]) - q0).abs() > 1e-9
-        });
-        t.row(
-            &format!("{row} slider"),
-            "redesign with the new weight",
-            format!(
-                "q = {:.3} → {:.3}, ρ = {:.4}",
-                q0,
-                num(&p["snapshot"]["controller"]["q"][k]),
-                num(&p["snapshot"]["controller"]["closed_loop_radius"])
-            ),
-        );
+        let q = |p: &Value| num(&p["snapshot"]["controller"]["q"][k]);
+        gain_slider(&app, &mut t, row, 0.2, &format!("{row} slider"), q, lqr);
     }
-    let r0 = num(&app.probe()["snapshot"]["controller"]["r"]);
-    slide(&app, "R on torque", 0.7);
-    let p = app.wait("R changed", 30.0, |p| {
-        (num(&p["snapshot"]["controller"]["r"]) - r0).abs() > 1e-9
-    });
-    t.row(
+    let r = |p: &Value| num(&p["snapshot"]["controller"]["r"]);
+    gain_slider(
+        &app,
+        &mut t,
+        "R on torque",
+        0.7,
         "R on torque slider",
-        "redesign with the new R",
-        format!(
-            "R = {r0:.3} → {:.3}, ρ = {:.4}",
-            num(&p["snapshot"]["controller"]["r"]),
-            num(&p["snapshot"]["controller"]["closed_loop_radius"])
-        ),
+        r,
+        lqr,
     );
 
     // The devil stick.
@@ -969,40 +977,19 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "switches the feedback",
         "off, on".into(),
     );
+    let stick_rho = |p: &Value| num(&p["snapshot"]["stick"]["controller"]["closed_loop_radius"]);
     for (k, row) in ["Q on I", "Q on y1 (r)", "Q on y2 (θ)", "Q on ẏ1", "Q on ẏ2"]
         .iter()
         .enumerate()
     {
-        let q0 = num(&app.probe()["snapshot"]["stick"]["controller"]["q"][k]);
-        slide(&app, row, 0.6);
-        let p = app.wait(&format!("{row} changed"), 30.0, |p| {
-            (num(&p["snapshot"]["stick"]["controller"]["q"][k]) - q0).abs() > 1e-9
-        });
-        t.row(
-            &format!("{row} slider (stick)"),
-            "redesign on the same cycle",
-            format!(
-                "q = {q0:.3} → {:.3}, ρ = {:.4}",
-                num(&p["snapshot"]["stick"]["controller"]["q"][k]),
-                num(&p["snapshot"]["stick"]["controller"]["closed_loop_radius"])
-            ),
-        );
+        let q = |p: &Value| num(&p["snapshot"]["stick"]["controller"]["q"][k]);
+        let control = format!("{row} slider (stick)");
+        gain_slider(&app, &mut t, row, 0.6, &control, q, stick_rho);
     }
     for (k, row) in ["R on v1 (r̈)", "R on v2 (ddθ)"].iter().enumerate() {
-        let r0 = num(&app.probe()["snapshot"]["stick"]["controller"]["r"][k]);
-        slide(&app, row, 0.7);
-        let p = app.wait(&format!("{row} changed"), 30.0, |p| {
-            (num(&p["snapshot"]["stick"]["controller"]["r"][k]) - r0).abs() > 1e-9
-        });
-        t.row(
-            &format!("{row} slider (stick)"),
-            "redesign on the same cycle",
-            format!(
-                "R = {r0:.3} → {:.3}, ρ = {:.4}",
-                num(&p["snapshot"]["stick"]["controller"]["r"][k]),
-                num(&p["snapshot"]["stick"]["controller"]["closed_loop_radius"])
-            ),
-        );
+        let r = |p: &Value| num(&p["snapshot"]["stick"]["controller"]["r"][k]);
+        let control = format!("{row} slider (stick)");
+        gain_slider(&app, &mut t, row, 0.7, &control, r, stick_rho);
     }
     for (label, k) in [
         ("cycle", None),

@@ -225,19 +225,24 @@ impl XApp {
         app
     }
 
-    /// Runs xdotool on this X server, returns its stdout.
-    pub fn xdotool(&self, args: &[&str]) -> String {
-        let out = Command::new("xdotool")
+    /// Runs an X client (`xdotool`, `xwd`) on this X server; returns its stdout.
+    fn x_client(&self, tool: &str, args: &[&str]) -> Vec<u8> {
+        let out = Command::new(tool)
             .args(args)
             .envs(self.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
             .output()
-            .expect("xdotool runs");
+            .unwrap_or_else(|e| panic!("{tool} does not run: {e}"));
         assert!(
             out.status.success(),
-            "xdotool {args:?}: {}",
+            "{tool} {args:?}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        String::from_utf8_lossy(&out.stdout).into_owned()
+        out.stdout
+    }
+
+    /// Runs xdotool on this X server, returns its stdout.
+    pub fn xdotool(&self, args: &[&str]) -> String {
+        String::from_utf8_lossy(&self.x_client("xdotool", args)).into_owned()
     }
 
     /// The latest frame's account (`Value::Null` before the first one).
@@ -365,17 +370,7 @@ impl XApp {
 
     /// The window's pixels as the X server has them.
     pub fn screenshot(&self) -> XImage {
-        let out = Command::new("xwd")
-            .args(["-silent", "-id", &self.wid])
-            .envs(self.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-            .output()
-            .expect("xwd runs");
-        assert!(
-            out.status.success(),
-            "xwd: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        parse_xwd(&out.stdout)
+        parse_xwd(&self.x_client("xwd", &["-silent", "-id", &self.wid]))
     }
 
     /// Saves a screenshot under the scratch directory and returns its path.
