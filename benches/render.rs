@@ -17,6 +17,7 @@ use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
 use orbitscope::live::{Command, SessionConfig, WorkerHandle};
 use orbitscope::render::draw::DrawList;
 use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
+use orbitscope::systems::SnapshotFrames;
 
 fn worker_latency(c: &mut Criterion) {
     let config = SessionConfig {
@@ -26,7 +27,7 @@ fn worker_latency(c: &mut Criterion) {
     let worker = WorkerHandle::spawn(config, std::sync::Arc::new(|| {})).expect("worker");
     let wait = std::time::Duration::from_secs(10);
     worker
-        .wait_for(wait, |s| s.gait.is_some())
+        .wait_for(wait, |s| s.walker().gait.is_some())
         .expect("alive")
         .expect("first gait");
     let mut k = 0u64;
@@ -37,7 +38,10 @@ fn worker_latency(c: &mut Criterion) {
             worker.send(Command::SetSlope { slope_rad }).expect("sent");
             let s = worker
                 .wait_for(wait, |s| {
-                    s.gait.as_ref().is_some_and(|g| g.slope_rad == slope_rad)
+                    s.walker()
+                        .gait
+                        .as_ref()
+                        .is_some_and(|g| g.slope_rad == slope_rad)
                 })
                 .expect("alive")
                 .expect("new gait");
@@ -57,7 +61,7 @@ fn benches(c: &mut Criterion) {
         }
     };
     eprintln!("adapter: {}", app.gpu.adapter_summary());
-    let mut model = UiModel::new(Default::default(), snap.params.slope_rad, 1.0);
+    let mut model = UiModel::new(Default::default(), snap.walker().params.slope_rad, 1.0);
     app.render(&mut model, &snap, 1.0).expect("first frame");
     let (v, t, l, p) = app.draw_list().counts();
     eprintln!("scene: {v} viewports, {t} triangles, {l} line segments, {p} planes");

@@ -13,3 +13,4 @@ pub mod live;
 pub mod models;
 pub mod render;
 pub mod scenario;
+pub mod systems;

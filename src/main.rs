@@ -1577,7 +1577,7 @@ fn soak(steps: usize, frames: usize) -> Result<()> {
             }
         }
         let snap = session.snapshot();
-        if snap.fallen {
+        if snap.stopped() {
             bail!("the live walker fell during the soak: {}", snap.status.text);
         }
         let mut sorted = times.clone();
@@ -1592,7 +1592,7 @@ fn soak(steps: usize, frames: usize) -> Result<()> {
             q(0.95),
             q(0.99),
             q(1.0),
-            snap.step_index,
+            snap.events(),
             snap.t_s,
             rss_frames
         );

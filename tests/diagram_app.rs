@@ -12,12 +12,13 @@ use orbitscope::live::{Command, Session, SessionConfig, Snapshot, StatusLevel};
 use orbitscope::models::compass::CompassParams;
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::{diagram_box, diagram_slope_at, palette};
+use orbitscope::systems::SnapshotFrames;
 
 fn with_diagram() -> Snapshot {
     let mut s = Session::new(SessionConfig::default());
     s.apply(DIAGRAM_REQUEST);
     // The diagram is computed on its own thread while the walker walks on.
-    assert!(s.snapshot().diagram_pending);
+    assert!(s.snapshot().walker().diagram_pending);
     s.finish_jobs();
     for _ in 0..60 {
         s.advance(1.0 / 60.0);
@@ -29,7 +30,7 @@ fn with_diagram() -> Snapshot {
 fn session_diagram_is_the_sweep_and_bad_requests_are_refused() {
     let snap = with_diagram();
     assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
-    let d = snap.diagram.as_ref().expect("diagram");
+    let d = snap.walker().diagram.as_ref().expect("diagram");
     // Second route: the analysis called directly with the same options.
     let slopes_rad = (0..111)
         .map(|k| (0.5 + 5.5 * k as f64 / 110.0f64).to_radians())
@@ -66,17 +67,17 @@ fn session_diagram_is_the_sweep_and_bad_requests_are_refused() {
     });
     let snap = s.snapshot();
     assert_eq!(snap.status.level, StatusLevel::Error);
-    assert!(snap.diagram.is_none());
+    assert!(snap.walker().diagram.is_none());
 }
 
 #[test]
 fn diagram_view_draws_the_branches_and_the_walker_slope() {
     let snap = with_diagram();
-    let d = snap.diagram.clone().unwrap();
+    let d = snap.walker().diagram.clone().unwrap();
     const W: u32 = 1280;
     const H: u32 = 720;
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
-    let mut model = UiModel::new(Default::default(), snap.params.slope_rad, 1.0);
+    let mut model = UiModel::new(Default::default(), snap.walker().params.slope_rad, 1.0);
     model.scene.diagram = true;
     let (rgba, layout) = app.render(&mut model, &snap, 1.0).expect("render");
     let view = app.draw_list().viewports[4].clone();
@@ -106,7 +107,7 @@ fn diagram_view_draws_the_branches_and_the_walker_slope() {
     );
     // The walker's slope: a vertical line in the top margin (no data there).
     let [_, _, y0, y1] = diagram_box(&d);
-    let psi = snap.params.slope_rad.to_degrees() as f32;
+    let psi = snap.walker().params.slope_rad.to_degrees() as f32;
     let (x, y) = project_to_px(&view, Vec3::new(psi, y1 - 0.02 * (y1 - y0), 0.0)).unwrap();
     let c = rgb(palette::CURRENT);
     assert_eq!(px(x, y), [c[0], c[1], c[2]], "slope line at ({x}, {y})");
@@ -136,7 +137,7 @@ fn switch_asks_for_the_diagram_and_a_click_sets_the_slope() {
     assert!(h.state().model.scene.diagram);
     // The worker's answer arrives; a click at 70 % of the view's width picks that slope.
     let snap = with_diagram();
-    let d = Arc::clone(snap.diagram.as_ref().unwrap());
+    let d = Arc::clone(snap.walker().diagram.as_ref().unwrap());
     h.state_mut().snap = Some(snap);
     h.run();
     h.state_mut().actions.clear();
@@ -177,7 +178,7 @@ fn worker_keeps_answering_while_the_diagram_is_computed_and_publishes_it_paused(
     .unwrap();
     let wait = Duration::from_secs(30);
     worker
-        .wait_for(wait, |s| s.gait.is_some())
+        .wait_for(wait, |s| s.walker().gait.is_some())
         .unwrap()
         .unwrap();
     // A long sweep (400 slopes); the answer to a command must come while it runs.
@@ -189,21 +190,21 @@ fn worker_keeps_answering_while_the_diagram_is_computed_and_publishes_it_paused(
         })
         .unwrap();
     let pending = worker
-        .wait_for(wait, |s| s.diagram_pending)
+        .wait_for(wait, |s| s.walker().diagram_pending)
         .unwrap()
         .expect("the request is acknowledged");
-    assert!(pending.diagram.is_none());
+    assert!(pending.walker().diagram.is_none());
     // A command during the computation is answered at once (the sweep has its own thread).
     let (latency, answer) = common::speed_answer(&worker);
     assert!(
-        answer.diagram_pending && latency < Duration::from_millis(1000),
+        answer.walker().diagram_pending && latency < Duration::from_millis(1000),
         "answered after {latency:?}, pending {}",
-        answer.diagram_pending
+        answer.walker().diagram_pending
     );
     // Paused, the finished diagram is still published.
     let done = worker
-        .wait_for(wait, |s| s.diagram.is_some())
+        .wait_for(wait, |s| s.walker().diagram.is_some())
         .unwrap()
         .expect("the diagram arrives");
-    assert!(!done.diagram_pending && !done.playing);
+    assert!(!done.walker().diagram_pending && !done.playing);
 }

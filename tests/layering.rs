@@ -1,6 +1,7 @@
-//! The layering: the numerical core (`dynamics`, `models`, `analysis`), the scenario files and
-//! the live simulation compile without any GPU or UI crate — nothing there names egui, wgpu,
-//! winit or glam, nor the renderer or the app.
+//! The layering: the numerical core (`dynamics`, `models`, `analysis`), the scenario files,
+//! the live shell and the systems' numerical files (everything under `systems/` but a
+//! system's `view.rs`/`panel.rs`) compile without any GPU or UI crate — nothing there names
+//! egui, wgpu, winit or glam, nor the renderer or the app.
 
 use std::path::Path;
 
@@ -29,9 +30,18 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    for dir in ["dynamics", "models", "analysis", "live"] {
+    for dir in ["dynamics", "models", "analysis", "live", "systems"] {
         rust_files(&root.join(dir), &mut files);
     }
+    // A system's views and panels are the UI side of its folder.
+    files.retain(|f| {
+        !f.file_name()
+            .is_some_and(|n| n == "view.rs" || n == "panel.rs")
+    });
+    assert!(
+        files.iter().any(|f| f.ends_with("systems/compass/live.rs")),
+        "the systems' live parts are checked"
+    );
     files.push(root.join("scenario.rs"));
     assert!(files.len() > 20, "found only {files:?}");
     let mut offences = Vec::new();

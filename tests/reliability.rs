@@ -9,6 +9,7 @@ use orbitscope::dynamics::{HybridSim, HybridSystem, SimOptions};
 use orbitscope::live::worker::coalesce;
 use orbitscope::live::{Command, Session, SessionConfig, WorkerHandle};
 use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
+use orbitscope::systems::SnapshotFrames;
 use proptest::prelude::*;
 
 proptest! {
@@ -84,7 +85,7 @@ fn coalescing_keeps_the_last_of_a_run_and_the_order_of_the_rest() {
 #[test]
 fn a_burst_of_slider_commands_is_coalesced_by_the_worker() {
     let w = WorkerHandle::spawn(SessionConfig::default(), Arc::new(|| {})).unwrap();
-    w.wait_for(Duration::from_secs(20), |s| s.gait.is_some())
+    w.wait_for(Duration::from_secs(20), |s| s.walker().gait.is_some())
         .unwrap()
         .unwrap();
     let n = 60;
@@ -96,16 +97,16 @@ fn a_burst_of_slider_commands_is_coalesced_by_the_worker() {
     let last = (2.0 + 0.01 * (n - 1) as f64).to_radians();
     let s = w
         .wait_for(Duration::from_secs(20), |s| {
-            (s.params.slope_rad - last).abs() < 1e-15
+            (s.walker().params.slope_rad - last).abs() < 1e-15
         })
         .unwrap()
         .expect("the last slope arrives");
-    assert!(s.gait.is_some());
+    assert!(s.walker().gait.is_some());
     // One solve at start, and far fewer than one per command after.
     assert!(
-        s.gait_solves < 1 + n as u64 / 3,
+        s.walker().gait_solves < 1 + n as u64 / 3,
         "{} solves for {n} commands",
-        s.gait_solves
+        s.walker().gait_solves
     );
 }
 
@@ -134,10 +135,13 @@ fn a_session_is_deterministic_under_a_command_sequence() {
     };
     let (a, b) = (run(), run());
     assert_eq!(a.t_s.to_bits(), b.t_s.to_bits());
-    assert_eq!(a.state.map(f64::to_bits), b.state.map(f64::to_bits));
-    assert_eq!(a.history, b.history);
-    assert_eq!(a.footprints, b.footprints);
-    assert_eq!(a.step_index, b.step_index);
+    assert_eq!(
+        a.walker().state.map(f64::to_bits),
+        b.walker().state.map(f64::to_bits)
+    );
+    assert_eq!(a.walker().history, b.walker().history);
+    assert_eq!(a.walker().footprints, b.walker().footprints);
+    assert_eq!(a.events(), b.events());
 }
 
 /// One step of a random session: a command, or some real time passing.
@@ -218,14 +222,14 @@ proptest! {
         s.advance(1.0 / 60.0);
         let snap = s.snapshot();
         prop_assert!(!snap.status.text.is_empty());
-        match &snap.stick {
+        match &snap.stick() {
             Some(f) => prop_assert!(
                 f.dropped || f.cycle.is_none() || f.state.iter().all(|v| v.is_finite()),
                 "{:?} {:?}", f.state, snap.status
             ),
             None => prop_assert!(
-                snap.fallen || snap.gait.is_none() || snap.state.iter().all(|v| v.is_finite()),
-                "{:?} {:?}", snap.state, snap.status
+                snap.stopped() || snap.walker().gait.is_none() || snap.walker().state.iter().all(|v| v.is_finite()),
+                "{:?} {:?}", snap.walker().state, snap.status
             ),
         }
         prop_assert!(snap.speed.is_finite() && snap.speed > 0.0);

@@ -8,6 +8,7 @@ use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
 use orbitscope::live::SessionConfig;
 use orbitscope::render::draw::{Rgba, ViewportDraw, project_to_px};
 use orbitscope::render::scene::palette;
+use orbitscope::systems::SnapshotFrames;
 
 const W: u32 = 1280;
 const H: u32 = 720;
@@ -74,7 +75,7 @@ fn blend(top: Rgba, below: Rgba) -> [u8; 3] {
 fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>) {
     let snap = snapshot_at(SessionConfig::default(), time_s).expect("snapshot");
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
-    let mut model = UiModel::new(Default::default(), snap.params.slope_rad, 1.0);
+    let mut model = UiModel::new(Default::default(), snap.walker().params.slope_rad, 1.0);
     let (rgba, _layout) = app.render(&mut model, &snap, time_s).expect("render");
     let views = app.draw_list().viewports.clone();
     (Image { rgba, w: W, h: H }, snap, views)
@@ -84,7 +85,7 @@ fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>)
 fn legs_and_hip_are_where_the_kinematics_put_them() {
     let (img, snap, views) = render(1.2);
     let mech = &views[0];
-    let p = snap.pose;
+    let p = snap.walker().pose;
     let at = |a: [f64; 2], b: [f64; 2], t: f64| {
         Vec3::new(
             (a[0] + t * (b[0] - a[0])) as f32,
@@ -132,7 +133,7 @@ fn legs_and_hip_are_where_the_kinematics_put_them() {
 fn phase_portrait_draws_the_cycle_and_the_live_state() {
     let (img, snap, views) = render(1.2);
     let phase = &views[1];
-    let g = snap.gait.as_ref().expect("gait");
+    let g = snap.walker().gait.as_ref().expect("gait");
     let q1 = img.count(&phase.rect, u8s(palette::CYCLE_Q1), 2);
     let q2 = img.count(&phase.rect, u8s(palette::CYCLE_Q2), 2);
     let live = img.count(&phase.rect, u8s(palette::LIVE), 2);
@@ -175,7 +176,7 @@ fn phase_portrait_draws_the_cycle_and_the_live_state() {
         "γ+ line at ({px}, {py})"
     );
     // The current-state marker.
-    let s = snap.state;
+    let s = snap.walker().state;
     let (px, py) = project_to_px(phase, Vec3::new(s[0] as f32, s[1] as f32, 0.0)).unwrap();
     assert_eq!(img.px(px, py), u8s(palette::CURRENT));
     // Multipliers: the dominant one is drawn where it lies on the complex plane.
@@ -298,7 +299,7 @@ fn rendering_is_deterministic_for_a_given_time() {
 fn actuated_compass_shows_passive_and_closed_loop_multipliers() {
     let config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
     let snap = snapshot_at(config, 0.5).expect("snapshot");
-    let c = snap.controller.expect("controller designed");
+    let c = snap.walker().controller.expect("controller designed");
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::from_config(&config);
     let (rgba, _) = app.render(&mut model, &snap, 0.5).expect("render");
@@ -316,7 +317,7 @@ fn actuated_compass_shows_passive_and_closed_loop_multipliers() {
         "closed-loop λ at ({x}, {y})"
     );
     // Open loop (blue): the passive gait's multiplier outside the unit circle (ρ = 1.2).
-    let g = snap.gait.as_ref().unwrap();
+    let g = snap.walker().gait.as_ref().unwrap();
     let m = g.multipliers[0];
     assert!(m[0].hypot(m[1]) > 1.0);
     let (x, y) = project_to_px(mult, Vec3::new(m[0] as f32, m[1] as f32, 0.0)).unwrap();
@@ -330,8 +331,8 @@ fn actuated_compass_settling_view_shows_the_predicted_decay() {
     let mut config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
     config.perturbation = [0.0, 0.02, 0.0, -0.05];
     let snap = snapshot_at(config, 6.0).expect("snapshot");
-    let c = snap.controller.expect("controller");
-    let d = impact_distances(&snap);
+    let c = snap.walker().controller.expect("controller");
+    let d = impact_distances(snap.walker());
     assert!(d.len() >= 6, "{} impacts", d.len());
     // The live walker's per-step contraction (impacts 1..5, above the noise) against the
     // linear prediction ρ.
@@ -341,7 +342,12 @@ fn actuated_compass_settling_view_shows_the_predicted_decay() {
         "{k} per step vs ρ = {}",
         c.closed_loop_radius
     );
-    assert!(snap.history.iter().any(|s| s.torque_nm.abs() > 0.01));
+    assert!(
+        snap.walker()
+            .history
+            .iter()
+            .any(|s| s.torque_nm.abs() > 0.01)
+    );
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::from_config(&config);
     let (rgba, layout) = app.render(&mut model, &snap, 6.0).expect("render");

@@ -17,6 +17,7 @@ use orbitscope::live::{Command, Scenario, Session, SessionConfig, StatusLevel, W
 use orbitscope::render::draw::{RectPx, project_to_px};
 use orbitscope::render::scene::palette;
 use orbitscope::scenario::StickScenario;
+use orbitscope::systems::SnapshotFrames;
 
 fn stick_config() -> SessionConfig {
     SessionConfig {
@@ -49,11 +50,15 @@ fn run_ticks(s: &mut Session, t_s: f64) {
 fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
     let mut s = stick_session();
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().expect("stick frame");
+    let f = snap.stick().expect("stick frame");
     let cycle = f.cycle.as_ref().expect("cycle planned");
     let ctrl_view = f.controller.as_ref().expect("controller designed");
     assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
-    assert!(snap.gait.is_none() && snap.history.is_empty());
+    // The stick's snapshot carries the stick's frame and no walker.
+    assert!(
+        snap.frame::<orbitscope::systems::compass::CompassFrame>()
+            .is_none()
+    );
     assert!(cycle.residual < 1e-10);
     let rho = ctrl_view.closed_loop_radius;
     assert!(rho < 0.5, "ρ = {rho}");
@@ -62,7 +67,7 @@ fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
     s.apply(Command::Reset);
     run_ticks(&mut s, 8.0 * cycle.period_s + 0.05);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
+    let f = snap.stick().unwrap();
     assert!(!f.dropped, "{:?}", snap.status);
     assert_eq!(f.revolution, 8);
     let live: Vec<(f64, f64)> = f
@@ -123,8 +128,8 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
     s.apply(Command::Reset);
     run_ticks(&mut s, 5.0);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
-    assert!(f.dropped && snap.fallen, "{:?}", snap.status);
+    let f = snap.stick().unwrap();
+    assert!(f.dropped && snap.stopped(), "{:?}", snap.status);
     assert!(!snap.playing);
     assert_eq!(snap.status.level, StatusLevel::Error);
     assert!(snap.status.text.contains("dropped"), "{}", snap.status.text);
@@ -138,13 +143,13 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
     s.apply(Command::Reset);
     s.apply(Command::Play);
     let snap = s.snapshot();
-    assert!(!snap.fallen && snap.playing && snap.t_s == 0.0);
+    assert!(!snap.stopped() && snap.playing && snap.t_s == 0.0);
     // One revolution by the step button: it stops just before the reset, at T and φ = 2π…
     s.apply(Command::SetStickPerturbation { dx: [0.0; 5] });
     s.apply(Command::Reset);
     s.apply(Command::StepOnce);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
+    let f = snap.stick().unwrap();
     let period = f.cycle.as_ref().unwrap().period_s;
     assert_eq!(f.revolution, 0);
     assert!((snap.t_s - period).abs() < 1e-9, "stopped at {}", snap.t_s);
@@ -161,7 +166,7 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
     // …and the next press applies it at the same instant: φ counted from 0 again.
     s.apply(Command::StepOnce);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
+    let f = snap.stick().unwrap();
     assert_eq!(f.revolution, 1);
     assert!((snap.t_s - period).abs() < 1e-9);
     assert!(f.time_since_reset_s.abs() < 1e-12);
@@ -176,7 +181,7 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
 #[test]
 fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
     let mut s = stick_session();
-    let before = s.snapshot().stick.unwrap().controller.unwrap();
+    let before = s.snapshot().stick().unwrap().controller.clone().unwrap();
     s.apply(Command::SetStickGains {
         q: [1.0, 1000.0, 100.0, 10.0, 1.0],
         r: [0.0, 1.0],
@@ -188,14 +193,17 @@ fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
         "{}",
         snap.status.text
     );
-    assert_eq!(*snap.stick.unwrap().controller.unwrap(), *before);
+    assert_eq!(
+        **snap.stick().unwrap().controller.as_ref().unwrap(),
+        *before
+    );
 
     s.apply(Command::SetStickGains {
         q: [1.0, 100.0, 10.0, 1.0, 1.0],
         r: [10.0, 10.0],
     });
     let snap = s.snapshot();
-    let after = snap.stick.as_ref().unwrap().controller.clone().unwrap();
+    let after = snap.stick().unwrap().controller.clone().unwrap();
     assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
     assert_eq!(after.r, [10.0, 10.0]);
     // Cheaper control: slower contraction, still stable.
@@ -213,10 +221,13 @@ fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
     assert_eq!(s.snapshot().status.level, StatusLevel::Warning);
     s.apply(Command::SetScenario(Scenario::Compass));
     let snap = s.snapshot();
-    assert!(snap.stick.is_none() && snap.gait.is_some());
+    assert!(snap.stick().is_none() && snap.walker().gait.is_some());
     s.apply(Command::SetScenario(Scenario::DevilStick));
     let snap = s.snapshot();
-    assert_eq!(snap.stick.unwrap().controller.unwrap().r, [10.0, 10.0]);
+    assert_eq!(
+        snap.stick().unwrap().controller.as_ref().unwrap().r,
+        [10.0, 10.0]
+    );
 }
 
 #[test]
@@ -224,9 +235,7 @@ fn worker_survives_a_panic_in_the_stick_scenario() {
     let worker = WorkerHandle::spawn(stick_config(), Arc::new(|| {})).unwrap();
     let wait = Duration::from_secs(30);
     worker
-        .wait_for(wait, |s| {
-            s.stick.as_ref().is_some_and(|f| f.cycle.is_some())
-        })
+        .wait_for(wait, |s| s.stick().is_some_and(|f| f.cycle.is_some()))
         .unwrap()
         .expect("the stick arrives");
     worker.send(Command::DebugPanic).unwrap();
@@ -238,9 +247,7 @@ fn worker_survives_a_panic_in_the_stick_scenario() {
     assert!(worker.is_alive());
     // The fresh session plans again on its own thread; the panic stays in the status line.
     let s = worker
-        .wait_for(wait, |s| {
-            s.stick.as_ref().is_some_and(|f| f.cycle.is_some())
-        })
+        .wait_for(wait, |s| s.stick().is_some_and(|f| f.cycle.is_some()))
         .unwrap()
         .expect("the stick is planned again");
     assert!(
@@ -313,7 +320,7 @@ fn rendered_stick_is_where_its_kinematics_put_it() {
     // the centre of mass, clear of its disc (mid-revolution they pass over it).
     run_ticks(&mut s, 2.0 + 1.0 / 60.0);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
+    let f = snap.stick().unwrap();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);
     // The centre-of-mass trail, the cycle's paths and the force arrows (lines, drawn over the
@@ -420,7 +427,7 @@ fn screenshot_of_the_stick_scenario_runs_from_a_config() {
     from_file.spec.contact_offset_guess_m = StickScenario::default().spec.contact_offset_guess_m;
     assert_eq!(from_file, StickScenario::default());
     let snap = snapshot_at(config, 1.1).unwrap();
-    let f = snap.stick.expect("stick frame");
+    let f = snap.stick().expect("stick frame");
     assert!(!f.dropped, "{:?}", snap.status);
     assert_eq!(f.revolution, 2);
     // On the cycle (no perturbation), x⊥ stays at the integration noise.
@@ -436,25 +443,23 @@ fn worker_keeps_answering_while_the_stick_is_planned_and_publishes_the_plan_paus
     let worker = WorkerHandle::spawn(config, Arc::new(|| {})).unwrap();
     let wait = Duration::from_secs(60);
     let first = worker
-        .wait_for(wait, |s| s.stick.is_some())
+        .wait_for(wait, |s| s.stick().is_some())
         .unwrap()
         .expect("a first snapshot");
     // The first snapshot comes at once, with the plan (a few tenths of a second) under way;
     // the answer to a command, milliseconds later, must come while it still is.
-    assert!(first.stick.as_ref().is_some_and(|f| f.planning));
+    assert!(first.stick().is_some_and(|f| f.planning));
     let (latency, answer) = common::speed_answer(&worker);
     assert!(
-        latency < Duration::from_millis(1000) && answer.stick.as_ref().is_some_and(|f| f.planning),
+        latency < Duration::from_millis(1000) && answer.stick().is_some_and(|f| f.planning),
         "answered after {latency:?}, still planning: {:?}",
-        answer.stick.as_ref().map(|f| f.planning)
+        answer.stick().map(|f| f.planning)
     );
     let done = worker
-        .wait_for(wait, |s| {
-            s.stick.as_ref().is_some_and(|f| f.cycle.is_some())
-        })
+        .wait_for(wait, |s| s.stick().is_some_and(|f| f.cycle.is_some()))
         .unwrap()
         .expect("the plan is published while paused");
-    assert!(!done.playing && !done.stick.unwrap().planning);
+    assert!(!done.playing && !done.stick().unwrap().planning);
 }
 
 #[test]
@@ -465,7 +470,7 @@ fn rendered_phase_portrait_puts_the_cycle_where_its_states_are() {
     let mut s = stick_session();
     run_ticks(&mut s, 0.125);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
+    let f = snap.stick().unwrap();
     let cycle = f.cycle.as_ref().unwrap();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);
@@ -506,7 +511,7 @@ fn forces_view_draws_the_nominal_forces_and_the_cone() {
     s.apply(Command::Reset);
     run_ticks(&mut s, 1.0);
     let snap = s.snapshot();
-    let f = snap.stick.as_ref().unwrap();
+    let f = snap.stick().unwrap();
     let cycle = f.cycle.as_ref().unwrap();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Scenario::DevilStick, 0.05, 1.0);

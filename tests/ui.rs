@@ -7,6 +7,7 @@ use std::time::Duration;
 use egui_kittest::kittest::Queryable;
 use orbitscope::app::ui::{SLOPE_LABEL, SLOPE_RANGE_DEG, UiAction, UiModel};
 use orbitscope::live::{Command, SessionConfig, Snapshot, WorkerHandle};
+use orbitscope::systems::SnapshotFrames;
 
 mod common;
 
@@ -18,7 +19,7 @@ fn harness(snap: Option<Snapshot>) -> egui_kittest::Harness<'static, common::UiS
 fn moving_the_slope_slider_sends_the_command_and_the_gait_arrives() {
     let worker = WorkerHandle::spawn(SessionConfig::default(), Arc::new(|| {})).unwrap();
     let first = worker
-        .wait_for(Duration::from_secs(20), |s| s.gait.is_some())
+        .wait_for(Duration::from_secs(20), |s| s.walker().gait.is_some())
         .unwrap()
         .unwrap();
     let mut h = harness(Some(first));
@@ -51,13 +52,14 @@ fn moving_the_slope_slider_sends_the_command_and_the_gait_arrives() {
     worker.send(Command::SetSlope { slope_rad }).unwrap();
     let snap = worker
         .wait_for(Duration::from_secs(20), |s| {
-            s.gait
+            s.walker()
+                .gait
                 .as_ref()
                 .is_some_and(|g| (g.slope_rad - slope_rad).abs() < 1e-15)
         })
         .unwrap()
         .expect("gait at the new slope");
-    let period = snap.gait.as_ref().unwrap().period_s;
+    let period = snap.walker().gait.as_ref().unwrap().period_s;
     h.state_mut().snap = Some(snap);
     h.run();
     // The numbers panel shows it.
@@ -159,8 +161,8 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
     let mut s = orbitscope::live::Session::new(SessionConfig::default());
     s.apply(Command::Load(Box::new(config)));
     let snap = s.snapshot();
-    assert!((snap.params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
-    assert!(snap.controller.is_some() && snap.gait.is_some());
+    assert!((snap.walker().params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
+    assert!(snap.walker().controller.is_some() && snap.walker().gait.is_some());
     let err = orbitscope::app::window::open_scenario("toy")
         .unwrap_err()
         .to_string();

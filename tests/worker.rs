@@ -8,6 +8,7 @@ use std::time::Duration;
 use orbitscope::live::{
     Command, Session, SessionConfig, Snapshot, StatusLevel, WorkerError, WorkerHandle,
 };
+use orbitscope::systems::SnapshotFrames;
 
 const WAIT: Duration = Duration::from_secs(20);
 
@@ -25,17 +26,17 @@ fn spawn() -> (WorkerHandle, Arc<AtomicUsize>) {
 }
 
 fn slope_is(s: &Snapshot, deg: f64) -> bool {
-    (s.params.slope_rad - deg.to_radians()).abs() < 1e-12
+    (s.walker().params.slope_rad - deg.to_radians()).abs() < 1e-12
 }
 
 #[test]
 fn worker_answers_a_slope_change_with_the_new_gait() {
     let (w, wakes) = spawn();
     let first = w
-        .wait_for(WAIT, |s| s.gait.is_some())
+        .wait_for(WAIT, |s| s.walker().gait.is_some())
         .unwrap()
         .expect("first gait");
-    assert!((first.gait.as_ref().unwrap().period_s - 0.7324148).abs() < 1e-6);
+    assert!((first.walker().gait.as_ref().unwrap().period_s - 0.7324148).abs() < 1e-6);
     w.send(Command::SetSlope {
         slope_rad: 3f64.to_radians(),
     })
@@ -44,7 +45,7 @@ fn worker_answers_a_slope_change_with_the_new_gait() {
         .wait_for(WAIT, |s| slope_is(s, 3.0))
         .unwrap()
         .expect("snapshot at 3°");
-    let g = s.gait.as_ref().expect("a gait at 3°");
+    let g = s.walker().gait.as_ref().expect("a gait at 3°");
     assert!((g.slope_rad - 3f64.to_radians()).abs() < 1e-15);
     assert!(g.spectral_radius < 1.0);
     assert_eq!(s.status.level, StatusLevel::Info);
@@ -53,14 +54,16 @@ fn worker_answers_a_slope_change_with_the_new_gait() {
         .wait_for(WAIT, |x| x.t_s > s.t_s + 0.1)
         .unwrap()
         .expect("time runs");
-    assert!(later.step_index <= 10);
+    assert!(later.events() <= 10);
     assert!(wakes.load(Ordering::Relaxed) >= 3);
 }
 
 #[test]
 fn worker_survives_a_slope_without_gait_and_a_panic() {
     let (w, _) = spawn();
-    w.wait_for(WAIT, |s| s.gait.is_some()).unwrap().unwrap();
+    w.wait_for(WAIT, |s| s.walker().gait.is_some())
+        .unwrap()
+        .unwrap();
     // Uphill: a passive walker has no gait; an error in the status, not a crash.
     w.send(Command::SetSlope {
         slope_rad: (-3f64).to_radians(),
@@ -78,7 +81,7 @@ fn worker_survives_a_slope_without_gait_and_a_panic() {
         s.status.text
     );
     assert!(slope_is(&s, 0.05f64.to_degrees()));
-    assert!(s.gait.is_some() && !s.fallen);
+    assert!(s.walker().gait.is_some() && !s.stopped());
     // An invalid slope is refused with a message.
     w.send(Command::SetSlope {
         slope_rad: f64::NAN,
@@ -101,7 +104,7 @@ fn worker_survives_a_slope_without_gait_and_a_panic() {
     })
     .unwrap();
     let s = w
-        .wait_for(WAIT, |s| slope_is(s, 2.0) && s.gait.is_some())
+        .wait_for(WAIT, |s| slope_is(s, 2.0) && s.walker().gait.is_some())
         .unwrap()
         .expect("back to work after the panic");
     assert!(w.is_alive());
@@ -113,7 +116,7 @@ fn a_dropped_worker_stops_and_a_restart_works() {
     let (mut w, _) = spawn();
     w.send(Command::Shutdown).unwrap();
     let gone = w.wait_for(WAIT, |_| false);
-    assert_eq!(gone, Err(WorkerError::Gone));
+    assert!(matches!(gone, Err(WorkerError::Gone)));
     let t0 = std::time::Instant::now();
     while w.is_alive() && t0.elapsed() < WAIT {
         std::thread::sleep(Duration::from_millis(5));
@@ -121,7 +124,11 @@ fn a_dropped_worker_stops_and_a_restart_works() {
     assert!(!w.is_alive());
     assert_eq!(w.send(Command::Play), Err(WorkerError::Gone));
     w.restart().unwrap();
-    assert!(w.wait_for(WAIT, |s| s.gait.is_some()).unwrap().is_some());
+    assert!(
+        w.wait_for(WAIT, |s| s.walker().gait.is_some())
+            .unwrap()
+            .is_some()
+    );
 }
 
 #[test]
@@ -135,7 +142,7 @@ fn session_reports_a_fall_and_recovers_on_reset() {
         s.advance(1.0 / 60.0);
     }
     let snap = s.snapshot();
-    assert!(snap.fallen, "{:?}", snap.status);
+    assert!(snap.stopped(), "{:?}", snap.status);
     assert!(!snap.playing);
     assert!(
         snap.status.text.contains("fell at step"),
@@ -152,7 +159,7 @@ fn session_reports_a_fall_and_recovers_on_reset() {
         s.advance(1.0 / 60.0);
     }
     let snap = s.snapshot();
-    assert!(!snap.fallen && snap.step_index >= 2, "{:?}", snap.status);
+    assert!(!snap.stopped() && snap.events() >= 2, "{:?}", snap.status);
 }
 
 #[test]
@@ -161,18 +168,18 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
         playing: false,
         ..Default::default()
     });
-    let te = s.gait().unwrap().period_s;
-    let x_pre = s.gait().unwrap().pre_impact;
-    let x0 = s.snapshot().state;
+    let te = s.snapshot().walker().gait.clone().unwrap().period_s;
+    let x_pre = s.snapshot().walker().gait.clone().unwrap().pre_impact;
+    let x0 = s.snapshot().walker().state;
     for k in 1..=3 {
         // The first press stops exactly at the k-th impact, before the jump: x*(Te−), on the
         // ground with both feet, the step not yet counted.
         s.apply(Command::StepOnce);
         let snap = s.snapshot();
-        assert_eq!(snap.step_index, k - 1);
+        assert_eq!(snap.events(), k - 1);
         assert!(!snap.playing);
         assert!((snap.t_s - k as f64 * te).abs() < 1e-8, "t = {}", snap.t_s);
-        for (i, (a, b)) in snap.state.iter().zip(x_pre).enumerate() {
+        for (i, (a, b)) in snap.walker().state.iter().zip(x_pre).enumerate() {
             assert!((a - b).abs() < 1e-7, "pre-impact component {i}: {a} vs {b}");
         }
         assert!(
@@ -180,7 +187,7 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
             "{:?}",
             snap.status
         );
-        let p = snap.pose;
+        let p = snap.walker().pose;
         assert!(
             (p.swing_foot[1]
                 - (-(p.swing_foot[0] - p.stance_foot[0]) * 0.05f64.tan() + p.stance_foot[1]))
@@ -191,18 +198,24 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
         // The second applies the impact map at the same instant: x*(0+).
         s.apply(Command::StepOnce);
         let snap = s.snapshot();
-        assert_eq!(snap.step_index, k);
+        assert_eq!(snap.events(), k);
         assert!((snap.t_s - k as f64 * te).abs() < 1e-8, "t = {}", snap.t_s);
-        for (i, (a, b)) in snap.state.iter().zip(x0).enumerate() {
+        for (i, (a, b)) in snap.walker().state.iter().zip(x0).enumerate() {
             assert!((a - b).abs() < 1e-7, "post-impact component {i}");
         }
-        let after = snap.history.iter().rev().find(|h| h.after_impact).unwrap();
+        let after = snap
+            .walker()
+            .history
+            .iter()
+            .rev()
+            .find(|h| h.after_impact)
+            .unwrap();
         assert!((after.t_s - k as f64 * te).abs() < 1e-8);
         for (i, (a, b)) in after.x.iter().zip(x0).enumerate() {
             assert!((a - b).abs() < 1e-7, "component {i}");
         }
         // Footprints: one step length apart along the slope, on the slope line.
-        let f = &snap.footprints;
+        let f = &snap.walker().footprints;
         let (a, b) = (f[f.len() - 2], f[f.len() - 1]);
         let step_len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
         let expected = 2.0 * (0.5 * (x0[0] - x0[2])).sin(); // 2 l sin(half inter-leg angle), l = 1
@@ -226,7 +239,11 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
             params,
             ..SessionConfig::default()
         });
-        let c = s.snapshot().controller.expect("controller designed");
+        let c = s
+            .snapshot()
+            .walker()
+            .controller
+            .expect("controller designed");
         assert!(c.open_loop_radius > 1.0 && c.closed_loop_radius < 0.5);
         s.apply(Command::SetController(on));
         s.apply(Command::SetPerturbation {
@@ -237,9 +254,15 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
             s.advance(1.0 / 60.0);
         }
         let snap = s.snapshot();
-        assert!(!snap.fallen, "{:?}", snap.status);
-        let z = snap.gait.as_ref().unwrap().fixed_point;
-        let last = snap.history.iter().rev().find(|h| h.after_impact).unwrap();
+        assert!(!snap.stopped(), "{:?}", snap.status);
+        let z = snap.walker().gait.as_ref().unwrap().fixed_point;
+        let last = snap
+            .walker()
+            .history
+            .iter()
+            .rev()
+            .find(|h| h.after_impact)
+            .unwrap();
         (last.x[0] - z[0])
             .abs()
             .max((last.x[1] - z[1]).abs())
@@ -259,7 +282,9 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
 #[test]
 fn a_stalled_ui_reads_the_newest_snapshot() {
     let (w, wakes) = spawn();
-    w.wait_for(WAIT, |s| s.gait.is_some()).unwrap().unwrap();
+    w.wait_for(WAIT, |s| s.walker().gait.is_some())
+        .unwrap()
+        .unwrap();
     w.send(Command::Pause).unwrap();
     w.wait_for(WAIT, |s| !s.playing).unwrap().unwrap();
     // Eight answered commands while nobody reads (each waits for the worker's wake-up, so

@@ -22,48 +22,11 @@ use std::path::Path;
 
 use crate::live::Snapshot;
 
-/// Writes the snapshot's state history as CSV: for the walker
-/// `t_s,q1,dq1,q2,dq2,after_impact,hip_torque_nm`, for the devil stick
-/// `t_s,r,theta,phi,dr,dtheta,dphi,ft,fn,transverse_norm,clipped,after_reset`.
+/// Writes the snapshot's state history as CSV, in the running system's columns (for the
+/// walker `t_s,q1_rad,…,after_impact,hip_torque_nm`, for the devil stick
+/// `t_s,r_m,…,clipped,after_reset`).
 pub fn write_history_csv(path: &Path, snap: &Snapshot) -> std::io::Result<()> {
     let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    if let Some(f) = &snap.stick {
-        writeln!(
-            w,
-            "t_s,r_m,theta_rad,phi_rad,dr_m_s,dtheta_rad_s,dphi_rad_s,ft_n,fn_n,transverse_norm,clipped,after_reset"
-        )?;
-        for s in &f.history {
-            let values = std::iter::once(s.t_s)
-                .chain(s.x)
-                .chain(s.force_n)
-                .chain([s.transverse_norm]);
-            let row: Vec<String> = values.map(|v| format!("{v:e}")).collect();
-            writeln!(
-                w,
-                "{},{},{}",
-                row.join(","),
-                u8::from(s.clipped),
-                u8::from(s.after_reset)
-            )?;
-        }
-        return w.flush();
-    }
-    writeln!(
-        w,
-        "t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm"
-    )?;
-    for s in &snap.history {
-        writeln!(
-            w,
-            "{:.9},{:.12},{:.12},{:.12},{:.12},{},{:.9}",
-            s.t_s,
-            s.x[0],
-            s.x[1],
-            s.x[2],
-            s.x[3],
-            u8::from(s.after_impact),
-            s.torque_nm
-        )?;
-    }
+    snap.system.write_history_csv(&mut w)?;
     w.flush()
 }

@@ -61,39 +61,25 @@ pub fn widgets(update: &egui::accesskit::TreeUpdate, pixels_per_point: f32) -> V
         .collect()
 }
 
-/// Where the mechanism view draws the system's points, px: the walker's stance foot, hip and
-/// swing foot (and its two leg masses), or the stick's centre of mass, ends, contact point and
-/// hand-stick centre.
+/// Where the mechanism view draws the system's named points, px (the walker's stance foot,
+/// hip, swing foot and leg masses; the stick's centre of mass, ends, contact point and
+/// hand-stick centre).
 fn mechanism_points_px(snap: &Snapshot, draw: &DrawList) -> Value {
     let Some(view) = draw.viewports.first() else {
         return Value::Null;
     };
-    let px = |p: [f64; 2]| {
-        project_to_px(view, glam::Vec3::new(p[0] as f32, p[1] as f32, 0.0))
+    let mut out = serde_json::Map::new();
+    out.insert(
+        "view".into(),
+        json!([view.rect.x, view.rect.y, view.rect.w, view.rect.h]),
+    );
+    for (name, p) in snap.system.named_points() {
+        let px = project_to_px(view, glam::Vec3::new(p[0] as f32, p[1] as f32, 0.0))
             .map(|(x, y)| json!([x, y]))
-            .unwrap_or(Value::Null)
-    };
-    match &snap.stick {
-        Some(f) => json!({
-            "view": [view.rect.x, view.rect.y, view.rect.w, view.rect.h],
-            "centre_of_mass": px(f.points[0]),
-            "end_a": px(f.points[1]),
-            "end_b": px(f.points[2]),
-            "contact": px(f.points[3]),
-            "hand": px(f.points[4]),
-        }),
-        None => {
-            let p = &snap.pose;
-            json!({
-                "view": [view.rect.x, view.rect.y, view.rect.w, view.rect.h],
-                "stance_foot": px(p.stance_foot),
-                "stance_mass": px(p.stance_mass),
-                "hip": px(p.hip),
-                "swing_mass": px(p.swing_mass),
-                "swing_foot": px(p.swing_foot),
-            })
-        }
+            .unwrap_or(Value::Null);
+        out.insert(name.into(), px);
     }
+    Value::Object(out)
 }
 
 /// The account of one frame.
@@ -120,50 +106,20 @@ pub fn frame_report(
         })
         .collect();
     let snapshot = snap.map(|s| {
-        json!({
-            "seq": s.seq,
-            "scenario": s.scenario.name(),
-            "t_s": s.t_s,
-            "playing": s.playing,
-            "fallen": s.fallen,
-            "step_index": s.step_index,
-            "step_phase_s": s.step_phase_s,
-            "state": s.state,
-            "slope_rad": s.params.slope_rad,
-            "status": s.status.text,
-            "period_s": s.gait.as_ref().map(|g| g.period_s),
-            "spectral_radius": s.gait.as_ref().map(|g| g.spectral_radius),
-            "fixed_point": s.gait.as_ref().map(|g| g.fixed_point),
-            "pre_impact": s.gait.as_ref().map(|g| g.pre_impact),
-            "controller_on": s.controller.map(|c| c.on),
-            "controller": s.controller.map(|c| json!({
-                "q": c.q,
-                "r": c.r,
-                "closed_loop_radius": c.closed_loop_radius,
-            })),
-            "speed": s.speed,
-            "perturbation": s.perturbation,
-            "history_len": s.history.len(),
-            "diagram": s.diagram.is_some(),
-            "diagram_pending": s.diagram_pending,
-            "stick": s.stick.as_ref().map(|f| json!({
-                "state": f.state,
-                "revolution": f.revolution,
-                "time_since_reset_s": f.time_since_reset_s,
-                "dropped": f.dropped,
-                "planning": f.planning,
-                "controller_on": f.controller_on,
-                "perturbation": f.perturbation,
-                "history_len": f.history.len(),
-                "controller": f.controller.as_ref().map(|c| json!({
-                    "q": c.q,
-                    "r": c.r,
-                    "closed_loop_radius": c.closed_loop_radius,
-                    "saturation_warning": c.saturation_warning,
-                })),
-            })),
-            "mechanism_px": mechanism_points_px(s, draw),
-        })
+        let mut o = serde_json::Map::new();
+        o.insert("seq".into(), json!(s.seq));
+        o.insert("scenario".into(), json!(s.scenario.name()));
+        o.insert("t_s".into(), json!(s.t_s));
+        o.insert("playing".into(), json!(s.playing));
+        o.insert("speed".into(), json!(s.speed));
+        o.insert("status".into(), json!(s.status.text));
+        o.insert("fallen".into(), json!(s.stopped()));
+        o.insert("step_index".into(), json!(s.events()));
+        if let Value::Object(system) = s.system.probe() {
+            o.extend(system);
+        }
+        o.insert("mechanism_px".into(), mechanism_points_px(s, draw));
+        Value::Object(o)
     });
     let views: Vec<[f32; 4]> = draw
         .viewports

@@ -7,12 +7,14 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
 
 use crate::analysis::propeller_control::{StickLqrWeights, StickPerturbation};
-use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel, StickFrame};
+use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
 use crate::render::draw::RectPx;
 use crate::render::scene::{
     Layout, OrbitCamera, SIDE_PANEL_PT, STATE_LABELS, STATUS_BAR_PT, SceneOptions, diagram_slope_at,
 };
 use crate::render::stick_scene::STICK_LABELS;
+use crate::systems::compass::CompassFrame;
+use crate::systems::devil_stick::StickFrame;
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
@@ -281,7 +283,12 @@ fn controls(
     }
     playback(ui, model, snap, actions);
     if stick {
-        stick_controls(ui, model, snap.and_then(|s| s.stick.as_ref()), actions);
+        stick_controls(
+            ui,
+            model,
+            snap.and_then(|s| s.frame::<StickFrame>()),
+            actions,
+        );
     } else {
         compass_controls(ui, model, snap, actions);
     }
@@ -303,7 +310,7 @@ fn controls(
     }
 
     ui.separator();
-    match snap.and_then(|s| s.stick.as_ref()) {
+    match snap.and_then(|s| s.frame::<StickFrame>()) {
         Some(f) => stick_numbers(ui, snap, f, model.show_timings),
         None => numbers(ui, snap, model.show_timings),
     }
@@ -325,8 +332,9 @@ fn slope_slider(
         && !slope.dragged()
         && !slope.changed()
         && s.status.text.contains("kept the gait")
+        && let Some(w) = walker(snap)
     {
-        model.slope_deg = s.params.slope_rad.to_degrees();
+        model.slope_deg = w.params.slope_rad.to_degrees();
     }
     if slope.changed() {
         actions.push(UiAction::Command(Command::SetSlope {
@@ -429,7 +437,7 @@ fn compass_controls(
     if model.scenario == Scenario::ActuatedCompass {
         ui.separator();
         ui.label(RichText::new("Hip-torque controller (transverse LQR)").strong());
-        let on = snap.and_then(|s| s.controller).is_none_or(|c| c.on);
+        let on = walker(snap).and_then(|s| s.controller).is_none_or(|c| c.on);
         let mut want = on;
         if ui.checkbox(&mut want, "controller on").changed() {
             actions.push(UiAction::Command(Command::SetController(want)));
@@ -588,7 +596,7 @@ fn layers(
     } else {
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
-        let have = snap.is_some_and(|s| s.diagram.is_some());
+        let have = walker(snap).is_some_and(|s| s.diagram.is_some());
         if ui
             .checkbox(&mut model.scene.diagram, DIAGRAM_LABEL)
             .on_hover_text("the period-1 branch, the period-doubling cascade and the walks over ψ = 0.5°..6° (orbitscope sweep); click in it to walk at that slope")
@@ -723,8 +731,11 @@ fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
         ui.label("no data yet");
         return;
     };
-    ui.monospace(format!("t = {:.3} s, step {}", s.t_s, s.step_index));
-    match &s.gait {
+    ui.monospace(format!("t = {:.3} s, step {}", s.t_s, s.events()));
+    let Some(w) = s.frame::<CompassFrame>() else {
+        return;
+    };
+    match &w.gait {
         Some(g) => {
             ui.monospace(format!(
                 "ψ  = {:.4}° ({:.5} rad)",
@@ -763,7 +774,7 @@ fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
             ui.label("no period-1 gait at this slope");
         }
     }
-    if let Some(c) = &s.controller {
+    if let Some(c) = &w.controller {
         ui.monospace(format!(
             "LQR: ρ open {:.4} → closed {:.4}",
             c.open_loop_radius, c.closed_loop_radius
@@ -795,19 +806,21 @@ fn view_overlays(
             Color32::from_rgb(40, 40, 40),
         );
     };
-    if let Some(f) = snap.and_then(|s| s.stick.as_ref()) {
+    if let Some(f) = snap.and_then(|s| s.frame::<StickFrame>()) {
         stick_titles(f, model, layout, &title);
         orbit_camera(ui, model, layout, ppp);
         return;
     }
-    let slope = snap.map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());
-    let torque = snap.and_then(|s| s.controller).map_or(String::new(), |c| {
-        format!(
-            ", hip torque {:+.2} N·m ({})",
-            c.torque_nm,
-            if c.on { "LQR on" } else { "off" }
-        )
-    });
+    let slope = walker(snap).map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());
+    let torque = walker(snap)
+        .and_then(|s| s.controller)
+        .map_or(String::new(), |c| {
+            format!(
+                ", hip torque {:+.2} N·m ({})",
+                c.torque_nm,
+                if c.on { "LQR on" } else { "off" }
+            )
+        });
     title(
         &layout.mechanism,
         format!("compass biped on ψ = {slope:.3}°{torque}"),
@@ -824,13 +837,16 @@ fn view_overlays(
             STATE_LABELS[a[0]], STATE_LABELS[a[1]], STATE_LABELS[a[2]]
         ),
     );
-    let mult_title = if snap.and_then(|s| s.controller).is_some_and(|c| c.on) {
+    let mult_title = if walker(snap)
+        .and_then(|s| s.controller)
+        .is_some_and(|c| c.on)
+    {
         "passive (blue), LQR (red)"
     } else {
         "multipliers"
     };
     title(&layout.multipliers, mult_title.to_string());
-    match snap.and_then(|s| s.diagram.as_ref()) {
+    match walker(snap).and_then(|s| s.diagram.as_ref()) {
         Some(d) if model.scene.diagram => {
             title(
                 &layout.reduced,
@@ -850,8 +866,8 @@ fn view_overlays(
                 }));
             }
         }
-        _ if snap.is_some_and(|s| s.controller.is_some()) && !model.scene.diagram => {
-            let peak = snap.map_or(0.0, |s| {
+        _ if walker(snap).is_some_and(|s| s.controller.is_some()) && !model.scene.diagram => {
+            let peak = walker(snap).map_or(0.0, |s| {
                 s.history
                     .iter()
                     .map(|h| h.torque_nm.abs())
@@ -862,14 +878,14 @@ fn view_overlays(
                 format!("log10 |x − x*| per step, torque ≤ {peak:.2} N·m"),
             );
         }
-        _ if model.scene.diagram && snap.is_some_and(|s| s.diagram_pending) => {
+        _ if model.scene.diagram && walker(snap).is_some_and(|s| s.diagram_pending) => {
             title(
                 &layout.reduced,
                 "bifurcation diagram: computing… (reduced dynamics meanwhile)".to_string(),
             );
         }
         _ => {
-            let integral = snap
+            let integral = walker(snap)
                 .and_then(|s| s.integral)
                 .map_or(String::new(), |i| format!(", I = {i:+.4}"));
             title(
@@ -951,4 +967,9 @@ fn orbit_camera(ui: &mut egui::Ui, model: &mut UiModel, layout: &Layout, ppp: f3
             cam.distance = (cam.distance * (-0.002 * scroll).exp()).clamp(1.5, 50.0);
         }
     }
+}
+
+/// The walker's frame, when the snapshot is the compass's.
+fn walker(snap: Option<&Snapshot>) -> Option<&CompassFrame> {
+    snap.and_then(|s| s.frame::<CompassFrame>())
 }

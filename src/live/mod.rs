@@ -1,6 +1,7 @@
-//! The live simulation behind the app: a [`Session`] (one walker, its gait and its recent
-//! history, advanced in real time, or the devil stick of a [`StickSession`]) and the [`worker`] thread that owns a session and talks to the
-//! UI through bounded channels of [`Command`]s in and [`Snapshot`]s out.
+//! The live shell behind the app: a [`Session`] runs the [`LiveSystem`] of the scenario shown
+//! in real time (playback, speed, scenario switching), and the [`worker`] thread owns a session
+//! and talks to the UI through a bounded channel of [`Command`]s in and a "newest wins" slot of
+//! [`Snapshot`]s out. What a system publishes for its views is its [`SystemFrame`].
 //!
 //! Nothing here uses a GPU or UI crate: the app and the offscreen capture consume the
 //! [`Snapshot`] as plain data, and the tests drive a session or a worker directly.
@@ -8,14 +9,17 @@
 pub mod job;
 mod session;
 mod snapshot;
-mod stick;
+mod system;
 pub mod worker;
 
 pub use job::{BackgroundJob, JobPoll};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
-pub use snapshot::{
-    ControllerView, GaitView, ReducedView, Sample, Scenario, Snapshot, Status, StatusLevel,
-    StickControllerView, StickCycleView, StickFrame, StickSample, WalkerPose,
-};
-pub use stick::StickSession;
+pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
+pub use system::{Handled, LiveSystem, SystemFrame};
 pub use worker::{Waker, WorkerError, WorkerHandle};
+
+// The systems' frames, under their old paths while callers move to `crate::systems`.
+pub use crate::systems::compass::{ControllerView, GaitView, ReducedView, Sample, WalkerPose};
+pub use crate::systems::devil_stick::{
+    StickControllerView, StickCycleView, StickFrame, StickSample,
+};

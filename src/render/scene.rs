@@ -8,7 +8,9 @@ use glam::{Mat4, Vec3};
 
 use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::analysis::sweep::SweepReport;
-use crate::live::{GaitView, Snapshot};
+use crate::live::Snapshot;
+use crate::systems::compass::{CompassFrame, GaitView};
+use crate::systems::devil_stick::StickFrame;
 
 /// The colours of the scene (straight RGBA, 0..1). Public so that the tests can look for them.
 pub mod palette {
@@ -243,10 +245,10 @@ pub fn ortho(x0: f32, x1: f32, y0: f32, y1: f32) -> Mat4 {
 }
 
 /// The mechanism view's world box (x0, x1, y0, y1), m: centred on the hip horizontally.
-pub fn mechanism_box(snap: &Snapshot, rect: &RectPx, width_m: f32) -> [f32; 4] {
-    let hip = snap.pose.hip;
+pub fn mechanism_box(w: &CompassFrame, rect: &RectPx, width_m: f32) -> [f32; 4] {
+    let hip = w.pose.hip;
     let cx = hip[0] as f32;
-    let ground_y = -(cx * (snap.params.slope_rad as f32).tan());
+    let ground_y = -(cx * (w.params.slope_rad as f32).tan());
     let h = width_m / rect.aspect();
     let cy = ground_y + 0.42 * h;
     [
@@ -302,20 +304,20 @@ impl PlotBounds {
 }
 
 /// Bounds of the phase portrait (q0, q1, dq0, dq1), from the cycle and the history.
-pub fn phase_box(snap: &Snapshot) -> [f32; 4] {
+pub fn phase_box(w: &CompassFrame) -> [f32; 4] {
     let mut b = PlotBounds::default();
-    if let Some(g) = &snap.gait {
+    if let Some(g) = &w.gait {
         for x in &g.cycle {
             b.add(x[0], x[1]);
             b.add(x[2], x[3]);
         }
     }
-    for s in &snap.history {
+    for s in &w.history {
         b.add(s.x[0], s.x[1]);
         b.add(s.x[2], s.x[3]);
     }
-    b.add(snap.state[0], snap.state[1]);
-    b.add(snap.state[2], snap.state[3]);
+    b.add(w.state[0], w.state[1]);
+    b.add(w.state[2], w.state[3]);
     b.padded([4.0, 20.0], 0.08, [-1.0, 1.0, -1.0, 1.0])
 }
 
@@ -333,10 +335,10 @@ pub struct CubeMap {
 
 impl CubeMap {
     /// From the gait's cycle (or the history when there is no gait).
-    pub fn new(snap: &Snapshot, axes: [usize; 3]) -> Self {
-        match &snap.gait {
+    pub fn new(w: &CompassFrame, axes: [usize; 3]) -> Self {
+        match &w.gait {
             Some(g) => Self::fit(g.cycle.iter(), axes),
-            None => Self::fit(snap.history.iter().map(|s| &s.x), axes),
+            None => Self::fit(w.history.iter().map(|s| &s.x), axes),
         }
     }
 
@@ -392,38 +394,43 @@ impl CubeMap {
     }
 }
 
-/// Builds the whole scene.
+/// Builds the whole scene: the running system's views.
 pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
-    if let Some(frame) = &snap.stick {
+    if let Some(frame) = snap.frame::<StickFrame>() {
         super::stick_scene::build_stick_scene(frame, opts, layout, out);
-        return;
+    } else if let Some(w) = snap.frame::<CompassFrame>() {
+        build_compass_scene(w, opts, layout, out);
+    } else {
+        out.viewports.clear();
+        out.clear = palette::CLEAR;
     }
+}
+
+/// The compass's views: the walker, the phase portrait, the sections, the multipliers and the
+/// reduced dynamics (or the settling of the actuated walker, or the bifurcation diagram).
+fn build_compass_scene(w: &CompassFrame, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
     out.viewports.clear();
     out.clear = palette::CLEAR;
     out.viewports
-        .push(mechanism_view(snap, opts, &layout.mechanism));
-    out.viewports.push(phase_view(snap, opts, &layout.phase));
-    out.viewports
-        .push(section_view(snap, opts, &layout.section3d));
-    out.viewports
-        .push(multiplier_view(snap, &layout.multipliers));
-    match (&snap.diagram, opts.diagram, &snap.controller) {
-        (Some(d), true, _) => out.viewports.push(diagram_view(snap, d, &layout.reduced)),
-        (_, _, Some(_)) => out.viewports.push(settling_view(snap, &layout.reduced)),
-        _ => out
-            .viewports
-            .push(reduced_view(snap, opts, &layout.reduced)),
+        .push(mechanism_view(w, opts, &layout.mechanism));
+    out.viewports.push(phase_view(w, opts, &layout.phase));
+    out.viewports.push(section_view(w, opts, &layout.section3d));
+    out.viewports.push(multiplier_view(w, &layout.multipliers));
+    match (&w.diagram, opts.diagram, &w.controller) {
+        (Some(d), true, _) => out.viewports.push(diagram_view(w, d, &layout.reduced)),
+        (_, _, Some(_)) => out.viewports.push(settling_view(w, &layout.reduced)),
+        _ => out.viewports.push(reduced_view(w, opts, &layout.reduced)),
     }
 }
 
 /// The distance to the gait just after each impact in the history, |x(k) − x*(0+)|, with its
 /// time.
-pub fn impact_distances(snap: &Snapshot) -> Vec<(f64, f64)> {
-    let Some(g) = &snap.gait else {
+pub fn impact_distances(w: &CompassFrame) -> Vec<(f64, f64)> {
+    let Some(g) = &w.gait else {
         return Vec::new();
     };
     let z = g.fixed_point;
-    snap.history
+    w.history
         .iter()
         .filter(|s| s.after_impact)
         .map(|s| {
@@ -435,13 +442,13 @@ pub fn impact_distances(snap: &Snapshot) -> Vec<(f64, f64)> {
 
 /// Bounds (t0, t1, log0, log1) of the settling view: the history's time span, the decades of
 /// the impact distances (at least 1e-3..1, at most 1e-10..10).
-pub fn settling_box(snap: &Snapshot) -> [f32; 4] {
-    let (t0, t1) = match (snap.history.first(), snap.history.last()) {
+pub fn settling_box(w: &CompassFrame) -> [f32; 4] {
+    let (t0, t1) = match (w.history.first(), w.history.last()) {
         (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
         (Some(a), _) => (a.t_s, a.t_s + 1.0),
         _ => (0.0, 1.0),
     };
-    let logs = impact_distances(snap)
+    let logs = impact_distances(w)
         .into_iter()
         .map(|(_, d)| d.max(1e-10).log10());
     let (lo, hi) = logs.fold((-3.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
@@ -452,8 +459,8 @@ pub fn settling_box(snap: &Snapshot) -> [f32; 4] {
 /// The actuated walker settling: log10 of the distance to the gait after each impact (green)
 /// against the closed-loop prediction ρ^k from the first one (dashed red), and the hip torque
 /// (orange, scaled to the top band of the view; its peak is in the view's title).
-fn settling_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
-    let [t0, t1, l0, l1] = settling_box(snap);
+fn settling_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, l0, l1] = settling_box(w);
     let mut v = ViewportDraw::new(*rect, ortho(t0, t1, l0, l1), Some(palette::VIEW_BG));
     let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
     let mut d = l0.ceil();
@@ -468,7 +475,7 @@ fn settling_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
         d += 1.0;
     }
     // Torque: its own scale, in the top quarter of the view.
-    let peak = snap
+    let peak = w
         .history
         .iter()
         .map(|s| s.torque_nm.abs())
@@ -478,20 +485,20 @@ fn settling_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
         let (mid, half) = (l1 as f64 - 0.2 * (l1 - l0) as f64, 0.08 * (l1 - l0) as f64);
         v.line(pt(t0 as f64, mid), pt(t1 as f64, mid), 1.0, palette::AXIS);
         v.polyline(
-            snap.history
+            w.history
                 .iter()
                 .map(|s| pt(s.t_s, mid + half * s.torque_nm / peak)),
             1.5,
             palette::SWING_LEG,
         );
     }
-    let dist = impact_distances(snap);
+    let dist = impact_distances(w);
     let log = |d: f64| d.max(1e-10).log10();
     v.polyline(dist.iter().map(|&(t, d)| pt(t, log(d))), 2.0, palette::LIVE);
     for &(t, d) in &dist {
         v.line(pt(t, log(d)), pt(t, log(d)), 7.0, palette::LIVE);
     }
-    if let (Some(c), Some(g), Some(&(ta, da))) = (snap.controller, &snap.gait, dist.first())
+    if let (Some(c), Some(g), Some(&(ta, da))) = (w.controller, &w.gait, dist.first())
         && c.on
         && c.closed_loop_radius > 0.0
         && da > 0.0
@@ -541,7 +548,7 @@ pub fn diagram_slope_at(d: &SweepReport, rect: &RectPx, x_px: f32) -> f64 {
     (x0 + u * (x1 - x0)) as f64
 }
 
-fn diagram_view(snap: &Snapshot, d: &SweepReport, rect: &RectPx) -> ViewportDraw {
+fn diagram_view(w: &CompassFrame, d: &SweepReport, rect: &RectPx) -> ViewportDraw {
     let [x0, x1, y0, y1] = diagram_box(d);
     let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
     let pt = |s: f64, a: f64| Vec3::new(s as f32, a as f32, 0.0);
@@ -591,14 +598,14 @@ fn diagram_view(snap: &Snapshot, d: &SweepReport, rect: &RectPx) -> ViewportDraw
         );
     }
     // The walker now: its slope, and the inter-leg angles of its recent impacts.
-    let psi = snap.params.slope_rad.to_degrees();
+    let psi = w.params.slope_rad.to_degrees();
     v.line(
         pt(psi, y0 as f64),
         pt(psi, y1 as f64),
         1.5,
         palette::CURRENT,
     );
-    for s in snap.history.iter().filter(|s| s.after_impact) {
+    for s in w.history.iter().filter(|s| s.after_impact) {
         let a = s.x[0] - s.x[2];
         v.line(pt(psi, a), pt(psi, a), 7.0, palette::LIVE);
     }
@@ -606,27 +613,27 @@ fn diagram_view(snap: &Snapshot, d: &SweepReport, rect: &RectPx) -> ViewportDraw
 }
 
 /// Bounds (θ0, θ1, θ̇0, θ̇1) of the reduced-dynamics plane.
-pub fn reduced_box(snap: &Snapshot) -> [f32; 4] {
+pub fn reduced_box(w: &CompassFrame) -> [f32; 4] {
     let mut b = PlotBounds::default();
-    if let Some(r) = snap.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
+    if let Some(r) = w.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
         for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
             b.add(*t, -y.max(0.0).sqrt());
         }
     }
-    for s in &snap.history {
+    for s in &w.history {
         b.add(s.x[0], s.x[1]);
     }
     b.padded([3.0, 20.0], 0.12, [-1.0, 1.0, -2.0, 0.0])
 }
 
-fn reduced_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
-    let [t0, t1, d0, d1] = reduced_box(snap);
+fn reduced_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, d0, d1] = reduced_box(w);
     let mut v = ViewportDraw::new(*rect, ortho(t0, t1, d0, d1), Some(palette::VIEW_BG));
     let pt = |t: f64, td: f64| Vec3::new(t as f32, td as f32, 0.0);
     if t0 < 0.0 && t1 > 0.0 {
         v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
     }
-    let Some(g) = &snap.gait else {
+    let Some(g) = &w.gait else {
         return v;
     };
     let Some(r) = &g.reduced else {
@@ -675,7 +682,7 @@ fn reduced_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
         palette::JUMP,
     );
     if opts.layers.history {
-        for w in snap.history.windows(2) {
+        for w in w.history.windows(2) {
             let (a, b) = (&w[0].x, &w[1].x);
             if w[1].after_impact {
                 v.dashed(pt(a[0], a[1]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
@@ -684,7 +691,7 @@ fn reduced_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
             }
         }
     }
-    let s = &snap.state;
+    let s = &w.state;
     v.line(pt(s[0], s[1]), pt(s[0], s[1]), 9.0, palette::CURRENT);
     v
 }
@@ -693,20 +700,20 @@ fn v2(p: [f64; 2]) -> Vec3 {
     Vec3::new(p[0] as f32, p[1] as f32, 0.0)
 }
 
-fn mechanism_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
-    let [x0, x1, y0, y1] = mechanism_box(snap, rect, opts.mechanism_width_m);
+fn mechanism_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = mechanism_box(w, rect, opts.mechanism_width_m);
     let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::SKY));
-    let psi = snap.params.slope_rad as f32;
+    let psi = w.params.slope_rad as f32;
     let ground = |x: f32| Vec3::new(x, -x * psi.tan(), 0.0);
     let (gl, gr) = (ground(x0 - 1.0), ground(x1 + 1.0));
     let depth = Vec3::new(0.0, -(y1 - y0) * 2.0, 0.0);
-    let l = snap.params.leg_length_m() as f32;
-    let p = &snap.pose;
+    let l = w.params.leg_length_m() as f32;
+    let p = &w.pose;
     let leg_w = 0.035 * l;
     v.bar(v2(p.hip), v2(p.swing_foot), leg_w, palette::SWING_LEG);
     v.bar(v2(p.stance_foot), v2(p.hip), leg_w, palette::STANCE_LEG);
-    let m = snap.params.leg_mass_kg as f32;
-    let mh = snap.params.hip_mass_kg as f32;
+    let m = w.params.leg_mass_kg as f32;
+    let mh = w.params.hip_mass_kg as f32;
     let r_leg = 0.045 * l * (m / 5.0).cbrt().clamp(0.5, 2.0);
     let r_hip = 0.07 * l * (mh.max(0.0) / 10.0).cbrt().clamp(0.3, 2.0);
     v.disc(v2(p.swing_mass), r_leg, palette::LEG_MASS);
@@ -717,7 +724,7 @@ fn mechanism_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewpo
     v.quad(gl, gr, gr + depth, gl + depth, palette::GROUND);
     if opts.layers.footprints {
         let dir = Vec3::new(psi.cos(), -psi.sin(), 0.0);
-        for f in &snap.footprints {
+        for f in &w.footprints {
             let c = v2(*f);
             v.bar(
                 c - dir * 0.04 * l,
@@ -837,20 +844,20 @@ const WALKER_PORTRAIT: CombinedPortrait = CombinedPortrait {
     swap_at_jump: true,
 };
 
-fn phase_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
-    let b = phase_box(snap);
+fn phase_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let b = phase_box(w);
     let [q0, q1, d0, d1] = b;
     let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
     CombinedPortrait::axes(&mut v, b);
     let dash = 0.02 * (d1 - d0);
     let p = WALKER_PORTRAIT;
     if opts.layers.history {
-        p.history(&mut v, &snap.history, |s| (&s.x, s.after_impact), dash);
+        p.history(&mut v, &w.history, |s| (&s.x, s.after_impact), dash);
     }
-    if let (true, Some(g)) = (opts.layers.cycle, &snap.gait) {
+    if let (true, Some(g)) = (opts.layers.cycle, &w.gait) {
         p.cycle(&mut v, &g.cycle, &g.pre_impact, &g.fixed_point, dash);
     }
-    p.current(&mut v, &snap.state);
+    p.current(&mut v, &w.state);
     v
 }
 
@@ -910,17 +917,17 @@ pub(crate) fn section_plane(v: &mut ViewportDraw, p: Vec3, n: Vec3, h: f32, colo
     v.plane(p, u * h, w * h, color);
 }
 
-fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
     let mut v = ViewportDraw::new(
         *rect,
         opts.camera.view_proj(rect.aspect()),
         Some(palette::VIEW_BG),
     );
-    let map = CubeMap::new(snap, opts.axes);
+    let map = CubeMap::new(w, opts.axes);
     cube_frame(&mut v);
     if opts.layers.history {
-        let pts: Vec<Vec3> = snap.history.iter().map(|s| map.point(&s.x)).collect();
-        for (w, s) in pts.windows(2).zip(snap.history.windows(2)) {
+        let pts: Vec<Vec3> = w.history.iter().map(|s| map.point(&s.x)).collect();
+        for (w, s) in pts.windows(2).zip(w.history.windows(2)) {
             if s[1].after_impact {
                 v.line(w[0], w[1], 1.0, palette::JUMP);
             } else if w[0].abs().max_element() < 4.0 && w[1].abs().max_element() < 4.0 {
@@ -928,7 +935,7 @@ fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
             }
         }
     }
-    let Some(g) = &snap.gait else {
+    let Some(g) = &w.gait else {
         return v;
     };
     if opts.layers.cycle {
@@ -949,7 +956,7 @@ fn section_view(snap: &Snapshot, opts: &SceneOptions, rect: &RectPx) -> Viewport
         let fd = map.vector(&f0).normalize_or_zero() * 0.6;
         arrow(&mut v, post, fd, 2.5, palette::FIELD);
     }
-    let tau = snap.step_phase_s.clamp(0.0, g.period_s);
+    let tau = w.step_phase_s.clamp(0.0, g.period_s);
     let (xc, fc) = g.at_phase(tau);
     let cursor = map.point(&xc);
     cursor_cross(&mut v, cursor);
@@ -1016,16 +1023,16 @@ pub(crate) fn cursor_cross(v: &mut ViewportDraw, p: Vec3) {
     v.line(p - Vec3::Y * r, p + Vec3::Y * r, 4.0, palette::CURRENT);
 }
 
-fn multiplier_view(snap: &Snapshot, rect: &RectPx) -> ViewportDraw {
-    let rho = snap
+fn multiplier_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
+    let rho = w
         .gait
         .as_ref()
         .map_or(1.0, |g: &std::sync::Arc<GaitView>| g.spectral_radius as f32);
     let (mut v, half) = multiplier_plane(rect, rho);
     // With the hip-torque LQR: the passive gait's multipliers in blue (open loop), the closed
     // loop's transverse multipliers in red, as for the devil stick.
-    let closed = snap.controller.filter(|c| c.on);
-    if let Some(g) = &snap.gait {
+    let closed = w.controller.filter(|c| c.on);
+    if let Some(g) = &w.gait {
         let color = if closed.is_some() {
             palette::FIELD
         } else {

@@ -1,25 +1,26 @@
 //! The devil stick advanced in real time: the planned propeller cycle, the hybrid transverse
 //! LQR (switchable, with adjustable Q and R) and the stick's recent history.
 //!
-//! A [`StickSession`] is owned by the [`super::Session`] while the scenario is
-//! [`super::Scenario::DevilStick`]; it publishes a [`StickFrame`] of plain data in every
-//! snapshot. Planning (with the friction-cone search, a few tenths of a second) runs once, on a
+//! A [`StickLive`] is the [`LiveSystem`] of the devil-stick scenario; it publishes a
+//! [`StickFrame`] of plain data in every snapshot. Planning (with the friction-cone search, a few tenths of a second) runs once, on a
 //! thread of its own, when the session starts; a change of the gains only redesigns the
 //! controller on the same cycle.
 
-use super::job::{BackgroundJob, JobPoll};
 use std::collections::VecDeque;
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::snapshot::{StickControllerView, StickCycleView, StickFrame, StickSample};
-use super::{Status, StatusLevel};
+use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use crate::analysis::propeller_control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
     StickFeedback, StickMode, StickPerturbation, design, design_for, nominal_field, scaled_norm,
     transverse,
 };
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
+use crate::live::{
+    BackgroundJob, Command, Handled, JobPoll, LiveSystem, Scenario, SessionConfig, Status,
+    StatusLevel, SystemFrame,
+};
 use crate::models::devil_stick::StickState;
 use crate::scenario::StickScenario;
 
@@ -29,7 +30,7 @@ const HISTORY_LEN: usize = 800;
 const CYCLE_SAMPLES: usize = 241;
 
 /// The devil stick simulated in real time.
-pub struct StickSession {
+pub struct StickLive {
     config: StickScenario,
     ctrl: Option<StickController>,
     cycle: Option<Arc<StickCycleView>>,
@@ -65,7 +66,7 @@ fn perturbation_of(dx: &[f64; 5]) -> StickPerturbation {
     }
 }
 
-impl StickSession {
+impl StickLive {
     /// Starts planning the cycle and designing the controller on a thread of its own (the
     /// shape search takes a few tenths of a second; the worker keeps answering meanwhile), and
     /// will start at x*(0) + `perturbation` (δr, δθ, δṙ, δθ̇, δφ̇; ignored unless finite). A
@@ -113,7 +114,7 @@ impl StickSession {
     }
 
     /// Takes the plan if its thread has finished (waits for it with `block`).
-    pub fn poll(&mut self, block: bool) {
+    fn poll(&mut self, block: bool) {
         let Some(job) = &self.job else {
             return;
         };
@@ -157,20 +158,9 @@ impl StickSession {
         }
     }
 
-    /// True once after the plan arrived by itself (the worker then publishes a snapshot even
-    /// while paused).
-    pub fn take_news(&mut self) -> bool {
-        std::mem::take(&mut self.news)
-    }
-
     /// True while the plan is being made.
     pub fn planning(&self) -> bool {
         self.job.is_some()
-    }
-
-    /// There is (or will be) a cycle to run on, and the stick is not dropped.
-    pub fn can_run(&self) -> bool {
-        (self.ctrl.is_some() || self.job.is_some()) && !self.dropped
     }
 
     fn install(&mut self, c: StickController, design_ms: f64) {
@@ -210,11 +200,6 @@ impl StickSession {
         self.config
     }
 
-    /// Simulation time, s.
-    pub fn t_s(&self) -> f64 {
-        self.t_s
-    }
-
     /// The perturbation added to x*(0) at every reset.
     pub fn perturbation(&self) -> [f64; 5] {
         self.perturbation
@@ -228,16 +213,6 @@ impl StickSession {
     /// Revolutions completed since the last reset.
     pub fn revolution(&self) -> usize {
         self.revolution
-    }
-
-    /// The status line.
-    pub fn status(&self) -> &Status {
-        &self.status
-    }
-
-    /// Replaces the status line.
-    pub fn set_status(&mut self, s: Status) {
-        self.status = s;
     }
 
     /// Switches the feedback on (PFL + transverse LQR) or off (the nominal forces replayed).
@@ -314,14 +289,6 @@ impl StickSession {
         }
     }
 
-    /// Back to x*(0) plus the perturbation.
-    pub fn reset(&mut self) {
-        self.reset_keeping_status();
-        if self.ctrl.is_some() {
-            self.status = Status::info("reset to the cycle's start x*(0) plus the perturbation");
-        }
-    }
-
     fn reset_keeping_status(&mut self) {
         self.held_reset = None;
         self.t_s = 0.0;
@@ -370,16 +337,6 @@ impl StickSession {
             self.history.pop_front();
         }
         self.history.push_back(s);
-    }
-
-    /// Simulates `dt_s` seconds, recording history and resets; a drop ends the run.
-    pub fn simulate(&mut self, dt_s: f64) {
-        self.poll(false);
-        if self.dropped || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
-        }
-        self.apply_held_reset();
-        self.run_for(self.t_s + dt_s, false);
     }
 
     /// "step": on to the next contact reset and stop just before it (φ = 2π); from there,
@@ -504,7 +461,7 @@ impl StickSession {
     }
 
     /// The published view.
-    pub fn frame(&self) -> StickFrame {
+    pub fn stick_frame(&self) -> StickFrame {
         let xa: [f64; 6] = self.x.into();
         let (points, nominal_points, force, wanted, h) = match &self.ctrl {
             Some(c) => {
@@ -542,6 +499,79 @@ impl StickSession {
             dropped: self.dropped,
             planning: self.job.is_some(),
         }
+    }
+}
+
+impl LiveSystem for StickLive {
+    fn enter(&mut self, _scenario: Scenario) {
+        LiveSystem::reset(self);
+    }
+
+    fn apply(&mut self, cmd: &Command) -> Handled {
+        match *cmd {
+            Command::SetController(on) => self.set_controller(on),
+            Command::SetStickGains { q, r } => self.set_gains(q, r),
+            Command::SetStickPerturbation { dx } => self.set_perturbation(dx),
+            Command::KickStick { dx } => self.kick(dx),
+            _ => return Handled::NotMine,
+        }
+        Handled::Done
+    }
+
+    /// Simulates `dt_s` seconds, recording history and resets; a drop ends the run.
+    fn simulate(&mut self, dt_s: f64) {
+        self.poll(false);
+        if self.dropped || dt_s <= 0.0 || !dt_s.is_finite() {
+            return;
+        }
+        self.apply_held_reset();
+        self.run_for(self.t_s + dt_s, false);
+    }
+
+    fn step_to_event(&mut self) {
+        self.step_to_reset();
+    }
+
+    /// Back to x*(0) plus the perturbation.
+    fn reset(&mut self) {
+        self.reset_keeping_status();
+        if self.ctrl.is_some() {
+            self.status = Status::info("reset to the cycle's start x*(0) plus the perturbation");
+        }
+    }
+
+    /// There is (or will be) a cycle to run on, and the stick is not dropped.
+    fn can_run(&self) -> bool {
+        (self.ctrl.is_some() || self.job.is_some()) && !self.dropped
+    }
+
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    fn poll_jobs(&mut self, block: bool) {
+        self.poll(block);
+    }
+
+    fn take_news(&mut self) -> bool {
+        std::mem::take(&mut self.news)
+    }
+
+    fn status(&self) -> &Status {
+        &self.status
+    }
+
+    fn set_status(&mut self, status: Status) {
+        self.status = status;
+    }
+
+    fn frame(&self) -> Arc<dyn SystemFrame> {
+        Arc::new(self.stick_frame())
+    }
+
+    fn save(&self, config: &mut SessionConfig) {
+        config.stick = self.config;
+        config.stick_perturbation = self.perturbation;
     }
 }
 

@@ -1,0 +1,82 @@
+//! The seam between the live shell and a system: what the [`super::Session`] asks of the
+//! system it runs ([`LiveSystem`]), and the plain data a system publishes for its views
+//! ([`SystemFrame`], carried by every [`super::Snapshot`]).
+//!
+//! The shell owns playback (play, pause, speed), the snapshot sequence, scenario switching and
+//! the recovery from a panic; everything about the motion — the model, its cycle, its
+//! controller, its history, its background jobs — is the system's. A system answers the
+//! commands it understands and says [`Handled::NotMine`] to the others; the shell then tells
+//! the user that the setting belongs to another scenario.
+
+use std::any::Any;
+use std::fmt::Debug;
+use std::io::Write;
+use std::sync::Arc;
+
+use super::session::{Command, SessionConfig};
+use super::snapshot::{Scenario, Status};
+
+/// Whether a system took a command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Handled {
+    /// Applied (or refused with a status line of its own).
+    Done,
+    /// Not a command of this system.
+    NotMine,
+}
+
+/// A system simulated in real time, owned by the worker's [`super::Session`].
+///
+/// Every method returns quickly (at most a frame's worth of work); anything longer runs on a
+/// [`super::BackgroundJob`] that [`Self::poll_jobs`] picks up.
+pub trait LiveSystem: Send {
+    /// The shell switched to `scenario`, one of this system's menu entries (the compass with
+    /// or without its hip-torque controller): restart on its cycle.
+    fn enter(&mut self, scenario: Scenario);
+    /// Applies a command of this system.
+    fn apply(&mut self, cmd: &Command) -> Handled;
+    /// Simulates `dt_s` seconds, recording history and events; a failure (a fall, a drop)
+    /// stops the system and says why in its status.
+    fn simulate(&mut self, dt_s: f64);
+    /// "step": on to the next event (impact, contact reset) and stop just before its jump;
+    /// from there, apply the jump and stop just after it.
+    fn step_to_event(&mut self);
+    /// Back to the cycle's start plus the configured perturbation.
+    fn reset(&mut self);
+    /// There is (or will be, once a background job is done) something to simulate, and it has
+    /// not failed.
+    fn can_run(&self) -> bool;
+    /// Simulation time, s.
+    fn t_s(&self) -> f64;
+    /// Takes the results of finished background jobs (waits for them with `block`).
+    fn poll_jobs(&mut self, block: bool);
+    /// True once after a background result arrived by itself (the worker then publishes a
+    /// snapshot even while paused).
+    fn take_news(&mut self) -> bool;
+    /// The status line.
+    fn status(&self) -> &Status;
+    /// Replaces the status line.
+    fn set_status(&mut self, status: Status);
+    /// The plain data the views draw.
+    fn frame(&self) -> Arc<dyn SystemFrame>;
+    /// Writes this system's part of the configuration that recreates it.
+    fn save(&self, config: &mut SessionConfig);
+}
+
+/// A system's published state: plain data, read by its views through
+/// [`super::Snapshot::frame`].
+pub trait SystemFrame: Any + Send + Sync + Debug {
+    /// Events (impacts, contact resets) since the last reset.
+    fn events(&self) -> usize;
+    /// The system has failed (fallen, dropped) and waits for a reset.
+    fn stopped(&self) -> bool;
+    /// The mechanism's named points (world frame, m): what the mechanism view draws, for the
+    /// app's probe and the tests that check the pixels.
+    fn named_points(&self) -> Vec<(&'static str, [f64; 2])>;
+    /// Writes the recent history as CSV (a header, then one row per sample).
+    fn write_history_csv(&self, out: &mut dyn Write) -> std::io::Result<()>;
+    /// The system's fields for the app's probe (an object merged into the probe's snapshot).
+    fn probe(&self) -> serde_json::Value;
+    /// For the downcast in [`super::Snapshot::frame`].
+    fn as_any(&self) -> &dyn Any;
+}

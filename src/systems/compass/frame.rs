@@ -1,0 +1,215 @@
+//! The compass biped's published state: plain data for its views (the walker, its gait, its
+//! history, the controller of the actuated scenario, the bifurcation diagram).
+
+use std::any::Any;
+use std::io::Write;
+use std::sync::Arc;
+
+use crate::analysis::sweep::SweepReport;
+use crate::live::SystemFrame;
+use crate::live::interpolate;
+use crate::models::compass::CompassParams;
+
+/// Everything the compass's views draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompassFrame {
+    /// The walker's parameters (slope included).
+    pub params: CompassParams,
+    /// Current state (q1, q̇1, q2, q̇2).
+    pub state: [f64; 4],
+    /// Steps completed since the last reset.
+    pub step_index: usize,
+    /// Time since the last impact (the cursor on the cycle), s.
+    pub step_phase_s: f64,
+    /// Where the walker's points are.
+    pub pose: WalkerPose,
+    /// Recent footprints (world frame, m), oldest first.
+    pub footprints: Vec<[f64; 2]>,
+    /// Recent states, oldest first.
+    pub history: Vec<Sample>,
+    /// The current gait, if one was found at this slope.
+    pub gait: Option<Arc<GaitView>>,
+    /// The perturbation added to x*(0+) on reset.
+    pub perturbation: [f64; 4],
+    /// True after a fall (the walker stays down until a reset).
+    pub fallen: bool,
+    /// Gait solves since the session started (slope changes actually applied).
+    pub gait_solves: u64,
+    /// I(q1, q̇1) of the current state about the cycle (None without a constraint).
+    pub integral: Option<f64>,
+    /// The controller of the actuated scenario, if designed.
+    pub controller: Option<ControllerView>,
+    /// The walker's bifurcation diagram, once computed
+    /// ([`crate::live::Command::ComputeDiagram`]).
+    pub diagram: Option<Arc<SweepReport>>,
+    /// A bifurcation diagram is being computed (on its own thread).
+    pub diagram_pending: bool,
+}
+
+impl SystemFrame for CompassFrame {
+    fn events(&self) -> usize {
+        self.step_index
+    }
+    fn stopped(&self) -> bool {
+        self.fallen
+    }
+    fn named_points(&self) -> Vec<(&'static str, [f64; 2])> {
+        let p = &self.pose;
+        vec![
+            ("stance_foot", p.stance_foot),
+            ("stance_mass", p.stance_mass),
+            ("hip", p.hip),
+            ("swing_mass", p.swing_mass),
+            ("swing_foot", p.swing_foot),
+        ]
+    }
+    /// `t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm`.
+    fn write_history_csv(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        writeln!(
+            w,
+            "t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm"
+        )?;
+        for s in &self.history {
+            writeln!(
+                w,
+                "{:.9},{:.12},{:.12},{:.12},{:.12},{},{:.9}",
+                s.t_s,
+                s.x[0],
+                s.x[1],
+                s.x[2],
+                s.x[3],
+                u8::from(s.after_impact),
+                s.torque_nm
+            )?;
+        }
+        Ok(())
+    }
+    fn probe(&self) -> serde_json::Value {
+        let g = self.gait.as_ref();
+        serde_json::json!({
+            "step_phase_s": self.step_phase_s,
+            "state": self.state,
+            "slope_rad": self.params.slope_rad,
+            "period_s": g.map(|g| g.period_s),
+            "spectral_radius": g.map(|g| g.spectral_radius),
+            "fixed_point": g.map(|g| g.fixed_point),
+            "pre_impact": g.map(|g| g.pre_impact),
+            "controller_on": self.controller.map(|c| c.on),
+            "controller": self.controller.map(|c| serde_json::json!({
+                "q": c.q,
+                "r": c.r,
+                "closed_loop_radius": c.closed_loop_radius,
+            })),
+            "perturbation": self.perturbation,
+            "history_len": self.history.len(),
+            "diagram": self.diagram.is_some(),
+            "diagram_pending": self.diagram_pending,
+        })
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+/// One point of the state history.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// State (q1, q̇1, q2, q̇2), rad and rad/s.
+    pub x: [f64; 4],
+    /// True for the first sample after an impact: the history jumps here from the previous
+    /// (pre-impact) sample.
+    pub after_impact: bool,
+    /// Hip torque applied here, N·m (0 for the passive walker).
+    pub torque_nm: f64,
+}
+
+/// World-frame positions of the walker's points, m (x along the level ground, y up).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WalkerPose {
+    /// Stance foot.
+    pub stance_foot: [f64; 2],
+    /// Stance-leg mass.
+    pub stance_mass: [f64; 2],
+    /// Hip.
+    pub hip: [f64; 2],
+    /// Swing-leg mass.
+    pub swing_mass: [f64; 2],
+    /// Swing foot.
+    pub swing_foot: [f64; 2],
+}
+
+/// The current period-1 gait, its linearization and the geometry the views draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitView {
+    /// Slope ψ, rad.
+    pub slope_rad: f64,
+    /// Step period Te, s.
+    pub period_s: f64,
+    /// x*(0+), just after the impact.
+    pub fixed_point: [f64; 4],
+    /// x*(Te−), just before the impact.
+    pub pre_impact: [f64; 4],
+    /// Nontrivial multipliers (re, im), by decreasing modulus.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Largest multiplier modulus.
+    pub spectral_radius: f64,
+    /// The cycle x*(τ) sampled uniformly on [0, Te] (first = x*(0+), last = x*(Te−)).
+    pub cycle: Vec<[f64; 4]>,
+    /// The vector field f(x*(τ)) at the same samples.
+    pub cycle_field: Vec<[f64; 4]>,
+    /// The lecture's normal m+ of Γ+ at x*(0+).
+    pub normal_post: [f64; 4],
+    /// The normal of Γ− at x*(Te−).
+    pub normal_pre: [f64; 4],
+    /// Newton iterations of the last solve.
+    pub newton_iterations: usize,
+    /// Residual |P(z) − z| of the last solve.
+    pub newton_residual: f64,
+    /// Wall-clock time of the solve, ms.
+    pub solve_ms: f64,
+    /// The reduced dynamics on the constraint q2 = φ(q1) recovered from the cycle, if it
+    /// could be recovered.
+    pub reduced: Option<ReducedView>,
+}
+
+/// The (θ, θ̇) plane of the constraint manifold Z: θ = q1, the cycle's θ̇*(θ)² and the curves
+/// γ± = Γ± ∩ Z (the lines θ = θ±).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReducedView {
+    /// θ*(0+): γ+ is the line θ = θ+.
+    pub theta_plus: f64,
+    /// θ*(Te−): γ− is the line θ = θ−.
+    pub theta_minus: f64,
+    /// A θ grid over the arc (with a margin), rad.
+    pub theta: Vec<f64>,
+    /// θ̇*(θ)² at the grid: the level set I = 0 is θ̇² = this, and I = c is θ̇² = this + c.
+    pub theta_dot_sq: Vec<f64>,
+}
+
+impl GaitView {
+    /// The cycle sample nearest to phase `tau_s` ∈ [0, Te] and the field there.
+    pub fn at_phase(&self, tau_s: f64) -> ([f64; 4], [f64; 4]) {
+        interpolate(&self.cycle, &self.cycle_field, tau_s / self.period_s)
+    }
+}
+
+/// The hybrid transverse LQR of the actuated compass, as shown in the panels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerView {
+    /// Whether the torque is applied.
+    pub on: bool,
+    /// diag(Q) on x⊥ = [I, y, ẏ].
+    pub q: [f64; 3],
+    /// R.
+    pub r: f64,
+    /// Largest open-loop multiplier modulus.
+    pub open_loop_radius: f64,
+    /// Largest closed-loop multiplier modulus (linear prediction).
+    pub closed_loop_radius: f64,
+    /// The closed-loop transverse multipliers (re, im), by decreasing modulus.
+    pub closed_loop_multipliers: [[f64; 2]; 3],
+    /// Hip torque at the current state, N·m.
+    pub torque_nm: f64,
+}

@@ -1,0 +1,767 @@
+//! The compass biped advanced in real time: its gait (followed in the slope), footprints and
+//! state history, the hybrid transverse LQR of the actuated scenario (switchable, with
+//! adjustable Q and R) and the bifurcation diagram computed on a thread of its own.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector4};
+
+use super::frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
+use crate::analysis::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
+use crate::analysis::compass_lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
+use crate::analysis::sweep::{SweepOptions, SweepReport, sweep};
+use crate::analysis::transverse::CycleVhc;
+use crate::dynamics::ClosedLoop;
+use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::live::{
+    BackgroundJob, Command, Handled, JobPoll, LiveSystem, Scenario, SessionConfig, Status,
+    SystemFrame,
+};
+use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+
+/// Samples of the cycle kept for drawing.
+const CYCLE_SAMPLES: usize = 241;
+/// History length kept, samples (about 30 steps of the walker: long enough for a transient,
+/// short enough that drawing it stays within a frame on a software rasterizer).
+const HISTORY_LEN: usize = 600;
+/// Footprints kept.
+const FOOTPRINTS_LEN: usize = 24;
+
+/// The walker simulated in real time (the passive compass, or with its hip-torque controller
+/// in the actuated scenario).
+pub struct CompassLive {
+    /// With the hip-torque controller designed (the compass-lqr entry).
+    actuated: bool,
+    params: CompassParams,
+    model: Option<CompassBiped>,
+    gait: Option<Arc<GaitView>>,
+    last_gait: Option<Gait>,
+    vhc: Option<CycleVhc>,
+    controller: Option<CompassLqr>,
+    controller_on: bool,
+    weights: LqrWeights,
+    last_torque_nm: f64,
+    gait_opts: GaitOptions,
+    sim_opts: SimOptions,
+    t_s: f64,
+    x: CompassState,
+    stance_foot: Vector2<f64>,
+    step_index: usize,
+    step_start_s: f64,
+    footprints: VecDeque<[f64; 2]>,
+    history: VecDeque<Sample>,
+    perturbation: [f64; 4],
+    fallen: bool,
+    status: Status,
+    solves: u64,
+    /// The walker's bifurcation diagram, once asked for.
+    diagram: Option<Arc<SweepReport>>,
+    /// The diagram being computed.
+    diagram_job: Option<DiagramJob>,
+    /// Something arrived from another thread since the last [`LiveSystem::take_news`].
+    news: bool,
+    /// "step" stopped the walker at an impact, just before the jump: the walker shows
+    /// x(Te−) and the impact map has not been applied yet.
+    held_impact: Option<HeldImpact>,
+}
+
+/// An impact the walker was stopped at (by "step"), not yet applied.
+#[derive(Clone, Copy, Debug)]
+struct HeldImpact {
+    /// When it happens, s.
+    t_s: f64,
+    /// The state just after it, x(0+).
+    post: CompassState,
+    /// Hip torque at x(0+), N·m (for the history).
+    torque_nm: f64,
+}
+
+/// How far [`CompassLive::run`] goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RunUntil {
+    /// To the end time, through impacts.
+    EndTime,
+    /// To the end time or the next impact, whichever comes first; an impact is held (the
+    /// walker stops at x(Te−)).
+    Impact,
+}
+
+/// A bifurcation diagram computed on its own thread; its label ("0.5°..6° (111 slopes") is
+/// completed in the status line when it arrives.
+type DiagramJob = BackgroundJob<Result<SweepReport, String>>;
+
+impl CompassLive {
+    /// The walker of `config` at its slope, actuated or not; a failure to find the gait is
+    /// reported in the status.
+    pub fn new(config: &SessionConfig, actuated: bool) -> Self {
+        let mut s = Self {
+            actuated,
+            params: config.params,
+            model: None,
+            gait: None,
+            last_gait: None,
+            vhc: None,
+            controller: None,
+            controller_on: config.controller_on,
+            weights: config.lqr_weights,
+            last_torque_nm: 0.0,
+            gait_opts: GaitOptions::default(),
+            sim_opts: SimOptions::with_tol(1e-10),
+            t_s: 0.0,
+            x: CompassState::zeros(),
+            stance_foot: Vector2::zeros(),
+            step_index: 0,
+            step_start_s: 0.0,
+            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
+            history: VecDeque::with_capacity(HISTORY_LEN),
+            perturbation: if config.perturbation.iter().all(|v| v.is_finite()) {
+                config.perturbation
+            } else {
+                [0.0; 4]
+            },
+            fallen: false,
+            status: Status::info(""),
+            solves: 0,
+            diagram: None,
+            diagram_job: None,
+            news: false,
+            held_impact: None,
+        };
+        s.set_slope(config.params.slope_rad);
+        s
+    }
+
+    /// The walker's parameters.
+    pub fn params(&self) -> &CompassParams {
+        &self.params
+    }
+
+    /// The current gait, if any.
+    pub fn gait(&self) -> Option<&Arc<GaitView>> {
+        self.gait.as_ref()
+    }
+
+    /// "step": from anywhere, on to the next impact and stop just before its jump, at x(Te−)
+    /// (the impact time found by the integrator's event location); from there, apply the
+    /// impact map and stop at x(0+).
+    fn step_to_impact(&mut self) {
+        if self.fallen || self.model.is_none() {
+            return;
+        }
+        if let Some(h) = self.held_impact {
+            self.apply_held_impact();
+            self.status = Status::info(format!(
+                "impact {} at t = {:.6} s: the jump to x(0+) = [{}]; step again to walk to the next impact",
+                self.step_index,
+                h.t_s,
+                fmt_state(&h.post)
+            ));
+            return;
+        }
+        // Bounded: a walker that does not strike in 5 s has a problem the status shows.
+        let t_end = self.t_s + self.gait_opts.max_step_duration_s;
+        self.run_for(t_end, RunUntil::Impact);
+        if self.held_impact.is_some() {
+            self.status = Status::info(format!(
+                "stopped at impact {} (t = {:.6} s), just before the jump: x(Te−) = [{}]; step again for the impact map",
+                self.step_index + 1,
+                self.t_s,
+                fmt_state(&self.x)
+            ));
+        } else if !self.fallen {
+            self.status = Status::warning(format!(
+                "no impact within {:.1} s (t = {:.3} s)",
+                self.gait_opts.max_step_duration_s, self.t_s
+            ));
+        }
+    }
+
+    /// Applies the impact "step" stopped at (if any): the walker jumps to x(0+), the swing foot
+    /// becomes the stance foot.
+    fn apply_held_impact(&mut self) {
+        let Some(h) = self.held_impact.take() else {
+            return;
+        };
+        let pre = self.x;
+        if let Some(model) = &self.model {
+            let swing_foot = model.points(&pre, self.stance_foot).swing_foot;
+            self.stance_foot = swing_foot;
+            push_bounded(
+                &mut self.footprints,
+                FOOTPRINTS_LEN,
+                [swing_foot.x, swing_foot.y],
+            );
+        }
+        self.step_index += 1;
+        self.step_start_s = h.t_s;
+        self.x = h.post;
+        push_bounded(
+            &mut self.history,
+            HISTORY_LEN,
+            Sample {
+                t_s: h.t_s,
+                x: h.post.into(),
+                after_impact: true,
+                torque_nm: h.torque_nm,
+            },
+        );
+    }
+
+    /// Integrates to `t_end` (or to the next impact, `until`), with the controller of the
+    /// actuated scenario; a failure stops the walker with the reason.
+    fn run_for(&mut self, t_end: f64, until: RunUntil) {
+        let Some(model) = self.model.clone() else {
+            return;
+        };
+        // The design is taken out for the borrow of the closed loop and put back.
+        let ctrl = self.controller.take();
+        let result = match (&ctrl, self.actuated) {
+            (Some(d), true) => {
+                let fb = TransverseFeedback::new(d, self.controller_on);
+                let cl = ClosedLoop {
+                    plant: &model,
+                    feedback: &fb,
+                };
+                let r = self.run(&cl, t_end, until, &|x| fb.torque(x));
+                self.last_torque_nm = fb.torque(&self.x);
+                r
+            }
+            _ => {
+                self.last_torque_nm = 0.0;
+                self.run(&model, t_end, until, &|_| 0.0)
+            }
+        };
+        self.controller = ctrl;
+        if let Err(e) = result {
+            self.fail(e);
+        }
+    }
+
+    /// Integrates `sys` (the walker, or the walker in closed loop) to `t_end`, recording
+    /// history (with the hip torque `torque` applies), impacts and footprints; with
+    /// [`RunUntil::Impact`] it stops at the first impact, before its jump.
+    fn run<H: HybridSystem<4>>(
+        &mut self,
+        sys: &H,
+        t_end: f64,
+        until: RunUntil,
+        torque: &dyn Fn(&CompassState) -> f64,
+    ) -> Result<(), SimError> {
+        let sample = |t_s: f64, x: &CompassState, after_impact: bool| Sample {
+            t_s,
+            x: (*x).into(),
+            after_impact,
+            torque_nm: torque(x),
+        };
+        let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
+        loop {
+            match sim.step(t_end) {
+                Ok(StepOutcome::InternalStep) => {
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(sim.t(), sim.state(), false),
+                    );
+                }
+                Ok(StepOutcome::Event(ev)) => {
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(ev.t_s, &ev.pre, false),
+                    );
+                    // The walker is at x(Te−); the impact is applied at once, or held there
+                    // ("step").
+                    self.t_s = ev.t_s;
+                    self.x = ev.pre;
+                    self.held_impact = Some(HeldImpact {
+                        t_s: ev.t_s,
+                        post: ev.post,
+                        torque_nm: torque(&ev.post),
+                    });
+                    if until == RunUntil::Impact {
+                        return Ok(());
+                    }
+                    self.apply_held_impact();
+                }
+                Ok(StepOutcome::EndTime) => {
+                    push_bounded(
+                        &mut self.history,
+                        HISTORY_LEN,
+                        sample(sim.t(), sim.state(), false),
+                    );
+                    break;
+                }
+                Err(e) => {
+                    self.t_s = sim.t();
+                    self.x = *sim.state();
+                    return Err(e);
+                }
+            }
+        }
+        self.t_s = sim.t();
+        self.x = *sim.state();
+        Ok(())
+    }
+
+    fn fail(&mut self, e: SimError) {
+        self.fallen = true;
+        self.status = match &e {
+            SimError::Terminal { t_s, state, .. } => {
+                if state.len() == 4 {
+                    self.x = CompassState::from_column_slice(state);
+                }
+                Status::error(format!(
+                    "the walker fell at step {} (t = {:.2} s); press R to reset",
+                    self.step_index + 1,
+                    t_s
+                ))
+            }
+            other => Status::error(format!(
+                "simulation stopped at step {}: {other}; press R to reset",
+                self.step_index + 1
+            )),
+        };
+    }
+
+    /// Re-solves the gait at a new slope (warm start from the current gait, then a cold start)
+    /// and resets the walker onto it.
+    fn set_slope(&mut self, slope_rad: f64) {
+        let params = self.params.with_slope_rad(slope_rad);
+        let model = match CompassBiped::new(params) {
+            Ok(m) => m,
+            Err(e) => {
+                self.status = Status::error(format!("slope not changed: {e}"));
+                return;
+            }
+        };
+        self.params = params;
+        self.model = Some(model.clone());
+        let started = Instant::now();
+        self.solves += 1;
+        // Followed from the current gait in small slope steps, so that a round trip through
+        // steep slopes comes back on the same gait family (a direct warm start at 10° lands on
+        // the short-step gait, and the way back stays there).
+        let solved: Result<Gait, GaitError> = match &self.last_gait {
+            Some(g) => follow_gait(g, slope_rad, &self.gait_opts),
+            None => find_gait_cold(&params, &self.gait_opts),
+        };
+        let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+        match solved {
+            Ok(g) => {
+                self.vhc = CycleVhc::from_gait(&model, &g).ok();
+                let view = gait_view(&model, &g, solve_ms, self.vhc.as_ref());
+                self.status = Status::info(format!(
+                    "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
+                    slope_rad.to_degrees(),
+                    g.period_s,
+                    g.spectral_radius(),
+                    g.iterations
+                ));
+                self.gait = Some(Arc::new(view));
+                self.last_gait = Some(g);
+                self.redesign();
+            }
+            Err(e) => {
+                if let (Some(_), Some(g)) = (&self.gait, &self.last_gait) {
+                    // Keep the last good gait, its slope and the walker as they are.
+                    let kept = g.params;
+                    self.params = kept;
+                    self.model = CompassBiped::new(kept).ok();
+                    self.status = Status::error(format!(
+                        "no gait at ψ = {:.3}° on this gait's branch: {}; kept the gait at ψ = {:.3}°",
+                        slope_rad.to_degrees(),
+                        e.innermost(),
+                        kept.slope_rad.to_degrees()
+                    ));
+                    return;
+                }
+                self.gait = None;
+                self.vhc = None;
+                self.status = Status::error(format!(
+                    "no gait at ψ = {:.3}°: {}",
+                    slope_rad.to_degrees(),
+                    e.innermost()
+                ));
+            }
+        }
+        self.reset_keeping_status();
+    }
+
+    /// The bifurcation diagram over `from_deg`..`to_deg` (what `orbitscope sweep` computes:
+    /// 150 transient and 24 kept steps per brute-force slope, the cascade up to period 8).
+    fn compute_diagram(&mut self, from_deg: f64, to_deg: f64, slopes: usize) {
+        if !(from_deg.is_finite() && to_deg.is_finite() && from_deg > 0.0 && to_deg > from_deg)
+            || to_deg > 30.0
+            || !(2..=1000).contains(&slopes)
+        {
+            self.status = Status::error(format!(
+                "bifurcation diagram not computed: need 0 < from < to ≤ 30° and 2..1000 slopes (got {from_deg}°..{to_deg}°, {slopes})"
+            ));
+            return;
+        }
+        let slopes_rad: Vec<f64> = (0..slopes)
+            .map(|k| (from_deg + (to_deg - from_deg) * k as f64 / (slopes - 1) as f64).to_radians())
+            .collect();
+        let opts = SweepOptions {
+            slopes_rad,
+            transient_steps: 150,
+            kept_steps: 24,
+            max_period: 8,
+        };
+        // On a thread of its own (about a second on two cores): the walker keeps walking;
+        // [`Self::poll_diagram`] picks the result up.
+        let params = self.params;
+        let spawned = BackgroundJob::spawn(
+            "orbitscope-sweep",
+            format!("{from_deg}°..{to_deg}° ({slopes} slopes"),
+            move || sweep(&params, &opts, &|| {}).map_err(|e| e.to_string()),
+        );
+        match spawned {
+            Ok(job) => {
+                self.diagram_job = Some(job);
+                self.status = Status::info(format!(
+                    "computing the bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes)…"
+                ));
+            }
+            Err(e) => {
+                self.status = Status::error(format!(
+                    "bifurcation diagram not computed: cannot start its thread ({e})"
+                ));
+            }
+        }
+    }
+
+    /// Takes the bifurcation diagram if its thread has finished (waits for it with `block`).
+    fn poll_diagram(&mut self, block: bool) {
+        let Some(job) = &self.diagram_job else {
+            return;
+        };
+        let got = job.poll(block);
+        let label = job.label().to_string();
+        if matches!(got, JobPoll::Pending) {
+            return;
+        }
+        // Arrived by itself (not waited for): the worker publishes it even while paused.
+        self.news |= !block;
+        match got {
+            JobPoll::Pending => {}
+            JobPoll::Done(Ok(r)) => {
+                let pd = r
+                    .bifurcations
+                    .iter()
+                    .find(|b| b.kind == "period doubling")
+                    .map_or(String::new(), |b| {
+                        format!("; first period doubling at ψ = {:.4}°", b.slope_deg)
+                    });
+                self.status = Status::info(format!(
+                    "bifurcation diagram over {label}, {} branches){pd}",
+                    r.branches.len()
+                ));
+                self.diagram = Some(Arc::new(r));
+            }
+            JobPoll::Done(Err(e)) => {
+                self.status = Status::error(format!("bifurcation diagram not computed: {e}"));
+            }
+            JobPoll::Lost => {
+                self.status =
+                    Status::error("bifurcation diagram not computed: its thread stopped (panic)");
+            }
+        }
+        self.diagram_job = None;
+    }
+
+    /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
+    fn redesign(&mut self) {
+        if !self.actuated {
+            self.controller = None;
+            return;
+        }
+        // On the session's own gait: the controller stabilizes the gait the views show.
+        let designed = match &self.last_gait {
+            Some(g) if self.gait.is_some() => design_on(g, self.weights),
+            _ => design(&self.params, self.weights),
+        };
+        match designed {
+            Ok(d) => {
+                self.status = Status::info(format!(
+                    "hybrid transverse LQR at ψ = {:.3}°: open-loop ρ = {:.4}, closed-loop ρ = {:.4}",
+                    self.params.slope_rad.to_degrees(),
+                    d.gait.spectral_radius(),
+                    d.riccati.closed_loop_radius()
+                ));
+                self.controller = Some(d);
+            }
+            Err(e) => {
+                self.controller = None;
+                self.status = Status::error(format!("controller design failed: {e}"));
+            }
+        }
+    }
+
+    fn reset_keeping_status(&mut self) {
+        self.held_impact = None;
+        self.t_s = 0.0;
+        self.step_index = 0;
+        self.step_start_s = 0.0;
+        self.history.clear();
+        self.footprints.clear();
+        self.stance_foot = Vector2::zeros();
+        self.fallen = false;
+        // Without a gait the walker starts from the last gait's state (or the default guess) so
+        // the user sees what happens at this slope.
+        let start = match (&self.gait, &self.last_gait) {
+            (Some(g), _) => Vector4::from(g.fixed_point),
+            (None, Some(g)) => g.fixed_point,
+            (None, None) => {
+                let psi = self.params.slope_rad;
+                let z = crate::analysis::compass_gait::DEFAULT_GUESS;
+                Vector4::new(z[0], z[1], -z[0] - 2.0 * psi, z[2])
+            }
+        };
+        self.x = start + Vector4::from(self.perturbation);
+        self.footprints.push_back([0.0, 0.0]);
+        self.history.push_back(Sample {
+            t_s: 0.0,
+            x: self.x.into(),
+            after_impact: false,
+            torque_nm: 0.0,
+        });
+    }
+
+    /// The published view of the walker.
+    fn compass_frame(&self) -> CompassFrame {
+        let pose = match &self.model {
+            Some(m) => {
+                let p = m.points(&self.x, self.stance_foot);
+                let a = |v: Vector2<f64>| [v.x, v.y];
+                WalkerPose {
+                    stance_foot: a(p.stance_foot),
+                    stance_mass: a(p.stance_mass),
+                    hip: a(p.hip),
+                    swing_mass: a(p.swing_mass),
+                    swing_foot: a(p.swing_foot),
+                }
+            }
+            None => WalkerPose::default(),
+        };
+        CompassFrame {
+            params: self.params,
+            state: self.x.into(),
+            step_index: self.step_index,
+            step_phase_s: self.t_s - self.step_start_s,
+            pose,
+            footprints: self.footprints.iter().copied().collect(),
+            history: self.history.iter().copied().collect(),
+            gait: self.gait.clone(),
+            perturbation: self.perturbation,
+            fallen: self.fallen,
+            gait_solves: self.solves,
+            // I about the cycle, where q1 lies on the constraint's domain.
+            controller: self.controller.as_ref().map(|d| ControllerView {
+                on: self.controller_on,
+                q: self.weights.q,
+                r: self.weights.r,
+                open_loop_radius: d.gait.spectral_radius(),
+                closed_loop_radius: d.riccati.closed_loop_radius(),
+                closed_loop_multipliers: std::array::from_fn(|k| {
+                    d.riccati
+                        .closed_loop_multipliers
+                        .get(k)
+                        .map_or([f64::NAN; 2], |z| [z.re, z.im])
+                }),
+                torque_nm: self.last_torque_nm,
+            }),
+            integral: self.vhc.as_ref().and_then(|v| {
+                let (a, b) = (
+                    v.theta_end.min(v.theta_start),
+                    v.theta_end.max(v.theta_start),
+                );
+                (a..=b)
+                    .contains(&self.x[0])
+                    .then(|| self.x[1] * self.x[1] - v.theta_dot_sq(0, self.x[0]))
+            }),
+            diagram: self.diagram.clone(),
+            diagram_pending: self.diagram_job.is_some(),
+        }
+    }
+}
+
+impl LiveSystem for CompassLive {
+    fn enter(&mut self, scenario: Scenario) {
+        self.actuated = scenario == Scenario::ActuatedCompass;
+        self.redesign();
+        self.reset_keeping_status();
+    }
+
+    fn apply(&mut self, cmd: &Command) -> Handled {
+        match *cmd {
+            Command::ComputeDiagram {
+                from_deg,
+                to_deg,
+                slopes,
+            } => self.compute_diagram(from_deg, to_deg, slopes),
+            Command::SetController(on) => {
+                self.controller_on = on;
+                self.status = Status::info(if on {
+                    "hip-torque controller on"
+                } else {
+                    "hip-torque controller off (the passive walker)"
+                });
+            }
+            Command::SetGains { q, r } => {
+                if q.iter().all(|v| v.is_finite() && *v >= 0.0) && r.is_finite() && r > 0.0 {
+                    self.weights.q = q;
+                    self.weights.q_jump = q;
+                    self.weights.r = r;
+                    self.redesign();
+                } else {
+                    self.status = Status::error("gains ignored: Q must be ≥ 0 and R > 0");
+                }
+            }
+            Command::SetSlope { slope_rad } => self.set_slope(slope_rad),
+            Command::SetPerturbation { dx } => {
+                if dx.iter().all(|v| v.is_finite()) {
+                    self.perturbation = dx;
+                } else {
+                    self.status = Status::error("perturbation ignored: not a finite number");
+                }
+            }
+            Command::Kick { dx } => {
+                if self.fallen || self.model.is_none() {
+                    self.status = Status::warning("nothing to kick: reset the walker first");
+                } else if dx.iter().all(|v| v.is_finite()) {
+                    self.apply_held_impact();
+                    self.x += Vector4::from(dx);
+                    self.status = Status::info(format!(
+                        "kicked by ({:.3}, {:.3}, {:.3}, {:.3})",
+                        dx[0], dx[1], dx[2], dx[3]
+                    ));
+                } else {
+                    self.status = Status::error("kick ignored: not a finite number");
+                }
+            }
+            _ => return Handled::NotMine,
+        }
+        Handled::Done
+    }
+
+    fn simulate(&mut self, dt_s: f64) {
+        if self.fallen || dt_s <= 0.0 || !dt_s.is_finite() {
+            return;
+        }
+        self.apply_held_impact();
+        self.run_for(self.t_s + dt_s, RunUntil::EndTime);
+    }
+
+    fn step_to_event(&mut self) {
+        self.step_to_impact();
+    }
+
+    fn reset(&mut self) {
+        self.reset_keeping_status();
+        if self.gait.is_some() {
+            self.status = Status::info("reset to the gait's post-impact state");
+        }
+    }
+
+    fn can_run(&self) -> bool {
+        !self.fallen && self.model.is_some()
+    }
+
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    fn poll_jobs(&mut self, block: bool) {
+        self.poll_diagram(block);
+    }
+
+    fn take_news(&mut self) -> bool {
+        std::mem::take(&mut self.news)
+    }
+
+    fn status(&self) -> &Status {
+        &self.status
+    }
+
+    fn set_status(&mut self, status: Status) {
+        self.status = status;
+    }
+
+    fn frame(&self) -> Arc<dyn SystemFrame> {
+        Arc::new(self.compass_frame())
+    }
+
+    fn save(&self, config: &mut SessionConfig) {
+        config.params = self.params;
+        config.lqr_weights = self.weights;
+        config.controller_on = self.controller_on;
+        config.perturbation = self.perturbation;
+    }
+}
+
+/// A walker state for the status line.
+fn fmt_state(x: &CompassState) -> String {
+    format!("{:+.5}, {:+.5}, {:+.5}, {:+.5}", x[0], x[1], x[2], x[3])
+}
+
+fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
+    if q.len() == cap {
+        q.pop_front();
+    }
+    q.push_back(v);
+}
+
+/// Samples the cycle and collects what the views draw.
+fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64, vhc: Option<&CycleVhc>) -> GaitView {
+    let mut cycle = Vec::with_capacity(CYCLE_SAMPLES);
+    let mut cycle_field = Vec::with_capacity(CYCLE_SAMPLES);
+    let mut push = |x: &CompassState| {
+        cycle.push((*x).into());
+        cycle_field.push(model.field(0.0, x).into());
+    };
+    push(&g.fixed_point);
+    if let Ok(mut sim) = HybridSim::new(model, 0.0, g.fixed_point, SimOptions::with_tol(1e-11)) {
+        for k in 1..CYCLE_SAMPLES - 1 {
+            let t = g.period_s * k as f64 / (CYCLE_SAMPLES - 1) as f64;
+            match sim.advance(t) {
+                Ok(None) => push(sim.state()),
+                _ => break,
+            }
+        }
+    }
+    push(&g.pre_impact);
+    GaitView {
+        slope_rad: g.params.slope_rad,
+        period_s: g.period_s,
+        fixed_point: g.fixed_point.into(),
+        pre_impact: g.pre_impact.into(),
+        multipliers: g.multipliers.iter().map(|c| [c.re, c.im]).collect(),
+        spectral_radius: g.spectral_radius(),
+        cycle,
+        cycle_field,
+        normal_post: model.lecture_guard_normal(&g.fixed_point).into(),
+        normal_pre: model.lecture_guard_normal(&g.pre_impact).into(),
+        newton_iterations: g.iterations,
+        newton_residual: g.residual,
+        solve_ms,
+        reduced: vhc.map(reduced_view),
+    }
+}
+
+fn reduced_view(v: &CycleVhc) -> ReducedView {
+    let (a, b) = (
+        v.theta_end.min(v.theta_start),
+        v.theta_end.max(v.theta_start),
+    );
+    let theta: Vec<f64> = (0..=120).map(|k| a + (b - a) * k as f64 / 120.0).collect();
+    let theta_dot_sq = theta.iter().map(|&t| v.theta_dot_sq(0, t)).collect();
+    ReducedView {
+        theta_plus: v.theta_start,
+        theta_minus: v.theta_end,
+        theta,
+        theta_dot_sq,
+    }
+}

@@ -1,0 +1,12 @@
+//! The compass biped on a slope ψ: the passive walker (impacts by physics) and, in the
+//! actuated scenario, the same walker with a hip torque stabilizing its gait by the hybrid
+//! transverse LQR.
+
+pub mod frame;
+mod live;
+
+pub use frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
+pub use live::CompassLive;
+
+/// The registry's name of this system.
+pub const ID: &str = "compass";

@@ -1,0 +1,11 @@
+//! The devil stick's propeller motion: a cycle planned in the friction cone, the contact
+//! reset chosen by the controller, and the hybrid transverse LQR that stabilizes it.
+
+pub mod frame;
+mod live;
+
+pub use frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
+pub use live::StickLive;
+
+/// The registry's name of this system.
+pub const ID: &str = "devil-stick";
