@@ -117,11 +117,11 @@ fn a_session_is_deterministic_under_a_command_sequence() {
         let cmds = [
             Command::SetSlope { slope_rad: 0.06 },
             Command::SetPerturbation {
-                dx: [0.01, 0.0, -0.01, 0.05],
+                dx: vec![0.01, 0.0, -0.01, 0.05],
             },
             Command::Reset,
             Command::Kick {
-                dx: [0.0, 0.02, 0.0, 0.0],
+                dx: vec![0.0, 0.02, 0.0, 0.0],
             },
             Command::SetSpeed(2.0),
         ];
@@ -173,18 +173,19 @@ fn op() -> impl Strategy<Value = Op> {
         2 => scenario.prop_map(|s| Op::Cmd(Command::SetScenario(s))),
         3 => (0.0..0.5f64).prop_map(Op::Advance),
         1 => value().prop_map(|v| Op::Cmd(Command::SetSlope { slope_rad: 0.05 * v })),
-        1 => prop::array::uniform5(value()).prop_map(|dx| Op::Cmd(Command::SetStickPerturbation {
-            dx: dx.map(|v| 0.01 * v),
+        // Vectors of the stick's and the walker's lengths (and of the wrong length) whatever
+        // the scenario shown: the descriptor check answers the wrong ones.
+        1 => (prop::collection::vec(value(), 4..=5)).prop_map(|dx| Op::Cmd(Command::SetPerturbation {
+            dx: dx.into_iter().map(|v| 0.01 * v).collect(),
         })),
-        1 => prop::array::uniform5(value()).prop_map(|dx| Op::Cmd(Command::KickStick { dx })),
-        1 => prop::array::uniform4(value()).prop_map(|dx| Op::Cmd(Command::Kick { dx })),
-        1 => (prop::array::uniform5(value()), prop::array::uniform2(value()))
-            .prop_map(|(q, r)| Op::Cmd(Command::SetStickGains {
-                q: q.map(|v| 10f64.powf(2.0 * v)),
-                r: r.map(|v| 10f64.powf(v)),
+        1 => prop::collection::vec(value(), 3..=6).prop_map(|dx| Op::Cmd(Command::Kick { dx })),
+        1 => (prop::collection::vec(value(), 5), prop::collection::vec(value(), 2))
+            .prop_map(|(q, r)| Op::Cmd(Command::SetGains {
+                q: q.into_iter().map(|v| 10f64.powf(2.0 * v)).collect(),
+                r: r.into_iter().map(|v| 10f64.powf(v)).collect(),
             })),
-        1 => (prop::array::uniform3(value()), value()).prop_map(|(q, r)| Op::Cmd(
-            Command::SetGains { q, r }
+        1 => (prop::collection::vec(value(), 3), value()).prop_map(|(q, r)| Op::Cmd(
+            Command::SetGains { q, r: vec![r] }
         )),
         1 => any::<bool>().prop_map(|b| Op::Cmd(Command::SetController(b))),
         1 => value().prop_map(|v| Op::Cmd(Command::SetSpeed(4.0 * v))),

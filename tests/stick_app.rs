@@ -11,7 +11,7 @@ use orbitscope::analysis::lqr::geometric_contraction;
 use orbitscope::analysis::propeller_control::{
     StickMode, StickPerturbation, design, scaled_norm, simulate,
 };
-use orbitscope::app::ui::{STICK_Q_LABELS, UiAction, UiModel};
+use orbitscope::app::ui::{UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
 use orbitscope::live::{Command, Scenario, Session, SessionConfig, StatusLevel, WorkerHandle};
 use orbitscope::render::draw::{RectPx, project_to_px};
@@ -63,7 +63,9 @@ fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
     let rho = ctrl_view.closed_loop_radius;
     assert!(rho < 0.5, "ρ = {rho}");
 
-    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::SetPerturbation {
+        dx: default_dx().to_vec(),
+    });
     s.apply(Command::Reset);
     run_ticks(&mut s, 8.0 * cycle.period_s + 0.05);
     let snap = s.snapshot();
@@ -123,7 +125,9 @@ fn live_stick_matches_the_one_shot_run_and_contracts_as_predicted() {
 #[test]
 fn controller_switch_drops_the_stick_and_reset_recovers() {
     let mut s = stick_session();
-    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::SetPerturbation {
+        dx: default_dx().to_vec(),
+    });
     s.apply(Command::SetController(false));
     s.apply(Command::Reset);
     run_ticks(&mut s, 5.0);
@@ -145,7 +149,7 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
     let snap = s.snapshot();
     assert!(!snap.stopped() && snap.playing && snap.t_s == 0.0);
     // One revolution by the step button: it stops just before the reset, at T and φ = 2π…
-    s.apply(Command::SetStickPerturbation { dx: [0.0; 5] });
+    s.apply(Command::SetPerturbation { dx: vec![0.0; 5] });
     s.apply(Command::Reset);
     s.apply(Command::StepOnce);
     let snap = s.snapshot();
@@ -182,9 +186,9 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
 fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
     let mut s = stick_session();
     let before = s.snapshot().stick().unwrap().controller.clone().unwrap();
-    s.apply(Command::SetStickGains {
-        q: [1.0, 1000.0, 100.0, 10.0, 1.0],
-        r: [0.0, 1.0],
+    s.apply(Command::SetGains {
+        q: vec![1.0, 1000.0, 100.0, 10.0, 1.0],
+        r: vec![0.0, 1.0],
     });
     let snap = s.snapshot();
     assert_eq!(snap.status.level, StatusLevel::Error);
@@ -198,9 +202,9 @@ fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
         *before
     );
 
-    s.apply(Command::SetStickGains {
-        q: [1.0, 100.0, 10.0, 1.0, 1.0],
-        r: [10.0, 10.0],
+    s.apply(Command::SetGains {
+        q: vec![1.0, 100.0, 10.0, 1.0, 1.0],
+        r: vec![10.0, 10.0],
     });
     let snap = s.snapshot();
     let after = snap.stick().unwrap().controller.clone().unwrap();
@@ -265,18 +269,21 @@ fn stick_panel_sends_gains_perturbation_kick_and_switch() {
     let mut h = common::harness(UiModel::new(Scenario::DevilStick, 0.05, 1.0), Some(snap));
     h.run();
     h.state_mut().actions.clear();
-    h.get_by_role_and_label(egui::accesskit::Role::Slider, STICK_Q_LABELS[1])
-        .click();
+    h.get_by_role_and_label(
+        egui::accesskit::Role::Slider,
+        orbitscope::systems::devil_stick::DESCRIPTOR.q[1].name,
+    )
+    .click();
     h.run();
     let q = h
         .state()
         .actions
         .iter()
         .find_map(|a| match a {
-            UiAction::Command(Command::SetStickGains { q, .. }) => Some(*q),
+            UiAction::Command(Command::SetGains { q, .. }) => Some(q.clone()),
             _ => None,
         })
-        .expect("SetStickGains sent");
+        .expect("SetGains sent");
     assert!(
         (q[1] - 1000.0).abs() > 1.0 && (0.01..=10_000.0).contains(&q[1]),
         "{q:?}"
@@ -292,13 +299,15 @@ fn stick_panel_sends_gains_perturbation_kick_and_switch() {
     h.run();
     let acts = &h.state().actions;
     assert!(
-        acts.contains(&UiAction::Command(Command::SetStickPerturbation {
-            dx: default_dx()
+        acts.contains(&UiAction::Command(Command::SetPerturbation {
+            dx: default_dx().to_vec()
         })),
         "{acts:?}"
     );
     assert!(
-        acts.contains(&UiAction::Command(Command::KickStick { dx: default_dx() })),
+        acts.contains(&UiAction::Command(Command::Kick {
+            dx: default_dx().to_vec()
+        })),
         "{acts:?}"
     );
     assert!(
@@ -314,7 +323,9 @@ fn rendered_stick_is_where_its_kinematics_put_it() {
     const W: u32 = 1280;
     const H: u32 = 720;
     let mut s = stick_session();
-    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::SetPerturbation {
+        dx: default_dx().to_vec(),
+    });
     s.apply(Command::Reset);
     // Just after the fourth contact reset: the contact point (and the hand) are d ≈ d0 from
     // the centre of mass, clear of its disc (mid-revolution they pass over it).
@@ -507,7 +518,9 @@ fn forces_view_draws_the_nominal_forces_and_the_cone() {
     const W: u32 = 1280;
     const H: u32 = 720;
     let mut s = stick_session();
-    s.apply(Command::SetStickPerturbation { dx: default_dx() });
+    s.apply(Command::SetPerturbation {
+        dx: default_dx().to_vec(),
+    });
     s.apply(Command::Reset);
     run_ticks(&mut s, 1.0);
     let snap = s.snapshot();

@@ -98,7 +98,7 @@ fn perturbation_and_kick_send_the_vector() {
         h.state()
             .actions
             .contains(&UiAction::Command(Command::Kick {
-                dx: [0.01, 0.0, 0.0, -0.02]
+                dx: vec![0.01, 0.0, 0.0, -0.02]
             })),
         "{:?}",
         h.state().actions
@@ -119,7 +119,7 @@ fn gains_panel_of_the_actuated_scenario_sends_gains_and_switches() {
         .actions
         .iter()
         .find_map(|a| match a {
-            UiAction::Command(Command::SetGains { r, .. }) => Some(*r),
+            UiAction::Command(Command::SetGains { r, .. }) => Some(r[0]),
             _ => None,
         })
         .expect("SetGains sent");

@@ -135,7 +135,7 @@ fn a_dropped_worker_stops_and_a_restart_works() {
 fn session_reports_a_fall_and_recovers_on_reset() {
     let mut s = Session::new(SessionConfig::default());
     s.apply(Command::SetPerturbation {
-        dx: [0.0, -0.8, 0.0, 0.0],
+        dx: vec![0.0, -0.8, 0.0, 0.0],
     });
     s.apply(Command::Reset);
     for _ in 0..600 {
@@ -152,7 +152,7 @@ fn session_reports_a_fall_and_recovers_on_reset() {
     // Playing a fallen walker does nothing; a reset with no perturbation walks again.
     s.apply(Command::Play);
     assert!(!s.snapshot().playing);
-    s.apply(Command::SetPerturbation { dx: [0.0; 4] });
+    s.apply(Command::SetPerturbation { dx: vec![0.0; 4] });
     s.apply(Command::Reset);
     s.apply(Command::Play);
     for _ in 0..120 {
@@ -247,7 +247,7 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
         assert!(c.open_loop_radius > 1.0 && c.closed_loop_radius < 0.5);
         s.apply(Command::SetController(on));
         s.apply(Command::SetPerturbation {
-            dx: [0.0, 0.02, 0.0, -0.05],
+            dx: vec![0.0, 0.02, 0.0, -0.05],
         });
         s.apply(Command::Reset);
         for _ in 0..600 {

@@ -7,22 +7,20 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
 
 use crate::analysis::propeller_control::{StickLqrWeights, StickPerturbation};
+use crate::live::Axis;
 use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
 use crate::render::draw::RectPx;
 use crate::render::scene::{
     Layout, OrbitCamera, SIDE_PANEL_PT, STATE_LABELS, STATUS_BAR_PT, SceneOptions, diagram_slope_at,
 };
 use crate::render::stick_scene::STICK_LABELS;
-use crate::systems::compass::CompassFrame;
-use crate::systems::devil_stick::StickFrame;
+use crate::systems::compass::{CompassFrame, DESCRIPTOR as COMPASS};
+use crate::systems::devil_stick::{DESCRIPTOR as STICK, StickFrame};
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
 /// Label of the slope slider (the UI tests find it by this).
 pub const SLOPE_LABEL: &str = "slope ψ (deg)";
-/// Labels of the devil stick's Q sliders (the UI tests find them by these).
-pub const STICK_Q_LABELS: [&str; 5] =
-    ["Q on I", "Q on y1 (r)", "Q on y2 (θ)", "Q on ẏ1", "Q on ẏ2"];
 /// Label of the devil stick's forces-view switch.
 pub const STICK_FORCES_LABEL: &str = "forces along the cycle (bottom right)";
 /// Label of the bifurcation-diagram switch (the UI tests find it by this).
@@ -33,8 +31,6 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
     to_deg: 6.0,
     slopes: 111,
 };
-/// Labels of the devil stick's R sliders.
-pub const STICK_R_LABELS: [&str; 2] = ["R on v1 (r̈)", "R on v2 (ddθ)"];
 
 /// What the user asked for in a frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -392,30 +388,15 @@ fn compass_controls(
 ) {
     ui.separator();
     ui.label(RichText::new("Perturbation of x*(0+)").strong());
-    let mut changed = false;
-    egui::Grid::new("perturbation")
-        .num_columns(2)
-        .show(ui, |ui| {
-            for (k, label) in ["δq1 (rad)", "δq̇1 (rad/s)", "δq2 (rad)", "δq̇2 (rad/s)"]
-                .into_iter()
-                .enumerate()
-            {
-                let name = ui.label(label);
-                changed |= ui
-                    .add(
-                        egui::DragValue::new(&mut model.perturbation[k])
-                            .speed(0.001)
-                            .range(-1.0..=1.0)
-                            .max_decimals(4),
-                    )
-                    .labelled_by(name.id)
-                    .changed();
-                ui.end_row();
-            }
-        });
+    let changed = axis_grid(
+        ui,
+        "perturbation",
+        COMPASS.perturbation,
+        &mut model.perturbation,
+    );
     if changed {
         actions.push(UiAction::Command(Command::SetPerturbation {
-            dx: model.perturbation,
+            dx: model.perturbation.to_vec(),
         }));
     }
     ui.horizontal(|ui| {
@@ -425,12 +406,14 @@ fn compass_controls(
             .clicked()
         {
             actions.push(UiAction::Command(Command::Kick {
-                dx: model.perturbation,
+                dx: model.perturbation.to_vec(),
             }));
         }
         if ui.button("zero").clicked() {
             model.perturbation = [0.0; 4];
-            actions.push(UiAction::Command(Command::SetPerturbation { dx: [0.0; 4] }));
+            actions.push(UiAction::Command(Command::SetPerturbation {
+                dx: vec![0.0; 4],
+            }));
         }
     });
 
@@ -442,27 +425,12 @@ fn compass_controls(
         if ui.checkbox(&mut want, "controller on").changed() {
             actions.push(UiAction::Command(Command::SetController(want)));
         }
-        let mut changed = false;
-        for (k, name) in ["Q on I", "Q on y", "Q on ẏ"].into_iter().enumerate() {
-            changed |= ui
-                .add(
-                    egui::Slider::new(&mut model.gains_q[k], 0.01..=1000.0)
-                        .logarithmic(true)
-                        .text(name),
-                )
-                .changed();
-        }
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut model.gains_r, 0.001..=100.0)
-                    .logarithmic(true)
-                    .text("R on torque"),
-            )
-            .changed();
+        let changed = weight_sliders(ui, COMPASS.q, &mut model.gains_q)
+            | weight_sliders(ui, COMPASS.r, std::slice::from_mut(&mut model.gains_r));
         if changed {
             actions.push(UiAction::Command(Command::SetGains {
-                q: model.gains_q,
-                r: model.gains_r,
+                q: model.gains_q.to_vec(),
+                r: vec![model.gains_r],
             }));
         }
     }
@@ -477,34 +445,17 @@ fn stick_controls(
 ) {
     ui.separator();
     ui.label(RichText::new("Perturbation of x*(0) on φ = 0").strong());
-    let mut changed = false;
-    egui::Grid::new("stick perturbation")
-        .num_columns(2)
-        .show(ui, |ui| {
-            let rows: [(&str, f64, f64); 5] = [
-                ("δr (m)", 0.0005, 0.1),
-                ("δθ (rad)", 0.001, 0.5),
-                ("δṙ (m/s)", 0.005, 1.0),
-                ("δdθ (rad/s)", 0.01, 5.0),
-                ("δφ̇ (rad/s)", 0.01, 5.0),
-            ];
-            for (k, (label, speed, max)) in rows.into_iter().enumerate() {
-                let name = ui.label(label);
-                changed |= ui
-                    .add(
-                        egui::DragValue::new(&mut model.stick_perturbation[k])
-                            .speed(speed)
-                            .range(-max..=max)
-                            .max_decimals(4),
-                    )
-                    .labelled_by(name.id)
-                    .changed();
-                ui.end_row();
-            }
-        });
+    let changed = axis_grid(
+        ui,
+        "stick perturbation",
+        STICK.perturbation,
+        &mut model.stick_perturbation,
+    );
     let set = |model: &mut UiModel, dx: [f64; 5], actions: &mut Vec<UiAction>| {
         model.stick_perturbation = dx;
-        actions.push(UiAction::Command(Command::SetStickPerturbation { dx }));
+        actions.push(UiAction::Command(Command::SetPerturbation {
+            dx: dx.to_vec(),
+        }));
     };
     if changed {
         set(model, model.stick_perturbation, actions);
@@ -515,8 +466,8 @@ fn stick_controls(
             .on_hover_text("add the perturbation to the current state now")
             .clicked()
         {
-            actions.push(UiAction::Command(Command::KickStick {
-                dx: model.stick_perturbation,
+            actions.push(UiAction::Command(Command::Kick {
+                dx: model.stick_perturbation.to_vec(),
             }));
         }
         if ui
@@ -547,29 +498,12 @@ fn stick_controls(
     {
         actions.push(UiAction::Command(Command::SetController(want)));
     }
-    let mut changed = false;
-    for (k, name) in STICK_Q_LABELS.into_iter().enumerate() {
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut model.stick_q[k], 0.01..=10_000.0)
-                    .logarithmic(true)
-                    .text(name),
-            )
-            .changed();
-    }
-    for (k, name) in STICK_R_LABELS.into_iter().enumerate() {
-        changed |= ui
-            .add(
-                egui::Slider::new(&mut model.stick_r[k], 0.01..=100.0)
-                    .logarithmic(true)
-                    .text(name),
-            )
-            .changed();
-    }
+    let changed = weight_sliders(ui, STICK.q, &mut model.stick_q)
+        | weight_sliders(ui, STICK.r, &mut model.stick_r);
     if changed {
-        actions.push(UiAction::Command(Command::SetStickGains {
-            q: model.stick_q,
-            r: model.stick_r,
+        actions.push(UiAction::Command(Command::SetGains {
+            q: model.stick_q.to_vec(),
+            r: model.stick_r.to_vec(),
         }));
     }
 }
@@ -972,4 +906,42 @@ fn orbit_camera(ui: &mut egui::Ui, model: &mut UiModel, layout: &Layout, ppp: f3
 /// The walker's frame, when the snapshot is the compass's.
 fn walker(snap: Option<&Snapshot>) -> Option<&CompassFrame> {
     snap.and_then(|s| s.frame::<CompassFrame>())
+}
+
+/// A grid of drag values, one per axis of a system's descriptor (label, unit, range, step);
+/// true when one changed.
+fn axis_grid(ui: &mut egui::Ui, id: &str, axes: &[Axis], values: &mut [f64]) -> bool {
+    let mut changed = false;
+    egui::Grid::new(id).num_columns(2).show(ui, |ui| {
+        for (a, v) in axes.iter().zip(values.iter_mut()) {
+            let name = ui.label(a.label());
+            changed |= ui
+                .add(
+                    egui::DragValue::new(v)
+                        .speed(a.step)
+                        .range(a.min..=a.max)
+                        .max_decimals(4),
+                )
+                .labelled_by(name.id)
+                .changed();
+            ui.end_row();
+        }
+    });
+    changed
+}
+
+/// Logarithmic sliders for LQR weights, one per axis of a system's descriptor; true when one
+/// changed.
+fn weight_sliders(ui: &mut egui::Ui, axes: &[Axis], values: &mut [f64]) -> bool {
+    let mut changed = false;
+    for (a, v) in axes.iter().zip(values.iter_mut()) {
+        changed |= ui
+            .add(
+                egui::Slider::new(v, a.min..=a.max)
+                    .logarithmic(true)
+                    .text(a.name),
+            )
+            .changed();
+    }
+    changed
 }

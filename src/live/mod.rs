@@ -15,7 +15,7 @@ pub mod worker;
 pub use job::{BackgroundJob, JobPoll};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
-pub use system::{Handled, LiveSystem, SystemFrame};
+pub use system::{Axis, Descriptor, Handled, LiveSystem, SystemFrame};
 pub use worker::{Waker, WorkerError, WorkerHandle};
 
 // The systems' frames, under their old paths while callers move to `crate::systems`.

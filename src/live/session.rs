@@ -4,7 +4,7 @@
 //! finds it planned and designed (and restarts it on its cycle).
 
 use super::snapshot::{Scenario, Snapshot, Status};
-use super::system::{Handled, LiveSystem};
+use super::system::{Descriptor, Handled, LiveSystem};
 use crate::analysis::compass_lqr::LqrWeights;
 use crate::models::compass::CompassParams;
 use crate::scenario::StickScenario;
@@ -28,15 +28,17 @@ pub enum Command {
         /// New slope, rad.
         slope_rad: f64,
     },
-    /// Set the perturbation added to x*(0+) at every reset.
+    /// Set the perturbation added to the cycle's start at every reset, in the running
+    /// system's perturbation axes ([`Descriptor::perturbation`]: the walker's
+    /// (δq1, δq̇1, δq2, δq̇2), the stick's (δr, δθ, δṙ, δθ̇, δφ̇), …).
     SetPerturbation {
-        /// (δq1, δq̇1, δq2, δq̇2).
-        dx: [f64; 4],
+        /// One value per axis, in its unit.
+        dx: Vec<f64>,
     },
-    /// Add `dx` to the current state now.
+    /// Add `dx` (in the perturbation axes) to the current state now.
     Kick {
-        /// (δq1, δq̇1, δq2, δq̇2).
-        dx: [f64; 4],
+        /// One value per axis, in its unit.
+        dx: Vec<f64>,
     },
     /// Run.
     Play,
@@ -52,30 +54,21 @@ pub enum Command {
     Reset,
     /// Switch the hip-torque controller of the actuated scenario on or off.
     SetController(bool),
-    /// New LQR weights: diag(Q) on x⊥ = [I, y, ẏ] (also at the impact) and R; redesigns.
+    /// New LQR weights of the running system's controller, diag(Q) on its transverse state
+    /// (also at the jump) and diag(R) on its inputs ([`Descriptor::q`], [`Descriptor::r`]);
+    /// redesigns on the same cycle.
     SetGains {
         /// diag(Q).
-        q: [f64; 3],
-        /// R.
-        r: f64,
-    },
-    /// Devil stick: new diag(Q) on x⊥ = [I, y1, y2, ẏ1, ẏ2] (also at the reset) and diag(R) on
-    /// v = (ÿ1, ÿ2); redesigns on the same cycle.
-    SetStickGains {
-        /// diag(Q).
-        q: [f64; 5],
+        q: Vec<f64>,
         /// diag(R).
-        r: [f64; 2],
+        r: Vec<f64>,
     },
-    /// Devil stick: the perturbation (δr, δθ, δṙ, δθ̇, δφ̇) added to x*(0) at every reset.
-    SetStickPerturbation {
-        /// m, rad, m/s, rad/s, rad/s.
-        dx: [f64; 5],
-    },
-    /// Devil stick: add (δr, δθ, δṙ, δθ̇, δφ̇) to the current state now.
-    KickStick {
-        /// m, rad, m/s, rad/s, rad/s.
-        dx: [f64; 5],
+    /// Set one of the running system's named parameters ([`Descriptor::parameters`]).
+    SetParameter {
+        /// Its name.
+        name: &'static str,
+        /// Its value, in its unit.
+        value: f64,
     },
     /// Compute the bifurcation diagram of this walker over slopes `from_deg`..`to_deg`
     /// (`slopes` points): the period-1 branch, the period-doubling cascade and the brute-force
@@ -213,45 +206,36 @@ impl Session {
         }
     }
 
-    /// A system's command: to the system shown; a setting of a system not shown is kept for
-    /// it; anything else is answered in the status line.
+    /// A system's command, checked against its descriptor, to the system shown; one it does
+    /// not take is answered in the status line.
     fn apply_to_system(&mut self, cmd: Command) {
-        if self.active.apply(&cmd) == Handled::Done {
-            return;
-        }
-        // Settings of the devil stick made while another scenario is shown (the panel's
-        // values are sent on a switch) are kept for when it is shown.
-        let kept = match &cmd {
-            Command::SetStickGains { q, r } => {
-                self.config.stick.weights.q = *q;
-                self.config.stick.weights.q_jump = *q;
-                self.config.stick.weights.r = *r;
-                true
+        let d = self.active.descriptor();
+        let checked = match &cmd {
+            Command::SetPerturbation { dx } => Descriptor::check(d.perturbation, dx)
+                .map_err(|e| format!("perturbation ignored: {e}")),
+            Command::Kick { dx } => {
+                Descriptor::check(d.perturbation, dx).map_err(|e| format!("kick ignored: {e}"))
             }
-            Command::SetStickPerturbation { dx } => {
-                if dx.iter().all(|v| v.is_finite()) {
-                    self.config.stick_perturbation = *dx;
-                }
-                true
-            }
-            Command::SetPerturbation { dx } => {
-                if dx.iter().all(|v| v.is_finite()) {
-                    self.config.perturbation = *dx;
-                }
-                true
-            }
-            _ => false,
+            Command::SetGains { q, r } if !d.q.is_empty() => Descriptor::check(d.q, q)
+                .and_then(|()| Descriptor::check(d.r, r))
+                .map_err(|e| format!("gains ignored: {e}")),
+            Command::SetParameter { name, value } => match d.parameter(name) {
+                Some(a) => Descriptor::check(std::slice::from_ref(a), &[*value])
+                    .map_err(|e| format!("{name} not changed: {e}")),
+                None => Err(format!("{} has no parameter {name}", self.scenario.name())),
+            },
+            _ => Ok(()),
         };
-        if kept {
-            for (_, sys) in &mut self.parked {
-                sys.apply(&cmd);
-            }
+        if let Err(e) = checked {
+            self.active.set_status(Status::error(e));
             return;
         }
-        self.active.set_status(Status::warning(format!(
-            "that setting belongs to another scenario; {} has its own panel",
-            self.scenario.name()
-        )));
+        if self.active.apply(&cmd) == Handled::NotMine {
+            self.active.set_status(Status::warning(format!(
+                "that setting belongs to another scenario; {} has its own panel",
+                self.scenario.name()
+            )));
+        }
     }
 
     /// Shows `scenario`: the system serving it is resumed if it was started before (and

@@ -30,6 +30,9 @@ pub enum Handled {
 /// Every method returns quickly (at most a frame's worth of work); anything longer runs on a
 /// [`super::BackgroundJob`] that [`Self::poll_jobs`] picks up.
 pub trait LiveSystem: Send {
+    /// What the system takes: its perturbation axes, weights and parameters (names, units,
+    /// ranges). The shell checks every command against it; the panels are drawn from it.
+    fn descriptor(&self) -> &'static Descriptor;
     /// The shell switched to `scenario`, one of this system's menu entries (the compass with
     /// or without its hip-torque controller): restart on its cycle.
     fn enter(&mut self, scenario: Scenario);
@@ -79,4 +82,101 @@ pub trait SystemFrame: Any + Send + Sync + Debug {
     fn probe(&self) -> serde_json::Value;
     /// For the downcast in [`super::Snapshot::frame`].
     fn as_any(&self) -> &dyn Any;
+}
+
+/// One named number a system takes: a perturbation component, a weight, a parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    /// Name as shown ("δq1", "Q on I").
+    pub name: &'static str,
+    /// Unit ("rad/s"; empty for weights).
+    pub unit: &'static str,
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// A sensible increment for a drag or a key press.
+    pub step: f64,
+}
+
+impl Axis {
+    /// A perturbation component in −`max`..`max`.
+    pub const fn symmetric(name: &'static str, unit: &'static str, max: f64, step: f64) -> Self {
+        Self {
+            name,
+            unit,
+            min: -max,
+            max,
+            step,
+        }
+    }
+
+    /// An LQR weight in `min`..`max` (dimensionless; a log-scale slider in the panel).
+    pub const fn weight(name: &'static str, min: f64, max: f64) -> Self {
+        Self {
+            name,
+            unit: "",
+            min,
+            max,
+            step: 0.0,
+        }
+    }
+
+    /// "name (unit)", or the name alone without a unit.
+    pub fn label(&self) -> String {
+        if self.unit.is_empty() {
+            self.name.to_string()
+        } else {
+            format!("{} ({})", self.name, self.unit)
+        }
+    }
+}
+
+/// What a system takes from the user, MuJoCo-style: the commands are checked against it and
+/// the panel's controls are drawn from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Descriptor {
+    /// The registry's name of the system.
+    pub id: &'static str,
+    /// What a perturbation (added to the cycle's start at every reset) or a kick (added to the
+    /// state now) is made of.
+    pub perturbation: &'static [Axis],
+    /// diag(Q) of the controller's LQR weights (empty without a controller).
+    pub q: &'static [Axis],
+    /// diag(R).
+    pub r: &'static [Axis],
+    /// Named parameters of [`super::Command::SetParameter`].
+    pub parameters: &'static [Axis],
+}
+
+impl Descriptor {
+    /// Checks `values` against `axes`: as many values as axes, each finite and in its range.
+    /// The error names the first offending component.
+    pub fn check(axes: &[Axis], values: &[f64]) -> Result<(), String> {
+        if values.len() != axes.len() {
+            return Err(format!(
+                "{} values given, {} expected ({})",
+                values.len(),
+                axes.len(),
+                axes.iter().map(|a| a.name).collect::<Vec<_>>().join(", ")
+            ));
+        }
+        for (a, &v) in axes.iter().zip(values) {
+            if !v.is_finite() {
+                return Err(format!("{} = {v} is not a finite number", a.name));
+            }
+            if !(a.min..=a.max).contains(&v) {
+                return Err(format!(
+                    "{} = {v} {} is outside {}..{} {}",
+                    a.name, a.unit, a.min, a.max, a.unit
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameter called `name`, if the system has one.
+    pub fn parameter(&self, name: &str) -> Option<&'static Axis> {
+        self.parameters.iter().find(|a| a.name == name)
+    }
 }

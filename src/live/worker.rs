@@ -251,19 +251,18 @@ fn run(config: SessionConfig, commands: Receiver<Command>, latest: &Latest, wake
 }
 
 /// Drops every command that a later command of the same setting in the batch overrides
-/// (slope, gains, speed, perturbation, controller switch, the stick's gains and perturbation);
-/// everything else keeps its order.
+/// (slope, gains, speed, perturbation, controller switch, one named parameter, the diagram
+/// request); everything else keeps its order.
 pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
-    let key = |c: &Command| -> Option<u8> {
+    let key = |c: &Command| -> Option<(u8, &'static str)> {
         match c {
-            Command::SetSlope { .. } => Some(0),
-            Command::SetGains { .. } => Some(1),
-            Command::SetSpeed(_) => Some(2),
-            Command::SetPerturbation { .. } => Some(3),
-            Command::SetController(_) => Some(4),
-            Command::SetStickGains { .. } => Some(5),
-            Command::SetStickPerturbation { .. } => Some(6),
-            Command::ComputeDiagram { .. } => Some(7),
+            Command::SetSlope { .. } => Some((0, "")),
+            Command::SetGains { .. } => Some((1, "")),
+            Command::SetSpeed(_) => Some((2, "")),
+            Command::SetPerturbation { .. } => Some((3, "")),
+            Command::SetController(_) => Some((4, "")),
+            Command::SetParameter { name, .. } => Some((5, name)),
+            Command::ComputeDiagram { .. } => Some((7, "")),
             _ => None,
         }
     };

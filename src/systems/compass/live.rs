@@ -16,8 +16,8 @@ use crate::analysis::transverse::CycleVhc;
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    BackgroundJob, Command, Handled, JobPoll, LiveSystem, Scenario, SessionConfig, Status,
-    SystemFrame,
+    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
+    SessionConfig, Status, SystemFrame,
 };
 use crate::models::compass::{CompassBiped, CompassParams, CompassState};
 
@@ -588,7 +588,30 @@ impl CompassLive {
     }
 }
 
+/// What the walker takes: a perturbation of (q1, q̇1, q2, q̇2) and the LQR weights of the
+/// actuated scenario on x⊥ = [I, y, ẏ] and the hip torque.
+pub static DESCRIPTOR: Descriptor = Descriptor {
+    id: super::ID,
+    perturbation: &[
+        Axis::symmetric("δq1", "rad", 1.0, 0.001),
+        Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
+        Axis::symmetric("δq2", "rad", 1.0, 0.001),
+        Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
+    ],
+    q: &[
+        Axis::weight("Q on I", 0.01, 1000.0),
+        Axis::weight("Q on y", 0.01, 1000.0),
+        Axis::weight("Q on ẏ", 0.01, 1000.0),
+    ],
+    r: &[Axis::weight("R on torque", 0.001, 100.0)],
+    parameters: &[],
+};
+
 impl LiveSystem for CompassLive {
+    fn descriptor(&self) -> &'static Descriptor {
+        &DESCRIPTOR
+    }
+
     fn enter(&mut self, scenario: Scenario) {
         self.actuated = scenario == Scenario::ActuatedCompass;
         self.redesign();
@@ -610,36 +633,26 @@ impl LiveSystem for CompassLive {
                     "hip-torque controller off (the passive walker)"
                 });
             }
-            Command::SetGains { q, r } => {
-                if q.iter().all(|v| v.is_finite() && *v >= 0.0) && r.is_finite() && r > 0.0 {
-                    self.weights.q = q;
-                    self.weights.q_jump = q;
-                    self.weights.r = r;
-                    self.redesign();
-                } else {
-                    self.status = Status::error("gains ignored: Q must be ≥ 0 and R > 0");
-                }
+            // (Checked against the descriptor by the shell: three Q, one R, in range.)
+            Command::SetGains { ref q, ref r } => {
+                let q = [q[0], q[1], q[2]];
+                self.weights.q = q;
+                self.weights.q_jump = q;
+                self.weights.r = r[0];
+                self.redesign();
             }
             Command::SetSlope { slope_rad } => self.set_slope(slope_rad),
-            Command::SetPerturbation { dx } => {
-                if dx.iter().all(|v| v.is_finite()) {
-                    self.perturbation = dx;
-                } else {
-                    self.status = Status::error("perturbation ignored: not a finite number");
-                }
-            }
-            Command::Kick { dx } => {
+            Command::SetPerturbation { ref dx } => self.perturbation = [dx[0], dx[1], dx[2], dx[3]],
+            Command::Kick { ref dx } => {
                 if self.fallen || self.model.is_none() {
                     self.status = Status::warning("nothing to kick: reset the walker first");
-                } else if dx.iter().all(|v| v.is_finite()) {
+                } else {
                     self.apply_held_impact();
-                    self.x += Vector4::from(dx);
+                    self.x += Vector4::new(dx[0], dx[1], dx[2], dx[3]);
                     self.status = Status::info(format!(
                         "kicked by ({:.3}, {:.3}, {:.3}, {:.3})",
                         dx[0], dx[1], dx[2], dx[3]
                     ));
-                } else {
-                    self.status = Status::error("kick ignored: not a finite number");
                 }
             }
             _ => return Handled::NotMine,

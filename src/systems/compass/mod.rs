@@ -6,7 +6,7 @@ pub mod frame;
 mod live;
 
 pub use frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
-pub use live::CompassLive;
+pub use live::{CompassLive, DESCRIPTOR};
 
 /// The registry's name of this system.
 pub const ID: &str = "compass";

@@ -18,8 +18,8 @@ use crate::analysis::propeller_control::{
 };
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    BackgroundJob, Command, Handled, JobPoll, LiveSystem, Scenario, SessionConfig, Status,
-    StatusLevel, SystemFrame,
+    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
+    SessionConfig, Status, StatusLevel, SystemFrame,
 };
 use crate::models::devil_stick::StickState;
 use crate::scenario::StickScenario;
@@ -502,7 +502,36 @@ impl StickLive {
     }
 }
 
+/// What the stick takes: a perturbation of (r, θ, ṙ, θ̇, φ̇) on φ = 0 and the LQR weights on
+/// x⊥ = [I, y1, y2, ẏ1, ẏ2] and v = (ÿ1, ÿ2).
+pub static DESCRIPTOR: Descriptor = Descriptor {
+    id: super::ID,
+    perturbation: &[
+        Axis::symmetric("δr", "m", 0.1, 0.0005),
+        Axis::symmetric("δθ", "rad", 0.5, 0.001),
+        Axis::symmetric("δṙ", "m/s", 1.0, 0.005),
+        Axis::symmetric("δdθ", "rad/s", 5.0, 0.01),
+        Axis::symmetric("δφ̇", "rad/s", 5.0, 0.01),
+    ],
+    q: &[
+        Axis::weight("Q on I", 0.01, 10_000.0),
+        Axis::weight("Q on y1 (r)", 0.01, 10_000.0),
+        Axis::weight("Q on y2 (θ)", 0.01, 10_000.0),
+        Axis::weight("Q on ẏ1", 0.01, 10_000.0),
+        Axis::weight("Q on ẏ2", 0.01, 10_000.0),
+    ],
+    r: &[
+        Axis::weight("R on v1 (r̈)", 0.01, 100.0),
+        Axis::weight("R on v2 (ddθ)", 0.01, 100.0),
+    ],
+    parameters: &[],
+};
+
 impl LiveSystem for StickLive {
+    fn descriptor(&self) -> &'static Descriptor {
+        &DESCRIPTOR
+    }
+
     fn enter(&mut self, _scenario: Scenario) {
         LiveSystem::reset(self);
     }
@@ -510,9 +539,14 @@ impl LiveSystem for StickLive {
     fn apply(&mut self, cmd: &Command) -> Handled {
         match *cmd {
             Command::SetController(on) => self.set_controller(on),
-            Command::SetStickGains { q, r } => self.set_gains(q, r),
-            Command::SetStickPerturbation { dx } => self.set_perturbation(dx),
-            Command::KickStick { dx } => self.kick(dx),
+            // (Checked against the descriptor by the shell: five Q, two R, five δ.)
+            Command::SetGains { ref q, ref r } => {
+                self.set_gains([q[0], q[1], q[2], q[3], q[4]], [r[0], r[1]])
+            }
+            Command::SetPerturbation { ref dx } => {
+                self.set_perturbation([dx[0], dx[1], dx[2], dx[3], dx[4]])
+            }
+            Command::Kick { ref dx } => self.kick([dx[0], dx[1], dx[2], dx[3], dx[4]]),
             _ => return Handled::NotMine,
         }
         Handled::Done

@@ -5,7 +5,7 @@ pub mod frame;
 mod live;
 
 pub use frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
-pub use live::StickLive;
+pub use live::{DESCRIPTOR, StickLive};
 
 /// The registry's name of this system.
 pub const ID: &str = "devil-stick";
