@@ -760,6 +760,14 @@ fn run(cli: Cli) -> Result<()> {
                     let d = stick_cli::perturbation(Some(p))?;
                     config.stick_perturbation =
                         [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
+                } else if config.scenario == orbitscope::live::Scenario::Toy {
+                    let d: f64 = p.trim().parse().with_context(|| {
+                        format!("--perturb for the toy is one number δv in rad/s, got {p:?}")
+                    })?;
+                    if !(d.is_finite() && d.abs() <= 1.0) {
+                        bail!("--perturb for the toy must be in [−1, 1] rad/s, got {d}");
+                    }
+                    config.toy.perturbation_rad_s = d;
                 } else {
                     config.perturbation = parse_perturbation(p)?.into();
                 }

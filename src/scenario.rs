@@ -3,6 +3,7 @@
 //! same way. Every error names the file, the line, the field, the value and what is allowed;
 //! unknown fields are errors, with a suggestion when a known field is close.
 
+use crate::systems::toy::{MAX_CYCLE as TOY_MAX_CYCLE, ToySettings};
 use serde::Deserialize;
 
 use crate::analysis::compass_lqr::LqrWeights;
@@ -87,6 +88,8 @@ pub struct LoadedScenario {
     pub controller: ControllerSettings,
     /// The devil stick (defaults where the file is silent; used by `devil-stick`).
     pub stick: StickScenario,
+    /// The toy's start (defaults where the file is silent; used by `toy`).
+    pub toy: ToySettings,
 }
 
 /// Why a scenario could not be used.
@@ -149,6 +152,14 @@ struct RawFile {
     controller: Option<RawController>,
     stick: Option<RawStick>,
     propeller: Option<RawPropeller>,
+    toy: Option<RawToy>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawToy {
+    cycle: Option<i64>,
+    perturbation_rad_s: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -434,6 +445,39 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         }
     }
     let stick = parse_stick(&raw, kind, &range)?;
+    let mut toy = ToySettings::default();
+    if let Some(t) = &raw.toy {
+        if kind != ScenarioKind::Toy {
+            return Err(range(
+                "toy",
+                "(section)",
+                format!("{kind:?}"),
+                "only in a scenario of kind \"toy\"",
+            ));
+        }
+        if let Some(n) = t.cycle {
+            if !(0..=TOY_MAX_CYCLE as i64).contains(&n) {
+                return Err(range(
+                    "toy",
+                    "cycle",
+                    n.to_string(),
+                    &format!("an integer in 0..={TOY_MAX_CYCLE}"),
+                ));
+            }
+            toy.cycle_n = n as usize;
+        }
+        if let Some(d) = t.perturbation_rad_s {
+            if !(d.is_finite() && d.abs() <= 1.0) {
+                return Err(range(
+                    "toy",
+                    "perturbation_rad_s",
+                    d.to_string(),
+                    "in [−1, 1] rad/s",
+                ));
+            }
+            toy.perturbation_rad_s = d;
+        }
+    }
     Ok(LoadedScenario {
         source: source.to_string(),
         kind,
@@ -441,6 +485,7 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         params,
         controller,
         stick,
+        toy,
     })
 }
 

@@ -137,3 +137,29 @@ fn devil_stick_scenario_loads_and_its_errors_name_the_field() {
             .contains("did you mean `friction_coeff`")
     );
 }
+
+/// The toy's [toy] section: its values arrive, and a bad one is refused with its place.
+#[test]
+fn toy_section_is_validated() {
+    let text = "[scenario]\nkind = \"toy\"\n[toy]\ncycle = 2\nperturbation_rad_s = -0.1\n";
+    let s = parse("t.toml", text).unwrap();
+    assert_eq!(s.toy.cycle_n, 2);
+    assert_eq!(s.toy.perturbation_rad_s, -0.1);
+    for (bad, says) in [
+        ("cycle = 9", "cycle"),
+        ("cycle = -1", "cycle"),
+        ("perturbation_rad_s = 3.0", "perturbation_rad_s"),
+        ("spin = 1", "spin"),
+    ] {
+        let text = format!("[scenario]\nkind = \"toy\"\n[toy]\n{bad}\n");
+        let e = parse("t.toml", &text).unwrap_err().to_string();
+        assert!(e.contains(says) && e.contains("t.toml"), "{bad}: {e}");
+    }
+    let e = parse(
+        "c.toml",
+        "[scenario]\nkind = \"compass\"\n[toy]\ncycle = 1\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("toy"), "{e}");
+}

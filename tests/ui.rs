@@ -163,10 +163,10 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
     let snap = s.snapshot();
     assert!((snap.walker().params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
     assert!(snap.walker().controller.is_some() && snap.walker().gait.is_some());
-    let err = orbitscope::app::window::open_scenario("toy")
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("analyze toy"), "{err}");
+    // The toy opens too (issue 14), with its [toy] section.
+    let toy = orbitscope::app::window::open_scenario("toy").unwrap();
+    assert_eq!(toy.scenario, orbitscope::live::Scenario::Toy);
+    assert_eq!(toy.toy, orbitscope::systems::toy::ToySettings::default());
     assert!(orbitscope::app::window::open_scenario("/no/such/file.toml").is_err());
 }
 

@@ -16,6 +16,7 @@ use crate::render::scene::{
 use crate::render::stick_scene::STICK_LABELS;
 use crate::systems::compass::{CompassFrame, DESCRIPTOR as COMPASS};
 use crate::systems::devil_stick::{DESCRIPTOR as STICK, StickFrame};
+use crate::systems::toy::{self, ToyFrame};
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
@@ -200,7 +201,11 @@ pub fn draw_ui(
                 ui.label("H or F1: this help");
                 ui.label("drag the 3-D view to orbit, scroll to zoom");
                 ui.separator();
-                if stick {
+                if model.scenario == Scenario::Toy {
+                    ui.label("Toy: θ̈ + θ = 0 on θ > 0; at θ = 0 (moving down) the reset θ̇+ = θ̇− sin θ̇−. Top left: the (θ, θ̇) plane, the cycles' half circles θ² + θ̇² = v*² (blue the chosen one, grey the others), the live motion green, the resets dashed along θ = 0.");
+                    ui.label("Bottom left: the return map on Γ+, P(v) = v sin v (blue), touching the diagonal (grey) at the cycles v* = 2πn + π/2 (red dots); the live iterates as a cobweb (green). Top right: v_k − v* after each reset (green dots) against the second-order prediction e_(k+1) = e_k + ½P″(v*) e_k² (red dashed). Multipliers: P′(v*) = 1 for every cycle — the linearization cannot decide; the second order does: semi-stable, attracting from above only. Bottom right: θ(t) blue, θ̇(t) pink.");
+                    ui.label("Panel: n picks the cycle; 'start above' / 'start below' restart 0.05 rad/s from it and play. Below, the iterates drift away and leave θ ≥ 0 once sin v < 0 (the toy is defined on θ ≥ 0 only).");
+                } else if stick {
                     ui.label("Stick: purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.");
                     ui.label("Phase portrait: (φ, φ̇) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
                     ui.label("3-D view: red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = moving orthogonal section at the cycle point of the current φ.");
@@ -274,7 +279,8 @@ fn controls(
         }
     });
     let stick = model.scenario == Scenario::DevilStick;
-    if !stick {
+    let toy = model.scenario == Scenario::Toy;
+    if !stick && !toy {
         slope_slider(ui, model, snap, actions);
     }
     playback(ui, model, snap, actions);
@@ -285,10 +291,14 @@ fn controls(
             snap.and_then(|s| s.frame::<StickFrame>()),
             actions,
         );
+    } else if toy {
+        toy::panel::controls(ui, snap.and_then(|s| s.frame::<ToyFrame>()), actions);
     } else {
         compass_controls(ui, model, snap, actions);
     }
-    layers(ui, model, snap, actions);
+    if !toy {
+        layers(ui, model, snap, actions);
+    }
     ui.separator();
     ui.horizontal(|ui| {
         if ui.button("screenshot (S)").clicked() {
@@ -308,7 +318,10 @@ fn controls(
     ui.separator();
     match snap.and_then(|s| s.frame::<StickFrame>()) {
         Some(f) => stick_numbers(ui, snap, f, model.show_timings),
-        None => numbers(ui, snap, model.show_timings),
+        None => match snap.and_then(|s| s.frame::<ToyFrame>().map(|f| (s.t_s, f))) {
+            Some((t_s, f)) => toy::panel::numbers(ui, t_s, f),
+            None => numbers(ui, snap, model.show_timings),
+        },
     }
 }
 
@@ -355,10 +368,10 @@ fn playback(
         }
         if ui
             .button("step")
-            .on_hover_text(if stick {
-                "advance to the next contact reset"
+            .on_hover_text(if stick || model.scenario == Scenario::Toy {
+                "advance to the next reset, stop just before it; again: apply it"
             } else {
-                "advance to the next impact"
+                "advance to the next impact, stop just before it; again: apply it"
             })
             .clicked()
         {
@@ -743,6 +756,12 @@ fn view_overlays(
     if let Some(f) = snap.and_then(|s| s.frame::<StickFrame>()) {
         stick_titles(f, model, layout, &title);
         orbit_camera(ui, model, layout, ppp);
+        return;
+    }
+    if let Some(f) = snap.and_then(|s| s.frame::<ToyFrame>()) {
+        for (rect, text) in toy::view::view_titles(f, layout) {
+            title(&rect, text);
+        }
         return;
     }
     let slope = walker(snap).map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());

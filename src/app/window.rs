@@ -42,10 +42,7 @@ pub fn config_from_scenario(
     let scenario = match sc.kind {
         ScenarioKind::Compass => Scenario::Compass,
         ScenarioKind::ActuatedCompass => Scenario::ActuatedCompass,
-        ScenarioKind::Toy => anyhow::bail!(
-            "{}: the app shows the compass scenarios; for the toy system use `orbitscope analyze toy`",
-            sc.source
-        ),
+        ScenarioKind::Toy => Scenario::Toy,
         ScenarioKind::DevilStick => Scenario::DevilStick,
     };
     Ok(SessionConfig {
@@ -58,6 +55,7 @@ pub fn config_from_scenario(
         stick: sc.stick,
         perturbation: [0.0; 4],
         stick_perturbation: [0.0; 5],
+        toy: sc.toy,
     })
 }
 

@@ -9,6 +9,7 @@ use crate::analysis::compass_lqr::LqrWeights;
 use crate::models::compass::CompassParams;
 use crate::scenario::StickScenario;
 use crate::systems;
+use crate::systems::toy::ToySettings;
 
 /// Longest simulated time per advance, s (a stalled UI does not make the system jump).
 const MAX_ADVANCE_S: f64 = 0.25;
@@ -111,6 +112,8 @@ pub struct SessionConfig {
     pub perturbation: [f64; 4],
     /// The stick's perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) at every reset.
     pub stick_perturbation: [f64; 5],
+    /// The toy's start (which cycle, how far from it).
+    pub toy: ToySettings,
 }
 
 impl Default for SessionConfig {
@@ -125,6 +128,7 @@ impl Default for SessionConfig {
             stick: StickScenario::default(),
             perturbation: [0.0; 4],
             stick_perturbation: [0.0; 5],
+            toy: ToySettings::default(),
         }
     }
 }

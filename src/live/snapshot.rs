@@ -17,14 +17,18 @@ pub enum Scenario {
     /// The devil stick's propeller motion under the hybrid transverse LQR (switchable, with
     /// adjustable Q and R).
     DevilStick,
+    /// The lecture's toy system θ̈ + θ = 0 on θ > 0 with θ̇+ = θ̇− sin θ̇− at θ = 0, started
+    /// next to one of its semi-stable cycles θ̇+ = 2πn + π/2.
+    Toy,
 }
 
 impl Scenario {
     /// All scenarios, in menu order.
-    pub const ALL: [Scenario; 3] = [
+    pub const ALL: [Scenario; 4] = [
         Scenario::Compass,
         Scenario::ActuatedCompass,
         Scenario::DevilStick,
+        Scenario::Toy,
     ];
 
     /// Name for menus and the command line.
@@ -33,6 +37,7 @@ impl Scenario {
             Scenario::Compass => "compass",
             Scenario::ActuatedCompass => "compass-lqr",
             Scenario::DevilStick => "devil-stick",
+            Scenario::Toy => "toy",
         }
     }
 

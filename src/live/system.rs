@@ -33,9 +33,13 @@ pub trait LiveSystem: Send {
     /// What the system takes: its perturbation axes, weights and parameters (names, units,
     /// ranges). The shell checks every command against it; the panels are drawn from it.
     fn descriptor(&self) -> &'static Descriptor;
-    /// The shell switched to `scenario`, one of this system's menu entries (the compass with
-    /// or without its hip-torque controller): restart on its cycle.
-    fn enter(&mut self, scenario: Scenario);
+    /// The shell switched (back) to `scenario`, one of this system's menu entries (the compass
+    /// with or without its hip-torque controller): restart on its cycle. By default a
+    /// [`Self::reset`].
+    fn enter(&mut self, scenario: Scenario) {
+        let _ = scenario;
+        self.reset();
+    }
     /// Applies a command of this system.
     fn apply(&mut self, cmd: &Command) -> Handled;
     /// Simulates `dt_s` seconds, recording history and events; a failure (a fall, a drop)

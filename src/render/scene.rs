@@ -400,6 +400,8 @@ pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &
         super::stick_scene::build_stick_scene(frame, opts, layout, out);
     } else if let Some(w) = snap.frame::<CompassFrame>() {
         build_compass_scene(w, opts, layout, out);
+    } else if let Some(t) = snap.frame::<crate::systems::toy::ToyFrame>() {
+        crate::systems::toy::view::build_toy_scene(t, layout, out);
     } else {
         out.viewports.clear();
         out.clear = palette::CLEAR;
@@ -986,7 +988,7 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
 
 /// The complex plane with the unit circle, scaled to show moduli up to `rho` (at least 1);
 /// returns the viewport and the half-height of its view (for marker sizes).
-pub(crate) fn multiplier_plane(rect: &RectPx, rho: f32) -> (ViewportDraw, f32) {
+pub fn multiplier_plane(rect: &RectPx, rho: f32) -> (ViewportDraw, f32) {
     let rho = if rho.is_finite() { rho } else { 1.0 };
     let half = 1.25 * rho.clamp(1.0, 50.0);
     let a = rect.aspect();

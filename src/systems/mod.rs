@@ -6,6 +6,7 @@
 
 pub mod compass;
 pub mod devil_stick;
+pub mod toy;
 
 use crate::live::{LiveSystem, Scenario, SessionConfig};
 
@@ -15,6 +16,7 @@ pub fn system_of(scenario: Scenario) -> &'static str {
     match scenario {
         Scenario::Compass | Scenario::ActuatedCompass => compass::ID,
         Scenario::DevilStick => devil_stick::ID,
+        Scenario::Toy => toy::ID,
     }
 }
 
@@ -29,6 +31,7 @@ pub fn start(scenario: Scenario, config: &SessionConfig) -> Box<dyn LiveSystem> 
             config.stick,
             config.stick_perturbation,
         )),
+        Scenario::Toy => Box::new(toy::ToyLive::new(config.toy)),
     }
 }
 

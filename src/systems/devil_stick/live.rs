@@ -18,8 +18,8 @@ use crate::analysis::propeller_control::{
 };
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
-    SessionConfig, Status, StatusLevel, SystemFrame,
+    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, SessionConfig, Status,
+    StatusLevel, SystemFrame,
 };
 use crate::models::devil_stick::StickState;
 use crate::scenario::StickScenario;
@@ -530,10 +530,6 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
 impl LiveSystem for StickLive {
     fn descriptor(&self) -> &'static Descriptor {
         &DESCRIPTOR
-    }
-
-    fn enter(&mut self, _scenario: Scenario) {
-        LiveSystem::reset(self);
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
