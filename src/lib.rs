@@ -10,6 +10,7 @@ pub mod analysis;
 pub mod app;
 pub mod dynamics;
 pub mod live;
+pub mod methods;
 pub mod models;
 pub mod render;
 pub mod scenario;

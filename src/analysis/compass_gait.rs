@@ -137,6 +137,33 @@ pub fn section_coords(x: &CompassState) -> SectionPoint {
     SectionPoint::new(x[0], x[1], x[3])
 }
 
+/// Γ+ as a section for the generic methods ([`crate::methods::poincare`]): the post-impact
+/// surface q2 = −q1 − 2ψ with the coordinates z = (q1, q̇1, q̇2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GammaPlus {
+    /// The slope ψ, rad.
+    pub slope_rad: f64,
+}
+
+impl crate::methods::poincare::Section<4, 3> for GammaPlus {
+    fn lift(&self, z: &SectionPoint) -> CompassState {
+        CompassState::new(z[0], z[1], -z[0] - 2.0 * self.slope_rad, z[2])
+    }
+    fn coords(&self, x: &CompassState) -> SectionPoint {
+        section_coords(x)
+    }
+    fn lift_jacobian(&self, _z: &SectionPoint) -> Matrix4x3<f64> {
+        section_basis()
+    }
+    fn coords_jacobian(&self, _x: &CompassState) -> nalgebra::Matrix3x4<f64> {
+        nalgebra::Matrix3x4::new(
+            1.0, 0.0, 0.0, 0.0, //
+            0.0, 1.0, 0.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0,
+        )
+    }
+}
+
 /// Simulates one step from `x0` to just after the next heel strike.
 pub fn walk_step(
     model: &CompassBiped,

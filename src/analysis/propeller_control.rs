@@ -34,6 +34,11 @@ use crate::dynamics::{
     ClosedLoop, ControlledField, Dop853, Feedback, HybridSim, HybridSystem, IntegratorOptions,
     SimOptions, StepOutcome, Variational,
 };
+use crate::methods::basin::{Slice, SliceFates, basin_on_slice};
+use crate::methods::poincare::{
+    ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
+    spectrum_distance,
+};
 use crate::models::devil_stick::{
     CONTACT_RESET, DevilStick, StickInput, StickParams, StickState, accelerations,
 };
@@ -860,3 +865,134 @@ impl SaturationCheck {
         }
     }
 }
+
+/// φ = 0, just after a contact reset, as a section for the generic methods
+/// ([`crate::methods::poincare`]), with the coordinates z = (r, θ, ṙ, θ̇, φ̇).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhiZero;
+
+/// Where φ sits in the stick's state (dropped by the section's coordinates).
+const PHI: usize = 2;
+
+impl Section<6, 5> for PhiZero {
+    fn lift(&self, z: &SVector<f64, 5>) -> StickState {
+        StickState::from_fn(|i, _| match i {
+            PHI => 0.0,
+            i if i < PHI => z[i],
+            i => z[i - 1],
+        })
+    }
+    fn coords(&self, x: &StickState) -> SVector<f64, 5> {
+        SVector::<f64, 5>::from_fn(|i, _| if i < PHI { x[i] } else { x[i + 1] })
+    }
+    fn lift_jacobian(&self, _z: &SVector<f64, 5>) -> SMatrix<f64, 6, 5> {
+        SMatrix::<f64, 6, 5>::from_fn(|i, j| {
+            f64::from(i != PHI && j == if i < PHI { i } else { i - 1 })
+        })
+    }
+    fn coords_jacobian(&self, _x: &StickState) -> SMatrix<f64, 5, 6> {
+        SMatrix::<f64, 5, 6>::from_fn(|i, j| f64::from(j == if i < PHI { i } else { i + 1 }))
+    }
+}
+
+/// Integration tolerance of the closed-loop return map behind the multipliers.
+pub const RETURN_MAP_TOL: f64 = 1e-12;
+/// Relative step of the central differences of the return map. At tolerance 1e-12 the
+/// simulated map jitters with the integrator's step selection (measured on the default stick:
+/// the multipliers by differences against the variational ones are off by 9e-8 at h = 1e-4,
+/// 1.3e-4 at 3e-5, 3.7e-6 at 1e-5, 3e-5 at 1e-6; at tolerance 1e-13, 3.5e-8 at 3e-5): the
+/// truncation error ~h² is the smaller one at 1e-4.
+pub const RETURN_MAP_FD_STEP: f64 = 1e-4;
+
+/// The nonlinear closed loop's return map on φ = 0 at the cycle, and its multipliers by two
+/// independent routes, next to the linear (Riccati) prediction.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ClosedLoopReturn {
+    /// z* = x*(0) in the section's coordinates (r, θ, ṙ, θ̇, φ̇).
+    pub fixed_point: [f64; 5],
+    /// |P(z*) − z*|: how periodic the planned cycle is under the nonlinear closed loop.
+    pub return_residual: f64,
+    /// Multipliers from the variational equations and the saltation matrix, by modulus.
+    pub variational: Vec<(f64, f64)>,
+    /// Multipliers from central differences of the simulated map.
+    pub finite_differences: Vec<(f64, f64)>,
+    /// Largest distance between the two routes' multipliers.
+    pub routes_distance: f64,
+    /// The closed-loop multipliers of the transverse linearization (the Riccati design).
+    pub linear: Vec<(f64, f64)>,
+    /// Largest distance between the linear prediction and the variational route.
+    pub linear_distance: f64,
+}
+
+/// The closed loop (PFL + transverse LQR, saturated into the cone) as a hybrid system.
+fn closed_loop_of<'a>(
+    ctrl: &'a StickController,
+    fb: &'a StickFeedback<'a>,
+) -> ClosedLoop<'a, DevilStick, StickFeedback<'a>, 2> {
+    ClosedLoop {
+        plant: &ctrl.plan.model,
+        feedback: fb,
+    }
+}
+
+/// How the closed loop's returns are simulated (tolerance `tol`; three periods without a reset
+/// is a failure).
+fn return_options(ctrl: &StickController, tol: f64) -> ReturnOptions {
+    ReturnOptions {
+        sim: SimOptions::with_tol(tol),
+        max_time_s: 3.0 * ctrl.plan.period_s,
+    }
+}
+
+/// The closed loop's return map on φ = 0 at the cycle and its multipliers by two routes.
+pub fn closed_loop_return(ctrl: &StickController) -> Result<ClosedLoopReturn, StickControlError> {
+    let fb = StickFeedback::new(ctrl, StickMode::Controlled);
+    let cl = closed_loop_of(ctrl, &fb);
+    let opts = return_options(ctrl, RETURN_MAP_TOL);
+    let z_star = PhiZero.coords(&ctrl.start());
+    let err = |e: ReturnError| StickControlError::Integration(e.to_string());
+    let (ret, j_var) = return_jacobian(&cl, &PhiZero, &z_star, &opts).map_err(err)?;
+    let j_fd =
+        return_jacobian_fd(&cl, &PhiZero, &z_star, RETURN_MAP_FD_STEP, &opts).map_err(err)?;
+    let (var, fd) = (multipliers(&j_var), multipliers(&j_fd));
+    let linear = ctrl.riccati.closed_loop_multipliers.clone();
+    let pairs = |v: &[Complex<f64>]| v.iter().map(|z| (z.re, z.im)).collect();
+    Ok(ClosedLoopReturn {
+        fixed_point: z_star.into(),
+        return_residual: (ret.z - z_star).norm(),
+        routes_distance: spectrum_distance(&var, &fd),
+        linear_distance: spectrum_distance(&linear, &var),
+        variational: pairs(&var),
+        finite_differences: pairs(&fd),
+        linear: pairs(&linear),
+    })
+}
+
+/// Integration tolerance of the closed-loop basin (it sorts fates, it measures no rate).
+pub const BASIN_TOL: f64 = 1e-9;
+
+/// The closed loop's basin on a 2-D slice of φ = 0 through x*(0): which kicks of the section's
+/// coordinates (r, θ, ṙ, θ̇, φ̇) the controller catches, in how many revolutions (|z − z*| ≤
+/// `tol`), and which drop the stick.
+pub fn closed_loop_basin(
+    ctrl: &StickController,
+    slice: &Slice,
+    revolutions: usize,
+    tol: f64,
+) -> SliceFates {
+    let fb = StickFeedback::new(ctrl, StickMode::Controlled);
+    let cl = closed_loop_of(ctrl, &fb);
+    let z_star = PhiZero.coords(&ctrl.start());
+    basin_on_slice(
+        &cl,
+        &PhiZero,
+        &z_star,
+        slice,
+        revolutions,
+        tol,
+        &return_options(ctrl, BASIN_TOL),
+    )
+}
+
+/// Names of the section's coordinates, for the command line.
+pub const SECTION_COORDS: [&str; 5] = ["r", "theta", "dr", "dtheta", "dphi"];

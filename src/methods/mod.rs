@@ -1,0 +1,13 @@
+//! Methods generic over any hybrid system (any [`crate::dynamics::HybridSystem`]`<N>`): a
+//! system supplies its section, these supply the rest.
+//!
+//! - [`poincare`]: the return map from a section to itself (the next event), its Jacobian by
+//!   the variational equations with the saltation matrix and by central differences, and the
+//!   multipliers;
+//! - [`basin`]: fates of the starts on a 2-D slice of a section through a fixed point, in
+//!   parallel.
+//!
+//! Nothing here knows a particular system, the renderer or the UI.
+
+pub mod basin;
+pub mod poincare;
