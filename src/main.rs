@@ -1,6 +1,7 @@
 //! The `orbitscope` command line: the interactive app (the default), the offscreen
 //! `screenshot`, and the headless analyses of hybrid cycles.
 
+mod fates;
 mod stick_cli;
 
 use std::io::Write;
@@ -10,7 +11,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use orbitscope::analysis::basin::{BasinOptions, Fate, basin};
+use orbitscope::analysis::basin::{BasinOptions, basin};
 use orbitscope::analysis::compass_gait::{GaitOptions, find_gait, find_gait_cold, walk};
 use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
 use orbitscope::analysis::planner::{
@@ -114,8 +115,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Classify starting points on a 2-D slice of Γ+ through the gait (δq̇1, δq̇2 offsets):
-    /// converge (in how many steps), another periodic attractor, fall (after how many steps).
+    /// Classify starting points on a 2-D slice of a section through the cycle: converge (in
+    /// how many steps or revolutions), another periodic attractor, fall or drop (when). The
+    /// compass: Γ+ through the gait, δq̇1 and δq̇2 offsets. The devil stick: φ = 0 through the
+    /// planned cycle under its controller, offsets of two of (r, theta, dr, dtheta, dphi)
+    /// (`--x dphi:1.5 --y theta:0.3`): which kicks does the LQR catch?
     Basin {
         /// Which system.
         system: System,
@@ -124,9 +128,16 @@ enum Command {
         /// Cells per side.
         #[arg(long, default_value_t = 256)]
         grid: usize,
-        /// Steps walked per point.
+        /// Steps walked (revolutions, for the devil stick) per point.
         #[arg(long, default_value_t = 50)]
         max_steps: usize,
+        /// Devil stick: the x axis, COORD:HALF_RANGE with COORD one of r, theta, dr, dtheta,
+        /// dphi (m, rad, m/s, rad/s, rad/s).
+        #[arg(long, default_value = "dphi:1.5")]
+        x: String,
+        /// Devil stick: the y axis, as --x.
+        #[arg(long, default_value = "theta:0.3")]
+        y: String,
         /// Half-range of the δq̇1 offsets, rad/s.
         #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]
         range_dq1: f64,
@@ -907,6 +918,7 @@ fn run(cli: Cli) -> Result<()> {
             range_dq2,
             png,
             csv,
+            ..
         }) => run_basin(
             &walker,
             BasinOptions {
@@ -920,9 +932,30 @@ fn run(cli: Cli) -> Result<()> {
             csv.as_deref(),
         ),
         Some(Command::Basin {
-            system: System::Toy | System::DevilStick,
+            system: System::DevilStick,
+            walker,
+            grid,
+            max_steps,
+            x,
+            y,
+            png,
+            csv,
             ..
-        }) => bail!("basin supports the compass biped only"),
+        }) => stick_cli::basin(&stick_cli::BasinArgs {
+            scenario: walker.scenario.as_deref(),
+            grid,
+            revolutions: max_steps,
+            x: &x,
+            y: &y,
+            png: png.as_deref(),
+            csv: csv.as_deref(),
+        }),
+        Some(Command::Basin {
+            system: System::Toy,
+            ..
+        }) => bail!(
+            "basin supports the compass biped and the devil stick; the toy's cycles are semi-stable (see `orbitscope analyze toy`)"
+        ),
         Some(Command::Plan {
             system: System::Compass,
             walker,
@@ -1428,96 +1461,33 @@ fn run_basin(
         100.0 * und as f64 / total
     );
     if let Some(path) = csv {
-        let mut w = std::io::BufWriter::new(
-            std::fs::File::create(path)
-                .with_context(|| format!("cannot write {}", path.display()))?,
-        );
-        writeln!(w, "dq1_offset_rad_s,dq2_offset_rad_s,fate,steps")?;
-        for (row, d2) in b.fates.iter().zip(&b.dq2) {
-            for (f, d1) in row.iter().zip(&b.dq1) {
-                let (name, k) = match f {
-                    Fate::Converged(k) => ("converged", *k),
-                    Fate::Periodic(p) => ("periodic", *p),
-                    Fate::Fell(k) => ("fell", *k),
-                    Fate::Undecided => ("undecided", 0),
-                };
-                writeln!(w, "{d1:.9},{d2:.9},{name},{k}")?;
-            }
-        }
-        w.flush()?;
+        fates::write_csv(
+            path,
+            ["dq1_offset_rad_s", "dq2_offset_rad_s"],
+            &b.dq1,
+            &b.dq2,
+            &b.fates,
+        )?;
     }
     if let Some(path) = png {
-        use orbitscope::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
-        // Convergence classes from the data: the steps the converged starts took, split into
-        // three equal ranges between the fewest and the most.
-        let steps: Vec<usize> = b
-            .fates
-            .iter()
-            .flatten()
-            .filter_map(|f| match f {
-                Fate::Converged(k) => Some(*k),
-                _ => None,
-            })
-            .collect();
-        let (kmin, kmax) = (
-            steps.iter().copied().min().unwrap_or(0),
-            steps.iter().copied().max().unwrap_or(0),
-        );
-        let third = (kmax - kmin) / 3;
-        let (b1, b2) = (kmin + third, kmin + 2 * third);
-        let class = |f: &Fate| match f {
-            Fate::Converged(k) if *k <= b1 => 0,
-            Fate::Converged(k) if *k <= b2 => 1,
-            Fate::Converged(_) => 2,
-            Fate::Periodic(_) => 3,
-            Fate::Fell(k) if *k <= 2 => 4,
-            Fate::Fell(_) => 5,
-            Fate::Undecided => 6,
-        };
-        let raster = Raster {
-            cells: b
-                .fates
-                .iter()
-                .map(|r| r.iter().map(class).collect())
-                .collect(),
-            colors: vec![
-                [0.05, 0.35, 0.75, 1.0],
-                [0.35, 0.6, 0.9, 1.0],
-                [0.7, 0.85, 1.0, 1.0],
-                [0.2, 0.7, 0.3, 1.0],
-                [0.55, 0.1, 0.1, 1.0],
-                [0.95, 0.55, 0.45, 1.0],
-                [0.8, 0.8, 0.8, 1.0],
-            ],
-            names: vec![
-                format!("converged in {kmin}–{b1} steps"),
-                format!("converged in {}–{b2} steps", b1 + 1),
-                format!("converged in {}–{kmax} steps", b2 + 1),
-                "other periodic attractor".into(),
-                "fell in step 1 or 2".into(),
-                "fell later".into(),
-                "undecided".into(),
-            ],
-        };
-        let spec = PlotSpec {
-            title: format!(
-                "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
-                params.slope_rad.to_degrees()
-            ),
-            x_label: "δq̇1 offset (rad/s)".into(),
-            y_label: "δq̇2 offset (rad/s)".into(),
-            x_range: [-opts.range_dq1, opts.range_dq1],
-            y_range: [-opts.range_dq2, opts.range_dq2],
-            series: vec![Series {
-                name: "the gait".into(),
-                color: [0.0, 0.0, 0.0, 1.0],
-                style: Style::Markers(9.0),
-                parts: vec![vec![[0.0, 0.0]]],
-            }],
-            raster: Some(raster),
-            legend_order: None,
-        };
-        render_plot_png(&spec, [1100, 800], path)?;
+        fates::write_png(
+            &fates::FatesPlot {
+                title: format!(
+                    "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
+                    params.slope_rad.to_degrees()
+                ),
+                x_label: "δq̇1 offset (rad/s)".into(),
+                y_label: "δq̇2 offset (rad/s)".into(),
+                x_range: [-opts.range_dq1, opts.range_dq1],
+                y_range: [-opts.range_dq2, opts.range_dq2],
+                count: "steps",
+                fell: "fell",
+                fell_in: "step",
+                target: "the gait",
+            },
+            &b.fates,
+            path,
+        )?;
     }
     Ok(())
 }

@@ -22,6 +22,14 @@ fn load(name: Option<&str>) -> Result<LoadedScenario> {
     Ok(sc)
 }
 
+/// Multipliers as (re, im) pairs: "+0.039522+0.205072i, …".
+fn fmt_pairs(v: &[(f64, f64)]) -> String {
+    v.iter()
+        .map(|(re, im)| format!("{re:+.6}{im:+.6}i"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn fmt_c(v: &[Cplx]) -> String {
     v.iter()
         .map(|z| {
@@ -143,6 +151,13 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
     println!(
         "  nonlinear closed loop, variational monodromy: {}",
         fmt_c(&r.closed_loop_variational_multipliers)
+    );
+    let m = &r.return_map;
+    println!(
+        "  return map on φ = 0 (|P(z*) − z*| = {:.1e}): variational + saltation {}; central differences agree to {:.1e}",
+        m.return_residual,
+        fmt_pairs(&m.variational),
+        m.routes_distance
     );
     println!("  K(0) = {:.3?}", r.gain_at_start);
     println!("  max |K| over the cycle = {:.3?}", r.gain_max_abs);
@@ -339,6 +354,166 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
     }
     if let Some(d) = &run.dropped {
         bail!("{d}");
+    }
+    Ok(())
+}
+
+/// Options of `basin devil-stick`.
+pub struct BasinArgs<'a> {
+    /// Scenario (built-in name or file).
+    pub scenario: Option<&'a str>,
+    /// Cells per side.
+    pub grid: usize,
+    /// Revolutions per start.
+    pub revolutions: usize,
+    /// x axis, COORD:HALF_RANGE.
+    pub x: &'a str,
+    /// y axis, COORD:HALF_RANGE.
+    pub y: &'a str,
+    /// PNG output.
+    pub png: Option<&'a std::path::Path>,
+    /// CSV output.
+    pub csv: Option<&'a std::path::Path>,
+}
+
+/// The section's coordinates as axis labels (θ̇ as dθ: the font's combining dot does not show
+/// on θ).
+const SECTION_LABELS: [&str; 5] = ["δr", "δθ", "δṙ", "δdθ", "δφ̇"];
+/// Units of the section's coordinates (r, θ, ṙ, θ̇, φ̇).
+const SECTION_UNITS: [&str; 5] = ["m", "rad", "m/s", "rad/s", "rad/s"];
+/// Largest half-range accepted per coordinate (the hand's reach, a turn, …).
+const SECTION_MAX_HALF: [f64; 5] = [0.5, 3.2, 5.0, 50.0, 50.0];
+/// A start is caught once within this of the cycle on φ = 0 (section coordinates).
+const CAUGHT_TOL: f64 = 1e-6;
+
+/// Parses COORD:HALF_RANGE.
+fn slice_axis(s: &str, which: &str) -> Result<(usize, f64)> {
+    use orbitscope::analysis::propeller_control::SECTION_COORDS;
+    let (name, half) = s.split_once(':').with_context(|| {
+        format!("--{which} must look like dphi:1.5 (COORD:HALF_RANGE), got {s:?}")
+    })?;
+    let k = SECTION_COORDS
+        .iter()
+        .position(|c| *c == name.trim())
+        .with_context(|| {
+            format!(
+                "--{which}: unknown coordinate {name:?}; one of {}",
+                SECTION_COORDS.join(", ")
+            )
+        })?;
+    let half: f64 = half
+        .trim()
+        .parse()
+        .with_context(|| format!("--{which}: half-range {half:?} is not a number"))?;
+    if !(half.is_finite() && half > 0.0 && half <= SECTION_MAX_HALF[k]) {
+        bail!(
+            "--{which}: the half-range of {name} must lie in (0, {}] {}, got {half}",
+            SECTION_MAX_HALF[k],
+            SECTION_UNITS[k]
+        );
+    }
+    Ok((k, half))
+}
+
+/// `basin devil-stick`: the closed loop's basin on a 2-D slice of φ = 0, and its multipliers
+/// by two routes.
+pub fn basin(a: &BasinArgs) -> Result<()> {
+    use orbitscope::analysis::propeller_control::{
+        SECTION_COORDS, closed_loop_basin, closed_loop_return,
+    };
+    use orbitscope::methods::basin::Slice;
+    if !(1..=1024).contains(&a.grid) {
+        bail!("--grid must lie in 1..=1024, got {}", a.grid);
+    }
+    if !(1..=500).contains(&a.revolutions) {
+        bail!(
+            "--max-steps (revolutions) must lie in 1..=500, got {}",
+            a.revolutions
+        );
+    }
+    let (kx, hx) = slice_axis(a.x, "x")?;
+    let (ky, hy) = slice_axis(a.y, "y")?;
+    if kx == ky {
+        bail!("--x and --y must be different coordinates");
+    }
+    for p in [a.csv, a.png].into_iter().flatten() {
+        std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    let sc = load(a.scenario)?;
+    let ctrl = design(&sc.stick.params, &sc.stick.spec, sc.stick.weights)?;
+    let ret = closed_loop_return(&ctrl)?;
+    println!(
+        "Devil stick under its controller: return map on φ = 0 at the cycle, |P(z*) − z*| = {:.1e}",
+        ret.return_residual
+    );
+    println!(
+        "  multipliers, variational + saltation: {}",
+        fmt_pairs(&ret.variational)
+    );
+    println!(
+        "  multipliers, central differences:     {} (max difference {:.1e})",
+        fmt_pairs(&ret.finite_differences),
+        ret.routes_distance
+    );
+    println!(
+        "  linear prediction (Riccati design):    {} (off by {:.1e})",
+        fmt_pairs(&ret.linear),
+        ret.linear_distance
+    );
+    let slice = Slice {
+        axes: [kx, ky],
+        half_range: [hx, hy],
+        grid: a.grid,
+    };
+    let started = std::time::Instant::now();
+    let b = closed_loop_basin(&ctrl, &slice, a.revolutions, CAUGHT_TOL);
+    let elapsed = started.elapsed().as_secs_f64();
+    let [caught, per, dropped, und] = b.counts();
+    let total = (a.grid * a.grid) as f64;
+    // The section's coordinates skip φ (index 2 of the state).
+    let (nx, ny) = (SECTION_COORDS[kx], SECTION_COORDS[ky]);
+    println!(
+        "  basin: grid {g}x{g}, δ{nx} ± {hx} {}, δ{ny} ± {hy} {}, up to {} revolutions; {elapsed:.1} s on {} threads",
+        SECTION_UNITS[kx],
+        SECTION_UNITS[ky],
+        a.revolutions,
+        rayon::current_num_threads(),
+        g = a.grid
+    );
+    println!(
+        "  caught {:.1}%, other periodic {:.1}%, dropped {:.1}%, undecided {:.1}%",
+        100.0 * caught as f64 / total,
+        100.0 * per as f64 / total,
+        100.0 * dropped as f64 / total,
+        100.0 * und as f64 / total
+    );
+    let cx = format!("d{nx}_offset_{}", SECTION_UNITS[kx].replace('/', "_"));
+    let cy = format!("d{ny}_offset_{}", SECTION_UNITS[ky].replace('/', "_"));
+    if let Some(path) = a.csv {
+        crate::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
+    }
+    if let Some(path) = a.png {
+        crate::fates::write_png(
+            &crate::fates::FatesPlot {
+                title: format!(
+                    "Devil stick: kicks the transverse LQR catches (slice of φ = 0 through x*(0)), ρ = {:.3}",
+                    ret.variational
+                        .iter()
+                        .map(|(re, im)| re.hypot(*im))
+                        .fold(0.0, f64::max)
+                ),
+                x_label: format!("{} ({})", SECTION_LABELS[kx], SECTION_UNITS[kx]),
+                y_label: format!("{} ({})", SECTION_LABELS[ky], SECTION_UNITS[ky]),
+                x_range: [-hx, hx],
+                y_range: [-hy, hy],
+                count: "revolutions",
+                fell: "dropped",
+                fell_in: "revolution",
+                target: "the cycle",
+            },
+            &b.fates,
+            path,
+        )?;
     }
     Ok(())
 }

@@ -275,6 +275,67 @@ fn basin_command_classifies_and_rejects_bad_options() {
 }
 
 #[test]
+fn basin_of_the_devil_stick_reports_two_routes_and_writes_its_picture() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-stick-basin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, png) = (dir.join("s.csv"), dir.join("s.png"));
+    let (code, out, err) = orbitscope(&[
+        "basin",
+        "devil-stick",
+        "--grid",
+        "7",
+        "--max-steps",
+        "20",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // The two routes to the closed-loop multipliers, and how far apart they are.
+    let gap: f64 = out
+        .lines()
+        .find(|l| l.contains("central differences"))
+        .and_then(|l| l.split("max difference ").nth(1))
+        .and_then(|t| t.trim_end_matches(')').parse().ok())
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(gap < 1e-6, "routes differ by {gap}: {out}");
+    assert!(
+        out.contains("variational + saltation") && out.contains("caught"),
+        "{out}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 1 + 7 * 7);
+    assert!(
+        text.starts_with("ddphi_offset_rad_s,dtheta_offset_rad,fate,steps"),
+        "{text}"
+    );
+    // The centre of the grid is the cycle itself.
+    assert!(
+        text.contains("0.000000000,0.000000000,converged,0"),
+        "{text}"
+    );
+    assert!(text.contains(",fell,"), "{text}");
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let reader = decoder.read_info().expect("a PNG");
+    assert_eq!((reader.info().width, reader.info().height), (1100, 800));
+    for (args, needle) in [
+        (vec!["--x", "dphi"], "COORD:HALF_RANGE"),
+        (vec!["--x", "spin:1"], "unknown coordinate"),
+        (vec!["--y", "dphi:1"], "different coordinates"),
+        (vec!["--x", "r:9"], "half-range of r"),
+        (vec!["--max-steps", "0"], "--max-steps"),
+    ] {
+        let mut a = vec!["basin", "devil-stick"];
+        a.extend(args.iter());
+        let (code, _, err) = orbitscope(&a);
+        assert_eq!(code, 1, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn plan_compass_reports_a_closed_cycle_and_rejects_bad_bases() {
     let (code, out, err) = orbitscope(&["plan", "compass", "--vhc", "bezier:6", "--json"]);
     assert_eq!(code, 0, "{err}");

@@ -107,6 +107,9 @@ pub struct StickReport {
     /// Eigenvalues of the nonlinear closed loop's monodromy (variational equations + saltation;
     /// one is the trivial 1).
     pub closed_loop_variational_multipliers: Vec<Cplx>,
+    /// The nonlinear closed loop's return map on φ = 0 at the cycle: its multipliers by the
+    /// variational equations + saltation and by central differences (the generic methods).
+    pub return_map: super::propeller_control::ClosedLoopReturn,
     /// Riccati periods iterated.
     pub riccati_periods: usize,
     /// Riccati periodicity residual.
@@ -223,6 +226,7 @@ pub fn analyze_stick(
         closed_loop_multipliers: cplx(&ctrl.riccati.closed_loop_multipliers),
         closed_loop_radius: ctrl.closed_loop_radius(),
         closed_loop_variational_multipliers: cplx(&var),
+        return_map: super::propeller_control::closed_loop_return(&ctrl)?,
         riccati_periods: ctrl.riccati.periods,
         riccati_residual: ctrl.riccati.periodicity_residual,
         weights,

@@ -123,7 +123,20 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
     let target = Offscreen::new(&gpu, size)?;
     let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
     let (w, h) = (size[0] as f32, size[1] as f32);
-    let plot = RectPx::new(90.0, 50.0, w - 90.0 - 230.0, h - 50.0 - 70.0);
+    // The legend's column fits its longest entry (about 7.8 px per character).
+    let longest = spec
+        .series
+        .iter()
+        .map(|s| s.name.chars().count())
+        .chain(
+            spec.raster
+                .iter()
+                .flat_map(|r| r.names.iter().map(|n| n.chars().count())),
+        )
+        .max()
+        .unwrap_or(0);
+    let legend_w = (60.0 + 7.8 * longest as f32).clamp(230.0, 0.4 * w);
+    let plot = RectPx::new(90.0, 50.0, w - 90.0 - legend_w, h - 50.0 - 70.0);
     let mut v = ViewportDraw::new(
         plot,
         ortho(x0 as f32, x1 as f32, y0 as f32, y1 as f32),
