@@ -5,14 +5,14 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use orbitscope::analysis::propeller::{PropellerSpec, plan_propeller};
-use orbitscope::analysis::propeller_control::{
-    StickLqrWeights, StickMode, StickPerturbation, design_for, simulate,
-};
 use orbitscope::live::{Scenario, Session, SessionConfig};
-use orbitscope::models::devil_stick::StickParams;
 use orbitscope::render::draw::DrawList;
 use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
+use orbitscope::systems::devil_stick::control::{
+    StickLqrWeights, StickMode, StickPerturbation, design_for, simulate,
+};
+use orbitscope::systems::devil_stick::model::StickParams;
+use orbitscope::systems::devil_stick::propeller::{PropellerSpec, plan_propeller};
 
 fn benches(c: &mut Criterion) {
     let params = StickParams::default();
@@ -43,9 +43,9 @@ fn benches(c: &mut Criterion) {
     // What the app adds to every design: does the feedback stay inside the friction cone?
     g.bench_function("saturation_check", |b| {
         b.iter(|| {
-            orbitscope::analysis::propeller_control::SaturationCheck::run(
+            orbitscope::systems::devil_stick::control::SaturationCheck::run(
                 &ctrl,
-                orbitscope::analysis::propeller_control::SATURATION_CHECK_REVOLUTIONS,
+                orbitscope::systems::devil_stick::control::SATURATION_CHECK_REVOLUTIONS,
             )
         })
     });

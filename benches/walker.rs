@@ -19,15 +19,17 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-use orbitscope::analysis::basin::{BasinOptions, basin};
-use orbitscope::analysis::compass_gait::{
+use orbitscope::dynamics::{HybridSim, SimOptions};
+use orbitscope::systems::compass::basin::{BasinOptions, basin};
+use orbitscope::systems::compass::continuation::{
+    ContinuationOptions, continue_branch, period_one,
+};
+use orbitscope::systems::compass::gait::{
     GaitOptions, find_gait_cold, walk_step, walk_step_variational,
 };
-use orbitscope::analysis::compass_lqr::{LqrWeights, design, walk_controlled};
-use orbitscope::analysis::continuation::{ContinuationOptions, continue_branch, period_one};
-use orbitscope::analysis::transverse::{CycleVhc, transverse_linearization};
-use orbitscope::dynamics::{HybridSim, SimOptions};
-use orbitscope::models::compass::{CompassBiped, CompassParams};
+use orbitscope::systems::compass::lqr::{LqrWeights, design, walk_controlled};
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
+use orbitscope::systems::compass::transverse::{CycleVhc, transverse_linearization};
 
 fn benches(c: &mut Criterion) {
     let params = CompassParams::default();
@@ -87,8 +89,8 @@ fn benches(c: &mut Criterion) {
         b.iter(|| design(black_box(&p46), LqrWeights::default()).expect("design"))
     });
     let d = design(&p46, LqrWeights::default()).expect("design");
-    let x0 =
-        d.gait.fixed_point + orbitscope::models::compass::CompassState::new(0.0, 0.02, 0.0, -0.05);
+    let x0 = d.gait.fixed_point
+        + orbitscope::systems::compass::model::CompassState::new(0.0, 0.02, 0.0, -0.05);
     g.bench_function("closed_loop_one_step", |b| {
         b.iter(|| walk_controlled(&d, black_box(&x0), 1, true))
     });

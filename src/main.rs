@@ -11,18 +11,18 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use orbitscope::analysis::basin::{BasinOptions, basin};
-use orbitscope::analysis::compass_gait::{GaitOptions, find_gait, find_gait_cold, walk};
-use orbitscope::analysis::compass_report::{CompassReport, analyze_compass};
 use orbitscope::analysis::planner::{
     VhcBasis, hunt_passive_gait, plan_compass_cycle, plan_toy_cycle,
 };
-use orbitscope::analysis::sweep::{SweepOptions, sweep};
-use orbitscope::analysis::transverse_report::analyze_transverse;
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
-use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
 use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
+use orbitscope::systems::compass::basin::{BasinOptions, basin};
+use orbitscope::systems::compass::gait::{GaitOptions, find_gait, find_gait_cold, walk};
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams, CompassState};
+use orbitscope::systems::compass::report::{CompassReport, analyze_compass};
+use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
+use orbitscope::systems::compass::transverse_report::analyze_transverse;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -508,7 +508,7 @@ fn print_eigs(name: &str, v: &[[f64; 2]]) {
 /// The transverse report; the comparison with the lecture's A0 only where the lecture's
 /// numbers apply (`not_compared` says why not).
 fn print_transverse(
-    t: &orbitscope::analysis::transverse_report::TransverseReport,
+    t: &orbitscope::systems::compass::transverse_report::TransverseReport,
     not_compared: Option<&str>,
 ) {
     let tr = &t.transverse;
@@ -551,7 +551,7 @@ fn print_transverse(
     }
 }
 
-fn print_lecture_a0(c: &orbitscope::analysis::transverse_report::LectureA0Comparison) {
+fn print_lecture_a0(c: &orbitscope::systems::compass::transverse_report::LectureA0Comparison) {
     print_matrix("lecture A0", &c.lecture_a0);
     print_eigs("eig(lecture A0)", &c.lecture_eigenvalues);
     print_eigs("eig(A0), no proj.", &c.without_projection_eigenvalues);
@@ -576,7 +576,7 @@ fn simulate_controlled(
     q: &str,
     r: f64,
 ) -> Result<()> {
-    use orbitscope::analysis::compass_lqr::{LqrWeights, design, walk_controlled};
+    use orbitscope::systems::compass::lqr::{LqrWeights, design, walk_controlled};
     let params = walker.params()?;
     let qv: Vec<f64> = q
         .split(',')
@@ -1239,13 +1239,15 @@ fn run_sweep(
         elapsed
     );
     for b in &report.branches {
-        let stable: Vec<&orbitscope::analysis::sweep::BranchPointReport> =
+        let stable: Vec<&orbitscope::systems::compass::sweep::BranchPointReport> =
             b.points.iter().filter(|p| p.stable).collect();
-        let range =
-            |v: &[&orbitscope::analysis::sweep::BranchPointReport]| match (v.first(), v.last()) {
-                (Some(a), Some(z)) => format!("{:.4}° … {:.4}°", a.slope_deg, z.slope_deg),
-                _ => "none".to_string(),
-            };
+        let range = |v: &[&orbitscope::systems::compass::sweep::BranchPointReport]| match (
+            v.first(),
+            v.last(),
+        ) {
+            (Some(a), Some(z)) => format!("{:.4}° … {:.4}°", a.slope_deg, z.slope_deg),
+            _ => "none".to_string(),
+        };
         let all: Vec<&_> = b.points.iter().collect();
         println!(
             "  period-{} branch: {} points over {}, stable over {}{}",
@@ -1282,7 +1284,7 @@ fn run_sweep(
 }
 
 fn plot_sweep(
-    report: &orbitscope::analysis::sweep::SweepReport,
+    report: &orbitscope::systems::compass::sweep::SweepReport,
     path: &std::path::Path,
 ) -> Result<()> {
     use orbitscope::app::plot::{PlotSpec, Series, Style, render_plot_png};
@@ -1506,8 +1508,8 @@ fn memory_kb() -> (u64, u64) {
 }
 
 fn soak(steps: usize, frames: usize) -> Result<()> {
-    use orbitscope::analysis::compass_gait::{section_coords, walk_step};
     use orbitscope::live::Session;
+    use orbitscope::systems::compass::gait::{section_coords, walk_step};
     let params = CompassParams::default();
     let model = CompassBiped::new(params)?;
     let gait = find_gait_cold(&params, &GaitOptions::default())?;

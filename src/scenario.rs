@@ -6,11 +6,11 @@
 use crate::systems::toy::{MAX_CYCLE as TOY_MAX_CYCLE, ToySettings};
 use serde::Deserialize;
 
-use crate::analysis::compass_lqr::LqrWeights;
-use crate::analysis::propeller::{PropellerShape, PropellerSpec};
-use crate::analysis::propeller_control::StickLqrWeights;
-use crate::models::compass::{CompassParams, ParamError};
-use crate::models::devil_stick::StickParams;
+use crate::systems::compass::lqr::LqrWeights;
+use crate::systems::compass::model::{CompassParams, ParamError};
+use crate::systems::devil_stick::control::StickLqrWeights;
+use crate::systems::devil_stick::model::StickParams;
+use crate::systems::devil_stick::propeller::{PropellerShape, PropellerSpec};
 
 /// The built-in scenarios: (name, TOML text).
 pub const BUILTIN: [(&str, &str); 4] = [
@@ -563,7 +563,7 @@ fn parse_stick(
             ));
         }
         if let Some(h) = pr.search_harmonics {
-            if h > crate::analysis::propeller::HARMONICS {
+            if h > crate::systems::devil_stick::propeller::HARMONICS {
                 return Err(range(
                     "propeller",
                     "search_harmonics",

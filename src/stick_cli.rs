@@ -4,11 +4,11 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use orbitscope::analysis::propeller_control::{
+use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
+use orbitscope::systems::devil_stick::control::{
     StickLqrWeights, StickMode, StickPerturbation, design, scaled_norm, simulate as run_stick,
 };
-use orbitscope::analysis::propeller_report::{Cplx, analyze_stick};
-use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
+use orbitscope::systems::devil_stick::report::{Cplx, analyze_stick};
 
 fn load(name: Option<&str>) -> Result<LoadedScenario> {
     let sc = scenario::load(name.unwrap_or("devil-stick"))?;
@@ -163,7 +163,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
     println!("  max |K| over the cycle = {:.3?}", r.gain_max_abs);
     println!(
         "evidence ({} revolutions):",
-        orbitscope::analysis::propeller_report::EVIDENCE_REVOLUTIONS
+        orbitscope::systems::devil_stick::report::EVIDENCE_REVOLUTIONS
     );
     for e in &r.evidence {
         println!(
@@ -310,7 +310,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
     );
     if on
         && run.saturated_fraction
-            > orbitscope::analysis::propeller_control::SATURATION_WARN_FRACTION
+            > orbitscope::systems::devil_stick::control::SATURATION_WARN_FRACTION
     {
         println!(
             "warning: the feedback saturates: {:.0} % of the samples were clipped into the friction cone; the linear ρ = {:.4} does not describe this run",
@@ -388,7 +388,7 @@ const CAUGHT_TOL: f64 = 1e-6;
 
 /// Parses COORD:HALF_RANGE.
 fn slice_axis(s: &str, which: &str) -> Result<(usize, f64)> {
-    use orbitscope::analysis::propeller_control::SECTION_COORDS;
+    use orbitscope::systems::devil_stick::control::SECTION_COORDS;
     let (name, half) = s.split_once(':').with_context(|| {
         format!("--{which} must look like dphi:1.5 (COORD:HALF_RANGE), got {s:?}")
     })?;
@@ -418,10 +418,10 @@ fn slice_axis(s: &str, which: &str) -> Result<(usize, f64)> {
 /// `basin devil-stick`: the closed loop's basin on a 2-D slice of φ = 0, and its multipliers
 /// by two routes.
 pub fn basin(a: &BasinArgs) -> Result<()> {
-    use orbitscope::analysis::propeller_control::{
+    use orbitscope::methods::basin::Slice;
+    use orbitscope::systems::devil_stick::control::{
         SECTION_COORDS, closed_loop_basin, closed_loop_return,
     };
-    use orbitscope::methods::basin::Slice;
     if !(1..=1024).contains(&a.grid) {
         bail!("--grid must lie in 1..=1024, got {}", a.grid);
     }

@@ -1,10 +1,10 @@
 //! Basin classification: known starting points, determinism across thread counts.
 
-use orbitscope::analysis::basin::{BasinOptions, Fate, basin, classify};
-use orbitscope::analysis::compass_gait::{
+use orbitscope::systems::compass::basin::{BasinOptions, Fate, basin, classify};
+use orbitscope::systems::compass::gait::{
     GaitOptions, SectionPoint, find_gait_cold, section_coords,
 };
-use orbitscope::models::compass::{CompassBiped, CompassParams};
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
 
 #[test]
 fn known_points_converge_or_fall() {

@@ -1,19 +1,19 @@
 //! Laws and lecture numbers of the passive compass biped.
 
 use nalgebra::Vector2;
-use orbitscope::analysis::compass_gait::{
+use orbitscope::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use orbitscope::systems::compass::gait::{
     GaitError, GaitOptions, find_gait, find_gait_cold, section_coords, section_point, walk,
     walk_step_variational,
 };
-use orbitscope::analysis::compass_report::{
-    analyze_compass, measure_contraction, return_map_jacobian_fd,
-};
-use orbitscope::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
-use orbitscope::models::compass::{
+use orbitscope::systems::compass::model::{
     CompassBiped, CompassParams, CompassState, FALL, HEEL_STRIKE, LECTURE_SLOPE_RAD, ParamError,
 };
+use orbitscope::systems::compass::report::{
+    analyze_compass, measure_contraction, return_map_jacobian_fd,
+};
 
-fn lecture_gait() -> orbitscope::analysis::compass_gait::Gait {
+fn lecture_gait() -> orbitscope::systems::compass::gait::Gait {
     find_gait_cold(&CompassParams::default(), &GaitOptions::default()).expect("gait exists")
 }
 
@@ -170,7 +170,7 @@ fn multipliers_agree_three_ways() {
     let j_fd = return_map_jacobian_fd(&m, &z, 1e-4, &fd_opts).unwrap();
     let diff = (g.jacobian - j_fd).abs().max();
     assert!(diff < 1e-8, "max |J - J_fd| = {diff:e}");
-    let mult_fd = orbitscope::analysis::compass_gait::eigenvalues_sorted(&j_fd);
+    let mult_fd = orbitscope::systems::compass::gait::eigenvalues_sorted(&j_fd);
     for (a, b) in g.multipliers.iter().zip(&mult_fd) {
         assert!((a - b).norm() < 1e-7, "{a} vs {b}");
     }
@@ -374,7 +374,7 @@ fn report_lists_every_lecture_number() {
 fn equation_terms_and_the_actuated_field_match_the_passive_field() {
     use nalgebra::{SVector, Vector2, Vector4};
     use orbitscope::dynamics::{ControlledField, HybridSystem};
-    use orbitscope::models::compass::{CompassBiped, CompassParams, HIP_TORQUE_INPUT};
+    use orbitscope::systems::compass::model::{CompassBiped, CompassParams, HIP_TORQUE_INPUT};
     let m = CompassBiped::new(CompassParams::default()).unwrap();
     for x in [
         Vector4::new(0.1, -0.7, -0.2, 1.3),

@@ -2,14 +2,14 @@
 //! step or the tolerance; the period-2 gait born there is a genuine two-impact cycle.
 
 use nalgebra::Matrix3;
-use orbitscope::analysis::compass_gait::{
+use orbitscope::systems::compass::continuation::{
+    BifurcationKind, ContinuationOptions, continue_branch, period_one, switch_at_period_doubling,
+};
+use orbitscope::systems::compass::gait::{
     GaitOptions, eigenvalues_sorted, reduce_to_section, section_coords, section_point,
     walk_step_variational,
 };
-use orbitscope::analysis::continuation::{
-    BifurcationKind, ContinuationOptions, continue_branch, period_one, switch_at_period_doubling,
-};
-use orbitscope::models::compass::{CompassBiped, CompassParams};
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
 
 fn grid(a_deg: f64, b_deg: f64, n: usize) -> Vec<f64> {
     (0..n)
@@ -17,7 +17,10 @@ fn grid(a_deg: f64, b_deg: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn pd_slope(n: usize, newton_tol: f64) -> (f64, orbitscope::analysis::continuation::Bifurcation) {
+fn pd_slope(
+    n: usize,
+    newton_tol: f64,
+) -> (f64, orbitscope::systems::compass::continuation::Bifurcation) {
     let p = CompassParams::default();
     let opts = ContinuationOptions {
         gait: GaitOptions {
@@ -95,7 +98,7 @@ fn period_two_gait_has_two_impacts_whose_composition_gives_its_multipliers() {
 
 #[test]
 fn a_sweep_over_no_slopes_is_an_error_not_a_panic() {
-    use orbitscope::analysis::sweep::{SweepOptions, sweep};
+    use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
     let opts = SweepOptions {
         slopes_rad: vec![],
         transient_steps: 1,
@@ -108,7 +111,7 @@ fn a_sweep_over_no_slopes_is_an_error_not_a_panic() {
 /// The cascade from a sweep: the period-doubling slopes of each period and every bifurcation's
 /// kind.
 fn cascade(a_deg: f64, b_deg: f64, count: usize) -> (Vec<(usize, f64)>, Vec<String>) {
-    use orbitscope::analysis::sweep::{SweepOptions, sweep};
+    use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
     let opts = SweepOptions {
         slopes_rad: grid(a_deg, b_deg, count),
         transient_steps: 0,
@@ -178,7 +181,7 @@ fn a_repeated_orbit_is_not_primitive() {
     let o1 = period_one(&p, &GaitOptions::default()).unwrap();
     assert!(o1.is_primitive());
     // Newton on the two-fold map from the period-1 point converges to it traversed twice.
-    let o2 = orbitscope::analysis::continuation::find_periodic(
+    let o2 = orbitscope::systems::compass::continuation::find_periodic(
         &p,
         &o1.points[0],
         2,

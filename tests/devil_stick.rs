@@ -5,13 +5,15 @@
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
-use orbitscope::analysis::propeller::{PropellerSpec, abg, cone_margin_rad, plan_propeller};
-use orbitscope::analysis::propeller_control::{
+use orbitscope::dynamics::{ControlledField, Feedback, HybridSim, SimOptions};
+use orbitscope::systems::devil_stick::control::{
     StickController, StickLqrWeights, StickMode, StickPerturbation, closed_loop_monodromy,
     design_for, nominal_field, scaled_norm, simulate, transverse,
 };
-use orbitscope::dynamics::{ControlledField, Feedback, HybridSim, SimOptions};
-use orbitscope::models::devil_stick::StickParams;
+use orbitscope::systems::devil_stick::model::StickParams;
+use orbitscope::systems::devil_stick::propeller::{
+    PropellerSpec, abg, cone_margin_rad, plan_propeller,
+};
 
 fn controller() -> &'static StickController {
     static C: OnceLock<StickController> = OnceLock::new();
@@ -61,7 +63,7 @@ fn the_full_model_under_the_nominal_pfl_returns_to_the_start() {
     impl Feedback<6, 2> for Nominal<'_> {
         fn input(&self, _t: f64, x: &nalgebra::SVector<f64, 6>) -> nalgebra::SVector<f64, 2> {
             let xa: [f64; 6] = (*x).into();
-            nalgebra::SVector::<f64, 2>::from(orbitscope::analysis::propeller_control::pfl_input(
+            nalgebra::SVector::<f64, 2>::from(orbitscope::systems::devil_stick::control::pfl_input(
                 &self.0.plan,
                 &xa,
                 &[0.0, 0.0],
@@ -297,7 +299,7 @@ fn bad_input_is_an_error_not_a_panic() {
 
 #[test]
 fn stiff_weights_are_integrated_in_substeps_and_agree_with_a_finer_grid() {
-    use orbitscope::analysis::propeller_control::design_with_samples;
+    use orbitscope::systems::devil_stick::control::design_with_samples;
     let plan = controller().plan.clone();
     // The default weights need no substeps: the grid's own RK4 steps are stable.
     assert_eq!(controller().riccati.max_substeps, 1);
@@ -343,7 +345,7 @@ fn stiff_weights_are_integrated_in_substeps_and_agree_with_a_finer_grid() {
 
 #[test]
 fn saturation_goes_to_the_nearest_point_of_the_cone_with_an_exact_jacobian() {
-    use orbitscope::analysis::propeller_control::StickFeedback;
+    use orbitscope::systems::devil_stick::control::StickFeedback;
     let c = controller();
     let mu = c.plan.model.params.friction_coeff;
     let fb = StickFeedback::new(c, StickMode::Controlled);
@@ -436,7 +438,7 @@ fn faster_gains_hold_the_stick_from_the_default_perturbation() {
 /// drops the stick with most of the samples clipped into the friction cone.
 #[test]
 fn a_saturating_gain_is_reported_and_the_default_is_not() {
-    use orbitscope::analysis::propeller_control::{SATURATION_WARN_FRACTION, SaturationCheck};
+    use orbitscope::systems::devil_stick::control::{SATURATION_WARN_FRACTION, SaturationCheck};
     let c = controller();
     let fine = SaturationCheck::run(c, 3);
     assert!(

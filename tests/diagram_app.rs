@@ -5,14 +5,14 @@ use std::sync::Arc;
 
 use egui_kittest::kittest::Queryable;
 use glam::Vec3;
-use orbitscope::analysis::sweep::{SweepOptions, sweep};
 use orbitscope::app::ui::{DIAGRAM_LABEL, DIAGRAM_REQUEST, UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
 use orbitscope::live::{Command, Session, SessionConfig, Snapshot, StatusLevel};
-use orbitscope::models::compass::CompassParams;
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::{diagram_box, diagram_slope_at, palette};
 use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::compass::model::CompassParams;
+use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
 
 fn with_diagram() -> Snapshot {
     let mut s = Session::new(SessionConfig::default());

@@ -2,9 +2,9 @@
 //! Riccati solution, the closed-loop linear monodromy, and the nonlinear walker contracting at
 //! the predicted rate (open loop leaving the unstable gait).
 
-use orbitscope::analysis::compass_lqr::{LqrWeights, design, walk_controlled};
-use orbitscope::analysis::lqr::{HybridLqrProblem, LqrError, solve_periodic_riccati};
-use orbitscope::models::compass::{CompassParams, CompassState};
+use orbitscope::methods::lqr::{HybridLqrProblem, LqrError, solve_periodic_riccati};
+use orbitscope::systems::compass::lqr::{LqrWeights, design, walk_controlled};
+use orbitscope::systems::compass::model::{CompassParams, CompassState};
 
 #[test]
 fn lqr_stabilizes_the_unstable_gait_at_the_predicted_rate() {
@@ -24,7 +24,7 @@ fn lqr_stabilizes_the_unstable_gait_at_the_predicted_rate() {
         "unstable past the period doubling"
     );
     // The smooth gain series used on the nonlinear walker follows the sampled K(τ).
-    let fb = orbitscope::analysis::compass_lqr::TransverseFeedback::new(&d, true);
+    let fb = orbitscope::systems::compass::lqr::TransverseFeedback::new(&d, true);
     let kmax = d
         .riccati
         .k
@@ -107,25 +107,25 @@ fn riccati_reports_bad_problems() {
 /// same: torques to 1e-10 N·m along a perturbed walk, contraction to 1e-4.
 #[test]
 fn the_fast_feedback_is_the_series_feedback() {
-    use orbitscope::analysis::compass_lqr::{
+    use orbitscope::systems::compass::lqr::{
         FAST_FEEDBACK_TOL, TransverseFeedback, design, walk_controlled, walk_with_feedback,
     };
-    let p =
-        orbitscope::models::compass::CompassParams::default().with_slope_rad(4.6f64.to_radians());
+    let p = orbitscope::systems::compass::model::CompassParams::default()
+        .with_slope_rad(4.6f64.to_radians());
     let d = design(&p, Default::default()).unwrap();
     let f = &d.fast.functions;
     eprintln!("{} pieces, max deviations {:?}", f.pieces(), f.max_errors());
     assert!(f.pieces() < 4096, "the re-expansion needed the most pieces");
     let fb = TransverseFeedback::new(&d, true);
-    let x0 =
-        d.gait.fixed_point + orbitscope::models::compass::CompassState::new(0.0, 0.02, 0.0, -0.05);
+    let x0 = d.gait.fixed_point
+        + orbitscope::systems::compass::model::CompassState::new(0.0, 0.02, 0.0, -0.05);
     // States along the cycle and off it (the walk from x0), and beyond the arc's ends.
     let mut worst: f64 = 0.0;
     for k in 0..=2000 {
         let s = k as f64 / 2000.0;
         let th = d.gait.fixed_point[0]
             + (d.gait.pre_impact[0] - d.gait.fixed_point[0]) * (1.2 * s - 0.1);
-        let x = orbitscope::models::compass::CompassState::new(
+        let x = orbitscope::systems::compass::model::CompassState::new(
             th,
             x0[1] * (1.0 + 0.1 * s),
             -th - 0.1 * s,

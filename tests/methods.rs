@@ -4,19 +4,19 @@
 //! closed form), and the devil stick's closed loop — which has no return-map code of its own.
 
 use nalgebra::Vector1;
-use orbitscope::analysis::compass_gait::{GaitOptions, GammaPlus, find_gait_cold, section_coords};
-use orbitscope::analysis::propeller_control::{
-    PhiZero, StickMode, closed_loop_basin, closed_loop_return, design, scaled_norm, simulate,
-};
 use orbitscope::dynamics::SimOptions;
 use orbitscope::methods::basin::{Fate, Slice};
 use orbitscope::methods::poincare::{
     ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd, return_map,
     spectrum_distance,
 };
-use orbitscope::models::compass::{CompassBiped, CompassParams};
-use orbitscope::models::toy::ToySystem;
 use orbitscope::scenario::StickScenario;
+use orbitscope::systems::compass::gait::{GaitOptions, GammaPlus, find_gait_cold, section_coords};
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
+use orbitscope::systems::devil_stick::control::{
+    PhiZero, StickMode, closed_loop_basin, closed_loop_return, design, scaled_norm, simulate,
+};
+use orbitscope::systems::toy::model::ToySystem;
 
 fn opts(tol: f64, max_time_s: f64) -> ReturnOptions {
     ReturnOptions {

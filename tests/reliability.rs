@@ -8,8 +8,8 @@ use nalgebra::Vector2;
 use orbitscope::dynamics::{HybridSim, HybridSystem, SimOptions};
 use orbitscope::live::worker::coalesce;
 use orbitscope::live::{Command, Session, SessionConfig, WorkerHandle};
-use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
 use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use proptest::prelude::*;
 
 proptest! {

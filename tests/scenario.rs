@@ -14,7 +14,7 @@ fn builtins_parse_and_match_their_defaults() {
     assert_eq!(c.kind, ScenarioKind::Compass);
     assert_eq!(
         c.params,
-        orbitscope::models::compass::CompassParams::default()
+        orbitscope::systems::compass::model::CompassParams::default()
     );
     let a = load("compass-lqr").unwrap();
     assert_eq!(a.kind, ScenarioKind::ActuatedCompass);
@@ -102,7 +102,7 @@ proptest! {
     #[test]
     fn random_values_are_validated(m in -10.0f64..20.0, mh in -10.0f64..30.0, a in -1.0f64..2.0, psi in -1.0f64..1.0) {
         let text = format!("[scenario]\nkind = \"compass\"\n[walker]\nleg_mass_kg = {m}\nhip_mass_kg = {mh}\na_m = {a}\nslope_rad = {psi}\n");
-        let p = orbitscope::models::compass::CompassParams { leg_mass_kg: m, hip_mass_kg: mh, a_m: a, slope_rad: psi, ..Default::default() };
+        let p = orbitscope::systems::compass::model::CompassParams { leg_mass_kg: m, hip_mass_kg: mh, a_m: a, slope_rad: psi, ..Default::default() };
         match parse("r.toml", &text) {
             Ok(s) => prop_assert!(p.validate().is_ok() && s.params == p),
             Err(e) => {

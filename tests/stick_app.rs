@@ -7,17 +7,17 @@ use std::time::Duration;
 
 use egui_kittest::kittest::Queryable;
 use glam::Vec3;
-use orbitscope::analysis::lqr::geometric_contraction;
-use orbitscope::analysis::propeller_control::{
-    StickMode, StickPerturbation, design, scaled_norm, simulate,
-};
 use orbitscope::app::ui::{UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
 use orbitscope::live::{Command, Scenario, Session, SessionConfig, StatusLevel, WorkerHandle};
+use orbitscope::methods::lqr::geometric_contraction;
 use orbitscope::render::draw::{RectPx, project_to_px};
 use orbitscope::render::scene::palette;
 use orbitscope::scenario::StickScenario;
 use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::devil_stick::control::{
+    StickMode, StickPerturbation, design, scaled_norm, simulate,
+};
 
 fn stick_config() -> SessionConfig {
     SessionConfig {

@@ -9,10 +9,10 @@ use glam::Vec3;
 use orbitscope::app::OffscreenApp;
 use orbitscope::app::ui::UiModel;
 use orbitscope::live::{Command, Scenario, Session, SessionConfig, StatusLevel};
-use orbitscope::models::toy::ToySystem;
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::palette;
 use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::toy::model::ToySystem;
 use orbitscope::systems::toy::view::{predicted_distances, return_map_box};
 use orbitscope::systems::toy::{ToyFrame, ToySettings};
 

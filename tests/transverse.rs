@@ -2,16 +2,16 @@
 //! passive gait, each checked by a second route.
 
 use nalgebra::Matrix3;
-use orbitscope::analysis::compass_gait::{GaitOptions, find_gait_cold};
-use orbitscope::analysis::transverse::{
+use orbitscope::dynamics::{HybridSim, HybridSystem, SimOptions};
+use orbitscope::systems::compass::gait::{GaitOptions, find_gait_cold};
+use orbitscope::systems::compass::model::{CompassBiped, CompassParams, CompassState};
+use orbitscope::systems::compass::transverse::{
     CycleVhc, LECTURE_A0, SectionFamily, eigenvalues3, section_map, transverse_linearization,
 };
-use orbitscope::dynamics::{HybridSim, HybridSystem, SimOptions};
-use orbitscope::models::compass::{CompassBiped, CompassParams, CompassState};
 
 fn setup() -> (
     CompassBiped,
-    orbitscope::analysis::compass_gait::Gait,
+    orbitscope::systems::compass::gait::Gait,
     CycleVhc,
 ) {
     let params = CompassParams::default();

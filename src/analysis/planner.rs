@@ -15,7 +15,7 @@
 
 use nalgebra::{DMatrix, DVector, Vector2};
 
-use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 
 /// Options of the solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -276,7 +276,7 @@ pub fn plan_toy_cycle(n: usize, guess: f64) -> Result<ToyCycle, PlanError> {
         n,
         theta_dot_plus: x,
         theta_dot_minus: y,
-        analytic: crate::models::toy::ToySystem::cycle_velocity(n),
+        analytic: crate::systems::toy::model::ToySystem::cycle_velocity(n),
         residual: sol.residual,
         smallest_singular_value: sol.singular_values.last().copied().unwrap_or(f64::NAN),
         period_s: std::f64::consts::PI,
@@ -289,7 +289,7 @@ pub fn plan_toy_cycle(n: usize, guess: f64) -> Result<ToyCycle, PlanError> {
 /// One turn of the toy system from (0, v) to just after the next reset, by simulation.
 pub fn simulate_toy_return(v: f64) -> f64 {
     use crate::dynamics::{HybridSim, SimOptions};
-    use crate::models::toy::ToySystem;
+    use crate::systems::toy::model::ToySystem;
     let sys = ToySystem;
     let Ok(mut sim) = HybridSim::new(&sys, 0.0, Vector2::new(0.0, v), SimOptions::with_tol(1e-13))
     else {
@@ -731,7 +731,7 @@ pub fn plan_compass_cycle(
         // leg passes the stance leg.
         let phi = |th: f64| -th - 2.0 * psi + 4.0 * (a - th) * (th - b);
         let c = match basis {
-            VhcBasis::Chebyshev => super::chebyshev::Chebyshev::fit(dom.0, dom.1, nc, phi)
+            VhcBasis::Chebyshev => crate::methods::chebyshev::Chebyshev::fit(dom.0, dom.1, nc, phi)
                 .coeffs()
                 .to_vec(),
             VhcBasis::Bezier => bezier_fit(degree, dom, &phi),

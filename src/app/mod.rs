@@ -9,6 +9,7 @@ pub mod frame;
 pub mod plot;
 pub mod probe;
 pub mod ui;
+pub mod views;
 pub mod window;
 
 pub use frame::{

@@ -5,10 +5,10 @@
 
 use super::snapshot::{Scenario, Snapshot, Status};
 use super::system::{Descriptor, Handled, LiveSystem};
-use crate::analysis::compass_lqr::LqrWeights;
-use crate::models::compass::CompassParams;
 use crate::scenario::StickScenario;
 use crate::systems;
+use crate::systems::compass::lqr::LqrWeights;
+use crate::systems::compass::model::CompassParams;
 use crate::systems::toy::ToySettings;
 
 /// Longest simulated time per advance, s (a stalled UI does not make the system jump).

@@ -5,9 +5,14 @@
 //!   the variational equations with the saltation matrix and by central differences, and the
 //!   multipliers;
 //! - [`basin`]: fates of the starts on a 2-D slice of a section through a fixed point, in
-//!   parallel.
+//!   parallel;
+//! - [`lqr`]: the hybrid periodic Riccati equation and the transverse LQR of any n and number
+//!   of inputs;
+//! - [`chebyshev`]: Chebyshev series (and piecewise ones) for smooth periodic data.
 //!
 //! Nothing here knows a particular system, the renderer or the UI.
 
 pub mod basin;
+pub mod chebyshev;
+pub mod lqr;
 pub mod poincare;

@@ -1,7 +1,5 @@
-//! Mechanical systems as hybrid systems: the passive compass biped, and small analytic test
-//! models (harmonic oscillator, bouncing ball) used by tests and benchmarks.
+//! Small analytic hybrid systems (harmonic oscillator, bouncing ball) used by the tests and
+//! benchmarks of the numerical core. The mechanical systems orbitscope explores live in
+//! [`crate::systems`], one folder each.
 
-pub mod compass;
-pub mod devil_stick;
 pub mod test_models;
-pub mod toy;

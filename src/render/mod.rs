@@ -15,7 +15,6 @@ pub mod offscreen;
 pub mod planes;
 pub mod scene;
 pub mod shapes;
-pub mod stick_scene;
 
 use glam::Mat4;
 

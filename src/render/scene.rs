@@ -7,8 +7,8 @@
 use glam::{Mat4, Vec3};
 
 use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
-use crate::analysis::sweep::SweepReport;
 use crate::live::Snapshot;
+use crate::systems::compass::sweep::SweepReport;
 use crate::systems::compass::{CompassFrame, GaitView};
 use crate::systems::devil_stick::StickFrame;
 
@@ -397,7 +397,7 @@ impl CubeMap {
 /// Builds the whole scene: the running system's views.
 pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
     if let Some(frame) = snap.frame::<StickFrame>() {
-        super::stick_scene::build_stick_scene(frame, opts, layout, out);
+        crate::systems::devil_stick::view::build_stick_scene(frame, opts, layout, out);
     } else if let Some(w) = snap.frame::<CompassFrame>() {
         build_compass_scene(w, opts, layout, out);
     } else if let Some(t) = snap.frame::<crate::systems::toy::ToyFrame>() {

@@ -5,10 +5,10 @@ use std::any::Any;
 use std::io::Write;
 use std::sync::Arc;
 
-use crate::analysis::sweep::SweepReport;
 use crate::live::SystemFrame;
 use crate::live::interpolate;
-use crate::models::compass::CompassParams;
+use crate::systems::compass::model::CompassParams;
+use crate::systems::compass::sweep::SweepReport;
 
 /// Everything the compass's views draw.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,17 +9,17 @@ use std::time::Instant;
 use nalgebra::{Vector2, Vector4};
 
 use super::frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
-use crate::analysis::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
-use crate::analysis::compass_lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
-use crate::analysis::sweep::{SweepOptions, SweepReport, sweep};
-use crate::analysis::transverse::CycleVhc;
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
     SessionConfig, Status, SystemFrame,
 };
-use crate::models::compass::{CompassBiped, CompassParams, CompassState};
+use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
+use crate::systems::compass::lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
+use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
+use crate::systems::compass::sweep::{SweepOptions, SweepReport, sweep};
+use crate::systems::compass::transverse::CycleVhc;
 
 /// Samples of the cycle kept for drawing.
 const CYCLE_SAMPLES: usize = 241;
@@ -516,7 +516,7 @@ impl CompassLive {
             (None, Some(g)) => g.fixed_point,
             (None, None) => {
                 let psi = self.params.slope_rad;
-                let z = crate::analysis::compass_gait::DEFAULT_GUESS;
+                let z = crate::systems::compass::gait::DEFAULT_GUESS;
                 Vector4::new(z[0], z[1], -z[0] - 2.0 * psi, z[2])
             }
         };

@@ -2,8 +2,18 @@
 //! actuated scenario, the same walker with a hip torque stabilizing its gait by the hybrid
 //! transverse LQR.
 
+pub mod basin;
+pub mod continuation;
 pub mod frame;
+pub mod gait;
 mod live;
+pub mod lqr;
+pub mod model;
+pub mod panel;
+pub mod report;
+pub mod sweep;
+pub mod transverse;
+pub mod transverse_report;
 
 pub use frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
 pub use live::{CompassLive, DESCRIPTOR};

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use crate::live::SystemFrame;
 use crate::live::interpolate;
-use crate::models::devil_stick::StickParams;
+use crate::systems::devil_stick::model::StickParams;
 
 /// One point of the devil stick's history.
 #[derive(Clone, Copy, Debug, PartialEq)]

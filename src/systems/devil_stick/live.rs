@@ -11,18 +11,18 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
-use crate::analysis::propeller_control::{
-    SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
-    StickFeedback, StickMode, StickPerturbation, design, design_for, nominal_field, scaled_norm,
-    transverse,
-};
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, SessionConfig, Status,
     StatusLevel, SystemFrame,
 };
-use crate::models::devil_stick::StickState;
 use crate::scenario::StickScenario;
+use crate::systems::devil_stick::control::{
+    SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
+    StickFeedback, StickMode, StickPerturbation, design, design_for, nominal_field, scaled_norm,
+    transverse,
+};
+use crate::systems::devil_stick::model::StickState;
 
 /// History kept, samples (about eight revolutions at the integrator's step).
 const HISTORY_LEN: usize = 800;

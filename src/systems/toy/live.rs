@@ -14,7 +14,7 @@ use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, Command, Descriptor, Handled, LiveSystem, SessionConfig, Status, SystemFrame,
 };
-use crate::models::toy::{ToyState, ToySystem};
+use crate::systems::toy::model::{ToyState, ToySystem};
 
 /// History kept, samples (a dozen resets at the integrator's step).
 const HISTORY_LEN: usize = 1500;

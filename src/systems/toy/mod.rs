@@ -4,6 +4,7 @@
 
 pub mod frame;
 mod live;
+pub mod model;
 pub mod panel;
 pub mod view;
 

@@ -9,8 +9,10 @@ use egui::RichText;
 
 use super::frame::ToyFrame;
 use super::live::{DESCRIPTOR, MAX_CYCLE};
-use crate::app::ui::UiAction;
-use crate::live::Command;
+use crate::app::ui::{UiAction, UiModel};
+use crate::app::views::{SystemViews, TitleFn};
+use crate::live::{Command, Snapshot};
+use crate::render::scene::Layout;
 
 /// The start offset of the "above" and "below" buttons, rad/s: inside the one-sided basin of
 /// every cycle offered (about 2/v*, 0.25 rad/s for n = 1 and 0.1 for n = 3).
@@ -112,4 +114,70 @@ pub fn numbers(ui: &mut egui::Ui, t_s: f64, frame: &ToyFrame) {
         ui.monospace(format!("v_k = {v:.8}, v_k − v* = {:+.3e}", v - c.v_star));
     }
     ui.label(egui::RichText::new(&c.verdict).small());
+}
+
+/// The toy's views.
+pub struct ToyViews;
+
+fn toy(snap: Option<&Snapshot>) -> Option<&ToyFrame> {
+    snap.and_then(|s| s.frame::<ToyFrame>())
+}
+
+impl SystemViews for ToyViews {
+    fn id(&self) -> &'static str {
+        super::ID
+    }
+
+    fn controls(
+        &self,
+        ui: &mut egui::Ui,
+        _model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
+    ) {
+        controls(ui, toy(snap), actions);
+    }
+
+    fn axes<'a>(
+        &self,
+        _model: &'a mut UiModel,
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
+        None
+    }
+
+    fn numbers(&self, ui: &mut egui::Ui, _model: &UiModel, snap: Option<&Snapshot>) {
+        match snap.and_then(|s| toy(Some(s)).map(|f| (s.t_s, f))) {
+            Some((t_s, f)) => numbers(ui, t_s, f),
+            None => {
+                ui.label("no data yet");
+            }
+        }
+    }
+
+    fn overlays(
+        &self,
+        _ui: &mut egui::Ui,
+        _model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        layout: &Layout,
+        _ppp: f32,
+        _actions: &mut Vec<UiAction>,
+        title: &TitleFn,
+    ) {
+        if let Some(f) = toy(snap) {
+            for (rect, text) in super::view::view_titles(f, layout) {
+                title(&rect, text);
+            }
+        }
+    }
+
+    fn reset_help(&self) -> &'static str {
+        "R: restart next to the chosen cycle (plus δv)"
+    }
+
+    fn help(&self, ui: &mut egui::Ui) {
+        ui.label("Toy: θ̈ + θ = 0 on θ > 0; at θ = 0 (moving down) the reset θ̇+ = θ̇− sin θ̇−. Top left: the (θ, θ̇) plane, the cycles' half circles θ² + θ̇² = v*² (blue the chosen one, grey the others), the live motion green, the resets dashed along θ = 0.");
+        ui.label("Bottom left: the return map on Γ+, P(v) = v sin v (blue), touching the diagonal (grey) at the cycles v* = 2πn + π/2 (red dots); the live iterates as a cobweb (green). Top right: v_k − v* after each reset (green dots) against the second-order prediction e_(k+1) = e_k + ½P″(v*) e_k² (red dashed). Multipliers: P′(v*) = 1 for every cycle — the linearization cannot decide; the second order does: semi-stable, attracting from above only. Bottom right: θ(t) blue, θ̇(t) pink.");
+        ui.label("Panel: n picks the cycle; 'start above' / 'start below' restart 0.05 rad/s from it and play. Below, the iterates drift away and leave θ ≥ 0 once sin v < 0 (the toy is defined on θ ≥ 0 only).");
+    }
 }

@@ -13,7 +13,7 @@
 //! (guard φ = 2π, identity on the state up to 2π shifts) is L = Dh⁺ᵣ · DΔ · (I − f̃⁻nᵀ/nᵀf̃⁻) ·
 //! Dh⁻⁺: the field jumps there (the contact point does), so L ≠ I.
 //!
-//! **Controller.** The periodic Riccati solution ([`super::lqr`]) gives K(τ); the feedback on
+//! **Controller.** The periodic Riccati solution ([`crate::methods::lqr`]) gives K(τ); the feedback on
 //! the nonlinear stick is v = −K(φ) x⊥(x) with K as smooth series in the phase φ (the φ = const
 //! moving section), u = N⁻¹(v − n0), then saturated into the friction cone: a force outside it
 //! goes to the cone's nearest point, then Fn is limited to
@@ -26,21 +26,23 @@ use std::f64::consts::TAU;
 use nalgebra::{Complex, SMatrix, SVector};
 use num_dual::{Dual64, DualNum, HyperDual64};
 
-use super::chebyshev::Chebyshev;
-use super::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
-use super::propeller::{PropellerError, PropellerPlan, PropellerSpec, plan_propeller};
 use crate::dynamics::autodiff::jacobian;
 use crate::dynamics::{
     ClosedLoop, ControlledField, Dop853, Feedback, HybridSim, HybridSystem, IntegratorOptions,
     SimOptions, StepOutcome, Variational,
 };
 use crate::methods::basin::{Slice, SliceFates, basin_on_slice};
+use crate::methods::chebyshev::Chebyshev;
+use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
 use crate::methods::poincare::{
     ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
     spectrum_distance,
 };
-use crate::models::devil_stick::{
+use crate::systems::devil_stick::model::{
     CONTACT_RESET, DevilStick, StickInput, StickParams, StickState, accelerations,
+};
+use crate::systems::devil_stick::propeller::{
+    PropellerError, PropellerPlan, PropellerSpec, plan_propeller,
 };
 
 /// Samples of A(τ), B(τ) (odd).
@@ -627,7 +629,7 @@ impl StickRun {
     /// Geometric-mean contraction of |x⊥| per revolution over resets `from..` while it is above
     /// the integration noise.
     pub fn contraction(&self, from: usize) -> Option<f64> {
-        super::lqr::geometric_contraction(
+        crate::methods::lqr::geometric_contraction(
             self.transverse_at_resets.iter().map(scaled_norm).skip(from),
         )
     }

@@ -4,12 +4,12 @@
 
 use serde::Serialize;
 
-use super::compass_gait::{GaitError, GaitOptions};
-use super::continuation::{
+use crate::systems::compass::continuation::{
     Branch, ContinuationOptions, PeriodicOrbit, brute_force, continue_branch, period_one,
     switch_at_period_doubling,
 };
-use crate::models::compass::CompassParams;
+use crate::systems::compass::gait::{GaitError, GaitOptions};
+use crate::systems::compass::model::CompassParams;
 
 /// Options of a sweep.
 #[derive(Clone, Debug, PartialEq)]
@@ -133,7 +133,9 @@ pub fn sweep(
         let pds: Vec<_> = branches[k]
             .bifurcations
             .iter()
-            .filter(|b| b.kind == super::continuation::BifurcationKind::PeriodDoubling)
+            .filter(|b| {
+                b.kind == crate::systems::compass::continuation::BifurcationKind::PeriodDoubling
+            })
             .cloned()
             .collect();
         let n = branches[k].period;

@@ -1,20 +1,20 @@
 //! The actuated compass (hip torque) stabilized on its period-1 gait by the hybrid transverse
-//! LQR: the gait's constraint and transverse linearization ([`super::transverse`]) with the hip
-//! torque as input, the periodic Riccati solution ([`super::lqr`]), and the feedback
+//! LQR: the gait's constraint and transverse linearization ([`crate::systems::compass::transverse`]) with the hip
+//! torque as input, the periodic Riccati solution ([`crate::methods::lqr`]), and the feedback
 //! u = −K(τ) x⊥ on the nonlinear walker, τ read off the stance angle (θ = q1 is strictly
 //! monotone along the step, so the θ = const moving section fixes the phase). u* = 0: the
 //! gait is passive, the torque only corrects.
 
 use nalgebra::{Matrix1, Matrix3, SMatrix, SVector};
 
-use super::chebyshev::{Chebyshev, PiecewiseBundle};
-use super::compass_gait::{Gait, GaitError, GaitOptions, find_gait_cold, section_coords};
-use super::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
-use super::transverse::{
+use crate::dynamics::{ClosedLoop, Feedback, HybridSim, SimOptions};
+use crate::methods::chebyshev::{Chebyshev, PiecewiseBundle};
+use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
+use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, section_coords};
+use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
+use crate::systems::compass::transverse::{
     CycleVhc, TransverseError, TransverseLinearization, transverse_linearization,
 };
-use crate::dynamics::{ClosedLoop, Feedback, HybridSim, SimOptions};
-use crate::models::compass::{CompassBiped, CompassParams, CompassState};
 
 /// Samples of A(τ), B(τ) for the Riccati sweep (odd).
 pub const LQR_SAMPLES: usize = 2001;
@@ -289,7 +289,7 @@ impl ControlledWalk {
     /// Geometric-mean contraction per step over steps `from..` (where the distance is still
     /// well above the integration noise).
     pub fn contraction(&self, from: usize) -> Option<f64> {
-        super::lqr::geometric_contraction(self.distances.iter().copied().skip(from))
+        crate::methods::lqr::geometric_contraction(self.distances.iter().copied().skip(from))
     }
 }
 

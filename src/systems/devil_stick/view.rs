@@ -3,19 +3,19 @@
 //! closed-loop multipliers, and the transverse state |x⊥| on a log scale against the
 //! closed-loop prediction.
 //!
-//! It fills the same five viewports as the walker's scene ([`super::scene::Layout`]); pure CPU
+//! It fills the same five viewports as the walker's scene ([`crate::render::scene::Layout`]); pure CPU
 //! code like the rest of the scene builder.
 
 use std::f64::consts::TAU;
 
 use glam::Vec3;
 
-use super::draw::{DrawList, RectPx, Rgba, ViewportDraw};
-use super::scene::{
+use crate::live::{StickCycleView, StickFrame};
+use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
+use crate::render::scene::{
     CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cursor_cross,
     multiplier_plane, ortho, palette, section_plane,
 };
-use crate::live::{StickCycleView, StickFrame};
 
 /// Names of the stick's state components, for axis labels (ASCII, as for the walker).
 pub const STICK_LABELS: [&str; 6] = ["r", "θ", "φ", "ṙ", "dθ", "φ̇"];
@@ -334,7 +334,7 @@ fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
         Some(c) => CubeMap::fit(c.cycle.iter(), opts.stick_axes),
         None => CubeMap::fit(frame.history.iter().map(|s| &s.x), opts.stick_axes),
     };
-    super::scene::cube_frame(&mut v);
+    crate::render::scene::cube_frame(&mut v);
     if opts.layers.history {
         let pts: Vec<Vec3> = frame.history.iter().map(|s| map.point(&s.x)).collect();
         for (w, s) in pts.windows(2).zip(frame.history.windows(2)) {

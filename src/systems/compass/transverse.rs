@@ -33,12 +33,12 @@ use nalgebra::{
     Complex, Matrix3, Matrix3x4, Matrix4, Matrix4x3, SVector, Vector2, Vector3, Vector4,
 };
 
-use super::chebyshev::Chebyshev;
-use super::compass_gait::{Gait, GaitError, GaitOptions, walk_step_variational};
 use crate::dynamics::{
     Dop853, HybridSim, HybridSystem, IntegratorOptions, SimOptions, Variational,
 };
-use crate::models::compass::{CompassBiped, CompassState, HEEL_STRIKE, HIP_TORQUE_INPUT};
+use crate::methods::chebyshev::Chebyshev;
+use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, walk_step_variational};
+use crate::systems::compass::model::{CompassBiped, CompassState, HEEL_STRIKE, HIP_TORQUE_INPUT};
 
 /// Chebyshev points used for the constraint and the reduced-dynamics series.
 pub const VHC_NODES: usize = 128;
@@ -419,7 +419,7 @@ pub struct TransverseLinearization {
 
 /// Eigenvalues of a 3×3 matrix by decreasing modulus.
 pub fn eigenvalues3(m: &Matrix3<f64>) -> Vec<Complex<f64>> {
-    super::compass_gait::eigenvalues_sorted(m)
+    crate::systems::compass::gait::eigenvalues_sorted(m)
 }
 
 /// Computes the hybrid transverse linearization with `n_samples` samples of A(τ).

@@ -11,7 +11,7 @@
 //! (k = 1..[`HARMONICS`]): a circle of radius R at a fixed angle δ to the stick, shaped by
 //! harmonics. The parametrization is 2π-periodic, so r(T) = r(0), θ(T) = θ(0) + 2π and the
 //! velocities match at the reset by construction; the planner still reports these residuals,
-//! and [`super::propeller_control`] checks them by simulating the full model.
+//! and [`crate::systems::devil_stick::control`] checks them by simulating the full model.
 //!
 //! **Reduced dynamics.** With b⊥ = [d s, d r c, −J/m] (s, c = sin, cos(θ − φ), d = d0 − ρφ):
 //!
@@ -23,7 +23,7 @@
 //!
 //! **Planning.** Unknowns (s0 = φ̇(0)², d0); equations: φ̇ continuous at the reset
 //! (s(2π) = s0) and the revolution lasts the requested period (∫ dφ/√s = T). Solved by the
-//! Levenberg–Marquardt planner ([`super::planner::solve`]) with the reduced dynamics integrated
+//! Levenberg–Marquardt planner ([`crate::analysis::planner::solve`]) with the reduced dynamics integrated
 //! by DOP853 at tolerance 1e-13. Around that equality solve, the shape (R, δ, harmonics) is
 //! searched (Nelder–Mead) to *maximize the friction-cone margin* along the cycle: the smallest
 //! angle between the contact force and the boundary of the cone |Ft| ≤ μ Fn, Fn > 0. A shape
@@ -39,10 +39,10 @@ use std::f64::consts::{PI, TAU};
 use nalgebra::SVector;
 use num_dual::DualNum;
 
-use super::chebyshev::Chebyshev;
-use super::planner::{PlanError, SolveOptions, solve};
+use crate::analysis::planner::{PlanError, SolveOptions, solve};
 use crate::dynamics::{Dop853, IntegratorOptions};
-use crate::models::devil_stick::{DevilStick, StickParamError, StickParams, StickState};
+use crate::methods::chebyshev::Chebyshev;
+use crate::systems::devil_stick::model::{DevilStick, StickParamError, StickParams, StickState};
 
 /// Harmonics in each constraint function.
 pub const HARMONICS: usize = 2;
@@ -349,7 +349,7 @@ fn solve_equalities(
     shape: &PropellerShape,
     period_s: f64,
     guess: [f64; 2],
-) -> Result<super::planner::Solution, PlanError> {
+) -> Result<crate::analysis::planner::Solution, PlanError> {
     let residual = |z: &[f64], out: &mut [f64]| match integrate_revolution(
         p,
         shape,
@@ -409,7 +409,7 @@ fn evaluate(
     shape: &PropellerShape,
     period_s: f64,
     guess: [f64; 2],
-) -> Option<(super::planner::Solution, ConeMargin)> {
+) -> Option<(crate::analysis::planner::Solution, ConeMargin)> {
     let half = 0.5 * p.length_m;
     let sol = solve_equalities(p, shape, period_s, guess).ok()?;
     let (s0, d0) = (sol.z[0], sol.z[1]);

@@ -6,13 +6,13 @@
 
 use serde::Serialize;
 
-use super::compass_gait::{
-    GaitError, GaitOptions, GammaPlus, SectionPoint, find_gait_cold, section_coords,
-};
 use crate::dynamics::SimOptions;
 use crate::methods::basin::{Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
-use crate::models::compass::{CompassBiped, CompassParams};
+use crate::systems::compass::gait::{
+    GaitError, GaitOptions, GammaPlus, SectionPoint, find_gait_cold, section_coords,
+};
+use crate::systems::compass::model::{CompassBiped, CompassParams};
 
 pub use crate::methods::basin::Fate;
 

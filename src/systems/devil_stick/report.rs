@@ -5,12 +5,14 @@
 
 use std::time::Instant;
 
-use super::propeller::{ConeMargin, CycleResiduals, PropellerShape, PropellerSpec, SearchReport};
-use super::propeller_control::{
+use crate::systems::devil_stick::control::{
     SaturationCheck, StickControlError, StickController, StickLqrWeights, StickMode,
     StickPerturbation, closed_loop_monodromy, design_for, simulate,
 };
-use crate::models::devil_stick::StickParams;
+use crate::systems::devil_stick::model::StickParams;
+use crate::systems::devil_stick::propeller::{
+    ConeMargin, CycleResiduals, PropellerShape, PropellerSpec, SearchReport,
+};
 
 /// Revolutions simulated for the evidence.
 pub const EVIDENCE_REVOLUTIONS: usize = 8;
@@ -109,7 +111,7 @@ pub struct StickReport {
     pub closed_loop_variational_multipliers: Vec<Cplx>,
     /// The nonlinear closed loop's return map on φ = 0 at the cycle: its multipliers by the
     /// variational equations + saltation and by central differences (the generic methods).
-    pub return_map: super::propeller_control::ClosedLoopReturn,
+    pub return_map: crate::systems::devil_stick::control::ClosedLoopReturn,
     /// Riccati periods iterated.
     pub riccati_periods: usize,
     /// Riccati periodicity residual.
@@ -141,7 +143,7 @@ pub fn analyze_stick(
 ) -> Result<(StickReport, StickController), StickControlError> {
     weights.validate()?;
     let t0 = Instant::now();
-    let plan = super::propeller::plan_propeller(params, spec)?;
+    let plan = crate::systems::devil_stick::propeller::plan_propeller(params, spec)?;
     let plan_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
     let ctrl = design_for(plan, weights)?;
@@ -171,7 +173,7 @@ pub fn analyze_stick(
             let d: Vec<f64> = off
                 .transverse_at_resets
                 .iter()
-                .map(super::propeller_control::scaled_norm)
+                .map(crate::systems::devil_stick::control::scaled_norm)
                 .collect();
             (d.len() >= 2 && d[0] > 0.0)
                 .then(|| (d[d.len() - 1] / d[0]).powf(1.0 / (d.len() - 1) as f64))
@@ -226,7 +228,7 @@ pub fn analyze_stick(
         closed_loop_multipliers: cplx(&ctrl.riccati.closed_loop_multipliers),
         closed_loop_radius: ctrl.closed_loop_radius(),
         closed_loop_variational_multipliers: cplx(&var),
-        return_map: super::propeller_control::closed_loop_return(&ctrl)?,
+        return_map: crate::systems::devil_stick::control::closed_loop_return(&ctrl)?,
         riccati_periods: ctrl.riccati.periods,
         riccati_residual: ctrl.riccati.periodicity_residual,
         weights,

@@ -16,7 +16,9 @@
 use nalgebra::{Complex, Matrix3, Matrix4, Matrix4x3, Vector3};
 
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, Variational};
-use crate::models::compass::{CompassBiped, CompassParams, CompassState, HEEL_STRIKE, ParamError};
+use crate::systems::compass::model::{
+    CompassBiped, CompassParams, CompassState, HEEL_STRIKE, ParamError,
+};
 
 /// Coordinates on Γ+: (q1, q̇1, q̇2).
 pub type SectionPoint = Vector3<f64>;

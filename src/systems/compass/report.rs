@@ -3,7 +3,7 @@
 //! with the numbers printed in the lecture.
 //!
 //! Routes to the multipliers:
-//! 1. exact: variational equations + saltation matrix ([`super::compass_gait`]);
+//! 1. exact: variational equations + saltation matrix ([`crate::systems::compass::gait`]);
 //! 2. central differences of the return map on Γ+ (step h and h/2, Richardson-extrapolated);
 //! 3. direct simulation: two walkers started at z* ± δv walk `steps` steps; the half
 //!    difference d_k of their post-impact coordinates follows d_{k+1} ≈ J d_k. If the d_k keep
@@ -14,12 +14,12 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
-use super::compass_gait::{
+use crate::dynamics::{HybridSystem, SimOptions};
+use crate::systems::compass::gait::{
     GaitError, GaitOptions, SectionPoint, eigenvalues_sorted, find_gait, find_gait_cold,
     section_coords, section_point, walk, walk_step,
 };
-use crate::dynamics::{HybridSystem, SimOptions};
-use crate::models::compass::{
+use crate::systems::compass::model::{
     CompassBiped, CompassParams, CompassState, LECTURE_SLOPE_RAD, LECTURE_STATED_SLOPE_DEG,
 };
 
@@ -268,7 +268,7 @@ pub fn analyze_compass(params: &CompassParams) -> Result<CompassReport, GaitErro
             )),
         )
     };
-    let basis = super::compass_gait::section_basis();
+    let basis = crate::systems::compass::gait::section_basis();
     Ok(CompassReport {
         slope_rad: params.slope_rad,
         slope_deg: params.slope_rad.to_degrees(),
@@ -308,7 +308,7 @@ fn lecture_comparison(
     let mut items = Vec::new();
     // Slope: which one reproduces the printed period?
     let stated = params.with_slope_rad(LECTURE_STATED_SLOPE_DEG.to_radians());
-    let guess = SectionPoint::from(super::compass_gait::DEFAULT_GUESS);
+    let guess = SectionPoint::from(crate::systems::compass::gait::DEFAULT_GUESS);
     let t_stated = find_gait(&stated, &guess, opts).map(|g| g.period_s).ok();
     let t_rad = find_gait(&params.with_slope_rad(LECTURE_SLOPE_RAD), &guess, opts)
         .map(|g| g.period_s)

@@ -5,13 +5,13 @@
 use nalgebra::{Complex, Matrix3};
 use serde::Serialize;
 
-use super::compass_gait::section_coords;
-use super::compass_gait::{Gait, GaitOptions, find_gait};
-use super::transverse::{
+use crate::systems::compass::gait::section_coords;
+use crate::systems::compass::gait::{Gait, GaitOptions, find_gait};
+use crate::systems::compass::model::CompassBiped;
+use crate::systems::compass::transverse::{
     CycleVhc, LECTURE_A0, SectionFamily, TransverseError, VhcSample, eigenvalues3, section_map,
     transverse_linearization,
 };
-use crate::models::compass::CompassBiped;
 
 /// Samples of A(τ) used in the report.
 pub const REPORT_SAMPLES: usize = 1000;
@@ -256,7 +256,7 @@ pub fn analyze_transverse(gait: &Gait) -> Result<TransverseReport, TransverseErr
     Ok(TransverseReport {
         vhc: VhcReport {
             generator: "theta = q1, q2 = phi(theta) recovered from the cycle",
-            annihilator: super::transverse::ANNIHILATOR,
+            annihilator: crate::systems::compass::transverse::ANNIHILATOR,
             phi_prime_mismatch: vhc.phi_prime_mismatch,
             samples: vhc.samples(41),
             gamma_plus_theta: vhc.theta_start,

@@ -13,11 +13,11 @@
 use nalgebra::{Complex, Matrix3, Vector3};
 use rayon::prelude::*;
 
-use super::compass_gait::{
+use crate::systems::compass::gait::{
     GaitError, GaitOptions, SectionPoint, eigenvalues_sorted, find_gait_cold, reduce_to_section,
     section_coords, section_point, walk, walk_step_variational,
 };
-use crate::models::compass::{CompassBiped, CompassParams};
+use crate::systems::compass::model::{CompassBiped, CompassParams};
 
 /// A period-n orbit of the step map (n impacts per cycle).
 #[derive(Clone, Debug, PartialEq)]

@@ -1,0 +1,90 @@
+//! The seam between the app and a system's views and panels: each system implements
+//! [`SystemViews`] in its folder (`src/systems/<name>/panel.rs`) and [`REGISTRY`] lists them,
+//! one line each. The app's shell (scenario menu, playback, screenshot and CSV buttons, the
+//! status bar, the help window's frame) calls them; it names no system.
+
+use crate::app::ui::{UiAction, UiModel};
+use crate::live::{Scenario, Snapshot};
+use crate::render::draw::RectPx;
+use crate::render::scene::Layout;
+use crate::systems;
+
+/// Paints a view's title in its rectangle.
+pub type TitleFn<'a> = dyn Fn(&RectPx, String) + 'a;
+
+/// A system's panels and the overlays of its views.
+pub trait SystemViews: Sync {
+    /// The registry's name of the system ([`crate::systems::system_of`]).
+    fn id(&self) -> &'static str;
+    /// Settings above the playback controls (the walker's slope); none by default.
+    fn settings(
+        &self,
+        _ui: &mut egui::Ui,
+        _model: &mut UiModel,
+        _snap: Option<&Snapshot>,
+        _actions: &mut Vec<UiAction>,
+    ) {
+    }
+    /// The system's controls below the playback controls (perturbation, kick, controller).
+    fn controls(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
+    );
+    /// The system's own layer switches, after the common ones; none by default.
+    fn layer_switches(
+        &self,
+        _ui: &mut egui::Ui,
+        _model: &mut UiModel,
+        _snap: Option<&Snapshot>,
+        _actions: &mut Vec<UiAction>,
+    ) {
+    }
+    /// The state's names for the 3-D view's axes and where the model keeps the choice; `None`:
+    /// the system has no layers or 3-D view.
+    fn axes<'a>(
+        &self,
+        model: &'a mut UiModel,
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])>;
+    /// The Numbers panel.
+    fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>);
+    /// The views' titles and their own interactions (a click in a diagram, the 3-D camera).
+    #[allow(clippy::too_many_arguments)]
+    fn overlays(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        layout: &Layout,
+        ppp: f32,
+        actions: &mut Vec<UiAction>,
+        title: &TitleFn,
+    );
+    /// What "step" does (its hover text).
+    fn step_help(&self) -> &'static str {
+        "advance to the next reset, stop just before it; again: apply it"
+    }
+    /// What "R" resets to.
+    fn reset_help(&self) -> &'static str;
+    /// The help window's text about the views.
+    fn help(&self, ui: &mut egui::Ui);
+}
+
+/// Every system's views, one line each.
+pub static REGISTRY: &[&dyn SystemViews] = &[
+    &systems::compass::panel::CompassViews,
+    &systems::devil_stick::panel::StickViews,
+    &systems::toy::panel::ToyViews,
+];
+
+/// The views of the system serving `scenario`.
+pub fn views_of(scenario: Scenario) -> &'static dyn SystemViews {
+    let id = systems::system_of(scenario);
+    REGISTRY
+        .iter()
+        .copied()
+        .find(|v| v.id() == id)
+        .unwrap_or(REGISTRY[0])
+}

@@ -1,0 +1,361 @@
+//! The compass's side panel and view overlays: the slope, the perturbation and kick, the
+//! hip-torque controller of the actuated scenario, the layer switches (footprints, arrows, the
+//! bifurcation diagram), the Numbers panel, the views' titles and the click in the diagram.
+
+use egui::{RichText, Sense};
+
+use super::DESCRIPTOR as COMPASS;
+use super::frame::CompassFrame;
+use crate::app::ui::{UiAction, UiModel, axis_grid, orbit_camera, to_rect, weight_sliders};
+use crate::app::views::{SystemViews, TitleFn};
+use crate::live::{Command, Scenario, Snapshot};
+use crate::render::scene::{Layout, STATE_LABELS, diagram_slope_at};
+
+/// Range of the slope slider, degrees.
+pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
+/// Label of the slope slider (the UI tests find it by this).
+pub const SLOPE_LABEL: &str = "slope ψ (deg)";
+/// Label of the bifurcation-diagram switch (the UI tests find it by this).
+pub const DIAGRAM_LABEL: &str = "bifurcation diagram (bottom right)";
+/// What the switch asks the worker for: ψ = 0.5°..6° in 0.05° steps.
+pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
+    from_deg: 0.5,
+    to_deg: 6.0,
+    slopes: 111,
+};
+
+/// The walker's frame, when the snapshot is the compass's.
+fn walker(snap: Option<&Snapshot>) -> Option<&CompassFrame> {
+    snap.and_then(|s| s.frame::<CompassFrame>())
+}
+
+/// The compass's views.
+pub struct CompassViews;
+
+impl SystemViews for CompassViews {
+    fn id(&self) -> &'static str {
+        super::ID
+    }
+
+    fn settings(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
+    ) {
+        slope_slider(ui, model, snap, actions);
+    }
+
+    fn controls(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
+    ) {
+        compass_controls(ui, model, snap, actions);
+    }
+
+    fn layer_switches(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
+    ) {
+        let l = &mut model.scene.layers;
+        ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
+        ui.checkbox(&mut l.footprints, "footprints");
+        let have = walker(snap).is_some_and(|s| s.diagram.is_some());
+        if ui
+            .checkbox(&mut model.scene.diagram, DIAGRAM_LABEL)
+            .on_hover_text("the period-1 branch, the period-doubling cascade and the walks over ψ = 0.5°..6° (orbitscope sweep); click in it to walk at that slope")
+            .changed()
+            && model.scene.diagram
+            && !have
+        {
+            actions.push(UiAction::Command(DIAGRAM_REQUEST));
+        }
+    }
+
+    fn axes<'a>(
+        &self,
+        model: &'a mut UiModel,
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
+        Some((&STATE_LABELS, &mut model.scene.axes))
+    }
+
+    fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>) {
+        numbers(ui, snap, model.show_timings);
+    }
+
+    fn overlays(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        layout: &Layout,
+        ppp: f32,
+        actions: &mut Vec<UiAction>,
+        title: &TitleFn,
+    ) {
+        overlays(ui, model, snap, layout, ppp, actions, title);
+        orbit_camera(ui, model, layout, ppp);
+    }
+
+    fn step_help(&self) -> &'static str {
+        "advance to the next impact, stop just before it; again: apply it"
+    }
+
+    fn reset_help(&self) -> &'static str {
+        "R: reset to the gait (plus the perturbation)"
+    }
+
+    fn help(&self, ui: &mut egui::Ui) {
+        ui.label("Phase portrait: (q1, q̇1) blue and (q2, q̇2) pink for the cycle, green for the live walker; dashed grey: impacts.");
+        ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
+        ui.label("compass-lqr: bottom right = log10 of the distance to the gait after each impact (green) against the closed-loop prediction (dashed red), hip torque on top (orange); multipliers: passive gait blue, LQR red.");
+        ui.label("Bifurcation diagram (layer switch): inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.");
+    }
+}
+
+fn slope_slider(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
+    let slope = ui.add(
+        egui::Slider::new(&mut model.slope_deg, SLOPE_RANGE_DEG)
+            .text(SLOPE_LABEL)
+            .custom_formatter(|v, _| format!("{v:.3}")),
+    );
+    // A slope that was refused (no gait there): the slider follows the slope that was kept.
+    if let Some(s) = snap
+        && !slope.dragged()
+        && !slope.changed()
+        && s.status.text.contains("kept the gait")
+        && let Some(w) = walker(snap)
+    {
+        model.slope_deg = w.params.slope_rad.to_degrees();
+    }
+    if slope.changed() {
+        actions.push(UiAction::Command(Command::SetSlope {
+            slope_rad: model.slope_deg.to_radians(),
+        }));
+    }
+}
+
+fn compass_controls(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
+    ui.separator();
+    ui.label(RichText::new("Perturbation of x*(0+)").strong());
+    let changed = axis_grid(
+        ui,
+        "perturbation",
+        COMPASS.perturbation,
+        &mut model.perturbation,
+    );
+    if changed {
+        actions.push(UiAction::Command(Command::SetPerturbation {
+            dx: model.perturbation.to_vec(),
+        }));
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("kick")
+            .on_hover_text("add the perturbation to the current state now")
+            .clicked()
+        {
+            actions.push(UiAction::Command(Command::Kick {
+                dx: model.perturbation.to_vec(),
+            }));
+        }
+        if ui.button("zero").clicked() {
+            model.perturbation = [0.0; 4];
+            actions.push(UiAction::Command(Command::SetPerturbation {
+                dx: vec![0.0; 4],
+            }));
+        }
+    });
+
+    if model.scenario == Scenario::ActuatedCompass {
+        ui.separator();
+        ui.label(RichText::new("Hip-torque controller (transverse LQR)").strong());
+        let on = walker(snap).and_then(|s| s.controller).is_none_or(|c| c.on);
+        let mut want = on;
+        if ui.checkbox(&mut want, "controller on").changed() {
+            actions.push(UiAction::Command(Command::SetController(want)));
+        }
+        let changed = weight_sliders(ui, COMPASS.q, &mut model.gains_q)
+            | weight_sliders(ui, COMPASS.r, std::slice::from_mut(&mut model.gains_r));
+        if changed {
+            actions.push(UiAction::Command(Command::SetGains {
+                q: model.gains_q.to_vec(),
+                r: vec![model.gains_r],
+            }));
+        }
+    }
+}
+
+fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
+    ui.label(RichText::new("Numbers").strong());
+    let Some(s) = snap else {
+        ui.label("no data yet");
+        return;
+    };
+    ui.monospace(format!("t = {:.3} s, step {}", s.t_s, s.events()));
+    let Some(w) = s.frame::<CompassFrame>() else {
+        return;
+    };
+    match &w.gait {
+        Some(g) => {
+            ui.monospace(format!(
+                "ψ  = {:.4}° ({:.5} rad)",
+                g.slope_rad.to_degrees(),
+                g.slope_rad
+            ));
+            ui.monospace(format!("Te = {:.6} s", g.period_s));
+            let x = g.fixed_point;
+            ui.monospace(format!(
+                "x*(0+) = [{:.4}, {:.4},\n          {:.4}, {:.4}]",
+                x[0], x[1], x[2], x[3]
+            ));
+            ui.monospace("multipliers:");
+            for m in &g.multipliers {
+                let modulus = (m[0] * m[0] + m[1] * m[1]).sqrt();
+                ui.monospace(format!(
+                    "  {:+.5} {:+.5}i  |λ| = {:.5}",
+                    m[0], m[1], modulus
+                ));
+            }
+            let stable = g.spectral_radius < 1.0;
+            ui.monospace(format!(
+                "ρ = {:.5} ({})",
+                g.spectral_radius,
+                if stable { "stable" } else { "unstable" }
+            ));
+            ui.monospace(format!(
+                "Newton: {} it, |P(z)−z| = {:.1e}",
+                g.newton_iterations, g.newton_residual
+            ));
+            if show_timings {
+                ui.monospace(format!("solved in {:.2} ms", g.solve_ms));
+            }
+        }
+        None => {
+            ui.label("no period-1 gait at this slope");
+        }
+    }
+    if let Some(c) = &w.controller {
+        ui.monospace(format!(
+            "LQR: ρ open {:.4} → closed {:.4}",
+            c.open_loop_radius, c.closed_loop_radius
+        ));
+        ui.monospace(format!(
+            "hip torque {:+.3} N·m ({})",
+            c.torque_nm,
+            if c.on { "on" } else { "off" }
+        ));
+    }
+}
+
+/// The views' titles, and the click in the bifurcation diagram that walks at that slope.
+fn overlays(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    layout: &Layout,
+    ppp: f32,
+    actions: &mut Vec<UiAction>,
+    title: &TitleFn,
+) {
+    let slope = walker(snap).map_or(model.slope_deg, |s| s.params.slope_rad.to_degrees());
+    let torque = walker(snap)
+        .and_then(|s| s.controller)
+        .map_or(String::new(), |c| {
+            format!(
+                ", hip torque {:+.2} N·m ({})",
+                c.torque_nm,
+                if c.on { "LQR on" } else { "off" }
+            )
+        });
+    title(
+        &layout.mechanism,
+        format!("compass biped on ψ = {slope:.3}°{torque}"),
+    );
+    title(
+        &layout.phase,
+        "phase portrait: (q1, q̇1) blue, (q2, q̇2) pink, live green".to_string(),
+    );
+    let a = model.scene.axes;
+    title(
+        &layout.section3d,
+        format!(
+            "sections Γ± and S(τ) in ({}, {}, {})",
+            STATE_LABELS[a[0]], STATE_LABELS[a[1]], STATE_LABELS[a[2]]
+        ),
+    );
+    let mult_title = if walker(snap)
+        .and_then(|s| s.controller)
+        .is_some_and(|c| c.on)
+    {
+        "passive (blue), LQR (red)"
+    } else {
+        "multipliers"
+    };
+    title(&layout.multipliers, mult_title.to_string());
+    match walker(snap).and_then(|s| s.diagram.as_ref()) {
+        Some(d) if model.scene.diagram => {
+            title(
+                &layout.reduced,
+                "bifurcation: q1 − q2 at impact vs ψ (click: go)".to_string(),
+            );
+            // A click picks the slope under the pointer.
+            let rect = to_rect(&layout.reduced, ppp);
+            let resp = ui.interact(rect, ui.scope_id().with("diagram"), Sense::click());
+            if resp.clicked()
+                && let Some(pos) = resp.interact_pointer_pos()
+            {
+                let deg = diagram_slope_at(d, &layout.reduced, pos.x * ppp);
+                let deg = deg.clamp(*SLOPE_RANGE_DEG.start(), *SLOPE_RANGE_DEG.end());
+                model.slope_deg = deg;
+                actions.push(UiAction::Command(Command::SetSlope {
+                    slope_rad: deg.to_radians(),
+                }));
+            }
+        }
+        _ if walker(snap).is_some_and(|s| s.controller.is_some()) && !model.scene.diagram => {
+            let peak = walker(snap).map_or(0.0, |s| {
+                s.history
+                    .iter()
+                    .map(|h| h.torque_nm.abs())
+                    .fold(0.0, f64::max)
+            });
+            title(
+                &layout.reduced,
+                format!("log10 |x − x*| per step, torque ≤ {peak:.2} N·m"),
+            );
+        }
+        _ if model.scene.diagram && walker(snap).is_some_and(|s| s.diagram_pending) => {
+            title(
+                &layout.reduced,
+                "bifurcation diagram: computing… (reduced dynamics meanwhile)".to_string(),
+            );
+        }
+        _ => {
+            let integral = walker(snap)
+                .and_then(|s| s.integral)
+                .map_or(String::new(), |i| format!(", I = {i:+.4}"));
+            title(
+                &layout.reduced,
+                format!("reduced dynamics: I level sets, γ±{integral}"),
+            );
+        }
+    }
+}

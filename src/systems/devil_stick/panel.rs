@@ -1,0 +1,308 @@
+//! The devil stick's side panel and view titles: the perturbation and kick, the hand
+//! controller's switch and weights, the layer switches (forces, trail, the forces view), the
+//! Numbers panel with the saturation warning.
+
+use egui::RichText;
+
+use super::DESCRIPTOR as STICK;
+use super::control::StickPerturbation;
+use super::frame::StickFrame;
+use super::view::STICK_LABELS;
+use crate::app::ui::{UiAction, UiModel, WARN_COLOR, axis_grid, orbit_camera, weight_sliders};
+use crate::app::views::{SystemViews, TitleFn};
+use crate::live::{Command, Snapshot};
+use crate::render::scene::Layout;
+
+/// Label of the devil stick's forces-view switch.
+pub const STICK_FORCES_LABEL: &str = "forces along the cycle (bottom right)";
+
+/// The devil stick's views.
+pub struct StickViews;
+
+fn stick(snap: Option<&Snapshot>) -> Option<&StickFrame> {
+    snap.and_then(|s| s.frame::<StickFrame>())
+}
+
+impl SystemViews for StickViews {
+    fn id(&self) -> &'static str {
+        super::ID
+    }
+
+    fn controls(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
+    ) {
+        stick_controls(ui, model, stick(snap), actions);
+    }
+
+    fn layer_switches(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        _snap: Option<&Snapshot>,
+        _actions: &mut Vec<UiAction>,
+    ) {
+        let l = &mut model.scene.layers;
+        ui.checkbox(&mut l.arrows, "hand forces, normal and field");
+        ui.checkbox(&mut l.footprints, "centre-of-mass trail");
+        ui.checkbox(&mut model.scene.stick_forces, STICK_FORCES_LABEL)
+            .on_hover_text("the nominal Fn* and Ft* along φ with the friction cone ±μFn*, and the forces the hand applies now");
+    }
+
+    fn axes<'a>(
+        &self,
+        model: &'a mut UiModel,
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
+        Some((&STICK_LABELS, &mut model.scene.stick_axes))
+    }
+
+    fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>) {
+        match stick(snap) {
+            Some(f) => stick_numbers(ui, snap, f, model.show_timings),
+            None => {
+                ui.label("no data yet");
+            }
+        }
+    }
+
+    fn overlays(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut UiModel,
+        snap: Option<&Snapshot>,
+        layout: &Layout,
+        ppp: f32,
+        _actions: &mut Vec<UiAction>,
+        title: &TitleFn,
+    ) {
+        if let Some(f) = stick(snap) {
+            stick_titles(f, model, layout, title);
+        }
+        orbit_camera(ui, model, layout, ppp);
+    }
+
+    fn reset_help(&self) -> &'static str {
+        "R: reset to the cycle's start x*(0) (plus the perturbation)"
+    }
+
+    fn help(&self, ui: &mut egui::Ui) {
+        ui.label("Stick: purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.");
+        ui.label("Phase portrait: (φ, φ̇) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
+        ui.label("3-D view: red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = moving orthogonal section at the cycle point of the current φ.");
+        ui.label("Multipliers: blue = open loop (PFL, v = 0), red = closed loop (transverse LQR). Bottom right: log10 |x⊥| of the transverse state x⊥ = [I, y1, y2, ẏ1, ẏ2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.");
+    }
+}
+
+/// The devil stick's perturbation, kick and controller panel.
+fn stick_controls(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    frame: Option<&StickFrame>,
+    actions: &mut Vec<UiAction>,
+) {
+    ui.separator();
+    ui.label(RichText::new("Perturbation of x*(0) on φ = 0").strong());
+    let changed = axis_grid(
+        ui,
+        "stick perturbation",
+        STICK.perturbation,
+        &mut model.stick_perturbation,
+    );
+    let set = |model: &mut UiModel, dx: [f64; 5], actions: &mut Vec<UiAction>| {
+        model.stick_perturbation = dx;
+        actions.push(UiAction::Command(Command::SetPerturbation {
+            dx: dx.to_vec(),
+        }));
+    };
+    if changed {
+        set(model, model.stick_perturbation, actions);
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("kick")
+            .on_hover_text("add the perturbation to the current state now")
+            .clicked()
+        {
+            actions.push(UiAction::Command(Command::Kick {
+                dx: model.stick_perturbation.to_vec(),
+            }));
+        }
+        if ui
+            .button("default")
+            .on_hover_text("the documented default perturbation (position and velocity)")
+            .clicked()
+        {
+            let d = StickPerturbation::DEFAULT;
+            set(
+                model,
+                [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s],
+                actions,
+            );
+        }
+        if ui.button("zero").clicked() {
+            set(model, [0.0; 5], actions);
+        }
+    });
+
+    ui.separator();
+    ui.label(RichText::new("Hand controller (hybrid transverse LQR)").strong());
+    let on = frame.is_none_or(|f| f.controller_on);
+    let mut want = on;
+    if ui
+        .checkbox(&mut want, "controller on")
+        .on_hover_text("off: the hand replays the nominal forces u*(t)")
+        .changed()
+    {
+        actions.push(UiAction::Command(Command::SetController(want)));
+    }
+    let changed = weight_sliders(ui, STICK.q, &mut model.stick_q)
+        | weight_sliders(ui, STICK.r, &mut model.stick_r);
+    if changed {
+        actions.push(UiAction::Command(Command::SetGains {
+            q: model.stick_q.to_vec(),
+            r: model.stick_r.to_vec(),
+        }));
+    }
+}
+
+fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, show_timings: bool) {
+    ui.label(RichText::new("Numbers").strong());
+    let t = snap.map_or(0.0, |s| s.t_s);
+    ui.monospace(format!("t = {t:.3} s, revolution {}", f.revolution));
+    let Some(c) = &f.cycle else {
+        ui.label(if f.planning {
+            "planning the propeller cycle…"
+        } else {
+            "no propeller cycle (see the status line)"
+        });
+        return;
+    };
+    ui.monospace(format!(
+        "T = {:.4} s, φ̇*(0) = {:.3} rad/s",
+        c.period_s, c.spin0_rad_s
+    ));
+    ui.monospace(format!(
+        "d0 = {:.5} m, residual {:.1e}",
+        c.contact_offset_m, c.residual
+    ));
+    ui.monospace(format!(
+        "cone margin {:.3} of {:.3} rad",
+        c.min_margin_rad, c.cone_half_angle_rad
+    ));
+    ui.monospace(format!(
+        "Fn* in [{:.2}, {:.2}] N",
+        c.normal_range_n[0], c.normal_range_n[1]
+    ));
+    let x = f.state;
+    ui.monospace(format!(
+        "x = [{:.4}, {:.3}, {:.3},\n     {:.3}, {:.3}, {:.3}]",
+        x[0], x[1], x[2], x[3], x[4], x[5]
+    ));
+    ui.monospace(format!(
+        "Ft = {:+.3} N, Fn = {:+.3} N{}",
+        f.force_n[0],
+        f.force_n[1],
+        if f.force_n != f.wanted_force_n {
+            " (clipped)"
+        } else {
+            ""
+        }
+    ));
+    ui.monospace(format!("|x⊥| = {:.2e}", f.transverse_norm));
+    if let Some(k) = &f.controller {
+        let rho = |v: &[[f64; 2]]| {
+            v.iter()
+                .map(|m| (m[0] * m[0] + m[1] * m[1]).sqrt())
+                .fold(0.0, f64::max)
+        };
+        ui.monospace(format!(
+            "LQR: ρ open {:.4} → closed {:.4}",
+            rho(&k.open_loop_multipliers),
+            k.closed_loop_radius
+        ));
+        let clipped = format!(
+            "clipped into the cone: {:.0} % (default kick)",
+            100.0 * k.saturated_fraction
+        );
+        match &k.saturation_warning {
+            Some(w) => {
+                ui.label(RichText::new(clipped).monospace().color(WARN_COLOR))
+                    .on_hover_text(w);
+                ui.label(
+                    RichText::new("the feedback saturates: ρ is not the loop's rate")
+                        .color(WARN_COLOR),
+                );
+            }
+            None => {
+                ui.monospace(clipped);
+            }
+        }
+        ui.monospace("closed-loop multipliers:");
+        for m in &k.closed_loop_multipliers {
+            ui.monospace(format!(
+                "  {:+.4} {:+.4}i  |λ| = {:.4}",
+                m[0],
+                m[1],
+                (m[0] * m[0] + m[1] * m[1]).sqrt()
+            ));
+        }
+        ui.monospace(format!(
+            "Riccati periodic after {} periods",
+            k.riccati_periods
+        ));
+        if show_timings {
+            ui.monospace(format!("designed in {:.0} ms", k.design_ms));
+        }
+    }
+}
+
+fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleFn) {
+    let mode = if f.controller_on {
+        "LQR on"
+    } else {
+        "controller off"
+    };
+    title(
+        &layout.mechanism,
+        format!(
+            "devil stick ({mode}): Ft {:+.2} N, Fn {:+.2} N",
+            f.force_n[0], f.force_n[1]
+        ),
+    );
+    title(
+        &layout.phase,
+        "phase portrait: (φ, φ̇) blue, (θ, dθ) pink, live green; grey: I level sets".to_string(),
+    );
+    let a = model.scene.stick_axes;
+    let lab = |k: usize| STICK_LABELS.get(a[k]).copied().unwrap_or("?");
+    title(
+        &layout.section3d,
+        format!(
+            "sections φ = 0, 2π and S in ({}, {}, {})",
+            lab(0),
+            lab(1),
+            lab(2)
+        ),
+    );
+    title(&layout.multipliers, "open (blue), closed (red)".to_string());
+    if model.scene.stick_forces {
+        title(
+            &layout.reduced,
+            format!("Fn* red, Ft* blue vs φ; Fn {:+.2} N now", f.force_n[1]),
+        );
+        return;
+    }
+    let rho = f.controller.as_ref().map_or(String::new(), |c| {
+        format!(", ρ = {:.3}/rev", c.closed_loop_radius)
+    });
+    title(
+        &layout.reduced,
+        format!(
+            "log10 |x⊥| {:.1}{rho}",
+            f.transverse_norm.max(1e-300).log10()
+        ),
+    );
+}
