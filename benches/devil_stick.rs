@@ -5,9 +5,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use orbitscope::app::views::build_scene;
 use orbitscope::live::{Scenario, Session, SessionConfig};
 use orbitscope::render::draw::DrawList;
-use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
+use orbitscope::render::scene::{Layout, SceneOptions};
 use orbitscope::systems::devil_stick::control::{
     StickLqrWeights, StickMode, StickPerturbation, design_for, simulate,
 };

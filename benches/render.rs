@@ -13,10 +13,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
+use orbitscope::app::views::build_scene;
 use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
 use orbitscope::live::{Command, SessionConfig, WorkerHandle};
 use orbitscope::render::draw::DrawList;
-use orbitscope::render::scene::{Layout, SceneOptions, build_scene};
+use orbitscope::render::scene::{Layout, SceneOptions};
 use orbitscope::systems::SnapshotFrames;
 
 fn worker_latency(c: &mut Criterion) {

@@ -9,10 +9,11 @@ use orbitscope::app::ui::{DIAGRAM_LABEL, DIAGRAM_REQUEST, UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
 use orbitscope::live::{Command, Session, SessionConfig, Snapshot, StatusLevel};
 use orbitscope::render::draw::project_to_px;
-use orbitscope::render::scene::{diagram_box, diagram_slope_at, palette};
+use orbitscope::render::scene::palette;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::model::CompassParams;
 use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
+use orbitscope::systems::compass::view::{diagram_box, diagram_slope_at};
 
 fn with_diagram() -> Snapshot {
     let mut s = Session::new(SessionConfig::default());

@@ -7,10 +7,11 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 
 use super::ui::{UiAction, UiModel, draw_ui};
+use crate::app::views::build_scene;
 use crate::live::{Session, SessionConfig, Snapshot};
 use crate::render::draw::{DrawList, ViewportDraw};
 use crate::render::offscreen::{Offscreen, write_png};
-use crate::render::scene::{Layout, build_scene, palette};
+use crate::render::scene::{Layout, palette};
 use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
 
 /// The CPU side of a frame.

@@ -5,8 +5,8 @@
 
 use crate::app::ui::{UiAction, UiModel};
 use crate::live::{Scenario, Snapshot};
-use crate::render::draw::RectPx;
-use crate::render::scene::Layout;
+use crate::render::draw::{DrawList, RectPx};
+use crate::render::scene::{Layout, SceneOptions, palette};
 use crate::systems;
 
 /// Paints a view's title in its rectangle.
@@ -70,6 +70,16 @@ pub trait SystemViews: Sync {
     fn reset_help(&self) -> &'static str;
     /// The help window's text about the views.
     fn help(&self, ui: &mut egui::Ui);
+    /// The views themselves: the snapshot drawn into the layout's viewports (with no frame of
+    /// this system yet, nothing).
+    fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList);
+}
+
+/// Builds the whole scene: the views of the snapshot's system.
+pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
+    out.viewports.clear();
+    out.clear = palette::CLEAR;
+    views_of(snap.scenario).scene(snap, opts, layout, out);
 }
 
 /// Every system's views, one line each.

@@ -14,6 +14,7 @@ pub mod report;
 pub mod sweep;
 pub mod transverse;
 pub mod transverse_report;
+pub mod view;
 
 pub use frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
 pub use live::{CompassLive, DESCRIPTOR};

@@ -6,10 +6,11 @@ use egui::{RichText, Sense};
 
 use super::DESCRIPTOR as COMPASS;
 use super::frame::CompassFrame;
+use super::view::diagram_slope_at;
 use crate::app::ui::{UiAction, UiModel, axis_grid, orbit_camera, to_rect, weight_sliders};
 use crate::app::views::{SystemViews, TitleFn};
 use crate::live::{Command, Scenario, Snapshot};
-use crate::render::scene::{Layout, STATE_LABELS, diagram_slope_at};
+use crate::render::scene::{Layout, STATE_LABELS};
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
@@ -106,6 +107,18 @@ impl SystemViews for CompassViews {
 
     fn step_help(&self) -> &'static str {
         "advance to the next impact, stop just before it; again: apply it"
+    }
+
+    fn scene(
+        &self,
+        snap: &Snapshot,
+        opts: &crate::render::scene::SceneOptions,
+        layout: &Layout,
+        out: &mut crate::render::draw::DrawList,
+    ) {
+        if let Some(f) = snap.frame::<CompassFrame>() {
+            super::view::build_compass_scene(f, opts, layout, out);
+        }
     }
 
     fn reset_help(&self) -> &'static str {

@@ -84,6 +84,18 @@ impl SystemViews for StickViews {
         orbit_camera(ui, model, layout, ppp);
     }
 
+    fn scene(
+        &self,
+        snap: &Snapshot,
+        opts: &crate::render::scene::SceneOptions,
+        layout: &Layout,
+        out: &mut crate::render::draw::DrawList,
+    ) {
+        if let Some(f) = snap.frame::<StickFrame>() {
+            super::view::build_stick_scene(f, opts, layout, out);
+        }
+    }
+
     fn reset_help(&self) -> &'static str {
         "R: reset to the cycle's start x*(0) (plus the perturbation)"
     }

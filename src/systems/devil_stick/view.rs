@@ -14,7 +14,7 @@ use crate::live::{StickCycleView, StickFrame};
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::scene::{
     CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cursor_cross,
-    multiplier_plane, ortho, palette, section_plane,
+    multiplier_plane, ortho, palette, section_plane, v2,
 };
 
 /// Names of the stick's state components, for axis labels (ASCII, as for the walker).
@@ -177,10 +177,6 @@ fn forces_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
     v.polyline(nominal(1), 2.0, palette::NORMAL);
     v.polyline(nominal(0), 2.0, palette::FIELD);
     v
-}
-
-fn v2(p: [f64; 2]) -> Vec3 {
-    Vec3::new(p[0] as f32, p[1] as f32, 0.0)
 }
 
 fn circle(v: &mut ViewportDraw, c: Vec3, r: f32, width_px: f32, color: Rgba) {

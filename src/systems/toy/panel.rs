@@ -171,6 +171,18 @@ impl SystemViews for ToyViews {
         }
     }
 
+    fn scene(
+        &self,
+        snap: &Snapshot,
+        _opts: &crate::render::scene::SceneOptions,
+        layout: &Layout,
+        out: &mut crate::render::draw::DrawList,
+    ) {
+        if let Some(f) = snap.frame::<ToyFrame>() {
+            super::view::build_toy_scene(f, layout, out);
+        }
+    }
+
     fn reset_help(&self) -> &'static str {
         "R: restart next to the chosen cycle (plus δv)"
     }

@@ -1,0 +1,515 @@
+//! The compass's views, built from its [`CompassFrame`] into the app's five viewports: the
+//! walker on its slope, the combined phase portrait, the 3-D view of the sections Γ± and S(τ),
+//! the multipliers, and the reduced dynamics' (θ, θ̇) plane — or the actuated walker's
+//! settling, or the bifurcation diagram.
+//!
+//! Pure CPU code on the renderer's toolkit ([`crate::render::scene`]).
+
+use glam::Vec3;
+
+use super::frame::{CompassFrame, GaitView};
+use super::sweep::SweepReport;
+use crate::render::draw::{DrawList, RectPx, ViewportDraw};
+use crate::render::scene::{
+    CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cube_frame, cursor_cross,
+    multiplier_plane, ortho, palette, section_plane, v2,
+};
+
+/// The 3-D view's normalization from the gait's cycle (or the history when there is no gait).
+pub fn compass_cube(w: &CompassFrame, axes: [usize; 3]) -> CubeMap {
+    match &w.gait {
+        Some(g) => CubeMap::fit(g.cycle.iter(), axes),
+        None => CubeMap::fit(w.history.iter().map(|s| &s.x), axes),
+    }
+}
+
+/// The mechanism view's world box (x0, x1, y0, y1), m: centred on the hip horizontally.
+pub fn mechanism_box(w: &CompassFrame, rect: &RectPx, width_m: f32) -> [f32; 4] {
+    let hip = w.pose.hip;
+    let cx = hip[0] as f32;
+    let ground_y = -(cx * (w.params.slope_rad as f32).tan());
+    let h = width_m / rect.aspect();
+    let cy = ground_y + 0.42 * h;
+    [
+        cx - 0.5 * width_m,
+        cx + 0.5 * width_m,
+        cy - 0.5 * h,
+        cy + 0.5 * h,
+    ]
+}
+
+/// Bounds of the phase portrait (q0, q1, dq0, dq1), from the cycle and the history.
+pub fn phase_box(w: &CompassFrame) -> [f32; 4] {
+    let mut b = PlotBounds::default();
+    if let Some(g) = &w.gait {
+        for x in &g.cycle {
+            b.add(x[0], x[1]);
+            b.add(x[2], x[3]);
+        }
+    }
+    for s in &w.history {
+        b.add(s.x[0], s.x[1]);
+        b.add(s.x[2], s.x[3]);
+    }
+    b.add(w.state[0], w.state[1]);
+    b.add(w.state[2], w.state[3]);
+    b.padded([4.0, 20.0], 0.08, [-1.0, 1.0, -1.0, 1.0])
+}
+
+/// The compass's views: the walker, the phase portrait, the sections, the multipliers and the
+/// reduced dynamics (or the settling of the actuated walker, or the bifurcation diagram).
+pub fn build_compass_scene(
+    w: &CompassFrame,
+    opts: &SceneOptions,
+    layout: &Layout,
+    out: &mut DrawList,
+) {
+    out.viewports.clear();
+    out.clear = palette::CLEAR;
+    out.viewports
+        .push(mechanism_view(w, opts, &layout.mechanism));
+    out.viewports.push(phase_view(w, opts, &layout.phase));
+    out.viewports.push(section_view(w, opts, &layout.section3d));
+    out.viewports.push(multiplier_view(w, &layout.multipliers));
+    match (&w.diagram, opts.diagram, &w.controller) {
+        (Some(d), true, _) => out.viewports.push(diagram_view(w, d, &layout.reduced)),
+        (_, _, Some(_)) => out.viewports.push(settling_view(w, &layout.reduced)),
+        _ => out.viewports.push(reduced_view(w, opts, &layout.reduced)),
+    }
+}
+
+/// The distance to the gait just after each impact in the history, |x(k) − x*(0+)|, with its
+/// time.
+pub fn impact_distances(w: &CompassFrame) -> Vec<(f64, f64)> {
+    let Some(g) = &w.gait else {
+        return Vec::new();
+    };
+    let z = g.fixed_point;
+    w.history
+        .iter()
+        .filter(|s| s.after_impact)
+        .map(|s| {
+            let d = (0..4).map(|k| (s.x[k] - z[k]).powi(2)).sum::<f64>().sqrt();
+            (s.t_s, d)
+        })
+        .collect()
+}
+
+/// Bounds (t0, t1, log0, log1) of the settling view: the history's time span, the decades of
+/// the impact distances (at least 1e-3..1, at most 1e-10..10).
+pub fn settling_box(w: &CompassFrame) -> [f32; 4] {
+    let (t0, t1) = match (w.history.first(), w.history.last()) {
+        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
+        (Some(a), _) => (a.t_s, a.t_s + 1.0),
+        _ => (0.0, 1.0),
+    };
+    let logs = impact_distances(w)
+        .into_iter()
+        .map(|(_, d)| d.max(1e-10).log10());
+    let (lo, hi) = logs.fold((-3.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = (lo.floor().max(-10.0), hi.ceil().min(1.0));
+    [t0 as f32, t1 as f32, lo as f32 - 0.3, hi as f32 + 0.3]
+}
+
+/// The actuated walker settling: log10 of the distance to the gait after each impact (green)
+/// against the closed-loop prediction ρ^k from the first one (dashed red), and the hip torque
+/// (orange, scaled to the top band of the view; its peak is in the view's title).
+fn settling_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, l0, l1] = settling_box(w);
+    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, l0, l1), Some(palette::VIEW_BG));
+    let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
+    let mut d = l0.ceil();
+    while d <= l1 {
+        let w = if d == 0.0 { 1.5 } else { 1.0 };
+        v.line(
+            pt(t0 as f64, d as f64),
+            pt(t1 as f64, d as f64),
+            w,
+            palette::AXIS,
+        );
+        d += 1.0;
+    }
+    // Torque: its own scale, in the top quarter of the view.
+    let peak = w
+        .history
+        .iter()
+        .map(|s| s.torque_nm.abs())
+        .fold(0.0, f64::max);
+    if peak > 0.0 {
+        // Below the view's title line.
+        let (mid, half) = (l1 as f64 - 0.2 * (l1 - l0) as f64, 0.08 * (l1 - l0) as f64);
+        v.line(pt(t0 as f64, mid), pt(t1 as f64, mid), 1.0, palette::AXIS);
+        v.polyline(
+            w.history
+                .iter()
+                .map(|s| pt(s.t_s, mid + half * s.torque_nm / peak)),
+            1.5,
+            palette::SWING_LEG,
+        );
+    }
+    let dist = impact_distances(w);
+    let log = |d: f64| d.max(1e-10).log10();
+    v.polyline(dist.iter().map(|&(t, d)| pt(t, log(d))), 2.0, palette::LIVE);
+    for &(t, d) in &dist {
+        v.line(pt(t, log(d)), pt(t, log(d)), 7.0, palette::LIVE);
+    }
+    if let (Some(c), Some(g), Some(&(ta, da))) = (w.controller, &w.gait, dist.first())
+        && c.on
+        && c.closed_loop_radius > 0.0
+        && da > 0.0
+    {
+        // ρ per step: the line through the first impact with slope log10 ρ per period.
+        let slope = c.closed_loop_radius.log10() / g.period_s;
+        let tb = (ta + (log(da) + 10.0) / -slope.min(-1e-9)).min(t1 as f64);
+        v.dashed(
+            pt(ta, log(da)),
+            pt(tb, log(da) + slope * (tb - ta)),
+            0.02 * (l1 - l0),
+            2.0,
+            palette::NORMAL,
+        );
+    }
+    v
+}
+
+/// Bounds (ψ0, ψ1 in degrees, angle0, angle1 in rad) of the bifurcation diagram: the swept
+/// slopes, and the inter-leg angles of the branches and of the walks.
+pub fn diagram_box(d: &SweepReport) -> [f32; 4] {
+    let mut b = PlotBounds::default();
+    for br in &d.branches {
+        for p in &br.points {
+            for a in &p.inter_leg_rad {
+                b.add(p.slope_deg, *a);
+            }
+        }
+    }
+    for (s, v) in &d.brute_force {
+        for a in v {
+            b.add(*s, *a);
+        }
+    }
+    let [_, _, y0, y1] = b.padded([90.0, 10.0], 0.08, [0.0, 1.0, 0.0, 1.0]);
+    // The x range is exactly the swept slopes (a click maps to a slope of the sweep).
+    match (d.brute_force.first(), d.brute_force.last()) {
+        (Some(a), Some(z)) if z.0 > a.0 => [a.0 as f32, z.0 as f32, y0, y1],
+        _ => b.padded([90.0, 10.0], 0.08, [0.0, 1.0, 0.0, 1.0]),
+    }
+}
+
+/// The slope (degrees) under a pixel column of the diagram viewport.
+pub fn diagram_slope_at(d: &SweepReport, rect: &RectPx, x_px: f32) -> f64 {
+    let [x0, x1, _, _] = diagram_box(d);
+    let u = ((x_px - rect.x) / rect.w.max(1.0)).clamp(0.0, 1.0);
+    (x0 + u * (x1 - x0)) as f64
+}
+
+fn diagram_view(w: &CompassFrame, d: &SweepReport, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = diagram_box(d);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let pt = |s: f64, a: f64| Vec3::new(s as f32, a as f32, 0.0);
+    // The walks: a small square per kept step.
+    for (s, angles) in &d.brute_force {
+        for a in angles {
+            v.line(pt(*s, *a), pt(*s, *a), 2.5, palette::AXIS);
+        }
+    }
+    // Branches by period: stable solid, unstable dashed; one polyline per impact index.
+    let dash = 0.015 * (y1 - y0);
+    for (bi, br) in d.branches.iter().enumerate() {
+        let color = palette::BRANCHES[bi.min(palette::BRANCHES.len() - 1)];
+        for k in 0..br.period {
+            // Runs of segments: solid where both ends are stable, dashed (one dash pattern along
+            // the run) elsewhere.
+            let mut run: Vec<Vec3> = Vec::new();
+            for w in br.points.windows(2) {
+                let (a, b) = (&w[0], &w[1]);
+                let (pa, pb) = (
+                    pt(a.slope_deg, a.inter_leg_rad[k]),
+                    pt(b.slope_deg, b.inter_leg_rad[k]),
+                );
+                if a.stable && b.stable {
+                    v.dashed_polyline(run.drain(..), dash, 1.2, color);
+                    v.line(pa, pb, 2.5, color);
+                } else {
+                    if run.is_empty() {
+                        run.push(pa);
+                    }
+                    run.push(pb);
+                }
+            }
+            v.dashed_polyline(run, dash, 1.2, color);
+        }
+    }
+    for b in d
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == "period doubling")
+    {
+        v.line(
+            pt(b.slope_deg, y0 as f64),
+            pt(b.slope_deg, y0 as f64 + 0.06 * (y1 - y0) as f64),
+            3.0,
+            palette::MULTIPLIER,
+        );
+    }
+    // The walker now: its slope, and the inter-leg angles of its recent impacts.
+    let psi = w.params.slope_rad.to_degrees();
+    v.line(
+        pt(psi, y0 as f64),
+        pt(psi, y1 as f64),
+        1.5,
+        palette::CURRENT,
+    );
+    for s in w.history.iter().filter(|s| s.after_impact) {
+        let a = s.x[0] - s.x[2];
+        v.line(pt(psi, a), pt(psi, a), 7.0, palette::LIVE);
+    }
+    v
+}
+
+/// Bounds (θ0, θ1, θ̇0, θ̇1) of the reduced-dynamics plane.
+pub fn reduced_box(w: &CompassFrame) -> [f32; 4] {
+    let mut b = PlotBounds::default();
+    if let Some(r) = w.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
+        for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
+            b.add(*t, -y.max(0.0).sqrt());
+        }
+    }
+    for s in &w.history {
+        b.add(s.x[0], s.x[1]);
+    }
+    b.padded([3.0, 20.0], 0.12, [-1.0, 1.0, -2.0, 0.0])
+}
+
+fn reduced_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [t0, t1, d0, d1] = reduced_box(w);
+    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, d0, d1), Some(palette::VIEW_BG));
+    let pt = |t: f64, td: f64| Vec3::new(t as f32, td as f32, 0.0);
+    if t0 < 0.0 && t1 > 0.0 {
+        v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
+    }
+    let Some(g) = &w.gait else {
+        return v;
+    };
+    let Some(r) = &g.reduced else {
+        return v;
+    };
+    // Level sets I = c of the reduced dynamics: θ̇ = −√(θ̇*(θ)² + c) (the walker's θ̇ < 0).
+    let ymax = r.theta_dot_sq.iter().copied().fold(0.0, f64::max).max(1e-6);
+    for k in -3i32..=3 {
+        let c = 0.25 * ymax * k as f64;
+        let color = if k == 0 {
+            palette::CYCLE_Q1
+        } else {
+            palette::AXIS
+        };
+        let width = if k == 0 { 2.5 } else { 1.0 };
+        let mut prev: Option<Vec3> = None;
+        for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
+            let s = y + c;
+            let p = (s >= 0.0).then(|| pt(*t, -s.sqrt()));
+            if let (Some(a), Some(b)) = (prev, p) {
+                v.line(a, b, width, color);
+            }
+            prev = p;
+        }
+    }
+    // γ+ and γ−: the lines θ = θ±, and the cycle's jump between them.
+    v.line(
+        pt(r.theta_plus, d0 as f64),
+        pt(r.theta_plus, d1 as f64),
+        2.0,
+        palette::NORMAL,
+    );
+    v.line(
+        pt(r.theta_minus, d0 as f64),
+        pt(r.theta_minus, d1 as f64),
+        2.0,
+        palette::SWING_LEG,
+    );
+    let dash = 0.02 * (t1 - t0);
+    let (pre, post) = (&g.pre_impact, &g.fixed_point);
+    v.dashed(
+        pt(pre[0], pre[1]),
+        pt(post[0], post[1]),
+        dash,
+        1.5,
+        palette::JUMP,
+    );
+    if opts.layers.history {
+        for w in w.history.windows(2) {
+            let (a, b) = (&w[0].x, &w[1].x);
+            if w[1].after_impact {
+                v.dashed(pt(a[0], a[1]), pt(b[0], b[1]), dash, 1.0, palette::JUMP);
+            } else {
+                v.line(pt(a[0], a[1]), pt(b[0], b[1]), 1.5, palette::LIVE);
+            }
+        }
+    }
+    let s = &w.state;
+    v.line(pt(s[0], s[1]), pt(s[0], s[1]), 9.0, palette::CURRENT);
+    v
+}
+
+fn mechanism_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = mechanism_box(w, rect, opts.mechanism_width_m);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::SKY));
+    let psi = w.params.slope_rad as f32;
+    let ground = |x: f32| Vec3::new(x, -x * psi.tan(), 0.0);
+    let (gl, gr) = (ground(x0 - 1.0), ground(x1 + 1.0));
+    let depth = Vec3::new(0.0, -(y1 - y0) * 2.0, 0.0);
+    let l = w.params.leg_length_m() as f32;
+    let p = &w.pose;
+    let leg_w = 0.035 * l;
+    v.bar(v2(p.hip), v2(p.swing_foot), leg_w, palette::SWING_LEG);
+    v.bar(v2(p.stance_foot), v2(p.hip), leg_w, palette::STANCE_LEG);
+    let m = w.params.leg_mass_kg as f32;
+    let mh = w.params.hip_mass_kg as f32;
+    let r_leg = 0.045 * l * (m / 5.0).cbrt().clamp(0.5, 2.0);
+    let r_hip = 0.07 * l * (mh.max(0.0) / 10.0).cbrt().clamp(0.3, 2.0);
+    v.disc(v2(p.swing_mass), r_leg, palette::LEG_MASS);
+    v.disc(v2(p.stance_mass), r_leg, palette::LEG_MASS);
+    v.disc(v2(p.hip), r_hip, palette::HIP);
+    // The ground over the walker: what the point-foot model puts below the slope (the swing
+    // foot scuffing at mid-stance, the legs after a fall) is hidden, as it would be.
+    v.quad(gl, gr, gr + depth, gl + depth, palette::GROUND);
+    if opts.layers.footprints {
+        let dir = Vec3::new(psi.cos(), -psi.sin(), 0.0);
+        for f in &w.footprints {
+            let c = v2(*f);
+            v.bar(
+                c - dir * 0.04 * l,
+                c + dir * 0.04 * l,
+                0.02 * l,
+                palette::FOOTPRINT,
+            );
+        }
+    }
+    v.disc(v2(p.stance_foot), 0.015 * l, palette::HIP);
+    v
+}
+
+fn phase_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let b = phase_box(w);
+    let [q0, q1, d0, d1] = b;
+    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
+    CombinedPortrait::axes(&mut v, b);
+    let dash = 0.02 * (d1 - d0);
+    let p = WALKER_PORTRAIT;
+    if opts.layers.history {
+        p.history(&mut v, &w.history, |s| (&s.x, s.after_impact), dash);
+    }
+    if let (true, Some(g)) = (opts.layers.cycle, &w.gait) {
+        p.cycle(&mut v, &g.cycle, &g.pre_impact, &g.fixed_point, dash);
+    }
+    p.current(&mut v, &w.state);
+    v
+}
+
+fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+    let mut v = ViewportDraw::new(
+        *rect,
+        opts.camera.view_proj(rect.aspect()),
+        Some(palette::VIEW_BG),
+    );
+    let map = compass_cube(w, opts.axes);
+    cube_frame(&mut v);
+    if opts.layers.history {
+        let pts: Vec<Vec3> = w.history.iter().map(|s| map.point(&s.x)).collect();
+        for (w, s) in pts.windows(2).zip(w.history.windows(2)) {
+            if s[1].after_impact {
+                v.line(w[0], w[1], 1.0, palette::JUMP);
+            } else if w[0].abs().max_element() < 4.0 && w[1].abs().max_element() < 4.0 {
+                v.line(w[0], w[1], 1.5, palette::LIVE);
+            }
+        }
+    }
+    let Some(g) = &w.gait else {
+        return v;
+    };
+    if opts.layers.cycle {
+        v.polyline(g.cycle.iter().map(|x| map.point(x)), 3.0, palette::CYCLE_3D);
+        v.line(
+            map.point(&g.pre_impact),
+            map.point(&g.fixed_point),
+            1.5,
+            palette::JUMP,
+        );
+    }
+    let post = map.point(&g.fixed_point);
+    let pre = map.point(&g.pre_impact);
+    if opts.layers.arrows {
+        let nrm = map.normal(&g.normal_post).normalize_or_zero() * 0.6;
+        arrow(&mut v, post, nrm, 2.5, palette::NORMAL);
+        let f0 = g.cycle_field.first().copied().unwrap_or_default();
+        let fd = map.vector(&f0).normalize_or_zero() * 0.6;
+        arrow(&mut v, post, fd, 2.5, palette::FIELD);
+    }
+    let tau = w.step_phase_s.clamp(0.0, g.period_s);
+    let (xc, fc) = g.at_phase(tau);
+    let cursor = map.point(&xc);
+    cursor_cross(&mut v, cursor);
+    if opts.layers.sections {
+        section_plane(
+            &mut v,
+            post,
+            map.normal(&g.normal_post),
+            0.55,
+            palette::PLANE_GAMMA_PLUS,
+        );
+        section_plane(
+            &mut v,
+            pre,
+            map.normal(&g.normal_pre),
+            0.55,
+            palette::PLANE_GAMMA_MINUS,
+        );
+    }
+    if opts.layers.moving_section {
+        // The orthogonal moving section at the cursor: normal f(x*(τ)) in the state metric,
+        // sliced at the cycle's values of the component not shown.
+        section_plane(&mut v, cursor, map.normal(&fc), 0.45, palette::PLANE_MOVING);
+    }
+    v
+}
+
+fn multiplier_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
+    let rho = w
+        .gait
+        .as_ref()
+        .map_or(1.0, |g: &std::sync::Arc<GaitView>| g.spectral_radius as f32);
+    let (mut v, half) = multiplier_plane(rect, rho);
+    // With the hip-torque LQR: the passive gait's multipliers in blue (open loop), the closed
+    // loop's transverse multipliers in red, as for the devil stick.
+    let closed = w.controller.filter(|c| c.on);
+    if let Some(g) = &w.gait {
+        let color = if closed.is_some() {
+            palette::FIELD
+        } else {
+            palette::MULTIPLIER
+        };
+        let r = if closed.is_some() { 0.06 } else { 0.045 };
+        for m in &g.multipliers {
+            let c = Vec3::new(m[0] as f32, m[1] as f32, 0.0);
+            v.disc(c, r * half, color);
+        }
+    }
+    if let Some(c) = closed {
+        for m in c
+            .closed_loop_multipliers
+            .iter()
+            .filter(|m| m[0].is_finite())
+        {
+            let z = Vec3::new(m[0] as f32, m[1] as f32, 0.0);
+            v.disc(z, 0.045 * half, palette::MULTIPLIER);
+        }
+    }
+    v
+}
+
+/// The walker's portrait: (q1, q̇1) and (q2, q̇2), which trade places at an impact (the stance
+/// leg becomes the swing leg: the angles swap, the velocities jump).
+const WALKER_PORTRAIT: CombinedPortrait = CombinedPortrait {
+    pairs: [[0, 1], [2, 3]],
+    swap_at_jump: true,
+};
