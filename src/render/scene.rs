@@ -544,6 +544,27 @@ pub fn multiplier_plane(rect: &RectPx, rho: f32) -> (ViewportDraw, f32) {
     (v, half)
 }
 
+/// The live history in the 3-D view: green segments, grey ones where the history jumps (an
+/// event between the two samples), none that leave the cube far behind (a diverging start).
+pub fn history_3d<'a>(
+    v: &mut ViewportDraw,
+    map: &CubeMap,
+    samples: impl IntoIterator<Item = (&'a [f64], bool)>,
+) {
+    let mut prev: Option<Vec3> = None;
+    for (x, jumped) in samples {
+        let p = map.point(x);
+        if let Some(a) = prev {
+            if jumped {
+                v.line(a, p, 1.0, palette::JUMP);
+            } else if a.abs().max_element() < 4.0 && p.abs().max_element() < 4.0 {
+                v.line(a, p, 1.5, palette::LIVE);
+            }
+        }
+        prev = Some(p);
+    }
+}
+
 /// The phase cursor of the 3-D view: a small cross at `p` (cube units).
 pub fn cursor_cross(v: &mut ViewportDraw, p: Vec3) {
     let r = 0.04;

@@ -12,7 +12,7 @@ use super::sweep::SweepReport;
 use crate::render::draw::{DrawList, RectPx, ViewportDraw};
 use crate::render::scene::{
     CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cube_frame, cursor_cross,
-    multiplier_plane, ortho, palette, section_plane, v2,
+    history_3d, multiplier_plane, ortho, palette, section_plane, v2,
 };
 
 /// The 3-D view's normalization from the gait's cycle (or the history when there is no gait).
@@ -415,14 +415,8 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
     let map = compass_cube(w, opts.axes);
     cube_frame(&mut v);
     if opts.layers.history {
-        let pts: Vec<Vec3> = w.history.iter().map(|s| map.point(&s.x)).collect();
-        for (w, s) in pts.windows(2).zip(w.history.windows(2)) {
-            if s[1].after_impact {
-                v.line(w[0], w[1], 1.0, palette::JUMP);
-            } else if w[0].abs().max_element() < 4.0 && w[1].abs().max_element() < 4.0 {
-                v.line(w[0], w[1], 1.5, palette::LIVE);
-            }
-        }
+        let samples = w.history.iter().map(|s| (&s.x[..], s.after_impact));
+        history_3d(&mut v, &map, samples);
     }
     let Some(g) = &w.gait else {
         return v;

@@ -332,14 +332,8 @@ fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     };
     crate::render::scene::cube_frame(&mut v);
     if opts.layers.history {
-        let pts: Vec<Vec3> = frame.history.iter().map(|s| map.point(&s.x)).collect();
-        for (w, s) in pts.windows(2).zip(frame.history.windows(2)) {
-            if s[1].after_reset {
-                v.line(w[0], w[1], 1.0, palette::JUMP);
-            } else if w[0].abs().max_element() < 4.0 && w[1].abs().max_element() < 4.0 {
-                v.line(w[0], w[1], 1.5, palette::LIVE);
-            }
-        }
+        let samples = frame.history.iter().map(|s| (&s.x[..], s.after_reset));
+        crate::render::scene::history_3d(&mut v, &map, samples);
     }
     let Some(c) = &frame.cycle else {
         return v;
