@@ -1472,24 +1472,23 @@ fn run_basin(
         )?;
     }
     if let Some(path) = png {
-        fates::write_png(
-            &fates::FatesPlot {
-                title: format!(
-                    "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
-                    params.slope_rad.to_degrees()
-                ),
-                x_label: "δq̇1 offset (rad/s)".into(),
-                y_label: "δq̇2 offset (rad/s)".into(),
-                x_range: [-opts.range_dq1, opts.range_dq1],
-                y_range: [-opts.range_dq2, opts.range_dq2],
-                count: "steps",
-                fell: "fell",
-                fell_in: "step",
-                target: "the gait",
-            },
-            &b.fates,
-            path,
-        )?;
+        let fates = orbitscope::methods::basin::SliceFates {
+            x_offsets: b.dq1.clone(),
+            y_offsets: b.dq2.clone(),
+            fates: b.fates.clone(),
+        };
+        let picture = orbitscope::methods::basin::BasinPicture::new(
+            &fates,
+            "δq̇1 offset (rad/s)".into(),
+            "δq̇2 offset (rad/s)".into(),
+            orbitscope::systems::compass::basin::FATE_WORDS,
+            elapsed,
+        );
+        let title = format!(
+            "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
+            params.slope_rad.to_degrees()
+        );
+        fates::write_png(title, &picture, "the gait", path)?;
     }
     Ok(())
 }

@@ -493,27 +493,22 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         crate::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
     }
     if let Some(path) = a.png {
-        crate::fates::write_png(
-            &crate::fates::FatesPlot {
-                title: format!(
-                    "Devil stick: kicks the transverse LQR catches (slice of φ = 0 through x*(0)), ρ = {:.3}",
-                    ret.variational
-                        .iter()
-                        .map(|(re, im)| re.hypot(*im))
-                        .fold(0.0, f64::max)
-                ),
-                x_label: format!("{} ({})", SECTION_LABELS[kx], SECTION_UNITS[kx]),
-                y_label: format!("{} ({})", SECTION_LABELS[ky], SECTION_UNITS[ky]),
-                x_range: [-hx, hx],
-                y_range: [-hy, hy],
-                count: "revolutions",
-                fell: "dropped",
-                fell_in: "revolution",
-                target: "the cycle",
-            },
-            &b.fates,
-            path,
-        )?;
+        let picture = orbitscope::methods::basin::BasinPicture::new(
+            &b,
+            format!("{} ({})", SECTION_LABELS[kx], SECTION_UNITS[kx]),
+            format!("{} ({})", SECTION_LABELS[ky], SECTION_UNITS[ky]),
+            orbitscope::systems::devil_stick::control::FATE_WORDS,
+            elapsed,
+        );
+        let rho = ret
+            .variational
+            .iter()
+            .map(|(re, im)| re.hypot(*im))
+            .fold(0.0, f64::max);
+        let title = format!(
+            "Devil stick: kicks the transverse LQR catches (slice of φ = 0 through x*(0)), ρ = {rho:.3}"
+        );
+        crate::fates::write_png(title, &picture, "the cycle", path)?;
     }
     Ok(())
 }

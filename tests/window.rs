@@ -265,6 +265,57 @@ fn the_scenario_menu_switches_the_simulation_views_and_title() {
     }
 }
 
+/// The basin switch (issue 14.2, 16.4): the walker's basin on Γ+ and the devil stick's
+/// closed-loop basin on φ = 0 are computed on their own thread and drawn bottom right.
+#[test]
+fn the_basin_switch_draws_the_basin_of_each_system() {
+    let app = XApp::start("basin", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let class_px = |p: &Value| {
+        let img = app.screenshot();
+        palette::BASIN
+            .iter()
+            .map(|c| img.count(view(p, 4), u8s(*c), 6))
+            .sum::<usize>()
+    };
+    let before = class_px(&app.frames(2));
+    app.click("CheckBox", orbitscope::app::ui::BASIN_LABEL);
+    let p = app.wait("the walker's basin", 60.0, |p| {
+        !p["snapshot"]["basin"].is_null()
+    });
+    let counts: Vec<u64> = p["snapshot"]["basin"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert_eq!(counts.iter().sum::<u64>(), 64 * 64, "{counts:?}");
+    let p = app.frames(3);
+    let after = class_px(&p);
+    assert!(
+        after > 5000 && after > 10 * before.max(1),
+        "basin pixels {before} → {after}: {}",
+        app.save_screenshot("basin").display()
+    );
+    pick_scenario(&app, "devil-stick");
+    app.wait("the stick planned", 60.0, |p| {
+        snap_str(p, "scenario") == "devil-stick" && p["snapshot"]["stick"]["planning"] == false
+    });
+    app.click("CheckBox", orbitscope::app::ui::BASIN_LABEL);
+    let p = app.wait("the stick's basin", 120.0, |p| {
+        !p["snapshot"]["stick"]["basin"].is_null()
+    });
+    assert!(
+        snap_str(&p, "status").contains("basin of the propeller cycle"),
+        "{}",
+        snap_str(&p, "status")
+    );
+    let p = app.frames(3);
+    let shot = app.save_screenshot("stick-basin");
+    assert!(class_px(&p) > 5000, "{}", shot.display());
+    eprintln!("the stick's basin in the window: {}", shot.display());
+}
+
 /// Issue 14.4: the lecture's toy system is in the app — picked from the menu, its cycle chosen
 /// and its start put above and below the cycle with the panel's buttons; the iterates the
 /// window reports are the closed-form map v ↦ v sin v, creeping back from above and drifting

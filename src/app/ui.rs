@@ -228,6 +228,8 @@ fn controls(
                     .selectable_value(&mut model.scenario, s, s.name())
                     .changed()
                 {
+                    // A basin belongs to the system it was computed for.
+                    model.scene.basin = false;
                     actions.push(UiAction::Command(Command::SetScenario(s)));
                 }
             }
@@ -426,4 +428,52 @@ pub(crate) fn weight_sliders(ui: &mut egui::Ui, axes: &[Axis], values: &mut [f64
             .changed();
     }
     changed
+}
+
+/// Label of the basin switch (the window tests find it by this).
+pub const BASIN_LABEL: &str = "basin of the cycle (bottom right)";
+
+/// The basin's layer switch: on, it asks for the basin (`grid` starts per side) unless one is
+/// there or coming; the caller turns the other bottom-right views off. True when switched on.
+pub(crate) fn basin_switch(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    have: bool,
+    pending: bool,
+    grid: usize,
+    actions: &mut Vec<UiAction>,
+) -> bool {
+    let on = ui
+        .checkbox(&mut model.scene.basin, BASIN_LABEL)
+        .on_hover_text(
+            "which starts on the section through the cycle return to it (blue: converged, darker sooner), and which fail (red, darker sooner) — what orbitscope basin computes, on a thread of its own",
+        )
+        .changed()
+        && model.scene.basin;
+    if on && !have && !pending {
+        actions.push(UiAction::Command(Command::ComputeBasin { grid }));
+    }
+    on
+}
+
+/// The title of a basin view: the colours and the counts (the slice's axes are in the status
+/// line's and the help's words).
+pub(crate) fn basin_title(
+    p: Option<&crate::methods::basin::BasinPicture>,
+    pending: bool,
+    fell: &str,
+) -> String {
+    match p {
+        _ if pending => "basin: computing on its own thread…".into(),
+        Some(p) => {
+            let [c, per, f, u] = p.counts;
+            let n = (c + per + f + u).max(1) as f64;
+            format!(
+                "basin: blue converged {:.0} %, red {fell} {:.0} % (darker: sooner)",
+                100.0 * c as f64 / n,
+                100.0 * f as f64 / n
+            )
+        }
+        None => "basin: not computed".into(),
+    }
 }

@@ -97,3 +97,80 @@ mod tests {
         assert_eq!(lost.poll(true), JobPoll::Lost);
     }
 }
+
+/// A basin computed on its own thread for a system's bottom-right view: the job, and what the
+/// views show meanwhile and after.
+#[derive(Default)]
+pub struct BasinJob {
+    job: Option<BackgroundJob<Result<crate::methods::basin::BasinPicture, String>>>,
+    /// The last basin computed.
+    pub picture: Option<std::sync::Arc<crate::methods::basin::BasinPicture>>,
+}
+
+/// Largest basin grid the app computes (64² starts of the devil stick take 13 s on 2 cores).
+pub const MAX_APP_BASIN_GRID: usize = 256;
+
+impl BasinJob {
+    /// Starts `work` (the basin of `what`, "the gait at ψ = 2.865°") unless one is running;
+    /// returns the status to show.
+    pub fn start(
+        &mut self,
+        what: String,
+        grid: usize,
+        work: impl FnOnce() -> Result<crate::methods::basin::BasinPicture, String> + Send + 'static,
+    ) -> super::Status {
+        if !(2..=MAX_APP_BASIN_GRID).contains(&grid) {
+            return super::Status::error(format!(
+                "basin not computed: the grid must be 2..={MAX_APP_BASIN_GRID} cells per side (got {grid})"
+            ));
+        }
+        if self.job.is_some() {
+            return super::Status::warning("a basin is being computed already");
+        }
+        match BackgroundJob::spawn("orbitscope-basin", what.clone(), work) {
+            Ok(j) => {
+                self.job = Some(j);
+                super::Status::info(format!(
+                    "computing the basin of {what} ({grid}×{grid} starts)…"
+                ))
+            }
+            Err(e) => {
+                super::Status::error(format!("basin not computed: cannot start its thread ({e})"))
+            }
+        }
+    }
+
+    /// True while computing.
+    pub fn pending(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Takes a finished basin (waits with `block`); returns the status to show when one
+    /// arrived or failed.
+    pub fn poll(&mut self, block: bool) -> Option<super::Status> {
+        let job = self.job.as_ref()?;
+        let got = job.poll(block);
+        let what = job.label().to_string();
+        let status = match got {
+            JobPoll::Pending => return None,
+            JobPoll::Done(Ok(p)) => {
+                let [c, per, f, u] = p.counts;
+                let n = (c + per + f + u).max(1) as f64;
+                let s = super::Status::info(format!(
+                    "basin of {what}: converged {:.1} %, other periodic {:.1} %, failed {:.1} %, undecided {:.1} % ({:.1} s)",
+                    100.0 * c as f64 / n,
+                    100.0 * per as f64 / n,
+                    100.0 * f as f64 / n,
+                    100.0 * u as f64 / n,
+                    p.seconds
+                ));
+                self.picture = Some(std::sync::Arc::new(p));
+                s
+            }
+            JobPoll::Done(Err(e)) => super::Status::error(format!("basin not computed: {e}")),
+            JobPoll::Lost => super::Status::error("basin not computed: its thread stopped (panic)"),
+        };
+        self.job = None;
+        Some(status)
+    }
+}

@@ -12,7 +12,7 @@ mod snapshot;
 mod system;
 pub mod worker;
 
-pub use job::{BackgroundJob, JobPoll};
+pub use job::{BackgroundJob, BasinJob, JobPoll};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
 pub use system::{Axis, Descriptor, Handled, LiveSystem, SystemFrame};

@@ -82,6 +82,12 @@ pub enum Command {
         /// Number of slopes (2..=1000).
         slopes: usize,
     },
+    /// Compute the basin of the running system's cycle on its default 2-D slice (what
+    /// `orbitscope basin` computes), on a thread of its own.
+    ComputeBasin {
+        /// Cells per side (2..=256).
+        grid: usize,
+    },
     /// Replace the session by a fresh one with this configuration (a scenario file opened).
     Load(Box<SessionConfig>),
     /// Stop the worker.

@@ -263,6 +263,7 @@ pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
             Command::SetController(_) => Some((4, "")),
             Command::SetParameter { name, .. } => Some((5, name)),
             Command::ComputeDiagram { .. } => Some((7, "")),
+            Command::ComputeBasin { .. } => Some((8, "")),
             _ => None,
         }
     };

@@ -172,3 +172,127 @@ where
         fates,
     }
 }
+
+/// A classified slice as a picture's data: one class per cell and the classes' names, read off
+/// the fates (the counts the converged starts took in three equal ranges; failures early and
+/// late; another periodic attractor; undecided). Plain data for the app's view and the PNG.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BasinPicture {
+    /// What the columns vary, with its unit ("δq̇1 (rad/s)").
+    pub x_label: String,
+    /// What the rows vary.
+    pub y_label: String,
+    /// Offsets of the first and last column.
+    pub x_range: [f64; 2],
+    /// Offsets of the first and last row.
+    pub y_range: [f64; 2],
+    /// `cells[row][col]`: an index into [`BASIN_CLASSES`] and `names`.
+    pub cells: Vec<Vec<u8>>,
+    /// The classes' names, in [`BASIN_CLASSES`] order.
+    pub names: Vec<String>,
+    /// (converged, periodic, fell, undecided) counts.
+    pub counts: [usize; 4],
+    /// Wall-clock time of the computation, s.
+    pub seconds: f64,
+}
+
+/// The picture's classes, in order (their colours are the renderer's `palette::BASIN`).
+pub const BASIN_CLASSES: [&str; 7] = [
+    "converged fastest",
+    "converged",
+    "converged slowest",
+    "other periodic attractor",
+    "failed early",
+    "failed later",
+    "undecided",
+];
+
+/// Words for a picture's legend: what converged starts count ("steps"), what a failure is
+/// called ("fell"), its unit ("step").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FateWords {
+    /// "steps", "revolutions".
+    pub count: &'static str,
+    /// "fell", "dropped".
+    pub fell: &'static str,
+    /// "step", "revolution".
+    pub unit: &'static str,
+}
+
+impl BasinPicture {
+    /// The picture of `fates` with axis labels and legend words.
+    pub fn new(
+        fates: &SliceFates,
+        x_label: String,
+        y_label: String,
+        words: FateWords,
+        seconds: f64,
+    ) -> Self {
+        let steps: Vec<usize> = fates
+            .fates
+            .iter()
+            .flatten()
+            .filter_map(|f| match f {
+                Fate::Converged(k) => Some(*k),
+                _ => None,
+            })
+            .collect();
+        let (kmin, kmax) = (
+            steps.iter().copied().min().unwrap_or(0),
+            steps.iter().copied().max().unwrap_or(0),
+        );
+        let third = (kmax - kmin) / 3;
+        let (b1, b2) = (kmin + third, kmin + 2 * third);
+        let class = |f: &Fate| -> u8 {
+            match f {
+                Fate::Converged(k) if *k <= b1 => 0,
+                Fate::Converged(k) if *k <= b2 => 1,
+                Fate::Converged(_) => 2,
+                Fate::Periodic(_) => 3,
+                Fate::Fell(k) if *k <= 2 => 4,
+                Fate::Fell(_) => 5,
+                Fate::Undecided => 6,
+            }
+        };
+        let converged_in = |a: usize, b: usize| {
+            if a == b {
+                format!("converged in {a} {}", words.count)
+            } else {
+                format!("converged in {a}–{b} {}", words.count)
+            }
+        };
+        let range = |v: &[f64]| {
+            [
+                v.first().copied().unwrap_or(0.0),
+                v.last().copied().unwrap_or(0.0),
+            ]
+        };
+        Self {
+            x_label,
+            y_label,
+            x_range: range(&fates.x_offsets),
+            y_range: range(&fates.y_offsets),
+            cells: fates
+                .fates
+                .iter()
+                .map(|r| r.iter().map(class).collect())
+                .collect(),
+            names: vec![
+                converged_in(kmin, b1),
+                converged_in(b1 + 1, b2),
+                converged_in(b2 + 1, kmax),
+                "other periodic attractor".into(),
+                format!("{} in {} 1 or 2", words.fell, words.unit),
+                format!("{} later", words.fell),
+                "undecided".into(),
+            ],
+            counts: fates.counts(),
+            seconds,
+        }
+    }
+
+    /// Whether class `k` occurs.
+    pub fn has(&self, k: u8) -> bool {
+        self.cells.iter().flatten().any(|&c| c == k)
+    }
+}

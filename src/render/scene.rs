@@ -63,6 +63,18 @@ pub mod palette {
     pub const FIELD: Rgba = rgb(40, 40, 200);
     /// Multipliers.
     pub const MULTIPLIER: Rgba = rgb(200, 30, 30);
+    /// The basin picture's classes ([`crate::methods::basin::BASIN_CLASSES`]): converged
+    /// fastest to slowest in blues, another attractor green, failures early dark red and later
+    /// salmon, undecided grey.
+    pub const BASIN: [Rgba; 7] = [
+        [0.05, 0.35, 0.75, 1.0],
+        [0.35, 0.6, 0.9, 1.0],
+        [0.7, 0.85, 1.0, 1.0],
+        [0.2, 0.7, 0.3, 1.0],
+        [0.55, 0.1, 0.1, 1.0],
+        [0.95, 0.55, 0.45, 1.0],
+        [0.8, 0.8, 0.8, 1.0],
+    ];
     /// Branches of the bifurcation diagram: period 1, 2, 4, 8 and beyond.
     pub const BRANCHES: [Rgba; 4] = [
         rgb(25, 90, 205),
@@ -218,6 +230,8 @@ pub struct SceneOptions {
     /// The walker's bottom-right view shows the bifurcation diagram (when computed) instead of
     /// the reduced dynamics.
     pub diagram: bool,
+    /// The bottom-right view shows the basin of the cycle (when computed).
+    pub basin: bool,
 }
 
 impl Default for SceneOptions {
@@ -230,6 +244,7 @@ impl Default for SceneOptions {
             stick_axes: [2, 0, 5],
             stick_forces: false,
             diagram: false,
+            basin: false,
         }
     }
 }
@@ -563,6 +578,70 @@ pub fn history_3d<'a>(
         }
         prev = Some(p);
     }
+}
+
+/// Bounds (x0, x1, y0, y1) of a basin view: the slice's offsets and half a cell around them.
+pub fn basin_box(p: &crate::methods::basin::BasinPicture) -> [f32; 4] {
+    let cols = p.cells.first().map_or(1, Vec::len).max(1);
+    let rows = p.cells.len().max(1);
+    let half = |r: [f64; 2], n: usize| 0.5 * (r[1] - r[0]).abs().max(1e-9) / (n.max(2) - 1) as f64;
+    let (hx, hy) = (half(p.x_range, cols), half(p.y_range, rows));
+    [
+        (p.x_range[0] - hx) as f32,
+        (p.x_range[1] + hx) as f32,
+        (p.y_range[0] - hy) as f32,
+        (p.y_range[1] + hy) as f32,
+    ]
+}
+
+/// Height of the band left above a basin's cells for the view's title, of the cells' height.
+const TITLE_BAND: f32 = 0.1;
+
+/// A basin picture: one quad per run of equal cells in a row, coloured by class
+/// ([`palette::BASIN`]), the cycle's point as a black cross at the origin.
+pub fn basin_view(p: &crate::methods::basin::BasinPicture, rect: &RectPx) -> ViewportDraw {
+    let [x0, x1, y0, y1] = basin_box(p);
+    // A band above the cells for the view's title.
+    let top = y1 + TITLE_BAND * (y1 - y0);
+    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, top), Some(palette::VIEW_BG));
+    let rows = p.cells.len();
+    for (r, row) in p.cells.iter().enumerate() {
+        let cols = row.len();
+        let cw = (x1 - x0) / cols.max(1) as f32;
+        let ch = (y1 - y0) / rows.max(1) as f32;
+        let (ya, yb) = (y0 + r as f32 * ch, y0 + (r + 1) as f32 * ch);
+        let mut c = 0;
+        while c < cols {
+            let class = row[c];
+            let start = c;
+            while c < cols && row[c] == class {
+                c += 1;
+            }
+            let (xa, xb) = (x0 + start as f32 * cw, x0 + c as f32 * cw);
+            let color = palette::BASIN[(class as usize).min(palette::BASIN.len() - 1)];
+            v.quad(
+                Vec3::new(xa, ya, 0.0),
+                Vec3::new(xb, ya, 0.0),
+                Vec3::new(xb, yb, 0.0),
+                Vec3::new(xa, yb, 0.0),
+                color,
+            );
+        }
+    }
+    let (sx, sy) = (0.03 * (x1 - x0), 0.03 * (y1 - y0));
+    v.line(
+        Vec3::new(-sx, 0.0, 0.0),
+        Vec3::new(sx, 0.0, 0.0),
+        3.0,
+        palette::CURRENT,
+    );
+    v.line(
+        Vec3::new(0.0, -sy, 0.0),
+        Vec3::new(0.0, sy, 0.0),
+        3.0,
+        palette::CURRENT,
+    );
+    v
 }
 
 /// The phase cursor of the 3-D view: a small cross at `p` (cube units).

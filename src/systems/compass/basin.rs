@@ -16,6 +16,13 @@ use crate::systems::compass::model::{CompassBiped, CompassParams};
 
 pub use crate::methods::basin::Fate;
 
+/// How the compass's basin pictures speak of fates.
+pub const FATE_WORDS: crate::methods::basin::FateWords = crate::methods::basin::FateWords {
+    count: "steps",
+    fell: "fell",
+    unit: "step",
+};
+
 /// How a basin's steps are simulated: tolerance 1e-10, a step longer than 3 s is a failure.
 fn step_options() -> ReturnOptions {
     ReturnOptions {

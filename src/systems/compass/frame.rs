@@ -44,6 +44,11 @@ pub struct CompassFrame {
     pub diagram: Option<Arc<SweepReport>>,
     /// A bifurcation diagram is being computed (on its own thread).
     pub diagram_pending: bool,
+    /// The basin of the gait on a slice of Γ+, once asked for
+    /// ([`crate::live::Command::ComputeBasin`]).
+    pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
+    /// A basin is being computed (on its own thread).
+    pub basin_pending: bool,
 }
 
 impl SystemFrame for CompassFrame {
@@ -104,6 +109,8 @@ impl SystemFrame for CompassFrame {
             "history_len": self.history.len(),
             "diagram": self.diagram.is_some(),
             "diagram_pending": self.diagram_pending,
+            "basin": self.basin.as_ref().map(|b| b.counts),
+            "basin_pending": self.basin_pending,
         })
     }
     fn as_any(&self) -> &dyn Any {

@@ -12,10 +12,14 @@ use super::frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, 
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
     SessionConfig, Status, SystemFrame,
 };
+use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
+use crate::methods::poincare::ReturnOptions;
+use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
+use crate::systems::compass::gait::{GammaPlus, section_coords};
 use crate::systems::compass::lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use crate::systems::compass::sweep::{SweepOptions, SweepReport, sweep};
@@ -60,6 +64,8 @@ pub struct CompassLive {
     diagram: Option<Arc<SweepReport>>,
     /// The diagram being computed.
     diagram_job: Option<DiagramJob>,
+    /// The basin of the gait (of the closed loop in the actuated scenario).
+    basin: BasinJob,
     /// Something arrived from another thread since the last [`LiveSystem::take_news`].
     news: bool,
     /// "step" stopped the walker at an impact, just before the jump: the walker shows
@@ -126,6 +132,7 @@ impl CompassLive {
             solves: 0,
             diagram: None,
             diagram_job: None,
+            basin: BasinJob::default(),
             news: false,
             held_impact: None,
         };
@@ -433,6 +440,65 @@ impl CompassLive {
         }
     }
 
+    /// The basin of the session's gait on the slice of Γ+ that `orbitscope basin compass`
+    /// classifies (δq̇1, δq̇2 offsets, 50 steps, converged within 1e-6) — of the closed loop
+    /// when the hip-torque controller is on — on a thread of its own.
+    fn compute_basin(&mut self, grid: usize) {
+        let (Some(model), Some(g)) = (self.model.clone(), self.last_gait.as_ref()) else {
+            self.status = Status::error("basin not computed: there is no gait to start from");
+            return;
+        };
+        let z_star = section_coords(&g.fixed_point);
+        let slope_rad = g.params.slope_rad;
+        let ctrl = self
+            .controller
+            .clone()
+            .filter(|_| self.actuated && self.controller_on);
+        let what = format!(
+            "the gait at ψ = {:.3}°{}",
+            slope_rad.to_degrees(),
+            if ctrl.is_some() {
+                " under the hip-torque LQR"
+            } else {
+                ""
+            }
+        );
+        let o = BasinOptions::default();
+        self.status = self.basin.start(what, grid, move || {
+            let started = Instant::now();
+            let section = GammaPlus { slope_rad };
+            let slice = Slice {
+                axes: [1, 2],
+                half_range: [o.range_dq1, o.range_dq2],
+                grid,
+            };
+            let opts = ReturnOptions {
+                sim: SimOptions::with_tol(1e-10),
+                max_time_s: 3.0,
+            };
+            let fates = match &ctrl {
+                Some(d) => {
+                    let fb = TransverseFeedback::new(d, true);
+                    let cl = ClosedLoop {
+                        plant: &model,
+                        feedback: &fb,
+                    };
+                    basin_on_slice(&cl, &section, &z_star, &slice, o.max_steps, o.tol, &opts)
+                }
+                None => {
+                    basin_on_slice(&model, &section, &z_star, &slice, o.max_steps, o.tol, &opts)
+                }
+            };
+            Ok(BasinPicture::new(
+                &fates,
+                "δq̇1 offset (rad/s)".into(),
+                "δq̇2 offset (rad/s)".into(),
+                FATE_WORDS,
+                started.elapsed().as_secs_f64(),
+            ))
+        });
+    }
+
     /// Takes the bifurcation diagram if its thread has finished (waits for it with `block`).
     fn poll_diagram(&mut self, block: bool) {
         let Some(job) = &self.diagram_job else {
@@ -584,6 +650,8 @@ impl CompassLive {
             }),
             diagram: self.diagram.clone(),
             diagram_pending: self.diagram_job.is_some(),
+            basin: self.basin.picture.clone(),
+            basin_pending: self.basin.pending(),
         }
     }
 }
@@ -642,6 +710,7 @@ impl LiveSystem for CompassLive {
                 self.redesign();
             }
             Command::SetSlope { slope_rad } => self.set_slope(slope_rad),
+            Command::ComputeBasin { grid } => self.compute_basin(grid),
             Command::SetPerturbation { ref dx } => self.perturbation = [dx[0], dx[1], dx[2], dx[3]],
             Command::Kick { ref dx } => {
                 if self.fallen || self.model.is_none() {
@@ -689,6 +758,10 @@ impl LiveSystem for CompassLive {
 
     fn poll_jobs(&mut self, block: bool) {
         self.poll_diagram(block);
+        if let Some(s) = self.basin.poll(block) {
+            self.status = s;
+            self.news |= !block;
+        }
     }
 
     fn take_news(&mut self) -> bool {

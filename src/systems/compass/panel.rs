@@ -7,7 +7,9 @@ use egui::{RichText, Sense};
 use super::DESCRIPTOR as COMPASS;
 use super::frame::CompassFrame;
 use super::view::diagram_slope_at;
-use crate::app::ui::{UiAction, UiModel, axis_grid, orbit_camera, to_rect, weight_sliders};
+use crate::app::ui::{
+    UiAction, UiModel, axis_grid, basin_switch, basin_title, orbit_camera, to_rect, weight_sliders,
+};
 use crate::app::views::{SystemViews, TitleFn};
 use crate::live::{Command, Scenario, Snapshot};
 use crate::render::scene::{Layout, STATE_LABELS};
@@ -24,6 +26,9 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
     to_deg: 6.0,
     slopes: 111,
 };
+
+/// Starts per side of the app's basin (64²: about 0.2 s for the passive walker on 2 cores).
+pub const APP_BASIN_GRID: usize = 64;
 
 /// The walker's frame, when the snapshot is the compass's.
 fn walker(snap: Option<&Snapshot>) -> Option<&CompassFrame> {
@@ -69,14 +74,27 @@ impl SystemViews for CompassViews {
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
         let have = walker(snap).is_some_and(|s| s.diagram.is_some());
-        if ui
+        let diagram_on = ui
             .checkbox(&mut model.scene.diagram, DIAGRAM_LABEL)
             .on_hover_text("the period-1 branch, the period-doubling cascade and the walks over ψ = 0.5°..6° (orbitscope sweep); click in it to walk at that slope")
             .changed()
-            && model.scene.diagram
-            && !have
-        {
-            actions.push(UiAction::Command(DIAGRAM_REQUEST));
+            && model.scene.diagram;
+        if diagram_on {
+            model.scene.basin = false;
+            if !have {
+                actions.push(UiAction::Command(DIAGRAM_REQUEST));
+            }
+        }
+        let w = walker(snap);
+        if basin_switch(
+            ui,
+            model,
+            w.is_some_and(|w| w.basin.is_some()),
+            w.is_some_and(|w| w.basin_pending),
+            APP_BASIN_GRID,
+            actions,
+        ) {
+            model.scene.diagram = false;
         }
     }
 
@@ -130,6 +148,7 @@ impl SystemViews for CompassViews {
         ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
         ui.label("compass-lqr: bottom right = log10 of the distance to the gait after each impact (green) against the closed-loop prediction (dashed red), hip torque on top (orange); multipliers: passive gait blue, LQR red.");
         ui.label("Bifurcation diagram (layer switch): inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.");
+        ui.label("Basin (layer switch): starts x*(0+) + (0, δq̇1, δq̇2) on Γ+, δq̇1 ± 0.4 rad/s across, δq̇2 ± 1.5 rad/s up, 64 × 64, walked up to 50 steps (with the LQR on in compass-lqr): blue converged within 1e-6 (darker: fewer steps), green another periodic walk, red fell (darker: in step 1 or 2); black cross: the gait.");
     }
 }
 
@@ -323,6 +342,18 @@ fn overlays(
         "multipliers"
     };
     title(&layout.multipliers, mult_title.to_string());
+    if model.scene.basin {
+        let w = walker(snap);
+        title(
+            &layout.reduced,
+            basin_title(
+                w.and_then(|w| w.basin.as_deref()),
+                w.is_some_and(|w| w.basin_pending),
+                "fell",
+            ),
+        );
+        return;
+    }
     match walker(snap).and_then(|s| s.diagram.as_ref()) {
         Some(d) if model.scene.diagram => {
             title(

@@ -11,8 +11,8 @@ use super::frame::{CompassFrame, GaitView};
 use super::sweep::SweepReport;
 use crate::render::draw::{DrawList, RectPx, ViewportDraw};
 use crate::render::scene::{
-    CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cube_frame, cursor_cross,
-    history_3d, multiplier_plane, ortho, palette, section_plane, v2,
+    CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, basin_view, cube_frame,
+    cursor_cross, history_3d, multiplier_plane, ortho, palette, section_plane, v2,
 };
 
 /// The 3-D view's normalization from the gait's cycle (or the history when there is no gait).
@@ -72,6 +72,11 @@ pub fn build_compass_scene(
     out.viewports.push(section_view(w, opts, &layout.section3d));
     out.viewports.push(multiplier_view(w, &layout.multipliers));
     match (&w.diagram, opts.diagram, &w.controller) {
+        _ if opts.basin && w.basin.is_some() => {
+            if let Some(b) = &w.basin {
+                out.viewports.push(basin_view(b, &layout.reduced));
+            }
+        }
         (Some(d), true, _) => out.viewports.push(diagram_view(w, d, &layout.reduced)),
         (_, _, Some(_)) => out.viewports.push(settling_view(w, &layout.reduced)),
         _ => out.viewports.push(reduced_view(w, opts, &layout.reduced)),

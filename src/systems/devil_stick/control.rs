@@ -996,5 +996,12 @@ pub fn closed_loop_basin(
     )
 }
 
+/// How the stick's basin pictures speak of fates.
+pub const FATE_WORDS: crate::methods::basin::FateWords = crate::methods::basin::FateWords {
+    count: "revolutions",
+    fell: "dropped",
+    unit: "revolution",
+};
+
 /// Names of the section's coordinates, for the command line.
 pub const SECTION_COORDS: [&str; 5] = ["r", "theta", "dr", "dtheta", "dphi"];

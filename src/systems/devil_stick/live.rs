@@ -13,10 +13,12 @@ use std::time::Instant;
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, SessionConfig, Status,
-    StatusLevel, SystemFrame,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem,
+    SessionConfig, Status, StatusLevel, SystemFrame,
 };
+use crate::methods::basin::{BasinPicture, Slice};
 use crate::scenario::StickScenario;
+use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
     StickFeedback, StickMode, StickPerturbation, design, design_for, nominal_field, scaled_norm,
@@ -37,6 +39,8 @@ pub struct StickLive {
     controller_view: Option<Arc<StickControllerView>>,
     /// The plan being made on its own thread.
     job: Option<PlanJob>,
+    /// The closed loop's basin on a slice of φ = 0.
+    basin: BasinJob,
     news: bool,
     sim_opts: SimOptions,
     t_s: f64,
@@ -78,6 +82,7 @@ impl StickLive {
             cycle: None,
             controller_view: None,
             job: None,
+            basin: BasinJob::default(),
             news: false,
             sim_opts: SimOptions::with_tol(1e-10),
             t_s: 0.0,
@@ -498,6 +503,8 @@ impl StickLive {
             perturbation: self.perturbation,
             dropped: self.dropped,
             planning: self.job.is_some(),
+            basin: self.basin.picture.clone(),
+            basin_pending: self.basin.pending(),
         }
     }
 }
@@ -543,6 +550,7 @@ impl LiveSystem for StickLive {
                 self.set_perturbation([dx[0], dx[1], dx[2], dx[3], dx[4]])
             }
             Command::Kick { ref dx } => self.kick([dx[0], dx[1], dx[2], dx[3], dx[4]]),
+            Command::ComputeBasin { grid } => self.compute_basin(grid),
             _ => return Handled::NotMine,
         }
         Handled::Done
@@ -581,6 +589,10 @@ impl LiveSystem for StickLive {
 
     fn poll_jobs(&mut self, block: bool) {
         self.poll(block);
+        if let Some(s) = self.basin.poll(block) {
+            self.status = s;
+            self.news |= !block;
+        }
     }
 
     fn take_news(&mut self) -> bool {
@@ -602,6 +614,42 @@ impl LiveSystem for StickLive {
     fn save(&self, config: &mut SessionConfig) {
         config.stick = self.config;
         config.stick_perturbation = self.perturbation;
+    }
+}
+
+/// The app's slice of φ = 0 for the closed loop's basin: kicks of φ̇ (±1.5 rad/s) across and
+/// of θ (±0.3 rad) down, as `orbitscope basin devil-stick` by default; 50 revolutions, caught
+/// within 1e-6.
+const APP_BASIN: ([usize; 2], [f64; 2], usize, f64) = ([4, 1], [1.5, 0.3], 50, 1e-6);
+
+impl StickLive {
+    /// The closed loop's basin, on a thread of its own.
+    fn compute_basin(&mut self, grid: usize) {
+        let Some(ctrl) = self.ctrl.clone() else {
+            self.status = Status::error("basin not computed: there is no cycle yet");
+            return;
+        };
+        let (axes, half_range, revolutions, tol) = APP_BASIN;
+        self.status = self.basin.start(
+            "the propeller cycle under the LQR".into(),
+            grid,
+            move || {
+                let started = Instant::now();
+                let slice = Slice {
+                    axes,
+                    half_range,
+                    grid,
+                };
+                let fates = closed_loop_basin(&ctrl, &slice, revolutions, tol);
+                Ok(BasinPicture::new(
+                    &fates,
+                    "δφ̇ (rad/s)".into(),
+                    "δθ (rad)".into(),
+                    FATE_WORDS,
+                    started.elapsed().as_secs_f64(),
+                ))
+            },
+        );
     }
 }
 

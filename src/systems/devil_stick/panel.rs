@@ -8,13 +8,19 @@ use super::DESCRIPTOR as STICK;
 use super::control::StickPerturbation;
 use super::frame::StickFrame;
 use super::view::STICK_LABELS;
-use crate::app::ui::{UiAction, UiModel, WARN_COLOR, axis_grid, orbit_camera, weight_sliders};
+use crate::app::ui::{
+    UiAction, UiModel, WARN_COLOR, axis_grid, basin_switch, basin_title, orbit_camera,
+    weight_sliders,
+};
 use crate::app::views::{SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
 use crate::render::scene::Layout;
 
 /// Label of the devil stick's forces-view switch.
 pub const STICK_FORCES_LABEL: &str = "forces along the cycle (bottom right)";
+
+/// Starts per side of the app's basin of the closed loop (32²: about 3.5 s on 2 cores).
+pub const APP_BASIN_GRID: usize = 32;
 
 /// The devil stick's views.
 pub struct StickViews;
@@ -42,14 +48,31 @@ impl SystemViews for StickViews {
         &self,
         ui: &mut egui::Ui,
         model: &mut UiModel,
-        _snap: Option<&Snapshot>,
-        _actions: &mut Vec<UiAction>,
+        snap: Option<&Snapshot>,
+        actions: &mut Vec<UiAction>,
     ) {
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "hand forces, normal and field");
         ui.checkbox(&mut l.footprints, "centre-of-mass trail");
-        ui.checkbox(&mut model.scene.stick_forces, STICK_FORCES_LABEL)
-            .on_hover_text("the nominal Fn* and Ft* along φ with the friction cone ±μFn*, and the forces the hand applies now");
+        if ui
+            .checkbox(&mut model.scene.stick_forces, STICK_FORCES_LABEL)
+            .on_hover_text("the nominal Fn* and Ft* along φ with the friction cone ±μFn*, and the forces the hand applies now")
+            .changed()
+            && model.scene.stick_forces
+        {
+            model.scene.basin = false;
+        }
+        let f = stick(snap);
+        if basin_switch(
+            ui,
+            model,
+            f.is_some_and(|f| f.basin.is_some()),
+            f.is_some_and(|f| f.basin_pending),
+            APP_BASIN_GRID,
+            actions,
+        ) {
+            model.scene.stick_forces = false;
+        }
     }
 
     fn axes<'a>(
@@ -105,6 +128,7 @@ impl SystemViews for StickViews {
         ui.label("Phase portrait: (φ, φ̇) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
         ui.label("3-D view: red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = moving orthogonal section at the cycle point of the current φ.");
         ui.label("Multipliers: blue = open loop (PFL, v = 0), red = closed loop (transverse LQR). Bottom right: log10 |x⊥| of the transverse state x⊥ = [I, y1, y2, ẏ1, ẏ2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.");
+        ui.label("Basin (layer switch): the closed loop from x*(0) kicked by δφ̇ ± 1.5 rad/s (across) and δθ ± 0.3 rad (up), 32 × 32, up to 50 revolutions: blue caught within 1e-6 (darker: sooner), red dropped (darker: in revolution 1 or 2); black cross: the cycle.");
     }
 }
 
@@ -300,6 +324,13 @@ fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleF
         ),
     );
     title(&layout.multipliers, "open (blue), closed (red)".to_string());
+    if model.scene.basin {
+        title(
+            &layout.reduced,
+            basin_title(f.basin.as_deref(), f.basin_pending, "dropped"),
+        );
+        return;
+    }
     if model.scene.stick_forces {
         title(
             &layout.reduced,

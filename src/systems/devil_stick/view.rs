@@ -96,10 +96,10 @@ pub fn build_stick_scene(
         .push(section_view(frame, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(frame, &layout.multipliers));
-    out.viewports.push(if opts.stick_forces {
-        forces_view(frame, &layout.reduced)
-    } else {
-        transverse_view(frame, &layout.reduced)
+    out.viewports.push(match &frame.basin {
+        Some(b) if opts.basin => crate::render::scene::basin_view(b, &layout.reduced),
+        _ if opts.stick_forces => forces_view(frame, &layout.reduced),
+        _ => transverse_view(frame, &layout.reduced),
     });
 }
 

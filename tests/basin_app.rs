@@ -1,0 +1,149 @@
+//! The basin in the app: the session computes, on a thread of its own, what `orbitscope basin`
+//! computes (the walker's slice of Γ+, the devil stick's closed loop on φ = 0), refuses what it
+//! cannot, and the bottom-right view draws each cell's class where the data put it.
+
+mod common;
+
+use glam::Vec3;
+use orbitscope::app::OffscreenApp;
+use orbitscope::app::ui::UiModel;
+use orbitscope::live::{Command, Scenario, Session, SessionConfig, StatusLevel};
+use orbitscope::methods::basin::{BasinPicture, Slice, SliceFates};
+use orbitscope::render::draw::project_to_px;
+use orbitscope::render::scene::{basin_box, palette};
+use orbitscope::scenario::StickScenario;
+use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::compass::basin::{BasinOptions, FATE_WORDS, basin};
+use orbitscope::systems::compass::model::CompassParams;
+use orbitscope::systems::devil_stick::control::{closed_loop_basin, design};
+
+#[test]
+fn the_walkers_basin_in_the_session_is_the_command_lines() {
+    let mut s = Session::new(SessionConfig::default());
+    s.apply(Command::ComputeBasin { grid: 12 });
+    assert!(s.snapshot().walker().basin_pending);
+    s.finish_jobs();
+    let snap = s.snapshot();
+    assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
+    assert!(
+        snap.status.text.contains("basin of the gait"),
+        "{}",
+        snap.status.text
+    );
+    let live = snap.walker().basin.clone().expect("a basin");
+    // Second route: the command line's computation from a cold gait at the same slope.
+    let b = basin(
+        &CompassParams::default(),
+        &BasinOptions {
+            grid: 12,
+            ..BasinOptions::default()
+        },
+    )
+    .unwrap();
+    let direct = BasinPicture::new(
+        &SliceFates {
+            x_offsets: b.dq1.clone(),
+            y_offsets: b.dq2.clone(),
+            fates: b.fates.clone(),
+        },
+        live.x_label.clone(),
+        live.y_label.clone(),
+        FATE_WORDS,
+        0.0,
+    );
+    assert_eq!(live.cells, direct.cells);
+    assert_eq!(live.counts, direct.counts);
+    assert_eq!(live.names, direct.names);
+    assert_eq!(live.x_range, [-0.4, 0.4]);
+    // Refused: a grid out of range, and the toy (no basin there).
+    s.apply(Command::ComputeBasin { grid: 1 });
+    assert_eq!(s.snapshot().status.level, StatusLevel::Error);
+    s.apply(Command::SetScenario(Scenario::Toy));
+    s.apply(Command::ComputeBasin { grid: 8 });
+    assert!(
+        s.snapshot()
+            .status
+            .text
+            .contains("belongs to another scenario")
+    );
+}
+
+#[test]
+fn the_sticks_basin_in_the_session_is_its_closed_loops() {
+    let mut s = Session::new(SessionConfig {
+        scenario: Scenario::DevilStick,
+        playing: false,
+        ..SessionConfig::default()
+    });
+    s.finish_jobs();
+    s.apply(Command::ComputeBasin { grid: 7 });
+    s.finish_jobs();
+    let snap = s.snapshot();
+    let live = snap.stick().unwrap().basin.clone().expect("a basin");
+    let sc = StickScenario::default();
+    let ctrl = design(&sc.params, &sc.spec, sc.weights).unwrap();
+    let direct = closed_loop_basin(
+        &ctrl,
+        &Slice {
+            axes: [4, 1],
+            half_range: [1.5, 0.3],
+            grid: 7,
+        },
+        50,
+        1e-6,
+    );
+    assert_eq!(live.counts, direct.counts());
+    assert!(
+        live.counts[0] > 0 && live.counts[2] > 0,
+        "{:?}",
+        live.counts
+    );
+}
+
+#[test]
+fn the_basin_view_colours_each_cell_by_its_class() {
+    const W: u32 = 1280;
+    const H: u32 = 720;
+    let mut s = Session::new(SessionConfig {
+        playing: false,
+        ..SessionConfig::default()
+    });
+    s.apply(Command::ComputeBasin { grid: 16 });
+    s.finish_jobs();
+    let snap = s.snapshot();
+    let b = snap.walker().basin.clone().unwrap();
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Scenario::Compass, 0.05, 1.0);
+    model.scene.basin = true;
+    let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
+    let views = app.draw_list().viewports.clone();
+    let v = &views[4];
+    assert_eq!(v.rect, layout.reduced);
+    let [x0, x1, y0, y1] = basin_box(&b);
+    let (rows, cols) = (b.cells.len(), b.cells[0].len());
+    let mut checked = 0;
+    for r in (0..rows).step_by(3) {
+        for c in (0..cols).step_by(3) {
+            // The cell's centre, away from the cross at the origin.
+            let x = x0 + (c as f32 + 0.5) * (x1 - x0) / cols as f32;
+            let y = y0 + (r as f32 + 0.5) * (y1 - y0) / rows as f32;
+            if x.abs() < 0.1 * (x1 - x0) && y.abs() < 0.1 * (y1 - y0) {
+                continue;
+            }
+            let (px, py) = project_to_px(v, Vec3::new(x, y, 0.0)).unwrap();
+            // The title's line runs over the top cells.
+            if py < v.rect.y + 24.0 {
+                continue;
+            }
+            let got = common::pixel(&rgba, W, px.round(), py.round());
+            let want = common::rgb(palette::BASIN[b.cells[r][c] as usize]);
+            assert!(
+                (0..3).all(|k| (got[k] as i32 - want[k] as i32).abs() <= 3),
+                "cell ({r}, {c}) class {}: {got:?} vs {want:?}",
+                b.cells[r][c]
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "{checked} cells checked");
+}
