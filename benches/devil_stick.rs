@@ -55,7 +55,13 @@ fn benches(c: &mut Criterion) {
     // The app: a session on the stick after the default perturbation, mid-run.
     let mut session = Session::new(SessionConfig {
         scenario: Scenario::DevilStick,
-        stick_perturbation: [0.005, 0.02, 0.05, 0.2, 0.3],
+        systems: orbitscope::systems::SystemConfigs {
+            devil_stick: orbitscope::systems::devil_stick::StickConfig {
+                perturbation: [0.005, 0.02, 0.05, 0.2, 0.3],
+                ..Default::default()
+            },
+            ..Default::default()
+        },
         ..SessionConfig::default()
     });
     session.finish_jobs();

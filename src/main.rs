@@ -769,7 +769,7 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(p) = perturb.as_deref() {
                 if config.scenario == orbitscope::live::Scenario::DevilStick {
                     let d = stick_cli::perturbation(Some(p))?;
-                    config.stick_perturbation =
+                    config.systems.devil_stick.perturbation =
                         [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
                 } else if config.scenario == orbitscope::live::Scenario::Toy {
                     let d: f64 = p.trim().parse().with_context(|| {
@@ -778,9 +778,9 @@ fn run(cli: Cli) -> Result<()> {
                     if !(d.is_finite() && d.abs() <= 1.0) {
                         bail!("--perturb for the toy must be in [−1, 1] rad/s, got {d}");
                     }
-                    config.toy.perturbation_rad_s = d;
+                    config.systems.toy.perturbation_rad_s = d;
                 } else {
-                    config.perturbation = parse_perturbation(p)?.into();
+                    config.systems.compass.perturbation = parse_perturbation(p)?.into();
                 }
             }
             let report = capture(&CaptureOptions {

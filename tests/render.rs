@@ -329,7 +329,7 @@ fn actuated_compass_shows_passive_and_closed_loop_multipliers() {
 fn actuated_compass_settling_view_shows_the_predicted_decay() {
     use orbitscope::systems::compass::view::impact_distances;
     let mut config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
-    config.perturbation = [0.0, 0.02, 0.0, -0.05];
+    config.systems.compass.perturbation = [0.0, 0.02, 0.0, -0.05];
     let snap = snapshot_at(config, 6.0).expect("snapshot");
     let c = snap.walker().controller.expect("controller");
     let d = impact_distances(snap.walker());

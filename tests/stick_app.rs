@@ -218,7 +218,10 @@ fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
         after.closed_loop_radius
     );
     // The configuration that recreates the session keeps the gains.
-    assert_eq!(s.config().stick.weights.r, [10.0, 10.0]);
+    assert_eq!(
+        s.config().systems.devil_stick.scenario.weights.r,
+        [10.0, 10.0]
+    );
 
     // Compass settings are answered, not applied; switching scenarios keeps both systems.
     s.apply(Command::SetSlope { slope_rad: 0.05 });
@@ -433,7 +436,7 @@ fn screenshot_of_the_stick_scenario_runs_from_a_config() {
     let config = orbitscope::app::window::open_scenario("devil-stick").unwrap();
     assert_eq!(config.scenario, Scenario::DevilStick);
     // The file's values are the defaults (its guess of d0 is ρπ to 7 digits).
-    let mut from_file = config.stick;
+    let mut from_file = config.systems.devil_stick.scenario;
     assert!((from_file.spec.contact_offset_guess_m - 0.01 * std::f64::consts::PI).abs() < 1e-7);
     from_file.spec.contact_offset_guess_m = StickScenario::default().spec.contact_offset_guess_m;
     assert_eq!(from_file, StickScenario::default());

@@ -19,7 +19,10 @@ use orbitscope::systems::toy::{ToyFrame, ToySettings};
 fn toy_session(settings: ToySettings) -> Session {
     Session::new(SessionConfig {
         scenario: Scenario::Toy,
-        toy: settings,
+        systems: orbitscope::systems::SystemConfigs {
+            toy: settings,
+            ..Default::default()
+        },
         playing: true,
         ..SessionConfig::default()
     })
@@ -231,7 +234,7 @@ fn switching_to_the_toy_and_back_keeps_the_walker_and_the_toy() {
     s.apply(Command::SetScenario(Scenario::Toy));
     s.apply(Command::SetPerturbation { dx: vec![-0.02] });
     s.apply(Command::SetScenario(Scenario::Compass));
-    assert_eq!(s.config().toy.perturbation_rad_s, -0.02);
+    assert_eq!(s.config().systems.toy.perturbation_rad_s, -0.02);
 }
 
 #[test]

@@ -166,7 +166,10 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
     // The toy opens too (issue 14), with its [toy] section.
     let toy = orbitscope::app::window::open_scenario("toy").unwrap();
     assert_eq!(toy.scenario, orbitscope::live::Scenario::Toy);
-    assert_eq!(toy.toy, orbitscope::systems::toy::ToySettings::default());
+    assert_eq!(
+        toy.systems.toy,
+        orbitscope::systems::toy::ToySettings::default()
+    );
     assert!(orbitscope::app::window::open_scenario("/no/such/file.toml").is_err());
 }
 

@@ -236,7 +236,13 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
     let run = |on: bool| -> f64 {
         let mut s = Session::new(SessionConfig {
             scenario: Scenario::ActuatedCompass,
-            params,
+            systems: orbitscope::systems::SystemConfigs {
+                compass: orbitscope::systems::compass::CompassConfig {
+                    params,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
             ..SessionConfig::default()
         });
         let c = s

@@ -97,13 +97,14 @@ impl UiModel {
     /// The model showing a session's configuration: scenario, slope, speed, gains and
     /// perturbations (so the panels show what a scenario file set).
     pub fn from_config(config: &crate::live::SessionConfig) -> Self {
-        let mut m = Self::new(config.scenario, config.params.slope_rad, config.speed);
-        m.gains_q = config.lqr_weights.q;
-        m.gains_r = config.lqr_weights.r;
-        m.stick_q = config.stick.weights.q;
-        m.stick_r = config.stick.weights.r;
-        m.perturbation = config.perturbation;
-        m.stick_perturbation = config.stick_perturbation;
+        let (c, st) = (&config.systems.compass, &config.systems.devil_stick);
+        let mut m = Self::new(config.scenario, c.params.slope_rad, config.speed);
+        m.gains_q = c.lqr_weights.q;
+        m.gains_r = c.lqr_weights.r;
+        m.stick_q = st.scenario.weights.q;
+        m.stick_r = st.scenario.weights.r;
+        m.perturbation = c.perturbation;
+        m.stick_perturbation = st.perturbation;
         m
     }
 }

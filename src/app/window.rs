@@ -45,17 +45,24 @@ pub fn config_from_scenario(
         ScenarioKind::Toy => Scenario::Toy,
         ScenarioKind::DevilStick => Scenario::DevilStick,
     };
+    use crate::systems::{SystemConfigs, compass::CompassConfig, devil_stick::StickConfig};
     Ok(SessionConfig {
         scenario,
-        params: sc.params,
         playing,
         speed: 1.0,
-        lqr_weights: sc.controller.weights,
-        controller_on: sc.controller.enabled,
-        stick: sc.stick,
-        perturbation: [0.0; 4],
-        stick_perturbation: [0.0; 5],
-        toy: sc.toy,
+        systems: SystemConfigs {
+            compass: CompassConfig {
+                params: sc.params,
+                lqr_weights: sc.controller.weights,
+                controller_on: sc.controller.enabled,
+                perturbation: [0.0; 4],
+            },
+            devil_stick: StickConfig {
+                scenario: sc.stick,
+                perturbation: [0.0; 5],
+            },
+            toy: sc.toy,
+        },
     })
 }
 

@@ -5,11 +5,7 @@
 
 use super::snapshot::{Scenario, Snapshot, Status};
 use super::system::{Descriptor, Handled, LiveSystem};
-use crate::scenario::StickScenario;
-use crate::systems;
-use crate::systems::compass::lqr::LqrWeights;
-use crate::systems::compass::model::CompassParams;
-use crate::systems::toy::ToySettings;
+use crate::systems::{self, SystemConfigs};
 
 /// Longest simulated time per advance, s (a stalled UI does not make the system jump).
 const MAX_ADVANCE_S: f64 = 0.25;
@@ -100,41 +96,23 @@ pub enum Command {
 /// How a session starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SessionConfig {
-    /// The system.
+    /// The menu entry shown.
     pub scenario: Scenario,
-    /// The walker (slope included).
-    pub params: CompassParams,
     /// Start running.
     pub playing: bool,
     /// Speed factor.
     pub speed: f64,
-    /// LQR weights of the actuated scenario.
-    pub lqr_weights: LqrWeights,
-    /// Start with the hip-torque controller on (actuated scenario).
-    pub controller_on: bool,
-    /// The devil stick (stick, propeller spec, gains, controller switch).
-    pub stick: StickScenario,
-    /// The walker's perturbation (δq1, δq̇1, δq2, δq̇2) of x*(0+) at every reset.
-    pub perturbation: [f64; 4],
-    /// The stick's perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) at every reset.
-    pub stick_perturbation: [f64; 5],
-    /// The toy's start (which cycle, how far from it).
-    pub toy: ToySettings,
+    /// What each registered system starts from (and keeps while another is shown).
+    pub systems: SystemConfigs,
 }
 
 impl Default for SessionConfig {
     fn default() -> Self {
         Self {
             scenario: Scenario::Compass,
-            params: CompassParams::default(),
             playing: true,
             speed: 1.0,
-            lqr_weights: LqrWeights::default(),
-            controller_on: true,
-            stick: StickScenario::default(),
-            perturbation: [0.0; 4],
-            stick_perturbation: [0.0; 5],
-            toy: ToySettings::default(),
+            systems: SystemConfigs::default(),
         }
     }
 }
@@ -157,7 +135,7 @@ impl Session {
     /// A session on the configured scenario; a failure to find its cycle is reported in the
     /// status.
     pub fn new(config: SessionConfig) -> Self {
-        let active = systems::start(config.scenario, &config);
+        let active = systems::start(config.scenario, &config.systems);
         let mut s = Self {
             scenario: config.scenario,
             playing: config.playing,
@@ -257,7 +235,7 @@ impl Session {
         if id == current {
             self.active.enter(scenario);
         } else {
-            self.active.save(&mut self.config);
+            self.active.save(&mut self.config.systems);
             let resumed = self
                 .parked
                 .iter()
@@ -268,7 +246,7 @@ impl Session {
                     sys.enter(scenario);
                     sys
                 }
-                None => systems::start(scenario, &self.config),
+                None => systems::start(scenario, &self.config.systems),
             };
             let left = std::mem::replace(&mut self.active, next);
             self.parked.push((current, left));
@@ -339,9 +317,9 @@ impl Session {
     pub fn config(&self) -> SessionConfig {
         let mut c = self.config;
         for (_, sys) in &self.parked {
-            sys.save(&mut c);
+            sys.save(&mut c.systems);
         }
-        self.active.save(&mut c);
+        self.active.save(&mut c.systems);
         c.scenario = self.scenario;
         c.playing = self.playing;
         c.speed = self.speed;

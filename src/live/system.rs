@@ -13,7 +13,7 @@ use std::fmt::Debug;
 use std::io::Write;
 use std::sync::Arc;
 
-use super::session::{Command, SessionConfig};
+use super::session::Command;
 use super::snapshot::{Scenario, Status};
 
 /// Whether a system took a command.
@@ -67,7 +67,7 @@ pub trait LiveSystem: Send {
     /// The plain data the views draw.
     fn frame(&self) -> Arc<dyn SystemFrame>;
     /// Writes this system's part of the configuration that recreates it.
-    fn save(&self, config: &mut SessionConfig);
+    fn save(&self, config: &mut crate::systems::SystemConfigs);
 }
 
 /// A system's published state: plain data, read by its views through

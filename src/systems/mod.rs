@@ -8,7 +8,7 @@ pub mod compass;
 pub mod devil_stick;
 pub mod toy;
 
-use crate::live::{LiveSystem, Scenario, SessionConfig};
+use crate::live::{LiveSystem, Scenario};
 
 /// Which system serves a menu entry: entries served by the same system share one live
 /// instance (the compass with and without its hip-torque controller walk the same gait).
@@ -20,16 +20,27 @@ pub fn system_of(scenario: Scenario) -> &'static str {
     }
 }
 
+/// What each registered system starts from: one field per system.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SystemConfigs {
+    /// The compass (both menu entries).
+    pub compass: compass::CompassConfig,
+    /// The devil stick.
+    pub devil_stick: devil_stick::StickConfig,
+    /// The toy.
+    pub toy: toy::ToySettings,
+}
+
 /// Starts the system serving `scenario`, configured from `config`, on that entry.
-pub fn start(scenario: Scenario, config: &SessionConfig) -> Box<dyn LiveSystem> {
+pub fn start(scenario: Scenario, config: &SystemConfigs) -> Box<dyn LiveSystem> {
     match scenario {
         Scenario::Compass | Scenario::ActuatedCompass => Box::new(compass::CompassLive::new(
-            config,
+            &config.compass,
             scenario == Scenario::ActuatedCompass,
         )),
         Scenario::DevilStick => Box::new(devil_stick::StickLive::new(
-            config.stick,
-            config.stick_perturbation,
+            config.devil_stick.scenario,
+            config.devil_stick.perturbation,
         )),
         Scenario::Toy => Box::new(toy::ToyLive::new(config.toy)),
     }

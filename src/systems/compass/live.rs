@@ -13,10 +13,11 @@ use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
-    SessionConfig, Status, SystemFrame,
+    Status, SystemFrame,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
+use crate::systems::SystemConfigs;
 use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
 use crate::systems::compass::gait::{GammaPlus, section_coords};
@@ -98,10 +99,36 @@ enum RunUntil {
 /// completed in the status line when it arrives.
 type DiagramJob = BackgroundJob<Result<SweepReport, String>>;
 
+/// What the walker starts from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompassConfig {
+    /// The walker (slope included).
+    pub params: CompassParams,
+    /// LQR weights of the actuated scenario.
+    pub lqr_weights: LqrWeights,
+    /// Start with the hip-torque controller on (actuated scenario).
+    pub controller_on: bool,
+    /// The perturbation (δq1, δq̇1, δq2, δq̇2) of x*(0+) at every reset.
+    pub perturbation: [f64; 4],
+}
+
+impl Default for CompassConfig {
+    /// The lecture's walker at ψ = 0.05 rad, the default weights, the controller on, no
+    /// perturbation.
+    fn default() -> Self {
+        Self {
+            params: CompassParams::default(),
+            lqr_weights: LqrWeights::default(),
+            controller_on: true,
+            perturbation: [0.0; 4],
+        }
+    }
+}
+
 impl CompassLive {
     /// The walker of `config` at its slope, actuated or not; a failure to find the gait is
     /// reported in the status.
-    pub fn new(config: &SessionConfig, actuated: bool) -> Self {
+    pub fn new(config: &CompassConfig, actuated: bool) -> Self {
         let mut s = Self {
             actuated,
             params: config.params,
@@ -780,11 +807,13 @@ impl LiveSystem for CompassLive {
         Arc::new(self.compass_frame())
     }
 
-    fn save(&self, config: &mut SessionConfig) {
-        config.params = self.params;
-        config.lqr_weights = self.weights;
-        config.controller_on = self.controller_on;
-        config.perturbation = self.perturbation;
+    fn save(&self, config: &mut SystemConfigs) {
+        config.compass = CompassConfig {
+            params: self.params,
+            lqr_weights: self.weights,
+            controller_on: self.controller_on,
+            perturbation: self.perturbation,
+        };
     }
 }
 

@@ -17,7 +17,7 @@ pub mod transverse_report;
 pub mod view;
 
 pub use frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
-pub use live::{CompassLive, DESCRIPTOR};
+pub use live::{CompassConfig, CompassLive, DESCRIPTOR};
 
 /// The registry's name of this system.
 pub const ID: &str = "compass";

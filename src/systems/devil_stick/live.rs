@@ -13,11 +13,12 @@ use std::time::Instant;
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem,
-    SessionConfig, Status, StatusLevel, SystemFrame,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Status,
+    StatusLevel, SystemFrame,
 };
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::scenario::StickScenario;
+use crate::systems::SystemConfigs;
 use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
@@ -30,6 +31,15 @@ use crate::systems::devil_stick::model::StickState;
 const HISTORY_LEN: usize = 800;
 /// Samples of the cycle kept for drawing (uniform in φ).
 const CYCLE_SAMPLES: usize = 241;
+
+/// What the stick starts from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StickConfig {
+    /// The stick, the propeller spec, the gains and the controller switch.
+    pub scenario: StickScenario,
+    /// The perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) at every reset.
+    pub perturbation: [f64; 5],
+}
 
 /// The devil stick simulated in real time.
 pub struct StickLive {
@@ -611,9 +621,11 @@ impl LiveSystem for StickLive {
         Arc::new(self.stick_frame())
     }
 
-    fn save(&self, config: &mut SessionConfig) {
-        config.stick = self.config;
-        config.stick_perturbation = self.perturbation;
+    fn save(&self, config: &mut SystemConfigs) {
+        config.devil_stick = StickConfig {
+            scenario: self.config,
+            perturbation: self.perturbation,
+        };
     }
 }
 

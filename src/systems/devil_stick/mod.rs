@@ -11,7 +11,7 @@ pub mod report;
 pub mod view;
 
 pub use frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
-pub use live::{DESCRIPTOR, StickLive};
+pub use live::{DESCRIPTOR, StickConfig, StickLive};
 
 /// The registry's name of this system.
 pub const ID: &str = "devil-stick";

@@ -11,9 +11,7 @@ use nalgebra::Vector2;
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use crate::analysis::planner::plan_toy_cycle;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
-use crate::live::{
-    Axis, Command, Descriptor, Handled, LiveSystem, SessionConfig, Status, SystemFrame,
-};
+use crate::live::{Axis, Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
 use crate::systems::toy::model::{ToyState, ToySystem};
 
 /// History kept, samples (a dozen resets at the integrator's step).
@@ -382,7 +380,7 @@ impl LiveSystem for ToyLive {
         })
     }
 
-    fn save(&self, config: &mut SessionConfig) {
+    fn save(&self, config: &mut crate::systems::SystemConfigs) {
         config.toy = self.settings;
     }
 }
