@@ -26,18 +26,8 @@ pub const BUILTIN: [(&str, &str); 4] = [
     ),
 ];
 
-/// Which system a scenario describes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ScenarioKind {
-    /// The passive compass biped.
-    Compass,
-    /// The compass biped with a hip torque under the hybrid transverse LQR.
-    ActuatedCompass,
-    /// The lecture's toy system.
-    Toy,
-    /// The devil stick's propeller motion under the hybrid transverse LQR.
-    DevilStick,
-}
+/// Which system a scenario describes: the menu's entry ([`crate::systems::Scenario`]).
+pub type ScenarioKind = crate::systems::Scenario;
 
 /// The devil-stick part of a scenario.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -333,17 +323,22 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         value,
         allowed: allowed.to_string(),
     };
-    let kind = match raw.scenario.kind.as_str() {
-        "compass" => ScenarioKind::Compass,
-        "compass-lqr" => ScenarioKind::ActuatedCompass,
-        "toy" => ScenarioKind::Toy,
-        "devil-stick" => ScenarioKind::DevilStick,
-        other => {
+    let kind = match ScenarioKind::from_name(raw.scenario.kind.as_str()) {
+        Some(k) => k,
+        None => {
+            let other = raw.scenario.kind.as_str();
             return Err(range(
                 "scenario",
                 "kind",
                 format!("{other:?}"),
-                "one of \"compass\", \"compass-lqr\", \"toy\", \"devil-stick\"",
+                &format!(
+                    "one of {}",
+                    ScenarioKind::ALL
+                        .iter()
+                        .map(|k| format!("{:?}", k.name()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             ));
         }
     };

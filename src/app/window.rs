@@ -37,14 +37,9 @@ pub fn config_from_scenario(
     sc: &crate::scenario::LoadedScenario,
     playing: bool,
 ) -> anyhow::Result<SessionConfig> {
-    use crate::live::Scenario;
-    use crate::scenario::ScenarioKind;
-    let scenario = match sc.kind {
-        ScenarioKind::Compass => Scenario::Compass,
-        ScenarioKind::ActuatedCompass => Scenario::ActuatedCompass,
-        ScenarioKind::Toy => Scenario::Toy,
-        ScenarioKind::DevilStick => Scenario::DevilStick,
-    };
+    // The file's kind is the menu's entry.
+    let scenario = sc.kind;
+
     use crate::systems::{SystemConfigs, compass::CompassConfig, devil_stick::StickConfig};
     Ok(SessionConfig {
         scenario,

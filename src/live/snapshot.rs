@@ -4,48 +4,7 @@
 use std::sync::Arc;
 
 use super::system::SystemFrame;
-
-/// Which system is simulated.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Scenario {
-    /// The passive compass biped on a slope.
-    #[default]
-    Compass,
-    /// The compass biped with a hip torque, stabilized on its period-1 gait by the hybrid
-    /// transverse LQR (switchable, with adjustable Q and R).
-    ActuatedCompass,
-    /// The devil stick's propeller motion under the hybrid transverse LQR (switchable, with
-    /// adjustable Q and R).
-    DevilStick,
-    /// The lecture's toy system θ̈ + θ = 0 on θ > 0 with θ̇+ = θ̇− sin θ̇− at θ = 0, started
-    /// next to one of its semi-stable cycles θ̇+ = 2πn + π/2.
-    Toy,
-}
-
-impl Scenario {
-    /// All scenarios, in menu order.
-    pub const ALL: [Scenario; 4] = [
-        Scenario::Compass,
-        Scenario::ActuatedCompass,
-        Scenario::DevilStick,
-        Scenario::Toy,
-    ];
-
-    /// Name for menus and the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Scenario::Compass => "compass",
-            Scenario::ActuatedCompass => "compass-lqr",
-            Scenario::DevilStick => "devil-stick",
-            Scenario::Toy => "toy",
-        }
-    }
-
-    /// Parses a command-line name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|s| s.name() == name)
-    }
-}
+pub use crate::systems::Scenario;
 
 /// Severity of a status message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

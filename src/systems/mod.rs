@@ -8,7 +8,50 @@ pub mod compass;
 pub mod devil_stick;
 pub mod toy;
 
-use crate::live::{LiveSystem, Scenario};
+use crate::live::LiveSystem;
+
+/// The menu's entries, one or more per registered system (the compass serves two): what a
+/// scenario file's `kind` names and what the scenario menu lists.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Scenario {
+    /// The passive compass biped on a slope.
+    #[default]
+    Compass,
+    /// The compass biped with a hip torque, stabilized on its period-1 gait by the hybrid
+    /// transverse LQR (switchable, with adjustable Q and R).
+    ActuatedCompass,
+    /// The devil stick's propeller motion under the hybrid transverse LQR (switchable, with
+    /// adjustable Q and R).
+    DevilStick,
+    /// The lecture's toy system θ̈ + θ = 0 on θ > 0 with θ̇+ = θ̇− sin θ̇− at θ = 0, started
+    /// next to one of its semi-stable cycles θ̇+ = 2πn + π/2.
+    Toy,
+}
+
+impl Scenario {
+    /// All scenarios, in menu order.
+    pub const ALL: [Scenario; 4] = [
+        Scenario::Compass,
+        Scenario::ActuatedCompass,
+        Scenario::DevilStick,
+        Scenario::Toy,
+    ];
+
+    /// Name for menus and the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scenario::Compass => "compass",
+            Scenario::ActuatedCompass => "compass-lqr",
+            Scenario::DevilStick => "devil-stick",
+            Scenario::Toy => "toy",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
 
 /// Which system serves a menu entry: entries served by the same system share one live
 /// instance (the compass with and without its hip-torque controller walk the same gait).
