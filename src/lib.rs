@@ -1,12 +1,14 @@
 //! orbitscope: orbital stability and stabilization of hybrid cycles of mechanical systems.
 //!
 //! The numerical core lives in [`dynamics`] (integration, hybrid simulation, variational
-//! equations), [`models`] (the mechanical systems) and [`analysis`] (periodic orbits, Poincaré
-//! maps, multipliers). None of these modules uses a GPU or UI crate; the app consumes their
-//! results as plain data.
+//! equations) and [`methods`] (generic over any hybrid system: return maps and multipliers,
+//! basins, the periodic Riccati equation, Levenberg–Marquardt, Chebyshev series); each system
+//! is a folder of [`systems`] (its model, cycle, controller, live part, frame, views and
+//! panels) behind the [`live`] shell's seam; [`models`] keeps analytic test models. None of
+//! the numerical modules uses a GPU or UI crate; the renderer ([`render`]) and the app
+//! ([`app`]) consume plain data.
 #![deny(missing_docs)]
 
-pub mod analysis;
 pub mod app;
 pub mod dynamics;
 pub mod live;

@@ -11,18 +11,17 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use orbitscope::analysis::planner::{
-    VhcBasis, hunt_passive_gait, plan_compass_cycle, plan_toy_cycle,
-};
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
 use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
 use orbitscope::systems::compass::basin::{BasinOptions, basin};
 use orbitscope::systems::compass::gait::{GaitOptions, find_gait, find_gait_cold, walk};
 use orbitscope::systems::compass::model::{CompassBiped, CompassParams, CompassState};
+use orbitscope::systems::compass::planner::{VhcBasis, hunt_passive_gait, plan_compass_cycle};
 use orbitscope::systems::compass::report::{CompassReport, analyze_compass};
 use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
 use orbitscope::systems::compass::transverse_report::analyze_transverse;
+use orbitscope::systems::toy::planner::plan_toy_cycle;
 
 #[derive(Parser, Debug)]
 #[command(

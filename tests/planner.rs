@@ -1,8 +1,8 @@
 //! The planner on the lecture's toy system: its cycles against the analytic answer, and the
 //! second-order stability verdict against direct simulation.
 
-use orbitscope::analysis::planner::{plan_toy_cycle, simulate_toy_return};
 use orbitscope::systems::toy::model::ToySystem;
+use orbitscope::systems::toy::planner::{plan_toy_cycle, simulate_toy_return};
 
 #[test]
 fn toy_cycles_are_found_at_the_analytic_velocities() {
@@ -47,8 +47,8 @@ fn toy_cycle_is_semi_stable_as_the_second_order_says() {
 
 #[test]
 fn planned_actuated_cycle_closes_in_simulation() {
-    use orbitscope::analysis::planner::{MID_SPEED, VhcBasis, plan_compass_cycle};
     use orbitscope::systems::compass::model::CompassParams;
+    use orbitscope::systems::compass::planner::{MID_SPEED, VhcBasis, plan_compass_cycle};
     for (basis, degree) in [(VhcBasis::Bezier, 6), (VhcBasis::Chebyshev, 8)] {
         let c = plan_compass_cycle(&CompassParams::default(), basis, degree, 1, 0.2).expect("plan");
         assert!(c.residual <= 1e-10, "{basis:?}: residual {:e}", c.residual);
@@ -90,9 +90,9 @@ fn planned_actuated_cycle_closes_in_simulation() {
 
 #[test]
 fn hunting_finds_a_passive_gait_that_newton_shooting_confirms() {
-    use orbitscope::analysis::planner::hunt_passive_gait;
     use orbitscope::systems::compass::gait::{GaitOptions, SectionPoint, find_gait};
     use orbitscope::systems::compass::model::CompassParams;
+    use orbitscope::systems::compass::planner::hunt_passive_gait;
     let params = CompassParams::default();
     let h = hunt_passive_gait(&params, 40, 0.2).expect("hunt");
     assert!(h.cycle.residual <= 1e-10, "{:e}", h.cycle.residual);

@@ -8,11 +8,13 @@
 //!   parallel;
 //! - [`lqr`]: the hybrid periodic Riccati equation and the transverse LQR of any n and number
 //!   of inputs;
-//! - [`chebyshev`]: Chebyshev series (and piecewise ones) for smooth periodic data.
+//! - [`chebyshev`]: Chebyshev series (and piecewise ones) for smooth periodic data;
+//! - [`lm`]: Levenberg–Marquardt (and minimum-norm Gauss–Newton) for planning equations.
 //!
 //! Nothing here knows a particular system, the renderer or the UI.
 
 pub mod basin;
 pub mod chebyshev;
+pub mod lm;
 pub mod lqr;
 pub mod poincare;

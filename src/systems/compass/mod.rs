@@ -10,6 +10,7 @@ mod live;
 pub mod lqr;
 pub mod model;
 pub mod panel;
+pub mod planner;
 pub mod report;
 pub mod sweep;
 pub mod transverse;

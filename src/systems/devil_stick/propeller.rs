@@ -23,7 +23,7 @@
 //!
 //! **Planning.** Unknowns (s0 = φ̇(0)², d0); equations: φ̇ continuous at the reset
 //! (s(2π) = s0) and the revolution lasts the requested period (∫ dφ/√s = T). Solved by the
-//! Levenberg–Marquardt planner ([`crate::analysis::planner::solve`]) with the reduced dynamics integrated
+//! Levenberg–Marquardt planner ([`crate::methods::lm::solve`]) with the reduced dynamics integrated
 //! by DOP853 at tolerance 1e-13. Around that equality solve, the shape (R, δ, harmonics) is
 //! searched (Nelder–Mead) to *maximize the friction-cone margin* along the cycle: the smallest
 //! angle between the contact force and the boundary of the cone |Ft| ≤ μ Fn, Fn > 0. A shape
@@ -39,9 +39,9 @@ use std::f64::consts::{PI, TAU};
 use nalgebra::SVector;
 use num_dual::DualNum;
 
-use crate::analysis::planner::{PlanError, SolveOptions, solve};
 use crate::dynamics::{Dop853, IntegratorOptions};
 use crate::methods::chebyshev::Chebyshev;
+use crate::methods::lm::{PlanError, SolveOptions, solve};
 use crate::systems::devil_stick::model::{DevilStick, StickParamError, StickParams, StickState};
 
 /// Harmonics in each constraint function.
@@ -349,7 +349,7 @@ fn solve_equalities(
     shape: &PropellerShape,
     period_s: f64,
     guess: [f64; 2],
-) -> Result<crate::analysis::planner::Solution, PlanError> {
+) -> Result<crate::methods::lm::Solution, PlanError> {
     let residual = |z: &[f64], out: &mut [f64]| match integrate_revolution(
         p,
         shape,
@@ -409,7 +409,7 @@ fn evaluate(
     shape: &PropellerShape,
     period_s: f64,
     guess: [f64; 2],
-) -> Option<(crate::analysis::planner::Solution, ConeMargin)> {
+) -> Option<(crate::methods::lm::Solution, ConeMargin)> {
     let half = 0.5 * p.length_m;
     let sol = solve_equalities(p, shape, period_s, guess).ok()?;
     let (s0, d0) = (sol.z[0], sol.z[1]);

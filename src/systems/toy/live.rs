@@ -9,7 +9,7 @@ use std::sync::Arc;
 use nalgebra::Vector2;
 
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
-use crate::analysis::planner::plan_toy_cycle;
+use super::planner::plan_toy_cycle;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{Axis, Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
 use crate::systems::toy::model::{ToyState, ToySystem};

@@ -6,6 +6,7 @@ pub mod frame;
 mod live;
 pub mod model;
 pub mod panel;
+pub mod planner;
 pub mod view;
 
 pub use frame::{ToyCycleView, ToyFrame, ToySample};
