@@ -90,7 +90,10 @@ fn keyboard_shortcuts_map_to_actions() {
 fn perturbation_and_kick_send_the_vector() {
     let mut h = harness(None);
     h.run();
-    h.state_mut().model.perturbation = [0.01, 0.0, 0.0, -0.02];
+    h.state_mut()
+        .model
+        .values(&orbitscope::systems::compass::DESCRIPTOR)
+        .perturbation = vec![0.01, 0.0, 0.0, -0.02];
     h.state_mut().actions.clear();
     h.get_by_label("kick").click();
     h.run();
@@ -128,7 +131,13 @@ fn gains_panel_of_the_actuated_scenario_sends_gains_and_switches() {
         (0.001..=100.0).contains(&r) && (r - 0.1).abs() > 1e-3,
         "R = {r}"
     );
-    assert_eq!(h.state().model.gains_r, r);
+    assert_eq!(
+        h.state_mut()
+            .model
+            .values(&orbitscope::systems::compass::DESCRIPTOR)
+            .r[0],
+        r
+    );
     h.get_by_label("controller on").click();
     h.run();
     assert!(

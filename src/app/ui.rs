@@ -11,7 +11,10 @@ use crate::live::Axis;
 use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
 use crate::render::draw::RectPx;
 use crate::render::scene::{Layout, OrbitCamera, SIDE_PANEL_PT, STATUS_BAR_PT, SceneOptions};
-use crate::systems::devil_stick::control::StickLqrWeights;
+use std::collections::BTreeMap;
+
+use crate::live::Descriptor;
+use crate::systems::SystemConfigs;
 
 // The systems' labels and requests the UI tests find, under their old paths.
 pub use crate::systems::compass::panel::{
@@ -41,8 +44,6 @@ pub struct UiModel {
     pub scenario: Scenario,
     /// Slope slider, degrees.
     pub slope_deg: f64,
-    /// Perturbation of x*(0+) applied at reset, and the kick.
-    pub perturbation: [f64; 4],
     /// Speed factor.
     pub speed: f64,
     /// Scene options (layers, camera, 3-D axes).
@@ -58,25 +59,28 @@ pub struct UiModel {
     pub show_timings: bool,
     /// Scenario file (or built-in name) typed in the "open" field.
     pub scenario_path: String,
-    /// LQR weights diag(Q) of the actuated scenario.
-    pub gains_q: [f64; 3],
-    /// LQR weight R.
-    pub gains_r: f64,
-    /// Devil stick: perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) applied at reset, and the kick.
-    pub stick_perturbation: [f64; 5],
-    /// Devil stick: diag(Q) on x⊥ = [I, y1, y2, ẏ1, ẏ2].
-    pub stick_q: [f64; 5],
-    /// Devil stick: diag(R) on v = (ÿ1, ÿ2).
-    pub stick_r: [f64; 2],
+    /// What each system's descriptor-drawn controls show, by registry name.
+    pub values: BTreeMap<&'static str, PanelValues>,
+}
+
+/// What a system's descriptor-drawn controls show: its perturbation (applied at reset, and the
+/// kick) and its LQR weights, one value per axis of its [`Descriptor`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PanelValues {
+    /// One per [`Descriptor::perturbation`] axis.
+    pub perturbation: Vec<f64>,
+    /// One per [`Descriptor::q`] axis.
+    pub q: Vec<f64>,
+    /// One per [`Descriptor::r`] axis.
+    pub r: Vec<f64>,
 }
 
 impl UiModel {
     /// The model for a session at `slope_rad`.
     pub fn new(scenario: Scenario, slope_rad: f64, speed: f64) -> Self {
-        Self {
+        let mut m = Self {
             scenario,
             slope_deg: slope_rad.to_degrees(),
-            perturbation: [0.0; 4],
             speed,
             scene: SceneOptions::default(),
             show_help: false,
@@ -84,12 +88,33 @@ impl UiModel {
             worker_gone: false,
             show_timings: true,
             scenario_path: String::new(),
-            gains_q: crate::systems::compass::lqr::LqrWeights::default().q,
-            gains_r: crate::systems::compass::lqr::LqrWeights::default().r,
-            stick_perturbation: [0.0; 5],
-            stick_q: StickLqrWeights::default().q,
-            stick_r: StickLqrWeights::default().r,
+            values: BTreeMap::new(),
+        };
+        m.seed(&SystemConfigs::default());
+        m
+    }
+
+    /// Every system's panel values from its configuration.
+    fn seed(&mut self, configs: &SystemConfigs) {
+        for v in super::views::REGISTRY {
+            let values = v.panel_values(configs);
+            self.values.insert(v.id(), values);
         }
+    }
+
+    /// The panel values of the system with descriptor `d` (zeros where never seeded).
+    pub fn values(&mut self, d: &'static Descriptor) -> &mut PanelValues {
+        self.values.entry(d.id).or_insert_with(|| PanelValues {
+            perturbation: vec![0.0; d.perturbation.len()],
+            q: d.q
+                .iter()
+                .map(|a| a.min.max(1e-300).sqrt() * a.max.sqrt())
+                .collect(),
+            r: d.r
+                .iter()
+                .map(|a| a.min.max(1e-300).sqrt() * a.max.sqrt())
+                .collect(),
+        })
     }
 }
 
@@ -97,14 +122,9 @@ impl UiModel {
     /// The model showing a session's configuration: scenario, slope, speed, gains and
     /// perturbations (so the panels show what a scenario file set).
     pub fn from_config(config: &crate::live::SessionConfig) -> Self {
-        let (c, st) = (&config.systems.compass, &config.systems.devil_stick);
+        let c = &config.systems.compass;
         let mut m = Self::new(config.scenario, c.params.slope_rad, config.speed);
-        m.gains_q = c.lqr_weights.q;
-        m.gains_r = c.lqr_weights.r;
-        m.stick_q = st.scenario.weights.q;
-        m.stick_r = st.scenario.weights.r;
-        m.perturbation = c.perturbation;
-        m.stick_perturbation = st.perturbation;
+        m.seed(&config.systems);
         m
     }
 }

@@ -70,6 +70,13 @@ pub trait SystemViews: Sync {
     fn reset_help(&self) -> &'static str;
     /// The help window's text about the views.
     fn help(&self, ui: &mut egui::Ui);
+    /// What the descriptor-drawn controls show for a configuration; none by default.
+    fn panel_values(
+        &self,
+        _configs: &crate::systems::SystemConfigs,
+    ) -> crate::app::ui::PanelValues {
+        crate::app::ui::PanelValues::default()
+    }
     /// The views themselves: the snapshot drawn into the layout's viewports (with no frame of
     /// this system yet, nothing).
     fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList);

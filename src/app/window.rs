@@ -383,12 +383,7 @@ impl App {
                         let fresh = UiModel::from_config(&config);
                         self.ui.scenario = fresh.scenario;
                         self.ui.slope_deg = fresh.slope_deg;
-                        self.ui.gains_q = fresh.gains_q;
-                        self.ui.gains_r = fresh.gains_r;
-                        self.ui.stick_q = fresh.stick_q;
-                        self.ui.stick_r = fresh.stick_r;
-                        self.ui.perturbation = fresh.perturbation;
-                        self.ui.stick_perturbation = fresh.stick_perturbation;
+                        self.ui.values = fresh.values;
                         self.opts.config = config;
                         if let Some(w) = &self.worker
                             && let Err(e) = w.send(Command::Load(Box::new(config)))

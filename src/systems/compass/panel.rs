@@ -8,7 +8,8 @@ use super::DESCRIPTOR as COMPASS;
 use super::frame::CompassFrame;
 use super::view::diagram_slope_at;
 use crate::app::ui::{
-    UiAction, UiModel, axis_grid, basin_switch, basin_title, orbit_camera, to_rect, weight_sliders,
+    PanelValues, UiAction, UiModel, axis_grid, basin_switch, basin_title, orbit_camera, to_rect,
+    weight_sliders,
 };
 use crate::app::views::{SystemViews, TitleFn};
 use crate::live::{Command, Scenario, Snapshot};
@@ -143,6 +144,15 @@ impl SystemViews for CompassViews {
         "R: reset to the gait (plus the perturbation)"
     }
 
+    fn panel_values(&self, configs: &crate::systems::SystemConfigs) -> PanelValues {
+        let c = &configs.compass;
+        PanelValues {
+            perturbation: c.perturbation.to_vec(),
+            q: c.lqr_weights.q.to_vec(),
+            r: vec![c.lqr_weights.r],
+        }
+    }
+
     fn help(&self, ui: &mut egui::Ui) {
         ui.label("Phase portrait: (q1, q̇1) blue and (q2, q̇2) pink for the cycle, green for the live walker; dashed grey: impacts.");
         ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
@@ -187,15 +197,16 @@ fn compass_controls(
 ) {
     ui.separator();
     ui.label(RichText::new("Perturbation of x*(0+)").strong());
+    let v = model.values(&COMPASS);
     let changed = axis_grid(
         ui,
         "perturbation",
         COMPASS.perturbation,
-        &mut model.perturbation,
+        &mut v.perturbation,
     );
     if changed {
         actions.push(UiAction::Command(Command::SetPerturbation {
-            dx: model.perturbation.to_vec(),
+            dx: v.perturbation.clone(),
         }));
     }
     ui.horizontal(|ui| {
@@ -205,11 +216,11 @@ fn compass_controls(
             .clicked()
         {
             actions.push(UiAction::Command(Command::Kick {
-                dx: model.perturbation.to_vec(),
+                dx: v.perturbation.clone(),
             }));
         }
         if ui.button("zero").clicked() {
-            model.perturbation = [0.0; 4];
+            v.perturbation.fill(0.0);
             actions.push(UiAction::Command(Command::SetPerturbation {
                 dx: vec![0.0; 4],
             }));
@@ -224,12 +235,13 @@ fn compass_controls(
         if ui.checkbox(&mut want, "controller on").changed() {
             actions.push(UiAction::Command(Command::SetController(want)));
         }
-        let changed = weight_sliders(ui, COMPASS.q, &mut model.gains_q)
-            | weight_sliders(ui, COMPASS.r, std::slice::from_mut(&mut model.gains_r));
+        let v = model.values(&COMPASS);
+        let changed =
+            weight_sliders(ui, COMPASS.q, &mut v.q) | weight_sliders(ui, COMPASS.r, &mut v.r);
         if changed {
             actions.push(UiAction::Command(Command::SetGains {
-                q: model.gains_q.to_vec(),
-                r: vec![model.gains_r],
+                q: v.q.clone(),
+                r: v.r.clone(),
             }));
         }
     }

@@ -9,7 +9,7 @@ use super::control::StickPerturbation;
 use super::frame::StickFrame;
 use super::view::STICK_LABELS;
 use crate::app::ui::{
-    UiAction, UiModel, WARN_COLOR, axis_grid, basin_switch, basin_title, orbit_camera,
+    PanelValues, UiAction, UiModel, WARN_COLOR, axis_grid, basin_switch, basin_title, orbit_camera,
     weight_sliders,
 };
 use crate::app::views::{SystemViews, TitleFn};
@@ -123,6 +123,15 @@ impl SystemViews for StickViews {
         "R: reset to the cycle's start x*(0) (plus the perturbation)"
     }
 
+    fn panel_values(&self, configs: &crate::systems::SystemConfigs) -> PanelValues {
+        let st = &configs.devil_stick;
+        PanelValues {
+            perturbation: st.perturbation.to_vec(),
+            q: st.scenario.weights.q.to_vec(),
+            r: st.scenario.weights.r.to_vec(),
+        }
+    }
+
     fn help(&self, ui: &mut egui::Ui) {
         ui.label("Stick: purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.");
         ui.label("Phase portrait: (φ, φ̇) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
@@ -141,20 +150,20 @@ fn stick_controls(
 ) {
     ui.separator();
     ui.label(RichText::new("Perturbation of x*(0) on φ = 0").strong());
+    let v = model.values(&STICK);
     let changed = axis_grid(
         ui,
         "stick perturbation",
         STICK.perturbation,
-        &mut model.stick_perturbation,
+        &mut v.perturbation,
     );
-    let set = |model: &mut UiModel, dx: [f64; 5], actions: &mut Vec<UiAction>| {
-        model.stick_perturbation = dx;
-        actions.push(UiAction::Command(Command::SetPerturbation {
-            dx: dx.to_vec(),
-        }));
+    let set = |v: &mut PanelValues, dx: Vec<f64>, actions: &mut Vec<UiAction>| {
+        v.perturbation.clone_from(&dx);
+        actions.push(UiAction::Command(Command::SetPerturbation { dx }));
     };
     if changed {
-        set(model, model.stick_perturbation, actions);
+        let dx = v.perturbation.clone();
+        set(v, dx, actions);
     }
     ui.horizontal(|ui| {
         if ui
@@ -163,7 +172,7 @@ fn stick_controls(
             .clicked()
         {
             actions.push(UiAction::Command(Command::Kick {
-                dx: model.stick_perturbation.to_vec(),
+                dx: v.perturbation.clone(),
             }));
         }
         if ui
@@ -172,14 +181,11 @@ fn stick_controls(
             .clicked()
         {
             let d = StickPerturbation::DEFAULT;
-            set(
-                model,
-                [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s],
-                actions,
-            );
+            let dx = vec![d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
+            set(v, dx, actions);
         }
         if ui.button("zero").clicked() {
-            set(model, [0.0; 5], actions);
+            set(v, vec![0.0; 5], actions);
         }
     });
 
@@ -194,12 +200,12 @@ fn stick_controls(
     {
         actions.push(UiAction::Command(Command::SetController(want)));
     }
-    let changed = weight_sliders(ui, STICK.q, &mut model.stick_q)
-        | weight_sliders(ui, STICK.r, &mut model.stick_r);
+    let v = model.values(&STICK);
+    let changed = weight_sliders(ui, STICK.q, &mut v.q) | weight_sliders(ui, STICK.r, &mut v.r);
     if changed {
         actions.push(UiAction::Command(Command::SetGains {
-            q: model.stick_q.to_vec(),
-            r: model.stick_r.to_vec(),
+            q: v.q.clone(),
+            r: v.r.clone(),
         }));
     }
 }
