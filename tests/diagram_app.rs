@@ -5,13 +5,14 @@ use std::sync::Arc;
 
 use egui_kittest::kittest::Queryable;
 use glam::Vec3;
-use orbitscope::app::ui::{DIAGRAM_LABEL, DIAGRAM_REQUEST, UiAction, UiModel};
+use orbitscope::app::ui::{UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
 use orbitscope::live::{Command, Session, SessionConfig, Snapshot, StatusLevel};
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::palette;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::model::CompassParams;
+use orbitscope::systems::compass::panel::{DIAGRAM_LABEL, DIAGRAM_REQUEST};
 use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
 use orbitscope::systems::compass::view::{diagram_box, diagram_slope_at};
 

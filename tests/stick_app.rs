@@ -318,7 +318,10 @@ fn stick_panel_sends_gains_perturbation_kick_and_switch() {
         "{acts:?}"
     );
     // The compass' slope slider is not offered for the stick.
-    assert!(h.query_by_label(orbitscope::app::ui::SLOPE_LABEL).is_none());
+    assert!(
+        h.query_by_label(orbitscope::systems::compass::panel::SLOPE_LABEL)
+            .is_none()
+    );
 }
 
 #[test]

@@ -5,9 +5,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use egui_kittest::kittest::Queryable;
-use orbitscope::app::ui::{SLOPE_LABEL, SLOPE_RANGE_DEG, UiAction, UiModel};
+use orbitscope::app::ui::{UiAction, UiModel};
 use orbitscope::live::{Command, SessionConfig, Snapshot, WorkerHandle};
 use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::compass::panel::{SLOPE_LABEL, SLOPE_RANGE_DEG};
 
 mod common;
 

@@ -286,7 +286,7 @@ fn check_writable(path: &Path) -> anyhow::Result<()> {
 pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     check_writable(&opts.out)?;
     let commands = if opts.diagram {
-        vec![super::ui::DIAGRAM_REQUEST]
+        vec![crate::systems::compass::panel::DIAGRAM_REQUEST]
     } else {
         Vec::new()
     };

@@ -16,12 +16,6 @@ use std::collections::BTreeMap;
 use crate::live::Descriptor;
 use crate::systems::SystemConfigs;
 
-// The systems' labels and requests the UI tests find, under their old paths.
-pub use crate::systems::compass::panel::{
-    DIAGRAM_LABEL, DIAGRAM_REQUEST, SLOPE_LABEL, SLOPE_RANGE_DEG,
-};
-pub use crate::systems::devil_stick::panel::STICK_FORCES_LABEL;
-
 /// What the user asked for in a frame.
 #[derive(Clone, Debug, PartialEq)]
 pub enum UiAction {

@@ -395,7 +395,7 @@ impl App {
                             if self.ui.scene.diagram
                                 && let Some(w) = &self.worker
                             {
-                                let _ = w.send(super::ui::DIAGRAM_REQUEST);
+                                let _ = w.send(crate::systems::compass::panel::DIAGRAM_REQUEST);
                             }
                         }
                     }

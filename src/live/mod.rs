@@ -17,9 +17,3 @@ pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
 pub use system::{Axis, Descriptor, Handled, LiveSystem, SystemFrame};
 pub use worker::{Waker, WorkerError, WorkerHandle};
-
-// The systems' frames, under their old paths while callers move to `crate::systems`.
-pub use crate::systems::compass::{ControllerView, GaitView, ReducedView, Sample, WalkerPose};
-pub use crate::systems::devil_stick::{
-    StickControllerView, StickCycleView, StickFrame, StickSample,
-};

@@ -10,7 +10,7 @@ use std::f64::consts::TAU;
 
 use glam::Vec3;
 
-use crate::live::{StickCycleView, StickFrame};
+use super::frame::{StickCycleView, StickFrame};
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::scene::{
     CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cursor_cross,
