@@ -1,9 +1,6 @@
 //! The `orbitscope` command line: the interactive app (the default), the offscreen
 //! `screenshot`, and the headless analyses of hybrid cycles.
 
-mod fates;
-mod stick_cli;
-
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -735,7 +732,7 @@ fn simulate(
 }
 
 fn session_config(walker: &WalkerArgs, playing: bool) -> Result<SessionConfig> {
-    orbitscope::app::window::config_from_scenario(&walker.loaded()?, playing)
+    Ok(walker.loaded()?.session_config(playing))
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -767,7 +764,7 @@ fn run(cli: Cli) -> Result<()> {
             let mut config = session_config(&walker, true)?;
             if let Some(p) = perturb.as_deref() {
                 if config.scenario == orbitscope::live::Scenario::DevilStick {
-                    let d = stick_cli::perturbation(Some(p))?;
+                    let d = orbitscope::systems::devil_stick::cli::perturbation(Some(p))?;
                     config.systems.devil_stick.perturbation =
                         [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
                 } else if config.scenario == orbitscope::live::Scenario::Toy {
@@ -817,7 +814,7 @@ fn run(cli: Cli) -> Result<()> {
             walker,
             json,
             ..
-        }) => stick_cli::analyze(walker.scenario.as_deref(), json),
+        }) => orbitscope::systems::devil_stick::cli::analyze(walker.scenario.as_deref(), json),
         Some(Command::Simulate {
             system: System::Compass,
             walker,
@@ -868,15 +865,17 @@ fn run(cli: Cli) -> Result<()> {
             if steps.is_some() {
                 bail!("--steps is for the compass; the devil stick takes --periods N");
             }
-            stick_cli::simulate(&stick_cli::SimulateArgs {
-                scenario: walker.scenario,
-                periods: periods.context("simulate devil-stick needs --periods N")?,
-                perturb,
-                controller,
-                csv,
-                q,
-                r,
-            })
+            orbitscope::systems::devil_stick::cli::simulate(
+                &orbitscope::systems::devil_stick::cli::SimulateArgs {
+                    scenario: walker.scenario,
+                    periods: periods.context("simulate devil-stick needs --periods N")?,
+                    perturb,
+                    controller,
+                    csv,
+                    q,
+                    r,
+                },
+            )
         }
         Some(Command::Simulate {
             system: System::Toy,
@@ -940,15 +939,17 @@ fn run(cli: Cli) -> Result<()> {
             png,
             csv,
             ..
-        }) => stick_cli::basin(&stick_cli::BasinArgs {
-            scenario: walker.scenario.as_deref(),
-            grid,
-            revolutions: max_steps,
-            x: &x,
-            y: &y,
-            png: png.as_deref(),
-            csv: csv.as_deref(),
-        }),
+        }) => orbitscope::systems::devil_stick::cli::basin(
+            &orbitscope::systems::devil_stick::cli::BasinArgs {
+                scenario: walker.scenario.as_deref(),
+                grid,
+                revolutions: max_steps,
+                x: &x,
+                y: &y,
+                png: png.as_deref(),
+                csv: csv.as_deref(),
+            },
+        ),
         Some(Command::Basin {
             system: System::Toy,
             ..
@@ -1462,7 +1463,7 @@ fn run_basin(
         100.0 * und as f64 / total
     );
     if let Some(path) = csv {
-        fates::write_csv(
+        orbitscope::app::fates::write_csv(
             path,
             ["dq1_offset_rad_s", "dq2_offset_rad_s"],
             &b.dq1,
@@ -1487,7 +1488,7 @@ fn run_basin(
             "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
             params.slope_rad.to_degrees()
         );
-        fates::write_png(title, &picture, "the gait", path)?;
+        orbitscope::app::fates::write_png(title, &picture, "the gait", path)?;
     }
     Ok(())
 }

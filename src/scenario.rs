@@ -82,6 +82,32 @@ pub struct LoadedScenario {
     pub toy: ToySettings,
 }
 
+impl LoadedScenario {
+    /// The session that runs this scenario (no perturbations; `playing` or paused).
+    pub fn session_config(&self, playing: bool) -> crate::live::SessionConfig {
+        use crate::systems::{SystemConfigs, compass::CompassConfig, devil_stick::StickConfig};
+        crate::live::SessionConfig {
+            // The file's kind is the menu's entry.
+            scenario: self.kind,
+            playing,
+            speed: 1.0,
+            systems: SystemConfigs {
+                compass: CompassConfig {
+                    params: self.params,
+                    lqr_weights: self.controller.weights,
+                    controller_on: self.controller.enabled,
+                    perturbation: [0.0; 4],
+                },
+                devil_stick: StickConfig {
+                    scenario: self.stick,
+                    perturbation: [0.0; 5],
+                },
+                toy: self.toy,
+            },
+        }
+    }
+}
+
 /// Why a scenario could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {

@@ -1,6 +1,6 @@
 //! The layering: the numerical core (`dynamics`, `models`, `methods`), the scenario files,
 //! the live shell and the systems' numerical files (everything under `systems/` but a
-//! system's `view.rs`/`panel.rs`) compile without any GPU or UI crate — nothing there names
+//! system's `view.rs`/`panel.rs`/`cli.rs`) compile without any GPU or UI crate — nothing there names
 //! egui, wgpu, winit or glam, nor the renderer or the app.
 
 use std::path::Path;
@@ -33,10 +33,10 @@ fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
     for dir in ["dynamics", "models", "methods", "live", "systems"] {
         rust_files(&root.join(dir), &mut files);
     }
-    // A system's views and panels are the UI side of its folder.
+    // A system's views, panels and command line are the UI side of its folder.
     files.retain(|f| {
         !f.file_name()
-            .is_some_and(|n| n == "view.rs" || n == "panel.rs")
+            .is_some_and(|n| n == "view.rs" || n == "panel.rs" || n == "cli.rs")
     });
     assert!(
         files.iter().any(|f| f.ends_with("systems/compass/live.rs")),

@@ -32,38 +32,9 @@ pub struct AppOptions {
     pub probe: Option<PathBuf>,
 }
 
-/// The session configuration of a loaded scenario.
-pub fn config_from_scenario(
-    sc: &crate::scenario::LoadedScenario,
-    playing: bool,
-) -> anyhow::Result<SessionConfig> {
-    // The file's kind is the menu's entry.
-    let scenario = sc.kind;
-
-    use crate::systems::{SystemConfigs, compass::CompassConfig, devil_stick::StickConfig};
-    Ok(SessionConfig {
-        scenario,
-        playing,
-        speed: 1.0,
-        systems: SystemConfigs {
-            compass: CompassConfig {
-                params: sc.params,
-                lqr_weights: sc.controller.weights,
-                controller_on: sc.controller.enabled,
-                perturbation: [0.0; 4],
-            },
-            devil_stick: StickConfig {
-                scenario: sc.stick,
-                perturbation: [0.0; 5],
-            },
-            toy: sc.toy,
-        },
-    })
-}
-
 /// The session configuration of a scenario (built-in name or TOML file).
 pub fn open_scenario(name_or_path: &str) -> anyhow::Result<SessionConfig> {
-    config_from_scenario(&crate::scenario::load(name_or_path)?, true)
+    Ok(crate::scenario::load(name_or_path)?.session_config(true))
 }
 
 /// The window's title for a scenario.

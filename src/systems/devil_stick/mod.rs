@@ -1,6 +1,7 @@
 //! The devil stick's propeller motion: a cycle planned in the friction cone, the contact
 //! reset chosen by the controller, and the hybrid transverse LQR that stabilizes it.
 
+pub mod cli;
 pub mod control;
 pub mod frame;
 mod live;

@@ -4,10 +4,10 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
+use crate::methods::basin::{BasinPicture, Fate};
+use crate::render::scene::palette;
 use anyhow::{Context, Result};
-use orbitscope::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
-use orbitscope::methods::basin::{BasinPicture, Fate};
-use orbitscope::render::scene::palette;
 
 /// Writes `fates[row][col]` as CSV: the two offsets, the fate and its count.
 pub fn write_csv(

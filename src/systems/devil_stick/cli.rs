@@ -1,14 +1,15 @@
-//! The devil stick's commands: `analyze devil-stick` and `simulate devil-stick`.
+//! The devil stick's commands: `analyze devil-stick`, `simulate devil-stick` and
+//! `basin devil-stick` (the command line's side of the system's folder, like its panels).
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
-use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
-use orbitscope::systems::devil_stick::control::{
+use crate::scenario::{self, LoadedScenario, ScenarioKind};
+use crate::systems::devil_stick::control::{
     StickLqrWeights, StickMode, StickPerturbation, design, scaled_norm, simulate as run_stick,
 };
-use orbitscope::systems::devil_stick::report::{Cplx, analyze_stick};
+use crate::systems::devil_stick::report::{Cplx, analyze_stick};
+use anyhow::{Context, Result, bail};
 
 fn load(name: Option<&str>) -> Result<LoadedScenario> {
     let sc = scenario::load(name.unwrap_or("devil-stick"))?;
@@ -163,7 +164,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
     println!("  max |K| over the cycle = {:.3?}", r.gain_max_abs);
     println!(
         "evidence ({} revolutions):",
-        orbitscope::systems::devil_stick::report::EVIDENCE_REVOLUTIONS
+        crate::systems::devil_stick::report::EVIDENCE_REVOLUTIONS
     );
     for e in &r.evidence {
         println!(
@@ -308,9 +309,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         run.max_force_n[1],
         100.0 * run.saturated_fraction
     );
-    if on
-        && run.saturated_fraction
-            > orbitscope::systems::devil_stick::control::SATURATION_WARN_FRACTION
+    if on && run.saturated_fraction > crate::systems::devil_stick::control::SATURATION_WARN_FRACTION
     {
         println!(
             "warning: the feedback saturates: {:.0} % of the samples were clipped into the friction cone; the linear ρ = {:.4} does not describe this run",
@@ -388,7 +387,7 @@ const CAUGHT_TOL: f64 = 1e-6;
 
 /// Parses COORD:HALF_RANGE.
 fn slice_axis(s: &str, which: &str) -> Result<(usize, f64)> {
-    use orbitscope::systems::devil_stick::control::SECTION_COORDS;
+    use crate::systems::devil_stick::control::SECTION_COORDS;
     let (name, half) = s.split_once(':').with_context(|| {
         format!("--{which} must look like dphi:1.5 (COORD:HALF_RANGE), got {s:?}")
     })?;
@@ -418,8 +417,8 @@ fn slice_axis(s: &str, which: &str) -> Result<(usize, f64)> {
 /// `basin devil-stick`: the closed loop's basin on a 2-D slice of φ = 0, and its multipliers
 /// by two routes.
 pub fn basin(a: &BasinArgs) -> Result<()> {
-    use orbitscope::methods::basin::Slice;
-    use orbitscope::systems::devil_stick::control::{
+    use crate::methods::basin::Slice;
+    use crate::systems::devil_stick::control::{
         SECTION_COORDS, closed_loop_basin, closed_loop_return,
     };
     if !(1..=1024).contains(&a.grid) {
@@ -490,14 +489,14 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     let cx = format!("d{nx}_offset_{}", SECTION_UNITS[kx].replace('/', "_"));
     let cy = format!("d{ny}_offset_{}", SECTION_UNITS[ky].replace('/', "_"));
     if let Some(path) = a.csv {
-        crate::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
+        crate::app::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
     }
     if let Some(path) = a.png {
-        let picture = orbitscope::methods::basin::BasinPicture::new(
+        let picture = crate::methods::basin::BasinPicture::new(
             &b,
             format!("{} ({})", SECTION_LABELS[kx], SECTION_UNITS[kx]),
             format!("{} ({})", SECTION_LABELS[ky], SECTION_UNITS[ky]),
-            orbitscope::systems::devil_stick::control::FATE_WORDS,
+            crate::systems::devil_stick::control::FATE_WORDS,
             elapsed,
         );
         let rho = ret
@@ -508,7 +507,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         let title = format!(
             "Devil stick: kicks the transverse LQR catches (slice of φ = 0 through x*(0)), ρ = {rho:.3}"
         );
-        crate::fates::write_png(title, &picture, "the cycle", path)?;
+        crate::app::fates::write_png(title, &picture, "the cycle", path)?;
     }
     Ok(())
 }
