@@ -3,6 +3,7 @@
 //! transverse LQR.
 
 pub mod basin;
+pub mod cli;
 pub mod continuation;
 pub mod frame;
 pub mod gait;

@@ -2,6 +2,7 @@
 //! the reset θ̇+ = θ̇− sin θ̇−. Its cycles θ̇+ = 2πn + π/2 have the multiplier 1 and are
 //! semi-stable: attracting from above, repelling below.
 
+pub mod cli;
 pub mod frame;
 mod live;
 pub mod model;

@@ -1,0 +1,45 @@
+//! The toy's command: `analyze toy`.
+
+use anyhow::{Context, Result};
+
+use super::planner::plan_toy_cycle;
+
+/// `analyze toy`: the planner's cycles θ̇+ = 2πn + π/2, n = 0..5, and their stability.
+pub fn analyze(json: bool) -> Result<()> {
+    let mut cycles = Vec::new();
+    for n in 0..=5 {
+        // A guess a quarter turn away from the answer: the planner must find it.
+        let guess = 2.0 * std::f64::consts::PI * n as f64 + 1.2;
+        cycles.push(plan_toy_cycle(n, guess).with_context(|| format!("toy cycle n = {n}"))?);
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&serde_json::json!({ "cycles": cycles }))?
+        );
+        return Ok(());
+    }
+    println!(
+        "Toy system: theta'' + theta = 0 on theta > 0; at theta = 0: dtheta+ = dtheta- sin(dtheta-)"
+    );
+    println!(
+        "  n  dtheta+ (planner)   2 pi n + pi/2       |diff|     residual   min sing. val.  P'(v*)     P''(v*)"
+    );
+    for c in &cycles {
+        println!(
+            "  {}  {:<18.12} {:<18.12} {:.1e}    {:.1e}    {:.1e}         {:.6}   {:.4}",
+            c.n,
+            c.theta_dot_plus,
+            c.analytic,
+            (c.theta_dot_plus - c.analytic).abs(),
+            c.residual,
+            c.smallest_singular_value,
+            c.multiplier,
+            c.second_derivative
+        );
+    }
+    if let Some(c) = cycles.first() {
+        println!("  stability: {}", c.verdict);
+    }
+    Ok(())
+}
