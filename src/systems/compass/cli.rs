@@ -1,5 +1,5 @@
-//! The compass's commands moved out of `main.rs` so far: `sweep compass` and `basin compass`
-//! (the command line's side of the system's folder, like its panels).
+//! The compass's commands: `analyze compass`, `simulate compass`, `sweep compass` and `basin
+//! compass` (the command line's side of the system's folder, like its panels).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -7,8 +7,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 
 use super::basin::{BasinOptions, basin as compute_basin};
-use super::model::CompassParams;
+use super::gait::{GaitOptions, find_gait_cold, walk};
+use super::model::{CompassBiped, CompassParams, CompassState};
+use super::report::{CompassReport, analyze_compass};
 use super::sweep::{SweepOptions, sweep as compute_sweep};
+use super::transverse_report::analyze_transverse;
 
 fn parse_range(s: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = s.split(':').collect();
@@ -367,6 +370,385 @@ pub fn basin(
             params.slope_rad.to_degrees()
         );
         crate::app::fates::write_png(title, &picture, "the gait", path)?;
+    }
+    Ok(())
+}
+
+/// Parses `q1=…,dq1=…,q2=…,dq2=…` (any subset; the rest 0).
+pub fn parse_perturbation(s: &str) -> Result<CompassState> {
+    let mut d = CompassState::zeros();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let Some((name, value)) = part.split_once('=') else {
+            bail!("perturbation '{part}' is not NAME=VALUE (names: q1, dq1, q2, dq2)");
+        };
+        let idx = match name.trim() {
+            "q1" => 0,
+            "dq1" => 1,
+            "q2" => 2,
+            "dq2" => 3,
+            other => bail!("unknown state component '{other}' (names: q1, dq1, q2, dq2)"),
+        };
+        let v: f64 = value
+            .trim()
+            .parse()
+            .with_context(|| format!("perturbation value '{value}' for {name} is not a number"))?;
+        if !v.is_finite() {
+            bail!("perturbation value for {name} is not finite");
+        }
+        d[idx] += v;
+    }
+    Ok(d)
+}
+
+fn fmt_c(c: &[f64; 2]) -> String {
+    if c[1] == 0.0 {
+        format!("{:+.10}", c[0])
+    } else {
+        format!(
+            "{:+.10} {:+.10}i  (|.| = {:.10})",
+            c[0],
+            c[1],
+            c[0].hypot(c[1])
+        )
+    }
+}
+
+fn print_report(r: &CompassReport) {
+    let v4 = |v: &[f64; 4]| format!("[{:+.8}, {:+.8}, {:+.8}, {:+.8}]", v[0], v[1], v[2], v[3]);
+    println!("Passive compass biped, period-1 gait");
+    println!(
+        "  slope                 {:.6} rad = {:.4} deg",
+        r.slope_rad, r.slope_deg
+    );
+    println!("  period Te             {:.10} s", r.period_s);
+    println!("  x*(0+) [q1 dq1 q2 dq2] {}", v4(&r.fixed_point));
+    println!("  x*(Te-)               {}", v4(&r.pre_impact));
+    println!("  f*(0)                 {}", v4(&r.field_at_start));
+    println!("  m+                    {}", v4(&r.guard_normal));
+    println!("  cos(m+, f*(0))        {:.6}", r.cos_normal_field);
+    println!(
+        "  Newton                {} iterations, residual {:.2e}",
+        r.newton_iterations, r.newton_residual
+    );
+    println!("  Poincare map on T Gamma+ (basis e1=(1,0,-1,0), e2=(0,1,0,0), e3=(0,0,0,1)):");
+    for row in &r.poincare_jacobian {
+        println!("    [{:+.10} {:+.10} {:+.10}]", row[0], row[1], row[2]);
+    }
+    println!("  multipliers (exact: variational equations + saltation)");
+    for c in &r.multipliers {
+        println!("    {}", fmt_c(c));
+    }
+    println!("  multipliers (central differences of the return map)");
+    for c in &r.multipliers_fd {
+        println!("    {}", fmt_c(c));
+    }
+    println!("  max |J_exact - J_fd|  {:.2e}", r.jacobian_fd_max_diff);
+    println!("  spectral radius       {:.10}", r.spectral_radius);
+    println!(
+        "  contraction per step  {}  (simulated walkers, steps {}..{} of {}, {})",
+        r.contraction_per_step
+            .map_or("undetermined".to_string(), |c| format!("{c:.10}")),
+        r.contraction.window[0],
+        r.contraction.window[1],
+        r.contraction.steps,
+        r.contraction.dominant
+    );
+    println!(
+        "  gait is {}",
+        if r.spectral_radius < 1.0 {
+            "STABLE"
+        } else {
+            "UNSTABLE"
+        }
+    );
+    if let Some(note) = &r.lecture_comparison_note {
+        println!("Lecture comparison: {note}");
+    } else {
+        println!("Lecture comparison");
+    }
+    for item in &r.lecture_comparison {
+        println!(
+            "  {:<18} lecture {:<22} ours {:<26} {}",
+            item.quantity,
+            item.lecture,
+            item.ours,
+            if item.agrees { "ok" } else { "DIFFERS" }
+        );
+        println!("      {}", item.explanation);
+    }
+}
+
+/// `analyze compass`: the gait, its multipliers three ways, the lecture comparison (and with
+/// `transverse` the recovered constraint, the transverse linearization and the sections).
+pub fn analyze(params: CompassParams, json: bool, transverse: bool) -> Result<()> {
+    let report = analyze_compass(&params)?;
+    let extra = if transverse {
+        let gait = find_gait_cold(&params, &GaitOptions::default())?;
+        Some(analyze_transverse(&gait).context("transverse analysis failed")?)
+    } else {
+        None
+    };
+    if json {
+        let mut v = serde_json::to_value(&report)?;
+        if let (Some(t), Some(obj)) = (&extra, v.as_object_mut()) {
+            obj.insert("vhc".into(), serde_json::to_value(&t.vhc)?);
+            obj.insert("transverse".into(), serde_json::to_value(&t.transverse)?);
+            obj.insert("sections".into(), serde_json::to_value(&t.sections)?);
+        }
+        println!("{}", serde_json::to_string(&v)?);
+    } else {
+        print_report(&report);
+        if let Some(t) = &extra {
+            print_transverse(t, report.lecture_comparison_note.as_deref());
+        }
+    }
+    Ok(())
+}
+
+fn print_matrix(name: &str, m: &[[f64; 3]; 3]) {
+    for (i, row) in m.iter().enumerate() {
+        let label = if i == 0 { name } else { "" };
+        println!(
+            "  {label:<22}[{:+.9} {:+.9} {:+.9}]",
+            row[0], row[1], row[2]
+        );
+    }
+}
+
+fn print_eigs(name: &str, v: &[[f64; 2]]) {
+    let parts: Vec<String> = v
+        .iter()
+        .map(|c| format!("{:+.9}{:+.9}i (|.| = {:.9})", c[0], c[1], c[0].hypot(c[1])))
+        .collect();
+    println!("  {name:<22}{}", parts.join(", "));
+}
+
+/// The transverse report; the comparison with the lecture's A0 only where the lecture's
+/// numbers apply (`not_compared` says why not).
+fn print_transverse(
+    t: &crate::systems::compass::transverse_report::TransverseReport,
+    not_compared: Option<&str>,
+) {
+    let tr = &t.transverse;
+    println!("Virtual holonomic constraint and hybrid transverse linearization");
+    println!("  constraint            {}", t.vhc.generator);
+    println!(
+        "  annihilator B⊥        [{}, {}]  (of the hip-torque input)",
+        t.vhc.annihilator[0], t.vhc.annihilator[1]
+    );
+    println!("  |phi' − dq2/dq1|      {:.2e}", t.vhc.phi_prime_mismatch);
+    println!("  max |I| on the cycle  {:.2e}", tr.max_integral_on_cycle);
+    println!(
+        "  gamma+/gamma-         theta = {:+.6} / {:+.6} rad; jump dtheta+ = {:.6} dtheta- (leaves Z by {:.1e})",
+        t.vhc.gamma_plus_theta, t.vhc.gamma_minus_theta, t.vhc.jump_gain, t.vhc.jump_leaves_z
+    );
+    println!("  x_perp                [I, y, dy], y = q2 − phi(q1)");
+    print_matrix("A0 = L Phi_perp(Te)", &tr.a0);
+    print_matrix("L", &tr.jump);
+    print_matrix("Phi_perp(Te)", &tr.arc_transition);
+    println!(
+        "  Phi_perp two routes   {:.2e} (integrating A(tau) vs projected variational equations)",
+        tr.arc_transition_route_difference
+    );
+    print_eigs("eig(A0)", &tr.eigenvalues);
+    println!("  vs Poincare map       {:.2e}", tr.eigenvalues_vs_poincare);
+    let c = &tr.lecture_a0_comparison;
+    if let Some(why) = not_compared {
+        println!("  lecture A0            {why}");
+    } else {
+        print_lecture_a0(c);
+    }
+    println!("Moving Poincare sections (eigenvalues of the linearized return map)");
+    for s in &t.sections {
+        println!(
+            "  {:<22}{} phases, max |eig − multipliers| = {:.2e}",
+            s.family,
+            s.tau_s.len(),
+            s.max_difference
+        );
+    }
+}
+
+fn print_lecture_a0(c: &crate::systems::compass::transverse_report::LectureA0Comparison) {
+    print_matrix("lecture A0", &c.lecture_a0);
+    print_eigs("eig(lecture A0)", &c.lecture_eigenvalues);
+    print_eigs("eig(A0), no proj.", &c.without_projection_eigenvalues);
+    println!(
+        "  trace lecture / ours  {:+.6} / {:+.6}",
+        c.trace[0], c.trace[1]
+    );
+    println!(
+        "  det lecture / ours    {:+.6} / {:+.6}",
+        c.determinant[0], c.determinant[1]
+    );
+    println!("  comparison            {}", c.explanation);
+}
+
+/// `simulate compass-lqr`: the actuated walker under the hybrid transverse LQR (or without it).
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_controlled(
+    params: CompassParams,
+    n_steps: usize,
+    perturb: Option<&str>,
+    csv: Option<&PathBuf>,
+    on: bool,
+    q: &str,
+    r: f64,
+) -> Result<()> {
+    use crate::systems::compass::lqr::{LqrWeights, design, walk_controlled};
+    let qv: Vec<f64> = q
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--q must be three numbers like 1,10,1, got {q:?}"))?;
+    if qv.len() != 3 || qv.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+        bail!("--q must be three non-negative numbers like 1,10,1, got {q:?}");
+    }
+    if !(r.is_finite() && r > 0.0) {
+        bail!("--r must be a positive number, got {r}");
+    }
+    let weights = LqrWeights {
+        q: [qv[0], qv[1], qv[2]],
+        q_jump: [qv[0], qv[1], qv[2]],
+        r,
+        ..LqrWeights::default()
+    };
+    let delta = match perturb {
+        Some(s) => parse_perturbation(s)?,
+        None => CompassState::new(0.0, 0.02, 0.0, -0.05),
+    };
+    let mut out = match csv {
+        Some(path) => Some(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write CSV file {}", path.display()))?,
+        )),
+        None => None,
+    };
+    let d = design(&params, weights).context("controller design failed")?;
+    let rho_cl = d.riccati.closed_loop_radius();
+    println!(
+        "actuated compass at {:.4} deg: period-1 gait Te = {:.6} s, open-loop rho = {:.6} ({}); hybrid transverse LQR (Q = diag({q}), R = {r}): closed-loop rho = {:.6}, Riccati periodic after {} periods",
+        params.slope_rad.to_degrees(),
+        d.gait.period_s,
+        d.gait.spectral_radius(),
+        if d.gait.spectral_radius() < 1.0 {
+            "stable"
+        } else {
+            "unstable"
+        },
+        rho_cl,
+        d.riccati.periods
+    );
+    println!(
+        "controller {}; start x0 = x*(0+) + [{}, {}, {}, {}]",
+        if on { "ON" } else { "OFF (u = 0)" },
+        delta[0],
+        delta[1],
+        delta[2],
+        delta[3]
+    );
+    let w = walk_controlled(&d, &(d.gait.fixed_point + delta), n_steps, on);
+    if let Some(o) = out.as_mut() {
+        writeln!(o, "step,distance_to_gait,max_hip_torque_nm")?;
+    }
+    println!("  step  |z - z*| on Gamma+   max |u| (N m)");
+    for (k, (dist, u)) in w.distances.iter().zip(&w.max_torque_nm).enumerate() {
+        println!("  {:>4}  {dist:<20.6e} {u:.3e}", k + 1);
+        if let Some(o) = out.as_mut() {
+            writeln!(o, "{},{dist:.12e},{u:.9}", k + 1)?;
+        }
+    }
+    if let Some(mut o) = out {
+        o.flush()?;
+    }
+    if on {
+        if let Some(c) = w.contraction(2) {
+            println!("  measured contraction per step {c:.6} (predicted {rho_cl:.6})");
+        }
+    } else if let Some(last) = w.distances.last() {
+        println!(
+            "  open loop: |z - z*| = {last:.3e} after {} steps (the unstable gait is left)",
+            w.distances.len()
+        );
+    }
+    if let Some(f) = w.failure {
+        bail!("the walk of {n_steps} steps failed: {f}");
+    }
+    Ok(())
+}
+
+/// `simulate compass`: walk `n_steps` from the gait plus a perturbation, report the distances.
+pub fn simulate(
+    params: CompassParams,
+    n_steps: usize,
+    perturb: Option<&str>,
+    csv: Option<&PathBuf>,
+) -> Result<()> {
+    let delta = match perturb {
+        Some(s) => parse_perturbation(s)?,
+        None => CompassState::zeros(),
+    };
+    let opts = GaitOptions::default();
+    let model = CompassBiped::new(params)?;
+    let gait = find_gait_cold(&params, &opts)?;
+    let mut out = match csv {
+        Some(path) => Some(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot write CSV file {}", path.display()))?,
+        )),
+        None => None,
+    };
+    let x0 = gait.fixed_point + delta;
+    let result = walk(&model, &x0, n_steps, &opts);
+    println!(
+        "gait at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
+        params.slope_rad.to_degrees(),
+        gait.period_s,
+        delta[0],
+        delta[1],
+        delta[2],
+        delta[3]
+    );
+    println!(
+        "{:>5} {:>12} {:>12} {:>13} {:>13} {:>13} {:>13} {:>11}",
+        "step", "t_s", "period_s", "q1", "dq1", "q2", "dq2", "|x-x*|"
+    );
+    if let Some(w) = out.as_mut() {
+        writeln!(
+            w,
+            "step,t_s,period_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,distance_to_gait"
+        )?;
+    }
+    let mut t = 0.0;
+    for (k, s) in result.steps.iter().enumerate() {
+        t += s.duration_s;
+        let x = s.post;
+        let dist = (x - gait.fixed_point).norm();
+        let row = [t, s.duration_s, x[0], x[1], x[2], x[3], dist];
+        println!(
+            "{:>5} {:>12.6} {:>12.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>11.3e}",
+            k + 1,
+            row[0],
+            row[1],
+            row[2],
+            row[3],
+            row[4],
+            row[5],
+            row[6]
+        );
+        if let Some(w) = out.as_mut() {
+            write!(w, "{}", k + 1)?;
+            for v in row {
+                write!(w, ",{v:.17e}")?;
+            }
+            writeln!(w)?;
+        }
+    }
+    if let Some(mut w) = out {
+        w.flush()?;
+    }
+    if let Some(e) = result.failure {
+        bail!("the walk of {n_steps} steps failed {e}");
     }
     Ok(())
 }
