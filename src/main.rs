@@ -11,9 +11,8 @@ use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
 use orbitscope::live::{Scenario, SessionConfig};
 use orbitscope::scenario::{self, LoadedScenario, ScenarioKind};
 use orbitscope::systems::compass::basin::BasinOptions;
-use orbitscope::systems::compass::gait::{GaitOptions, find_gait, find_gait_cold};
+use orbitscope::systems::compass::gait::{GaitOptions, find_gait_cold};
 use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
-use orbitscope::systems::compass::planner::{VhcBasis, hunt_passive_gait, plan_compass_cycle};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -592,111 +591,14 @@ fn run(cli: Cli) -> Result<()> {
             step_rad,
             hunt,
             json,
-        }) => {
-            let params = walker.params()?;
-            if hunt {
-                let degree = if vhc == "bezier:6" {
-                    40
-                } else {
-                    match VhcBasis::parse(&vhc)? {
-                        (VhcBasis::Chebyshev, d) => d,
-                        (VhcBasis::Bezier, _) => {
-                            bail!("--hunt uses a Chebyshev constraint (--vhc cheb:K)")
-                        }
-                    }
-                };
-                let h = hunt_passive_gait(&params, degree, step_rad)?;
-                let x = h.fixed_point;
-                let check = find_gait(
-                    &params,
-                    &nalgebra::Vector3::new(x[0], x[1], x[3]),
-                    &GaitOptions::default(),
-                );
-                if json {
-                    println!(
-                        "{}",
-                        serde_json::to_string(&serde_json::json!({
-                            "hunted": h,
-                            "newton_from_hunted": check.as_ref().ok().map(|g| serde_json::json!({
-                                "fixed_point": [g.fixed_point[0], g.fixed_point[1], g.fixed_point[2], g.fixed_point[3]],
-                                "period_s": g.period_s,
-                                "spectral_radius": g.spectral_radius(),
-                            })),
-                        }))?
-                    );
-                    return Ok(());
-                }
-                let a = &h.cycle.arcs[0];
-                println!(
-                    "Passive gait hunted with a Chebyshev constraint of degree {} ({} homotopy/degree stages)",
-                    h.cycle.degree, h.stages
-                );
-                println!("  residual              {:.2e}", h.cycle.residual);
-                println!(
-                    "  x*(0+)                [{:+.9}, {:+.9}, {:+.9}, {:+.9}]",
-                    x[0], x[1], x[2], x[3]
-                );
-                println!("  period                {:.9} s", a.duration_s);
-                println!("  max |hip torque| on the arc {:.2e} N·m", a.max_torque_nm);
-                match check {
-                    Ok(g) => {
-                        let d = (0..4)
-                            .map(|i| (x[i] - g.fixed_point[i]).abs())
-                            .fold(0.0, f64::max);
-                        println!(
-                            "  Newton shooting from it: |Δx*(0+)| = {d:.2e}, Te = {:.9} s, ρ = {:.4} ({})",
-                            g.period_s,
-                            g.spectral_radius(),
-                            if g.spectral_radius() < 1.0 {
-                                "stable"
-                            } else {
-                                "unstable"
-                            }
-                        );
-                    }
-                    Err(e) => println!("  Newton shooting from it failed: {e}"),
-                }
-                return Ok(());
-            }
-            let (basis, degree) = VhcBasis::parse(&vhc)?;
-            let c = plan_compass_cycle(&params, basis, degree, jumps, step_rad)?;
-            if json {
-                println!("{}", serde_json::to_string(&c)?);
-                return Ok(());
-            }
-            println!(
-                "Planned cycle of the actuated compass at ψ = {:.4}° with φ = {vhc} on [{:.3}, {:.3}] rad",
-                params.slope_rad.to_degrees(),
-                c.domain[0],
-                c.domain[1]
-            );
-            println!(
-                "  residual              {:.2e} ({} iterations)",
-                c.residual, c.iterations
-            );
-            for (k, a) in c.arcs.iter().enumerate() {
-                let b = a.boundary;
-                println!(
-                    "  arc {}: theta+ {:+.6}, theta- {:+.6}, dtheta+ {:+.6}, dtheta- {:+.6}",
-                    k + 1,
-                    b[0],
-                    b[1],
-                    b[2],
-                    b[3]
-                );
-                println!(
-                    "         duration {:.6} s, max |hip torque| {:.3} N·m, min dtheta² {:.4}",
-                    a.duration_s, a.max_torque_nm, a.min_theta_dot_sq
-                );
-                let coeffs: Vec<String> = a.coeffs.iter().map(|v| format!("{v:+.6}")).collect();
-                println!("         P = [{}]", coeffs.join(", "));
-            }
-            println!(
-                "  check: computed-torque closed loop from the planned start returns to it within {:.2e} after {:.6} s",
-                c.simulated_return_error, c.simulated_period_s
-            );
-            Ok(())
-        }
+        }) => orbitscope::systems::compass::cli::plan(
+            walker.params()?,
+            &vhc,
+            jumps,
+            step_rad,
+            hunt,
+            json,
+        ),
         Some(Command::Plan {
             system: System::Toy,
             ..

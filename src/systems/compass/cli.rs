@@ -1,5 +1,5 @@
-//! The compass's commands: `analyze compass`, `simulate compass`, `sweep compass` and `basin
-//! compass` (the command line's side of the system's folder, like its panels).
+//! The compass's commands: `analyze compass`, `simulate compass`, `plan compass`, `sweep
+//! compass` and `basin compass` (the command line's side of the system's folder, like its panels).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -7,8 +7,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 
 use super::basin::{BasinOptions, basin as compute_basin};
-use super::gait::{GaitOptions, find_gait_cold, walk};
+use super::gait::{GaitOptions, find_gait, find_gait_cold, walk};
 use super::model::{CompassBiped, CompassParams, CompassState};
+use super::planner::{VhcBasis, hunt_passive_gait, plan_compass_cycle};
 use super::report::{CompassReport, analyze_compass};
 use super::sweep::{SweepOptions, sweep as compute_sweep};
 use super::transverse_report::analyze_transverse;
@@ -750,5 +751,120 @@ pub fn simulate(
     if let Some(e) = result.failure {
         bail!("the walk of {n_steps} steps failed {e}");
     }
+    Ok(())
+}
+
+/// `plan compass`: a hybrid cycle of the actuated compass on a parametric constraint
+/// q2 = φ(q1, P) (`vhc` bezier:K or cheb:K, one or two jumps), or with `hunt` a passive gait
+/// hunted on a Chebyshev constraint; reported as text or JSON and checked by simulation.
+pub fn plan(
+    params: CompassParams,
+    vhc: &str,
+    jumps: usize,
+    step_rad: f64,
+    hunt: bool,
+    json: bool,
+) -> Result<()> {
+    if hunt {
+        let degree = if vhc == "bezier:6" {
+            40
+        } else {
+            match VhcBasis::parse(vhc)? {
+                (VhcBasis::Chebyshev, d) => d,
+                (VhcBasis::Bezier, _) => {
+                    bail!("--hunt uses a Chebyshev constraint (--vhc cheb:K)")
+                }
+            }
+        };
+        let h = hunt_passive_gait(&params, degree, step_rad)?;
+        let x = h.fixed_point;
+        let check = find_gait(
+            &params,
+            &nalgebra::Vector3::new(x[0], x[1], x[3]),
+            &GaitOptions::default(),
+        );
+        if json {
+            println!(
+                "{}",
+                serde_json::to_string(&serde_json::json!({
+                    "hunted": h,
+                    "newton_from_hunted": check.as_ref().ok().map(|g| serde_json::json!({
+                        "fixed_point": [g.fixed_point[0], g.fixed_point[1], g.fixed_point[2], g.fixed_point[3]],
+                        "period_s": g.period_s,
+                        "spectral_radius": g.spectral_radius(),
+                    })),
+                }))?
+            );
+            return Ok(());
+        }
+        let a = &h.cycle.arcs[0];
+        println!(
+            "Passive gait hunted with a Chebyshev constraint of degree {} ({} homotopy/degree stages)",
+            h.cycle.degree, h.stages
+        );
+        println!("  residual              {:.2e}", h.cycle.residual);
+        println!(
+            "  x*(0+)                [{:+.9}, {:+.9}, {:+.9}, {:+.9}]",
+            x[0], x[1], x[2], x[3]
+        );
+        println!("  period                {:.9} s", a.duration_s);
+        println!("  max |hip torque| on the arc {:.2e} N·m", a.max_torque_nm);
+        match check {
+            Ok(g) => {
+                let d = (0..4)
+                    .map(|i| (x[i] - g.fixed_point[i]).abs())
+                    .fold(0.0, f64::max);
+                println!(
+                    "  Newton shooting from it: |Δx*(0+)| = {d:.2e}, Te = {:.9} s, ρ = {:.4} ({})",
+                    g.period_s,
+                    g.spectral_radius(),
+                    if g.spectral_radius() < 1.0 {
+                        "stable"
+                    } else {
+                        "unstable"
+                    }
+                );
+            }
+            Err(e) => println!("  Newton shooting from it failed: {e}"),
+        }
+        return Ok(());
+    }
+    let (basis, degree) = VhcBasis::parse(vhc)?;
+    let c = plan_compass_cycle(&params, basis, degree, jumps, step_rad)?;
+    if json {
+        println!("{}", serde_json::to_string(&c)?);
+        return Ok(());
+    }
+    println!(
+        "Planned cycle of the actuated compass at ψ = {:.4}° with φ = {vhc} on [{:.3}, {:.3}] rad",
+        params.slope_rad.to_degrees(),
+        c.domain[0],
+        c.domain[1]
+    );
+    println!(
+        "  residual              {:.2e} ({} iterations)",
+        c.residual, c.iterations
+    );
+    for (k, a) in c.arcs.iter().enumerate() {
+        let b = a.boundary;
+        println!(
+            "  arc {}: theta+ {:+.6}, theta- {:+.6}, dtheta+ {:+.6}, dtheta- {:+.6}",
+            k + 1,
+            b[0],
+            b[1],
+            b[2],
+            b[3]
+        );
+        println!(
+            "         duration {:.6} s, max |hip torque| {:.3} N·m, min dtheta² {:.4}",
+            a.duration_s, a.max_torque_nm, a.min_theta_dot_sq
+        );
+        let coeffs: Vec<String> = a.coeffs.iter().map(|v| format!("{v:+.6}")).collect();
+        println!("         P = [{}]", coeffs.join(", "));
+    }
+    println!(
+        "  check: computed-torque closed loop from the planned start returns to it within {:.2e} after {:.6} s",
+        c.simulated_return_error, c.simulated_period_s
+    );
     Ok(())
 }
