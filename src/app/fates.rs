@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
 use crate::methods::basin::{BasinPicture, Fate};
 use crate::render::scene::palette;
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 /// Writes `fates[row][col]` as CSV: the two offsets, the fate and its count.
 pub fn write_csv(
@@ -17,9 +17,7 @@ pub fn write_csv(
     y_offsets: &[f64],
     fates: &[Vec<Fate>],
 ) -> Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = super::output::create(path)?;
     writeln!(w, "{},{},fate,steps", columns[0], columns[1])?;
     for (row, y) in fates.iter().zip(y_offsets) {
         for (f, x) in row.iter().zip(x_offsets) {

@@ -7,6 +7,7 @@
 pub mod fates;
 pub mod fonts;
 pub mod frame;
+pub mod output;
 pub mod plot;
 pub mod probe;
 pub mod ui;

@@ -285,6 +285,13 @@ impl PlotBounds {
         }
     }
 
+    /// Includes the (angle, rate) pairs of a combined phase portrait from state `x`.
+    pub fn add_pairs(&mut self, x: &[f64], pairs: &[[usize; 2]]) {
+        for &[a, b] in pairs {
+            self.add(x[a], x[b]);
+        }
+    }
+
     /// (x0, x1, y0, y1): each range clamped to ±cap (a diverging trajectory cannot stretch
     /// the axes without limit) and padded by `margin` of its width; `empty` when no point was
     /// added.

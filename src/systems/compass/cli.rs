@@ -60,9 +60,7 @@ pub fn sweep(
         bail!("--keep must be at least 1");
     }
     // Fail on unwritable outputs before the work.
-    for p in [csv, png].into_iter().flatten() {
-        std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))?;
-    }
+    crate::app::output::check_writable([csv, png].into_iter().flatten().map(|p| p.as_ref()))?;
     let bar = indicatif::ProgressBar::new(slopes.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("brute force {bar:40} {pos}/{len} slopes ({eta})")
@@ -82,10 +80,7 @@ pub fn sweep(
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
     if let Some(path) = csv {
-        let mut w = std::io::BufWriter::new(
-            std::fs::File::create(path)
-                .with_context(|| format!("cannot write {}", path.display()))?,
-        );
+        let mut w = crate::app::output::create(path)?;
         writeln!(
             w,
             "kind,period,slope_deg,inter_leg_rad,cycle_period_s,spectral_radius,stable"
@@ -313,9 +308,7 @@ pub fn basin(
             bail!("{name} must lie in (0, 20] rad/s, got {v}");
         }
     }
-    for p in [csv, png].into_iter().flatten() {
-        std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))?;
-    }
+    crate::app::output::check_writable([csv, png].into_iter().flatten())?;
     let started = std::time::Instant::now();
     let b = compute_basin(&params, &opts)?;
     let elapsed = started.elapsed().as_secs_f64();

@@ -40,19 +40,15 @@ pub fn mechanism_box(w: &CompassFrame, rect: &RectPx, width_m: f32) -> [f32; 4] 
 
 /// Bounds of the phase portrait (q0, q1, dq0, dq1), from the cycle and the history.
 pub fn phase_box(w: &CompassFrame) -> [f32; 4] {
+    let pairs = &WALKER_PORTRAIT.pairs;
     let mut b = PlotBounds::default();
-    if let Some(g) = &w.gait {
-        for x in &g.cycle {
-            b.add(x[0], x[1]);
-            b.add(x[2], x[3]);
-        }
+    for x in w.gait.iter().flat_map(|g| g.cycle.iter()) {
+        b.add_pairs(x, pairs);
     }
     for s in &w.history {
-        b.add(s.x[0], s.x[1]);
-        b.add(s.x[2], s.x[3]);
+        b.add_pairs(&s.x, pairs);
     }
-    b.add(w.state[0], w.state[1]);
-    b.add(w.state[2], w.state[3]);
+    b.add_pairs(&w.state, pairs);
     b.padded([4.0, 20.0], 0.08, [-1.0, 1.0, -1.0, 1.0])
 }
 

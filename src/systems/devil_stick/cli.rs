@@ -318,10 +318,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         );
     }
     if let Some(path) = &a.csv {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(path)
-                .with_context(|| format!("cannot write {}", path.display()))?,
-        );
+        let mut f = crate::app::output::create(path)?;
         writeln!(
             f,
             "t_s,r_m,theta_rad,phi_rad,dr_m_s,dtheta_rad_s,dphi_rad_s,ft_n,fn_n,i,y1_m,y2_rad,dy1_m_s,dy2_rad_s"
@@ -435,9 +432,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     if kx == ky {
         bail!("--x and --y must be different coordinates");
     }
-    for p in [a.csv, a.png].into_iter().flatten() {
-        std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))?;
-    }
+    crate::app::output::check_writable([a.csv, a.png].into_iter().flatten())?;
     let sc = load(a.scenario)?;
     let ctrl = design(&sc.stick.params, &sc.stick.spec, sc.stick.weights)?;
     let ret = closed_loop_return(&ctrl)?;

@@ -35,16 +35,13 @@ pub fn stick_box(frame: &StickFrame, rect: &RectPx) -> [f32; 4] {
 
 /// Bounds (angle0, angle1, rate0, rate1) of the phase portrait, from the cycle and the history.
 pub fn stick_phase_box(frame: &StickFrame) -> [f32; 4] {
+    let pairs = &STICK_PORTRAIT.pairs;
     let mut b = PlotBounds::default();
-    if let Some(c) = &frame.cycle {
-        for x in &c.cycle {
-            b.add(x[1], x[4]);
-            b.add(x[2], x[5]);
-        }
+    for x in frame.cycle.iter().flat_map(|c| c.cycle.iter()) {
+        b.add_pairs(x, pairs);
     }
     for s in &frame.history {
-        b.add(s.x[1], s.x[4]);
-        b.add(s.x[2], s.x[5]);
+        b.add_pairs(&s.x, pairs);
     }
     b.padded([10.0, 60.0], 0.08, [-1.0, 7.0, 0.0, 20.0])
 }
