@@ -140,7 +140,7 @@ fn reduced_terms(
 }
 
 /// Least-squares Bézier coefficients of degree `deg` fitting f on `dom`.
-fn bezier_fit(deg: usize, dom: (f64, f64), f: &dyn Fn(f64) -> f64) -> Vec<f64> {
+pub(crate) fn bezier_fit(deg: usize, dom: (f64, f64), f: &dyn Fn(f64) -> f64) -> Vec<f64> {
     let m = 4 * (deg + 1);
     let mut a = DMatrix::zeros(m, deg + 1);
     let mut rhs = DVector::zeros(m);

@@ -299,6 +299,12 @@ impl<const N: usize> LinkageSystem<N> {
         &self.strikes[0].relabel
     }
 
+    /// How far the gait's striking foot is ahead of the contact along the slope at the angles
+    /// `q`, m.
+    pub fn foot_ahead_m(&self, q: &[f64; N]) -> f64 {
+        self.on_slope(&self.strikes[0].foot_chain, q)[1]
+    }
+
     /// Height above the slope and distance ahead of the contact along it of a point, m.
     fn on_slope<T: DualNum<Primitive = f64> + Copy>(&self, chain: &[Term], q: &[T; N]) -> [T; 2] {
         let [x, y] = chain_position(chain, q);

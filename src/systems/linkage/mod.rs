@@ -20,6 +20,7 @@ pub mod model;
 pub mod panel;
 pub mod rimless;
 pub mod scenario;
+pub mod vhc;
 pub mod view;
 
 pub use frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};

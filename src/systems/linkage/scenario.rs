@@ -66,6 +66,37 @@ pub struct LinkageScenario {
     pub points: Vec<(String, PointRef)>,
     /// A guess of the gait's post-strike state (q_0, q̇_0, q_1, q̇_1, …), if the file gives one.
     pub gait_guess: Option<Vec<f64>>,
+    /// How to plan an actuated cycle (`[linkage.plan]`), if the file asks for one.
+    pub plan: Option<PlanSpec>,
+    /// The transverse LQR's weights (`[linkage.lqr]`), if the file configures one.
+    pub lqr: Option<LqrSpec>,
+}
+
+/// `[linkage.plan]`: a cycle planned with a virtual holonomic constraint (see
+/// [`super::vhc`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSpec {
+    /// Degree of each link's Bézier polynomial φ_k(θ).
+    pub degree: usize,
+    /// θ+: the root's angle just after the strike, rad.
+    pub step_rad: f64,
+    /// |θ̇| required at θ = 0, rad/s.
+    pub mid_speed_rad_s: f64,
+    /// Per constrained link (every link but the root, in order): its angle at θ = θ+, 0, −θ+.
+    pub guess: Vec<[f64; 3]>,
+}
+
+/// `[linkage.lqr]`: weights of the hybrid transverse LQR on x⊥ = [I, y, ẏ] with v = ÿ.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LqrSpec {
+    /// Diagonal of Q (2N − 1 entries).
+    pub q: Vec<f64>,
+    /// Diagonal of R (N − 1 entries).
+    pub r: Vec<f64>,
+    /// Diagonal of Q_jump (2N − 1 entries).
+    pub q_jump: Vec<f64>,
+    /// Torque limit of every motor, N·m.
+    pub max_torque_nm: f64,
 }
 
 /// A segment drawn with a link (no mass, no contact): from and to, [along, across] in the
@@ -144,6 +175,26 @@ struct RawLinkage {
     #[serde(default)]
     motor: Vec<RawMotor>,
     gait: Option<RawGait>,
+    plan: Option<RawPlan>,
+    lqr: Option<RawLqr>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlan {
+    degree: usize,
+    step_rad: f64,
+    mid_speed_rad_s: f64,
+    guess: Vec<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLqr {
+    q: Vec<f64>,
+    r: Vec<f64>,
+    q_jump: Vec<f64>,
+    max_torque_nm: f64,
 }
 
 #[derive(Deserialize)]
@@ -406,7 +457,19 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
             Some(v.clone())
         }
     };
+    let plan = l
+        .plan
+        .as_ref()
+        .map(|p| read_plan(file, p, n, motors.len()))
+        .transpose()?;
+    let lqr = l
+        .lqr
+        .as_ref()
+        .map(|r| read_lqr(file, r, n, plan.is_some()))
+        .transpose()?;
     Ok(LinkageScenario {
+        plan,
+        lqr,
         gait_guess,
         linkage,
         slope_rad,
@@ -415,6 +478,114 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
         shapes,
         motors,
         points,
+    })
+}
+
+/// Checks `[linkage.plan]`: one degree of underactuation (N − 1 motors), a degree the planner
+/// takes, a step and a speed in range, one finite guess per constrained link.
+fn read_plan(
+    file: &ScenarioFile<'_>,
+    p: &RawPlan,
+    links: usize,
+    motors: usize,
+) -> Result<PlanSpec, ScenarioError> {
+    let s = "linkage.plan";
+    if links != super::vhc::LINKS || motors != links - 1 {
+        return Err(file.range(
+            s,
+            "degree",
+            format!("{links} links and {motors} motors"),
+            format!(
+                "a plan for {} links with {} motors (one degree of underactuation; other sizes are not planned yet)",
+                super::vhc::LINKS,
+                super::vhc::LINKS - 1
+            ),
+        ));
+    }
+    if !(super::vhc::MIN_DEGREE..=super::vhc::MAX_DEGREE).contains(&p.degree) {
+        return Err(file.range(
+            s,
+            "degree",
+            p.degree,
+            format!("{}..={}", super::vhc::MIN_DEGREE, super::vhc::MAX_DEGREE),
+        ));
+    }
+    if !(p.step_rad.is_finite() && p.step_rad > 0.02 && p.step_rad < 0.8) {
+        return Err(file.range(s, "step_rad", p.step_rad, "in (0.02, 0.8) rad"));
+    }
+    if !(p.mid_speed_rad_s.is_finite() && p.mid_speed_rad_s > 0.05 && p.mid_speed_rad_s < 10.0) {
+        return Err(file.range(
+            s,
+            "mid_speed_rad_s",
+            p.mid_speed_rad_s,
+            "in (0.05, 10) rad/s",
+        ));
+    }
+    if p.guess.len() != links - 1 || p.guess.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(file.range(
+            s,
+            "guess",
+            format!("{:?}", p.guess),
+            format!(
+                "{} triples of finite angles (rad): each constrained link at θ = θ+, 0, −θ+",
+                links - 1
+            ),
+        ));
+    }
+    Ok(PlanSpec {
+        degree: p.degree,
+        step_rad: p.step_rad,
+        mid_speed_rad_s: p.mid_speed_rad_s,
+        guess: p.guess.clone(),
+    })
+}
+
+/// Checks `[linkage.lqr]` (it needs a plan: the LQR stabilizes the planned cycle).
+fn read_lqr(
+    file: &ScenarioFile<'_>,
+    r: &RawLqr,
+    links: usize,
+    planned: bool,
+) -> Result<LqrSpec, ScenarioError> {
+    let s = "linkage.lqr";
+    if !planned {
+        return Err(file.range(
+            s,
+            "q",
+            "an LQR without [linkage.plan]",
+            "a [linkage.plan] section: the LQR stabilizes the planned cycle",
+        ));
+    }
+    let k = 2 * links - 1;
+    let check = |key: &str, v: &[f64], len: usize, positive: bool| {
+        let ok = v.len() == len
+            && v.iter()
+                .all(|x| x.is_finite() && (*x > 0.0 || (!positive && *x == 0.0)));
+        if ok {
+            Ok(v.to_vec())
+        } else {
+            Err(file.range(
+                s,
+                key,
+                format!("{v:?}"),
+                format!(
+                    "{len} finite numbers, each {}",
+                    if positive { "> 0" } else { "≥ 0" }
+                ),
+            ))
+        }
+    };
+    let q = check("q", &r.q, k, false)?;
+    let rr = check("r", &r.r, links - 1, true)?;
+    let q_jump = check("q_jump", &r.q_jump, k, false)?;
+    if !(r.max_torque_nm.is_finite() && r.max_torque_nm > 0.0) {
+        return Err(file.range(s, "max_torque_nm", r.max_torque_nm, "> 0 N·m"));
+    }
+    Ok(LqrSpec {
+        q,
+        r: rr,
+        q_jump,
+        max_torque_nm: r.max_torque_nm,
     })
 }
 
