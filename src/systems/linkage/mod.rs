@@ -20,6 +20,7 @@ pub mod model;
 pub mod panel;
 pub mod rimless;
 pub mod scenario;
+pub mod stabilize;
 pub mod vhc;
 pub mod view;
 

@@ -678,7 +678,7 @@ pub fn reference_speed(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::systems::linkage::gait::scenario_system;
     use crate::systems::linkage::scenario::{LinkageScenario, read};
