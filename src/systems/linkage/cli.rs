@@ -18,7 +18,7 @@ const ANALYZE_TOL: f64 = 1e-13;
 /// Options of `analyze linkage`.
 #[derive(clap::Args, Debug)]
 struct AnalyzeArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker) or a TOML file with a [linkage]
+    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file with a [linkage]
     /// section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
@@ -36,7 +36,7 @@ struct AnalyzeArgs {
 /// Options of `sweep linkage`.
 #[derive(clap::Args, Debug)]
 struct SweepArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker) or a TOML file with a [linkage]
+    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file with a [linkage]
     /// section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
@@ -55,7 +55,7 @@ struct SweepArgs {
 /// Options of `simulate linkage`.
 #[derive(clap::Args, Debug)]
 struct SimulateArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker) or a TOML file with a [linkage]
+    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file with a [linkage]
     /// section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
@@ -66,12 +66,21 @@ struct SimulateArgs {
     /// every rate; comma-separated), e.g. `0.01,0.05,-0.05` for the compass linkage.
     #[arg(long, allow_hyphen_values = true)]
     perturb: Option<String>,
+    /// A planned linkage only: an impulse P = (Px, Py), N·s, at the hip at the start
+    /// (δq̇ = M⁻¹JᵀP), e.g. `15,0` pushes the torso biped forward.
+    #[arg(long, allow_hyphen_values = true)]
+    push: Option<String>,
+    /// A planned linkage only: `lqr` (the hybrid transverse LQR), `pd` (computed torque
+    /// ÿ = −kp y − kd ẏ on the constraint) or `open` (v = 0: the constraint's torque, no
+    /// transverse feedback).
+    #[arg(long, default_value = "lqr")]
+    controller: String,
 }
 
 /// Options of `basin linkage`.
 #[derive(clap::Args, Debug)]
 struct BasinArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker) or a TOML file
+    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file
     /// with a [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
@@ -107,7 +116,7 @@ impl crate::cli::SystemCli for LinkageCli {
         match verb {
             Verb::Analyze => Some(command::<AnalyzeArgs>(
                 "linkage",
-                "A planar robot derived from a [linkage] scenario (compass-linkage, rimless-wheel, simplest-walker or a file): its period-1 gait and multipliers by two routes.",
+                "A planar robot derived from a [linkage] scenario (compass-linkage, rimless-wheel, simplest-walker, torso-biped or a file): its period-1 gait and multipliers by two routes, or for a planned linkage ([linkage.plan]) its planned cycle with the open- and closed-loop multipliers.",
             )),
             Verb::Sweep => Some(command::<SweepArgs>(
                 "linkage",
@@ -144,6 +153,13 @@ impl crate::cli::SystemCli for LinkageCli {
                 crate::app::output::check_writable([p.as_path()])?;
             }
             let sc = load(&a.scenario)?;
+            if sc.plan.is_some() {
+                bail!(
+                    "basin linkage classifies passive walks; {} walks a planned cycle under its controller (try `simulate --scenario {} --push …`)",
+                    a.scenario,
+                    a.scenario
+                );
+            }
             return match sc.linkage.links.len() {
                 1 => basin::<1, 2, 1>(&a, &sc),
                 2 => basin::<2, 4, 3>(&a, &sc),
@@ -160,6 +176,22 @@ impl crate::cli::SystemCli for LinkageCli {
                 bail!("--steps must be in 1..=100000, got {}", a.steps);
             }
             let sc = load(&a.scenario)?;
+            if sc.plan.is_some() {
+                return super::planned_cli::simulate(
+                    &a.scenario,
+                    &sc,
+                    a.steps,
+                    a.perturb.as_deref(),
+                    a.push.as_deref(),
+                    &a.controller,
+                );
+            }
+            if a.push.is_some() || a.controller != "lqr" {
+                bail!(
+                    "--push and --controller are for planned linkages ([linkage.plan]); {} walks passively",
+                    a.scenario
+                );
+            }
             return match sc.linkage.links.len() {
                 1 => simulate::<1, 2, 1>(&a, &sc),
                 2 => simulate::<2, 4, 3>(&a, &sc),
@@ -174,6 +206,12 @@ impl crate::cli::SystemCli for LinkageCli {
             let a: SweepArgs = crate::cli::args(m)?;
             let slopes = crate::cli::parse_slope_range_deg(&a.slope_deg)?;
             let mut sc = load(&a.scenario)?;
+            if sc.plan.is_some() {
+                bail!(
+                    "sweep linkage follows a passive gait over the slope; {}'s cycle is planned ([linkage.plan]) for its ground",
+                    a.scenario
+                );
+            }
             sc.slope_rad = slopes[0];
             return match sc.linkage.links.len() {
                 1 => sweep::<1, 2, 1>(&a.scenario, &sc, &slopes, a.max_period, a.json),
@@ -195,6 +233,9 @@ impl crate::cli::SystemCli for LinkageCli {
         }
         if let Some(r) = a.slope_rad {
             sc.slope_rad = r;
+        }
+        if sc.plan.is_some() {
+            return super::planned_cli::analyze(&a.scenario, &sc, a.json);
         }
         match sc.linkage.links.len() {
             1 => analyze::<1, 2, 1>(&a.scenario, &sc, a.json),

@@ -18,6 +18,7 @@ pub mod hybrid;
 mod live;
 pub mod model;
 pub mod panel;
+mod planned_cli;
 pub mod rimless;
 pub mod scenario;
 pub mod stabilize;
@@ -40,11 +41,13 @@ pub const COMPASS_LINKAGE: Scenario = Scenario::new("compass-linkage");
 pub const RIMLESS_WHEEL: Scenario = Scenario::new("rimless-wheel");
 /// Garcia's simplest walker.
 pub const SIMPLEST_WALKER: Scenario = Scenario::new("simplest-walker");
+/// The torso biped of Grizzle, Abba & Plestan (a planned cycle under the transverse LQR).
+pub const TORSO_BIPED: Scenario = Scenario::new("torso-biped");
 /// A user's linkage file (`kind = "linkage"`): not a menu entry of its own.
 pub const FILE: Scenario = Scenario::new("linkage");
 
 /// The menu entries, with their files.
-static BUILTINS: [Builtin; 3] = [
+static BUILTINS: [Builtin; 4] = [
     Builtin {
         scenario: COMPASS_LINKAGE,
         toml: scenario::BUILTINS[0].1,
@@ -56,6 +59,10 @@ static BUILTINS: [Builtin; 3] = [
     Builtin {
         scenario: SIMPLEST_WALKER,
         toml: scenario::BUILTINS[2].1,
+    },
+    Builtin {
+        scenario: TORSO_BIPED,
+        toml: scenario::BUILTINS[3].1,
     },
 ];
 

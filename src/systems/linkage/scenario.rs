@@ -112,7 +112,7 @@ pub struct Shape {
 }
 
 /// The built-in linkage scenarios: (name, TOML text).
-pub const BUILTINS: [(&str, &str); 3] = [
+pub const BUILTINS: [(&str, &str); 4] = [
     (
         "compass-linkage",
         include_str!("../../../assets/scenarios/compass-linkage.toml"),
@@ -124,6 +124,10 @@ pub const BUILTINS: [(&str, &str); 3] = [
     (
         "simplest-walker",
         include_str!("../../../assets/scenarios/simplest-walker.toml"),
+    ),
+    (
+        "torso-biped",
+        include_str!("../../../assets/scenarios/torso-biped.toml"),
     ),
 ];
 

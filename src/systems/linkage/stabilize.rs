@@ -41,9 +41,7 @@ use crate::methods::chebyshev::Chebyshev;
 use crate::methods::lm::PlanError;
 use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
 use crate::methods::poincare::{ReturnOptions, Section, multipliers, return_jacobian};
-use crate::methods::transverse::{
-    TransverseCoordinates, a_b, hyper_dual_jacobians, jump,
-};
+use crate::methods::transverse::{TransverseCoordinates, a_b, hyper_dual_jacobians, jump};
 
 /// State components.
 const S: usize = 2 * LINKS;
@@ -87,7 +85,10 @@ impl Transverse {
     pub fn new(sys: &LinkageSystem<LINKS>, gait: &PlannedGait) -> Result<Self, PlanError> {
         let reduced = Reduced::new(sys)?;
         let [a, b, x, _] = gait.boundary;
-        let (lo, hi) = (a.min(b) - REFERENCE_MARGIN_RAD, a.max(b) + REFERENCE_MARGIN_RAD);
+        let (lo, hi) = (
+            a.min(b) - REFERENCE_MARGIN_RAD,
+            a.max(b) + REFERENCE_MARGIN_RAD,
+        );
         let speed_sq = reference_speed(&reduced, &gait.constraint, (a, x * x), (lo, hi))?;
         Ok(Self {
             sys: sys.clone(),
@@ -125,7 +126,10 @@ impl Transverse {
         v: [T; INPUTS],
         max_torque_nm: f64,
     ) -> ([T; S], [T; INPUTS]) {
-        let u = limit(output_torques(&self.sys, &self.b, &self.constraint, x, v), max_torque_nm);
+        let u = limit(
+            output_torques(&self.sys, &self.b, &self.constraint, x, v),
+            max_torque_nm,
+        );
         let tau = self.sys.generalized_forces(&u);
         let q: [T; LINKS] = core::array::from_fn(|k| x[2 * k]);
         let dq: [T; LINKS] = core::array::from_fn(|k| x[2 * k + 1]);
@@ -333,7 +337,8 @@ pub fn design_on(
     gait: &PlannedGait,
     weights: &LqrSpec,
 ) -> Result<Design, StabilizeError> {
-    let diag = |v: &[f64]| SMatrix::<f64, K, K>::from_diagonal(&SVector::from_iterator(v.iter().copied()));
+    let diag =
+        |v: &[f64]| SMatrix::<f64, K, K>::from_diagonal(&SVector::from_iterator(v.iter().copied()));
     let prob = HybridLqrProblem::<K, INPUTS> {
         tau_s: lin.tau_s.clone(),
         a: lin.a.clone(),
@@ -354,12 +359,23 @@ pub fn design_on(
         ));
     }
     let (lo, hi) = (th[th.len() - 1], th[0]);
+    // Cubic Lagrange interpolation on the four samples around θ (the sampled K is smooth;
+    // linear interpolation's O(Δθ²) error showed in the closed-loop multipliers at 1e-5).
     let sampled = |i: usize, j: usize, theta: f64| -> f64 {
         let last = th.len() - 1;
-        let idx = th.partition_point(|t| *t > theta).clamp(1, last);
-        let (a, b) = (idx - 1, idx);
-        let w = ((th[a] - theta) / (th[a] - th[b])).clamp(0.0, 1.0);
-        riccati.k[a][(i, j)] * (1.0 - w) + riccati.k[b][(i, j)] * w
+        let idx = th.partition_point(|t| *t > theta).clamp(2, last - 1);
+        let nodes = [idx - 2, idx - 1, idx, idx + 1];
+        let mut sum = 0.0;
+        for &m in &nodes {
+            let mut w = 1.0;
+            for &n in &nodes {
+                if n != m {
+                    w *= (theta - th[n]) / (th[m] - th[n]);
+                }
+            }
+            sum += w * riccati.k[m][(i, j)];
+        }
+        sum
     };
     let mut gains = Vec::with_capacity(INPUTS * K);
     for i in 0..INPUTS {
@@ -506,6 +522,95 @@ pub fn multiplier_routes(
     ))
 }
 
+/// A push: the velocity change δq̇ = M⁻¹ Jᵀ P of an impulse P (N·s, [x, y]) applied at the
+/// point of `chain` (the hip: `model().base_chain(1)`), at the state `x`.
+pub fn push(
+    sys: &LinkageSystem<LINKS>,
+    x: &State,
+    chain: &[super::model::Term],
+    impulse_ns: [f64; 2],
+) -> Option<State> {
+    let q: [f64; LINKS] = core::array::from_fn(|k| x[2 * k]);
+    let mass = sys.model().dynamics(&q, &[0.0; LINKS]).mass;
+    let jac = super::model::chain_jacobian(chain, &q);
+    let forces: [f64; LINKS] =
+        core::array::from_fn(|k| jac[k][0] * impulse_ns[0] + jac[k][1] * impulse_ns[1]);
+    let dq = super::model::solve(mass, forces)?;
+    let mut out = *x;
+    for k in 0..LINKS {
+        out[2 * k + 1] += dq[k];
+    }
+    Some(out)
+}
+
+/// One step of a controlled walk.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct WalkStep {
+    /// Time of the strike that ends it, s.
+    pub t_s: f64,
+    /// |z − z*| on the post-strike section after it.
+    pub distance: f64,
+    /// Largest |u_j| over the step (at its start and the integrator's steps), N·m.
+    pub max_torque_nm: [f64; INPUTS],
+}
+
+/// Walks `steps` strikes from `x0` under `feedback` (a fall or a failed step is an error
+/// naming the step).
+pub fn walk<F: Feedback<S, INPUTS>>(
+    sys: &LinkageSystem<LINKS>,
+    gait: &PlannedGait,
+    feedback: &F,
+    x0: &State,
+    steps: usize,
+) -> Result<Vec<WalkStep>, StabilizeError> {
+    let (sec, z_star) = section(sys, gait)?;
+    let cl = ClosedLoop {
+        plant: sys,
+        feedback,
+    };
+    let mut sim = HybridSim::new(&cl, 0.0, *x0, SimOptions::with_tol(1e-10))
+        .map_err(|e| StabilizeError::Sim(e.to_string()))?;
+    let mut out = Vec::with_capacity(steps);
+    let u0 = feedback.input(0.0, x0);
+    let mut max_u: [f64; INPUTS] = core::array::from_fn(|j| u0[j].abs());
+    let limit_s = 10.0 * gait.period_s * (steps as f64 + 1.0);
+    while out.len() < steps {
+        let k = out.len() + 1;
+        match sim.step(limit_s) {
+            Ok(crate::dynamics::StepOutcome::InternalStep) => {
+                let u = feedback.input(0.0, sim.state());
+                for (m, v) in max_u.iter_mut().zip(u.iter()) {
+                    *m = m.max(v.abs());
+                }
+            }
+            Ok(crate::dynamics::StepOutcome::Event(ev)) => {
+                if ev.guard != FOOT_STRIKE {
+                    return Err(StabilizeError::Sim(format!(
+                        "step {k}: {} at {:.4} s",
+                        cl.guards()[ev.guard].name,
+                        ev.t_s
+                    )));
+                }
+                out.push(WalkStep {
+                    t_s: ev.t_s,
+                    distance: (sec.coords(&ev.post) - z_star).norm(),
+                    max_torque_nm: max_u,
+                });
+                // The next step starts at x(0+) (where the planned torques peak).
+                let u = feedback.input(0.0, &ev.post);
+                max_u = core::array::from_fn(|j| u[j].abs());
+            }
+            Ok(crate::dynamics::StepOutcome::EndTime) => {
+                return Err(StabilizeError::Sim(format!(
+                    "step {k}: no strike by {limit_s:.1} s"
+                )));
+            }
+            Err(e) => return Err(StabilizeError::Sim(format!("step {k}: {e}"))),
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -530,7 +635,39 @@ mod tests {
             d.linearization.max_transverse_on_cycle
         );
         let (open, closed) = multiplier_routes(&d).unwrap();
-        eprintln!("open {:?}\n     {:?}\nclosed {:?}\n     {:?}\nzero dynamics {}", open.transverse, open.return_map, closed.transverse, closed.return_map, gait.zero_dynamics_multiplier);
-        eprintln!("A(0) = {:.4}B(0) = {:.4}L = {:.4}", d.linearization.a[0], d.linearization.b[0], d.linearization.jump);
+        eprintln!(
+            "open {:?}\n     {:?}\nclosed {:?}\n     {:?}\nzero dynamics {}",
+            open.transverse,
+            open.return_map,
+            closed.transverse,
+            closed.return_map,
+            gait.zero_dynamics_multiplier
+        );
+        // Structure of the PFL linearization: ẏ rows integrate, ÿ = v.
+        let (a0, b0) = (&d.linearization.a[0], &d.linearization.b[0]);
+        for i in 0..INPUTS {
+            for j in 0..K {
+                let want = if j == 1 + INPUTS + i { 1.0 } else { 0.0 };
+                assert!((a0[(1 + i, j)] - want).abs() < 1e-9, "A = {a0}");
+                assert!(a0[(1 + INPUTS + i, j)].abs() < 1e-9, "A = {a0}");
+            }
+            for j in 0..INPUTS {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((b0[(1 + INPUTS + i, j)] - want).abs() < 1e-9, "B = {b0}");
+            }
+        }
+        // Open loop: the two routes, and the zero dynamics' multiplier among them.
+        assert!(open.distance < 1e-8, "{open:?}");
+        assert!(
+            open.transverse
+                .iter()
+                .any(|c| (c[0] - gait.zero_dynamics_multiplier).abs() < 1e-8 && c[1].abs() < 1e-12),
+            "{open:?}"
+        );
+        assert!(open.transverse[0][0].hypot(open.transverse[0][1]) > 1.0);
+        // Closed loop: stable, the routes agree.
+        let rho = closed.transverse[0][0].hypot(closed.transverse[0][1]);
+        assert!(rho < 0.7, "ρ = {rho}");
+        assert!(closed.distance < 1e-5, "{closed:?}");
     }
 }
