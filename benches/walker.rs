@@ -17,6 +17,12 @@
 //!   recovered from the gait (θ-parametrized integration, 128-point Chebyshev fits).
 //! - `transverse/linearization_1000`: A(τ), B(τ) on 1000 points, Φ⊥(Te) by integrating A, the
 //!   jump L and A0 (plus the variational cross-check step).
+//! - `torso/plan`: the torso biped's cycle planned on its Bézier constraint (Gauss–Newton on
+//!   the planning equations + the computed-torque step that checks it); `torso/lqr_design`:
+//!   the reference θ̇*², the transverse linearization on 801 points, the periodic Riccati
+//!   solution and the gains' series; `torso/plan_and_design` both (issue 15's goal: ≤ 100 ms);
+//!   `torso/retune`: the Riccati solution and gains again on the same linearization (what a
+//!   change of Q or R costs); `torso/lqr_one_step`: one step under the LQR.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -135,5 +141,48 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(walker, benches);
+/// The torso biped's planner and transverse LQR (issue 15).
+fn torso(c: &mut Criterion) {
+    use orbitscope::systems::linkage::gait::scenario_system;
+    use orbitscope::systems::linkage::scenario::load;
+    use orbitscope::systems::linkage::stabilize::{Stabilizer, design, design_on, walk};
+    use orbitscope::systems::linkage::vhc::plan;
+    let sc = load("torso-biped").expect("built in");
+    let sys = scenario_system::<3>(&sc).expect("valid");
+    let spec = sc.plan.clone().expect("a plan");
+    let weights = sc.lqr.clone().expect("an LQR");
+    let mut g = c.benchmark_group("torso");
+    g.sample_size(20);
+    g.bench_function("plan", |b| b.iter(|| plan(&sys, black_box(&spec)).expect("plan")));
+    let gait = plan(&sys, &spec).expect("plan");
+    g.bench_function("lqr_design", |b| {
+        b.iter(|| design(&sys, black_box(&gait), &weights).expect("design"))
+    });
+    g.bench_function("plan_and_design", |b| {
+        b.iter(|| {
+            let gait = plan(&sys, black_box(&spec)).expect("plan");
+            design(&sys, &gait, &weights).expect("design")
+        })
+    });
+    let d = design(&sys, &gait, &weights).expect("design");
+    g.bench_function("retune", |b| {
+        b.iter(|| {
+            design_on(
+                d.transverse.clone(),
+                d.linearization.clone(),
+                &gait,
+                black_box(&weights),
+            )
+            .expect("design")
+        })
+    });
+    let x0 = gait.start();
+    let lqr = Stabilizer::lqr(&d);
+    g.bench_function("lqr_one_step", |b| {
+        b.iter(|| walk(&sys, &gait, &lqr, black_box(&x0), 1).expect("a step"))
+    });
+    g.finish();
+}
+
+criterion_group!(walker, benches, torso);
 criterion_main!(walker);
