@@ -153,7 +153,9 @@ fn torso(c: &mut Criterion) {
     let weights = sc.lqr.clone().expect("an LQR");
     let mut g = c.benchmark_group("torso");
     g.sample_size(20);
-    g.bench_function("plan", |b| b.iter(|| plan(&sys, black_box(&spec)).expect("plan")));
+    g.bench_function("plan", |b| {
+        b.iter(|| plan(&sys, black_box(&spec)).expect("plan"))
+    });
     let gait = plan(&sys, &spec).expect("plan");
     g.bench_function("lqr_design", |b| {
         b.iter(|| design(&sys, black_box(&gait), &weights).expect("design"))

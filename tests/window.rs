@@ -1397,3 +1397,151 @@ fn a_linkage_file_opens_in_the_window_and_its_controls_reach_it() {
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(t.rows.len(), 7);
 }
+
+/// The torso biped through the real window (issue 15): picked from the menu it walks its
+/// planned cycle under the transverse LQR, the hip motor's torque drawn as an arc at the hip;
+/// the "push → 25 N·s" button knocks it off the cycle and the distance to it falls back at the
+/// closed-loop rate; the LQR switch off (v = 0) lets it drift off the cycle until it fails,
+/// on + reset walks again; the "Q on I" slider retunes (a new ρ).
+#[test]
+fn the_torso_biped_walks_in_the_window_and_its_controller_reaches_it() {
+    use orbitscope::systems::linkage::panel::LQR_LABEL;
+    let app = XApp::start("torso", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let mut t = Table { rows: Vec::new() };
+    pick_scenario(&app, "torso-biped");
+    let lk = |p: &Value| p["snapshot"]["linkage"].clone();
+    let p = app.wait("the torso biped walking", 60.0, |p| {
+        snap_str(p, "scenario") == "torso-biped"
+            && p["snapshot"]["linkage"]["lqr_on"] == true
+            && p["snapshot"]["linkage"]["strikes"].as_u64() >= Some(2)
+    });
+    let rho = num(&lk(&p)["spectral_radius"]);
+    assert!(rho < 0.7, "{rho}");
+    assert!(
+        snap_str(&p, "status").contains("transverse LQR"),
+        "{}",
+        snap_str(&p, "status")
+    );
+    t.row(
+        "scenario menu → torso-biped",
+        "walks the planned cycle under the LQR",
+        format!("ρ = {rho:.4}, {}", snap_str(&p, "status")),
+    );
+    // The torque arc at the hip (its colour within a torso's length of the hip point), with
+    // the torques read from the same frame.
+    let p = app.wait("a large hip torque", 30.0, |p| {
+        p["snapshot"]["linkage"]["torques_nm"][0]
+            .as_f64()
+            .is_some_and(|u| u.abs() > 40.0)
+    });
+    let p = {
+        let f = freeze(&app);
+        if num(&f["snapshot"]["linkage"]["torques_nm"][0]).abs() > 20.0 {
+            f
+        } else {
+            p
+        }
+    };
+    let img = app.screenshot();
+    let hip = point(&p["snapshot"]["mechanism_px"]["hip"]);
+    let purple = u8s(orbitscope::systems::linkage::view::MOTOR_COLORS[0]);
+    let arc = img.near(hip.0, hip.1, 45.0, purple, 12);
+    assert!(
+        arc > 20,
+        "no torque arc near the hip {hip:?} ({arc} px, u = {}): {}",
+        p["snapshot"]["linkage"]["torques_nm"],
+        app.save_screenshot("torso-arc").display()
+    );
+    t.row(
+        "mechanism view",
+        "the hip motor's torque as an arc at the hip",
+        format!(
+            "{arc} arc px within 45 px of the hip, u = {}",
+            p["snapshot"]["linkage"]["torques_nm"]
+        ),
+    );
+    resume(&app);
+    // A push, recovered.
+    let before = lk(&app.probe())["strikes"].as_u64().unwrap();
+    app.click("Button", "push → 25 N·s");
+    let p = app.wait("pushed", 10.0, |p| {
+        snap_str(p, "status").contains("pushed at the hip")
+    });
+    let pushed_at = lk(&p)["strikes"].as_u64().unwrap();
+    assert!(pushed_at >= before);
+    let p = app.wait("eight strikes after the push", 60.0, |p| {
+        p["snapshot"]["linkage"]["strikes"].as_u64() >= Some(pushed_at + 9)
+    });
+    let d: Vec<f64> = lk(&p)["distances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect();
+    // distances[k] is after strike k (the start first): the strike after the push on.
+    let first = d[pushed_at as usize + 1];
+    let last = *d.last().unwrap();
+    assert!(first > 1e-2, "the push moved it off the cycle: {first}");
+    let k = (d.len() - 1 - (pushed_at as usize + 1)) as f64;
+    let rate = (last / first).powf(1.0 / k);
+    assert!(rate < 0.8 && last < 0.1 * first, "rate {rate}: {d:?}");
+    t.row(
+        "push → 25 N·s",
+        "knocked off the cycle, recovered at the closed-loop rate",
+        format!(
+            "|z − z*| {first:.3e} → {last:.3e} in {k} strikes: {rate:.3} per strike (ρ = {rho:.3})"
+        ),
+    );
+    // LQR off: v = 0 drifts off the unstable open loop.
+    app.click("CheckBox", LQR_LABEL);
+    let p = app.wait("the LQR off", 10.0, |p| {
+        p["snapshot"]["linkage"]["lqr_on"] == false
+    });
+    let open_rho = num(&lk(&p)["spectral_radius"]);
+    assert!(open_rho > 1.0, "{open_rho}");
+    app.click("Button", "push → 10 N·s");
+    let p = app.wait("it fails without the LQR", 60.0, |p| {
+        p["snapshot"]["linkage"]["stopped"] == true
+    });
+    t.row(
+        "transverse LQR on (unticked) + push",
+        "v = 0: the open loop drifts off and fails",
+        format!("open-loop ρ = {open_rho:.2}; {}", snap_str(&p, "status")),
+    );
+    app.click("CheckBox", LQR_LABEL);
+    app.wait("the LQR on", 10.0, |p| {
+        p["snapshot"]["linkage"]["lqr_on"] == true
+    });
+    app.click("Button", "reset");
+    if app.probe()["snapshot"]["playing"] == false {
+        app.click("Button", "play");
+    }
+    let p = app.wait("walking again", 30.0, |p| {
+        p["snapshot"]["linkage"]["stopped"] == false
+            && p["snapshot"]["linkage"]["strikes"].as_u64() >= Some(2)
+    });
+    t.row(
+        "transverse LQR on (ticked) + reset",
+        "walks again",
+        format!("strike {}", lk(&p)["strikes"]),
+    );
+    // A weight slider retunes.
+    let q0 = num(&lk(&app.probe())["lqr_q"][0]);
+    slide(&app, "Q on I", 0.75);
+    let p = app.wait("retuned", 30.0, |p| {
+        (num(&p["snapshot"]["linkage"]["lqr_q"][0]) - q0).abs() > 1e-9
+    });
+    let rho2 = num(&lk(&p)["spectral_radius"]);
+    assert!((rho2 - rho).abs() > 1e-4 && rho2 < 1.0, "{rho} → {rho2}");
+    t.row(
+        "Q on I slider",
+        "re-solves the Riccati equation on the same cycle",
+        format!(
+            "Q_I {q0} → {:.1}, ρ {rho:.4} → {rho2:.4}",
+            num(&lk(&p)["lqr_q"][0])
+        ),
+    );
+    app.save_screenshot("torso");
+    assert_eq!(t.rows.len(), 6);
+}

@@ -37,6 +37,12 @@ pub enum Command {
         /// One value per axis, in its unit.
         dx: Vec<f64>,
     },
+    /// Push the running system at its push point (a linkage's hip) with an impulse, N·s
+    /// (world x, y).
+    Push {
+        /// The impulse, N·s.
+        impulse_ns: [f64; 2],
+    },
     /// Run.
     Play,
     /// Stop.

@@ -66,8 +66,34 @@ pub struct LinkageGaitView {
     pub routes_distance: f64,
     /// Largest modulus.
     pub spectral_radius: f64,
-    /// Newton's residual |P(z*) − z*|.
+    /// Newton's residual |P(z*) − z*| (a planned cycle: the planning equations' residual).
     pub residual: f64,
+    /// What the two routes of the multipliers are (`multipliers`, then `multipliers_fd`).
+    pub route_names: [&'static str; 2],
+}
+
+/// A motor's torque where it acts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotorDraw {
+    /// The motor's name.
+    pub name: String,
+    /// Its torque now, N·m (positive: counter-clockwise on its `on` link).
+    pub torque_nm: f64,
+    /// The joint it acts at (the `on` link's base), world frame.
+    pub at: [f64; 2],
+}
+
+/// A planned linkage's controller, as the views show it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlView {
+    /// The transverse LQR is on (else v = 0: the constraint's torque alone).
+    pub lqr_on: bool,
+    /// The motors' torques now.
+    pub motors: Vec<MotorDraw>,
+    /// The torque limit, N·m.
+    pub max_torque_nm: f64,
+    /// The design's numbers.
+    pub report: Arc<super::planned::LoopReport>,
 }
 
 /// Everything a walking linkage's views draw.
@@ -120,6 +146,8 @@ pub struct LinkageFrame {
     pub angle_offsets_rad: Vec<f64>,
     /// The run stopped (a fall, a failure) and waits for a reset.
     pub stopped: bool,
+    /// A planned linkage's controller (none for a passive walker).
+    pub control: Option<ControlView>,
 }
 
 impl LinkageGaitView {
@@ -195,6 +223,9 @@ impl SystemFrame for LinkageFrame {
             "basin_pending": self.basin_pending,
             "other_strikes": self.other_strikes,
             "history_len": self.history.len(),
+            "lqr_on": self.control.as_ref().map(|c| c.lqr_on),
+            "torques_nm": self.control.as_ref().map(|c| c.motors.iter().map(|m| m.torque_nm).collect::<Vec<_>>()),
+            "lqr_q": self.control.as_ref().map(|c| c.report.weights.q.clone()),
         }})
     }
     fn as_any(&self) -> &dyn Any {

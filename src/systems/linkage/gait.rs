@@ -378,8 +378,8 @@ pub fn padded<const S: usize>(x: &SVector<f64, S>) -> [f64; MAX_STATE] {
 /// the field at each sample, and x*(T−): what the views draw and the basin's state plane is
 /// sized from.
 #[allow(clippy::type_complexity)]
-pub fn sample_cycle<const N: usize, const S: usize>(
-    sys: &LinkageSystem<N>,
+pub fn sample_cycle<H, const S: usize>(
+    sys: &H,
     x0: &SVector<f64, S>,
     period_s: f64,
     tol: f64,
@@ -389,9 +389,8 @@ pub fn sample_cycle<const N: usize, const S: usize>(
     Option<SVector<f64, S>>,
 )
 where
-    LinkageSystem<N>: crate::dynamics::HybridSystem<S>,
+    H: crate::dynamics::HybridSystem<S> + ?Sized,
 {
-    use crate::dynamics::HybridSystem;
     let mut out = vec![padded(x0)];
     let mut field = vec![padded(&sys.field(0.0, x0))];
     let Ok(mut sim) = HybridSim::new(sys, 0.0, *x0, SimOptions::with_tol(tol)) else {

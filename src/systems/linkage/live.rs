@@ -12,10 +12,14 @@ use std::sync::Arc;
 
 use nalgebra::{Complex, SVector};
 
-use super::frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};
+use super::frame::{
+    ControlView, LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE,
+    MotorDraw,
+};
 use super::gait::{LinkageGait, PostStrike, padded, sample_cycle, scenario_gait, scenario_system};
 use super::hybrid::{FALL, FOOT_STRIKE, LinkageSystem};
 use super::model::{Term, chain_position};
+use super::planned::{LiveLoop, Plannable};
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
@@ -100,6 +104,25 @@ static DESCRIPTORS: [Descriptor; MAX_LINKS] = [
     linkage_descriptor(AXES.split_at(4).0),
     linkage_descriptor(&AXES),
 ];
+
+/// The descriptor of a planned linkage (three links, two motors): the LQR's weights on
+/// x⊥ = [I, y1, y2, ẏ1, ẏ2] and on v = ÿ.
+pub static PLANNED: Descriptor = Descriptor {
+    id: super::ID,
+    perturbation: &AXES,
+    q: &[
+        Axis::weight("Q on I", 0.01, 1000.0),
+        Axis::weight("Q on y1 (q1)", 0.01, 1000.0),
+        Axis::weight("Q on y2 (q2)", 0.01, 1000.0),
+        Axis::weight("Q on ẏ1", 0.01, 1000.0),
+        Axis::weight("Q on ẏ2", 0.01, 1000.0),
+    ],
+    r: &[
+        Axis::weight("R on v1 (ÿ1)", 0.001, 100.0),
+        Axis::weight("R on v2 (ÿ2)", 0.001, 100.0),
+    ],
+    parameters: &[],
+};
 
 /// The descriptor of a linkage with `links` links (1..=[`MAX_LINKS`]).
 pub fn descriptor(links: usize) -> &'static Descriptor {
@@ -243,6 +266,9 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     basin: BasinJob,
     /// A background result arrived since the last [`LiveSystem::take_news`].
     news: bool,
+    /// A planned linkage's walker in closed loop with its controller (what is integrated
+    /// instead of the passive `sys`).
+    control: Option<Arc<dyn LiveLoop<S>>>,
 }
 
 fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
@@ -252,13 +278,68 @@ fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
     q.push_back(v);
 }
 
+/// The multipliers a gait view shows, by its two routes.
+struct Routes {
+    spectral_radius: f64,
+    first: Vec<[f64; 2]>,
+    second: Vec<[f64; 2]>,
+    distance: f64,
+    names: [&'static str; 2],
+}
+
+/// The gait view of the cycle through `x_star`: `cycle_sys` (the passive walker, or the
+/// closed loop) sampled over one step, the post-strike section's normal at x*(0+) and the
+/// strike guard's of `sys` at x*(T−).
+#[allow(clippy::too_many_arguments)]
+fn cycle_view<H, const N: usize, const S: usize>(
+    cycle_sys: &H,
+    sys: &LinkageSystem<N>,
+    section: &PostStrike<N>,
+    x_star: &SVector<f64, S>,
+    period_s: f64,
+    routes: Routes,
+    residual: f64,
+) -> LinkageGaitView
+where
+    H: crate::dynamics::HybridSystem<S> + ?Sized,
+    LinkageSystem<N>: crate::dynamics::HybridSystem<S>,
+{
+    let (cycle, cycle_field, pre) = sample_cycle(cycle_sys, x_star, period_s, LIVE_TOL);
+    let q_post: [f64; N] = core::array::from_fn(|k| x_star[2 * k]);
+    let np = section.normal_angles(&q_post);
+    let normal_post = (0..S)
+        .map(|i| if i % 2 == 0 { np[i / 2] } else { 0.0 })
+        .collect();
+    let normal_pre = pre.map_or_else(Vec::new, |p| {
+        crate::dynamics::HybridSystem::guard_gradient(sys, FOOT_STRIKE, &p)
+            .as_slice()
+            .to_vec()
+    });
+    LinkageGaitView {
+        fixed_point: x_star.as_slice().to_vec(),
+        pre_strike: pre.map_or_else(Vec::new, |p| p.as_slice().to_vec()),
+        period_s,
+        cycle,
+        cycle_field,
+        cycle_dt_s: period_s / super::gait::CYCLE_SAMPLES as f64,
+        normal_post,
+        normal_pre,
+        spectral_radius: routes.spectral_radius,
+        multipliers: routes.first,
+        multipliers_fd: routes.second,
+        routes_distance: routes.distance,
+        residual,
+        route_names: routes.names,
+    }
+}
+
 fn pairs(v: &[Complex<f64>]) -> Vec<[f64; 2]> {
     v.iter().map(|c| [c.re, c.im]).collect()
 }
 
 impl<const N: usize, const S: usize, const M: usize> Walker<N, S, M>
 where
-    LinkageSystem<N>: LinkageGait<N, S, M> + Sync,
+    LinkageSystem<N>: LinkageGait<N, S, M> + Sync + Plannable<S>,
     PostStrike<N>: Section<S, M> + Sync,
 {
     /// The walker of `description` on its gait (found from the file's guess) plus
@@ -338,6 +419,7 @@ where
             at_rest: false,
             basin: BasinJob::default(),
             news: false,
+            control: None,
         };
         w.find_gait(None);
         w.restart();
@@ -349,40 +431,32 @@ where
 
     /// Finds the gait at the description's slope from `guess` (the file's guess without one).
     fn find_gait(&mut self, guess: Option<&SVector<f64, S>>) {
+        if self.description.plan.is_some() {
+            self.find_planned();
+            return;
+        }
         let opts = ReturnOptions {
             sim: SimOptions::with_tol(GAIT_TOL),
             max_time_s: MAX_STEP_S,
         };
         match scenario_gait::<N, S, M>(&self.description, guess, &opts) {
             Ok((g, sys, section)) => {
-                let (cycle, cycle_field, pre) =
-                    sample_cycle(&sys, &g.fixed_point, g.period_s, LIVE_TOL);
-                let q_post: [f64; N] = core::array::from_fn(|k| g.fixed_point[2 * k]);
-                let np = section.normal_angles(&q_post);
-                let normal_post = (0..S)
-                    .map(|i| if i % 2 == 0 { np[i / 2] } else { 0.0 })
-                    .collect();
-                let normal_pre = pre.map_or_else(Vec::new, |p| {
-                    crate::dynamics::HybridSystem::guard_gradient(&sys, FOOT_STRIKE, &p)
-                        .as_slice()
-                        .to_vec()
-                });
                 self.z_star = Some(section.coords(&g.fixed_point));
-                self.gait = Some(Arc::new(LinkageGaitView {
-                    fixed_point: g.fixed_point.as_slice().to_vec(),
-                    pre_strike: pre.map_or_else(Vec::new, |p| p.as_slice().to_vec()),
-                    period_s: g.period_s,
-                    cycle,
-                    cycle_field,
-                    cycle_dt_s: g.period_s / super::gait::CYCLE_SAMPLES as f64,
-                    normal_post,
-                    normal_pre,
-                    spectral_radius: g.multipliers.first().map_or(f64::NAN, |c| c.norm()),
-                    multipliers: pairs(&g.multipliers),
-                    multipliers_fd: pairs(&g.multipliers_fd),
-                    routes_distance: g.routes_distance,
-                    residual: g.residual,
-                }));
+                self.gait = Some(Arc::new(cycle_view(
+                    &sys,
+                    &sys,
+                    &section,
+                    &g.fixed_point,
+                    g.period_s,
+                    Routes {
+                        spectral_radius: g.multipliers.first().map_or(f64::NAN, |c| c.norm()),
+                        first: pairs(&g.multipliers),
+                        second: pairs(&g.multipliers_fd),
+                        distance: g.routes_distance,
+                        names: ["variational", "central differences"],
+                    },
+                    g.residual,
+                )));
                 self.sys = Arc::new(sys);
                 self.section = Some(section);
             }
@@ -399,7 +473,88 @@ where
         }
     }
 
+    /// Plans the cycle of a planned linkage, designs its LQR and walks in closed loop.
+    fn find_planned(&mut self) {
+        self.control = None;
+        self.gait = None;
+        self.section = None;
+        self.z_star = None;
+        match <LinkageSystem<N> as Plannable<S>>::planned_loop(&self.description) {
+            Ok(l) => self.install_loop(l),
+            Err(e) => {
+                self.status =
+                    Status::error(format!("{}: no planned cycle: {e}", self.scenario.name()));
+            }
+        }
+    }
+
+    /// Walks under `l` (a new design or the same with the LQR switched): the gait view shows
+    /// its planned cycle and its closed-loop multipliers by the two routes.
+    fn install_loop(&mut self, l: Arc<dyn LiveLoop<S>>) {
+        let r = l.report();
+        let x_star = SVector::<f64, S>::from_column_slice(&r.fixed_point);
+        let q_post: [f64; N] = core::array::from_fn(|k| x_star[2 * k]);
+        let section = match PostStrike::new(&self.sys, &q_post) {
+            Ok(s) => s,
+            Err(e) => {
+                self.status = Status::error(format!("no post-strike section: {e}"));
+                return;
+            }
+        };
+        let routes = if l.lqr_on() { &r.closed } else { &r.open };
+        self.z_star = Some(section.coords(&x_star));
+        self.gait = Some(Arc::new(cycle_view(
+            l.as_ref(),
+            self.sys.as_ref(),
+            &section,
+            &x_star,
+            r.period_s,
+            Routes {
+                spectral_radius: routes
+                    .transverse
+                    .iter()
+                    .map(|c| c[0].hypot(c[1]))
+                    .fold(0.0, f64::max),
+                first: routes.transverse.clone(),
+                second: routes.return_map.clone(),
+                distance: routes.distance,
+                names: ["transverse monodromy", "return map"],
+            },
+            r.residual,
+        )));
+        self.section = Some(section);
+        self.control = Some(l);
+    }
+
+    /// The controller's line of the status.
+    fn control_status(&self) -> Option<String> {
+        let c = self.control.as_ref()?;
+        let r = c.report();
+        let rho = |v: &[[f64; 2]]| v.iter().map(|c| c[0].hypot(c[1])).fold(0.0, f64::max);
+        Some(if c.lqr_on() {
+            format!(
+                "{}: planned cycle (step {:.4} s, {:.3} m/s) under the transverse LQR: closed-loop ρ {:.4} (open loop {:.3}, zero dynamics {:.4}); designed in {:.0} ms",
+                self.scenario.name(),
+                r.period_s,
+                r.step_length_m / r.period_s,
+                rho(&r.closed.transverse),
+                rho(&r.open.transverse),
+                r.zero_dynamics,
+                r.design_ms
+            )
+        } else {
+            format!(
+                "{}: LQR off (v = 0: the constraint's torque alone): open-loop ρ {:.3} — it drifts off the cycle",
+                self.scenario.name(),
+                rho(&r.open.transverse)
+            )
+        })
+    }
+
     fn start_status(&self) -> Status {
+        if let Some(s) = self.control_status() {
+            return Status::info(s);
+        }
         let Some(g) = &self.gait else {
             return self.status.clone();
         };
@@ -493,9 +648,24 @@ where
 
     /// Integrates to `t_end` (or to the next strike, which is then held).
     fn run_for(&mut self, t_end: f64, until_strike: bool) {
-        let sys = self.sys.clone();
+        match self.control.clone() {
+            Some(c) => self.run_on(c.as_ref(), t_end, until_strike),
+            None => {
+                let sys = self.sys.clone();
+                self.run_on(sys.as_ref(), t_end, until_strike);
+            }
+        }
+    }
+
+    /// [`Self::run_for`] on the passive walker or the closed loop.
+    fn run_on<H: crate::dynamics::HybridSystem<S> + ?Sized>(
+        &mut self,
+        sys: &H,
+        t_end: f64,
+        until_strike: bool,
+    ) {
         let result = (|| -> Result<bool, SimError> {
-            let mut sim = HybridSim::new(sys.as_ref(), self.t_s, self.x, self.sim_opts)?;
+            let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
             loop {
                 match sim.step(t_end)? {
                     StepOutcome::InternalStep => {
@@ -553,8 +723,12 @@ where
                     SimError::Terminal { .. } => "fell",
                     _ => "stopped",
                 };
+                let lost = self
+                    .control
+                    .as_ref()
+                    .map_or_else(String::new, |c| c.lost_words(&self.x));
                 self.status = Status::error(format!(
-                    "the linkage {what} after strike {}: {e}; press R",
+                    "the linkage {what} after strike {}: {e}{lost}; press R",
                     self.strikes
                 ));
             }
@@ -612,6 +786,27 @@ where
         });
     }
 
+    /// The state after an impulse (N·s, world [x, y]) at the hip — the base of link 1, or
+    /// the root's tip with one link: δq̇ = M⁻¹ Jᵀ P.
+    fn pushed(&self, impulse_ns: [f64; 2]) -> Option<SVector<f64, S>> {
+        let chain = if N > 1 {
+            &self.link_chains[1].0
+        } else {
+            &self.link_chains[0].1
+        };
+        let q: [f64; N] = core::array::from_fn(|k| self.x[2 * k]);
+        let mass = self.sys.model().dynamics(&q, &[0.0; N]).mass;
+        let jac = super::model::chain_jacobian(chain, &q);
+        let forces: [f64; N] =
+            core::array::from_fn(|k| jac[k][0] * impulse_ns[0] + jac[k][1] * impulse_ns[1]);
+        let dq = super::model::solve(mass, forces)?;
+        let mut out = self.x;
+        for k in 0..N {
+            out[2 * k + 1] += dq[k];
+        }
+        out.iter().all(|v| v.is_finite()).then_some(out)
+    }
+
     /// The world position of a chain at the current state.
     fn world(&self, chain: &[Term]) -> [f64; 2] {
         let q: [f64; N] = core::array::from_fn(|k| self.x[2 * k]);
@@ -632,11 +827,15 @@ where
 
 impl<const N: usize, const S: usize, const M: usize> LiveSystem for Walker<N, S, M>
 where
-    LinkageSystem<N>: LinkageGait<N, S, M> + Sync,
+    LinkageSystem<N>: LinkageGait<N, S, M> + Sync + Plannable<S>,
     PostStrike<N>: Section<S, M> + Sync,
 {
     fn descriptor(&self) -> &'static Descriptor {
-        descriptor(N)
+        if self.control.is_some() {
+            &PLANNED
+        } else {
+            descriptor(N)
+        }
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -679,7 +878,61 @@ where
                     self.status = self.start_status();
                 }
             }
-            &Command::ComputeBasin { grid } => self.compute_basin(grid),
+            &Command::ComputeBasin { grid } => {
+                if self.control.is_some() {
+                    self.status = Status::warning(
+                        "the basin is computed for passive walkers; a planned linkage shows its controller's contraction (push it)",
+                    );
+                } else {
+                    self.compute_basin(grid);
+                }
+            }
+            &Command::SetController(on) => match self.control.clone() {
+                Some(c) => {
+                    self.install_loop(c.with_lqr(on));
+                    self.status = Status::info(self.control_status().unwrap_or_default());
+                }
+                None => return Handled::NotMine,
+            },
+            Command::SetGains { q, r } => match self.control.clone() {
+                Some(c) => match c.retuned(q, r) {
+                    Ok(l) => {
+                        self.install_loop(l);
+                        self.status = Status::info(format!(
+                            "retuned: {}",
+                            self.control_status().unwrap_or_default()
+                        ));
+                    }
+                    Err(e) => self.status = Status::error(format!("gains not changed: {e}")),
+                },
+                None => return Handled::NotMine,
+            },
+            &Command::Push { impulse_ns } => {
+                if self.stopped {
+                    self.status = Status::warning("nothing to push: reset the linkage first");
+                } else {
+                    self.apply_held();
+                    match self.pushed(impulse_ns) {
+                        Some(x) => {
+                            let before = self.x;
+                            self.x = x;
+                            let dq: Vec<String> = (0..N)
+                                .map(|k| format!("{:+.3}", x[2 * k + 1] - before[2 * k + 1]))
+                                .collect();
+                            self.status = Status::info(format!(
+                                "pushed at the hip with ({:.1}, {:.1}) N·s: q̇ changed by [{}] rad/s",
+                                impulse_ns[0],
+                                impulse_ns[1],
+                                dq.join(", ")
+                            ));
+                        }
+                        None => {
+                            self.status =
+                                Status::error("no push: the mass matrix is singular here");
+                        }
+                    }
+                }
+            }
             _ => return Handled::NotMine,
         }
         Handled::Done
@@ -802,6 +1055,26 @@ where
             perturbation: self.perturbation.to_vec(),
             angle_offsets_rad: self.angle_offsets(),
             stopped: self.stopped,
+            control: self.control.as_ref().map(|c| {
+                let r = c.report();
+                let u = c.torques(&self.x);
+                ControlView {
+                    lqr_on: c.lqr_on(),
+                    motors: r
+                        .motors
+                        .iter()
+                        .zip(&r.motor_links)
+                        .zip(u)
+                        .map(|((name, &link), torque_nm)| MotorDraw {
+                            name: name.clone(),
+                            torque_nm,
+                            at: self.world(&self.link_chains[link].0),
+                        })
+                        .collect(),
+                    max_torque_nm: r.weights.max_torque_nm,
+                    report: Arc::new(r.clone()),
+                }
+            }),
         })
     }
 
@@ -875,6 +1148,7 @@ impl LiveSystem for Failed {
             perturbation: Vec::new(),
             angle_offsets_rad: vec![0.0],
             stopped: true,
+            control: None,
         })
     }
     fn save(&self, _config: &mut crate::systems::SystemConfigs) {}

@@ -18,6 +18,7 @@ pub mod hybrid;
 mod live;
 pub mod model;
 pub mod panel;
+pub mod planned;
 mod planned_cli;
 pub mod rimless;
 pub mod scenario;

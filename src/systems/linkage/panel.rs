@@ -13,6 +13,7 @@ use super::frame::{LinkageFrame, MAX_LINKS};
 use super::view::STATE_LABELS;
 use crate::app::ui::{
     UiAction, UiModel, axis_grid, basin_picture, basin_title, orbit_camera, picture_switches,
+    weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
@@ -28,6 +29,16 @@ static PICTURES: [Picture; 1] = [basin_picture(APP_BASIN_GRID)];
 pub const SLOPE_LABEL: &str = "linkage slope ψ (deg)";
 /// Range of the slope field, degrees (the linkage accepts |ψ| < 45°).
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = -20.0..=20.0;
+
+/// The pushes the panel offers a planned linkage: (button, impulse at the hip, N·s).
+pub const PUSHES: [(&str, [f64; 2]); 3] = [
+    ("push ← 10 N·s", [-10.0, 0.0]),
+    ("push → 10 N·s", [10.0, 0.0]),
+    ("push → 25 N·s", [25.0, 0.0]),
+];
+
+/// Label of the controller switch of a planned linkage (the window tests find it by this).
+pub const LQR_LABEL: &str = "transverse LQR on";
 
 /// The linkages' views.
 pub struct LinkageViews;
@@ -115,6 +126,9 @@ impl SystemViews for LinkageViews {
                 }));
             }
         });
+        if let Some(c) = &f.control {
+            controller(ui, c, actions);
+        }
     }
 
     fn layer_switches(
@@ -194,6 +208,7 @@ impl SystemViews for LinkageViews {
         ui.label("Top right: the state in 3-D on the chosen axes (cycle blue, its strike jump grey, x*(0+) red, live green). Multipliers: red by the variational equations and the saltation matrix, blue by central differences of the simulated return map. Bottom right: log10 |z − z*| on the post-strike section after each strike (green) against ρ^k (dashed red).");
         ui.label("Basin (layer switch): starts on the plane `orbitscope basin linkage` classifies — a slice of the post-strike section through z* on its two rates (±0.5 rad/s), or for the one-link wheel the stance's (q0, q̇0) plane — 64 × 64, up to 30 strikes: blue converged within 1e-6 (darker: fewer strikes), green another attractor (the wheel standing: at rest), red fell; black cross: the gait.");
         ui.label("Panel: the slope (re-solves the gait from the current one), the perturbation of x*(0+) per state component and the kick. Open your own robot by typing its file in the 'open' field (orbitscope scenario dump rimless-wheel gives a start).");
+        ui.label("A planned linkage (torso-biped: [linkage.plan] and [linkage.lqr] in its file) walks a cycle planned on a virtual holonomic constraint under the hybrid transverse LQR: the motors' torques are drawn as arcs at their joints (purple, teal; the arc's length ∝ |u| up to the limit, its arrow the direction). Its multipliers: red from the transverse monodromy, blue from the walker's own return map; the panel switches the LQR (off: v = 0, unstable), pushes the hip and retunes Q and R.");
     }
 
     fn scene(
@@ -207,6 +222,45 @@ impl SystemViews for LinkageViews {
             super::view::build_linkage_scene(f, opts, layout, out);
         }
     }
+}
+
+/// A planned linkage's controller: the switch, the pushes, the weights.
+fn controller(ui: &mut egui::Ui, c: &super::frame::ControlView, actions: &mut Vec<UiAction>) {
+    ui.separator();
+    ui.label(RichText::new("Controller (hybrid transverse LQR)").strong());
+    let mut want = c.lqr_on;
+    if ui
+        .checkbox(&mut want, LQR_LABEL)
+        .on_hover_text("off: v = 0 — the torques that keep the constraint, no transverse feedback (the open loop is unstable: it drifts off and falls)")
+        .changed()
+    {
+        actions.push(UiAction::Command(Command::SetController(want)));
+    }
+    ui.horizontal_wrapped(|ui| {
+        for (label, impulse_ns) in PUSHES {
+            if ui
+                .button(label)
+                .on_hover_text("an impulse at the hip now: δq̇ = M⁻¹ Jᵀ P")
+                .clicked()
+            {
+                actions.push(UiAction::Command(Command::Push { impulse_ns }));
+            }
+        }
+    });
+    let d = &super::live::PLANNED;
+    let mut q = c.report.weights.q.clone();
+    let mut r = c.report.weights.r.clone();
+    q.resize(d.q.len(), 1.0);
+    r.resize(d.r.len(), 1.0);
+    if weight_sliders(ui, d.q, &mut q) | weight_sliders(ui, d.r, &mut r) {
+        actions.push(UiAction::Command(Command::SetGains { q, r }));
+    }
+    ui.label(
+        RichText::new(
+            "(Q also at the impact; a change re-solves the Riccati equation on the same cycle)",
+        )
+        .small(),
+    );
 }
 
 /// The linkage's numbers.
@@ -225,7 +279,15 @@ fn numbers(ui: &mut egui::Ui, t_s: f64, f: &LinkageFrame) {
     ui.monospace(format!("step T = {:.9} s", g.period_s));
     let x: Vec<String> = g.fixed_point.iter().map(|v| format!("{v:+.5}")).collect();
     ui.monospace(format!("x*(0+) = [{}]", x.join(", ")));
-    ui.monospace(format!("Newton residual {:.1e}", g.residual));
+    ui.monospace(format!(
+        "{} residual {:.1e}",
+        if f.control.is_some() {
+            "planning"
+        } else {
+            "Newton"
+        },
+        g.residual
+    ));
     let fmt = |m: &[f64; 2]| {
         if m[1].abs() < 1e-12 {
             format!("{:+.6}", m[0])
@@ -233,11 +295,29 @@ fn numbers(ui: &mut egui::Ui, t_s: f64, f: &LinkageFrame) {
             format!("{:+.6} {:+.6}i", m[0], m[1])
         }
     };
-    ui.monospace("multipliers (variational):");
+    if let Some(c) = &f.control {
+        ui.monospace(format!(
+            "{}: zero dynamics δ²ψ = {:.6}",
+            if c.lqr_on {
+                "LQR on"
+            } else {
+                "LQR off (v = 0)"
+            },
+            c.report.zero_dynamics
+        ));
+        let u: Vec<String> = c
+            .motors
+            .iter()
+            .map(|m| format!("{} {:+.1}", m.name, m.torque_nm))
+            .collect();
+        ui.monospace(format!("u = {} N·m", u.join(", ")));
+    }
+    let [first, second] = g.route_names;
+    ui.monospace(format!("multipliers ({first}):"));
     for m in &g.multipliers {
         ui.monospace(format!("  {}", fmt(m)));
     }
-    ui.monospace(format!("differences agree to {:.1e}", g.routes_distance));
+    ui.monospace(format!("{second} agrees to {:.1e}", g.routes_distance));
     ui.monospace(format!(
         "ρ = {:.6} ({})",
         g.spectral_radius,

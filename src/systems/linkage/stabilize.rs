@@ -410,6 +410,13 @@ impl<'a> Stabilizer<'a> {
         }
     }
 
+    /// The same torques limited to ±`max_torque_nm` (the motors' limit: a walker drifting
+    /// off the cycle under v = 0 then falls instead of being held by unbounded torques).
+    pub fn limited(mut self, max_torque_nm: f64) -> Self {
+        self.max_torque_nm = max_torque_nm;
+        self
+    }
+
     /// The transverse LQR of `design`, torques limited as the file says.
     pub fn lqr(design: &'a Design) -> Self {
         Self {
@@ -452,7 +459,7 @@ impl Feedback<S, INPUTS> for Stabilizer<'_> {
 }
 
 /// Multipliers of one controller by its two routes.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MultiplierRoutes {
     /// Eigenvalues of the transverse monodromy, [re, im], by decreasing modulus.
     pub transverse: Vec<[f64; 2]>,
@@ -543,6 +550,22 @@ pub fn push(
     Some(out)
 }
 
+/// Why a controlled walk failed, when the walker is far off the planned step: " — the stance
+/// leg's angle is … outside the planned step …" (else empty).
+pub fn lost_words(gait: &PlannedGait, x: &State) -> String {
+    let [a, b, _, _] = gait.boundary;
+    let (lo, hi) = (a.min(b), a.max(b));
+    let margin = 0.5 * (hi - lo);
+    if x[0] < lo - margin || x[0] > hi + margin {
+        format!(
+            " — the walker fell: the stance leg's angle q0 = {:.3} rad is far outside the planned step [{lo:.3}, {hi:.3}] rad, where the constraint's torques no longer hold it",
+            x[0]
+        )
+    } else {
+        String::new()
+    }
+}
+
 /// One step of a controlled walk.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct WalkStep {
@@ -605,7 +628,12 @@ pub fn walk<F: Feedback<S, INPUTS>>(
                     "step {k}: no strike by {limit_s:.1} s"
                 )));
             }
-            Err(e) => return Err(StabilizeError::Sim(format!("step {k}: {e}"))),
+            Err(e) => {
+                return Err(StabilizeError::Sim(format!(
+                    "step {k}: {e}{}",
+                    lost_words(gait, sim.state())
+                )));
+            }
         }
     }
     Ok(out)

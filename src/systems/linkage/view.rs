@@ -81,14 +81,27 @@ pub fn view_titles(f: &LinkageFrame, layout: &Layout) -> Vec<(RectPx, String)> {
     vec![
         (
             layout.mechanism,
-            format!(
-                "{}: {} on slope {:.3}°, strike {}{}",
-                f.source,
-                names.join(", "),
-                f.slope_rad.to_degrees(),
-                f.strikes,
-                if f.at_rest { ", at rest" } else { "" }
-            ),
+            match &f.control {
+                Some(c) => format!(
+                    "{}: strike {}, LQR {}, u = [{}] N·m (arcs)",
+                    f.source,
+                    f.strikes,
+                    if c.lqr_on { "on" } else { "off" },
+                    c.motors
+                        .iter()
+                        .map(|m| format!("{:+.0}", m.torque_nm))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                None => format!(
+                    "{}: {} on slope {:.3}°, strike {}{}",
+                    f.source,
+                    names.join(", "),
+                    f.slope_rad.to_degrees(),
+                    f.strikes,
+                    if f.at_rest { ", at rest" } else { "" }
+                ),
+            },
         ),
         (
             layout.phase,
@@ -168,6 +181,9 @@ fn mechanism_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     for (_, p) in &f.points {
         v.disc(v2(*p), 0.012 * l, palette::FOOTPRINT);
     }
+    if let Some(c) = &f.control {
+        torque_arcs(&mut v, c, l);
+    }
     v.quad(gl, gr, gr + depth, gl + depth, palette::GROUND);
     if opts.layers.footprints {
         let dir = Vec3::new(psi.cos(), -psi.sin(), 0.0);
@@ -183,6 +199,49 @@ fn mechanism_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     }
     v.disc(v2(c), 0.015 * l, palette::HIP);
     v
+}
+
+/// Colours of the motors' torque arcs, in input order.
+pub const MOTOR_COLORS: [Rgba; 2] = [palette::rgb(130, 60, 170), palette::rgb(0, 140, 150)];
+
+/// Each motor's torque as an arc around its joint: radius by motor, swept angle ∝ |u| (270°
+/// at 1.2 × the planned cycle's peak torque), counter-clockwise for u > 0, an arrowhead at its
+/// end.
+fn torque_arcs(v: &mut ViewportDraw, c: &super::frame::ControlView, l: f32) {
+    for (i, m) in c.motors.iter().enumerate() {
+        let full = (1.2 * c.report.planned_peak_nm)
+            .min(c.max_torque_nm)
+            .max(1e-9);
+        let frac = (m.torque_nm.abs() / full).clamp(0.0, 1.0) as f32;
+        if frac < 1e-3 {
+            continue;
+        }
+        let color = MOTOR_COLORS[i % MOTOR_COLORS.len()];
+        let centre = v2(m.at);
+        let r = (0.2 + 0.08 * i as f32) * l;
+        let sweep = frac * 1.5 * std::f32::consts::PI * m.torque_nm.signum() as f32;
+        // From straight down (the legs' side), the arc's start fixed so its length reads.
+        let a0 = -0.5 * std::f32::consts::PI;
+        let n = 48;
+        let at = |a: f32| centre + Vec3::new(a.cos(), a.sin(), 0.0) * r;
+        v.polyline(
+            (0..=n).map(|k| at(a0 + sweep * k as f32 / n as f32)),
+            4.0,
+            color,
+        );
+        // Arrowhead along the tangent at the end.
+        let a1 = a0 + sweep;
+        let tip = at(a1);
+        let tangent = Vec3::new(-a1.sin(), a1.cos(), 0.0) * sweep.signum();
+        let normal = Vec3::new(a1.cos(), a1.sin(), 0.0);
+        let h = 0.07 * l;
+        v.triangle(
+            tip + tangent * h,
+            tip + normal * 0.5 * h,
+            tip - normal * 0.5 * h,
+            color,
+        );
+    }
 }
 
 /// A link's (q − kπ, q̇) in the portrait.
