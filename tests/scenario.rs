@@ -18,7 +18,8 @@ fn builtins_parse_and_match_their_defaults() {
             "toy",
             "compass-linkage",
             "rimless-wheel",
-            "simplest-walker"
+            "simplest-walker",
+            "torso-biped"
         ]
     );
     for b in orbitscope::systems::builtins() {
