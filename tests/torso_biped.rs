@@ -129,7 +129,23 @@ fn analyze_reports_the_planned_cycle_and_both_loops_by_two_routes() {
     ] {
         assert!(out.contains(words), "{words} missing:\n{out}");
     }
-    // simulate walks from a push; sweep and basin say why not.
+    // The region of attraction of the closed loop: a small slice around z* converges.
+    let (code, out, err) = orbitscope(&[
+        "basin",
+        "--scenario",
+        "torso-biped",
+        "--grid",
+        "4",
+        "--max-steps",
+        "40",
+        "--half-range",
+        "0.5,0.5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let b: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(b["counts"]["converged"], 16, "{}", b["counts"]);
+    // simulate walks from a push; sweep says why not.
     let (code, out, err) = orbitscope(&[
         "simulate",
         "--scenario",

@@ -14,7 +14,7 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 
 use super::gait::PostStrike;
-use super::hybrid::{FALL, FOOT_STRIKE, LinkageSystem};
+use super::hybrid::{FALL, FOOT_STRIKE};
 use crate::dynamics::{HybridSim, HybridSystem, SimError};
 use crate::methods::basin::{Fate, FateWords, SliceFates, periodic_tail};
 use crate::methods::poincare::{ReturnOptions, Section};
@@ -120,7 +120,7 @@ pub const REST_RATE_RAD_S: f64 = 1e-3;
 /// converged when a gait strike lands within `tol` of z* on the section, at rest when the
 /// rates after a strike fall below [`REST_RATE_RAD_S`] or the strikes pile up (Zeno).
 pub fn classify_state<const N: usize, const S: usize, const M: usize>(
-    sys: &LinkageSystem<N>,
+    sys: &(impl HybridSystem<S> + ?Sized),
     section: &PostStrike<N>,
     z_star: &SVector<f64, M>,
     x0: &SVector<f64, S>,
@@ -129,7 +129,6 @@ pub fn classify_state<const N: usize, const S: usize, const M: usize>(
     opts: &ReturnOptions,
 ) -> Fate
 where
-    LinkageSystem<N>: HybridSystem<S>,
     PostStrike<N>: Section<S, M>,
 {
     if !x0.iter().all(|v| v.is_finite()) {
@@ -187,7 +186,7 @@ fn offsets(half: f64, grid: usize) -> Vec<f64> {
 /// the result's axes are the offsets; on the state plane, the components' values.
 #[allow(clippy::too_many_arguments)]
 pub fn basin<const N: usize, const S: usize, const M: usize>(
-    sys: &LinkageSystem<N>,
+    sys: &(impl HybridSystem<S> + Sync + ?Sized),
     section: &PostStrike<N>,
     x_star: &SVector<f64, S>,
     plane: &BasinPlane,
@@ -197,7 +196,6 @@ pub fn basin<const N: usize, const S: usize, const M: usize>(
     opts: &ReturnOptions,
 ) -> SliceFates
 where
-    LinkageSystem<N>: HybridSystem<S> + Sync,
     PostStrike<N>: Section<S, M> + Sync,
 {
     let z_star = section.coords(x_star);

@@ -79,11 +79,11 @@ struct SimulateArgs {
 
 /// Options of `basin linkage`.
 #[derive(clap::Args, Debug)]
-struct BasinArgs {
+pub(super) struct BasinArgs {
     /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file
     /// with a [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
-    scenario: String,
+    pub(super) scenario: String,
     /// Starts per side.
     #[arg(long, default_value_t = 64)]
     grid: usize,
@@ -101,6 +101,10 @@ struct BasinArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// A planned linkage only: the controller whose region of attraction is computed (`lqr`,
+    /// `pd` or `open`, as in `simulate`).
+    #[arg(long, default_value = "lqr")]
+    pub(super) controller: String,
 }
 
 /// The linkage's command line.
@@ -154,9 +158,11 @@ impl crate::cli::SystemCli for LinkageCli {
             }
             let sc = load(&a.scenario)?;
             if sc.plan.is_some() {
+                return super::planned_cli::basin(&a, &sc);
+            }
+            if a.controller != "lqr" {
                 bail!(
-                    "basin linkage classifies passive walks; {} walks a planned cycle under its controller (try `simulate --scenario {} --push …`)",
-                    a.scenario,
+                    "--controller is for planned linkages ([linkage.plan]); {} walks passively",
                     a.scenario
                 );
             }
@@ -452,22 +458,48 @@ where
     LinkageSystem<N>: LinkageGait<N, S, M> + Sync,
     PostStrike<N>: Section<S, M> + Sync,
 {
-    use super::basin::FATE_WORDS;
     let (g, sys, section) = gait_of::<N, S, M>(&a.scenario, sc)?;
     // The cycle's samples (the state plane's ranges), as the app samples them.
     let (cycle, _, _) =
         super::gait::sample_cycle(&sys, &g.fixed_point, g.period_s, super::LIVE_TOL);
-    let plane =
-        super::basin::basin_plane(M, g.fixed_point.as_slice(), &cycle, a.half_range.as_deref());
-    let opts = ReturnOptions {
-        sim: SimOptions::with_tol(super::LIVE_TOL),
-        max_time_s: 5.0 * g.period_s,
-    };
-    let started = std::time::Instant::now();
-    let fates = super::basin::basin::<N, S, M>(
+    let rho = g.multipliers.first().map_or(f64::NAN, |c| c.norm());
+    run_basin::<N, S, M>(
+        a,
         &sys,
         &section,
         &g.fixed_point,
+        (g.period_s, rho),
+        &cycle,
+        "gait",
+    )
+}
+
+/// Classifies the starts of `a`'s plane through `x_star` on `sys` (the passive walker or a
+/// closed loop) and reports them (table, JSON, PNG); `what` names the cycle ("gait").
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run_basin<const N: usize, const S: usize, const M: usize>(
+    a: &BasinArgs,
+    sys: &(impl crate::dynamics::HybridSystem<S> + Sync + ?Sized),
+    section: &PostStrike<N>,
+    x_star: &SVector<f64, S>,
+    (period_s, rho): (f64, f64),
+    cycle: &[[f64; super::MAX_STATE]],
+    what_cycle: &str,
+) -> Result<()>
+where
+    PostStrike<N>: Section<S, M> + Sync,
+{
+    use super::basin::FATE_WORDS;
+    let plane = super::basin::basin_plane(M, x_star.as_slice(), cycle, a.half_range.as_deref());
+    let opts = ReturnOptions {
+        sim: SimOptions::with_tol(super::LIVE_TOL),
+        max_time_s: 5.0 * period_s,
+    };
+    let started = std::time::Instant::now();
+    let fates = super::basin::basin::<N, S, M>(
+        sys,
+        section,
+        x_star,
         &plane,
         a.grid,
         a.max_steps,
@@ -476,7 +508,7 @@ where
     );
     let elapsed = started.elapsed().as_secs_f64();
     let counts = fates.counts();
-    let (labels, target, what) = super::basin::plane_words(&plane, g.fixed_point.as_slice());
+    let (labels, target, what) = super::basin::plane_words(&plane, x_star.as_slice());
     if a.json {
         let name = |f: &crate::methods::basin::Fate| -> serde_json::Value {
             use crate::methods::basin::Fate;
@@ -502,10 +534,8 @@ where
         );
     } else {
         println!(
-            "Basin of {}'s gait (step {:.6} s, spectral radius {:.6}) on {what}",
-            a.scenario,
-            g.period_s,
-            g.multipliers.first().map_or(f64::NAN, |c| c.norm())
+            "Basin of {}'s {what_cycle} (step {period_s:.6} s, spectral radius {rho:.6}) on {what}",
+            a.scenario
         );
         println!(
             "  grid {g}x{g}, up to {} strikes; {elapsed:.1} s on {} threads",
@@ -519,8 +549,8 @@ where
         let [xl, yl] = labels;
         let picture = crate::methods::basin::BasinPicture::new(&fates, xl, yl, FATE_WORDS, elapsed)
             .with_target(target);
-        let title = format!("Basin of the {} gait", a.scenario);
-        crate::app::fates::write_png(title, &picture, "the gait", path)?;
+        let title = format!("Basin of the {} {what_cycle}", a.scenario);
+        crate::app::fates::write_png(title, &picture, &format!("the {what_cycle}"), path)?;
     }
     Ok(())
 }

@@ -765,7 +765,7 @@ where
                 max_time_s: 5.0 * g.period_s,
             };
             let fates = super::basin::basin::<N, S, M>(
-                &sys,
+                sys.as_ref(),
                 &section,
                 &x_star,
                 &plane,

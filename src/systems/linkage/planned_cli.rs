@@ -277,3 +277,52 @@ pub fn simulate(
     }
     Ok(())
 }
+
+/// `basin --scenario` of a planned linkage: the region of attraction of its cycle under the
+/// chosen controller, on a slice of the post-strike section (the last two coordinates: the
+/// swing leg's and the torso's rates after the strike).
+pub fn basin(a: &super::cli::BasinArgs, sc: &LinkageScenario) -> Result<()> {
+    use crate::dynamics::ClosedLoop;
+    let controller = a.controller.as_str();
+    if !["lqr", "pd", "open"].contains(&controller) {
+        bail!("--controller must be lqr, pd or open, got {controller:?}");
+    }
+    let (d, _, _) = planned(&a.scenario, sc)?;
+    let sys = d.transverse.system();
+    let (sec, _) = super::stabilize::section(sys, &d.gait)?;
+    let x_star = d.gait.start();
+    let (open, closed) =
+        multiplier_routes(&d).map_err(|e| anyhow::anyhow!("{}: multipliers: {e}", a.scenario))?;
+    let what = format!("planned cycle under {controller}");
+    macro_rules! run {
+        ($fb:expr, $rho:expr) => {{
+            let fb = $fb;
+            let cl = ClosedLoop {
+                plant: sys,
+                feedback: &fb,
+            };
+            let (cycle, _, _) =
+                super::gait::sample_cycle(&cl, &x_star, d.gait.period_s, super::LIVE_TOL);
+            super::cli::run_basin::<3, 6, 5>(
+                a,
+                &cl,
+                &sec,
+                &x_star,
+                (d.gait.period_s, $rho),
+                &cycle,
+                &what,
+            )
+        }};
+    }
+    match controller {
+        "lqr" => run!(Stabilizer::lqr(&d), radius(&closed.transverse)),
+        "open" => run!(
+            Stabilizer::open_loop(&d.transverse).limited(d.weights.max_torque_nm),
+            radius(&open.transverse)
+        ),
+        _ => run!(
+            ConstraintTorque::new(sys, &d.transverse.constraint)?,
+            d.gait.zero_dynamics_multiplier
+        ),
+    }
+}
