@@ -15,6 +15,7 @@ pub mod continuation;
 pub mod frame;
 pub mod gait;
 pub mod hybrid;
+pub mod kneed;
 mod live;
 pub mod model;
 pub mod panel;

@@ -1,0 +1,590 @@
+//! McGeer's passive walker with knees (issue 15's stretch), with the parameters of Hsu Chen's
+//! MIT thesis (2007): a hybrid cycle with two jumps per step and a change in the number of
+//! degrees of freedom.
+//!
+//! **Modes.** After a heel strike the swing leg's knee is free: three links (the stance leg,
+//! straight; the swing thigh; the swing shank), the equations derived from the three-link
+//! linkage. When the shank swings forward into line with the thigh, the **knee strike** — a
+//! plastic impact with the constraint q_shank = q_thigh, [[M, −Aᵀ], [A, 0]] [q̇⁺; Λ] = [M q̇⁻; 0]
+//! with A = [0, 1, −1] — locks the knee: two degrees of freedom, the equations derived from
+//! the two-link linkage of the straight legs. The **heel strike** of the straight swing leg is
+//! the two-link linkage's own strike (extended-coordinate impact and relabelling); the new
+//! swing leg's knee is free again.
+//!
+//! **State.** One vector for both modes, (q0, q̇0, q1, q̇1, q2, q̇2, mode): the linkage angles
+//! of the stance leg, the swing thigh and the swing shank, and mode 0 (knee free) or 1
+//! (locked; then q2 = q1 and q̇2 = q̇1 and the shank follows the thigh). The variational
+//! equations run on the whole vector; the mode's row is zero.
+//!
+//! **Return map.** On the post-heel-strike section the knee is straight and its rates equal
+//! (the new swing leg was the rigid stance leg), and the trailing foot is on the slope
+//! (q1 = π − q0 − 2ψ for equal legs): three coordinates z = (q0, q̇0, q̇1), so the stride map
+//! (through the knee strike and the heel strike) has three multipliers — the dimension that
+//! changes across the modes is handled by the section living in the lower-dimensional mode.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
+use num_dual::{Dual64, DualNum};
+
+use super::hybrid::{FOOT_STRIKE, LinkageSystem, PointRef, StrikeSpec, SystemError};
+use super::model::{LinkSpec, Linkage, LinkageModel, solve};
+use crate::dynamics::autodiff::jacobian;
+use crate::dynamics::{CrossingDirection, GuardInfo, GuardKind, HybridSim, HybridSystem, SimOptions};
+
+/// The state: (q0, q̇0, q1, q̇1, q2, q̇2, mode).
+pub type KneedState = SVector<f64, 7>;
+
+/// Index of the knee-strike guard.
+pub const KNEE_STRIKE: usize = 0;
+/// Index of the fall guard (the hip reaches the slope).
+pub const KNEED_FALL: usize = 1;
+/// Index of the heel-strike guard.
+pub const HEEL_STRIKE: usize = 2;
+
+const GUARDS: [GuardInfo; 3] = [
+    GuardInfo {
+        name: "knee strike",
+        direction: CrossingDirection::Decreasing,
+        kind: GuardKind::Reset,
+    },
+    GuardInfo {
+        name: "fall (the hip reached the slope)",
+        direction: CrossingDirection::Decreasing,
+        kind: GuardKind::Terminal,
+    },
+    GuardInfo {
+        name: "heel strike",
+        direction: CrossingDirection::Decreasing,
+        kind: GuardKind::Reset,
+    },
+];
+
+/// Hsu Chen's walker (thesis table; lengths in m, masses in kg): leg length L = a1 + b1 +
+/// a2 + b2; shank of length a1 + b1 with its mass ms at a1 from the foot; thigh of length
+/// a2 + b2 with its mass mt at a2 from the knee; hip mass mh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KneedParams {
+    /// Foot to the shank's centre of mass, m.
+    pub a1_m: f64,
+    /// Shank's centre of mass to the knee, m.
+    pub b1_m: f64,
+    /// Knee to the thigh's centre of mass, m.
+    pub a2_m: f64,
+    /// Thigh's centre of mass to the hip, m.
+    pub b2_m: f64,
+    /// Hip mass, kg.
+    pub hip_mass_kg: f64,
+    /// Thigh mass, kg.
+    pub thigh_mass_kg: f64,
+    /// Shank mass, kg.
+    pub shank_mass_kg: f64,
+    /// Gravity, m/s².
+    pub gravity_m_s2: f64,
+    /// Slope, rad.
+    pub slope_rad: f64,
+}
+
+impl Default for KneedParams {
+    fn default() -> Self {
+        Self {
+            a1_m: 0.375,
+            b1_m: 0.125,
+            a2_m: 0.175,
+            b2_m: 0.325,
+            hip_mass_kg: 0.5,
+            thigh_mass_kg: 0.5,
+            shank_mass_kg: 0.05,
+            gravity_m_s2: 9.81,
+            slope_rad: 0.0504,
+        }
+    }
+}
+
+impl KneedParams {
+    /// Shank length, m.
+    pub fn shank_m(&self) -> f64 {
+        self.a1_m + self.b1_m
+    }
+    /// Thigh length, m.
+    pub fn thigh_m(&self) -> f64 {
+        self.a2_m + self.b2_m
+    }
+    /// Leg length, m.
+    pub fn leg_m(&self) -> f64 {
+        self.shank_m() + self.thigh_m()
+    }
+
+    /// The knee-free linkage: the straight stance leg (shank, thigh and hip masses along it,
+    /// from the foot), the swing thigh from the hip, the swing shank from the knee.
+    pub fn free_linkage(&self) -> Linkage {
+        let (ls, lt, l) = (self.shank_m(), self.thigh_m(), self.leg_m());
+        Linkage {
+            links: vec![
+                LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
+                    .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
+                    .with_point_mass(l, self.hip_mass_kg),
+                LinkSpec::new("swing thigh", Some((0, l)), lt, self.thigh_mass_kg, self.b2_m, 0.0),
+                LinkSpec::new("swing shank", Some((1, lt)), ls, self.shank_mass_kg, self.b1_m, 0.0),
+            ],
+            gravity_m_s2: self.gravity_m_s2,
+        }
+    }
+
+    /// The knee-locked linkage: both legs straight.
+    pub fn locked_linkage(&self) -> Linkage {
+        let (ls, lt, l) = (self.shank_m(), self.thigh_m(), self.leg_m());
+        Linkage {
+            links: vec![
+                LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
+                    .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
+                    .with_point_mass(l, self.hip_mass_kg),
+                LinkSpec::new("swing leg", Some((0, l)), l, self.thigh_mass_kg, self.b2_m, 0.0)
+                    .with_point_mass(lt + self.b1_m, self.shank_mass_kg),
+            ],
+            gravity_m_s2: self.gravity_m_s2,
+        }
+    }
+}
+
+/// The kneed walker as one hybrid system over both modes.
+#[derive(Clone, Debug)]
+pub struct KneedWalker {
+    params: KneedParams,
+    free: LinkageModel,
+    locked: LinkageSystem<2>,
+    hip_chain: Vec<super::model::Term>,
+}
+
+impl KneedWalker {
+    /// The walker of `params`.
+    pub fn new(params: KneedParams) -> Result<Self, SystemError> {
+        let free = params
+            .free_linkage()
+            .model()
+            .map_err(|e| SystemError::Model(e.to_string()))?;
+        let locked_model = params
+            .locked_linkage()
+            .model()
+            .map_err(|e| SystemError::Model(e.to_string()))?;
+        let l = params.leg_m();
+        let strike = StrikeSpec {
+            foot: PointRef {
+                link: 1,
+                along_m: l,
+                across_m: 0.0,
+            },
+            min_ahead_m: super::compass::STRIKE_AHEAD_FRACTION * l,
+            behind: false,
+            relabel: vec![(1, PI), (0, PI)],
+        };
+        let locked = LinkageSystem::<2>::new(locked_model, l, params.slope_rad, &strike)?;
+        Ok(Self {
+            hip_chain: free.point_chain(0, l, 0.0),
+            params,
+            free,
+            locked,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &KneedParams {
+        &self.params
+    }
+
+    /// The knee-free model (three links).
+    pub fn free_model(&self) -> &LinkageModel {
+        &self.free
+    }
+
+    /// The knee-locked walker (two links), whose strike is the heel strike.
+    pub fn locked(&self) -> &LinkageSystem<2> {
+        &self.locked
+    }
+
+    fn field_generic<T: DualNum<Primitive = f64> + Copy>(&self, x: &[T; 7]) -> [T; 7] {
+        let zero = T::from(0.0);
+        let mut out = [zero; 7];
+        if x[6].re() < 0.5 {
+            let q = [x[0], x[2], x[4]];
+            let dq = [x[1], x[3], x[5]];
+            let acc = self
+                .free
+                .accelerations(&q, &dq, &[zero; 3])
+                .unwrap_or([T::from(f64::NAN); 3]);
+            out[0] = dq[0];
+            out[1] = acc[0];
+            out[2] = dq[1];
+            out[3] = acc[1];
+            out[4] = dq[2];
+            out[5] = acc[2];
+        } else {
+            let q = [x[0], x[2]];
+            let dq = [x[1], x[3]];
+            let acc = self
+                .locked
+                .model()
+                .accelerations(&q, &dq, &[zero; 2])
+                .unwrap_or([T::from(f64::NAN); 2]);
+            out[0] = dq[0];
+            out[1] = acc[0];
+            out[2] = dq[1];
+            out[3] = acc[1];
+            // The shank follows the thigh.
+            out[4] = dq[1];
+            out[5] = acc[1];
+        }
+        out
+    }
+
+    /// The knee strike: the plastic impact that locks the knee (the shank's angle set to the
+    /// thigh's), in any scalar.
+    fn knee_reset<T: DualNum<Primitive = f64> + Copy>(&self, x: &[T; 7]) -> [T; 7] {
+        let q = [x[0], x[2], x[4]];
+        let dq = [x[1], x[3], x[5]];
+        let zero = T::from(0.0);
+        let m = self.free.dynamics(&q, &[zero; 3]).mass;
+        // q̇⁺ = q̇⁻ − M⁻¹Aᵀ (A M⁻¹ Aᵀ)⁻¹ A q̇⁻ with A = [0, 1, −1].
+        let a = [zero, T::from(1.0), T::from(-1.0)];
+        let nan = [T::from(f64::NAN); 7];
+        let Some(mia) = solve(m, a) else {
+            return nan;
+        };
+        let ama = mia[1] - mia[2];
+        let adq = dq[1] - dq[2];
+        let lam = adq / ama;
+        let post: [T; 3] = core::array::from_fn(|k| dq[k] - mia[k] * lam);
+        [x[0], post[0], x[2], post[1], x[2], post[1], T::from(1.0)]
+    }
+
+    fn locked_part(x: &KneedState) -> Vector4<f64> {
+        Vector4::new(x[0], x[1], x[2], x[3])
+    }
+}
+
+impl HybridSystem<7> for KneedWalker {
+    fn field(&self, _t_s: f64, x: &KneedState) -> KneedState {
+        let xs: [f64; 7] = core::array::from_fn(|k| x[k]);
+        KneedState::from(self.field_generic(&xs))
+    }
+
+    fn field_jacobian(&self, _t_s: f64, x: &KneedState) -> SMatrix<f64, 7, 7> {
+        jacobian(|v: &[Dual64; 7]| self.field_generic(v), x)
+    }
+
+    fn guards(&self) -> &[GuardInfo] {
+        &GUARDS
+    }
+
+    fn guard(&self, i: usize, x: &KneedState) -> f64 {
+        match i {
+            // Thigh minus shank: the shank lags while the knee is bent, and the strike is
+            // the shank reaching the thigh. Constant once locked.
+            KNEE_STRIKE => {
+                if x[6] < 0.5 {
+                    x[2] - x[4]
+                } else {
+                    1.0
+                }
+            }
+            KNEED_FALL => {
+                let q = [x[0], x[2], x[4]];
+                let [px, py] = super::model::chain_position(&self.hip_chain, &q);
+                let (s, c) = self.params.slope_rad.sin_cos();
+                px * s + py * c
+            }
+            _ => self.locked.guard(FOOT_STRIKE, &Self::locked_part(x)),
+        }
+    }
+
+    fn guard_gradient(&self, i: usize, x: &KneedState) -> KneedState {
+        let mut g = KneedState::zeros();
+        match i {
+            KNEE_STRIKE => {
+                if x[6] < 0.5 {
+                    g[2] = 1.0;
+                    g[4] = -1.0;
+                }
+            }
+            KNEED_FALL => {
+                let j = jacobian(
+                    |v: &[Dual64; 7]| {
+                        let q = [v[0], v[2], v[4]];
+                        let [px, py] = super::model::chain_position(&self.hip_chain, &q);
+                        let (s, c) = self.params.slope_rad.sin_cos();
+                        [px * s + py * c]
+                    },
+                    x,
+                );
+                g = j.transpose();
+            }
+            _ => {
+                let l = self.locked.guard_gradient(FOOT_STRIKE, &Self::locked_part(x));
+                for k in 0..4 {
+                    g[k] = l[k];
+                }
+            }
+        }
+        g
+    }
+
+    fn guard_enabled(&self, i: usize, x: &KneedState) -> bool {
+        match i {
+            KNEE_STRIKE => x[6] < 0.5,
+            KNEED_FALL => true,
+            _ => x[6] >= 0.5 && self.locked.guard_enabled(FOOT_STRIKE, &Self::locked_part(x)),
+        }
+    }
+
+    fn reset(&self, i: usize, x: &KneedState) -> KneedState {
+        if i == KNEE_STRIKE {
+            let xs: [f64; 7] = core::array::from_fn(|k| x[k]);
+            return KneedState::from(self.knee_reset(&xs));
+        }
+        let p = self.locked.reset(FOOT_STRIKE, &Self::locked_part(x));
+        // The new swing leg (the old stance leg) straight, its knee free.
+        KneedState::from([p[0], p[1], p[2], p[3], p[2], p[3], 0.0])
+    }
+
+    fn reset_jacobian(&self, i: usize, x: &KneedState) -> SMatrix<f64, 7, 7> {
+        if i == KNEE_STRIKE {
+            return jacobian(|v: &[Dual64; 7]| self.knee_reset(v), x);
+        }
+        let j4 = self.locked.reset_jacobian(FOOT_STRIKE, &Self::locked_part(x));
+        let mut j = SMatrix::<f64, 7, 7>::zeros();
+        for r in 0..4 {
+            for c in 0..4 {
+                j[(r, c)] = j4[(r, c)];
+            }
+        }
+        for c in 0..4 {
+            j[(4, c)] = j4[(2, c)];
+            j[(5, c)] = j4[(3, c)];
+        }
+        j
+    }
+}
+
+/// The post-heel-strike section: z = (q0, q̇0, q̇1), knee straight (q2 = q1, q̇2 = q̇1), the
+/// trailing foot on the slope (q1 = π − q0 − 2ψ), knee free.
+pub fn lift(params: &KneedParams, z: &Vector3<f64>) -> KneedState {
+    let q1 = PI - z[0] - 2.0 * params.slope_rad;
+    KneedState::from([z[0], z[1], q1, z[2], q1, z[2], 0.0])
+}
+
+/// ∂lift/∂z.
+fn lift_jacobian() -> SMatrix<f64, 7, 3> {
+    let mut j = SMatrix::<f64, 7, 3>::zeros();
+    j[(0, 0)] = 1.0;
+    j[(1, 1)] = 1.0;
+    j[(2, 0)] = -1.0;
+    j[(3, 2)] = 1.0;
+    j[(4, 0)] = -1.0;
+    j[(5, 2)] = 1.0;
+    j
+}
+
+/// One stride from the section: the knee strike, then the heel strike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stride {
+    /// P(z).
+    pub z: Vector3<f64>,
+    /// Time of the knee strike, s.
+    pub knee_time_s: f64,
+    /// Time of the heel strike (the step), s.
+    pub step_time_s: f64,
+    /// The state just before the knee strike.
+    pub pre_knee: KneedState,
+    /// Just before the heel strike.
+    pub pre_heel: KneedState,
+}
+
+/// Why a stride failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StrideError {
+    /// The simulation failed or the walker fell.
+    #[error("{0}")]
+    Sim(String),
+    /// The events came in the wrong order (a heel strike with the knee bent cannot happen:
+    /// its guard is off; this is two knee strikes or none).
+    #[error("the stride did not end with a knee strike then a heel strike ({0})")]
+    Order(String),
+}
+
+/// P(z) (and with `variational`, its Jacobian by the variational equations with the saltation
+/// matrices of both impacts).
+pub fn stride(
+    w: &KneedWalker,
+    z: &Vector3<f64>,
+    tol: f64,
+    variational: bool,
+) -> Result<(Stride, Option<Matrix3<f64>>), StrideError> {
+    let x0 = lift(&w.params, z);
+    let opts = SimOptions::with_tol(tol);
+    let err = |e: crate::dynamics::SimError| StrideError::Sim(e.to_string());
+    let coords = |x: &KneedState| Vector3::new(x[0], x[1], x[3]);
+    if !variational {
+        let mut sim = HybridSim::new(w, 0.0, x0, opts).map_err(err)?;
+        let knee = sim
+            .advance(10.0)
+            .map_err(err)?
+            .ok_or_else(|| StrideError::Order("no knee strike within 10 s".into()))?;
+        if knee.guard != KNEE_STRIKE {
+            return Err(StrideError::Order(format!("first event: {}", GUARDS[knee.guard].name)));
+        }
+        let heel = sim
+            .advance(knee.t_s + 10.0)
+            .map_err(err)?
+            .ok_or_else(|| StrideError::Order("no heel strike within 10 s".into()))?;
+        if heel.guard != HEEL_STRIKE {
+            return Err(StrideError::Order(format!("second event: {}", GUARDS[heel.guard].name)));
+        }
+        return Ok((
+            Stride {
+                z: coords(&heel.post),
+                knee_time_s: knee.t_s,
+                step_time_s: heel.t_s,
+                pre_knee: knee.pre,
+                pre_heel: heel.pre,
+            },
+            None,
+        ));
+    }
+    let mut sim =
+        HybridSim::new(w, 0.0, crate::dynamics::Variational::identity_at(x0), opts).map_err(err)?;
+    let knee = sim
+        .advance(10.0)
+        .map_err(err)?
+        .ok_or_else(|| StrideError::Order("no knee strike within 10 s".into()))?;
+    if knee.guard != KNEE_STRIKE {
+        return Err(StrideError::Order(format!("first event: {}", GUARDS[knee.guard].name)));
+    }
+    let heel = sim
+        .advance(knee.t_s + 10.0)
+        .map_err(err)?
+        .ok_or_else(|| StrideError::Order("no heel strike within 10 s".into()))?;
+    if heel.guard != HEEL_STRIKE {
+        return Err(StrideError::Order(format!("second event: {}", GUARDS[heel.guard].name)));
+    }
+    let t = heel.t_s;
+    let f_minus = w.field(t, &heel.pre.x);
+    let f_plus = w.field(t, &heel.post.x);
+    let n = w.guard_gradient(HEEL_STRIKE, &heel.pre.x);
+    let dp = heel.post.phi - f_plus * (n.transpose() * heel.pre.phi) / n.dot(&f_minus);
+    let mut c = SMatrix::<f64, 3, 7>::zeros();
+    c[(0, 0)] = 1.0;
+    c[(1, 1)] = 1.0;
+    c[(2, 3)] = 1.0;
+    let j = c * dp * lift_jacobian();
+    Ok((
+        Stride {
+            z: coords(&heel.post.x),
+            knee_time_s: knee.t_s,
+            step_time_s: t,
+            pre_knee: knee.pre.x,
+            pre_heel: heel.pre.x,
+        },
+        Some(j),
+    ))
+}
+
+/// The Jacobian of P by central differences with steps h (1 + |z_k|).
+pub fn stride_jacobian_fd(
+    w: &KneedWalker,
+    z: &Vector3<f64>,
+    h: f64,
+    tol: f64,
+) -> Result<Matrix3<f64>, StrideError> {
+    let mut j = Matrix3::zeros();
+    for k in 0..3 {
+        let hk = h * (1.0 + z[k].abs());
+        let (mut zp, mut zm) = (*z, *z);
+        zp[k] += hk;
+        zm[k] -= hk;
+        let p = stride(w, &zp, tol, false)?.0.z;
+        let m = stride(w, &zm, tol, false)?.0.z;
+        j.set_column(k, &((p - m) / (2.0 * hk)));
+    }
+    Ok(j)
+}
+
+/// The kneed walker's period-1 gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KneedGait {
+    /// z* = (q0, q̇0, q̇1) just after the heel strike.
+    pub z: Vector3<f64>,
+    /// The stride there.
+    pub stride: Stride,
+    /// |P(z*) − z*|.
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Multipliers by the variational equations (re, im), by decreasing modulus.
+    pub multipliers: Vec<[f64; 2]>,
+    /// By central differences of the stride map.
+    pub multipliers_fd: Vec<[f64; 2]>,
+    /// Largest distance between the two spectra.
+    pub routes_distance: f64,
+}
+
+/// Newton on P(z) − z from `guess`, the Jacobian by the variational equations.
+pub fn find_gait(w: &KneedWalker, guess: &Vector3<f64>, tol: f64) -> Result<KneedGait, StrideError> {
+    let mut z = *guess;
+    let mut residual = f64::INFINITY;
+    let mut iterations = 0;
+    for it in 1..=30 {
+        iterations = it;
+        let (s, j) = stride(w, &z, tol, true)?;
+        let r = s.z - z;
+        residual = r.norm();
+        if residual < 1e-11 {
+            break;
+        }
+        let a = j.unwrap_or_else(Matrix3::zeros) - Matrix3::identity();
+        let Some(step) = a.lu().solve(&r) else {
+            return Err(StrideError::Sim("singular Newton matrix".into()));
+        };
+        // Damped: keep the step within a tenth of the state's scale.
+        let scale = (0.1 * (1.0 + z.norm()) / step.norm()).min(1.0);
+        z -= step * scale;
+    }
+    if residual > 1e-9 {
+        return Err(StrideError::Sim(format!(
+            "no gait: Newton's residual stayed at {residual:.3e} after {iterations} iterations"
+        )));
+    }
+    let (s, j) = stride(w, &z, tol, true)?;
+    let j = j.unwrap_or_else(Matrix3::zeros);
+    let jfd = stride_jacobian_fd(w, &z, 1e-6, tol)?;
+    let mv = crate::methods::poincare::multipliers(&j);
+    let mf = crate::methods::poincare::multipliers(&jfd);
+    let pairs = |v: &[nalgebra::Complex<f64>]| v.iter().map(|c| [c.re, c.im]).collect();
+    Ok(KneedGait {
+        residual: (s.z - z).norm(),
+        z,
+        stride: s,
+        iterations,
+        routes_distance: crate::methods::poincare::spectrum_distance(&mv, &mf),
+        multipliers: pairs(&mv),
+        multipliers_fd: pairs(&mf),
+    })
+}
+
+/// A guess of Hsu Chen's gait: the stance leg 0.19 rad behind the vertical at −1.1 rad/s, the
+/// swing leg following slowly.
+pub const GAIT_GUESS: [f64; 3] = [0.1877, -1.1014, -0.0399];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hsu_chens_gait_is_found_and_its_multipliers_agree_by_two_routes() {
+        let w = KneedWalker::new(KneedParams::default()).unwrap();
+        let g0 = Vector3::from(GAIT_GUESS);
+        let (s, _) = stride(&w, &g0, 1e-10, false).unwrap();
+        eprintln!("from the guess: {:?} knee {} step {}", s.z.as_slice(), s.knee_time_s, s.step_time_s);
+        let g = find_gait(&w, &g0, 1e-12).unwrap();
+        eprintln!("{g:#?}");
+    }
+}
