@@ -30,7 +30,9 @@ use num_dual::{Dual64, DualNum};
 use super::hybrid::{FOOT_STRIKE, LinkageSystem, PointRef, StrikeSpec, SystemError};
 use super::model::{LinkSpec, Linkage, LinkageModel, solve};
 use crate::dynamics::autodiff::jacobian;
-use crate::dynamics::{CrossingDirection, GuardInfo, GuardKind, HybridSim, HybridSystem, SimOptions};
+use crate::dynamics::{
+    CrossingDirection, GuardInfo, GuardKind, HybridSim, HybridSystem, SimOptions,
+};
 
 /// The state: (q0, q̇0, q1, q̇1, q2, q̇2, mode).
 pub type KneedState = SVector<f64, 7>;
@@ -124,8 +126,22 @@ impl KneedParams {
                 LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
                     .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
                     .with_point_mass(l, self.hip_mass_kg),
-                LinkSpec::new("swing thigh", Some((0, l)), lt, self.thigh_mass_kg, self.b2_m, 0.0),
-                LinkSpec::new("swing shank", Some((1, lt)), ls, self.shank_mass_kg, self.b1_m, 0.0),
+                LinkSpec::new(
+                    "swing thigh",
+                    Some((0, l)),
+                    lt,
+                    self.thigh_mass_kg,
+                    self.b2_m,
+                    0.0,
+                ),
+                LinkSpec::new(
+                    "swing shank",
+                    Some((1, lt)),
+                    ls,
+                    self.shank_mass_kg,
+                    self.b1_m,
+                    0.0,
+                ),
             ],
             gravity_m_s2: self.gravity_m_s2,
         }
@@ -139,8 +155,15 @@ impl KneedParams {
                 LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
                     .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
                     .with_point_mass(l, self.hip_mass_kg),
-                LinkSpec::new("swing leg", Some((0, l)), l, self.thigh_mass_kg, self.b2_m, 0.0)
-                    .with_point_mass(lt + self.b1_m, self.shank_mass_kg),
+                LinkSpec::new(
+                    "swing leg",
+                    Some((0, l)),
+                    l,
+                    self.thigh_mass_kg,
+                    self.b2_m,
+                    0.0,
+                )
+                .with_point_mass(lt + self.b1_m, self.shank_mass_kg),
             ],
             gravity_m_s2: self.gravity_m_s2,
         }
@@ -319,7 +342,9 @@ impl HybridSystem<7> for KneedWalker {
                 g = j.transpose();
             }
             _ => {
-                let l = self.locked.guard_gradient(FOOT_STRIKE, &Self::locked_part(x));
+                let l = self
+                    .locked
+                    .guard_gradient(FOOT_STRIKE, &Self::locked_part(x));
                 for k in 0..4 {
                     g[k] = l[k];
                 }
@@ -332,7 +357,12 @@ impl HybridSystem<7> for KneedWalker {
         match i {
             KNEE_STRIKE => x[6] < 0.5,
             KNEED_FALL => true,
-            _ => x[6] >= 0.5 && self.locked.guard_enabled(FOOT_STRIKE, &Self::locked_part(x)),
+            _ => {
+                x[6] >= 0.5
+                    && self
+                        .locked
+                        .guard_enabled(FOOT_STRIKE, &Self::locked_part(x))
+            }
         }
     }
 
@@ -350,7 +380,9 @@ impl HybridSystem<7> for KneedWalker {
         if i == KNEE_STRIKE {
             return jacobian(|v: &[Dual64; 7]| self.knee_reset(v), x);
         }
-        let j4 = self.locked.reset_jacobian(FOOT_STRIKE, &Self::locked_part(x));
+        let j4 = self
+            .locked
+            .reset_jacobian(FOOT_STRIKE, &Self::locked_part(x));
         let mut j = SMatrix::<f64, 7, 7>::zeros();
         for r in 0..4 {
             for c in 0..4 {
@@ -430,14 +462,20 @@ pub fn stride(
             .map_err(err)?
             .ok_or_else(|| StrideError::Order("no knee strike within 10 s".into()))?;
         if knee.guard != KNEE_STRIKE {
-            return Err(StrideError::Order(format!("first event: {}", GUARDS[knee.guard].name)));
+            return Err(StrideError::Order(format!(
+                "first event: {}",
+                GUARDS[knee.guard].name
+            )));
         }
         let heel = sim
             .advance(knee.t_s + 10.0)
             .map_err(err)?
             .ok_or_else(|| StrideError::Order("no heel strike within 10 s".into()))?;
         if heel.guard != HEEL_STRIKE {
-            return Err(StrideError::Order(format!("second event: {}", GUARDS[heel.guard].name)));
+            return Err(StrideError::Order(format!(
+                "second event: {}",
+                GUARDS[heel.guard].name
+            )));
         }
         return Ok((
             Stride {
@@ -457,14 +495,20 @@ pub fn stride(
         .map_err(err)?
         .ok_or_else(|| StrideError::Order("no knee strike within 10 s".into()))?;
     if knee.guard != KNEE_STRIKE {
-        return Err(StrideError::Order(format!("first event: {}", GUARDS[knee.guard].name)));
+        return Err(StrideError::Order(format!(
+            "first event: {}",
+            GUARDS[knee.guard].name
+        )));
     }
     let heel = sim
         .advance(knee.t_s + 10.0)
         .map_err(err)?
         .ok_or_else(|| StrideError::Order("no heel strike within 10 s".into()))?;
     if heel.guard != HEEL_STRIKE {
-        return Err(StrideError::Order(format!("second event: {}", GUARDS[heel.guard].name)));
+        return Err(StrideError::Order(format!(
+            "second event: {}",
+            GUARDS[heel.guard].name
+        )));
     }
     let t = heel.t_s;
     let f_minus = w.field(t, &heel.pre.x);
@@ -528,7 +572,11 @@ pub struct KneedGait {
 }
 
 /// Newton on P(z) − z from `guess`, the Jacobian by the variational equations.
-pub fn find_gait(w: &KneedWalker, guess: &Vector3<f64>, tol: f64) -> Result<KneedGait, StrideError> {
+pub fn find_gait(
+    w: &KneedWalker,
+    guess: &Vector3<f64>,
+    tol: f64,
+) -> Result<KneedGait, StrideError> {
     let mut z = *guess;
     let mut residual = f64::INFINITY;
     let mut iterations = 0;
@@ -577,14 +625,159 @@ pub const GAIT_GUESS: [f64; 3] = [0.1877, -1.1014, -0.0399];
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::systems::linkage::model::{chain_jacobian, chain_position};
+
+    /// Hsu Chen's hand-written equations of the knee-free phase (thesis, ch. 3, as transcribed
+    /// in a public port of it): H(q) q̈ + B(q, q̇) q̇ + G(q) = 0 in his angles (the stance leg
+    /// from the upward vertical, the swing thigh and shank from the downward one: ours minus
+    /// π). One sign is corrected: the port has h233 = +ms lt b1 sin(q3 − q2), the Lagrangian
+    /// of H23 = ms lt b1 cos(q3 − q2) gives −ms lt b1 sin(q3 − q2) (∂H23/∂q3 q̇3² in row 2, its
+    /// negative in row 3) — what the derived model has; with the port's sign they differ by
+    /// exactly 2 ms lt b1 sin(q3 − q2) q̇3².
+    fn hsu_free(p: &KneedParams, q: [f64; 3], dq: [f64; 3]) -> ([[f64; 3]; 3], [f64; 3], [f64; 3]) {
+        let (a1, b1, a2, b2) = (p.a1_m, p.b1_m, p.a2_m, p.b2_m);
+        let (mh, mt, ms, g) = (
+            p.hip_mass_kg,
+            p.thigh_mass_kg,
+            p.shank_mass_kg,
+            p.gravity_m_s2,
+        );
+        let (ls, lt) = (a1 + b1, a2 + b2);
+        let l = ls + lt;
+        let [q1, q2, q3] = [q[0], q[1] - PI, q[2] - PI];
+        let h11 = ms * a1 * a1 + mt * (ls + a2).powi(2) + (mh + ms + mt) * l * l;
+        let h12 = -(mt * b2 + ms * lt) * l * (q2 - q1).cos();
+        let h13 = -ms * b1 * l * (q3 - q1).cos();
+        let h22 = mt * b2 * b2 + ms * lt * lt;
+        let h23 = ms * lt * b1 * (q3 - q2).cos();
+        let h33 = ms * b1 * b1;
+        let h122 = -(mt * b2 + ms * lt) * l * (q1 - q2).sin();
+        let h133 = -ms * b1 * l * (q1 - q3).sin();
+        let h233 = -ms * lt * b1 * (q3 - q2).sin();
+        let bq = [
+            h122 * dq[1] * dq[1] + h133 * dq[2] * dq[2],
+            -h122 * dq[0] * dq[0] + h233 * dq[2] * dq[2],
+            -h133 * dq[0] * dq[0] - h233 * dq[1] * dq[1],
+        ];
+        let gv = [
+            -(ms * a1 + mt * (ls + a2) + (mh + ms + mt) * l) * g * q1.sin(),
+            (mt * b2 + ms * lt) * g * q2.sin(),
+            ms * b1 * g * q3.sin(),
+        ];
+        ([[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]], bq, gv)
+    }
+
+    #[test]
+    fn the_derived_knee_free_model_is_hsu_chens() {
+        let p = KneedParams::default();
+        let w = KneedWalker::new(p).unwrap();
+        for (q, dq) in [
+            ([0.19, PI - 0.29, PI - 0.35], [-1.1, 0.4, 2.0]),
+            ([-0.05, PI + 0.26, PI + 0.1], [-0.7, 0.9, 8.0]),
+        ] {
+            let d = w.free_model().dynamics(&q, &dq);
+            let (h, b, g) = hsu_free(&p, q, dq);
+            for r in 0..3 {
+                for c in 0..3 {
+                    assert!((d.mass[r][c] - h[r][c]).abs() < 1e-13, "M[{r}][{c}]");
+                }
+                assert!(
+                    (d.bias[r] - b[r]).abs() < 1e-12,
+                    "C q̇[{r}]: {} vs {}",
+                    d.bias[r],
+                    b[r]
+                );
+                assert!((d.gravity[r] - g[r]).abs() < 1e-12, "G[{r}]");
+            }
+            // The locked legs: Hsu's H11, H12 = −(mt b2 + ms (lt + b1)) L cos(q2 − q1),
+            // H22 = mt b2² + ms (lt + b1)², G2 = (mt b2 + ms (lt + b1)) g sin q2.
+            let (q2, dq2) = ([q[0], q[1]], [dq[0], dq[1]]);
+            let dl = w.locked().model().dynamics(&q2, &dq2);
+            let k = p.thigh_mass_kg * p.b2_m + p.shank_mass_kg * (p.thigh_m() + p.b1_m);
+            let qh = q[1] - PI;
+            let l = p.leg_m();
+            assert!((dl.mass[0][0] - h[0][0]).abs() < 1e-13);
+            assert!((dl.mass[0][1] + k * l * (qh - q[0]).cos()).abs() < 1e-13);
+            let h22 =
+                p.thigh_mass_kg * p.b2_m.powi(2) + p.shank_mass_kg * (p.thigh_m() + p.b1_m).powi(2);
+            assert!((dl.mass[1][1] - h22).abs() < 1e-13);
+            assert!((dl.gravity[1] - k * p.gravity_m_s2 * qh.sin()).abs() < 1e-12);
+        }
+    }
+
+    /// Angular momentum of the masses whose chains are `chains` about `about`.
+    fn momentum(
+        model: &LinkageModel,
+        q: &[f64; 3],
+        dq: &[f64; 3],
+        about: [f64; 2],
+        links: &[usize],
+    ) -> f64 {
+        let _ = links;
+        model
+            .mass_points()
+            .filter(|(_, chain)| links.is_empty() || chain.iter().any(|(l, _)| links.contains(l)))
+            .map(|(m, chain)| {
+                let p = chain_position(chain, q);
+                let j = chain_jacobian(chain, q);
+                let v = [0, 1].map(|k| (0..3).map(|i| j[i][k] * dq[i]).sum::<f64>());
+                m * ((p[0] - about[0]) * v[1] - (p[1] - about[1]) * v[0])
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_knee_strike_keeps_both_angular_momenta_and_locks_the_knee() {
+        let p = KneedParams::default();
+        let w = KneedWalker::new(p).unwrap();
+        let g = find_gait(&w, &Vector3::from(GAIT_GUESS), 1e-12).unwrap();
+        let pre = g.stride.pre_knee;
+        let post = w.reset(KNEE_STRIKE, &pre);
+        let q = [pre[0], pre[2], pre[4]];
+        let (dq0, dq1) = ([pre[1], pre[3], pre[5]], [post[1], post[3], post[5]]);
+        assert_eq!(post[6], 1.0);
+        assert!((post[3] - post[5]).abs() < 1e-15 && (post[2] - post[4]).abs() < 1e-15);
+        let model = w.free_model();
+        // About the stance foot (the only external impulse is there): the whole walker.
+        let (a, b) = (
+            momentum(model, &q, &dq0, [0.0, 0.0], &[]),
+            momentum(model, &q, &dq1, [0.0, 0.0], &[]),
+        );
+        assert!((a - b).abs() < 1e-13 * a.abs().max(1.0), "{a} vs {b}");
+        // About the hip: the swing leg (the knee's impulse is internal to it).
+        let hip = chain_position(&model.point_chain(0, p.leg_m(), 0.0), &q);
+        let (a, b) = (
+            momentum(model, &q, &dq0, hip, &[1, 2]),
+            momentum(model, &q, &dq1, hip, &[1, 2]),
+        );
+        assert!((a - b).abs() < 1e-13 * a.abs().max(1.0), "{a} vs {b}");
+        // It dissipates.
+        let e = |dq: &[f64; 3]| model.energy_j(&q, dq);
+        assert!(e(&dq1) < e(&dq0));
+    }
 
     #[test]
     fn hsu_chens_gait_is_found_and_its_multipliers_agree_by_two_routes() {
         let w = KneedWalker::new(KneedParams::default()).unwrap();
-        let g0 = Vector3::from(GAIT_GUESS);
-        let (s, _) = stride(&w, &g0, 1e-10, false).unwrap();
-        eprintln!("from the guess: {:?} knee {} step {}", s.z.as_slice(), s.knee_time_s, s.step_time_s);
-        let g = find_gait(&w, &g0, 1e-12).unwrap();
-        eprintln!("{g:#?}");
+        let g = find_gait(&w, &Vector3::from(GAIT_GUESS), 1e-12).unwrap();
+        assert!(g.residual < 1e-11, "{}", g.residual);
+        assert!(g.routes_distance < 1e-6, "{}", g.routes_distance);
+        let rho = g.multipliers[0][0].hypot(g.multipliers[0][1]);
+        assert!(rho < 1.0, "stable: ρ = {rho}");
+        // Between the impacts the energy is conserved (both modes).
+        let s = &g.stride;
+        assert!(s.knee_time_s > 0.0 && s.knee_time_s < s.step_time_s);
+        let e_free = |x: &KneedState| {
+            w.free_model()
+                .energy_j(&[x[0], x[2], x[4]], &[x[1], x[3], x[5]])
+        };
+        let start = lift(w.params(), &g.z);
+        assert!((e_free(&start) - e_free(&s.pre_knee)).abs() < 1e-9);
+        let post_knee = w.reset(KNEE_STRIKE, &s.pre_knee);
+        assert!((e_free(&post_knee) - e_free(&s.pre_heel)).abs() < 1e-9);
+        // The heel strike ends the step with the knee straight and free.
+        let post = w.reset(HEEL_STRIKE, &s.pre_heel);
+        assert_eq!(post[6], 0.0);
+        assert!((lift(w.params(), &g.z) - post).abs().max() < 1e-10);
     }
 }
