@@ -76,11 +76,12 @@ pub trait SystemCli: Sync {
 }
 
 /// Every system's command line, one line each.
-pub static REGISTRY: [&dyn SystemCli; 4] = [
+pub static REGISTRY: [&dyn SystemCli; 5] = [
     &systems::compass::cli::CompassCli,
     &systems::devil_stick::cli::StickCli,
     &systems::toy::cli::ToyCli,
     &systems::linkage::cli::LinkageCli,
+    &systems::linkage::kneed_cli::KneedCli,
 ];
 
 /// `cli` with the verbs added, each listing the systems that answer it.

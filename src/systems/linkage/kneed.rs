@@ -668,6 +668,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // matrix entries by index
     fn the_derived_knee_free_model_is_hsu_chens() {
         let p = KneedParams::default();
         let w = KneedWalker::new(p).unwrap();

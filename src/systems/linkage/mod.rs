@@ -16,6 +16,7 @@ pub mod frame;
 pub mod gait;
 pub mod hybrid;
 pub mod kneed;
+pub mod kneed_cli;
 mod live;
 pub mod model;
 pub mod panel;

@@ -39,7 +39,8 @@ fn planned(source: &str, sc: &LinkageScenario) -> Result<(Design, f64, f64)> {
     ))
 }
 
-fn fmt(v: &[[f64; 2]]) -> String {
+/// Multipliers (re, im) as one line.
+pub(super) fn fmt(v: &[[f64; 2]]) -> String {
     v.iter()
         .map(|[re, im]| {
             if im.abs() < 1e-12 {

@@ -1,0 +1,189 @@
+//! `orbitscope analyze kneed` and `simulate kneed`: McGeer's walker with knees at Hsu Chen's
+//! parameters ([`super::kneed`]) — its period-1 gait with two impacts per step (knee strike,
+//! heel strike) on the post-heel-strike section, the multipliers by two routes, and walks from
+//! an offset of the gait.
+
+use anyhow::{Result, bail};
+use nalgebra::Vector3;
+
+use super::kneed::{GAIT_GUESS, KneedParams, KneedWalker, find_gait, stride};
+
+/// Integration tolerance of the kneed walker's commands.
+const KNEED_TOL: f64 = 1e-12;
+
+/// Options of `analyze kneed`.
+#[derive(clap::Args, Debug)]
+struct AnalyzeArgs {
+    /// Slope, rad (Hsu Chen's: 0.0504).
+    #[arg(long, allow_hyphen_values = true)]
+    slope_rad: Option<f64>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Options of `simulate kneed`.
+#[derive(clap::Args, Debug)]
+struct SimulateArgs {
+    /// Slope, rad.
+    #[arg(long, allow_hyphen_values = true)]
+    slope_rad: Option<f64>,
+    /// Strides (each a knee strike and a heel strike).
+    #[arg(long)]
+    steps: usize,
+    /// Offset of z* = (q0, q̇0, q̇1) on the post-heel-strike section, e.g. `0.01,0.05,-0.1`.
+    #[arg(long, allow_hyphen_values = true)]
+    perturb: Option<String>,
+}
+
+/// The kneed walker's command line.
+pub struct KneedCli;
+
+fn walker(slope_rad: Option<f64>) -> Result<KneedWalker> {
+    let mut p = KneedParams::default();
+    if let Some(s) = slope_rad {
+        if !(s.is_finite() && s > 0.0 && s < 0.3) {
+            bail!("--slope-rad must lie in (0, 0.3) rad, got {s}");
+        }
+        p.slope_rad = s;
+    }
+    KneedWalker::new(p).map_err(|e| anyhow::anyhow!("kneed walker: {e}"))
+}
+
+impl crate::cli::SystemCli for KneedCli {
+    fn id(&self) -> &'static str {
+        "kneed"
+    }
+
+    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
+        use crate::cli::{Verb, command};
+        match verb {
+            Verb::Analyze => Some(command::<AnalyzeArgs>(
+                "kneed",
+                "McGeer's passive walker with knees (Hsu Chen's parameters): its gait through a knee strike (3 → 2 degrees of freedom) and a heel strike (2 → 3), multipliers by two routes.",
+            )),
+            Verb::Simulate => Some(command::<SimulateArgs>(
+                "kneed",
+                "Walk the kneed walker from its gait plus an offset on the post-heel-strike section; the distance after every stride.",
+            )),
+            _ => None,
+        }
+    }
+
+    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
+        use crate::cli::Verb;
+        match verb {
+            Verb::Analyze => {
+                let a: AnalyzeArgs = crate::cli::args(m)?;
+                analyze(&a)
+            }
+            Verb::Simulate => {
+                let a: SimulateArgs = crate::cli::args(m)?;
+                simulate(&a)
+            }
+            v => crate::cli::unanswered("kneed", v),
+        }
+    }
+}
+
+fn analyze(a: &AnalyzeArgs) -> Result<()> {
+    let w = walker(a.slope_rad)?;
+    let t0 = std::time::Instant::now();
+    let g = find_gait(&w, &Vector3::from(GAIT_GUESS), KNEED_TOL)
+        .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w.params().slope_rad))?;
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    let rho = g.multipliers.first().map_or(f64::NAN, |c| c[0].hypot(c[1]));
+    let s = &g.stride;
+    if a.json {
+        let v = serde_json::json!({
+            "system": "kneed",
+            "slope_rad": w.params().slope_rad,
+            "section": "after the heel strike, knee straight: z = (q0, q̇0, q̇1)",
+            "fixed_point": g.z.as_slice(),
+            "knee_strike_s": s.knee_time_s,
+            "period_s": s.step_time_s,
+            "pre_knee_strike": s.pre_knee.as_slice(),
+            "pre_heel_strike": s.pre_heel.as_slice(),
+            "residual": g.residual,
+            "newton_iterations": g.iterations,
+            "multipliers_variational": g.multipliers,
+            "multipliers_finite_differences": g.multipliers_fd,
+            "routes_distance": g.routes_distance,
+            "spectral_radius": rho,
+            "ms": ms,
+        });
+        println!("{v}");
+        return Ok(());
+    }
+    let fmt = super::planned_cli::fmt;
+    println!(
+        "Kneed walker (McGeer; Hsu Chen's parameters) on slope {:.4} rad: knee free (3 links) → knee strike → locked (2 links) → heel strike",
+        w.params().slope_rad
+    );
+    println!(
+        "  gait: knee strike at {:.6} s, heel strike at {:.6} s; residual {:.1e} after {} Newton iterations ({ms:.1} ms)",
+        s.knee_time_s, s.step_time_s, g.residual, g.iterations
+    );
+    println!(
+        "  z* = (q0, q̇0, q̇1) just after the heel strike, knee straight: ({:+.8}, {:+.8}, {:+.8})",
+        g.z[0], g.z[1], g.z[2]
+    );
+    println!(
+        "  multipliers (variational + saltation at both impacts) {}",
+        fmt(&g.multipliers)
+    );
+    println!(
+        "  multipliers (central differences)                     {}",
+        fmt(&g.multipliers_fd)
+    );
+    println!(
+        "  the two routes agree to {:.1e}; spectral radius {rho:.8} ({})",
+        g.routes_distance,
+        if rho < 1.0 { "stable" } else { "unstable" }
+    );
+    Ok(())
+}
+
+fn simulate(a: &SimulateArgs) -> Result<()> {
+    if !(1..=10_000).contains(&a.steps) {
+        bail!("--steps must lie in 1..=10000, got {}", a.steps);
+    }
+    let w = walker(a.slope_rad)?;
+    let g = find_gait(&w, &Vector3::from(GAIT_GUESS), KNEED_TOL)
+        .map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
+    let mut z = g.z;
+    if let Some(p) = &a.perturb {
+        let v: Vec<f64> = p
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                anyhow::anyhow!("--perturb must be 3 comma-separated numbers, got {p:?}")
+            })?;
+        if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+            bail!("--perturb must be 3 finite numbers (δq0, δq̇0, δq̇1), got {p:?}");
+        }
+        z += Vector3::new(v[0], v[1], v[2]);
+    }
+    let rho = g.multipliers.first().map_or(f64::NAN, |c| c[0].hypot(c[1]));
+    println!(
+        "Kneed walker: gait stride {:.8} s, spectral radius {rho:.8}; from z* + {:?}",
+        g.stride.step_time_s,
+        (z - g.z).as_slice()
+    );
+    println!("  stride   knee_s     step_s     |z - z*|        ratio");
+    let mut prev = (z - g.z).norm();
+    for k in 1..=a.steps {
+        let (s, _) = stride(&w, &z, 1e-10, false)
+            .map_err(|e| anyhow::anyhow!("stride {k} of the walk: {e}"))?;
+        z = s.z;
+        let d = (z - g.z).norm();
+        let ratio = if prev > 0.0 { d / prev } else { f64::NAN };
+        println!(
+            "  {k:>6}   {:<10.6} {:<10.6} {d:<15.6e} {ratio:.6}",
+            s.knee_time_s, s.step_time_s
+        );
+        prev = d;
+    }
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! McGeer's walker with knees at Hsu Chen's parameters (issue 15's stretch) through the
+//! command line: its gait through two impacts per step with a change in the number of degrees
+//! of freedom, the multipliers by two routes, and a walk from an offset contracting at the
+//! spectral radius (the third route).
+
+use std::process::Command;
+
+fn orbitscope(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn analyze_kneed_finds_the_gait_and_a_walk_contracts_at_its_spectral_radius() {
+    let (code, out, err) = orbitscope(&["analyze", "kneed", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(v["residual"].as_f64().unwrap() < 1e-11);
+    assert!(v["routes_distance"].as_f64().unwrap() < 1e-6);
+    let (knee, step) = (
+        v["knee_strike_s"].as_f64().unwrap(),
+        v["period_s"].as_f64().unwrap(),
+    );
+    assert!(0.0 < knee && knee < step, "{knee} {step}");
+    let m: Vec<[f64; 2]> = serde_json::from_value(v["multipliers_variational"].clone()).unwrap();
+    assert_eq!(m.len(), 3, "the post-heel-strike section has 3 coordinates");
+    let rho = v["spectral_radius"].as_f64().unwrap();
+    assert!(rho < 1.0, "{rho}");
+    // The pre-knee-strike state has the knee free (mode 0) and straight; the pre-heel-strike
+    // one is locked (mode 1).
+    let pk: Vec<f64> = serde_json::from_value(v["pre_knee_strike"].clone()).unwrap();
+    let ph: Vec<f64> = serde_json::from_value(v["pre_heel_strike"].clone()).unwrap();
+    assert_eq!((pk[6], ph[6]), (0.0, 1.0));
+    assert!(
+        (pk[2] - pk[4]).abs() < 1e-9,
+        "the knee straight at its strike"
+    );
+    // A small offset dies out at ρ per stride (geometric mean over strides 11..30: the
+    // complex pair makes single ratios oscillate).
+    let (code, out, err) = orbitscope(&[
+        "simulate",
+        "kneed",
+        "--steps",
+        "30",
+        "--perturb",
+        "0.001,0.005,-0.01",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let d: Vec<f64> = out
+        .lines()
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (f.len() == 5 && f[0].parse::<usize>().is_ok()).then(|| f[3].parse::<f64>().unwrap())
+        })
+        .collect();
+    assert_eq!(d.len(), 30, "{out}");
+    let rate = (d[29] / d[9]).powf(1.0 / 20.0);
+    assert!((rate - rho).abs() < 0.03, "rate {rate} vs ρ {rho}: {d:?}");
+    // Bad input: a slope out of range, no gait where the guess does not reach one.
+    let (code, _, err) = orbitscope(&["analyze", "kneed", "--slope-rad", "-1"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--slope-rad"), "{err}");
+    let (code, _, err) = orbitscope(&["analyze", "kneed", "--slope-rad", "0.02"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("no gait"), "{err}");
+}
