@@ -118,10 +118,10 @@ enum Command {
 #[derive(Subcommand, Debug)]
 enum ScenarioAction {
     /// Print a built-in scenario (compass, compass-lqr, devil-stick, toy, compass-linkage,
-    /// rimless-wheel, simplest-walker, torso-biped) as a starting point.
+    /// rimless-wheel, simplest-walker, torso-biped, kneed-walker) as a starting point.
     Dump {
         /// Built-in name: compass, compass-lqr, devil-stick, toy, compass-linkage,
-        /// rimless-wheel, simplest-walker or torso-biped.
+        /// rimless-wheel, simplest-walker, torso-biped or kneed-walker.
         name: String,
         /// Write it to this file instead of standard output.
         #[arg(long)]

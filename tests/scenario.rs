@@ -19,7 +19,8 @@ fn builtins_parse_and_match_their_defaults() {
             "compass-linkage",
             "rimless-wheel",
             "simplest-walker",
-            "torso-biped"
+            "torso-biped",
+            "kneed-walker"
         ]
     );
     for b in orbitscope::systems::builtins() {

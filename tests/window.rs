@@ -1545,3 +1545,51 @@ fn the_torso_biped_walks_in_the_window_and_its_controller_reaches_it() {
     app.save_screenshot("torso");
     assert_eq!(t.rows.len(), 6);
 }
+
+/// The kneed walker through the real window (issue 15): picked from the menu it walks, its
+/// three links drawn (the shank where the kinematics put it, bent at the knee during the
+/// swing); "step" stops just before the knee strike, and again applies it (the knee locks).
+#[test]
+fn the_kneed_walker_walks_in_the_window_and_step_shows_its_knee_strike() {
+    let app = XApp::start("kneed", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    pick_scenario(&app, "kneed-walker");
+    let p = app.wait("the kneed walker walking", 60.0, |p| {
+        snap_str(p, "scenario") == "kneed-walker"
+            && p["snapshot"]["linkage"]["strikes"].as_u64() >= Some(2)
+    });
+    assert!(
+        snap_str(&p, "status").contains("knee strike"),
+        "{}",
+        snap_str(&p, "status")
+    );
+    // Paused right after a reset, step to the knee strike.
+    app.click("Button", "reset");
+    let p = freeze(&app);
+    assert_eq!(p["snapshot"]["linkage"]["strikes"], 0);
+    app.click("Button", "step");
+    let p = app.wait("stopped before the knee strike", 20.0, |p| {
+        snap_str(p, "status").contains("before the knee strike")
+    });
+    let t_knee = num(&p["snapshot"]["t_s"]);
+    assert!((0.2..0.5).contains(&t_knee), "{t_knee}");
+    // The shank drawn between the knee and the swing foot.
+    let p = app.frames(2);
+    let m = &p["snapshot"]["mechanism_px"];
+    let (knee, foot) = (point(&m["knee"]), point(&m["swing foot"]));
+    let img = app.screenshot();
+    let shank = u8s(orbitscope::systems::linkage::view::LINK_COLORS[2]);
+    let (x, y) = (0.5 * (knee.0 + foot.0), 0.5 * (knee.1 + foot.1));
+    assert!(
+        img.near(x, y, 2.0, shank, 12) > 0,
+        "no shank at ({x}, {y}): {}",
+        app.save_screenshot("kneed-shank").display()
+    );
+    app.click("Button", "step");
+    let p = app.wait("the knee locked", 20.0, |p| {
+        snap_str(p, "status").contains("knee strike (the knee locks")
+    });
+    let s = &p["snapshot"]["linkage"]["state"];
+    assert!((num(&s[2]) - num(&s[4])).abs() < 1e-9, "knee straight: {s}");
+    app.save_screenshot("kneed");
+}

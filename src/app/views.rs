@@ -126,6 +126,7 @@ pub static REGISTRY: &[&dyn SystemViews] = &[
     &systems::devil_stick::panel::StickViews,
     &systems::toy::panel::ToyViews,
     &systems::linkage::panel::LinkageViews,
+    &systems::linkage::kneed_live::KneedViews,
 ];
 
 /// The views of the system serving `scenario`.

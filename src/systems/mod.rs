@@ -24,11 +24,12 @@ use crate::scenario::{ScenarioError, ScenarioFile};
 
 /// The registered systems, in menu order. Adding a system is one line here (and one in
 /// `app::views::REGISTRY` for its views, which live on the UI side of the layering).
-pub static REGISTRY: [&dyn System; 4] = [
+pub static REGISTRY: [&dyn System; 5] = [
     &compass::SYSTEM,
     &devil_stick::SYSTEM,
     &toy::SYSTEM,
     &linkage::SYSTEM,
+    &linkage::kneed_live::SYSTEM,
 ];
 
 /// What a registered system gives the rest of orbitscope.

@@ -830,7 +830,7 @@ pub fn plan(
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct WalkerArgs {
     /// Scenario: a built-in name (compass, compass-lqr, toy, devil-stick, compass-linkage,
-    /// rimless-wheel, simplest-walker, torso-biped) or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting
+    /// rimless-wheel, simplest-walker, torso-biped, kneed-walker) or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting
     /// point.
     #[arg(long)]
     pub scenario: Option<String>,

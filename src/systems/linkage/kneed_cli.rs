@@ -6,7 +6,7 @@
 use anyhow::{Result, bail};
 use nalgebra::Vector3;
 
-use super::kneed::{GAIT_GUESS, KneedParams, KneedWalker, find_gait, stride};
+use super::kneed::{KneedParams, KneedWalker, find_gait, stride};
 
 /// Integration tolerance of the kneed walker's commands.
 const KNEED_TOL: f64 = 1e-12;
@@ -14,6 +14,9 @@ const KNEED_TOL: f64 = 1e-12;
 /// Options of `analyze kneed`.
 #[derive(clap::Args, Debug)]
 struct AnalyzeArgs {
+    /// The scenario: kneed-walker or a file of that kind (a `[kneed]` section).
+    #[arg(long, default_value = "kneed-walker")]
+    scenario: String,
     /// Slope, rad (Hsu Chen's: 0.0504).
     #[arg(long, allow_hyphen_values = true)]
     slope_rad: Option<f64>,
@@ -25,6 +28,9 @@ struct AnalyzeArgs {
 /// Options of `simulate kneed`.
 #[derive(clap::Args, Debug)]
 struct SimulateArgs {
+    /// The scenario: kneed-walker or a file of that kind (a `[kneed]` section).
+    #[arg(long, default_value = "kneed-walker")]
+    scenario: String,
     /// Slope, rad.
     #[arg(long, allow_hyphen_values = true)]
     slope_rad: Option<f64>,
@@ -39,15 +45,24 @@ struct SimulateArgs {
 /// The kneed walker's command line.
 pub struct KneedCli;
 
-fn walker(slope_rad: Option<f64>) -> Result<KneedWalker> {
-    let mut p = KneedParams::default();
+fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 3])> {
+    let sc = crate::scenario::load(scenario)?;
+    if sc.kind != super::kneed_live::KNEED_WALKER {
+        bail!(
+            "{scenario} is a {} scenario, not a kneed walker",
+            sc.kind.name()
+        );
+    }
+    let c: super::kneed_live::KneedConfig = sc.config();
+    let mut p: KneedParams = c.params;
     if let Some(s) = slope_rad {
         if !(s.is_finite() && s > 0.0 && s < 0.3) {
             bail!("--slope-rad must lie in (0, 0.3) rad, got {s}");
         }
         p.slope_rad = s;
     }
-    KneedWalker::new(p).map_err(|e| anyhow::anyhow!("kneed walker: {e}"))
+    let w = KneedWalker::new(p).map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
+    Ok((w, c.guess))
 }
 
 impl crate::cli::SystemCli for KneedCli {
@@ -87,9 +102,9 @@ impl crate::cli::SystemCli for KneedCli {
 }
 
 fn analyze(a: &AnalyzeArgs) -> Result<()> {
-    let w = walker(a.slope_rad)?;
+    let (w, guess) = walker(&a.scenario, a.slope_rad)?;
     let t0 = std::time::Instant::now();
-    let g = find_gait(&w, &Vector3::from(GAIT_GUESS), KNEED_TOL)
+    let g = find_gait(&w, &Vector3::from(guess), KNEED_TOL)
         .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w.params().slope_rad))?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let rho = g.multipliers.first().map_or(f64::NAN, |c| c[0].hypot(c[1]));
@@ -148,8 +163,8 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     if !(1..=10_000).contains(&a.steps) {
         bail!("--steps must lie in 1..=10000, got {}", a.steps);
     }
-    let w = walker(a.slope_rad)?;
-    let g = find_gait(&w, &Vector3::from(GAIT_GUESS), KNEED_TOL)
+    let (w, guess) = walker(&a.scenario, a.slope_rad)?;
+    let g = find_gait(&w, &Vector3::from(guess), KNEED_TOL)
         .map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
     let mut z = g.z;
     if let Some(p) = &a.perturb {

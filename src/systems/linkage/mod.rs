@@ -17,6 +17,7 @@ pub mod gait;
 pub mod hybrid;
 pub mod kneed;
 pub mod kneed_cli;
+pub mod kneed_live;
 mod live;
 pub mod model;
 pub mod panel;

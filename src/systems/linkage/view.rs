@@ -93,10 +93,18 @@ pub fn view_titles(f: &LinkageFrame, layout: &Layout) -> Vec<(RectPx, String)> {
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
-                None => format!(
+                // (The links' names only while they fit the title at 1280 px.)
+                None if f.dof <= 2 => format!(
                     "{}: {} on slope {:.3}°, strike {}{}",
                     f.source,
                     names.join(", "),
+                    f.slope_rad.to_degrees(),
+                    f.strikes,
+                    if f.at_rest { ", at rest" } else { "" }
+                ),
+                None => format!(
+                    "{} on slope {:.3}°, strike {}{}",
+                    f.source,
                     f.slope_rad.to_degrees(),
                     f.strikes,
                     if f.at_rest { ", at rest" } else { "" }

@@ -1,0 +1,691 @@
+//! The kneed walker in the app: its own registered system (`kneed`, menu entry
+//! `kneed-walker`, the `[kneed]` scenario section) whose live walk publishes a
+//! [`LinkageFrame`] — three links drawn by the linkage's views (the swing shank folding at the
+//! knee and locking), the combined phase portrait, the 3-D state view, the multipliers by two
+//! routes and the distance to the gait after each heel strike.
+
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+use super::frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_STATE};
+use super::kneed::{
+    HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedParams, KneedState, KneedWalker, find_gait, lift,
+};
+use super::model::{Term, chain_position};
+use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::live::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
+use crate::scenario::{ScenarioError, ScenarioFile};
+use crate::systems::{Builtin, System, SystemConfigs};
+
+/// The registry's name of the system.
+pub const ID: &str = "kneed";
+/// The menu entry.
+pub const KNEED_WALKER: Scenario = Scenario::new("kneed-walker");
+/// Integration tolerance of the live walk.
+const LIVE_TOL: f64 = 1e-10;
+/// Samples of the gait's stride in the views.
+const CYCLE_SAMPLES: usize = 300;
+const HISTORY_LEN: usize = 3000;
+const DISTANCES_LEN: usize = 400;
+const FOOTPRINTS_LEN: usize = 40;
+
+static BUILTINS: [Builtin; 1] = [Builtin {
+    scenario: KNEED_WALKER,
+    toml: include_str!("../../../assets/scenarios/kneed-walker.toml"),
+}];
+
+/// What the kneed walker starts from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KneedConfig {
+    /// The walker.
+    pub params: KneedParams,
+    /// Newton's start z = (q0, q̇0, q̇1).
+    pub guess: [f64; 3],
+    /// Offset of x*(0+) at every reset (δq, δq̇ per link), re-projected on the section.
+    pub perturbation: Vec<f64>,
+}
+
+impl Default for KneedConfig {
+    fn default() -> Self {
+        Self {
+            params: KneedParams::default(),
+            guess: super::kneed::GAIT_GUESS,
+            perturbation: vec![0.0; MAX_STATE],
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    #[allow(dead_code)]
+    scenario: crate::scenario::Header,
+    kneed: RawKneed,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawKneed {
+    a1_m: f64,
+    b1_m: f64,
+    a2_m: f64,
+    b2_m: f64,
+    hip_mass_kg: f64,
+    thigh_mass_kg: f64,
+    shank_mass_kg: f64,
+    gravity_m_s2: Option<f64>,
+    slope_rad: f64,
+    guess: Option<[f64; 3]>,
+}
+
+/// Reads `[kneed]` (lengths and masses > 0, the slope in (0, 0.3) rad).
+pub fn read(file: &ScenarioFile<'_>) -> Result<KneedConfig, ScenarioError> {
+    let raw: RawFile = file.sections()?;
+    let k = raw.kneed;
+    for (key, v) in [
+        ("a1_m", k.a1_m),
+        ("b1_m", k.b1_m),
+        ("a2_m", k.a2_m),
+        ("b2_m", k.b2_m),
+        ("hip_mass_kg", k.hip_mass_kg),
+        ("thigh_mass_kg", k.thigh_mass_kg),
+        ("shank_mass_kg", k.shank_mass_kg),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(file.range("kneed", key, v, "> 0"));
+        }
+    }
+    let g = k.gravity_m_s2.unwrap_or(9.81);
+    if !(g.is_finite() && g > 0.0) {
+        return Err(file.range("kneed", "gravity_m_s2", g, "> 0 m/s²"));
+    }
+    if !(k.slope_rad.is_finite() && k.slope_rad > 0.0 && k.slope_rad < 0.3) {
+        return Err(file.range("kneed", "slope_rad", k.slope_rad, "in (0, 0.3) rad"));
+    }
+    let guess = k.guess.unwrap_or(super::kneed::GAIT_GUESS);
+    if guess.iter().any(|v| !v.is_finite()) {
+        return Err(file.range("kneed", "guess", format!("{guess:?}"), "finite numbers"));
+    }
+    Ok(KneedConfig {
+        params: KneedParams {
+            a1_m: k.a1_m,
+            b1_m: k.b1_m,
+            a2_m: k.a2_m,
+            b2_m: k.b2_m,
+            hip_mass_kg: k.hip_mass_kg,
+            thigh_mass_kg: k.thigh_mass_kg,
+            shank_mass_kg: k.shank_mass_kg,
+            gravity_m_s2: g,
+            slope_rad: k.slope_rad,
+        },
+        guess,
+        perturbation: vec![0.0; MAX_STATE],
+    })
+}
+
+/// The kneed walker in the registry.
+pub struct KneedSystem;
+
+/// The registry's entry.
+pub static SYSTEM: KneedSystem = KneedSystem;
+
+impl System for KneedSystem {
+    fn id(&self) -> &'static str {
+        ID
+    }
+
+    fn builtins(&self) -> &'static [Builtin] {
+        &BUILTINS
+    }
+
+    fn read_scenario(
+        &self,
+        _scenario: Scenario,
+        file: &ScenarioFile<'_>,
+        configs: &mut SystemConfigs,
+    ) -> Result<(), ScenarioError> {
+        let c = read(file)?;
+        configs.update(|k: &mut KneedConfig| {
+            k.params = c.params;
+            k.guess = c.guess;
+        });
+        Ok(())
+    }
+
+    fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
+        let c: KneedConfig = configs.get();
+        let p = c.params;
+        vec![
+            format!(
+                "kneed walker on slope {} rad, g = {} m/s²: legs {} m (shank {} m, thigh {} m)",
+                p.slope_rad,
+                p.gravity_m_s2,
+                p.leg_m(),
+                p.shank_m(),
+                p.thigh_m()
+            ),
+            format!(
+                "  masses: hip {} kg, thigh {} kg at {} m above the knee, shank {} kg at {} m above the foot",
+                p.hip_mass_kg, p.thigh_mass_kg, p.a2_m, p.shank_mass_kg, p.a1_m
+            ),
+            format!("  gait guess z = (q0, q̇0, q̇1) = {:?}", c.guess),
+        ]
+    }
+
+    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+        let v: Vec<f64> = text
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                format!(
+                    "--perturb for the kneed walker is 6 numbers (δq, δq̇ per link), got {text:?}"
+                )
+            })?;
+        Descriptor::check(super::descriptor(3).perturbation, &v)?;
+        configs.update(|c: &mut KneedConfig| c.perturbation = v);
+        Ok(())
+    }
+
+    fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
+        Box::new(KneedLive::new(configs.get()))
+    }
+}
+
+/// The live kneed walker.
+pub struct KneedLive {
+    config: KneedConfig,
+    walker: Option<KneedWalker>,
+    gait: Option<(KneedGait, Arc<LinkageGaitView>)>,
+    link_chains: Vec<(Vec<Term>, Vec<Term>)>,
+    point_chains: Vec<(String, Vec<Term>)>,
+    mass_chains: Vec<(f64, Vec<Term>)>,
+    foot_chain: Vec<Term>,
+    t_s: f64,
+    x: KneedState,
+    contact: [f64; 2],
+    strikes: usize,
+    knee_strikes: usize,
+    step_start_s: f64,
+    history: VecDeque<LinkageSample>,
+    distances: VecDeque<f64>,
+    footprints: VecDeque<[f64; 2]>,
+    stopped: bool,
+    status: Status,
+    /// "step" stopped just before an impact: (time, post-impact state, guard).
+    held: Option<(f64, KneedState, usize)>,
+}
+
+fn padded(x: &KneedState) -> [f64; MAX_STATE] {
+    core::array::from_fn(|k| x[k])
+}
+
+fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
+    if q.len() == cap {
+        q.pop_front();
+    }
+    q.push_back(v);
+}
+
+impl KneedLive {
+    /// The walker of `config` on its gait plus the perturbation.
+    pub fn new(config: KneedConfig) -> Self {
+        let mut s = Self {
+            config,
+            walker: None,
+            gait: None,
+            link_chains: Vec::new(),
+            point_chains: Vec::new(),
+            mass_chains: Vec::new(),
+            foot_chain: Vec::new(),
+            t_s: 0.0,
+            x: KneedState::zeros(),
+            contact: [0.0; 2],
+            strikes: 0,
+            knee_strikes: 0,
+            step_start_s: 0.0,
+            history: VecDeque::with_capacity(HISTORY_LEN),
+            distances: VecDeque::with_capacity(DISTANCES_LEN),
+            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
+            stopped: true,
+            status: Status::info(""),
+            held: None,
+        };
+        s.build(None);
+        s.restart();
+        s
+    }
+
+    /// The walker and its gait (from `warm`, else the configured guess).
+    fn build(&mut self, warm: Option<Vector3<f64>>) {
+        self.gait = None;
+        let w = match KneedWalker::new(self.config.params) {
+            Ok(w) => w,
+            Err(e) => {
+                self.walker = None;
+                self.status = Status::error(format!("kneed walker: {e}"));
+                return;
+            }
+        };
+        let m = w.free_model();
+        let lengths = [
+            self.config.params.leg_m(),
+            self.config.params.thigh_m(),
+            self.config.params.shank_m(),
+        ];
+        self.link_chains = (0..3)
+            .map(|k| (m.base_chain(k), m.point_chain(k, lengths[k], 0.0)))
+            .collect();
+        self.point_chains = vec![
+            ("hip".into(), m.point_chain(0, lengths[0], 0.0)),
+            ("knee".into(), m.point_chain(1, lengths[1], 0.0)),
+            ("swing foot".into(), m.point_chain(2, lengths[2], 0.0)),
+        ];
+        self.foot_chain = m.point_chain(2, lengths[2], 0.0);
+        self.mass_chains = m.mass_points().map(|(mk, c)| (mk, c.to_vec())).collect();
+        let guess = warm.unwrap_or_else(|| Vector3::from(self.config.guess));
+        match find_gait(&w, &guess, 1e-12) {
+            Ok(g) => {
+                let view = gait_view(&w, &g);
+                self.gait = Some((g, Arc::new(view)));
+            }
+            Err(e) => {
+                self.status = Status::error(format!(
+                    "kneed walker: no gait at slope {:.5} rad: {e}",
+                    self.config.params.slope_rad
+                ));
+            }
+        }
+        self.walker = Some(w);
+    }
+
+    fn start_status(&self) -> Status {
+        match &self.gait {
+            Some((g, _)) => Status::info(format!(
+                "kneed-walker: knee strike at {:.4} s, heel strike at {:.4} s (3 → 2 → 3 degrees of freedom), spectral radius {:.6} ({})",
+                g.stride.knee_time_s,
+                g.stride.step_time_s,
+                g.multipliers[0][0].hypot(g.multipliers[0][1]),
+                if g.multipliers[0][0].hypot(g.multipliers[0][1]) < 1.0 {
+                    "stable"
+                } else {
+                    "unstable"
+                }
+            )),
+            None => self.status.clone(),
+        }
+    }
+
+    fn restart(&mut self) {
+        self.held = None;
+        self.t_s = 0.0;
+        self.strikes = 0;
+        self.knee_strikes = 0;
+        self.step_start_s = 0.0;
+        self.contact = [0.0; 2];
+        self.history.clear();
+        self.distances.clear();
+        self.footprints.clear();
+        let Some((g, _)) = &self.gait else {
+            self.stopped = true;
+            return;
+        };
+        let p = &self.config.perturbation;
+        let d = |k: usize| p.get(k).copied().unwrap_or(0.0);
+        // The offset of x*(0+) projected on the section: (δq0, δq̇0, δq̇1).
+        let z = g.z + Vector3::new(d(0), d(1), d(3));
+        self.x = lift(&self.config.params, &z);
+        self.stopped = false;
+        self.distances.push_back((z - g.z).norm());
+        self.footprints.push_back(self.contact);
+        self.status = self.start_status();
+        self.record(0.0, false);
+    }
+
+    fn record(&mut self, t_s: f64, after_strike: bool) {
+        push_bounded(
+            &mut self.history,
+            HISTORY_LEN,
+            LinkageSample {
+                t_s,
+                x: padded(&self.x),
+                after_strike,
+            },
+        );
+    }
+
+    fn apply_held(&mut self) {
+        let Some((t_s, post, guard)) = self.held.take() else {
+            return;
+        };
+        if guard == HEEL_STRIKE {
+            let q = [self.x[0], self.x[2], self.x[4]];
+            let foot = chain_position(&self.foot_chain, &q);
+            self.contact = [self.contact[0] + foot[0], self.contact[1] + foot[1]];
+            push_bounded(&mut self.footprints, FOOTPRINTS_LEN, self.contact);
+            self.strikes += 1;
+            self.step_start_s = t_s;
+        } else {
+            self.knee_strikes += 1;
+        }
+        self.x = post;
+        self.record(t_s, true);
+        if guard == HEEL_STRIKE
+            && let Some((g, _)) = &self.gait
+        {
+            let z = Vector3::new(post[0], post[1], post[3]);
+            push_bounded(&mut self.distances, DISTANCES_LEN, (z - g.z).norm());
+        }
+    }
+
+    fn run_for(&mut self, t_end: f64, until_event: bool) {
+        let Some(w) = self.walker.clone() else {
+            self.stopped = true;
+            return;
+        };
+        let result = (|| -> Result<(), SimError> {
+            let mut sim = HybridSim::new(&w, self.t_s, self.x, SimOptions::with_tol(LIVE_TOL))?;
+            loop {
+                match sim.step(t_end)? {
+                    StepOutcome::InternalStep => {
+                        self.x = *sim.state();
+                        self.record(sim.t(), false);
+                    }
+                    StepOutcome::Event(ev) => {
+                        self.t_s = ev.t_s;
+                        self.x = ev.pre;
+                        self.record(ev.t_s, false);
+                        self.held = Some((ev.t_s, ev.post, ev.guard));
+                        if until_event {
+                            return Ok(());
+                        }
+                        self.apply_held();
+                    }
+                    StepOutcome::EndTime => {
+                        self.t_s = sim.t();
+                        self.x = *sim.state();
+                        self.record(self.t_s, false);
+                        return Ok(());
+                    }
+                }
+            }
+        })();
+        if let Err(e) = result {
+            self.stopped = true;
+            self.status = Status::error(format!(
+                "the kneed walker {} after heel strike {} (t = {:.4} s): {e}; press R",
+                if matches!(e, SimError::Terminal { .. }) {
+                    "fell"
+                } else {
+                    "stopped"
+                },
+                self.strikes,
+                self.t_s
+            ));
+        } else if self.t_s - self.step_start_s > 10.0 {
+            self.stopped = true;
+            self.status = Status::error("no heel strike within 10 s; press R");
+        }
+    }
+
+    fn world(&self, chain: &[Term]) -> [f64; 2] {
+        let q = [self.x[0], self.x[2], self.x[4]];
+        let p = chain_position(chain, &q);
+        [self.contact[0] + p[0], self.contact[1] + p[1]]
+    }
+}
+
+/// The gait's stride sampled over both phases (knee free, then locked) for the views, with
+/// the sections' normals and the multipliers by both routes.
+fn gait_view(w: &KneedWalker, g: &KneedGait) -> LinkageGaitView {
+    let x0 = lift(w.params(), &g.z);
+    let period = g.stride.step_time_s;
+    let dt = period / CYCLE_SAMPLES as f64;
+    let mut cycle = vec![padded(&x0)];
+    let mut field = vec![padded(&w.field(0.0, &x0))];
+    if let Ok(mut sim) = HybridSim::new(w, 0.0, x0, SimOptions::with_tol(LIVE_TOL)) {
+        'outer: for k in 1..=CYCLE_SAMPLES + 10 {
+            loop {
+                match sim.step(dt * k as f64) {
+                    Ok(StepOutcome::InternalStep) => {}
+                    Ok(StepOutcome::EndTime) => {
+                        cycle.push(padded(sim.state()));
+                        field.push(padded(&w.field(sim.t(), sim.state())));
+                        break;
+                    }
+                    Ok(StepOutcome::Event(ev)) if ev.guard == KNEE_STRIKE => {}
+                    Ok(StepOutcome::Event(ev)) => {
+                        cycle.push(padded(&ev.pre));
+                        field.push(padded(&w.field(ev.t_s, &ev.pre)));
+                        break 'outer;
+                    }
+                    Err(_) => break 'outer,
+                }
+            }
+        }
+    }
+    let pre = g.stride.pre_heel;
+    // Γ+: q1 + q0 = π − 2ψ (and q2 = q1): the angles' normal.
+    let normal_post = vec![1.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    let n = w.guard_gradient(HEEL_STRIKE, &pre);
+    LinkageGaitView {
+        fixed_point: padded(&x0).to_vec(),
+        pre_strike: padded(&pre).to_vec(),
+        period_s: period,
+        cycle,
+        cycle_field: field,
+        cycle_dt_s: dt,
+        normal_post,
+        normal_pre: n.as_slice()[..MAX_STATE].to_vec(),
+        multipliers: g.multipliers.clone(),
+        multipliers_fd: g.multipliers_fd.clone(),
+        routes_distance: g.routes_distance,
+        spectral_radius: g.multipliers[0][0].hypot(g.multipliers[0][1]),
+        residual: g.residual,
+        route_names: ["variational", "central differences"],
+    }
+}
+
+impl LiveSystem for KneedLive {
+    fn descriptor(&self) -> &'static Descriptor {
+        super::descriptor(3)
+    }
+
+    fn apply(&mut self, cmd: &Command) -> Handled {
+        match cmd {
+            Command::SetPerturbation { dx } => self.config.perturbation.clone_from(dx),
+            Command::Kick { dx } => {
+                if self.stopped {
+                    self.status = Status::warning("nothing to kick: reset the walker first");
+                } else {
+                    self.apply_held();
+                    for (x, d) in self.x.iter_mut().zip(dx) {
+                        *x += d;
+                    }
+                    if self.x[6] >= 0.5 {
+                        // Locked: the shank moves with the thigh.
+                        self.x[4] = self.x[2];
+                        self.x[5] = self.x[3];
+                    }
+                    self.status = Status::info(format!("kicked: the state changed by {dx:?}"));
+                }
+            }
+            &Command::SetSlope { slope_rad } => {
+                let warm = self.gait.as_ref().map(|(g, _)| g.z);
+                self.config.params.slope_rad = slope_rad;
+                self.build(warm);
+                self.restart();
+            }
+            _ => return Handled::NotMine,
+        }
+        Handled::Done
+    }
+
+    fn simulate(&mut self, dt_s: f64) {
+        if self.stopped || dt_s <= 0.0 || !dt_s.is_finite() {
+            return;
+        }
+        self.apply_held();
+        self.run_for(self.t_s + dt_s, false);
+    }
+
+    fn step_to_event(&mut self) {
+        if self.stopped {
+            return;
+        }
+        if let Some((t_s, _, guard)) = self.held {
+            self.apply_held();
+            self.status = Status::info(format!(
+                "{} at t = {t_s:.6} s applied; step again for the next impact",
+                if guard == HEEL_STRIKE {
+                    "heel strike"
+                } else {
+                    "knee strike (the knee locks: 3 → 2 degrees of freedom)"
+                }
+            ));
+            return;
+        }
+        self.run_for(self.t_s + 10.0, true);
+        if let Some((_, _, guard)) = self.held {
+            self.status = Status::info(format!(
+                "stopped just before the {} (t = {:.6} s); step again for the jump",
+                if guard == HEEL_STRIKE {
+                    "heel strike"
+                } else {
+                    "knee strike"
+                },
+                self.t_s
+            ));
+        }
+    }
+
+    fn reset(&mut self) {
+        self.restart();
+    }
+
+    fn can_run(&self) -> bool {
+        !self.stopped
+    }
+
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    fn status(&self) -> &Status {
+        &self.status
+    }
+
+    fn set_status(&mut self, status: Status) {
+        self.status = status;
+    }
+
+    fn frame(&self) -> Arc<dyn SystemFrame> {
+        let names = ["stance leg", "swing thigh", "swing shank"];
+        let links = self
+            .link_chains
+            .iter()
+            .zip(names)
+            .map(|((base, tip), name)| LinkPose {
+                name: name.to_string(),
+                base: self.world(base),
+                tip: self.world(tip),
+            })
+            .collect();
+        Arc::new(LinkageFrame {
+            source: format!(
+                "{} (knee {})",
+                KNEED_WALKER.name(),
+                if self.x[6] >= 0.5 { "locked" } else { "free" }
+            ),
+            slope_rad: self.config.params.slope_rad,
+            dof: 3,
+            state: padded(&self.x),
+            strikes: self.strikes,
+            step_phase_s: self.t_s - self.step_start_s,
+            links,
+            masses: self
+                .mass_chains
+                .iter()
+                .map(|(m, c)| (self.world(c), *m))
+                .collect(),
+            points: self
+                .point_chains
+                .iter()
+                .map(|(n, c)| (n.clone(), self.world(c)))
+                .collect(),
+            shapes: Vec::new(),
+            at_rest: false,
+            other_strikes: self.knee_strikes,
+            basin: None,
+            basin_pending: false,
+            contact: self.contact,
+            footprints: self.footprints.iter().copied().collect(),
+            scale_m: self.config.params.leg_m(),
+            history: self.history.iter().copied().collect(),
+            gait: self.gait.as_ref().map(|(_, v)| v.clone()),
+            distances: self.distances.iter().copied().collect(),
+            perturbation: self.config.perturbation.clone(),
+            angle_offsets_rad: vec![0.0, PI, PI],
+            stopped: self.stopped,
+            control: None,
+        })
+    }
+
+    fn save(&self, config: &mut SystemConfigs) {
+        config.set(self.config.clone());
+    }
+}
+
+/// The kneed walker's views: the linkage's (its frame is a [`LinkageFrame`]).
+pub struct KneedViews;
+
+macro_rules! delegate {
+    ($($name:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?;)*) => {
+        $(fn $name(&self, $($arg: $ty),*) $(-> $ret)? {
+            super::panel::LinkageViews.$name($($arg),*)
+        })*
+    };
+}
+
+impl crate::app::views::SystemViews for KneedViews {
+    fn id(&self) -> &'static str {
+        ID
+    }
+    delegate! {
+        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
+        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
+        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>);
+        help(ui: &mut egui::Ui);
+        scene(snap: &crate::live::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
+    }
+    fn axes<'a>(
+        &self,
+        model: &'a mut crate::app::ui::UiModel,
+        snap: Option<&crate::live::Snapshot>,
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
+        super::panel::LinkageViews.axes(model, snap)
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn overlays(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut crate::app::ui::UiModel,
+        snap: Option<&crate::live::Snapshot>,
+        layout: &crate::render::scene::Layout,
+        ppp: f32,
+        actions: &mut Vec<crate::app::ui::UiAction>,
+        title: &crate::app::views::TitleFn,
+    ) {
+        super::panel::LinkageViews.overlays(ui, model, snap, layout, ppp, actions, title);
+    }
+    fn step_help(&self) -> &'static str {
+        "advance to the next impact (knee strike or heel strike), stop just before it; again: apply it"
+    }
+    fn reset_help(&self) -> &'static str {
+        "R: back to the gait's x*(0+) just after a heel strike (plus the perturbation)"
+    }
+}
