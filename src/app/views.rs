@@ -126,7 +126,7 @@ pub static REGISTRY: &[&dyn SystemViews] = &[
     &systems::devil_stick::panel::StickViews,
     &systems::toy::panel::ToyViews,
     &systems::linkage::panel::LinkageViews,
-    &systems::linkage::kneed_live::KneedViews,
+    &systems::linkage::panel::KneedViews,
 ];
 
 /// The views of the system serving `scenario`.

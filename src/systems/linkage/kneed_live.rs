@@ -2,7 +2,8 @@
 //! `kneed-walker`, the `[kneed]` scenario section) whose live walk publishes a
 //! [`LinkageFrame`] — three links drawn by the linkage's views (the swing shank folding at the
 //! knee and locking), the combined phase portrait, the 3-D state view, the multipliers by two
-//! routes and the distance to the gait after each heel strike.
+//! routes and the distance to the gait after each heel strike (its views: the linkage's,
+//! through `panel::KneedViews`).
 
 use std::collections::VecDeque;
 use std::f64::consts::PI;
@@ -637,55 +638,5 @@ impl LiveSystem for KneedLive {
 
     fn save(&self, config: &mut SystemConfigs) {
         config.set(self.config.clone());
-    }
-}
-
-/// The kneed walker's views: the linkage's (its frame is a [`LinkageFrame`]).
-pub struct KneedViews;
-
-macro_rules! delegate {
-    ($($name:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?;)*) => {
-        $(fn $name(&self, $($arg: $ty),*) $(-> $ret)? {
-            super::panel::LinkageViews.$name($($arg),*)
-        })*
-    };
-}
-
-impl crate::app::views::SystemViews for KneedViews {
-    fn id(&self) -> &'static str {
-        ID
-    }
-    delegate! {
-        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>);
-        help(ui: &mut egui::Ui);
-        scene(snap: &crate::live::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
-    }
-    fn axes<'a>(
-        &self,
-        model: &'a mut crate::app::ui::UiModel,
-        snap: Option<&crate::live::Snapshot>,
-    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
-        super::panel::LinkageViews.axes(model, snap)
-    }
-    #[allow(clippy::too_many_arguments)]
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut crate::app::ui::UiModel,
-        snap: Option<&crate::live::Snapshot>,
-        layout: &crate::render::scene::Layout,
-        ppp: f32,
-        actions: &mut Vec<crate::app::ui::UiAction>,
-        title: &crate::app::views::TitleFn,
-    ) {
-        super::panel::LinkageViews.overlays(ui, model, snap, layout, ppp, actions, title);
-    }
-    fn step_help(&self) -> &'static str {
-        "advance to the next impact (knee strike or heel strike), stop just before it; again: apply it"
-    }
-    fn reset_help(&self) -> &'static str {
-        "R: back to the gait's x*(0+) just after a heel strike (plus the perturbation)"
     }
 }
