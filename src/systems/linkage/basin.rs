@@ -81,17 +81,29 @@ pub fn basin_plane(
 /// A plane's axis labels, where the fixed point `x_star` lies on it, and its description.
 pub fn plane_words(plane: &BasinPlane, x_star: &[f64]) -> ([String; 2], [f64; 2], String) {
     match *plane {
-        BasinPlane::Section { axes, half_range } => (
-            [
-                format!("δz{} (section coordinate {})", axes[0], axes[0]),
-                format!("δz{} (section coordinate {})", axes[1], axes[1]),
-            ],
-            [0.0, 0.0],
-            format!(
-                "a slice of the post-strike section through z*, coordinates {} ± {} and {} ± {}",
-                axes[0], half_range[0], axes[1], half_range[1]
-            ),
-        ),
+        BasinPlane::Section { axes, half_range } => {
+            // z = (the angles but the solved one, then every rate): with M = 2N − 1
+            // coordinates, z_i for i ≥ N − 1 is the rate of link i − (N − 1).
+            let n = (axes[1] + 2) / 2;
+            let name = |a: usize| {
+                if a + 1 >= n {
+                    format!("δq̇{} after the strike (rad/s)", a + 1 - n)
+                } else {
+                    format!("δz{a} (section coordinate {a})")
+                }
+            };
+            (
+                [name(axes[0]), name(axes[1])],
+                [0.0, 0.0],
+                format!(
+                    "a slice of the post-strike section through z*: {} ± {} and {} ± {}",
+                    name(axes[0]),
+                    half_range[0],
+                    name(axes[1]),
+                    half_range[1]
+                ),
+            )
+        }
         BasinPlane::State {
             axes,
             centre,
