@@ -71,3 +71,72 @@ fn analyze_kneed_finds_the_gait_and_a_walk_contracts_at_its_spectral_radius() {
     assert_ne!(code, 0);
     assert!(err.contains("no gait"), "{err}");
 }
+
+/// The kneed walker is a linkage file: its links, `[linkage.lock]` and the strike of the
+/// straight legs; the walker built from it is Hsu Chen's (the same equations as the one built
+/// from his parameters), and bad locks are refused with their line.
+#[test]
+fn the_kneed_walker_file_is_a_linkage_with_a_lock() {
+    use orbitscope::systems::linkage::kneed::{KneedParams, KneedWalker};
+    let sc = orbitscope::systems::linkage::scenario::load("kneed-walker").unwrap();
+    assert_eq!(sc.lock, Some([1, 2]));
+    let from_file = KneedWalker::from_scenario(&sc).unwrap();
+    let from_params = KneedWalker::new(KneedParams::default()).unwrap();
+    for (q, dq) in [
+        ([0.19f64, 2.85, 2.80], [-1.1f64, 0.4, 2.0]),
+        ([-0.05, 3.4, 3.2], [-0.7, 0.9, 8.0]),
+    ] {
+        let (a, b) = (
+            from_file.free_model().dynamics(&q, &dq),
+            from_params.free_model().dynamics(&q, &dq),
+        );
+        for r in 0..3 {
+            assert!((a.bias[r] - b.bias[r]).abs() < 1e-14);
+            assert!((a.gravity[r] - b.gravity[r]).abs() < 1e-14);
+            for c in 0..3 {
+                assert!((a.mass[r][c] - b.mass[r][c]).abs() < 1e-14);
+            }
+        }
+        let (q2, dq2) = ([q[0], q[1]], [dq[0], dq[1]]);
+        let (a, b) = (
+            from_file.locked().model().dynamics(&q2, &dq2),
+            from_params.locked().model().dynamics(&q2, &dq2),
+        );
+        for r in 0..2 {
+            for c in 0..2 {
+                assert!((a.mass[r][c] - b.mass[r][c]).abs() < 1e-14);
+            }
+        }
+    }
+    let base = orbitscope::scenario::builtin_text("kneed-walker").unwrap();
+    let dir = std::env::temp_dir().join(format!("orbitscope-kneed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = |from: &str, to: &str, words: &str| {
+        assert!(base.contains(from), "{from}");
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, base.replace(from, to)).unwrap();
+        let err = orbitscope::scenario::load(path.to_str().unwrap())
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(words), "{words}: {err}");
+        let line = base.lines().position(|l| l.starts_with(from)).unwrap() + 1;
+        assert!(err.contains(&format!(":{line}:")), "line {line}: {err}");
+    };
+    bad(
+        "links = [\"swing thigh\", \"swing shank\"]",
+        "links = [\"stance leg\", \"swing thigh\"]",
+        "linkage.lock.links",
+    );
+    bad(
+        "relabel = [[\"swing thigh\", 180.0], [\"stance leg\", 180.0], [\"stance leg\", 180.0]]",
+        "relabel = [[\"swing thigh\", 180.0], [\"stance leg\", 180.0], [\"stance leg\", 90.0]]",
+        "the same pair as its parent's",
+    );
+    bad(
+        "kind = \"kneed-walker\"",
+        "kind = \"linkage\"",
+        "kneed-walker",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -7,7 +7,19 @@ use nalgebra::{Complex, SVector};
 
 use super::gait::{LinkageGait, LinkageGaitReport, PostStrike};
 use super::hybrid::LinkageSystem;
-use super::scenario::{LinkageScenario, load};
+use super::scenario::LinkageScenario;
+
+/// A linkage scenario for the linkage's commands (a kneed walker's file is refused: it has
+/// its own, `analyze kneed`).
+fn load(name: &str) -> Result<LinkageScenario> {
+    let sc = super::scenario::load(name)?;
+    if sc.lock.is_some() {
+        bail!(
+            "{name} has a [linkage.lock]: it is a kneed walker — run `orbitscope analyze kneed --scenario {name}`"
+        );
+    }
+    Ok(sc)
+}
 use crate::dynamics::SimOptions;
 use crate::methods::poincare::{ReturnOptions, Section};
 

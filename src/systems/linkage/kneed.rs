@@ -27,12 +27,14 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use num_dual::{Dual64, DualNum};
 
+use super::gait::PostStrike;
 use super::hybrid::{FOOT_STRIKE, LinkageSystem, PointRef, StrikeSpec, SystemError};
 use super::model::{LinkSpec, Linkage, LinkageModel, solve};
 use crate::dynamics::autodiff::jacobian;
 use crate::dynamics::{
     CrossingDirection, GuardInfo, GuardKind, HybridSim, HybridSystem, SimOptions,
 };
+use crate::methods::poincare::Section;
 
 /// The state: (q0, q̇0, q1, q̇1, q2, q̇2, mode).
 pub type KneedState = SVector<f64, 7>;
@@ -173,46 +175,142 @@ impl KneedParams {
 /// The kneed walker as one hybrid system over both modes.
 #[derive(Clone, Debug)]
 pub struct KneedWalker {
-    params: KneedParams,
+    slope_rad: f64,
     free: LinkageModel,
+    free_linkage: Linkage,
     locked: LinkageSystem<2>,
+    section: PostStrike<2>,
     hip_chain: Vec<super::model::Term>,
 }
 
+/// The locked linkage of `l`: the child `c` merged into its parent `p` (its mass a point mass
+/// on the parent at the child's centre of mass, its point masses moved onto the parent, its
+/// inertia added — the two turn together), the parent as long as both.
+pub fn merged(l: &Linkage, p: usize, c: usize) -> Linkage {
+    let mut links = l.links.clone();
+    let child = links.remove(c);
+    let at = child.parent.map_or(0.0, |(_, a)| a);
+    let parent = &mut links[p];
+    if child.mass_kg > 0.0 {
+        parent.point_masses.push((at + child.com_m, child.mass_kg));
+    }
+    for &(d, m) in &child.point_masses {
+        parent.point_masses.push((at + d, m));
+    }
+    parent.inertia_kg_m2 += child.inertia_kg_m2;
+    parent.length_m = at + child.length_m;
+    Linkage {
+        links,
+        gravity_m_s2: l.gravity_m_s2,
+    }
+}
+
 impl KneedWalker {
-    /// The walker of `params`.
+    /// Hsu Chen's walker of `params`.
     pub fn new(params: KneedParams) -> Result<Self, SystemError> {
-        let free = params
-            .free_linkage()
-            .model()
-            .map_err(|e| SystemError::Model(e.to_string()))?;
-        let locked_model = params
-            .locked_linkage()
-            .model()
-            .map_err(|e| SystemError::Model(e.to_string()))?;
-        let l = params.leg_m();
+        let foot = PointRef {
+            link: 2,
+            along_m: params.shank_m(),
+            across_m: 0.0,
+        };
+        let min_ahead = super::compass::STRIKE_AHEAD_FRACTION * params.leg_m();
+        Self::from_parts(
+            params.free_linkage(),
+            foot,
+            min_ahead,
+            vec![(1, PI), (0, PI)],
+            params.slope_rad,
+        )
+    }
+
+    /// The walker of a linkage scenario with `[linkage.lock]` (the knee joining links 1 and
+    /// 2; its strike's relabelling for the straight legs is the first two pairs).
+    pub fn from_scenario(sc: &super::scenario::LinkageScenario) -> Result<Self, SystemError> {
+        if sc.lock != Some([1, 2]) {
+            return Err(SystemError::Model(
+                "a kneed walker needs [linkage.lock] joining links 2 and 3 (the swing thigh and shank)".into(),
+            ));
+        }
+        Self::from_parts(
+            sc.linkage.clone(),
+            sc.strike.foot,
+            sc.strike.min_ahead_m,
+            sc.strike.relabel[..2].to_vec(),
+            sc.slope_rad,
+        )
+    }
+
+    fn from_parts(
+        free_linkage: Linkage,
+        foot: PointRef,
+        min_ahead_m: f64,
+        relabel: Vec<(usize, f64)>,
+        slope_rad: f64,
+    ) -> Result<Self, SystemError> {
+        let model = |l: &Linkage| l.model().map_err(|e| SystemError::Model(e.to_string()));
+        let free = model(&free_linkage)?;
+        let locked_linkage = merged(&free_linkage, 1, 2);
+        let locked_model = model(&locked_linkage)?;
+        let root = free_linkage.links[0].length_m;
         let strike = StrikeSpec {
             foot: PointRef {
                 link: 1,
-                along_m: l,
-                across_m: 0.0,
+                along_m: free_linkage.links[1].length_m + foot.along_m,
+                across_m: foot.across_m,
             },
-            min_ahead_m: super::compass::STRIKE_AHEAD_FRACTION * l,
+            min_ahead_m,
             behind: false,
-            relabel: vec![(1, PI), (0, PI)],
+            relabel,
         };
-        let locked = LinkageSystem::<2>::new(locked_model, l, params.slope_rad, &strike)?;
+        let locked = LinkageSystem::<2>::new(locked_model, root, slope_rad, &strike)?;
+        // The section through a mirrored posture: the lift's Newton puts the trailing foot on
+        // the slope from there.
+        let section = PostStrike::new(&locked, &[0.2, PI - 0.2 - 2.0 * slope_rad])
+            .map_err(|e| SystemError::Model(e.to_string()))?;
         Ok(Self {
-            hip_chain: free.point_chain(0, l, 0.0),
-            params,
+            hip_chain: free.point_chain(0, root, 0.0),
+            slope_rad,
             free,
+            free_linkage,
             locked,
+            section,
         })
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &KneedParams {
-        &self.params
+    /// The slope, rad.
+    pub fn slope_rad(&self) -> f64 {
+        self.slope_rad
+    }
+
+    /// The knee-free linkage (what the views draw).
+    pub fn free_linkage(&self) -> &Linkage {
+        &self.free_linkage
+    }
+
+    /// The state on the post-heel-strike section with coordinates z = (q0, q̇0, q̇1): the
+    /// knee straight with equal rates, the trailing foot on the slope, knee free.
+    pub fn lift(&self, z: &Vector3<f64>) -> KneedState {
+        let x = self.section.lift(z);
+        KneedState::from([x[0], x[1], x[2], x[3], x[2], x[3], 0.0])
+    }
+
+    /// ∂lift/∂z.
+    fn lift_jacobian(&self, z: &Vector3<f64>) -> SMatrix<f64, 7, 3> {
+        let j4 = self.section.lift_jacobian(z);
+        let mut j = SMatrix::<f64, 7, 3>::zeros();
+        for c in 0..3 {
+            for r in 0..4 {
+                j[(r, c)] = j4[(r, c)];
+            }
+            j[(4, c)] = j4[(2, c)];
+            j[(5, c)] = j4[(3, c)];
+        }
+        j
+    }
+
+    /// The section coordinates of a post-heel-strike state.
+    pub fn coords(&self, x: &KneedState) -> Vector3<f64> {
+        self.section.coords(&Self::locked_part(x))
     }
 
     /// The knee-free model (three links).
@@ -313,7 +411,7 @@ impl HybridSystem<7> for KneedWalker {
             KNEED_FALL => {
                 let q = [x[0], x[2], x[4]];
                 let [px, py] = super::model::chain_position(&self.hip_chain, &q);
-                let (s, c) = self.params.slope_rad.sin_cos();
+                let (s, c) = self.slope_rad.sin_cos();
                 px * s + py * c
             }
             _ => self.locked.guard(FOOT_STRIKE, &Self::locked_part(x)),
@@ -334,7 +432,7 @@ impl HybridSystem<7> for KneedWalker {
                     |v: &[Dual64; 7]| {
                         let q = [v[0], v[2], v[4]];
                         let [px, py] = super::model::chain_position(&self.hip_chain, &q);
-                        let (s, c) = self.params.slope_rad.sin_cos();
+                        let (s, c) = self.slope_rad.sin_cos();
                         [px * s + py * c]
                     },
                     x,
@@ -397,25 +495,6 @@ impl HybridSystem<7> for KneedWalker {
     }
 }
 
-/// The post-heel-strike section: z = (q0, q̇0, q̇1), knee straight (q2 = q1, q̇2 = q̇1), the
-/// trailing foot on the slope (q1 = π − q0 − 2ψ), knee free.
-pub fn lift(params: &KneedParams, z: &Vector3<f64>) -> KneedState {
-    let q1 = PI - z[0] - 2.0 * params.slope_rad;
-    KneedState::from([z[0], z[1], q1, z[2], q1, z[2], 0.0])
-}
-
-/// ∂lift/∂z.
-fn lift_jacobian() -> SMatrix<f64, 7, 3> {
-    let mut j = SMatrix::<f64, 7, 3>::zeros();
-    j[(0, 0)] = 1.0;
-    j[(1, 1)] = 1.0;
-    j[(2, 0)] = -1.0;
-    j[(3, 2)] = 1.0;
-    j[(4, 0)] = -1.0;
-    j[(5, 2)] = 1.0;
-    j
-}
-
 /// One stride from the section: the knee strike, then the heel strike.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stride {
@@ -451,10 +530,10 @@ pub fn stride(
     tol: f64,
     variational: bool,
 ) -> Result<(Stride, Option<Matrix3<f64>>), StrideError> {
-    let x0 = lift(&w.params, z);
+    let x0 = w.lift(z);
     let opts = SimOptions::with_tol(tol);
     let err = |e: crate::dynamics::SimError| StrideError::Sim(e.to_string());
-    let coords = |x: &KneedState| Vector3::new(x[0], x[1], x[3]);
+    let coords = |x: &KneedState| w.coords(x);
     if !variational {
         let mut sim = HybridSim::new(w, 0.0, x0, opts).map_err(err)?;
         let knee = sim
@@ -515,11 +594,16 @@ pub fn stride(
     let f_plus = w.field(t, &heel.post.x);
     let n = w.guard_gradient(HEEL_STRIKE, &heel.pre.x);
     let dp = heel.post.phi - f_plus * (n.transpose() * heel.pre.phi) / n.dot(&f_minus);
+    let c4 = w
+        .section
+        .coords_jacobian(&KneedWalker::locked_part(&heel.post.x));
     let mut c = SMatrix::<f64, 3, 7>::zeros();
-    c[(0, 0)] = 1.0;
-    c[(1, 1)] = 1.0;
-    c[(2, 3)] = 1.0;
-    let j = c * dp * lift_jacobian();
+    for r in 0..3 {
+        for k in 0..4 {
+            c[(r, k)] = c4[(r, k)];
+        }
+    }
+    let j = c * dp * w.lift_jacobian(z);
     Ok((
         Stride {
             z: coords(&heel.post.x),
@@ -772,13 +856,13 @@ mod tests {
             w.free_model()
                 .energy_j(&[x[0], x[2], x[4]], &[x[1], x[3], x[5]])
         };
-        let start = lift(w.params(), &g.z);
+        let start = w.lift(&g.z);
         assert!((e_free(&start) - e_free(&s.pre_knee)).abs() < 1e-9);
         let post_knee = w.reset(KNEE_STRIKE, &s.pre_knee);
         assert!((e_free(&post_knee) - e_free(&s.pre_heel)).abs() < 1e-9);
         // The heel strike ends the step with the knee straight and free.
         let post = w.reset(HEEL_STRIKE, &s.pre_heel);
         assert_eq!(post[6], 0.0);
-        assert!((lift(w.params(), &g.z) - post).abs().max() < 1e-10);
+        assert!((w.lift(&g.z) - post).abs().max() < 1e-10);
     }
 }

@@ -6,7 +6,7 @@
 use anyhow::{Result, bail};
 use nalgebra::Vector3;
 
-use super::kneed::{KneedParams, KneedWalker, find_gait, stride};
+use super::kneed::{KneedWalker, find_gait, stride};
 
 /// Integration tolerance of the kneed walker's commands.
 const KNEED_TOL: f64 = 1e-12;
@@ -54,14 +54,14 @@ fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 
         );
     }
     let c: super::kneed_live::KneedConfig = sc.config();
-    let mut p: KneedParams = c.params;
+    let mut d = (*c.description).clone();
     if let Some(s) = slope_rad {
         if !(s.is_finite() && s > 0.0 && s < 0.3) {
             bail!("--slope-rad must lie in (0, 0.3) rad, got {s}");
         }
-        p.slope_rad = s;
+        d.slope_rad = s;
     }
-    let w = KneedWalker::new(p).map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
+    let w = KneedWalker::from_scenario(&d).map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
     Ok((w, c.guess))
 }
 
@@ -105,14 +105,14 @@ fn analyze(a: &AnalyzeArgs) -> Result<()> {
     let (w, guess) = walker(&a.scenario, a.slope_rad)?;
     let t0 = std::time::Instant::now();
     let g = find_gait(&w, &Vector3::from(guess), KNEED_TOL)
-        .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w.params().slope_rad))?;
+        .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w.slope_rad()))?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let rho = g.multipliers.first().map_or(f64::NAN, |c| c[0].hypot(c[1]));
     let s = &g.stride;
     if a.json {
         let v = serde_json::json!({
             "system": "kneed",
-            "slope_rad": w.params().slope_rad,
+            "slope_rad": w.slope_rad(),
             "section": "after the heel strike, knee straight: z = (q0, q̇0, q̇1)",
             "fixed_point": g.z.as_slice(),
             "knee_strike_s": s.knee_time_s,
@@ -133,7 +133,7 @@ fn analyze(a: &AnalyzeArgs) -> Result<()> {
     let fmt = super::planned_cli::fmt;
     println!(
         "Kneed walker (McGeer; Hsu Chen's parameters) on slope {:.4} rad: knee free (3 links) → knee strike → locked (2 links) → heel strike",
-        w.params().slope_rad
+        w.slope_rad()
     );
     println!(
         "  gait: knee strike at {:.6} s, heel strike at {:.6} s; residual {:.1e} after {} Newton iterations ({ms:.1} ms)",

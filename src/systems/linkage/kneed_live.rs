@@ -10,12 +10,9 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use serde::Deserialize;
 
 use super::frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_STATE};
-use super::kneed::{
-    HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedParams, KneedState, KneedWalker, find_gait, lift,
-};
+use super::kneed::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use super::model::{Term, chain_position};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
@@ -42,8 +39,8 @@ static BUILTINS: [Builtin; 1] = [Builtin {
 /// What the kneed walker starts from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KneedConfig {
-    /// The walker.
-    pub params: KneedParams,
+    /// The walker: a linkage with `[linkage.lock]`.
+    pub description: Arc<super::scenario::LinkageScenario>,
     /// Newton's start z = (q0, q̇0, q̇1).
     pub guess: [f64; 3],
     /// Offset of x*(0+) at every reset (δq, δq̇ per link), re-projected on the section.
@@ -52,77 +49,34 @@ pub struct KneedConfig {
 
 impl Default for KneedConfig {
     fn default() -> Self {
-        Self {
-            params: KneedParams::default(),
-            guess: super::kneed::GAIT_GUESS,
-            perturbation: vec![0.0; MAX_STATE],
-        }
+        let text = BUILTINS[0].toml;
+        read(&ScenarioFile {
+            source: KNEED_WALKER.name(),
+            text,
+        })
+        .expect("the built-in kneed walker is valid")
     }
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawFile {
-    #[allow(dead_code)]
-    scenario: crate::scenario::Header,
-    kneed: RawKneed,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawKneed {
-    a1_m: f64,
-    b1_m: f64,
-    a2_m: f64,
-    b2_m: f64,
-    hip_mass_kg: f64,
-    thigh_mass_kg: f64,
-    shank_mass_kg: f64,
-    gravity_m_s2: Option<f64>,
-    slope_rad: f64,
-    guess: Option<[f64; 3]>,
-}
-
-/// Reads `[kneed]` (lengths and masses > 0, the slope in (0, 0.3) rad).
+/// Reads a kneed walker: a `[linkage]` section with `[linkage.lock]` (validated like every
+/// linkage file); the guess from `[linkage.gait]` (q0, q̇0 and the swing leg's rate) or Hsu
+/// Chen's.
 pub fn read(file: &ScenarioFile<'_>) -> Result<KneedConfig, ScenarioError> {
-    let raw: RawFile = file.sections()?;
-    let k = raw.kneed;
-    for (key, v) in [
-        ("a1_m", k.a1_m),
-        ("b1_m", k.b1_m),
-        ("a2_m", k.a2_m),
-        ("b2_m", k.b2_m),
-        ("hip_mass_kg", k.hip_mass_kg),
-        ("thigh_mass_kg", k.thigh_mass_kg),
-        ("shank_mass_kg", k.shank_mass_kg),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(file.range("kneed", key, v, "> 0"));
-        }
+    let d = super::scenario::read(file)?;
+    if d.lock.is_none() {
+        return Err(file.range(
+            "linkage",
+            "lock",
+            "none",
+            "a [linkage.lock] table: a kneed walker's knee",
+        ));
     }
-    let g = k.gravity_m_s2.unwrap_or(9.81);
-    if !(g.is_finite() && g > 0.0) {
-        return Err(file.range("kneed", "gravity_m_s2", g, "> 0 m/s²"));
-    }
-    if !(k.slope_rad.is_finite() && k.slope_rad > 0.0 && k.slope_rad < 0.3) {
-        return Err(file.range("kneed", "slope_rad", k.slope_rad, "in (0, 0.3) rad"));
-    }
-    let guess = k.guess.unwrap_or(super::kneed::GAIT_GUESS);
-    if guess.iter().any(|v| !v.is_finite()) {
-        return Err(file.range("kneed", "guess", format!("{guess:?}"), "finite numbers"));
-    }
+    let guess = d
+        .gait_guess
+        .as_ref()
+        .map_or(super::kneed::GAIT_GUESS, |g| [g[0], g[1], g[3]]);
     Ok(KneedConfig {
-        params: KneedParams {
-            a1_m: k.a1_m,
-            b1_m: k.b1_m,
-            a2_m: k.a2_m,
-            b2_m: k.b2_m,
-            hip_mass_kg: k.hip_mass_kg,
-            thigh_mass_kg: k.thigh_mass_kg,
-            shank_mass_kg: k.shank_mass_kg,
-            gravity_m_s2: g,
-            slope_rad: k.slope_rad,
-        },
+        description: Arc::new(d),
         guess,
         perturbation: vec![0.0; MAX_STATE],
     })
@@ -151,7 +105,7 @@ impl System for KneedSystem {
     ) -> Result<(), ScenarioError> {
         let c = read(file)?;
         configs.update(|k: &mut KneedConfig| {
-            k.params = c.params;
+            k.description = c.description;
             k.guess = c.guess;
         });
         Ok(())
@@ -159,22 +113,20 @@ impl System for KneedSystem {
 
     fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
         let c: KneedConfig = configs.get();
-        let p = c.params;
-        vec![
-            format!(
-                "kneed walker on slope {} rad, g = {} m/s²: legs {} m (shank {} m, thigh {} m)",
-                p.slope_rad,
-                p.gravity_m_s2,
-                p.leg_m(),
-                p.shank_m(),
-                p.thigh_m()
-            ),
-            format!(
-                "  masses: hip {} kg, thigh {} kg at {} m above the knee, shank {} kg at {} m above the foot",
-                p.hip_mass_kg, p.thigh_mass_kg, p.a2_m, p.shank_mass_kg, p.a1_m
-            ),
-            format!("  gait guess z = (q0, q̇0, q̇1) = {:?}", c.guess),
-        ]
+        let d = &c.description;
+        let mut out = vec![format!(
+            "kneed walker on slope {} rad, g = {} m/s²; the knee joins {:?} and {:?}",
+            d.slope_rad, d.linkage.gravity_m_s2, d.linkage.links[1].name, d.linkage.links[2].name
+        )];
+        for l in &d.linkage.links {
+            let extra: f64 = l.point_masses.iter().map(|p| p.1).sum();
+            out.push(format!(
+                "  {:?}: {} m, {} kg at {} m, point masses {} kg",
+                l.name, l.length_m, l.mass_kg, l.com_m, extra
+            ));
+        }
+        out.push(format!("  gait guess z = (q0, q̇0, q̇1) = {:?}", c.guess));
+        out
     }
 
     fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
@@ -264,7 +216,7 @@ impl KneedLive {
     /// The walker and its gait (from `warm`, else the configured guess).
     fn build(&mut self, warm: Option<Vector3<f64>>) {
         self.gait = None;
-        let w = match KneedWalker::new(self.config.params) {
+        let w = match KneedWalker::from_scenario(&self.config.description) {
             Ok(w) => w,
             Err(e) => {
                 self.walker = None;
@@ -273,11 +225,8 @@ impl KneedLive {
             }
         };
         let m = w.free_model();
-        let lengths = [
-            self.config.params.leg_m(),
-            self.config.params.thigh_m(),
-            self.config.params.shank_m(),
-        ];
+        let links = &self.config.description.linkage.links;
+        let lengths = [links[0].length_m, links[1].length_m, links[2].length_m];
         self.link_chains = (0..3)
             .map(|k| (m.base_chain(k), m.point_chain(k, lengths[k], 0.0)))
             .collect();
@@ -297,7 +246,7 @@ impl KneedLive {
             Err(e) => {
                 self.status = Status::error(format!(
                     "kneed walker: no gait at slope {:.5} rad: {e}",
-                    self.config.params.slope_rad
+                    self.config.description.slope_rad
                 ));
             }
         }
@@ -339,7 +288,10 @@ impl KneedLive {
         let d = |k: usize| p.get(k).copied().unwrap_or(0.0);
         // The offset of x*(0+) projected on the section: (δq0, δq̇0, δq̇1).
         let z = g.z + Vector3::new(d(0), d(1), d(3));
-        self.x = lift(&self.config.params, &z);
+        self.x = match &self.walker {
+            Some(w) => w.lift(&z),
+            None => return,
+        };
         self.stopped = false;
         self.distances.push_back((z - g.z).norm());
         self.footprints.push_back(self.contact);
@@ -443,7 +395,7 @@ impl KneedLive {
 /// The gait's stride sampled over both phases (knee free, then locked) for the views, with
 /// the sections' normals and the multipliers by both routes.
 fn gait_view(w: &KneedWalker, g: &KneedGait) -> LinkageGaitView {
-    let x0 = lift(w.params(), &g.z);
+    let x0 = w.lift(&g.z);
     let period = g.stride.step_time_s;
     let dt = period / CYCLE_SAMPLES as f64;
     let mut cycle = vec![padded(&x0)];
@@ -517,7 +469,11 @@ impl LiveSystem for KneedLive {
             }
             &Command::SetSlope { slope_rad } => {
                 let warm = self.gait.as_ref().map(|(g, _)| g.z);
-                self.config.params.slope_rad = slope_rad;
+                {
+                    let mut d = (*self.config.description).clone();
+                    d.slope_rad = slope_rad;
+                    self.config.description = Arc::new(d);
+                }
                 self.build(warm);
                 self.restart();
             }
@@ -602,7 +558,7 @@ impl LiveSystem for KneedLive {
                 KNEED_WALKER.name(),
                 if self.x[6] >= 0.5 { "locked" } else { "free" }
             ),
-            slope_rad: self.config.params.slope_rad,
+            slope_rad: self.config.description.slope_rad,
             dof: 3,
             state: padded(&self.x),
             strikes: self.strikes,
@@ -625,7 +581,7 @@ impl LiveSystem for KneedLive {
             basin_pending: false,
             contact: self.contact,
             footprints: self.footprints.iter().copied().collect(),
-            scale_m: self.config.params.leg_m(),
+            scale_m: self.config.description.linkage.links[0].length_m,
             history: self.history.iter().copied().collect(),
             gait: self.gait.as_ref().map(|(_, v)| v.clone()),
             distances: self.distances.iter().copied().collect(),

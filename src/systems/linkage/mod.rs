@@ -96,6 +96,14 @@ impl System for Linkages {
         configs: &mut SystemConfigs,
     ) -> Result<(), ScenarioError> {
         let d = scenario::read(file)?;
+        if d.lock.is_some() {
+            return Err(file.range(
+                "scenario",
+                "kind",
+                format!("{:?}", scenario.name()),
+                "\"kneed-walker\": a file with [linkage.lock] is a kneed walker",
+            ));
+        }
         configs.update(|c: &mut LinkageConfig| c.set_file(scenario, d));
         Ok(())
     }

@@ -70,6 +70,10 @@ pub struct LinkageScenario {
     pub plan: Option<PlanSpec>,
     /// The transverse LQR's weights (`[linkage.lqr]`), if the file configures one.
     pub lqr: Option<LqrSpec>,
+    /// A joint that locks (`[linkage.lock]`: [parent, child], a knee): the child swings free
+    /// after the strike until it comes into line with its parent, when a plastic impact locks
+    /// it; the strike happens locked (see [`super::kneed`]).
+    pub lock: Option<[usize; 2]>,
 }
 
 /// `[linkage.plan]`: a cycle planned with a virtual holonomic constraint (see
@@ -112,7 +116,7 @@ pub struct Shape {
 }
 
 /// The built-in linkage scenarios: (name, TOML text).
-pub const BUILTINS: [(&str, &str); 4] = [
+pub const BUILTINS: [(&str, &str); 5] = [
     (
         "compass-linkage",
         include_str!("../../../assets/scenarios/compass-linkage.toml"),
@@ -128,6 +132,10 @@ pub const BUILTINS: [(&str, &str); 4] = [
     (
         "torso-biped",
         include_str!("../../../assets/scenarios/torso-biped.toml"),
+    ),
+    (
+        "kneed-walker",
+        include_str!("../../../assets/scenarios/kneed-walker.toml"),
     ),
 ];
 
@@ -181,6 +189,13 @@ struct RawLinkage {
     gait: Option<RawGait>,
     plan: Option<RawPlan>,
     lqr: Option<RawLqr>,
+    lock: Option<RawLock>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLock {
+    links: Spanned<[String; 2]>,
 }
 
 #[derive(Deserialize)]
@@ -361,7 +376,21 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
         ));
     }
     let n = linkage.links.len();
-    let strike = read_strike(file, "linkage.strike", &l.strike, &points, &names, n)?;
+    let lock = match &l.lock {
+        None => None,
+        Some(raw) => Some(read_lock(file, raw, &linkage, &names)?),
+    };
+    let strike = read_strike(file, "linkage.strike", &l.strike, &points, &names, n, lock)?;
+    if let Some([_, child]) = lock
+        && strike.foot.link != child
+    {
+        return Err(file.range(
+            "linkage.strike",
+            "foot",
+            format!("{:?}", l.strike.foot.get_ref()),
+            "a point on the locking joint's child (the swing shank's foot)",
+        ));
+    }
     if l.strike.behind {
         return Err(file.range(
             "linkage.strike",
@@ -381,7 +410,7 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
     let other_strikes = l
         .other_strike
         .iter()
-        .map(|r| read_strike(file, "linkage.other_strike", r, &points, &names, n))
+        .map(|r| read_strike(file, "linkage.other_strike", r, &points, &names, n, None))
         .collect::<Result<Vec<_>, _>>()?;
     let mut shapes = Vec::with_capacity(l.shape.len());
     for sh in &l.shape {
@@ -471,7 +500,16 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
         .as_ref()
         .map(|r| read_lqr(file, r, n, plan.is_some()))
         .transpose()?;
+    if lock.is_some() && (!l.other_strike.is_empty() || !motors.is_empty() || plan.is_some()) {
+        return Err(file.range(
+            "linkage.lock",
+            "links",
+            "a lock with other strikes, motors or a plan",
+            "a passive kneed walker: [linkage.lock] with one strike and no motors",
+        ));
+    }
     Ok(LinkageScenario {
+        lock,
         plan,
         lqr,
         gait_guess,
@@ -597,6 +635,7 @@ fn read_lqr(
 pub const MAX_OTHER_STRIKES: usize = super::hybrid::MAX_OTHER_STRIKES;
 
 /// One strike table (`section` names it in errors).
+#[allow(clippy::too_many_arguments)]
 fn read_strike(
     file: &ScenarioFile<'_>,
     section: &str,
@@ -604,6 +643,7 @@ fn read_strike(
     points: &[(String, PointRef)],
     names: &HashMap<String, usize>,
     n: usize,
+    lock: Option<[usize; 2]>,
 ) -> Result<StrikeSpec, ScenarioError> {
     let Some(foot) = points
         .iter()
@@ -636,8 +676,17 @@ fn read_strike(
                 "pairs [old link's name, turn in degrees] naming existing links",
             ));
         };
-        if seen[k] {
-            return Err(bad("each link named once"));
+        // With a lock the strike happens locked: the new child is its new parent's old link
+        // again (the new swing leg straight), the one link named twice.
+        let repeat_ok = lock.is_some_and(|[p, c]| {
+            relabel.len() == c && relabel.get(p) == Some(&(k, deg.to_radians()))
+        });
+        if seen[k] && !repeat_ok {
+            return Err(bad(if lock.is_some() {
+                "each link named once, but the lock's child: the same pair as its parent's (the new swing leg straight)"
+            } else {
+                "each link named once"
+            }));
         }
         if !deg.is_finite() {
             return Err(bad("a finite turn in degrees"));
@@ -659,6 +708,47 @@ fn read_strike(
         behind: s.behind,
         relabel,
     })
+}
+
+/// Checks `[linkage.lock]`: three links, the lock joining link 1 (the swing thigh, on the
+/// root's tip) and link 2 (the shank, on the thigh's tip, nothing attached to it).
+fn read_lock(
+    file: &ScenarioFile<'_>,
+    raw: &RawLock,
+    linkage: &Linkage,
+    names: &HashMap<String, usize>,
+) -> Result<[usize; 2], ScenarioError> {
+    let [a, b] = raw.links.get_ref();
+    let at = raw.links.span().start;
+    let idx = |name: &String| {
+        names.get(name).copied().ok_or_else(|| {
+            file.range_at(
+                at,
+                "linkage.lock.links",
+                format!("{name:?}"),
+                "the names of two links",
+            )
+        })
+    };
+    let (p, c) = (idx(a)?, idx(b)?);
+    let links = &linkage.links;
+    let ok = links.len() == 3
+        && (p, c) == (1, 2)
+        && links[1]
+            .parent
+            .is_some_and(|(k, at_m)| k == 0 && (at_m - links[0].length_m).abs() < 1e-12)
+        && links[2]
+            .parent
+            .is_some_and(|(k, at_m)| k == 1 && (at_m - links[1].length_m).abs() < 1e-12);
+    if !ok {
+        return Err(file.range_at(
+            at,
+            "linkage.lock.links",
+            format!("[{a:?}, {b:?}]"),
+            "a knee of a three-link walker: [the swing thigh (link 2, on the stance leg's tip), the swing shank (link 3, on the thigh's tip)]",
+        ));
+    }
+    Ok([p, c])
 }
 
 /// A validation error placed at the line of the link it names.
