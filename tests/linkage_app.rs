@@ -435,4 +435,43 @@ mod fuzz {
             prop_assert!(finite || f.stopped, "{:?} running with {:?}", s.snapshot().status, f.state);
         }
     }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+        /// The torso biped and the kneed walker under random slopes, kicks, pushes, the LQR
+        /// switch and weights: no panic, and a failure is a stopped run with an error, never a
+        /// NaN state shown as running.
+        #[test]
+        fn the_torso_biped_and_the_kneed_walker_survive_random_commands(
+            kneed in any::<bool>(),
+            slope_deg in -5.0f64..5.0,
+            kick in prop::collection::vec(-1.0f64..1.0, 6),
+            push in prop::collection::vec(-40.0f64..40.0, 2),
+            lqr_off in any::<bool>(),
+            q_i in 0.01f64..1000.0,
+        ) {
+            let scenario = if kneed {
+                orbitscope::systems::linkage::kneed_live::KNEED_WALKER
+            } else {
+                orbitscope::systems::linkage::TORSO_BIPED
+            };
+            let mut s = session(scenario);
+            s.apply(Command::Play);
+            run_ticks(&mut s, 0.3);
+            s.apply(Command::Kick { dx: kick.iter().map(|v| 0.2 * v).collect() });
+            s.apply(Command::Push { impulse_ns: [push[0], push[1]] });
+            s.apply(Command::SetController(!lqr_off));
+            s.apply(Command::SetGains { q: vec![q_i, 100.0, 100.0, 1.0, 1.0], r: vec![0.01, 0.01] });
+            run_ticks(&mut s, 1.0);
+            s.apply(Command::StepOnce);
+            s.apply(Command::SetSlope { slope_rad: slope_deg.to_radians() });
+            s.apply(Command::Reset);
+            s.apply(Command::Play);
+            run_ticks(&mut s, 0.5);
+            let f = frame(&mut s);
+            let finite = f.state[..6].iter().all(|v| v.is_finite());
+            prop_assert!(finite || f.stopped, "{:?} running with {:?}", s.snapshot().status, f.state);
+        }
+    }
 }
