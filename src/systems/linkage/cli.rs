@@ -625,11 +625,18 @@ fn analyze<const N: usize, const S: usize, const M: usize>(
     json: bool,
 ) -> Result<()>
 where
-    LinkageSystem<N>: LinkageGait<N, S, M>,
+    LinkageSystem<N>: LinkageGait<N, S, M> + super::transverse::GaitTransverse<S>,
     PostStrike<N>: Section<S, M>,
 {
+    use super::transverse::GaitTransverse;
     let (g, sys, _) = gait_of::<N, S, M>(source, sc)?;
     let pairs = |v: &[Complex<f64>]| -> Vec<[f64; 2]> { v.iter().map(|c| [c.re, c.im]).collect() };
+    // Third route: the hybrid transverse linearization's monodromy A0.
+    let transverse = sys.transverse_multipliers(&g.fixed_point, g.period_s);
+    let transverse_distance = transverse
+        .as_ref()
+        .ok()
+        .map(|(m, _)| crate::methods::poincare::spectrum_distance(m, &g.multipliers));
     let standing = standing_point::<N, S>(&sys, &g.fixed_point);
     if json {
         let v = serde_json::json!({
@@ -643,6 +650,9 @@ where
             "multipliers_variational": pairs(&g.multipliers),
             "multipliers_finite_differences": pairs(&g.multipliers_fd),
             "routes_distance": g.routes_distance,
+            "multipliers_transverse": transverse.as_ref().ok().map(|(m, _)| pairs(m)),
+            "transverse_routes_distance": transverse_distance,
+            "transverse_error": transverse.as_ref().err().map(|e| e.to_string()),
             "standing": match &standing {
                 Ok(r) => serde_json::json!({
                     "angles_rad": r.angles_rad,
@@ -702,6 +712,14 @@ where
             "unstable"
         }
     );
+    match &transverse {
+        Ok((m, max_t)) => println!(
+            "  multipliers (transverse monodromy A0)  {}  (agree to {:.1e}; the recovered constraint holds on the cycle to {max_t:.1e})",
+            fmt(m),
+            transverse_distance.unwrap_or(f64::NAN)
+        ),
+        Err(e) => println!("  transverse linearization: {e}"),
+    }
     match &standing {
         Ok(r) => println!(
             "  standing fixed point: released at rest from x*(0+)'s angles it stands after {} strikes ({:.4} s) at q = [{}], on the contact and a foot {:.1e} m above the slope",

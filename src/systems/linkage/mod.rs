@@ -26,6 +26,7 @@ mod planned_cli;
 pub mod rimless;
 pub mod scenario;
 pub mod stabilize;
+pub mod transverse;
 pub mod vhc;
 pub mod view;
 
