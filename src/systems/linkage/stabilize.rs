@@ -266,9 +266,12 @@ pub fn linearize(tr: &Transverse, gait: &PlannedGait) -> Result<Linearization, S
         Vec::with_capacity(n),
     );
     let mut max_t: f64 = 0.0;
+    // Within round-off of a target the dense output is used (a last step of a few ulps would
+    // be refused as a collapsed step size).
+    let slack = 1e-12 * te.max(1.0);
     for k in 0..n {
         let t = te * k as f64 / (n - 1) as f64;
-        while ode.t() < t {
+        while ode.t() < t - slack {
             ode.step(&mut rhs, te).map_err(err)?;
         }
         let s = if k == 0 { s0 } else { ode.dense(&mut rhs, t) };
@@ -281,10 +284,8 @@ pub fn linearize(tr: &Transverse, gait: &PlannedGait) -> Result<Linearization, S
         a.push(ak);
         b.push(bk);
     }
-    while ode.t() < te {
-        ode.step(&mut rhs, te).map_err(err)?;
-    }
-    let arc_transition = SMatrix::<f64, K, K>::from_column_slice(&ode.y().as_slice()[S..]);
+    let end = ode.dense(&mut rhs, te);
+    let arc_transition = SMatrix::<f64, K, K>::from_column_slice(&end.as_slice()[S..]);
     let post = ev.post;
     let normal = tr.sys.guard_gradient(FOOT_STRIKE, &pre);
     let dd = tr.sys.reset_jacobian(FOOT_STRIKE, &pre);

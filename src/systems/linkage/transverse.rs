@@ -227,9 +227,12 @@ macro_rules! cycle_transverse {
                 let mut ode =
                     Dop853::new(&mut rhs, 0.0, s0, opts).map_err(|e| err(e.to_string()))?;
                 let mut max_t: f64 = 0.0;
+                // Within round-off of a target the dense output is used: a last step of a
+                // few ulps would be refused as a collapsed step size.
+                let slack = 1e-12 * te.max(1.0);
                 for k in 1..SAMPLES {
                     let t = te * k as f64 / (SAMPLES - 1) as f64;
-                    while ode.t() < t {
+                    while ode.t() < t - slack {
                         ode.step(&mut rhs, te).map_err(|e| err(e.to_string()))?;
                     }
                     let x: SVector<f64, $s> =
@@ -239,8 +242,9 @@ macro_rules! cycle_transverse {
                         .iter()
                         .fold(max_t, |m, v| m.max(v.abs()));
                 }
+                let end = ode.dense(&mut rhs, te);
                 let arc_transition =
-                    SMatrix::<f64, $k, $k>::from_column_slice(&ode.y().as_slice()[$s..]);
+                    SMatrix::<f64, $k, $k>::from_column_slice(&end.as_slice()[$s..]);
                 let normal = self.sys.guard_gradient(FOOT_STRIKE, &ev.pre);
                 let dd = self.sys.reset_jacobian(FOOT_STRIKE, &ev.pre);
                 let l = jump(self, &ev.pre, &ev.post, &dd, &normal);
@@ -365,5 +369,25 @@ mod tests {
             (m[0].re - closed).abs() < 1e-10,
             "{m:?} vs cos² 2α = {closed}"
         );
+    }
+
+    /// The simplest walker (feet of 1e-6 of the hip mass): the transverse route agrees with
+    /// the variational one on the complex pair that differs from Garcia's quoted values.
+    #[test]
+    fn the_simplest_walkers_transverse_multipliers_are_its_variational_ones() {
+        use crate::methods::poincare::ReturnOptions;
+        use crate::systems::linkage::gait::scenario_gait;
+        let opts = ReturnOptions {
+            sim: SimOptions::with_tol(1e-13),
+            max_time_s: 20.0,
+        };
+        let sc = crate::systems::linkage::scenario::load("simplest-walker").unwrap();
+        let (g, sys, _) = scenario_gait::<2, 4, 3>(&sc, None, &opts).unwrap();
+        let (m, _) = sys
+            .transverse_multipliers(&g.fixed_point, g.period_s)
+            .unwrap();
+        let d = crate::methods::poincare::spectrum_distance(&m, &g.multipliers);
+        assert!(d < 1e-8, "{m:?} vs {:?}", g.multipliers);
+        assert!((m[0].norm() - 0.58911).abs() < 1e-4, "{m:?}");
     }
 }
