@@ -32,7 +32,8 @@ use super::hybrid::{FOOT_STRIKE, LinkageSystem, PointRef, StrikeSpec, SystemErro
 use super::model::{LinkSpec, Linkage, LinkageModel, solve};
 use crate::dynamics::autodiff::jacobian;
 use crate::dynamics::{
-    CrossingDirection, GuardInfo, GuardKind, HybridSim, HybridSystem, SimOptions,
+    CrossingDirection, EventRecord, FlowState, GuardInfo, GuardKind, HybridSim, HybridSystem,
+    SimOptions,
 };
 use crate::methods::poincare::Section;
 
@@ -291,21 +292,12 @@ impl KneedWalker {
     /// knee straight with equal rates, the trailing foot on the slope, knee free.
     pub fn lift(&self, z: &Vector3<f64>) -> KneedState {
         let x = self.section.lift(z);
-        KneedState::from([x[0], x[1], x[2], x[3], x[2], x[3], 0.0])
+        straight(&x)
     }
 
     /// ∂lift/∂z.
     fn lift_jacobian(&self, z: &Vector3<f64>) -> SMatrix<f64, 7, 3> {
-        let j4 = self.section.lift_jacobian(z);
-        let mut j = SMatrix::<f64, 7, 3>::zeros();
-        for c in 0..3 {
-            for r in 0..4 {
-                j[(r, c)] = j4[(r, c)];
-            }
-            j[(4, c)] = j4[(2, c)];
-            j[(5, c)] = j4[(3, c)];
-        }
-        j
+        straight_rows(&self.section.lift_jacobian(z))
     }
 
     /// The section coordinates of a post-heel-strike state.
@@ -471,7 +463,7 @@ impl HybridSystem<7> for KneedWalker {
         }
         let p = self.locked.reset(FOOT_STRIKE, &Self::locked_part(x));
         // The new swing leg (the old stance leg) straight, its knee free.
-        KneedState::from([p[0], p[1], p[2], p[3], p[2], p[3], 0.0])
+        straight(&p)
     }
 
     fn reset_jacobian(&self, i: usize, x: &KneedState) -> SMatrix<f64, 7, 7> {
@@ -482,17 +474,24 @@ impl HybridSystem<7> for KneedWalker {
             .locked
             .reset_jacobian(FOOT_STRIKE, &Self::locked_part(x));
         let mut j = SMatrix::<f64, 7, 7>::zeros();
-        for r in 0..4 {
-            for c in 0..4 {
-                j[(r, c)] = j4[(r, c)];
-            }
-        }
-        for c in 0..4 {
-            j[(4, c)] = j4[(2, c)];
-            j[(5, c)] = j4[(3, c)];
-        }
+        j.fixed_columns_mut::<4>(0).copy_from(&straight_rows(&j4));
         j
     }
+}
+
+/// The knee-free state with the knee straight of a two-link (straight-legs) state: the shank
+/// as the thigh, mode 0.
+fn straight(x: &nalgebra::Vector4<f64>) -> KneedState {
+    KneedState::from([x[0], x[1], x[2], x[3], x[2], x[3], 0.0])
+}
+
+/// The rows of a derivative of [`straight`]'s argument as rows of the seven-component state
+/// (the shank's rows are the thigh's; the mode's is zero).
+fn straight_rows<const C: usize>(m: &SMatrix<f64, 4, C>) -> SMatrix<f64, 7, C> {
+    let mut j = SMatrix::<f64, 7, C>::zeros();
+    j.fixed_rows_mut::<4>(0).copy_from(m);
+    j.fixed_rows_mut::<2>(4).copy_from(&m.fixed_rows::<2>(2));
+    j
 }
 
 /// One stride from the section: the knee strike, then the heel strike.
@@ -522,6 +521,34 @@ pub enum StrideError {
     Order(String),
 }
 
+/// The knee strike, then the heel strike, from `x0` (plain or with the variational
+/// equations carried along).
+#[allow(clippy::type_complexity)]
+fn knee_then_heel<X: FlowState<7>>(
+    w: &KneedWalker,
+    x0: X,
+    opts: SimOptions,
+) -> Result<(EventRecord<X>, EventRecord<X>), StrideError> {
+    let err = |e: crate::dynamics::SimError| StrideError::Sim(e.to_string());
+    let mut sim = HybridSim::new(w, 0.0, x0, opts).map_err(err)?;
+    let mut next = |after_s: f64, guard: usize, what: &str| {
+        let ev = sim
+            .advance(after_s + 10.0)
+            .map_err(err)?
+            .ok_or_else(|| StrideError::Order(format!("no {what} within 10 s")))?;
+        if ev.guard != guard {
+            return Err(StrideError::Order(format!(
+                "{} instead of the {what}",
+                GUARDS[ev.guard].name
+            )));
+        }
+        Ok(ev)
+    };
+    let knee = next(0.0, KNEE_STRIKE, "knee strike")?;
+    let heel = next(knee.t_s, HEEL_STRIKE, "heel strike")?;
+    Ok((knee, heel))
+}
+
 /// P(z) (and with `variational`, its Jacobian by the variational equations with the saltation
 /// matrices of both impacts).
 pub fn stride(
@@ -532,33 +559,11 @@ pub fn stride(
 ) -> Result<(Stride, Option<Matrix3<f64>>), StrideError> {
     let x0 = w.lift(z);
     let opts = SimOptions::with_tol(tol);
-    let err = |e: crate::dynamics::SimError| StrideError::Sim(e.to_string());
-    let coords = |x: &KneedState| w.coords(x);
     if !variational {
-        let mut sim = HybridSim::new(w, 0.0, x0, opts).map_err(err)?;
-        let knee = sim
-            .advance(10.0)
-            .map_err(err)?
-            .ok_or_else(|| StrideError::Order("no knee strike within 10 s".into()))?;
-        if knee.guard != KNEE_STRIKE {
-            return Err(StrideError::Order(format!(
-                "first event: {}",
-                GUARDS[knee.guard].name
-            )));
-        }
-        let heel = sim
-            .advance(knee.t_s + 10.0)
-            .map_err(err)?
-            .ok_or_else(|| StrideError::Order("no heel strike within 10 s".into()))?;
-        if heel.guard != HEEL_STRIKE {
-            return Err(StrideError::Order(format!(
-                "second event: {}",
-                GUARDS[heel.guard].name
-            )));
-        }
+        let (knee, heel) = knee_then_heel(w, x0, opts)?;
         return Ok((
             Stride {
-                z: coords(&heel.post),
+                z: w.coords(&heel.post),
                 knee_time_s: knee.t_s,
                 step_time_s: heel.t_s,
                 pre_knee: knee.pre,
@@ -567,46 +572,22 @@ pub fn stride(
             None,
         ));
     }
-    let mut sim =
-        HybridSim::new(w, 0.0, crate::dynamics::Variational::identity_at(x0), opts).map_err(err)?;
-    let knee = sim
-        .advance(10.0)
-        .map_err(err)?
-        .ok_or_else(|| StrideError::Order("no knee strike within 10 s".into()))?;
-    if knee.guard != KNEE_STRIKE {
-        return Err(StrideError::Order(format!(
-            "first event: {}",
-            GUARDS[knee.guard].name
-        )));
-    }
-    let heel = sim
-        .advance(knee.t_s + 10.0)
-        .map_err(err)?
-        .ok_or_else(|| StrideError::Order("no heel strike within 10 s".into()))?;
-    if heel.guard != HEEL_STRIKE {
-        return Err(StrideError::Order(format!(
-            "second event: {}",
-            GUARDS[heel.guard].name
-        )));
-    }
+    let (knee, heel) = knee_then_heel(w, crate::dynamics::Variational::identity_at(x0), opts)?;
     let t = heel.t_s;
     let f_minus = w.field(t, &heel.pre.x);
     let f_plus = w.field(t, &heel.post.x);
     let n = w.guard_gradient(HEEL_STRIKE, &heel.pre.x);
+    // The post-strike state's own derivative (the strike's time moves with the start).
     let dp = heel.post.phi - f_plus * (n.transpose() * heel.pre.phi) / n.dot(&f_minus);
     let c4 = w
         .section
         .coords_jacobian(&KneedWalker::locked_part(&heel.post.x));
     let mut c = SMatrix::<f64, 3, 7>::zeros();
-    for r in 0..3 {
-        for k in 0..4 {
-            c[(r, k)] = c4[(r, k)];
-        }
-    }
+    c.fixed_columns_mut::<4>(0).copy_from(&c4);
     let j = c * dp * w.lift_jacobian(z);
     Ok((
         Stride {
-            z: coords(&heel.post.x),
+            z: w.coords(&heel.post.x),
             knee_time_s: knee.t_s,
             step_time_s: t,
             pre_knee: knee.pre.x,
