@@ -151,13 +151,18 @@ impl PlannedLoop {
         })
     }
 
-    fn with<R>(&self, f: impl FnOnce(&dyn HybridSystem<6>) -> R) -> R {
-        let fb = if self.lqr {
+    /// The feedback in use: the LQR, or v = 0 within the torque limit.
+    fn feedback(&self) -> Stabilizer<'_> {
+        if self.lqr {
             Stabilizer::lqr(&self.design)
         } else {
             Stabilizer::open_loop(&self.design.transverse)
                 .limited(self.design.weights.max_torque_nm)
-        };
+        }
+    }
+
+    fn with<R>(&self, f: impl FnOnce(&dyn HybridSystem<6>) -> R) -> R {
+        let fb = self.feedback();
         let cl = ClosedLoop {
             plant: self.design.transverse.system(),
             feedback: &fb,
@@ -196,13 +201,7 @@ impl HybridSystem<6> for PlannedLoop {
 impl LiveLoop<6> for PlannedLoop {
     fn torques(&self, x: &SVector<f64, 6>) -> Vec<f64> {
         use crate::dynamics::Feedback;
-        let fb = if self.lqr {
-            Stabilizer::lqr(&self.design)
-        } else {
-            Stabilizer::open_loop(&self.design.transverse)
-                .limited(self.design.weights.max_torque_nm)
-        };
-        fb.input(0.0, x).iter().copied().collect()
+        self.feedback().input(0.0, x).iter().copied().collect()
     }
 
     fn lqr_on(&self) -> bool {
