@@ -78,7 +78,7 @@ fn benches(c: &mut Criterion) {
     let mut draw = DrawList::default();
     g.bench_function("scene_build", |b| {
         b.iter(|| {
-            build_scene(black_box(&snap), &opts, &layout, &mut draw);
+            build_scene(Some(black_box(&snap)), &opts, &layout, &mut draw);
             black_box(draw.viewports.len())
         })
     });

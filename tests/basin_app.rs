@@ -115,10 +115,12 @@ fn the_basin_view_colours_each_cell_by_its_class() {
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(orbitscope::systems::compass::PASSIVE, 1.0);
     model.scene.picture = Some(orbitscope::render::scene::BASIN_PICTURE);
+    // The legend (a corner of the cells) is checked elsewhere.
+    model.scene.layers.legends = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     let views = app.draw_list().viewports.clone();
     let v = &views[4];
-    assert_eq!(v.rect, layout.reduced);
+    assert_eq!(v.frame, Some(layout.reduced));
     let [x0, x1, y0, y1] = basin_box(&b);
     let (rows, cols) = (b.cells.len(), b.cells[0].len());
     let mut checked = 0;
@@ -131,8 +133,8 @@ fn the_basin_view_colours_each_cell_by_its_class() {
                 continue;
             }
             let (px, py) = project_to_px(v, Vec3::new(x, y, 0.0)).unwrap();
-            // The title's line runs over the top cells.
-            if py < v.rect.y + 24.0 {
+            // The grid lines at the ticks run over the cells.
+            if common::on_grid_line(v, px.round(), py.round()) {
                 continue;
             }
             let got = common::pixel(&rgba, W, px.round(), py.round());

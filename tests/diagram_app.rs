@@ -81,11 +81,14 @@ fn diagram_view_draws_the_branches_and_the_walker_slope() {
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Default::default(), 1.0);
     model.scene.picture = Some(orbitscope::systems::compass::view::DIAGRAM_PICTURE);
+    // (The legend, in a corner of the data, has its own test.)
+    model.scene.layers.legends = false;
     let (rgba, layout) = app.render(&mut model, &snap, 1.0).expect("render");
     let view = app.draw_list().viewports[4].clone();
-    assert_eq!(view.rect, layout.reduced);
+    assert_eq!(view.frame, Some(layout.reduced));
     let px = |x: f32, y: f32| -> [u8; 3] {
-        let i = 4 * (y.round() as usize * W as usize + x.round() as usize);
+        // The pixel that contains the point (x, y).
+        let i = 4 * (y.floor() as usize * W as usize + x.floor() as usize);
         [rgba[i], rgba[i + 1], rgba[i + 2]]
     };
     let rgb = |c: [f32; 4]| c.map(|v| (v * 255.0).round() as u8);
@@ -114,7 +117,8 @@ fn diagram_view_draws_the_branches_and_the_walker_slope() {
     let c = rgb(palette::CURRENT);
     assert_eq!(px(x, y), [c[0], c[1], c[2]], "slope line at ({x}, {y})");
     // The mapping back from a pixel column: the click picks the slope under it.
-    assert!((diagram_slope_at(&d, &view.rect, x) - psi as f64).abs() < 0.01);
+    let outer = view.frame.expect("the diagram has axes");
+    assert!((diagram_slope_at(&d, &outer, 1.0, x) - psi as f64).abs() < 0.01);
 }
 
 mod common;
@@ -157,7 +161,7 @@ fn switch_asks_for_the_diagram_and_a_click_sets_the_slope() {
     h.run();
     h.drop_at(egui::pos2(x, y));
     h.run();
-    let want = diagram_slope_at(&d, &r, x);
+    let want = diagram_slope_at(&d, &r, 1.0, x);
     let got = h
         .state()
         .actions

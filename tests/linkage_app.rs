@@ -332,9 +332,10 @@ fn the_wheels_basin_in_the_session_is_the_command_lines_and_is_drawn() {
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(RIMLESS_WHEEL, 1.0);
     model.scene.picture = Some(BASIN_PICTURE);
+    model.scene.layers.legends = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     let views = app.draw_list().viewports.clone();
-    assert_eq!(views[4].rect, layout.reduced);
+    assert_eq!(views[4].frame, Some(layout.reduced));
     let [x0, x1, y0, y1] = basin_box(&live);
     let rows = live.cells.len();
     let cols = live.cells[0].len();
@@ -349,6 +350,9 @@ fn the_wheels_basin_in_the_session_is_the_command_lines_and_is_drawn() {
                 continue;
             }
             let (px, py) = project_to_px(&views[4], Vec3::new(x, y, 0.0)).unwrap();
+            if common::on_grid_line(&views[4], px, py) {
+                continue;
+            }
             let want = common::rgb(orbitscope::render::scene::palette::BASIN[class as usize]);
             let got = common::pixel(&rgba, W, px, py);
             assert!(

@@ -76,6 +76,9 @@ fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>)
     let snap = snapshot_at(SessionConfig::default(), time_s).expect("snapshot");
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Default::default(), 1.0);
+    // The legends (in the corner of each view where they hide the least) are tested in
+    // tests/axes.rs; here every curve is checked where it lies.
+    model.scene.layers.legends = false;
     let (rgba, _layout) = app.render(&mut model, &snap, time_s).expect("render");
     let views = app.draw_list().viewports.clone();
     (Image { rgba, w: W, h: H }, snap, views)
@@ -136,17 +139,16 @@ fn phase_portrait_draws_the_cycle_and_the_live_state() {
     let g = snap.walker().gait.as_ref().expect("gait");
     let q1 = img.count(&phase.rect, u8s(palette::CYCLE_Q1), 2);
     let q2 = img.count(&phase.rect, u8s(palette::CYCLE_Q2), 2);
-    let live = img.count(&phase.rect, u8s(palette::LIVE), 2);
+    // The live trail is translucent under the cycle.
+    let trail = palette::over(palette::LIVE_TRAIL, palette::VIEW_BG);
+    let live = img.count(&phase.rect, u8s(trail), 3);
     assert!(
-        q1 > 300 && q2 > 300 && live > 300,
+        // (The 3 px trail lies under the 2 px cycle: on the cycle only its rims show.)
+        q1 > 300 && q2 > 300 && live > 150,
         "cycle q1 {q1}, q2 {q2}, live {live} px"
     );
     // Near the projection of every 20th cycle sample there is a curve pixel.
-    let curve = [
-        u8s(palette::CYCLE_Q1),
-        u8s(palette::LIVE),
-        u8s(palette::CYCLE_Q2),
-    ];
+    let curve = [u8s(palette::CYCLE_Q1), u8s(trail), u8s(palette::CYCLE_Q2)];
     for x in g.cycle.iter().step_by(20) {
         for (q, dq) in [(x[0], x[1]), (x[2], x[3])] {
             let (px, py) = project_to_px(phase, Vec3::new(q as f32, dq as f32, 0.0)).unwrap();
@@ -357,7 +359,7 @@ fn actuated_compass_settling_view_shows_the_predicted_decay() {
     let (rgba, layout) = app.render(&mut model, &snap, 6.0).expect("render");
     let img = Image { rgba, w: W, h: H };
     let view = &app.draw_list().viewports[4];
-    assert_eq!(view.rect, layout.reduced);
+    assert_eq!(view.frame, Some(layout.reduced));
     for &(t, dist) in &d[1..4] {
         let (x, y) = project_to_px(view, Vec3::new(t as f32, dist.log10() as f32, 0.0)).unwrap();
         assert_eq!(

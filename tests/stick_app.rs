@@ -555,12 +555,13 @@ fn forces_view_draws_the_nominal_forces_and_the_cone() {
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(orbitscope::systems::devil_stick::SCENARIO, 1.0);
     model.scene.picture = Some(orbitscope::systems::devil_stick::view::FORCES_PICTURE);
+    model.scene.layers.legends = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     if let Ok(p) = std::env::var("ORBITSCOPE_TEST_PNG") {
         orbitscope::render::offscreen::write_png(std::path::Path::new(&p), [W, H], &rgba).unwrap();
     }
     let view = &app.draw_list().viewports[4];
-    assert_eq!(view.rect, layout.reduced);
+    assert_eq!(view.frame, Some(layout.reduced));
     let px = |x: f32, y: f32| common::pixel(&rgba, W, x, y);
     let rgb = common::rgb;
     // The nominal Fn* (red) and Ft* (blue) where the cycle's samples put them (a third of the

@@ -250,10 +250,12 @@ fn rendered_toy_views_are_where_the_data_put_them() {
     let f = snap.frame::<ToyFrame>().unwrap().clone();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(orbitscope::systems::toy::SCENARIO, 1.0);
+    // (The legends have their own test, tests/axes.rs.)
+    model.scene.layers.legends = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     let views = app.draw_list().viewports.clone();
     assert_eq!(views.len(), 5);
-    assert_eq!(views[0].rect, layout.mechanism);
+    assert_eq!(views[0].frame, Some(layout.mechanism));
     let px = |x: f32, y: f32| {
         assert!(
             (0.0..W as f32).contains(&x) && (0.0..H as f32).contains(&y),
@@ -287,7 +289,7 @@ fn rendered_toy_views_are_where_the_data_put_them() {
     assert!(near(x, y, common::rgb(palette::CURRENT), 40), "no cursor");
     // The return map: its curve at v* − 0.3 (40 px below the diagonal) and the fixed point's red
     // dot on the diagonal at (v*, v*).
-    assert_eq!(views[1].rect, layout.phase);
+    assert_eq!(views[1].frame, Some(layout.phase));
     let [lo, hi, ..] = return_map_box(&f);
     assert!(lo < v_star && v_star < hi);
     let a = v_star - 0.3;

@@ -199,7 +199,22 @@ fn the_lecture_symbols_have_glyphs() {
     let ctx = egui::Context::default();
     orbitscope::app::fonts::install(&ctx);
     let _ = ctx.run_ui(Default::default(), |_| {});
-    for text in ["δq̇1", "φ̇", "x⊥", "r̈", "Γ±"] {
+    for text in [
+        "δq̇1",
+        "φ̇",
+        "x⊥",
+        "r̈",
+        "Γ±",
+        "qₖ",
+        "vₖ",
+        "ρᵏ",
+        "Re λ",
+        "−1e−3",
+        "→",
+        "ψ",
+        "θ",
+        "μ",
+    ] {
         let galley = ctx.fonts_mut(|f| {
             f.layout_no_wrap(
                 text.into(),
@@ -215,7 +230,7 @@ fn the_lecture_symbols_have_glyphs() {
             .count();
         assert_eq!(
             inked,
-            text.chars().count(),
+            text.chars().filter(|c| !c.is_whitespace()).count(),
             "{text:?}: a character without ink"
         );
     }

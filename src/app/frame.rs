@@ -7,11 +7,10 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 
 use super::ui::{UiAction, UiModel, draw_ui};
-use crate::app::views::build_scene;
 use crate::live::{Session, SessionConfig, Snapshot};
-use crate::render::draw::{DrawList, ViewportDraw};
+use crate::render::draw::DrawList;
 use crate::render::offscreen::{Offscreen, write_png};
-use crate::render::scene::{Layout, palette};
+use crate::render::scene::Layout;
 use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
 
 /// The CPU side of a frame.
@@ -47,28 +46,8 @@ pub fn compose(
     // the scenario menu's command while the menu itself had switched.
     let mut actions = Vec::new();
     let out = ctx.run_ui(raw, |ui| {
-        actions.extend(draw_ui(ui, model, snap, &layout));
+        actions.extend(draw_ui(ui, model, snap, &layout, draw));
     });
-    match snap {
-        Some(s) => build_scene(s, &model.scene, &layout, draw),
-        None => {
-            draw.viewports.clear();
-            draw.clear = palette::CLEAR;
-            for r in [
-                layout.mechanism,
-                layout.phase,
-                layout.section3d,
-                layout.multipliers,
-                layout.reduced,
-            ] {
-                draw.viewports.push(ViewportDraw::new(
-                    r,
-                    glam::Mat4::IDENTITY,
-                    Some(palette::VIEW_BG),
-                ));
-            }
-        }
-    }
     let repaint = out
         .viewport_output
         .get(&egui::ViewportId::ROOT)

@@ -11,6 +11,7 @@ use glam::Vec3;
 use super::frame::quiet_input;
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::offscreen::{Offscreen, write_png};
+use crate::render::axes::ticks_with_decimals;
 use crate::render::scene::ortho;
 use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
 
@@ -70,36 +71,6 @@ pub struct PlotSpec {
     pub raster: Option<Raster>,
     /// The order of the series in the legend (indices into `series`); `None`: drawing order.
     pub legend_order: Option<Vec<usize>>,
-}
-
-/// Tick positions and the number of decimals that print them exactly.
-fn ticks_with_decimals(lo: f64, hi: f64, n: usize) -> (Vec<f64>, usize) {
-    let t = nice_ticks(lo, hi, n);
-    let step = if t.len() > 1 {
-        t[1] - t[0]
-    } else {
-        (hi - lo).abs().max(1e-12)
-    };
-    let decimals = (-step.log10().floor()).max(0.0) as usize;
-    (t, decimals.min(9))
-}
-
-fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    let span = (hi - lo).abs().max(1e-12);
-    let raw = span / n as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| span / s <= n as f64)
-        .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * step {
-        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
-        t += step;
-    }
-    out
 }
 
 fn color32(c: Rgba) -> Color32 {

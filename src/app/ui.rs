@@ -6,11 +6,11 @@
 
 use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
 
-use super::views::views_of;
+use super::views::{build_scene, views_of};
 use crate::app::views::Picture;
 use crate::live::Axis;
 use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
-use crate::render::draw::RectPx;
+use crate::render::draw::{DrawList, RectPx};
 use crate::render::scene::{
     BASIN_PICTURE, Layout, OrbitCamera, SIDE_PANEL_PT, STATUS_BAR_PT, SceneOptions,
 };
@@ -166,6 +166,7 @@ pub fn draw_ui(
     model: &mut UiModel,
     snap: Option<&Snapshot>,
     layout: &Layout,
+    draw: &mut DrawList,
 ) -> Vec<UiAction> {
     let mut actions = Vec::new();
     let ctx = ui.ctx().clone();
@@ -200,7 +201,7 @@ pub fn draw_ui(
         });
 
     egui::CentralPanel::no_frame().show(ui, |ui| {
-        view_overlays(ui, model, snap, layout, ppp, &mut actions);
+        view_overlays(ui, model, snap, layout, ppp, &mut actions, draw);
     });
 
     if model.show_help {
@@ -357,6 +358,8 @@ fn layers(
     ui.checkbox(&mut l.history, "live trajectory");
     ui.checkbox(&mut l.sections, "tangent planes of Γ±");
     ui.checkbox(&mut l.moving_section, "moving section S(τ)");
+    ui.checkbox(&mut l.legends, "legends")
+        .on_hover_text("the views' legends (each in the corner where it hides the least)");
     views.layer_switches(ui, model, snap, actions);
 
     ui.label(RichText::new("3-D view axes").strong());
@@ -390,6 +393,7 @@ fn view_overlays(
     layout: &Layout,
     ppp: f32,
     actions: &mut Vec<UiAction>,
+    draw: &mut DrawList,
 ) {
     let painter = ui.painter().clone();
     let title = |r: &RectPx, text: String| {
@@ -405,6 +409,10 @@ fn view_overlays(
     // The views drawn are the snapshot's system's (the menu may be a frame ahead).
     let views = views_of(snap.map_or(model.scenario, |s| s.scenario));
     views.overlays(ui, model, snap, layout, ppp, actions, &title);
+    // The scene after every control of this pass has acted (the panels on the left, the
+    // views' own clicks and camera drags), then its axes' text over it.
+    build_scene(snap, &model.scene, layout, draw);
+    super::axes::paint(&painter, draw, ppp, model.scene.layers.legends);
 }
 
 pub(crate) fn orbit_camera(ui: &mut egui::Ui, model: &mut UiModel, layout: &Layout, ppp: f32) {

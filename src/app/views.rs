@@ -113,11 +113,34 @@ pub trait SystemViews: Sync {
     fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList);
 }
 
-/// Builds the whole scene: the views of the snapshot's system.
-pub fn build_scene(snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
+/// Builds the whole scene: the views of the snapshot's system; with no snapshot yet, the
+/// views' empty backgrounds.
+pub fn build_scene(
+    snap: Option<&Snapshot>,
+    opts: &SceneOptions,
+    layout: &Layout,
+    out: &mut DrawList,
+) {
     out.viewports.clear();
     out.clear = palette::CLEAR;
-    views_of(snap.scenario).scene(snap, opts, layout, out);
+    match snap {
+        Some(s) => views_of(s.scenario).scene(s, opts, layout, out),
+        None => {
+            for r in [
+                layout.mechanism,
+                layout.phase,
+                layout.section3d,
+                layout.multipliers,
+                layout.reduced,
+            ] {
+                out.viewports.push(crate::render::draw::ViewportDraw::new(
+                    r,
+                    glam::Mat4::IDENTITY,
+                    Some(palette::VIEW_BG),
+                ));
+            }
+        }
+    }
 }
 
 /// Every system's views, one line each.

@@ -101,6 +101,13 @@ pub struct ViewportDraw {
     pub lines: Vec<LineInstance>,
     /// Translucent planes (6 vertices each), blended over the lines.
     pub planes: Vec<PlaneVertex>,
+    /// The view's whole rectangle when `rect` is its plot area inside it (a 2-D view with
+    /// axes): the background fills it, the margin holds the axes' labels.
+    pub frame: Option<RectPx>,
+    /// The axes of a 2-D view (their labels are painted by the app).
+    pub axes: Option<Box<super::axes::PlotAxes>>,
+    /// The axes of a 3-D view.
+    pub axes3d: Option<Box<super::axes::Axes3d>>,
 }
 
 impl ViewportDraw {

@@ -9,6 +9,7 @@
 //!
 //! The scene itself is built on the CPU by [`scene`] into a plain [`draw::DrawList`].
 
+pub mod axes;
 pub mod draw;
 pub mod lines;
 pub mod offscreen;

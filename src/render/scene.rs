@@ -48,6 +48,20 @@ pub mod palette {
     pub const JUMP: Rgba = rgb(110, 110, 110);
     /// Live trajectory.
     pub const LIVE: Rgba = rgb(30, 160, 70);
+    /// The live trajectory where the cycle is drawn over it: translucent, so that the cycle's
+    /// colours are what a room sees.
+    pub const LIVE_TRAIL: Rgba = [30.0 / 255.0, 160.0 / 255.0, 70.0 / 255.0, 0.5];
+
+    /// `fg` blended over the opaque `bg` (what the renderer's alpha blending draws).
+    pub fn over(fg: Rgba, bg: Rgba) -> Rgba {
+        let a = fg[3];
+        [
+            fg[0] * a + bg[0] * (1.0 - a),
+            fg[1] * a + bg[1] * (1.0 - a),
+            fg[2] * a + bg[2] * (1.0 - a),
+            1.0,
+        ]
+    }
     /// Current state marker.
     pub const CURRENT: Rgba = rgb(10, 10, 10);
     /// Cycle in the 3-D view.
@@ -105,6 +119,8 @@ pub struct Layout {
     pub multipliers: RectPx,
     /// The (θ, θ̇) plane of the reduced dynamics with γ±.
     pub reduced: RectPx,
+    /// Pixels per point (the views' margins, fonts and tick spacing are in points).
+    pub ppp: f32,
 }
 
 impl Layout {
@@ -134,6 +150,7 @@ impl Layout {
                 sh - right_top_h,
             )
             .inset(gap),
+            ppp: pixels_per_point,
         }
     }
 }
@@ -153,6 +170,8 @@ pub struct Layers {
     pub arrows: bool,
     /// Footprints.
     pub footprints: bool,
+    /// The views' legends.
+    pub legends: bool,
 }
 
 impl Default for Layers {
@@ -164,6 +183,7 @@ impl Default for Layers {
             moving_section: true,
             arrows: true,
             footprints: true,
+            legends: true,
         }
     }
 }
@@ -430,6 +450,21 @@ impl CombinedPortrait {
         self.pairs[if self.swap_at_jump { 1 - k } else { k }]
     }
 
+    /// The legend of the portrait: the cycle's two pairs (named `names`), the live trajectory,
+    /// the jump and the current state, as far as their layers are on.
+    pub fn legend(&self, v: &mut ViewportDraw, names: [&str; 2], opts: &SceneOptions) {
+        use super::axes::Mark;
+        if opts.layers.cycle {
+            v.legend(format!("cycle {}", names[0]), palette::CYCLE_Q1, Mark::Line);
+            v.legend(format!("cycle {}", names[1]), palette::CYCLE_Q2, Mark::Line);
+            v.legend("reset (jump)", palette::JUMP, Mark::Dashed);
+        }
+        if opts.layers.history {
+            v.legend("live", palette::LIVE, Mark::Line);
+        }
+        v.legend("now", palette::CURRENT, Mark::Dot);
+    }
+
     /// The axes q = 0 and q̇ = 0 where they are inside the box (q0, q1, dq0, dq1).
     pub fn axes(v: &mut ViewportDraw, b: [f32; 4]) {
         let [q0, q1, d0, d1] = b;
@@ -451,8 +486,8 @@ impl CombinedPortrait {
         }
     }
 
-    /// The live trajectory, wide (drawn first, so the cycle stays visible over it); `get` gives
-    /// a sample's state and whether a jump led to it.
+    /// The live trajectory, wide and translucent (drawn first, so the cycle stays visible over
+    /// it); `get` gives a sample's state and whether a jump led to it.
     pub fn history<T>(
         &self,
         v: &mut ViewportDraw,
@@ -467,7 +502,7 @@ impl CombinedPortrait {
                     let q = self.after_jump(k);
                     v.dashed(Self::pt(a, p), Self::pt(b, q), dash, 1.0, palette::JUMP);
                 } else {
-                    v.line(Self::pt(a, p), Self::pt(b, p), 4.0, palette::LIVE);
+                    v.line(Self::pt(a, p), Self::pt(b, p), 3.0, palette::LIVE_TRAIL);
                 }
             }
         }
@@ -487,7 +522,7 @@ impl CombinedPortrait {
             .into_iter()
             .zip([palette::CYCLE_Q1, palette::CYCLE_Q2])
         {
-            v.polyline(cycle.iter().map(|x| Self::pt(x, p)), 1.5, color);
+            v.polyline(cycle.iter().map(|x| Self::pt(x, p)), 2.0, color);
         }
         for (k, p) in self.pairs.into_iter().enumerate() {
             let q = self.after_jump(k);
@@ -522,7 +557,9 @@ pub fn arrow(v: &mut ViewportDraw, a: Vec3, d: Vec3, width_px: f32, color: Rgba)
     v.line(b, b - dir * head - side * 0.5 * head, width_px, color);
 }
 
-/// The edges of the cube [−1, 1]³ and its three axis directions (red x, green y, blue z).
+/// The edges of the cube [−1, 1]³ and its three axes from the corner (−1, −1, −1), dark
+/// grey (the planes and arrows own the colours); their names are labels
+/// ([`cube_axes`]).
 pub fn cube_frame(v: &mut ViewportDraw) {
     let c = |i: u32| {
         Vec3::new(
@@ -539,18 +576,33 @@ pub fn cube_frame(v: &mut ViewportDraw) {
         }
     }
     let origin = Vec3::splat(-1.0);
-    for (k, col) in [
-        [0.8, 0.1, 0.1, 1.0],
-        [0.1, 0.6, 0.1, 1.0],
-        [0.1, 0.1, 0.8, 1.0],
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    for k in 0..3 {
         let mut e = Vec3::ZERO;
         e[k] = 2.0;
-        v.line(origin, origin + e, 2.0, col);
+        v.line(origin, origin + e, 2.0, super::axes::AXIS_3D);
+        // Ticks at the quarter points.
+        let mut side = Vec3::ZERO;
+        side[(k + 1) % 3] = 0.04;
+        for q in 1..4 {
+            let p = origin + e * (q as f32 / 4.0);
+            v.line(p - side, p + side, 1.5, super::axes::AXIS_3D);
+        }
     }
+}
+
+/// The 3-D view's axes' labels: the components' names (`names` by state index) and the state
+/// values at the cube's faces, from the normalization `map`.
+pub fn cube_axes(v: &mut ViewportDraw, map: &CubeMap, names: &[&str]) {
+    let name = |k: usize| names.get(map.axes[k]).copied().unwrap_or("?").to_string();
+    let range = |k: usize| {
+        let h = 1.0 / map.scale[k];
+        [map.centre[k] - h, map.centre[k] + h]
+    };
+    v.axes3d = Some(Box::new(super::axes::Axes3d {
+        names: [name(0), name(1), name(2)],
+        ranges: [range(0), range(1), range(2)],
+        legend: Vec::new(),
+    }));
 }
 
 /// A plane through `p` (cube units) with normal `n`, half size `h`.
@@ -565,18 +617,27 @@ pub fn section_plane(v: &mut ViewportDraw, p: Vec3, n: Vec3, h: f32, color: Rgba
     v.plane(p, u * h, w * h, color);
 }
 
-/// The complex plane with the unit circle, scaled to show moduli up to `rho` (at least 1);
-/// returns the viewport and the half-height of its view (for marker sizes).
-pub fn multiplier_plane(rect: &RectPx, rho: f32) -> (ViewportDraw, f32) {
+/// The complex plane with the unit circle (equal scales on both axes), scaled to show moduli
+/// up to `rho` (at least 1), with its axes Re λ and Im λ; returns the viewport and the
+/// half-height of its view (for marker sizes).
+pub fn multiplier_plane(rect: &RectPx, ppp: f32, rho: f32) -> (ViewportDraw, f32) {
     let rho = if rho.is_finite() { rho } else { 1.0 };
     let half = 1.25 * rho.clamp(1.0, 50.0);
-    let a = rect.aspect();
+    let a = super::axes::plot_rect(rect, ppp).aspect();
     let (hx, hy) = if a >= 1.0 {
         (half * a, half)
     } else {
         (half, half / a)
     };
-    let mut v = ViewportDraw::new(*rect, ortho(-hx, hx, -hy, hy), Some(palette::VIEW_BG));
+    use super::axes::{AxisScale, plot_view};
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [-hx, hx, -hy, hy],
+        AxisScale::linear("Re λ", -hx, hx),
+        AxisScale::linear("Im λ", -hy, hy),
+        palette::VIEW_BG,
+    );
     v.line(
         Vec3::new(-hx, 0.0, 0.0),
         Vec3::new(hx, 0.0, 0.0),
@@ -632,16 +693,24 @@ pub fn basin_box(p: &crate::methods::basin::BasinPicture) -> [f32; 4] {
     ]
 }
 
-/// Height of the band left above a basin's cells for the view's title, of the cells' height.
-const TITLE_BAND: f32 = 0.1;
-
 /// A basin picture: one quad per run of equal cells in a row, coloured by class
-/// ([`palette::BASIN`]), the cycle's point as a black cross at the origin.
-pub fn basin_view(p: &crate::methods::basin::BasinPicture, rect: &RectPx) -> ViewportDraw {
+/// ([`palette::BASIN`]), the cycle's point as a black cross at the origin, the slice's axes
+/// and a legend of the classes that occur.
+pub fn basin_view(
+    p: &crate::methods::basin::BasinPicture,
+    rect: &RectPx,
+    ppp: f32,
+) -> ViewportDraw {
     let [x0, x1, y0, y1] = basin_box(p);
-    // A band above the cells for the view's title.
-    let top = y1 + TITLE_BAND * (y1 - y0);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, top), Some(palette::VIEW_BG));
+    use super::axes::{AxisScale, Mark, plot_view};
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear(p.x_label.clone(), x0, x1),
+        AxisScale::linear(p.y_label.clone(), y0, y1),
+        palette::VIEW_BG,
+    );
     let rows = p.cells.len();
     for (r, row) in p.cells.iter().enumerate() {
         let cols = row.len();
@@ -664,6 +733,12 @@ pub fn basin_view(p: &crate::methods::basin::BasinPicture, rect: &RectPx) -> Vie
                 Vec3::new(xa, yb, 0.0),
                 color,
             );
+        }
+    }
+    for (k, name) in p.names.iter().enumerate() {
+        if p.cells.iter().flatten().any(|&c| c as usize == k) {
+            let color = palette::BASIN[k.min(palette::BASIN.len() - 1)];
+            v.legend(name.clone(), color, Mark::Box);
         }
     }
     let (sx, sy) = (0.03 * (x1 - x0), 0.03 * (y1 - y0));

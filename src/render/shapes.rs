@@ -76,16 +76,15 @@ impl ShapePass {
         let mut first = (6 * list.viewports.len()) as u32;
         for (i, v) in list.viewports.iter().enumerate() {
             let n = v.shapes.len() as u32;
-            if set_view(&mut pass, &v.rect, size) {
-                if v.background.is_some() {
-                    pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, true)]);
-                    let b = 6 * i as u32;
-                    pass.draw(b..b + 6, 0..1);
-                }
-                if n > 0 {
-                    pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
-                    pass.draw(first..first + n, 0..1);
-                }
+            // The background fills the view's whole rectangle (with the axes' margin).
+            if v.background.is_some() && set_view(&mut pass, &v.frame.unwrap_or(v.rect), size) {
+                pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, true)]);
+                let b = 6 * i as u32;
+                pass.draw(b..b + 6, 0..1);
+            }
+            if n > 0 && set_view(&mut pass, &v.rect, size) {
+                pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
+                pass.draw(first..first + n, 0..1);
             }
             first += n;
         }

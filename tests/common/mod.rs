@@ -40,7 +40,13 @@ pub fn harness(model: UiModel, snap: Option<Snapshot>) -> Harness<'static, UiSta
         .with_context_setup(orbitscope::app::fonts::install)
         .build_ui_state(
             move |ui, st: &mut UiState| {
-                let a = draw_ui(ui, &mut st.model, st.snap.as_ref(), &layout);
+                let a = draw_ui(
+                    ui,
+                    &mut st.model,
+                    st.snap.as_ref(),
+                    &layout,
+                    &mut Default::default(),
+                );
                 st.actions.extend(a);
             },
             state,
@@ -68,4 +74,29 @@ pub fn rgb(c: [f32; 4]) -> [u8; 3] {
 pub fn pixel(rgba: &[u8], width: u32, x: f32, y: f32) -> [u8; 3] {
     let i = 4 * (y.floor() as usize * width as usize + x.floor() as usize);
     [rgba[i], rgba[i + 1], rgba[i + 2]]
+}
+
+/// Whether the pixel (px, py) of the 2-D view `v` is within 2 px of one of its grid lines (at
+/// the ticks of its axes), where the grid runs over what the view fills.
+#[allow(dead_code)]
+pub fn on_grid_line(v: &orbitscope::render::draw::ViewportDraw, px: f32, py: f32) -> bool {
+    use orbitscope::render::axes::{TICK_SPACING_PT, data_to_px};
+    let Some(axes) = v.axes.as_ref() else {
+        return false;
+    };
+    // (The tests render at 1 px per point.)
+    let ppp = 1.0;
+    let near_x = axes
+        .x
+        .ticks(v.rect.w, TICK_SPACING_PT[0] * ppp)
+        .iter()
+        .filter_map(|(t, _)| data_to_px(v, *t, 0.0))
+        .any(|(gx, _)| (gx - px).abs() < 2.0);
+    let near_y = axes
+        .y
+        .ticks(v.rect.h, TICK_SPACING_PT[1] * ppp)
+        .iter()
+        .filter_map(|(t, _)| data_to_px(v, 0.0, *t))
+        .any(|(_, gy)| (gy - py).abs() < 2.0);
+    near_x || near_y
 }

@@ -350,15 +350,12 @@ fn overlays(
         &layout.mechanism,
         format!("compass biped on ψ = {slope:.3}°{torque}"),
     );
-    title(
-        &layout.phase,
-        "phase portrait: (q1, q̇1) blue, (q2, q̇2) pink, live green".to_string(),
-    );
+    title(&layout.phase, "combined phase portrait".to_string());
     let a = model.scene.axes.of(super::ID, super::view::DEFAULT_AXES);
     title(
         &layout.section3d,
         format!(
-            "sections Γ± and S(τ) in ({}, {}, {})",
+            "Γ±, S(τ) in ({}, {}, {})",
             STATE_LABELS[a[0]], STATE_LABELS[a[1]], STATE_LABELS[a[2]]
         ),
     );
@@ -366,7 +363,7 @@ fn overlays(
         .and_then(|s| s.controller)
         .is_some_and(|c| c.on)
     {
-        "passive (blue), LQR (red)"
+        "multipliers, passive and LQR"
     } else {
         "multipliers"
     };
@@ -387,7 +384,7 @@ fn overlays(
         Some(d) if model.scene.shows(DIAGRAM_PICTURE) => {
             title(
                 &layout.reduced,
-                "bifurcation: q1 − q2 at impact vs ψ (click: go)".to_string(),
+                "bifurcation diagram (click: go to ψ)".to_string(),
             );
             // A click picks the slope under the pointer.
             let rect = to_rect(&layout.reduced, ppp);
@@ -395,7 +392,7 @@ fn overlays(
             if resp.clicked()
                 && let Some(pos) = resp.interact_pointer_pos()
             {
-                let deg = diagram_slope_at(d, &layout.reduced, pos.x * ppp);
+                let deg = diagram_slope_at(d, &layout.reduced, ppp, pos.x * ppp);
                 let deg = deg.clamp(*SLOPE_RANGE_DEG.start(), *SLOPE_RANGE_DEG.end());
                 *slope_deg(model) = deg;
                 actions.push(UiAction::Command(Command::SetSlope {
@@ -414,7 +411,7 @@ fn overlays(
             });
             title(
                 &layout.reduced,
-                format!("log10 |x − x*| per step, torque ≤ {peak:.2} N·m"),
+                format!("settling under the LQR, |u| ≤ {peak:.2} N·m"),
             );
         }
         _ if model.scene.shows(DIAGRAM_PICTURE)
@@ -429,10 +426,7 @@ fn overlays(
             let integral = walker(snap)
                 .and_then(|s| s.integral)
                 .map_or(String::new(), |i| format!(", I = {i:+.4}"));
-            title(
-                &layout.reduced,
-                format!("reduced dynamics: I level sets, γ±{integral}"),
-            );
+            title(&layout.reduced, format!("reduced dynamics{integral}"));
         }
     }
 }

@@ -9,14 +9,18 @@ use glam::Vec3;
 
 use super::frame::{CompassFrame, GaitView};
 use super::sweep::SweepReport;
+use crate::render::axes::{AxisScale, Mark, plot_rect, plot_view};
 use crate::render::draw::{DrawList, RectPx, ViewportDraw};
 use crate::render::scene::{
     BASIN_PICTURE, CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, basin_view,
-    cube_frame, cursor_cross, history_3d, multiplier_plane, ortho, palette, section_plane, v2,
+    cube_axes, cube_frame, cursor_cross, history_3d, multiplier_plane, ortho, palette,
+    section_plane, v2,
 };
 
 /// Names of the walker's state components, for axis labels.
 pub const STATE_LABELS: [&str; 4] = ["q1", "q̇1", "q2", "q̇2"];
+/// The state components with their units, for the 3-D view's axes.
+pub const STATE_AXES: [&str; 4] = ["q1 (rad)", "q̇1 (rad/s)", "q2 (rad)", "q̇2 (rad/s)"];
 
 /// The 3-D view's axes at first: q1, q2, q̇1 (indices into (q1, q̇1, q2, q̇2)).
 pub const DEFAULT_AXES: [usize; 3] = [0, 2, 1];
@@ -73,18 +77,22 @@ pub fn build_compass_scene(
     out.clear = palette::CLEAR;
     out.viewports
         .push(mechanism_view(w, opts, &layout.mechanism));
-    out.viewports.push(phase_view(w, opts, &layout.phase));
+    let ppp = layout.ppp;
+    out.viewports.push(phase_view(w, opts, &layout.phase, ppp));
     out.viewports.push(section_view(w, opts, &layout.section3d));
-    out.viewports.push(multiplier_view(w, &layout.multipliers));
+    out.viewports
+        .push(multiplier_view(w, &layout.multipliers, ppp));
     match (&w.diagram, opts.shows(DIAGRAM_PICTURE), &w.controller) {
         _ if opts.shows(BASIN_PICTURE) && w.basin.is_some() => {
             if let Some(b) = &w.basin {
-                out.viewports.push(basin_view(b, &layout.reduced));
+                out.viewports.push(basin_view(b, &layout.reduced, ppp));
             }
         }
-        (Some(d), true, _) => out.viewports.push(diagram_view(w, d, &layout.reduced)),
-        (_, _, Some(_)) => out.viewports.push(settling_view(w, &layout.reduced)),
-        _ => out.viewports.push(reduced_view(w, opts, &layout.reduced)),
+        (Some(d), true, _) => out.viewports.push(diagram_view(w, d, &layout.reduced, ppp)),
+        (_, _, Some(_)) => out.viewports.push(settling_view(w, &layout.reduced, ppp)),
+        _ => out
+            .viewports
+            .push(reduced_view(w, opts, &layout.reduced, ppp)),
     }
 }
 
@@ -124,21 +132,18 @@ pub fn settling_box(w: &CompassFrame) -> [f32; 4] {
 /// The actuated walker settling: log10 of the distance to the gait after each impact (green)
 /// against the closed-loop prediction ρ^k from the first one (dashed red), and the hip torque
 /// (orange, scaled to the top band of the view; its peak is in the view's title).
-fn settling_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
+fn settling_view(w: &CompassFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [t0, t1, l0, l1] = settling_box(w);
-    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, l0, l1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [t0, t1, l0, l1],
+        AxisScale::linear("t (s)", t0, t1),
+        AxisScale::log10("|x − x*| after each impact", l0, l1),
+        palette::VIEW_BG,
+    );
     let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
-    let mut d = l0.ceil();
-    while d <= l1 {
-        let w = if d == 0.0 { 1.5 } else { 1.0 };
-        v.line(
-            pt(t0 as f64, d as f64),
-            pt(t1 as f64, d as f64),
-            w,
-            palette::AXIS,
-        );
-        d += 1.0;
-    }
+    v.legend("|x − x*| after an impact", palette::LIVE, Mark::Line);
     // Torque: its own scale, in the top quarter of the view.
     let peak = w
         .history
@@ -146,7 +151,12 @@ fn settling_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
         .map(|s| s.torque_nm.abs())
         .fold(0.0, f64::max);
     if peak > 0.0 {
-        // Below the view's title line.
+        v.legend(
+            format!("hip torque (±{peak:.2} N·m)"),
+            palette::SWING_LEG,
+            Mark::Line,
+        );
+        // Below the legend.
         let (mid, half) = (l1 as f64 - 0.2 * (l1 - l0) as f64, 0.08 * (l1 - l0) as f64);
         v.line(pt(t0 as f64, mid), pt(t1 as f64, mid), 1.0, palette::AXIS);
         v.polyline(
@@ -168,6 +178,7 @@ fn settling_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
         && c.closed_loop_radius > 0.0
         && da > 0.0
     {
+        v.legend("ρᵏ (closed loop)", palette::NORMAL, Mark::Dashed);
         // ρ per step: the line through the first impact with slope log10 ρ per period.
         let slope = c.closed_loop_radius.log10() / g.period_s;
         let tb = (ta + (log(da) + 10.0) / -slope.min(-1e-9)).min(t1 as f64);
@@ -206,16 +217,31 @@ pub fn diagram_box(d: &SweepReport) -> [f32; 4] {
     }
 }
 
-/// The slope (degrees) under a pixel column of the diagram viewport.
-pub fn diagram_slope_at(d: &SweepReport, rect: &RectPx, x_px: f32) -> f64 {
+/// The slope (degrees) under a pixel column of the diagram view whose rectangle is `rect` (its
+/// plot area at `ppp` px per point).
+pub fn diagram_slope_at(d: &SweepReport, rect: &RectPx, ppp: f32, x_px: f32) -> f64 {
     let [x0, x1, _, _] = diagram_box(d);
-    let u = ((x_px - rect.x) / rect.w.max(1.0)).clamp(0.0, 1.0);
+    let r = plot_rect(rect, ppp);
+    let u = ((x_px - r.x) / r.w.max(1.0)).clamp(0.0, 1.0);
     (x0 + u * (x1 - x0)) as f64
 }
 
-fn diagram_view(w: &CompassFrame, d: &SweepReport, rect: &RectPx) -> ViewportDraw {
+fn diagram_view(w: &CompassFrame, d: &SweepReport, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [x0, x1, y0, y1] = diagram_box(d);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear("ψ (deg)", x0, x1),
+        AxisScale::linear("q1 − q2 at impact (rad)", y0, y1),
+        palette::VIEW_BG,
+    );
+    for (bi, br) in d.branches.iter().enumerate() {
+        let color = palette::BRANCHES[bi.min(palette::BRANCHES.len() - 1)];
+        v.legend(format!("period {}", br.period), color, Mark::Line);
+    }
+    v.legend("walks (last steps)", palette::AXIS, Mark::Dot);
+    v.legend("ψ now", palette::CURRENT, Mark::Line);
     let pt = |s: f64, a: f64| Vec3::new(s as f32, a as f32, 0.0);
     // The walks: a small square per kept step.
     for (s, angles) in &d.brute_force {
@@ -291,9 +317,16 @@ pub fn reduced_box(w: &CompassFrame) -> [f32; 4] {
     b.padded([3.0, 20.0], 0.12, [-1.0, 1.0, -2.0, 0.0])
 }
 
-fn reduced_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+fn reduced_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [t0, t1, d0, d1] = reduced_box(w);
-    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, d0, d1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [t0, t1, d0, d1],
+        AxisScale::linear("θ = q1 (rad)", t0, t1),
+        AxisScale::linear("dθ/dt (rad/s)", d0, d1),
+        palette::VIEW_BG,
+    );
     let pt = |t: f64, td: f64| Vec3::new(t as f32, td as f32, 0.0);
     if t0 < 0.0 && t1 > 0.0 {
         v.line(pt(0.0, d0 as f64), pt(0.0, d1 as f64), 1.0, palette::AXIS);
@@ -304,6 +337,13 @@ fn reduced_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
     let Some(r) = &g.reduced else {
         return v;
     };
+    v.legend("I = 0 (the cycle)", palette::CYCLE_Q1, Mark::Line);
+    v.legend("I = c", palette::AXIS, Mark::Line);
+    v.legend("γ+ (θ = θ+)", palette::NORMAL, Mark::Line);
+    v.legend("γ− (θ = θ−)", palette::SWING_LEG, Mark::Line);
+    if opts.layers.history {
+        v.legend("live", palette::LIVE, Mark::Line);
+    }
     // Level sets I = c of the reduced dynamics: θ̇ = −√(θ̇*(θ)² + c) (the walker's θ̇ < 0).
     let ymax = r.theta_dot_sq.iter().copied().fold(0.0, f64::max).max(1e-6);
     for k in -3i32..=3 {
@@ -399,11 +439,19 @@ fn mechanism_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     v
 }
 
-fn phase_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+fn phase_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let b = phase_box(w);
     let [q0, q1, d0, d1] = b;
-    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        b,
+        AxisScale::linear("q1, q2 (rad)", q0, q1),
+        AxisScale::linear("q̇1, q̇2 (rad/s)", d0, d1),
+        palette::VIEW_BG,
+    );
     CombinedPortrait::axes(&mut v, b);
+    WALKER_PORTRAIT.legend(&mut v, ["(q1, q̇1)", "(q2, q̇2)"], opts);
     let dash = 0.02 * (d1 - d0);
     let p = WALKER_PORTRAIT;
     if opts.layers.history {
@@ -424,6 +472,8 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
     );
     let map = compass_cube(w, opts.axes.of(super::ID, DEFAULT_AXES));
     cube_frame(&mut v);
+    cube_axes(&mut v, &map, &STATE_AXES);
+    section_legend(&mut v, opts);
     if opts.layers.history {
         let samples = w.history.iter().map(|s| (&s.x[..], s.after_impact));
         history_3d(&mut v, &map, samples);
@@ -477,15 +527,38 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
     v
 }
 
-fn multiplier_view(w: &CompassFrame, rect: &RectPx) -> ViewportDraw {
+/// The 3-D view's legend: the cycle, the planes and the arrows whose layers are on.
+pub fn section_legend(v: &mut ViewportDraw, opts: &SceneOptions) {
+    let l = &opts.layers;
+    if l.cycle {
+        v.legend("cycle", palette::CYCLE_3D, Mark::Line);
+    }
+    if l.sections {
+        v.legend("T Γ+ (after impact)", palette::PLANE_GAMMA_PLUS, Mark::Box);
+        v.legend("T Γ− (before)", palette::PLANE_GAMMA_MINUS, Mark::Box);
+    }
+    if l.moving_section {
+        v.legend("S(τ) orthogonal", palette::PLANE_MOVING, Mark::Box);
+    }
+    if l.arrows {
+        v.legend("normal m+", palette::NORMAL, Mark::Line);
+        v.legend("field f*(0)", palette::FIELD, Mark::Line);
+    }
+}
+
+fn multiplier_view(w: &CompassFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let rho = w
         .gait
         .as_ref()
         .map_or(1.0, |g: &std::sync::Arc<GaitView>| g.spectral_radius as f32);
-    let (mut v, half) = multiplier_plane(rect, rho);
+    let (mut v, half) = multiplier_plane(rect, ppp, rho);
     // With the hip-torque LQR: the passive gait's multipliers in blue (open loop), the closed
     // loop's transverse multipliers in red, as for the devil stick.
     let closed = w.controller.filter(|c| c.on);
+    if closed.is_some() {
+        v.legend("passive", palette::FIELD, Mark::Dot);
+        v.legend("LQR", palette::MULTIPLIER, Mark::Dot);
+    }
     if let Some(g) = &w.gait {
         let color = if closed.is_some() {
             palette::FIELD

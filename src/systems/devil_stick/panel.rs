@@ -319,22 +319,14 @@ fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleF
             f.force_n[0], f.force_n[1]
         ),
     );
-    title(
-        &layout.phase,
-        "phase portrait: (φ, φ̇) blue, (θ, dθ) pink, live green; grey: I level sets".to_string(),
-    );
+    title(&layout.phase, "combined phase portrait".to_string());
     let a = model.scene.axes.of(super::ID, DEFAULT_AXES);
     let lab = |k: usize| STICK_LABELS.get(a[k]).copied().unwrap_or("?");
     title(
         &layout.section3d,
-        format!(
-            "sections φ = 0, 2π and S in ({}, {}, {})",
-            lab(0),
-            lab(1),
-            lab(2)
-        ),
+        format!("φ = 0, 2π and S in ({}, {}, {})", lab(0), lab(1), lab(2)),
     );
-    title(&layout.multipliers, "open (blue), closed (red)".to_string());
+    title(&layout.multipliers, "multipliers".to_string());
     if model.scene.shows(BASIN_PICTURE) {
         title(
             &layout.reduced,
@@ -345,7 +337,7 @@ fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleF
     if model.scene.shows(FORCES_PICTURE) {
         title(
             &layout.reduced,
-            format!("Fn* red, Ft* blue vs φ; Fn {:+.2} N now", f.force_n[1]),
+            format!("forces along the cycle, Fn {:+.2} N now", f.force_n[1]),
         );
         return;
     }
@@ -354,9 +346,6 @@ fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleF
     });
     title(
         &layout.reduced,
-        format!(
-            "log10 |x⊥| {:.1}{rho}",
-            f.transverse_norm.max(1e-300).log10()
-        ),
+        format!("|x⊥| = {:.1e}{rho}", f.transverse_norm),
     );
 }

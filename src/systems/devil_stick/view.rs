@@ -11,9 +11,10 @@ use std::f64::consts::TAU;
 use glam::Vec3;
 
 use super::frame::{StickCycleView, StickFrame};
+use crate::render::axes::{AxisScale, Mark, plot_view};
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::scene::{
-    CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cursor_cross,
+    CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, cube_axes, cursor_cross,
     multiplier_plane, ortho, palette, section_plane, v2,
 };
 
@@ -33,6 +34,15 @@ pub const FORCES_PICTURE: &str = "forces";
 
 /// Names of the stick's state components, for axis labels (ASCII, as for the walker).
 pub const STICK_LABELS: [&str; 6] = ["r", "θ", "φ", "ṙ", "dθ", "φ̇"];
+/// The state components with their units, for the 3-D view's axes.
+pub const STICK_AXES: [&str; 6] = [
+    "r (m)",
+    "θ (rad)",
+    "φ (rad)",
+    "ṙ (m/s)",
+    "dθ/dt (rad/s)",
+    "φ̇ (rad/s)",
+];
 
 /// Scale of the force arrows in the mechanism view, m per N.
 pub const FORCE_ARROW_M_PER_N: f32 = 0.04;
@@ -102,17 +112,19 @@ pub fn build_stick_scene(
     out.clear = palette::CLEAR;
     out.viewports
         .push(mechanism_view(frame, opts, &layout.mechanism));
-    out.viewports.push(phase_view(frame, opts, &layout.phase));
+    let ppp = layout.ppp;
+    out.viewports
+        .push(phase_view(frame, opts, &layout.phase, ppp));
     out.viewports
         .push(section_view(frame, opts, &layout.section3d));
     out.viewports
-        .push(multiplier_view(frame, &layout.multipliers));
+        .push(multiplier_view(frame, &layout.multipliers, ppp));
     out.viewports.push(match &frame.basin {
         Some(b) if opts.shows(crate::render::scene::BASIN_PICTURE) => {
-            crate::render::scene::basin_view(b, &layout.reduced)
+            crate::render::scene::basin_view(b, &layout.reduced, ppp)
         }
-        _ if opts.shows(FORCES_PICTURE) => forces_view(frame, &layout.reduced),
-        _ => transverse_view(frame, &layout.reduced),
+        _ if opts.shows(FORCES_PICTURE) => forces_view(frame, &layout.reduced, ppp),
+        _ => transverse_view(frame, &layout.reduced, ppp),
     });
 }
 
@@ -140,9 +152,21 @@ pub fn forces_box(frame: &StickFrame) -> [f32; 4] {
 /// The hand's forces along the cycle against φ: the nominal Fn* (red) and Ft* (blue), the
 /// friction cone ±μFn* (grey dashed), the floor of Fn (grey), and the live applied forces
 /// (green squares; darker where the feedback was clipped into the cone).
-fn forces_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
+fn forces_view(frame: &StickFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [x0, x1, y0, y1] = forces_box(frame);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear("φ (rad)", x0, x1),
+        AxisScale::linear("force (N)", y0, y1),
+        palette::VIEW_BG,
+    );
+    v.legend("Fn* (cycle)", palette::NORMAL, Mark::Line);
+    v.legend("Ft* (cycle)", palette::FIELD, Mark::Line);
+    v.legend("cone ±μFn*", palette::AXIS, Mark::Dashed);
+    v.legend("applied", palette::LIVE, Mark::Dot);
+    v.legend("applied, clipped", palette::CURRENT, Mark::Dot);
     let pt = |phi: f64, f: f64| Vec3::new(phi as f32, f as f32, 0.0);
     v.line(pt(x0 as f64, 0.0), pt(x1 as f64, 0.0), 1.0, palette::AXIS);
     let Some(c) = &frame.cycle else {
@@ -285,11 +309,24 @@ const STICK_PORTRAIT: CombinedPortrait = CombinedPortrait {
     swap_at_jump: false,
 };
 
-fn phase_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+fn phase_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let b = stick_phase_box(frame);
     let [_, _, d0, d1] = b;
-    let mut v = ViewportDraw::new(*rect, ortho(b[0], b[1], d0, d1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        b,
+        AxisScale::linear("φ, θ (rad)", b[0], b[1]),
+        AxisScale::linear("φ̇, dθ/dt (rad/s)", d0, d1),
+        palette::VIEW_BG,
+    );
     CombinedPortrait::axes(&mut v, b);
+    STICK_PORTRAIT.legend(&mut v, ["(φ, φ̇)", "(θ, dθ/dt)"], opts);
+    if opts.layers.cycle {
+        v.legend("I = c", palette::AXIS, Mark::Line);
+        v.legend("γ+ (φ = 0)", palette::NORMAL, Mark::Line);
+        v.legend("γ− (φ = 2π)", palette::SWING_LEG, Mark::Line);
+    }
     let dash = 0.02 * (d1 - d0);
     let p = STICK_PORTRAIT;
     let vertical = |x: f64| (Vec3::new(x as f32, d0, 0.0), Vec3::new(x as f32, d1, 0.0));
@@ -347,6 +384,8 @@ fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
         ),
     };
     crate::render::scene::cube_frame(&mut v);
+    cube_axes(&mut v, &map, &STICK_AXES);
+    crate::systems::compass::view::section_legend(&mut v, opts);
     if opts.layers.history {
         let samples = frame.history.iter().map(|s| (&s.x[..], s.after_reset));
         crate::render::scene::history_3d(&mut v, &map, samples);
@@ -397,7 +436,7 @@ fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     v
 }
 
-fn multiplier_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
+fn multiplier_view(frame: &StickFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let (open, closed) = match &frame.controller {
         Some(c) => (
             c.open_loop_multipliers.as_slice(),
@@ -411,7 +450,9 @@ fn multiplier_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
         .map(|m| (m[0] * m[0] + m[1] * m[1]).sqrt() as f32)
         .filter(|m| m.is_finite())
         .fold(1.0f32, f32::max);
-    let (mut v, half) = multiplier_plane(rect, rho);
+    let (mut v, half) = multiplier_plane(rect, ppp, rho);
+    v.legend("open loop", palette::FIELD, Mark::Dot);
+    v.legend("closed loop (LQR)", palette::MULTIPLIER, Mark::Dot);
     for m in open {
         v.disc(
             Vec3::new(m[0] as f32, m[1] as f32, 0.0),
@@ -429,21 +470,22 @@ fn multiplier_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
     v
 }
 
-fn transverse_view(frame: &StickFrame, rect: &RectPx) -> ViewportDraw {
+fn transverse_view(frame: &StickFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [t0, t1, l0, l1] = transverse_box(frame);
-    let mut v = ViewportDraw::new(*rect, ortho(t0, t1, l0, l1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [t0, t1, l0, l1],
+        AxisScale::linear("t (s)", t0, t1),
+        AxisScale::log10("|x⊥|", l0, l1),
+        palette::VIEW_BG,
+    );
     let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
-    // Decades.
-    let mut d = l0.ceil();
-    while d <= l1 {
-        v.line(
-            pt(t0 as f64, d as f64),
-            pt(t1 as f64, d as f64),
-            if d == 0.0 { 1.5 } else { 1.0 },
-            palette::AXIS,
-        );
-        d += 1.0;
+    v.legend("|x⊥| live", palette::LIVE, Mark::Line);
+    if frame.controller_on {
+        v.legend("ρ^(t/T) (closed loop)", palette::NORMAL, Mark::Dashed);
     }
+    v.legend("contact reset", palette::JUMP, Mark::Dashed);
     let dash = 0.02 * (l1 - l0);
     for s in frame.history.iter().filter(|s| s.after_reset) {
         v.dashed(

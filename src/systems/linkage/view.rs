@@ -10,14 +10,24 @@
 use glam::Vec3;
 
 use super::frame::{LinkageFrame, MAX_LINKS};
+use crate::render::axes::{AxisScale, Mark, plot_view};
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::scene::{
-    BASIN_PICTURE, CubeMap, Layout, PlotBounds, SceneOptions, basin_view, cube_frame, cursor_cross,
-    history_3d, multiplier_plane, ortho, palette, section_plane, v2,
+    BASIN_PICTURE, CubeMap, Layout, PlotBounds, SceneOptions, basin_view, cube_axes, cube_frame,
+    cursor_cross, history_3d, multiplier_plane, ortho, palette, section_plane, v2,
 };
 
 /// Names of the state components, for the 3-D view's axis labels.
 pub const STATE_LABELS: [&str; 2 * MAX_LINKS] = ["q0", "q̇0", "q1", "q̇1", "q2", "q̇2"];
+/// The state components with their units, for the 3-D view's axes.
+pub const STATE_AXES: [&str; 2 * MAX_LINKS] = [
+    "q0 (rad)",
+    "q̇0 (rad/s)",
+    "q1 (rad)",
+    "q̇1 (rad/s)",
+    "q2 (rad)",
+    "q̇2 (rad/s)",
+];
 
 /// The 3-D view's axes at first: q0, q1, q̇0 (the wheel's one link: q0, q̇0, q̇0).
 pub const DEFAULT_AXES: [usize; 3] = [0, 2, 1];
@@ -62,14 +72,16 @@ pub fn build_linkage_scene(
     out.clear = palette::CLEAR;
     out.viewports
         .push(mechanism_view(f, opts, &layout.mechanism));
-    out.viewports.push(phase_view(f, opts, &layout.phase));
+    let ppp = layout.ppp;
+    out.viewports.push(phase_view(f, opts, &layout.phase, ppp));
     out.viewports.push(state_view(f, opts, &layout.section3d));
-    out.viewports.push(multiplier_view(f, &layout.multipliers));
+    out.viewports
+        .push(multiplier_view(f, &layout.multipliers, ppp));
     match &f.basin {
         Some(b) if opts.shows(BASIN_PICTURE) => {
-            out.viewports.push(basin_view(b, &layout.reduced));
+            out.viewports.push(basin_view(b, &layout.reduced, ppp));
         }
-        _ => out.viewports.push(distance_view(f, &layout.reduced)),
+        _ => out.viewports.push(distance_view(f, &layout.reduced, ppp)),
     }
 }
 
@@ -111,18 +123,12 @@ pub fn view_titles(f: &LinkageFrame, layout: &Layout) -> Vec<(RectPx, String)> {
                 ),
             },
         ),
-        (
-            layout.phase,
-            "phase portrait (q − kπ, q̇) per link: cycle blue root, pink, green; live green".into(),
-        ),
-        (
-            layout.section3d,
-            "state space: cycle, Γ+ (red) and Γ− (orange) planes, S(τ) green".into(),
-        ),
+        (layout.phase, "combined phase portrait".into()),
+        (layout.section3d, "state space: Γ±, S(τ)".into()),
         (layout.multipliers, format!("multipliers, ρ = {rho:.4}")),
         (
             layout.reduced,
-            format!("log10 |z − z*| per strike: {d:.1e}"),
+            format!("distance to the gait per strike: {d:.1e}"),
         ),
     ]
 }
@@ -277,10 +283,40 @@ pub fn phase_box(f: &LinkageFrame) -> [f32; 4] {
     b.padded([4.0, 20.0], 0.08, [-1.0, 1.0, -1.0, 1.0])
 }
 
-fn phase_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportDraw {
+fn phase_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [q0, q1, d0, d1] = phase_box(f);
-    let mut v = ViewportDraw::new(*rect, ortho(q0, q1, d0, d1), Some(palette::VIEW_BG));
+    let shifted = f.angle_offsets_rad.iter().any(|o| *o != 0.0);
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [q0, q1, d0, d1],
+        AxisScale::linear(
+            if shifted {
+                "qₖ − kπ (rad)"
+            } else {
+                "qₖ (rad)"
+            },
+            q0,
+            q1,
+        ),
+        AxisScale::linear("q̇ₖ (rad/s)", d0, d1),
+        palette::VIEW_BG,
+    );
     crate::render::scene::CombinedPortrait::axes(&mut v, [q0, q1, d0, d1]);
+    if opts.layers.cycle {
+        for (k, l) in f.links.iter().enumerate().take(f.dof) {
+            v.legend(
+                format!("cycle q{k} ({})", l.name),
+                PORTRAIT_COLORS[k % MAX_LINKS],
+                Mark::Line,
+            );
+        }
+        v.legend("strike (jump)", palette::JUMP, Mark::Dashed);
+    }
+    if opts.layers.history {
+        v.legend("live", palette::LIVE, Mark::Line);
+    }
+    v.legend("now", palette::CURRENT, Mark::Dot);
     let dash = 0.02 * (d1 - d0);
     if opts.layers.history {
         for w in f.history.windows(2) {
@@ -289,7 +325,7 @@ fn phase_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportD
                 if w[1].after_strike {
                     v.dashed(a, b, dash, 1.0, palette::JUMP);
                 } else {
-                    v.line(a, b, 4.0, palette::LIVE);
+                    v.line(a, b, 3.0, palette::LIVE_TRAIL);
                 }
             }
         }
@@ -298,7 +334,7 @@ fn phase_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportD
         for k in 0..f.dof {
             v.polyline(
                 g.cycle.iter().map(|x| portrait_point(f, x, k)),
-                1.5,
+                2.0,
                 PORTRAIT_COLORS[k % MAX_LINKS],
             );
             if !g.pre_strike.is_empty() {
@@ -337,6 +373,8 @@ fn state_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportD
     let (key, first) = axes_key(f.dof);
     let map = state_cube(f, opts.axes.of(key, first));
     cube_frame(&mut v);
+    cube_axes(&mut v, &map, &STATE_AXES);
+    crate::systems::compass::view::section_legend(&mut v, opts);
     if opts.layers.history {
         history_3d(
             &mut v,
@@ -390,9 +428,11 @@ fn state_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportD
     v
 }
 
-fn multiplier_view(f: &LinkageFrame, rect: &RectPx) -> ViewportDraw {
+fn multiplier_view(f: &LinkageFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let rho = f.gait.as_ref().map_or(1.0, |g| g.spectral_radius as f32);
-    let (mut v, half) = multiplier_plane(rect, rho);
+    let (mut v, half) = multiplier_plane(rect, ppp, rho);
+    v.legend("variational", palette::MULTIPLIER, Mark::Dot);
+    v.legend("finite differences", palette::FIELD, Mark::Dot);
     if let Some(g) = &f.gait {
         for m in &g.multipliers {
             v.disc(
@@ -431,15 +471,19 @@ pub fn distance_box(f: &LinkageFrame) -> [f32; 4] {
     [-0.5, n - 0.5, lo as f32 - 0.3, hi as f32 + 0.3]
 }
 
-fn distance_view(f: &LinkageFrame, rect: &RectPx) -> ViewportDraw {
+fn distance_view(f: &LinkageFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [k0, k1, l0, l1] = distance_box(f);
-    let mut v = ViewportDraw::new(*rect, ortho(k0, k1, l0, l1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [k0, k1, l0, l1],
+        AxisScale::linear("strike k", k0, k1),
+        AxisScale::log10("|z − z*|", l0, l1),
+        palette::VIEW_BG,
+    );
     let pt = |k: f32, l: f32| Vec3::new(k, l, 0.0);
-    let mut d = l0.ceil();
-    while d <= l1 {
-        v.line(pt(k0, d), pt(k1, d), 1.0, palette::AXIS);
-        d += 1.0;
-    }
+    v.legend("|z − z*| after strike k", palette::LIVE, Mark::Line);
+    v.legend("ρᵏ prediction", palette::NORMAL, Mark::Dashed);
     let log = |d: f64| d.max(1e-12).log10() as f32;
     let points: Vec<Vec3> = f
         .distances

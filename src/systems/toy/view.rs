@@ -8,8 +8,9 @@
 use glam::Vec3;
 
 use super::frame::ToyFrame;
+use crate::render::axes::{AxisScale, Mark, plot_rect, plot_view};
 use crate::render::draw::{DrawList, RectPx, ViewportDraw};
-use crate::render::scene::{Layout, PlotBounds, multiplier_plane, ortho, palette};
+use crate::render::scene::{Layout, PlotBounds, multiplier_plane, palette};
 
 /// Largest v drawn, rad/s (the cycles offered end at n = 3, v* ≈ 20.4).
 const V_CAP: f64 = 40.0;
@@ -18,12 +19,16 @@ const V_CAP: f64 = 40.0;
 pub fn build_toy_scene(frame: &ToyFrame, layout: &Layout, out: &mut DrawList) {
     out.viewports.clear();
     out.clear = palette::CLEAR;
-    out.viewports.push(plane_view(frame, &layout.mechanism));
-    out.viewports.push(return_map_view(frame, &layout.phase));
-    out.viewports.push(distance_view(frame, &layout.section3d));
+    let ppp = layout.ppp;
     out.viewports
-        .push(multiplier_view(frame, &layout.multipliers));
-    out.viewports.push(time_view(frame, &layout.reduced));
+        .push(plane_view(frame, &layout.mechanism, ppp));
+    out.viewports
+        .push(return_map_view(frame, &layout.phase, ppp));
+    out.viewports
+        .push(distance_view(frame, &layout.section3d, ppp));
+    out.viewports
+        .push(multiplier_view(frame, &layout.multipliers, ppp));
+    out.viewports.push(time_view(frame, &layout.reduced, ppp));
 }
 
 /// The titles of the five views, with the rectangles they belong to.
@@ -33,21 +38,15 @@ pub fn view_titles(frame: &ToyFrame, layout: &Layout) -> Vec<(RectPx, String)> {
     vec![
         (
             layout.mechanism,
-            format!(
-                "toy (θ, dθ) plane: cycles dθ+ = 2πn + π/2 (blue: n = {}), live green, resets dashed",
-                frame.cycle_n
-            ),
+            format!("toy system: cycles dθ+ = 2πn + π/2, n = {}", frame.cycle_n),
         ),
-        (
-            layout.phase,
-            "return map P(v) = v sin v on Γ+ (blue), diagonal (grey), live cobweb (green)".into(),
-        ),
+        (layout.phase, "return map P(v) = v sin v on Γ+".into()),
         (
             layout.section3d,
-            format!("v_k − v* per reset (green, now {e:+.2e}); red dashed: 2nd order"),
+            format!("distance to the cycle per reset, now {e:+.2e}"),
         ),
         (layout.multipliers, "multipliers P′(v*) = 1".into()),
-        (layout.reduced, "θ(t) blue, dθ/dt pink".into()),
+        (layout.reduced, "θ and dθ/dt against time".into()),
     ]
 }
 
@@ -62,18 +61,33 @@ fn plane_speed(frame: &ToyFrame) -> f64 {
         .min(V_CAP)
 }
 
-/// Bounds (θ0, θ1, θ̇0, θ̇1) of the (θ, θ̇) plane, on an equal scale (the cycles' arcs are half
-/// circles θ² + θ̇² = v*²).
-pub fn plane_box(frame: &ToyFrame, rect: &RectPx) -> [f32; 4] {
+/// Bounds (θ0, θ1, θ̇0, θ̇1) of the (θ, θ̇) plane in the view whose rectangle is `rect`, on an
+/// equal scale (the cycles' arcs are half circles θ² + θ̇² = v*²).
+pub fn plane_box(frame: &ToyFrame, rect: &RectPx, ppp: f32) -> [f32; 4] {
     let v = plane_speed(frame) as f32 * 1.1;
-    let width = 2.0 * v * rect.aspect();
+    let width = 2.0 * v * plot_rect(rect, ppp).aspect();
     let x0 = -0.15 * v;
     [x0, x0 + width.max(1.3 * v), -v, v]
 }
 
-fn plane_view(frame: &ToyFrame, rect: &RectPx) -> ViewportDraw {
-    let [x0, x1, y0, y1] = plane_box(frame, rect);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+fn plane_view(frame: &ToyFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
+    let [x0, x1, y0, y1] = plane_box(frame, rect, ppp);
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear("θ (rad)", x0, x1),
+        AxisScale::linear("dθ/dt (rad/s)", y0, y1),
+        palette::VIEW_BG,
+    );
+    v.legend(
+        format!("cycle n = {}", frame.cycle_n),
+        palette::CYCLE_Q1,
+        Mark::Line,
+    );
+    v.legend("other cycles", palette::AXIS, Mark::Line);
+    v.legend("live", palette::LIVE, Mark::Line);
+    v.legend("Γ (θ = 0), resets", palette::JUMP, Mark::Dashed);
     let pt = |a: f64, b: f64| Vec3::new(a as f32, b as f32, 0.0);
     // θ̇ = 0, and the guard θ = 0 (Γ).
     v.line(
@@ -145,9 +159,20 @@ pub fn return_map_box(frame: &ToyFrame) -> [f32; 4] {
     [lo, hi, lo, hi]
 }
 
-fn return_map_view(frame: &ToyFrame, rect: &RectPx) -> ViewportDraw {
+fn return_map_view(frame: &ToyFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [x0, x1, y0, y1] = return_map_box(frame);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear("v = dθ/dt on Γ+ (rad/s)", x0, x1),
+        AxisScale::linear("P(v) (rad/s)", y0, y1),
+        palette::VIEW_BG,
+    );
+    v.legend("P(v) = v sin v", palette::CYCLE_Q1, Mark::Line);
+    v.legend("diagonal", palette::AXIS, Mark::Line);
+    v.legend("cycles v*", palette::MULTIPLIER, Mark::Dot);
+    v.legend("live cobweb", palette::LIVE, Mark::Line);
     let pt = |a: f64, b: f64| Vec3::new(a as f32, b as f32, 0.0);
     v.line(
         pt(x0.into(), x0.into()),
@@ -205,9 +230,18 @@ pub fn distance_box(frame: &ToyFrame) -> [f32; 4] {
     b.padded([1e4, V_CAP], 0.08, [0.0, 10.0, -1.0, 1.0])
 }
 
-fn distance_view(frame: &ToyFrame, rect: &RectPx) -> ViewportDraw {
+fn distance_view(frame: &ToyFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [x0, x1, y0, y1] = distance_box(frame);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear("reset k", x0, x1),
+        AxisScale::linear("vₖ − v* (rad/s)", y0, y1),
+        palette::VIEW_BG,
+    );
+    v.legend("vₖ − v*", palette::LIVE, Mark::Dot);
+    v.legend("2nd-order prediction", palette::MULTIPLIER, Mark::Dashed);
     let pt = |k: usize, e: f64| Vec3::new(k as f32, e as f32, 0.0);
     v.line(
         Vec3::new(x0, 0.0, 0.0),
@@ -238,8 +272,8 @@ fn dot(v: &mut ViewportDraw, p: Vec3, size_px: f32, color: crate::render::draw::
     v.line(p, p, size_px, color);
 }
 
-fn multiplier_view(frame: &ToyFrame, rect: &RectPx) -> ViewportDraw {
-    let (mut v, half) = multiplier_plane(rect, 1.0);
+fn multiplier_view(frame: &ToyFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
+    let (mut v, half) = multiplier_plane(rect, ppp, 1.0);
     for c in frame.cycles.iter() {
         let size = if c.n == frame.cycle_n { 0.07 } else { 0.045 };
         v.disc(
@@ -261,9 +295,18 @@ pub fn time_box(frame: &ToyFrame) -> [f32; 4] {
     b.padded([1e6, V_CAP], 0.05, [0.0, 1.0, -1.0, 1.0])
 }
 
-fn time_view(frame: &ToyFrame, rect: &RectPx) -> ViewportDraw {
+fn time_view(frame: &ToyFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     let [x0, x1, y0, y1] = time_box(frame);
-    let mut v = ViewportDraw::new(*rect, ortho(x0, x1, y0, y1), Some(palette::VIEW_BG));
+    let mut v = plot_view(
+        rect,
+        ppp,
+        [x0, x1, y0, y1],
+        AxisScale::linear("t (s)", x0, x1),
+        AxisScale::linear("θ (rad), dθ/dt (rad/s)", y0, y1),
+        palette::VIEW_BG,
+    );
+    v.legend("θ", palette::CYCLE_Q1, Mark::Line);
+    v.legend("dθ/dt", palette::CYCLE_Q2, Mark::Line);
     v.line(
         Vec3::new(x0, 0.0, 0.0),
         Vec3::new(x1, 0.0, 0.0),
