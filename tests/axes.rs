@@ -206,3 +206,81 @@ fn the_3d_view_names_its_axes_at_their_ends() {
     }
     assert!(named >= 2, "{named} axes named");
 }
+
+#[test]
+fn a_maximized_view_fills_the_views_area_with_its_axes_and_the_presenter_theme_is_light() {
+    let snap = snapshot_at(SessionConfig::default(), 1.2).expect("snapshot");
+    let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Default::default(), 1.0);
+    let (normal_rgba, normal) = app.render(&mut model, &snap, 1.2).expect("render");
+    let normal_phase = app.draw_list().viewports[1].clone();
+    model.maximized = Some(1);
+    model.presenter = true;
+    let (rgba, layout) = app.render(&mut model, &snap, 1.2).expect("render");
+    if let Ok(p) = std::env::var("ORBITSCOPE_TEST_PNG") {
+        orbitscope::render::offscreen::write_png(std::path::Path::new(&p), [W, H], &rgba).unwrap();
+    }
+    let img = Image { rgba };
+    let views = app.draw_list().viewports.clone();
+    // The phase portrait over the whole views area, the others hidden.
+    let area = layout.phase;
+    assert!(
+        area.w > 0.9 * (W as f32 - normal.mechanism.x) && area.h > 0.9 * normal.reduced.y,
+        "{area:?}"
+    );
+    for (k, r) in layout.views().iter().enumerate() {
+        assert_eq!(r.w == 0.0, k != 1, "view {k}: {r:?}");
+    }
+    let v = &views[1];
+    assert_eq!(v.frame, Some(area));
+    assert!(v.rect.w > 1.6 * normal_phase.rect.w && v.rect.h > 1.6 * normal_phase.rect.h);
+    // Its tick labels, more of them on the larger axes.
+    let a = v.axes.as_ref().unwrap();
+    let ticks = a.x.ticks(v.rect.w, TICK_SPACING_PT[0]);
+    let before = normal_phase
+        .axes
+        .as_ref()
+        .unwrap()
+        .x
+        .ticks(normal_phase.rect.w, 72.0);
+    assert!(ticks.len() > before.len(), "{ticks:?} vs {before:?}");
+    for (t, label) in ticks {
+        let (px, _) = data_to_px(v, t, 0.0).unwrap();
+        let ink = img.ink(
+            px - 20.0,
+            px + 20.0,
+            v.rect.y + v.rect.h + 1.0,
+            v.rect.y + v.rect.h + 16.0,
+        );
+        assert!(ink.len() > 8, "no ink under x tick {label}");
+    }
+    // The presenter theme: the panels' background is light, their text dark, the lines
+    // thicker (the cycle's colour covers more pixels than at the same scale unthemed).
+    let panel = img.px(5, H as i32 / 2 + 37);
+    let want = palette::PRESENTER_CLEAR.map(|c| (c * 255.0).round() as u8);
+    assert!(
+        (0..3).all(|i| panel[i].abs_diff(want[i]) <= 2),
+        "panel background {panel:?}"
+    );
+    assert!(
+        img.ink(0.0, 290.0, 0.0, 200.0).len() > 500,
+        "dark text on the light panel"
+    );
+    let count = |rgba: &[u8], r: RectPx, c: [f32; 4]| {
+        let want = c.map(|v| (v * 255.0).round() as u8);
+        let mut n = 0;
+        for y in r.y as usize..(r.y + r.h) as usize {
+            for x in r.x as usize..(r.x + r.w) as usize {
+                let i = 4 * (y * W as usize + x);
+                if (0..3).all(|k| rgba[i + k].abs_diff(want[k]) <= 6) {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    let thick = count(&img.rgba, v.rect, palette::CYCLE_Q1) as f32 / v.rect.w;
+    let thin =
+        count(&normal_rgba, normal_phase.rect, palette::CYCLE_Q1) as f32 / normal_phase.rect.w;
+    assert!(thick > 1.3 * thin, "cycle px per column: {thick} vs {thin}");
+}

@@ -1593,3 +1593,100 @@ fn the_kneed_walker_walks_in_the_window_and_step_shows_its_knee_strike() {
     assert!((num(&s[2]) - num(&s[4])).abs() < 1e-9, "knee straight: {s}");
     app.save_screenshot("kneed");
 }
+
+/// Presenter mode through the real window: a double click maximizes the view under the
+/// pointer (its axes' labels redrawn for the larger plot), Escape restores the five views;
+/// M over a view does the same; the A+ button and Ctrl − scale the whole UI; the presenter
+/// theme turns the panels light.
+#[test]
+fn a_view_maximizes_and_restores_and_the_ui_scales_in_the_window() {
+    let app = XApp::start("presenter", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let p = app.frames(2);
+    let phase = view(&p, 1);
+    let n_views = p["views_px"].as_array().map_or(0, Vec::len);
+    assert_eq!(n_views, 5);
+    // Double click in the phase portrait.
+    let (x, y) = (phase[0] + 0.5 * phase[2], phase[1] + 0.5 * phase[3]);
+    app.xdotool(&[
+        "mousemove",
+        "--window",
+        &app.wid,
+        &format!("{}", x.round()),
+        &format!("{}", y.round()),
+    ]);
+    app.frames(1);
+    app.xdotool(&["click", "--repeat", "2", "--delay", "80", "1"]);
+    let p = app.wait("the phase portrait maximized", 10.0, |p| {
+        view(p, 1)[2] > 1.6 * phase[2] && view(p, 0)[2] == 0.0
+    });
+    let big = view(&p, 1);
+    for k in [0, 2, 3, 4] {
+        assert_eq!(view(&p, k)[2], 0.0, "view {k} hidden");
+    }
+    let shot = app.screenshot();
+    let path = app.save_screenshot("maximized");
+    // Tick-label ink under the large plot area (dark text on the light view background).
+    let band = [big[0], big[1] + big[3] + 1.0, big[2], 14.0];
+    let ink = shot.count(band, [45, 45, 45], 60);
+    assert!(
+        ink > 40,
+        "{ink} px of tick labels under the plot: {}",
+        path.display()
+    );
+    app.key("Escape");
+    app.wait("five views again", 10.0, |p| {
+        view(p, 0)[2] > 0.0 && view(p, 1) == phase
+    });
+    // M over the 3-D view, then M again.
+    let p = app.frames(1);
+    let cube = view(&p, 2);
+    app.xdotool(&[
+        "mousemove",
+        "--window",
+        &app.wid,
+        &format!("{}", (cube[0] + 0.5 * cube[2]).round()),
+        &format!("{}", (cube[1] + 0.5 * cube[3]).round()),
+    ]);
+    app.frames(1);
+    app.key("m");
+    app.wait("the 3-D view maximized", 10.0, |p| {
+        view(p, 2)[2] > 1.6 * cube[2] && view(p, 1)[2] == 0.0
+    });
+    app.key("m");
+    app.wait("five views again", 10.0, |p| view(p, 1) == phase);
+    // The UI scale: A+ makes every widget 10 % larger, Ctrl − takes it back.
+    let pause = app.widget("Button", "pause");
+    let w0 = xwindow::rect(&pause);
+    app.click("Button", "A+");
+    let p = app.wait("the UI at 110 %", 10.0, |p| {
+        p["widgets"].as_array().is_some_and(|ws| {
+            ws.iter().any(|w| {
+                w["role"] == "Button" && w["label"].as_str() == Some("pause") && {
+                    let r = xwindow::rect(w);
+                    (r[2] - r[0]) > 1.05 * (w0[2] - w0[0])
+                }
+            })
+        })
+    });
+    let _ = p;
+    // (The views follow the new scale from the next frame.)
+    let p = app.frames(2);
+    assert!(
+        view(&p, 1)[0] > phase[0] + 20.0,
+        "the views move right with the wider panel: {:?} vs {phase:?}",
+        view(&p, 1)
+    );
+    app.key("ctrl+minus");
+    app.wait("the UI at 100 % again", 10.0, |p| view(p, 1) == phase);
+    // The presenter theme: the panel's background turns light.
+    let before = app.screenshot().px(4.0, 0.5 * phase[3]);
+    app.click("CheckBox", "presenter theme");
+    app.frames(3);
+    let after = app.screenshot().px(4.0, 0.5 * phase[3]);
+    assert!(
+        before.iter().all(|&c| c < 60) && after.iter().all(|&c| c > 235),
+        "panel background {before:?} → {after:?}: {}",
+        app.save_screenshot("presenter").display()
+    );
+}

@@ -27,6 +27,11 @@ pub fn color32(c: Rgba) -> Color32 {
 /// legends if `legends`.
 pub fn paint(painter: &egui::Painter, draw: &DrawList, ppp: f32, legends: bool) {
     for v in &draw.viewports {
+        // A hidden view (another one maximized) has no text.
+        let whole = v.frame.unwrap_or(v.rect);
+        if whole.w < 2.0 || whole.h < 2.0 {
+            continue;
+        }
         if let Some(a) = &v.axes {
             paint_2d(painter, v, a, ppp);
             if legends {
@@ -199,21 +204,25 @@ pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2]) -> (Align2, [f32; 2]) 
         })
         .chain(v.shapes.iter().map(|s| Vec3::from(s.pos)));
     let mut counts = [0usize; 4];
-    // The 3-D view's axis labels beyond the axes' ends count as many points each.
-    let labels = v.axes3d.iter().flat_map(|_| {
-        (0..3).flat_map(|k| {
-            let mut e = Vec3::splat(-1.0);
-            e[k] = 1.16;
-            std::iter::repeat_n(e, 1000)
-        })
-    });
-    for p in points.chain(labels) {
+    let mut add = |p: Vec3, weight: usize| {
         if let Some((x, y)) = project_to_px(v, p) {
             for (k, (_, [cx, cy])) in corners.iter().enumerate() {
                 if x >= *cx && x <= cx + w && y >= *cy && y <= cy + h {
-                    counts[k] += 1;
+                    counts[k] += weight;
                 }
             }
+        }
+    };
+    for p in points {
+        add(p, 1);
+    }
+    // The 3-D view's axis labels beyond the axes' ends are never covered if a corner is free
+    // of them.
+    if v.axes3d.is_some() {
+        for k in 0..3 {
+            let mut e = Vec3::splat(-1.0);
+            e[k] = 1.16;
+            add(e, 1 << 20);
         }
     }
     // The first corner of the fewest (top right on a tie).

@@ -27,6 +27,9 @@ pub struct ComposedFrame {
     pub platform_output: egui::PlatformOutput,
     /// The layout used.
     pub layout: Layout,
+    /// The pixels per point the frame was laid out and tessellated with (the window's
+    /// scale times egui's zoom).
+    pub pixels_per_point: f32,
 }
 
 /// Runs the UI and builds the scene into `draw`.
@@ -39,7 +42,10 @@ pub fn compose(
     pixels_per_point: f32,
     draw: &mut DrawList,
 ) -> ComposedFrame {
-    let layout = Layout::new(size_px[0], size_px[1], pixels_per_point);
+    // egui's zoom (Ctrl +/−, the panel's A−/A+) scales the panels, the views' text and
+    // margins alike.
+    let pixels_per_point = pixels_per_point * ctx.zoom_factor();
+    let layout = Layout::new(size_px[0], size_px[1], pixels_per_point).maximize(model.maximized);
     // egui may run the UI more than once in a frame (a pass whose layout changed is discarded
     // and redone — opening the devil stick's panels does it). Only the first pass sees the
     // input events, so the actions of every pass are kept: keeping only the last pass's lost
@@ -48,6 +54,16 @@ pub fn compose(
     let out = ctx.run_ui(raw, |ui| {
         actions.extend(draw_ui(ui, model, snap, &layout, draw));
     });
+    if model.presenter {
+        // The presenter theme: light panels (the renderer's clear colour is their background)
+        // and thicker lines.
+        draw.clear = crate::render::scene::palette::PRESENTER_CLEAR;
+        for v in &mut draw.viewports {
+            for l in &mut v.lines {
+                l.width_px *= 1.6;
+            }
+        }
+    }
     let repaint = out
         .viewport_output
         .get(&egui::ViewportId::ROOT)
@@ -60,6 +76,7 @@ pub fn compose(
         repaint,
         platform_output: out.platform_output,
         layout,
+        pixels_per_point: out.pixels_per_point,
     }
 }
 

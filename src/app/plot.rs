@@ -9,9 +9,9 @@ use egui::{Align2, Color32, FontId, Pos2, Stroke};
 use glam::Vec3;
 
 use super::frame::quiet_input;
+use crate::render::axes::ticks_with_decimals;
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::offscreen::{Offscreen, write_png};
-use crate::render::axes::ticks_with_decimals;
 use crate::render::scene::ortho;
 use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
 

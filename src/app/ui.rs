@@ -32,6 +32,8 @@ pub enum UiAction {
     RestartWorker,
     /// Load a scenario (built-in name or TOML file) and restart the session with it.
     OpenScenario(String),
+    /// Full screen on or off (F11).
+    ToggleFullscreen,
 }
 
 /// State of the UI (what is not in the simulation).
@@ -56,6 +58,11 @@ pub struct UiModel {
     pub scenario_path: String,
     /// What each system's descriptor-drawn controls show, by registry name.
     pub values: BTreeMap<&'static str, PanelValues>,
+    /// The view shown alone over the whole views area (an index of [`Layout::views`]), if
+    /// one is maximized.
+    pub maximized: Option<usize>,
+    /// The presenter theme: light panels for a projector, lines 1.6 × as thick.
+    pub presenter: bool,
 }
 
 /// What a system's descriptor-drawn controls show: its perturbation (applied at reset, and the
@@ -86,6 +93,8 @@ impl UiModel {
             show_timings: true,
             scenario_path: String::new(),
             values: BTreeMap::new(),
+            maximized: None,
+            presenter: false,
         };
         m.seed(&SystemConfigs::default());
         m
@@ -145,11 +154,15 @@ impl UiModel {
 /// Colour of warnings in the panels.
 pub(crate) const WARN_COLOR: Color32 = Color32::from_rgb(240, 190, 60);
 
-fn status_color(level: StatusLevel) -> Color32 {
-    match level {
-        StatusLevel::Info => Color32::from_rgb(200, 210, 220),
-        StatusLevel::Warning => WARN_COLOR,
-        StatusLevel::Error => Color32::from_rgb(255, 110, 100),
+fn status_color(level: StatusLevel, presenter: bool) -> Color32 {
+    match (level, presenter) {
+        (StatusLevel::Info, false) => Color32::from_rgb(200, 210, 220),
+        (StatusLevel::Warning, false) => WARN_COLOR,
+        (StatusLevel::Error, false) => Color32::from_rgb(255, 110, 100),
+        // Dark enough on the presenter theme's light background.
+        (StatusLevel::Info, true) => Color32::from_rgb(30, 40, 55),
+        (StatusLevel::Warning, true) => Color32::from_rgb(150, 95, 0),
+        (StatusLevel::Error, true) => Color32::from_rgb(180, 20, 20),
     }
 }
 
@@ -171,7 +184,31 @@ pub fn draw_ui(
     let mut actions = Vec::new();
     let ctx = ui.ctx().clone();
     let ppp = ctx.pixels_per_point();
-    keyboard(&ctx, model, &mut actions);
+    keyboard(&ctx, model, layout, &mut actions);
+    // A double click in a view maximizes it, another restores the views.
+    let double = ctx.input(|i| {
+        i.pointer
+            .button_double_clicked(egui::PointerButton::Primary)
+            .then(|| i.pointer.interact_pos())
+            .flatten()
+    });
+    if let Some(p) = double
+        && let Some(k) = view_at(layout, p, ppp)
+    {
+        model.maximized = if model.maximized.is_some() {
+            None
+        } else {
+            Some(k)
+        };
+    }
+    let dark = !model.presenter;
+    if ctx.global_style().visuals.dark_mode != dark {
+        ctx.set_visuals(if dark {
+            egui::Visuals::dark()
+        } else {
+            egui::Visuals::light()
+        });
+    }
 
     // The panels are not filled by egui: the renderer's clear colour is their background (a
     // full-height egui fill costs more than the whole scene on a software rasterizer).
@@ -186,7 +223,9 @@ pub fn draw_ui(
                     .clone()
                     .or_else(|| snap.map(|s| s.status.clone()))
                     .unwrap_or_else(|| Status::info("starting the simulation…"));
-                ui.label(RichText::new(&status.text).color(status_color(status.level)));
+                ui.label(
+                    RichText::new(&status.text).color(status_color(status.level, model.presenter)),
+                );
             });
         });
 
@@ -225,7 +264,20 @@ pub fn draw_ui(
     actions
 }
 
-fn keyboard(ctx: &egui::Context, model: &mut UiModel, actions: &mut Vec<UiAction>) {
+/// The index (of [`Layout::views`]) of the view under the point `p` (points), if any.
+pub fn view_at(layout: &Layout, p: Pos2, ppp: f32) -> Option<usize> {
+    layout
+        .views()
+        .iter()
+        .position(|r| r.w >= 2.0 && r.contains(p.x * ppp, p.y * ppp))
+}
+
+fn keyboard(
+    ctx: &egui::Context,
+    model: &mut UiModel,
+    layout: &Layout,
+    actions: &mut Vec<UiAction>,
+) {
     if ctx.egui_wants_keyboard_input() {
         return;
     }
@@ -241,6 +293,21 @@ fn keyboard(ctx: &egui::Context, model: &mut UiModel, actions: &mut Vec<UiAction
         }
         if i.key_pressed(egui::Key::H) || i.key_pressed(egui::Key::F1) {
             model.show_help = !model.show_help;
+        }
+        if i.key_pressed(egui::Key::F11) {
+            actions.push(UiAction::ToggleFullscreen);
+        }
+        if i.key_pressed(egui::Key::Escape) {
+            model.maximized = None;
+        }
+        if i.key_pressed(egui::Key::M) {
+            // The view under the pointer (or back from the maximized one).
+            let ppp = i.pixels_per_point();
+            model.maximized = match (model.maximized, i.pointer.hover_pos()) {
+                (Some(_), _) => None,
+                (None, Some(p)) => view_at(layout, p, ppp),
+                (None, None) => None,
+            };
         }
     });
 }
@@ -288,6 +355,7 @@ fn controls(
     playback(ui, model, snap, actions);
     views.controls(ui, model, snap, actions);
     layers(ui, model, snap, actions);
+    presenting(ui, model, actions);
     ui.separator();
     ui.horizontal(|ui| {
         if ui.button("screenshot (S)").clicked() {
@@ -397,14 +465,12 @@ fn view_overlays(
 ) {
     let painter = ui.painter().clone();
     let title = |r: &RectPx, text: String| {
+        // A hidden view (another one maximized) has no title.
+        if r.w < 2.0 || r.h < 2.0 {
+            return;
+        }
         let rect = to_rect(r, ppp);
-        painter.text(
-            rect.left_top() + Vec2::new(6.0, 4.0),
-            Align2::LEFT_TOP,
-            text,
-            FontId::proportional(13.0),
-            Color32::from_rgb(40, 40, 40),
-        );
+        paint_title(&painter, rect, text);
     };
     // The views drawn are the snapshot's system's (the menu may be a frame ahead).
     let views = views_of(snap.map_or(model.scenario, |s| s.scenario));
@@ -413,6 +479,60 @@ fn view_overlays(
     // views' own clicks and camera drags), then its axes' text over it.
     build_scene(snap, &model.scene, layout, draw);
     super::axes::paint(&painter, draw, ppp, model.scene.layers.legends);
+}
+
+/// The presenter's controls: the light theme, the UI scale (Ctrl +/− too), full screen and
+/// how to maximize a view.
+fn presenting(ui: &mut egui::Ui, model: &mut UiModel, actions: &mut Vec<UiAction>) {
+    ui.separator();
+    ui.label(RichText::new("Presenting").strong());
+    ui.checkbox(&mut model.presenter, "presenter theme")
+        .on_hover_text("light panels for a projector, lines 1.6 × as thick");
+    ui.horizontal(|ui| {
+        let zoom = ui.ctx().zoom_factor();
+        if ui
+            .button("A−")
+            .on_hover_text("smaller text and panels (Ctrl −)")
+            .clicked()
+        {
+            ui.ctx().set_zoom_factor((zoom / 1.1).max(0.5));
+        }
+        ui.label(format!("{:.0} %", 100.0 * zoom));
+        if ui
+            .button("A+")
+            .on_hover_text("larger text and panels (Ctrl +)")
+            .clicked()
+        {
+            ui.ctx().set_zoom_factor((zoom * 1.1).min(3.0));
+        }
+        if ui.button("full screen (F11)").clicked() {
+            actions.push(UiAction::ToggleFullscreen);
+        }
+    });
+    let hint = match model.maximized {
+        Some(_) => "Esc, M or a double click: all views",
+        None => "double click a view (or M over it): maximize",
+    };
+    ui.label(RichText::new(hint).small());
+}
+
+/// Colour of the views' titles.
+const TITLE_COLOR: Color32 = Color32::from_rgb(40, 40, 40);
+
+/// A view's title at its top left, whole: in 13 pt, or smaller down to 9 pt where it would be
+/// wider than the view, and wrapped onto a second line only where even that is too wide.
+fn paint_title(painter: &egui::Painter, rect: Rect, text: String) {
+    let room = (rect.width() - 12.0).max(10.0);
+    let mut size = 13.0;
+    let mut galley = painter.layout_no_wrap(text.clone(), FontId::proportional(size), TITLE_COLOR);
+    while galley.size().x > room && size > 9.0 {
+        size -= 1.0;
+        galley = painter.layout_no_wrap(text.clone(), FontId::proportional(size), TITLE_COLOR);
+    }
+    if galley.size().x > room {
+        galley = painter.layout(text, FontId::proportional(size), TITLE_COLOR, room);
+    }
+    painter.galley(rect.left_top() + Vec2::new(6.0, 4.0), galley, TITLE_COLOR);
 }
 
 pub(crate) fn orbit_camera(ui: &mut egui::Ui, model: &mut UiModel, layout: &Layout, ppp: f32) {

@@ -266,6 +266,8 @@ impl App {
             ppp,
             &mut w.draw,
         );
+        // The window's scale times egui's zoom.
+        let ppp = frame.pixels_per_point;
         let widgets = match (&self.probe, &frame.platform_output.accesskit_update) {
             (Some(_), Some(update)) => super::probe::widgets(update, ppp),
             _ => Vec::new(),
@@ -377,6 +379,14 @@ impl App {
                 UiAction::RestartWorker => {
                     if let Err(e) = self.spawn_worker() {
                         self.ui.notice = Some(Status::error(format!("{e:#}")));
+                    }
+                }
+                UiAction::ToggleFullscreen => {
+                    if let Some(w) = &self.window {
+                        let full = w.window.fullscreen().is_some();
+                        w.window.set_fullscreen(
+                            (!full).then_some(winit::window::Fullscreen::Borderless(None)),
+                        );
                     }
                 }
             }

@@ -217,6 +217,10 @@ pub const FRAME: Rgba = palette::rgb(120, 120, 120);
 
 /// The plot area of a 2-D view whose rectangle is `outer`, at `ppp` px per point.
 pub fn plot_rect(outer: &RectPx, ppp: f32) -> RectPx {
+    // A hidden view (another one maximized) stays empty.
+    if outer.w < 2.0 || outer.h < 2.0 {
+        return RectPx::new(outer.x, outer.y, 0.0, 0.0);
+    }
     let m = MARGIN_PT;
     let (l, r, t, b) = (m.left * ppp, m.right * ppp, m.top * ppp, m.bottom * ppp);
     RectPx::new(

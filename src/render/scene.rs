@@ -22,6 +22,8 @@ pub mod palette {
 
     /// Whole-target clear colour.
     pub const CLEAR: Rgba = rgb(24, 26, 31);
+    /// The clear colour (the panels' background) of the presenter theme.
+    pub const PRESENTER_CLEAR: Rgba = rgb(250, 250, 250);
     /// Viewport background.
     pub const VIEW_BG: Rgba = rgb(250, 250, 247);
     /// Sky of the mechanism view.
@@ -152,6 +154,45 @@ impl Layout {
             .inset(gap),
             ppp: pixels_per_point,
         }
+    }
+
+    /// The five views in order: mechanism, phase portrait, 3-D view, multipliers, bottom
+    /// right (the indices of [`Layout::maximize`]).
+    pub fn views(&self) -> [RectPx; 5] {
+        [
+            self.mechanism,
+            self.phase,
+            self.section3d,
+            self.multipliers,
+            self.reduced,
+        ]
+    }
+
+    /// The layout with view `view` (an index of [`Layout::views`]) over the whole views
+    /// area and the others hidden (empty rectangles); `None` leaves it as it is.
+    pub fn maximize(mut self, view: Option<usize>) -> Self {
+        let Some(k) = view.filter(|k| *k < 5) else {
+            return self;
+        };
+        let left = self.mechanism.x - 4.0;
+        let area = RectPx::new(
+            left,
+            0.0,
+            self.full.w - left,
+            self.reduced.y + self.reduced.h + 4.0,
+        )
+        .inset(4.0);
+        let hidden = RectPx::new(0.0, 0.0, 0.0, 0.0);
+        let mut views = [hidden; 5];
+        views[k] = area;
+        [
+            self.mechanism,
+            self.phase,
+            self.section3d,
+            self.multipliers,
+            self.reduced,
+        ] = views;
+        self
     }
 }
 

@@ -409,10 +409,7 @@ fn overlays(
                     .map(|h| h.torque_nm.abs())
                     .fold(0.0, f64::max)
             });
-            title(
-                &layout.reduced,
-                format!("settling under the LQR, |u| ≤ {peak:.2} N·m"),
-            );
+            title(&layout.reduced, format!("settling, |u| ≤ {peak:.2} N·m"));
         }
         _ if model.scene.shows(DIAGRAM_PICTURE)
             && walker(snap).is_some_and(|s| s.diagram_pending) =>

@@ -139,7 +139,7 @@ fn settling_view(w: &CompassFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
         ppp,
         [t0, t1, l0, l1],
         AxisScale::linear("t (s)", t0, t1),
-        AxisScale::log10("|x − x*| after each impact", l0, l1),
+        AxisScale::log10("|x − x*|", l0, l1),
         palette::VIEW_BG,
     );
     let pt = |t: f64, l: f64| Vec3::new(t as f32, l as f32, 0.0);
