@@ -181,15 +181,15 @@ fn decimals_for(span: f64) -> usize {
     ((2.0 - span.log10().floor()).max(0.0) as usize).min(6)
 }
 
-/// The corner of the view `v` (its anchor and the box's top-left corner, px) where a legend
-/// box of `size_px` covers the fewest drawn points: the ends and midpoints of its lines and
+/// The corner of the view `v` (its anchor and the box's top-left corner, px; the top corners
+/// `top_px` down) where a legend box of `size_px` covers the fewest drawn points: the ends and midpoints of its lines and
 /// the vertices of its shapes (not the grid and the frame).
-pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2]) -> (Align2, [f32; 2]) {
+pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2], top_px: f32) -> (Align2, [f32; 2]) {
     let (r, m) = (v.rect, 6.0);
     let [w, h] = size_px;
     let corners = [
-        (Align2::RIGHT_TOP, [r.x + r.w - m - w, r.y + m]),
-        (Align2::LEFT_TOP, [r.x + m, r.y + m]),
+        (Align2::RIGHT_TOP, [r.x + r.w - m - w, r.y + m + top_px]),
+        (Align2::LEFT_TOP, [r.x + m, r.y + m + top_px]),
         (Align2::RIGHT_BOTTOM, [r.x + r.w - m - w, r.y + r.h - m - h]),
         (Align2::LEFT_BOTTOM, [r.x + m, r.y + r.h - m - h]),
     ];
@@ -217,12 +217,24 @@ pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2]) -> (Align2, [f32; 2]) 
         add(p, 1);
     }
     // The 3-D view's axis labels beyond the axes' ends are never covered if a corner is free
-    // of them.
+    // of them (where the painter keeps them: pulled inside the view).
     if v.axes3d.is_some() {
         for k in 0..3 {
             let mut e = Vec3::splat(-1.0);
             e[k] = 1.16;
-            add(e, 1 << 20);
+            if let Some((x, y)) = project_to_px(v, e) {
+                let x = x.clamp(r.x + 40.0, (r.x + r.w - 40.0).max(r.x + 40.0));
+                let y = y.clamp(r.y + 15.0, (r.y + r.h - 15.0).max(r.y + 15.0));
+                for (k, (_, [cx, cy])) in corners.iter().enumerate() {
+                    if x >= *cx - 40.0
+                        && x <= cx + w + 40.0
+                        && y >= *cy - 15.0
+                        && y <= cy + h + 15.0
+                    {
+                        counts[k] += 1 << 20;
+                    }
+                }
+            }
         }
     }
     // The first corner of the fewest (top right on a tie).
@@ -264,7 +276,9 @@ fn legend(painter: &egui::Painter, v: &ViewportDraw, entries: &[LegendEntry], pp
     if size.x * size.y * ppp * ppp > v.rect.w * v.rect.h / 3.0 {
         return;
     }
-    let (_, [x, y]) = legend_corner(v, [size.x * ppp, size.y * ppp]);
+    // The 3-D view has no margin: its title's line is kept free.
+    let top = if v.axes3d.is_some() { 20.0 * ppp } else { 0.0 };
+    let (_, [x, y]) = legend_corner(v, [size.x * ppp, size.y * ppp], top);
     let rect = Rect::from_min_size(pt(x, y, ppp), size);
     painter.rect_filled(
         rect,
