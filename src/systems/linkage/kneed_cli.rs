@@ -54,7 +54,7 @@ fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 
         );
     }
     let c: super::kneed_live::KneedConfig = sc.config();
-    let mut d = (*c.description).clone();
+    let mut d = (*c.description().map_err(anyhow::Error::msg)?).clone();
     if let Some(s) = slope_rad {
         if !(s.is_finite() && s > 0.0 && s < 0.3) {
             bail!("--slope-rad must lie in (0, 0.3) rad, got {s}");

@@ -39,8 +39,9 @@ static BUILTINS: [Builtin; 1] = [Builtin {
 /// What the kneed walker starts from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KneedConfig {
-    /// The walker: a linkage with `[linkage.lock]`.
-    pub description: Arc<super::scenario::LinkageScenario>,
+    /// The walker read from a file: a linkage with `[linkage.lock]`; `None`: the built-in
+    /// one ([`KneedConfig::description`]).
+    pub file: Option<Arc<super::scenario::LinkageScenario>>,
     /// Newton's start z = (q0, q̇0, q̇1).
     pub guess: [f64; 3],
     /// Offset of x*(0+) at every reset (δq, δq̇ per link), re-projected on the section.
@@ -48,13 +49,31 @@ pub struct KneedConfig {
 }
 
 impl Default for KneedConfig {
+    /// The built-in walker (its file's guess is Hsu Chen's, [`super::kneed::GAIT_GUESS`]).
     fn default() -> Self {
-        let text = BUILTINS[0].toml;
-        read(&ScenarioFile {
+        Self {
+            file: None,
+            guess: super::kneed::GAIT_GUESS,
+            perturbation: Vec::new(),
+        }
+    }
+}
+
+impl KneedConfig {
+    /// The walker: the file read, else the built-in file (an error only if that one were
+    /// broken; a test reads it).
+    pub fn description(&self) -> Result<Arc<super::scenario::LinkageScenario>, String> {
+        if let Some(d) = &self.file {
+            return Ok(d.clone());
+        }
+        let file = ScenarioFile {
             source: KNEED_WALKER.name(),
-            text,
-        })
-        .expect("the built-in kneed walker is valid")
+            text: BUILTINS[0].toml,
+        };
+        read(&file)
+            .map_err(|e| e.to_string())?
+            .file
+            .ok_or_else(|| "the built-in kneed walker has no description".to_string())
     }
 }
 
@@ -76,7 +95,7 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<KneedConfig, ScenarioError> {
         .as_ref()
         .map_or(super::kneed::GAIT_GUESS, |g| [g[0], g[1], g[3]]);
     Ok(KneedConfig {
-        description: Arc::new(d),
+        file: Some(Arc::new(d)),
         guess,
         perturbation: vec![0.0; MAX_STATE],
     })
@@ -105,7 +124,7 @@ impl System for KneedSystem {
     ) -> Result<(), ScenarioError> {
         let c = read(file)?;
         configs.update(|k: &mut KneedConfig| {
-            k.description = c.description;
+            k.file = c.file;
             k.guess = c.guess;
         });
         Ok(())
@@ -113,7 +132,10 @@ impl System for KneedSystem {
 
     fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
         let c: KneedConfig = configs.get();
-        let d = &c.description;
+        let d = match c.description() {
+            Ok(d) => d,
+            Err(e) => return vec![format!("kneed walker: {e}")],
+        };
         let mut out = vec![format!(
             "kneed walker on slope {} rad, g = {} m/s²; the knee joins {:?} and {:?}",
             d.slope_rad, d.linkage.gravity_m_s2, d.linkage.links[1].name, d.linkage.links[2].name
@@ -152,6 +174,8 @@ impl System for KneedSystem {
 /// The live kneed walker.
 pub struct KneedLive {
     config: KneedConfig,
+    /// The walker's description (from the configuration, with the slope set live).
+    description: Option<Arc<super::scenario::LinkageScenario>>,
     walker: Option<KneedWalker>,
     gait: Option<(KneedGait, Arc<LinkageGaitView>)>,
     link_chains: Vec<(Vec<Term>, Vec<Term>)>,
@@ -189,6 +213,7 @@ impl KneedLive {
     pub fn new(config: KneedConfig) -> Self {
         let mut s = Self {
             config,
+            description: None,
             walker: None,
             gait: None,
             link_chains: Vec::new(),
@@ -216,7 +241,16 @@ impl KneedLive {
     /// The walker and its gait (from `warm`, else the configured guess).
     fn build(&mut self, warm: Option<Vector3<f64>>) {
         self.gait = None;
-        let w = match KneedWalker::from_scenario(&self.config.description) {
+        let d = match self.config.description() {
+            Ok(d) => d,
+            Err(e) => {
+                self.walker = None;
+                self.status = Status::error(format!("kneed walker: {e}"));
+                return;
+            }
+        };
+        self.description = Some(d.clone());
+        let w = match KneedWalker::from_scenario(&d) {
             Ok(w) => w,
             Err(e) => {
                 self.walker = None;
@@ -225,7 +259,7 @@ impl KneedLive {
             }
         };
         let m = w.free_model();
-        let links = &self.config.description.linkage.links;
+        let links = &d.linkage.links;
         let lengths = [links[0].length_m, links[1].length_m, links[2].length_m];
         self.link_chains = (0..3)
             .map(|k| (m.base_chain(k), m.point_chain(k, lengths[k], 0.0)))
@@ -246,7 +280,7 @@ impl KneedLive {
             Err(e) => {
                 self.status = Status::error(format!(
                     "kneed walker: no gait at slope {:.5} rad: {e}",
-                    self.config.description.slope_rad
+                    d.slope_rad
                 ));
             }
         }
@@ -469,10 +503,10 @@ impl LiveSystem for KneedLive {
             }
             &Command::SetSlope { slope_rad } => {
                 let warm = self.gait.as_ref().map(|(g, _)| g.z);
-                {
-                    let mut d = (*self.config.description).clone();
+                if let Some(d) = &self.description {
+                    let mut d = (**d).clone();
                     d.slope_rad = slope_rad;
-                    self.config.description = Arc::new(d);
+                    self.config.file = Some(Arc::new(d));
                 }
                 self.build(warm);
                 self.restart();
@@ -558,7 +592,7 @@ impl LiveSystem for KneedLive {
                 KNEED_WALKER.name(),
                 if self.x[6] >= 0.5 { "locked" } else { "free" }
             ),
-            slope_rad: self.config.description.slope_rad,
+            slope_rad: self.description.as_ref().map_or(0.0, |d| d.slope_rad),
             dof: 3,
             state: padded(&self.x),
             strikes: self.strikes,
@@ -581,7 +615,11 @@ impl LiveSystem for KneedLive {
             basin_pending: false,
             contact: self.contact,
             footprints: self.footprints.iter().copied().collect(),
-            scale_m: self.config.description.linkage.links[0].length_m,
+            scale_m: self
+                .description
+                .as_ref()
+                .and_then(|d| d.linkage.links.first())
+                .map_or(1.0, |l| l.length_m),
             history: self.history.iter().copied().collect(),
             gait: self.gait.as_ref().map(|(_, v)| v.clone()),
             distances: self.distances.iter().copied().collect(),
@@ -594,5 +632,23 @@ impl LiveSystem for KneedLive {
 
     fn save(&self, config: &mut SystemConfigs) {
         config.set(self.config.clone());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_configuration_is_the_built_in_file() {
+        let c = KneedConfig::default();
+        let d = c.description().unwrap();
+        assert!(d.lock.is_some());
+        let file = ScenarioFile {
+            source: KNEED_WALKER.name(),
+            text: BUILTINS[0].toml,
+        };
+        // The default's guess is the built-in file's.
+        assert_eq!(read(&file).unwrap().guess, c.guess);
     }
 }
