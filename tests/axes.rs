@@ -65,15 +65,17 @@ fn tick_labels_are_inked_where_the_data_put_them() {
         let r = v.rect;
         let outer = v.frame.expect("a 2-D view with axes has its frame");
         assert!(outer.w > r.w && outer.h > r.h);
-        let xt = a.x.ticks(r.w, TICK_SPACING_PT[0]);
-        let yt = a.y.ticks(r.h, TICK_SPACING_PT[1]);
+        let (xt, yt) = (&a.x_ticks, &a.y_ticks);
+        // The ticks the view keeps are its axes' ticks for its plot area (1 px per point).
+        assert_eq!(*xt, a.x.ticks(r.w, TICK_SPACING_PT[0]));
+        assert_eq!(*yt, a.y.ticks(r.h, TICK_SPACING_PT[1]));
         assert!(
             xt.len() >= 2 && yt.len() >= 2,
             "{:?}: {xt:?} {yt:?}",
             a.x.name
         );
         // x labels: under the plot area, centred on their tick.
-        for (t, label) in &xt {
+        for (t, label) in xt {
             let (px, _) = data_to_px(v, *t, 0.0).unwrap();
             // (Inside the view: the gaps between the views are dark too.)
             let (lo, hi) = ((px - 22.0).max(outer.x), (px + 22.0).min(outer.x + outer.w));
@@ -94,7 +96,7 @@ fn tick_labels_are_inked_where_the_data_put_them() {
             assert!(gap.is_empty(), "ink between x ticks at {mid}");
         }
         // y labels: left of the plot area, centred on their tick's height.
-        for (t, label) in &yt {
+        for (t, label) in yt {
             let (_, py) = data_to_px(v, 0.0, *t).unwrap();
             let ink = img.ink(r.x - 40.0, r.x - 2.0, py - 8.0, py + 8.0);
             assert!(ink.len() > 6, "no ink left of y tick {label} at {py}");
@@ -236,13 +238,8 @@ fn a_maximized_view_fills_the_views_area_with_its_axes_and_the_presenter_theme_i
     assert!(v.rect.w > 1.6 * normal_phase.rect.w && v.rect.h > 1.6 * normal_phase.rect.h);
     // Its tick labels, more of them on the larger axes.
     let a = v.axes.as_ref().unwrap();
-    let ticks = a.x.ticks(v.rect.w, TICK_SPACING_PT[0]);
-    let before = normal_phase
-        .axes
-        .as_ref()
-        .unwrap()
-        .x
-        .ticks(normal_phase.rect.w, 72.0);
+    let ticks = a.x_ticks.clone();
+    let before = &normal_phase.axes.as_ref().unwrap().x_ticks;
     assert!(ticks.len() > before.len(), "{ticks:?} vs {before:?}");
     for (t, label) in ticks {
         let (px, _) = data_to_px(v, t, 0.0).unwrap();

@@ -63,13 +63,7 @@ fn close(a: [u8; 3], b: [u8; 3], tol: u8) -> bool {
 }
 
 fn blend(top: Rgba, below: Rgba) -> [u8; 3] {
-    let a = top[3];
-    u8s([
-        top[0] * a + below[0] * (1.0 - a),
-        top[1] * a + below[1] * (1.0 - a),
-        top[2] * a + below[2] * (1.0 - a),
-        1.0,
-    ])
+    u8s(palette::over(top, below))
 }
 
 fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>) {
@@ -140,15 +134,15 @@ fn phase_portrait_draws_the_cycle_and_the_live_state() {
     let q1 = img.count(&phase.rect, u8s(palette::CYCLE_Q1), 2);
     let q2 = img.count(&phase.rect, u8s(palette::CYCLE_Q2), 2);
     // The live trail is translucent under the cycle.
-    let trail = palette::over(palette::LIVE_TRAIL, palette::VIEW_BG);
-    let live = img.count(&phase.rect, u8s(trail), 3);
+    let trail = blend(palette::LIVE_TRAIL, palette::VIEW_BG);
+    let live = img.count(&phase.rect, trail, 3);
     assert!(
         // (The 3 px trail lies under the 2 px cycle: on the cycle only its rims show.)
         q1 > 300 && q2 > 300 && live > 150,
         "cycle q1 {q1}, q2 {q2}, live {live} px"
     );
     // Near the projection of every 20th cycle sample there is a curve pixel.
-    let curve = [u8s(palette::CYCLE_Q1), u8s(trail), u8s(palette::CYCLE_Q2)];
+    let curve = [u8s(palette::CYCLE_Q1), trail, u8s(palette::CYCLE_Q2)];
     for x in g.cycle.iter().step_by(20) {
         for (q, dq) in [(x[0], x[1]), (x[2], x[3])] {
             let (px, py) = project_to_px(phase, Vec3::new(q as f32, dq as f32, 0.0)).unwrap();

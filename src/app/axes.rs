@@ -10,7 +10,7 @@ use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, Vec2};
 use glam::Vec3;
 
 use crate::render::axes::{
-    Axes3d, LegendEntry, Mark, NAME_FONT_PT, PlotAxes, TICK_FONT_PT, TICK_SPACING_PT,
+    Axes3d, LegendEntry, Mark, NAME_FONT_PT, PlotAxes, TICK_FONT_PT, data_to_px, format_tick,
 };
 use crate::render::draw::{DrawList, Rgba, ViewportDraw, project_to_px};
 
@@ -56,9 +56,10 @@ fn paint_2d(painter: &egui::Painter, v: &ViewportDraw, a: &PlotAxes, ppp: f32) {
     let outer = v.frame.unwrap_or(r);
     let tick = FontId::proportional(TICK_FONT_PT);
     let name = FontId::proportional(NAME_FONT_PT);
-    let [x0, x1] = a.x.range;
-    for (t, label) in a.x.ticks(r.w, TICK_SPACING_PT[0] * ppp) {
-        let px = r.x + ((t - x0) / (x1 - x0)) as f32 * r.w;
+    for (t, label) in &a.x_ticks {
+        let Some((px, _)) = data_to_px(v, *t, a.y.range[0]) else {
+            continue;
+        };
         painter.text(
             pt(px, r.y + r.h + 2.0 * ppp, ppp),
             Align2::CENTER_TOP,
@@ -67,9 +68,10 @@ fn paint_2d(painter: &egui::Painter, v: &ViewportDraw, a: &PlotAxes, ppp: f32) {
             TEXT,
         );
     }
-    let [y0, y1] = a.y.range;
-    for (t, label) in a.y.ticks(r.h, TICK_SPACING_PT[1] * ppp) {
-        let py = r.y + (1.0 - ((t - y0) / (y1 - y0)) as f32) * r.h;
+    for (t, label) in &a.y_ticks {
+        let Some((_, py)) = data_to_px(v, a.x.range[0], *t) else {
+            continue;
+        };
         painter.text(
             pt(r.x - 4.0 * ppp, py, ppp),
             Align2::RIGHT_CENTER,
@@ -94,19 +96,23 @@ fn paint_2d(painter: &egui::Painter, v: &ViewportDraw, a: &PlotAxes, ppp: f32) {
     );
 }
 
+/// Where the 3-D view `v` names its axis `k`: just beyond the axis's far end, px.
+fn axis_label_point(v: &ViewportDraw, k: usize) -> Option<(f32, f32)> {
+    let mut p = Vec3::splat(-1.0);
+    p[k] = 1.16;
+    project_to_px(v, p)
+}
+
 fn paint_3d(painter: &egui::Painter, v: &ViewportDraw, a: &Axes3d, ppp: f32) {
     let name = FontId::proportional(NAME_FONT_PT);
     let tick = FontId::proportional(TICK_FONT_PT);
-    let origin = Vec3::splat(-1.0);
     let Some(centre) = project_to_px(v, Vec3::ZERO) else {
         return;
     };
     for k in 0..3 {
-        let mut e = Vec3::ZERO;
-        e[k] = 2.0;
         // Beyond the axis's far end, away from the cube's centre on screen: the name, and under
         // it the values from the origin corner to the far end.
-        let Some(end) = project_to_px(v, origin + 1.08 * e) else {
+        let Some(end) = axis_label_point(v, k) else {
             continue;
         };
         let away = Vec2::new(end.0 - centre.0, end.1 - centre.1).normalized();
@@ -115,29 +121,15 @@ fn paint_3d(painter: &egui::Painter, v: &ViewportDraw, a: &Axes3d, ppp: f32) {
             continue;
         }
         // The anchor on the side facing the centre, so the text grows outward.
-        let anchor = Align2([
-            if away.x > 0.4 {
-                egui::Align::Min
-            } else if away.x < -0.4 {
-                egui::Align::Max
-            } else {
-                egui::Align::Center
-            },
-            if away.y > 0.4 {
-                egui::Align::Min
-            } else if away.y < -0.4 {
-                egui::Align::Max
-            } else {
-                egui::Align::Center
-            },
-        ]);
+        let side = |d: f32| match d {
+            d if d > 0.4 => egui::Align::Min,
+            d if d < -0.4 => egui::Align::Max,
+            _ => egui::Align::Center,
+        };
+        let anchor = Align2([side(away.x), side(away.y)]);
         let [lo, hi] = a.ranges[k];
         let digits = decimals_for(hi - lo);
-        let range = format!(
-            "{} → {}",
-            crate::render::axes::format_tick(lo, digits),
-            crate::render::axes::format_tick(hi, digits)
-        );
+        let range = format!("{} → {}", format_tick(lo, digits), format_tick(hi, digits));
         let mut job = egui::text::LayoutJob::default();
         job.append(
             &a.names[k],
@@ -204,25 +196,18 @@ pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2], top_px: f32) -> (Align
         })
         .chain(v.shapes.iter().map(|s| Vec3::from(s.pos)));
     let mut counts = [0usize; 4];
-    let mut add = |p: Vec3, weight: usize| {
-        if let Some((x, y)) = project_to_px(v, p) {
-            for (k, (_, [cx, cy])) in corners.iter().enumerate() {
-                if x >= *cx && x <= cx + w && y >= *cy && y <= cy + h {
-                    counts[k] += weight;
-                }
+    for (x, y) in points.filter_map(|p| project_to_px(v, p)) {
+        for (k, (_, [cx, cy])) in corners.iter().enumerate() {
+            if x >= *cx && x <= cx + w && y >= *cy && y <= cy + h {
+                counts[k] += 1;
             }
         }
-    };
-    for p in points {
-        add(p, 1);
     }
     // The 3-D view's axis labels beyond the axes' ends are never covered if a corner is free
     // of them (where the painter keeps them: pulled inside the view).
     if v.axes3d.is_some() {
         for k in 0..3 {
-            let mut e = Vec3::splat(-1.0);
-            e[k] = 1.16;
-            if let Some((x, y)) = project_to_px(v, e) {
+            if let Some((x, y)) = axis_label_point(v, k) {
                 let x = x.clamp(r.x + 40.0, (r.x + r.w - 40.0).max(r.x + 40.0));
                 let y = y.clamp(r.y + 15.0, (r.y + r.h - 15.0).max(r.y + 15.0));
                 for (k, (_, [cx, cy])) in corners.iter().enumerate() {

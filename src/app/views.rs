@@ -126,13 +126,7 @@ pub fn build_scene(
     match snap {
         Some(s) => views_of(s.scenario).scene(s, opts, layout, out),
         None => {
-            for r in [
-                layout.mechanism,
-                layout.phase,
-                layout.section3d,
-                layout.multipliers,
-                layout.reduced,
-            ] {
+            for r in layout.views() {
                 out.viewports.push(crate::render::draw::ViewportDraw::new(
                     r,
                     glam::Mat4::IDENTITY,

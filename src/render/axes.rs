@@ -185,13 +185,17 @@ pub struct LegendEntry {
     pub mark: Mark,
 }
 
-/// The axes of a 2-D view: the x and y axes and the legend (top right inside the plot area).
+/// The axes of a 2-D view: the x and y axes, their ticks and the legend.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlotAxes {
     /// Horizontal axis.
     pub x: AxisScale,
     /// Vertical axis.
     pub y: AxisScale,
+    /// The x ticks (value, label) for the plot area's width: the grid lines and the labels.
+    pub x_ticks: Vec<(f64, String)>,
+    /// The y ticks.
+    pub y_ticks: Vec<(f64, String)>,
     /// Legend entries, top to bottom.
     pub legend: Vec<LegendEntry>,
 }
@@ -256,11 +260,13 @@ pub fn plot_view(
         5.0 * ppp / rect.h * (y1 - y0),
         5.0 * ppp / rect.w * (x1 - x0),
     );
-    for (t, _) in x.ticks(rect.w, TICK_SPACING_PT[0] * ppp) {
+    let x_ticks = x.ticks(rect.w, TICK_SPACING_PT[0] * ppp);
+    let y_ticks = y.ticks(rect.h, TICK_SPACING_PT[1] * ppp);
+    for &(t, _) in &x_ticks {
         v.line(p(t, y0d), p(t, y1d), 1.0, GRID);
         v.line(p(t, y0d), p(t, y0d + tx as f64), 1.0, FRAME);
     }
-    for (t, _) in y.ticks(rect.h, TICK_SPACING_PT[1] * ppp) {
+    for &(t, _) in &y_ticks {
         v.line(p(x0d, t), p(x1d, t), 1.0, GRID);
         v.line(p(x0d, t), p(x0d + ty as f64, t), 1.0, FRAME);
     }
@@ -287,6 +293,8 @@ pub fn plot_view(
     v.axes = Some(Box::new(PlotAxes {
         x,
         y,
+        x_ticks,
+        y_ticks,
         legend: Vec::new(),
     }));
     v

@@ -9,6 +9,7 @@
 
 use glam::{Mat4, Vec3};
 
+use super::axes::{AxisScale, Mark, plot_view};
 use super::draw::{RectPx, Rgba, ViewportDraw};
 
 /// The colours of the scene (straight RGBA, 0..1). Public so that the tests can look for them.
@@ -182,16 +183,18 @@ impl Layout {
             self.reduced.y + self.reduced.h + 4.0,
         )
         .inset(4.0);
-        let hidden = RectPx::new(0.0, 0.0, 0.0, 0.0);
-        let mut views = [hidden; 5];
-        views[k] = area;
-        [
-            self.mechanism,
-            self.phase,
-            self.section3d,
-            self.multipliers,
-            self.reduced,
-        ] = views;
+        for (i, r) in [
+            &mut self.mechanism,
+            &mut self.phase,
+            &mut self.section3d,
+            &mut self.multipliers,
+            &mut self.reduced,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            *r = if i == k { area } else { RectPx::default() };
+        }
         self
     }
 }
@@ -494,7 +497,6 @@ impl CombinedPortrait {
     /// The legend of the portrait: the cycle's two pairs (named `names`), the live trajectory,
     /// the jump and the current state, as far as their layers are on.
     pub fn legend(&self, v: &mut ViewportDraw, names: [&str; 2], opts: &SceneOptions) {
-        use super::axes::Mark;
         if opts.layers.cycle {
             v.legend(format!("cycle {}", names[0]), palette::CYCLE_Q1, Mark::Line);
             v.legend(format!("cycle {}", names[1]), palette::CYCLE_Q2, Mark::Line);
@@ -646,6 +648,25 @@ pub fn cube_axes(v: &mut ViewportDraw, map: &CubeMap, names: &[&str]) {
     }));
 }
 
+/// The 3-D view's legend: the cycle, the planes and the arrows whose layers are on.
+pub fn section_legend(v: &mut ViewportDraw, opts: &SceneOptions) {
+    let l = &opts.layers;
+    if l.cycle {
+        v.legend("cycle", palette::CYCLE_3D, Mark::Line);
+    }
+    if l.sections {
+        v.legend("T Γ+ (after impact)", palette::PLANE_GAMMA_PLUS, Mark::Box);
+        v.legend("T Γ− (before)", palette::PLANE_GAMMA_MINUS, Mark::Box);
+    }
+    if l.moving_section {
+        v.legend("S(τ) orthogonal", palette::PLANE_MOVING, Mark::Box);
+    }
+    if l.arrows {
+        v.legend("normal m+", palette::NORMAL, Mark::Line);
+        v.legend("field f*(0)", palette::FIELD, Mark::Line);
+    }
+}
+
 /// A plane through `p` (cube units) with normal `n`, half size `h`.
 pub fn section_plane(v: &mut ViewportDraw, p: Vec3, n: Vec3, h: f32, color: Rgba) {
     let n = n.normalize_or_zero();
@@ -670,7 +691,6 @@ pub fn multiplier_plane(rect: &RectPx, ppp: f32, rho: f32) -> (ViewportDraw, f32
     } else {
         (half, half / a)
     };
-    use super::axes::{AxisScale, plot_view};
     let mut v = plot_view(
         rect,
         ppp,
@@ -743,7 +763,6 @@ pub fn basin_view(
     ppp: f32,
 ) -> ViewportDraw {
     let [x0, x1, y0, y1] = basin_box(p);
-    use super::axes::{AxisScale, Mark, plot_view};
     let mut v = plot_view(
         rect,
         ppp,

@@ -80,21 +80,17 @@ pub fn pixel(rgba: &[u8], width: u32, x: f32, y: f32) -> [u8; 3] {
 /// the ticks of its axes), where the grid runs over what the view fills.
 #[allow(dead_code)]
 pub fn on_grid_line(v: &orbitscope::render::draw::ViewportDraw, px: f32, py: f32) -> bool {
-    use orbitscope::render::axes::{TICK_SPACING_PT, data_to_px};
+    use orbitscope::render::axes::data_to_px;
     let Some(axes) = v.axes.as_ref() else {
         return false;
     };
-    // (The tests render at 1 px per point.)
-    let ppp = 1.0;
     let near_x = axes
-        .x
-        .ticks(v.rect.w, TICK_SPACING_PT[0] * ppp)
+        .x_ticks
         .iter()
         .filter_map(|(t, _)| data_to_px(v, *t, 0.0))
         .any(|(gx, _)| (gx - px).abs() < 2.0);
     let near_y = axes
-        .y
-        .ticks(v.rect.h, TICK_SPACING_PT[1] * ppp)
+        .y_ticks
         .iter()
         .filter_map(|(t, _)| data_to_px(v, 0.0, *t))
         .any(|(_, gy)| (gy - py).abs() < 2.0);

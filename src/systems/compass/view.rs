@@ -473,7 +473,7 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
     let map = compass_cube(w, opts.axes.of(super::ID, DEFAULT_AXES));
     cube_frame(&mut v);
     cube_axes(&mut v, &map, &STATE_AXES);
-    section_legend(&mut v, opts);
+    crate::render::scene::section_legend(&mut v, opts);
     if opts.layers.history {
         let samples = w.history.iter().map(|s| (&s.x[..], s.after_impact));
         history_3d(&mut v, &map, samples);
@@ -525,25 +525,6 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
         section_plane(&mut v, cursor, map.normal(&fc), 0.45, palette::PLANE_MOVING);
     }
     v
-}
-
-/// The 3-D view's legend: the cycle, the planes and the arrows whose layers are on.
-pub fn section_legend(v: &mut ViewportDraw, opts: &SceneOptions) {
-    let l = &opts.layers;
-    if l.cycle {
-        v.legend("cycle", palette::CYCLE_3D, Mark::Line);
-    }
-    if l.sections {
-        v.legend("T Γ+ (after impact)", palette::PLANE_GAMMA_PLUS, Mark::Box);
-        v.legend("T Γ− (before)", palette::PLANE_GAMMA_MINUS, Mark::Box);
-    }
-    if l.moving_section {
-        v.legend("S(τ) orthogonal", palette::PLANE_MOVING, Mark::Box);
-    }
-    if l.arrows {
-        v.legend("normal m+", palette::NORMAL, Mark::Line);
-        v.legend("field f*(0)", palette::FIELD, Mark::Line);
-    }
 }
 
 fn multiplier_view(w: &CompassFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {

@@ -385,7 +385,7 @@ fn section_view(frame: &StickFrame, opts: &SceneOptions, rect: &RectPx) -> Viewp
     };
     crate::render::scene::cube_frame(&mut v);
     cube_axes(&mut v, &map, &STICK_AXES);
-    crate::systems::compass::view::section_legend(&mut v, opts);
+    crate::render::scene::section_legend(&mut v, opts);
     if opts.layers.history {
         let samples = frame.history.iter().map(|s| (&s.x[..], s.after_reset));
         crate::render::scene::history_3d(&mut v, &map, samples);

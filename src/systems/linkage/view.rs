@@ -374,7 +374,7 @@ fn state_view(f: &LinkageFrame, opts: &SceneOptions, rect: &RectPx) -> ViewportD
     let map = state_cube(f, opts.axes.of(key, first));
     cube_frame(&mut v);
     cube_axes(&mut v, &map, &STATE_AXES);
-    crate::systems::compass::view::section_legend(&mut v, opts);
+    crate::render::scene::section_legend(&mut v, opts);
     if opts.layers.history {
         history_3d(
             &mut v,
