@@ -120,15 +120,22 @@ impl KneedParams {
         self.shank_m() + self.thigh_m()
     }
 
+    /// The straight stance leg from the foot: its shank as its own mass, the thigh's and the
+    /// hip's as point masses along it (the same in both modes).
+    fn stance_leg(&self) -> LinkSpec {
+        let (ls, l) = (self.shank_m(), self.leg_m());
+        LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
+            .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
+            .with_point_mass(l, self.hip_mass_kg)
+    }
+
     /// The knee-free linkage: the straight stance leg (shank, thigh and hip masses along it,
     /// from the foot), the swing thigh from the hip, the swing shank from the knee.
     pub fn free_linkage(&self) -> Linkage {
         let (ls, lt, l) = (self.shank_m(), self.thigh_m(), self.leg_m());
         Linkage {
             links: vec![
-                LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
-                    .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
-                    .with_point_mass(l, self.hip_mass_kg),
+                self.stance_leg(),
                 LinkSpec::new(
                     "swing thigh",
                     Some((0, l)),
@@ -152,12 +159,10 @@ impl KneedParams {
 
     /// The knee-locked linkage: both legs straight.
     pub fn locked_linkage(&self) -> Linkage {
-        let (ls, lt, l) = (self.shank_m(), self.thigh_m(), self.leg_m());
+        let (lt, l) = (self.thigh_m(), self.leg_m());
         Linkage {
             links: vec![
-                LinkSpec::new("stance leg", None, l, self.shank_mass_kg, self.a1_m, 0.0)
-                    .with_point_mass(ls + self.a2_m, self.thigh_mass_kg)
-                    .with_point_mass(l, self.hip_mass_kg),
+                self.stance_leg(),
                 LinkSpec::new(
                     "swing leg",
                     Some((0, l)),
