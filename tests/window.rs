@@ -1683,7 +1683,10 @@ fn a_view_maximizes_and_restores_and_the_ui_scales_in_the_window() {
     let before = app.screenshot().px(4.0, 0.5 * phase[3]);
     app.click("CheckBox", "presenter theme");
     app.frames(3);
-    let after = app.screenshot().px(4.0, 0.5 * phase[3]);
+    let shot = app.screenshot();
+    let after = shot.px(4.0, 0.5 * phase[3]);
+    // (Kept for a look: the whole window in the presenter theme.)
+    app.save_screenshot("presenter");
     assert!(
         before.iter().all(|&c| c < 60) && after.iter().all(|&c| c > 235),
         "panel background {before:?} → {after:?}: {}",
