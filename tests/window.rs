@@ -1705,3 +1705,101 @@ fn a_view_maximizes_and_restores_and_the_ui_scales_in_the_window() {
         app.save_screenshot("presenter").display()
     );
 }
+
+/// The range of the 2-D view `k` as the frame's axes show it (x0, x1, y0, y1).
+fn view_range(p: &Value, k: usize) -> [f64; 4] {
+    let r = &p["view_ranges"][k];
+    [num(&r[0]), num(&r[1]), num(&r[2]), num(&r[3])]
+}
+
+/// The mouse on a 2-D view through the real window: the wheel zooms about the pointer (the
+/// data point under it stays under it), a drag pans by the distance dragged, a right click
+/// gives the view back its own range; the tick labels follow.
+#[test]
+fn the_wheel_zooms_a_drag_pans_and_a_right_click_resets_a_2d_view() {
+    let app = XApp::start("panzoom", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    freeze(&app);
+    let p = app.frames(2);
+    let own = view_range(&p, 1);
+    let r = view(&p, 1);
+    // A point a third of the way into the plot area, its data coordinates.
+    let (x, y) = (r[0] + r[2] / 3.0, r[1] + r[3] / 3.0);
+    let data = |b: [f64; 4], x: f64, y: f64| {
+        (
+            b[0] + (x - r[0]) / r[2] * (b[1] - b[0]),
+            b[3] - (y - r[1]) / r[3] * (b[3] - b[2]),
+        )
+    };
+    let under = data(own, x, y);
+    app.xdotool(&[
+        "mousemove",
+        "--window",
+        &app.wid,
+        &format!("{}", x.round()),
+        &format!("{}", y.round()),
+    ]);
+    app.frames(1);
+    // Wheel up, three notches.
+    app.xdotool(&["click", "--repeat", "3", "--delay", "60", "4"]);
+    let p = app.wait("zoomed in", 10.0, |p| {
+        let b = view_range(p, 1);
+        b[1] - b[0] < 0.9 * (own[1] - own[0])
+    });
+    // (The wheel's smooth scrolling ends over a few frames.)
+    let _ = p;
+    app.frames(10);
+    let zoomed = view_range(&app.frames(1), 1);
+    assert!(
+        zoomed[1] - zoomed[0] < 0.9 * (own[1] - own[0])
+            && zoomed[3] - zoomed[2] < 0.9 * (own[3] - own[2]),
+        "{zoomed:?} vs {own:?}"
+    );
+    // The data point under the pointer stayed there (to a pixel).
+    let now = data(zoomed, x, y);
+    let px = (own[1] - own[0]) / r[2];
+    assert!(
+        (now.0 - under.0).abs() < 1.5 * px
+            && (now.1 - under.1).abs() < 1.5 * (own[3] - own[2]) / r[3],
+        "{under:?} → {now:?}"
+    );
+    // (Kept for a look: the zoomed portrait with its re-ticked axes.)
+    app.save_screenshot("zoomed");
+    // A drag 60 px right and 40 px down: the range moves left and up by that much.
+    app.xdotool(&["mousedown", "1"]);
+    app.frames(1);
+    for k in 1..=6 {
+        app.xdotool(&[
+            "mousemove",
+            "--window",
+            &app.wid,
+            &format!("{}", (x + 10.0 * k as f64).round()),
+            &format!("{}", (y + 40.0 / 6.0 * k as f64).round()),
+        ]);
+        app.frames(1);
+    }
+    app.xdotool(&["mouseup", "1"]);
+    let p = app.frames(3);
+    let panned = view_range(&p, 1);
+    let (sx, sy) = (
+        (zoomed[1] - zoomed[0]) / r[2],
+        (zoomed[3] - zoomed[2]) / r[3],
+    );
+    // (The drag threshold of a few px is not panned.)
+    let dx = (zoomed[0] - panned[0]) / sx;
+    let dy = (panned[2] - zoomed[2]) / sy;
+    assert!(
+        (45.0..=61.0).contains(&dx) && (25.0..=41.0).contains(&dy),
+        "panned by {dx:.1} px, {dy:.1} px: {zoomed:?} → {panned:?}"
+    );
+    // The same span (to the f32 the box is kept in).
+    let span = zoomed[1] - zoomed[0];
+    assert!(
+        ((panned[1] - panned[0]) - span).abs() < 1e-5 * span,
+        "{zoomed:?} → {panned:?}"
+    );
+    // A right click: the view's own range again.
+    app.xdotool(&["click", "3"]);
+    let p = app.wait("the own range", 10.0, |p| view_range(p, 1) == own);
+    assert_eq!(view_range(&p, 1), own);
+}

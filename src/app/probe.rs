@@ -2,7 +2,7 @@
 //! rewrites FILE (atomically) after every presented frame with a JSON account of that frame —
 //! the window title, the status line, the text and bounds of every widget (egui's accessibility
 //! tree, the same one a screen reader gets), the views' rectangles (mechanism, phase portrait,
-//! 3-D sections, multipliers, bottom right), the snapshot's scenario, time, state and settings,
+//! 3-D sections, multipliers, bottom right) and the ranges their axes show, the snapshot's scenario, time, state and settings,
 //! and where the mechanism view put the system's points on screen.
 //!
 //! The real-window tests (`tests/window.rs`) drive the app with synthetic X input (xdotool),
@@ -126,10 +126,20 @@ pub fn frame_report(
         .iter()
         .map(|v| [v.rect.x, v.rect.y, v.rect.w, v.rect.h])
         .collect();
+    // What each 2-D view's axes show (x0, x1, y0, y1), null for the others.
+    let ranges: Vec<Value> = draw
+        .viewports
+        .iter()
+        .map(|v| match v.axes.as_deref() {
+            Some(a) => json!([a.x.range[0], a.x.range[1], a.y.range[0], a.y.range[1]]),
+            None => Value::Null,
+        })
+        .collect();
     json!({
         "frame": frame,
         "title": title,
         "views_px": views,
+        "view_ranges": ranges,
         "ui_scenario": ui_scenario,
         "notice": notice,
         "snapshot": snapshot,

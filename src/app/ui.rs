@@ -475,6 +475,9 @@ fn view_overlays(
     // The views drawn are the snapshot's system's (the menu may be a frame ahead).
     let views = views_of(snap.map_or(model.scenario, |s| s.scenario));
     views.overlays(ui, model, snap, layout, ppp, actions, &title);
+    // The mouse on the 2-D views as the last frame drew them: scroll zooms about the pointer,
+    // a drag pans, a right click goes back to the view's own box.
+    pan_zoom(ui, model, layout, draw, ppp);
     // The scene after every control of this pass has acted (the panels on the left, the
     // views' own clicks and camera drags), then its axes' text over it.
     build_scene(snap, &model.scene, layout, draw);
@@ -514,6 +517,80 @@ fn presenting(ui: &mut egui::Ui, model: &mut UiModel, actions: &mut Vec<UiAction
         None => "double click a view (or M over it): maximize",
     };
     ui.label(RichText::new(hint).small());
+    ui.horizontal(|ui| {
+        let zoomed = model.scene.zoom.iter().any(Option::is_some);
+        if ui
+            .add_enabled(zoomed, egui::Button::new("reset views"))
+            .on_hover_text("every 2-D view back to its own range (right click: one view)")
+            .clicked()
+        {
+            model.scene.zoom = [None; 5];
+        }
+        ui.label(RichText::new("2-D views: scroll zooms, drag pans").small());
+    });
+}
+
+/// Scroll, drag and right click on the 2-D view under the pointer (see [`view_overlays`]).
+fn pan_zoom(ui: &egui::Ui, model: &mut UiModel, layout: &Layout, draw: &DrawList, ppp: f32) {
+    use crate::render::axes::{axes_key, px_to_data};
+    use crate::render::scene::ViewZoom;
+    let (hover, origin, scroll, delta, dragging, right) = ui.input(|i| {
+        (
+            i.pointer.hover_pos(),
+            i.pointer.press_origin(),
+            i.smooth_scroll_delta.y,
+            i.pointer.delta(),
+            i.pointer.primary_down() && i.pointer.is_decidedly_dragging(),
+            i.pointer.secondary_clicked(),
+        )
+    });
+    let Some(p) = hover else {
+        return;
+    };
+    let (px, py) = (p.x * ppp, p.y * ppp);
+    for (k, r) in layout.views().iter().enumerate() {
+        let Some(v) = draw
+            .viewports
+            .iter()
+            .find(|v| v.frame == Some(*r) && v.rect.contains(px, py))
+        else {
+            continue;
+        };
+        let Some(a) = v.axes.as_deref() else {
+            return;
+        };
+        if right {
+            model.scene.zoom[k] = None;
+            return;
+        }
+        let ([x0, x1], [y0, y1]) = (a.x.range, a.y.range);
+        let mut b = [x0, x1, y0, y1];
+        if scroll != 0.0
+            && let Some((cx, cy)) = px_to_data(v, px, py)
+        {
+            let s = (-0.002 * scroll as f64).exp();
+            b = [
+                cx + (x0 - cx) * s,
+                cx + (x1 - cx) * s,
+                cy + (y0 - cy) * s,
+                cy + (y1 - cy) * s,
+            ];
+        }
+        let started_here = origin.is_some_and(|o| v.rect.contains(o.x * ppp, o.y * ppp));
+        if dragging && started_here && delta != Vec2::ZERO {
+            let dx = -(delta.x * ppp / v.rect.w) as f64 * (x1 - x0);
+            let dy = (delta.y * ppp / v.rect.h) as f64 * (y1 - y0);
+            b = [b[0] + dx, b[1] + dx, b[2] + dy, b[3] + dy];
+        }
+        let span_ok = |lo: f64, hi: f64| hi - lo > 1e-9 && (hi - lo) < 1e9 && lo.is_finite();
+        if b != [x0, x1, y0, y1] && span_ok(b[0], b[1]) && span_ok(b[2], b[3]) {
+            model.scene.zoom[k] = Some(ViewZoom {
+                key: axes_key(a),
+                b: b.map(|c| c as f32),
+            });
+        }
+        return;
+    }
 }
 
 /// Colour of the views' titles.

@@ -124,7 +124,10 @@ pub fn build_scene(
     out.viewports.clear();
     out.clear = palette::CLEAR;
     match snap {
-        Some(s) => views_of(s.scenario).scene(s, opts, layout, out),
+        Some(s) => {
+            views_of(s.scenario).scene(s, opts, layout, out);
+            apply_zoom(opts, layout, out);
+        }
         None => {
             for r in layout.views() {
                 out.viewports.push(crate::render::draw::ViewportDraw::new(
@@ -154,4 +157,19 @@ pub fn views_of(scenario: Scenario) -> &'static dyn SystemViews {
         .copied()
         .find(|v| v.id() == id)
         .unwrap_or(REGISTRY[0])
+}
+
+/// The boxes set with the mouse, on the 2-D views that still show the axes they were set on.
+fn apply_zoom(opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
+    use crate::render::axes::{axes_key, set_box};
+    for (r, z) in layout.views().iter().zip(opts.zoom) {
+        let Some(z) = z else {
+            continue;
+        };
+        if let Some(v) = out.viewports.iter_mut().find(|v| {
+            v.frame == Some(*r) && v.axes.as_deref().is_some_and(|a| axes_key(a) == z.key)
+        }) {
+            set_box(v, z.b, layout.ppp);
+        }
+    }
 }

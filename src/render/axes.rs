@@ -6,7 +6,7 @@
 //!
 //! No GPU types here: the tests use the same functions to know where a label must appear.
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 use super::draw::{RectPx, Rgba, ViewportDraw};
 use super::scene::{ortho, palette};
@@ -196,6 +196,8 @@ pub struct PlotAxes {
     pub x_ticks: Vec<(f64, String)>,
     /// The y ticks.
     pub y_ticks: Vec<(f64, String)>,
+    /// How many of the view's first lines are its grid, frame and tick marks.
+    pub decor: usize,
     /// Legend entries, top to bottom.
     pub legend: Vec<LegendEntry>,
 }
@@ -250,9 +252,39 @@ pub fn plot_view(
     background: Rgba,
 ) -> ViewportDraw {
     let rect = plot_rect(outer, ppp);
-    let [x0, x1, y0, y1] = b;
-    let mut v = ViewportDraw::new(rect, ortho(x0, x1, y0, y1), Some(background));
+    let mut v = ViewportDraw::new(rect, Mat4::IDENTITY, Some(background));
     v.frame = Some(*outer);
+    v.axes = Some(Box::new(PlotAxes {
+        x,
+        y,
+        x_ticks: Vec::new(),
+        y_ticks: Vec::new(),
+        legend: Vec::new(),
+        decor: 0,
+    }));
+    set_box(&mut v, b, ppp);
+    v
+}
+
+/// Shows the box `b` = (x0, x1, y0, y1) in the 2-D view `v`: its projection, its axes' ranges
+/// and ticks, and its grid, frame and tick marks (the view's first lines, replaced); the
+/// data drawn in it stay as they are (they are in data units). Nothing on a view without axes
+/// or with an empty or non-finite box.
+pub fn set_box(v: &mut ViewportDraw, b: [f32; 4], ppp: f32) {
+    let [x0, x1, y0, y1] = b;
+    let rect = v.rect;
+    let Some(a) = v.axes.as_mut() else {
+        return;
+    };
+    if !(b.iter().all(|c| c.is_finite()) && x1 > x0 && y1 > y0) {
+        return;
+    }
+    v.view_proj = ortho(x0, x1, y0, y1);
+    a.x.range = [x0 as f64, x1 as f64];
+    a.y.range = [y0 as f64, y1 as f64];
+    a.x_ticks = a.x.ticks(rect.w, TICK_SPACING_PT[0] * ppp);
+    a.y_ticks = a.y.ticks(rect.h, TICK_SPACING_PT[1] * ppp);
+    let mut d = ViewportDraw::default();
     let p = |a: f64, c: f64| Vec3::new(a as f32, c as f32, 0.0);
     let (x0d, x1d, y0d, y1d) = (x0 as f64, x1 as f64, y0 as f64, y1 as f64);
     // Tick marks 5 pt long inward, at the frame.
@@ -260,44 +292,49 @@ pub fn plot_view(
         5.0 * ppp / rect.h * (y1 - y0),
         5.0 * ppp / rect.w * (x1 - x0),
     );
-    let x_ticks = x.ticks(rect.w, TICK_SPACING_PT[0] * ppp);
-    let y_ticks = y.ticks(rect.h, TICK_SPACING_PT[1] * ppp);
-    for &(t, _) in &x_ticks {
-        v.line(p(t, y0d), p(t, y1d), 1.0, GRID);
-        v.line(p(t, y0d), p(t, y0d + tx as f64), 1.0, FRAME);
+    for &(t, _) in &a.x_ticks {
+        d.line(p(t, y0d), p(t, y1d), 1.0, GRID);
+        d.line(p(t, y0d), p(t, y0d + tx as f64), 1.0, FRAME);
     }
-    for &(t, _) in &y_ticks {
-        v.line(p(x0d, t), p(x1d, t), 1.0, GRID);
-        v.line(p(x0d, t), p(x0d + ty as f64, t), 1.0, FRAME);
+    for &(t, _) in &a.y_ticks {
+        d.line(p(x0d, t), p(x1d, t), 1.0, GRID);
+        d.line(p(x0d, t), p(x0d + ty as f64, t), 1.0, FRAME);
     }
     // The frame, inside the scissored area (a line on the boundary is half clipped).
     let (ex, ey) = (
         0.5 * ppp / rect.w * (x1 - x0),
         0.5 * ppp / rect.h * (y1 - y0),
     );
-    let (a, bb) = (
+    let (lo, hi) = (
         Vec3::new(x0 + ex, y0 + ey, 0.0),
         Vec3::new(x1 - ex, y1 - ey, 0.0),
     );
-    v.polyline(
+    d.polyline(
         [
-            a,
-            Vec3::new(bb.x, a.y, 0.0),
-            bb,
-            Vec3::new(a.x, bb.y, 0.0),
-            a,
+            lo,
+            Vec3::new(hi.x, lo.y, 0.0),
+            hi,
+            Vec3::new(lo.x, hi.y, 0.0),
+            lo,
         ],
         1.0,
         FRAME,
     );
-    v.axes = Some(Box::new(PlotAxes {
-        x,
-        y,
-        x_ticks,
-        y_ticks,
-        legend: Vec::new(),
-    }));
-    v
+    let old = a.decor.min(v.lines.len());
+    a.decor = d.lines.len();
+    v.lines.splice(0..old, d.lines);
+}
+
+/// A key of a 2-D view's axes (their names): a zoom set on a view applies while the view
+/// shows the same axes (not after its picture or its system changed).
+pub fn axes_key(a: &PlotAxes) -> u64 {
+    // FNV-1a over the two names.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in a.x.name.bytes().chain([0]).chain(a.y.name.bytes()) {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
 }
 
 impl ViewportDraw {
@@ -364,6 +401,45 @@ mod tests {
                 .ticks(300.0, 30.0)
                 .is_empty()
         );
+    }
+
+    #[test]
+    fn a_new_box_replaces_the_grid_and_keeps_the_data() {
+        let outer = RectPx::new(0.0, 0.0, 500.0, 400.0);
+        let mut v = plot_view(
+            &outer,
+            1.0,
+            [0.0, 10.0, 0.0, 5.0],
+            AxisScale::linear("x", 0.0, 10.0),
+            AxisScale::linear("y", 0.0, 5.0),
+            palette::VIEW_BG,
+        );
+        let decor = v.axes.as_ref().unwrap().decor;
+        assert_eq!(decor, v.lines.len());
+        v.line(
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(2.0, 2.0, 0.0),
+            3.0,
+            palette::LIVE,
+        );
+        set_box(&mut v, [1.0, 2.0, 1.0, 2.0], 1.0);
+        let a = v.axes.as_ref().unwrap();
+        assert_eq!((a.x.range, a.y.range), ([1.0, 2.0], [1.0, 2.0]));
+        assert!(a.x_ticks.iter().all(|(t, _)| (1.0..=2.0).contains(t)));
+        assert_eq!(
+            v.lines.len(),
+            a.decor + 1,
+            "one data line after the new grid"
+        );
+        assert_eq!(v.lines.last().unwrap().color, palette::LIVE);
+        // The data line now spans the plot area's diagonal.
+        let (x, y) = data_to_px(&v, 2.0, 2.0).unwrap();
+        let q = super::super::draw::project_to_px(&v, Vec3::new(2.0, 2.0, 0.0)).unwrap();
+        assert!((q.0 - x).abs() < 1e-3 && (q.1 - y).abs() < 1e-3);
+        assert_eq!((x, y), (v.rect.x + v.rect.w, v.rect.y));
+        // An empty box is refused.
+        set_box(&mut v, [3.0, 3.0, 0.0, 1.0], 1.0);
+        assert_eq!(v.axes.as_ref().unwrap().x.range, [1.0, 2.0]);
     }
 
     #[test]

@@ -284,6 +284,18 @@ pub struct SceneOptions {
     /// ([`BASIN_PICTURE`], or one of the system's own, such as the walker's bifurcation
     /// diagram); one at a time.
     pub picture: Option<&'static str>,
+    /// The box a 2-D view shows instead of its own, per view of [`Layout::views`] (the mouse's
+    /// pan and zoom), while that view shows the same axes.
+    pub zoom: [Option<ViewZoom>; 5],
+}
+
+/// A 2-D view's box set with the mouse.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewZoom {
+    /// The axes it was set on ([`super::axes::axes_key`]).
+    pub key: u64,
+    /// (x0, x1, y0, y1), data units.
+    pub b: [f32; 4],
 }
 
 /// The bottom-right view's picture of the basin of the cycle (every system that computes one).
@@ -344,6 +356,7 @@ impl Default for SceneOptions {
             axes: ViewAxes::default(),
             mechanism_width_m: 2.4,
             picture: None,
+            zoom: [None; 5],
         }
     }
 }
