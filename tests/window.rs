@@ -900,23 +900,11 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "axis back to q1"
     );
     let (cx, cy) = (r3[0] + 0.5 * r3[2], r3[1] + 0.5 * r3[3]);
-    app.xdotool(&[
-        "mousemove",
-        "--window",
-        &app.wid,
-        &format!("{cx}"),
-        &format!("{cy}"),
-    ]);
+    app.move_to(cx, cy);
     app.frames(1);
     app.xdotool(&["mousedown", "1"]);
     for dx in [20, 40, 60, 80] {
-        app.xdotool(&[
-            "mousemove",
-            "--window",
-            &app.wid,
-            &format!("{}", cx + dx as f64),
-            &format!("{cy}"),
-        ]);
+        app.move_to(cx + dx as f64, cy);
         app.frames(1);
     }
     app.xdotool(&["mouseup", "1"]);
@@ -1620,13 +1608,7 @@ fn a_view_maximizes_and_restores_and_the_ui_scales_in_the_window() {
     assert_eq!(n_views, 5);
     // Double click in the phase portrait.
     let (x, y) = (phase[0] + 0.5 * phase[2], phase[1] + 0.5 * phase[3]);
-    app.xdotool(&[
-        "mousemove",
-        "--window",
-        &app.wid,
-        &format!("{}", x.round()),
-        &format!("{}", y.round()),
-    ]);
+    app.move_to(x, y);
     app.frames(1);
     app.xdotool(&["click", "--repeat", "2", "--delay", "80", "1"]);
     let p = app.wait("the phase portrait maximized", 10.0, |p| {
@@ -1653,13 +1635,7 @@ fn a_view_maximizes_and_restores_and_the_ui_scales_in_the_window() {
     // M over the 3-D view, then M again.
     let p = app.frames(1);
     let cube = view(&p, 2);
-    app.xdotool(&[
-        "mousemove",
-        "--window",
-        &app.wid,
-        &format!("{}", (cube[0] + 0.5 * cube[2]).round()),
-        &format!("{}", (cube[1] + 0.5 * cube[3]).round()),
-    ]);
+    app.move_to(cube[0] + 0.5 * cube[2], cube[1] + 0.5 * cube[3]);
     app.frames(1);
     app.key("m");
     app.wait("the 3-D view maximized", 10.0, |p| {
@@ -1732,13 +1708,7 @@ fn the_wheel_zooms_a_drag_pans_and_a_right_click_resets_a_2d_view() {
         )
     };
     let under = data(own, x, y);
-    app.xdotool(&[
-        "mousemove",
-        "--window",
-        &app.wid,
-        &format!("{}", x.round()),
-        &format!("{}", y.round()),
-    ]);
+    app.move_to(x, y);
     app.frames(1);
     // Wheel up, three notches.
     app.xdotool(&["click", "--repeat", "3", "--delay", "60", "4"]);
@@ -1769,13 +1739,7 @@ fn the_wheel_zooms_a_drag_pans_and_a_right_click_resets_a_2d_view() {
     app.xdotool(&["mousedown", "1"]);
     app.frames(1);
     for k in 1..=6 {
-        app.xdotool(&[
-            "mousemove",
-            "--window",
-            &app.wid,
-            &format!("{}", (x + 10.0 * k as f64).round()),
-            &format!("{}", (y + 40.0 / 6.0 * k as f64).round()),
-        ]);
+        app.move_to(x + 10.0 * k as f64, y + 40.0 / 6.0 * k as f64);
         app.frames(1);
     }
     app.xdotool(&["mouseup", "1"]);

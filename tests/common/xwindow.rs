@@ -333,12 +333,17 @@ impl XApp {
         self.click_at(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]));
     }
 
+    /// Moves the pointer to (x, y) of the window (rounded to a pixel).
+    pub fn move_to(&self, x: f64, y: f64) {
+        let (x, y) = (format!("{}", x.round()), format!("{}", y.round()));
+        self.xdotool(&["mousemove", "--window", &self.wid, &x, &y]);
+    }
+
     /// Moves the pointer to (x, y) of the window and clicks the left button: pressed in one
     /// frame, released in a later one, as a hand does (a press and release delivered within
     /// one frame is a click to a button but not to a slider, which reads where it is held).
     pub fn click_at(&self, x: f64, y: f64) {
-        let (x, y) = (format!("{}", x.round()), format!("{}", y.round()));
-        self.xdotool(&["mousemove", "--window", &self.wid, &x, &y]);
+        self.move_to(x, y);
         // A frame with the pointer there (hover), then the press, a frame, the release.
         self.frames(1);
         self.xdotool(&["mousedown", "1"]);
