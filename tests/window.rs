@@ -1767,3 +1767,76 @@ fn the_wheel_zooms_a_drag_pans_and_a_right_click_resets_a_2d_view() {
     let p = app.wait("the own range", 10.0, |p| view_range(p, 1) == own);
     assert_eq!(view_range(&p, 1), own);
 }
+
+/// The time scrubber through the real window: a click on its rail shows that instant (the
+/// walker drawn where the motion was), "◀ x(T−)" stops just before the last jump, "x(0+) ▶"
+/// just after it, and play goes on from there.
+#[test]
+fn the_time_scrubber_rewinds_the_walker_and_steps_to_the_jump() {
+    let app = XApp::start("scrubber", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    app.wait("three seconds walked", 60.0, |p| {
+        num(&p["snapshot"]["t_s"]) > 3.0
+    });
+    let p = freeze(&app);
+    let tl = p["snapshot"]["timeline"].clone();
+    let (start, end) = (num(&tl["start_s"]), num(&tl["end_s"]));
+    assert!(end - start > 2.0, "{tl}");
+    let steps_end = num(&p["snapshot"]["step_index"]);
+    let before = app.screenshot();
+    slide(&app, orbitscope::app::ui::SCRUB_LABEL, 0.3);
+    let p = app.wait("scrubbed back", 10.0, |p| {
+        num(&p["snapshot"]["t_s"]) < end - 0.5
+    });
+    let t = num(&p["snapshot"]["t_s"]);
+    let want = start + 0.3 * (end - start);
+    assert!(
+        (t - want).abs() < 0.08 * (end - start),
+        "t = {t} for 30 % of {start}..{end}"
+    );
+    assert_eq!(p["snapshot"]["playing"], false);
+    // The walker is drawn as it was then: fewer steps, another pose.
+    app.frames(2);
+    let p = app.frames(1);
+    assert!(num(&p["snapshot"]["step_index"]) < steps_end);
+    let back = app.screenshot();
+    let moved = changed(&before, &back, view(&p, 0));
+    assert!(moved > 200, "the walker view changed by {moved} px");
+    // Back to the last jump: x(Te−), held; then past it: x(0+), one step more.
+    let steps = num(&p["snapshot"]["step_index"]);
+    app.click("Button", orbitscope::app::ui::BEFORE_JUMP_LABEL);
+    let p = app.wait("held at the jump", 10.0, |p| {
+        p["snapshot"]["timeline"]["held"] == true
+    });
+    let e = num(&p["snapshot"]["t_s"]);
+    let events: Vec<f64> = p["snapshot"]["timeline"]["events_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect();
+    assert!(
+        events.iter().any(|x| (x - e).abs() < 1e-9) && e <= t,
+        "held at {e}, events {events:?}"
+    );
+    assert!(
+        p["snapshot"]["status"]
+            .as_str()
+            .unwrap()
+            .contains("just before the jump"),
+        "{}",
+        p["snapshot"]["status"]
+    );
+    assert_eq!(num(&p["snapshot"]["step_index"]), steps - 1.0);
+    app.click("Button", orbitscope::app::ui::AFTER_JUMP_LABEL);
+    let p = app.wait("past the jump", 10.0, |p| {
+        p["snapshot"]["timeline"]["held"] == false
+    });
+    assert!((num(&p["snapshot"]["t_s"]) - e).abs() < 1e-9);
+    assert_eq!(num(&p["snapshot"]["step_index"]), steps);
+    app.save_screenshot("scrubbed");
+    // Play goes on from the instant shown.
+    app.click("Button", "play");
+    let p = app.wait("walking on", 10.0, |p| num(&p["snapshot"]["t_s"]) > e + 0.3);
+    assert_eq!(p["snapshot"]["playing"], true);
+}

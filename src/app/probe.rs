@@ -115,6 +115,15 @@ pub fn frame_report(
         o.insert("status".into(), json!(s.status.text));
         o.insert("fallen".into(), json!(s.stopped()));
         o.insert("step_index".into(), json!(s.events()));
+        o.insert(
+            "timeline".into(),
+            json!(s.timeline.as_ref().map(|t| json!({
+                "start_s": t.start_s,
+                "end_s": t.end_s,
+                "events_s": t.events_s,
+                "held": t.held,
+            }))),
+        );
         if let Value::Object(system) = s.system.probe() {
             o.extend(system);
         }

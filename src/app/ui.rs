@@ -407,6 +407,76 @@ fn playback(
     {
         actions.push(UiAction::Command(Command::SetSpeed(model.speed)));
     }
+    if let Some(s) = snap {
+        scrubber(ui, s, actions);
+    }
+}
+
+/// Label of the time scrubber's slider (the window tests find it by this).
+pub const SCRUB_LABEL: &str = "t (s), last steps";
+/// Label of the button back to the last jump's x(T−).
+pub const BEFORE_JUMP_LABEL: &str = "◀ x(T−)";
+/// Label of the button on past the next jump, to its x(0+).
+pub const AFTER_JUMP_LABEL: &str = "x(0+) ▶";
+
+/// The time scrubber over the recorded last few events: drag to any instant (the motion is
+/// integrated there from the checkpoint before it), or step to an event's x(T−) or x(0+)
+/// exactly. Play goes on from the instant shown.
+fn scrubber(ui: &mut egui::Ui, snap: &Snapshot, actions: &mut Vec<UiAction>) {
+    let Some(tl) = snap.timeline.as_ref().filter(|t| t.end_s > t.start_s) else {
+        return;
+    };
+    let t_now = snap.t_s;
+    let mut t = t_now.clamp(tl.start_s, tl.end_s);
+    let r = ui
+        .add(
+            egui::Slider::new(&mut t, tl.start_s..=tl.end_s)
+                .text(SCRUB_LABEL)
+                .fixed_decimals(3),
+        )
+        .on_hover_text(
+            "drag back to any instant of the last few events: the views show the motion there (integrated from the checkpoint before it); play goes on from there",
+        );
+    // (A slider also reports a change when it only rounds or clamps the value it shows: only
+    // what the user did seeks.)
+    let touched = r.dragged() || r.clicked() || r.has_focus();
+    if r.changed() && touched && (t - t_now).abs() > 1e-9 {
+        actions.push(UiAction::Command(Command::Seek { t_s: t }));
+    }
+    ui.horizontal(|ui| {
+        let back = tl.previous_event(t_now);
+        if ui
+            .add_enabled(back.is_some(), egui::Button::new(BEFORE_JUMP_LABEL))
+            .on_hover_text("back to the last jump, stopped just before it: x(T−) exactly")
+            .clicked()
+            && let Some(e) = back
+        {
+            actions.push(UiAction::Command(Command::SeekEvent {
+                t_s: e,
+                after: false,
+            }));
+        }
+        let next = tl.next_event(t_now);
+        if ui
+            .add_enabled(next.is_some(), egui::Button::new(AFTER_JUMP_LABEL))
+            .on_hover_text("on past the next recorded jump, stopped just after it: x(0+) exactly")
+            .clicked()
+            && let Some(e) = next
+        {
+            actions.push(UiAction::Command(Command::SeekEvent {
+                t_s: e,
+                after: true,
+            }));
+        }
+        if t_now < tl.end_s - 1e-6
+            && ui
+                .button("latest")
+                .on_hover_text("to the latest recorded instant")
+                .clicked()
+        {
+            actions.push(UiAction::Command(Command::Seek { t_s: tl.end_s }));
+        }
+    });
 }
 
 fn layers(

@@ -7,12 +7,14 @@
 //! [`Snapshot`] as plain data, and the tests drive a session or a worker directly.
 
 pub mod job;
+pub mod rewind;
 mod session;
 mod snapshot;
 mod system;
 pub mod worker;
 
 pub use job::{BackgroundJob, BasinJob, JobPoll};
+pub use rewind::{Mark, Rewind, Timeline};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
 pub use system::{Axis, Descriptor, Handled, LiveSystem, SystemFrame};

@@ -55,6 +55,21 @@ pub enum Command {
     SetSpeed(f64),
     /// Back to x*(0+) plus the perturbation.
     Reset,
+    /// Pause and show the instant `t_s` of the recorded span ([`super::Timeline`]): the
+    /// system rewinds to its last checkpoint before it and simulates on to it; play goes on
+    /// from there.
+    Seek {
+        /// The instant, s (clamped to the span).
+        t_s: f64,
+    },
+    /// Pause at the recorded event at `t_s`, exactly: just before its jump (x(T−)), or just
+    /// after it (x(0+)) with `after`.
+    SeekEvent {
+        /// The event's time, s (one of [`super::Timeline::events_s`]).
+        t_s: f64,
+        /// Just after the jump instead of just before it.
+        after: bool,
+    },
     /// Switch the hip-torque controller of the actuated scenario on or off.
     SetController(bool),
     /// New LQR weights of the running system's controller, diag(Q) on its transverse state
@@ -189,6 +204,14 @@ impl Session {
                 }
             }
             Command::Reset => self.active.reset(),
+            Command::Seek { t_s } => {
+                self.playing = false;
+                self.seek(t_s);
+            }
+            Command::SeekEvent { t_s, after } => {
+                self.playing = false;
+                self.seek_event(t_s, after);
+            }
             Command::Load(config) => {
                 let seq = self.seq;
                 *self = Session::new(*config);
@@ -224,7 +247,17 @@ impl Session {
             self.active.set_status(Status::error(e));
             return;
         }
-        if self.active.apply(&cmd) == Handled::NotMine {
+        let changes_motion = !matches!(
+            cmd,
+            Command::ComputeDiagram { .. }
+                | Command::ComputeBasin { .. }
+                | Command::SetPerturbation { .. }
+        );
+        let handled = self.active.apply(&cmd);
+        if handled == Handled::Done && changes_motion {
+            self.active.branch();
+        }
+        if handled == Handled::NotMine {
             self.active.set_status(Status::warning(format!(
                 "that setting belongs to another scenario; {} has its own panel",
                 self.scenario.name()
@@ -259,6 +292,45 @@ impl Session {
         }
         if !self.active.can_run() {
             self.playing = false;
+        }
+    }
+
+    /// Shows the instant `t_s` (clamped to the recorded span): back to the checkpoint before
+    /// it, then simulated on to it.
+    fn seek(&mut self, t_s: f64) {
+        let Some(tl) = self.active.timeline() else {
+            self.active
+                .set_status(Status::warning("this system keeps no timeline to scrub"));
+            return;
+        };
+        if !t_s.is_finite() {
+            return;
+        }
+        let t_s = t_s.clamp(tl.start_s, tl.end_s);
+        if self.active.rewind(t_s, false) {
+            let dt = t_s - self.active.t_s();
+            if dt > 0.0 {
+                self.active.simulate(dt);
+            }
+            self.active.set_status(Status::info(format!(
+                "t = {:.4} s of the last {:.2} s recorded; play goes on from here (the recorded motion is replayed until something is changed)",
+                self.active.t_s(),
+                tl.end_s - tl.start_s
+            )));
+        }
+    }
+
+    /// Stops at the recorded event at `t_s`: from the checkpoint before it, "step" to just
+    /// before its jump, and once more past it with `after`.
+    fn seek_event(&mut self, t_s: f64, after: bool) {
+        if self.active.timeline().is_none() || !t_s.is_finite() {
+            return;
+        }
+        if self.active.rewind(t_s, true) {
+            self.active.step_to_event();
+            if after {
+                self.active.step_to_event();
+            }
         }
     }
 
@@ -302,6 +374,7 @@ impl Session {
             playing: self.playing,
             speed: self.speed,
             system: self.active.frame(),
+            timeline: self.active.timeline(),
         }
     }
 

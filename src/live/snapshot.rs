@@ -92,6 +92,8 @@ pub struct Snapshot {
     pub speed: f64,
     /// The running system's data; read it typed with [`Self::frame`].
     pub system: Arc<dyn SystemFrame>,
+    /// What the time scrubber can show, if the system keeps a timeline.
+    pub timeline: Option<super::Timeline>,
 }
 
 impl Snapshot {

@@ -73,6 +73,21 @@ pub trait LiveSystem: Send {
     fn frame(&self) -> Arc<dyn SystemFrame>;
     /// Writes this system's part of the configuration that recreates it.
     fn save(&self, config: &mut crate::systems::SystemConfigs);
+    /// The recorded span the time scrubber offers ([`super::Rewind`]); none by default (the
+    /// system cannot rewind).
+    fn timeline(&self) -> Option<super::Timeline> {
+        None
+    }
+    /// Goes back to the last checkpoint at or before `t_s` (strictly before with
+    /// `strictly_before`): the motion state then, history included. False if there is none
+    /// (or the system cannot rewind); the session then simulates on to `t_s`.
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let _ = (t_s, strictly_before);
+        false
+    }
+    /// The user changed the motion now (a kick, a push, new gains, a parameter): the recorded
+    /// future is no longer this motion's. Nothing by default.
+    fn branch(&mut self) {}
 }
 
 /// A system's published state: plain data, read by its views through

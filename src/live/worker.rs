@@ -253,7 +253,7 @@ fn run(config: SessionConfig, commands: Receiver<Command>, latest: &Latest, wake
 
 /// Drops every command that a later command of the same setting in the batch overrides
 /// (slope, gains, speed, perturbation, controller switch, one named parameter, the diagram
-/// request); everything else keeps its order.
+/// request, a scrubbed instant); everything else keeps its order.
 pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
     let key = |c: &Command| -> Option<(u8, &'static str)> {
         match c {
@@ -265,6 +265,7 @@ pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
             Command::SetParameter { name, .. } => Some((5, name)),
             Command::ComputeDiagram { .. } => Some((7, "")),
             Command::ComputeBasin { .. } => Some((8, "")),
+            Command::Seek { .. } => Some((9, "")),
             _ => None,
         }
     };

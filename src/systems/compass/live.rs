@@ -12,8 +12,8 @@ use super::frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, 
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Scenario,
-    Status, SystemFrame,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
+    Scenario, Status, SystemFrame, Timeline,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
@@ -72,6 +72,23 @@ pub struct CompassLive {
     /// "step" stopped the walker at an impact, just before the jump: the walker shows
     /// x(Te−) and the impact map has not been applied yet.
     held_impact: Option<HeldImpact>,
+    /// The last few steps' checkpoints, for the time scrubber.
+    rewind: Rewind<Motion>,
+}
+
+/// The walker's motion state: what a checkpoint of the time scrubber restores.
+#[derive(Clone, Debug)]
+struct Motion {
+    t_s: f64,
+    x: CompassState,
+    stance_foot: Vector2<f64>,
+    step_index: usize,
+    step_start_s: f64,
+    footprints: VecDeque<[f64; 2]>,
+    history: VecDeque<Sample>,
+    fallen: bool,
+    held_impact: Option<HeldImpact>,
+    last_torque_nm: f64,
 }
 
 /// An impact the walker was stopped at (by "step"), not yet applied.
@@ -162,6 +179,7 @@ impl CompassLive {
             basin: BasinJob::default(),
             news: false,
             held_impact: None,
+            rewind: Rewind::default(),
         };
         s.set_slope(config.params.slope_rad);
         s
@@ -241,6 +259,37 @@ impl CompassLive {
                 torque_nm: h.torque_nm,
             },
         );
+        self.rewind.record(h.t_s, Mark::Event, self.motion());
+    }
+
+    /// The motion state now, for a checkpoint.
+    fn motion(&self) -> Motion {
+        Motion {
+            t_s: self.t_s,
+            x: self.x,
+            stance_foot: self.stance_foot,
+            step_index: self.step_index,
+            step_start_s: self.step_start_s,
+            footprints: self.footprints.clone(),
+            history: self.history.clone(),
+            fallen: self.fallen,
+            held_impact: self.held_impact,
+            last_torque_nm: self.last_torque_nm,
+        }
+    }
+
+    /// Back to a checkpoint's motion state.
+    fn set_motion(&mut self, m: Motion) {
+        self.t_s = m.t_s;
+        self.x = m.x;
+        self.stance_foot = m.stance_foot;
+        self.step_index = m.step_index;
+        self.step_start_s = m.step_start_s;
+        self.footprints = m.footprints;
+        self.history = m.history;
+        self.fallen = m.fallen;
+        self.held_impact = m.held_impact;
+        self.last_torque_nm = m.last_torque_nm;
     }
 
     /// Integrates to `t_end` (or to the next impact, `until`), with the controller of the
@@ -271,6 +320,7 @@ impl CompassLive {
         if let Err(e) = result {
             self.fail(e);
         }
+        self.rewind.reached(self.t_s);
     }
 
     /// Integrates `sys` (the walker, or the walker in closed loop) to `t_end`, recording
@@ -621,6 +671,7 @@ impl CompassLive {
             after_impact: false,
             torque_nm: 0.0,
         });
+        self.rewind.record(0.0, Mark::Start, self.motion());
     }
 
     /// The published view of the walker.
@@ -814,6 +865,21 @@ impl LiveSystem for CompassLive {
             controller_on: self.controller_on,
             perturbation: self.perturbation,
         });
+    }
+
+    fn timeline(&self) -> Option<Timeline> {
+        self.rewind.timeline(self.held_impact.is_some())
+    }
+
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let m = self.rewind.restored(t_s, strictly_before);
+        m.map(|m| self.set_motion(m)).is_some()
+    }
+
+    fn branch(&mut self) {
+        if self.model.is_some() {
+            self.rewind.record(self.t_s, Mark::Branch, self.motion());
+        }
     }
 }
 

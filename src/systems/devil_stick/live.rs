@@ -14,8 +14,8 @@ use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample}
 use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Status,
-    StatusLevel, SystemFrame,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
+    Status, StatusLevel, SystemFrame, Timeline,
 };
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::systems::SystemConfigs;
@@ -68,6 +68,20 @@ pub struct StickLive {
     /// "step" stopped the stick at a contact reset, just before it: the time and x(T−) are
     /// shown, this is x(0+) (the contact point back at d0, φ and θ relabelled by −2π).
     held_reset: Option<(f64, StickState)>,
+    /// The last few revolutions' checkpoints, for the time scrubber.
+    rewind: Rewind<Motion>,
+}
+
+/// The stick's motion state: what a checkpoint of the time scrubber restores.
+#[derive(Clone, Debug)]
+struct Motion {
+    t_s: f64,
+    x: StickState,
+    revolution: usize,
+    reset_time_s: f64,
+    history: VecDeque<StickSample>,
+    dropped: bool,
+    held_reset: Option<(f64, StickState)>,
 }
 
 /// The plan (controller and its design time, ms) from the planning thread.
@@ -112,6 +126,7 @@ impl StickLive {
             dropped: false,
             status: Status::info(""),
             held_reset: None,
+            rewind: Rewind::default(),
         };
         let spawned = BackgroundJob::spawn("orbitscope-plan", "the propeller cycle", move || {
             let started = Instant::now();
@@ -321,6 +336,32 @@ impl StickLive {
         self.x = perturbation_of(&self.perturbation).apply(&c.start());
         let s = self.sample(c, self.t_s, &self.x, false);
         self.history.push_back(s);
+        self.rewind
+            .record(0.0, Mark::Start, self.motion_at(0.0, self.x));
+    }
+
+    /// The motion state at (`t_s`, `x`) with the history as it is, for a checkpoint.
+    fn motion_at(&self, t_s: f64, x: StickState) -> Motion {
+        Motion {
+            t_s,
+            x,
+            revolution: self.revolution,
+            reset_time_s: self.reset_time_s,
+            history: self.history.clone(),
+            dropped: self.dropped,
+            held_reset: self.held_reset,
+        }
+    }
+
+    /// Back to a checkpoint's motion state.
+    fn set_motion(&mut self, m: Motion) {
+        self.t_s = m.t_s;
+        self.x = m.x;
+        self.revolution = m.revolution;
+        self.reset_time_s = m.reset_time_s;
+        self.history = m.history;
+        self.dropped = m.dropped;
+        self.held_reset = m.held_reset;
     }
 
     fn mode(&self) -> StickMode {
@@ -403,6 +444,8 @@ impl StickLive {
             self.push(s);
             self.ctrl = Some(ctrl);
         }
+        self.rewind
+            .record(t_s, Mark::Event, self.motion_at(t_s, post));
     }
 
     /// Integrates to `t_end` (or, `until_reset`, to the next contact reset, which is then held);
@@ -414,6 +457,7 @@ impl StickLive {
         };
         let result = self.run(&ctrl, t_end, until_reset);
         self.ctrl = Some(ctrl);
+        self.rewind.reached(self.t_s);
         if let Err(e) = result {
             self.dropped = true;
             self.status = Status::error(match &e {
@@ -460,6 +504,8 @@ impl StickLive {
                     self.reset_time_s = ev.t_s;
                     let s = self.sample(ctrl, ev.t_s, &ev.post, true);
                     self.push(s);
+                    let m = self.motion_at(ev.t_s, ev.post);
+                    self.rewind.record(ev.t_s, Mark::Event, m);
                 }
                 Ok(StepOutcome::EndTime) => {
                     let s = self.sample(ctrl, sim.t(), sim.state(), false);
@@ -630,6 +676,22 @@ impl LiveSystem for StickLive {
             scenario: self.config,
             perturbation: self.perturbation,
         });
+    }
+
+    fn timeline(&self) -> Option<Timeline> {
+        self.rewind.timeline(self.held_reset.is_some())
+    }
+
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let m = self.rewind.restored(t_s, strictly_before);
+        m.map(|m| self.set_motion(m)).is_some()
+    }
+
+    fn branch(&mut self) {
+        if self.ctrl.is_some() {
+            self.rewind
+                .record(self.t_s, Mark::Branch, self.motion_at(self.t_s, self.x));
+        }
     }
 }
 

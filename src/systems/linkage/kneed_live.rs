@@ -15,7 +15,9 @@ use super::frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_S
 use super::kneed::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use super::model::{Term, chain_position};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
-use crate::live::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
+use crate::live::{
+    Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Scenario, Status, SystemFrame, Timeline,
+};
 use crate::scenario::{ScenarioError, ScenarioFile};
 use crate::systems::{Builtin, System, SystemConfigs};
 
@@ -195,6 +197,25 @@ pub struct KneedLive {
     status: Status,
     /// "step" stopped just before an impact: (time, post-impact state, guard).
     held: Option<(f64, KneedState, usize)>,
+    /// The last few strikes' checkpoints, for the time scrubber.
+    rewind: Rewind<Motion>,
+}
+
+/// The kneed walker's motion state: what a checkpoint of the time scrubber restores.
+#[derive(Clone, Debug)]
+struct Motion {
+    t_s: f64,
+    x: KneedState,
+    contact: [f64; 2],
+    strikes: usize,
+    knee_strikes: usize,
+    step_start_s: f64,
+    history: VecDeque<LinkageSample>,
+    distances: VecDeque<f64>,
+    footprints: VecDeque<[f64; 2]>,
+    stopped: bool,
+    status: Status,
+    held: Option<(f64, KneedState, usize)>,
 }
 
 fn padded(x: &KneedState) -> [f64; MAX_STATE] {
@@ -232,6 +253,7 @@ impl KneedLive {
             stopped: true,
             status: Status::info(""),
             held: None,
+            rewind: Rewind::default(),
         };
         s.build(None);
         s.restart();
@@ -331,6 +353,41 @@ impl KneedLive {
         self.footprints.push_back(self.contact);
         self.status = self.start_status();
         self.record(0.0, false);
+        self.rewind.record(0.0, Mark::Start, self.motion());
+    }
+
+    /// The motion state now, for a checkpoint.
+    fn motion(&self) -> Motion {
+        Motion {
+            t_s: self.t_s,
+            x: self.x,
+            contact: self.contact,
+            strikes: self.strikes,
+            knee_strikes: self.knee_strikes,
+            step_start_s: self.step_start_s,
+            history: self.history.clone(),
+            distances: self.distances.clone(),
+            footprints: self.footprints.clone(),
+            stopped: self.stopped,
+            status: self.status.clone(),
+            held: self.held,
+        }
+    }
+
+    /// Back to a checkpoint's motion state.
+    fn set_motion(&mut self, m: Motion) {
+        self.t_s = m.t_s;
+        self.x = m.x;
+        self.contact = m.contact;
+        self.strikes = m.strikes;
+        self.knee_strikes = m.knee_strikes;
+        self.step_start_s = m.step_start_s;
+        self.history = m.history;
+        self.distances = m.distances;
+        self.footprints = m.footprints;
+        self.stopped = m.stopped;
+        self.status = m.status;
+        self.held = m.held;
     }
 
     fn record(&mut self, t_s: f64, after_strike: bool) {
@@ -367,6 +424,7 @@ impl KneedLive {
             let z = Vector3::new(post[0], post[1], post[3]);
             push_bounded(&mut self.distances, DISTANCES_LEN, (z - g.z).norm());
         }
+        self.rewind.record(t_s, Mark::Event, self.motion());
     }
 
     fn run_for(&mut self, t_end: f64, until_event: bool) {
@@ -417,6 +475,7 @@ impl KneedLive {
             self.stopped = true;
             self.status = Status::error("no heel strike within 10 s; press R");
         }
+        self.rewind.reached(self.t_s);
     }
 
     fn world(&self, chain: &[Term]) -> [f64; 2] {
@@ -632,6 +691,21 @@ impl LiveSystem for KneedLive {
 
     fn save(&self, config: &mut SystemConfigs) {
         config.set(self.config.clone());
+    }
+
+    fn timeline(&self) -> Option<Timeline> {
+        self.rewind.timeline(self.held.is_some())
+    }
+
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let m = self.rewind.restored(t_s, strictly_before);
+        m.map(|m| self.set_motion(m)).is_some()
+    }
+
+    fn branch(&mut self) {
+        if !self.stopped {
+            self.rewind.record(self.t_s, Mark::Branch, self.motion());
+        }
     }
 }
 

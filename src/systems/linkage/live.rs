@@ -23,7 +23,8 @@ use super::planned::{LiveLoop, Plannable};
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BasinJob, Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame,
+    Axis, BasinJob, Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Scenario, Status,
+    SystemFrame, Timeline,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 
@@ -217,6 +218,15 @@ impl LiveSystem for LinkageLive {
         save_walker(self.walker.as_ref(), &mut c);
         config.set(c);
     }
+    fn timeline(&self) -> Option<Timeline> {
+        self.walker.timeline()
+    }
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        self.walker.rewind(t_s, strictly_before)
+    }
+    fn branch(&mut self) {
+        self.walker.branch();
+    }
 }
 
 /// Merges what `walker` saves (its perturbation, its description) into `config`.
@@ -269,6 +279,26 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     /// A planned linkage's walker in closed loop with its controller (what is integrated
     /// instead of the passive `sys`).
     control: Option<Arc<dyn LiveLoop<S>>>,
+    /// The last few strikes' checkpoints, for the time scrubber.
+    rewind: Rewind<Motion<S>>,
+}
+
+/// A walker's motion state: what a checkpoint of the time scrubber restores.
+#[derive(Clone, Debug)]
+struct Motion<const S: usize> {
+    t_s: f64,
+    x: SVector<f64, S>,
+    contact: [f64; 2],
+    strikes: usize,
+    step_start_s: f64,
+    history: VecDeque<LinkageSample>,
+    distances: VecDeque<f64>,
+    footprints: VecDeque<[f64; 2]>,
+    stopped: bool,
+    status: Status,
+    held: Option<(f64, SVector<f64, S>, usize)>,
+    other_strikes: usize,
+    at_rest: bool,
 }
 
 fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
@@ -420,6 +450,7 @@ where
             basin: BasinJob::default(),
             news: false,
             control: None,
+            rewind: Rewind::default(),
         };
         w.find_gait(None);
         w.restart();
@@ -608,6 +639,43 @@ where
             .push_back((section.coords(&x0) - z_star).norm());
         self.footprints.push_back(self.contact);
         self.push(self.t_s, false);
+        self.rewind.record(0.0, Mark::Start, self.motion());
+    }
+
+    /// The motion state now, for a checkpoint.
+    fn motion(&self) -> Motion<S> {
+        Motion {
+            t_s: self.t_s,
+            x: self.x,
+            contact: self.contact,
+            strikes: self.strikes,
+            step_start_s: self.step_start_s,
+            history: self.history.clone(),
+            distances: self.distances.clone(),
+            footprints: self.footprints.clone(),
+            stopped: self.stopped,
+            status: self.status.clone(),
+            held: self.held,
+            other_strikes: self.other_strikes,
+            at_rest: self.at_rest,
+        }
+    }
+
+    /// Back to a checkpoint's motion state.
+    fn set_motion(&mut self, m: Motion<S>) {
+        self.t_s = m.t_s;
+        self.x = m.x;
+        self.contact = m.contact;
+        self.strikes = m.strikes;
+        self.step_start_s = m.step_start_s;
+        self.history = m.history;
+        self.distances = m.distances;
+        self.footprints = m.footprints;
+        self.stopped = m.stopped;
+        self.status = m.status;
+        self.held = m.held;
+        self.other_strikes = m.other_strikes;
+        self.at_rest = m.at_rest;
     }
 
     fn push(&mut self, t_s: f64, after_strike: bool) {
@@ -638,12 +706,11 @@ where
         self.push(t_s, true);
         if guard != FOOT_STRIKE {
             self.other_strikes += 1;
-            return;
-        }
-        if let (Some(section), Some(z_star)) = (&self.section, &self.z_star) {
+        } else if let (Some(section), Some(z_star)) = (&self.section, &self.z_star) {
             let d = (section.coords(&post) - z_star).norm();
             push_bounded(&mut self.distances, DISTANCES_LEN, d);
         }
+        self.rewind.record(t_s, Mark::Event, self.motion());
     }
 
     /// Integrates to `t_end` (or to the next strike, which is then held).
@@ -740,6 +807,7 @@ where
                 self.strikes
             ));
         }
+        self.rewind.reached(self.t_s);
     }
 
     /// The basin of the gait on the plane `orbitscope basin linkage` classifies (a slice of
@@ -1083,6 +1151,21 @@ where
             files: vec![(self.scenario, self.description.clone())],
             perturbation: self.perturbation.to_vec(),
         });
+    }
+
+    fn timeline(&self) -> Option<Timeline> {
+        self.rewind.timeline(self.held.is_some())
+    }
+
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let m = self.rewind.restored(t_s, strictly_before);
+        m.map(|m| self.set_motion(m)).is_some()
+    }
+
+    fn branch(&mut self) {
+        if !self.stopped {
+            self.rewind.record(self.t_s, Mark::Branch, self.motion());
+        }
     }
 }
 

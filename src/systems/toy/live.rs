@@ -11,7 +11,9 @@ use nalgebra::Vector2;
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
-use crate::live::{Axis, Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
+use crate::live::{
+    Axis, Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Status, SystemFrame, Timeline,
+};
 use crate::systems::toy::model::{ToyState, ToySystem};
 
 /// History kept, samples (a dozen resets at the integrator's step).
@@ -74,6 +76,21 @@ pub struct ToyLive {
     status: Status,
     /// "step" stopped the toy at a reset, just before it: (time, x(0+)).
     held_reset: Option<(f64, ToyState)>,
+    /// The last few resets' checkpoints, for the time scrubber.
+    rewind: Rewind<Motion>,
+}
+
+/// The toy's motion state: what a checkpoint of the time scrubber restores.
+#[derive(Clone, Debug)]
+struct Motion {
+    t_s: f64,
+    x: ToyState,
+    resets: usize,
+    history: VecDeque<ToySample>,
+    iterates: VecDeque<f64>,
+    stopped: bool,
+    status: Status,
+    held_reset: Option<(f64, ToyState)>,
 }
 
 impl ToyLive {
@@ -118,6 +135,7 @@ impl ToyLive {
             stopped: false,
             status: Status::info(""),
             held_reset: None,
+            rewind: Rewind::default(),
         };
         s.restart();
         s.status = match failed {
@@ -175,6 +193,33 @@ impl ToyLive {
                 "v = {v0:.4} rad/s ≤ 0 leaves θ ≥ 0 at once; choose a smaller δv"
             ));
         }
+        self.rewind.record(0.0, Mark::Start, self.motion());
+    }
+
+    /// The motion state now, for a checkpoint.
+    fn motion(&self) -> Motion {
+        Motion {
+            t_s: self.t_s,
+            x: self.x,
+            resets: self.resets,
+            history: self.history.clone(),
+            iterates: self.iterates.clone(),
+            stopped: self.stopped,
+            status: self.status.clone(),
+            held_reset: self.held_reset,
+        }
+    }
+
+    /// Back to a checkpoint's motion state.
+    fn set_motion(&mut self, m: Motion) {
+        self.t_s = m.t_s;
+        self.x = m.x;
+        self.resets = m.resets;
+        self.history = m.history;
+        self.iterates = m.iterates;
+        self.stopped = m.stopped;
+        self.status = m.status;
+        self.held_reset = m.held_reset;
     }
 
     fn push(&mut self, s: ToySample) {
@@ -200,6 +245,7 @@ impl ToyLive {
             self.iterates.pop_front();
         }
         self.iterates.push_back(post[1]);
+        self.rewind.record(t_s, Mark::Event, self.motion());
         if post[1] <= REST_RAD_S {
             self.stopped = true;
             self.status = if post[1] <= 0.0 {
@@ -265,6 +311,7 @@ impl ToyLive {
                 self.resets
             ));
         }
+        self.rewind.reached(self.t_s);
     }
 }
 
@@ -376,5 +423,18 @@ impl LiveSystem for ToyLive {
 
     fn save(&self, config: &mut crate::systems::SystemConfigs) {
         config.set(self.settings);
+    }
+
+    fn timeline(&self) -> Option<Timeline> {
+        self.rewind.timeline(self.held_reset.is_some())
+    }
+
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let m = self.rewind.restored(t_s, strictly_before);
+        m.map(|m| self.set_motion(m)).is_some()
+    }
+
+    fn branch(&mut self) {
+        self.rewind.record(self.t_s, Mark::Branch, self.motion());
     }
 }
