@@ -81,9 +81,10 @@ enum Command {
         #[arg(long, conflicts_with = "picture")]
         diagram: bool,
         /// The bottom-right view's picture, computed first: `basin` (every system with a
-        /// basin), `diagram` (the walker's bifurcation diagram) or `forces` (the devil stick's
-        /// forces along the cycle).
-        #[arg(long, value_parser = ["basin", "diagram", "forces"])]
+        /// basin), `diagram` (the walker's bifurcation diagram), `constraint` (the walker's
+        /// q2 = φ(q1) with the cycle and the live motion), `transverse` (the walker's
+        /// x⊥ = [I, y, ẏ] against t) or `forces` (the devil stick's forces along the cycle).
+        #[arg(long, value_parser = ["basin", "diagram", "forces", "constraint", "transverse"])]
         picture: Option<String>,
         /// Output PNG file.
         #[arg(long)]
@@ -107,7 +108,7 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         perturb: Option<String>,
         /// The bottom-right view's picture, computed first (as `screenshot --picture`).
-        #[arg(long, value_parser = ["basin", "diagram", "forces"])]
+        #[arg(long, value_parser = ["basin", "diagram", "forces", "constraint", "transverse"])]
         picture: Option<String>,
         /// FILE.gif, FILE.mp4 (needs ffmpeg) or DIR/ for frame_00000.png, ….
         #[arg(long)]

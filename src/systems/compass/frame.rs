@@ -72,7 +72,8 @@ impl SystemFrame for CompassFrame {
         .map(|(name, p)| (name.to_string(), p))
         .collect()
     }
-    /// `t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm`.
+    /// `t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm,` and x⊥:
+    /// `transverse_i_rad2_s2,transverse_y_rad,transverse_dy_rad_s` (NaN off the arc).
     fn write_history_csv(&self, w: &mut dyn Write) -> std::io::Result<()> {
         let mut t = CsvTable::new(
             w,
@@ -84,10 +85,19 @@ impl SystemFrame for CompassFrame {
                 "dq2_rad_s",
                 "after_impact",
                 "hip_torque_nm",
+                "transverse_i_rad2_s2",
+                "transverse_y_rad",
+                "transverse_dy_rad_s",
             ],
         )?;
         for s in &self.history {
-            t.row((s.t_s, s.x, u8::from(s.after_impact), s.torque_nm))?;
+            t.row((
+                s.t_s,
+                s.x,
+                u8::from(s.after_impact),
+                s.torque_nm,
+                s.transverse,
+            ))?;
         }
         t.finish()
     }
@@ -132,6 +142,10 @@ pub struct Sample {
     pub after_impact: bool,
     /// Hip torque applied here, N·m (0 for the passive walker).
     pub torque_nm: f64,
+    /// The transverse coordinates x⊥ = [I, y, ẏ] about the cycle's constraint q2 = φ(q1)
+    /// (I = q̇1² − θ̇*(q1)² in rad²/s², y = q2 − φ(q1) in rad, ẏ = q̇2 − φ′(q1) q̇1 in rad/s);
+    /// NaN where q1 is off the constraint's arc or there is no constraint.
+    pub transverse: [f64; 3],
 }
 
 /// World-frame positions of the walker's points, m (x along the level ground, y up).
@@ -195,6 +209,8 @@ pub struct ReducedView {
     pub theta: Vec<f64>,
     /// θ̇*(θ)² at the grid: the level set I = 0 is θ̇² = this, and I = c is θ̇² = this + c.
     pub theta_dot_sq: Vec<f64>,
+    /// The constraint q2 = φ(θ) at the grid, rad.
+    pub phi: Vec<f64>,
 }
 
 impl GaitView {

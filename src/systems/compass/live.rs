@@ -43,7 +43,7 @@ pub struct CompassLive {
     model: Option<CompassBiped>,
     gait: Option<Arc<GaitView>>,
     last_gait: Option<Gait>,
-    vhc: Option<CycleVhc>,
+    vhc: Option<Arc<CycleVhc>>,
     controller: Option<CompassLqr>,
     controller_on: bool,
     weights: LqrWeights,
@@ -257,6 +257,7 @@ impl CompassLive {
                 x: h.post.into(),
                 after_impact: true,
                 torque_nm: h.torque_nm,
+                transverse: transverse_of(self.vhc.as_deref(), &h.post),
             },
         );
         self.rewind.record(h.t_s, Mark::Event, self.motion());
@@ -333,11 +334,13 @@ impl CompassLive {
         until: RunUntil,
         torque: &dyn Fn(&CompassState) -> f64,
     ) -> Result<(), SimError> {
+        let vhc = self.vhc.clone();
         let sample = |t_s: f64, x: &CompassState, after_impact: bool| Sample {
             t_s,
             x: (*x).into(),
             after_impact,
             torque_nm: torque(x),
+            transverse: transverse_of(vhc.as_deref(), x),
         };
         let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
         loop {
@@ -434,8 +437,8 @@ impl CompassLive {
         let solve_ms = started.elapsed().as_secs_f64() * 1e3;
         match solved {
             Ok(g) => {
-                self.vhc = CycleVhc::from_gait(&model, &g).ok();
-                let view = gait_view(&model, &g, solve_ms, self.vhc.as_ref());
+                self.vhc = CycleVhc::from_gait(&model, &g).ok().map(Arc::new);
+                let view = gait_view(&model, &g, solve_ms, self.vhc.as_deref());
                 self.status = Status::info(format!(
                     "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
                     slope_rad.to_degrees(),
@@ -670,6 +673,7 @@ impl CompassLive {
             x: self.x.into(),
             after_impact: false,
             torque_nm: 0.0,
+            transverse: transverse_of(self.vhc.as_deref(), &self.x),
         });
         self.rewind.record(0.0, Mark::Start, self.motion());
     }
@@ -883,6 +887,15 @@ impl LiveSystem for CompassLive {
     }
 }
 
+/// x⊥ = [I, y, ẏ] of `x` about the cycle's constraint, where q1 lies on its arc (NaN
+/// elsewhere, or without a constraint).
+fn transverse_of(vhc: Option<&CycleVhc>, x: &CompassState) -> [f64; 3] {
+    match vhc {
+        Some(v) if v.covers(x[0]) => v.transverse(x).into(),
+        _ => [f64::NAN; 3],
+    }
+}
+
 /// A walker state for the status line.
 fn fmt_state(x: &CompassState) -> String {
     format!("{:+.5}, {:+.5}, {:+.5}, {:+.5}", x[0], x[1], x[2], x[3])
@@ -944,10 +957,12 @@ fn reduced_view(v: &CycleVhc) -> ReducedView {
     );
     let theta: Vec<f64> = (0..=120).map(|k| a + (b - a) * k as f64 / 120.0).collect();
     let theta_dot_sq = theta.iter().map(|&t| v.theta_dot_sq(0, t)).collect();
+    let phi = theta.iter().map(|&t| v.phi(0, t)).collect();
     ReducedView {
         theta_plus: v.theta_start,
         theta_minus: v.theta_end,
         theta,
         theta_dot_sq,
+        phi,
     }
 }

@@ -6,7 +6,9 @@ use egui::{RichText, Sense};
 
 use super::DESCRIPTOR as COMPASS;
 use super::frame::CompassFrame;
-use super::view::{DIAGRAM_PICTURE, STATE_LABELS, diagram_slope_at};
+use super::view::{
+    CONSTRAINT_PICTURE, DIAGRAM_PICTURE, STATE_LABELS, TRANSVERSE_PICTURE, diagram_slope_at,
+};
 use crate::app::ui::{
     PanelValues, UiAction, UiModel, axis_grid, basin_picture, basin_title, orbit_camera,
     picture_switches, to_rect, weight_sliders,
@@ -31,8 +33,21 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
 /// Starts per side of the app's basin (64²: about 0.2 s for the passive walker on 2 cores).
 pub const APP_BASIN_GRID: usize = 64;
 
-/// The walker's bottom-right pictures: the bifurcation diagram and the basin.
-static PICTURES: [Picture; 2] = [
+/// The walker's bottom-right pictures: the constraint, x⊥(t), the bifurcation diagram and the
+/// basin.
+static PICTURES: [Picture; 4] = [
+    Picture {
+        name: CONSTRAINT_PICTURE,
+        label: "constraint q2 = φ(q1) (bottom right)",
+        hover: "the configuration plane: the virtual holonomic constraint recovered from the cycle, γ± where it meets Γ±, the impact's jump (the legs swap), and the live motion — its height above the curve is y",
+        request: None,
+    },
+    Picture {
+        name: TRANSVERSE_PICTURE,
+        label: "x⊥ = [I, y, ẏ] against t (bottom right)",
+        hover: "the transverse coordinates of the live motion: zero on the cycle; kick the walker and watch them return (or not)",
+        request: None,
+    },
     Picture {
         name: DIAGRAM_PICTURE,
         label: DIAGRAM_LABEL,
@@ -88,7 +103,8 @@ impl SystemViews for CompassViews {
         let w = walker(snap);
         let ready = |name: &str| match name {
             DIAGRAM_PICTURE => w.is_some_and(|w| w.diagram.is_some() || w.diagram_pending),
-            _ => w.is_some_and(|w| w.basin.is_some() || w.basin_pending),
+            BASIN_PICTURE => w.is_some_and(|w| w.basin.is_some() || w.basin_pending),
+            _ => true,
         };
         picture_switches(ui, model, &PICTURES, ready, actions);
     }
@@ -378,6 +394,19 @@ fn overlays(
                 "fell",
             ),
         );
+        return;
+    }
+    if model.scene.shows(CONSTRAINT_PICTURE) {
+        let y = walker(snap)
+            .and_then(|w| w.history.last())
+            .map(|h| h.transverse[1])
+            .filter(|y| y.is_finite())
+            .map_or(String::new(), |y| format!(", y = {y:+.2e} rad"));
+        title(&layout.reduced, format!("constraint q2 = φ(q1){y}"));
+        return;
+    }
+    if model.scene.shows(TRANSVERSE_PICTURE) {
+        title(&layout.reduced, "x⊥ = [I, y, ẏ] against t".to_string());
         return;
     }
     match walker(snap).and_then(|s| s.diagram.as_ref()) {

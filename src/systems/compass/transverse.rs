@@ -291,6 +291,15 @@ impl CycleVhc {
             .collect()
     }
 
+    /// Whether `theta` lies on the arc the constraint was recovered on, [θ−, θ+].
+    pub fn covers(&self, theta: f64) -> bool {
+        let (a, b) = (
+            self.theta_end.min(self.theta_start),
+            self.theta_end.max(self.theta_start),
+        );
+        (a..=b).contains(&theta)
+    }
+
     /// Transverse coordinates x⊥ = [I, y, ẏ] of a state.
     pub fn transverse(&self, x: &CompassState) -> Vector3<f64> {
         let th = x[0];

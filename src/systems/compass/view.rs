@@ -27,6 +27,11 @@ pub const DEFAULT_AXES: [usize; 3] = [0, 2, 1];
 /// The bottom-right view's picture of the bifurcation diagram (instead of the reduced
 /// dynamics or, under the LQR, the settling).
 pub const DIAGRAM_PICTURE: &str = "diagram";
+/// The bottom-right view's picture of the recovered constraint q2 = φ(q1) with the cycle and
+/// the live motion on it.
+pub const CONSTRAINT_PICTURE: &str = "constraint";
+/// The bottom-right view's picture of the transverse coordinates x⊥ = [I, y, ẏ] against time.
+pub const TRANSVERSE_PICTURE: &str = "transverse";
 
 /// The 3-D view's normalization from the gait's cycle (or the history when there is no gait).
 pub fn compass_cube(w: &CompassFrame, axes: [usize; 3]) -> CubeMap {
@@ -89,11 +94,147 @@ pub fn build_compass_scene(
             }
         }
         (Some(d), true, _) => out.viewports.push(diagram_view(w, d, &layout.reduced, ppp)),
+        _ if opts.shows(CONSTRAINT_PICTURE) => {
+            out.viewports
+                .push(constraint_view(w, opts, &layout.reduced, ppp))
+        }
+        _ if opts.shows(TRANSVERSE_PICTURE) => {
+            out.viewports.push(transverse_view(w, &layout.reduced, ppp))
+        }
         (_, _, Some(_)) => out.viewports.push(settling_view(w, &layout.reduced, ppp)),
         _ => out
             .viewports
             .push(reduced_view(w, opts, &layout.reduced, ppp)),
     }
+}
+
+/// Bounds (q1 0, q1 1, q2 0, q2 1) of the constraint view: the constraint's arc, the cycle and
+/// the live motion's configurations.
+pub fn constraint_box(w: &CompassFrame) -> [f32; 4] {
+    let mut b = PlotBounds::default();
+    if let Some(r) = w.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
+        for (t, p) in r.theta.iter().zip(&r.phi) {
+            b.add(*t, *p);
+        }
+    }
+    for s in &w.history {
+        b.add(s.x[0], s.x[2]);
+    }
+    b.add(w.state[0], w.state[2]);
+    b.padded([4.0, 4.0], 0.08, [-0.5, 0.5, -0.5, 0.5])
+}
+
+/// The configuration plane (q1, q2): the recovered constraint q2 = φ(q1) on the arc
+/// [θ−, θ+] (the cycle lies on it by construction), γ± where the arc meets Γ±, the impact's
+/// jump from γ− to γ+ (the legs swap: (θ−, φ(θ−)) ↦ (φ(θ−), θ−) = (θ+, φ(θ+))), and the live
+/// motion, whose vertical distance to the curve is y = q2 − φ(q1).
+fn constraint_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) -> ViewportDraw {
+    let b = constraint_box(w);
+    let [x0, x1, y0, y1] = b;
+    let mut v = plot_view(
+        rect,
+        ppp,
+        b,
+        AxisScale::linear("θ = q1 (rad)", x0, x1),
+        AxisScale::linear("q2 (rad)", y0, y1),
+        palette::VIEW_BG,
+    );
+    let pt = |x: f64, y: f64| Vec3::new(x as f32, y as f32, 0.0);
+    let dash = 0.02 * (x1 - x0);
+    let reduced = w.gait.as_ref().and_then(|g| g.reduced.as_ref());
+    if let Some(r) = reduced {
+        v.legend("q2 = φ(q1)", palette::CYCLE_Q1, Mark::Line);
+        v.legend("γ+ (θ = θ+)", palette::NORMAL, Mark::Box);
+        v.legend("γ− (θ = θ−)", palette::SWING_LEG, Mark::Box);
+        v.legend("impact (legs swap)", palette::JUMP, Mark::Dashed);
+        v.polyline(
+            r.theta.iter().zip(&r.phi).map(|(t, p)| pt(*t, *p)),
+            4.0,
+            palette::CYCLE_Q1,
+        );
+        let at = |theta: f64| {
+            let n = r.theta.len();
+            let k = r
+                .theta
+                .iter()
+                .position(|t| (*t - theta).abs() < 1e-12)
+                .unwrap_or(if theta > r.theta[n / 2] { n - 1 } else { 0 });
+            pt(r.theta[k], r.phi[k])
+        };
+        let (plus, minus) = (at(r.theta_plus), at(r.theta_minus));
+        v.dashed(minus, plus, dash, 1.5, palette::JUMP);
+        v.line(plus, plus, 9.0, palette::NORMAL);
+        v.line(minus, minus, 9.0, palette::SWING_LEG);
+    }
+    if opts.layers.history {
+        v.legend("live (q1, q2)", palette::LIVE, Mark::Line);
+        for h in w.history.windows(2) {
+            let (a, c) = (&h[0].x, &h[1].x);
+            let (pa, pc) = (pt(a[0], a[2]), pt(c[0], c[2]));
+            if h[1].after_impact {
+                v.dashed(pa, pc, dash, 1.0, palette::JUMP);
+            } else {
+                v.line(pa, pc, 1.5, palette::LIVE);
+            }
+        }
+    }
+    v.legend("now", palette::CURRENT, Mark::Dot);
+    let now = pt(w.state[0], w.state[2]);
+    v.line(now, now, 7.0, palette::CURRENT);
+    v
+}
+
+/// Bounds (t0, t1, −m, m) of the transverse view: the history's time span, symmetric about 0
+/// over the largest |x⊥| component (at least 1e-3).
+pub fn transverse_box(w: &CompassFrame) -> [f32; 4] {
+    let (t0, t1) = match (w.history.first(), w.history.last()) {
+        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
+        _ => (0.0, 1.0),
+    };
+    let m = w
+        .history
+        .iter()
+        .flat_map(|s| s.transverse)
+        .filter(|v| v.is_finite())
+        .fold(1e-3f64, |m, v| m.max(v.abs()).min(1e3));
+    [t0 as f32, t1 as f32, -1.1 * m as f32, 1.1 * m as f32]
+}
+
+/// The transverse coordinates x⊥ = [I, y, ẏ] of the live motion against time: zero on the
+/// cycle; the jumps at the impacts dashed (x⊥ jumps by the linearized L applied to the
+/// error); a gap where q1 leaves the constraint's arc.
+fn transverse_view(w: &CompassFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
+    let b = transverse_box(w);
+    let [t0, t1, m0, m1] = b;
+    let mut v = plot_view(
+        rect,
+        ppp,
+        b,
+        AxisScale::linear("t (s)", t0, t1),
+        AxisScale::linear("x⊥ components", m0, m1),
+        palette::VIEW_BG,
+    );
+    let pt = |t: f64, y: f64| Vec3::new(t as f32, y as f32, 0.0);
+    v.line(pt(t0 as f64, 0.0), pt(t1 as f64, 0.0), 1.0, palette::AXIS);
+    let names = ["I (rad²/s²)", "y = q2 − φ(q1) (rad)", "ẏ (rad/s)"];
+    let colours = [palette::CYCLE_Q1, palette::CYCLE_Q2, palette::SWING_LEG];
+    let dash = 0.02 * (m1 - m0);
+    for k in 0..3 {
+        v.legend(names[k], colours[k], Mark::Line);
+        for h in w.history.windows(2) {
+            let (a, c) = (h[0].transverse[k], h[1].transverse[k]);
+            if !(a.is_finite() && c.is_finite()) {
+                continue;
+            }
+            let (pa, pc) = (pt(h[0].t_s, a), pt(h[1].t_s, c));
+            if h[1].after_impact {
+                v.dashed(pa, pc, dash, 1.0, colours[k]);
+            } else {
+                v.line(pa, pc, 2.0, colours[k]);
+            }
+        }
+    }
+    v
 }
 
 /// The distance to the gait just after each impact in the history, |x(k) − x*(0+)|, with its

@@ -1,0 +1,163 @@
+//! The walker's constraint and transverse pictures: q2 = φ(q1) recovered from the cycle holds
+//! along the cycle's own samples, x⊥ = [I, y, ẏ] of the live motion is zero on the cycle and
+//! moves by what a kick puts in (δq2 → δy, δq̇1 → δI = 2 q̇1 δq̇1 + δq̇1²), and the views draw
+//! the curve, γ± and the live y where the data put them.
+
+mod common;
+
+use glam::Vec3;
+use orbitscope::app::OffscreenApp;
+use orbitscope::app::ui::UiModel;
+use orbitscope::live::{Command, Session, SessionConfig, Snapshot};
+use orbitscope::render::draw::project_to_px;
+use orbitscope::render::scene::palette;
+use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::compass::view::{CONSTRAINT_PICTURE, TRANSVERSE_PICTURE};
+
+fn walked(t_s: f64) -> Session {
+    let mut s = Session::new(SessionConfig {
+        playing: false,
+        ..SessionConfig::default()
+    });
+    s.simulate(t_s);
+    s
+}
+
+/// φ at `theta` by linear interpolation of the view's samples.
+fn phi_at(theta: &[f64], phi: &[f64], t: f64) -> f64 {
+    let k = theta
+        .windows(2)
+        .position(|w| (w[0]..=w[1]).contains(&t))
+        .expect("θ on the arc");
+    let u = (t - theta[k]) / (theta[k + 1] - theta[k]);
+    phi[k] + u * (phi[k + 1] - phi[k])
+}
+
+#[test]
+fn the_constraint_holds_on_the_cycle_and_a_kick_moves_x_perp_by_what_it_put_in() {
+    let mut s = walked(2.0);
+    let snap = s.snapshot();
+    let w = snap.walker();
+    let g = w.gait.as_ref().expect("the gait");
+    let r = g.reduced.as_ref().expect("the constraint");
+    // The drawn curve (121 straight segments of the fitted φ) passes through the cycle's own
+    // integrated samples to well under a pixel (the view's scale is ~3e-3 rad/px); the
+    // chords' sag h²φ″/8 is ~1e-4 rad.
+    let worst = g
+        .cycle
+        .iter()
+        .map(|x| (x[2] - phi_at(&r.theta, &r.phi, x[0])).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 5e-4, "cycle off the drawn φ by {worst:.2e} rad");
+    // Exactly: along the integrated motion on the cycle, y = q2 − φ(q1) with the fitted φ
+    // (and I, ẏ) stays at zero (the walker starts on it).
+    let mut n = 0;
+    for h in &w.history {
+        if h.transverse[0].is_finite() {
+            n += 1;
+            let m = h.transverse.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!(m < 1e-6, "|x⊥| = {m:.2e} at t = {}", h.t_s);
+        }
+    }
+    assert!(n > 20, "{n} samples with x⊥");
+    // A kick of q2: y moves by it, I not at all; a kick of q̇1: I moves by 2 q̇1 δ + δ².
+    let before = *w.history.last().unwrap();
+    s.apply(Command::Kick {
+        dx: vec![0.0, 0.0, 0.01, 0.0],
+    });
+    s.simulate(1e-9);
+    let after = *s.snapshot().walker().history.last().unwrap();
+    assert!(
+        (after.transverse[1] - before.transverse[1] - 0.01).abs() < 1e-6,
+        "δy = {:.6}",
+        after.transverse[1] - before.transverse[1]
+    );
+    assert!((after.transverse[0] - before.transverse[0]).abs() < 1e-6);
+    let dq1 = after.x[1];
+    s.apply(Command::Kick {
+        dx: vec![0.0, 0.02, 0.0, 0.0],
+    });
+    s.simulate(1e-9);
+    let kicked = *s.snapshot().walker().history.last().unwrap();
+    let want = 2.0 * dq1 * 0.02 + 0.02 * 0.02;
+    assert!(
+        (kicked.transverse[0] - after.transverse[0] - want).abs() < 1e-6,
+        "δI = {:.6}, want {want:.6}",
+        kicked.transverse[0] - after.transverse[0]
+    );
+}
+
+fn render(
+    snap: &Snapshot,
+    picture: &'static str,
+    history: bool,
+) -> (Vec<u8>, orbitscope::render::draw::ViewportDraw) {
+    let mut app = OffscreenApp::new([1280, 720]).expect("a GPU adapter (lavapipe in CI)");
+    let mut model = UiModel::new(Default::default(), 1.0);
+    model.scene.picture = Some(picture);
+    model.scene.layers.legends = false;
+    model.scene.layers.history = history;
+    let (rgba, layout) = app.render(&mut model, snap, 1.0).expect("render");
+    let view = app.draw_list().viewports[4].clone();
+    assert_eq!(view.frame, Some(layout.reduced));
+    (rgba, view)
+}
+
+/// Whether a pixel of colour `c` lies within `r` px of (x, y).
+fn near(rgba: &[u8], x: f32, y: f32, r: i32, c: [u8; 3]) -> bool {
+    (-r..=r)
+        .any(|dy| (-r..=r).any(|dx| common::pixel(rgba, 1280, x + dx as f32, y + dy as f32) == c))
+}
+
+#[test]
+fn the_constraint_view_draws_phi_and_gamma_where_the_data_put_them() {
+    let snap = walked(1.0).snapshot();
+    let w = snap.walker();
+    let r = w.gait.as_ref().unwrap().reduced.as_ref().unwrap();
+    let (rgba, view) = render(&snap, CONSTRAINT_PICTURE, false);
+    let at = |x: f64, y: f64| project_to_px(&view, Vec3::new(x as f32, y as f32, 0.0)).unwrap();
+    let k = r.theta.len() / 4;
+    let (x, y) = at(r.theta[k], r.phi[k]);
+    let c = common::rgb(palette::CYCLE_Q1);
+    assert_eq!(common::pixel(&rgba, 1280, x, y), c, "φ at ({x}, {y})");
+    // Above it by 10 px: the view's background (or a grid line), not the curve.
+    assert_ne!(common::pixel(&rgba, 1280, x, y - 10.0), c);
+    let (x, y) = at(r.theta_plus, phi_at(&r.theta, &r.phi, r.theta_plus));
+    assert_eq!(
+        common::pixel(&rgba, 1280, x, y),
+        common::rgb(palette::NORMAL),
+        "γ+ at ({x}, {y})"
+    );
+    let (x, y) = at(r.theta_minus, phi_at(&r.theta, &r.phi, r.theta_minus));
+    assert_eq!(
+        common::pixel(&rgba, 1280, x, y),
+        common::rgb(palette::SWING_LEG),
+        "γ− at ({x}, {y})"
+    );
+}
+
+#[test]
+fn the_transverse_view_draws_the_live_y_where_it_is() {
+    let mut s = walked(0.3);
+    s.apply(Command::Kick {
+        dx: vec![0.0, 0.0, 0.03, 0.0],
+    });
+    s.simulate(0.25);
+    let snap = s.snapshot();
+    let w = snap.walker();
+    let (rgba, view) = render(&snap, TRANSVERSE_PICTURE, true);
+    let c = common::rgb(palette::CYCLE_Q2);
+    let mut checked = 0;
+    for h in w.history.iter().filter(|h| h.t_s > 0.35 && h.t_s < 0.5) {
+        let y = h.transverse[1];
+        assert!(y.is_finite() && y.abs() > 0.005, "y = {y} after the kick");
+        let (px, py) = project_to_px(&view, Vec3::new(h.t_s as f32, y as f32, 0.0)).unwrap();
+        assert!(
+            near(&rgba, px, py, 2, c),
+            "y = {y:.4} at t = {} not drawn at ({px}, {py})",
+            h.t_s
+        );
+        checked += 1;
+    }
+    assert!(checked >= 2, "{checked} samples checked");
+}
