@@ -161,3 +161,36 @@ fn the_transverse_view_draws_the_live_y_where_it_is() {
     }
     assert!(checked >= 2, "{checked} samples checked");
 }
+
+#[test]
+fn the_linearization_is_the_analysis_and_follows_the_slope() {
+    use orbitscope::systems::compass::model::CompassParams;
+    use orbitscope::systems::compass::report::analyze_compass;
+    let mut s = walked(0.1);
+    s.apply(Command::ComputeLinearization);
+    assert!(s.snapshot().walker().linearization_pending);
+    s.finish_jobs();
+    let snap = s.snapshot();
+    let l = snap.walker().linearization.clone().expect("computed");
+    // The same numbers as `orbitscope analyze compass`.
+    assert_eq!(
+        l.report,
+        analyze_compass(&CompassParams::default()).unwrap()
+    );
+    let t = l.transverse.as_ref().expect("the transverse linearization");
+    assert!(t.transverse.eigenvalues_vs_poincare < 1e-8);
+    // And the window's multipliers are the live gait's.
+    let g = snap.walker().gait.clone().unwrap();
+    for (a, b) in l.report.multipliers.iter().zip(&g.multipliers) {
+        assert!((a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9);
+    }
+    assert!(l.report.lecture_comparison_note.is_none());
+    // A new slope: recomputed there, and no lecture comparison (other numbers).
+    s.apply(Command::SetSlope {
+        slope_rad: 3f64.to_radians(),
+    });
+    s.finish_jobs();
+    let l = s.snapshot().walker().linearization.clone().unwrap();
+    assert!((l.report.slope_rad - 3f64.to_radians()).abs() < 1e-15);
+    assert!(l.report.lecture_comparison_note.is_some());
+}

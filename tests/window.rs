@@ -1840,3 +1840,40 @@ fn the_time_scrubber_rewinds_the_walker_and_steps_to_the_jump() {
     let p = app.wait("walking on", 10.0, |p| num(&p["snapshot"]["t_s"]) > e + 0.3);
     assert_eq!(p["snapshot"]["playing"], true);
 }
+
+/// The linearization window through the real window: the button opens it, the worker
+/// computes what `analyze compass --transverse` prints, the window shows A0 and the lecture's
+/// numbers, and its close button closes it.
+#[test]
+fn the_linearization_window_opens_with_a0_and_the_lecture_numbers() {
+    use orbitscope::systems::compass::panel::{LINEARIZATION_LABEL, LINEARIZATION_TITLE};
+    let app = XApp::start("linearization", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    freeze(&app);
+    let b = app.widget_where("the linearization button", |w| {
+        w["label"].as_str() == Some(LINEARIZATION_LABEL)
+    });
+    app.click_widget(&b);
+    let p = app.wait("the linearization", 20.0, |p| {
+        !p["snapshot"]["linearization"].is_null()
+    });
+    let a0 = &p["snapshot"]["linearization"]["a0"];
+    let shown = |p: &Value, text: &str| {
+        p["widgets"].as_array().unwrap().iter().any(|w| {
+            w["label"].as_str().is_some_and(|l| l.contains(text))
+                || w["value"].as_str().is_some_and(|l| l.contains(text))
+        })
+    };
+    // A0's first entry as the window prints it, and the lecture's table.
+    let first = format!("{:+.6}", num(&a0[0][0]));
+    let p = app.wait("A0 in the window", 10.0, |p| {
+        shown(p, &first) && shown(p, "A0 = L Φ⊥(Te)")
+    });
+    assert!(shown(&p, LINEARIZATION_TITLE));
+    assert!(shown(&p, "The lecture's numbers"), "the lecture's table");
+    assert!(shown(&p, "cos ∠(m+, f*(0))"));
+    app.save_screenshot("linearization");
+    // Closed with the button again.
+    app.click_widget(&b);
+    app.wait("closed", 10.0, |p| !shown(p, "A0 = L Φ⊥(Te)"));
+}

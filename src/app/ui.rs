@@ -47,6 +47,8 @@ pub struct UiModel {
     pub scene: SceneOptions,
     /// Help overlay shown.
     pub show_help: bool,
+    /// The walker's linearization window is open.
+    pub show_linearization: bool,
     /// A message of the UI itself (screenshot saved, worker gone), shown instead of the
     /// worker's status until the next worker message.
     pub notice: Option<Status>,
@@ -88,6 +90,7 @@ impl UiModel {
             speed,
             scene: SceneOptions::default(),
             show_help: false,
+            show_linearization: false,
             notice: None,
             worker_gone: false,
             show_timings: true,

@@ -105,6 +105,9 @@ pub enum Command {
         /// Cells per side (2..=256).
         grid: usize,
     },
+    /// Compute the running walker's linearization (what `orbitscope analyze compass
+    /// --transverse` reports) on a thread of its own; it is kept current as the slope changes.
+    ComputeLinearization,
     /// Replace the session by a fresh one with this configuration (a scenario file opened).
     Load(Box<SessionConfig>),
     /// Stop the worker.
@@ -251,6 +254,7 @@ impl Session {
             cmd,
             Command::ComputeDiagram { .. }
                 | Command::ComputeBasin { .. }
+                | Command::ComputeLinearization
                 | Command::SetPerturbation { .. }
         );
         let handled = self.active.apply(&cmd);

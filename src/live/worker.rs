@@ -266,6 +266,7 @@ pub fn coalesce(batch: Vec<Command>) -> Vec<Command> {
             Command::ComputeDiagram { .. } => Some((7, "")),
             Command::ComputeBasin { .. } => Some((8, "")),
             Command::Seek { .. } => Some((9, "")),
+            Command::ComputeLinearization => Some((10, "")),
             _ => None,
         }
     };

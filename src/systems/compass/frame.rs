@@ -50,6 +50,11 @@ pub struct CompassFrame {
     pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
     /// A basin is being computed (on its own thread).
     pub basin_pending: bool,
+    /// The walker's linearization and the lecture comparison, once asked for
+    /// ([`crate::live::Command::ComputeLinearization`]); its report says at which slope.
+    pub linearization: Option<Arc<crate::systems::compass::linearization::LinearizationView>>,
+    /// A linearization is being computed (on its own thread).
+    pub linearization_pending: bool,
 }
 
 impl SystemFrame for CompassFrame {
@@ -123,6 +128,12 @@ impl SystemFrame for CompassFrame {
             "diagram_pending": self.diagram_pending,
             "basin": self.basin.as_ref().map(|b| b.counts),
             "basin_pending": self.basin_pending,
+            "linearization": self.linearization.as_ref().map(|l| serde_json::json!({
+                "slope_rad": l.report.slope_rad,
+                "a0": l.transverse.as_ref().ok().map(|t| t.transverse.a0),
+                "poincare_jacobian": l.report.poincare_jacobian,
+            })),
+            "linearization_pending": self.linearization_pending,
         })
     }
     fn as_any(&self) -> &dyn Any {

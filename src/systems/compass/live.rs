@@ -21,6 +21,7 @@ use crate::systems::SystemConfigs;
 use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
 use crate::systems::compass::gait::{CONTROLLED_WALK_TOL, GammaPlus, WALK_TOL, section_coords};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
+use crate::systems::compass::linearization::LinearizationView;
 use crate::systems::compass::lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use crate::systems::compass::sweep::{SweepOptions, SweepReport, sweep};
@@ -74,7 +75,14 @@ pub struct CompassLive {
     held_impact: Option<HeldImpact>,
     /// The last few steps' checkpoints, for the time scrubber.
     rewind: Rewind<Motion>,
+    /// The walker's linearization, once asked for (kept current as the slope changes).
+    linearization: Option<Arc<LinearizationView>>,
+    /// The linearization being computed, for the slope it was started at.
+    linearization_job: Option<(f64, LinearizationJob)>,
 }
+
+/// The linearization computed on its own thread.
+type LinearizationJob = BackgroundJob<Result<LinearizationView, String>>;
 
 /// The walker's motion state: what a checkpoint of the time scrubber restores.
 #[derive(Clone, Debug)]
@@ -180,6 +188,8 @@ impl CompassLive {
             news: false,
             held_impact: None,
             rewind: Rewind::default(),
+            linearization: None,
+            linearization_job: None,
         };
         s.set_slope(config.params.slope_rad);
         s
@@ -580,6 +590,57 @@ impl CompassLive {
     }
 
     /// Takes the bifurcation diagram if its thread has finished (waits for it with `block`).
+    /// Starts the linearization at the current slope on a thread of its own, unless one for
+    /// this slope is running (one for another slope is left to finish: its successor starts
+    /// when it arrives).
+    fn compute_linearization(&mut self) {
+        if self.linearization_job.is_some() {
+            return;
+        }
+        let params = self.params;
+        match BackgroundJob::spawn("orbitscope-linearize", "linearization", move || {
+            super::linearization::linearization(&params)
+        }) {
+            Ok(job) => self.linearization_job = Some((params.slope_rad, job)),
+            Err(e) => {
+                self.status = Status::error(format!("linearization not computed: no thread ({e})"));
+            }
+        }
+    }
+
+    /// Takes a finished linearization; if the slope moved on meanwhile, starts the next one.
+    fn poll_linearization(&mut self, block: bool) {
+        let Some((slope_rad, job)) = &self.linearization_job else {
+            return;
+        };
+        let slope_rad = *slope_rad;
+        let got = job.poll(block);
+        if matches!(got, JobPoll::Pending) {
+            return;
+        }
+        self.linearization_job = None;
+        self.news |= !block;
+        match got {
+            JobPoll::Done(Ok(v)) => self.linearization = Some(Arc::new(v)),
+            JobPoll::Done(Err(e)) => {
+                self.linearization = None;
+                self.status = Status::error(format!(
+                    "linearization at ψ = {:.4}° not computed: {e}",
+                    slope_rad.to_degrees()
+                ));
+            }
+            JobPoll::Lost | JobPoll::Pending => {
+                self.status = Status::error("the linearization's thread stopped without a result");
+            }
+        }
+        if slope_rad != self.params.slope_rad {
+            self.compute_linearization();
+            if block {
+                self.poll_linearization(true);
+            }
+        }
+    }
+
     fn poll_diagram(&mut self, block: bool) {
         let Some(job) = &self.diagram_job else {
             return;
@@ -734,6 +795,8 @@ impl CompassLive {
             diagram_pending: self.diagram_job.is_some(),
             basin: self.basin.picture.clone(),
             basin_pending: self.basin.pending(),
+            linearization: self.linearization.clone(),
+            linearization_pending: self.linearization_job.is_some(),
         }
     }
 }
@@ -791,8 +854,15 @@ impl LiveSystem for CompassLive {
                 self.weights.r = r[0];
                 self.redesign();
             }
-            Command::SetSlope { slope_rad } => self.set_slope(slope_rad),
+            Command::SetSlope { slope_rad } => {
+                self.set_slope(slope_rad);
+                // A linearization asked for is kept current.
+                if self.linearization.is_some() {
+                    self.compute_linearization();
+                }
+            }
             Command::ComputeBasin { grid } => self.compute_basin(grid),
+            Command::ComputeLinearization => self.compute_linearization(),
             Command::SetPerturbation { ref dx } => self.perturbation = [dx[0], dx[1], dx[2], dx[3]],
             Command::Kick { ref dx } => {
                 if self.fallen || self.model.is_none() {
@@ -840,6 +910,7 @@ impl LiveSystem for CompassLive {
 
     fn poll_jobs(&mut self, block: bool) {
         self.poll_diagram(block);
+        self.poll_linearization(block);
         if let Some(s) = self.basin.poll(block) {
             self.status = s;
             self.news |= !block;

@@ -7,6 +7,7 @@ pub mod cli;
 pub mod continuation;
 pub mod frame;
 pub mod gait;
+pub mod linearization;
 mod live;
 pub mod lqr;
 pub mod model;

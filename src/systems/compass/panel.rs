@@ -30,6 +30,11 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
     slopes: 111,
 };
 
+/// Label of the button that opens the linearization window (the tests find it by this).
+pub const LINEARIZATION_LABEL: &str = "linearization & lecture numbers…";
+/// Title of the linearization window.
+pub const LINEARIZATION_TITLE: &str = "Linearization of the gait";
+
 /// Starts per side of the app's basin (64²: about 0.2 s for the passive walker on 2 cores).
 pub const APP_BASIN_GRID: usize = 64;
 
@@ -107,6 +112,17 @@ impl SystemViews for CompassViews {
             _ => true,
         };
         picture_switches(ui, model, &PICTURES, ready, actions);
+        let open = model.show_linearization;
+        if ui
+            .selectable_label(open, LINEARIZATION_LABEL)
+            .on_hover_text("m+, f*(0), the Poincaré matrix on TΓ+, L, A0 and its eigenvalues, and the lecture's printed numbers next to ours (orbitscope analyze compass --transverse)")
+            .clicked()
+        {
+            model.show_linearization = !open;
+            if !open && w.is_none_or(|w| !w.linearization_pending) {
+                actions.push(UiAction::Command(Command::ComputeLinearization));
+            }
+        }
     }
 
     fn pictures(&self) -> &'static [Picture] {
@@ -143,6 +159,17 @@ impl SystemViews for CompassViews {
     ) {
         overlays(ui, model, snap, layout, ppp, actions, title);
         orbit_camera(ui, model, layout, ppp);
+        if model.show_linearization {
+            let mut open = true;
+            egui::Window::new(LINEARIZATION_TITLE)
+                .open(&mut open)
+                .default_pos(egui::pos2(340.0, 40.0))
+                .default_width(560.0)
+                .default_height(600.0)
+                .vscroll(true)
+                .show(ui.ctx(), |ui| linearization_window(ui, walker(snap)));
+            model.show_linearization &= open;
+        }
     }
 
     fn step_help(&self) -> &'static str {
@@ -453,6 +480,174 @@ fn overlays(
                 .and_then(|s| s.integral)
                 .map_or(String::new(), |i| format!(", I = {i:+.4}"));
             title(&layout.reduced, format!("reduced dynamics{integral}"));
+        }
+    }
+}
+
+/// A 3×3 matrix as a grid of monospaced numbers.
+fn matrix_grid(ui: &mut egui::Ui, id: &str, m: &[[f64; 3]; 3]) {
+    egui::Grid::new(id).spacing([10.0, 2.0]).show(ui, |ui| {
+        for row in m {
+            for v in row {
+                ui.label(RichText::new(format!("{:+.6}", v)).monospace());
+            }
+            ui.end_row();
+        }
+    });
+}
+
+/// Complex numbers as "a ± bi (|·| = r)".
+fn complex_text(v: &[[f64; 2]]) -> String {
+    v.iter()
+        .map(|c| format!("{:+.6}{:+.6}i (|λ| = {:.6})", c[0], c[1], c[0].hypot(c[1])))
+        .collect::<Vec<_>>()
+        .join(",  ")
+}
+
+/// The linearization window: what `orbitscope analyze compass --transverse` prints, with the
+/// lecture's numbers next to ours.
+fn linearization_window(ui: &mut egui::Ui, w: Option<&CompassFrame>) {
+    let Some(w) = w else {
+        ui.label("no walker yet");
+        return;
+    };
+    let Some(l) = &w.linearization else {
+        ui.label(if w.linearization_pending {
+            "computing… (about 0.1 s on a thread of its own)"
+        } else {
+            "not computed (no gait at this slope?)"
+        });
+        return;
+    };
+    let r = &l.report;
+    let stale = (r.slope_rad - w.params.slope_rad).abs() > 1e-12;
+    ui.label(format!(
+        "ψ = {:.4}° ({:.6} rad), Te = {:.6} s; computed in {:.0} ms{}",
+        r.slope_deg,
+        r.slope_rad,
+        r.period_s,
+        l.compute_ms,
+        if stale {
+            " — for an earlier slope, recomputing…"
+        } else {
+            ""
+        }
+    ));
+    if let Some(g) = &w.gait {
+        let d = (0..4)
+            .map(|k| (g.fixed_point[k] - r.fixed_point[k]).abs())
+            .fold(0.0, f64::max);
+        if !stale && d > 1e-6 {
+            ui.colored_label(
+                egui::Color32::from_rgb(230, 160, 40),
+                format!("the cold solve behind these numbers found another gait than the walker's (x*(0+) differs by {d:.2e})"),
+            );
+        }
+    }
+    ui.separator();
+    ui.label(RichText::new("The section Γ+ at x*(0+)").strong());
+    let v4 = |v: &[f64; 4]| format!("[{:+.5}, {:+.5}, {:+.5}, {:+.5}]", v[0], v[1], v[2], v[3]);
+    ui.label(RichText::new(format!("x*(0+) = {}", v4(&r.fixed_point))).monospace());
+    ui.label(RichText::new(format!("f*(0)  = {}", v4(&r.field_at_start))).monospace());
+    ui.label(RichText::new(format!("m+     = {}", v4(&r.guard_normal))).monospace());
+    ui.label(format!(
+        "cos ∠(m+, f*(0)) = {:.6}: the angle is {:.2}° — the flow crosses Γ+ {} (the lecture's reason to look at other sections)",
+        r.cos_normal_field,
+        r.cos_normal_field.clamp(-1.0, 1.0).acos().to_degrees(),
+        if r.cos_normal_field.abs() < 0.3 {
+            "at a grazing angle"
+        } else {
+            "steeply"
+        }
+    ));
+    ui.label(
+        RichText::new(
+            "Poincaré map on TΓ+ (basis e1 = (1, 0, −1, 0), e2 = (0, 1, 0, 0), e3 = (0, 0, 0, 1))",
+        )
+        .strong(),
+    );
+    matrix_grid(ui, "poincare", &r.poincare_jacobian);
+    ui.label(format!(
+        "multipliers (variational equations + saltation): {}",
+        complex_text(&r.multipliers)
+    ));
+    ui.label(format!(
+        "multipliers (central differences of the return map): {}  — max |J − J_fd| = {:.1e}",
+        complex_text(&r.multipliers_fd),
+        r.jacobian_fd_max_diff
+    ));
+    ui.separator();
+    ui.label(RichText::new("Hybrid transverse linearization, x⊥ = [I, y, ẏ]").strong());
+    match &l.transverse {
+        Err(e) => {
+            ui.label(format!("not made: {e}"));
+        }
+        Ok(t) => {
+            let tr = &t.transverse;
+            ui.label(format!(
+                "constraint {}; |φ′ − q̇2/q̇1| = {:.1e}; γ+ at θ = {:+.5}, γ− at θ = {:+.5} rad; the jump θ̇+ = {:.5} θ̇−",
+                t.vhc.generator,
+                t.vhc.phi_prime_mismatch,
+                t.vhc.gamma_plus_theta,
+                t.vhc.gamma_minus_theta,
+                t.vhc.jump_gain
+            ));
+            ui.horizontal_top(|ui| {
+                ui.vertical(|ui| {
+                    ui.label("L (the jump)");
+                    matrix_grid(ui, "jump", &tr.jump);
+                });
+                ui.vertical(|ui| {
+                    ui.label("Φ⊥(Te) (the arc)");
+                    matrix_grid(ui, "arc", &tr.arc_transition);
+                });
+            });
+            ui.label("A0 = L Φ⊥(Te)");
+            matrix_grid(ui, "a0", &tr.a0);
+            ui.label(format!(
+                "eig(A0) = {}  — vs the Poincaré multipliers: {:.1e}; Φ⊥ by two routes: {:.1e}",
+                complex_text(&tr.eigenvalues),
+                tr.eigenvalues_vs_poincare,
+                tr.arc_transition_route_difference
+            ));
+            ui.separator();
+            ui.label(RichText::new("The lecture's numbers").strong());
+            if let Some(why) = &r.lecture_comparison_note {
+                ui.label(why);
+            } else {
+                egui::Grid::new("lecture")
+                    .striped(true)
+                    .spacing([8.0, 2.0])
+                    .show(ui, |ui| {
+                        for h in ["quantity", "lecture", "ours", ""] {
+                            ui.label(RichText::new(h).strong());
+                        }
+                        ui.end_row();
+                        for it in &r.lecture_comparison {
+                            ui.label(&it.quantity);
+                            ui.label(&it.lecture);
+                            ui.label(&it.ours);
+                            ui.label(if it.agrees { "agrees" } else { "differs" })
+                                .on_hover_text(&it.explanation);
+                            ui.end_row();
+                        }
+                    });
+                for it in r.lecture_comparison.iter().filter(|it| !it.agrees) {
+                    ui.label(format!("{} differs: {}", it.quantity, it.explanation));
+                }
+                let c = &tr.lecture_a0_comparison;
+                ui.label("the lecture's A0");
+                matrix_grid(ui, "lecture_a0", &c.lecture_a0);
+                ui.label(format!(
+                    "its eigenvalues {}; trace {:+.4} (ours {:+.4}), det {:+.5} (ours {:+.5})",
+                    complex_text(&c.lecture_eigenvalues),
+                    c.trace[0],
+                    c.trace[1],
+                    c.determinant[0],
+                    c.determinant[1]
+                ));
+                ui.label(&c.explanation);
+            }
         }
     }
 }

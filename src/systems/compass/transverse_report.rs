@@ -25,7 +25,7 @@ fn cplx(v: &[Complex<f64>]) -> Vec<[f64; 2]> {
 }
 
 /// The constraint part.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VhcReport {
     /// Generator and constraint.
     pub generator: &'static str,
@@ -46,7 +46,7 @@ pub struct VhcReport {
 }
 
 /// The lecture's A0 against ours.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LectureA0Comparison {
     /// As printed.
     pub lecture_a0: [[f64; 3]; 3],
@@ -74,7 +74,7 @@ pub struct LectureA0Comparison {
 }
 
 /// The transverse part.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TransverseSummary {
     /// A0 = L Φ⊥(Te).
     pub a0: [[f64; 3]; 3],
@@ -99,7 +99,7 @@ pub struct TransverseSummary {
 }
 
 /// One family of sections.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SectionReport {
     /// Family name.
     pub family: &'static str,
@@ -112,7 +112,7 @@ pub struct SectionReport {
 }
 
 /// The whole `--transverse` report.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TransverseReport {
     /// Constraint and reduced dynamics.
     pub vhc: VhcReport,
