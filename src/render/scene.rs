@@ -216,6 +216,34 @@ pub struct Layers {
     pub footprints: bool,
     /// The views' legends.
     pub legends: bool,
+    /// Which family the moving section S(τ) is drawn from.
+    pub section_family: SectionKind,
+    /// The 3-D view's axes on one scale (a plane orthogonal in the state metric then looks
+    /// orthogonal), instead of each axis fitted to the cycle's range.
+    pub equal_scales: bool,
+}
+
+/// The family of the moving Poincaré section S(τ) drawn at the time cursor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SectionKind {
+    /// Orthogonal to the cycle's field f*(τ) (the lecture's "special Poincaré surfaces").
+    #[default]
+    Orthogonal,
+    /// θ = q1 = θ*(τ): the generator constant on the section.
+    ThetaConst,
+}
+
+impl SectionKind {
+    /// Both, for the switch.
+    pub const ALL: [SectionKind; 2] = [SectionKind::Orthogonal, SectionKind::ThetaConst];
+
+    /// How the switch and the legend name it.
+    pub fn label(self) -> &'static str {
+        match self {
+            SectionKind::Orthogonal => "S(τ) orthogonal to f*(τ)",
+            SectionKind::ThetaConst => "S(τ): θ = q1 = θ*(τ)",
+        }
+    }
 }
 
 impl Default for Layers {
@@ -228,6 +256,8 @@ impl Default for Layers {
             arrows: true,
             footprints: true,
             legends: true,
+            section_family: SectionKind::Orthogonal,
+            equal_scales: false,
         }
     }
 }
@@ -475,6 +505,13 @@ impl CubeMap {
         Vec3::new(c(0), c(1), c(2))
     }
 
+    /// The same centre, one scale for all three axes (the largest range fills the cube).
+    pub fn equalized(mut self) -> Self {
+        let s = self.scale.iter().copied().fold(f64::INFINITY, f64::min);
+        self.scale = [s; 3];
+        self
+    }
+
     /// A covector (plane normal) mapped into the cube: components divided by the scale.
     pub fn normal(&self, n: &[f64]) -> Vec3 {
         let c = |k: usize| (n[self.axes[k]] / self.scale[k]) as f32;
@@ -672,7 +709,7 @@ pub fn section_legend(v: &mut ViewportDraw, opts: &SceneOptions) {
         v.legend("T Γ− (before)", palette::PLANE_GAMMA_MINUS, Mark::Box);
     }
     if l.moving_section {
-        v.legend("S(τ) orthogonal", palette::PLANE_MOVING, Mark::Box);
+        v.legend(l.section_family.label(), palette::PLANE_MOVING, Mark::Box);
     }
     if l.arrows {
         v.legend("normal m+", palette::NORMAL, Mark::Line);

@@ -15,7 +15,7 @@ use crate::app::ui::{
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
-use crate::render::scene::{BASIN_PICTURE, Layout};
+use crate::render::scene::{BASIN_PICTURE, Layout, SectionKind};
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
@@ -32,6 +32,8 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
 
 /// Label of the button that opens the linearization window (the tests find it by this).
 pub const LINEARIZATION_LABEL: &str = "linearization & lecture numbers…";
+/// Label of the 3-D view's equal-scales switch.
+pub const EQUAL_SCALES_LABEL: &str = "equal scales (3-D view)";
 /// Title of the linearization window.
 pub const LINEARIZATION_TITLE: &str = "Linearization of the gait";
 
@@ -105,6 +107,17 @@ impl SystemViews for CompassViews {
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
+        egui::ComboBox::from_id_salt("section family")
+            .selected_text(l.section_family.label())
+            .show_ui(ui, |ui| {
+                for k in SectionKind::ALL {
+                    ui.selectable_value(&mut l.section_family, k, k.label());
+                }
+            })
+            .response
+            .on_hover_text("the family of moving Poincaré sections drawn at the time cursor: every transversal family gives the same multipliers (analyze compass --transverse checks it)");
+        ui.checkbox(&mut l.equal_scales, EQUAL_SCALES_LABEL)
+            .on_hover_text("one scale for the three axes, so that a section orthogonal to the cycle in the state metric looks orthogonal (where the hidden component of f*(τ) is small)");
         let w = walker(snap);
         let ready = |name: &str| match name {
             DIAGRAM_PICTURE => w.is_some_and(|w| w.diagram.is_some() || w.diagram_pending),

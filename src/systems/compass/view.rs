@@ -12,8 +12,8 @@ use super::sweep::SweepReport;
 use crate::render::axes::{AxisScale, Mark, plot_rect, plot_view};
 use crate::render::draw::{DrawList, RectPx, ViewportDraw};
 use crate::render::scene::{
-    BASIN_PICTURE, CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, arrow, basin_view,
-    cube_axes, cube_frame, cursor_cross, history_3d, multiplier_plane, ortho, palette,
+    BASIN_PICTURE, CombinedPortrait, CubeMap, Layout, PlotBounds, SceneOptions, SectionKind, arrow,
+    basin_view, cube_axes, cube_frame, cursor_cross, history_3d, multiplier_plane, ortho, palette,
     section_plane, v2,
 };
 
@@ -33,11 +33,21 @@ pub const CONSTRAINT_PICTURE: &str = "constraint";
 /// The bottom-right view's picture of the transverse coordinates x⊥ = [I, y, ẏ] against time.
 pub const TRANSVERSE_PICTURE: &str = "transverse";
 
-/// The 3-D view's normalization from the gait's cycle (or the history when there is no gait).
-pub fn compass_cube(w: &CompassFrame, axes: [usize; 3]) -> CubeMap {
-    match &w.gait {
+/// The 3-D view's normalization from the gait's cycle (or the history when there is no gait),
+/// on one scale for all axes with `equal_scales`.
+pub fn compass_cube(w: &CompassFrame, axes: [usize; 3], equal_scales: bool) -> CubeMap {
+    let map = match &w.gait {
         Some(g) => CubeMap::fit(g.cycle.iter(), axes),
         None => CubeMap::fit(w.history.iter().map(|s| &s.x), axes),
+    };
+    if equal_scales { map.equalized() } else { map }
+}
+
+/// The normal of the moving section S(τ) of `family` through x*(τ), whose field is `f`.
+pub fn moving_section_normal(family: SectionKind, f: &[f64; 4]) -> [f64; 4] {
+    match family {
+        SectionKind::Orthogonal => *f,
+        SectionKind::ThetaConst => [1.0, 0.0, 0.0, 0.0],
     }
 }
 
@@ -611,7 +621,11 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
         opts.camera.view_proj(rect.aspect()),
         Some(palette::VIEW_BG),
     );
-    let map = compass_cube(w, opts.axes.of(super::ID, DEFAULT_AXES));
+    let map = compass_cube(
+        w,
+        opts.axes.of(super::ID, DEFAULT_AXES),
+        opts.layers.equal_scales,
+    );
     cube_frame(&mut v);
     cube_axes(&mut v, &map, &STATE_AXES);
     crate::render::scene::section_legend(&mut v, opts);
@@ -661,9 +675,10 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
         );
     }
     if opts.layers.moving_section {
-        // The orthogonal moving section at the cursor: normal f(x*(τ)) in the state metric,
-        // sliced at the cycle's values of the component not shown.
-        section_plane(&mut v, cursor, map.normal(&fc), 0.45, palette::PLANE_MOVING);
+        // The moving section at the cursor: orthogonal to f(x*(τ)) in the state metric, or
+        // q1 = θ*(τ); sliced at the cycle's values of the component not shown.
+        let n = moving_section_normal(opts.layers.section_family, &fc);
+        section_plane(&mut v, cursor, map.normal(&n), 0.45, palette::PLANE_MOVING);
     }
     v
 }

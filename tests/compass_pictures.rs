@@ -1,4 +1,5 @@
-//! The walker's constraint and transverse pictures: q2 = φ(q1) recovered from the cycle holds
+//! The walker's constraint and transverse pictures, its linearization window and its 3-D
+//! section families: q2 = φ(q1) recovered from the cycle holds
 //! along the cycle's own samples, x⊥ = [I, y, ẏ] of the live motion is zero on the cycle and
 //! moves by what a kick puts in (δq2 → δy, δq̇1 → δI = 2 q̇1 δq̇1 + δq̇1²), and the views draw
 //! the curve, γ± and the live y where the data put them.
@@ -193,4 +194,70 @@ fn the_linearization_is_the_analysis_and_follows_the_slope() {
     let l = s.snapshot().walker().linearization.clone().unwrap();
     assert!((l.report.slope_rad - 3f64.to_radians()).abs() < 1e-15);
     assert!(l.report.lecture_comparison_note.is_some());
+}
+
+/// The moving section S(τ)'s plane in the 3-D view (cube coordinates): its unit normal.
+fn moving_plane_normal(snap: &Snapshot, layers: orbitscope::render::scene::Layers) -> Vec3 {
+    use orbitscope::render::scene::SceneOptions;
+    let opts = SceneOptions {
+        layers,
+        ..SceneOptions::default()
+    };
+    let mut draw = orbitscope::render::draw::DrawList::default();
+    orbitscope::app::views::build_scene(Some(snap), &opts, &common::layout(), &mut draw);
+    let v = &draw.viewports[2];
+    let quad: Vec<Vec3> = v
+        .planes
+        .iter()
+        .filter(|p| p.color == palette::PLANE_MOVING)
+        .map(|p| Vec3::from(p.pos))
+        .collect();
+    assert_eq!(quad.len(), 6, "one moving plane (two triangles)");
+    (quad[1] - quad[0]).cross(quad[2] - quad[0]).normalize()
+}
+
+#[test]
+fn the_section_families_are_drawn_with_their_normals_and_equal_scales_show_orthogonality() {
+    use orbitscope::render::scene::{CubeMap, Layers, SectionKind};
+    use orbitscope::systems::compass::view::DEFAULT_AXES;
+    let snap = walked(0.3).snapshot();
+    let w = snap.walker();
+    let g = w.gait.as_ref().unwrap();
+    let (_, f) = g.at_phase(w.step_phase_s);
+    // θ = const: the plane is q1 = const, i.e. normal to the cube's q1 axis (x by default).
+    let n = moving_plane_normal(
+        &snap,
+        Layers {
+            section_family: SectionKind::ThetaConst,
+            ..Layers::default()
+        },
+    );
+    assert_eq!(DEFAULT_AXES[0], 0);
+    assert!(n.x.abs() > 1.0 - 1e-5, "θ = const plane normal {n}");
+    // Orthogonal, on equal scales: the cube normal is the field's shown components.
+    let shown = |f: &[f64; 4]| {
+        Vec3::new(
+            f[DEFAULT_AXES[0]] as f32,
+            f[DEFAULT_AXES[1]] as f32,
+            f[DEFAULT_AXES[2]] as f32,
+        )
+        .normalize()
+    };
+    let n = moving_plane_normal(
+        &snap,
+        Layers {
+            equal_scales: true,
+            ..Layers::default()
+        },
+    );
+    assert!(n.dot(shown(&f)).abs() > 1.0 - 1e-4, "{n} vs f {f:?}");
+    // On the fitted scales it is f divided by each axis' scale: not the same direction.
+    let n_fit = moving_plane_normal(&snap, Layers::default());
+    let map = CubeMap::fit(g.cycle.iter(), DEFAULT_AXES);
+    let want = map.normal(&f).normalize();
+    assert!(n_fit.dot(want).abs() > 1.0 - 1e-4);
+    assert!(
+        n_fit.dot(n).abs() < 0.999,
+        "the fitted scales tilt the plane"
+    );
 }
