@@ -235,3 +235,31 @@ fn the_lecture_symbols_have_glyphs() {
         );
     }
 }
+
+#[test]
+fn the_help_explains_every_view_and_picture_of_every_scenario() {
+    use orbitscope::app::ui::VIEW_PLACES;
+    use orbitscope::app::views::views_of;
+    for scenario in orbitscope::live::Scenario::all() {
+        let mut model = UiModel::new(scenario, 1.0);
+        model.show_help = true;
+        let mut h = common::harness(model, None);
+        h.run();
+        for place in VIEW_PLACES {
+            assert!(
+                h.query_by_label_contains(&format!("{place} —")).is_some(),
+                "{}: the help says nothing about the view at {place}",
+                scenario.name()
+            );
+        }
+        for p in views_of(scenario).pictures() {
+            assert!(
+                h.query_by_label(&format!("{}:", p.label)).is_some(),
+                "{}: the help says nothing about the picture {:?}",
+                scenario.name(),
+                p.label
+            );
+        }
+        assert!(h.query_by_label_contains("time scrubber").is_some());
+    }
+}

@@ -254,13 +254,18 @@ pub fn draw_ui(
             .anchor(Align2::CENTER_CENTER, Vec2::ZERO)
             .show(&ctx, |ui| {
                 let views = views_of(model.scenario);
-                ui.label("space: play / pause");
-                ui.label(views.reset_help());
-                ui.label("S: screenshot (PNG in the working directory)");
-                ui.label("H or F1: this help");
-                ui.label("drag the 3-D view to orbit, scroll to zoom");
-                ui.separator();
-                views.help(ui);
+                egui::ScrollArea::vertical().max_height(ctx.content_rect().height() * 0.75).show(ui, |ui| {
+                    ui.label("space: play / pause");
+                    ui.label(views.reset_help());
+                    ui.label("S: screenshot (PNG in the working directory)");
+                    ui.label("H or F1: this help");
+                    ui.label("drag the 3-D view to orbit, scroll to zoom");
+                    ui.label("2-D views: the wheel zooms about the pointer, a drag pans, a right click (or 'reset views') gives back the view's own range");
+                    ui.label("double click a view (or M over it): maximize it; Esc or M again: back; Ctrl +/− or A−/A+: text and panels larger or smaller; F11: full screen; 'presenter theme': light, thick lines, for projectors");
+                    ui.label("time scrubber (t (s), last steps): drag back to any instant of the last ten events — the motion is integrated there from the checkpoint before it; ◀ x(T−) stops just before the last jump, x(0+) ▶ just after the next; play goes on from the instant shown");
+                    ui.separator();
+                    views.help(ui);
+                });
             });
         model.show_help &= open;
     }
@@ -412,6 +417,26 @@ fn playback(
     }
     if let Some(s) = snap {
         scrubber(ui, s, actions);
+    }
+}
+
+/// The five views' places, as the help names them (in [`Layout::views`] order).
+pub const VIEW_PLACES: [&str; 5] = [
+    "Top left",
+    "Bottom left",
+    "Top right",
+    "Bottom middle",
+    "Bottom right",
+];
+
+/// The help's entries, each a bold name (a view's place, a picture's switch, a window) and
+/// what it shows.
+pub(crate) fn help_entries(ui: &mut egui::Ui, entries: &[(&str, &str)]) {
+    for (name, text) in entries {
+        ui.horizontal_wrapped(|ui| {
+            ui.label(RichText::new(format!("{name}:")).strong());
+            ui.label(*text);
+        });
     }
 }
 

@@ -10,8 +10,8 @@ use super::view::{
     CONSTRAINT_PICTURE, DIAGRAM_PICTURE, STATE_LABELS, TRANSVERSE_PICTURE, diagram_slope_at,
 };
 use crate::app::ui::{
-    PanelValues, UiAction, UiModel, axis_grid, basin_picture, basin_title, orbit_camera,
-    picture_switches, to_rect, weight_sliders,
+    PanelValues, UiAction, UiModel, axis_grid, basin_picture, basin_title, help_entries,
+    orbit_camera, picture_switches, to_rect, weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
@@ -216,11 +216,51 @@ impl SystemViews for CompassViews {
     }
 
     fn help(&self, ui: &mut egui::Ui) {
-        ui.label("Phase portrait: (q1, q̇1) blue and (q2, q̇2) pink for the cycle, green for the live walker; dashed grey: impacts.");
-        ui.label("3-D view: red plane = tangent plane of Γ+ at x*(0+), orange = Γ− at x*(Te−), green = moving orthogonal section S(τ) at the cursor; red arrow = normal m+, blue arrow = f*(0).");
-        ui.label("compass-lqr: bottom right = log10 of the distance to the gait after each impact (green) against the closed-loop prediction (dashed red), hip torque on top (orange); multipliers: passive gait blue, LQR red.");
-        ui.label("Bifurcation diagram (layer switch): inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.");
-        ui.label("Basin (layer switch): starts x*(0+) + (0, δq̇1, δq̇2) on Γ+, δq̇1 ± 0.4 rad/s across, δq̇2 ± 1.5 rad/s up, 64 × 64, walked up to 50 steps (with the LQR on in compass-lqr): blue converged within 1e-6 (darker: fewer steps), green another periodic walk, red fell (darker: in step 1 or 2); black cross: the gait.");
+        help_entries(
+            ui,
+            &[
+                (
+                    "Top left — the walker",
+                    "the compass biped on the slope ψ: stance leg blue, swing leg orange, hip and leg masses dark, footprints red; the view follows the hip. In compass-lqr the title shows the hip torque.",
+                ),
+                (
+                    "Bottom left — combined phase portrait",
+                    "the cycle's (q1, q̇1) blue and (q2, q̇2) pink over one step, the impacts' jumps dashed grey (the legs swap: q1 ↔ q2), the live walker's recent trail translucent green under the cycle, black marks: the state now.",
+                ),
+                (
+                    "Top right — Γ±, S(τ) in 3-D",
+                    "the cycle in three of (q1, q̇1, q2, q̇2) (choose them under '3-D view axes'; each axis is named with its range at its end): red plane = tangent plane T Γ+ at x*(0+), orange = T Γ− at x*(Te−), green = the moving section S(τ) at the time cursor — orthogonal to f*(τ) or θ = q1 = const (the family switch); red arrow = normal m+, blue arrow = f*(0) (their angle is in the linearization window); 'equal scales' puts the axes on one scale so that orthogonal looks orthogonal. Drag to orbit, scroll to zoom.",
+                ),
+                (
+                    "Bottom middle — multipliers",
+                    "the nontrivial multipliers of the gait (red) in the complex plane with the unit circle; inside: stable. In compass-lqr with the LQR on: the passive gait's blue, the closed loop's red.",
+                ),
+                (
+                    "Bottom right — reduced dynamics",
+                    "the (θ, θ̇) plane of the constraint manifold Z, θ = q1: the level sets I = c of the reduced dynamics α θ̈ + β θ̇² + γ = 0 (grey), the cycle I = 0 (blue), γ+ and γ− where Z meets Γ± (red, orange lines), the impact (dashed), the live motion (green); the title shows I of the live state. In compass-lqr: the settling — log |x − x*| after each impact against ρᵏ (dashed), the hip torque on top.",
+                ),
+                (
+                    "constraint q2 = φ(q1) (bottom right)",
+                    "the configuration plane: the constraint recovered from the cycle (blue), γ+ red and γ− orange, the impact's leg swap (dashed), the live motion (green) — its height above the curve is y = q2 − φ(q1), shown in the title.",
+                ),
+                (
+                    "x⊥ = [I, y, ẏ] against t (bottom right)",
+                    "the transverse coordinates of the live motion: zero on the cycle; kick the walker and watch them return; dashed: their jumps at the impacts; a gap where q1 leaves the constraint's arc.",
+                ),
+                (
+                    "bifurcation diagram (bottom right)",
+                    "inter-leg angle q1 − q2 after each impact against ψ; blue period 1, green 2, orange 4, purple 8, solid stable, dashed unstable; grey: walks after a transient; red ticks: period doublings; black line and green squares: the walker now. Click in it to walk at that slope.",
+                ),
+                (
+                    "basin of the cycle (bottom right)",
+                    "starts x*(0+) + (0, δq̇1, δq̇2) on Γ+, δq̇1 ± 0.4 rad/s across, δq̇2 ± 1.5 rad/s up, 64 × 64, walked up to 50 steps (with the LQR on in compass-lqr): blue converged within 1e-6 (darker: fewer steps), green another periodic walk, red fell (darker: in step 1 or 2); black cross: the gait.",
+                ),
+                (
+                    "linearization & lecture numbers…",
+                    "a window with m+, f*(0) and their angle, the Poincaré matrix on TΓ+ and its multipliers by two routes, the recovered constraint, L, Φ⊥(Te), A0 = L Φ⊥(Te) and its eigenvalues (= the multipliers), and the lecture's printed numbers next to ours with why they differ — what `orbitscope analyze compass --transverse` prints.",
+                ),
+            ],
+        );
     }
 }
 

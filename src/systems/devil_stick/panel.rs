@@ -10,7 +10,7 @@ use super::frame::StickFrame;
 use super::view::{DEFAULT_AXES, FORCES_PICTURE, STICK_LABELS};
 use crate::app::ui::{
     PanelValues, UiAction, UiModel, WARN_COLOR, axis_grid, basin_picture, basin_title,
-    orbit_camera, picture_switches, weight_sliders,
+    help_entries, orbit_camera, picture_switches, weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
@@ -138,11 +138,39 @@ impl SystemViews for StickViews {
     }
 
     fn help(&self, ui: &mut egui::Ui) {
-        ui.label("Stick: purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.");
-        ui.label("Phase portrait: (φ, φ̇) blue and (θ, dθ) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets.");
-        ui.label("3-D view: red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = moving orthogonal section at the cycle point of the current φ.");
-        ui.label("Multipliers: blue = open loop (PFL, v = 0), red = closed loop (transverse LQR). Bottom right: log10 |x⊥| of the transverse state x⊥ = [I, y1, y2, ẏ1, ẏ2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.");
-        ui.label("Basin (layer switch): the closed loop from x*(0) kicked by δφ̇ ± 1.5 rad/s (across) and δθ ± 0.3 rad (up), 32 × 32, up to 50 revolutions: blue caught within 1e-6 (darker: sooner), red dropped (darker: in revolution 1 or 2); black cross: the cycle.");
+        help_entries(
+            ui,
+            &[
+                (
+                    "Top left — the stick",
+                    "purple centre stick, brown hand stick (end-on, drawn at least 15 mm), yellow contact point; red arrow = normal force Fn, blue = tangential Ft (4 cm per N); grey ghost = the cycle's pose at the same φ; blue path = the cycle's centre of mass, pink = its hand-stick centre, green = the live one; grey circle = the hand's reach.",
+                ),
+                (
+                    "Bottom left — phase portrait",
+                    "(φ, φ̇) blue and (θ, θ̇) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets (the controller's choice of the new contact point, not a physical impact).",
+                ),
+                (
+                    "Top right — sections in 3-D",
+                    "red plane = Γ+ (φ = 0) at x*(0), orange = Γ− (φ = 2π) at x*(T), green = the moving orthogonal section at the cycle point of the current φ. Drag to orbit, scroll to zoom.",
+                ),
+                (
+                    "Bottom middle — multipliers",
+                    "blue = open loop (partial feedback linearization, v = 0), red = closed loop (transverse LQR), with the unit circle.",
+                ),
+                (
+                    "Bottom right — transverse state",
+                    "log10 |x⊥| of x⊥ = [I, y1, y2, ẏ1, ẏ2] (green) against the closed-loop prediction ρ^(t/T) (dashed red); dashed grey: contact resets.",
+                ),
+                (
+                    "forces along the cycle (bottom right)",
+                    "the normal and tangential contact forces of the planned cycle against φ, with the friction cone's limit: the plan must keep |Ft| ≤ μ Fn.",
+                ),
+                (
+                    "basin of the cycle (bottom right)",
+                    "the closed loop from x*(0) kicked by δφ̇ ± 1.5 rad/s (across) and δθ ± 0.3 rad (up), 32 × 32, up to 50 revolutions: blue caught within 1e-6 (darker: sooner), red dropped (darker: in revolution 1 or 2); black cross: the cycle.",
+                ),
+            ],
+        );
     }
 }
 

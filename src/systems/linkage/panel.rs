@@ -12,8 +12,8 @@ use egui::RichText;
 use super::frame::{LinkageFrame, MAX_LINKS};
 use super::view::STATE_LABELS;
 use crate::app::ui::{
-    UiAction, UiModel, axis_grid, basin_picture, basin_title, orbit_camera, picture_switches,
-    weight_sliders,
+    UiAction, UiModel, axis_grid, basin_picture, basin_title, help_entries, orbit_camera,
+    picture_switches, weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
@@ -203,12 +203,43 @@ impl SystemViews for LinkageViews {
     }
 
     fn help(&self, ui: &mut egui::Ui) {
-        ui.label("Linkage (a robot derived from a [linkage] scenario file): top left, the mechanism — each link a bar (root blue, then orange, green), the mass points as dark discs sized by mass, the named points red, the stance contact and the footprints on the slope.");
-        ui.label("Bottom left: the combined phase portrait (q − kπ, q̇) of every link (k chosen on the gait, so a leg hanging down reads as its angle from the downward vertical): the cycle thin (blue root, pink, green), the live motion wide green, strikes dashed grey.");
-        ui.label("Top right: the state in 3-D on the chosen axes (cycle blue, its strike jump grey, x*(0+) red, live green). Multipliers: red by the variational equations and the saltation matrix, blue by central differences of the simulated return map. Bottom right: log10 |z − z*| on the post-strike section after each strike (green) against ρ^k (dashed red).");
-        ui.label("Basin (layer switch): starts on the plane `orbitscope basin linkage` classifies — a slice of the post-strike section through z* on its two rates (±0.5 rad/s), or for the one-link wheel the stance's (q0, q̇0) plane — 64 × 64, up to 30 strikes: blue converged within 1e-6 (darker: fewer strikes), green another attractor (the wheel standing: at rest), red fell; black cross: the gait.");
-        ui.label("Panel: the slope (re-solves the gait from the current one), the perturbation of x*(0+) per state component and the kick. Open your own robot by typing its file in the 'open' field (orbitscope scenario dump rimless-wheel gives a start).");
-        ui.label("A planned linkage (torso-biped: [linkage.plan] and [linkage.lqr] in its file) walks a cycle planned on a virtual holonomic constraint under the hybrid transverse LQR: the motors' torques are drawn as arcs at their joints (purple, teal; the arc's length ∝ |u| up to the limit, its arrow the direction). Its multipliers: red from the transverse monodromy, blue from the walker's own return map; the panel switches the LQR (off: v = 0, unstable), pushes the hip and retunes Q and R.");
+        help_entries(
+            ui,
+            &[
+                (
+                    "Top left — the mechanism",
+                    "a robot derived from a [linkage] scenario file: each link a bar (root blue, then orange, green), the mass points as dark discs sized by mass, the named points red, the stance contact and the footprints on the slope. A planned linkage (torso-biped) draws its motors' torques as arcs at their joints (purple, teal; the arc's length ∝ |u| up to the limit, its arrow the direction).",
+                ),
+                (
+                    "Bottom left — combined phase portrait",
+                    "(q − kπ, q̇) of every link (k chosen on the gait, so a leg hanging down reads as its angle from the downward vertical): the cycle thin (blue root, pink, green), the live motion wide green, strikes dashed grey.",
+                ),
+                (
+                    "Top right — the state in 3-D",
+                    "on the chosen axes: cycle blue, its strike jump grey, x*(0+) red, live green; the post-strike section and the moving section where drawn. Drag to orbit, scroll to zoom.",
+                ),
+                (
+                    "Bottom middle — multipliers",
+                    "red by the variational equations and the saltation matrix (for a planned linkage: from the transverse monodromy), blue by central differences of the simulated return map (the walker's own return map).",
+                ),
+                (
+                    "Bottom right — distance per strike",
+                    "log10 |z − z*| on the post-strike section after each strike (green) against ρᵏ (dashed red).",
+                ),
+                (
+                    "basin of the cycle (bottom right)",
+                    "starts on the plane `orbitscope basin linkage` classifies — a slice of the post-strike section through z* on its two rates (±0.5 rad/s), or for the one-link wheel the stance's (q0, q̇0) plane — 64 × 64, up to 30 strikes: blue converged within 1e-6 (darker: fewer strikes), green another attractor (the wheel standing: at rest), red fell; black cross: the gait.",
+                ),
+                (
+                    "Panel",
+                    "the slope (re-solves the gait from the current one), the perturbation of x*(0+) per state component and the kick; a planned linkage's LQR switch (off: v = 0, unstable), hip pushes and Q, R. Open your own robot by typing its file in the 'open' field (orbitscope scenario dump rimless-wheel gives a start).",
+                ),
+                (
+                    "The kneed walker",
+                    "two impacts per step: the knee locks (knee strike, the shank and thigh then move as one) before the heel strikes; 'step' stops before each.",
+                ),
+            ],
+        );
     }
 
     fn scene(

@@ -9,7 +9,7 @@ use egui::RichText;
 
 use super::frame::ToyFrame;
 use super::live::{DESCRIPTOR, MAX_CYCLE};
-use crate::app::ui::{UiAction, UiModel};
+use crate::app::ui::{UiAction, UiModel, help_entries};
 use crate::app::views::{SystemViews, TitleFn};
 use crate::live::{Command, Snapshot};
 use crate::render::scene::Layout;
@@ -189,8 +189,31 @@ impl SystemViews for ToyViews {
     }
 
     fn help(&self, ui: &mut egui::Ui) {
-        ui.label("Toy: θ̈ + θ = 0 on θ > 0; at θ = 0 (moving down) the reset θ̇+ = θ̇− sin θ̇−. Top left: the (θ, θ̇) plane, the cycles' half circles θ² + θ̇² = v*² (blue the chosen one, grey the others), the live motion green, the resets dashed along θ = 0.");
-        ui.label("Bottom left: the return map on Γ+, P(v) = v sin v (blue), touching the diagonal (grey) at the cycles v* = 2πn + π/2 (red dots); the live iterates as a cobweb (green). Top right: v_k − v* after each reset (green dots) against the second-order prediction e_(k+1) = e_k + ½P″(v*) e_k² (red dashed). Multipliers: P′(v*) = 1 for every cycle — the linearization cannot decide; the second order does: semi-stable, attracting from above only. Bottom right: θ(t) blue, θ̇(t) pink.");
-        ui.label("Panel: n picks the cycle; 'start above' / 'start below' restart 0.05 rad/s from it and play. Below, the iterates drift away and leave θ ≥ 0 once sin v < 0 (the toy is defined on θ ≥ 0 only).");
+        help_entries(
+            ui,
+            &[
+                (
+                    "Top left — the (θ, θ̇) plane",
+                    "θ̈ + θ = 0 on θ > 0; at θ = 0 (moving down) the reset θ̇+ = θ̇− sin θ̇−. The cycles' half circles θ² + θ̇² = v*² (blue the chosen one, grey the others), the live motion green, the resets dashed along θ = 0.",
+                ),
+                (
+                    "Bottom left — return map",
+                    "the return map on Γ+, P(v) = v sin v (blue), touching the diagonal (grey) at the cycles v* = 2πn + π/2 (red dots); the live iterates as a cobweb (green).",
+                ),
+                (
+                    "Top right — distance per reset",
+                    "v_k − v* after each reset (green dots) against the second-order prediction e_(k+1) = e_k + ½P″(v*) e_k² (red dashed).",
+                ),
+                (
+                    "Bottom middle — multipliers",
+                    "P′(v*) = 1 for every cycle — the linearization cannot decide; the second order does: semi-stable, attracting from above only.",
+                ),
+                ("Bottom right — against time", "θ(t) blue, θ̇(t) pink."),
+                (
+                    "Panel",
+                    "n picks the cycle; 'start above' / 'start below' restart 0.05 rad/s from it and play. Below, the iterates drift away and leave θ ≥ 0 once sin v < 0 (the toy is defined on θ ≥ 0 only).",
+                ),
+            ],
+        );
     }
 }
