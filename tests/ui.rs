@@ -236,6 +236,64 @@ fn the_lecture_symbols_have_glyphs() {
     }
 }
 
+/// Why the app writes dθ/dt and not θ̇: egui draws a letter with a combining dot as its
+/// precomposed glyph where the font has one (ṙ, ẏ), else overlays the mark where the font puts
+/// it, for x-height letters, without the font's mark positioning. Over q and φ the dot then
+/// shows above the letter; over the tall θ it touches the letter's top stroke and merges
+/// with it.
+#[test]
+fn a_combining_dot_shows_over_short_letters_and_hides_in_theta() {
+    let ctx = egui::Context::default();
+    orbitscope::app::fonts::install(&ctx);
+    let _ = ctx.run_ui(Default::default(), |_| {});
+    // The top of a text's ink, px (y down).
+    let top = |text: &str| {
+        let galley = ctx.fonts_mut(|f| {
+            f.layout_no_wrap(
+                text.into(),
+                egui::FontId::proportional(28.0),
+                egui::Color32::WHITE,
+            )
+        });
+        galley.rows[0]
+            .glyphs
+            .iter()
+            .filter(|g| g.uv_rect.size.y > 0.0)
+            .map(|g| g.pos.y + g.uv_rect.offset.y)
+            .fold(f32::INFINITY, f32::min)
+    };
+    for (base, marked) in [
+        ("q", "q\u{307}"),
+        ("φ", "φ\u{307}"),
+        ("r", "r\u{307}"),
+        ("r", "r\u{308}"),
+        ("y", "y\u{307}"),
+    ] {
+        assert!(
+            top(marked) < top(base) - 2.0,
+            "{marked:?}: no mark above the letter ({} vs {})",
+            top(marked),
+            top(base)
+        );
+    }
+    // Over θ the dot's box reaches into the letter's: the dot touches θ's top stroke, and at
+    // the panels' 13 pt the two merge into one blot.
+    let galley = ctx.fonts_mut(|f| {
+        f.layout_no_wrap(
+            "θ\u{307}".into(),
+            egui::FontId::proportional(28.0),
+            egui::Color32::WHITE,
+        )
+    });
+    let g = &galley.rows[0].glyphs;
+    let mark_bottom = g[1].pos.y + g[1].uv_rect.offset.y + g[1].uv_rect.size.y;
+    assert!(
+        mark_bottom > top("θ"),
+        "the dot ends at {mark_bottom}, above θ's top at {}: it would show",
+        top("θ")
+    );
+}
+
 #[test]
 fn the_help_explains_every_view_and_picture_of_every_scenario() {
     use orbitscope::app::ui::VIEW_PLACES;

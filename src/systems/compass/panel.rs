@@ -237,7 +237,7 @@ impl SystemViews for CompassViews {
                 ),
                 (
                     "Bottom right — reduced dynamics",
-                    "the (θ, θ̇) plane of the constraint manifold Z, θ = q1: the level sets I = c of the reduced dynamics α θ̈ + β θ̇² + γ = 0 (grey), the cycle I = 0 (blue), γ+ and γ− where Z meets Γ± (red, orange lines), the impact (dashed), the live motion (green); the title shows I of the live state. In compass-lqr: the settling — log |x − x*| after each impact against ρᵏ (dashed), the hip torque on top.",
+                    "the (θ, dθ/dt) plane of the constraint manifold Z, θ = q1: the level sets I = c of the reduced dynamics α d²θ/dt² + β (dθ/dt)² + γ = 0 (grey), the cycle I = 0 (blue), γ+ and γ− where Z meets Γ± (red, orange lines), the impact (dashed), the live motion (green); the title shows I of the live state. In compass-lqr: the settling — log |x − x*| after each impact against ρᵏ (dashed), the hip torque on top.",
                 ),
                 (
                     "constraint q2 = φ(q1) (bottom right)",
@@ -638,7 +638,7 @@ fn linearization_window(ui: &mut egui::Ui, w: Option<&CompassFrame>) {
         Ok(t) => {
             let tr = &t.transverse;
             ui.label(format!(
-                "constraint {}; |φ′ − q̇2/q̇1| = {:.1e}; γ+ at θ = {:+.5}, γ− at θ = {:+.5} rad; the jump θ̇+ = {:.5} θ̇−",
+                "constraint {}; |φ′ − q̇2/q̇1| = {:.1e}; γ+ at θ = {:+.5}, γ− at θ = {:+.5} rad; the jump dθ/dt+ = {:.5} dθ/dt−",
                 t.vhc.generator,
                 t.vhc.phi_prime_mismatch,
                 t.vhc.gamma_plus_theta,

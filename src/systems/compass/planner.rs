@@ -460,7 +460,7 @@ pub fn plan_compass_cycle(
         }
         if min_y <= 0.0 {
             return Err(PlanError::Invalid(format!(
-                "the planned arc {} stops (θ̇ = 0) before reaching Γ− (min θ̇² = {min_y:.3e}; \
+                "the planned arc {} stops (dθ/dt = 0) before reaching Γ− (min (dθ/dt)² = {min_y:.3e}; \
                  boundary (θ+, θ−, θ̇+, θ̇−) = ({:.4}, {:.4}, {:.4}, {:.4}))",
                 k + 1,
                 bnd[0],

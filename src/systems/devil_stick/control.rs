@@ -598,7 +598,7 @@ impl std::fmt::Display for StickPerturbation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "δr = {} m, δθ = {} rad, δṙ = {} m/s, δθ̇ = {} rad/s, δφ̇ = {} rad/s",
+            "δr = {} m, δθ = {} rad, δṙ = {} m/s, δ(dθ/dt) = {} rad/s, δφ̇ = {} rad/s",
             self.r_m, self.theta_rad, self.dr_m_s, self.dtheta_rad_s, self.dphi_rad_s
         )
     }

@@ -147,7 +147,7 @@ impl SystemViews for StickViews {
                 ),
                 (
                     "Bottom left — phase portrait",
-                    "(φ, φ̇) blue and (θ, θ̇) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets (the controller's choice of the new contact point, not a physical impact).",
+                    "(φ, φ̇) blue and (θ, dθ/dt) pink for the cycle, green live; grey: level sets I = c of the reduced dynamics; red/orange lines: γ+ (φ = 0) and γ− (φ = 2π); dashed: contact resets (the controller's choice of the new contact point, not a physical impact).",
                 ),
                 (
                     "Top right — sections in 3-D",

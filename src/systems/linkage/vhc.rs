@@ -448,7 +448,7 @@ pub fn plan(sys: &LinkageSystem<LINKS>, spec: &PlanSpec) -> Result<PlannedGait, 
     let [a, b, x, y] = boundary;
     if !(x < 0.0 && y < 0.0) {
         return Err(PlanError::Invalid(format!(
-            "the planned arc does not walk forward (θ̇+ = {x:.4}, θ̇− = {y:.4} rad/s: both must be < 0)"
+            "the planned arc does not walk forward (dθ/dt+ = {x:.4}, dθ/dt− = {y:.4} rad/s: both must be < 0)"
         )));
     }
     // The arc: torques, θ̇², duration, the zero dynamics' ψ.
@@ -468,7 +468,7 @@ pub fn plan(sys: &LinkageSystem<LINKS>, spec: &PlanSpec) -> Result<PlannedGait, 
     });
     if min_y.is_nan() || min_y <= 0.0 {
         return Err(PlanError::Invalid(format!(
-            "the planned arc stops (θ̇ = 0) before the strike: min θ̇² = {min_y:.3e} (boundary (θ+, θ−, θ̇+, θ̇−) = ({a:.4}, {b:.4}, {x:.4}, {y:.4}))"
+            "the planned arc stops (dθ/dt = 0) before the strike: min (dθ/dt)² = {min_y:.3e} (boundary (θ+, θ−, dθ/dt+, dθ/dt−) = ({a:.4}, {b:.4}, {x:.4}, {y:.4}))"
         )));
     }
     let pre = vhc.state(b, y);

@@ -250,12 +250,12 @@ impl ToyLive {
             self.stopped = true;
             self.status = if post[1] <= 0.0 {
                 Status::error(format!(
-                    "reset {}: θ̇+ = {:.4} rad/s ≤ 0 sends the motion into θ < 0, where the toy is not defined; press R",
+                    "reset {}: dθ/dt+ = {:.4} rad/s ≤ 0 sends the motion into θ < 0, where the toy is not defined; press R",
                     self.resets, post[1]
                 ))
             } else {
                 Status::warning(format!(
-                    "reset {}: θ̇+ = {:.2e} rad/s: the motion died out at θ = 0 (below the cycle n = 0, v ↦ v sin v ≈ v² goes to 0); press R",
+                    "reset {}: dθ/dt+ = {:.2e} rad/s: the motion died out at θ = 0 (below the cycle n = 0, v ↦ v sin v ≈ v² goes to 0); press R",
                     self.resets, post[1]
                 ))
             };
@@ -331,7 +331,8 @@ impl LiveSystem for ToyLive {
                 } else {
                     self.apply_held_reset();
                     self.x[1] += dx[0];
-                    self.status = Status::info(format!("kicked: θ̇ changed by {:+.4} rad/s", dx[0]));
+                    self.status =
+                        Status::info(format!("kicked: dθ/dt changed by {:+.4} rad/s", dx[0]));
                 }
             }
             Command::SetParameter {
@@ -367,7 +368,7 @@ impl LiveSystem for ToyLive {
             self.apply_held_reset();
             if !self.stopped {
                 self.status = Status::info(format!(
-                    "reset {} at t = {t_s:.6} s: θ̇+ = θ̇− sin θ̇− = {:.9} rad/s; step again for the next one",
+                    "reset {} at t = {t_s:.6} s: dθ/dt+ = dθ/dt− sin dθ/dt− = {:.9} rad/s; step again for the next one",
                     self.resets, post[1]
                 ));
             }
@@ -377,7 +378,7 @@ impl LiveSystem for ToyLive {
         self.run_for(self.t_s + 5.0, true);
         if self.held_reset.is_some() {
             self.status = Status::info(format!(
-                "stopped at reset {} (t = {:.6} s), just before it: θ̇− = {:.9} rad/s; step again for the reset",
+                "stopped at reset {} (t = {:.6} s), just before it: dθ/dt− = {:.9} rad/s; step again for the reset",
                 self.resets + 1,
                 self.t_s,
                 self.x[1]

@@ -52,7 +52,7 @@ impl System for Toy {
     fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
         let t: ToySettings = configs.get();
         vec![format!(
-            "toy: next to the cycle n = {} (θ̇+ = 2πn + π/2), started {:+} rad/s from it",
+            "toy: next to the cycle n = {} (dθ/dt+ = 2πn + π/2), started {:+} rad/s from it",
             t.cycle_n, t.perturbation_rad_s
         )]
     }

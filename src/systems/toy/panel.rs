@@ -193,8 +193,8 @@ impl SystemViews for ToyViews {
             ui,
             &[
                 (
-                    "Top left — the (θ, θ̇) plane",
-                    "θ̈ + θ = 0 on θ > 0; at θ = 0 (moving down) the reset θ̇+ = θ̇− sin θ̇−. The cycles' half circles θ² + θ̇² = v*² (blue the chosen one, grey the others), the live motion green, the resets dashed along θ = 0.",
+                    "Top left — the (θ, dθ/dt) plane",
+                    "d²θ/dt² + θ = 0 on θ > 0; at θ = 0 (moving down) the reset dθ/dt+ = dθ/dt− sin dθ/dt−. The cycles' half circles θ² + (dθ/dt)² = v*² (blue the chosen one, grey the others), the live motion green, the resets dashed along θ = 0.",
                 ),
                 (
                     "Bottom left — return map",
@@ -208,7 +208,7 @@ impl SystemViews for ToyViews {
                     "Bottom middle — multipliers",
                     "P′(v*) = 1 for every cycle — the linearization cannot decide; the second order does: semi-stable, attracting from above only.",
                 ),
-                ("Bottom right — against time", "θ(t) blue, θ̇(t) pink."),
+                ("Bottom right — against time", "θ(t) blue, dθ/dt(t) pink."),
                 (
                     "Panel",
                     "n picks the cycle; 'start above' / 'start below' restart 0.05 rad/s from it and play. Below, the iterates drift away and leave θ ≥ 0 once sin v < 0 (the toy is defined on θ ≥ 0 only).",
