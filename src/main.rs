@@ -60,6 +60,32 @@ enum Command {
         /// widgets and their bounds, the snapshot drawn): for tests that drive the window.
         #[arg(long)]
         probe: Option<PathBuf>,
+        /// Start in the lecture tour (or the tour of --tour-file).
+        #[arg(long)]
+        tour: bool,
+        /// A tour file (TOML; `orbitscope tour --dump` writes the built-in one).
+        #[arg(long)]
+        tour_file: Option<PathBuf>,
+    },
+    /// The lecture as a live tour: its argument in order, each step a configured scene with a
+    /// caption and its key formula; → / PageDown next, ← / PageUp back. With --export, every
+    /// step as a PNG plus an index (Markdown), for slides.
+    Tour {
+        /// A tour file (TOML) instead of the built-in lecture tour.
+        #[arg(long)]
+        file: Option<PathBuf>,
+        /// The step to start at (1-based).
+        #[arg(long, default_value_t = 1)]
+        step: usize,
+        /// Write every step to DIR/step-NN.png and DIR/index.md instead of opening the app.
+        #[arg(long)]
+        export: Option<PathBuf>,
+        /// Image size of --export, WIDTHxHEIGHT px.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Print the built-in tour (a starting point for your own) and exit.
+        #[arg(long)]
+        dump: bool,
     },
     /// Render one frame of the app (scene, plots and panels) to a PNG file with no window.
     Screenshot {
@@ -152,6 +178,22 @@ fn parse_size(s: &str) -> Result<[u32; 2]> {
     Ok([parse(w)?, parse(h)?])
 }
 
+/// The tour of `file` (the built-in one without), at step `step` (1-based).
+fn tour_at(
+    file: Option<&std::path::Path>,
+    step: usize,
+) -> Result<orbitscope::app::tour::TourState> {
+    let tour = orbitscope::app::tour::load(file)?;
+    let n = tour.steps.len();
+    if step == 0 || step > n {
+        anyhow::bail!("--step {step}: the tour has steps 1 to {n}");
+    }
+    Ok(orbitscope::app::tour::TourState {
+        tour: std::sync::Arc::new(tour),
+        index: step - 1,
+    })
+}
+
 fn session_config(walker: &WalkerArgs, playing: bool) -> Result<SessionConfig> {
     Ok(walker.loaded()?.session_config(playing))
 }
@@ -191,12 +233,57 @@ fn run() -> Result<()> {
             exit_after_frames,
             screenshot_out,
             probe,
-        }) => run_app(AppOptions {
-            config: session_config(&walker, !paused)?,
-            exit_after_frames,
-            screenshot_out,
-            probe,
-        }),
+            tour,
+            tour_file,
+        }) => {
+            let tour = (tour || tour_file.is_some())
+                .then(|| tour_at(tour_file.as_deref(), 1))
+                .transpose()?;
+            run_app(AppOptions {
+                config: match &tour {
+                    Some(t) => t.step().config.clone(),
+                    None => session_config(&walker, !paused)?,
+                },
+                exit_after_frames,
+                screenshot_out,
+                probe,
+                tour,
+            })
+        }
+        Some(Command::Tour {
+            file,
+            step,
+            export,
+            size,
+            dump,
+        }) => {
+            if dump {
+                print!("{}", orbitscope::app::tour::LECTURE_TOUR);
+                return Ok(());
+            }
+            let t = tour_at(file.as_deref(), step)?;
+            match export {
+                Some(dir) => {
+                    let size = parse_size(&size)?;
+                    let n = t.tour.steps.len();
+                    let out = orbitscope::app::tour::export(&t.tour, &dir, size)?;
+                    println!(
+                        "wrote {n} steps of {} to {} ({}x{} px) and {}",
+                        t.tour.source,
+                        dir.display(),
+                        size[0],
+                        size[1],
+                        out.index.display()
+                    );
+                    Ok(())
+                }
+                None => run_app(AppOptions {
+                    config: t.step().config.clone(),
+                    tour: Some(t),
+                    ..Default::default()
+                }),
+            }
+        }
         Some(Command::Screenshot {
             walker,
             time_s,

@@ -54,9 +54,9 @@ fn the_constraint_holds_on_the_cycle_and_a_kick_moves_x_perp_by_what_it_put_in()
     // (and I, ẏ) stays at zero (the walker starts on it).
     let mut n = 0;
     for h in &w.history {
-        if h.transverse[0].is_finite() {
+        if let Some(t) = h.transverse {
             n += 1;
-            let m = h.transverse.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            let m = t.iter().map(|v| v.abs()).fold(0.0, f64::max);
             assert!(m < 1e-6, "|x⊥| = {m:.2e} at t = {}", h.t_s);
         }
     }
@@ -69,11 +69,11 @@ fn the_constraint_holds_on_the_cycle_and_a_kick_moves_x_perp_by_what_it_put_in()
     s.simulate(1e-9);
     let after = *s.snapshot().walker().history.last().unwrap();
     assert!(
-        (after.transverse[1] - before.transverse[1] - 0.01).abs() < 1e-6,
+        (after.transverse.unwrap()[1] - before.transverse.unwrap()[1] - 0.01).abs() < 1e-6,
         "δy = {:.6}",
-        after.transverse[1] - before.transverse[1]
+        after.transverse.unwrap()[1] - before.transverse.unwrap()[1]
     );
-    assert!((after.transverse[0] - before.transverse[0]).abs() < 1e-6);
+    assert!((after.transverse.unwrap()[0] - before.transverse.unwrap()[0]).abs() < 1e-6);
     let dq1 = after.x[1];
     s.apply(Command::Kick {
         dx: vec![0.0, 0.02, 0.0, 0.0],
@@ -82,9 +82,9 @@ fn the_constraint_holds_on_the_cycle_and_a_kick_moves_x_perp_by_what_it_put_in()
     let kicked = *s.snapshot().walker().history.last().unwrap();
     let want = 2.0 * dq1 * 0.02 + 0.02 * 0.02;
     assert!(
-        (kicked.transverse[0] - after.transverse[0] - want).abs() < 1e-6,
+        (kicked.transverse.unwrap()[0] - after.transverse.unwrap()[0] - want).abs() < 1e-6,
         "δI = {:.6}, want {want:.6}",
-        kicked.transverse[0] - after.transverse[0]
+        kicked.transverse.unwrap()[0] - after.transverse.unwrap()[0]
     );
 }
 
@@ -150,8 +150,8 @@ fn the_transverse_view_draws_the_live_y_where_it_is() {
     let c = common::rgb(palette::CYCLE_Q2);
     let mut checked = 0;
     for h in w.history.iter().filter(|h| h.t_s > 0.35 && h.t_s < 0.5) {
-        let y = h.transverse[1];
-        assert!(y.is_finite() && y.abs() > 0.005, "y = {y} after the kick");
+        let y = h.transverse.expect("x⊥ on the arc")[1];
+        assert!(y.abs() > 0.005, "y = {y} after the kick");
         let (px, py) = project_to_px(&view, Vec3::new(h.t_s as f32, y as f32, 0.0)).unwrap();
         assert!(
             near(&rgba, px, py, 2, c),

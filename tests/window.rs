@@ -1877,3 +1877,45 @@ fn the_linearization_window_opens_with_a0_and_the_lecture_numbers() {
     app.click_widget(&b);
     app.wait("closed", 10.0, |p| !shown(p, "A0 = L Φ⊥(Te)"));
 }
+
+/// The lecture tour through the real window: → and PageDown go on, ← and PageUp back (what a
+/// presentation clicker sends), each step restarting the session and showing its caption and
+/// its large view; the caption's buttons do the same.
+#[test]
+fn the_tour_steps_on_and_back_with_the_clicker_keys() {
+    let app = XApp::start("tour", &["--tour"]);
+    let p = app.wait("the tour's first step", 30.0, |p| {
+        p["tour"]["step"] == 0 && !p["snapshot"]["period_s"].is_null()
+    });
+    let first = p["tour"]["title"].as_str().unwrap().to_string();
+    let shown = |p: &Value, text: &str| {
+        p["widgets"].as_array().unwrap().iter().any(|w| {
+            w["label"].as_str().is_some_and(|l| l.contains(text))
+                || w["value"].as_str().is_some_and(|l| l.contains(text))
+        })
+    };
+    app.wait("the caption with the step's title", 10.0, |p| {
+        shown(p, &first)
+    });
+    app.frames(3);
+    app.key("Right");
+    let p = app.wait("step 2", 10.0, |p| p["tour"]["step"] == 1);
+    let second = p["tour"]["title"].as_str().unwrap().to_string();
+    assert_ne!(first, second);
+    // Step 2 shows the phase portrait large: the others are empty.
+    app.wait("the phase portrait maximized, the caption", 10.0, |p| {
+        view(p, 0)[2] < 2.0 && view(p, 1)[2] > 600.0 && shown(p, &second)
+    });
+    app.key("Prior");
+    app.wait("back to step 1", 10.0, |p| p["tour"]["step"] == 0);
+    app.key("Next");
+    app.wait("step 2 again", 10.0, |p| p["tour"]["step"] == 1);
+    app.frames(3);
+    app.click("Button", orbitscope::app::ui::TOUR_NEXT_LABEL);
+    let p = app.wait("step 3", 10.0, |p| p["tour"]["step"] == 2);
+    app.save_screenshot("tour-step-3");
+    // The session restarted for the step: time from its start.
+    assert!(num(&p["snapshot"]["t_s"]) < 5.0);
+    app.key("Left");
+    app.wait("step 2 by ←", 10.0, |p| p["tour"]["step"] == 1);
+}

@@ -118,6 +118,8 @@ impl OffscreenApp {
             ctx: {
                 let ctx = egui::Context::default();
                 super::fonts::install(&ctx);
+                // A capture is one frame: windows appear at once, with no fade-in.
+                ctx.all_styles_mut(|s| s.animation_time = 0.0);
                 ctx
             },
             draw: DrawList::default(),

@@ -82,12 +82,22 @@ fn mechanism_points_px(snap: &Snapshot, draw: &DrawList) -> Value {
     Value::Object(out)
 }
 
+/// What the UI itself shows in a frame (beside the snapshot and the scene).
+pub struct UiFacts<'a> {
+    /// The window's title.
+    pub title: &'a str,
+    /// The scenario the menu shows.
+    pub ui_scenario: &'a str,
+    /// The tour's step (index, title), while a tour is on.
+    pub tour: Option<(usize, &'a str)>,
+    /// The UI's own notice.
+    pub notice: Option<&'a str>,
+}
+
 /// The account of one frame.
 pub fn frame_report(
     frame: u64,
-    title: &str,
-    ui_scenario: &str,
-    notice: Option<&str>,
+    ui: &UiFacts<'_>,
     snap: Option<&Snapshot>,
     draw: &DrawList,
     widgets: &[Widget],
@@ -146,11 +156,12 @@ pub fn frame_report(
         .collect();
     json!({
         "frame": frame,
-        "title": title,
+        "title": ui.title,
         "views_px": views,
         "view_ranges": ranges,
-        "ui_scenario": ui_scenario,
-        "notice": notice,
+        "ui_scenario": ui.ui_scenario,
+        "tour": ui.tour.map(|(k, title)| json!({"step": k, "title": title})),
+        "notice": ui.notice,
         "snapshot": snapshot,
         "widgets": widgets,
     })

@@ -34,6 +34,8 @@ pub enum UiAction {
     OpenScenario(String),
     /// Full screen on or off (F11).
     ToggleFullscreen,
+    /// Restart the session with this configuration (a tour step).
+    Load(Box<crate::live::SessionConfig>),
 }
 
 /// State of the UI (what is not in the simulation).
@@ -49,6 +51,8 @@ pub struct UiModel {
     pub show_help: bool,
     /// The walker's linearization window is open.
     pub show_linearization: bool,
+    /// The lecture tour, while it is on.
+    pub tour: Option<crate::app::tour::TourState>,
     /// A message of the UI itself (screenshot saved, worker gone), shown instead of the
     /// worker's status until the next worker message.
     pub notice: Option<Status>,
@@ -91,6 +95,7 @@ impl UiModel {
             scene: SceneOptions::default(),
             show_help: false,
             show_linearization: false,
+            tour: None,
             notice: None,
             worker_gone: false,
             show_timings: true,
@@ -246,6 +251,7 @@ pub fn draw_ui(
         view_overlays(ui, model, snap, layout, ppp, &mut actions, draw);
     });
 
+    tour_window(&ctx, model, &mut actions);
     if model.show_help {
         let mut open = true;
         egui::Window::new("Help")
@@ -288,6 +294,15 @@ fn keyboard(
 ) {
     if ctx.egui_wants_keyboard_input() {
         return;
+    }
+    // The tour: → / PageDown on, ← / PageUp back (what presentation clickers send).
+    let by = ctx.input(|i| {
+        let on = i.key_pressed(egui::Key::ArrowRight) || i.key_pressed(egui::Key::PageDown);
+        let back = i.key_pressed(egui::Key::ArrowLeft) || i.key_pressed(egui::Key::PageUp);
+        isize::from(on) - isize::from(back)
+    });
+    if by != 0 {
+        actions.extend(crate::app::tour::go(model, by));
     }
     ctx.input(|i| {
         if i.key_pressed(egui::Key::Space) {
@@ -376,6 +391,25 @@ fn controls(
             model.show_help = !model.show_help;
         }
     });
+    if model.tour.is_none()
+        && ui
+            .button(TOUR_LABEL)
+            .on_hover_text("the lecture's argument step by step: → / PageDown next, ← / PageUp back (orbitscope tour)")
+            .clicked()
+    {
+        match crate::app::tour::load(None) {
+            Ok(t) => {
+                let state = crate::app::tour::TourState {
+                    tour: std::sync::Arc::new(t),
+                    index: 0,
+                };
+                let step = state.step().clone();
+                model.tour = Some(state);
+                actions.extend(crate::app::tour::show(&step, model));
+            }
+            Err(e) => model.notice = Some(Status::error(format!("{e:#}"))),
+        }
+    }
     if model.worker_gone && ui.button("restart simulation worker").clicked() {
         actions.push(UiAction::RestartWorker);
     }
@@ -417,6 +451,60 @@ fn playback(
     }
     if let Some(s) = snap {
         scrubber(ui, s, actions);
+    }
+}
+
+/// Label of the button that starts the lecture tour.
+pub const TOUR_LABEL: &str = "lecture tour";
+/// Label of the tour window's "next" button.
+pub const TOUR_NEXT_LABEL: &str = "next ▶";
+
+/// The tour's caption window: the step's title, what to say, its formula, and the way on.
+fn tour_window(ctx: &egui::Context, model: &mut UiModel, actions: &mut Vec<UiAction>) {
+    let Some(t) = &model.tour else {
+        return;
+    };
+    let (k, n) = (t.index, t.tour.steps.len());
+    let step = t.step().spec.clone();
+    let mut by = 0isize;
+    let mut end = false;
+    egui::Window::new(format!("Tour {}/{n}", k + 1))
+        .id(egui::Id::unique("tour"))
+        .anchor(
+            Align2::CENTER_BOTTOM,
+            Vec2::new(SIDE_PANEL_PT * 0.5, -STATUS_BAR_PT - 6.0),
+        )
+        .resizable(false)
+        .collapsible(true)
+        .default_width(640.0)
+        .show(ctx, |ui| {
+            ui.set_max_width(640.0);
+            ui.label(RichText::new(&step.title).strong().size(18.0));
+            ui.label(&step.caption);
+            if !step.formula.is_empty() {
+                ui.label(RichText::new(&step.formula).size(20.0));
+            }
+            ui.horizontal(|ui| {
+                if ui.add_enabled(k > 0, egui::Button::new("◀ back")).clicked() {
+                    by = -1;
+                }
+                if ui
+                    .add_enabled(k + 1 < n, egui::Button::new(TOUR_NEXT_LABEL))
+                    .clicked()
+                {
+                    by = 1;
+                }
+                if ui.button("end tour").clicked() {
+                    end = true;
+                }
+                ui.label("→ / PageDown, ← / PageUp");
+            });
+        });
+    if by != 0 {
+        actions.extend(crate::app::tour::go(model, by));
+    }
+    if end {
+        model.tour = None;
     }
 }
 

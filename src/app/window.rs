@@ -30,6 +30,8 @@ pub struct AppOptions {
     /// Rewrite this file after every frame with an account of what the window shows
     /// ([`super::probe`]; the real-window tests read it).
     pub probe: Option<PathBuf>,
+    /// Start in this tour, at its step (the session is that step's).
+    pub tour: Option<super::tour::TourState>,
 }
 
 /// The session configuration of a scenario (built-in name or TOML file).
@@ -71,6 +73,8 @@ struct App {
     screenshots: u32,
     fatal: Option<anyhow::Error>,
     probe: Option<super::probe::ProbeWriter>,
+    /// Actions done with the first frame (a tour step's requests).
+    startup: Vec<UiAction>,
 }
 
 /// Opens the window and runs until it is closed.
@@ -79,7 +83,15 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         .build()
         .context("cannot open a window (no display? set DISPLAY or WAYLAND_DISPLAY, or use `orbitscope screenshot`)")?;
     let proxy = event_loop.create_proxy();
-    let ui = UiModel::from_config(&opts.config);
+    let mut ui = UiModel::from_config(&opts.config);
+    let mut startup = Vec::new();
+    if let Some(t) = &opts.tour {
+        let step = t.step().clone();
+        ui.tour = Some(t.clone());
+        // The session starts as the step's; its view options and requests follow.
+        startup = super::tour::show(&step, &mut ui);
+        startup.retain(|a| !matches!(a, UiAction::Load(_)));
+    }
     let probe = opts.probe.as_deref().map(super::probe::ProbeWriter::new);
     let mut app = App {
         opts,
@@ -92,6 +104,7 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         screenshots: 0,
         fatal: None,
         probe,
+        startup,
     };
     event_loop.run_app(&mut app).context("event loop failed")?;
     drop(app.worker.take());
@@ -223,7 +236,8 @@ impl App {
                 w.title = title;
             }
         }
-        let actions = self.draw_frame(&mut w);
+        let mut actions = std::mem::take(&mut self.startup);
+        actions.extend(self.draw_frame(&mut w));
         self.window = Some(w);
         let shot = actions.contains(&UiAction::Screenshot);
         self.handle(actions);
@@ -308,9 +322,16 @@ impl App {
         if let Some(p) = &self.probe {
             let report = super::probe::frame_report(
                 self.frames + 1,
-                &w.title,
-                self.ui.scenario.name(),
-                self.ui.notice.as_ref().map(|n| n.text.as_str()),
+                &super::probe::UiFacts {
+                    title: &w.title,
+                    ui_scenario: self.ui.scenario.name(),
+                    tour: self
+                        .ui
+                        .tour
+                        .as_ref()
+                        .map(|t| (t.index, t.step().spec.title.as_str())),
+                    notice: self.ui.notice.as_ref().map(|n| n.text.as_str()),
+                },
                 self.snapshot.as_ref(),
                 &w.draw,
                 &widgets,
@@ -323,6 +344,18 @@ impl App {
             w.window.request_redraw();
         }
         frame.actions
+    }
+
+    /// Restarts the worker's session with `config`; false (and a notice) if it is busy.
+    fn load(&mut self, config: crate::live::SessionConfig) -> bool {
+        self.opts.config = config.clone();
+        if let Some(w) = &self.worker
+            && let Err(e) = w.send(Command::Load(Box::new(config)))
+        {
+            self.ui.notice = Some(Status::warning(e.to_string()));
+            return false;
+        }
+        true
     }
 
     fn handle(&mut self, actions: Vec<UiAction>) {
@@ -356,12 +389,7 @@ impl App {
                         let fresh = UiModel::from_config(&config);
                         self.ui.scenario = fresh.scenario;
                         self.ui.values = fresh.values;
-                        self.opts.config = config.clone();
-                        if let Some(w) = &self.worker
-                            && let Err(e) = w.send(Command::Load(Box::new(config)))
-                        {
-                            self.ui.notice = Some(Status::warning(e.to_string()));
-                        } else {
+                        if self.load(config) {
                             self.ui.notice = Some(Status::info(format!("opened {path}")));
                             // A computed picture (the walker's diagram, a basin) belongs to
                             // the system it was computed for: compute it for the new one.
@@ -376,6 +404,12 @@ impl App {
                     }
                     Err(e) => self.ui.notice = Some(Status::error(format!("{e:#}"))),
                 },
+                UiAction::Load(config) => {
+                    // (A tour step: the model already shows its settings.)
+                    if self.load(*config) {
+                        self.ui.notice = None;
+                    }
+                }
                 UiAction::RestartWorker => {
                     if let Err(e) = self.spawn_worker() {
                         self.ui.notice = Some(Status::error(format!("{e:#}")));

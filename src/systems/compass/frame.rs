@@ -78,7 +78,7 @@ impl SystemFrame for CompassFrame {
         .collect()
     }
     /// `t_s,q1_rad,dq1_rad_s,q2_rad,dq2_rad_s,after_impact,hip_torque_nm,` and x⊥:
-    /// `transverse_i_rad2_s2,transverse_y_rad,transverse_dy_rad_s` (NaN off the arc).
+    /// `transverse_i_rad2_s2,transverse_y_rad,transverse_dy_rad_s` (empty off the arc).
     fn write_history_csv(&self, w: &mut dyn Write) -> std::io::Result<()> {
         let mut t = CsvTable::new(
             w,
@@ -155,8 +155,8 @@ pub struct Sample {
     pub torque_nm: f64,
     /// The transverse coordinates x⊥ = [I, y, ẏ] about the cycle's constraint q2 = φ(q1)
     /// (I = q̇1² − θ̇*(q1)² in rad²/s², y = q2 − φ(q1) in rad, ẏ = q̇2 − φ′(q1) q̇1 in rad/s);
-    /// NaN where q1 is off the constraint's arc or there is no constraint.
-    pub transverse: [f64; 3],
+    /// none where q1 is off the constraint's arc or there is no constraint.
+    pub transverse: Option<[f64; 3]>,
 }
 
 /// World-frame positions of the walker's points, m (x along the level ground, y up).

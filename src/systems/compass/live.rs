@@ -958,13 +958,11 @@ impl LiveSystem for CompassLive {
     }
 }
 
-/// x⊥ = [I, y, ẏ] of `x` about the cycle's constraint, where q1 lies on its arc (NaN
+/// x⊥ = [I, y, ẏ] of `x` about the cycle's constraint, where q1 lies on its arc (none
 /// elsewhere, or without a constraint).
-fn transverse_of(vhc: Option<&CycleVhc>, x: &CompassState) -> [f64; 3] {
-    match vhc {
-        Some(v) if v.covers(x[0]) => v.transverse(x).into(),
-        _ => [f64::NAN; 3],
-    }
+fn transverse_of(vhc: Option<&CycleVhc>, x: &CompassState) -> Option<[f64; 3]> {
+    vhc.filter(|v| v.covers(x[0]))
+        .map(|v| v.transverse(x).into())
 }
 
 /// A walker state for the status line.

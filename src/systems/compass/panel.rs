@@ -178,7 +178,7 @@ impl SystemViews for CompassViews {
                 .open(&mut open)
                 .default_pos(egui::pos2(340.0, 40.0))
                 .default_width(560.0)
-                .default_height(600.0)
+                .default_height(420.0)
                 .vscroll(true)
                 .show(ui.ctx(), |ui| linearization_window(ui, walker(snap)));
             model.show_linearization &= open;
@@ -479,8 +479,8 @@ fn overlays(
     if model.scene.shows(CONSTRAINT_PICTURE) {
         let y = walker(snap)
             .and_then(|w| w.history.last())
-            .map(|h| h.transverse[1])
-            .filter(|y| y.is_finite())
+            .and_then(|h| h.transverse)
+            .map(|t| t[1])
             .map_or(String::new(), |y| format!(", y = {y:+.2e} rad"));
         title(&layout.reduced, format!("constraint q2 = φ(q1){y}"));
         return;

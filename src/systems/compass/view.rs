@@ -204,7 +204,7 @@ pub fn transverse_box(w: &CompassFrame) -> [f32; 4] {
     let m = w
         .history
         .iter()
-        .flat_map(|s| s.transverse)
+        .flat_map(|s| s.transverse.into_iter().flatten())
         .filter(|v| v.is_finite())
         .fold(1e-3f64, |m, v| m.max(v.abs()).min(1e3));
     [t0 as f32, t1 as f32, -1.1 * m as f32, 1.1 * m as f32]
@@ -232,10 +232,10 @@ fn transverse_view(w: &CompassFrame, rect: &RectPx, ppp: f32) -> ViewportDraw {
     for k in 0..3 {
         v.legend(names[k], colours[k], Mark::Line);
         for h in w.history.windows(2) {
-            let (a, c) = (h[0].transverse[k], h[1].transverse[k]);
-            if !(a.is_finite() && c.is_finite()) {
+            let (Some(a), Some(c)) = (h[0].transverse, h[1].transverse) else {
                 continue;
-            }
+            };
+            let (a, c) = (a[k], c[k]);
             let (pa, pc) = (pt(h[0].t_s, a), pt(h[1].t_s, c));
             if h[1].after_impact {
                 v.dashed(pa, pc, dash, 1.0, colours[k]);

@@ -1,0 +1,362 @@
+//! The lecture as a live tour: a sequence of steps, each a configured scene (system, slope,
+//! perturbation, the bottom-right picture, which view is large, the 3-D section family, the
+//! linearization window) with a caption and the step's key formula. The tour is data — TOML,
+//! the built-in one embedded from `assets/tour/lecture.toml` — so a lecturer can reorder, cut
+//! or add steps (`orbitscope tour --file my-tour.toml`); a bad file gets `file:line` errors.
+//!
+//! In the app, → / PageDown goes to the next step and ← / PageUp back (what presentation
+//! clickers send); `orbitscope tour --export DIR` writes every step as a PNG with an index.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, Result, bail};
+use serde::Deserialize;
+
+use crate::app::ui::{UiAction, UiModel};
+use crate::live::{Command, SessionConfig};
+use crate::render::scene::SectionKind;
+
+/// The built-in tour through the lecture.
+pub const LECTURE_TOUR: &str = include_str!("../../assets/tour/lecture.toml");
+
+/// The views a step can show large, by the names a tour file uses (in
+/// [`crate::render::scene::Layout::views`] order).
+pub const VIEW_NAMES: [&str; 5] = ["mechanism", "phase", "3d", "multipliers", "bottom-right"];
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TourFile {
+    step: Vec<toml::Spanned<StepSpec>>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// One step as the file writes it.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StepSpec {
+    /// The heading.
+    pub title: String,
+    /// What to say about it.
+    #[serde(default)]
+    pub caption: String,
+    /// The key formula.
+    #[serde(default)]
+    pub formula: String,
+    /// A built-in scenario's name or a scenario file (relative to the tour file).
+    pub scenario: String,
+    /// The start's perturbation in the system's words.
+    pub perturb: Option<String>,
+    /// The walker's slope, degrees.
+    pub slope_deg: Option<f64>,
+    /// The bottom-right view's picture.
+    pub picture: Option<String>,
+    /// The view shown large ([`VIEW_NAMES`]).
+    pub maximize: Option<String>,
+    /// The moving section drawn in 3-D: `orthogonal` or `theta`.
+    pub section_family: Option<String>,
+    /// The 3-D view on one scale.
+    #[serde(default)]
+    pub equal_scales: bool,
+    /// Open the walker's linearization window.
+    #[serde(default)]
+    pub linearization: bool,
+    /// Simulated time before the step's exported picture, s.
+    #[serde(default)]
+    pub time_s: f64,
+    /// Run (the default) or hold still.
+    #[serde(default = "yes")]
+    pub playing: bool,
+    /// The simulation's speed factor.
+    pub speed: Option<f64>,
+}
+
+/// A checked step: what the app does to show it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TourStep {
+    /// As written.
+    pub spec: StepSpec,
+    /// Where it is written (`file:line`).
+    pub at: String,
+    /// The session it starts.
+    pub config: SessionConfig,
+    /// Commands after the start (the slope, the picture's and the linearization's requests).
+    pub commands: Vec<Command>,
+    /// The bottom-right view's picture.
+    pub picture: Option<&'static str>,
+    /// The view shown large.
+    pub maximize: Option<usize>,
+    /// The moving section's family.
+    pub section_family: SectionKind,
+}
+
+/// A checked tour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tour {
+    /// Where it came from.
+    pub source: String,
+    /// Its steps, in order.
+    pub steps: Vec<TourStep>,
+}
+
+/// 1-based line of byte offset `at`.
+fn line_of(text: &str, at: usize) -> usize {
+    text[..at.min(text.len())].matches('\n').count() + 1
+}
+
+/// Reads a tour: `None` the built-in lecture tour, else the file.
+pub fn load(file: Option<&Path>) -> Result<Tour> {
+    match file {
+        None => parse(LECTURE_TOUR, "lecture tour (built in)", None),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read the tour file {}", p.display()))?;
+            parse(&text, &p.display().to_string(), p.parent())
+        }
+    }
+}
+
+/// Parses and checks a tour; `base` resolves relative scenario files. Errors name the file
+/// and the line.
+pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<Tour> {
+    let file: TourFile = toml::from_str(text).map_err(|e| {
+        let line = e.span().map_or(0, |s| line_of(text, s.start));
+        anyhow::anyhow!("{source}:{line}: {}", e.message())
+    })?;
+    if file.step.is_empty() {
+        bail!("{source}: the tour has no [[step]]");
+    }
+    let mut steps = Vec::with_capacity(file.step.len());
+    for (k, spanned) in file.step.into_iter().enumerate() {
+        let at = format!("{source}:{}", line_of(text, spanned.span().start));
+        let spec = spanned.into_inner();
+        let step =
+            check(spec, base).with_context(|| format!("{at}: step {} is not valid", k + 1))?;
+        steps.push(TourStep { at, ..step });
+    }
+    Ok(Tour {
+        source: source.to_string(),
+        steps,
+    })
+}
+
+fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
+    let scenario_path = match base {
+        Some(dir)
+            if crate::systems::Scenario::from_name(&spec.scenario).is_none()
+                && Path::new(&spec.scenario).is_relative() =>
+        {
+            dir.join(&spec.scenario).display().to_string()
+        }
+        _ => spec.scenario.clone(),
+    };
+    let loaded = crate::scenario::load(&scenario_path)
+        .with_context(|| format!("scenario {:?}", spec.scenario))?;
+    let mut config = loaded.session_config(spec.playing);
+    if let Some(p) = &spec.perturb {
+        config
+            .scenario
+            .system()
+            .set_perturbation(p, &mut config.systems)
+            .map_err(|e| anyhow::anyhow!("perturb {p:?}: {e}"))?;
+    }
+    if let Some(v) = spec.speed {
+        if !(v.is_finite() && (crate::live::MIN_SPEED..=crate::live::MAX_SPEED).contains(&v)) {
+            bail!(
+                "speed = {v} is outside {}..{}",
+                crate::live::MIN_SPEED,
+                crate::live::MAX_SPEED
+            );
+        }
+        config.speed = v;
+    }
+    if !(spec.time_s.is_finite() && (0.0..=600.0).contains(&spec.time_s)) {
+        bail!("time_s = {} is outside 0..600 s", spec.time_s);
+    }
+    let mut commands = Vec::new();
+    if let Some(deg) = spec.slope_deg {
+        if crate::systems::system_of(config.scenario) != crate::systems::compass::ID {
+            bail!(
+                "slope_deg is the compass's; {} has its own file",
+                config.scenario.name()
+            );
+        }
+        if !(deg.is_finite() && deg > 0.0 && deg < 45.0) {
+            bail!("slope_deg = {deg} is outside (0, 45)");
+        }
+        commands.push(Command::SetSlope {
+            slope_rad: deg.to_radians(),
+        });
+    }
+    let views = crate::app::views::views_of(config.scenario);
+    let picture = match &spec.picture {
+        None => None,
+        Some(name) => {
+            let p = views.picture(name).with_context(|| {
+                let have: Vec<&str> = views.pictures().iter().map(|p| p.name).collect();
+                format!(
+                    "picture {name:?}: {} has {}",
+                    config.scenario.name(),
+                    if have.is_empty() {
+                        "no pictures".to_string()
+                    } else {
+                        format!("the pictures {}", have.join(", "))
+                    }
+                )
+            })?;
+            commands.extend(p.request.clone());
+            Some(p.name)
+        }
+    };
+    if spec.linearization {
+        if crate::systems::system_of(config.scenario) != crate::systems::compass::ID {
+            bail!("linearization = true is the compass's window");
+        }
+        commands.push(Command::ComputeLinearization);
+    }
+    let maximize = match &spec.maximize {
+        None => None,
+        Some(v) => Some(
+            VIEW_NAMES
+                .iter()
+                .position(|n| n == v)
+                .with_context(|| format!("maximize = {v:?}: one of {}", VIEW_NAMES.join(", ")))?,
+        ),
+    };
+    let section_family = match spec.section_family.as_deref() {
+        None | Some("orthogonal") => SectionKind::Orthogonal,
+        Some("theta") => SectionKind::ThetaConst,
+        Some(v) => bail!("section_family = {v:?}: orthogonal or theta"),
+    };
+    Ok(TourStep {
+        spec,
+        at: String::new(),
+        config,
+        commands,
+        picture,
+        maximize,
+        section_family,
+    })
+}
+
+/// Where the app is in a tour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TourState {
+    /// The tour.
+    pub tour: Arc<Tour>,
+    /// The step shown.
+    pub index: usize,
+}
+
+impl TourState {
+    /// The step shown.
+    pub fn step(&self) -> &TourStep {
+        &self.tour.steps[self.index.min(self.tour.steps.len() - 1)]
+    }
+}
+
+/// Sets the view options of `step` in `model` (the picture, the large view, the section
+/// family, the linearization window) and returns what starts its session.
+pub fn show(step: &TourStep, model: &mut UiModel) -> Vec<UiAction> {
+    let fresh = UiModel::from_config(&step.config);
+    model.scenario = fresh.scenario;
+    model.values = fresh.values;
+    model.speed = step.config.speed;
+    model.scene.picture = step.picture;
+    model.scene.zoom = Default::default();
+    model.maximized = step.maximize;
+    model.scene.layers.section_family = step.section_family;
+    model.scene.layers.equal_scales = step.spec.equal_scales;
+    model.show_linearization = step.spec.linearization;
+    let mut actions = vec![UiAction::Load(Box::new(step.config.clone()))];
+    actions.extend(step.commands.iter().cloned().map(UiAction::Command));
+    actions
+}
+
+/// Goes `by` steps on (or back) and shows that step; nothing past either end.
+pub fn go(model: &mut UiModel, by: isize) -> Vec<UiAction> {
+    let Some(t) = &mut model.tour else {
+        return Vec::new();
+    };
+    let n = t.tour.steps.len() as isize;
+    let next = (t.index as isize + by).clamp(0, n - 1) as usize;
+    if next == t.index {
+        return Vec::new();
+    }
+    t.index = next;
+    let step = t.step().clone();
+    show(&step, model)
+}
+
+/// What `tour --export` wrote.
+pub struct Exported {
+    /// The PNGs, one per step.
+    pub images: Vec<PathBuf>,
+    /// The index (Markdown).
+    pub index: PathBuf,
+}
+
+/// Renders every step of `tour` to `dir/step-NN.png` (at its `time_s`) and writes
+/// `dir/index.md` with the titles, captions, formulas and images.
+pub fn export(tour: &Tour, dir: &Path, size: [u32; 2]) -> Result<Exported> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut app = crate::app::OffscreenApp::new(size)?;
+    let mut images = Vec::with_capacity(tour.steps.len());
+    let mut index = format!("# {}\n\n", tour.source);
+    for (k, step) in tour.steps.iter().enumerate() {
+        let snapshot = crate::app::frame::snapshot_after(
+            step.config.clone(),
+            &step.commands,
+            step.spec.time_s,
+        )
+        .with_context(|| format!("{}: step {}", step.at, k + 1))?;
+        let mut model = UiModel::from_config(&step.config);
+        let _ = show(step, &mut model);
+        model.tour = Some(TourState {
+            tour: Arc::new(tour.clone()),
+            index: k,
+        });
+        // Twice: egui sizes a window that appears in its first pass and fades it in over the
+        // next ones (the caption, the linearization window).
+        app.render(&mut model, &snapshot, step.spec.time_s)?;
+        let (rgba, _) = app.render(&mut model, &snapshot, step.spec.time_s + 1.0)?;
+        let name = format!("step-{:02}.png", k + 1);
+        let path = dir.join(&name);
+        crate::render::offscreen::write_png(&path, size, &rgba)?;
+        index.push_str(&format!(
+            "## {}. {}\n\n![{}]({name})\n\n{}\n\n`{}`\n\n",
+            k + 1,
+            step.spec.title,
+            step.spec.title,
+            step.spec.caption,
+            step.spec.formula
+        ));
+        images.push(path);
+    }
+    let index_path = dir.join("index.md");
+    std::fs::write(&index_path, index)
+        .with_context(|| format!("cannot write {}", index_path.display()))?;
+    Ok(Exported {
+        images,
+        index: index_path,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lecture_tour_parses() {
+        let t = load(None).unwrap();
+        assert!(t.steps.len() >= 15, "{} steps", t.steps.len());
+        assert!(
+            t.steps
+                .iter()
+                .all(|s| s.at.starts_with("lecture tour (built in):"))
+        );
+    }
+}

@@ -1,0 +1,123 @@
+//! The lecture tour: the built-in tour's every step loads, renders, and differs from its
+//! neighbours; navigation moves through the steps and restarts the session as each step
+//! says; a bad tour file is answered with file:line errors.
+
+use orbitscope::app::tour::{self, TourState};
+use orbitscope::app::ui::{UiAction, UiModel};
+use std::sync::Arc;
+
+#[test]
+fn every_step_of_the_lecture_tour_renders_and_differs_from_its_neighbours() {
+    let t = tour::load(None).expect("the built-in tour");
+    assert!(t.steps.len() >= 15, "{} steps", t.steps.len());
+    let dir = std::env::temp_dir().join(format!("orbitscope-tour-{}", std::process::id()));
+    let size = [640, 360];
+    let out = tour::export(&t, &dir, size).expect("export");
+    assert_eq!(out.images.len(), t.steps.len());
+    let images: Vec<Vec<u8>> = out
+        .images
+        .iter()
+        .map(|p| {
+            let decoder = png::Decoder::new(std::io::BufReader::new(
+                std::fs::File::open(p).expect("a PNG"),
+            ));
+            let mut reader = decoder.read_info().unwrap();
+            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            assert_eq!((info.width, info.height), (size[0], size[1]));
+            let channels = info.color_type.samples();
+            buf.chunks(channels).flat_map(|c| c[..3].to_vec()).collect()
+        })
+        .collect();
+    for (k, w) in images.windows(2).enumerate() {
+        let differ = w[0]
+            .chunks(3)
+            .zip(w[1].chunks(3))
+            .filter(|(a, b)| a != b)
+            .count();
+        let share = differ as f64 / (size[0] * size[1]) as f64;
+        assert!(
+            share > 0.02,
+            "steps {} and {} look alike ({:.1} % of the pixels differ)",
+            k + 1,
+            k + 2,
+            100.0 * share
+        );
+    }
+    let index = std::fs::read_to_string(&out.index).unwrap();
+    for (k, s) in t.steps.iter().enumerate() {
+        assert!(index.contains(&s.spec.title));
+        assert!(index.contains(&format!("step-{:02}.png", k + 1)));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn navigation_restarts_the_session_as_each_step_says() {
+    let t = Arc::new(tour::load(None).unwrap());
+    let mut model = UiModel::new(Default::default(), 1.0);
+    model.tour = Some(TourState {
+        tour: t.clone(),
+        index: 0,
+    });
+    // Back from the first step: nothing.
+    assert!(tour::go(&mut model, -1).is_empty());
+    // On: the second step's session, its large view.
+    let a = tour::go(&mut model, 1);
+    assert!(matches!(&a[0], UiAction::Load(c) if **c == t.steps[1].config));
+    assert_eq!(model.maximized, t.steps[1].maximize);
+    assert_eq!(model.tour.as_ref().unwrap().index, 1);
+    // To the toy: the menu follows.
+    let toy = t
+        .steps
+        .iter()
+        .position(|s| s.spec.scenario == "toy")
+        .expect("a toy step");
+    tour::go(&mut model, toy as isize - 1);
+    assert_eq!(model.scenario.name(), "toy");
+    // A step with the linearization asks for it and opens the window.
+    let lin = t.steps.iter().position(|s| s.spec.linearization).unwrap();
+    let k = model.tour.as_ref().unwrap().index as isize;
+    let a = tour::go(&mut model, lin as isize - k);
+    assert!(model.show_linearization);
+    assert!(a.contains(&UiAction::Command(
+        orbitscope::live::Command::ComputeLinearization
+    )));
+    // Past the last step: nothing.
+    let n = t.steps.len() as isize;
+    tour::go(&mut model, n);
+    assert!(tour::go(&mut model, 1).is_empty());
+    assert_eq!(model.tour.as_ref().unwrap().index, t.steps.len() - 1);
+}
+
+#[test]
+fn a_bad_tour_file_gets_file_and_line() {
+    let err = |text: &str| {
+        format!(
+            "{:#}",
+            tour::parse(text, "my-tour.toml", None).expect_err(text)
+        )
+    };
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"compass\"\ncolour = 3\n");
+    assert!(e.starts_with("my-tour.toml:4:"), "{e}");
+    assert!(e.contains("colour"), "{e}");
+    let e = err(
+        "[[step]]\ntitle = \"a\"\nscenario = \"compass\"\n\n[[step]]\ntitle = \"b\"\nscenario = \"walker\"\n",
+    );
+    assert!(e.starts_with("my-tour.toml:5: step 2"), "{e}");
+    assert!(e.contains("walker"), "{e}");
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"toy\"\npicture = \"diagram\"\n");
+    assert!(
+        e.contains("my-tour.toml:1: step 1") && e.contains("diagram"),
+        "{e}"
+    );
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"compass\"\nmaximize = \"left\"\n");
+    assert!(e.contains("mechanism, phase, 3d"), "{e}");
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"toy\"\nslope_deg = 3.0\n");
+    assert!(e.contains("slope_deg"), "{e}");
+    let e = err("title = \"no steps\"\n");
+    assert!(e.starts_with("my-tour.toml:"), "{e}");
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"compass\"\nperturb = \"dq7=1\"\n");
+    assert!(e.contains("perturb") && e.contains("dq7"), "{e}");
+    assert!(tour::load(Some(std::path::Path::new("/no/such/tour.toml"))).is_err());
+}
