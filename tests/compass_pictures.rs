@@ -61,6 +61,23 @@ fn the_constraint_holds_on_the_cycle_and_a_kick_moves_x_perp_by_what_it_put_in()
         }
     }
     assert!(n > 20, "{n} samples with x⊥");
+    // The CSV carries x⊥ in three columns (empty off the arc).
+    let mut csv = Vec::new();
+    snap.system.write_history_csv(&mut csv).unwrap();
+    let csv = String::from_utf8(csv).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 10, "{header:?}");
+    assert_eq!(header[8], "transverse_y_rad");
+    let on_arc = lines
+        .filter(|l| l.split(',').count() == 10)
+        .filter(|l| {
+            l.split(',')
+                .nth(8)
+                .is_some_and(|v| v.parse::<f64>().is_ok())
+        })
+        .count();
+    assert!(on_arc > 20, "{on_arc} rows with x⊥");
     // A kick of q2: y moves by it, I not at all; a kick of q̇1: I moves by 2 q̇1 δ + δ².
     let before = *w.history.last().unwrap();
     s.apply(Command::Kick {

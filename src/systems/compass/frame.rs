@@ -101,7 +101,7 @@ impl SystemFrame for CompassFrame {
                 s.x,
                 u8::from(s.after_impact),
                 s.torque_nm,
-                s.transverse,
+                s.transverse.map_or([None; 3], |t| t.map(Some)),
             ))?;
         }
         t.finish()
