@@ -278,3 +278,61 @@ fn the_section_families_are_drawn_with_their_normals_and_equal_scales_show_ortho
         "the fitted scales tilt the plane"
     );
 }
+
+#[test]
+fn the_surface_z_and_gamma_lie_where_the_constraint_puts_them_and_the_jump_keeps_z() {
+    use orbitscope::render::scene::{CubeMap, Layers, SceneOptions};
+    use orbitscope::systems::compass::view::DEFAULT_AXES;
+    let snap = walked(0.3).snapshot();
+    let w = snap.walker();
+    let g = w.gait.as_ref().unwrap();
+    let r = g.reduced.as_ref().unwrap();
+    // The impact's image of γ− lies on γ+: θ = θ+, q2 = φ(θ+), q̇2 = φ′(θ+) q̇1 (the passive
+    // walker's jump keeps the recovered constraint; `analyze compass --transverse` reports the
+    // cycle point leaving Z by ~1e-13).
+    let n = r.theta.len();
+    let plus = if (r.theta[0] - r.theta_plus).abs() < 1e-12 {
+        0
+    } else {
+        n - 1
+    };
+    assert!((r.theta[plus] - r.theta_plus).abs() < 1e-12);
+    for x in &r.gamma_minus_image {
+        assert!((x[0] - r.theta_plus).abs() < 1e-9, "q1 {x:?}");
+        assert!((x[2] - r.phi[plus]).abs() < 1e-9, "q2 {x:?}");
+        assert!(
+            (x[3] - r.dphi[plus] * x[1]).abs() < 1e-6 * x[3].abs().max(1.0),
+            "q̇2 {} vs φ′ q̇1 {}",
+            x[3],
+            r.dphi[plus] * x[1]
+        );
+    }
+    // The drawn surface: every vertex is a state on Z (q2 = φ(q1) on the shown axes).
+    let opts = SceneOptions {
+        layers: Layers {
+            z_surface: true,
+            ..Layers::default()
+        },
+        ..SceneOptions::default()
+    };
+    let mut draw = orbitscope::render::draw::DrawList::default();
+    orbitscope::app::views::build_scene(Some(&snap), &opts, &common::layout(), &mut draw);
+    let v = &draw.viewports[2];
+    let map = CubeMap::fit(g.cycle.iter(), DEFAULT_AXES);
+    assert_eq!(DEFAULT_AXES[..2], [0, 2]);
+    let back = |k: usize, c: f32| c as f64 / map.scale[k] + map.centre[k];
+    let z: Vec<_> = v
+        .planes
+        .iter()
+        .filter(|p| p.color == palette::SURFACE_Z)
+        .collect();
+    assert!(z.len() >= 6 * 6 * 20, "{} surface vertices", z.len());
+    for p in z {
+        let (q1, q2) = (back(0, p.pos[0]), back(1, p.pos[1]));
+        let want = phi_at(&r.theta, &r.phi, q1.clamp(r.theta[0], r.theta[n - 1]));
+        assert!(
+            (q2 - want).abs() < 1e-4,
+            "vertex at q1 {q1}: q2 {q2} vs φ {want}"
+        );
+    }
+}

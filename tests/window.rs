@@ -449,13 +449,13 @@ fn the_toy_runs_in_the_window_and_shows_its_semi_stability() {
 
 /// Types `value` into the slope field next to the slope slider and presses Enter.
 fn type_slope(app: &XApp, value: &str) {
-    let field = app.widget_where("the slope field", |w| {
-        w["role"] == "SpinButton" && {
-            let r = xwindow::rect(w);
-            // The drag value on the slope slider's row (the first spin button from the top).
-            r[1] > 90.0 && r[1] < 125.0
-        }
-    });
+    // The drag value on the slope slider's row (scrolled into view if the panel is not at
+    // its top).
+    let field = on_row(
+        app,
+        "SpinButton",
+        orbitscope::systems::compass::panel::SLOPE_LABEL,
+    );
     app.click_widget(&field);
     app.frames(2);
     app.key("ctrl+a");
@@ -659,6 +659,7 @@ fn on_row(app: &XApp, role: &str, row_label: &str) -> Value {
     let label = app.widget_where(&format!("the label {row_label:?}"), |w| {
         w["role"] == "Label" && w["value"].as_str() == Some(row_label)
     });
+    let label = app.reveal(&label);
     let r = xwindow::rect(&label);
     let yc = 0.5 * (r[1] + r[3]);
     app.widget_where(&format!("a {role} on the row of {row_label:?}"), |w| {

@@ -61,6 +61,9 @@ pub struct StepSpec {
     /// The 3-D view on one scale.
     #[serde(default)]
     pub equal_scales: bool,
+    /// The walker's constraint surface Z with γ± in the 3-D view.
+    #[serde(default)]
+    pub z_surface: bool,
     /// Open the walker's linearization window.
     #[serde(default)]
     pub linearization: bool,
@@ -270,6 +273,7 @@ pub fn show(step: &TourStep, model: &mut UiModel) -> Vec<UiAction> {
     model.maximized = step.maximize;
     model.scene.layers.section_family = step.section_family;
     model.scene.layers.equal_scales = step.spec.equal_scales;
+    model.scene.layers.z_surface = step.spec.z_surface;
     model.show_linearization = step.spec.linearization;
     let mut actions = vec![UiAction::Load(Box::new(step.config.clone()))];
     actions.extend(step.commands.iter().cloned().map(UiAction::Command));

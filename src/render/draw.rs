@@ -234,6 +234,18 @@ impl ViewportDraw {
         }
     }
 
+    /// A piece of a translucent surface: the quad `p` (in order round it) with its plane
+    /// coordinates `uv` (grid lines at multiples of 0.5, a rim at ±1).
+    pub fn surface_quad(&mut self, p: [Vec3; 4], uv: [[f32; 2]; 4], color: Rgba) {
+        let corner = |k: usize| PlaneVertex {
+            pos: p[k].into(),
+            color,
+            uv: uv[k],
+        };
+        let (a, b, c, d) = (corner(0), corner(1), corner(2), corner(3));
+        self.planes.extend_from_slice(&[a, b, c, a, c, d]);
+    }
+
     /// Adds a translucent plane through `centre` spanned by `u` and `v` (half extents).
     pub fn plane(&mut self, centre: Vec3, u: Vec3, v: Vec3, color: Rgba) {
         let corner = |su: f32, sv: f32| PlaneVertex {

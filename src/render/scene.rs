@@ -75,6 +75,8 @@ pub mod palette {
     pub const PLANE_GAMMA_MINUS: Rgba = [0.95, 0.6, 0.1, 0.3];
     /// Moving orthogonal section S(τ).
     pub const PLANE_MOVING: Rgba = [0.2, 0.6, 0.3, 0.3];
+    /// The constraint surface Z.
+    pub const SURFACE_Z: Rgba = [0.55, 0.35, 0.8, 0.28];
     /// Normal m+ arrow.
     pub const NORMAL: Rgba = rgb(200, 30, 30);
     /// Field f*(0) arrow.
@@ -221,6 +223,9 @@ pub struct Layers {
     /// The 3-D view's axes on one scale (a plane orthogonal in the state metric then looks
     /// orthogonal), instead of each axis fitted to the cycle's range.
     pub equal_scales: bool,
+    /// The constraint surface Z with γ± = Z ∩ Γ± and the impact's image of γ− (the walker's 3-D
+    /// view).
+    pub z_surface: bool,
 }
 
 /// The family of the moving Poincaré section S(τ) drawn at the time cursor.
@@ -258,6 +263,7 @@ impl Default for Layers {
             legends: true,
             section_family: SectionKind::Orthogonal,
             equal_scales: false,
+            z_surface: false,
         }
     }
 }

@@ -327,9 +327,43 @@ impl XApp {
         })
     }
 
-    /// Clicks the middle of a widget.
+    /// The widget `w`, found again by its role and label (or value), scrolled into the visible
+    /// part of the side panel with the mouse wheel as a user does (the panel scrolls when its
+    /// controls do not fit the window); its fresh entry. Widgets outside the panel are left.
+    pub fn reveal(&self, w: &Value) -> Value {
+        let same = |x: &Value| {
+            x["role"] == w["role"]
+                && if w["label"].is_null() {
+                    x["label"].is_null() && x["value"] == w["value"]
+                } else {
+                    x["label"] == w["label"]
+                }
+        };
+        let mut cur = w.clone();
+        for _ in 0..60 {
+            let r = rect(&cur);
+            let (top, bottom) = (0.0, PANEL_BOTTOM_PX);
+            if r[0] > PANEL_RIGHT_PX || (r[1] >= top && r[3] <= bottom) {
+                return cur;
+            }
+            self.move_to(150.0, 400.0);
+            self.xdotool(&["click", if r[3] > bottom { "5" } else { "4" }]);
+            let p = self.frames(3);
+            match p["widgets"]
+                .as_array()
+                .and_then(|ws| ws.iter().find(|x| same(x)))
+            {
+                Some(x) => cur = x.clone(),
+                None => return cur,
+            }
+        }
+        cur
+    }
+
+    /// Clicks the middle of a widget (scrolled into view first).
     pub fn click_widget(&self, w: &Value) {
-        let r = rect(w);
+        let w = self.reveal(w);
+        let r = rect(&w);
         self.click_at(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]));
     }
 
@@ -401,6 +435,11 @@ impl Drop for XApp {
         let _ = self.runner.wait();
     }
 }
+
+/// The side panel's visible bottom in the 1280×800 window, px (above the status bar).
+const PANEL_BOTTOM_PX: f64 = 765.0;
+/// The side panel's right edge, px.
+const PANEL_RIGHT_PX: f64 = 300.0;
 
 /// A widget's bounds [x0, y0, x1, y1], px.
 pub fn rect(w: &Value) -> [f64; 4] {

@@ -222,7 +222,16 @@ pub struct ReducedView {
     pub theta_dot_sq: Vec<f64>,
     /// The constraint q2 = φ(θ) at the grid, rad.
     pub phi: Vec<f64>,
+    /// φ′(θ) at the grid.
+    pub dphi: Vec<f64>,
+    /// The impact map applied to γ− = Z ∩ Γ−: F(θ−, s θ̇*(θ−), φ(θ−), φ′(θ−) s θ̇*(θ−)) for the
+    /// speed factors [`Z_SPEEDS`] — on γ+ where the jump keeps the constraint.
+    pub gamma_minus_image: Vec<[f64; 4]>,
 }
+
+/// The speed factors s of the band of the constraint surface Z the 3-D view draws: the states
+/// (θ, s θ̇*(θ), φ(θ), φ′(θ) s θ̇*(θ)) around the cycle (s = 1).
+pub const Z_SPEEDS: [f64; 7] = [0.6, 0.733, 0.867, 1.0, 1.133, 1.267, 1.4];
 
 impl GaitView {
     /// The cycle sample nearest to phase `tau_s` ∈ [0, Te] and the field there.

@@ -1015,11 +1015,11 @@ fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64, vhc: Option<&CycleVh
         newton_iterations: g.iterations,
         newton_residual: g.residual,
         solve_ms,
-        reduced: vhc.map(reduced_view),
+        reduced: vhc.map(|v| reduced_view(model, v)),
     }
 }
 
-fn reduced_view(v: &CycleVhc) -> ReducedView {
+fn reduced_view(model: &CompassBiped, v: &CycleVhc) -> ReducedView {
     let (a, b) = (
         v.theta_end.min(v.theta_start),
         v.theta_end.max(v.theta_start),
@@ -1027,11 +1027,24 @@ fn reduced_view(v: &CycleVhc) -> ReducedView {
     let theta: Vec<f64> = (0..=120).map(|k| a + (b - a) * k as f64 / 120.0).collect();
     let theta_dot_sq = theta.iter().map(|&t| v.theta_dot_sq(0, t)).collect();
     let phi = theta.iter().map(|&t| v.phi(0, t)).collect();
+    let dphi = theta.iter().map(|&t| v.phi(1, t)).collect();
+    // γ− on the band of Z, through the impact map.
+    let th = v.theta_end;
+    let speed = -v.theta_dot_sq(0, th).max(0.0).sqrt();
+    let gamma_minus_image = super::frame::Z_SPEEDS
+        .iter()
+        .map(|s| {
+            let x = Vector4::new(th, s * speed, v.phi(0, th), v.phi(1, th) * s * speed);
+            model.reset(0, &x).into()
+        })
+        .collect();
     ReducedView {
         theta_plus: v.theta_start,
         theta_minus: v.theta_end,
         theta,
         theta_dot_sq,
         phi,
+        dphi,
+        gamma_minus_image,
     }
 }

@@ -32,6 +32,8 @@ pub const DIAGRAM_REQUEST: Command = Command::ComputeDiagram {
 
 /// Label of the button that opens the linearization window (the tests find it by this).
 pub const LINEARIZATION_LABEL: &str = "linearization & lecture numbers…";
+/// Label of the 3-D view's constraint-surface switch.
+pub const Z_SURFACE_LABEL: &str = "surface Z and γ± (3-D view)";
 /// Label of the 3-D view's equal-scales switch.
 pub const EQUAL_SCALES_LABEL: &str = "equal scales (3-D view)";
 /// Title of the linearization window.
@@ -116,6 +118,8 @@ impl SystemViews for CompassViews {
             })
             .response
             .on_hover_text("the family of moving Poincaré sections drawn at the time cursor: every transversal family gives the same multipliers (analyze compass --transverse checks it)");
+        ui.checkbox(&mut l.z_surface, Z_SURFACE_LABEL)
+            .on_hover_text("the constraint surface Z = {q = φ(θ), q̇ = φ′(θ) θ̇} about the cycle, γ± = Z ∩ Γ± and the impact's image of γ− (on γ+ for the passive walker)");
         ui.checkbox(&mut l.equal_scales, EQUAL_SCALES_LABEL)
             .on_hover_text("one scale for the three axes, so that a section orthogonal to the cycle in the state metric looks orthogonal (where the hidden component of f*(τ) is small)");
         let w = walker(snap);

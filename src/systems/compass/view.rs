@@ -7,7 +7,7 @@
 
 use glam::Vec3;
 
-use super::frame::{CompassFrame, GaitView};
+use super::frame::{CompassFrame, GaitView, ReducedView};
 use super::sweep::SweepReport;
 use crate::render::axes::{AxisScale, Mark, plot_rect, plot_view};
 use crate::render::draw::{DrawList, RectPx, ViewportDraw};
@@ -41,6 +41,69 @@ pub fn compass_cube(w: &CompassFrame, axes: [usize; 3], equal_scales: bool) -> C
         None => CubeMap::fit(w.history.iter().map(|s| &s.x), axes),
     };
     if equal_scales { map.equalized() } else { map }
+}
+
+/// The states of the band of Z at grid index `i` and speed factor `s`:
+/// (θ, s θ̇*(θ), φ(θ), φ′(θ) s θ̇*(θ)), with the walker's θ̇ < 0.
+pub fn z_state(r: &ReducedView, i: usize, s: f64) -> [f64; 4] {
+    let speed = -r.theta_dot_sq[i].max(0.0).sqrt() * s;
+    [r.theta[i], speed, r.phi[i], r.dphi[i] * speed]
+}
+
+/// The constraint surface Z = {q = φ(θ), q̇ = φ′(θ) θ̇} over the arc and a band of speeds
+/// about the cycle (translucent purple), γ+ and γ− where it meets Γ± (red, orange: the lines
+/// θ = θ± on Z), and the impact's image F(γ−) (dashed grey) — on γ+ when the jump keeps the
+/// constraint, as the passive walker's does.
+fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView) {
+    use crate::systems::compass::frame::Z_SPEEDS;
+    let n = r.theta.len();
+    if n < 2 || r.phi.len() != n || r.dphi.len() != n {
+        return;
+    }
+    let cols = (n - 1).min(30);
+    let col = |c: usize| c * (n - 1) / cols;
+    for c in 0..cols {
+        for w in Z_SPEEDS.windows(2) {
+            let p = |i: usize, s: f64| map.point(&z_state(r, i, s));
+            let (a, b) = (col(c), col(c + 1));
+            // Plane coordinates over the whole surface (a grid line every quarter).
+            let uv = |c: usize, s: f64| {
+                [
+                    -0.999 + 1.998 * c as f32 / cols as f32,
+                    (-0.999 + 1.998 * (s - 0.6) / 0.8) as f32,
+                ]
+            };
+            v.surface_quad(
+                [p(a, w[0]), p(b, w[0]), p(b, w[1]), p(a, w[1])],
+                [uv(c, w[0]), uv(c + 1, w[0]), uv(c + 1, w[1]), uv(c, w[1])],
+                palette::SURFACE_Z,
+            );
+        }
+    }
+    let edge = |i: usize| Z_SPEEDS.iter().map(move |&s| (i, s));
+    let plus = if (r.theta[0] - r.theta_plus).abs() < (r.theta[n - 1] - r.theta_plus).abs() {
+        0
+    } else {
+        n - 1
+    };
+    let minus = n - 1 - plus;
+    v.polyline(
+        edge(plus).map(|(i, s)| map.point(&z_state(r, i, s))),
+        3.0,
+        palette::NORMAL,
+    );
+    v.polyline(
+        edge(minus).map(|(i, s)| map.point(&z_state(r, i, s))),
+        3.0,
+        palette::SWING_LEG,
+    );
+    for w in r.gamma_minus_image.windows(2) {
+        v.dashed(map.point(&w[0]), map.point(&w[1]), 0.04, 1.5, palette::JUMP);
+    }
+    v.legend("surface Z", palette::SURFACE_Z, Mark::Box);
+    v.legend("γ+ = Z ∩ Γ+", palette::NORMAL, Mark::Line);
+    v.legend("γ− = Z ∩ Γ−", palette::SWING_LEG, Mark::Line);
+    v.legend("F(γ−)", palette::JUMP, Mark::Dashed);
 }
 
 /// The normal of the moving section S(τ) of `family` through x*(τ), whose field is `f`.
@@ -673,6 +736,11 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
             0.55,
             palette::PLANE_GAMMA_MINUS,
         );
+    }
+    if opts.layers.z_surface
+        && let Some(r) = &g.reduced
+    {
+        constraint_surface(&mut v, &map, r);
     }
     if opts.layers.moving_section {
         // The moving section at the cursor: orthogonal to f(x*(τ)) in the state metric, or
