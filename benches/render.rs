@@ -93,6 +93,29 @@ fn benches(c: &mut Criterion) {
             black_box(app.render_composed(&f).expect("render"))
         })
     });
+    // Everything on at once: the surface Z in 3-D, x⊥(t) bottom right, the linearization
+    // window and the tour's caption.
+    let lin = orbitscope::app::frame::snapshot_after(
+        SessionConfig::default(),
+        &[Command::ComputeLinearization],
+        1.0,
+    )
+    .expect("snapshot");
+    let mut all = UiModel::new(Default::default(), 1.0);
+    all.scene.layers.z_surface = true;
+    all.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE);
+    all.show_linearization = true;
+    all.tour = Some(orbitscope::app::tour::TourState {
+        tour: std::sync::Arc::new(orbitscope::app::tour::load(None).expect("the tour")),
+        index: 0,
+    });
+    app.render(&mut all, &lin, 1.0).expect("first frame");
+    g.bench_function("full_everything_on_1280x720", |b| {
+        b.iter(|| {
+            let f = app.compose(&mut all, &lin, 1.0);
+            black_box(app.render_composed(&f).expect("render"))
+        })
+    });
     g.finish();
 
     let (rgba, _) = app.render(&mut model, &snap, 1.0).expect("a frame");

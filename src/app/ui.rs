@@ -540,6 +540,19 @@ pub const AFTER_JUMP_LABEL: &str = "x(0+) ▶";
 /// exactly. Play goes on from the instant shown.
 fn scrubber(ui: &mut egui::Ui, snap: &Snapshot, actions: &mut Vec<UiAction>) {
     let Some(tl) = snap.timeline.as_ref().filter(|t| t.end_s > t.start_s) else {
+        // Nothing recorded yet (just reset): the same rows, disabled, so that the panel below
+        // does not jump at every reset.
+        let (mut t, t0) = (snap.t_s, snap.t_s);
+        ui.add_enabled(
+            false,
+            egui::Slider::new(&mut t, t0..=t0 + 1.0)
+                .text(SCRUB_LABEL)
+                .fixed_decimals(3),
+        );
+        ui.horizontal(|ui| {
+            ui.add_enabled(false, egui::Button::new(BEFORE_JUMP_LABEL));
+            ui.add_enabled(false, egui::Button::new(AFTER_JUMP_LABEL));
+        });
         return;
     };
     let t_now = snap.t_s;

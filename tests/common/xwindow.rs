@@ -339,22 +339,53 @@ impl XApp {
                     x["label"] == w["label"]
                 }
         };
+        let find = |p: &Value| {
+            p["widgets"]
+                .as_array()
+                .and_then(|ws| ws.iter().find(|x| same(x)))
+                .cloned()
+        };
         let mut cur = w.clone();
+        let mut scrolled = false;
         for _ in 0..60 {
             let r = rect(&cur);
             let (top, bottom) = (0.0, PANEL_BOTTOM_PX);
             if r[0] > PANEL_RIGHT_PX || (r[1] >= top && r[3] <= bottom) {
+                if !scrolled {
+                    return cur;
+                }
+                // The wheel scrolls smoothly over a few frames: wait until it stands still
+                // (three probes alike).
+                let mut alike = 0;
+                for _ in 0..40 {
+                    let Some(next) = find(&self.frames(2)) else {
+                        return cur;
+                    };
+                    alike = if rect(&next) == rect(&cur) {
+                        alike + 1
+                    } else {
+                        0
+                    };
+                    cur = next;
+                    if alike >= 3 {
+                        break;
+                    }
+                }
                 return cur;
             }
+            scrolled = true;
             self.move_to(150.0, 400.0);
             self.xdotool(&["click", if r[3] > bottom { "5" } else { "4" }]);
-            let p = self.frames(3);
-            match p["widgets"]
-                .as_array()
-                .and_then(|ws| ws.iter().find(|x| same(x)))
-            {
-                Some(x) => cur = x.clone(),
-                None => return cur,
+            // Until the wheel has taken effect (the app may be slow to read it).
+            let before = rect(&cur);
+            for _ in 0..30 {
+                match find(&self.frames(1)) {
+                    Some(x) => cur = x,
+                    None => return cur,
+                }
+                if rect(&cur) != before {
+                    break;
+                }
             }
         }
         cur
