@@ -233,6 +233,22 @@ pub struct ReducedView {
 /// (θ, s θ̇*(θ), φ(θ), φ′(θ) s θ̇*(θ)) around the cycle (s = 1).
 pub const Z_SPEEDS: [f64; 7] = [0.6, 0.733, 0.867, 1.0, 1.133, 1.267, 1.4];
 
+impl ReducedView {
+    /// The grid's end at θ+ (the grid runs over the arc from its smaller end to its larger).
+    pub fn plus_index(&self) -> usize {
+        if self.theta_plus <= self.theta_minus {
+            0
+        } else {
+            self.theta.len().saturating_sub(1)
+        }
+    }
+
+    /// The grid's end at θ−.
+    pub fn minus_index(&self) -> usize {
+        self.theta.len().saturating_sub(1) - self.plus_index()
+    }
+}
+
 impl GaitView {
     /// The cycle sample nearest to phase `tau_s` ∈ [0, Te] and the field there.
     pub fn at_phase(&self, tau_s: f64) -> ([f64; 4], [f64; 4]) {

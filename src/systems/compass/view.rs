@@ -81,12 +81,7 @@ fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView) {
         }
     }
     let edge = |i: usize| Z_SPEEDS.iter().map(move |&s| (i, s));
-    let plus = if (r.theta[0] - r.theta_plus).abs() < (r.theta[n - 1] - r.theta_plus).abs() {
-        0
-    } else {
-        n - 1
-    };
-    let minus = n - 1 - plus;
+    let (plus, minus) = (r.plus_index(), r.minus_index());
     v.polyline(
         edge(plus).map(|(i, s)| map.point(&z_state(r, i, s))),
         3.0,
@@ -215,7 +210,7 @@ fn constraint_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f3
     let pt = |x: f64, y: f64| Vec3::new(x as f32, y as f32, 0.0);
     let dash = 0.02 * (x1 - x0);
     let reduced = w.gait.as_ref().and_then(|g| g.reduced.as_ref());
-    if let Some(r) = reduced {
+    if let Some(r) = reduced.filter(|r| !r.theta.is_empty() && r.phi.len() == r.theta.len()) {
         v.legend("q2 = φ(q1)", palette::CYCLE_Q1, Mark::Line);
         v.legend("γ+ (θ = θ+)", palette::NORMAL, Mark::Box);
         v.legend("γ− (θ = θ−)", palette::SWING_LEG, Mark::Box);
@@ -225,16 +220,8 @@ fn constraint_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f3
             4.0,
             palette::CYCLE_Q1,
         );
-        let at = |theta: f64| {
-            let n = r.theta.len();
-            let k = r
-                .theta
-                .iter()
-                .position(|t| (*t - theta).abs() < 1e-12)
-                .unwrap_or(if theta > r.theta[n / 2] { n - 1 } else { 0 });
-            pt(r.theta[k], r.phi[k])
-        };
-        let (plus, minus) = (at(r.theta_plus), at(r.theta_minus));
+        let at = |k: usize| pt(r.theta[k], r.phi[k]);
+        let (plus, minus) = (at(r.plus_index()), at(r.minus_index()));
         v.dashed(minus, plus, dash, 1.5, palette::JUMP);
         v.line(plus, plus, 9.0, palette::NORMAL);
         v.line(minus, minus, 9.0, palette::SWING_LEG);
@@ -257,13 +244,19 @@ fn constraint_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f3
     v
 }
 
+/// The history's time span, s (a second from its first sample when it has one instant).
+fn history_span(w: &CompassFrame) -> (f64, f64) {
+    match (w.history.first(), w.history.last()) {
+        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
+        (Some(a), _) => (a.t_s, a.t_s + 1.0),
+        _ => (0.0, 1.0),
+    }
+}
+
 /// Bounds (t0, t1, −m, m) of the transverse view: the history's time span, symmetric about 0
 /// over the largest |x⊥| component (at least 1e-3).
 pub fn transverse_box(w: &CompassFrame) -> [f32; 4] {
-    let (t0, t1) = match (w.history.first(), w.history.last()) {
-        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
-        _ => (0.0, 1.0),
-    };
+    let (t0, t1) = history_span(w);
     let m = w
         .history
         .iter()
@@ -330,11 +323,7 @@ pub fn impact_distances(w: &CompassFrame) -> Vec<(f64, f64)> {
 /// Bounds (t0, t1, log0, log1) of the settling view: the history's time span, the decades of
 /// the impact distances (at least 1e-3..1, at most 1e-10..10).
 pub fn settling_box(w: &CompassFrame) -> [f32; 4] {
-    let (t0, t1) = match (w.history.first(), w.history.last()) {
-        (Some(a), Some(b)) if b.t_s > a.t_s => (a.t_s, b.t_s),
-        (Some(a), _) => (a.t_s, a.t_s + 1.0),
-        _ => (0.0, 1.0),
-    };
+    let (t0, t1) = history_span(w);
     let logs = impact_distances(w)
         .into_iter()
         .map(|(_, d)| d.max(1e-10).log10());
