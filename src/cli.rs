@@ -76,8 +76,9 @@ pub trait SystemCli: Sync {
 }
 
 /// Every system's command line, one line each.
-pub static REGISTRY: [&dyn SystemCli; 5] = [
+pub static REGISTRY: [&dyn SystemCli; 6] = [
     &systems::compass::cli::CompassCli,
+    &systems::planned::cli::PlannedCli,
     &systems::devil_stick::cli::StickCli,
     &systems::toy::cli::ToyCli,
     &systems::linkage::cli::LinkageCli,

@@ -144,10 +144,10 @@ enum Command {
 
 #[derive(Subcommand, Debug)]
 enum ScenarioAction {
-    /// Print a built-in scenario (compass, compass-lqr, devil-stick, toy, compass-linkage,
+    /// Print a built-in scenario (compass, compass-lqr, compass-planned, compass-limping, devil-stick, toy, compass-linkage,
     /// rimless-wheel, simplest-walker, torso-biped, kneed-walker) as a starting point.
     Dump {
-        /// Built-in name: compass, compass-lqr, devil-stick, toy, compass-linkage,
+        /// Built-in name: compass, compass-lqr, compass-planned, compass-limping, devil-stick, toy, compass-linkage,
         /// rimless-wheel, simplest-walker, torso-biped or kneed-walker.
         name: String,
         /// Write it to this file instead of standard output.

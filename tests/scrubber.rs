@@ -43,7 +43,8 @@ fn max_distance_m(a: &[(String, [f64; 2])], b: &[(String, [f64; 2])]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-const SCENARIOS: [(&str, f64); 7] = [
+const SCENARIOS: [(&str, f64); 8] = [
+    ("compass-limping", 4.0),
     ("compass", 4.0),
     ("compass-lqr", 4.0),
     ("devil-stick", 2.5),

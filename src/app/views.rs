@@ -143,6 +143,7 @@ pub fn build_scene(
 /// Every system's views, one line each.
 pub static REGISTRY: &[&dyn SystemViews] = &[
     &systems::compass::panel::CompassViews,
+    &systems::planned::panel::PlannedViews,
     &systems::devil_stick::panel::StickViews,
     &systems::toy::panel::ToyViews,
     &systems::linkage::panel::LinkageViews,

@@ -12,6 +12,7 @@
 pub mod compass;
 pub mod devil_stick;
 pub mod linkage;
+pub mod planned;
 pub mod toy;
 
 use std::any::Any;
@@ -24,8 +25,9 @@ use crate::scenario::{ScenarioError, ScenarioFile};
 
 /// The registered systems, in menu order. Adding a system is one line here (and one in
 /// `app::views::REGISTRY` for its views, which live on the UI side of the layering).
-pub static REGISTRY: [&dyn System; 5] = [
+pub static REGISTRY: [&dyn System; 6] = [
     &compass::SYSTEM,
+    &planned::SYSTEM,
     &devil_stick::SYSTEM,
     &toy::SYSTEM,
     &linkage::SYSTEM,

@@ -829,7 +829,7 @@ pub fn plan(
 /// The scenario and the walker's overrides, shared by the compass's commands and the app.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct WalkerArgs {
-    /// Scenario: a built-in name (compass, compass-lqr, toy, devil-stick, compass-linkage,
+    /// Scenario: a built-in name (compass, compass-lqr, compass-planned, compass-limping, toy, devil-stick, compass-linkage,
     /// rimless-wheel, simplest-walker, torso-biped, kneed-walker) or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting
     /// point.
     #[arg(long)]

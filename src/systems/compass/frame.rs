@@ -174,6 +174,25 @@ pub struct WalkerPose {
     pub swing_foot: [f64; 2],
 }
 
+impl WalkerPose {
+    /// The walker's points at `x` with the stance foot at `stance_foot`.
+    pub fn of(
+        model: &crate::systems::compass::model::CompassBiped,
+        x: &crate::systems::compass::model::CompassState,
+        stance_foot: nalgebra::Vector2<f64>,
+    ) -> Self {
+        let p = model.points(x, stance_foot);
+        let a = |v: nalgebra::Vector2<f64>| [v.x, v.y];
+        Self {
+            stance_foot: a(p.stance_foot),
+            stance_mass: a(p.stance_mass),
+            hip: a(p.hip),
+            swing_mass: a(p.swing_mass),
+            swing_foot: a(p.swing_foot),
+        }
+    }
+}
+
 /// The current period-1 gait, its linearization and the geometry the views draw.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaitView {
@@ -204,9 +223,29 @@ pub struct GaitView {
     /// Wall-clock time of the solve, ms.
     pub solve_ms: f64,
     /// The reduced dynamics on the constraint q2 = φ(q1) recovered from the cycle, if it
-    /// could be recovered.
+    /// could be recovered (of the first arc for a cycle with several jumps).
     pub reduced: Option<ReducedView>,
+    /// The further arcs' constraints of a cycle with several jumps (a planned limping cycle:
+    /// arc 2 on its own φ₂); empty for a one-jump gait.
+    pub more_arcs: Vec<ReducedView>,
+    /// The jumps inside the cycle of a cycle with several jumps, in order; the last jump,
+    /// `pre_impact` → `fixed_point`, closes the cycle and is not listed.
+    pub inner_jumps: Vec<InnerJump>,
 }
+
+/// A jump inside a cycle with several jumps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InnerJump {
+    /// `cycle[index]` is the first sample after the jump.
+    pub index: usize,
+    /// The state just before it.
+    pub pre: [f64; 4],
+    /// The state just after it.
+    pub post: [f64; 4],
+}
+
+/// One arc of a cycle: its samples and the jump that ends it (pre, post).
+pub type CycleSegment<'a> = (&'a [[f64; 4]], [f64; 4], [f64; 4]);
 
 /// The (θ, θ̇) plane of the constraint manifold Z: θ = q1, the cycle's θ̇*(θ)² and the curves
 /// γ± = Γ± ∩ Z (the lines θ = θ±).
@@ -250,6 +289,24 @@ impl ReducedView {
 }
 
 impl GaitView {
+    /// The cycle's arcs, each with the jump that ends it: one for a one-jump gait.
+    pub fn segments(&self) -> Vec<CycleSegment<'_>> {
+        let mut out = Vec::with_capacity(self.inner_jumps.len() + 1);
+        let mut start = 0;
+        for j in &self.inner_jumps {
+            let end = j.index.clamp(start, self.cycle.len());
+            out.push((&self.cycle[start..end], j.pre, j.post));
+            start = end;
+        }
+        out.push((&self.cycle[start..], self.pre_impact, self.fixed_point));
+        out
+    }
+
+    /// Every arc's constraint view, the first arc's first.
+    pub fn arcs(&self) -> impl Iterator<Item = &ReducedView> {
+        self.reduced.iter().chain(&self.more_arcs)
+    }
+
     /// The cycle sample nearest to phase `tau_s` ∈ [0, Te] and the field there.
     pub fn at_phase(&self, tau_s: f64) -> ([f64; 4], [f64; 4]) {
         interpolate(&self.cycle, &self.cycle_field, tau_s / self.period_s)

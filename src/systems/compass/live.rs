@@ -742,17 +742,7 @@ impl CompassLive {
     /// The published view of the walker.
     fn compass_frame(&self) -> CompassFrame {
         let pose = match &self.model {
-            Some(m) => {
-                let p = m.points(&self.x, self.stance_foot);
-                let a = |v: Vector2<f64>| [v.x, v.y];
-                WalkerPose {
-                    stance_foot: a(p.stance_foot),
-                    stance_mass: a(p.stance_mass),
-                    hip: a(p.hip),
-                    swing_mass: a(p.swing_mass),
-                    swing_foot: a(p.swing_foot),
-                }
-            }
+            Some(m) => WalkerPose::of(m, &self.x, self.stance_foot),
             None => WalkerPose::default(),
         };
         CompassFrame {
@@ -1016,6 +1006,8 @@ fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64, vhc: Option<&CycleVh
         newton_residual: g.residual,
         solve_ms,
         reduced: vhc.map(|v| reduced_view(model, v)),
+        more_arcs: Vec::new(),
+        inner_jumps: Vec::new(),
     }
 }
 

@@ -19,7 +19,9 @@ pub mod transverse;
 pub mod transverse_report;
 pub mod view;
 
-pub use frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
+pub use frame::{
+    CompassFrame, ControllerView, GaitView, InnerJump, ReducedView, Sample, WalkerPose,
+};
 pub use live::{CompassConfig, CompassLive, DESCRIPTOR};
 
 /// The registry's name of this system.
@@ -34,6 +36,20 @@ use crate::systems::{Builtin, Scenario, System, SystemConfigs};
 pub const PASSIVE: Scenario = Scenario::new("compass");
 /// The actuated walker's menu entry (the same system with its hip-torque controller).
 pub const ACTUATED: Scenario = Scenario::new("compass-lqr");
+
+/// The walker's masses, lengths, gravity and slope in one line (`orbitscope scenario check`).
+pub fn describe_walker(p: &model::CompassParams) -> String {
+    format!(
+        "walker: m = {} kg, mH = {} kg, a = {} m, b = {} m, g = {} m/s², ψ = {} rad ({:.4}°)",
+        p.leg_mass_kg,
+        p.hip_mass_kg,
+        p.a_m,
+        p.b_m,
+        p.gravity_m_s2,
+        p.slope_rad,
+        p.slope_rad.to_degrees()
+    )
+}
 
 /// The compass in the registry.
 pub struct Compass;
@@ -62,17 +78,7 @@ impl System for Compass {
 
     fn describe(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
         let c: CompassConfig = configs.get();
-        let p = c.params;
-        let mut lines = vec![format!(
-            "walker: m = {} kg, mH = {} kg, a = {} m, b = {} m, g = {} m/s², ψ = {} rad ({:.4}°)",
-            p.leg_mass_kg,
-            p.hip_mass_kg,
-            p.a_m,
-            p.b_m,
-            p.gravity_m_s2,
-            p.slope_rad,
-            p.slope_rad.to_degrees()
-        )];
+        let mut lines = vec![describe_walker(&c.params)];
         if scenario == ACTUATED {
             let w = c.lqr_weights;
             lines.push(format!(

@@ -306,22 +306,24 @@ pub fn slope_deg(model: &mut UiModel) -> &mut f64 {
     model.setting(&COMPASS, SLOPE_SETTING, lecture)
 }
 
-fn compass_controls(
+/// The perturbation grid of a walker's `descriptor` under `heading`, with "kick" (add it to
+/// the state now) and "zero".
+pub fn perturbation_controls(
     ui: &mut egui::Ui,
     model: &mut UiModel,
-    snap: Option<&Snapshot>,
+    descriptor: &'static crate::live::Descriptor,
+    heading: &str,
     actions: &mut Vec<UiAction>,
 ) {
     ui.separator();
-    ui.label(RichText::new("Perturbation of x*(0+)").strong());
-    let v = model.values(&COMPASS);
-    let changed = axis_grid(
+    ui.label(RichText::new(heading).strong());
+    let v = model.values(descriptor);
+    if axis_grid(
         ui,
-        "perturbation",
-        COMPASS.perturbation,
+        descriptor.id,
+        descriptor.perturbation,
         &mut v.perturbation,
-    );
-    if changed {
+    ) {
         actions.push(UiAction::Command(Command::SetPerturbation {
             dx: v.perturbation.clone(),
         }));
@@ -339,10 +341,19 @@ fn compass_controls(
         if ui.button("zero").clicked() {
             v.perturbation.fill(0.0);
             actions.push(UiAction::Command(Command::SetPerturbation {
-                dx: vec![0.0; 4],
+                dx: vec![0.0; v.perturbation.len()],
             }));
         }
     });
+}
+
+fn compass_controls(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    snap: Option<&Snapshot>,
+    actions: &mut Vec<UiAction>,
+) {
+    perturbation_controls(ui, model, &COMPASS, "Perturbation of x*(0+)", actions);
 
     if model.scenario == super::ACTUATED {
         ui.separator();

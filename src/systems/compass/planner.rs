@@ -280,19 +280,72 @@ pub struct PlannedCycle {
     pub simulated_period_s: f64,
 }
 
+impl PlannedCycle {
+    /// φ_k(θ), φ_k′(θ), φ_k″(θ) of arc `k`'s constraint.
+    pub fn constraint(&self, k: usize, theta: f64) -> (f64, f64, f64) {
+        eval_basis(
+            self.basis,
+            &self.arcs[k].coeffs,
+            self.domain[0],
+            self.domain[1],
+            theta,
+        )
+    }
+
+    /// Arc `k`'s reduced dynamics α θ̈ + β θ̇² + γ = 0 integrated from its θ+ with the start
+    /// speed `theta_dot_start` to its θ− on `steps` RK4 steps: (θ, θ̇²) at the grid points,
+    /// θ+ first.
+    pub fn arc_profile(
+        &self,
+        model: &CompassBiped,
+        k: usize,
+        theta_dot_start: f64,
+        steps: usize,
+    ) -> Vec<[f64; 2]> {
+        let arc = &self.arcs[k];
+        let [a, b, _, _] = arc.boundary;
+        let mut out = Vec::with_capacity(steps + 1);
+        integrate_arc(
+            model,
+            self.basis,
+            &arc.coeffs,
+            (self.domain[0], self.domain[1]),
+            a,
+            b,
+            theta_dot_start,
+            steps.max(1),
+            |th, y, _, _| out.push([th, y]),
+        );
+        out
+    }
+}
+
 /// Computed-torque feedback enforcing q2 = φ(q1): ÿ = −kp y − kd ẏ with y = q2 − φ(q1).
-struct ConstraintTorque<'a> {
+pub struct ConstraintTorque<'a> {
     model: &'a CompassBiped,
     basis: VhcBasis,
     coeffs: &'a [f64],
     dom: (f64, f64),
 }
 
-impl ConstraintTorque<'_> {
-    const KP: f64 = 400.0;
-    const KD: f64 = 40.0;
+impl<'a> ConstraintTorque<'a> {
+    /// Proportional gain on y, 1/s².
+    pub const KP: f64 = 400.0;
+    /// Derivative gain on ẏ, 1/s.
+    pub const KD: f64 = 40.0;
 
-    fn torque(&self, x: &CompassState) -> f64 {
+    /// The feedback that keeps arc `k`'s constraint of `cycle` on `model`.
+    pub fn on_arc(model: &'a CompassBiped, cycle: &'a PlannedCycle, k: usize) -> Self {
+        Self {
+            model,
+            basis: cycle.basis,
+            coeffs: &cycle.arcs[k].coeffs,
+            dom: (cycle.domain[0], cycle.domain[1]),
+        }
+    }
+
+    /// The hip torque at `x`, N·m.
+    pub fn torque(&self, x: &CompassState) -> f64 {
         use crate::dynamics::ControlledField;
         let f0 = self
             .model

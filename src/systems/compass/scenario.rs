@@ -33,9 +33,10 @@ struct RawFile {
     controller: Option<RawController>,
 }
 
+/// The `[walker]` section as written (shared with the planned compass's files).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawWalker {
+pub(crate) struct RawWalker {
     leg_mass_kg: Option<f64>,
     hip_mass_kg: Option<f64>,
     a_m: Option<f64>,
@@ -58,8 +59,42 @@ struct RawController {
 pub fn read(file: &ScenarioFile<'_>) -> Result<CompassConfig, ScenarioError> {
     let raw: RawFile = file.sections()?;
     let mut config = CompassConfig::default();
-    let params = &mut config.params;
-    if let Some(w) = &raw.walker {
+    read_walker(file, raw.walker.as_ref(), &mut config.params)?;
+    if let Some(c) = &raw.controller {
+        if let Some(e) = c.enabled {
+            config.controller_on = e;
+        }
+        let w = &mut config.lqr_weights;
+        if let Some(q) = &c.q {
+            w.q = file.numbers("controller", "q", q, false, "three numbers ≥ 0")?;
+            w.q_jump = w.q;
+        }
+        match &c.r {
+            Some(NumOrList::One(r)) if r.is_finite() && *r > 0.0 => w.r = *r,
+            Some(NumOrList::One(r)) => return Err(file.range("controller", "r", r, "> 0")),
+            Some(NumOrList::Many(r)) => {
+                return Err(file.range("controller", "r", format!("{r:?}"), "one number > 0"));
+            }
+            None => {}
+        }
+        if let Some(m) = c.max_torque_nm {
+            if !(m.is_finite() && m > 0.0 && m <= 1e4) {
+                return Err(file.range("controller", "max_torque_nm", m, "in (0, 10000] N·m"));
+            }
+            w.max_torque_nm = m;
+        }
+    }
+    Ok(config)
+}
+
+/// Applies a `[walker]` section to `params` (what it leaves out keeps its value) and checks
+/// the result.
+pub(crate) fn read_walker(
+    file: &ScenarioFile<'_>,
+    walker: Option<&RawWalker>,
+    params: &mut super::model::CompassParams,
+) -> Result<(), ScenarioError> {
+    if let Some(w) = walker {
         set_if(&mut params.leg_mass_kg, w.leg_mass_kg);
         set_if(&mut params.hip_mass_kg, w.hip_mass_kg);
         set_if(&mut params.a_m, w.a_m);
@@ -94,31 +129,7 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<CompassConfig, ScenarioError> {
             allowed,
         } => file.range("walker", field, value, allowed),
     })?;
-    if let Some(c) = &raw.controller {
-        if let Some(e) = c.enabled {
-            config.controller_on = e;
-        }
-        let w = &mut config.lqr_weights;
-        if let Some(q) = &c.q {
-            w.q = file.numbers("controller", "q", q, false, "three numbers ≥ 0")?;
-            w.q_jump = w.q;
-        }
-        match &c.r {
-            Some(NumOrList::One(r)) if r.is_finite() && *r > 0.0 => w.r = *r,
-            Some(NumOrList::One(r)) => return Err(file.range("controller", "r", r, "> 0")),
-            Some(NumOrList::Many(r)) => {
-                return Err(file.range("controller", "r", format!("{r:?}"), "one number > 0"));
-            }
-            None => {}
-        }
-        if let Some(m) = c.max_torque_nm {
-            if !(m.is_finite() && m > 0.0 && m <= 1e4) {
-                return Err(file.range("controller", "max_torque_nm", m, "in (0, 10000] N·m"));
-            }
-            w.max_torque_nm = m;
-        }
-    }
-    Ok(config)
+    Ok(())
 }
 
 /// Parses `q1=…,dq1=…,q2=…,dq2=…` (any subset; the rest 0).

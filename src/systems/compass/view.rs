@@ -54,7 +54,9 @@ pub fn z_state(r: &ReducedView, i: usize, s: f64) -> [f64; 4] {
 /// about the cycle (translucent purple), γ+ and γ− where it meets Γ± (red, orange: the lines
 /// θ = θ± on Z), and the impact's image F(γ−) (dashed grey) — on γ+ when the jump keeps the
 /// constraint, as the passive walker's does.
-fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView) {
+/// With several arcs (a planned limping cycle) each arc has its own surface; the legend is
+/// written once (`first`).
+fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView, first: bool) {
     use crate::systems::compass::frame::Z_SPEEDS;
     let n = r.theta.len();
     if n < 2 || r.phi.len() != n || r.dphi.len() != n {
@@ -95,10 +97,12 @@ fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView) {
     for w in r.gamma_minus_image.windows(2) {
         v.dashed(map.point(&w[0]), map.point(&w[1]), 0.04, 1.5, palette::JUMP);
     }
-    v.legend("surface Z", palette::SURFACE_Z, Mark::Box);
-    v.legend("γ+ = Z ∩ Γ+", palette::NORMAL, Mark::Line);
-    v.legend("γ− = Z ∩ Γ−", palette::SWING_LEG, Mark::Line);
-    v.legend("F(γ−)", palette::JUMP, Mark::Dashed);
+    if first {
+        v.legend("surface Z", palette::SURFACE_Z, Mark::Box);
+        v.legend("γ+ = Z ∩ Γ+", palette::NORMAL, Mark::Line);
+        v.legend("γ− = Z ∩ Γ−", palette::SWING_LEG, Mark::Line);
+        v.legend("F(γ−)", palette::JUMP, Mark::Dashed);
+    }
 }
 
 /// The normal of the moving section S(τ) of `family` through x*(τ), whose field is `f`.
@@ -180,7 +184,7 @@ pub fn build_compass_scene(
 /// the live motion's configurations.
 pub fn constraint_box(w: &CompassFrame) -> [f32; 4] {
     let mut b = PlotBounds::default();
-    if let Some(r) = w.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
+    for r in w.gait.iter().flat_map(|g| g.arcs()) {
         for (t, p) in r.theta.iter().zip(&r.phi) {
             b.add(*t, *p);
         }
@@ -209,12 +213,17 @@ fn constraint_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f3
     );
     let pt = |x: f64, y: f64| Vec3::new(x as f32, y as f32, 0.0);
     let dash = 0.02 * (x1 - x0);
-    let reduced = w.gait.as_ref().and_then(|g| g.reduced.as_ref());
-    if let Some(r) = reduced.filter(|r| !r.theta.is_empty() && r.phi.len() == r.theta.len()) {
-        v.legend("q2 = φ(q1)", palette::CYCLE_Q1, Mark::Line);
-        v.legend("γ+ (θ = θ+)", palette::NORMAL, Mark::Box);
-        v.legend("γ− (θ = θ−)", palette::SWING_LEG, Mark::Box);
-        v.legend("impact (legs swap)", palette::JUMP, Mark::Dashed);
+    let arcs = w.gait.iter().flat_map(|g| g.arcs());
+    for (k, r) in arcs
+        .filter(|r| !r.theta.is_empty() && r.phi.len() == r.theta.len())
+        .enumerate()
+    {
+        if k == 0 {
+            v.legend("q2 = φ(q1)", palette::CYCLE_Q1, Mark::Line);
+            v.legend("γ+ (θ = θ+)", palette::NORMAL, Mark::Box);
+            v.legend("γ− (θ = θ−)", palette::SWING_LEG, Mark::Box);
+            v.legend("impact (legs swap)", palette::JUMP, Mark::Dashed);
+        }
         v.polyline(
             r.theta.iter().zip(&r.phi).map(|(t, p)| pt(*t, *p)),
             4.0,
@@ -509,7 +518,7 @@ fn diagram_view(w: &CompassFrame, d: &SweepReport, rect: &RectPx, ppp: f32) -> V
 /// Bounds (θ0, θ1, θ̇0, θ̇1) of the reduced-dynamics plane.
 pub fn reduced_box(w: &CompassFrame) -> [f32; 4] {
     let mut b = PlotBounds::default();
-    if let Some(r) = w.gait.as_ref().and_then(|g| g.reduced.as_ref()) {
+    for r in w.gait.iter().flat_map(|g| g.arcs()) {
         for (t, y) in r.theta.iter().zip(&r.theta_dot_sq) {
             b.add(*t, -y.max(0.0).sqrt());
         }
@@ -581,6 +590,36 @@ fn reduced_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) 
         palette::SWING_LEG,
     );
     let dash = 0.02 * (t1 - t0);
+    // A cycle with several jumps: each further arc's own cycle curve and γ± (its level sets
+    // are of another reduced dynamics, not drawn), and the jumps between the arcs.
+    if !g.more_arcs.is_empty() {
+        v.legend("arc 2… (own φ)", palette::CYCLE_Q2, Mark::Line);
+    }
+    for r2 in &g.more_arcs {
+        v.polyline(
+            r2.theta
+                .iter()
+                .zip(&r2.theta_dot_sq)
+                .map(|(t, y)| pt(*t, -y.max(0.0).sqrt())),
+            2.5,
+            palette::CYCLE_Q2,
+        );
+        for (th, color) in [
+            (r2.theta_plus, palette::NORMAL),
+            (r2.theta_minus, palette::SWING_LEG),
+        ] {
+            v.dashed(pt(th, d0 as f64), pt(th, d1 as f64), dash, 1.5, color);
+        }
+    }
+    for j in &g.inner_jumps {
+        v.dashed(
+            pt(j.pre[0], j.pre[1]),
+            pt(j.post[0], j.post[1]),
+            dash,
+            1.5,
+            palette::JUMP,
+        );
+    }
     let (pre, post) = (&g.pre_impact, &g.fixed_point);
     v.dashed(
         pt(pre[0], pre[1]),
@@ -661,7 +700,9 @@ fn phase_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx, ppp: f32) ->
         p.history(&mut v, &w.history, |s| (&s.x, s.after_impact), dash);
     }
     if let (true, Some(g)) = (opts.layers.cycle, &w.gait) {
-        p.cycle(&mut v, &g.cycle, &g.pre_impact, &g.fixed_point, dash);
+        for (arc, pre, post) in g.segments() {
+            p.cycle(&mut v, arc, &pre, &post, dash);
+        }
     }
     p.current(&mut v, &w.state);
     v
@@ -689,13 +730,10 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
         return v;
     };
     if opts.layers.cycle {
-        v.polyline(g.cycle.iter().map(|x| map.point(x)), 3.0, palette::CYCLE_3D);
-        v.line(
-            map.point(&g.pre_impact),
-            map.point(&g.fixed_point),
-            1.5,
-            palette::JUMP,
-        );
+        for (arc, pre, post) in g.segments() {
+            v.polyline(arc.iter().map(|x| map.point(x)), 3.0, palette::CYCLE_3D);
+            v.line(map.point(&pre), map.point(&post), 1.5, palette::JUMP);
+        }
     }
     let post = map.point(&g.fixed_point);
     let pre = map.point(&g.pre_impact);
@@ -726,10 +764,10 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
             palette::PLANE_GAMMA_MINUS,
         );
     }
-    if opts.layers.z_surface
-        && let Some(r) = &g.reduced
-    {
-        constraint_surface(&mut v, &map, r);
+    if opts.layers.z_surface {
+        for (k, r) in g.arcs().enumerate() {
+            constraint_surface(&mut v, &map, r, k == 0);
+        }
     }
     if opts.layers.moving_section {
         // The moving section at the cursor: orthogonal to f(x*(τ)) in the state metric, or

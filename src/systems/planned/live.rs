@@ -1,0 +1,858 @@
+//! The planned compass advanced in real time: the plan computed on its own thread, then the
+//! walker under the computed hip torque of the arc it is on, switching arcs at each impact.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Matrix3, Vector2, Vector3, Vector4};
+
+use super::frame::{ArcGap, PlanView, PlannedFrame};
+use crate::dynamics::{ClosedLoop, HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::live::{
+    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind, Scenario,
+    Status, SystemFrame, Timeline,
+};
+use crate::methods::poincare::Section;
+use crate::systems::SystemConfigs;
+use crate::systems::compass::gait::{CONTROLLED_WALK_TOL, GammaPlus};
+use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
+use crate::systems::compass::planner::{
+    ConstraintTorque, PlannedCycle, VhcBasis, plan_compass_cycle,
+};
+use crate::systems::compass::{CompassFrame, GaitView, InnerJump, ReducedView, Sample, WalkerPose};
+
+/// Samples of the cycle kept for drawing.
+const CYCLE_SAMPLES: usize = 241;
+/// History kept, samples.
+const HISTORY_LEN: usize = 600;
+/// Footprints kept.
+const FOOTPRINTS_LEN: usize = 24;
+/// RK4 steps of an arc's θ̇² profile (for I of x⊥: interpolation error ~1e-7 rad²/s²).
+const PROFILE_STEPS: usize = 1600;
+/// A walker that does not strike within this long has a problem the status shows, s.
+const MAX_ARC_S: f64 = 5.0;
+
+/// What the planned walker starts from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlannedConfig {
+    /// The walker (slope included).
+    pub params: CompassParams,
+    /// The constraint's basis.
+    pub basis: VhcBasis,
+    /// Its degree.
+    pub degree: usize,
+    /// The (first) arc's step angle θ+, rad.
+    pub step_rad: f64,
+    /// The perturbation (δq1, δq̇1, δq2, δq̇2) of the cycle's start at every reset.
+    pub perturbation: [f64; 4],
+}
+
+impl Default for PlannedConfig {
+    /// The lecture's walker at ψ = 0.05 rad, a Bézier constraint of degree 6, θ+ = 0.2 rad:
+    /// what `orbitscope plan compass` plans by default.
+    fn default() -> Self {
+        Self {
+            params: CompassParams::default(),
+            basis: VhcBasis::Bezier,
+            degree: 6,
+            step_rad: 0.2,
+            perturbation: [0.0; 4],
+        }
+    }
+}
+
+/// What the planned walker takes: a perturbation of its start (or a kick).
+pub static DESCRIPTOR: Descriptor = Descriptor {
+    id: super::ID,
+    perturbation: &[
+        Axis::symmetric("δq1", "rad", 1.0, 0.001),
+        Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
+        Axis::symmetric("δq2", "rad", 1.0, 0.001),
+        Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
+    ],
+    q: &[],
+    r: &[],
+    parameters: &[],
+};
+
+/// The walker's motion state: what a checkpoint of the time scrubber restores.
+#[derive(Clone, Debug)]
+struct Motion {
+    t_s: f64,
+    x: CompassState,
+    arc: usize,
+    stance_foot: Vector2<f64>,
+    step_index: usize,
+    cycle_start_s: f64,
+    footprints: VecDeque<[f64; 2]>,
+    history: VecDeque<Sample>,
+    fallen: bool,
+    held: Option<(f64, CompassState)>,
+}
+
+/// How far a run goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RunUntil {
+    EndTime,
+    Impact,
+}
+
+/// The planned compass simulated in real time.
+pub struct PlannedLive {
+    config: PlannedConfig,
+    jumps: usize,
+    model: Option<CompassBiped>,
+    plan: Option<Arc<PlanView>>,
+    plan_error: Option<String>,
+    job: Option<BackgroundJob<Result<PlanView, String>>>,
+    sim_opts: SimOptions,
+    t_s: f64,
+    x: CompassState,
+    arc: usize,
+    stance_foot: Vector2<f64>,
+    step_index: usize,
+    cycle_start_s: f64,
+    footprints: VecDeque<[f64; 2]>,
+    history: VecDeque<Sample>,
+    fallen: bool,
+    /// "step" stopped at an impact, before its jump: (time, x(0+)).
+    held: Option<(f64, CompassState)>,
+    status: Status,
+    news: bool,
+    rewind: Rewind<Motion>,
+}
+
+impl PlannedLive {
+    /// The walker of `config` on a cycle of `jumps` arcs; the plan starts on its own thread.
+    pub fn new(config: &PlannedConfig, jumps: usize) -> Self {
+        let mut s = Self {
+            config: *config,
+            jumps,
+            model: None,
+            plan: None,
+            plan_error: None,
+            job: None,
+            sim_opts: SimOptions::with_tol(CONTROLLED_WALK_TOL),
+            t_s: 0.0,
+            x: CompassState::zeros(),
+            arc: 0,
+            stance_foot: Vector2::zeros(),
+            step_index: 0,
+            cycle_start_s: 0.0,
+            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
+            history: VecDeque::with_capacity(HISTORY_LEN),
+            fallen: false,
+            held: None,
+            status: Status::info(""),
+            news: false,
+            rewind: Rewind::default(),
+        };
+        s.replan();
+        s
+    }
+
+    /// Plans the cycle of the current configuration and number of jumps on a thread.
+    fn replan(&mut self) {
+        self.plan = None;
+        self.plan_error = None;
+        self.model = None;
+        self.history.clear();
+        self.rewind.clear();
+        let model = match CompassBiped::new(self.config.params) {
+            Ok(m) => m,
+            Err(e) => {
+                self.fail_plan(format!("invalid walker: {e}"));
+                return;
+            }
+        };
+        let (config, jumps) = (self.config, self.jumps);
+        let what = if jumps == 2 {
+            "the limping two-jump cycle"
+        } else {
+            "the one-jump cycle"
+        };
+        match BackgroundJob::spawn("orbitscope-plan", what, move || {
+            plan_view(&model, &config, jumps)
+        }) {
+            Ok(job) => {
+                self.job = Some(job);
+                self.status = Status::info(format!(
+                    "planning {what} with φ = {:?} of degree {}…",
+                    config.basis, config.degree
+                ));
+            }
+            Err(e) => self.fail_plan(format!("cannot start the planner's thread ({e})")),
+        }
+    }
+
+    fn fail_plan(&mut self, why: String) {
+        self.status = Status::error(format!("no planned cycle: {why}"));
+        self.plan_error = Some(why);
+        self.job = None;
+    }
+
+    /// Takes the plan when it is done.
+    fn poll_plan(&mut self, block: bool) {
+        let Some(job) = &self.job else {
+            return;
+        };
+        match job.poll(block) {
+            JobPoll::Pending => {}
+            JobPoll::Done(Ok(view)) => {
+                self.job = None;
+                self.model = CompassBiped::new(self.config.params).ok();
+                let g = &view.gait;
+                let gaps: Vec<String> = view
+                    .gaps
+                    .iter()
+                    .map(|g| format!("{:.3e}", g.own_gamma_plus))
+                    .collect();
+                self.status = Status::info(format!(
+                    "planned in {:.0} ms: {} arc(s), period {:.4} s, residual {:.1e}; |F(γ−) − γ+| of each arc's own Z: [{}]; ρ = {:.4}",
+                    view.plan_ms,
+                    view.cycle.arcs.len(),
+                    g.period_s,
+                    view.cycle.residual,
+                    gaps.join(", "),
+                    g.spectral_radius
+                ));
+                self.plan = Some(Arc::new(view));
+                self.news |= !block;
+                self.reset_motion();
+            }
+            JobPoll::Done(Err(e)) => {
+                self.fail_plan(e);
+                self.news |= !block;
+            }
+            JobPoll::Lost => {
+                self.fail_plan("the planner's thread stopped without a result".into());
+                self.news |= !block;
+            }
+        }
+    }
+
+    /// Back to the cycle's start plus the perturbation.
+    fn reset_motion(&mut self) {
+        self.held = None;
+        self.t_s = 0.0;
+        self.arc = 0;
+        self.step_index = 0;
+        self.cycle_start_s = 0.0;
+        self.history.clear();
+        self.footprints.clear();
+        self.footprints.push_back([0.0, 0.0]);
+        self.stance_foot = Vector2::zeros();
+        self.fallen = false;
+        let start = self.plan.as_ref().map_or(CompassState::zeros(), |p| {
+            p.cycle.arcs[0].start_state.into()
+        });
+        self.x = start + Vector4::from(self.config.perturbation);
+        let s = self.sample(self.t_s, &self.x, false);
+        self.history.push_back(s);
+        self.rewind.clear();
+        self.rewind.record(0.0, Mark::Start, self.motion());
+    }
+
+    fn sample(&self, t_s: f64, x: &CompassState, after_impact: bool) -> Sample {
+        let (torque_nm, transverse) = match (&self.model, &self.plan) {
+            (Some(m), Some(p)) => (
+                ConstraintTorque::on_arc(m, &p.cycle, self.arc).torque(x),
+                p.transverse(self.arc, &(*x).into()),
+            ),
+            _ => (0.0, None),
+        };
+        Sample {
+            t_s,
+            x: (*x).into(),
+            after_impact,
+            torque_nm,
+            transverse,
+        }
+    }
+
+    fn motion(&self) -> Motion {
+        Motion {
+            t_s: self.t_s,
+            x: self.x,
+            arc: self.arc,
+            stance_foot: self.stance_foot,
+            step_index: self.step_index,
+            cycle_start_s: self.cycle_start_s,
+            footprints: self.footprints.clone(),
+            history: self.history.clone(),
+            fallen: self.fallen,
+            held: self.held,
+        }
+    }
+
+    fn set_motion(&mut self, m: Motion) {
+        self.t_s = m.t_s;
+        self.x = m.x;
+        self.arc = m.arc;
+        self.stance_foot = m.stance_foot;
+        self.step_index = m.step_index;
+        self.cycle_start_s = m.cycle_start_s;
+        self.footprints = m.footprints;
+        self.history = m.history;
+        self.fallen = m.fallen;
+        self.held = m.held;
+    }
+
+    /// Applies the held impact: the swing foot becomes the stance foot, the next arc's
+    /// constraint takes over.
+    fn apply_held(&mut self) {
+        let Some((t_s, post)) = self.held.take() else {
+            return;
+        };
+        if let Some(m) = &self.model {
+            let foot = m.points(&self.x, self.stance_foot).swing_foot;
+            self.stance_foot = foot;
+            push_bounded(&mut self.footprints, FOOTPRINTS_LEN, [foot.x, foot.y]);
+        }
+        self.step_index += 1;
+        self.arc = (self.arc + 1) % self.jumps.max(1);
+        if self.arc == 0 {
+            self.cycle_start_s = t_s;
+        }
+        self.t_s = t_s;
+        self.x = post;
+        let s = self.sample(t_s, &post, true);
+        push_bounded(&mut self.history, HISTORY_LEN, s);
+        self.rewind.record(t_s, Mark::Event, self.motion());
+    }
+
+    /// Integrates to `t_end` (or to the next impact), arc by arc.
+    fn run_for(&mut self, t_end: f64, until: RunUntil) {
+        let (Some(model), Some(plan)) = (self.model.clone(), self.plan.clone()) else {
+            return;
+        };
+        while !self.fallen && self.t_s < t_end {
+            let fb = ConstraintTorque::on_arc(&model, &plan.cycle, self.arc);
+            let cl = ClosedLoop {
+                plant: &model,
+                feedback: &fb,
+            };
+            let r = self.run_arc(&cl, t_end);
+            match r {
+                Ok(true) => {
+                    if until == RunUntil::Impact {
+                        break;
+                    }
+                    self.apply_held();
+                }
+                Ok(false) => break,
+                Err(e) => {
+                    self.fail(e);
+                    break;
+                }
+            }
+        }
+        self.rewind.reached(self.t_s);
+    }
+
+    /// Integrates on the current arc to `t_end` or its impact (then held: true).
+    fn run_arc<H: HybridSystem<4>>(&mut self, sys: &H, t_end: f64) -> Result<bool, SimError> {
+        let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
+        let arc_end = self.t_s + MAX_ARC_S;
+        loop {
+            match sim.step(t_end.min(arc_end)) {
+                Ok(StepOutcome::InternalStep) => {
+                    let s = self.sample(sim.t(), sim.state(), false);
+                    push_bounded(&mut self.history, HISTORY_LEN, s);
+                }
+                Ok(StepOutcome::Event(ev)) => {
+                    let s = self.sample(ev.t_s, &ev.pre, false);
+                    push_bounded(&mut self.history, HISTORY_LEN, s);
+                    self.t_s = ev.t_s;
+                    self.x = ev.pre;
+                    self.held = Some((ev.t_s, ev.post));
+                    return Ok(true);
+                }
+                Ok(StepOutcome::EndTime) => {
+                    let s = self.sample(sim.t(), sim.state(), false);
+                    push_bounded(&mut self.history, HISTORY_LEN, s);
+                    self.t_s = sim.t();
+                    self.x = *sim.state();
+                    if self.t_s >= arc_end && self.t_s < t_end {
+                        self.fallen = true;
+                        self.status = Status::warning(format!(
+                            "no impact within {MAX_ARC_S} s on arc {}: the walker stalled; press R to reset",
+                            self.arc + 1
+                        ));
+                    }
+                    return Ok(false);
+                }
+                Err(e) => {
+                    self.t_s = sim.t();
+                    self.x = *sim.state();
+                    return Err(e);
+                }
+            }
+        }
+    }
+
+    fn fail(&mut self, e: SimError) {
+        self.fallen = true;
+        self.status = match &e {
+            SimError::Terminal { t_s, state, .. } => {
+                if state.len() == 4 {
+                    self.x = CompassState::from_column_slice(state);
+                }
+                Status::error(format!(
+                    "the walker fell on arc {} at step {} (t = {:.2} s); press R to reset",
+                    self.arc + 1,
+                    self.step_index + 1,
+                    t_s
+                ))
+            }
+            other => Status::error(format!(
+                "simulation stopped at step {}: {other}; press R to reset",
+                self.step_index + 1
+            )),
+        };
+    }
+
+    fn walker_frame(&self) -> CompassFrame {
+        let pose = match &self.model {
+            Some(m) => WalkerPose::of(m, &self.x, self.stance_foot),
+            None => WalkerPose::default(),
+        };
+        let x: [f64; 4] = self.x.into();
+        CompassFrame {
+            params: self.config.params,
+            state: x,
+            step_index: self.step_index,
+            step_phase_s: self.t_s - self.cycle_start_s,
+            pose,
+            footprints: self.footprints.iter().copied().collect(),
+            history: self.history.iter().copied().collect(),
+            gait: self.plan.as_ref().map(|p| p.gait.clone()),
+            perturbation: self.config.perturbation,
+            fallen: self.fallen,
+            gait_solves: u64::from(self.plan.is_some()),
+            integral: self
+                .plan
+                .as_ref()
+                .and_then(|p| p.transverse(self.arc, &x))
+                .map(|t| t[0]),
+            controller: None,
+            diagram: None,
+            diagram_pending: false,
+            basin: None,
+            basin_pending: false,
+            linearization: None,
+            linearization_pending: false,
+        }
+    }
+}
+
+impl LiveSystem for PlannedLive {
+    fn descriptor(&self) -> &'static Descriptor {
+        &DESCRIPTOR
+    }
+
+    fn enter(&mut self, scenario: Scenario) {
+        let jumps = super::jumps_of(scenario);
+        if jumps != self.jumps {
+            self.jumps = jumps;
+            self.replan();
+        } else {
+            self.reset_motion();
+        }
+    }
+
+    fn apply(&mut self, cmd: &Command) -> Handled {
+        match *cmd {
+            Command::SetPerturbation { ref dx } => {
+                self.config.perturbation = [dx[0], dx[1], dx[2], dx[3]];
+            }
+            Command::Kick { ref dx } => {
+                if self.fallen || self.plan.is_none() {
+                    self.status = Status::warning("nothing to kick: reset the walker first");
+                } else {
+                    self.apply_held();
+                    self.x += Vector4::new(dx[0], dx[1], dx[2], dx[3]);
+                    self.status = Status::info(format!(
+                        "kicked by ({:.3}, {:.3}, {:.3}, {:.3}); the computed torque pulls y = q2 − φ(q1) back to 0",
+                        dx[0], dx[1], dx[2], dx[3]
+                    ));
+                }
+            }
+            _ => return Handled::NotMine,
+        }
+        Handled::Done
+    }
+
+    fn simulate(&mut self, dt_s: f64) {
+        if self.fallen || dt_s <= 0.0 || !dt_s.is_finite() {
+            return;
+        }
+        self.apply_held();
+        self.run_for(self.t_s + dt_s, RunUntil::EndTime);
+    }
+
+    fn step_to_event(&mut self) {
+        if self.fallen || self.plan.is_none() {
+            return;
+        }
+        if let Some((t_s, post)) = self.held {
+            self.apply_held();
+            self.status = Status::info(format!(
+                "impact {} at t = {t_s:.6} s: the jump to x(0+) = [{:+.5}, {:+.5}, {:+.5}, {:+.5}], now on arc {}",
+                self.step_index,
+                post[0],
+                post[1],
+                post[2],
+                post[3],
+                self.arc + 1
+            ));
+            return;
+        }
+        self.run_for(self.t_s + MAX_ARC_S, RunUntil::Impact);
+        if self.held.is_some() {
+            self.status = Status::info(format!(
+                "stopped at the end of arc {} (t = {:.6} s), just before the jump; step again for the impact map",
+                self.arc + 1,
+                self.t_s
+            ));
+        }
+    }
+
+    fn reset(&mut self) {
+        if self.plan.is_some() {
+            self.reset_motion();
+            self.status = Status::info("reset to the planned cycle's start");
+        }
+    }
+
+    fn can_run(&self) -> bool {
+        !self.fallen && (self.plan.is_some() || self.job.is_some())
+    }
+
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    fn poll_jobs(&mut self, block: bool) {
+        self.poll_plan(block);
+    }
+
+    fn take_news(&mut self) -> bool {
+        std::mem::take(&mut self.news)
+    }
+
+    fn status(&self) -> &Status {
+        &self.status
+    }
+
+    fn set_status(&mut self, status: Status) {
+        self.status = status;
+    }
+
+    fn frame(&self) -> Arc<dyn SystemFrame> {
+        Arc::new(PlannedFrame {
+            walker: self.walker_frame(),
+            plan: self.plan.clone(),
+            jumps: self.jumps,
+            arc: self.arc,
+            planning: self.job.is_some(),
+            plan_error: self.plan_error.clone(),
+        })
+    }
+
+    fn save(&self, config: &mut SystemConfigs) {
+        config.set(self.config);
+    }
+
+    fn timeline(&self) -> Option<Timeline> {
+        self.rewind.timeline(self.held.is_some())
+    }
+
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        let m = self.rewind.restored(t_s, strictly_before);
+        m.map(|m| self.set_motion(m)).is_some()
+    }
+
+    fn branch(&mut self) {
+        if self.plan.is_some() {
+            self.rewind.record(self.t_s, Mark::Branch, self.motion());
+        }
+    }
+}
+
+fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
+    if q.len() == cap {
+        q.pop_front();
+    }
+    q.push_back(v);
+}
+
+/// Plans the cycle and derives what the views and the walker need: the sampled closed-loop
+/// cycle, every arc's surface Z_k with γk± and F(γk−), the distances of the jumps' images to
+/// the γ+ curves, and the multipliers by two routes.
+pub fn plan_view(
+    model: &CompassBiped,
+    config: &PlannedConfig,
+    jumps: usize,
+) -> Result<PlanView, String> {
+    let started = Instant::now();
+    let cycle = plan_compass_cycle(
+        &config.params,
+        config.basis,
+        config.degree,
+        jumps,
+        config.step_rad,
+    )
+    .map_err(|e| e.to_string())?;
+    let n = cycle.arcs.len();
+    let profiles: Vec<Vec<[f64; 2]>> = (0..n)
+        .map(|k| cycle.arc_profile(model, k, cycle.arcs[k].boundary[2], PROFILE_STEPS))
+        .collect();
+    let reduced: Vec<ReducedView> = (0..n).map(|k| arc_view(model, &cycle, k)).collect();
+    let gaps: Vec<ArcGap> = (0..n)
+        .map(|k| {
+            let [_, b, _, y] = cycle.arcs[k].boundary;
+            let (p, dp, _) = cycle.constraint(k, b);
+            let image = model.reset(0, &Vector4::new(b, y, p, dp * y));
+            ArcGap {
+                own_gamma_plus: distance_to_gamma_plus(&cycle, k, &image),
+                next_gamma_plus: distance_to_gamma_plus(&cycle, (k + 1) % n, &image),
+            }
+        })
+        .collect();
+    let (samples, fields, inner, pre, post) = sample_cycle(model, &cycle)?;
+    let multipliers = return_map_multipliers(model, &cycle, config.params.slope_rad)?;
+    let spectral_radius = multipliers
+        .iter()
+        .map(|m| m[0].hypot(m[1]))
+        .fold(0.0, f64::max);
+    let zero_dynamics_multiplier = zero_dynamics_multiplier(model, &cycle);
+    let mut reduced = reduced.into_iter();
+    let first = reduced.next();
+    let gait = GaitView {
+        slope_rad: config.params.slope_rad,
+        period_s: cycle.simulated_period_s,
+        fixed_point: cycle.arcs[0].start_state,
+        pre_impact: pre,
+        multipliers: multipliers.clone(),
+        spectral_radius,
+        cycle: samples,
+        cycle_field: fields,
+        normal_post: model.lecture_guard_normal(&post.into()).into(),
+        normal_pre: model.lecture_guard_normal(&pre.into()).into(),
+        newton_iterations: cycle.iterations,
+        newton_residual: cycle.residual,
+        solve_ms: 0.0,
+        reduced: first,
+        more_arcs: reduced.collect(),
+        inner_jumps: inner,
+    };
+    let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(PlanView {
+        cycle,
+        gait: Arc::new(GaitView {
+            solve_ms: plan_ms,
+            ..gait
+        }),
+        profiles,
+        gaps,
+        multipliers,
+        zero_dynamics_multiplier,
+        plan_ms,
+    })
+}
+
+/// Distance in the state space from `x` (on Γ+) to arc `k`'s γk+ = {(θk+, v, φk(θk+),
+/// φk′(θk+) v)}: the positions' offset and the velocity's distance to the line v (1, φk′).
+fn distance_to_gamma_plus(cycle: &PlannedCycle, k: usize, x: &CompassState) -> f64 {
+    let a = cycle.arcs[k].boundary[0];
+    let (p, dp, _) = cycle.constraint(k, a);
+    let v = (x[1] + dp * x[3]) / (1.0 + dp * dp);
+    let d = [x[0] - a, x[2] - p, x[1] - v, x[3] - dp * v];
+    d.iter().map(|c| c * c).sum::<f64>().sqrt()
+}
+
+/// Arc `k`'s constraint plane as the compass's views draw it: θ over the arc (smaller end
+/// first), θ*̇², φ, φ′, and F(γk−) for the band's speed factors.
+fn arc_view(model: &CompassBiped, cycle: &PlannedCycle, k: usize) -> ReducedView {
+    let [a, b, x, _] = cycle.arcs[k].boundary;
+    let mut prof = cycle.arc_profile(model, k, x, 120);
+    if prof.first().map(|p| p[0]) > prof.last().map(|p| p[0]) {
+        prof.reverse();
+    }
+    let theta: Vec<f64> = prof.iter().map(|p| p[0]).collect();
+    let theta_dot_sq = prof.iter().map(|p| p[1]).collect();
+    let phi = theta.iter().map(|&t| cycle.constraint(k, t).0).collect();
+    let dphi = theta.iter().map(|&t| cycle.constraint(k, t).1).collect();
+    let (pb, dpb, _) = cycle.constraint(k, b);
+    let speed = cycle.arcs[k].boundary[3];
+    let gamma_minus_image = crate::systems::compass::frame::Z_SPEEDS
+        .iter()
+        .map(|s| {
+            let v = s * speed;
+            model.reset(0, &Vector4::new(b, v, pb, dpb * v)).into()
+        })
+        .collect();
+    ReducedView {
+        theta_plus: a,
+        theta_minus: b,
+        theta,
+        theta_dot_sq,
+        phi,
+        dphi,
+        gamma_minus_image,
+    }
+}
+
+/// The closed-loop cycle sampled uniformly in time over all arcs (simulated under the computed
+/// torque from the first arc's start), the closed-loop field at the samples, the jumps between
+/// arcs, and the last arc's x(T−) and x(0+).
+#[allow(clippy::type_complexity)]
+fn sample_cycle(
+    model: &CompassBiped,
+    cycle: &PlannedCycle,
+) -> Result<
+    (
+        Vec<[f64; 4]>,
+        Vec<[f64; 4]>,
+        Vec<InnerJump>,
+        [f64; 4],
+        [f64; 4],
+    ),
+    String,
+> {
+    let period = cycle.simulated_period_s;
+    let dt = period / (CYCLE_SAMPLES - 1) as f64;
+    let mut samples = Vec::with_capacity(CYCLE_SAMPLES + 4);
+    let mut fields = Vec::with_capacity(CYCLE_SAMPLES + 4);
+    let mut inner = Vec::new();
+    let mut x: CompassState = cycle.arcs[0].start_state.into();
+    let mut t = 0.0;
+    let mut next_sample = 0usize;
+    let n = cycle.arcs.len();
+    for k in 0..n {
+        let fb = ConstraintTorque::on_arc(model, cycle, k);
+        let cl = ClosedLoop {
+            plant: model,
+            feedback: &fb,
+        };
+        // x(0+) of the arc: the uniform sample τ = 0 for the first arc, an extra sample at
+        // the jump's instant for the others (so at_phase runs ≤ 2 samples late on arc 2).
+        samples.push(x.into());
+        fields.push(cl.field(t, &x).into());
+        if k == 0 {
+            next_sample += 1;
+        }
+        // Sample by sample (advance stops at the arc's impact).
+        let mut sim = HybridSim::new(&cl, t, x, SimOptions::with_tol(CONTROLLED_WALK_TOL))
+            .map_err(|e| e.to_string())?;
+        let ev = loop {
+            let target = next_sample as f64 * dt;
+            match sim.advance(target.max(t)).map_err(|e| e.to_string())? {
+                Some(ev) => break ev,
+                None => {
+                    samples.push((*sim.state()).into());
+                    fields.push(cl.field(sim.t(), sim.state()).into());
+                    next_sample += 1;
+                    if sim.t() > t + MAX_ARC_S {
+                        return Err(format!("arc {} never reached Γ−", k + 1));
+                    }
+                }
+            }
+        };
+        samples.push(ev.pre.into());
+        fields.push(cl.field(ev.t_s, &ev.pre).into());
+        if k + 1 < n {
+            inner.push(InnerJump {
+                index: samples.len(),
+                pre: ev.pre.into(),
+                post: ev.post.into(),
+            });
+        } else {
+            return Ok((samples, fields, inner, ev.pre.into(), ev.post.into()));
+        }
+        t = ev.t_s;
+        x = ev.post;
+    }
+    Err("the planned cycle has no arcs".into())
+}
+
+/// The closed loop's return map to Γ+ over the whole cycle (all arcs) from section
+/// coordinates z = (q1, q̇1, q̇2).
+fn return_map(
+    model: &CompassBiped,
+    cycle: &PlannedCycle,
+    section: &GammaPlus,
+    z: &Vector3<f64>,
+) -> Result<Vector3<f64>, String> {
+    let mut x = section.lift(z);
+    let mut t = 0.0;
+    for k in 0..cycle.arcs.len() {
+        let fb = ConstraintTorque::on_arc(model, cycle, k);
+        let cl = ClosedLoop {
+            plant: model,
+            feedback: &fb,
+        };
+        let mut sim = HybridSim::new(&cl, t, x, SimOptions::with_tol(CONTROLLED_WALK_TOL))
+            .map_err(|e| e.to_string())?;
+        match sim.advance(t + MAX_ARC_S).map_err(|e| e.to_string())? {
+            Some(ev) => {
+                t = ev.t_s;
+                x = ev.post;
+            }
+            None => return Err(format!("arc {} never reached Γ−", k + 1)),
+        }
+    }
+    Ok(section.coords(&x))
+}
+
+/// The closed loop's multipliers: eigenvalues of the return map's Jacobian on Γ+ by central
+/// differences, by decreasing modulus.
+fn return_map_multipliers(
+    model: &CompassBiped,
+    cycle: &PlannedCycle,
+    slope_rad: f64,
+) -> Result<Vec<[f64; 2]>, String> {
+    let section = GammaPlus { slope_rad };
+    let z0 = section.coords(&cycle.arcs[0].start_state.into());
+    let mut j = Matrix3::zeros();
+    for c in 0..3 {
+        let h = 1e-6;
+        let (mut a, mut b) = (z0, z0);
+        a[c] += h;
+        b[c] -= h;
+        let d = (return_map(model, cycle, &section, &a)? - return_map(model, cycle, &section, &b)?)
+            / (2.0 * h);
+        j.set_column(c, &d);
+    }
+    let mut m: Vec<[f64; 2]> = j
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| [c.re, c.im])
+        .collect();
+    m.sort_by(|p, q| q[0].hypot(q[1]).total_cmp(&p[0].hypot(p[1])));
+    Ok(m)
+}
+
+/// The hybrid zero dynamics' multiplier ∏ δk² Ψk: on arc k the reduced dynamics is linear in
+/// θ̇², θ̇−² = Ψk θ̇+² + Vk (Ψk from two integrations), and the jump scales θ̇ by
+/// δk = θ̇+(k+1) / θ̇−(k) (the planned boundary values).
+fn zero_dynamics_multiplier(model: &CompassBiped, cycle: &PlannedCycle) -> f64 {
+    let n = cycle.arcs.len();
+    (0..n)
+        .map(|k| {
+            let [_, _, x, y] = cycle.arcs[k].boundary;
+            let end = |v: f64| {
+                cycle
+                    .arc_profile(model, k, v, PROFILE_STEPS)
+                    .last()
+                    .map_or(f64::NAN, |p| p[1])
+            };
+            let (v0, v1) = (x, 1.05 * x);
+            let psi = (end(v1) - end(v0)) / (v1 * v1 - v0 * v0);
+            let delta = cycle.arcs[(k + 1) % n].boundary[2] / y;
+            delta * delta * psi
+        })
+        .product()
+}

@@ -1,0 +1,88 @@
+//! The actuated compass walking a *planned* hybrid cycle: the lecture's planning with a
+//! parametric constraint φ(θ, P) ([`crate::systems::compass::planner`]) gives one arc per
+//! impact — one for a one-jump cycle, two for the limping (two-jump) cycle — and the walker
+//! follows it under the computed hip torque that keeps q2 = φ_k(q1) on arc k.
+//!
+//! It shows what the passive gait cannot: F(γ−) against γ+ for every arc's surface Z_k (the
+//! limping cycle's jump takes γ1− onto γ2+, off γ1+, by a computed distance), and the walker
+//! walking back to its start after two different steps. The views are the compass's, drawn
+//! from a [`crate::systems::compass::CompassFrame`] inside this system's [`PlannedFrame`].
+
+pub mod cli;
+pub mod frame;
+mod live;
+pub mod panel;
+pub mod scenario;
+
+pub use frame::{ArcGap, PlanView, PlannedFrame};
+pub use live::{DESCRIPTOR, PlannedConfig, PlannedLive, plan_view};
+
+/// The registry's name of this system.
+pub const ID: &str = "planned-compass";
+
+use crate::live::LiveSystem;
+use crate::scenario::{ScenarioError, ScenarioFile};
+use crate::systems::{Builtin, Scenario, System, SystemConfigs};
+
+/// The one-jump planned cycle's menu entry.
+pub const ONE_JUMP: Scenario = Scenario::new("compass-planned");
+/// The two-jump (limping) planned cycle's menu entry.
+pub const TWO_JUMPS: Scenario = Scenario::new("compass-limping");
+
+/// The number of jumps (arcs) of a menu entry's cycle.
+pub fn jumps_of(scenario: Scenario) -> usize {
+    if scenario == TWO_JUMPS { 2 } else { 1 }
+}
+
+/// The planned compass in the registry.
+pub struct PlannedCompass;
+
+/// The registry's entry.
+pub static SYSTEM: PlannedCompass = PlannedCompass;
+
+impl System for PlannedCompass {
+    fn id(&self) -> &'static str {
+        ID
+    }
+
+    fn builtins(&self) -> &'static [Builtin] {
+        &scenario::BUILTINS
+    }
+
+    fn read_scenario(
+        &self,
+        _scenario: Scenario,
+        file: &ScenarioFile<'_>,
+        configs: &mut SystemConfigs,
+    ) -> Result<(), ScenarioError> {
+        configs.set(scenario::read(file)?);
+        Ok(())
+    }
+
+    fn describe(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
+        let c: PlannedConfig = configs.get();
+        vec![
+            crate::systems::compass::describe_walker(&c.params),
+            format!(
+                "plan: {} jump(s), φ = {:?} of degree {}, step angle θ+ = {} rad, computed hip torque (kp = {}, kd = {})",
+                jumps_of(scenario),
+                c.basis,
+                c.degree,
+                c.step_rad,
+                crate::systems::compass::planner::ConstraintTorque::KP,
+                crate::systems::compass::planner::ConstraintTorque::KD
+            ),
+        ]
+    }
+
+    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+        let d = crate::systems::compass::scenario::parse_perturbation(text)
+            .map_err(|e| format!("{e:#}"))?;
+        configs.update(|c: &mut PlannedConfig| c.perturbation = d.into());
+        Ok(())
+    }
+
+    fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
+        Box::new(PlannedLive::new(&configs.get(), jumps_of(scenario)))
+    }
+}
