@@ -119,5 +119,41 @@ fn a_bad_tour_file_gets_file_and_line() {
     assert!(e.starts_with("my-tour.toml:"), "{e}");
     let e = err("[[step]]\ntitle = \"a\"\nscenario = \"compass\"\nperturb = \"dq7=1\"\n");
     assert!(e.contains("perturb") && e.contains("dq7"), "{e}");
+    let e =
+        err("[[step]]\ntitle = \"a\"\nscenario = \"compass\"\naxes = [\"q1\", \"q3\", \"q2\"]\n");
+    assert!(e.contains("q3") && e.contains("q1, q̇1, q2, q̇2"), "{e}");
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"toy\"\naxes = [\"q1\", \"q2\", \"q̇2\"]\n");
+    assert!(e.contains("no 3-D view"), "{e}");
+    let e = err("[[step]]\ntitle = \"a\"\nscenario = \"compass\"\ncamera = [10.0, 95.0]\n");
+    assert!(e.contains("camera") && e.contains("85"), "{e}");
     assert!(tour::load(Some(std::path::Path::new("/no/such/tour.toml"))).is_err());
+}
+
+/// A step's camera, axes and section switch reach the view options.
+#[test]
+fn a_step_sets_the_3d_camera_axes_and_sections() {
+    let t = tour::parse(
+        "[[step]]\ntitle = \"a\"\nscenario = \"compass\"\n\n[[step]]\ntitle = \"b\"\nscenario = \"compass-limping\"\ncamera = [10.0, 60.0]\naxes = [\"q1\", \"q̇1\", \"q̇2\"]\nsections = false\n",
+        "t.toml",
+        None,
+    )
+    .unwrap();
+    let mut model = UiModel::new(Default::default(), 1.0);
+    tour::show(&t.steps[1], &mut model);
+    let cam = model.scene.camera;
+    assert!((cam.yaw_rad - 10f32.to_radians()).abs() < 1e-6);
+    assert!((cam.pitch_rad - 60f32.to_radians()).abs() < 1e-6);
+    assert_eq!(
+        model
+            .scene
+            .axes
+            .of(orbitscope::systems::compass::ID, [0, 2, 1]),
+        [0, 1, 3]
+    );
+    let l = model.scene.layers;
+    assert!(!l.sections && !l.moving_section && !l.arrows);
+    // The next step without them: the default camera and the sections again.
+    tour::show(&t.steps[0], &mut model);
+    assert_eq!(model.scene.camera, Default::default());
+    assert!(model.scene.layers.sections && model.scene.layers.moving_section);
 }

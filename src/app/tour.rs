@@ -15,7 +15,7 @@ use serde::Deserialize;
 
 use crate::app::ui::{UiAction, UiModel};
 use crate::live::{Command, SessionConfig};
-use crate::render::scene::SectionKind;
+use crate::render::scene::{OrbitCamera, SectionKind};
 
 /// The built-in tour through the lecture.
 pub const LECTURE_TOUR: &str = include_str!("../../assets/tour/lecture.toml");
@@ -75,6 +75,15 @@ pub struct StepSpec {
     pub playing: bool,
     /// The simulation's speed factor.
     pub speed: Option<f64>,
+    /// Draw the sections in 3-D (the tangent planes of Γ±, the moving section, m+ and
+    /// f*(0)); false leaves the surfaces and curves alone.
+    #[serde(default = "yes")]
+    pub sections: bool,
+    /// The 3-D view's camera: [yaw, pitch] in degrees (the default camera when absent).
+    pub camera: Option<[f64; 2]>,
+    /// The 3-D view's axes: three of the system's state names (as the "3-D view axes" menus
+    /// write them, e.g. ["q1", "q̇1", "q̇2"]).
+    pub axes: Option<Vec<String>>,
 }
 
 /// A checked step: what the app does to show it.
@@ -94,6 +103,10 @@ pub struct TourStep {
     pub maximize: Option<usize>,
     /// The moving section's family.
     pub section_family: SectionKind,
+    /// The 3-D view's camera.
+    pub camera: OrbitCamera,
+    /// The 3-D view's axes (indices into the state), if the step sets them.
+    pub axes: Option<[usize; 3]>,
 }
 
 /// A checked tour.
@@ -234,6 +247,38 @@ fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
         Some("theta") => SectionKind::ThetaConst,
         Some(v) => bail!("section_family = {v:?}: orthogonal or theta"),
     };
+    let camera = match spec.camera {
+        None => OrbitCamera::default(),
+        Some([yaw, pitch]) => {
+            if !(yaw.is_finite() && pitch.is_finite() && pitch.abs() <= 85.0) {
+                bail!("camera = [{yaw}, {pitch}]: [yaw, pitch] in degrees, |pitch| ≤ 85");
+            }
+            OrbitCamera {
+                yaw_rad: yaw.to_radians() as f32,
+                pitch_rad: pitch.to_radians() as f32,
+                ..OrbitCamera::default()
+            }
+        }
+    };
+    let axes = match &spec.axes {
+        None => None,
+        Some(names) => {
+            let mut scratch = UiModel::from_config(&config);
+            let Some((labels, _)) = views.axes(&mut scratch, None) else {
+                bail!("axes: {} has no 3-D view", config.scenario.name());
+            };
+            if names.len() != 3 {
+                bail!("axes = {names:?}: three names of {}", labels.join(", "));
+            }
+            let mut a = [0usize; 3];
+            for (slot, name) in a.iter_mut().zip(names) {
+                *slot = labels.iter().position(|l| l == name).with_context(|| {
+                    format!("axes: {name:?} is not one of {}", labels.join(", "))
+                })?;
+            }
+            Some(a)
+        }
+    };
     Ok(TourStep {
         spec,
         at: String::new(),
@@ -242,6 +287,8 @@ fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
         picture,
         maximize,
         section_family,
+        camera,
+        axes,
     })
 }
 
@@ -275,6 +322,15 @@ pub fn show(step: &TourStep, model: &mut UiModel) -> Vec<UiAction> {
     model.scene.layers.equal_scales = step.spec.equal_scales;
     model.scene.layers.z_surface = step.spec.z_surface;
     model.show_linearization = step.spec.linearization;
+    model.scene.camera = step.camera;
+    let l = &mut model.scene.layers;
+    (l.sections, l.moving_section, l.arrows) =
+        (step.spec.sections, step.spec.sections, step.spec.sections);
+    if let Some(a) = step.axes
+        && let Some((_, slot)) = crate::app::views::views_of(step.config.scenario).axes(model, None)
+    {
+        *slot = a;
+    }
     let mut actions = vec![UiAction::Load(Box::new(step.config.clone()))];
     actions.extend(step.commands.iter().cloned().map(UiAction::Command));
     actions

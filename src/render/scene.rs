@@ -77,6 +77,10 @@ pub mod palette {
     pub const PLANE_MOVING: Rgba = [0.2, 0.6, 0.3, 0.3];
     /// The constraint surface Z.
     pub const SURFACE_Z: Rgba = [0.55, 0.35, 0.8, 0.28];
+    /// A second arc's constraint surface Z2 (a cycle with two jumps).
+    pub const SURFACE_Z2: Rgba = [0.1, 0.6, 0.6, 0.28];
+    /// A second arc's jump image F(γ2−).
+    pub const JUMP_2: Rgba = rgb(20, 120, 120);
     /// Normal m+ arrow.
     pub const NORMAL: Rgba = rgb(200, 30, 30);
     /// Field f*(0) arrow.

@@ -54,14 +54,25 @@ pub fn z_state(r: &ReducedView, i: usize, s: f64) -> [f64; 4] {
 /// about the cycle (translucent purple), γ+ and γ− where it meets Γ± (red, orange: the lines
 /// θ = θ± on Z), and the impact's image F(γ−) (dashed grey) — on γ+ when the jump keeps the
 /// constraint, as the passive walker's does.
-/// With several arcs (a planned limping cycle) each arc has its own surface; the legend is
-/// written once (`first`).
-fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView, first: bool) {
+/// With several arcs (a planned limping cycle) each arc `arc` of `arcs` has its own surface:
+/// arc 1 purple with F(γ1−) grey, arc 2 teal with F(γ2−) teal, each named in the legend.
+fn constraint_surface(
+    v: &mut ViewportDraw,
+    map: &CubeMap,
+    r: &ReducedView,
+    arc: usize,
+    arcs: usize,
+) {
     use crate::systems::compass::frame::Z_SPEEDS;
     let n = r.theta.len();
     if n < 2 || r.phi.len() != n || r.dphi.len() != n {
         return;
     }
+    let (surface, jump) = if arc % 2 == 1 {
+        (palette::SURFACE_Z2, palette::JUMP_2)
+    } else {
+        (palette::SURFACE_Z, palette::JUMP)
+    };
     let cols = (n - 1).min(30);
     let col = |c: usize| c * (n - 1) / cols;
     for c in 0..cols {
@@ -78,7 +89,7 @@ fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView, firs
             v.surface_quad(
                 [p(a, w[0]), p(b, w[0]), p(b, w[1]), p(a, w[1])],
                 [uv(c, w[0]), uv(c + 1, w[0]), uv(c + 1, w[1]), uv(c, w[1])],
-                palette::SURFACE_Z,
+                surface,
             );
         }
     }
@@ -95,13 +106,21 @@ fn constraint_surface(v: &mut ViewportDraw, map: &CubeMap, r: &ReducedView, firs
         palette::SWING_LEG,
     );
     for w in r.gamma_minus_image.windows(2) {
-        v.dashed(map.point(&w[0]), map.point(&w[1]), 0.04, 1.5, palette::JUMP);
+        v.dashed(map.point(&w[0]), map.point(&w[1]), 0.04, 2.0, jump);
     }
-    if first {
-        v.legend("surface Z", palette::SURFACE_Z, Mark::Box);
+    if arcs == 1 {
+        v.legend("surface Z", surface, Mark::Box);
         v.legend("γ+ = Z ∩ Γ+", palette::NORMAL, Mark::Line);
         v.legend("γ− = Z ∩ Γ−", palette::SWING_LEG, Mark::Line);
-        v.legend("F(γ−)", palette::JUMP, Mark::Dashed);
+        v.legend("F(γ−)", jump, Mark::Dashed);
+    } else {
+        let k = arc + 1;
+        v.legend(format!("surface Z{k} (arc {k})"), surface, Mark::Box);
+        if arc == 0 {
+            v.legend("γk+ = Zk ∩ Γ+", palette::NORMAL, Mark::Line);
+            v.legend("γk− = Zk ∩ Γ−", palette::SWING_LEG, Mark::Line);
+        }
+        v.legend(format!("F(γ{k}−)"), jump, Mark::Dashed);
     }
 }
 
@@ -765,8 +784,9 @@ fn section_view(w: &CompassFrame, opts: &SceneOptions, rect: &RectPx) -> Viewpor
         );
     }
     if opts.layers.z_surface {
+        let arcs = g.arcs().count();
         for (k, r) in g.arcs().enumerate() {
-            constraint_surface(&mut v, &map, r, k == 0);
+            constraint_surface(&mut v, &map, r, k, arcs);
         }
     }
     if opts.layers.moving_section {
