@@ -14,6 +14,8 @@ fn builtins_parse_and_match_their_defaults() {
         [
             "compass",
             "compass-lqr",
+            "compass-planned",
+            "compass-limping",
             "devil-stick",
             "toy",
             "compass-linkage",
@@ -52,6 +54,22 @@ fn builtins_parse_and_match_their_defaults() {
         load("toy").unwrap().kind,
         orbitscope::systems::toy::SCENARIO
     );
+    // The planned compass's files say what its defaults are.
+    for (name, kind) in [
+        ("compass-planned", orbitscope::systems::planned::ONE_JUMP),
+        ("compass-limping", orbitscope::systems::planned::TWO_JUMPS),
+    ] {
+        let p = load(name).unwrap();
+        assert_eq!(p.kind, kind);
+        assert_eq!(
+            p.config::<orbitscope::systems::planned::PlannedConfig>(),
+            orbitscope::systems::planned::PlannedConfig::default()
+        );
+    }
+    let e = err("[scenario]\nkind = \"compass-limping\"\n[plan]\nstep_rad = 0.9\n");
+    assert!(e.contains("step_rad") && e.contains("(0.02, 0.6)"), "{e}");
+    let e = err("[scenario]\nkind = \"compass-planned\"\n[plan]\nvhc = \"spline:3\"\n");
+    assert!(e.contains("vhc") && e.contains("bezier:K"), "{e}");
 }
 
 fn err(text: &str) -> String {
