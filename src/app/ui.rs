@@ -347,6 +347,8 @@ fn controls(
 
     egui::ComboBox::from_label("scenario")
         .selected_text(model.scenario.name())
+        // Every entry in view at once (egui's default height scrolls after about eight).
+        .height(40.0 * Scenario::all().count() as f32)
         .show_ui(ui, |ui| {
             for s in Scenario::all() {
                 if ui
