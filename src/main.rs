@@ -115,6 +115,13 @@ enum Command {
         /// Output PNG file.
         #[arg(long)]
         out: PathBuf,
+        /// Also write one 2-D view of the frame as SVG (vector: its data, axes, labels,
+        /// legend and title), the view named by --svg-view.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+        /// The view --svg writes: phase, multipliers or bottom-right.
+        #[arg(long, default_value = "bottom-right", requires = "svg")]
+        svg_view: String,
     },
     /// Record the app's frames over simulated time, offscreen and deterministic: an animated
     /// GIF, an MP4 (through ffmpeg) or a directory of numbered PNGs, for slides.
@@ -292,9 +299,12 @@ fn run() -> Result<()> {
             diagram,
             picture,
             out,
+            svg,
+            svg_view,
         }) => {
             let config = perturbed_config(&walker, perturb.as_deref())?;
             let report = capture(&CaptureOptions {
+                svg: svg.map(|p| (svg_view, p)),
                 config,
                 time_s,
                 size: parse_size(&size)?,

@@ -961,6 +961,44 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "the history as CSV",
         format!("{name}, {} rows", text.lines().count() - 1),
     );
+    app.click("Button", orbitscope::app::ui::SVG_LABEL);
+    let svg = app.wait("the SVG views", 20.0, |p| {
+        p["notice"]
+            .as_str()
+            .is_some_and(|n| n.starts_with("views saved as SVG"))
+    });
+    let files: Vec<String> = svg["notice"]
+        .as_str()
+        .unwrap()
+        .trim_start_matches("views saved as SVG: ")
+        .split(", ")
+        .map(str::to_string)
+        .collect();
+    assert_eq!(files.len(), 3, "{files:?}");
+    for f in &files {
+        let text = std::fs::read_to_string(app.dir.join(f)).unwrap();
+        let mut polylines = 0;
+        let mut texts = String::new();
+        for e in svg::read(&text).unwrap() {
+            match e {
+                svg::parser::Event::Tag("polyline", _, _) => polylines += 1,
+                svg::parser::Event::Text(t) => texts.push_str(t),
+                _ => {}
+            }
+        }
+        assert!(polylines > 3, "{f}: {polylines} polylines");
+        // Its axes' names: (q1, q̇1), θ in rad; the multipliers' complex plane.
+        assert!(
+            texts.contains("(rad") || texts.contains("Re λ"),
+            "{f}: its axes' names: {texts:.200}"
+        );
+    }
+    assert!(files.iter().any(|f| f.ends_with("-phase.svg")), "{files:?}");
+    t.row(
+        orbitscope::app::ui::SVG_LABEL,
+        "the 2-D views as SVG",
+        files.join(", "),
+    );
     let has_help = |p: &Value| {
         p["widgets"]
             .as_array()

@@ -4,7 +4,7 @@
 use crate::table::CsvTable;
 use std::path::Path;
 
-use crate::app::plot::{PlotSpec, Raster, Series, Style, render_plot_png};
+use crate::app::plot::{PlotSpec, Raster, Series, Style, render_plot_file};
 use crate::methods::basin::{BasinPicture, Fate};
 use crate::render::scene::palette;
 use anyhow::Result;
@@ -38,8 +38,8 @@ pub fn write_csv(
 }
 
 /// Renders the picture as a raster with a legend (1100×800 px), a marker named `target` at the
-/// picture's fixed point.
-pub fn write_png(title: String, picture: &BasinPicture, target: &str, path: &Path) -> Result<()> {
+/// picture's fixed point: SVG for a `.svg` path, else PNG.
+pub fn write_plot(title: String, picture: &BasinPicture, target: &str, path: &Path) -> Result<()> {
     let raster = Raster {
         cells: picture
             .cells
@@ -64,5 +64,5 @@ pub fn write_png(title: String, picture: &BasinPicture, target: &str, path: &Pat
         raster: Some(raster),
         legend_order: None,
     };
-    render_plot_png(&spec, [1100, 800], path)
+    render_plot_file(&spec, [1100, 800], path)
 }

@@ -223,6 +223,9 @@ pub struct CaptureOptions {
     /// The bottom-right view's picture by name (computed first), e.g. the walker's
     /// bifurcation diagram or the basin; `None`: the system's default picture.
     pub picture: Option<String>,
+    /// Also write this 2-D view (a name of [`crate::app::tour::VIEW_NAMES`]) as SVG to the
+    /// path.
+    pub svg: Option<(String, PathBuf)>,
 }
 
 /// What a capture did.
@@ -287,6 +290,15 @@ fn check_writable(path: &Path) -> anyhow::Result<()> {
 /// Renders the frame of `opts` and writes it as PNG.
 pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     check_writable(&opts.out)?;
+    if let Some((view, path)) = &opts.svg {
+        if !crate::app::tour::VIEW_NAMES.contains(&view.as_str()) {
+            bail!(
+                "--svg-view {view:?}: one of {}",
+                crate::app::tour::VIEW_NAMES.join(", ")
+            );
+        }
+        check_writable(path)?;
+    }
     let views = crate::app::views::views_of(opts.config.scenario);
     let picture = match opts.picture.as_deref() {
         None => None,
@@ -315,6 +327,10 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
     let render_ms = started.elapsed().as_secs_f64() * 1e3;
     write_png(&opts.out, opts.size, &rgba)?;
+    if let Some((view, path)) = &opts.svg {
+        let doc = crate::app::svg::frame_view_svg(app.draw_list(), &layout, view)?;
+        crate::app::svg::write_svg(&doc, path)?;
+    }
     Ok(CaptureReport {
         adapter: app.gpu.adapter_summary(),
         snapshot,

@@ -14,6 +14,7 @@ pub mod plot;
 pub mod probe;
 pub mod record;
 pub mod soak;
+pub mod svg;
 pub mod tour;
 pub mod ui;
 pub mod views;

@@ -82,17 +82,25 @@ fn color32(c: Rgba) -> Color32 {
     )
 }
 
-/// Renders the plot to a `size` PNG at `path`.
-pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::Result<()> {
-    std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+/// A plot laid out for `size` px: its data, grid and legend column as the renderer draws them.
+struct PlotLayout {
+    /// The plot area's viewport: the raster, the grid lines and the series.
+    viewport: ViewportDraw,
+    /// The plot area, px.
+    plot: RectPx,
+    /// The x ticks and their decimals.
+    x_ticks: (Vec<f64>, usize),
+    /// The y ticks and their decimals.
+    y_ticks: (Vec<f64>, usize),
+}
+
+/// Lays the plot out for `size` px (shared by the PNG and the SVG).
+fn layout_plot(spec: &PlotSpec, size: [u32; 2]) -> anyhow::Result<PlotLayout> {
     let [x0, x1] = spec.x_range;
     let [y0, y1] = spec.y_range;
     if !(x1 > x0 && y1 > y0 && x0.is_finite() && y1.is_finite()) {
         bail!("nothing to plot (empty or invalid ranges)");
     }
-    let gpu = Gpu::headless()?;
-    let target = Offscreen::new(&gpu, size)?;
-    let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
     let (w, h) = (size[0] as f32, size[1] as f32);
     // The legend's column fits its longest entry (about 7.8 px per character).
     let longest = spec
@@ -162,9 +170,31 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
             }
         }
     }
+    Ok(PlotLayout {
+        viewport: v,
+        plot,
+        x_ticks: (xt, xd),
+        y_ticks: (yt, yd),
+    })
+}
+
+/// Renders the plot to a `size` PNG at `path`.
+pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::Result<()> {
+    std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let PlotLayout {
+        viewport: v,
+        plot,
+        x_ticks: (xt, xd),
+        y_ticks: (yt, yd),
+    } = layout_plot(spec, size)?;
+    let ([x0, x1], [y0, y1]) = (spec.x_range, spec.y_range);
+    let gpu = Gpu::headless()?;
+    let target = Offscreen::new(&gpu, size)?;
+    let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
     let mut draw = DrawList {
         viewports: vec![v],
         clear: [1.0, 1.0, 1.0, 1.0],
+        titles: Vec::new(),
     };
     draw.viewports[0].background = Some([1.0, 1.0, 1.0, 1.0]);
 
@@ -323,4 +353,192 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
     let rgba = target.read_rgba(&gpu)?;
     write_png(path, size, &rgba)?;
     Ok(())
+}
+
+/// Renders the plot to an SVG file of `size` px at `path`, laid out as [`render_plot_png`]
+/// lays out the PNG: the same data, grid, frame, ticks, labels, title and legend, as vectors and
+/// text.
+pub fn render_plot_svg(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::Result<()> {
+    use svg::node::element::{ClipPath, Definitions, Line, Rectangle};
+    let l = layout_plot(spec, size)?;
+    let (w, h) = (size[0] as f32, size[1] as f32);
+    let plot = l.plot;
+    let [x0, x1] = spec.x_range;
+    let [y0, y1] = spec.y_range;
+    let to_px = |x: f64, y: f64| {
+        (
+            plot.x + ((x - x0) / (x1 - x0)) as f32 * plot.w,
+            plot.y + (1.0 - ((y - y0) / (y1 - y0)) as f32) * plot.h,
+        )
+    };
+    let black = "rgb(20,20,20)";
+    let clip = "plot-area";
+    let mut doc = svg::Document::new()
+        .set("width", w)
+        .set("height", h)
+        .set("viewBox", (0, 0, w, h))
+        .add(
+            Definitions::new().add(
+                ClipPath::new().set("id", clip).add(
+                    Rectangle::new()
+                        .set("x", plot.x)
+                        .set("y", plot.y)
+                        .set("width", plot.w)
+                        .set("height", plot.h),
+                ),
+            ),
+        )
+        .add(
+            Rectangle::new()
+                .set("width", w)
+                .set("height", h)
+                .set("fill", "white"),
+        );
+    doc = doc.add(super::svg::data_group(&l.viewport, (0.0, 0.0), clip));
+    doc = doc.add(
+        Rectangle::new()
+            .set("x", plot.x)
+            .set("y", plot.y)
+            .set("width", plot.w)
+            .set("height", plot.h)
+            .set("fill", "none")
+            .set("stroke", black),
+    );
+    let tick = |doc: svg::Document, a: (f32, f32), b: (f32, f32)| {
+        doc.add(
+            Line::new()
+                .set("x1", a.0)
+                .set("y1", a.1)
+                .set("x2", b.0)
+                .set("y2", b.1)
+                .set("stroke", black),
+        )
+    };
+    let (xd, yd) = (l.x_ticks.1, l.y_ticks.1);
+    for &t in &l.x_ticks.0 {
+        let q = to_px(t, y0);
+        doc = tick(doc, q, (q.0, q.1 + 5.0));
+        doc = doc.add(
+            super::svg::text(
+                q.0,
+                q.1 + 7.0,
+                14.0,
+                "middle",
+                "hanging",
+                &format!("{t:.xd$}"),
+            )
+            .set("fill", black),
+        );
+    }
+    for &t in &l.y_ticks.0 {
+        let q = to_px(x0, t);
+        doc = tick(doc, q, (q.0 - 5.0, q.1));
+        doc = doc.add(
+            super::svg::text(q.0 - 8.0, q.1, 14.0, "end", "central", &format!("{t:.yd$}"))
+                .set("fill", black),
+        );
+    }
+    doc = doc
+        .add(
+            super::svg::text(
+                plot.x + 0.5 * plot.w,
+                18.0,
+                18.0,
+                "middle",
+                "central",
+                &spec.title,
+            )
+            .set("fill", black),
+        )
+        .add(
+            super::svg::text(
+                plot.x + 0.5 * plot.w,
+                plot.y + plot.h + 40.0,
+                14.0,
+                "middle",
+                "central",
+                &spec.x_label,
+            )
+            .set("fill", black),
+        )
+        .add(
+            super::svg::text(12.0, plot.y - 22.0, 14.0, "start", "central", &spec.y_label)
+                .set("fill", black),
+        );
+    // The legend as the PNG's: each series' swatch in its style, then the raster's classes
+    // that occur.
+    let mut y = plot.y + 10.0;
+    let lx = plot.x + plot.w + 20.0;
+    let mut entries: Vec<(String, Rgba, Option<Style>)> = Vec::new();
+    let order: Vec<usize> = spec
+        .legend_order
+        .clone()
+        .unwrap_or_else(|| (0..spec.series.len()).collect());
+    for s in order.iter().filter_map(|&i| spec.series.get(i)) {
+        entries.push((s.name.clone(), s.color, Some(s.style)));
+    }
+    if let Some(r) = &spec.raster {
+        for (k, (name, c)) in r.names.iter().zip(&r.colors).enumerate() {
+            if r.cells.iter().flatten().any(|&v| v == k) {
+                entries.push((name.clone(), *c, None));
+            }
+        }
+    }
+    for (name, color, style) in entries {
+        let (c, _) = super::svg::paint(color);
+        let seg = |x0: f32, x1: f32, width: f32| {
+            Line::new()
+                .set("x1", x0)
+                .set("y1", y)
+                .set("x2", x1)
+                .set("y2", y)
+                .set("stroke", c.clone())
+                .set("stroke-width", width)
+        };
+        let square = |cx: f32, side: f32| {
+            Rectangle::new()
+                .set("x", cx - 0.5 * side)
+                .set("y", y - 0.5 * side)
+                .set("width", side)
+                .set("height", side)
+                .set("fill", c.clone())
+        };
+        doc = match style {
+            None => doc.add(
+                Rectangle::new()
+                    .set("x", lx)
+                    .set("y", y - 6.0)
+                    .set("width", 22)
+                    .set("height", 12)
+                    .set("rx", 2)
+                    .set("fill", c.clone()),
+            ),
+            Some(Style::Line(px)) => doc.add(seg(lx, lx + 22.0, px)),
+            Some(Style::Dashed(px)) => (0..3).fold(doc, |d, k| {
+                let x = lx + 9.0 * k as f32;
+                d.add(seg(x, x + 5.0, px))
+            }),
+            Some(Style::Points(px)) => {
+                (0..4).fold(doc, |d, k| d.add(square(lx + 2.0 + 6.0 * k as f32, px)))
+            }
+            Some(Style::Markers(px)) => doc.add(square(lx + 11.0, px)),
+        };
+        doc = doc.add(
+            super::svg::text(lx + 30.0, y, 14.0, "start", "central", &name).set("fill", black),
+        );
+        y += 22.0;
+    }
+    super::svg::write_svg(&doc, path)
+}
+
+/// Renders the plot to `path`: SVG for a `.svg` name, else PNG.
+pub fn render_plot_file(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::Result<()> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        render_plot_svg(spec, size, path)
+    } else {
+        render_plot_png(spec, size, path)
+    }
 }

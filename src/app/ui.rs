@@ -26,6 +26,8 @@ pub enum UiAction {
     Command(Command),
     /// Save a PNG of this frame.
     Screenshot,
+    /// Save the frame's 2-D views as SVG files.
+    SaveSvg,
     /// Save the current trajectory as CSV.
     ExportCsv,
     /// Start a fresh worker.
@@ -393,6 +395,14 @@ fn controls(
             model.show_help = !model.show_help;
         }
     });
+    // On a row of its own: the panel is 300 px wide.
+    if ui
+        .button(SVG_LABEL)
+        .on_hover_text("write the 2-D views (phase portrait, multipliers, bottom right) as vector figures, orbitscope-N-VIEW.svg in the working directory")
+        .clicked()
+    {
+        actions.push(UiAction::SaveSvg);
+    }
     if model.tour.is_none()
         && ui
             .button(TOUR_LABEL)
@@ -530,6 +540,9 @@ pub(crate) fn help_entries(ui: &mut egui::Ui, entries: &[(&str, &str)]) {
     }
 }
 
+/// Label of the button that writes the 2-D views as SVG (the window tests find it by this).
+pub const SVG_LABEL: &str = "views as SVG";
+
 /// Label of the time scrubber's slider (the window tests find it by this).
 pub const SCRUB_LABEL: &str = "t (s), last steps";
 /// Label of the button back to the last jump's x(T−).
@@ -665,17 +678,20 @@ fn view_overlays(
     draw: &mut DrawList,
 ) {
     let painter = ui.painter().clone();
+    let titles = std::cell::RefCell::new(Vec::new());
     let title = |r: &RectPx, text: String| {
         // A hidden view (another one maximized) has no title.
         if r.w < 2.0 || r.h < 2.0 {
             return;
         }
         let rect = to_rect(r, ppp);
+        titles.borrow_mut().push((*r, text.clone()));
         paint_title(&painter, rect, text);
     };
     // The views drawn are the snapshot's system's (the menu may be a frame ahead).
     let views = views_of(snap.map_or(model.scenario, |s| s.scenario));
     views.overlays(ui, model, snap, layout, ppp, actions, &title);
+    draw.titles = titles.into_inner();
     // The mouse on the 2-D views as the last frame drew them: scroll zooms about the pointer,
     // a drag pans, a right click goes back to the view's own box.
     pan_zoom(ui, model, layout, draw, ppp);

@@ -58,6 +58,8 @@ struct WindowState {
     draw: DrawList,
     last_primitives: Vec<egui::ClippedPrimitive>,
     last_ppp: f32,
+    /// The layout of the last frame (the views' rectangles, for the SVG export).
+    last_layout: Option<crate::render::scene::Layout>,
     /// The title the window has now (it follows the scenario the views show).
     title: String,
 }
@@ -71,6 +73,8 @@ struct App {
     snapshot: Option<Snapshot>,
     frames: u64,
     screenshots: u32,
+    /// SVG exports so far (numbers the files).
+    svgs: u32,
     fatal: Option<anyhow::Error>,
     probe: Option<super::probe::ProbeWriter>,
     /// Actions done with the first frame (a tour step's requests).
@@ -102,6 +106,7 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         snapshot: None,
         frames: 0,
         screenshots: 0,
+        svgs: 0,
         fatal: None,
         probe,
         startup,
@@ -192,6 +197,7 @@ impl App {
             draw: DrawList::default(),
             last_primitives: Vec::new(),
             last_ppp: 1.0,
+            last_layout: None,
             title,
         });
         Ok(())
@@ -319,6 +325,7 @@ impl App {
         w.gpu.queue.present(texture);
         w.last_primitives = frame.primitives;
         w.last_ppp = ppp;
+        w.last_layout = Some(frame.layout);
         if let Some(p) = &self.probe {
             let report = super::probe::frame_report(
                 self.frames + 1,
@@ -370,6 +377,22 @@ impl App {
                     }
                 }
                 UiAction::Screenshot => {} // after the frame is presented
+                UiAction::SaveSvg => {
+                    self.svgs += 1;
+                    let n = self.svgs;
+                    self.ui.notice = Some(match self.window.as_ref() {
+                        Some(w) => match save_view_svgs(w, n) {
+                            Ok(files) if files.is_empty() => {
+                                Status::warning("no 2-D view is shown to write as SVG")
+                            }
+                            Ok(files) => {
+                                Status::info(format!("views saved as SVG: {}", files.join(", ")))
+                            }
+                            Err(e) => Status::error(format!("{e:#}")),
+                        },
+                        None => Status::error("no window"),
+                    });
+                }
                 UiAction::ExportCsv => {
                     if let Some(s) = &self.snapshot {
                         let path = PathBuf::from(format!("orbitscope-trajectory-{}.csv", s.seq));
@@ -434,6 +457,22 @@ impl App {
             _ => PathBuf::from(format!("orbitscope-{}.png", self.screenshots)),
         }
     }
+}
+
+/// Writes every 2-D view of the last frame as `orbitscope-N-VIEW.svg` in the working
+/// directory; returns the files written.
+fn save_view_svgs(w: &WindowState, n: u32) -> anyhow::Result<Vec<String>> {
+    let Some(layout) = &w.last_layout else {
+        return Ok(Vec::new());
+    };
+    let mut files = Vec::new();
+    for view in super::svg::plot_view_names(&w.draw, layout) {
+        let path = PathBuf::from(format!("orbitscope-{n}-{view}.svg"));
+        let doc = super::svg::frame_view_svg(&w.draw, layout, view)?;
+        super::svg::write_svg(&doc, &path)?;
+        files.push(path.display().to_string());
+    }
+    Ok(files)
 }
 
 /// Renders the last frame again into an offscreen target of the surface's format and saves it.

@@ -270,9 +270,20 @@ pub struct DrawList {
     pub viewports: Vec<ViewportDraw>,
     /// Clear colour of the whole target.
     pub clear: Rgba,
+    /// The views' titles as the app painted them (each view's rectangle and its text), for
+    /// the vector figures.
+    pub titles: Vec<(RectPx, String)>,
 }
 
 impl DrawList {
+    /// The title painted in the view whose whole rectangle is `r`, if any.
+    pub fn title_of(&self, r: &RectPx) -> Option<&str> {
+        self.titles
+            .iter()
+            .find(|(t, _)| (t.x - r.x).abs() < 1.0 && (t.y - r.y).abs() < 1.0)
+            .map(|(_, s)| s.as_str())
+    }
+
     /// Total counts (viewports, triangles, line segments, planes), for benchmarks and tests.
     pub fn counts(&self) -> (usize, usize, usize, usize) {
         let (mut t, mut l, mut p) = (0, 0, 0);

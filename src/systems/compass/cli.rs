@@ -32,7 +32,7 @@ pub fn sweep(
     transient: usize,
     keep: usize,
     csv: Option<&PathBuf>,
-    png: Option<&PathBuf>,
+    figures: &[&std::path::Path],
     json: bool,
 ) -> Result<()> {
     let slopes = crate::cli::parse_slope_range_deg(range)?;
@@ -41,7 +41,11 @@ pub fn sweep(
         bail!("--keep must be at least 1");
     }
     // Fail on unwritable outputs before the work.
-    crate::app::output::check_writable([csv, png].into_iter().flatten().map(|p| p.as_ref()))?;
+    crate::app::output::check_writable(
+        csv.map(|p| p.as_path())
+            .into_iter()
+            .chain(figures.iter().copied()),
+    )?;
     let bar = indicatif::ProgressBar::new(slopes.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("brute force {bar:40} {pos}/{len} slopes ({eta})")
@@ -103,7 +107,7 @@ pub fn sweep(
         }
         t.finish()?;
     }
-    if let Some(path) = png {
+    for path in figures {
         plot_sweep(&report, path)?;
     }
     if json {
@@ -164,7 +168,7 @@ fn plot_sweep(
     report: &crate::systems::compass::sweep::SweepReport,
     path: &std::path::Path,
 ) -> Result<()> {
-    use crate::app::plot::{PlotSpec, Series, Style, render_plot_png};
+    use crate::app::plot::{PlotSpec, Series, Style, render_plot_file};
     let mut series = Vec::new();
     let brute: Vec<[f64; 2]> = report
         .brute_force
@@ -284,14 +288,14 @@ fn plot_sweep(
         series,
         raster: None,
     };
-    render_plot_png(&spec, [1200, 760], path)
+    render_plot_file(&spec, [1200, 760], path)
 }
 
-/// `basin compass`: the gait's basin on a slice of Γ+ (text, CSV, PNG).
+/// `basin compass`: the gait's basin on a slice of Γ+ (text, CSV, PNG and SVG figures).
 pub fn basin(
     params: CompassParams,
     opts: BasinOptions,
-    png: Option<&std::path::Path>,
+    figures: &[&std::path::Path],
     csv: Option<&std::path::Path>,
 ) -> Result<()> {
     if !(1..=4096).contains(&opts.grid) {
@@ -308,7 +312,7 @@ pub fn basin(
             bail!("{name} must lie in (0, 20] rad/s, got {v}");
         }
     }
-    crate::app::output::check_writable([csv, png].into_iter().flatten())?;
+    crate::app::output::check_writable(csv.into_iter().chain(figures.iter().copied()))?;
     let started = std::time::Instant::now();
     let b = compute_basin(&params, &opts)?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -338,7 +342,7 @@ pub fn basin(
             &b.fates,
         )?;
     }
-    if let Some(path) = png {
+    for path in figures {
         let fates = crate::methods::basin::SliceFates {
             x_offsets: b.dq1.clone(),
             y_offsets: b.dq2.clone(),
@@ -355,7 +359,7 @@ pub fn basin(
             "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
             params.slope_rad.to_degrees()
         );
-        crate::app::fates::write_png(title, &picture, "the gait", path)?;
+        crate::app::fates::write_plot(title, &picture, "the gait", path)?;
     }
     Ok(())
 }
@@ -711,6 +715,15 @@ pub fn simulate(
     Ok(())
 }
 
+/// The figures asked for: the PNG and the SVG, if given.
+fn figures<'a>(png: &'a Option<PathBuf>, svg: &'a Option<PathBuf>) -> Vec<&'a std::path::Path> {
+    [png, svg]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect()
+}
+
 /// `plan compass`: a hybrid cycle of the actuated compass on a parametric constraint
 /// q2 = φ(q1, P) (`vhc` bezier:K or cheb:K, one or two jumps), or with `hunt` a passive gait
 /// hunted on a Chebyshev constraint; reported as text or JSON and checked by simulation.
@@ -976,6 +989,9 @@ struct SweepArgs {
     /// Plot the bifurcation diagram as PNG.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// Plot the bifurcation diagram as SVG (vector: the same axes, labels and legend).
+    #[arg(long)]
+    svg: Option<PathBuf>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -1001,6 +1017,9 @@ struct BasinArgs {
     /// Plot the basin as PNG.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// Plot the basin as SVG (vector: the same axes, labels and legend).
+    #[arg(long)]
+    svg: Option<PathBuf>,
     /// Write the grid as CSV (dq1, dq2, fate, steps).
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -1104,7 +1123,7 @@ impl crate::cli::SystemCli for CompassCli {
                     a.transient,
                     a.keep,
                     a.csv.as_ref(),
-                    a.png.as_ref(),
+                    &figures(&a.png, &a.svg),
                     a.json,
                 )
             }
@@ -1119,7 +1138,7 @@ impl crate::cli::SystemCli for CompassCli {
                         range_dq2: a.range_dq2,
                         ..BasinOptions::default()
                     },
-                    a.png.as_deref(),
+                    &figures(&a.png, &a.svg),
                     a.csv.as_deref(),
                 )
             }

@@ -250,6 +250,9 @@ struct BasinCliArgs {
     /// Plot the basin as PNG.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// Plot the basin as SVG (vector: the same axes, labels and legend).
+    #[arg(long)]
+    svg: Option<PathBuf>,
     /// Write the grid as CSV (x, y, fate, revolutions).
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -299,6 +302,7 @@ impl crate::cli::SystemCli for StickCli {
                     x: &a.x,
                     y: &a.y,
                     png: a.png.as_deref(),
+                    svg: a.svg.as_deref(),
                     csv: a.csv.as_deref(),
                 })
             }
@@ -435,6 +439,8 @@ pub struct BasinArgs<'a> {
     pub y: &'a str,
     /// PNG output.
     pub png: Option<&'a std::path::Path>,
+    /// SVG output.
+    pub svg: Option<&'a std::path::Path>,
     /// CSV output.
     pub csv: Option<&'a std::path::Path>,
 }
@@ -499,7 +505,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     if kx == ky {
         bail!("--x and --y must be different coordinates");
     }
-    crate::app::output::check_writable([a.csv, a.png].into_iter().flatten())?;
+    crate::app::output::check_writable([a.csv, a.png, a.svg].into_iter().flatten())?;
     let sc = load(a.scenario)?;
     let ctrl = design(
         &sc.config::<super::StickConfig>().scenario.params,
@@ -549,7 +555,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     if let Some(path) = a.csv {
         crate::app::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
     }
-    if let Some(path) = a.png {
+    for path in [a.png, a.svg].into_iter().flatten() {
         let picture = crate::methods::basin::BasinPicture::new(
             &b,
             format!("{} ({})", SECTION_LABELS[kx], SECTION_UNITS[kx]),
@@ -565,7 +571,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         let title = format!(
             "Devil stick: kicks the transverse LQR catches (slice of φ = 0 through x*(0)), ρ = {rho:.3}"
         );
-        crate::app::fates::write_png(title, &picture, "the cycle", path)?;
+        crate::app::fates::write_plot(title, &picture, "the cycle", path)?;
     }
     Ok(())
 }

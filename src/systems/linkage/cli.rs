@@ -110,6 +110,9 @@ pub(super) struct BasinArgs {
     /// Write the picture as PNG.
     #[arg(long)]
     png: Option<std::path::PathBuf>,
+    /// Write the picture as SVG (vector: the same axes, labels and legend).
+    #[arg(long)]
+    svg: Option<std::path::PathBuf>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -165,9 +168,9 @@ impl crate::cli::SystemCli for LinkageCli {
             {
                 bail!("--half-range must be two numbers in (0, 20], got {h:?}");
             }
-            if let Some(p) = &a.png {
-                crate::app::output::check_writable([p.as_path()])?;
-            }
+            crate::app::output::check_writable(
+                [&a.png, &a.svg].into_iter().flatten().map(|p| p.as_path()),
+            )?;
             let sc = load(&a.scenario)?;
             if sc.plan.is_some() {
                 return super::planned_cli::basin(&a, &sc);
@@ -557,12 +560,12 @@ where
         );
         println!("  {}", FATE_WORDS.shares(counts));
     }
-    if let Some(path) = &a.png {
-        let [xl, yl] = labels;
+    for path in [&a.png, &a.svg].into_iter().flatten() {
+        let [xl, yl] = labels.clone();
         let picture = crate::methods::basin::BasinPicture::new(&fates, xl, yl, FATE_WORDS, elapsed)
             .with_target(target);
         let title = format!("Basin of the {} {what_cycle}", a.scenario);
-        crate::app::fates::write_png(title, &picture, &format!("the {what_cycle}"), path)?;
+        crate::app::fates::write_plot(title, &picture, &format!("the {what_cycle}"), path)?;
     }
     Ok(())
 }
