@@ -193,18 +193,25 @@ fn axes_text(v: &ViewportDraw, a: &PlotAxes, outer: &RectPx, origin: (f32, f32))
     )
 }
 
+/// A legend box's size, px: the swatch and the longest name (about 0.6 em a character), a
+/// row per entry.
+fn legend_size(entries: &[LegendEntry]) -> [f32; 2] {
+    let longest = entries
+        .iter()
+        .map(|e| e.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    [
+        38.0 + 0.6 * NAME_FONT_PT * longest as f32,
+        NAME_FONT_PT * 1.45 * entries.len() as f32 + 6.0,
+    ]
+}
+
 /// A legend box with its top-left corner at (x, y): each entry's swatch in its mark, then
 /// its name.
 fn legend_box(entries: &[LegendEntry], x: f32, y: f32) -> Group {
     let row = NAME_FONT_PT * 1.45;
-    let width = 38.0
-        + 0.6
-            * NAME_FONT_PT
-            * entries
-                .iter()
-                .map(|e| e.name.chars().count())
-                .max()
-                .unwrap_or(0) as f32;
+    let [width, _] = legend_size(entries);
     let mut g = Group::new().add(
         Rectangle::new()
             .set("x", r2(x))
@@ -303,16 +310,7 @@ pub fn view_svg(v: &ViewportDraw, title: &str) -> anyhow::Result<Document> {
     doc = doc.add(data_group(v, origin, clip));
     doc = doc.add(axes_text(v, a, &outer, origin));
     if !a.legend.is_empty() {
-        let width = 38.0
-            + 0.6
-                * NAME_FONT_PT
-                * a.legend
-                    .iter()
-                    .map(|e| e.name.chars().count())
-                    .max()
-                    .unwrap_or(0) as f32;
-        let height = NAME_FONT_PT * 1.45 * a.legend.len() as f32 + 6.0;
-        let (_, [x, y]) = super::axes::legend_corner(v, [width, height], 0.0);
+        let (_, [x, y]) = super::axes::legend_corner(v, legend_size(&a.legend), 0.0);
         doc = doc.add(legend_box(&a.legend, x - origin.0, y - origin.1));
     }
     if !title.is_empty() {
