@@ -136,15 +136,13 @@ fn benches(c: &mut Criterion) {
     g.bench_function("compass_1s_30fps_1280x720", |b| {
         b.iter(|| {
             black_box(
-                orbitscope::app::record::record(&orbitscope::app::record::RecordOptions {
-                    config: SessionConfig::default(),
-                    seconds: 1.0,
-                    fps: 30,
-                    size: [1280, 720],
-                    out: out.clone(),
-                    picture: None,
-                    progress: false,
-                })
+                orbitscope::app::record::record(&orbitscope::app::record::RecordOptions::new(
+                    SessionConfig::default(),
+                    1.0,
+                    30,
+                    [1280, 720],
+                    out.clone(),
+                ))
                 .expect("recorded"),
             )
         })

@@ -83,6 +83,16 @@ enum Command {
         /// Image size of --export, WIDTHxHEIGHT px.
         #[arg(long, default_value = "1280x720")]
         size: String,
+        /// With --export: each animated step (playing, the default) also as DIR/step-NN.gif
+        /// of this many simulated seconds from the step's time_s; 0: PNGs only.
+        #[arg(long, default_value_t = 3.0)]
+        gif_seconds: f64,
+        /// Frames per second of the GIFs.
+        #[arg(long, default_value_t = 12)]
+        gif_fps: u32,
+        /// Size of the GIFs, WIDTHxHEIGHT px.
+        #[arg(long, default_value = "640x360")]
+        gif_size: String,
         /// Print the built-in tour (a starting point for your own) and exit.
         #[arg(long)]
         dump: bool,
@@ -262,6 +272,9 @@ fn run() -> Result<()> {
             step,
             export,
             size,
+            gif_seconds,
+            gif_fps,
+            gif_size,
             dump,
         }) => {
             if dump {
@@ -273,13 +286,23 @@ fn run() -> Result<()> {
                 Some(dir) => {
                     let size = parse_size(&size)?;
                     let n = t.tour.steps.len();
-                    let out = orbitscope::app::tour::export(&t.tour, &dir, size)?;
+                    let gif = (gif_seconds != 0.0)
+                        .then(|| -> anyhow::Result<_> {
+                            Ok(orbitscope::app::tour::GifSpec {
+                                seconds: gif_seconds,
+                                fps: gif_fps,
+                                size: parse_size(&gif_size)?,
+                            })
+                        })
+                        .transpose()?;
+                    let out = orbitscope::app::tour::export(&t.tour, &dir, size, gif)?;
                     println!(
-                        "wrote {n} steps of {} to {} ({}x{} px) and {}",
+                        "wrote {n} steps of {} to {} ({}x{} px, {} animated as GIF) and {}",
                         t.tour.source,
                         dir.display(),
                         size[0],
                         size[1],
+                        out.gifs.len(),
                         out.index.display()
                     );
                     Ok(())
@@ -339,13 +362,15 @@ fn run() -> Result<()> {
             let config = perturbed_config(&walker, perturb.as_deref())?;
             let size = parse_size(&size)?;
             let r = orbitscope::app::record::record(&orbitscope::app::record::RecordOptions {
-                config,
-                seconds,
-                fps,
-                size,
-                out: out.clone(),
                 picture,
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+                ..orbitscope::app::record::RecordOptions::new(
+                    config,
+                    seconds,
+                    fps,
+                    size,
+                    out.clone(),
+                )
             })?;
             println!(
                 "wrote {} ({} frames of {}x{} px at {fps} fps, {:?}; {:.1} s on {}; {})",

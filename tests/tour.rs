@@ -12,21 +12,15 @@ fn every_step_of_the_lecture_tour_renders_and_differs_from_its_neighbours() {
     assert!(t.steps.len() >= 15, "{} steps", t.steps.len());
     let dir = std::env::temp_dir().join(format!("orbitscope-tour-{}", std::process::id()));
     let size = [640, 360];
-    let out = tour::export(&t, &dir, size).expect("export");
+    let out = tour::export(&t, &dir, size, None).expect("export");
     assert_eq!(out.images.len(), t.steps.len());
     let images: Vec<Vec<u8>> = out
         .images
         .iter()
         .map(|p| {
-            let decoder = png::Decoder::new(std::io::BufReader::new(
-                std::fs::File::open(p).expect("a PNG"),
-            ));
-            let mut reader = decoder.read_info().unwrap();
-            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-            let info = reader.next_frame(&mut buf).unwrap();
-            assert_eq!((info.width, info.height), (size[0], size[1]));
-            let channels = info.color_type.samples();
-            buf.chunks(channels).flat_map(|c| c[..3].to_vec()).collect()
+            let (rgb, w, h) = read_png(p);
+            assert_eq!((w, h), (size[0], size[1]));
+            rgb
         })
         .collect();
     for (k, w) in images.windows(2).enumerate() {
@@ -156,4 +150,75 @@ fn a_step_sets_the_3d_camera_axes_and_sections() {
     tour::show(&t.steps[0], &mut model);
     assert_eq!(model.scene.camera, Default::default());
     assert!(model.scene.layers.sections && model.scene.layers.moving_section);
+}
+
+/// A PNG's RGB bytes and size.
+fn read_png(p: &std::path::Path) -> (Vec<u8>, u32, u32) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(p).expect("a PNG"),
+    ));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let rgb = buf.chunks(channels).flat_map(|c| c[..3].to_vec()).collect();
+    (rgb, info.width, info.height)
+}
+
+fn read_rgb(p: &std::path::Path) -> Vec<u8> {
+    read_png(p).0
+}
+
+/// `tour --export` with GIFs: an animated step gets step-NN.gif (its frame count, size, frames
+/// that move, the step's view: the first frame is the step's PNG at the same size), a step
+/// held still (`playing = false`) gets none; the index links both.
+#[test]
+fn export_writes_a_gif_for_each_animated_step() {
+    let t = tour::parse(
+        "[[step]]\ntitle = \"walks\"\nscenario = \"compass\"\nmaximize = \"phase\"\ntime_s = 0.5\n\n[[step]]\ntitle = \"still\"\nscenario = \"toy\"\nplaying = false\n",
+        "t.toml",
+        None,
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("orbitscope-tour-gif-{}", std::process::id()));
+    let gif = tour::GifSpec {
+        seconds: 1.0,
+        fps: 8,
+        size: [320, 180],
+    };
+    let out = tour::export(&t, &dir, [320, 180], Some(gif)).expect("export");
+    assert_eq!(out.gifs, [dir.join("step-01.gif")]);
+    assert!(!dir.join("step-02.gif").exists());
+    let index = std::fs::read_to_string(&out.index).unwrap();
+    assert!(
+        index.contains("(step-01.gif)") && !index.contains("step-02.gif"),
+        "{index}"
+    );
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts
+        .read_info(std::fs::File::open(dir.join("step-01.gif")).unwrap())
+        .unwrap();
+    assert_eq!((dec.width(), dec.height()), (320, 180));
+    let mut frames = Vec::new();
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        frames.push(f.buffer.to_vec());
+    }
+    assert_eq!(frames.len(), 8);
+    let differ = |a: &[u8], b: &[u8]| a.iter().zip(b).filter(|(x, y)| x != y).count();
+    assert!(differ(&frames[0], &frames[7]) > 500, "the walker moves");
+    // The GIF shows the step's view: its first frame (t = time_s) is the PNG, up to the
+    // GIF's 256 colours.
+    let png = read_rgb(&dir.join("step-01.png"));
+    let close = png
+        .chunks(3)
+        .zip(frames[0].chunks(4))
+        .filter(|(a, b)| (0..3).all(|i| (a[i] as i32 - b[i] as i32).abs() < 24))
+        .count();
+    assert!(
+        close as f64 > 0.97 * (320 * 180) as f64,
+        "{close} of {} pixels as in the PNG",
+        320 * 180
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -70,6 +70,38 @@ pub struct RecordOptions {
     pub picture: Option<String>,
     /// Show a progress bar on standard error.
     pub progress: bool,
+    /// The view options drawn (a tour step's: its large view, layers, camera); `None`: the
+    /// configuration's defaults (with `picture`).
+    pub view: Option<Box<UiModel>>,
+    /// Commands applied once the session has started (a tour step's slope, its requests).
+    pub commands: Vec<crate::live::Command>,
+    /// Simulated time of the first frame, s (the session is simulated there first).
+    pub start_s: f64,
+}
+
+impl RecordOptions {
+    /// `seconds` of `config` from its start at `fps` and `size` into `out`, with the
+    /// configuration's own view: what `orbitscope record` does.
+    pub fn new(
+        config: SessionConfig,
+        seconds: f64,
+        fps: u32,
+        size: [u32; 2],
+        out: PathBuf,
+    ) -> Self {
+        Self {
+            config,
+            seconds,
+            fps,
+            size,
+            out,
+            picture: None,
+            progress: false,
+            view: None,
+            commands: Vec::new(),
+            start_s: 0.0,
+        }
+    }
 }
 
 /// What a recording did.
@@ -189,13 +221,22 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
         ..opts.config.clone()
     });
     session.finish_jobs();
-    if let Some(c) = picture.and_then(|p| p.request.clone()) {
+    for c in picture
+        .and_then(|p| p.request.clone())
+        .into_iter()
+        .chain(opts.commands.iter().cloned())
+    {
         session.apply(c);
         session.finish_jobs();
     }
     let mut app = OffscreenApp::new(opts.size)?;
-    let mut model = UiModel::from_config(&opts.config);
-    model.scene.picture = picture.map(|p| p.name);
+    let mut model = match &opts.view {
+        Some(m) => (**m).clone(),
+        None => UiModel::from_config(&opts.config),
+    };
+    if picture.is_some() {
+        model.scene.picture = picture.map(|p| p.name);
+    }
     let bar = if opts.progress {
         indicatif::ProgressBar::new(frames as u64)
     } else {
@@ -203,8 +244,14 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
     };
     let tick = 1.0 / 60.0;
     let mut status = String::new();
+    if !(opts.start_s.is_finite() && (0.0..=MAX_SECONDS).contains(&opts.start_s)) {
+        bail!(
+            "the start must lie in [0, {MAX_SECONDS}] s, got {}",
+            opts.start_s
+        );
+    }
     for k in 0..frames {
-        let t = k as f64 / f64::from(opts.fps);
+        let t = opts.start_s + k as f64 / f64::from(opts.fps);
         while session.t_s() < t - 1e-9 {
             let before = session.t_s();
             session.simulate((t - session.t_s()).min(tick));

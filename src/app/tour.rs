@@ -351,20 +351,35 @@ pub fn go(model: &mut UiModel, by: isize) -> Vec<UiAction> {
     show(&step, model)
 }
 
+/// The GIFs `tour --export` writes for the animated steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GifSpec {
+    /// Simulated seconds from the step's `time_s`.
+    pub seconds: f64,
+    /// Frames per second.
+    pub fps: u32,
+    /// Size, px.
+    pub size: [u32; 2],
+}
+
 /// What `tour --export` wrote.
 pub struct Exported {
     /// The PNGs, one per step.
     pub images: Vec<PathBuf>,
+    /// The GIFs of the animated steps.
+    pub gifs: Vec<PathBuf>,
     /// The index (Markdown).
     pub index: PathBuf,
 }
 
-/// Renders every step of `tour` to `dir/step-NN.png` (at its `time_s`) and writes
-/// `dir/index.md` with the titles, captions, formulas and images.
-pub fn export(tour: &Tour, dir: &Path, size: [u32; 2]) -> Result<Exported> {
+/// Renders every step of `tour` to `dir/step-NN.png` (at its `time_s`), with `gif` each
+/// animated step (`playing`) also to `dir/step-NN.gif`, and writes `dir/index.md` with the
+/// titles, captions, formulas and images.
+pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> Result<Exported> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut app = crate::app::OffscreenApp::new(size)?;
     let mut images = Vec::with_capacity(tour.steps.len());
+    let mut gifs = Vec::new();
     let mut index = format!("# {}\n\n", tour.source);
     for (k, step) in tour.steps.iter().enumerate() {
         let snapshot = crate::app::frame::snapshot_after(
@@ -387,12 +402,35 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2]) -> Result<Exported> {
         let path = dir.join(&name);
         crate::render::offscreen::write_png(&path, size, &rgba)?;
         index.push_str(&format!(
-            "## {}. {}\n\n![{}]({name})\n\n{}\n\n`{}`\n\n",
+            "## {}. {}\n\n![{}]({name})\n\n",
             k + 1,
             step.spec.title,
             step.spec.title,
-            step.spec.caption,
-            step.spec.formula
+        ));
+        // An animated step also as a GIF: the same session, commands and view, from its
+        // time_s on.
+        if let Some(g) = gif.filter(|_| step.spec.playing) {
+            let name = format!("step-{:02}.gif", k + 1);
+            let out = dir.join(&name);
+            crate::app::record::record(&crate::app::record::RecordOptions {
+                view: Some(Box::new(model.clone())),
+                commands: step.commands.clone(),
+                start_s: step.spec.time_s,
+                ..crate::app::record::RecordOptions::new(
+                    step.config.clone(),
+                    g.seconds,
+                    g.fps,
+                    g.size,
+                    out.clone(),
+                )
+            })
+            .with_context(|| format!("{}: step {}'s GIF", step.at, k + 1))?;
+            index.push_str(&format!("![{} (animated)]({name})\n\n", step.spec.title));
+            gifs.push(out);
+        }
+        index.push_str(&format!(
+            "{}\n\n`{}`\n\n",
+            step.spec.caption, step.spec.formula
         ));
         images.push(path);
     }
@@ -401,6 +439,7 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2]) -> Result<Exported> {
         .with_context(|| format!("cannot write {}", index_path.display()))?;
     Ok(Exported {
         images,
+        gifs,
         index: index_path,
     })
 }
