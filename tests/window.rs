@@ -2016,3 +2016,74 @@ fn the_limping_cycle_walks_in_the_window_and_shows_both_surfaces() {
         shot.display()
     );
 }
+
+/// "record GIF" records the window as it runs: started, stopped by a second click after a
+/// second and a half, the GIF has the window's size, about 10 frames a second, and the walker
+/// moves between its frames; the status says how many frames went where.
+#[test]
+fn the_record_button_records_the_running_window_as_a_gif() {
+    let app = XApp::start("record", &[]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    app.click("Button", orbitscope::app::ui::RECORD_LABEL);
+    let is_stop = |w: &Value| {
+        w["role"] == "Button"
+            && w["label"]
+                .as_str()
+                .is_some_and(|l| l.starts_with(orbitscope::app::ui::STOP_RECORD_LABEL))
+    };
+    app.wait("recording for 1.5 s", 30.0, |p| {
+        p["widgets"].as_array().unwrap().iter().any(|w| {
+            is_stop(w)
+                && w["label"]
+                    .as_str()
+                    .and_then(|l| l.split('(').nth(1))
+                    .and_then(|l| l.trim_end_matches(" s)").parse::<f64>().ok())
+                    .is_some_and(|t| t >= 1.5)
+        })
+    });
+    let stop = app.widget_where("the stop button", is_stop);
+    app.click_widget(&stop);
+    let p = app.wait("the GIF", 30.0, |p| {
+        p["notice"]
+            .as_str()
+            .is_some_and(|n| n.starts_with("recorded "))
+    });
+    let notice = p["notice"].as_str().unwrap().to_string();
+    assert!(notice.contains("orbitscope-rec-1.gif"), "{notice}");
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts
+        .read_info(std::fs::File::open(app.dir.join("orbitscope-rec-1.gif")).unwrap())
+        .expect("a GIF");
+    let shot = app.screenshot();
+    assert_eq!(
+        (u32::from(dec.width()), u32::from(dec.height())),
+        (shot.w, shot.h)
+    );
+    let mut frames = Vec::new();
+    let mut cs = 0u32;
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        cs += u32::from(f.delay);
+        frames.push(f.buffer.to_vec());
+    }
+    let n = frames.len();
+    assert!(
+        notice.starts_with(&format!("recorded {n} frames")),
+        "{notice}: {n} in the file"
+    );
+    assert!((8..=40).contains(&n), "{n} frames in 1.5+ s at 10 frames/s");
+    assert!(cs >= 100, "the frames last {cs} cs");
+    let differ = |a: &[u8], b: &[u8]| a.iter().zip(b).filter(|(x, y)| x != y).count();
+    assert!(
+        differ(&frames[0], &frames[n - 1]) > 2000,
+        "the walker moved"
+    );
+    // The button is back.
+    app.wait("record again", 10.0, |p| {
+        p["widgets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["role"] == "Button" && w["label"] == orbitscope::app::ui::RECORD_LABEL)
+    });
+}

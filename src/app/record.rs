@@ -307,3 +307,135 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
         status,
     })
 }
+
+/// Frames per second of the app's live recording ("record GIF").
+pub const LIVE_FPS: u32 = 10;
+/// Longest live recording, s.
+pub const LIVE_MAX_S: f64 = 20.0;
+/// Frames the live recording's encoder may fall behind before frames are dropped.
+const LIVE_QUEUE: usize = 6;
+
+/// A recording of the app's window as it runs: the window sends each captured frame (its
+/// RGBA pixels and the time since the previous one) to an encoder thread that quantizes and
+/// writes the GIF as the frames come. Memory stays bounded: when the encoder falls
+/// [`LIVE_QUEUE`] frames behind, frames are dropped (and counted).
+pub struct LiveRecording {
+    /// The GIF.
+    pub path: PathBuf,
+    size: [u32; 2],
+    frames: Option<std::sync::mpsc::SyncSender<(Vec<u8>, u16)>>,
+    encoder: Option<std::thread::JoinHandle<Result<usize>>>,
+    started: Instant,
+    last: Option<Instant>,
+    /// Frames handed to the encoder.
+    pub sent: usize,
+    /// Frames dropped because the encoder was behind.
+    pub dropped: usize,
+}
+
+impl LiveRecording {
+    /// Starts a recording of `size` px frames into `path`.
+    pub fn start(path: PathBuf, size: [u32; 2]) -> Result<Self> {
+        let [w, h] = size;
+        if w == 0 || h == 0 || w > u32::from(u16::MAX) || h > u32::from(u16::MAX) {
+            bail!("a GIF is 1..=65535 px a side, the window is {w}x{h}");
+        }
+        let file = std::fs::File::create(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, u16)>(LIVE_QUEUE);
+        let encoder = std::thread::Builder::new()
+            .name("orbitscope-gif".into())
+            .spawn(move || -> Result<usize> {
+                let mut e =
+                    gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[])
+                        .context("cannot start the GIF")?;
+                e.set_repeat(gif::Repeat::Infinite)?;
+                let mut n = 0;
+                for (mut rgba, delay) in rx {
+                    let mut f =
+                        gif::Frame::from_rgba_speed(w as u16, h as u16, &mut rgba, GIF_SPEED);
+                    f.delay = delay;
+                    e.write_frame(&f).context("cannot write a GIF frame")?;
+                    n += 1;
+                }
+                e.into_inner()
+                    .context("cannot finish the GIF")?
+                    .flush()
+                    .context("cannot finish the GIF")?;
+                Ok(n)
+            })
+            .context("cannot start the GIF encoder's thread")?;
+        Ok(Self {
+            path,
+            size,
+            frames: Some(tx),
+            encoder: Some(encoder),
+            started: Instant::now(),
+            last: None,
+            sent: 0,
+            dropped: 0,
+        })
+    }
+
+    /// Seconds since the start.
+    pub fn elapsed_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Whether a frame is due now (at [`LIVE_FPS`]), and the recording still takes frames.
+    pub fn wants_frame(&self) -> bool {
+        self.frames.is_some()
+            && self
+                .last
+                .is_none_or(|t| t.elapsed().as_secs_f64() >= 1.0 / f64::from(LIVE_FPS))
+    }
+
+    /// The frame's pixels (`size` px RGBA); a frame of another size (the window was resized)
+    /// ends the recording.
+    pub fn push(&mut self, rgba: Vec<u8>, size: [u32; 2]) {
+        if size != self.size {
+            self.stop();
+            return;
+        }
+        let now = Instant::now();
+        // The delay of this frame is the interval to the next: approximated by the last
+        // interval (a GIF's clock counts centiseconds).
+        let dt = self
+            .last
+            .map_or(1.0 / f64::from(LIVE_FPS), |t| (now - t).as_secs_f64());
+        self.last = Some(now);
+        let delay = (dt * 100.0).round().clamp(2.0, 500.0) as u16;
+        if let Some(tx) = &self.frames {
+            match tx.try_send((rgba, delay)) {
+                Ok(()) => self.sent += 1,
+                Err(std::sync::mpsc::TrySendError::Full(_)) => self.dropped += 1,
+                Err(std::sync::mpsc::TrySendError::Disconnected(_)) => self.frames = None,
+            }
+        }
+        if self.elapsed_s() >= LIVE_MAX_S {
+            self.stop();
+        }
+    }
+
+    /// Still taking frames (not stopped yet).
+    pub fn taking_frames(&self) -> bool {
+        self.frames.is_some()
+    }
+
+    /// Takes no more frames; the encoder finishes the ones it has.
+    pub fn stop(&mut self) {
+        self.frames = None;
+    }
+
+    /// Once stopped and the encoder is done: the frames written (or why it failed).
+    pub fn finished(&mut self) -> Option<Result<usize>> {
+        if self.frames.is_some() || !self.encoder.as_ref().is_some_and(|e| e.is_finished()) {
+            return None;
+        }
+        let e = self.encoder.take()?;
+        Some(
+            e.join()
+                .unwrap_or_else(|_| Err(anyhow::anyhow!("the GIF encoder panicked"))),
+        )
+    }
+}

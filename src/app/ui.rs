@@ -28,6 +28,8 @@ pub enum UiAction {
     Screenshot,
     /// Save the frame's 2-D views as SVG files.
     SaveSvg,
+    /// Start recording the window as a GIF (or stop the recording).
+    Record,
     /// Save the current trajectory as CSV.
     ExportCsv,
     /// Start a fresh worker.
@@ -60,6 +62,8 @@ pub struct UiModel {
     pub notice: Option<Status>,
     /// The worker has stopped.
     pub worker_gone: bool,
+    /// A live recording is running: its length so far, s (set by the window).
+    pub recording_s: Option<f64>,
     /// Show wall-clock timings (off in offscreen captures, which are deterministic).
     pub show_timings: bool,
     /// Scenario file (or built-in name) typed in the "open" field.
@@ -100,6 +104,7 @@ impl UiModel {
             tour: None,
             notice: None,
             worker_gone: false,
+            recording_s: None,
             show_timings: true,
             scenario_path: String::new(),
             values: BTreeMap::new(),
@@ -395,14 +400,27 @@ fn controls(
             model.show_help = !model.show_help;
         }
     });
-    // On a row of its own: the panel is 300 px wide.
-    if ui
-        .button(SVG_LABEL)
-        .on_hover_text("write the 2-D views (phase portrait, multipliers, bottom right) as vector figures, orbitscope-N-VIEW.svg in the working directory")
-        .clicked()
-    {
-        actions.push(UiAction::SaveSvg);
-    }
+    // On a row of their own: the panel is 300 px wide.
+    ui.horizontal(|ui| {
+        if ui
+            .button(SVG_LABEL)
+            .on_hover_text("write the 2-D views (phase portrait, multipliers, bottom right) as vector figures, orbitscope-N-VIEW.svg in the working directory")
+            .clicked()
+        {
+            actions.push(UiAction::SaveSvg);
+        }
+        let label = match model.recording_s {
+            Some(t) => format!("{STOP_RECORD_LABEL} ({t:.1} s)"),
+            None => RECORD_LABEL.to_string(),
+        };
+        if ui
+            .button(label)
+            .on_hover_text(format!("record the window as it runs — what you do included — as an animated GIF (orbitscope-rec-N.gif in the working directory, {} frames/s, at most {} s); click again to stop", crate::app::record::LIVE_FPS, crate::app::record::LIVE_MAX_S))
+            .clicked()
+        {
+            actions.push(UiAction::Record);
+        }
+    });
     if model.tour.is_none()
         && ui
             .button(TOUR_LABEL)
@@ -542,6 +560,11 @@ pub(crate) fn help_entries(ui: &mut egui::Ui, entries: &[(&str, &str)]) {
 
 /// Label of the button that writes the 2-D views as SVG (the window tests find it by this).
 pub const SVG_LABEL: &str = "views as SVG";
+
+/// Label of the button that records the window as a GIF.
+pub const RECORD_LABEL: &str = "record GIF";
+/// The record button's label while recording (followed by the length so far).
+pub const STOP_RECORD_LABEL: &str = "stop";
 
 /// Label of the time scrubber's slider (the window tests find it by this).
 pub const SCRUB_LABEL: &str = "t (s), last steps";

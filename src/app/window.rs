@@ -10,6 +10,7 @@ use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
 use super::frame::compose;
+use super::record::LiveRecording;
 use super::ui::{UiAction, UiModel};
 use super::write_history_csv;
 use crate::live::{Command, SessionConfig, Snapshot, Status, WorkerError, WorkerHandle};
@@ -75,6 +76,10 @@ struct App {
     screenshots: u32,
     /// SVG exports so far (numbers the files).
     svgs: u32,
+    /// The live recording ("record GIF"), while it runs or its encoder finishes.
+    recording: Option<LiveRecording>,
+    /// Recordings so far (numbers the files).
+    recordings: u32,
     fatal: Option<anyhow::Error>,
     probe: Option<super::probe::ProbeWriter>,
     /// Actions done with the first frame (a tour step's requests).
@@ -107,6 +112,8 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
         frames: 0,
         screenshots: 0,
         svgs: 0,
+        recording: None,
+        recordings: 0,
         fatal: None,
         probe,
         startup,
@@ -266,8 +273,54 @@ impl App {
                 None => Status::error("no window"),
             });
         }
+        self.record_frame();
         if exiting {
             event_loop.exit();
+        }
+    }
+
+    /// The live recording's share of a frame: the presented frame's pixels when one is due,
+    /// the end of the recording when its encoder is done.
+    fn record_frame(&mut self) {
+        let Some(rec) = self.recording.as_mut() else {
+            self.ui.recording_s = None;
+            return;
+        };
+        if rec.wants_frame()
+            && let Some(w) = self.window.as_mut()
+        {
+            match read_back(w) {
+                Ok((rgba, size)) => rec.push(rgba, size),
+                Err(e) => {
+                    rec.stop();
+                    self.ui.notice = Some(Status::error(format!("recording stopped: {e:#}")));
+                }
+            }
+        }
+        self.ui.recording_s = rec.taking_frames().then(|| rec.elapsed_s());
+        if let Some(done) = rec.finished() {
+            let (path, sent, dropped) = (rec.path.clone(), rec.sent, rec.dropped);
+            self.recording = None;
+            self.ui.recording_s = None;
+            self.ui.notice = Some(match done {
+                Ok(n) => Status::info(format!(
+                    "recorded {n} frames to {}{}",
+                    path.display(),
+                    if dropped > 0 {
+                        format!(
+                            " ({dropped} of {} dropped: the encoder was behind)",
+                            sent + dropped
+                        )
+                    } else {
+                        String::new()
+                    }
+                )),
+                Err(e) => Status::error(format!("recording failed: {e:#}")),
+            });
+        }
+        // Frames keep coming while recording (a paused session repaints rarely otherwise).
+        if let Some(w) = &self.window {
+            w.window.request_redraw();
         }
     }
 
@@ -377,6 +430,27 @@ impl App {
                     }
                 }
                 UiAction::Screenshot => {} // after the frame is presented
+                UiAction::Record => match self.recording.as_mut() {
+                    Some(rec) => rec.stop(),
+                    None => {
+                        self.recordings += 1;
+                        let path = PathBuf::from(format!("orbitscope-rec-{}.gif", self.recordings));
+                        let size = self
+                            .window
+                            .as_ref()
+                            .map_or([0, 0], |w| [w.config.width, w.config.height]);
+                        match LiveRecording::start(path, size) {
+                            Ok(r) => {
+                                self.ui.notice = Some(Status::info(format!(
+                                    "recording the window to {} (click again to stop)",
+                                    r.path.display()
+                                )));
+                                self.recording = Some(r);
+                            }
+                            Err(e) => self.ui.notice = Some(Status::error(format!("{e:#}"))),
+                        }
+                    }
+                },
                 UiAction::SaveSvg => {
                     self.svgs += 1;
                     let n = self.svgs;
@@ -478,6 +552,14 @@ fn save_view_svgs(w: &WindowState, n: u32) -> anyhow::Result<Vec<String>> {
 /// Renders the last frame again into an offscreen target of the surface's format and saves it.
 fn save_screenshot(w: &mut WindowState, path: &std::path::Path) -> anyhow::Result<()> {
     std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let (rgba, size) = read_back(w)?;
+    write_png(path, size, &rgba)?;
+    Ok(())
+}
+
+/// The last frame rendered again into an offscreen target of the surface's format: its RGBA
+/// pixels and size.
+fn read_back(w: &mut WindowState) -> anyhow::Result<(Vec<u8>, [u32; 2])> {
     let size = [w.config.width, w.config.height];
     let target = Offscreen::with_format(&w.gpu, size, w.config.format)?;
     // The egui textures are already on the GPU: render with no texture changes.
@@ -494,8 +576,7 @@ fn save_screenshot(w: &mut WindowState, path: &std::path::Path) -> anyhow::Resul
         }),
     );
     let rgba = target.read_rgba(&w.gpu)?;
-    write_png(path, size, &rgba)?;
-    Ok(())
+    Ok((rgba, size))
 }
 
 impl ApplicationHandler<Wake> for App {
