@@ -313,7 +313,7 @@ pub const LIVE_FPS: u32 = 10;
 /// Longest live recording, s.
 pub const LIVE_MAX_S: f64 = 20.0;
 /// Frames the live recording's encoder may fall behind before frames are dropped.
-const LIVE_QUEUE: usize = 6;
+pub const LIVE_QUEUE: usize = 6;
 
 /// A recording of the app's window as it runs: the window sends each captured frame (its
 /// RGBA pixels and the time since the previous one) to an encoder thread that quantizes and
