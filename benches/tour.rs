@@ -22,13 +22,22 @@ fn benches(c: &mut Criterion) {
         if !seen.insert(name) {
             continue;
         }
+        // The switch timed alone; each session's background plan is then waited for outside
+        // the timing, so that detached planners do not pile up and slow the next samples.
         g.bench_function(format!("switch/{name}"), |b| {
-            b.iter(|| {
-                let mut s = Session::new(step.config.clone());
-                for cmd in &step.commands {
-                    s.apply(cmd.clone());
+            b.iter_custom(|n| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..n {
+                    let started = std::time::Instant::now();
+                    let mut s = Session::new(step.config.clone());
+                    for cmd in &step.commands {
+                        s.apply(cmd.clone());
+                    }
+                    black_box(s.snapshot());
+                    total += started.elapsed();
+                    s.finish_jobs();
                 }
-                black_box(s.snapshot())
+                total
             })
         });
         g.bench_function(format!("ready/{name}"), |b| {

@@ -23,8 +23,8 @@ use super::planned::{LiveLoop, Plannable};
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Axis, BasinJob, Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Scenario, Status,
-    SystemFrame, Timeline,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
+    Scenario, Status, SystemFrame, Timeline,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 
@@ -279,9 +279,15 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     /// A planned linkage's walker in closed loop with its controller (what is integrated
     /// instead of the passive `sys`).
     control: Option<Arc<dyn LiveLoop<S>>>,
+    /// A planned linkage's cycle and controller being designed (on its own thread: the torso
+    /// biped's takes ~0.2 s, longer than a tour step's switch may).
+    plan_job: Option<PlanJob<S>>,
     /// The last few strikes' checkpoints, for the time scrubber.
     rewind: Rewind<Motion<S>>,
 }
+
+/// A planned linkage's closed loop designed on its own thread.
+type PlanJob<const S: usize> = BackgroundJob<Result<Arc<dyn LiveLoop<S>>, String>>;
 
 /// A walker's motion state: what a checkpoint of the time scrubber restores.
 #[derive(Clone, Debug)]
@@ -450,6 +456,7 @@ where
             basin: BasinJob::default(),
             news: false,
             control: None,
+            plan_job: None,
             rewind: Rewind::default(),
         };
         w.find_gait(None);
@@ -510,8 +517,46 @@ where
         self.gait = None;
         self.section = None;
         self.z_star = None;
-        match <LinkageSystem<N> as Plannable<S>>::planned_loop(&self.description) {
-            Ok(l) => self.install_loop(l),
+        let d = self.description.clone();
+        match BackgroundJob::spawn("orbitscope-plan", "the planned cycle", move || {
+            <LinkageSystem<N> as Plannable<S>>::planned_loop(&d)
+        }) {
+            Ok(job) => {
+                self.plan_job = Some(job);
+                self.status = Status::info(format!(
+                    "{}: planning the cycle and designing its controller…",
+                    self.scenario.name()
+                ));
+            }
+            Err(e) => {
+                self.status = Status::error(format!(
+                    "{}: cannot start the planner's thread ({e})",
+                    self.scenario.name()
+                ));
+            }
+        }
+    }
+
+    /// Takes the planned closed loop when it is done and starts on it.
+    fn poll_plan(&mut self, block: bool) {
+        let Some(job) = &self.plan_job else {
+            return;
+        };
+        let done = match job.poll(block) {
+            JobPoll::Pending => return,
+            JobPoll::Done(r) => r,
+            JobPoll::Lost => Err("the planner's thread stopped without a result".into()),
+        };
+        self.plan_job = None;
+        self.news |= !block;
+        match done {
+            Ok(l) => {
+                self.install_loop(l);
+                self.restart();
+                if !self.stopped {
+                    self.status = self.start_status();
+                }
+            }
             Err(e) => {
                 self.status =
                     Status::error(format!("{}: no planned cycle: {e}", self.scenario.name()));
@@ -1015,6 +1060,7 @@ where
     }
 
     fn poll_jobs(&mut self, block: bool) {
+        self.poll_plan(block);
         if let Some(s) = self.basin.poll(block) {
             self.status = s;
             self.news |= !block;
@@ -1055,7 +1101,7 @@ where
     }
 
     fn can_run(&self) -> bool {
-        !self.stopped
+        !self.stopped || self.plan_job.is_some()
     }
 
     fn t_s(&self) -> f64 {
