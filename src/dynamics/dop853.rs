@@ -217,6 +217,11 @@ const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// Exponent of the controller, −1/(p+1) with the estimator order p = 7.
 const ERROR_EXPONENT: f64 = -1.0 / 8.0;
+/// Weight of the previous step's error in the step-size controller after an accepted step
+/// (Hairer's PI stabilization, β; 0 is the plain controller).
+const PI_BETA: f64 = 0.04;
+/// The previous error ratio a controller starts from (and after a restart).
+const ERR_OLD_START: f64 = 1e-4;
 
 /// Tolerances and limits of the integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -283,6 +288,8 @@ pub struct Dop853<S: OdeState> {
     t_old: f64,
     y_old: S,
     h_abs: f64,
+    /// The last accepted step's error ratio (for the PI controller).
+    err_old: f64,
     dense_ready: bool,
     has_step: bool,
     /// Interpolation coefficients, valid when `dense_ready`.
@@ -313,6 +320,7 @@ impl<S: OdeState> Dop853<S> {
             t_old: t0_s,
             y_old: y0,
             h_abs: 0.0,
+            err_old: ERR_OLD_START,
             dense_ready: false,
             has_step: false,
             interp: [S::zeros(); 7],
@@ -461,11 +469,18 @@ impl<S: OdeState> Dop853<S> {
                 if !k[12].is_finite() || !y_new.is_finite() {
                     return Err(StepError::NonFinite { t_s: t_new });
                 }
+                // PI control (Hairer, DOP853): the step grows less after a step whose error
+                // was small only because the one before had a large one.
                 let mut factor = if err == 0.0 {
                     MAX_FACTOR
                 } else {
-                    MAX_FACTOR.min(SAFETY * err.powf(ERROR_EXPONENT))
+                    MAX_FACTOR.min(
+                        SAFETY
+                            * err.powf(ERROR_EXPONENT + 0.2 * PI_BETA)
+                            * self.err_old.powf(PI_BETA),
+                    )
                 };
+                self.err_old = err.max(ERR_OLD_START);
                 if rejected {
                     factor = factor.min(1.0);
                 }
@@ -582,6 +597,7 @@ impl<S: OdeState> Dop853<S> {
         self.has_step = false;
         let h_guess = self.initial_step(f, &f0);
         self.h_abs = h_guess;
+        self.err_old = ERR_OLD_START;
         Ok(())
     }
 }
