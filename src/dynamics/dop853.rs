@@ -574,8 +574,9 @@ impl<S: OdeState> Dop853<S> {
         y
     }
 
-    /// Restarts from a new state at the same or a later time (after a reset map). The next
-    /// step size is kept as a first guess; the interpolant of the old step is dropped.
+    /// Restarts from a new state at the same or a later time (after a reset map): the first
+    /// step is chosen again by the starting heuristic (the state and its field jumped), the
+    /// PI controller's memory is cleared and the interpolant of the old step is dropped.
     pub fn restart<F: FnMut(f64, &S) -> S>(
         &mut self,
         f: &mut F,
