@@ -19,3 +19,12 @@ pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
 pub use system::{Axis, Descriptor, Handled, LiveSystem, SystemFrame};
 pub use worker::{Waker, WorkerError, WorkerHandle};
+
+/// Appends `v` to a history of at most `cap` entries, dropping the oldest (every live
+/// system's state history, footprints and iterates).
+pub fn push_bounded<T>(q: &mut std::collections::VecDeque<T>, cap: usize, v: T) {
+    if q.len() == cap {
+        q.pop_front();
+    }
+    q.push_back(v);
+}

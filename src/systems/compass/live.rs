@@ -13,7 +13,7 @@ use crate::dynamics::ClosedLoop;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
-    Scenario, Status, SystemFrame, Timeline,
+    Scenario, Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
@@ -958,13 +958,6 @@ fn transverse_of(vhc: Option<&CycleVhc>, x: &CompassState) -> Option<[f64; 3]> {
 /// A walker state for the status line.
 fn fmt_state(x: &CompassState) -> String {
     format!("{:+.5}, {:+.5}, {:+.5}, {:+.5}", x[0], x[1], x[2], x[3])
-}
-
-fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
-    if q.len() == cap {
-        q.pop_front();
-    }
-    q.push_back(v);
 }
 
 /// Samples the cycle and collects what the views draw.

@@ -16,7 +16,8 @@ use super::kneed::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker,
 use super::model::{Term, chain_position};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Scenario, Status, SystemFrame, Timeline,
+    Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Scenario, Status, SystemFrame,
+    Timeline, push_bounded,
 };
 use crate::scenario::{ScenarioError, ScenarioFile};
 use crate::systems::{Builtin, System, SystemConfigs};
@@ -220,13 +221,6 @@ struct Motion {
 
 fn padded(x: &KneedState) -> [f64; MAX_STATE] {
     core::array::from_fn(|k| x[k])
-}
-
-fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
-    if q.len() == cap {
-        q.pop_front();
-    }
-    q.push_back(v);
 }
 
 impl KneedLive {

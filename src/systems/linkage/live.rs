@@ -24,7 +24,7 @@ use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
-    Scenario, Status, SystemFrame, Timeline,
+    Scenario, Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 
@@ -305,13 +305,6 @@ struct Motion<const S: usize> {
     held: Option<(f64, SVector<f64, S>, usize)>,
     other_strikes: usize,
     at_rest: bool,
-}
-
-fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
-    if q.len() == cap {
-        q.pop_front();
-    }
-    q.push_back(v);
 }
 
 /// The multipliers a gait view shows, by its two routes.

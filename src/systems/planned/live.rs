@@ -11,7 +11,7 @@ use super::frame::{ArcGap, PlanView, PlannedFrame};
 use crate::dynamics::{ClosedLoop, HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
     Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind, Scenario,
-    Status, SystemFrame, Timeline,
+    Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::methods::poincare::Section;
 use crate::systems::SystemConfigs;
@@ -579,13 +579,6 @@ impl LiveSystem for PlannedLive {
             self.rewind.record(self.t_s, Mark::Branch, self.motion());
         }
     }
-}
-
-fn push_bounded<T>(q: &mut VecDeque<T>, cap: usize, v: T) {
-    if q.len() == cap {
-        q.pop_front();
-    }
-    q.push_back(v);
 }
 
 /// Plans the cycle and derives what the views and the walker need: the sampled closed-loop
