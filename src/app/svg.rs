@@ -25,10 +25,6 @@ pub(crate) fn paint(c: Rgba) -> (String, f32) {
     )
 }
 
-fn fill_of(c: Rgba) -> String {
-    paint(c).0
-}
-
 /// Rounded to 1/100 px (the files stay small, the positions exact to well under a pixel).
 fn r2(v: f32) -> f32 {
     (v * 100.0).round() / 100.0
@@ -67,7 +63,7 @@ pub(crate) fn data_group(v: &ViewportDraw, origin: (f32, f32), clip_id: &str) ->
         } else {
             // An outline of the fill's colour hides the hairline seams viewers leave between
             // neighbouring polygons (a basin's rows); it grows a shape by 0.4 px.
-            poly.set("stroke", fill_of(color)).set("stroke-width", 0.8)
+            poly.set("stroke", paint(color).0).set("stroke-width", 0.8)
         }
     };
     let mut fan: Vec<(f32, f32)> = Vec::new();
@@ -341,11 +337,8 @@ pub fn frame_view_svg(
     if rect.w < 2.0 || rect.h < 2.0 {
         anyhow::bail!("the view {name:?} is hidden (another view is maximized)");
     }
-    let same = |r: &RectPx| (r.x - rect.x).abs() < 1.0 && (r.y - rect.y).abs() < 1.0;
     let v = draw
-        .viewports
-        .iter()
-        .find(|v| same(&v.frame.unwrap_or(v.rect)))
+        .viewport_at(&rect)
         .with_context(|| format!("the frame draws no view {name:?}"))?;
     if v.axes.is_none() {
         anyhow::bail!(
@@ -363,12 +356,7 @@ pub fn plot_view_names(
     crate::app::tour::VIEW_NAMES
         .iter()
         .zip(layout.views())
-        .filter(|(_, r)| {
-            draw.viewports.iter().any(|v| {
-                let f = v.frame.unwrap_or(v.rect);
-                v.axes.is_some() && (f.x - r.x).abs() < 1.0 && (f.y - r.y).abs() < 1.0 && r.w >= 2.0
-            })
-        })
+        .filter(|(_, r)| r.w >= 2.0 && draw.viewport_at(r).is_some_and(|v| v.axes.is_some()))
         .map(|(n, _)| *n)
         .collect()
 }

@@ -84,6 +84,12 @@ impl RectPx {
     pub fn contains(&self, x: f32, y: f32) -> bool {
         x >= self.x && x < self.x + self.w && y >= self.y && y < self.y + self.h
     }
+
+    /// The same place as `other`: top-left corners within a pixel (a view's rectangle and
+    /// the one its viewport or its title was drawn for).
+    pub fn same_place(&self, other: &RectPx) -> bool {
+        (self.x - other.x).abs() < 1.0 && (self.y - other.y).abs() < 1.0
+    }
 }
 
 /// Everything drawn in one viewport.
@@ -276,11 +282,19 @@ pub struct DrawList {
 }
 
 impl DrawList {
+    /// The viewport drawn for the view whose whole rectangle is `r` (its frame, or its
+    /// rectangle when it has no margin), if any.
+    pub fn viewport_at(&self, r: &RectPx) -> Option<&ViewportDraw> {
+        self.viewports
+            .iter()
+            .find(|v| v.frame.unwrap_or(v.rect).same_place(r))
+    }
+
     /// The title painted in the view whose whole rectangle is `r`, if any.
     pub fn title_of(&self, r: &RectPx) -> Option<&str> {
         self.titles
             .iter()
-            .find(|(t, _)| (t.x - r.x).abs() < 1.0 && (t.y - r.y).abs() < 1.0)
+            .find(|(t, _)| t.same_place(r))
             .map(|(_, s)| s.as_str())
     }
 
