@@ -82,6 +82,39 @@ fn color32(c: Rgba) -> Color32 {
     )
 }
 
+/// The legend's entries, top to bottom: the series in the legend's order (each drawn in its
+/// style), then the raster's classes that occur (a box each; `None`).
+fn legend_entries(spec: &PlotSpec) -> Vec<(&str, Rgba, Option<Style>)> {
+    let order: Vec<usize> = spec
+        .legend_order
+        .clone()
+        .unwrap_or_else(|| (0..spec.series.len()).collect());
+    let mut entries: Vec<(&str, Rgba, Option<Style>)> = order
+        .iter()
+        .filter_map(|&i| spec.series.get(i))
+        .map(|s| (s.name.as_str(), s.color, Some(s.style)))
+        .collect();
+    if let Some(r) = &spec.raster {
+        // One pass over the cells for the classes that occur.
+        let mut occurs = vec![false; r.names.len()];
+        for &v in r.cells.iter().flatten() {
+            if let Some(o) = occurs.get_mut(v) {
+                *o = true;
+            }
+        }
+        for ((name, c), _) in r
+            .names
+            .iter()
+            .zip(&r.colors)
+            .zip(&occurs)
+            .filter(|(_, o)| **o)
+        {
+            entries.push((name.as_str(), *c, None));
+        }
+    }
+    entries
+}
+
 /// A plot laid out for `size` px: its data, grid and legend column as the renderer draws them.
 struct PlotLayout {
     /// The plot area's viewport: the raster, the grid lines and the series.
@@ -320,20 +353,8 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 );
                 y += 22.0;
             };
-            let order: Vec<usize> = spec
-                .legend_order
-                .clone()
-                .unwrap_or_else(|| (0..spec.series.len()).collect());
-            for s in order.iter().filter_map(|&i| spec.series.get(i)) {
-                entry(&s.name, color32(s.color), Some(s.style));
-            }
-            if let Some(r) = &spec.raster {
-                // Only the classes that occur.
-                for (k, (name, c)) in r.names.iter().zip(&r.colors).enumerate() {
-                    if r.cells.iter().flatten().any(|&v| v == k) {
-                        entry(name, color32(*c), None);
-                    }
-                }
+            for (name, c, style) in legend_entries(spec) {
+                entry(name, color32(c), style);
             }
         });
         textures.append(out.textures_delta);
@@ -469,22 +490,7 @@ pub fn render_plot_svg(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
     // that occur.
     let mut y = plot.y + 10.0;
     let lx = plot.x + plot.w + 20.0;
-    let mut entries: Vec<(String, Rgba, Option<Style>)> = Vec::new();
-    let order: Vec<usize> = spec
-        .legend_order
-        .clone()
-        .unwrap_or_else(|| (0..spec.series.len()).collect());
-    for s in order.iter().filter_map(|&i| spec.series.get(i)) {
-        entries.push((s.name.clone(), s.color, Some(s.style)));
-    }
-    if let Some(r) = &spec.raster {
-        for (k, (name, c)) in r.names.iter().zip(&r.colors).enumerate() {
-            if r.cells.iter().flatten().any(|&v| v == k) {
-                entries.push((name.clone(), *c, None));
-            }
-        }
-    }
-    for (name, color, style) in entries {
+    for (name, color, style) in legend_entries(spec) {
         let (c, _) = super::svg::paint(color);
         let seg = |x0: f32, x1: f32, width: f32| {
             Line::new()
