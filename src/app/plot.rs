@@ -529,9 +529,8 @@ pub fn render_plot_svg(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
             }
             Some(Style::Markers(px)) => doc.add(square(lx + 11.0, px)),
         };
-        doc = doc.add(
-            super::svg::text(lx + 30.0, y, 14.0, "start", "central", &name).set("fill", black),
-        );
+        doc = doc
+            .add(super::svg::text(lx + 30.0, y, 14.0, "start", "central", name).set("fill", black));
         y += 22.0;
     }
     super::svg::write_svg(&doc, path)

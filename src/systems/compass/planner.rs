@@ -525,44 +525,14 @@ pub fn plan_compass_cycle(
         arcs.push(summary);
     }
     // Second route: simulate the closed loop arc by arc from the first start.
-    let mut xk = CompassState::from(arcs[0].start_state);
-    let mut period = 0.0;
-    for (k, arc) in arcs.iter().enumerate() {
-        let fb = ConstraintTorque {
-            model: &model,
-            basis,
-            coeffs: &arc.coeffs,
-            dom,
-        };
-        let cl = crate::dynamics::ClosedLoop {
-            plant: &model,
-            feedback: &fb,
-        };
-        let mut sim = crate::dynamics::HybridSim::new(
-            &cl,
-            0.0,
-            xk,
-            crate::dynamics::SimOptions::with_tol(super::gait::CONTROLLED_WALK_TOL),
-        )
-        .map_err(|e| PlanError::NotFinite(e.to_string()))?;
-        match sim.advance(5.0) {
-            Ok(Some(ev)) => {
-                period += ev.t_s;
-                xk = ev.post;
-            }
-            Ok(None) => {
-                return Err(PlanError::NotFinite(
-                    "the simulated arc never reached Γ−".into(),
-                ));
-            }
-            Err(e) => {
-                return Err(PlanError::NotFinite(format!(
-                    "simulated arc {}: {e}",
-                    k + 1
-                )));
-            }
-        }
-    }
+    let (xk, period) = walk_arcs(
+        &model,
+        basis,
+        dom,
+        &arcs,
+        CompassState::from(arcs[0].start_state),
+    )
+    .map_err(PlanError::NotFinite)?;
     let start = CompassState::from(arcs[0].start_state);
     Ok(PlannedCycle {
         basis,
@@ -574,6 +544,66 @@ pub fn plan_compass_cycle(
         simulated_return_error: (xk - start).abs().max(),
         simulated_period_s: period,
     })
+}
+
+/// The walker under computed torque on each arc of `arcs` in turn (arc k on its own
+/// constraint), from `x0`: the state just after the last arc's impact and the time it took.
+fn walk_arcs(
+    model: &CompassBiped,
+    basis: VhcBasis,
+    dom: (f64, f64),
+    arcs: &[PlannedArc],
+    x0: CompassState,
+) -> Result<(CompassState, f64), String> {
+    let mut x = x0;
+    let mut period = 0.0;
+    for (k, arc) in arcs.iter().enumerate() {
+        let fb = ConstraintTorque {
+            model,
+            basis,
+            coeffs: &arc.coeffs,
+            dom,
+        };
+        let cl = crate::dynamics::ClosedLoop {
+            plant: model,
+            feedback: &fb,
+        };
+        let mut sim = crate::dynamics::HybridSim::new(
+            &cl,
+            0.0,
+            x,
+            crate::dynamics::SimOptions::with_tol(super::gait::CONTROLLED_WALK_TOL),
+        )
+        .map_err(|e| e.to_string())?;
+        match sim.advance(5.0) {
+            Ok(Some(ev)) => {
+                period += ev.t_s;
+                x = ev.post;
+            }
+            Ok(None) => return Err(format!("the simulated arc {} never reached Γ−", k + 1)),
+            Err(e) => return Err(format!("simulated arc {}: {e}", k + 1)),
+        }
+    }
+    Ok((x, period))
+}
+
+impl PlannedCycle {
+    /// The closed loop (computed torque on each arc's constraint in turn) over the whole
+    /// cycle from `x0` at the start of the first arc: the state after the last impact and the
+    /// time it took.
+    pub fn walk(
+        &self,
+        model: &CompassBiped,
+        x0: CompassState,
+    ) -> Result<(CompassState, f64), String> {
+        walk_arcs(
+            model,
+            self.basis,
+            (self.domain[0], self.domain[1]),
+            &self.arcs,
+            x0,
+        )
+    }
 }
 
 /// A passive gait found by the constraint search alone ("hunting for gaits").

@@ -779,24 +779,7 @@ fn return_map(
     section: &GammaPlus,
     z: &Vector3<f64>,
 ) -> Result<Vector3<f64>, String> {
-    let mut x = section.lift(z);
-    let mut t = 0.0;
-    for k in 0..cycle.arcs.len() {
-        let fb = ConstraintTorque::on_arc(model, cycle, k);
-        let cl = ClosedLoop {
-            plant: model,
-            feedback: &fb,
-        };
-        let mut sim = HybridSim::new(&cl, t, x, SimOptions::with_tol(CONTROLLED_WALK_TOL))
-            .map_err(|e| e.to_string())?;
-        match sim.advance(t + MAX_ARC_S).map_err(|e| e.to_string())? {
-            Some(ev) => {
-                t = ev.t_s;
-                x = ev.post;
-            }
-            None => return Err(format!("arc {} never reached Γ−", k + 1)),
-        }
-    }
+    let (x, _) = cycle.walk(model, section.lift(z))?;
     Ok(section.coords(&x))
 }
 
