@@ -668,14 +668,28 @@ fn on_row(app: &XApp, role: &str, row_label: &str) -> Value {
     })
 }
 
-/// Types `text` into the drag value on the row of `row_label`.
+/// Types `text` into the drag value on the row of `row_label`, as a user does: click it, wait
+/// for its text field to open, select all, type, Enter — and looks at the value the field then
+/// shows. Under load a keystroke can reach the window before the field has opened (CI once
+/// committed 0.0205 for a typed 0.02: the select-all was lost), so a field that does not show
+/// the typed number is typed into again (at most three times; the caller's own wait then says
+/// what the app did).
 fn type_into(app: &XApp, row_label: &str, text: &str) {
-    let w = on_row(app, "SpinButton", row_label);
-    app.click_widget(&w);
-    app.frames(2);
-    app.key("ctrl+a");
-    app.type_text(text);
-    app.key("Return");
+    let wanted: f64 = text.parse().expect("a number to type");
+    for _ in 0..3 {
+        let w = on_row(app, "SpinButton", row_label);
+        app.click_widget(&w);
+        app.widget_where("the open field", |w| w["role"] == "TextInput");
+        app.frames(1);
+        app.key("ctrl+a");
+        app.type_text(text);
+        app.key("Return");
+        app.frames(2);
+        let shown = on_row(app, "SpinButton", row_label)["numeric"].as_f64();
+        if shown.is_some_and(|v| (v - wanted).abs() <= 1e-9 * wanted.abs().max(1.0)) {
+            return;
+        }
+    }
 }
 
 /// Clicks the slider on the row of `row_label` at `fraction` of its rail.
