@@ -449,18 +449,7 @@ fn the_toy_runs_in_the_window_and_shows_its_semi_stability() {
 
 /// Types `value` into the slope field next to the slope slider and presses Enter.
 fn type_slope(app: &XApp, value: &str) {
-    // The drag value on the slope slider's row (scrolled into view if the panel is not at
-    // its top).
-    let field = on_row(
-        app,
-        "SpinButton",
-        orbitscope::systems::compass::panel::SLOPE_LABEL,
-    );
-    app.click_widget(&field);
-    app.frames(2);
-    app.key("ctrl+a");
-    app.type_text(value);
-    app.key("Return");
+    type_into(app, orbitscope::systems::compass::panel::SLOPE_LABEL, value);
 }
 
 /// Issue 13.2: a round trip through a steep slope comes back to the same gait (continuation
