@@ -221,31 +221,30 @@ const GUARDS: [GuardInfo; 2] = [
     },
 ];
 
-/// Accelerations (q̈1, q̈2) from the Euler–Lagrange equations with u = 0, generic over dual
-/// numbers so that the same code gives exact Jacobians.
+/// Accelerations (q̈1, q̈2) from the Euler–Lagrange equations M q̈ = r + τ, solved in
+/// closed form (M is 2×2), given sin q1, sin q2, sin(q1 − q2), cos(q1 − q2) and the joint
+/// torques τ; generic over dual numbers so that the same code gives exact Jacobians.
 #[inline]
-fn accelerations<D: DualNum<Primitive = f64> + Copy>(
+fn solve_accelerations<D: DualNum<Primitive = f64> + Copy>(
     c: &Coefficients,
-    q1: D,
+    [sin_q1, sin_q2]: [D; 2],
+    (s12, c12): (D, D),
     dq1: D,
-    q2: D,
     dq2: D,
+    [tau1, tau2]: [D; 2],
 ) -> (D, D) {
-    let (s12, c12) = (q1 - q2).sin_cos();
-    // M q̈ = r with
-    //   p1 q̈1 − p2 c q̈2 = p2 s q̇2² + p4 sin q1
-    //  −p2 c q̈1 + p3 q̈2 = −p2 s q̇1² − p5 sin q2
-    let r1 = s12 * dq2 * dq2 * c.p2 + q1.sin() * c.p4;
-    let r2 = -(s12 * dq1 * dq1 * c.p2 + q2.sin() * c.p5);
+    // M q̈ = r + τ with
+    //   p1 q̈1 − p2 c q̈2 = p2 s q̇2² + p4 sin q1 + τ1
+    //  −p2 c q̈1 + p3 q̈2 = −p2 s q̇1² − p5 sin q2 + τ2
+    let r1 = s12 * dq2 * dq2 * c.p2 + sin_q1 * c.p4 + tau1;
+    let r2 = -(s12 * dq1 * dq1 * c.p2 + sin_q2 * c.p5) + tau2;
     let m12 = c12 * (-c.p2);
     let det = -(m12 * m12) + c.p1 * c.p3;
-    let ddq1 = (r1 * c.p3 - m12 * r2) / det;
-    let ddq2 = (r2 * c.p1 - m12 * r1) / det;
-    (ddq1, ddq2)
+    ((r1 * c.p3 - m12 * r2) / det, (r2 * c.p1 - m12 * r1) / det)
 }
 
 /// Accelerations with a hip torque u (input matrix [`HIP_TORQUE_INPUT`]), generic over dual
-/// numbers: M q̈ = r + B u.
+/// numbers (the exact Jacobians' route): M q̈ = r + B u.
 #[inline]
 fn accelerations_u<D: DualNum<Primitive = f64> + Copy>(
     c: &Coefficients,
@@ -255,12 +254,18 @@ fn accelerations_u<D: DualNum<Primitive = f64> + Copy>(
     dq2: D,
     u: D,
 ) -> (D, D) {
-    let (s12, c12) = (q1 - q2).sin_cos();
-    let r1 = s12 * dq2 * dq2 * c.p2 + q1.sin() * c.p4 + u * HIP_TORQUE_INPUT[0];
-    let r2 = -(s12 * dq1 * dq1 * c.p2 + q2.sin() * c.p5) + u * HIP_TORQUE_INPUT[1];
-    let m12 = c12 * (-c.p2);
-    let det = -(m12 * m12) + c.p1 * c.p3;
-    ((r1 * c.p3 - m12 * r2) / det, (r2 * c.p1 - m12 * r1) / det)
+    let tau = [u * HIP_TORQUE_INPUT[0], u * HIP_TORQUE_INPUT[1]];
+    solve_accelerations(c, [q1.sin(), q2.sin()], (q1 - q2).sin_cos(), dq1, dq2, tau)
+}
+
+/// The same accelerations at a plain state, the integrators' hot path: the sines and cosines
+/// by the `libm` crate's kernels (musl's, inlined: angles of a gait need no range reduction),
+/// which cost a third of the C library's calls here; the Jacobians' dual route and this one
+/// agree to rounding (a test).
+#[inline]
+fn accelerations_f64(c: &Coefficients, x: &CompassState, tau: [f64; 2]) -> (f64, f64) {
+    let sines = [libm::sin(x[0]), libm::sin(x[2])];
+    solve_accelerations(c, sines, libm::sincos(x[0] - x[2]), x[1], x[3], tau)
 }
 
 /// Post-impact velocity matrix F2(q⁻) (stance/swing order), generic over dual numbers.
@@ -450,7 +455,7 @@ impl CompassBiped {
 impl HybridSystem<4> for CompassBiped {
     #[inline]
     fn field(&self, _t_s: f64, x: &CompassState) -> CompassState {
-        let (a1, a2) = accelerations(&self.coeffs, x[0], x[1], x[2], x[3]);
+        let (a1, a2) = accelerations_f64(&self.coeffs, x, [0.0; 2]);
         Vector4::new(x[1], a1, x[3], a2)
     }
 
@@ -458,7 +463,8 @@ impl HybridSystem<4> for CompassBiped {
         let c = self.coeffs;
         jacobian(
             |v: &[Dual64; 4]| {
-                let (a1, a2) = accelerations(&c, v[0], v[1], v[2], v[3]);
+                let zero = Dual64::from(0.0);
+                let (a1, a2) = accelerations_u(&c, v[0], v[1], v[2], v[3], zero);
                 [v[1], a1, v[3], a2]
             },
             x,
@@ -520,7 +526,8 @@ impl HybridSystem<4> for CompassBiped {
 /// guards and impacts are the passive walker's; with u = 0 the field is the passive one.
 impl crate::dynamics::ControlledField<4, 1> for CompassBiped {
     fn field_u(&self, _t_s: f64, x: &CompassState, u: &nalgebra::SVector<f64, 1>) -> CompassState {
-        let (a1, a2) = accelerations_u(&self.coeffs, x[0], x[1], x[2], x[3], u[0]);
+        let tau = [u[0] * HIP_TORQUE_INPUT[0], u[0] * HIP_TORQUE_INPUT[1]];
+        let (a1, a2) = accelerations_f64(&self.coeffs, x, tau);
         Vector4::new(x[1], a1, x[3], a2)
     }
 
@@ -543,5 +550,37 @@ impl crate::dynamics::ControlledField<4, 1> for CompassBiped {
             j.fixed_view::<4, 4>(0, 0).into_owned(),
             j.fixed_view::<4, 1>(0, 4).into_owned(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hot path (libm's sines) and the dual-number route of the exact Jacobians (the C
+    /// library's, through num-dual) give the same accelerations to rounding, over states far
+    /// outside a gait's (|q| up to 3 rad, where libm reduces the argument) and with a torque.
+    #[test]
+    fn the_libm_field_is_the_dual_routes_field() {
+        let model = CompassBiped::new(CompassParams::default()).expect("valid");
+        let c = model.coefficients();
+        let mut worst: f64 = 0.0;
+        for i in 0..2000 {
+            let t = i as f64;
+            let x = Vector4::new(
+                3.0 * (0.37 * t).sin(),
+                4.0 * (0.71 * t).cos(),
+                3.0 * (1.13 * t).sin(),
+                4.0 * (0.29 * t).cos(),
+            );
+            let u = 2.0 * (0.53 * t).sin();
+            let tau = [u * HIP_TORQUE_INPUT[0], u * HIP_TORQUE_INPUT[1]];
+            let fast = accelerations_f64(c, &x, tau);
+            let dual = accelerations_u(c, x[0], x[1], x[2], x[3], u);
+            for (a, b) in [(fast.0, dual.0), (fast.1, dual.1)] {
+                worst = worst.max((a - b).abs() / b.abs().max(1.0));
+            }
+        }
+        assert!(worst < 1e-13, "worst relative difference {worst:e}");
     }
 }
