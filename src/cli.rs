@@ -214,3 +214,45 @@ pub fn command<T: clap::Args>(name: &'static str, about: &'static str) -> Comman
 pub fn unanswered(system: &str, verb: Verb) -> Result<()> {
     bail!("{} {system} is not a command", verb.name())
 }
+
+/// `--shard K/N --partial FILE`: the options of the commands whose items (a basin's rows, a
+/// sweep's brute-force slopes) can be spread over machines; `orbitscope merge` puts the parts
+/// together ([`crate::shard`]).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct ShardArgs {
+    /// Run only the K-th of N interleaved slices of the items (a basin's rows, a sweep's
+    /// slopes) and write them to --partial; `orbitscope merge PARTS…` then writes this
+    /// command's outputs exactly as one run would.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<crate::shard::Shard>,
+    /// The shard's partial result (JSON), for `orbitscope merge`.
+    #[arg(long, value_name = "FILE")]
+    pub partial: Option<std::path::PathBuf>,
+}
+
+impl ShardArgs {
+    /// The options as the numerical side takes them (checked: both or neither).
+    pub fn options(&self) -> Result<crate::shard::ShardOptions> {
+        let o = crate::shard::ShardOptions {
+            shard: self.shard,
+            partial: self.partial.clone(),
+        };
+        o.validate()?;
+        // An unwritable part fails before the work.
+        crate::app::output::check_writable(o.partial.as_deref())?;
+        Ok(o)
+    }
+}
+
+/// What a shard says when it has written its part.
+pub fn report_shard(o: &crate::shard::ShardOptions, total: usize, what: &str) {
+    if let (Some(s), Some(p)) = (o.shard, o.partial.as_ref()) {
+        println!(
+            "shard {}/{}: {} of {total} {what} written to {} (orbitscope merge combines the parts)",
+            s.index,
+            s.count,
+            s.items(total).len(),
+            p.display()
+        );
+    }
+}

@@ -17,5 +17,6 @@ pub mod methods;
 pub mod models;
 pub mod render;
 pub mod scenario;
+pub mod shard;
 pub mod systems;
 pub mod table;

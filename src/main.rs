@@ -27,6 +27,14 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Put the parts of a sharded `basin` or `sweep` (each run with `--shard K/N --partial
+    /// FILE`) together: checks that they are the N shards of one command line and writes that
+    /// command's outputs (CSV, PNG, SVG, text) exactly as one run on one machine would.
+    Merge {
+        /// The partial files, in any order.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+    },
     /// Scenario files: write a built-in one, or check a file.
     Scenario {
         #[command(subcommand)]
@@ -230,8 +238,29 @@ fn perturbed_config(walker: &WalkerArgs, perturb: Option<&str>) -> Result<Sessio
 }
 
 fn run() -> Result<()> {
-    let args = orbitscope::cli::route_by_scenario(std::env::args_os().collect())
-        .map_err(anyhow::Error::msg)?;
+    run_args(std::env::args_os().collect())
+}
+
+/// `orbitscope merge`: the parts' command line run again with the merged items.
+fn merge(parts: &[PathBuf]) -> Result<()> {
+    let command = orbitscope::shard::merge(parts)?;
+    let mut args: Vec<std::ffi::OsString> = vec!["orbitscope".into()];
+    args.extend(command.iter().map(std::ffi::OsString::from));
+    if args.get(1).is_some_and(|a| a == "merge") {
+        bail!("the parts were written by `orbitscope merge` itself");
+    }
+    run_args(args)?;
+    if orbitscope::shard::merged_pending().is_some() {
+        bail!(
+            "`orbitscope {}` took none of the merged items: it is not a command that shards",
+            command.join(" ")
+        );
+    }
+    Ok(())
+}
+
+fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
+    let args = orbitscope::cli::route_by_scenario(args).map_err(anyhow::Error::msg)?;
     let matches = orbitscope::cli::with_verbs(Cli::command()).get_matches_from(args);
     if let Some((name, args)) = matches.subcommand()
         && let Some(done) = orbitscope::cli::run_verb(name, args)
@@ -386,6 +415,7 @@ fn run() -> Result<()> {
             Ok(())
         }
         Some(Command::Soak { steps, frames }) => orbitscope::app::soak::soak(steps, frames),
+        Some(Command::Merge { parts }) => merge(&parts),
         Some(Command::Scenario {
             action: ScenarioAction::Dump { name, out },
         }) => {

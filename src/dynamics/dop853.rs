@@ -507,6 +507,23 @@ impl<S: OdeState> Dop853<S> {
         }
     }
 
+    /// Steps until the solution reaches `t_s`, never past `t_bound_s` (the last step ends
+    /// there exactly). A target that rounding put a few ulps past the bound — the last of
+    /// `te·k/(n−1)`, an end node's `(θ − θ0)/span` — is reached at the bound instead of asking
+    /// for a step of zero length there (refused as a collapsed step size).
+    pub fn step_until<F: FnMut(f64, &S) -> S>(
+        &mut self,
+        f: &mut F,
+        t_s: f64,
+        t_bound_s: f64,
+    ) -> Result<(), StepError> {
+        let target = t_s.min(t_bound_s);
+        while self.t < target {
+            self.step(f, t_bound_s)?;
+        }
+        Ok(())
+    }
+
     /// Prepares the interpolant of the last accepted step (three extra field evaluations,
     /// once per step).
     fn prepare_dense<F: FnMut(f64, &S) -> S>(&mut self, f: &mut F) {

@@ -7,13 +7,13 @@
 
 use nalgebra::SVector;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::poincare::{ReturnOptions, Section, return_map};
 use crate::dynamics::HybridSystem;
 
 /// What became of one start.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Fate {
     /// Within the tolerance of the fixed point after this many returns.
     Converged(usize),
@@ -120,7 +120,20 @@ pub struct SliceFates {
     pub fates: Vec<Vec<Fate>>,
 }
 
+/// A basin's classifier of rows, as [`SliceJob::rows`]: the rows' indices and a progress call
+/// per finished row in, the rows' fates out.
+pub type RowsFn<'a> = dyn Fn(&[usize], &(dyn Fn() + Sync)) -> Vec<Vec<Fate>> + 'a;
+
 impl SliceFates {
+    /// The fates of every row of `slice` (`fates[row]`) with the slice's offsets.
+    pub fn of_rows(slice: &Slice, fates: Vec<Vec<Fate>>) -> Self {
+        Self {
+            x_offsets: slice.offsets(0),
+            y_offsets: slice.offsets(1),
+            fates,
+        }
+    }
+
     /// (converged, another attractor, fell, undecided) counts.
     pub fn counts(&self) -> [usize; 4] {
         count_fates(self.fates.iter().flatten())
@@ -155,27 +168,92 @@ where
     H: HybridSystem<N> + Sync + ?Sized,
     S: Section<N, M> + Sync + ?Sized,
 {
-    let x_offsets = slice.offsets(0);
-    let y_offsets = slice.offsets(1);
-    let fates = y_offsets
-        .par_iter()
-        .map(|&b| {
-            x_offsets
-                .iter()
-                .map(|&a| {
-                    let mut z0 = *z_star;
-                    z0[slice.axes[0]] += a;
-                    z0[slice.axes[1]] += b;
-                    classify(sys, section, z_star, &z0, max_returns, tol, opts)
-                })
-                .collect()
-        })
-        .collect();
-    SliceFates {
-        x_offsets,
-        y_offsets,
-        fates,
+    let all: Vec<usize> = (0..slice.grid.max(1)).collect();
+    let job = SliceJob {
+        sys,
+        section,
+        z_star,
+        slice,
+        max_returns,
+        tol,
+        opts,
+    };
+    SliceFates::of_rows(slice, job.rows(&all, &|| {}))
+}
+
+/// A basin's work on a slice, row by row: what [`basin_on_slice`] does for every row, for the
+/// rows of a shard (`--shard`, [`crate::shard`]) or with a progress bar.
+pub struct SliceJob<'a, H: ?Sized, S: ?Sized, const M: usize> {
+    /// The system.
+    pub sys: &'a H,
+    /// The section.
+    pub section: &'a S,
+    /// The fixed point on it.
+    pub z_star: &'a SVector<f64, M>,
+    /// The slice through it.
+    pub slice: &'a Slice,
+    /// Returns per start.
+    pub max_returns: usize,
+    /// Convergence radius.
+    pub tol: f64,
+    /// How a return is simulated.
+    pub opts: &'a ReturnOptions,
+}
+
+impl<H: ?Sized, S: ?Sized, const M: usize> SliceJob<'_, H, S, M> {
+    /// The fates of the given rows (`fates[k]` of row `rows[k]`; rows in parallel, each
+    /// row's result independent of the others and of the thread count); `progress` is called
+    /// once per finished row.
+    pub fn rows<const N: usize>(
+        &self,
+        rows: &[usize],
+        progress: &(dyn Fn() + Sync),
+    ) -> Vec<Vec<Fate>>
+    where
+        H: HybridSystem<N> + Sync,
+        S: Section<N, M> + Sync,
+    {
+        let axes = self.slice.axes;
+        classify_rows(
+            rows,
+            &self.slice.offsets(0),
+            &self.slice.offsets(1),
+            progress,
+            |a, b| {
+                let mut z0 = *self.z_star;
+                z0[axes[0]] += a;
+                z0[axes[1]] += b;
+                classify(
+                    self.sys,
+                    self.section,
+                    self.z_star,
+                    &z0,
+                    self.max_returns,
+                    self.tol,
+                    self.opts,
+                )
+            },
+        )
     }
+}
+
+/// `cell(x, y)` of every column's x offset and each given row's y offset (`fates[k]` of row
+/// `rows[k]`; rows in parallel, `progress` once per finished row) — the loop of every basin.
+pub fn classify_rows(
+    rows: &[usize],
+    x_offsets: &[f64],
+    y_offsets: &[f64],
+    progress: &(dyn Fn() + Sync),
+    cell: impl Fn(f64, f64) -> Fate + Sync,
+) -> Vec<Vec<Fate>> {
+    rows.par_iter()
+        .map(|&row| {
+            let b = y_offsets[row];
+            let fates = x_offsets.iter().map(|&a| cell(a, b)).collect();
+            progress();
+            fates
+        })
+        .collect()
 }
 
 /// A classified slice as a picture's data: one class per cell and the classes' names, read off

@@ -7,7 +7,7 @@
 use serde::Serialize;
 
 use crate::dynamics::SimOptions;
-use crate::methods::basin::{Slice, basin_on_slice};
+use crate::methods::basin::{Slice, SliceJob};
 use crate::methods::poincare::ReturnOptions;
 use crate::systems::compass::gait::{
     GaitError, GaitOptions, GammaPlus, SectionPoint, find_gait_cold, section_coords,
@@ -104,34 +104,72 @@ pub fn classify(
     )
 }
 
+/// A basin's setup: the gait's point on Γ+, the walker and the slice — computed once, then the
+/// rows are classified (all of them, or a shard's) and put together.
+pub struct BasinSetup {
+    model: CompassBiped,
+    z_star: SectionPoint,
+    section: GammaPlus,
+    slice: Slice,
+    opts: BasinOptions,
+    step: ReturnOptions,
+}
+
+impl BasinSetup {
+    /// The gait at `params.slope_rad` (cold start) and the slice of `opts`.
+    pub fn new(params: &CompassParams, opts: &BasinOptions) -> Result<Self, GaitError> {
+        let gait = find_gait_cold(params, &GaitOptions::default())?;
+        Ok(Self {
+            model: CompassBiped::new(*params)?,
+            z_star: section_coords(&gait.fixed_point),
+            section: GammaPlus {
+                slope_rad: params.slope_rad,
+            },
+            // Offsets of q̇1 (coordinate 1) across, of q̇2 (coordinate 2) down.
+            slice: Slice {
+                axes: [1, 2],
+                half_range: [opts.range_dq1, opts.range_dq2],
+                grid: opts.grid,
+            },
+            opts: *opts,
+            step: step_options(),
+        })
+    }
+
+    /// Rows of the grid (`opts.grid` of them).
+    pub fn row_count(&self) -> usize {
+        self.opts.grid.max(1)
+    }
+
+    /// The fates of the given rows (`progress` once per row).
+    pub fn rows(&self, rows: &[usize], progress: &(dyn Fn() + Sync)) -> Vec<Vec<Fate>> {
+        SliceJob {
+            sys: &self.model,
+            section: &self.section,
+            z_star: &self.z_star,
+            slice: &self.slice,
+            max_returns: self.opts.max_steps,
+            tol: self.opts.tol,
+            opts: &self.step,
+        }
+        .rows(rows, progress)
+    }
+
+    /// The basin of all rows' fates (`fates[row]`, every row).
+    pub fn finish(&self, fates: Vec<Vec<Fate>>) -> Basin {
+        Basin {
+            slope_rad: self.model.slope_rad(),
+            fixed_point: [self.z_star[0], self.z_star[1], self.z_star[2]],
+            dq1: self.slice.offsets(0),
+            dq2: self.slice.offsets(1),
+            fates,
+        }
+    }
+}
+
 /// Classifies the grid at `params.slope_rad`.
 pub fn basin(params: &CompassParams, opts: &BasinOptions) -> Result<Basin, GaitError> {
-    let gait = find_gait_cold(params, &GaitOptions::default())?;
-    let model = CompassBiped::new(*params)?;
-    let z_star = section_coords(&gait.fixed_point);
-    let section = GammaPlus {
-        slope_rad: params.slope_rad,
-    };
-    // Offsets of q̇1 (coordinate 1) across, of q̇2 (coordinate 2) down.
-    let slice = Slice {
-        axes: [1, 2],
-        half_range: [opts.range_dq1, opts.range_dq2],
-        grid: opts.grid,
-    };
-    let f = basin_on_slice(
-        &model,
-        &section,
-        &z_star,
-        &slice,
-        opts.max_steps,
-        opts.tol,
-        &step_options(),
-    );
-    Ok(Basin {
-        slope_rad: params.slope_rad,
-        fixed_point: [z_star[0], z_star[1], z_star[2]],
-        dq1: f.x_offsets,
-        dq2: f.y_offsets,
-        fates: f.fates,
-    })
+    let setup = BasinSetup::new(params, opts)?;
+    let all: Vec<usize> = (0..setup.row_count()).collect();
+    Ok(setup.finish(setup.rows(&all, &|| {})))
 }

@@ -6,12 +6,12 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 
-use super::basin::{BasinOptions, basin as compute_basin};
+use super::basin::{BasinOptions, BasinSetup};
 use super::gait::{GaitOptions, find_gait, find_gait_cold, walk};
 use super::model::{CompassBiped, CompassParams, CompassState};
 use super::planner::{VhcBasis, hunt_passive_gait, plan_compass_cycle};
 use super::report::{CompassReport, analyze_compass};
-use super::sweep::{SweepOptions, sweep as compute_sweep};
+use super::sweep::{SweepBranches, SweepOptions};
 use super::transverse_report::analyze_transverse;
 
 /// A CSV file of the walk's table ("cannot write CSV file …" when it cannot be created).
@@ -34,6 +34,7 @@ pub fn sweep(
     csv: Option<&PathBuf>,
     figures: &[&std::path::Path],
     json: bool,
+    shard: &crate::shard::ShardOptions,
 ) -> Result<()> {
     let slopes = crate::cli::parse_slope_range_deg(range)?;
     params.validate().context("invalid walker parameters")?;
@@ -41,18 +42,16 @@ pub fn sweep(
         bail!("--keep must be at least 1");
     }
     // Fail on unwritable outputs before the work.
-    crate::app::output::check_writable(
-        csv.map(|p| p.as_path())
-            .into_iter()
-            .chain(figures.iter().copied()),
-    )?;
-    let bar = indicatif::ProgressBar::new(slopes.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("brute force {bar:40} {pos}/{len} slopes ({eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    if !shard.is_shard() {
+        crate::app::output::check_writable(
+            csv.map(|p| p.as_path())
+                .into_iter()
+                .chain(figures.iter().copied()),
+        )?;
+    }
     let started = std::time::Instant::now();
-    let report = compute_sweep(
+    let n = slopes.len();
+    let branches = SweepBranches::new(
         &params,
         &SweepOptions {
             slopes_rad: slopes,
@@ -60,8 +59,15 @@ pub fn sweep(
             kept_steps: keep,
             max_period: max_period.max(1),
         },
-        &|| bar.inc(1),
     )?;
+    let bar = crate::app::output::progress_bar(n, "slopes (brute force)");
+    let brute = shard.items(n, |mine| branches.brute_force(mine, &|| bar.inc(1)))?;
+    bar.finish_and_clear();
+    let Some(brute) = brute else {
+        crate::cli::report_shard(shard, n, "brute-force slopes");
+        return Ok(());
+    };
+    let report = branches.report(brute);
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
     if let Some(path) = csv {
@@ -291,12 +297,14 @@ fn plot_sweep(
     render_plot_file(&spec, [1200, 760], path)
 }
 
-/// `basin compass`: the gait's basin on a slice of Γ+ (text, CSV, PNG and SVG figures).
+/// `basin compass`: the gait's basin on a slice of Γ+ (text, CSV, PNG and SVG figures; or a
+/// shard's rows to a partial file).
 pub fn basin(
     params: CompassParams,
     opts: BasinOptions,
     figures: &[&std::path::Path],
     csv: Option<&std::path::Path>,
+    shard: &crate::shard::ShardOptions,
 ) -> Result<()> {
     if !(1..=4096).contains(&opts.grid) {
         bail!("--grid must lie in 1..=4096, got {}", opts.grid);
@@ -312,9 +320,20 @@ pub fn basin(
             bail!("{name} must lie in (0, 20] rad/s, got {v}");
         }
     }
-    crate::app::output::check_writable(csv.into_iter().chain(figures.iter().copied()))?;
+    if !shard.is_shard() {
+        crate::app::output::check_writable(csv.into_iter().chain(figures.iter().copied()))?;
+    }
     let started = std::time::Instant::now();
-    let b = compute_basin(&params, &opts)?;
+    let setup = BasinSetup::new(&params, &opts)?;
+    let rows = setup.row_count();
+    let bar = crate::app::output::progress_bar(rows, "rows");
+    let Some(fates) = shard.items(rows, |mine| setup.rows(mine, &|| bar.inc(1)))? else {
+        bar.finish_and_clear();
+        crate::cli::report_shard(shard, rows, "rows");
+        return Ok(());
+    };
+    bar.finish_and_clear();
+    let b = setup.finish(fates);
     let elapsed = started.elapsed().as_secs_f64();
     println!(
         "Basin of the gait at ψ = {:.4}° on Γ+ through z* = (q1, dq1, dq2) = ({:.6}, {:.6}, {:.6})",
@@ -342,24 +361,28 @@ pub fn basin(
             &b.fates,
         )?;
     }
+    if figures.is_empty() {
+        return Ok(());
+    }
+    let fates = crate::methods::basin::SliceFates {
+        x_offsets: b.dq1,
+        y_offsets: b.dq2,
+        fates: b.fates,
+    };
+    let picture = crate::methods::basin::BasinPicture::new(
+        &fates,
+        "δq̇1 offset (rad/s)".into(),
+        "δq̇2 offset (rad/s)".into(),
+        crate::systems::compass::basin::FATE_WORDS,
+        elapsed,
+    );
+    drop(fates);
+    let title = format!(
+        "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
+        params.slope_rad.to_degrees()
+    );
     for path in figures {
-        let fates = crate::methods::basin::SliceFates {
-            x_offsets: b.dq1.clone(),
-            y_offsets: b.dq2.clone(),
-            fates: b.fates.clone(),
-        };
-        let picture = crate::methods::basin::BasinPicture::new(
-            &fates,
-            "δq̇1 offset (rad/s)".into(),
-            "δq̇2 offset (rad/s)".into(),
-            crate::systems::compass::basin::FATE_WORDS,
-            elapsed,
-        );
-        let title = format!(
-            "Basin of the compass gait at ψ = {:.3}° (slice of Γ+ through x*(0+))",
-            params.slope_rad.to_degrees()
-        );
-        crate::app::fates::write_plot(title, &picture, "the gait", path)?;
+        crate::app::fates::write_plot(title.clone(), &picture, "the gait", path)?;
     }
     Ok(())
 }
@@ -995,6 +1018,8 @@ struct SweepArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    shard: crate::cli::ShardArgs,
 }
 
 /// `basin compass`.
@@ -1023,6 +1048,8 @@ struct BasinArgs {
     /// Write the grid as CSV (dq1, dq2, fate, steps).
     #[arg(long)]
     csv: Option<PathBuf>,
+    #[command(flatten)]
+    shard: crate::cli::ShardArgs,
 }
 
 /// `plan compass`.
@@ -1125,6 +1152,7 @@ impl crate::cli::SystemCli for CompassCli {
                     a.csv.as_ref(),
                     &figures(&a.png, &a.svg),
                     a.json,
+                    &a.shard.options()?,
                 )
             }
             Verb::Basin => {
@@ -1140,6 +1168,7 @@ impl crate::cli::SystemCli for CompassCli {
                     },
                     &figures(&a.png, &a.svg),
                     a.csv.as_deref(),
+                    &a.shard.options()?,
                 )
             }
             Verb::Plan => {

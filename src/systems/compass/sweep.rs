@@ -97,6 +97,106 @@ pub fn sweep(
     opts: &SweepOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepReport, GaitError> {
+    let branches = SweepBranches::new(params, opts)?;
+    let all: Vec<usize> = (0..opts.slopes_rad.len()).collect();
+    let brute = branches.brute_force(&all, progress);
+    Ok(branches.report(brute))
+}
+
+/// A sweep's continuation part — the branches, their bifurcations and the notes (sequential,
+/// cheap) — before its brute-force diagram, whose slopes are independent: all of them, or a
+/// shard's ([`crate::shard`]), are walked by [`SweepBranches::brute_force`] and the whole
+/// put together by [`SweepBranches::report`].
+pub struct SweepBranches {
+    params: CompassParams,
+    opts: SweepOptions,
+    branches: Vec<Branch>,
+    notes: Vec<String>,
+}
+
+impl SweepBranches {
+    /// Follows the period-1 gait and the cascade over the slopes.
+    pub fn new(params: &CompassParams, opts: &SweepOptions) -> Result<Self, GaitError> {
+        let (branches, notes) = follow_branches(params, opts)?;
+        Ok(Self {
+            params: *params,
+            opts: opts.clone(),
+            branches,
+            notes,
+        })
+    }
+
+    /// The brute-force diagram at the slopes `slopes_rad[k]`, k in `indices`: the inter-leg
+    /// angles of the kept steps (empty where the walker fell), one entry per index.
+    pub fn brute_force(&self, indices: &[usize], progress: &(dyn Fn() + Sync)) -> Vec<Vec<f64>> {
+        // Brute force from the period-1 branch (or its last point beyond its end).
+        let p1: Vec<(f64, nalgebra::Vector3<f64>)> = self.branches[0]
+            .points
+            .iter()
+            .map(|o| (o.parameter, o.points[0]))
+            .collect();
+        let start_at = |s: f64| -> Option<nalgebra::Vector3<f64>> {
+            p1.iter()
+                .min_by(|a, b| (a.0 - s).abs().total_cmp(&(b.0 - s).abs()))
+                .map(|p| p.1)
+        };
+        let slopes: Vec<f64> = indices.iter().map(|&k| self.opts.slopes_rad[k]).collect();
+        brute_force(
+            &self.params,
+            &slopes,
+            &start_at,
+            self.opts.transient_steps,
+            self.opts.kept_steps,
+            progress,
+        )
+        .into_iter()
+        .map(|(_, v)| v)
+        .collect()
+    }
+
+    /// The report, with the brute-force diagram of every slope (`brute[k]` at `slopes_rad[k]`).
+    pub fn report(self, brute: Vec<Vec<f64>>) -> SweepReport {
+        let branches = self.branches;
+        let mut bifurcations: Vec<BifurcationReport> = branches
+            .iter()
+            .flat_map(|b| b.bifurcations.iter())
+            .map(|b| BifurcationReport {
+                kind: b.kind.words().to_string(),
+                period: b.period,
+                slope_deg: b.parameter.to_degrees(),
+                slope_rad: b.parameter,
+                multipliers: b.orbit.multipliers.iter().map(|c| [c.re, c.im]).collect(),
+            })
+            .collect();
+        bifurcations.sort_by(|a, b| a.slope_rad.total_cmp(&b.slope_rad));
+        SweepReport {
+            branches: branches
+                .iter()
+                .map(|b| BranchReport {
+                    period: b.period,
+                    points: b.points.iter().map(point_report).collect(),
+                    ended: b.ended.clone(),
+                })
+                .collect(),
+            bifurcations,
+            brute_force: self
+                .opts
+                .slopes_rad
+                .iter()
+                .zip(brute)
+                .map(|(s, v)| (s.to_degrees(), v))
+                .collect(),
+            notes: self.notes,
+        }
+    }
+}
+
+/// The period-1 branch from the first slope where a gait is found, and the cascade by
+/// switching at every period doubling.
+fn follow_branches(
+    params: &CompassParams,
+    opts: &SweepOptions,
+) -> Result<(Vec<Branch>, Vec<String>), GaitError> {
     let copts = ContinuationOptions::default();
     let gopts = GaitOptions::default();
     let slopes = &opts.slopes_rad;
@@ -167,51 +267,5 @@ pub fn sweep(
         }
         k += 1;
     }
-    // Brute force from the period-1 branch (or its last point beyond its end).
-    let p1: Vec<(f64, nalgebra::Vector3<f64>)> = branches[0]
-        .points
-        .iter()
-        .map(|o| (o.parameter, o.points[0]))
-        .collect();
-    let start_at = |s: f64| -> Option<nalgebra::Vector3<f64>> {
-        p1.iter()
-            .min_by(|a, b| (a.0 - s).abs().total_cmp(&(b.0 - s).abs()))
-            .map(|p| p.1)
-    };
-    let brute = brute_force(
-        params,
-        slopes,
-        &start_at,
-        opts.transient_steps,
-        opts.kept_steps,
-        progress,
-    );
-    let mut bifurcations: Vec<BifurcationReport> = branches
-        .iter()
-        .flat_map(|b| b.bifurcations.iter())
-        .map(|b| BifurcationReport {
-            kind: b.kind.words().to_string(),
-            period: b.period,
-            slope_deg: b.parameter.to_degrees(),
-            slope_rad: b.parameter,
-            multipliers: b.orbit.multipliers.iter().map(|c| [c.re, c.im]).collect(),
-        })
-        .collect();
-    bifurcations.sort_by(|a, b| a.slope_rad.total_cmp(&b.slope_rad));
-    Ok(SweepReport {
-        branches: branches
-            .iter()
-            .map(|b| BranchReport {
-                period: b.period,
-                points: b.points.iter().map(point_report).collect(),
-                ended: b.ended.clone(),
-            })
-            .collect(),
-        bifurcations,
-        brute_force: brute
-            .into_iter()
-            .map(|(s, v)| (s.to_degrees(), v))
-            .collect(),
-        notes,
-    })
+    Ok((branches, notes))
 }

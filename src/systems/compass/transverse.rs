@@ -143,7 +143,8 @@ impl CycleVhc {
         let mut ratio = vec![0.0; VHC_NODES];
         let mut curvature = vec![0.0; VHC_NODES];
         for &(k, s) in &sigma {
-            while ode.t() < s {
+            // s.min(1): an end node's s may round past the integration's end.
+            while ode.t() < s.min(1.0) {
                 ode.step(&mut rhs, 1.0)
                     .map_err(|e| TransverseError::Integration(e.to_string()))?;
                 let x = ode.y();
@@ -482,9 +483,7 @@ pub fn transverse_linearization(
     let mut max_i: f64 = 0.0;
     for k in 0..n_samples {
         let t = te * k as f64 / (n_samples - 1) as f64;
-        while ode.t() < t {
-            ode.step(&mut rhs, te).map_err(err)?;
-        }
+        ode.step_until(&mut rhs, t, te).map_err(err)?;
         let s = if k == 0 { s0 } else { ode.dense(&mut rhs, t) };
         let x = CompassState::new(s[0], s[1], s[2], s[3]);
         let (ak, bk) = vhc.a_b(&x);
@@ -494,9 +493,7 @@ pub fn transverse_linearization(
         a.push(ak);
         b.push(bk);
     }
-    while ode.t() < te {
-        ode.step(&mut rhs, te).map_err(err)?;
-    }
+    ode.step_until(&mut rhs, te, te).map_err(err)?;
     let end = ode.y();
     let arc_transition = Matrix3::from_column_slice(&end.as_slice()[4..13]);
 

@@ -256,6 +256,8 @@ struct BasinCliArgs {
     /// Write the grid as CSV (x, y, fate, revolutions).
     #[arg(long)]
     csv: Option<PathBuf>,
+    #[command(flatten)]
+    shard: crate::cli::ShardArgs,
 }
 
 /// The devil stick's command line.
@@ -304,6 +306,7 @@ impl crate::cli::SystemCli for StickCli {
                     png: a.png.as_deref(),
                     svg: a.svg.as_deref(),
                     csv: a.csv.as_deref(),
+                    shard: &a.shard.options()?,
                 })
             }
             Verb::Sweep | Verb::Plan => crate::cli::unanswered(super::ID, verb),
@@ -443,6 +446,8 @@ pub struct BasinArgs<'a> {
     pub svg: Option<&'a std::path::Path>,
     /// CSV output.
     pub csv: Option<&'a std::path::Path>,
+    /// All rows here, or a shard's.
+    pub shard: &'a crate::shard::ShardOptions,
 }
 
 /// The section's coordinates as axis labels (θ̇ as dθ: the font's combining dot does not show
@@ -488,8 +493,9 @@ fn slice_axis(s: &str, which: &str) -> Result<(usize, f64)> {
 /// by two routes.
 pub fn basin(a: &BasinArgs) -> Result<()> {
     use crate::methods::basin::Slice;
+    use crate::methods::basin::SliceFates;
     use crate::systems::devil_stick::control::{
-        SECTION_COORDS, closed_loop_basin, closed_loop_return,
+        SECTION_COORDS, closed_loop_basin_rows, closed_loop_return,
     };
     if !(1..=1024).contains(&a.grid) {
         bail!("--grid must lie in 1..=1024, got {}", a.grid);
@@ -505,7 +511,9 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     if kx == ky {
         bail!("--x and --y must be different coordinates");
     }
-    crate::app::output::check_writable([a.csv, a.png, a.svg].into_iter().flatten())?;
+    if !a.shard.is_shard() {
+        crate::app::output::check_writable([a.csv, a.png, a.svg].into_iter().flatten())?;
+    }
     let sc = load(a.scenario)?;
     let ctrl = design(
         &sc.config::<super::StickConfig>().scenario.params,
@@ -537,7 +545,17 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         grid: a.grid,
     };
     let started = std::time::Instant::now();
-    let b = closed_loop_basin(&ctrl, &slice, a.revolutions, CAUGHT_TOL);
+    let rows = slice.grid;
+    let bar = crate::app::output::progress_bar(rows, "rows");
+    let fates = closed_loop_basin_rows(&ctrl, &slice, a.revolutions, CAUGHT_TOL, |job| {
+        a.shard.items(rows, |mine| job(mine, &|| bar.inc(1)))
+    })?;
+    bar.finish_and_clear();
+    let Some(fates) = fates else {
+        crate::cli::report_shard(a.shard, rows, "rows");
+        return Ok(());
+    };
+    let b = SliceFates::of_rows(&slice, fates);
     let elapsed = started.elapsed().as_secs_f64();
     // The section's coordinates skip φ (index 2 of the state).
     let (nx, ny) = (SECTION_COORDS[kx], SECTION_COORDS[ky]);

@@ -32,7 +32,7 @@ use crate::dynamics::{
     ClosedLoop, ControlledField, Dop853, Feedback, HybridSim, HybridSystem, IntegratorOptions,
     SimOptions, StepOutcome, Variational,
 };
-use crate::methods::basin::{Slice, SliceFates, basin_on_slice};
+use crate::methods::basin::{RowsFn, Slice, SliceFates, SliceJob};
 use crate::methods::chebyshev::Chebyshev;
 use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
 use crate::methods::poincare::{
@@ -230,9 +230,7 @@ pub fn linearize(plan: &PropellerPlan, n: usize) -> Result<StickLinearization, S
     };
     for k in 0..n {
         let t = period * k as f64 / (n - 1) as f64;
-        while ode.t() < t {
-            ode.step(&mut rhs, period).map_err(err)?;
-        }
+        ode.step_until(&mut rhs, t, period).map_err(err)?;
         let y = if k == 0 { y0 } else { ode.dense(&mut rhs, t) };
         let [[r, r1, _], [th, th1, _]] = plan.shape.jet(y[0]);
         let x = StickState::new(r, th, y[0], r1 * y[1], th1 * y[1], y[1]);
@@ -1007,18 +1005,35 @@ pub fn closed_loop_basin(
     revolutions: usize,
     tol: f64,
 ) -> SliceFates {
+    closed_loop_basin_rows(ctrl, slice, revolutions, tol, |job| {
+        let all: Vec<usize> = (0..slice.grid.max(1)).collect();
+        SliceFates::of_rows(slice, job(&all, &|| {}))
+    })
+}
+
+/// [`closed_loop_basin`] row by row: `f` gets the rows' classifier (rows, progress per row) —
+/// for a shard's rows ([`crate::shard`]) or a progress bar.
+pub fn closed_loop_basin_rows<R>(
+    ctrl: &StickController,
+    slice: &Slice,
+    revolutions: usize,
+    tol: f64,
+    f: impl FnOnce(&RowsFn<'_>) -> R,
+) -> R {
     let fb = StickFeedback::new(ctrl, StickMode::Controlled);
     let cl = closed_loop_of(ctrl, &fb);
     let z_star = PhiZero.coords(&ctrl.start());
-    basin_on_slice(
-        &cl,
-        &PhiZero,
-        &z_star,
+    let opts = return_options(ctrl, BASIN_TOL);
+    let job = SliceJob {
+        sys: &cl,
+        section: &PhiZero,
+        z_star: &z_star,
         slice,
-        revolutions,
+        max_returns: revolutions,
         tol,
-        &return_options(ctrl, BASIN_TOL),
-    )
+        opts: &opts,
+    };
+    f(&|rows, progress| job.rows(rows, progress))
 }
 
 /// How the stick's basin pictures speak of fates.

@@ -618,9 +618,7 @@ pub fn plan_propeller(
         let err = |e: crate::dynamics::StepError| PropellerError::Unusable(e.to_string());
         let mut ode = Dop853::new(&mut rhs, 0.0, Y2::new(s0, 0.0), integ_opts()).map_err(err)?;
         for (i, phi) in sorted {
-            while ode.t() < phi {
-                ode.step(&mut rhs, TAU).map_err(err)?;
-            }
+            ode.step_until(&mut rhs, phi, TAU).map_err(err)?;
             values[i] = ode.dense(&mut rhs, phi)[0];
         }
     }

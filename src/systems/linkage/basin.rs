@@ -11,12 +11,11 @@
 //! on the thread count.
 
 use nalgebra::SVector;
-use rayon::prelude::*;
 
 use super::gait::PostStrike;
 use super::hybrid::{FALL, FOOT_STRIKE};
 use crate::dynamics::{HybridSim, HybridSystem, SimError};
-use crate::methods::basin::{Fate, FateWords, SliceFates, periodic_tail};
+use crate::methods::basin::{Fate, FateWords, SliceFates, classify_rows, periodic_tail};
 use crate::methods::poincare::{ReturnOptions, Section};
 
 /// How the linkage's basin pictures speak of fates.
@@ -210,50 +209,110 @@ pub fn basin<const N: usize, const S: usize, const M: usize>(
 where
     PostStrike<N>: Section<S, M> + Sync,
 {
-    let z_star = section.coords(x_star);
-    let half = match *plane {
-        BasinPlane::Section { half_range, .. } | BasinPlane::State { half_range, .. } => half_range,
+    let job = PlaneJob {
+        section,
+        x_star,
+        plane,
+        grid,
+        max_strikes,
+        tol,
+        opts,
     };
-    let start = |a: f64, b: f64| -> SVector<f64, S> {
-        match *plane {
-            BasinPlane::Section { axes, .. } => {
-                let mut z = z_star;
-                z[axes[0]] += a;
-                z[axes[1]] += b;
-                section.lift(&z)
-            }
-            BasinPlane::State { axes, centre, .. } => {
-                let mut x = *x_star;
-                x[axes[0]] = centre[0] + a;
-                x[axes[1]] = centre[1] + b;
-                x
+    let all: Vec<usize> = (0..grid).collect();
+    job.fates(job.rows::<M>(sys, &all, &|| {}))
+}
+
+/// A basin's work on a plane, row by row: [`basin`] for every row, or a shard's rows
+/// ([`crate::shard`]) with a progress bar.
+pub struct PlaneJob<'a, const N: usize, const S: usize> {
+    /// The post-strike section.
+    pub section: &'a PostStrike<N>,
+    /// The cycle's point on it.
+    pub x_star: &'a SVector<f64, S>,
+    /// The plane of starts.
+    pub plane: &'a BasinPlane,
+    /// Cells per side.
+    pub grid: usize,
+    /// Strikes per start.
+    pub max_strikes: usize,
+    /// Convergence radius.
+    pub tol: f64,
+    /// How a return is simulated.
+    pub opts: &'a ReturnOptions,
+}
+
+impl<const N: usize, const S: usize> PlaneJob<'_, N, S> {
+    fn half(&self) -> [f64; 2] {
+        match *self.plane {
+            BasinPlane::Section { half_range, .. } | BasinPlane::State { half_range, .. } => {
+                half_range
             }
         }
-    };
-    let x_offsets = offsets(half[0], grid);
-    let y_offsets = offsets(half[1], grid);
-    let fates = y_offsets
-        .par_iter()
-        .map(|&b| {
-            x_offsets
-                .iter()
-                .map(|&a| {
-                    classify_state(sys, section, &z_star, &start(a, b), max_strikes, tol, opts)
-                })
-                .collect()
+    }
+
+    /// The fates of the given rows (`progress` once per finished row).
+    pub fn rows<const M: usize>(
+        &self,
+        sys: &(impl HybridSystem<S> + Sync + ?Sized),
+        rows: &[usize],
+        progress: &(dyn Fn() + Sync),
+    ) -> Vec<Vec<Fate>>
+    where
+        PostStrike<N>: Section<S, M> + Sync,
+    {
+        let section = self.section;
+        let z_star = section.coords(self.x_star);
+        let plane = *self.plane;
+        let x_star = *self.x_star;
+        let start = |a: f64, b: f64| -> SVector<f64, S> {
+            match plane {
+                BasinPlane::Section { axes, .. } => {
+                    let mut z = z_star;
+                    z[axes[0]] += a;
+                    z[axes[1]] += b;
+                    section.lift(&z)
+                }
+                BasinPlane::State { axes, centre, .. } => {
+                    let mut x = x_star;
+                    x[axes[0]] = centre[0] + a;
+                    x[axes[1]] = centre[1] + b;
+                    x
+                }
+            }
+        };
+        let half = self.half();
+        let x_offsets = offsets(half[0], self.grid);
+        let y_offsets = offsets(half[1], self.grid);
+        classify_rows(rows, &x_offsets, &y_offsets, progress, |a, b| {
+            classify_state(
+                sys,
+                section,
+                &z_star,
+                &start(a, b),
+                self.max_strikes,
+                self.tol,
+                self.opts,
+            )
         })
-        .collect();
-    // On the state plane the axes read absolute values.
-    let (x_offsets, y_offsets) = match *plane {
-        BasinPlane::State { centre, .. } => (
-            x_offsets.iter().map(|a| centre[0] + a).collect(),
-            y_offsets.iter().map(|b| centre[1] + b).collect(),
-        ),
-        BasinPlane::Section { .. } => (x_offsets, y_offsets),
-    };
-    SliceFates {
-        x_offsets,
-        y_offsets,
-        fates,
+    }
+
+    /// The plane's fates from every row's (`fates[row]`), with the axes' values.
+    pub fn fates(&self, fates: Vec<Vec<Fate>>) -> SliceFates {
+        let half = self.half();
+        let x_offsets = offsets(half[0], self.grid);
+        let y_offsets = offsets(half[1], self.grid);
+        // On the state plane the axes read absolute values.
+        let (x_offsets, y_offsets) = match *self.plane {
+            BasinPlane::State { centre, .. } => (
+                x_offsets.iter().map(|a| centre[0] + a).collect(),
+                y_offsets.iter().map(|b| centre[1] + b).collect(),
+            ),
+            BasinPlane::Section { .. } => (x_offsets, y_offsets),
+        };
+        SliceFates {
+            x_offsets,
+            y_offsets,
+            fates,
+        }
     }
 }

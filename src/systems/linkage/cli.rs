@@ -120,6 +120,8 @@ pub(super) struct BasinArgs {
     /// `pd` or `open`, as in `simulate`).
     #[arg(long, default_value = "lqr")]
     pub(super) controller: String,
+    #[command(flatten)]
+    shard: crate::cli::ShardArgs,
 }
 
 /// The linkage's command line.
@@ -168,9 +170,13 @@ impl crate::cli::SystemCli for LinkageCli {
             {
                 bail!("--half-range must be two numbers in (0, 20], got {h:?}");
             }
-            crate::app::output::check_writable(
-                [&a.png, &a.svg].into_iter().flatten().map(|p| p.as_path()),
-            )?;
+            if a.shard.options()?.is_shard() {
+                // A shard writes its part only.
+            } else {
+                crate::app::output::check_writable(
+                    [&a.png, &a.svg].into_iter().flatten().map(|p| p.as_path()),
+                )?;
+            }
             let sc = load(&a.scenario)?;
             if sc.plan.is_some() {
                 return super::planned_cli::basin(&a, &sc);
@@ -511,16 +517,24 @@ where
         max_time_s: 5.0 * period_s,
     };
     let started = std::time::Instant::now();
-    let fates = super::basin::basin::<N, S, M>(
-        sys,
+    let job = super::basin::PlaneJob {
         section,
         x_star,
-        &plane,
-        a.grid,
-        a.max_steps,
-        1e-6,
-        &opts,
-    );
+        plane: &plane,
+        grid: a.grid,
+        max_strikes: a.max_steps,
+        tol: 1e-6,
+        opts: &opts,
+    };
+    let shard = a.shard.options()?;
+    let bar = crate::app::output::progress_bar(a.grid, "rows");
+    let rows = shard.items(a.grid, |mine| job.rows::<M>(sys, mine, &|| bar.inc(1)))?;
+    bar.finish_and_clear();
+    let Some(rows) = rows else {
+        crate::cli::report_shard(&shard, a.grid, "rows");
+        return Ok(());
+    };
+    let fates = job.fates(rows);
     let elapsed = started.elapsed().as_secs_f64();
     let counts = fates.counts();
     let (labels, target, what) = super::basin::plane_words(&plane, x_star.as_slice());

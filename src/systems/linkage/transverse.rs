@@ -123,7 +123,9 @@ macro_rules! cycle_transverse {
                 let mut order: Vec<(usize, f64)> = nodes
                     .iter()
                     .enumerate()
-                    .map(|(k, th)| (k, (th - th0) / span))
+                    // In [0, 1]: an end node's (θ − θ0)/span may round to 1 + 2⁻⁵² (past the
+                    // integration's end, where no step can go).
+                    .map(|(k, th)| (k, ((th - th0) / span).clamp(0.0, 1.0)))
                     .collect();
                 order.sort_by(|a, b| a.1.total_cmp(&b.1));
                 let m = $n - 1;

@@ -659,9 +659,7 @@ pub fn reference_speed(
         let err = |e: crate::dynamics::StepError| PlanError::NotFinite(e.to_string());
         let mut ode = Dop853::new(&mut rhs, 0.0, Vector1::new(y_a), opts).map_err(err)?;
         for (i, u) in targets {
-            while ode.t() < u {
-                ode.step(&mut rhs, end).map_err(err)?;
-            }
+            ode.step_until(&mut rhs, u, end).map_err(err)?;
             values[i] = if u == 0.0 {
                 y_a
             } else {
