@@ -36,6 +36,32 @@ fn benches(c: &mut Criterion) {
     g.bench_function("linearize_riccati_gains", |b| {
         b.iter(|| design_for(plan.clone(), StickLqrWeights::default()).unwrap())
     });
+    // Its parts: the linearization alone (A, B on 2001 points, the jump), and the design on a
+    // given linearization (periodic Riccati + gains + series: what a change of Q or R costs).
+    g.bench_function("linearize_2001", |b| {
+        b.iter(|| {
+            orbitscope::systems::devil_stick::control::linearize(
+                &plan,
+                orbitscope::systems::devil_stick::control::STICK_LQR_SAMPLES,
+            )
+            .unwrap()
+        })
+    });
+    let lin = orbitscope::systems::devil_stick::control::linearize(
+        &plan,
+        orbitscope::systems::devil_stick::control::STICK_LQR_SAMPLES,
+    )
+    .unwrap();
+    g.bench_function("riccati_gains_on_linearization", |b| {
+        b.iter(|| {
+            orbitscope::systems::devil_stick::control::design_on(
+                plan.clone(),
+                lin.clone(),
+                StickLqrWeights::default(),
+            )
+            .unwrap()
+        })
+    });
     let ctrl = design_for(plan.clone(), StickLqrWeights::default()).unwrap();
     let x0 = StickPerturbation::DEFAULT.apply(&ctrl.start());
     g.bench_function("closed_loop_revolution", |b| {

@@ -1,7 +1,9 @@
 //! Work to count instructions of with valgrind's callgrind: `cargo run --release --example
 //! instructions -- WHAT N` runs N repetitions of WHAT (`walk`: one passive gait step at tol
 //! 1e-10; `lqr`: one step of the compass under the transverse LQR, tol 1e-11; `open`: the
-//! same step with the controller off). The setup is the same for every N, so the difference
+//! same step with the controller off; `stick-design`: the devil stick's linearization on 2001
+//! points + periodic Riccati + gains; `stick-retune`: the Riccati and gains alone on the same
+//! linearization, what a change of Q or R costs). The setup is the same for every N, so the difference
 //! of two counts (N and 0) divided by N is the instructions of one repetition —
 //! `scripts/perf-table.sh` does that.
 
@@ -36,7 +38,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 black_box(walk_controlled(&d, black_box(&x0), 1, what == "lqr"));
             }
         }
-        other => return Err(format!("unknown work {other:?}: walk, lqr or open").into()),
+        "stick-design" | "stick-retune" => {
+            use orbitscope::systems::devil_stick::control::{
+                STICK_LQR_SAMPLES, StickLqrWeights, design_for, design_on, linearize,
+            };
+            use orbitscope::systems::devil_stick::model::StickParams;
+            use orbitscope::systems::devil_stick::propeller::{PropellerSpec, plan_propeller};
+            let plan = plan_propeller(&StickParams::default(), &PropellerSpec::default())?;
+            let lin = linearize(&plan, STICK_LQR_SAMPLES)?;
+            for _ in 0..n {
+                let w = StickLqrWeights::default();
+                if what == "stick-design" {
+                    black_box(design_for(plan.clone(), w)?);
+                } else {
+                    black_box(design_on(plan.clone(), lin.clone(), w)?);
+                }
+            }
+        }
+        other => {
+            return Err(format!(
+                "unknown work {other:?}: walk, lqr, open, stick-design or stick-retune"
+            )
+            .into());
+        }
     }
     Ok(())
 }

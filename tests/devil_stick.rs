@@ -477,3 +477,42 @@ fn a_saturating_gain_is_reported_and_the_default_is_not() {
         assert_eq!(run.revolutions(), quick.revolutions);
     }
 }
+
+/// Issue 18: a change of Q or R redesigns on the cycle's linearization (the app's sliders):
+/// the same controller, to the last bit, as a design from scratch with those weights — the
+/// linearization does not depend on them (and its samples, computed in parallel, do not
+/// depend on the thread count).
+#[test]
+fn retuning_on_the_linearization_is_the_design_from_scratch() {
+    use orbitscope::systems::devil_stick::control::design_on;
+    let c = controller();
+    let w = StickLqrWeights {
+        q: [2.0, 500.0, 50.0, 20.0, 2.0],
+        r: [0.5, 2.0],
+        ..Default::default()
+    };
+    let retuned = design_on(c.plan.clone(), c.linearization.clone(), w).unwrap();
+    let fresh = design_for(c.plan.clone(), w).unwrap();
+    assert_eq!(retuned.riccati.k, fresh.riccati.k);
+    assert_eq!(retuned.riccati.p, fresh.riccati.p);
+    assert_eq!(
+        retuned.riccati.closed_loop_multipliers,
+        fresh.riccati.closed_loop_multipliers
+    );
+    assert!(retuned.closed_loop_radius() != c.closed_loop_radius());
+    // One thread gives the same linearization as the pool.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| {
+            orbitscope::systems::devil_stick::control::linearize(
+                &c.plan,
+                orbitscope::systems::devil_stick::control::STICK_LQR_SAMPLES,
+            )
+            .unwrap()
+        });
+    assert_eq!(one.a, c.linearization.a);
+    assert_eq!(one.b, c.linearization.b);
+    assert_eq!(one.jump, c.linearization.jump);
+}

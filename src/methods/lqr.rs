@@ -145,6 +145,19 @@ fn spectral_bound<const N: usize>(g: &SMatrix<f64, N, N>) -> f64 {
     g8.norm().powf(0.125)
 }
 
+/// [`substeps`] for the rate `scale` · [`spectral_bound`] of the matrices `g`, skipping the
+/// bound's powers where the Frobenius norm (never below it: ‖g⁸‖^(1/8) ≤ ‖g‖ for a
+/// submultiplicative norm) already says one step is enough — the same count, without three
+/// matrix products per interval in the common case.
+fn substeps_of<const N: usize>(g: &[&SMatrix<f64, N, N>], scale: f64, hh: f64) -> usize {
+    let upper = g.iter().map(|m| m.norm()).fold(0.0, f64::max) * scale;
+    if upper * hh.abs() / 1.5 <= 0.999 {
+        return 1;
+    }
+    let bound = g.iter().map(|m| spectral_bound(m)).fold(0.0, f64::max);
+    substeps(scale * bound, hh)
+}
+
 /// Substeps for an RK4 interval of length |hh| where the linear flow's rate is about `rate`:
 /// explicit RK4 is stable for |λ h| ≲ 2.8; intervals that would exceed |λ h| = 1.5 are cut
 /// into an even number of substeps (so the midpoint sample is a substep boundary).
@@ -227,7 +240,13 @@ pub fn solve_periodic_riccati<const N: usize, const M: usize>(
      -> SMatrix<f64, N, N> {
         -(a.transpose() * p + p * a - p * b * rinv * b.transpose() * p + prob.q)
     };
-    let rhs = |k: usize, p: &SMatrix<f64, N, N>| rhs_ab(&prob.a[k], &prob.b[k], p);
+    // On the grid: S_k = B R⁻¹ Bᵀ once per sample, and AᵀP = (PA)ᵀ for the symmetric P —
+    // three 5×5 products per evaluation instead of six.
+    let s_grid: Vec<SMatrix<f64, N, N>> = prob.b.iter().map(|b| b * rinv * b.transpose()).collect();
+    let rhs = |k: usize, p: &SMatrix<f64, N, N>| {
+        let pa = p * prob.a[k];
+        -(pa.transpose() + pa - p * s_grid[k] * p + prob.q)
+    };
     let mut p = vec![SMatrix::<f64, N, N>::zeros(); n];
     let mut p_end = prob.q;
     let mut periods = 0;
@@ -247,8 +266,8 @@ pub fn solve_periodic_riccati<const N: usize, const M: usize>(
             // (large Q against small R, or P far from its periodic value in the first
             // periods), the interval is cut into substeps with A and B interpolated
             // quadratically through its three samples.
-            let g = prob.a[k] - prob.b[k] * rinv * prob.b[k].transpose() * y;
-            let m = substeps(2.0 * spectral_bound(&g), hh);
+            let g = prob.a[k] - s_grid[k] * y;
+            let m = substeps_of(&[&g], 2.0, hh);
             if m == 1 {
                 let k1 = rhs(k, &y);
                 let k2 = rhs(k - 1, &(y + k1 * (0.5 * hh)));
@@ -309,12 +328,7 @@ pub fn solve_periodic_riccati<const N: usize, const M: usize>(
         while k + 2 < n {
             let hh = 2.0 * h;
             let (a0, a1, a2) = (a_cl(k), a_cl(k + 1), a_cl(k + 2));
-            let m = substeps(
-                spectral_bound(&a0)
-                    .max(spectral_bound(&a1))
-                    .max(spectral_bound(&a2)),
-                hh,
-            );
+            let m = substeps_of(&[&a0, &a1, &a2], 1.0, hh);
             most = most.max(m);
             // A − BK interpolated as a whole (exact at the samples, like the grid RK4).
             phi = rk4_interval(phi, hh, m, |u, y| {

@@ -53,10 +53,38 @@ pub fn a_b<const N: usize, const K: usize, const M: usize>(
     coords: &impl TransverseCoordinates<N, K, M>,
     x: &SVector<f64, N>,
 ) -> (SMatrix<f64, K, K>, SMatrix<f64, K, M>) {
+    let p = a_b_parts(coords, x);
+    (p.a, p.b)
+}
+
+/// A, B at a point and what they were made of: the nominal field f and Dh there (a caller
+/// that also needs them — the residual Dh f, say — need not evaluate them again).
+pub struct AbParts<const N: usize, const K: usize, const M: usize> {
+    /// A(x).
+    pub a: SMatrix<f64, K, K>,
+    /// B(x).
+    pub b: SMatrix<f64, K, M>,
+    /// The nominal field f(x).
+    pub f: SVector<f64, N>,
+    /// Dh(x).
+    pub dh: SMatrix<f64, K, N>,
+}
+
+/// [`a_b`] with its parts.
+#[inline]
+pub fn a_b_parts<const N: usize, const K: usize, const M: usize>(
+    coords: &impl TransverseCoordinates<N, K, M>,
+    x: &SVector<f64, N>,
+) -> AbParts<N, K, M> {
     let f = coords.field(x);
     let (df, dfu) = coords.field_jacobians(x);
     let (dh, dh_rate) = coords.jacobians(x, &f);
-    ((dh_rate + dh * df) * right_inverse(&dh), dh * dfu)
+    AbParts {
+        a: (dh_rate + dh * df) * right_inverse(&dh),
+        b: dh * dfu,
+        f,
+        dh,
+    }
 }
 
 /// The jump L: x⊥(T−) ↦ x⊥(0+) at the reset from `pre` (on the guard, normal

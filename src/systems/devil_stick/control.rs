@@ -34,6 +34,8 @@ use crate::dynamics::{
 };
 use crate::methods::basin::{RowsFn, Slice, SliceFates, SliceJob};
 use crate::methods::chebyshev::Chebyshev;
+use rayon::prelude::*;
+
 use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
 use crate::methods::poincare::{
     ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
@@ -228,19 +230,30 @@ pub fn linearize(plan: &PropellerPlan, n: usize) -> Result<StickLinearization, S
         phase_closure_rad: 0.0,
         max_dh_f: 0.0,
     };
+    // The reduced dynamics (one dimension, cheap) in time order, then the samples' Jacobians
+    // (hyper-dual passes: the cost) in parallel — each sample on its own, so the result does
+    // not depend on the thread count.
+    let mut spins = Vec::with_capacity(n);
     for k in 0..n {
         let t = period * k as f64 / (n - 1) as f64;
         ode.step_until(&mut rhs, t, period).map_err(err)?;
-        let y = if k == 0 { y0 } else { ode.dense(&mut rhs, t) };
-        let [[r, r1, _], [th, th1, _]] = plan.shape.jet(y[0]);
-        let x = StickState::new(r, th, y[0], r1 * y[1], th1 * y[1], y[1]);
-        let (a, b) = a_b(plan, &x);
-        let f = nominal_field(plan, &x);
-        let (dh, _) = transverse_jacobians(plan, &x, &f);
-        out.max_dh_f = out.max_dh_f.max((dh * f).abs().max());
-        let xa: [f64; 6] = x.into();
-        out.nominal_force
-            .push(StickInput::from(pfl_input(plan, &xa, &[0.0, 0.0])));
+        spins.push((t, if k == 0 { y0 } else { ode.dense(&mut rhs, t) }));
+    }
+    let samples: Vec<_> = spins
+        .par_iter()
+        .map(|&(t, y)| {
+            let [[r, r1, _], [th, th1, _]] = plan.shape.jet(y[0]);
+            let x = StickState::new(r, th, y[0], r1 * y[1], th1 * y[1], y[1]);
+            let parts = crate::methods::transverse::a_b_parts(&StickTransverse(plan), &x);
+            let dh_f = (parts.dh * parts.f).abs().max();
+            let xa: [f64; 6] = x.into();
+            let force = StickInput::from(pfl_input(plan, &xa, &[0.0, 0.0]));
+            (t, x, parts.a, parts.b, force, dh_f)
+        })
+        .collect();
+    for (t, x, a, b, force, dh_f) in samples {
+        out.max_dh_f = out.max_dh_f.max(dh_f);
+        out.nominal_force.push(force);
         out.tau_s.push(t);
         out.states.push(x);
         out.a.push(a);
@@ -361,6 +374,17 @@ pub fn design_with_samples(
 ) -> Result<StickController, StickControlError> {
     weights.validate()?;
     let lin = linearize(&plan, samples)?;
+    design_on(plan, lin, weights)
+}
+
+/// The design on a given linearization of `plan` (periodic Riccati, gains, their series):
+/// what a change of Q or R costs — the cycle and its linearization do not depend on them.
+pub fn design_on(
+    plan: PropellerPlan,
+    lin: StickLinearization,
+    weights: StickLqrWeights,
+) -> Result<StickController, StickControlError> {
+    weights.validate()?;
     let prob = HybridLqrProblem::<5, 2> {
         tau_s: lin.tau_s.clone(),
         a: lin.a.clone(),

@@ -22,7 +22,7 @@ use crate::systems::SystemConfigs;
 use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
-    StickFeedback, StickMode, StickPerturbation, design, design_for, nominal_field, scaled_norm,
+    StickFeedback, StickMode, StickPerturbation, design, design_on, nominal_field, scaled_norm,
     transverse,
 };
 use crate::systems::devil_stick::model::StickState;
@@ -270,7 +270,13 @@ impl StickLive {
             self.status = Status::error(format!("gains ignored: {e}"));
             return;
         }
-        let Some(plan) = self.ctrl.as_ref().map(|c| c.plan.clone()) else {
+        // The cycle and its linearization do not depend on Q and R: only the Riccati
+        // solution and the gains are computed again.
+        let Some((plan, lin)) = self
+            .ctrl
+            .as_ref()
+            .map(|c| (c.plan.clone(), c.linearization.clone()))
+        else {
             if self.job.is_some() {
                 self.config.weights = w;
                 self.status = Status::info("gains kept: they apply once the cycle is planned");
@@ -280,7 +286,7 @@ impl StickLive {
             return;
         };
         let started = Instant::now();
-        match design_for(plan, w) {
+        match design_on(plan, lin, w) {
             Ok(c) => {
                 let ms = started.elapsed().as_secs_f64() * 1e3;
                 self.config.weights = w;
