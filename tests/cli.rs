@@ -928,3 +928,32 @@ fn simulate_linkage_contracts_at_the_multiplier() {
     assert_eq!(code, 1);
     assert!(err.contains("--perturb must be 3"), "{err}");
 }
+
+/// Issue 18: `simulate compass --tol` walks at the given tolerance (the peers' 1e-10) and
+/// refuses one out of range; the default stays 1e-12.
+#[test]
+fn simulate_takes_a_tolerance_and_refuses_a_bad_one() {
+    let last = |out: &str| -> Vec<f64> {
+        out.lines()
+            .last()
+            .unwrap()
+            .split_whitespace()
+            .skip(3)
+            .take(4)
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (code, fine, err) = orbitscope(&["simulate", "compass", "--steps", "20"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, coarse, err) =
+        orbitscope(&["simulate", "compass", "--steps", "20", "--tol", "1e-10"]);
+    assert_eq!(code, 0, "{err}");
+    let (a, b) = (last(&fine), last(&coarse));
+    assert_eq!(a.len(), 4);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 1e-7, "{a:?} vs {b:?}");
+    }
+    let (code, _, err) = orbitscope(&["simulate", "compass", "--steps", "2", "--tol", "0.1"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--tol must lie in [1e-14, 1e-4]"), "{err}");
+}

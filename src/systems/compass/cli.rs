@@ -669,7 +669,11 @@ pub fn simulate(
     n_steps: usize,
     perturb: Option<&str>,
     csv: Option<&PathBuf>,
+    tol: f64,
 ) -> Result<()> {
+    if !(1e-14..=1e-4).contains(&tol) {
+        bail!("--tol must lie in [1e-14, 1e-4], got {tol}");
+    }
     let delta = match perturb {
         Some(s) => parse_perturbation(s)?,
         None => CompassState::zeros(),
@@ -677,6 +681,10 @@ pub fn simulate(
     let opts = GaitOptions::default();
     let model = CompassBiped::new(params)?;
     let gait = find_gait_cold(&params, &opts)?;
+    let walk_opts = GaitOptions {
+        sim: crate::dynamics::SimOptions::with_tol(tol),
+        ..opts
+    };
     let mut out = match csv {
         Some(path) => Some(CsvTable::new(
             csv_file(path)?,
@@ -694,7 +702,7 @@ pub fn simulate(
         None => None,
     };
     let x0 = gait.fixed_point + delta;
-    let result = walk(&model, &x0, n_steps, &opts);
+    let result = walk(&model, &x0, n_steps, &walk_opts);
     println!(
         "gait at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
         params.slope_rad.to_degrees(),
@@ -987,6 +995,10 @@ struct SimulateArgs {
     /// LQR input weight R on the hip torque.
     #[arg(long, default_value = "0.1")]
     r: String,
+    /// The passive walk's integration tolerance (rtol = atol), in [1e-14, 1e-4] (the gait
+    /// itself is always found at the default 1e-12).
+    #[arg(long, default_value_t = 1e-12)]
+    tol: f64,
 }
 
 /// `sweep compass`.
@@ -1136,7 +1148,7 @@ impl crate::cli::SystemCli for CompassCli {
                             r,
                         )
                     }
-                    None => simulate(params, a.steps, a.perturb.as_deref(), a.csv.as_ref()),
+                    None => simulate(params, a.steps, a.perturb.as_deref(), a.csv.as_ref(), a.tol),
                 }
             }
             Verb::Sweep => {
