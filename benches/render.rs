@@ -117,6 +117,40 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
+    // Where the everything-on frame's time goes: the default frame plus one of its parts at a
+    // time (same snapshot with the linearization computed).
+    let mut g = c.benchmark_group("frame_part");
+    g.sample_size(20);
+    let parts: [(&str, fn(&mut UiModel)); 5] = [
+        ("none", |_| {}),
+        ("z_surface", |m| m.scene.layers.z_surface = true),
+        ("transverse_picture", |m| {
+            m.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE)
+        }),
+        ("linearization_window", |m| m.show_linearization = true),
+        ("tour_caption", |m| {
+            m.tour = Some(orbitscope::app::tour::TourState {
+                tour: std::sync::Arc::new(orbitscope::app::tour::load(None).expect("the tour")),
+                index: 0,
+            })
+        }),
+    ];
+    for (name, set) in parts {
+        let mut m = UiModel::new(Default::default(), 1.0);
+        set(&mut m);
+        app.render(&mut m, &lin, 1.0).expect("first frame");
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let f = app.compose(&mut m, &lin, 1.0);
+                black_box(app.render_composed(&f).expect("render"))
+            })
+        });
+        // Its CPU half alone (egui pass, tessellation, scene).
+        g.bench_function(format!("{name}/compose"), |b| {
+            b.iter(|| black_box(app.compose(&mut m, &lin, 1.0)))
+        });
+    }
+    g.finish();
 
     let (rgba, _) = app.render(&mut model, &snap, 1.0).expect("a frame");
     let mut g = c.benchmark_group("record");

@@ -217,12 +217,20 @@ pub fn draw_ui(
         };
     }
     let dark = !model.presenter;
-    if ctx.global_style().visuals.dark_mode != dark {
-        ctx.set_visuals(if dark {
+    let visuals = &ctx.global_style().visuals;
+    if visuals.dark_mode != dark || visuals.window_shadow != egui::Shadow::NONE {
+        let mut v = if dark {
             egui::Visuals::dark()
         } else {
             egui::Visuals::light()
-        });
+        };
+        // No drop shadows under windows and popups: on a software rasterizer a window's
+        // blurred shadow cost more than the window (the linearization window's frame 62 →
+        // 36 ms, the tour caption's 46 → 30 ms on lavapipe; `cargo bench --bench render --
+        // frame_part`); the window keeps its border.
+        v.window_shadow = egui::Shadow::NONE;
+        v.popup_shadow = egui::Shadow::NONE;
+        ctx.set_visuals(v);
     }
 
     // The panels are not filled by egui: the renderer's clear colour is their background (a
