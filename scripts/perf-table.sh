@@ -75,6 +75,8 @@ WHAT = {
     "devil_stick/plan_with_search_400": "devil stick: plan with the shape search",
     "devil_stick/plan_fixed_shape": "devil stick: plan of a given shape",
     "devil_stick/linearize_riccati_gains": "devil stick: redesign (linearization, Riccati, gains; goal <= 10 ms)",
+    "devil_stick/linearize_2001": "devil stick: its linearization on 2001 points (2 threads)",
+    "devil_stick/riccati_gains_on_linearization": "devil stick: Riccati + gains on the kept linearization (the app's Q/R sliders)",
     "devil_stick/closed_loop_revolution": "devil stick: one closed-loop revolution",
     "devil_stick/saturation_check": "devil stick: saturation check after a design",
     "devil_stick_app/tick_1_60_s": "devil stick in the app: one 60 Hz tick",
@@ -120,7 +122,8 @@ table = [
 ]
 if counts:
     table += ["", "| instructions (valgrind --tool=callgrind) | per repetition |", "|---|---|"]
-    table += [f"| {COUNTS[w]} | {n:,} |".replace(",", " ") for w, n in counts.items()]
+    table += [f"| {COUNTS[w]} | {n:,} |".replace(f"{n:,}", f"{n:,}".replace(",", " "))
+              for w, n in counts.items()]
 if "lqr" in counts and "open" in counts:
     table += ["", f"Closed-loop step / the same step with the controller off: "
               f"{counts['lqr'] / counts['open']:.2f}x in instructions."]
