@@ -121,7 +121,8 @@ fn benches(c: &mut Criterion) {
     // time (same snapshot with the linearization computed).
     let mut g = c.benchmark_group("frame_part");
     g.sample_size(20);
-    let parts: [(&str, fn(&mut UiModel)); 5] = [
+    type Part = (&'static str, fn(&mut UiModel));
+    let parts: [Part; 5] = [
         ("none", |_| {}),
         ("z_surface", |m| m.scene.layers.z_surface = true),
         ("transverse_picture", |m| {
