@@ -52,6 +52,16 @@ fn benches(c: &mut Criterion) {
         orbitscope::systems::devil_stick::control::STICK_LQR_SAMPLES,
     )
     .unwrap();
+    // What the app's Q/R sliders call: the same, the sweeps started from the design's P(T)
+    // (new weights: R halved).
+    let ctrl0 = design_for(plan.clone(), StickLqrWeights::default()).unwrap();
+    let halved = StickLqrWeights {
+        r: [0.5, 0.5],
+        ..StickLqrWeights::default()
+    };
+    g.bench_function("retune_from_previous", |b| {
+        b.iter(|| orbitscope::systems::devil_stick::control::retune(&ctrl0, halved).unwrap())
+    });
     g.bench_function("riccati_gains_on_linearization", |b| {
         b.iter(|| {
             orbitscope::systems::devil_stick::control::design_on(

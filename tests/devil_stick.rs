@@ -500,6 +500,27 @@ fn retuning_on_the_linearization_is_the_design_from_scratch() {
         fresh.riccati.closed_loop_multipliers
     );
     assert!(retuned.closed_loop_radius() != c.closed_loop_radius());
+    // What the app's sliders call: the sweeps start from the current design's P(T) — the same
+    // periodic solution to the sweeps' 1e-12, in fewer periods.
+    let warm = orbitscope::systems::devil_stick::control::retune(c, w).unwrap();
+    let rel = |a: &[nalgebra::SMatrix<f64, 2, 5>], b: &[nalgebra::SMatrix<f64, 2, 5>]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).norm() / y.norm().max(1e-300))
+            .fold(0.0, f64::max)
+    };
+    let d = rel(&warm.riccati.k, &fresh.riccati.k);
+    assert!(d < 1e-9, "gains differ by {d:e} (relative)");
+    assert!(
+        warm.riccati.periods < fresh.riccati.periods,
+        "{} periods warm, {} from Q",
+        warm.riccati.periods,
+        fresh.riccati.periods
+    );
+    eprintln!(
+        "retune: {} periods from the previous P(T), {} from Q; gains within {d:.1e}",
+        warm.riccati.periods, fresh.riccati.periods
+    );
     // One thread gives the same linearization as the pool.
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

@@ -202,11 +202,24 @@ fn eig<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<Complex<f64>> {
     v
 }
 
-/// Solves the periodic hybrid Riccati equation.
+/// Solves the periodic hybrid Riccati equation (backward sweeps from P(T) = Q until P(T) is
+/// periodic to `tol`).
 pub fn solve_periodic_riccati<const N: usize, const M: usize>(
     prob: &HybridLqrProblem<N, M>,
     tol: f64,
     max_periods: usize,
+) -> Result<PeriodicRiccati<N, M>, LqrError> {
+    solve_periodic_riccati_from(prob, tol, max_periods, None)
+}
+
+/// [`solve_periodic_riccati`] from a guess of P(T) — a previous solution's, after a change of
+/// Q or R: the sweeps converge to the same tolerance in fewer periods. `None` (or a guess that
+/// is not finite): from Q.
+pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
+    prob: &HybridLqrProblem<N, M>,
+    tol: f64,
+    max_periods: usize,
+    p_end_guess: Option<SMatrix<f64, N, N>>,
 ) -> Result<PeriodicRiccati<N, M>, LqrError> {
     let n = prob.tau_s.len();
     if n < 3 || n.is_multiple_of(2) || prob.a.len() != n || prob.b.len() != n {
@@ -248,7 +261,9 @@ pub fn solve_periodic_riccati<const N: usize, const M: usize>(
         -(pa.transpose() + pa - p * s_grid[k] * p + prob.q)
     };
     let mut p = vec![SMatrix::<f64, N, N>::zeros(); n];
-    let mut p_end = prob.q;
+    let mut p_end = p_end_guess
+        .filter(|g| g.iter().all(|v| v.is_finite()))
+        .map_or(prob.q, |g| (g + g.transpose()) * 0.5);
     let mut periods = 0;
     let mut change = f64::INFINITY;
     let mut max_substeps = 1usize;

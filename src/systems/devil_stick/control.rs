@@ -36,7 +36,9 @@ use crate::methods::basin::{RowsFn, Slice, SliceFates, SliceJob};
 use crate::methods::chebyshev::Chebyshev;
 use rayon::prelude::*;
 
-use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
+use crate::methods::lqr::{
+    HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati_from,
+};
 use crate::methods::poincare::{
     ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
     spectrum_distance,
@@ -384,6 +386,30 @@ pub fn design_on(
     lin: StickLinearization,
     weights: StickLqrWeights,
 ) -> Result<StickController, StickControlError> {
+    design_from(plan, lin, weights, None)
+}
+
+/// A design's controller retuned to new weights: on its cycle and linearization, the Riccati
+/// sweeps started from its own P(T) (the app's Q/R sliders: a small change of the weights
+/// moves P little, so fewer periods reach the same 1e-12).
+pub fn retune(
+    ctrl: &StickController,
+    weights: StickLqrWeights,
+) -> Result<StickController, StickControlError> {
+    design_from(
+        ctrl.plan.clone(),
+        ctrl.linearization.clone(),
+        weights,
+        ctrl.riccati.p.last().copied(),
+    )
+}
+
+fn design_from(
+    plan: PropellerPlan,
+    lin: StickLinearization,
+    weights: StickLqrWeights,
+    p_end_guess: Option<M5>,
+) -> Result<StickController, StickControlError> {
     weights.validate()?;
     let prob = HybridLqrProblem::<5, 2> {
         tau_s: lin.tau_s.clone(),
@@ -394,7 +420,7 @@ pub fn design_on(
         r: SMatrix::<f64, 2, 2>::from_diagonal(&weights.r.into()),
         q_jump: M5::from_diagonal(&weights.q_jump.into()),
     };
-    let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
+    let riccati = solve_periodic_riccati_from(&prob, 1e-12, 2000, p_end_guess)?;
     let phis: Vec<f64> = lin.states.iter().map(|x| x[2]).collect();
     let sampled = |i: usize, j: usize, phi: f64| -> f64 {
         let last = phis.len() - 1;

@@ -22,7 +22,7 @@ use crate::systems::SystemConfigs;
 use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
-    StickFeedback, StickMode, StickPerturbation, design, design_on, nominal_field, scaled_norm,
+    StickFeedback, StickMode, StickPerturbation, design, nominal_field, retune, scaled_norm,
     transverse,
 };
 use crate::systems::devil_stick::model::StickState;
@@ -271,12 +271,9 @@ impl StickLive {
             return;
         }
         // The cycle and its linearization do not depend on Q and R: only the Riccati
-        // solution and the gains are computed again.
-        let Some((plan, lin)) = self
-            .ctrl
-            .as_ref()
-            .map(|c| (c.plan.clone(), c.linearization.clone()))
-        else {
+        // solution (from the current one's P(T)) and the gains are computed again.
+        let started = Instant::now();
+        let Some(result) = self.ctrl.as_ref().map(|c| retune(c, w)) else {
             if self.job.is_some() {
                 self.config.weights = w;
                 self.status = Status::info("gains kept: they apply once the cycle is planned");
@@ -285,8 +282,7 @@ impl StickLive {
             }
             return;
         };
-        let started = Instant::now();
-        match design_on(plan, lin, w) {
+        match result {
             Ok(c) => {
                 let ms = started.elapsed().as_secs_f64() * 1e3;
                 self.config.weights = w;
