@@ -90,11 +90,24 @@ WHAT = {
     "record/gif_encode_1280x720": "one frame's GIF quantization",
     "scene/build": "scene build",
 }
+# Families, by the id's beginning (the rest of the id says which).
+WHAT_PREFIX = {
+    "frame_part/": "the bare app frame plus one part (lavapipe); /compose: its CPU half",
+    "tour_step/switch/": "tour step switch to this scenario: session, commands, first snapshot",
+    "tour_step/ready/": "tour step until its background plan is ready",
+    "frame/": "app frame on lavapipe, in parts",
+}
 COUNTS = {
     "walk": "callgrind: one passive gait step, tol 1e-10",
     "open": "callgrind: one step with the controller off, tol 1e-11",
     "lqr": "callgrind: one step under the transverse LQR, tol 1e-11",
 }
+
+def describe(full_id):
+    if full_id in WHAT:
+        return WHAT[full_id]
+    return next((w for p, w in WHAT_PREFIX.items() if full_id.startswith(p)), "")
+
 
 def fmt_ns(ns):
     for unit, scale in (("s", 1e9), ("ms", 1e6), ("µs", 1e3)):
@@ -113,7 +126,7 @@ for bench in sorted(pathlib.Path("target/criterion").glob("**/new/benchmark.json
     ci = med["confidence_interval"]
     full_id = meta["full_id"]
     rows.append(
-        f"| `{full_id}` | {WHAT.get(full_id, '')} | {fmt_ns(med['point_estimate'])} "
+        f"| `{full_id}` | {describe(full_id)} | {fmt_ns(med['point_estimate'])} "
         f"| {fmt_ns(ci['lower_bound'])} – {fmt_ns(ci['upper_bound'])} |"
     )
 table = [
