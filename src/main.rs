@@ -250,7 +250,7 @@ fn merge(parts: &[PathBuf]) -> Result<()> {
         bail!("the parts were written by `orbitscope merge` itself");
     }
     run_args(args)?;
-    if orbitscope::shard::merged_pending().is_some() {
+    if orbitscope::shard::merged_pending() {
         bail!(
             "`orbitscope {}` took none of the merged items: it is not a command that shards",
             command.join(" ")

@@ -98,7 +98,6 @@ pub struct ShardOptions {
 
 /// Items merged from parts, waiting for the command that [`merge`] runs again.
 struct Merged {
-    command: Vec<String>,
     total: usize,
     items: Vec<serde_json::Value>,
 }
@@ -306,22 +305,15 @@ pub fn merge(paths: &[PathBuf]) -> Result<Vec<String>, ShardError> {
     let items: Vec<serde_json::Value> = items.into_iter().flatten().collect();
     let command = first.command.clone();
     if let Ok(mut m) = MERGED.lock() {
-        *m = Some(Merged {
-            command: command.clone(),
-            total,
-            items,
-        });
+        *m = Some(Merged { total, items });
     }
     Ok(command)
 }
 
-/// Whether merged items wait for a command (for a command that finished without taking
-/// them: the merge's command line made no items).
-pub fn merged_pending() -> Option<Vec<String>> {
-    MERGED
-        .lock()
-        .ok()
-        .and_then(|m| m.as_ref().map(|m| m.command.clone()))
+/// Whether merged items still wait for a command (after a command that finished without
+/// taking them: the merge's command line made no items).
+pub fn merged_pending() -> bool {
+    MERGED.lock().is_ok_and(|m| m.is_some())
 }
 
 #[cfg(test)]

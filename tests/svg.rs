@@ -308,30 +308,20 @@ fn the_command_lines_svg_options_write_figures_and_refuse_what_is_not_a_plot() {
             .unwrap()
             .contains("<polyline")
     );
-    let (code, _, err) = orbitscope_cli(&[
-        "screenshot",
-        "--time-s",
-        "0.5",
-        "--out",
-        &f("c.png"),
-        "--svg",
-        &f("c.svg"),
-        "--svg-view",
-        "3d",
-    ]);
-    assert_eq!(code, 1);
-    assert!(err.contains("not a 2-D plot"), "{err}");
-    let (code, _, err) = orbitscope_cli(&[
-        "screenshot",
-        "--time-s",
-        "0.5",
-        "--out",
-        &f("c.png"),
-        "--svg",
-        &f("c.svg"),
-        "--svg-view",
-        "left",
-    ]);
-    assert_eq!(code, 1);
-    assert!(err.contains("mechanism, phase, 3d"), "{err}");
+    // Views that are not 2-D plots, and names that are no view.
+    for (view, why) in [("3d", "not a 2-D plot"), ("left", "mechanism, phase, 3d")] {
+        let (code, _, err) = orbitscope_cli(&[
+            "screenshot",
+            "--time-s",
+            "0.5",
+            "--out",
+            &f("c.png"),
+            "--svg",
+            &f("c.svg"),
+            "--svg-view",
+            view,
+        ]);
+        assert_eq!(code, 1, "{view}");
+        assert!(err.contains(why), "{view}: {err}");
+    }
 }

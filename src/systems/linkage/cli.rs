@@ -170,9 +170,8 @@ impl crate::cli::SystemCli for LinkageCli {
             {
                 bail!("--half-range must be two numbers in (0, 20], got {h:?}");
             }
-            if a.shard.options()?.is_shard() {
-                // A shard writes its part only.
-            } else {
+            // A shard writes its part only.
+            if !a.shard.options()?.is_shard() {
                 crate::app::output::check_writable(
                     [&a.png, &a.svg].into_iter().flatten().map(|p| p.as_path()),
                 )?;
