@@ -277,6 +277,36 @@ pub struct IntegratorStats {
     pub n_rejected: u64,
 }
 
+/// y + h Σ_{j<S} A[S][j] k_j, term by term in the order of j (row `S` of the tableau; a const
+/// row, so the zero entries drop out when this is inlined).
+#[inline(always)]
+fn combo<S: OdeState, const ROW: usize>(y: &S, h: f64, k: &[S; 13]) -> S {
+    let mut ys = *y;
+    let mut j = 0;
+    while j < ROW {
+        let a = A[ROW][j];
+        if a != 0.0 {
+            ys.add_scaled(h * a, &k[j]);
+        }
+        j += 1;
+    }
+    ys
+}
+
+/// Σ_j w_j k_j over the 13 stages (an error estimator's weights), zero weights skipped.
+#[inline(always)]
+fn weighted<S: OdeState>(w: &[f64; 13], k: &[S; 13]) -> S {
+    let mut e = S::zeros();
+    let mut j = 0;
+    while j < 13 {
+        if w[j] != 0.0 {
+            e.add_scaled(w[j], &k[j]);
+        }
+        j += 1;
+    }
+    e
+}
+
 /// DOP853 stepper with dense output. Allocation-free; `S` is a fixed-size state.
 #[derive(Clone, Debug)]
 pub struct Dop853<S: OdeState> {
@@ -424,38 +454,28 @@ impl<S: OdeState> Dop853<S> {
             if h <= 0.0 {
                 return Err(StepError::StepSizeCollapse { t_s: t, h_s: h });
             }
-            let mut k = self.k;
+            // The stages, unrolled (each combination's row of the tableau is a constant, so
+            // its zero entries and loop cost nothing): k[0] is the last step's FSAL stage.
+            let mut k = [S::zeros(); 13];
             k[0] = self.k[12];
-            for s in 1..N_STAGES {
-                let mut ys = self.y;
-                for (j, kj) in k.iter().enumerate().take(s) {
-                    let a = A[s][j];
-                    if a != 0.0 {
-                        ys.add_scaled(h * a, kj);
-                    }
-                }
-                k[s] = f(t + C[s] * h, &ys);
-            }
-            let mut y_new = self.y;
-            for (j, kj) in k.iter().enumerate().take(N_STAGES) {
-                let b = A[12][j];
-                if b != 0.0 {
-                    y_new.add_scaled(h * b, kj);
-                }
-            }
+            let y = self.y;
+            k[1] = f(t + C[1] * h, &combo::<S, 1>(&y, h, &k));
+            k[2] = f(t + C[2] * h, &combo::<S, 2>(&y, h, &k));
+            k[3] = f(t + C[3] * h, &combo::<S, 3>(&y, h, &k));
+            k[4] = f(t + C[4] * h, &combo::<S, 4>(&y, h, &k));
+            k[5] = f(t + C[5] * h, &combo::<S, 5>(&y, h, &k));
+            k[6] = f(t + C[6] * h, &combo::<S, 6>(&y, h, &k));
+            k[7] = f(t + C[7] * h, &combo::<S, 7>(&y, h, &k));
+            k[8] = f(t + C[8] * h, &combo::<S, 8>(&y, h, &k));
+            k[9] = f(t + C[9] * h, &combo::<S, 9>(&y, h, &k));
+            k[10] = f(t + C[10] * h, &combo::<S, 10>(&y, h, &k));
+            k[11] = f(t + C[11] * h, &combo::<S, 11>(&y, h, &k));
+            let y_new = combo::<S, 12>(&y, h, &k);
             k[12] = f(t_new, &y_new);
             self.stats.n_fev += N_STAGES as u64;
 
-            let mut err5 = S::zeros();
-            let mut err3 = S::zeros();
-            for j in 0..13 {
-                if E5[j] != 0.0 {
-                    err5.add_scaled(E5[j], &k[j]);
-                }
-                if E3[j] != 0.0 {
-                    err3.add_scaled(E3[j], &k[j]);
-                }
-            }
+            let err5 = weighted::<S>(&E5, &k);
+            let err3 = weighted::<S>(&E3, &k);
             let (atol, rtol) = (self.opts.atol, self.opts.rtol);
             let e5 = S::scaled_sq_sum(&err5, &self.y, &y_new, atol, rtol);
             let e3 = S::scaled_sq_sum(&err3, &self.y, &y_new, atol, rtol);
@@ -489,7 +509,7 @@ impl<S: OdeState> Dop853<S> {
                 self.y_old = self.y;
                 self.t = t_new;
                 self.y = y_new;
-                self.k = k;
+                self.k[..13].copy_from_slice(&k);
                 self.dense_ready = false;
                 self.has_step = true;
                 self.stats.n_accepted += 1;

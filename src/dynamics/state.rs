@@ -40,7 +40,9 @@ impl<const N: usize> OdeState for SVector<f64, N> {
     }
     #[inline]
     fn add_scaled(&mut self, a: f64, x: &Self) {
-        *self += x * a;
+        for (s, x) in self.as_mut_slice().iter_mut().zip(x.as_slice()) {
+            *s += x * a;
+        }
     }
     #[inline]
     fn scaled_sq_sum(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> f64 {
