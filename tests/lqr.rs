@@ -154,3 +154,69 @@ fn the_fast_feedback_is_the_series_feedback() {
         assert!((a - b).abs() <= 1e-9 + 1e-6 * b, "{a} vs {b}");
     }
 }
+
+/// The Newton steps on P(Te−) (what every design uses) and the plain iteration of whole periods
+/// (the second route) reach the same periodic solution: gains to 1e-10 relative, closed-loop
+/// multipliers to 1e-10, both periodic to the tolerance — the Newton route in at most half the
+/// sweeps. On the compass past the period doubling and on the devil stick.
+#[test]
+fn newton_steps_reach_the_plain_iterations_periodic_solution() {
+    use nalgebra::SMatrix;
+    use orbitscope::methods::lqr::{PeriodicRiccati, solve_periodic_riccati_by};
+    fn compare<const N: usize, const M: usize>(
+        what: &str,
+        prob: &HybridLqrProblem<N, M>,
+    ) -> (PeriodicRiccati<N, M>, PeriodicRiccati<N, M>) {
+        let newton = solve_periodic_riccati_by(prob, 1e-12, 2000, None, true).expect(what);
+        let plain = solve_periodic_riccati_by(prob, 1e-12, 2000, None, false).expect(what);
+        let gain = newton
+            .k
+            .iter()
+            .zip(&plain.k)
+            .map(|(a, b)| (a - b).norm() / b.norm().max(1e-300))
+            .fold(0.0, f64::max);
+        assert!(gain < 1e-10, "{what}: gains differ by {gain:e}");
+        for (a, b) in newton
+            .closed_loop_multipliers
+            .iter()
+            .zip(&plain.closed_loop_multipliers)
+        {
+            assert!((a - b).norm() < 1e-10, "{what}: {a} vs {b}");
+        }
+        assert!(newton.periodicity_residual < 1e-11 && plain.periodicity_residual < 1e-11);
+        assert!(
+            2 * newton.periods <= plain.periods,
+            "{what}: {} sweeps with Newton steps, {} plain",
+            newton.periods,
+            plain.periods
+        );
+        eprintln!(
+            "{what}: {} sweeps with Newton steps, {} plain; gains within {gain:.1e}",
+            newton.periods, plain.periods
+        );
+        (newton, plain)
+    }
+    let p = CompassParams::default().with_slope_rad(4.6f64.to_radians());
+    let d = design(&p, LqrWeights::default()).expect("design");
+    let compass = orbitscope::systems::compass::lqr::lqr_problem(&d.linearization, &d.weights);
+    compare("compass", &compass);
+
+    use orbitscope::systems::devil_stick::control::{
+        STICK_LQR_SAMPLES, StickLqrWeights, linearize,
+    };
+    use orbitscope::systems::devil_stick::model::StickParams;
+    use orbitscope::systems::devil_stick::propeller::{PropellerSpec, plan_propeller};
+    let plan = plan_propeller(&StickParams::default(), &PropellerSpec::default()).expect("plan");
+    let lin = linearize(&plan, STICK_LQR_SAMPLES).expect("linearization");
+    let w = StickLqrWeights::default();
+    let stick = HybridLqrProblem::<5, 2> {
+        tau_s: lin.tau_s.clone(),
+        a: lin.a.clone(),
+        b: lin.b.clone(),
+        jump: lin.jump,
+        q: SMatrix::<f64, 5, 5>::from_diagonal(&w.q.into()),
+        r: SMatrix::<f64, 2, 2>::from_diagonal(&w.r.into()),
+        q_jump: SMatrix::<f64, 5, 5>::from_diagonal(&w.q_jump.into()),
+    };
+    compare("devil stick", &stick);
+}

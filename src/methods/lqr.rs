@@ -9,7 +9,10 @@
 //!
 //! The periodic solution is found by iterating the Riccati map over whole periods (backward
 //! RK4 over the arc on the sample grid, then the jump), which converges when (A, B, L) is
-//! stabilizable; divergence is reported as not stabilizable. Where the Riccati flow is too
+//! stabilizable; divergence is reported as not stabilizable. Once the sweeps settle, each
+//! period's end value takes a Newton step instead (a Stein equation with the closed loop's
+//! monodromy, solved by doubling): 5 sweeps instead of 10 for the devil stick, 4 instead of 8
+//! for the compass, to the same periodic solution (a test compares both routes). Where the Riccati flow is too
 //! stiff for a grid step (large Q against small R), that interval is integrated in substeps.
 
 use nalgebra::{Complex, SMatrix};
@@ -195,6 +198,71 @@ fn rk4_interval<const N: usize>(
     (y, mid)
 }
 
+/// Newton steps start when a sweep changes P(Te−) by less than this (relative): before, the
+/// gains of the first sweeps may not stabilize the arc yet.
+const NEWTON_FROM: f64 = 0.5;
+
+/// The closed loop's transition Ψ over the arc, ẋ = (A − S P) x with S = B R⁻¹ Bᵀ along the
+/// sweep's P, by forward RK4 on the grid (step 2h, the samples' midpoints as stage points; in
+/// substeps with A − S P interpolated quadratically where the grid step is too long for it).
+fn arc_transition<const N: usize, const M: usize>(
+    prob: &HybridLqrProblem<N, M>,
+    s_grid: &[SMatrix<f64, N, N>],
+    p: &[SMatrix<f64, N, N>],
+    h: f64,
+) -> SMatrix<f64, N, N> {
+    let n = p.len();
+    let a_cl = |k: usize| prob.a[k] - s_grid[k] * p[k];
+    let hh = 2.0 * h;
+    let mut psi = SMatrix::<f64, N, N>::identity();
+    let mut a0 = a_cl(0);
+    let mut k = 0;
+    while k + 2 < n {
+        let (a1, a2) = (a_cl(k + 1), a_cl(k + 2));
+        if substeps_of(&[&a0, &a1, &a2], 1.0, hh) == 1 {
+            let k1 = a0 * psi;
+            let k2 = a1 * (psi + k1 * (0.5 * hh));
+            let k3 = a1 * (psi + k2 * (0.5 * hh));
+            let k4 = a2 * (psi + k3 * hh);
+            psi += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
+        } else {
+            let m = substeps_of(&[&a0, &a1, &a2], 1.0, hh);
+            psi = rk4_interval(psi, hh, m, |u, y| {
+                let w = quad_weights(u);
+                (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
+            })
+            .0;
+        }
+        a0 = a2;
+        k += 2;
+    }
+    psi
+}
+
+/// The solution of the Stein equation X − Mᵀ X M = G, X = Σₖ (Mᵀ)ᵏ G Mᵏ, by doubling
+/// (Smith: X ← X + Aᵀ X A, A ← A², from X = G, A = M), or `None` where the sum does not
+/// converge (M not a contraction) within the doublings allowed.
+fn stein_doubling<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+    g: &SMatrix<f64, N, N>,
+) -> Option<SMatrix<f64, N, N>> {
+    let mut a = *m;
+    let mut x = *g;
+    for _ in 0..24 {
+        x += a.transpose() * x * a;
+        a = a * a;
+        let norm = a.norm();
+        if !norm.is_finite() || norm > 1e8 {
+            return None;
+        }
+        // The rest of the sum is about ‖A‖² ‖X‖: below rounding.
+        if norm * norm < 1e-17 {
+            return x.iter().all(|v| v.is_finite()).then_some(x);
+        }
+    }
+    None
+}
+
 fn eig<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<Complex<f64>> {
     let d = nalgebra::DMatrix::from_column_slice(N, N, m.as_slice());
     let mut v: Vec<Complex<f64>> = d.complex_eigenvalues().iter().copied().collect();
@@ -220,6 +288,19 @@ pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
     tol: f64,
     max_periods: usize,
     p_end_guess: Option<SMatrix<f64, N, N>>,
+) -> Result<PeriodicRiccati<N, M>, LqrError> {
+    solve_periodic_riccati_by(prob, tol, max_periods, p_end_guess, true)
+}
+
+/// [`solve_periodic_riccati_from`], choosing the iteration: `newton` = true (what the
+/// others use) takes Newton steps on P(Te−) once the sweeps settle; false, the plain fixed-point
+/// iteration of whole periods — the second route the tests compare it with.
+pub fn solve_periodic_riccati_by<const N: usize, const M: usize>(
+    prob: &HybridLqrProblem<N, M>,
+    tol: f64,
+    max_periods: usize,
+    p_end_guess: Option<SMatrix<f64, N, N>>,
+    newton: bool,
 ) -> Result<PeriodicRiccati<N, M>, LqrError> {
     let n = prob.tau_s.len();
     if n < 3 || n.is_multiple_of(2) || prob.a.len() != n || prob.b.len() != n {
@@ -261,15 +342,10 @@ pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
         -(pa.transpose() + pa - p * s_grid[k] * p + prob.q)
     };
     let mut p = vec![SMatrix::<f64, N, N>::zeros(); n];
-    let mut p_end = p_end_guess
-        .filter(|g| g.iter().all(|v| v.is_finite()))
-        .map_or(prob.q, |g| (g + g.transpose()) * 0.5);
-    let mut periods = 0;
-    let mut change = f64::INFINITY;
-    let mut max_substeps = 1usize;
-    while periods < max_periods {
-        periods += 1;
-        max_substeps = 1;
+    // One backward sweep of the arc from P(Te−) = p_end, filling `p`; returns the most
+    // substeps an interval needed.
+    let sweep = |p_end: SMatrix<f64, N, N>, p: &mut [SMatrix<f64, N, N>]| -> usize {
+        let mut most = 1usize;
         p[n - 1] = p_end;
         let mut k = n - 1;
         while k >= 2 {
@@ -281,8 +357,7 @@ pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
             // (large Q against small R, or P far from its periodic value in the first
             // periods), the interval is cut into substeps with A and B interpolated
             // quadratically through its three samples.
-            let g = prob.a[k] - s_grid[k] * y;
-            let m = substeps_of(&[&g], 2.0, hh);
+            let m = substeps_of(&[&(prob.a[k] - s_grid[k] * y)], 2.0, hh);
             if m == 1 {
                 let k1 = rhs(k, &y);
                 let k2 = rhs(k - 1, &(y + k1 * (0.5 * hh)));
@@ -295,7 +370,7 @@ pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
                 p[k - 1] = (y + sym) * 0.5 + (k1 - k4) * (hh / 8.0);
                 p[k - 2] = sym;
             } else {
-                max_substeps = max_substeps.max(m);
+                most = most.max(m);
                 let (end, mid) = rk4_interval(y, hh, m, |u, y| {
                     let w = quad_weights(u);
                     let a = prob.a[k] * w[0] + prob.a[k - 1] * w[1] + prob.a[k - 2] * w[2];
@@ -308,21 +383,55 @@ pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
             }
             k -= 2;
         }
+        most
+    };
+    let mut p_end = p_end_guess
+        .filter(|g| g.iter().all(|v| v.is_finite()))
+        .map_or(prob.q, |g| (g + g.transpose()) * 0.5);
+    let mut periods = 0;
+    let mut change = f64::INFINITY;
+    let mut max_substeps = 1usize;
+    let mut newton_ok = newton;
+    while periods < max_periods {
+        periods += 1;
+        max_substeps = sweep(p_end, &mut p);
         let new_end = prob.jump.transpose() * p[0] * prob.jump + prob.q_jump;
         let norm = new_end.norm();
         if !norm.is_finite() || norm > 1e12 {
             return Err(LqrError::NotStabilizable { norm, periods });
         }
+        let last_change = change;
         change = (new_end - p_end).norm() / norm.max(1e-300);
-        p_end = new_end;
         if change <= tol {
+            p_end = new_end;
             break;
         }
+        // A Newton step on the fixed point of X ↦ F(X) = Lᵀ R(X) L + Q_jump once the sweeps
+        // settle: R's derivative is δX ↦ Ψᵀ δX Ψ, with Ψ the closed loop's transition over
+        // the arc along this sweep, so the step δ solves the Stein equation
+        // δ − Mᵀ δ M = F(X) − X with M = Ψ L. A step that did not shrink the change (or a
+        // closed loop that does not contract) falls back to the plain iteration X = F(X).
+        if newton_ok && change > last_change {
+            newton_ok = false;
+        }
+        let step = if newton_ok && change < NEWTON_FROM {
+            let psi = arc_transition(prob, &s_grid, &p, h);
+            stein_doubling(&(psi * prob.jump), &(new_end - p_end))
+        } else {
+            None
+        };
+        p_end = match step {
+            Some(d) => {
+                let x = p_end + d;
+                (x + x.transpose()) * 0.5
+            }
+            None => new_end,
+        };
     }
     if change > tol {
         return Err(LqrError::NoConvergence { periods, change });
     }
-    // One more backward sweep with the converged end value so that P is consistent.
+    // The last sweep ran from the previous end value; P(Te−) takes the converged one.
     p[n - 1] = p_end;
     let gains: Vec<SMatrix<f64, M, N>> = (0..n)
         .map(|k| rinv * prob.b[k].transpose() * p[k])

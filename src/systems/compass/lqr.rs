@@ -119,6 +119,23 @@ pub fn design(params: &CompassParams, weights: LqrWeights) -> Result<CompassLqr,
     design_on(&find_gait_cold(params, &GaitOptions::default())?, weights)
 }
 
+/// The hybrid LQR problem of a transverse linearization with these weights.
+pub fn lqr_problem(tl: &TransverseLinearization, weights: &LqrWeights) -> HybridLqrProblem<3, 1> {
+    HybridLqrProblem::<3, 1> {
+        tau_s: tl.tau_s.clone(),
+        a: tl.a.clone(),
+        b: tl
+            .b
+            .iter()
+            .map(|b| SMatrix::<f64, 3, 1>::from_column_slice(b.as_slice()))
+            .collect(),
+        jump: tl.jump,
+        q: Matrix3::from_diagonal(&weights.q.into()),
+        r: Matrix1::new(weights.r),
+        q_jump: Matrix3::from_diagonal(&weights.q_jump.into()),
+    }
+}
+
 /// [`design`] on a given gait (the one the app shows, followed in the slope from where the
 /// user was: at some slopes two period-1 gaits coexist).
 pub fn design_on(gait: &Gait, weights: LqrWeights) -> Result<CompassLqr, CompassLqrError> {
@@ -134,19 +151,7 @@ pub fn design_on(gait: &Gait, weights: LqrWeights) -> Result<CompassLqr, Compass
             dq1: 0.0,
         }));
     }
-    let prob = HybridLqrProblem::<3, 1> {
-        tau_s: tl.tau_s.clone(),
-        a: tl.a.clone(),
-        b: tl
-            .b
-            .iter()
-            .map(|b| SMatrix::<f64, 3, 1>::from_column_slice(b.as_slice()))
-            .collect(),
-        jump: tl.jump,
-        q: Matrix3::from_diagonal(&weights.q.into()),
-        r: Matrix1::new(weights.r),
-        q_jump: Matrix3::from_diagonal(&weights.q_jump.into()),
-    };
+    let prob = lqr_problem(&tl, &weights);
     let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
     let (lo, hi) = (
         gait.pre_impact[0].min(gait.fixed_point[0]),
