@@ -9,6 +9,7 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::linear_tail::LinearTail;
 use super::poincare::{ReturnOptions, Section, return_map};
 use crate::dynamics::HybridSystem;
 
@@ -34,7 +35,9 @@ const OTHER_PERIODS: [usize; 4] = [2, 3, 4, 8];
 const PERIODIC_TOL: f64 = 1e-5;
 
 /// Returns one start until it converges to `z_star` (|z − z*| ≤ `tol`), fails, or the budget
-/// of `max_returns` runs out.
+/// of `max_returns` runs out. With a `tail`, a start whose remaining way in the linearization
+/// decides ([`LinearTail::decide`]) stops there with the same fate.
+#[allow(clippy::too_many_arguments)]
 pub fn classify<H, S, const N: usize, const M: usize>(
     sys: &H,
     section: &S,
@@ -43,6 +46,7 @@ pub fn classify<H, S, const N: usize, const M: usize>(
     max_returns: usize,
     tol: f64,
     opts: &ReturnOptions,
+    tail: Option<&LinearTail<M>>,
 ) -> Fate
 where
     H: HybridSystem<N> + ?Sized,
@@ -64,6 +68,9 @@ where
         }
         if (z - z_star).norm() <= tol {
             return Fate::Converged(k + 1);
+        }
+        if let Some(j) = tail.and_then(|t| t.decide(&(z - z_star), tol, max_returns - (k + 1))) {
+            return Fate::Converged(k + 1 + j);
         }
         history.push(z);
     }
@@ -177,6 +184,7 @@ where
         max_returns,
         tol,
         opts,
+        tail: None,
     };
     SliceFates::of_rows(slice, job.rows(&all, &|| {}))
 }
@@ -198,6 +206,8 @@ pub struct SliceJob<'a, H: ?Sized, S: ?Sized, const M: usize> {
     pub tol: f64,
     /// How a return is simulated.
     pub opts: &'a ReturnOptions,
+    /// The exact early exit near the fixed point, if set up.
+    pub tail: Option<&'a LinearTail<M>>,
 }
 
 impl<H: ?Sized, S: ?Sized, const M: usize> SliceJob<'_, H, S, M> {
@@ -231,6 +241,7 @@ impl<H: ?Sized, S: ?Sized, const M: usize> SliceJob<'_, H, S, M> {
                     self.max_returns,
                     self.tol,
                     self.opts,
+                    self.tail,
                 )
             },
         )

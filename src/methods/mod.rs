@@ -21,6 +21,7 @@
 pub mod basin;
 pub mod chebyshev;
 pub mod continuation;
+pub mod linear_tail;
 pub mod lm;
 pub mod lqr;
 pub mod poincare;

@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::dynamics::SimOptions;
 use crate::methods::basin::{Slice, SliceJob};
+use crate::methods::linear_tail::LinearTail;
 use crate::methods::poincare::ReturnOptions;
 use crate::systems::compass::gait::{
     GaitError, GaitOptions, GammaPlus, SectionPoint, find_gait_cold, section_coords,
@@ -34,6 +35,15 @@ fn step_options() -> ReturnOptions {
     }
 }
 
+/// The early exit's ball around the gait (modal coordinates of the return map's Jacobian).
+const TAIL_RADIUS: f64 = 5e-3;
+/// How far the gait's Jacobian (variational equations at the gait's tolerance) may be off,
+/// relative.
+const TAIL_SLOPE_ERROR: f64 = 1e-7;
+/// One step's error at [`super::gait::WALK_TOL`], section coordinates: seven times the worst
+/// difference to the same step at 1e-13 over 200 starts 1e-5..0.1 away from the gait (2.9e-10).
+const TAIL_NOISE: f64 = 2e-9;
+
 /// Options of a basin computation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BasinOptions {
@@ -47,6 +57,9 @@ pub struct BasinOptions {
     pub max_steps: usize,
     /// Convergence radius in section coordinates.
     pub tol: f64,
+    /// Stop walking a start once the gait's linearization decides its step count
+    /// ([`LinearTail`]: the same fates, fewer steps walked). Default true.
+    pub early_exit: bool,
 }
 
 impl Default for BasinOptions {
@@ -57,6 +70,7 @@ impl Default for BasinOptions {
             range_dq2: 1.5,
             max_steps: 50,
             tol: 1e-6,
+            early_exit: true,
         }
     }
 }
@@ -101,6 +115,7 @@ pub fn classify(
         opts.max_steps,
         opts.tol,
         &step_options(),
+        None,
     )
 }
 
@@ -113,18 +128,40 @@ pub struct BasinSetup {
     slice: Slice,
     opts: BasinOptions,
     step: ReturnOptions,
+    tail: Option<LinearTail<3>>,
 }
 
 impl BasinSetup {
     /// The gait at `params.slope_rad` (cold start) and the slice of `opts`.
     pub fn new(params: &CompassParams, opts: &BasinOptions) -> Result<Self, GaitError> {
         let gait = find_gait_cold(params, &GaitOptions::default())?;
+        let model = CompassBiped::new(*params)?;
+        let z_star = section_coords(&gait.fixed_point);
+        let section = GammaPlus {
+            slope_rad: params.slope_rad,
+        };
+        let step = step_options();
+        // Where the gait is unstable or the set-up fails, every start is walked to its end.
+        let tail = opts
+            .early_exit
+            .then(|| {
+                LinearTail::measure(
+                    &model,
+                    &section,
+                    &z_star,
+                    &gait.jacobian,
+                    TAIL_SLOPE_ERROR,
+                    TAIL_RADIUS,
+                    TAIL_NOISE,
+                    &step,
+                )
+                .ok()
+            })
+            .flatten();
         Ok(Self {
-            model: CompassBiped::new(*params)?,
-            z_star: section_coords(&gait.fixed_point),
-            section: GammaPlus {
-                slope_rad: params.slope_rad,
-            },
+            model,
+            z_star,
+            section,
             // Offsets of q̇1 (coordinate 1) across, of q̇2 (coordinate 2) down.
             slice: Slice {
                 axes: [1, 2],
@@ -132,8 +169,14 @@ impl BasinSetup {
                 grid: opts.grid,
             },
             opts: *opts,
-            step: step_options(),
+            step,
+            tail,
         })
+    }
+
+    /// The early exit in use, if any.
+    pub fn tail(&self) -> Option<&LinearTail<3>> {
+        self.tail.as_ref()
     }
 
     /// Rows of the grid (`opts.grid` of them).
@@ -151,6 +194,7 @@ impl BasinSetup {
             max_returns: self.opts.max_steps,
             tol: self.opts.tol,
             opts: &self.step,
+            tail: self.tail.as_ref(),
         }
         .rows(rows, progress)
     }

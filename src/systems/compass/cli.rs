@@ -1060,6 +1060,10 @@ struct BasinArgs {
     /// Write the grid as CSV (dq1, dq2, fate, steps).
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Walk every start to its end, without the early exit near the gait (the same fates:
+    /// the exit stops only where the gait's linearization decides the step count).
+    #[arg(long)]
+    no_early_exit: bool,
     #[command(flatten)]
     shard: crate::cli::ShardArgs,
 }
@@ -1176,6 +1180,7 @@ impl crate::cli::SystemCli for CompassCli {
                         max_steps: a.max_steps,
                         range_dq1: a.range_dq1,
                         range_dq2: a.range_dq2,
+                        early_exit: !a.no_early_exit,
                         ..BasinOptions::default()
                     },
                     &figures(&a.png, &a.svg),

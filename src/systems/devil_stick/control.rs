@@ -1082,6 +1082,7 @@ pub fn closed_loop_basin_rows<R>(
         max_returns: revolutions,
         tol,
         opts: &opts,
+        tail: None,
     };
     f(&|rows, progress| job.rows(rows, progress))
 }
