@@ -89,7 +89,7 @@ impl<const M: usize> LinearTail<M> {
             .try_inverse()
             .ok_or_else(|| TailError::Basis("singular".into()))?;
         let rho = spectral_norm(&lambda);
-        if !(rho < 1.0) {
+        if rho.is_nan() || rho >= 1.0 {
             return Err(TailError::Unstable(rho));
         }
         let w_norm = spectral_norm(&w);
@@ -235,7 +235,7 @@ fn modal_basis<const M: usize>(
         .try_inverse()
         .ok_or_else(|| TailError::Basis("the eigenvectors are dependent".into()))?;
     let cond = spectral_norm(&w) * spectral_norm(&w_inv);
-    if !(cond < 1e6) {
+    if cond.is_nan() || cond >= 1e6 {
         return Err(TailError::Basis(format!("condition number {cond:.1e}")));
     }
     let mut lambda = w_inv * j * w;
