@@ -220,8 +220,9 @@ const ERROR_EXPONENT: f64 = -1.0 / 8.0;
 /// Weight of the previous step's error in the step-size controller after an accepted step
 /// (Hairer's PI stabilization, β; 0 is the plain controller).
 const PI_BETA: f64 = 0.04;
-/// The previous error ratio a controller starts from (and after a restart).
-const ERR_OLD_START: f64 = 1e-4;
+/// The logarithm of the previous error ratio a controller starts from (and after a restart),
+/// ln 1e-4 — also the floor of the ratio it remembers (Hairer's `facold = max(err, 1e-4)`).
+const LN_ERR_OLD_START: f64 = -9.210340371976182;
 
 /// Tolerances and limits of the integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -318,8 +319,8 @@ pub struct Dop853<S: OdeState> {
     t_old: f64,
     y_old: S,
     h_abs: f64,
-    /// The last accepted step's error ratio (for the PI controller).
-    err_old: f64,
+    /// The logarithm of the last accepted step's error ratio (for the PI controller).
+    ln_err_old: f64,
     dense_ready: bool,
     has_step: bool,
     /// Interpolation coefficients, valid when `dense_ready`.
@@ -350,7 +351,7 @@ impl<S: OdeState> Dop853<S> {
             t_old: t0_s,
             y_old: y0,
             h_abs: 0.0,
-            err_old: ERR_OLD_START,
+            ln_err_old: LN_ERR_OLD_START,
             dense_ready: false,
             has_step: false,
             interp: [S::zeros(); 7],
@@ -491,16 +492,24 @@ impl<S: OdeState> Dop853<S> {
                 }
                 // PI control (Hairer, DOP853): the step grows less after a step whose error
                 // was small only because the one before had a large one.
+                // err^(−1/8 + 0.2β) · err_old^β as one exponential of logarithms (one `ln`
+                // and one `exp` per step instead of two `pow`s; the logarithm is kept).
+                let ln_err = if err > 0.0 {
+                    err.ln()
+                } else {
+                    f64::NEG_INFINITY
+                };
                 let mut factor = if err == 0.0 {
                     MAX_FACTOR
                 } else {
                     MAX_FACTOR.min(
                         SAFETY
-                            * err.powf(ERROR_EXPONENT + 0.2 * PI_BETA)
-                            * self.err_old.powf(PI_BETA),
+                            * ((ERROR_EXPONENT + 0.2 * PI_BETA) * ln_err
+                                + PI_BETA * self.ln_err_old)
+                                .exp(),
                     )
                 };
-                self.err_old = err.max(ERR_OLD_START);
+                self.ln_err_old = ln_err.max(LN_ERR_OLD_START);
                 if rejected {
                     factor = factor.min(1.0);
                 }
@@ -635,7 +644,7 @@ impl<S: OdeState> Dop853<S> {
         self.has_step = false;
         let h_guess = self.initial_step(f, &f0);
         self.h_abs = h_guess;
-        self.err_old = ERR_OLD_START;
+        self.ln_err_old = LN_ERR_OLD_START;
         Ok(())
     }
 }
@@ -661,6 +670,11 @@ fn next_up(x: f64) -> f64 {
 mod tests {
     use super::*;
     use nalgebra::Vector2;
+
+    #[test]
+    fn the_controllers_starting_logarithm_is_ln_1e_minus_4() {
+        assert_eq!(LN_ERR_OLD_START, 1e-4f64.ln());
+    }
 
     #[test]
     fn harmonic_oscillator_is_accurate() {

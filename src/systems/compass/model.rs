@@ -479,7 +479,8 @@ impl HybridSystem<4> for CompassBiped {
     fn guard(&self, i: usize, x: &CompassState) -> f64 {
         match i {
             HEEL_STRIKE => self.strike_function(x),
-            _ => (x[0] + self.params.slope_rad).cos(),
+            // The fall guard runs after every step: the `libm` crate's cos, inlined.
+            _ => libm::cos(x[0] + self.params.slope_rad),
         }
     }
 
