@@ -353,7 +353,9 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
     /// Arms the guards from the current state (after the start or a reset).
     fn arm_all(&mut self) {
         let x = *self.integ.y().point();
-        let f = self.sys.field(self.integ.t(), &x);
+        // The integrator's last stage is the field there (a flow state's derivative carries
+        // the field as its point part).
+        let f = *self.integ.f().point();
         for i in 0..self.n_guards {
             let g = self.sys.guard(i, &x);
             let info = self.sys.guards()[i];
@@ -497,7 +499,9 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         let x_new = *self.integ.y().point();
         let t_old = self.integ.t_old();
         let t_new = self.integ.t();
-        let f_new = sys.field(t_new, &x_new);
+        // The field at the step's end is the integrator's last stage (FSAL), not one more
+        // evaluation.
+        let f_new = *self.integ.f().point();
         let mut first: Option<(f64, usize)> = None;
         let mut h_end = [0.0; MAX_GUARDS];
         let mut hdot_end = [0.0; MAX_GUARDS];
