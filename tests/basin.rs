@@ -74,7 +74,7 @@ fn the_early_exit_gives_the_fates_of_walking_every_start_to_its_end() {
 /// exactly that step; and it decides for nine in ten of the starts that converge, steps
 /// before (the rest come too close to the radius to call and are walked to the end).
 #[test]
-fn where_the_linear_tail_decides_the_walk_converges_at_that_step() {
+fn where_the_taylor_tail_decides_the_walk_converges_at_that_step() {
     use orbitscope::dynamics::SimOptions;
     use orbitscope::methods::poincare::{ReturnOptions, return_map};
     use orbitscope::systems::compass::basin::BasinSetup;

@@ -9,8 +9,8 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::linear_tail::LinearTail;
 use super::poincare::{ReturnOptions, Section, return_map};
+use super::taylor_tail::TaylorTail;
 use crate::dynamics::HybridSystem;
 
 /// What became of one start.
@@ -36,7 +36,7 @@ const PERIODIC_TOL: f64 = 1e-5;
 
 /// Returns one start until it converges to `z_star` (|z − z*| ≤ `tol`), fails, or the budget
 /// of `max_returns` runs out. With a `tail`, a start whose remaining way in the linearization
-/// decides ([`LinearTail::decide`]) stops there with the same fate.
+/// decides ([`TaylorTail::decide`]) stops there with the same fate.
 #[allow(clippy::too_many_arguments)]
 pub fn classify<H, S, const N: usize, const M: usize>(
     sys: &H,
@@ -46,7 +46,7 @@ pub fn classify<H, S, const N: usize, const M: usize>(
     max_returns: usize,
     tol: f64,
     opts: &ReturnOptions,
-    tail: Option<&LinearTail<M>>,
+    tail: Option<&TaylorTail<M>>,
 ) -> Fate
 where
     H: HybridSystem<N> + ?Sized,
@@ -207,7 +207,7 @@ pub struct SliceJob<'a, H: ?Sized, S: ?Sized, const M: usize> {
     /// How a return is simulated.
     pub opts: &'a ReturnOptions,
     /// The exact early exit near the fixed point, if set up.
-    pub tail: Option<&'a LinearTail<M>>,
+    pub tail: Option<&'a TaylorTail<M>>,
 }
 
 impl<H: ?Sized, S: ?Sized, const M: usize> SliceJob<'_, H, S, M> {

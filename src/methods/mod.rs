@@ -21,8 +21,8 @@
 pub mod basin;
 pub mod chebyshev;
 pub mod continuation;
-pub mod linear_tail;
 pub mod lm;
 pub mod lqr;
 pub mod poincare;
+pub mod taylor_tail;
 pub mod transverse;

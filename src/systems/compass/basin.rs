@@ -8,8 +8,8 @@ use serde::Serialize;
 
 use crate::dynamics::SimOptions;
 use crate::methods::basin::{Slice, SliceJob};
-use crate::methods::linear_tail::LinearTail;
 use crate::methods::poincare::ReturnOptions;
+use crate::methods::taylor_tail::TaylorTail;
 use crate::systems::compass::gait::{
     GaitError, GaitOptions, GammaPlus, SectionPoint, find_gait_cold, section_coords,
 };
@@ -36,13 +36,15 @@ fn step_options() -> ReturnOptions {
 }
 
 /// The early exit's ball around the gait (modal coordinates of the return map's Jacobian).
-const TAIL_RADIUS: f64 = 5e-3;
+const TAIL_RADIUS: f64 = 5e-2;
 /// How far the gait's Jacobian (variational equations at the gait's tolerance) may be off,
 /// relative.
 const TAIL_SLOPE_ERROR: f64 = 1e-7;
-/// One step's error at [`super::gait::WALK_TOL`], section coordinates: seven times the worst
-/// difference to the same step at 1e-13 over 200 starts 1e-5..0.1 away from the gait (2.9e-10).
-const TAIL_NOISE: f64 = 2e-9;
+/// The least error of one step assumed (section coordinates); the set-up measures it (each of
+/// its steps again at a thousandth of the tolerance) and takes four times the worst it sees
+/// where that is more. Over 200 starts 1e-5..0.1 away from the gait at [`super::gait::WALK_TOL`]
+/// the worst was 2.9e-10.
+const TAIL_NOISE: f64 = 2e-10;
 
 /// Options of a basin computation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,7 +60,7 @@ pub struct BasinOptions {
     /// Convergence radius in section coordinates.
     pub tol: f64,
     /// Stop walking a start once the gait's linearization decides its step count
-    /// ([`LinearTail`]: the same fates, fewer steps walked). Default true.
+    /// ([`TaylorTail`]: the same fates, fewer steps walked). Default true.
     pub early_exit: bool,
 }
 
@@ -128,7 +130,7 @@ pub struct BasinSetup {
     slice: Slice,
     opts: BasinOptions,
     step: ReturnOptions,
-    tail: Option<LinearTail<3>>,
+    tail: Option<TaylorTail<3>>,
 }
 
 impl BasinSetup {
@@ -145,7 +147,7 @@ impl BasinSetup {
         let tail = opts
             .early_exit
             .then(|| {
-                LinearTail::measure(
+                TaylorTail::measure(
                     &model,
                     &section,
                     &z_star,
@@ -175,7 +177,7 @@ impl BasinSetup {
     }
 
     /// The early exit in use, if any.
-    pub fn tail(&self) -> Option<&LinearTail<3>> {
+    pub fn tail(&self) -> Option<&TaylorTail<3>> {
         self.tail.as_ref()
     }
 

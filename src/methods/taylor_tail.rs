@@ -1,19 +1,22 @@
 //! The exact early exit of a basin: once a start's returns come close enough to a stable fixed
 //! point z* of the return map P, the rest of its way in — and so the return at which it first
-//! comes within the convergence radius — follows from the linearization, with a bound on how
-//! far the nonlinear map can be from it.
+//! comes within the convergence radius — follows from P's second-order Taylor model at z*, with
+//! a bound on how far the true map can be from it.
 //!
 //! In the real modal coordinates w = W⁻¹ (z − z*) of J = DP(z*) (the columns of W: the real
 //! eigenvectors and the real and imaginary parts of the complex ones), J acts as the block
 //! diagonal Λ of 2×2 rotation–scalings and reals, whose norm is the spectral radius ρ < 1. The
-//! map in these coordinates is w ↦ Λ w + n(w) with |n(w)| ≤ c |w|² on the ball |w| ≤ R, c
-//! measured at set-up by returns from points on that ball and inside it (and multiplied by a
-//! safety factor). The prediction ŵⱼ = Λʲ w₀ then differs from the true wⱼ by at most eⱼ:
+//! map in these coordinates is w ↦ Λ w + Q(w) + r(w): Q the second-order terms (Hessians by
+//! second differences of returns at half the ball's radius), |r(w)| ≤ c |w|³ on the ball
+//! |w| ≤ R with c measured by returns from points on the ball and at half its radius (times a
+//! safety factor). The prediction ŵⱼ₊₁ = Λ ŵⱼ + Q(ŵⱼ) differs from the true wⱼ by at most eⱼ:
 //!
-//! e₀ = 0, eⱼ₊₁ = ρ eⱼ + c (|ŵⱼ| + eⱼ)² + ε (|ŵⱼ| + eⱼ) + η,
+//! e₀ = 0, eⱼ₊₁ = ρ eⱼ + q (2 |ŵⱼ| eⱼ + eⱼ²) + c sⱼ³ + ε_H sⱼ² + ε sⱼ + η, sⱼ = |ŵⱼ| + eⱼ,
 //!
-//! with ε the slope error of J and η the integration's error of one return. A start exits
-//! when the bound decides the count: |W ŵⱼ| − ‖W‖ eⱼ > tol for every j before some k and
+//! with q the bound of Q's bilinear form, ε_H the Hessians' error, ε the slope error of J and
+//! η the error of one return (each set-up return is taken again at a thousandth of the
+//! tolerances; η is the worst difference times the safety factor, or the floor given). A start
+//! exits when the bound decides the count: |W ŵⱼ| − ‖W‖ eⱼ > tol for every j before some k and
 //! |W ŵₖ| + ‖W‖ eₖ ≤ tol, all inside the ball. Where any return is too close to call, the start
 //! is walked on as without the exit — the fates are the same either way, which a test checks on
 //! a whole grid.
@@ -23,12 +26,13 @@ use nalgebra::{Complex, SMatrix, SVector};
 use super::poincare::{ReturnOptions, Section, return_map};
 use crate::dynamics::HybridSystem;
 
-/// How much the measured quadratic constant is enlarged for the bound.
+/// How much the measured cubic constant is enlarged for the bound.
 const SAFETY: f64 = 4.0;
 
-/// The linearization of a stable fixed point with its error bound, for [`LinearTail::decide`].
+/// The second-order model of a stable fixed point's return map with its error bound, for
+/// [`TaylorTail::decide`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct LinearTail<const M: usize> {
+pub struct TaylorTail<const M: usize> {
     /// The modal basis W (columns), section coordinates.
     w: SMatrix<f64, M, M>,
     /// W⁻¹.
@@ -41,8 +45,14 @@ pub struct LinearTail<const M: usize> {
     rho: f64,
     /// The ball's radius R in modal coordinates.
     radius: f64,
-    /// The quadratic constant c (measured × safety).
-    quadratic: f64,
+    /// The second-order terms: Q(w)ᵢ = ½ wᵀ Hᵢ w.
+    hessians: [SMatrix<f64, M, M>; M],
+    /// |Q(u) − Q(v)|-type bound: |B(u, v)| ≤ q |u| |v| for the bilinear form of Q.
+    q_bound: f64,
+    /// How far the measured Hᵢ may be off (the returns' noise over the difference step²).
+    hessian_error: f64,
+    /// The cubic constant c (measured × safety): |P − Λw − Q(w)| ≤ c |w|³ on the ball.
+    cubic: f64,
     /// The slope error ε of J.
     slope_error: f64,
     /// One return's error η (modal coordinates).
@@ -63,12 +73,12 @@ pub enum TailError {
     Return(String),
 }
 
-impl<const M: usize> LinearTail<M> {
+impl<const M: usize> TaylorTail<M> {
     /// Sets the exit up for the fixed point `z_star` of `sys`'s return map to `section`, with
     /// its Jacobian `jacobian` (ε: how far it may be from the true one, relative), the ball
-    /// |w| ≤ `radius` and a return's error `noise` (absolute, section coordinates). The
-    /// quadratic constant comes from 4M² returns from points on the ball and at a third of its
-    /// radius.
+    /// |w| ≤ `radius` and the least error of a return assumed, `noise` (absolute, section
+    /// coordinates). Costs M² + M + 1 returns for the Hessians and 4M² for the cubic constant,
+    /// each twice (the second at a thousandth of the tolerances).
     #[allow(clippy::too_many_arguments)]
     pub fn measure<H, S, const N: usize>(
         sys: &H,
@@ -93,6 +103,57 @@ impl<const M: usize> LinearTail<M> {
             return Err(TailError::Unstable(rho));
         }
         let w_norm = spectral_norm(&w);
+        // Every set-up return is also taken at a thousandth of the tolerances: the worst
+        // difference (times the safety factor) is the noise η of a return in the ball.
+        let mut tight = *opts;
+        tight.sim.integrator.rtol /= 1000.0;
+        tight.sim.integrator.atol /= 1000.0;
+        let worst = std::cell::Cell::new(0.0f64);
+        let ret = |w0: &SVector<f64, M>| -> Result<SVector<f64, M>, TailError> {
+            let z0 = z_star + w * w0;
+            let fail = |e: super::poincare::ReturnError| TailError::Return(e.to_string());
+            let next = return_map(sys, section, &z0, opts).map_err(fail)?;
+            let exact = return_map(sys, section, &z0, &tight).map_err(fail)?;
+            worst.set(worst.get().max((next.z - exact.z).norm()));
+            Ok(w_inv * (next.z - z_star))
+        };
+        // Second differences at half the radius: S(u) = [w(P(hu)) + w(P(−hu)) − 2 w(P(0))]/(2h²)
+        // ≈ Q(u); Hᵢ from S(e_a) and S(e_a + e_b).
+        let h = radius / 2.0;
+        let p0 = ret(&SVector::zeros())?;
+        let second = |u: &SVector<f64, M>| -> Result<SVector<f64, M>, TailError> {
+            Ok((ret(&(u * h))? + ret(&(u * -h))? - p0 * 2.0) / (2.0 * h * h))
+        };
+        let unit = |a: usize| {
+            let mut e = SVector::<f64, M>::zeros();
+            e[a] = 1.0;
+            e
+        };
+        let diag: Vec<SVector<f64, M>> =
+            (0..M).map(|a| second(&unit(a))).collect::<Result<_, _>>()?;
+        let mut hessians = [SMatrix::<f64, M, M>::zeros(); M];
+        for a in 0..M {
+            for i in 0..M {
+                hessians[i][(a, a)] = 2.0 * diag[a][i];
+            }
+            for b in a + 1..M {
+                let both = second(&(unit(a) + unit(b)))?;
+                for i in 0..M {
+                    let hab = both[i] - diag[a][i] - diag[b][i];
+                    hessians[i][(a, b)] = hab;
+                    hessians[i][(b, a)] = hab;
+                }
+            }
+        }
+        let q_bound = 0.5
+            * hessians
+                .iter()
+                .map(|hm| spectral_norm(hm).powi(2))
+                .sum::<f64>()
+                .sqrt();
+        let noise_w = spectral_norm(&w_inv) * noise.max(SAFETY * worst.get());
+        // Each entry is off by up to three second differences' noise.
+        let hessian_error = 3.0 * M as f64 * noise_w / (h * h);
         let mut tail = Self {
             w,
             w_inv,
@@ -100,42 +161,46 @@ impl<const M: usize> LinearTail<M> {
             lambda,
             rho,
             radius,
-            quadratic: 0.0,
+            hessians,
+            q_bound,
+            hessian_error,
+            cubic: 0.0,
             slope_error,
-            noise: noise * spectral_norm(&w_inv),
+            noise: noise_w,
         };
-        // Directions ±e_i and (±e_i ± e_j)/√2 in modal coordinates, at two radii.
+        // The cubic constant: directions ±e_i and (±e_i ± e_j)/√2 in modal coordinates, on the
+        // ball and at half its radius.
         let mut dirs: Vec<SVector<f64, M>> = Vec::new();
         for i in 0..M {
             for s in [1.0, -1.0] {
-                let mut e = SVector::<f64, M>::zeros();
-                e[i] = s;
-                dirs.push(e);
+                dirs.push(unit(i) * s);
                 for j in i + 1..M {
                     for t in [1.0, -1.0] {
-                        let mut u = SVector::<f64, M>::zeros();
-                        u[i] = s;
-                        u[j] = t;
-                        dirs.push(u / 2f64.sqrt());
+                        dirs.push((unit(i) * s + unit(j) * t) / 2f64.sqrt());
                     }
                 }
             }
         }
         let mut c = 0.0f64;
-        for r in [radius, radius / 3.0] {
+        for r in [radius, radius / 2.0] {
             for u in &dirs {
                 let w0 = u * r;
-                let z0 = z_star + tail.w * w0;
-                let next = return_map(sys, section, &z0, opts)
-                    .map_err(|e| TailError::Return(e.to_string()))?;
-                let miss = (tail.w_inv * (next.z - z_star) - tail.lambda * w0).norm();
-                // Whatever the slope error and the noise explain is not counted twice.
-                let explained = slope_error * r + tail.noise;
-                c = c.max((miss - explained).max(0.0) / (r * r));
+                let miss = (ret(&w0)? - tail.lambda * w0 - tail.second_order(&w0)).norm();
+                // Whatever the slope error, the Hessians' error and the noise explain is not
+                // counted twice.
+                let explained = slope_error * r + hessian_error * r * r + noise_w;
+                c = c.max((miss - explained).max(0.0) / (r * r * r));
             }
         }
-        tail.quadratic = SAFETY * c;
+        tail.cubic = SAFETY * c;
+        // The cubic constant's returns may have shown more noise than the second differences'.
+        tail.noise = tail.noise.max(spectral_norm(&w_inv) * SAFETY * worst.get());
         Ok(tail)
+    }
+
+    /// Q(w): the return map's second-order terms in modal coordinates.
+    fn second_order(&self, w: &SVector<f64, M>) -> SVector<f64, M> {
+        SVector::<f64, M>::from_fn(|i, _| 0.5 * w.dot(&(self.hessians[i] * w)))
     }
 
     /// The spectral radius of J.
@@ -143,9 +208,9 @@ impl<const M: usize> LinearTail<M> {
         self.rho
     }
 
-    /// The quadratic constant the bound uses (modal coordinates).
-    pub fn quadratic_constant(&self) -> f64 {
-        self.quadratic
+    /// The cubic constant the bound uses (modal coordinates).
+    pub fn cubic_constant(&self) -> f64 {
+        self.cubic
     }
 
     /// The number of further returns after which a start now at `z_star + d` (with |d| > tol)
@@ -159,11 +224,14 @@ impl<const M: usize> LinearTail<M> {
         }
         for j in 1..=returns_left {
             let size = w.norm();
+            let reach = size + e;
             e = self.rho * e
-                + self.quadratic * (size + e) * (size + e)
-                + self.slope_error * (size + e)
+                + self.q_bound * (2.0 * size * e + e * e)
+                + self.cubic * reach * reach * reach
+                + self.hessian_error * reach * reach
+                + self.slope_error * reach
                 + self.noise;
-            w = self.lambda * w;
+            w = self.lambda * w + self.second_order(&w);
             if w.norm() + e > self.radius {
                 return None;
             }
