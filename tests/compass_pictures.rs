@@ -24,12 +24,21 @@ fn walked(t_s: f64) -> Session {
     s
 }
 
-/// φ at `theta` by linear interpolation of the view's samples.
+/// φ at `theta` by linear interpolation of the view's samples (a θ rounding puts an ulp or two
+/// past an end of the arc — the cycle's first sample against the arc's θ+ — is that end).
 fn phi_at(theta: &[f64], phi: &[f64], t: f64) -> f64 {
+    let (lo, hi) = (theta[0], theta[theta.len() - 1]);
+    let t = if (lo - 1e-14..lo).contains(&t) {
+        lo
+    } else if (hi..=hi + 1e-14).contains(&t) {
+        hi
+    } else {
+        t
+    };
     let k = theta
         .windows(2)
         .position(|w| (w[0]..=w[1]).contains(&t))
-        .expect("θ on the arc");
+        .unwrap_or_else(|| panic!("θ = {t:e} off the arc [{lo:e}, {hi:e}]"));
     let u = (t - theta[k]) / (theta[k + 1] - theta[k]);
     phi[k] + u * (phi[k + 1] - phi[k])
 }
