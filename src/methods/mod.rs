@@ -6,6 +6,8 @@
 //!   multipliers;
 //! - [`basin`]: fates of the starts on a 2-D slice of a section through a fixed point, in
 //!   parallel;
+//! - [`taylor_tail`]: the basins' exact early exit — a stable fixed point's second-order model
+//!   with an error bound that decides when a start first comes within the convergence radius;
 //! - [`lqr`]: the hybrid periodic Riccati equation and the transverse LQR of any n and number
 //!   of inputs;
 //! - [`continuation`]: period-n orbits of a one-parameter family of return maps by Newton
