@@ -35,8 +35,8 @@ const OTHER_PERIODS: [usize; 4] = [2, 3, 4, 8];
 const PERIODIC_TOL: f64 = 1e-5;
 
 /// Returns one start until it converges to `z_star` (|z − z*| ≤ `tol`), fails, or the budget
-/// of `max_returns` runs out. With a `tail`, a start whose remaining way in the linearization
-/// decides ([`TaylorTail::decide`]) stops there with the same fate.
+/// of `max_returns` runs out. With a `tail`, a start whose remaining way in the fixed point's
+/// second-order model decides ([`TaylorTail::decide`]) stops there with the same fate.
 #[allow(clippy::too_many_arguments)]
 pub fn classify<H, S, const N: usize, const M: usize>(
     sys: &H,

@@ -12,8 +12,9 @@
 //! stabilizable; divergence is reported as not stabilizable. Once the sweeps settle, each
 //! period's end value takes a Newton step instead (a Stein equation with the closed loop's
 //! monodromy, solved by doubling): 5 sweeps instead of 10 for the devil stick, 4 instead of 8
-//! for the compass, to the same periodic solution (a test compares both routes). Where the Riccati flow is too
-//! stiff for a grid step (large Q against small R), that interval is integrated in substeps.
+//! for the compass, to the same periodic solution (a test compares both routes). Where the
+//! Riccati flow is too stiff for a grid step (large Q against small R), that interval is
+//! integrated in substeps.
 
 use nalgebra::{Complex, SMatrix};
 
@@ -202,41 +203,34 @@ fn rk4_interval<const N: usize>(
 /// gains of the first sweeps may not stabilize the arc yet.
 const NEWTON_FROM: f64 = 0.5;
 
-/// The closed loop's transition Ψ over the arc, ẋ = (A − S P) x with S = B R⁻¹ Bᵀ along the
-/// sweep's P, by forward RK4 on the grid (step 2h, the samples' midpoints as stage points; in
-/// substeps with A − S P interpolated quadratically where the grid step is too long for it).
-fn arc_transition<const N: usize, const M: usize>(
-    prob: &HybridLqrProblem<N, M>,
-    s_grid: &[SMatrix<f64, N, N>],
-    p: &[SMatrix<f64, N, N>],
+/// The transition Φ over the arc of ẋ = A(τ) x, A sampled on the grid (`a(k)`, k = 0..n), by
+/// forward RK4 with step 2h (the samples' midpoints as stage points; in substeps with A
+/// interpolated quadratically through an interval's three samples where the step is too long
+/// for it). Returns Φ and the most substeps an interval needed.
+fn arc_transition<const N: usize>(
+    n: usize,
     h: f64,
-) -> SMatrix<f64, N, N> {
-    let n = p.len();
-    let a_cl = |k: usize| prob.a[k] - s_grid[k] * p[k];
+    a: impl Fn(usize) -> SMatrix<f64, N, N>,
+) -> (SMatrix<f64, N, N>, usize) {
     let hh = 2.0 * h;
-    let mut psi = SMatrix::<f64, N, N>::identity();
-    let mut a0 = a_cl(0);
+    let mut most = 1usize;
+    let mut phi = SMatrix::<f64, N, N>::identity();
+    let mut a0 = a(0);
     let mut k = 0;
     while k + 2 < n {
-        let (a1, a2) = (a_cl(k + 1), a_cl(k + 2));
-        if substeps_of(&[&a0, &a1, &a2], 1.0, hh) == 1 {
-            let k1 = a0 * psi;
-            let k2 = a1 * (psi + k1 * (0.5 * hh));
-            let k3 = a1 * (psi + k2 * (0.5 * hh));
-            let k4 = a2 * (psi + k3 * hh);
-            psi += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
-        } else {
-            let m = substeps_of(&[&a0, &a1, &a2], 1.0, hh);
-            psi = rk4_interval(psi, hh, m, |u, y| {
-                let w = quad_weights(u);
-                (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
-            })
-            .0;
-        }
+        let (a1, a2) = (a(k + 1), a(k + 2));
+        let m = substeps_of(&[&a0, &a1, &a2], 1.0, hh);
+        most = most.max(m);
+        // A interpolated as a whole (exact at the samples, like the grid RK4).
+        phi = rk4_interval(phi, hh, m, |u, y| {
+            let w = quad_weights(u);
+            (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
+        })
+        .0;
         a0 = a2;
         k += 2;
     }
-    psi
+    (phi, most)
 }
 
 /// The solution of the Stein equation X − Mᵀ X M = G, X = Σₖ (Mᵀ)ᵏ G Mᵏ, by doubling
@@ -415,7 +409,7 @@ pub fn solve_periodic_riccati_by<const N: usize, const M: usize>(
             newton_ok = false;
         }
         let step = if newton_ok && change < NEWTON_FROM {
-            let psi = arc_transition(prob, &s_grid, &p, h);
+            let (psi, _) = arc_transition(n, h, |k| prob.a[k] - s_grid[k] * p[k]);
             stein_doubling(&(psi * prob.jump), &(new_end - p_end))
         } else {
             None
@@ -439,29 +433,13 @@ pub fn solve_periodic_riccati_by<const N: usize, const M: usize>(
     // Closed- and open-loop monodromies by forward RK4 on the same grid (in substeps where
     // the closed loop is too fast for the grid step, A, B and K interpolated quadratically).
     let forward = |closed: bool| -> (SMatrix<f64, N, N>, usize) {
-        let mut most = 1usize;
-        let a_cl = |k: usize| {
+        let (phi, most) = arc_transition(n, h, |k| {
             if closed {
                 prob.a[k] - prob.b[k] * gains[k]
             } else {
                 prob.a[k]
             }
-        };
-        let mut phi = SMatrix::<f64, N, N>::identity();
-        let mut k = 0;
-        while k + 2 < n {
-            let hh = 2.0 * h;
-            let (a0, a1, a2) = (a_cl(k), a_cl(k + 1), a_cl(k + 2));
-            let m = substeps_of(&[&a0, &a1, &a2], 1.0, hh);
-            most = most.max(m);
-            // A − BK interpolated as a whole (exact at the samples, like the grid RK4).
-            phi = rk4_interval(phi, hh, m, |u, y| {
-                let w = quad_weights(u);
-                (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
-            })
-            .0;
-            k += 2;
-        }
+        });
         (prob.jump * phi, most)
     };
     let (closed, closed_substeps) = forward(true);

@@ -94,10 +94,7 @@ impl<const M: usize> TaylorTail<M> {
         H: HybridSystem<N> + ?Sized,
         S: Section<N, M> + ?Sized,
     {
-        let (w, lambda) = modal_basis(jacobian)?;
-        let w_inv = w
-            .try_inverse()
-            .ok_or_else(|| TailError::Basis("singular".into()))?;
+        let (w, w_inv, lambda) = modal_basis(jacobian)?;
         let rho = spectral_norm(&lambda);
         if rho.is_nan() || rho >= 1.0 {
             return Err(TailError::Unstable(rho));
@@ -255,14 +252,14 @@ fn spectral_norm<const M: usize>(m: &SMatrix<f64, M, M>) -> f64 {
         .max()
 }
 
-/// The real modal basis W of `j` and Λ = W⁻¹ J W with its off-block entries (checked to be
-/// rounding) set to zero.
-fn modal_basis<const M: usize>(
-    j: &SMatrix<f64, M, M>,
-) -> Result<(SMatrix<f64, M, M>, SMatrix<f64, M, M>), TailError> {
-    let jd = nalgebra::DMatrix::from_column_slice(M, M, j.as_slice());
-    let mut values: Vec<Complex<f64>> = jd.complex_eigenvalues().iter().copied().collect();
-    values.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
+/// W, W⁻¹ and Λ of [`modal_basis`].
+type Modal<const M: usize> = (SMatrix<f64, M, M>, SMatrix<f64, M, M>, SMatrix<f64, M, M>);
+
+/// The real modal basis W of `j`, W⁻¹, and Λ = W⁻¹ J W with its off-block entries (checked to
+/// be rounding) set to zero.
+fn modal_basis<const M: usize>(j: &SMatrix<f64, M, M>) -> Result<Modal<M>, TailError> {
+    // By decreasing modulus: a conjugate pair's two values are neighbours.
+    let values = super::poincare::multipliers(j);
     let scale = j.norm().max(1e-300);
     let mut w = SMatrix::<f64, M, M>::zeros();
     let mut blocks = Vec::new();
@@ -324,10 +321,10 @@ fn modal_basis<const M: usize>(
             "W⁻¹ J W is {off:.1e} off block diagonal"
         )));
     }
-    Ok((w, lambda))
+    Ok((w, w_inv, lambda))
 }
 
-/// An eigenvector of `j` for the eigenvalue `lam` by two steps of inverse iteration.
+/// An eigenvector of `j` for the eigenvalue `lam` by three steps of inverse iteration.
 fn eigenvector<const M: usize>(
     j: &SMatrix<f64, M, M>,
     lam: Complex<f64>,
@@ -369,8 +366,8 @@ mod tests {
         let block = SMatrix::<f64, 3, 3>::new(0.5, 0.3, 0.0, -0.3, 0.5, 0.0, 0.0, 0.0, 0.1);
         let t = SMatrix::<f64, 3, 3>::new(1.0, 0.4, 0.2, 0.0, 1.0, -0.5, 0.3, 0.0, 1.0);
         let j = t * block * t.try_inverse().unwrap();
-        let (w, lambda) = modal_basis(&j).unwrap();
-        assert!((w * lambda * w.try_inverse().unwrap() - j).norm() < 1e-12);
+        let (w, w_inv, lambda) = modal_basis(&j).unwrap();
+        assert!((w * lambda * w_inv - j).norm() < 1e-12);
         assert!((spectral_norm(&lambda) - 0.5f64.hypot(0.3)).abs() < 1e-12);
         assert_eq!(lambda[(0, 2)], 0.0);
         assert_eq!(lambda[(2, 1)], 0.0);

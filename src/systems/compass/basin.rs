@@ -59,7 +59,7 @@ pub struct BasinOptions {
     pub max_steps: usize,
     /// Convergence radius in section coordinates.
     pub tol: f64,
-    /// Stop walking a start once the gait's linearization decides its step count
+    /// Stop walking a start once the gait's second-order model decides its step count
     /// ([`TaylorTail`]: the same fates, fewer steps walked). Default true.
     pub early_exit: bool,
 }
@@ -144,22 +144,21 @@ impl BasinSetup {
         };
         let step = step_options();
         // Where the gait is unstable or the set-up fails, every start is walked to its end.
-        let tail = opts
-            .early_exit
-            .then(|| {
-                TaylorTail::measure(
-                    &model,
-                    &section,
-                    &z_star,
-                    &gait.jacobian,
-                    TAIL_SLOPE_ERROR,
-                    TAIL_RADIUS,
-                    TAIL_NOISE,
-                    &step,
-                )
-                .ok()
-            })
-            .flatten();
+        let tail = if opts.early_exit {
+            TaylorTail::measure(
+                &model,
+                &section,
+                &z_star,
+                &gait.jacobian,
+                TAIL_SLOPE_ERROR,
+                TAIL_RADIUS,
+                TAIL_NOISE,
+                &step,
+            )
+            .ok()
+        } else {
+            None
+        };
         Ok(Self {
             model,
             z_star,

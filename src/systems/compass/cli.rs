@@ -1061,7 +1061,7 @@ struct BasinArgs {
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Walk every start to its end, without the early exit near the gait (the same fates:
-    /// the exit stops only where the gait's linearization decides the step count).
+    /// the exit stops only where the gait's second-order model decides the step count).
     #[arg(long)]
     no_early_exit: bool,
     #[command(flatten)]
