@@ -5,12 +5,13 @@
 //! - [`shapes`]: filled triangles (view backgrounds, ground, legs, masses, markers); clears.
 //! - [`lines`]: instanced thick segments (curves, axes, arrows), width in pixels.
 //! - [`planes`]: translucent, alpha-blended planes (section tangent planes).
-//! - egui, last, through `egui-wgpu`.
+//! - egui, last: egui-wgpu keeps its textures, [`egui_pass`] draws its meshes.
 //!
 //! The scene itself is built on the CPU by [`scene`] into a plain [`draw::DrawList`].
 
 pub mod axes;
 pub mod draw;
+pub mod egui_pass;
 pub mod lines;
 pub mod offscreen;
 pub mod planes;
@@ -333,6 +334,7 @@ pub struct Renderer {
     lines: lines::LinePass,
     planes: planes::PlanePass,
     egui: egui_wgpu::Renderer,
+    egui_pass: egui_pass::EguiPass,
     format: wgpu::TextureFormat,
 }
 
@@ -352,6 +354,7 @@ impl Renderer {
                     ..Default::default()
                 },
             ),
+            egui_pass: egui_pass::EguiPass::new(device, format),
             uniforms,
             format,
         }
@@ -383,38 +386,24 @@ impl Renderer {
         self.shapes.record(&mut encoder, target, size, scene, bg);
         self.lines.record(&mut encoder, target, size, scene, bg);
         self.planes.record(&mut encoder, target, size, scene, bg);
-        let mut extra = Vec::new();
         if let Some(e) = &egui {
             for (id, deltas) in &e.textures_delta.set {
                 for delta in deltas {
                     self.egui.update_texture(device, queue, *id, delta);
                 }
             }
-            let screen = egui_wgpu::ScreenDescriptor {
-                size_in_pixels: size,
-                pixels_per_point: e.pixels_per_point,
-            };
-            extra = self
-                .egui
-                .update_buffers(device, queue, &mut encoder, e.primitives, &screen);
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("egui"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
-            let mut pass = pass.forget_lifetime();
-            self.egui.render(&mut pass, e.primitives, &screen);
+            self.egui_pass
+                .upload(device, queue, e.primitives, size, e.pixels_per_point);
+            let mut pass = begin_pass(&mut encoder, target, "egui", None);
+            self.egui_pass.record(
+                &mut pass,
+                &self.egui,
+                e.primitives,
+                size,
+                e.pixels_per_point,
+            );
         }
-        extra.push(encoder.finish());
-        let index = queue.submit(extra);
+        let index = queue.submit([encoder.finish()]);
         if let Some(e) = &egui {
             for id in &e.textures_delta.free {
                 self.egui.free_texture(id);

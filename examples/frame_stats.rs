@@ -1,0 +1,108 @@
+//! Where an app frame's GPU time goes on the adapter at hand (lavapipe here): `cargo run
+//! --release --example frame_stats [-- WxH]` composes the everything-on frame (the surface Z,
+//! x⊥(t), the linearization window, the tour's caption) and prints egui's meshes (triangles,
+//! textured triangles, covered pixels) and the time of the scene alone, the scene with each
+//! egui mesh alone, the whole frame without and with the read-back. Means of 30 frames.
+
+use std::time::Instant;
+
+use orbitscope::app::frame::snapshot_after;
+use orbitscope::app::{OffscreenApp, UiModel};
+use orbitscope::live::{Command, SessionConfig};
+
+/// Triangles, textured triangles and covered pixels (sum of triangle areas) of a mesh.
+fn mesh_stats(m: &egui::Mesh) -> (usize, usize, f64) {
+    let (mut tris, mut textured, mut area) = (0, 0, 0.0);
+    for t in m.indices.chunks_exact(3) {
+        let v = [t[0], t[1], t[2]].map(|i| &m.vertices[i as usize]);
+        let (a, b) = (v[1].pos - v[0].pos, v[2].pos - v[0].pos);
+        area += 0.5 * (a.x * b.y - a.y * b.x).abs() as f64;
+        tris += 1;
+        if v.iter().any(|v| v.uv != egui::epaint::WHITE_UV) {
+            textured += 1;
+        }
+    }
+    (tris, textured, area)
+}
+
+fn mean_ms(n: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+    let t0 = Instant::now();
+    for _ in 0..n {
+        f()?;
+    }
+    Ok(t0.elapsed().as_secs_f64() * 1e3 / n as f64)
+}
+
+fn main() -> anyhow::Result<()> {
+    let size = match std::env::args().nth(1) {
+        Some(s) => {
+            let (w, h) = s
+                .split_once('x')
+                .ok_or_else(|| anyhow::anyhow!("size WxH"))?;
+            [w.parse()?, h.parse()?]
+        }
+        None => [1280, 800],
+    };
+    let mut app = OffscreenApp::new(size)?;
+    println!("adapter: {}", app.gpu.adapter_summary());
+    let lin = snapshot_after(
+        SessionConfig::default(),
+        &[Command::ComputeLinearization],
+        1.0,
+    )?;
+    let mut all = UiModel::new(Default::default(), 1.0);
+    all.scene.layers.z_surface = true;
+    all.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE);
+    all.show_linearization = true;
+    all.tour = Some(orbitscope::app::tour::TourState {
+        tour: std::sync::Arc::new(orbitscope::app::tour::load(None)?),
+        index: 0,
+    });
+    app.render(&mut all, &lin, 1.0)?;
+    let mut frame = app.compose(&mut all, &lin, 1.0);
+    let (v, t, l, p) = app.draw_list().counts();
+    println!("scene: {v} viewports, {t} triangles, {l} line segments, {p} plane vertices");
+    let n = 30;
+    let scene = mean_ms(n, || app.render_parts(None, false).map(drop))?;
+    println!("scene alone: {scene:.2} ms");
+    let prims = std::mem::take(&mut frame.primitives);
+    frame.textures_delta = Default::default();
+    let (mut tris, mut textured, mut area) = (0, 0, 0.0);
+    for (i, prim) in prims.iter().enumerate() {
+        let egui::epaint::Primitive::Mesh(m) = &prim.primitive else {
+            continue;
+        };
+        let s = mesh_stats(m);
+        (tris, textured, area) = (tris + s.0, textured + s.1, area + s.2);
+        frame.primitives = vec![prim.clone()];
+        let ms = mean_ms(n, || app.render_parts(Some(&frame), false).map(drop))?;
+        let r = prim.clip_rect;
+        println!(
+            "egui mesh {i}: {} triangles ({} textured), {:.0} px, clip [{:.0}, {:.0}]–[{:.0}, {:.0}]: scene + it {ms:.2} ms (+{:.2})",
+            s.0,
+            s.1,
+            s.2,
+            r.min.x,
+            r.min.y,
+            r.max.x,
+            r.max.y,
+            ms - scene
+        );
+    }
+    let px = (size[0] * size[1]) as f64;
+    println!(
+        "egui: {tris} triangles ({textured} textured), {area:.0} px = {:.2} screens",
+        area / px
+    );
+    frame.primitives = prims;
+    let gpu = mean_ms(n, || app.render_parts(Some(&frame), false).map(drop))?;
+    let read = mean_ms(n, || app.render_parts(Some(&frame), true).map(drop))?;
+    let compose = mean_ms(n, || {
+        app.compose(&mut all, &lin, 1.0);
+        Ok(())
+    })?;
+    println!(
+        "scene + egui {gpu:.2} ms; with the read-back {read:.2} ms; the CPU half (compose) {compose:.2} ms"
+    );
+    Ok(())
+}

@@ -1,0 +1,333 @@
+//! egui's meshes drawn with orbitscope's own pipeline (`shaders/egui.wgsl`), on the textures
+//! egui-wgpu keeps.
+//!
+//! egui-wgpu's renderer uploads egui's textures and makes their bind groups; its pipeline's
+//! fragment shader branches on a uniform (hardware or software texture filtering, dithering),
+//! which the software rasterizer lavapipe runs 3–4 times slower per pixel and per triangle than
+//! a plain `colour × textureSample` (measured with `examples/frame_stats`: the everything-on
+//! frame's egui part 45 ms → 10 ms). This pass draws the same meshes with the same vertex
+//! layout, blending and scissors through the plain shader; the texture bind groups are
+//! egui-wgpu's own (the group-1 layout here has the same entries, which wgpu deduplicates into
+//! the same layout). A paint callback primitive is skipped (orbitscope makes none).
+
+use std::ops::Range;
+
+/// What the shader's group 0 holds.
+#[repr(C)]
+#[derive(Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct Locals {
+    screen_size_points: [f32; 2],
+    pad: [f32; 2],
+}
+
+/// A growable GPU buffer rewritten every frame.
+struct FrameBuffer {
+    buffer: wgpu::Buffer,
+    usage: wgpu::BufferUsages,
+    label: &'static str,
+}
+
+impl FrameBuffer {
+    fn new(device: &wgpu::Device, label: &'static str, usage: wgpu::BufferUsages) -> Self {
+        let usage = usage | wgpu::BufferUsages::COPY_DST;
+        Self {
+            buffer: Self::create(device, label, usage, 1 << 16),
+            usage,
+            label,
+        }
+    }
+
+    fn create(
+        device: &wgpu::Device,
+        label: &str,
+        usage: wgpu::BufferUsages,
+        size: u64,
+    ) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Makes room for `bytes` (doubling), keeping nothing.
+    fn reserve(&mut self, device: &wgpu::Device, bytes: u64) {
+        if self.buffer.size() < bytes {
+            let size = bytes.next_power_of_two().max(2 * self.buffer.size());
+            self.buffer = Self::create(device, self.label, self.usage, size);
+        }
+    }
+}
+
+/// The egui pass: pipeline, uniforms and the frame's vertex and index data.
+pub struct EguiPass {
+    pipeline: wgpu::RenderPipeline,
+    locals: wgpu::Buffer,
+    locals_bind_group: wgpu::BindGroup,
+    last_locals: Option<Locals>,
+    vertices: FrameBuffer,
+    indices: FrameBuffer,
+    /// Per mesh of the last upload: its byte ranges in the vertex and index buffers, its index
+    /// count.
+    slices: Vec<(Range<u64>, Range<u64>, u32)>,
+    staging_vertices: Vec<u8>,
+    staging_indices: Vec<u8>,
+}
+
+impl EguiPass {
+    /// The pipeline for `format` targets.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("egui (orbitscope)"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/egui.wgsl").into()),
+        });
+        let locals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("egui locals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Locals>() as u64),
+                },
+                count: None,
+            }],
+        });
+        // The entries of egui-wgpu's texture bind group layout, one for one (texture, sampler,
+        // the flags uniform): wgpu pools layouts by their entries, so egui-wgpu's bind groups
+        // fit this pipeline.
+        let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("egui texture"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        multisampled: false,
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(16),
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("egui (orbitscope)"),
+            bind_group_layouts: &[Some(&locals_layout), Some(&texture_layout)],
+            immediate_size: 0,
+        });
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<egui::epaint::Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Uint32],
+        };
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("egui (orbitscope)"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout)],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(if format.is_srgb() {
+                    "fs_linear"
+                } else {
+                    "fs_gamma"
+                }),
+                compilation_options: Default::default(),
+                // egui's colours are premultiplied; the alpha channel as egui-wgpu blends it.
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState {
+                        color: wgpu::BlendComponent {
+                            src_factor: wgpu::BlendFactor::One,
+                            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                            operation: wgpu::BlendOperation::Add,
+                        },
+                        alpha: wgpu::BlendComponent {
+                            src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
+                            dst_factor: wgpu::BlendFactor::One,
+                            operation: wgpu::BlendOperation::Add,
+                        },
+                    }),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let locals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("egui locals"),
+            size: std::mem::size_of::<Locals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let locals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("egui locals"),
+            layout: &locals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: locals.as_entire_binding(),
+            }],
+        });
+        Self {
+            pipeline,
+            locals,
+            locals_bind_group,
+            last_locals: None,
+            vertices: FrameBuffer::new(device, "egui vertices", wgpu::BufferUsages::VERTEX),
+            indices: FrameBuffer::new(device, "egui indices", wgpu::BufferUsages::INDEX),
+            slices: Vec::new(),
+            staging_vertices: Vec::new(),
+            staging_indices: Vec::new(),
+        }
+    }
+
+    /// Uploads the screen size and every mesh's vertices and indices.
+    pub fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        primitives: &[egui::ClippedPrimitive],
+        size_px: [u32; 2],
+        pixels_per_point: f32,
+    ) {
+        let locals = Locals {
+            screen_size_points: [
+                size_px[0] as f32 / pixels_per_point,
+                size_px[1] as f32 / pixels_per_point,
+            ],
+            pad: [0.0; 2],
+        };
+        if self.last_locals != Some(locals) {
+            queue.write_buffer(&self.locals, 0, bytemuck::bytes_of(&locals));
+            self.last_locals = Some(locals);
+        }
+        self.slices.clear();
+        self.staging_vertices.clear();
+        self.staging_indices.clear();
+        for p in primitives {
+            if let egui::epaint::Primitive::Mesh(mesh) = &p.primitive {
+                let v0 = self.staging_vertices.len() as u64;
+                let i0 = self.staging_indices.len() as u64;
+                self.staging_vertices
+                    .extend_from_slice(bytemuck::cast_slice(&mesh.vertices));
+                self.staging_indices
+                    .extend_from_slice(bytemuck::cast_slice(&mesh.indices));
+                self.slices.push((
+                    v0..self.staging_vertices.len() as u64,
+                    i0..self.staging_indices.len() as u64,
+                    mesh.indices.len() as u32,
+                ));
+            }
+        }
+        // Buffer writes must be multiples of 4 bytes: vertices (20 bytes) and u32 indices are.
+        if !self.staging_vertices.is_empty() {
+            self.vertices
+                .reserve(device, self.staging_vertices.len() as u64);
+            queue.write_buffer(&self.vertices.buffer, 0, &self.staging_vertices);
+        }
+        if !self.staging_indices.is_empty() {
+            self.indices
+                .reserve(device, self.staging_indices.len() as u64);
+            queue.write_buffer(&self.indices.buffer, 0, &self.staging_indices);
+        }
+    }
+
+    /// Draws the uploaded meshes (the same `primitives` as [`Self::upload`]) in `pass`, each
+    /// clipped to its rectangle, with the textures `egui` keeps.
+    pub fn record(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        egui: &egui_wgpu::Renderer,
+        primitives: &[egui::ClippedPrimitive],
+        size_px: [u32; 2],
+        pixels_per_point: f32,
+    ) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.locals_bind_group, &[]);
+        let mut slices = self.slices.iter();
+        for p in primitives {
+            let egui::epaint::Primitive::Mesh(mesh) = &p.primitive else {
+                continue;
+            };
+            let Some((vertices, indices, count)) = slices.next() else {
+                break;
+            };
+            let Some([x, y, w, h]) = scissor(&p.clip_rect, pixels_per_point, size_px) else {
+                continue;
+            };
+            let Some(texture) = egui.texture(&mesh.texture_id) else {
+                continue;
+            };
+            pass.set_scissor_rect(x, y, w, h);
+            pass.set_bind_group(1, &texture.bind_group, &[]);
+            pass.set_vertex_buffer(0, self.vertices.buffer.slice(vertices.clone()));
+            pass.set_index_buffer(
+                self.indices.buffer.slice(indices.clone()),
+                wgpu::IndexFormat::Uint32,
+            );
+            pass.draw_indexed(0..*count, 0, 0..1);
+        }
+        pass.set_scissor_rect(0, 0, size_px[0], size_px[1]);
+    }
+}
+
+/// A clip rectangle in points as a scissor `[x, y, width, height]` in pixels of a `size_px`
+/// target (rounded to the nearest pixel, clamped to the target), or `None` when empty.
+fn scissor(clip: &egui::Rect, pixels_per_point: f32, size_px: [u32; 2]) -> Option<[u32; 4]> {
+    let px = |v: f32, max: u32| ((pixels_per_point * v).round().max(0.0) as u32).min(max);
+    let x0 = px(clip.min.x, size_px[0]);
+    let y0 = px(clip.min.y, size_px[1]);
+    let x1 = px(clip.max.x, size_px[0]).max(x0);
+    let y1 = px(clip.max.y, size_px[1]).max(y0);
+    (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::scissor;
+
+    #[test]
+    fn scissors_round_and_clamp_to_the_target() {
+        let r = |x0, y0, x1, y1| egui::Rect::from_min_max(egui::pos2(x0, y0), egui::pos2(x1, y1));
+        assert_eq!(
+            scissor(&r(10.4, 20.6, 100.5, 50.0), 1.0, [800, 600]),
+            Some([10, 21, 91, 29])
+        );
+        assert_eq!(
+            scissor(&r(-5.0, -5.0, 1e6, 1e6), 2.0, [800, 600]),
+            Some([0, 0, 800, 600])
+        );
+        assert_eq!(scissor(&r(900.0, 0.0, 1000.0, 10.0), 1.0, [800, 600]), None);
+        assert_eq!(scissor(&r(10.0, 10.0, 10.2, 50.0), 1.0, [800, 600]), None);
+        assert_eq!(
+            scissor(&r(f32::NEG_INFINITY, 0.0, f32::INFINITY, 10.0), 1.0, [8, 6]),
+            Some([0, 0, 8, 6])
+        );
+    }
+}
