@@ -2,7 +2,9 @@
 //! --release --example frame_stats [-- WxH]` composes the everything-on frame (the surface Z,
 //! x⊥(t), the linearization window, the tour's caption) and prints egui's meshes (triangles,
 //! textured triangles, covered pixels) and the time of the scene alone, the scene with each
-//! egui mesh alone, the whole frame without and with the read-back. Means of 30 frames.
+//! egui mesh alone, the whole frame without and with the read-back. Medians of 30 frames.
+//! `-- WxH N` renders N whole frames and prints nothing: under `valgrind --tool=callgrind`,
+//! the count for N minus the count for 0, over N, is one frame's instructions (all threads).
 
 use std::time::Instant;
 
@@ -25,12 +27,16 @@ fn mesh_stats(m: &egui::Mesh) -> (usize, usize, f64) {
     (tris, textured, area)
 }
 
-fn mean_ms(n: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
-    let t0 = Instant::now();
+/// Median wall time of `n` calls, ms.
+fn median_ms(n: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+    let mut ms = Vec::with_capacity(n);
     for _ in 0..n {
+        let t0 = Instant::now();
         f()?;
+        ms.push(t0.elapsed().as_secs_f64() * 1e3);
     }
-    Ok(t0.elapsed().as_secs_f64() * 1e3 / n as f64)
+    ms.sort_by(f64::total_cmp);
+    Ok(ms[n / 2])
 }
 
 fn main() -> anyhow::Result<()> {
@@ -60,10 +66,29 @@ fn main() -> anyhow::Result<()> {
     });
     app.render(&mut all, &lin, 1.0)?;
     let mut frame = app.compose(&mut all, &lin, 1.0);
+    if let Some(n) = std::env::args().nth(2) {
+        // `frame_stats WxH N`: N whole frames and nothing else (for callgrind: N minus 0).
+        let part = std::env::var("FRAME_PART").unwrap_or_default();
+        for _ in 0..n.parse::<usize>()? {
+            let f = app.compose(&mut all, &lin, 1.0);
+            match part.as_str() {
+                "scene" => app.render_parts(None, false).map(drop)?,
+                "gpu" => app.render_parts(Some(&f), false).map(drop)?,
+                p if p.starts_with("mesh") => {
+                    let k: usize = p[4..].parse()?;
+                    let mut f = f;
+                    f.primitives = vec![f.primitives[k].clone()];
+                    app.render_parts(Some(&f), false).map(drop)?
+                }
+                _ => app.render_composed(&f).map(drop)?,
+            }
+        }
+        return Ok(());
+    }
     let (v, t, l, p) = app.draw_list().counts();
     println!("scene: {v} viewports, {t} triangles, {l} line segments, {p} plane vertices");
     let n = 30;
-    let scene = mean_ms(n, || app.render_parts(None, false).map(drop))?;
+    let scene = median_ms(n, || app.render_parts(None, false).map(drop))?;
     println!("scene alone: {scene:.2} ms");
     let prims = std::mem::take(&mut frame.primitives);
     frame.textures_delta = Default::default();
@@ -75,7 +100,7 @@ fn main() -> anyhow::Result<()> {
         let s = mesh_stats(m);
         (tris, textured, area) = (tris + s.0, textured + s.1, area + s.2);
         frame.primitives = vec![prim.clone()];
-        let ms = mean_ms(n, || app.render_parts(Some(&frame), false).map(drop))?;
+        let ms = median_ms(n, || app.render_parts(Some(&frame), false).map(drop))?;
         let r = prim.clip_rect;
         println!(
             "egui mesh {i}: {} triangles ({} textured), {:.0} px, clip [{:.0}, {:.0}]–[{:.0}, {:.0}]: scene + it {ms:.2} ms (+{:.2})",
@@ -95,9 +120,9 @@ fn main() -> anyhow::Result<()> {
         area / px
     );
     frame.primitives = prims;
-    let gpu = mean_ms(n, || app.render_parts(Some(&frame), false).map(drop))?;
-    let read = mean_ms(n, || app.render_parts(Some(&frame), true).map(drop))?;
-    let compose = mean_ms(n, || {
+    let gpu = median_ms(n, || app.render_parts(Some(&frame), false).map(drop))?;
+    let read = median_ms(n, || app.render_parts(Some(&frame), true).map(drop))?;
+    let compose = median_ms(n, || {
         app.compose(&mut all, &lin, 1.0);
         Ok(())
     })?;

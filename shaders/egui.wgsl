@@ -61,3 +61,18 @@ fn fs_linear(in: VsOut) -> @location(0) vec4<f32> {
     let high = pow((c.rgb + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
     return vec4<f32>(select(high, low, c.rgb < vec3<f32>(0.04045)), c.a);
 }
+
+// Triangles on the font atlas's white texel (egui's untextured shapes), where the sample is
+// exactly 1: the colour alone, without the sampler's per-pixel work.
+@fragment
+fn fs_solid_gamma(in: VsOut) -> @location(0) vec4<f32> {
+    return in.color;
+}
+
+@fragment
+fn fs_solid_linear(in: VsOut) -> @location(0) vec4<f32> {
+    let c = in.color;
+    let low = c.rgb / 12.92;
+    let high = pow((c.rgb + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
+    return vec4<f32>(select(high, low, c.rgb < vec3<f32>(0.04045)), c.a);
+}

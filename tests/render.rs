@@ -403,3 +403,67 @@ fn dashes_run_across_the_vertices_of_a_polyline() {
     assert_eq!(long.len(), 5, "{dashes:?}");
     assert!(long.iter().all(|d| (d - 0.1).abs() < 1e-3), "{dashes:?}");
 }
+
+/// orbitscope draws egui's meshes with its own plain pipeline (`shaders/egui.wgsl`, solid
+/// triangles without the sampler); egui-wgpu's pipeline is the reference: the everything-on
+/// frame (windows, text, plots, the tour's caption), the presenter theme and the devil stick
+/// come out the same, byte for byte, both ways.
+#[test]
+fn egui_pass_paints_what_egui_wgpu_paints() {
+    use orbitscope::app::frame::snapshot_after;
+    use orbitscope::live::Command as Cmd;
+    let lin = snapshot_after(SessionConfig::default(), &[Cmd::ComputeLinearization], 1.0)
+        .expect("snapshot");
+    let stick = snapshot_at(
+        orbitscope::app::window::open_scenario("devil-stick").expect("built in"),
+        0.7,
+    )
+    .expect("stick snapshot");
+    let everything = |m: &mut UiModel| {
+        m.scene.layers.z_surface = true;
+        m.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE);
+        m.show_linearization = true;
+        m.tour = Some(orbitscope::app::tour::TourState {
+            tour: std::sync::Arc::new(orbitscope::app::tour::load(None).expect("the tour")),
+            index: 0,
+        });
+    };
+    let presenter = |m: &mut UiModel| m.presenter = true;
+    let plain = |_: &mut UiModel| {};
+    type Setup<'a> = (
+        &'a str,
+        &'a orbitscope::live::Snapshot,
+        &'a dyn Fn(&mut UiModel),
+    );
+    let cases: [Setup; 3] = [
+        ("everything on", &lin, &everything),
+        ("presenter", &lin, &presenter),
+        ("devil stick", &stick, &plain),
+    ];
+    for (name, snap, setup) in cases {
+        let mut frames = Vec::new();
+        for reference in [true, false] {
+            let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+            app.set_reference_egui(reference);
+            let mut m = UiModel::new(Default::default(), 1.0);
+            setup(&mut m);
+            frames.push(app.render(&mut m, snap, 1.0).expect("render").0);
+        }
+        let differing = frames[0]
+            .chunks_exact(4)
+            .zip(frames[1].chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(
+            differing, 0,
+            "{name}: {differing} pixels differ from egui-wgpu's"
+        );
+        // The frame is not blank: the UI's text is there.
+        let distinct: std::collections::HashSet<&[u8]> = frames[1].chunks_exact(4).collect();
+        assert!(
+            distinct.len() > 200,
+            "{name}: only {} colours",
+            distinct.len()
+        );
+    }
+}

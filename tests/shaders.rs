@@ -18,7 +18,18 @@ fn all_shaders_validate() {
         )
         .validate(&module)
         .unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
-        for ep in ["vs_main", "fs_main"] {
+        let entry_points: &[&str] = if path.ends_with("egui.wgsl") {
+            &[
+                "vs_main",
+                "fs_gamma",
+                "fs_linear",
+                "fs_solid_gamma",
+                "fs_solid_linear",
+            ]
+        } else {
+            &["vs_main", "fs_main"]
+        };
+        for &ep in entry_points {
             assert!(
                 module.entry_points.iter().any(|e| e.name == ep),
                 "{} lacks {ep}",
@@ -27,10 +38,14 @@ fn all_shaders_validate() {
         }
         n += 1;
     }
-    assert_eq!(n, 3, "lines, shapes, planes");
+    assert_eq!(n, 4, "lines, shapes, planes, egui");
     // The shaders the passes compile are these files.
     assert_eq!(
         orbitscope::render::lines::WGSL,
         std::fs::read_to_string(dir.join("lines.wgsl")).unwrap()
+    );
+    assert_eq!(
+        orbitscope::render::egui_pass::WGSL,
+        std::fs::read_to_string(dir.join("egui.wgsl")).unwrap()
     );
 }

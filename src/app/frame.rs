@@ -126,6 +126,12 @@ impl OffscreenApp {
         })
     }
 
+    /// Draws egui with egui-wgpu's own pipeline (`true`) or orbitscope's pass (`false`, the
+    /// default): the tests' reference.
+    pub fn set_reference_egui(&mut self, on: bool) {
+        self.renderer.reference_egui = on;
+    }
+
     /// The scene of the last frame.
     pub fn draw_list(&self) -> &DrawList {
         &self.draw

@@ -12,6 +12,11 @@
 
 use std::ops::Range;
 
+use super::GrowBuffer;
+
+/// WGSL source.
+pub const WGSL: &str = include_str!("../../shaders/egui.wgsl");
+
 /// What the shader's group 0 holds.
 #[repr(C)]
 #[derive(Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -20,59 +25,22 @@ struct Locals {
     pad: [f32; 2],
 }
 
-/// A growable GPU buffer rewritten every frame.
-struct FrameBuffer {
-    buffer: wgpu::Buffer,
-    usage: wgpu::BufferUsages,
-    label: &'static str,
-}
-
-impl FrameBuffer {
-    fn new(device: &wgpu::Device, label: &'static str, usage: wgpu::BufferUsages) -> Self {
-        let usage = usage | wgpu::BufferUsages::COPY_DST;
-        Self {
-            buffer: Self::create(device, label, usage, 1 << 16),
-            usage,
-            label,
-        }
-    }
-
-    fn create(
-        device: &wgpu::Device,
-        label: &str,
-        usage: wgpu::BufferUsages,
-        size: u64,
-    ) -> wgpu::Buffer {
-        device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size,
-            usage,
-            mapped_at_creation: false,
-        })
-    }
-
-    /// Makes room for `bytes` (doubling), keeping nothing.
-    fn reserve(&mut self, device: &wgpu::Device, bytes: u64) {
-        if self.buffer.size() < bytes {
-            let size = bytes.next_power_of_two().max(2 * self.buffer.size());
-            self.buffer = Self::create(device, self.label, self.usage, size);
-        }
-    }
-}
-
 /// The egui pass: pipeline, uniforms and the frame's vertex and index data.
 pub struct EguiPass {
     pipeline: wgpu::RenderPipeline,
+    /// The same for triangles of the font atlas's white texel: the colour alone.
+    solid: wgpu::RenderPipeline,
     locals: wgpu::Buffer,
     locals_bind_group: wgpu::BindGroup,
     last_locals: Option<Locals>,
-    vertices: FrameBuffer,
-    indices: FrameBuffer,
-    /// Per mesh of the last upload: its byte ranges in the vertex and index buffers, its index
-    /// count.
-    slices: Vec<(Range<u64>, Range<u64>, u32)>,
-    staging_vertices: Vec<u8>,
-    staging_indices: Vec<u8>,
+    vertices: GrowBuffer,
+    indices: GrowBuffer,
+    /// Per mesh of the last upload: its byte ranges in the vertex and index buffers and its
+    /// range in `runs`.
+    slices: Vec<(Range<u64>, Range<u64>, Range<usize>)>,
+    /// Consecutive triangles of a mesh drawn alike, in egui's order: their index range within
+    /// the mesh and whether they are solid.
+    runs: Vec<(Range<u32>, bool)>,
 }
 
 impl EguiPass {
@@ -80,7 +48,7 @@ impl EguiPass {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("egui (orbitscope)"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/egui.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(WGSL.into()),
         });
         let locals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("egui locals"),
@@ -139,46 +107,51 @@ impl EguiPass {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Uint32],
         };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("egui (orbitscope)"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout)],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some(if format.is_srgb() {
-                    "fs_linear"
-                } else {
-                    "fs_gamma"
+        let make = |entry_point: &str| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("egui (orbitscope)"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout.clone())],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(entry_point),
+                    compilation_options: Default::default(),
+                    // egui's colours are premultiplied; the alpha channel as egui-wgpu blends it.
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: Some(wgpu::BlendState {
+                            color: wgpu::BlendComponent {
+                                src_factor: wgpu::BlendFactor::One,
+                                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                                operation: wgpu::BlendOperation::Add,
+                            },
+                            alpha: wgpu::BlendComponent {
+                                src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
+                                dst_factor: wgpu::BlendFactor::One,
+                                operation: wgpu::BlendOperation::Add,
+                            },
+                        }),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
                 }),
-                compilation_options: Default::default(),
-                // egui's colours are premultiplied; the alpha channel as egui-wgpu blends it.
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: Some(wgpu::BlendState {
-                        color: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::One,
-                            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                        alpha: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
-                            dst_factor: wgpu::BlendFactor::One,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                    }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let srgb = format.is_srgb();
+        let pipeline = make(if srgb { "fs_linear" } else { "fs_gamma" });
+        let solid = make(if srgb {
+            "fs_solid_linear"
+        } else {
+            "fs_solid_gamma"
         });
         let locals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("egui locals"),
@@ -196,14 +169,14 @@ impl EguiPass {
         });
         Self {
             pipeline,
+            solid,
             locals,
             locals_bind_group,
             last_locals: None,
-            vertices: FrameBuffer::new(device, "egui vertices", wgpu::BufferUsages::VERTEX),
-            indices: FrameBuffer::new(device, "egui indices", wgpu::BufferUsages::INDEX),
+            vertices: GrowBuffer::with_usage(device, "egui vertices", wgpu::BufferUsages::VERTEX),
+            indices: GrowBuffer::with_usage(device, "egui indices", wgpu::BufferUsages::INDEX),
             slices: Vec::new(),
-            staging_vertices: Vec::new(),
-            staging_indices: Vec::new(),
+            runs: Vec::new(),
         }
     }
 
@@ -227,35 +200,34 @@ impl EguiPass {
             queue.write_buffer(&self.locals, 0, bytemuck::bytes_of(&locals));
             self.last_locals = Some(locals);
         }
+        let meshes = || {
+            primitives.iter().filter_map(|p| match &p.primitive {
+                egui::epaint::Primitive::Mesh(mesh) => Some(mesh),
+                egui::epaint::Primitive::Callback(_) => None,
+            })
+        };
         self.slices.clear();
-        self.staging_vertices.clear();
-        self.staging_indices.clear();
-        for p in primitives {
-            if let egui::epaint::Primitive::Mesh(mesh) = &p.primitive {
-                let v0 = self.staging_vertices.len() as u64;
-                let i0 = self.staging_indices.len() as u64;
-                self.staging_vertices
-                    .extend_from_slice(bytemuck::cast_slice(&mesh.vertices));
-                self.staging_indices
-                    .extend_from_slice(bytemuck::cast_slice(&mesh.indices));
-                self.slices.push((
-                    v0..self.staging_vertices.len() as u64,
-                    i0..self.staging_indices.len() as u64,
-                    mesh.indices.len() as u32,
-                ));
-            }
+        self.runs.clear();
+        let (mut v0, mut i0) = (0, 0);
+        for mesh in meshes() {
+            let v1 = v0 + std::mem::size_of_val(mesh.vertices.as_slice()) as u64;
+            let i1 = i0 + std::mem::size_of_val(mesh.indices.as_slice()) as u64;
+            let r0 = self.runs.len();
+            solid_runs(mesh, &mut self.runs);
+            self.slices.push((v0..v1, i0..i1, r0..self.runs.len()));
+            (v0, i0) = (v1, i1);
         }
-        // Buffer writes must be multiples of 4 bytes: vertices (20 bytes) and u32 indices are.
-        if !self.staging_vertices.is_empty() {
-            self.vertices
-                .reserve(device, self.staging_vertices.len() as u64);
-            queue.write_buffer(&self.vertices.buffer, 0, &self.staging_vertices);
-        }
-        if !self.staging_indices.is_empty() {
-            self.indices
-                .reserve(device, self.staging_indices.len() as u64);
-            queue.write_buffer(&self.indices.buffer, 0, &self.staging_indices);
-        }
+        // Vertices (20 bytes) and u32 indices keep every write 4-byte aligned, as wgpu asks.
+        self.vertices.upload(
+            device,
+            queue,
+            meshes().map(|m| bytemuck::cast_slice(m.vertices.as_slice())),
+        );
+        self.indices.upload(
+            device,
+            queue,
+            meshes().map(|m| bytemuck::cast_slice(m.indices.as_slice())),
+        );
     }
 
     /// Draws the uploaded meshes (the same `primitives` as [`Self::upload`]) in `pass`, each
@@ -268,6 +240,7 @@ impl EguiPass {
         size_px: [u32; 2],
         pixels_per_point: f32,
     ) {
+        pass.set_viewport(0.0, 0.0, size_px[0] as f32, size_px[1] as f32, 0.0, 1.0);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.locals_bind_group, &[]);
         let mut slices = self.slices.iter();
@@ -275,7 +248,7 @@ impl EguiPass {
             let egui::epaint::Primitive::Mesh(mesh) = &p.primitive else {
                 continue;
             };
-            let Some((vertices, indices, count)) = slices.next() else {
+            let Some((vertices, indices, runs)) = slices.next() else {
                 break;
             };
             let Some([x, y, w, h]) = scissor(&p.clip_rect, pixels_per_point, size_px) else {
@@ -291,9 +264,47 @@ impl EguiPass {
                 self.indices.buffer.slice(indices.clone()),
                 wgpu::IndexFormat::Uint32,
             );
-            pass.draw_indexed(0..*count, 0, 0..1);
+            for (range, solid) in &self.runs[runs.clone()] {
+                pass.set_pipeline(if *solid { &self.solid } else { &self.pipeline });
+                pass.draw_indexed(range.clone(), 0, 0..1);
+            }
         }
         pass.set_scissor_rect(0, 0, size_px[0], size_px[1]);
+    }
+}
+
+/// Fewest triangles worth a solid run of their own (shorter runs stay in the textured draw:
+/// either pipeline paints a white-texel triangle the same).
+const MIN_SOLID_RUN: usize = 2;
+
+/// Splits `mesh`'s triangles, in order, into runs of solid ones (every vertex on the font
+/// atlas's white texel, where the texture sample is exactly 1: the atlas's top-left texel is
+/// white and the sampler clamps) and the rest, appended to `runs`.
+fn solid_runs(mesh: &egui::Mesh, runs: &mut Vec<(Range<u32>, bool)>) {
+    let atlas = mesh.texture_id == egui::TextureId::default();
+    let solid = |t: usize| {
+        atlas
+            && mesh.indices[3 * t..3 * t + 3]
+                .iter()
+                .all(|&i| mesh.vertices[i as usize].uv == egui::epaint::WHITE_UV)
+    };
+    let first = runs.len();
+    let n = mesh.indices.len() / 3;
+    let mut t = 0;
+    while t < n {
+        let s = solid(t);
+        let mut end = t + 1;
+        while end < n && solid(end) == s {
+            end += 1;
+        }
+        let kind = s && end - t >= MIN_SOLID_RUN;
+        let range = (3 * t) as u32..(3 * end) as u32;
+        let fresh = runs.len() == first;
+        match runs.last_mut() {
+            Some((r, k)) if !fresh && *k == kind => r.end = range.end,
+            _ => runs.push((range, kind)),
+        }
+        t = end;
     }
 }
 

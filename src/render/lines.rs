@@ -46,19 +46,16 @@ impl LinePass {
 
     pub(crate) fn record(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
+        pass: &mut wgpu::RenderPass<'_>,
         size: [u32; 2],
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
         record_items(
-            encoder,
-            target,
+            pass,
             size,
             list,
             uniforms,
-            "lines",
             &self.pipeline,
             &self.instances.buffer,
             |v| v.lines.len() as u32,

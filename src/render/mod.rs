@@ -221,28 +221,41 @@ pub(crate) fn set_view(pass: &mut wgpu::RenderPass<'_>, rect: &RectPx, target: [
     true
 }
 
-/// A vertex buffer that grows as needed.
+/// A vertex (or index) buffer that grows as needed.
 pub(crate) struct GrowBuffer {
     buffer: wgpu::Buffer,
     capacity: u64,
     label: &'static str,
+    usage: wgpu::BufferUsages,
 }
 
 impl GrowBuffer {
     fn new(device: &wgpu::Device, label: &'static str) -> Self {
+        Self::with_usage(device, label, wgpu::BufferUsages::VERTEX)
+    }
+
+    /// A buffer for `usage` (copy destination added).
+    fn with_usage(device: &wgpu::Device, label: &'static str, usage: wgpu::BufferUsages) -> Self {
         let capacity = 1 << 16;
+        let usage = usage | wgpu::BufferUsages::COPY_DST;
         Self {
-            buffer: Self::create(device, label, capacity),
+            buffer: Self::create(device, label, capacity, usage),
             capacity,
             label,
+            usage,
         }
     }
 
-    fn create(device: &wgpu::Device, label: &'static str, size: u64) -> wgpu::Buffer {
+    fn create(
+        device: &wgpu::Device,
+        label: &'static str,
+        size: u64,
+        usage: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            usage,
             mapped_at_creation: false,
         })
     }
@@ -257,7 +270,7 @@ impl GrowBuffer {
         let total: u64 = chunks.clone().map(|c| c.len() as u64).sum();
         if total > self.capacity {
             self.capacity = total.next_power_of_two();
-            self.buffer = Self::create(device, self.label, self.capacity);
+            self.buffer = Self::create(device, self.label, self.capacity, self.usage);
         }
         let mut at = 0;
         for c in chunks {
@@ -335,6 +348,9 @@ pub struct Renderer {
     planes: planes::PlanePass,
     egui: egui_wgpu::Renderer,
     egui_pass: egui_pass::EguiPass,
+    /// Draw egui with egui-wgpu's own pipeline instead of [`egui_pass`] (the reference the
+    /// tests compare the pass with, pixel for pixel).
+    pub reference_egui: bool,
     format: wgpu::TextureFormat,
 }
 
@@ -355,6 +371,7 @@ impl Renderer {
                 },
             ),
             egui_pass: egui_pass::EguiPass::new(device, format),
+            reference_egui: false,
             uniforms,
             format,
         }
@@ -382,10 +399,6 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
-        let bg = &self.uniforms.bind_group;
-        self.shapes.record(&mut encoder, target, size, scene, bg);
-        self.lines.record(&mut encoder, target, size, scene, bg);
-        self.planes.record(&mut encoder, target, size, scene, bg);
         if let Some(e) = &egui {
             for (id, deltas) in &e.textures_delta.set {
                 for delta in deltas {
@@ -394,16 +407,38 @@ impl Renderer {
             }
             self.egui_pass
                 .upload(device, queue, e.primitives, size, e.pixels_per_point);
-            let mut pass = begin_pass(&mut encoder, target, "egui", None);
-            self.egui_pass.record(
-                &mut pass,
-                &self.egui,
-                e.primitives,
-                size,
-                e.pixels_per_point,
-            );
         }
-        let index = queue.submit([encoder.finish()]);
+        let mut extra = Vec::new();
+        {
+            // One render pass for everything (the target loaded and stored once).
+            let mut pass = begin_pass(&mut encoder, target, "frame", Some(scene.clear));
+            let bg = &self.uniforms.bind_group;
+            self.shapes.record(&mut pass, size, scene, bg);
+            self.lines.record(&mut pass, size, scene, bg);
+            self.planes.record(&mut pass, size, scene, bg);
+            if let Some(e) = egui.as_ref().filter(|_| !self.reference_egui) {
+                self.egui_pass.record(
+                    &mut pass,
+                    &self.egui,
+                    e.primitives,
+                    size,
+                    e.pixels_per_point,
+                );
+            }
+        }
+        if let Some(e) = egui.as_ref().filter(|_| self.reference_egui) {
+            let screen = egui_wgpu::ScreenDescriptor {
+                size_in_pixels: size,
+                pixels_per_point: e.pixels_per_point,
+            };
+            extra = self
+                .egui
+                .update_buffers(device, queue, &mut encoder, e.primitives, &screen);
+            let mut pass = begin_pass(&mut encoder, target, "egui-wgpu", None).forget_lifetime();
+            self.egui.render(&mut pass, e.primitives, &screen);
+        }
+        extra.push(encoder.finish());
+        let index = queue.submit(extra);
         if let Some(e) = &egui {
             for id in &e.textures_delta.free {
                 self.egui.free_texture(id);
@@ -417,26 +452,23 @@ impl Renderer {
 /// items of `buffer` (the lines pass draws them as instances, the planes pass as vertices).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record_items(
-    encoder: &mut wgpu::CommandEncoder,
-    target: &wgpu::TextureView,
+    pass: &mut wgpu::RenderPass<'_>,
     size: [u32; 2],
     list: &DrawList,
     uniforms: &wgpu::BindGroup,
-    label: &str,
     pipeline: &wgpu::RenderPipeline,
     buffer: &wgpu::Buffer,
     count: impl Fn(&draw::ViewportDraw) -> u32,
     draw: impl Fn(&mut wgpu::RenderPass<'_>, std::ops::Range<u32>),
 ) {
-    let mut pass = begin_pass(encoder, target, label, None);
     pass.set_pipeline(pipeline);
     pass.set_vertex_buffer(0, buffer.slice(..));
     let mut first = 0u32;
     for (i, v) in list.viewports.iter().enumerate() {
         let n = count(v);
-        if n > 0 && set_view(&mut pass, &v.rect, size) {
+        if n > 0 && set_view(pass, &v.rect, size) {
             pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
-            draw(&mut pass, first..first + n);
+            draw(pass, first..first + n);
         }
         first += n;
     }

@@ -41,19 +41,16 @@ impl PlanePass {
 
     pub(crate) fn record(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
+        pass: &mut wgpu::RenderPass<'_>,
         size: [u32; 2],
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
         record_items(
-            encoder,
-            target,
+            pass,
             size,
             list,
             uniforms,
-            "planes",
             &self.pipeline,
             &self.vertices.buffer,
             |v| v.planes.len() as u32,

@@ -2,7 +2,7 @@
 //! masses, markers. This pass clears the target.
 
 use super::draw::{DrawList, ShapeVertex};
-use super::{GrowBuffer, ViewUniforms, begin_pass, pipeline, set_view};
+use super::{GrowBuffer, ViewUniforms, pipeline, set_view};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/shapes.wgsl");
@@ -64,25 +64,23 @@ impl ShapePass {
 
     pub(crate) fn record(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
+        pass: &mut wgpu::RenderPass<'_>,
         size: [u32; 2],
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
-        let mut pass = begin_pass(encoder, target, "shapes", Some(list.clear));
         pass.set_pipeline(&self.pipeline);
         pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
         let mut first = (6 * list.viewports.len()) as u32;
         for (i, v) in list.viewports.iter().enumerate() {
             let n = v.shapes.len() as u32;
             // The background fills the view's whole rectangle (with the axes' margin).
-            if v.background.is_some() && set_view(&mut pass, &v.frame.unwrap_or(v.rect), size) {
+            if v.background.is_some() && set_view(pass, &v.frame.unwrap_or(v.rect), size) {
                 pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, true)]);
                 let b = 6 * i as u32;
                 pass.draw(b..b + 6, 0..1);
             }
-            if n > 0 && set_view(&mut pass, &v.rect, size) {
+            if n > 0 && set_view(pass, &v.rect, size) {
                 pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
                 pass.draw(first..first + n, 0..1);
             }
