@@ -72,6 +72,7 @@ fn main() -> anyhow::Result<()> {
         for _ in 0..n.parse::<usize>()? {
             let f = app.compose(&mut all, &lin, 1.0);
             match part.as_str() {
+                "compose" => {}
                 "scene" => app.render_parts(None, false).map(drop)?,
                 "gpu" => app.render_parts(Some(&f), false).map(drop)?,
                 p if p.starts_with("mesh") => {

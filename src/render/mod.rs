@@ -72,6 +72,7 @@ impl Gpu {
         instance: wgpu::Instance,
         surface: Option<&wgpu::Surface<'_>>,
     ) -> Result<Self, RenderError> {
+        keep_freed_heap();
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
@@ -98,6 +99,30 @@ impl Gpu {
     pub fn adapter_summary(&self) -> String {
         let info = self.adapter.get_info();
         format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+}
+
+/// Keeps freed heap memory in the process instead of handing it back to the kernel at once.
+///
+/// lavapipe allocates and frees about 8 MB of binning memory per frame on its own threads;
+/// glibc's malloc gave it back (`madvise(MADV_DONTNEED)`) after every frame, and the next
+/// frame faulted in and zeroed those pages again — 18 % of the frame loop's CPU samples were
+/// the kernel's page faults (perf), and frames took 15–21 ms against 10–15 ms with the
+/// memory kept (the everything-on frame, `examples/frame_stats`). A trim threshold of 64 MiB
+/// and a fixed mmap threshold of 32 MiB (glibc's largest; fixing the trim threshold would
+/// otherwise pin it at 128 KiB and send those blocks to mmap/munmap every frame) stop that.
+/// glibc only; elsewhere nothing.
+fn keep_freed_heap() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            // SAFETY: mallopt only sets allocator parameters; it is safe to call at any time.
+            unsafe {
+                libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+                libc::mallopt(libc::M_TRIM_THRESHOLD, 64 << 20);
+            }
+        });
     }
 }
 
