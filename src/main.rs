@@ -47,9 +47,16 @@ enum Command {
         /// Gait steps to walk (passive walker at the lecture's slope, from x*(0+)).
         #[arg(long, default_value_t = 1_000_000)]
         steps: usize,
-        /// Offscreen 1280×720 frames of the app, each advancing the session by 1/60 s.
+        /// Offscreen frames of the app, each advancing the session by 1/60 s.
         #[arg(long, default_value_t = 10_000)]
         frames: usize,
+        /// Frame size, WIDTHxHEIGHT px.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Every view on: the surface Z in 3-D, x⊥(t) bottom right, the linearization window
+        /// and the tour's caption (the frame budget's worst case).
+        #[arg(long)]
+        all_views: bool,
     },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
@@ -414,7 +421,12 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             );
             Ok(())
         }
-        Some(Command::Soak { steps, frames }) => orbitscope::app::soak::soak(steps, frames),
+        Some(Command::Soak {
+            steps,
+            frames,
+            size,
+            all_views,
+        }) => orbitscope::app::soak::soak(steps, frames, parse_size(&size)?, all_views),
         Some(Command::Merge { parts }) => merge(&parts),
         Some(Command::Scenario {
             action: ScenarioAction::Dump { name, out },

@@ -21,8 +21,10 @@ fn memory_kb() -> (u64, u64) {
 
 /// `orbitscope soak`: walks `steps` gait steps of the passive walker at the lecture's slope
 /// from x*(0+) (the drift from the fixed point, the memory), then renders `frames` offscreen
-/// 1280×720 frames of the live session, each 1/60 s on (the frame-time distribution).
-pub fn soak(steps: usize, frames: usize) -> Result<()> {
+/// `size_px` frames of the live session, each 1/60 s on (the frame-time distribution); with
+/// `all_views`, every view on (the surface Z, x⊥(t), the linearization window, the tour's
+/// caption).
+pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], all_views: bool) -> Result<()> {
     use crate::live::{Session, SessionConfig};
     use crate::systems::compass::gait::{section_coords, walk_step};
     let params = CompassParams::default();
@@ -56,8 +58,19 @@ pub fn soak(steps: usize, frames: usize) -> Result<()> {
     );
     if frames > 0 {
         let mut session = Session::new(SessionConfig::default());
-        let mut app = crate::app::OffscreenApp::new([1280, 720])?;
+        let mut app = crate::app::OffscreenApp::new(size_px)?;
         let mut ui = crate::app::UiModel::new(crate::systems::compass::PASSIVE, 1.0);
+        if all_views {
+            session.apply(crate::live::Command::ComputeLinearization);
+            session.finish_jobs();
+            ui.scene.layers.z_surface = true;
+            ui.scene.picture = Some(crate::systems::compass::view::TRANSVERSE_PICTURE);
+            ui.show_linearization = true;
+            ui.tour = Some(crate::app::tour::TourState {
+                tour: std::sync::Arc::new(crate::app::tour::load(None)?),
+                index: 0,
+            });
+        }
         let mut times = Vec::with_capacity(frames);
         let mut rss_frames = Vec::new();
         for f in 0..frames {
@@ -81,7 +94,10 @@ pub fn soak(steps: usize, frames: usize) -> Result<()> {
             sorted[((p * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
         };
         println!(
-            "frames: {frames} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
+            "frames: {frames} of {}x{}{} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
+            size_px[0],
+            size_px[1],
+            if all_views { ", every view on" } else { "" },
             times.iter().sum::<f64>() / 1e3,
             q(0.5),
             q(0.95),
