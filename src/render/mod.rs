@@ -317,8 +317,28 @@ pub(crate) fn pipeline(
     buffer: wgpu::VertexBufferLayout<'_>,
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
+    pipeline_with(
+        device,
+        label,
+        wgsl,
+        uniforms,
+        buffer,
+        format,
+        Some(wgpu::BlendState::ALPHA_BLENDING),
+    )
+}
+
+/// [`pipeline`] with the given blending (`None`: the fragment replaces the pixel).
+pub(crate) fn pipeline_with(
+    device: &wgpu::Device,
+    label: &str,
+    wgsl: &str,
+    uniforms: &wgpu::BindGroupLayout,
+    buffer: wgpu::VertexBufferLayout<'_>,
+    format: wgpu::TextureFormat,
+    blend: Option<wgpu::BlendState>,
+) -> wgpu::RenderPipeline {
     let buffers = [Some(buffer)];
-    let blend = wgpu::BlendState::ALPHA_BLENDING;
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(wgsl.into()),
@@ -346,7 +366,7 @@ pub(crate) fn pipeline(
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format,
-                blend: Some(blend),
+                blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),

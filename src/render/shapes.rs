@@ -2,7 +2,7 @@
 //! masses, markers. This pass clears the target.
 
 use super::draw::{DrawList, ShapeVertex};
-use super::{GrowBuffer, ViewUniforms, pipeline, set_view};
+use super::{GrowBuffer, ViewUniforms, pipeline, pipeline_with, set_view};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/shapes.wgsl");
@@ -20,6 +20,9 @@ const BACKGROUND: [[f32; 2]; 6] = [
 /// The pass.
 pub struct ShapePass {
     pipeline: wgpu::RenderPipeline,
+    /// The same without blending, for opaque view backgrounds (the same pixels: an opaque
+    /// colour blended over anything is itself; lavapipe skips reading the target).
+    opaque: wgpu::RenderPipeline,
     vertices: GrowBuffer,
     backgrounds: Vec<ShapeVertex>,
 }
@@ -37,7 +40,8 @@ impl ShapePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(device, "shapes", WGSL, uniforms, layout, format),
+            pipeline: pipeline(device, "shapes", WGSL, uniforms, layout.clone(), format),
+            opaque: pipeline_with(device, "opaque shapes", WGSL, uniforms, layout, format, None),
             vertices: GrowBuffer::new(device, "shape vertices"),
             backgrounds: Vec::new(),
         }
@@ -69,18 +73,25 @@ impl ShapePass {
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
-        pass.set_pipeline(&self.pipeline);
         pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
         let mut first = (6 * list.viewports.len()) as u32;
         for (i, v) in list.viewports.iter().enumerate() {
             let n = v.shapes.len() as u32;
             // The background fills the view's whole rectangle (with the axes' margin).
-            if v.background.is_some() && set_view(pass, &v.frame.unwrap_or(v.rect), size) {
+            if let Some(bg) = v.background
+                && set_view(pass, &v.frame.unwrap_or(v.rect), size)
+            {
+                pass.set_pipeline(if bg[3] >= 1.0 {
+                    &self.opaque
+                } else {
+                    &self.pipeline
+                });
                 pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, true)]);
                 let b = 6 * i as u32;
                 pass.draw(b..b + 6, 0..1);
             }
             if n > 0 && set_view(pass, &v.rect, size) {
+                pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
                 pass.draw(first..first + n, 0..1);
             }
