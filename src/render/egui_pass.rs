@@ -27,9 +27,9 @@ struct Locals {
 
 /// The egui pass: pipeline, uniforms and the frame's vertex and index data.
 pub struct EguiPass {
-    pipeline: wgpu::RenderPipeline,
-    /// The same for triangles of the font atlas's white texel: the colour alone.
-    solid: wgpu::RenderPipeline,
+    /// By [`Paint`]: the general one, the colour alone for triangles of the font atlas's
+    /// white texel, and that without blending for opaque ones.
+    pipelines: [wgpu::RenderPipeline; 3],
     locals: wgpu::Buffer,
     locals_bind_group: wgpu::BindGroup,
     last_locals: Option<Locals>,
@@ -39,8 +39,8 @@ pub struct EguiPass {
     /// range in `runs`.
     slices: Vec<(Range<u64>, Range<u64>, Range<usize>)>,
     /// Consecutive triangles of a mesh drawn alike, in egui's order: their index range within
-    /// the mesh and whether they are solid.
-    runs: Vec<(Range<u32>, bool)>,
+    /// the mesh and how they are painted.
+    runs: Vec<(Range<u32>, Paint)>,
 }
 
 impl EguiPass {
@@ -107,7 +107,7 @@ impl EguiPass {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Uint32],
         };
-        let make = |entry_point: &str| {
+        let make = |entry_point: &str, blend: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("egui (orbitscope)"),
                 layout: Some(&layout),
@@ -127,7 +127,7 @@ impl EguiPass {
                     // egui's colours are premultiplied; the alpha channel as egui-wgpu blends it.
                     targets: &[Some(wgpu::ColorTargetState {
                         format,
-                        blend: Some(wgpu::BlendState {
+                        blend: blend.then_some(wgpu::BlendState {
                             color: wgpu::BlendComponent {
                                 src_factor: wgpu::BlendFactor::One,
                                 dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
@@ -147,12 +147,16 @@ impl EguiPass {
             })
         };
         let srgb = format.is_srgb();
-        let pipeline = make(if srgb { "fs_linear" } else { "fs_gamma" });
-        let solid = make(if srgb {
+        let solid_entry = if srgb {
             "fs_solid_linear"
         } else {
             "fs_solid_gamma"
-        });
+        };
+        let pipelines = [
+            make(if srgb { "fs_linear" } else { "fs_gamma" }, true),
+            make(solid_entry, true),
+            make(solid_entry, false),
+        ];
         let locals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("egui locals"),
             size: std::mem::size_of::<Locals>() as u64,
@@ -168,8 +172,7 @@ impl EguiPass {
             }],
         });
         Self {
-            pipeline,
-            solid,
+            pipelines,
             locals,
             locals_bind_group,
             last_locals: None,
@@ -213,7 +216,7 @@ impl EguiPass {
             let v1 = v0 + std::mem::size_of_val(mesh.vertices.as_slice()) as u64;
             let i1 = i0 + std::mem::size_of_val(mesh.indices.as_slice()) as u64;
             let r0 = self.runs.len();
-            solid_runs(mesh, &mut self.runs);
+            solid_runs(mesh, &mut self.runs, pixels_per_point);
             self.slices.push((v0..v1, i0..i1, r0..self.runs.len()));
             (v0, i0) = (v1, i1);
         }
@@ -241,7 +244,6 @@ impl EguiPass {
         pixels_per_point: f32,
     ) {
         pass.set_viewport(0.0, 0.0, size_px[0] as f32, size_px[1] as f32, 0.0, 1.0);
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.locals_bind_group, &[]);
         let mut slices = self.slices.iter();
         for p in primitives {
@@ -264,8 +266,8 @@ impl EguiPass {
                 self.indices.buffer.slice(indices.clone()),
                 wgpu::IndexFormat::Uint32,
             );
-            for (range, solid) in &self.runs[runs.clone()] {
-                pass.set_pipeline(if *solid { &self.solid } else { &self.pipeline });
+            for (range, paint) in &self.runs[runs.clone()] {
+                pass.set_pipeline(&self.pipelines[*paint as usize]);
                 pass.draw_indexed(range.clone(), 0, 0..1);
             }
         }
@@ -273,38 +275,63 @@ impl EguiPass {
     }
 }
 
-/// Fewest triangles worth a solid run of their own (shorter runs stay in the textured draw:
-/// either pipeline paints a white-texel triangle the same).
-const MIN_SOLID_RUN: usize = 2;
+/// How a run of egui's triangles is painted, from the most general: each pipeline paints the
+/// triangles of the later kinds the same as its own, so a run may always be drawn as a more
+/// general one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Paint {
+    /// Colour × texture sample, blended (egui-wgpu's own arithmetic).
+    Textured = 0,
+    /// Every vertex on the font atlas's white texel, where the sample is exactly 1 (the
+    /// atlas's top-left texel is white and the sampler clamps): the colour alone, blended.
+    Solid = 1,
+    /// Solid and every vertex opaque (alpha 255: blended over anything, the colour itself):
+    /// the colour alone, not blended (lavapipe does not read the target).
+    Opaque = 2,
+}
 
-/// Splits `mesh`'s triangles, in order, into runs of solid ones (every vertex on the font
-/// atlas's white texel, where the texture sample is exactly 1: the atlas's top-left texel is
-/// white and the sampler clamps) and the rest, appended to `runs`.
-fn solid_runs(mesh: &egui::Mesh, runs: &mut Vec<(Range<u32>, bool)>) {
+/// The area, px², from which a triangle gets the cheaper pipeline its vertices allow. Below it
+/// the general one paints it: egui's feathering interleaves thin blended strips with the fill
+/// of every shape, and a run of its own for each small piece cost lavapipe more per draw than
+/// the cheaper pixels saved (the everything-on frame under callgrind: 167M instructions with
+/// a run for every piece of two triangles or more, 123M this way; 1024 px² gives the same).
+const MIN_AREA_PX2: f32 = 4096.0;
+
+/// Splits `mesh`'s triangles, in order, into runs by [`Paint`], appended to `runs`: runs of
+/// consecutive large solid triangles painted the cheapest way all of them allow, the rest
+/// with the general pipeline.
+fn solid_runs(mesh: &egui::Mesh, runs: &mut Vec<(Range<u32>, Paint)>, pixels_per_point: f32) {
     let atlas = mesh.texture_id == egui::TextureId::default();
-    let solid = |t: usize| {
-        atlas
-            && mesh.indices[3 * t..3 * t + 3]
-                .iter()
-                .all(|&i| mesh.vertices[i as usize].uv == egui::epaint::WHITE_UV)
+    let min_area = MIN_AREA_PX2 / (pixels_per_point * pixels_per_point);
+    let paint = |t: usize| {
+        let v = [0, 1, 2].map(|k| &mesh.vertices[mesh.indices[3 * t + k] as usize]);
+        let (a, b) = (v[1].pos - v[0].pos, v[2].pos - v[0].pos);
+        if !atlas
+            || v.iter().any(|v| v.uv != egui::epaint::WHITE_UV)
+            || 0.5 * (a.x * b.y - a.y * b.x).abs() < min_area
+        {
+            Paint::Textured
+        } else if v.iter().all(|v| v.color.a() == 255) {
+            Paint::Opaque
+        } else {
+            Paint::Solid
+        }
     };
     let first = runs.len();
-    let n = mesh.indices.len() / 3;
-    let mut t = 0;
-    while t < n {
-        let s = solid(t);
-        let mut end = t + 1;
-        while end < n && solid(end) == s {
-            end += 1;
-        }
-        let kind = s && end - t >= MIN_SOLID_RUN;
-        let range = (3 * t) as u32..(3 * end) as u32;
+    for t in 0..mesh.indices.len() / 3 {
+        let p = paint(t);
+        let range = (3 * t) as u32..(3 * t + 3) as u32;
         let fresh = runs.len() == first;
         match runs.last_mut() {
-            Some((r, k)) if !fresh && *k == kind => r.end = range.end,
-            _ => runs.push((range, kind)),
+            // A large solid triangle after an opaque one: the run becomes solid.
+            Some((r, k))
+                if !fresh && (*k == p || (*k > Paint::Textured && p > Paint::Textured)) =>
+            {
+                r.end = range.end;
+                *k = (*k).min(p);
+            }
+            _ => runs.push((range, p)),
         }
-        t = end;
     }
 }
 

@@ -41,7 +41,15 @@ impl ShapePass {
         };
         Self {
             pipeline: pipeline(device, "shapes", WGSL, uniforms, layout.clone(), format),
-            opaque: pipeline_with(device, "opaque shapes", WGSL, uniforms, layout, format, None),
+            opaque: pipeline_with(
+                device,
+                "opaque shapes",
+                WGSL,
+                uniforms,
+                layout,
+                format,
+                None,
+            ),
             vertices: GrowBuffer::new(device, "shape vertices"),
             backgrounds: Vec::new(),
         }
