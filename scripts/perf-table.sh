@@ -40,6 +40,22 @@ if command -v valgrind >/dev/null; then
         many=$(total "$what" "$REPS")
         echo "$what $(( (many - base) / REPS ))" >>"$counts"
     done
+    # One everything-on app frame at 1280x800 on lavapipe (all threads' instructions; the
+    # first run also fills Mesa's shader cache, so the base is the second).
+    if cargo build --locked --release --example frame_stats >&2 \
+        && target/release/examples/frame_stats 1280x800 0 >/dev/null 2>&1; then
+        frames=20
+        fbin=target/release/examples/frame_stats
+        ftotal() {
+            valgrind --tool=callgrind --callgrind-out-file="$counts.cg.frame.$1" "$fbin" 1280x800 "$1" 2>&1 \
+                | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+        }
+        base=$(ftotal 0)
+        many=$(ftotal "$frames")
+        echo "frame $(( (many - base) / frames ))" >>"$counts"
+    else
+        echo "no GPU adapter: the table gets no frame instruction count" >&2
+    fi
 else
     echo "valgrind not found: the table gets no instruction counts" >&2
 fi
@@ -101,6 +117,7 @@ COUNTS = {
     "walk": "callgrind: one passive gait step, tol 1e-10",
     "open": "callgrind: one step with the controller off, tol 1e-11",
     "lqr": "callgrind: one step under the transverse LQR, tol 1e-11",
+    "frame": "callgrind: one everything-on app frame, 1280x800, lavapipe (all threads; examples/frame_stats)",
 }
 
 def describe(full_id):
