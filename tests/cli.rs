@@ -256,8 +256,20 @@ fn basin_command_classifies_and_rejects_bad_options() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("converged"), "{out}");
+    assert!(err.contains("early exit on"), "{err}");
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 1 + 12 * 12);
+    // The command says when the early exit is off, and why: asked for, or (past the period
+    // doubling, ψ = 5.2°) the gait is unstable and the exit's set-up refuses.
+    let (code, _, err) = orbitscope(&["basin", "compass", "--grid", "4", "--no-early-exit"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("early exit off (--no-early-exit)"), "{err}");
+    let (code, _, err) = orbitscope(&["basin", "compass", "--grid", "4", "--slope-deg", "5.2"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("early exit OFF") && err.contains("not stable"),
+        "{err}"
+    );
     assert!(text.contains(",converged,") && text.contains(",fell,"));
     for (args, needle) in [
         (vec!["--grid", "0"], "--grid"),

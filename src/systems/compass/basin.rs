@@ -131,6 +131,8 @@ pub struct BasinSetup {
     opts: BasinOptions,
     step: ReturnOptions,
     tail: Option<TaylorTail<3>>,
+    /// Why the early exit is off, when it was asked for and its set-up failed.
+    tail_refused: Option<String>,
 }
 
 impl BasinSetup {
@@ -143,9 +145,10 @@ impl BasinSetup {
             slope_rad: params.slope_rad,
         };
         let step = step_options();
-        // Where the gait is unstable or the set-up fails, every start is walked to its end.
-        let tail = if opts.early_exit {
-            TaylorTail::measure(
+        // Where the gait is unstable or the set-up fails, every start is walked to its end
+        // (and `early_exit_note` says why).
+        let (tail, tail_refused) = if opts.early_exit {
+            match TaylorTail::measure(
                 &model,
                 &section,
                 &z_star,
@@ -154,10 +157,12 @@ impl BasinSetup {
                 TAIL_RADIUS,
                 TAIL_NOISE,
                 &step,
-            )
-            .ok()
+            ) {
+                Ok(t) => (Some(t), None),
+                Err(e) => (None, Some(e.to_string())),
+            }
         } else {
-            None
+            (None, None)
         };
         Ok(Self {
             model,
@@ -172,7 +177,23 @@ impl BasinSetup {
             opts: *opts,
             step,
             tail,
+            tail_refused,
         })
+    }
+
+    /// One line on the early exit: on, off as asked, or off because its set-up failed (why).
+    pub fn early_exit_note(&self) -> String {
+        match (&self.tail, &self.tail_refused) {
+            (Some(_), _) => format!(
+                "early exit on: within {TAIL_RADIUS} of z* (modal coordinates) a start's first return within the tolerance is predicted by the gait's second-order return model and its error bound"
+            ),
+            (None, Some(why)) => format!(
+                "early exit OFF: its set-up failed ({why}); every start is walked to its end"
+            ),
+            (None, None) => {
+                "early exit off (--no-early-exit): every start is walked to its end".into()
+            }
+        }
     }
 
     /// The early exit in use, if any.

@@ -325,6 +325,7 @@ pub fn basin(
     }
     let started = std::time::Instant::now();
     let setup = BasinSetup::new(&params, &opts)?;
+    eprintln!("{}", setup.early_exit_note());
     let rows = setup.row_count();
     let bar = crate::app::output::progress_bar(rows, "rows");
     let Some(fates) = shard.items(rows, |mine| setup.rows(mine, &|| bar.inc(1)))? else {
