@@ -102,13 +102,7 @@ fn benches(c: &mut Criterion) {
     )
     .expect("snapshot");
     let mut all = UiModel::new(Default::default(), 1.0);
-    all.scene.layers.z_surface = true;
-    all.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE);
-    all.show_linearization = true;
-    all.tour = Some(orbitscope::app::tour::TourState {
-        tour: std::sync::Arc::new(orbitscope::app::tour::load(None).expect("the tour")),
-        index: 0,
-    });
+    all.every_view_on().expect("the tour");
     app.render(&mut all, &lin, 1.0).expect("first frame");
     g.bench_function("full_everything_on_1280x720", |b| {
         b.iter(|| {

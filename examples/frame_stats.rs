@@ -57,13 +57,7 @@ fn main() -> anyhow::Result<()> {
         1.0,
     )?;
     let mut all = UiModel::new(Default::default(), 1.0);
-    all.scene.layers.z_surface = true;
-    all.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE);
-    all.show_linearization = true;
-    all.tour = Some(orbitscope::app::tour::TourState {
-        tour: std::sync::Arc::new(orbitscope::app::tour::load(None)?),
-        index: 0,
-    });
+    all.every_view_on()?;
     app.render(&mut all, &lin, 1.0)?;
     let mut frame = app.compose(&mut all, &lin, 1.0);
     if let Some(n) = std::env::args().nth(2) {

@@ -419,15 +419,7 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
         0.7,
     )
     .expect("stick snapshot");
-    let everything = |m: &mut UiModel| {
-        m.scene.layers.z_surface = true;
-        m.scene.picture = Some(orbitscope::systems::compass::view::TRANSVERSE_PICTURE);
-        m.show_linearization = true;
-        m.tour = Some(orbitscope::app::tour::TourState {
-            tour: std::sync::Arc::new(orbitscope::app::tour::load(None).expect("the tour")),
-            index: 0,
-        });
-    };
+    let everything = |m: &mut UiModel| m.every_view_on().expect("the tour");
     let presenter = |m: &mut UiModel| m.presenter = true;
     let plain = |_: &mut UiModel| {};
     type Setup<'a> = (

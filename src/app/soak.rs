@@ -63,13 +63,7 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], all_views: bool) -> 
         if all_views {
             session.apply(crate::live::Command::ComputeLinearization);
             session.finish_jobs();
-            ui.scene.layers.z_surface = true;
-            ui.scene.picture = Some(crate::systems::compass::view::TRANSVERSE_PICTURE);
-            ui.show_linearization = true;
-            ui.tour = Some(crate::app::tour::TourState {
-                tour: std::sync::Arc::new(crate::app::tour::load(None)?),
-                index: 0,
-            });
+            ui.every_view_on()?;
         }
         let mut times = Vec::with_capacity(frames);
         let mut rss_frames = Vec::new();

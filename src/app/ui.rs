@@ -115,6 +115,20 @@ impl UiModel {
         m
     }
 
+    /// Every view of the compass on at once — the surface Z in 3-D, x⊥(t) bottom right, the
+    /// linearization window and the tour's first caption: the frame budget's worst case
+    /// (`soak --all-views`, the frame benches, `examples/frame_stats`).
+    pub fn every_view_on(&mut self) -> anyhow::Result<()> {
+        self.scene.layers.z_surface = true;
+        self.scene.picture = Some(crate::systems::compass::view::TRANSVERSE_PICTURE);
+        self.show_linearization = true;
+        self.tour = Some(super::tour::TourState {
+            tour: std::sync::Arc::new(super::tour::load(None)?),
+            index: 0,
+        });
+        Ok(())
+    }
+
     /// Every system's panel values from its configuration.
     fn seed(&mut self, configs: &SystemConfigs) {
         for v in super::views::REGISTRY {

@@ -2,7 +2,7 @@
 //! expanded in the vertex shader to a quad of a constant pixel width.
 
 use super::draw::{DrawList, LineInstance};
-use super::{GrowBuffer, pipeline, record_items};
+use super::{BLEND, GrowBuffer, pipeline, record_items};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/lines.wgsl");
@@ -31,7 +31,7 @@ impl LinePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(device, "lines", WGSL, uniforms, layout, format),
+            pipeline: pipeline(device, "lines", WGSL, uniforms, layout, format, BLEND),
             instances: GrowBuffer::new(device, "line instances"),
         }
     }

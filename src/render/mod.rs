@@ -307,29 +307,12 @@ impl GrowBuffer {
     }
 }
 
-/// Creates an alpha-blended render pipeline with the shared uniform layout and one vertex
-/// buffer.
-pub(crate) fn pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    wgsl: &str,
-    uniforms: &wgpu::BindGroupLayout,
-    buffer: wgpu::VertexBufferLayout<'_>,
-    format: wgpu::TextureFormat,
-) -> wgpu::RenderPipeline {
-    pipeline_with(
-        device,
-        label,
-        wgsl,
-        uniforms,
-        buffer,
-        format,
-        Some(wgpu::BlendState::ALPHA_BLENDING),
-    )
-}
+/// The scene passes' blending: straight alpha over what is drawn.
+pub(crate) const BLEND: Option<wgpu::BlendState> = Some(wgpu::BlendState::ALPHA_BLENDING);
 
-/// [`pipeline`] with the given blending (`None`: the fragment replaces the pixel).
-pub(crate) fn pipeline_with(
+/// A render pipeline with the shared uniform layout and one vertex buffer, blended by `blend`
+/// (`None`: the fragment replaces the pixel).
+pub(crate) fn pipeline(
     device: &wgpu::Device,
     label: &str,
     wgsl: &str,

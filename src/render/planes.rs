@@ -2,7 +2,7 @@
 //! and the moving section S(τ), alpha-blended over the curves, with a rim and a faint grid.
 
 use super::draw::{DrawList, PlaneVertex};
-use super::{GrowBuffer, pipeline, record_items};
+use super::{BLEND, GrowBuffer, pipeline, record_items};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/planes.wgsl");
@@ -26,7 +26,7 @@ impl PlanePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(device, "planes", WGSL, uniforms, layout, format),
+            pipeline: pipeline(device, "planes", WGSL, uniforms, layout, format, BLEND),
             vertices: GrowBuffer::new(device, "plane vertices"),
         }
     }

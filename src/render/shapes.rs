@@ -2,7 +2,7 @@
 //! masses, markers. This pass clears the target.
 
 use super::draw::{DrawList, ShapeVertex};
-use super::{GrowBuffer, ViewUniforms, pipeline, pipeline_with, set_view};
+use super::{BLEND, GrowBuffer, ViewUniforms, pipeline, set_view};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/shapes.wgsl");
@@ -40,8 +40,16 @@ impl ShapePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(device, "shapes", WGSL, uniforms, layout.clone(), format),
-            opaque: pipeline_with(
+            pipeline: pipeline(
+                device,
+                "shapes",
+                WGSL,
+                uniforms,
+                layout.clone(),
+                format,
+                BLEND,
+            ),
+            opaque: pipeline(
                 device,
                 "opaque shapes",
                 WGSL,
