@@ -8,9 +8,10 @@ use std::sync::OnceLock;
 use orbitscope::dynamics::{ControlledField, Feedback, HybridSim, SimOptions};
 use orbitscope::systems::devil_stick::control::{
     StickController, StickLqrWeights, StickMode, StickPerturbation, closed_loop_monodromy,
-    design_for, nominal_field, scaled_norm, simulate, transverse,
+    design_for, nominal_field, scaled_norm, simulate, transverse, transverse_jacobians,
+    transverse_jacobians_hyper_dual,
 };
-use orbitscope::systems::devil_stick::model::StickParams;
+use orbitscope::systems::devil_stick::model::{StickParams, StickState};
 use orbitscope::systems::devil_stick::propeller::{
     PropellerSpec, abg, cone_margin_rad, plan_propeller,
 };
@@ -163,6 +164,33 @@ fn transverse_linearization_has_the_expected_structure() {
         .fold(f64::INFINITY, f64::min);
     assert!(closest < 1e-6, "I multiplier {lambda_i} not among {open:?}");
     assert!(open.iter().all(|z| (z.norm() - 1.0).abs() < 1e-3));
+}
+
+#[test]
+fn written_out_transverse_jacobians_match_the_hyper_dual_route() {
+    let c = controller();
+    let plan = &c.plan;
+    let mut worst = 0.0f64;
+    for k in 0..40 {
+        let phi = TAU * k as f64 / 39.0;
+        // On the cycle and off it (every coordinate moved), with the nominal field and an
+        // arbitrary direction.
+        let on = plan.state_at_phi(phi);
+        let off = on + StickState::new(0.01, -0.02, 0.0, 0.1, -0.05, 0.3);
+        for x in [on, off] {
+            for f in [
+                nominal_field(plan, &x),
+                StickState::new(0.3, -1.0, 2.5, 4.0, -7.0, 0.6),
+            ] {
+                let (dh, rate) = transverse_jacobians(plan, &x, &f);
+                let (dh_hd, rate_hd) = transverse_jacobians_hyper_dual(plan, &x, &f);
+                let scale = 1.0 + dh_hd.abs().max() + rate_hd.abs().max();
+                worst =
+                    worst.max(((dh - dh_hd).abs().max() + (rate - rate_hd).abs().max()) / scale);
+            }
+        }
+    }
+    assert!(worst < 1e-13, "relative difference {worst:e}");
 }
 
 #[test]

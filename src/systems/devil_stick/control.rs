@@ -8,7 +8,8 @@
 //! **Transverse coordinates** x⊥ = [I, y1, y2, ẏ1, ẏ2] with I = φ̇² − s*(φ) (s* the cycle's
 //! φ̇², [`PropellerPlan::spin_sq`]); on the constraint İ = −(2φ̇β/α) I, as for any integral of
 //! the reduced dynamics. The linearization along the cycle is A = (d/dt Dh + Dh Df̃) Dh⁺,
-//! B = Dh ∂f̃/∂v (f̃: the field under the PFL), with Dh and d/dt Dh exact (hyper-dual numbers);
+//! B = Dh ∂f̃/∂v (f̃: the field under the PFL), with Dh and d/dt Dh written out from the jets
+//! of ϱ, ϑ and s* (a test checks them against hyper-dual numbers) and ∂f̃ by dual numbers;
 //! the y rows of A and B come out as double integrators (a test). The jump at the contact reset
 //! (guard φ = 2π, identity on the state up to 2π shifts) is L = Dh⁺ᵣ · DΔ · (I − f̃⁻nᵀ/nᵀf̃⁻) ·
 //! Dh⁻⁺: the field jumps there (the contact point does), so L ≠ I.
@@ -25,7 +26,7 @@ use crate::methods::transverse::{TransverseCoordinates, hyper_dual_jacobians};
 use std::f64::consts::TAU;
 
 use nalgebra::{Complex, SMatrix, SVector};
-use num_dual::{Dual64, DualNum, HyperDual64};
+use num_dual::{Dual2_64, Dual64, DualNum, HyperDual64};
 
 use crate::dynamics::autodiff::jacobian;
 use crate::dynamics::{
@@ -44,7 +45,7 @@ use crate::methods::poincare::{
     spectrum_distance,
 };
 use crate::systems::devil_stick::model::{
-    CONTACT_RESET, DevilStick, StickInput, StickParams, StickState, accelerations,
+    CONTACT_RESET, DevilStick, StickInput, StickParams, StickState, acceleration_parts,
 };
 use crate::systems::devil_stick::propeller::{
     PropellerError, PropellerPlan, PropellerSpec, plan_propeller,
@@ -79,20 +80,27 @@ pub fn pfl_input<T: DualNum<Primitive = f64> + Copy>(
     x: &[T; 6],
     v: &[T; 2],
 ) -> [T; 2] {
-    let p = &plan.model.params;
-    let d0 = plan.model.contact_offset_m;
-    let z = T::zero();
-    let a0 = accelerations(p, d0, x, &[z, z]);
-    let b1 = accelerations(p, d0, x, &[T::one(), z]);
-    let b2 = accelerations(p, d0, x, &[z, T::one()]);
+    let (a0, b) = acceleration_parts(&plan.model.params, plan.model.contact_offset_m, x);
+    pfl_input_from(plan, x, v, &a0, &b)
+}
+
+/// [`pfl_input`] on the accelerations' parts q̈ = a0 + B u at x.
+#[inline]
+fn pfl_input_from<T: DualNum<Primitive = f64> + Copy>(
+    plan: &PropellerPlan,
+    x: &[T; 6],
+    v: &[T; 2],
+    a0: &[T; 3],
+    b: &[[T; 2]; 3],
+) -> [T; 2] {
     let [[_, r1, r2], [_, th1, th2]] = plan.shape.jet(x[2]);
     let w2 = x[5] * x[5];
     // E·(column) for a 3-vector c: (c0 − ϱ′c2, c1 − ϑ′c2).
     let e = |c: [T; 3]| [c[0] - r1 * c[2], c[1] - th1 * c[2]];
-    let ea0 = e(a0);
+    let ea0 = e(*a0);
     let n0 = [ea0[0] - r2 * w2, ea0[1] - th2 * w2];
-    let c1 = e([b1[0] - a0[0], b1[1] - a0[1], b1[2] - a0[2]]);
-    let c2 = e([b2[0] - a0[0], b2[1] - a0[1], b2[2] - a0[2]]);
+    let c1 = e([b[0][0], b[1][0], b[2][0]]);
+    let c2 = e([b[0][1], b[1][1], b[2][1]]);
     // N = [c1 c2]; solve N u = v − n0.
     let (r0, r1v) = (v[0] - n0[0], v[1] - n0[1]);
     let det = c1[0] * c2[1] - c2[0] * c1[1];
@@ -107,8 +115,9 @@ fn pfl_field<T: DualNum<Primitive = f64> + Copy>(
     x: &[T; 6],
     v: &[T; 2],
 ) -> [T; 6] {
-    let u = pfl_input(plan, x, v);
-    let a = accelerations(&plan.model.params, plan.model.contact_offset_m, x, &u);
+    let (a0, b) = acceleration_parts(&plan.model.params, plan.model.contact_offset_m, x);
+    let u = pfl_input_from(plan, x, v, &a0, &b);
+    let a: [T; 3] = core::array::from_fn(|i| a0[i] + b[i][0] * u[0] + b[i][1] * u[1]);
     [x[3], x[4], x[5], a[0], a[1], a[2]]
 }
 
@@ -118,8 +127,43 @@ pub fn nominal_field(plan: &PropellerPlan, x: &StickState) -> StickState {
     StickState::from(pfl_field(plan, &xa, &[0.0, 0.0]))
 }
 
-/// Dh(x) and d/dt Dh along f (hyper-dual numbers: one pass per state component).
+/// Dh(x) and d/dt Dh along f, written out: h depends on φ only through ϱ, ϑ, their first
+/// derivatives and s*, so both matrices are a few entries of their jets at φ (the shape's to
+/// the third derivative, s*'s to the second) — the same to round-off as the hyper-dual route
+/// [`transverse_jacobians_hyper_dual`] (a test), at a small fraction of its cost.
 pub fn transverse_jacobians(
+    plan: &PropellerPlan,
+    x: &StickState,
+    f: &StickState,
+) -> (SMatrix<f64, 5, 6>, SMatrix<f64, 5, 6>) {
+    let [[_, r1, r2, r3], [_, th1, th2, th3]] = plan.shape.jet3(x[2]);
+    let s = plan.spin_sq.eval_generic(Dual2_64::new(x[2], 1.0, 0.0));
+    let (s1, s2) = (s.v1, s.v2);
+    let (w, dphi, dw) = (x[5], f[2], f[5]);
+    let mut dh = SMatrix::<f64, 5, 6>::zeros();
+    let mut rate = SMatrix::<f64, 5, 6>::zeros();
+    // I = φ̇² − s*(φ)
+    dh[(0, 2)] = -s1;
+    dh[(0, 5)] = 2.0 * w;
+    rate[(0, 2)] = -s2 * dphi;
+    rate[(0, 5)] = 2.0 * dw;
+    // y = (r − ϱ, θ − ϑ), ẏ = (ṙ − ϱ′φ̇, θ̇ − ϑ′φ̇)
+    for (i, [g1, g2, g3]) in [(0, [r1, r2, r3]), (1, [th1, th2, th3])] {
+        dh[(1 + i, i)] = 1.0;
+        dh[(1 + i, 2)] = -g1;
+        rate[(1 + i, 2)] = -g2 * dphi;
+        dh[(3 + i, 3 + i)] = 1.0;
+        dh[(3 + i, 2)] = -g2 * w;
+        dh[(3 + i, 5)] = -g1;
+        rate[(3 + i, 2)] = -(g3 * dphi * w + g2 * dw);
+        rate[(3 + i, 5)] = -g2 * dphi;
+    }
+    (dh, rate)
+}
+
+/// [`transverse_jacobians`] by hyper-dual numbers on [`transverse`] (one pass per state
+/// component): the second route the tests compare it with.
+pub fn transverse_jacobians_hyper_dual(
     plan: &PropellerPlan,
     x: &StickState,
     f: &StickState,

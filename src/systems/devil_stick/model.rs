@@ -191,7 +191,38 @@ pub struct DevilStick {
     pub contact_offset_m: f64,
 }
 
-/// Accelerations (r̈, θ̈, φ̈) for any scalar type (f64 or dual numbers).
+/// The accelerations' affine form in the input, q̈ = a0(x) + B(x) u: (a0, B) with rows
+/// (r̈, θ̈, φ̈) and B's columns (Ft, Fn), for any scalar type (one set of sines and cosines for
+/// both: the partial feedback linearization needs a0 and B, not three evaluations).
+#[inline]
+pub fn acceleration_parts<T: DualNum<Primitive = f64> + Copy>(
+    p: &StickParams,
+    d0_m: f64,
+    x: &[T; 6],
+) -> ([T; 3], [[T; 2]; 3]) {
+    let (r, th, ph, dr, dth) = (x[0], x[1], x[2], x[3], x[4]);
+    let m = p.mass_kg;
+    let g = p.gravity_m_s2;
+    let (s, c) = (th - ph).sin_cos();
+    let (sth, cth) = th.sin_cos();
+    let d = -ph * p.hand_radius_m + d0_m;
+    let inv_r = r.recip();
+    let drift = [
+        r * dth * dth - sth * g,
+        -(dr * dth * 2.0 + cth * g) * inv_r,
+        T::zero(),
+    ];
+    let inv_rm = inv_r / m;
+    let input = [
+        [c / m, s / m],
+        [-s * inv_rm, c * inv_rm],
+        [T::zero(), d / p.inertia_kg_m2()],
+    ];
+    (drift, input)
+}
+
+/// Accelerations (r̈, θ̈, φ̈) for any scalar type (f64 or dual numbers): a0 + B u of
+/// [`acceleration_parts`].
 #[inline]
 pub fn accelerations<T: DualNum<Primitive = f64> + Copy>(
     p: &StickParams,
@@ -199,16 +230,8 @@ pub fn accelerations<T: DualNum<Primitive = f64> + Copy>(
     x: &[T; 6],
     u: &[T; 2],
 ) -> [T; 3] {
-    let (r, th, ph, dr, dth) = (x[0], x[1], x[2], x[3], x[4]);
-    let m = p.mass_kg;
-    let g = p.gravity_m_s2;
-    let (s, c) = (th - ph).sin_cos();
-    let (ft, fnn) = (u[0], u[1]);
-    let d = -ph * p.hand_radius_m + d0_m;
-    let ddr = r * dth * dth - th.sin() * g + (c * ft + s * fnn) / m;
-    let ddth = -(dr * dth * 2.0) / r - th.cos() * g / r + (-s * ft + c * fnn) / (r * m);
-    let ddph = d * fnn / p.inertia_kg_m2();
-    [ddr, ddth, ddph]
+    let (a0, b) = acceleration_parts(p, d0_m, x);
+    core::array::from_fn(|i| a0[i] + b[i][0] * u[0] + b[i][1] * u[1])
 }
 
 impl DevilStick {

@@ -98,6 +98,28 @@ impl PropellerShape {
         [r, th]
     }
 
+    /// [(ϱ, ϱ′, ϱ″, ϱ‴), (ϑ, ϑ′, ϑ″, ϑ‴)] at φ (the analytic Jacobians of the transverse
+    /// coordinates need the third derivatives).
+    pub fn jet3(&self, phi: f64) -> [[f64; 4]; 2] {
+        let mut r = [self.radius_m, 0.0, 0.0, 0.0];
+        let mut th = [phi + self.angle_rad, 1.0, 0.0, 0.0];
+        for k in 0..HARMONICS {
+            let kf = (k + 1) as f64;
+            let (s, c) = (phi * kf).sin_cos();
+            for (out, [a, b]) in [
+                (&mut r, self.r_harmonics_m[k]),
+                (&mut th, self.theta_harmonics_rad[k]),
+            ] {
+                let (even, odd) = (c * a + s * b, c * b - s * a);
+                out[0] += even;
+                out[1] += odd * kf;
+                out[2] -= even * (kf * kf);
+                out[3] -= odd * (kf * kf * kf);
+            }
+        }
+        [r, th]
+    }
+
     /// Search vector [R, δ, a1, b1, c1, e1, a2, b2, c2, e2] restricted to `harmonics`.
     fn to_vec(self, harmonics: usize) -> Vec<f64> {
         let mut v = vec![self.radius_m, self.angle_rad];
