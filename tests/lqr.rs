@@ -190,9 +190,23 @@ fn newton_steps_reach_the_plain_iterations_periodic_solution() {
             newton.periods,
             plain.periods
         );
+        // A tighter tolerance takes the steps below the chord threshold too (the previous
+        // sweep's closed-loop transition reused): the same solution, periodic to it.
+        let tight = solve_periodic_riccati_by(prob, 1e-15, 2000, None, true).expect(what);
+        let tight_gain = tight
+            .k
+            .iter()
+            .zip(&plain.k)
+            .map(|(a, b)| (a - b).norm() / b.norm().max(1e-300))
+            .fold(0.0, f64::max);
+        assert!(
+            tight_gain < 1e-10,
+            "{what}: tight gains differ by {tight_gain:e}"
+        );
+        assert!(tight.periodicity_residual < 1e-14, "{what}: {tight:?}");
         eprintln!(
-            "{what}: {} sweeps with Newton steps, {} plain; gains within {gain:.1e}",
-            newton.periods, plain.periods
+            "{what}: {} sweeps with Newton steps ({} to 1e-15), {} plain; gains within {gain:.1e}",
+            newton.periods, tight.periods, plain.periods
         );
         (newton, plain)
     }

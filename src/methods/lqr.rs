@@ -16,6 +16,8 @@
 //! Riccati flow is too stiff for a grid step (large Q against small R), that interval is
 //! integrated in substeps.
 
+use std::ops::{Add, Mul};
+
 use nalgebra::{Complex, SMatrix};
 
 /// The data of the problem on a uniform grid τ_k = k·h, k = 0..=2n (an odd number of samples:
@@ -139,26 +141,34 @@ fn quad_weights(u: f64) -> [f64; 3] {
     ]
 }
 
-/// An upper bound of the spectral radius of `g` that is close to it: ‖g⁸‖^(1/8) (three
-/// squarings; the Frobenius norm of g itself overestimates badly for the transverse systems,
-/// whose coordinates have very different scales).
-fn spectral_bound<const N: usize>(g: &SMatrix<f64, N, N>) -> f64 {
-    let g2 = g * g;
-    let g4 = g2 * g2;
-    let g8 = g4 * g4;
-    g8.norm().powf(0.125)
-}
-
-/// [`substeps`] for the rate `scale` · [`spectral_bound`] of the matrices `g`, skipping the
-/// bound's powers where the Frobenius norm (never below it: ‖g⁸‖^(1/8) ≤ ‖g‖ for a
-/// submultiplicative norm) already says one step is enough — the same count, without three
-/// matrix products per interval in the common case.
+/// [`substeps`] for the rate `scale` · ‖g⁸‖^⅛ of the matrices `g` — an upper bound of the
+/// spectral radius that is close to it (three squarings; the Frobenius norm of g itself
+/// overestimates badly for the transverse systems, whose coordinates have very different
+/// scales) — skipping the bound's powers where a cheaper bound already says one step is
+/// enough: ‖g‖, ‖g²‖^½ and ‖g⁴‖^¼ are each never below ‖g⁸‖^⅛ (‖g²ᵏ‖ ≤ ‖gᵏ‖² for a
+/// submultiplicative norm), so
+/// stopping at the first that gives one step returns the same count as the full bound, without
+/// its three matrix products per interval in the common case.
 fn substeps_of<const N: usize>(g: &[&SMatrix<f64, N, N>], scale: f64, hh: f64) -> usize {
-    let upper = g.iter().map(|m| m.norm()).fold(0.0, f64::max) * scale;
-    if upper * hh.abs() / 1.5 <= 0.999 {
+    let one_step = |rate: f64| rate * scale * hh.abs() / 1.5 <= 0.999;
+    if one_step(g.iter().map(|m| m.norm()).fold(0.0, f64::max)) {
         return 1;
     }
-    let bound = g.iter().map(|m| spectral_bound(m)).fold(0.0, f64::max);
+    let mut bound = 0.0f64;
+    for m in g {
+        let m2 = *m * *m;
+        if one_step(m2.norm().sqrt()) {
+            continue;
+        }
+        let m4 = m2 * m2;
+        if one_step(m4.norm().sqrt().sqrt()) {
+            continue;
+        }
+        bound = bound.max((m4 * m4).norm().powf(0.125));
+    }
+    if bound == 0.0 {
+        return 1;
+    }
     substeps(scale * bound, hh)
 }
 
@@ -176,12 +186,10 @@ fn substeps(rate: f64, hh: f64) -> usize {
 /// RK4 over one interval of length `hh` in `m` substeps; `f(u, y)` is the derivative at the
 /// fraction u ∈ [0, 1] of the interval. Returns the end value and the value at the midpoint
 /// (m even) when `m > 1`.
-fn rk4_interval<const N: usize>(
-    y0: SMatrix<f64, N, N>,
-    hh: f64,
-    m: usize,
-    f: impl Fn(f64, &SMatrix<f64, N, N>) -> SMatrix<f64, N, N>,
-) -> (SMatrix<f64, N, N>, Option<SMatrix<f64, N, N>>) {
+fn rk4_interval<T>(y0: T, hh: f64, m: usize, f: impl Fn(f64, &T) -> T) -> (T, Option<T>)
+where
+    T: Copy + Add<Output = T> + Mul<f64, Output = T>,
+{
     let (dh, du) = (hh / m as f64, 1.0 / m as f64);
     let mut y = y0;
     let mut mid = None;
@@ -191,7 +199,7 @@ fn rk4_interval<const N: usize>(
         let k2 = f(u + 0.5 * du, &(y + k1 * (0.5 * dh)));
         let k3 = f(u + 0.5 * du, &(y + k2 * (0.5 * dh)));
         let k4 = f(u + du, &(y + k3 * dh));
-        y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dh / 6.0);
+        y = y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dh / 6.0);
         if m > 1 && j + 1 == m / 2 {
             mid = Some(y);
         }
@@ -199,9 +207,32 @@ fn rk4_interval<const N: usize>(
     (y, mid)
 }
 
+/// P and the closed loop's backward transition Y(τ) = Φ_cl(Te, τ), integrated together in a
+/// backward sweep (the Newton step's Ψ = Y(0) without a second pass over the arc).
+#[derive(Clone, Copy)]
+struct WithTransition<const N: usize>(SMatrix<f64, N, N>, SMatrix<f64, N, N>);
+
+impl<const N: usize> Add for WithTransition<N> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self(self.0 + o.0, self.1 + o.1)
+    }
+}
+
+impl<const N: usize> Mul<f64> for WithTransition<N> {
+    type Output = Self;
+    fn mul(self, c: f64) -> Self {
+        Self(self.0 * c, self.1 * c)
+    }
+}
+
 /// Newton steps start when a sweep changes P(Te−) by less than this (relative): before, the
 /// gains of the first sweeps may not stabilize the arc yet.
 const NEWTON_FROM: f64 = 0.5;
+
+/// Below this change of P(Te−) a Newton step reuses the previous sweep's closed-loop
+/// transition Ψ instead of one along the latest sweep.
+const CHORD_BELOW: f64 = 1e-4;
 
 /// The transition Φ over the arc of ẋ = A(τ) x, A sampled on the grid (`a(k)`, k = 0..n), by
 /// forward RK4 with step 2h (the samples' midpoints as stage points; in substeps with A
@@ -221,12 +252,21 @@ fn arc_transition<const N: usize>(
         let (a1, a2) = (a(k + 1), a(k + 2));
         let m = substeps_of(&[&a0, &a1, &a2], 1.0, hh);
         most = most.max(m);
-        // A interpolated as a whole (exact at the samples, like the grid RK4).
-        phi = rk4_interval(phi, hh, m, |u, y| {
-            let w = quad_weights(u);
-            (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
-        })
-        .0;
+        phi = if m == 1 {
+            // The stage points are the samples themselves.
+            let k1 = a0 * phi;
+            let k2 = a1 * (phi + k1 * (0.5 * hh));
+            let k3 = a1 * (phi + k2 * (0.5 * hh));
+            let k4 = a2 * (phi + k3 * hh);
+            phi + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0)
+        } else {
+            // A interpolated as a whole (exact at the samples, like the grid RK4).
+            rk4_interval(phi, hh, m, |u, y| {
+                let w = quad_weights(u);
+                (a0 * w[0] + a1 * w[1] + a2 * w[2]) * y
+            })
+            .0
+        };
         a0 = a2;
         k += 2;
     }
@@ -328,36 +368,81 @@ pub fn solve_periodic_riccati_by<const N: usize, const M: usize>(
      -> SMatrix<f64, N, N> {
         -(a.transpose() * p + p * a - p * b * rinv * b.transpose() * p + prob.q)
     };
-    // On the grid: S_k = B R⁻¹ Bᵀ once per sample, and AᵀP = (PA)ᵀ for the symmetric P —
-    // three 5×5 products per evaluation instead of six.
-    let s_grid: Vec<SMatrix<f64, N, N>> = prob.b.iter().map(|b| b * rinv * b.transpose()).collect();
-    let rhs = |k: usize, p: &SMatrix<f64, N, N>| {
+    // On the grid: G_k = B_k C⁻ᵀ once per sample (R = C Cᵀ), so that P S P = (P G)(P G)ᵀ
+    // with S = B R⁻¹ Bᵀ = G Gᵀ of rank M, and AᵀP = (PA)ᵀ for the symmetric P: one N×N
+    // product and two thin ones per evaluation instead of three N×N products.
+    let c_inv_t = prob
+        .r
+        .cholesky()
+        .ok_or_else(|| LqrError::Invalid("R must be symmetric positive definite".into()))?
+        .l()
+        .try_inverse()
+        .ok_or_else(|| LqrError::Invalid("R must be symmetric positive definite".into()))?
+        .transpose();
+    let g_grid: Vec<SMatrix<f64, N, M>> = prob.b.iter().map(|b| b * c_inv_t).collect();
+    let rhs_pg = |k: usize, p: &SMatrix<f64, N, N>, pg: &SMatrix<f64, N, M>| {
         let pa = p * prob.a[k];
-        -(pa.transpose() + pa - p * s_grid[k] * p + prob.q)
+        -(pa.transpose() + pa - pg * pg.transpose() + prob.q)
+    };
+    // The closed-loop matrix A − S P = A − G (P G)ᵀ at sample k.
+    let closed_pg = |k: usize, pg: &SMatrix<f64, N, M>| prob.a[k] - g_grid[k] * pg.transpose();
+    // One stage: (dP/dτ, dY/dτ = −Y A_cl) at sample k; Y's part only where `track`.
+    let stage = |k: usize, p: &SMatrix<f64, N, N>, y: &SMatrix<f64, N, N>, track: bool| {
+        let pg = p * g_grid[k];
+        let dy = if track {
+            -(y * closed_pg(k, &pg))
+        } else {
+            SMatrix::<f64, N, N>::zeros()
+        };
+        (rhs_pg(k, p, &pg), dy)
     };
     let mut p = vec![SMatrix::<f64, N, N>::zeros(); n];
     // One backward sweep of the arc from P(Te−) = p_end, filling `p`; returns the most
-    // substeps an interval needed.
-    let sweep = |p_end: SMatrix<f64, N, N>, p: &mut [SMatrix<f64, N, N>]| -> usize {
+    // substeps an interval needed and, where `track`, the closed loop's transition Ψ over the
+    // arc along this sweep (Y(0) of Ẏ = −Y A_cl, Y(Te) = I, in the same RK4 steps).
+    let sweep = |p_end: SMatrix<f64, N, N>,
+                 p: &mut [SMatrix<f64, N, N>],
+                 track: bool|
+     -> (usize, Option<SMatrix<f64, N, N>>) {
         let mut most = 1usize;
         p[n - 1] = p_end;
+        let mut yt = SMatrix::<f64, N, N>::identity();
         let mut k = n - 1;
         while k >= 2 {
             // Backward RK4 from τ_k to τ_{k−2}, step −2h, midpoint τ_{k−1}.
             let hh = -2.0 * h;
             let y = p[k];
             // Stiffness: the Riccati flow linearized at P moves δP with the closed-loop
-            // matrix A − B R⁻¹ Bᵀ P on both sides. Where the grid step is too long for it
-            // (large Q against small R, or P far from its periodic value in the first
-            // periods), the interval is cut into substeps with A and B interpolated
-            // quadratically through its three samples.
-            let m = substeps_of(&[&(prob.a[k] - s_grid[k] * y)], 2.0, hh);
+            // matrix A − S P on both sides. Where the grid step is too long for it (large Q
+            // against small R, or P far from its periodic value in the first periods), the
+            // interval is cut into substeps with A and B interpolated quadratically through
+            // its three samples.
+            let pg = y * g_grid[k];
+            let m = substeps_of(&[&closed_pg(k, &pg)], 2.0, hh);
             if m == 1 {
-                let k1 = rhs(k, &y);
-                let k2 = rhs(k - 1, &(y + k1 * (0.5 * hh)));
-                let k3 = rhs(k - 1, &(y + k2 * (0.5 * hh)));
-                let k4 = rhs(k - 2, &(y + k3 * hh));
+                let k1 = rhs_pg(k, &y, &pg);
+                let l1 = if track {
+                    -(yt * closed_pg(k, &pg))
+                } else {
+                    SMatrix::<f64, N, N>::zeros()
+                };
+                let (k2, l2) = stage(
+                    k - 1,
+                    &(y + k1 * (0.5 * hh)),
+                    &(yt + l1 * (0.5 * hh)),
+                    track,
+                );
+                let (k3, l3) = stage(
+                    k - 1,
+                    &(y + k2 * (0.5 * hh)),
+                    &(yt + l2 * (0.5 * hh)),
+                    track,
+                );
+                let (k4, l4) = stage(k - 2, &(y + k3 * hh), &(yt + l3 * hh), track);
                 let next = y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
+                if track {
+                    yt += (l1 + l2 * 2.0 + l3 * 2.0 + l4) * (hh / 6.0);
+                }
                 let sym = (next + next.transpose()) * 0.5;
                 // Intermediate point for the gains: average of the RK stages' midpoint
                 // estimate.
@@ -365,30 +450,44 @@ pub fn solve_periodic_riccati_by<const N: usize, const M: usize>(
                 p[k - 2] = sym;
             } else {
                 most = most.max(m);
-                let (end, mid) = rk4_interval(y, hh, m, |u, y| {
+                let (end, mid) = rk4_interval(WithTransition(y, yt), hh, m, |u, z| {
                     let w = quad_weights(u);
                     let a = prob.a[k] * w[0] + prob.a[k - 1] * w[1] + prob.a[k - 2] * w[2];
                     let b = prob.b[k] * w[0] + prob.b[k - 1] * w[1] + prob.b[k - 2] * w[2];
-                    rhs_ab(&a, &b, &((y + y.transpose()) * 0.5))
+                    let p = (z.0 + z.0.transpose()) * 0.5;
+                    let dy = if track {
+                        -(z.1 * (a - b * (rinv * (b.transpose() * p))))
+                    } else {
+                        SMatrix::<f64, N, N>::zeros()
+                    };
+                    WithTransition(rhs_ab(&a, &b, &p), dy)
                 });
-                let mid = mid.unwrap_or(end);
+                yt = end.1;
+                let mid = mid.unwrap_or(end).0;
                 p[k - 1] = (mid + mid.transpose()) * 0.5;
-                p[k - 2] = (end + end.transpose()) * 0.5;
+                p[k - 2] = (end.0 + end.0.transpose()) * 0.5;
             }
             k -= 2;
         }
-        most
+        (most, track.then_some(yt))
     };
     let mut p_end = p_end_guess
         .filter(|g| g.iter().all(|v| v.is_finite()))
         .map_or(prob.q, |g| (g + g.transpose()) * 0.5);
+    let from_guess = p_end_guess.is_some();
     let mut periods = 0;
     let mut change = f64::INFINITY;
     let mut max_substeps = 1usize;
     let mut newton_ok = newton;
+    let mut last_psi: Option<SMatrix<f64, N, N>> = None;
     while periods < max_periods {
         periods += 1;
-        max_substeps = sweep(p_end, &mut p);
+        // Ψ rides along in the sweeps whose end may take a Newton step (not the first one
+        // from Q, which is far from periodic; not once the change is below CHORD_BELOW, where
+        // the previous Ψ serves).
+        let track = newton_ok && (periods > 1 || from_guess) && change >= CHORD_BELOW;
+        let (most, psi) = sweep(p_end, &mut p, track);
+        max_substeps = most;
         let new_end = prob.jump.transpose() * p[0] * prob.jump + prob.q_jump;
         let norm = new_end.norm();
         if !norm.is_finite() || norm > 1e12 {
@@ -403,13 +502,18 @@ pub fn solve_periodic_riccati_by<const N: usize, const M: usize>(
         // A Newton step on the fixed point of X ↦ F(X) = Lᵀ R(X) L + Q_jump once the sweeps
         // settle: R's derivative is δX ↦ Ψᵀ δX Ψ, with Ψ the closed loop's transition over
         // the arc along this sweep, so the step δ solves the Stein equation
-        // δ − Mᵀ δ M = F(X) − X with M = Ψ L. A step that did not shrink the change (or a
-        // closed loop that does not contract) falls back to the plain iteration X = F(X).
+        // δ − Mᵀ δ M = F(X) − X with M = Ψ L. Below CHORD_BELOW the previous sweep's Ψ is
+        // used (a chord step: its error is of the order of the change times Ψ's change, far
+        // below the tolerance). A step that did not shrink the change (or a closed loop that
+        // does not contract) falls back to the plain iteration X = F(X).
         if newton_ok && change > last_change {
             newton_ok = false;
         }
         let step = if newton_ok && change < NEWTON_FROM {
-            let (psi, _) = arc_transition(n, h, |k| prob.a[k] - s_grid[k] * p[k]);
+            let psi = psi
+                .or(if change < CHORD_BELOW { last_psi } else { None })
+                .unwrap_or_else(|| arc_transition(n, h, |k| closed_pg(k, &(p[k] * g_grid[k]))).0);
+            last_psi = Some(psi);
             stein_doubling(&(psi * prob.jump), &(new_end - p_end))
         } else {
             None
