@@ -3,6 +3,7 @@
 //! x⊥(t), the linearization window, the tour's caption) and prints egui's meshes (triangles,
 //! textured triangles, covered pixels) and the time of the scene alone, the scene with each
 //! egui mesh alone, the whole frame without and with the read-back. Medians of 30 frames.
+//! With `FRAME_PNG=F`, the frame is also written to F.
 //! `-- WxH N` renders N whole frames and prints nothing: under `valgrind --tool=callgrind`,
 //! the count for N minus the count for 0, over N, is one frame's instructions (all threads).
 
@@ -60,6 +61,11 @@ fn main() -> anyhow::Result<()> {
     all.every_view_on()?;
     app.render(&mut all, &lin, 1.0)?;
     let mut frame = app.compose(&mut all, &lin, 1.0);
+    if let Ok(path) = std::env::var("FRAME_PNG") {
+        // The everything-on frame as a PNG (to see what is measured).
+        let rgba = app.render_composed(&frame)?;
+        orbitscope::render::offscreen::write_png(path.as_ref(), size, &rgba)?;
+    }
     if let Some(n) = std::env::args().nth(2) {
         // `frame_stats WxH N`: N whole frames and nothing else (for callgrind: N minus 0).
         let part = std::env::var("FRAME_PART").unwrap_or_default();

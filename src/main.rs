@@ -57,6 +57,10 @@ enum Command {
         /// and the tour's caption (the frame budget's worst case).
         #[arg(long)]
         all_views: bool,
+        /// Draw every frame in full: the panels not taken from the renderer's region cache
+        /// (to measure what the cache saves, in the same run).
+        #[arg(long)]
+        no_region_cache: bool,
     },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
@@ -426,7 +430,16 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             frames,
             size,
             all_views,
-        }) => orbitscope::app::soak::soak(steps, frames, parse_size(&size)?, all_views),
+            no_region_cache,
+        }) => orbitscope::app::soak::soak(
+            steps,
+            frames,
+            parse_size(&size)?,
+            orbitscope::app::soak::SoakViews {
+                all_views,
+                region_cache: !no_region_cache,
+            },
+        ),
         Some(Command::Merge { parts }) => merge(&parts),
         Some(Command::Scenario {
             action: ScenarioAction::Dump { name, out },

@@ -459,3 +459,61 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
         );
     }
 }
+
+/// The panels come from the renderer's region cache (`render::region_cache`), redrawn only in
+/// the bands whose triangles changed: frame after frame of a walking session — the scrubber's
+/// time moving, a layer switched on, the presenter theme (another clear colour), the tour's
+/// window opening over the views, back to the dark theme — the pixels are those of the same
+/// frames drawn in full, byte for byte, and the cache redraws a small part of the panel once
+/// it is warm.
+#[test]
+fn cached_regions_paint_what_a_direct_draw_paints() {
+    use orbitscope::live::Session;
+    let mut apps = [true, false].map(|cache| {
+        let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
+        app.set_cache_regions(cache);
+        app
+    });
+    let mut models = [(), ()].map(|_| UiModel::new(Default::default(), 1.0));
+    let mut session = Session::new(SessionConfig::default());
+    let (mut copied, mut warm_rows, mut warm_frames, mut rows) = (0, 0, 0, 0);
+    for f in 0..48 {
+        session.advance(1.0 / 60.0);
+        let snap = session.snapshot();
+        for m in &mut models {
+            match f {
+                12 => m.scene.layers.z_surface = true,
+                20 => m.presenter = true,
+                30 => m.every_view_on().expect("the tour"),
+                38 => m.presenter = false,
+                _ => {}
+            }
+        }
+        let mut frames = Vec::new();
+        for (app, m) in apps.iter_mut().zip(&mut models) {
+            let frame = app.compose(m, &snap, snap.t_s);
+            frames.push(app.render_composed(&frame).expect("render"));
+        }
+        let differing = frames[0]
+            .chunks_exact(4)
+            .zip(frames[1].chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differing, 0, "frame {f}: {differing} pixels differ");
+        let stats = apps[0].cache_stats();
+        assert_eq!(apps[1].cache_stats().regions, 0, "the direct route cached");
+        copied += stats.regions;
+        // Not the frames that change the panel's look (a theme settles over two).
+        if ![0, 12, 20, 21, 30, 38, 39].contains(&f) {
+            warm_rows += stats.rows_drawn;
+            rows += stats.rows;
+            warm_frames += 1;
+        }
+    }
+    // Both panels taken from the cache in every frame, and once warm most rows kept.
+    assert_eq!(copied, 2 * 48, "regions copied");
+    assert!(
+        warm_rows * 10 < rows,
+        "{warm_rows} of {rows} rows drawn again over {warm_frames} warm frames"
+    );
+}

@@ -26,6 +26,8 @@ fn all_shaders_validate() {
                 "fs_solid_gamma",
                 "fs_solid_linear",
             ]
+        } else if path.ends_with("region_cache.wgsl") {
+            &["vs_full", "fs_copy"]
         } else {
             &["vs_main", "fs_main"]
         };
@@ -38,7 +40,7 @@ fn all_shaders_validate() {
         }
         n += 1;
     }
-    assert_eq!(n, 4, "lines, shapes, planes, egui");
+    assert_eq!(n, 5, "lines, shapes, planes, egui, region_cache");
     // The shaders the passes compile are these files.
     assert_eq!(
         orbitscope::render::lines::WGSL,
@@ -47,5 +49,9 @@ fn all_shaders_validate() {
     assert_eq!(
         orbitscope::render::egui_pass::WGSL,
         std::fs::read_to_string(dir.join("egui.wgsl")).unwrap()
+    );
+    assert_eq!(
+        orbitscope::render::region_cache::WGSL,
+        std::fs::read_to_string(dir.join("region_cache.wgsl")).unwrap()
     );
 }

@@ -103,6 +103,9 @@ pub struct OffscreenApp {
     target: Offscreen,
     ctx: egui::Context,
     draw: DrawList,
+    /// Offer the panels to the renderer's region cache (the default; off: every frame
+    /// drawn in full, the tests' other route).
+    cache_regions: bool,
 }
 
 impl OffscreenApp {
@@ -123,6 +126,7 @@ impl OffscreenApp {
                 ctx
             },
             draw: DrawList::default(),
+            cache_regions: true,
         })
     }
 
@@ -130,6 +134,17 @@ impl OffscreenApp {
     /// default): the tests' reference.
     pub fn set_reference_egui(&mut self, on: bool) {
         self.renderer.reference_egui = on;
+    }
+
+    /// Offers the panels to the renderer's region cache (`true`, the default) or draws every
+    /// frame in full (`false`).
+    pub fn set_cache_regions(&mut self, on: bool) {
+        self.cache_regions = on;
+    }
+
+    /// What the renderer's region cache did in the last frame.
+    pub fn cache_stats(&self) -> crate::render::egui_pass::CacheStats {
+        self.renderer.cache_stats()
     }
 
     /// The scene of the last frame.
@@ -189,15 +204,17 @@ impl OffscreenApp {
             .gpu
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
+        let panels = frame.map(|f| f.layout.panels());
         self.renderer.render(
             &self.gpu,
             self.target.view(),
             size,
             &self.draw,
-            frame.map(|frame| EguiFrame {
+            frame.zip(panels.as_ref()).map(|(frame, panels)| EguiFrame {
                 primitives: &frame.primitives,
                 textures_delta: &frame.textures_delta,
                 pixels_per_point: 1.0,
+                cached_regions: if self.cache_regions { panels } else { &[] },
             }),
         );
         if let Some(e) = pollster::block_on(scope.pop()) {

@@ -369,6 +369,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
             primitives: &prims,
             textures_delta: &textures,
             pixels_per_point: 1.0,
+            cached_regions: &[],
         }),
     );
     let rgba = target.read_rgba(&gpu)?;

@@ -19,12 +19,21 @@ fn memory_kb() -> (u64, u64) {
     (field("VmRSS:"), field("VmHWM:"))
 }
 
+/// What the soak's frames show and how they are drawn.
+#[derive(Clone, Copy, Debug)]
+pub struct SoakViews {
+    /// Every view on (the surface Z, x⊥(t), the linearization window, the tour's caption).
+    pub all_views: bool,
+    /// The panels from the renderer's region cache (the app's way); off: drawn in full.
+    pub region_cache: bool,
+}
+
 /// `orbitscope soak`: walks `steps` gait steps of the passive walker at the lecture's slope
 /// from x*(0+) (the drift from the fixed point, the memory), then renders `frames` offscreen
-/// `size_px` frames of the live session, each 1/60 s on (the frame-time distribution); with
-/// `all_views`, every view on (the surface Z, x⊥(t), the linearization window, the tour's
-/// caption).
-pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], all_views: bool) -> Result<()> {
+/// `size_px` frames of the live session, each 1/60 s on (the frame-time distribution), with
+/// the `views` asked.
+pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) -> Result<()> {
+    let all_views = views.all_views;
     use crate::live::{Session, SessionConfig};
     use crate::systems::compass::gait::{section_coords, walk_step};
     let params = CompassParams::default();
@@ -59,6 +68,7 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], all_views: bool) -> 
     if frames > 0 {
         let mut session = Session::new(SessionConfig::default());
         let mut app = crate::app::OffscreenApp::new(size_px)?;
+        app.set_cache_regions(views.region_cache);
         let mut ui = crate::app::UiModel::new(crate::systems::compass::PASSIVE, 1.0);
         if all_views {
             session.apply(crate::live::Command::ComputeLinearization);
@@ -91,7 +101,12 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], all_views: bool) -> 
             "frames: {frames} of {}x{}{} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
             size_px[0],
             size_px[1],
-            if all_views { ", every view on" } else { "" },
+            match (all_views, views.region_cache) {
+                (true, true) => ", every view on",
+                (true, false) => ", every view on, no region cache",
+                (false, true) => "",
+                (false, false) => ", no region cache",
+            },
             times.iter().sum::<f64>() / 1e3,
             q(0.5),
             q(0.95),

@@ -372,6 +372,7 @@ impl App {
                 primitives: &frame.primitives,
                 textures_delta: &frame.textures_delta,
                 pixels_per_point: ppp,
+                cached_regions: &frame.layout.panels(),
             }),
         );
         w.window.pre_present_notify();
@@ -573,6 +574,8 @@ fn read_back(w: &mut WindowState) -> anyhow::Result<(Vec<u8>, [u32; 2])> {
             primitives: &w.last_primitives,
             textures_delta: &delta,
             pixels_per_point: w.last_ppp,
+            // Drawn in full (the window's frames keep the cache's state).
+            cached_regions: &[],
         }),
     );
     let rgba = target.read_rgba(&w.gpu)?;

@@ -13,6 +13,10 @@
 use std::ops::Range;
 
 use super::GrowBuffer;
+use super::region_cache::{
+    BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, dirty_spans, intersect,
+    triangle_px,
+};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/egui.wgsl");
@@ -41,6 +45,62 @@ pub struct EguiPass {
     /// Consecutive triangles of a mesh drawn alike, in egui's order: their index range within
     /// the mesh and how they are painted.
     runs: Vec<(Range<u32>, Paint)>,
+    /// The cached regions ([`region_cache`]): the texture, last frame's band hashes per
+    /// region, this frame's regions taken from the cache (rectangle and primitives replaced),
+    /// and the draws that bring the cache up to date.
+    cache: CacheTexture,
+    bands: Vec<(PxRect, Vec<BandHash>)>,
+    cached: Vec<(PxRect, Range<usize>)>,
+    cache_indices: GrowBuffer,
+    cache_draws: Vec<CacheDraw>,
+    cache_index_data: Vec<u32>,
+    /// Per primitive of the upload: its scissor and its mesh's index in `slices` (none for a
+    /// callback).
+    slots: Vec<(Option<PxRect>, Option<usize>)>,
+    /// The target format (the cache is not used for an sRGB one: its copy would decode and
+    /// encode every texel).
+    format: wgpu::TextureFormat,
+}
+
+/// A draw into the cache texture: the triangles `indices` (of the cache's index buffer) of
+/// mesh `mesh` (its index in the upload; `None`: the clear-colour quad), clipped to
+/// `scissor`.
+struct CacheDraw {
+    mesh: Option<usize>,
+    texture: egui::TextureId,
+    base_vertex: i32,
+    scissor: PxRect,
+    paint: Paint,
+    indices: Range<u32>,
+}
+
+/// What the region cache did in a frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CacheStats {
+    /// Regions copied from the cache.
+    pub regions: usize,
+    /// Their rows.
+    pub rows: u32,
+    /// The rows drawn again.
+    pub rows_drawn: u32,
+    /// Triangles drawn into the cache.
+    pub triangles_drawn: usize,
+}
+
+/// What a frame's cached regions need: the rectangles offered (pixels), the scene's viewport
+/// rectangles (no region may meet one), the clear colour under them and whether egui's
+/// textures changed this frame.
+pub struct CacheInput<'a> {
+    /// The regions offered, pixels.
+    pub regions: &'a [PxRect],
+    /// Where the scene draws, pixels.
+    pub scene: &'a [PxRect],
+    /// The target's clear colour.
+    pub clear: [f32; 4],
+    /// egui replaced or freed a texture this frame (every band is drawn again).
+    pub textures_changed: bool,
+    /// The font atlas (whose white texel the clear-colour quad uses) is uploaded.
+    pub atlas_ready: bool,
 }
 
 impl EguiPass {
@@ -180,10 +240,23 @@ impl EguiPass {
             indices: GrowBuffer::with_usage(device, "egui indices", wgpu::BufferUsages::INDEX),
             slices: Vec::new(),
             runs: Vec::new(),
+            cache: CacheTexture::new(device, format),
+            bands: Vec::new(),
+            cached: Vec::new(),
+            cache_indices: GrowBuffer::with_usage(
+                device,
+                "egui cache indices",
+                wgpu::BufferUsages::INDEX,
+            ),
+            cache_draws: Vec::new(),
+            cache_index_data: Vec::new(),
+            slots: Vec::new(),
+            format,
         }
     }
 
-    /// Uploads the screen size and every mesh's vertices and indices.
+    /// Uploads the screen size and every mesh's vertices and indices, and plans the cached
+    /// regions of `cache` (what [`Self::record_cache`] and [`Self::record`] then draw).
     pub fn upload(
         &mut self,
         device: &wgpu::Device,
@@ -191,6 +264,7 @@ impl EguiPass {
         primitives: &[egui::ClippedPrimitive],
         size_px: [u32; 2],
         pixels_per_point: f32,
+        cache: &CacheInput<'_>,
     ) {
         let locals = Locals {
             screen_size_points: [
@@ -211,6 +285,16 @@ impl EguiPass {
         };
         self.slices.clear();
         self.runs.clear();
+        self.slots.clear();
+        let mut k = 0;
+        for p in primitives {
+            let slot = matches!(p.primitive, egui::epaint::Primitive::Mesh(_)).then(|| {
+                k += 1;
+                k - 1
+            });
+            let clip = scissor(&p.clip_rect, pixels_per_point, size_px);
+            self.slots.push((clip, slot));
+        }
         let (mut v0, mut i0) = (0, 0);
         for mesh in meshes() {
             let v1 = v0 + std::mem::size_of_val(mesh.vertices.as_slice()) as u64;
@@ -220,11 +304,29 @@ impl EguiPass {
             self.slices.push((v0..v1, i0..i1, r0..self.runs.len()));
             (v0, i0) = (v1, i1);
         }
+        // The clear-colour quad the cache's dirty bands start from, after the meshes.
+        let fill_base = (v0 / std::mem::size_of::<egui::epaint::Vertex>() as u64) as i32;
+        let fill = fill_quad(cache.clear, size_px, pixels_per_point);
+        self.plan_cache(
+            device,
+            size_px,
+            pixels_per_point,
+            primitives,
+            cache,
+            fill_base,
+        );
         // Vertices (20 bytes) and u32 indices keep every write 4-byte aligned, as wgpu asks.
         self.vertices.upload(
             device,
             queue,
-            meshes().map(|m| bytemuck::cast_slice(m.vertices.as_slice())),
+            meshes()
+                .map(|m| bytemuck::cast_slice(m.vertices.as_slice()))
+                .chain(std::iter::once(bytemuck::cast_slice(fill.as_slice()))),
+        );
+        self.cache_indices.upload(
+            device,
+            queue,
+            std::iter::once(bytemuck::cast_slice(self.cache_index_data.as_slice())),
         );
         self.indices.upload(
             device,
@@ -233,28 +335,248 @@ impl EguiPass {
         );
     }
 
+    /// Plans this frame's cached regions: for each region `input` offers that only its own
+    /// meshes paint, the bands to draw again into the cache (fill, then the triangles that
+    /// touch them, into `cache_draws`), and the primitives the frame replaces by the copy.
+    fn plan_cache(
+        &mut self,
+        device: &wgpu::Device,
+        size_px: [u32; 2],
+        ppp: f32,
+        primitives: &[egui::ClippedPrimitive],
+        input: &CacheInput<'_>,
+        fill_base: i32,
+    ) {
+        self.cached.clear();
+        self.cache_draws.clear();
+        self.cache_index_data.clear();
+        if self.format.is_srgb() || input.regions.is_empty() || !input.atlas_ready {
+            self.bands.clear();
+            return;
+        }
+        let fresh = self.cache.ensure(device, self.format, size_px);
+        let mut seed = BandHash(0x2545_f491_4f6c_dd1d);
+        for c in input.clear {
+            seed.mix(u64::from(c.to_bits()));
+        }
+        seed.mix(u64::from(ppp.to_bits()));
+        seed.mix((u64::from(size_px[0]) << 32) | u64::from(size_px[1]));
+        let mesh_of = |i: usize| match &primitives[i].primitive {
+            egui::epaint::Primitive::Mesh(m) => Some(m),
+            egui::epaint::Primitive::Callback(_) => None,
+        };
+        let mut bands = Vec::with_capacity(input.regions.len());
+        for &rect in input.regions {
+            if self
+                .cached
+                .iter()
+                .any(|(r, _)| intersect(*r, rect).is_some())
+            {
+                continue;
+            }
+            let Some((rect, range)) = self.region_range(rect, primitives, input, ppp) else {
+                continue;
+            };
+            let meshes: Vec<(usize, RegionMesh<'_>)> = range
+                .clone()
+                .filter_map(|i| {
+                    let (Some(clip), Some(k)) = self.slots[i] else {
+                        return None;
+                    };
+                    Some((
+                        k,
+                        RegionMesh {
+                            mesh: mesh_of(i)?,
+                            clip,
+                            runs: &self.runs[self.slices[k].2.clone()],
+                        },
+                    ))
+                })
+                .collect();
+            let region_meshes: Vec<&RegionMesh<'_>> = meshes.iter().map(|(_, m)| m).collect();
+            let now = band_hashes(rect, &region_meshes, ppp, seed.0);
+            let previous = if fresh || input.textures_changed {
+                None
+            } else {
+                self.bands
+                    .iter()
+                    .find(|(r, _)| *r == rect)
+                    .map(|(_, b)| b.as_slice())
+            };
+            for span in dirty_spans(rect, &now, previous) {
+                let at = self.cache_index_data.len() as u32;
+                self.cache_index_data.extend([0, 1, 2, 0, 2, 3]);
+                self.cache_draws.push(CacheDraw {
+                    mesh: None,
+                    texture: egui::TextureId::default(),
+                    base_vertex: fill_base,
+                    scissor: span,
+                    paint: Paint::Opaque,
+                    indices: at..at + 6,
+                });
+                for (k, m) in &meshes {
+                    let Some(clip) = intersect(m.clip, span) else {
+                        continue;
+                    };
+                    let base_vertex = (self.slices[*k].0.start
+                        / std::mem::size_of::<egui::epaint::Vertex>() as u64)
+                        as i32;
+                    for t in 0..m.mesh.indices.len() / 3 {
+                        if triangle_px(m.mesh, t, ppp, clip).is_none() {
+                            continue;
+                        }
+                        let paint = m.paint(t);
+                        let at = self.cache_index_data.len() as u32;
+                        self.cache_index_data
+                            .extend_from_slice(&m.mesh.indices[3 * t..3 * t + 3]);
+                        match self.cache_draws.last_mut() {
+                            Some(d)
+                                if d.mesh == Some(*k)
+                                    && d.scissor == clip
+                                    && d.paint == paint
+                                    && d.indices.end == at =>
+                            {
+                                d.indices.end = at + 3;
+                            }
+                            _ => self.cache_draws.push(CacheDraw {
+                                mesh: Some(*k),
+                                texture: m.mesh.texture_id,
+                                base_vertex,
+                                scissor: clip,
+                                paint,
+                                indices: at..at + 3,
+                            }),
+                        }
+                    }
+                }
+            }
+            bands.push((rect, now));
+            self.cached.push((rect, range));
+        }
+        self.bands = bands;
+    }
+
+    /// The part of `rect` that only its own meshes paint, and those meshes: `rect` less the
+    /// rows or columns at its edges that a triangle of an earlier mesh reaches (a panel's
+    /// separator line; see [`trim`]), and the first run of consecutive meshes clipped inside that. `None`
+    /// when a scene viewport meets `rect`, when an earlier triangle reaches its middle, or when
+    /// no mesh lies inside.
+    fn region_range(
+        &self,
+        rect: PxRect,
+        primitives: &[egui::ClippedPrimitive],
+        input: &CacheInput<'_>,
+        ppp: f32,
+    ) -> Option<(PxRect, Range<usize>)> {
+        if input.scene.iter().any(|v| intersect(*v, rect).is_some()) {
+            return None;
+        }
+        let mut rect = rect;
+        // Each earlier mesh's triangles, trimmed away edge by edge; one in the middle refuses.
+        for (p, (clip, _)) in primitives.iter().zip(&self.slots) {
+            let (egui::epaint::Primitive::Mesh(mesh), Some(clip)) = (&p.primitive, clip) else {
+                continue;
+            };
+            if contains(rect, *clip) {
+                // The region's own meshes start here.
+                break;
+            }
+            if intersect(*clip, rect).is_none() {
+                continue;
+            }
+            for t in 0..mesh.indices.len() / 3 {
+                let Some(px) = triangle_px(mesh, t, ppp, *clip).and_then(|px| intersect(px, rect))
+                else {
+                    continue;
+                };
+                rect = trim(rect, px)?;
+            }
+        }
+        let inside = |(clip, slot): &(Option<PxRect>, Option<usize>)| {
+            slot.is_some() && clip.is_none_or(|c| contains(rect, c))
+        };
+        let a = self
+            .slots
+            .iter()
+            .position(|s| s.1.is_some() && s.0.is_some_and(|c| contains(rect, c)))?;
+        let b = a + self.slots[a..].iter().take_while(|s| inside(s)).count();
+        Some((rect, a..b))
+    }
+
+    /// What the region cache did in the last upload.
+    pub fn cache_stats(&self) -> CacheStats {
+        CacheStats {
+            regions: self.cached.len(),
+            rows_drawn: self
+                .cache_draws
+                .iter()
+                .filter(|d| d.mesh.is_none())
+                .map(|d| d.scissor[3])
+                .sum(),
+            rows: self.cached.iter().map(|(r, _)| r[3]).sum(),
+            triangles_drawn: self
+                .cache_draws
+                .iter()
+                .filter(|d| d.mesh.is_some())
+                .map(|d| d.indices.len() / 3)
+                .sum(),
+        }
+    }
+
+    /// Brings the cached regions up to date (the draws [`Self::upload`] planned), before the
+    /// frame's pass.
+    pub fn record_cache(&self, encoder: &mut wgpu::CommandEncoder, egui: &egui_wgpu::Renderer) {
+        let Some(view) = self.cache.view().filter(|_| !self.cache_draws.is_empty()) else {
+            return;
+        };
+        let mut pass = super::begin_pass(encoder, view, "egui cache", None);
+        pass.set_bind_group(0, &self.locals_bind_group, &[]);
+        pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
+        pass.set_index_buffer(
+            self.cache_indices.buffer.slice(..),
+            wgpu::IndexFormat::Uint32,
+        );
+        for d in &self.cache_draws {
+            let Some(texture) = egui.texture(&d.texture) else {
+                continue;
+            };
+            let [x, y, w, h] = d.scissor;
+            pass.set_scissor_rect(x, y, w, h);
+            pass.set_bind_group(1, &texture.bind_group, &[]);
+            pass.set_pipeline(&self.pipelines[d.paint as usize]);
+            pass.draw_indexed(d.indices.clone(), d.base_vertex, 0..1);
+        }
+    }
+
     /// Draws the uploaded meshes (the same `primitives` as [`Self::upload`]) in `pass`, each
-    /// clipped to its rectangle, with the textures `egui` keeps.
+    /// clipped to its rectangle, with the textures `egui` keeps; a cached region's meshes as
+    /// the copy of its pixels.
     pub fn record(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         egui: &egui_wgpu::Renderer,
         primitives: &[egui::ClippedPrimitive],
         size_px: [u32; 2],
-        pixels_per_point: f32,
     ) {
         pass.set_viewport(0.0, 0.0, size_px[0] as f32, size_px[1] as f32, 0.0, 1.0);
         pass.set_bind_group(0, &self.locals_bind_group, &[]);
-        let mut slices = self.slices.iter();
-        for p in primitives {
-            let egui::epaint::Primitive::Mesh(mesh) = &p.primitive else {
+        let mut i = 0;
+        while i < primitives.len().min(self.slots.len()) {
+            if let Some((rect, range)) = self.cached.iter().find(|(_, r)| r.start == i) {
+                self.cache.copy(pass, *rect);
+                pass.set_bind_group(0, &self.locals_bind_group, &[]);
+                i = range.end;
+                continue;
+            }
+            let p = &primitives[i];
+            i += 1;
+            let (egui::epaint::Primitive::Mesh(mesh), (Some([x, y, w, h]), Some(k))) =
+                (&p.primitive, self.slots[i - 1])
+            else {
                 continue;
             };
-            let Some((vertices, indices, runs)) = slices.next() else {
+            let Some((vertices, indices, runs)) = self.slices.get(k) else {
                 break;
-            };
-            let Some([x, y, w, h]) = scissor(&p.clip_rect, pixels_per_point, size_px) else {
-                continue;
             };
             let Some(texture) = egui.texture(&mesh.texture_id) else {
                 continue;
@@ -275,11 +597,48 @@ impl EguiPass {
     }
 }
 
+/// `rect` less the strip along one of its edges that holds `px` (a part of `rect`), the
+/// narrowest such strip; `None` when that strip is more than an eighth of `rect` across.
+fn trim(rect: PxRect, px: PxRect) -> Option<PxRect> {
+    let [x, y, w, h] = rect;
+    let (x1, y1) = (px[0] + px[2], px[1] + px[3]);
+    // The strips' widths: from the top, the bottom, the left, the right edge.
+    let cuts = [
+        (y1 - y, h),
+        (y + h - px[1], h),
+        (x1 - x, w),
+        (x + w - px[0], w),
+    ];
+    let (k, &(cut, across)) = cuts.iter().enumerate().min_by_key(|(_, (c, _))| *c)?;
+    if 8 * cut > across {
+        return None;
+    }
+    Some(match k {
+        0 => [x, y1, w, h - cut],
+        1 => [x, y, w, h - cut],
+        2 => [x1, y, w - cut, h],
+        _ => [x, y, w - cut, h],
+    })
+}
+
+/// A quad over the whole `size_px` target in the colour `clear` (8-bit, as a clear stores it),
+/// on the font atlas's white texel.
+fn fill_quad(clear: [f32; 4], size_px: [u32; 2], ppp: f32) -> [egui::epaint::Vertex; 4] {
+    let c = clear.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    let color = egui::Color32::from_rgba_premultiplied(c[0], c[1], c[2], c[3]);
+    let (w, h) = (size_px[0] as f32 / ppp, size_px[1] as f32 / ppp);
+    [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(x, y)| egui::epaint::Vertex {
+        pos: egui::pos2(x, y),
+        uv: egui::epaint::WHITE_UV,
+        color,
+    })
+}
+
 /// How a run of egui's triangles is painted, from the most general: each pipeline paints the
 /// triangles of the later kinds the same as its own, so a run may always be drawn as a more
 /// general one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum Paint {
+pub enum Paint {
     /// Colour × texture sample, blended (egui-wgpu's own arithmetic).
     Textured = 0,
     /// Every vertex on the font atlas's white texel, where the sample is exactly 1 (the

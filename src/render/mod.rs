@@ -5,7 +5,8 @@
 //! - [`shapes`]: filled triangles (view backgrounds, ground, legs, masses, markers); clears.
 //! - [`lines`]: instanced thick segments (curves, axes, arrows), width in pixels.
 //! - [`planes`]: translucent, alpha-blended planes (section tangent planes).
-//! - egui, last: egui-wgpu keeps its textures, [`egui_pass`] draws its meshes.
+//! - egui, last: egui-wgpu keeps its textures, [`egui_pass`] draws its meshes; regions only
+//!   egui paints (the panels) come from [`region_cache`], redrawn where they changed.
 //!
 //! The scene itself is built on the CPU by [`scene`] into a plain [`draw::DrawList`].
 
@@ -15,6 +16,7 @@ pub mod egui_pass;
 pub mod lines;
 pub mod offscreen;
 pub mod planes;
+pub mod region_cache;
 pub mod scene;
 pub mod shapes;
 
@@ -232,17 +234,23 @@ impl ViewUniforms {
     }
 }
 
-/// Sets viewport and scissor of `rect`, clamped to the target; false when nothing is visible.
-pub(crate) fn set_view(pass: &mut wgpu::RenderPass<'_>, rect: &RectPx, target: [u32; 2]) -> bool {
+/// The pixels `[x, y, width, height]` a view's `rect` clips to in a `target`-sized target (its
+/// scissor), or `None` when nothing is visible.
+pub(crate) fn view_scissor(rect: &RectPx, target: [u32; 2]) -> Option<[u32; 4]> {
     let x0 = rect.x.max(0.0).floor() as u32;
     let y0 = rect.y.max(0.0).floor() as u32;
     let x1 = ((rect.x + rect.w).ceil().max(0.0) as u32).min(target[0]);
     let y1 = ((rect.y + rect.h).ceil().max(0.0) as u32).min(target[1]);
-    if x1 <= x0 || y1 <= y0 || rect.w <= 0.0 || rect.h <= 0.0 {
+    (x1 > x0 && y1 > y0 && rect.w > 0.0 && rect.h > 0.0).then_some([x0, y0, x1 - x0, y1 - y0])
+}
+
+/// Sets viewport and scissor of `rect`, clamped to the target; false when nothing is visible.
+pub(crate) fn set_view(pass: &mut wgpu::RenderPass<'_>, rect: &RectPx, target: [u32; 2]) -> bool {
+    let Some([x, y, w, h]) = view_scissor(rect, target) else {
         return false;
-    }
+    };
     pass.set_viewport(rect.x, rect.y, rect.w, rect.h, 0.0, 1.0);
-    pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
+    pass.set_scissor_rect(x, y, w, h);
     true
 }
 
@@ -366,6 +374,9 @@ pub struct EguiFrame<'a> {
     pub textures_delta: &'a egui::TexturesDelta,
     /// Scale.
     pub pixels_per_point: f32,
+    /// Rectangles (pixels `[x, y, width, height]`) that egui alone may paint over the clear
+    /// colour, offered to [`region_cache`] (the renderer checks that nothing else does).
+    pub cached_regions: &'a [[u32; 4]],
 }
 
 /// All passes of a frame.
@@ -405,6 +416,11 @@ impl Renderer {
         }
     }
 
+    /// What the region cache did in the last frame.
+    pub fn cache_stats(&self) -> egui_pass::CacheStats {
+        self.egui_pass.cache_stats()
+    }
+
     /// The target format the pipelines were built for.
     pub fn format(&self) -> wgpu::TextureFormat {
         self.format
@@ -433,8 +449,40 @@ impl Renderer {
                     self.egui.update_texture(device, queue, *id, delta);
                 }
             }
-            self.egui_pass
-                .upload(device, queue, e.primitives, size, e.pixels_per_point);
+            let scene_px: Vec<[u32; 4]> = scene
+                .viewports
+                .iter()
+                .flat_map(|v| [Some(v.rect), v.frame])
+                .flatten()
+                .filter_map(|r| view_scissor(&r, size))
+                .collect();
+            let cache = egui_pass::CacheInput {
+                regions: if self.reference_egui {
+                    &[]
+                } else {
+                    e.cached_regions
+                },
+                scene: &scene_px,
+                clear: scene.clear,
+                // A partial update (new glyphs in the atlas) writes only texels no triangle
+                // sampled: egui's atlas keeps a texel of padding around every glyph.
+                textures_changed: e
+                    .textures_delta
+                    .set
+                    .iter()
+                    .any(|(_, ds)| ds.iter().any(|d| d.pos.is_none()))
+                    || !e.textures_delta.free.is_empty(),
+                atlas_ready: self.egui.texture(&egui::TextureId::default()).is_some(),
+            };
+            self.egui_pass.upload(
+                device,
+                queue,
+                e.primitives,
+                size,
+                e.pixels_per_point,
+                &cache,
+            );
+            self.egui_pass.record_cache(&mut encoder, &self.egui);
         }
         let mut extra = Vec::new();
         {
@@ -445,13 +493,8 @@ impl Renderer {
             self.lines.record(&mut pass, size, scene, bg);
             self.planes.record(&mut pass, size, scene, bg);
             if let Some(e) = egui.as_ref().filter(|_| !self.reference_egui) {
-                self.egui_pass.record(
-                    &mut pass,
-                    &self.egui,
-                    e.primitives,
-                    size,
-                    e.pixels_per_point,
-                );
+                self.egui_pass
+                    .record(&mut pass, &self.egui, e.primitives, size);
             }
         }
         if let Some(e) = egui.as_ref().filter(|_| self.reference_egui) {

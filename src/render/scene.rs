@@ -163,6 +163,16 @@ impl Layout {
         }
     }
 
+    /// The side panel and the status bar, pixels `[x, y, width, height]`: the rectangles
+    /// beside and below the views, which the UI's panels fill (offered to the renderer's
+    /// region cache, `render::region_cache`).
+    pub fn panels(&self) -> [[u32; 4]; 2] {
+        let (w, h) = (self.full.w as u32, self.full.h as u32);
+        let side = (self.mechanism.x - 4.0).max(0.0) as u32;
+        let views_h = ((self.reduced.y + self.reduced.h + 4.0).max(0.0) as u32).min(h);
+        [[0, 0, side, views_h], [0, views_h, w, h - views_h]]
+    }
+
     /// The five views in order: mechanism, phase portrait, 3-D view, multipliers, bottom
     /// right (the indices of [`Layout::maximize`]).
     pub fn views(&self) -> [RectPx; 5] {

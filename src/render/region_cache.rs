@@ -1,0 +1,326 @@
+//! Cached egui regions: the pixels of a screen rectangle that egui alone paints over the clear
+//! colour (the side panel, the status bar) kept from frame to frame, and only the bands whose
+//! triangles changed drawn again.
+//!
+//! On the software rasterizer every egui triangle costs vertex shading, set-up and binning
+//! each frame; the side panel alone is ~5 000 of them (≈ 20 M instructions of the
+//! everything-on frame's 124 M, `examples/frame_stats`), while a running walker changes only a
+//! few of its lines (the scrubber's time, a number). A region is split into bands of
+//! [`BAND_PX`] rows; each band's hash covers, in drawing order, every triangle that may touch
+//! it (its vertices, texture, clip rectangle and pipeline) and what lies under it (the clear
+//! colour, the scale). A band whose hash is unchanged keeps its pixels; the others are filled
+//! with the clear colour and get the triangles that touch them again, clipped to them. The
+//! frame then takes the region from the cache texture texel for texel
+//! (`shaders/region_cache.wgsl`).
+//!
+//! The pixels are the ones a direct draw makes, not an approximation: a region is used in a
+//! frame only when nothing but its own meshes paints into it — no scene viewport meets it, no
+//! triangle of an earlier mesh reaches it, and its meshes (consecutive in egui's order) are all
+//! clipped inside it — and the cache texture has the target's size, so every triangle is
+//! drawn at the same coordinates with the same pipeline as it would be in the frame
+//! (test: `cached_regions_paint_what_a_direct_draw_paints` in `tests/render.rs`, frame after
+//! frame). Later meshes (a window or a menu over the panel) are drawn over the copy as usual.
+
+use std::ops::Range;
+
+use super::egui_pass::Paint;
+
+/// WGSL source.
+pub const WGSL: &str = include_str!("../../shaders/region_cache.wgsl");
+
+/// Rows per band. Smaller bands redraw fewer pixels per change but hash tall triangles into
+/// more bands; a text line is ~14–18 px.
+pub const BAND_PX: u32 = 16;
+
+/// A pixel rectangle `[x, y, width, height]`.
+pub type PxRect = [u32; 4];
+
+/// The intersection of two rectangles, if not empty.
+pub fn intersect(a: PxRect, b: PxRect) -> Option<PxRect> {
+    let x0 = a[0].max(b[0]);
+    let y0 = a[1].max(b[1]);
+    let x1 = (a[0] + a[2]).min(b[0] + b[2]);
+    let y1 = (a[1] + a[3]).min(b[1] + b[3]);
+    (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
+}
+
+/// Whether `inner` lies inside `outer`.
+pub fn contains(outer: PxRect, inner: PxRect) -> bool {
+    inner[0] >= outer[0]
+        && inner[1] >= outer[1]
+        && inner[0] + inner[2] <= outer[0] + outer[2]
+        && inner[1] + inner[3] <= outer[1] + outer[3]
+}
+
+/// The pixels a triangle of `mesh` (its first index `3t`) may cover: its bounding box in
+/// pixels, widened by a pixel on every side (the rasterizer's rounding), within `clip`.
+pub fn triangle_px(mesh: &egui::Mesh, t: usize, ppp: f32, clip: PxRect) -> Option<PxRect> {
+    let v = [0, 1, 2].map(|k| mesh.vertices[mesh.indices[3 * t + k] as usize].pos);
+    let (mut x0, mut y0) = (f32::INFINITY, f32::INFINITY);
+    let (mut x1, mut y1) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
+    for p in v {
+        x0 = x0.min(p.x * ppp);
+        y0 = y0.min(p.y * ppp);
+        x1 = x1.max(p.x * ppp);
+        y1 = y1.max(p.y * ppp);
+    }
+    if !(x0.is_finite() && y0.is_finite() && x1.is_finite() && y1.is_finite()) {
+        // A degenerate vertex: anywhere in its clip rectangle.
+        return Some(clip);
+    }
+    let lo = |v: f32| (v.floor() - 1.0).max(0.0) as u32;
+    let hi = |v: f32| (v.ceil() + 1.0).max(0.0) as u32;
+    let (x0, y0) = (lo(x0), lo(y0));
+    let (x1, y1) = (hi(x1).max(x0), hi(y1).max(y0));
+    intersect([x0, y0, x1 - x0, y1 - y0], clip)
+}
+
+/// A 64-bit running hash (FxHash's step: rotate, xor, multiply).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct BandHash(pub u64);
+
+impl BandHash {
+    /// Mixes `word` in.
+    #[inline]
+    pub fn mix(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+/// One mesh of a region, as the hashing sees it.
+pub struct RegionMesh<'a> {
+    /// Its triangles.
+    pub mesh: &'a egui::Mesh,
+    /// Its clip rectangle in pixels.
+    pub clip: PxRect,
+    /// Its runs of triangles by pipeline (the renderer's choice: part of what a band shows).
+    pub runs: &'a [(Range<u32>, Paint)],
+}
+
+impl RegionMesh<'_> {
+    /// The pipeline of triangle `t`.
+    pub fn paint(&self, t: usize) -> Paint {
+        let at = self.runs.partition_point(|(r, _)| r.end as usize <= 3 * t);
+        self.runs.get(at).map_or(Paint::Textured, |r| r.1)
+    }
+}
+
+/// The bands of `rect` with the hash of what paints each: `seed` (what lies under the
+/// region), then every triangle of `meshes` that may touch the band, in order.
+pub fn band_hashes(rect: PxRect, meshes: &[&RegionMesh<'_>], ppp: f32, seed: u64) -> Vec<BandHash> {
+    let n = rect[3].div_ceil(BAND_PX) as usize;
+    let mut bands = vec![BandHash(seed); n];
+    for m in meshes {
+        let texture = match m.mesh.texture_id {
+            egui::TextureId::Managed(k) => k << 1,
+            egui::TextureId::User(k) => (k << 1) | 1,
+        };
+        let head = [
+            texture,
+            (u64::from(m.clip[0]) << 32) | u64::from(m.clip[1]),
+            (u64::from(m.clip[2]) << 32) | u64::from(m.clip[3]),
+        ];
+        for t in 0..m.mesh.indices.len() / 3 {
+            let Some(px) = triangle_px(m.mesh, t, ppp, m.clip) else {
+                continue;
+            };
+            let Some(px) = intersect(px, rect) else {
+                continue;
+            };
+            let b0 = ((px[1] - rect[1]) / BAND_PX) as usize;
+            let b1 = ((px[1] + px[3] - 1 - rect[1]) / BAND_PX) as usize;
+            let paint = m.paint(t) as u64;
+            for band in &mut bands[b0..=b1.min(n - 1)] {
+                for w in head {
+                    band.mix(w);
+                }
+                band.mix(paint);
+                for k in 0..3 {
+                    let v = &m.mesh.vertices[m.mesh.indices[3 * t + k] as usize];
+                    band.mix((u64::from(v.pos.x.to_bits()) << 32) | u64::from(v.pos.y.to_bits()));
+                    band.mix((u64::from(v.uv.x.to_bits()) << 32) | u64::from(v.uv.y.to_bits()));
+                    band.mix(u64::from(u32::from_le_bytes(v.color.to_array())));
+                }
+            }
+        }
+    }
+    bands
+}
+
+/// The rows of `rect` to draw again, as rectangles of consecutive bands: those whose hash
+/// differs from `previous` (all of them when `previous` is `None` or of another length).
+pub fn dirty_spans(rect: PxRect, now: &[BandHash], previous: Option<&[BandHash]>) -> Vec<PxRect> {
+    let dirty = |k: usize| previous.is_none_or(|p| p.len() != now.len() || p[k] != now[k]);
+    let mut spans: Vec<PxRect> = Vec::new();
+    let mut open: Option<Range<usize>> = None;
+    let close = |r: Range<usize>, spans: &mut Vec<PxRect>| {
+        let y0 = rect[1] + r.start as u32 * BAND_PX;
+        let y1 = (rect[1] + r.end as u32 * BAND_PX).min(rect[1] + rect[3]);
+        spans.push([rect[0], y0, rect[2], y1 - y0]);
+    };
+    for k in 0..now.len() {
+        match (&mut open, dirty(k)) {
+            (Some(r), true) => r.end = k + 1,
+            (None, true) => open = Some(k..k + 1),
+            (Some(_), false) => close(open.take().unwrap_or_default(), &mut spans),
+            (None, false) => {}
+        }
+    }
+    if let Some(r) = open {
+        close(r, &mut spans);
+    }
+    spans
+}
+
+/// The cache texture and the copy pipeline.
+pub struct CacheTexture {
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+    /// The texture (the target's size and format), its view and the copy's bind group.
+    texture: Option<(wgpu::Texture, wgpu::TextureView, wgpu::BindGroup, [u32; 2])>,
+}
+
+impl CacheTexture {
+    /// The copy pipeline for `format` targets.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("region cache"),
+            source: wgpu::ShaderSource::Wgsl(WGSL.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("region cache"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    multisampled: false,
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("region cache"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("region cache copy"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_full"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_copy"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self {
+            layout,
+            pipeline,
+            texture: None,
+        }
+    }
+
+    /// Makes the texture for `size_px` targets of `format` unless it has that size; true
+    /// when made (its content undefined: every region must be drawn in full).
+    pub fn ensure(
+        &mut self,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        size_px: [u32; 2],
+    ) -> bool {
+        if self.texture.as_ref().is_some_and(|t| t.3 == size_px) {
+            return false;
+        }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("region cache"),
+            size: wgpu::Extent3d {
+                width: size_px[0],
+                height: size_px[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("region cache"),
+            layout: &self.layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&view),
+            }],
+        });
+        self.texture = Some((texture, view, bind_group, size_px));
+        true
+    }
+
+    /// The texture's view, once made.
+    pub fn view(&self) -> Option<&wgpu::TextureView> {
+        self.texture.as_ref().map(|t| &t.1)
+    }
+
+    /// Copies `rect` of the cache into `pass` (whose target has the cache's size).
+    pub fn copy(&self, pass: &mut wgpu::RenderPass<'_>, rect: PxRect) {
+        let Some((_, _, bind_group, _)) = &self.texture else {
+            return;
+        };
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spans_join_consecutive_dirty_bands_and_stop_at_the_rect() {
+        let rect = [10, 100, 50, 70]; // 5 bands, the last 6 rows
+        let now: Vec<BandHash> = (0..5).map(BandHash).collect();
+        let mut old = now.clone();
+        old[1] = BandHash(99);
+        old[2] = BandHash(98);
+        old[4] = BandHash(97);
+        assert_eq!(
+            dirty_spans(rect, &now, Some(&old)),
+            vec![[10, 116, 50, 32], [10, 164, 50, 6]]
+        );
+        assert_eq!(dirty_spans(rect, &now, Some(&now)), Vec::<PxRect>::new());
+        assert_eq!(dirty_spans(rect, &now, None), vec![rect]);
+        assert_eq!(dirty_spans(rect, &now, Some(&now[..4])), vec![rect]);
+    }
+
+    #[test]
+    fn rectangles_intersect_and_contain() {
+        assert_eq!(
+            intersect([0, 0, 10, 10], [5, 5, 10, 10]),
+            Some([5, 5, 5, 5])
+        );
+        assert_eq!(intersect([0, 0, 10, 10], [10, 0, 5, 5]), None);
+        assert!(contains([0, 0, 10, 10], [2, 2, 8, 8]));
+        assert!(!contains([0, 0, 10, 10], [2, 2, 9, 8]));
+    }
+}
