@@ -465,7 +465,7 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
 /// time moving, a layer switched on, the presenter theme (another clear colour), the tour's
 /// window opening over the views, back to the dark theme — the pixels are those of the same
 /// frames drawn in full, byte for byte, and the cache redraws a small part of the panel once
-/// it is warm.
+/// it is warm. The windows' insides (over the moving views) come from the cache as well.
 #[test]
 fn cached_regions_paint_what_a_direct_draw_paints() {
     use orbitscope::live::Session;
@@ -502,7 +502,11 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
         assert_eq!(differing, 0, "frame {f}: {differing} pixels differ");
         let stats = apps[0].cache_stats();
         assert_eq!(apps[1].cache_stats().regions, 0, "the direct route cached");
-        copied += stats.regions;
+        copied += stats.regions - stats.covered;
+        if f >= 32 {
+            // The linearization window and the tour's caption from the cache too.
+            assert_eq!(stats.covered, 2, "frame {f}: windows cached");
+        }
         // Not the frames that change the panel's look (a theme settles over two).
         if ![0, 12, 20, 21, 30, 38, 39].contains(&f) {
             warm_rows += stats.rows_drawn;

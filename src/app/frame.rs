@@ -30,6 +30,9 @@ pub struct ComposedFrame {
     /// The pixels per point the frame was laid out and tessellated with (the window's
     /// scale times egui's zoom).
     pub pixels_per_point: f32,
+    /// The insides of the open windows, pixels `[x, y, width, height]` (each window's
+    /// rectangle less its rounded corners: offered to the renderer's region cache).
+    pub windows: Vec<[u32; 4]>,
 }
 
 /// Runs the UI and builds the scene into `draw`.
@@ -68,6 +71,7 @@ pub fn compose(
         .viewport_output
         .get(&egui::ViewportId::ROOT)
         .is_some_and(|v| v.repaint_delay.is_zero());
+    let windows = window_insides(ctx, out.pixels_per_point, size_px);
     let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
     ComposedFrame {
         primitives,
@@ -77,7 +81,31 @@ pub fn compose(
         platform_output: out.platform_output,
         layout,
         pixels_per_point: out.pixels_per_point,
+        windows,
     }
+}
+
+/// The insides of the visible windows (egui's middle layer), pixels: each window's rectangle
+/// less a margin of its corner radius and stroke, within the `size_px` target.
+fn window_insides(ctx: &egui::Context, ppp: f32, size_px: [u32; 2]) -> Vec<[u32; 4]> {
+    let style = ctx.global_style();
+    let r = style.visuals.window_corner_radius;
+    let margin =
+        f32::from(r.nw.max(r.ne).max(r.sw).max(r.se)) + style.visuals.window_stroke.width + 2.0;
+    ctx.memory(|m| {
+        m.layer_ids()
+            .filter(|l| l.order == egui::Order::Middle && m.areas().is_visible(l))
+            .filter_map(|l| m.area_rect(l.id))
+            .filter_map(|r| {
+                let r = r.shrink(margin);
+                let x0 = (r.min.x * ppp).ceil().max(0.0) as u32;
+                let y0 = (r.min.y * ppp).ceil().max(0.0) as u32;
+                let x1 = ((r.max.x * ppp).floor().max(0.0) as u32).min(size_px[0]);
+                let y1 = ((r.max.y * ppp).floor().max(0.0) as u32).min(size_px[1]);
+                (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
+            })
+            .collect()
+    })
 }
 
 /// Raw input of a `size_px` screen with no events.
@@ -215,6 +243,11 @@ impl OffscreenApp {
                 textures_delta: &frame.textures_delta,
                 pixels_per_point: 1.0,
                 cached_regions: if self.cache_regions { panels } else { &[] },
+                covered_regions: if self.cache_regions {
+                    &frame.windows
+                } else {
+                    &[]
+                },
             }),
         );
         if let Some(e) = pollster::block_on(scope.pop()) {

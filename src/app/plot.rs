@@ -370,6 +370,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
             textures_delta: &textures,
             pixels_per_point: 1.0,
             cached_regions: &[],
+            covered_regions: &[],
         }),
     );
     let rgba = target.read_rgba(&gpu)?;

@@ -373,6 +373,7 @@ impl App {
                 textures_delta: &frame.textures_delta,
                 pixels_per_point: ppp,
                 cached_regions: &frame.layout.panels(),
+                covered_regions: &frame.windows,
             }),
         );
         w.window.pre_present_notify();
@@ -576,6 +577,7 @@ fn read_back(w: &mut WindowState) -> anyhow::Result<(Vec<u8>, [u32; 2])> {
             pixels_per_point: w.last_ppp,
             // Drawn in full (the window's frames keep the cache's state).
             cached_regions: &[],
+            covered_regions: &[],
         }),
     );
     let rgba = target.read_rgba(&w.gpu)?;

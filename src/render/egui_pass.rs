@@ -14,8 +14,8 @@ use std::ops::Range;
 
 use super::GrowBuffer;
 use super::region_cache::{
-    BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, dirty_spans, intersect,
-    triangle_px,
+    BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, covers, dirty_spans,
+    intersect, triangle_px,
 };
 
 /// WGSL source.
@@ -50,16 +50,34 @@ pub struct EguiPass {
     /// and the draws that bring the cache up to date.
     cache: CacheTexture,
     bands: Vec<(PxRect, Vec<BandHash>)>,
-    cached: Vec<(PxRect, Range<usize>)>,
+    cached: Vec<Cached>,
     cache_indices: GrowBuffer,
     cache_draws: Vec<CacheDraw>,
     cache_index_data: Vec<u32>,
+    /// Per primitive: its triangles drawn directly when it belongs to a covered region
+    /// (ranges of `direct_draws`, indices in `direct_indices`).
+    direct: Vec<Option<Range<usize>>>,
+    direct_draws: Vec<CacheDraw>,
+    direct_index_data: Vec<u32>,
+    direct_indices: GrowBuffer,
+    /// Rows of the cached regions drawn again in the last upload.
+    rows_drawn: u32,
     /// Per primitive of the upload: its scissor and its mesh's index in `slices` (none for a
     /// callback).
     slots: Vec<(Option<PxRect>, Option<usize>)>,
     /// The target format (the cache is not used for an sRGB one: its copy would decode and
     /// encode every texel).
     format: wgpu::TextureFormat,
+}
+
+/// A region taken from the cache this frame: its rectangle, the primitives whose pixels in it
+/// the copy stands for, and whether those primitives cover it (a window: the copy comes after
+/// the frame's last primitive) or it lies on the clear colour (a panel: the copy replaces the
+/// primitives).
+struct Cached {
+    rect: PxRect,
+    range: Range<usize>,
+    cover: bool,
 }
 
 /// A draw into the cache texture: the triangles `indices` (of the cache's index buffer) of
@@ -79,6 +97,8 @@ struct CacheDraw {
 pub struct CacheStats {
     /// Regions copied from the cache.
     pub regions: usize,
+    /// Those of them covered by a window's fill.
+    pub covered: usize,
     /// Their rows.
     pub rows: u32,
     /// The rows drawn again.
@@ -91,8 +111,10 @@ pub struct CacheStats {
 /// rectangles (no region may meet one), the clear colour under them and whether egui's
 /// textures changed this frame.
 pub struct CacheInput<'a> {
-    /// The regions offered, pixels.
+    /// Rectangles offered that egui alone paints over the clear colour (panels), pixels.
     pub regions: &'a [PxRect],
+    /// Rectangles offered that a mesh paints over opaquely (the inside of windows), pixels.
+    pub covered: &'a [PxRect],
     /// Where the scene draws, pixels.
     pub scene: &'a [PxRect],
     /// The target's clear colour.
@@ -250,6 +272,15 @@ impl EguiPass {
             ),
             cache_draws: Vec::new(),
             cache_index_data: Vec::new(),
+            direct: Vec::new(),
+            direct_draws: Vec::new(),
+            direct_index_data: Vec::new(),
+            direct_indices: GrowBuffer::with_usage(
+                device,
+                "egui direct indices",
+                wgpu::BufferUsages::INDEX,
+            ),
+            rows_drawn: 0,
             slots: Vec::new(),
             format,
         }
@@ -328,6 +359,11 @@ impl EguiPass {
             queue,
             std::iter::once(bytemuck::cast_slice(self.cache_index_data.as_slice())),
         );
+        self.direct_indices.upload(
+            device,
+            queue,
+            std::iter::once(bytemuck::cast_slice(self.direct_index_data.as_slice())),
+        );
         self.indices.upload(
             device,
             queue,
@@ -335,9 +371,11 @@ impl EguiPass {
         );
     }
 
-    /// Plans this frame's cached regions: for each region `input` offers that only its own
-    /// meshes paint, the bands to draw again into the cache (fill, then the triangles that
-    /// touch them, into `cache_draws`), and the primitives the frame replaces by the copy.
+    /// Plans this frame's cached regions: for each region `input` offers whose pixels depend
+    /// on its meshes alone (see [`Self::region_range`] and [`Self::cover_range`]), the bands
+    /// to draw again into the cache (the clear colour where needed, then the triangles that
+    /// touch them, into `cache_draws`), the primitives the frame replaces by the copy, and the
+    /// triangles drawn directly around a covered region.
     fn plan_cache(
         &mut self,
         device: &wgpu::Device,
@@ -350,7 +388,12 @@ impl EguiPass {
         self.cached.clear();
         self.cache_draws.clear();
         self.cache_index_data.clear();
-        if self.format.is_srgb() || input.regions.is_empty() || !input.atlas_ready {
+        self.direct.clear();
+        self.direct_draws.clear();
+        self.direct_index_data.clear();
+        self.rows_drawn = 0;
+        let offered = input.regions.len() + input.covered.len();
+        if self.format.is_srgb() || offered == 0 || !input.atlas_ready {
             self.bands.clear();
             return;
         }
@@ -365,18 +408,31 @@ impl EguiPass {
             egui::epaint::Primitive::Mesh(m) => Some(m),
             egui::epaint::Primitive::Callback(_) => None,
         };
-        let mut bands = Vec::with_capacity(input.regions.len());
-        for &rect in input.regions {
+        let vertex_base = |k: usize| {
+            (self.slices[k].0.start / std::mem::size_of::<egui::epaint::Vertex>() as u64) as i32
+        };
+        let offers = input
+            .regions
+            .iter()
+            .map(|r| (*r, false))
+            .chain(input.covered.iter().map(|r| (*r, true)));
+        let mut bands = Vec::with_capacity(offered);
+        for (rect, cover) in offers {
+            let found = if cover {
+                self.cover_range(rect, primitives, ppp).map(|r| (rect, r))
+            } else {
+                self.region_range(rect, primitives, input, ppp)
+            };
+            let Some((rect, range)) = found else {
+                continue;
+            };
             if self
                 .cached
                 .iter()
-                .any(|(r, _)| intersect(*r, rect).is_some())
+                .any(|c| intersect(c.rect, rect).is_some())
             {
                 continue;
             }
-            let Some((rect, range)) = self.region_range(rect, primitives, input, ppp) else {
-                continue;
-            };
             let meshes: Vec<(usize, RegionMesh<'_>)> = range
                 .clone()
                 .filter_map(|i| {
@@ -394,7 +450,7 @@ impl EguiPass {
                 })
                 .collect();
             let region_meshes: Vec<&RegionMesh<'_>> = meshes.iter().map(|(_, m)| m).collect();
-            let now = band_hashes(rect, &region_meshes, ppp, seed.0);
+            let now = band_hashes(rect, &region_meshes, ppp, seed.0 ^ u64::from(cover));
             let previous = if fresh || input.textures_changed {
                 None
             } else {
@@ -404,56 +460,100 @@ impl EguiPass {
                     .map(|(_, b)| b.as_slice())
             };
             for span in dirty_spans(rect, &now, previous) {
-                let at = self.cache_index_data.len() as u32;
-                self.cache_index_data.extend([0, 1, 2, 0, 2, 3]);
-                self.cache_draws.push(CacheDraw {
-                    mesh: None,
-                    texture: egui::TextureId::default(),
-                    base_vertex: fill_base,
-                    scissor: span,
-                    paint: Paint::Opaque,
-                    indices: at..at + 6,
-                });
+                self.rows_drawn += span[3];
+                if !cover {
+                    let at = self.cache_index_data.len() as u32;
+                    self.cache_index_data.extend([0, 1, 2, 0, 2, 3]);
+                    self.cache_draws.push(CacheDraw {
+                        mesh: None,
+                        texture: egui::TextureId::default(),
+                        base_vertex: fill_base,
+                        scissor: span,
+                        paint: Paint::Opaque,
+                        indices: at..at + 6,
+                    });
+                }
                 for (k, m) in &meshes {
                     let Some(clip) = intersect(m.clip, span) else {
                         continue;
                     };
-                    let base_vertex = (self.slices[*k].0.start
-                        / std::mem::size_of::<egui::epaint::Vertex>() as u64)
-                        as i32;
                     for t in 0..m.mesh.indices.len() / 3 {
-                        if triangle_px(m.mesh, t, ppp, clip).is_none() {
-                            continue;
-                        }
-                        let paint = m.paint(t);
-                        let at = self.cache_index_data.len() as u32;
-                        self.cache_index_data
-                            .extend_from_slice(&m.mesh.indices[3 * t..3 * t + 3]);
-                        match self.cache_draws.last_mut() {
-                            Some(d)
-                                if d.mesh == Some(*k)
-                                    && d.scissor == clip
-                                    && d.paint == paint
-                                    && d.indices.end == at =>
-                            {
-                                d.indices.end = at + 3;
-                            }
-                            _ => self.cache_draws.push(CacheDraw {
-                                mesh: Some(*k),
-                                texture: m.mesh.texture_id,
-                                base_vertex,
-                                scissor: clip,
-                                paint,
-                                indices: at..at + 3,
-                            }),
+                        if triangle_px(m.mesh, t, ppp, clip).is_some() {
+                            push_triangle(
+                                &mut self.cache_draws,
+                                &mut self.cache_index_data,
+                                (*k, m.mesh, vertex_base(*k), clip),
+                                t,
+                                m.paint(t),
+                            );
                         }
                     }
                 }
             }
             bands.push((rect, now));
-            self.cached.push((rect, range));
+            self.cached.push(Cached { rect, range, cover });
         }
         self.bands = bands;
+        // Around a covered region, its meshes' triangles that reach outside it are drawn
+        // directly (the copy then covers what they drew inside); the others only in the cache.
+        self.direct.resize(primitives.len(), None);
+        for i in 0..primitives.len() {
+            let (Some(clip), Some(k)) = self.slots[i] else {
+                continue;
+            };
+            let Some(mesh) = mesh_of(i) else {
+                continue;
+            };
+            let inside: Vec<PxRect> = self
+                .cached
+                .iter()
+                .filter(|c| c.cover && c.range.contains(&i) && intersect(c.rect, clip).is_some())
+                .map(|c| c.rect)
+                .collect();
+            if inside.is_empty() {
+                continue;
+            }
+            let runs = &self.runs[self.slices[k].2.clone()];
+            let m = RegionMesh { mesh, clip, runs };
+            let first = self.direct_draws.len();
+            for t in 0..mesh.indices.len() / 3 {
+                let Some(px) = triangle_px(mesh, t, ppp, clip) else {
+                    continue;
+                };
+                if !inside.iter().any(|r| contains(*r, px)) {
+                    push_triangle(
+                        &mut self.direct_draws,
+                        &mut self.direct_index_data,
+                        (k, mesh, vertex_base(k), clip),
+                        t,
+                        m.paint(t),
+                    );
+                }
+            }
+            self.direct[i] = Some(first..self.direct_draws.len());
+        }
+    }
+
+    /// The meshes that decide every pixel of `rect` (a window's inside): from the first mesh
+    /// whose opaque untextured triangles cover `rect` to the frame's last (whatever lies under
+    /// `rect` before that mesh is painted over; later meshes are part of what the region
+    /// shows). `None` when no mesh covers it.
+    fn cover_range(
+        &self,
+        rect: PxRect,
+        primitives: &[egui::ClippedPrimitive],
+        ppp: f32,
+    ) -> Option<Range<usize>> {
+        let a = primitives
+            .iter()
+            .zip(&self.slots)
+            .position(|(p, (clip, _))| {
+                let egui::epaint::Primitive::Mesh(mesh) = &p.primitive else {
+                    return false;
+                };
+                clip.is_some_and(|c| contains(c, rect)) && covers(mesh, rect, ppp)
+            })?;
+        Some(a..primitives.len())
     }
 
     /// The part of `rect` that only its own meshes paint, and those meshes: `rect` less the
@@ -507,13 +607,9 @@ impl EguiPass {
     pub fn cache_stats(&self) -> CacheStats {
         CacheStats {
             regions: self.cached.len(),
-            rows_drawn: self
-                .cache_draws
-                .iter()
-                .filter(|d| d.mesh.is_none())
-                .map(|d| d.scissor[3])
-                .sum(),
-            rows: self.cached.iter().map(|(r, _)| r[3]).sum(),
+            covered: self.cached.iter().filter(|c| c.cover).count(),
+            rows_drawn: self.rows_drawn,
+            rows: self.cached.iter().map(|c| c.rect[3]).sum(),
             triangles_drawn: self
                 .cache_draws
                 .iter()
@@ -531,26 +627,13 @@ impl EguiPass {
         };
         let mut pass = super::begin_pass(encoder, view, "egui cache", None);
         pass.set_bind_group(0, &self.locals_bind_group, &[]);
-        pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
-        pass.set_index_buffer(
-            self.cache_indices.buffer.slice(..),
-            wgpu::IndexFormat::Uint32,
-        );
-        for d in &self.cache_draws {
-            let Some(texture) = egui.texture(&d.texture) else {
-                continue;
-            };
-            let [x, y, w, h] = d.scissor;
-            pass.set_scissor_rect(x, y, w, h);
-            pass.set_bind_group(1, &texture.bind_group, &[]);
-            pass.set_pipeline(&self.pipelines[d.paint as usize]);
-            pass.draw_indexed(d.indices.clone(), d.base_vertex, 0..1);
-        }
+        self.draw_list(&mut pass, egui, &self.cache_draws, &self.cache_indices);
     }
 
     /// Draws the uploaded meshes (the same `primitives` as [`Self::upload`]) in `pass`, each
-    /// clipped to its rectangle, with the textures `egui` keeps; a cached region's meshes as
-    /// the copy of its pixels.
+    /// clipped to its rectangle, with the textures `egui` keeps; a cached region's pixels as
+    /// the copy from the cache (a panel's in place of its meshes, a window's after the last
+    /// primitive, over what its meshes drew directly).
     pub fn record(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -560,12 +643,13 @@ impl EguiPass {
     ) {
         pass.set_viewport(0.0, 0.0, size_px[0] as f32, size_px[1] as f32, 0.0, 1.0);
         pass.set_bind_group(0, &self.locals_bind_group, &[]);
+        let n = primitives.len().min(self.slots.len());
         let mut i = 0;
-        while i < primitives.len().min(self.slots.len()) {
-            if let Some((rect, range)) = self.cached.iter().find(|(_, r)| r.start == i) {
-                self.cache.copy(pass, *rect);
+        while i < n {
+            if let Some(c) = self.cached.iter().find(|c| !c.cover && c.range.start == i) {
+                self.cache.copy(pass, c.rect);
                 pass.set_bind_group(0, &self.locals_bind_group, &[]);
-                i = range.end;
+                i = c.range.end;
                 continue;
             }
             let p = &primitives[i];
@@ -575,6 +659,15 @@ impl EguiPass {
             else {
                 continue;
             };
+            if let Some(Some(draws)) = self.direct.get(i - 1) {
+                self.draw_list(
+                    pass,
+                    egui,
+                    &self.direct_draws[draws.clone()],
+                    &self.direct_indices,
+                );
+                continue;
+            }
             let Some((vertices, indices, runs)) = self.slices.get(k) else {
                 break;
             };
@@ -593,7 +686,68 @@ impl EguiPass {
                 pass.draw_indexed(range.clone(), 0, 0..1);
             }
         }
+        // The windows' insides, in egui's order (a later window over an earlier one).
+        for c in self.cached.iter().filter(|c| c.cover) {
+            self.cache.copy(pass, c.rect);
+        }
         pass.set_scissor_rect(0, 0, size_px[0], size_px[1]);
+    }
+
+    /// Draws `draws` (triangles of the whole vertex buffer, indices in `indices`) in `pass`.
+    fn draw_list(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        egui: &egui_wgpu::Renderer,
+        draws: &[CacheDraw],
+        indices: &GrowBuffer,
+    ) {
+        if draws.is_empty() {
+            return;
+        }
+        pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
+        pass.set_index_buffer(indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
+        for d in draws {
+            let Some(texture) = egui.texture(&d.texture) else {
+                continue;
+            };
+            let [x, y, w, h] = d.scissor;
+            pass.set_scissor_rect(x, y, w, h);
+            pass.set_bind_group(1, &texture.bind_group, &[]);
+            pass.set_pipeline(&self.pipelines[d.paint as usize]);
+            pass.draw_indexed(d.indices.clone(), d.base_vertex, 0..1);
+        }
+    }
+}
+
+/// Appends triangle `t` of `mesh` (upload index `k`, first vertex `base_vertex`, clipped to
+/// `scissor`) painted by `paint` to `draws` and its indices to `data`, extending the last
+/// draw when it is the same mesh, clip and pipeline.
+fn push_triangle(
+    draws: &mut Vec<CacheDraw>,
+    data: &mut Vec<u32>,
+    (k, mesh, base_vertex, scissor): (usize, &egui::Mesh, i32, PxRect),
+    t: usize,
+    paint: Paint,
+) {
+    let at = data.len() as u32;
+    data.extend_from_slice(&mesh.indices[3 * t..3 * t + 3]);
+    match draws.last_mut() {
+        Some(d)
+            if d.mesh == Some(k)
+                && d.scissor == scissor
+                && d.paint == paint
+                && d.indices.end == at =>
+        {
+            d.indices.end = at + 3;
+        }
+        _ => draws.push(CacheDraw {
+            mesh: Some(k),
+            texture: mesh.texture_id,
+            base_vertex,
+            scissor,
+            paint,
+            indices: at..at + 3,
+        }),
     }
 }
 

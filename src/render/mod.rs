@@ -377,6 +377,9 @@ pub struct EguiFrame<'a> {
     /// Rectangles (pixels `[x, y, width, height]`) that egui alone may paint over the clear
     /// colour, offered to [`region_cache`] (the renderer checks that nothing else does).
     pub cached_regions: &'a [[u32; 4]],
+    /// Rectangles (pixels) that an egui mesh may paint over opaquely (the inside of a
+    /// window), offered to [`region_cache`] likewise (the renderer checks the cover).
+    pub covered_regions: &'a [[u32; 4]],
 }
 
 /// All passes of a frame.
@@ -461,6 +464,11 @@ impl Renderer {
                     &[]
                 } else {
                     e.cached_regions
+                },
+                covered: if self.reference_egui {
+                    &[]
+                } else {
+                    e.covered_regions
                 },
                 scene: &scene_px,
                 clear: scene.clear,

@@ -75,6 +75,121 @@ pub fn triangle_px(mesh: &egui::Mesh, t: usize, ppp: f32, clip: PxRect) -> Optio
     intersect([x0, y0, x1 - x0, y1 - y0], clip)
 }
 
+/// How far inside a triangle's every edge a pixel centre must lie to count as covered, px:
+/// well above the rasterizer's snapping of vertices to its sub-pixel grid (1/256 px).
+const COVER_MARGIN_PX: f32 = 1.0 / 32.0;
+
+/// Whether the opaque untextured triangles of `mesh` (every vertex on the font atlas's white
+/// texel with alpha 255: painted over anything, they leave their colour) cover every pixel
+/// centre of `rect`, each by more than [`COVER_MARGIN_PX`] inside one triangle.
+pub fn covers(mesh: &egui::Mesh, rect: PxRect, ppp: f32) -> bool {
+    if mesh.texture_id != egui::TextureId::default() || rect[2] == 0 || rect[3] == 0 {
+        return false;
+    }
+    let opaque = |t: &[u32]| {
+        t.iter().all(|&i| {
+            let v = &mesh.vertices[i as usize];
+            v.uv == egui::epaint::WHITE_UV && v.color.a() == 255
+        })
+    };
+    // The edges two opaque triangles share (a fan's inner edges): the rasterizer gives a pixel
+    // centre on one to exactly one of the two (its fill rule), so only the others, the cover's
+    // outline, need the margin.
+    let mut edges_seen: Vec<(u32, u32)> = mesh
+        .indices
+        .chunks_exact(3)
+        .filter(|t| opaque(t))
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .map(|(i, j)| (i.min(j), i.max(j)))
+        .collect();
+    edges_seen.sort_unstable();
+    let shared = |i: u32, j: u32| {
+        let e = (i.min(j), i.max(j));
+        let at = edges_seen.partition_point(|x| *x < e);
+        edges_seen.get(at + 1) == Some(&e)
+    };
+    // Per row of `rect`, the covered runs of pixel columns (first, last), as (row, first, last).
+    let mut runs: Vec<(u32, u32, u32)> = Vec::new();
+    let (rx0, rx1) = (rect[0] as f32, (rect[0] + rect[2]) as f32);
+    for t in mesh.indices.chunks_exact(3) {
+        if !opaque(t) {
+            continue;
+        }
+        let v = [t[0], t[1], t[2]].map(|i| &mesh.vertices[i as usize]);
+        let p = v.map(|v| (v.pos.x * ppp, v.pos.y * ppp));
+        // Counter-clockwise or not, each edge as a half-plane a·x + b·y + c ≥ margin·|edge|
+        // with the third vertex inside.
+        let mut edges = [(0.0f32, 0.0f32, 0.0f32); 3];
+        let mut flat = false;
+        for (e, (i, j, k)) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)].into_iter().enumerate() {
+            let (a, b) = (p[i].1 - p[j].1, p[j].0 - p[i].0);
+            let c = -(a * p[i].0 + b * p[i].1);
+            let len = (a * a + b * b).sqrt();
+            let side = a * p[k].0 + b * p[k].1 + c;
+            if len == 0.0 || side == 0.0 {
+                flat = true;
+                break;
+            }
+            let s = side.signum();
+            let margin = if shared(t[i], t[j]) {
+                -COVER_MARGIN_PX
+            } else {
+                COVER_MARGIN_PX
+            };
+            edges[e] = (s * a, s * b, s * c - margin * len);
+        }
+        if flat {
+            continue;
+        }
+        let y_lo = p.iter().map(|q| q.1).fold(f32::INFINITY, f32::min);
+        let y_hi = p.iter().map(|q| q.1).fold(f32::NEG_INFINITY, f32::max);
+        let r0 = (y_lo - 0.5 - rect[1] as f32).ceil().max(0.0) as u32;
+        let r1 = ((y_hi - 0.5 - rect[1] as f32).floor()).min(rect[3] as f32 - 1.0);
+        if r1 < 0.0 {
+            continue;
+        }
+        for row in r0..=r1 as u32 {
+            let yc = (rect[1] + row) as f32 + 0.5;
+            let (mut lo, mut hi) = (rx0 + 0.5, rx1 - 0.5);
+            for &(a, b, c) in &edges {
+                // a·x ≥ −(b·y + c)
+                let rhs = -(b * yc + c);
+                if a > 0.0 {
+                    lo = lo.max(rhs / a);
+                } else if a < 0.0 {
+                    hi = hi.min(rhs / a);
+                } else if rhs > 0.0 {
+                    hi = f32::NEG_INFINITY;
+                }
+            }
+            // Pixel centres x + 0.5 in [lo, hi].
+            let first = (lo - 0.5).ceil();
+            let last = (hi - 0.5).floor();
+            if last >= first {
+                runs.push((row, first as u32, last as u32));
+            }
+        }
+    }
+    runs.sort_unstable();
+    let mut runs = runs.into_iter().peekable();
+    for row in 0..rect[3] {
+        let mut next = rect[0];
+        while let Some(&(r, first, last)) = runs.peek() {
+            if r != row {
+                break;
+            }
+            if first <= next {
+                next = next.max(last + 1);
+            }
+            runs.next();
+        }
+        if next < rect[0] + rect[2] {
+            return false;
+        }
+    }
+    true
+}
+
 /// A 64-bit running hash (FxHash's step: rotate, xor, multiply).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub struct BandHash(pub u64);
