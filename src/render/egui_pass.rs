@@ -495,7 +495,9 @@ impl EguiPass {
         }
         self.bands = bands;
         // Around a covered region, its meshes' triangles that reach outside it are drawn
-        // directly (the copy then covers what they drew inside); the others only in the cache.
+        // directly, clipped to the parts of their clip rectangle outside every covered region
+        // (one piece after another, so that each pixel still sees its triangles in order);
+        // inside, the copies give the pixels.
         self.direct.resize(primitives.len(), None);
         for i in 0..primitives.len() {
             let (Some(clip), Some(k)) = self.slots[i] else {
@@ -513,21 +515,23 @@ impl EguiPass {
             if inside.is_empty() {
                 continue;
             }
+            let pieces = inside.iter().fold(vec![clip], |pieces, r| {
+                pieces.into_iter().flat_map(|p| subtract(p, *r)).collect()
+            });
             let runs = &self.runs[self.slices[k].2.clone()];
             let m = RegionMesh { mesh, clip, runs };
             let first = self.direct_draws.len();
-            for t in 0..mesh.indices.len() / 3 {
-                let Some(px) = triangle_px(mesh, t, ppp, clip) else {
-                    continue;
-                };
-                if !inside.iter().any(|r| contains(*r, px)) {
-                    push_triangle(
-                        &mut self.direct_draws,
-                        &mut self.direct_index_data,
-                        (k, mesh, vertex_base(k), clip),
-                        t,
-                        m.paint(t),
-                    );
+            for piece in pieces {
+                for t in 0..mesh.indices.len() / 3 {
+                    if triangle_px(mesh, t, ppp, piece).is_some() {
+                        push_triangle(
+                            &mut self.direct_draws,
+                            &mut self.direct_index_data,
+                            (k, mesh, vertex_base(k), piece),
+                            t,
+                            m.paint(t),
+                        );
+                    }
                 }
             }
             self.direct[i] = Some(first..self.direct_draws.len());
@@ -751,6 +755,23 @@ fn push_triangle(
     }
 }
 
+/// `a` less `b`: up to four disjoint rectangles (above, below, left of and right of `b`).
+fn subtract(a: PxRect, b: PxRect) -> Vec<PxRect> {
+    let Some(i) = intersect(a, b) else {
+        return vec![a];
+    };
+    let (ax1, ay1, ix1, iy1) = (a[0] + a[2], a[1] + a[3], i[0] + i[2], i[1] + i[3]);
+    [
+        [a[0], a[1], a[2], i[1] - a[1]],
+        [a[0], iy1, a[2], ay1 - iy1],
+        [a[0], i[1], i[0] - a[0], i[3]],
+        [ix1, i[1], ax1 - ix1, i[3]],
+    ]
+    .into_iter()
+    .filter(|r| r[2] > 0 && r[3] > 0)
+    .collect()
+}
+
 /// `rect` less the strip along one of its edges that holds `px` (a part of `rect`), the
 /// narrowest such strip; `None` when that strip is more than an eighth of `rect` across.
 fn trim(rect: PxRect, px: PxRect) -> Option<PxRect> {
@@ -861,7 +882,29 @@ fn scissor(clip: &egui::Rect, pixels_per_point: f32, size_px: [u32; 2]) -> Optio
 
 #[cfg(test)]
 mod tests {
-    use super::scissor;
+    use super::{scissor, subtract};
+
+    #[test]
+    fn a_rectangle_less_another_is_the_pixels_outside_it() {
+        let a = [0, 0, 10, 8];
+        for b in [
+            [2, 3, 4, 2],
+            [0, 0, 4, 4],
+            [5, 5, 20, 20],
+            [20, 20, 2, 2],
+            [0, 0, 10, 8],
+        ] {
+            let pieces = subtract(a, b);
+            for y in 0..8 {
+                for x in 0..10 {
+                    let inside =
+                        |r: &[u32; 4]| x >= r[0] && x < r[0] + r[2] && y >= r[1] && y < r[1] + r[3];
+                    let n = pieces.iter().filter(|p| inside(p)).count();
+                    assert_eq!(n, usize::from(!inside(&b)), "pixel ({x}, {y}) less {b:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn scissors_round_and_clamp_to_the_target() {

@@ -1,25 +1,36 @@
-//! Cached egui regions: the pixels of a screen rectangle that egui alone paints over the clear
-//! colour (the side panel, the status bar) kept from frame to frame, and only the bands whose
-//! triangles changed drawn again.
+//! Cached egui regions: the pixels of screen rectangles whose content egui alone decides —
+//! the side panel and the status bar (egui over the clear colour) and the insides of windows
+//! (egui over the window's own opaque fill) — kept from frame to frame, and only the bands
+//! whose triangles changed drawn again.
 //!
 //! On the software rasterizer every egui triangle costs vertex shading, set-up and binning
 //! each frame; the side panel alone is ~5 000 of them (≈ 20 M instructions of the
-//! everything-on frame's 124 M, `examples/frame_stats`), while a running walker changes only a
-//! few of its lines (the scrubber's time, a number). A region is split into bands of
-//! [`BAND_PX`] rows; each band's hash covers, in drawing order, every triangle that may touch
-//! it (its vertices, texture, clip rectangle and pipeline) and what lies under it (the clear
-//! colour, the scale). A band whose hash is unchanged keeps its pixels; the others are filled
-//! with the clear colour and get the triangles that touch them again, clipped to them. The
-//! frame then takes the region from the cache texture texel for texel
-//! (`shaders/region_cache.wgsl`).
+//! everything-on frame's 124 M, `examples/frame_stats`) and the linearization window's text
+//! ~2 000, while a running walker changes only a few of their lines (the scrubber's time, a
+//! number). A region is split into bands of [`BAND_PX`] rows; each band's hash covers, in
+//! drawing order, every triangle that may touch it (its vertices, texture, clip rectangle and
+//! pipeline) and what lies under it (the clear colour, the scale). A band whose hash is
+//! unchanged keeps its pixels; the others are drawn again (a panel's first filled with the
+//! clear colour), with the triangles that touch them, clipped to them. The frame then takes
+//! the region from the cache texture texel for texel (`shaders/region_cache.wgsl`).
 //!
-//! The pixels are the ones a direct draw makes, not an approximation: a region is used in a
-//! frame only when nothing but its own meshes paints into it — no scene viewport meets it, no
-//! triangle of an earlier mesh reaches it, and its meshes (consecutive in egui's order) are all
-//! clipped inside it — and the cache texture has the target's size, so every triangle is
-//! drawn at the same coordinates with the same pipeline as it would be in the frame
-//! (test: `cached_regions_paint_what_a_direct_draw_paints` in `tests/render.rs`, frame after
-//! frame). Later meshes (a window or a menu over the panel) are drawn over the copy as usual.
+//! The pixels are the ones a direct draw makes, not an approximation. A panel region is used
+//! in a frame only when nothing but its own meshes paints into it — no scene viewport meets
+//! it, no triangle of an earlier mesh reaches it (a separator line along its edge is trimmed
+//! off), and its meshes (consecutive in egui's order) are all clipped inside it; the copy
+//! takes their place. A window region is used only when one mesh's opaque untextured
+//! triangles cover every pixel centre of it ([`covers`]: by a margin on the cover's outline,
+//! the rasterizer's own fill rule on the edges its triangles share), so that nothing drawn
+//! before shows through; that mesh and every later one go into the cache, their triangles
+//! that reach outside the region are also drawn directly, and the copy comes last. The cache
+//! texture has the target's size and format, so every triangle is drawn at the same
+//! coordinates with the same pipeline as in the frame. A new font glyph (a partial atlas
+//! update) changes no texel a drawn triangle sampled (egui keeps a texel of padding between
+//! glyphs); a replaced or freed texture redraws everything. Tests: in `tests/render.rs`,
+//! `cached_regions_paint_what_a_direct_draw_paints` (48 frames of a walking session with
+//! layers, themes and windows switched, byte for byte against the same frames drawn in full)
+//! and `egui_pass_paints_what_egui_wgpu_paints` (a fresh cache against egui-wgpu's own
+//! pipeline).
 
 use std::ops::Range;
 
@@ -426,6 +437,58 @@ mod tests {
         assert_eq!(dirty_spans(rect, &now, Some(&now)), Vec::<PxRect>::new());
         assert_eq!(dirty_spans(rect, &now, None), vec![rect]);
         assert_eq!(dirty_spans(rect, &now, Some(&now[..4])), vec![rect]);
+    }
+
+    /// A mesh of the quad (x0, y0)–(x1, y1) as two triangles on its diagonal, in `alpha`.
+    fn quad(x0: f32, y0: f32, x1: f32, y1: f32, alpha: u8) -> egui::Mesh {
+        let mut m = egui::Mesh::default();
+        let c = egui::Color32::from_rgba_premultiplied(alpha, alpha, alpha, alpha);
+        for (x, y) in [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] {
+            m.colored_vertex(egui::pos2(x, y), c);
+        }
+        m.add_triangle(0, 1, 2);
+        m.add_triangle(0, 2, 3);
+        m
+    }
+
+    #[test]
+    fn a_cover_needs_every_pixel_centre_inside_opaque_triangles() {
+        // Pixel centres of [10, 10, 20, 20] run from 10.5 to 29.5; the diagonal's shared edge
+        // passes through many of them and does not count as a gap.
+        assert!(covers(
+            &quad(10.0, 10.0, 30.0, 30.0, 255),
+            [10, 10, 20, 20],
+            1.0
+        ));
+        assert!(covers(
+            &quad(10.0, 10.0, 30.0, 30.0, 255),
+            [12, 12, 10, 10],
+            1.0
+        ));
+        // One more column: its centres (30.5) lie outside.
+        assert!(!covers(
+            &quad(10.0, 10.0, 30.0, 30.0, 255),
+            [10, 10, 21, 20],
+            1.0
+        ));
+        // A centre on the outline (the quad ends at 29.5) is not trusted to the rasterizer.
+        assert!(!covers(
+            &quad(10.0, 10.0, 29.5, 30.0, 255),
+            [10, 10, 20, 20],
+            1.0
+        ));
+        // Translucent fills cover nothing.
+        assert!(!covers(
+            &quad(0.0, 0.0, 64.0, 64.0, 200),
+            [10, 10, 20, 20],
+            1.0
+        ));
+        // Points times the scale: a 15-point quad at 2 px per point is 30 px.
+        assert!(covers(
+            &quad(5.0, 5.0, 15.0, 15.0, 255),
+            [10, 10, 20, 20],
+            2.0
+        ));
     }
 
     #[test]
