@@ -3,7 +3,8 @@
 //! x⊥(t), the linearization window, the tour's caption) and prints egui's meshes (triangles,
 //! textured triangles, covered pixels) and the time of the scene alone, the scene with each
 //! egui mesh alone, the whole frame without and with the read-back. Medians of 30 frames.
-//! With `FRAME_PNG=F`, the frame is also written to F.
+//! With `FRAME_PNG=F`, the frame is also written to F; with `FRAME_NO_CACHE=1`, the region
+//! cache is off (every frame drawn in full).
 //! `-- WxH N` renders N whole frames and prints nothing: under `valgrind --tool=callgrind`,
 //! the count for N minus the count for 0, over N, is one frame's instructions (all threads).
 
@@ -51,6 +52,8 @@ fn main() -> anyhow::Result<()> {
         None => [1280, 800],
     };
     let mut app = OffscreenApp::new(size)?;
+    // FRAME_NO_CACHE=1: every frame drawn in full (the region cache off).
+    app.set_cache_regions(std::env::var_os("FRAME_NO_CACHE").is_none());
     println!("adapter: {}", app.gpu.adapter_summary());
     let lin = snapshot_after(
         SessionConfig::default(),
@@ -86,6 +89,8 @@ fn main() -> anyhow::Result<()> {
         }
         return Ok(());
     }
+    app.render_composed(&frame)?;
+    println!("region cache (a repeated frame): {:?}", app.cache_stats());
     let (v, t, l, p) = app.draw_list().counts();
     println!("scene: {v} viewports, {t} triangles, {l} line segments, {p} plane vertices");
     let n = 30;

@@ -2090,3 +2090,60 @@ fn the_record_button_records_the_running_window_as_a_gif() {
             .any(|w| w["role"] == "Button" && w["label"] == orbitscope::app::ui::RECORD_LABEL)
     });
 }
+
+/// The window's frames take the side panel, the status bar and the windows' insides from the
+/// renderer's region cache (`render::region_cache`); the key S screenshot draws the same frame
+/// in full. With the tour's caption and the linearization window open over the views and the
+/// session paused, the X server's pixels equal that screenshot's, byte for byte — what the
+/// window shows is what a full redraw paints.
+#[test]
+fn the_window_shows_what_a_full_redraw_paints() {
+    use orbitscope::systems::compass::panel::LINEARIZATION_LABEL;
+    let app = XApp::start("region-cache", &["--tour"]);
+    app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
+    let b = app.widget_where("the linearization button", |w| {
+        w["label"].as_str() == Some(LINEARIZATION_LABEL)
+    });
+    app.click_widget(&b);
+    app.wait("the linearization", 20.0, |p| {
+        !p["snapshot"]["linearization"].is_null()
+    });
+    freeze(&app);
+    // The pointer off every widget (no hover), then a few quiet frames.
+    app.move_to(1275.0, 5.0);
+    app.frames(5);
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    app.frames(5);
+    let shown = app.screenshot();
+    app.key("s");
+    let path = app.dir.join("orbitscope-1.png");
+    app.wait("the screenshot", 20.0, |p| {
+        p["notice"]
+            .as_str()
+            .is_some_and(|n| n.starts_with("screenshot saved"))
+    });
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut rgba = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut rgba).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgba);
+    let (w, h) = (info.width as usize, info.height as usize);
+    let mut differing = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let i = 4 * (y * w + x);
+            if shown.px(x as f64, y as f64) != [rgba[i], rgba[i + 1], rgba[i + 2]] {
+                differing += 1;
+            }
+        }
+    }
+    if differing > 0 {
+        shown.save_png(&app.dir.join("region-cache-shown.png"));
+    }
+    assert_eq!(
+        differing,
+        0,
+        "{differing} of {w}x{h} pixels differ between the window and its full redraw ({})",
+        app.dir.display()
+    );
+}

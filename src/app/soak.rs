@@ -76,6 +76,8 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
             ui.every_view_on()?;
         }
         let mut times = Vec::with_capacity(frames);
+        // Panels and windows taken from the region cache, their rows and the rows redrawn.
+        let mut cached = (0usize, 0usize, 0u64, 0u64);
         let mut rss_frames = Vec::new();
         for f in 0..frames {
             let t0 = std::time::Instant::now();
@@ -84,6 +86,11 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
             let frame = app.compose(&mut ui, &snap, snap.t_s);
             app.render_composed(&frame)?;
             times.push(t0.elapsed().as_secs_f64() * 1e3);
+            let c = app.cache_stats();
+            cached.0 += c.regions - c.covered;
+            cached.1 += c.covered;
+            cached.2 += u64::from(c.rows);
+            cached.3 += u64::from(c.rows_drawn);
             if f % (frames / 4).max(1) == 0 {
                 rss_frames.push(memory_kb().0);
             }
@@ -97,6 +104,15 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
         let q = |p: f64| {
             sorted[((p * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
         };
+        if views.region_cache {
+            let n = frames.max(1) as f64;
+            println!(
+                "region cache: {:.2} panels and {:.2} windows per frame from the cache, {:.1} % of their rows drawn again",
+                cached.0 as f64 / n,
+                cached.1 as f64 / n,
+                100.0 * cached.3 as f64 / cached.2.max(1) as f64
+            );
+        }
         println!(
             "frames: {frames} of {}x{}{} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
             size_px[0],

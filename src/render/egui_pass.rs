@@ -105,6 +105,10 @@ pub struct CacheStats {
     pub rows_drawn: u32,
     /// Triangles drawn into the cache.
     pub triangles_drawn: usize,
+    /// Draw calls into the cache.
+    pub cache_draws: usize,
+    /// Draw calls around the covered regions.
+    pub direct_draws: usize,
 }
 
 /// What a frame's cached regions need: the rectangles offered (pixels), the scene's viewport
@@ -484,7 +488,7 @@ impl EguiPass {
                                 &mut self.cache_index_data,
                                 (*k, m.mesh, vertex_base(*k), clip),
                                 t,
-                                m.paint(t),
+                                Paint::Textured,
                             );
                         }
                     }
@@ -497,7 +501,10 @@ impl EguiPass {
         // Around a covered region, its meshes' triangles that reach outside it are drawn
         // directly, clipped to the parts of their clip rectangle outside every covered region
         // (one piece after another, so that each pixel still sees its triangles in order);
-        // inside, the copies give the pixels.
+        // inside, the copies give the pixels. Like the cache's, these draws take the general
+        // pipeline (the same pixels, see [`Paint`]): few pixels each, and lavapipe's cost per
+        // draw call is what counts (the everything-on frame: 75 draws here with a run per
+        // pipeline, 22 this way).
         self.direct.resize(primitives.len(), None);
         for i in 0..primitives.len() {
             let (Some(clip), Some(k)) = self.slots[i] else {
@@ -518,8 +525,6 @@ impl EguiPass {
             let pieces = inside.iter().fold(vec![clip], |pieces, r| {
                 pieces.into_iter().flat_map(|p| subtract(p, *r)).collect()
             });
-            let runs = &self.runs[self.slices[k].2.clone()];
-            let m = RegionMesh { mesh, clip, runs };
             let first = self.direct_draws.len();
             for piece in pieces {
                 for t in 0..mesh.indices.len() / 3 {
@@ -529,7 +534,7 @@ impl EguiPass {
                             &mut self.direct_index_data,
                             (k, mesh, vertex_base(k), piece),
                             t,
-                            m.paint(t),
+                            Paint::Textured,
                         );
                     }
                 }
@@ -613,6 +618,8 @@ impl EguiPass {
             regions: self.cached.len(),
             covered: self.cached.iter().filter(|c| c.cover).count(),
             rows_drawn: self.rows_drawn,
+            cache_draws: self.cache_draws.len(),
+            direct_draws: self.direct_draws.len(),
             rows: self.cached.iter().map(|c| c.rect[3]).sum(),
             triangles_drawn: self
                 .cache_draws
