@@ -14,8 +14,8 @@ use std::ops::Range;
 
 use super::GrowBuffer;
 use super::region_cache::{
-    BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, covers, dirty_spans,
-    intersect, triangle_px,
+    BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, cover_key, covers,
+    dirty_spans, intersect, triangle_boxes,
 };
 
 /// WGSL source.
@@ -62,6 +62,12 @@ pub struct EguiPass {
     direct_indices: GrowBuffer,
     /// Rows of the cached regions drawn again in the last upload.
     rows_drawn: u32,
+    /// Every triangle's pixels this frame (see [`triangle_boxes`]), and each primitive's
+    /// range of them.
+    boxes: Vec<Option<PxRect>>,
+    box_ranges: Vec<Range<usize>>,
+    /// [`covers`]' recent answers by [`cover_key`] (the window's look, its rectangle).
+    cover_memo: std::cell::RefCell<Vec<(u64, bool)>>,
     /// Per primitive of the upload: its scissor and its mesh's index in `slices` (none for a
     /// callback).
     slots: Vec<(Option<PxRect>, Option<usize>)>,
@@ -285,6 +291,9 @@ impl EguiPass {
                 wgpu::BufferUsages::INDEX,
             ),
             rows_drawn: 0,
+            boxes: Vec::new(),
+            box_ranges: Vec::new(),
+            cover_memo: Default::default(),
             slots: Vec::new(),
             format,
         }
@@ -415,6 +424,16 @@ impl EguiPass {
         let vertex_base = |k: usize| {
             (self.slices[k].0.start / std::mem::size_of::<egui::epaint::Vertex>() as u64) as i32
         };
+        // Every triangle's pixels, once.
+        self.boxes.clear();
+        self.box_ranges.clear();
+        for (p, (clip, _)) in primitives.iter().zip(&self.slots) {
+            let start = self.boxes.len();
+            if let (egui::epaint::Primitive::Mesh(mesh), Some(clip)) = (&p.primitive, clip) {
+                triangle_boxes(mesh, ppp, *clip, &mut self.boxes);
+            }
+            self.box_ranges.push(start..self.boxes.len());
+        }
         let offers = input
             .regions
             .iter()
@@ -425,7 +444,7 @@ impl EguiPass {
             let found = if cover {
                 self.cover_range(rect, primitives, ppp).map(|r| (rect, r))
             } else {
-                self.region_range(rect, primitives, input, ppp)
+                self.region_range(rect, primitives, input)
             };
             let Some((rect, range)) = found else {
                 continue;
@@ -448,13 +467,13 @@ impl EguiPass {
                         RegionMesh {
                             mesh: mesh_of(i)?,
                             clip,
-                            runs: &self.runs[self.slices[k].2.clone()],
+                            boxes: &self.boxes[self.box_ranges[i].clone()],
                         },
                     ))
                 })
                 .collect();
             let region_meshes: Vec<&RegionMesh<'_>> = meshes.iter().map(|(_, m)| m).collect();
-            let now = band_hashes(rect, &region_meshes, ppp, seed.0 ^ u64::from(cover));
+            let now = band_hashes(rect, &region_meshes, seed.0 ^ u64::from(cover));
             let previous = if fresh || input.textures_changed {
                 None
             } else {
@@ -481,8 +500,8 @@ impl EguiPass {
                     let Some(clip) = intersect(m.clip, span) else {
                         continue;
                     };
-                    for t in 0..m.mesh.indices.len() / 3 {
-                        if triangle_px(m.mesh, t, ppp, clip).is_some() {
+                    for (t, px) in m.boxes.iter().enumerate() {
+                        if px.is_some_and(|px| intersect(px, clip).is_some()) {
                             push_triangle(
                                 &mut self.cache_draws,
                                 &mut self.cache_index_data,
@@ -526,9 +545,10 @@ impl EguiPass {
                 pieces.into_iter().flat_map(|p| subtract(p, *r)).collect()
             });
             let first = self.direct_draws.len();
+            let boxes = &self.boxes[self.box_ranges[i].clone()];
             for piece in pieces {
-                for t in 0..mesh.indices.len() / 3 {
-                    if triangle_px(mesh, t, ppp, piece).is_some() {
+                for (t, px) in boxes.iter().enumerate() {
+                    if px.is_some_and(|px| intersect(px, piece).is_some()) {
                         push_triangle(
                             &mut self.direct_draws,
                             &mut self.direct_index_data,
@@ -560,7 +580,23 @@ impl EguiPass {
                 let egui::epaint::Primitive::Mesh(mesh) = &p.primitive else {
                     return false;
                 };
-                clip.is_some_and(|c| contains(c, rect)) && covers(mesh, rect, ppp)
+                if !clip.is_some_and(|c| contains(c, rect)) {
+                    return false;
+                }
+                // The scanline test once per window and look: the answer is kept by digest.
+                let Some(key) = cover_key(mesh, rect, ppp) else {
+                    return false;
+                };
+                let mut memo = self.cover_memo.borrow_mut();
+                if let Some((_, yes)) = memo.iter().find(|(k, _)| *k == key) {
+                    return *yes;
+                }
+                let yes = covers(mesh, rect, ppp);
+                if memo.len() >= 16 {
+                    memo.remove(0);
+                }
+                memo.push((key, yes));
+                yes
             })?;
         Some(a..primitives.len())
     }
@@ -575,15 +611,14 @@ impl EguiPass {
         rect: PxRect,
         primitives: &[egui::ClippedPrimitive],
         input: &CacheInput<'_>,
-        ppp: f32,
     ) -> Option<(PxRect, Range<usize>)> {
         if input.scene.iter().any(|v| intersect(*v, rect).is_some()) {
             return None;
         }
         let mut rect = rect;
         // Each earlier mesh's triangles, trimmed away edge by edge; one in the middle refuses.
-        for (p, (clip, _)) in primitives.iter().zip(&self.slots) {
-            let (egui::epaint::Primitive::Mesh(mesh), Some(clip)) = (&p.primitive, clip) else {
+        for ((p, (clip, _)), boxes) in primitives.iter().zip(&self.slots).zip(&self.box_ranges) {
+            let (egui::epaint::Primitive::Mesh(_), Some(clip)) = (&p.primitive, clip) else {
                 continue;
             };
             if contains(rect, *clip) {
@@ -593,9 +628,8 @@ impl EguiPass {
             if intersect(*clip, rect).is_none() {
                 continue;
             }
-            for t in 0..mesh.indices.len() / 3 {
-                let Some(px) = triangle_px(mesh, t, ppp, *clip).and_then(|px| intersect(px, rect))
-                else {
+            for px in &self.boxes[boxes.clone()] {
+                let Some(px) = px.and_then(|px| intersect(px, rect)) else {
                     continue;
                 };
                 rect = trim(rect, px)?;

@@ -34,8 +34,6 @@
 
 use std::ops::Range;
 
-use super::egui_pass::Paint;
-
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/region_cache.wgsl");
 
@@ -63,32 +61,77 @@ pub fn contains(outer: PxRect, inner: PxRect) -> bool {
         && inner[1] + inner[3] <= outer[1] + outer[3]
 }
 
-/// The pixels a triangle of `mesh` (its first index `3t`) may cover: its bounding box in
-/// pixels, widened by a pixel on every side (the rasterizer's rounding), within `clip`.
-pub fn triangle_px(mesh: &egui::Mesh, t: usize, ppp: f32, clip: PxRect) -> Option<PxRect> {
-    let v = [0, 1, 2].map(|k| mesh.vertices[mesh.indices[3 * t + k] as usize].pos);
-    let (mut x0, mut y0) = (f32::INFINITY, f32::INFINITY);
-    let (mut x1, mut y1) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
-    for p in v {
-        x0 = x0.min(p.x * ppp);
-        y0 = y0.min(p.y * ppp);
-        x1 = x1.max(p.x * ppp);
-        y1 = y1.max(p.y * ppp);
+/// `⌊v⌋` (no libm call: without SSE4.1 `f32::floor` is one), for |v| < 2³¹.
+#[inline]
+fn floor_i(v: f32) -> i64 {
+    let t = v as i64;
+    t - i64::from((t as f32) > v)
+}
+
+/// Appends to `out`, for each triangle of `mesh` in order, the pixels it may cover: its
+/// bounding box in pixels, widened by a pixel on every side (the rasterizer's rounding),
+/// within `clip` (`None`: none of them).
+pub fn triangle_boxes(mesh: &egui::Mesh, ppp: f32, clip: PxRect, out: &mut Vec<Option<PxRect>>) {
+    for t in mesh.indices.chunks_exact(3) {
+        let v = [t[0], t[1], t[2]].map(|i| mesh.vertices[i as usize].pos);
+        let (mut x0, mut y0) = (f32::INFINITY, f32::INFINITY);
+        let (mut x1, mut y1) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
+        for p in v {
+            x0 = x0.min(p.x * ppp);
+            y0 = y0.min(p.y * ppp);
+            x1 = x1.max(p.x * ppp);
+            y1 = y1.max(p.y * ppp);
+        }
+        let finite = [x0, y0, x1, y1].iter().all(|v| v.abs() < 1e9);
+        out.push(if finite {
+            let lo = |v: f32| (floor_i(v) - 1).max(0) as u32;
+            let hi = |v: f32| (-floor_i(-v) + 1).max(0) as u32;
+            let (x0, y0) = (lo(x0), lo(y0));
+            let (x1, y1) = (hi(x1).max(x0), hi(y1).max(y0));
+            intersect([x0, y0, x1 - x0, y1 - y0], clip)
+        } else {
+            // A degenerate vertex: anywhere in its clip rectangle.
+            Some(clip)
+        });
     }
-    if !(x0.is_finite() && y0.is_finite() && x1.is_finite() && y1.is_finite()) {
-        // A degenerate vertex: anywhere in its clip rectangle.
-        return Some(clip);
-    }
-    let lo = |v: f32| (v.floor() - 1.0).max(0.0) as u32;
-    let hi = |v: f32| (v.ceil() + 1.0).max(0.0) as u32;
-    let (x0, y0) = (lo(x0), lo(y0));
-    let (x1, y1) = (hi(x1).max(x0), hi(y1).max(y0));
-    intersect([x0, y0, x1 - x0, y1 - y0], clip)
 }
 
 /// How far inside a triangle's every edge a pixel centre must lie to count as covered, px:
 /// well above the rasterizer's snapping of vertices to its sub-pixel grid (1/256 px).
 const COVER_MARGIN_PX: f32 = 1.0 / 32.0;
+
+/// What [`covers`] decides from, as one digest (`rect`, the scale and the opaque untextured
+/// triangles of `mesh`: indices and positions), or `None` when those triangles' bounding box
+/// does not hold `rect` (no cover, without the scanline test).
+pub fn cover_key(mesh: &egui::Mesh, rect: PxRect, ppp: f32) -> Option<u64> {
+    if mesh.texture_id != egui::TextureId::default() {
+        return None;
+    }
+    let mut h = BandHash(0x6a09_e667_f3bc_c908);
+    h.mix((u64::from(rect[0]) << 32) | u64::from(rect[1]));
+    h.mix((u64::from(rect[2]) << 32) | u64::from(rect[3]));
+    h.mix(u64::from(ppp.to_bits()));
+    let (mut x0, mut y0, mut x1, mut y1) = (f32::INFINITY, f32::INFINITY, 0.0f32, 0.0f32);
+    for t in mesh.indices.chunks_exact(3) {
+        let v = [t[0], t[1], t[2]].map(|i| &mesh.vertices[i as usize]);
+        if v.iter()
+            .any(|v| v.uv != egui::epaint::WHITE_UV || v.color.a() != 255)
+        {
+            continue;
+        }
+        for (&i, v) in t.iter().zip(v) {
+            h.mix((u64::from(i) << 32) ^ u64::from(v.pos.x.to_bits()));
+            h.mix(u64::from(v.pos.y.to_bits()));
+            (x0, y0) = (x0.min(v.pos.x * ppp), y0.min(v.pos.y * ppp));
+            (x1, y1) = (x1.max(v.pos.x * ppp), y1.max(v.pos.y * ppp));
+        }
+    }
+    let holds = x0 <= rect[0] as f32
+        && y0 <= rect[1] as f32
+        && x1 >= (rect[0] + rect[2]) as f32
+        && y1 >= (rect[1] + rect[3]) as f32;
+    holds.then_some(h.0)
+}
 
 /// Whether the opaque untextured triangles of `mesh` (every vertex on the font atlas's white
 /// texel with alpha 255: painted over anything, they leave their colour) cover every pixel
@@ -103,6 +146,22 @@ pub fn covers(mesh: &egui::Mesh, rect: PxRect, ppp: f32) -> bool {
             v.uv == egui::epaint::WHITE_UV && v.color.a() == 255
         })
     };
+    // First the cheap answer: the opaque triangles' bounding box must hold `rect`.
+    let (mut x0, mut y0, mut x1, mut y1) = (f32::INFINITY, f32::INFINITY, 0.0f32, 0.0f32);
+    for t in mesh.indices.chunks_exact(3).filter(|t| opaque(t)) {
+        for &i in t {
+            let p = mesh.vertices[i as usize].pos;
+            (x0, y0) = (x0.min(p.x * ppp), y0.min(p.y * ppp));
+            (x1, y1) = (x1.max(p.x * ppp), y1.max(p.y * ppp));
+        }
+    }
+    if x0 > rect[0] as f32
+        || y0 > rect[1] as f32
+        || x1 < (rect[0] + rect[2]) as f32
+        || y1 < (rect[1] + rect[3]) as f32
+    {
+        return false;
+    }
     // The edges two opaque triangles share (a fan's inner edges): the rasterizer gives a pixel
     // centre on one to exactly one of the two (its fill rule), so only the others, the cover's
     // outline, need the margin.
@@ -219,21 +278,14 @@ pub struct RegionMesh<'a> {
     pub mesh: &'a egui::Mesh,
     /// Its clip rectangle in pixels.
     pub clip: PxRect,
-    /// Its runs of triangles by pipeline (the renderer's choice: part of what a band shows).
-    pub runs: &'a [(Range<u32>, Paint)],
-}
-
-impl RegionMesh<'_> {
-    /// The pipeline of triangle `t`.
-    pub fn paint(&self, t: usize) -> Paint {
-        let at = self.runs.partition_point(|(r, _)| r.end as usize <= 3 * t);
-        self.runs.get(at).map_or(Paint::Textured, |r| r.1)
-    }
+    /// Its triangles' pixels ([`triangle_boxes`]).
+    pub boxes: &'a [Option<PxRect>],
 }
 
 /// The bands of `rect` with the hash of what paints each: `seed` (what lies under the
-/// region), then every triangle of `meshes` that may touch the band, in order.
-pub fn band_hashes(rect: PxRect, meshes: &[&RegionMesh<'_>], ppp: f32, seed: u64) -> Vec<BandHash> {
+/// region), then every triangle of `meshes` that may touch the band, in order (its vertices,
+/// texture and clip rectangle, as one digest).
+pub fn band_hashes(rect: PxRect, meshes: &[&RegionMesh<'_>], seed: u64) -> Vec<BandHash> {
     let n = rect[3].div_ceil(BAND_PX) as usize;
     let mut bands = vec![BandHash(seed); n];
     for m in meshes {
@@ -241,32 +293,24 @@ pub fn band_hashes(rect: PxRect, meshes: &[&RegionMesh<'_>], ppp: f32, seed: u64
             egui::TextureId::Managed(k) => k << 1,
             egui::TextureId::User(k) => (k << 1) | 1,
         };
-        let head = [
-            texture,
-            (u64::from(m.clip[0]) << 32) | u64::from(m.clip[1]),
-            (u64::from(m.clip[2]) << 32) | u64::from(m.clip[3]),
-        ];
-        for t in 0..m.mesh.indices.len() / 3 {
-            let Some(px) = triangle_px(m.mesh, t, ppp, m.clip) else {
+        let mut head = BandHash(texture);
+        head.mix((u64::from(m.clip[0]) << 32) | u64::from(m.clip[1]));
+        head.mix((u64::from(m.clip[2]) << 32) | u64::from(m.clip[3]));
+        for (t, px) in m.mesh.indices.chunks_exact(3).zip(m.boxes) {
+            let Some(px) = px.and_then(|px| intersect(px, rect)) else {
                 continue;
             };
-            let Some(px) = intersect(px, rect) else {
-                continue;
-            };
+            let mut digest = head;
+            for &i in t {
+                let v = &m.mesh.vertices[i as usize];
+                digest.mix((u64::from(v.pos.x.to_bits()) << 32) | u64::from(v.pos.y.to_bits()));
+                digest.mix((u64::from(v.uv.x.to_bits()) << 32) | u64::from(v.uv.y.to_bits()));
+                digest.mix(u64::from(u32::from_le_bytes(v.color.to_array())));
+            }
             let b0 = ((px[1] - rect[1]) / BAND_PX) as usize;
             let b1 = ((px[1] + px[3] - 1 - rect[1]) / BAND_PX) as usize;
-            let paint = m.paint(t) as u64;
             for band in &mut bands[b0..=b1.min(n - 1)] {
-                for w in head {
-                    band.mix(w);
-                }
-                band.mix(paint);
-                for k in 0..3 {
-                    let v = &m.mesh.vertices[m.mesh.indices[3 * t + k] as usize];
-                    band.mix((u64::from(v.pos.x.to_bits()) << 32) | u64::from(v.pos.y.to_bits()));
-                    band.mix((u64::from(v.uv.x.to_bits()) << 32) | u64::from(v.uv.y.to_bits()));
-                    band.mix(u64::from(u32::from_le_bytes(v.color.to_array())));
-                }
+                band.mix(digest.0);
             }
         }
     }
