@@ -98,7 +98,7 @@ pub fn triangle_boxes(mesh: &egui::Mesh, ppp: f32, clip: PxRect, out: &mut Vec<O
 
 /// How far inside a triangle's every edge a pixel centre must lie to count as covered, px:
 /// well above the rasterizer's snapping of vertices to its sub-pixel grid (1/256 px).
-const COVER_MARGIN_PX: f32 = 1.0 / 32.0;
+pub const COVER_MARGIN_PX: f32 = 1.0 / 32.0;
 
 /// What [`covers`] decides from, as one digest (`rect`, the scale and the opaque untextured
 /// triangles of `mesh`: indices and positions), or `None` when those triangles' bounding box
