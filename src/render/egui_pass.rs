@@ -603,9 +603,10 @@ impl EguiPass {
 
     /// The part of `rect` that only its own meshes paint, and those meshes: `rect` less the
     /// rows or columns at its edges that a triangle of an earlier mesh reaches (a panel's
-    /// separator line; see [`trim`]), and the first run of consecutive meshes clipped inside that. `None`
-    /// when a scene viewport meets `rect`, when an earlier triangle reaches its middle, or when
-    /// no mesh lies inside.
+    /// separator line; see [`trim`]), and the first run of consecutive meshes clipped inside
+    /// that (the trimming stops at the first mesh clipped inside the rectangle trimmed so far,
+    /// so every earlier mesh was checked against the final one). `None` when a scene viewport
+    /// meets `rect`, when an earlier triangle reaches its middle, or when no mesh lies inside.
     fn region_range(
         &self,
         rect: PxRect,
