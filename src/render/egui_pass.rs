@@ -15,7 +15,7 @@ use std::ops::Range;
 use super::GrowBuffer;
 use super::region_cache::{
     BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, cover_key, covers,
-    dirty_spans, intersect, triangle_boxes,
+    dirty_spans, intersect, subtract, triangle_boxes, trim,
 };
 
 /// WGSL source.
@@ -472,8 +472,11 @@ impl EguiPass {
                     ))
                 })
                 .collect();
-            let region_meshes: Vec<&RegionMesh<'_>> = meshes.iter().map(|(_, m)| m).collect();
-            let now = band_hashes(rect, &region_meshes, seed.0 ^ u64::from(cover));
+            let now = band_hashes(
+                rect,
+                meshes.iter().map(|(_, m)| m),
+                seed.0 ^ u64::from(cover),
+            );
             let previous = if fresh || input.textures_changed {
                 None
             } else {
@@ -797,47 +800,6 @@ fn push_triangle(
     }
 }
 
-/// `a` less `b`: up to four disjoint rectangles (above, below, left of and right of `b`).
-fn subtract(a: PxRect, b: PxRect) -> Vec<PxRect> {
-    let Some(i) = intersect(a, b) else {
-        return vec![a];
-    };
-    let (ax1, ay1, ix1, iy1) = (a[0] + a[2], a[1] + a[3], i[0] + i[2], i[1] + i[3]);
-    [
-        [a[0], a[1], a[2], i[1] - a[1]],
-        [a[0], iy1, a[2], ay1 - iy1],
-        [a[0], i[1], i[0] - a[0], i[3]],
-        [ix1, i[1], ax1 - ix1, i[3]],
-    ]
-    .into_iter()
-    .filter(|r| r[2] > 0 && r[3] > 0)
-    .collect()
-}
-
-/// `rect` less the strip along one of its edges that holds `px` (a part of `rect`), the
-/// narrowest such strip; `None` when that strip is more than an eighth of `rect` across.
-fn trim(rect: PxRect, px: PxRect) -> Option<PxRect> {
-    let [x, y, w, h] = rect;
-    let (x1, y1) = (px[0] + px[2], px[1] + px[3]);
-    // The strips' widths: from the top, the bottom, the left, the right edge.
-    let cuts = [
-        (y1 - y, h),
-        (y + h - px[1], h),
-        (x1 - x, w),
-        (x + w - px[0], w),
-    ];
-    let (k, &(cut, across)) = cuts.iter().enumerate().min_by_key(|(_, (c, _))| *c)?;
-    if 8 * cut > across {
-        return None;
-    }
-    Some(match k {
-        0 => [x, y1, w, h - cut],
-        1 => [x, y, w, h - cut],
-        2 => [x1, y, w - cut, h],
-        _ => [x, y, w - cut, h],
-    })
-}
-
 /// A quad over the whole `size_px` target in the colour `clear` (8-bit, as a clear stores it),
 /// on the font atlas's white texel.
 fn fill_quad(clear: [f32; 4], size_px: [u32; 2], ppp: f32) -> [egui::epaint::Vertex; 4] {
@@ -924,29 +886,7 @@ fn scissor(clip: &egui::Rect, pixels_per_point: f32, size_px: [u32; 2]) -> Optio
 
 #[cfg(test)]
 mod tests {
-    use super::{scissor, subtract};
-
-    #[test]
-    fn a_rectangle_less_another_is_the_pixels_outside_it() {
-        let a = [0, 0, 10, 8];
-        for b in [
-            [2, 3, 4, 2],
-            [0, 0, 4, 4],
-            [5, 5, 20, 20],
-            [20, 20, 2, 2],
-            [0, 0, 10, 8],
-        ] {
-            let pieces = subtract(a, b);
-            for y in 0..8 {
-                for x in 0..10 {
-                    let inside =
-                        |r: &[u32; 4]| x >= r[0] && x < r[0] + r[2] && y >= r[1] && y < r[1] + r[3];
-                    let n = pieces.iter().filter(|p| inside(p)).count();
-                    assert_eq!(n, usize::from(!inside(&b)), "pixel ({x}, {y}) less {b:?}");
-                }
-            }
-        }
-    }
+    use super::scissor;
 
     #[test]
     fn scissors_round_and_clamp_to_the_target() {

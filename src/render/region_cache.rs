@@ -61,6 +61,47 @@ pub fn contains(outer: PxRect, inner: PxRect) -> bool {
         && inner[1] + inner[3] <= outer[1] + outer[3]
 }
 
+/// `a` less `b`: up to four disjoint rectangles (above, below, left of and right of `b`).
+pub fn subtract(a: PxRect, b: PxRect) -> Vec<PxRect> {
+    let Some(i) = intersect(a, b) else {
+        return vec![a];
+    };
+    let (ax1, ay1, ix1, iy1) = (a[0] + a[2], a[1] + a[3], i[0] + i[2], i[1] + i[3]);
+    [
+        [a[0], a[1], a[2], i[1] - a[1]],
+        [a[0], iy1, a[2], ay1 - iy1],
+        [a[0], i[1], i[0] - a[0], i[3]],
+        [ix1, i[1], ax1 - ix1, i[3]],
+    ]
+    .into_iter()
+    .filter(|r| r[2] > 0 && r[3] > 0)
+    .collect()
+}
+
+/// `rect` less the strip along one of its edges that holds `px` (a part of `rect`), the
+/// narrowest such strip; `None` when that strip is more than an eighth of `rect` across.
+pub fn trim(rect: PxRect, px: PxRect) -> Option<PxRect> {
+    let [x, y, w, h] = rect;
+    let (x1, y1) = (px[0] + px[2], px[1] + px[3]);
+    // The strips' widths: from the top, the bottom, the left, the right edge.
+    let cuts = [
+        (y1 - y, h),
+        (y + h - px[1], h),
+        (x1 - x, w),
+        (x + w - px[0], w),
+    ];
+    let (k, &(cut, across)) = cuts.iter().enumerate().min_by_key(|(_, (c, _))| *c)?;
+    if 8 * cut > across {
+        return None;
+    }
+    Some(match k {
+        0 => [x, y1, w, h - cut],
+        1 => [x, y, w, h - cut],
+        2 => [x1, y, w - cut, h],
+        _ => [x, y, w - cut, h],
+    })
+}
+
 /// `⌊v⌋` (no libm call: without SSE4.1 `f32::floor` is one), for |v| < 2³¹.
 #[inline]
 fn floor_i(v: f32) -> i64 {
@@ -135,7 +176,8 @@ pub fn cover_key(mesh: &egui::Mesh, rect: PxRect, ppp: f32) -> Option<u64> {
 
 /// Whether the opaque untextured triangles of `mesh` (every vertex on the font atlas's white
 /// texel with alpha 255: painted over anything, they leave their colour) cover every pixel
-/// centre of `rect`, each by more than [`COVER_MARGIN_PX`] inside one triangle.
+/// centre of `rect`, each by more than [`COVER_MARGIN_PX`] inside one triangle (the renderer
+/// asks [`cover_key`] first: its bounding-box test answers most meshes without the scanline).
 pub fn covers(mesh: &egui::Mesh, rect: PxRect, ppp: f32) -> bool {
     if mesh.texture_id != egui::TextureId::default() || rect[2] == 0 || rect[3] == 0 {
         return false;
@@ -146,22 +188,6 @@ pub fn covers(mesh: &egui::Mesh, rect: PxRect, ppp: f32) -> bool {
             v.uv == egui::epaint::WHITE_UV && v.color.a() == 255
         })
     };
-    // First the cheap answer: the opaque triangles' bounding box must hold `rect`.
-    let (mut x0, mut y0, mut x1, mut y1) = (f32::INFINITY, f32::INFINITY, 0.0f32, 0.0f32);
-    for t in mesh.indices.chunks_exact(3).filter(|t| opaque(t)) {
-        for &i in t {
-            let p = mesh.vertices[i as usize].pos;
-            (x0, y0) = (x0.min(p.x * ppp), y0.min(p.y * ppp));
-            (x1, y1) = (x1.max(p.x * ppp), y1.max(p.y * ppp));
-        }
-    }
-    if x0 > rect[0] as f32
-        || y0 > rect[1] as f32
-        || x1 < (rect[0] + rect[2]) as f32
-        || y1 < (rect[1] + rect[3]) as f32
-    {
-        return false;
-    }
     // The edges two opaque triangles share (a fan's inner edges): the rasterizer gives a pixel
     // centre on one to exactly one of the two (its fill rule), so only the others, the cover's
     // outline, need the margin.
@@ -285,7 +311,11 @@ pub struct RegionMesh<'a> {
 /// The bands of `rect` with the hash of what paints each: `seed` (what lies under the
 /// region), then every triangle of `meshes` that may touch the band, in order (its vertices,
 /// texture and clip rectangle, as one digest).
-pub fn band_hashes(rect: PxRect, meshes: &[&RegionMesh<'_>], seed: u64) -> Vec<BandHash> {
+pub fn band_hashes<'a>(
+    rect: PxRect,
+    meshes: impl IntoIterator<Item = &'a RegionMesh<'a>>,
+    seed: u64,
+) -> Vec<BandHash> {
     let n = rect[3].div_ceil(BAND_PX) as usize;
     let mut bands = vec![BandHash(seed); n];
     for m in meshes {
@@ -497,42 +527,50 @@ mod tests {
 
     #[test]
     fn a_cover_needs_every_pixel_centre_inside_opaque_triangles() {
-        // Pixel centres of [10, 10, 20, 20] run from 10.5 to 29.5; the diagonal's shared edge
-        // passes through many of them and does not count as a gap.
-        assert!(covers(
-            &quad(10.0, 10.0, 30.0, 30.0, 255),
-            [10, 10, 20, 20],
-            1.0
-        ));
-        assert!(covers(
-            &quad(10.0, 10.0, 30.0, 30.0, 255),
-            [12, 12, 10, 10],
-            1.0
-        ));
-        // One more column: its centres (30.5) lie outside.
-        assert!(!covers(
-            &quad(10.0, 10.0, 30.0, 30.0, 255),
-            [10, 10, 21, 20],
-            1.0
-        ));
-        // A centre on the outline (the quad ends at 29.5) is not trusted to the rasterizer.
-        assert!(!covers(
-            &quad(10.0, 10.0, 29.5, 30.0, 255),
-            [10, 10, 20, 20],
-            1.0
-        ));
-        // Translucent fills cover nothing.
-        assert!(!covers(
-            &quad(0.0, 0.0, 64.0, 64.0, 200),
-            [10, 10, 20, 20],
-            1.0
-        ));
-        // Points times the scale: a 15-point quad at 2 px per point is 30 px.
-        assert!(covers(
-            &quad(5.0, 5.0, 15.0, 15.0, 255),
-            [10, 10, 20, 20],
-            2.0
-        ));
+        let cases = [
+            // Pixel centres of [10, 10, 20, 20] run from 10.5 to 29.5; the diagonal's shared
+            // edge passes through many of them and does not count as a gap.
+            ((10.0, 10.0, 30.0, 30.0, 255), [10, 10, 20, 20], 1.0, true),
+            ((10.0, 10.0, 30.0, 30.0, 255), [12, 12, 10, 10], 1.0, true),
+            // One more column: its centres (30.5) lie outside.
+            ((10.0, 10.0, 30.0, 30.0, 255), [10, 10, 21, 20], 1.0, false),
+            // A centre on the outline (the quad ends at 29.5) is not trusted to the rasterizer.
+            ((10.0, 10.0, 29.5, 30.0, 255), [10, 10, 20, 20], 1.0, false),
+            // Translucent fills cover nothing.
+            ((0.0, 0.0, 64.0, 64.0, 200), [10, 10, 20, 20], 1.0, false),
+            // Points times the scale: a 15-point quad at 2 px per point is 30 px.
+            ((5.0, 5.0, 15.0, 15.0, 255), [10, 10, 20, 20], 2.0, true),
+        ];
+        for ((x0, y0, x1, y1, alpha), rect, ppp, expected) in cases {
+            let m = quad(x0, y0, x1, y1, alpha);
+            assert_eq!(covers(&m, rect, ppp), expected, "{rect:?} at {ppp}");
+            // The cheap test never refuses a cover.
+            if expected {
+                assert!(cover_key(&m, rect, ppp).is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn a_rectangle_less_another_is_the_pixels_outside_it() {
+        let a = [0, 0, 10, 8];
+        for b in [
+            [2, 3, 4, 2],
+            [0, 0, 4, 4],
+            [5, 5, 20, 20],
+            [20, 20, 2, 2],
+            [0, 0, 10, 8],
+        ] {
+            let pieces = subtract(a, b);
+            for y in 0..8 {
+                for x in 0..10 {
+                    let inside =
+                        |r: &[u32; 4]| x >= r[0] && x < r[0] + r[2] && y >= r[1] && y < r[1] + r[3];
+                    let n = pieces.iter().filter(|p| inside(p)).count();
+                    assert_eq!(n, usize::from(!inside(&b)), "pixel ({x}, {y}) less {b:?}");
+                }
+            }
+        }
     }
 
     #[test]
