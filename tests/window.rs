@@ -2137,9 +2137,8 @@ fn the_window_shows_what_a_full_redraw_paints() {
             }
         }
     }
-    if differing > 0 {
-        shown.save_png(&app.dir.join("region-cache-shown.png"));
-    }
+    // Kept in the scratch directory to look at.
+    shown.save_png(&app.dir.join("region-cache-shown.png"));
     assert_eq!(
         differing,
         0,
