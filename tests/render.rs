@@ -441,11 +441,7 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
             setup(&mut m);
             frames.push(app.render(&mut m, snap, 1.0).expect("render").0);
         }
-        let differing = frames[0]
-            .chunks_exact(4)
-            .zip(frames[1].chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count();
+        let differing = differing_pixels(&frames[0], &frames[1]);
         assert_eq!(
             differing, 0,
             "{name}: {differing} pixels differ from egui-wgpu's"
@@ -466,17 +462,29 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
 /// window opening over the views, back to the dark theme — the pixels are those of the same
 /// frames drawn in full, byte for byte, and the cache redraws a small part of the panel once
 /// it is warm. The windows' insides (over the moving views) come from the cache as well.
+/// RGBA pixels that differ between two images of one size.
+fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count()
+}
+
 #[test]
 fn cached_regions_paint_what_a_direct_draw_paints() {
     use orbitscope::live::Session;
-    let mut apps = [true, false].map(|cache| {
+    // The cache with its copies as transfers after the pass (the default), the cache with
+    // its copies drawn in the pass, no cache.
+    let mut apps = [(true, true), (true, false), (false, true)].map(|(cache, transfer)| {
         let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
         app.set_cache_regions(cache);
+        app.set_transfer_copies(transfer);
         app
     });
-    let mut models = [(), ()].map(|_| UiModel::new(Default::default(), 1.0));
+    let mut models = [(), (), ()].map(|_| UiModel::new(Default::default(), 1.0));
     let mut session = Session::new(SessionConfig::default());
     let (mut copied, mut warm_rows, mut warm_frames, mut rows) = (0, 0, 0, 0);
+    let mut late = 0;
     for f in 0..48 {
         session.advance(1.0 / 60.0);
         let snap = session.snapshot();
@@ -494,14 +502,27 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
             let frame = app.compose(m, &snap, snap.t_s);
             frames.push(app.render_composed(&frame).expect("render"));
         }
-        let differing = frames[0]
-            .chunks_exact(4)
-            .zip(frames[1].chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differing, 0, "frame {f}: {differing} pixels differ");
+        for (k, other) in frames[..2].iter().enumerate() {
+            let differing = differing_pixels(other, &frames[2]);
+            assert_eq!(
+                differing, 0,
+                "frame {f}, route {k}: {differing} pixels differ"
+            );
+        }
         let stats = apps[0].cache_stats();
-        assert_eq!(apps[1].cache_stats().regions, 0, "the direct route cached");
+        assert_eq!(apps[2].cache_stats().regions, 0, "the direct route cached");
+        let in_pass = apps[1].cache_stats();
+        assert_eq!(in_pass.transfers, 0, "frame {f}: transfers asked off");
+        assert_eq!(
+            in_pass.regions, stats.regions,
+            "frame {f}: the same regions"
+        );
+        // Every region copied after the pass (the panels' separators drawn over them).
+        assert_eq!(
+            stats.transfers, stats.regions,
+            "frame {f}: regions transferred"
+        );
+        late += stats.late_draws;
         copied += stats.regions - stats.covered;
         if f >= 32 {
             // The linearization window and the tour's caption from the cache too.
@@ -516,6 +537,7 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
     }
     // Both panels taken from the cache in every frame, and once warm most rows kept.
     assert_eq!(copied, 2 * 48, "regions copied");
+    assert!(late > 0, "no triangle drawn over a transferred panel");
     assert!(
         warm_rows * 10 < rows,
         "{warm_rows} of {rows} rows drawn again over {warm_frames} warm frames"

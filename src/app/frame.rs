@@ -170,6 +170,12 @@ impl OffscreenApp {
         self.cache_regions = on;
     }
 
+    /// Copies the region cache's pixels by transfers after the frame's pass (`true`, the
+    /// default: the target is a copy destination) or by a fragment shader inside it.
+    pub fn set_transfer_copies(&mut self, on: bool) {
+        self.renderer.transfer_copies = on;
+    }
+
     /// What the renderer's region cache did in the last frame.
     pub fn cache_stats(&self) -> crate::render::egui_pass::CacheStats {
         self.renderer.cache_stats()

@@ -172,7 +172,10 @@ impl App {
             .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
             .context("the window surface is not supported by the adapter")?;
         config.format = format;
-        config.usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        // A copy destination too where the surface allows: the region cache's pixels then
+        // arrive by transfers after the frame's pass.
+        config.usage =
+            wgpu::TextureUsages::RENDER_ATTACHMENT | (caps.usages & wgpu::TextureUsages::COPY_DST);
         config.present_mode = wgpu::PresentMode::AutoVsync;
         config.view_formats = vec![];
         surface.configure(&gpu.device, &config);

@@ -15,7 +15,7 @@ use std::ops::Range;
 use super::GrowBuffer;
 use super::region_cache::{
     BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, cover_key, covers,
-    dirty_spans, intersect, subtract, triangle_boxes, trim,
+    dirty_spans, intersect, subtract_all, triangle_boxes, trim,
 };
 
 /// WGSL source.
@@ -60,6 +60,11 @@ pub struct EguiPass {
     direct_draws: Vec<CacheDraw>,
     direct_index_data: Vec<u32>,
     direct_indices: GrowBuffer,
+    /// The triangles of later meshes that reach a panel copied after the pass, drawn over
+    /// the copy in a pass of their own (a panel's separator line, a menu over it).
+    late_draws: Vec<CacheDraw>,
+    late_index_data: Vec<u32>,
+    late_indices: GrowBuffer,
     /// Rows of the cached regions drawn again in the last upload.
     rows_drawn: u32,
     /// Every triangle's pixels this frame (see [`triangle_boxes`]), and each primitive's
@@ -77,13 +82,15 @@ pub struct EguiPass {
 }
 
 /// A region taken from the cache this frame: its rectangle, the primitives whose pixels in it
-/// the copy stands for, and whether those primitives cover it (a window: the copy comes after
+/// the copy stands for, whether those primitives cover it (a window: the copy comes after
 /// the frame's last primitive) or it lies on the clear colour (a panel: the copy replaces the
-/// primitives).
+/// primitives), and whether the copy is a transfer after the frame's pass.
 struct Cached {
     rect: PxRect,
     range: Range<usize>,
     cover: bool,
+    /// Copied after the frame's pass (a transfer; no later primitive meets a panel's).
+    after: bool,
 }
 
 /// A draw into the cache texture: the triangles `indices` (of the cache's index buffer) of
@@ -113,8 +120,12 @@ pub struct CacheStats {
     pub triangles_drawn: usize,
     /// Draw calls into the cache.
     pub cache_draws: usize,
-    /// Draw calls around the covered regions.
+    /// Draw calls around the regions copied over the frame's primitives.
     pub direct_draws: usize,
+    /// Regions copied by a transfer after the frame's pass.
+    pub transfers: usize,
+    /// Draw calls over those copies (later triangles reaching a panel).
+    pub late_draws: usize,
 }
 
 /// What a frame's cached regions need: the rectangles offered (pixels), the scene's viewport
@@ -133,6 +144,9 @@ pub struct CacheInput<'a> {
     pub textures_changed: bool,
     /// The font atlas (whose white texel the clear-colour quad uses) is uploaded.
     pub atlas_ready: bool,
+    /// The target is a copy destination: the copies are transfers after the frame's pass
+    /// (row copies, instead of a fragment shader's pass over every pixel).
+    pub transfer: bool,
 }
 
 impl EguiPass {
@@ -290,6 +304,13 @@ impl EguiPass {
                 "egui direct indices",
                 wgpu::BufferUsages::INDEX,
             ),
+            late_draws: Vec::new(),
+            late_index_data: Vec::new(),
+            late_indices: GrowBuffer::with_usage(
+                device,
+                "egui late indices",
+                wgpu::BufferUsages::INDEX,
+            ),
             rows_drawn: 0,
             boxes: Vec::new(),
             box_ranges: Vec::new(),
@@ -377,6 +398,11 @@ impl EguiPass {
             queue,
             std::iter::once(bytemuck::cast_slice(self.direct_index_data.as_slice())),
         );
+        self.late_indices.upload(
+            device,
+            queue,
+            std::iter::once(bytemuck::cast_slice(self.late_index_data.as_slice())),
+        );
         self.indices.upload(
             device,
             queue,
@@ -404,6 +430,8 @@ impl EguiPass {
         self.direct.clear();
         self.direct_draws.clear();
         self.direct_index_data.clear();
+        self.late_draws.clear();
+        self.late_index_data.clear();
         self.rows_drawn = 0;
         let offered = input.regions.len() + input.covered.len();
         if self.format.is_srgb() || offered == 0 || !input.atlas_ready {
@@ -503,30 +531,53 @@ impl EguiPass {
                     let Some(clip) = intersect(m.clip, span) else {
                         continue;
                     };
-                    for (t, px) in m.boxes.iter().enumerate() {
-                        if px.is_some_and(|px| intersect(px, clip).is_some()) {
-                            push_triangle(
-                                &mut self.cache_draws,
-                                &mut self.cache_index_data,
-                                (*k, m.mesh, vertex_base(*k), clip),
-                                t,
-                                Paint::Textured,
-                            );
-                        }
-                    }
+                    push_clipped(
+                        &mut self.cache_draws,
+                        &mut self.cache_index_data,
+                        (*k, m.mesh, vertex_base(*k), clip),
+                        m.boxes,
+                    );
                 }
             }
             bands.push((rect, now));
-            self.cached.push(Cached { rect, range, cover });
+            let after = input.transfer;
+            if after && !cover {
+                // Later meshes' triangles over the panel, in order, over the copy.
+                for j in range.end..primitives.len() {
+                    let (Some(clip), Some(k), Some(mesh)) =
+                        (self.slots[j].0, self.slots[j].1, mesh_of(j))
+                    else {
+                        continue;
+                    };
+                    let Some(clip) = intersect(clip, rect) else {
+                        continue;
+                    };
+                    push_clipped(
+                        &mut self.late_draws,
+                        &mut self.late_index_data,
+                        (k, mesh, vertex_base(k), clip),
+                        &self.boxes[self.box_ranges[j].clone()],
+                    );
+                }
+            }
+            self.cached.push(Cached {
+                rect,
+                range,
+                cover,
+                after,
+            });
         }
         self.bands = bands;
-        // Around a covered region, its meshes' triangles that reach outside it are drawn
-        // directly, clipped to the parts of their clip rectangle outside every covered region
-        // (one piece after another, so that each pixel still sees its triangles in order);
-        // inside, the copies give the pixels. Like the cache's, these draws take the general
-        // pipeline (the same pixels, see [`Paint`]): few pixels each, and lavapipe's cost per
-        // draw call is what counts (the everything-on frame: 75 draws here with a run per
-        // pipeline, 22 this way).
+        // A mesh that reaches a region copied over the frame's primitives (a covered one,
+        // whose copy comes after the last primitive, or one copied after the pass) is drawn
+        // directly, clipped to the parts of its clip rectangle outside every such region (one
+        // piece after another, so that each pixel still sees its triangles in order); inside,
+        // the copies give the pixels. This holds for a covered region's own meshes (the
+        // window's frame and content reaching outside its inside) and for the meshes before
+        // them (the window's shadow, the views' labels under it). Like the cache's, these
+        // draws take the general pipeline (the same pixels, see [`Paint`]): few pixels each,
+        // and lavapipe's cost per draw call is what counts (the everything-on frame: 75 draws
+        // here with a run per pipeline, 22 this way).
         self.direct.resize(primitives.len(), None);
         for i in 0..primitives.len() {
             let (Some(clip), Some(k)) = self.slots[i] else {
@@ -535,32 +586,29 @@ impl EguiPass {
             let Some(mesh) = mesh_of(i) else {
                 continue;
             };
-            let inside: Vec<PxRect> = self
-                .cached
-                .iter()
-                .filter(|c| c.cover && c.range.contains(&i) && intersect(c.rect, clip).is_some())
-                .map(|c| c.rect)
-                .collect();
-            if inside.is_empty() {
+            if self.cached.iter().any(|c| !c.cover && c.range.contains(&i)) {
+                // A panel's mesh: the copy stands for it.
                 continue;
             }
-            let pieces = inside.iter().fold(vec![clip], |pieces, r| {
-                pieces.into_iter().flat_map(|p| subtract(p, *r)).collect()
-            });
+            let over: Vec<PxRect> = self
+                .cached
+                .iter()
+                .filter(|c| (c.cover || c.after) && intersect(c.rect, clip).is_some())
+                .map(|c| c.rect)
+                .collect();
+            if over.is_empty() {
+                continue;
+            }
+            let pieces = subtract_all(clip, &over);
             let first = self.direct_draws.len();
             let boxes = &self.boxes[self.box_ranges[i].clone()];
             for piece in pieces {
-                for (t, px) in boxes.iter().enumerate() {
-                    if px.is_some_and(|px| intersect(px, piece).is_some()) {
-                        push_triangle(
-                            &mut self.direct_draws,
-                            &mut self.direct_index_data,
-                            (k, mesh, vertex_base(k), piece),
-                            t,
-                            Paint::Textured,
-                        );
-                    }
-                }
+                push_clipped(
+                    &mut self.direct_draws,
+                    &mut self.direct_index_data,
+                    (k, mesh, vertex_base(k), piece),
+                    boxes,
+                );
             }
             self.direct[i] = Some(first..self.direct_draws.len());
         }
@@ -650,6 +698,34 @@ impl EguiPass {
         Some((rect, a..b))
     }
 
+    /// The rectangles whose pixels the cache's copies give after every primitive of the
+    /// frame (the scene need not draw there).
+    pub fn overwritten(&self) -> Vec<PxRect> {
+        self.cached
+            .iter()
+            .filter(|c| c.cover || c.after)
+            .map(|c| c.rect)
+            .collect()
+    }
+
+    /// Copies the regions planned for after the frame's pass into `target` (the pass's
+    /// target), then draws over them the later triangles that reach a panel among them.
+    pub fn record_copies(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        egui: &egui_wgpu::Renderer,
+    ) {
+        for c in self.cached.iter().filter(|c| c.after) {
+            self.cache.copy_to(encoder, target.texture(), c.rect);
+        }
+        if !self.late_draws.is_empty() {
+            let mut pass = super::begin_pass(encoder, target, "egui over the copies", None);
+            pass.set_bind_group(0, &self.locals_bind_group, &[]);
+            self.draw_list(&mut pass, egui, &self.late_draws, &self.late_indices);
+        }
+    }
+
     /// What the region cache did in the last upload.
     pub fn cache_stats(&self) -> CacheStats {
         CacheStats {
@@ -658,6 +734,8 @@ impl EguiPass {
             rows_drawn: self.rows_drawn,
             cache_draws: self.cache_draws.len(),
             direct_draws: self.direct_draws.len(),
+            transfers: self.cached.iter().filter(|c| c.after).count(),
+            late_draws: self.late_draws.len(),
             rows: self.cached.iter().map(|c| c.rect[3]).sum(),
             triangles_drawn: self
                 .cache_draws
@@ -682,7 +760,8 @@ impl EguiPass {
     /// Draws the uploaded meshes (the same `primitives` as [`Self::upload`]) in `pass`, each
     /// clipped to its rectangle, with the textures `egui` keeps; a cached region's pixels as
     /// the copy from the cache (a panel's in place of its meshes, a window's after the last
-    /// primitive, over what its meshes drew directly).
+    /// primitive, over what its meshes drew directly), unless the copies are transfers after
+    /// the pass ([`Self::record_copies`]).
     pub fn record(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -696,8 +775,10 @@ impl EguiPass {
         let mut i = 0;
         while i < n {
             if let Some(c) = self.cached.iter().find(|c| !c.cover && c.range.start == i) {
-                self.cache.copy(pass, c.rect);
-                pass.set_bind_group(0, &self.locals_bind_group, &[]);
+                if !c.after {
+                    self.cache.copy(pass, c.rect);
+                    pass.set_bind_group(0, &self.locals_bind_group, &[]);
+                }
                 i = c.range.end;
                 continue;
             }
@@ -735,8 +816,9 @@ impl EguiPass {
                 pass.draw_indexed(range.clone(), 0, 0..1);
             }
         }
-        // The windows' insides, in egui's order (a later window over an earlier one).
-        for c in self.cached.iter().filter(|c| c.cover) {
+        // The windows' insides, in egui's order (a later window over an earlier one), unless
+        // copied after the pass.
+        for c in self.cached.iter().filter(|c| c.cover && !c.after) {
             self.cache.copy(pass, c.rect);
         }
         pass.set_scissor_rect(0, 0, size_px[0], size_px[1]);
@@ -797,6 +879,27 @@ fn push_triangle(
             paint,
             indices: at..at + 3,
         }),
+    }
+}
+
+/// Appends every triangle of `mesh` (as in [`push_triangle`]) whose pixels `boxes` meet its
+/// `scissor`, in order, painted by the general pipeline.
+fn push_clipped(
+    draws: &mut Vec<CacheDraw>,
+    data: &mut Vec<u32>,
+    (k, mesh, base_vertex, scissor): (usize, &egui::Mesh, i32, PxRect),
+    boxes: &[Option<PxRect>],
+) {
+    for (t, px) in boxes.iter().enumerate() {
+        if px.is_some_and(|px| intersect(px, scissor).is_some()) {
+            push_triangle(
+                draws,
+                data,
+                (k, mesh, base_vertex, scissor),
+                t,
+                Paint::Textured,
+            );
+        }
     }
 }
 

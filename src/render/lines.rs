@@ -2,6 +2,7 @@
 //! expanded in the vertex shader to a quad of a constant pixel width.
 
 use super::draw::{DrawList, LineInstance};
+use super::region_cache::PxRect;
 use super::{BLEND, GrowBuffer, pipeline, record_items};
 
 /// WGSL source.
@@ -48,12 +49,14 @@ impl LinePass {
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         size: [u32; 2],
+        hidden: &[PxRect],
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
         record_items(
             pass,
             size,
+            hidden,
             list,
             uniforms,
             &self.pipeline,

@@ -244,14 +244,34 @@ pub(crate) fn view_scissor(rect: &RectPx, target: [u32; 2]) -> Option<[u32; 4]> 
     (x1 > x0 && y1 > y0 && rect.w > 0.0 && rect.h > 0.0).then_some([x0, y0, x1 - x0, y1 - y0])
 }
 
-/// Sets viewport and scissor of `rect`, clamped to the target; false when nothing is visible.
-pub(crate) fn set_view(pass: &mut wgpu::RenderPass<'_>, rect: &RectPx, target: [u32; 2]) -> bool {
-    let Some([x, y, w, h]) = view_scissor(rect, target) else {
-        return false;
+/// Draws with `draw` in the viewport of `rect`, clipped to it and the target, once per piece
+/// of it outside every `hidden` rectangle (pixels the frame overwrites after its pass: the
+/// region cache's copies), nothing when no piece is left. Each pixel belongs to one piece, so
+/// it still sees its primitives in order.
+pub(crate) fn draw_in_view(
+    pass: &mut wgpu::RenderPass<'_>,
+    rect: &RectPx,
+    target: [u32; 2],
+    hidden: &[region_cache::PxRect],
+    mut draw: impl FnMut(&mut wgpu::RenderPass<'_>),
+) {
+    let Some(scissor) = view_scissor(rect, target) else {
+        return;
     };
     pass.set_viewport(rect.x, rect.y, rect.w, rect.h, 0.0, 1.0);
-    pass.set_scissor_rect(x, y, w, h);
-    true
+    if hidden
+        .iter()
+        .all(|h| region_cache::intersect(*h, scissor).is_none())
+    {
+        let [x, y, w, h] = scissor;
+        pass.set_scissor_rect(x, y, w, h);
+        draw(pass);
+        return;
+    }
+    for [x, y, w, h] in region_cache::subtract_all(scissor, hidden) {
+        pass.set_scissor_rect(x, y, w, h);
+        draw(pass);
+    }
 }
 
 /// A vertex (or index) buffer that grows as needed.
@@ -393,6 +413,9 @@ pub struct Renderer {
     /// Draw egui with egui-wgpu's own pipeline instead of [`egui_pass`] (the reference the
     /// tests compare the pass with, pixel for pixel).
     pub reference_egui: bool,
+    /// Copy the region cache's pixels by transfers after the frame's pass where the target
+    /// is a copy destination (the default), else by a fragment shader inside it.
+    pub transfer_copies: bool,
     format: wgpu::TextureFormat,
 }
 
@@ -414,6 +437,7 @@ impl Renderer {
             ),
             egui_pass: egui_pass::EguiPass::new(device, format),
             reference_egui: false,
+            transfer_copies: true,
             uniforms,
             format,
         }
@@ -481,6 +505,11 @@ impl Renderer {
                     .any(|(_, ds)| ds.iter().any(|d| d.pos.is_none()))
                     || !e.textures_delta.free.is_empty(),
                 atlas_ready: self.egui.texture(&egui::TextureId::default()).is_some(),
+                transfer: self.transfer_copies
+                    && target
+                        .texture()
+                        .usage()
+                        .contains(wgpu::TextureUsages::COPY_DST),
             };
             self.egui_pass.upload(
                 device,
@@ -493,17 +522,30 @@ impl Renderer {
             self.egui_pass.record_cache(&mut encoder, &self.egui);
         }
         let mut extra = Vec::new();
+        // The region cache's pixels copied after the pass: the scene need not draw there.
+        let own_egui = egui.is_some() && !self.reference_egui;
+        let hidden = if own_egui {
+            self.egui_pass.overwritten()
+        } else {
+            Vec::new()
+        };
         {
             // One render pass for everything (the target loaded and stored once).
             let mut pass = begin_pass(&mut encoder, target, "frame", Some(scene.clear));
             let bg = &self.uniforms.bind_group;
-            self.shapes.record(&mut pass, size, scene, bg);
-            self.lines.record(&mut pass, size, scene, bg);
-            self.planes.record(&mut pass, size, scene, bg);
+            self.shapes.record(&mut pass, size, &hidden, scene, bg);
+            // The lines in full: thin, their pixels under the copies are few, and each piece
+            // would run the vertex shader over every segment of the viewport again.
+            self.lines.record(&mut pass, size, &[], scene, bg);
+            self.planes.record(&mut pass, size, &hidden, scene, bg);
             if let Some(e) = egui.as_ref().filter(|_| !self.reference_egui) {
                 self.egui_pass
                     .record(&mut pass, &self.egui, e.primitives, size);
             }
+        }
+        if own_egui {
+            self.egui_pass
+                .record_copies(&mut encoder, target, &self.egui);
         }
         if let Some(e) = egui.as_ref().filter(|_| self.reference_egui) {
             let screen = egui_wgpu::ScreenDescriptor {
@@ -528,11 +570,13 @@ impl Renderer {
 }
 
 /// Records a pass that draws, in each visible viewport, that viewport's `count(v)` consecutive
-/// items of `buffer` (the lines pass draws them as instances, the planes pass as vertices).
+/// items of `buffer` (the lines pass draws them as instances, the planes pass as vertices),
+/// outside the `hidden` rectangles (see [`draw_in_view`]).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record_items(
     pass: &mut wgpu::RenderPass<'_>,
     size: [u32; 2],
+    hidden: &[region_cache::PxRect],
     list: &DrawList,
     uniforms: &wgpu::BindGroup,
     pipeline: &wgpu::RenderPipeline,
@@ -545,9 +589,11 @@ pub(crate) fn record_items(
     let mut first = 0u32;
     for (i, v) in list.viewports.iter().enumerate() {
         let n = count(v);
-        if n > 0 && set_view(pass, &v.rect, size) {
+        if n > 0 {
             pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
-            draw(pass, first..first + n);
+            draw_in_view(pass, &v.rect, size, hidden, |pass| {
+                draw(pass, first..first + n)
+            });
         }
         first += n;
     }

@@ -2,6 +2,7 @@
 //! and the moving section S(τ), alpha-blended over the curves, with a rim and a faint grid.
 
 use super::draw::{DrawList, PlaneVertex};
+use super::region_cache::PxRect;
 use super::{BLEND, GrowBuffer, pipeline, record_items};
 
 /// WGSL source.
@@ -43,12 +44,14 @@ impl PlanePass {
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         size: [u32; 2],
+        hidden: &[PxRect],
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
         record_items(
             pass,
             size,
+            hidden,
             list,
             uniforms,
             &self.pipeline,

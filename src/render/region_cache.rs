@@ -28,9 +28,20 @@
 //! update) changes no texel a drawn triangle sampled (egui keeps a texel of padding between
 //! glyphs); a replaced or freed texture redraws everything. Tests: in `tests/render.rs`,
 //! `cached_regions_paint_what_a_direct_draw_paints` (48 frames of a walking session with
-//! layers, themes and windows switched, byte for byte against the same frames drawn in full)
-//! and `egui_pass_paints_what_egui_wgpu_paints` (a fresh cache against egui-wgpu's own
-//! pipeline).
+//! layers, themes and windows switched, byte for byte against the same frames drawn in full,
+//! with the copies as transfers and as draws) and `egui_pass_paints_what_egui_wgpu_paints`
+//! (a fresh cache against egui-wgpu's own pipeline).
+//!
+//! Where the target is a copy destination (the offscreen target; the window's surface where
+//! the driver allows), every copy is a transfer after the frame's pass (row copies: the
+//! fragment shader's copy cost lavapipe ~30 instructions a pixel, ~13 M of the frame for the
+//! ~600 000 pixels of the panels and the two windows). Then nothing drawn in the pass inside
+//! a copied region survives, so the scene's backgrounds, shapes and planes and the egui
+//! meshes outside the cache skip those rectangles (the renderer draws them piece by piece
+//! around them; a window's shadow and the views' labels under it included), and the later
+//! triangles that reach a panel (its separator line, a menu over it) are drawn over its copy
+//! in a small pass of their own. Without a copy destination the copies are draws in the pass,
+//! a panel's in place of its meshes and a window's after the last primitive.
 
 use std::ops::Range;
 
@@ -76,6 +87,13 @@ pub fn subtract(a: PxRect, b: PxRect) -> Vec<PxRect> {
     .into_iter()
     .filter(|r| r[2] > 0 && r[3] > 0)
     .collect()
+}
+
+/// `a` less every rectangle of `b`: disjoint rectangles (see [`subtract`]).
+pub fn subtract_all(a: PxRect, b: &[PxRect]) -> Vec<PxRect> {
+    b.iter().fold(vec![a], |pieces, r| {
+        pieces.into_iter().flat_map(|p| subtract(p, *r)).collect()
+    })
 }
 
 /// `rect` less the strip along one of its edges that holds `px` (a part of `rect`), the
@@ -459,7 +477,9 @@ impl CacheTexture {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
@@ -478,6 +498,43 @@ impl CacheTexture {
     /// The texture's view, once made.
     pub fn view(&self) -> Option<&wgpu::TextureView> {
         self.texture.as_ref().map(|t| &t.1)
+    }
+
+    /// Copies `rect` of the cache into `target` (of the cache's size and format, a copy
+    /// destination) with a transfer, outside any pass.
+    pub fn copy_to(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::Texture,
+        rect: PxRect,
+    ) {
+        let Some((texture, ..)) = &self.texture else {
+            return;
+        };
+        let origin = wgpu::Origin3d {
+            x: rect[0],
+            y: rect[1],
+            z: 0,
+        };
+        encoder.copy_texture_to_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyTextureInfo {
+                texture: target,
+                mip_level: 0,
+                origin,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d {
+                width: rect[2],
+                height: rect[3],
+                depth_or_array_layers: 1,
+            },
+        );
     }
 
     /// Copies `rect` of the cache into `pass` (whose target has the cache's size).

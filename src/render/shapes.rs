@@ -2,7 +2,8 @@
 //! masses, markers. This pass clears the target.
 
 use super::draw::{DrawList, ShapeVertex};
-use super::{BLEND, GrowBuffer, ViewUniforms, pipeline, set_view};
+use super::region_cache::PxRect;
+use super::{BLEND, GrowBuffer, ViewUniforms, draw_in_view, pipeline};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/shapes.wgsl");
@@ -86,6 +87,7 @@ impl ShapePass {
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         size: [u32; 2],
+        hidden: &[PxRect],
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
@@ -94,9 +96,7 @@ impl ShapePass {
         for (i, v) in list.viewports.iter().enumerate() {
             let n = v.shapes.len() as u32;
             // The background fills the view's whole rectangle (with the axes' margin).
-            if let Some(bg) = v.background
-                && set_view(pass, &v.frame.unwrap_or(v.rect), size)
-            {
+            if let Some(bg) = v.background {
                 pass.set_pipeline(if bg[3] >= 1.0 {
                     &self.opaque
                 } else {
@@ -104,12 +104,16 @@ impl ShapePass {
                 });
                 pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, true)]);
                 let b = 6 * i as u32;
-                pass.draw(b..b + 6, 0..1);
+                draw_in_view(pass, &v.frame.unwrap_or(v.rect), size, hidden, |pass| {
+                    pass.draw(b..b + 6, 0..1)
+                });
             }
-            if n > 0 && set_view(pass, &v.rect, size) {
+            if n > 0 {
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
-                pass.draw(first..first + n, 0..1);
+                draw_in_view(pass, &v.rect, size, hidden, |pass| {
+                    pass.draw(first..first + n, 0..1)
+                });
             }
             first += n;
         }
