@@ -92,7 +92,23 @@ fn main() -> anyhow::Result<()> {
     app.render_composed(&frame)?;
     println!("region cache (a repeated frame): {:?}", app.cache_stats());
     let (v, t, l, p) = app.draw_list().counts();
-    println!("scene: {v} viewports, {t} triangles, {l} line segments, {p} plane vertices");
+    println!(
+        "scene: {v} viewports, {t} triangles, {l} line segments ({} drawn, chains joined), {p} plane vertices",
+        app.line_segments_drawn()
+    );
+    for vp in &app.draw_list().viewports {
+        let r = vp.frame.unwrap_or(vp.rect);
+        println!(
+            "  viewport at ({:.0}, {:.0}) {:.0}x{:.0}: {} triangles, {} line segments, {} planes",
+            r.x,
+            r.y,
+            r.w,
+            r.h,
+            vp.shapes.len() / 3,
+            vp.lines.len(),
+            vp.planes.len() / 6
+        );
+    }
     let n = 30;
     let scene = median_ms(n, || app.render_parts(None, false).map(drop))?;
     println!("scene alone: {scene:.2} ms");

@@ -176,6 +176,11 @@ impl OffscreenApp {
         self.renderer.transfer_copies = on;
     }
 
+    /// Line segments the renderer drew in the last frame (chains joined).
+    pub fn line_segments_drawn(&self) -> usize {
+        self.renderer.line_segments_drawn()
+    }
+
     /// What the renderer's region cache did in the last frame.
     pub fn cache_stats(&self) -> crate::render::egui_pass::CacheStats {
         self.renderer.cache_stats()

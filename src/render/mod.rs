@@ -443,6 +443,11 @@ impl Renderer {
         }
     }
 
+    /// Line segments drawn in the last frame (after joining, see [`lines`]).
+    pub fn line_segments_drawn(&self) -> usize {
+        self.lines.uploaded()
+    }
+
     /// What the region cache did in the last frame.
     pub fn cache_stats(&self) -> egui_pass::CacheStats {
         self.egui_pass.cache_stats()
@@ -569,7 +574,7 @@ impl Renderer {
     }
 }
 
-/// Records a pass that draws, in each visible viewport, that viewport's `count(v)` consecutive
+/// Records a pass that draws, in each visible viewport, that viewport's `count(i, v)` consecutive
 /// items of `buffer` (the lines pass draws them as instances, the planes pass as vertices),
 /// outside the `hidden` rectangles (see [`draw_in_view`]).
 #[allow(clippy::too_many_arguments)]
@@ -581,14 +586,14 @@ pub(crate) fn record_items(
     uniforms: &wgpu::BindGroup,
     pipeline: &wgpu::RenderPipeline,
     buffer: &wgpu::Buffer,
-    count: impl Fn(&draw::ViewportDraw) -> u32,
+    count: impl Fn(usize, &draw::ViewportDraw) -> u32,
     draw: impl Fn(&mut wgpu::RenderPass<'_>, std::ops::Range<u32>),
 ) {
     pass.set_pipeline(pipeline);
     pass.set_vertex_buffer(0, buffer.slice(..));
     let mut first = 0u32;
     for (i, v) in list.viewports.iter().enumerate() {
-        let n = count(v);
+        let n = count(i, v);
         if n > 0 {
             pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
             draw_in_view(pass, &v.rect, size, hidden, |pass| {

@@ -56,7 +56,7 @@ impl PlanePass {
             uniforms,
             &self.pipeline,
             &self.vertices.buffer,
-            |v| v.planes.len() as u32,
+            |_, v| v.planes.len() as u32,
             |pass, r| pass.draw(r, 0..1),
         );
     }
