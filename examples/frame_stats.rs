@@ -91,6 +91,10 @@ fn main() -> anyhow::Result<()> {
     }
     app.render_composed(&frame)?;
     println!("region cache (a repeated frame): {:?}", app.cache_stats());
+    println!(
+        "backgrounds the clear stands for: {}",
+        app.cleared_backgrounds()
+    );
     let (v, t, l, p) = app.draw_list().counts();
     println!(
         "scene: {v} viewports, {t} triangles, {l} line segments ({} drawn, chains joined), {p} plane vertices",

@@ -485,6 +485,8 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
     let mut session = Session::new(SessionConfig::default());
     let (mut copied, mut warm_rows, mut warm_frames, mut rows) = (0, 0, 0, 0);
     let mut late = 0;
+    // Backgrounds the clear stood for: with the cache, and without it.
+    let mut cleared = (0, 0);
     for f in 0..48 {
         session.advance(1.0 / 60.0);
         let snap = session.snapshot();
@@ -523,6 +525,8 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
             "frame {f}: regions transferred"
         );
         late += stats.late_draws;
+        cleared.0 += apps[0].cleared_backgrounds();
+        cleared.1 += apps[2].cleared_backgrounds();
         copied += stats.regions - stats.covered;
         if f >= 32 {
             // The linearization window and the tour's caption from the cache too.
@@ -538,6 +542,10 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
     // Both panels taken from the cache in every frame, and once warm most rows kept.
     assert_eq!(copied, 2 * 48, "regions copied");
     assert!(late > 0, "no triangle drawn over a transferred panel");
+    // With the panels copied after the pass the clear stands for the views' common
+    // background; without the cache it would not pay (the panels' clear colour by quads).
+    assert!(cleared.0 >= 48, "backgrounds by the clear: {cleared:?}");
+    assert_eq!(cleared.1, 0, "backgrounds by the clear without the cache");
     assert!(
         warm_rows * 10 < rows,
         "{warm_rows} of {rows} rows drawn again over {warm_frames} warm frames"

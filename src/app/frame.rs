@@ -176,6 +176,11 @@ impl OffscreenApp {
         self.renderer.transfer_copies = on;
     }
 
+    /// Viewports whose background the renderer's clear stood for in the last frame.
+    pub fn cleared_backgrounds(&self) -> usize {
+        self.renderer.cleared_backgrounds()
+    }
+
     /// Line segments the renderer drew in the last frame (chains joined).
     pub fn line_segments_drawn(&self) -> usize {
         self.renderer.line_segments_drawn()

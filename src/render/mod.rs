@@ -443,6 +443,11 @@ impl Renderer {
         }
     }
 
+    /// Viewports whose background the last frame's clear stood for (see [`shapes`]).
+    pub fn cleared_backgrounds(&self) -> usize {
+        self.shapes.cleared_backgrounds()
+    }
+
     /// Line segments drawn in the last frame (after joining, see [`lines`]).
     pub fn line_segments_drawn(&self) -> usize {
         self.lines.uploaded()
@@ -469,7 +474,6 @@ impl Renderer {
     ) -> wgpu::SubmissionIndex {
         let (device, queue) = (&gpu.device, &gpu.queue);
         self.uniforms.upload(device, queue, scene);
-        self.shapes.upload(device, queue, scene);
         self.lines.upload(device, queue, scene);
         self.planes.upload(device, queue, scene);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -534,9 +538,12 @@ impl Renderer {
         } else {
             Vec::new()
         };
+        self.shapes.upload(device, queue, scene, size, &hidden);
         {
-            // One render pass for everything (the target loaded and stored once).
-            let mut pass = begin_pass(&mut encoder, target, "frame", Some(scene.clear));
+            // One render pass for everything (the target loaded and stored once), cleared to
+            // the colour the shapes pass asks (the views' common background, or the scene's).
+            let clear = self.shapes.pass_clear().unwrap_or(scene.clear);
+            let mut pass = begin_pass(&mut encoder, target, "frame", Some(clear));
             let bg = &self.uniforms.bind_group;
             self.shapes.record(&mut pass, size, &hidden, scene, bg);
             // The lines in full: thin, their pixels under the copies are few, and each piece
