@@ -2114,6 +2114,23 @@ fn the_window_shows_what_a_full_redraw_paints() {
     app.frames(5);
     std::thread::sleep(std::time::Duration::from_secs(2));
     app.frames(5);
+    // The panels and both windows from the cache, by transfers where the surface takes
+    // copies (lavapipe's does), by draws in the pass where it does not.
+    let p = app.wait("the cached regions", 20.0, |p| {
+        p["render"]["cached_regions"].as_u64() == Some(4)
+    });
+    let render = &p["render"];
+    let expected = if render["surface_copy_dst"].as_bool() == Some(true) {
+        4
+    } else {
+        0
+    };
+    assert_eq!(
+        render["transferred"].as_u64(),
+        Some(expected),
+        "regions copied after the pass: {render}"
+    );
+    eprintln!("the window's frame: {render}");
     let shown = app.screenshot();
     app.key("s");
     let path = app.dir.join("orbitscope-1.png");

@@ -92,6 +92,20 @@ pub struct UiFacts<'a> {
     pub tour: Option<(usize, &'a str)>,
     /// The UI's own notice.
     pub notice: Option<&'a str>,
+    /// How the frame was drawn: whether the surface is a copy destination, and the regions
+    /// the renderer's region cache gave and how many of them by transfers after the pass.
+    pub render: RenderFacts,
+}
+
+/// How a frame was drawn (see [`UiFacts::render`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderFacts {
+    /// The surface's textures accept copies.
+    pub surface_copy_dst: bool,
+    /// Regions taken from the region cache.
+    pub cached_regions: usize,
+    /// Those copied by transfers after the frame's pass.
+    pub transferred: usize,
 }
 
 /// The account of one frame.
@@ -162,6 +176,11 @@ pub fn frame_report(
         "ui_scenario": ui.ui_scenario,
         "tour": ui.tour.map(|(k, title)| json!({"step": k, "title": title})),
         "notice": ui.notice,
+        "render": json!({
+            "surface_copy_dst": ui.render.surface_copy_dst,
+            "cached_regions": ui.render.cached_regions,
+            "transferred": ui.render.transferred,
+        }),
         "snapshot": snapshot,
         "widgets": widgets,
     })

@@ -396,6 +396,17 @@ impl App {
                         .as_ref()
                         .map(|t| (t.index, t.step().spec.title.as_str())),
                     notice: self.ui.notice.as_ref().map(|n| n.text.as_str()),
+                    render: {
+                        let c = w.renderer.cache_stats();
+                        super::probe::RenderFacts {
+                            surface_copy_dst: w
+                                .config
+                                .usage
+                                .contains(wgpu::TextureUsages::COPY_DST),
+                            cached_regions: c.regions,
+                            transferred: c.transfers,
+                        }
+                    },
                 },
                 self.snapshot.as_ref(),
                 &w.draw,

@@ -23,7 +23,7 @@ pub const WGSL: &str = include_str!("../../shaders/lines.wgsl");
 pub const JOIN_TOLERANCE_PX: f32 = 0.2;
 
 /// Points a joined segment may stand for at most (bounds the work per joined segment).
-const JOIN_MAX_POINTS: usize = 64;
+pub const JOIN_MAX_POINTS: usize = 64;
 
 /// The pass.
 pub struct LinePass {

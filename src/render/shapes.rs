@@ -6,7 +6,7 @@
 //! views that share the largest opaque background colour lie on whole pixels and overlap no
 //! other view, the frame is cleared to that colour, their backgrounds are not drawn, and the
 //! rest of the target (less the rectangles the region cache overwrites after the pass) gets
-//! the scene's clear colour from quads of one draw — the same pixels (see [`ShapePass::upload`]).
+//! the scene's clear colour from quads of one draw — the same pixels.
 
 use super::draw::{DrawList, Rgba, ShapeVertex};
 use super::region_cache::{PxRect, intersect, subtract_all};
