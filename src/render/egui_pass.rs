@@ -65,6 +65,8 @@ pub struct EguiPass {
     late_draws: Vec<CacheDraw>,
     late_index_data: Vec<u32>,
     late_indices: GrowBuffer,
+    /// The last upload's copies are transfers after the frame's pass (every cached region's).
+    transfer: bool,
     /// Rows of the cached regions drawn again in the last upload.
     rows_drawn: u32,
     /// Every triangle's pixels this frame (see [`triangle_boxes`]), and each primitive's
@@ -82,15 +84,13 @@ pub struct EguiPass {
 }
 
 /// A region taken from the cache this frame: its rectangle, the primitives whose pixels in it
-/// the copy stands for, whether those primitives cover it (a window: the copy comes after
+/// the copy stands for, and whether those primitives cover it (a window: the copy comes after
 /// the frame's last primitive) or it lies on the clear colour (a panel: the copy replaces the
-/// primitives), and whether the copy is a transfer after the frame's pass.
+/// primitives).
 struct Cached {
     rect: PxRect,
     range: Range<usize>,
     cover: bool,
-    /// Copied after the frame's pass (a transfer; no later primitive meets a panel's).
-    after: bool,
 }
 
 /// A draw into the cache texture: the triangles `indices` (of the cache's index buffer) of
@@ -311,6 +311,7 @@ impl EguiPass {
                 "egui late indices",
                 wgpu::BufferUsages::INDEX,
             ),
+            transfer: false,
             rows_drawn: 0,
             boxes: Vec::new(),
             box_ranges: Vec::new(),
@@ -433,6 +434,7 @@ impl EguiPass {
         self.late_draws.clear();
         self.late_index_data.clear();
         self.rows_drawn = 0;
+        self.transfer = input.transfer;
         let offered = input.regions.len() + input.covered.len();
         if self.format.is_srgb() || offered == 0 || !input.atlas_ready {
             self.bands.clear();
@@ -540,8 +542,7 @@ impl EguiPass {
                 }
             }
             bands.push((rect, now));
-            let after = input.transfer;
-            if after && !cover {
+            if input.transfer && !cover {
                 // Later meshes' triangles over the panel, in order, over the copy.
                 for j in range.end..primitives.len() {
                     let (Some(clip), Some(k), Some(mesh)) =
@@ -560,12 +561,7 @@ impl EguiPass {
                     );
                 }
             }
-            self.cached.push(Cached {
-                rect,
-                range,
-                cover,
-                after,
-            });
+            self.cached.push(Cached { rect, range, cover });
         }
         self.bands = bands;
         // A mesh that reaches a region copied over the frame's primitives (a covered one,
@@ -593,7 +589,7 @@ impl EguiPass {
             let over: Vec<PxRect> = self
                 .cached
                 .iter()
-                .filter(|c| (c.cover || c.after) && intersect(c.rect, clip).is_some())
+                .filter(|c| (c.cover || self.transfer) && intersect(c.rect, clip).is_some())
                 .map(|c| c.rect)
                 .collect();
             if over.is_empty() {
@@ -703,7 +699,7 @@ impl EguiPass {
     pub fn overwritten(&self) -> Vec<PxRect> {
         self.cached
             .iter()
-            .filter(|c| c.cover || c.after)
+            .filter(|c| c.cover || self.transfer)
             .map(|c| c.rect)
             .collect()
     }
@@ -716,7 +712,10 @@ impl EguiPass {
         target: &wgpu::TextureView,
         egui: &egui_wgpu::Renderer,
     ) {
-        for c in self.cached.iter().filter(|c| c.after) {
+        if !self.transfer {
+            return;
+        }
+        for c in &self.cached {
             self.cache.copy_to(encoder, target.texture(), c.rect);
         }
         if !self.late_draws.is_empty() {
@@ -734,7 +733,7 @@ impl EguiPass {
             rows_drawn: self.rows_drawn,
             cache_draws: self.cache_draws.len(),
             direct_draws: self.direct_draws.len(),
-            transfers: self.cached.iter().filter(|c| c.after).count(),
+            transfers: if self.transfer { self.cached.len() } else { 0 },
             late_draws: self.late_draws.len(),
             rows: self.cached.iter().map(|c| c.rect[3]).sum(),
             triangles_drawn: self
@@ -775,7 +774,7 @@ impl EguiPass {
         let mut i = 0;
         while i < n {
             if let Some(c) = self.cached.iter().find(|c| !c.cover && c.range.start == i) {
-                if !c.after {
+                if !self.transfer {
                     self.cache.copy(pass, c.rect);
                     pass.set_bind_group(0, &self.locals_bind_group, &[]);
                 }
@@ -818,7 +817,7 @@ impl EguiPass {
         }
         // The windows' insides, in egui's order (a later window over an earlier one), unless
         // copied after the pass.
-        for c in self.cached.iter().filter(|c| c.cover && !c.after) {
+        for c in self.cached.iter().filter(|c| c.cover && !self.transfer) {
             self.cache.copy(pass, c.rect);
         }
         pass.set_scissor_rect(0, 0, size_px[0], size_px[1]);

@@ -338,6 +338,31 @@ impl GrowBuffer {
 /// The scene passes' blending: straight alpha over what is drawn.
 pub(crate) const BLEND: Option<wgpu::BlendState> = Some(wgpu::BlendState::ALPHA_BLENDING);
 
+/// A single-sample 2-D texture of `size_px` and `format` for `usage` (a render target, the
+/// region cache).
+pub(crate) fn target_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size_px: [u32; 2],
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: size_px[0],
+            height: size_px[1],
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
 /// A render pipeline with the shared uniform layout and one vertex buffer, blended by `blend`
 /// (`None`: the fragment replaces the pixel).
 pub(crate) fn pipeline(

@@ -40,22 +40,16 @@ impl Offscreen {
         if size[0] == 0 || size[1] == 0 || size[0] > max || size[1] > max {
             return Err(RenderError::Size(size[0], size[1], max));
         }
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("offscreen"),
-            size: wgpu::Extent3d {
-                width: size[0],
-                height: size[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
+        // A copy destination too: the region cache's copies are transfers.
+        let texture = super::target_texture(
+            &gpu.device,
+            "offscreen",
+            size,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::COPY_SRC
                 | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        );
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = (4 * size[0]).div_ceil(align) * align;
