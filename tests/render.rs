@@ -456,12 +456,6 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
     }
 }
 
-/// The panels come from the renderer's region cache (`render::region_cache`), redrawn only in
-/// the bands whose triangles changed: frame after frame of a walking session — the scrubber's
-/// time moving, a layer switched on, the presenter theme (another clear colour), the tour's
-/// window opening over the views, back to the dark theme — the pixels are those of the same
-/// frames drawn in full, byte for byte, and the cache redraws a small part of the panel once
-/// it is warm. The windows' insides (over the moving views) come from the cache as well.
 /// RGBA pixels that differ between two images of one size.
 fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
     a.chunks_exact(4)
@@ -470,6 +464,13 @@ fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
         .count()
 }
 
+/// The panels come from the renderer's region cache (`render::region_cache`), redrawn only in
+/// the bands whose triangles changed: frame after frame of a walking session — the scrubber's
+/// time moving, a layer switched on, the presenter theme (another clear colour), the tour's
+/// window opening over the views, back to the dark theme — the pixels are those of the same
+/// frames drawn in full, byte for byte, and the cache redraws a small part of the panel once
+/// it is warm. The windows' insides and the views' legend boxes (over the moving views) come
+/// from the cache as well.
 #[test]
 fn cached_regions_paint_what_a_direct_draw_paints() {
     use orbitscope::live::Session;
@@ -485,6 +486,7 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
     let mut session = Session::new(SessionConfig::default());
     let (mut copied, mut warm_rows, mut warm_frames, mut rows) = (0, 0, 0, 0);
     let mut late = 0;
+    let mut legends_cached = 0;
     // Backgrounds the clear stood for: with the cache, and without it.
     let mut cleared = (0, 0);
     for f in 0..48 {
@@ -528,10 +530,21 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
         cleared.0 += apps[0].cleared_backgrounds();
         cleared.1 += apps[2].cleared_backgrounds();
         copied += stats.regions - stats.covered;
+        let legends = apps[0].draw_list().legends.len();
         if f >= 32 {
-            // The linearization window and the tour's caption from the cache too.
-            assert_eq!(stats.covered, 2, "frame {f}: windows cached");
+            // The linearization window and the tour's caption from the cache too, and the
+            // legends clear of them.
+            assert!(
+                stats.covered > 2 && stats.covered <= 2 + legends,
+                "frame {f}: {} covered regions, 2 windows and {legends} legends",
+                stats.covered
+            );
+        } else if f < 30 {
+            // No window: every legend box from the cache.
+            assert!(legends > 0, "frame {f}: no legend");
+            assert_eq!(stats.covered, legends, "frame {f}: legends cached");
         }
+        legends_cached += stats.covered;
         // Not the frames that change the panel's look (a theme settles over two).
         if ![0, 12, 20, 21, 30, 38, 39].contains(&f) {
             warm_rows += stats.rows_drawn;
@@ -542,6 +555,7 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
     // Both panels taken from the cache in every frame, and once warm most rows kept.
     assert_eq!(copied, 2 * 48, "regions copied");
     assert!(late > 0, "no triangle drawn over a transferred panel");
+    assert!(legends_cached > 30, "covered regions: {legends_cached}");
     // With the panels copied after the pass the clear stands for the views' common
     // background; without the cache it would not pay (the panels' clear colour by quads).
     assert!(cleared.0 >= 48, "backgrounds by the clear: {cleared:?}");

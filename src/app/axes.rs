@@ -24,8 +24,10 @@ pub fn color32(c: Rgba) -> Color32 {
 }
 
 /// Paints the axes' text of every view of `draw` (px) at `ppp` px per point, and their
-/// legends if `legends`.
-pub fn paint(painter: &egui::Painter, draw: &DrawList, ppp: f32, legends: bool) {
+/// legends if `legends`; returns the legends' boxes, points (opaque: the renderer may keep
+/// their pixels, see [`crate::render::region_cache`]).
+pub fn paint(painter: &egui::Painter, draw: &DrawList, ppp: f32, legends: bool) -> Vec<Rect> {
+    let mut boxes = Vec::new();
     for v in &draw.viewports {
         // A hidden view (another one maximized) has no text.
         let whole = v.frame.unwrap_or(v.rect);
@@ -35,16 +37,17 @@ pub fn paint(painter: &egui::Painter, draw: &DrawList, ppp: f32, legends: bool) 
         if let Some(a) = &v.axes {
             paint_2d(painter, v, a, ppp);
             if legends {
-                legend(painter, v, &a.legend, ppp);
+                boxes.extend(legend(painter, v, &a.legend, ppp));
             }
         }
         if let Some(a) = &v.axes3d {
             paint_3d(painter, v, a, ppp);
             if legends {
-                legend(painter, v, &a.legend, ppp);
+                boxes.extend(legend(painter, v, &a.legend, ppp));
             }
         }
     }
+    boxes
 }
 
 fn pt(x_px: f32, y_px: f32, ppp: f32) -> Pos2 {
@@ -227,11 +230,25 @@ pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2], top_px: f32) -> (Align
     corners[best]
 }
 
+/// The fill of a legend box: opaque, so that the renderer keeps the box's pixels from frame
+/// to frame whatever moves under it (a see-through box's pixels change with the curves under
+/// it and cost its ~500 triangles every frame: the everything-on frame's three legends were
+/// ~8 M of its 67 M instructions on lavapipe).
+pub const LEGEND_FILL: Color32 = Color32::WHITE;
+
+/// The legend box's border.
+pub const LEGEND_STROKE: Color32 = Color32::from_gray(190);
+
 /// The legend box of the view `v`, in the corner where it hides the least: each entry's
-/// swatch in its mark, then its name.
-fn legend(painter: &egui::Painter, v: &ViewportDraw, entries: &[LegendEntry], ppp: f32) {
+/// swatch in its mark, then its name. Returns the box (points), if painted.
+fn legend(
+    painter: &egui::Painter,
+    v: &ViewportDraw,
+    entries: &[LegendEntry],
+    ppp: f32,
+) -> Option<Rect> {
     if entries.is_empty() {
-        return;
+        return None;
     }
     // Small views get a smaller legend; one that would still hide more than a third of the
     // plot is left out (maximize the view to see it).
@@ -259,23 +276,30 @@ fn legend(painter: &egui::Painter, v: &ViewportDraw, entries: &[LegendEntry], pp
         2.0 * pad + row_h * entries.len() as f32,
     );
     if size.x * size.y * ppp * ppp > v.rect.w * v.rect.h / 3.0 {
-        return;
+        return None;
     }
     // The 3-D view has no margin: its title's line is kept free.
     let top = if v.axes3d.is_some() { 20.0 * ppp } else { 0.0 };
     let (_, [x, y]) = legend_corner(v, [size.x * ppp, size.y * ppp], top);
-    let rect = Rect::from_min_size(pt(x, y, ppp), size);
-    painter.rect_filled(
-        rect,
-        3.0,
-        Color32::from_rgba_unmultiplied(255, 255, 255, 215),
+    // On whole pixels, square: the box's inside is one opaque rectangle.
+    let rect = Rect::from_min_max(
+        pt(x.round(), y.round(), ppp),
+        pt((x + size.x * ppp).round(), (y + size.y * ppp).round(), ppp),
     );
-    painter.rect_stroke(
-        rect,
-        3.0,
-        Stroke::new(1.0, Color32::from_gray(190)),
-        egui::StrokeKind::Inside,
-    );
+    // The fill and a pixel-wide border as plain quads (not egui's anti-aliased shapes, whose
+    // feathering fades across the box's edge): every pixel of the box opaque and its own.
+    let mut mesh = egui::Mesh::default();
+    mesh.add_colored_rect(rect, LEGEND_FILL);
+    let px = 1.0 / ppp;
+    for edge in [
+        Rect::from_min_max(rect.min, Pos2::new(rect.max.x, rect.min.y + px)),
+        Rect::from_min_max(Pos2::new(rect.min.x, rect.max.y - px), rect.max),
+        Rect::from_min_max(rect.min, Pos2::new(rect.min.x + px, rect.max.y)),
+        Rect::from_min_max(Pos2::new(rect.max.x - px, rect.min.y), rect.max),
+    ] {
+        mesh.add_colored_rect(edge, LEGEND_STROKE);
+    }
+    painter.add(egui::Shape::mesh(mesh));
     for (i, (e, g)) in entries.iter().zip(galleys).enumerate() {
         let y = rect.top() + pad + row_h * (i as f32 + 0.5);
         let x = rect.left() + pad;
@@ -309,4 +333,5 @@ fn legend(painter: &egui::Painter, v: &ViewportDraw, entries: &[LegendEntry], pp
         }
         painter.galley(Pos2::new(x + swatch + gap, y - 0.5 * g.size().y), g, TEXT);
     }
+    Some(rect)
 }

@@ -8,7 +8,7 @@ use anyhow::{Context as _, bail};
 
 use super::ui::{UiAction, UiModel, draw_ui};
 use crate::live::{Session, SessionConfig, Snapshot};
-use crate::render::draw::DrawList;
+use crate::render::draw::{DrawList, RectPx};
 use crate::render::offscreen::{Offscreen, write_png};
 use crate::render::scene::Layout;
 use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
@@ -30,9 +30,12 @@ pub struct ComposedFrame {
     /// The pixels per point the frame was laid out and tessellated with (the window's
     /// scale times egui's zoom).
     pub pixels_per_point: f32,
-    /// The insides of the open windows, pixels `[x, y, width, height]` (each window's
-    /// rectangle less its rounded corners: offered to the renderer's region cache).
-    pub windows: Vec<[u32; 4]>,
+    /// What egui paints opaquely over everything before it, pixels `[x, y, width, height]`,
+    /// offered to the renderer's region cache as covered regions: the insides of the open
+    /// windows (each window's rectangle less its rounded corners), then the insides of the
+    /// views' legend boxes (less their border). A region that meets an earlier one is not
+    /// used.
+    pub covered: Vec<[u32; 4]>,
 }
 
 /// Runs the UI and builds the scene into `draw`.
@@ -71,7 +74,12 @@ pub fn compose(
         .viewport_output
         .get(&egui::ViewportId::ROOT)
         .is_some_and(|v| v.repaint_delay.is_zero());
-    let windows = window_insides(ctx, out.pixels_per_point, size_px);
+    let mut covered = window_insides(ctx, out.pixels_per_point, size_px);
+    covered.extend(
+        draw.legends
+            .iter()
+            .filter_map(|r| inside_px(r, 0.0, size_px)),
+    );
     let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
     ComposedFrame {
         primitives,
@@ -81,7 +89,7 @@ pub fn compose(
         platform_output: out.platform_output,
         layout,
         pixels_per_point: out.pixels_per_point,
-        windows,
+        covered,
     }
 }
 
@@ -98,14 +106,27 @@ fn window_insides(ctx: &egui::Context, ppp: f32, size_px: [u32; 2]) -> Vec<[u32;
             .filter_map(|l| m.area_rect(l.id))
             .filter_map(|r| {
                 let r = r.shrink(margin);
-                let x0 = (r.min.x * ppp).ceil().max(0.0) as u32;
-                let y0 = (r.min.y * ppp).ceil().max(0.0) as u32;
-                let x1 = ((r.max.x * ppp).floor().max(0.0) as u32).min(size_px[0]);
-                let y1 = ((r.max.y * ppp).floor().max(0.0) as u32).min(size_px[1]);
-                (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
+                let px = RectPx::new(
+                    r.min.x * ppp,
+                    r.min.y * ppp,
+                    r.width() * ppp,
+                    r.height() * ppp,
+                );
+                inside_px(&px, 0.0, size_px)
             })
             .collect()
     })
+}
+
+/// The whole pixels inside `r` less `margin_px` on every side, within a `size_px` target.
+fn inside_px(r: &RectPx, margin_px: f32, size_px: [u32; 2]) -> Option<[u32; 4]> {
+    // A rounding error's worth of slack: a box on whole pixels keeps its edge pixels.
+    let e = 1e-3;
+    let x0 = (r.x + margin_px - e).ceil().max(0.0) as u32;
+    let y0 = (r.y + margin_px - e).ceil().max(0.0) as u32;
+    let x1 = ((r.x + r.w - margin_px + e).floor().max(0.0) as u32).min(size_px[0]);
+    let y1 = ((r.y + r.h - margin_px + e).floor().max(0.0) as u32).min(size_px[1]);
+    (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
 }
 
 /// Raw input of a `size_px` screen with no events.
@@ -260,7 +281,7 @@ impl OffscreenApp {
                 pixels_per_point: 1.0,
                 cached_regions: if self.cache_regions { panels } else { &[] },
                 covered_regions: if self.cache_regions {
-                    &frame.windows
+                    &frame.covered
                 } else {
                     &[]
                 },

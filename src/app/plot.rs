@@ -228,6 +228,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
         viewports: vec![v],
         clear: [1.0, 1.0, 1.0, 1.0],
         titles: Vec::new(),
+        legends: Vec::new(),
     };
     draw.viewports[0].background = Some([1.0, 1.0, 1.0, 1.0]);
 

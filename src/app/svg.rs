@@ -215,8 +215,7 @@ fn legend_box(entries: &[LegendEntry], x: f32, y: f32) -> Group {
             .set("width", r2(width))
             .set("height", r2(row * entries.len() as f32 + 6.0))
             .set("fill", "white")
-            .set("fill-opacity", 0.85)
-            .set("stroke", "rgb(180,180,180)"),
+            .set("stroke", "rgb(190,190,190)"),
     );
     for (k, e) in entries.iter().enumerate() {
         let cy = y + 3.0 + row * (k as f32 + 0.5);

@@ -743,7 +743,17 @@ fn view_overlays(
     // The scene after every control of this pass has acted (the panels on the left, the
     // views' own clicks and camera drags), then its axes' text over it.
     build_scene(snap, &model.scene, layout, draw);
-    super::axes::paint(&painter, draw, ppp, model.scene.layers.legends);
+    draw.legends = super::axes::paint(&painter, draw, ppp, model.scene.layers.legends)
+        .into_iter()
+        .map(|r| {
+            RectPx::new(
+                r.min.x * ppp,
+                r.min.y * ppp,
+                r.width() * ppp,
+                r.height() * ppp,
+            )
+        })
+        .collect();
 }
 
 /// The presenter's controls: the light theme, the UI scale (Ctrl +/− too), full screen and

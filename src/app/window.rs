@@ -376,7 +376,7 @@ impl App {
                 textures_delta: &frame.textures_delta,
                 pixels_per_point: ppp,
                 cached_regions: &frame.layout.panels(),
-                covered_regions: &frame.windows,
+                covered_regions: &frame.covered,
             }),
         );
         w.window.pre_present_notify();

@@ -595,16 +595,36 @@ impl EguiPass {
             if over.is_empty() {
                 continue;
             }
-            let pieces = subtract_all(clip, &over);
             let first = self.direct_draws.len();
             let boxes = &self.boxes[self.box_ranges[i].clone()];
-            for piece in pieces {
-                push_clipped(
+            // The pixels of these regions that the mesh's triangles reaching out of them would
+            // draw in vain.
+            let hidden_px: u64 = boxes
+                .iter()
+                .flatten()
+                .filter(|b| !over.iter().any(|r| contains(*r, **b)))
+                .flat_map(|b| over.iter().filter_map(|r| intersect(*b, *r)))
+                .map(|r| u64::from(r[2]) * u64::from(r[3]))
+                .sum();
+            if hidden_px <= PIECES_MIN_PX {
+                // One draw in the mesh's own clip rectangle, less the triangles inside a
+                // region (the copy overwrites whatever the others draw there).
+                push_outside(
                     &mut self.direct_draws,
                     &mut self.direct_index_data,
-                    (k, mesh, vertex_base(k), piece),
+                    (k, mesh, vertex_base(k), clip),
                     boxes,
+                    &over,
                 );
+            } else {
+                for piece in subtract_all(clip, &over) {
+                    push_clipped(
+                        &mut self.direct_draws,
+                        &mut self.direct_index_data,
+                        (k, mesh, vertex_base(k), piece),
+                        boxes,
+                    );
+                }
             }
             self.direct[i] = Some(first..self.direct_draws.len());
         }
@@ -902,6 +922,32 @@ fn push_clipped(
     }
 }
 
+/// Appends to `draws` (one draw, unless [`push_triangle`] splits it) the triangles of `mesh`
+/// that may touch `scissor` and lie in none of the rectangles `inside` (see [`push_clipped`]).
+fn push_outside(
+    draws: &mut Vec<CacheDraw>,
+    data: &mut Vec<u32>,
+    (k, mesh, base_vertex, scissor): (usize, &egui::Mesh, i32, PxRect),
+    boxes: &[Option<PxRect>],
+    inside: &[PxRect],
+) {
+    for (t, px) in boxes.iter().enumerate() {
+        let Some(px) = px.filter(|px| intersect(*px, scissor).is_some()) else {
+            continue;
+        };
+        if inside.iter().any(|r| contains(*r, px)) {
+            continue;
+        }
+        push_triangle(
+            draws,
+            data,
+            (k, mesh, base_vertex, scissor),
+            t,
+            Paint::Textured,
+        );
+    }
+}
+
 /// A quad over the whole `size_px` target in the colour `clear` (8-bit, as a clear stores it),
 /// on the font atlas's white texel.
 fn fill_quad(clear: [f32; 4], size_px: [u32; 2], ppp: f32) -> [egui::epaint::Vertex; 4] {
@@ -936,6 +982,14 @@ pub enum Paint {
 /// the cheaper pixels saved (the everything-on frame under callgrind: 167M instructions with
 /// a run for every piece of two triangles or more, 123M this way; 1024 px² gives the same).
 const MIN_AREA_PX2: f32 = 4096.0;
+
+/// The pixels a mesh drawn directly may draw in vain inside the regions copied over it and
+/// still be drawn whole (one draw in its clip rectangle, less its triangles inside a region);
+/// above it the mesh is drawn piece by piece around the regions. lavapipe's cost per draw
+/// (each piece runs the vertex shader and the set-up again) is a few thousand pixels' worth: a
+/// window's fill (~230 000 px under its cached inside) goes in pieces, the views' labels
+/// around the cached legends (a few hundred px of triangles crossing a box's edge) whole.
+const PIECES_MIN_PX: u64 = 16_384;
 
 /// Splits `mesh`'s triangles, in order, into runs by [`Paint`], appended to `runs`: runs of
 /// consecutive large solid triangles painted the cheapest way all of them allow, the rest

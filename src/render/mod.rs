@@ -244,10 +244,18 @@ pub(crate) fn view_scissor(rect: &RectPx, target: [u32; 2]) -> Option<[u32; 4]> 
     (x1 > x0 && y1 > y0 && rect.w > 0.0 && rect.h > 0.0).then_some([x0, y0, x1 - x0, y1 - y0])
 }
 
+/// The share of a viewport a rectangle overwritten after the pass must hide for the viewport
+/// to be drawn piece by piece around it: each piece runs the viewport's vertex shading and
+/// set-up again, which a small rectangle's pixels do not repay (a legend box over the 3-D
+/// view's planes: the pieces cost lavapipe's queue thread 1.7 M instructions a frame, more
+/// than the rasterizers saved).
+const PIECES_MIN_SHARE: u64 = 4;
+
 /// Draws with `draw` in the viewport of `rect`, clipped to it and the target, once per piece
-/// of it outside every `hidden` rectangle (pixels the frame overwrites after its pass: the
-/// region cache's copies), nothing when no piece is left. Each pixel belongs to one piece, so
-/// it still sees its primitives in order.
+/// of it outside the `hidden` rectangles (pixels the frame overwrites after its pass: the
+/// region cache's copies) that hide at least 1/[`PIECES_MIN_SHARE`] of it, nothing when no
+/// piece is left. Each pixel belongs to one piece, so it still sees its primitives in order;
+/// what is drawn under the other hidden rectangles is overwritten.
 pub(crate) fn draw_in_view(
     pass: &mut wgpu::RenderPass<'_>,
     rect: &RectPx,
@@ -259,16 +267,19 @@ pub(crate) fn draw_in_view(
         return;
     };
     pass.set_viewport(rect.x, rect.y, rect.w, rect.h, 0.0, 1.0);
-    if hidden
+    let area = |r: &region_cache::PxRect| u64::from(r[2]) * u64::from(r[3]);
+    let worth: Vec<region_cache::PxRect> = hidden
         .iter()
-        .all(|h| region_cache::intersect(*h, scissor).is_none())
-    {
+        .filter_map(|h| region_cache::intersect(*h, scissor))
+        .filter(|h| PIECES_MIN_SHARE * area(h) >= area(&scissor))
+        .collect();
+    if worth.is_empty() {
         let [x, y, w, h] = scissor;
         pass.set_scissor_rect(x, y, w, h);
         draw(pass);
         return;
     }
-    for [x, y, w, h] in region_cache::subtract_all(scissor, hidden) {
+    for [x, y, w, h] in region_cache::subtract_all(scissor, &worth) {
         pass.set_scissor_rect(x, y, w, h);
         draw(pass);
     }

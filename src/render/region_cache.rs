@@ -127,9 +127,15 @@ fn floor_i(v: f32) -> i64 {
     t - i64::from((t as f32) > v)
 }
 
-/// Appends to `out`, for each triangle of `mesh` in order, the pixels it may cover: its
-/// bounding box in pixels, widened by a pixel on every side (the rasterizer's rounding),
-/// within `clip` (`None`: none of them).
+/// How far beyond a triangle's bounding box a pixel centre may still be covered, px: the
+/// snapping of vertices to the rasterizer's sub-pixel grid (Vulkan asks at least 4 bits,
+/// 1/16 px; lavapipe has 8) and the vertex shader's rounding.
+pub const SNAP_MARGIN_PX: f32 = 1.0 / 16.0;
+
+/// Appends to `out`, for each triangle of `mesh` in order, the pixels it may cover: those
+/// whose centre lies in its bounding box widened by [`SNAP_MARGIN_PX`] (a pixel is drawn when
+/// the triangle covers its centre), within `clip` (`None`: none of them). A shape on whole
+/// pixels has exactly its own pixels.
 pub fn triangle_boxes(mesh: &egui::Mesh, ppp: f32, clip: PxRect, out: &mut Vec<Option<PxRect>>) {
     for t in mesh.indices.chunks_exact(3) {
         let v = [t[0], t[1], t[2]].map(|i| mesh.vertices[i as usize].pos);
@@ -143,8 +149,10 @@ pub fn triangle_boxes(mesh: &egui::Mesh, ppp: f32, clip: PxRect, out: &mut Vec<O
         }
         let finite = [x0, y0, x1, y1].iter().all(|v| v.abs() < 1e9);
         out.push(if finite {
-            let lo = |v: f32| (floor_i(v) - 1).max(0) as u32;
-            let hi = |v: f32| (-floor_i(-v) + 1).max(0) as u32;
+            // Centres i + 0.5 within [v0 − margin, v1 + margin]: i from ⌈v0 − margin − ½⌉ to
+            // ⌊v1 + margin − ½⌋ (an end past the last).
+            let lo = |v: f32| (-floor_i(-(v - SNAP_MARGIN_PX - 0.5))).max(0) as u32;
+            let hi = |v: f32| (floor_i(v + SNAP_MARGIN_PX - 0.5) + 1).max(0) as u32;
             let (x0, y0) = (lo(x0), lo(y0));
             let (x1, y1) = (hi(x1).max(x0), hi(y1).max(y0));
             intersect([x0, y0, x1 - x0, y1 - y0], clip)
@@ -561,6 +569,36 @@ mod tests {
         assert_eq!(dirty_spans(rect, &now, Some(&now)), Vec::<PxRect>::new());
         assert_eq!(dirty_spans(rect, &now, None), vec![rect]);
         assert_eq!(dirty_spans(rect, &now, Some(&now[..4])), vec![rect]);
+    }
+
+    #[test]
+    fn a_triangle_box_holds_the_pixel_centres_it_may_cover() {
+        let boxes = |m: &egui::Mesh| {
+            let mut out = Vec::new();
+            triangle_boxes(m, 1.0, [0, 0, 200, 200], &mut out);
+            out
+        };
+        // On whole pixels: exactly the quad's 20 × 20 pixels (centres 10.5 … 29.5).
+        assert_eq!(
+            boxes(&quad(10.0, 20.0, 30.0, 40.0, 255)),
+            vec![Some([10, 20, 20, 20]); 2]
+        );
+        // Between two columns' centres (10.5 and 11.5) by more than the snapping: none.
+        assert_eq!(boxes(&quad(10.6, 20.0, 11.4, 40.0, 255)), vec![None; 2]);
+        // A centre within the snapping margin of an edge counts.
+        assert_eq!(
+            boxes(&quad(10.45, 20.0, 11.4, 40.0, 255)),
+            vec![Some([10, 20, 1, 20]); 2]
+        );
+        // Half a pixel is scaled: at 2 px per point the quad is 40 × 40 px.
+        let mut out = Vec::new();
+        triangle_boxes(
+            &quad(5.0, 10.0, 25.0, 30.0, 255),
+            2.0,
+            [0, 0, 200, 200],
+            &mut out,
+        );
+        assert_eq!(out, vec![Some([10, 20, 40, 40]); 2]);
     }
 
     /// A mesh of the quad (x0, y0)–(x1, y1) as two triangles on its diagonal, in `alpha`.
