@@ -244,6 +244,13 @@ pub fn draw_ui(
         // frame_part`); the window keeps its border.
         v.window_shadow = egui::Shadow::NONE;
         v.popup_shadow = egui::Shadow::NONE;
+        // Square windows: the renderer keeps a window's inside from frame to frame and draws
+        // only the frame around it over the moving views; a rounded frame is a fan of long
+        // slivers across the whole window, each of them set up again in every piece of the
+        // ring around the kept inside (the linearization window's and the tour caption's
+        // frames: 8 M of the everything-on frame's instructions on lavapipe with the corners
+        // rounded).
+        v.window_corner_radius = egui::CornerRadius::ZERO;
         ctx.set_visuals(v);
     }
 
