@@ -137,24 +137,25 @@ pub const SNAP_MARGIN_PX: f32 = 1.0 / 16.0;
 /// the triangle covers its centre), within `clip` (`None`: none of them). A shape on whole
 /// pixels has exactly its own pixels.
 pub fn triangle_boxes(mesh: &egui::Mesh, ppp: f32, clip: PxRect, out: &mut Vec<Option<PxRect>>) {
+    // Plain comparisons (f32::min and max also order NaNs): a NaN or infinite vertex makes
+    // the sum of the coordinates non-finite, tested once.
+    let mn = |p: f32, q: f32| if p < q { p } else { q };
+    let mx = |p: f32, q: f32| if p > q { p } else { q };
+    // Centres i + 0.5 within [v0 − margin, v1 + margin]: i from ⌈v0 − margin − ½⌉ to
+    // ⌊v1 + margin − ½⌋ (an end past the last).
+    let lo = |v: f32| (-floor_i(-(v - SNAP_MARGIN_PX - 0.5))).max(0) as u32;
+    let hi = |v: f32| (floor_i(v + SNAP_MARGIN_PX - 0.5) + 1).max(0) as u32;
+    out.reserve(mesh.indices.len() / 3);
     for t in mesh.indices.chunks_exact(3) {
-        let v = [t[0], t[1], t[2]].map(|i| mesh.vertices[i as usize].pos);
-        let (mut x0, mut y0) = (f32::INFINITY, f32::INFINITY);
-        let (mut x1, mut y1) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
-        for p in v {
-            x0 = x0.min(p.x * ppp);
-            y0 = y0.min(p.y * ppp);
-            x1 = x1.max(p.x * ppp);
-            y1 = y1.max(p.y * ppp);
-        }
-        let finite = [x0, y0, x1, y1].iter().all(|v| v.abs() < 1e9);
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.vertices[i as usize].pos);
+        let finite = (a.x + a.y + b.x + b.y + c.x + c.y).abs() < 1e9;
         out.push(if finite {
-            // Centres i + 0.5 within [v0 − margin, v1 + margin]: i from ⌈v0 − margin − ½⌉ to
-            // ⌊v1 + margin − ½⌋ (an end past the last).
-            let lo = |v: f32| (-floor_i(-(v - SNAP_MARGIN_PX - 0.5))).max(0) as u32;
-            let hi = |v: f32| (floor_i(v + SNAP_MARGIN_PX - 0.5) + 1).max(0) as u32;
-            let (x0, y0) = (lo(x0), lo(y0));
-            let (x1, y1) = (hi(x1).max(x0), hi(y1).max(y0));
+            let (x0, y0) = (
+                lo(mn(mn(a.x, b.x), c.x) * ppp),
+                lo(mn(mn(a.y, b.y), c.y) * ppp),
+            );
+            let x1 = hi(mx(mx(a.x, b.x), c.x) * ppp).max(x0);
+            let y1 = hi(mx(mx(a.y, b.y), c.y) * ppp).max(y0);
             intersect([x0, y0, x1 - x0, y1 - y0], clip)
         } else {
             // A degenerate vertex: anywhere in its clip rectangle.
