@@ -2114,14 +2114,15 @@ fn the_window_shows_what_a_full_redraw_paints() {
     app.frames(5);
     std::thread::sleep(std::time::Duration::from_secs(2));
     app.frames(5);
-    // The panels and both windows from the cache, by transfers where the surface takes
-    // copies (lavapipe's does), by draws in the pass where it does not.
+    // The panels, both windows and the legends clear of them (the views' three here) from
+    // the cache, by transfers where the surface takes copies (lavapipe's does), by draws in
+    // the pass where it does not.
     let p = app.wait("the cached regions", 20.0, |p| {
-        p["render"]["cached_regions"].as_u64() == Some(4)
+        p["render"]["cached_regions"].as_u64() == Some(7)
     });
     let render = &p["render"];
     let expected = if render["surface_copy_dst"].as_bool() == Some(true) {
-        4
+        7
     } else {
         0
     };
