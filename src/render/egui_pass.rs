@@ -15,7 +15,7 @@ use std::ops::Range;
 use super::GrowBuffer;
 use super::region_cache::{
     BandHash, CacheTexture, PxRect, RegionMesh, band_hashes, contains, cover_key, covers,
-    dirty_spans, intersect, subtract_all, triangle_boxes, trim,
+    dirty_spans, intersect, subtract_all, triangle_boxes, trim, union,
 };
 
 /// WGSL source.
@@ -617,7 +617,15 @@ impl EguiPass {
                     &over,
                 );
             } else {
-                for piece in subtract_all(clip, &over) {
+                // Pieces of the clip rectangle where the mesh's triangles lie (a window's
+                // frame: the ring around its inside, not strips across the screen).
+                let Some(area) = boxes.iter().flatten().copied().reduce(union) else {
+                    continue;
+                };
+                let Some(near) = intersect(clip, area) else {
+                    continue;
+                };
+                for piece in subtract_all(near, &over) {
                     push_clipped(
                         &mut self.direct_draws,
                         &mut self.direct_index_data,

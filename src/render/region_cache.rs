@@ -64,6 +64,15 @@ pub fn intersect(a: PxRect, b: PxRect) -> Option<PxRect> {
     (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
 }
 
+/// The smallest rectangle holding `a` and `b`.
+pub fn union(a: PxRect, b: PxRect) -> PxRect {
+    let x0 = a[0].min(b[0]);
+    let y0 = a[1].min(b[1]);
+    let x1 = (a[0] + a[2]).max(b[0] + b[2]);
+    let y1 = (a[1] + a[3]).max(b[1] + b[3]);
+    [x0, y0, x1 - x0, y1 - y0]
+}
+
 /// Whether `inner` lies inside `outer`.
 pub fn contains(outer: PxRect, inner: PxRect) -> bool {
     inner[0] >= outer[0]
