@@ -7,13 +7,15 @@
 //! joins consecutive segments of a chain (one's end the next one's start, the same width and
 //! colour) while every point it drops lies within [`JOIN_TOLERANCE_PX`] of the joined
 //! segment on the target (projected with the viewport's final transform, so a zoom or a
-//! camera change is taken into account), see [`join_chains`].
+//! camera change is taken into account), see [`join_chains`]. Runs of opaque segments are
+//! drawn without blending (the same pixels; lavapipe then does not read the target: the
+//! everything-on frame's rasterizers 30.3 M → 29.0 M instructions).
 
 use glam::{Vec2, Vec3};
 
 use super::draw::{DrawList, LineInstance, ViewportDraw, project_to_px};
 use super::region_cache::PxRect;
-use super::{BLEND, GrowBuffer, pipeline, record_items};
+use super::{BLEND, GrowBuffer, ViewUniforms, draw_in_view, pipeline};
 
 /// WGSL source.
 pub const WGSL: &str = include_str!("../../shaders/lines.wgsl");
@@ -27,11 +29,18 @@ pub const JOIN_MAX_POINTS: usize = 64;
 
 /// The pass.
 pub struct LinePass {
+    /// Blended, and for opaque segments not blended (the same pixels: an opaque colour
+    /// blended is the colour itself; lavapipe then does not read the target).
     pipeline: wgpu::RenderPipeline,
+    opaque: wgpu::RenderPipeline,
     instances: GrowBuffer,
     /// The segments uploaded (chains joined), all viewports', and each viewport's count.
     joined: Vec<LineInstance>,
     counts: Vec<u32>,
+    /// Consecutive uploaded segments alike in opacity, in order: their instances and whether
+    /// opaque; and each viewport's range of them.
+    runs: Vec<(std::ops::Range<u32>, bool)>,
+    view_runs: Vec<std::ops::Range<usize>>,
     /// Scratch: a chain's points on the target.
     px: Vec<Option<Vec2>>,
 }
@@ -54,7 +63,18 @@ impl LinePass {
             attributes: &attrs,
         };
         Self {
-            pipeline: pipeline(device, "lines", WGSL, uniforms, layout, format, BLEND),
+            pipeline: pipeline(
+                device,
+                "lines",
+                WGSL,
+                uniforms,
+                layout.clone(),
+                format,
+                BLEND,
+            ),
+            opaque: pipeline(device, "opaque lines", WGSL, uniforms, layout, format, None),
+            runs: Vec::new(),
+            view_runs: Vec::new(),
             instances: GrowBuffer::new(device, "line instances"),
             joined: Vec::new(),
             counts: Vec::new(),
@@ -65,10 +85,22 @@ impl LinePass {
     pub(crate) fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, list: &DrawList) {
         self.joined.clear();
         self.counts.clear();
+        self.runs.clear();
+        self.view_runs.clear();
         for v in &list.viewports {
             let start = self.joined.len();
             join_chains(v, &mut self.px, &mut self.joined);
             self.counts.push((self.joined.len() - start) as u32);
+            let first_run = self.runs.len();
+            for (k, l) in self.joined.iter().enumerate().skip(start) {
+                let (k, opaque) = (k as u32, l.color[3] >= 1.0);
+                let own = self.runs.len() > first_run;
+                match self.runs.last_mut() {
+                    Some((r, o)) if own && *o == opaque => r.end = k + 1,
+                    _ => self.runs.push((k..k + 1, opaque)),
+                }
+            }
+            self.view_runs.push(first_run..self.runs.len());
         }
         let data: &[u8] = bytemuck::cast_slice(&self.joined);
         self.instances.upload(device, queue, std::iter::once(data));
@@ -87,17 +119,26 @@ impl LinePass {
         list: &DrawList,
         uniforms: &wgpu::BindGroup,
     ) {
-        record_items(
-            pass,
-            size,
-            hidden,
-            list,
-            uniforms,
-            &self.pipeline,
-            &self.instances.buffer,
-            |i, _| self.counts.get(i).copied().unwrap_or(0),
-            |pass, r| pass.draw(0..6, r),
-        );
+        pass.set_vertex_buffer(0, self.instances.buffer.slice(..));
+        for (i, v) in list.viewports.iter().enumerate() {
+            let Some(runs) = self.view_runs.get(i).and_then(|r| self.runs.get(r.clone())) else {
+                continue;
+            };
+            if runs.is_empty() {
+                continue;
+            }
+            pass.set_bind_group(0, uniforms, &[ViewUniforms::offset(i, false)]);
+            draw_in_view(pass, &v.rect, size, hidden, |pass| {
+                for (r, opaque) in runs {
+                    pass.set_pipeline(if *opaque {
+                        &self.opaque
+                    } else {
+                        &self.pipeline
+                    });
+                    pass.draw(0..6, r.clone());
+                }
+            });
+        }
     }
 }
 
