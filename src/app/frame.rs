@@ -32,9 +32,8 @@ pub struct ComposedFrame {
     pub pixels_per_point: f32,
     /// What egui paints opaquely over everything before it, pixels `[x, y, width, height]`,
     /// offered to the renderer's region cache as covered regions: the insides of the open
-    /// windows (each window's rectangle less its rounded corners), then the insides of the
-    /// views' legend boxes (less their border). A region that meets an earlier one is not
-    /// used.
+    /// windows (each window's rectangle less its frame), then the views' legend boxes
+    /// (opaque, on whole pixels). A region that meets an earlier one is not used.
     pub covered: Vec<[u32; 4]>,
 }
 
@@ -75,11 +74,7 @@ pub fn compose(
         .get(&egui::ViewportId::ROOT)
         .is_some_and(|v| v.repaint_delay.is_zero());
     let mut covered = window_insides(ctx, out.pixels_per_point, size_px);
-    covered.extend(
-        draw.legends
-            .iter()
-            .filter_map(|r| inside_px(r, 0.0, size_px)),
-    );
+    covered.extend(draw.legends.iter().filter_map(|r| inside_px(r, size_px)));
     let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
     ComposedFrame {
         primitives,
@@ -104,28 +99,19 @@ fn window_insides(ctx: &egui::Context, ppp: f32, size_px: [u32; 2]) -> Vec<[u32;
         m.layer_ids()
             .filter(|l| l.order == egui::Order::Middle && m.areas().is_visible(l))
             .filter_map(|l| m.area_rect(l.id))
-            .filter_map(|r| {
-                let r = r.shrink(margin);
-                let px = RectPx::new(
-                    r.min.x * ppp,
-                    r.min.y * ppp,
-                    r.width() * ppp,
-                    r.height() * ppp,
-                );
-                inside_px(&px, 0.0, size_px)
-            })
+            .filter_map(|r| inside_px(&super::ui::to_px(r.shrink(margin), ppp), size_px))
             .collect()
     })
 }
 
-/// The whole pixels inside `r` less `margin_px` on every side, within a `size_px` target.
-fn inside_px(r: &RectPx, margin_px: f32, size_px: [u32; 2]) -> Option<[u32; 4]> {
+/// The whole pixels inside `r`, within a `size_px` target.
+fn inside_px(r: &RectPx, size_px: [u32; 2]) -> Option<[u32; 4]> {
     // A rounding error's worth of slack: a box on whole pixels keeps its edge pixels.
     let e = 1e-3;
-    let x0 = (r.x + margin_px - e).ceil().max(0.0) as u32;
-    let y0 = (r.y + margin_px - e).ceil().max(0.0) as u32;
-    let x1 = ((r.x + r.w - margin_px + e).floor().max(0.0) as u32).min(size_px[0]);
-    let y1 = ((r.y + r.h - margin_px + e).floor().max(0.0) as u32).min(size_px[1]);
+    let x0 = (r.x - e).ceil().max(0.0) as u32;
+    let y0 = (r.y - e).ceil().max(0.0) as u32;
+    let x1 = ((r.x + r.w + e).floor().max(0.0) as u32).min(size_px[0]);
+    let y1 = ((r.y + r.h + e).floor().max(0.0) as u32).min(size_px[1]);
     (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
 }
 

@@ -25,6 +25,11 @@ pub(crate) fn paint(c: Rgba) -> (String, f32) {
     )
 }
 
+/// An SVG colour of an opaque egui colour.
+fn rgb(c: egui::Color32) -> String {
+    format!("rgb({},{},{})", c.r(), c.g(), c.b())
+}
+
 /// Rounded to 1/100 px (the files stay small, the positions exact to well under a pixel).
 fn r2(v: f32) -> f32 {
     (v * 100.0).round() / 100.0
@@ -214,8 +219,8 @@ fn legend_box(entries: &[LegendEntry], x: f32, y: f32) -> Group {
             .set("y", r2(y))
             .set("width", r2(width))
             .set("height", r2(row * entries.len() as f32 + 6.0))
-            .set("fill", "white")
-            .set("stroke", "rgb(190,190,190)"),
+            .set("fill", rgb(super::axes::LEGEND_FILL))
+            .set("stroke", rgb(super::axes::LEGEND_STROKE)),
     );
     for (k, e) in entries.iter().enumerate() {
         let cy = y + 3.0 + row * (k as f32 + 0.5);

@@ -195,6 +195,16 @@ fn status_color(level: StatusLevel, presenter: bool) -> Color32 {
     }
 }
 
+/// The pixels of the egui rectangle `r` (points) at `ppp` px per point.
+pub(crate) fn to_px(r: Rect, ppp: f32) -> RectPx {
+    RectPx::new(
+        r.min.x * ppp,
+        r.min.y * ppp,
+        r.width() * ppp,
+        r.height() * ppp,
+    )
+}
+
 pub(crate) fn to_rect(r: &RectPx, ppp: f32) -> Rect {
     Rect::from_min_size(
         Pos2::new(r.x / ppp, r.y / ppp),
@@ -752,14 +762,7 @@ fn view_overlays(
     build_scene(snap, &model.scene, layout, draw);
     draw.legends = super::axes::paint(&painter, draw, ppp, model.scene.layers.legends)
         .into_iter()
-        .map(|r| {
-            RectPx::new(
-                r.min.x * ppp,
-                r.min.y * ppp,
-                r.width() * ppp,
-                r.height() * ppp,
-            )
-        })
+        .map(|r| to_px(r, ppp))
         .collect();
 }
 

@@ -34,9 +34,8 @@ pub struct LinePass {
     pipeline: wgpu::RenderPipeline,
     opaque: wgpu::RenderPipeline,
     instances: GrowBuffer,
-    /// The segments uploaded (chains joined), all viewports', and each viewport's count.
+    /// The segments uploaded (chains joined), all viewports'.
     joined: Vec<LineInstance>,
-    counts: Vec<u32>,
     /// Consecutive uploaded segments alike in opacity, in order: their instances and whether
     /// opaque; and each viewport's range of them.
     runs: Vec<(std::ops::Range<u32>, bool)>,
@@ -77,20 +76,17 @@ impl LinePass {
             view_runs: Vec::new(),
             instances: GrowBuffer::new(device, "line instances"),
             joined: Vec::new(),
-            counts: Vec::new(),
             px: Vec::new(),
         }
     }
 
     pub(crate) fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, list: &DrawList) {
         self.joined.clear();
-        self.counts.clear();
         self.runs.clear();
         self.view_runs.clear();
         for v in &list.viewports {
             let start = self.joined.len();
             join_chains(v, &mut self.px, &mut self.joined);
-            self.counts.push((self.joined.len() - start) as u32);
             let first_run = self.runs.len();
             for (k, l) in self.joined.iter().enumerate().skip(start) {
                 let (k, opaque) = (k as u32, l.color[3] >= 1.0);
