@@ -1758,10 +1758,22 @@ fn the_wheel_zooms_a_drag_pans_and_a_right_click_resets_a_2d_view() {
         let b = view_range(p, 1);
         b[1] - b[0] < 0.9 * (own[1] - own[0])
     });
-    // (The wheel's smooth scrolling ends over a few frames.)
-    let _ = p;
-    app.frames(10);
-    let zoomed = view_range(&app.frames(1), 1);
+    // The wheel's smooth scrolling ends over a tenth of a second or so (egui spreads a notch
+    // over wall time, not frames: a fast frame rate takes more frames): until the range stays
+    // the same from one frame to the next.
+    let mut zoomed = view_range(&p, 1);
+    let settled = std::time::Instant::now();
+    loop {
+        let next = view_range(&app.frames(1), 1);
+        if next == zoomed {
+            break;
+        }
+        assert!(
+            settled.elapsed().as_secs_f64() < 10.0,
+            "the zoom never settled: {zoomed:?} → {next:?}"
+        );
+        zoomed = next;
+    }
     assert!(
         zoomed[1] - zoomed[0] < 0.9 * (own[1] - own[0])
             && zoomed[3] - zoomed[2] < 0.9 * (own[3] - own[2]),
