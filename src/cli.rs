@@ -239,15 +239,15 @@ impl ShardArgs {
         };
         o.validate()?;
         // An unwritable part fails before the work.
-        crate::app::output::check_writable(o.partial.as_deref())?;
+        crate::output::check_writable(o.partial.as_deref())?;
         Ok(o)
     }
 }
 
 /// What a shard says when it has written its part.
-pub fn report_shard(o: &crate::shard::ShardOptions, total: usize, what: &str) {
+pub fn report_shard(o: &crate::shard::ShardOptions, total: usize, what: &str) -> Result<()> {
     if let (Some(s), Some(p)) = (o.shard, o.partial.as_ref()) {
-        println!(
+        crate::outln!(
             "shard {}/{}: {} of {total} {what} written to {} (orbitscope merge combines the parts)",
             s.index,
             s.count,
@@ -255,4 +255,5 @@ pub fn report_shard(o: &crate::shard::ShardOptions, total: usize, what: &str) {
             p.display()
         );
     }
+    Ok(())
 }

@@ -15,6 +15,7 @@ pub mod dynamics;
 pub mod live;
 pub mod methods;
 pub mod models;
+pub mod output;
 pub mod render;
 pub mod scenario;
 pub mod shard;

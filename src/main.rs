@@ -318,7 +318,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             dump,
         }) => {
             if dump {
-                print!("{}", orbitscope::app::tour::LECTURE_TOUR);
+                orbitscope::out!("{}", orbitscope::app::tour::LECTURE_TOUR);
                 return Ok(());
             }
             let t = tour_at(file.as_deref(), step)?;
@@ -336,7 +336,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                         })
                         .transpose()?;
                     let out = orbitscope::app::tour::export(&t.tour, &dir, size, gif)?;
-                    println!(
+                    orbitscope::outln!(
                         "wrote {n} steps of {} to {} ({}x{} px, {} animated as GIF) and {}",
                         t.tour.source,
                         dir.display(),
@@ -378,7 +378,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                     picture
                 },
             })?;
-            println!(
+            orbitscope::outln!(
                 "wrote {} ({}x{} px, t = {:.3} s, {}; rendered in {:.0} ms on {})",
                 out.display(),
                 report.layout.full.w,
@@ -412,7 +412,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                     out.clone(),
                 )
             })?;
-            println!(
+            orbitscope::outln!(
                 "wrote {} ({} frames of {}x{} px at {fps} fps, {:?}; {:.1} s on {}; {})",
                 out.display(),
                 r.frames,
@@ -451,9 +451,8 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                 )
             })?;
             match out {
-                Some(path) => std::fs::write(&path, text)
-                    .with_context(|| format!("cannot write {}", path.display()))?,
-                None => print!("{text}"),
+                Some(path) => orbitscope::output::write_bytes(&path, text.as_bytes())?,
+                None => orbitscope::out!("{text}"),
             }
             Ok(())
         }
@@ -461,14 +460,14 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             action: ScenarioAction::Check { file },
         }) => {
             let sc = scenario::load(&file)?;
-            println!(
+            orbitscope::outln!(
                 "{}: valid {} scenario — {}",
                 sc.source,
                 sc.kind.name(),
                 sc.description
             );
             for line in sc.kind.system().describe(sc.kind, &sc.systems) {
-                println!("  {line}");
+                orbitscope::outln!("  {line}");
             }
             Ok(())
         }
@@ -488,23 +487,47 @@ fn quiet_vulkan_device_select() {
     }
 }
 
-/// A closed standard output (`orbitscope analyze compass | head`) ends the process quietly, as
-/// for any Unix tool, instead of a panic in `println!`: the default SIGPIPE disposition, which
-/// the Rust runtime replaces with "ignore".
-fn default_sigpipe() {
+/// A closed standard output (`orbitscope analyze compass | head`) is an error of the write
+/// (`EPIPE`, see [`orbitscope::output::StdoutError`]), not a signal that kills the process in
+/// the middle of writing an output file: SIGPIPE is ignored, as the Rust runtime does by
+/// default (set again here in case the parent left it at its default).
+fn ignore_sigpipe() {
     #[cfg(unix)]
-    // SAFETY: called first thing in main, before any other thread exists; SIG_DFL is a valid
+    // SAFETY: called first thing in main, before any other thread exists; SIG_IGN is a valid
     // disposition for SIGPIPE.
     unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
     }
 }
 
+/// SIGINT, SIGTERM and SIGHUP remove the outputs not yet committed (their targets keep what
+/// they held) and end the process as the signal would (status 130).
+fn clean_exit_on_signals() {
+    let _ = ctrlc::set_handler(|| {
+        orbitscope::output::remove_pending();
+        std::process::exit(130);
+    });
+}
+
 fn main() -> ExitCode {
-    default_sigpipe();
+    ignore_sigpipe();
     quiet_vulkan_device_select();
-    match run() {
+    clean_exit_on_signals();
+    let result = run().and_then(|()| Ok(orbitscope::output::flush_stdout()?));
+    match result {
         Ok(()) => ExitCode::SUCCESS,
+        // `orbitscope … | head`: the reader has what it wanted; end quietly, with the status
+        // of a process ended by SIGPIPE (128 + 13) so that a pipeline can tell.
+        Err(e)
+            if e.chain().any(|c| {
+                matches!(
+                    c.downcast_ref::<orbitscope::output::StdoutError>(),
+                    Some(orbitscope::output::StdoutError::Closed)
+                )
+            }) =>
+        {
+            ExitCode::from(141)
+        }
         Err(e) => {
             eprintln!("error: {}", error_text(&e));
             ExitCode::FAILURE

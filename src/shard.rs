@@ -201,7 +201,8 @@ fn write_partial(path: &Path, part: &Partial) -> Result<(), ShardError> {
         why,
     };
     let text = serde_json::to_string(part).map_err(|e| file_error(e.to_string()))?;
-    std::fs::write(path, text + "\n").map_err(|e| file_error(format!("cannot write: {e}")))
+    crate::output::write_bytes(path, (text + "\n").as_bytes())
+        .map_err(|e| file_error(e.to_string()))
 }
 
 /// Reads one partial file.

@@ -26,9 +26,10 @@ impl<W: Write> CsvTable<W> {
         Ok(self.out.serialize(row)?)
     }
 
-    /// Flushes the table to its writer.
-    pub fn finish(mut self) -> io::Result<()> {
-        self.out.flush()
+    /// Flushes the table and hands back its writer (an [`OutFile`](crate::output::OutFile)
+    /// is then committed).
+    pub fn finish(self) -> io::Result<W> {
+        self.out.into_inner().map_err(|e| e.into_error())
     }
 }
 

@@ -18,7 +18,7 @@ pub fn write_csv(
     fates: &[Vec<Fate>],
 ) -> Result<()> {
     let mut t = CsvTable::new(
-        super::output::create(path)?,
+        crate::output::OutFile::create(path)?,
         &[columns[0], columns[1], "fate", "steps"],
     )?;
     for (row, y) in fates.iter().zip(y_offsets) {
@@ -33,7 +33,7 @@ pub fn write_csv(
             t.row((x, y, name, k))?;
         }
     }
-    t.finish()?;
+    t.finish()?.commit()?;
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! One frame of the app, shared by the window and the offscreen capture: run the egui UI, build
 //! the scene from the snapshot, and (offscreen) render and read back.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
@@ -355,29 +355,19 @@ pub fn snapshot_after(
     Ok(session.snapshot())
 }
 
-/// Checks that `path` can be written before any rendering is done.
-fn check_writable(path: &Path) -> anyhow::Result<()> {
-    std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(true)
-        .open(path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
-}
-
 /// Renders the frame of `opts` and writes it as PNG.
 pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
-    check_writable(&opts.out)?;
-    if let Some((view, path)) = &opts.svg {
-        if !crate::app::tour::VIEW_NAMES.contains(&view.as_str()) {
-            bail!(
-                "--svg-view {view:?}: one of {}",
-                crate::app::tour::VIEW_NAMES.join(", ")
-            );
-        }
-        check_writable(path)?;
+    if let Some((view, _)) = &opts.svg
+        && !crate::app::tour::VIEW_NAMES.contains(&view.as_str())
+    {
+        bail!(
+            "--svg-view {view:?}: one of {}",
+            crate::app::tour::VIEW_NAMES.join(", ")
+        );
     }
+    crate::output::check_writable(
+        std::iter::once(opts.out.as_path()).chain(opts.svg.as_ref().map(|(_, p)| p.as_path())),
+    )?;
     let views = crate::app::views::views_of(opts.config.scenario);
     let picture = match opts.picture.as_deref() {
         None => None,
@@ -405,9 +395,16 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     model.scene.picture = picture.map(|p| p.name);
     let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
     let render_ms = started.elapsed().as_secs_f64() * 1e3;
+    // The SVG is made before either file is written: a view that is no plot writes nothing.
+    let svg = match &opts.svg {
+        Some((view, path)) => Some((
+            crate::app::svg::frame_view_svg(app.draw_list(), &layout, view)?,
+            path,
+        )),
+        None => None,
+    };
     write_png(&opts.out, opts.size, &rgba)?;
-    if let Some((view, path)) = &opts.svg {
-        let doc = crate::app::svg::frame_view_svg(app.draw_list(), &layout, view)?;
+    if let Some((doc, path)) = svg {
         crate::app::svg::write_svg(&doc, path)?;
     }
     Ok(CaptureReport {

@@ -9,7 +9,6 @@ pub mod axes;
 pub mod fates;
 pub mod fonts;
 pub mod frame;
-pub mod output;
 pub mod plot;
 pub mod probe;
 pub mod record;
@@ -26,7 +25,6 @@ pub use frame::{
 pub use ui::{UiAction, UiModel};
 pub use window::{AppOptions, run_app};
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::live::Snapshot;
@@ -34,8 +32,6 @@ use crate::live::Snapshot;
 /// Writes the snapshot's state history as CSV, in the running system's columns (for the
 /// walker `t_s,q1_rad,…,after_impact,hip_torque_nm`, for the devil stick
 /// `t_s,r_m,…,clipped,after_reset`).
-pub fn write_history_csv(path: &Path, snap: &Snapshot) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    snap.system.write_history_csv(&mut w)?;
-    w.flush()
+pub fn write_history_csv(path: &Path, snap: &Snapshot) -> anyhow::Result<()> {
+    crate::output::write_with(path, |w| Ok(snap.system.write_history_csv(w)?))
 }

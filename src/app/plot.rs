@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context as _, bail};
+use anyhow::bail;
 use egui::{Align2, Color32, FontId, Pos2, Stroke};
 use glam::Vec3;
 
@@ -213,7 +213,7 @@ fn layout_plot(spec: &PlotSpec, size: [u32; 2]) -> anyhow::Result<PlotLayout> {
 
 /// Renders the plot to a `size` PNG at `path`.
 pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::Result<()> {
-    std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    crate::output::check_writable([path])?;
     let PlotLayout {
         viewport: v,
         plot,

@@ -121,9 +121,10 @@ pub struct RecordReport {
 
 /// Where the frames go.
 enum Sink {
-    Gif(gif::Encoder<std::io::BufWriter<std::fs::File>>),
-    Mp4(std::process::Child),
-    Dir(PathBuf),
+    Gif(gif::Encoder<crate::output::OutFile>),
+    /// ffmpeg writing the output's staging file.
+    Mp4(std::process::Child, crate::output::OutFile),
+    Dir(crate::output::OutDir),
 }
 
 /// The ffmpeg command, if one runs.
@@ -168,10 +169,9 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
             if w > u32::from(u16::MAX) || h > u32::from(u16::MAX) {
                 bail!("a GIF is at most 65535 px a side");
             }
-            let file = std::fs::File::create(&opts.out)
-                .with_context(|| format!("cannot write {}", opts.out.display()))?;
-            let mut e = gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[])
-                .context("cannot start the GIF")?;
+            let file = crate::output::OutFile::create(&opts.out)?;
+            let mut e =
+                gif::Encoder::new(file, w as u16, h as u16, &[]).context("cannot start the GIF")?;
             e.set_repeat(gif::Repeat::Infinite)?;
             Sink::Gif(e)
         }
@@ -181,8 +181,7 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
                     "an MP4 needs ffmpeg, which is not installed (Debian/Ubuntu: sudo apt-get install ffmpeg); record a .gif or a directory of PNGs (--out frames/) instead"
                 );
             };
-            std::fs::File::create(&opts.out)
-                .with_context(|| format!("cannot write {}", opts.out.display()))?;
+            let file = crate::output::OutFile::create(&opts.out)?;
             let child = Command::new(cmd)
                 .args([
                     "-y",
@@ -201,18 +200,16 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
                     "yuv420p",
                     "-vf",
                     "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                    "-f",
+                    "mp4",
                 ])
-                .arg(&opts.out)
+                .arg(file.staging_path())
                 .stdin(Stdio::piped())
                 .spawn()
                 .context("cannot start ffmpeg")?;
-            Sink::Mp4(child)
+            Sink::Mp4(child, file)
         }
-        RecordFormat::PngDir => {
-            std::fs::create_dir_all(&opts.out)
-                .with_context(|| format!("cannot create {}", opts.out.display()))?;
-            Sink::Dir(opts.out.clone())
-        }
+        RecordFormat::PngDir => Sink::Dir(crate::output::OutDir::create(&opts.out)?),
     };
 
     let started = Instant::now();
@@ -269,14 +266,14 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
                 f.delay = (100.0 / f64::from(opts.fps)).round() as u16;
                 e.write_frame(&f).context("cannot write a GIF frame")?;
             }
-            Sink::Mp4(child) => {
+            Sink::Mp4(child, _) => {
                 let stdin = child.stdin.as_mut().context("ffmpeg's input is closed")?;
                 stdin
                     .write_all(&rgba)
                     .context("ffmpeg stopped reading its frames")?;
             }
             Sink::Dir(dir) => {
-                let path = dir.join(format!("frame_{k:05}.png"));
+                let path = dir.staging().join(format!("frame_{k:05}.png"));
                 crate::render::offscreen::write_png(&path, opts.size, &rgba)?;
             }
         }
@@ -285,19 +282,17 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
     bar.finish_and_clear();
     match sink {
         Sink::Gif(e) => {
-            e.into_inner()
-                .context("cannot finish the GIF")?
-                .flush()
-                .context("cannot finish the GIF")?;
+            e.into_inner().context("cannot finish the GIF")?.commit()?;
         }
-        Sink::Mp4(mut child) => {
+        Sink::Mp4(mut child, file) => {
             drop(child.stdin.take());
             let s = child.wait().context("ffmpeg did not finish")?;
             if !s.success() {
                 bail!("ffmpeg failed ({s}) writing {}", opts.out.display());
             }
+            file.commit()?;
         }
-        Sink::Dir(_) => {}
+        Sink::Dir(dir) => dir.commit()?,
     }
     Ok(RecordReport {
         frames,
@@ -340,15 +335,13 @@ impl LiveRecording {
         if w == 0 || h == 0 || w > u32::from(u16::MAX) || h > u32::from(u16::MAX) {
             bail!("a GIF is 1..=65535 px a side, the window is {w}x{h}");
         }
-        let file = std::fs::File::create(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        let file = crate::output::OutFile::create(&path)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, u16)>(LIVE_QUEUE);
         let encoder = std::thread::Builder::new()
             .name("orbitscope-gif".into())
             .spawn(move || -> Result<usize> {
-                let mut e =
-                    gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[])
-                        .context("cannot start the GIF")?;
+                let mut e = gif::Encoder::new(file, w as u16, h as u16, &[])
+                    .context("cannot start the GIF")?;
                 e.set_repeat(gif::Repeat::Infinite)?;
                 let mut n = 0;
                 for (mut rgba, delay) in rx {
@@ -358,10 +351,7 @@ impl LiveRecording {
                     e.write_frame(&f).context("cannot write a GIF frame")?;
                     n += 1;
                 }
-                e.into_inner()
-                    .context("cannot finish the GIF")?
-                    .flush()
-                    .context("cannot finish the GIF")?;
+                e.into_inner().context("cannot finish the GIF")?.commit()?;
                 Ok(n)
             })
             .context("cannot start the GIF encoder's thread")?;

@@ -61,7 +61,7 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
     let walk_s = started.elapsed().as_secs_f64();
     let final_drift = (section_coords(&x) - z_star).norm();
     let (rss_walk, _) = memory_kb();
-    println!(
+    crate::outln!(
         "walk: {steps} steps in {walk_s:.1} s ({:.2} µs/step); drift from x*(0+): max {max_drift:.3e}, final {final_drift:.3e}; RSS {rss0} → {rss_mid} → {rss_walk} kB",
         1e6 * walk_s / steps.max(1) as f64
     );
@@ -106,14 +106,14 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
         };
         if views.region_cache {
             let n = frames.max(1) as f64;
-            println!(
+            crate::outln!(
                 "region cache: {:.2} panels and {:.2} windows per frame from the cache, {:.1} % of their rows drawn again",
                 cached.0 as f64 / n,
                 cached.1 as f64 / n,
                 100.0 * cached.3 as f64 / cached.2.max(1) as f64
             );
         }
-        println!(
+        crate::outln!(
             "frames: {frames} of {}x{}{} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
             size_px[0],
             size_px[1],
@@ -134,6 +134,6 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
         );
     }
     let (rss, hwm) = memory_kb();
-    println!("memory: RSS {rss} kB, peak {hwm} kB");
+    crate::outln!("memory: RSS {rss} kB, peak {hwm} kB");
     Ok(())
 }

@@ -321,7 +321,10 @@ pub fn view_svg(v: &ViewportDraw, title: &str) -> anyhow::Result<Document> {
 
 /// Writes `doc` to `path`.
 pub fn write_svg(doc: &Document, path: &Path) -> anyhow::Result<()> {
-    svg::save(path, doc).with_context(|| format!("cannot write {}", path.display()))
+    Ok(crate::output::write_bytes(
+        path,
+        doc.to_string().as_bytes(),
+    )?)
 }
 
 /// The view `name` of a drawn frame (one of [`crate::app::tour::VIEW_NAMES`]: `phase`,

@@ -376,7 +376,9 @@ pub struct Exported {
 /// animated step (`playing`) also to `dir/step-NN.gif`, and writes `dir/index.md` with the
 /// titles, captions, formulas and images.
 pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> Result<Exported> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // Built beside `dir` and moved into place at the end: a failed export leaves `dir` as it was.
+    let out_dir = crate::output::OutDir::create(dir)?;
+    let stage = out_dir.staging().to_path_buf();
     let mut app = crate::app::OffscreenApp::new(size)?;
     let mut images = Vec::with_capacity(tour.steps.len());
     let mut gifs = Vec::new();
@@ -400,7 +402,7 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> 
         let (rgba, _) = app.render(&mut model, &snapshot, step.spec.time_s + 1.0)?;
         let name = format!("step-{:02}.png", k + 1);
         let path = dir.join(&name);
-        crate::render::offscreen::write_png(&path, size, &rgba)?;
+        crate::render::offscreen::write_png(&stage.join(&name), size, &rgba)?;
         index.push_str(&format!(
             "## {}. {}\n\n![{}]({name})\n\n",
             k + 1,
@@ -421,7 +423,7 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> 
                     g.seconds,
                     g.fps,
                     g.size,
-                    out.clone(),
+                    stage.join(&name),
                 )
             })
             .with_context(|| format!("{}: step {}'s GIF", step.at, k + 1))?;
@@ -434,9 +436,9 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> 
         ));
         images.push(path);
     }
+    crate::output::write_bytes(&stage.join("index.md"), index.as_bytes())?;
+    out_dir.commit()?;
     let index_path = dir.join("index.md");
-    std::fs::write(&index_path, index)
-        .with_context(|| format!("cannot write {}", index_path.display()))?;
     Ok(Exported {
         images,
         gifs,

@@ -490,9 +490,7 @@ impl App {
                             Ok(()) => {
                                 Status::info(format!("trajectory saved to {}", path.display()))
                             }
-                            Err(e) => {
-                                Status::error(format!("cannot write {}: {e}", path.display()))
-                            }
+                            Err(e) => Status::error(format!("{e:#}")),
                         });
                     }
                 }
@@ -567,7 +565,7 @@ fn save_view_svgs(w: &WindowState, n: u32) -> anyhow::Result<Vec<String>> {
 
 /// Renders the last frame again into an offscreen target of the surface's format and saves it.
 fn save_screenshot(w: &mut WindowState, path: &std::path::Path) -> anyhow::Result<()> {
-    std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    crate::output::check_writable([path])?;
     let (rgba, size) = read_back(w)?;
     write_png(path, size, &rgba)?;
     Ok(())

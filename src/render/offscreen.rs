@@ -142,14 +142,9 @@ impl Offscreen {
 /// Why a PNG could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum PngError {
-    /// The file could not be created or written.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The path.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
+    /// The file could not be created or put in place.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// The encoder failed.
     #[error("cannot encode {path} as PNG: {source}")]
     Encode {
@@ -163,11 +158,8 @@ pub enum PngError {
 /// Writes tightly packed RGBA8 pixels as a PNG file.
 pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), PngError> {
     let name = path.display().to_string();
-    let file = std::fs::File::create(path).map_err(|source| PngError::Io {
-        path: name.clone(),
-        source,
-    })?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size[0], size[1]);
+    let mut file = crate::output::OutFile::create(path).map_err(PngError::Output)?;
+    let mut enc = png::Encoder::new(&mut file, size[0], size[1]);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     let encode = |source| PngError::Encode {
@@ -177,5 +169,5 @@ pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), PngErro
     let mut w = enc.write_header().map_err(encode)?;
     w.write_image_data(rgba).map_err(encode)?;
     w.finish().map_err(encode)?;
-    Ok(())
+    file.commit().map_err(PngError::Output)
 }

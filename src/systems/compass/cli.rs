@@ -14,12 +14,9 @@ use super::report::{CompassReport, analyze_compass};
 use super::sweep::{SweepBranches, SweepOptions};
 use super::transverse_report::analyze_transverse;
 
-/// A CSV file of the walk's table ("cannot write CSV file …" when it cannot be created).
-fn csv_file(path: &std::path::Path) -> Result<std::io::BufWriter<std::fs::File>> {
-    Ok(std::io::BufWriter::new(
-        std::fs::File::create(path)
-            .with_context(|| format!("cannot write CSV file {}", path.display()))?,
-    ))
+/// A CSV file of the walk's table, put in place when the walk succeeds.
+fn csv_file(path: &std::path::Path) -> Result<crate::output::OutFile> {
+    Ok(crate::output::OutFile::create(path)?)
 }
 
 /// `sweep compass`: the period-1 branch, the cascade and the brute-force walks over the
@@ -43,7 +40,7 @@ pub fn sweep(
     }
     // Fail on unwritable outputs before the work.
     if !shard.is_shard() {
-        crate::app::output::check_writable(
+        crate::output::check_writable(
             csv.map(|p| p.as_path())
                 .into_iter()
                 .chain(figures.iter().copied()),
@@ -60,11 +57,11 @@ pub fn sweep(
             max_period: max_period.max(1),
         },
     )?;
-    let bar = crate::app::output::progress_bar(n, "slopes (brute force)");
+    let bar = crate::output::progress_bar(n, "slopes (brute force)");
     let brute = shard.items(n, |mine| branches.brute_force(mine, &|| bar.inc(1)))?;
     bar.finish_and_clear();
     let Some(brute) = brute else {
-        crate::cli::report_shard(shard, n, "brute-force slopes");
+        crate::cli::report_shard(shard, n, "brute-force slopes")?;
         return Ok(());
     };
     let report = branches.report(brute);
@@ -72,7 +69,7 @@ pub fn sweep(
     let elapsed = started.elapsed().as_secs_f64();
     if let Some(path) = csv {
         let mut t = CsvTable::new(
-            crate::app::output::create(path)?,
+            crate::output::OutFile::create(path)?,
             &[
                 "kind",
                 "period",
@@ -111,16 +108,16 @@ pub fn sweep(
                 ))?;
             }
         }
-        t.finish()?;
+        t.finish()?.commit()?;
     }
     for path in figures {
         plot_sweep(&report, path)?;
     }
     if json {
-        println!("{}", serde_json::to_string(&report)?);
+        crate::outln!("{}", serde_json::to_string(&report)?);
         return Ok(());
     }
-    println!(
+    crate::outln!(
         "Sweep of the compass gait over {} slopes ({:.1} s)",
         report.brute_force.len(),
         elapsed
@@ -136,7 +133,7 @@ pub fn sweep(
             _ => "none".to_string(),
         };
         let all: Vec<&_> = b.points.iter().collect();
-        println!(
+        crate::outln!(
             "  period-{} branch: {} points over {}, stable over {}{}",
             b.period,
             b.points.len(),
@@ -145,22 +142,25 @@ pub fn sweep(
             b.ended.as_ref().map_or(String::new(), |e| format!("; {e}"))
         );
     }
-    println!("Bifurcations:");
+    crate::outln!("Bifurcations:");
     for b in &report.bifurcations {
-        println!(
+        crate::outln!(
             "  {} at ψ = {:.7}° ({:.9} rad) on the period-{} branch",
-            b.kind, b.slope_deg, b.slope_rad, b.period
+            b.kind,
+            b.slope_deg,
+            b.slope_rad,
+            b.period
         );
     }
     for n in &report.notes {
-        println!("  note: {n}");
+        crate::outln!("  note: {n}");
     }
     let falls = report
         .brute_force
         .iter()
         .filter(|(_, v)| v.is_empty())
         .count();
-    println!(
+    crate::outln!(
         "Brute force: {} slopes, {} steps after {} transient steps each; the walker fell at {} of them",
         report.brute_force.len(),
         keep,
@@ -321,29 +321,29 @@ pub fn basin(
         }
     }
     if !shard.is_shard() {
-        crate::app::output::check_writable(csv.into_iter().chain(figures.iter().copied()))?;
+        crate::output::check_writable(csv.into_iter().chain(figures.iter().copied()))?;
     }
     let started = std::time::Instant::now();
     let setup = BasinSetup::new(&params, &opts)?;
     eprintln!("{}", setup.early_exit_note());
     let rows = setup.row_count();
-    let bar = crate::app::output::progress_bar(rows, "rows");
+    let bar = crate::output::progress_bar(rows, "rows");
     let Some(fates) = shard.items(rows, |mine| setup.rows(mine, &|| bar.inc(1)))? else {
         bar.finish_and_clear();
-        crate::cli::report_shard(shard, rows, "rows");
+        crate::cli::report_shard(shard, rows, "rows")?;
         return Ok(());
     };
     bar.finish_and_clear();
     let b = setup.finish(fates);
     let elapsed = started.elapsed().as_secs_f64();
-    println!(
+    crate::outln!(
         "Basin of the gait at ψ = {:.4}° on Γ+ through z* = (q1, dq1, dq2) = ({:.6}, {:.6}, {:.6})",
         params.slope_rad.to_degrees(),
         b.fixed_point[0],
         b.fixed_point[1],
         b.fixed_point[2]
     );
-    println!(
+    crate::outln!(
         "  grid {g}x{g}, dq1 ± {:.3} rad/s, dq2 ± {:.3} rad/s, up to {} steps; {:.1} s on {} threads",
         opts.range_dq1,
         opts.range_dq2,
@@ -352,7 +352,7 @@ pub fn basin(
         rayon::current_num_threads(),
         g = opts.grid
     );
-    println!("  {}", super::basin::FATE_WORDS.shares(b.counts()));
+    crate::outln!("  {}", super::basin::FATE_WORDS.shares(b.counts()));
     if let Some(path) = csv {
         crate::app::fates::write_csv(
             path,
@@ -403,38 +403,40 @@ fn fmt_c(c: &[f64; 2]) -> String {
     }
 }
 
-fn print_report(r: &CompassReport) {
+fn print_report(r: &CompassReport) -> Result<()> {
     let v4 = |v: &[f64; 4]| format!("[{:+.8}, {:+.8}, {:+.8}, {:+.8}]", v[0], v[1], v[2], v[3]);
-    println!("Passive compass biped, period-1 gait");
-    println!(
+    crate::outln!("Passive compass biped, period-1 gait");
+    crate::outln!(
         "  slope                 {:.6} rad = {:.4} deg",
-        r.slope_rad, r.slope_deg
+        r.slope_rad,
+        r.slope_deg
     );
-    println!("  period Te             {:.10} s", r.period_s);
-    println!("  x*(0+) [q1 dq1 q2 dq2] {}", v4(&r.fixed_point));
-    println!("  x*(Te-)               {}", v4(&r.pre_impact));
-    println!("  f*(0)                 {}", v4(&r.field_at_start));
-    println!("  m+                    {}", v4(&r.guard_normal));
-    println!("  cos(m+, f*(0))        {:.6}", r.cos_normal_field);
-    println!(
+    crate::outln!("  period Te             {:.10} s", r.period_s);
+    crate::outln!("  x*(0+) [q1 dq1 q2 dq2] {}", v4(&r.fixed_point));
+    crate::outln!("  x*(Te-)               {}", v4(&r.pre_impact));
+    crate::outln!("  f*(0)                 {}", v4(&r.field_at_start));
+    crate::outln!("  m+                    {}", v4(&r.guard_normal));
+    crate::outln!("  cos(m+, f*(0))        {:.6}", r.cos_normal_field);
+    crate::outln!(
         "  Newton                {} iterations, residual {:.2e}",
-        r.newton_iterations, r.newton_residual
+        r.newton_iterations,
+        r.newton_residual
     );
-    println!("  Poincare map on T Gamma+ (basis e1=(1,0,-1,0), e2=(0,1,0,0), e3=(0,0,0,1)):");
+    crate::outln!("  Poincare map on T Gamma+ (basis e1=(1,0,-1,0), e2=(0,1,0,0), e3=(0,0,0,1)):");
     for row in &r.poincare_jacobian {
-        println!("    [{:+.10} {:+.10} {:+.10}]", row[0], row[1], row[2]);
+        crate::outln!("    [{:+.10} {:+.10} {:+.10}]", row[0], row[1], row[2]);
     }
-    println!("  multipliers (exact: variational equations + saltation)");
+    crate::outln!("  multipliers (exact: variational equations + saltation)");
     for c in &r.multipliers {
-        println!("    {}", fmt_c(c));
+        crate::outln!("    {}", fmt_c(c));
     }
-    println!("  multipliers (central differences of the return map)");
+    crate::outln!("  multipliers (central differences of the return map)");
     for c in &r.multipliers_fd {
-        println!("    {}", fmt_c(c));
+        crate::outln!("    {}", fmt_c(c));
     }
-    println!("  max |J_exact - J_fd|  {:.2e}", r.jacobian_fd_max_diff);
-    println!("  spectral radius       {:.10}", r.spectral_radius);
-    println!(
+    crate::outln!("  max |J_exact - J_fd|  {:.2e}", r.jacobian_fd_max_diff);
+    crate::outln!("  spectral radius       {:.10}", r.spectral_radius);
+    crate::outln!(
         "  contraction per step  {}  (simulated walkers, steps {}..{} of {}, {})",
         r.contraction_per_step
             .map_or("undetermined".to_string(), |c| format!("{c:.10}")),
@@ -443,7 +445,7 @@ fn print_report(r: &CompassReport) {
         r.contraction.steps,
         r.contraction.dominant
     );
-    println!(
+    crate::outln!(
         "  gait is {}",
         if r.spectral_radius < 1.0 {
             "STABLE"
@@ -452,20 +454,21 @@ fn print_report(r: &CompassReport) {
         }
     );
     if let Some(note) = &r.lecture_comparison_note {
-        println!("Lecture comparison: {note}");
+        crate::outln!("Lecture comparison: {note}");
     } else {
-        println!("Lecture comparison");
+        crate::outln!("Lecture comparison");
     }
     for item in &r.lecture_comparison {
-        println!(
+        crate::outln!(
             "  {:<18} lecture {:<22} ours {:<26} {}",
             item.quantity,
             item.lecture,
             item.ours,
             if item.agrees { "ok" } else { "DIFFERS" }
         );
-        println!("      {}", item.explanation);
+        crate::outln!("      {}", item.explanation);
     }
+    Ok(())
 }
 
 /// `analyze compass`: the gait, its multipliers three ways, the lecture comparison (and with
@@ -485,32 +488,36 @@ pub fn analyze(params: CompassParams, json: bool, transverse: bool) -> Result<()
             obj.insert("transverse".into(), serde_json::to_value(&t.transverse)?);
             obj.insert("sections".into(), serde_json::to_value(&t.sections)?);
         }
-        println!("{}", serde_json::to_string(&v)?);
+        crate::outln!("{}", serde_json::to_string(&v)?);
     } else {
-        print_report(&report);
+        print_report(&report)?;
         if let Some(t) = &extra {
-            print_transverse(t, report.lecture_comparison_note.as_deref());
+            print_transverse(t, report.lecture_comparison_note.as_deref())?;
         }
     }
     Ok(())
 }
 
-fn print_matrix(name: &str, m: &[[f64; 3]; 3]) {
+fn print_matrix(name: &str, m: &[[f64; 3]; 3]) -> Result<()> {
     for (i, row) in m.iter().enumerate() {
         let label = if i == 0 { name } else { "" };
-        println!(
+        crate::outln!(
             "  {label:<22}[{:+.9} {:+.9} {:+.9}]",
-            row[0], row[1], row[2]
+            row[0],
+            row[1],
+            row[2]
         );
     }
+    Ok(())
 }
 
-fn print_eigs(name: &str, v: &[[f64; 2]]) {
+fn print_eigs(name: &str, v: &[[f64; 2]]) -> Result<()> {
     let parts: Vec<String> = v
         .iter()
         .map(|c| format!("{:+.9}{:+.9}i (|.| = {:.9})", c[0], c[1], c[0].hypot(c[1])))
         .collect();
-    println!("  {name:<22}{}", parts.join(", "));
+    crate::outln!("  {name:<22}{}", parts.join(", "));
+    Ok(())
 }
 
 /// The transverse report; the comparison with the lecture's A0 only where the lecture's
@@ -518,60 +525,70 @@ fn print_eigs(name: &str, v: &[[f64; 2]]) {
 fn print_transverse(
     t: &crate::systems::compass::transverse_report::TransverseReport,
     not_compared: Option<&str>,
-) {
+) -> Result<()> {
     let tr = &t.transverse;
-    println!("Virtual holonomic constraint and hybrid transverse linearization");
-    println!("  constraint            {}", t.vhc.generator);
-    println!(
+    crate::outln!("Virtual holonomic constraint and hybrid transverse linearization");
+    crate::outln!("  constraint            {}", t.vhc.generator);
+    crate::outln!(
         "  annihilator B⊥        [{}, {}]  (of the hip-torque input)",
-        t.vhc.annihilator[0], t.vhc.annihilator[1]
+        t.vhc.annihilator[0],
+        t.vhc.annihilator[1]
     );
-    println!("  |phi' − dq2/dq1|      {:.2e}", t.vhc.phi_prime_mismatch);
-    println!("  max |I| on the cycle  {:.2e}", tr.max_integral_on_cycle);
-    println!(
+    crate::outln!("  |phi' − dq2/dq1|      {:.2e}", t.vhc.phi_prime_mismatch);
+    crate::outln!("  max |I| on the cycle  {:.2e}", tr.max_integral_on_cycle);
+    crate::outln!(
         "  gamma+/gamma-         theta = {:+.6} / {:+.6} rad; jump dtheta+ = {:.6} dtheta- (leaves Z by {:.1e})",
-        t.vhc.gamma_plus_theta, t.vhc.gamma_minus_theta, t.vhc.jump_gain, t.vhc.jump_leaves_z
+        t.vhc.gamma_plus_theta,
+        t.vhc.gamma_minus_theta,
+        t.vhc.jump_gain,
+        t.vhc.jump_leaves_z
     );
-    println!("  x_perp                [I, y, dy], y = q2 − phi(q1)");
-    print_matrix("A0 = L Phi_perp(Te)", &tr.a0);
-    print_matrix("L", &tr.jump);
-    print_matrix("Phi_perp(Te)", &tr.arc_transition);
-    println!(
+    crate::outln!("  x_perp                [I, y, dy], y = q2 − phi(q1)");
+    print_matrix("A0 = L Phi_perp(Te)", &tr.a0)?;
+    print_matrix("L", &tr.jump)?;
+    print_matrix("Phi_perp(Te)", &tr.arc_transition)?;
+    crate::outln!(
         "  Phi_perp two routes   {:.2e} (integrating A(tau) vs projected variational equations)",
         tr.arc_transition_route_difference
     );
-    print_eigs("eig(A0)", &tr.eigenvalues);
-    println!("  vs Poincare map       {:.2e}", tr.eigenvalues_vs_poincare);
+    print_eigs("eig(A0)", &tr.eigenvalues)?;
+    crate::outln!("  vs Poincare map       {:.2e}", tr.eigenvalues_vs_poincare);
     let c = &tr.lecture_a0_comparison;
     if let Some(why) = not_compared {
-        println!("  lecture A0            {why}");
+        crate::outln!("  lecture A0            {why}");
     } else {
-        print_lecture_a0(c);
+        print_lecture_a0(c)?;
     }
-    println!("Moving Poincare sections (eigenvalues of the linearized return map)");
+    crate::outln!("Moving Poincare sections (eigenvalues of the linearized return map)");
     for s in &t.sections {
-        println!(
+        crate::outln!(
             "  {:<22}{} phases, max |eig − multipliers| = {:.2e}",
             s.family,
             s.tau_s.len(),
             s.max_difference
         );
     }
+    Ok(())
 }
 
-fn print_lecture_a0(c: &crate::systems::compass::transverse_report::LectureA0Comparison) {
-    print_matrix("lecture A0", &c.lecture_a0);
-    print_eigs("eig(lecture A0)", &c.lecture_eigenvalues);
-    print_eigs("eig(A0), no proj.", &c.without_projection_eigenvalues);
-    println!(
+fn print_lecture_a0(
+    c: &crate::systems::compass::transverse_report::LectureA0Comparison,
+) -> Result<()> {
+    print_matrix("lecture A0", &c.lecture_a0)?;
+    print_eigs("eig(lecture A0)", &c.lecture_eigenvalues)?;
+    print_eigs("eig(A0), no proj.", &c.without_projection_eigenvalues)?;
+    crate::outln!(
         "  trace lecture / ours  {:+.6} / {:+.6}",
-        c.trace[0], c.trace[1]
+        c.trace[0],
+        c.trace[1]
     );
-    println!(
+    crate::outln!(
         "  det lecture / ours    {:+.6} / {:+.6}",
-        c.determinant[0], c.determinant[1]
+        c.determinant[0],
+        c.determinant[1]
     );
-    println!("  comparison            {}", c.explanation);
+    crate::outln!("  comparison            {}", c.explanation);
+    Ok(())
 }
 
 /// `simulate compass-lqr`: the actuated walker under the hybrid transverse LQR (or without it).
@@ -616,7 +633,7 @@ pub fn simulate_controlled(
     };
     let d = design(&params, weights).context("controller design failed")?;
     let rho_cl = d.riccati.closed_loop_radius();
-    println!(
+    crate::outln!(
         "actuated compass at {:.4} deg: period-1 gait Te = {:.6} s, open-loop rho = {:.6} ({}); hybrid transverse LQR (Q = diag({q}), R = {r}): closed-loop rho = {:.6}, Riccati periodic after {} periods",
         params.slope_rad.to_degrees(),
         d.gait.period_s,
@@ -629,7 +646,7 @@ pub fn simulate_controlled(
         rho_cl,
         d.riccati.periods
     );
-    println!(
+    crate::outln!(
         "controller {}; start x0 = x*(0+) + [{}, {}, {}, {}]",
         if on { "ON" } else { "OFF (u = 0)" },
         delta[0],
@@ -638,28 +655,29 @@ pub fn simulate_controlled(
         delta[3]
     );
     let w = walk_controlled(&d, &(d.gait.fixed_point + delta), n_steps, on);
-    println!("  step  |z - z*| on Gamma+   max |u| (N m)");
+    crate::outln!("  step  |z - z*| on Gamma+   max |u| (N m)");
     for (k, (dist, u)) in w.distances.iter().zip(&w.max_torque_nm).enumerate() {
-        println!("  {:>4}  {dist:<20.6e} {u:.3e}", k + 1);
+        crate::outln!("  {:>4}  {dist:<20.6e} {u:.3e}", k + 1);
         if let Some(o) = out.as_mut() {
             o.row((k + 1, dist, u))?;
         }
     }
-    if let Some(o) = out {
-        o.finish()?;
-    }
+    let out = out.map(|o| o.finish()).transpose()?;
     if on {
         if let Some(c) = w.contraction(2) {
-            println!("  measured contraction per step {c:.6} (predicted {rho_cl:.6})");
+            crate::outln!("  measured contraction per step {c:.6} (predicted {rho_cl:.6})");
         }
     } else if let Some(last) = w.distances.last() {
-        println!(
+        crate::outln!(
             "  open loop: |z - z*| = {last:.3e} after {} steps (the unstable gait is left)",
             w.distances.len()
         );
     }
     if let Some(f) = w.failure {
         bail!("the walk of {n_steps} steps failed: {f}");
+    }
+    if let Some(o) = out {
+        o.commit()?;
     }
     Ok(())
 }
@@ -704,7 +722,7 @@ pub fn simulate(
     };
     let x0 = gait.fixed_point + delta;
     let result = walk(&model, &x0, n_steps, &walk_opts);
-    println!(
+    crate::outln!(
         "gait at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
         params.slope_rad.to_degrees(),
         gait.period_s,
@@ -713,9 +731,16 @@ pub fn simulate(
         delta[2],
         delta[3]
     );
-    println!(
+    crate::outln!(
         "{:>5} {:>12} {:>12} {:>13} {:>13} {:>13} {:>13} {:>11}",
-        "step", "t_s", "period_s", "q1", "dq1", "q2", "dq2", "|x-x*|"
+        "step",
+        "t_s",
+        "period_s",
+        "q1",
+        "dq1",
+        "q2",
+        "dq2",
+        "|x-x*|"
     );
     let mut t = 0.0;
     for (k, s) in result.steps.iter().enumerate() {
@@ -723,7 +748,7 @@ pub fn simulate(
         let x = s.post;
         let dist = (x - gait.fixed_point).norm();
         let row = [t, s.duration_s, x[0], x[1], x[2], x[3], dist];
-        println!(
+        crate::outln!(
             "{:>5} {:>12.6} {:>12.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>11.3e}",
             k + 1,
             row[0],
@@ -738,11 +763,12 @@ pub fn simulate(
             w.row((k + 1, row))?;
         }
     }
-    if let Some(w) = out {
-        w.finish()?;
-    }
+    let out = out.map(|w| w.finish()).transpose()?;
     if let Some(e) = result.failure {
         bail!("the walk of {n_steps} steps failed {e}");
+    }
+    if let Some(w) = out {
+        w.commit()?;
     }
     Ok(())
 }
@@ -786,7 +812,7 @@ pub fn plan(
             &GaitOptions::default(),
         );
         if json {
-            println!(
+            crate::outln!(
                 "{}",
                 serde_json::to_string(&serde_json::json!({
                     "hunted": h,
@@ -800,23 +826,27 @@ pub fn plan(
             return Ok(());
         }
         let a = &h.cycle.arcs[0];
-        println!(
+        crate::outln!(
             "Passive gait hunted with a Chebyshev constraint of degree {} ({} homotopy/degree stages)",
-            h.cycle.degree, h.stages
+            h.cycle.degree,
+            h.stages
         );
-        println!("  residual              {:.2e}", h.cycle.residual);
-        println!(
+        crate::outln!("  residual              {:.2e}", h.cycle.residual);
+        crate::outln!(
             "  x*(0+)                [{:+.9}, {:+.9}, {:+.9}, {:+.9}]",
-            x[0], x[1], x[2], x[3]
+            x[0],
+            x[1],
+            x[2],
+            x[3]
         );
-        println!("  period                {:.9} s", a.duration_s);
-        println!("  max |hip torque| on the arc {:.2e} N·m", a.max_torque_nm);
+        crate::outln!("  period                {:.9} s", a.duration_s);
+        crate::outln!("  max |hip torque| on the arc {:.2e} N·m", a.max_torque_nm);
         match check {
             Ok(g) => {
                 let d = (0..4)
                     .map(|i| (x[i] - g.fixed_point[i]).abs())
                     .fold(0.0, f64::max);
-                println!(
+                crate::outln!(
                     "  Newton shooting from it: |Δx*(0+)| = {d:.2e}, Te = {:.9} s, ρ = {:.4} ({})",
                     g.period_s,
                     g.spectral_radius(),
@@ -827,29 +857,30 @@ pub fn plan(
                     }
                 );
             }
-            Err(e) => println!("  Newton shooting from it failed: {e}"),
+            Err(e) => crate::outln!("  Newton shooting from it failed: {e}"),
         }
         return Ok(());
     }
     let (basis, degree) = VhcBasis::parse(vhc)?;
     let c = plan_compass_cycle(&params, basis, degree, jumps, step_rad)?;
     if json {
-        println!("{}", serde_json::to_string(&c)?);
+        crate::outln!("{}", serde_json::to_string(&c)?);
         return Ok(());
     }
-    println!(
+    crate::outln!(
         "Planned cycle of the actuated compass at ψ = {:.4}° with φ = {vhc} on [{:.3}, {:.3}] rad",
         params.slope_rad.to_degrees(),
         c.domain[0],
         c.domain[1]
     );
-    println!(
+    crate::outln!(
         "  residual              {:.2e} ({} iterations)",
-        c.residual, c.iterations
+        c.residual,
+        c.iterations
     );
     for (k, a) in c.arcs.iter().enumerate() {
         let b = a.boundary;
-        println!(
+        crate::outln!(
             "  arc {}: theta+ {:+.6}, theta- {:+.6}, dtheta+ {:+.6}, dtheta- {:+.6}",
             k + 1,
             b[0],
@@ -857,16 +888,19 @@ pub fn plan(
             b[2],
             b[3]
         );
-        println!(
+        crate::outln!(
             "         duration {:.6} s, max |hip torque| {:.3} N·m, min dtheta² {:.4}",
-            a.duration_s, a.max_torque_nm, a.min_theta_dot_sq
+            a.duration_s,
+            a.max_torque_nm,
+            a.min_theta_dot_sq
         );
         let coeffs: Vec<String> = a.coeffs.iter().map(|v| format!("{v:+.6}")).collect();
-        println!("         P = [{}]", coeffs.join(", "));
+        crate::outln!("         P = [{}]", coeffs.join(", "));
     }
-    println!(
+    crate::outln!(
         "  check: computed-torque closed loop from the planned start returns to it within {:.2e} after {:.6} s",
-        c.simulated_return_error, c.simulated_period_s
+        c.simulated_return_error,
+        c.simulated_period_s
     );
     Ok(())
 }

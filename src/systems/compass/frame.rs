@@ -104,7 +104,7 @@ impl SystemFrame for CompassFrame {
                 s.transverse.map_or([None; 3], |t| t.map(Some)),
             ))?;
         }
-        t.finish()
+        t.finish().map(|_| ())
     }
     fn probe(&self) -> serde_json::Value {
         let g = self.gait.as_ref();

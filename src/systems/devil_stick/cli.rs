@@ -51,11 +51,11 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
     let (r, _) =
         analyze_stick(&st.params, &st.spec, st.weights).context("devil stick analysis failed")?;
     if json {
-        println!("{}", serde_json::to_string(&r)?);
+        crate::outln!("{}", serde_json::to_string(&r)?);
         return Ok(());
     }
     let p = &r.params;
-    println!(
+    crate::outln!(
         "Devil stick ({}): m = {} kg, L = {} m, J = mL²/12 = {:.4e} kg·m², ρ = {} m, μ = {}, g = {} m/s²",
         sc.source,
         p.mass_kg,
@@ -66,11 +66,13 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
         p.gravity_m_s2
     );
     let s = &r.shape;
-    println!(
+    crate::outln!(
         "planned propeller cycle (searched {} shapes, {} rejected; {:.0} ms):",
-        r.search.evaluations, r.search.rejected, r.plan_ms
+        r.search.evaluations,
+        r.search.rejected,
+        r.plan_ms
     );
-    println!(
+    crate::outln!(
         "  constraint r = {:.5} {:+.5} cos φ {:+.5} sin φ m,  θ = φ {:+.5} {:+.5} cos φ {:+.5} sin φ rad",
         s.radius_m,
         s.r_harmonics_m[0][0],
@@ -79,7 +81,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
         s.theta_harmonics_rad[0][0],
         s.theta_harmonics_rad[0][1]
     );
-    println!(
+    crate::outln!(
         "  period T = {:.12} s (asked {} s), φ̇(0) = {:.6} rad/s, d0 = {:.6} m (contact from {:.4} to {:.4} m)",
         r.period_s,
         r.spec.period_s,
@@ -89,7 +91,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
         r.contact_range_m[0]
     );
     let c = &r.residuals;
-    println!(
+    crate::outln!(
         "  residuals: φ̇ continuity {:.1e} rad/s, period {:.1e} s, r {:.1e} m, θ {:.1e} rad, velocities {:.1e} (max {:.1e}); {} iterations, singular values {:?}",
         c.spin_continuity_rad_s,
         c.period_s,
@@ -104,7 +106,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
             .collect::<Vec<_>>()
     );
     let m = &r.margin;
-    println!(
+    crate::outln!(
         "  friction cone: margin ≥ {:.4} rad of atan μ = {:.4} rad (at φ = {:.3} rad; start shape {:.4} rad), Fn in [{:.3}, {:.3}] N, |Ft|/Fn ≤ {:.4} (μ = {})",
         m.min_margin_rad,
         m.cone_half_angle_rad,
@@ -115,13 +117,14 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
         m.max_friction_ratio,
         p.friction_coeff
     );
-    println!(
+    crate::outln!(
         "hybrid transverse linearization (x⊥ = [I, y1, y2, ẏ1, ẏ2], v = (ÿ1, ÿ2) after PFL; {:.0} ms with the Riccati solve):",
         r.design_ms
     );
-    println!(
+    crate::outln!(
         "  phase closure |φ*(T) − 2π| = {:.1e} rad, max |Dh f*| = {:.1e}",
-        r.phase_closure_rad, r.max_dh_f
+        r.phase_closure_rad,
+        r.max_dh_f
     );
     let jump_dev = r
         .jump
@@ -133,41 +136,44 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
                 .map(move |(j, v)| (v - if i == j { 1.0 } else { 0.0 }).abs())
         })
         .fold(0.0, f64::max);
-    println!(
+    crate::outln!(
         "  jump L at the contact reset: |L − I| = {jump_dev:.1e} (x⊥ is continuous across the reset; the field jumps only along φ)"
     );
-    println!(
+    crate::outln!(
         "  open-loop multipliers (v = 0): {}",
         fmt_c(&r.open_loop_multipliers)
     );
-    println!(
+    crate::outln!(
         "LQR: Q = diag({:?}), R = diag({:?}); Riccati periodic after {} periods (residual {:.1e})",
-        r.weights.q, r.weights.r, r.riccati_periods, r.riccati_residual
+        r.weights.q,
+        r.weights.r,
+        r.riccati_periods,
+        r.riccati_residual
     );
-    println!(
+    crate::outln!(
         "  closed-loop multipliers (linear): {}  → ρ = {:.6}",
         fmt_c(&r.closed_loop_multipliers),
         r.closed_loop_radius
     );
-    println!(
+    crate::outln!(
         "  nonlinear closed loop, variational monodromy: {}",
         fmt_c(&r.closed_loop_variational_multipliers)
     );
     let m = &r.return_map;
-    println!(
+    crate::outln!(
         "  return map on φ = 0 (|P(z*) − z*| = {:.1e}): variational + saltation {}; central differences agree to {:.1e}",
         m.return_residual,
         fmt_pairs(&m.variational),
         m.routes_distance
     );
-    println!("  K(0) = {:.3?}", r.gain_at_start);
-    println!("  max |K| over the cycle = {:.3?}", r.gain_max_abs);
-    println!(
+    crate::outln!("  K(0) = {:.3?}", r.gain_at_start);
+    crate::outln!("  max |K| over the cycle = {:.3?}", r.gain_max_abs);
+    crate::outln!(
         "evidence ({} revolutions):",
         crate::systems::devil_stick::report::EVIDENCE_REVOLUTIONS
     );
     for e in &r.evidence {
-        println!(
+        crate::outln!(
             "  {:<9} controller on: contraction {} per revolution, max |Ft| {:.3} N, max Fn {:.3} N, clipped {:.1} % | open loop: growth {} per revolution, {}",
             e.name,
             e.closed_loop_contraction
@@ -184,7 +190,7 @@ pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
         );
     }
     if let Some(w) = &r.saturation_warning {
-        println!("warning: {w}");
+        crate::outln!("warning: {w}");
     }
     Ok(())
 }
@@ -359,7 +365,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
     };
     let dt = ctrl.plan.period_s / 100.0;
     let run = run_stick(&ctrl, &x0, a.periods, mode, a.csv.as_ref().map(|_| dt));
-    println!(
+    crate::outln!(
         "devil stick, {} ({}); T = {:.6} s, closed-loop ρ = {:.4}; start x*(0) + δ with {}",
         if on {
             "controller on (PFL + hybrid transverse LQR, saturated into the friction cone)"
@@ -371,7 +377,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         ctrl.closed_loop_radius(),
         pert
     );
-    println!(
+    crate::outln!(
         "  rev   t_reset [s]    |x⊥|        I          y1 [m]       y2 [rad]     ẏ1 [m/s]     ẏ2 [rad/s]"
     );
     for (k, xp) in run.transverse_at_resets.iter().enumerate() {
@@ -380,7 +386,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         } else {
             run.reset_times_s[k - 1]
         };
-        println!(
+        crate::outln!(
             "  {k:>3}   {t:<12.6}  {:<10.3e}  {:<+10.3e} {:<+12.3e} {:<+12.3e} {:<+12.3e} {:<+12.3e}",
             scaled_norm(xp),
             xp[0],
@@ -391,9 +397,9 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
         );
     }
     if let Some(c) = run.contraction(0) {
-        println!("  contraction per revolution: {c:.4}");
+        crate::outln!("  contraction per revolution: {c:.4}");
     }
-    println!(
+    crate::outln!(
         "  largest force applied: |Ft| {:.3} N, Fn {:.3} N; clipped into the cone in {:.1} % of the samples",
         run.max_force_n[0],
         run.max_force_n[1],
@@ -401,7 +407,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
     );
     if on && run.saturated_fraction > crate::systems::devil_stick::control::SATURATION_WARN_FRACTION
     {
-        println!(
+        crate::outln!(
             "warning: the feedback saturates: {:.0} % of the samples were clipped into the friction cone; the linear ρ = {:.4} does not describe this run",
             100.0 * run.saturated_fraction,
             ctrl.closed_loop_radius()
@@ -413,14 +419,14 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
             &["i", "y1_m", "y2_rad", "dy1_m_s", "dy2_rad_s"],
         ]
         .concat();
-        let mut t = CsvTable::new(crate::app::output::create(path)?, &header)?;
+        let mut t = CsvTable::new(crate::output::OutFile::create(path)?, &header)?;
         for s in &run.samples {
             let x: [f64; 6] = s.state.into();
             let f: [f64; 2] = s.force_n.into();
             t.row((s.t_s, x, f, s.transverse))?;
         }
-        t.finish()?;
-        println!("  wrote {} ({} samples)", path.display(), run.samples.len());
+        t.finish()?.commit()?;
+        crate::outln!("  wrote {} ({} samples)", path.display(), run.samples.len());
     }
     if let Some(d) = &run.dropped {
         bail!("{d}");
@@ -512,7 +518,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         bail!("--x and --y must be different coordinates");
     }
     if !a.shard.is_shard() {
-        crate::app::output::check_writable([a.csv, a.png, a.svg].into_iter().flatten())?;
+        crate::output::check_writable([a.csv, a.png, a.svg].into_iter().flatten())?;
     }
     let sc = load(a.scenario)?;
     let ctrl = design(
@@ -521,20 +527,20 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         sc.config::<super::StickConfig>().scenario.weights,
     )?;
     let ret = closed_loop_return(&ctrl)?;
-    println!(
+    crate::outln!(
         "Devil stick under its controller: return map on φ = 0 at the cycle, |P(z*) − z*| = {:.1e}",
         ret.return_residual
     );
-    println!(
+    crate::outln!(
         "  multipliers, variational + saltation: {}",
         fmt_pairs(&ret.variational)
     );
-    println!(
+    crate::outln!(
         "  multipliers, central differences:     {} (max difference {:.1e})",
         fmt_pairs(&ret.finite_differences),
         ret.routes_distance
     );
-    println!(
+    crate::outln!(
         "  linear prediction (Riccati design):    {} (off by {:.1e})",
         fmt_pairs(&ret.linear),
         ret.linear_distance
@@ -546,20 +552,20 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     };
     let started = std::time::Instant::now();
     let rows = slice.grid;
-    let bar = crate::app::output::progress_bar(rows, "rows");
+    let bar = crate::output::progress_bar(rows, "rows");
     let fates = closed_loop_basin_rows(&ctrl, &slice, a.revolutions, CAUGHT_TOL, |job| {
         a.shard.items(rows, |mine| job(mine, &|| bar.inc(1)))
     })?;
     bar.finish_and_clear();
     let Some(fates) = fates else {
-        crate::cli::report_shard(a.shard, rows, "rows");
+        crate::cli::report_shard(a.shard, rows, "rows")?;
         return Ok(());
     };
     let b = SliceFates::of_rows(&slice, fates);
     let elapsed = started.elapsed().as_secs_f64();
     // The section's coordinates skip φ (index 2 of the state).
     let (nx, ny) = (SECTION_COORDS[kx], SECTION_COORDS[ky]);
-    println!(
+    crate::outln!(
         "  basin: grid {g}x{g}, δ{nx} ± {hx} {}, δ{ny} ± {hy} {}, up to {} revolutions; {elapsed:.1} s on {} threads",
         SECTION_UNITS[kx],
         SECTION_UNITS[ky],
@@ -567,7 +573,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         rayon::current_num_threads(),
         g = a.grid
     );
-    println!("  {}", super::control::FATE_WORDS.shares(b.counts()));
+    crate::outln!("  {}", super::control::FATE_WORDS.shares(b.counts()));
     let cx = format!("{nx}_offset_{}", SECTION_UNITS[kx].replace('/', "_"));
     let cy = format!("{ny}_offset_{}", SECTION_UNITS[ky].replace('/', "_"));
     if let Some(path) = a.csv {

@@ -184,7 +184,7 @@ impl SystemFrame for StickFrame {
                 u8::from(s.after_reset),
             ))?;
         }
-        t.finish()
+        t.finish().map(|_| ())
     }
     fn probe(&self) -> serde_json::Value {
         serde_json::json!({ "stick": {

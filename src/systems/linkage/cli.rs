@@ -172,7 +172,7 @@ impl crate::cli::SystemCli for LinkageCli {
             }
             // A shard writes its part only.
             if !a.shard.options()?.is_shard() {
-                crate::app::output::check_writable(
+                crate::output::check_writable(
                     [&a.png, &a.svg].into_iter().flatten().map(|p| p.as_path()),
                 )?;
             }
@@ -413,7 +413,7 @@ where
                 })
             })
             .collect();
-        println!(
+        crate::outln!(
             "{}",
             serde_json::json!({
                 "scenario": source,
@@ -426,18 +426,18 @@ where
         );
         return Ok(());
     }
-    println!(
+    crate::outln!(
         "Linkage {source}: the gait over {} slopes ({:.4}°..{:.4}°, {elapsed_s:.1} s), the period-doubling cascade up to period {max_period}",
         slopes.len(),
         slopes[0].to_degrees(),
         slopes[slopes.len() - 1].to_degrees()
     );
     for b in &branches {
-        println!("  period-{} branch:", b.period);
-        println!("  slope_deg   cycle_s        spectral radius");
+        crate::outln!("  period-{} branch:", b.period);
+        crate::outln!("  slope_deg   cycle_s        spectral radius");
         for o in &b.points {
             let rho = o.spectral_radius();
-            println!(
+            crate::outln!(
                 "  {:>9.4}   {:.10}  {:.10} {}",
                 o.parameter.to_degrees(),
                 o.step_durations_s.iter().sum::<f64>(),
@@ -446,7 +446,7 @@ where
             );
         }
         for x in &b.bifurcations {
-            println!(
+            crate::outln!(
                 "  {} at ψ = {:.7}° ({:.9} rad) on the period-{} branch",
                 x.kind.words(),
                 x.parameter.to_degrees(),
@@ -455,11 +455,11 @@ where
             );
         }
         if let Some(e) = &b.ended {
-            println!("  {e}");
+            crate::outln!("  {e}");
         }
     }
     for n in &notes {
-        println!("  {n}");
+        crate::outln!("  {n}");
     }
     Ok(())
 }
@@ -526,11 +526,11 @@ where
         opts: &opts,
     };
     let shard = a.shard.options()?;
-    let bar = crate::app::output::progress_bar(a.grid, "rows");
+    let bar = crate::output::progress_bar(a.grid, "rows");
     let rows = shard.items(a.grid, |mine| job.rows::<M>(sys, mine, &|| bar.inc(1)))?;
     bar.finish_and_clear();
     let Some(rows) = rows else {
-        crate::cli::report_shard(&shard, a.grid, "rows");
+        crate::cli::report_shard(&shard, a.grid, "rows")?;
         return Ok(());
     };
     let fates = job.fates(rows);
@@ -548,7 +548,7 @@ where
                 Fate::Undecided => serde_json::json!(["undecided", 0]),
             }
         };
-        println!(
+        crate::outln!(
             "{}",
             serde_json::json!({
                 "scenario": a.scenario,
@@ -561,17 +561,17 @@ where
             })
         );
     } else {
-        println!(
+        crate::outln!(
             "Basin of {}'s {what_cycle} (step {period_s:.6} s, spectral radius {rho:.6}) on {what}",
             a.scenario
         );
-        println!(
+        crate::outln!(
             "  grid {g}x{g}, up to {} strikes; {elapsed:.1} s on {} threads",
             a.max_steps,
             rayon::current_num_threads(),
             g = a.grid
         );
-        println!("  {}", FATE_WORDS.shares(counts));
+        crate::outln!("  {}", FATE_WORDS.shares(counts));
     }
     for path in [&a.png, &a.svg].into_iter().flatten() {
         let [xl, yl] = labels.clone();
@@ -614,13 +614,13 @@ where
         delta = SVector::<f64, M>::from_column_slice(&v);
     }
     let rho = g.multipliers.first().map_or(f64::NAN, |c| c.norm());
-    println!(
+    crate::outln!(
         "Linkage {}: gait step {:.10} s, spectral radius {rho:.10}; from z* + {:?}",
         a.scenario,
         g.period_s,
         delta.as_slice()
     );
-    println!("  step   t_s            |z - z*|        ratio");
+    crate::outln!("  step   t_s            |z - z*|        ratio");
     let (mut z, mut t, mut prev) = (z_star + delta, 0.0, delta.norm());
     for k in 1..=a.steps {
         let r = return_map(&sys, &section, &z, &return_options())
@@ -629,7 +629,7 @@ where
         z = r.z;
         let d = (z - z_star).norm();
         let ratio = if prev > 0.0 { d / prev } else { f64::NAN };
-        println!("  {k:>4}   {t:<13.6} {d:<15.6e} {ratio:.6}");
+        crate::outln!("  {k:>4}   {t:<13.6} {d:<15.6e} {ratio:.6}");
         prev = d;
     }
     Ok(())
@@ -680,11 +680,11 @@ where
             },
             "spectral_radius": g.multipliers.first().map(|c| c.norm()),
         });
-        println!("{v}");
+        crate::outln!("{v}");
         return Ok(());
     }
     let names: Vec<&str> = sc.linkage.links.iter().map(|l| l.name.as_str()).collect();
-    println!(
+    crate::outln!(
         "Linkage {source}: {} link{} ({}), slope {:.6} rad ({:.4}°), derived M(q), C(q, q̇)q̇, G(q)",
         N,
         if N == 1 { "" } else { "s" },
@@ -692,12 +692,14 @@ where
         sc.slope_rad,
         sc.slope_rad.to_degrees()
     );
-    println!(
+    crate::outln!(
         "  period-1 gait: step {:.10} s, residual {:.1e} after {} Newton iterations",
-        g.period_s, g.residual, g.iterations
+        g.period_s,
+        g.residual,
+        g.iterations
     );
     let x: Vec<String> = g.fixed_point.iter().map(|v| format!("{v:+.8}")).collect();
-    println!("  x*(0+) (q, q̇ per link) [{}]", x.join(", "));
+    crate::outln!("  x*(0+) (q, q̇ per link) [{}]", x.join(", "));
     let fmt = |v: &[Complex<f64>]| -> String {
         v.iter()
             .map(|c| {
@@ -710,15 +712,15 @@ where
             .collect::<Vec<_>>()
             .join(", ")
     };
-    println!(
+    crate::outln!(
         "  multipliers (variational + saltation)  {}",
         fmt(&g.multipliers)
     );
-    println!(
+    crate::outln!(
         "  multipliers (central differences)      {}",
         fmt(&g.multipliers_fd)
     );
-    println!(
+    crate::outln!(
         "  the two routes agree to {:.1e}; spectral radius {:.10} ({})",
         g.routes_distance,
         g.multipliers.first().map_or(f64::NAN, |c| c.norm()),
@@ -729,15 +731,15 @@ where
         }
     );
     match &transverse {
-        Ok((m, max_t)) => println!(
+        Ok((m, max_t)) => crate::outln!(
             "  multipliers (transverse monodromy A0)  {}  (agree to {:.1e}; the recovered constraint holds on the cycle to {max_t:.1e})",
             fmt(m),
             transverse_distance.unwrap_or(f64::NAN)
         ),
-        Err(e) => println!("  transverse linearization: {e}"),
+        Err(e) => crate::outln!("  transverse linearization: {e}"),
     }
     match &standing {
-        Ok(r) => println!(
+        Ok(r) => crate::outln!(
             "  standing fixed point: released at rest from x*(0+)'s angles it stands after {} strikes ({:.4} s) at q = [{}], on the contact and a foot {:.1e} m above the slope",
             r.strikes,
             r.rest_time_s,
@@ -751,7 +753,9 @@ where
                 .copied()
                 .fold(f64::INFINITY, f64::min)
         ),
-        Err(why) => println!("  standing fixed point: none from rest at x*(0+)'s angles ({why})"),
+        Err(why) => {
+            crate::outln!("  standing fixed point: none from rest at x*(0+)'s angles ({why})")
+        }
     }
     Ok(())
 }

@@ -203,7 +203,7 @@ impl SystemFrame for LinkageFrame {
             row.push(f64::from(u8::from(s.after_strike)));
             t.row(row)?;
         }
-        t.finish()
+        t.finish().map(|_| ())
     }
     fn probe(&self) -> serde_json::Value {
         serde_json::json!({ "linkage": {

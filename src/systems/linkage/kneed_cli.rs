@@ -127,31 +127,36 @@ fn analyze(a: &AnalyzeArgs) -> Result<()> {
             "spectral_radius": rho,
             "ms": ms,
         });
-        println!("{v}");
+        crate::outln!("{v}");
         return Ok(());
     }
     let fmt = super::planned_cli::fmt;
-    println!(
+    crate::outln!(
         "Kneed walker (McGeer; Hsu Chen's parameters) on slope {:.4} rad: knee free (3 links) → knee strike → locked (2 links) → heel strike",
         w.slope_rad()
     );
-    println!(
+    crate::outln!(
         "  gait: knee strike at {:.6} s, heel strike at {:.6} s; residual {:.1e} after {} Newton iterations ({ms:.1} ms)",
-        s.knee_time_s, s.step_time_s, g.residual, g.iterations
+        s.knee_time_s,
+        s.step_time_s,
+        g.residual,
+        g.iterations
     );
-    println!(
+    crate::outln!(
         "  z* = (q0, q̇0, q̇1) just after the heel strike, knee straight: ({:+.8}, {:+.8}, {:+.8})",
-        g.z[0], g.z[1], g.z[2]
+        g.z[0],
+        g.z[1],
+        g.z[2]
     );
-    println!(
+    crate::outln!(
         "  multipliers (variational + saltation at both impacts) {}",
         fmt(&g.multipliers)
     );
-    println!(
+    crate::outln!(
         "  multipliers (central differences)                     {}",
         fmt(&g.multipliers_fd)
     );
-    println!(
+    crate::outln!(
         "  the two routes agree to {:.1e}; spectral radius {rho:.8} ({})",
         g.routes_distance,
         if rho < 1.0 { "stable" } else { "unstable" }
@@ -181,12 +186,12 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
         z += Vector3::new(v[0], v[1], v[2]);
     }
     let rho = g.multipliers.first().map_or(f64::NAN, |c| c[0].hypot(c[1]));
-    println!(
+    crate::outln!(
         "Kneed walker: gait stride {:.8} s, spectral radius {rho:.8}; from z* + {:?}",
         g.stride.step_time_s,
         (z - g.z).as_slice()
     );
-    println!("  stride   knee_s     step_s     |z - z*|        ratio");
+    crate::outln!("  stride   knee_s     step_s     |z - z*|        ratio");
     let mut prev = (z - g.z).norm();
     for k in 1..=a.steps {
         let (s, _) = stride(&w, &z, 1e-10, false)
@@ -194,9 +199,10 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
         z = s.z;
         let d = (z - g.z).norm();
         let ratio = if prev > 0.0 { d / prev } else { f64::NAN };
-        println!(
+        crate::outln!(
             "  {k:>6}   {:<10.6} {:<10.6} {d:<15.6e} {ratio:.6}",
-            s.knee_time_s, s.step_time_s
+            s.knee_time_s,
+            s.step_time_s
         );
         prev = d;
     }

@@ -112,11 +112,11 @@ pub fn analyze(source: &str, sc: &LinkageScenario, json: bool) -> Result<()> {
             "plan_ms": plan_ms,
             "design_ms": design_ms,
         });
-        println!("{v}");
+        crate::outln!("{v}");
         return Ok(());
     }
     let names: Vec<&str> = sc.linkage.links.iter().map(|l| l.name.as_str()).collect();
-    println!(
+    crate::outln!(
         "Linkage {source}: {} links ({}), motors {}, slope {:.6} rad; derived M(q), C(q, q̇)q̇, G(q)",
         names.len(),
         names.join(", "),
@@ -124,12 +124,12 @@ pub fn analyze(source: &str, sc: &LinkageScenario, json: bool) -> Result<()> {
         sc.slope_rad
     );
     let [a, b, x, y] = g.boundary;
-    println!(
+    crate::outln!(
         "  planned cycle on q_k = φ_k(θ) (Bézier degree {}), θ = {}'s angle: (θ+, θ−) = ({a:+.6}, {b:+.6}) rad, (θ̇+, θ̇−) = ({x:+.6}, {y:+.6}) rad/s",
         g.constraint.phi[0].coeffs.len() - 1,
         names[0]
     );
-    println!(
+    crate::outln!(
         "  step {:.6} s, length {:.4} m, speed {:.4} m/s; torques up to [{}] N·m; min θ̇² {:.4}",
         g.period_s,
         g.step_length_m,
@@ -141,43 +141,46 @@ pub fn analyze(source: &str, sc: &LinkageScenario, json: bool) -> Result<()> {
             .join(", "),
         g.min_theta_dot_sq
     );
-    println!(
+    crate::outln!(
         "  planning residual {:.1e} ({} iterations, {plan_ms:.1} ms); second route: one simulated step under computed torque returns to x*(0+) within {:.1e} (step {:.9} s)",
-        g.residual, g.iterations, g.simulated_return_error, g.simulated_period_s
+        g.residual,
+        g.iterations,
+        g.simulated_return_error,
+        g.simulated_period_s
     );
     let xs: Vec<String> = g.start_state.iter().map(|v| format!("{v:+.8}")).collect();
-    println!("  x*(0+) (q, q̇ per link) [{}]", xs.join(", "));
-    println!(
+    crate::outln!("  x*(0+) (q, q̇ per link) [{}]", xs.join(", "));
+    crate::outln!(
         "  zero dynamics (on the constraint): δ²ψ = {:.10}",
         g.zero_dynamics_multiplier
     );
-    println!("  open loop (v = 0: the constraint's torque, no transverse feedback):");
-    println!(
+    crate::outln!("  open loop (v = 0: the constraint's torque, no transverse feedback):");
+    crate::outln!(
         "    transverse monodromy L Φ⊥(Te)        {}",
         fmt(&open.transverse)
     );
-    println!(
+    crate::outln!(
         "    return map (variational + saltation) {}",
         fmt(&open.return_map)
     );
-    println!(
+    crate::outln!(
         "    routes agree to {:.1e}; spectral radius {:.6}",
         open.distance,
         radius(&open.transverse)
     );
-    println!(
+    crate::outln!(
         "  closed loop (hybrid transverse LQR on x⊥ = [I, y, ẏ], v = ÿ; {} Riccati periods, {design_ms:.1} ms):",
         d.riccati.periods
     );
-    println!(
+    crate::outln!(
         "    transverse monodromy                 {}",
         fmt(&closed.transverse)
     );
-    println!(
+    crate::outln!(
         "    return map (variational + saltation) {}",
         fmt(&closed.return_map)
     );
-    println!(
+    crate::outln!(
         "    routes agree to {:.1e}; spectral radius {:.6} ({})",
         closed.distance,
         radius(&closed.transverse),
@@ -248,13 +251,13 @@ pub fn simulate(
             walk(sys, &d.gait, &pd, &x0, steps)
         }
     };
-    println!(
+    crate::outln!(
         "Linkage {source} under {controller}: planned step {:.6} s; from |z − z*| = {d0:.3e} (section offset {:?}, push {:?} N·s at the hip)",
         d.gait.period_s,
         perturb.unwrap_or("none"),
         push_ns.unwrap_or("none")
     );
-    println!("  step   t_s          |z - z*|       ratio      max |u| (N·m)");
+    crate::outln!("  step   t_s          |z - z*|       ratio      max |u| (N·m)");
     let mut prev = d0;
     let walked = match result {
         Ok(w) => w,
@@ -267,7 +270,7 @@ pub fn simulate(
             f64::NAN
         };
         let u: Vec<String> = s.max_torque_nm.iter().map(|v| format!("{v:.2}")).collect();
-        println!(
+        crate::outln!(
             "  {:>4}   {:<12.6} {:<14.6e} {ratio:<10.6} [{}]",
             k + 1,
             s.t_s,

@@ -12,7 +12,7 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
     let model = CompassBiped::new(config.params)?;
     let view = plan_view(&model, config, jumps).map_err(anyhow::Error::msg)?;
     if json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string(&serde_json::json!({
                 "cycle": view.cycle,
@@ -25,7 +25,7 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
         );
         return Ok(());
     }
-    println!(
+    crate::outln!(
         "Planned {}-jump cycle of the actuated compass at ψ = {:.4}° (φ = {:?} of degree {}), computed torque kp = {}, kd = {}",
         jumps,
         config.params.slope_rad.to_degrees(),
@@ -34,13 +34,15 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
         crate::systems::compass::planner::ConstraintTorque::KP,
         crate::systems::compass::planner::ConstraintTorque::KD
     );
-    println!(
+    crate::outln!(
         "  residual {:.2e} ({} iterations), planned and analysed in {:.0} ms",
-        view.cycle.residual, view.cycle.iterations, view.plan_ms
+        view.cycle.residual,
+        view.cycle.iterations,
+        view.plan_ms
     );
     for (k, (a, g)) in view.cycle.arcs.iter().zip(&view.gaps).enumerate() {
         let b = a.boundary;
-        println!(
+        crate::outln!(
             "  arc {}: theta+ {:+.6}, theta- {:+.6}, dtheta+ {:+.6}, dtheta- {:+.6}; {:.6} s, max |u| {:.3} N·m",
             k + 1,
             b[0],
@@ -50,7 +52,7 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
             a.duration_s,
             a.max_torque_nm
         );
-        println!(
+        crate::outln!(
             "         |F(gamma{0}-) - gamma{0}+| = {1:.3e} (own surface), |F(gamma{0}-) - gamma{2}+| = {3:.3e} (next arc)",
             k + 1,
             g.own_gamma_plus,
@@ -58,20 +60,21 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
             g.next_gamma_plus
         );
     }
-    println!(
+    crate::outln!(
         "  simulated cycle: back at the start within {:.2e} after {:.6} s",
-        view.cycle.simulated_return_error, view.gait.period_s
+        view.cycle.simulated_return_error,
+        view.gait.period_s
     );
     let m: Vec<String> = view
         .multipliers
         .iter()
         .map(|m| format!("{:+.9}{:+.1e}i", m[0], m[1]))
         .collect();
-    println!(
+    crate::outln!(
         "  closed-loop multipliers (central differences): {}",
         m.join(", ")
     );
-    println!(
+    crate::outln!(
         "  zero dynamics prod(delta^2 Psi)              : {:+.9}",
         view.zero_dynamics_multiplier
     );

@@ -13,20 +13,20 @@ pub fn analyze(json: bool) -> Result<()> {
         cycles.push(plan_toy_cycle(n, guess).with_context(|| format!("toy cycle n = {n}"))?);
     }
     if json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string(&serde_json::json!({ "cycles": cycles }))?
         );
         return Ok(());
     }
-    println!(
+    crate::outln!(
         "Toy system: theta'' + theta = 0 on theta > 0; at theta = 0: dtheta+ = dtheta- sin(dtheta-)"
     );
-    println!(
+    crate::outln!(
         "  n  dtheta+ (planner)   2 pi n + pi/2       |diff|     residual   min sing. val.  P'(v*)     P''(v*)"
     );
     for c in &cycles {
-        println!(
+        crate::outln!(
             "  {}  {:<18.12} {:<18.12} {:.1e}    {:.1e}    {:.1e}         {:.6}   {:.4}",
             c.n,
             c.theta_dot_plus,
@@ -39,7 +39,7 @@ pub fn analyze(json: bool) -> Result<()> {
         );
     }
     if let Some(c) = cycles.first() {
-        println!("  stability: {}", c.verdict);
+        crate::outln!("  stability: {}", c.verdict);
     }
     Ok(())
 }

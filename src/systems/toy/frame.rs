@@ -84,7 +84,7 @@ impl SystemFrame for ToyFrame {
         for s in &self.history {
             t.row((s.t_s, s.x[0], s.x[1], u8::from(s.after_reset)))?;
         }
-        t.finish()
+        t.finish().map(|_| ())
     }
     fn probe(&self) -> serde_json::Value {
         serde_json::json!({ "toy": {
