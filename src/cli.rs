@@ -257,3 +257,139 @@ pub fn report_shard(o: &crate::shard::ShardOptions, total: usize, what: &str) ->
     }
     Ok(())
 }
+
+/// The options that name a command's output files: a part's stored command never writes them
+/// (`orbitscope merge` takes its own).
+pub const OUTPUT_OPTIONS: [&str; 3] = ["png", "csv", "svg"];
+
+/// Options that do not change a computation's items (stdout's form, the shard's own options).
+const NOT_THE_COMPUTATION: [&str; 3] = ["json", "shard", "partial"];
+
+/// A sharded computation, from the command stored in a part.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Computation {
+    /// The stored command without its output options (`basin compass --grid 64 …`).
+    pub args: Vec<String>,
+    /// Every option that identifies the computation, defaults included, sorted by name
+    /// (`--grid`, `64`): two parts agree when these agree.
+    pub options: Vec<crate::shard::ParsedOption>,
+    /// The output options the system's command takes (`png`, `csv`, `svg`).
+    pub outputs: Vec<&'static str>,
+    /// `VERB SYSTEM`.
+    pub name: String,
+}
+
+/// The verbs a part's command may be: those whose items shard.
+const SHARDED_VERBS: [Verb; 2] = [Verb::Basin, Verb::Sweep];
+
+/// Parses a part's stored command (the arguments after the program name) with the command
+/// line's own parser, restricted to the verbs that shard; its output options are dropped (and a
+/// command that still names an output after that is refused).
+pub fn parse_computation(command: &[String]) -> std::result::Result<Computation, String> {
+    let parse = |args: &[String]| -> std::result::Result<(String, String, ArgMatches), String> {
+        let mut argv: Vec<std::ffi::OsString> = vec!["orbitscope".into()];
+        argv.extend(args.iter().map(std::ffi::OsString::from));
+        let argv = route_by_scenario(argv)?;
+        let verb = argv
+            .get(1)
+            .and_then(|v| v.to_str())
+            .and_then(|v| SHARDED_VERBS.into_iter().find(|x| x.name() == v))
+            .ok_or_else(|| "not a command that shards (basin, sweep)".to_string())?;
+        let mut root = Command::new("orbitscope");
+        let mut sub = Command::new(verb.name()).subcommand_required(true);
+        for system in REGISTRY {
+            if let Some(c) = system.command(verb) {
+                sub = sub.subcommand(c);
+            }
+        }
+        root = root.subcommand(sub);
+        let m = root.try_get_matches_from(argv).map_err(|e| {
+            e.render()
+                .to_string()
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim_start_matches("error: ")
+                .to_string()
+        })?;
+        let (_, vm) = m.subcommand().ok_or("no verb")?;
+        let (system, sm) = vm.subcommand().ok_or("no system")?;
+        Ok((verb.name().to_string(), system.to_string(), sm.clone()))
+    };
+    let (verb, system, _) = parse(command)?;
+    // The output options and their values dropped (as `--png F` or `--png=F`).
+    let mut args = Vec::new();
+    let mut it = command.iter();
+    while let Some(a) = it.next() {
+        let is_output = |a: &str| OUTPUT_OPTIONS.iter().any(|o| a == format!("--{o}"));
+        if is_output(a) {
+            it.next();
+        } else if !OUTPUT_OPTIONS
+            .iter()
+            .any(|o| a.starts_with(&format!("--{o}=")))
+        {
+            args.push(a.clone());
+        }
+    }
+    let (_, _, m) = parse(&args)?;
+    if let Some(o) = OUTPUT_OPTIONS.iter().find(|o| {
+        m.try_contains_id(o).unwrap_or(false)
+            && m.value_source(o) == Some(clap::parser::ValueSource::CommandLine)
+    }) {
+        return Err(format!(
+            "it names an output (--{o}) in a form merge cannot take out"
+        ));
+    }
+    let mut options: Vec<crate::shard::ParsedOption> = m
+        .ids()
+        .map(|id| id.as_str())
+        .filter(|id| !OUTPUT_OPTIONS.contains(id) && !NOT_THE_COMPUTATION.contains(id))
+        .map(|id| {
+            let values = m
+                .get_raw(id)
+                .map(|v| {
+                    v.map(|x| x.to_string_lossy().into_owned())
+                        .collect::<Vec<_>>()
+                        .join(",")
+                })
+                .unwrap_or_default();
+            (format!("--{}", id.replace('_', "-")), values)
+        })
+        .collect();
+    options.sort();
+    let outputs = REGISTRY
+        .iter()
+        .find(|s| s.id() == system)
+        .and_then(|s| {
+            Verb::ALL
+                .into_iter()
+                .find(|v| v.name() == verb)
+                .and_then(|v| s.command(v))
+        })
+        .map(|c| {
+            OUTPUT_OPTIONS
+                .into_iter()
+                .filter(|o| c.get_arguments().any(|a| a.get_id() == *o))
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(Computation {
+        args,
+        options,
+        outputs,
+        name: format!("{verb} {system}"),
+    })
+}
+
+/// The parser of a count option with its documented bounds, checked at parse time (clap's
+/// usage error, status 2): `#[arg(long, value_parser = crate::cli::count(1, 1_000_000))]`.
+pub fn count(min: u64, max: u64) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(min..=max)
+}
+
+/// The most steps (strides, strikes) a `simulate` walks.
+pub const MAX_STEPS: u64 = 1_000_000;
+/// The most returns a basin's start is followed for.
+pub const MAX_RETURNS: u64 = 10_000;
+/// The most cells on a side of a basin's grid.
+pub const MAX_GRID: u64 = 4096;

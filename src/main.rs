@@ -28,12 +28,22 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Put the parts of a sharded `basin` or `sweep` (each run with `--shard K/N --partial
-    /// FILE`) together: checks that they are the N shards of one command line and writes that
-    /// command's outputs (CSV, PNG, SVG, text) exactly as one run on one machine would.
+    /// FILE`) together: checks each part (version, digest, items) and that they are the N
+    /// shards of one computation, then writes the outputs named here (CSV, PNG, SVG) and the
+    /// text exactly as one run on one machine would.
     Merge {
         /// The partial files, in any order.
         #[arg(required = true)]
         parts: Vec<PathBuf>,
+        /// Write the merged computation's PNG figure here.
+        #[arg(long, value_name = "FILE")]
+        png: Option<PathBuf>,
+        /// Write the merged computation's CSV table here.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Write the merged computation's SVG figure here.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
     /// Scenario files: write a built-in one, or check a file.
     Scenario {
@@ -45,10 +55,10 @@ enum Command {
     /// (`scripts/soak.sh` runs it with the defaults; not part of the test command.)
     Soak {
         /// Gait steps to walk (passive walker at the lecture's slope, from x*(0+)).
-        #[arg(long, default_value_t = 1_000_000)]
+        #[arg(long, default_value_t = 1_000_000, value_parser = orbitscope::cli::count(1, 100_000_000))]
         steps: usize,
-        /// Offscreen frames of the app, each advancing the session by 1/60 s.
-        #[arg(long, default_value_t = 10_000)]
+        /// Offscreen frames of the app, each advancing the session by 1/60 s (1–1 000 000).
+        #[arg(long, default_value_t = 10_000, value_parser = orbitscope::cli::count(1, 1_000_000))]
         frames: usize,
         /// Frame size, WIDTHxHEIGHT px.
         #[arg(long, default_value = "1280x720")]
@@ -253,12 +263,31 @@ fn run() -> Result<()> {
 }
 
 /// `orbitscope merge`: the parts' command line run again with the merged items.
-fn merge(parts: &[PathBuf]) -> Result<()> {
-    let command = orbitscope::shard::merge(parts)?;
+/// `orbitscope merge PARTS… [--png F] [--csv F] [--svg F]`: the parts verified and merged,
+/// the computation they identify run again on the merged items, with merge's own outputs.
+fn merge(parts: &[PathBuf], outputs: [(&str, Option<PathBuf>); 3]) -> Result<()> {
+    let identify =
+        |command: &[String]| orbitscope::cli::parse_computation(command).map(|c| c.options);
+    let command = orbitscope::shard::merge(parts, identify)?;
+    let computation = orbitscope::cli::parse_computation(&command).map_err(anyhow::Error::msg)?;
     let mut args: Vec<std::ffi::OsString> = vec!["orbitscope".into()];
-    args.extend(command.iter().map(std::ffi::OsString::from));
-    if args.get(1).is_some_and(|a| a == "merge") {
-        bail!("the parts were written by `orbitscope merge` itself");
+    args.extend(computation.args.iter().map(std::ffi::OsString::from));
+    for (name, path) in outputs {
+        let Some(path) = path else { continue };
+        if !computation.outputs.contains(&name) {
+            bail!(
+                "`{}` writes no --{name} (it writes: {})",
+                computation.name,
+                computation
+                    .outputs
+                    .iter()
+                    .map(|o| format!("--{o}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        args.push(format!("--{name}").into());
+        args.push(path.into_os_string());
     }
     run_args(args)?;
     if orbitscope::shard::merged_pending() {
@@ -440,7 +469,12 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                 region_cache: !no_region_cache,
             },
         ),
-        Some(Command::Merge { parts }) => merge(&parts),
+        Some(Command::Merge {
+            parts,
+            png,
+            csv,
+            svg,
+        }) => merge(&parts, [("png", png), ("csv", csv), ("svg", svg)]),
         Some(Command::Scenario {
             action: ScenarioAction::Dump { name, out },
         }) => {

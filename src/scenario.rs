@@ -46,14 +46,9 @@ impl LoadedScenario {
 /// Why a scenario could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("cannot read scenario file {file}: {source}")]
-    Io {
-        /// The path.
-        file: String,
-        /// The cause.
-        source: std::io::Error,
-    },
+    /// The file could not be read (or is larger than [`crate::input::MAX_TEXT_BYTES`]).
+    #[error("scenario file: {0}")]
+    Read(#[from] crate::input::InputError),
     /// Not valid TOML, a wrong type, a missing or unknown field.
     #[error("{file}:{line}: {message}{hint}")]
     Syntax {
@@ -334,9 +329,6 @@ pub fn load(name_or_path: &str) -> Result<LoadedScenario, ScenarioError> {
             name: name_or_path.to_string(),
         });
     }
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        file: name_or_path.to_string(),
-        source,
-    })?;
+    let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES)?;
     parse(name_or_path, &text)
 }

@@ -2,10 +2,18 @@
 //! slopes of a sweep's brute-force diagram. `--shard K/N` runs the items i with
 //! i mod N = K − 1 (interleaved, so every shard gets a share of the slow middle of a basin)
 //! and writes them with the command line that produced them to a partial file (JSON);
-//! `orbitscope merge PARTS…` checks that the parts belong together (the same command line and
-//! item count, every shard once) and runs the command again with the merged items in place of
-//! the computed ones, so the outputs are exactly the single-machine run's. A SLURM job array
-//! or GNU parallel starts the shards; nothing here schedules.
+//! `orbitscope merge PARTS… [--png F] [--csv F] [--svg F]` checks that the parts belong
+//! together and runs the computation again with the merged items in place of the computed
+//! ones, so the outputs are exactly the single-machine run's. A SLURM job array or GNU parallel
+//! starts the shards; nothing here schedules.
+//!
+//! A part is verified before anything is written: its format and the program version that
+//! wrote it, its shard and item count, a SHA-256 digest of its items (an edited or truncated
+//! part is refused by name; the digest catches accidents, not an adversary who recomputes it),
+//! and each item's shape (the caller's check: cells per row, classes and numbers in range).
+//! The command stored in a part only identifies the computation: `merge`'s caller parses it
+//! and compares the parsed options (their order does not matter), and the outputs come from
+//! `merge`'s own command line.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -13,7 +21,10 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 /// The partial files' format name and version.
-pub const FORMAT: &str = "orbitscope-partial/1";
+pub const FORMAT: &str = "orbitscope-partial/2";
+
+/// The largest part read, bytes (a 4096-row basin of 4096 cells is ~200 MB).
+pub const MAX_PART_BYTES: u64 = 1 << 30;
 
 /// Options that mark a command line as a shard's and must not count when the parts of one
 /// computation are compared.
@@ -34,6 +45,14 @@ pub enum ShardError {
     /// `--shard` not of the form K/N with 1 ≤ K ≤ N.
     #[error("--shard wants K/N with 1 ≤ K ≤ N (the K-th of N shards), got {0:?}")]
     Syntax(String),
+    /// More shards than items.
+    #[error("--shard {}/{}: N must be at most the {total} items of this command (a basin's rows, a sweep's slopes)", shard.index, shard.count)]
+    TooMany {
+        /// The shard asked for.
+        shard: Shard,
+        /// The items.
+        total: usize,
+    },
     /// `--shard` without `--partial`, or the other way round.
     #[error("--shard K/N and --partial FILE go together (the shard's items are written there)")]
     Unpaired,
@@ -77,14 +96,40 @@ impl Shard {
 pub struct Partial {
     /// [`FORMAT`].
     pub format: String,
+    /// The version of orbitscope that wrote the part (only parts of this version are merged).
+    pub version: String,
     /// The command's arguments after the program name, shard options removed.
     pub command: Vec<String>,
     /// Which shard.
     pub shard: Shard,
     /// Items of the whole computation.
     pub total: usize,
+    /// Items in this part.
+    pub count: usize,
+    /// SHA-256 of the rest of the part, hex (see `digest_of`).
+    pub digest: String,
     /// (index, item) of the items this shard ran.
     pub items: Vec<(usize, serde_json::Value)>,
+}
+
+/// The program version written into parts.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// SHA-256 of the part's JSON text but the digest (version, command, shard, total, items;
+/// serde_json's compact form, keys sorted), hex.
+fn digest_of(p: &Partial) -> String {
+    use sha2::Digest;
+    let text = serde_json::to_string(&(&p.version, &p.command, p.shard, p.total, &p.items))
+        .unwrap_or_default();
+    sha2::Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// How many items of `total` shard K of N runs.
+fn count_of(k: usize, n: usize, total: usize) -> usize {
+    if total < k { 0 } else { (total - k) / n + 1 }
 }
 
 /// How a command's items are to be had this time.
@@ -100,6 +145,8 @@ pub struct ShardOptions {
 struct Merged {
     total: usize,
     items: Vec<serde_json::Value>,
+    /// The part of each shard (shard K at K − 1), for messages.
+    parts: Vec<PathBuf>,
 }
 
 /// The merged items, set by [`merge`] for the one command it runs next (a process runs one
@@ -143,10 +190,14 @@ impl ShardOptions {
     /// written to the partial file with this process's command line and `None` is returned:
     /// the command has nothing more to do). `compute` gets the indices and returns one item
     /// per index, in order.
+    ///
+    /// Merged items are checked one by one with `check` (their shape: cells per row, classes
+    /// and numbers in range); a bad one is refused with its part's name.
     pub fn items<T: Serialize + DeserializeOwned>(
         &self,
         total: usize,
         compute: impl FnOnce(&[usize]) -> Vec<T>,
+        check: impl Fn(&T) -> Result<(), String>,
     ) -> Result<Option<Vec<T>>, ShardError> {
         self.validate()?;
         let merged = MERGED.lock().map_or(None, |mut m| m.take());
@@ -157,10 +208,20 @@ impl ShardOptions {
                     m.total
                 )));
             }
+            let n = m.parts.len();
             return m
                 .items
                 .into_iter()
-                .map(|v| serde_json::from_value(v).map_err(|e| ShardError::Mismatch(e.to_string())))
+                .enumerate()
+                .map(|(i, v)| {
+                    let bad = |why: String| ShardError::File {
+                        path: m.parts[i % n].clone(),
+                        why: format!("item {i}: {why}"),
+                    };
+                    let item: T = serde_json::from_value(v).map_err(|e| bad(e.to_string()))?;
+                    check(&item).map_err(bad)?;
+                    Ok(item)
+                })
                 .collect::<Result<Vec<T>, _>>()
                 .map(Some);
         }
@@ -168,6 +229,9 @@ impl ShardOptions {
             let all: Vec<usize> = (0..total).collect();
             return Ok(Some(compute(&all)));
         };
+        if shard.count > total {
+            return Err(ShardError::TooMany { shard, total });
+        }
         let mine = shard.items(total);
         let values = compute(&mine);
         let items = mine
@@ -183,13 +247,17 @@ impl ShardOptions {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let args: Vec<String> = std::env::args().collect();
-        let part = Partial {
+        let mut part = Partial {
             format: FORMAT.into(),
+            version: VERSION.into(),
             command: command_of(&args),
             shard,
             total,
+            count: items.len(),
+            digest: String::new(),
             items,
         };
+        part.digest = digest_of(&part);
         write_partial(path, &part)?;
         Ok(None)
     }
@@ -211,44 +279,101 @@ pub fn read_partial(path: &Path) -> Result<Partial, ShardError> {
         path: path.to_path_buf(),
         why,
     };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| file_error(format!("cannot read: {e}")))?;
-    let part: Partial = serde_json::from_str(&text)
+    let text = crate::input::read_text(path, MAX_PART_BYTES).map_err(|e| match e.io_source() {
+        Some(io) => file_error(format!("cannot read: {io}")),
+        None => file_error(e.to_string()),
+    })?;
+    // The format first, so that a part of another version says so (not a field it lacks).
+    #[derive(Deserialize)]
+    struct Head {
+        format: String,
+        version: Option<String>,
+    }
+    let head: Head = serde_json::from_str(&text)
         .map_err(|e| file_error(format!("not an orbitscope partial file: {e}")))?;
-    if part.format != FORMAT {
+    if head.format != FORMAT {
         return Err(file_error(format!(
             "format {:?}, this orbitscope reads {FORMAT:?}",
-            part.format
+            head.format
         )));
+    }
+    if head.version.as_deref() != Some(VERSION) {
+        return Err(file_error(format!(
+            "written by orbitscope {}, this is {VERSION} (run the shards again with this version)",
+            head.version.as_deref().unwrap_or("of unknown version")
+        )));
+    }
+    let part: Partial = serde_json::from_str(&text)
+        .map_err(|e| file_error(format!("not an orbitscope partial file: {e}")))?;
+    if part.count != part.items.len() {
+        return Err(file_error(format!(
+            "truncated or edited: says {} items, holds {}",
+            part.count,
+            part.items.len()
+        )));
+    }
+    if digest_of(&part) != part.digest {
+        return Err(file_error(
+            "edited or damaged: its contents do not match its SHA-256 digest".into(),
+        ));
     }
     Ok(part)
 }
 
-/// Reads the parts of one computation and checks that they belong together: the same command
-/// line and item count, N parts of N shards, each shard once, each item once and in its
-/// shard. Returns the command line to run again; the next [`ShardOptions::items`] of this
-/// process then returns the merged items.
-pub fn merge(paths: &[PathBuf]) -> Result<Vec<String>, ShardError> {
+/// One option of a computation as parsed: its name and its values (see [`merge`]).
+pub type ParsedOption = (String, String);
+
+/// Reads the parts of one computation and checks that they belong together: each part valid
+/// ([`read_partial`]), the same computation (`identify` parses a part's stored command into
+/// its options, sorted; the parts must agree on every one), the same item count, N parts of N
+/// shards, each shard once, each with exactly its items. Returns the first part's command
+/// line; the next [`ShardOptions::items`] of this process then returns the merged items.
+pub fn merge(
+    paths: &[PathBuf],
+    identify: impl Fn(&[String]) -> Result<Vec<ParsedOption>, String>,
+) -> Result<Vec<String>, ShardError> {
     let Some(first_path) = paths.first() else {
         return Err(ShardError::Mismatch("no parts given".into()));
     };
-    let parts = paths
-        .iter()
-        .map(|p| read_partial(p).map(|part| (p, part)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let first = &parts[0].1;
+    let show = |p: &Path| p.display().to_string();
+    let mut parts = Vec::with_capacity(paths.len());
+    for p in paths {
+        let part = read_partial(p)?;
+        let id = identify(&part.command).map_err(|why| ShardError::File {
+            path: p.clone(),
+            why: format!("its command `{}`: {why}", part.command.join(" ")),
+        })?;
+        parts.push((p, part, id));
+    }
+    let (first, first_id) = (&parts[0].1, &parts[0].2);
     let (n, total) = (first.shard.count, first.total);
-    let mut seen = vec![None::<&PathBuf>; n];
-    let mut items: Vec<Option<serde_json::Value>> = vec![None; total];
-    for (path, part) in &parts {
-        let show = |p: &Path| p.display().to_string();
-        if part.command != first.command {
+    for (path, part, id) in &parts {
+        if id != first_id {
+            let differ: Vec<String> = first_id
+                .iter()
+                .chain(id.iter())
+                .map(|(name, _)| name)
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .filter_map(|name| {
+                    let value = |v: &[ParsedOption]| {
+                        v.iter()
+                            .find(|(n, _)| n == name)
+                            .map_or("(none)".to_string(), |(_, x)| x.clone())
+                    };
+                    let (a, b) = (value(first_id), value(id));
+                    (a != b).then(|| {
+                        format!(
+                            "{name} {a} in {}, {name} {b} in {}",
+                            show(first_path),
+                            show(path)
+                        )
+                    })
+                })
+                .collect();
             return Err(ShardError::Mismatch(format!(
-                "{} ran `{}`, {} ran `{}`",
-                show(first_path),
-                first.command.join(" "),
-                show(path),
-                part.command.join(" ")
+                "not the same computation: {}",
+                differ.join("; ")
             )));
         }
         if part.shard.count != n || part.total != total {
@@ -263,6 +388,11 @@ pub fn merge(paths: &[PathBuf]) -> Result<Vec<String>, ShardError> {
                 n
             )));
         }
+    }
+    // Shard indices, each once; N at most the parts given (so nothing below is sized by a
+    // number read from a file but by what the files hold).
+    let mut seen: std::collections::BTreeMap<usize, &PathBuf> = Default::default();
+    for (path, part, _) in &parts {
         let k = part.shard.index;
         if k == 0 || k > n {
             return Err(ShardError::Mismatch(format!(
@@ -270,43 +400,63 @@ pub fn merge(paths: &[PathBuf]) -> Result<Vec<String>, ShardError> {
                 show(path)
             )));
         }
-        if let Some(other) = seen[k - 1] {
+        if let Some(other) = seen.insert(k, path) {
             return Err(ShardError::Mismatch(format!(
                 "shard {k}/{n} twice: {} and {}",
                 show(other),
                 show(path)
             )));
         }
-        seen[k - 1] = Some(path);
-        let expected = part.shard.items(total);
-        let got: Vec<usize> = part.items.iter().map(|(i, _)| *i).collect();
-        if got != expected {
+    }
+    if n > parts.len() {
+        let missing: Vec<String> = (1..=n)
+            .filter(|k| !seen.contains_key(k))
+            .take(8)
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        let more = n - parts.len() - missing.len().min(n - parts.len());
+        return Err(ShardError::Mismatch(format!(
+            "missing shard{} {}{}",
+            if n - parts.len() > 1 { "s" } else { "" },
+            missing.join(", "),
+            if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            }
+        )));
+    }
+    for (path, part, _) in &parts {
+        let k = part.shard.index;
+        let want = count_of(k, n, total);
+        let in_shard = part
+            .items
+            .iter()
+            .enumerate()
+            .all(|(j, (i, _))| *i == k - 1 + j * n);
+        if part.items.len() != want || !in_shard {
             return Err(ShardError::Mismatch(format!(
-                "{} does not hold the items of shard {k}/{n}",
-                show(path)
+                "{} does not hold the items of shard {k}/{n} ({} items of {want})",
+                show(path),
+                part.items.len()
             )));
         }
+    }
+    let mut items: Vec<Option<serde_json::Value>> = vec![None; total];
+    for (_, part, _) in &parts {
         for (i, v) in &part.items {
             items[*i] = Some(v.clone());
         }
     }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(k, _)| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
-        return Err(ShardError::Mismatch(format!(
-            "missing shard{} {}",
-            if missing.len() > 1 { "s" } else { "" },
-            missing.join(", ")
-        )));
-    }
     let items: Vec<serde_json::Value> = items.into_iter().flatten().collect();
     let command = first.command.clone();
+    let part_of: Vec<PathBuf> = seen.values().map(|p| (*p).clone()).collect();
     if let Ok(mut m) = MERGED.lock() {
-        *m = Some(Merged { total, items });
+        *m = Some(Merged {
+            total,
+            items,
+            parts: part_of,
+        });
     }
     Ok(command)
 }

@@ -1,6 +1,7 @@
 //! Issue 18: `--shard K/N` + `orbitscope merge` — the parts of a basin or a sweep run on
 //! several machines, merged, give the single-machine run's outputs byte for byte; parts that
-//! do not belong together are refused with a message that says why.
+//! do not belong together, are edited or truncated, are refused with a message that says why
+//! and names the part; a part's stored command writes nothing (merge's outputs are its own).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -26,8 +27,9 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// Runs `command` with `--OPT one.EXT` for each output, then as `n` shards with `--OPT
-/// merged.EXT` (the shards write only their parts), merges the parts given in reverse order,
-/// and compares every output byte for byte. Returns the scratch dir and the parts.
+/// shard.EXT` (the shards write only their parts), merges the parts given in reverse order
+/// with `--OPT merged.EXT`, and compares every output byte for byte; `shard.EXT`, named by
+/// the command stored in every part, is never written. Returns the scratch dir and the parts.
 fn shards_merge_to_one_run(
     name: &str,
     command: &[&str],
@@ -49,7 +51,7 @@ fn shards_merge_to_one_run(
     assert!(ok, "{err}");
     let mut parts = Vec::new();
     for k in 1..=n {
-        let mut a = with_outputs("merged");
+        let mut a = with_outputs("shard");
         let part = format!("part-{k}.json");
         a.extend([
             "--shard".into(),
@@ -63,7 +65,7 @@ fn shards_merge_to_one_run(
         assert!(out.contains(&format!("shard {k}/{n}")), "{out}");
         for (_, ext) in outputs {
             assert!(
-                !dir.join(format!("merged.{ext}")).exists(),
+                !dir.join(format!("shard.{ext}")).exists(),
                 "a shard wrote the final output"
             );
         }
@@ -71,10 +73,18 @@ fn shards_merge_to_one_run(
     }
     let mut merge = vec!["merge".to_string()];
     merge.extend(parts.iter().rev().cloned());
+    for (opt, ext) in outputs {
+        merge.push(opt.to_string());
+        merge.push(format!("merged.{ext}"));
+    }
     let refs: Vec<&str> = merge.iter().map(String::as_str).collect();
     let (ok, _, err) = orbitscope(&dir, &refs);
     assert!(ok, "merge: {err}");
     for (_, ext) in outputs {
+        assert!(
+            !dir.join(format!("shard.{ext}")).exists(),
+            "merge wrote the output named in the parts"
+        );
         let a = std::fs::read(dir.join(format!("one.{ext}"))).expect("one run's output");
         let b = std::fs::read(dir.join(format!("merged.{ext}"))).expect("merged output");
         assert!(a.len() > 100, "{ext}: {} bytes", a.len());
@@ -141,15 +151,114 @@ fn four_compass_basin_shards_merge_to_the_single_run_byte_for_byte() {
     assert!(ok, "{err}");
     refuse(
         &["merge", &parts[0], &parts[1], &parts[2], "other.json"],
-        "--max-steps 31",
+        "--max-steps 30 in part-1.json, --max-steps 31 in other.json",
     );
-    // A part edited to hold another shard's rows.
+    // The same computation with its options in another order merges.
+    let (ok, _, err) = orbitscope(
+        &dir,
+        &[
+            "basin",
+            "compass",
+            "--max-steps",
+            "30",
+            "--shard",
+            "4/4",
+            "--grid",
+            "20",
+            "--partial",
+            "reordered.json",
+        ],
+    );
+    assert!(ok, "{err}");
+    let (ok, _, err) = orbitscope(
+        &dir,
+        &["merge", &parts[0], &parts[1], &parts[2], "reordered.json"],
+    );
+    assert!(ok, "{err}");
+    // Edited parts: another shard's index, one fate, a truncated file — each refused by name
+    // before anything is written.
     let mut edited = part.clone();
     edited["shard"]["index"] = 1.into();
     std::fs::write(dir.join("edited.json"), edited.to_string()).unwrap();
+    let merge_to = |first: &str| {
+        vec![
+            "merge".to_string(),
+            first.to_string(),
+            parts[1].clone(),
+            parts[2].clone(),
+            parts[3].clone(),
+            "--csv".into(),
+            "tampered.csv".into(),
+        ]
+    };
+    let refuse_merge = |first: &str, why: &str| {
+        let args = merge_to(first);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        refuse(&refs, why);
+        assert!(
+            !dir.join("tampered.csv").exists(),
+            "{first}: wrote an output"
+        );
+    };
+    refuse_merge("edited.json", "edited.json: edited or damaged");
+    let text = std::fs::read_to_string(dir.join(&parts[0])).unwrap();
+    let fate = text.replacen("{\"Fell\":1}", "{\"Converged\":3}", 1);
+    assert_ne!(fate, text, "the part holds a fall at the first return");
+    std::fs::write(dir.join("fate.json"), fate).unwrap();
+    refuse_merge("fate.json", "fate.json: edited or damaged");
+    std::fs::write(dir.join("cut.json"), &text[..text.len() / 2]).unwrap();
+    refuse_merge("cut.json", "cut.json: not an orbitscope partial file");
+    // Edits that keep the digest right (recomputed, as a deliberate editor would) are still
+    // caught by the items' checks: a row of 10 cells, a count beyond the budget, a total of
+    // 1e12 items (refused without allocating for them).
+    let resealed = |name: &str, edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut p: serde_json::Value = serde_json::from_str(&text).unwrap();
+        edit(&mut p);
+        seal(&mut p);
+        std::fs::write(dir.join(name), p.to_string()).unwrap();
+    };
+    resealed("short-row.json", &|p| {
+        p["items"][0][1].as_array_mut().unwrap().truncate(10)
+    });
+    refuse_merge(
+        "short-row.json",
+        "short-row.json: item 0: a row of 10 cells, the grid has 20",
+    );
+    resealed("budget.json", &|p| {
+        p["items"][1][1][0] = serde_json::json!({"Converged": 31})
+    });
+    refuse_merge(
+        "budget.json",
+        "budget.json: item 4: cell 0: Converged(31) is impossible",
+    );
+    resealed("total.json", &|p| p["total"] = 1_000_000_000_000u64.into());
+    refuse_merge("total.json", "total.json is 1/4 of 1000000000000");
+    // Outputs merge takes are those of the computation.
     refuse(
-        &["merge", "edited.json", &parts[1], &parts[2], &parts[3]],
-        "does not hold the items of shard 1/4",
+        &[
+            "merge",
+            &parts[0],
+            &parts[1],
+            &parts[2],
+            &parts[3],
+            "--csv",
+            "/nonexistent/m.csv",
+        ],
+        "cannot write /nonexistent/m.csv",
+    );
+    // More shards than rows.
+    refuse(
+        &[
+            "basin",
+            "compass",
+            "--grid",
+            "20",
+            "--shard",
+            "1/21",
+            "--partial",
+            "p.json",
+        ],
+        "N must be at most the 20 items",
     );
     // The options themselves.
     refuse(
@@ -168,6 +277,26 @@ fn four_compass_basin_shards_merge_to_the_single_run_byte_for_byte() {
         ],
         "cannot write /nonexistent/p.json",
     );
+}
+
+/// Recomputes a part's digest as orbitscope does: SHA-256 of the compact JSON of
+/// `[version, command, {"index", "count"}, total, items]`.
+fn seal(p: &mut serde_json::Value) {
+    use sha2::Digest;
+    let text = format!(
+        "[{},{},{{\"index\":{},\"count\":{}}},{},{}]",
+        p["version"],
+        p["command"],
+        p["shard"]["index"],
+        p["shard"]["count"],
+        p["total"],
+        p["items"]
+    );
+    let hex: String = sha2::Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    p["digest"] = hex.into();
 }
 
 #[test]

@@ -128,8 +128,8 @@ pub fn load(file: Option<&Path>) -> Result<Tour> {
     match file {
         None => parse(LECTURE_TOUR, "lecture tour (built in)", None),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read the tour file {}", p.display()))?;
+            let text =
+                crate::input::read_text(p, crate::input::MAX_TEXT_BYTES).context("tour file")?;
             parse(&text, &p.display().to_string(), p.parent())
         }
     }

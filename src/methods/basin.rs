@@ -31,6 +31,28 @@ pub enum Fate {
 
 /// Periods tried for "another periodic attractor".
 const OTHER_PERIODS: [usize; 4] = [2, 3, 4, 8];
+
+/// Checks a row of fates read back (a shard's part): `cols` cells, each count within the
+/// budget of `max_returns`, each period one that is tried.
+pub fn check_fate_row(row: &[Fate], cols: usize, max_returns: usize) -> Result<(), String> {
+    if row.len() != cols {
+        return Err(format!("a row of {} cells, the grid has {cols}", row.len()));
+    }
+    for (j, f) in row.iter().enumerate() {
+        let ok = match *f {
+            Fate::Converged(k) | Fate::Rest(k) => k <= max_returns,
+            Fate::Fell(k) => (1..=max_returns).contains(&k),
+            Fate::Periodic(p) => OTHER_PERIODS.contains(&p),
+            Fate::Undecided => true,
+        };
+        if !ok {
+            return Err(format!(
+                "cell {j}: {f:?} is impossible with a budget of {max_returns} returns"
+            ));
+        }
+    }
+    Ok(())
+}
 /// How close the tail's repeats must be to call it periodic (section coordinates).
 const PERIODIC_TOL: f64 = 1e-5;
 

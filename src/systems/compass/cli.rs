@@ -58,7 +58,19 @@ pub fn sweep(
         },
     )?;
     let bar = crate::output::progress_bar(n, "slopes (brute force)");
-    let brute = shard.items(n, |mine| branches.brute_force(mine, &|| bar.inc(1)))?;
+    let brute = shard.items(
+        n,
+        |mine| branches.brute_force(mine, &|| bar.inc(1)),
+        |angles: &Vec<f64>| {
+            if angles.len() > keep || !angles.iter().all(|a| a.is_finite() && a.abs() < 3.2) {
+                return Err(format!(
+                    "{} inter-leg angles (at most --keep {keep}, each finite and below π rad)",
+                    angles.len()
+                ));
+            }
+            Ok(())
+        },
+    )?;
     bar.finish_and_clear();
     let Some(brute) = brute else {
         crate::cli::report_shard(shard, n, "brute-force slopes")?;
@@ -328,7 +340,12 @@ pub fn basin(
     eprintln!("{}", setup.early_exit_note());
     let rows = setup.row_count();
     let bar = crate::output::progress_bar(rows, "rows");
-    let Some(fates) = shard.items(rows, |mine| setup.rows(mine, &|| bar.inc(1)))? else {
+    let Some(fates) = shard.items(
+        rows,
+        |mine| setup.rows(mine, &|| bar.inc(1)),
+        |row| crate::methods::basin::check_fate_row(row, opts.grid, opts.max_steps),
+    )?
+    else {
         bar.finish_and_clear();
         crate::cli::report_shard(shard, rows, "rows")?;
         return Ok(());
@@ -1009,8 +1026,8 @@ struct AnalyzeArgs {
 struct SimulateArgs {
     #[command(flatten)]
     walker: WalkerArgs,
-    /// Number of steps.
-    #[arg(long)]
+    /// Number of steps (1–1 000 000).
+    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
     steps: usize,
     /// Perturbation added to the start x*(0+), e.g. `q1=0.01,dq2=-0.05` (rad, rad/s; names
     /// q1, dq1, q2, dq2).
@@ -1044,14 +1061,14 @@ struct SweepArgs {
     slope_deg: String,
     #[command(flatten)]
     body: BodyArgs,
-    /// Follow the cascade up to this period.
-    #[arg(long, default_value_t = 8)]
+    /// Follow the cascade up to this period (1–64).
+    #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 64))]
     max_period: usize,
-    /// Transient steps of the brute-force walks.
-    #[arg(long, default_value_t = 150)]
+    /// Transient steps of the brute-force walks (0–100 000).
+    #[arg(long, default_value_t = 150, value_parser = crate::cli::count(0, 100_000))]
     transient: usize,
-    /// Steps recorded after the transient.
-    #[arg(long, default_value_t = 24)]
+    /// Steps recorded after the transient (1–10 000).
+    #[arg(long, default_value_t = 24, value_parser = crate::cli::count(1, 10_000))]
     keep: usize,
     /// Write the branch points and the brute-force diagram as CSV.
     #[arg(long)]
@@ -1074,11 +1091,11 @@ struct SweepArgs {
 struct BasinArgs {
     #[command(flatten)]
     walker: WalkerArgs,
-    /// Cells per side.
-    #[arg(long, default_value_t = 256)]
+    /// Cells per side (1–4096).
+    #[arg(long, default_value_t = 256, value_parser = crate::cli::count(1, crate::cli::MAX_GRID))]
     grid: usize,
-    /// Steps walked per point.
-    #[arg(long, default_value_t = 50)]
+    /// Steps walked per point (1–10 000).
+    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
     max_steps: usize,
     /// Half-range of the δq̇1 offsets, rad/s.
     #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]

@@ -202,8 +202,8 @@ pub struct SimulateArgs {
     /// devil-stick).
     #[arg(long)]
     pub scenario: Option<String>,
-    /// Number of revolutions.
-    #[arg(long)]
+    /// Number of revolutions (1–1 000 000).
+    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
     pub periods: usize,
     /// Perturbation added to x*(0) on φ = 0: `default` or e.g. `r=0.005,dphi=0.3` (names r,
     /// theta, dr, dtheta, dphi in m, rad, m/s, rad/s).
@@ -240,11 +240,11 @@ struct BasinCliArgs {
     /// Scenario: a built-in name or a TOML file of kind "devil-stick".
     #[arg(long)]
     scenario: Option<String>,
-    /// Cells per side.
-    #[arg(long, default_value_t = 256)]
+    /// Cells per side (1–4096).
+    #[arg(long, default_value_t = 256, value_parser = crate::cli::count(1, crate::cli::MAX_GRID))]
     grid: usize,
-    /// Revolutions per point.
-    #[arg(long, default_value_t = 50)]
+    /// Revolutions per point (1–10 000).
+    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
     max_steps: usize,
     /// The x axis, COORD:HALF_RANGE with COORD one of r, theta, dr, dtheta, dphi (m, rad,
     /// m/s, rad/s, rad/s).
@@ -554,7 +554,11 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     let rows = slice.grid;
     let bar = crate::output::progress_bar(rows, "rows");
     let fates = closed_loop_basin_rows(&ctrl, &slice, a.revolutions, CAUGHT_TOL, |job| {
-        a.shard.items(rows, |mine| job(mine, &|| bar.inc(1)))
+        a.shard.items(
+            rows,
+            |mine| job(mine, &|| bar.inc(1)),
+            |row| crate::methods::basin::check_fate_row(row, rows, a.revolutions),
+        )
     })?;
     bar.finish_and_clear();
     let Some(fates) = fates else {

@@ -56,8 +56,9 @@ struct SweepArgs {
     /// the file's guess.
     #[arg(long, allow_hyphen_values = true)]
     slope_deg: String,
-    /// Follow the period-doubling cascade up to this period (1: the period-1 branch only).
-    #[arg(long, default_value_t = 8)]
+    /// Follow the period-doubling cascade up to this period (1: the period-1 branch only;
+    /// at most 64).
+    #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 64))]
     max_period: usize,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -71,8 +72,8 @@ struct SimulateArgs {
     /// section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
-    /// Number of steps (strikes).
-    #[arg(long)]
+    /// Number of steps (strikes; 1–1 000 000).
+    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
     steps: usize,
     /// Offsets added to the gait's post-strike section coordinates z* (the free angles, then
     /// every rate; comma-separated), e.g. `0.01,0.05,-0.05` for the compass linkage.
@@ -96,11 +97,11 @@ pub(super) struct BasinArgs {
     /// with a [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     pub(super) scenario: String,
-    /// Starts per side.
-    #[arg(long, default_value_t = 64)]
+    /// Starts per side (1–4096).
+    #[arg(long, default_value_t = 64, value_parser = crate::cli::count(1, crate::cli::MAX_GRID))]
     grid: usize,
-    /// Strikes per start.
-    #[arg(long, default_value_t = 50)]
+    /// Strikes per start (1–10 000).
+    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
     max_steps: usize,
     /// Half-ranges of the two offsets (a slice of the post-strike section through z*, its
     /// last two coordinates: the rates), e.g. `0.4,1.5`; a one-link linkage's basin is on the
@@ -527,7 +528,11 @@ where
     };
     let shard = a.shard.options()?;
     let bar = crate::output::progress_bar(a.grid, "rows");
-    let rows = shard.items(a.grid, |mine| job.rows::<M>(sys, mine, &|| bar.inc(1)))?;
+    let rows = shard.items(
+        a.grid,
+        |mine| job.rows::<M>(sys, mine, &|| bar.inc(1)),
+        |row| crate::methods::basin::check_fate_row(row, a.grid, a.max_steps),
+    )?;
     bar.finish_and_clear();
     let Some(rows) = rows else {
         crate::cli::report_shard(&shard, a.grid, "rows")?;

@@ -34,8 +34,8 @@ struct SimulateArgs {
     /// Slope, rad.
     #[arg(long, allow_hyphen_values = true)]
     slope_rad: Option<f64>,
-    /// Strides (each a knee strike and a heel strike).
-    #[arg(long)]
+    /// Strides (each a knee strike and a heel strike; 1–1 000 000).
+    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
     steps: usize,
     /// Offset of z* = (q0, q̇0, q̇1) on the post-heel-strike section, e.g. `0.01,0.05,-0.1`.
     #[arg(long, allow_hyphen_values = true)]

@@ -153,10 +153,7 @@ pub fn load(name_or_path: &str) -> Result<LinkageScenario, ScenarioError> {
             ),
         });
     }
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        file: name_or_path.to_string(),
-        source,
-    })?;
+    let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES)?;
     read(&ScenarioFile {
         source: name_or_path,
         text: &text,
