@@ -175,6 +175,126 @@ fn the_cascade_does_not_depend_on_the_grid_and_has_no_spurious_folds() {
     assert!((4.0..5.5).contains(&ratio), "interval ratio {ratio}");
 }
 
+/// Issue 33: every reported event — period doublings, folds and the complex/real changes of
+/// multiplier pairs — is the same from the 111- and 221-slope grids to 1e-6°; the complex/real
+/// changes alternate in direction on each branch, and none is of a pair far below the dominant
+/// multiplier (the 15 "complex pair becomes real" of the period-8 branch were rounding noise of
+/// multipliers ~1e-7 next to −84…−1687).
+#[test]
+fn every_event_is_the_same_from_two_grids_and_pair_changes_alternate() {
+    use orbitscope::methods::continuation::SIGNIFICANT_PAIR_RATIO;
+    use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
+    let run = |n: usize| {
+        let opts = SweepOptions {
+            slopes_rad: grid(0.5, 6.0, n),
+            transient_steps: 0,
+            kept_steps: 1,
+            max_period: 8,
+        };
+        sweep(&CompassParams::default(), &opts, &|| {}).unwrap()
+    };
+    let (a, b) = (run(111), run(221));
+    let events =
+        |r: &orbitscope::systems::compass::sweep::SweepReport| -> Vec<(String, usize, f64)> {
+            r.bifurcations
+                .iter()
+                .map(|e| (e.kind.clone(), e.period, e.slope_deg))
+                .collect()
+        };
+    let (ea, eb) = (events(&a), events(&b));
+    assert_eq!(ea.len(), eb.len(), "{ea:?}\n{eb:?}");
+    for (x, y) in ea.iter().zip(&eb) {
+        assert!(
+            x.0 == y.0 && x.1 == y.1 && (x.2 - y.2).abs() < 1e-6,
+            "{x:?} vs {y:?}"
+        );
+    }
+    for period in [1, 2, 4, 8] {
+        let pair: Vec<&String> = ea
+            .iter()
+            .filter(|e| e.1 == period && e.0.contains("pair"))
+            .map(|e| &e.0)
+            .collect();
+        assert!(
+            pair.windows(2).all(|w| w[0] != w[1]),
+            "period {period}: {pair:?}"
+        );
+    }
+    for e in a.bifurcations.iter().filter(|e| e.kind.contains("pair")) {
+        let m: Vec<f64> = e.multipliers.iter().map(|c| c[0].hypot(c[1])).collect();
+        let rho = m.iter().copied().fold(0.0, f64::max);
+        // The pair that meets: the two closest multipliers.
+        let mut best = (f64::INFINITY, 0.0);
+        for i in 0..m.len() {
+            for j in i + 1..m.len() {
+                let d = (e.multipliers[i][0] - e.multipliers[j][0])
+                    .hypot(e.multipliers[i][1] - e.multipliers[j][1]);
+                if d < best.0 {
+                    best = (d, m[i].max(m[j]));
+                }
+            }
+        }
+        assert!(best.1 >= SIGNIFICANT_PAIR_RATIO * rho, "{e:?}");
+    }
+    assert!(
+        !ea.iter()
+            .any(|e| e.1 == 8 && e.0.contains("pair") && e.2 > 5.3),
+        "{ea:?}"
+    );
+}
+
+/// Issue 33: the sweep marks where the period-1 branch stops being physical, and the slope
+/// agrees with the trailing foot's liftoff velocity computed here from x*(0+) by hand
+/// (l [−sin(q1+ψ) q̇1 + sin(q2+ψ) q̇2] = 0, by bisection).
+#[test]
+fn the_sweep_marks_the_liftoff_boundary() {
+    use orbitscope::systems::compass::gait::GaitOptions;
+    use orbitscope::systems::compass::sweep::{SweepOptions, sweep};
+    let opts = SweepOptions {
+        slopes_rad: grid(10.0, 14.0, 9),
+        transient_steps: 0,
+        kept_steps: 1,
+        max_period: 1,
+    };
+    let r = sweep(&CompassParams::default(), &opts, &|| {}).unwrap();
+    let limit = r
+        .physical_limits
+        .iter()
+        .find(|l| l.period == 1)
+        .expect("a physical limit on the period-1 branch");
+    assert!(limit.physical_below, "{limit:?}");
+    assert!(limit.reason.contains("cannot lift off"), "{limit:?}");
+    let liftoff = |slope_rad: f64| {
+        let p = CompassParams::default().with_slope_rad(slope_rad);
+        let g = orbitscope::systems::compass::gait::find_gait_cold(&p, &GaitOptions::default())
+            .unwrap();
+        let x = g.fixed_point;
+        (p.a_m + p.b_m) * (-(x[0] + slope_rad).sin() * x[1] + (x[2] + slope_rad).sin() * x[3])
+    };
+    let (mut lo, mut hi) = (10f64.to_radians(), 14f64.to_radians());
+    while hi - lo > 1e-11 {
+        let mid = 0.5 * (lo + hi);
+        if liftoff(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    assert!(
+        (limit.slope_rad - lo).abs() < 2e-9,
+        "sweep {} rad, by hand {lo} rad",
+        limit.slope_rad
+    );
+    for p in &r.branches[0].points {
+        assert_eq!(
+            p.physical,
+            p.slope_deg < lo.to_degrees(),
+            "{}°",
+            p.slope_deg
+        );
+    }
+}
+
 #[test]
 fn a_repeated_orbit_is_not_primitive() {
     let p = CompassParams::default().with_slope_rad(3f64.to_radians());

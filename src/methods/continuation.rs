@@ -15,6 +15,17 @@
 //! characteristic polynomial, Π_{i<j} (λᵢ − λⱼ)², when a complex pair becomes real. Each sign
 //! change between two branch points is located by the Illinois (regula falsi) method in p,
 //! every trial a warm-started Newton solve.
+//!
+//! **Which complex/real changes are reported.** The discriminant changes sign also when two
+//! multipliers far below the dominant one meet, and those are rounding noise: the product
+//! Jacobian of an n-fold return carries relative errors of ~1e-8 (the integrator's tolerance
+//! amplified along the product), and next to a double eigenvalue a pair moves by the square
+//! root of a perturbation, ~1e-4 of the spectral radius. So a complex pair becoming real (or
+//! a real pair becoming complex) is reported only where the pair meets at a modulus of at least
+//! [`SIGNIFICANT_PAIR_RATIO`] times the spectral radius; consecutive reported changes on a
+//! branch alternate in direction (a change the other way first is dropped with the noise).
+//! What is not detected: two changes between the same two branch points (the sign returns)
+//! and changes of pairs below that ratio.
 
 use nalgebra::{Complex, DMatrix, SMatrix, SVector};
 
@@ -236,8 +247,31 @@ pub enum BifurcationKind {
     PeriodDoubling,
     /// A real multiplier crosses +1.
     Fold,
-    /// A complex pair of multipliers becomes real (or a real pair complex).
+    /// A complex pair of multipliers becomes real.
     ComplexToReal,
+    /// A real pair of multipliers becomes complex.
+    RealToComplex,
+}
+
+/// The smallest modulus, relative to the spectral radius, at which a pair of multipliers
+/// meeting (complex ↔ real) is reported (see the module).
+pub const SIGNIFICANT_PAIR_RATIO: f64 = 1e-4;
+
+/// Whether the two multipliers of `orbit` closest to each other (the pair that meets at a
+/// complex/real change) matter next to the dominant one ([`SIGNIFICANT_PAIR_RATIO`]).
+fn pair_matters<const D: usize>(orbit: &PeriodicOrbit<D>) -> bool {
+    let m = &orbit.multipliers;
+    let rho = orbit.spectral_radius();
+    let mut closest: Option<(f64, f64)> = None;
+    for (i, a) in m.iter().enumerate() {
+        for b in &m[i + 1..] {
+            let d = (a - b).norm();
+            if closest.is_none_or(|(c, _)| d < c) {
+                closest = Some((d, a.norm().max(b.norm())));
+            }
+        }
+    }
+    closest.is_some_and(|(_, modulus)| modulus >= SIGNIFICANT_PAIR_RATIO * rho)
 }
 
 impl BifurcationKind {
@@ -247,6 +281,7 @@ impl BifurcationKind {
             BifurcationKind::PeriodDoubling => "period doubling",
             BifurcationKind::Fold => "fold (multiplier +1)",
             BifurcationKind::ComplexToReal => "complex pair becomes real",
+            BifurcationKind::RealToComplex => "real pair becomes complex",
         }
     }
 }
@@ -317,6 +352,10 @@ pub struct ContinuationOptions {
     pub locate_tol: f64,
     /// Smallest sub-step between grid points before the branch is declared ended.
     pub min_step: f64,
+    /// Largest step between the orbits whose test functions are compared (grid steps are cut
+    /// into sub-steps of at most this): the bifurcations found are then the same on any grid at
+    /// least this fine near them (`f64::INFINITY`: the grid's own steps).
+    pub max_step: f64,
 }
 
 /// Follows a period-n orbit from `start` over the increasing or decreasing parameters
@@ -340,6 +379,7 @@ pub fn continue_branch<const D: usize, F: ReturnFamily<D>>(
     'grid: for &target in grid.iter().skip(1) {
         let mut cur = last.clone();
         let mut h = target - cur.parameter;
+        h = h.signum() * h.abs().min(opts.max_step);
         loop {
             let next = if (target - cur.parameter).abs() <= h.abs() * (1.0 + 1e-12) {
                 target
@@ -372,19 +412,44 @@ pub fn continue_branch<const D: usize, F: ReturnFamily<D>>(
                 Ok(o) => {
                     let f0 = test_functions(&cur.jacobian);
                     let f1 = test_functions(&o.jacobian);
+                    // The discriminant is positive where every multiplier is real.
+                    let pair_kind = if f1[2] > 0.0 {
+                        BifurcationKind::ComplexToReal
+                    } else {
+                        BifurcationKind::RealToComplex
+                    };
                     for (k, kind) in [
                         BifurcationKind::PeriodDoubling,
                         BifurcationKind::Fold,
-                        BifurcationKind::ComplexToReal,
+                        pair_kind,
                     ]
                     .into_iter()
                     .enumerate()
                     {
-                        if f0[k].signum() != f1[k].signum()
-                            && let Some(b) = locate(family, &cur, &o, k, kind, opts)
-                        {
-                            bifurcations.push(b);
+                        if f0[k].signum() == f1[k].signum() {
+                            continue;
                         }
+                        if k == 2 && !pair_matters(&cur) && !pair_matters(&o) {
+                            continue;
+                        }
+                        let Some(b) = locate(family, &cur, &o, k, kind, opts) else {
+                            continue;
+                        };
+                        if k == 2 {
+                            let last_pair =
+                                bifurcations.iter().rev().find(|x: &&Bifurcation<D>| {
+                                    matches!(
+                                        x.kind,
+                                        BifurcationKind::ComplexToReal
+                                            | BifurcationKind::RealToComplex
+                                    )
+                                });
+                            if !pair_matters(&b.orbit) || last_pair.is_some_and(|x| x.kind == kind)
+                            {
+                                continue;
+                            }
+                        }
+                        bifurcations.push(b);
                     }
                     prev = Some((cur.parameter, cur.points[0]));
                     let reached = next == target;
@@ -546,6 +611,7 @@ mod tests {
             newton: NEWTON,
             locate_tol: 1e-11,
             min_step: 1e-9,
+            max_step: f64::INFINITY,
         };
         let grid: Vec<f64> = (0..=20).map(|k| 2.5 + 0.04 * k as f64).collect();
         let b = continue_branch(&Logistic, start, &grid, &opts);

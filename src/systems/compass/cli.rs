@@ -164,6 +164,41 @@ pub fn sweep(
             b.period
         );
     }
+    crate::outln!("Physical limits (the checks of `analyze compass`, located by bisection):");
+    if report.physical_limits.is_empty() {
+        crate::outln!(
+            "  none: every branch point is {}",
+            if report
+                .branches
+                .iter()
+                .flat_map(|b| &b.points)
+                .all(|p| p.physical)
+            {
+                "physical"
+            } else {
+                "not physical"
+            }
+        );
+    }
+    for l in &report.physical_limits {
+        crate::outln!(
+            "  the period-{} branch {} physical {} ψ = {:.7}° ({:.9} rad): above it {}",
+            l.period,
+            if l.physical_below {
+                "stops being"
+            } else {
+                "becomes"
+            },
+            if l.physical_below { "past" } else { "at" },
+            l.slope_deg,
+            l.slope_rad,
+            if l.physical_below {
+                l.reason.clone()
+            } else {
+                "every check passes".into()
+            }
+        );
+    }
     for n in &report.notes {
         crate::outln!("  note: {n}");
     }
@@ -420,6 +455,26 @@ fn fmt_c(c: &[f64; 2]) -> String {
     }
 }
 
+/// The physical checks of a cycle, and the verdict.
+fn print_validity(v: &super::validity::Validity) -> Result<()> {
+    crate::outln!(
+        "  liftoff velocity      {:+.6} m/s (trailing foot, normal to the slope, just after the strike; > 0 to lift off)",
+        v.liftoff_velocity_m_s
+    );
+    crate::outln!(
+        "  stance normal force   min {:.3} N at t = {:.4} s; max |F_t|/F_n {:.4} (the friction coefficient the cycle needs)",
+        v.min_normal_force_n,
+        v.min_normal_force_at_s,
+        v.max_friction_ratio
+    );
+    if v.physical {
+        crate::outln!("  physical              yes: the ground can walk this cycle");
+    } else {
+        crate::outln!("  physical              NO: {}", v.reasons.join("; "));
+    }
+    Ok(())
+}
+
 fn print_report(r: &CompassReport) -> Result<()> {
     let v4 = |v: &[f64; 4]| format!("[{:+.8}, {:+.8}, {:+.8}, {:+.8}]", v[0], v[1], v[2], v[3]);
     crate::outln!("Passive compass biped, period-1 gait");
@@ -462,8 +517,14 @@ fn print_report(r: &CompassReport) -> Result<()> {
         r.contraction.steps,
         r.contraction.dominant
     );
+    print_validity(&r.validity)?;
     crate::outln!(
-        "  gait is {}",
+        "  {} is {}",
+        if r.physical {
+            "gait"
+        } else {
+            "cycle (not a gait)"
+        },
         if r.spectral_radius < 1.0 {
             "STABLE"
         } else {
@@ -739,8 +800,10 @@ pub fn simulate(
     };
     let x0 = gait.fixed_point + delta;
     let result = walk(&model, &x0, n_steps, &walk_opts);
+    let validity = super::validity::check(&model, &gait.fixed_point, gait.period_s, None);
     crate::outln!(
-        "gait at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
+        "{} at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
+        if validity.physical { "gait" } else { "cycle" },
         params.slope_rad.to_degrees(),
         gait.period_s,
         delta[0],
@@ -748,6 +811,12 @@ pub fn simulate(
         delta[2],
         delta[3]
     );
+    if !validity.physical {
+        crate::outln!(
+            "NOT PHYSICAL (the walk below follows the equations, not a walker): {}",
+            validity.reasons.join("; ")
+        );
+    }
     crate::outln!(
         "{:>5} {:>12} {:>12} {:>13} {:>13} {:>13} {:>13} {:>11}",
         "step",

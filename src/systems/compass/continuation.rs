@@ -130,6 +130,9 @@ pub struct ContinuationOptions {
     pub locate_tol_rad: f64,
     /// Smallest sub-step between grid points before the branch is declared ended, rad.
     pub min_step_rad: f64,
+    /// Largest step between the gaits whose multipliers are compared, rad (default 1e-4 rad
+    /// = 0.0057°: the events of the cascade, the closest 0.011° apart, are found from any grid).
+    pub max_step_rad: f64,
 }
 
 impl Default for ContinuationOptions {
@@ -138,6 +141,7 @@ impl Default for ContinuationOptions {
             gait: GaitOptions::default(),
             locate_tol_rad: 1e-10,
             min_step_rad: 1e-7,
+            max_step_rad: 1e-4,
         }
     }
 }
@@ -158,6 +162,7 @@ pub fn continue_branch(
         newton: newton(&opts.gait),
         locate_tol: opts.locate_tol_rad,
         min_step: opts.min_step_rad,
+        max_step: opts.max_step_rad,
     };
     generic::continue_branch(&family, start, slopes, &generic_opts)
 }

@@ -222,6 +222,9 @@ pub struct GaitView {
     pub newton_residual: f64,
     /// Wall-clock time of the solve, ms.
     pub solve_ms: f64,
+    /// The passive cycle's physical checks (liftoff, the stance foot's normal force); `None`
+    /// for a planned (actuated) cycle, whose contact forces depend on its torques.
+    pub validity: Option<crate::systems::compass::validity::Validity>,
     /// The reduced dynamics on the constraint q2 = φ(q1) recovered from the cycle, if it
     /// could be recovered (of the first arc for a cycle with several jumps).
     pub reduced: Option<ReducedView>,

@@ -449,13 +449,20 @@ impl CompassLive {
             Ok(g) => {
                 self.vhc = CycleVhc::from_gait(&model, &g).ok().map(Arc::new);
                 let view = gait_view(&model, &g, solve_ms, self.vhc.as_deref());
-                self.status = Status::info(format!(
-                    "gait at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
+                let text = format!(
+                    "at ψ = {:.3}°: Te = {:.4} s, ρ = {:.4} ({} Newton iterations)",
                     slope_rad.to_degrees(),
                     g.period_s,
                     g.spectral_radius(),
                     g.iterations
-                ));
+                );
+                self.status = match view.validity.as_ref().filter(|v| !v.physical) {
+                    Some(v) => Status::warning(format!(
+                        "cycle {text} — NOT PHYSICAL: {}",
+                        v.reasons.join("; ")
+                    )),
+                    None => Status::info(format!("gait {text}")),
+                };
                 self.gait = Some(Arc::new(view));
                 self.last_gait = Some(g);
                 self.redesign();
@@ -998,6 +1005,12 @@ fn gait_view(model: &CompassBiped, g: &Gait, solve_ms: f64, vhc: Option<&CycleVh
         newton_iterations: g.iterations,
         newton_residual: g.residual,
         solve_ms,
+        validity: Some(crate::systems::compass::validity::check(
+            model,
+            &g.fixed_point,
+            g.period_s,
+            None,
+        )),
         reduced: vhc.map(|v| reduced_view(model, v)),
         more_arcs: Vec::new(),
         inner_jumps: Vec::new(),

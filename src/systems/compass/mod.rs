@@ -17,6 +17,7 @@ pub mod report;
 pub mod sweep;
 pub mod transverse;
 pub mod transverse_report;
+pub mod validity;
 pub mod view;
 
 pub use frame::{

@@ -412,6 +412,20 @@ fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
                 g.spectral_radius,
                 if stable { "stable" } else { "unstable" }
             ));
+            if let Some(v) = &g.validity {
+                ui.monospace(format!(
+                    "liftoff {:+.3} m/s, min Fn {:.1} N",
+                    v.liftoff_velocity_m_s, v.min_normal_force_n
+                ));
+                if v.physical {
+                    ui.monospace("physical: yes");
+                } else {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(230, 80, 60),
+                        format!("NOT PHYSICAL: {}", v.reasons.join("; ")),
+                    );
+                }
+            }
             ui.monospace(format!(
                 "Newton: {} it, |P(z)−z| = {:.1e}",
                 g.newton_iterations, g.newton_residual

@@ -103,6 +103,11 @@ pub struct CompassReport {
     pub lecture_comparison: Vec<LectureItem>,
     /// Why there is no comparison, where there is none.
     pub lecture_comparison_note: Option<String>,
+    /// Whether a real walker can walk the cycle (`validity` says why not).
+    pub physical: bool,
+    /// The physical checks: liftoff after the strike, the stance foot's normal force and
+    /// friction ratio along the arc, the swing foot's clearance.
+    pub validity: crate::systems::compass::validity::Validity,
 }
 
 /// The lecture's numbers describe the Goswami walker (the default parameters) at ψ = 0.05 rad,
@@ -269,6 +274,8 @@ pub fn analyze_compass(params: &CompassParams) -> Result<CompassReport, GaitErro
         )
     };
     let basis = crate::systems::compass::gait::section_basis();
+    let validity =
+        crate::systems::compass::validity::check(&model, &gait.fixed_point, gait.period_s, None);
     Ok(CompassReport {
         slope_rad: params.slope_rad,
         slope_deg: params.slope_rad.to_degrees(),
@@ -292,6 +299,8 @@ pub fn analyze_compass(params: &CompassParams) -> Result<CompassReport, GaitErro
         arc_energy_drift,
         lecture_comparison,
         lecture_comparison_note,
+        physical: validity.physical,
+        validity,
     })
 }
 

@@ -39,6 +39,24 @@ pub struct BranchPointReport {
     pub spectral_radius: f64,
     /// ρ < 1.
     pub stable: bool,
+    /// Every step of the cycle passes the physical checks ([`crate::systems::compass::validity`]:
+    /// the trailing foot lifts off, the stance foot is pushed, not pulled).
+    pub physical: bool,
+}
+
+/// Where a branch stops (or starts) being physical, located by bisection in the slope.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PhysicalLimitReport {
+    /// Period of the branch.
+    pub period: usize,
+    /// Slope, degrees (the physical side's last slope, to 1e-9 rad).
+    pub slope_deg: f64,
+    /// Slope, rad.
+    pub slope_rad: f64,
+    /// Whether the branch is physical below this slope (and not above).
+    pub physical_below: bool,
+    /// Why the other side is not physical.
+    pub reason: String,
 }
 
 /// A branch.
@@ -74,13 +92,15 @@ pub struct SweepReport {
     pub branches: Vec<BranchReport>,
     /// Bifurcations, by slope.
     pub bifurcations: Vec<BifurcationReport>,
+    /// Where branches stop or start being physical, by slope.
+    pub physical_limits: Vec<PhysicalLimitReport>,
     /// Brute force: (slope in degrees, inter-leg angles of the kept steps; empty = fell).
     pub brute_force: Vec<(f64, Vec<f64>)>,
     /// Remarks (branches not found, switches that failed).
     pub notes: Vec<String>,
 }
 
-fn point_report(o: &PeriodicOrbit) -> BranchPointReport {
+fn point_report(o: &PeriodicOrbit, physical: bool) -> BranchPointReport {
     BranchPointReport {
         slope_deg: o.parameter.to_degrees(),
         inter_leg_rad: inter_leg_angles(o),
@@ -88,7 +108,71 @@ fn point_report(o: &PeriodicOrbit) -> BranchPointReport {
         multipliers: o.multipliers.iter().map(|c| [c.re, c.im]).collect(),
         spectral_radius: o.spectral_radius(),
         stable: o.spectral_radius() < 1.0,
+        physical,
     }
+}
+
+/// The physical checks of every step of a period-n orbit: `None` if all pass, else the first
+/// failing step's reasons.
+fn unphysical_because(params: &CompassParams, o: &PeriodicOrbit) -> Option<String> {
+    let model =
+        match crate::systems::compass::model::CompassBiped::new(params.with_slope_rad(o.parameter))
+        {
+            Ok(m) => m,
+            Err(e) => return Some(e.to_string()),
+        };
+    o.points
+        .iter()
+        .zip(&o.step_durations_s)
+        .map(|(z, d)| {
+            let x = crate::systems::compass::gait::section_point(&model, z);
+            crate::systems::compass::validity::check(&model, &x, *d, None)
+        })
+        .find(|v| !v.physical)
+        .map(|v| v.reasons.join("; "))
+}
+
+/// The slope between two orbits of a branch where its physical verdict changes, by bisection
+/// (each trial a Newton solve warm-started by interpolation), to 1e-9 rad.
+fn locate_physical_limit(
+    params: &CompassParams,
+    a: &PeriodicOrbit,
+    b: &PeriodicOrbit,
+) -> Option<PhysicalLimitReport> {
+    let gopts = GaitOptions::default();
+    let (lo, hi) = if a.parameter < b.parameter {
+        (a, b)
+    } else {
+        (b, a)
+    };
+    let physical_below = unphysical_because(params, lo).is_none();
+    let (mut s0, mut z0) = (lo.parameter, lo.points[0]);
+    let (mut s1, mut z1) = (hi.parameter, hi.points[0]);
+    // Said at the grid's point beyond the limit (at the limit itself the margins are zero).
+    let reason = unphysical_because(params, if physical_below { hi } else { lo })?;
+    while s1 - s0 > 1e-9 {
+        let s = 0.5 * (s0 + s1);
+        let guess = (z0 + z1) * 0.5;
+        let o = crate::systems::compass::continuation::find_periodic(
+            &params.with_slope_rad(s),
+            &guess,
+            lo.period,
+            &gopts,
+        )
+        .ok()?;
+        if unphysical_because(params, &o).is_none() == physical_below {
+            (s0, z0) = (s, o.points[0]);
+        } else {
+            (s1, z1) = (s, o.points[0]);
+        }
+    }
+    Some(PhysicalLimitReport {
+        period: lo.period,
+        slope_deg: s0.to_degrees(),
+        slope_rad: s0,
+        physical_below,
+        reason,
+    })
 }
 
 /// Runs the sweep; `progress` is called once per brute-force slope.
@@ -169,16 +253,44 @@ impl SweepBranches {
             })
             .collect();
         bifurcations.sort_by(|a, b| a.slope_rad.total_cmp(&b.slope_rad));
+        let params = self.params;
+        let physical: Vec<Vec<bool>> = branches
+            .iter()
+            .map(|b| {
+                b.points
+                    .iter()
+                    .map(|o| unphysical_because(&params, o).is_none())
+                    .collect()
+            })
+            .collect();
+        let mut physical_limits: Vec<PhysicalLimitReport> = branches
+            .iter()
+            .zip(&physical)
+            .flat_map(|(b, ok)| {
+                (1..b.points.len())
+                    .filter(|&k| ok[k] != ok[k - 1])
+                    .filter_map(|k| locate_physical_limit(&params, &b.points[k - 1], &b.points[k]))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        physical_limits.sort_by(|a, b| a.slope_rad.total_cmp(&b.slope_rad));
         SweepReport {
             branches: branches
                 .iter()
-                .map(|b| BranchReport {
+                .zip(&physical)
+                .map(|(b, ok)| BranchReport {
                     period: b.period,
-                    points: b.points.iter().map(point_report).collect(),
+                    points: b
+                        .points
+                        .iter()
+                        .zip(ok)
+                        .map(|(o, &ok)| point_report(o, ok))
+                        .collect(),
                     ended: b.ended.clone(),
                 })
                 .collect(),
             bifurcations,
+            physical_limits,
             brute_force: self
                 .opts
                 .slopes_rad

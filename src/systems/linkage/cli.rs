@@ -335,6 +335,7 @@ where
         newton,
         locate_tol: 1e-10,
         min_step: 1e-7,
+        max_step: f64::INFINITY,
     };
     let started = std::time::Instant::now();
     let b = continue_branch(&family, start, slopes, &opts);

@@ -156,6 +156,7 @@ mod tests {
             newton,
             locate_tol: 1e-10,
             min_step: 1e-7,
+            max_step: f64::INFINITY,
         };
         let b = continue_branch(&family, o, &grid, &opts);
         let pd = b

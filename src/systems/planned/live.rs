@@ -637,6 +637,7 @@ pub fn plan_view(
         newton_iterations: cycle.iterations,
         newton_residual: cycle.residual,
         solve_ms: 0.0,
+        validity: None,
         reduced: first,
         more_arcs: reduced.collect(),
         inner_jumps: inner,
