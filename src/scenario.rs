@@ -332,3 +332,30 @@ pub fn load(name_or_path: &str) -> Result<LoadedScenario, ScenarioError> {
     let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES)?;
     parse(name_or_path, &text)
 }
+
+/// `NAME=VALUE,…` (a perturbation: `q1=0.01,dq2=-0.05`) as (name, value) pairs in order: each
+/// value a finite number, each name once (`q1=0.01,q1=0.02` is refused, not summed). `what`
+/// names the option in messages.
+pub fn parse_assignments(what: &str, s: &str) -> Result<Vec<(String, f64)>, String> {
+    let mut out: Vec<(String, f64)> = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let Some((name, value)) = part.split_once('=') else {
+            return Err(format!("{what}: '{part}' is not NAME=VALUE"));
+        };
+        let name = name.trim();
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("{what}: {name} = {:?} is not a number", value.trim()))?;
+        if !v.is_finite() {
+            return Err(format!("{what}: {name} = {} is not finite", value.trim()));
+        }
+        if out.iter().any(|(n, _)| n == name) {
+            return Err(format!(
+                "{what}: {name} is given twice (each name at most once)"
+            ));
+        }
+        out.push((name.to_string(), v));
+    }
+    Ok(out)
+}

@@ -325,3 +325,172 @@ fn the_command_lines_svg_options_write_figures_and_refuse_what_is_not_a_plot() {
         assert!(err.contains(why), "{view}: {err}");
     }
 }
+
+/// The text boxes of an SVG as a real renderer lays them out (resvg's usvg, with the DejaVu
+/// Sans the figures name, from `assets/fonts/`), in canvas px: (text, box [x0, y0, x1, y1]).
+/// A text and its box [x0, y0, x1, y1], px.
+type TextBox = (String, [f32; 4]);
+
+fn laid_out_texts(svg_text: &str) -> (Vec<TextBox>, [f32; 2], resvg::tiny_skia::Pixmap) {
+    let resolver = resvg::usvg::FontdbResolver::new(|| {
+        let mut db = resvg::usvg::fontdb::Database::new();
+        db.load_font_data(
+            std::fs::read(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/assets/fonts/DejaVuSans.ttf"
+            ))
+            .expect("the shipped font"),
+        );
+        db.set_sans_serif_family("DejaVu Sans");
+        db
+    });
+    let tree = resvg::usvg::Tree::from_str(
+        svg_text,
+        &resvg::usvg::Options::default(),
+        &resvg::usvg::Resolvers {
+            font: &resolver,
+            ..Default::default()
+        },
+    )
+    .expect("resvg parses the figure");
+    fn walk(g: &resvg::usvg::Group, out: &mut Vec<TextBox>) {
+        for n in g.children() {
+            match n {
+                resvg::usvg::Node::Group(g) => walk(g, out),
+                resvg::usvg::Node::Text(t) => {
+                    let b = t.abs_bounding_box();
+                    let s: String = t.chunks().iter().map(|c| c.text()).collect();
+                    out.push((s, [b.left(), b.top(), b.right(), b.bottom()]));
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut texts = Vec::new();
+    walk(tree.root(), &mut texts);
+    let size = tree.size();
+    let mut pixmap =
+        resvg::tiny_skia::Pixmap::new(size.width() as u32, size.height() as u32).expect("a canvas");
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    (texts, [size.width(), size.height()], pixmap)
+}
+
+fn overlap(a: &[f32; 4], b: &[f32; 4]) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+}
+
+/// Issue 33: the sweep's figure rendered by resvg (which, like rsvg-convert, ignores
+/// `dominant-baseline`): every text inside the canvas, no two texts on each other — the title
+/// clear of the y-axis name — each text really inked, and the title and the y-axis name at the
+/// heights the PNG has them (its rows of dark pixels above the plot).
+#[test]
+fn the_sweep_figure_renders_its_texts_apart_and_inside_in_resvg() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-svg-resvg-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+        .current_dir(&dir)
+        .args([
+            "sweep",
+            "compass",
+            "--slope-deg",
+            "2:4.8:9",
+            "--transient",
+            "30",
+            "--keep",
+            "8",
+            "--svg",
+            "s.svg",
+            "--png",
+            "s.png",
+        ])
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("s.svg")).unwrap();
+    assert!(
+        !text.contains("dominant-baseline"),
+        "viewer-dependent placement"
+    );
+    let (texts, [w, h], pixmap) = laid_out_texts(&text);
+    assert!(texts.len() > 10, "{texts:?}");
+    for (s, b) in &texts {
+        assert!(
+            b[0] >= 0.0 && b[1] >= 0.0 && b[2] <= w && b[3] <= h,
+            "{s:?} at {b:?} leaves the {w}x{h} canvas"
+        );
+        // Inked: some pixel inside the box is dark.
+        let inked = (b[1].floor() as u32..b[3].ceil() as u32).any(|y| {
+            (b[0].floor() as u32..b[2].ceil() as u32).any(|x| {
+                pixmap
+                    .pixel(x.min(w as u32 - 1), y.min(h as u32 - 1))
+                    .is_some_and(|p| p.alpha() > 128 && p.red() < 120)
+            })
+        });
+        assert!(inked, "{s:?} not drawn");
+    }
+    for (i, (sa, a)) in texts.iter().enumerate() {
+        for (sb, b) in &texts[i + 1..] {
+            assert!(!overlap(a, b), "{sa:?} {a:?} overlaps {sb:?} {b:?}");
+        }
+    }
+    let find = |needle: &str| {
+        texts
+            .iter()
+            .find(|(s, _)| s.contains(needle))
+            .unwrap_or_else(|| panic!("no text {needle:?} in {texts:?}"))
+            .1
+    };
+    let title = find("bifurcation diagram");
+    let y_name = find("inter-leg angle");
+    assert!(
+        title[3] < y_name[1],
+        "title {title:?} above the y name {y_name:?}"
+    );
+    // The PNG: bands of rows with dark pixels above the plot's frame.
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(dir.join("s.png")).unwrap(),
+    ));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.line_size / info.width as usize;
+    let dark_row = |y: usize| {
+        (0..info.width as usize).any(|x| {
+            let p = &buf[y * info.line_size + x * channels..];
+            p[0] < 100 && p[1] < 100 && p[2] < 100
+        })
+    };
+    let mut bands: Vec<(usize, usize)> = Vec::new();
+    for y in 0..(y_name[3] as usize + 6) {
+        if dark_row(y) {
+            match bands.last_mut() {
+                Some(b) if b.1 + 1 == y => b.1 = y,
+                _ => bands.push((y, y)),
+            }
+        }
+    }
+    assert!(
+        bands.len() >= 2,
+        "PNG rows with text above the plot: {bands:?}"
+    );
+    for (band, svg_box, what) in [(bands[0], title, "title"), (bands[1], y_name, "y name")] {
+        assert!(
+            (band.0 as f32 - svg_box[1]).abs() <= 4.0 && (band.1 as f32 - svg_box[3]).abs() <= 4.0,
+            "the {what}: PNG rows {band:?}, SVG box {svg_box:?}"
+        );
+    }
+    assert!(
+        bands[0].1 + 4 < bands[1].0,
+        "the PNG's title runs into the y name: {bands:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

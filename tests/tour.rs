@@ -43,7 +43,36 @@ fn every_step_of_the_lecture_tour_renders_and_differs_from_its_neighbours() {
         assert!(index.contains(&s.spec.title));
         assert!(index.contains(&format!("step-{:02}.png", k + 1)));
     }
+    // Reproducible (issue 33): no wall-clock text in the images, so a second export — into a
+    // new directory, and again over the first — gives the same bytes, file for file.
+    let first: Vec<Vec<u8>> = out
+        .images
+        .iter()
+        .map(|p| std::fs::read(p).unwrap())
+        .collect();
+    let again = std::env::temp_dir().join(format!("orbitscope-tour-again-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&again);
+    let second = tour::export(&t, &again, size, None).expect("export again");
+    let third = tour::export(&t, &dir, size, None).expect("export over the first");
+    for ((a_bytes, b), c) in first.iter().zip(&second.images).zip(&third.images) {
+        assert!(
+            *a_bytes == std::fs::read(b).unwrap(),
+            "{} differs between runs",
+            b.display()
+        );
+        assert!(
+            *a_bytes == std::fs::read(c).unwrap(),
+            "{} differs between runs",
+            c.display()
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(&second.index).unwrap(),
+        index,
+        "the index differs"
+    );
     let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&again);
 }
 
 #[test]

@@ -125,7 +125,27 @@ struct PlotLayout {
     x_ticks: (Vec<f64>, usize),
     /// The y ticks and their decimals.
     y_ticks: (Vec<f64>, usize),
+    /// Centres of the title, the x-axis name and the left end of the y-axis name, px: one
+    /// place for the PNG and the SVG, the title's line above the y name's, the y name's above
+    /// the top tick label.
+    labels: PlotLabels,
 }
+
+/// Where a plot's texts go, px (see [`PlotLayout`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlotLabels {
+    /// The title's centre.
+    pub title: (f32, f32),
+    /// The x-axis name's centre.
+    pub x_name: (f32, f32),
+    /// The y-axis name's left end, vertically centred.
+    pub y_name: (f32, f32),
+}
+
+/// Font sizes of a plot's title and of its other text, px.
+pub const TITLE_FONT_PX: f32 = 18.0;
+/// See [`TITLE_FONT_PX`].
+pub const LABEL_FONT_PX: f32 = 14.0;
 
 /// Lays the plot out for `size` px (shared by the PNG and the SVG).
 fn layout_plot(spec: &PlotSpec, size: [u32; 2]) -> anyhow::Result<PlotLayout> {
@@ -148,7 +168,15 @@ fn layout_plot(spec: &PlotSpec, size: [u32; 2]) -> anyhow::Result<PlotLayout> {
         .max()
         .unwrap_or(0);
     let legend_w = (60.0 + 7.8 * longest as f32).clamp(230.0, 0.4 * w);
-    let plot = RectPx::new(90.0, 50.0, w - 90.0 - legend_w, h - 50.0 - 70.0);
+    // From the top: the title's line (centred at 18 px), the y-axis name's (at 48 px, 16 px
+    // below the title's lowest glyphs), then the plot, whose top tick label is centred on its
+    // top edge (70 px: 7 px below the y name's).
+    let plot = RectPx::new(90.0, 70.0, w - 90.0 - legend_w, h - 70.0 - 70.0);
+    let labels = PlotLabels {
+        title: (plot.x + 0.5 * plot.w, 18.0),
+        x_name: (plot.x + 0.5 * plot.w, plot.y + plot.h + 40.0),
+        y_name: (12.0, plot.y - 22.0),
+    };
     let mut v = ViewportDraw::new(
         plot,
         ortho(x0 as f32, x1 as f32, y0 as f32, y1 as f32),
@@ -208,6 +236,7 @@ fn layout_plot(spec: &PlotSpec, size: [u32; 2]) -> anyhow::Result<PlotLayout> {
         plot,
         x_ticks: (xt, xd),
         y_ticks: (yt, yd),
+        labels,
     })
 }
 
@@ -219,6 +248,7 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
         plot,
         x_ticks: (xt, xd),
         y_ticks: (yt, yd),
+        labels,
     } = layout_plot(spec, size)?;
     let ([x0, x1], [y0, y1]) = (spec.x_range, spec.y_range);
     let gpu = Gpu::headless()?;
@@ -279,21 +309,21 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 );
             }
             painter.text(
-                Pos2::new(plot.x + 0.5 * plot.w, 18.0),
+                Pos2::new(labels.title.0, labels.title.1),
                 Align2::CENTER_CENTER,
                 &spec.title,
-                FontId::proportional(18.0),
+                FontId::proportional(TITLE_FONT_PX),
                 black,
             );
             painter.text(
-                Pos2::new(plot.x + 0.5 * plot.w, plot.y + plot.h + 40.0),
+                Pos2::new(labels.x_name.0, labels.x_name.1),
                 Align2::CENTER_CENTER,
                 &spec.x_label,
                 font.clone(),
                 black,
             );
             painter.text(
-                Pos2::new(12.0, plot.y - 22.0),
+                Pos2::new(labels.y_name.0, labels.y_name.1),
                 Align2::LEFT_CENTER,
                 &spec.y_label,
                 font.clone(),
@@ -462,33 +492,14 @@ pub fn render_plot_svg(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
                 .set("fill", black),
         );
     }
-    doc = doc
-        .add(
-            super::svg::text(
-                plot.x + 0.5 * plot.w,
-                18.0,
-                18.0,
-                "middle",
-                "central",
-                &spec.title,
-            )
-            .set("fill", black),
-        )
-        .add(
-            super::svg::text(
-                plot.x + 0.5 * plot.w,
-                plot.y + plot.h + 40.0,
-                14.0,
-                "middle",
-                "central",
-                &spec.x_label,
-            )
-            .set("fill", black),
-        )
-        .add(
-            super::svg::text(12.0, plot.y - 22.0, 14.0, "start", "central", &spec.y_label)
-                .set("fill", black),
-        );
+    for (at, size, anchor, words) in [
+        (l.labels.title, TITLE_FONT_PX, "middle", &spec.title),
+        (l.labels.x_name, LABEL_FONT_PX, "middle", &spec.x_label),
+        (l.labels.y_name, LABEL_FONT_PX, "start", &spec.y_label),
+    ] {
+        doc = doc
+            .add(super::svg::text(at.0, at.1, size, anchor, "central", words).set("fill", black));
+    }
     // The legend as the PNG's: each series' swatch in its style, then the raster's classes
     // that occur.
     let mut y = plot.y + 10.0;

@@ -35,15 +35,30 @@ fn r2(v: f32) -> f32 {
     (v * 100.0).round() / 100.0
 }
 
+/// A text of `size` px at (x, y), aligned horizontally by `anchor` (SVG's text-anchor) and
+/// vertically by `baseline` — which of its lines lies at y: `hanging` (the top of its capitals),
+/// `central` (their middle), `text-after-edge` (the bottom of its descenders), else the
+/// alphabetic baseline. The line is placed by an explicit offset of the baseline, not by SVG's
+/// `dominant-baseline`, which rsvg-convert (and ImageMagick through it) ignores.
 pub(crate) fn text(x: f32, y: f32, size: f32, anchor: &str, baseline: &str, s: &str) -> Text {
     Text::new(s)
         .set("x", r2(x))
-        .set("y", r2(y))
+        .set("y", r2(y + baseline_offset(baseline) * size))
         .set("font-size", size)
         .set("font-family", "DejaVu Sans, sans-serif")
         .set("text-anchor", anchor)
-        .set("dominant-baseline", baseline)
         .set("fill", TEXT)
+}
+
+/// Where the alphabetic baseline lies below a text's `baseline` line, in ems (DejaVu Sans:
+/// capitals 0.73 em high, descenders 0.24 em deep).
+pub(crate) fn baseline_offset(baseline: &str) -> f32 {
+    match baseline {
+        "hanging" | "text-before-edge" => 0.73,
+        "central" | "middle" => 0.365,
+        "text-after-edge" | "ideographic" => -0.24,
+        _ => 0.0,
+    }
 }
 
 /// The data of a viewport: filled shapes (each triangle a polygon), then lines — runs of

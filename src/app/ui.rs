@@ -278,7 +278,8 @@ pub fn draw_ui(
                     .or_else(|| snap.map(|s| s.status.clone()))
                     .unwrap_or_else(|| Status::info("starting the simulation…"));
                 ui.label(
-                    RichText::new(&status.text).color(status_color(status.level, model.presenter)),
+                    RichText::new(status.shown(model.show_timings))
+                        .color(status_color(status.level, model.presenter)),
                 );
             });
         });

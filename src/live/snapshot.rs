@@ -22,8 +22,11 @@ pub enum StatusLevel {
 pub struct Status {
     /// Severity.
     pub level: StatusLevel,
-    /// The message.
+    /// The message (no wall-clock time in it: that is [`Status::elapsed_ms`], so that offscreen
+    /// captures are the same from run to run).
     pub text: String,
+    /// How long the work it reports took, ms (shown where timings are shown).
+    pub elapsed_ms: Option<f64>,
 }
 
 impl Status {
@@ -32,6 +35,7 @@ impl Status {
         Self {
             level: StatusLevel::Info,
             text: text.into(),
+            elapsed_ms: None,
         }
     }
 
@@ -40,6 +44,7 @@ impl Status {
         Self {
             level: StatusLevel::Warning,
             text: text.into(),
+            elapsed_ms: None,
         }
     }
 
@@ -48,6 +53,21 @@ impl Status {
         Self {
             level: StatusLevel::Error,
             text: text.into(),
+            elapsed_ms: None,
+        }
+    }
+
+    /// The same message, reporting work that took `ms`.
+    pub fn took_ms(mut self, ms: f64) -> Self {
+        self.elapsed_ms = Some(ms);
+        self
+    }
+
+    /// The text with its time where timings are shown.
+    pub fn shown(&self, show_timings: bool) -> String {
+        match self.elapsed_ms {
+            Some(ms) if show_timings => format!("{} ({ms:.0} ms)", self.text),
+            _ => self.text.clone(),
         }
     }
 }

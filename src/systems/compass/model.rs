@@ -125,19 +125,48 @@ impl CompassParams {
 
     /// Checks every parameter; the first violation is returned.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let fields: [(&'static str, f64, f64, bool, &'static str); 6] = [
-            ("leg_mass_kg", self.leg_mass_kg, 0.0, false, "> 0 kg"),
-            ("hip_mass_kg", self.hip_mass_kg, 0.0, true, ">= 0 kg"),
-            ("a_m", self.a_m, 0.0, false, "> 0 m"),
-            ("b_m", self.b_m, 0.0, false, "> 0 m"),
-            ("gravity_m_s2", self.gravity_m_s2, 0.0, false, "> 0 m/s^2"),
-            ("slope_rad", self.slope_rad.abs(), 0.0, true, "finite"),
+        // The ranges `assets/scenarios/compass.toml` documents.
+        let fields: [(&'static str, f64, f64, bool, f64, &'static str); 6] = [
+            (
+                "leg_mass_kg",
+                self.leg_mass_kg,
+                0.0,
+                false,
+                1000.0,
+                "in (0, 1000] kg",
+            ),
+            (
+                "hip_mass_kg",
+                self.hip_mass_kg,
+                0.0,
+                true,
+                1000.0,
+                "in [0, 1000] kg",
+            ),
+            ("a_m", self.a_m, 0.0, false, 100.0, "in (0, 100] m"),
+            ("b_m", self.b_m, 0.0, false, 100.0, "in (0, 100] m"),
+            (
+                "gravity_m_s2",
+                self.gravity_m_s2,
+                0.0,
+                false,
+                1000.0,
+                "in (0, 1000] m/s^2",
+            ),
+            (
+                "slope_rad",
+                self.slope_rad.abs(),
+                0.0,
+                true,
+                f64::INFINITY,
+                "finite",
+            ),
         ];
-        for (field, value, min, inclusive, allowed) in fields {
+        for (field, value, min, inclusive, max, allowed) in fields {
             if !value.is_finite() {
                 return Err(ParamError::NotFinite { field, value });
             }
-            if value < min || (!inclusive && value == min) {
+            if value < min || (!inclusive && value == min) || value > max {
                 return Err(ParamError::OutOfRange {
                     field,
                     value,

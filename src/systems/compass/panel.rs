@@ -184,7 +184,9 @@ impl SystemViews for CompassViews {
                 .default_width(560.0)
                 .default_height(420.0)
                 .vscroll(true)
-                .show(ui.ctx(), |ui| linearization_window(ui, walker(snap)));
+                .show(ui.ctx(), |ui| {
+                    linearization_window(ui, walker(snap), model.show_timings)
+                });
             model.show_linearization &= open;
         }
     }
@@ -588,7 +590,7 @@ fn complex_text(v: &[[f64; 2]]) -> String {
 
 /// The linearization window: what `orbitscope analyze compass --transverse` prints, with the
 /// lecture's numbers next to ours.
-fn linearization_window(ui: &mut egui::Ui, w: Option<&CompassFrame>) {
+fn linearization_window(ui: &mut egui::Ui, w: Option<&CompassFrame>, show_timings: bool) {
     let Some(w) = w else {
         ui.label("no walker yet");
         return;
@@ -604,11 +606,15 @@ fn linearization_window(ui: &mut egui::Ui, w: Option<&CompassFrame>) {
     let r = &l.report;
     let stale = (r.slope_rad - w.params.slope_rad).abs() > 1e-12;
     ui.label(format!(
-        "ψ = {:.4}° ({:.6} rad), Te = {:.6} s; computed in {:.0} ms{}",
+        "ψ = {:.4}° ({:.6} rad), Te = {:.6} s{}{}",
         r.slope_deg,
         r.slope_rad,
         r.period_s,
-        l.compute_ms,
+        if show_timings {
+            format!("; computed in {:.0} ms", l.compute_ms)
+        } else {
+            String::new()
+        },
         if stale {
             " — for an earlier slope, recomputing…"
         } else {

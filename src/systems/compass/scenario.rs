@@ -2,7 +2,7 @@
 //! `[controller]` (the hip-torque LQR's switch, weights and torque limit), read into a
 //! [`CompassConfig`], and the two built-in files.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use serde::Deserialize;
 
 use super::PASSIVE;
@@ -135,25 +135,17 @@ pub(crate) fn read_walker(
 /// Parses `q1=…,dq1=…,q2=…,dq2=…` (any subset; the rest 0).
 pub fn parse_perturbation(s: &str) -> Result<CompassState> {
     let mut d = CompassState::zeros();
-    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let Some((name, value)) = part.split_once('=') else {
-            bail!("perturbation '{part}' is not NAME=VALUE (names: q1, dq1, q2, dq2)");
-        };
-        let idx = match name.trim() {
+    for (name, v) in
+        crate::scenario::parse_assignments("perturbation", s).map_err(anyhow::Error::msg)?
+    {
+        let idx = match name.as_str() {
             "q1" => 0,
             "dq1" => 1,
             "q2" => 2,
             "dq2" => 3,
             other => bail!("unknown state component '{other}' (names: q1, dq1, q2, dq2)"),
         };
-        let v: f64 = value
-            .trim()
-            .parse()
-            .with_context(|| format!("perturbation value '{value}' for {name} is not a number"))?;
-        if !v.is_finite() {
-            bail!("perturbation value for {name} is not finite");
-        }
-        d[idx] += v;
+        d[idx] = v;
     }
     Ok(d)
 }

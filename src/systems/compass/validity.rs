@@ -133,20 +133,21 @@ pub fn check(
         }
     }
     let mut reasons = Vec::new();
-    if !(liftoff > 0.0) {
+    // NaN fails every check.
+    if liftoff <= 0.0 || liftoff.is_nan() {
         reasons.push(format!(
             "the trailing foot moves into the slope right after the strike (normal velocity {liftoff:+.4} m/s, must be > 0): it cannot lift off"
         ));
     }
     if !arc_ok {
         reasons.push("the arc could not be followed to the next strike".into());
-    } else if !(min_fn >= 0.0) {
+    } else if min_fn < 0.0 || min_fn.is_nan() {
         reasons.push(format!(
             "the ground would have to pull the stance foot (normal force {min_fn:.2} N at t = {min_fn_at:.3} s)"
         ));
     }
     if let Some(mu) = friction_coeff
-        && !(max_ratio <= mu)
+        && (max_ratio > mu || max_ratio.is_nan())
     {
         reasons.push(format!(
             "the stance foot slips: |F_t|/F_n reaches {max_ratio:.3}, above the friction coefficient {mu}"

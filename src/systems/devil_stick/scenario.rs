@@ -3,7 +3,7 @@
 //! switch, weights and friction-cone limits), read into a [`StickScenario`]; its built-in
 //! file; and the command line's `--perturb` text.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Deserialize;
 
 use super::control::{StickLqrWeights, StickPerturbation};
@@ -223,15 +223,10 @@ pub fn perturbation(s: Option<&str>) -> Result<StickPerturbation> {
         return Ok(StickPerturbation::DEFAULT);
     }
     let mut p = StickPerturbation::ZERO;
-    for part in s.split(',').map(str::trim).filter(|x| !x.is_empty()) {
-        let (name, value) = part
-            .split_once('=')
-            .with_context(|| format!("--perturb: expected NAME=VALUE, got {part:?}"))?;
-        let v: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| anyhow::anyhow!("--perturb: {name} = {value:?} is not a number"))?;
-        p.set(name.trim(), v)
+    for (name, v) in
+        crate::scenario::parse_assignments("--perturb", s).map_err(anyhow::Error::msg)?
+    {
+        p.set(&name, v)
             .map_err(|e| anyhow::anyhow!("--perturb: {e}"))?;
     }
     Ok(p)

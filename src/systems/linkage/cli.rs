@@ -295,9 +295,26 @@ where
     LinkageSystem<N>: LinkageGait<N, S, M>,
     PostStrike<N>: Section<S, M>,
 {
-    super::gait::scenario_gait::<N, S, M>(sc, None, &return_options())
-        .map_err(|e| anyhow::anyhow!("{source}: {e}"))
+    let found = super::gait::scenario_gait::<N, S, M>(sc, None, &return_options())
+        .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    let g = &found.0;
+    let rho = g.multipliers.first().map_or(1.0, |c| c.norm());
+    let tolerance = ROUTES_TOL * rho.max(1.0);
+    if g.routes_distance > tolerance || g.routes_distance.is_nan() {
+        bail!(
+            "{source}: the cycle's multipliers by two routes disagree by {:.3e} (variational: ρ = {:.6}, central differences: ρ = {:.6}; tolerance {ROUTES_TOL:.0e} × max(1, ρ)) — not a cycle to trust (no real gait at this slope?)",
+            g.routes_distance,
+            rho,
+            g.multipliers_fd.first().map_or(f64::NAN, |c| c.norm())
+        );
+    }
+    Ok(found)
 }
+
+/// How far the multipliers by the variational equations and by central differences may lie
+/// apart (relative to max(1, ρ)) for a linkage's cycle to be reported: the built-in linkages
+/// agree to ≤ 2e-6.
+pub const ROUTES_TOL: f64 = 1e-4;
 
 /// `sweep linkage`: the period-1 branch over the slopes with the located bifurcations.
 fn sweep<const N: usize, const S: usize, const M: usize>(

@@ -596,33 +596,33 @@ where
     }
 
     /// The controller's line of the status.
-    fn control_status(&self) -> Option<String> {
+    fn control_status(&self) -> Option<Status> {
         let c = self.control.as_ref()?;
         let r = c.report();
         let rho = |v: &[[f64; 2]]| v.iter().map(|c| c[0].hypot(c[1])).fold(0.0, f64::max);
         Some(if c.lqr_on() {
-            format!(
-                "{}: planned cycle (step {:.4} s, {:.3} m/s) under the transverse LQR: closed-loop ρ {:.4} (open loop {:.3}, zero dynamics {:.4}); designed in {:.0} ms",
+            Status::info(format!(
+                "{}: planned cycle (step {:.4} s, {:.3} m/s) under the transverse LQR: closed-loop ρ {:.4} (open loop {:.3}, zero dynamics {:.4})",
                 self.scenario.name(),
                 r.period_s,
                 r.step_length_m / r.period_s,
                 rho(&r.closed.transverse),
                 rho(&r.open.transverse),
                 r.zero_dynamics,
-                r.design_ms
-            )
+            ))
+            .took_ms(r.design_ms)
         } else {
-            format!(
+            Status::info(format!(
                 "{}: LQR off (v = 0: the constraint's torque alone): open-loop ρ {:.3} — it drifts off the cycle",
                 self.scenario.name(),
                 rho(&r.open.transverse)
-            )
+            ))
         })
     }
 
     fn start_status(&self) -> Status {
         if let Some(s) = self.control_status() {
-            return Status::info(s);
+            return s;
         }
         let Some(g) = &self.gait else {
             return self.status.clone();
@@ -996,7 +996,7 @@ where
             &Command::SetController(on) => match self.control.clone() {
                 Some(c) => {
                     self.install_loop(c.with_lqr(on));
-                    self.status = Status::info(self.control_status().unwrap_or_default());
+                    self.status = self.control_status().unwrap_or_else(|| Status::info(""));
                 }
                 None => return Handled::NotMine,
             },
@@ -1004,10 +1004,11 @@ where
                 Some(c) => match c.retuned(q, r) {
                     Ok(l) => {
                         self.install_loop(l);
-                        self.status = Status::info(format!(
-                            "retuned: {}",
-                            self.control_status().unwrap_or_default()
-                        ));
+                        let s = self.control_status().unwrap_or_else(|| Status::info(""));
+                        self.status = Status {
+                            text: format!("retuned: {}", s.text),
+                            ..s
+                        };
                     }
                     Err(e) => self.status = Status::error(format!("gains not changed: {e}")),
                 },

@@ -209,14 +209,14 @@ impl PlannedLive {
                     .map(|g| format!("{:.3e}", g.own_gamma_plus))
                     .collect();
                 self.status = Status::info(format!(
-                    "planned in {:.0} ms: {} arc(s), period {:.4} s, residual {:.1e}; |F(γ−) − γ+| of each arc's own Z: [{}]; ρ = {:.4}",
-                    view.plan_ms,
+                    "planned: {} arc(s), period {:.4} s, residual {:.1e}; |F(γ−) − γ+| of each arc's own Z: [{}]; ρ = {:.4}",
                     view.cycle.arcs.len(),
                     g.period_s,
                     view.cycle.residual,
                     gaps.join(", "),
                     g.spectral_radius
-                ));
+                ))
+                .took_ms(view.plan_ms);
                 self.plan = Some(Arc::new(view));
                 self.news |= !block;
                 self.reset_motion();

@@ -97,7 +97,7 @@ impl SystemViews for PlannedViews {
         ))
     }
 
-    fn numbers(&self, ui: &mut egui::Ui, _model: &UiModel, snap: Option<&Snapshot>) {
+    fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>) {
         ui.label(RichText::new("Numbers").strong());
         let Some(f) = planned(snap) else {
             ui.label("no data yet");
@@ -120,8 +120,14 @@ impl SystemViews for PlannedViews {
             f.jumps
         ));
         ui.monospace(format!(
-            "plan: residual {:.1e} ({} iterations, {:.0} ms)",
-            p.cycle.residual, p.cycle.iterations, p.plan_ms
+            "plan: residual {:.1e} ({} iterations{})",
+            p.cycle.residual,
+            p.cycle.iterations,
+            if model.show_timings {
+                format!(", {:.0} ms", p.plan_ms)
+            } else {
+                String::new()
+            }
         ));
         for (k, a) in p.cycle.arcs.iter().enumerate() {
             let b = a.boundary;
