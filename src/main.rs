@@ -262,7 +262,6 @@ fn run() -> Result<()> {
     run_args(std::env::args_os().collect())
 }
 
-/// `orbitscope merge`: the parts' command line run again with the merged items.
 /// `orbitscope merge PARTS… [--png F] [--csv F] [--svg F]`: the parts verified and merged,
 /// the computation they identify run again on the merged items, with merge's own outputs.
 fn merge(parts: &[PathBuf], outputs: [(&str, Option<PathBuf>); 3]) -> Result<()> {

@@ -156,7 +156,7 @@ impl ScenarioFile<'_> {
             file: self.source.to_string(),
             line: line_of(self.text, at),
             field: field.to_string(),
-            value: value.to_string(),
+            value: compact_number(&value.to_string()),
             allowed: allowed.as_ref().to_string(),
         }
     }
@@ -174,7 +174,7 @@ impl ScenarioFile<'_> {
             file: self.source.to_string(),
             line: line_of_key(self.text, section, key),
             field: format!("{section}.{key}"),
-            value: value.to_string(),
+            value: compact_number(&value.to_string()),
             allowed: allowed.as_ref().to_string(),
         }
     }
@@ -358,4 +358,19 @@ pub fn parse_assignments(what: &str, s: &str) -> Result<Vec<(String, f64)>, Stri
         out.push((name.to_string(), v));
     }
     Ok(out)
+}
+
+/// A number as a message shows it: as typed, unless its plain decimal form runs long (Rust
+/// prints 1e-300 with 300 digits), then in exponent form (`1e-300`). Other text is returned
+/// as it is.
+pub fn compact_number(text: &str) -> String {
+    match text.parse::<f64>() {
+        Ok(v) if text.len() > 20 && v.is_finite() => format!("{v:e}"),
+        _ => text.to_string(),
+    }
+}
+
+/// [`compact_number`] of a value.
+pub fn compact(v: f64) -> String {
+    compact_number(&v.to_string())
 }

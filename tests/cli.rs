@@ -139,7 +139,7 @@ fn simulate_reports_steps_and_falls() {
         "/nonexistent-dir/x.csv",
     ]);
     assert_ne!(code, 0);
-    assert!(err.contains("cannot write CSV"), "{err}");
+    assert!(err.contains("cannot write /nonexistent-dir/x.csv"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -280,7 +280,9 @@ fn basin_command_classifies_and_rejects_bad_options() {
         let mut a = vec!["basin", "compass"];
         a.extend(args.iter());
         let (code, _, err) = orbitscope(&a);
-        assert_eq!(code, 1, "{args:?}");
+        // Count bounds are the parser's (a usage error, 2); the others the command's (1).
+        let usage = args[1] == "0";
+        assert_eq!(code, if usage { 2 } else { 1 }, "{args:?}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -338,7 +340,8 @@ fn basin_of_the_devil_stick_reports_two_routes_and_writes_its_picture() {
         let mut a = vec!["basin", "devil-stick"];
         a.extend(args.iter());
         let (code, _, err) = orbitscope(&a);
-        assert_eq!(code, 1, "{args:?}");
+        let usage = args[0] == "--max-steps";
+        assert_eq!(code, if usage { 2 } else { 1 }, "{args:?}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();

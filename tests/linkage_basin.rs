@@ -174,8 +174,8 @@ fn basin_linkage_writes_the_wheels_picture_and_refuses_bad_options() {
         )
     };
     let (code, err) = run(&["basin", "linkage", "--grid", "0"]);
-    assert_eq!(code, Some(1));
-    assert!(err.contains("--grid must lie in 1..=1024"), "{err}");
+    assert_eq!(code, Some(2), "a usage error");
+    assert!(err.contains("0 is not in 1..=1024"), "{err}");
     let (code, err) = run(&["basin", "linkage", "--half-range", "0.4"]);
     assert_eq!(code, Some(1));
     assert!(err.contains("--half-range must be two numbers"), "{err}");

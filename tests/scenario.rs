@@ -93,7 +93,7 @@ fn errors_name_file_line_field_value_and_range() {
     let e = err(&base.replace("hip_mass_kg = 10.0", "hip_mass_kg = -3.0"));
     assert_eq!(
         e,
-        "my.toml:15: walker.hip_mass_kg = -3 is out of range: it must be >= 0 kg"
+        "my.toml:15: walker.hip_mass_kg = -3 is out of range: it must be in [0, 1000] kg"
     );
     let e = err(&base.replace("slope_rad = 0.05", "slope_rad = 1.0"));
     assert!(

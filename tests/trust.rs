@@ -318,3 +318,131 @@ fn concurrent_runs_never_mix_a_file() {
         assert_eq!(left, ["same.csv"], "a temporary was left");
     }
 }
+
+/// The smaller untruths of issue 33, each refused with a message that names the field.
+#[test]
+fn small_untruths_are_refused_by_name() {
+    let dir = scratch("untruths");
+    let links: String = (0..40)
+        .map(|k| {
+            format!(
+                "[[linkage.link]]\nname = \"l{k}\"\nlength_m = 0.1\n{}\n",
+                if k == 0 {
+                    String::new()
+                } else {
+                    format!("parent = \"l{}\"", k - 1)
+                }
+            )
+        })
+        .collect();
+    std::fs::write(
+        dir.join("forty.toml"),
+        format!(
+            "[scenario]\nkind = \"compass-linkage\"\ndescription = \"forty links\"\n[linkage]\nslope_rad = 0.05\n{links}[linkage.strike]\nfoot = \"x\"\nrelabel = []\n"
+        ),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("none.toml"),
+        "[scenario]\nkind = \"compass-linkage\"\ndescription = \"no links\"\n[linkage]\nslope_rad = 0.05\n",
+    )
+    .unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &[
+                "simulate",
+                "compass",
+                "--steps",
+                "3",
+                "--perturb",
+                "q1=0.01,q1=0.02",
+            ],
+            "q1 is given twice",
+        ),
+        (
+            &[
+                "screenshot",
+                "--scenario",
+                "toy",
+                "--slope-deg",
+                "3",
+                "--out",
+                "t.png",
+            ],
+            "toy scenario: the walker's options",
+        ),
+        (
+            &[
+                "screenshot",
+                "--scenario",
+                "devil-stick",
+                "--leg-mass-kg",
+                "3",
+                "--out",
+                "t.png",
+            ],
+            "devil-stick scenario: the walker's options",
+        ),
+        (
+            &["analyze", "compass", "--leg-mass-kg", "5000"],
+            "leg_mass_kg = 5000 is out of range: it must be in (0, 1000] kg",
+        ),
+        (
+            &["analyze", "compass", "--gravity-m-s2", "2000"],
+            "gravity_m_s2 = 2000 is out of range",
+        ),
+        (
+            &["analyze", "compass", "--a-m=-1e-300"],
+            "a_m = -1e-300 is out of range",
+        ),
+        (
+            &["screenshot", "--scenario", "forty.toml", "--out", "t.png"],
+            "linkage.link",
+        ),
+        (&["analyze", "--scenario", "forty.toml"], "1 to 3 links"),
+        (
+            &["analyze", "--scenario", "none.toml"],
+            "missing field `link`",
+        ),
+    ];
+    for (args, says) in cases {
+        let (code, _, err) = run(&dir, args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(!dir.join("t.png").exists(), "{args:?} wrote its output");
+    }
+}
+
+/// `analyze compass --slope-deg 20 --json` says the cycle is not physical and why; the
+/// lecture's slope is a gait; `simulate` says so too.
+#[test]
+fn a_cycle_that_cannot_be_walked_is_not_called_a_gait() {
+    let dir = scratch("physical");
+    let json = |slope: &str| -> serde_json::Value {
+        let (code, out, err) = run(
+            &dir,
+            &["analyze", "compass", "--slope-deg", slope, "--json"],
+        );
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str(&out).expect("JSON")
+    };
+    let steep = json("20");
+    assert_eq!(steep["physical"], false, "{steep}");
+    let reasons = steep["validity"]["reasons"].to_string();
+    assert!(reasons.contains("cannot lift off"), "{reasons}");
+    assert!(reasons.contains("pull the stance foot"), "{reasons}");
+    let v = steep["validity"]["liftoff_velocity_m_s"].as_f64().unwrap();
+    assert!((v + 0.636).abs() < 1e-3, "{v}");
+    let lecture = json("2.8648");
+    assert_eq!(lecture["physical"], true, "{lecture}");
+    assert!(lecture["validity"]["min_normal_force_n"].as_f64().unwrap() > 100.0);
+    let (code, out, _) = run(
+        &dir,
+        &["simulate", "compass", "--slope-deg", "20", "--steps", "1"],
+    );
+    assert!(code == 0 || code == 1);
+    assert!(out.contains("NOT PHYSICAL"), "{out}");
+    let (_, out, _) = run(&dir, &["analyze", "compass", "--slope-deg", "20"]);
+    assert!(out.contains("cycle (not a gait) is UNSTABLE"), "{out}");
+}

@@ -405,6 +405,19 @@ pub fn basin(
         g = opts.grid
     );
     crate::outln!("  {}", super::basin::FATE_WORDS.shares(b.counts()));
+    let gait = find_gait_cold(&params, &GaitOptions::default())?;
+    let validity = super::validity::check(
+        &CompassBiped::new(params)?,
+        &gait.fixed_point,
+        gait.period_s,
+        None,
+    );
+    if !validity.physical {
+        crate::outln!(
+            "  NOT PHYSICAL: the cycle at the basin's centre is not a gait: {}",
+            validity.reasons.join("; ")
+        );
+    }
     if let Some(path) = csv {
         crate::app::fates::write_csv(
             path,
@@ -1031,6 +1044,19 @@ pub struct BodyArgs {
 }
 
 impl BodyArgs {
+    /// Whether any value is given.
+    pub fn any(&self) -> bool {
+        [
+            self.leg_mass_kg,
+            self.hip_mass_kg,
+            self.a_m,
+            self.b_m,
+            self.gravity_m_s2,
+        ]
+        .iter()
+        .any(Option::is_some)
+    }
+
     /// The walker `p` with the given values set.
     pub fn apply(&self, p: &mut CompassParams) {
         use crate::scenario::set_if;
@@ -1045,19 +1071,39 @@ impl BodyArgs {
 impl WalkerArgs {
     /// The scenario (built-in "compass" by default) with the walker's overrides applied to
     /// its compass configuration.
+    ///
+    /// A planned compass scenario takes the same overrides; another system's scenario takes
+    /// none (given one, it is an error rather than silently ignored).
     pub fn loaded(&self) -> Result<crate::scenario::LoadedScenario> {
         let mut sc = crate::scenario::load(self.scenario.as_deref().unwrap_or("compass"))?;
-        let mut c: super::CompassConfig = sc.config();
-        let p = &mut c.params;
-        if let Some(d) = self.slope_deg {
-            p.slope_rad = d.to_radians();
+        let apply = |p: &mut CompassParams| -> Result<()> {
+            if let Some(d) = self.slope_deg {
+                p.slope_rad = d.to_radians();
+            }
+            if let Some(r) = self.slope_rad {
+                p.slope_rad = r;
+            }
+            self.body.apply(p);
+            p.validate().context("invalid walker parameters")?;
+            Ok(())
+        };
+        let id = sc.kind.system().id();
+        if id == super::ID {
+            let mut c: super::CompassConfig = sc.config();
+            apply(&mut c.params)?;
+            sc.systems.set(c);
+        } else if id == crate::systems::planned::ID {
+            let mut c: crate::systems::planned::PlannedConfig = sc.config();
+            apply(&mut c.params)?;
+            sc.systems.set(c);
+        } else if self.slope_deg.is_some() || self.slope_rad.is_some() || self.body.any() {
+            bail!(
+                "scenario {} is a {} scenario: the walker's options (--slope-deg, --slope-rad, --leg-mass-kg, --hip-mass-kg, --a-m, --b-m, --gravity-m-s2) are for compass scenarios; set its parameters in its scenario file (`orbitscope scenario dump {}`)",
+                sc.source,
+                sc.kind.name(),
+                sc.kind.name()
+            );
         }
-        if let Some(r) = self.slope_rad {
-            p.slope_rad = r;
-        }
-        self.body.apply(p);
-        p.validate().context("invalid walker parameters")?;
-        sc.systems.set(c);
         Ok(sc)
     }
 

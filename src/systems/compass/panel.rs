@@ -279,6 +279,9 @@ fn slope_slider(
     let slope = ui.add(
         egui::Slider::new(slope_deg(model), SLOPE_RANGE_DEG)
             .text(SLOPE_LABEL)
+            // A slope from the command line or a file outside the slider's range is shown as
+            // it is (the title and the panel say the same slope); dragging stays in the range.
+            .clamping(egui::SliderClamping::Edits)
             .custom_formatter(|v, _| format!("{v:.3}")),
     );
     // A slope that was refused (no gait there): the slider follows the slope that was kept.

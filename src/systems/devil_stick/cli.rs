@@ -240,11 +240,11 @@ struct BasinCliArgs {
     /// Scenario: a built-in name or a TOML file of kind "devil-stick".
     #[arg(long)]
     scenario: Option<String>,
-    /// Cells per side (1–4096).
-    #[arg(long, default_value_t = 256, value_parser = crate::cli::count(1, crate::cli::MAX_GRID))]
+    /// Cells per side (1–1024).
+    #[arg(long, default_value_t = 256, value_parser = crate::cli::count(1, 1024))]
     grid: usize,
-    /// Revolutions per point (1–10 000).
-    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
+    /// Revolutions per point (1–500).
+    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, 500))]
     max_steps: usize,
     /// The x axis, COORD:HALF_RANGE with COORD one of r, theta, dr, dtheta, dphi (m, rad,
     /// m/s, rad/s, rad/s).
@@ -503,12 +503,11 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     use crate::systems::devil_stick::control::{
         SECTION_COORDS, closed_loop_basin_rows, closed_loop_return,
     };
-    if !(1..=1024).contains(&a.grid) {
-        bail!("--grid must lie in 1..=1024, got {}", a.grid);
-    }
-    if !(1..=500).contains(&a.revolutions) {
+    // The parser bounds --grid (1..=1024) and --max-steps (1..=500); the library's callers too.
+    if !(1..=1024).contains(&a.grid) || !(1..=500).contains(&a.revolutions) {
         bail!(
-            "--max-steps (revolutions) must lie in 1..=500, got {}",
+            "a devil-stick basin has 1..=1024 cells a side and 1..=500 revolutions, got {} and {}",
+            a.grid,
             a.revolutions
         );
     }

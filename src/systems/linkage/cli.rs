@@ -97,8 +97,8 @@ pub(super) struct BasinArgs {
     /// with a [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     pub(super) scenario: String,
-    /// Starts per side (1–4096).
-    #[arg(long, default_value_t = 64, value_parser = crate::cli::count(1, crate::cli::MAX_GRID))]
+    /// Starts per side (1–1024).
+    #[arg(long, default_value_t = 64, value_parser = crate::cli::count(1, 1024))]
     grid: usize,
     /// Strikes per start (1–10 000).
     #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
@@ -160,12 +160,6 @@ impl crate::cli::SystemCli for LinkageCli {
         use crate::cli::Verb;
         if verb == Verb::Basin {
             let a: BasinArgs = crate::cli::args(m)?;
-            if !(1..=1024).contains(&a.grid) {
-                bail!("--grid must lie in 1..=1024, got {}", a.grid);
-            }
-            if !(1..=10_000).contains(&a.max_steps) {
-                bail!("--max-steps must lie in 1..=10000, got {}", a.max_steps);
-            }
             if let Some(h) = &a.half_range
                 && (h.len() != 2 || !h.iter().all(|v| v.is_finite() && *v > 0.0 && *v <= 20.0))
             {

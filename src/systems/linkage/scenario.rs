@@ -269,16 +269,42 @@ struct RawStrike {
     relabel: Spanned<Vec<(String, f64)>>,
 }
 
+/// The most point masses one link may carry (each costs a term in every evaluation of the
+/// dynamics).
+pub const MAX_POINT_MASSES: usize = 64;
+
 /// Reads `[linkage]` (the whole robot: nothing has a default but gravity 9.81 m/s², slope 0,
 /// masses, centres of mass and inertias 0, `across_m` 0, `min_ahead_m` 0).
 pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
     let raw: RawFile = file.sections()?;
     let l = raw.linkage;
+    // What every verb, the app and `screenshot` can walk: refused here, once, for all of them.
+    let allowed = "1 to 3 links (more links come with N-link support)";
+    if let Some(extra) = l.link.get(super::frame::MAX_LINKS) {
+        return Err(file.range_at(
+            extra.name.span().start,
+            "linkage.link",
+            format!("{} links", l.link.len()),
+            allowed,
+        ));
+    }
+    if l.link.is_empty() {
+        return Err(file.range("linkage", "link", "no links", allowed));
+    }
     let mut names: HashMap<String, usize> = HashMap::new();
     let mut links: Vec<LinkSpec> = Vec::with_capacity(l.link.len());
     for (k, r) in l.link.iter().enumerate() {
         let name = r.name.get_ref().clone();
         let at = |s: &Spanned<f64>| s.span().start;
+        let masses = r.point_masses.as_ref().map_or(0, Vec::len);
+        if masses > MAX_POINT_MASSES {
+            return Err(file.range_at(
+                r.name.span().start,
+                "linkage.link.point_masses",
+                format!("{masses} point masses on link {name:?}"),
+                "at most 64 on a link (lump the rest into mass_kg, com_m, inertia_kg_m2)",
+            ));
+        }
         if names.insert(name.clone(), k).is_some() {
             return Err(file.range_at(
                 r.name.span().start,
