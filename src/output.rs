@@ -458,7 +458,7 @@ impl From<io::Error> for StdoutError {
     }
 }
 
-/// Writes `args` to standard output, an error instead of `print!`'s panic (see [`outln!`]).
+/// Writes `args` to standard output, an error instead of `print!`'s panic (see [`outln!`](crate::outln)).
 pub fn print_stdout(args: std::fmt::Arguments<'_>, newline: bool) -> Result<(), StdoutError> {
     let mut out = io::stdout().lock();
     out.write_fmt(args)?;
@@ -485,7 +485,7 @@ macro_rules! outln {
     };
 }
 
-/// `print!` that returns an error instead of panicking (see [`outln!`]).
+/// `print!` that returns an error instead of panicking (see [`outln!`](crate::outln)).
 #[macro_export]
 macro_rules! out {
     ($($arg:tt)*) => {

@@ -131,7 +131,7 @@ struct PlotLayout {
     labels: PlotLabels,
 }
 
-/// Where a plot's texts go, px (see [`PlotLayout`]).
+/// Where a plot's texts go, px: one place for the PNG and the SVG.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlotLabels {
     /// The title's centre.
