@@ -347,6 +347,27 @@ fn small_untruths_are_refused_by_name() {
         "[scenario]\nkind = \"compass-linkage\"\ndescription = \"no links\"\n[linkage]\nslope_rad = 0.05\n",
     )
     .unwrap();
+    let linkage = |name: &str, edit: &dyn Fn(String) -> String| {
+        let (code, text, err) = run(&dir, &["scenario", "dump", "compass-linkage"]);
+        assert_eq!(code, 0, "{err}");
+        let edited = edit(text.clone());
+        assert_ne!(edited, text, "{name}: the edit found its line");
+        std::fs::write(dir.join(name), edited).unwrap();
+    };
+    linkage("neg-gravity.toml", &|t| {
+        t.replace("gravity_m_s2 = 9.81", "gravity_m_s2 = -9.81")
+    });
+    linkage("huge-mass.toml", &|t| {
+        t.replacen("mass_kg = 5.0", "mass_kg = 1e308", 1)
+    });
+    linkage("many-masses.toml", &|t| {
+        let masses: Vec<String> = (0..65).map(|_| "[1.0, 0.1]".to_string()).collect();
+        t.replacen(
+            "point_masses = [[1.0, 10.0]]",
+            &format!("point_masses = [{}]", masses.join(", ")),
+            1,
+        )
+    });
     let cases: &[(&[&str], &str)] = &[
         (
             &[
@@ -403,6 +424,18 @@ fn small_untruths_are_refused_by_name() {
         (
             &["analyze", "--scenario", "none.toml"],
             "missing field `link`",
+        ),
+        (
+            &["analyze", "--scenario", "neg-gravity.toml"],
+            "neg-gravity.toml:14: linkage.gravity_m_s2 = -9.81 is out of range",
+        ),
+        (
+            &["analyze", "--scenario", "huge-mass.toml"],
+            "mass_kg = 1e308 is out of range: it must be in [0, 1000] kg",
+        ),
+        (
+            &["analyze", "--scenario", "many-masses.toml"],
+            "65 point masses on link",
         ),
     ];
     for (args, says) in cases {

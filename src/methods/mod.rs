@@ -22,6 +22,7 @@
 
 pub mod basin;
 pub mod chebyshev;
+pub mod contact;
 pub mod continuation;
 pub mod lm;
 pub mod lqr;

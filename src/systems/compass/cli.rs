@@ -469,21 +469,9 @@ fn fmt_c(c: &[f64; 2]) -> String {
 }
 
 /// The physical checks of a cycle, and the verdict.
-fn print_validity(v: &super::validity::Validity) -> Result<()> {
-    crate::outln!(
-        "  liftoff velocity      {:+.6} m/s (trailing foot, normal to the slope, just after the strike; > 0 to lift off)",
-        v.liftoff_velocity_m_s
-    );
-    crate::outln!(
-        "  stance normal force   min {:.3} N at t = {:.4} s; max |F_t|/F_n {:.4} (the friction coefficient the cycle needs)",
-        v.min_normal_force_n,
-        v.min_normal_force_at_s,
-        v.max_friction_ratio
-    );
-    if v.physical {
-        crate::outln!("  physical              yes: the ground can walk this cycle");
-    } else {
-        crate::outln!("  physical              NO: {}", v.reasons.join("; "));
+fn print_validity(v: &crate::methods::contact::Validity) -> Result<()> {
+    for line in v.lines() {
+        crate::outln!("  {line}");
     }
     Ok(())
 }

@@ -419,8 +419,10 @@ fn numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, show_timings: bool) {
             ));
             if let Some(v) = &g.validity {
                 ui.monospace(format!(
-                    "liftoff {:+.3} m/s, min Fn {:.1} N",
-                    v.liftoff_velocity_m_s, v.min_normal_force_n
+                    "liftoff {}, min Fn {:.1} N",
+                    v.liftoff_velocity_m_s
+                        .map_or("–".into(), |l| format!("{l:+.3} m/s")),
+                    v.min_normal_force_n
                 ));
                 if v.physical {
                     ui.monospace("physical: yes");

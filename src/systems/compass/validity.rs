@@ -21,37 +21,14 @@
 //! Cartesian velocity of the foot.
 
 use nalgebra::Vector2;
-use serde::Serialize;
 
 use super::model::{CompassBiped, CompassState};
 use crate::dynamics::{HybridSim, HybridSystem, SimOptions};
+pub use crate::methods::contact::Validity;
+use crate::methods::contact::{ContactSample, verdict};
 
-/// Samples of the arc at which the contact force is evaluated (the minimum is refined between
-/// them by the sampling's density: 400 samples over a step of ~0.7 s).
+/// Samples of the arc at which the contact force is evaluated (400 over a step of ~0.7 s).
 pub const ARC_SAMPLES: usize = 400;
-
-/// The physical checks of a compass cycle.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Validity {
-    /// Whether every check passes.
-    pub physical: bool,
-    /// Why not (empty when physical), one sentence each.
-    pub reasons: Vec<String>,
-    /// The trailing foot's velocity normal to the slope just after the strike, m/s (must be > 0).
-    pub liftoff_velocity_m_s: f64,
-    /// Smallest normal force on the stance foot along the arc, N (must be ≥ 0).
-    pub min_normal_force_n: f64,
-    /// Its time after the strike, s.
-    pub min_normal_force_at_s: f64,
-    /// Largest |F_t| / F_n along the arc where F_n > 0 (the friction coefficient the gait
-    /// needs).
-    pub max_friction_ratio: f64,
-    /// The friction coefficient checked against, if one is given.
-    pub friction_coeff: Option<f64>,
-    /// Lowest swing-foot height above the slope between the strikes, m (negative: the foot is
-    /// assumed lifted out of the way; reported, not judged).
-    pub min_swing_clearance_m: f64,
-}
 
 /// The contact force on the stance foot, world frame, N, at state `x` with accelerations
 /// `q̈` (stance foot fixed).
@@ -73,14 +50,6 @@ pub fn stance_force_n(model: &CompassBiped, x: &CompassState, ddq: Vector2<f64>)
     a_stance_mass * m + a_hip * mh + a_swing_mass * m + Vector2::new(0.0, total * g)
 }
 
-/// The slope's unit tangent (downhill, +x) and normal (up), world frame.
-pub fn slope_frame(slope_rad: f64) -> (Vector2<f64>, Vector2<f64>) {
-    (
-        Vector2::new(slope_rad.cos(), -slope_rad.sin()),
-        Vector2::new(slope_rad.sin(), slope_rad.cos()),
-    )
-}
-
 /// The swing foot's velocity normal to the slope, m/s (ḣ of
 /// [`CompassBiped::swing_foot_height_m`]).
 pub fn swing_foot_normal_velocity_m_s(model: &CompassBiped, x: &CompassState) -> f64 {
@@ -97,72 +66,44 @@ pub fn check(
     friction_coeff: Option<f64>,
 ) -> Validity {
     let liftoff = swing_foot_normal_velocity_m_s(model, x0);
-    let (tangent, normal) = slope_frame(model.slope_rad());
-    let mut min_fn = f64::INFINITY;
-    let mut min_fn_at = 0.0;
-    let mut max_ratio: f64 = 0.0;
+    let (tangent, normal) = crate::methods::contact::slope_frame(model.slope_rad());
+    let (tangent, normal) = (Vector2::from(tangent), Vector2::from(normal));
+    let mut samples = Vec::with_capacity(ARC_SAMPLES);
     let mut min_clearance = f64::INFINITY;
-    let mut arc_ok = period_s.is_finite() && period_s > 0.0;
-    if arc_ok {
+    let mut complete = period_s.is_finite() && period_s > 0.0;
+    if complete {
         match HybridSim::new(model, 0.0, *x0, SimOptions::with_tol(1e-10)) {
             Ok(mut sim) => {
                 for k in 0..ARC_SAMPLES {
                     let t = period_s * k as f64 / ARC_SAMPLES as f64;
                     if k > 0 && !matches!(sim.advance(t), Ok(None)) {
-                        arc_ok = false;
+                        complete = false;
                         break;
                     }
                     let x = *sim.state();
                     let f = model.field(t, &x);
                     let force = stance_force_n(model, &x, Vector2::new(f[1], f[3]));
-                    let (fn_, ft) = (force.dot(&normal), force.dot(&tangent));
-                    if fn_ < min_fn {
-                        min_fn = fn_;
-                        min_fn_at = t;
-                    }
-                    if fn_ > 0.0 {
-                        max_ratio = max_ratio.max(ft.abs() / fn_);
-                    }
+                    samples.push(ContactSample {
+                        t_s: t,
+                        normal_n: force.dot(&normal),
+                        tangent_n: force.dot(&tangent),
+                    });
                     // The ends touch the slope by construction (h = 0): judge between them.
                     if k >= ARC_SAMPLES / 20 {
                         min_clearance = min_clearance.min(model.swing_foot_height_m(&x));
                     }
                 }
             }
-            Err(_) => arc_ok = false,
+            Err(_) => complete = false,
         }
     }
-    let mut reasons = Vec::new();
-    // NaN fails every check.
-    if liftoff <= 0.0 || liftoff.is_nan() {
-        reasons.push(format!(
-            "the trailing foot moves into the slope right after the strike (normal velocity {liftoff:+.4} m/s, must be > 0): it cannot lift off"
-        ));
-    }
-    if !arc_ok {
-        reasons.push("the arc could not be followed to the next strike".into());
-    } else if min_fn < 0.0 || min_fn.is_nan() {
-        reasons.push(format!(
-            "the ground would have to pull the stance foot (normal force {min_fn:.2} N at t = {min_fn_at:.3} s)"
-        ));
-    }
-    if let Some(mu) = friction_coeff
-        && (max_ratio > mu || max_ratio.is_nan())
-    {
-        reasons.push(format!(
-            "the stance foot slips: |F_t|/F_n reaches {max_ratio:.3}, above the friction coefficient {mu}"
-        ));
-    }
-    Validity {
-        physical: reasons.is_empty(),
-        reasons,
-        liftoff_velocity_m_s: liftoff,
-        min_normal_force_n: min_fn,
-        min_normal_force_at_s: min_fn_at,
-        max_friction_ratio: max_ratio,
+    verdict(
+        Some(liftoff),
+        &samples,
+        complete,
+        min_clearance,
         friction_coeff,
-        min_swing_clearance_m: min_clearance,
-    }
+    )
 }
 
 #[cfg(test)]

@@ -671,6 +671,7 @@ where
         .ok()
         .map(|(m, _)| crate::methods::poincare::spectrum_distance(m, &g.multipliers));
     let standing = standing_point::<N, S>(&sys, &g.fixed_point);
+    let validity = super::validity::check(&sys, &g.fixed_point, g.period_s, None);
     if json {
         let v = serde_json::json!({
             "scenario": source,
@@ -696,6 +697,8 @@ where
                 Err(why) => serde_json::json!({ "none": why }),
             },
             "spectral_radius": g.multipliers.first().map(|c| c.norm()),
+            "physical": validity.physical,
+            "validity": validity,
         });
         crate::outln!("{v}");
         return Ok(());
@@ -754,6 +757,9 @@ where
             transverse_distance.unwrap_or(f64::NAN)
         ),
         Err(e) => crate::outln!("  transverse linearization: {e}"),
+    }
+    for line in validity.lines() {
+        crate::outln!("  {line}");
     }
     match &standing {
         Ok(r) => crate::outln!(

@@ -27,6 +27,7 @@ pub mod rimless;
 pub mod scenario;
 pub mod stabilize;
 pub mod transverse;
+pub mod validity;
 pub mod vhc;
 pub mod view;
 

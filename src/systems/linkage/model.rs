@@ -151,14 +151,21 @@ impl Linkage {
         }
         let mut total_mass = 0.0;
         for (k, l) in self.links.iter().enumerate() {
-            if !(l.length_m.is_finite() && l.length_m > 0.0) {
-                return Err(range(l, "length_m", l.length_m, "> 0 m"));
+            // The ranges of the scenario files' comments: a body, not an astronomical one (a
+            // mass of 1e308 kg overflows the equations of motion).
+            if !(l.length_m.is_finite() && l.length_m > 0.0 && l.length_m <= 100.0) {
+                return Err(range(l, "length_m", l.length_m, "in (0, 100] m"));
             }
-            if !(l.mass_kg.is_finite() && l.mass_kg >= 0.0) {
-                return Err(range(l, "mass_kg", l.mass_kg, "≥ 0 kg"));
+            if !(l.mass_kg.is_finite() && (0.0..=1000.0).contains(&l.mass_kg)) {
+                return Err(range(l, "mass_kg", l.mass_kg, "in [0, 1000] kg"));
             }
-            if !(l.inertia_kg_m2.is_finite() && l.inertia_kg_m2 >= 0.0) {
-                return Err(range(l, "inertia_kg_m2", l.inertia_kg_m2, "≥ 0 kg·m²"));
+            if !(l.inertia_kg_m2.is_finite() && (0.0..=1000.0).contains(&l.inertia_kg_m2)) {
+                return Err(range(
+                    l,
+                    "inertia_kg_m2",
+                    l.inertia_kg_m2,
+                    "in [0, 1000] kg·m²",
+                ));
             }
             if !(l.com_m.is_finite() && (0.0..=l.length_m).contains(&l.com_m)) {
                 return Err(range(l, "com_m", l.com_m, "on the link (0 ..= length_m)"));
@@ -172,8 +179,8 @@ impl Linkage {
                         "on the link (0 ..= length_m)",
                     ));
                 }
-                if !(m.is_finite() && m >= 0.0) {
-                    return Err(range(l, "point mass mass_kg", m, "≥ 0 kg"));
+                if !(m.is_finite() && (0.0..=1000.0).contains(&m)) {
+                    return Err(range(l, "point mass mass_kg", m, "in [0, 1000] kg"));
                 }
                 total_mass += m;
             }
@@ -336,6 +343,11 @@ impl LinkageModel {
     /// The links' moments of inertia about their centres of mass, kg·m².
     pub fn inertias_kg_m2(&self) -> &[f64] {
         &self.inertia_kg_m2
+    }
+
+    /// Gravitational acceleration, m/s².
+    pub fn gravity_m_s2(&self) -> f64 {
+        self.gravity_m_s2
     }
 
     /// Total mass, kg.

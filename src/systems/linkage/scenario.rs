@@ -352,9 +352,14 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
                 .collect(),
         });
     }
+    let gravity_m_s2 = l.gravity_m_s2.unwrap_or(9.81);
+    // Gravity is the linkage's, not a link's: said at its own line.
+    if !(gravity_m_s2.is_finite() && (0.0..=1000.0).contains(&gravity_m_s2)) {
+        return Err(file.range("linkage", "gravity_m_s2", gravity_m_s2, "in [0, 1000] m/s²"));
+    }
     let linkage = Linkage {
         links,
-        gravity_m_s2: l.gravity_m_s2.unwrap_or(9.81),
+        gravity_m_s2,
     };
     if let Err(e) = linkage.model() {
         return Err(place(file, &l.link, &e));
