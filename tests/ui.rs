@@ -321,3 +321,37 @@ fn the_help_explains_every_view_and_picture_of_every_scenario() {
         assert!(h.query_by_label_contains("time scrubber").is_some());
     }
 }
+
+/// Issue 33: a slope beyond the slider's range (from the command line or a file: 12.5°, the
+/// slider goes to 10°) is shown as it is, and drawing the panel sends no command that would
+/// move the walker to the slider's end (the title said 12.5°, the panel 10.000 before).
+#[test]
+fn a_slope_beyond_the_sliders_range_is_shown_as_it_is() {
+    let mut config = SessionConfig::default();
+    config
+        .systems
+        .update(|c: &mut orbitscope::systems::compass::CompassConfig| {
+            c.params.slope_rad = 12.5f64.to_radians()
+        });
+    let mut h = common::harness(UiModel::from_config(&config), None);
+    h.run();
+    h.run();
+    let shown = h
+        .state()
+        .model
+        .setting_value("compass", "slope_deg")
+        .unwrap();
+    assert!((shown - 12.5).abs() < 1e-9, "the panel holds {shown}°");
+    // The slider's own value, as the accessibility tree (a screen reader) reads it.
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, SLOPE_LABEL);
+    let value = egui_kittest::kittest::NodeT::accesskit_node(&slider).numeric_value();
+    assert_eq!(value, Some(12.5), "the slider reads {value:?}");
+    assert!(
+        !h.state()
+            .actions
+            .iter()
+            .any(|a| matches!(a, UiAction::Command(Command::SetSlope { .. }))),
+        "drawing the panel moved the slope: {:?}",
+        h.state().actions
+    );
+}
