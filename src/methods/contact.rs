@@ -5,7 +5,13 @@
 //! (reported, not judged). Each walker measures these in its own model (the compass by hand,
 //! a linkage from its derived mass points) and gets the same report and words from here.
 
+use nalgebra::SVector;
 use serde::Serialize;
+
+use crate::dynamics::{HybridSim, HybridSystem, SimOptions};
+
+/// Samples of the arc at which the contact force is evaluated (400 over a step).
+pub const ARC_SAMPLES: usize = 400;
 
 /// The physical checks of a cycle.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -120,6 +126,58 @@ pub fn verdict(
         friction_coeff,
         min_swing_clearance_m,
     }
+}
+
+/// The cycle through `x0` = x*(0+) of period `period_s` checked on `slope_rad`: the arc
+/// sampled at [`ARC_SAMPLES`] times, where `at` gives the contact force (world frame, N) and
+/// the swing foot's height above the ground (m), or `None` where the model cannot say (a
+/// singular mass matrix: the arc counts as not followed); then the [`verdict`].
+pub fn check_arc<const S: usize, H: HybridSystem<S> + ?Sized>(
+    sys: &H,
+    x0: &SVector<f64, S>,
+    period_s: f64,
+    slope_rad: f64,
+    liftoff_velocity_m_s: Option<f64>,
+    friction_coeff: Option<f64>,
+    at: impl Fn(f64, &SVector<f64, S>) -> Option<([f64; 2], f64)>,
+) -> Validity {
+    let (tangent, normal) = slope_frame(slope_rad);
+    let mut samples = Vec::with_capacity(ARC_SAMPLES);
+    let mut min_clearance = f64::INFINITY;
+    let mut complete = period_s.is_finite() && period_s > 0.0;
+    match HybridSim::new(sys, 0.0, *x0, SimOptions::with_tol(1e-10)) {
+        Ok(mut sim) if complete => {
+            for k in 0..ARC_SAMPLES {
+                let t = period_s * k as f64 / ARC_SAMPLES as f64;
+                if k > 0 && !matches!(sim.advance(t), Ok(None)) {
+                    complete = false;
+                    break;
+                }
+                let x = *sim.state();
+                let Some((f, height_m)) = at(t, &x) else {
+                    complete = false;
+                    break;
+                };
+                samples.push(ContactSample {
+                    t_s: t,
+                    normal_n: f[0] * normal[0] + f[1] * normal[1],
+                    tangent_n: f[0] * tangent[0] + f[1] * tangent[1],
+                });
+                // The ends touch the ground by construction (h = 0): judge between them.
+                if k >= ARC_SAMPLES / 20 {
+                    min_clearance = min_clearance.min(height_m);
+                }
+            }
+        }
+        _ => complete = false,
+    }
+    verdict(
+        liftoff_velocity_m_s,
+        &samples,
+        complete,
+        min_clearance,
+        friction_coeff,
+    )
 }
 
 /// The slope's unit tangent (downhill, +x) and normal (up), world frame: the ground of every

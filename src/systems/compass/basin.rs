@@ -133,9 +133,16 @@ pub struct BasinSetup {
     tail: Option<TaylorTail<3>>,
     /// Why the early exit is off, when it was asked for and its set-up failed.
     tail_refused: Option<String>,
+    /// The gait's physical checks.
+    validity: crate::methods::contact::Validity,
 }
 
 impl BasinSetup {
+    /// The physical checks of the gait at the basin's centre.
+    pub fn validity(&self) -> &crate::methods::contact::Validity {
+        &self.validity
+    }
+
     /// The gait at `params.slope_rad` (cold start) and the slice of `opts`.
     pub fn new(params: &CompassParams, opts: &BasinOptions) -> Result<Self, GaitError> {
         let gait = find_gait_cold(params, &GaitOptions::default())?;
@@ -164,7 +171,9 @@ impl BasinSetup {
         } else {
             (None, None)
         };
+        let validity = super::validity::check(&model, &gait.fixed_point, gait.period_s, None);
         Ok(Self {
+            validity,
             model,
             z_star,
             section,

@@ -405,13 +405,7 @@ pub fn basin(
         g = opts.grid
     );
     crate::outln!("  {}", super::basin::FATE_WORDS.shares(b.counts()));
-    let gait = find_gait_cold(&params, &GaitOptions::default())?;
-    let validity = super::validity::check(
-        &CompassBiped::new(params)?,
-        &gait.fixed_point,
-        gait.period_s,
-        None,
-    );
+    let validity = setup.validity();
     if !validity.physical {
         crate::outln!(
             "  NOT PHYSICAL: the cycle at the basin's centre is not a gait: {}",

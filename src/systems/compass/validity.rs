@@ -23,12 +23,8 @@
 use nalgebra::Vector2;
 
 use super::model::{CompassBiped, CompassState};
-use crate::dynamics::{HybridSim, HybridSystem, SimOptions};
+use crate::dynamics::HybridSystem;
 pub use crate::methods::contact::Validity;
-use crate::methods::contact::{ContactSample, verdict};
-
-/// Samples of the arc at which the contact force is evaluated (400 over a step of ~0.7 s).
-pub const ARC_SAMPLES: usize = 400;
 
 /// The contact force on the stance foot, world frame, N, at state `x` with accelerations
 /// `q̈` (stance foot fixed).
@@ -65,50 +61,25 @@ pub fn check(
     period_s: f64,
     friction_coeff: Option<f64>,
 ) -> Validity {
-    let liftoff = swing_foot_normal_velocity_m_s(model, x0);
-    let (tangent, normal) = crate::methods::contact::slope_frame(model.slope_rad());
-    let (tangent, normal) = (Vector2::from(tangent), Vector2::from(normal));
-    let mut samples = Vec::with_capacity(ARC_SAMPLES);
-    let mut min_clearance = f64::INFINITY;
-    let mut complete = period_s.is_finite() && period_s > 0.0;
-    if complete {
-        match HybridSim::new(model, 0.0, *x0, SimOptions::with_tol(1e-10)) {
-            Ok(mut sim) => {
-                for k in 0..ARC_SAMPLES {
-                    let t = period_s * k as f64 / ARC_SAMPLES as f64;
-                    if k > 0 && !matches!(sim.advance(t), Ok(None)) {
-                        complete = false;
-                        break;
-                    }
-                    let x = *sim.state();
-                    let f = model.field(t, &x);
-                    let force = stance_force_n(model, &x, Vector2::new(f[1], f[3]));
-                    samples.push(ContactSample {
-                        t_s: t,
-                        normal_n: force.dot(&normal),
-                        tangent_n: force.dot(&tangent),
-                    });
-                    // The ends touch the slope by construction (h = 0): judge between them.
-                    if k >= ARC_SAMPLES / 20 {
-                        min_clearance = min_clearance.min(model.swing_foot_height_m(&x));
-                    }
-                }
-            }
-            Err(_) => complete = false,
-        }
-    }
-    verdict(
-        Some(liftoff),
-        &samples,
-        complete,
-        min_clearance,
+    crate::methods::contact::check_arc(
+        model,
+        x0,
+        period_s,
+        model.slope_rad(),
+        Some(swing_foot_normal_velocity_m_s(model, x0)),
         friction_coeff,
+        |t, x| {
+            let f = model.field(t, x);
+            let force = stance_force_n(model, x, Vector2::new(f[1], f[3]));
+            Some(([force.x, force.y], model.swing_foot_height_m(x)))
+        },
     )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::{HybridSim, SimOptions};
     use crate::systems::compass::gait::{GaitOptions, find_gait_cold};
     use crate::systems::compass::model::CompassParams;
     use nalgebra::{SMatrix, SVector, Vector4};

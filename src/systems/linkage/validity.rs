@@ -11,11 +11,8 @@ use nalgebra::SVector;
 
 use super::hybrid::{FOOT_STRIKE, LinkageSystem};
 use super::model::LinkageModel;
-use crate::dynamics::{HybridSim, HybridSystem, SimOptions};
-use crate::methods::contact::{ContactSample, Validity, slope_frame, verdict};
-
-/// Samples of the arc at which the contact force is evaluated.
-pub const ARC_SAMPLES: usize = 400;
+use crate::dynamics::HybridSystem;
+use crate::methods::contact::{Validity, check_arc};
 
 /// How close to the slope the next strike's foot must start for it to be the trailing foot, m.
 const ON_SLOPE_M: f64 = 1e-7;
@@ -55,40 +52,23 @@ where
 {
     let liftoff = (sys.guard(FOOT_STRIKE, x0).abs() < ON_SLOPE_M)
         .then(|| sys.guard_gradient(FOOT_STRIKE, x0).dot(&sys.field(0.0, x0)));
-    let (tangent, normal) = slope_frame(sys.slope_rad());
-    let mut samples = Vec::with_capacity(ARC_SAMPLES);
-    let mut min_clearance = f64::INFINITY;
-    let mut complete = period_s.is_finite() && period_s > 0.0;
-    let sim = HybridSim::new(sys, 0.0, *x0, SimOptions::with_tol(1e-10));
-    match sim {
-        Ok(mut sim) if complete => {
-            for k in 0..ARC_SAMPLES {
-                let t = period_s * k as f64 / ARC_SAMPLES as f64;
-                if k > 0 && !matches!(sim.advance(t), Ok(None)) {
-                    complete = false;
-                    break;
-                }
-                let x = *sim.state();
-                let q: [f64; N] = core::array::from_fn(|i| x[2 * i]);
-                let dq: [f64; N] = core::array::from_fn(|i| x[2 * i + 1]);
-                let Some(ddq) = sys.model().accelerations(&q, &dq, &[0.0; N]) else {
-                    complete = false;
-                    break;
-                };
-                let f = contact_force_n(sys.model(), &q, &dq, &ddq);
-                samples.push(ContactSample {
-                    t_s: t,
-                    normal_n: f[0] * normal[0] + f[1] * normal[1],
-                    tangent_n: f[0] * tangent[0] + f[1] * tangent[1],
-                });
-                if k >= ARC_SAMPLES / 20 {
-                    min_clearance = min_clearance.min(sys.guard(FOOT_STRIKE, &x));
-                }
-            }
-        }
-        _ => complete = false,
-    }
-    verdict(liftoff, &samples, complete, min_clearance, friction_coeff)
+    check_arc(
+        sys,
+        x0,
+        period_s,
+        sys.slope_rad(),
+        liftoff,
+        friction_coeff,
+        |_, x| {
+            let q: [f64; N] = core::array::from_fn(|i| x[2 * i]);
+            let dq: [f64; N] = core::array::from_fn(|i| x[2 * i + 1]);
+            let ddq = sys.model().accelerations(&q, &dq, &[0.0; N])?;
+            Some((
+                contact_force_n(sys.model(), &q, &dq, &ddq),
+                sys.guard(FOOT_STRIKE, x),
+            ))
+        },
+    )
 }
 
 #[cfg(test)]
