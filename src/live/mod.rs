@@ -7,6 +7,7 @@
 //! [`Snapshot`] as plain data, and the tests drive a session or a worker directly.
 
 pub mod job;
+pub mod player;
 pub mod rewind;
 mod session;
 mod snapshot;
@@ -14,6 +15,7 @@ mod system;
 pub mod worker;
 
 pub use job::{BackgroundJob, BasinJob, JobPoll};
+pub use player::{Failure, Held, Motion, Plant, Player, Ran, Segment};
 pub use rewind::{Mark, Rewind, Timeline};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};

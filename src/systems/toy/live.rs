@@ -10,9 +10,10 @@ use nalgebra::Vector2;
 
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
-use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
+use crate::dynamics::SimOptions;
 use crate::live::{
-    Axis, Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Status, SystemFrame, Timeline,
+    Axis, Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Player, Ran,
+    Segment, Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::systems::toy::model::{ToyState, ToySystem};
 
@@ -66,31 +67,70 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
 pub struct ToyLive {
     settings: ToySettings,
     cycles: Arc<Vec<ToyCycleView>>,
-    sim_opts: SimOptions,
-    t_s: f64,
-    x: ToyState,
-    resets: usize,
-    history: VecDeque<ToySample>,
-    iterates: VecDeque<f64>,
-    stopped: bool,
-    status: Status,
-    /// "step" stopped the toy at a reset, just before it: (time, x(0+)).
-    held_reset: Option<(f64, ToyState)>,
-    /// The last few resets' checkpoints, for the time scrubber.
-    rewind: Rewind<Motion>,
+    player: Player<2, ToySample, VecDeque<f64>>,
 }
 
-/// The toy's motion state: what a checkpoint of the time scrubber restores.
-#[derive(Clone, Debug)]
-struct Motion {
-    t_s: f64,
-    x: ToyState,
-    resets: usize,
-    history: VecDeque<ToySample>,
-    iterates: VecDeque<f64>,
-    stopped: bool,
-    status: Status,
-    held_reset: Option<(f64, ToyState)>,
+/// The toy's part of the player: its field, its samples and θ̇+ after each reset (the
+/// return map's iterates, the motion's trail).
+struct Toy;
+
+type ToyMotion = Motion<2, ToySample, VecDeque<f64>>;
+
+impl Plant<2> for Toy {
+    type Sample = ToySample;
+    type Trail = VecDeque<f64>;
+
+    fn event_name(&self) -> &'static str {
+        "reset"
+    }
+
+    fn segment(&self, seg: Segment<'_, 2, ToySample, VecDeque<f64>>) -> Ran {
+        let t_end = seg.t_end_s();
+        seg.run(&ToySystem, t_end, |t_s, x, after_reset| ToySample {
+            t_s,
+            x: (*x).into(),
+            after_reset,
+        })
+    }
+
+    fn jumped(
+        &self,
+        now: &mut ToyMotion,
+        _pre: &ToyState,
+        held: &Held<2, ToySample>,
+    ) -> Option<Status> {
+        let v = held.post[1];
+        push_bounded(&mut now.trail, ITERATES_LEN, v);
+        if v > REST_RAD_S {
+            return None;
+        }
+        Some(if v <= 0.0 {
+            Status::error(format!(
+                "reset {}: dθ/dt+ = {v:.4} rad/s ≤ 0 sends the motion into θ < 0, where the toy is not defined; press R",
+                now.events
+            ))
+        } else {
+            Status::warning(format!(
+                "reset {}: dθ/dt+ = {v:.2e} rad/s: the motion died out at θ = 0 (below the cycle n = 0, v ↦ v sin v ≈ v² goes to 0); press R",
+                now.events
+            ))
+        })
+    }
+
+    fn failed(&self, now: &mut ToyMotion, why: Failure<'_>) -> Status {
+        Status::error(format!(
+            "simulation stopped after reset {}: {why}; press R",
+            now.events
+        ))
+    }
+
+    fn jump_note(&self, now: &ToyMotion) -> String {
+        format!("dθ/dt+ = dθ/dt− sin dθ/dt− = {:.9} rad/s", now.x[1])
+    }
+
+    fn kick(&self, x: &mut ToyState, dx: &[f64]) {
+        x[1] += dx[0];
+    }
 }
 
 impl ToyLive {
@@ -126,22 +166,18 @@ impl ToyLive {
                 },
             },
             cycles: Arc::new(cycles),
-            sim_opts: SimOptions::with_tol(LIVE_TOL),
-            t_s: 0.0,
-            x: ToyState::zeros(),
-            resets: 0,
-            history: VecDeque::with_capacity(HISTORY_LEN),
-            iterates: VecDeque::with_capacity(ITERATES_LEN),
-            stopped: false,
-            status: Status::info(""),
-            held_reset: None,
-            rewind: Rewind::default(),
+            // A half period of the oscillator is π s: "step" gives up after 5 s.
+            player: Player::new(
+                SimOptions::with_tol(LIVE_TOL),
+                HISTORY_LEN,
+                5.0,
+                VecDeque::new(),
+            ),
         };
         s.restart();
-        s.status = match failed {
-            Some(e) => Status::error(e),
-            None => s.start_status(),
-        };
+        if let Some(e) = failed {
+            s.player.say(Status::error(e));
+        }
         s
     }
 
@@ -171,147 +207,26 @@ impl ToyLive {
         ))
     }
 
-    /// Back to (0, v*_n + δ), history cleared.
+    /// Back to (0, v*_n + δ), history cleared; the status says where it starts.
     fn restart(&mut self) {
-        self.held_reset = None;
-        self.t_s = 0.0;
-        self.resets = 0;
-        self.stopped = false;
-        self.history.clear();
-        self.iterates.clear();
         let v0 = self.v_star() + self.settings.perturbation_rad_s;
-        self.x = Vector2::new(0.0, v0);
-        self.iterates.push_back(v0);
-        self.history.push_back(ToySample {
+        let x0 = Vector2::new(0.0, v0);
+        let mut iterates = VecDeque::with_capacity(ITERATES_LEN);
+        iterates.push_back(v0);
+        let first = ToySample {
             t_s: 0.0,
-            x: self.x.into(),
+            x: x0.into(),
             after_reset: false,
-        });
-        if v0 <= 0.0 {
-            self.stopped = true;
-            self.status = Status::error(format!(
-                "v = {v0:.4} rad/s ≤ 0 leaves θ ≥ 0 at once; choose a smaller δv"
-            ));
-        }
-        self.rewind.record(0.0, Mark::Start, self.motion());
-    }
-
-    /// The motion state now, for a checkpoint.
-    fn motion(&self) -> Motion {
-        Motion {
-            t_s: self.t_s,
-            x: self.x,
-            resets: self.resets,
-            history: self.history.clone(),
-            iterates: self.iterates.clone(),
-            stopped: self.stopped,
-            status: self.status.clone(),
-            held_reset: self.held_reset,
-        }
-    }
-
-    /// Back to a checkpoint's motion state.
-    fn set_motion(&mut self, m: Motion) {
-        self.t_s = m.t_s;
-        self.x = m.x;
-        self.resets = m.resets;
-        self.history = m.history;
-        self.iterates = m.iterates;
-        self.stopped = m.stopped;
-        self.status = m.status;
-        self.held_reset = m.held_reset;
-    }
-
-    fn push(&mut self, s: ToySample) {
-        if self.history.len() == HISTORY_LEN {
-            self.history.pop_front();
-        }
-        self.history.push_back(s);
-    }
-
-    /// Applies the reset "step" stopped at, if any: θ̇ jumps to θ̇− sin θ̇−.
-    fn apply_held_reset(&mut self) {
-        let Some((t_s, post)) = self.held_reset.take() else {
-            return;
         };
-        self.resets += 1;
-        self.x = post;
-        self.push(ToySample {
-            t_s,
-            x: post.into(),
-            after_reset: true,
-        });
-        if self.iterates.len() == ITERATES_LEN {
-            self.iterates.pop_front();
+        self.player.start(x0, first, iterates);
+        if v0 <= 0.0 {
+            self.player.halt(Status::error(format!(
+                "v = {v0:.4} rad/s ≤ 0 leaves θ ≥ 0 at once; choose a smaller δv"
+            )));
+        } else {
+            let s = self.start_status();
+            self.player.say(s);
         }
-        self.iterates.push_back(post[1]);
-        self.rewind.record(t_s, Mark::Event, self.motion());
-        if post[1] <= REST_RAD_S {
-            self.stopped = true;
-            self.status = if post[1] <= 0.0 {
-                Status::error(format!(
-                    "reset {}: dθ/dt+ = {:.4} rad/s ≤ 0 sends the motion into θ < 0, where the toy is not defined; press R",
-                    self.resets, post[1]
-                ))
-            } else {
-                Status::warning(format!(
-                    "reset {}: dθ/dt+ = {:.2e} rad/s: the motion died out at θ = 0 (below the cycle n = 0, v ↦ v sin v ≈ v² goes to 0); press R",
-                    self.resets, post[1]
-                ))
-            };
-        }
-    }
-
-    /// Integrates to `t_end` (or to the next reset, which is then held).
-    fn run_for(&mut self, t_end: f64, until_reset: bool) {
-        let sys = ToySystem;
-        let result = (|| -> Result<(), SimError> {
-            let mut sim = HybridSim::new(&sys, self.t_s, self.x, self.sim_opts)?;
-            loop {
-                match sim.step(t_end)? {
-                    StepOutcome::InternalStep => self.push(ToySample {
-                        t_s: sim.t(),
-                        x: (*sim.state()).into(),
-                        after_reset: false,
-                    }),
-                    StepOutcome::Event(ev) => {
-                        self.push(ToySample {
-                            t_s: ev.t_s,
-                            x: ev.pre.into(),
-                            after_reset: false,
-                        });
-                        self.t_s = ev.t_s;
-                        self.x = ev.pre;
-                        self.held_reset = Some((ev.t_s, ev.post));
-                        if until_reset {
-                            return Ok(());
-                        }
-                        self.apply_held_reset();
-                        if self.stopped {
-                            return Ok(());
-                        }
-                    }
-                    StepOutcome::EndTime => {
-                        self.push(ToySample {
-                            t_s: sim.t(),
-                            x: (*sim.state()).into(),
-                            after_reset: false,
-                        });
-                        self.t_s = sim.t();
-                        self.x = *sim.state();
-                        return Ok(());
-                    }
-                }
-            }
-        })();
-        if let Err(e) = result {
-            self.stopped = true;
-            self.status = Status::error(format!(
-                "simulation stopped after reset {}: {e}; press R",
-                self.resets
-            ));
-        }
-        self.rewind.reached(self.t_s);
     }
 }
 
@@ -325,25 +240,13 @@ impl LiveSystem for ToyLive {
             // (Checked against the descriptor by the shell: one δv, a cycle in 0..=3.)
             // Applies at the next reset, as the other systems' perturbations do.
             Command::SetPerturbation { ref dx } => self.settings.perturbation_rad_s = dx[0],
-            Command::Kick { ref dx } => {
-                if self.stopped {
-                    self.status = Status::warning("nothing to kick: reset the toy first");
-                } else {
-                    self.apply_held_reset();
-                    self.x[1] += dx[0];
-                    self.status =
-                        Status::info(format!("kicked: dθ/dt changed by {:+.4} rad/s", dx[0]));
-                }
-            }
+            Command::Kick { ref dx } => self.player.kick(&Toy, DESCRIPTOR.perturbation, dx),
             Command::SetParameter {
                 name: "cycle",
                 value,
             } => {
                 self.settings.cycle_n = value.round() as usize;
                 self.restart();
-                if !self.stopped {
-                    self.status = self.start_status();
-                }
             }
             _ => return Handled::NotMine,
         }
@@ -351,74 +254,44 @@ impl LiveSystem for ToyLive {
     }
 
     fn simulate(&mut self, dt_s: f64) {
-        if self.stopped || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
-        }
-        self.apply_held_reset();
-        if !self.stopped {
-            self.run_for(self.t_s + dt_s, false);
-        }
+        self.player.simulate(&Toy, dt_s);
     }
 
     fn step_to_event(&mut self) {
-        if self.stopped {
-            return;
-        }
-        if let Some((t_s, post)) = self.held_reset {
-            self.apply_held_reset();
-            if !self.stopped {
-                self.status = Status::info(format!(
-                    "reset {} at t = {t_s:.6} s: dθ/dt+ = dθ/dt− sin dθ/dt− = {:.9} rad/s; step again for the next one",
-                    self.resets, post[1]
-                ));
-            }
-            return;
-        }
-        // A half period of the oscillator is π s: 5 s is a stalled run.
-        self.run_for(self.t_s + 5.0, true);
-        if self.held_reset.is_some() {
-            self.status = Status::info(format!(
-                "stopped at reset {} (t = {:.6} s), just before it: dθ/dt− = {:.9} rad/s; step again for the reset",
-                self.resets + 1,
-                self.t_s,
-                self.x[1]
-            ));
-        }
+        self.player.step(&Toy);
     }
 
     fn reset(&mut self) {
         self.restart();
-        if !self.stopped {
-            self.status = self.start_status();
-        }
     }
 
     fn can_run(&self) -> bool {
-        !self.stopped
+        self.player.running()
     }
 
     fn t_s(&self) -> f64 {
-        self.t_s
+        self.player.now.t_s
     }
 
     fn status(&self) -> &Status {
-        &self.status
+        &self.player.now.status
     }
 
     fn set_status(&mut self, status: Status) {
-        self.status = status;
+        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
+        let now = &self.player.now;
         Arc::new(ToyFrame {
-            state: self.x.into(),
-            resets: self.resets,
-            history: self.history.iter().copied().collect(),
-            iterates: self.iterates.iter().copied().collect(),
+            state: now.x.into(),
+            resets: now.events,
+            history: now.history.iter().copied().collect(),
+            iterates: now.trail.iter().copied().collect(),
             cycles: self.cycles.clone(),
             cycle_n: self.settings.cycle_n,
             perturbation: self.settings.perturbation_rad_s,
-            stopped: self.stopped,
+            stopped: now.stopped,
         })
     }
 
@@ -427,15 +300,14 @@ impl LiveSystem for ToyLive {
     }
 
     fn timeline(&self) -> Option<Timeline> {
-        self.rewind.timeline(self.held_reset.is_some())
+        self.player.timeline()
     }
 
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let m = self.rewind.restored(t_s, strictly_before);
-        m.map(|m| self.set_motion(m)).is_some()
+        self.player.rewind(t_s, strictly_before)
     }
 
     fn branch(&mut self) {
-        self.rewind.record(self.t_s, Mark::Branch, self.motion());
+        self.player.branch();
     }
 }
