@@ -6,16 +6,15 @@
 //! thread of its own, when the session starts; a change of the gains only redesigns the
 //! controller on the same cycle.
 
-use std::collections::VecDeque;
 use std::sync::Arc;
 use std::time::Instant;
 
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::scenario::StickScenario;
-use crate::dynamics::{ClosedLoop, HybridSim, SimError, SimOptions, StepOutcome};
+use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
-    Status, StatusLevel, SystemFrame, Timeline,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, JobPoll, LiveSystem,
+    Motion, Plant, Player, Ran, Segment, Status, StatusLevel, SystemFrame, Timeline,
 };
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::systems::SystemConfigs;
@@ -56,32 +55,72 @@ pub struct StickLive {
     /// The closed loop's basin on a slice of φ = 0.
     basin: BasinJob,
     news: bool,
-    sim_opts: SimOptions,
-    t_s: f64,
-    x: StickState,
-    revolution: usize,
-    reset_time_s: f64,
-    history: VecDeque<StickSample>,
     perturbation: [f64; 5],
-    dropped: bool,
-    status: Status,
-    /// "step" stopped the stick at a contact reset, just before it: the time and x(T−) are
-    /// shown, this is x(0+) (the contact point back at d0, φ and θ relabelled by −2π).
-    held_reset: Option<(f64, StickState)>,
-    /// The last few revolutions' checkpoints, for the time scrubber.
-    rewind: Rewind<Motion>,
+    /// The motion: revolution after revolution, a contact reset at each φ = 2π.
+    player: Player<6, StickSample, ()>,
 }
 
-/// The stick's motion state: what a checkpoint of the time scrubber restores.
-#[derive(Clone, Debug)]
-struct Motion {
-    t_s: f64,
-    x: StickState,
-    revolution: usize,
-    reset_time_s: f64,
-    history: VecDeque<StickSample>,
-    dropped: bool,
-    held_reset: Option<(f64, StickState)>,
+/// The stick's part of the player: the closed loop (or the replayed nominal forces) and what
+/// a sample holds.
+struct Stick<'a> {
+    ctrl: &'a StickController,
+    mode: StickMode,
+}
+
+impl Stick<'_> {
+    fn sample(&self, t_s: f64, x: &StickState, after_reset: bool) -> StickSample {
+        let (want, got) = StickFeedback::new(self.ctrl, self.mode).forces(t_s, x);
+        let xa: [f64; 6] = (*x).into();
+        let h = transverse(&self.ctrl.plan, &xa);
+        StickSample {
+            t_s,
+            x: xa,
+            force_n: got.into(),
+            clipped: want != got,
+            transverse_norm: scaled_norm(&h),
+            after_reset,
+        }
+    }
+}
+
+impl Plant<6> for Stick<'_> {
+    type Sample = StickSample;
+    type Trail = ();
+
+    fn event_name(&self) -> &'static str {
+        "contact reset"
+    }
+
+    fn segment(&self, seg: Segment<'_, 6, StickSample, ()>) -> Ran {
+        let fb = StickFeedback::new(self.ctrl, self.mode);
+        let cl = ClosedLoop {
+            plant: &self.ctrl.plan.model,
+            feedback: &fb,
+        };
+        let t_end = seg.t_end_s();
+        seg.run(&cl, t_end, |t, x, after| self.sample(t, x, after))
+    }
+
+    fn failed(&self, now: &mut Motion<6, StickSample, ()>, why: Failure<'_>) -> Status {
+        Status::error(match why {
+            Failure::Sim(SimError::Terminal { guard, t_s, .. }) => format!(
+                "{guard} (revolution {}, t = {t_s:.2} s); press R to reset",
+                now.events + 1
+            ),
+            other => format!(
+                "simulation stopped at revolution {}: {other}; press R to reset",
+                now.events + 1
+            ),
+        })
+    }
+
+    fn jump_note(&self, _now: &Motion<6, StickSample, ()>) -> String {
+        "the contact point is back at d0 and φ, θ are counted from 0 again".into()
+    }
+
+    fn kick(&self, x: &mut StickState, dx: &[f64]) {
+        *x = perturbation_of(&[dx[0], dx[1], dx[2], dx[3], dx[4]]).apply(x);
+    }
 }
 
 /// The plan (controller and its design time, ms) from the planning thread.
@@ -112,21 +151,13 @@ impl StickLive {
             job: None,
             basin: BasinJob::default(),
             news: false,
-            sim_opts: SimOptions::with_tol(LIVE_TOL),
-            t_s: 0.0,
-            x: StickState::zeros(),
-            revolution: 0,
-            reset_time_s: 0.0,
-            history: VecDeque::with_capacity(HISTORY_LEN),
             perturbation: if perturbation.iter().all(|v| v.is_finite()) {
                 perturbation
             } else {
                 [0.0; 5]
             },
-            dropped: false,
-            status: Status::info(""),
-            held_reset: None,
-            rewind: Rewind::default(),
+            // Bounded: a revolution lasts T (0.5 s by default); 5 s is a stalled stick.
+            player: Player::new(SimOptions::with_tol(LIVE_TOL), HISTORY_LEN, 5.0, ()),
         };
         let spawned = BackgroundJob::spawn("orbitscope-plan", "the propeller cycle", move || {
             let started = Instant::now();
@@ -136,12 +167,13 @@ impl StickLive {
         match spawned {
             Ok(job) => {
                 s.job = Some(job);
-                s.status = Status::info(
+                s.player.now.status = Status::info(
                     "planning the propeller cycle (friction-cone shape search) and designing the controller…",
                 );
             }
             Err(e) => {
-                s.status = Status::error(format!("cannot start the planning thread: {e}"));
+                s.player.now.status =
+                    Status::error(format!("cannot start the planning thread: {e}"));
             }
         }
         s
@@ -159,14 +191,15 @@ impl StickLive {
         self.job = None;
         self.news |= !block;
         // An error shown before the plan arrived (e.g. a recovered panic) stays in front.
-        let earlier = (self.status.level == StatusLevel::Error).then(|| self.status.text.clone());
+        let earlier = (self.player.now.status.level == StatusLevel::Error)
+            .then(|| self.player.now.status.text.clone());
         match got {
             JobPoll::Done(Ok((c, ms))) => {
                 self.cycle = Some(Arc::new(cycle_view(&c)));
                 let wanted = self.config.weights;
                 let used = c.weights;
                 self.install(c, ms);
-                self.status = self.with_saturation(format!(
+                self.player.now.status = self.with_saturation(format!(
                     "propeller cycle planned and controller designed: T = {:.3} s, closed-loop ρ = {:.4}",
                     self.config.spec.period_s,
                     self.ctrl
@@ -181,14 +214,16 @@ impl StickLive {
                 self.reset_keeping_status();
             }
             JobPoll::Done(Err(e)) => {
-                self.status = Status::error(format!("no devil-stick cycle: {e}"))
+                self.player.now.status = Status::error(format!("no devil-stick cycle: {e}"))
             }
             JobPoll::Lost | JobPoll::Pending => {
-                self.status = Status::error("no devil-stick cycle: the planning thread stopped")
+                self.player.now.status =
+                    Status::error("no devil-stick cycle: the planning thread stopped")
             }
         }
         if let Some(text) = earlier {
-            self.status = Status::error(format!("{text} — {}", self.status.text));
+            self.player.now.status =
+                Status::error(format!("{text} — {}", self.player.now.status.text));
         }
     }
 
@@ -239,20 +274,10 @@ impl StickLive {
         self.perturbation
     }
 
-    /// True once the stick was dropped (until a reset).
-    pub fn dropped(&self) -> bool {
-        self.dropped
-    }
-
-    /// Revolutions completed since the last reset.
-    pub fn revolution(&self) -> usize {
-        self.revolution
-    }
-
     /// Switches the feedback on (PFL + transverse LQR) or off (the nominal forces replayed).
     pub fn set_controller(&mut self, on: bool) {
         self.config.controller_on = on;
-        self.status = Status::info(if on {
+        self.player.now.status = Status::info(if on {
             "devil-stick controller on (PFL + hybrid transverse LQR, saturated into the friction cone)"
         } else {
             "devil-stick controller off: the hand replays the nominal forces u*(t)"
@@ -267,7 +292,7 @@ impl StickLive {
         w.q_jump = q;
         w.r = r;
         if let Err(e) = w.validate() {
-            self.status = Status::error(format!("gains ignored: {e}"));
+            self.player.now.status = Status::error(format!("gains ignored: {e}"));
             return;
         }
         // The cycle and its linearization do not depend on Q and R: only the Riccati
@@ -276,9 +301,11 @@ impl StickLive {
         let Some(result) = self.ctrl.as_ref().map(|c| retune(c, w)) else {
             if self.job.is_some() {
                 self.config.weights = w;
-                self.status = Status::info("gains kept: they apply once the cycle is planned");
+                self.player.now.status =
+                    Status::info("gains kept: they apply once the cycle is planned");
             } else {
-                self.status = Status::error("gains ignored: there is no cycle to design for");
+                self.player.now.status =
+                    Status::error("gains ignored: there is no cycle to design for");
             }
             return;
         };
@@ -288,12 +315,12 @@ impl StickLive {
                 self.config.weights = w;
                 let rho = c.closed_loop_radius();
                 self.install(c, ms);
-                self.status = self.with_saturation(format!(
+                self.player.now.status = self.with_saturation(format!(
                     "transverse LQR redesigned: closed-loop ρ = {rho:.4} (Q and R as set)"
                 ));
             }
             Err(e) => {
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "controller design failed ({e}); kept the previous gains"
                 ));
             }
@@ -305,65 +332,24 @@ impl StickLive {
         if dx.iter().all(|v| v.is_finite()) {
             self.perturbation = dx;
         } else {
-            self.status = Status::error("perturbation ignored: not a finite number");
+            self.player.now.status = Status::error("perturbation ignored: not a finite number");
         }
     }
 
-    /// Adds (δr, δθ, δṙ, δθ̇, δφ̇) to the current state now.
-    pub fn kick(&mut self, dx: [f64; 5]) {
-        if self.dropped || self.ctrl.is_none() {
-            self.status = Status::warning("nothing to kick: reset the stick first");
-        } else if dx.iter().all(|v| v.is_finite()) {
-            self.apply_held_reset();
-            self.x = perturbation_of(&dx).apply(&self.x);
-            self.status = Status::info(format!(
-                "kicked by δr = {:.4} m, δθ = {:.4} rad, δdr = {:.3} m/s, δdθ = {:.3} rad/s, δdφ = {:.3} rad/s",
-                dx[0], dx[1], dx[2], dx[3], dx[4]
-            ));
-        } else {
-            self.status = Status::error("kick ignored: not a finite number");
-        }
-    }
-
+    /// Back to x*(0) plus the perturbation (nothing to run before the plan); the status is
+    /// kept.
     fn reset_keeping_status(&mut self) {
-        self.held_reset = None;
-        self.t_s = 0.0;
-        self.revolution = 0;
-        self.reset_time_s = 0.0;
-        self.history.clear();
-        self.dropped = false;
         let Some(c) = &self.ctrl else {
+            self.player.clear(());
             return;
         };
-        self.x = perturbation_of(&self.perturbation).apply(&c.start());
-        let s = self.sample(c, self.t_s, &self.x, false);
-        self.history.push_back(s);
-        self.rewind
-            .record(0.0, Mark::Start, self.motion_at(0.0, self.x));
-    }
-
-    /// The motion state at (`t_s`, `x`) with the history as it is, for a checkpoint.
-    fn motion_at(&self, t_s: f64, x: StickState) -> Motion {
-        Motion {
-            t_s,
-            x,
-            revolution: self.revolution,
-            reset_time_s: self.reset_time_s,
-            history: self.history.clone(),
-            dropped: self.dropped,
-            held_reset: self.held_reset,
-        }
-    }
-
-    /// Back to a checkpoint's motion state.
-    fn set_motion(&mut self, m: Motion) {
-        self.t_s = m.t_s;
-        self.x = m.x;
-        self.revolution = m.revolution;
-        self.reset_time_s = m.reset_time_s;
-        self.history = m.history;
-        self.dropped = m.dropped;
-        self.held_reset = m.held_reset;
+        let plant = Stick {
+            ctrl: c,
+            mode: self.mode(),
+        };
+        let x0 = perturbation_of(&self.perturbation).apply(&c.start());
+        let first = plant.sample(0.0, &x0, false);
+        self.player.start(x0, first, ());
     }
 
     fn mode(&self) -> StickMode {
@@ -374,171 +360,19 @@ impl StickLive {
         }
     }
 
-    fn sample(
-        &self,
-        c: &StickController,
-        t_s: f64,
-        x: &StickState,
-        after_reset: bool,
-    ) -> StickSample {
-        let (want, got) = StickFeedback::new(c, self.mode()).forces(t_s, x);
-        let xa: [f64; 6] = (*x).into();
-        let h = transverse(&c.plan, &xa);
-        StickSample {
-            t_s,
-            x: xa,
-            force_n: got.into(),
-            clipped: want != got,
-            transverse_norm: scaled_norm(&h),
-            after_reset,
-        }
-    }
-
-    fn push(&mut self, s: StickSample) {
-        if self.history.len() == HISTORY_LEN {
-            self.history.pop_front();
-        }
-        self.history.push_back(s);
-    }
-
-    /// "step": on to the next contact reset and stop just before it (φ = 2π); from there,
-    /// apply the reset (the contact point jumps back to d0) and stop just after it.
-    pub fn step_to_reset(&mut self) {
-        self.poll(false);
-        if self.dropped || self.ctrl.is_none() {
-            return;
-        }
-        if let Some((t_s, _)) = self.held_reset {
-            self.apply_held_reset();
-            self.status = Status::info(format!(
-                "contact reset {} at t = {t_s:.6} s: the contact point is back at d0 and φ, θ are counted from 0 again; step again for the next one",
-                self.revolution
-            ));
-            return;
-        }
-        // Bounded: a revolution lasts T (0.5 s by default); 5 s is a stalled stick.
-        self.run_for(self.t_s + 5.0, true);
-        if self.held_reset.is_some() {
-            self.status = Status::info(format!(
-                "stopped at contact reset {} (t = {:.6} s, φ = {:.6} rad), just before it; step again for the reset",
-                self.revolution + 1,
-                self.t_s,
-                self.x[2]
-            ));
-        } else if !self.dropped {
-            self.status = Status::warning(format!(
-                "no contact reset within 5 s (t = {:.3} s)",
-                self.t_s
-            ));
-        }
-    }
-
-    /// Applies the contact reset "step" stopped at, if any.
-    fn apply_held_reset(&mut self) {
-        let Some((t_s, post)) = self.held_reset.take() else {
-            return;
-        };
-        self.revolution += 1;
-        self.reset_time_s = t_s;
-        self.x = post;
-        if let Some(ctrl) = self.ctrl.take() {
-            let s = self.sample(&ctrl, t_s, &post, true);
-            self.push(s);
-            self.ctrl = Some(ctrl);
-        }
-        self.rewind
-            .record(t_s, Mark::Event, self.motion_at(t_s, post));
-    }
-
-    /// Integrates to `t_end` (or, `until_reset`, to the next contact reset, which is then held);
-    /// a drop ends the run with the reason.
-    fn run_for(&mut self, t_end: f64, until_reset: bool) {
-        // Taken out for the borrow of the closed loop, put back below.
-        let Some(ctrl) = self.ctrl.take() else {
-            return;
-        };
-        let result = self.run(&ctrl, t_end, until_reset);
-        self.ctrl = Some(ctrl);
-        self.rewind.reached(self.t_s);
-        if let Err(e) = result {
-            self.dropped = true;
-            self.status = Status::error(match &e {
-                SimError::Terminal { guard, t_s, .. } => format!(
-                    "{guard} (revolution {}, t = {t_s:.2} s); press R to reset",
-                    self.revolution + 1
-                ),
-                other => format!(
-                    "simulation stopped at revolution {}: {other}; press R to reset",
-                    self.revolution + 1
-                ),
-            });
-        }
-    }
-
-    fn run(
-        &mut self,
-        ctrl: &StickController,
-        t_end: f64,
-        until_reset: bool,
-    ) -> Result<(), SimError> {
-        let fb = StickFeedback::new(ctrl, self.mode());
-        let cl = ClosedLoop {
-            plant: &ctrl.plan.model,
-            feedback: &fb,
-        };
-        let mut sim = HybridSim::new(&cl, self.t_s, self.x, self.sim_opts)?;
-        let outcome = loop {
-            match sim.step(t_end) {
-                Ok(StepOutcome::InternalStep) => {
-                    let s = self.sample(ctrl, sim.t(), sim.state(), false);
-                    self.push(s);
-                }
-                Ok(StepOutcome::Event(ev)) => {
-                    let s = self.sample(ctrl, ev.t_s, &ev.pre, false);
-                    self.push(s);
-                    if until_reset {
-                        self.t_s = ev.t_s;
-                        self.x = ev.pre;
-                        self.held_reset = Some((ev.t_s, ev.post));
-                        return Ok(());
-                    }
-                    self.revolution += 1;
-                    self.reset_time_s = ev.t_s;
-                    let s = self.sample(ctrl, ev.t_s, &ev.post, true);
-                    self.push(s);
-                    let m = self.motion_at(ev.t_s, ev.post);
-                    self.rewind.record(ev.t_s, Mark::Event, m);
-                }
-                Ok(StepOutcome::EndTime) => {
-                    let s = self.sample(ctrl, sim.t(), sim.state(), false);
-                    self.push(s);
-                    break Ok(());
-                }
-                Err(e) => break Err(e),
-            }
-        };
-        self.t_s = sim.t();
-        self.x = *sim.state();
-        if let Err(SimError::Terminal { state, .. }) = &outcome
-            && state.len() == 6
-        {
-            self.x = StickState::from_column_slice(state);
-        }
-        outcome
-    }
-
     /// The published view.
     pub fn stick_frame(&self) -> StickFrame {
-        let xa: [f64; 6] = self.x.into();
+        let now = &self.player.now;
+        let xa: [f64; 6] = now.x.into();
         let (points, nominal_points, force, wanted, h) = match &self.ctrl {
             Some(c) => {
                 let model = &c.plan.model;
-                let (want, got) = StickFeedback::new(c, self.mode()).forces(self.t_s, &self.x);
+                let (want, got) = StickFeedback::new(c, self.mode()).forces(now.t_s, &now.x);
                 let nominal = c
                     .plan
-                    .state_at_phi(self.x[2].clamp(0.0, std::f64::consts::TAU));
+                    .state_at_phi(now.x[2].clamp(0.0, std::f64::consts::TAU));
                 (
-                    model.points(&self.x),
+                    model.points(&now.x),
                     model.points(&nominal),
                     got.into(),
                     want.into(),
@@ -559,11 +393,11 @@ impl StickLive {
             wanted_force_n: wanted,
             transverse: h,
             transverse_norm: scaled_norm(&h),
-            revolution: self.revolution,
-            time_since_reset_s: self.t_s - self.reset_time_s,
-            history: self.history.iter().copied().collect(),
+            revolution: now.events,
+            time_since_reset_s: now.t_s - now.last_event_s,
+            history: now.history.iter().copied().collect(),
             perturbation: self.perturbation,
-            dropped: self.dropped,
+            dropped: self.ctrl.is_some() && now.stopped,
             planning: self.job.is_some(),
             basin: self.basin.picture.clone(),
             basin_pending: self.basin.pending(),
@@ -611,7 +445,18 @@ impl LiveSystem for StickLive {
             Command::SetPerturbation { ref dx } => {
                 self.set_perturbation([dx[0], dx[1], dx[2], dx[3], dx[4]])
             }
-            Command::Kick { ref dx } => self.kick([dx[0], dx[1], dx[2], dx[3], dx[4]]),
+            Command::Kick { ref dx } => match self.ctrl.as_ref() {
+                Some(ctrl) => {
+                    let plant = Stick {
+                        ctrl,
+                        mode: self.mode(),
+                    };
+                    self.player.kick(&plant, DESCRIPTOR.perturbation, dx);
+                }
+                None => self.player.say(Status::warning(
+                    "nothing to kick: the cycle is still being planned",
+                )),
+            },
             Command::ComputeBasin { grid } => self.compute_basin(grid),
             _ => return Handled::NotMine,
         }
@@ -621,38 +466,48 @@ impl LiveSystem for StickLive {
     /// Simulates `dt_s` seconds, recording history and resets; a drop ends the run.
     fn simulate(&mut self, dt_s: f64) {
         self.poll(false);
-        if self.dropped || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
+        if let Some(c) = &self.ctrl {
+            let plant = Stick {
+                ctrl: c,
+                mode: self.mode(),
+            };
+            self.player.simulate(&plant, dt_s);
         }
-        self.apply_held_reset();
-        self.run_for(self.t_s + dt_s, false);
     }
 
     fn step_to_event(&mut self) {
-        self.step_to_reset();
+        self.poll(false);
+        if let Some(c) = &self.ctrl {
+            let plant = Stick {
+                ctrl: c,
+                mode: self.mode(),
+            };
+            self.player.step(&plant);
+        }
     }
 
     /// Back to x*(0) plus the perturbation.
     fn reset(&mut self) {
         self.reset_keeping_status();
         if self.ctrl.is_some() {
-            self.status = Status::info("reset to the cycle's start x*(0) plus the perturbation");
+            self.player.now.status =
+                Status::info("reset to the cycle's start x*(0) plus the perturbation");
         }
     }
 
     /// There is (or will be) a cycle to run on, and the stick is not dropped.
     fn can_run(&self) -> bool {
-        (self.ctrl.is_some() || self.job.is_some()) && !self.dropped
+        self.job.is_some() || (self.ctrl.is_some() && self.player.running())
     }
 
     fn t_s(&self) -> f64 {
-        self.t_s
+        self.player.now.t_s
     }
 
     fn poll_jobs(&mut self, block: bool) {
         self.poll(block);
         if let Some(s) = self.basin.poll(block) {
-            self.status = s;
+            self.player.now.status = s;
             self.news |= !block;
         }
     }
@@ -662,11 +517,11 @@ impl LiveSystem for StickLive {
     }
 
     fn status(&self) -> &Status {
-        &self.status
+        &self.player.now.status
     }
 
     fn set_status(&mut self, status: Status) {
-        self.status = status;
+        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -681,19 +536,15 @@ impl LiveSystem for StickLive {
     }
 
     fn timeline(&self) -> Option<Timeline> {
-        self.rewind.timeline(self.held_reset.is_some())
+        self.player.timeline()
     }
 
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let m = self.rewind.restored(t_s, strictly_before);
-        m.map(|m| self.set_motion(m)).is_some()
+        self.player.rewind(t_s, strictly_before)
     }
 
     fn branch(&mut self) {
-        if self.ctrl.is_some() {
-            self.rewind
-                .record(self.t_s, Mark::Branch, self.motion_at(self.t_s, self.x));
-        }
+        self.player.branch();
     }
 }
 
@@ -706,11 +557,11 @@ impl StickLive {
     /// The closed loop's basin, on a thread of its own.
     fn compute_basin(&mut self, grid: usize) {
         let Some(ctrl) = self.ctrl.clone() else {
-            self.status = Status::error("basin not computed: there is no cycle yet");
+            self.player.now.status = Status::error("basin not computed: there is no cycle yet");
             return;
         };
         let (axes, half_range, revolutions, tol) = APP_BASIN;
-        self.status = self.basin.start(
+        self.player.now.status = self.basin.start(
             "the propeller cycle under the LQR".into(),
             grid,
             move || {
