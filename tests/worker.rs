@@ -183,7 +183,7 @@ fn session_steps_impacts_and_footprints_follow_the_gait() {
             assert!((a - b).abs() < 1e-7, "pre-impact component {i}: {a} vs {b}");
         }
         assert!(
-            snap.status.text.contains("before the jump"),
+            snap.status.text.contains("just before it"),
             "{:?}",
             snap.status
         );

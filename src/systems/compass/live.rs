@@ -10,10 +10,11 @@ use nalgebra::{Vector2, Vector4};
 
 use super::frame::{CompassFrame, ControllerView, GaitView, ReducedView, Sample, WalkerPose};
 use crate::dynamics::ClosedLoop;
-use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
-    Scenario, Status, SystemFrame, Timeline, push_bounded,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll,
+    LiveSystem, Motion, Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline,
+    push_bounded,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
@@ -48,19 +49,8 @@ pub struct CompassLive {
     controller: Option<CompassLqr>,
     controller_on: bool,
     weights: LqrWeights,
-    last_torque_nm: f64,
     gait_opts: GaitOptions,
-    sim_opts: SimOptions,
-    t_s: f64,
-    x: CompassState,
-    stance_foot: Vector2<f64>,
-    step_index: usize,
-    step_start_s: f64,
-    footprints: VecDeque<[f64; 2]>,
-    history: VecDeque<Sample>,
     perturbation: [f64; 4],
-    fallen: bool,
-    status: Status,
     solves: u64,
     /// The walker's bifurcation diagram, once asked for.
     diagram: Option<Arc<SweepReport>>,
@@ -70,11 +60,8 @@ pub struct CompassLive {
     basin: BasinJob,
     /// Something arrived from another thread since the last [`LiveSystem::take_news`].
     news: bool,
-    /// "step" stopped the walker at an impact, just before the jump: the walker shows
-    /// x(Te−) and the impact map has not been applied yet.
-    held_impact: Option<HeldImpact>,
-    /// The last few steps' checkpoints, for the time scrubber.
-    rewind: Rewind<Motion>,
+    /// The walk: step after step, an impact at each heel strike.
+    player: Player<4, Sample, Trail>,
     /// The walker's linearization, once asked for (kept current as the slope changes).
     linearization: Option<Arc<LinearizationView>>,
     /// The linearization being computed, for the slope it was started at.
@@ -84,40 +71,86 @@ pub struct CompassLive {
 /// The linearization computed on its own thread.
 type LinearizationJob = BackgroundJob<Result<LinearizationView, String>>;
 
-/// The walker's motion state: what a checkpoint of the time scrubber restores.
-#[derive(Clone, Debug)]
-struct Motion {
-    t_s: f64,
-    x: CompassState,
+/// The walker's own part of the motion: where its feet are.
+#[derive(Clone, Debug, Default)]
+struct Trail {
+    /// The stance foot, world m.
     stance_foot: Vector2<f64>,
-    step_index: usize,
-    step_start_s: f64,
+    /// The last footprints, world m.
     footprints: VecDeque<[f64; 2]>,
-    history: VecDeque<Sample>,
-    fallen: bool,
-    held_impact: Option<HeldImpact>,
-    last_torque_nm: f64,
 }
 
-/// An impact the walker was stopped at (by "step"), not yet applied.
-#[derive(Clone, Copy, Debug)]
-struct HeldImpact {
-    /// When it happens, s.
-    t_s: f64,
-    /// The state just after it, x(0+).
-    post: CompassState,
-    /// Hip torque at x(0+), N·m (for the history).
-    torque_nm: f64,
+/// The walker's part of the player: the passive walker or its closed loop, and what a
+/// history sample holds.
+struct Walk<'a> {
+    model: &'a CompassBiped,
+    /// The hip-torque LQR of the actuated scenario (switched on or off).
+    controller: Option<TransverseFeedback<'a>>,
+    vhc: Option<&'a CycleVhc>,
 }
 
-/// How far [`CompassLive::run`] goes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum RunUntil {
-    /// To the end time, through impacts.
-    EndTime,
-    /// To the end time or the next impact, whichever comes first; an impact is held (the
-    /// walker stops at x(Te−)).
-    Impact,
+impl Walk<'_> {
+    fn sample(&self, t_s: f64, x: &CompassState, after_impact: bool) -> Sample {
+        Sample {
+            t_s,
+            x: (*x).into(),
+            after_impact,
+            torque_nm: self.controller.as_ref().map_or(0.0, |fb| fb.torque(x)),
+            transverse: transverse_of(self.vhc, x),
+        }
+    }
+}
+
+type WalkMotion = Motion<4, Sample, Trail>;
+
+impl Plant<4> for Walk<'_> {
+    type Sample = Sample;
+    type Trail = Trail;
+
+    fn event_name(&self) -> &'static str {
+        "impact"
+    }
+
+    fn segment(&self, seg: Segment<'_, 4, Sample, Trail>) -> Ran {
+        let t_end = seg.t_end_s();
+        let sample = |t, x: &CompassState, after| self.sample(t, x, after);
+        match &self.controller {
+            Some(fb) => {
+                let cl = ClosedLoop {
+                    plant: self.model,
+                    feedback: fb,
+                };
+                seg.run(&cl, t_end, sample)
+            }
+            None => seg.run(self.model, t_end, sample),
+        }
+    }
+
+    /// The swing foot becomes the stance foot.
+    fn jumped(
+        &self,
+        now: &mut WalkMotion,
+        pre: &CompassState,
+        _held: &Held<4, Sample>,
+    ) -> Option<Status> {
+        let foot = self.model.points(pre, now.trail.stance_foot).swing_foot;
+        now.trail.stance_foot = foot;
+        push_bounded(&mut now.trail.footprints, FOOTPRINTS_LEN, [foot.x, foot.y]);
+        None
+    }
+
+    fn failed(&self, now: &mut WalkMotion, why: Failure<'_>) -> Status {
+        Status::error(match why {
+            Failure::Sim(SimError::Terminal { t_s, .. }) => format!(
+                "the walker fell at step {} (t = {t_s:.2} s); press R to reset",
+                now.events + 1
+            ),
+            other => format!(
+                "simulation stopped at step {}: {other}; press R to reset",
+                now.events + 1
+            ),
+        })
+    }
 }
 
 /// A bifurcation diagram computed on its own thread; its label ("0.5°..6° (111 slopes") is
@@ -164,30 +197,24 @@ impl CompassLive {
             controller: None,
             controller_on: config.controller_on,
             weights: config.lqr_weights,
-            last_torque_nm: 0.0,
             gait_opts: GaitOptions::default(),
-            sim_opts: SimOptions::with_tol(WALK_TOL),
-            t_s: 0.0,
-            x: CompassState::zeros(),
-            stance_foot: Vector2::zeros(),
-            step_index: 0,
-            step_start_s: 0.0,
-            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
-            history: VecDeque::with_capacity(HISTORY_LEN),
             perturbation: if config.perturbation.iter().all(|v| v.is_finite()) {
                 config.perturbation
             } else {
                 [0.0; 4]
             },
-            fallen: false,
-            status: Status::info(""),
             solves: 0,
             diagram: None,
             diagram_job: None,
             basin: BasinJob::default(),
             news: false,
-            held_impact: None,
-            rewind: Rewind::default(),
+            // "step" gives up on a walker that does not strike within a step's longest time.
+            player: Player::new(
+                SimOptions::with_tol(WALK_TOL),
+                HISTORY_LEN,
+                GaitOptions::default().max_step_duration_s,
+                Trail::default(),
+            ),
             linearization: None,
             linearization_job: None,
         };
@@ -205,223 +232,6 @@ impl CompassLive {
         self.gait.as_ref()
     }
 
-    /// "step": from anywhere, on to the next impact and stop just before its jump, at x(Te−)
-    /// (the impact time found by the integrator's event location); from there, apply the
-    /// impact map and stop at x(0+).
-    fn step_to_impact(&mut self) {
-        if self.fallen || self.model.is_none() {
-            return;
-        }
-        if let Some(h) = self.held_impact {
-            self.apply_held_impact();
-            self.status = Status::info(format!(
-                "impact {} at t = {:.6} s: the jump to x(0+) = [{}]; step again to walk to the next impact",
-                self.step_index,
-                h.t_s,
-                fmt_state(&h.post)
-            ));
-            return;
-        }
-        // Bounded: a walker that does not strike in 5 s has a problem the status shows.
-        let t_end = self.t_s + self.gait_opts.max_step_duration_s;
-        self.run_for(t_end, RunUntil::Impact);
-        if self.held_impact.is_some() {
-            self.status = Status::info(format!(
-                "stopped at impact {} (t = {:.6} s), just before the jump: x(Te−) = [{}]; step again for the impact map",
-                self.step_index + 1,
-                self.t_s,
-                fmt_state(&self.x)
-            ));
-        } else if !self.fallen {
-            self.status = Status::warning(format!(
-                "no impact within {:.1} s (t = {:.3} s)",
-                self.gait_opts.max_step_duration_s, self.t_s
-            ));
-        }
-    }
-
-    /// Applies the impact "step" stopped at (if any): the walker jumps to x(0+), the swing foot
-    /// becomes the stance foot.
-    fn apply_held_impact(&mut self) {
-        let Some(h) = self.held_impact.take() else {
-            return;
-        };
-        let pre = self.x;
-        if let Some(model) = &self.model {
-            let swing_foot = model.points(&pre, self.stance_foot).swing_foot;
-            self.stance_foot = swing_foot;
-            push_bounded(
-                &mut self.footprints,
-                FOOTPRINTS_LEN,
-                [swing_foot.x, swing_foot.y],
-            );
-        }
-        self.step_index += 1;
-        self.step_start_s = h.t_s;
-        self.x = h.post;
-        push_bounded(
-            &mut self.history,
-            HISTORY_LEN,
-            Sample {
-                t_s: h.t_s,
-                x: h.post.into(),
-                after_impact: true,
-                torque_nm: h.torque_nm,
-                transverse: transverse_of(self.vhc.as_deref(), &h.post),
-            },
-        );
-        self.rewind.record(h.t_s, Mark::Event, self.motion());
-    }
-
-    /// The motion state now, for a checkpoint.
-    fn motion(&self) -> Motion {
-        Motion {
-            t_s: self.t_s,
-            x: self.x,
-            stance_foot: self.stance_foot,
-            step_index: self.step_index,
-            step_start_s: self.step_start_s,
-            footprints: self.footprints.clone(),
-            history: self.history.clone(),
-            fallen: self.fallen,
-            held_impact: self.held_impact,
-            last_torque_nm: self.last_torque_nm,
-        }
-    }
-
-    /// Back to a checkpoint's motion state.
-    fn set_motion(&mut self, m: Motion) {
-        self.t_s = m.t_s;
-        self.x = m.x;
-        self.stance_foot = m.stance_foot;
-        self.step_index = m.step_index;
-        self.step_start_s = m.step_start_s;
-        self.footprints = m.footprints;
-        self.history = m.history;
-        self.fallen = m.fallen;
-        self.held_impact = m.held_impact;
-        self.last_torque_nm = m.last_torque_nm;
-    }
-
-    /// Integrates to `t_end` (or to the next impact, `until`), with the controller of the
-    /// actuated scenario; a failure stops the walker with the reason.
-    fn run_for(&mut self, t_end: f64, until: RunUntil) {
-        let Some(model) = self.model.clone() else {
-            return;
-        };
-        // The design is taken out for the borrow of the closed loop and put back.
-        let ctrl = self.controller.take();
-        let result = match (&ctrl, self.actuated) {
-            (Some(d), true) => {
-                let fb = TransverseFeedback::new(d, self.controller_on);
-                let cl = ClosedLoop {
-                    plant: &model,
-                    feedback: &fb,
-                };
-                let r = self.run(&cl, t_end, until, &|x| fb.torque(x));
-                self.last_torque_nm = fb.torque(&self.x);
-                r
-            }
-            _ => {
-                self.last_torque_nm = 0.0;
-                self.run(&model, t_end, until, &|_| 0.0)
-            }
-        };
-        self.controller = ctrl;
-        if let Err(e) = result {
-            self.fail(e);
-        }
-        self.rewind.reached(self.t_s);
-    }
-
-    /// Integrates `sys` (the walker, or the walker in closed loop) to `t_end`, recording
-    /// history (with the hip torque `torque` applies), impacts and footprints; with
-    /// [`RunUntil::Impact`] it stops at the first impact, before its jump.
-    fn run<H: HybridSystem<4>>(
-        &mut self,
-        sys: &H,
-        t_end: f64,
-        until: RunUntil,
-        torque: &dyn Fn(&CompassState) -> f64,
-    ) -> Result<(), SimError> {
-        let vhc = self.vhc.clone();
-        let sample = |t_s: f64, x: &CompassState, after_impact: bool| Sample {
-            t_s,
-            x: (*x).into(),
-            after_impact,
-            torque_nm: torque(x),
-            transverse: transverse_of(vhc.as_deref(), x),
-        };
-        let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
-        loop {
-            match sim.step(t_end) {
-                Ok(StepOutcome::InternalStep) => {
-                    push_bounded(
-                        &mut self.history,
-                        HISTORY_LEN,
-                        sample(sim.t(), sim.state(), false),
-                    );
-                }
-                Ok(StepOutcome::Event(ev)) => {
-                    push_bounded(
-                        &mut self.history,
-                        HISTORY_LEN,
-                        sample(ev.t_s, &ev.pre, false),
-                    );
-                    // The walker is at x(Te−); the impact is applied at once, or held there
-                    // ("step").
-                    self.t_s = ev.t_s;
-                    self.x = ev.pre;
-                    self.held_impact = Some(HeldImpact {
-                        t_s: ev.t_s,
-                        post: ev.post,
-                        torque_nm: torque(&ev.post),
-                    });
-                    if until == RunUntil::Impact {
-                        return Ok(());
-                    }
-                    self.apply_held_impact();
-                }
-                Ok(StepOutcome::EndTime) => {
-                    push_bounded(
-                        &mut self.history,
-                        HISTORY_LEN,
-                        sample(sim.t(), sim.state(), false),
-                    );
-                    break;
-                }
-                Err(e) => {
-                    self.t_s = sim.t();
-                    self.x = *sim.state();
-                    return Err(e);
-                }
-            }
-        }
-        self.t_s = sim.t();
-        self.x = *sim.state();
-        Ok(())
-    }
-
-    fn fail(&mut self, e: SimError) {
-        self.fallen = true;
-        self.status = match &e {
-            SimError::Terminal { t_s, state, .. } => {
-                if state.len() == 4 {
-                    self.x = CompassState::from_column_slice(state);
-                }
-                Status::error(format!(
-                    "the walker fell at step {} (t = {:.2} s); press R to reset",
-                    self.step_index + 1,
-                    t_s
-                ))
-            }
-            other => Status::error(format!(
-                "simulation stopped at step {}: {other}; press R to reset",
-                self.step_index + 1
-            )),
-        };
-    }
-
     /// Re-solves the gait at a new slope (warm start from the current gait, then a cold start)
     /// and resets the walker onto it.
     fn set_slope(&mut self, slope_rad: f64) {
@@ -429,7 +239,7 @@ impl CompassLive {
         let model = match CompassBiped::new(params) {
             Ok(m) => m,
             Err(e) => {
-                self.status = Status::error(format!("slope not changed: {e}"));
+                self.player.now.status = Status::error(format!("slope not changed: {e}"));
                 return;
             }
         };
@@ -456,7 +266,7 @@ impl CompassLive {
                     g.spectral_radius(),
                     g.iterations
                 );
-                self.status = match view.validity.as_ref().filter(|v| !v.physical) {
+                self.player.now.status = match view.validity.as_ref().filter(|v| !v.physical) {
                     Some(v) => Status::warning(format!(
                         "cycle {text} — NOT PHYSICAL: {}",
                         v.reasons.join("; ")
@@ -473,7 +283,7 @@ impl CompassLive {
                     let kept = g.params;
                     self.params = kept;
                     self.model = CompassBiped::new(kept).ok();
-                    self.status = Status::error(format!(
+                    self.player.now.status = Status::error(format!(
                         "no gait at ψ = {:.3}° on this gait's branch: {}; kept the gait at ψ = {:.3}°",
                         slope_rad.to_degrees(),
                         e.innermost(),
@@ -483,7 +293,7 @@ impl CompassLive {
                 }
                 self.gait = None;
                 self.vhc = None;
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "no gait at ψ = {:.3}°: {}",
                     slope_rad.to_degrees(),
                     e.innermost()
@@ -500,7 +310,7 @@ impl CompassLive {
             || to_deg > 30.0
             || !(2..=1000).contains(&slopes)
         {
-            self.status = Status::error(format!(
+            self.player.now.status = Status::error(format!(
                 "bifurcation diagram not computed: need 0 < from < to ≤ 30° and 2..1000 slopes (got {from_deg}°..{to_deg}°, {slopes})"
             ));
             return;
@@ -525,12 +335,12 @@ impl CompassLive {
         match spawned {
             Ok(job) => {
                 self.diagram_job = Some(job);
-                self.status = Status::info(format!(
+                self.player.now.status = Status::info(format!(
                     "computing the bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes)…"
                 ));
             }
             Err(e) => {
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "bifurcation diagram not computed: cannot start its thread ({e})"
                 ));
             }
@@ -542,7 +352,8 @@ impl CompassLive {
     /// when the hip-torque controller is on — on a thread of its own.
     fn compute_basin(&mut self, grid: usize) {
         let (Some(model), Some(g)) = (self.model.clone(), self.last_gait.as_ref()) else {
-            self.status = Status::error("basin not computed: there is no gait to start from");
+            self.player.now.status =
+                Status::error("basin not computed: there is no gait to start from");
             return;
         };
         let z_star = section_coords(&g.fixed_point);
@@ -561,7 +372,7 @@ impl CompassLive {
             }
         );
         let o = BasinOptions::default();
-        self.status = self.basin.start(what, grid, move || {
+        self.player.now.status = self.basin.start(what, grid, move || {
             let started = Instant::now();
             let section = GammaPlus { slope_rad };
             let slice = Slice {
@@ -610,7 +421,8 @@ impl CompassLive {
         }) {
             Ok(job) => self.linearization_job = Some((params.slope_rad, job)),
             Err(e) => {
-                self.status = Status::error(format!("linearization not computed: no thread ({e})"));
+                self.player.now.status =
+                    Status::error(format!("linearization not computed: no thread ({e})"));
             }
         }
     }
@@ -631,13 +443,14 @@ impl CompassLive {
             JobPoll::Done(Ok(v)) => self.linearization = Some(Arc::new(v)),
             JobPoll::Done(Err(e)) => {
                 self.linearization = None;
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "linearization at ψ = {:.4}° not computed: {e}",
                     slope_rad.to_degrees()
                 ));
             }
             JobPoll::Lost | JobPoll::Pending => {
-                self.status = Status::error("the linearization's thread stopped without a result");
+                self.player.now.status =
+                    Status::error("the linearization's thread stopped without a result");
             }
         }
         if slope_rad != self.params.slope_rad {
@@ -669,17 +482,18 @@ impl CompassLive {
                     .map_or(String::new(), |b| {
                         format!("; first period doubling at ψ = {:.4}°", b.slope_deg)
                     });
-                self.status = Status::info(format!(
+                self.player.now.status = Status::info(format!(
                     "bifurcation diagram over {label}, {} branches){pd}",
                     r.branches.len()
                 ));
                 self.diagram = Some(Arc::new(r));
             }
             JobPoll::Done(Err(e)) => {
-                self.status = Status::error(format!("bifurcation diagram not computed: {e}"));
+                self.player.now.status =
+                    Status::error(format!("bifurcation diagram not computed: {e}"));
             }
             JobPoll::Lost => {
-                self.status =
+                self.player.now.status =
                     Status::error("bifurcation diagram not computed: its thread stopped (panic)");
             }
         }
@@ -699,7 +513,7 @@ impl CompassLive {
         };
         match designed {
             Ok(d) => {
-                self.status = Status::info(format!(
+                self.player.now.status = Status::info(format!(
                     "hybrid transverse LQR at ψ = {:.3}°: open-loop ρ = {:.4}, closed-loop ρ = {:.4}",
                     self.params.slope_rad.to_degrees(),
                     d.gait.spectral_radius(),
@@ -709,20 +523,27 @@ impl CompassLive {
             }
             Err(e) => {
                 self.controller = None;
-                self.status = Status::error(format!("controller design failed: {e}"));
+                self.player.now.status = Status::error(format!("controller design failed: {e}"));
             }
         }
     }
 
+    /// The player and its view of the walker (none without a model).
+    fn split(&mut self) -> (&mut Player<4, Sample, Trail>, Option<Walk<'_>>) {
+        let walk = self.model.as_ref().map(|model| Walk {
+            model,
+            controller: self
+                .controller
+                .as_ref()
+                .filter(|_| self.actuated)
+                .map(|d| TransverseFeedback::new(d, self.controller_on)),
+            vhc: self.vhc.as_deref(),
+        });
+        (&mut self.player, walk)
+    }
+
+    /// Back to the gait's x*(0+) plus the perturbation; the status is kept.
     fn reset_keeping_status(&mut self) {
-        self.held_impact = None;
-        self.t_s = 0.0;
-        self.step_index = 0;
-        self.step_start_s = 0.0;
-        self.history.clear();
-        self.footprints.clear();
-        self.stance_foot = Vector2::zeros();
-        self.fallen = false;
         // Without a gait the walker starts from the last gait's state (or the default guess) so
         // the user sees what happens at this slope.
         let start = match (&self.gait, &self.last_gait) {
@@ -734,35 +555,39 @@ impl CompassLive {
                 Vector4::new(z[0], z[1], -z[0] - 2.0 * psi, z[2])
             }
         };
-        self.x = start + Vector4::from(self.perturbation);
-        self.footprints.push_back([0.0, 0.0]);
-        self.history.push_back(Sample {
-            t_s: 0.0,
-            x: self.x.into(),
-            after_impact: false,
+        let x0 = start + Vector4::from(self.perturbation);
+        let mut trail = Trail::default();
+        trail.footprints.push_back([0.0, 0.0]);
+        let (player, walk) = self.split();
+        let Some(walk) = walk else {
+            player.clear(trail);
+            return;
+        };
+        let first = Sample {
             torque_nm: 0.0,
-            transverse: transverse_of(self.vhc.as_deref(), &self.x),
-        });
-        self.rewind.record(0.0, Mark::Start, self.motion());
+            ..walk.sample(0.0, &x0, false)
+        };
+        player.start(x0, first, trail);
     }
 
     /// The published view of the walker.
     fn compass_frame(&self) -> CompassFrame {
+        let now = &self.player.now;
         let pose = match &self.model {
-            Some(m) => WalkerPose::of(m, &self.x, self.stance_foot),
+            Some(m) => WalkerPose::of(m, &now.x, now.trail.stance_foot),
             None => WalkerPose::default(),
         };
         CompassFrame {
             params: self.params,
-            state: self.x.into(),
-            step_index: self.step_index,
-            step_phase_s: self.t_s - self.step_start_s,
+            state: now.x.into(),
+            step_index: now.events,
+            step_phase_s: now.t_s - now.last_event_s,
             pose,
-            footprints: self.footprints.iter().copied().collect(),
-            history: self.history.iter().copied().collect(),
+            footprints: now.trail.footprints.iter().copied().collect(),
+            history: now.history.iter().copied().collect(),
             gait: self.gait.clone(),
             perturbation: self.perturbation,
-            fallen: self.fallen,
+            fallen: self.model.is_some() && now.stopped,
             gait_solves: self.solves,
             // I about the cycle, where q1 lies on the constraint's domain.
             controller: self.controller.as_ref().map(|d| ControllerView {
@@ -777,7 +602,8 @@ impl CompassLive {
                         .get(k)
                         .map_or([f64::NAN; 2], |z| [z.re, z.im])
                 }),
-                torque_nm: self.last_torque_nm,
+                // The hip torque of the last sample: where the walk is now.
+                torque_nm: now.history.back().map_or(0.0, |s| s.torque_nm),
             }),
             integral: self.vhc.as_ref().and_then(|v| {
                 let (a, b) = (
@@ -785,8 +611,8 @@ impl CompassLive {
                     v.theta_end.max(v.theta_start),
                 );
                 (a..=b)
-                    .contains(&self.x[0])
-                    .then(|| self.x[1] * self.x[1] - v.theta_dot_sq(0, self.x[0]))
+                    .contains(&now.x[0])
+                    .then(|| now.x[1] * now.x[1] - v.theta_dot_sq(0, now.x[0]))
             }),
             diagram: self.diagram.clone(),
             diagram_pending: self.diagram_job.is_some(),
@@ -837,7 +663,7 @@ impl LiveSystem for CompassLive {
             } => self.compute_diagram(from_deg, to_deg, slopes),
             Command::SetController(on) => {
                 self.controller_on = on;
-                self.status = Status::info(if on {
+                self.player.now.status = Status::info(if on {
                     "hip-torque controller on"
                 } else {
                     "hip-torque controller off (the passive walker)"
@@ -861,55 +687,49 @@ impl LiveSystem for CompassLive {
             Command::ComputeBasin { grid } => self.compute_basin(grid),
             Command::ComputeLinearization => self.compute_linearization(),
             Command::SetPerturbation { ref dx } => self.perturbation = [dx[0], dx[1], dx[2], dx[3]],
-            Command::Kick { ref dx } => {
-                if self.fallen || self.model.is_none() {
-                    self.status = Status::warning("nothing to kick: reset the walker first");
-                } else {
-                    self.apply_held_impact();
-                    self.x += Vector4::new(dx[0], dx[1], dx[2], dx[3]);
-                    self.status = Status::info(format!(
-                        "kicked by ({:.3}, {:.3}, {:.3}, {:.3})",
-                        dx[0], dx[1], dx[2], dx[3]
-                    ));
+            Command::Kick { ref dx } => match self.split() {
+                (player, Some(walk)) => player.kick(&walk, DESCRIPTOR.perturbation, dx),
+                (player, None) => {
+                    player.say(Status::warning("nothing to kick: there is no walker"))
                 }
-            }
+            },
             _ => return Handled::NotMine,
         }
         Handled::Done
     }
 
     fn simulate(&mut self, dt_s: f64) {
-        if self.fallen || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
+        if let (player, Some(walk)) = self.split() {
+            player.simulate(&walk, dt_s);
         }
-        self.apply_held_impact();
-        self.run_for(self.t_s + dt_s, RunUntil::EndTime);
     }
 
     fn step_to_event(&mut self) {
-        self.step_to_impact();
+        if let (player, Some(walk)) = self.split() {
+            player.step(&walk);
+        }
     }
 
     fn reset(&mut self) {
         self.reset_keeping_status();
         if self.gait.is_some() {
-            self.status = Status::info("reset to the gait's post-impact state");
+            self.player.now.status = Status::info("reset to the gait's post-impact state");
         }
     }
 
     fn can_run(&self) -> bool {
-        !self.fallen && self.model.is_some()
+        self.player.running() && self.model.is_some()
     }
 
     fn t_s(&self) -> f64 {
-        self.t_s
+        self.player.now.t_s
     }
 
     fn poll_jobs(&mut self, block: bool) {
         self.poll_diagram(block);
         self.poll_linearization(block);
         if let Some(s) = self.basin.poll(block) {
-            self.status = s;
+            self.player.now.status = s;
             self.news |= !block;
         }
     }
@@ -919,11 +739,11 @@ impl LiveSystem for CompassLive {
     }
 
     fn status(&self) -> &Status {
-        &self.status
+        &self.player.now.status
     }
 
     fn set_status(&mut self, status: Status) {
-        self.status = status;
+        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -940,18 +760,15 @@ impl LiveSystem for CompassLive {
     }
 
     fn timeline(&self) -> Option<Timeline> {
-        self.rewind.timeline(self.held_impact.is_some())
+        self.player.timeline()
     }
 
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let m = self.rewind.restored(t_s, strictly_before);
-        m.map(|m| self.set_motion(m)).is_some()
+        self.player.rewind(t_s, strictly_before)
     }
 
     fn branch(&mut self) {
-        if self.model.is_some() {
-            self.rewind.record(self.t_s, Mark::Branch, self.motion());
-        }
+        self.player.branch();
     }
 }
 
@@ -960,11 +777,6 @@ impl LiveSystem for CompassLive {
 fn transverse_of(vhc: Option<&CycleVhc>, x: &CompassState) -> Option<[f64; 3]> {
     vhc.filter(|v| v.covers(x[0]))
         .map(|v| v.transverse(x).into())
-}
-
-/// A walker state for the status line.
-fn fmt_state(x: &CompassState) -> String {
-    format!("{:+.5}, {:+.5}, {:+.5}, {:+.5}", x[0], x[1], x[2], x[3])
 }
 
 /// Samples the cycle and collects what the views draw.
