@@ -110,13 +110,13 @@ impl<const N: usize, S, T> Segment<'_, N, S, T> {
     /// its first event, which is held; `sample` makes the history's entries (`true`: an
     /// x(0+)).
     pub fn run<H: HybridSystem<N> + ?Sized>(
-        self,
+        &mut self,
         sys: &H,
         t_end_s: f64,
         mut sample: impl FnMut(f64, &SVector<f64, N>, bool) -> S,
     ) -> Ran {
         let t_end_s = t_end_s.min(self.t_end_s);
-        let now = self.now;
+        let now = &mut *self.now;
         let cap = self.history_len;
         let mut sim = match HybridSim::new(sys, now.t_s, now.x, self.opts) {
             Ok(sim) => sim,
@@ -171,7 +171,7 @@ pub trait Plant<const N: usize> {
     fn event_name(&self) -> &'static str;
     /// Plays one stretch: `seg.run(field, t_end, sample)` with the field that drives the
     /// motion from `seg.motion()` (the passive model, the closed loop, the current arc's).
-    fn segment(&self, seg: Segment<'_, N, Self::Sample, Self::Trail>) -> Ran;
+    fn segment(&self, seg: &mut Segment<'_, N, Self::Sample, Self::Trail>) -> Ran;
     /// The system's bookkeeping after a jump (`now.x` is x(0+), its sample recorded, the
     /// event counted; `pre` was x(T−)). A status returned stops the motion there (it died
     /// out, it came to rest).
@@ -342,7 +342,7 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
             if self.now.stopped {
                 break;
             }
-            let ran = plant.segment(Segment {
+            let ran = plant.segment(&mut Segment {
                 now: &mut self.now,
                 t_end_s,
                 opts: self.opts,

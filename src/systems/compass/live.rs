@@ -111,7 +111,7 @@ impl Plant<4> for Walk<'_> {
         "impact"
     }
 
-    fn segment(&self, seg: Segment<'_, 4, Sample, Trail>) -> Ran {
+    fn segment(&self, seg: &mut Segment<'_, 4, Sample, Trail>) -> Ran {
         let t_end = seg.t_end_s();
         let sample = |t, x: &CompassState, after| self.sample(t, x, after);
         match &self.controller {

@@ -91,7 +91,7 @@ impl Plant<6> for Stick<'_> {
         "contact reset"
     }
 
-    fn segment(&self, seg: Segment<'_, 6, StickSample, ()>) -> Ran {
+    fn segment(&self, seg: &mut Segment<'_, 6, StickSample, ()>) -> Ran {
         let fb = StickFeedback::new(self.ctrl, self.mode);
         let cl = ClosedLoop {
             plant: &self.ctrl.plan.model,

@@ -8,10 +8,10 @@ use std::time::Instant;
 use nalgebra::{Matrix3, Vector2, Vector3, Vector4};
 
 use super::frame::{ArcGap, PlanView, PlannedFrame};
-use crate::dynamics::{ClosedLoop, HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::dynamics::{ClosedLoop, HybridSim, HybridSystem, SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind, Scenario,
-    Status, SystemFrame, Timeline, push_bounded,
+    Axis, BackgroundJob, Command, Descriptor, Failure, Handled, Held, JobPoll, LiveSystem, Motion,
+    Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::methods::poincare::Section;
 use crate::systems::SystemConfigs;
@@ -76,26 +76,109 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
     parameters: &[],
 };
 
-/// The walker's motion state: what a checkpoint of the time scrubber restores.
-#[derive(Clone, Debug)]
-struct Motion {
-    t_s: f64,
-    x: CompassState,
+/// The walker's own part of the motion: the arc it is on and where its feet are.
+#[derive(Clone, Debug, Default)]
+struct Trail {
+    /// The arc of the cycle (0-based).
     arc: usize,
+    /// The stance foot, world m.
     stance_foot: Vector2<f64>,
-    step_index: usize,
-    cycle_start_s: f64,
+    /// The last footprints, world m.
     footprints: VecDeque<[f64; 2]>,
-    history: VecDeque<Sample>,
-    fallen: bool,
-    held: Option<(f64, CompassState)>,
+    /// When the cycle (its first arc) last began, s.
+    cycle_start_s: f64,
 }
 
-/// How far a run goes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum RunUntil {
-    EndTime,
-    Impact,
+/// The planned walker's part of the player: the walker under the computed torque of the arc
+/// it is on.
+struct Arcs<'a> {
+    model: &'a CompassBiped,
+    plan: &'a PlanView,
+    jumps: usize,
+}
+
+impl Arcs<'_> {
+    fn sample(&self, arc: usize, t_s: f64, x: &CompassState, after_impact: bool) -> Sample {
+        Sample {
+            t_s,
+            x: (*x).into(),
+            after_impact,
+            torque_nm: ConstraintTorque::on_arc(self.model, &self.plan.cycle, arc).torque(x),
+            transverse: self.plan.transverse(arc, &(*x).into()),
+        }
+    }
+}
+
+impl Plant<4> for Arcs<'_> {
+    type Sample = Sample;
+    type Trail = Trail;
+
+    fn event_name(&self) -> &'static str {
+        "impact"
+    }
+
+    fn segment(&self, seg: &mut Segment<'_, 4, Sample, Trail>) -> Ran {
+        let arc = seg.motion().trail.arc;
+        let next = (arc + 1) % self.jumps.max(1);
+        let fb = ConstraintTorque::on_arc(self.model, &self.plan.cycle, arc);
+        let cl = ClosedLoop {
+            plant: self.model,
+            feedback: &fb,
+        };
+        let arc_end = seg.motion().t_s + MAX_ARC_S;
+        // x(0+) is a sample of the next arc.
+        let ran = seg.run(&cl, arc_end, |t, x, after| {
+            self.sample(if after { next } else { arc }, t, x, after)
+        });
+        let t = seg.motion().t_s;
+        if matches!(ran, Ran::EndTime) && t >= arc_end && t < seg.t_end_s() {
+            return Ran::Stopped(Status::warning(format!(
+                "no impact within {MAX_ARC_S} s on arc {}: the walker stalled; press R to reset",
+                arc + 1
+            )));
+        }
+        ran
+    }
+
+    /// The swing foot becomes the stance foot, the next arc's constraint takes over.
+    fn jumped(
+        &self,
+        now: &mut Motion<4, Sample, Trail>,
+        pre: &CompassState,
+        held: &Held<4, Sample>,
+    ) -> Option<Status> {
+        let tr = &mut now.trail;
+        let foot = self.model.points(pre, tr.stance_foot).swing_foot;
+        tr.stance_foot = foot;
+        push_bounded(&mut tr.footprints, FOOTPRINTS_LEN, [foot.x, foot.y]);
+        tr.arc = (tr.arc + 1) % self.jumps.max(1);
+        if tr.arc == 0 {
+            tr.cycle_start_s = held.t_s;
+        }
+        None
+    }
+
+    fn failed(&self, now: &mut Motion<4, Sample, Trail>, why: Failure<'_>) -> Status {
+        Status::error(match why {
+            Failure::Sim(SimError::Terminal { t_s, .. }) => format!(
+                "the walker fell on arc {} at step {} (t = {t_s:.2} s); press R to reset",
+                now.trail.arc + 1,
+                now.events + 1
+            ),
+            other => format!(
+                "simulation stopped at step {}: {other}; press R to reset",
+                now.events + 1
+            ),
+        })
+    }
+
+    fn jump_note(&self, now: &Motion<4, Sample, Trail>) -> String {
+        format!(
+            "x(0+) = [{}], now on arc {}",
+            crate::live::player::fmt_state(now.x.as_slice()),
+            now.trail.arc + 1
+        )
+    }
 }
 
 /// The planned compass simulated in real time.
@@ -106,21 +189,9 @@ pub struct PlannedLive {
     plan: Option<Arc<PlanView>>,
     plan_error: Option<String>,
     job: Option<BackgroundJob<Result<PlanView, String>>>,
-    sim_opts: SimOptions,
-    t_s: f64,
-    x: CompassState,
-    arc: usize,
-    stance_foot: Vector2<f64>,
-    step_index: usize,
-    cycle_start_s: f64,
-    footprints: VecDeque<[f64; 2]>,
-    history: VecDeque<Sample>,
-    fallen: bool,
-    /// "step" stopped at an impact, before its jump: (time, x(0+)).
-    held: Option<(f64, CompassState)>,
-    status: Status,
     news: bool,
-    rewind: Rewind<Motion>,
+    /// The walk, arc after arc.
+    player: Player<4, Sample, Trail>,
 }
 
 impl PlannedLive {
@@ -133,20 +204,13 @@ impl PlannedLive {
             plan: None,
             plan_error: None,
             job: None,
-            sim_opts: SimOptions::with_tol(CONTROLLED_WALK_TOL),
-            t_s: 0.0,
-            x: CompassState::zeros(),
-            arc: 0,
-            stance_foot: Vector2::zeros(),
-            step_index: 0,
-            cycle_start_s: 0.0,
-            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
-            history: VecDeque::with_capacity(HISTORY_LEN),
-            fallen: false,
-            held: None,
-            status: Status::info(""),
             news: false,
-            rewind: Rewind::default(),
+            player: Player::new(
+                SimOptions::with_tol(CONTROLLED_WALK_TOL),
+                HISTORY_LEN,
+                MAX_ARC_S,
+                Trail::default(),
+            ),
         };
         s.replan();
         s
@@ -157,8 +221,7 @@ impl PlannedLive {
         self.plan = None;
         self.plan_error = None;
         self.model = None;
-        self.history.clear();
-        self.rewind.clear();
+        self.player.clear(Trail::default());
         let model = match CompassBiped::new(self.config.params) {
             Ok(m) => m,
             Err(e) => {
@@ -177,7 +240,7 @@ impl PlannedLive {
         }) {
             Ok(job) => {
                 self.job = Some(job);
-                self.status = Status::info(format!(
+                self.player.now.status = Status::info(format!(
                     "planning {what} with φ = {:?} of degree {}…",
                     config.basis, config.degree
                 ));
@@ -187,7 +250,7 @@ impl PlannedLive {
     }
 
     fn fail_plan(&mut self, why: String) {
-        self.status = Status::error(format!("no planned cycle: {why}"));
+        self.player.now.status = Status::error(format!("no planned cycle: {why}"));
         self.plan_error = Some(why);
         self.job = None;
     }
@@ -208,7 +271,7 @@ impl PlannedLive {
                     .iter()
                     .map(|g| format!("{:.3e}", g.own_gamma_plus))
                     .collect();
-                self.status = Status::info(format!(
+                self.player.now.status = Status::info(format!(
                     "planned: {} arc(s), period {:.4} s, residual {:.1e}; |F(γ−) − γ+| of each arc's own Z: [{}]; ρ = {:.4}",
                     view.cycle.arcs.len(),
                     g.period_s,
@@ -232,209 +295,57 @@ impl PlannedLive {
         }
     }
 
-    /// Back to the cycle's start plus the perturbation.
+    /// The player and its view of the walker (none before the plan).
+    fn split(&mut self) -> (&mut Player<4, Sample, Trail>, Option<Arcs<'_>>) {
+        let arcs = match (&self.model, &self.plan) {
+            (Some(model), Some(plan)) => Some(Arcs {
+                model,
+                plan,
+                jumps: self.jumps,
+            }),
+            _ => None,
+        };
+        (&mut self.player, arcs)
+    }
+
+    /// Back to the cycle's start plus the perturbation; the status is kept.
     fn reset_motion(&mut self) {
-        self.held = None;
-        self.t_s = 0.0;
-        self.arc = 0;
-        self.step_index = 0;
-        self.cycle_start_s = 0.0;
-        self.history.clear();
-        self.footprints.clear();
-        self.footprints.push_back([0.0, 0.0]);
-        self.stance_foot = Vector2::zeros();
-        self.fallen = false;
-        let start = self.plan.as_ref().map_or(CompassState::zeros(), |p| {
-            p.cycle.arcs[0].start_state.into()
-        });
-        self.x = start + Vector4::from(self.config.perturbation);
-        let s = self.sample(self.t_s, &self.x, false);
-        self.history.push_back(s);
-        self.rewind.clear();
-        self.rewind.record(0.0, Mark::Start, self.motion());
-    }
-
-    fn sample(&self, t_s: f64, x: &CompassState, after_impact: bool) -> Sample {
-        let (torque_nm, transverse) = match (&self.model, &self.plan) {
-            (Some(m), Some(p)) => (
-                ConstraintTorque::on_arc(m, &p.cycle, self.arc).torque(x),
-                p.transverse(self.arc, &(*x).into()),
-            ),
-            _ => (0.0, None),
-        };
-        Sample {
-            t_s,
-            x: (*x).into(),
-            after_impact,
-            torque_nm,
-            transverse,
-        }
-    }
-
-    fn motion(&self) -> Motion {
-        Motion {
-            t_s: self.t_s,
-            x: self.x,
-            arc: self.arc,
-            stance_foot: self.stance_foot,
-            step_index: self.step_index,
-            cycle_start_s: self.cycle_start_s,
-            footprints: self.footprints.clone(),
-            history: self.history.clone(),
-            fallen: self.fallen,
-            held: self.held,
-        }
-    }
-
-    fn set_motion(&mut self, m: Motion) {
-        self.t_s = m.t_s;
-        self.x = m.x;
-        self.arc = m.arc;
-        self.stance_foot = m.stance_foot;
-        self.step_index = m.step_index;
-        self.cycle_start_s = m.cycle_start_s;
-        self.footprints = m.footprints;
-        self.history = m.history;
-        self.fallen = m.fallen;
-        self.held = m.held;
-    }
-
-    /// Applies the held impact: the swing foot becomes the stance foot, the next arc's
-    /// constraint takes over.
-    fn apply_held(&mut self) {
-        let Some((t_s, post)) = self.held.take() else {
+        let perturbation = Vector4::from(self.config.perturbation);
+        let mut trail = Trail::default();
+        trail.footprints.push_back([0.0, 0.0]);
+        let (player, arcs) = self.split();
+        let Some(arcs) = arcs else {
+            player.clear(trail);
             return;
         };
-        if let Some(m) = &self.model {
-            let foot = m.points(&self.x, self.stance_foot).swing_foot;
-            self.stance_foot = foot;
-            push_bounded(&mut self.footprints, FOOTPRINTS_LEN, [foot.x, foot.y]);
-        }
-        self.step_index += 1;
-        self.arc = (self.arc + 1) % self.jumps.max(1);
-        if self.arc == 0 {
-            self.cycle_start_s = t_s;
-        }
-        self.t_s = t_s;
-        self.x = post;
-        let s = self.sample(t_s, &post, true);
-        push_bounded(&mut self.history, HISTORY_LEN, s);
-        self.rewind.record(t_s, Mark::Event, self.motion());
-    }
-
-    /// Integrates to `t_end` (or to the next impact), arc by arc.
-    fn run_for(&mut self, t_end: f64, until: RunUntil) {
-        let (Some(model), Some(plan)) = (self.model.clone(), self.plan.clone()) else {
-            return;
-        };
-        while !self.fallen && self.t_s < t_end {
-            let fb = ConstraintTorque::on_arc(&model, &plan.cycle, self.arc);
-            let cl = ClosedLoop {
-                plant: &model,
-                feedback: &fb,
-            };
-            let r = self.run_arc(&cl, t_end);
-            match r {
-                Ok(true) => {
-                    if until == RunUntil::Impact {
-                        break;
-                    }
-                    self.apply_held();
-                }
-                Ok(false) => break,
-                Err(e) => {
-                    self.fail(e);
-                    break;
-                }
-            }
-        }
-        self.rewind.reached(self.t_s);
-    }
-
-    /// Integrates on the current arc to `t_end` or its impact (then held: true).
-    fn run_arc<H: HybridSystem<4>>(&mut self, sys: &H, t_end: f64) -> Result<bool, SimError> {
-        let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
-        let arc_end = self.t_s + MAX_ARC_S;
-        loop {
-            match sim.step(t_end.min(arc_end)) {
-                Ok(StepOutcome::InternalStep) => {
-                    let s = self.sample(sim.t(), sim.state(), false);
-                    push_bounded(&mut self.history, HISTORY_LEN, s);
-                }
-                Ok(StepOutcome::Event(ev)) => {
-                    let s = self.sample(ev.t_s, &ev.pre, false);
-                    push_bounded(&mut self.history, HISTORY_LEN, s);
-                    self.t_s = ev.t_s;
-                    self.x = ev.pre;
-                    self.held = Some((ev.t_s, ev.post));
-                    return Ok(true);
-                }
-                Ok(StepOutcome::EndTime) => {
-                    let s = self.sample(sim.t(), sim.state(), false);
-                    push_bounded(&mut self.history, HISTORY_LEN, s);
-                    self.t_s = sim.t();
-                    self.x = *sim.state();
-                    if self.t_s >= arc_end && self.t_s < t_end {
-                        self.fallen = true;
-                        self.status = Status::warning(format!(
-                            "no impact within {MAX_ARC_S} s on arc {}: the walker stalled; press R to reset",
-                            self.arc + 1
-                        ));
-                    }
-                    return Ok(false);
-                }
-                Err(e) => {
-                    self.t_s = sim.t();
-                    self.x = *sim.state();
-                    return Err(e);
-                }
-            }
-        }
-    }
-
-    fn fail(&mut self, e: SimError) {
-        self.fallen = true;
-        self.status = match &e {
-            SimError::Terminal { t_s, state, .. } => {
-                if state.len() == 4 {
-                    self.x = CompassState::from_column_slice(state);
-                }
-                Status::error(format!(
-                    "the walker fell on arc {} at step {} (t = {:.2} s); press R to reset",
-                    self.arc + 1,
-                    self.step_index + 1,
-                    t_s
-                ))
-            }
-            other => Status::error(format!(
-                "simulation stopped at step {}: {other}; press R to reset",
-                self.step_index + 1
-            )),
-        };
+        let x0 = CompassState::from(arcs.plan.cycle.arcs[0].start_state) + perturbation;
+        let first = arcs.sample(0, 0.0, &x0, false);
+        player.start(x0, first, trail);
     }
 
     fn walker_frame(&self) -> CompassFrame {
+        let now = &self.player.now;
         let pose = match &self.model {
-            Some(m) => WalkerPose::of(m, &self.x, self.stance_foot),
+            Some(m) => WalkerPose::of(m, &now.x, now.trail.stance_foot),
             None => WalkerPose::default(),
         };
-        let x: [f64; 4] = self.x.into();
+        let x: [f64; 4] = now.x.into();
         CompassFrame {
             params: self.config.params,
             state: x,
-            step_index: self.step_index,
-            step_phase_s: self.t_s - self.cycle_start_s,
+            step_index: now.events,
+            step_phase_s: now.t_s - now.trail.cycle_start_s,
             pose,
-            footprints: self.footprints.iter().copied().collect(),
-            history: self.history.iter().copied().collect(),
+            footprints: now.trail.footprints.iter().copied().collect(),
+            history: now.history.iter().copied().collect(),
             gait: self.plan.as_ref().map(|p| p.gait.clone()),
             perturbation: self.config.perturbation,
-            fallen: self.fallen,
+            fallen: self.plan.is_some() && now.stopped,
             gait_solves: u64::from(self.plan.is_some()),
             integral: self
                 .plan
                 .as_ref()
-                .and_then(|p| p.transverse(self.arc, &x))
+                .and_then(|p| p.transverse(now.trail.arc, &x))
                 .map(|t| t[0]),
             controller: None,
             diagram: None,
@@ -467,71 +378,42 @@ impl LiveSystem for PlannedLive {
             Command::SetPerturbation { ref dx } => {
                 self.config.perturbation = [dx[0], dx[1], dx[2], dx[3]];
             }
-            Command::Kick { ref dx } => {
-                if self.fallen || self.plan.is_none() {
-                    self.status = Status::warning("nothing to kick: reset the walker first");
-                } else {
-                    self.apply_held();
-                    self.x += Vector4::new(dx[0], dx[1], dx[2], dx[3]);
-                    self.status = Status::info(format!(
-                        "kicked by ({:.3}, {:.3}, {:.3}, {:.3}); the computed torque pulls y = q2 − φ(q1) back to 0",
-                        dx[0], dx[1], dx[2], dx[3]
-                    ));
-                }
-            }
+            Command::Kick { ref dx } => match self.split() {
+                (player, Some(arcs)) => player.kick(&arcs, DESCRIPTOR.perturbation, dx),
+                (player, None) => player.say(Status::warning(
+                    "nothing to kick: the cycle is not planned yet",
+                )),
+            },
             _ => return Handled::NotMine,
         }
         Handled::Done
     }
 
     fn simulate(&mut self, dt_s: f64) {
-        if self.fallen || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
+        if let (player, Some(arcs)) = self.split() {
+            player.simulate(&arcs, dt_s);
         }
-        self.apply_held();
-        self.run_for(self.t_s + dt_s, RunUntil::EndTime);
     }
 
     fn step_to_event(&mut self) {
-        if self.fallen || self.plan.is_none() {
-            return;
-        }
-        if let Some((t_s, post)) = self.held {
-            self.apply_held();
-            self.status = Status::info(format!(
-                "impact {} at t = {t_s:.6} s: the jump to x(0+) = [{:+.5}, {:+.5}, {:+.5}, {:+.5}], now on arc {}",
-                self.step_index,
-                post[0],
-                post[1],
-                post[2],
-                post[3],
-                self.arc + 1
-            ));
-            return;
-        }
-        self.run_for(self.t_s + MAX_ARC_S, RunUntil::Impact);
-        if self.held.is_some() {
-            self.status = Status::info(format!(
-                "stopped at the end of arc {} (t = {:.6} s), just before the jump; step again for the impact map",
-                self.arc + 1,
-                self.t_s
-            ));
+        if let (player, Some(arcs)) = self.split() {
+            player.step(&arcs);
         }
     }
 
     fn reset(&mut self) {
         if self.plan.is_some() {
             self.reset_motion();
-            self.status = Status::info("reset to the planned cycle's start");
+            self.player.now.status = Status::info("reset to the planned cycle's start");
         }
     }
 
     fn can_run(&self) -> bool {
-        !self.fallen && (self.plan.is_some() || self.job.is_some())
+        self.job.is_some() || (self.plan.is_some() && self.player.running())
     }
 
     fn t_s(&self) -> f64 {
-        self.t_s
+        self.player.now.t_s
     }
 
     fn poll_jobs(&mut self, block: bool) {
@@ -543,11 +425,11 @@ impl LiveSystem for PlannedLive {
     }
 
     fn status(&self) -> &Status {
-        &self.status
+        &self.player.now.status
     }
 
     fn set_status(&mut self, status: Status) {
-        self.status = status;
+        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -555,7 +437,7 @@ impl LiveSystem for PlannedLive {
             walker: self.walker_frame(),
             plan: self.plan.clone(),
             jumps: self.jumps,
-            arc: self.arc,
+            arc: self.player.now.trail.arc,
             planning: self.job.is_some(),
             plan_error: self.plan_error.clone(),
         })
@@ -566,18 +448,15 @@ impl LiveSystem for PlannedLive {
     }
 
     fn timeline(&self) -> Option<Timeline> {
-        self.rewind.timeline(self.held.is_some())
+        self.player.timeline()
     }
 
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let m = self.rewind.restored(t_s, strictly_before);
-        m.map(|m| self.set_motion(m)).is_some()
+        self.player.rewind(t_s, strictly_before)
     }
 
     fn branch(&mut self) {
-        if self.plan.is_some() {
-            self.rewind.record(self.t_s, Mark::Branch, self.motion());
-        }
+        self.player.branch();
     }
 }
 

@@ -84,7 +84,7 @@ impl Plant<2> for Toy {
         "reset"
     }
 
-    fn segment(&self, seg: Segment<'_, 2, ToySample, VecDeque<f64>>) -> Ran {
+    fn segment(&self, seg: &mut Segment<'_, 2, ToySample, VecDeque<f64>>) -> Ran {
         let t_end = seg.t_end_s();
         seg.run(&ToySystem, t_end, |t_s, x, after_reset| ToySample {
             t_s,
