@@ -122,10 +122,13 @@ impl<const N: usize, S, T> Segment<'_, N, S, T> {
             Ok(sim) => sim,
             Err(e) => return Ran::Failed(e),
         };
+        // The last state reached on the way: where a failed step leaves the motion.
+        let mut last = (now.t_s, now.x);
         loop {
             match sim.step(t_end_s) {
                 Ok(StepOutcome::InternalStep) => {
-                    push_bounded(&mut now.history, cap, sample(sim.t(), sim.state(), false));
+                    last = (sim.t(), *sim.state());
+                    push_bounded(&mut now.history, cap, sample(last.0, &last.1, false));
                 }
                 Ok(StepOutcome::Event(ev)) => {
                     push_bounded(&mut now.history, cap, sample(ev.t_s, &ev.pre, false));
@@ -146,8 +149,7 @@ impl<const N: usize, S, T> Segment<'_, N, S, T> {
                     return Ran::EndTime;
                 }
                 Err(e) => {
-                    now.t_s = sim.t();
-                    now.x = *sim.state();
+                    (now.t_s, now.x) = last;
                     if let SimError::Terminal { state, t_s, .. } = &e
                         && state.len() == N
                     {
@@ -230,7 +232,8 @@ pub struct Player<const N: usize, S, T> {
     pub opts: SimOptions,
     /// Samples kept.
     history_len: usize,
-    /// "step" gives up after this long without an event, s.
+    /// The motion stops as stalled after this long without an event ("step" looks this far
+    /// for the next one), s.
     max_event_gap_s: f64,
     rewind: Rewind<Motion<N, S, T>>,
 }
@@ -373,6 +376,16 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
                     break;
                 }
             }
+        }
+        if !self.now.stopped && self.now.t_s - self.now.last_event_s > self.max_event_gap_s {
+            self.now.stopped = true;
+            self.now.status = Status::error(format!(
+                "no {} within {} s after {} {} (it stalled, stands or rocks); press R to reset",
+                plant.event_name(),
+                self.max_event_gap_s,
+                plant.event_name(),
+                self.now.events
+            ));
         }
         self.rewind.reached(self.now.t_s);
     }

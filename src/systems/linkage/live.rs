@@ -21,10 +21,11 @@ use super::hybrid::{FALL, FOOT_STRIKE, LinkageSystem};
 use super::model::{Term, chain_position};
 use super::planned::{LiveLoop, Plannable};
 use super::scenario::LinkageScenario;
-use crate::dynamics::{HybridSim, SimError, SimOptions, StepOutcome};
+use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Handled, JobPoll, LiveSystem, Mark, Rewind,
-    Scenario, Status, SystemFrame, Timeline, push_bounded,
+    Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll,
+    LiveSystem, Motion, Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline,
+    push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 
@@ -255,23 +256,8 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     shape_chains: Vec<(usize, Vec<Term>, Vec<Term>)>,
     mass_chains: Vec<(f64, Vec<Term>)>,
     perturbation: [f64; S],
-    sim_opts: SimOptions,
-    t_s: f64,
-    x: SVector<f64, S>,
-    contact: [f64; 2],
-    strikes: usize,
-    step_start_s: f64,
-    history: VecDeque<LinkageSample>,
-    distances: VecDeque<f64>,
-    footprints: VecDeque<[f64; 2]>,
-    stopped: bool,
-    status: Status,
-    /// "step" stopped the walker at a strike, just before it: (time, x(0+), guard).
-    held: Option<(f64, SVector<f64, S>, usize)>,
-    /// Strikes other than the gait's since the last reset (the wheel's backward spoke).
-    other_strikes: usize,
-    /// The walk came to rest (the strikes piled up: the standing fixed point).
-    at_rest: bool,
+    /// The walk, strike after strike.
+    player: Player<S, LinkageSample, Trail>,
     /// The basin of the gait, computed on its own thread.
     basin: BasinJob,
     /// A background result arrived since the last [`LiveSystem::take_news`].
@@ -282,29 +268,123 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     /// A planned linkage's cycle and controller being designed (on its own thread: the torso
     /// biped's takes ~0.2 s, longer than a tour step's switch may).
     plan_job: Option<PlanJob<S>>,
-    /// The last few strikes' checkpoints, for the time scrubber.
-    rewind: Rewind<Motion<S>>,
 }
 
 /// A planned linkage's closed loop designed on its own thread.
 type PlanJob<const S: usize> = BackgroundJob<Result<Arc<dyn LiveLoop<S>>, String>>;
 
-/// A walker's motion state: what a checkpoint of the time scrubber restores.
-#[derive(Clone, Debug)]
-struct Motion<const S: usize> {
-    t_s: f64,
-    x: SVector<f64, S>,
+/// A walker's own part of the motion: where its feet are and how far it is from the gait.
+#[derive(Clone, Debug, Default)]
+struct Trail {
+    /// The stance foot (the contact point), world m.
     contact: [f64; 2],
-    strikes: usize,
-    step_start_s: f64,
-    history: VecDeque<LinkageSample>,
-    distances: VecDeque<f64>,
+    /// The last footprints, world m.
     footprints: VecDeque<[f64; 2]>,
-    stopped: bool,
-    status: Status,
-    held: Option<(f64, SVector<f64, S>, usize)>,
+    /// The distance to the gait on the post-strike section after each gait strike.
+    distances: VecDeque<f64>,
+    /// Strikes other than the gait's since the last reset (the wheel's backward spoke).
     other_strikes: usize,
+    /// The walk came to rest (the strikes piled up: the standing fixed point).
     at_rest: bool,
+}
+
+/// A walker's part of the player: the passive linkage or its closed loop.
+struct Stride<'a, const N: usize, const S: usize, const M: usize> {
+    sys: &'a LinkageSystem<N>,
+    control: Option<&'a dyn LiveLoop<S>>,
+    section: Option<&'a PostStrike<N>>,
+    z_star: Option<&'a SVector<f64, M>>,
+}
+
+type StrideMotion<const S: usize> = Motion<S, LinkageSample, Trail>;
+
+impl<const N: usize, const S: usize, const M: usize> Plant<S> for Stride<'_, N, S, M>
+where
+    LinkageSystem<N>: HybridSystem<S>,
+    PostStrike<N>: Section<S, M>,
+{
+    type Sample = LinkageSample;
+    type Trail = Trail;
+
+    fn event_name(&self) -> &'static str {
+        "strike"
+    }
+
+    fn segment(&self, seg: &mut Segment<'_, S, LinkageSample, Trail>) -> Ran {
+        let t_end = seg.t_end_s();
+        let sample = |t_s, x: &SVector<f64, S>, after_strike| LinkageSample {
+            t_s,
+            x: padded(x),
+            after_strike,
+        };
+        match self.control {
+            Some(c) => seg.run(c, t_end, sample),
+            None => seg.run(self.sys, t_end, sample),
+        }
+    }
+
+    /// The contact moves to the striking foot; a gait strike's distance to the gait.
+    fn jumped(
+        &self,
+        now: &mut StrideMotion<S>,
+        pre: &SVector<f64, S>,
+        held: &Held<S, LinkageSample>,
+    ) -> Option<Status> {
+        let q: [f64; N] = core::array::from_fn(|k| pre[2 * k]);
+        let foot = chain_position(self.sys.strike_foot_chain(held.guard), &q);
+        let tr = &mut now.trail;
+        tr.contact = [tr.contact[0] + foot[0], tr.contact[1] + foot[1]];
+        push_bounded(&mut tr.footprints, FOOTPRINTS_LEN, tr.contact);
+        if held.guard != FOOT_STRIKE {
+            tr.other_strikes += 1;
+        } else if let (Some(section), Some(z_star)) = (self.section, self.z_star) {
+            let d = (section.coords(&held.post) - z_star).norm();
+            push_bounded(&mut tr.distances, DISTANCES_LEN, d);
+        }
+        None
+    }
+
+    fn ends_at(&self, guard: usize) -> bool {
+        guard == FALL
+    }
+
+    fn failed(&self, now: &mut StrideMotion<S>, why: Failure<'_>) -> Status {
+        match why {
+            Failure::Guard(_) => Status::error(format!(
+                "the linkage fell after strike {} (t = {:.4} s); press R",
+                now.events, now.t_s
+            )),
+            // Strikes ever closer in time: the rocking dies out in finitely many seconds
+            // (each impact keeps a fixed share of the energy) — the linkage stands.
+            Failure::Sim(SimError::Zeno { .. }) => {
+                now.trail.at_rest = true;
+                Status::info(format!(
+                    "came to rest at t = {:.4} s after {} strikes ({} of them rocking back): the standing fixed point — the strikes came ever closer (each keeps a fixed share of the energy) until they piled up, rates {:.0e} rad/s; press R",
+                    now.t_s,
+                    now.events,
+                    now.trail.other_strikes,
+                    (0..N).map(|k| now.x[2 * k + 1].abs()).fold(0.0, f64::max)
+                ))
+            }
+            Failure::Sim(e) => {
+                let what = match e {
+                    SimError::Terminal { .. } => "fell",
+                    _ => "stopped",
+                };
+                let lost = self
+                    .control
+                    .map_or_else(String::new, |c| c.lost_words(&now.x));
+                Status::error(format!(
+                    "the linkage {what} after strike {}: {e}{lost}; press R",
+                    now.events
+                ))
+            }
+        }
+    }
+
+    fn jump_note(&self, _now: &StrideMotion<S>) -> String {
+        "the impact map and the relabelling applied".into()
+    }
 }
 
 /// The multipliers a gait view shows, by its two routes.
@@ -432,30 +512,22 @@ where
             } else {
                 [0.0; S]
             },
-            sim_opts: SimOptions::with_tol(LIVE_TOL),
-            t_s: 0.0,
-            x: SVector::zeros(),
-            contact: [0.0; 2],
-            strikes: 0,
-            step_start_s: 0.0,
-            history: VecDeque::with_capacity(HISTORY_LEN),
-            distances: VecDeque::with_capacity(DISTANCES_LEN),
-            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
-            stopped: true,
-            status: Status::info(""),
-            held: None,
-            other_strikes: 0,
-            at_rest: false,
+            player: Player::new(
+                SimOptions::with_tol(LIVE_TOL),
+                HISTORY_LEN,
+                MAX_STEP_S,
+                Trail::default(),
+            ),
             basin: BasinJob::default(),
             news: false,
             control: None,
             plan_job: None,
-            rewind: Rewind::default(),
         };
         w.find_gait(None);
         w.restart();
-        if !w.stopped {
-            w.status = w.start_status();
+        if w.player.running() {
+            let s = w.start_status();
+            w.player.say(s);
         }
         Ok(w)
     }
@@ -495,7 +567,7 @@ where
                 self.gait = None;
                 self.section = None;
                 self.z_star = None;
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "{}: no gait at slope {:.5} rad: {e}",
                     self.scenario.name(),
                     self.description.slope_rad
@@ -516,13 +588,13 @@ where
         }) {
             Ok(job) => {
                 self.plan_job = Some(job);
-                self.status = Status::info(format!(
+                self.player.now.status = Status::info(format!(
                     "{}: planning the cycle and designing its controller…",
                     self.scenario.name()
                 ));
             }
             Err(e) => {
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "{}: cannot start the planner's thread ({e})",
                     self.scenario.name()
                 ));
@@ -546,12 +618,12 @@ where
             Ok(l) => {
                 self.install_loop(l);
                 self.restart();
-                if !self.stopped {
-                    self.status = self.start_status();
+                if self.player.running() {
+                    self.player.say(self.start_status());
                 }
             }
             Err(e) => {
-                self.status =
+                self.player.now.status =
                     Status::error(format!("{}: no planned cycle: {e}", self.scenario.name()));
             }
         }
@@ -566,7 +638,7 @@ where
         let section = match PostStrike::new(&self.sys, &q_post) {
             Ok(s) => s,
             Err(e) => {
-                self.status = Status::error(format!("no post-strike section: {e}"));
+                self.player.now.status = Status::error(format!("no post-strike section: {e}"));
                 return;
             }
         };
@@ -625,7 +697,7 @@ where
             return s;
         }
         let Some(g) = &self.gait else {
-            return self.status.clone();
+            return self.player.now.status.clone();
         };
         let rho = g.spectral_radius;
         Status::info(format!(
@@ -647,205 +719,43 @@ where
     /// Back to x*(0+) plus the perturbation, lifted onto the post-strike section (the
     /// trailing foot on the slope), history cleared.
     fn restart(&mut self) {
-        self.held = None;
-        self.t_s = 0.0;
-        self.strikes = 0;
-        self.other_strikes = 0;
-        self.at_rest = false;
-        self.step_start_s = 0.0;
-        self.contact = [0.0; 2];
-        self.history.clear();
-        self.distances.clear();
-        self.footprints.clear();
+        let trail = Trail::default();
         let (Some(g), Some(section), Some(z_star)) = (&self.gait, &self.section, &self.z_star)
         else {
-            self.stopped = true;
+            self.player.clear(trail);
             return;
         };
         let x_star = SVector::<f64, S>::from_column_slice(&g.fixed_point);
         let x0 = section.lift(&section.coords(&(x_star + SVector::from(self.perturbation))));
         if x0.iter().any(|v| !v.is_finite()) {
-            self.stopped = true;
-            self.status = Status::error(
+            self.player.clear(trail);
+            self.player.halt(Status::error(
                 "the perturbed start cannot be lifted onto the post-strike section (no angle puts the trailing foot on the slope); choose a smaller perturbation",
-            );
-            return;
-        }
-        self.x = x0;
-        self.stopped = false;
-        self.distances
-            .push_back((section.coords(&x0) - z_star).norm());
-        self.footprints.push_back(self.contact);
-        self.push(self.t_s, false);
-        self.rewind.record(0.0, Mark::Start, self.motion());
-    }
-
-    /// The motion state now, for a checkpoint.
-    fn motion(&self) -> Motion<S> {
-        Motion {
-            t_s: self.t_s,
-            x: self.x,
-            contact: self.contact,
-            strikes: self.strikes,
-            step_start_s: self.step_start_s,
-            history: self.history.clone(),
-            distances: self.distances.clone(),
-            footprints: self.footprints.clone(),
-            stopped: self.stopped,
-            status: self.status.clone(),
-            held: self.held,
-            other_strikes: self.other_strikes,
-            at_rest: self.at_rest,
-        }
-    }
-
-    /// Back to a checkpoint's motion state.
-    fn set_motion(&mut self, m: Motion<S>) {
-        self.t_s = m.t_s;
-        self.x = m.x;
-        self.contact = m.contact;
-        self.strikes = m.strikes;
-        self.step_start_s = m.step_start_s;
-        self.history = m.history;
-        self.distances = m.distances;
-        self.footprints = m.footprints;
-        self.stopped = m.stopped;
-        self.status = m.status;
-        self.held = m.held;
-        self.other_strikes = m.other_strikes;
-        self.at_rest = m.at_rest;
-    }
-
-    fn push(&mut self, t_s: f64, after_strike: bool) {
-        push_bounded(
-            &mut self.history,
-            HISTORY_LEN,
-            LinkageSample {
-                t_s,
-                x: padded(&self.x),
-                after_strike,
-            },
-        );
-    }
-
-    /// Applies the strike "step" stopped at, if any: the contact moves to the striking foot,
-    /// the state jumps to x(0+).
-    fn apply_held(&mut self) {
-        let Some((t_s, post, guard)) = self.held.take() else {
-            return;
-        };
-        let q: [f64; N] = core::array::from_fn(|k| self.x[2 * k]);
-        let foot = chain_position(self.sys.strike_foot_chain(guard), &q);
-        self.contact = [self.contact[0] + foot[0], self.contact[1] + foot[1]];
-        push_bounded(&mut self.footprints, FOOTPRINTS_LEN, self.contact);
-        self.strikes += 1;
-        self.step_start_s = t_s;
-        self.x = post;
-        self.push(t_s, true);
-        if guard != FOOT_STRIKE {
-            self.other_strikes += 1;
-        } else if let (Some(section), Some(z_star)) = (&self.section, &self.z_star) {
-            let d = (section.coords(&post) - z_star).norm();
-            push_bounded(&mut self.distances, DISTANCES_LEN, d);
-        }
-        self.rewind.record(t_s, Mark::Event, self.motion());
-    }
-
-    /// Integrates to `t_end` (or to the next strike, which is then held).
-    fn run_for(&mut self, t_end: f64, until_strike: bool) {
-        match self.control.clone() {
-            Some(c) => self.run_on(c.as_ref(), t_end, until_strike),
-            None => {
-                let sys = self.sys.clone();
-                self.run_on(sys.as_ref(), t_end, until_strike);
-            }
-        }
-    }
-
-    /// [`Self::run_for`] on the passive walker or the closed loop.
-    fn run_on<H: crate::dynamics::HybridSystem<S> + ?Sized>(
-        &mut self,
-        sys: &H,
-        t_end: f64,
-        until_strike: bool,
-    ) {
-        let result = (|| -> Result<bool, SimError> {
-            let mut sim = HybridSim::new(sys, self.t_s, self.x, self.sim_opts)?;
-            loop {
-                match sim.step(t_end)? {
-                    StepOutcome::InternalStep => {
-                        self.x = *sim.state();
-                        self.push(sim.t(), false);
-                    }
-                    StepOutcome::Event(ev) => {
-                        self.t_s = ev.t_s;
-                        self.x = ev.pre;
-                        self.push(ev.t_s, false);
-                        if ev.guard == FALL {
-                            return Ok(false);
-                        }
-                        self.held = Some((ev.t_s, ev.post, ev.guard));
-                        if until_strike {
-                            return Ok(true);
-                        }
-                        self.apply_held();
-                    }
-                    StepOutcome::EndTime => {
-                        self.t_s = sim.t();
-                        self.x = *sim.state();
-                        self.push(self.t_s, false);
-                        return Ok(true);
-                    }
-                }
-            }
-        })();
-        match result {
-            Ok(true) => {}
-            Ok(false) => {
-                self.stopped = true;
-                self.status = Status::error(format!(
-                    "the linkage fell after strike {} (t = {:.4} s); press R",
-                    self.strikes, self.t_s
-                ));
-            }
-            Err(SimError::Zeno { .. }) => {
-                // Strikes ever closer in time: the rocking dies out in finitely many seconds
-                // (each impact keeps a fixed share of the energy) — the linkage stands.
-                self.stopped = true;
-                self.at_rest = true;
-                self.held = None;
-                self.status = Status::info(format!(
-                    "came to rest at t = {:.4} s after {} strikes ({} of them rocking back): the standing fixed point — the strikes came ever closer (each keeps a fixed share of the energy) until they piled up, rates {:.0e} rad/s; press R",
-                    self.t_s,
-                    self.strikes,
-                    self.other_strikes,
-                    (0..N).map(|k| self.x[2 * k + 1].abs()).fold(0.0, f64::max)
-                ));
-            }
-            Err(e) => {
-                self.stopped = true;
-                let what = match e {
-                    SimError::Terminal { .. } => "fell",
-                    _ => "stopped",
-                };
-                let lost = self
-                    .control
-                    .as_ref()
-                    .map_or_else(String::new, |c| c.lost_words(&self.x));
-                self.status = Status::error(format!(
-                    "the linkage {what} after strike {}: {e}{lost}; press R",
-                    self.strikes
-                ));
-            }
-        }
-        if !self.stopped && self.t_s - self.step_start_s > MAX_STEP_S {
-            self.stopped = true;
-            self.status = Status::error(format!(
-                "no strike within {MAX_STEP_S} s after strike {} (it stands or rocks); press R",
-                self.strikes
             ));
+            return;
         }
-        self.rewind.reached(self.t_s);
+        let mut trail = trail;
+        trail
+            .distances
+            .push_back((section.coords(&x0) - z_star).norm());
+        trail.footprints.push_back(trail.contact);
+        let first = LinkageSample {
+            t_s: 0.0,
+            x: padded(&x0),
+            after_strike: false,
+        };
+        self.player.start(x0, first, trail);
+    }
+
+    /// The player and its view of the walker.
+    fn split(&mut self) -> (&mut Player<S, LinkageSample, Trail>, Stride<'_, N, S, M>) {
+        let stride = Stride {
+            sys: &self.sys,
+            control: self.control.as_deref(),
+            section: self.section.as_ref(),
+            z_star: self.z_star.as_ref(),
+        };
+        (&mut self.player, stride)
     }
 
     /// The basin of the gait on the plane `orbitscope basin linkage` classifies (a slice of
@@ -853,7 +763,8 @@ where
     /// [`APP_BASIN_STRIKES`] strikes per start, on a thread of its own.
     fn compute_basin(&mut self, grid: usize) {
         let (Some(g), Some(section)) = (self.gait.clone(), self.section.clone()) else {
-            self.status = Status::error("basin not computed: there is no gait to start from");
+            self.player.now.status =
+                Status::error("basin not computed: there is no gait to start from");
             return;
         };
         let sys = self.sys.clone();
@@ -862,7 +773,7 @@ where
             self.scenario.name(),
             self.description.slope_rad.to_degrees()
         );
-        self.status = self.basin.start(what, grid, move || {
+        self.player.now.status = self.basin.start(what, grid, move || {
             let started = std::time::Instant::now();
             let x_star = SVector::<f64, S>::from_column_slice(&g.fixed_point);
             let plane = super::basin::basin_plane(M, &g.fixed_point, &g.cycle, None);
@@ -895,18 +806,19 @@ where
     /// The state after an impulse (N·s, world [x, y]) at the hip — the base of link 1, or
     /// the root's tip with one link: δq̇ = M⁻¹ Jᵀ P.
     fn pushed(&self, impulse_ns: [f64; 2]) -> Option<SVector<f64, S>> {
+        let x = &self.player.now.x;
         let chain = if N > 1 {
             &self.link_chains[1].0
         } else {
             &self.link_chains[0].1
         };
-        let q: [f64; N] = core::array::from_fn(|k| self.x[2 * k]);
+        let q: [f64; N] = core::array::from_fn(|k| x[2 * k]);
         let mass = self.sys.model().dynamics(&q, &[0.0; N]).mass;
         let jac = super::model::chain_jacobian(chain, &q);
         let forces: [f64; N] =
             core::array::from_fn(|k| jac[k][0] * impulse_ns[0] + jac[k][1] * impulse_ns[1]);
         let dq = super::model::solve(mass, forces)?;
-        let mut out = self.x;
+        let mut out = *x;
         for k in 0..N {
             out[2 * k + 1] += dq[k];
         }
@@ -915,16 +827,17 @@ where
 
     /// The world position of a chain at the current state.
     fn world(&self, chain: &[Term]) -> [f64; 2] {
-        let q: [f64; N] = core::array::from_fn(|k| self.x[2 * k]);
+        let now = &self.player.now;
+        let q: [f64; N] = core::array::from_fn(|k| now.x[2 * k]);
         let p = chain_position(chain, &q);
-        [self.contact[0] + p[0], self.contact[1] + p[1]]
+        [now.trail.contact[0] + p[0], now.trail.contact[1] + p[1]]
     }
 
     fn angle_offsets(&self) -> Vec<f64> {
-        let reference = self
-            .gait
-            .as_ref()
-            .map_or_else(|| self.x.as_slice().to_vec(), |g| g.fixed_point.clone());
+        let reference = self.gait.as_ref().map_or_else(
+            || self.player.now.x.as_slice().to_vec(),
+            |g| g.fixed_point.clone(),
+        );
         (0..N)
             .map(|k| std::f64::consts::PI * (reference[2 * k] / std::f64::consts::PI).round())
             .collect()
@@ -951,15 +864,9 @@ where
                 self.perturbation = core::array::from_fn(|k| dx[k]);
             }
             Command::Kick { dx } => {
-                if self.stopped {
-                    self.status = Status::warning("nothing to kick: reset the linkage first");
-                } else {
-                    self.apply_held();
-                    for (x, d) in self.x.iter_mut().zip(dx) {
-                        *x += d;
-                    }
-                    self.status = Status::info(format!("kicked: the state changed by {dx:?}"));
-                }
+                let names = self.descriptor().perturbation;
+                let (player, stride) = self.split();
+                player.kick(&stride, names, dx);
             }
             &Command::SetSlope { slope_rad } => {
                 let warm = self
@@ -976,17 +883,17 @@ where
                     }
                     Err(e) => {
                         self.gait = None;
-                        self.status = Status::error(e);
+                        self.player.now.status = Status::error(e);
                     }
                 }
                 self.restart();
-                if !self.stopped {
-                    self.status = self.start_status();
+                if self.player.running() {
+                    self.player.say(self.start_status());
                 }
             }
             &Command::ComputeBasin { grid } => {
                 if self.control.is_some() {
-                    self.status = Status::warning(
+                    self.player.now.status = Status::warning(
                         "the basin is computed for passive walkers; a planned linkage shows its controller's contraction (push it)",
                     );
                 } else {
@@ -996,7 +903,8 @@ where
             &Command::SetController(on) => match self.control.clone() {
                 Some(c) => {
                     self.install_loop(c.with_lqr(on));
-                    self.status = self.control_status().unwrap_or_else(|| Status::info(""));
+                    self.player.now.status =
+                        self.control_status().unwrap_or_else(|| Status::info(""));
                 }
                 None => return Handled::NotMine,
             },
@@ -1005,39 +913,39 @@ where
                     Ok(l) => {
                         self.install_loop(l);
                         let s = self.control_status().unwrap_or_else(|| Status::info(""));
-                        self.status = Status {
+                        self.player.now.status = Status {
                             text: format!("retuned: {}", s.text),
                             ..s
                         };
                     }
-                    Err(e) => self.status = Status::error(format!("gains not changed: {e}")),
+                    Err(e) => {
+                        self.player.now.status = Status::error(format!("gains not changed: {e}"))
+                    }
                 },
                 None => return Handled::NotMine,
             },
             &Command::Push { impulse_ns } => {
-                if self.stopped {
-                    self.status = Status::warning("nothing to push: reset the linkage first");
-                } else {
-                    self.apply_held();
-                    match self.pushed(impulse_ns) {
-                        Some(x) => {
-                            let before = self.x;
-                            self.x = x;
-                            let dq: Vec<String> = (0..N)
-                                .map(|k| format!("{:+.3}", x[2 * k + 1] - before[2 * k + 1]))
-                                .collect();
-                            self.status = Status::info(format!(
-                                "pushed at the hip with ({:.1}, {:.1}) N·s: q̇ changed by [{}] rad/s",
-                                impulse_ns[0],
-                                impulse_ns[1],
-                                dq.join(", ")
-                            ));
-                        }
-                        None => {
-                            self.status =
-                                Status::error("no push: the mass matrix is singular here");
-                        }
+                let (player, stride) = self.split();
+                if !player.change_state(&stride, "push", |_| {}) {
+                    return Handled::Done;
+                }
+                match self.pushed(impulse_ns) {
+                    Some(x) => {
+                        let before = self.player.now.x;
+                        self.player.now.x = x;
+                        let dq: Vec<String> = (0..N)
+                            .map(|k| format!("{:+.3}", x[2 * k + 1] - before[2 * k + 1]))
+                            .collect();
+                        self.player.say(Status::info(format!(
+                            "pushed at the hip with ({:.1}, {:.1}) N·s: q̇ changed by [{}] rad/s",
+                            impulse_ns[0],
+                            impulse_ns[1],
+                            dq.join(", ")
+                        )));
                     }
+                    None => self
+                        .player
+                        .say(Status::error("no push: the mass matrix is singular here")),
                 }
             }
             _ => return Handled::NotMine,
@@ -1046,17 +954,14 @@ where
     }
 
     fn simulate(&mut self, dt_s: f64) {
-        if self.stopped || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
-        }
-        self.apply_held();
-        self.run_for(self.t_s + dt_s, false);
+        let (player, stride) = self.split();
+        player.simulate(&stride, dt_s);
     }
 
     fn poll_jobs(&mut self, block: bool) {
         self.poll_plan(block);
         if let Some(s) = self.basin.poll(block) {
-            self.status = s;
+            self.player.now.status = s;
             self.news |= !block;
         }
     }
@@ -1066,51 +971,35 @@ where
     }
 
     fn step_to_event(&mut self) {
-        if self.stopped {
-            return;
-        }
-        if let Some((t_s, _, _)) = self.held {
-            self.apply_held();
-            self.status = Status::info(format!(
-                "strike {} at t = {t_s:.6} s: the impact map and the relabelling applied; step again for the next one",
-                self.strikes
-            ));
-            return;
-        }
-        self.run_for(self.t_s + MAX_STEP_S, true);
-        if self.held.is_some() {
-            self.status = Status::info(format!(
-                "stopped at strike {} (t = {:.6} s), just before the impact; step again for the jump",
-                self.strikes + 1,
-                self.t_s
-            ));
-        }
+        let (player, stride) = self.split();
+        player.step(&stride);
     }
 
     fn reset(&mut self) {
         self.restart();
-        if !self.stopped {
-            self.status = self.start_status();
+        if self.player.running() {
+            self.player.say(self.start_status());
         }
     }
 
     fn can_run(&self) -> bool {
-        !self.stopped || self.plan_job.is_some()
+        self.player.running() || self.plan_job.is_some()
     }
 
     fn t_s(&self) -> f64 {
-        self.t_s
+        self.player.now.t_s
     }
 
     fn status(&self) -> &Status {
-        &self.status
+        &self.player.now.status
     }
 
     fn set_status(&mut self, status: Status) {
-        self.status = status;
+        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
+        let now = &self.player.now;
         let links = self
             .link_chains
             .iter()
@@ -1125,9 +1014,9 @@ where
             source: self.scenario.name().to_string(),
             slope_rad: self.description.slope_rad,
             dof: N,
-            state: padded(&self.x),
-            strikes: self.strikes,
-            step_phase_s: self.t_s - self.step_start_s,
+            state: padded(&now.x),
+            strikes: now.events,
+            step_phase_s: now.t_s - now.last_event_s,
             links,
             masses: self
                 .mass_chains
@@ -1144,12 +1033,12 @@ where
                 .iter()
                 .map(|(k, a, b)| (*k, self.world(a), self.world(b)))
                 .collect(),
-            at_rest: self.at_rest,
-            other_strikes: self.other_strikes,
+            at_rest: now.trail.at_rest,
+            other_strikes: now.trail.other_strikes,
             basin: self.basin.picture.clone(),
             basin_pending: self.basin.pending(),
-            contact: self.contact,
-            footprints: self.footprints.iter().copied().collect(),
+            contact: now.trail.contact,
+            footprints: now.trail.footprints.iter().copied().collect(),
             scale_m: self
                 .description
                 .linkage
@@ -1157,15 +1046,15 @@ where
                 .iter()
                 .map(|l| l.length_m)
                 .fold(0.0, f64::max),
-            history: self.history.iter().copied().collect(),
+            history: now.history.iter().copied().collect(),
             gait: self.gait.clone(),
-            distances: self.distances.iter().copied().collect(),
+            distances: now.trail.distances.iter().copied().collect(),
             perturbation: self.perturbation.to_vec(),
             angle_offsets_rad: self.angle_offsets(),
-            stopped: self.stopped,
+            stopped: now.stopped,
             control: self.control.as_ref().map(|c| {
                 let r = c.report();
-                let u = c.torques(&self.x);
+                let u = c.torques(&now.x);
                 ControlView {
                     lqr_on: c.lqr_on(),
                     motors: r
@@ -1194,18 +1083,15 @@ where
     }
 
     fn timeline(&self) -> Option<Timeline> {
-        self.rewind.timeline(self.held.is_some())
+        self.player.timeline()
     }
 
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let m = self.rewind.restored(t_s, strictly_before);
-        m.map(|m| self.set_motion(m)).is_some()
+        self.player.rewind(t_s, strictly_before)
     }
 
     fn branch(&mut self) {
-        if !self.stopped {
-            self.rewind.record(self.t_s, Mark::Branch, self.motion());
-        }
+        self.player.branch();
     }
 }
 

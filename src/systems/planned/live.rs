@@ -125,19 +125,11 @@ impl Plant<4> for Arcs<'_> {
             plant: self.model,
             feedback: &fb,
         };
-        let arc_end = seg.motion().t_s + MAX_ARC_S;
+        let t_end = seg.t_end_s();
         // x(0+) is a sample of the next arc.
-        let ran = seg.run(&cl, arc_end, |t, x, after| {
+        seg.run(&cl, t_end, |t, x, after| {
             self.sample(if after { next } else { arc }, t, x, after)
-        });
-        let t = seg.motion().t_s;
-        if matches!(ran, Ran::EndTime) && t >= arc_end && t < seg.t_end_s() {
-            return Ran::Stopped(Status::warning(format!(
-                "no impact within {MAX_ARC_S} s on arc {}: the walker stalled; press R to reset",
-                arc + 1
-            )));
-        }
-        ran
+        })
     }
 
     /// The swing foot becomes the stance foot, the next arc's constraint takes over.
