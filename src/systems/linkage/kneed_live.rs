@@ -16,8 +16,8 @@ use super::kneed::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker,
 use super::model::{Term, chain_position};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Command, Descriptor, Handled, LiveSystem, Mark, Rewind, Scenario, Status, SystemFrame,
-    Timeline, push_bounded,
+    Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Player, Ran, Scenario,
+    Segment, Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::scenario::{ScenarioError, ScenarioFile};
 use crate::systems::{Builtin, System, SystemConfigs};
@@ -185,38 +185,112 @@ pub struct KneedLive {
     point_chains: Vec<(String, Vec<Term>)>,
     mass_chains: Vec<(f64, Vec<Term>)>,
     foot_chain: Vec<Term>,
-    t_s: f64,
-    x: KneedState,
-    contact: [f64; 2],
-    strikes: usize,
-    knee_strikes: usize,
-    step_start_s: f64,
-    history: VecDeque<LinkageSample>,
-    distances: VecDeque<f64>,
-    footprints: VecDeque<[f64; 2]>,
-    stopped: bool,
-    status: Status,
-    /// "step" stopped just before an impact: (time, post-impact state, guard).
-    held: Option<(f64, KneedState, usize)>,
-    /// The last few strikes' checkpoints, for the time scrubber.
-    rewind: Rewind<Motion>,
+    /// The walk: knee strike, heel strike, stride after stride.
+    player: Player<7, LinkageSample, Trail>,
 }
 
-/// The kneed walker's motion state: what a checkpoint of the time scrubber restores.
-#[derive(Clone, Debug)]
-struct Motion {
-    t_s: f64,
-    x: KneedState,
+/// The kneed walker's own part of the motion.
+#[derive(Clone, Debug, Default)]
+struct Trail {
+    /// The stance foot (the contact point), world m.
     contact: [f64; 2],
-    strikes: usize,
-    knee_strikes: usize,
-    step_start_s: f64,
-    history: VecDeque<LinkageSample>,
-    distances: VecDeque<f64>,
+    /// The last footprints, world m.
     footprints: VecDeque<[f64; 2]>,
-    stopped: bool,
-    status: Status,
-    held: Option<(f64, KneedState, usize)>,
+    /// The distance to the gait on Γ+ after each heel strike.
+    distances: VecDeque<f64>,
+    /// Heel strikes since the start.
+    heel_strikes: usize,
+    /// Knee strikes since the start.
+    knee_strikes: usize,
+    /// When the stride began (the last heel strike), s.
+    step_start_s: f64,
+    /// The guard of the last jump.
+    last_guard: usize,
+}
+
+/// The kneed walker's part of the player.
+struct Knee<'a> {
+    walker: &'a KneedWalker,
+    gait_z: Option<Vector3<f64>>,
+    foot_chain: &'a [Term],
+}
+
+type KneeMotion = Motion<7, LinkageSample, Trail>;
+
+impl Plant<7> for Knee<'_> {
+    type Sample = LinkageSample;
+    type Trail = Trail;
+
+    fn event_name(&self) -> &'static str {
+        "impact"
+    }
+
+    fn segment(&self, seg: &mut Segment<'_, 7, LinkageSample, Trail>) -> Ran {
+        let t_end = seg.t_end_s();
+        seg.run(self.walker, t_end, |t_s, x, after_strike| LinkageSample {
+            t_s,
+            x: padded(x),
+            after_strike,
+        })
+    }
+
+    /// A heel strike moves the contact and starts a stride; a knee strike locks the knee.
+    fn jumped(
+        &self,
+        now: &mut KneeMotion,
+        pre: &KneedState,
+        held: &Held<7, LinkageSample>,
+    ) -> Option<Status> {
+        let tr = &mut now.trail;
+        tr.last_guard = held.guard;
+        if held.guard == HEEL_STRIKE {
+            let foot = chain_position(self.foot_chain, &[pre[0], pre[2], pre[4]]);
+            tr.contact = [tr.contact[0] + foot[0], tr.contact[1] + foot[1]];
+            push_bounded(&mut tr.footprints, FOOTPRINTS_LEN, tr.contact);
+            tr.heel_strikes += 1;
+            tr.step_start_s = held.t_s;
+            if let Some(z) = self.gait_z {
+                let post = held.post;
+                let d = (Vector3::new(post[0], post[1], post[3]) - z).norm();
+                push_bounded(&mut tr.distances, DISTANCES_LEN, d);
+            }
+        } else {
+            tr.knee_strikes += 1;
+        }
+        None
+    }
+
+    fn failed(&self, now: &mut KneeMotion, why: Failure<'_>) -> Status {
+        Status::error(format!(
+            "the kneed walker {} after heel strike {} (t = {:.4} s): {why}; press R",
+            if matches!(why, Failure::Sim(SimError::Terminal { .. })) {
+                "fell"
+            } else {
+                "stopped"
+            },
+            now.trail.heel_strikes,
+            now.t_s
+        ))
+    }
+
+    fn jump_note(&self, now: &KneeMotion) -> String {
+        if now.trail.last_guard == HEEL_STRIKE {
+            "the heel strike applied".into()
+        } else {
+            "the knee strike applied (the knee locks: 3 → 2 degrees of freedom)".into()
+        }
+    }
+
+    /// The state changed by `dx`; with the knee locked the shank moves with the thigh.
+    fn kick(&self, x: &mut KneedState, dx: &[f64]) {
+        for (x, d) in x.iter_mut().zip(dx) {
+            *x += d;
+        }
+        if x[6] >= 0.5 {
+            x[4] = x[2];
+            x[5] = x[3];
+        }
+    }
 }
 
 fn padded(x: &KneedState) -> [f64; MAX_STATE] {
@@ -235,19 +309,13 @@ impl KneedLive {
             point_chains: Vec::new(),
             mass_chains: Vec::new(),
             foot_chain: Vec::new(),
-            t_s: 0.0,
-            x: KneedState::zeros(),
-            contact: [0.0; 2],
-            strikes: 0,
-            knee_strikes: 0,
-            step_start_s: 0.0,
-            history: VecDeque::with_capacity(HISTORY_LEN),
-            distances: VecDeque::with_capacity(DISTANCES_LEN),
-            footprints: VecDeque::with_capacity(FOOTPRINTS_LEN),
-            stopped: true,
-            status: Status::info(""),
-            held: None,
-            rewind: Rewind::default(),
+            // A stride lasts about a second: 10 s without an impact is a stalled walker.
+            player: Player::new(
+                SimOptions::with_tol(LIVE_TOL),
+                HISTORY_LEN,
+                10.0,
+                Trail::default(),
+            ),
         };
         s.build(None);
         s.restart();
@@ -261,7 +329,7 @@ impl KneedLive {
             Ok(d) => d,
             Err(e) => {
                 self.walker = None;
-                self.status = Status::error(format!("kneed walker: {e}"));
+                self.player.now.status = Status::error(format!("kneed walker: {e}"));
                 return;
             }
         };
@@ -270,7 +338,7 @@ impl KneedLive {
             Ok(w) => w,
             Err(e) => {
                 self.walker = None;
-                self.status = Status::error(format!("kneed walker: {e}"));
+                self.player.now.status = Status::error(format!("kneed walker: {e}"));
                 return;
             }
         };
@@ -294,7 +362,7 @@ impl KneedLive {
                 self.gait = Some((g, Arc::new(view)));
             }
             Err(e) => {
-                self.status = Status::error(format!(
+                self.player.now.status = Status::error(format!(
                     "kneed walker: no gait at slope {:.5} rad: {e}",
                     d.slope_rad
                 ));
@@ -316,166 +384,48 @@ impl KneedLive {
                     "unstable"
                 }
             )),
-            None => self.status.clone(),
+            None => self.player.now.status.clone(),
         }
     }
 
     fn restart(&mut self) {
-        self.held = None;
-        self.t_s = 0.0;
-        self.strikes = 0;
-        self.knee_strikes = 0;
-        self.step_start_s = 0.0;
-        self.contact = [0.0; 2];
-        self.history.clear();
-        self.distances.clear();
-        self.footprints.clear();
-        let Some((g, _)) = &self.gait else {
-            self.stopped = true;
+        let mut trail = Trail::default();
+        let (Some((g, _)), Some(w)) = (&self.gait, &self.walker) else {
+            self.player.clear(trail);
             return;
         };
         let p = &self.config.perturbation;
         let d = |k: usize| p.get(k).copied().unwrap_or(0.0);
         // The offset of x*(0+) projected on the section: (δq0, δq̇0, δq̇1).
         let z = g.z + Vector3::new(d(0), d(1), d(3));
-        self.x = match &self.walker {
-            Some(w) => w.lift(&z),
-            None => return,
+        let x0 = w.lift(&z);
+        trail.distances.push_back((z - g.z).norm());
+        trail.footprints.push_back(trail.contact);
+        let first = LinkageSample {
+            t_s: 0.0,
+            x: padded(&x0),
+            after_strike: false,
         };
-        self.stopped = false;
-        self.distances.push_back((z - g.z).norm());
-        self.footprints.push_back(self.contact);
-        self.status = self.start_status();
-        self.record(0.0, false);
-        self.rewind.record(0.0, Mark::Start, self.motion());
+        self.player.start(x0, first, trail);
+        let s = self.start_status();
+        self.player.say(s);
     }
 
-    /// The motion state now, for a checkpoint.
-    fn motion(&self) -> Motion {
-        Motion {
-            t_s: self.t_s,
-            x: self.x,
-            contact: self.contact,
-            strikes: self.strikes,
-            knee_strikes: self.knee_strikes,
-            step_start_s: self.step_start_s,
-            history: self.history.clone(),
-            distances: self.distances.clone(),
-            footprints: self.footprints.clone(),
-            stopped: self.stopped,
-            status: self.status.clone(),
-            held: self.held,
-        }
-    }
-
-    /// Back to a checkpoint's motion state.
-    fn set_motion(&mut self, m: Motion) {
-        self.t_s = m.t_s;
-        self.x = m.x;
-        self.contact = m.contact;
-        self.strikes = m.strikes;
-        self.knee_strikes = m.knee_strikes;
-        self.step_start_s = m.step_start_s;
-        self.history = m.history;
-        self.distances = m.distances;
-        self.footprints = m.footprints;
-        self.stopped = m.stopped;
-        self.status = m.status;
-        self.held = m.held;
-    }
-
-    fn record(&mut self, t_s: f64, after_strike: bool) {
-        push_bounded(
-            &mut self.history,
-            HISTORY_LEN,
-            LinkageSample {
-                t_s,
-                x: padded(&self.x),
-                after_strike,
-            },
-        );
-    }
-
-    fn apply_held(&mut self) {
-        let Some((t_s, post, guard)) = self.held.take() else {
-            return;
-        };
-        if guard == HEEL_STRIKE {
-            let q = [self.x[0], self.x[2], self.x[4]];
-            let foot = chain_position(&self.foot_chain, &q);
-            self.contact = [self.contact[0] + foot[0], self.contact[1] + foot[1]];
-            push_bounded(&mut self.footprints, FOOTPRINTS_LEN, self.contact);
-            self.strikes += 1;
-            self.step_start_s = t_s;
-        } else {
-            self.knee_strikes += 1;
-        }
-        self.x = post;
-        self.record(t_s, true);
-        if guard == HEEL_STRIKE
-            && let Some((g, _)) = &self.gait
-        {
-            let z = Vector3::new(post[0], post[1], post[3]);
-            push_bounded(&mut self.distances, DISTANCES_LEN, (z - g.z).norm());
-        }
-        self.rewind.record(t_s, Mark::Event, self.motion());
-    }
-
-    fn run_for(&mut self, t_end: f64, until_event: bool) {
-        let Some(w) = self.walker.clone() else {
-            self.stopped = true;
-            return;
-        };
-        let result = (|| -> Result<(), SimError> {
-            let mut sim = HybridSim::new(&w, self.t_s, self.x, SimOptions::with_tol(LIVE_TOL))?;
-            loop {
-                match sim.step(t_end)? {
-                    StepOutcome::InternalStep => {
-                        self.x = *sim.state();
-                        self.record(sim.t(), false);
-                    }
-                    StepOutcome::Event(ev) => {
-                        self.t_s = ev.t_s;
-                        self.x = ev.pre;
-                        self.record(ev.t_s, false);
-                        self.held = Some((ev.t_s, ev.post, ev.guard));
-                        if until_event {
-                            return Ok(());
-                        }
-                        self.apply_held();
-                    }
-                    StepOutcome::EndTime => {
-                        self.t_s = sim.t();
-                        self.x = *sim.state();
-                        self.record(self.t_s, false);
-                        return Ok(());
-                    }
-                }
-            }
-        })();
-        if let Err(e) = result {
-            self.stopped = true;
-            self.status = Status::error(format!(
-                "the kneed walker {} after heel strike {} (t = {:.4} s): {e}; press R",
-                if matches!(e, SimError::Terminal { .. }) {
-                    "fell"
-                } else {
-                    "stopped"
-                },
-                self.strikes,
-                self.t_s
-            ));
-        } else if self.t_s - self.step_start_s > 10.0 {
-            self.stopped = true;
-            self.status = Status::error("no heel strike within 10 s; press R");
-        }
-        self.rewind.reached(self.t_s);
+    /// The player and its view of the walker (none without a walker).
+    fn split(&mut self) -> (&mut Player<7, LinkageSample, Trail>, Option<Knee<'_>>) {
+        let knee = self.walker.as_ref().map(|walker| Knee {
+            walker,
+            gait_z: self.gait.as_ref().map(|(g, _)| g.z),
+            foot_chain: &self.foot_chain,
+        });
+        (&mut self.player, knee)
     }
 
     fn world(&self, chain: &[Term]) -> [f64; 2] {
-        let q = [self.x[0], self.x[2], self.x[4]];
+        let now = &self.player.now;
+        let q = [now.x[0], now.x[2], now.x[4]];
         let p = chain_position(chain, &q);
-        [self.contact[0] + p[0], self.contact[1] + p[1]]
+        [now.trail.contact[0] + p[0], now.trail.contact[1] + p[1]]
     }
 }
 
@@ -538,22 +488,12 @@ impl LiveSystem for KneedLive {
     fn apply(&mut self, cmd: &Command) -> Handled {
         match cmd {
             Command::SetPerturbation { dx } => self.config.perturbation.clone_from(dx),
-            Command::Kick { dx } => {
-                if self.stopped {
-                    self.status = Status::warning("nothing to kick: reset the walker first");
-                } else {
-                    self.apply_held();
-                    for (x, d) in self.x.iter_mut().zip(dx) {
-                        *x += d;
-                    }
-                    if self.x[6] >= 0.5 {
-                        // Locked: the shank moves with the thigh.
-                        self.x[4] = self.x[2];
-                        self.x[5] = self.x[3];
-                    }
-                    self.status = Status::info(format!("kicked: the state changed by {dx:?}"));
+            Command::Kick { dx } => match self.split() {
+                (player, Some(knee)) => player.kick(&knee, super::descriptor(3).perturbation, dx),
+                (player, None) => {
+                    player.say(Status::warning("nothing to kick: there is no walker"))
                 }
-            }
+            },
             &Command::SetSlope { slope_rad } => {
                 let warm = self.gait.as_ref().map(|(g, _)| g.z);
                 if let Some(d) = &self.description {
@@ -570,40 +510,14 @@ impl LiveSystem for KneedLive {
     }
 
     fn simulate(&mut self, dt_s: f64) {
-        if self.stopped || dt_s <= 0.0 || !dt_s.is_finite() {
-            return;
+        if let (player, Some(knee)) = self.split() {
+            player.simulate(&knee, dt_s);
         }
-        self.apply_held();
-        self.run_for(self.t_s + dt_s, false);
     }
 
     fn step_to_event(&mut self) {
-        if self.stopped {
-            return;
-        }
-        if let Some((t_s, _, guard)) = self.held {
-            self.apply_held();
-            self.status = Status::info(format!(
-                "{} at t = {t_s:.6} s applied; step again for the next impact",
-                if guard == HEEL_STRIKE {
-                    "heel strike"
-                } else {
-                    "knee strike (the knee locks: 3 → 2 degrees of freedom)"
-                }
-            ));
-            return;
-        }
-        self.run_for(self.t_s + 10.0, true);
-        if let Some((_, _, guard)) = self.held {
-            self.status = Status::info(format!(
-                "stopped just before the {} (t = {:.6} s); step again for the jump",
-                if guard == HEEL_STRIKE {
-                    "heel strike"
-                } else {
-                    "knee strike"
-                },
-                self.t_s
-            ));
+        if let (player, Some(knee)) = self.split() {
+            player.step(&knee);
         }
     }
 
@@ -612,22 +526,23 @@ impl LiveSystem for KneedLive {
     }
 
     fn can_run(&self) -> bool {
-        !self.stopped
+        self.player.running()
     }
 
     fn t_s(&self) -> f64 {
-        self.t_s
+        self.player.now.t_s
     }
 
     fn status(&self) -> &Status {
-        &self.status
+        &self.player.now.status
     }
 
     fn set_status(&mut self, status: Status) {
-        self.status = status;
+        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
+        let now = &self.player.now;
         let names = ["stance leg", "swing thigh", "swing shank"];
         let links = self
             .link_chains
@@ -643,13 +558,13 @@ impl LiveSystem for KneedLive {
             source: format!(
                 "{} (knee {})",
                 KNEED_WALKER.name(),
-                if self.x[6] >= 0.5 { "locked" } else { "free" }
+                if now.x[6] >= 0.5 { "locked" } else { "free" }
             ),
             slope_rad: self.description.as_ref().map_or(0.0, |d| d.slope_rad),
             dof: 3,
-            state: padded(&self.x),
-            strikes: self.strikes,
-            step_phase_s: self.t_s - self.step_start_s,
+            state: padded(&now.x),
+            strikes: now.trail.heel_strikes,
+            step_phase_s: now.t_s - now.trail.step_start_s,
             links,
             masses: self
                 .mass_chains
@@ -663,22 +578,22 @@ impl LiveSystem for KneedLive {
                 .collect(),
             shapes: Vec::new(),
             at_rest: false,
-            other_strikes: self.knee_strikes,
+            other_strikes: now.trail.knee_strikes,
             basin: None,
             basin_pending: false,
-            contact: self.contact,
-            footprints: self.footprints.iter().copied().collect(),
+            contact: now.trail.contact,
+            footprints: now.trail.footprints.iter().copied().collect(),
             scale_m: self
                 .description
                 .as_ref()
                 .and_then(|d| d.linkage.links.first())
                 .map_or(1.0, |l| l.length_m),
-            history: self.history.iter().copied().collect(),
+            history: now.history.iter().copied().collect(),
             gait: self.gait.as_ref().map(|(_, v)| v.clone()),
-            distances: self.distances.iter().copied().collect(),
+            distances: now.trail.distances.iter().copied().collect(),
             perturbation: self.config.perturbation.clone(),
             angle_offsets_rad: vec![0.0, PI, PI],
-            stopped: self.stopped,
+            stopped: now.stopped,
             control: None,
         })
     }
@@ -688,18 +603,15 @@ impl LiveSystem for KneedLive {
     }
 
     fn timeline(&self) -> Option<Timeline> {
-        self.rewind.timeline(self.held.is_some())
+        self.player.timeline()
     }
 
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let m = self.rewind.restored(t_s, strictly_before);
-        m.map(|m| self.set_motion(m)).is_some()
+        self.player.rewind(t_s, strictly_before)
     }
 
     fn branch(&mut self) {
-        if !self.stopped {
-            self.rewind.record(self.t_s, Mark::Branch, self.motion());
-        }
+        self.player.branch();
     }
 }
 
