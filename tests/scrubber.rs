@@ -43,22 +43,21 @@ fn max_distance_m(a: &[(String, [f64; 2])], b: &[(String, [f64; 2])]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-const SCENARIOS: [(&str, f64); 8] = [
-    ("compass-limping", 4.0),
-    ("compass", 4.0),
-    ("compass-lqr", 4.0),
-    ("devil-stick", 2.5),
-    ("toy", 9.0),
-    ("rimless-wheel", 3.0),
-    ("torso-biped", 3.0),
-    ("kneed-walker", 3.0),
-];
+/// Runs in the app's 60 Hz ticks until `events` events are recorded (at most 30 s); the time
+/// reached.
+fn run_to_events(s: &mut Session, events: usize) -> f64 {
+    while s.snapshot().timeline.map_or(0, |t| t.events_s.len()) < events && s.t_s() < 30.0 {
+        s.simulate(1.0 / 60.0);
+    }
+    s.t_s()
+}
 
 #[test]
 fn every_system_shows_a_scrubbed_instant_as_the_motion_was_there() {
-    for (name, t_end) in SCENARIOS {
+    for scenario in Scenario::all() {
+        let name = scenario.name();
         let mut a = session(name);
-        run_to(&mut a, t_end);
+        let t_end = run_to_events(&mut a, 3);
         let end = a.snapshot();
         let tl = end.timeline.clone().expect("a timeline");
         assert!(
@@ -197,4 +196,80 @@ fn a_kick_drops_the_recorded_future_and_a_fall_can_be_rewound() {
     s.apply(Command::Play);
     s.advance(0.2);
     assert!(s.snapshot().playing, "walks again after the rewind");
+}
+
+/// A system's named points after `dt_s` more seconds of motion.
+fn points_after(s: &mut Session, dt_s: f64) -> Vec<(String, [f64; 2])> {
+    s.simulate(dt_s);
+    points(&s.snapshot())
+}
+
+#[test]
+fn every_system_steps_kicks_rewinds_and_resets_alike() {
+    for scenario in Scenario::all() {
+        let name = scenario.name();
+        let mut s = session(name);
+        // "step": to just before the first event, its jump held…
+        s.apply(Command::StepOnce);
+        let pre = s.snapshot();
+        let tl = pre.timeline.clone().expect("a timeline");
+        assert!(tl.held, "{name}: held at the event");
+        assert_eq!(pre.events(), 0, "{name}");
+        assert!(
+            pre.status.text.starts_with("stopped at ")
+                && pre.status.text.contains("just before it"),
+            "{name}: {}",
+            pre.status.text
+        );
+        // …then across it, at the same instant.
+        s.apply(Command::StepOnce);
+        let post = s.snapshot();
+        assert_eq!(post.events(), 1, "{name}");
+        assert!((post.t_s - pre.t_s).abs() < 1e-12, "{name}");
+        assert!(!post.timeline.as_ref().unwrap().held, "{name}");
+        assert!(
+            post.status.text.contains(" (event 1): ")
+                && post.status.text.ends_with("step again for the next one"),
+            "{name}: {}",
+            post.status.text
+        );
+        // A kick changes the motion from here on, and says what it changed.
+        let mut plain = session(name);
+        plain.apply(Command::StepOnce);
+        plain.apply(Command::StepOnce);
+        let axes = s.system().descriptor().perturbation;
+        let mut dx = vec![0.0; axes.len()];
+        dx[0] = axes[0].max / 20.0;
+        s.apply(Command::Kick { dx: dx.clone() });
+        let kicked = s.snapshot();
+        assert!(
+            kicked.status.text.starts_with("kicked: ")
+                && kicked.status.text.contains(axes[0].name),
+            "{name}: {}",
+            kicked.status.text
+        );
+        let d = max_distance_m(&points_after(&mut s, 0.2), &points_after(&mut plain, 0.2));
+        assert!(d > 1e-6, "{name}: the kick moved nothing ({d:.1e} m)");
+        // Back to the recorded event: x(T−) again, the event not yet counted, the status
+        // the step's.
+        let e = pre.t_s;
+        s.apply(Command::SeekEvent {
+            t_s: e,
+            after: false,
+        });
+        let again = s.snapshot();
+        assert!((again.t_s - e).abs() < 1e-9, "{name}: {} vs {e}", again.t_s);
+        assert_eq!(again.events(), 0, "{name}");
+        assert!(again.timeline.as_ref().unwrap().held, "{name}");
+        let d = max_distance_m(&points(&again), &points(&pre));
+        assert!(d < 1e-9, "{name}: x(T−) is {d:.1e} m off");
+        assert!(again.status.text.contains("just before it"), "{name}");
+        // Reset: the start again, nothing recorded before it.
+        s.apply(Command::Reset);
+        let reset = s.snapshot();
+        assert_eq!((reset.t_s, reset.events()), (0.0, 0), "{name}");
+        let tl = reset.timeline.clone().unwrap();
+        assert!(tl.events_s.is_empty() && !tl.held, "{name}: {tl:?}");
+        assert!(!reset.stopped(), "{name}");
+    }
 }

@@ -1611,7 +1611,7 @@ fn the_kneed_walker_walks_in_the_window_and_step_shows_its_knee_strike() {
     assert_eq!(p["snapshot"]["linkage"]["strikes"], 0);
     app.click("Button", "step");
     let p = app.wait("stopped before the knee strike", 20.0, |p| {
-        snap_str(p, "status").contains("before the knee strike")
+        snap_str(p, "status").contains("at the knee strike")
     });
     let t_knee = num(&p["snapshot"]["t_s"]);
     assert!((0.2..0.5).contains(&t_knee), "{t_knee}");
@@ -1629,7 +1629,7 @@ fn the_kneed_walker_walks_in_the_window_and_step_shows_its_knee_strike() {
     );
     app.click("Button", "step");
     let p = app.wait("the knee locked", 20.0, |p| {
-        snap_str(p, "status").contains("knee strike (the knee locks")
+        snap_str(p, "status").contains("the knee locks")
     });
     let s = &p["snapshot"]["linkage"]["state"];
     assert!((num(&s[2]) - num(&s[4])).abs() < 1e-9, "knee straight: {s}");
@@ -1877,7 +1877,7 @@ fn the_time_scrubber_rewinds_the_walker_and_steps_to_the_jump() {
         p["snapshot"]["status"]
             .as_str()
             .unwrap()
-            .contains("just before the jump"),
+            .contains("just before it"),
         "{}",
         p["snapshot"]["status"]
     );

@@ -171,6 +171,11 @@ pub trait Plant<const N: usize> {
     type Trail: Clone + Debug + Send;
     /// What an event is called ("impact", "strike", "contact reset", "reset").
     fn event_name(&self) -> &'static str;
+    /// What the event of `guard` is called ("knee strike"); by default [`Self::event_name`].
+    fn event_of(&self, guard: usize) -> &'static str {
+        let _ = guard;
+        self.event_name()
+    }
     /// Plays one stretch: `seg.run(field, t_end, sample)` with the field that drives the
     /// motion from `seg.motion()` (the passive model, the closed loop, the current arc's).
     fn segment(&self, seg: &mut Segment<'_, N, Self::Sample, Self::Trail>) -> Ran;
@@ -405,12 +410,12 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
         if self.now.stopped {
             return;
         }
-        let event = plant.event_name();
-        if let Some(t_s) = self.now.held.as_ref().map(|h| h.t_s) {
+        if let Some((t_s, guard)) = self.now.held.as_ref().map(|h| (h.t_s, h.guard)) {
             self.apply_held(plant);
             if !self.now.stopped {
                 self.now.status = Status::info(format!(
-                    "{event} {} at t = {t_s:.6} s: {}; step again for the next one",
+                    "{} at t = {t_s:.6} s (event {}): {}; step again for the next one",
+                    plant.event_of(guard),
                     self.now.events,
                     plant.jump_note(&self.now)
                 ));
@@ -419,17 +424,20 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
         }
         let t_end = self.now.t_s + self.max_event_gap_s;
         self.run(plant, t_end, true);
-        if self.now.held.is_some() {
+        if let Some(guard) = self.now.held.as_ref().map(|h| h.guard) {
             self.now.status = Status::info(format!(
-                "stopped at {event} {} (t = {:.6} s), just before it: x(T−) = [{}]; step again for the jump",
+                "stopped at the {}, event {} (t = {:.6} s), just before it: x(T−) = [{}]; step again for the jump",
+                plant.event_of(guard),
                 self.now.events + 1,
                 self.now.t_s,
                 fmt_state(self.now.x.as_slice())
             ));
         } else if !self.now.stopped {
             self.now.status = Status::warning(format!(
-                "no {event} within {:.1} s (t = {:.3} s)",
-                self.max_event_gap_s, self.now.t_s
+                "no {} within {:.1} s (t = {:.3} s)",
+                plant.event_name(),
+                self.max_event_gap_s,
+                self.now.t_s
             ));
         }
     }

@@ -225,6 +225,14 @@ impl Plant<7> for Knee<'_> {
         "impact"
     }
 
+    fn event_of(&self, guard: usize) -> &'static str {
+        if guard == HEEL_STRIKE {
+            "heel strike"
+        } else {
+            "knee strike"
+        }
+    }
+
     fn segment(&self, seg: &mut Segment<'_, 7, LinkageSample, Trail>) -> Ran {
         let t_end = seg.t_end_s();
         seg.run(self.walker, t_end, |t_s, x, after_strike| LinkageSample {
@@ -275,9 +283,9 @@ impl Plant<7> for Knee<'_> {
 
     fn jump_note(&self, now: &KneeMotion) -> String {
         if now.trail.last_guard == HEEL_STRIKE {
-            "the heel strike applied".into()
+            "the impact map and the relabelling applied".into()
         } else {
-            "the knee strike applied (the knee locks: 3 → 2 degrees of freedom)".into()
+            "the knee locks (3 → 2 degrees of freedom)".into()
         }
     }
 
@@ -563,7 +571,8 @@ impl LiveSystem for KneedLive {
             slope_rad: self.description.as_ref().map_or(0.0, |d| d.slope_rad),
             dof: 3,
             state: padded(&now.x),
-            strikes: now.trail.heel_strikes,
+            // Every strike, as a linkage's; the knee's are the "other" strikes.
+            strikes: now.events,
             step_phase_s: now.t_s - now.trail.step_start_s,
             links,
             masses: self
