@@ -82,7 +82,7 @@ pub static REGISTRY: [&dyn SystemCli; 6] = [
     &systems::devil_stick::cli::StickCli,
     &systems::toy::cli::ToyCli,
     &systems::linkage::cli::LinkageCli,
-    &systems::linkage::kneed_cli::KneedCli,
+    &systems::kneed::cli::KneedCli,
 ];
 
 /// `cli` with the verbs added, each listing the systems that answer it.

@@ -77,7 +77,7 @@ fn analyze_kneed_finds_the_gait_and_a_walk_contracts_at_its_spectral_radius() {
 /// from his parameters), and bad locks are refused with their line.
 #[test]
 fn the_kneed_walker_file_is_a_linkage_with_a_lock() {
-    use orbitscope::systems::linkage::kneed::{KneedParams, KneedWalker};
+    use orbitscope::systems::kneed::model::{KneedParams, KneedWalker};
     let sc = orbitscope::systems::linkage::scenario::load("kneed-walker").unwrap();
     assert_eq!(sc.lock, Some([1, 2]));
     let from_file = KneedWalker::from_scenario(&sc).unwrap();

@@ -456,7 +456,7 @@ mod fuzz {
             q_i in 0.01f64..1000.0,
         ) {
             let scenario = if kneed {
-                orbitscope::systems::linkage::kneed_live::KNEED_WALKER
+                orbitscope::systems::kneed::KNEED_WALKER
             } else {
                 orbitscope::systems::linkage::TORSO_BIPED
             };

@@ -243,8 +243,7 @@ fn every_system_steps_kicks_rewinds_and_resets_alike() {
         s.apply(Command::Kick { dx: dx.clone() });
         let kicked = s.snapshot();
         assert!(
-            kicked.status.text.starts_with("kicked: ")
-                && kicked.status.text.contains(axes[0].name),
+            kicked.status.text.starts_with("kicked: ") && kicked.status.text.contains(axes[0].name),
             "{name}: {}",
             kicked.status.text
         );

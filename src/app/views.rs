@@ -147,7 +147,7 @@ pub static REGISTRY: &[&dyn SystemViews] = &[
     &systems::devil_stick::panel::StickViews,
     &systems::toy::panel::ToyViews,
     &systems::linkage::panel::LinkageViews,
-    &systems::linkage::panel::KneedViews,
+    &systems::kneed::panel::KneedViews,
 ];
 
 /// The views of the system serving `scenario`.

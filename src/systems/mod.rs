@@ -11,6 +11,7 @@
 
 pub mod compass;
 pub mod devil_stick;
+pub mod kneed;
 pub mod linkage;
 pub mod planned;
 pub mod toy;
@@ -31,7 +32,7 @@ pub static REGISTRY: [&dyn System; 6] = [
     &devil_stick::SYSTEM,
     &toy::SYSTEM,
     &linkage::SYSTEM,
-    &linkage::kneed_live::SYSTEM,
+    &kneed::SYSTEM,
 ];
 
 /// What a registered system gives the rest of orbitscope.

@@ -5,6 +5,7 @@
 pub mod basin;
 pub mod cli;
 pub mod continuation;
+mod cycle_view;
 pub mod frame;
 pub mod gait;
 pub mod linearization;

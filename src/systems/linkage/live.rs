@@ -10,22 +10,23 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
-use nalgebra::{Complex, SVector};
+use nalgebra::SVector;
 
+use super::config::{LinkageConfig, PLANNED, descriptor};
+use super::cycle_view::{Routes, cycle_view, pairs};
 use super::frame::{
     ControlView, LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE,
     MotorDraw,
 };
-use super::gait::{LinkageGait, PostStrike, padded, sample_cycle, scenario_gait, scenario_system};
+use super::gait::{LinkageGait, PostStrike, padded, scenario_gait, scenario_system};
 use super::hybrid::{FALL, FOOT_STRIKE, LinkageSystem};
 use super::model::{Term, chain_position};
 use super::planned::{LiveLoop, Plannable};
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll,
-    LiveSystem, Motion, Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline,
-    push_bounded,
+    BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll, LiveSystem,
+    Motion, Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline, push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 
@@ -44,92 +45,6 @@ pub const GAIT_TOL: f64 = 1e-12;
 const MAX_STEP_S: f64 = 20.0;
 /// Strikes per start of the app's basin.
 pub const APP_BASIN_STRIKES: usize = 30;
-
-/// What the linkage systems start from: the descriptions read from scenario files, by menu
-/// entry (a built-in entry not listed starts from its built-in file), and the perturbation.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct LinkageConfig {
-    /// Descriptions read from files, by the entry their `kind` names.
-    pub files: Vec<(Scenario, Arc<LinkageScenario>)>,
-    /// The offset of x*(0+) at every reset, in the state's axes (q_0, q̇_0, q_1, …); ignored
-    /// when its length is not the scenario's state size.
-    pub perturbation: Vec<f64>,
-}
-
-impl LinkageConfig {
-    /// The description of `scenario`: the file read for it, else its built-in.
-    pub fn description(&self, scenario: Scenario) -> Result<Arc<LinkageScenario>, String> {
-        if let Some((_, d)) = self.files.iter().find(|(s, _)| *s == scenario) {
-            return Ok(d.clone());
-        }
-        super::scenario::load(scenario.name())
-            .map(Arc::new)
-            .map_err(|e| e.to_string())
-    }
-
-    /// Sets the description of `scenario`.
-    pub fn set_file(&mut self, scenario: Scenario, description: LinkageScenario) {
-        self.set_file_arc(scenario, Arc::new(description));
-    }
-
-    /// Sets the (shared) description of `scenario`.
-    fn set_file_arc(&mut self, scenario: Scenario, description: Arc<LinkageScenario>) {
-        self.files.retain(|(s, _)| *s != scenario);
-        self.files.push((scenario, description));
-    }
-}
-
-/// The state's axes of a perturbation or a kick: (δq, δq̇) per link.
-const AXES: [Axis; 2 * MAX_LINKS] = [
-    Axis::symmetric("δq0", "rad", 0.5, 0.001),
-    Axis::symmetric("δq̇0", "rad/s", 2.0, 0.001),
-    Axis::symmetric("δq1", "rad", 0.5, 0.001),
-    Axis::symmetric("δq̇1", "rad/s", 2.0, 0.001),
-    Axis::symmetric("δq2", "rad", 0.5, 0.001),
-    Axis::symmetric("δq̇2", "rad/s", 2.0, 0.001),
-];
-
-/// The descriptor of `axes` (a linkage's first 2N axes).
-const fn linkage_descriptor(axes: &'static [Axis]) -> Descriptor {
-    Descriptor {
-        id: super::ID,
-        perturbation: axes,
-        q: &[],
-        r: &[],
-        parameters: &[],
-    }
-}
-
-/// The descriptors of 1, 2 and 3 links.
-static DESCRIPTORS: [Descriptor; MAX_LINKS] = [
-    linkage_descriptor(AXES.split_at(2).0),
-    linkage_descriptor(AXES.split_at(4).0),
-    linkage_descriptor(&AXES),
-];
-
-/// The descriptor of a planned linkage (three links, two motors): the LQR's weights on
-/// x⊥ = [I, y1, y2, ẏ1, ẏ2] and on v = ÿ.
-pub static PLANNED: Descriptor = Descriptor {
-    id: super::ID,
-    perturbation: &AXES,
-    q: &[
-        Axis::weight("Q on I", 0.01, 1000.0),
-        Axis::weight("Q on y1 (q1)", 0.01, 1000.0),
-        Axis::weight("Q on y2 (q2)", 0.01, 1000.0),
-        Axis::weight("Q on ẏ1", 0.01, 1000.0),
-        Axis::weight("Q on ẏ2", 0.01, 1000.0),
-    ],
-    r: &[
-        Axis::weight("R on v1 (ÿ1)", 0.001, 100.0),
-        Axis::weight("R on v2 (ÿ2)", 0.001, 100.0),
-    ],
-    parameters: &[],
-};
-
-/// The descriptor of a linkage with `links` links (1..=[`MAX_LINKS`]).
-pub fn descriptor(links: usize) -> &'static Descriptor {
-    &DESCRIPTORS[links.clamp(1, MAX_LINKS) - 1]
-}
 
 /// The live linkage: the scenario shown and its walker.
 pub struct LinkageLive {
@@ -385,65 +300,6 @@ where
     fn jump_note(&self, _now: &StrideMotion<S>) -> String {
         "the impact map and the relabelling applied".into()
     }
-}
-
-/// The multipliers a gait view shows, by its two routes.
-struct Routes {
-    spectral_radius: f64,
-    first: Vec<[f64; 2]>,
-    second: Vec<[f64; 2]>,
-    distance: f64,
-    names: [&'static str; 2],
-}
-
-/// The gait view of the cycle through `x_star`: `cycle_sys` (the passive walker, or the
-/// closed loop) sampled over one step, the post-strike section's normal at x*(0+) and the
-/// strike guard's of `sys` at x*(T−).
-#[allow(clippy::too_many_arguments)]
-fn cycle_view<H, const N: usize, const S: usize>(
-    cycle_sys: &H,
-    sys: &LinkageSystem<N>,
-    section: &PostStrike<N>,
-    x_star: &SVector<f64, S>,
-    period_s: f64,
-    routes: Routes,
-    residual: f64,
-) -> LinkageGaitView
-where
-    H: crate::dynamics::HybridSystem<S> + ?Sized,
-    LinkageSystem<N>: crate::dynamics::HybridSystem<S>,
-{
-    let (cycle, cycle_field, pre) = sample_cycle(cycle_sys, x_star, period_s, LIVE_TOL);
-    let q_post: [f64; N] = core::array::from_fn(|k| x_star[2 * k]);
-    let np = section.normal_angles(&q_post);
-    let normal_post = (0..S)
-        .map(|i| if i % 2 == 0 { np[i / 2] } else { 0.0 })
-        .collect();
-    let normal_pre = pre.map_or_else(Vec::new, |p| {
-        crate::dynamics::HybridSystem::guard_gradient(sys, FOOT_STRIKE, &p)
-            .as_slice()
-            .to_vec()
-    });
-    LinkageGaitView {
-        fixed_point: x_star.as_slice().to_vec(),
-        pre_strike: pre.map_or_else(Vec::new, |p| p.as_slice().to_vec()),
-        period_s,
-        cycle,
-        cycle_field,
-        cycle_dt_s: period_s / super::gait::CYCLE_SAMPLES as f64,
-        normal_post,
-        normal_pre,
-        spectral_radius: routes.spectral_radius,
-        multipliers: routes.first,
-        multipliers_fd: routes.second,
-        routes_distance: routes.distance,
-        residual,
-        route_names: routes.names,
-    }
-}
-
-fn pairs(v: &[Complex<f64>]) -> Vec<[f64; 2]> {
-    v.iter().map(|c| [c.re, c.im]).collect()
 }
 
 impl<const N: usize, const S: usize, const M: usize> Walker<N, S, M>

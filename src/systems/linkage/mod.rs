@@ -11,18 +11,20 @@
 pub mod basin;
 pub mod cli;
 pub mod compass;
+mod config;
 pub mod continuation;
+mod cycle_view;
 pub mod frame;
 pub mod gait;
 pub mod hybrid;
-pub mod kneed;
-pub mod kneed_cli;
-pub mod kneed_live;
 mod live;
 pub mod model;
 pub mod panel;
 pub mod planned;
 mod planned_cli;
+
+/// Multipliers (re, im) as one line, as the linkage commands print them.
+pub(crate) use planned_cli::fmt as fmt_multipliers;
 pub mod rimless;
 pub mod scenario;
 pub mod stabilize;
@@ -31,8 +33,9 @@ pub mod validity;
 pub mod vhc;
 pub mod view;
 
+pub use config::{LinkageConfig, descriptor};
 pub use frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};
-pub use live::{GAIT_TOL, LIVE_TOL, LinkageConfig, LinkageLive, descriptor};
+pub use live::{GAIT_TOL, LIVE_TOL, LinkageLive};
 
 use crate::live::LiveSystem;
 use crate::scenario::{ScenarioError, ScenarioFile};

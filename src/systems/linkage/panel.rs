@@ -278,7 +278,7 @@ fn controller(ui: &mut egui::Ui, c: &super::frame::ControlView, actions: &mut Ve
             }
         }
     });
-    let d = &super::live::PLANNED;
+    let d = &super::config::PLANNED;
     let mut q = c.report.weights.q.clone();
     let mut r = c.report.weights.r.clone();
     q.resize(d.q.len(), 1.0);
@@ -360,56 +360,5 @@ fn numbers(ui: &mut egui::Ui, t_s: f64, f: &LinkageFrame) {
     ));
     if let Some(d) = f.distances.last() {
         ui.monospace(format!("|z − z*| = {d:.3e}"));
-    }
-}
-
-/// The kneed walker's views: the linkage's (its frame is a [`LinkageFrame`];
-/// [`super::kneed_live`]).
-pub struct KneedViews;
-
-macro_rules! delegate {
-    ($($name:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?;)*) => {
-        $(fn $name(&self, $($arg: $ty),*) $(-> $ret)? {
-            LinkageViews.$name($($arg),*)
-        })*
-    };
-}
-
-impl crate::app::views::SystemViews for KneedViews {
-    fn id(&self) -> &'static str {
-        super::kneed_live::ID
-    }
-    delegate! {
-        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>);
-        help(ui: &mut egui::Ui);
-        scene(snap: &crate::live::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
-    }
-    fn axes<'a>(
-        &self,
-        model: &'a mut crate::app::ui::UiModel,
-        snap: Option<&crate::live::Snapshot>,
-    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
-        LinkageViews.axes(model, snap)
-    }
-    #[allow(clippy::too_many_arguments)]
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut crate::app::ui::UiModel,
-        snap: Option<&crate::live::Snapshot>,
-        layout: &crate::render::scene::Layout,
-        ppp: f32,
-        actions: &mut Vec<crate::app::ui::UiAction>,
-        title: &crate::app::views::TitleFn,
-    ) {
-        LinkageViews.overlays(ui, model, snap, layout, ppp, actions, title);
-    }
-    fn step_help(&self) -> &'static str {
-        "advance to the next impact (knee strike or heel strike), stop just before it; again: apply it"
-    }
-    fn reset_help(&self) -> &'static str {
-        "R: back to the gait's x*(0+) just after a heel strike (plus the perturbation)"
     }
 }

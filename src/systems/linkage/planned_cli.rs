@@ -40,7 +40,7 @@ fn planned(source: &str, sc: &LinkageScenario) -> Result<(Design, f64, f64)> {
 }
 
 /// Multipliers (re, im) as one line.
-pub(super) fn fmt(v: &[[f64; 2]]) -> String {
+pub(crate) fn fmt(v: &[[f64; 2]]) -> String {
     v.iter()
         .map(|[re, im]| {
             if im.abs() < 1e-12 {

@@ -72,7 +72,7 @@ pub struct LinkageScenario {
     pub lqr: Option<LqrSpec>,
     /// A joint that locks (`[linkage.lock]`: [parent, child], a knee): the child swings free
     /// after the strike until it comes into line with its parent, when a plastic impact locks
-    /// it; the strike happens locked (see [`super::kneed`]).
+    /// it; the strike happens locked (see [`crate::systems::kneed::model`]).
     pub lock: Option<[usize; 2]>,
 }
 

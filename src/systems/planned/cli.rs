@@ -4,7 +4,8 @@
 
 use anyhow::{Result, bail};
 
-use super::live::{PlannedConfig, plan_view};
+use super::live::PlannedConfig;
+use super::plan::plan_view;
 use crate::systems::compass::model::CompassBiped;
 
 /// `analyze planned-compass`: plans the scenario's cycle and prints what the app shows.

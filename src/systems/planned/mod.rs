@@ -12,10 +12,12 @@ pub mod cli;
 pub mod frame;
 mod live;
 pub mod panel;
+mod plan;
 pub mod scenario;
 
 pub use frame::{ArcGap, PlanView, PlannedFrame};
-pub use live::{DESCRIPTOR, PlannedConfig, PlannedLive, plan_view};
+pub use live::{DESCRIPTOR, PlannedConfig, PlannedLive};
+pub use plan::plan_view;
 
 /// The registry's name of this system.
 pub const ID: &str = "planned-compass";

@@ -27,15 +27,17 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use num_dual::{Dual64, DualNum};
 
-use super::gait::PostStrike;
-use super::hybrid::{FOOT_STRIKE, LinkageSystem, PointRef, StrikeSpec, SystemError};
-use super::model::{LinkSpec, Linkage, LinkageModel, solve};
 use crate::dynamics::autodiff::jacobian;
 use crate::dynamics::{
     CrossingDirection, EventRecord, FlowState, GuardInfo, GuardKind, HybridSim, HybridSystem,
     SimOptions,
 };
 use crate::methods::poincare::Section;
+use crate::systems::linkage::gait::PostStrike;
+use crate::systems::linkage::hybrid::{
+    FOOT_STRIKE, LinkageSystem, PointRef, StrikeSpec, SystemError,
+};
+use crate::systems::linkage::model::{LinkSpec, Linkage, LinkageModel, solve};
 
 /// The state: (q0, q̇0, q1, q̇1, q2, q̇2, mode).
 pub type KneedState = SVector<f64, 7>;
@@ -186,7 +188,7 @@ pub struct KneedWalker {
     free_linkage: Linkage,
     locked: LinkageSystem<2>,
     section: PostStrike<2>,
-    hip_chain: Vec<super::model::Term>,
+    hip_chain: Vec<crate::systems::linkage::model::Term>,
 }
 
 /// The locked linkage of `l`: the child `c` merged into its parent `p` (its mass a point mass
@@ -219,7 +221,7 @@ impl KneedWalker {
             along_m: params.shank_m(),
             across_m: 0.0,
         };
-        let min_ahead = super::compass::STRIKE_AHEAD_FRACTION * params.leg_m();
+        let min_ahead = crate::systems::linkage::compass::STRIKE_AHEAD_FRACTION * params.leg_m();
         Self::from_parts(
             params.free_linkage(),
             foot,
@@ -231,7 +233,9 @@ impl KneedWalker {
 
     /// The walker of a linkage scenario with `[linkage.lock]` (the knee joining links 1 and
     /// 2; its strike's relabelling for the straight legs is the first two pairs).
-    pub fn from_scenario(sc: &super::scenario::LinkageScenario) -> Result<Self, SystemError> {
+    pub fn from_scenario(
+        sc: &crate::systems::linkage::scenario::LinkageScenario,
+    ) -> Result<Self, SystemError> {
         if sc.lock != Some([1, 2]) {
             return Err(SystemError::Model(
                 "a kneed walker needs [linkage.lock] joining links 2 and 3 (the swing thigh and shank)".into(),
@@ -407,7 +411,7 @@ impl HybridSystem<7> for KneedWalker {
             }
             KNEED_FALL => {
                 let q = [x[0], x[2], x[4]];
-                let [px, py] = super::model::chain_position(&self.hip_chain, &q);
+                let [px, py] = crate::systems::linkage::model::chain_position(&self.hip_chain, &q);
                 let (s, c) = self.slope_rad.sin_cos();
                 px * s + py * c
             }
@@ -428,7 +432,8 @@ impl HybridSystem<7> for KneedWalker {
                 let j = jacobian(
                     |v: &[Dual64; 7]| {
                         let q = [v[0], v[2], v[4]];
-                        let [px, py] = super::model::chain_position(&self.hip_chain, &q);
+                        let [px, py] =
+                            crate::systems::linkage::model::chain_position(&self.hip_chain, &q);
                         let (s, c) = self.slope_rad.sin_cos();
                         [px * s + py * c]
                     },

@@ -1,12 +1,12 @@
 //! `orbitscope analyze kneed` and `simulate kneed`: McGeer's walker with knees at Hsu Chen's
-//! parameters ([`super::kneed`]) — its period-1 gait with two impacts per step (knee strike,
+//! parameters ([`super::model`]) — its period-1 gait with two impacts per step (knee strike,
 //! heel strike) on the post-heel-strike section, the multipliers by two routes, and walks from
 //! an offset of the gait.
 
 use anyhow::{Result, bail};
 use nalgebra::Vector3;
 
-use super::kneed::{KneedWalker, find_gait, stride};
+use super::model::{KneedWalker, find_gait, stride};
 
 /// Integration tolerance of the kneed walker's commands.
 const KNEED_TOL: f64 = 1e-12;
@@ -47,13 +47,13 @@ pub struct KneedCli;
 
 fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 3])> {
     let sc = crate::scenario::load(scenario)?;
-    if sc.kind != super::kneed_live::KNEED_WALKER {
+    if sc.kind != super::KNEED_WALKER {
         bail!(
             "{scenario} is a {} scenario, not a kneed walker",
             sc.kind.name()
         );
     }
-    let c: super::kneed_live::KneedConfig = sc.config();
+    let c: super::KneedConfig = sc.config();
     let mut d = (*c.description().map_err(anyhow::Error::msg)?).clone();
     if let Some(s) = slope_rad {
         if !(s.is_finite() && s > 0.0 && s < 0.3) {
@@ -130,7 +130,7 @@ fn analyze(a: &AnalyzeArgs) -> Result<()> {
         crate::outln!("{v}");
         return Ok(());
     }
-    let fmt = super::planned_cli::fmt;
+    let fmt = crate::systems::linkage::fmt_multipliers;
     crate::outln!(
         "Kneed walker (McGeer; Hsu Chen's parameters) on slope {:.4} rad: knee free (3 links) → knee strike → locked (2 links) → heel strike",
         w.slope_rad()

@@ -1,0 +1,163 @@
+//! The kneed walker: its own registered system (`kneed`, menu entry `kneed-walker`, the
+//! `[kneed]` scenario section) — a three-link linkage whose knee locks at the knee strike
+//! ([`model`]), walked live ([`KneedLive`]) and drawn by the linkage's views ([`panel`]).
+
+pub mod cli;
+mod live;
+pub mod model;
+pub mod panel;
+
+use std::sync::Arc;
+
+use crate::live::{Descriptor, LiveSystem, Scenario};
+use crate::scenario::{ScenarioError, ScenarioFile};
+use crate::systems::linkage::MAX_STATE;
+use crate::systems::linkage::scenario::LinkageScenario;
+use crate::systems::{Builtin, System, SystemConfigs};
+
+pub use live::KneedLive;
+
+/// The registry's name of the system.
+pub const ID: &str = "kneed";
+/// The menu entry.
+pub const KNEED_WALKER: Scenario = Scenario::new("kneed-walker");
+
+static BUILTINS: [Builtin; 1] = [Builtin {
+    scenario: KNEED_WALKER,
+    toml: include_str!("../../../assets/scenarios/kneed-walker.toml"),
+}];
+
+/// What the kneed walker starts from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KneedConfig {
+    /// The walker read from a file: a linkage with `[linkage.lock]`; `None`: the built-in
+    /// one ([`KneedConfig::description`]).
+    pub file: Option<Arc<LinkageScenario>>,
+    /// Newton's start z = (q0, q̇0, q̇1).
+    pub guess: [f64; 3],
+    /// Offset of x*(0+) at every reset (δq, δq̇ per link), re-projected on the section.
+    pub perturbation: Vec<f64>,
+}
+
+impl Default for KneedConfig {
+    /// The built-in walker (its file's guess is Hsu Chen's, [`model::GAIT_GUESS`]).
+    fn default() -> Self {
+        Self {
+            file: None,
+            guess: model::GAIT_GUESS,
+            perturbation: Vec::new(),
+        }
+    }
+}
+
+impl KneedConfig {
+    /// The walker: the file read, else the built-in file (an error only if that one were
+    /// broken; a test reads it).
+    pub fn description(&self) -> Result<Arc<LinkageScenario>, String> {
+        if let Some(d) = &self.file {
+            return Ok(d.clone());
+        }
+        let file = ScenarioFile {
+            source: KNEED_WALKER.name(),
+            text: BUILTINS[0].toml,
+        };
+        read(&file)
+            .map_err(|e| e.to_string())?
+            .file
+            .ok_or_else(|| "the built-in kneed walker has no description".to_string())
+    }
+}
+
+/// Reads a kneed walker: a `[linkage]` section with `[linkage.lock]` (validated like every
+/// linkage file); the guess from `[linkage.gait]` (q0, q̇0 and the swing leg's rate) or Hsu
+/// Chen's.
+pub fn read(file: &ScenarioFile<'_>) -> Result<KneedConfig, ScenarioError> {
+    let d = crate::systems::linkage::scenario::read(file)?;
+    if d.lock.is_none() {
+        return Err(file.range(
+            "linkage",
+            "lock",
+            "none",
+            "a [linkage.lock] table: a kneed walker's knee",
+        ));
+    }
+    let guess = d
+        .gait_guess
+        .as_ref()
+        .map_or(model::GAIT_GUESS, |g| [g[0], g[1], g[3]]);
+    Ok(KneedConfig {
+        file: Some(Arc::new(d)),
+        guess,
+        perturbation: vec![0.0; MAX_STATE],
+    })
+}
+
+/// The kneed walker in the registry.
+pub struct KneedSystem;
+
+/// The registry's entry.
+pub static SYSTEM: KneedSystem = KneedSystem;
+
+impl System for KneedSystem {
+    fn id(&self) -> &'static str {
+        ID
+    }
+
+    fn builtins(&self) -> &'static [Builtin] {
+        &BUILTINS
+    }
+
+    fn read_scenario(
+        &self,
+        _scenario: Scenario,
+        file: &ScenarioFile<'_>,
+        configs: &mut SystemConfigs,
+    ) -> Result<(), ScenarioError> {
+        let c = read(file)?;
+        configs.update(|k: &mut KneedConfig| {
+            k.file = c.file;
+            k.guess = c.guess;
+        });
+        Ok(())
+    }
+
+    fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
+        let c: KneedConfig = configs.get();
+        let d = match c.description() {
+            Ok(d) => d,
+            Err(e) => return vec![format!("kneed walker: {e}")],
+        };
+        let mut out = vec![format!(
+            "kneed walker on slope {} rad, g = {} m/s²; the knee joins {:?} and {:?}",
+            d.slope_rad, d.linkage.gravity_m_s2, d.linkage.links[1].name, d.linkage.links[2].name
+        )];
+        for l in &d.linkage.links {
+            let extra: f64 = l.point_masses.iter().map(|p| p.1).sum();
+            out.push(format!(
+                "  {:?}: {} m, {} kg at {} m, point masses {} kg",
+                l.name, l.length_m, l.mass_kg, l.com_m, extra
+            ));
+        }
+        out.push(format!("  gait guess z = (q0, q̇0, q̇1) = {:?}", c.guess));
+        out
+    }
+
+    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+        let v: Vec<f64> = text
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                format!(
+                    "--perturb for the kneed walker is 6 numbers (δq, δq̇ per link), got {text:?}"
+                )
+            })?;
+        Descriptor::check(crate::systems::linkage::descriptor(3).perturbation, &v)?;
+        configs.update(|c: &mut KneedConfig| c.perturbation = v);
+        Ok(())
+    }
+
+    fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
+        Box::new(KneedLive::new(configs.get()))
+    }
+}

@@ -1,0 +1,54 @@
+//! The kneed walker's views and panels: the linkage's (its frame is a
+//! [`crate::systems::linkage::LinkageFrame`]), with its own step and reset help.
+
+/// The kneed walker's views: the linkage's (its frame is a
+/// [`crate::systems::linkage::LinkageFrame`]).
+pub struct KneedViews;
+
+macro_rules! delegate {
+    ($($name:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?;)*) => {
+        $(fn $name(&self, $($arg: $ty),*) $(-> $ret)? {
+            crate::systems::linkage::panel::LinkageViews.$name($($arg),*)
+        })*
+    };
+}
+
+impl crate::app::views::SystemViews for KneedViews {
+    fn id(&self) -> &'static str {
+        super::ID
+    }
+    delegate! {
+        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
+        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
+        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>);
+        help(ui: &mut egui::Ui);
+        scene(snap: &crate::live::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
+    }
+    fn axes<'a>(
+        &self,
+        model: &'a mut crate::app::ui::UiModel,
+        snap: Option<&crate::live::Snapshot>,
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
+        crate::systems::linkage::panel::LinkageViews.axes(model, snap)
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn overlays(
+        &self,
+        ui: &mut egui::Ui,
+        model: &mut crate::app::ui::UiModel,
+        snap: Option<&crate::live::Snapshot>,
+        layout: &crate::render::scene::Layout,
+        ppp: f32,
+        actions: &mut Vec<crate::app::ui::UiAction>,
+        title: &crate::app::views::TitleFn,
+    ) {
+        crate::systems::linkage::panel::LinkageViews
+            .overlays(ui, model, snap, layout, ppp, actions, title);
+    }
+    fn step_help(&self) -> &'static str {
+        "advance to the next impact (knee strike or heel strike), stop just before it; again: apply it"
+    }
+    fn reset_help(&self) -> &'static str {
+        "R: back to the gait's x*(0+) just after a heel strike (plus the perturbation)"
+    }
+}
