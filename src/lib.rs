@@ -12,6 +12,7 @@
 pub mod app;
 pub mod cli;
 pub mod dynamics;
+pub mod figure;
 pub mod input;
 pub mod live;
 pub mod methods;

@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 use std::process::Command;
 
-use orbitscope::app::plot::{PlotSpec, Raster, Series, Style, render_plot_svg};
+use orbitscope::figure::plot::{PlotSpec, Raster, Series, Style, render_plot_svg};
 use orbitscope::live::{Scenario, Session, SessionConfig};
 use orbitscope::render::axes::data_to_px;
 use orbitscope::systems::SnapshotFrames;
@@ -178,10 +178,10 @@ fn a_view_as_svg_is_its_data_on_its_axes_with_its_title() {
     let (_, layout) = app.render(&mut model, &snap, 1.0).unwrap();
     let draw = app.draw_list();
     assert_eq!(
-        orbitscope::app::svg::plot_view_names(draw, &layout),
+        orbitscope::figure::svg::plot_view_names(draw, &layout),
         ["phase", "multipliers", "bottom-right"]
     );
-    let doc = orbitscope::app::svg::frame_view_svg(draw, &layout, "phase").unwrap();
+    let doc = orbitscope::figure::svg::frame_view_svg(draw, &layout, "phase").unwrap();
     let p = parse(&doc.to_string());
     // The view as drawn: its viewport, its axes' mapping.
     let v = draw
@@ -237,7 +237,7 @@ fn a_view_as_svg_is_its_data_on_its_axes_with_its_title() {
         assert!((num(&at.1, "x") - (px - origin.x) as f64).abs() < 0.02);
     }
     // The mechanism and the 3-D view are not plots.
-    let e = orbitscope::app::svg::frame_view_svg(draw, &layout, "3d").unwrap_err();
+    let e = orbitscope::figure::svg::frame_view_svg(draw, &layout, "3d").unwrap_err();
     assert!(format!("{e:#}").contains("not a 2-D plot"), "{e:#}");
 }
 

@@ -197,7 +197,7 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
 #[test]
 fn the_lecture_symbols_have_glyphs() {
     let ctx = egui::Context::default();
-    orbitscope::app::fonts::install(&ctx);
+    orbitscope::figure::fonts::install(&ctx);
     let _ = ctx.run_ui(Default::default(), |_| {});
     for text in [
         "δq̇1",
@@ -244,7 +244,7 @@ fn the_lecture_symbols_have_glyphs() {
 #[test]
 fn a_combining_dot_shows_over_short_letters_and_hides_in_theta() {
     let ctx = egui::Context::default();
-    orbitscope::app::fonts::install(&ctx);
+    orbitscope::figure::fonts::install(&ctx);
     let _ = ctx.run_ui(Default::default(), |_| {});
     // The top of a text's ink, px (y down).
     let top = |text: &str| {

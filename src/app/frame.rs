@@ -115,21 +115,6 @@ fn inside_px(r: &RectPx, size_px: [u32; 2]) -> Option<[u32; 4]> {
     (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
 }
 
-/// Raw input of a `size_px` screen with no events.
-pub fn quiet_input(size_px: [u32; 2], pixels_per_point: f32, time_s: f64) -> egui::RawInput {
-    let size = egui::vec2(size_px[0] as f32, size_px[1] as f32) / pixels_per_point;
-    let mut raw = egui::RawInput {
-        screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)),
-        time: Some(time_s),
-        ..Default::default()
-    };
-    raw.viewports
-        .entry(egui::ViewportId::ROOT)
-        .or_default()
-        .native_pixels_per_point = Some(pixels_per_point);
-    raw
-}
-
 /// A windowless renderer for screenshots, tests and benchmarks.
 pub struct OffscreenApp {
     /// The GPU.
@@ -155,7 +140,7 @@ impl OffscreenApp {
             target,
             ctx: {
                 let ctx = egui::Context::default();
-                super::fonts::install(&ctx);
+                crate::figure::fonts::install(&ctx);
                 // A capture is one frame: windows appear at once, with no fade-in.
                 ctx.all_styles_mut(|s| s.animation_time = 0.0);
                 ctx
@@ -229,7 +214,7 @@ impl OffscreenApp {
         model.show_timings = false;
         compose(
             &self.ctx,
-            quiet_input(size, 1.0, time_s),
+            crate::figure::quiet_input(size, 1.0, time_s),
             model,
             Some(snap),
             size,
@@ -302,7 +287,7 @@ pub struct CaptureOptions {
     /// The bottom-right view's picture by name (computed first), e.g. the walker's
     /// bifurcation diagram or the basin; `None`: the system's default picture.
     pub picture: Option<String>,
-    /// Also write this 2-D view (a name of [`crate::app::tour::VIEW_NAMES`]) as SVG to the
+    /// Also write this 2-D view (a name of [`crate::render::scene::VIEW_NAMES`]) as SVG to the
     /// path.
     pub svg: Option<(String, PathBuf)>,
 }
@@ -358,11 +343,11 @@ pub fn snapshot_after(
 /// Renders the frame of `opts` and writes it as PNG.
 pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     if let Some((view, _)) = &opts.svg
-        && !crate::app::tour::VIEW_NAMES.contains(&view.as_str())
+        && !crate::render::scene::VIEW_NAMES.contains(&view.as_str())
     {
         bail!(
             "--svg-view {view:?}: one of {}",
-            crate::app::tour::VIEW_NAMES.join(", ")
+            crate::render::scene::VIEW_NAMES.join(", ")
         );
     }
     crate::output::check_writable(
@@ -398,14 +383,14 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
     // The SVG is made before either file is written: a view that is no plot writes nothing.
     let svg = match &opts.svg {
         Some((view, path)) => Some((
-            crate::app::svg::frame_view_svg(app.draw_list(), &layout, view)?,
+            crate::figure::svg::frame_view_svg(app.draw_list(), &layout, view)?,
             path,
         )),
         None => None,
     };
     write_png(&opts.out, opts.size, &rgba)?;
     if let Some((doc, path)) = svg {
-        crate::app::svg::write_svg(&doc, path)?;
+        crate::figure::svg::write_svg(&doc, path)?;
     }
     Ok(CaptureReport {
         adapter: app.gpu.adapter_summary(),

@@ -5,15 +5,10 @@
 //! The simulation runs on the worker thread of [`crate::live`]; this module only sends commands
 //! and draws the snapshots it gets back.
 
-pub mod axes;
-pub mod fates;
-pub mod fonts;
 pub mod frame;
-pub mod plot;
 pub mod probe;
 pub mod record;
 pub mod soak;
-pub mod svg;
 pub mod tour;
 pub mod ui;
 pub mod views;

@@ -20,9 +20,7 @@ use crate::render::scene::{OrbitCamera, SectionKind};
 /// The built-in tour through the lecture.
 pub const LECTURE_TOUR: &str = include_str!("../../assets/tour/lecture.toml");
 
-/// The views a step can show large, by the names a tour file uses (in
-/// [`crate::render::scene::Layout::views`] order).
-pub const VIEW_NAMES: [&str; 5] = ["mechanism", "phase", "3d", "multipliers", "bottom-right"];
+pub use crate::render::scene::VIEW_NAMES;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -761,7 +761,7 @@ fn view_overlays(
     // The scene after every control of this pass has acted (the panels on the left, the
     // views' own clicks and camera drags), then its axes' text over it.
     build_scene(snap, &model.scene, layout, draw);
-    draw.legends = super::axes::paint(&painter, draw, ppp, model.scene.layers.legends)
+    draw.legends = crate::figure::axes::paint(&painter, draw, ppp, model.scene.layers.legends)
         .into_iter()
         .map(|r| to_px(r, ppp))
         .collect();

@@ -184,7 +184,7 @@ impl App {
         }));
         let renderer = Renderer::new(&gpu.device, format);
         let ctx = egui::Context::default();
-        super::fonts::install(&ctx);
+        crate::figure::fonts::install(&ctx);
         if self.probe.is_some() {
             // The probe lists the widgets from egui's accessibility tree.
             ctx.enable_accesskit();
@@ -554,10 +554,10 @@ fn save_view_svgs(w: &WindowState, n: u32) -> anyhow::Result<Vec<String>> {
         return Ok(Vec::new());
     };
     let mut files = Vec::new();
-    for view in super::svg::plot_view_names(&w.draw, layout) {
+    for view in crate::figure::svg::plot_view_names(&w.draw, layout) {
         let path = PathBuf::from(format!("orbitscope-{n}-{view}.svg"));
-        let doc = super::svg::frame_view_svg(&w.draw, layout, view)?;
-        super::svg::write_svg(&doc, &path)?;
+        let doc = crate::figure::svg::frame_view_svg(&w.draw, layout, view)?;
+        crate::figure::svg::write_svg(&doc, &path)?;
         files.push(path.display().to_string());
     }
     Ok(files)

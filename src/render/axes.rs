@@ -2,7 +2,7 @@
 //! rectangle (a margin for tick labels and axis names), the ticks of a range, the axis names
 //! with their units and the legend. The scene builders fill them into the viewports
 //! ([`super::draw::ViewportDraw::axes`]); the grid lines and the plot frame are GPU lines, the
-//! text is painted by the app with egui ([`crate::app::axes`]) where these data put it.
+//! text is painted by the app with egui ([`crate::figure::axes`]) where these data put it.
 //!
 //! No GPU types here: the tests use the same functions to know where a label must appear.
 

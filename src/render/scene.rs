@@ -12,6 +12,10 @@ use glam::{Mat4, Vec3};
 use super::axes::{AxisScale, Mark, plot_view};
 use super::draw::{RectPx, Rgba, ViewportDraw};
 
+/// The views by the names files and commands use (a tour step's `maximize`, `screenshot
+/// --svg-view`), in [`Layout::views`] order.
+pub const VIEW_NAMES: [&str; 5] = ["mechanism", "phase", "3d", "multipliers", "bottom-right"];
+
 /// The colours of the scene (straight RGBA, 0..1). Public so that the tests can look for them.
 pub mod palette {
     use super::Rgba;

@@ -37,7 +37,7 @@ pub fn harness(model: UiModel, snap: Option<Snapshot>) -> Harness<'static, UiSta
     // The app's fonts (the panels use q̇, φ̇, x⊥), installed before the first frame.
     Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
-        .with_context_setup(orbitscope::app::fonts::install)
+        .with_context_setup(orbitscope::figure::fonts::install)
         .build_ui_state(
             move |ui, st: &mut UiState| {
                 let a = draw_ui(

@@ -221,7 +221,7 @@ fn plot_sweep(
     report: &crate::systems::compass::sweep::SweepReport,
     path: &std::path::Path,
 ) -> Result<()> {
-    use crate::app::plot::{PlotSpec, Series, Style, render_plot_file};
+    use crate::figure::plot::{PlotSpec, Series, Style, render_plot_file};
     let mut series = Vec::new();
     let brute: Vec<[f64; 2]> = report
         .brute_force
@@ -413,7 +413,7 @@ pub fn basin(
         );
     }
     if let Some(path) = csv {
-        crate::app::fates::write_csv(
+        crate::figure::fates::write_csv(
             path,
             ["dq1_offset_rad_s", "dq2_offset_rad_s"],
             &b.dq1,
@@ -442,7 +442,7 @@ pub fn basin(
         params.slope_rad.to_degrees()
     );
     for path in figures {
-        crate::app::fates::write_plot(title.clone(), &picture, "the gait", path)?;
+        crate::figure::fates::write_plot(title.clone(), &picture, "the gait", path)?;
     }
     Ok(())
 }

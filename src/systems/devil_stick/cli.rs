@@ -580,7 +580,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     let cx = format!("{nx}_offset_{}", SECTION_UNITS[kx].replace('/', "_"));
     let cy = format!("{ny}_offset_{}", SECTION_UNITS[ky].replace('/', "_"));
     if let Some(path) = a.csv {
-        crate::app::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
+        crate::figure::fates::write_csv(path, [&cx, &cy], &b.x_offsets, &b.y_offsets, &b.fates)?;
     }
     for path in [a.png, a.svg].into_iter().flatten() {
         let picture = crate::methods::basin::BasinPicture::new(
@@ -598,7 +598,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         let title = format!(
             "Devil stick: kicks the transverse LQR catches (slice of φ = 0 through x*(0)), ρ = {rho:.3}"
         );
-        crate::app::fates::write_plot(title, &picture, "the cycle", path)?;
+        crate::figure::fates::write_plot(title, &picture, "the cycle", path)?;
     }
     Ok(())
 }

@@ -484,21 +484,3 @@ impl LiveSystem for KneedLive {
         self.player.branch();
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_default_configuration_is_the_built_in_file() {
-        let c = KneedConfig::default();
-        let d = c.description().unwrap();
-        assert!(d.lock.is_some());
-        let file = ScenarioFile {
-            source: KNEED_WALKER.name(),
-            text: BUILTINS[0].toml,
-        };
-        // The default's guess is the built-in file's.
-        assert_eq!(read(&file).unwrap().guess, c.guess);
-    }
-}

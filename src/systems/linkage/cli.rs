@@ -595,7 +595,7 @@ where
         let picture = crate::methods::basin::BasinPicture::new(&fates, xl, yl, FATE_WORDS, elapsed)
             .with_target(target);
         let title = format!("Basin of the {} {what_cycle}", a.scenario);
-        crate::app::fates::write_plot(title, &picture, &format!("the {what_cycle}"), path)?;
+        crate::figure::fates::write_plot(title, &picture, &format!("the {what_cycle}"), path)?;
     }
     Ok(())
 }

@@ -8,7 +8,7 @@ use anyhow::bail;
 use egui::{Align2, Color32, FontId, Pos2, Stroke};
 use glam::Vec3;
 
-use super::frame::quiet_input;
+use super::quiet_input;
 use crate::render::axes::ticks_with_decimals;
 use crate::render::draw::{DrawList, RectPx, Rgba, ViewportDraw};
 use crate::render::offscreen::{Offscreen, write_png};

@@ -4,7 +4,7 @@
 use crate::table::CsvTable;
 use std::path::Path;
 
-use crate::app::plot::{PlotSpec, Raster, Series, Style, render_plot_file};
+use crate::figure::plot::{PlotSpec, Raster, Series, Style, render_plot_file};
 use crate::methods::basin::{BasinPicture, Fate};
 use crate::render::scene::palette;
 use anyhow::Result;

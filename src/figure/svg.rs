@@ -342,7 +342,7 @@ pub fn write_svg(doc: &Document, path: &Path) -> anyhow::Result<()> {
     )?)
 }
 
-/// The view `name` of a drawn frame (one of [`crate::app::tour::VIEW_NAMES`]: `phase`,
+/// The view `name` of a drawn frame (one of [`crate::render::scene::VIEW_NAMES`]: `phase`,
 /// `multipliers`, `bottom-right`; the mechanism and the 3-D view are not plots) as SVG, with
 /// the title the app painted on it.
 pub fn frame_view_svg(
@@ -350,7 +350,7 @@ pub fn frame_view_svg(
     layout: &crate::render::scene::Layout,
     name: &str,
 ) -> anyhow::Result<Document> {
-    let names = crate::app::tour::VIEW_NAMES;
+    let names = crate::render::scene::VIEW_NAMES;
     let k = names
         .iter()
         .position(|n| *n == name)
@@ -375,7 +375,7 @@ pub fn plot_view_names(
     draw: &crate::render::draw::DrawList,
     layout: &crate::render::scene::Layout,
 ) -> Vec<&'static str> {
-    crate::app::tour::VIEW_NAMES
+    crate::render::scene::VIEW_NAMES
         .iter()
         .zip(layout.views())
         .filter(|(_, r)| r.w >= 2.0 && draw.viewport_at(r).is_some_and(|v| v.axes.is_some()))
