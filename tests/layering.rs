@@ -63,3 +63,69 @@ fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
         offences.join("\n")
     );
 }
+
+/// The code of `f` without comments, line by line.
+fn code_lines(f: &Path) -> Vec<(usize, String)> {
+    std::fs::read_to_string(f)
+        .unwrap()
+        .lines()
+        .enumerate()
+        .map(|(n, l)| (n + 1, l.split("//").next().unwrap_or("").to_string()))
+        .collect()
+}
+
+/// The lines of `files` whose code names one of `words`.
+fn naming(files: &[std::path::PathBuf], words: &[&str]) -> Vec<String> {
+    let mut out = Vec::new();
+    for f in files {
+        for (n, code) in code_lines(f) {
+            if words.iter().any(|w| code.contains(w)) {
+                out.push(format!("{}:{n}: {}", f.display(), code.trim()));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn nothing_below_the_app_reaches_up_into_it() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    // The app itself, and the systems' panels: the app's widgets and its model are what a
+    // panel draws with (the one way up left; see the README's architecture).
+    files.retain(|f| {
+        !f.starts_with(root.join("app"))
+            && f.file_name().is_none_or(|n| n != "panel.rs")
+            && !f.ends_with("main.rs")
+    });
+    assert!(
+        files.iter().any(|f| f.ends_with("systems/compass/cli.rs"))
+            && files.iter().any(|f| f.ends_with("figure/plot.rs")),
+        "the command lines and the figures are checked"
+    );
+    let up = naming(&files, &["crate::app"]);
+    assert!(
+        up.is_empty(),
+        "imports of the app from below it:\n{}",
+        up.join("\n")
+    );
+}
+
+#[test]
+fn the_renderer_and_the_figures_draw_plain_data() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root.join("render"), &mut files);
+    rust_files(&root.join("figure"), &mut files);
+    assert!(files.len() > 10, "found only {files:?}");
+    let up = naming(
+        &files,
+        &["crate::app", "crate::systems", "crate::live", "crate::cli"],
+    );
+    assert!(
+        up.is_empty(),
+        "the renderer or a figure names a system, the live shell or the app:\n{}",
+        up.join("\n")
+    );
+}
