@@ -15,7 +15,7 @@ mod system;
 pub mod worker;
 
 pub use job::{BackgroundJob, BasinJob, JobPoll};
-pub use player::{Failure, Held, Motion, Plant, Player, Ran, Segment};
+pub use player::{Failure, Held, Motion, Plant, Playback, Player, Ran, Segment};
 pub use rewind::{Mark, Rewind, Timeline};
 pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
 pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};

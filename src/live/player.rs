@@ -518,3 +518,46 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
         }
     }
 }
+
+/// What the shell asks of a player, whatever its state size: the default answers of a
+/// [`super::LiveSystem`] (time, status, timeline, rewind, branch).
+pub trait Playback {
+    /// Simulation time, s.
+    fn t_s(&self) -> f64;
+    /// The status line.
+    fn status(&self) -> &Status;
+    /// Replaces the status line.
+    fn say(&mut self, status: Status);
+    /// There is motion to play.
+    fn running(&self) -> bool;
+    /// The recorded span the scrubber offers.
+    fn timeline(&self) -> Option<Timeline>;
+    /// Back to a checkpoint ([`Player::rewind`]).
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool;
+    /// The recorded future is dropped ([`Player::branch`]).
+    fn branch(&mut self);
+}
+
+impl<const N: usize, S: Clone, T: Clone> Playback for Player<N, S, T> {
+    fn t_s(&self) -> f64 {
+        self.now.t_s
+    }
+    fn status(&self) -> &Status {
+        &self.now.status
+    }
+    fn say(&mut self, status: Status) {
+        Player::say(self, status);
+    }
+    fn running(&self) -> bool {
+        Player::running(self)
+    }
+    fn timeline(&self) -> Option<Timeline> {
+        Player::timeline(self)
+    }
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
+        Player::rewind(self, t_s, strictly_before)
+    }
+    fn branch(&mut self) {
+        Player::branch(self);
+    }
+}

@@ -53,8 +53,14 @@ pub trait LiveSystem: Send {
     /// There is (or will be, once a background job is done) something to simulate, and it has
     /// not failed.
     fn can_run(&self) -> bool;
+    /// The system's motion as the shell sees it (its [`super::Player`]).
+    fn playback(&self) -> &dyn super::Playback;
+    /// The same, to change it.
+    fn playback_mut(&mut self) -> &mut dyn super::Playback;
     /// Simulation time, s.
-    fn t_s(&self) -> f64;
+    fn t_s(&self) -> f64 {
+        self.playback().t_s()
+    }
     /// Takes the results of finished background jobs (waits for them with `block`); none by
     /// default.
     fn poll_jobs(&mut self, block: bool) {
@@ -66,28 +72,32 @@ pub trait LiveSystem: Send {
         false
     }
     /// The status line.
-    fn status(&self) -> &Status;
+    fn status(&self) -> &Status {
+        self.playback().status()
+    }
     /// Replaces the status line.
-    fn set_status(&mut self, status: Status);
+    fn set_status(&mut self, status: Status) {
+        self.playback_mut().say(status);
+    }
     /// The plain data the views draw.
     fn frame(&self) -> Arc<dyn SystemFrame>;
     /// Writes this system's part of the configuration that recreates it.
     fn save(&self, config: &mut crate::systems::SystemConfigs);
-    /// The recorded span the time scrubber offers ([`super::Rewind`]); none by default (the
-    /// system cannot rewind).
+    /// The recorded span the time scrubber offers ([`super::Rewind`]).
     fn timeline(&self) -> Option<super::Timeline> {
-        None
+        self.playback().timeline()
     }
     /// Goes back to the last checkpoint at or before `t_s` (strictly before with
     /// `strictly_before`): the motion state then, history included. False if there is none
     /// (or the system cannot rewind); the session then simulates on to `t_s`.
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        let _ = (t_s, strictly_before);
-        false
+        self.playback_mut().rewind(t_s, strictly_before)
     }
     /// The user changed the motion now (a kick, a push, new gains, a parameter): the recorded
-    /// future is no longer this motion's. Nothing by default.
-    fn branch(&mut self) {}
+    /// future is no longer this motion's.
+    fn branch(&mut self) {
+        self.playback_mut().branch();
+    }
 }
 
 /// A system's published state: plain data, read by its views through

@@ -14,7 +14,7 @@ use crate::dynamics::ClosedLoop;
 use crate::dynamics::{SimError, SimOptions};
 use crate::live::{
     Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll,
-    LiveSystem, Motion, Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline,
+    LiveSystem, Motion, Plant, Playback, Player, Ran, Scenario, Segment, Status, SystemFrame,
     push_bounded,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
@@ -647,6 +647,14 @@ impl LiveSystem for CompassLive {
         &DESCRIPTOR
     }
 
+    fn playback(&self) -> &dyn Playback {
+        &self.player
+    }
+
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
+    }
+
     fn enter(&mut self, scenario: Scenario) {
         self.actuated = scenario == super::ACTUATED;
         self.redesign();
@@ -720,10 +728,6 @@ impl LiveSystem for CompassLive {
         self.player.running() && self.model.is_some()
     }
 
-    fn t_s(&self) -> f64 {
-        self.player.now.t_s
-    }
-
     fn poll_jobs(&mut self, block: bool) {
         self.poll_diagram(block);
         self.poll_linearization(block);
@@ -737,14 +741,6 @@ impl LiveSystem for CompassLive {
         std::mem::take(&mut self.news)
     }
 
-    fn status(&self) -> &Status {
-        &self.player.now.status
-    }
-
-    fn set_status(&mut self, status: Status) {
-        self.player.say(status);
-    }
-
     fn frame(&self) -> Arc<dyn SystemFrame> {
         Arc::new(self.compass_frame())
     }
@@ -756,18 +752,6 @@ impl LiveSystem for CompassLive {
             controller_on: self.controller_on,
             perturbation: self.perturbation,
         });
-    }
-
-    fn timeline(&self) -> Option<Timeline> {
-        self.player.timeline()
-    }
-
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.player.rewind(t_s, strictly_before)
-    }
-
-    fn branch(&mut self) {
-        self.player.branch();
     }
 }
 

@@ -14,7 +14,7 @@ use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
     Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, JobPoll, LiveSystem,
-    Motion, Plant, Player, Ran, Segment, Status, StatusLevel, SystemFrame, Timeline,
+    Motion, Plant, Playback, Player, Ran, Segment, Status, StatusLevel, SystemFrame,
 };
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::systems::SystemConfigs;
@@ -435,6 +435,14 @@ impl LiveSystem for StickLive {
         &DESCRIPTOR
     }
 
+    fn playback(&self) -> &dyn Playback {
+        &self.player
+    }
+
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
+    }
+
     fn apply(&mut self, cmd: &Command) -> Handled {
         match *cmd {
             Command::SetController(on) => self.set_controller(on),
@@ -500,10 +508,6 @@ impl LiveSystem for StickLive {
         self.job.is_some() || (self.ctrl.is_some() && self.player.running())
     }
 
-    fn t_s(&self) -> f64 {
-        self.player.now.t_s
-    }
-
     fn poll_jobs(&mut self, block: bool) {
         self.poll(block);
         if let Some(s) = self.basin.poll(block) {
@@ -516,14 +520,6 @@ impl LiveSystem for StickLive {
         std::mem::take(&mut self.news)
     }
 
-    fn status(&self) -> &Status {
-        &self.player.now.status
-    }
-
-    fn set_status(&mut self, status: Status) {
-        self.player.say(status);
-    }
-
     fn frame(&self) -> Arc<dyn SystemFrame> {
         Arc::new(self.stick_frame())
     }
@@ -533,18 +529,6 @@ impl LiveSystem for StickLive {
             scenario: self.config,
             perturbation: self.perturbation,
         });
-    }
-
-    fn timeline(&self) -> Option<Timeline> {
-        self.player.timeline()
-    }
-
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.player.rewind(t_s, strictly_before)
-    }
-
-    fn branch(&mut self) {
-        self.player.branch();
     }
 }
 

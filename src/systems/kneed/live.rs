@@ -12,8 +12,8 @@ use nalgebra::Vector3;
 use super::model::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
 use crate::live::{
-    Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Player, Ran, Segment,
-    Status, SystemFrame, Timeline, push_bounded,
+    Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Playback, Player, Ran,
+    Segment, Status, SystemFrame, push_bounded,
 };
 use crate::systems::SystemConfigs;
 use crate::systems::linkage::frame::{
@@ -350,6 +350,14 @@ impl LiveSystem for KneedLive {
         crate::systems::linkage::descriptor(3)
     }
 
+    fn playback(&self) -> &dyn Playback {
+        &self.player
+    }
+
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
+    }
+
     fn apply(&mut self, cmd: &Command) -> Handled {
         match cmd {
             Command::SetPerturbation { dx } => self.config.perturbation.clone_from(dx),
@@ -396,18 +404,6 @@ impl LiveSystem for KneedLive {
 
     fn can_run(&self) -> bool {
         self.player.running()
-    }
-
-    fn t_s(&self) -> f64 {
-        self.player.now.t_s
-    }
-
-    fn status(&self) -> &Status {
-        &self.player.now.status
-    }
-
-    fn set_status(&mut self, status: Status) {
-        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -470,17 +466,5 @@ impl LiveSystem for KneedLive {
 
     fn save(&self, config: &mut SystemConfigs) {
         config.set(self.config.clone());
-    }
-
-    fn timeline(&self) -> Option<Timeline> {
-        self.player.timeline()
-    }
-
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.player.rewind(t_s, strictly_before)
-    }
-
-    fn branch(&mut self) {
-        self.player.branch();
     }
 }

@@ -26,7 +26,7 @@ use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
     BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll, LiveSystem,
-    Motion, Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline, push_bounded,
+    Motion, Plant, Playback, Player, Ran, Scenario, Segment, Status, SystemFrame, push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 
@@ -87,6 +87,12 @@ impl LiveSystem for LinkageLive {
     fn descriptor(&self) -> &'static Descriptor {
         self.walker.descriptor()
     }
+    fn playback(&self) -> &dyn Playback {
+        self.walker.playback()
+    }
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        self.walker.playback_mut()
+    }
     fn enter(&mut self, scenario: Scenario) {
         if scenario == self.scenario {
             self.walker.reset();
@@ -111,20 +117,11 @@ impl LiveSystem for LinkageLive {
     fn can_run(&self) -> bool {
         self.walker.can_run()
     }
-    fn t_s(&self) -> f64 {
-        self.walker.t_s()
-    }
     fn poll_jobs(&mut self, block: bool) {
         self.walker.poll_jobs(block);
     }
     fn take_news(&mut self) -> bool {
         self.walker.take_news()
-    }
-    fn status(&self) -> &Status {
-        self.walker.status()
-    }
-    fn set_status(&mut self, status: Status) {
-        self.walker.set_status(status);
     }
     fn frame(&self) -> Arc<dyn SystemFrame> {
         self.walker.frame()
@@ -133,15 +130,6 @@ impl LiveSystem for LinkageLive {
         let mut c = self.config.clone();
         save_walker(self.walker.as_ref(), &mut c);
         config.set(c);
-    }
-    fn timeline(&self) -> Option<Timeline> {
-        self.walker.timeline()
-    }
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.walker.rewind(t_s, strictly_before)
-    }
-    fn branch(&mut self) {
-        self.walker.branch();
     }
 }
 
@@ -713,6 +701,14 @@ where
         }
     }
 
+    fn playback(&self) -> &dyn Playback {
+        &self.player
+    }
+
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
+    }
+
     fn apply(&mut self, cmd: &Command) -> Handled {
         match cmd {
             // (Checked against the descriptor by the shell: S finite values in range.)
@@ -842,18 +838,6 @@ where
         self.player.running() || self.plan_job.is_some()
     }
 
-    fn t_s(&self) -> f64 {
-        self.player.now.t_s
-    }
-
-    fn status(&self) -> &Status {
-        &self.player.now.status
-    }
-
-    fn set_status(&mut self, status: Status) {
-        self.player.say(status);
-    }
-
     fn frame(&self) -> Arc<dyn SystemFrame> {
         let now = &self.player.now;
         let links = self
@@ -937,32 +921,20 @@ where
             perturbation: self.perturbation.to_vec(),
         });
     }
-
-    fn timeline(&self) -> Option<Timeline> {
-        self.player.timeline()
-    }
-
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.player.rewind(t_s, strictly_before)
-    }
-
-    fn branch(&mut self) {
-        self.player.branch();
-    }
 }
 
 /// A linkage that could not be started: stopped, its status says why.
 struct Failed {
     scenario: Scenario,
-    status: Status,
+    /// Stopped from the start, with the reason as its status.
+    player: Player<1, (), ()>,
 }
 
 impl Failed {
     fn new(scenario: Scenario, why: String) -> Self {
-        Self {
-            scenario,
-            status: Status::error(format!("{}: {why}", scenario.name())),
-        }
+        let mut player = Player::new(SimOptions::default(), 1, 1.0, ());
+        player.halt(Status::error(format!("{}: {why}", scenario.name())));
+        Self { scenario, player }
     }
 }
 
@@ -979,14 +951,11 @@ impl LiveSystem for Failed {
     fn can_run(&self) -> bool {
         false
     }
-    fn t_s(&self) -> f64 {
-        0.0
+    fn playback(&self) -> &dyn Playback {
+        &self.player
     }
-    fn status(&self) -> &Status {
-        &self.status
-    }
-    fn set_status(&mut self, status: Status) {
-        self.status = status;
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
     }
     fn frame(&self) -> Arc<dyn SystemFrame> {
         Arc::new(LinkageFrame {

@@ -11,7 +11,7 @@ use super::plan::{MAX_ARC_S, plan_view};
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
     Axis, BackgroundJob, Command, Descriptor, Failure, Handled, Held, JobPoll, LiveSystem, Motion,
-    Plant, Player, Ran, Scenario, Segment, Status, SystemFrame, Timeline, push_bounded,
+    Plant, Playback, Player, Ran, Scenario, Segment, Status, SystemFrame, push_bounded,
 };
 use crate::systems::SystemConfigs;
 use crate::systems::compass::gait::CONTROLLED_WALK_TOL;
@@ -346,6 +346,14 @@ impl LiveSystem for PlannedLive {
         &DESCRIPTOR
     }
 
+    fn playback(&self) -> &dyn Playback {
+        &self.player
+    }
+
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
+    }
+
     fn enter(&mut self, scenario: Scenario) {
         let jumps = super::jumps_of(scenario);
         if jumps != self.jumps {
@@ -395,24 +403,12 @@ impl LiveSystem for PlannedLive {
         self.job.is_some() || (self.plan.is_some() && self.player.running())
     }
 
-    fn t_s(&self) -> f64 {
-        self.player.now.t_s
-    }
-
     fn poll_jobs(&mut self, block: bool) {
         self.poll_plan(block);
     }
 
     fn take_news(&mut self) -> bool {
         std::mem::take(&mut self.news)
-    }
-
-    fn status(&self) -> &Status {
-        &self.player.now.status
-    }
-
-    fn set_status(&mut self, status: Status) {
-        self.player.say(status);
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -428,17 +424,5 @@ impl LiveSystem for PlannedLive {
 
     fn save(&self, config: &mut SystemConfigs) {
         config.set(self.config);
-    }
-
-    fn timeline(&self) -> Option<Timeline> {
-        self.player.timeline()
-    }
-
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.player.rewind(t_s, strictly_before)
-    }
-
-    fn branch(&mut self) {
-        self.player.branch();
     }
 }

@@ -12,8 +12,8 @@ use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
 use crate::dynamics::SimOptions;
 use crate::live::{
-    Axis, Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Player, Ran,
-    Segment, Status, SystemFrame, Timeline, push_bounded,
+    Axis, Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Playback, Player,
+    Ran, Segment, Status, SystemFrame, push_bounded,
 };
 use crate::systems::toy::model::{ToyState, ToySystem};
 
@@ -235,6 +235,14 @@ impl LiveSystem for ToyLive {
         &DESCRIPTOR
     }
 
+    fn playback(&self) -> &dyn Playback {
+        &self.player
+    }
+
+    fn playback_mut(&mut self) -> &mut dyn Playback {
+        &mut self.player
+    }
+
     fn apply(&mut self, cmd: &Command) -> Handled {
         match *cmd {
             // (Checked against the descriptor by the shell: one δv, a cycle in 0..=3.)
@@ -269,18 +277,6 @@ impl LiveSystem for ToyLive {
         self.player.running()
     }
 
-    fn t_s(&self) -> f64 {
-        self.player.now.t_s
-    }
-
-    fn status(&self) -> &Status {
-        &self.player.now.status
-    }
-
-    fn set_status(&mut self, status: Status) {
-        self.player.say(status);
-    }
-
     fn frame(&self) -> Arc<dyn SystemFrame> {
         let now = &self.player.now;
         Arc::new(ToyFrame {
@@ -297,17 +293,5 @@ impl LiveSystem for ToyLive {
 
     fn save(&self, config: &mut crate::systems::SystemConfigs) {
         config.set(self.settings);
-    }
-
-    fn timeline(&self) -> Option<Timeline> {
-        self.player.timeline()
-    }
-
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
-        self.player.rewind(t_s, strictly_before)
-    }
-
-    fn branch(&mut self) {
-        self.player.branch();
     }
 }
