@@ -129,3 +129,60 @@ fn the_renderer_and_the_figures_draw_plain_data() {
         up.join("\n")
     );
 }
+
+/// The `crate::NAME` paths the code of `files` names, with where.
+fn crate_paths(files: &[std::path::PathBuf]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for f in files {
+        for (n, code) in code_lines(f) {
+            let mut rest = code.as_str();
+            while let Some(k) = rest.find("crate::") {
+                rest = &rest[k + "crate::".len()..];
+                let name: String = rest
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect();
+                out.push((name, format!("{}:{n}", f.display())));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_core_imports_only_the_core_and_the_drawing_only_the_core() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let core = [
+        "dynamics", "models", "methods", "table", "output", "input", "shard", "outln", "out",
+    ];
+    let mut files = Vec::new();
+    for dir in ["dynamics", "models", "methods"] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    for file in ["table.rs", "output.rs", "input.rs", "shard.rs"] {
+        files.push(root.join(file));
+    }
+    let bad: Vec<String> = crate_paths(&files)
+        .into_iter()
+        .filter(|(name, _)| !core.contains(&name.as_str()))
+        .map(|(name, at)| format!("{at}: crate::{name}"))
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "the core names a layer above it:\n{}",
+        bad.join("\n")
+    );
+    let mut drawing = Vec::new();
+    rust_files(&root.join("render"), &mut drawing);
+    rust_files(&root.join("figure"), &mut drawing);
+    let bad: Vec<String> = crate_paths(&drawing)
+        .into_iter()
+        .filter(|(name, _)| !core.contains(&name.as_str()) && name != "render" && name != "figure")
+        .map(|(name, at)| format!("{at}: crate::{name}"))
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "the renderer or a figure names a layer above them:\n{}",
+        bad.join("\n")
+    );
+}

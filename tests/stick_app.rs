@@ -176,7 +176,8 @@ fn controller_switch_drops_the_stick_and_reset_recovers() {
     assert!(f.time_since_reset_s.abs() < 1e-12);
     assert!(f.state[2].abs() < 1e-9, "φ = {}", f.state[2]);
     assert!(
-        snap.status.text.contains("contact reset 1"),
+        snap.status.text.contains("contact reset at t = ")
+            && snap.status.text.contains("(event 1)"),
         "{:?}",
         snap.status
     );

@@ -531,7 +531,7 @@ fn step_freezes_at_the_impact_and_then_shows_the_jump() {
         let d = max_diff(state(&p, "state"), pre);
         assert!(d < 1e-7, "impact {k}: x(Te−) off the cycle's by {d:e}");
         assert!(
-            snap_str(&p, "status").contains("before the jump"),
+            snap_str(&p, "status").contains("just before it"),
             "{}",
             snap_str(&p, "status")
         );
@@ -549,7 +549,7 @@ fn step_freezes_at_the_impact_and_then_shows_the_jump() {
         let d = max_diff(state(&p, "state"), post);
         assert!(d < 1e-7, "impact {k}: x(0+) off the cycle's by {d:e}");
         assert!(
-            snap_str(&p, "status").contains("the jump to x(0+)"),
+            snap_str(&p, "status").contains("): x(0+) = ["),
             "{}",
             snap_str(&p, "status")
         );
@@ -1498,7 +1498,7 @@ fn the_torso_biped_walks_in_the_window_and_its_controller_reaches_it() {
     // `simulate --scenario torso-biped --push=25,0` says (20 N·s recovers).)
     app.click("Button", "step");
     app.wait("stopped before a strike", 20.0, |p| {
-        snap_str(p, "status").contains("just before the impact")
+        snap_str(p, "status").contains("just before it")
     });
     app.click("Button", "step");
     app.wait("the strike applied", 20.0, |p| {
