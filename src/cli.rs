@@ -73,6 +73,100 @@ pub trait SystemCli: Sync {
     fn command(&self, verb: Verb) -> Option<Command>;
     /// Runs `verb` with the options parsed by [`SystemCli::command`].
     fn run(&self, verb: Verb, matches: &ArgMatches) -> Result<()>;
+    /// Why the system does not answer `verb` (for `orbitscope methods`); by default that it is
+    /// not written yet.
+    fn why_not(&self, verb: Verb) -> &'static str {
+        let _ = verb;
+        "not written yet"
+    }
+    /// Why `verb`, which the system answers, does not run on its menu entry `scenario` (a
+    /// linkage whose cycle is planned is not swept in the slope); none by default.
+    fn refuses(&self, verb: Verb, scenario: systems::Scenario) -> Option<&'static str> {
+        let _ = (verb, scenario);
+        None
+    }
+}
+
+/// Whether `orbitscope VERB --scenario NAME` runs for a scenario of kind `kind` (a menu entry
+/// or a file kind), and why not.
+pub fn cell(kind: systems::Scenario, verb: Verb) -> Cell {
+    let id = kind.system().id();
+    let Some(cli) = REGISTRY.iter().find(|s| s.id() == id) else {
+        return Cell::No("the system has no command line".into());
+    };
+    match cli.command(verb) {
+        None => Cell::No(cli.why_not(verb).to_string()),
+        Some(cmd) if !cmd.get_arguments().any(|a| a.get_id() == "scenario") => Cell::No(format!(
+            "takes no scenario file: run `orbitscope {} {id}`",
+            verb.name()
+        )),
+        Some(_) => match cli.refuses(verb, kind) {
+            Some(why) => Cell::No(why.to_string()),
+            None => Cell::Runs,
+        },
+    }
+}
+
+/// One cell of the method × scenario table: the command line that runs it, or why there is
+/// none.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Cell {
+    /// `orbitscope VERB --scenario NAME` runs.
+    Runs,
+    /// It does not, for this reason.
+    No(String),
+}
+
+/// The method × scenario table from the registries: every built-in scenario (rows, menu
+/// order) by every verb (columns, [`Verb::ALL`] order), as `orbitscope VERB --scenario NAME`
+/// routes it.
+pub fn methods() -> Vec<(systems::Scenario, Vec<Cell>)> {
+    systems::Scenario::all()
+        .map(|scenario| {
+            let cells = Verb::ALL
+                .into_iter()
+                .map(|verb| cell(scenario, verb))
+                .collect();
+            (scenario, cells)
+        })
+        .collect()
+}
+
+/// [`methods`] as a Markdown table with the reasons of the empty cells under it.
+pub fn methods_text() -> String {
+    let table = methods();
+    let mut out = String::from("| scenario |");
+    for verb in Verb::ALL {
+        out.push_str(&format!(" {} |", verb.name()));
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---|".repeat(Verb::ALL.len()));
+    out.push('\n');
+    let mut reasons: Vec<String> = Vec::new();
+    for (scenario, cells) in &table {
+        out.push_str(&format!("| {} |", scenario.name()));
+        for cell in cells {
+            match cell {
+                Cell::Runs => out.push_str(" ✓ |"),
+                Cell::No(why) => {
+                    let k = match reasons.iter().position(|r| r == why) {
+                        Some(k) => k,
+                        None => {
+                            reasons.push(why.clone());
+                            reasons.len() - 1
+                        }
+                    };
+                    out.push_str(&format!(" – ({}) |", k + 1));
+                }
+            }
+        }
+        out.push('\n');
+    }
+    out.push_str("\n✓: `orbitscope VERB --scenario NAME` runs (a file of the same kind too).\n");
+    for (k, why) in reasons.iter().enumerate() {
+        out.push_str(&format!("({}) {why}\n", k + 1));
+    }
+    out
 }
 
 /// Every system's command line, one line each.
@@ -142,26 +236,9 @@ pub fn route_by_scenario(
     };
     let sc = crate::scenario::load(&name).map_err(|e| e.to_string())?;
     let id = sc.kind.system().id();
-    let Some(cmd) = REGISTRY
-        .iter()
-        .find(|s| s.id() == id)
-        .and_then(|s| s.command(verb))
-    else {
-        let answering: Vec<&str> = REGISTRY
-            .iter()
-            .filter(|s| s.command(verb).is_some())
-            .map(|s| s.id())
-            .collect();
+    if let Cell::No(why) = cell(sc.kind, verb) {
         return Err(format!(
-            "{name} is a {id} scenario, and {id} has no `{}` (systems answering it: {})",
-            verb.name(),
-            answering.join(", ")
-        ));
-    };
-    if !cmd.get_arguments().any(|a| a.get_id() == "scenario") {
-        return Err(format!(
-            "`{} {id}` takes no scenario: run `orbitscope {} {id} [OPTIONS]`",
-            verb.name(),
+            "{name} is a {id} scenario, and `{} {id}` does not run on it: {why} (`orbitscope methods` lists what runs)",
             verb.name()
         ));
     }

@@ -45,6 +45,9 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
+    /// The method × scenario table: which verb runs with `--scenario NAME` for every built-in
+    /// scenario, and why the others do not.
+    Methods,
     /// Scenario files: write a built-in one, or check a file.
     Scenario {
         #[command(subcommand)]
@@ -468,6 +471,10 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                 region_cache: !no_region_cache,
             },
         ),
+        Some(Command::Methods) => {
+            orbitscope::out!("{}", orbitscope::cli::methods_text());
+            Ok(())
+        }
         Some(Command::Merge {
             parts,
             png,

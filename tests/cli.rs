@@ -458,9 +458,12 @@ fn devil_stick_analyze_json_and_simulate_exit_codes() {
     let (code, _, err) = orbitscope(&["simulate", "devil-stick", "--periods", "2", "--r", "1"]);
     assert_ne!(code, 0);
     assert!(err.contains("--r must be 2"), "{err}");
-    let (code, _, err) = orbitscope(&["simulate", "devil-stick", "--steps", "2"]);
-    assert_ne!(code, 0);
-    assert!(err.contains("--periods"), "{err}");
+    // `--steps` as every system's simulate takes it (revolutions here), `--periods` the same.
+    let (code, steps, err) = orbitscope(&["simulate", "devil-stick", "--steps", "2"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, periods, err) = orbitscope(&["simulate", "devil-stick", "--periods", "2"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(steps, periods);
     let (code, _, err) = orbitscope(&["analyze", "devil-stick", "--scenario", "compass"]);
     assert_ne!(code, 0);
     assert!(err.contains("not a devil stick"), "{err}");
@@ -834,12 +837,19 @@ fn analyze_takes_any_scenario_and_the_system_comes_from_it() {
     let (code, _, err) = orbitscope(&["plan", "--scenario", "devil-stick"]);
     assert_eq!(code, 1);
     assert!(
-        err.contains("devil-stick has no `plan` (systems answering it: compass)"),
+        err.contains("`plan devil-stick` does not run on it: `analyze devil-stick` plans"),
         "{err}"
     );
     let (code, _, err) = orbitscope(&["sweep", "--scenario", "compass"]);
     assert_eq!(code, 1);
-    assert!(err.contains("`sweep compass` takes no scenario"), "{err}");
+    assert!(
+        err.contains("`sweep compass` does not run on it: takes no scenario file"),
+        "{err}"
+    );
+    // The table says the same, with the reason of every empty cell.
+    let (code, table, err) = orbitscope(&["methods"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(table, orbitscope::cli::methods_text());
     let (code, _, err) = orbitscope(&["analyze", "--scenario", "/no/such/file.toml"]);
     assert_eq!(code, 1);
     assert!(err.contains("unknown scenario"), "{err}");
@@ -971,4 +981,47 @@ fn simulate_takes_a_tolerance_and_refuses_a_bad_one() {
     let (code, _, err) = orbitscope(&["simulate", "compass", "--steps", "2", "--tol", "0.1"]);
     assert_ne!(code, 0);
     assert!(err.contains("--tol must lie in [1e-14, 1e-4]"), "{err}");
+}
+
+/// `orbitscope methods`: every cell it marks ✓ runs as `orbitscope VERB --scenario NAME`
+/// (with small options: two steps, a 2 × 2 basin of two returns, the period-1 branch), and
+/// every other cell's command line fails with the table's reason, before computing anything.
+#[test]
+fn every_cell_of_the_method_table_runs_or_says_why_not() {
+    use orbitscope::cli::{Cell, Verb, methods};
+    let table = methods();
+    assert_eq!(
+        table.len(),
+        orbitscope::systems::Scenario::all().count(),
+        "a row per registered scenario"
+    );
+    let mut ran = 0;
+    for (scenario, cells) in &table {
+        let name = scenario.name();
+        for (verb, cell) in Verb::ALL.into_iter().zip(cells) {
+            let mut args = vec![verb.name(), "--scenario", name];
+            args.extend_from_slice(match verb {
+                Verb::Simulate => &["--steps", "2"][..],
+                Verb::Basin => &["--grid", "2", "--max-steps", "2"][..],
+                Verb::Sweep => &["--max-period", "1"][..],
+                Verb::Analyze | Verb::Plan => &[][..],
+            });
+            let (code, out, err) = orbitscope(&args);
+            match cell {
+                Cell::Runs => {
+                    assert_eq!(code, 0, "{args:?} is marked ✓ but fails: {err}");
+                    assert!(!out.trim().is_empty(), "{args:?} prints nothing");
+                    ran += 1;
+                }
+                Cell::No(why) => {
+                    assert_eq!(code, 1, "{args:?} is marked empty ({why}) but: {out}{err}");
+                    assert!(
+                        err.contains(why.as_str()) && err.lines().count() == 1,
+                        "{args:?}: {err}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(ran >= 30, "only {ran} cells run");
 }

@@ -202,8 +202,8 @@ pub struct SimulateArgs {
     /// devil-stick).
     #[arg(long)]
     pub scenario: Option<String>,
-    /// Number of revolutions (1–1 000 000).
-    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    /// Number of revolutions, the stick's returns (1–1 000 000; `--periods` is the same).
+    #[arg(long = "steps", visible_alias = "periods", value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
     pub periods: usize,
     /// Perturbation added to x*(0) on φ = 0: `default` or e.g. `r=0.005,dphi=0.3` (names r,
     /// theta, dr, dtheta, dphi in m, rad, m/s, rad/s).
@@ -270,6 +270,15 @@ struct BasinCliArgs {
 pub struct StickCli;
 
 impl crate::cli::SystemCli for StickCli {
+    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+        match verb {
+            crate::cli::Verb::Plan => {
+                "`analyze devil-stick` plans the propeller cycle itself (the friction-cone shape search)"
+            }
+            _ => "not written yet",
+        }
+    }
+
     fn id(&self) -> &'static str {
         super::ID
     }

@@ -66,6 +66,15 @@ fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 
 }
 
 impl crate::cli::SystemCli for KneedCli {
+    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+        match verb {
+            crate::cli::Verb::Plan => {
+                "a passive walker: there is no controller to plan a cycle for"
+            }
+            _ => "not written yet",
+        }
+    }
+
     fn id(&self) -> &'static str {
         "kneed"
     }

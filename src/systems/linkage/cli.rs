@@ -53,9 +53,10 @@ struct SweepArgs {
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
     /// Slopes, degrees: FROM:TO:N (N ≥ 2 points, FROM < TO); the gait is found at FROM from
-    /// the file's guess.
+    /// the file's guess. Default: 9 slopes from the file's slope ψ (where its guess is) to
+    /// 1.25 ψ.
     #[arg(long, allow_hyphen_values = true)]
-    slope_deg: String,
+    slope_deg: Option<String>,
     /// Follow the period-doubling cascade up to this period (1: the period-1 branch only;
     /// at most 64).
     #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 64))]
@@ -129,6 +130,28 @@ pub(super) struct BasinArgs {
 pub struct LinkageCli;
 
 impl crate::cli::SystemCli for LinkageCli {
+    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+        match verb {
+            crate::cli::Verb::Plan => {
+                "a planned linkage (its `[linkage.plan]`: the torso biped) is planned by `analyze`"
+            }
+            _ => "not written yet",
+        }
+    }
+
+    fn refuses(
+        &self,
+        verb: crate::cli::Verb,
+        scenario: crate::systems::Scenario,
+    ) -> Option<&'static str> {
+        let planned = super::LinkageConfig::default()
+            .description(scenario)
+            .is_ok_and(|d| d.plan.is_some());
+        (verb == crate::cli::Verb::Sweep && planned).then_some(
+            "a planned cycle ([linkage.plan]) is not followed in the slope yet (sweep follows passive gaits)",
+        )
+    }
+
     fn id(&self) -> &'static str {
         "linkage"
     }
@@ -225,8 +248,20 @@ impl crate::cli::SystemCli for LinkageCli {
         }
         if verb == Verb::Sweep {
             let a: SweepArgs = crate::cli::args(m)?;
-            let slopes = crate::cli::parse_slope_range_deg(&a.slope_deg)?;
             let mut sc = load(&a.scenario)?;
+            let range = match &a.slope_deg {
+                Some(r) => r.clone(),
+                None if sc.slope_rad > 0.0 => {
+                    let d = sc.slope_rad.to_degrees();
+                    format!("{d}:{}:9", 1.25 * d)
+                }
+                None => bail!(
+                    "{} lies on slope {} rad: give the slopes to follow with --slope-deg FROM:TO:N",
+                    a.scenario,
+                    sc.slope_rad
+                ),
+            };
+            let slopes = crate::cli::parse_slope_range_deg(&range)?;
             if sc.plan.is_some() {
                 bail!(
                     "sweep linkage follows a passive gait over the slope; {}'s cycle is planned ([linkage.plan]) for its ground",

@@ -98,6 +98,15 @@ struct AnalyzeArgs {
 pub struct PlannedCli;
 
 impl crate::cli::SystemCli for PlannedCli {
+    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+        match verb {
+            crate::cli::Verb::Plan => {
+                "`analyze` plans its cycle (and `plan --scenario compass` plans from a compass file)"
+            }
+            _ => "not written yet",
+        }
+    }
+
     fn id(&self) -> &'static str {
         super::ID
     }

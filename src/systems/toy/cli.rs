@@ -59,6 +59,21 @@ struct AnalyzeArgs {
 pub struct ToyCli;
 
 impl crate::cli::SystemCli for ToyCli {
+    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+        match verb {
+            crate::cli::Verb::Sweep => {
+                "the toy has no parameter to follow: its cycles θ̇+ = 2πn + π/2 are fixed"
+            }
+            crate::cli::Verb::Basin => {
+                "its section is one-dimensional (θ̇+): `analyze toy` gives each cycle's P′ and P″, which decide its one-sided basin"
+            }
+            crate::cli::Verb::Plan => {
+                "`analyze toy` plans its cycles (the planning equations, then the simulated check)"
+            }
+            _ => "not written yet",
+        }
+    }
+
     fn id(&self) -> &'static str {
         super::ID
     }
