@@ -840,12 +840,10 @@ fn analyze_takes_any_scenario_and_the_system_comes_from_it() {
         err.contains("`plan devil-stick` does not run on it: `analyze devil-stick` plans"),
         "{err}"
     );
-    let (code, _, err) = orbitscope(&["sweep", "--scenario", "compass"]);
-    assert_eq!(code, 1);
-    assert!(
-        err.contains("`sweep compass` does not run on it: takes no scenario file"),
-        "{err}"
-    );
+    // A compass scenario is swept from its slope (a file's walker, not only the lecture's).
+    let (code, out, err) = orbitscope(&["sweep", "--scenario", "compass", "--max-period", "1"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Brute force: 9 slopes"), "{out}");
     // The table says the same, with the reason of every empty cell.
     let (code, table, err) = orbitscope(&["methods"]);
     assert_eq!(code, 0, "{err}");

@@ -1153,9 +1153,14 @@ struct SimulateArgs {
 /// `sweep compass`.
 #[derive(clap::Args, Debug)]
 struct SweepArgs {
-    /// Slopes, degrees: FROM:TO:N (N ≥ 2 points, FROM < TO).
+    /// The walker: a compass scenario (built-in or a file); the options below override its
+    /// masses and lengths. Default: the lecture's walker.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Slopes, degrees: FROM:TO:N (N ≥ 2 points, FROM < TO). Default with --scenario: 9
+    /// slopes from the file's slope ψ to 1.25 ψ.
     #[arg(long, allow_hyphen_values = true)]
-    slope_deg: String,
+    slope_deg: Option<String>,
     #[command(flatten)]
     body: BodyArgs,
     /// Follow the cascade up to this period (1–64).
@@ -1306,10 +1311,31 @@ impl crate::cli::SystemCli for CompassCli {
             }
             Verb::Sweep => {
                 let a: SweepArgs = args(m)?;
-                let mut params = CompassParams::default();
-                a.body.apply(&mut params);
+                let walker = WalkerArgs {
+                    scenario: a.scenario.clone(),
+                    slope_deg: None,
+                    slope_rad: None,
+                    body: a.body.clone(),
+                };
+                let params = if a.scenario.is_some() {
+                    walker.params()?
+                } else {
+                    let mut p = CompassParams::default();
+                    a.body.apply(&mut p);
+                    p
+                };
+                let range = match (&a.slope_deg, &a.scenario) {
+                    (Some(r), _) => r.clone(),
+                    (None, Some(_)) if params.slope_rad > 0.0 => {
+                        let d = params.slope_rad.to_degrees();
+                        format!("{d}:{}:9", 1.25 * d)
+                    }
+                    _ => bail!(
+                        "sweep compass needs the slopes to follow: --slope-deg FROM:TO:N (e.g. 0.5:6:111)"
+                    ),
+                };
                 sweep(
-                    &a.slope_deg,
+                    &range,
                     params,
                     a.max_period,
                     a.transient,
