@@ -1023,3 +1023,67 @@ fn every_cell_of_the_method_table_runs_or_says_why_not() {
     }
     assert!(ran >= 30, "only {ran} cells run");
 }
+
+/// `simulate toy`: the resets at t = kπ (θ̈ + θ = 0 returns to θ = 0 after half a period), each
+/// θ̇+ the closed-form map v sin v of the one before; above the cycle it creeps back, below it
+/// drifts away (the semi-stability); the CSV holds every reset.
+#[test]
+fn the_toy_simulates_reset_by_reset_as_its_return_map_says() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-toy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("toy.csv");
+    for (dv, creeps_back) in [("0.05", true), ("-0.05", false)] {
+        let perturb = format!("dv={dv}");
+        let (code, out, err) = orbitscope(&[
+            "simulate",
+            "--scenario",
+            "toy",
+            "--steps",
+            "8",
+            "--perturb",
+            &perturb,
+            "--json",
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let resets = v["resets"].as_array().unwrap();
+        assert_eq!(resets.len(), 8);
+        let mut previous = v["v0_rad_s"].as_f64().unwrap();
+        let mut last_distance = previous - v["v_star_rad_s"].as_f64().unwrap();
+        for (k, r) in resets.iter().enumerate() {
+            let t = r["t_s"].as_f64().unwrap();
+            assert!(
+                (t - (k + 1) as f64 * std::f64::consts::PI).abs() < 1e-9,
+                "t = {t}"
+            );
+            let plus = r["v_plus_rad_s"].as_f64().unwrap();
+            assert!((plus - previous * previous.sin()).abs() < 1e-10, "{r}");
+            let d = r["distance_rad_s"].as_f64().unwrap();
+            if creeps_back {
+                assert!(
+                    0.0 < d && d < last_distance,
+                    "back to the cycle: {d} after {last_distance}"
+                );
+            } else {
+                assert!(
+                    d < last_distance && d < 0.0,
+                    "away from the cycle: {d} after {last_distance}"
+                );
+            }
+            previous = plus;
+            last_distance = d;
+        }
+        let text = std::fs::read_to_string(&csv).unwrap();
+        assert_eq!(text.lines().count(), 9, "{text}");
+        assert!(
+            text.starts_with("reset,t_s,v_minus_rad_s,v_plus_rad_s"),
+            "{text}"
+        );
+    }
+    let (code, _, err) = orbitscope(&["simulate", "toy", "--steps", "2", "--perturb", "spin=1"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("unknown name \"spin\""), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,8 +1,12 @@
-//! The toy's command: `analyze toy`.
+//! The toy's commands: `analyze toy` (its planned cycles) and `simulate toy` (reset after
+//! reset from a start next to one of them, against the closed-form return map v ↦ v sin v).
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
+use nalgebra::Vector2;
 
+use super::model::ToySystem;
 use super::planner::plan_toy_cycle;
+use crate::dynamics::{HybridSim, SimOptions, StepOutcome};
 
 /// `analyze toy`: the planner's cycles θ̇+ = 2πn + π/2, n = 0..5, and their stability.
 pub fn analyze(json: bool) -> Result<()> {
@@ -44,6 +48,184 @@ pub fn analyze(json: bool) -> Result<()> {
     Ok(())
 }
 
+/// One reset of `simulate toy`.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+struct Reset {
+    /// The reset's number (1, 2, …).
+    reset: usize,
+    /// When it happened, s.
+    t_s: f64,
+    /// θ̇ just before it, rad/s.
+    v_minus_rad_s: f64,
+    /// θ̇ just after it, rad/s.
+    v_plus_rad_s: f64,
+    /// The closed-form return map's image of the previous θ̇+, v sin v, rad/s.
+    map_rad_s: f64,
+    /// θ̇+ − v* of the chosen cycle, rad/s.
+    distance_rad_s: f64,
+}
+
+/// `simulate toy`: from (0, v*_n + δv), `steps` resets (or until the motion leaves θ ≥ 0 or
+/// dies out), each against the return map v ↦ v sin v.
+fn simulate(a: &SimulateArgs) -> Result<()> {
+    let settings: super::ToySettings = match &a.scenario {
+        Some(name) => {
+            let sc = crate::scenario::load(name)?;
+            if sc.kind.system().id() != super::ID {
+                bail!(
+                    "scenario {name} is a {} scenario, not the toy",
+                    sc.kind.name()
+                );
+            }
+            sc.config()
+        }
+        None => super::ToySettings::default(),
+    };
+    let cycle_n = a.cycle.unwrap_or(settings.cycle_n);
+    if cycle_n > super::MAX_CYCLE {
+        bail!(
+            "--cycle {cycle_n}: the toy's cycles here are n = 0..={}",
+            super::MAX_CYCLE
+        );
+    }
+    let mut dv = settings.perturbation_rad_s;
+    if let Some(text) = &a.perturb {
+        for (name, v) in
+            crate::scenario::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
+        {
+            match name.as_str() {
+                "dv" => dv = v,
+                other => bail!("--perturb: unknown name {other:?} (the toy's is dv, rad/s)"),
+            }
+        }
+    }
+    if let Some(path) = &a.csv {
+        crate::output::check_writable([path.as_path()])?;
+    }
+    let v_star = ToySystem::cycle_velocity(cycle_n);
+    let v0 = v_star + dv;
+    if v0 <= 0.0 {
+        bail!("v = v* + dv = {v0} rad/s ≤ 0 leaves θ ≥ 0 at once; choose a smaller dv");
+    }
+    let mut sim = HybridSim::new(
+        &ToySystem,
+        0.0,
+        Vector2::new(0.0, v0),
+        SimOptions::with_tol(a.tol),
+    )?;
+    let mut resets = Vec::with_capacity(a.steps);
+    let mut v_prev = v0;
+    let mut ended = None;
+    while resets.len() < a.steps {
+        match sim.step(f64::INFINITY)? {
+            StepOutcome::Event(ev) => {
+                let r = Reset {
+                    reset: resets.len() + 1,
+                    t_s: ev.t_s,
+                    v_minus_rad_s: ev.pre[1],
+                    v_plus_rad_s: ev.post[1],
+                    map_rad_s: v_prev * v_prev.sin(),
+                    distance_rad_s: ev.post[1] - v_star,
+                };
+                resets.push(r);
+                v_prev = ev.post[1];
+                if v_prev <= 1e-9 {
+                    ended = Some(if v_prev <= 0.0 {
+                        "θ̇+ ≤ 0 sends the motion into θ < 0, where the toy is not defined"
+                    } else {
+                        "the motion died out at θ = 0 (v ↦ v sin v ≈ v² goes to 0)"
+                    });
+                    break;
+                }
+            }
+            StepOutcome::InternalStep | StepOutcome::EndTime => {}
+        }
+    }
+    let worst = resets
+        .iter()
+        .map(|r| (r.v_plus_rad_s - r.map_rad_s).abs())
+        .fold(0.0, f64::max);
+    if let Some(path) = &a.csv {
+        let mut t = crate::table::CsvTable::new(
+            crate::output::OutFile::create(path)?,
+            &[
+                "reset",
+                "t_s",
+                "v_minus_rad_s",
+                "v_plus_rad_s",
+                "map_rad_s",
+                "distance_rad_s",
+            ],
+        )?;
+        for r in &resets {
+            t.row(r)?;
+        }
+        t.finish()?.commit()?;
+    }
+    if a.json {
+        crate::outln!(
+            "{}",
+            serde_json::to_string(&serde_json::json!({
+                "cycle_n": cycle_n,
+                "v_star_rad_s": v_star,
+                "v0_rad_s": v0,
+                "resets": resets,
+                "max_map_difference_rad_s": worst,
+                "ended": ended,
+            }))?
+        );
+        return Ok(());
+    }
+    crate::outln!(
+        "Toy from v = v* {dv:+} rad/s next to the cycle n = {cycle_n} (v* = 2πn + π/2 = {v_star:.9} rad/s), tol {:e}",
+        a.tol
+    );
+    crate::outln!("  reset  t (s)          dθ/dt+ (rad/s)    v sin v (rad/s)   dθ/dt+ − v*");
+    for r in &resets {
+        crate::outln!(
+            "  {:<5}  {:<13.9}  {:<16.12}  {:<16.12}  {:+.6e}",
+            r.reset,
+            r.t_s,
+            r.v_plus_rad_s,
+            r.map_rad_s,
+            r.distance_rad_s
+        );
+    }
+    crate::outln!(
+        "  the simulated resets agree with the closed-form return map v ↦ v sin v within {worst:.1e} rad/s"
+    );
+    if let Some(why) = ended {
+        crate::outln!("  stopped after reset {}: {why}", resets.len());
+    }
+    Ok(())
+}
+
+/// Options of `simulate toy`.
+#[derive(clap::Args, Debug)]
+struct SimulateArgs {
+    /// A toy scenario (built-in `toy` or a file): its cycle and δv.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Resets to simulate (1–1 000 000).
+    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    steps: usize,
+    /// The cycle n to start next to (0–3; default: the scenario's).
+    #[arg(long)]
+    cycle: Option<usize>,
+    /// The start's offset from the cycle, `dv=VALUE` (rad/s; default: the scenario's).
+    #[arg(long, allow_hyphen_values = true)]
+    perturb: Option<String>,
+    /// Integration tolerance (rtol = atol).
+    #[arg(long, default_value_t = 1e-12)]
+    tol: f64,
+    /// Write every reset as CSV.
+    #[arg(long)]
+    csv: Option<std::path::PathBuf>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
 /// Options of `analyze toy`.
 #[derive(clap::Args, Debug)]
 struct AnalyzeArgs {
@@ -79,12 +261,17 @@ impl crate::cli::SystemCli for ToyCli {
     }
 
     fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
-        (verb == crate::cli::Verb::Analyze).then(|| {
-            crate::cli::command::<AnalyzeArgs>(
+        match verb {
+            crate::cli::Verb::Analyze => Some(crate::cli::command::<AnalyzeArgs>(
                 super::ID,
                 "The lecture's toy system θ̈ + θ = 0 on θ > 0, θ̇⁺ = θ̇⁻ sin θ̇⁻ at θ = 0: its planned cycles θ̇+ = 2πn + π/2 and their semi-stability.",
-            )
-        })
+            )),
+            crate::cli::Verb::Simulate => Some(crate::cli::command::<SimulateArgs>(
+                super::ID,
+                "Reset after reset from v* + δv next to a cycle, each against the closed-form return map v ↦ v sin v.",
+            )),
+            _ => None,
+        }
     }
 
     fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
@@ -102,6 +289,7 @@ impl crate::cli::SystemCli for ToyCli {
                 }
                 analyze(a.json)
             }
+            crate::cli::Verb::Simulate => simulate(&crate::cli::args::<SimulateArgs>(m)?),
             _ => crate::cli::unanswered(super::ID, verb),
         }
     }
