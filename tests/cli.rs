@@ -1087,3 +1087,50 @@ fn the_toy_simulates_reset_by_reset_as_its_return_map_says() {
     assert!(err.contains("unknown name \"spin\""), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `simulate --scenario compass-planned|compass-limping`: the app's live walker, impact after
+/// impact; after each full cycle x(0+) is closer to the cycle's start, by the closed loop's
+/// spectral radius (found by central differences of the return map: a second route).
+#[test]
+fn the_planned_compass_walks_back_to_its_cycle_at_its_spectral_radius() {
+    for (name, impacts, arcs) in [("compass-planned", 10, 1), ("compass-limping", 12, 2)] {
+        let steps = impacts.to_string();
+        let (code, out, err) = orbitscope(&[
+            "simulate",
+            "--scenario",
+            name,
+            "--steps",
+            &steps,
+            "--perturb",
+            "dq1=0.01",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let rows = v["impacts"].as_array().unwrap();
+        assert_eq!(rows.len(), impacts, "{name}");
+        for (k, r) in rows.iter().enumerate() {
+            assert_eq!(r["impact"].as_u64(), Some(k as u64 + 1), "{name}");
+            assert_eq!(
+                r["arc"].as_u64(),
+                Some(((k + 1) % arcs) as u64 + 1),
+                "{name}"
+            );
+        }
+        let d: Vec<f64> = rows
+            .iter()
+            .filter_map(|r| r["distance_to_start"].as_f64())
+            .collect();
+        assert_eq!(
+            d.len(),
+            impacts / arcs,
+            "{name}: one distance per full cycle"
+        );
+        let rho = v["spectral_radius"].as_f64().unwrap();
+        let ratio = d[d.len() - 1] / d[d.len() - 2];
+        assert!(
+            rho < 1.0 && (ratio - rho).abs() < 0.01 * rho,
+            "{name}: {ratio} vs ρ = {rho}"
+        );
+    }
+}

@@ -82,6 +82,132 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
     Ok(())
 }
 
+/// `simulate planned-compass`: the walker the app shows — its live driver, under each arc's
+/// computed torque — impact after impact from the cycle's start plus the perturbation; after
+/// each full cycle, the distance of x(0+) to the cycle's start.
+fn simulate(a: &SimulateArgs, name: &str) -> Result<()> {
+    use crate::live::{Command, Session};
+    use crate::systems::compass::model::CompassState;
+    let mut sc = crate::scenario::load(name)?;
+    if sc.kind.system().id() != super::ID {
+        bail!(
+            "scenario {name} is a {:?} scenario, not a planned compass",
+            sc.kind.name()
+        );
+    }
+    let mut config: PlannedConfig = sc.systems.get();
+    if let Some(text) = &a.perturb {
+        for (n, v) in
+            crate::scenario::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
+        {
+            let k = ["q1", "dq1", "q2", "dq2"]
+                .iter()
+                .position(|x| *x == n)
+                .ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--perturb: unknown name {n:?} (the walker's are q1, dq1, q2, dq2)"
+                    )
+                })?;
+            config.perturbation[k] = v;
+        }
+    }
+    sc.systems.set(config);
+    let mut s = Session::new(sc.session_config(false));
+    s.finish_jobs();
+    s.apply(Command::Reset);
+    let frame = |s: &mut Session| -> Result<super::PlannedFrame> {
+        s.snapshot()
+            .frame::<super::PlannedFrame>()
+            .cloned()
+            .ok_or_else(|| anyhow::anyhow!("not a planned compass"))
+    };
+    let first = frame(&mut s)?;
+    let Some(plan) = first.plan.clone() else {
+        bail!("no planned cycle: {}", first.plan_error.unwrap_or_default());
+    };
+    let start = CompassState::from(plan.cycle.arcs[0].start_state);
+    let mut rows = Vec::new();
+    for _ in 0..a.steps {
+        // To x(T−), then across the jump: exactly the app's "step" twice.
+        s.apply(Command::StepOnce);
+        s.apply(Command::StepOnce);
+        let snap = s.snapshot();
+        let f = frame(&mut s)?;
+        if f.walker.fallen || f.walker.step_index == 0 {
+            bail!("{}", snap.status.text);
+        }
+        let x = CompassState::from(f.walker.state);
+        rows.push(serde_json::json!({
+            "impact": f.walker.step_index,
+            "t_s": snap.t_s,
+            "arc": f.arc + 1,
+            "x_plus": f.walker.state,
+            "distance_to_start": (f.arc == 0).then(|| (x - start).norm()),
+        }));
+    }
+    if a.json {
+        crate::outln!(
+            "{}",
+            serde_json::to_string(&serde_json::json!({
+                "period_s": plan.gait.period_s,
+                "spectral_radius": plan.gait.spectral_radius,
+                "perturbation": config.perturbation,
+                "impacts": rows,
+            }))?
+        );
+        return Ok(());
+    }
+    crate::outln!(
+        "Planned {}-jump cycle at ψ = {:.4}° (period {:.6} s), started at its x(0+) plus {:?}",
+        first.jumps,
+        config.params.slope_rad.to_degrees(),
+        plan.gait.period_s,
+        config.perturbation
+    );
+    crate::outln!("  impact  t (s)        now on arc  |x(0+) − x*(0+)| after a full cycle");
+    for r in &rows {
+        crate::outln!(
+            "  {:<6}  {:<11.6}  {:<10}  {}",
+            r["impact"].as_u64().unwrap_or(0),
+            r["t_s"].as_f64().unwrap_or(f64::NAN),
+            r["arc"].as_u64().unwrap_or(0),
+            r["distance_to_start"]
+                .as_f64()
+                .map_or(String::new(), |d| format!("{d:.6e}"))
+        );
+    }
+    let d: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r["distance_to_start"].as_f64())
+        .collect();
+    if let [.., a, b] = d[..] {
+        crate::outln!(
+            "  the last full cycle shrank the distance by {:.4}; the closed loop's spectral radius (return map, central differences) is {:.4}",
+            b / a,
+            plan.gait.spectral_radius
+        );
+    }
+    Ok(())
+}
+
+/// Options of `simulate planned-compass`.
+#[derive(clap::Args, Debug)]
+struct SimulateArgs {
+    /// compass-planned (one jump, the default), compass-limping (two jumps) or a file of
+    /// either kind.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Impacts to walk (1–100 000).
+    #[arg(long, value_parser = crate::cli::count(1, 100_000))]
+    steps: usize,
+    /// Offset of the cycle's start, e.g. `dq1=0.05` (names q1, dq1, q2, dq2; rad, rad/s).
+    #[arg(long, allow_hyphen_values = true)]
+    perturb: Option<String>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
 /// Options of `analyze planned-compass`.
 #[derive(clap::Args, Debug)]
 struct AnalyzeArgs {
@@ -112,12 +238,17 @@ impl crate::cli::SystemCli for PlannedCli {
     }
 
     fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
-        (verb == crate::cli::Verb::Analyze).then(|| {
-            crate::cli::command::<AnalyzeArgs>(
+        match verb {
+            crate::cli::Verb::Analyze => Some(crate::cli::command::<AnalyzeArgs>(
                 super::ID,
                 "The actuated compass on a planned cycle (one jump, or two: the limping gait) under computed torque: the plan, F(γ−) against γ+ per arc, the multipliers by two routes.",
-            )
-        })
+            )),
+            crate::cli::Verb::Simulate => Some(crate::cli::command::<SimulateArgs>(
+                super::ID,
+                "Walk the planned cycle impact after impact under each arc's computed torque (the app's live walker), from its start plus a perturbation.",
+            )),
+            _ => None,
+        }
     }
 
     fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
@@ -133,6 +264,10 @@ impl crate::cli::SystemCli for PlannedCli {
                     );
                 }
                 analyze(&sc.systems.get(), super::jumps_of(sc.kind), a.json)
+            }
+            crate::cli::Verb::Simulate => {
+                let a = crate::cli::args::<SimulateArgs>(m)?;
+                simulate(&a, a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name()))
             }
             _ => crate::cli::unanswered(super::ID, verb),
         }
