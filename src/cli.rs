@@ -247,6 +247,12 @@ pub fn route_by_scenario(
     Ok(out)
 }
 
+/// The help of a `--scenario` option: `lead`, the built-in names from the registry, `tail`.
+pub fn scenario_help(lead: &str, tail: &str) -> String {
+    let names: Vec<&str> = systems::builtins().map(|b| b.scenario.name()).collect();
+    format!("{lead} ({}){tail}", names.join(", "))
+}
+
 /// `--slope-deg FROM:TO:N` as N slopes in rad, FROM to TO evenly (the sweeps' grid).
 pub fn parse_slope_range_deg(s: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = s.split(':').collect();

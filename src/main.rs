@@ -193,11 +193,12 @@ enum Command {
 
 #[derive(Subcommand, Debug)]
 enum ScenarioAction {
-    /// Print a built-in scenario (compass, compass-lqr, compass-planned, compass-limping, devil-stick, toy, compass-linkage,
-    /// rimless-wheel, simplest-walker, torso-biped, kneed-walker) as a starting point.
+    /// Print a built-in scenario as a starting point.
     Dump {
-        /// Built-in name: compass, compass-lqr, compass-planned, compass-limping, devil-stick, toy, compass-linkage,
-        /// rimless-wheel, simplest-walker, torso-biped or kneed-walker.
+        /// Built-in name (every registered scenario).
+        #[arg(value_parser = clap::builder::PossibleValuesParser::new(
+            orbitscope::systems::builtins().map(|b| b.scenario.name()),
+        ))]
         name: String,
         /// Write it to this file instead of standard output.
         #[arg(long)]

@@ -989,10 +989,11 @@ pub fn plan(
 /// The scenario and the walker's overrides, shared by the compass's commands and the app.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct WalkerArgs {
-    /// Scenario: a built-in name (compass, compass-lqr, compass-planned, compass-limping, toy, devil-stick, compass-linkage,
-    /// rimless-wheel, simplest-walker, torso-biped, kneed-walker) or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting
-    /// point.
-    #[arg(long)]
+    /// Scenario: a built-in name or a TOML file (the help lists the names from the registry).
+    #[arg(long, help = crate::cli::scenario_help(
+        "Scenario: a built-in name",
+        " or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting point.",
+    ))]
     pub scenario: Option<String>,
     /// Slope ψ in degrees (default: the lecture's 0.05 rad).
     #[arg(long, conflicts_with = "slope_rad", allow_hyphen_values = true)]

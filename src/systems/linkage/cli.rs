@@ -30,8 +30,8 @@ const ANALYZE_TOL: f64 = 1e-13;
 /// Options of `analyze linkage`.
 #[derive(clap::Args, Debug)]
 struct AnalyzeArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file with a [linkage]
-    /// section.
+    /// A built-in linkage scenario (`orbitscope methods` lists them) or a TOML file with a
+    /// [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
     /// Slope ψ in degrees (overrides the file's).
@@ -48,8 +48,8 @@ struct AnalyzeArgs {
 /// Options of `sweep linkage`.
 #[derive(clap::Args, Debug)]
 struct SweepArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file with a [linkage]
-    /// section.
+    /// A built-in linkage scenario (`orbitscope methods` lists them) or a TOML file with a
+    /// [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
     /// Slopes, degrees: FROM:TO:N (N ≥ 2 points, FROM < TO); the gait is found at FROM from
@@ -69,8 +69,8 @@ struct SweepArgs {
 /// Options of `simulate linkage`.
 #[derive(clap::Args, Debug)]
 struct SimulateArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file with a [linkage]
-    /// section.
+    /// A built-in linkage scenario (`orbitscope methods` lists them) or a TOML file with a
+    /// [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
     /// Number of steps (strikes; 1–1 000 000).
@@ -94,7 +94,7 @@ struct SimulateArgs {
 /// Options of `basin linkage`.
 #[derive(clap::Args, Debug)]
 pub(super) struct BasinArgs {
-    /// A built-in linkage (compass-linkage, rimless-wheel, simplest-walker, torso-biped) or a TOML file
+    /// A built-in linkage scenario (`orbitscope methods` lists them) or a TOML file
     /// with a [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     pub(super) scenario: String,
@@ -161,7 +161,7 @@ impl crate::cli::SystemCli for LinkageCli {
         match verb {
             Verb::Analyze => Some(command::<AnalyzeArgs>(
                 "linkage",
-                "A planar robot derived from a [linkage] scenario (compass-linkage, rimless-wheel, simplest-walker, torso-biped or a file): its period-1 gait and multipliers by two routes, or for a planned linkage ([linkage.plan]) its planned cycle with the open- and closed-loop multipliers.",
+                "A planar robot derived from a [linkage] scenario (a built-in one or a file): its period-1 gait and multipliers by two routes, or for a planned linkage ([linkage.plan]) its planned cycle with the open- and closed-loop multipliers.",
             )),
             Verb::Sweep => Some(command::<SweepArgs>(
                 "linkage",
