@@ -156,8 +156,14 @@ impl StickLive {
             } else {
                 [0.0; 5]
             },
-            // Bounded: a revolution lasts T (0.5 s by default); 5 s is a stalled stick.
-            player: Player::new(SimOptions::with_tol(LIVE_TOL), HISTORY_LEN, 5.0, ()),
+            // A revolution lasts T (0.5 s by default, up to 10 s in a file): no reset in 2 T
+            // (at least 5 s) is a stalled stick.
+            player: Player::new(
+                SimOptions::with_tol(LIVE_TOL),
+                HISTORY_LEN,
+                (2.0 * config.spec.period_s).max(5.0),
+                (),
+            ),
         };
         let spawned = BackgroundJob::spawn("orbitscope-plan", "the propeller cycle", move || {
             let started = Instant::now();
