@@ -1134,3 +1134,27 @@ fn the_planned_compass_walks_back_to_its_cycle_at_its_spectral_radius() {
         );
     }
 }
+
+/// A devil stick whose period leaves no propeller cycle (T = 6 s: the planning equations are
+/// not defined next to the search's last point) is one clear error, not the SVD's panic.
+#[test]
+fn a_stick_with_no_propeller_cycle_is_a_clear_error() {
+    let (code, text, err) = orbitscope(&["scenario", "dump", "devil-stick"]);
+    assert_eq!(code, 0, "{err}");
+    let dir = std::env::temp_dir().join(format!("orbitscope-stick6-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("stick6.toml");
+    assert!(text.contains("period_s = 0.5"), "{text}");
+    std::fs::write(&path, text.replace("period_s = 0.5", "period_s = 6.0")).unwrap();
+    let (code, _, err) = orbitscope(&["analyze", "--scenario", path.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        !err.contains("panicked") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(
+        err.contains("no shape tried has a propeller cycle"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

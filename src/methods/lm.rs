@@ -88,6 +88,22 @@ fn fd_jacobian(
     }
 }
 
+/// The singular values of the Jacobian at the solution; an error where a difference quotient
+/// is not finite (the equations are not defined next to it), instead of the SVD's panic.
+fn singular_values(jac: &DMatrix<f64>) -> Result<Vec<f64>, PlanError> {
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Err(PlanError::NotFinite(
+            "the Jacobian by central differences next to the last point".into(),
+        ));
+    }
+    Ok(jac
+        .clone()
+        .svd(false, false)
+        .singular_values
+        .as_slice()
+        .to_vec())
+}
+
 /// The guess and its residual, which must be finite.
 fn start(
     residual: &mut dyn FnMut(&[f64], &mut [f64]),
@@ -158,12 +174,6 @@ pub fn solve(
     }
     let residual_norm = max_abs(&r);
     fd_jacobian(&mut residual, &z, opts.fd_step, &mut jac, &mut rp, &mut rm);
-    let singular_values = jac
-        .clone()
-        .svd(false, false)
-        .singular_values
-        .as_slice()
-        .to_vec();
     if residual_norm > opts.tol.max(1e-10) {
         return Err(PlanError::Stalled {
             residual: residual_norm,
@@ -171,6 +181,7 @@ pub fn solve(
             z,
         });
     }
+    let singular_values = singular_values(&jac)?;
     Ok(Solution {
         z,
         residual: residual_norm,
@@ -232,7 +243,7 @@ pub fn solve_min_norm(
         });
     }
     fd_jacobian(&mut residual, &z, opts.fd_step, &mut jac, &mut rp, &mut rm);
-    let singular_values = jac.svd(false, false).singular_values.as_slice().to_vec();
+    let singular_values = singular_values(&jac)?;
     Ok(Solution {
         z,
         residual: res,
