@@ -309,11 +309,6 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
         self.now.status = status;
     }
 
-    /// Adds a sample to the history (a state changed by the system outside a run).
-    pub fn record(&mut self, s: S) {
-        push_bounded(&mut self.now.history, self.history_len, s);
-    }
-
     /// There is motion to play.
     pub fn running(&self) -> bool {
         !self.now.stopped
