@@ -26,7 +26,7 @@
 //! texture has the target's size and format, so every triangle is drawn at the same
 //! coordinates with the same pipeline as in the frame. A new font glyph (a partial atlas
 //! update) changes no texel a drawn triangle sampled (egui keeps a texel of padding between
-//! glyphs); a replaced or freed texture redraws everything. Tests: in `tests/render.rs`,
+//! glyphs); a replaced or freed texture redraws everything. Tests: in `tests/it/render.rs`,
 //! `cached_regions_paint_what_a_direct_draw_paints` (48 frames of a walking session with
 //! layers, themes and windows switched, byte for byte against the same frames drawn in full,
 //! with the copies as transfers and as draws) and `egui_pass_paints_what_egui_wgpu_paints`

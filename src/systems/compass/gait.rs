@@ -97,7 +97,7 @@ impl Default for GaitOptions {
 
 /// Integration tolerance (rtol = atol) of the walks that are watched rather than
 /// differentiated: the live walker, the basin's and the bifurcation diagram's brute-force
-/// walks, the soak run and the walking benchmark. Measured (tests/compass.rs): 20 steps from a
+/// walks, the soak run and the walking benchmark. Measured (tests/it/compass.rs): 20 steps from a
 /// perturbed start agree with the same steps at 1e-13 to about 1e-10 in the state (1.3e-10),
 /// far below a pixel of any view and the basin's 1e-6 "converged" threshold.
 pub const WALK_TOL: f64 = 1e-10;

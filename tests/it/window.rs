@@ -69,8 +69,7 @@ fn app_opens_the_devil_stick() {
     assert!(n > 100, "only {n} stick pixels");
 }
 
-#[path = "common/xwindow.rs"]
-mod xwindow;
+use crate::common::xwindow;
 
 use orbitscope::render::scene::palette;
 use serde_json::Value;
@@ -1492,7 +1491,7 @@ fn the_torso_biped_walks_in_the_window_and_its_controller_reaches_it() {
         ),
     );
     // A push just after a strike, recovered. (Paused since the arc's check: step to the next
-    // strike, apply it, push — the phase tests/torso_biped.rs pushes at. The test used to press
+    // strike, apply it, push — the phase tests/it/torso_biped.rs pushes at. The test used to press
     // "push → 25 N·s" at whatever phase the click hit; it fell now and then: 25 N·s just
     // after a strike is outside the closed loop's region with the motors' 300 N·m, as
     // `simulate --scenario torso-biped --push=25,0` says (20 N·s recovers).)

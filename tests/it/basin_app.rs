@@ -2,7 +2,7 @@
 //! computes (the walker's slice of Γ+, the devil stick's closed loop on φ = 0), refuses what it
 //! cannot, and the bottom-right view draws each cell's class where the data put it.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;

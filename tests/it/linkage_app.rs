@@ -4,7 +4,7 @@
 //! spectral radius, the slope re-solves the gait, a wheel too slow to roll over falls with a
 //! clear status, and the rendered mechanism is where its links are.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;

@@ -121,7 +121,7 @@ fn diagram_view_draws_the_branches_and_the_walker_slope() {
     assert!((diagram_slope_at(&d, &outer, 1.0, x) - psi as f64).abs() < 0.01);
 }
 
-mod common;
+use crate::common;
 
 #[test]
 fn switch_asks_for_the_diagram_and_a_click_sets_the_slope() {

@@ -182,7 +182,7 @@ fn analyze_reports_the_planned_cycle_and_both_loops_by_two_routes() {
 
 #[test]
 fn bad_plan_and_lqr_sections_are_refused_with_their_line() {
-    let base = include_str!("../assets/scenarios/torso-biped.toml");
+    let base = include_str!("../../assets/scenarios/torso-biped.toml");
     let dir = std::env::temp_dir().join(format!("orbitscope-torso-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let cases: [(&str, &str, &str); 5] = [
@@ -217,7 +217,7 @@ fn bad_plan_and_lqr_sections_are_refused_with_their_line() {
         );
     }
     // A plan for a walker without motors: one degree of underactuation is required.
-    let compass = include_str!("../assets/scenarios/compass-linkage.toml");
+    let compass = include_str!("../../assets/scenarios/compass-linkage.toml");
     let path = dir.join("compass-plan.toml");
     std::fs::write(
         &path,

@@ -10,7 +10,7 @@ use orbitscope::live::{Command, SessionConfig, Snapshot, WorkerHandle};
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::panel::{SLOPE_LABEL, SLOPE_RANGE_DEG};
 
-mod common;
+use crate::common;
 
 fn harness(snap: Option<Snapshot>) -> egui_kittest::Harness<'static, common::UiState> {
     common::harness(UiModel::new(Default::default(), 1.0), snap)

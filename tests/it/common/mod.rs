@@ -96,3 +96,6 @@ pub fn on_grid_line(v: &orbitscope::render::draw::ViewportDraw, px: f32, py: f32
         .any(|(_, gy)| (gy - py).abs() < 2.0);
     near_x || near_y
 }
+
+/// The real window under Xvfb, driven with xdotool and read back with xwd.
+pub mod xwindow;

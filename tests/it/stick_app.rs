@@ -272,7 +272,7 @@ fn worker_survives_a_panic_in_the_stick_scenario() {
     );
 }
 
-mod common;
+use crate::common;
 
 #[test]
 fn stick_panel_sends_gains_perturbation_kick_and_switch() {

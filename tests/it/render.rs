@@ -71,7 +71,7 @@ fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>)
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Default::default(), 1.0);
     // The legends (in the corner of each view where they hide the least) are tested in
-    // tests/axes.rs; here every curve is checked where it lies.
+    // tests/it/axes.rs; here every curve is checked where it lies.
     model.scene.layers.legends = false;
     let (rgba, _layout) = app.render(&mut model, &snap, time_s).expect("render");
     let views = app.draw_list().viewports.clone();
@@ -230,7 +230,7 @@ fn section_plane_is_blended_over_the_background() {
 
 #[test]
 fn screenshot_command_writes_a_png_and_rejects_bad_paths() {
-    let dir = std::env::temp_dir().join(format!("orbitscope-shot-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("orbitscope-render-shot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("frame.png");
     let run = |args: &[&str]| {

@@ -4,7 +4,7 @@
 //! moves by what a kick puts in (δq2 → δy, δq̇1 → δI = 2 q̇1 δq̇1 + δq̇1²), and the views draw
 //! the curve, γ± and the live y where the data put them.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;

@@ -3,7 +3,7 @@
 //! second-order prediction, a start below drifts away), "step" at the resets, the descriptor's
 //! checks, switching to and from the walker, and the rendered views where the data put them.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;
@@ -250,7 +250,7 @@ fn rendered_toy_views_are_where_the_data_put_them() {
     let f = snap.frame::<ToyFrame>().unwrap().clone();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(orbitscope::systems::toy::SCENARIO, 1.0);
-    // (The legends have their own test, tests/axes.rs.)
+    // (The legends have their own test, tests/it/axes.rs.)
     model.scene.layers.legends = false;
     let (rgba, layout) = app.render(&mut model, &snap, snap.t_s).expect("render");
     let views = app.draw_list().viewports.clone();
