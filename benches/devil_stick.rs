@@ -6,9 +6,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use orbitscope::app::views::build_scene;
-use orbitscope::live::{Session, SessionConfig};
 use orbitscope::render::draw::DrawList;
 use orbitscope::render::scene::{Layout, SceneOptions};
+use orbitscope::seam::SessionConfig;
+use orbitscope::shell::Session;
 use orbitscope::systems::devil_stick::control::{
     StickLqrWeights, StickMode, StickPerturbation, design_for, simulate,
 };
@@ -91,7 +92,7 @@ fn benches(c: &mut Criterion) {
     // The app: a session on the stick after the default perturbation, mid-run.
     let mut session = Session::new(SessionConfig {
         scenario: orbitscope::systems::devil_stick::SCENARIO,
-        systems: orbitscope::systems::SystemConfigs::default().with(
+        systems: orbitscope::seam::SystemConfigs::default().with(
             orbitscope::systems::devil_stick::StickConfig {
                 perturbation: [0.005, 0.02, 0.05, 0.2, 0.3],
                 ..Default::default()

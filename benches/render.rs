@@ -20,9 +20,10 @@ use std::hint::black_box;
 
 use orbitscope::app::views::build_scene;
 use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
-use orbitscope::live::{Command, SessionConfig, WorkerHandle};
 use orbitscope::render::draw::DrawList;
 use orbitscope::render::scene::{Layout, SceneOptions};
+use orbitscope::seam::{Command, SessionConfig};
+use orbitscope::shell::WorkerHandle;
 use orbitscope::systems::SnapshotFrames;
 
 fn worker_latency(c: &mut Criterion) {

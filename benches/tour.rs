@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use orbitscope::app::tour;
-use orbitscope::live::Session;
+use orbitscope::shell::Session;
 
 fn benches(c: &mut Criterion) {
     let t = tour::load(None).expect("the built-in tour");

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use orbitscope::app::frame::snapshot_after;
 use orbitscope::app::{OffscreenApp, UiModel};
-use orbitscope::live::{Command, SessionConfig};
+use orbitscope::seam::{Command, SessionConfig};
 
 /// Triangles, textured triangles and covered pixels (sum of triangle areas) of a mesh.
 fn mesh_stats(m: &egui::Mesh) -> (usize, usize, f64) {

@@ -81,7 +81,7 @@ pub trait SystemCli: Sync {
     }
     /// Why `verb`, which the system answers, does not run on its menu entry `scenario` (a
     /// linkage whose cycle is planned is not swept in the slope); none by default.
-    fn refuses(&self, verb: Verb, scenario: systems::Scenario) -> Option<&'static str> {
+    fn refuses(&self, verb: Verb, scenario: crate::seam::Scenario) -> Option<&'static str> {
         let _ = (verb, scenario);
         None
     }
@@ -89,8 +89,8 @@ pub trait SystemCli: Sync {
 
 /// Whether `orbitscope VERB --scenario NAME` runs for a scenario of kind `kind` (a menu entry
 /// or a file kind), and why not.
-pub fn cell(kind: systems::Scenario, verb: Verb) -> Cell {
-    let id = kind.system().id();
+pub fn cell(kind: crate::seam::Scenario, verb: Verb) -> Cell {
+    let id = crate::registry::system_of(kind);
     let Some(cli) = REGISTRY.iter().find(|s| s.id() == id) else {
         return Cell::No("the system has no command line".into());
     };
@@ -120,8 +120,8 @@ pub enum Cell {
 /// The method × scenario table from the registries: every built-in scenario (rows, menu
 /// order) by every verb (columns, [`Verb::ALL`] order), as `orbitscope VERB --scenario NAME`
 /// routes it.
-pub fn methods() -> Vec<(systems::Scenario, Vec<Cell>)> {
-    systems::Scenario::all()
+pub fn methods() -> Vec<(crate::seam::Scenario, Vec<Cell>)> {
+    crate::registry::scenarios()
         .map(|scenario| {
             let cells = Verb::ALL
                 .into_iter()
@@ -235,7 +235,7 @@ pub fn route_by_scenario(
         _ => return Ok(args),
     };
     let sc = crate::scenario::load(&name).map_err(|e| e.to_string())?;
-    let id = sc.kind.system().id();
+    let id = crate::registry::system_of(sc.kind);
     if let Cell::No(why) = cell(sc.kind, verb) {
         return Err(format!(
             "{name} is a {id} scenario, and `{} {id}` does not run on it: {why} (`orbitscope methods` lists what runs)",
@@ -249,7 +249,9 @@ pub fn route_by_scenario(
 
 /// The help of a `--scenario` option: `lead`, the built-in names from the registry, `tail`.
 pub fn scenario_help(lead: &str, tail: &str) -> String {
-    let names: Vec<&str> = systems::builtins().map(|b| b.scenario.name()).collect();
+    let names: Vec<&str> = crate::registry::builtins()
+        .map(|b| b.scenario.name())
+        .collect();
     format!("{lead} ({}){tail}", names.join(", "))
 }
 

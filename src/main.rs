@@ -9,8 +9,8 @@ use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use orbitscope::app::{AppOptions, CaptureOptions, capture, run_app};
-use orbitscope::live::SessionConfig;
 use orbitscope::scenario;
+use orbitscope::seam::SessionConfig;
 use orbitscope::systems::compass::cli::WalkerArgs;
 
 #[derive(Parser, Debug)]
@@ -197,7 +197,7 @@ enum ScenarioAction {
     Dump {
         /// Built-in name (every registered scenario).
         #[arg(value_parser = clap::builder::PossibleValuesParser::new(
-            orbitscope::systems::builtins().map(|b| b.scenario.name()),
+            orbitscope::registry::builtins().map(|b| b.scenario.name()),
         ))]
         name: String,
         /// Write it to this file instead of standard output.
@@ -253,9 +253,7 @@ fn session_config(walker: &WalkerArgs, playing: bool) -> Result<SessionConfig> {
 fn perturbed_config(walker: &WalkerArgs, perturb: Option<&str>) -> Result<SessionConfig> {
     let mut config = session_config(walker, true)?;
     if let Some(p) = perturb {
-        config
-            .scenario
-            .system()
+        orbitscope::registry::system(config.scenario)
             .set_perturbation(p, &mut config.systems)
             .map_err(anyhow::Error::msg)?;
     }
@@ -507,7 +505,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                 sc.kind.name(),
                 sc.description
             );
-            for line in sc.kind.system().describe(sc.kind, &sc.systems) {
+            for line in orbitscope::registry::system(sc.kind).describe(sc.kind, &sc.systems) {
                 orbitscope::outln!("  {line}");
             }
             Ok(())

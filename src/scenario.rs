@@ -1,15 +1,17 @@
 //! Scenario files: TOML descriptions of a system and its parameters. The built-in scenarios
 //! are the files in `assets/scenarios/`, embedded in the binary and listed by the registered
-//! systems ([`crate::systems::System::builtins`]); a user's file is read the same way. This
+//! systems ([`crate::seam::System::builtins`]); a user's file is read the same way. This
 //! module reads the `[scenario]` header and hands the file to the system its `kind` names,
 //! which reads its own sections through a [`ScenarioFile`]. Every error names the file, the
 //! line, the field, the value and what is allowed; unknown fields are errors, with a
 //! suggestion when a known field is close.
 
 use serde::Deserialize;
-use serde::de::DeserializeOwned;
 
-use crate::systems::{self, Config, Scenario, SystemConfigs};
+use crate::registry;
+use crate::seam::{
+    Config, Header, Scenario, ScenarioError, ScenarioFile, SessionConfig, SystemConfigs,
+};
 
 /// A validated scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,8 +35,8 @@ impl LoadedScenario {
     }
 
     /// The session that runs this scenario (no perturbations; `playing` or paused).
-    pub fn session_config(&self, playing: bool) -> crate::live::SessionConfig {
-        crate::live::SessionConfig {
+    pub fn session_config(&self, playing: bool) -> SessionConfig {
+        SessionConfig {
             scenario: self.kind,
             playing,
             speed: 1.0,
@@ -43,239 +45,12 @@ impl LoadedScenario {
     }
 }
 
-/// Why a scenario could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ScenarioError {
-    /// The file could not be read (or is larger than [`crate::input::MAX_TEXT_BYTES`]).
-    #[error("scenario file: {0}")]
-    Read(#[from] crate::input::InputError),
-    /// Not valid TOML, a wrong type, a missing or unknown field.
-    #[error("{file}:{line}: {message}{hint}")]
-    Syntax {
-        /// The file.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// The parser's message.
-        message: String,
-        /// ", did you mean …?" or empty.
-        hint: String,
-    },
-    /// A value outside its range.
-    #[error("{file}:{line}: {field} = {value} is out of range: it must be {allowed}")]
-    Range {
-        /// The file.
-        file: String,
-        /// 1-based line (0 when the field is not in the file).
-        line: usize,
-        /// The field (section.key).
-        field: String,
-        /// The value given.
-        value: String,
-        /// The allowed range, in words.
-        allowed: String,
-    },
-    /// Neither a built-in name nor a readable file.
-    #[error(
-        "unknown scenario {name:?}: not a built-in ({}) and no such file",
-        builtin_names()
-    )]
-    Unknown {
-        /// What was asked for.
-        name: String,
-    },
-}
-
 /// The built-in scenarios' names, comma-separated, in menu order.
 pub fn builtin_names() -> String {
-    systems::builtins()
+    registry::builtins()
         .map(|b| b.scenario.name())
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// The `[scenario]` header every file starts with (a system's own file type has it as its
-/// `scenario` field).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Header {
-    /// The menu entry: a built-in scenario's name.
-    pub kind: String,
-    /// Free text.
-    pub description: Option<String>,
-}
-
-/// One number or a list of them (`r = 0.1` or `r = [1, 1]`).
-#[derive(Debug, Deserialize)]
-#[serde(untagged)]
-pub enum NumOrList {
-    /// `r = 0.1`.
-    One(f64),
-    /// `r = [1, 1]`.
-    Many(Vec<f64>),
-}
-
-/// A scenario file being read: its name and text, for the systems' section readers.
-#[derive(Clone, Copy, Debug)]
-pub struct ScenarioFile<'a> {
-    /// Where it came from (a built-in name or a path).
-    pub source: &'a str,
-    /// The TOML text.
-    pub text: &'a str,
-}
-
-impl ScenarioFile<'_> {
-    /// The whole file as a system's own type (with `scenario: Header` and its sections, each
-    /// `#[serde(deny_unknown_fields)]`): a TOML error, a wrong type or an unknown field comes
-    /// back with its line and a suggestion.
-    pub fn sections<T: DeserializeOwned>(&self) -> Result<T, ScenarioError> {
-        toml::from_str(self.text).map_err(|e| self.syntax_error(&e))
-    }
-
-    fn syntax_error(&self, e: &toml::de::Error) -> ScenarioError {
-        let message = e.message().trim().to_string();
-        ScenarioError::Syntax {
-            file: self.source.to_string(),
-            line: e.span().map_or(0, |s| line_of(self.text, s.start)),
-            hint: hint_for(&message),
-            message,
-        }
-    }
-
-    /// The error "`field` = `value` … must be `allowed`" at the byte offset `at` of the file
-    /// (a value's span from a `toml::Spanned` field: for entries of arrays of tables, which
-    /// [`Self::range`] cannot place).
-    pub fn range_at(
-        &self,
-        at: usize,
-        field: &str,
-        value: impl ToString,
-        allowed: impl AsRef<str>,
-    ) -> ScenarioError {
-        ScenarioError::Range {
-            file: self.source.to_string(),
-            line: line_of(self.text, at),
-            field: field.to_string(),
-            value: compact_number(&value.to_string()),
-            allowed: allowed.as_ref().to_string(),
-        }
-    }
-
-    /// `section.key = value` is out of range: it must be `allowed` (with the line where the
-    /// file sets it).
-    pub fn range(
-        &self,
-        section: &str,
-        key: &str,
-        value: impl ToString,
-        allowed: impl AsRef<str>,
-    ) -> ScenarioError {
-        ScenarioError::Range {
-            file: self.source.to_string(),
-            line: line_of_key(self.text, section, key),
-            field: format!("{section}.{key}"),
-            value: compact_number(&value.to_string()),
-            allowed: allowed.as_ref().to_string(),
-        }
-    }
-}
-
-impl ScenarioFile<'_> {
-    /// `section.key`'s list as exactly `N` finite numbers, each ≥ 0 (`positive`: > 0), else
-    /// the range error saying `allowed`.
-    pub fn numbers<const N: usize>(
-        &self,
-        section: &str,
-        key: &str,
-        values: &[f64],
-        positive: bool,
-        allowed: &str,
-    ) -> Result<[f64; N], ScenarioError> {
-        let ok = |v: &f64| v.is_finite() && (*v > 0.0 || (!positive && *v == 0.0));
-        match <[f64; N]>::try_from(values) {
-            Ok(a) if a.iter().all(ok) => Ok(a),
-            _ => Err(self.range(section, key, format!("{values:?}"), allowed)),
-        }
-    }
-}
-
-/// Sets `dst` to `v` when the file gives it.
-pub fn set_if(dst: &mut f64, v: Option<f64>) {
-    if let Some(v) = v {
-        *dst = v;
-    }
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.iter().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != cb))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// ", did you mean `x`?" for an unknown field close to one the message says is expected, or
-/// which scenario kind a section of another system belongs to.
-fn hint_for(message: &str) -> String {
-    let Some(rest) = message.split("unknown field `").nth(1) else {
-        return String::new();
-    };
-    let Some(name) = rest.split('`').next() else {
-        return String::new();
-    };
-    let expected: Vec<&str> = rest
-        .split_once("expected")
-        .map(|(_, list)| list.split('`').skip(1).step_by(2).collect())
-        .unwrap_or_default();
-    if let Some((_, k)) = expected
-        .iter()
-        .map(|k| (edit_distance(name, k), k))
-        .filter(|(d, _)| *d <= 3)
-        .min()
-    {
-        return format!(" (did you mean `{k}`?)");
-    }
-    let section = format!("[{name}]");
-    systems::builtins()
-        .find(|b| b.toml.lines().any(|l| l.trim() == section))
-        .map(|b| {
-            format!(
-                " ({section} belongs to scenarios of kind {:?})",
-                b.scenario.name()
-            )
-        })
-        .unwrap_or_default()
-}
-
-/// 1-based line of byte offset `at`.
-fn line_of(text: &str, at: usize) -> usize {
-    text[..at.min(text.len())].matches('\n').count() + 1
-}
-
-/// 1-based line where `key = …` is set inside `[section]` (0 if absent).
-fn line_of_key(text: &str, section: &str, key: &str) -> usize {
-    let mut in_section = false;
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if t.starts_with('[') {
-            in_section = t.trim_start_matches('[').trim_end_matches(']').trim() == section;
-            continue;
-        }
-        if in_section
-            && let Some((k, _)) = t.split_once('=')
-            && k.trim() == key
-        {
-            return i + 1;
-        }
-    }
-    0
 }
 
 /// Parses and validates scenario text; `source` names it in errors.
@@ -287,14 +62,14 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         scenario: Header,
     }
     let head: HeaderOnly = file.sections()?;
-    let Some(kind) = Scenario::from_name(&head.scenario.kind) else {
+    let Some(kind) = registry::scenario(&head.scenario.kind) else {
         return Err(file.range(
             "scenario",
             "kind",
             format!("{:?}", head.scenario.kind),
             format!(
                 "one of {}",
-                Scenario::kinds()
+                registry::kinds()
                     .map(|k| format!("{:?}", k.name()))
                     .collect::<Vec<_>>()
                     .join(", ")
@@ -302,7 +77,9 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
         ));
     };
     let mut configs = SystemConfigs::default();
-    kind.system().read_scenario(kind, &file, &mut configs)?;
+    registry::system(kind)
+        .read_scenario(kind, &file, &mut configs)
+        .map_err(other_kind_hint)?;
     Ok(LoadedScenario {
         source: source.to_string(),
         kind,
@@ -313,7 +90,7 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
 
 /// The TOML text of a built-in scenario.
 pub fn builtin_text(name: &str) -> Option<&'static str> {
-    systems::builtins()
+    registry::builtins()
         .find(|b| b.scenario.name() == name)
         .map(|b| b.toml)
 }
@@ -327,50 +104,46 @@ pub fn load(name_or_path: &str) -> Result<LoadedScenario, ScenarioError> {
     if !path.exists() {
         return Err(ScenarioError::Unknown {
             name: name_or_path.to_string(),
+            builtins: builtin_names(),
         });
     }
     let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES)?;
     parse(name_or_path, &text)
 }
 
-/// `NAME=VALUE,…` (a perturbation: `q1=0.01,dq2=-0.05`) as (name, value) pairs in order: each
-/// value a finite number, each name once (`q1=0.01,q1=0.02` is refused, not summed). `what`
-/// names the option in messages.
-pub fn parse_assignments(what: &str, s: &str) -> Result<Vec<(String, f64)>, String> {
-    let mut out: Vec<(String, f64)> = Vec::new();
-    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let Some((name, value)) = part.split_once('=') else {
-            return Err(format!("{what}: '{part}' is not NAME=VALUE"));
-        };
-        let name = name.trim();
-        let v: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| format!("{what}: {name} = {:?} is not a number", value.trim()))?;
-        if !v.is_finite() {
-            return Err(format!("{what}: {name} = {} is not finite", value.trim()));
+/// An unknown section that belongs to another system's scenarios says which kind it belongs to.
+fn other_kind_hint(e: ScenarioError) -> ScenarioError {
+    match e {
+        ScenarioError::Syntax {
+            file,
+            line,
+            message,
+            hint,
+        } if hint.is_empty() => {
+            let hint = message
+                .split("unknown field `")
+                .nth(1)
+                .and_then(|rest| rest.split('`').next())
+                .map(|name| {
+                    let section = format!("[{name}]");
+                    registry::builtins()
+                        .find(|b| b.toml.lines().any(|l| l.trim() == section))
+                        .map(|b| {
+                            format!(
+                                " ({section} belongs to scenarios of kind {:?})",
+                                b.scenario.name()
+                            )
+                        })
+                        .unwrap_or_default()
+                })
+                .unwrap_or_default();
+            ScenarioError::Syntax {
+                file,
+                line,
+                message,
+                hint,
+            }
         }
-        if out.iter().any(|(n, _)| n == name) {
-            return Err(format!(
-                "{what}: {name} is given twice (each name at most once)"
-            ));
-        }
-        out.push((name.to_string(), v));
+        e => e,
     }
-    Ok(out)
-}
-
-/// A number as a message shows it: as typed, unless its plain decimal form runs long (Rust
-/// prints 1e-300 with 300 digits), then in exponent form (`1e-300`). Other text is returned
-/// as it is.
-pub fn compact_number(text: &str) -> String {
-    match text.parse::<f64>() {
-        Ok(v) if text.len() > 20 && v.is_finite() => format!("{v:e}"),
-        _ => text.to_string(),
-    }
-}
-
-/// [`compact_number`] of a value.
-pub fn compact(v: f64) -> String {
-    compact_number(&v.to_string())
 }

@@ -7,11 +7,12 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 
 use super::ui::{UiAction, UiModel, draw_ui};
-use crate::live::{Session, SessionConfig, Snapshot};
 use crate::render::draw::{DrawList, RectPx};
 use crate::render::offscreen::{Offscreen, write_png};
 use crate::render::scene::Layout;
 use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
+use crate::seam::{SessionConfig, Snapshot};
+use crate::shell::Session;
 
 /// The CPU side of a frame.
 pub struct ComposedFrame {
@@ -312,7 +313,7 @@ pub fn snapshot_at(config: SessionConfig, time_s: f64) -> anyhow::Result<Snapsho
 /// [`snapshot_at`] after applying `commands` to the fresh session.
 pub fn snapshot_after(
     config: SessionConfig,
-    commands: &[crate::live::Command],
+    commands: &[crate::seam::Command],
     time_s: f64,
 ) -> anyhow::Result<Snapshot> {
     if !time_s.is_finite() || !(0.0..=3600.0).contains(&time_s) {

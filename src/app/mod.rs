@@ -22,7 +22,7 @@ pub use window::{AppOptions, run_app};
 
 use std::path::Path;
 
-use crate::live::Snapshot;
+use crate::seam::Snapshot;
 
 /// Writes the snapshot's state history as CSV, in the running system's columns (for the
 /// walker `t_s,q1_rad,…,after_impact,hip_torque_nm`, for the devil stick

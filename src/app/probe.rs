@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
-use crate::live::Snapshot;
 use crate::render::draw::{DrawList, project_to_px};
+use crate::seam::Snapshot;
 
 /// A widget as the accessibility tree describes it.
 #[derive(Clone, Debug, PartialEq)]

@@ -13,7 +13,8 @@ use anyhow::{Context as _, Result, bail};
 
 use super::frame::OffscreenApp;
 use super::ui::UiModel;
-use crate::live::{Session, SessionConfig};
+use crate::seam::SessionConfig;
+use crate::shell::Session;
 
 /// Most frames per second (the app's tick).
 pub const MAX_FPS: u32 = 60;
@@ -74,7 +75,7 @@ pub struct RecordOptions {
     /// configuration's defaults (with `picture`).
     pub view: Option<Box<UiModel>>,
     /// Commands applied once the session has started (a tour step's slope, its requests).
-    pub commands: Vec<crate::live::Command>,
+    pub commands: Vec<crate::seam::Command>,
     /// Simulated time of the first frame, s (the session is simulated there first).
     pub start_s: f64,
 }

@@ -34,7 +34,8 @@ pub struct SoakViews {
 /// the `views` asked.
 pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) -> Result<()> {
     let all_views = views.all_views;
-    use crate::live::{Session, SessionConfig};
+    use crate::seam::SessionConfig;
+    use crate::shell::Session;
     use crate::systems::compass::gait::{section_coords, walk_step};
     let params = CompassParams::default();
     let model = CompassBiped::new(params)?;
@@ -71,7 +72,7 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
         app.set_cache_regions(views.region_cache);
         let mut ui = crate::app::UiModel::new(crate::systems::compass::PASSIVE, 1.0);
         if all_views {
-            session.apply(crate::live::Command::ComputeLinearization);
+            session.apply(crate::seam::Command::ComputeLinearization);
             session.finish_jobs();
             ui.every_view_on()?;
         }

@@ -14,8 +14,8 @@ use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 
 use crate::app::ui::{UiAction, UiModel};
-use crate::live::{Command, SessionConfig};
 use crate::render::scene::{OrbitCamera, SectionKind};
+use crate::seam::{Command, SessionConfig};
 
 /// The built-in tour through the lecture.
 pub const LECTURE_TOUR: &str = include_str!("../../assets/tour/lecture.toml");
@@ -160,7 +160,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<Tour> {
 fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
     let scenario_path = match base {
         Some(dir)
-            if crate::systems::Scenario::from_name(&spec.scenario).is_none()
+            if crate::registry::scenario(&spec.scenario).is_none()
                 && Path::new(&spec.scenario).is_relative() =>
         {
             dir.join(&spec.scenario).display().to_string()
@@ -171,18 +171,16 @@ fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
         .with_context(|| format!("scenario {:?}", spec.scenario))?;
     let mut config = loaded.session_config(spec.playing);
     if let Some(p) = &spec.perturb {
-        config
-            .scenario
-            .system()
+        crate::registry::system(config.scenario)
             .set_perturbation(p, &mut config.systems)
             .map_err(|e| anyhow::anyhow!("perturb {p:?}: {e}"))?;
     }
     if let Some(v) = spec.speed {
-        if !(v.is_finite() && (crate::live::MIN_SPEED..=crate::live::MAX_SPEED).contains(&v)) {
+        if !(v.is_finite() && (crate::seam::MIN_SPEED..=crate::seam::MAX_SPEED).contains(&v)) {
             bail!(
                 "speed = {v} is outside {}..{}",
-                crate::live::MIN_SPEED,
-                crate::live::MAX_SPEED
+                crate::seam::MIN_SPEED,
+                crate::seam::MAX_SPEED
             );
         }
         config.speed = v;
@@ -192,7 +190,7 @@ fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
     }
     let mut commands = Vec::new();
     if let Some(deg) = spec.slope_deg {
-        if crate::systems::system_of(config.scenario) != crate::systems::compass::ID {
+        if crate::registry::system_of(config.scenario) != crate::systems::compass::ID {
             bail!(
                 "slope_deg is the compass's; {} has its own file",
                 config.scenario.name()
@@ -226,7 +224,7 @@ fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
         }
     };
     if spec.linearization {
-        if crate::systems::system_of(config.scenario) != crate::systems::compass::ID {
+        if crate::registry::system_of(config.scenario) != crate::systems::compass::ID {
             bail!("linearization = true is the compass's window");
         }
         commands.push(Command::ComputeLinearization);

@@ -8,16 +8,16 @@ use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
 
 use super::views::{build_scene, views_of};
 use crate::app::views::Picture;
-use crate::live::Axis;
-use crate::live::{Command, Scenario, Snapshot, Status, StatusLevel};
 use crate::render::draw::{DrawList, RectPx};
 use crate::render::scene::{
     BASIN_PICTURE, Layout, OrbitCamera, SIDE_PANEL_PT, STATUS_BAR_PT, SceneOptions,
 };
+use crate::seam::Axis;
+use crate::seam::{Command, Scenario, Snapshot, Status, StatusLevel};
 use std::collections::BTreeMap;
 
-use crate::live::Descriptor;
-use crate::systems::SystemConfigs;
+use crate::seam::Descriptor;
+use crate::seam::SystemConfigs;
 
 /// What the user asked for in a frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,7 +39,7 @@ pub enum UiAction {
     /// Full screen on or off (F11).
     ToggleFullscreen,
     /// Restart the session with this configuration (a tour step).
-    Load(Box<crate::live::SessionConfig>),
+    Load(Box<crate::seam::SessionConfig>),
 }
 
 /// State of the UI (what is not in the simulation).
@@ -173,7 +173,7 @@ impl UiModel {
 impl UiModel {
     /// The model showing a session's configuration: scenario, slope, speed, gains and
     /// perturbations (so the panels show what a scenario file set).
-    pub fn from_config(config: &crate::live::SessionConfig) -> Self {
+    pub fn from_config(config: &crate::seam::SessionConfig) -> Self {
         let mut m = Self::new(config.scenario, config.speed);
         m.seed(&config.systems);
         m
@@ -395,9 +395,9 @@ fn controls(
     egui::ComboBox::from_label("scenario")
         .selected_text(model.scenario.name())
         // Every entry in view at once (egui's default height scrolls after about eight).
-        .height(40.0 * Scenario::all().count() as f32)
+        .height(40.0 * crate::registry::scenarios().count() as f32)
         .show_ui(ui, |ui| {
-            for s in Scenario::all() {
+            for s in crate::registry::scenarios() {
                 if ui
                     .selectable_value(&mut model.scenario, s, s.name())
                     .changed()

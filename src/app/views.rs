@@ -4,9 +4,9 @@
 //! status bar, the help window's frame) calls them; it names no system.
 
 use crate::app::ui::{UiAction, UiModel};
-use crate::live::{Scenario, Snapshot};
 use crate::render::draw::{DrawList, RectPx};
 use crate::render::scene::{Layout, SceneOptions, palette};
+use crate::seam::{Scenario, Snapshot};
 use crate::systems;
 
 /// A picture the bottom-right view can show instead of its default one: its name (the value of
@@ -21,7 +21,7 @@ pub struct Picture {
     /// The switch's tooltip.
     pub hover: &'static str,
     /// What computes it, if it is computed.
-    pub request: Option<crate::live::Command>,
+    pub request: Option<crate::seam::Command>,
 }
 
 /// Paints a view's title in its rectangle.
@@ -29,7 +29,7 @@ pub type TitleFn<'a> = dyn Fn(&RectPx, String) + 'a;
 
 /// A system's panels and the overlays of its views.
 pub trait SystemViews: Sync {
-    /// The registry's name of the system ([`crate::systems::system_of`]).
+    /// The registry's name of the system ([`crate::registry::system_of`]).
     fn id(&self) -> &'static str;
     /// Settings above the playback controls (the walker's slope); none by default.
     fn settings(
@@ -92,7 +92,7 @@ pub trait SystemViews: Sync {
     /// The command that computes `picture` (a name of
     /// [`crate::render::scene::SceneOptions::picture`]), if it is one of this system's and
     /// needs computing.
-    fn picture_request(&self, picture: &str) -> Option<crate::live::Command> {
+    fn picture_request(&self, picture: &str) -> Option<crate::seam::Command> {
         self.picture(picture).and_then(|p| p.request.clone())
     }
     /// This system's picture named `name`, if it has one.
@@ -102,10 +102,7 @@ pub trait SystemViews: Sync {
     /// The help window's text about the views.
     fn help(&self, ui: &mut egui::Ui);
     /// What the descriptor-drawn controls show for a configuration; none by default.
-    fn panel_values(
-        &self,
-        _configs: &crate::systems::SystemConfigs,
-    ) -> crate::app::ui::PanelValues {
+    fn panel_values(&self, _configs: &crate::seam::SystemConfigs) -> crate::app::ui::PanelValues {
         crate::app::ui::PanelValues::default()
     }
     /// The views themselves: the snapshot drawn into the layout's viewports (with no frame of
@@ -152,7 +149,7 @@ pub static REGISTRY: &[&dyn SystemViews] = &[
 
 /// The views of the system serving `scenario`.
 pub fn views_of(scenario: Scenario) -> &'static dyn SystemViews {
-    let id = systems::system_of(scenario);
+    let id = crate::registry::system_of(scenario);
     REGISTRY
         .iter()
         .copied()

@@ -13,10 +13,11 @@ use super::frame::compose;
 use super::record::LiveRecording;
 use super::ui::{UiAction, UiModel};
 use super::write_history_csv;
-use crate::live::{Command, SessionConfig, Snapshot, Status, WorkerError, WorkerHandle};
 use crate::render::draw::DrawList;
 use crate::render::offscreen::{Offscreen, write_png};
 use crate::render::{EguiFrame, Gpu, Renderer};
+use crate::seam::{Command, SessionConfig, Snapshot, Status};
+use crate::shell::{WorkerError, WorkerHandle};
 
 /// Options of the windowed app.
 #[derive(Clone, Debug, Default)]
@@ -41,7 +42,7 @@ pub fn open_scenario(name_or_path: &str) -> anyhow::Result<SessionConfig> {
 }
 
 /// The window's title for a scenario.
-fn window_title(scenario: crate::live::Scenario) -> String {
+fn window_title(scenario: crate::seam::Scenario) -> String {
     format!("orbitscope — {}", scenario.name())
 }
 
@@ -129,7 +130,7 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
 impl App {
     fn spawn_worker(&mut self) -> anyhow::Result<()> {
         let proxy = Mutex::new(self.proxy.clone());
-        let waker: crate::live::Waker = Arc::new(move || {
+        let waker: crate::shell::Waker = Arc::new(move || {
             if let Ok(p) = proxy.lock() {
                 let _ = p.send_event(Wake);
             }
@@ -423,7 +424,7 @@ impl App {
     }
 
     /// Restarts the worker's session with `config`; false (and a notice) if it is busy.
-    fn load(&mut self, config: crate::live::SessionConfig) -> bool {
+    fn load(&mut self, config: crate::seam::SessionConfig) -> bool {
         self.opts.config = config.clone();
         if let Some(w) = &self.worker
             && let Err(e) = w.send(Command::Load(Box::new(config)))

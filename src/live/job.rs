@@ -118,25 +118,25 @@ impl BasinJob {
         what: String,
         grid: usize,
         work: impl FnOnce() -> Result<crate::methods::basin::BasinPicture, String> + Send + 'static,
-    ) -> super::Status {
+    ) -> crate::seam::Status {
         if !(2..=MAX_APP_BASIN_GRID).contains(&grid) {
-            return super::Status::error(format!(
+            return crate::seam::Status::error(format!(
                 "basin not computed: the grid must be 2..={MAX_APP_BASIN_GRID} cells per side (got {grid})"
             ));
         }
         if self.job.is_some() {
-            return super::Status::warning("a basin is being computed already");
+            return crate::seam::Status::warning("a basin is being computed already");
         }
         match BackgroundJob::spawn("orbitscope-basin", what.clone(), work) {
             Ok(j) => {
                 self.job = Some(j);
-                super::Status::info(format!(
+                crate::seam::Status::info(format!(
                     "computing the basin of {what} ({grid}×{grid} starts)…"
                 ))
             }
-            Err(e) => {
-                super::Status::error(format!("basin not computed: cannot start its thread ({e})"))
-            }
+            Err(e) => crate::seam::Status::error(format!(
+                "basin not computed: cannot start its thread ({e})"
+            )),
         }
     }
 
@@ -147,7 +147,7 @@ impl BasinJob {
 
     /// Takes a finished basin (waits with `block`); returns the status to show when one
     /// arrived or failed.
-    pub fn poll(&mut self, block: bool) -> Option<super::Status> {
+    pub fn poll(&mut self, block: bool) -> Option<crate::seam::Status> {
         let job = self.job.as_ref()?;
         let got = job.poll(block);
         let what = job.label().to_string();
@@ -156,7 +156,7 @@ impl BasinJob {
             JobPoll::Done(Ok(p)) => {
                 let [c, per, f, u] = p.counts;
                 let n = (c + per + f + u).max(1) as f64;
-                let s = super::Status::info(format!(
+                let s = crate::seam::Status::info(format!(
                     "basin of {what}: converged {:.1} %, another attractor (periodic, or at rest) {:.1} %, failed {:.1} %, undecided {:.1} % ({:.1} s)",
                     100.0 * c as f64 / n,
                     100.0 * per as f64 / n,
@@ -167,8 +167,10 @@ impl BasinJob {
                 self.picture = Some(std::sync::Arc::new(p));
                 s
             }
-            JobPoll::Done(Err(e)) => super::Status::error(format!("basin not computed: {e}")),
-            JobPoll::Lost => super::Status::error("basin not computed: its thread stopped (panic)"),
+            JobPoll::Done(Err(e)) => crate::seam::Status::error(format!("basin not computed: {e}")),
+            JobPoll::Lost => {
+                crate::seam::Status::error("basin not computed: its thread stopped (panic)")
+            }
         };
         self.job = None;
         Some(status)

@@ -1,26 +1,17 @@
-//! The live shell behind the app: a [`Session`] runs the [`LiveSystem`] of the scenario shown
-//! in real time (playback, speed, scenario switching), and the [`worker`] thread owns a session
-//! and talks to the UI through a bounded channel of [`Command`]s in and a "newest wins" slot of
-//! [`Snapshot`]s out. What a system publishes for its views is its [`SystemFrame`].
+//! The live engine the systems build on: one event player ([`Player`]: time, state, the held
+//! event, history, checkpoints and rewind over one motion value the system defines), the
+//! checkpoints ([`Rewind`]) and background jobs ([`BackgroundJob`], [`BasinJob`]).
 //!
-//! Nothing here uses a GPU or UI crate: the app and the offscreen capture consume the
-//! [`Snapshot`] as plain data, and the tests drive a session or a worker directly.
+//! Nothing here uses a GPU or UI crate, and nothing here names a system, the registry or the
+//! shell (`crate::shell` runs a system in real time; `crate::seam` holds the traits).
 
 pub mod job;
 pub mod player;
 pub mod rewind;
-mod session;
-mod snapshot;
-mod system;
-pub mod worker;
 
 pub use job::{BackgroundJob, BasinJob, JobPoll};
-pub use player::{Failure, Held, Motion, Plant, Playback, Player, Ran, Segment};
-pub use rewind::{Mark, Rewind, Timeline};
-pub use session::{Command, MAX_SPEED, MIN_SPEED, Session, SessionConfig};
-pub use snapshot::{Scenario, Snapshot, Status, StatusLevel, interpolate};
-pub use system::{Axis, Descriptor, Handled, LiveSystem, SystemFrame};
-pub use worker::{Waker, WorkerError, WorkerHandle};
+pub use player::{Failure, Held, Motion, Plant, Player, Ran, Segment};
+pub use rewind::Rewind;
 
 /// Appends `v` to a history of at most `cap` entries, dropping the oldest (every live
 /// system's state history, footprints and iterates).

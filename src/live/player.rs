@@ -15,9 +15,9 @@ use std::fmt::Debug;
 use nalgebra::SVector;
 
 use super::push_bounded;
-use super::rewind::{Mark, Rewind, Timeline};
-use super::snapshot::Status;
+use super::rewind::Rewind;
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use crate::seam::{Mark, Playback, Status, Timeline};
 
 /// An event "step" stopped at: the system shows its x(T−), the jump is not applied yet.
 #[derive(Clone, Debug)]
@@ -442,7 +442,7 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
     pub fn kick<P: Plant<N, Sample = S, Trail = T>>(
         &mut self,
         plant: &P,
-        names: &[super::Axis],
+        names: &[crate::seam::Axis],
         dx: &[f64],
     ) {
         if !self.change_state(plant, "kick", |x| plant.kick(x, dx)) {
@@ -512,25 +512,6 @@ impl<const N: usize, S: Clone, T: Clone> Player<N, S, T> {
                 .record(self.now.t_s, Mark::Branch, self.now.clone());
         }
     }
-}
-
-/// What the shell asks of a player, whatever its state size: the default answers of a
-/// [`super::LiveSystem`] (time, status, timeline, rewind, branch).
-pub trait Playback {
-    /// Simulation time, s.
-    fn t_s(&self) -> f64;
-    /// The status line.
-    fn status(&self) -> &Status;
-    /// Replaces the status line.
-    fn say(&mut self, status: Status);
-    /// There is motion to play.
-    fn running(&self) -> bool;
-    /// The recorded span the scrubber offers.
-    fn timeline(&self) -> Option<Timeline>;
-    /// Back to a checkpoint ([`Player::rewind`]).
-    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool;
-    /// The recorded future is dropped ([`Player::branch`]).
-    fn branch(&mut self);
 }
 
 impl<const N: usize, S: Clone, T: Clone> Playback for Player<N, S, T> {

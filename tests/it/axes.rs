@@ -5,10 +5,10 @@
 
 use glam::Vec3;
 use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
-use orbitscope::live::SessionConfig;
 use orbitscope::render::axes::{TICK_SPACING_PT, data_to_px};
 use orbitscope::render::draw::{RectPx, ViewportDraw, project_to_px};
 use orbitscope::render::scene::palette;
+use orbitscope::seam::SessionConfig;
 
 const W: u32 = 1280;
 const H: u32 = 720;

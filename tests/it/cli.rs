@@ -617,7 +617,7 @@ fn help_texts_name_what_is_there() {
         &["screenshot", "--help"][..],
     ] {
         let (_, out, _) = orbitscope(cmd);
-        for b in orbitscope::systems::builtins() {
+        for b in orbitscope::registry::builtins() {
             assert!(
                 out.contains(b.scenario.name()),
                 "{cmd:?} lacks {:?}: {out}",
@@ -789,7 +789,7 @@ fn analyze_linkage_reproduces_the_compass_and_the_rimless_wheel() {
 /// file's slope; a verb the scenario's system does not answer says so.
 #[test]
 fn analyze_takes_any_scenario_and_the_system_comes_from_it() {
-    for name in orbitscope::systems::builtins().map(|b| b.scenario.name()) {
+    for name in orbitscope::registry::builtins().map(|b| b.scenario.name()) {
         let (code, out, err) = orbitscope(&["analyze", "--scenario", name, "--json"]);
         assert_eq!(code, 0, "{name}: {err}");
         let v: serde_json::Value =
@@ -990,7 +990,7 @@ fn every_cell_of_the_method_table_runs_or_says_why_not() {
     let table = methods();
     assert_eq!(
         table.len(),
-        orbitscope::systems::Scenario::all().count(),
+        orbitscope::registry::scenarios().count(),
         "a row per registered scenario"
     );
     let mut ran = 0;

@@ -9,9 +9,10 @@ use crate::common;
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;
 use orbitscope::app::ui::UiModel;
-use orbitscope::live::{Command, Session, SessionConfig, Snapshot};
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::palette;
+use orbitscope::seam::{Command, SessionConfig, Snapshot};
+use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::view::{CONSTRAINT_PICTURE, TRANSVERSE_PICTURE};
 

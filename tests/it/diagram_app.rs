@@ -7,9 +7,10 @@ use egui_kittest::kittest::Queryable;
 use glam::Vec3;
 use orbitscope::app::ui::{UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
-use orbitscope::live::{Command, Session, SessionConfig, Snapshot, StatusLevel};
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::palette;
+use orbitscope::seam::{Command, SessionConfig, Snapshot, StatusLevel};
+use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::model::CompassParams;
 use orbitscope::systems::compass::panel::{DIAGRAM_LABEL, DIAGRAM_REQUEST};
@@ -185,7 +186,7 @@ fn switch_asks_for_the_diagram_and_a_click_sets_the_slope() {
 
 #[test]
 fn worker_keeps_answering_while_the_diagram_is_computed_and_publishes_it_paused() {
-    use orbitscope::live::WorkerHandle;
+    use orbitscope::shell::WorkerHandle;
     use std::time::Duration;
     let worker = WorkerHandle::spawn(
         SessionConfig {

@@ -1,5 +1,5 @@
-//! The layering: the numerical core (`dynamics`, `models`, `methods`), the scenario files,
-//! the live shell and the systems' numerical files (everything under `systems/` but a
+//! The layering: the numerical core (`dynamics`, `models`, `methods`), the seam, the live
+//! engine, the shell, the scenario loader and the systems' numerical files (everything under `systems/` but a
 //! system's `view.rs`/`panel.rs`/`cli.rs`) compile without any GPU or UI crate — nothing there names
 //! egui, wgpu, winit or glam, nor the renderer or the app.
 
@@ -30,7 +30,7 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    for dir in ["dynamics", "models", "methods", "live", "systems"] {
+    for dir in ["dynamics", "models", "methods", "seam", "live", "shell", "systems"] {
         rust_files(&root.join(dir), &mut files);
     }
     // A system's views, panels and command line are the UI side of its folder.

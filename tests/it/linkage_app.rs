@@ -9,14 +9,15 @@ use crate::common;
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;
 use orbitscope::app::ui::UiModel;
-use orbitscope::live::{Command, Session, SessionConfig, StatusLevel};
 use orbitscope::render::draw::project_to_px;
+use orbitscope::seam::{Command, SessionConfig, StatusLevel};
+use orbitscope::seam::{Scenario, SystemConfigs};
+use orbitscope::shell::Session;
 use orbitscope::systems::compass::gait::{GaitOptions, find_gait_cold};
 use orbitscope::systems::compass::model::CompassParams;
 use orbitscope::systems::linkage::rimless::RimlessWheel;
 use orbitscope::systems::linkage::view::LINK_COLORS;
 use orbitscope::systems::linkage::{COMPASS_LINKAGE, FILE, LinkageFrame, RIMLESS_WHEEL};
-use orbitscope::systems::{Scenario, SystemConfigs};
 
 fn session(scenario: Scenario) -> Session {
     Session::new(SessionConfig {
@@ -198,7 +199,7 @@ fn a_users_linkage_file_opens_and_the_menu_switches_between_linkages() {
     std::fs::write(&path, text).unwrap();
     let sc = orbitscope::scenario::load(path.to_str().unwrap()).unwrap();
     assert_eq!(sc.kind, FILE);
-    assert_eq!(sc.kind.system().id(), "linkage");
+    assert_eq!(orbitscope::registry::system_of(sc.kind), "linkage");
     let mut s = Session::new(sc.session_config(true));
     let f = frame(&mut s);
     assert_eq!((f.dof, f.source.as_str(), f.slope_rad), (1, "linkage", 0.1));

@@ -4,13 +4,14 @@
 //! computed distance for the limping cycle, checked on the drawn geometry), and the closed
 //! loop's multipliers against the hybrid zero dynamics' ∏ δ²Ψ.
 
-use orbitscope::live::{Command, Scenario, Session, SessionConfig, Snapshot};
+use orbitscope::seam::{Command, SessionConfig, Snapshot};
+use orbitscope::shell::Session;
 use orbitscope::systems::compass::ReducedView;
 use orbitscope::systems::planned::PlannedFrame;
 
 fn session(scenario: &str) -> Session {
     let mut s = Session::new(SessionConfig {
-        scenario: Scenario::from_name(scenario).expect("a built-in scenario"),
+        scenario: orbitscope::registry::scenario(scenario).expect("a built-in scenario"),
         playing: true,
         ..SessionConfig::default()
     });

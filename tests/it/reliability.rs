@@ -6,8 +6,9 @@ use std::time::Duration;
 
 use nalgebra::Vector2;
 use orbitscope::dynamics::{HybridSim, HybridSystem, SimOptions};
-use orbitscope::live::worker::coalesce;
-use orbitscope::live::{Command, Session, SessionConfig, WorkerHandle};
+use orbitscope::seam::{Command, SessionConfig};
+use orbitscope::shell::worker::coalesce;
+use orbitscope::shell::{Session, WorkerHandle};
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use proptest::prelude::*;

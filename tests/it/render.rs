@@ -5,9 +5,9 @@ use std::process::Command;
 
 use glam::Vec3;
 use orbitscope::app::{OffscreenApp, UiModel, snapshot_at};
-use orbitscope::live::SessionConfig;
 use orbitscope::render::draw::{Rgba, ViewportDraw, project_to_px};
 use orbitscope::render::scene::palette;
+use orbitscope::seam::SessionConfig;
 use orbitscope::systems::SnapshotFrames;
 
 const W: u32 = 1280;
@@ -66,7 +66,7 @@ fn blend(top: Rgba, below: Rgba) -> [u8; 3] {
     u8s(palette::over(top, below))
 }
 
-fn render(time_s: f64) -> (Image, orbitscope::live::Snapshot, Vec<ViewportDraw>) {
+fn render(time_s: f64) -> (Image, orbitscope::seam::Snapshot, Vec<ViewportDraw>) {
     let snap = snapshot_at(SessionConfig::default(), time_s).expect("snapshot");
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(Default::default(), 1.0);
@@ -411,7 +411,7 @@ fn dashes_run_across_the_vertices_of_a_polyline() {
 #[test]
 fn egui_pass_paints_what_egui_wgpu_paints() {
     use orbitscope::app::frame::snapshot_after;
-    use orbitscope::live::Command as Cmd;
+    use orbitscope::seam::Command as Cmd;
     let lin = snapshot_after(SessionConfig::default(), &[Cmd::ComputeLinearization], 1.0)
         .expect("snapshot");
     let stick = snapshot_at(
@@ -424,7 +424,7 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
     let plain = |_: &mut UiModel| {};
     type Setup<'a> = (
         &'a str,
-        &'a orbitscope::live::Snapshot,
+        &'a orbitscope::seam::Snapshot,
         &'a dyn Fn(&mut UiModel),
     );
     let cases: [Setup; 3] = [
@@ -473,7 +473,7 @@ fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
 /// from the cache as well.
 #[test]
 fn cached_regions_paint_what_a_direct_draw_paints() {
-    use orbitscope::live::Session;
+    use orbitscope::shell::Session;
     // The cache with its copies as transfers after the pass (the default), the cache with
     // its copies drawn in the pass, no cache.
     let mut apps = [(true, true), (true, false), (false, true)].map(|(cache, transfer)| {

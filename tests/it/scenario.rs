@@ -1,12 +1,13 @@
 //! Scenario files: the built-ins parse and round-trip, every error names the file, the line,
 //! the field, the value and the allowed range; random edits of a valid file never panic.
 
-use orbitscope::scenario::{ScenarioError, builtin_text, load, parse};
+use orbitscope::scenario::{builtin_text, load, parse};
+use orbitscope::seam::ScenarioError;
 use proptest::prelude::*;
 
 #[test]
 fn builtins_parse_and_match_their_defaults() {
-    let names: Vec<_> = orbitscope::systems::builtins()
+    let names: Vec<_> = orbitscope::registry::builtins()
         .map(|b| b.scenario.name())
         .collect();
     assert_eq!(
@@ -25,7 +26,7 @@ fn builtins_parse_and_match_their_defaults() {
             "kneed-walker"
         ]
     );
-    for b in orbitscope::systems::builtins() {
+    for b in orbitscope::registry::builtins() {
         let (name, text) = (b.scenario.name(), b.toml);
         let s = parse(name, text).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(load(name).unwrap(), s);
@@ -123,7 +124,7 @@ fn errors_name_file_line_field_value_and_range() {
     assert!(err("[walker]\na_m = 1.0\n").contains("scenario"));
     // Files.
     match load("/nonexistent/dir/s.toml") {
-        Err(ScenarioError::Unknown { name }) => assert_eq!(name, "/nonexistent/dir/s.toml"),
+        Err(ScenarioError::Unknown { name, .. }) => assert_eq!(name, "/nonexistent/dir/s.toml"),
         other => panic!("{other:?}"),
     }
 }

@@ -5,13 +5,14 @@
 //! fall.
 
 use orbitscope::dynamics::HybridSystem;
-use orbitscope::live::{Command, Scenario, Session, SessionConfig, Snapshot};
+use orbitscope::seam::{Command, SessionConfig, Snapshot};
+use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
 
 fn session(scenario: &str) -> Session {
     let mut s = Session::new(SessionConfig {
-        scenario: Scenario::from_name(scenario).expect("a built-in scenario"),
+        scenario: orbitscope::registry::scenario(scenario).expect("a built-in scenario"),
         playing: true,
         ..SessionConfig::default()
     });
@@ -54,7 +55,7 @@ fn run_to_events(s: &mut Session, events: usize) -> f64 {
 
 #[test]
 fn every_system_shows_a_scrubbed_instant_as_the_motion_was_there() {
-    for scenario in Scenario::all() {
+    for scenario in orbitscope::registry::scenarios() {
         let name = scenario.name();
         let mut a = session(name);
         let t_end = run_to_events(&mut a, 3);
@@ -206,7 +207,7 @@ fn points_after(s: &mut Session, dt_s: f64) -> Vec<(String, [f64; 2])> {
 
 #[test]
 fn every_system_steps_kicks_rewinds_and_resets_alike() {
-    for scenario in Scenario::all() {
+    for scenario in orbitscope::registry::scenarios() {
         let name = scenario.name();
         let mut s = session(name);
         // "step": to just before the first event, its jump held…

@@ -9,10 +9,11 @@ use egui_kittest::kittest::Queryable;
 use glam::Vec3;
 use orbitscope::app::ui::{UiAction, UiModel};
 use orbitscope::app::{OffscreenApp, snapshot_at};
-use orbitscope::live::{Command, Session, SessionConfig, StatusLevel, WorkerHandle};
 use orbitscope::methods::lqr::geometric_contraction;
 use orbitscope::render::draw::{RectPx, project_to_px};
 use orbitscope::render::scene::palette;
+use orbitscope::seam::{Command, SessionConfig, StatusLevel};
+use orbitscope::shell::{Session, WorkerHandle};
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::devil_stick::control::{
     StickMode, StickPerturbation, design, scaled_norm, simulate,

@@ -7,8 +7,9 @@ use std::collections::HashMap;
 use std::process::Command;
 
 use orbitscope::figure::plot::{PlotSpec, Raster, Series, Style, render_plot_svg};
-use orbitscope::live::{Scenario, Session, SessionConfig};
 use orbitscope::render::axes::data_to_px;
+use orbitscope::seam::SessionConfig;
+use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use svg::parser::Event;
 
@@ -164,7 +165,7 @@ fn a_plot_as_svg_has_its_curve_where_the_data_put_it() {
 #[test]
 fn a_view_as_svg_is_its_data_on_its_axes_with_its_title() {
     let mut s = Session::new(SessionConfig {
-        scenario: Scenario::from_name("compass").unwrap(),
+        scenario: orbitscope::registry::scenario("compass").unwrap(),
         playing: true,
         ..SessionConfig::default()
     });

@@ -104,7 +104,7 @@ fn navigation_restarts_the_session_as_each_step_says() {
     let a = tour::go(&mut model, lin as isize - k);
     assert!(model.show_linearization);
     assert!(a.contains(&UiAction::Command(
-        orbitscope::live::Command::ComputeLinearization
+        orbitscope::seam::Command::ComputeLinearization
     )));
     // Past the last step: nothing.
     let n = t.steps.len() as isize;

@@ -8,9 +8,10 @@ use crate::common;
 use glam::Vec3;
 use orbitscope::app::OffscreenApp;
 use orbitscope::app::ui::UiModel;
-use orbitscope::live::{Command, Session, SessionConfig, StatusLevel};
 use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::palette;
+use orbitscope::seam::{Command, SessionConfig, StatusLevel};
+use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::toy::model::ToySystem;
 use orbitscope::systems::toy::view::{predicted_distances, return_map_box};
@@ -19,7 +20,7 @@ use orbitscope::systems::toy::{ToyFrame, ToySettings};
 fn toy_session(settings: ToySettings) -> Session {
     Session::new(SessionConfig {
         scenario: orbitscope::systems::toy::SCENARIO,
-        systems: orbitscope::systems::SystemConfigs::default().with(settings),
+        systems: orbitscope::seam::SystemConfigs::default().with(settings),
         playing: true,
         ..SessionConfig::default()
     })

@@ -6,7 +6,8 @@ use std::time::Duration;
 
 use egui_kittest::kittest::Queryable;
 use orbitscope::app::ui::{UiAction, UiModel};
-use orbitscope::live::{Command, SessionConfig, Snapshot, WorkerHandle};
+use orbitscope::seam::{Command, SessionConfig, Snapshot};
+use orbitscope::shell::WorkerHandle;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::panel::{SLOPE_LABEL, SLOPE_RANGE_DEG};
 
@@ -176,7 +177,7 @@ fn open_field_sends_the_scenario_and_the_session_loads_it() {
     // What the window does with it: the configuration, then the worker's Load command.
     let config = orbitscope::app::window::open_scenario("compass-lqr").unwrap();
     assert_eq!(config.scenario, orbitscope::systems::compass::ACTUATED);
-    let mut s = orbitscope::live::Session::new(SessionConfig::default());
+    let mut s = orbitscope::shell::Session::new(SessionConfig::default());
     s.apply(Command::Load(Box::new(config)));
     let snap = s.snapshot();
     assert!((snap.walker().params.slope_rad - 4.6f64.to_radians()).abs() < 1e-15);
@@ -298,7 +299,7 @@ fn a_combining_dot_shows_over_short_letters_and_hides_in_theta() {
 fn the_help_explains_every_view_and_picture_of_every_scenario() {
     use orbitscope::app::ui::VIEW_PLACES;
     use orbitscope::app::views::views_of;
-    for scenario in orbitscope::live::Scenario::all() {
+    for scenario in orbitscope::registry::scenarios() {
         let mut model = UiModel::new(scenario, 1.0);
         model.show_help = true;
         let mut h = common::harness(model, None);

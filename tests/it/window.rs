@@ -102,7 +102,7 @@ fn pick_scenario(app: &XApp, name: &str) {
     let menu = app.widget_where("the scenario menu", |w| {
         w["role"] == "ComboBox"
             && w["label"].is_null()
-            && orbitscope::systems::Scenario::kinds().any(|k| Some(k.name()) == w["value"].as_str())
+            && orbitscope::registry::kinds().any(|k| Some(k.name()) == w["value"].as_str())
     });
     app.click_widget(&menu);
     app.click("Button", name);

@@ -5,9 +5,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
-use orbitscope::live::{
-    Command, Session, SessionConfig, Snapshot, StatusLevel, WorkerError, WorkerHandle,
-};
+use orbitscope::seam::{Command, SessionConfig, Snapshot, StatusLevel};
+use orbitscope::shell::{Session, WorkerError, WorkerHandle};
 use orbitscope::systems::SnapshotFrames;
 
 const WAIT: Duration = Duration::from_secs(20);
@@ -235,7 +234,7 @@ fn actuated_scenario_holds_the_unstable_gait_only_with_the_controller() {
     let run = |on: bool| -> f64 {
         let mut s = Session::new(SessionConfig {
             scenario: orbitscope::systems::compass::ACTUATED,
-            systems: orbitscope::systems::SystemConfigs::default().with(
+            systems: orbitscope::seam::SystemConfigs::default().with(
                 orbitscope::systems::compass::CompassConfig {
                     params,
                     ..Default::default()

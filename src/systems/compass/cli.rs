@@ -1042,7 +1042,7 @@ impl BodyArgs {
 
     /// The walker `p` with the given values set.
     pub fn apply(&self, p: &mut CompassParams) {
-        use crate::scenario::set_if;
+        use crate::seam::set_if;
         set_if(&mut p.leg_mass_kg, self.leg_mass_kg);
         set_if(&mut p.hip_mass_kg, self.hip_mass_kg);
         set_if(&mut p.a_m, self.a_m);
@@ -1070,7 +1070,7 @@ impl WalkerArgs {
             p.validate().context("invalid walker parameters")?;
             Ok(())
         };
-        let id = sc.kind.system().id();
+        let id = crate::registry::system_of(sc.kind);
         if id == super::ID {
             let mut c: super::CompassConfig = sc.config();
             apply(&mut c.params)?;
@@ -1093,12 +1093,12 @@ impl WalkerArgs {
     /// The walker of a compass scenario (an error for another system's).
     pub fn params(&self) -> Result<CompassParams> {
         let sc = self.loaded()?;
-        if sc.kind.system().id() != super::ID {
+        if crate::registry::system_of(sc.kind) != super::ID {
             bail!(
                 "scenario {} is a {} scenario, which has no walker (try `orbitscope analyze {}`)",
                 sc.source,
                 sc.kind.name(),
-                sc.kind.system().id()
+                crate::registry::system_of(sc.kind)
             );
         }
         Ok(sc.config::<super::CompassConfig>().params)

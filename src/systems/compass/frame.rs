@@ -6,8 +6,8 @@ use std::any::Any;
 use std::io::Write;
 use std::sync::Arc;
 
-use crate::live::SystemFrame;
-use crate::live::interpolate;
+use crate::seam::SystemFrame;
+use crate::seam::interpolate;
 use crate::systems::compass::model::CompassParams;
 use crate::systems::compass::sweep::SweepReport;
 
@@ -41,17 +41,17 @@ pub struct CompassFrame {
     /// The controller of the actuated scenario, if designed.
     pub controller: Option<ControllerView>,
     /// The walker's bifurcation diagram, once computed
-    /// ([`crate::live::Command::ComputeDiagram`]).
+    /// ([`crate::seam::Command::ComputeDiagram`]).
     pub diagram: Option<Arc<SweepReport>>,
     /// A bifurcation diagram is being computed (on its own thread).
     pub diagram_pending: bool,
     /// The basin of the gait on a slice of Γ+, once asked for
-    /// ([`crate::live::Command::ComputeBasin`]).
+    /// ([`crate::seam::Command::ComputeBasin`]).
     pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
     /// A basin is being computed (on its own thread).
     pub basin_pending: bool,
     /// The walker's linearization and the lecture comparison, once asked for
-    /// ([`crate::live::Command::ComputeLinearization`]); its report says at which slope.
+    /// ([`crate::seam::Command::ComputeLinearization`]); its report says at which slope.
     pub linearization: Option<Arc<crate::systems::compass::linearization::LinearizationView>>,
     /// A linearization is being computed (on its own thread).
     pub linearization_pending: bool,

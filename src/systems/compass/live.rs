@@ -13,13 +13,15 @@ use super::frame::{CompassFrame, ControllerView, GaitView, Sample, WalkerPose};
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll,
-    LiveSystem, Motion, Plant, Playback, Player, Ran, Scenario, Segment, Status, SystemFrame,
+    BackgroundJob, BasinJob, Failure, Held, JobPoll, Motion, Plant, Player, Ran, Segment,
     push_bounded,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
-use crate::systems::SystemConfigs;
+use crate::seam::SystemConfigs;
+use crate::seam::{
+    Axis, Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemFrame,
+};
 use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
 use crate::systems::compass::gait::{GammaPlus, WALK_TOL, section_coords};

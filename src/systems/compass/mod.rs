@@ -30,9 +30,9 @@ pub use live::{CompassConfig, CompassLive, DESCRIPTOR};
 pub const ID: &str = "compass";
 pub mod scenario;
 
-use crate::live::LiveSystem;
-use crate::scenario::{ScenarioError, ScenarioFile};
-use crate::systems::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::LiveSystem;
+use crate::seam::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::{ScenarioError, ScenarioFile};
 
 /// The passive walker's menu entry.
 pub const PASSIVE: Scenario = Scenario::new("compass");

@@ -100,7 +100,7 @@ pub enum ParamError {
         value: f64,
     },
     /// A parameter is outside its allowed range.
-    #[error("parameter {field} = {} is out of range: it must be {allowed}", crate::scenario::compact(*value))]
+    #[error("parameter {field} = {} is out of range: it must be {allowed}", crate::seam::compact(*value))]
     OutOfRange {
         /// Parameter name.
         field: &'static str,

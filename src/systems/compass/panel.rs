@@ -14,8 +14,8 @@ use crate::app::ui::{
     orbit_camera, picture_switches, to_rect, weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
-use crate::live::{Command, Snapshot};
 use crate::render::scene::{BASIN_PICTURE, Layout, SectionKind};
+use crate::seam::{Command, Snapshot};
 
 /// Range of the slope slider, degrees.
 pub const SLOPE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.1..=10.0;
@@ -211,7 +211,7 @@ impl SystemViews for CompassViews {
         "R: reset to the gait (plus the perturbation)"
     }
 
-    fn panel_values(&self, configs: &crate::systems::SystemConfigs) -> PanelValues {
+    fn panel_values(&self, configs: &crate::seam::SystemConfigs) -> PanelValues {
         let c: super::CompassConfig = configs.get();
         PanelValues {
             perturbation: c.perturbation.to_vec(),
@@ -316,7 +316,7 @@ pub fn slope_deg(model: &mut UiModel) -> &mut f64 {
 pub fn perturbation_controls(
     ui: &mut egui::Ui,
     model: &mut UiModel,
-    descriptor: &'static crate::live::Descriptor,
+    descriptor: &'static crate::seam::Descriptor,
     heading: &str,
     actions: &mut Vec<UiAction>,
 ) {

@@ -8,8 +8,8 @@ use serde::Deserialize;
 use super::PASSIVE;
 use super::live::CompassConfig;
 use super::model::{CompassState, ParamError};
-use crate::scenario::{Header, NumOrList, ScenarioError, ScenarioFile, set_if};
-use crate::systems::Builtin;
+use crate::seam::Builtin;
+use crate::seam::{Header, NumOrList, ScenarioError, ScenarioFile, set_if};
 
 /// The compass's built-in scenarios: the passive walker at the lecture's slope and the
 /// actuated one past the period doubling.
@@ -136,7 +136,7 @@ pub(crate) fn read_walker(
 pub fn parse_perturbation(s: &str) -> Result<CompassState> {
     let mut d = CompassState::zeros();
     for (name, v) in
-        crate::scenario::parse_assignments("perturbation", s).map_err(anyhow::Error::msg)?
+        crate::seam::parse_assignments("perturbation", s).map_err(anyhow::Error::msg)?
     {
         let idx = match name.as_str() {
             "q1" => 0,

@@ -6,8 +6,8 @@ use std::any::Any;
 use std::io::Write;
 use std::sync::Arc;
 
-use crate::live::SystemFrame;
-use crate::live::interpolate;
+use crate::seam::SystemFrame;
+use crate::seam::interpolate;
 use crate::systems::devil_stick::model::StickParams;
 
 /// The first columns of the stick's CSV tables: time, state (r, θ, φ, ṙ, θ̇, φ̇) and the hand's

@@ -12,12 +12,12 @@ use std::time::Instant;
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
-use crate::live::{
-    Axis, BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, JobPoll, LiveSystem,
-    Motion, Plant, Playback, Player, Ran, Segment, Status, StatusLevel, SystemFrame,
-};
+use crate::live::{BackgroundJob, BasinJob, Failure, JobPoll, Motion, Plant, Player, Ran, Segment};
 use crate::methods::basin::{BasinPicture, Slice};
-use crate::systems::SystemConfigs;
+use crate::seam::SystemConfigs;
+use crate::seam::{
+    Axis, Command, Descriptor, Handled, LiveSystem, Playback, Status, StatusLevel, SystemFrame,
+};
 use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,

@@ -18,9 +18,9 @@ pub use live::{DESCRIPTOR, StickConfig, StickLive};
 /// The registry's name of this system.
 pub const ID: &str = "devil-stick";
 
-use crate::live::LiveSystem;
-use crate::scenario::{ScenarioError, ScenarioFile};
-use crate::systems::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::LiveSystem;
+use crate::seam::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::{ScenarioError, ScenarioFile};
 
 /// The devil stick's menu entry.
 pub const SCENARIO: Scenario = Scenario::new(ID);

@@ -13,8 +13,8 @@ use crate::app::ui::{
     help_entries, orbit_camera, picture_switches, weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
-use crate::live::{Command, Snapshot};
 use crate::render::scene::{BASIN_PICTURE, Layout};
+use crate::seam::{Command, Snapshot};
 
 /// Label of the devil stick's forces-view switch.
 pub const STICK_FORCES_LABEL: &str = "forces along the cycle (bottom right)";
@@ -127,7 +127,7 @@ impl SystemViews for StickViews {
         "R: reset to the cycle's start x*(0) (plus the perturbation)"
     }
 
-    fn panel_values(&self, configs: &crate::systems::SystemConfigs) -> PanelValues {
+    fn panel_values(&self, configs: &crate::seam::SystemConfigs) -> PanelValues {
         let st: super::StickConfig = configs.get();
         PanelValues {
             perturbation: st.perturbation.to_vec(),

@@ -9,8 +9,8 @@ use serde::Deserialize;
 use super::control::{StickLqrWeights, StickPerturbation};
 use super::model::StickParams;
 use super::propeller::{PropellerShape, PropellerSpec};
-use crate::scenario::{Header, NumOrList, ScenarioError, ScenarioFile, set_if};
-use crate::systems::Builtin;
+use crate::seam::Builtin;
+use crate::seam::{Header, NumOrList, ScenarioError, ScenarioFile, set_if};
 
 /// The devil stick's built-in scenario.
 pub const BUILTINS: [Builtin; 1] = [Builtin {
@@ -223,9 +223,7 @@ pub fn perturbation(s: Option<&str>) -> Result<StickPerturbation> {
         return Ok(StickPerturbation::DEFAULT);
     }
     let mut p = StickPerturbation::ZERO;
-    for (name, v) in
-        crate::scenario::parse_assignments("--perturb", s).map_err(anyhow::Error::msg)?
-    {
+    for (name, v) in crate::seam::parse_assignments("--perturb", s).map_err(anyhow::Error::msg)? {
         p.set(&name, v)
             .map_err(|e| anyhow::anyhow!("--perturb: {e}"))?;
     }

@@ -11,11 +11,9 @@ use nalgebra::Vector3;
 
 use super::model::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
-use crate::live::{
-    Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Playback, Player, Ran,
-    Segment, Status, SystemFrame, push_bounded,
-};
-use crate::systems::SystemConfigs;
+use crate::live::{Failure, Held, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::seam::SystemConfigs;
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Playback, Status, SystemFrame};
 use crate::systems::linkage::frame::{
     LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_STATE,
 };

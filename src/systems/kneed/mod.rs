@@ -9,11 +9,11 @@ pub mod panel;
 
 use std::sync::Arc;
 
-use crate::live::{Descriptor, LiveSystem, Scenario};
-use crate::scenario::{ScenarioError, ScenarioFile};
+use crate::seam::{Builtin, System, SystemConfigs};
+use crate::seam::{Descriptor, LiveSystem, Scenario};
+use crate::seam::{ScenarioError, ScenarioFile};
 use crate::systems::linkage::MAX_STATE;
 use crate::systems::linkage::scenario::LinkageScenario;
-use crate::systems::{Builtin, System, SystemConfigs};
 
 pub use live::KneedLive;
 

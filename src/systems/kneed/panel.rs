@@ -18,16 +18,16 @@ impl crate::app::views::SystemViews for KneedViews {
         super::ID
     }
     delegate! {
-        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::live::Snapshot>);
+        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
+        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
+        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::seam::Snapshot>);
         help(ui: &mut egui::Ui);
-        scene(snap: &crate::live::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
+        scene(snap: &crate::seam::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
     }
     fn axes<'a>(
         &self,
         model: &'a mut crate::app::ui::UiModel,
-        snap: Option<&crate::live::Snapshot>,
+        snap: Option<&crate::seam::Snapshot>,
     ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
         crate::systems::linkage::panel::LinkageViews.axes(model, snap)
     }
@@ -36,7 +36,7 @@ impl crate::app::views::SystemViews for KneedViews {
         &self,
         ui: &mut egui::Ui,
         model: &mut crate::app::ui::UiModel,
-        snap: Option<&crate::live::Snapshot>,
+        snap: Option<&crate::seam::Snapshot>,
         layout: &crate::render::scene::Layout,
         ppp: f32,
         actions: &mut Vec<crate::app::ui::UiAction>,

@@ -142,7 +142,7 @@ impl crate::cli::SystemCli for LinkageCli {
     fn refuses(
         &self,
         verb: crate::cli::Verb,
-        scenario: crate::systems::Scenario,
+        scenario: crate::seam::Scenario,
     ) -> Option<&'static str> {
         let planned = super::LinkageConfig::default()
             .description(scenario)

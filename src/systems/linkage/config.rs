@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use super::frame::MAX_LINKS;
 use super::scenario::LinkageScenario;
-use crate::live::{Axis, Descriptor, Scenario};
+use crate::seam::{Axis, Descriptor, Scenario};
 
 /// What the linkage systems start from: the descriptions read from scenario files, by menu
 /// entry (a built-in entry not listed starts from its built-in file), and the perturbation.

@@ -7,7 +7,7 @@ use std::any::Any;
 use std::io::Write;
 use std::sync::Arc;
 
-use crate::live::SystemFrame;
+use crate::seam::SystemFrame;
 use crate::table::CsvTable;
 
 /// Most links a live linkage has (the gait's section is built for 1 to 3 links).

@@ -25,10 +25,13 @@ use super::planned::{LiveLoop, Plannable};
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
-    BackgroundJob, BasinJob, Command, Descriptor, Failure, Handled, Held, JobPoll, LiveSystem,
-    Motion, Plant, Playback, Player, Ran, Scenario, Segment, Status, SystemFrame, push_bounded,
+    BackgroundJob, BasinJob, Failure, Held, JobPoll, Motion, Plant, Player, Ran, Segment,
+    push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
+use crate::seam::{
+    Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemFrame,
+};
 
 /// History kept, samples.
 const HISTORY_LEN: usize = 3000;
@@ -126,7 +129,7 @@ impl LiveSystem for LinkageLive {
     fn frame(&self) -> Arc<dyn SystemFrame> {
         self.walker.frame()
     }
-    fn save(&self, config: &mut crate::systems::SystemConfigs) {
+    fn save(&self, config: &mut crate::seam::SystemConfigs) {
         let mut c = self.config.clone();
         save_walker(self.walker.as_ref(), &mut c);
         config.set(c);
@@ -135,7 +138,7 @@ impl LiveSystem for LinkageLive {
 
 /// Merges what `walker` saves (its perturbation, its description) into `config`.
 fn save_walker(walker: &dyn LiveSystem, config: &mut LinkageConfig) {
-    let mut c = crate::systems::SystemConfigs::default();
+    let mut c = crate::seam::SystemConfigs::default();
     walker.save(&mut c);
     let saved: LinkageConfig = c.get();
     config.perturbation = saved.perturbation;
@@ -915,7 +918,7 @@ where
         })
     }
 
-    fn save(&self, config: &mut crate::systems::SystemConfigs) {
+    fn save(&self, config: &mut crate::seam::SystemConfigs) {
         config.set(LinkageConfig {
             files: vec![(self.scenario, self.description.clone())],
             perturbation: self.perturbation.to_vec(),
@@ -985,5 +988,5 @@ impl LiveSystem for Failed {
             control: None,
         })
     }
-    fn save(&self, _config: &mut crate::systems::SystemConfigs) {}
+    fn save(&self, _config: &mut crate::seam::SystemConfigs) {}
 }

@@ -37,9 +37,9 @@ pub use config::{LinkageConfig, descriptor};
 pub use frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};
 pub use live::{GAIT_TOL, LIVE_TOL, LinkageLive};
 
-use crate::live::LiveSystem;
-use crate::scenario::{ScenarioError, ScenarioFile};
-use crate::systems::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::LiveSystem;
+use crate::seam::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::{ScenarioError, ScenarioFile};
 
 /// The registry's name of this system.
 pub const ID: &str = "linkage";
@@ -204,7 +204,7 @@ impl System for Linkages {
         let c: LinkageConfig = configs.get();
         if let Some((_, d)) = c.files.first() {
             let n = 2 * d.linkage.links.len();
-            crate::live::Descriptor::check(descriptor(d.linkage.links.len()).perturbation, &v)
+            crate::seam::Descriptor::check(descriptor(d.linkage.links.len()).perturbation, &v)
                 .map_err(|e| format!("--perturb for this linkage is {n} numbers: {e}"))?;
         }
         configs.update(|c: &mut LinkageConfig| c.perturbation = v);

@@ -16,8 +16,8 @@ use crate::app::ui::{
     picture_switches, weight_sliders,
 };
 use crate::app::views::{Picture, SystemViews, TitleFn};
-use crate::live::{Command, Snapshot};
 use crate::render::scene::{BASIN_PICTURE, Layout};
+use crate::seam::{Command, Snapshot};
 
 /// Starts per side of the app's basin (64²: about 0.3 s for the wheel on 2 cores).
 pub const APP_BASIN_GRID: usize = 64;

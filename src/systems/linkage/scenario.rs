@@ -45,7 +45,7 @@ use toml::Spanned;
 
 use super::hybrid::{MotorSpec, PointRef, StrikeSpec};
 use super::model::{LinkSpec, Linkage, LinkageError};
-use crate::scenario::{ScenarioError, ScenarioFile};
+use crate::seam::{ScenarioError, ScenarioFile};
 
 /// A linkage scenario: the robot, its slope and its foot strike.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,10 +147,8 @@ pub fn load(name_or_path: &str) -> Result<LinkageScenario, ScenarioError> {
     let path = std::path::Path::new(name_or_path);
     if !path.exists() {
         return Err(ScenarioError::Unknown {
-            name: format!(
-                "{name_or_path} (built-in linkages: {})",
-                BUILTINS.map(|b| b.0).join(", ")
-            ),
+            name: name_or_path.to_string(),
+            builtins: BUILTINS.map(|b| b.0).join(", "),
         });
     }
     let text = crate::input::read_text(path, crate::input::MAX_TEXT_BYTES)?;
@@ -164,7 +162,7 @@ pub fn load(name_or_path: &str) -> Result<LinkageScenario, ScenarioError> {
 #[serde(deny_unknown_fields)]
 struct RawFile {
     #[allow(dead_code)]
-    scenario: crate::scenario::Header,
+    scenario: crate::seam::Header,
     linkage: RawLinkage,
 }
 

@@ -683,7 +683,7 @@ pub(crate) mod tests {
 
     pub(crate) fn torso() -> LinkageScenario {
         let text = include_str!("../../../assets/scenarios/torso-biped.toml");
-        read(&crate::scenario::ScenarioFile {
+        read(&crate::seam::ScenarioFile {
             source: "torso-biped",
             text,
         })

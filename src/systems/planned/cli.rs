@@ -86,10 +86,11 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
 /// computed torque — impact after impact from the cycle's start plus the perturbation; after
 /// each full cycle, the distance of x(0+) to the cycle's start.
 fn simulate(a: &SimulateArgs, name: &str) -> Result<()> {
-    use crate::live::{Command, Session};
+    use crate::seam::Command;
+    use crate::shell::Session;
     use crate::systems::compass::model::CompassState;
     let mut sc = crate::scenario::load(name)?;
-    if sc.kind.system().id() != super::ID {
+    if crate::registry::system_of(sc.kind) != super::ID {
         bail!(
             "scenario {name} is a {:?} scenario, not a planned compass",
             sc.kind.name()
@@ -98,7 +99,7 @@ fn simulate(a: &SimulateArgs, name: &str) -> Result<()> {
     let mut config: PlannedConfig = sc.systems.get();
     if let Some(text) = &a.perturb {
         for (n, v) in
-            crate::scenario::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
+            crate::seam::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
         {
             let k = ["q1", "dq1", "q2", "dq2"]
                 .iter()
@@ -257,7 +258,7 @@ impl crate::cli::SystemCli for PlannedCli {
                 let a = crate::cli::args::<AnalyzeArgs>(m)?;
                 let name = a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name());
                 let sc = crate::scenario::load(name)?;
-                if sc.kind.system().id() != super::ID {
+                if crate::registry::system_of(sc.kind) != super::ID {
                     bail!(
                         "scenario {name} is a {:?} scenario, not a planned compass (try --scenario compass-planned or compass-limping)",
                         sc.kind.name()

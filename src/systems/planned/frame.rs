@@ -5,7 +5,7 @@ use std::any::Any;
 use std::io::Write;
 use std::sync::Arc;
 
-use crate::live::SystemFrame;
+use crate::seam::SystemFrame;
 use crate::systems::compass::CompassFrame;
 use crate::systems::compass::GaitView;
 use crate::systems::compass::planner::PlannedCycle;

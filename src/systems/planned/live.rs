@@ -10,10 +10,12 @@ use super::frame::{PlanView, PlannedFrame};
 use super::plan::{MAX_ARC_S, plan_view};
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
-    Axis, BackgroundJob, Command, Descriptor, Failure, Handled, Held, JobPoll, LiveSystem, Motion,
-    Plant, Playback, Player, Ran, Scenario, Segment, Status, SystemFrame, push_bounded,
+    BackgroundJob, Failure, Held, JobPoll, Motion, Plant, Player, Ran, Segment, push_bounded,
 };
-use crate::systems::SystemConfigs;
+use crate::seam::SystemConfigs;
+use crate::seam::{
+    Axis, Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemFrame,
+};
 use crate::systems::compass::gait::CONTROLLED_WALK_TOL;
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use crate::systems::compass::planner::{ConstraintTorque, VhcBasis};

@@ -22,9 +22,9 @@ pub use plan::plan_view;
 /// The registry's name of this system.
 pub const ID: &str = "planned-compass";
 
-use crate::live::LiveSystem;
-use crate::scenario::{ScenarioError, ScenarioFile};
-use crate::systems::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::LiveSystem;
+use crate::seam::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::{ScenarioError, ScenarioFile};
 
 /// The one-jump planned cycle's menu entry.
 pub const ONE_JUMP: Scenario = Scenario::new("compass-planned");

@@ -8,8 +8,8 @@ use super::DESCRIPTOR;
 use super::frame::PlannedFrame;
 use crate::app::ui::{UiAction, UiModel, help_entries, orbit_camera, picture_switches};
 use crate::app::views::{Picture, SystemViews, TitleFn};
-use crate::live::Snapshot;
 use crate::render::scene::Layout;
+use crate::seam::Snapshot;
 use crate::systems::compass::panel::{EQUAL_SCALES_LABEL, Z_SURFACE_LABEL, perturbation_controls};
 use crate::systems::compass::view::{
     CONSTRAINT_PICTURE, DEFAULT_AXES, STATE_LABELS, TRANSVERSE_PICTURE, build_compass_scene,
@@ -247,7 +247,7 @@ impl SystemViews for PlannedViews {
         "R: back to the planned cycle's start (plus the perturbation)"
     }
 
-    fn panel_values(&self, configs: &crate::systems::SystemConfigs) -> crate::app::ui::PanelValues {
+    fn panel_values(&self, configs: &crate::seam::SystemConfigs) -> crate::app::ui::PanelValues {
         let c: super::PlannedConfig = configs.get();
         crate::app::ui::PanelValues {
             perturbation: c.perturbation.to_vec(),

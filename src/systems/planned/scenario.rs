@@ -5,8 +5,8 @@
 use serde::Deserialize;
 
 use super::live::PlannedConfig;
-use crate::scenario::{Header, ScenarioError, ScenarioFile};
-use crate::systems::Builtin;
+use crate::seam::Builtin;
+use crate::seam::{Header, ScenarioError, ScenarioFile};
 use crate::systems::compass::planner::VhcBasis;
 use crate::systems::compass::scenario::{RawWalker, read_walker};
 

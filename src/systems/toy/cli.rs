@@ -71,7 +71,7 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     let settings: super::ToySettings = match &a.scenario {
         Some(name) => {
             let sc = crate::scenario::load(name)?;
-            if sc.kind.system().id() != super::ID {
+            if crate::registry::system_of(sc.kind) != super::ID {
                 bail!(
                     "scenario {name} is a {} scenario, not the toy",
                     sc.kind.name()
@@ -91,7 +91,7 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     let mut dv = settings.perturbation_rad_s;
     if let Some(text) = &a.perturb {
         for (name, v) in
-            crate::scenario::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
+            crate::seam::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
         {
             match name.as_str() {
                 "dv" => dv = v,

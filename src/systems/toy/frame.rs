@@ -6,7 +6,7 @@ use std::any::Any;
 use std::io::Write;
 use std::sync::Arc;
 
-use crate::live::SystemFrame;
+use crate::seam::SystemFrame;
 
 /// One point of the toy's history.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -11,10 +11,8 @@ use nalgebra::Vector2;
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
 use crate::dynamics::SimOptions;
-use crate::live::{
-    Axis, Command, Descriptor, Failure, Handled, Held, LiveSystem, Motion, Plant, Playback, Player,
-    Ran, Segment, Status, SystemFrame, push_bounded,
-};
+use crate::live::{Failure, Held, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Playback, Status, SystemFrame};
 use crate::systems::toy::model::{ToyState, ToySystem};
 
 /// History kept, samples (a dozen resets at the integrator's step).
@@ -291,7 +289,7 @@ impl LiveSystem for ToyLive {
         })
     }
 
-    fn save(&self, config: &mut crate::systems::SystemConfigs) {
+    fn save(&self, config: &mut crate::seam::SystemConfigs) {
         config.set(self.settings);
     }
 }

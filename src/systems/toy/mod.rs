@@ -17,9 +17,9 @@ pub use live::{DESCRIPTOR, MAX_CYCLE, ToyLive, ToySettings};
 /// The registry's name of this system.
 pub const ID: &str = "toy";
 
-use crate::live::LiveSystem;
-use crate::scenario::{ScenarioError, ScenarioFile};
-use crate::systems::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::LiveSystem;
+use crate::seam::{Builtin, Scenario, System, SystemConfigs};
+use crate::seam::{ScenarioError, ScenarioFile};
 
 /// The toy's menu entry.
 pub const SCENARIO: Scenario = Scenario::new(ID);

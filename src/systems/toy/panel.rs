@@ -11,8 +11,8 @@ use super::frame::ToyFrame;
 use super::live::{DESCRIPTOR, MAX_CYCLE};
 use crate::app::ui::{UiAction, UiModel, help_entries};
 use crate::app::views::{SystemViews, TitleFn};
-use crate::live::{Command, Snapshot};
 use crate::render::scene::Layout;
+use crate::seam::{Command, Snapshot};
 
 /// The start offset of the "above" and "below" buttons, rad/s: inside the one-sided basin of
 /// every cycle offered (about 2/v*, 0.25 rad/s for n = 1 and 0.1 for n = 3).

@@ -4,8 +4,8 @@
 use serde::Deserialize;
 
 use super::live::{MAX_CYCLE, ToySettings};
-use crate::scenario::{Header, ScenarioError, ScenarioFile};
-use crate::systems::Builtin;
+use crate::seam::Builtin;
+use crate::seam::{Header, ScenarioError, ScenarioFile};
 
 /// The toy's built-in scenario.
 pub const BUILTINS: [Builtin; 1] = [Builtin {

@@ -8,8 +8,9 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use orbitscope::app::ui::{UiAction, UiModel, draw_ui};
-use orbitscope::live::{Command, Snapshot, WorkerHandle};
 use orbitscope::render::scene::Layout;
+use orbitscope::seam::{Command, Snapshot};
+use orbitscope::shell::WorkerHandle;
 
 /// What the harness keeps between frames.
 pub struct UiState {

@@ -1,4 +1,4 @@
-//! The seam between the live shell and a system: what the [`super::Session`] asks of the
+//! The seam between the live shell and a system: what the [`crate::shell::Session`] asks of the
 //! system it runs ([`LiveSystem`]), and the plain data a system publishes for its views
 //! ([`SystemFrame`], carried by every [`super::Snapshot`]).
 //!
@@ -13,8 +13,10 @@ use std::fmt::Debug;
 use std::io::Write;
 use std::sync::Arc;
 
-use super::session::Command;
-use super::snapshot::{Scenario, Status};
+use super::command::Command;
+use super::snapshot::Status;
+use super::system::Scenario;
+use super::timeline::Timeline;
 
 /// Whether a system took a command.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,10 +27,10 @@ pub enum Handled {
     NotMine,
 }
 
-/// A system simulated in real time, owned by the worker's [`super::Session`].
+/// A system simulated in real time, owned by the worker's [`crate::shell::Session`].
 ///
 /// Every method returns quickly (at most a frame's worth of work); anything longer runs on a
-/// [`super::BackgroundJob`] that [`Self::poll_jobs`] picks up.
+/// [`crate::live::BackgroundJob`] that [`Self::poll_jobs`] picks up.
 pub trait LiveSystem: Send {
     /// What the system takes: its perturbation axes, weights and parameters (names, units,
     /// ranges). The shell checks every command against it; the panels are drawn from it.
@@ -53,10 +55,10 @@ pub trait LiveSystem: Send {
     /// There is (or will be, once a background job is done) something to simulate, and it has
     /// not failed.
     fn can_run(&self) -> bool;
-    /// The system's motion as the shell sees it (its [`super::Player`]).
-    fn playback(&self) -> &dyn super::Playback;
+    /// The system's motion as the shell sees it (its [`crate::live::Player`]).
+    fn playback(&self) -> &dyn Playback;
     /// The same, to change it.
-    fn playback_mut(&mut self) -> &mut dyn super::Playback;
+    fn playback_mut(&mut self) -> &mut dyn Playback;
     /// Simulation time, s.
     fn t_s(&self) -> f64 {
         self.playback().t_s()
@@ -82,9 +84,9 @@ pub trait LiveSystem: Send {
     /// The plain data the views draw.
     fn frame(&self) -> Arc<dyn SystemFrame>;
     /// Writes this system's part of the configuration that recreates it.
-    fn save(&self, config: &mut crate::systems::SystemConfigs);
-    /// The recorded span the time scrubber offers ([`super::Rewind`]).
-    fn timeline(&self) -> Option<super::Timeline> {
+    fn save(&self, config: &mut super::SystemConfigs);
+    /// The recorded span the time scrubber offers ([`crate::live::Rewind`]).
+    fn timeline(&self) -> Option<Timeline> {
         self.playback().timeline()
     }
     /// Goes back to the last checkpoint at or before `t_s` (strictly before with
@@ -213,4 +215,23 @@ impl Descriptor {
     pub fn parameter(&self, name: &str) -> Option<&'static Axis> {
         self.parameters.iter().find(|a| a.name == name)
     }
+}
+
+/// What the shell asks of a player, whatever its state size: the default answers of a
+/// [`LiveSystem`] (time, status, timeline, rewind, branch).
+pub trait Playback {
+    /// Simulation time, s.
+    fn t_s(&self) -> f64;
+    /// The status line.
+    fn status(&self) -> &Status;
+    /// Replaces the status line.
+    fn say(&mut self, status: Status);
+    /// There is motion to play.
+    fn running(&self) -> bool;
+    /// The recorded span the scrubber offers.
+    fn timeline(&self) -> Option<Timeline>;
+    /// Back to a checkpoint (`Player::rewind`).
+    fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool;
+    /// The recorded future is dropped (`Player::branch`).
+    fn branch(&mut self);
 }

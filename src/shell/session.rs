@@ -3,133 +3,14 @@
 //! the motion is the system's. A system left by a scenario switch is kept, so switching back
 //! finds it planned and designed (and restarts it on its cycle).
 
-use super::snapshot::{Scenario, Snapshot, Status};
-use super::system::{Descriptor, Handled, LiveSystem};
-use crate::systems::{self, SystemConfigs};
+use crate::registry;
+use crate::seam::{
+    Command, Descriptor, Handled, LiveSystem, MAX_SPEED, MIN_SPEED, Scenario, SessionConfig,
+    Snapshot, Status, SystemConfigs,
+};
 
 /// Longest simulated time per advance, s (a stalled UI does not make the system jump).
 const MAX_ADVANCE_S: f64 = 0.25;
-/// Largest allowed speed factor.
-pub const MAX_SPEED: f64 = 8.0;
-/// Smallest allowed speed factor.
-pub const MIN_SPEED: f64 = 0.01;
-
-/// A request to the simulation.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Command {
-    /// Switch the scenario (resets).
-    SetScenario(Scenario),
-    /// Change the slope ψ, rad: re-solves the gait warm-started from the current one and resets
-    /// the walker onto it.
-    SetSlope {
-        /// New slope, rad.
-        slope_rad: f64,
-    },
-    /// Set the perturbation added to the cycle's start at every reset, in the running
-    /// system's perturbation axes ([`Descriptor::perturbation`]: the walker's
-    /// (δq1, δq̇1, δq2, δq̇2), the stick's (δr, δθ, δṙ, δθ̇, δφ̇), …).
-    SetPerturbation {
-        /// One value per axis, in its unit.
-        dx: Vec<f64>,
-    },
-    /// Add `dx` (in the perturbation axes) to the current state now.
-    Kick {
-        /// One value per axis, in its unit.
-        dx: Vec<f64>,
-    },
-    /// Push the running system at its push point (a linkage's hip) with an impulse, N·s
-    /// (world x, y).
-    Push {
-        /// The impulse, N·s.
-        impulse_ns: [f64; 2],
-    },
-    /// Run.
-    Play,
-    /// Stop.
-    Pause,
-    /// Run if stopped, stop if running.
-    TogglePlay,
-    /// While paused: advance to just after the next impact.
-    StepOnce,
-    /// Simulated seconds per real second (clamped to [`MIN_SPEED`], [`MAX_SPEED`]).
-    SetSpeed(f64),
-    /// Back to x*(0+) plus the perturbation.
-    Reset,
-    /// Pause and show the instant `t_s` of the recorded span ([`super::Timeline`]): the
-    /// system rewinds to its last checkpoint before it and simulates on to it; play goes on
-    /// from there.
-    Seek {
-        /// The instant, s (clamped to the span).
-        t_s: f64,
-    },
-    /// Pause at the recorded event at `t_s`, exactly: just before its jump (x(T−)), or just
-    /// after it (x(0+)) with `after`.
-    SeekEvent {
-        /// The event's time, s (one of [`super::Timeline::events_s`]).
-        t_s: f64,
-        /// Just after the jump instead of just before it.
-        after: bool,
-    },
-    /// Switch the hip-torque controller of the actuated scenario on or off.
-    SetController(bool),
-    /// New LQR weights of the running system's controller, diag(Q) on its transverse state
-    /// (also at the jump) and diag(R) on its inputs ([`Descriptor::q`], [`Descriptor::r`]);
-    /// redesigns on the same cycle.
-    SetGains {
-        /// diag(Q).
-        q: Vec<f64>,
-        /// diag(R).
-        r: Vec<f64>,
-    },
-    /// Set one of the running system's named parameters ([`Descriptor::parameters`]).
-    SetParameter {
-        /// Its name.
-        name: &'static str,
-        /// Its value, in its unit.
-        value: f64,
-    },
-    /// Compute the bifurcation diagram of this walker over slopes `from_deg`..`to_deg`
-    /// (`slopes` points): the period-1 branch, the period-doubling cascade and the brute-force
-    /// walks (what `orbitscope sweep` computes).
-    ComputeDiagram {
-        /// First slope, degrees (> 0).
-        from_deg: f64,
-        /// Last slope, degrees (> from_deg, ≤ 30).
-        to_deg: f64,
-        /// Number of slopes (2..=1000).
-        slopes: usize,
-    },
-    /// Compute the basin of the running system's cycle on its default 2-D slice (what
-    /// `orbitscope basin` computes), on a thread of its own.
-    ComputeBasin {
-        /// Cells per side (2..=256).
-        grid: usize,
-    },
-    /// Compute the running walker's linearization (what `orbitscope analyze compass
-    /// --transverse` reports) on a thread of its own; it is kept current as the slope changes.
-    ComputeLinearization,
-    /// Replace the session by a fresh one with this configuration (a scenario file opened).
-    Load(Box<SessionConfig>),
-    /// Stop the worker.
-    Shutdown,
-    /// Makes the worker panic (tests of the UI's survival).
-    #[doc(hidden)]
-    DebugPanic,
-}
-
-/// How a session starts.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SessionConfig {
-    /// The menu entry shown.
-    pub scenario: Scenario,
-    /// Start running.
-    pub playing: bool,
-    /// Speed factor.
-    pub speed: f64,
-    /// What each registered system starts from (and keeps while another is shown).
-    pub systems: SystemConfigs,
-}
-
 impl Default for SessionConfig {
     fn default() -> Self {
         Self {
@@ -159,7 +40,7 @@ impl Session {
     /// A session on the configured scenario; a failure to find its cycle is reported in the
     /// status.
     pub fn new(config: SessionConfig) -> Self {
-        let active = systems::start(config.scenario, &config.systems);
+        let active = registry::start(config.scenario, &config.systems);
         let mut s = Self {
             scenario: config.scenario,
             playing: config.playing,
@@ -272,8 +153,8 @@ impl Session {
     /// Shows `scenario`: the system serving it is resumed if it was started before (and
     /// restarted on its cycle), else started.
     fn switch_to(&mut self, scenario: Scenario) {
-        let id = systems::system_of(scenario);
-        let current = systems::system_of(self.scenario);
+        let id = registry::system_of(scenario);
+        let current = registry::system_of(self.scenario);
         self.scenario = scenario;
         if id == current {
             self.active.enter(scenario);
@@ -289,7 +170,7 @@ impl Session {
                     sys.enter(scenario);
                     sys
                 }
-                None => systems::start(scenario, &self.config.systems),
+                None => registry::start(scenario, &self.config.systems),
             };
             let left = std::mem::replace(&mut self.active, next);
             self.parked.push((current, left));

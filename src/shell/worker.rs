@@ -19,8 +19,8 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::session::{Command, Session, SessionConfig};
-use super::snapshot::Snapshot;
+use super::session::Session;
+use crate::seam::{Command, SessionConfig, Snapshot};
 
 /// Called by the worker after it publishes a snapshot.
 pub type Waker = Arc<dyn Fn() + Send + Sync>;

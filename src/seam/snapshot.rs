@@ -3,8 +3,8 @@
 
 use std::sync::Arc;
 
-use super::system::SystemFrame;
-pub use crate::systems::Scenario;
+use super::live::SystemFrame;
+use super::system::Scenario;
 
 /// Severity of a status message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -113,7 +113,7 @@ pub struct Snapshot {
     /// The running system's data; read it typed with [`Self::frame`].
     pub system: Arc<dyn SystemFrame>,
     /// What the time scrubber can show, if the system keeps a timeline.
-    pub timeline: Option<super::Timeline>,
+    pub timeline: Option<crate::seam::Timeline>,
 }
 
 impl Snapshot {
