@@ -1,97 +1,26 @@
-//! The command line's seam: the verbs every system may answer (`analyze`, `simulate`,
-//! `sweep`, `basin`, `plan`), each system's subcommands under them (its `cli.rs`, a
-//! [`SystemCli`]) and [`REGISTRY`], one line per system. `orbitscope VERB SYSTEM [OPTIONS]`
-//! is built from it: `main.rs` names no system.
+//! The command line's verbs over the registry: `orbitscope VERB SYSTEM [OPTIONS]` with every
+//! registered system's subcommand under each verb (its `cli.rs`, a [`SystemCli`]),
+//! `orbitscope VERB --scenario NAME|FILE` routed to the system of the scenario's kind, the
+//! method table (`orbitscope methods`) and a shard's stored command parsed back. `main.rs`
+//! names no system; the systems' commands name neither this nor the registry
+//! ([`crate::verbs`] is what they build on).
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::{ArgMatches, Command};
 
-use crate::systems;
+use crate::registry::{self, REGISTRY};
+use crate::verbs::{BUILTINS, SystemCli, Verb};
 
-/// A verb of the command line that each system answers in its own way (or not at all).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verb {
-    /// Find the periodic cycle and analyse its stability.
-    Analyze,
-    /// Run from the cycle (or a perturbed start) and report every step.
-    Simulate,
-    /// Follow the cycle over a parameter range: branches, bifurcations, the diagram.
-    Sweep,
-    /// Classify starting points on a 2-D slice of a section through the cycle.
-    Basin,
-    /// Plan a hybrid cycle on a parametric virtual holonomic constraint.
-    Plan,
-}
-
-impl Verb {
-    /// Every verb, in the help's order.
-    pub const ALL: [Verb; 5] = [
-        Verb::Analyze,
-        Verb::Simulate,
-        Verb::Sweep,
-        Verb::Basin,
-        Verb::Plan,
-    ];
-
-    /// The word typed.
-    pub fn name(self) -> &'static str {
-        match self {
-            Verb::Analyze => "analyze",
-            Verb::Simulate => "simulate",
-            Verb::Sweep => "sweep",
-            Verb::Basin => "basin",
-            Verb::Plan => "plan",
-        }
-    }
-
-    /// One line of help.
-    pub fn about(self) -> &'static str {
-        match self {
-            Verb::Analyze => "Find the periodic cycle of a system and analyse its stability.",
-            Verb::Simulate => {
-                "Run from the cycle (or a perturbed start) and report every step or revolution."
-            }
-            Verb::Sweep => {
-                "Follow the cycle over a parameter range: branches with multipliers, located bifurcations and the brute-force diagram."
-            }
-            Verb::Basin => {
-                "Classify starting points on a 2-D slice of a section through the cycle: caught (and when), another attractor, fall or drop."
-            }
-            Verb::Plan => {
-                "Plan a hybrid cycle on a parametric virtual holonomic constraint and check it by simulating the closed loop."
-            }
-        }
-    }
-}
-
-/// A system's command-line side.
-pub trait SystemCli: Sync {
-    /// The registry's name of the system (the subcommand typed after a verb).
-    fn id(&self) -> &'static str;
-    /// The system's subcommand under `verb` (named [`SystemCli::id`], with its options), if it
-    /// answers that verb.
-    fn command(&self, verb: Verb) -> Option<Command>;
-    /// Runs `verb` with the options parsed by [`SystemCli::command`].
-    fn run(&self, verb: Verb, matches: &ArgMatches) -> Result<()>;
-    /// Why the system does not answer `verb` (for `orbitscope methods`); by default that it is
-    /// not written yet.
-    fn why_not(&self, verb: Verb) -> &'static str {
-        let _ = verb;
-        "not written yet"
-    }
-    /// Why `verb`, which the system answers, does not run on its menu entry `scenario` (a
-    /// linkage whose cycle is planned is not swept in the slope); none by default.
-    fn refuses(&self, verb: Verb, scenario: crate::seam::Scenario) -> Option<&'static str> {
-        let _ = (verb, scenario);
-        None
-    }
+/// Every registered system's command line, in menu order.
+fn clis() -> impl Iterator<Item = &'static dyn SystemCli> {
+    REGISTRY.iter().map(|e| e.cli)
 }
 
 /// Whether `orbitscope VERB --scenario NAME` runs for a scenario of kind `kind` (a menu entry
 /// or a file kind), and why not.
 pub fn cell(kind: crate::seam::Scenario, verb: Verb) -> Cell {
     let id = crate::registry::system_of(kind);
-    let Some(cli) = REGISTRY.iter().find(|s| s.id() == id) else {
+    let Some(cli) = clis().find(|s| s.id() == id) else {
         return Cell::No("the system has no command line".into());
     };
     match cli.command(verb) {
@@ -169,16 +98,6 @@ pub fn methods_text() -> String {
     out
 }
 
-/// Every system's command line, one line each.
-pub static REGISTRY: [&dyn SystemCli; 6] = [
-    &systems::compass::cli::CompassCli,
-    &systems::planned::cli::PlannedCli,
-    &systems::devil_stick::cli::StickCli,
-    &systems::toy::cli::ToyCli,
-    &systems::linkage::cli::LinkageCli,
-    &systems::kneed::cli::KneedCli,
-];
-
 /// `cli` with the verbs added, each listing the systems that answer it.
 pub fn with_verbs(mut cli: Command) -> Command {
     for verb in Verb::ALL {
@@ -192,14 +111,14 @@ pub fn with_verbs(mut cli: Command) -> Command {
                 "Or: orbitscope {} --scenario NAME|FILE [OPTIONS] — the system is the scenario's kind.",
                 verb.name()
             ));
-        for system in REGISTRY {
+        for system in clis() {
             if let Some(c) = system.command(verb) {
                 sub = sub.subcommand(c);
             }
         }
         cli = cli.subcommand(sub);
     }
-    cli
+    fill_builtins(cli)
 }
 
 /// Runs a verb's subcommand if `name` is a verb (`None` otherwise: a command of the shell).
@@ -208,8 +127,8 @@ pub fn run_verb(name: &str, matches: &ArgMatches) -> Option<Result<()>> {
     let Some((system, args)) = matches.subcommand() else {
         return Some(Err(anyhow::anyhow!("{name} needs a system")));
     };
-    Some(match REGISTRY.iter().find(|s| s.id() == system) {
-        Some(s) => s.run(verb, args),
+    Some(match clis().find(|s| s.id() == system) {
+        Some(s) => s.run(verb, args, crate::scenario::load),
         None => Err(anyhow::anyhow!("{name}: no system {system}")),
     })
 }
@@ -247,100 +166,25 @@ pub fn route_by_scenario(
     Ok(out)
 }
 
-/// The help of a `--scenario` option: `lead`, the built-in names from the registry, `tail`.
-pub fn scenario_help(lead: &str, tail: &str) -> String {
-    let names: Vec<&str> = crate::registry::builtins()
+/// `cmd` and its subcommands with the built-in scenarios' names, from the registry, where an
+/// option's help marks them ([`BUILTINS`]).
+fn fill_builtins(mut cmd: Command) -> Command {
+    let names = registry::builtins()
         .map(|b| b.scenario.name())
+        .collect::<Vec<_>>()
+        .join(", ");
+    cmd = cmd.mut_args(|a| match a.get_help().map(|h| h.to_string()) {
+        Some(h) if h.contains(BUILTINS) => a.help(h.replace(BUILTINS, &names)),
+        _ => a,
+    });
+    let subs: Vec<String> = cmd
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
         .collect();
-    format!("{lead} ({}){tail}", names.join(", "))
-}
-
-/// `--slope-deg FROM:TO:N` as N slopes in rad, FROM to TO evenly (the sweeps' grid).
-pub fn parse_slope_range_deg(s: &str) -> Result<Vec<f64>> {
-    let parts: Vec<&str> = s.split(':').collect();
-    let bad =
-        || anyhow::anyhow!("--slope-deg must look like FROM:TO:N (e.g. 0.5:6:111), got {s:?}");
-    if parts.len() != 3 {
-        return Err(bad());
+    for name in subs {
+        cmd = cmd.mut_subcommand(name, fill_builtins);
     }
-    let a: f64 = parts[0].trim().parse().map_err(|_| bad())?;
-    let b: f64 = parts[1].trim().parse().map_err(|_| bad())?;
-    let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-    if !(a.is_finite() && b.is_finite()) || a >= b {
-        bail!("--slope-deg range must have FROM < TO, got {s:?}");
-    }
-    if n < 2 {
-        bail!("--slope-deg needs N ≥ 2 points, got {n}");
-    }
-    if n > 100_000 {
-        bail!("--slope-deg N = {n} is too many points (at most 100000)");
-    }
-    if a <= -45.0 || b >= 45.0 {
-        bail!("--slope-deg range must lie in (-45, 45) degrees");
-    }
-    Ok((0..n)
-        .map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).to_radians())
-        .collect())
-}
-
-/// Parses a system's clap-derived options back from the matches of its subcommand.
-pub fn args<T: clap::FromArgMatches>(matches: &ArgMatches) -> Result<T> {
-    Ok(T::from_arg_matches(matches)?)
-}
-
-/// The subcommand `name` with the options of `T` (a clap-derived `Args`).
-pub fn command<T: clap::Args>(name: &'static str, about: &'static str) -> Command {
-    T::augment_args(Command::new(name))
-        .about(about)
-        .long_about(None)
-}
-
-/// The error of a verb a system registered but cannot run (a programming mistake).
-pub fn unanswered(system: &str, verb: Verb) -> Result<()> {
-    bail!("{} {system} is not a command", verb.name())
-}
-
-/// `--shard K/N --partial FILE`: the options of the commands whose items (a basin's rows, a
-/// sweep's brute-force slopes) can be spread over machines; `orbitscope merge` puts the parts
-/// together ([`crate::shard`]).
-#[derive(clap::Args, Clone, Debug, Default)]
-pub struct ShardArgs {
-    /// Run only the K-th of N interleaved slices of the items (a basin's rows, a sweep's
-    /// slopes) and write them to --partial; `orbitscope merge PARTS…` then writes this
-    /// command's outputs exactly as one run would.
-    #[arg(long, value_name = "K/N")]
-    pub shard: Option<crate::shard::Shard>,
-    /// The shard's partial result (JSON), for `orbitscope merge`.
-    #[arg(long, value_name = "FILE")]
-    pub partial: Option<std::path::PathBuf>,
-}
-
-impl ShardArgs {
-    /// The options as the numerical side takes them (checked: both or neither).
-    pub fn options(&self) -> Result<crate::shard::ShardOptions> {
-        let o = crate::shard::ShardOptions {
-            shard: self.shard,
-            partial: self.partial.clone(),
-        };
-        o.validate()?;
-        // An unwritable part fails before the work.
-        crate::output::check_writable(o.partial.as_deref())?;
-        Ok(o)
-    }
-}
-
-/// What a shard says when it has written its part.
-pub fn report_shard(o: &crate::shard::ShardOptions, total: usize, what: &str) -> Result<()> {
-    if let (Some(s), Some(p)) = (o.shard, o.partial.as_ref()) {
-        crate::outln!(
-            "shard {}/{}: {} of {total} {what} written to {} (orbitscope merge combines the parts)",
-            s.index,
-            s.count,
-            s.items(total).len(),
-            p.display()
-        );
-    }
-    Ok(())
+    cmd
 }
 
 /// The options that name a command's output files: a part's stored command never writes them
@@ -382,7 +226,7 @@ pub fn parse_computation(command: &[String]) -> std::result::Result<Computation,
             .ok_or_else(|| "not a command that shards (basin, sweep)".to_string())?;
         let mut root = Command::new("orbitscope");
         let mut sub = Command::new(verb.name()).subcommand_required(true);
-        for system in REGISTRY {
+        for system in clis() {
             if let Some(c) = system.command(verb) {
                 sub = sub.subcommand(c);
             }
@@ -442,8 +286,7 @@ pub fn parse_computation(command: &[String]) -> std::result::Result<Computation,
         })
         .collect();
     options.sort();
-    let outputs = REGISTRY
-        .iter()
+    let outputs = clis()
         .find(|s| s.id() == system)
         .and_then(|s| {
             Verb::ALL
@@ -465,16 +308,3 @@ pub fn parse_computation(command: &[String]) -> std::result::Result<Computation,
         name: format!("{verb} {system}"),
     })
 }
-
-/// The parser of a count option with its documented bounds, checked at parse time (clap's
-/// usage error, status 2): `#[arg(long, value_parser = crate::cli::count(1, 1_000_000))]`.
-pub fn count(min: u64, max: u64) -> clap::builder::RangedU64ValueParser<usize> {
-    clap::builder::RangedU64ValueParser::<usize>::new().range(min..=max)
-}
-
-/// The most steps (strides, strikes) a `simulate` walks.
-pub const MAX_STEPS: u64 = 1_000_000;
-/// The most returns a basin's start is followed for.
-pub const MAX_RETURNS: u64 = 10_000;
-/// The most cells on a side of a basin's grid.
-pub const MAX_GRID: u64 = 4096;

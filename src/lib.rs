@@ -28,3 +28,4 @@ pub mod shard;
 pub mod shell;
 pub mod systems;
 pub mod table;
+pub mod verbs;

@@ -58,10 +58,10 @@ enum Command {
     /// (`scripts/soak.sh` runs it with the defaults; not part of the test command.)
     Soak {
         /// Gait steps to walk (passive walker at the lecture's slope, from x*(0+)).
-        #[arg(long, default_value_t = 1_000_000, value_parser = orbitscope::cli::count(1, 100_000_000))]
+        #[arg(long, default_value_t = 1_000_000, value_parser = orbitscope::verbs::count(1, 100_000_000))]
         steps: usize,
         /// Offscreen frames of the app, each advancing the session by 1/60 s (1–1 000 000).
-        #[arg(long, default_value_t = 10_000, value_parser = orbitscope::cli::count(1, 1_000_000))]
+        #[arg(long, default_value_t = 10_000, value_parser = orbitscope::verbs::count(1, 1_000_000))]
         frames: usize,
         /// Frame size, WIDTHxHEIGHT px.
         #[arg(long, default_value = "1280x720")]
@@ -245,7 +245,9 @@ fn tour_at(
 }
 
 fn session_config(walker: &WalkerArgs, playing: bool) -> Result<SessionConfig> {
-    Ok(walker.loaded()?.session_config(playing))
+    Ok(walker
+        .loaded(orbitscope::scenario::load)?
+        .session_config(playing))
 }
 
 /// The playing session of `walker` with the `--perturb` text applied, in the scenario's

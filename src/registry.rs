@@ -8,33 +8,42 @@
 
 use crate::seam::{Builtin, LiveSystem, Scenario, System, SystemConfigs};
 use crate::systems::{compass, devil_stick, kneed, linkage, planned, toy};
+use crate::verbs::SystemCli;
 
 /// A registered system.
 #[derive(Clone, Copy)]
 pub struct Entry {
     /// Its core: menu entries, scenario sections, its live part.
     pub system: &'static dyn System,
+    /// Its command line: its subcommand under each verb it answers.
+    pub cli: &'static dyn SystemCli,
 }
 
 /// The registered systems, in menu order: one line each.
 pub static REGISTRY: [Entry; 6] = [
     Entry {
         system: &compass::SYSTEM,
+        cli: &compass::cli::CompassCli,
     },
     Entry {
         system: &planned::SYSTEM,
+        cli: &planned::cli::PlannedCli,
     },
     Entry {
         system: &devil_stick::SYSTEM,
+        cli: &devil_stick::cli::StickCli,
     },
     Entry {
         system: &toy::SYSTEM,
+        cli: &toy::cli::ToyCli,
     },
     Entry {
         system: &linkage::SYSTEM,
+        cli: &linkage::cli::LinkageCli,
     },
     Entry {
         system: &kneed::SYSTEM,
+        cli: &kneed::cli::KneedCli,
     },
 ];
 

@@ -9,41 +9,7 @@
 use serde::Deserialize;
 
 use crate::registry;
-use crate::seam::{
-    Config, Header, Scenario, ScenarioError, ScenarioFile, SessionConfig, SystemConfigs,
-};
-
-/// A validated scenario.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LoadedScenario {
-    /// Where it came from (a built-in name or a path).
-    pub source: String,
-    /// The menu entry the file's `kind` names.
-    pub kind: Scenario,
-    /// Free text.
-    pub description: String,
-    /// What the file sets, as its system's configuration (the other systems start from
-    /// their defaults).
-    pub systems: SystemConfigs,
-}
-
-impl LoadedScenario {
-    /// The configuration of type `C` the file sets (its default if the file is of another
-    /// system).
-    pub fn config<C: Config>(&self) -> C {
-        self.systems.get::<C>()
-    }
-
-    /// The session that runs this scenario (no perturbations; `playing` or paused).
-    pub fn session_config(&self, playing: bool) -> SessionConfig {
-        SessionConfig {
-            scenario: self.kind,
-            playing,
-            speed: 1.0,
-            systems: self.systems.clone(),
-        }
-    }
-}
+use crate::seam::{Header, LoadedScenario, ScenarioError, ScenarioFile, SystemConfigs};
 
 /// The built-in scenarios' names, comma-separated, in menu order.
 pub fn builtin_names() -> String {
@@ -83,6 +49,7 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
     Ok(LoadedScenario {
         source: source.to_string(),
         kind,
+        system: registry::system_of(kind),
         description: head.scenario.description.unwrap_or_default(),
         systems: configs,
     })

@@ -7,6 +7,43 @@
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
 
+use super::command::SessionConfig;
+use super::system::{Config, Scenario, SystemConfigs};
+
+/// A validated scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedScenario {
+    /// Where it came from (a built-in name or a path).
+    pub source: String,
+    /// The menu entry the file's `kind` names.
+    pub kind: Scenario,
+    /// The registry's name of the system serving it.
+    pub system: &'static str,
+    /// Free text.
+    pub description: String,
+    /// What the file sets, as its system's configuration (the other systems start from
+    /// their defaults).
+    pub systems: SystemConfigs,
+}
+
+impl LoadedScenario {
+    /// The configuration of type `C` the file sets (its default if the file is of another
+    /// system).
+    pub fn config<C: Config>(&self) -> C {
+        self.systems.get::<C>()
+    }
+
+    /// The session that runs this scenario (no perturbations; `playing` or paused).
+    pub fn session_config(&self, playing: bool) -> SessionConfig {
+        SessionConfig {
+            scenario: self.kind,
+            playing,
+            speed: 1.0,
+            systems: self.systems.clone(),
+        }
+    }
+}
+
 /// Why a scenario could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {

@@ -17,8 +17,8 @@ pub mod timeline;
 
 pub use command::{Command, MAX_SPEED, MIN_SPEED, SessionConfig};
 pub use file::{
-    Header, NumOrList, ScenarioError, ScenarioFile, compact, compact_number, parse_assignments,
-    set_if,
+    Header, LoadedScenario, NumOrList, ScenarioError, ScenarioFile, compact, compact_number,
+    parse_assignments, set_if,
 };
 pub use live::{Axis, Descriptor, Handled, LiveSystem, Playback, SystemFrame};
 pub use snapshot::{Snapshot, Status, StatusLevel, interpolate};

@@ -466,7 +466,10 @@ fn devil_stick_analyze_json_and_simulate_exit_codes() {
     assert_eq!(steps, periods);
     let (code, _, err) = orbitscope(&["analyze", "devil-stick", "--scenario", "compass"]);
     assert_ne!(code, 0);
-    assert!(err.contains("not a devil stick"), "{err}");
+    assert!(
+        err.contains("is a compass scenario, not a devil-stick one (try --scenario devil-stick)"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -986,7 +989,8 @@ fn simulate_takes_a_tolerance_and_refuses_a_bad_one() {
 /// every other cell's command line fails with the table's reason, before computing anything.
 #[test]
 fn every_cell_of_the_method_table_runs_or_says_why_not() {
-    use orbitscope::cli::{Cell, Verb, methods};
+    use orbitscope::cli::{Cell, methods};
+    use orbitscope::verbs::Verb;
     let table = methods();
     assert_eq!(
         table.len(),

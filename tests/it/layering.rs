@@ -30,7 +30,9 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 fn the_numerical_core_and_the_live_simulation_use_no_gpu_or_ui_crate() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    for dir in ["dynamics", "models", "methods", "seam", "live", "shell", "systems"] {
+    for dir in [
+        "dynamics", "models", "methods", "seam", "live", "shell", "systems",
+    ] {
         rust_files(&root.join(dir), &mut files);
     }
     // A system's views, panels and command line are the UI side of its folder.

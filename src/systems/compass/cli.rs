@@ -2,6 +2,7 @@
 //! compass` and `basin compass` (the command line's side of the system's folder, like its panels).
 
 use crate::table::CsvTable;
+use crate::verbs::Loader;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
@@ -33,7 +34,7 @@ pub fn sweep(
     json: bool,
     shard: &crate::shard::ShardOptions,
 ) -> Result<()> {
-    let slopes = crate::cli::parse_slope_range_deg(range)?;
+    let slopes = crate::verbs::parse_slope_range_deg(range)?;
     params.validate().context("invalid walker parameters")?;
     if keep == 0 {
         bail!("--keep must be at least 1");
@@ -73,7 +74,7 @@ pub fn sweep(
     )?;
     bar.finish_and_clear();
     let Some(brute) = brute else {
-        crate::cli::report_shard(shard, n, "brute-force slopes")?;
+        crate::verbs::report_shard(shard, n, "brute-force slopes")?;
         return Ok(());
     };
     let report = branches.report(brute);
@@ -382,7 +383,7 @@ pub fn basin(
     )?
     else {
         bar.finish_and_clear();
-        crate::cli::report_shard(shard, rows, "rows")?;
+        crate::verbs::report_shard(shard, rows, "rows")?;
         return Ok(());
     };
     bar.finish_and_clear();
@@ -990,10 +991,10 @@ pub fn plan(
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct WalkerArgs {
     /// Scenario: a built-in name or a TOML file (the help lists the names from the registry).
-    #[arg(long, help = crate::cli::scenario_help(
-        "Scenario: a built-in name",
-        " or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting point.",
-    ))]
+    #[arg(
+        long,
+        help = "Scenario: a built-in name ({builtins}) or a TOML file; the options below override its walker. `orbitscope scenario dump NAME` writes a starting point."
+    )]
     pub scenario: Option<String>,
     /// Slope ψ in degrees (default: the lecture's 0.05 rad).
     #[arg(long, conflicts_with = "slope_rad", allow_hyphen_values = true)]
@@ -1057,8 +1058,8 @@ impl WalkerArgs {
     ///
     /// A planned compass scenario takes the same overrides; another system's scenario takes
     /// none (given one, it is an error rather than silently ignored).
-    pub fn loaded(&self) -> Result<crate::scenario::LoadedScenario> {
-        let mut sc = crate::scenario::load(self.scenario.as_deref().unwrap_or("compass"))?;
+    pub fn loaded(&self, load: Loader) -> Result<crate::seam::LoadedScenario> {
+        let mut sc = load(self.scenario.as_deref().unwrap_or("compass"))?;
         let apply = |p: &mut CompassParams| -> Result<()> {
             if let Some(d) = self.slope_deg {
                 p.slope_rad = d.to_radians();
@@ -1070,7 +1071,7 @@ impl WalkerArgs {
             p.validate().context("invalid walker parameters")?;
             Ok(())
         };
-        let id = crate::registry::system_of(sc.kind);
+        let id = sc.system;
         if id == super::ID {
             let mut c: super::CompassConfig = sc.config();
             apply(&mut c.params)?;
@@ -1091,14 +1092,14 @@ impl WalkerArgs {
     }
 
     /// The walker of a compass scenario (an error for another system's).
-    pub fn params(&self) -> Result<CompassParams> {
-        let sc = self.loaded()?;
-        if crate::registry::system_of(sc.kind) != super::ID {
+    pub fn params(&self, load: Loader) -> Result<CompassParams> {
+        let sc = self.loaded(load)?;
+        if sc.system != super::ID {
             bail!(
                 "scenario {} is a {} scenario, which has no walker (try `orbitscope analyze {}`)",
                 sc.source,
                 sc.kind.name(),
-                crate::registry::system_of(sc.kind)
+                sc.system
             );
         }
         Ok(sc.config::<super::CompassConfig>().params)
@@ -1125,7 +1126,7 @@ struct SimulateArgs {
     #[command(flatten)]
     walker: WalkerArgs,
     /// Number of steps (1–1 000 000).
-    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    #[arg(long, value_parser = crate::verbs::count(1, crate::verbs::MAX_STEPS))]
     steps: usize,
     /// Perturbation added to the start x*(0+), e.g. `q1=0.01,dq2=-0.05` (rad, rad/s; names
     /// q1, dq1, q2, dq2).
@@ -1165,13 +1166,13 @@ struct SweepArgs {
     #[command(flatten)]
     body: BodyArgs,
     /// Follow the cascade up to this period (1–64).
-    #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 64))]
+    #[arg(long, default_value_t = 8, value_parser = crate::verbs::count(1, 64))]
     max_period: usize,
     /// Transient steps of the brute-force walks (0–100 000).
-    #[arg(long, default_value_t = 150, value_parser = crate::cli::count(0, 100_000))]
+    #[arg(long, default_value_t = 150, value_parser = crate::verbs::count(0, 100_000))]
     transient: usize,
     /// Steps recorded after the transient (1–10 000).
-    #[arg(long, default_value_t = 24, value_parser = crate::cli::count(1, 10_000))]
+    #[arg(long, default_value_t = 24, value_parser = crate::verbs::count(1, 10_000))]
     keep: usize,
     /// Write the branch points and the brute-force diagram as CSV.
     #[arg(long)]
@@ -1186,7 +1187,7 @@ struct SweepArgs {
     #[arg(long)]
     json: bool,
     #[command(flatten)]
-    shard: crate::cli::ShardArgs,
+    shard: crate::verbs::ShardArgs,
 }
 
 /// `basin compass`.
@@ -1195,10 +1196,10 @@ struct BasinArgs {
     #[command(flatten)]
     walker: WalkerArgs,
     /// Cells per side (1–4096).
-    #[arg(long, default_value_t = 256, value_parser = crate::cli::count(1, crate::cli::MAX_GRID))]
+    #[arg(long, default_value_t = 256, value_parser = crate::verbs::count(1, crate::verbs::MAX_GRID))]
     grid: usize,
     /// Steps walked per point (1–10 000).
-    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
+    #[arg(long, default_value_t = 50, value_parser = crate::verbs::count(1, crate::verbs::MAX_RETURNS))]
     max_steps: usize,
     /// Half-range of the δq̇1 offsets, rad/s.
     #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]
@@ -1220,7 +1221,7 @@ struct BasinArgs {
     #[arg(long)]
     no_early_exit: bool,
     #[command(flatten)]
-    shard: crate::cli::ShardArgs,
+    shard: crate::verbs::ShardArgs,
 }
 
 /// `plan compass`.
@@ -1251,13 +1252,13 @@ struct PlanArgs {
 /// The compass's command line.
 pub struct CompassCli;
 
-impl crate::cli::SystemCli for CompassCli {
+impl crate::verbs::SystemCli for CompassCli {
     fn id(&self) -> &'static str {
         super::ID
     }
 
-    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
-        use crate::cli::{Verb, command};
+    fn command(&self, verb: crate::verbs::Verb) -> Option<clap::Command> {
+        use crate::verbs::{Verb, command};
         Some(match verb {
             Verb::Analyze => command::<AnalyzeArgs>(
                 super::ID,
@@ -1282,16 +1283,16 @@ impl crate::cli::SystemCli for CompassCli {
         })
     }
 
-    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
-        use crate::cli::{Verb, args};
+    fn run(&self, verb: crate::verbs::Verb, m: &clap::ArgMatches, load: Loader) -> Result<()> {
+        use crate::verbs::{Verb, args};
         match verb {
             Verb::Analyze => {
                 let a: AnalyzeArgs = args(m)?;
-                analyze(a.walker.params()?, a.json, a.transverse)
+                analyze(a.walker.params(load)?, a.json, a.transverse)
             }
             Verb::Simulate => {
                 let a: SimulateArgs = args(m)?;
-                let params = a.walker.params()?;
+                let params = a.walker.params(load)?;
                 match a.controller {
                     Some(mode) => {
                         let r = a.r.trim().parse::<f64>().map_err(|_| {
@@ -1319,7 +1320,7 @@ impl crate::cli::SystemCli for CompassCli {
                     body: a.body.clone(),
                 };
                 let params = if a.scenario.is_some() {
-                    walker.params()?
+                    walker.params(load)?
                 } else {
                     let mut p = CompassParams::default();
                     a.body.apply(&mut p);
@@ -1350,7 +1351,7 @@ impl crate::cli::SystemCli for CompassCli {
             Verb::Basin => {
                 let a: BasinArgs = args(m)?;
                 basin(
-                    a.walker.params()?,
+                    a.walker.params(load)?,
                     BasinOptions {
                         grid: a.grid,
                         max_steps: a.max_steps,
@@ -1367,7 +1368,7 @@ impl crate::cli::SystemCli for CompassCli {
             Verb::Plan => {
                 let a: PlanArgs = args(m)?;
                 plan(
-                    a.walker.params()?,
+                    a.walker.params(load)?,
                     &a.vhc,
                     a.jumps,
                     a.step_rad,

@@ -4,23 +4,17 @@
 use crate::table::CsvTable;
 use std::path::PathBuf;
 
-use crate::scenario::{self, LoadedScenario};
+use crate::seam::LoadedScenario;
 use crate::systems::devil_stick::control::{
     StickLqrWeights, StickMode, design, scaled_norm, simulate as run_stick,
 };
 use crate::systems::devil_stick::report::{Cplx, analyze_stick};
+use crate::verbs::{Loader, load_own};
 use anyhow::{Context, Result, bail};
 
-fn load(name: Option<&str>) -> Result<LoadedScenario> {
-    let sc = scenario::load(name.unwrap_or("devil-stick"))?;
-    if sc.kind != super::SCENARIO {
-        bail!(
-            "scenario {} is a {:?} scenario, not a devil stick (try --scenario devil-stick)",
-            sc.source,
-            sc.kind
-        );
-    }
-    Ok(sc)
+/// The stick's scenario `name` (the built-in by default).
+fn stick(load: Loader, name: Option<&str>) -> Result<LoadedScenario> {
+    load_own(load, name.unwrap_or("devil-stick"), &super::SYSTEM)
 }
 
 /// Multipliers as (re, im) pairs: "+0.039522+0.205072i, …".
@@ -45,8 +39,8 @@ fn fmt_c(v: &[Cplx]) -> String {
 }
 
 /// `analyze devil-stick [--json]`.
-pub fn analyze(scenario: Option<&str>, json: bool) -> Result<()> {
-    let sc = load(scenario)?;
+pub fn analyze(scenario: Option<&str>, json: bool, load: Loader) -> Result<()> {
+    let sc = stick(load, scenario)?;
     let st = sc.config::<super::StickConfig>().scenario;
     let (r, _) =
         analyze_stick(&st.params, &st.spec, st.weights).context("devil stick analysis failed")?;
@@ -203,7 +197,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub scenario: Option<String>,
     /// Number of revolutions, the stick's returns (1–1 000 000; `--periods` is the same).
-    #[arg(long = "steps", visible_alias = "periods", value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    #[arg(long = "steps", visible_alias = "periods", value_parser = crate::verbs::count(1, crate::verbs::MAX_STEPS))]
     pub periods: usize,
     /// Perturbation added to x*(0) on φ = 0: `default` or e.g. `r=0.005,dphi=0.3` (names r,
     /// theta, dr, dtheta, dphi in m, rad, m/s, rad/s).
@@ -241,10 +235,10 @@ struct BasinCliArgs {
     #[arg(long)]
     scenario: Option<String>,
     /// Cells per side (1–1024).
-    #[arg(long, default_value_t = 256, value_parser = crate::cli::count(1, 1024))]
+    #[arg(long, default_value_t = 256, value_parser = crate::verbs::count(1, 1024))]
     grid: usize,
     /// Revolutions per point (1–500).
-    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, 500))]
+    #[arg(long, default_value_t = 50, value_parser = crate::verbs::count(1, 500))]
     max_steps: usize,
     /// The x axis, COORD:HALF_RANGE with COORD one of r, theta, dr, dtheta, dphi (m, rad,
     /// m/s, rad/s, rad/s).
@@ -263,16 +257,16 @@ struct BasinCliArgs {
     #[arg(long)]
     csv: Option<PathBuf>,
     #[command(flatten)]
-    shard: crate::cli::ShardArgs,
+    shard: crate::verbs::ShardArgs,
 }
 
 /// The devil stick's command line.
 pub struct StickCli;
 
-impl crate::cli::SystemCli for StickCli {
-    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+impl crate::verbs::SystemCli for StickCli {
+    fn why_not(&self, verb: crate::verbs::Verb) -> &'static str {
         match verb {
-            crate::cli::Verb::Plan => {
+            crate::verbs::Verb::Plan => {
                 "`analyze devil-stick` plans the propeller cycle itself (the friction-cone shape search)"
             }
             _ => "not written yet",
@@ -283,8 +277,8 @@ impl crate::cli::SystemCli for StickCli {
         super::ID
     }
 
-    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
-        use crate::cli::{Verb, command};
+    fn command(&self, verb: crate::verbs::Verb) -> Option<clap::Command> {
+        use crate::verbs::{Verb, command};
         match verb {
             Verb::Analyze => Some(command::<AnalyzeArgs>(
                 super::ID,
@@ -302,18 +296,19 @@ impl crate::cli::SystemCli for StickCli {
         }
     }
 
-    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
-        use crate::cli::{Verb, args};
+    fn run(&self, verb: crate::verbs::Verb, m: &clap::ArgMatches, load: Loader) -> Result<()> {
+        use crate::verbs::{Verb, args};
         match verb {
             Verb::Analyze => {
                 let a: AnalyzeArgs = args(m)?;
-                analyze(a.scenario.as_deref(), a.json)
+                analyze(a.scenario.as_deref(), a.json, load)
             }
-            Verb::Simulate => simulate(&args(m)?),
+            Verb::Simulate => simulate(&args(m)?, load),
             Verb::Basin => {
                 let a: BasinCliArgs = args(m)?;
                 basin(&BasinArgs {
                     scenario: a.scenario.as_deref(),
+                    load,
                     grid: a.grid,
                     revolutions: a.max_steps,
                     x: &a.x,
@@ -324,7 +319,7 @@ impl crate::cli::SystemCli for StickCli {
                     shard: &a.shard.options()?,
                 })
             }
-            Verb::Sweep | Verb::Plan => crate::cli::unanswered(super::ID, verb),
+            Verb::Sweep | Verb::Plan => crate::verbs::unanswered(super::ID, verb),
         }
     }
 }
@@ -342,11 +337,11 @@ fn numbers<const K: usize>(s: &str, what: &str) -> Result<[f64; K]> {
 pub use super::scenario::perturbation;
 
 /// `simulate devil-stick --periods N …`; an error (exit ≠ 0) when the stick drops.
-pub fn simulate(a: &SimulateArgs) -> Result<()> {
+pub fn simulate(a: &SimulateArgs, load: Loader) -> Result<()> {
     if a.periods == 0 || a.periods > 100_000 {
         bail!("--periods must be in 1..=100000, got {}", a.periods);
     }
-    let sc = load(a.scenario.as_deref())?;
+    let sc = stick(load, a.scenario.as_deref())?;
     let mut w: StickLqrWeights = sc.config::<super::StickConfig>().scenario.weights;
     if let Some(q) = &a.q {
         w.q = numbers::<5>(q, "--q")?;
@@ -447,6 +442,8 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
 pub struct BasinArgs<'a> {
     /// Scenario (built-in name or file).
     pub scenario: Option<&'a str>,
+    /// Reads it.
+    pub load: Loader,
     /// Cells per side.
     pub grid: usize,
     /// Revolutions per start.
@@ -528,7 +525,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     if !a.shard.is_shard() {
         crate::output::check_writable([a.csv, a.png, a.svg].into_iter().flatten())?;
     }
-    let sc = load(a.scenario)?;
+    let sc = stick(a.load, a.scenario)?;
     let ctrl = design(
         &sc.config::<super::StickConfig>().scenario.params,
         &sc.config::<super::StickConfig>().scenario.spec,
@@ -570,7 +567,7 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     let Some(fates) = fates else {
-        crate::cli::report_shard(a.shard, rows, "rows")?;
+        crate::verbs::report_shard(a.shard, rows, "rows")?;
         return Ok(());
     };
     let b = SliceFates::of_rows(&slice, fates);

@@ -3,6 +3,7 @@
 //! heel strike) on the post-heel-strike section, the multipliers by two routes, and walks from
 //! an offset of the gait.
 
+use crate::verbs::{Loader, load_own};
 use anyhow::{Result, bail};
 use nalgebra::Vector3;
 
@@ -35,7 +36,7 @@ struct SimulateArgs {
     #[arg(long, allow_hyphen_values = true)]
     slope_rad: Option<f64>,
     /// Strides (each a knee strike and a heel strike; 1–1 000 000).
-    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    #[arg(long, value_parser = crate::verbs::count(1, crate::verbs::MAX_STEPS))]
     steps: usize,
     /// Offset of z* = (q0, q̇0, q̇1) on the post-heel-strike section, e.g. `0.01,0.05,-0.1`.
     #[arg(long, allow_hyphen_values = true)]
@@ -45,14 +46,8 @@ struct SimulateArgs {
 /// The kneed walker's command line.
 pub struct KneedCli;
 
-fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 3])> {
-    let sc = crate::scenario::load(scenario)?;
-    if sc.kind != super::KNEED_WALKER {
-        bail!(
-            "{scenario} is a {} scenario, not a kneed walker",
-            sc.kind.name()
-        );
-    }
+fn walker(scenario: &str, slope_rad: Option<f64>, load: Loader) -> Result<(KneedWalker, [f64; 3])> {
+    let sc = load_own(load, scenario, &super::SYSTEM)?;
     let c: super::KneedConfig = sc.config();
     let mut d = (*c.description().map_err(anyhow::Error::msg)?).clone();
     if let Some(s) = slope_rad {
@@ -65,10 +60,10 @@ fn walker(scenario: &str, slope_rad: Option<f64>) -> Result<(KneedWalker, [f64; 
     Ok((w, c.guess))
 }
 
-impl crate::cli::SystemCli for KneedCli {
-    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+impl crate::verbs::SystemCli for KneedCli {
+    fn why_not(&self, verb: crate::verbs::Verb) -> &'static str {
         match verb {
-            crate::cli::Verb::Plan => {
+            crate::verbs::Verb::Plan => {
                 "a passive walker: there is no controller to plan a cycle for"
             }
             _ => "not written yet",
@@ -79,8 +74,8 @@ impl crate::cli::SystemCli for KneedCli {
         "kneed"
     }
 
-    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
-        use crate::cli::{Verb, command};
+    fn command(&self, verb: crate::verbs::Verb) -> Option<clap::Command> {
+        use crate::verbs::{Verb, command};
         match verb {
             Verb::Analyze => Some(command::<AnalyzeArgs>(
                 "kneed",
@@ -94,24 +89,24 @@ impl crate::cli::SystemCli for KneedCli {
         }
     }
 
-    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
-        use crate::cli::Verb;
+    fn run(&self, verb: crate::verbs::Verb, m: &clap::ArgMatches, load: Loader) -> Result<()> {
+        use crate::verbs::Verb;
         match verb {
             Verb::Analyze => {
-                let a: AnalyzeArgs = crate::cli::args(m)?;
-                analyze(&a)
+                let a: AnalyzeArgs = crate::verbs::args(m)?;
+                analyze(&a, load)
             }
             Verb::Simulate => {
-                let a: SimulateArgs = crate::cli::args(m)?;
-                simulate(&a)
+                let a: SimulateArgs = crate::verbs::args(m)?;
+                simulate(&a, load)
             }
-            v => crate::cli::unanswered("kneed", v),
+            v => crate::verbs::unanswered("kneed", v),
         }
     }
 }
 
-fn analyze(a: &AnalyzeArgs) -> Result<()> {
-    let (w, guess) = walker(&a.scenario, a.slope_rad)?;
+fn analyze(a: &AnalyzeArgs, load: Loader) -> Result<()> {
+    let (w, guess) = walker(&a.scenario, a.slope_rad, load)?;
     let t0 = std::time::Instant::now();
     let g = find_gait(&w, &Vector3::from(guess), KNEED_TOL)
         .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w.slope_rad()))?;
@@ -173,11 +168,11 @@ fn analyze(a: &AnalyzeArgs) -> Result<()> {
     Ok(())
 }
 
-fn simulate(a: &SimulateArgs) -> Result<()> {
+fn simulate(a: &SimulateArgs, load: Loader) -> Result<()> {
     if !(1..=10_000).contains(&a.steps) {
         bail!("--steps must lie in 1..=10000, got {}", a.steps);
     }
-    let (w, guess) = walker(&a.scenario, a.slope_rad)?;
+    let (w, guess) = walker(&a.scenario, a.slope_rad, load)?;
     let g = find_gait(&w, &Vector3::from(guess), KNEED_TOL)
         .map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
     let mut z = g.z;

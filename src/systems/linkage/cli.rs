@@ -59,7 +59,7 @@ struct SweepArgs {
     slope_deg: Option<String>,
     /// Follow the period-doubling cascade up to this period (1: the period-1 branch only;
     /// at most 64).
-    #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 64))]
+    #[arg(long, default_value_t = 8, value_parser = crate::verbs::count(1, 64))]
     max_period: usize,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -74,7 +74,7 @@ struct SimulateArgs {
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
     /// Number of steps (strikes; 1–1 000 000).
-    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    #[arg(long, value_parser = crate::verbs::count(1, crate::verbs::MAX_STEPS))]
     steps: usize,
     /// Offsets added to the gait's post-strike section coordinates z* (the free angles, then
     /// every rate; comma-separated), e.g. `0.01,0.05,-0.05` for the compass linkage.
@@ -99,10 +99,10 @@ pub(super) struct BasinArgs {
     #[arg(long, default_value = "compass-linkage")]
     pub(super) scenario: String,
     /// Starts per side (1–1024).
-    #[arg(long, default_value_t = 64, value_parser = crate::cli::count(1, 1024))]
+    #[arg(long, default_value_t = 64, value_parser = crate::verbs::count(1, 1024))]
     grid: usize,
     /// Strikes per start (1–10 000).
-    #[arg(long, default_value_t = 50, value_parser = crate::cli::count(1, crate::cli::MAX_RETURNS))]
+    #[arg(long, default_value_t = 50, value_parser = crate::verbs::count(1, crate::verbs::MAX_RETURNS))]
     max_steps: usize,
     /// Half-ranges of the two offsets (a slice of the post-strike section through z*, its
     /// last two coordinates: the rates), e.g. `0.4,1.5`; a one-link linkage's basin is on the
@@ -123,16 +123,16 @@ pub(super) struct BasinArgs {
     #[arg(long, default_value = "lqr")]
     pub(super) controller: String,
     #[command(flatten)]
-    shard: crate::cli::ShardArgs,
+    shard: crate::verbs::ShardArgs,
 }
 
 /// The linkage's command line.
 pub struct LinkageCli;
 
-impl crate::cli::SystemCli for LinkageCli {
-    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+impl crate::verbs::SystemCli for LinkageCli {
+    fn why_not(&self, verb: crate::verbs::Verb) -> &'static str {
         match verb {
-            crate::cli::Verb::Plan => {
+            crate::verbs::Verb::Plan => {
                 "a planned linkage (its `[linkage.plan]`: the torso biped) is planned by `analyze`"
             }
             _ => "not written yet",
@@ -141,13 +141,13 @@ impl crate::cli::SystemCli for LinkageCli {
 
     fn refuses(
         &self,
-        verb: crate::cli::Verb,
+        verb: crate::verbs::Verb,
         scenario: crate::seam::Scenario,
     ) -> Option<&'static str> {
         let planned = super::LinkageConfig::default()
             .description(scenario)
             .is_ok_and(|d| d.plan.is_some());
-        (verb == crate::cli::Verb::Sweep && planned).then_some(
+        (verb == crate::verbs::Verb::Sweep && planned).then_some(
             "a planned cycle ([linkage.plan]) is not followed in the slope yet (sweep follows passive gaits)",
         )
     }
@@ -156,8 +156,8 @@ impl crate::cli::SystemCli for LinkageCli {
         "linkage"
     }
 
-    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
-        use crate::cli::{Verb, command};
+    fn command(&self, verb: crate::verbs::Verb) -> Option<clap::Command> {
+        use crate::verbs::{Verb, command};
         match verb {
             Verb::Analyze => Some(command::<AnalyzeArgs>(
                 "linkage",
@@ -179,10 +179,15 @@ impl crate::cli::SystemCli for LinkageCli {
         }
     }
 
-    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
-        use crate::cli::Verb;
+    fn run(
+        &self,
+        verb: crate::verbs::Verb,
+        m: &clap::ArgMatches,
+        _load: crate::verbs::Loader,
+    ) -> Result<()> {
+        use crate::verbs::Verb;
         if verb == Verb::Basin {
-            let a: BasinArgs = crate::cli::args(m)?;
+            let a: BasinArgs = crate::verbs::args(m)?;
             if let Some(h) = &a.half_range
                 && (h.len() != 2 || !h.iter().all(|v| v.is_finite() && *v > 0.0 && *v <= 20.0))
             {
@@ -215,7 +220,7 @@ impl crate::cli::SystemCli for LinkageCli {
             };
         }
         if verb == Verb::Simulate {
-            let a: SimulateArgs = crate::cli::args(m)?;
+            let a: SimulateArgs = crate::verbs::args(m)?;
             if !(1..=100_000).contains(&a.steps) {
                 bail!("--steps must be in 1..=100000, got {}", a.steps);
             }
@@ -247,7 +252,7 @@ impl crate::cli::SystemCli for LinkageCli {
             };
         }
         if verb == Verb::Sweep {
-            let a: SweepArgs = crate::cli::args(m)?;
+            let a: SweepArgs = crate::verbs::args(m)?;
             let mut sc = load(&a.scenario)?;
             let range = match &a.slope_deg {
                 Some(r) => r.clone(),
@@ -261,7 +266,7 @@ impl crate::cli::SystemCli for LinkageCli {
                     sc.slope_rad
                 ),
             };
-            let slopes = crate::cli::parse_slope_range_deg(&range)?;
+            let slopes = crate::verbs::parse_slope_range_deg(&range)?;
             if sc.plan.is_some() {
                 bail!(
                     "sweep linkage follows a passive gait over the slope; {}'s cycle is planned ([linkage.plan]) for its ground",
@@ -280,9 +285,9 @@ impl crate::cli::SystemCli for LinkageCli {
             };
         }
         if verb != Verb::Analyze {
-            return crate::cli::unanswered("linkage", verb);
+            return crate::verbs::unanswered("linkage", verb);
         }
-        let a: AnalyzeArgs = crate::cli::args(m)?;
+        let a: AnalyzeArgs = crate::verbs::args(m)?;
         let mut sc = load(&a.scenario)?;
         if let Some(d) = a.slope_deg {
             sc.slope_rad = d.to_radians();
@@ -582,7 +587,7 @@ where
     )?;
     bar.finish_and_clear();
     let Some(rows) = rows else {
-        crate::cli::report_shard(&shard, a.grid, "rows")?;
+        crate::verbs::report_shard(&shard, a.grid, "rows")?;
         return Ok(());
     };
     let fates = job.fates(rows);

@@ -2,6 +2,7 @@
 //! compass-limping|FILE] [--json]` — the plan the app walks, where each jump lands against
 //! γ+, and the closed loop's multipliers next to the zero dynamics' ∏ δ²Ψ.
 
+use crate::verbs::{Loader, load_own};
 use anyhow::{Result, bail};
 
 use super::live::PlannedConfig;
@@ -85,17 +86,10 @@ pub fn analyze(config: &PlannedConfig, jumps: usize, json: bool) -> Result<()> {
 /// `simulate planned-compass`: the walker the app shows — its live driver, under each arc's
 /// computed torque — impact after impact from the cycle's start plus the perturbation; after
 /// each full cycle, the distance of x(0+) to the cycle's start.
-fn simulate(a: &SimulateArgs, name: &str) -> Result<()> {
-    use crate::seam::Command;
-    use crate::shell::Session;
+fn simulate(a: &SimulateArgs, name: &str, load: Loader) -> Result<()> {
+    use crate::seam::System;
     use crate::systems::compass::model::CompassState;
-    let mut sc = crate::scenario::load(name)?;
-    if crate::registry::system_of(sc.kind) != super::ID {
-        bail!(
-            "scenario {name} is a {:?} scenario, not a planned compass",
-            sc.kind.name()
-        );
-    }
+    let mut sc = load_own(load, name, &super::SYSTEM)?;
     let mut config: PlannedConfig = sc.systems.get();
     if let Some(text) = &a.perturb {
         for (n, v) in
@@ -113,16 +107,18 @@ fn simulate(a: &SimulateArgs, name: &str) -> Result<()> {
         }
     }
     sc.systems.set(config);
-    let mut s = Session::new(sc.session_config(false));
-    s.finish_jobs();
-    s.apply(Command::Reset);
-    let frame = |s: &mut Session| -> Result<super::PlannedFrame> {
-        s.snapshot()
-            .frame::<super::PlannedFrame>()
+    // The app's live driver itself, stepped as the app's "step" steps it.
+    let mut s = super::SYSTEM.start(sc.kind, &sc.systems);
+    s.poll_jobs(true);
+    s.reset();
+    let frame = |s: &dyn crate::seam::LiveSystem| -> Result<super::PlannedFrame> {
+        s.frame()
+            .as_any()
+            .downcast_ref::<super::PlannedFrame>()
             .cloned()
             .ok_or_else(|| anyhow::anyhow!("not a planned compass"))
     };
-    let first = frame(&mut s)?;
+    let first = frame(s.as_ref())?;
     let Some(plan) = first.plan.clone() else {
         bail!("no planned cycle: {}", first.plan_error.unwrap_or_default());
     };
@@ -130,17 +126,16 @@ fn simulate(a: &SimulateArgs, name: &str) -> Result<()> {
     let mut rows = Vec::new();
     for _ in 0..a.steps {
         // To x(T−), then across the jump: exactly the app's "step" twice.
-        s.apply(Command::StepOnce);
-        s.apply(Command::StepOnce);
-        let snap = s.snapshot();
-        let f = frame(&mut s)?;
+        s.step_to_event();
+        s.step_to_event();
+        let f = frame(s.as_ref())?;
         if f.walker.fallen || f.walker.step_index == 0 {
-            bail!("{}", snap.status.text);
+            bail!("{}", s.status().text);
         }
         let x = CompassState::from(f.walker.state);
         rows.push(serde_json::json!({
             "impact": f.walker.step_index,
-            "t_s": snap.t_s,
+            "t_s": s.t_s(),
             "arc": f.arc + 1,
             "x_plus": f.walker.state,
             "distance_to_start": (f.arc == 0).then(|| (x - start).norm()),
@@ -199,7 +194,7 @@ struct SimulateArgs {
     #[arg(long)]
     scenario: Option<String>,
     /// Impacts to walk (1–100 000).
-    #[arg(long, value_parser = crate::cli::count(1, 100_000))]
+    #[arg(long, value_parser = crate::verbs::count(1, 100_000))]
     steps: usize,
     /// Offset of the cycle's start, e.g. `dq1=0.05` (names q1, dq1, q2, dq2; rad, rad/s).
     #[arg(long, allow_hyphen_values = true)]
@@ -224,10 +219,10 @@ struct AnalyzeArgs {
 /// The planned compass's command line.
 pub struct PlannedCli;
 
-impl crate::cli::SystemCli for PlannedCli {
-    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+impl crate::verbs::SystemCli for PlannedCli {
+    fn why_not(&self, verb: crate::verbs::Verb) -> &'static str {
         match verb {
-            crate::cli::Verb::Plan => {
+            crate::verbs::Verb::Plan => {
                 "`analyze` plans its cycle (and `plan --scenario compass` plans from a compass file)"
             }
             _ => "not written yet",
@@ -238,13 +233,13 @@ impl crate::cli::SystemCli for PlannedCli {
         super::ID
     }
 
-    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
+    fn command(&self, verb: crate::verbs::Verb) -> Option<clap::Command> {
         match verb {
-            crate::cli::Verb::Analyze => Some(crate::cli::command::<AnalyzeArgs>(
+            crate::verbs::Verb::Analyze => Some(crate::verbs::command::<AnalyzeArgs>(
                 super::ID,
                 "The actuated compass on a planned cycle (one jump, or two: the limping gait) under computed torque: the plan, F(γ−) against γ+ per arc, the multipliers by two routes.",
             )),
-            crate::cli::Verb::Simulate => Some(crate::cli::command::<SimulateArgs>(
+            crate::verbs::Verb::Simulate => Some(crate::verbs::command::<SimulateArgs>(
                 super::ID,
                 "Walk the planned cycle impact after impact under each arc's computed torque (the app's live walker), from its start plus a perturbation.",
             )),
@@ -252,25 +247,23 @@ impl crate::cli::SystemCli for PlannedCli {
         }
     }
 
-    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
+    fn run(&self, verb: crate::verbs::Verb, m: &clap::ArgMatches, load: Loader) -> Result<()> {
         match verb {
-            crate::cli::Verb::Analyze => {
-                let a = crate::cli::args::<AnalyzeArgs>(m)?;
+            crate::verbs::Verb::Analyze => {
+                let a = crate::verbs::args::<AnalyzeArgs>(m)?;
                 let name = a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name());
-                let sc = crate::scenario::load(name)?;
-                if crate::registry::system_of(sc.kind) != super::ID {
-                    bail!(
-                        "scenario {name} is a {:?} scenario, not a planned compass (try --scenario compass-planned or compass-limping)",
-                        sc.kind.name()
-                    );
-                }
+                let sc = load_own(load, name, &super::SYSTEM)?;
                 analyze(&sc.systems.get(), super::jumps_of(sc.kind), a.json)
             }
-            crate::cli::Verb::Simulate => {
-                let a = crate::cli::args::<SimulateArgs>(m)?;
-                simulate(&a, a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name()))
+            crate::verbs::Verb::Simulate => {
+                let a = crate::verbs::args::<SimulateArgs>(m)?;
+                simulate(
+                    &a,
+                    a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name()),
+                    load,
+                )
             }
-            _ => crate::cli::unanswered(super::ID, verb),
+            _ => crate::verbs::unanswered(super::ID, verb),
         }
     }
 }

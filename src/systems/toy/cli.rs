@@ -1,6 +1,7 @@
 //! The toy's commands: `analyze toy` (its planned cycles) and `simulate toy` (reset after
 //! reset from a start next to one of them, against the closed-form return map v ↦ v sin v).
 
+use crate::verbs::{Loader, load_own};
 use anyhow::{Context, Result, bail};
 use nalgebra::Vector2;
 
@@ -67,16 +68,10 @@ struct Reset {
 
 /// `simulate toy`: from (0, v*_n + δv), `steps` resets (or until the motion leaves θ ≥ 0 or
 /// dies out), each against the return map v ↦ v sin v.
-fn simulate(a: &SimulateArgs) -> Result<()> {
+fn simulate(a: &SimulateArgs, load: Loader) -> Result<()> {
     let settings: super::ToySettings = match &a.scenario {
         Some(name) => {
-            let sc = crate::scenario::load(name)?;
-            if crate::registry::system_of(sc.kind) != super::ID {
-                bail!(
-                    "scenario {name} is a {} scenario, not the toy",
-                    sc.kind.name()
-                );
-            }
+            let sc = load_own(load, name, &super::SYSTEM)?;
             sc.config()
         }
         None => super::ToySettings::default(),
@@ -207,7 +202,7 @@ struct SimulateArgs {
     #[arg(long)]
     scenario: Option<String>,
     /// Resets to simulate (1–1 000 000).
-    #[arg(long, value_parser = crate::cli::count(1, crate::cli::MAX_STEPS))]
+    #[arg(long, value_parser = crate::verbs::count(1, crate::verbs::MAX_STEPS))]
     steps: usize,
     /// The cycle n to start next to (0–3; default: the scenario's).
     #[arg(long)]
@@ -240,16 +235,16 @@ struct AnalyzeArgs {
 /// The toy's command line.
 pub struct ToyCli;
 
-impl crate::cli::SystemCli for ToyCli {
-    fn why_not(&self, verb: crate::cli::Verb) -> &'static str {
+impl crate::verbs::SystemCli for ToyCli {
+    fn why_not(&self, verb: crate::verbs::Verb) -> &'static str {
         match verb {
-            crate::cli::Verb::Sweep => {
+            crate::verbs::Verb::Sweep => {
                 "the toy has no parameter to follow: its cycles θ̇+ = 2πn + π/2 are fixed"
             }
-            crate::cli::Verb::Basin => {
+            crate::verbs::Verb::Basin => {
                 "its section is one-dimensional (θ̇+): `analyze toy` gives each cycle's P′ and P″, which decide its one-sided basin"
             }
-            crate::cli::Verb::Plan => {
+            crate::verbs::Verb::Plan => {
                 "`analyze toy` plans its cycles (the planning equations, then the simulated check)"
             }
             _ => "not written yet",
@@ -260,13 +255,13 @@ impl crate::cli::SystemCli for ToyCli {
         super::ID
     }
 
-    fn command(&self, verb: crate::cli::Verb) -> Option<clap::Command> {
+    fn command(&self, verb: crate::verbs::Verb) -> Option<clap::Command> {
         match verb {
-            crate::cli::Verb::Analyze => Some(crate::cli::command::<AnalyzeArgs>(
+            crate::verbs::Verb::Analyze => Some(crate::verbs::command::<AnalyzeArgs>(
                 super::ID,
                 "The lecture's toy system θ̈ + θ = 0 on θ > 0, θ̇⁺ = θ̇⁻ sin θ̇⁻ at θ = 0: its planned cycles θ̇+ = 2πn + π/2 and their semi-stability.",
             )),
-            crate::cli::Verb::Simulate => Some(crate::cli::command::<SimulateArgs>(
+            crate::verbs::Verb::Simulate => Some(crate::verbs::command::<SimulateArgs>(
                 super::ID,
                 "Reset after reset from v* + δv next to a cycle, each against the closed-form return map v ↦ v sin v.",
             )),
@@ -274,23 +269,17 @@ impl crate::cli::SystemCli for ToyCli {
         }
     }
 
-    fn run(&self, verb: crate::cli::Verb, m: &clap::ArgMatches) -> Result<()> {
+    fn run(&self, verb: crate::verbs::Verb, m: &clap::ArgMatches, load: Loader) -> Result<()> {
         match verb {
-            crate::cli::Verb::Analyze => {
-                let a = crate::cli::args::<AnalyzeArgs>(m)?;
+            crate::verbs::Verb::Analyze => {
+                let a = crate::verbs::args::<AnalyzeArgs>(m)?;
                 if let Some(name) = &a.scenario {
-                    let sc = crate::scenario::load(name)?;
-                    if sc.kind != super::SCENARIO {
-                        anyhow::bail!(
-                            "scenario {name} is a {:?} scenario, not the toy (try --scenario toy)",
-                            sc.kind.name()
-                        );
-                    }
+                    load_own(load, name, &super::SYSTEM)?;
                 }
                 analyze(a.json)
             }
-            crate::cli::Verb::Simulate => simulate(&crate::cli::args::<SimulateArgs>(m)?),
-            _ => crate::cli::unanswered(super::ID, verb),
+            crate::verbs::Verb::Simulate => simulate(&crate::verbs::args::<SimulateArgs>(m)?, load),
+            _ => crate::verbs::unanswered(super::ID, verb),
         }
     }
 }
