@@ -20,6 +20,7 @@ pub mod live;
 pub mod methods;
 pub mod models;
 pub mod output;
+pub mod panel;
 pub mod registry;
 pub mod render;
 pub mod scenario;

@@ -6,6 +6,7 @@
 //!
 //! Adding a system: its folder under `src/systems/` and one line in [`REGISTRY`].
 
+use crate::panel::SystemViews;
 use crate::seam::{Builtin, LiveSystem, Scenario, System, SystemConfigs};
 use crate::systems::{compass, devil_stick, kneed, linkage, planned, toy};
 use crate::verbs::SystemCli;
@@ -17,6 +18,8 @@ pub struct Entry {
     pub system: &'static dyn System,
     /// Its command line: its subcommand under each verb it answers.
     pub cli: &'static dyn SystemCli,
+    /// Its views and panels in the app.
+    pub views: &'static dyn SystemViews,
 }
 
 /// The registered systems, in menu order: one line each.
@@ -24,26 +27,32 @@ pub static REGISTRY: [Entry; 6] = [
     Entry {
         system: &compass::SYSTEM,
         cli: &compass::cli::CompassCli,
+        views: &compass::panel::CompassViews,
     },
     Entry {
         system: &planned::SYSTEM,
         cli: &planned::cli::PlannedCli,
+        views: &planned::panel::PlannedViews,
     },
     Entry {
         system: &devil_stick::SYSTEM,
         cli: &devil_stick::cli::StickCli,
+        views: &devil_stick::panel::StickViews,
     },
     Entry {
         system: &toy::SYSTEM,
         cli: &toy::cli::ToyCli,
+        views: &toy::panel::ToyViews,
     },
     Entry {
         system: &linkage::SYSTEM,
         cli: &linkage::cli::LinkageCli,
+        views: &linkage::panel::LinkageViews,
     },
     Entry {
         system: &kneed::SYSTEM,
         cli: &kneed::cli::KneedCli,
+        views: &kneed::panel::KneedViews,
     },
 ];
 

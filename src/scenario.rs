@@ -9,7 +9,7 @@
 use serde::Deserialize;
 
 use crate::registry;
-use crate::seam::{Header, LoadedScenario, ScenarioError, ScenarioFile, SystemConfigs};
+use crate::seam::{Header, LoadedScenario, ScenarioError, ScenarioFile, SystemConfigs, SystemRef};
 
 /// The built-in scenarios' names, comma-separated, in menu order.
 pub fn builtin_names() -> String {
@@ -49,7 +49,7 @@ pub fn parse(source: &str, text: &str) -> Result<LoadedScenario, ScenarioError> 
     Ok(LoadedScenario {
         source: source.to_string(),
         kind,
-        system: registry::system_of(kind),
+        system: SystemRef(registry::system(kind)),
         description: head.scenario.description.unwrap_or_default(),
         systems: configs,
     })

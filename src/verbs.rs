@@ -203,7 +203,7 @@ pub const MAX_GRID: u64 = 4096;
 /// an error that names its kind and this system's own scenarios.
 pub fn load_own(load: Loader, name: &str, system: &dyn System) -> Result<LoadedScenario> {
     let sc = load(name)?;
-    if sc.system != system.id() {
+    if sc.system.id() != system.id() {
         let own: Vec<&str> = system
             .builtins()
             .iter()

@@ -4,92 +4,20 @@
 //! actions the user asked for, so the window, the offscreen capture and the UI tests all run
 //! the same code.
 
-use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Sense, Vec2};
+use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Vec2};
 
 use super::views::{build_scene, views_of};
-use crate::app::views::Picture;
-use crate::render::draw::{DrawList, RectPx};
-use crate::render::scene::{
-    BASIN_PICTURE, Layout, OrbitCamera, SIDE_PANEL_PT, STATUS_BAR_PT, SceneOptions,
+pub use crate::panel::model::{PanelValues, UiAction, UiModel};
+pub use crate::panel::widgets::{
+    BASIN_LABEL, WARN_COLOR, axis_grid, basin_picture, basin_title, help_entries, orbit_camera,
+    picture_switches, to_px, to_rect, weight_sliders,
 };
-use crate::seam::Axis;
+use crate::render::draw::{DrawList, RectPx};
+use crate::render::scene::{Layout, OrbitCamera, SIDE_PANEL_PT, STATUS_BAR_PT, SceneOptions};
 use crate::seam::{Command, Scenario, Snapshot, Status, StatusLevel};
 use std::collections::BTreeMap;
 
-use crate::seam::Descriptor;
 use crate::seam::SystemConfigs;
-
-/// What the user asked for in a frame.
-#[derive(Clone, Debug, PartialEq)]
-pub enum UiAction {
-    /// Send to the worker.
-    Command(Command),
-    /// Save a PNG of this frame.
-    Screenshot,
-    /// Save the frame's 2-D views as SVG files.
-    SaveSvg,
-    /// Start recording the window as a GIF (or stop the recording).
-    Record,
-    /// Save the current trajectory as CSV.
-    ExportCsv,
-    /// Start a fresh worker.
-    RestartWorker,
-    /// Load a scenario (built-in name or TOML file) and restart the session with it.
-    OpenScenario(String),
-    /// Full screen on or off (F11).
-    ToggleFullscreen,
-    /// Restart the session with this configuration (a tour step).
-    Load(Box<crate::seam::SessionConfig>),
-}
-
-/// State of the UI (what is not in the simulation).
-#[derive(Clone, Debug, PartialEq)]
-pub struct UiModel {
-    /// Scenario chosen in the menu.
-    pub scenario: Scenario,
-    /// Speed factor.
-    pub speed: f64,
-    /// Scene options (layers, camera, 3-D axes).
-    pub scene: SceneOptions,
-    /// Help overlay shown.
-    pub show_help: bool,
-    /// The walker's linearization window is open.
-    pub show_linearization: bool,
-    /// The lecture tour, while it is on.
-    pub tour: Option<crate::app::tour::TourState>,
-    /// A message of the UI itself (screenshot saved, worker gone), shown instead of the
-    /// worker's status until the next worker message.
-    pub notice: Option<Status>,
-    /// The worker has stopped.
-    pub worker_gone: bool,
-    /// A live recording is running: its length so far, s (set by the window).
-    pub recording_s: Option<f64>,
-    /// Show wall-clock timings (off in offscreen captures, which are deterministic).
-    pub show_timings: bool,
-    /// Scenario file (or built-in name) typed in the "open" field.
-    pub scenario_path: String,
-    /// What each system's descriptor-drawn controls show, by registry name.
-    pub values: BTreeMap<&'static str, PanelValues>,
-    /// The view shown alone over the whole views area (an index of [`Layout::views`]), if
-    /// one is maximized.
-    pub maximized: Option<usize>,
-    /// The presenter theme: light panels for a projector, lines 1.6 × as thick.
-    pub presenter: bool,
-}
-
-/// What a system's descriptor-drawn controls show: its perturbation (applied at reset, and the
-/// kick) and its LQR weights, one value per axis of its [`Descriptor`].
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct PanelValues {
-    /// One per [`Descriptor::perturbation`] axis.
-    pub perturbation: Vec<f64>,
-    /// One per [`Descriptor::q`] axis.
-    pub q: Vec<f64>,
-    /// One per [`Descriptor::r`] axis.
-    pub r: Vec<f64>,
-    /// The system's own settings by name, in their units (the walker's `slope_deg`).
-    pub settings: BTreeMap<&'static str, f64>,
-}
 
 impl UiModel {
     /// The model of a session showing `scenario` at `speed`, every system's panels showing
@@ -131,42 +59,10 @@ impl UiModel {
 
     /// Every system's panel values from its configuration.
     fn seed(&mut self, configs: &SystemConfigs) {
-        for v in super::views::REGISTRY {
-            let values = v.panel_values(configs);
-            self.values.insert(v.id(), values);
+        for e in &crate::registry::REGISTRY {
+            self.values
+                .insert(e.views.id(), e.views.panel_values(configs));
         }
-    }
-
-    /// The panel values of the system with descriptor `d` (zeros where never seeded).
-    pub fn values(&mut self, d: &'static Descriptor) -> &mut PanelValues {
-        self.values.entry(d.id).or_insert_with(|| PanelValues {
-            perturbation: vec![0.0; d.perturbation.len()],
-            q: d.q
-                .iter()
-                .map(|a| a.min.max(1e-300).sqrt() * a.max.sqrt())
-                .collect(),
-            r: d.r
-                .iter()
-                .map(|a| a.min.max(1e-300).sqrt() * a.max.sqrt())
-                .collect(),
-            settings: BTreeMap::new(),
-        })
-    }
-
-    /// The setting `name` of the system `id` as its panel shows it, if set.
-    pub fn setting_value(&self, id: &str, name: &str) -> Option<f64> {
-        self.values.get(id)?.settings.get(name).copied()
-    }
-
-    /// The setting `name` of the system with descriptor `d`, to show and change (`default`
-    /// until set).
-    pub fn setting(
-        &mut self,
-        d: &'static Descriptor,
-        name: &'static str,
-        default: f64,
-    ) -> &mut f64 {
-        self.values(d).settings.entry(name).or_insert(default)
     }
 }
 
@@ -180,9 +76,6 @@ impl UiModel {
     }
 }
 
-/// Colour of warnings in the panels.
-pub(crate) const WARN_COLOR: Color32 = Color32::from_rgb(240, 190, 60);
-
 fn status_color(level: StatusLevel, presenter: bool) -> Color32 {
     match (level, presenter) {
         (StatusLevel::Info, false) => Color32::from_rgb(200, 210, 220),
@@ -193,23 +86,6 @@ fn status_color(level: StatusLevel, presenter: bool) -> Color32 {
         (StatusLevel::Warning, true) => Color32::from_rgb(150, 95, 0),
         (StatusLevel::Error, true) => Color32::from_rgb(180, 20, 20),
     }
-}
-
-/// The pixels of the egui rectangle `r` (points) at `ppp` px per point.
-pub(crate) fn to_px(r: Rect, ppp: f32) -> RectPx {
-    RectPx::new(
-        r.min.x * ppp,
-        r.min.y * ppp,
-        r.width() * ppp,
-        r.height() * ppp,
-    )
-}
-
-pub(crate) fn to_rect(r: &RectPx, ppp: f32) -> Rect {
-    Rect::from_min_size(
-        Pos2::new(r.x / ppp, r.y / ppp),
-        Vec2::new(r.w / ppp, r.h / ppp),
-    )
 }
 
 /// Draws the whole UI and returns the actions of this frame.
@@ -587,17 +463,6 @@ pub const VIEW_PLACES: [&str; 5] = [
     "Bottom right",
 ];
 
-/// The help's entries, each a bold name (a view's place, a picture's switch, a window) and
-/// what it shows.
-pub(crate) fn help_entries(ui: &mut egui::Ui, entries: &[(&str, &str)]) {
-    for (name, text) in entries {
-        ui.horizontal_wrapped(|ui| {
-            ui.label(RichText::new(format!("{name}:")).strong());
-            ui.label(*text);
-        });
-    }
-}
-
 /// Label of the button that writes the 2-D views as SVG (the window tests find it by this).
 pub const SVG_LABEL: &str = "views as SVG";
 
@@ -893,127 +758,4 @@ fn paint_title(painter: &egui::Painter, rect: Rect, text: String) {
         galley = painter.layout(text, FontId::proportional(size), TITLE_COLOR, room);
     }
     painter.galley(rect.left_top() + Vec2::new(6.0, 4.0), galley, TITLE_COLOR);
-}
-
-pub(crate) fn orbit_camera(ui: &mut egui::Ui, model: &mut UiModel, layout: &Layout, ppp: f32) {
-    // Orbit camera: drag to rotate, scroll to zoom.
-    let rect = to_rect(&layout.section3d, ppp);
-    let resp = ui.interact(rect, ui.scope_id().with("orbit"), Sense::drag());
-    if resp.dragged() {
-        let d = resp.drag_delta();
-        let cam = &mut model.scene.camera;
-        cam.yaw_rad -= 0.01 * d.x;
-        cam.pitch_rad = (cam.pitch_rad + 0.01 * d.y).clamp(-1.5, 1.5);
-    }
-    if resp.hovered() {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            let cam = &mut model.scene.camera;
-            cam.distance = (cam.distance * (-0.002 * scroll).exp()).clamp(1.5, 50.0);
-        }
-    }
-}
-
-/// A grid of drag values, one per axis of a system's descriptor (label, unit, range, step);
-/// true when one changed.
-pub(crate) fn axis_grid(ui: &mut egui::Ui, id: &str, axes: &[Axis], values: &mut [f64]) -> bool {
-    let mut changed = false;
-    egui::Grid::new(id).num_columns(2).show(ui, |ui| {
-        for (a, v) in axes.iter().zip(values.iter_mut()) {
-            let name = ui.label(a.label());
-            changed |= ui
-                .add(
-                    egui::DragValue::new(v)
-                        .speed(a.step)
-                        .range(a.min..=a.max)
-                        .max_decimals(4),
-                )
-                .labelled_by(name.id)
-                .changed();
-            ui.end_row();
-        }
-    });
-    changed
-}
-
-/// Logarithmic sliders for LQR weights, one per axis of a system's descriptor; true when one
-/// changed.
-pub(crate) fn weight_sliders(ui: &mut egui::Ui, axes: &[Axis], values: &mut [f64]) -> bool {
-    let mut changed = false;
-    for (a, v) in axes.iter().zip(values.iter_mut()) {
-        changed |= ui
-            .add(
-                egui::Slider::new(v, a.min..=a.max)
-                    .logarithmic(true)
-                    .text(a.name),
-            )
-            .changed();
-    }
-    changed
-}
-
-/// Label of the basin switch (the window tests find it by this).
-pub const BASIN_LABEL: &str = "basin of the cycle (bottom right)";
-
-/// The tooltip of every system's basin switch.
-const BASIN_HOVER: &str = "which starts on the section through the cycle return to it (blue: converged, darker sooner), and which fail (red, darker sooner) — what orbitscope basin computes, on a thread of its own";
-
-/// The basin picture of a system whose app basin has `grid` starts per side.
-pub const fn basin_picture(grid: usize) -> Picture {
-    Picture {
-        name: BASIN_PICTURE,
-        label: BASIN_LABEL,
-        hover: BASIN_HOVER,
-        request: Some(Command::ComputeBasin { grid }),
-    }
-}
-
-/// The layer switches of a system's pictures: on, the bottom-right view shows that picture (and
-/// any other is off), asking for it unless `ready(name)` (computed or coming); off, the
-/// system's default picture.
-pub(crate) fn picture_switches(
-    ui: &mut egui::Ui,
-    model: &mut UiModel,
-    pictures: &[Picture],
-    ready: impl Fn(&str) -> bool,
-    actions: &mut Vec<UiAction>,
-) {
-    for p in pictures {
-        let mut on = model.scene.shows(p.name);
-        if ui
-            .checkbox(&mut on, p.label)
-            .on_hover_text(p.hover)
-            .changed()
-        {
-            model.scene.picture = on.then_some(p.name);
-            if on
-                && !ready(p.name)
-                && let Some(c) = &p.request
-            {
-                actions.push(UiAction::Command(c.clone()));
-            }
-        }
-    }
-}
-
-/// The title of a basin view: the colours and the counts (the slice's axes are in the status
-/// line's and the help's words).
-pub(crate) fn basin_title(
-    p: Option<&crate::methods::basin::BasinPicture>,
-    pending: bool,
-    fell: &str,
-) -> String {
-    match p {
-        _ if pending => "basin: computing on its own thread…".into(),
-        Some(p) => {
-            let [c, per, f, u] = p.counts;
-            let n = (c + per + f + u).max(1) as f64;
-            format!(
-                "basin: blue converged {:.0} %, red {fell} {:.0} % (darker: sooner)",
-                100.0 * c as f64 / n,
-                100.0 * f as f64 / n
-            )
-        }
-        None => "basin: not computed".into(),
-    }
 }

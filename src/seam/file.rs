@@ -8,7 +8,7 @@ use serde::Deserialize;
 use serde::de::DeserializeOwned;
 
 use super::command::SessionConfig;
-use super::system::{Config, Scenario, SystemConfigs};
+use super::system::{Config, Scenario, SystemConfigs, SystemRef};
 
 /// A validated scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,8 +17,8 @@ pub struct LoadedScenario {
     pub source: String,
     /// The menu entry the file's `kind` names.
     pub kind: Scenario,
-    /// The registry's name of the system serving it.
-    pub system: &'static str,
+    /// The system serving it.
+    pub system: SystemRef,
     /// Free text.
     pub description: String,
     /// What the file sets, as its system's configuration (the other systems start from

@@ -22,5 +22,5 @@ pub use file::{
 };
 pub use live::{Axis, Descriptor, Handled, LiveSystem, Playback, SystemFrame};
 pub use snapshot::{Snapshot, Status, StatusLevel, interpolate};
-pub use system::{Builtin, Config, Scenario, System, SystemConfigs};
+pub use system::{Builtin, Config, Scenario, System, SystemConfigs, SystemRef, unknown_param};
 pub use timeline::{Mark, SAME_EVENT_S, Timeline};

@@ -33,8 +33,72 @@ pub trait System: Sync {
     fn describe(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<String>;
     /// Sets the perturbation of the start from the command line's `--perturb` text.
     fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String>;
+    /// The scenario's named numbers as its file names them (`walker.slope_rad`, …), with
+    /// their values in `configs`: what the command line's overrides and scripts set. None by
+    /// default.
+    fn params(&self, configs: &SystemConfigs) -> Vec<(&'static str, f64)> {
+        let _ = configs;
+        Vec::new()
+    }
+    /// Sets named numbers of [`System::params`] together, then checks the result (an error
+    /// names the number and what is allowed; `configs` is unchanged then).
+    fn set_params(
+        &self,
+        values: &[(&str, f64)],
+        configs: &mut SystemConfigs,
+    ) -> Result<(), String> {
+        match values.first() {
+            None => Ok(()),
+            Some((name, _)) => Err(unknown_param(self, name, configs)),
+        }
+    }
     /// Starts the system on the menu entry `scenario`, configured from `configs`.
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem>;
+}
+
+/// The error of a name that is not one of `system`'s [`System::params`].
+pub fn unknown_param(
+    system: &(impl System + ?Sized),
+    name: &str,
+    configs: &SystemConfigs,
+) -> String {
+    let names: Vec<&str> = system.params(configs).into_iter().map(|(n, _)| n).collect();
+    if names.is_empty() {
+        format!(
+            "{} scenarios have no named parameters (asked for {name})",
+            system.id()
+        )
+    } else {
+        format!(
+            "{name} is not a parameter of {} scenarios (they have {})",
+            system.id(),
+            names.join(", ")
+        )
+    }
+}
+
+/// A registered system, compared and printed by its registry name (what a loaded scenario
+/// keeps of the system that read it).
+#[derive(Clone, Copy)]
+pub struct SystemRef(pub &'static dyn System);
+
+impl std::ops::Deref for SystemRef {
+    type Target = dyn System;
+    fn deref(&self) -> &Self::Target {
+        self.0
+    }
+}
+
+impl PartialEq for SystemRef {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.id() == other.0.id()
+    }
+}
+
+impl fmt::Debug for SystemRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?}", self.0.id())
+    }
 }
 
 /// A menu entry and its built-in scenario file.

@@ -94,13 +94,8 @@ fn nothing_below_the_app_reaches_up_into_it() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     rust_files(&root, &mut files);
-    // The app itself, and the systems' panels: the app's widgets and its model are what a
-    // panel draws with (the one way up left; see the README's architecture).
-    files.retain(|f| {
-        !f.starts_with(root.join("app"))
-            && f.file_name().is_none_or(|n| n != "panel.rs")
-            && !f.ends_with("main.rs")
-    });
+    // The app itself and the binary; the systems' panels draw with `crate::panel`.
+    files.retain(|f| !f.starts_with(root.join("app")) && !f.ends_with("main.rs"));
     assert!(
         files.iter().any(|f| f.ends_with("systems/compass/cli.rs"))
             && files.iter().any(|f| f.ends_with("figure/plot.rs")),
@@ -186,5 +181,148 @@ fn the_core_imports_only_the_core_and_the_drawing_only_the_core() {
         bad.is_empty(),
         "the renderer or a figure names a layer above them:\n{}",
         bad.join("\n")
+    );
+}
+
+/// The unit of the module graph a file belongs to: its top-level module, or
+/// `systems::NAME` for a system's folder.
+fn unit_of(root: &Path, f: &Path) -> String {
+    let rel = f.strip_prefix(root).unwrap();
+    let parts: Vec<String> = rel
+        .iter()
+        .map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string())
+        .collect();
+    match parts.as_slice() {
+        [s, name, ..] if s == "systems" && name != "mod" => format!("systems::{name}"),
+        [first, ..] => first.clone(),
+        [] => String::new(),
+    }
+}
+
+/// The units a `crate::` path names: `crate::a::b` names `a` (or `systems::b`), and a braced
+/// list `crate::a::{b, c::d}` names each of its modules.
+fn units_named(code: &str, systems: &[String]) -> Vec<String> {
+    let unit = |a: &str, b: Option<&str>| match (a, b) {
+        ("systems", Some(b)) if systems.iter().any(|s| s == b) => format!("systems::{b}"),
+        _ => a.to_string(),
+    };
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    let mut rest = code;
+    while let Some(k) = rest.find("crate::") {
+        rest = &rest[k + "crate::".len()..];
+        if let Some(list) = rest.strip_prefix('{') {
+            for item in list.split('}').next().unwrap_or("").split(',') {
+                let item = item.trim();
+                let a = ident(item);
+                let b = item.strip_prefix(&format!("{a}::")).map(ident);
+                out.push(unit(&a, b.as_deref()));
+            }
+            continue;
+        }
+        let a = ident(rest);
+        let after = &rest[a.len()..];
+        match after.strip_prefix("::{") {
+            Some(list) => {
+                for item in list.split('}').next().unwrap_or("").split(',') {
+                    out.push(unit(&a, Some(&ident(item.trim()))));
+                }
+            }
+            None => {
+                let b = after.strip_prefix("::").map(ident);
+                out.push(unit(&a, b.as_deref()));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_module_imports_one_of_its_importers() {
+    use std::collections::{BTreeMap, BTreeSet};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    files.retain(|f| !f.ends_with("main.rs"));
+    let systems: Vec<String> = std::fs::read_dir(root.join("systems"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(systems.len() >= 6, "found systems {systems:?}");
+    // unit -> unit -> one file that makes the edge
+    let mut edges: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
+    for f in &files {
+        let from = unit_of(&root, f);
+        for (n, code) in code_lines(f) {
+            for to in units_named(&code, &systems) {
+                if !to.is_empty() && to != from {
+                    edges
+                        .entry(from.clone())
+                        .or_default()
+                        .entry(to)
+                        .or_insert_with(|| format!("{}:{n}", f.display()));
+                }
+            }
+        }
+    }
+    assert!(
+        edges["registry"].contains_key("systems::compass"),
+        "the scan sees the registry's systems: {:?}",
+        edges["registry"]
+    );
+    // A circle: a unit that reaches itself again. Report each with its path.
+    let mut circles = BTreeSet::new();
+    for start in edges.keys() {
+        let mut stack = vec![(start.clone(), vec![start.clone()])];
+        let mut seen = BTreeSet::new();
+        while let Some((u, path)) = stack.pop() {
+            for (v, at) in edges.get(&u).into_iter().flatten() {
+                if v == start {
+                    let mut ring = path.clone();
+                    ring.push(format!("{v} (at {at})"));
+                    circles.insert(ring.join(" -> "));
+                } else if seen.insert(v.clone()) {
+                    let mut p = path.clone();
+                    p.push(v.clone());
+                    stack.push((v.clone(), p));
+                }
+            }
+        }
+    }
+    assert!(
+        circles.is_empty(),
+        "modules that import one of their importers:\n{}",
+        circles.into_iter().collect::<Vec<_>>().join("\n")
+    );
+}
+
+#[test]
+fn below_the_registry_nothing_names_it_or_what_stands_on_it() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    for dir in ["seam", "live", "systems", "panel"] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    files.push(root.join("verbs.rs"));
+    let up = naming(
+        &files,
+        &[
+            "crate::registry",
+            "crate::shell",
+            "crate::cli::",
+            "crate::scenario::",
+            "crate::app",
+        ],
+    );
+    assert!(
+        up.is_empty(),
+        "below the registry, a name of the registry or the shell above it:\n{}",
+        up.join("\n")
     );
 }

@@ -232,3 +232,75 @@ fn toy_section_is_validated() {
     .to_string();
     assert!(e.contains("toy"), "{e}");
 }
+
+#[test]
+fn a_scenario_names_its_numbers_and_its_system_sets_them() {
+    use orbitscope::systems::compass::CompassConfig;
+    let sc = orbitscope::scenario::load("compass").unwrap();
+    let names: Vec<&str> = sc.system.params(&sc.systems).iter().map(|p| p.0).collect();
+    assert_eq!(
+        names,
+        [
+            "walker.slope_rad",
+            "walker.leg_mass_kg",
+            "walker.hip_mass_kg",
+            "walker.a_m",
+            "walker.b_m",
+            "walker.gravity_m_s2"
+        ]
+    );
+    let file = sc.config::<CompassConfig>().params;
+    assert!(
+        sc.system
+            .params(&sc.systems)
+            .contains(&("walker.slope_rad", file.slope_rad))
+    );
+    let mut c = sc.systems.clone();
+    sc.system
+        .set_params(
+            &[("walker.slope_rad", 0.06), ("walker.leg_mass_kg", 6.0)],
+            &mut c,
+        )
+        .unwrap();
+    let p = c.get::<CompassConfig>().params;
+    assert_eq!((p.slope_rad, p.leg_mass_kg), (0.06, 6.0));
+    assert_eq!(p.hip_mass_kg, file.hip_mass_kg);
+    // An unknown name and a value out of range are errors that leave the configuration alone.
+    let before = c.clone();
+    let e = sc
+        .system
+        .set_params(&[("walker.slope", 0.06)], &mut c)
+        .unwrap_err();
+    assert!(
+        e.starts_with(
+            "walker.slope is not a parameter of compass scenarios (they have walker.slope_rad, "
+        ),
+        "{e}"
+    );
+    let e = sc
+        .system
+        .set_params(
+            &[("walker.slope_rad", 0.07), ("walker.leg_mass_kg", -1.0)],
+            &mut c,
+        )
+        .unwrap_err();
+    assert!(e.starts_with("invalid walker parameters"), "{e}");
+    assert_eq!(c, before);
+    // The planned compass has the same walker; the devil stick names none yet.
+    let planned = orbitscope::scenario::load("compass-planned").unwrap();
+    let planned_names: Vec<&str> = planned
+        .system
+        .params(&planned.systems)
+        .iter()
+        .map(|p| p.0)
+        .collect();
+    assert_eq!(planned_names, names);
+    let stick = orbitscope::scenario::load("devil-stick").unwrap();
+    assert!(stick.system.params(&stick.systems).is_empty());
+    let mut s = stick.systems.clone();
+    let e = stick
+        .system
+        .set_params(&[("stick.hand_radius_m", 0.1)], &mut s)
+        .unwrap_err();
+    assert!(e.contains("have no named parameters"), "{e}");
+}

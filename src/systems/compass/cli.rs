@@ -1028,19 +1028,6 @@ pub struct BodyArgs {
 }
 
 impl BodyArgs {
-    /// Whether any value is given.
-    pub fn any(&self) -> bool {
-        [
-            self.leg_mass_kg,
-            self.hip_mass_kg,
-            self.a_m,
-            self.b_m,
-            self.gravity_m_s2,
-        ]
-        .iter()
-        .any(Option::is_some)
-    }
-
     /// The walker `p` with the given values set.
     pub fn apply(&self, p: &mut CompassParams) {
         use crate::seam::set_if;
@@ -1056,31 +1043,35 @@ impl WalkerArgs {
     /// The scenario (built-in "compass" by default) with the walker's overrides applied to
     /// its compass configuration.
     ///
-    /// A planned compass scenario takes the same overrides; another system's scenario takes
-    /// none (given one, it is an error rather than silently ignored).
+    /// Every scenario whose system has the walker's named numbers (`walker.slope_rad`, …: the
+    /// compass and the planned compass) takes the same overrides, through its system; another
+    /// system's scenario takes none (given one, it is an error rather than silently ignored).
     pub fn loaded(&self, load: Loader) -> Result<crate::seam::LoadedScenario> {
         let mut sc = load(self.scenario.as_deref().unwrap_or("compass"))?;
-        let apply = |p: &mut CompassParams| -> Result<()> {
-            if let Some(d) = self.slope_deg {
-                p.slope_rad = d.to_radians();
+        let mut values: Vec<(&str, f64)> = Vec::new();
+        let slope = self.slope_rad.or(self.slope_deg.map(f64::to_radians));
+        let given = [
+            ("walker.slope_rad", slope),
+            ("walker.leg_mass_kg", self.body.leg_mass_kg),
+            ("walker.hip_mass_kg", self.body.hip_mass_kg),
+            ("walker.a_m", self.body.a_m),
+            ("walker.b_m", self.body.b_m),
+            ("walker.gravity_m_s2", self.body.gravity_m_s2),
+        ];
+        for (name, v) in given {
+            if let Some(v) = v {
+                values.push((name, v));
             }
-            if let Some(r) = self.slope_rad {
-                p.slope_rad = r;
-            }
-            self.body.apply(p);
-            p.validate().context("invalid walker parameters")?;
-            Ok(())
-        };
-        let id = sc.system;
-        if id == super::ID {
-            let mut c: super::CompassConfig = sc.config();
-            apply(&mut c.params)?;
-            sc.systems.set(c);
-        } else if id == crate::systems::planned::ID {
-            let mut c: crate::systems::planned::PlannedConfig = sc.config();
-            apply(&mut c.params)?;
-            sc.systems.set(c);
-        } else if self.slope_deg.is_some() || self.slope_rad.is_some() || self.body.any() {
+        }
+        if values.is_empty() {
+            return Ok(sc);
+        }
+        let has_walker = sc
+            .system
+            .params(&sc.systems)
+            .iter()
+            .any(|(n, _)| n.starts_with("walker."));
+        if !has_walker {
             bail!(
                 "scenario {} is a {} scenario: the walker's options (--slope-deg, --slope-rad, --leg-mass-kg, --hip-mass-kg, --a-m, --b-m, --gravity-m-s2) are for compass scenarios; set its parameters in its scenario file (`orbitscope scenario dump {}`)",
                 sc.source,
@@ -1088,18 +1079,22 @@ impl WalkerArgs {
                 sc.kind.name()
             );
         }
+        let system = sc.system;
+        system
+            .set_params(&values, &mut sc.systems)
+            .map_err(anyhow::Error::msg)?;
         Ok(sc)
     }
 
     /// The walker of a compass scenario (an error for another system's).
     pub fn params(&self, load: Loader) -> Result<CompassParams> {
         let sc = self.loaded(load)?;
-        if sc.system != super::ID {
+        if sc.system.id() != super::ID {
             bail!(
                 "scenario {} is a {} scenario, which has no walker (try `orbitscope analyze {}`)",
                 sc.source,
                 sc.kind.name(),
-                sc.system
+                sc.system.id()
             );
         }
         Ok(sc.config::<super::CompassConfig>().params)

@@ -100,6 +100,18 @@ impl System for Compass {
         Ok(())
     }
 
+    fn params(&self, configs: &SystemConfigs) -> Vec<(&'static str, f64)> {
+        scenario::walker_params(&configs.get::<CompassConfig>().params)
+    }
+
+    fn set_params(
+        &self,
+        values: &[(&str, f64)],
+        configs: &mut SystemConfigs,
+    ) -> Result<(), String> {
+        scenario::set_walker_params_of(self, values, configs, |c: &mut CompassConfig| &mut c.params)
+    }
+
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         Box::new(CompassLive::new(&configs.get(), scenario == ACTUATED))
     }

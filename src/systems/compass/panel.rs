@@ -9,11 +9,11 @@ use super::frame::CompassFrame;
 use super::view::{
     CONSTRAINT_PICTURE, DIAGRAM_PICTURE, STATE_LABELS, TRANSVERSE_PICTURE, diagram_slope_at,
 };
-use crate::app::ui::{
+use crate::panel::{
     PanelValues, UiAction, UiModel, axis_grid, basin_picture, basin_title, help_entries,
     orbit_camera, picture_switches, to_rect, weight_sliders,
 };
-use crate::app::views::{Picture, SystemViews, TitleFn};
+use crate::panel::{Picture, SystemViews, TitleFn};
 use crate::render::scene::{BASIN_PICTURE, Layout, SectionKind};
 use crate::seam::{Command, Snapshot};
 

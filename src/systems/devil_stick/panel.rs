@@ -8,11 +8,11 @@ use super::DESCRIPTOR as STICK;
 use super::control::StickPerturbation;
 use super::frame::StickFrame;
 use super::view::{DEFAULT_AXES, FORCES_PICTURE, STICK_LABELS};
-use crate::app::ui::{
+use crate::panel::{
     PanelValues, UiAction, UiModel, WARN_COLOR, axis_grid, basin_picture, basin_title,
     help_entries, orbit_camera, picture_switches, weight_sliders,
 };
-use crate::app::views::{Picture, SystemViews, TitleFn};
+use crate::panel::{Picture, SystemViews, TitleFn};
 use crate::render::scene::{BASIN_PICTURE, Layout};
 use crate::seam::{Command, Snapshot};
 

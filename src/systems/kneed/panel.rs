@@ -13,20 +13,20 @@ macro_rules! delegate {
     };
 }
 
-impl crate::app::views::SystemViews for KneedViews {
+impl crate::panel::SystemViews for KneedViews {
     fn id(&self) -> &'static str {
         super::ID
     }
     delegate! {
-        settings(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        controls(ui: &mut egui::Ui, model: &mut crate::app::ui::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::app::ui::UiAction>);
-        numbers(ui: &mut egui::Ui, model: &crate::app::ui::UiModel, snap: Option<&crate::seam::Snapshot>);
+        settings(ui: &mut egui::Ui, model: &mut crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::panel::UiAction>);
+        controls(ui: &mut egui::Ui, model: &mut crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::panel::UiAction>);
+        numbers(ui: &mut egui::Ui, model: &crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>);
         help(ui: &mut egui::Ui);
         scene(snap: &crate::seam::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
     }
     fn axes<'a>(
         &self,
-        model: &'a mut crate::app::ui::UiModel,
+        model: &'a mut crate::panel::UiModel,
         snap: Option<&crate::seam::Snapshot>,
     ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
         crate::systems::linkage::panel::LinkageViews.axes(model, snap)
@@ -35,12 +35,12 @@ impl crate::app::views::SystemViews for KneedViews {
     fn overlays(
         &self,
         ui: &mut egui::Ui,
-        model: &mut crate::app::ui::UiModel,
+        model: &mut crate::panel::UiModel,
         snap: Option<&crate::seam::Snapshot>,
         layout: &crate::render::scene::Layout,
         ppp: f32,
-        actions: &mut Vec<crate::app::ui::UiAction>,
-        title: &crate::app::views::TitleFn,
+        actions: &mut Vec<crate::panel::UiAction>,
+        title: &crate::panel::TitleFn,
     ) {
         crate::systems::linkage::panel::LinkageViews
             .overlays(ui, model, snap, layout, ppp, actions, title);

@@ -11,11 +11,11 @@ use egui::RichText;
 
 use super::frame::{LinkageFrame, MAX_LINKS};
 use super::view::STATE_LABELS;
-use crate::app::ui::{
+use crate::panel::{Picture, SystemViews, TitleFn};
+use crate::panel::{
     UiAction, UiModel, axis_grid, basin_picture, basin_title, help_entries, orbit_camera,
     picture_switches, weight_sliders,
 };
-use crate::app::views::{Picture, SystemViews, TitleFn};
 use crate::render::scene::{BASIN_PICTURE, Layout};
 use crate::seam::{Command, Snapshot};
 

@@ -84,6 +84,23 @@ impl System for PlannedCompass {
         Ok(())
     }
 
+    fn params(&self, configs: &SystemConfigs) -> Vec<(&'static str, f64)> {
+        crate::systems::compass::scenario::walker_params(&configs.get::<PlannedConfig>().params)
+    }
+
+    fn set_params(
+        &self,
+        values: &[(&str, f64)],
+        configs: &mut SystemConfigs,
+    ) -> Result<(), String> {
+        crate::systems::compass::scenario::set_walker_params_of(
+            self,
+            values,
+            configs,
+            |c: &mut PlannedConfig| &mut c.params,
+        )
+    }
+
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         Box::new(PlannedLive::new(&configs.get(), jumps_of(scenario)))
     }

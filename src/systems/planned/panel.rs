@@ -6,8 +6,8 @@ use egui::RichText;
 
 use super::DESCRIPTOR;
 use super::frame::PlannedFrame;
-use crate::app::ui::{UiAction, UiModel, help_entries, orbit_camera, picture_switches};
-use crate::app::views::{Picture, SystemViews, TitleFn};
+use crate::panel::{Picture, SystemViews, TitleFn};
+use crate::panel::{UiAction, UiModel, help_entries, orbit_camera, picture_switches};
 use crate::render::scene::Layout;
 use crate::seam::Snapshot;
 use crate::systems::compass::panel::{EQUAL_SCALES_LABEL, Z_SURFACE_LABEL, perturbation_controls};
@@ -247,9 +247,9 @@ impl SystemViews for PlannedViews {
         "R: back to the planned cycle's start (plus the perturbation)"
     }
 
-    fn panel_values(&self, configs: &crate::seam::SystemConfigs) -> crate::app::ui::PanelValues {
+    fn panel_values(&self, configs: &crate::seam::SystemConfigs) -> crate::panel::PanelValues {
         let c: super::PlannedConfig = configs.get();
-        crate::app::ui::PanelValues {
+        crate::panel::PanelValues {
             perturbation: c.perturbation.to_vec(),
             ..Default::default()
         }

@@ -9,8 +9,8 @@ use egui::RichText;
 
 use super::frame::ToyFrame;
 use super::live::{DESCRIPTOR, MAX_CYCLE};
-use crate::app::ui::{UiAction, UiModel, help_entries};
-use crate::app::views::{SystemViews, TitleFn};
+use crate::panel::{SystemViews, TitleFn};
+use crate::panel::{UiAction, UiModel, help_entries};
 use crate::render::scene::Layout;
 use crate::seam::{Command, Snapshot};
 
