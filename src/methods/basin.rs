@@ -74,6 +74,27 @@ where
     H: HybridSystem<N> + ?Sized,
     S: Section<N, M> + ?Sized,
 {
+    classify_by(
+        |z| return_map(sys, section, z, opts).ok().map(|r| r.z),
+        z_star,
+        z0,
+        max_returns,
+        tol,
+        tail,
+    )
+}
+
+/// [`classify`] with any return map `step` (`None`: the start failed — fell, or its return
+/// could not be simulated): for a system whose return passes several events in a fixed order
+/// (the kneed walker's knee strike, then its heel strike).
+pub fn classify_by<const M: usize>(
+    step: impl Fn(&SVector<f64, M>) -> Option<SVector<f64, M>>,
+    z_star: &SVector<f64, M>,
+    z0: &SVector<f64, M>,
+    max_returns: usize,
+    tol: f64,
+    tail: Option<&TaylorTail<M>>,
+) -> Fate {
     let mut history: Vec<SVector<f64, M>> = Vec::with_capacity(max_returns + 1);
     let mut z = *z0;
     history.push(z);
@@ -81,9 +102,9 @@ where
         return Fate::Converged(0);
     }
     for k in 0..max_returns {
-        match return_map(sys, section, &z, opts) {
-            Ok(r) => z = r.z,
-            Err(_) => return Fate::Fell(k + 1),
+        match step(&z) {
+            Some(r) => z = r,
+            None => return Fate::Fell(k + 1),
         }
         if !z.iter().all(|v| v.is_finite()) {
             return Fate::Fell(k + 1);

@@ -140,3 +140,113 @@ fn the_kneed_walker_file_is_a_linkage_with_a_lock() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `basin kneed` classifies starts on the post-heel-strike section by walking them stride by
+/// stride; every fate it reports is checked here by walking the same start with `simulate
+/// kneed` (a converged start comes within 1e-6 of z* at exactly the stride the basin says; a
+/// start that fell fails at its stride).
+#[test]
+fn the_kneed_basin_agrees_with_walking_each_start() {
+    let (code, out, err) = orbitscope(&[
+        "basin",
+        "kneed",
+        "--grid",
+        "5",
+        "--max-steps",
+        "40",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let fates = v["fates"].as_array().unwrap();
+    let xs: Vec<f64> = serde_json::from_value(v["x_offsets"].clone()).unwrap();
+    let ys: Vec<f64> = serde_json::from_value(v["y_offsets"].clone()).unwrap();
+    assert_eq!((fates.len(), xs.len(), ys.len()), (5, 5, 5));
+    // The centre is the gait itself.
+    assert_eq!(fates[2][2], serde_json::json!(["converged", 0]));
+    let c = &v["counts"];
+    let total: u64 = ["converged", "other_attractor", "fell", "undecided"]
+        .iter()
+        .map(|k| c[k].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 25);
+    // The default slice reaches past the basin's edge: both fates are on it.
+    assert!(c["converged"].as_u64().unwrap() > 1, "{c}");
+    assert!(c["fell"].as_u64().unwrap() > 0, "{c}");
+    let mut checked = [0, 0];
+    for (row, y) in ys.iter().enumerate() {
+        for (col, x) in xs.iter().enumerate() {
+            let kind = fates[row][col][0].as_str().unwrap();
+            let k = fates[row][col][1].as_u64().unwrap() as usize;
+            if k == 0 || !(kind == "converged" || kind == "fell") {
+                continue;
+            }
+            let perturb = format!("0,{x},{y}");
+            let steps = k.to_string();
+            let (code, out, err) = orbitscope(&[
+                "simulate",
+                "kneed",
+                "--steps",
+                &steps,
+                "--perturb",
+                &perturb,
+            ]);
+            if kind == "fell" {
+                assert_ne!(code, 0, "{perturb}: the basin says it fell at stride {k}");
+                assert!(
+                    err.contains(&format!("stride {k} of the walk")),
+                    "{perturb}: {err}"
+                );
+                checked[1] += 1;
+                continue;
+            }
+            assert_eq!(code, 0, "{perturb}: {err}");
+            let d: Vec<f64> = out
+                .lines()
+                .skip(2)
+                .map(|l| l.split_whitespace().nth(3).unwrap().parse().unwrap())
+                .collect();
+            assert_eq!(d.len(), k);
+            assert!(d[k - 1] <= 1e-6, "{perturb}: {d:?}");
+            assert!(d[..k - 1].iter().all(|&e| e > 1e-6), "{perturb}: {d:?}");
+            checked[0] += 1;
+        }
+    }
+    assert!(checked[0] > 0 && checked[1] > 0, "{checked:?}");
+}
+
+/// Two shards of `basin kneed`, merged, write the single run's picture byte for byte.
+#[test]
+fn kneed_basin_shards_merge_to_the_single_run() {
+    let dir = std::env::temp_dir().join(format!("orbitscope-kneed-shards-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).to_string_lossy().into_owned();
+    let (code, _, err) = orbitscope(&["basin", "kneed", "--grid", "8", "--png", &p("one.png")]);
+    assert_eq!(code, 0, "{err}");
+    for k in ["1/2", "2/2"] {
+        let part = p(&format!("part{}.json", &k[..1]));
+        let (code, _, err) = orbitscope(&[
+            "basin",
+            "kneed",
+            "--grid",
+            "8",
+            "--shard",
+            k,
+            "--partial",
+            &part,
+        ]);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (code, _, err) = orbitscope(&[
+        "merge",
+        &p("part1.json"),
+        &p("part2.json"),
+        "--png",
+        &p("merged.png"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let one = std::fs::read(p("one.png")).unwrap();
+    assert!(one.len() > 1000);
+    assert_eq!(one, std::fs::read(p("merged.png")).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -98,32 +98,86 @@ pub(super) struct BasinArgs {
     /// with a [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     pub(super) scenario: String,
-    /// Starts per side (1–1024).
-    #[arg(long, default_value_t = 64, value_parser = crate::verbs::count(1, 1024))]
-    grid: usize,
-    /// Strikes per start (1–10 000).
-    #[arg(long, default_value_t = 50, value_parser = crate::verbs::count(1, crate::verbs::MAX_RETURNS))]
-    max_steps: usize,
-    /// Half-ranges of the two offsets (a slice of the post-strike section through z*, its
-    /// last two coordinates: the rates), e.g. `0.4,1.5`; a one-link linkage's basin is on the
-    /// (q0, q̇0) plane of the stance instead, its ranges from the gait.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    half_range: Option<Vec<f64>>,
-    /// Write the picture as PNG.
-    #[arg(long)]
-    png: Option<std::path::PathBuf>,
-    /// Write the picture as SVG (vector: the same axes, labels and legend).
-    #[arg(long)]
-    svg: Option<std::path::PathBuf>,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    pub(super) slice: SliceBasinArgs,
     /// A planned linkage only: the controller whose region of attraction is computed (`lqr`,
     /// `pd` or `open`, as in `simulate`).
     #[arg(long, default_value = "lqr")]
     pub(super) controller: String,
+}
+
+/// The options of a basin on a slice of a post-strike section through a gait (the linkage's
+/// and the kneed walker's).
+#[derive(clap::Args, Debug)]
+pub struct SliceBasinArgs {
+    /// Starts per side (1–1024).
+    #[arg(long, default_value_t = 64, value_parser = crate::verbs::count(1, 1024))]
+    pub grid: usize,
+    /// Returns per start: strikes of a linkage, strides of the kneed walker (1–10 000).
+    #[arg(long, default_value_t = 50, value_parser = crate::verbs::count(1, crate::verbs::MAX_RETURNS))]
+    pub max_steps: usize,
+    /// Half-ranges of the slice's two offsets (its last two coordinates after the strike: the
+    /// rates), e.g. `0.4,1.5`; a one-link linkage's basin is on the (q0, q̇0) plane of the
+    /// stance instead, its ranges from the gait.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub half_range: Option<Vec<f64>>,
+    /// Write the picture as PNG.
+    #[arg(long)]
+    pub png: Option<std::path::PathBuf>,
+    /// Write the picture as SVG (vector: the same axes, labels and legend).
+    #[arg(long)]
+    pub svg: Option<std::path::PathBuf>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// `--shard K/N --partial FILE`: this machine's rows only.
     #[command(flatten)]
-    shard: crate::verbs::ShardArgs,
+    pub shard: crate::verbs::ShardArgs,
+}
+
+impl SliceBasinArgs {
+    /// Checks the options before any work (the half-ranges; the outputs writable unless this is
+    /// a shard, which writes its part only) and returns the shard.
+    pub fn check(&self) -> Result<crate::shard::ShardOptions> {
+        if let Some(h) = &self.half_range
+            && (h.len() != 2 || !h.iter().all(|v| v.is_finite() && *v > 0.0 && *v <= 20.0))
+        {
+            bail!("--half-range must be two numbers in (0, 20], got {h:?}");
+        }
+        let shard = self.shard.options()?;
+        if !shard.is_shard() {
+            crate::output::check_writable(
+                [&self.png, &self.svg]
+                    .into_iter()
+                    .flatten()
+                    .map(|p| p.as_path()),
+            )?;
+        }
+        Ok(shard)
+    }
+
+    /// The report of a basin of `scenario`'s cycle `what_cycle` (step `period_s`, spectral
+    /// radius `rho`) with these options.
+    pub fn report<'a>(
+        &'a self,
+        scenario: &'a str,
+        what_cycle: &'a str,
+        (period_s, rho): (f64, f64),
+        words: crate::methods::basin::FateWords,
+    ) -> BasinReport<'a> {
+        BasinReport {
+            scenario,
+            what_cycle,
+            period_s,
+            rho,
+            grid: self.grid,
+            max_steps: self.max_steps,
+            words,
+            json: self.json,
+            png: self.png.as_deref(),
+            svg: self.svg.as_deref(),
+        }
+    }
 }
 
 /// The linkage's command line.
@@ -188,17 +242,7 @@ impl crate::verbs::SystemCli for LinkageCli {
         use crate::verbs::Verb;
         if verb == Verb::Basin {
             let a: BasinArgs = crate::verbs::args(m)?;
-            if let Some(h) = &a.half_range
-                && (h.len() != 2 || !h.iter().all(|v| v.is_finite() && *v > 0.0 && *v <= 20.0))
-            {
-                bail!("--half-range must be two numbers in (0, 20], got {h:?}");
-            }
-            // A shard writes its part only.
-            if !a.shard.options()?.is_shard() {
-                crate::output::check_writable(
-                    [&a.png, &a.svg].into_iter().flatten().map(|p| p.as_path()),
-                )?;
-            }
+            a.slice.check()?;
             let sc = load(&a.scenario)?;
             if sc.plan.is_some() {
                 return super::planned_cli::basin(&a, &sc);
@@ -562,8 +606,8 @@ pub(super) fn run_basin<const N: usize, const S: usize, const M: usize>(
 where
     PostStrike<N>: Section<S, M> + Sync,
 {
-    use super::basin::FATE_WORDS;
-    let plane = super::basin::basin_plane(M, x_star.as_slice(), cycle, a.half_range.as_deref());
+    let plane =
+        super::basin::basin_plane(M, x_star.as_slice(), cycle, a.slice.half_range.as_deref());
     let opts = ReturnOptions {
         sim: SimOptions::with_tol(super::LIVE_TOL),
         max_time_s: 5.0 * period_s,
@@ -573,71 +617,34 @@ where
         section,
         x_star,
         plane: &plane,
-        grid: a.grid,
-        max_strikes: a.max_steps,
+        grid: a.slice.grid,
+        max_strikes: a.slice.max_steps,
         tol: 1e-6,
         opts: &opts,
     };
-    let shard = a.shard.options()?;
-    let bar = crate::output::progress_bar(a.grid, "rows");
+    let shard = a.slice.shard.options()?;
+    let bar = crate::output::progress_bar(a.slice.grid, "rows");
     let rows = shard.items(
-        a.grid,
+        a.slice.grid,
         |mine| job.rows::<M>(sys, mine, &|| bar.inc(1)),
-        |row| crate::methods::basin::check_fate_row(row, a.grid, a.max_steps),
+        |row| crate::methods::basin::check_fate_row(row, a.slice.grid, a.slice.max_steps),
     )?;
     bar.finish_and_clear();
     let Some(rows) = rows else {
-        crate::verbs::report_shard(&shard, a.grid, "rows")?;
+        crate::verbs::report_shard(&shard, a.slice.grid, "rows")?;
         return Ok(());
     };
     let fates = job.fates(rows);
     let elapsed = started.elapsed().as_secs_f64();
-    let counts = fates.counts();
     let (labels, target, what) = super::basin::plane_words(&plane, x_star.as_slice());
-    if a.json {
-        let name = |f: &crate::methods::basin::Fate| -> serde_json::Value {
-            use crate::methods::basin::Fate;
-            match f {
-                Fate::Converged(k) => serde_json::json!(["converged", k]),
-                Fate::Periodic(p) => serde_json::json!(["periodic", p]),
-                Fate::Fell(k) => serde_json::json!(["fell", k]),
-                Fate::Rest(k) => serde_json::json!(["rest", k]),
-                Fate::Undecided => serde_json::json!(["undecided", 0]),
-            }
-        };
-        crate::outln!(
-            "{}",
-            serde_json::json!({
-                "scenario": a.scenario,
-                "plane": what,
-                "x_offsets": fates.x_offsets,
-                "y_offsets": fates.y_offsets,
-                "fates": fates.fates.iter().map(|r| r.iter().map(name).collect::<Vec<_>>()).collect::<Vec<_>>(),
-                "counts": {"converged": counts[0], "other_attractor": counts[1], "fell": counts[2], "undecided": counts[3]},
-                "seconds": elapsed,
-            })
-        );
-    } else {
-        crate::outln!(
-            "Basin of {}'s {what_cycle} (step {period_s:.6} s, spectral radius {rho:.6}) on {what}",
-            a.scenario
-        );
-        crate::outln!(
-            "  grid {g}x{g}, up to {} strikes; {elapsed:.1} s on {} threads",
-            a.max_steps,
-            rayon::current_num_threads(),
-            g = a.grid
-        );
-        crate::outln!("  {}", FATE_WORDS.shares(counts));
-    }
-    for path in [&a.png, &a.svg].into_iter().flatten() {
-        let [xl, yl] = labels.clone();
-        let picture = crate::methods::basin::BasinPicture::new(&fates, xl, yl, FATE_WORDS, elapsed)
-            .with_target(target);
-        let title = format!("Basin of the {} {what_cycle}", a.scenario);
-        crate::figure::fates::write_plot(title, &picture, &format!("the {what_cycle}"), path)?;
-    }
-    Ok(())
+    a.slice
+        .report(
+            &a.scenario,
+            what_cycle,
+            (period_s, rho),
+            super::basin::FATE_WORDS,
+        )
+        .write(&fates, labels, target, &what, elapsed)
 }
 
 /// `simulate linkage`: steps from z* + δ, the distance to z* after each strike, the measured
@@ -880,5 +887,99 @@ where
             }
             Err(e) => return Err(e.to_string()),
         }
+    }
+}
+
+/// How a basin is reported (a table or one JSON object, and its pictures): the linkage's and
+/// the kneed walker's.
+pub struct BasinReport<'a> {
+    /// The scenario (built-in name or file).
+    pub scenario: &'a str,
+    /// What the cycle is called ("gait").
+    pub what_cycle: &'a str,
+    /// The cycle's step, s.
+    pub period_s: f64,
+    /// Its spectral radius.
+    pub rho: f64,
+    /// Starts per side.
+    pub grid: usize,
+    /// Returns per start.
+    pub max_steps: usize,
+    /// How the report speaks of fates and returns (strikes, strides).
+    pub words: crate::methods::basin::FateWords,
+    /// One JSON object instead of a table.
+    pub json: bool,
+    /// Where to write the picture as PNG.
+    pub png: Option<&'a std::path::Path>,
+    /// And as SVG.
+    pub svg: Option<&'a std::path::Path>,
+}
+
+impl BasinReport<'_> {
+    /// Prints the fates on the plane `what` (axes `labels`, the cycle at `target`), computed in
+    /// `elapsed` s, and writes the pictures.
+    pub fn write(
+        &self,
+        fates: &crate::methods::basin::SliceFates,
+        labels: [String; 2],
+        target: [f64; 2],
+        what: &str,
+        elapsed: f64,
+    ) -> anyhow::Result<()> {
+        let counts = fates.counts();
+        if self.json {
+            let name = |f: &crate::methods::basin::Fate| -> serde_json::Value {
+                use crate::methods::basin::Fate;
+                match f {
+                    Fate::Converged(k) => serde_json::json!(["converged", k]),
+                    Fate::Periodic(p) => serde_json::json!(["periodic", p]),
+                    Fate::Fell(k) => serde_json::json!(["fell", k]),
+                    Fate::Rest(k) => serde_json::json!(["rest", k]),
+                    Fate::Undecided => serde_json::json!(["undecided", 0]),
+                }
+            };
+            crate::outln!(
+                "{}",
+                serde_json::json!({
+                    "scenario": self.scenario,
+                    "plane": what,
+                    "x_offsets": fates.x_offsets,
+                    "y_offsets": fates.y_offsets,
+                    "fates": fates.fates.iter().map(|r| r.iter().map(name).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                    "counts": {"converged": counts[0], "other_attractor": counts[1], "fell": counts[2], "undecided": counts[3]},
+                    "seconds": elapsed,
+                })
+            );
+        } else {
+            crate::outln!(
+                "Basin of {}'s {} (step {:.6} s, spectral radius {:.6}) on {what}",
+                self.scenario,
+                self.what_cycle,
+                self.period_s,
+                self.rho
+            );
+            crate::outln!(
+                "  grid {g}x{g}, up to {} {}; {elapsed:.1} s on {} threads",
+                self.max_steps,
+                self.words.count,
+                rayon::current_num_threads(),
+                g = self.grid
+            );
+            crate::outln!("  {}", self.words.shares(counts));
+        }
+        for path in [self.png, self.svg].into_iter().flatten() {
+            let [xl, yl] = labels.clone();
+            let picture =
+                crate::methods::basin::BasinPicture::new(fates, xl, yl, self.words, elapsed)
+                    .with_target(target);
+            let title = format!("Basin of the {} {}", self.scenario, self.what_cycle);
+            crate::figure::fates::write_plot(
+                title,
+                &picture,
+                &format!("the {}", self.what_cycle),
+                path,
+            )?;
+        }
+        Ok(())
     }
 }
