@@ -250,3 +250,74 @@ fn kneed_basin_shards_merge_to_the_single_run() {
     assert_eq!(one, std::fs::read(p("merged.png")).unwrap());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The leading multiplier (re, im) of `analyze kneed` at `slope_deg`, and the period.
+fn analyzed_at(slope_deg: f64) -> ([f64; 2], f64, f64) {
+    let rad = slope_deg.to_radians().to_string();
+    let (code, out, err) = orbitscope(&["analyze", "kneed", "--json", "--slope-rad", &rad]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let m = &v["multipliers_variational"][0];
+    (
+        [m[0].as_f64().unwrap(), m[1].as_f64().unwrap()],
+        v["period_s"].as_f64().unwrap(),
+        v["spectral_radius"].as_f64().unwrap(),
+    )
+}
+
+/// `sweep kneed` follows the gait in the slope: each point agrees with the gait `analyze
+/// kneed` finds there by Newton from the file's guess, and the period doubling it locates
+/// lies where analyze's leading multiplier crosses −1.
+#[test]
+fn sweep_kneed_follows_the_gait_and_locates_its_period_doubling() {
+    let (code, out, err) = orbitscope(&["sweep", "kneed", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 9);
+    for p in [&pts[0], &pts[8]] {
+        let slope = p["slope_deg"].as_f64().unwrap();
+        let (_, period, rho) = analyzed_at(slope);
+        assert!(
+            (p["period_s"].as_f64().unwrap() - period).abs() < 1e-9,
+            "{p} vs {period}"
+        );
+        assert!(
+            (p["spectral_radius"].as_f64().unwrap() - rho).abs() < 1e-8,
+            "{p} vs {rho}"
+        );
+    }
+    let (code, out, err) = orbitscope(&[
+        "sweep",
+        "kneed",
+        "--slope-deg",
+        "6.0:6.2:11",
+        "--max-period",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let pd = v["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["kind"] == "period doubling")
+        .expect("a period doubling in 6.0°..6.2°")["slope_deg"]
+        .as_f64()
+        .unwrap();
+    let (below, above) = (pd - 0.015, pd + 0.015);
+    let (m_below, _, _) = analyzed_at(below);
+    let (m_above, _, _) = analyzed_at(above);
+    assert!(m_below[1] == 0.0 && m_above[1] == 0.0);
+    assert!(
+        m_below[0] > -1.0 && m_above[0] < -1.0,
+        "{m_below:?} {m_above:?}"
+    );
+    // Where the line through analyze's two multipliers meets −1.
+    let crossing = below + (above - below) * (-1.0 - m_below[0]) / (m_above[0] - m_below[0]);
+    assert!(
+        (crossing - pd).abs() < 2e-3,
+        "crossing {crossing}° vs located {pd}°"
+    );
+}

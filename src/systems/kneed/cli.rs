@@ -1,4 +1,4 @@
-//! `orbitscope analyze kneed`, `simulate kneed` and `basin kneed`: McGeer's walker with knees at Hsu Chen's
+//! `orbitscope analyze kneed`, `simulate kneed`, `sweep kneed` and `basin kneed`: McGeer's walker with knees at Hsu Chen's
 //! parameters ([`super::model`]) — its period-1 gait with two impacts per step (knee strike,
 //! heel strike) on the post-heel-strike section, the multipliers by two routes, and walks from
 //! an offset of the gait.
@@ -8,6 +8,8 @@ use anyhow::{Result, bail};
 use nalgebra::Vector3;
 
 use super::model::{KneedWalker, find_gait, stride};
+use crate::methods::continuation::{NFold, ReturnFamily};
+use crate::systems::linkage::scenario::LinkageScenario;
 
 /// Integration tolerance of the kneed walker's commands.
 const KNEED_TOL: f64 = 1e-12;
@@ -43,6 +45,101 @@ struct SimulateArgs {
     perturb: Option<String>,
 }
 
+/// Options of `sweep kneed`.
+#[derive(clap::Args, Debug)]
+struct SweepArgs {
+    /// The scenario: kneed-walker or a file of that kind (a `[kneed]` section).
+    #[arg(long, default_value = "kneed-walker")]
+    scenario: String,
+    #[command(flatten)]
+    slopes: crate::systems::linkage::cli::SlopeSweepArgs,
+}
+
+/// The kneed walker's strides as a family in the slope: what `sweep kneed` follows.
+struct SlopeFamily {
+    /// The walker's file (its slope replaced at each point).
+    file: LinkageScenario,
+    /// The last walker made, by slope (made again only when the slope changes).
+    last: std::sync::Mutex<Option<(f64, std::sync::Arc<KneedWalker>)>>,
+}
+
+impl SlopeFamily {
+    /// The walker on slope `slope_rad`.
+    fn at(&self, slope_rad: f64) -> Result<std::sync::Arc<KneedWalker>, String> {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((s, w)) = last.as_ref()
+            && *s == slope_rad
+        {
+            return Ok(w.clone());
+        }
+        let mut d = self.file.clone();
+        d.slope_rad = slope_rad;
+        let w = std::sync::Arc::new(KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?);
+        *last = Some((slope_rad, w.clone()));
+        Ok(w)
+    }
+}
+
+impl ReturnFamily<3> for SlopeFamily {
+    type Error = String;
+
+    fn n_fold(&self, slope_rad: f64, z0: &Vector3<f64>, n: usize) -> Result<NFold<3>, String> {
+        let w = self.at(slope_rad)?;
+        let (mut z, mut pts, mut durations) = (*z0, Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut jac = nalgebra::Matrix3::identity();
+        for k in 0..n {
+            pts.push(z);
+            let (s, j) =
+                stride(&w, &z, KNEED_TOL, true).map_err(|e| format!("stride {}: {e}", k + 1))?;
+            jac = j.ok_or("the stride's Jacobian is missing")? * jac;
+            durations.push(s.step_time_s);
+            z = s.z;
+        }
+        Ok((pts, durations, z, jac))
+    }
+
+    fn no_orbit(&self, slope_rad: f64, near: &Vector3<f64>, reason: String) -> String {
+        crate::systems::linkage::continuation::no_gait_at(slope_rad, near.as_slice(), &reason)
+    }
+
+    fn describe(&self, slope_rad: f64) -> String {
+        crate::systems::linkage::continuation::describe_slope(slope_rad)
+    }
+}
+
+/// `sweep kneed`: the kneed walker's gait followed over the slopes, with its multipliers, the
+/// located bifurcations and the period-doubling cascade (the linkage's continuation, each
+/// return a stride: knee strike, then heel strike).
+fn sweep(a: &SweepArgs, load: Loader) -> Result<()> {
+    use crate::methods::continuation::{NewtonOptions, find_periodic};
+    let (_, guess, file) = walker_and_file(&a.scenario, None, load)?;
+    let slopes = a.slopes.slopes_rad(&a.scenario, file.slope_rad)?;
+    // The gait at the first slope, from the file's guess (at the file's slope).
+    let (w0, _) = walker(&a.scenario, None, load)?;
+    let g = find_gait(&w0, &Vector3::from(guess), KNEED_TOL)
+        .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w0.slope_rad()))?;
+    let family = SlopeFamily {
+        file,
+        last: std::sync::Mutex::new(None),
+    };
+    let newton = NewtonOptions {
+        tol: 1e-11,
+        stall_tol: 1e-10,
+        max_iterations: 40,
+    };
+    let start = find_periodic(&family, slopes[0], &g.z, 1, &newton).map_err(anyhow::Error::msg)?;
+    crate::systems::linkage::cli::sweep_slopes(
+        &format!("Kneed walker {}", a.scenario),
+        &a.scenario,
+        &family,
+        start,
+        &slopes,
+        a.slopes.max_period,
+        a.slopes.json,
+        newton,
+    )
+}
+
 /// Options of `basin kneed`.
 #[derive(clap::Args, Debug)]
 struct BasinArgs {
@@ -75,6 +172,16 @@ const BASIN_TOL: f64 = 1e-10;
 pub struct KneedCli;
 
 fn walker(scenario: &str, slope_rad: Option<f64>, load: Loader) -> Result<(KneedWalker, [f64; 3])> {
+    let (w, guess, _) = walker_and_file(scenario, slope_rad, load)?;
+    Ok((w, guess))
+}
+
+/// [`walker`] and the linkage file it was made from (the slope set).
+fn walker_and_file(
+    scenario: &str,
+    slope_rad: Option<f64>,
+    load: Loader,
+) -> Result<(KneedWalker, [f64; 3], LinkageScenario)> {
     let sc = load_own(load, scenario, &super::SYSTEM)?;
     let c: super::KneedConfig = sc.config();
     let mut d = (*c.description().map_err(anyhow::Error::msg)?).clone();
@@ -85,7 +192,7 @@ fn walker(scenario: &str, slope_rad: Option<f64>, load: Loader) -> Result<(Kneed
         d.slope_rad = s;
     }
     let w = KneedWalker::from_scenario(&d).map_err(|e| anyhow::anyhow!("kneed walker: {e}"))?;
-    Ok((w, c.guess))
+    Ok((w, c.guess, d))
 }
 
 impl crate::verbs::SystemCli for KneedCli {
@@ -113,6 +220,10 @@ impl crate::verbs::SystemCli for KneedCli {
                 "kneed",
                 "Walk the kneed walker from its gait plus an offset on the post-heel-strike section; the distance after every stride.",
             )),
+            Verb::Sweep => Some(command::<SweepArgs>(
+                "kneed",
+                "Follow the kneed walker's gait over a slope range with its multipliers, the located bifurcations and the period-doubling cascade.",
+            )),
             Verb::Basin => Some(command::<BasinArgs>(
                 "kneed",
                 "Classify starts on a slice of the post-heel-strike section through the gait (the rates q̇0, q̇1): converged (in how many strides), another attractor, fell — each stride a knee strike, then a heel strike.",
@@ -135,6 +246,10 @@ impl crate::verbs::SystemCli for KneedCli {
             Verb::Basin => {
                 let a: BasinArgs = crate::verbs::args(m)?;
                 basin(&a, load)
+            }
+            Verb::Sweep => {
+                let a: SweepArgs = crate::verbs::args(m)?;
+                sweep(&a, load)
             }
             v => crate::verbs::unanswered("kneed", v),
         }

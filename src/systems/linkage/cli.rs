@@ -52,18 +52,43 @@ struct SweepArgs {
     /// [linkage] section.
     #[arg(long, default_value = "compass-linkage")]
     scenario: String,
+    #[command(flatten)]
+    slopes: SlopeSweepArgs,
+}
+
+/// The options of a gait's sweep over the slopes (the linkage's and the kneed walker's).
+#[derive(clap::Args, Debug)]
+pub struct SlopeSweepArgs {
     /// Slopes, degrees: FROM:TO:N (N ≥ 2 points, FROM < TO); the gait is found at FROM from
     /// the file's guess. Default: 9 slopes from the file's slope ψ (where its guess is) to
     /// 1.25 ψ.
     #[arg(long, allow_hyphen_values = true)]
-    slope_deg: Option<String>,
+    pub slope_deg: Option<String>,
     /// Follow the period-doubling cascade up to this period (1: the period-1 branch only;
     /// at most 64).
     #[arg(long, default_value_t = 8, value_parser = crate::verbs::count(1, 64))]
-    max_period: usize,
+    pub max_period: usize,
     /// Print one JSON object instead of a table.
     #[arg(long)]
-    json: bool,
+    pub json: bool,
+}
+
+impl SlopeSweepArgs {
+    /// The slopes to follow, rad: `--slope-deg`, or by default 9 from `file_slope_rad` (the
+    /// slope of `scenario`'s file) to 1.25 times it.
+    pub fn slopes_rad(&self, scenario: &str, file_slope_rad: f64) -> Result<Vec<f64>> {
+        let range = match &self.slope_deg {
+            Some(r) => r.clone(),
+            None if file_slope_rad > 0.0 => {
+                let d = file_slope_rad.to_degrees();
+                format!("{d}:{}:9", 1.25 * d)
+            }
+            None => bail!(
+                "{scenario} lies on slope {file_slope_rad} rad: give the slopes to follow with --slope-deg FROM:TO:N"
+            ),
+        };
+        crate::verbs::parse_slope_range_deg(&range)
+    }
 }
 
 /// Options of `simulate linkage`.
@@ -298,19 +323,7 @@ impl crate::verbs::SystemCli for LinkageCli {
         if verb == Verb::Sweep {
             let a: SweepArgs = crate::verbs::args(m)?;
             let mut sc = load(&a.scenario)?;
-            let range = match &a.slope_deg {
-                Some(r) => r.clone(),
-                None if sc.slope_rad > 0.0 => {
-                    let d = sc.slope_rad.to_degrees();
-                    format!("{d}:{}:9", 1.25 * d)
-                }
-                None => bail!(
-                    "{} lies on slope {} rad: give the slopes to follow with --slope-deg FROM:TO:N",
-                    a.scenario,
-                    sc.slope_rad
-                ),
-            };
-            let slopes = crate::verbs::parse_slope_range_deg(&range)?;
+            let slopes = a.slopes.slopes_rad(&a.scenario, sc.slope_rad)?;
             if sc.plan.is_some() {
                 bail!(
                     "sweep linkage follows a passive gait over the slope; {}'s cycle is planned ([linkage.plan]) for its ground",
@@ -319,9 +332,27 @@ impl crate::verbs::SystemCli for LinkageCli {
             }
             sc.slope_rad = slopes[0];
             return match sc.linkage.links.len() {
-                1 => sweep::<1, 2, 1>(&a.scenario, &sc, &slopes, a.max_period, a.json),
-                2 => sweep::<2, 4, 3>(&a.scenario, &sc, &slopes, a.max_period, a.json),
-                3 => sweep::<3, 6, 5>(&a.scenario, &sc, &slopes, a.max_period, a.json),
+                1 => sweep::<1, 2, 1>(
+                    &a.scenario,
+                    &sc,
+                    &slopes,
+                    a.slopes.max_period,
+                    a.slopes.json,
+                ),
+                2 => sweep::<2, 4, 3>(
+                    &a.scenario,
+                    &sc,
+                    &slopes,
+                    a.slopes.max_period,
+                    a.slopes.json,
+                ),
+                3 => sweep::<3, 6, 5>(
+                    &a.scenario,
+                    &sc,
+                    &slopes,
+                    a.slopes.max_period,
+                    a.slopes.json,
+                ),
                 n => bail!(
                     "sweep linkage handles 1 to 3 links for now; {} has {n}",
                     a.scenario
@@ -406,9 +437,7 @@ where
     LinkageSystem<N>: LinkageGait<N, S, M> + Sync,
     PostStrike<N>: Section<S, M>,
 {
-    use crate::methods::continuation::{
-        ContinuationOptions, NewtonOptions, continue_branch, find_periodic,
-    };
+    use crate::methods::continuation::{NewtonOptions, find_periodic};
     let (g, sys, section) = gait_of::<N, S, M>(source, sc)?;
     let post: [f64; N] = core::array::from_fn(|k| g.fixed_point[2 * k]);
     let family = super::continuation::SlopeFamily::<N, S, M> {
@@ -426,6 +455,34 @@ where
     };
     let z0 = section.coords(&g.fixed_point);
     let start = find_periodic(&family, slopes[0], &z0, 1, &newton).map_err(anyhow::Error::msg)?;
+    sweep_slopes(
+        &format!("Linkage {source}"),
+        source,
+        &family,
+        start,
+        slopes,
+        max_period,
+        json,
+        newton,
+    )
+}
+
+/// Follows the period-1 orbit `start` of `family` over `slopes` (rad, increasing, `start`'s
+/// first) and at each period doubling the doubled orbit, up to `max_period`; prints the
+/// branches (a table headed `title`, or one JSON object): a linkage's gait and the kneed
+/// walker's.
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_slopes<F: crate::methods::continuation::ReturnFamily<M>, const M: usize>(
+    title: &str,
+    source: &str,
+    family: &F,
+    start: crate::methods::continuation::PeriodicOrbit<M>,
+    slopes: &[f64],
+    max_period: usize,
+    json: bool,
+    newton: crate::methods::continuation::NewtonOptions,
+) -> Result<()> {
+    use crate::methods::continuation::{ContinuationOptions, continue_branch};
     let opts = ContinuationOptions {
         newton,
         locate_tol: 1e-10,
@@ -433,7 +490,7 @@ where
         max_step: f64::INFINITY,
     };
     let started = std::time::Instant::now();
-    let b = continue_branch(&family, start, slopes, &opts);
+    let b = continue_branch(family, start, slopes, &opts);
     // The cascade: at each period doubling, the doubled branch onwards (up to max_period).
     let mut branches = vec![b];
     let mut notes = Vec::new();
@@ -451,7 +508,7 @@ where
                 continue;
             }
             match crate::methods::continuation::switch_at_period_doubling(
-                &family,
+                family,
                 &x,
                 &SWITCH_SLOPE_OFFSETS_RAD,
                 &SWITCH_DISPLACEMENTS,
@@ -461,7 +518,7 @@ where
                     let mut grid = vec![o2.parameter];
                     grid.extend(slopes.iter().copied().filter(|s| *s > o2.parameter));
                     if grid.len() > 1 {
-                        branches.push(continue_branch(&family, o2, &grid, &opts));
+                        branches.push(continue_branch(family, o2, &grid, &opts));
                     }
                 }
                 Some(o2) => notes.push(format!(
@@ -524,7 +581,7 @@ where
         return Ok(());
     }
     crate::outln!(
-        "Linkage {source}: the gait over {} slopes ({:.4}°..{:.4}°, {elapsed_s:.1} s), the period-doubling cascade up to period {max_period}",
+        "{title}: the gait over {} slopes ({:.4}°..{:.4}°, {elapsed_s:.1} s), the period-doubling cascade up to period {max_period}",
         slopes.len(),
         slopes[0].to_degrees(),
         slopes[slopes.len() - 1].to_degrees()

@@ -79,16 +79,26 @@ where
     }
 
     fn no_orbit(&self, slope_rad: f64, near: &SVector<f64, M>, reason: String) -> String {
-        format!(
-            "no gait at ψ = {:.6}° near {:?}: {reason}",
-            slope_rad.to_degrees(),
-            near.as_slice()
-        )
+        no_gait_at(slope_rad, near.as_slice(), &reason)
     }
 
     fn describe(&self, slope_rad: f64) -> String {
-        format!("ψ = {:.6}°", slope_rad.to_degrees())
+        describe_slope(slope_rad)
     }
+}
+
+/// A walker's family's "no orbit" in the slope: "no gait at ψ = …° near […]: reason" (the
+/// linkage's and the kneed walker's).
+pub fn no_gait_at(slope_rad: f64, near: &[f64], reason: &str) -> String {
+    format!(
+        "no gait at {} near {near:?}: {reason}",
+        describe_slope(slope_rad)
+    )
+}
+
+/// A slope in a family's messages: "ψ = 3.141593°".
+pub fn describe_slope(slope_rad: f64) -> String {
+    format!("ψ = {:.6}°", slope_rad.to_degrees())
 }
 
 #[cfg(test)]
