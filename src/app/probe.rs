@@ -5,7 +5,7 @@
 //! 3-D sections, multipliers, bottom right) and the ranges their axes show, the snapshot's scenario, time, state and settings,
 //! and where the mechanism view put the system's points on screen.
 //!
-//! The real-window tests (`tests/it/window.rs`) drive the app with synthetic X input (xdotool),
+//! The real-window tests (`tests/it/window/`, a module per system) drive the app with synthetic X input (xdotool),
 //! find the controls they click in this account, read the pixels back from the X server and
 //! check them at the points listed here; the simulation's numbers come from the snapshot that
 //! the frame drew. Nothing here feeds back into the app.
