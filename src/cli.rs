@@ -8,21 +8,92 @@
 use anyhow::Result;
 use clap::{ArgMatches, Command};
 
-use crate::registry::{self, REGISTRY};
-use crate::verbs::{BUILTINS, SystemCli, Verb};
+use crate::registry::{self, Entry, REGISTRY};
+use crate::verbs::{BUILTINS, Verb};
 
-/// Every registered system's command line, in menu order.
-fn clis() -> impl Iterator<Item = &'static dyn SystemCli> {
-    REGISTRY.iter().map(|e| e.cli)
+/// Whether a system's scenarios name numbers that a sweep can follow its cycle in (one of its
+/// built-ins names some).
+fn sweeps_params(entry: &Entry) -> bool {
+    entry.system.builtins().iter().any(|b| {
+        crate::scenario::load(b.scenario.name())
+            .is_ok_and(|sc| !sc.system.params(sc.kind, &sc.systems).is_empty())
+    })
+}
+
+/// The subcommand of `entry` under `verb`: the system's own, and under `sweep` the sweep over a
+/// named number ([`crate::param_sweep`]) for every system whose scenarios name their numbers
+/// (`--param` added to the system's own sweep, or the whole subcommand where it has none).
+fn subcommand(entry: &Entry, verb: Verb) -> Option<Command> {
+    let own = entry.cli.command(verb);
+    if verb != Verb::Sweep || !sweeps_params(entry) {
+        return own;
+    }
+    let generic = crate::verbs::command::<crate::param_sweep::ParamSweepArgs>(
+        entry.cli.id(),
+        "Follow the cycle over a named number of the scenario (--param NAME=FROM:TO:N): its multipliers at each value, the located stability changes and lost cycles.",
+    );
+    Some(match own {
+        None => generic.mut_arg("param", |a| a.required(true)),
+        Some(mut cmd) => {
+            for arg in generic.get_arguments() {
+                if !cmd.get_arguments().any(|a| a.get_id() == arg.get_id()) {
+                    cmd = cmd.arg(arg.clone());
+                }
+            }
+            cmd
+        }
+    })
+}
+
+/// The registry's entry of the system `id`.
+fn entry_of(id: &str) -> Option<&'static Entry> {
+    REGISTRY.iter().find(|e| e.cli.id() == id)
+}
+
+/// Runs `sweep SYSTEM --param …`: the options other than the generic sweep's are refused, the
+/// scenario (default: the system's first built-in) must be the system's.
+fn run_param_sweep(entry: &Entry, m: &ArgMatches) -> Result<()> {
+    use crate::param_sweep::{OPTIONS, ParamSweepArgs};
+    // Options typed on the command line (clap's derive also reports the groups of flattened
+    // structs, by their CamelCase type names: not options).
+    let typed = |id: &&str| {
+        !id.starts_with(|c: char| c.is_ascii_uppercase())
+            && m.value_source(id) == Some(clap::parser::ValueSource::CommandLine)
+    };
+    if let Some(other) = m
+        .ids()
+        .map(|id| id.as_str())
+        .filter(typed)
+        .find(|id| !OPTIONS.contains(id))
+    {
+        anyhow::bail!(
+            "--{} is not an option of a sweep over a named number (--param takes --scenario, --json and --csv)",
+            other.replace('_', "-")
+        );
+    }
+    let a: ParamSweepArgs = crate::verbs::args(m)?;
+    let name = a
+        .scenario
+        .clone()
+        .unwrap_or_else(|| entry.system.builtins()[0].scenario.name().to_string());
+    let sc = crate::verbs::load_own(crate::scenario::load, &name, entry.system)?;
+    crate::param_sweep::run(&sc, &a)
 }
 
 /// Whether `orbitscope VERB --scenario NAME` runs for a scenario of kind `kind` (a menu entry
 /// or a file kind), and why not.
 pub fn cell(kind: crate::seam::Scenario, verb: Verb) -> Cell {
     let id = crate::registry::system_of(kind);
-    let Some(cli) = clis().find(|s| s.id() == id) else {
+    let Some(entry) = entry_of(id) else {
         return Cell::No("the system has no command line".into());
     };
+    let cli = entry.cli;
+    if verb == Verb::Sweep && sweeps_params(entry) {
+        return match cli.command(verb) {
+            Some(_) if cli.refuses(verb, kind).is_none() => Cell::Runs,
+            _ => Cell::RunsWith(PARAM_NOTE.into()),
+        };
+    }
     match cli.command(verb) {
         None => Cell::No(cli.why_not(verb).to_string()),
         Some(cmd) if !cmd.get_arguments().any(|a| a.get_id() == "scenario") => Cell::No(format!(
@@ -42,9 +113,14 @@ pub fn cell(kind: crate::seam::Scenario, verb: Verb) -> Cell {
 pub enum Cell {
     /// `orbitscope VERB --scenario NAME` runs.
     Runs,
+    /// It runs with this option (and only so).
+    RunsWith(String),
     /// It does not, for this reason.
     No(String),
 }
+
+/// What a sweep needs where the system follows its cycle only in a named number.
+const PARAM_NOTE: &str = "with --param NAME=FROM:TO:N, a number the scenario names (an unknown name lists them): the cycle solved again at each value";
 
 /// The method × scenario table from the registries: every built-in scenario (rows, menu
 /// order) by every verb (columns, [`Verb::ALL`] order), as `orbitscope VERB --scenario NAME`
@@ -75,18 +151,17 @@ pub fn methods_text() -> String {
     for (scenario, cells) in &table {
         out.push_str(&format!("| {} |", scenario.name()));
         for cell in cells {
+            let mut note = |why: &String| match reasons.iter().position(|r| r == why) {
+                Some(k) => k + 1,
+                None => {
+                    reasons.push(why.clone());
+                    reasons.len()
+                }
+            };
             match cell {
                 Cell::Runs => out.push_str(" ✓ |"),
-                Cell::No(why) => {
-                    let k = match reasons.iter().position(|r| r == why) {
-                        Some(k) => k,
-                        None => {
-                            reasons.push(why.clone());
-                            reasons.len() - 1
-                        }
-                    };
-                    out.push_str(&format!(" – ({}) |", k + 1));
-                }
+                Cell::RunsWith(how) => out.push_str(&format!(" ✓ ({}) |", note(how))),
+                Cell::No(why) => out.push_str(&format!(" – ({}) |", note(why))),
             }
         }
         out.push('\n');
@@ -111,8 +186,8 @@ pub fn with_verbs(mut cli: Command) -> Command {
                 "Or: orbitscope {} --scenario NAME|FILE [OPTIONS] — the system is the scenario's kind.",
                 verb.name()
             ));
-        for system in clis() {
-            if let Some(c) = system.command(verb) {
+        for entry in &REGISTRY {
+            if let Some(c) = subcommand(entry, verb) {
                 sub = sub.subcommand(c);
             }
         }
@@ -127,8 +202,14 @@ pub fn run_verb(name: &str, matches: &ArgMatches) -> Option<Result<()>> {
     let Some((system, args)) = matches.subcommand() else {
         return Some(Err(anyhow::anyhow!("{name} needs a system")));
     };
-    Some(match clis().find(|s| s.id() == system) {
-        Some(s) => s.run(verb, args, crate::scenario::load),
+    Some(match entry_of(system) {
+        Some(e)
+            if verb == Verb::Sweep
+                && args.try_get_one::<String>("param").ok().flatten().is_some() =>
+        {
+            run_param_sweep(e, args)
+        }
+        Some(e) => e.cli.run(verb, args, crate::scenario::load),
         None => Err(anyhow::anyhow!("{name}: no system {system}")),
     })
 }
@@ -226,8 +307,8 @@ pub fn parse_computation(command: &[String]) -> std::result::Result<Computation,
             .ok_or_else(|| "not a command that shards (basin, sweep)".to_string())?;
         let mut root = Command::new("orbitscope");
         let mut sub = Command::new(verb.name()).subcommand_required(true);
-        for system in clis() {
-            if let Some(c) = system.command(verb) {
+        for entry in &REGISTRY {
+            if let Some(c) = subcommand(entry, verb) {
                 sub = sub.subcommand(c);
             }
         }
@@ -286,13 +367,12 @@ pub fn parse_computation(command: &[String]) -> std::result::Result<Computation,
         })
         .collect();
     options.sort();
-    let outputs = clis()
-        .find(|s| s.id() == system)
-        .and_then(|s| {
+    let outputs = entry_of(&system)
+        .and_then(|e| {
             Verb::ALL
                 .into_iter()
                 .find(|v| v.name() == verb)
-                .and_then(|v| s.command(v))
+                .and_then(|v| subcommand(e, v))
         })
         .map(|c| {
             OUTPUT_OPTIONS

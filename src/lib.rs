@@ -21,6 +21,7 @@ pub mod methods;
 pub mod models;
 pub mod output;
 pub mod panel;
+pub mod param_sweep;
 pub mod registry;
 pub mod render;
 pub mod scenario;

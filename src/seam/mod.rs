@@ -9,6 +9,7 @@
 //! none of them, nor any GPU or UI crate.
 
 pub mod command;
+pub mod cycle;
 pub mod file;
 pub mod live;
 pub mod snapshot;
@@ -16,6 +17,7 @@ pub mod system;
 pub mod timeline;
 
 pub use command::{Command, MAX_SPEED, MIN_SPEED, SessionConfig};
+pub use cycle::{Cycle, Named};
 pub use file::{
     Header, LoadedScenario, NumOrList, ScenarioError, ScenarioFile, compact, compact_number,
     parse_assignments, set_if,

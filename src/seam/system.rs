@@ -7,6 +7,7 @@ use std::fmt;
 use std::panic::{RefUnwindSafe, UnwindSafe};
 use std::sync::Arc;
 
+use super::cycle::Cycle;
 use super::file::{ScenarioError, ScenarioFile};
 use super::live::LiveSystem;
 
@@ -34,23 +35,31 @@ pub trait System: Sync {
     /// Sets the perturbation of the start from the command line's `--perturb` text.
     fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String>;
     /// The scenario's named numbers as its file names them (`walker.slope_rad`, …), with
-    /// their values in `configs`: what the command line's overrides and scripts set. None by
-    /// default.
-    fn params(&self, configs: &SystemConfigs) -> Vec<(&'static str, f64)> {
-        let _ = configs;
+    /// their values in `configs`: what the command line's overrides, `sweep --param` and
+    /// scripts set. None by default.
+    fn params(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
+        let _ = (scenario, configs);
         Vec::new()
     }
     /// Sets named numbers of [`System::params`] together, then checks the result (an error
     /// names the number and what is allowed; `configs` is unchanged then).
     fn set_params(
         &self,
+        scenario: Scenario,
         values: &[(&str, f64)],
         configs: &mut SystemConfigs,
     ) -> Result<(), String> {
         match values.first() {
             None => Ok(()),
-            Some((name, _)) => Err(unknown_param(self, name, configs)),
+            Some((name, _)) => Err(unknown_param(self, scenario, name, configs)),
         }
+    }
+    /// The periodic cycle of the menu entry (or file kind) `scenario` configured by
+    /// `configs`, found by the system's own method; `None` where the system has no cycle to
+    /// report, an error (one line) where the method finds none.
+    fn cycle(&self, scenario: Scenario, configs: &SystemConfigs) -> Option<Result<Cycle, String>> {
+        let _ = (scenario, configs);
+        None
     }
     /// Starts the system on the menu entry `scenario`, configured from `configs`.
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem>;
@@ -59,22 +68,13 @@ pub trait System: Sync {
 /// The error of a name that is not one of `system`'s [`System::params`].
 pub fn unknown_param(
     system: &(impl System + ?Sized),
+    scenario: Scenario,
     name: &str,
     configs: &SystemConfigs,
 ) -> String {
-    let names: Vec<&str> = system.params(configs).into_iter().map(|(n, _)| n).collect();
-    if names.is_empty() {
-        format!(
-            "{} scenarios have no named parameters (asked for {name})",
-            system.id()
-        )
-    } else {
-        format!(
-            "{name} is not a parameter of {} scenarios (they have {})",
-            system.id(),
-            names.join(", ")
-        )
-    }
+    let names = system.params(scenario, configs);
+    let names: Vec<&str> = names.iter().map(|(n, _)| n.as_str()).collect();
+    super::cycle::unknown(system.id(), name, &names)
 }
 
 /// A registered system, compared and printed by its registry name (what a loaded scenario

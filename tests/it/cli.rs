@@ -641,12 +641,13 @@ fn help_texts_name_what_is_there() {
         "{out}"
     );
     assert!(!out.contains("  toy "), "{out}");
+    // The stick is swept only in a named number; the toy names none.
     let (code, _, err) = orbitscope(&["sweep", "devil-stick"]);
     assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("unrecognized subcommand 'devil-stick'"),
-        "{err}"
-    );
+    assert!(err.contains("--param <NAME=FROM:TO:N>"), "{err}");
+    let (code, _, err) = orbitscope(&["sweep", "toy"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unrecognized subcommand 'toy'"), "{err}");
 }
 
 /// `scenario check` lets each registered system say what its file sets, and a section of
@@ -1010,6 +1011,21 @@ fn every_cell_of_the_method_table_runs_or_says_why_not() {
             });
             let (code, out, err) = orbitscope(&args);
             match cell {
+                Cell::RunsWith(how) => {
+                    assert!(how.contains("--param"), "{how}");
+                    // Without the option it fails and says so; with its first named number
+                    // over two nearby values it runs.
+                    assert_ne!(code, 0, "{args:?}: {out}");
+                    assert!(err.contains("--param"), "{args:?}: {err}");
+                    let sc = orbitscope::scenario::load(name).unwrap();
+                    let (p, v) = sc.system.params(sc.kind, &sc.systems)[0].clone();
+                    let range = format!("{p}={v}:{}:2", v + 1e-3 * v.abs().max(1.0));
+                    let (code, out, err) =
+                        orbitscope(&["sweep", "--scenario", name, "--param", &range]);
+                    assert_eq!(code, 0, "{name} {range}: {err}");
+                    assert!(out.contains("period_s"), "{out}");
+                    ran += 1;
+                }
                 Cell::Runs => {
                     assert_eq!(code, 0, "{args:?} is marked ✓ but fails: {err}");
                     assert!(!out.trim().is_empty(), "{args:?} prints nothing");

@@ -3,19 +3,7 @@
 //! of freedom, the multipliers by two routes, and a walk from an offset contracting at the
 //! spectral radius (the third route).
 
-use std::process::Command;
-
-fn orbitscope(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::orbitscope;
 
 #[test]
 fn analyze_kneed_finds_the_gait_and_a_walk_contracts_at_its_spectral_radius() {

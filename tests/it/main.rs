@@ -22,6 +22,7 @@ mod linkage_basin;
 mod linkage_motors;
 mod lqr;
 mod methods;
+mod param_sweep;
 mod planned_app;
 mod planner;
 mod record;

@@ -237,7 +237,12 @@ fn toy_section_is_validated() {
 fn a_scenario_names_its_numbers_and_its_system_sets_them() {
     use orbitscope::systems::compass::CompassConfig;
     let sc = orbitscope::scenario::load("compass").unwrap();
-    let names: Vec<&str> = sc.system.params(&sc.systems).iter().map(|p| p.0).collect();
+    let names: Vec<String> = sc
+        .system
+        .params(sc.kind, &sc.systems)
+        .iter()
+        .map(|p| p.0.clone())
+        .collect();
     assert_eq!(
         names,
         [
@@ -252,12 +257,13 @@ fn a_scenario_names_its_numbers_and_its_system_sets_them() {
     let file = sc.config::<CompassConfig>().params;
     assert!(
         sc.system
-            .params(&sc.systems)
-            .contains(&("walker.slope_rad", file.slope_rad))
+            .params(sc.kind, &sc.systems)
+            .contains(&("walker.slope_rad".to_string(), file.slope_rad))
     );
     let mut c = sc.systems.clone();
     sc.system
         .set_params(
+            sc.kind,
             &[("walker.slope_rad", 0.06), ("walker.leg_mass_kg", 6.0)],
             &mut c,
         )
@@ -269,7 +275,7 @@ fn a_scenario_names_its_numbers_and_its_system_sets_them() {
     let before = c.clone();
     let e = sc
         .system
-        .set_params(&[("walker.slope", 0.06)], &mut c)
+        .set_params(sc.kind, &[("walker.slope", 0.06)], &mut c)
         .unwrap_err();
     assert!(
         e.starts_with(
@@ -280,27 +286,61 @@ fn a_scenario_names_its_numbers_and_its_system_sets_them() {
     let e = sc
         .system
         .set_params(
+            sc.kind,
             &[("walker.slope_rad", 0.07), ("walker.leg_mass_kg", -1.0)],
             &mut c,
         )
         .unwrap_err();
     assert!(e.starts_with("invalid walker parameters"), "{e}");
     assert_eq!(c, before);
-    // The planned compass has the same walker; the devil stick names none yet.
+    // The planned compass has the walker's and its plan's step angle.
     let planned = orbitscope::scenario::load("compass-planned").unwrap();
-    let planned_names: Vec<&str> = planned
+    let planned_names: Vec<String> = planned
         .system
-        .params(&planned.systems)
+        .params(planned.kind, &planned.systems)
         .iter()
+        .map(|p| p.0.clone())
+        .collect();
+    assert_eq!(planned_names[..6], names[..]);
+    assert_eq!(planned_names[6..], ["plan.step_rad"]);
+    // The stick names its file's numbers; a value out of its range is refused with the file
+    // reader's words, and the configuration is left as it was.
+    let stick = orbitscope::scenario::load("devil-stick").unwrap();
+    let stick_names: Vec<String> = stick
+        .system
+        .params(stick.kind, &stick.systems)
+        .into_iter()
         .map(|p| p.0)
         .collect();
-    assert_eq!(planned_names, names);
-    let stick = orbitscope::scenario::load("devil-stick").unwrap();
-    assert!(stick.system.params(&stick.systems).is_empty());
+    for n in [
+        "stick.hand_radius_m",
+        "stick.friction_coeff",
+        "propeller.period_s",
+    ] {
+        assert!(stick_names.iter().any(|s| s == n), "{n} in {stick_names:?}");
+    }
     let mut s = stick.systems.clone();
     let e = stick
         .system
-        .set_params(&[("stick.hand_radius_m", 0.1)], &mut s)
+        .set_params(stick.kind, &[("stick.hand_radius_m", 0.8)], &mut s)
         .unwrap_err();
-    assert!(e.contains("have no named parameters"), "{e}");
+    assert_eq!(
+        e,
+        "stick.hand_radius_m = 0.8 must be > 0 m and shorter than the stick"
+    );
+    assert!(s == stick.systems);
+    // Reading a number and setting it back leaves every system's configuration as it was.
+    for b in orbitscope::registry::builtins() {
+        let sc = orbitscope::scenario::load(b.scenario.name()).unwrap();
+        let params = sc.system.params(sc.kind, &sc.systems);
+        let values: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        let mut c = sc.systems.clone();
+        sc.system.set_params(sc.kind, &values, &mut c).unwrap();
+        assert_eq!(
+            sc.system.params(sc.kind, &c),
+            params,
+            "{}",
+            b.scenario.name()
+        );
+    }
 }

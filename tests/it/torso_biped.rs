@@ -6,24 +6,12 @@
 //! rate the closed-loop multipliers predict (and the constraint's PD torque alone at the zero
 //! dynamics' rate), and bad plan/LQR sections are refused with their line.
 
-use std::process::Command;
-
 use orbitscope::systems::linkage::gait::scenario_system;
 use orbitscope::systems::linkage::scenario::load;
 use orbitscope::systems::linkage::stabilize::{Stabilizer, design, multiplier_routes, push, walk};
 use orbitscope::systems::linkage::vhc::{ConstraintTorque, plan};
 
-fn orbitscope(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_orbitscope"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::orbitscope;
 
 fn radius(v: &[[f64; 2]]) -> f64 {
     v.iter().map(|c| c[0].hypot(c[1])).fold(0.0, f64::max)

@@ -1068,7 +1068,7 @@ impl WalkerArgs {
         }
         let has_walker = sc
             .system
-            .params(&sc.systems)
+            .params(sc.kind, &sc.systems)
             .iter()
             .any(|(n, _)| n.starts_with("walker."));
         if !has_walker {
@@ -1081,7 +1081,7 @@ impl WalkerArgs {
         }
         let system = sc.system;
         system
-            .set_params(&values, &mut sc.systems)
+            .set_params(sc.kind, &values, &mut sc.systems)
             .map_err(anyhow::Error::msg)?;
         Ok(sc)
     }

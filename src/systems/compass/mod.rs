@@ -100,19 +100,63 @@ impl System for Compass {
         Ok(())
     }
 
-    fn params(&self, configs: &SystemConfigs) -> Vec<(&'static str, f64)> {
-        scenario::walker_params(&configs.get::<CompassConfig>().params)
+    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
+        crate::seam::cycle::params_in(configs, |c: &CompassConfig| &c.params)
     }
 
     fn set_params(
         &self,
+        _scenario: Scenario,
         values: &[(&str, f64)],
         configs: &mut SystemConfigs,
     ) -> Result<(), String> {
-        scenario::set_walker_params_of(self, values, configs, |c: &mut CompassConfig| &mut c.params)
+        crate::seam::cycle::set_params_in(ID, configs, values, |c: &mut CompassConfig| {
+            &mut c.params
+        })
+    }
+
+    fn cycle(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<crate::seam::Cycle, String>> {
+        let c: CompassConfig = configs.get();
+        Some(cycle(&c, scenario == ACTUATED && c.controller_on))
     }
 
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         Box::new(CompassLive::new(&configs.get(), scenario == ACTUATED))
     }
+}
+
+/// The walker's period-1 gait (Newton shooting from cold) with its physics checked; with
+/// `controlled`, the multipliers of the hip-torque LQR's closed loop (its transverse
+/// linearization's), else the passive step's.
+fn cycle(c: &CompassConfig, controlled: bool) -> Result<crate::seam::Cycle, String> {
+    use crate::seam::cycle::pairs;
+    let gait = gait::find_gait_cold(&c.params, &gait::GaitOptions::default())
+        .map_err(|e| e.to_string())?;
+    let model = model::CompassBiped::new(c.params).map_err(|e| e.to_string())?;
+    let validity = validity::check(&model, &gait.fixed_point, gait.period_s, None);
+    let (multipliers, map) = if controlled {
+        let d = lqr::design_on(&gait, c.lqr_weights).map_err(|e| e.to_string())?;
+        (
+            pairs(&d.riccati.closed_loop_multipliers),
+            "the hip-torque LQR's closed loop (transverse linearization), per step",
+        )
+    } else {
+        (pairs(&gait.multipliers), "the passive walker's step")
+    };
+    let names = ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"];
+    Ok(crate::seam::Cycle {
+        period_s: gait.period_s,
+        start: names
+            .iter()
+            .zip(gait.fixed_point.iter())
+            .map(|(n, v)| (n.to_string(), *v))
+            .collect(),
+        multipliers,
+        map: map.into(),
+        unphysical: Some(validity.reasons),
+    })
 }

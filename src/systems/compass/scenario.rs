@@ -152,64 +152,20 @@ pub fn parse_perturbation(s: &str) -> Result<CompassState> {
 
 /// The walker's named numbers, as a scenario file's `[walker]` section names them (the compass
 /// and the planned compass share them).
-pub fn walker_params(p: &super::model::CompassParams) -> Vec<(&'static str, f64)> {
-    vec![
-        ("walker.slope_rad", p.slope_rad),
-        ("walker.leg_mass_kg", p.leg_mass_kg),
-        ("walker.hip_mass_kg", p.hip_mass_kg),
-        ("walker.a_m", p.a_m),
-        ("walker.b_m", p.b_m),
-        ("walker.gravity_m_s2", p.gravity_m_s2),
-    ]
-}
-
-/// Sets the walker's named numbers in `p`, then checks the walker (`p` unchanged on error);
-/// `None` for a name that is not one of [`walker_params`].
-pub fn set_walker_params(
-    p: &mut super::model::CompassParams,
-    values: &[(&str, f64)],
-) -> Result<(), Option<String>> {
-    let mut q = *p;
-    for &(name, v) in values {
-        let field = match name {
-            "walker.slope_rad" => &mut q.slope_rad,
-            "walker.leg_mass_kg" => &mut q.leg_mass_kg,
-            "walker.hip_mass_kg" => &mut q.hip_mass_kg,
-            "walker.a_m" => &mut q.a_m,
-            "walker.b_m" => &mut q.b_m,
-            "walker.gravity_m_s2" => &mut q.gravity_m_s2,
-            _ => return Err(None),
-        };
-        *field = v;
+impl crate::seam::Named for super::model::CompassParams {
+    fn named(&mut self) -> Vec<(String, &mut f64)> {
+        vec![
+            ("walker.slope_rad".into(), &mut self.slope_rad),
+            ("walker.leg_mass_kg".into(), &mut self.leg_mass_kg),
+            ("walker.hip_mass_kg".into(), &mut self.hip_mass_kg),
+            ("walker.a_m".into(), &mut self.a_m),
+            ("walker.b_m".into(), &mut self.b_m),
+            ("walker.gravity_m_s2".into(), &mut self.gravity_m_s2),
+        ]
     }
-    q.validate()
-        .map_err(|e| Some(format!("invalid walker parameters: {e}")))?;
-    *p = q;
-    Ok(())
-}
 
-/// [`crate::seam::System::set_params`] of a system whose configuration `C` holds a walker
-/// (`walker` finds it): the compass's and the planned compass's.
-pub fn set_walker_params_of<C: crate::seam::Config>(
-    system: &dyn crate::seam::System,
-    values: &[(&str, f64)],
-    configs: &mut crate::seam::SystemConfigs,
-    walker: fn(&mut C) -> &mut super::model::CompassParams,
-) -> Result<(), String> {
-    let mut c: C = configs.get();
-    match set_walker_params(walker(&mut c), values) {
-        Ok(()) => {
-            configs.set(c);
-            Ok(())
-        }
-        Err(Some(e)) => Err(e),
-        Err(None) => {
-            let known = system.params(configs);
-            let bad = values
-                .iter()
-                .find(|(n, _)| !known.iter().any(|(k, _)| k == n))
-                .map_or("", |(n, _)| *n);
-            Err(crate::seam::unknown_param(system, bad, configs))
-        }
+    fn check(&self) -> Result<(), String> {
+        self.validate()
+            .map_err(|e| format!("invalid walker parameters: {e}"))
     }
 }

@@ -87,6 +87,29 @@ impl System for DevilStick {
         Ok(())
     }
 
+    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
+        crate::seam::cycle::params_in(configs, |c: &StickConfig| &c.scenario)
+    }
+
+    fn set_params(
+        &self,
+        _scenario: Scenario,
+        values: &[(&str, f64)],
+        configs: &mut SystemConfigs,
+    ) -> Result<(), String> {
+        crate::seam::cycle::set_params_in(self.id(), configs, values, |c: &mut StickConfig| {
+            &mut c.scenario
+        })
+    }
+
+    fn cycle(
+        &self,
+        _scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<crate::seam::Cycle, String>> {
+        Some(report::cycle(&configs.get::<StickConfig>().scenario))
+    }
+
     fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         let c: StickConfig = configs.get();
         Box::new(StickLive::new(c.scenario, c.perturbation))

@@ -242,3 +242,60 @@ pub fn analyze_stick(
     };
     Ok((report, ctrl))
 }
+
+/// The propeller cycle as every method reads it: planned (the friction-cone shape search) and
+/// its controller designed; with the controller on, the multipliers of the nonlinear closed
+/// loop's return map on φ = 0 (variational equations and saltation), else the open loop's
+/// (the transverse linearization's). Physical when the planned contact force stays inside the
+/// friction cone with the hand pushing.
+pub fn cycle(sc: &super::scenario::StickScenario) -> Result<crate::seam::Cycle, String> {
+    let plan = crate::systems::devil_stick::propeller::plan_propeller(&sc.params, &sc.spec)
+        .map_err(|e| e.to_string())?;
+    let ctrl = design_for(plan, sc.weights).map_err(|e| e.to_string())?;
+    let (multipliers, map) = if sc.controller_on {
+        let ret = crate::systems::devil_stick::control::closed_loop_return(&ctrl)
+            .map_err(|e| e.to_string())?;
+        let m: Vec<[f64; 2]> = ret.variational.iter().map(|&(re, im)| [re, im]).collect();
+        (m, "the transverse LQR's closed loop, per revolution")
+    } else {
+        (
+            crate::seam::cycle::pairs(&ctrl.riccati.open_loop_multipliers),
+            "the open loop (transverse linearization), per revolution",
+        )
+    };
+    let mut multipliers = multipliers;
+    multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+    let m = &ctrl.plan.margin;
+    let mut unphysical = Vec::new();
+    if m.min_margin_rad < 0.0 {
+        unphysical.push(format!(
+            "the contact force leaves the friction cone by {:.4} rad at φ = {:.3} rad",
+            -m.min_margin_rad, m.at_phi_rad
+        ));
+    }
+    if m.min_normal_n <= 0.0 {
+        unphysical.push(format!(
+            "the hand would have to pull (normal force {:.4} N)",
+            m.min_normal_n
+        ));
+    }
+    let x0 = ctrl.start();
+    Ok(crate::seam::Cycle {
+        period_s: ctrl.plan.period_s,
+        start: [
+            "r_m",
+            "theta_rad",
+            "phi_rad",
+            "dr_m_s",
+            "dtheta_rad_s",
+            "dphi_rad_s",
+        ]
+        .iter()
+        .zip(x0.iter())
+        .map(|(n, v)| (n.to_string(), *v))
+        .collect(),
+        multipliers,
+        map: map.into(),
+        unphysical: Some(unphysical),
+    })
+}

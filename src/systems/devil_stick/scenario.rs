@@ -92,15 +92,11 @@ struct RawController {
 }
 
 /// Reads `[stick]`, `[propeller]` and `[controller]`; what the file leaves out keeps its
-/// default.
+/// default. The numbers are checked by [`check`] (the first bad one is the error, with its
+/// line).
 pub fn read(file: &ScenarioFile<'_>) -> Result<StickScenario, ScenarioError> {
     let raw: RawFile = file.sections()?;
-    let mut out = StickScenario {
-        params: StickParams::default(),
-        spec: PropellerSpec::default(),
-        weights: StickLqrWeights::default(),
-        controller_on: true,
-    };
+    let mut out = StickScenario::default();
     if let Some(s) = &raw.stick {
         let p = &mut out.params;
         set_if(&mut p.mass_kg, s.mass_kg);
@@ -112,29 +108,12 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<StickScenario, ScenarioError> {
         set_if(&mut p.min_radius_m, s.min_radius_m);
         set_if(&mut p.min_spin_rad_s, s.min_spin_rad_s);
     }
-    out.params
-        .validate()
-        .map_err(|e| file.range("stick", e.field, e.value.to_string(), e.allowed))?;
+    let invalid = |e: Invalid| file.range(e.section, e.field, e.value, e.allowed);
+    check_stick(&out).map_err(invalid)?;
     if let Some(pr) = &raw.propeller {
         let sp = &mut out.spec;
         set_if(&mut sp.period_s, pr.period_s);
-        if !(sp.period_s.is_finite() && sp.period_s > 0.05 && sp.period_s < 10.0) {
-            return Err(file.range(
-                "propeller",
-                "period_s",
-                sp.period_s.to_string(),
-                "in (0.05, 10) s",
-            ));
-        }
         let mut shape = PropellerShape::centripetal(pr.radius_m.unwrap_or(sp.shape.radius_m));
-        if !(shape.radius_m.is_finite() && shape.radius_m >= 0.02 && shape.radius_m <= 0.3) {
-            return Err(file.range(
-                "propeller",
-                "radius_m",
-                shape.radius_m.to_string(),
-                "in [0.02, 0.3] m",
-            ));
-        }
         if let Some(a) = pr.angle_deg {
             if !(a.is_finite() && a.abs() <= 180.0) {
                 return Err(file.range("propeller", "angle_deg", a.to_string(), "in [−180, 180]°"));
@@ -143,15 +122,6 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<StickScenario, ScenarioError> {
         }
         sp.shape = shape;
         set_if(&mut sp.contact_offset_guess_m, pr.contact_offset_guess_m);
-        let half = 0.5 * out.params.length_m;
-        if !(sp.contact_offset_guess_m.is_finite() && sp.contact_offset_guess_m.abs() < half) {
-            return Err(file.range(
-                "propeller",
-                "contact_offset_guess_m",
-                sp.contact_offset_guess_m.to_string(),
-                "on the stick (|d0| < length/2)",
-            ));
-        }
         if let Some(h) = pr.search_harmonics {
             if h > super::propeller::HARMONICS {
                 return Err(file.range(
@@ -193,24 +163,122 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<StickScenario, ScenarioError> {
         }
         set_if(&mut w.min_normal_n, c.min_normal_n);
         set_if(&mut w.max_normal_n, c.max_normal_n);
-        if !(w.min_normal_n.is_finite() && w.min_normal_n > 0.0) {
-            return Err(file.range(
-                "controller",
-                "min_normal_n",
-                w.min_normal_n.to_string(),
-                "> 0 N (the hand only pushes)",
-            ));
-        }
-        if !(w.max_normal_n.is_finite() && w.max_normal_n > w.min_normal_n) {
-            return Err(file.range(
-                "controller",
-                "max_normal_n",
-                w.max_normal_n.to_string(),
-                "a finite number > min_normal_n",
-            ));
-        }
     }
+    check(&out).map_err(invalid)?;
     Ok(out)
+}
+
+/// A number of a stick scenario out of its range: where it is and what is allowed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Invalid {
+    /// Its section (`stick`, `propeller`, `controller`).
+    pub section: &'static str,
+    /// Its field.
+    pub field: &'static str,
+    /// The value, as written.
+    pub value: String,
+    /// What is allowed, in words.
+    pub allowed: &'static str,
+}
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}.{} = {} must be {}",
+            self.section, self.field, self.value, self.allowed
+        )
+    }
+}
+
+/// The stick's own numbers ([`StickParams::validate`]).
+fn check_stick(sc: &StickScenario) -> Result<(), Invalid> {
+    sc.params.validate().map_err(|e| Invalid {
+        section: "stick",
+        field: e.field,
+        value: e.value.to_string(),
+        allowed: e.allowed,
+    })
+}
+
+/// Every range a stick scenario's numbers must lie in: what the file reader and
+/// [`crate::seam::System::set_params`] both check.
+pub fn check(sc: &StickScenario) -> Result<(), Invalid> {
+    check_stick(sc)?;
+    let bad = |section, field, value: f64, allowed| {
+        Err(Invalid {
+            section,
+            field,
+            value: value.to_string(),
+            allowed,
+        })
+    };
+    let sp = &sc.spec;
+    if !(sp.period_s.is_finite() && sp.period_s > 0.05 && sp.period_s < 10.0) {
+        return bad("propeller", "period_s", sp.period_s, "in (0.05, 10) s");
+    }
+    let r = sp.shape.radius_m;
+    if !(r.is_finite() && (0.02..=0.3).contains(&r)) {
+        return bad("propeller", "radius_m", r, "in [0.02, 0.3] m");
+    }
+    let half = 0.5 * sc.params.length_m;
+    if !(sp.contact_offset_guess_m.is_finite() && sp.contact_offset_guess_m.abs() < half) {
+        return bad(
+            "propeller",
+            "contact_offset_guess_m",
+            sp.contact_offset_guess_m,
+            "on the stick (|d0| < length/2)",
+        );
+    }
+    let w = &sc.weights;
+    if !(w.min_normal_n.is_finite() && w.min_normal_n > 0.0) {
+        return bad(
+            "controller",
+            "min_normal_n",
+            w.min_normal_n,
+            "> 0 N (the hand only pushes)",
+        );
+    }
+    if !(w.max_normal_n.is_finite() && w.max_normal_n > w.min_normal_n) {
+        return bad(
+            "controller",
+            "max_normal_n",
+            w.max_normal_n,
+            "a finite number > min_normal_n",
+        );
+    }
+    Ok(())
+}
+
+/// The stick's named numbers, as its file names them.
+impl crate::seam::Named for StickScenario {
+    fn named(&mut self) -> Vec<(String, &mut f64)> {
+        let p = &mut self.params;
+        let sp = &mut self.spec;
+        let w = &mut self.weights;
+        vec![
+            ("stick.mass_kg".into(), &mut p.mass_kg),
+            ("stick.length_m".into(), &mut p.length_m),
+            ("stick.hand_radius_m".into(), &mut p.hand_radius_m),
+            ("stick.friction_coeff".into(), &mut p.friction_coeff),
+            ("stick.gravity_m_s2".into(), &mut p.gravity_m_s2),
+            ("stick.reach_m".into(), &mut p.reach_m),
+            ("stick.min_radius_m".into(), &mut p.min_radius_m),
+            ("stick.min_spin_rad_s".into(), &mut p.min_spin_rad_s),
+            ("propeller.period_s".into(), &mut sp.period_s),
+            ("propeller.radius_m".into(), &mut sp.shape.radius_m),
+            (
+                "propeller.contact_offset_guess_m".into(),
+                &mut sp.contact_offset_guess_m,
+            ),
+            ("controller.min_normal_n".into(), &mut w.min_normal_n),
+            ("controller.max_normal_n".into(), &mut w.max_normal_n),
+        ]
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check(self).map_err(|e| e.to_string())
+    }
 }
 
 /// Parses `--perturb` for the stick: `default` or `NAME=VALUE,…` (names r, theta, dr, dtheta,

@@ -12,7 +12,7 @@ use crate::methods::continuation::{NFold, ReturnFamily};
 use crate::systems::linkage::scenario::LinkageScenario;
 
 /// Integration tolerance of the kneed walker's commands.
-const KNEED_TOL: f64 = 1e-12;
+pub(super) const KNEED_TOL: f64 = 1e-12;
 
 /// Options of `analyze kneed`.
 #[derive(clap::Args, Debug)]

@@ -157,9 +157,62 @@ impl System for KneedSystem {
         Ok(())
     }
 
+    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
+        let c: KneedConfig = configs.get();
+        c.description()
+            .map(|d| crate::seam::cycle::params_of(&*d))
+            .unwrap_or_default()
+    }
+
+    fn set_params(
+        &self,
+        _scenario: Scenario,
+        values: &[(&str, f64)],
+        configs: &mut SystemConfigs,
+    ) -> Result<(), String> {
+        let mut c: KneedConfig = configs.get();
+        let mut d = (*c.description()?).clone();
+        crate::seam::cycle::set_params_of(ID, &mut d, values)?;
+        model::KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?;
+        c.file = Some(Arc::new(d));
+        configs.set(c);
+        Ok(())
+    }
+
+    fn cycle(
+        &self,
+        _scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<crate::seam::Cycle, String>> {
+        Some(cycle(&configs.get()))
+    }
+
     fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         Box::new(KneedLive::new(configs.get()))
     }
+}
+
+/// The kneed walker's gait as every method reads it: Newton shooting on the section after the
+/// heel strike (knee straight), the multipliers of the stride (both impacts). Its contact
+/// forces are not checked yet.
+fn cycle(c: &KneedConfig) -> Result<crate::seam::Cycle, String> {
+    let d = c.description()?;
+    let w = model::KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?;
+    let g = model::find_gait(&w, &nalgebra::Vector3::from(c.guess), cli::KNEED_TOL)
+        .map_err(|e| format!("kneed walker at slope {} rad: {e}", w.slope_rad()))?;
+    let mut multipliers = g.multipliers.clone();
+    multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+    Ok(crate::seam::Cycle {
+        period_s: g.stride.step_time_s,
+        start: ["q0_rad", "dq0_rad_s", "dq1_rad_s"]
+            .iter()
+            .zip(g.z.iter())
+            .map(|(n, v)| (n.to_string(), *v))
+            .collect(),
+        multipliers,
+        map: "the passive walker's stride (knee strike, then heel strike)".into(),
+        unphysical: None,
+    })
 }
 
 #[cfg(test)]

@@ -5,7 +5,8 @@
 use anyhow::{Context, Result, bail};
 use nalgebra::{Complex, SVector};
 
-use super::gait::{LinkageGait, LinkageGaitReport, PostStrike};
+use super::cycle::{gait_of, return_options};
+use super::gait::{LinkageGait, PostStrike};
 use super::hybrid::LinkageSystem;
 use super::scenario::LinkageScenario;
 
@@ -22,10 +23,6 @@ fn load(name: &str) -> Result<LinkageScenario> {
 }
 use crate::dynamics::SimOptions;
 use crate::methods::poincare::{ReturnOptions, Section};
-
-/// Integration tolerance of `analyze linkage` (the multipliers are compared by two routes to
-/// 1e-6; the gait's residual reaches 1e-12).
-const ANALYZE_TOL: f64 = 1e-13;
 
 /// Options of `analyze linkage`.
 #[derive(clap::Args, Debug)]
@@ -323,13 +320,13 @@ impl crate::verbs::SystemCli for LinkageCli {
         if verb == Verb::Sweep {
             let a: SweepArgs = crate::verbs::args(m)?;
             let mut sc = load(&a.scenario)?;
-            let slopes = a.slopes.slopes_rad(&a.scenario, sc.slope_rad)?;
             if sc.plan.is_some() {
                 bail!(
-                    "sweep linkage follows a passive gait over the slope; {}'s cycle is planned ([linkage.plan]) for its ground",
+                    "sweep linkage follows a passive gait over the slope; {}'s cycle is planned ([linkage.plan]) for its ground: follow it with --param (e.g. --param linkage.slope_rad=0:0.04:5, the cycle planned again at each slope)",
                     a.scenario
                 );
             }
+            let slopes = a.slopes.slopes_rad(&a.scenario, sc.slope_rad)?;
             sc.slope_rad = slopes[0];
             return match sc.linkage.links.len() {
                 1 => sweep::<1, 2, 1>(
@@ -384,46 +381,6 @@ impl crate::verbs::SystemCli for LinkageCli {
         }
     }
 }
-
-/// The return options of the linkage's commands.
-fn return_options() -> ReturnOptions {
-    ReturnOptions {
-        sim: SimOptions::with_tol(ANALYZE_TOL),
-        max_time_s: 20.0,
-    }
-}
-
-/// The scenario's gait at its slope, from its guess; with the system and the section it lives
-/// on.
-#[allow(clippy::type_complexity)]
-fn gait_of<const N: usize, const S: usize, const M: usize>(
-    source: &str,
-    sc: &LinkageScenario,
-) -> Result<(LinkageGaitReport<S, M>, LinkageSystem<N>, PostStrike<N>)>
-where
-    LinkageSystem<N>: LinkageGait<N, S, M>,
-    PostStrike<N>: Section<S, M>,
-{
-    let found = super::gait::scenario_gait::<N, S, M>(sc, None, &return_options())
-        .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
-    let g = &found.0;
-    let rho = g.multipliers.first().map_or(1.0, |c| c.norm());
-    let tolerance = ROUTES_TOL * rho.max(1.0);
-    if g.routes_distance > tolerance || g.routes_distance.is_nan() {
-        bail!(
-            "{source}: the cycle's multipliers by two routes disagree by {:.3e} (variational: ρ = {:.6}, central differences: ρ = {:.6}; tolerance {ROUTES_TOL:.0e} × max(1, ρ)) — not a cycle to trust (no real gait at this slope?)",
-            g.routes_distance,
-            rho,
-            g.multipliers_fd.first().map_or(f64::NAN, |c| c.norm())
-        );
-    }
-    Ok(found)
-}
-
-/// How far the multipliers by the variational equations and by central differences may lie
-/// apart (relative to max(1, ρ)) for a linkage's cycle to be reported: the built-in linkages
-/// agree to ≤ 2e-6.
-pub const ROUTES_TOL: f64 = 1e-4;
 
 /// `sweep linkage`: the period-1 branch over the slopes with the located bifurcations.
 fn sweep<const N: usize, const S: usize, const M: usize>(

@@ -13,6 +13,7 @@ pub mod cli;
 pub mod compass;
 mod config;
 pub mod continuation;
+pub mod cycle;
 mod cycle_view;
 pub mod frame;
 pub mod gait;
@@ -209,6 +210,39 @@ impl System for Linkages {
         }
         configs.update(|c: &mut LinkageConfig| c.perturbation = v);
         Ok(())
+    }
+
+    fn params(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
+        let c: LinkageConfig = configs.get();
+        c.description(scenario)
+            .map(|d| crate::seam::cycle::params_of(&*d))
+            .unwrap_or_default()
+    }
+
+    fn set_params(
+        &self,
+        scenario: Scenario,
+        values: &[(&str, f64)],
+        configs: &mut SystemConfigs,
+    ) -> Result<(), String> {
+        let mut c: LinkageConfig = configs.get();
+        let mut d = (*c.description(scenario)?).clone();
+        crate::seam::cycle::set_params_of(ID, &mut d, values)?;
+        c.set_file(scenario, d);
+        configs.set(c);
+        Ok(())
+    }
+
+    fn cycle(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<crate::seam::Cycle, String>> {
+        let c: LinkageConfig = configs.get();
+        Some(
+            c.description(scenario)
+                .and_then(|d| cycle::cycle(scenario.name(), &d)),
+        )
     }
 
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {

@@ -330,3 +330,23 @@ pub fn basin(a: &super::cli::BasinArgs, sc: &LinkageScenario) -> Result<()> {
         ),
     }
 }
+
+/// The planned cycle under its transverse LQR, as every method reads it: the nonlinear closed
+/// loop's return map on the post-strike section (its contact forces are not checked yet).
+pub fn cycle(source: &str, sc: &LinkageScenario) -> Result<crate::seam::Cycle> {
+    let (d, _, _) = planned(source, sc)?;
+    let (_, closed) =
+        multiplier_routes(&d).map_err(|e| anyhow::anyhow!("{source}: multipliers: {e}"))?;
+    let mut multipliers = closed.return_map;
+    multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+    Ok(crate::seam::Cycle {
+        period_s: d.gait.period_s,
+        start: super::cycle::state_names(sc.linkage.links.len())
+            .into_iter()
+            .zip(d.gait.start_state.iter().copied())
+            .collect(),
+        multipliers,
+        map: "the transverse LQR's closed loop, per step".into(),
+        unphysical: None,
+    })
+}

@@ -84,21 +84,25 @@ impl System for PlannedCompass {
         Ok(())
     }
 
-    fn params(&self, configs: &SystemConfigs) -> Vec<(&'static str, f64)> {
-        crate::systems::compass::scenario::walker_params(&configs.get::<PlannedConfig>().params)
+    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
+        crate::seam::cycle::params_in(configs, |c: &PlannedConfig| c)
     }
 
     fn set_params(
         &self,
+        _scenario: Scenario,
         values: &[(&str, f64)],
         configs: &mut SystemConfigs,
     ) -> Result<(), String> {
-        crate::systems::compass::scenario::set_walker_params_of(
-            self,
-            values,
-            configs,
-            |c: &mut PlannedConfig| &mut c.params,
-        )
+        crate::seam::cycle::set_params_in(ID, configs, values, |c: &mut PlannedConfig| c)
+    }
+
+    fn cycle(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<crate::seam::Cycle, String>> {
+        Some(plan::cycle(&configs.get(), jumps_of(scenario)))
     }
 
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {

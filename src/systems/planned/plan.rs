@@ -275,3 +275,30 @@ fn zero_dynamics_multiplier(model: &CompassBiped, cycle: &PlannedCycle) -> f64 {
         })
         .product()
 }
+
+/// The planned cycle of `jumps` arcs as every method reads it: planned, then the closed loop's
+/// return map by central differences (its contact forces are not checked yet).
+pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle, String> {
+    let model = CompassBiped::new(config.params).map_err(|e| e.to_string())?;
+    let cycle = plan_compass_cycle(
+        &config.params,
+        config.basis,
+        config.degree,
+        jumps,
+        config.step_rad,
+    )
+    .map_err(|e| e.to_string())?;
+    let mut multipliers = return_map_multipliers(&model, &cycle, config.params.slope_rad)?;
+    multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+    Ok(crate::seam::Cycle {
+        period_s: cycle.simulated_period_s,
+        start: ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"]
+            .iter()
+            .zip(cycle.arcs[0].start_state)
+            .map(|(n, v)| (n.to_string(), v))
+            .collect(),
+        multipliers,
+        map: format!("the computed-torque closed loop's cycle of {jumps} step(s)"),
+        unphysical: None,
+    })
+}

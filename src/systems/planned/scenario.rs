@@ -51,11 +51,38 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<PlannedConfig, ScenarioError> {
             config.degree = degree;
         }
         if let Some(s) = p.step_rad {
-            if !(s.is_finite() && s > 0.02 && s < 0.6) {
-                return Err(file.range("plan", "step_rad", s, "in (0.02, 0.6) rad"));
+            if !step_ok(s) {
+                return Err(file.range("plan", "step_rad", s, STEP_ALLOWED));
             }
             config.step_rad = s;
         }
     }
     Ok(config)
+}
+
+/// What `[plan] step_rad` may be.
+const STEP_ALLOWED: &str = "in (0.02, 0.6) rad";
+
+fn step_ok(s: f64) -> bool {
+    s.is_finite() && s > 0.02 && s < 0.6
+}
+
+/// The planned compass's named numbers: the walker's and `plan.step_rad`.
+impl crate::seam::Named for PlannedConfig {
+    fn named(&mut self) -> Vec<(String, &mut f64)> {
+        let mut v = self.params.named();
+        v.push(("plan.step_rad".into(), &mut self.step_rad));
+        v
+    }
+
+    fn check(&self) -> Result<(), String> {
+        self.params.check()?;
+        if !step_ok(self.step_rad) {
+            return Err(format!(
+                "plan.step_rad = {} must be {STEP_ALLOWED}",
+                self.step_rad
+            ));
+        }
+        Ok(())
+    }
 }

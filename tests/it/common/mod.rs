@@ -100,3 +100,16 @@ pub fn on_grid_line(v: &orbitscope::render::draw::ViewportDraw, px: f32, py: f32
 
 /// The real window under Xvfb, driven with xdotool and read back with xwd.
 pub mod xwindow;
+
+/// Runs the release binary with `args`: (exit status, stdout, stderr).
+pub fn orbitscope(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}

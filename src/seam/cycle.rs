@@ -1,0 +1,130 @@
+//! What every system says about its periodic cycle, in one shape ([`Cycle`]), and its named
+//! numbers ([`Named`]): what the methods above the systems (`sweep --param`, scripts) read
+//! and set without knowing the system.
+
+use serde::Serialize;
+
+/// A scenario's periodic cycle as its own method finds it (Newton shooting for a passive
+/// walker, the planner and the controller's design for a planned one), in the terms every
+/// system shares.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Cycle {
+    /// Time once around the cycle, s.
+    pub period_s: f64,
+    /// The state where the cycle crosses its section (just after the reset), named.
+    pub start: Vec<(String, f64)>,
+    /// The multipliers of the return map, `[re, im]`, by decreasing modulus.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Which return map they are of ("the passive walker's step", "the closed loop's
+    /// revolution").
+    pub map: String,
+    /// Why the cycle is not one the ground (the hand, the contact) can carry out: empty when
+    /// it is physical, `None` where the system does not check its contact forces yet.
+    pub unphysical: Option<Vec<String>>,
+}
+
+impl Cycle {
+    /// The largest modulus of the multipliers (NaN without any).
+    pub fn spectral_radius(&self) -> f64 {
+        self.multipliers
+            .iter()
+            .map(|m| m[0].hypot(m[1]))
+            .fold(f64::NAN, f64::max)
+    }
+
+    /// Whether every check of the physics passes (`None`: not checked).
+    pub fn physical(&self) -> Option<bool> {
+        self.unphysical.as_ref().map(Vec::is_empty)
+    }
+
+    /// The leading multiplier (largest modulus), `[re, im]`.
+    pub fn leading(&self) -> Option<[f64; 2]> {
+        self.multipliers
+            .iter()
+            .copied()
+            .max_by(|a, b| a[0].hypot(a[1]).total_cmp(&b[0].hypot(b[1])))
+    }
+}
+
+/// Multipliers as `[re, im]` pairs sorted by decreasing modulus.
+pub fn pairs(multipliers: &[nalgebra::Complex<f64>]) -> Vec<[f64; 2]> {
+    let mut v: Vec<[f64; 2]> = multipliers.iter().map(|c| [c.re, c.im]).collect();
+    v.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+    v
+}
+
+/// A configuration whose numbers a scenario file names (`walker.slope_rad`): one list of the
+/// names and the numbers they name, from which both reading ([`params_of`]) and setting
+/// ([`set_params_of`]) follow.
+pub trait Named: Clone {
+    /// Every named number, as the file names it, with a handle to it.
+    fn named(&mut self) -> Vec<(String, &mut f64)>;
+    /// Checks the numbers (after setting them); the error says which and what is allowed.
+    fn check(&self) -> Result<(), String>;
+}
+
+/// The named numbers of `value` and what they are.
+pub fn params_of<T: Named>(value: &T) -> Vec<(String, f64)> {
+    let mut v = value.clone();
+    v.named().into_iter().map(|(n, x)| (n, *x)).collect()
+}
+
+/// Sets named numbers of `value` together, then checks it; on an error (an unknown name, a
+/// value [`Named::check`] refuses) `value` is unchanged. `system` names the system in the
+/// error of an unknown name.
+pub fn set_params_of<T: Named>(
+    system: &str,
+    value: &mut T,
+    values: &[(&str, f64)],
+) -> Result<(), String> {
+    let mut v = value.clone();
+    {
+        let mut fields = v.named();
+        for &(name, x) in values {
+            match fields.iter_mut().find(|(n, _)| n == name) {
+                Some((_, field)) => **field = x,
+                None => {
+                    let names: Vec<&str> = fields.iter().map(|(n, _)| n.as_str()).collect();
+                    return Err(unknown(system, name, &names));
+                }
+            }
+        }
+    }
+    v.check()?;
+    *value = v;
+    Ok(())
+}
+
+/// [`params_of`] of the part of a system's configuration `C` that names its numbers.
+pub fn params_in<C: super::Config, T: Named>(
+    configs: &super::SystemConfigs,
+    part: fn(&C) -> &T,
+) -> Vec<(String, f64)> {
+    params_of(part(&configs.get::<C>()))
+}
+
+/// [`set_params_of`] on the part of a system's configuration `C` that names its numbers:
+/// `configs` is unchanged on an error.
+pub fn set_params_in<C: super::Config, T: Named>(
+    system: &str,
+    configs: &mut super::SystemConfigs,
+    values: &[(&str, f64)],
+    part: fn(&mut C) -> &mut T,
+) -> Result<(), String> {
+    let mut c: C = configs.get();
+    set_params_of(system, part(&mut c), values)?;
+    configs.set(c);
+    Ok(())
+}
+
+/// The error of a name that is not among `names` (the system's named numbers).
+pub fn unknown(system: &str, name: &str, names: &[&str]) -> String {
+    if names.is_empty() {
+        format!("{system} scenarios have no named parameters (asked for {name})")
+    } else {
+        format!(
+            "{name} is not a parameter of {system} scenarios (they have {})",
+            names.join(", ")
+        )
+    }
+}
