@@ -1,5 +1,5 @@
 //! The command line's verbs over the registry: `orbitscope VERB SYSTEM [OPTIONS]` with every
-//! registered system's subcommand under each verb (its `cli.rs`, a [`SystemCli`]),
+//! registered system's subcommand under each verb (its `cli.rs`, a [`SystemCli`](crate::verbs::SystemCli)),
 //! `orbitscope VERB --scenario NAME|FILE` routed to the system of the scenario's kind, the
 //! method table (`orbitscope methods`) and a shard's stored command parsed back. `main.rs`
 //! names no system; the systems' commands name neither this nor the registry
