@@ -128,3 +128,25 @@ pub fn unknown(system: &str, name: &str, names: &[&str]) -> String {
         )
     }
 }
+
+/// A system's return map on the section through its cycle, in plain numbers: what a basin
+/// walks start after start, whatever the system.
+pub trait Returns: Sync {
+    /// The section's coordinates, named with their units (`"q̇1 (rad/s)"`), in the order of
+    /// [`Returns::fixed_point`].
+    fn coords(&self) -> Vec<String>;
+    /// The cycle's point z* on the section.
+    fn fixed_point(&self) -> Vec<f64>;
+    /// The two coordinates a basin's slice varies unless told otherwise, and their
+    /// half-ranges.
+    fn default_slice(&self) -> ([usize; 2], [f64; 2]);
+    /// The next return from `z`; `None` where the start fails (falls, leaves its contact, or
+    /// its return cannot be simulated).
+    fn step(&self, z: &[f64]) -> Option<Vec<f64>>;
+    /// How a basin's report speaks of one return and its fates.
+    fn words(&self) -> crate::methods::basin::FateWords;
+    /// The cycle's period, s, and the spectral radius of its return map.
+    fn period_and_radius(&self) -> (f64, f64);
+    /// What the cycle is called in a report ("gait", "planned cycle").
+    fn what(&self) -> &'static str;
+}

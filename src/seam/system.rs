@@ -61,6 +61,16 @@ pub trait System: Sync {
         let _ = (scenario, configs);
         None
     }
+    /// The return map of the scenario's cycle on its section (what a basin walks); `None`
+    /// where the system walks none this way.
+    fn returns(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<Box<dyn super::cycle::Returns>, String>> {
+        let _ = (scenario, configs);
+        None
+    }
     /// Starts the system on the menu entry `scenario`, configured from `configs`.
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem>;
 }

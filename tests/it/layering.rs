@@ -306,10 +306,9 @@ fn no_module_imports_one_of_its_importers() {
 fn below_the_registry_nothing_names_it_or_what_stands_on_it() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    for dir in ["seam", "live", "systems", "panel"] {
+    for dir in ["seam", "live", "systems", "panel", "verbs"] {
         rust_files(&root.join(dir), &mut files);
     }
-    files.push(root.join("verbs.rs"));
     let up = naming(
         &files,
         &[

@@ -28,6 +28,7 @@ mod planner;
 mod record;
 mod reliability;
 mod render;
+mod returns_basin;
 mod scenario;
 mod scrubber;
 mod shaders;

@@ -531,6 +531,8 @@ pub fn plan_compass_cycle(
         dom,
         &arcs,
         CompassState::from(arcs[0].start_state),
+        WALK_MAX_ARC_S,
+        walk_options(),
     )
     .map_err(PlanError::NotFinite)?;
     let start = CompassState::from(arcs[0].start_state);
@@ -548,12 +550,22 @@ pub fn plan_compass_cycle(
 
 /// The walker under computed torque on each arc of `arcs` in turn (arc k on its own
 /// constraint), from `x0`: the state just after the last arc's impact and the time it took.
+/// How long an arc of a closed-loop walk may take to reach Γ−, s.
+pub const WALK_MAX_ARC_S: f64 = 5.0;
+
+/// The options of a closed-loop walk: [`super::gait::CONTROLLED_WALK_TOL`].
+fn walk_options() -> crate::dynamics::SimOptions {
+    crate::dynamics::SimOptions::with_tol(super::gait::CONTROLLED_WALK_TOL)
+}
+
 fn walk_arcs(
     model: &CompassBiped,
     basis: VhcBasis,
     dom: (f64, f64),
     arcs: &[PlannedArc],
     x0: CompassState,
+    max_arc_s: f64,
+    sim: crate::dynamics::SimOptions,
 ) -> Result<(CompassState, f64), String> {
     let mut x = x0;
     let mut period = 0.0;
@@ -568,19 +580,19 @@ fn walk_arcs(
             plant: model,
             feedback: &fb,
         };
-        let mut sim = crate::dynamics::HybridSim::new(
-            &cl,
-            0.0,
-            x,
-            crate::dynamics::SimOptions::with_tol(super::gait::CONTROLLED_WALK_TOL),
-        )
-        .map_err(|e| e.to_string())?;
-        match sim.advance(5.0) {
+        let mut sim =
+            crate::dynamics::HybridSim::new(&cl, 0.0, x, sim).map_err(|e| e.to_string())?;
+        match sim.advance(max_arc_s) {
             Ok(Some(ev)) => {
                 period += ev.t_s;
                 x = ev.post;
             }
-            Ok(None) => return Err(format!("the simulated arc {} never reached Γ−", k + 1)),
+            Ok(None) => {
+                return Err(format!(
+                    "the simulated arc {} did not reach Γ− within {max_arc_s} s",
+                    k + 1
+                ));
+            }
             Err(e) => return Err(format!("simulated arc {}: {e}", k + 1)),
         }
     }
@@ -596,12 +608,26 @@ impl PlannedCycle {
         model: &CompassBiped,
         x0: CompassState,
     ) -> Result<(CompassState, f64), String> {
+        self.walk_within(model, x0, WALK_MAX_ARC_S, walk_options())
+    }
+
+    /// [`PlannedCycle::walk`] with each arc given at most `max_arc_s` to reach Γ− and the
+    /// simulation's options `sim` (an error after that: the walker stalled or fell back).
+    pub fn walk_within(
+        &self,
+        model: &CompassBiped,
+        x0: CompassState,
+        max_arc_s: f64,
+        sim: crate::dynamics::SimOptions,
+    ) -> Result<(CompassState, f64), String> {
         walk_arcs(
             model,
             self.basis,
             (self.domain[0], self.domain[1]),
             &self.arcs,
             x0,
+            max_arc_s,
+            sim,
         )
     }
 }

@@ -152,21 +152,8 @@ struct BasinArgs {
     /// The slice (its offsets: q̇0 and q̇1 just after the heel strike, ±0.4 and ±0.8 rad/s by
     /// default), the returns per start (strides), the outputs, the shard.
     #[command(flatten)]
-    slice: crate::systems::linkage::cli::SliceBasinArgs,
+    slice: crate::verbs::basin::SliceBasinArgs,
 }
-
-/// The default half-ranges of `basin kneed`'s slice, rad/s.
-const BASIN_HALF_RANGE_RAD_S: [f64; 2] = [0.4, 0.8];
-/// How `basin kneed` speaks of fates.
-const FATE_WORDS: crate::methods::basin::FateWords = crate::methods::basin::FateWords {
-    caught: "converged",
-    count: "strides",
-    fell: "fell",
-    unit: "stride",
-    other: "another attractor (a periodic walk)",
-};
-/// Integration tolerance of the basin's strides (each start's fate, not its digits).
-const BASIN_TOL: f64 = 1e-10;
 
 /// The kneed walker's command line.
 pub struct KneedCli;
@@ -366,62 +353,11 @@ fn simulate(a: &SimulateArgs, load: Loader) -> Result<()> {
 
 /// `basin kneed`: every start of the slice walked stride by stride (knee strike, then heel
 /// strike: the return map the gait is a fixed point of) until it comes within 1e-6 of z*,
-/// falls (or its stride fails), repeats another cycle, or runs out of strides.
+/// falls (or its stride fails), repeats another cycle, or runs out of strides — the basin of
+/// every system's return map ([`crate::verbs::basin::walk_slice`]).
 fn basin(a: &BasinArgs, load: Loader) -> Result<()> {
-    use crate::methods::basin::{Slice, SliceFates, check_fate_row, classify_by, classify_rows};
-    let o = &a.slice;
-    let shard = o.check()?;
-    let half = o
-        .half_range
-        .as_deref()
-        .map_or(BASIN_HALF_RANGE_RAD_S, |h| [h[0], h[1]]);
+    let shard = a.slice.check()?;
     let (w, guess) = walker(&a.scenario, a.slope_rad, load)?;
-    let g = find_gait(&w, &Vector3::from(guess), KNEED_TOL)
-        .map_err(|e| anyhow::anyhow!("kneed walker at slope {} rad: {e}", w.slope_rad()))?;
-    let z_star = g.z;
-    let slice = Slice {
-        axes: [1, 2],
-        half_range: half,
-        grid: o.grid,
-    };
-    let (xs, ys) = (slice.offsets(0), slice.offsets(1));
-    let started = std::time::Instant::now();
-    let bar = crate::output::progress_bar(o.grid, "rows");
-    let rows = shard.items(
-        o.grid,
-        |mine| {
-            classify_rows(mine, &xs, &ys, &|| bar.inc(1), |dx, dy| {
-                let mut z0 = z_star;
-                z0[1] += dx;
-                z0[2] += dy;
-                classify_by(
-                    |z| stride(&w, z, BASIN_TOL, false).ok().map(|(s, _)| s.z),
-                    &z_star,
-                    &z0,
-                    o.max_steps,
-                    1e-6,
-                    None,
-                )
-            })
-        },
-        |row| check_fate_row(row, o.grid, o.max_steps),
-    )?;
-    bar.finish_and_clear();
-    let Some(rows) = rows else {
-        crate::verbs::report_shard(&shard, o.grid, "rows")?;
-        return Ok(());
-    };
-    let elapsed = started.elapsed().as_secs_f64();
-    let fates = SliceFates::of_rows(&slice, rows);
-    let labels = [
-        "δq̇0 after the heel strike (rad/s)".to_string(),
-        "δq̇1 after the heel strike (rad/s)".to_string(),
-    ];
-    let what = format!(
-        "a slice of the post-heel-strike section through z*: {} ± {} and {} ± {}",
-        labels[0], half[0], labels[1], half[1]
-    );
-    let rho = g.multipliers.first().map_or(f64::NAN, |c| c[0].hypot(c[1]));
-    o.report(&a.scenario, "gait", (g.stride.step_time_s, rho), FATE_WORDS)
-        .write(&fates, labels, [0.0, 0.0], &what, elapsed)
+    let r = super::KneedReturns::new(w, guess).map_err(anyhow::Error::msg)?;
+    crate::verbs::basin::walk_slice(&a.scenario, &r, None, &a.slice, shard)
 }

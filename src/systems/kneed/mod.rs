@@ -187,6 +187,19 @@ impl System for KneedSystem {
         Some(cycle(&configs.get()))
     }
 
+    fn returns(
+        &self,
+        _scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
+        let c: KneedConfig = configs.get();
+        let r = c.description().and_then(|d| {
+            let w = model::KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?;
+            KneedReturns::new(w, c.guess)
+        });
+        Some(r.map(|r| Box::new(r) as Box<dyn crate::seam::Returns>))
+    }
+
     fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         Box::new(KneedLive::new(configs.get()))
     }
@@ -213,6 +226,86 @@ fn cycle(c: &KneedConfig) -> Result<crate::seam::Cycle, String> {
         map: "the passive walker's stride (knee strike, then heel strike)".into(),
         unphysical: None,
     })
+}
+
+/// The default half-ranges of `basin kneed`'s slice, rad/s.
+pub const BASIN_HALF_RANGE_RAD_S: [f64; 2] = [0.4, 0.8];
+/// How `basin kneed` speaks of fates.
+const FATE_WORDS: crate::methods::basin::FateWords = crate::methods::basin::FateWords {
+    caught: "converged",
+    count: "strides",
+    fell: "fell",
+    unit: "stride",
+    other: "another attractor (a periodic walk)",
+};
+/// Integration tolerance of the basin's strides (each start's fate, not its digits).
+const BASIN_TOL: f64 = 1e-10;
+
+/// The kneed walker's return map, stride by stride (knee strike, then heel strike), on the
+/// section after the heel strike with the knee straight, z = (q0, q̇0, q̇1): what its basin
+/// walks.
+pub struct KneedReturns {
+    walker: model::KneedWalker,
+    z_star: nalgebra::Vector3<f64>,
+    period_s: f64,
+    rho: f64,
+}
+
+impl KneedReturns {
+    /// The gait of `walker` (Newton shooting from `guess`) and its return map.
+    pub fn new(walker: model::KneedWalker, guess: [f64; 3]) -> Result<Self, String> {
+        let g = model::find_gait(&walker, &nalgebra::Vector3::from(guess), cli::KNEED_TOL)
+            .map_err(|e| format!("kneed walker at slope {} rad: {e}", walker.slope_rad()))?;
+        Ok(Self {
+            rho: g
+                .multipliers
+                .iter()
+                .map(|c| c[0].hypot(c[1]))
+                .fold(0.0, f64::max),
+            period_s: g.stride.step_time_s,
+            z_star: g.z,
+            walker,
+        })
+    }
+}
+
+impl crate::seam::Returns for KneedReturns {
+    fn coords(&self) -> Vec<String> {
+        [
+            "q0 after the heel strike (rad)",
+            "q̇0 after the heel strike (rad/s)",
+            "q̇1 after the heel strike (rad/s)",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+
+    fn fixed_point(&self) -> Vec<f64> {
+        self.z_star.as_slice().to_vec()
+    }
+
+    fn default_slice(&self) -> ([usize; 2], [f64; 2]) {
+        ([1, 2], BASIN_HALF_RANGE_RAD_S)
+    }
+
+    fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
+        let z = nalgebra::Vector3::from_column_slice(z);
+        model::stride(&self.walker, &z, BASIN_TOL, false)
+            .ok()
+            .map(|(s, _)| s.z.as_slice().to_vec())
+    }
+
+    fn words(&self) -> crate::methods::basin::FateWords {
+        FATE_WORDS
+    }
+
+    fn period_and_radius(&self) -> (f64, f64) {
+        (self.period_s, self.rho)
+    }
+
+    fn what(&self) -> &'static str {
+        "gait"
+    }
 }
 
 #[cfg(test)]

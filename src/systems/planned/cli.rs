@@ -243,6 +243,12 @@ impl crate::verbs::SystemCli for PlannedCli {
                 super::ID,
                 "Walk the planned cycle impact after impact under each arc's computed torque (the app's live walker), from its start plus a perturbation.",
             )),
+            crate::verbs::Verb::Basin => Some(crate::verbs::command::<
+                crate::verbs::basin::ReturnsBasinArgs,
+            >(
+                super::ID,
+                "Classify starts on a slice of Γ+ through the planned cycle (default: the rates q̇1, q̇2 just after the strike), each walked once around the cycle at a time under computed torque: converged (in how many), another attractor, fell.",
+            )),
             _ => None,
         }
     }
@@ -262,6 +268,12 @@ impl crate::verbs::SystemCli for PlannedCli {
                     a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name()),
                     load,
                 )
+            }
+            crate::verbs::Verb::Basin => {
+                let a = crate::verbs::args::<crate::verbs::basin::ReturnsBasinArgs>(m)?;
+                let name = a.scenario.as_deref().unwrap_or(super::ONE_JUMP.name());
+                let sc = load_own(load, name, &super::SYSTEM)?;
+                crate::verbs::basin::run_returns(&sc, &a)
             }
             _ => crate::verbs::unanswered(super::ID, verb),
         }

@@ -105,6 +105,17 @@ impl System for PlannedCompass {
         Some(plan::cycle(&configs.get(), jumps_of(scenario)))
     }
 
+    fn returns(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
+        Some(
+            plan::returns(&configs.get(), jumps_of(scenario))
+                .map(|r| Box::new(r) as Box<dyn crate::seam::Returns>),
+        )
+    }
+
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
         Box::new(PlannedLive::new(&configs.get(), jumps_of(scenario)))
     }

@@ -276,9 +276,8 @@ fn zero_dynamics_multiplier(model: &CompassBiped, cycle: &PlannedCycle) -> f64 {
         .product()
 }
 
-/// The planned cycle of `jumps` arcs as every method reads it: planned, then the closed loop's
-/// return map by central differences (its contact forces are not checked yet).
-pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle, String> {
+/// The walker of `config` and its planned cycle of `jumps` arcs.
+fn planned(config: &PlannedConfig, jumps: usize) -> Result<(CompassBiped, PlannedCycle), String> {
     let model = CompassBiped::new(config.params).map_err(|e| e.to_string())?;
     let cycle = plan_compass_cycle(
         &config.params,
@@ -288,6 +287,13 @@ pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle,
         config.step_rad,
     )
     .map_err(|e| e.to_string())?;
+    Ok((model, cycle))
+}
+
+/// The planned cycle of `jumps` arcs as every method reads it: planned, then the closed loop's
+/// return map by central differences (its contact forces are not checked yet).
+pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle, String> {
+    let (model, cycle) = planned(config, jumps)?;
     let mut multipliers = return_map_multipliers(&model, &cycle, config.params.slope_rad)?;
     multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
     Ok(crate::seam::Cycle {
@@ -301,4 +307,104 @@ pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle,
         map: format!("the computed-torque closed loop's cycle of {jumps} step(s)"),
         unphysical: None,
     })
+}
+
+/// The closed loop's return map on Γ+, z = (q1, q̇1, q̇2) just after a strike, once around the
+/// planned cycle (every arc under its computed torque): what a basin of the planned compass
+/// walks.
+pub struct PlannedReturns {
+    model: CompassBiped,
+    cycle: PlannedCycle,
+    section: GammaPlus,
+    z_star: Vector3<f64>,
+    period_s: f64,
+    rho: f64,
+    jumps: usize,
+}
+
+/// The default slice of a planned compass's basin: the rates (q̇1, q̇2) just after the strike,
+/// ±0.5 and ±2 rad/s.
+const BASIN_SLICE: ([usize; 2], [f64; 2]) = ([1, 2], [0.5, 2.0]);
+
+/// The integrator's steps a basin's return may take, every arc together.
+const BASIN_MAX_STEPS: u64 = 20_000;
+
+/// The planned cycle's return map.
+pub fn returns(config: &PlannedConfig, jumps: usize) -> Result<PlannedReturns, String> {
+    let (model, cycle) = planned(config, jumps)?;
+    let rho = return_map_multipliers(&model, &cycle, config.params.slope_rad)?
+        .iter()
+        .map(|m| m[0].hypot(m[1]))
+        .fold(0.0, f64::max);
+    let section = GammaPlus {
+        slope_rad: config.params.slope_rad,
+    };
+    Ok(PlannedReturns {
+        z_star: section.coords(&cycle.arcs[0].start_state.into()),
+        period_s: cycle.simulated_period_s,
+        model,
+        cycle,
+        section,
+        rho,
+        jumps,
+    })
+}
+
+impl crate::seam::Returns for PlannedReturns {
+    fn coords(&self) -> Vec<String> {
+        ["q1 (rad)", "dq1 (rad/s)", "dq2 (rad/s)"]
+            .map(String::from)
+            .to_vec()
+    }
+
+    fn fixed_point(&self) -> Vec<f64> {
+        self.z_star.as_slice().to_vec()
+    }
+
+    fn default_slice(&self) -> ([usize; 2], [f64; 2]) {
+        BASIN_SLICE
+    }
+
+    fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
+        let x = self.section.lift(&Vector3::from_column_slice(z));
+        // A return that needs more than BASIN_MAX_STEPS of the integrator's steps (the computed
+        // torque turning singular, the step size collapsing: 7–10 s each before it gives up)
+        // fails there instead of crawling on: on a 24 × 24 slice every fate is the one without
+        // the limit (409 converged, 167 fell), in 7 s instead of 531 s on 2 cores.
+        let mut sim = crate::dynamics::SimOptions::with_tol(CONTROLLED_WALK_TOL);
+        sim.max_steps = BASIN_MAX_STEPS;
+        let (x, _) = self
+            .cycle
+            .walk_within(
+                &self.model,
+                x,
+                crate::systems::compass::planner::WALK_MAX_ARC_S,
+                sim,
+            )
+            .ok()?;
+        Some(self.section.coords(&x).as_slice().to_vec())
+    }
+
+    fn words(&self) -> crate::methods::basin::FateWords {
+        let (count, unit) = if self.jumps == 1 {
+            ("steps", "step")
+        } else {
+            ("cycles", "cycle")
+        };
+        crate::methods::basin::FateWords {
+            caught: "converged",
+            count,
+            fell: "fell",
+            unit,
+            other: "another attractor (a periodic walk)",
+        }
+    }
+
+    fn period_and_radius(&self) -> (f64, f64) {
+        (self.period_s, self.rho)
+    }
+
+    fn what(&self) -> &'static str {
+        "planned cycle"
+    }
 }

@@ -5,6 +5,8 @@
 //! (`crate::cli`) is above the registry; it hands a system's commands the scenario
 //! [`Loader`], so that nothing here or in a system names the registry.
 
+pub mod basin;
+
 use anyhow::{Result, bail};
 use clap::{ArgMatches, Command};
 
