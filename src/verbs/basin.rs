@@ -30,6 +30,9 @@ pub struct SliceBasinArgs {
     /// Write the picture as SVG (vector: the same axes, labels and legend).
     #[arg(long)]
     pub svg: Option<std::path::PathBuf>,
+    /// Write the fates as CSV: the two offsets, the fate and its count of returns.
+    #[arg(long)]
+    pub csv: Option<std::path::PathBuf>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -50,7 +53,7 @@ impl SliceBasinArgs {
         let shard = self.shard.options()?;
         if !shard.is_shard() {
             crate::output::check_writable(
-                [&self.png, &self.svg]
+                [&self.png, &self.svg, &self.csv]
                     .into_iter()
                     .flatten()
                     .map(|p| p.as_path()),
@@ -78,6 +81,7 @@ impl SliceBasinArgs {
             words,
             json: self.json,
             png: self.png.as_deref(),
+            csv: self.csv.as_deref(),
             svg: self.svg.as_deref(),
         }
     }
@@ -105,6 +109,8 @@ pub struct BasinReport<'a> {
     pub png: Option<&'a std::path::Path>,
     /// And as SVG.
     pub svg: Option<&'a std::path::Path>,
+    /// And the fates as CSV.
+    pub csv: Option<&'a std::path::Path>,
 }
 
 impl BasinReport<'_> {
@@ -158,6 +164,16 @@ impl BasinReport<'_> {
                 g = self.grid
             );
             crate::outln!("  {}", self.words.shares(counts));
+        }
+        if let Some(path) = self.csv {
+            let [xl, yl] = &labels;
+            crate::figure::fates::write_csv(
+                path,
+                [xl, yl],
+                &fates.x_offsets,
+                &fates.y_offsets,
+                &fates.fates,
+            )?;
         }
         for path in [self.png, self.svg].into_iter().flatten() {
             let [xl, yl] = labels.clone();

@@ -87,6 +87,7 @@ fn each_start_of_the_planned_compass_basin_walks_to_the_same_fate_in_simulate() 
 
 #[test]
 fn two_shards_of_a_planned_basin_merge_to_the_single_run_byte_for_byte() {
+    // (The PNG and the CSV: every basin of a slice writes both.)
     let dir = tempfile::tempdir().unwrap();
     let path = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
     let common = [
@@ -100,7 +101,8 @@ fn two_shards_of_a_planned_basin_merge_to_the_single_run_byte_for_byte() {
     ];
     let mut one = common.to_vec();
     let single = path("single.png");
-    one.extend(["--png", &single]);
+    let single_csv = path("single.csv");
+    one.extend(["--png", &single, "--csv", &single_csv]);
     let (code, _, err) = orbitscope(&one);
     assert_eq!(code, 0, "{err}");
     let mut parts = Vec::new();
@@ -115,8 +117,28 @@ fn two_shards_of_a_planned_basin_merge_to_the_single_run_byte_for_byte() {
         parts.push(part);
     }
     let merged = path("merged.png");
-    let (code, _, err) = orbitscope(&["merge", &parts[0], &parts[1], "--png", &merged]);
+    let merged_csv = path("merged.csv");
+    let (code, _, err) = orbitscope(&[
+        "merge",
+        &parts[0],
+        &parts[1],
+        "--png",
+        &merged,
+        "--csv",
+        &merged_csv,
+    ]);
     assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(&single_csv).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 36,
+        "a header and a row per start: {csv}"
+    );
+    assert!(
+        csv.starts_with("δdq1 (rad/s),δdq2 (rad/s),fate,steps\n"),
+        "{csv}"
+    );
+    assert_eq!(csv, std::fs::read_to_string(&merged_csv).unwrap());
     assert_eq!(
         std::fs::read(&single).unwrap(),
         std::fs::read(&merged).unwrap(),
