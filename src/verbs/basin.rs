@@ -126,28 +126,7 @@ impl BasinReport<'_> {
     ) -> anyhow::Result<()> {
         let counts = fates.counts();
         if self.json {
-            let name = |f: &crate::methods::basin::Fate| -> serde_json::Value {
-                use crate::methods::basin::Fate;
-                match f {
-                    Fate::Converged(k) => serde_json::json!(["converged", k]),
-                    Fate::Periodic(p) => serde_json::json!(["periodic", p]),
-                    Fate::Fell(k) => serde_json::json!(["fell", k]),
-                    Fate::Rest(k) => serde_json::json!(["rest", k]),
-                    Fate::Undecided => serde_json::json!(["undecided", 0]),
-                }
-            };
-            crate::outln!(
-                "{}",
-                serde_json::json!({
-                    "scenario": self.scenario,
-                    "plane": what,
-                    "x_offsets": fates.x_offsets,
-                    "y_offsets": fates.y_offsets,
-                    "fates": fates.fates.iter().map(|r| r.iter().map(name).collect::<Vec<_>>()).collect::<Vec<_>>(),
-                    "counts": {"converged": counts[0], "other_attractor": counts[1], "fell": counts[2], "undecided": counts[3]},
-                    "seconds": elapsed,
-                })
-            );
+            crate::outln!("{}", fates_json(self.scenario, what, fates, elapsed));
         } else {
             crate::outln!(
                 "Basin of {}'s {} (step {:.6} s, spectral radius {:.6}) on {what}",
@@ -190,6 +169,36 @@ impl BasinReport<'_> {
         }
         Ok(())
     }
+}
+
+/// A basin as one JSON object, the same keys for every system's `basin … --json`: the
+/// scenario, the plane in words, the offsets, each cell's fate as `[name, count]` (converged,
+/// periodic, fell, rest, undecided), the counts and the wall time.
+pub fn fates_json(
+    scenario: &str,
+    plane: &str,
+    fates: &SliceFates,
+    seconds: f64,
+) -> serde_json::Value {
+    let name = |f: &Fate| -> serde_json::Value {
+        match f {
+            Fate::Converged(k) => serde_json::json!(["converged", k]),
+            Fate::Periodic(p) => serde_json::json!(["periodic", p]),
+            Fate::Fell(k) => serde_json::json!(["fell", k]),
+            Fate::Rest(k) => serde_json::json!(["rest", k]),
+            Fate::Undecided => serde_json::json!(["undecided", 0]),
+        }
+    };
+    let counts = fates.counts();
+    serde_json::json!({
+        "scenario": scenario,
+        "plane": plane,
+        "x_offsets": fates.x_offsets,
+        "y_offsets": fates.y_offsets,
+        "fates": fates.fates.iter().map(|r| r.iter().map(name).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "counts": {"converged": counts[0], "other_attractor": counts[1], "fell": counts[2], "undecided": counts[3]},
+        "seconds": seconds,
+    })
 }
 
 /// Options of the basin of a system's return map.

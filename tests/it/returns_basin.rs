@@ -167,3 +167,73 @@ fn a_bad_slice_is_one_line_before_any_work() {
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
+
+/// `basin … --json` has the same keys in every system that prints it (the compass adds its
+/// slope and the cycle's physics), and its fates are the ones its CSV writes.
+#[test]
+fn basins_speak_the_same_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("compass.csv");
+    let compass = json(&[
+        "basin",
+        "compass",
+        "--grid",
+        "4",
+        "--max-steps",
+        "10",
+        "--json",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let planned = json(&[
+        "basin",
+        "--scenario",
+        "compass-planned",
+        "--grid",
+        "2",
+        "--max-steps",
+        "3",
+        "--json",
+    ]);
+    let kneed = json(&[
+        "basin",
+        "kneed",
+        "--grid",
+        "2",
+        "--max-steps",
+        "3",
+        "--json",
+    ]);
+    let keys = |v: &serde_json::Value| -> Vec<String> {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.retain(|k| !["slope_rad", "physical", "unphysical"].contains(&k.as_str()));
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&compass), keys(&planned));
+    assert_eq!(keys(&kneed), keys(&planned));
+    assert_eq!(compass["physical"], true);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    let fates: Vec<&serde_json::Value> = compass["fates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap())
+        .collect();
+    assert_eq!(rows.len(), 16);
+    for (row, f) in rows.iter().zip(fates) {
+        assert_eq!(row[2], f[0].as_str().unwrap(), "{row:?} {f}");
+        assert_eq!(row[3], f[1].to_string(), "{row:?} {f}");
+    }
+    let c = &compass["counts"];
+    let total: u64 = ["converged", "other_attractor", "fell", "undecided"]
+        .iter()
+        .map(|k| c[k].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 16);
+}

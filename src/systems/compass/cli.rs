@@ -353,6 +353,7 @@ pub fn basin(
     figures: &[&std::path::Path],
     csv: Option<&std::path::Path>,
     shard: &crate::shard::ShardOptions,
+    json: bool,
 ) -> Result<()> {
     if !(1..=4096).contains(&opts.grid) {
         bail!("--grid must lie in 1..=4096, got {}", opts.grid);
@@ -389,29 +390,46 @@ pub fn basin(
     bar.finish_and_clear();
     let b = setup.finish(fates);
     let elapsed = started.elapsed().as_secs_f64();
-    crate::outln!(
-        "Basin of the gait at ψ = {:.4}° on Γ+ through z* = (q1, dq1, dq2) = ({:.6}, {:.6}, {:.6})",
-        params.slope_rad.to_degrees(),
-        b.fixed_point[0],
-        b.fixed_point[1],
-        b.fixed_point[2]
-    );
-    crate::outln!(
-        "  grid {g}x{g}, dq1 ± {:.3} rad/s, dq2 ± {:.3} rad/s, up to {} steps; {:.1} s on {} threads",
-        opts.range_dq1,
-        opts.range_dq2,
-        opts.max_steps,
-        elapsed,
-        rayon::current_num_threads(),
-        g = opts.grid
-    );
-    crate::outln!("  {}", super::basin::FATE_WORDS.shares(b.counts()));
     let validity = setup.validity();
-    if !validity.physical {
-        crate::outln!(
-            "  NOT PHYSICAL: the cycle at the basin's centre is not a gait: {}",
-            validity.reasons.join("; ")
+    if json {
+        let slice = crate::methods::basin::SliceFates {
+            x_offsets: b.dq1.clone(),
+            y_offsets: b.dq2.clone(),
+            fates: b.fates.clone(),
+        };
+        let plane = format!(
+            "Γ+ through z* = (q1, dq1, dq2) = ({}, {}, {}): δdq1 ± {} rad/s and δdq2 ± {} rad/s",
+            b.fixed_point[0], b.fixed_point[1], b.fixed_point[2], opts.range_dq1, opts.range_dq2
         );
+        let mut v = crate::verbs::basin::fates_json("compass", &plane, &slice, elapsed);
+        v["slope_rad"] = params.slope_rad.into();
+        v["physical"] = validity.physical.into();
+        v["unphysical"] = serde_json::json!(validity.reasons);
+        crate::outln!("{v}");
+    } else {
+        crate::outln!(
+            "Basin of the gait at ψ = {:.4}° on Γ+ through z* = (q1, dq1, dq2) = ({:.6}, {:.6}, {:.6})",
+            params.slope_rad.to_degrees(),
+            b.fixed_point[0],
+            b.fixed_point[1],
+            b.fixed_point[2]
+        );
+        crate::outln!(
+            "  grid {g}x{g}, dq1 ± {:.3} rad/s, dq2 ± {:.3} rad/s, up to {} steps; {:.1} s on {} threads",
+            opts.range_dq1,
+            opts.range_dq2,
+            opts.max_steps,
+            elapsed,
+            rayon::current_num_threads(),
+            g = opts.grid
+        );
+        crate::outln!("  {}", super::basin::FATE_WORDS.shares(b.counts()));
+        if !validity.physical {
+            crate::outln!(
+                "  NOT PHYSICAL: the cycle at the basin's centre is not a gait: {}",
+                validity.reasons.join("; ")
+            );
+        }
     }
     if let Some(path) = csv {
         crate::figure::fates::write_csv(
@@ -1211,6 +1229,10 @@ struct BasinArgs {
     /// Write the grid as CSV (dq1, dq2, fate, steps).
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Print one JSON object instead of the table (the same keys as every basin's, with the
+    /// slope and the cycle's physics).
+    #[arg(long)]
+    json: bool,
     /// Walk every start to its end, without the early exit near the gait (the same fates:
     /// the exit stops only where the gait's second-order model decides the step count).
     #[arg(long)]
@@ -1358,6 +1380,7 @@ impl crate::verbs::SystemCli for CompassCli {
                     &figures(&a.png, &a.svg),
                     a.csv.as_deref(),
                     &a.shard.options()?,
+                    a.json,
                 )
             }
             Verb::Plan => {
