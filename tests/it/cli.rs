@@ -1178,3 +1178,59 @@ fn a_stick_with_no_propeller_cycle_is_a_clear_error() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `simulate compass --json`: the same steps as its CSV (one walk, two outputs), on the gait
+/// from the gait itself, and a fall is the JSON's `failure`, exit status 1 and one line.
+#[test]
+fn simulate_compass_json_is_its_csv_and_says_a_fall() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("walk.csv");
+    let (code, out, err) = orbitscope(&[
+        "simulate",
+        "compass",
+        "--steps",
+        "4",
+        "--perturb",
+        "dq1=0.01",
+        "--json",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["failure"].is_null());
+    let steps = v["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 4);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    for (line, s) in text.lines().skip(1).zip(steps) {
+        let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(cells[1], s["t_s"].as_f64().unwrap());
+        for k in 0..4 {
+            assert_eq!(cells[3 + k], s["x_plus"][k].as_f64().unwrap());
+        }
+        assert_eq!(cells[7], s["distance_to_gait"].as_f64().unwrap());
+    }
+    let (code, out, _) = orbitscope(&["simulate", "compass", "--steps", "3", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for s in v["steps"].as_array().unwrap() {
+        assert!(s["distance_to_gait"].as_f64().unwrap() < 1e-10, "{s}");
+    }
+    let (code, out, err) = orbitscope(&[
+        "simulate",
+        "compass",
+        "--steps",
+        "3",
+        "--perturb",
+        "dq1=2",
+        "--json",
+    ]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        v["failure"].as_str().unwrap().contains("fall"),
+        "{}",
+        v["failure"]
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

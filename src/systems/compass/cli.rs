@@ -781,6 +781,7 @@ pub fn simulate(
     perturb: Option<&str>,
     csv: Option<&PathBuf>,
     tol: f64,
+    json: bool,
 ) -> Result<()> {
     if !(1e-14..=1e-4).contains(&tol) {
         bail!("--tol must lie in [1e-14, 1e-4], got {tol}");
@@ -815,52 +816,80 @@ pub fn simulate(
     let x0 = gait.fixed_point + delta;
     let result = walk(&model, &x0, n_steps, &walk_opts);
     let validity = super::validity::check(&model, &gait.fixed_point, gait.period_s, None);
-    crate::outln!(
-        "{} at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
-        if validity.physical { "gait" } else { "cycle" },
-        params.slope_rad.to_degrees(),
-        gait.period_s,
-        delta[0],
-        delta[1],
-        delta[2],
-        delta[3]
-    );
-    if !validity.physical {
-        crate::outln!(
-            "NOT PHYSICAL (the walk below follows the equations, not a walker): {}",
-            validity.reasons.join("; ")
-        );
-    }
-    crate::outln!(
-        "{:>5} {:>12} {:>12} {:>13} {:>13} {:>13} {:>13} {:>11}",
-        "step",
-        "t_s",
-        "period_s",
-        "q1",
-        "dq1",
-        "q2",
-        "dq2",
-        "|x-x*|"
-    );
     let mut t = 0.0;
-    for (k, s) in result.steps.iter().enumerate() {
-        t += s.duration_s;
-        let x = s.post;
-        let dist = (x - gait.fixed_point).norm();
-        let row = [t, s.duration_s, x[0], x[1], x[2], x[3], dist];
+    let rows: Vec<[f64; 7]> = result
+        .steps
+        .iter()
+        .map(|s| {
+            t += s.duration_s;
+            let x = s.post;
+            let dist = (x - gait.fixed_point).norm();
+            [t, s.duration_s, x[0], x[1], x[2], x[3], dist]
+        })
+        .collect();
+    if json {
+        let v = serde_json::json!({
+            "slope_rad": params.slope_rad,
+            "period_s": gait.period_s,
+            "fixed_point": gait.fixed_point.as_slice(),
+            "perturbation": delta.as_slice(),
+            "physical": validity.physical,
+            "unphysical": validity.reasons,
+            "steps": rows.iter().enumerate().map(|(k, r)| serde_json::json!({
+                "step": k + 1,
+                "t_s": r[0],
+                "duration_s": r[1],
+                "x_plus": &r[2..6],
+                "distance_to_gait": r[6],
+            })).collect::<Vec<_>>(),
+            "failure": result.failure.as_ref().map(|e| e.to_string()),
+        });
+        crate::outln!("{v}");
+    } else {
         crate::outln!(
-            "{:>5} {:>12.6} {:>12.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>11.3e}",
-            k + 1,
-            row[0],
-            row[1],
-            row[2],
-            row[3],
-            row[4],
-            row[5],
-            row[6]
+            "{} at {:.4} deg: Te = {:.8} s; start x0 = x*(0+) + [{}, {}, {}, {}]",
+            if validity.physical { "gait" } else { "cycle" },
+            params.slope_rad.to_degrees(),
+            gait.period_s,
+            delta[0],
+            delta[1],
+            delta[2],
+            delta[3]
         );
-        if let Some(w) = out.as_mut() {
-            w.row((k + 1, row))?;
+        if !validity.physical {
+            crate::outln!(
+                "NOT PHYSICAL (the walk below follows the equations, not a walker): {}",
+                validity.reasons.join("; ")
+            );
+        }
+        crate::outln!(
+            "{:>5} {:>12} {:>12} {:>13} {:>13} {:>13} {:>13} {:>11}",
+            "step",
+            "t_s",
+            "period_s",
+            "q1",
+            "dq1",
+            "q2",
+            "dq2",
+            "|x-x*|"
+        );
+        for (k, row) in rows.iter().enumerate() {
+            crate::outln!(
+                "{:>5} {:>12.6} {:>12.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>+13.8} {:>11.3e}",
+                k + 1,
+                row[0],
+                row[1],
+                row[2],
+                row[3],
+                row[4],
+                row[5],
+                row[6]
+            );
+        }
+    }
+    if let Some(w) = out.as_mut() {
+        for (k, row) in rows.iter().enumerate() {
+            w.row((k + 1, *row))?;
         }
     }
     let out = out.map(|w| w.finish()).transpose()?;
@@ -1148,6 +1177,10 @@ struct SimulateArgs {
     /// Write the per-step table as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Print one JSON object instead of the table (the gait, the start, each step's x(0+)
+    /// and distance to the gait, the failure if the walk fell).
+    #[arg(long)]
+    json: bool,
     /// Hip-torque controller (the actuated compass): `on` = hybrid transverse LQR on the
     /// period-1 gait, `off` = the same walker with u = 0. Without this option: the passive
     /// walker's step table.
@@ -1311,6 +1344,9 @@ impl crate::verbs::SystemCli for CompassCli {
                 let a: SimulateArgs = args(m)?;
                 let params = a.walker.params(load)?;
                 match a.controller {
+                    Some(_) if a.json => bail!(
+                        "--json is for the passive walk's steps; with --controller, write the table with --csv"
+                    ),
                     Some(mode) => {
                         let r = a.r.trim().parse::<f64>().map_err(|_| {
                             anyhow::anyhow!("--r must be a positive number, got {:?}", a.r)
@@ -1325,7 +1361,14 @@ impl crate::verbs::SystemCli for CompassCli {
                             r,
                         )
                     }
-                    None => simulate(params, a.steps, a.perturb.as_deref(), a.csv.as_ref(), a.tol),
+                    None => simulate(
+                        params,
+                        a.steps,
+                        a.perturb.as_deref(),
+                        a.csv.as_ref(),
+                        a.tol,
+                        a.json,
+                    ),
                 }
             }
             Verb::Sweep => {
