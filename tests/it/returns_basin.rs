@@ -45,11 +45,6 @@ fn each_start_of_the_planned_compass_basin_walks_to_the_same_fate_in_simulate() 
                 &perturb,
                 "--json",
             ];
-            // A fall takes `simulate` 7–10 s (its integrator crawls to the collapse the basin
-            // stops early at): three of them are walked again.
-            if kind == "fell" && checked[1] == 3 {
-                continue;
-            }
             let (code, out, err) = orbitscope(&args);
             match kind {
                 "converged" if k == 0 => assert_eq!((i, j), (2, 2), "only z* itself"),
@@ -80,7 +75,7 @@ fn each_start_of_the_planned_compass_basin_walks_to_the_same_fate_in_simulate() 
         }
     }
     assert!(
-        checked[0] >= 10 && checked[1] == 3,
+        checked[0] >= 10 && checked[1] >= 3,
         "converged and fallen starts both checked: {checked:?}"
     );
 }

@@ -191,7 +191,12 @@ impl PlannedLive {
             job: None,
             news: false,
             player: Player::new(
-                SimOptions::with_tol(CONTROLLED_WALK_TOL),
+                // A stretch whose computed torque turns singular fails within the basin's
+                // step budget instead of crawling 7–10 s to the step size's collapse.
+                SimOptions {
+                    max_steps: super::plan::BASIN_MAX_STEPS,
+                    ..SimOptions::with_tol(CONTROLLED_WALK_TOL)
+                },
                 HISTORY_LEN,
                 MAX_ARC_S,
                 Trail::default(),

@@ -326,8 +326,9 @@ pub struct PlannedReturns {
 /// ±0.5 and ±2 rad/s.
 const BASIN_SLICE: ([usize; 2], [f64; 2]) = ([1, 2], [0.5, 2.0]);
 
-/// The integrator's steps a basin's return may take, every arc together.
-const BASIN_MAX_STEPS: u64 = 20_000;
+/// The integrator's steps a basin's return may take, every arc together (and the live walker
+/// one stretch of its motion).
+pub const BASIN_MAX_STEPS: u64 = 20_000;
 
 /// The planned cycle's return map.
 pub fn returns(config: &PlannedConfig, jumps: usize) -> Result<PlannedReturns, String> {
