@@ -163,8 +163,9 @@ fn a_bad_slice_is_one_line_before_any_work() {
     }
 }
 
-/// `basin … --json` has the same keys in every system that prints it (the compass adds its
-/// slope and the cycle's physics), and its fates are the ones its CSV writes.
+/// `basin … --json` has the same keys in every system (the compass adds its slope and the
+/// cycle's physics, the stick its multipliers by two routes), and its fates are the ones its
+/// CSV writes.
 #[test]
 fn basins_speak_the_same_json() {
     let dir = tempfile::tempdir().unwrap();
@@ -199,14 +200,37 @@ fn basins_speak_the_same_json() {
         "3",
         "--json",
     ]);
+    let stick = json(&[
+        "basin",
+        "devil-stick",
+        "--grid",
+        "2",
+        "--max-steps",
+        "3",
+        "--json",
+    ]);
     let keys = |v: &serde_json::Value| -> Vec<String> {
         let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
-        k.retain(|k| !["slope_rad", "physical", "unphysical"].contains(&k.as_str()));
+        k.retain(|k| {
+            ![
+                "slope_rad",
+                "physical",
+                "unphysical",
+                "multipliers_variational",
+                "multipliers_finite_differences",
+            ]
+            .contains(&k.as_str())
+        });
         k.sort();
         k
     };
     assert_eq!(keys(&compass), keys(&planned));
     assert_eq!(keys(&kneed), keys(&planned));
+    assert_eq!(keys(&stick), keys(&planned));
+    assert_eq!(
+        stick["multipliers_variational"].as_array().unwrap().len(),
+        5
+    );
     assert_eq!(compass["physical"], true);
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<Vec<String>> = text

@@ -256,6 +256,10 @@ struct BasinCliArgs {
     /// Write the grid as CSV (x, y, fate, revolutions).
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Print one JSON object instead of the text (the keys every basin's --json has, with the
+    /// closed loop's multipliers by both routes).
+    #[arg(long)]
+    json: bool,
     #[command(flatten)]
     shard: crate::verbs::ShardArgs,
 }
@@ -317,6 +321,7 @@ impl crate::verbs::SystemCli for StickCli {
                     svg: a.svg.as_deref(),
                     csv: a.csv.as_deref(),
                     shard: &a.shard.options()?,
+                    json: a.json,
                 })
             }
             Verb::Sweep | Verb::Plan => crate::verbs::unanswered(super::ID, verb),
@@ -460,6 +465,8 @@ pub struct BasinArgs<'a> {
     pub csv: Option<&'a std::path::Path>,
     /// All rows here, or a shard's.
     pub shard: &'a crate::shard::ShardOptions,
+    /// One JSON object on stdout instead of the text.
+    pub json: bool,
 }
 
 /// The section's coordinates as axis labels (θ̇ as dθ: the font's combining dot does not show
@@ -532,24 +539,26 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
         sc.config::<super::StickConfig>().scenario.weights,
     )?;
     let ret = closed_loop_return(&ctrl)?;
-    crate::outln!(
-        "Devil stick under its controller: return map on φ = 0 at the cycle, |P(z*) − z*| = {:.1e}",
-        ret.return_residual
-    );
-    crate::outln!(
-        "  multipliers, variational + saltation: {}",
-        fmt_pairs(&ret.variational)
-    );
-    crate::outln!(
-        "  multipliers, central differences:     {} (max difference {:.1e})",
-        fmt_pairs(&ret.finite_differences),
-        ret.routes_distance
-    );
-    crate::outln!(
-        "  linear prediction (Riccati design):    {} (off by {:.1e})",
-        fmt_pairs(&ret.linear),
-        ret.linear_distance
-    );
+    if !a.json {
+        crate::outln!(
+            "Devil stick under its controller: return map on φ = 0 at the cycle, |P(z*) − z*| = {:.1e}",
+            ret.return_residual
+        );
+        crate::outln!(
+            "  multipliers, variational + saltation: {}",
+            fmt_pairs(&ret.variational)
+        );
+        crate::outln!(
+            "  multipliers, central differences:     {} (max difference {:.1e})",
+            fmt_pairs(&ret.finite_differences),
+            ret.routes_distance
+        );
+        crate::outln!(
+            "  linear prediction (Riccati design):    {} (off by {:.1e})",
+            fmt_pairs(&ret.linear),
+            ret.linear_distance
+        );
+    }
     let slice = Slice {
         axes: [kx, ky],
         half_range: [hx, hy],
@@ -574,15 +583,27 @@ pub fn basin(a: &BasinArgs) -> Result<()> {
     let elapsed = started.elapsed().as_secs_f64();
     // The section's coordinates skip φ (index 2 of the state).
     let (nx, ny) = (SECTION_COORDS[kx], SECTION_COORDS[ky]);
-    crate::outln!(
-        "  basin: grid {g}x{g}, δ{nx} ± {hx} {}, δ{ny} ± {hy} {}, up to {} revolutions; {elapsed:.1} s on {} threads",
-        SECTION_UNITS[kx],
-        SECTION_UNITS[ky],
-        a.revolutions,
-        rayon::current_num_threads(),
-        g = a.grid
-    );
-    crate::outln!("  {}", super::control::FATE_WORDS.shares(b.counts()));
+    if a.json {
+        let plane = format!(
+            "φ = 0 through x*(0): δ{nx} ± {hx} {} and δ{ny} ± {hy} {}",
+            SECTION_UNITS[kx], SECTION_UNITS[ky]
+        );
+        let source = a.scenario.unwrap_or(super::SCENARIO.name());
+        let mut v = crate::verbs::basin::fates_json(source, &plane, &b, elapsed);
+        v["multipliers_variational"] = serde_json::json!(ret.variational);
+        v["multipliers_finite_differences"] = serde_json::json!(ret.finite_differences);
+        crate::outln!("{v}");
+    } else {
+        crate::outln!(
+            "  basin: grid {g}x{g}, δ{nx} ± {hx} {}, δ{ny} ± {hy} {}, up to {} revolutions; {elapsed:.1} s on {} threads",
+            SECTION_UNITS[kx],
+            SECTION_UNITS[ky],
+            a.revolutions,
+            rayon::current_num_threads(),
+            g = a.grid
+        );
+        crate::outln!("  {}", super::control::FATE_WORDS.shares(b.counts()));
+    }
     let cx = format!("{nx}_offset_{}", SECTION_UNITS[kx].replace('/', "_"));
     let cy = format!("{ny}_offset_{}", SECTION_UNITS[ky].replace('/', "_"));
     if let Some(path) = a.csv {
