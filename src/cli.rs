@@ -14,10 +14,23 @@ use crate::verbs::{BUILTINS, Verb};
 /// Whether a system's scenarios name numbers that a sweep can follow its cycle in (one of its
 /// built-ins names some).
 fn sweeps_params(entry: &Entry) -> bool {
-    entry.system.builtins().iter().any(|b| {
-        crate::scenario::load(b.scenario.name())
-            .is_ok_and(|sc| !sc.system.params(sc.kind, &sc.systems).is_empty())
-    })
+    // Read once per process: the built-in files do not change (the help, the method table and
+    // the routing all ask).
+    static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    NAMES
+        .get_or_init(|| {
+            REGISTRY
+                .iter()
+                .filter(|e| {
+                    e.system.builtins().iter().any(|b| {
+                        crate::scenario::load(b.scenario.name())
+                            .is_ok_and(|sc| !sc.system.params(sc.kind, &sc.systems).is_empty())
+                    })
+                })
+                .map(|e| e.cli.id())
+                .collect()
+        })
+        .contains(&entry.cli.id())
 }
 
 /// The subcommand of `entry` under `verb`: the system's own, and under `sweep` the sweep over a

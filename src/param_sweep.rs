@@ -144,9 +144,12 @@ fn cycle_at(
     system.set_params(kind, &[(name, value)], &mut c)?;
     match system.cycle(kind, &c) {
         Some(r) => r,
-        None => Err(format!("{} scenarios report no cycle", system.id())),
+        None => Err(NO_CYCLE.into()),
     }
 }
+
+/// The error of a value where the system reports no cycle at all (not one it failed to find).
+const NO_CYCLE: &str = "the system reports no cycle";
 
 /// Bisections of a stability change stop when the bracket is this fraction of the whole
 /// range.
@@ -220,13 +223,17 @@ fn locate(
             .unwrap_or([f64::NAN; 2]);
         ("cycle lost".to_string(), clo.is_ok(), leading)
     } else {
-        let unstable = match (&clo, &chi) {
-            (Ok(l), _) if l.spectral_radius() >= 1.0 => l,
-            (_, Ok(h)) => h,
-            (Ok(l), _) => l,
-            _ => unreachable!("a stability bracket has cycles at both ends"),
-        };
-        let leading = unstable.leading().unwrap_or([f64::NAN; 2]);
+        // The bracket's end on the unstable side (the stable end keeps its cycle throughout).
+        let found: Vec<&Cycle> = [&clo, &chi]
+            .into_iter()
+            .filter_map(|c| c.as_ref().ok())
+            .collect();
+        let leading = found
+            .iter()
+            .find(|c| c.spectral_radius() >= 1.0)
+            .or(found.first())
+            .and_then(|c| c.leading())
+            .unwrap_or([f64::NAN; 2]);
         (
             crossing_kind(leading).to_string(),
             slo == Some(true),
@@ -249,13 +256,6 @@ pub fn sweep(sc: &LoadedScenario, range: &ParamRange) -> Result<ParamSweep> {
     let started = Instant::now();
     let system: &dyn System = &*sc.system;
     let kind = sc.kind;
-    if system.cycle(kind, &sc.systems).is_none() {
-        bail!(
-            "{} is a {} scenario, which reports no cycle to follow",
-            sc.source,
-            kind.name()
-        );
-    }
     // A bad name or value is an error before any work.
     for v in [range.values[0], range.values[range.values.len() - 1]] {
         let mut c = sc.systems.clone();
@@ -265,6 +265,16 @@ pub fn sweep(sc: &LoadedScenario, range: &ParamRange) -> Result<ParamSweep> {
     }
     let eval = |v: f64| cycle_at(system, kind, &sc.systems, &range.name, v);
     let cycles: Vec<Result<Cycle, String>> = range.values.par_iter().map(|&v| eval(v)).collect();
+    if cycles
+        .iter()
+        .any(|c| c.as_ref().err().is_some_and(|e| e == NO_CYCLE))
+    {
+        bail!(
+            "{} is a {} scenario, which reports no cycle to follow",
+            sc.source,
+            kind.name()
+        );
+    }
     let whole = (range.values[range.values.len() - 1] - range.values[0]).abs();
 
     let brackets: Vec<usize> = (0..cycles.len() - 1)

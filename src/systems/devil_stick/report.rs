@@ -282,18 +282,12 @@ pub fn cycle(sc: &super::scenario::StickScenario) -> Result<crate::seam::Cycle, 
     let x0 = ctrl.start();
     Ok(crate::seam::Cycle {
         period_s: ctrl.plan.period_s,
-        start: [
-            "r_m",
-            "theta_rad",
-            "phi_rad",
-            "dr_m_s",
-            "dtheta_rad_s",
-            "dphi_rad_s",
-        ]
-        .iter()
-        .zip(x0.iter())
-        .map(|(n, v)| (n.to_string(), *v))
-        .collect(),
+        // The state's columns of the live samples (after t_s, before the forces).
+        start: super::frame::SAMPLE_COLUMNS[1..7]
+            .iter()
+            .zip(x0.iter())
+            .map(|(n, v)| (n.to_string(), *v))
+            .collect(),
         multipliers,
         map: map.into(),
         unphysical: Some(unphysical),

@@ -32,14 +32,7 @@ pub fn plan_view(
     jumps: usize,
 ) -> Result<PlanView, String> {
     let started = Instant::now();
-    let cycle = plan_compass_cycle(
-        &config.params,
-        config.basis,
-        config.degree,
-        jumps,
-        config.step_rad,
-    )
-    .map_err(|e| e.to_string())?;
+    let cycle = plan_of(config, jumps)?;
     let n = cycle.arcs.len();
     let profiles: Vec<Vec<[f64; 2]>> = (0..n)
         .map(|k| cycle.arc_profile(model, k, cycle.arcs[k].boundary[2], PROFILE_STEPS))
@@ -279,15 +272,19 @@ fn zero_dynamics_multiplier(model: &CompassBiped, cycle: &PlannedCycle) -> f64 {
 /// The walker of `config` and its planned cycle of `jumps` arcs.
 fn planned(config: &PlannedConfig, jumps: usize) -> Result<(CompassBiped, PlannedCycle), String> {
     let model = CompassBiped::new(config.params).map_err(|e| e.to_string())?;
-    let cycle = plan_compass_cycle(
+    Ok((model, plan_of(config, jumps)?))
+}
+
+/// The cycle of `jumps` arcs that `config` asks the planner for.
+fn plan_of(config: &PlannedConfig, jumps: usize) -> Result<PlannedCycle, String> {
+    plan_compass_cycle(
         &config.params,
         config.basis,
         config.degree,
         jumps,
         config.step_rad,
     )
-    .map_err(|e| e.to_string())?;
-    Ok((model, cycle))
+    .map_err(|e| e.to_string())
 }
 
 /// The planned cycle of `jumps` arcs as every method reads it: planned, then the closed loop's
