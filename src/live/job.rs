@@ -76,25 +76,60 @@ impl<T> BackgroundJob<T> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// A job that may be running, whose result is a value or a one-line error: the slot every
+/// live system keeps for each kind of background work (a plan, a diagram, a basin).
+pub struct Job<T>(Option<BackgroundJob<Result<T, String>>>);
 
-    #[test]
-    fn a_job_reports_its_result_and_a_panicking_one_is_lost() {
-        let job = BackgroundJob::spawn("test-job", "two", || 1 + 1).unwrap();
-        assert_eq!(job.label(), "two");
-        assert_eq!(job.wait(Duration::from_secs(10)), JobPoll::Done(2));
-        let slow = BackgroundJob::spawn("test-slow", "slow", || {
-            std::thread::sleep(Duration::from_millis(200));
-            3
-        })
-        .unwrap();
-        assert_eq!(slow.poll(false), JobPoll::Pending);
-        assert_eq!(slow.poll(true), JobPoll::Done(3));
-        let lost =
-            BackgroundJob::<i32>::spawn("test-panic", "panics", || panic!("on purpose")).unwrap();
-        assert_eq!(lost.poll(true), JobPoll::Lost);
+impl<T> Default for Job<T> {
+    fn default() -> Self {
+        Self(None)
+    }
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Starts `work` on a thread named `thread_name` (`label`: what it computes), replacing
+    /// (and forgetting) a running one; the error says that its thread could not start.
+    pub fn start(
+        &mut self,
+        thread_name: &str,
+        label: impl Into<String>,
+        work: impl FnOnce() -> Result<T, String> + Send + 'static,
+    ) -> Result<(), String> {
+        let job = BackgroundJob::spawn(thread_name, label, work)
+            .map_err(|e| format!("cannot start its thread ({e})"))?;
+        self.0 = Some(job);
+        Ok(())
+    }
+}
+
+impl<T> Job<T> {
+    /// True while running.
+    pub fn running(&self) -> bool {
+        self.0.is_some()
+    }
+
+    /// What the running job computes.
+    pub fn label(&self) -> Option<&str> {
+        self.0.as_ref().map(BackgroundJob::label)
+    }
+
+    /// Forgets a running job (its result, when it comes, is dropped).
+    pub fn forget(&mut self) {
+        self.0 = None;
+    }
+
+    /// The result once the job has finished (waits for it with `block`), with its label;
+    /// a thread that died without a result is the error "its thread stopped (panic)". The
+    /// slot is empty afterwards.
+    pub fn take(&mut self, block: bool) -> Option<(String, Result<T, String>)> {
+        let got = self.0.as_ref()?.poll(block);
+        let result = match got {
+            JobPoll::Pending => return None,
+            JobPoll::Done(r) => r,
+            JobPoll::Lost => Err("its thread stopped without a result (panic)".into()),
+        };
+        let label = self.0.take().map(|j| j.label).unwrap_or_default();
+        Some((label, result))
     }
 }
 
@@ -102,7 +137,7 @@ mod tests {
 /// views show meanwhile and after.
 #[derive(Default)]
 pub struct BasinJob {
-    job: Option<BackgroundJob<Result<crate::methods::basin::BasinPicture, String>>>,
+    job: Job<crate::methods::basin::BasinPicture>,
     /// The last basin computed.
     pub picture: Option<std::sync::Arc<crate::methods::basin::BasinPicture>>,
 }
@@ -124,36 +159,28 @@ impl BasinJob {
                 "basin not computed: the grid must be 2..={MAX_APP_BASIN_GRID} cells per side (got {grid})"
             ));
         }
-        if self.job.is_some() {
+        if self.job.running() {
             return crate::seam::Status::warning("a basin is being computed already");
         }
-        match BackgroundJob::spawn("orbitscope-basin", what.clone(), work) {
-            Ok(j) => {
-                self.job = Some(j);
-                crate::seam::Status::info(format!(
-                    "computing the basin of {what} ({grid}×{grid} starts)…"
-                ))
-            }
-            Err(e) => crate::seam::Status::error(format!(
-                "basin not computed: cannot start its thread ({e})"
+        match self.job.start("orbitscope-basin", what.clone(), work) {
+            Ok(()) => crate::seam::Status::info(format!(
+                "computing the basin of {what} ({grid}×{grid} starts)…"
             )),
+            Err(e) => crate::seam::Status::error(format!("basin not computed: {e}")),
         }
     }
 
     /// True while computing.
     pub fn pending(&self) -> bool {
-        self.job.is_some()
+        self.job.running()
     }
 
     /// Takes a finished basin (waits with `block`); returns the status to show when one
     /// arrived or failed.
     pub fn poll(&mut self, block: bool) -> Option<crate::seam::Status> {
-        let job = self.job.as_ref()?;
-        let got = job.poll(block);
-        let what = job.label().to_string();
-        let status = match got {
-            JobPoll::Pending => return None,
-            JobPoll::Done(Ok(p)) => {
+        let (what, got) = self.job.take(block)?;
+        Some(match got {
+            Ok(p) => {
                 let [c, per, f, u] = p.counts;
                 let n = (c + per + f + u).max(1) as f64;
                 let s = crate::seam::Status::info(format!(
@@ -167,12 +194,29 @@ impl BasinJob {
                 self.picture = Some(std::sync::Arc::new(p));
                 s
             }
-            JobPoll::Done(Err(e)) => crate::seam::Status::error(format!("basin not computed: {e}")),
-            JobPoll::Lost => {
-                crate::seam::Status::error("basin not computed: its thread stopped (panic)")
-            }
-        };
-        self.job = None;
-        Some(status)
+            Err(e) => crate::seam::Status::error(format!("basin not computed: {e}")),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_job_reports_its_result_and_a_panicking_one_is_lost() {
+        let job = BackgroundJob::spawn("test-job", "two", || 1 + 1).unwrap();
+        assert_eq!(job.label(), "two");
+        assert_eq!(job.wait(Duration::from_secs(10)), JobPoll::Done(2));
+        let slow = BackgroundJob::spawn("test-slow", "slow", || {
+            std::thread::sleep(Duration::from_millis(200));
+            3
+        })
+        .unwrap();
+        assert_eq!(slow.poll(false), JobPoll::Pending);
+        assert_eq!(slow.poll(true), JobPoll::Done(3));
+        let lost =
+            BackgroundJob::<i32>::spawn("test-panic", "panics", || panic!("on purpose")).unwrap();
+        assert_eq!(lost.poll(true), JobPoll::Lost);
     }
 }

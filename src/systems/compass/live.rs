@@ -13,15 +13,12 @@ use super::frame::{CompassFrame, ControllerView, GaitView, Sample, WalkerPose};
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{SimError, SimOptions};
 use crate::live::{
-    BackgroundJob, BasinJob, Failure, Held, JobPoll, Motion, Plant, Player, Ran, Segment,
-    push_bounded,
+    BasinJob, Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, push_bounded,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
 use crate::seam::SystemConfigs;
-use crate::seam::{
-    Axis, Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemFrame,
-};
+use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
 use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
 use crate::systems::compass::gait::{GammaPlus, WALK_TOL, section_coords};
@@ -37,9 +34,15 @@ const HISTORY_LEN: usize = 600;
 /// Footprints kept.
 const FOOTPRINTS_LEN: usize = 24;
 
+/// The walker of `config` simulated in real time, actuated (its hip-torque controller
+/// designed: the compass-lqr entry) or not.
+pub fn start(config: &CompassConfig, actuated: bool) -> Box<dyn LiveSystem> {
+    Box::new(Live::new(CompassLive::new(config, actuated)))
+}
+
 /// The walker simulated in real time (the passive compass, or with its hip-torque controller
 /// in the actuated scenario).
-pub struct CompassLive {
+struct CompassLive {
     /// With the hip-torque controller designed (the compass-lqr entry).
     actuated: bool,
     params: CompassParams,
@@ -55,22 +58,18 @@ pub struct CompassLive {
     solves: u64,
     /// The walker's bifurcation diagram, once asked for.
     diagram: Option<Arc<SweepReport>>,
-    /// The diagram being computed.
-    diagram_job: Option<DiagramJob>,
+    /// The diagram being computed; its label ("0.5°..6° (111 slopes") is completed in the
+    /// status line when it arrives.
+    diagram_job: Job<SweepReport>,
     /// The basin of the gait (of the closed loop in the actuated scenario).
     basin: BasinJob,
-    /// Something arrived from another thread since the last [`LiveSystem::take_news`].
-    news: bool,
     /// The walk: step after step, an impact at each heel strike.
     player: Player<4, Sample, Trail>,
     /// The walker's linearization, once asked for (kept current as the slope changes).
     linearization: Option<Arc<LinearizationView>>,
-    /// The linearization being computed, for the slope it was started at.
-    linearization_job: Option<(f64, LinearizationJob)>,
+    /// The linearization being computed, and the slope it was started at, rad.
+    linearization_job: (Job<LinearizationView>, f64),
 }
-
-/// The linearization computed on its own thread.
-type LinearizationJob = BackgroundJob<Result<LinearizationView, String>>;
 
 /// The walker's own part of the motion: where its feet are.
 #[derive(Clone, Debug, Default)]
@@ -154,10 +153,6 @@ impl Plant<4> for Walk<'_> {
     }
 }
 
-/// A bifurcation diagram computed on its own thread; its label ("0.5°..6° (111 slopes") is
-/// completed in the status line when it arrives.
-type DiagramJob = BackgroundJob<Result<SweepReport, String>>;
-
 /// What the walker starts from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CompassConfig {
@@ -206,9 +201,8 @@ impl CompassLive {
             },
             solves: 0,
             diagram: None,
-            diagram_job: None,
+            diagram_job: Job::default(),
             basin: BasinJob::default(),
-            news: false,
             // "step" gives up on a walker that does not strike within a step's longest time.
             player: Player::new(
                 SimOptions::with_tol(WALK_TOL),
@@ -217,20 +211,10 @@ impl CompassLive {
                 Trail::default(),
             ),
             linearization: None,
-            linearization_job: None,
+            linearization_job: (Job::default(), 0.0),
         };
         s.set_slope(config.params.slope_rad);
         s
-    }
-
-    /// The walker's parameters.
-    pub fn params(&self) -> &CompassParams {
-        &self.params
-    }
-
-    /// The current gait, if any.
-    pub fn gait(&self) -> Option<&Arc<GaitView>> {
-        self.gait.as_ref()
     }
 
     /// Re-solves the gait at a new slope (warm start from the current gait, then a cold start)
@@ -328,24 +312,17 @@ impl CompassLive {
         // On a thread of its own (about a second on two cores): the walker keeps walking;
         // [`Self::poll_diagram`] picks the result up.
         let params = self.params;
-        let spawned = BackgroundJob::spawn(
+        let spawned = self.diagram_job.start(
             "orbitscope-sweep",
             format!("{from_deg}°..{to_deg}° ({slopes} slopes"),
             move || sweep(&params, &opts, &|| {}).map_err(|e| e.to_string()),
         );
-        match spawned {
-            Ok(job) => {
-                self.diagram_job = Some(job);
-                self.player.now.status = Status::info(format!(
-                    "computing the bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes)…"
-                ));
-            }
-            Err(e) => {
-                self.player.now.status = Status::error(format!(
-                    "bifurcation diagram not computed: cannot start its thread ({e})"
-                ));
-            }
-        }
+        self.player.now.status = match spawned {
+            Ok(()) => Status::info(format!(
+                "computing the bifurcation diagram over {from_deg}°..{to_deg}° ({slopes} slopes)…"
+            )),
+            Err(e) => Status::error(format!("bifurcation diagram not computed: {e}")),
+        };
     }
 
     /// The basin of the session's gait on the slice of Γ+ that `orbitscope basin compass`
@@ -408,50 +385,41 @@ impl CompassLive {
         });
     }
 
-    /// Takes the bifurcation diagram if its thread has finished (waits for it with `block`).
     /// Starts the linearization at the current slope on a thread of its own, unless one for
     /// this slope is running (one for another slope is left to finish: its successor starts
     /// when it arrives).
     fn compute_linearization(&mut self) {
-        if self.linearization_job.is_some() {
+        if self.linearization_job.0.running() {
             return;
         }
         let params = self.params;
-        match BackgroundJob::spawn("orbitscope-linearize", "linearization", move || {
-            super::linearization::linearization(&params)
-        }) {
-            Ok(job) => self.linearization_job = Some((params.slope_rad, job)),
-            Err(e) => {
-                self.player.now.status =
-                    Status::error(format!("linearization not computed: no thread ({e})"));
-            }
+        let job = &mut self.linearization_job;
+        job.1 = params.slope_rad;
+        if let Err(e) = job
+            .0
+            .start("orbitscope-linearize", "linearization", move || {
+                super::linearization::linearization(&params)
+            })
+        {
+            self.player.now.status = Status::error(format!("linearization not computed: {e}"));
         }
     }
 
-    /// Takes a finished linearization; if the slope moved on meanwhile, starts the next one.
-    fn poll_linearization(&mut self, block: bool) {
-        let Some((slope_rad, job)) = &self.linearization_job else {
-            return;
+    /// Takes a finished linearization (true); if the slope moved on meanwhile, starts the
+    /// next one.
+    fn poll_linearization(&mut self, block: bool) -> bool {
+        let Some((_, got)) = self.linearization_job.0.take(block) else {
+            return false;
         };
-        let slope_rad = *slope_rad;
-        let got = job.poll(block);
-        if matches!(got, JobPoll::Pending) {
-            return;
-        }
-        self.linearization_job = None;
-        self.news |= !block;
+        let slope_rad = self.linearization_job.1;
         match got {
-            JobPoll::Done(Ok(v)) => self.linearization = Some(Arc::new(v)),
-            JobPoll::Done(Err(e)) => {
+            Ok(v) => self.linearization = Some(Arc::new(v)),
+            Err(e) => {
                 self.linearization = None;
                 self.player.now.status = Status::error(format!(
                     "linearization at ψ = {:.4}° not computed: {e}",
                     slope_rad.to_degrees()
                 ));
-            }
-            JobPoll::Lost | JobPoll::Pending => {
-                self.player.now.status =
-                    Status::error("the linearization's thread stopped without a result");
             }
         }
         if slope_rad != self.params.slope_rad {
@@ -460,22 +428,17 @@ impl CompassLive {
                 self.poll_linearization(true);
             }
         }
+        true
     }
 
-    fn poll_diagram(&mut self, block: bool) {
-        let Some(job) = &self.diagram_job else {
-            return;
+    /// Takes the bifurcation diagram if its thread has finished (true; waits for it with
+    /// `block`).
+    fn poll_diagram(&mut self, block: bool) -> bool {
+        let Some((label, got)) = self.diagram_job.take(block) else {
+            return false;
         };
-        let got = job.poll(block);
-        let label = job.label().to_string();
-        if matches!(got, JobPoll::Pending) {
-            return;
-        }
-        // Arrived by itself (not waited for): the worker publishes it even while paused.
-        self.news |= !block;
         match got {
-            JobPoll::Pending => {}
-            JobPoll::Done(Ok(r)) => {
+            Ok(r) => {
                 let pd = r
                     .bifurcations
                     .iter()
@@ -489,16 +452,12 @@ impl CompassLive {
                 ));
                 self.diagram = Some(Arc::new(r));
             }
-            JobPoll::Done(Err(e)) => {
+            Err(e) => {
                 self.player.now.status =
                     Status::error(format!("bifurcation diagram not computed: {e}"));
             }
-            JobPoll::Lost => {
-                self.player.now.status =
-                    Status::error("bifurcation diagram not computed: its thread stopped (panic)");
-            }
         }
-        self.diagram_job = None;
+        true
     }
 
     /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
@@ -530,7 +489,7 @@ impl CompassLive {
     }
 
     /// The player and its view of the walker (none without a model).
-    fn split(&mut self) -> (&mut Player<4, Sample, Trail>, Option<Walk<'_>>) {
+    fn walk(&mut self) -> (&mut Player<4, Sample, Trail>, Option<Walk<'_>>) {
         let walk = self.model.as_ref().map(|model| Walk {
             model,
             controller: self
@@ -559,7 +518,7 @@ impl CompassLive {
         let x0 = start + Vector4::from(self.perturbation);
         let mut trail = Trail::default();
         trail.footprints.push_back([0.0, 0.0]);
-        let (player, walk) = self.split();
+        let (player, walk) = self.walk();
         let Some(walk) = walk else {
             player.clear(trail);
             return;
@@ -616,11 +575,11 @@ impl CompassLive {
                     .then(|| now.x[1] * now.x[1] - v.theta_dot_sq(0, now.x[0]))
             }),
             diagram: self.diagram.clone(),
-            diagram_pending: self.diagram_job.is_some(),
+            diagram_pending: self.diagram_job.running(),
             basin: self.basin.picture.clone(),
             basin_pending: self.basin.pending(),
             linearization: self.linearization.clone(),
-            linearization_pending: self.linearization_job.is_some(),
+            linearization_pending: self.linearization_job.0.running(),
         }
     }
 }
@@ -644,23 +603,42 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
     parameters: &[],
 };
 
-impl LiveSystem for CompassLive {
+impl Driver<4> for CompassLive {
+    type Sample = Sample;
+    type Trail = Trail;
+    type Plant<'a> = Walk<'a>;
+
     fn descriptor(&self) -> &'static Descriptor {
         &DESCRIPTOR
     }
 
-    fn playback(&self) -> &dyn Playback {
+    fn player(&self) -> &Player<4, Sample, Trail> {
         &self.player
     }
 
-    fn playback_mut(&mut self) -> &mut dyn Playback {
+    fn player_mut(&mut self) -> &mut Player<4, Sample, Trail> {
         &mut self.player
     }
 
-    fn enter(&mut self, scenario: Scenario) {
+    fn split(
+        &mut self,
+    ) -> (
+        &mut Player<4, Sample, Trail>,
+        Result<Walk<'_>, &'static str>,
+    ) {
+        let (player, walk) = self.walk();
+        (player, walk.ok_or("there is no walker"))
+    }
+
+    fn ready(&self) -> bool {
+        self.model.is_some()
+    }
+
+    fn enter(&mut self, scenario: Scenario) -> bool {
         self.actuated = scenario == super::ACTUATED;
         self.redesign();
         self.reset_keeping_status();
+        true
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -696,51 +674,26 @@ impl LiveSystem for CompassLive {
             Command::ComputeBasin { grid } => self.compute_basin(grid),
             Command::ComputeLinearization => self.compute_linearization(),
             Command::SetPerturbation { ref dx } => self.perturbation = [dx[0], dx[1], dx[2], dx[3]],
-            Command::Kick { ref dx } => match self.split() {
-                (player, Some(walk)) => player.kick(&walk, DESCRIPTOR.perturbation, dx),
-                (player, None) => {
-                    player.say(Status::warning("nothing to kick: there is no walker"))
-                }
-            },
             _ => return Handled::NotMine,
         }
         Handled::Done
     }
 
-    fn simulate(&mut self, dt_s: f64) {
-        if let (player, Some(walk)) = self.split() {
-            player.simulate(&walk, dt_s);
-        }
-    }
-
-    fn step_to_event(&mut self) {
-        if let (player, Some(walk)) = self.split() {
-            player.step(&walk);
-        }
-    }
-
-    fn reset(&mut self) {
+    fn restart(&mut self) {
         self.reset_keeping_status();
-        if self.gait.is_some() {
-            self.player.now.status = Status::info("reset to the gait's post-impact state");
-        }
     }
 
-    fn can_run(&self) -> bool {
-        self.player.running() && self.model.is_some()
+    fn reset_status(&self) -> Option<Status> {
+        self.gait
+            .is_some()
+            .then(|| Status::info("reset to the gait's post-impact state"))
     }
 
-    fn poll_jobs(&mut self, block: bool) {
-        self.poll_diagram(block);
-        self.poll_linearization(block);
-        if let Some(s) = self.basin.poll(block) {
-            self.player.now.status = s;
-            self.news |= !block;
-        }
-    }
-
-    fn take_news(&mut self) -> bool {
-        std::mem::take(&mut self.news)
+    fn poll_jobs(&mut self, block: bool) -> bool {
+        let diagram = self.poll_diagram(block);
+        let linearization = self.poll_linearization(block);
+        let basin = self.basin.poll(block).map(|s| self.player.now.status = s);
+        diagram || linearization || basin.is_some()
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {

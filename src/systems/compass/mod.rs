@@ -24,7 +24,7 @@ pub mod view;
 pub use frame::{
     CompassFrame, ControllerView, GaitView, InnerJump, ReducedView, Sample, WalkerPose,
 };
-pub use live::{CompassConfig, CompassLive, DESCRIPTOR};
+pub use live::{CompassConfig, DESCRIPTOR};
 
 /// The registry's name of this system.
 pub const ID: &str = "compass";
@@ -125,7 +125,7 @@ impl System for Compass {
     }
 
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        Box::new(CompassLive::new(&configs.get(), scenario == ACTUATED))
+        live::start(&configs.get(), scenario == ACTUATED)
     }
 }
 

@@ -1,10 +1,9 @@
 //! The devil stick advanced in real time: the planned propeller cycle, the hybrid transverse
 //! LQR (switchable, with adjustable Q and R) and the stick's recent history.
 //!
-//! A [`StickLive`] is the [`LiveSystem`] of the devil-stick scenario; it publishes a
-//! [`StickFrame`] of plain data in every snapshot. Planning (with the friction-cone search, a few tenths of a second) runs once, on a
-//! thread of its own, when the session starts; a change of the gains only redesigns the
-//! controller on the same cycle.
+//! Its driver publishes a [`StickFrame`] of plain data in every snapshot. Planning (with the
+//! friction-cone search, a few tenths of a second) runs once, on a thread of its own, when
+//! the session starts; a change of the gains only redesigns the controller on the same cycle.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -12,17 +11,16 @@ use std::time::Instant;
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
-use crate::live::{BackgroundJob, BasinJob, Failure, JobPoll, Motion, Plant, Player, Ran, Segment};
+use crate::live::{BasinJob, Driver, Failure, Job, Live, Motion, Plant, Player, Ran, Segment};
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::seam::SystemConfigs;
 use crate::seam::{
-    Axis, Command, Descriptor, Handled, LiveSystem, Playback, Status, StatusLevel, SystemFrame,
+    Axis, Command, Descriptor, Handled, LiveSystem, Status, StatusLevel, SystemFrame,
 };
 use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
-    SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickControlError, StickController,
-    StickFeedback, StickMode, StickPerturbation, design, nominal_field, retune, scaled_norm,
-    transverse,
+    SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickController, StickFeedback, StickMode,
+    StickPerturbation, design, nominal_field, retune, scaled_norm, transverse,
 };
 use crate::systems::devil_stick::model::StickState;
 
@@ -44,17 +42,24 @@ pub struct StickConfig {
 /// |x⊥| plot, which reads down to ~1e-6 before the view's floor).
 pub const LIVE_TOL: f64 = 1e-10;
 
+/// The devil stick of `config` simulated in real time.
+pub fn start(config: &StickConfig) -> Box<dyn LiveSystem> {
+    Box::new(Live::new(StickLive::new(
+        config.scenario,
+        config.perturbation,
+    )))
+}
+
 /// The devil stick simulated in real time.
-pub struct StickLive {
+struct StickLive {
     config: StickScenario,
     ctrl: Option<StickController>,
     cycle: Option<Arc<StickCycleView>>,
     controller_view: Option<Arc<StickControllerView>>,
-    /// The plan being made on its own thread.
-    job: Option<PlanJob>,
+    /// The plan (the controller and its design time, ms) being made on its own thread.
+    job: Job<(StickController, f64)>,
     /// The closed loop's basin on a slice of φ = 0.
     basin: BasinJob,
-    news: bool,
     perturbation: [f64; 5],
     /// The motion: revolution after revolution, a contact reset at each φ = 2π.
     player: Player<6, StickSample, ()>,
@@ -123,9 +128,6 @@ impl Plant<6> for Stick<'_> {
     }
 }
 
-/// The plan (controller and its design time, ms) from the planning thread.
-type PlanJob = BackgroundJob<Result<(StickController, f64), StickControlError>>;
-
 /// The perturbation as the analysis' type.
 fn perturbation_of(dx: &[f64; 5]) -> StickPerturbation {
     StickPerturbation {
@@ -148,9 +150,8 @@ impl StickLive {
             ctrl: None,
             cycle: None,
             controller_view: None,
-            job: None,
+            job: Job::default(),
             basin: BasinJob::default(),
-            news: false,
             perturbation: if perturbation.iter().all(|v| v.is_finite()) {
                 perturbation
             } else {
@@ -165,42 +166,33 @@ impl StickLive {
                 (),
             ),
         };
-        let spawned = BackgroundJob::spawn("orbitscope-plan", "the propeller cycle", move || {
-            let started = Instant::now();
-            let r = design(&config.params, &config.spec, config.weights);
-            r.map(|c| (c, started.elapsed().as_secs_f64() * 1e3))
-        });
-        match spawned {
-            Ok(job) => {
-                s.job = Some(job);
-                s.player.now.status = Status::info(
-                    "planning the propeller cycle (friction-cone shape search) and designing the controller…",
-                );
-            }
-            Err(e) => {
-                s.player.now.status =
-                    Status::error(format!("cannot start the planning thread: {e}"));
-            }
-        }
+        let spawned = s
+            .job
+            .start("orbitscope-plan", "the propeller cycle", move || {
+                let started = Instant::now();
+                let r = design(&config.params, &config.spec, config.weights);
+                r.map(|c| (c, started.elapsed().as_secs_f64() * 1e3))
+                    .map_err(|e| e.to_string())
+            });
+        s.player.now.status = match spawned {
+            Ok(()) => Status::info(
+                "planning the propeller cycle (friction-cone shape search) and designing the controller…",
+            ),
+            Err(e) => Status::error(format!("no devil-stick cycle: the planner {e}")),
+        };
         s
     }
 
-    /// Takes the plan if its thread has finished (waits for it with `block`).
-    fn poll(&mut self, block: bool) {
-        let Some(job) = &self.job else {
-            return;
+    /// Takes the plan if its thread has finished (true; waits for it with `block`).
+    fn poll(&mut self, block: bool) -> bool {
+        let Some((_, got)) = self.job.take(block) else {
+            return false;
         };
-        let got = job.poll(block);
-        if matches!(got, JobPoll::Pending) {
-            return;
-        }
-        self.job = None;
-        self.news |= !block;
         // An error shown before the plan arrived (e.g. a recovered panic) stays in front.
         let earlier = (self.player.now.status.level == StatusLevel::Error)
             .then(|| self.player.now.status.text.clone());
         match got {
-            JobPoll::Done(Ok((c, ms))) => {
+            Ok((c, ms)) => {
                 self.cycle = Some(Arc::new(cycle_view(&c)));
                 let wanted = self.config.weights;
                 let used = c.weights;
@@ -219,23 +211,13 @@ impl StickLive {
                 }
                 self.reset_keeping_status();
             }
-            JobPoll::Done(Err(e)) => {
-                self.player.now.status = Status::error(format!("no devil-stick cycle: {e}"))
-            }
-            JobPoll::Lost | JobPoll::Pending => {
-                self.player.now.status =
-                    Status::error("no devil-stick cycle: the planning thread stopped")
-            }
+            Err(e) => self.player.now.status = Status::error(format!("no devil-stick cycle: {e}")),
         }
         if let Some(text) = earlier {
             self.player.now.status =
                 Status::error(format!("{text} — {}", self.player.now.status.text));
         }
-    }
-
-    /// True while the plan is being made.
-    pub fn planning(&self) -> bool {
-        self.job.is_some()
+        true
     }
 
     fn install(&mut self, c: StickController, design_ms: f64) {
@@ -270,16 +252,6 @@ impl StickLive {
         }
     }
 
-    /// The configuration that recreates this session (current gains and switch included).
-    pub fn config(&self) -> StickScenario {
-        self.config
-    }
-
-    /// The perturbation added to x*(0) at every reset.
-    pub fn perturbation(&self) -> [f64; 5] {
-        self.perturbation
-    }
-
     /// Switches the feedback on (PFL + transverse LQR) or off (the nominal forces replayed).
     pub fn set_controller(&mut self, on: bool) {
         self.config.controller_on = on;
@@ -305,7 +277,7 @@ impl StickLive {
         // solution (from the current one's P(T)) and the gains are computed again.
         let started = Instant::now();
         let Some(result) = self.ctrl.as_ref().map(|c| retune(c, w)) else {
-            if self.job.is_some() {
+            if self.job.running() {
                 self.config.weights = w;
                 self.player.now.status =
                     Status::info("gains kept: they apply once the cycle is planned");
@@ -404,7 +376,7 @@ impl StickLive {
             history: now.history.iter().copied().collect(),
             perturbation: self.perturbation,
             dropped: self.ctrl.is_some() && now.stopped,
-            planning: self.job.is_some(),
+            planning: self.job.running(),
             basin: self.basin.picture.clone(),
             basin_pending: self.basin.pending(),
         }
@@ -436,17 +408,43 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
     parameters: &[],
 };
 
-impl LiveSystem for StickLive {
+impl Driver<6> for StickLive {
+    type Sample = StickSample;
+    type Trail = ();
+    type Plant<'a> = Stick<'a>;
+
     fn descriptor(&self) -> &'static Descriptor {
         &DESCRIPTOR
     }
 
-    fn playback(&self) -> &dyn Playback {
+    fn player(&self) -> &Player<6, StickSample, ()> {
         &self.player
     }
 
-    fn playback_mut(&mut self) -> &mut dyn Playback {
+    fn player_mut(&mut self) -> &mut Player<6, StickSample, ()> {
         &mut self.player
+    }
+
+    fn split(
+        &mut self,
+    ) -> (
+        &mut Player<6, StickSample, ()>,
+        Result<Stick<'_>, &'static str>,
+    ) {
+        let mode = self.mode();
+        let plant = self.ctrl.as_ref().map(|ctrl| Stick { ctrl, mode });
+        (
+            &mut self.player,
+            plant.ok_or("the cycle is still being planned"),
+        )
+    }
+
+    fn ready(&self) -> bool {
+        self.ctrl.is_some()
+    }
+
+    fn preparing(&self) -> bool {
+        self.job.running()
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -459,71 +457,26 @@ impl LiveSystem for StickLive {
             Command::SetPerturbation { ref dx } => {
                 self.set_perturbation([dx[0], dx[1], dx[2], dx[3], dx[4]])
             }
-            Command::Kick { ref dx } => match self.ctrl.as_ref() {
-                Some(ctrl) => {
-                    let plant = Stick {
-                        ctrl,
-                        mode: self.mode(),
-                    };
-                    self.player.kick(&plant, DESCRIPTOR.perturbation, dx);
-                }
-                None => self.player.say(Status::warning(
-                    "nothing to kick: the cycle is still being planned",
-                )),
-            },
             Command::ComputeBasin { grid } => self.compute_basin(grid),
             _ => return Handled::NotMine,
         }
         Handled::Done
     }
 
-    /// Simulates `dt_s` seconds, recording history and resets; a drop ends the run.
-    fn simulate(&mut self, dt_s: f64) {
-        self.poll(false);
-        if let Some(c) = &self.ctrl {
-            let plant = Stick {
-                ctrl: c,
-                mode: self.mode(),
-            };
-            self.player.simulate(&plant, dt_s);
-        }
-    }
-
-    fn step_to_event(&mut self) {
-        self.poll(false);
-        if let Some(c) = &self.ctrl {
-            let plant = Stick {
-                ctrl: c,
-                mode: self.mode(),
-            };
-            self.player.step(&plant);
-        }
-    }
-
-    /// Back to x*(0) plus the perturbation.
-    fn reset(&mut self) {
+    fn restart(&mut self) {
         self.reset_keeping_status();
-        if self.ctrl.is_some() {
-            self.player.now.status =
-                Status::info("reset to the cycle's start x*(0) plus the perturbation");
-        }
     }
 
-    /// There is (or will be) a cycle to run on, and the stick is not dropped.
-    fn can_run(&self) -> bool {
-        self.job.is_some() || (self.ctrl.is_some() && self.player.running())
+    fn reset_status(&self) -> Option<Status> {
+        self.ctrl
+            .is_some()
+            .then(|| Status::info("reset to the cycle's start x*(0) plus the perturbation"))
     }
 
-    fn poll_jobs(&mut self, block: bool) {
-        self.poll(block);
-        if let Some(s) = self.basin.poll(block) {
-            self.player.now.status = s;
-            self.news |= !block;
-        }
-    }
-
-    fn take_news(&mut self) -> bool {
-        std::mem::take(&mut self.news)
+    fn poll_jobs(&mut self, block: bool) -> bool {
+        let plan = self.poll(block);
+        let basin = self.basin.poll(block).map(|s| self.player.now.status = s);
+        plan || basin.is_some()
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {

@@ -13,7 +13,7 @@ pub mod scenario;
 pub mod view;
 
 pub use frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
-pub use live::{DESCRIPTOR, StickConfig, StickLive};
+pub use live::{DESCRIPTOR, StickConfig};
 
 /// The registry's name of this system.
 pub const ID: &str = "devil-stick";
@@ -111,7 +111,6 @@ impl System for DevilStick {
     }
 
     fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        let c: StickConfig = configs.get();
-        Box::new(StickLive::new(c.scenario, c.perturbation))
+        live::start(&configs.get())
     }
 }

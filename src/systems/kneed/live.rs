@@ -11,13 +11,12 @@ use nalgebra::Vector3;
 
 use super::model::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
-use crate::live::{Failure, Held, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
 use crate::seam::SystemConfigs;
-use crate::seam::{Command, Descriptor, Handled, LiveSystem, Playback, Status, SystemFrame};
-use crate::systems::linkage::frame::{
-    LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_STATE,
-};
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
+use crate::systems::linkage::frame::{LinkageFrame, LinkageGaitView, LinkageSample, MAX_STATE};
 use crate::systems::linkage::model::{Term, chain_position};
+use crate::systems::linkage::pose::Chains;
 
 use super::{KNEED_WALKER, KneedConfig};
 
@@ -29,16 +28,20 @@ const HISTORY_LEN: usize = 3000;
 const DISTANCES_LEN: usize = 400;
 const FOOTPRINTS_LEN: usize = 40;
 
+/// The kneed walker of `config` simulated in real time.
+pub fn start(config: KneedConfig) -> Box<dyn LiveSystem> {
+    Box::new(Live::new(KneedLive::new(config)))
+}
+
 /// The live kneed walker.
-pub struct KneedLive {
+struct KneedLive {
     config: KneedConfig,
     /// The walker's description (from the configuration, with the slope set live).
     description: Option<Arc<crate::systems::linkage::scenario::LinkageScenario>>,
     walker: Option<KneedWalker>,
     gait: Option<(KneedGait, Arc<LinkageGaitView>)>,
-    link_chains: Vec<(Vec<Term>, Vec<Term>)>,
-    point_chains: Vec<(String, Vec<Term>)>,
-    mass_chains: Vec<(f64, Vec<Term>)>,
+    /// What the mechanism view draws.
+    chains: Chains,
     foot_chain: Vec<Term>,
     /// The walk: knee strike, heel strike, stride after stride.
     player: Player<7, LinkageSample, Trail>,
@@ -168,9 +171,7 @@ impl KneedLive {
             description: None,
             walker: None,
             gait: None,
-            link_chains: Vec::new(),
-            point_chains: Vec::new(),
-            mass_chains: Vec::new(),
+            chains: Chains::default(),
             foot_chain: Vec::new(),
             // A stride lasts about a second: 10 s without an impact is a stalled walker.
             player: Player::new(
@@ -181,7 +182,7 @@ impl KneedLive {
             ),
         };
         s.build(None);
-        s.restart();
+        s.restart_on_gait();
         s
     }
 
@@ -208,16 +209,21 @@ impl KneedLive {
         let m = w.free_model();
         let links = &d.linkage.links;
         let lengths = [links[0].length_m, links[1].length_m, links[2].length_m];
-        self.link_chains = (0..3)
-            .map(|k| (m.base_chain(k), m.point_chain(k, lengths[k], 0.0)))
-            .collect();
-        self.point_chains = vec![
-            ("hip".into(), m.point_chain(0, lengths[0], 0.0)),
-            ("knee".into(), m.point_chain(1, lengths[1], 0.0)),
-            ("swing foot".into(), m.point_chain(2, lengths[2], 0.0)),
-        ];
-        self.foot_chain = m.point_chain(2, lengths[2], 0.0);
-        self.mass_chains = m.mass_points().map(|(mk, c)| (mk, c.to_vec())).collect();
+        let tip = |k: usize| m.point_chain(k, lengths[k], 0.0);
+        let names = ["stance leg", "swing thigh", "swing shank"];
+        self.chains = Chains {
+            links: (0..3)
+                .map(|k| (names[k].to_string(), m.base_chain(k), tip(k)))
+                .collect(),
+            points: vec![
+                ("hip".into(), tip(0)),
+                ("knee".into(), tip(1)),
+                ("swing foot".into(), tip(2)),
+            ],
+            shapes: Vec::new(),
+            masses: Chains::masses_of(m),
+        };
+        self.foot_chain = tip(2);
         let guess = warm.unwrap_or_else(|| Vector3::from(self.config.guess));
         match find_gait(&w, &guess, 1e-12) {
             Ok(g) => {
@@ -251,7 +257,7 @@ impl KneedLive {
         }
     }
 
-    fn restart(&mut self) {
+    fn restart_on_gait(&mut self) {
         let mut trail = Trail::default();
         let (Some((g, _)), Some(w)) = (&self.gait, &self.walker) else {
             self.player.clear(trail);
@@ -275,20 +281,13 @@ impl KneedLive {
     }
 
     /// The player and its view of the walker (none without a walker).
-    fn split(&mut self) -> (&mut Player<7, LinkageSample, Trail>, Option<Knee<'_>>) {
+    fn knee(&mut self) -> (&mut Player<7, LinkageSample, Trail>, Option<Knee<'_>>) {
         let knee = self.walker.as_ref().map(|walker| Knee {
             walker,
             gait_z: self.gait.as_ref().map(|(g, _)| g.z),
             foot_chain: &self.foot_chain,
         });
         (&mut self.player, knee)
-    }
-
-    fn world(&self, chain: &[Term]) -> [f64; 2] {
-        let now = &self.player.now;
-        let q = [now.x[0], now.x[2], now.x[4]];
-        let p = chain_position(chain, &q);
-        [now.trail.contact[0] + p[0], now.trail.contact[1] + p[1]]
     }
 }
 
@@ -343,32 +342,36 @@ fn gait_view(w: &KneedWalker, g: &KneedGait) -> LinkageGaitView {
     }
 }
 
-impl LiveSystem for KneedLive {
+impl Driver<7> for KneedLive {
+    type Sample = LinkageSample;
+    type Trail = Trail;
+    type Plant<'a> = Knee<'a>;
+
     fn descriptor(&self) -> &'static Descriptor {
         crate::systems::linkage::descriptor(3)
     }
 
-    fn playback(&self) -> &dyn Playback {
+    fn player(&self) -> &Player<7, LinkageSample, Trail> {
         &self.player
     }
 
-    fn playback_mut(&mut self) -> &mut dyn Playback {
+    fn player_mut(&mut self) -> &mut Player<7, LinkageSample, Trail> {
         &mut self.player
+    }
+
+    fn split(
+        &mut self,
+    ) -> (
+        &mut Player<7, LinkageSample, Trail>,
+        Result<Knee<'_>, &'static str>,
+    ) {
+        let (player, knee) = self.knee();
+        (player, knee.ok_or("there is no walker"))
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
         match cmd {
             Command::SetPerturbation { dx } => self.config.perturbation.clone_from(dx),
-            Command::Kick { dx } => match self.split() {
-                (player, Some(knee)) => player.kick(
-                    &knee,
-                    crate::systems::linkage::descriptor(3).perturbation,
-                    dx,
-                ),
-                (player, None) => {
-                    player.say(Status::warning("nothing to kick: there is no walker"))
-                }
-            },
             &Command::SetSlope { slope_rad } => {
                 let warm = self.gait.as_ref().map(|(g, _)| g.z);
                 if let Some(d) = &self.description {
@@ -384,40 +387,13 @@ impl LiveSystem for KneedLive {
         Handled::Done
     }
 
-    fn simulate(&mut self, dt_s: f64) {
-        if let (player, Some(knee)) = self.split() {
-            player.simulate(&knee, dt_s);
-        }
-    }
-
-    fn step_to_event(&mut self) {
-        if let (player, Some(knee)) = self.split() {
-            player.step(&knee);
-        }
-    }
-
-    fn reset(&mut self) {
-        self.restart();
-    }
-
-    fn can_run(&self) -> bool {
-        self.player.running()
+    fn restart(&mut self) {
+        self.restart_on_gait();
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
         let now = &self.player.now;
-        let names = ["stance leg", "swing thigh", "swing shank"];
-        let links = self
-            .link_chains
-            .iter()
-            .zip(names)
-            .map(|((base, tip), name)| LinkPose {
-                name: name.to_string(),
-                base: self.world(base),
-                tip: self.world(tip),
-            })
-            .collect();
-        Arc::new(LinkageFrame {
+        let mut frame = LinkageFrame {
             source: format!(
                 "{} (knee {})",
                 KNEED_WALKER.name(),
@@ -429,22 +405,7 @@ impl LiveSystem for KneedLive {
             // Every strike, as a linkage's; the knee's are the "other" strikes.
             strikes: now.events,
             step_phase_s: now.t_s - now.trail.step_start_s,
-            links,
-            masses: self
-                .mass_chains
-                .iter()
-                .map(|(m, c)| (self.world(c), *m))
-                .collect(),
-            points: self
-                .point_chains
-                .iter()
-                .map(|(n, c)| (n.clone(), self.world(c)))
-                .collect(),
-            shapes: Vec::new(),
-            at_rest: false,
             other_strikes: now.trail.knee_strikes,
-            basin: None,
-            basin_pending: false,
             contact: now.trail.contact,
             footprints: now.trail.footprints.iter().copied().collect(),
             scale_m: self
@@ -458,8 +419,11 @@ impl LiveSystem for KneedLive {
             perturbation: self.config.perturbation.clone(),
             angle_offsets_rad: vec![0.0, PI, PI],
             stopped: now.stopped,
-            control: None,
-        })
+            ..Default::default()
+        };
+        let q = [now.x[0], now.x[2], now.x[4]];
+        self.chains.place(&q, now.trail.contact, &mut frame);
+        Arc::new(frame)
     }
 
     fn save(&self, config: &mut SystemConfigs) {

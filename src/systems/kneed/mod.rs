@@ -15,8 +15,6 @@ use crate::seam::{ScenarioError, ScenarioFile};
 use crate::systems::linkage::MAX_STATE;
 use crate::systems::linkage::scenario::LinkageScenario;
 
-pub use live::KneedLive;
-
 /// The registry's name of the system.
 pub const ID: &str = "kneed";
 /// The menu entry.
@@ -201,7 +199,7 @@ impl System for KneedSystem {
     }
 
     fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        Box::new(KneedLive::new(configs.get()))
+        live::start(configs.get())
     }
 }
 

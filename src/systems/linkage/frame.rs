@@ -97,7 +97,7 @@ pub struct ControlView {
 }
 
 /// Everything a walking linkage's views draw.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct LinkageFrame {
     /// The scenario (a built-in name or a file).
     pub source: String,

@@ -15,17 +15,17 @@ use nalgebra::SVector;
 use super::config::{LinkageConfig, PLANNED, descriptor};
 use super::cycle_view::{Routes, cycle_view, pairs};
 use super::frame::{
-    ControlView, LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE,
-    MotorDraw,
+    ControlView, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MotorDraw,
 };
 use super::gait::{LinkageGait, PostStrike, padded, scenario_gait, scenario_system};
 use super::hybrid::{FALL, FOOT_STRIKE, LinkageSystem};
-use super::model::{Term, chain_position};
+use super::model::chain_position;
 use super::planned::{LiveLoop, Plannable};
+use super::pose::Chains;
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
-    BackgroundJob, BasinJob, Failure, Held, JobPoll, Motion, Plant, Player, Ran, Segment,
+    BasinJob, Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, Unstarted,
     push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
@@ -71,19 +71,19 @@ impl LinkageLive {
 fn start_walker(scenario: Scenario, config: &LinkageConfig) -> Box<dyn LiveSystem> {
     let d = match config.description(scenario) {
         Ok(d) => d,
-        Err(e) => return Box::new(Failed::new(scenario, e)),
+        Err(e) => return failed(scenario, e),
     };
     let perturbation = &config.perturbation;
     let made: Result<Box<dyn LiveSystem>, String> = match d.linkage.links.len() {
-        1 => Walker::<1, 2, 1>::new(scenario, d, perturbation).map(|w| Box::new(w) as _),
-        2 => Walker::<2, 4, 3>::new(scenario, d, perturbation).map(|w| Box::new(w) as _),
-        3 => Walker::<3, 6, 5>::new(scenario, d, perturbation).map(|w| Box::new(w) as _),
+        1 => Walker::<1, 2, 1>::new(scenario, d, perturbation).map(|w| Box::new(Live::new(w)) as _),
+        2 => Walker::<2, 4, 3>::new(scenario, d, perturbation).map(|w| Box::new(Live::new(w)) as _),
+        3 => Walker::<3, 6, 5>::new(scenario, d, perturbation).map(|w| Box::new(Live::new(w)) as _),
         n => Err(format!(
             "the app walks linkages of 1 to {MAX_LINKS} links; {} has {n}",
             scenario.name()
         )),
     };
-    made.unwrap_or_else(|e| Box::new(Failed::new(scenario, e)))
+    made.unwrap_or_else(|e| failed(scenario, e))
 }
 
 impl LiveSystem for LinkageLive {
@@ -155,29 +155,20 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     section: Option<PostStrike<N>>,
     gait: Option<Arc<LinkageGaitView>>,
     z_star: Option<SVector<f64, M>>,
-    /// Chains of each link's base and tip, the named points', the mass points' (with their
-    /// masses): what the mechanism view draws.
-    link_chains: Vec<(Vec<Term>, Vec<Term>)>,
-    point_chains: Vec<(String, Vec<Term>)>,
-    shape_chains: Vec<(usize, Vec<Term>, Vec<Term>)>,
-    mass_chains: Vec<(f64, Vec<Term>)>,
+    /// What the mechanism view draws.
+    chains: Chains,
     perturbation: [f64; S],
     /// The walk, strike after strike.
     player: Player<S, LinkageSample, Trail>,
     /// The basin of the gait, computed on its own thread.
     basin: BasinJob,
-    /// A background result arrived since the last [`LiveSystem::take_news`].
-    news: bool,
     /// A planned linkage's walker in closed loop with its controller (what is integrated
     /// instead of the passive `sys`).
     control: Option<Arc<dyn LiveLoop<S>>>,
     /// A planned linkage's cycle and controller being designed (on its own thread: the torso
     /// biped's takes ~0.2 s, longer than a tour step's switch may).
-    plan_job: Option<PlanJob<S>>,
+    plan_job: Job<Arc<dyn LiveLoop<S>>>,
 }
-
-/// A planned linkage's closed loop designed on its own thread.
-type PlanJob<const S: usize> = BackgroundJob<Result<Arc<dyn LiveLoop<S>>, String>>;
 
 /// A walker's own part of the motion: where its feet are and how far it is from the gait.
 #[derive(Clone, Debug, Default)]
@@ -307,42 +298,7 @@ where
         perturbation: &[f64],
     ) -> Result<Self, String> {
         let sys = Arc::new(scenario_system::<N>(&description)?);
-        let model = sys.model();
-        let link_chains = (0..N)
-            .map(|k| {
-                (
-                    model.base_chain(k),
-                    model.point_chain(k, description.linkage.links[k].length_m, 0.0),
-                )
-            })
-            .collect();
-        let point_chains = description
-            .points
-            .iter()
-            .map(|(name, p)| {
-                (
-                    name.clone(),
-                    model.point_chain(p.link, p.along_m, p.across_m),
-                )
-            })
-            .collect();
-        let shape_chains = description
-            .shapes
-            .iter()
-            .map(|sh| {
-                let [a0, c0] = sh.from_m;
-                let [a1, c1] = sh.to_m;
-                (
-                    sh.link,
-                    model.point_chain(sh.link, a0, c0),
-                    model.point_chain(sh.link, a1, c1),
-                )
-            })
-            .collect();
-        let mass_chains = model
-            .mass_points()
-            .map(|(m, chain)| (m, chain.to_vec()))
-            .collect();
+        let chains = Chains::of(sys.model(), &description);
         let mut w = Self {
             scenario,
             description,
@@ -350,10 +306,7 @@ where
             section: None,
             gait: None,
             z_star: None,
-            link_chains,
-            point_chains,
-            shape_chains,
-            mass_chains,
+            chains,
             perturbation: if perturbation.len() == S && perturbation.iter().all(|v| v.is_finite()) {
                 core::array::from_fn(|k| perturbation[k])
             } else {
@@ -366,9 +319,8 @@ where
                 Trail::default(),
             ),
             basin: BasinJob::default(),
-            news: false,
             control: None,
-            plan_job: None,
+            plan_job: Job::default(),
         };
         w.find_gait(None);
         w.restart();
@@ -430,41 +382,29 @@ where
         self.section = None;
         self.z_star = None;
         let d = self.description.clone();
-        match BackgroundJob::spawn("orbitscope-plan", "the planned cycle", move || {
-            <LinkageSystem<N> as Plannable<S>>::planned_loop(&d)
-        }) {
-            Ok(job) => {
-                self.plan_job = Some(job);
-                self.player.now.status = Status::info(format!(
-                    "{}: planning the cycle and designing its controller…",
-                    self.scenario.name()
-                ));
-            }
-            Err(e) => {
-                self.player.now.status = Status::error(format!(
-                    "{}: cannot start the planner's thread ({e})",
-                    self.scenario.name()
-                ));
-            }
-        }
+        let started = self
+            .plan_job
+            .start("orbitscope-plan", "the planned cycle", move || {
+                <LinkageSystem<N> as Plannable<S>>::planned_loop(&d)
+            });
+        self.player.now.status = match started {
+            Ok(()) => Status::info(format!(
+                "{}: planning the cycle and designing its controller…",
+                self.scenario.name()
+            )),
+            Err(e) => Status::error(format!("{}: the planner {e}", self.scenario.name())),
+        };
     }
 
-    /// Takes the planned closed loop when it is done and starts on it.
-    fn poll_plan(&mut self, block: bool) {
-        let Some(job) = &self.plan_job else {
-            return;
+    /// Takes the planned closed loop when it is done and starts on it (true).
+    fn poll_plan(&mut self, block: bool) -> bool {
+        let Some((_, done)) = self.plan_job.take(block) else {
+            return false;
         };
-        let done = match job.poll(block) {
-            JobPoll::Pending => return,
-            JobPoll::Done(r) => r,
-            JobPoll::Lost => Err("the planner's thread stopped without a result".into()),
-        };
-        self.plan_job = None;
-        self.news |= !block;
         match done {
             Ok(l) => {
                 self.install_loop(l);
-                self.restart();
+                self.restart_on_gait();
                 if self.player.running() {
                     self.player.say(self.start_status());
                 }
@@ -474,6 +414,7 @@ where
                     Status::error(format!("{}: no planned cycle: {e}", self.scenario.name()));
             }
         }
+        true
     }
 
     /// Walks under `l` (a new design or the same with the LQR switched): the gait view shows
@@ -565,7 +506,7 @@ where
 
     /// Back to x*(0+) plus the perturbation, lifted onto the post-strike section (the
     /// trailing foot on the slope), history cleared.
-    fn restart(&mut self) {
+    fn restart_on_gait(&mut self) {
         let trail = Trail::default();
         let (Some(g), Some(section), Some(z_star)) = (&self.gait, &self.section, &self.z_star)
         else {
@@ -595,7 +536,7 @@ where
     }
 
     /// The player and its view of the walker.
-    fn split(&mut self) -> (&mut Player<S, LinkageSample, Trail>, Stride<'_, N, S, M>) {
+    fn stride(&mut self) -> (&mut Player<S, LinkageSample, Trail>, Stride<'_, N, S, M>) {
         let stride = Stride {
             sys: &self.sys,
             control: self.control.as_deref(),
@@ -655,9 +596,9 @@ where
     fn pushed(&self, impulse_ns: [f64; 2]) -> Option<SVector<f64, S>> {
         let x = &self.player.now.x;
         let chain = if N > 1 {
-            &self.link_chains[1].0
+            &self.chains.links[1].1
         } else {
-            &self.link_chains[0].1
+            &self.chains.links[0].2
         };
         let q: [f64; N] = core::array::from_fn(|k| x[2 * k]);
         let mass = self.sys.model().dynamics(&q, &[0.0; N]).mass;
@@ -672,12 +613,9 @@ where
         out.iter().all(|v| v.is_finite()).then_some(out)
     }
 
-    /// The world position of a chain at the current state.
-    fn world(&self, chain: &[Term]) -> [f64; 2] {
-        let now = &self.player.now;
-        let q: [f64; N] = core::array::from_fn(|k| now.x[2 * k]);
-        let p = chain_position(chain, &q);
-        [now.trail.contact[0] + p[0], now.trail.contact[1] + p[1]]
+    /// The link angles now.
+    fn angles(&self) -> [f64; N] {
+        core::array::from_fn(|k| self.player.now.x[2 * k])
     }
 
     fn angle_offsets(&self) -> Vec<f64> {
@@ -691,11 +629,15 @@ where
     }
 }
 
-impl<const N: usize, const S: usize, const M: usize> LiveSystem for Walker<N, S, M>
+impl<const N: usize, const S: usize, const M: usize> Driver<S> for Walker<N, S, M>
 where
     LinkageSystem<N>: LinkageGait<N, S, M> + Sync + Plannable<S>,
     PostStrike<N>: Section<S, M> + Sync,
 {
+    type Sample = LinkageSample;
+    type Trail = Trail;
+    type Plant<'a> = Stride<'a, N, S, M>;
+
     fn descriptor(&self) -> &'static Descriptor {
         if self.control.is_some() {
             &PLANNED
@@ -704,12 +646,26 @@ where
         }
     }
 
-    fn playback(&self) -> &dyn Playback {
+    fn player(&self) -> &Player<S, LinkageSample, Trail> {
         &self.player
     }
 
-    fn playback_mut(&mut self) -> &mut dyn Playback {
+    fn player_mut(&mut self) -> &mut Player<S, LinkageSample, Trail> {
         &mut self.player
+    }
+
+    fn split(
+        &mut self,
+    ) -> (
+        &mut Player<S, LinkageSample, Trail>,
+        Result<Stride<'_, N, S, M>, &'static str>,
+    ) {
+        let (player, stride) = self.stride();
+        (player, Ok(stride))
+    }
+
+    fn preparing(&self) -> bool {
+        self.plan_job.running()
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -717,11 +673,6 @@ where
             // (Checked against the descriptor by the shell: S finite values in range.)
             Command::SetPerturbation { dx } => {
                 self.perturbation = core::array::from_fn(|k| dx[k]);
-            }
-            Command::Kick { dx } => {
-                let names = self.descriptor().perturbation;
-                let (player, stride) = self.split();
-                player.kick(&stride, names, dx);
             }
             &Command::SetSlope { slope_rad } => {
                 let warm = self
@@ -741,7 +692,7 @@ where
                         self.player.now.status = Status::error(e);
                     }
                 }
-                self.restart();
+                self.restart_on_gait();
                 if self.player.running() {
                     self.player.say(self.start_status());
                 }
@@ -780,7 +731,7 @@ where
                 None => return Handled::NotMine,
             },
             &Command::Push { impulse_ns } => {
-                let (player, stride) = self.split();
+                let (player, stride) = self.stride();
                 if !player.change_state(&stride, "push", |_| {}) {
                     return Handled::Done;
                 }
@@ -808,74 +759,30 @@ where
         Handled::Done
     }
 
-    fn simulate(&mut self, dt_s: f64) {
-        let (player, stride) = self.split();
-        player.simulate(&stride, dt_s);
+    fn poll_jobs(&mut self, block: bool) -> bool {
+        let plan = self.poll_plan(block);
+        let basin = self.basin.poll(block).map(|s| self.player.now.status = s);
+        plan || basin.is_some()
     }
 
-    fn poll_jobs(&mut self, block: bool) {
-        self.poll_plan(block);
-        if let Some(s) = self.basin.poll(block) {
-            self.player.now.status = s;
-            self.news |= !block;
-        }
+    fn restart(&mut self) {
+        self.restart_on_gait();
     }
 
-    fn take_news(&mut self) -> bool {
-        std::mem::take(&mut self.news)
-    }
-
-    fn step_to_event(&mut self) {
-        let (player, stride) = self.split();
-        player.step(&stride);
-    }
-
-    fn reset(&mut self) {
-        self.restart();
-        if self.player.running() {
-            self.player.say(self.start_status());
-        }
-    }
-
-    fn can_run(&self) -> bool {
-        self.player.running() || self.plan_job.is_some()
+    fn reset_status(&self) -> Option<Status> {
+        self.player.running().then(|| self.start_status())
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
         let now = &self.player.now;
-        let links = self
-            .link_chains
-            .iter()
-            .zip(&self.description.linkage.links)
-            .map(|((base, tip), spec)| LinkPose {
-                name: spec.name.clone(),
-                base: self.world(base),
-                tip: self.world(tip),
-            })
-            .collect();
-        Arc::new(LinkageFrame {
+        let (q, contact) = (self.angles(), now.trail.contact);
+        let mut frame = LinkageFrame {
             source: self.scenario.name().to_string(),
             slope_rad: self.description.slope_rad,
             dof: N,
             state: padded(&now.x),
             strikes: now.events,
             step_phase_s: now.t_s - now.last_event_s,
-            links,
-            masses: self
-                .mass_chains
-                .iter()
-                .map(|(m, c)| (self.world(c), *m))
-                .collect(),
-            points: self
-                .point_chains
-                .iter()
-                .map(|(name, c)| (name.clone(), self.world(c)))
-                .collect(),
-            shapes: self
-                .shape_chains
-                .iter()
-                .map(|(k, a, b)| (*k, self.world(a), self.world(b)))
-                .collect(),
             at_rest: now.trail.at_rest,
             other_strikes: now.trail.other_strikes,
             basin: self.basin.picture.clone(),
@@ -908,14 +815,17 @@ where
                         .map(|((name, &link), torque_nm)| MotorDraw {
                             name: name.clone(),
                             torque_nm,
-                            at: self.world(&self.link_chains[link].0),
+                            at: Chains::at(&self.chains.links[link].1, &q, contact),
                         })
                         .collect(),
                     max_torque_nm: r.weights.max_torque_nm,
                     report: Arc::new(r.clone()),
                 }
             }),
-        })
+            ..Default::default()
+        };
+        self.chains.place(&q, contact, &mut frame);
+        Arc::new(frame)
     }
 
     fn save(&self, config: &mut crate::seam::SystemConfigs) {
@@ -927,66 +837,15 @@ where
 }
 
 /// A linkage that could not be started: stopped, its status says why.
-struct Failed {
-    scenario: Scenario,
-    /// Stopped from the start, with the reason as its status.
-    player: Player<1, (), ()>,
-}
-
-impl Failed {
-    fn new(scenario: Scenario, why: String) -> Self {
-        let mut player = Player::new(SimOptions::default(), 1, 1.0, ());
-        player.halt(Status::error(format!("{}: {why}", scenario.name())));
-        Self { scenario, player }
-    }
-}
-
-impl LiveSystem for Failed {
-    fn descriptor(&self) -> &'static Descriptor {
-        descriptor(1)
-    }
-    fn apply(&mut self, _cmd: &Command) -> Handled {
-        Handled::NotMine
-    }
-    fn simulate(&mut self, _dt_s: f64) {}
-    fn step_to_event(&mut self) {}
-    fn reset(&mut self) {}
-    fn can_run(&self) -> bool {
-        false
-    }
-    fn playback(&self) -> &dyn Playback {
-        &self.player
-    }
-    fn playback_mut(&mut self) -> &mut dyn Playback {
-        &mut self.player
-    }
-    fn frame(&self) -> Arc<dyn SystemFrame> {
-        Arc::new(LinkageFrame {
-            source: self.scenario.name().to_string(),
-            slope_rad: 0.0,
-            dof: 1,
-            state: [0.0; MAX_STATE],
-            strikes: 0,
-            step_phase_s: 0.0,
-            links: Vec::new(),
-            masses: Vec::new(),
-            points: Vec::new(),
-            shapes: Vec::new(),
-            at_rest: false,
-            other_strikes: 0,
-            basin: None,
-            basin_pending: false,
-            contact: [0.0; 2],
-            footprints: Vec::new(),
-            scale_m: 1.0,
-            history: Vec::new(),
-            gait: None,
-            distances: Vec::new(),
-            perturbation: Vec::new(),
-            angle_offsets_rad: vec![0.0],
-            stopped: true,
-            control: None,
-        })
-    }
-    fn save(&self, _config: &mut crate::seam::SystemConfigs) {}
+fn failed(scenario: Scenario, why: String) -> Box<dyn LiveSystem> {
+    let frame = LinkageFrame {
+        source: scenario.name().to_string(),
+        dof: 1,
+        scale_m: 1.0,
+        angle_offsets_rad: vec![0.0],
+        stopped: true,
+        ..Default::default()
+    };
+    let why = format!("{}: {why}", scenario.name());
+    Box::new(Unstarted::new(descriptor(1), why, Arc::new(frame)))
 }

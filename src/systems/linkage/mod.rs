@@ -23,6 +23,7 @@ pub mod model;
 pub mod panel;
 pub mod planned;
 mod planned_cli;
+pub mod pose;
 
 /// Multipliers (re, im) as one line, as the linkage commands print them.
 pub(crate) use planned_cli::fmt as fmt_multipliers;

@@ -10,12 +10,10 @@ use super::frame::{PlanView, PlannedFrame};
 use super::plan::{MAX_ARC_S, plan_view};
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
-    BackgroundJob, Failure, Held, JobPoll, Motion, Plant, Player, Ran, Segment, push_bounded,
+    Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, push_bounded,
 };
 use crate::seam::SystemConfigs;
-use crate::seam::{
-    Axis, Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemFrame,
-};
+use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
 use crate::systems::compass::gait::CONTROLLED_WALK_TOL;
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use crate::systems::compass::planner::{ConstraintTorque, VhcBasis};
@@ -166,15 +164,20 @@ impl Plant<4> for Arcs<'_> {
     }
 }
 
+/// The walker of `config` on a cycle of `jumps` arcs, simulated in real time (the plan is
+/// made on its own thread).
+pub fn start(config: &PlannedConfig, jumps: usize) -> Box<dyn LiveSystem> {
+    Box::new(Live::new(PlannedLive::new(config, jumps)))
+}
+
 /// The planned compass simulated in real time.
-pub struct PlannedLive {
+struct PlannedLive {
     config: PlannedConfig,
     jumps: usize,
     model: Option<CompassBiped>,
     plan: Option<Arc<PlanView>>,
     plan_error: Option<String>,
-    job: Option<BackgroundJob<Result<PlanView, String>>>,
-    news: bool,
+    job: Job<PlanView>,
     /// The walk, arc after arc.
     player: Player<4, Sample, Trail>,
 }
@@ -188,8 +191,7 @@ impl PlannedLive {
             model: None,
             plan: None,
             plan_error: None,
-            job: None,
-            news: false,
+            job: Job::default(),
             player: Player::new(
                 // A stretch whose computed torque turns singular fails within the basin's
                 // step budget instead of crawling 7–10 s to the step size's collapse.
@@ -225,35 +227,32 @@ impl PlannedLive {
         } else {
             "the one-jump cycle"
         };
-        match BackgroundJob::spawn("orbitscope-plan", what, move || {
+        match self.job.start("orbitscope-plan", what, move || {
             plan_view(&model, &config, jumps)
         }) {
-            Ok(job) => {
-                self.job = Some(job);
+            Ok(()) => {
                 self.player.now.status = Status::info(format!(
                     "planning {what} with φ = {:?} of degree {}…",
                     config.basis, config.degree
                 ));
             }
-            Err(e) => self.fail_plan(format!("cannot start the planner's thread ({e})")),
+            Err(e) => self.fail_plan(format!("the planner {e}")),
         }
     }
 
     fn fail_plan(&mut self, why: String) {
         self.player.now.status = Status::error(format!("no planned cycle: {why}"));
         self.plan_error = Some(why);
-        self.job = None;
+        self.job.forget();
     }
 
-    /// Takes the plan when it is done.
-    fn poll_plan(&mut self, block: bool) {
-        let Some(job) = &self.job else {
-            return;
+    /// Takes the plan when it is done (true).
+    fn poll_plan(&mut self, block: bool) -> bool {
+        let Some((_, got)) = self.job.take(block) else {
+            return false;
         };
-        match job.poll(block) {
-            JobPoll::Pending => {}
-            JobPoll::Done(Ok(view)) => {
-                self.job = None;
+        match got {
+            Ok(view) => {
                 self.model = CompassBiped::new(self.config.params).ok();
                 let g = &view.gait;
                 let gaps: Vec<String> = view
@@ -271,22 +270,15 @@ impl PlannedLive {
                 ))
                 .took_ms(view.plan_ms);
                 self.plan = Some(Arc::new(view));
-                self.news |= !block;
                 self.reset_motion();
             }
-            JobPoll::Done(Err(e)) => {
-                self.fail_plan(e);
-                self.news |= !block;
-            }
-            JobPoll::Lost => {
-                self.fail_plan("the planner's thread stopped without a result".into());
-                self.news |= !block;
-            }
+            Err(e) => self.fail_plan(e),
         }
+        true
     }
 
     /// The player and its view of the walker (none before the plan).
-    fn split(&mut self) -> (&mut Player<4, Sample, Trail>, Option<Arcs<'_>>) {
+    fn arcs(&mut self) -> (&mut Player<4, Sample, Trail>, Option<Arcs<'_>>) {
         let arcs = match (&self.model, &self.plan) {
             (Some(model), Some(plan)) => Some(Arcs {
                 model,
@@ -303,7 +295,7 @@ impl PlannedLive {
         let perturbation = Vector4::from(self.config.perturbation);
         let mut trail = Trail::default();
         trail.footprints.push_back([0.0, 0.0]);
-        let (player, arcs) = self.split();
+        let (player, arcs) = self.arcs();
         let Some(arcs) = arcs else {
             player.clear(trail);
             return;
@@ -348,20 +340,42 @@ impl PlannedLive {
     }
 }
 
-impl LiveSystem for PlannedLive {
+impl Driver<4> for PlannedLive {
+    type Sample = Sample;
+    type Trail = Trail;
+    type Plant<'a> = Arcs<'a>;
+
     fn descriptor(&self) -> &'static Descriptor {
         &DESCRIPTOR
     }
 
-    fn playback(&self) -> &dyn Playback {
+    fn player(&self) -> &Player<4, Sample, Trail> {
         &self.player
     }
 
-    fn playback_mut(&mut self) -> &mut dyn Playback {
+    fn player_mut(&mut self) -> &mut Player<4, Sample, Trail> {
         &mut self.player
     }
 
-    fn enter(&mut self, scenario: Scenario) {
+    fn split(
+        &mut self,
+    ) -> (
+        &mut Player<4, Sample, Trail>,
+        Result<Arcs<'_>, &'static str>,
+    ) {
+        let (player, arcs) = self.arcs();
+        (player, arcs.ok_or("the cycle is not planned yet"))
+    }
+
+    fn ready(&self) -> bool {
+        self.plan.is_some()
+    }
+
+    fn preparing(&self) -> bool {
+        self.job.running()
+    }
+
+    fn enter(&mut self, scenario: Scenario) -> bool {
         let jumps = super::jumps_of(scenario);
         if jumps != self.jumps {
             self.jumps = jumps;
@@ -369,6 +383,7 @@ impl LiveSystem for PlannedLive {
         } else {
             self.reset_motion();
         }
+        true
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -376,46 +391,23 @@ impl LiveSystem for PlannedLive {
             Command::SetPerturbation { ref dx } => {
                 self.config.perturbation = [dx[0], dx[1], dx[2], dx[3]];
             }
-            Command::Kick { ref dx } => match self.split() {
-                (player, Some(arcs)) => player.kick(&arcs, DESCRIPTOR.perturbation, dx),
-                (player, None) => player.say(Status::warning(
-                    "nothing to kick: the cycle is not planned yet",
-                )),
-            },
             _ => return Handled::NotMine,
         }
         Handled::Done
     }
 
-    fn simulate(&mut self, dt_s: f64) {
-        if let (player, Some(arcs)) = self.split() {
-            player.simulate(&arcs, dt_s);
-        }
+    fn restart(&mut self) {
+        self.reset_motion();
     }
 
-    fn step_to_event(&mut self) {
-        if let (player, Some(arcs)) = self.split() {
-            player.step(&arcs);
-        }
+    fn reset_status(&self) -> Option<Status> {
+        self.plan
+            .is_some()
+            .then(|| Status::info("reset to the planned cycle's start"))
     }
 
-    fn reset(&mut self) {
-        if self.plan.is_some() {
-            self.reset_motion();
-            self.player.now.status = Status::info("reset to the planned cycle's start");
-        }
-    }
-
-    fn can_run(&self) -> bool {
-        self.job.is_some() || (self.plan.is_some() && self.player.running())
-    }
-
-    fn poll_jobs(&mut self, block: bool) {
-        self.poll_plan(block);
-    }
-
-    fn take_news(&mut self) -> bool {
-        std::mem::take(&mut self.news)
+    fn poll_jobs(&mut self, block: bool) -> bool {
+        self.poll_plan(block)
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -424,7 +416,7 @@ impl LiveSystem for PlannedLive {
             plan: self.plan.clone(),
             jumps: self.jumps,
             arc: self.player.now.trail.arc,
-            planning: self.job.is_some(),
+            planning: self.job.running(),
             plan_error: self.plan_error.clone(),
         })
     }

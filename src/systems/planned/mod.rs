@@ -16,7 +16,7 @@ mod plan;
 pub mod scenario;
 
 pub use frame::{ArcGap, PlanView, PlannedFrame};
-pub use live::{DESCRIPTOR, PlannedConfig, PlannedLive};
+pub use live::{DESCRIPTOR, PlannedConfig};
 pub use plan::plan_view;
 
 /// The registry's name of this system.
@@ -117,6 +117,6 @@ impl System for PlannedCompass {
     }
 
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        Box::new(PlannedLive::new(&configs.get(), jumps_of(scenario)))
+        live::start(&configs.get(), jumps_of(scenario))
     }
 }

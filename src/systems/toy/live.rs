@@ -11,8 +11,8 @@ use nalgebra::Vector2;
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
 use crate::dynamics::SimOptions;
-use crate::live::{Failure, Held, Motion, Plant, Player, Ran, Segment, push_bounded};
-use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Playback, Status, SystemFrame};
+use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
 use crate::systems::toy::model::{ToyState, ToySystem};
 
 /// History kept, samples (a dozen resets at the integrator's step).
@@ -61,8 +61,13 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
     }],
 };
 
+/// The toy of `settings` simulated in real time.
+pub fn start(settings: ToySettings) -> Box<dyn LiveSystem> {
+    Box::new(Live::new(ToyLive::new(settings)))
+}
+
 /// The toy simulated in real time.
-pub struct ToyLive {
+struct ToyLive {
     settings: ToySettings,
     cycles: Arc<Vec<ToyCycleView>>,
     player: Player<2, ToySample, VecDeque<f64>>,
@@ -172,7 +177,7 @@ impl ToyLive {
                 VecDeque::new(),
             ),
         };
-        s.restart();
+        s.restart_on_cycle();
         if let Some(e) = failed {
             s.player.say(Status::error(e));
         }
@@ -206,7 +211,7 @@ impl ToyLive {
     }
 
     /// Back to (0, v*_n + δ), history cleared; the status says where it starts.
-    fn restart(&mut self) {
+    fn restart_on_cycle(&mut self) {
         let v0 = self.v_star() + self.settings.perturbation_rad_s;
         let x0 = Vector2::new(0.0, v0);
         let mut iterates = VecDeque::with_capacity(ITERATES_LEN);
@@ -228,17 +233,30 @@ impl ToyLive {
     }
 }
 
-impl LiveSystem for ToyLive {
+impl Driver<2> for ToyLive {
+    type Sample = ToySample;
+    type Trail = VecDeque<f64>;
+    type Plant<'a> = Toy;
+
     fn descriptor(&self) -> &'static Descriptor {
         &DESCRIPTOR
     }
 
-    fn playback(&self) -> &dyn Playback {
+    fn player(&self) -> &Player<2, ToySample, VecDeque<f64>> {
         &self.player
     }
 
-    fn playback_mut(&mut self) -> &mut dyn Playback {
+    fn player_mut(&mut self) -> &mut Player<2, ToySample, VecDeque<f64>> {
         &mut self.player
+    }
+
+    fn split(
+        &mut self,
+    ) -> (
+        &mut Player<2, ToySample, VecDeque<f64>>,
+        Result<Toy, &'static str>,
+    ) {
+        (&mut self.player, Ok(Toy))
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -246,7 +264,6 @@ impl LiveSystem for ToyLive {
             // (Checked against the descriptor by the shell: one δv, a cycle in 0..=3.)
             // Applies at the next reset, as the other systems' perturbations do.
             Command::SetPerturbation { ref dx } => self.settings.perturbation_rad_s = dx[0],
-            Command::Kick { ref dx } => self.player.kick(&Toy, DESCRIPTOR.perturbation, dx),
             Command::SetParameter {
                 name: "cycle",
                 value,
@@ -259,20 +276,8 @@ impl LiveSystem for ToyLive {
         Handled::Done
     }
 
-    fn simulate(&mut self, dt_s: f64) {
-        self.player.simulate(&Toy, dt_s);
-    }
-
-    fn step_to_event(&mut self) {
-        self.player.step(&Toy);
-    }
-
-    fn reset(&mut self) {
-        self.restart();
-    }
-
-    fn can_run(&self) -> bool {
-        self.player.running()
+    fn restart(&mut self) {
+        self.restart_on_cycle();
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {

@@ -12,7 +12,7 @@ pub mod scenario;
 pub mod view;
 
 pub use frame::{ToyCycleView, ToyFrame, ToySample};
-pub use live::{DESCRIPTOR, MAX_CYCLE, ToyLive, ToySettings};
+pub use live::{DESCRIPTOR, MAX_CYCLE, ToySettings};
 
 /// The registry's name of this system.
 pub const ID: &str = "toy";
@@ -68,6 +68,6 @@ impl System for Toy {
     }
 
     fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        Box::new(ToyLive::new(configs.get()))
+        live::start(configs.get())
     }
 }
