@@ -4,6 +4,7 @@
 //! actions the user asked for, so the window, the offscreen capture and the UI tests all run
 //! the same code.
 
+use crate::panel::Panel;
 use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Vec2};
 
 use super::views::{build_scene, views_of};
@@ -299,9 +300,19 @@ fn controls(
         }
     });
     let views = views_of(model.scenario);
-    views.settings(ui, model, snap, actions);
+    views.settings(Panel {
+        ui,
+        model,
+        snap,
+        actions,
+    });
     playback(ui, model, snap, actions);
-    views.controls(ui, model, snap, actions);
+    views.controls(Panel {
+        ui,
+        model,
+        snap,
+        actions,
+    });
     layers(ui, model, snap, actions);
     presenting(ui, model, actions);
     ui.separator();
@@ -570,7 +581,12 @@ fn layers(
     ui.checkbox(&mut l.moving_section, "moving section S(τ)");
     ui.checkbox(&mut l.legends, "legends")
         .on_hover_text("the views' legends (each in the corner where it hides the least)");
-    views.layer_switches(ui, model, snap, actions);
+    views.layer_switches(Panel {
+        ui,
+        model,
+        snap,
+        actions,
+    });
 
     ui.label(RichText::new("3-D view axes").strong());
     let Some((labels, axes)) = views.axes(model, snap) else {
@@ -618,7 +634,17 @@ fn view_overlays(
     };
     // The views drawn are the snapshot's system's (the menu may be a frame ahead).
     let views = views_of(snap.map_or(model.scenario, |s| s.scenario));
-    views.overlays(ui, model, snap, layout, ppp, actions, &title);
+    views.overlays(
+        Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        },
+        layout,
+        ppp,
+        &title,
+    );
     draw.titles = titles.into_inner();
     // The mouse on the 2-D views as the last frame drew them: scroll zooms about the pointer,
     // a drag pans, a right click goes back to the view's own box.

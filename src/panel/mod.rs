@@ -37,36 +37,29 @@ pub struct Picture {
 /// Paints a view's title in its rectangle.
 pub type TitleFn<'a> = dyn Fn(&RectPx, String) + 'a;
 
+/// What a system's panel draws with: the UI, the app's model, the latest snapshot (none before
+/// the first) and the actions it may ask the app for.
+pub struct Panel<'a> {
+    /// Where it draws.
+    pub ui: &'a mut egui::Ui,
+    /// The app's model (what the controls change).
+    pub model: &'a mut UiModel,
+    /// The latest snapshot.
+    pub snap: Option<&'a Snapshot>,
+    /// What the panel asks the app to do.
+    pub actions: &'a mut Vec<UiAction>,
+}
+
 /// A system's panels and the overlays of its views.
 pub trait SystemViews: Sync {
     /// The registry's name of the system ([`crate::registry::system_of`]).
     fn id(&self) -> &'static str;
     /// Settings above the playback controls (the walker's slope); none by default.
-    fn settings(
-        &self,
-        _ui: &mut egui::Ui,
-        _model: &mut UiModel,
-        _snap: Option<&Snapshot>,
-        _actions: &mut Vec<UiAction>,
-    ) {
-    }
+    fn settings(&self, _p: Panel<'_>) {}
     /// The system's controls below the playback controls (perturbation, kick, controller).
-    fn controls(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    );
+    fn controls(&self, p: Panel<'_>);
     /// The system's own layer switches, after the common ones; none by default.
-    fn layer_switches(
-        &self,
-        _ui: &mut egui::Ui,
-        _model: &mut UiModel,
-        _snap: Option<&Snapshot>,
-        _actions: &mut Vec<UiAction>,
-    ) {
-    }
+    fn layer_switches(&self, _p: Panel<'_>) {}
     /// The state's names for the 3-D view's axes and where the model keeps the choice; `None`:
     /// the system has no layers or 3-D view.
     fn axes<'a>(
@@ -77,17 +70,7 @@ pub trait SystemViews: Sync {
     /// The Numbers panel.
     fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>);
     /// The views' titles and their own interactions (a click in a diagram, the 3-D camera).
-    #[allow(clippy::too_many_arguments)]
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        layout: &Layout,
-        ppp: f32,
-        actions: &mut Vec<UiAction>,
-        title: &TitleFn,
-    );
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn);
     /// What "step" does (its hover text).
     fn step_help(&self) -> &'static str {
         "advance to the next reset, stop just before it; again: apply it"

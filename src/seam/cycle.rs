@@ -95,28 +95,6 @@ pub fn set_params_of<T: Named>(
     Ok(())
 }
 
-/// [`params_of`] of the part of a system's configuration `C` that names its numbers.
-pub fn params_in<C: super::Config, T: Named>(
-    configs: &super::SystemConfigs,
-    part: fn(&C) -> &T,
-) -> Vec<(String, f64)> {
-    params_of(part(&configs.get::<C>()))
-}
-
-/// [`set_params_of`] on the part of a system's configuration `C` that names its numbers:
-/// `configs` is unchanged on an error.
-pub fn set_params_in<C: super::Config, T: Named>(
-    system: &str,
-    configs: &mut super::SystemConfigs,
-    values: &[(&str, f64)],
-    part: fn(&mut C) -> &mut T,
-) -> Result<(), String> {
-    let mut c: C = configs.get();
-    set_params_of(system, part(&mut c), values)?;
-    configs.set(c);
-    Ok(())
-}
-
 /// The error of a name that is not among `names` (the system's named numbers).
 pub fn unknown(system: &str, name: &str, names: &[&str]) -> String {
     if names.is_empty() {

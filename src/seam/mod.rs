@@ -12,6 +12,7 @@ pub mod command;
 pub mod cycle;
 pub mod file;
 pub mod live;
+pub mod model;
 pub mod snapshot;
 pub mod system;
 pub mod timeline;
@@ -23,6 +24,7 @@ pub use file::{
     parse_assignments, set_if,
 };
 pub use live::{Axis, Descriptor, Handled, LiveSystem, Playback, SystemFrame};
+pub use model::Model;
 pub use snapshot::{Snapshot, Status, StatusLevel, interpolate};
 pub use system::{Builtin, Config, Scenario, System, SystemConfigs, SystemRef, unknown_param};
 pub use timeline::{Mark, SAME_EVENT_S, Timeline};

@@ -30,9 +30,8 @@ pub use live::{CompassConfig, DESCRIPTOR};
 pub const ID: &str = "compass";
 pub mod scenario;
 
-use crate::seam::LiveSystem;
-use crate::seam::{Builtin, Scenario, System, SystemConfigs};
-use crate::seam::{ScenarioError, ScenarioFile};
+use crate::seam::cycle::{params_of, set_params_of};
+use crate::seam::{Builtin, Cycle, LiveSystem, Model, Scenario, ScenarioError, ScenarioFile};
 
 /// The passive walker's menu entry.
 pub const PASSIVE: Scenario = Scenario::new("compass");
@@ -59,27 +58,25 @@ pub struct Compass;
 /// The registry's entry.
 pub static SYSTEM: Compass = Compass;
 
-impl System for Compass {
-    fn id(&self) -> &'static str {
-        ID
-    }
+impl Model for Compass {
+    type Config = CompassConfig;
+    const ID: &'static str = ID;
 
     fn builtins(&self) -> &'static [Builtin] {
         &scenario::BUILTINS
     }
 
-    fn read_scenario(
+    fn read(
         &self,
         _scenario: Scenario,
         file: &ScenarioFile<'_>,
-        configs: &mut SystemConfigs,
+        c: &mut CompassConfig,
     ) -> Result<(), ScenarioError> {
-        configs.set(scenario::read(file)?);
+        *c = scenario::read(file)?;
         Ok(())
     }
 
-    fn describe(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
-        let c: CompassConfig = configs.get();
+    fn describe(&self, scenario: Scenario, c: &CompassConfig) -> Vec<String> {
         let mut lines = vec![describe_walker(&c.params)];
         if scenario == ACTUATED {
             let w = c.lqr_weights;
@@ -94,45 +91,38 @@ impl System for Compass {
         lines
     }
 
-    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+    fn set_perturbation(&self, text: &str, c: &mut CompassConfig) -> Result<(), String> {
         let d = scenario::parse_perturbation(text).map_err(|e| format!("{e:#}"))?;
-        configs.update(|c: &mut CompassConfig| c.perturbation = d.into());
+        c.perturbation = d.into();
         Ok(())
     }
 
-    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
-        crate::seam::cycle::params_in(configs, |c: &CompassConfig| &c.params)
+    fn params(&self, _scenario: Scenario, c: &CompassConfig) -> Vec<(String, f64)> {
+        params_of(&c.params)
     }
 
     fn set_params(
         &self,
         _scenario: Scenario,
         values: &[(&str, f64)],
-        configs: &mut SystemConfigs,
+        c: &mut CompassConfig,
     ) -> Result<(), String> {
-        crate::seam::cycle::set_params_in(ID, configs, values, |c: &mut CompassConfig| {
-            &mut c.params
-        })
+        set_params_of(ID, &mut c.params, values)
     }
 
-    fn cycle(
-        &self,
-        scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<crate::seam::Cycle, String>> {
-        let c: CompassConfig = configs.get();
-        Some(cycle(&c, scenario == ACTUATED && c.controller_on))
+    fn cycle(&self, scenario: Scenario, c: &CompassConfig) -> Option<Result<Cycle, String>> {
+        Some(cycle(c, scenario == ACTUATED && c.controller_on))
     }
 
-    fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        live::start(&configs.get(), scenario == ACTUATED)
+    fn start(&self, scenario: Scenario, c: CompassConfig) -> Box<dyn LiveSystem> {
+        live::start(&c, scenario == ACTUATED)
     }
 }
 
 /// The walker's period-1 gait (Newton shooting from cold) with its physics checked; with
 /// `controlled`, the multipliers of the hip-torque LQR's closed loop (its transverse
 /// linearization's), else the passive step's.
-fn cycle(c: &CompassConfig, controlled: bool) -> Result<crate::seam::Cycle, String> {
+fn cycle(c: &CompassConfig, controlled: bool) -> Result<Cycle, String> {
     use crate::seam::cycle::pairs;
     let gait = gait::find_gait_cold(&c.params, &gait::GaitOptions::default())
         .map_err(|e| e.to_string())?;

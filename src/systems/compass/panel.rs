@@ -2,6 +2,9 @@
 //! hip-torque controller of the actuated scenario, the layer switches (footprints, arrows, the
 //! bifurcation diagram), the Numbers panel, the views' titles and the click in the diagram.
 
+use crate::panel::Panel;
+use crate::render::draw::DrawList;
+use crate::render::scene::SceneOptions;
 use egui::{RichText, Sense};
 
 use super::DESCRIPTOR as COMPASS;
@@ -79,33 +82,33 @@ impl SystemViews for CompassViews {
         super::ID
     }
 
-    fn settings(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn settings(&self, p: Panel<'_>) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         slope_slider(ui, model, snap, actions);
     }
 
-    fn controls(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn controls(&self, p: Panel<'_>) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         compass_controls(ui, model, snap, actions);
     }
 
-    fn layer_switches(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn layer_switches(&self, p: Panel<'_>) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
@@ -164,16 +167,13 @@ impl SystemViews for CompassViews {
         numbers(ui, snap, model.show_timings);
     }
 
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        layout: &Layout,
-        ppp: f32,
-        actions: &mut Vec<UiAction>,
-        title: &TitleFn,
-    ) {
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         overlays(ui, model, snap, layout, ppp, actions, title);
         orbit_camera(ui, model, layout, ppp);
         if model.show_linearization {
@@ -195,13 +195,7 @@ impl SystemViews for CompassViews {
         "advance to the next impact, stop just before it; again: apply it"
     }
 
-    fn scene(
-        &self,
-        snap: &Snapshot,
-        opts: &crate::render::scene::SceneOptions,
-        layout: &Layout,
-        out: &mut crate::render::draw::DrawList,
-    ) {
+    fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<CompassFrame>() {
             super::view::build_compass_scene(f, opts, layout, out);
         }

@@ -18,9 +18,8 @@ pub use live::{DESCRIPTOR, StickConfig};
 /// The registry's name of this system.
 pub const ID: &str = "devil-stick";
 
-use crate::seam::LiveSystem;
-use crate::seam::{Builtin, Scenario, System, SystemConfigs};
-use crate::seam::{ScenarioError, ScenarioFile};
+use crate::seam::cycle::{params_of, set_params_of};
+use crate::seam::{Builtin, Cycle, LiveSystem, Model, Scenario, ScenarioError, ScenarioFile};
 
 /// The devil stick's menu entry.
 pub const SCENARIO: Scenario = Scenario::new(ID);
@@ -31,28 +30,26 @@ pub struct DevilStick;
 /// The registry's entry.
 pub static SYSTEM: DevilStick = DevilStick;
 
-impl System for DevilStick {
-    fn id(&self) -> &'static str {
-        ID
-    }
+impl Model for DevilStick {
+    type Config = StickConfig;
+    const ID: &'static str = ID;
 
     fn builtins(&self) -> &'static [Builtin] {
         &scenario::BUILTINS
     }
 
-    fn read_scenario(
+    fn read(
         &self,
         _scenario: Scenario,
         file: &ScenarioFile<'_>,
-        configs: &mut SystemConfigs,
+        c: &mut StickConfig,
     ) -> Result<(), ScenarioError> {
-        let read = scenario::read(file)?;
-        configs.update(|c: &mut StickConfig| c.scenario = read);
+        c.scenario = scenario::read(file)?;
         Ok(())
     }
 
-    fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
-        let s = configs.get::<StickConfig>().scenario;
+    fn describe(&self, _scenario: Scenario, c: &StickConfig) -> Vec<String> {
+        let s = c.scenario;
         let (p, sp, w) = (s.params, s.spec, s.weights);
         vec![
             format!(
@@ -79,38 +76,30 @@ impl System for DevilStick {
         ]
     }
 
-    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+    fn set_perturbation(&self, text: &str, c: &mut StickConfig) -> Result<(), String> {
         let d = scenario::perturbation(Some(text)).map_err(|e| format!("{e:#}"))?;
-        configs.update(|c: &mut StickConfig| {
-            c.perturbation = [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
-        });
+        c.perturbation = [d.r_m, d.theta_rad, d.dr_m_s, d.dtheta_rad_s, d.dphi_rad_s];
         Ok(())
     }
 
-    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
-        crate::seam::cycle::params_in(configs, |c: &StickConfig| &c.scenario)
+    fn params(&self, _scenario: Scenario, c: &StickConfig) -> Vec<(String, f64)> {
+        params_of(&c.scenario)
     }
 
     fn set_params(
         &self,
         _scenario: Scenario,
         values: &[(&str, f64)],
-        configs: &mut SystemConfigs,
+        c: &mut StickConfig,
     ) -> Result<(), String> {
-        crate::seam::cycle::set_params_in(self.id(), configs, values, |c: &mut StickConfig| {
-            &mut c.scenario
-        })
+        set_params_of(ID, &mut c.scenario, values)
     }
 
-    fn cycle(
-        &self,
-        _scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<crate::seam::Cycle, String>> {
-        Some(report::cycle(&configs.get::<StickConfig>().scenario))
+    fn cycle(&self, _scenario: Scenario, c: &StickConfig) -> Option<Result<Cycle, String>> {
+        Some(report::cycle(&c.scenario))
     }
 
-    fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        live::start(&configs.get())
+    fn start(&self, _scenario: Scenario, c: StickConfig) -> Box<dyn LiveSystem> {
+        live::start(&c)
     }
 }

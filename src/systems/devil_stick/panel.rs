@@ -2,6 +2,9 @@
 //! controller's switch and weights, the layer switches (forces, trail, the forces view), the
 //! Numbers panel with the saturation warning.
 
+use crate::panel::Panel;
+use crate::render::draw::DrawList;
+use crate::render::scene::SceneOptions;
 use egui::RichText;
 
 use super::DESCRIPTOR as STICK;
@@ -46,23 +49,23 @@ impl SystemViews for StickViews {
         super::ID
     }
 
-    fn controls(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn controls(&self, p: Panel<'_>) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         stick_controls(ui, model, stick(snap), actions);
     }
 
-    fn layer_switches(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn layer_switches(&self, p: Panel<'_>) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "hand forces, normal and field");
         ui.checkbox(&mut l.footprints, "centre-of-mass trail");
@@ -95,29 +98,17 @@ impl SystemViews for StickViews {
         }
     }
 
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        layout: &Layout,
-        ppp: f32,
-        _actions: &mut Vec<UiAction>,
-        title: &TitleFn,
-    ) {
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
+        let Panel {
+            ui, model, snap, ..
+        } = p;
         if let Some(f) = stick(snap) {
             stick_titles(f, model, layout, title);
         }
         orbit_camera(ui, model, layout, ppp);
     }
 
-    fn scene(
-        &self,
-        snap: &Snapshot,
-        opts: &crate::render::scene::SceneOptions,
-        layout: &Layout,
-        out: &mut crate::render::draw::DrawList,
-    ) {
+    fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<StickFrame>() {
             super::view::build_stick_scene(f, opts, layout, out);
         }

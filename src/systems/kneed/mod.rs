@@ -9,8 +9,7 @@ pub mod panel;
 
 use std::sync::Arc;
 
-use crate::seam::{Builtin, System, SystemConfigs};
-use crate::seam::{Descriptor, LiveSystem, Scenario};
+use crate::seam::{Builtin, Cycle, Descriptor, LiveSystem, Model, Returns, Scenario};
 use crate::seam::{ScenarioError, ScenarioFile};
 use crate::systems::linkage::MAX_STATE;
 use crate::systems::linkage::scenario::LinkageScenario;
@@ -96,31 +95,27 @@ pub struct KneedSystem;
 /// The registry's entry.
 pub static SYSTEM: KneedSystem = KneedSystem;
 
-impl System for KneedSystem {
-    fn id(&self) -> &'static str {
-        ID
-    }
+impl Model for KneedSystem {
+    type Config = KneedConfig;
+    const ID: &'static str = ID;
 
     fn builtins(&self) -> &'static [Builtin] {
         &BUILTINS
     }
 
-    fn read_scenario(
+    fn read(
         &self,
         _scenario: Scenario,
         file: &ScenarioFile<'_>,
-        configs: &mut SystemConfigs,
+        k: &mut KneedConfig,
     ) -> Result<(), ScenarioError> {
         let c = read(file)?;
-        configs.update(|k: &mut KneedConfig| {
-            k.file = c.file;
-            k.guess = c.guess;
-        });
+        k.file = c.file;
+        k.guess = c.guess;
         Ok(())
     }
 
-    fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
-        let c: KneedConfig = configs.get();
+    fn describe(&self, _scenario: Scenario, c: &KneedConfig) -> Vec<String> {
         let d = match c.description() {
             Ok(d) => d,
             Err(e) => return vec![format!("kneed walker: {e}")],
@@ -140,7 +135,7 @@ impl System for KneedSystem {
         out
     }
 
-    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+    fn set_perturbation(&self, text: &str, c: &mut KneedConfig) -> Result<(), String> {
         let v: Vec<f64> = text
             .split(',')
             .map(|x| x.trim().parse::<f64>())
@@ -151,12 +146,11 @@ impl System for KneedSystem {
                 )
             })?;
         Descriptor::check(crate::systems::linkage::descriptor(3).perturbation, &v)?;
-        configs.update(|c: &mut KneedConfig| c.perturbation = v);
+        c.perturbation = v;
         Ok(())
     }
 
-    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
-        let c: KneedConfig = configs.get();
+    fn params(&self, _scenario: Scenario, c: &KneedConfig) -> Vec<(String, f64)> {
         c.description()
             .map(|d| crate::seam::cycle::params_of(&*d))
             .unwrap_or_default()
@@ -166,54 +160,47 @@ impl System for KneedSystem {
         &self,
         _scenario: Scenario,
         values: &[(&str, f64)],
-        configs: &mut SystemConfigs,
+        c: &mut KneedConfig,
     ) -> Result<(), String> {
-        let mut c: KneedConfig = configs.get();
         let mut d = (*c.description()?).clone();
         crate::seam::cycle::set_params_of(ID, &mut d, values)?;
         model::KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?;
         c.file = Some(Arc::new(d));
-        configs.set(c);
         Ok(())
     }
 
-    fn cycle(
-        &self,
-        _scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<crate::seam::Cycle, String>> {
-        Some(cycle(&configs.get()))
+    fn cycle(&self, _scenario: Scenario, c: &KneedConfig) -> Option<Result<Cycle, String>> {
+        Some(cycle(c))
     }
 
     fn returns(
         &self,
         _scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
-        let c: KneedConfig = configs.get();
+        c: &KneedConfig,
+    ) -> Option<Result<Box<dyn Returns>, String>> {
         let r = c.description().and_then(|d| {
             let w = model::KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?;
             KneedReturns::new(w, c.guess)
         });
-        Some(r.map(|r| Box::new(r) as Box<dyn crate::seam::Returns>))
+        Some(r.map(|r| Box::new(r) as Box<dyn Returns>))
     }
 
-    fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        live::start(configs.get())
+    fn start(&self, _scenario: Scenario, c: KneedConfig) -> Box<dyn LiveSystem> {
+        live::start(c)
     }
 }
 
 /// The kneed walker's gait as every method reads it: Newton shooting on the section after the
 /// heel strike (knee straight), the multipliers of the stride (both impacts). Its contact
 /// forces are not checked yet.
-fn cycle(c: &KneedConfig) -> Result<crate::seam::Cycle, String> {
+fn cycle(c: &KneedConfig) -> Result<Cycle, String> {
     let d = c.description()?;
     let w = model::KneedWalker::from_scenario(&d).map_err(|e| e.to_string())?;
     let g = model::find_gait(&w, &nalgebra::Vector3::from(c.guess), cli::KNEED_TOL)
         .map_err(|e| format!("kneed walker at slope {} rad: {e}", w.slope_rad()))?;
     let mut multipliers = g.multipliers.clone();
     multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
-    Ok(crate::seam::Cycle {
+    Ok(Cycle {
         period_s: g.stride.step_time_s,
         start: ["q0_rad", "dq0_rad_s", "dq1_rad_s"]
             .iter()
@@ -267,7 +254,7 @@ impl KneedReturns {
     }
 }
 
-impl crate::seam::Returns for KneedReturns {
+impl Returns for KneedReturns {
     fn coords(&self) -> Vec<String> {
         [
             "q0 after the heel strike (rad)",

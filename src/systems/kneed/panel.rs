@@ -5,6 +5,9 @@
 /// [`crate::systems::linkage::LinkageFrame`]).
 pub struct KneedViews;
 
+use crate::panel::{Panel, TitleFn};
+use crate::render::scene::Layout;
+
 macro_rules! delegate {
     ($($name:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?;)*) => {
         $(fn $name(&self, $($arg: $ty),*) $(-> $ret)? {
@@ -18,8 +21,8 @@ impl crate::panel::SystemViews for KneedViews {
         super::ID
     }
     delegate! {
-        settings(ui: &mut egui::Ui, model: &mut crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::panel::UiAction>);
-        controls(ui: &mut egui::Ui, model: &mut crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>, actions: &mut Vec<crate::panel::UiAction>);
+        settings(p: Panel<'_>);
+        controls(p: Panel<'_>);
         numbers(ui: &mut egui::Ui, model: &crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>);
         help(ui: &mut egui::Ui);
         scene(snap: &crate::seam::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);
@@ -31,19 +34,8 @@ impl crate::panel::SystemViews for KneedViews {
     ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
         crate::systems::linkage::panel::LinkageViews.axes(model, snap)
     }
-    #[allow(clippy::too_many_arguments)]
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut crate::panel::UiModel,
-        snap: Option<&crate::seam::Snapshot>,
-        layout: &crate::render::scene::Layout,
-        ppp: f32,
-        actions: &mut Vec<crate::panel::UiAction>,
-        title: &crate::panel::TitleFn,
-    ) {
-        crate::systems::linkage::panel::LinkageViews
-            .overlays(ui, model, snap, layout, ppp, actions, title);
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
+        crate::systems::linkage::panel::LinkageViews.overlays(p, layout, ppp, title);
     }
     fn step_help(&self) -> &'static str {
         "advance to the next impact (knee strike or heel strike), stop just before it; again: apply it"

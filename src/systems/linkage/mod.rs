@@ -39,9 +39,7 @@ pub use config::{LinkageConfig, descriptor};
 pub use frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};
 pub use live::{GAIT_TOL, LIVE_TOL, LinkageLive};
 
-use crate::seam::LiveSystem;
-use crate::seam::{Builtin, Scenario, System, SystemConfigs};
-use crate::seam::{ScenarioError, ScenarioFile};
+use crate::seam::{Builtin, Cycle, LiveSystem, Model, Scenario, ScenarioError, ScenarioFile};
 
 /// The registry's name of this system.
 pub const ID: &str = "linkage";
@@ -83,10 +81,9 @@ pub struct Linkages;
 /// The registry's entry.
 pub static SYSTEM: Linkages = Linkages;
 
-impl System for Linkages {
-    fn id(&self) -> &'static str {
-        ID
-    }
+impl Model for Linkages {
+    type Config = LinkageConfig;
+    const ID: &'static str = ID;
 
     fn builtins(&self) -> &'static [Builtin] {
         &BUILTINS
@@ -96,11 +93,11 @@ impl System for Linkages {
         &[FILE]
     }
 
-    fn read_scenario(
+    fn read(
         &self,
         scenario: Scenario,
         file: &ScenarioFile<'_>,
-        configs: &mut SystemConfigs,
+        c: &mut LinkageConfig,
     ) -> Result<(), ScenarioError> {
         let d = scenario::read(file)?;
         if d.lock.is_some() {
@@ -111,12 +108,11 @@ impl System for Linkages {
                 "\"kneed-walker\": a file with [linkage.lock] is a kneed walker",
             ));
         }
-        configs.update(|c: &mut LinkageConfig| c.set_file(scenario, d));
+        c.set_file(scenario, d);
         Ok(())
     }
 
-    fn describe(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
-        let c: LinkageConfig = configs.get();
+    fn describe(&self, scenario: Scenario, c: &LinkageConfig) -> Vec<String> {
         let d = match c.description(scenario) {
             Ok(d) => d,
             Err(e) => return vec![format!("linkage: {e}")],
@@ -195,7 +191,7 @@ impl System for Linkages {
         out
     }
 
-    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+    fn set_perturbation(&self, text: &str, c: &mut LinkageConfig) -> Result<(), String> {
         let v: Vec<f64> = text
             .split(',')
             .map(|x| x.trim().parse::<f64>())
@@ -203,18 +199,16 @@ impl System for Linkages {
             .map_err(|_| {
                 format!("--perturb for a linkage is comma-separated numbers (δq, δq̇ per link), got {text:?}")
             })?;
-        let c: LinkageConfig = configs.get();
         if let Some((_, d)) = c.files.first() {
             let n = 2 * d.linkage.links.len();
             crate::seam::Descriptor::check(descriptor(d.linkage.links.len()).perturbation, &v)
                 .map_err(|e| format!("--perturb for this linkage is {n} numbers: {e}"))?;
         }
-        configs.update(|c: &mut LinkageConfig| c.perturbation = v);
+        c.perturbation = v;
         Ok(())
     }
 
-    fn params(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
-        let c: LinkageConfig = configs.get();
+    fn params(&self, scenario: Scenario, c: &LinkageConfig) -> Vec<(String, f64)> {
         c.description(scenario)
             .map(|d| crate::seam::cycle::params_of(&*d))
             .unwrap_or_default()
@@ -224,29 +218,20 @@ impl System for Linkages {
         &self,
         scenario: Scenario,
         values: &[(&str, f64)],
-        configs: &mut SystemConfigs,
+        c: &mut LinkageConfig,
     ) -> Result<(), String> {
-        let mut c: LinkageConfig = configs.get();
         let mut d = (*c.description(scenario)?).clone();
         crate::seam::cycle::set_params_of(ID, &mut d, values)?;
         c.set_file(scenario, d);
-        configs.set(c);
         Ok(())
     }
 
-    fn cycle(
-        &self,
-        scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<crate::seam::Cycle, String>> {
-        let c: LinkageConfig = configs.get();
-        Some(
-            c.description(scenario)
-                .and_then(|d| cycle::cycle(scenario.name(), &d)),
-        )
+    fn cycle(&self, scenario: Scenario, c: &LinkageConfig) -> Option<Result<Cycle, String>> {
+        let d = c.description(scenario);
+        Some(d.and_then(|d| cycle::cycle(scenario.name(), &d)))
     }
 
-    fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        Box::new(LinkageLive::new(scenario, &configs.get()))
+    fn start(&self, scenario: Scenario, c: LinkageConfig) -> Box<dyn LiveSystem> {
+        Box::new(LinkageLive::new(scenario, &c))
     }
 }

@@ -7,6 +7,9 @@
 //! of their own (the panel values are keyed by system, and two linkage files may have
 //! different numbers of links).
 
+use crate::panel::Panel;
+use crate::render::draw::DrawList;
+use crate::render::scene::SceneOptions;
 use egui::RichText;
 
 use super::frame::{LinkageFrame, MAX_LINKS};
@@ -52,13 +55,10 @@ impl SystemViews for LinkageViews {
         super::ID
     }
 
-    fn settings(
-        &self,
-        ui: &mut egui::Ui,
-        _model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn settings(&self, p: Panel<'_>) {
+        let Panel {
+            ui, snap, actions, ..
+        } = p;
         let Some(f) = linkage(snap) else {
             return;
         };
@@ -88,13 +88,10 @@ impl SystemViews for LinkageViews {
         }
     }
 
-    fn controls(
-        &self,
-        ui: &mut egui::Ui,
-        _model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn controls(&self, p: Panel<'_>) {
+        let Panel {
+            ui, snap, actions, ..
+        } = p;
         let Some(f) = linkage(snap) else {
             return;
         };
@@ -131,13 +128,13 @@ impl SystemViews for LinkageViews {
         }
     }
 
-    fn layer_switches(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn layer_switches(&self, p: Panel<'_>) {
+        let Panel {
+            ui,
+            model,
+            snap,
+            actions,
+        } = p;
         ui.checkbox(&mut model.scene.layers.footprints, "footprints");
         let f = linkage(snap);
         let ready = |_: &str| f.is_some_and(|f| f.basin.is_some() || f.basin_pending);
@@ -169,16 +166,10 @@ impl SystemViews for LinkageViews {
         numbers(ui, t_s, f);
     }
 
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        layout: &Layout,
-        ppp: f32,
-        _actions: &mut Vec<UiAction>,
-        title: &TitleFn,
-    ) {
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
+        let Panel {
+            ui, model, snap, ..
+        } = p;
         if let Some(f) = linkage(snap) {
             for (rect, text) in super::view::view_titles(f, layout) {
                 if rect == layout.reduced && model.scene.shows(BASIN_PICTURE) {
@@ -242,13 +233,7 @@ impl SystemViews for LinkageViews {
         );
     }
 
-    fn scene(
-        &self,
-        snap: &Snapshot,
-        opts: &crate::render::scene::SceneOptions,
-        layout: &Layout,
-        out: &mut crate::render::draw::DrawList,
-    ) {
+    fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<LinkageFrame>() {
             super::view::build_linkage_scene(f, opts, layout, out);
         }

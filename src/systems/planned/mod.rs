@@ -22,9 +22,10 @@ pub use plan::plan_view;
 /// The registry's name of this system.
 pub const ID: &str = "planned-compass";
 
-use crate::seam::LiveSystem;
-use crate::seam::{Builtin, Scenario, System, SystemConfigs};
-use crate::seam::{ScenarioError, ScenarioFile};
+use crate::seam::cycle::{params_of, set_params_of};
+use crate::seam::{
+    Builtin, Cycle, LiveSystem, Model, Returns, Scenario, ScenarioError, ScenarioFile,
+};
 
 /// The one-jump planned cycle's menu entry.
 pub const ONE_JUMP: Scenario = Scenario::new("compass-planned");
@@ -42,27 +43,25 @@ pub struct PlannedCompass;
 /// The registry's entry.
 pub static SYSTEM: PlannedCompass = PlannedCompass;
 
-impl System for PlannedCompass {
-    fn id(&self) -> &'static str {
-        ID
-    }
+impl Model for PlannedCompass {
+    type Config = PlannedConfig;
+    const ID: &'static str = ID;
 
     fn builtins(&self) -> &'static [Builtin] {
         &scenario::BUILTINS
     }
 
-    fn read_scenario(
+    fn read(
         &self,
         _scenario: Scenario,
         file: &ScenarioFile<'_>,
-        configs: &mut SystemConfigs,
+        c: &mut PlannedConfig,
     ) -> Result<(), ScenarioError> {
-        configs.set(scenario::read(file)?);
+        *c = scenario::read(file)?;
         Ok(())
     }
 
-    fn describe(&self, scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
-        let c: PlannedConfig = configs.get();
+    fn describe(&self, scenario: Scenario, c: &PlannedConfig) -> Vec<String> {
         vec![
             crate::systems::compass::describe_walker(&c.params),
             format!(
@@ -77,46 +76,40 @@ impl System for PlannedCompass {
         ]
     }
 
-    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+    fn set_perturbation(&self, text: &str, c: &mut PlannedConfig) -> Result<(), String> {
         let d = crate::systems::compass::scenario::parse_perturbation(text)
             .map_err(|e| format!("{e:#}"))?;
-        configs.update(|c: &mut PlannedConfig| c.perturbation = d.into());
+        c.perturbation = d.into();
         Ok(())
     }
 
-    fn params(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<(String, f64)> {
-        crate::seam::cycle::params_in(configs, |c: &PlannedConfig| c)
+    fn params(&self, _scenario: Scenario, c: &PlannedConfig) -> Vec<(String, f64)> {
+        params_of(c)
     }
 
     fn set_params(
         &self,
         _scenario: Scenario,
         values: &[(&str, f64)],
-        configs: &mut SystemConfigs,
+        c: &mut PlannedConfig,
     ) -> Result<(), String> {
-        crate::seam::cycle::set_params_in(ID, configs, values, |c: &mut PlannedConfig| c)
+        set_params_of(ID, c, values)
     }
 
-    fn cycle(
-        &self,
-        scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<crate::seam::Cycle, String>> {
-        Some(plan::cycle(&configs.get(), jumps_of(scenario)))
+    fn cycle(&self, scenario: Scenario, c: &PlannedConfig) -> Option<Result<Cycle, String>> {
+        Some(plan::cycle(c, jumps_of(scenario)))
     }
 
     fn returns(
         &self,
         scenario: Scenario,
-        configs: &SystemConfigs,
-    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
-        Some(
-            plan::returns(&configs.get(), jumps_of(scenario))
-                .map(|r| Box::new(r) as Box<dyn crate::seam::Returns>),
-        )
+        c: &PlannedConfig,
+    ) -> Option<Result<Box<dyn Returns>, String>> {
+        let r = plan::returns(c, jumps_of(scenario));
+        Some(r.map(|r| Box::new(r) as Box<dyn Returns>))
     }
 
-    fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        live::start(&configs.get(), jumps_of(scenario))
+    fn start(&self, scenario: Scenario, c: PlannedConfig) -> Box<dyn LiveSystem> {
+        live::start(&c, jumps_of(scenario))
     }
 }

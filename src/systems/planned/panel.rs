@@ -2,12 +2,15 @@
 //! switches, the plan's numbers (arcs, residual, where each jump lands against γ+, the
 //! multipliers by two routes) and the views' titles. The views themselves are the compass's.
 
+use crate::panel::Panel;
+use crate::render::draw::DrawList;
+use crate::render::scene::SceneOptions;
 use egui::RichText;
 
 use super::DESCRIPTOR;
 use super::frame::PlannedFrame;
 use crate::panel::{Picture, SystemViews, TitleFn};
-use crate::panel::{UiAction, UiModel, help_entries, orbit_camera, picture_switches};
+use crate::panel::{UiModel, help_entries, orbit_camera, picture_switches};
 use crate::render::scene::Layout;
 use crate::seam::Snapshot;
 use crate::systems::compass::panel::{EQUAL_SCALES_LABEL, Z_SURFACE_LABEL, perturbation_controls};
@@ -46,13 +49,10 @@ impl SystemViews for PlannedViews {
         super::ID
     }
 
-    fn controls(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        _snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn controls(&self, p: Panel<'_>) {
+        let Panel {
+            ui, model, actions, ..
+        } = p;
         perturbation_controls(
             ui,
             model,
@@ -62,13 +62,10 @@ impl SystemViews for PlannedViews {
         );
     }
 
-    fn layer_switches(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        _snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn layer_switches(&self, p: Panel<'_>) {
+        let Panel {
+            ui, model, actions, ..
+        } = p;
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
@@ -178,16 +175,10 @@ impl SystemViews for PlannedViews {
         ));
     }
 
-    fn overlays(
-        &self,
-        ui: &mut egui::Ui,
-        model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        layout: &Layout,
-        ppp: f32,
-        _actions: &mut Vec<UiAction>,
-        title: &TitleFn,
-    ) {
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
+        let Panel {
+            ui, model, snap, ..
+        } = p;
         let f = planned(snap);
         let u = f
             .and_then(|f| f.walker.history.last())
@@ -231,13 +222,7 @@ impl SystemViews for PlannedViews {
         orbit_camera(ui, model, layout, ppp);
     }
 
-    fn scene(
-        &self,
-        snap: &Snapshot,
-        opts: &crate::render::scene::SceneOptions,
-        layout: &Layout,
-        out: &mut crate::render::draw::DrawList,
-    ) {
+    fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<PlannedFrame>() {
             build_compass_scene(&f.walker, opts, layout, out);
         }

@@ -17,9 +17,7 @@ pub use live::{DESCRIPTOR, MAX_CYCLE, ToySettings};
 /// The registry's name of this system.
 pub const ID: &str = "toy";
 
-use crate::seam::LiveSystem;
-use crate::seam::{Builtin, Scenario, System, SystemConfigs};
-use crate::seam::{ScenarioError, ScenarioFile};
+use crate::seam::{Builtin, LiveSystem, Model, Scenario, ScenarioError, ScenarioFile};
 
 /// The toy's menu entry.
 pub const SCENARIO: Scenario = Scenario::new(ID);
@@ -30,44 +28,42 @@ pub struct Toy;
 /// The registry's entry.
 pub static SYSTEM: Toy = Toy;
 
-impl System for Toy {
-    fn id(&self) -> &'static str {
-        ID
-    }
+impl Model for Toy {
+    type Config = ToySettings;
+    const ID: &'static str = ID;
 
     fn builtins(&self) -> &'static [Builtin] {
         &scenario::BUILTINS
     }
 
-    fn read_scenario(
+    fn read(
         &self,
         _scenario: Scenario,
         file: &ScenarioFile<'_>,
-        configs: &mut SystemConfigs,
+        t: &mut ToySettings,
     ) -> Result<(), ScenarioError> {
-        configs.set(scenario::read(file)?);
+        *t = scenario::read(file)?;
         Ok(())
     }
 
-    fn describe(&self, _scenario: Scenario, configs: &SystemConfigs) -> Vec<String> {
-        let t: ToySettings = configs.get();
+    fn describe(&self, _scenario: Scenario, t: &ToySettings) -> Vec<String> {
         vec![format!(
             "toy: next to the cycle n = {} (dθ/dt+ = 2πn + π/2), started {:+} rad/s from it",
             t.cycle_n, t.perturbation_rad_s
         )]
     }
 
-    fn set_perturbation(&self, text: &str, configs: &mut SystemConfigs) -> Result<(), String> {
+    fn set_perturbation(&self, text: &str, t: &mut ToySettings) -> Result<(), String> {
         let d: f64 = text.trim().parse().map_err(|_| {
             format!("--perturb for the toy is one number δv in rad/s, got {text:?}")
         })?;
         let d = scenario::perturbation(d)
             .map_err(|allowed| format!("--perturb for the toy must be {allowed}, got {d}"))?;
-        configs.update(|t: &mut ToySettings| t.perturbation_rad_s = d);
+        t.perturbation_rad_s = d;
         Ok(())
     }
 
-    fn start(&self, _scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {
-        live::start(configs.get())
+    fn start(&self, _scenario: Scenario, t: ToySettings) -> Box<dyn LiveSystem> {
+        live::start(t)
     }
 }

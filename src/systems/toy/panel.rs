@@ -5,6 +5,9 @@
 //! The controls read their values from the latest frame and send commands; they keep no state
 //! of their own.
 
+use crate::panel::Panel;
+use crate::render::draw::DrawList;
+use crate::render::scene::SceneOptions;
 use egui::RichText;
 
 use super::frame::ToyFrame;
@@ -128,13 +131,10 @@ impl SystemViews for ToyViews {
         super::ID
     }
 
-    fn controls(
-        &self,
-        ui: &mut egui::Ui,
-        _model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        actions: &mut Vec<UiAction>,
-    ) {
+    fn controls(&self, p: Panel<'_>) {
+        let Panel {
+            ui, snap, actions, ..
+        } = p;
         controls(ui, toy(snap), actions);
     }
 
@@ -155,16 +155,8 @@ impl SystemViews for ToyViews {
         }
     }
 
-    fn overlays(
-        &self,
-        _ui: &mut egui::Ui,
-        _model: &mut UiModel,
-        snap: Option<&Snapshot>,
-        layout: &Layout,
-        _ppp: f32,
-        _actions: &mut Vec<UiAction>,
-        title: &TitleFn,
-    ) {
+    fn overlays(&self, p: Panel<'_>, layout: &Layout, _ppp: f32, title: &TitleFn) {
+        let Panel { snap, .. } = p;
         if let Some(f) = toy(snap) {
             for (rect, text) in super::view::view_titles(f, layout) {
                 title(&rect, text);
@@ -172,13 +164,7 @@ impl SystemViews for ToyViews {
         }
     }
 
-    fn scene(
-        &self,
-        snap: &Snapshot,
-        _opts: &crate::render::scene::SceneOptions,
-        layout: &Layout,
-        out: &mut crate::render::draw::DrawList,
-    ) {
+    fn scene(&self, snap: &Snapshot, _opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<ToyFrame>() {
             super::view::build_toy_scene(f, layout, out);
         }
