@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 
+use super::config::{CompassConfig, DESCRIPTOR};
 use super::cycle_view::gait_view;
 use super::frame::{CompassFrame, ControllerView, GaitView, Sample, WalkerPose};
 use crate::dynamics::ClosedLoop;
@@ -18,7 +19,7 @@ use crate::live::{
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
 use crate::seam::SystemConfigs;
-use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
 use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
 use crate::systems::compass::gait::{GammaPlus, WALK_TOL, section_coords};
@@ -150,32 +151,6 @@ impl Plant<4> for Walk<'_> {
                 now.events + 1
             ),
         })
-    }
-}
-
-/// What the walker starts from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CompassConfig {
-    /// The walker (slope included).
-    pub params: CompassParams,
-    /// LQR weights of the actuated scenario.
-    pub lqr_weights: LqrWeights,
-    /// Start with the hip-torque controller on (actuated scenario).
-    pub controller_on: bool,
-    /// The perturbation (δq1, δq̇1, δq2, δq̇2) of x*(0+) at every reset.
-    pub perturbation: [f64; 4],
-}
-
-impl Default for CompassConfig {
-    /// The lecture's walker at ψ = 0.05 rad, the default weights, the controller on, no
-    /// perturbation.
-    fn default() -> Self {
-        Self {
-            params: CompassParams::default(),
-            lqr_weights: LqrWeights::default(),
-            controller_on: true,
-            perturbation: [0.0; 4],
-        }
     }
 }
 
@@ -583,25 +558,6 @@ impl CompassLive {
         }
     }
 }
-
-/// What the walker takes: a perturbation of (q1, q̇1, q2, q̇2) and the LQR weights of the
-/// actuated scenario on x⊥ = [I, y, ẏ] and the hip torque.
-pub static DESCRIPTOR: Descriptor = Descriptor {
-    id: super::ID,
-    perturbation: &[
-        Axis::symmetric("δq1", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
-        Axis::symmetric("δq2", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
-    ],
-    q: &[
-        Axis::weight("Q on I", 0.01, 1000.0),
-        Axis::weight("Q on y", 0.01, 1000.0),
-        Axis::weight("Q on ẏ", 0.01, 1000.0),
-    ],
-    r: &[Axis::weight("R on torque", 0.001, 100.0)],
-    parameters: &[],
-};
 
 impl Driver<4> for CompassLive {
     type Sample = Sample;

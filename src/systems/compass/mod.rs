@@ -4,6 +4,7 @@
 
 pub mod basin;
 pub mod cli;
+pub mod config;
 pub mod continuation;
 mod cycle_view;
 pub mod frame;
@@ -21,10 +22,10 @@ pub mod transverse_report;
 pub mod validity;
 pub mod view;
 
+pub use config::{CompassConfig, DESCRIPTOR};
 pub use frame::{
     CompassFrame, ControllerView, GaitView, InnerJump, ReducedView, Sample, WalkerPose,
 };
-pub use live::{CompassConfig, DESCRIPTOR};
 
 /// The registry's name of this system.
 pub const ID: &str = "compass";

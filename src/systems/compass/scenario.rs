@@ -6,7 +6,7 @@ use anyhow::{Result, bail};
 use serde::Deserialize;
 
 use super::PASSIVE;
-use super::live::CompassConfig;
+use super::config::CompassConfig;
 use super::model::{CompassState, ParamError};
 use crate::seam::Builtin;
 use crate::seam::{Header, NumOrList, ScenarioError, ScenarioFile, set_if};

@@ -8,35 +8,24 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::config::{DESCRIPTOR, StickConfig};
+use super::cycle_view::cycle_view;
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{BasinJob, Driver, Failure, Job, Live, Motion, Plant, Player, Ran, Segment};
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::seam::SystemConfigs;
-use crate::seam::{
-    Axis, Command, Descriptor, Handled, LiveSystem, Status, StatusLevel, SystemFrame,
-};
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, StatusLevel, SystemFrame};
 use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickController, StickFeedback, StickMode,
-    StickPerturbation, design, nominal_field, retune, scaled_norm, transverse,
+    StickPerturbation, design, retune, scaled_norm, transverse,
 };
 use crate::systems::devil_stick::model::StickState;
 
 /// History kept, samples (about eight revolutions at the integrator's step).
 const HISTORY_LEN: usize = 800;
-/// Samples of the cycle kept for drawing (uniform in φ).
-const CYCLE_SAMPLES: usize = 241;
-
-/// What the stick starts from.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StickConfig {
-    /// The stick, the propeller spec, the gains and the controller switch.
-    pub scenario: StickScenario,
-    /// The perturbation (δr, δθ, δṙ, δθ̇, δφ̇) of x*(0) at every reset.
-    pub perturbation: [f64; 5],
-}
 
 /// Integration tolerance of the live stick (the app's playback, kicks and the closed loop's
 /// |x⊥| plot, which reads down to ~1e-6 before the view's floor).
@@ -383,31 +372,6 @@ impl StickLive {
     }
 }
 
-/// What the stick takes: a perturbation of (r, θ, ṙ, θ̇, φ̇) on φ = 0 and the LQR weights on
-/// x⊥ = [I, y1, y2, ẏ1, ẏ2] and v = (ÿ1, ÿ2).
-pub static DESCRIPTOR: Descriptor = Descriptor {
-    id: super::ID,
-    perturbation: &[
-        Axis::symmetric("δr", "m", 0.1, 0.0005),
-        Axis::symmetric("δθ", "rad", 0.5, 0.001),
-        Axis::symmetric("δṙ", "m/s", 1.0, 0.005),
-        Axis::symmetric("δdθ", "rad/s", 5.0, 0.01),
-        Axis::symmetric("δφ̇", "rad/s", 5.0, 0.01),
-    ],
-    q: &[
-        Axis::weight("Q on I", 0.01, 10_000.0),
-        Axis::weight("Q on y1 (r)", 0.01, 10_000.0),
-        Axis::weight("Q on y2 (θ)", 0.01, 10_000.0),
-        Axis::weight("Q on ẏ1", 0.01, 10_000.0),
-        Axis::weight("Q on ẏ2", 0.01, 10_000.0),
-    ],
-    r: &[
-        Axis::weight("R on v1 (r̈)", 0.01, 100.0),
-        Axis::weight("R on v2 (ddθ)", 0.01, 100.0),
-    ],
-    parameters: &[],
-};
-
 impl Driver<6> for StickLive {
     type Sample = StickSample;
     type Trail = ();
@@ -524,33 +488,5 @@ impl StickLive {
                 ))
             },
         );
-    }
-}
-
-/// The cycle sampled uniformly in φ, and what the views draw from it.
-fn cycle_view(c: &StickController) -> StickCycleView {
-    let plan = &c.plan;
-    let samples = plan.samples(CYCLE_SAMPLES);
-    let cycle: Vec<[f64; 6]> = samples.iter().map(|s| s.state).collect();
-    let cycle_field = cycle
-        .iter()
-        .map(|x| nominal_field(plan, &StickState::from(*x)).into())
-        .collect();
-    let points = cycle
-        .iter()
-        .map(|x| plan.model.points(&StickState::from(*x)))
-        .collect();
-    StickCycleView {
-        period_s: plan.period_s,
-        spin0_rad_s: plan.spin0_rad_s,
-        contact_offset_m: plan.contact_offset_m(),
-        residual: plan.residuals.max_abs(),
-        min_margin_rad: plan.margin.min_margin_rad,
-        cone_half_angle_rad: plan.margin.cone_half_angle_rad,
-        normal_range_n: [plan.margin.min_normal_n, plan.margin.max_normal_n],
-        forces_n: samples.iter().map(|s| s.force_n).collect(),
-        cycle,
-        cycle_field,
-        points,
     }
 }

@@ -2,7 +2,9 @@
 //! reset chosen by the controller, and the hybrid transverse LQR that stabilizes it.
 
 pub mod cli;
+pub mod config;
 pub mod control;
+pub mod cycle_view;
 pub mod frame;
 mod live;
 pub mod model;
@@ -12,8 +14,8 @@ pub mod report;
 pub mod scenario;
 pub mod view;
 
+pub use config::{DESCRIPTOR, StickConfig};
 pub use frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
-pub use live::{DESCRIPTOR, StickConfig};
 
 /// The registry's name of this system.
 pub const ID: &str = "devil-stick";

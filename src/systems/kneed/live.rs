@@ -9,21 +9,20 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-use super::model::{HEEL_STRIKE, KNEE_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
-use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, StepOutcome};
+use super::model::{HEEL_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
+use crate::dynamics::{SimError, SimOptions};
 use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
-use crate::systems::linkage::frame::{LinkageFrame, LinkageGaitView, LinkageSample, MAX_STATE};
+use crate::systems::linkage::frame::{LinkageFrame, LinkageGaitView, LinkageSample};
 use crate::systems::linkage::model::{Term, chain_position};
 use crate::systems::linkage::pose::Chains;
 
+use super::cycle_view::{gait_view, padded};
 use super::{KNEED_WALKER, KneedConfig};
 
 /// Integration tolerance of the live walk.
-const LIVE_TOL: f64 = 1e-10;
-/// Samples of the gait's stride in the views.
-const CYCLE_SAMPLES: usize = 300;
+pub const LIVE_TOL: f64 = 1e-10;
 const HISTORY_LEN: usize = 3000;
 const DISTANCES_LEN: usize = 400;
 const FOOTPRINTS_LEN: usize = 40;
@@ -159,10 +158,6 @@ impl Plant<7> for Knee<'_> {
     }
 }
 
-fn padded(x: &KneedState) -> [f64; MAX_STATE] {
-    core::array::from_fn(|k| x[k])
-}
-
 impl KneedLive {
     /// The walker of `config` on its gait plus the perturbation.
     pub fn new(config: KneedConfig) -> Self {
@@ -288,57 +283,6 @@ impl KneedLive {
             foot_chain: &self.foot_chain,
         });
         (&mut self.player, knee)
-    }
-}
-
-/// The gait's stride sampled over both phases (knee free, then locked) for the views, with
-/// the sections' normals and the multipliers by both routes.
-fn gait_view(w: &KneedWalker, g: &KneedGait) -> LinkageGaitView {
-    let x0 = w.lift(&g.z);
-    let period = g.stride.step_time_s;
-    let dt = period / CYCLE_SAMPLES as f64;
-    let mut cycle = vec![padded(&x0)];
-    let mut field = vec![padded(&w.field(0.0, &x0))];
-    if let Ok(mut sim) = HybridSim::new(w, 0.0, x0, SimOptions::with_tol(LIVE_TOL)) {
-        'outer: for k in 1..=CYCLE_SAMPLES + 10 {
-            loop {
-                match sim.step(dt * k as f64) {
-                    Ok(StepOutcome::InternalStep) => {}
-                    Ok(StepOutcome::EndTime) => {
-                        cycle.push(padded(sim.state()));
-                        field.push(padded(&w.field(sim.t(), sim.state())));
-                        break;
-                    }
-                    Ok(StepOutcome::Event(ev)) if ev.guard == KNEE_STRIKE => {}
-                    Ok(StepOutcome::Event(ev)) => {
-                        cycle.push(padded(&ev.pre));
-                        field.push(padded(&w.field(ev.t_s, &ev.pre)));
-                        break 'outer;
-                    }
-                    Err(_) => break 'outer,
-                }
-            }
-        }
-    }
-    let pre = g.stride.pre_heel;
-    // Γ+: q1 + q0 = π − 2ψ (and q2 = q1): the angles' normal.
-    let normal_post = vec![1.0, 0.0, 1.0, 0.0, 0.0, 0.0];
-    let n = w.guard_gradient(HEEL_STRIKE, &pre);
-    LinkageGaitView {
-        fixed_point: padded(&x0).to_vec(),
-        pre_strike: padded(&pre).to_vec(),
-        period_s: period,
-        cycle,
-        cycle_field: field,
-        cycle_dt_s: dt,
-        normal_post,
-        normal_pre: n.as_slice()[..MAX_STATE].to_vec(),
-        multipliers: g.multipliers.clone(),
-        multipliers_fd: g.multipliers_fd.clone(),
-        routes_distance: g.routes_distance,
-        spectral_radius: g.multipliers[0][0].hypot(g.multipliers[0][1]),
-        residual: g.residual,
-        route_names: ["variational", "central differences"],
     }
 }
 

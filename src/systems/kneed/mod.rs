@@ -3,6 +3,7 @@
 //! ([`model`]), walked live ([`KneedLive`]) and drawn by the linkage's views ([`panel`]).
 
 pub mod cli;
+pub mod cycle_view;
 mod live;
 pub mod model;
 pub mod panel;

@@ -5,7 +5,7 @@
 use crate::verbs::{Loader, load_own};
 use anyhow::{Result, bail};
 
-use super::live::PlannedConfig;
+use super::config::PlannedConfig;
 use super::plan::plan_view;
 use crate::systems::compass::model::CompassBiped;
 

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use nalgebra::{Vector2, Vector4};
 
+use super::config::{DESCRIPTOR, PlannedConfig};
 use super::frame::{PlanView, PlannedFrame};
 use super::plan::{MAX_ARC_S, plan_view};
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
@@ -13,59 +14,16 @@ use crate::live::{
     Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, push_bounded,
 };
 use crate::seam::SystemConfigs;
-use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
 use crate::systems::compass::gait::CONTROLLED_WALK_TOL;
-use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
-use crate::systems::compass::planner::{ConstraintTorque, VhcBasis};
+use crate::systems::compass::model::{CompassBiped, CompassState};
+use crate::systems::compass::planner::ConstraintTorque;
 use crate::systems::compass::{CompassFrame, Sample, WalkerPose};
 
 /// History kept, samples.
 const HISTORY_LEN: usize = 600;
 /// Footprints kept.
 const FOOTPRINTS_LEN: usize = 24;
-
-/// What the planned walker starts from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlannedConfig {
-    /// The walker (slope included).
-    pub params: CompassParams,
-    /// The constraint's basis.
-    pub basis: VhcBasis,
-    /// Its degree.
-    pub degree: usize,
-    /// The (first) arc's step angle θ+, rad.
-    pub step_rad: f64,
-    /// The perturbation (δq1, δq̇1, δq2, δq̇2) of the cycle's start at every reset.
-    pub perturbation: [f64; 4],
-}
-
-impl Default for PlannedConfig {
-    /// The lecture's walker at ψ = 0.05 rad, a Bézier constraint of degree 6, θ+ = 0.2 rad:
-    /// what `orbitscope plan compass` plans by default.
-    fn default() -> Self {
-        Self {
-            params: CompassParams::default(),
-            basis: VhcBasis::Bezier,
-            degree: 6,
-            step_rad: 0.2,
-            perturbation: [0.0; 4],
-        }
-    }
-}
-
-/// What the planned walker takes: a perturbation of its start (or a kick).
-pub static DESCRIPTOR: Descriptor = Descriptor {
-    id: super::ID,
-    perturbation: &[
-        Axis::symmetric("δq1", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
-        Axis::symmetric("δq2", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
-    ],
-    q: &[],
-    r: &[],
-    parameters: &[],
-};
 
 /// The walker's own part of the motion: the arc it is on and where its feet are.
 #[derive(Clone, Debug, Default)]

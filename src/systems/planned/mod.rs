@@ -9,14 +9,15 @@
 //! from a [`crate::systems::compass::CompassFrame`] inside this system's [`PlannedFrame`].
 
 pub mod cli;
+pub mod config;
 pub mod frame;
 mod live;
 pub mod panel;
 mod plan;
 pub mod scenario;
 
+pub use config::{DESCRIPTOR, PlannedConfig};
 pub use frame::{ArcGap, PlanView, PlannedFrame};
-pub use live::{DESCRIPTOR, PlannedConfig};
 pub use plan::plan_view;
 
 /// The registry's name of this system.

@@ -4,7 +4,7 @@
 
 use serde::Deserialize;
 
-use super::live::PlannedConfig;
+use super::config::PlannedConfig;
 use crate::seam::Builtin;
 use crate::seam::{Header, ScenarioError, ScenarioFile};
 use crate::systems::compass::planner::VhcBasis;

@@ -8,58 +8,22 @@ use std::sync::Arc;
 
 use nalgebra::Vector2;
 
+use super::config::{DESCRIPTOR, MAX_CYCLE, ToySettings};
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
 use crate::dynamics::SimOptions;
 use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
-use crate::seam::{Axis, Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
 use crate::systems::toy::model::{ToyState, ToySystem};
 
 /// History kept, samples (a dozen resets at the integrator's step).
 const HISTORY_LEN: usize = 1500;
 /// Return-map iterates kept.
 const ITERATES_LEN: usize = 400;
-/// The cycles offered: n = 0..=MAX_CYCLE.
-pub const MAX_CYCLE: usize = 3;
 /// Below this θ̇+ the motion has died out (v ↦ v sin v ≈ v² sends it to 0 in a few resets).
 const REST_RAD_S: f64 = 1e-9;
 /// Integration tolerance of the live run (as the walker's).
 const LIVE_TOL: f64 = 1e-10;
-
-/// Where the toy starts: next to cycle `cycle_n`, at θ̇+ = v*_n + `perturbation_rad_s`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ToySettings {
-    /// n of the cycle θ̇+ = 2πn + π/2 (0..=[`MAX_CYCLE`]).
-    pub cycle_n: usize,
-    /// δv of the start, rad/s.
-    pub perturbation_rad_s: f64,
-}
-
-impl Default for ToySettings {
-    /// Cycle n = 1 (v* = 2π + π/2), started 0.05 rad/s above it: inside the one-sided basin
-    /// (a start much above overshoots below the cycle in one reset).
-    fn default() -> Self {
-        Self {
-            cycle_n: 1,
-            perturbation_rad_s: 0.05,
-        }
-    }
-}
-
-/// What the toy takes: δv of the start (or of a kick) and the cycle to start next to.
-pub static DESCRIPTOR: Descriptor = Descriptor {
-    id: super::ID,
-    perturbation: &[Axis::symmetric("δv", "rad/s", 1.0, 0.005)],
-    q: &[],
-    r: &[],
-    parameters: &[Axis {
-        name: "cycle",
-        unit: "",
-        min: 0.0,
-        max: MAX_CYCLE as f64,
-        step: 1.0,
-    }],
-};
 
 /// The toy of `settings` simulated in real time.
 pub fn start(settings: ToySettings) -> Box<dyn LiveSystem> {

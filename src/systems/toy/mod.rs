@@ -3,6 +3,7 @@
 //! semi-stable: attracting from above, repelling below.
 
 pub mod cli;
+pub mod config;
 pub mod frame;
 mod live;
 pub mod model;
@@ -11,8 +12,8 @@ pub mod planner;
 pub mod scenario;
 pub mod view;
 
+pub use config::{DESCRIPTOR, MAX_CYCLE, ToySettings};
 pub use frame::{ToyCycleView, ToyFrame, ToySample};
-pub use live::{DESCRIPTOR, MAX_CYCLE, ToySettings};
 
 /// The registry's name of this system.
 pub const ID: &str = "toy";

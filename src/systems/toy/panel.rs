@@ -10,8 +10,8 @@ use crate::render::draw::DrawList;
 use crate::render::scene::SceneOptions;
 use egui::RichText;
 
+use super::config::{DESCRIPTOR, MAX_CYCLE};
 use super::frame::ToyFrame;
-use super::live::{DESCRIPTOR, MAX_CYCLE};
 use crate::panel::{SystemViews, TitleFn};
 use crate::panel::{UiAction, UiModel, help_entries};
 use crate::render::scene::Layout;

@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use super::live::{MAX_CYCLE, ToySettings};
+use super::config::{MAX_CYCLE, ToySettings};
 use crate::seam::Builtin;
 use crate::seam::{Header, ScenarioError, ScenarioFile};
 
