@@ -199,7 +199,7 @@ pub fn with_verbs(mut cli: Command) -> Command {
                 "Or: orbitscope {} --scenario NAME|FILE [OPTIONS] — the system is the scenario's kind.",
                 verb.name()
             ));
-        for entry in &REGISTRY {
+        for entry in REGISTRY {
             if let Some(c) = subcommand(entry, verb) {
                 sub = sub.subcommand(c);
             }
@@ -320,7 +320,7 @@ pub fn parse_computation(command: &[String]) -> std::result::Result<Computation,
             .ok_or_else(|| "not a command that shards (basin, sweep)".to_string())?;
         let mut root = Command::new("orbitscope");
         let mut sub = Command::new(verb.name()).subcommand_required(true);
-        for entry in &REGISTRY {
+        for entry in REGISTRY {
             if let Some(c) = subcommand(entry, verb) {
                 sub = sub.subcommand(c);
             }

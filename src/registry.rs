@@ -8,7 +8,7 @@
 
 use crate::panel::SystemViews;
 use crate::seam::{Builtin, LiveSystem, Scenario, System, SystemConfigs};
-use crate::systems::{compass, devil_stick, kneed, linkage, planned, toy};
+use crate::systems::{bouncing_ball, compass, devil_stick, kneed, linkage, planned, toy};
 use crate::verbs::SystemCli;
 
 /// A registered system.
@@ -23,7 +23,7 @@ pub struct Entry {
 }
 
 /// The registered systems, in menu order: one line each.
-pub static REGISTRY: [Entry; 6] = [
+pub static REGISTRY: &[Entry] = &[
     Entry {
         system: &compass::SYSTEM,
         cli: &compass::cli::CompassCli,
@@ -53,6 +53,11 @@ pub static REGISTRY: [Entry; 6] = [
         system: &kneed::SYSTEM,
         cli: &kneed::cli::KneedCli,
         views: &kneed::panel::KneedViews,
+    },
+    Entry {
+        system: &bouncing_ball::SYSTEM,
+        cli: &crate::verbs::generic::Generic(&bouncing_ball::SYSTEM),
+        views: &bouncing_ball::panel::BallViews,
     },
 ];
 

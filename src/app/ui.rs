@@ -60,7 +60,7 @@ impl UiModel {
 
     /// Every system's panel values from its configuration.
     fn seed(&mut self, configs: &SystemConfigs) {
-        for e in &crate::registry::REGISTRY {
+        for e in crate::registry::REGISTRY {
             self.values
                 .insert(e.views.id(), e.views.panel_values(configs));
         }

@@ -8,6 +8,7 @@
 //! how it reads its scenario sections and how it starts. The shell, the scenario loader and
 //! the command line go through the registry and name no system.
 
+pub mod bouncing_ball;
 pub mod compass;
 pub mod devil_stick;
 pub mod kneed;

@@ -6,6 +6,7 @@
 //! [`Loader`], so that nothing here or in a system names the registry.
 
 pub mod basin;
+pub mod generic;
 
 use anyhow::{Result, bail};
 use clap::{ArgMatches, Command};

@@ -7,6 +7,7 @@ mod common;
 mod axes;
 mod basin;
 mod basin_app;
+mod bouncing_ball;
 mod cli;
 mod cli_fuzz;
 mod compass;

@@ -10,25 +10,17 @@ fn builtins_parse_and_match_their_defaults() {
     let names: Vec<_> = orbitscope::registry::builtins()
         .map(|b| b.scenario.name())
         .collect();
-    assert_eq!(
-        names,
-        [
-            "compass",
-            "compass-lqr",
-            "compass-planned",
-            "compass-limping",
-            "devil-stick",
-            "toy",
-            "compass-linkage",
-            "rimless-wheel",
-            "simplest-walker",
-            "torso-biped",
-            "kneed-walker"
-        ]
-    );
+    // The menu is the registry's, in its order (no list of names here): the compass first
+    // (what the app opens), no name twice, each built-in file of the kind its entry names.
+    assert_eq!(names.first(), Some(&"compass"), "{names:?}");
+    let mut unique = names.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(unique.len(), names.len(), "{names:?}");
     for b in orbitscope::registry::builtins() {
         let (name, text) = (b.scenario.name(), b.toml);
         let s = parse(name, text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.kind, b.scenario, "{name}");
         assert_eq!(load(name).unwrap(), s);
     }
     let c = load("compass").unwrap();

@@ -219,19 +219,21 @@ fn the_torso_biped_walks_in_the_window_and_its_controller_reaches_it() {
     );
     // The torque arc at the hip (its colour within a torso's length of the hip point), with
     // the torques read from the same frame.
-    let p = app.wait("a large hip torque", 30.0, |p| {
-        p["snapshot"]["linkage"]["torques_nm"][0]
-            .as_f64()
-            .is_some_and(|u| u.abs() > 40.0)
-    });
-    let p = {
-        let f = freeze(&app);
-        if num(&f["snapshot"]["linkage"]["torques_nm"][0]).abs() > 20.0 {
-            f
-        } else {
-            p
+    // Paused where the hip torque is large: the screenshot and the torques are of the same
+    // frozen frame (a pause that lands on a small torque plays on and tries again).
+    let mut p = Value::Null;
+    for _ in 0..10 {
+        app.wait("a large hip torque", 30.0, |p| {
+            p["snapshot"]["linkage"]["torques_nm"][0]
+                .as_f64()
+                .is_some_and(|u| u.abs() > 40.0)
+        });
+        p = freeze(&app);
+        if num(&p["snapshot"]["linkage"]["torques_nm"][0]).abs() > 20.0 {
+            break;
         }
-    };
+        resume(&app);
+    }
     let img = app.screenshot();
     let hip = point(&p["snapshot"]["mechanism_px"]["hip"]);
     let purple = u8s(orbitscope::systems::linkage::view::MOTOR_COLORS[0]);

@@ -71,6 +71,7 @@ fn app_opens_the_devil_stick() {
 
 use crate::common::xwindow;
 
+mod ball;
 mod compass;
 mod linkage;
 mod planned;
