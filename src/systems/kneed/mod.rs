@@ -1,6 +1,6 @@
 //! The kneed walker: its own registered system (`kneed`, menu entry `kneed-walker`, the
 //! `[kneed]` scenario section) — a three-link linkage whose knee locks at the knee strike
-//! ([`model`]), walked live ([`KneedLive`]) and drawn by the linkage's views ([`panel`]).
+//! ([`model`]), walked live (its `live` driver) and drawn by the linkage's views ([`panel`]).
 
 pub mod cli;
 pub mod cycle_view;
