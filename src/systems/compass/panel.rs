@@ -83,32 +83,17 @@ impl SystemViews for CompassViews {
     }
 
     fn settings(&self, p: Panel<'_>) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         slope_slider(ui, model, snap, actions);
     }
 
     fn controls(&self, p: Panel<'_>) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         compass_controls(ui, model, snap, actions);
     }
 
     fn layer_switches(&self, p: Panel<'_>) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
@@ -168,12 +153,7 @@ impl SystemViews for CompassViews {
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         overlays(ui, model, snap, layout, ppp, actions, title);
         orbit_camera(ui, model, layout, ppp);
         if model.show_linearization {

@@ -50,22 +50,12 @@ impl SystemViews for StickViews {
     }
 
     fn controls(&self, p: Panel<'_>) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         stick_controls(ui, model, stick(snap), actions);
     }
 
     fn layer_switches(&self, p: Panel<'_>) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "hand forces, normal and field");
         ui.checkbox(&mut l.footprints, "centre-of-mass trail");
@@ -99,9 +89,7 @@ impl SystemViews for StickViews {
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
-        let Panel {
-            ui, model, snap, ..
-        } = p;
+        let (ui, model, snap) = (p.ui, p.model, p.snap);
         if let Some(f) = stick(snap) {
             stick_titles(f, model, layout, title);
         }

@@ -56,9 +56,7 @@ impl SystemViews for LinkageViews {
     }
 
     fn settings(&self, p: Panel<'_>) {
-        let Panel {
-            ui, snap, actions, ..
-        } = p;
+        let (ui, snap, actions) = (p.ui, p.snap, p.actions);
         let Some(f) = linkage(snap) else {
             return;
         };
@@ -89,9 +87,7 @@ impl SystemViews for LinkageViews {
     }
 
     fn controls(&self, p: Panel<'_>) {
-        let Panel {
-            ui, snap, actions, ..
-        } = p;
+        let (ui, snap, actions) = (p.ui, p.snap, p.actions);
         let Some(f) = linkage(snap) else {
             return;
         };
@@ -129,12 +125,7 @@ impl SystemViews for LinkageViews {
     }
 
     fn layer_switches(&self, p: Panel<'_>) {
-        let Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        } = p;
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         ui.checkbox(&mut model.scene.layers.footprints, "footprints");
         let f = linkage(snap);
         let ready = |_: &str| f.is_some_and(|f| f.basin.is_some() || f.basin_pending);
@@ -167,9 +158,7 @@ impl SystemViews for LinkageViews {
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
-        let Panel {
-            ui, model, snap, ..
-        } = p;
+        let (ui, model, snap) = (p.ui, p.model, p.snap);
         if let Some(f) = linkage(snap) {
             for (rect, text) in super::view::view_titles(f, layout) {
                 if rect == layout.reduced && model.scene.shows(BASIN_PICTURE) {

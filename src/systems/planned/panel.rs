@@ -50,9 +50,7 @@ impl SystemViews for PlannedViews {
     }
 
     fn controls(&self, p: Panel<'_>) {
-        let Panel {
-            ui, model, actions, ..
-        } = p;
+        let (ui, model, actions) = (p.ui, p.model, p.actions);
         perturbation_controls(
             ui,
             model,
@@ -63,9 +61,7 @@ impl SystemViews for PlannedViews {
     }
 
     fn layer_switches(&self, p: Panel<'_>) {
-        let Panel {
-            ui, model, actions, ..
-        } = p;
+        let (ui, model, actions) = (p.ui, p.model, p.actions);
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
@@ -176,9 +172,7 @@ impl SystemViews for PlannedViews {
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
-        let Panel {
-            ui, model, snap, ..
-        } = p;
+        let (ui, model, snap) = (p.ui, p.model, p.snap);
         let f = planned(snap);
         let u = f
             .and_then(|f| f.walker.history.last())

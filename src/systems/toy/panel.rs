@@ -132,9 +132,7 @@ impl SystemViews for ToyViews {
     }
 
     fn controls(&self, p: Panel<'_>) {
-        let Panel {
-            ui, snap, actions, ..
-        } = p;
+        let (ui, snap, actions) = (p.ui, p.snap, p.actions);
         controls(ui, toy(snap), actions);
     }
 
@@ -156,7 +154,7 @@ impl SystemViews for ToyViews {
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, _ppp: f32, title: &TitleFn) {
-        let Panel { snap, .. } = p;
+        let snap = p.snap;
         if let Some(f) = toy(snap) {
             for (rect, text) in super::view::view_titles(f, layout) {
                 title(&rect, text);
