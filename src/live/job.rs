@@ -119,8 +119,8 @@ impl<T> Job<T> {
     }
 
     /// The result once the job has finished (waits for it with `block`), with its label;
-    /// a thread that died without a result is the error "its thread stopped (panic)". The
-    /// slot is empty afterwards.
+    /// a thread that died without a result is the error "its thread stopped without a result
+    /// (panic)". The slot is empty afterwards.
     pub fn take(&mut self, block: bool) -> Option<(String, Result<T, String>)> {
         let got = self.0.as_ref()?.poll(block);
         let result = match got {

@@ -30,6 +30,14 @@ pub struct Status {
 }
 
 impl Status {
+    /// The text without the app's closing instruction ("…; press R to reset"): what a
+    /// command line that runs a live system says.
+    pub fn plain(&self) -> &str {
+        self.text
+            .rfind("; press R")
+            .map_or(self.text.as_str(), |i| &self.text[..i])
+    }
+
     /// An informational message.
     pub fn info(text: impl Into<String>) -> Self {
         Self {

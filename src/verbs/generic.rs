@@ -35,7 +35,8 @@ struct SimulateArgs {
     #[arg(long, value_parser = super::count(1, super::MAX_STEPS))]
     steps: usize,
     /// The start's offset from the cycle on its section, `name=value,…` by the section's
-    /// coordinates (their names as `analyze` prints them, without the unit).
+    /// coordinates (their names as `simulate` prints them, without the unit; default: none,
+    /// the cycle's own point — a scenario's start offset is the app's).
     #[arg(long, allow_hyphen_values = true)]
     perturb: Option<String>,
     /// Write every return as CSV.
@@ -190,6 +191,14 @@ fn simulate(sc: &LoadedScenario, a: &SimulateArgs) -> Result<()> {
     };
     let coords = returns.coords();
     let z_star = returns.fixed_point();
+    if coords.len() != z_star.len() || z_star.is_empty() {
+        bail!(
+            "{}: a section of {} coordinates ({} named) is not one simulate walks",
+            sc.source,
+            z_star.len(),
+            coords.len()
+        );
+    }
     let mut z = z_star.clone();
     if let Some(text) = &a.perturb {
         for (name, v) in
@@ -236,7 +245,8 @@ fn simulate(sc: &LoadedScenario, a: &SimulateArgs) -> Result<()> {
         });
     }
     let words = returns.words();
-    if let Some(path) = &a.csv {
+    // A walk that failed writes no file (its table says where it failed).
+    if let (Some(path), None) = (&a.csv, failed) {
         let mut cols = vec!["step".to_string()];
         cols.extend(coords.iter().map(|c| bare(c).to_string()));
         cols.push("distance".into());

@@ -150,7 +150,8 @@ fn the_generic_sweep_finds_the_period_doubling_and_the_fold_of_the_closed_form()
         "period doubling at {at} m, closed form {} m",
         cf.doubling_amplitude_m
     );
-    // Below the fold there is no bounce: the sweep loses it where cos θ* = 1.
+    // Below the fold there is no bounce: the sweep loses it where cos θ* = 1 (the phase is
+    // counted from −π/2, so θ* → 0 there is no cut for Newton).
     let json = sweep_json(0.0105, 0.0095, 11);
     let text = json.to_string();
     let lost = json["crossings"]
@@ -162,7 +163,7 @@ fn the_generic_sweep_finds_the_period_doubling_and_the_fold_of_the_closed_form()
         .unwrap_or_else(|| panic!("the bounce is not lost below the fold: {text}"));
     let at = lost["at"].as_f64().unwrap();
     assert!(
-        (at - cf.fold_amplitude_m).abs() < 2e-6,
+        (at - cf.fold_amplitude_m).abs() < 1e-8,
         "lost at {at} m, the fold at {} m",
         cf.fold_amplitude_m
     );

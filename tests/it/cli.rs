@@ -1234,3 +1234,22 @@ fn simulate_compass_json_is_its_csv_and_says_a_fall() {
     );
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+/// A command line that runs a live system (the planned compass's `simulate` steps the app's
+/// driver) says why it stopped in one line, without the app's "press R to reset".
+#[test]
+fn a_live_failure_on_the_command_line_names_no_app_key() {
+    let (code, _, err) = crate::common::orbitscope(&[
+        "simulate",
+        "--scenario",
+        "compass-planned",
+        "--steps",
+        "20",
+        "--perturb",
+        "dq1=0.5,dq2=2",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("simulation stopped at step 1"), "{err}");
+    assert!(!err.contains("press R"), "{err}");
+}

@@ -192,7 +192,7 @@ pub fn bounce(p: &BallParams) -> Result<crate::methods::continuation::PeriodicOr
 
 /// The period-1 bounce as every method reads it, with its physics checked: the ball comes
 /// down on the table (relative velocity < 0 before the impact), leaves it after (> 0), and
-/// stays above it in flight (sampled at a hundred points).
+/// stays above it in flight (sampled at 99 instants).
 pub fn cycle(p: &BallParams) -> Result<Cycle, String> {
     let orbit = bounce(p)?;
     let z = orbit.points[0];

@@ -1,8 +1,8 @@
 //! A ball bouncing on a table that moves up and down as s(t) = A sin ωt (Holmes 1982; the
 //! vibrating-table example of Guckenheimer & Holmes, §2.4): in flight ÿ = −g; when the ball
 //! meets the table moving towards it, v⁺ = −e v⁻ + (1 + e) ṡ (Newton's restitution law in the
-//! table's frame). The state is x = (y, v, θ) with the table's phase θ = ωt (kept in [0, 2π)
-//! at each impact), so the system is autonomous and its cycles are fixed points of the impact
+//! table's frame). The state is x = (y, v, θ) with the table's phase θ = ωt (kept in
+//! [−π/2, 3π/2) at each impact: [`wrap`]), so the system is autonomous and its cycles are fixed points of the impact
 //! map on the section {y = s(θ)} with coordinates z = (θ, v).
 //!
 //! The period-n cycle (one impact per n periods of the table) is known in closed form: the
@@ -105,7 +105,7 @@ impl BallParams {
 pub struct ClosedForm {
     /// The flight time T = 2πn/ω, s.
     pub flight_s: f64,
-    /// The impact phase θ* (the stable root, sin θ* ≥ 0), rad.
+    /// The impact phase θ* (the root born stable at the fold, sin θ* ≥ 0), rad.
     pub phase_rad: f64,
     /// The take-off velocity v* = gT/2, m/s.
     pub velocity_m_s: f64,
@@ -154,6 +154,14 @@ pub fn closed_form(p: &BallParams, n: usize) -> Option<ClosedForm> {
     })
 }
 
+/// The phase counted in [−π/2, 3π/2): the bounce's θ* (in [0, π]) and the saddle's near the
+/// fold (just below 0) lie away from the cut, so the impact map is smooth where Newton and the
+/// continuation walk.
+pub fn wrap(phase_rad: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, TAU};
+    (phase_rad + FRAC_PI_2).rem_euclid(TAU) - FRAC_PI_2
+}
+
 const GUARDS: [GuardInfo; 1] = [GuardInfo {
     name: "impact",
     direction: CrossingDirection::Decreasing,
@@ -190,11 +198,11 @@ impl HybridSystem<3> for BallSystem {
     fn guard_enabled(&self, _i: usize, x: &BallState) -> bool {
         x[1] < self.params.table_velocity_m_s(x[2])
     }
-    /// v⁺ = −e v⁻ + (1 + e) ṡ; the phase back into [0, 2π).
+    /// v⁺ = −e v⁻ + (1 + e) ṡ; the phase back into [−π/2, 3π/2).
     fn reset(&self, _i: usize, x: &BallState) -> BallState {
         let e = self.params.restitution;
         let v = -e * x[1] + (1.0 + e) * self.params.table_velocity_m_s(x[2]);
-        Vector3::new(x[0], v, x[2].rem_euclid(std::f64::consts::TAU))
+        Vector3::new(x[0], v, wrap(x[2]))
     }
     fn reset_jacobian(&self, _i: usize, x: &BallState) -> Matrix3<f64> {
         let p = &self.params;
@@ -272,10 +280,7 @@ pub fn exact_return(
             let v_minus = v - g * tau;
             let e = p.restitution;
             let v_plus = -e * v_minus + (1.0 + e) * p.table_velocity_m_s(phase);
-            return Some((
-                tau,
-                Vector2::new(phase.rem_euclid(std::f64::consts::TAU), v_plus),
-            ));
+            return Some((tau, Vector2::new(wrap(phase), v_plus)));
         }
         a = b;
         ga = gb;

@@ -1,4 +1,4 @@
-//! The ball's side panel: the start's offset (δθ, δv) from the bounce, a kick of the ball's
+//! The ball's side panel: the start's offset (δv, δθ) from the bounce, a kick of the ball's
 //! velocity, and its numbers (Newton's bounce against the closed form, the multipliers by both
 //! routes, the amplitudes of the fold and of the period doubling, the live iterate).
 //!

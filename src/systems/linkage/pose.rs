@@ -20,7 +20,7 @@ pub struct Chains {
 }
 
 impl Chains {
-    /// The links, points and shapes of `description` on its `model`.
+    /// The links, points, shapes and mass points of `description` on its `model`.
     pub fn of(model: &LinkageModel, description: &LinkageScenario) -> Self {
         let links = description.linkage.links.iter().enumerate();
         Self {

@@ -130,7 +130,7 @@ fn simulate(a: &SimulateArgs, name: &str, load: Loader) -> Result<()> {
         s.step_to_event();
         let f = frame(s.as_ref())?;
         if f.walker.fallen || f.walker.step_index == 0 {
-            bail!("{}", s.status().text);
+            bail!("{}", s.status().plain());
         }
         let x = CompassState::from(f.walker.state);
         rows.push(serde_json::json!({
