@@ -60,13 +60,16 @@ pub trait SystemViews: Sync {
     fn controls(&self, p: Panel<'_>);
     /// The system's own layer switches, after the common ones; none by default.
     fn layer_switches(&self, _p: Panel<'_>) {}
-    /// The state's names for the 3-D view's axes and where the model keeps the choice; `None`:
-    /// the system has no layers or 3-D view.
+    /// The state's names for the 3-D view's axes and where the model keeps the choice; `None`
+    /// (the default): the system has no layers or 3-D view.
     fn axes<'a>(
         &self,
         model: &'a mut UiModel,
         snap: Option<&Snapshot>,
-    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])>;
+    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
+        let _ = (model, snap);
+        None
+    }
     /// The Numbers panel.
     fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>);
     /// The views' titles and their own interactions (a click in a diagram, the 3-D camera).

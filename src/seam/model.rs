@@ -16,7 +16,7 @@ pub trait Model: Sync {
     /// The registry's name (the folder's, with dashes).
     const ID: &'static str;
     /// The menu entries it serves, each with its built-in scenario file, in menu order.
-    fn builtins(&self) -> &'static [Builtin];
+    const BUILTINS: &'static [Builtin];
     /// Further kinds a scenario file may name for this system (a user's linkage file).
     fn file_kinds(&self) -> &'static [Scenario] {
         &[]
@@ -81,7 +81,7 @@ impl<M: Model> System for M {
     }
 
     fn builtins(&self) -> &'static [Builtin] {
-        Model::builtins(self)
+        M::BUILTINS
     }
 
     fn file_kinds(&self) -> &'static [Scenario] {

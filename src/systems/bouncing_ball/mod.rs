@@ -47,10 +47,7 @@ pub static SYSTEM: BouncingBall = BouncingBall;
 impl Model for BouncingBall {
     type Config = BallConfig;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &scenario::BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &scenario::BUILTINS;
 
     fn read(
         &self,

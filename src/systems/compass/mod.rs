@@ -62,10 +62,7 @@ pub static SYSTEM: Compass = Compass;
 impl Model for Compass {
     type Config = CompassConfig;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &scenario::BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &scenario::BUILTINS;
 
     fn read(
         &self,

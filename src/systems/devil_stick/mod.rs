@@ -35,10 +35,7 @@ pub static SYSTEM: DevilStick = DevilStick;
 impl Model for DevilStick {
     type Config = StickConfig;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &scenario::BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &scenario::BUILTINS;
 
     fn read(
         &self,

@@ -99,10 +99,7 @@ pub static SYSTEM: KneedSystem = KneedSystem;
 impl Model for KneedSystem {
     type Config = KneedConfig;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &BUILTINS;
 
     fn read(
         &self,

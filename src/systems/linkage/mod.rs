@@ -84,10 +84,7 @@ pub static SYSTEM: Linkages = Linkages;
 impl Model for Linkages {
     type Config = LinkageConfig;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &BUILTINS;
 
     fn file_kinds(&self) -> &'static [Scenario] {
         &[FILE]

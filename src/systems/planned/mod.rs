@@ -47,10 +47,7 @@ pub static SYSTEM: PlannedCompass = PlannedCompass;
 impl Model for PlannedCompass {
     type Config = PlannedConfig;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &scenario::BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &scenario::BUILTINS;
 
     fn read(
         &self,

@@ -32,10 +32,7 @@ pub static SYSTEM: Toy = Toy;
 impl Model for Toy {
     type Config = ToySettings;
     const ID: &'static str = ID;
-
-    fn builtins(&self) -> &'static [Builtin] {
-        &scenario::BUILTINS
-    }
+    const BUILTINS: &'static [Builtin] = &scenario::BUILTINS;
 
     fn read(
         &self,

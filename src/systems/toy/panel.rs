@@ -136,14 +136,6 @@ impl SystemViews for ToyViews {
         controls(ui, toy(snap), actions);
     }
 
-    fn axes<'a>(
-        &self,
-        _model: &'a mut UiModel,
-        _snap: Option<&Snapshot>,
-    ) -> Option<(&'static [&'static str], &'a mut [usize; 3])> {
-        None
-    }
-
     fn numbers(&self, ui: &mut egui::Ui, _model: &UiModel, snap: Option<&Snapshot>) {
         match snap.and_then(|s| toy(Some(s)).map(|f| (s.t_s, f))) {
             Some((t_s, f)) => numbers(ui, t_s, f),
