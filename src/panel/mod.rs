@@ -50,6 +50,28 @@ pub struct Panel<'a> {
     pub actions: &'a mut Vec<UiAction>,
 }
 
+/// The Numbers panel of the system whose frame `F` the snapshot carries (`numbers` with the
+/// snapshot's time), or "no data yet".
+pub fn numbers_of<F: crate::seam::SystemFrame>(
+    ui: &mut egui::Ui,
+    snap: Option<&Snapshot>,
+    numbers: impl FnOnce(&mut egui::Ui, f64, &F),
+) {
+    match snap.and_then(|s| s.frame::<F>().map(|f| (s.t_s, f))) {
+        Some((t_s, f)) => numbers(ui, t_s, f),
+        None => {
+            ui.label("no data yet");
+        }
+    }
+}
+
+/// Paints each view's title in its rectangle.
+pub fn paint_titles(title: &TitleFn, titles: Vec<(RectPx, String)>) {
+    for (rect, text) in titles {
+        title(&rect, text);
+    }
+}
+
 /// A system's panels and the overlays of its views.
 pub trait SystemViews: Sync {
     /// The registry's name of the system ([`crate::registry::system_of`]).

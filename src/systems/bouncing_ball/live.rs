@@ -135,7 +135,7 @@ impl BallLive {
     /// The bounce by Newton shooting, with its closed form beside it.
     fn find_bounce(&mut self) {
         let p = self.config.params;
-        let (orbit, cycle) = match super::bounce(&p).and_then(|o| Ok((o, super::cycle(&p)?))) {
+        let orbit = match super::bounce(&p) {
             Ok(found) => found,
             Err(e) => {
                 self.cycle = None;
@@ -144,6 +144,7 @@ impl BallLive {
                 return;
             }
         };
+        let cycle = super::cycle_of(&p, &orbit);
         let z = orbit.points[0];
         let closed = closed_form(&p, 1);
         let flight = (0..=100)

@@ -191,7 +191,11 @@ pub fn bounce(p: &BallParams) -> Result<crate::methods::continuation::PeriodicOr
 /// down on the table (relative velocity < 0 before the impact), leaves it after (> 0), and
 /// stays above it in flight (sampled at 99 instants).
 pub fn cycle(p: &BallParams) -> Result<Cycle, String> {
-    let orbit = bounce(p)?;
+    Ok(cycle_of(p, &bounce(p)?))
+}
+
+/// [`cycle`] of a bounce Newton has found already.
+pub fn cycle_of(p: &BallParams, orbit: &crate::methods::continuation::PeriodicOrbit<2>) -> Cycle {
     let z = orbit.points[0];
     let period_s = orbit.step_durations_s[0];
     let mut unphysical = Vec::new();
@@ -212,13 +216,13 @@ pub fn cycle(p: &BallParams) -> Result<Cycle, String> {
             "the flight passes through the table at t = {t:.4} s"
         ));
     }
-    Ok(Cycle {
+    Cycle {
         period_s,
         start: vec![("phase_rad".into(), z[0]), ("v_m_s".into(), z[1])],
         multipliers: crate::seam::cycle::pairs(&orbit.multipliers),
         map: "the impact map, bounce to bounce".into(),
         unphysical: Some(unphysical),
-    })
+    }
 }
 
 /// The ball's impact map in plain numbers: what a basin walks.

@@ -117,19 +117,12 @@ impl SystemViews for BallViews {
     }
 
     fn numbers(&self, ui: &mut egui::Ui, _model: &UiModel, snap: Option<&Snapshot>) {
-        match snap.and_then(|s| ball(Some(s)).map(|f| (s.t_s, f))) {
-            Some((t_s, f)) => numbers(ui, t_s, f),
-            None => {
-                ui.label("no data yet");
-            }
-        }
+        crate::panel::numbers_of(ui, snap, numbers);
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, _ppp: f32, title: &TitleFn) {
         if let Some(f) = ball(p.snap) {
-            for (rect, text) in super::view::view_titles(f, layout) {
-                title(&rect, text);
-            }
+            crate::panel::paint_titles(title, super::view::view_titles(f, layout));
         }
     }
 
@@ -144,7 +137,7 @@ impl SystemViews for BallViews {
     }
 
     fn reset_help(&self) -> &'static str {
-        "R: restart just after an impact, the bounce's z* plus (δθ, δv)"
+        "R: restart just after an impact, the bounce's z* plus (δv, δθ)"
     }
 
     fn help(&self, ui: &mut egui::Ui) {

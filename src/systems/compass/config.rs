@@ -32,16 +32,20 @@ impl Default for CompassConfig {
     }
 }
 
+/// A perturbation (or kick) of the walker's state (q1, q̇1, q2, q̇2): the compass's and the
+/// planned compass's.
+pub const WALKER_PERTURBATION: [Axis; 4] = [
+    Axis::symmetric("δq1", "rad", 1.0, 0.001),
+    Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
+    Axis::symmetric("δq2", "rad", 1.0, 0.001),
+    Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
+];
+
 /// What the walker takes: a perturbation of (q1, q̇1, q2, q̇2) and the LQR weights of the
 /// actuated scenario on x⊥ = [I, y, ẏ] and the hip torque.
 pub static DESCRIPTOR: Descriptor = Descriptor {
     id: super::ID,
-    perturbation: &[
-        Axis::symmetric("δq1", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
-        Axis::symmetric("δq2", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
-    ],
+    perturbation: &WALKER_PERTURBATION,
     q: &[
         Axis::weight("Q on I", 0.01, 1000.0),
         Axis::weight("Q on y", 0.01, 1000.0),

@@ -80,12 +80,9 @@ impl SystemViews for StickViews {
     }
 
     fn numbers(&self, ui: &mut egui::Ui, model: &UiModel, snap: Option<&Snapshot>) {
-        match stick(snap) {
-            Some(f) => stick_numbers(ui, snap, f, model.show_timings),
-            None => {
-                ui.label("no data yet");
-            }
-        }
+        crate::panel::numbers_of(ui, snap, |ui, _, f| {
+            stick_numbers(ui, snap, f, model.show_timings)
+        });
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {

@@ -150,11 +150,7 @@ impl SystemViews for LinkageViews {
     }
 
     fn numbers(&self, ui: &mut egui::Ui, _model: &UiModel, snap: Option<&Snapshot>) {
-        let Some((t_s, f)) = snap.and_then(|s| linkage(Some(s)).map(|f| (s.t_s, f))) else {
-            ui.label("no data yet");
-            return;
-        };
-        numbers(ui, t_s, f);
+        crate::panel::numbers_of(ui, snap, numbers);
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {

@@ -1,7 +1,7 @@
 //! What the planned compass starts from and what it takes: its configuration
 //! ([`PlannedConfig`]) and its descriptor (the perturbation axes).
 
-use crate::seam::{Axis, Descriptor};
+use crate::seam::Descriptor;
 use crate::systems::compass::model::CompassParams;
 use crate::systems::compass::planner::VhcBasis;
 
@@ -37,12 +37,7 @@ impl Default for PlannedConfig {
 /// What the planned walker takes: a perturbation of its start (or a kick).
 pub static DESCRIPTOR: Descriptor = Descriptor {
     id: super::ID,
-    perturbation: &[
-        Axis::symmetric("δq1", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇1", "rad/s", 1.0, 0.001),
-        Axis::symmetric("δq2", "rad", 1.0, 0.001),
-        Axis::symmetric("δq̇2", "rad/s", 1.0, 0.001),
-    ],
+    perturbation: &crate::systems::compass::config::WALKER_PERTURBATION,
     q: &[],
     r: &[],
     parameters: &[],

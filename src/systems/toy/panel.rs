@@ -137,20 +137,13 @@ impl SystemViews for ToyViews {
     }
 
     fn numbers(&self, ui: &mut egui::Ui, _model: &UiModel, snap: Option<&Snapshot>) {
-        match snap.and_then(|s| toy(Some(s)).map(|f| (s.t_s, f))) {
-            Some((t_s, f)) => numbers(ui, t_s, f),
-            None => {
-                ui.label("no data yet");
-            }
-        }
+        crate::panel::numbers_of(ui, snap, numbers);
     }
 
     fn overlays(&self, p: Panel<'_>, layout: &Layout, _ppp: f32, title: &TitleFn) {
         let snap = p.snap;
         if let Some(f) = toy(snap) {
-            for (rect, text) in super::view::view_titles(f, layout) {
-                title(&rect, text);
-            }
+            crate::panel::paint_titles(title, super::view::view_titles(f, layout));
         }
     }
 
