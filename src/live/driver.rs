@@ -62,6 +62,11 @@ pub trait Driver<const N: usize>: Send {
         let _ = scenario;
         false
     }
+    /// Whether the driver can show `scenario` ([`LiveSystem::serves`]); true by default.
+    fn serves(&self, scenario: Scenario) -> bool {
+        let _ = scenario;
+        true
+    }
     /// Takes the results of finished background jobs (waits for them with `block`): true
     /// when one arrived.
     fn poll_jobs(&mut self, block: bool) -> bool {
@@ -105,6 +110,10 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
         if !self.driver.enter(scenario) {
             self.reset();
         }
+    }
+
+    fn serves(&self, scenario: Scenario) -> bool {
+        self.driver.serves(scenario)
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {
@@ -215,6 +224,10 @@ impl LiveSystem for Unstarted {
     }
     fn frame(&self) -> Arc<dyn SystemFrame> {
         self.frame.clone()
+    }
+    /// Nothing is shown: any scenario is started anew (a file mended since, say).
+    fn serves(&self, _scenario: Scenario) -> bool {
+        false
     }
     fn save(&self, _configs: &mut SystemConfigs) {}
 }

@@ -42,6 +42,13 @@ pub trait LiveSystem: Send {
         let _ = scenario;
         self.reset();
     }
+    /// Whether this running system can show `scenario`, one of its system's menu entries
+    /// (by [`Self::enter`]); false (a linkage of another file) has the shell save it and start
+    /// the system anew on `scenario`. True by default.
+    fn serves(&self, scenario: Scenario) -> bool {
+        let _ = scenario;
+        true
+    }
     /// Applies a command of this system.
     fn apply(&mut self, cmd: &Command) -> Handled;
     /// Simulates `dt_s` seconds, recording history and events; a failure (a fall, a drop)

@@ -150,30 +150,31 @@ impl Session {
         }
     }
 
-    /// Shows `scenario`: the system serving it is resumed if it was started before (and
-    /// restarted on its cycle), else started.
+    /// Shows `scenario`: the system serving it is resumed if it was started before and can
+    /// show it (and restarted on its cycle), else started from the saved configuration.
     fn switch_to(&mut self, scenario: Scenario) {
         let id = registry::system_of(scenario);
         let current = registry::system_of(self.scenario);
         self.scenario = scenario;
-        if id == current {
-            self.active.enter(scenario);
-        } else {
-            self.active.save(&mut self.config.systems);
+        self.active.save(&mut self.config.systems);
+        let mut fresh = false;
+        if id != current {
             let resumed = self
                 .parked
                 .iter()
                 .position(|(name, _)| *name == id)
                 .map(|k| self.parked.swap_remove(k).1);
-            let next = match resumed {
-                Some(mut sys) => {
-                    sys.enter(scenario);
-                    sys
-                }
-                None => registry::start(scenario, &self.config.systems),
-            };
+            fresh = resumed.is_none();
+            let next = resumed.unwrap_or_else(|| registry::start(scenario, &self.config.systems));
             let left = std::mem::replace(&mut self.active, next);
             self.parked.push((current, left));
+        }
+        if !fresh {
+            if self.active.serves(scenario) {
+                self.active.enter(scenario);
+            } else {
+                self.active = registry::start(scenario, &self.config.systems);
+            }
         }
         if !self.active.can_run() {
             self.playing = false;

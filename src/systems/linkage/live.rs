@@ -2,10 +2,10 @@
 //! a user's file) started on its period-1 gait plus a perturbation, walking strike after
 //! strike, with the distance to the gait on the post-strike section after each one.
 //!
-//! The live system is [`LinkageLive`]: it keeps the scenarios' descriptions and runs a
-//! [`Walker`] of the scenario's number of links (1 to [`MAX_LINKS`]; the state's size is a
-//! type parameter, so the integrator and the field stay allocation-free), rebuilt when the
-//! menu switches between linkage scenarios.
+//! [`start`] runs a [`Walker`] of the scenario's number of links (1 to [`MAX_LINKS`]; the
+//! state's size is a type parameter, so the integrator and the field stay allocation-free);
+//! another linkage scenario of the menu is another walker, started by the shell from the
+//! saved configuration.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -29,9 +29,7 @@ use crate::live::{
     push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
-use crate::seam::{
-    Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemFrame,
-};
+use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
 
 /// History kept, samples.
 const HISTORY_LEN: usize = 3000;
@@ -49,35 +47,17 @@ const MAX_STEP_S: f64 = 20.0;
 /// Strikes per start of the app's basin.
 pub const APP_BASIN_STRIKES: usize = 30;
 
-/// The live linkage: the scenario shown and its walker.
-pub struct LinkageLive {
-    config: LinkageConfig,
-    scenario: Scenario,
-    walker: Box<dyn LiveSystem>,
-}
-
-impl LinkageLive {
-    /// The linkage of `scenario` (its file from `config`, else its built-in).
-    pub fn new(scenario: Scenario, config: &LinkageConfig) -> Self {
-        Self {
-            config: config.clone(),
-            scenario,
-            walker: start_walker(scenario, config),
-        }
-    }
-}
-
-/// The walker of `scenario`'s description, or a stopped placeholder that says why not.
-fn start_walker(scenario: Scenario, config: &LinkageConfig) -> Box<dyn LiveSystem> {
+/// The walker of `scenario`'s description (its file from `config`, else its built-in), or a
+/// stopped placeholder that says why not.
+pub fn start(scenario: Scenario, config: &LinkageConfig) -> Box<dyn LiveSystem> {
     let d = match config.description(scenario) {
         Ok(d) => d,
         Err(e) => return failed(scenario, e),
     };
-    let perturbation = &config.perturbation;
     let made: Result<Box<dyn LiveSystem>, String> = match d.linkage.links.len() {
-        1 => Walker::<1, 2, 1>::new(scenario, d, perturbation).map(|w| Box::new(Live::new(w)) as _),
-        2 => Walker::<2, 4, 3>::new(scenario, d, perturbation).map(|w| Box::new(Live::new(w)) as _),
-        3 => Walker::<3, 6, 5>::new(scenario, d, perturbation).map(|w| Box::new(Live::new(w)) as _),
+        1 => Walker::<1, 2, 1>::new(scenario, d, config).map(|w| Box::new(Live::new(w)) as _),
+        2 => Walker::<2, 4, 3>::new(scenario, d, config).map(|w| Box::new(Live::new(w)) as _),
+        3 => Walker::<3, 6, 5>::new(scenario, d, config).map(|w| Box::new(Live::new(w)) as _),
         n => Err(format!(
             "the app walks linkages of 1 to {MAX_LINKS} links; {} has {n}",
             scenario.name()
@@ -86,70 +66,11 @@ fn start_walker(scenario: Scenario, config: &LinkageConfig) -> Box<dyn LiveSyste
     made.unwrap_or_else(|e| failed(scenario, e))
 }
 
-impl LiveSystem for LinkageLive {
-    fn descriptor(&self) -> &'static Descriptor {
-        self.walker.descriptor()
-    }
-    fn playback(&self) -> &dyn Playback {
-        self.walker.playback()
-    }
-    fn playback_mut(&mut self) -> &mut dyn Playback {
-        self.walker.playback_mut()
-    }
-    fn enter(&mut self, scenario: Scenario) {
-        if scenario == self.scenario {
-            self.walker.reset();
-        } else {
-            save_walker(self.walker.as_ref(), &mut self.config);
-            self.scenario = scenario;
-            self.walker = start_walker(scenario, &self.config);
-        }
-    }
-    fn apply(&mut self, cmd: &Command) -> Handled {
-        self.walker.apply(cmd)
-    }
-    fn simulate(&mut self, dt_s: f64) {
-        self.walker.simulate(dt_s);
-    }
-    fn step_to_event(&mut self) {
-        self.walker.step_to_event();
-    }
-    fn reset(&mut self) {
-        self.walker.reset();
-    }
-    fn can_run(&self) -> bool {
-        self.walker.can_run()
-    }
-    fn poll_jobs(&mut self, block: bool) {
-        self.walker.poll_jobs(block);
-    }
-    fn take_news(&mut self) -> bool {
-        self.walker.take_news()
-    }
-    fn frame(&self) -> Arc<dyn SystemFrame> {
-        self.walker.frame()
-    }
-    fn save(&self, config: &mut crate::seam::SystemConfigs) {
-        let mut c = self.config.clone();
-        save_walker(self.walker.as_ref(), &mut c);
-        config.set(c);
-    }
-}
-
-/// Merges what `walker` saves (its perturbation, its description) into `config`.
-fn save_walker(walker: &dyn LiveSystem, config: &mut LinkageConfig) {
-    let mut c = crate::seam::SystemConfigs::default();
-    walker.save(&mut c);
-    let saved: LinkageConfig = c.get();
-    config.perturbation = saved.perturbation;
-    for (s, d) in saved.files {
-        config.set_file_arc(s, d);
-    }
-}
-
 /// The walker of a linkage with N links (state size S = 2N, section coordinates M = 2N − 1).
 struct Walker<const N: usize, const S: usize, const M: usize> {
     scenario: Scenario,
+    /// The configuration started from: the other scenarios' files, saved with this one's.
+    config: LinkageConfig,
     description: Arc<LinkageScenario>,
     sys: Arc<LinkageSystem<N>>,
     section: Option<PostStrike<N>>,
@@ -289,18 +210,20 @@ where
     LinkageSystem<N>: LinkageGait<N, S, M> + Sync + Plannable<S>,
     PostStrike<N>: Section<S, M> + Sync,
 {
-    /// The walker of `description` on its gait (found from the file's guess) plus
-    /// `perturbation` (used when it has S components). A gait that cannot be found is said in
-    /// the status; the walker then waits, stopped.
+    /// The walker of `description` on its gait (found from the file's guess) plus the
+    /// perturbation of `config` (used when it has S components). A gait that cannot be found
+    /// is said in the status; the walker then waits, stopped.
     fn new(
         scenario: Scenario,
         description: Arc<LinkageScenario>,
-        perturbation: &[f64],
+        config: &LinkageConfig,
     ) -> Result<Self, String> {
+        let perturbation = &config.perturbation;
         let sys = Arc::new(scenario_system::<N>(&description)?);
         let chains = Chains::of(sys.model(), &description);
         let mut w = Self {
             scenario,
+            config: config.clone(),
             description,
             sys,
             section: None,
@@ -828,11 +751,16 @@ where
         Arc::new(frame)
     }
 
+    /// Another linkage scenario is another walker: the shell saves this one and starts anew.
+    fn serves(&self, scenario: Scenario) -> bool {
+        scenario == self.scenario
+    }
+
     fn save(&self, config: &mut crate::seam::SystemConfigs) {
-        config.set(LinkageConfig {
-            files: vec![(self.scenario, self.description.clone())],
-            perturbation: self.perturbation.to_vec(),
-        });
+        let mut c = self.config.clone();
+        c.set_file_arc(self.scenario, self.description.clone());
+        c.perturbation = self.perturbation.to_vec();
+        config.set(c);
     }
 }
 

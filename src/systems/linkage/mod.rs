@@ -2,7 +2,7 @@
 //! from which the equations of motion are derived ([`model`]), the foot strike and its impact
 //! map ([`hybrid`]), the `[linkage]` scenario section ([`scenario`]), the gait on the
 //! post-strike section ([`gait`]), the slope family ([`continuation`]), the live walker
-//! ([`LinkageLive`]), its frame, views and panel, and its commands ([`cli`]).
+//! (`live.rs`), its frame, views and panel, and its commands ([`cli`]).
 //!
 //! The menu lists the built-in linkages (`compass-linkage`, `rimless-wheel`,
 //! `simplest-walker`); a user's file says `kind = "linkage"` (or the name of a built-in it
@@ -37,7 +37,7 @@ pub mod view;
 
 pub use config::{LinkageConfig, descriptor};
 pub use frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};
-pub use live::{GAIT_TOL, LIVE_TOL, LinkageLive};
+pub use live::{GAIT_TOL, LIVE_TOL};
 
 use crate::seam::{Builtin, Cycle, LiveSystem, Model, Scenario, ScenarioError, ScenarioFile};
 
@@ -229,6 +229,6 @@ impl Model for Linkages {
     }
 
     fn start(&self, scenario: Scenario, c: LinkageConfig) -> Box<dyn LiveSystem> {
-        Box::new(LinkageLive::new(scenario, &c))
+        live::start(scenario, &c)
     }
 }
