@@ -15,6 +15,12 @@ use crate::seam::{
 /// The player of a driver.
 pub type PlayerOf<D, const N: usize> = Player<N, <D as Driver<N>>::Sample, <D as Driver<N>>::Trail>;
 
+/// A driver's motion and the plant that plays it (or why there is none), from [`Driver::split`].
+pub type Parts<'a, D, const N: usize> = (
+    &'a mut PlayerOf<D, N>,
+    Result<<D as Driver<N>>::Plant<'a>, &'static str>,
+);
+
 /// What a system supplies to run live under [`Live`] (state size `N`).
 pub trait Driver<const N: usize>: Send {
     /// A history sample.
@@ -30,15 +36,12 @@ pub trait Driver<const N: usize>: Send {
     /// The motion.
     fn player(&self) -> &PlayerOf<Self, N>;
     /// The motion, to change it.
-    fn player_mut(&mut self) -> &mut PlayerOf<Self, N>;
+    fn player_mut(&mut self) -> &mut PlayerOf<Self, N> {
+        self.split().0
+    }
     /// The motion and the plant that plays it; while there is none (no cycle yet, no model),
     /// why not, completing "nothing to kick: …".
-    fn split(
-        &mut self,
-    ) -> (
-        &mut PlayerOf<Self, N>,
-        Result<Self::Plant<'_>, &'static str>,
-    );
+    fn split(&mut self) -> Parts<'_, Self, N>;
     /// There is a plant to play (what [`Self::split`] would give).
     fn ready(&self) -> bool {
         true

@@ -11,7 +11,7 @@ pub mod job;
 pub mod player;
 pub mod rewind;
 
-pub use driver::{Driver, Live, PlayerOf, Unstarted};
+pub use driver::{Driver, Live, Parts, PlayerOf, Unstarted};
 pub use job::{BackgroundJob, BasinJob, Job, JobPoll};
 pub use player::{Failure, Held, Motion, Plant, Player, Ran, Segment};
 pub use rewind::Rewind;

@@ -11,7 +11,9 @@ use super::config::{BallConfig, DESCRIPTOR};
 use super::frame::{BallCycleView, BallFrame, BallSample};
 use super::model::{AfterImpact, BallState, BallSystem, closed_form};
 use crate::dynamics::{SimError, SimOptions};
-use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::live::{
+    Driver, Failure, Held, Live, Motion, Parts, Plant, Player, Ran, Segment, push_bounded,
+};
 use crate::methods::poincare::Section;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemConfigs, SystemFrame};
 
@@ -234,16 +236,7 @@ impl Driver<3> for BallLive {
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<3, BallSample, Trail> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<3, BallSample, Trail>,
-        Result<Ball<'_>, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, 3> {
         let ball = Ball {
             sys: BallSystem {
                 params: self.config.params,

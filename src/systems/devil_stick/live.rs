@@ -13,7 +13,9 @@ use super::cycle_view::cycle_view;
 use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample};
 use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
-use crate::live::{BasinJob, Driver, Failure, Job, Live, Motion, Plant, Player, Ran, Segment};
+use crate::live::{
+    BasinJob, Driver, Failure, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+};
 use crate::methods::basin::{BasinPicture, Slice};
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, StatusLevel, SystemFrame};
@@ -385,16 +387,7 @@ impl Driver<6> for StickLive {
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<6, StickSample, ()> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<6, StickSample, ()>,
-        Result<Stick<'_>, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, 6> {
         let mode = self.mode();
         let plant = self.ctrl.as_ref().map(|ctrl| Stick { ctrl, mode });
         (

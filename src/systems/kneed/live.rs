@@ -11,7 +11,9 @@ use nalgebra::Vector3;
 
 use super::model::{HEEL_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use crate::dynamics::{SimError, SimOptions};
-use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::live::{
+    Driver, Failure, Held, Live, Motion, Parts, Plant, Player, Ran, Segment, push_bounded,
+};
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
 use crate::systems::linkage::frame::{LinkageFrame, LinkageGaitView, LinkageSample};
@@ -299,16 +301,7 @@ impl Driver<7> for KneedLive {
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<7, LinkageSample, Trail> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<7, LinkageSample, Trail>,
-        Result<Knee<'_>, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, 7> {
         let (player, knee) = self.knee();
         (player, knee.ok_or("there is no walker"))
     }

@@ -12,7 +12,9 @@ use super::config::{DESCRIPTOR, MAX_CYCLE, ToySettings};
 use super::frame::{ToyCycleView, ToyFrame, ToySample};
 use super::planner::plan_toy_cycle;
 use crate::dynamics::SimOptions;
-use crate::live::{Driver, Failure, Held, Live, Motion, Plant, Player, Ran, Segment, push_bounded};
+use crate::live::{
+    Driver, Failure, Held, Live, Motion, Parts, Plant, Player, Ran, Segment, push_bounded,
+};
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
 use crate::systems::toy::model::{ToyState, ToySystem};
 
@@ -210,16 +212,7 @@ impl Driver<2> for ToyLive {
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<2, ToySample, VecDeque<f64>> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<2, ToySample, VecDeque<f64>>,
-        Result<Toy, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, 2> {
         (&mut self.player, Ok(Toy))
     }
 
