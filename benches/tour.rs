@@ -2,7 +2,8 @@
 //! step's `Load` — the session built for the step's scenario (its cycle solved), the step's
 //! commands applied and the first snapshot published ("switch"), and, for systems that plan on
 //! a thread of their own (the devil stick, the planned compass), until that plan has arrived
-//! ("ready").
+//! ("ready"); and "revisit": the app's path, one session that has shown every step once and
+//! goes back to a step — its `Load` resumes the system kept with that configuration.
 
 use std::hint::black_box;
 
@@ -48,6 +49,45 @@ fn benches(c: &mut Criterion) {
                 }
                 s.finish_jobs();
                 black_box(s.snapshot())
+            })
+        });
+    }
+    // The app's path: the worker's one session, every step shown once (plans done), then a
+    // switch back to each step.
+    let mut s = Session::new(t.steps[0].config.clone());
+    let show = |s: &mut Session, step: &orbitscope::panel::tour::TourStep| {
+        s.apply(orbitscope::seam::Command::Load(Box::new(
+            step.config.clone(),
+        )));
+        for cmd in &step.commands {
+            s.apply(cmd.clone());
+        }
+        black_box(s.snapshot());
+    };
+    for step in &t.steps {
+        show(&mut s, step);
+        s.finish_jobs();
+    }
+    let mut seen = std::collections::HashSet::new();
+    for (k, step) in t.steps.iter().enumerate() {
+        if !seen.insert(step.config.scenario.name()) {
+            continue;
+        }
+        let other = &t.steps[(k + 1) % t.steps.len()];
+        g.bench_function(format!("revisit/{}", step.config.scenario.name()), |b| {
+            b.iter_custom(|n| {
+                let mut total = std::time::Duration::ZERO;
+                // (Each step's own background work, a diagram or a basin, waited for outside
+                // the timing, as in "switch".)
+                for _ in 0..n {
+                    show(&mut s, other);
+                    s.finish_jobs();
+                    let started = std::time::Instant::now();
+                    show(&mut s, step);
+                    total += started.elapsed();
+                    s.finish_jobs();
+                }
+                total
             })
         });
     }

@@ -160,6 +160,9 @@ impl<C> Config for C where
 trait StoredConfig: Send + Sync + RefUnwindSafe + UnwindSafe + fmt::Debug {
     fn as_any(&self) -> &dyn Any;
     fn same(&self, other: &dyn StoredConfig) -> bool;
+    /// Equal to the configuration of its type in `configs` (that type's default where none
+    /// is set).
+    fn same_in(&self, configs: &SystemConfigs) -> bool;
 }
 
 impl<C: Config> StoredConfig for C {
@@ -168,6 +171,9 @@ impl<C: Config> StoredConfig for C {
     }
     fn same(&self, other: &dyn StoredConfig) -> bool {
         other.as_any().downcast_ref::<C>() == Some(self)
+    }
+    fn same_in(&self, configs: &SystemConfigs) -> bool {
+        *self == configs.get::<C>()
     }
 }
 
@@ -202,6 +208,12 @@ impl SystemConfigs {
         let mut c = self.get::<C>();
         change(&mut c);
         self.set(c);
+    }
+
+    /// Every configuration set here equals the one of its type in `other` (that type's
+    /// default where `other` sets none): what these configure, `other` configures alike.
+    pub fn agree_with(&self, other: &SystemConfigs) -> bool {
+        self.entries.iter().all(|e| e.same_in(other))
     }
 
     /// These configurations with `config` set.

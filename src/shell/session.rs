@@ -1,7 +1,13 @@
 //! The live shell: one [`Session`] runs the [`LiveSystem`] of the scenario shown — playback
 //! (play, pause, step, speed), the snapshot sequence and scenario switching are the shell's;
-//! the motion is the system's. A system left by a scenario switch is kept, so switching back
-//! finds it planned and designed (and restarts it on its cycle).
+//! the motion is the system's.
+//!
+//! Every switch starts clean: the scenario picked from the menu starts from its own file's
+//! values (the loaded file's from the file), a [`Command::Load`] from the configuration given,
+//! with a fresh status, no fall, the configured perturbation and no held event. A system left
+//! by a switch is kept (up to [`PARKED_MAX`]) with the configuration it had, and a switch to
+//! the same configuration resumes it, restarted on its cycle — planned and designed once, not
+//! at every tour step.
 
 use crate::registry;
 use crate::seam::{
@@ -11,6 +17,15 @@ use crate::seam::{
 
 /// Longest simulated time per advance, s (a stalled UI does not make the system jump).
 const MAX_ADVANCE_S: f64 = 0.25;
+/// Systems kept after a switch (each with its plan and its design), the oldest dropped first.
+pub const PARKED_MAX: usize = 8;
+
+/// A system left by a switch, with the configuration it would save.
+struct Parked {
+    scenario: Scenario,
+    configs: SystemConfigs,
+    system: Box<dyn LiveSystem>,
+}
 impl Default for SessionConfig {
     fn default() -> Self {
         Self {
@@ -27,10 +42,10 @@ pub struct Session {
     scenario: Scenario,
     /// The system of the scenario shown.
     active: Box<dyn LiveSystem>,
-    /// Systems left by a scenario switch, by registry name.
-    parked: Vec<(&'static str, Box<dyn LiveSystem>)>,
-    /// What a system not started yet starts from (and settings kept for it).
-    config: SessionConfig,
+    /// Systems left by a switch, the latest last.
+    parked: Vec<Parked>,
+    /// The configuration loaded: the loaded file's scenario starts from it when picked.
+    origin: SessionConfig,
     playing: bool,
     speed: f64,
     seq: u64,
@@ -44,14 +59,10 @@ impl Session {
         let mut s = Self {
             scenario: config.scenario,
             playing: config.playing,
-            speed: if config.speed.is_finite() {
-                config.speed.clamp(MIN_SPEED, MAX_SPEED)
-            } else {
-                1.0
-            },
+            speed: Self::speed_of(config.speed),
             active,
             parked: Vec::new(),
-            config,
+            origin: config,
             seq: 0,
         };
         if !s.active.can_run() {
@@ -68,7 +79,11 @@ impl Session {
     /// Applies a command. [`Command::Shutdown`] is the worker's business and is ignored here.
     pub fn apply(&mut self, cmd: Command) {
         match cmd {
-            Command::SetScenario(s) => self.switch_to(s),
+            Command::SetScenario(s) => {
+                let systems = self.own_config(s);
+                self.show(s, systems);
+                self.playing = self.active.can_run();
+            }
             Command::Play => self.playing = self.active.can_run(),
             Command::Pause => self.playing = false,
             Command::TogglePlay => {
@@ -97,9 +112,10 @@ impl Session {
                 self.seek_event(t_s, after);
             }
             Command::Load(config) => {
-                let seq = self.seq;
-                *self = Session::new(*config);
-                self.seq = seq;
+                self.show(config.scenario, config.systems.clone());
+                self.speed = Self::speed_of(config.speed);
+                self.playing = config.playing && self.active.can_run();
+                self.origin = *config;
             }
             Command::Shutdown => {}
             Command::DebugPanic => panic!("debug panic requested"),
@@ -150,35 +166,61 @@ impl Session {
         }
     }
 
-    /// Shows `scenario`: the system serving it is resumed if it was started before and can
-    /// show it (and restarted on its cycle), else started from the saved configuration.
-    fn switch_to(&mut self, scenario: Scenario) {
+    /// A speed factor in range (1 if not finite).
+    fn speed_of(speed: f64) -> f64 {
+        if speed.is_finite() {
+            speed.clamp(MIN_SPEED, MAX_SPEED)
+        } else {
+            1.0
+        }
+    }
+
+    /// The values `scenario` starts from when picked from the menu: the loaded file's for its
+    /// scenario, a built-in's own file's for a built-in.
+    fn own_config(&self, scenario: Scenario) -> SystemConfigs {
+        if scenario != self.origin.scenario
+            && let Ok(l) = crate::scenario::load(scenario.name())
+            && l.kind == scenario
+        {
+            return l.systems;
+        }
+        self.origin.systems.clone()
+    }
+
+    /// Shows `scenario` configured by `systems`: a kept system of the same configuration that
+    /// can show it is resumed and restarted on its cycle, else the system starts anew.
+    fn show(&mut self, scenario: Scenario, systems: SystemConfigs) {
+        let mut configs = SystemConfigs::default();
+        self.active.save(&mut configs);
         let id = registry::system_of(scenario);
-        let current = registry::system_of(self.scenario);
-        self.scenario = scenario;
-        self.active.save(&mut self.config.systems);
-        let mut fresh = false;
-        if id != current {
-            let resumed = self
+        let fits = |shown: Scenario, saved: &SystemConfigs, sys: &dyn LiveSystem| {
+            registry::system_of(shown) == id && saved.agree_with(&systems) && sys.serves(scenario)
+        };
+        if fits(self.scenario, &configs, self.active.as_ref()) {
+            self.active.enter(scenario);
+        } else {
+            let kept = self
                 .parked
                 .iter()
-                .position(|(name, _)| *name == id)
-                .map(|k| self.parked.swap_remove(k).1);
-            fresh = resumed.is_none();
-            let next = resumed.unwrap_or_else(|| registry::start(scenario, &self.config.systems));
-            let left = std::mem::replace(&mut self.active, next);
-            self.parked.push((current, left));
-        }
-        if !fresh {
-            if self.active.serves(scenario) {
-                self.active.enter(scenario);
-            } else {
-                self.active = registry::start(scenario, &self.config.systems);
+                .rposition(|p| fits(p.scenario, &p.configs, p.system.as_ref()));
+            let next = match kept {
+                Some(k) => {
+                    let mut sys = self.parked.remove(k).system;
+                    sys.enter(scenario);
+                    sys
+                }
+                None => registry::start(scenario, &systems),
+            };
+            self.parked.push(Parked {
+                scenario: self.scenario,
+                configs,
+                system: std::mem::replace(&mut self.active, next),
+            });
+            if self.parked.len() > PARKED_MAX {
+                self.parked.remove(0);
             }
         }
-        if !self.active.can_run() {
-            self.playing = false;
-        }
+        self.scenario = scenario;
     }
 
     /// Shows the instant `t_s` (clamped to the recorded span): back to the checkpoint before
@@ -280,10 +322,7 @@ impl Session {
 
     /// The configuration that recreates this session.
     pub fn config(&self) -> SessionConfig {
-        let mut c = self.config.clone();
-        for (_, sys) in &self.parked {
-            sys.save(&mut c.systems);
-        }
+        let mut c = self.origin.clone();
         self.active.save(&mut c.systems);
         c.scenario = self.scenario;
         c.playing = self.playing;

@@ -222,15 +222,15 @@ fn a_users_linkage_file_opens_and_the_menu_switches_between_linkages() {
     assert!(s.snapshot().frame::<LinkageFrame>().is_none());
     s.apply(Command::SetScenario(RIMLESS_WHEEL));
     assert_eq!(frame(&mut s).dof, 1);
-    // Each linkage keeps what it was given: the built-in wheel's new slope and the user's file
-    // survive switching between them and through another system.
+    // A pick from the menu starts from the scenario's own file: the built-in wheel's slope
+    // changed here is back to its file's, and the user's file keeps its own.
     s.apply(Command::SetSlope { slope_rad: 0.09 });
     assert_eq!(frame(&mut s).slope_rad, 0.09);
     s.apply(Command::SetScenario(FILE));
     assert_eq!(frame(&mut s).slope_rad, 0.1);
     s.apply(Command::SetScenario(orbitscope::systems::compass::PASSIVE));
     s.apply(Command::SetScenario(RIMLESS_WHEEL));
-    assert_eq!(frame(&mut s).slope_rad, 0.09);
+    assert_eq!(frame(&mut s).slope_rad, 0.08);
     s.apply(Command::SetScenario(FILE));
     let f = frame(&mut s);
     assert_eq!((f.source.as_str(), f.slope_rad), ("linkage", 0.1));

@@ -37,6 +37,7 @@ mod shard;
 mod simplest_walker;
 mod stick_app;
 mod svg;
+mod switching;
 mod torso_biped;
 mod tour;
 mod toy_app;

@@ -230,7 +230,8 @@ fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
         [10.0, 10.0]
     );
 
-    // Compass settings are answered, not applied; switching scenarios keeps both systems.
+    // Compass settings are answered, not applied; a pick from the menu starts the stick
+    // clean, from its own file's weights.
     s.apply(Command::SetSlope { slope_rad: 0.05 });
     assert_eq!(s.snapshot().status.level, StatusLevel::Warning);
     s.apply(Command::SetScenario(orbitscope::systems::compass::PASSIVE));
@@ -239,11 +240,16 @@ fn gains_redesign_on_the_same_cycle_and_bad_gains_are_refused() {
     s.apply(Command::SetScenario(
         orbitscope::systems::devil_stick::SCENARIO,
     ));
+    s.finish_jobs();
     let snap = s.snapshot();
-    assert_eq!(
-        snap.stick().unwrap().controller.as_ref().unwrap().r,
-        [10.0, 10.0]
-    );
+    let own = orbitscope::scenario::load("devil-stick")
+        .unwrap()
+        .config::<orbitscope::systems::devil_stick::StickConfig>()
+        .scenario
+        .weights
+        .r;
+    assert_ne!(own, [10.0, 10.0]);
+    assert_eq!(snap.stick().unwrap().controller.as_ref().unwrap().r, own);
 }
 
 #[test]

@@ -212,7 +212,7 @@ fn the_descriptor_refuses_what_the_toy_does_not_take() {
 }
 
 #[test]
-fn switching_to_the_toy_and_back_keeps_the_walker_and_the_toy() {
+fn switching_to_the_toy_and_back_resumes_the_walker_and_starts_the_toy_clean() {
     let mut s = Session::new(SessionConfig::default());
     let te = s.snapshot().walker().gait.clone().unwrap().period_s;
     run_ticks(&mut s, 1.0);
@@ -228,17 +228,25 @@ fn switching_to_the_toy_and_back_keeps_the_walker_and_the_toy() {
     assert_eq!(snap.walker().gait.as_ref().unwrap().period_s, te);
     assert_eq!(snap.walker().gait_solves, 1);
     assert_eq!(snap.t_s, 0.0);
-    // The toy's settings survive the round trip in the session's configuration.
+    // A pick from the menu starts clean: the toy's own file's perturbation, not the one
+    // left behind (issue 35: a leftover offset applied at the next reset).
     s.apply(Command::SetScenario(orbitscope::systems::toy::SCENARIO));
     s.apply(Command::SetPerturbation { dx: vec![-0.02] });
-    s.apply(Command::SetScenario(orbitscope::systems::compass::PASSIVE));
-    assert_eq!(
+    let perturbation = |s: &Session| {
         s.config()
             .systems
             .get::<orbitscope::systems::toy::ToySettings>()
-            .perturbation_rad_s,
-        -0.02
-    );
+            .perturbation_rad_s
+    };
+    assert_eq!(perturbation(&s), -0.02);
+    s.apply(Command::SetScenario(orbitscope::systems::compass::PASSIVE));
+    s.apply(Command::SetScenario(orbitscope::systems::toy::SCENARIO));
+    let own = orbitscope::scenario::load("toy")
+        .unwrap()
+        .config::<orbitscope::systems::toy::ToySettings>()
+        .perturbation_rad_s;
+    assert_ne!(own, -0.02);
+    assert_eq!(perturbation(&s), own);
 }
 
 #[test]

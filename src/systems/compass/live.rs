@@ -14,7 +14,8 @@ use super::frame::{CompassFrame, ControllerView, GaitView, Sample, WalkerPose};
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{SimError, SimOptions};
 use crate::live::{
-    BasinJob, Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, push_bounded,
+    BasinJob, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    push_bounded,
 };
 use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
 use crate::methods::poincare::ReturnOptions;
@@ -572,16 +573,7 @@ impl Driver<4> for CompassLive {
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<4, Sample, Trail> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<4, Sample, Trail>,
-        Result<Walk<'_>, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, 4> {
         let (player, walk) = self.walk();
         (player, walk.ok_or("there is no walker"))
     }
@@ -590,11 +582,19 @@ impl Driver<4> for CompassLive {
         self.model.is_some()
     }
 
+    /// The actuated entry designs its controller (its status says how it came out); the
+    /// passive one drops it; either is then reset (the same entry keeps its design).
     fn enter(&mut self, scenario: Scenario) -> bool {
-        self.actuated = scenario == super::ACTUATED;
-        self.redesign();
-        self.reset_keeping_status();
-        true
+        let actuated = scenario == super::ACTUATED;
+        let redesigned = actuated && !self.actuated;
+        if actuated != self.actuated {
+            self.actuated = actuated;
+            self.redesign();
+        }
+        if redesigned {
+            self.reset_keeping_status();
+        }
+        redesigned
     }
 
     fn apply(&mut self, cmd: &Command) -> Handled {

@@ -25,8 +25,8 @@ use super::pose::Chains;
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
-    BasinJob, Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, Unstarted,
-    push_bounded,
+    BasinJob, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    Unstarted, push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
@@ -218,7 +218,6 @@ where
         description: Arc<LinkageScenario>,
         config: &LinkageConfig,
     ) -> Result<Self, String> {
-        let perturbation = &config.perturbation;
         let sys = Arc::new(scenario_system::<N>(&description)?);
         let chains = Chains::of(sys.model(), &description);
         let mut w = Self {
@@ -230,11 +229,7 @@ where
             gait: None,
             z_star: None,
             chains,
-            perturbation: if perturbation.len() == S && perturbation.iter().all(|v| v.is_finite()) {
-                core::array::from_fn(|k| perturbation[k])
-            } else {
-                [0.0; S]
-            },
+            perturbation: perturbation_of(&config.perturbation),
             player: Player::new(
                 SimOptions::with_tol(LIVE_TOL),
                 HISTORY_LEN,
@@ -573,16 +568,7 @@ where
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<S, LinkageSample, Trail> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<S, LinkageSample, Trail>,
-        Result<Stride<'_, N, S, M>, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, S> {
         let (player, stride) = self.stride();
         (player, Ok(stride))
     }
@@ -759,8 +745,21 @@ where
     fn save(&self, config: &mut crate::seam::SystemConfigs) {
         let mut c = self.config.clone();
         c.set_file_arc(self.scenario, self.description.clone());
-        c.perturbation = self.perturbation.to_vec();
+        // (The configuration's own words where they say the same: an empty one is no offset.)
+        if self.perturbation != perturbation_of(&c.perturbation) {
+            c.perturbation = self.perturbation.to_vec();
+        }
         config.set(c);
+    }
+}
+
+/// The offset a configured perturbation gives a state of size S: none unless it has S
+/// finite components.
+fn perturbation_of<const S: usize>(perturbation: &[f64]) -> [f64; S] {
+    if perturbation.len() == S && perturbation.iter().all(|v| v.is_finite()) {
+        core::array::from_fn(|k| perturbation[k])
+    } else {
+        [0.0; S]
     }
 }
 

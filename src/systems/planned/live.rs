@@ -11,7 +11,7 @@ use super::frame::{PlanView, PlannedFrame};
 use super::plan::{MAX_ARC_S, plan_view};
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
-    Driver, Failure, Held, Job, Live, Motion, Plant, Player, Ran, Segment, push_bounded,
+    Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment, push_bounded,
 };
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
@@ -311,16 +311,7 @@ impl Driver<4> for PlannedLive {
         &self.player
     }
 
-    fn player_mut(&mut self) -> &mut Player<4, Sample, Trail> {
-        &mut self.player
-    }
-
-    fn split(
-        &mut self,
-    ) -> (
-        &mut Player<4, Sample, Trail>,
-        Result<Arcs<'_>, &'static str>,
-    ) {
+    fn split(&mut self) -> Parts<'_, Self, 4> {
         let (player, arcs) = self.arcs();
         (player, arcs.ok_or("the cycle is not planned yet"))
     }
@@ -333,14 +324,14 @@ impl Driver<4> for PlannedLive {
         self.job.running()
     }
 
+    /// The other cycle is planned anew (the status says so); the same one is reset.
     fn enter(&mut self, scenario: Scenario) -> bool {
         let jumps = super::jumps_of(scenario);
-        if jumps != self.jumps {
-            self.jumps = jumps;
-            self.replan();
-        } else {
-            self.reset_motion();
+        if jumps == self.jumps {
+            return false;
         }
+        self.jumps = jumps;
+        self.replan();
         true
     }
 

@@ -1,0 +1,134 @@
+//! Scenario switches start clean and reuse what was computed (issue 35): every built-in saves
+//! the configuration it was started from (so a switch back to it finds it kept); a pick from
+//! the menu starts from the scenario's own file, with a fresh status and playing; loading a
+//! configuration shown before resumes its system instead of planning again.
+
+use orbitscope::seam::{Command, SystemConfigs};
+use orbitscope::shell::Session;
+use orbitscope::systems::SnapshotFrames;
+use orbitscope::systems::compass::{ACTUATED, PASSIVE};
+
+#[test]
+fn every_built_in_saves_the_configuration_it_was_started_from() {
+    for b in orbitscope::registry::builtins() {
+        let name = b.scenario.name();
+        let loaded = orbitscope::scenario::load(name).unwrap();
+        let mut s = Session::new(loaded.session_config(true));
+        s.finish_jobs();
+        let mut saved = SystemConfigs::default();
+        s.system().save(&mut saved);
+        assert!(
+            saved.agree_with(&loaded.systems),
+            "{name} saves {saved:?}, started from {:?}",
+            loaded.systems
+        );
+    }
+}
+
+#[test]
+fn a_pick_from_the_menu_starts_clean_from_the_scenarios_own_file() {
+    let mut s = Session::new(
+        orbitscope::scenario::load("compass")
+            .unwrap()
+            .session_config(false),
+    );
+    // The actuated walker from the menu: its file's slope (4.6°), not the passive one's.
+    s.apply(Command::SetScenario(ACTUATED));
+    let snap = s.snapshot();
+    assert!(snap.playing, "a pick from the menu plays");
+    assert!((snap.walker().params.slope_rad.to_degrees() - 4.6).abs() < 1e-12);
+    // Knocked over, then picked again: the same configuration, so the same walker (its
+    // design kept), restarted with no word of the fall.
+    let fall = |s: &mut Session| {
+        s.apply(Command::Kick {
+            dx: vec![0.0, 0.0, 3.0, 0.0],
+        });
+        for _ in 0..200 {
+            s.simulate(0.05);
+        }
+        s.snapshot()
+    };
+    let fell = fall(&mut s);
+    assert_eq!(
+        fell.status.level,
+        orbitscope::seam::StatusLevel::Error,
+        "{}",
+        fell.status.text
+    );
+    s.apply(Command::SetScenario(ACTUATED));
+    let snap = s.snapshot();
+    assert_ne!(
+        snap.status.level,
+        orbitscope::seam::StatusLevel::Error,
+        "{}",
+        snap.status.text
+    );
+    assert!(snap.playing && !orbitscope::seam::SystemFrame::stopped(snap.walker()));
+    assert_eq!((snap.t_s, snap.walker().gait_solves), (0.0, 1));
+    // Knocked over again ...
+    let fell = fall(&mut s);
+    assert_eq!(
+        fell.status.level,
+        orbitscope::seam::StatusLevel::Error,
+        "{}",
+        fell.status.text
+    );
+    // ... then the passive walker: walking, no word of the fall, no leftover perturbation.
+    s.apply(Command::SetPerturbation {
+        dx: vec![0.0, 0.0, 0.1, 0.0],
+    });
+    s.apply(Command::SetScenario(PASSIVE));
+    let snap = s.snapshot();
+    assert!(snap.playing);
+    assert_ne!(
+        snap.status.level,
+        orbitscope::seam::StatusLevel::Error,
+        "{}",
+        snap.status.text
+    );
+    assert!(!orbitscope::seam::SystemFrame::stopped(snap.walker()));
+    assert!((snap.walker().params.slope_rad - 0.05).abs() < 1e-15);
+    assert_eq!(snap.walker().perturbation, [0.0; 4]);
+    // Back to the actuated walker: its file again, its controller on, standing.
+    s.apply(Command::SetScenario(ACTUATED));
+    let snap = s.snapshot();
+    assert_ne!(
+        snap.status.level,
+        orbitscope::seam::StatusLevel::Error,
+        "{}",
+        snap.status.text
+    );
+    assert!((snap.walker().params.slope_rad.to_degrees() - 4.6).abs() < 1e-12);
+    assert!(!orbitscope::seam::SystemFrame::stopped(snap.walker()));
+}
+
+#[test]
+fn loading_a_configuration_shown_before_resumes_it_without_planning_again() {
+    let planned = orbitscope::scenario::load("compass-planned")
+        .unwrap()
+        .session_config(true);
+    let compass = orbitscope::scenario::load("compass")
+        .unwrap()
+        .session_config(true);
+    let mut s = Session::new(planned.clone());
+    s.finish_jobs();
+    let plan = s
+        .snapshot()
+        .frame::<orbitscope::systems::planned::PlannedFrame>()
+        .unwrap()
+        .plan
+        .clone()
+        .unwrap();
+    s.apply(Command::Load(Box::new(compass)));
+    s.simulate(1.0);
+    s.apply(Command::Load(Box::new(planned)));
+    // No wait: the plan is there at once, the very one computed before, and the walk restarts.
+    let snap = s.snapshot();
+    let f = snap
+        .frame::<orbitscope::systems::planned::PlannedFrame>()
+        .unwrap();
+    assert!(!f.planning);
+    assert!(std::sync::Arc::ptr_eq(f.plan.as_ref().unwrap(), &plan));
+    assert_eq!(snap.t_s, 0.0);
+    assert!(snap.playing);
+}
