@@ -3,7 +3,7 @@
 //! the menu starts from the scenario's own file, with a fresh status and playing; loading a
 //! configuration shown before resumes its system instead of planning again.
 
-use orbitscope::seam::{Command, SystemConfigs};
+use orbitscope::seam::{Command, Snapshot, StatusLevel, SystemConfigs, SystemFrame};
 use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::{ACTUATED, PASSIVE};
@@ -25,81 +25,67 @@ fn every_built_in_saves_the_configuration_it_was_started_from() {
     }
 }
 
-#[test]
-fn a_pick_from_the_menu_starts_clean_from_the_scenarios_own_file() {
-    let mut s = Session::new(
-        orbitscope::scenario::load("compass")
-            .unwrap()
-            .session_config(false),
-    );
-    // The actuated walker from the menu: its file's slope (4.6°), not the passive one's.
-    s.apply(Command::SetScenario(ACTUATED));
+/// Kicked hard and simulated for 10 s: it falls (an error in the status).
+fn knock_over(s: &mut Session) {
+    s.apply(Command::Kick {
+        dx: vec![0.0, 0.0, 3.0, 0.0],
+    });
+    for _ in 0..200 {
+        s.simulate(0.05);
+    }
     let snap = s.snapshot();
-    assert!(snap.playing, "a pick from the menu plays");
-    assert!((snap.walker().params.slope_rad.to_degrees() - 4.6).abs() < 1e-12);
-    // Knocked over, then picked again: the same configuration, so the same walker (its
-    // design kept), restarted with no word of the fall.
-    let fall = |s: &mut Session| {
-        s.apply(Command::Kick {
-            dx: vec![0.0, 0.0, 3.0, 0.0],
-        });
-        for _ in 0..200 {
-            s.simulate(0.05);
-        }
-        s.snapshot()
-    };
-    let fell = fall(&mut s);
     assert_eq!(
-        fell.status.level,
-        orbitscope::seam::StatusLevel::Error,
-        "{}",
-        fell.status.text
-    );
-    s.apply(Command::SetScenario(ACTUATED));
-    let snap = s.snapshot();
-    assert_ne!(
         snap.status.level,
-        orbitscope::seam::StatusLevel::Error,
+        StatusLevel::Error,
         "{}",
         snap.status.text
     );
-    assert!(snap.playing && !orbitscope::seam::SystemFrame::stopped(snap.walker()));
-    assert_eq!((snap.t_s, snap.walker().gait_solves), (0.0, 1));
-    // Knocked over again ...
-    let fell = fall(&mut s);
-    assert_eq!(
-        fell.status.level,
-        orbitscope::seam::StatusLevel::Error,
+}
+
+/// Playing, walking and no error said.
+fn walking(snap: &Snapshot) {
+    assert_ne!(
+        snap.status.level,
+        StatusLevel::Error,
         "{}",
-        fell.status.text
+        snap.status.text
     );
-    // ... then the passive walker: walking, no word of the fall, no leftover perturbation.
+    assert!(snap.playing, "a pick from the menu plays");
+    assert!(!SystemFrame::stopped(snap.walker()));
+}
+
+#[test]
+fn a_pick_from_the_menu_starts_clean_from_the_scenarios_own_file() {
+    let compass = orbitscope::scenario::load("compass").unwrap();
+    let mut s = Session::new(compass.session_config(false));
+    // The actuated walker from the menu: its file's slope (4.6°), not the passive one's.
+    s.apply(Command::SetScenario(ACTUATED));
+    let snap = s.snapshot();
+    walking(&snap);
+    assert!((snap.walker().params.slope_rad.to_degrees() - 4.6).abs() < 1e-12);
+    // Knocked over, then picked again: the same configuration, so the same walker (its
+    // design kept), restarted with no word of the fall.
+    knock_over(&mut s);
+    s.apply(Command::SetScenario(ACTUATED));
+    let snap = s.snapshot();
+    walking(&snap);
+    assert_eq!((snap.t_s, snap.walker().gait_solves), (0.0, 1));
+    // Knocked over again, an offset set, then the passive walker: its own slope, no word of
+    // the fall, no leftover offset.
+    knock_over(&mut s);
     s.apply(Command::SetPerturbation {
         dx: vec![0.0, 0.0, 0.1, 0.0],
     });
     s.apply(Command::SetScenario(PASSIVE));
     let snap = s.snapshot();
-    assert!(snap.playing);
-    assert_ne!(
-        snap.status.level,
-        orbitscope::seam::StatusLevel::Error,
-        "{}",
-        snap.status.text
-    );
-    assert!(!orbitscope::seam::SystemFrame::stopped(snap.walker()));
+    walking(&snap);
     assert!((snap.walker().params.slope_rad - 0.05).abs() < 1e-15);
     assert_eq!(snap.walker().perturbation, [0.0; 4]);
-    // Back to the actuated walker: its file again, its controller on, standing.
+    // Back to the actuated walker: its file again.
     s.apply(Command::SetScenario(ACTUATED));
     let snap = s.snapshot();
-    assert_ne!(
-        snap.status.level,
-        orbitscope::seam::StatusLevel::Error,
-        "{}",
-        snap.status.text
-    );
+    walking(&snap);
     assert!((snap.walker().params.slope_rad.to_degrees() - 4.6).abs() < 1e-12);
-    assert!(!orbitscope::seam::SystemFrame::stopped(snap.walker()));
 }
 
 #[test]
