@@ -51,7 +51,13 @@ pub fn compose(
     // egui's zoom (Ctrl +/−, the panel's A−/A+) scales the panels, the views' text and
     // margins alike.
     let pixels_per_point = pixels_per_point * ctx.zoom_factor();
-    let layout = Layout::new(size_px[0], size_px[1], pixels_per_point).maximize(model.maximized);
+    let band_pt = if model.tour.is_some() {
+        crate::render::scene::CAPTION_BAND_PT
+    } else {
+        0.0
+    };
+    let layout = Layout::with_caption_band(size_px[0], size_px[1], pixels_per_point, band_pt)
+        .maximize(model.maximized);
     // egui may run the UI more than once in a frame (a pass whose layout changed is discarded
     // and redone — opening the devil stick's panels does it). Only the first pass sees the
     // input events, so the actions of every pass are kept: keeping only the last pass's lost
@@ -316,15 +322,24 @@ pub fn snapshot_after(
     commands: &[crate::seam::Command],
     time_s: f64,
 ) -> anyhow::Result<Snapshot> {
-    if !time_s.is_finite() || !(0.0..=3600.0).contains(&time_s) {
-        bail!("--time-s must lie in [0, 3600] s, got {time_s}");
-    }
     let mut session = Session::new(SessionConfig {
         playing: true,
         ..config
     });
-    // The system's own start-up work first (the devil stick plans its cycle on a thread):
-    // the commands act on the session as a user who waited for it would see it.
+    advance_to(&mut session, commands, time_s)
+}
+
+/// The snapshot of `session` after `commands` and `time_s` simulated seconds: the system's
+/// own start-up work first (the devil stick plans its cycle on a thread), so that the commands
+/// act on it as on a session a user waited for, and what they start waited for too.
+pub fn advance_to(
+    session: &mut Session,
+    commands: &[crate::seam::Command],
+    time_s: f64,
+) -> anyhow::Result<Snapshot> {
+    if !time_s.is_finite() || !(0.0..=3600.0).contains(&time_s) {
+        bail!("--time-s must lie in [0, 3600] s, got {time_s}");
+    }
     session.finish_jobs();
     for c in commands {
         session.apply(c.clone());

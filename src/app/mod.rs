@@ -15,7 +15,7 @@ pub mod views;
 pub mod window;
 
 pub use frame::{
-    CaptureOptions, CaptureReport, OffscreenApp, capture, snapshot_after, snapshot_at,
+    CaptureOptions, CaptureReport, OffscreenApp, advance_to, capture, snapshot_after, snapshot_at,
 };
 pub use ui::{UiAction, UiModel};
 pub use window::{AppOptions, run_app};

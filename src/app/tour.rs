@@ -201,21 +201,25 @@ fn check(spec: StepSpec, base: Option<&Path>) -> Result<TourStep> {
     })
 }
 
-/// Sets the view options of `step` in `model` (the picture, the large view, the section
-/// family, the linearization window) and returns what starts its session.
+/// Sets the whole scene of `step` in `model` — the panels' values, the speed, the picture,
+/// the large view, the layers, the camera, the 3-D axes, the linearization window — from the
+/// step's fields and the defaults for those it omits (nothing carries over from the step
+/// shown before), and returns what starts its session.
 pub fn show(step: &TourStep, model: &mut UiModel) -> Vec<UiAction> {
     let fresh = UiModel::from_config(&step.config);
     model.scenario = fresh.scenario;
     model.values = fresh.values;
     model.speed = step.config.speed;
-    model.scene.picture = step.picture;
-    model.scene.zoom = Default::default();
+    model.scene = crate::render::scene::SceneOptions {
+        picture: step.picture,
+        camera: step.camera,
+        ..fresh.scene
+    };
     model.maximized = step.maximize;
     model.scene.layers.section_family = step.section_family;
     model.scene.layers.equal_scales = step.spec.equal_scales;
     model.scene.layers.z_surface = step.spec.z_surface;
     model.show_linearization = step.spec.linearization;
-    model.scene.camera = step.camera;
     let l = &mut model.scene.layers;
     (l.sections, l.moving_section, l.arrows) =
         (step.spec.sections, step.spec.sections, step.spec.sections);
@@ -277,8 +281,9 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> 
     let mut gifs = Vec::new();
     let mut index = format!("# {}\n\n", tour.source);
     for (k, step) in tour.steps.iter().enumerate() {
-        let snapshot = crate::app::frame::snapshot_after(
-            step.config.clone(),
+        // The step's session as the app shows it (playing or held as the step says).
+        let snapshot = crate::app::frame::advance_to(
+            &mut crate::shell::Session::new(step.config.clone()),
             &step.commands,
             step.spec.time_s,
         )

@@ -171,11 +171,13 @@ pub fn draw_ui(
             });
         });
 
+    // The tour's caption in its band below the views (the layout left it free).
+    tour_band(ui, model, layout, panel_frame, &mut actions);
+
     egui::CentralPanel::no_frame().show(ui, |ui| {
         view_overlays(ui, model, snap, layout, ppp, &mut actions, draw);
     });
 
-    tour_window(&ctx, model, &mut actions);
     if model.show_help {
         let mut open = true;
         egui::Window::new("Help")
@@ -416,8 +418,16 @@ pub const TOUR_LABEL: &str = "lecture tour";
 /// Label of the tour window's "next" button.
 pub const TOUR_NEXT_LABEL: &str = "next ▶";
 
-/// The tour's caption window: the step's title, what to say, its formula, and the way on.
-fn tour_window(ctx: &egui::Context, model: &mut UiModel, actions: &mut Vec<UiAction>) {
+/// The tour's caption band: the step's title, its formula large, what to say (scrolled when
+/// longer than the band) and the way on. A panel of its own below the views, so that it hides
+/// nothing it speaks of.
+fn tour_band(
+    ui: &mut egui::Ui,
+    model: &mut UiModel,
+    layout: &Layout,
+    frame: egui::Frame,
+    actions: &mut Vec<UiAction>,
+) {
     let Some(t) = &model.tour else {
         return;
     };
@@ -425,37 +435,45 @@ fn tour_window(ctx: &egui::Context, model: &mut UiModel, actions: &mut Vec<UiAct
     let step = t.step().spec.clone();
     let mut by = 0isize;
     let mut end = false;
-    egui::Window::new(format!("Tour {}/{n}", k + 1))
-        .id(egui::Id::unique("tour"))
-        .anchor(
-            Align2::CENTER_BOTTOM,
-            Vec2::new(SIDE_PANEL_PT * 0.5, -STATUS_BAR_PT - 6.0),
-        )
+    egui::Panel::bottom("tour")
+        .frame(frame.inner_margin(egui::Margin::symmetric(10, 6)))
+        .exact_size(layout.caption.h / layout.ppp)
         .resizable(false)
-        .collapsible(true)
-        .default_width(640.0)
-        .show(ctx, |ui| {
-            ui.set_max_width(640.0);
-            ui.label(RichText::new(&step.title).strong().size(18.0));
-            ui.label(&step.caption);
-            if !step.formula.is_empty() {
-                ui.label(RichText::new(&step.formula).size(20.0));
-            }
+        .show(ui, |ui| {
+            // Clear of the panels' separator lines along its edges (the region cache takes
+            // the band whole only when its meshes are clipped inside what those leave).
+            let clip = ui.clip_rect().shrink(2.0);
+            ui.shrink_clip_rect(clip);
             ui.horizontal(|ui| {
-                if ui.add_enabled(k > 0, egui::Button::new("◀ back")).clicked() {
-                    by = -1;
-                }
-                if ui
-                    .add_enabled(k + 1 < n, egui::Button::new(TOUR_NEXT_LABEL))
-                    .clicked()
-                {
-                    by = 1;
-                }
-                if ui.button("end tour").clicked() {
-                    end = true;
-                }
-                ui.label("→ / PageDown, ← / PageUp");
+                ui.label(RichText::new(&step.title).strong().size(20.0));
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    if ui.button("end tour").clicked() {
+                        end = true;
+                    }
+                    if ui
+                        .add_enabled(k + 1 < n, egui::Button::new(TOUR_NEXT_LABEL))
+                        .clicked()
+                    {
+                        by = 1;
+                    }
+                    if ui.add_enabled(k > 0, egui::Button::new("◀ back")).clicked() {
+                        by = -1;
+                    }
+                    ui.label(format!("Tour {}/{n} (→ / PageDown, ← / PageUp)", k + 1));
+                });
             });
+            if !step.formula.is_empty() {
+                ui.label(
+                    RichText::new(&step.formula)
+                        .size(22.0)
+                        .color(ui.visuals().strong_text_color()),
+                );
+            }
+            egui::ScrollArea::vertical()
+                .id_salt(("tour caption", k))
+                .show(ui, |ui| {
+                    ui.label(&step.caption);
+                });
         });
     if by != 0 {
         actions.extend(crate::app::tour::go(model, by));

@@ -87,14 +87,33 @@ pub struct Live<D, const N: usize> {
     driver: D,
     /// A background result arrived by itself since the last [`LiveSystem::take_news`].
     news: bool,
+    /// The status its start ended with (once its plan arrived, where it plans): what a
+    /// re-entry says again, as a fresh start would.
+    started: Option<Status>,
 }
 
 impl<D, const N: usize> Live<D, N> {
     /// `driver`, run live.
-    pub fn new(driver: D) -> Self {
-        Self {
+    pub fn new(driver: D) -> Self
+    where
+        D: Driver<N>,
+    {
+        let mut live = Self {
             driver,
             news: false,
+            started: None,
+        };
+        live.note_start();
+        live
+    }
+
+    /// Keeps the status of a start that has finished (nothing left to plan).
+    fn note_start(&mut self)
+    where
+        D: Driver<N>,
+    {
+        if self.started.is_none() && !self.driver.preparing() {
+            self.started = Some(self.driver.player().now.status.clone());
         }
     }
 
@@ -109,9 +128,17 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
         self.driver.descriptor()
     }
 
+    /// A driver that started anew on `scenario` (a design, a plan) says so; else reset,
+    /// with the status its start ended with.
     fn enter(&mut self, scenario: Scenario) {
-        if !self.driver.enter(scenario) {
-            self.reset();
+        if self.driver.enter(scenario) {
+            self.started = None;
+            self.note_start();
+        } else {
+            self.driver.restart();
+            if let Some(s) = self.started.clone() {
+                self.driver.player_mut().say(s);
+            }
         }
     }
 
@@ -169,6 +196,7 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
         if self.driver.poll_jobs(block) {
             // Arrived by itself (not waited for): the worker publishes it even while paused.
             self.news |= !block;
+            self.note_start();
         }
     }
 

@@ -116,6 +116,9 @@ pub mod palette {
 pub const STATUS_BAR_PT: f32 = 26.0;
 /// Width of the control panel on the left, points.
 pub const SIDE_PANEL_PT: f32 = 300.0;
+/// Height of the tour's caption band below the views, points (at most a third of the
+/// target's height).
+pub const CAPTION_BAND_PT: f32 = 150.0;
 
 /// Where each view is, px.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -134,17 +137,32 @@ pub struct Layout {
     pub reduced: RectPx,
     /// Pixels per point (the views' margins, fonts and tick spacing are in points).
     pub ppp: f32,
+    /// The band below the views that holds the tour's caption (empty without one): no view
+    /// reaches into it.
+    pub caption: RectPx,
 }
 
 impl Layout {
     /// The layout of a `width_px × height_px` target with `pixels_per_point`.
     pub fn new(width_px: u32, height_px: u32, pixels_per_point: f32) -> Self {
+        Self::with_caption_band(width_px, height_px, pixels_per_point, 0.0)
+    }
+
+    /// The layout with a band of `band_pt` points between the views and the status bar (the
+    /// tour's caption, [`CAPTION_BAND_PT`]); the views share what is left.
+    pub fn with_caption_band(
+        width_px: u32,
+        height_px: u32,
+        pixels_per_point: f32,
+        band_pt: f32,
+    ) -> Self {
         let (w, h) = (width_px as f32, height_px as f32);
         let side = (SIDE_PANEL_PT * pixels_per_point).min(0.5 * w).round();
         let bar = (STATUS_BAR_PT * pixels_per_point).min(0.2 * h).round();
+        let band = (band_pt.max(0.0) * pixels_per_point).min(h / 3.0).round();
         let sx = side;
         let sw = (w - side).max(2.0);
-        let sh = (h - bar).max(2.0);
+        let sh = (h - bar - band).max(2.0);
         let left_w = (0.55 * sw).round();
         let top_h = (0.55 * sh).round();
         let right_top_h = (0.62 * sh).round();
@@ -164,17 +182,30 @@ impl Layout {
             )
             .inset(gap),
             ppp: pixels_per_point,
+            caption: if band > 0.0 {
+                RectPx::new(sx, sh, sw, band)
+            } else {
+                RectPx::default()
+            },
         }
     }
 
-    /// The side panel and the status bar, pixels `[x, y, width, height]`: the rectangles
-    /// beside and below the views, which the UI's panels fill (offered to the renderer's
-    /// region cache, `render::region_cache`).
-    pub fn panels(&self) -> [[u32; 4]; 2] {
+    /// The side panel, the caption band (with a tour) and the status bar, pixels `[x, y,
+    /// width, height]`: the rectangles beside and below the views, which the UI's panels
+    /// fill, each by its own meshes (offered to the renderer's region cache,
+    /// `render::region_cache`).
+    pub fn panels(&self) -> Vec<[u32; 4]> {
         let (w, h) = (self.full.w as u32, self.full.h as u32);
         let side = (self.mechanism.x - 4.0).max(0.0) as u32;
         let views_h = ((self.reduced.y + self.reduced.h + 4.0).max(0.0) as u32).min(h);
-        [[0, 0, side, views_h], [0, views_h, w, h - views_h]]
+        let band = (self.caption.h.max(0.0) as u32).min(h - views_h);
+        let bar_y = views_h + band;
+        let mut panels = vec![[0, 0, side, bar_y]];
+        if band > 0 {
+            panels.push([side, views_h, w - side, band]);
+        }
+        panels.push([0, bar_y, w, h - bar_y]);
+        panels
     }
 
     /// The five views in order: mechanism, phase portrait, 3-D view, multipliers, bottom

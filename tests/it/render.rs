@@ -487,6 +487,9 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
     let (mut copied, mut warm_rows, mut warm_frames, mut rows) = (0, 0, 0, 0);
     let mut late = 0;
     let mut legends_cached = 0;
+    // The panels each frame offers: the side panel and the status bar, and the caption band
+    // while the tour is on.
+    let mut panels = 0;
     // Backgrounds the clear stood for: with the cache, and without it.
     let mut cleared = (0, 0);
     for f in 0..48 {
@@ -502,8 +505,11 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
             }
         }
         let mut frames = Vec::new();
-        for (app, m) in apps.iter_mut().zip(&mut models) {
+        for (k, (app, m)) in apps.iter_mut().zip(&mut models).enumerate() {
             let frame = app.compose(m, &snap, snap.t_s);
+            if k == 0 {
+                panels += frame.layout.panels().len();
+            }
             frames.push(app.render_composed(&frame).expect("render"));
         }
         for (k, other) in frames[..2].iter().enumerate() {
@@ -552,8 +558,9 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
             warm_frames += 1;
         }
     }
-    // Both panels taken from the cache in every frame, and once warm most rows kept.
-    assert_eq!(copied, 2 * 48, "regions copied");
+    // Every panel taken from the cache in every frame, and once warm most rows kept.
+    assert_eq!(panels, 2 * 30 + 3 * 18);
+    assert_eq!(copied, panels, "regions copied");
     assert!(late > 0, "no triangle drawn over a transferred panel");
     assert!(legends_cached > 30, "covered regions: {legends_cached}");
     // With the panels copied after the pass the clear stands for the views' common

@@ -251,3 +251,93 @@ fn export_writes_a_gif_for_each_animated_step() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn every_step_looks_the_same_whatever_was_shown_before() {
+    // Issue 35: a step sets its whole scene. Each step as the export makes it (a fresh session
+    // and view) against the app's path — one session and one view model, every step shown in
+    // order and then in reverse order, each after all the others.
+    let t = tour::load(None).unwrap();
+    let size = [480, 270];
+    let dir = std::env::temp_dir().join(format!("orbitscope-tour-order-{}", std::process::id()));
+    let fresh: Vec<Vec<u8>> = tour::export(&t, &dir, size, None)
+        .unwrap()
+        .images
+        .iter()
+        .map(|p| read_png(p).0)
+        .collect();
+    let mut app = orbitscope::app::OffscreenApp::new(size).unwrap();
+    let mut session = orbitscope::shell::Session::new(t.steps[0].config.clone());
+    let mut model = UiModel::from_config(&t.steps[0].config);
+    let n = t.steps.len();
+    let shared = Arc::new(t.clone());
+    let mut wrong = Vec::new();
+    for (pass, k) in (0..n)
+        .map(|k| ("in order", k))
+        .chain((0..n).rev().map(|k| ("in reverse", k)))
+    {
+        let step = &t.steps[k];
+        let mut commands = Vec::new();
+        for a in tour::show(step, &mut model) {
+            match a {
+                UiAction::Load(c) => session.apply(orbitscope::seam::Command::Load(c)),
+                UiAction::Command(c) => commands.push(c),
+                other => panic!("a tour step asked for {other:?}"),
+            }
+        }
+        model.tour = Some(TourState {
+            tour: shared.clone(),
+            index: k,
+        });
+        let snap = orbitscope::app::advance_to(&mut session, &commands, step.spec.time_s).unwrap();
+        app.render(&mut model, &snap, step.spec.time_s).unwrap();
+        let (rgba, _) = app
+            .render(&mut model, &snap, step.spec.time_s + 1.0)
+            .unwrap();
+        let rgb: Vec<u8> = rgba.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+        let differ = rgb
+            .chunks(3)
+            .zip(fresh[k].chunks(3))
+            .filter(|(a, b)| a != b)
+            .count();
+        if differ > 0 {
+            let name = format!("step-{:02}-{}.png", k + 1, pass.replace(' ', "-"));
+            orbitscope::render::offscreen::write_png(&dir.join(&name), size, &rgba).unwrap();
+            wrong.push(format!(
+                "step {} {pass}: {differ} pixels differ ({})",
+                k + 1,
+                dir.join(name).display()
+            ));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "steps that depend on what came before:\n{}",
+        wrong.join("\n")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_caption_band_hides_no_view() {
+    use orbitscope::render::scene::{CAPTION_BAND_PT, Layout};
+    for [w, h] in [[1280, 720], [1920, 1080]] {
+        for ppp in [1.0, 1.5] {
+            for maximized in [None, Some(0), Some(2), Some(4)] {
+                let l = Layout::with_caption_band(w, h, ppp, CAPTION_BAND_PT).maximize(maximized);
+                let c = l.caption;
+                assert!(c.w > 0.0 && c.h >= (CAPTION_BAND_PT * ppp).min(h as f32 / 3.0) - 1.0);
+                // The band lies inside the target, above the status bar.
+                assert!(c.y + c.h <= h as f32 && c.x + c.w <= w as f32 + 0.5);
+                for v in l.views().iter().filter(|v| v.w > 0.0) {
+                    let overlap_x = v.x < c.x + c.w && c.x < v.x + v.w;
+                    let overlap_y = v.y < c.y + c.h && c.y < v.y + v.h;
+                    assert!(
+                        !(overlap_x && overlap_y),
+                        "{w}×{h} at {ppp}, {maximized:?}: view {v:?} reaches into the caption {c:?}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1370,15 +1370,16 @@ fn the_window_shows_what_a_full_redraw_paints() {
     app.frames(5);
     std::thread::sleep(std::time::Duration::from_secs(2));
     app.frames(5);
-    // The panels, both windows and the legends clear of them (the views' three here) from
-    // the cache, by transfers where the surface takes copies (lavapipe's does), by draws in
-    // the pass where it does not.
+    // The three panels (the side panel, the tour's caption band, the status bar), the
+    // linearization window and the legends clear of it (two here) from the cache, by
+    // transfers where the surface takes copies (lavapipe's does), by draws in the pass where
+    // it does not.
     let p = app.wait("the cached regions", 20.0, |p| {
-        p["render"]["cached_regions"].as_u64() == Some(7)
+        p["render"]["cached_regions"].as_u64() == Some(6)
     });
     let render = &p["render"];
     let expected = if render["surface_copy_dst"].as_bool() == Some(true) {
-        7
+        6
     } else {
         0
     };
