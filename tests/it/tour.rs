@@ -341,3 +341,146 @@ fn the_caption_band_hides_no_view() {
         }
     }
 }
+
+/// The colour a caption would call `c`: grey (and black) by saturation, else by hue.
+fn colour_name(c: [f32; 4]) -> &'static str {
+    let [r, g, b] = [c[0], c[1], c[2]];
+    let (max, min) = (r.max(g).max(b), r.min(g).min(b));
+    if max - min < 0.15 {
+        return if max < 0.25 { "black" } else { "grey" };
+    }
+    let d = max - min;
+    let h = if max == r {
+        60.0 * ((g - b) / d).rem_euclid(6.0)
+    } else if max == g {
+        60.0 * ((b - r) / d + 2.0)
+    } else {
+        60.0 * ((r - g) / d + 4.0)
+    };
+    match h {
+        h if !(15.0..345.0).contains(&h) => "red",
+        h if h < 45.0 => "orange",
+        h if h < 70.0 => "yellow",
+        h if h < 165.0 => "green",
+        h if h < 195.0 => "teal",
+        h if h < 260.0 => "blue",
+        _ => "purple",
+    }
+}
+
+#[test]
+fn every_caption_says_what_its_step_computes_and_shows() {
+    use orbitscope::render::axes::Mark;
+    use orbitscope::systems::SnapshotFrames;
+    use orbitscope::systems::linkage::frame::LinkageFrame;
+    let t = tour::load(None).unwrap();
+    let mut app = orbitscope::app::OffscreenApp::new([1280, 720]).unwrap();
+    let step = |title: &str| {
+        t.steps
+            .iter()
+            .find(|s| s.spec.title == title)
+            .unwrap_or_else(|| panic!("a step {title:?}"))
+    };
+    let snap_of = |s: &tour::TourStep| {
+        orbitscope::app::advance_to(
+            &mut orbitscope::shell::Session::new(s.config.clone()),
+            &s.commands,
+            0.0,
+        )
+        .unwrap()
+    };
+    let says = |s: &tour::TourStep, what: &str| {
+        let text = format!("{} {}", s.spec.caption, s.spec.formula);
+        assert!(
+            text.contains(what),
+            "step {:?} should say {what:?}: {text}",
+            s.spec.title
+        );
+    };
+    // The colours a caption names are those of entries in the legends of the views it shows
+    // (the one maximized, else all; a dashed line where it names dashes).
+    for s in &t.steps {
+        let snap = snap_of(s);
+        let mut model = UiModel::from_config(&s.config);
+        let _ = tour::show(s, &mut model);
+        let _ = app.compose(&mut model, &snap, 0.0);
+        let entries: Vec<_> = app
+            .draw_list()
+            .viewports
+            .iter()
+            .filter(|v| v.rect.w > 0.0)
+            .flat_map(|v| {
+                let a = v.axes.iter().flat_map(|a| a.legend.iter());
+                a.chain(v.axes3d.iter().flat_map(|a| a.legend.iter()))
+            })
+            .cloned()
+            .collect();
+        let named: Vec<(&str, Mark)> = entries
+            .iter()
+            .map(|e| (colour_name(e.color), e.mark))
+            .collect();
+        let words = s.spec.caption.to_lowercase();
+        for w in words.split(|c: char| !c.is_alphanumeric()) {
+            let ok = match w {
+                "blue" | "red" | "orange" | "yellow" | "green" | "grey" | "purple" | "teal" => {
+                    named.iter().any(|(n, _)| *n == w)
+                }
+                "dashed" | "dashes" => named.iter().any(|(_, m)| *m == Mark::Dashed),
+                _ => true,
+            };
+            assert!(
+                ok,
+                "step {:?} names {w:?}, which none of its legends shows: {:?}",
+                s.spec.title,
+                entries
+                    .iter()
+                    .map(|e| (&e.name, colour_name(e.color)))
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
+    // The numbers quoted are the computed ones.
+    let transverse = step("Transverse coordinates x⊥ = [I, y, ẏ]");
+    let w = snap_of(transverse).walker().clone();
+    let g = w.gait.as_ref().unwrap();
+    assert!(
+        g.multipliers.iter().any(|m| m[1].abs() > 0.1),
+        "a complex pair"
+    );
+    says(transverse, &format!("|λ| = {:.2}", g.spectral_radius));
+    says(transverse, &format!("δq̇1 = {} rad/s", w.perturbation[1]));
+    let lqr = step("Orbital stabilization past period doubling");
+    says(
+        lqr,
+        &format!(
+            "ψ = {:.1}°",
+            snap_of(lqr).walker().params.slope_rad.to_degrees()
+        ),
+    );
+    let stick = step("The devil stick's propeller motion");
+    let sf = snap_of(stick);
+    let cycle = sf.stick().unwrap().cycle.clone().unwrap();
+    says(stick, &format!("T = {:.2} s", cycle.period_s));
+    says(stick, "once per revolution (at φ = 2π");
+    for (title, rate, what) in [
+        ("A planned cycle: the torso biped", "ρ = ", "0.1 rad/s"),
+        (
+            "Two impacts per step: the kneed walker",
+            "factor ",
+            "0.05 rad/s",
+        ),
+    ] {
+        let s = step(title);
+        let snap = snap_of(s);
+        let f = snap.frame::<LinkageFrame>().unwrap();
+        says(
+            s,
+            &format!("{rate}{:.2}", f.gait.as_ref().unwrap().spectral_radius),
+        );
+        says(s, &format!("{what} off"));
+        assert_eq!(
+            f.perturbation[1],
+            what[..what.find(' ').unwrap()].parse::<f64>().unwrap()
+        );
+    }
+}
