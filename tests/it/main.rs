@@ -26,6 +26,7 @@ mod methods;
 mod param_sweep;
 mod planned_app;
 mod planner;
+mod project_files;
 mod record;
 mod reliability;
 mod render;
