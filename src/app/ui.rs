@@ -652,17 +652,26 @@ fn view_overlays(
     };
     // The views drawn are the snapshot's system's (the menu may be a frame ahead).
     let views = views_of(snap.map_or(model.scenario, |s| s.scenario));
-    views.overlays(
-        Panel {
-            ui,
-            model,
-            snap,
-            actions,
-        },
-        layout,
-        ppp,
-        &title,
-    );
+    match snap.filter(|s| s.preparing) {
+        // Still planning: every view a card that says so (the scene leaves them empty).
+        Some(s) => {
+            for r in layout.views() {
+                title(&r, "planning…".into());
+                planning_card(&painter, to_rect(&r, ppp), &s.status.text);
+            }
+        }
+        None => views.overlays(
+            Panel {
+                ui,
+                model,
+                snap,
+                actions,
+            },
+            layout,
+            ppp,
+            &title,
+        ),
+    }
     draw.titles = titles.into_inner();
     // The mouse on the 2-D views as the last frame drew them: scroll zooms about the pointer,
     // a drag pans, a right click goes back to the view's own box.
@@ -790,6 +799,21 @@ const TITLE_COLOR: Color32 = Color32::from_rgb(40, 40, 40);
 
 /// A view's title at its top left, whole: in 13 pt, or smaller down to 9 pt where it would be
 /// wider than the view, and wrapped onto a second line only where even that is too wide.
+/// A view's card while its system plans: what it is doing, in the middle of the view.
+fn planning_card(painter: &egui::Painter, rect: Rect, what: &str) {
+    if rect.width() < 2.0 || rect.height() < 2.0 {
+        return;
+    }
+    let galley = painter.layout(
+        what.to_string(),
+        FontId::proportional(16.0),
+        TITLE_COLOR,
+        (rect.width() - 24.0).max(40.0),
+    );
+    let at = rect.center() - galley.size() / 2.0;
+    painter.galley(at, galley, TITLE_COLOR);
+}
+
 fn paint_title(painter: &egui::Painter, rect: Rect, text: String) {
     let room = (rect.width() - 12.0).max(10.0);
     let mut size = 13.0;

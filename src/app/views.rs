@@ -7,8 +7,8 @@ use crate::render::draw::DrawList;
 use crate::render::scene::{Layout, SceneOptions, palette};
 use crate::seam::{Scenario, Snapshot};
 
-/// Builds the whole scene: the views of the snapshot's system; with no snapshot yet, the
-/// views' empty backgrounds.
+/// Builds the whole scene: the views of the snapshot's system; with no snapshot yet, or while
+/// its system is still planning, the views' empty backgrounds (the UI writes on them why).
 pub fn build_scene(
     snap: Option<&Snapshot>,
     opts: &SceneOptions,
@@ -17,7 +17,7 @@ pub fn build_scene(
 ) {
     out.viewports.clear();
     out.clear = palette::CLEAR;
-    match snap {
+    match snap.filter(|s| !s.preparing) {
         Some(s) => {
             views_of(s.scenario).scene(s, opts, layout, out);
             apply_zoom(opts, layout, out);

@@ -146,6 +146,10 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
         self.driver.serves(scenario)
     }
 
+    fn preparing(&self) -> bool {
+        self.driver.preparing()
+    }
+
     fn apply(&mut self, cmd: &Command) -> Handled {
         let Command::Kick { dx } = cmd else {
             return self.driver.apply(cmd);

@@ -42,6 +42,11 @@ pub trait LiveSystem: Send {
         let _ = scenario;
         self.reset();
     }
+    /// A background job is making what the system will run (its plan): its views have
+    /// nothing whole to draw yet. False by default.
+    fn preparing(&self) -> bool {
+        false
+    }
     /// Whether this running system can show `scenario`, one of its system's menu entries
     /// (by [`Self::enter`]); false (a linkage of another file) has the shell save it and start
     /// the system anew on `scenario`. True by default.

@@ -122,6 +122,9 @@ pub struct Snapshot {
     pub system: Arc<dyn SystemFrame>,
     /// What the time scrubber can show, if the system keeps a timeline.
     pub timeline: Option<crate::seam::Timeline>,
+    /// The system is still planning what it runs ([`crate::seam::LiveSystem::preparing`]):
+    /// its views show a card that says so, not a half-made cycle.
+    pub preparing: bool,
 }
 
 impl Snapshot {

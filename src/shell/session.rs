@@ -303,6 +303,7 @@ impl Session {
             speed: self.speed,
             system: self.active.frame(),
             timeline: self.active.timeline(),
+            preparing: self.active.preparing(),
         }
     }
 

@@ -262,3 +262,48 @@ fn the_tours_quoted_numbers_are_the_computed_ones() {
     assert!(text("The limping cycle walks").contains(&rho), "{rho}");
     assert!(plan.cycle.simulated_return_error < 5e-11);
 }
+
+/// While the cycle is planned on its thread, every view is a card that says so: no half-made
+/// cycle, no axes fitted to nothing (issue 35); once it is planned the views draw it.
+#[test]
+fn while_planning_every_view_says_so_and_draws_nothing() {
+    let config = orbitscope::scenario::load("compass-limping")
+        .unwrap()
+        .session_config(true);
+    let mut s = orbitscope::shell::Session::new(config.clone());
+    let snap = s.snapshot();
+    assert!(
+        snap.preparing,
+        "the limping cycle is planned on a thread of its own"
+    );
+    let mut app = orbitscope::app::OffscreenApp::new([1280, 720]).unwrap();
+    let mut model = orbitscope::app::ui::UiModel::from_config(&config);
+    let (rgba, _) = app.render(&mut model, &snap, 0.0).unwrap();
+    let dir = std::env::temp_dir().join(format!("orbitscope-planning-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    orbitscope::render::offscreen::write_png(&dir.join("planning.png"), [1280, 720], &rgba)
+        .unwrap();
+    let draw = app.draw_list();
+    assert_eq!(draw.viewports.len(), 5);
+    for v in &draw.viewports {
+        assert!(
+            v.lines.is_empty() && v.shapes.is_empty() && v.planes.is_empty() && v.axes.is_none(),
+            "a view draws while planning: {:?}",
+            v.rect
+        );
+    }
+    assert_eq!(draw.titles.len(), 5);
+    assert!(draw.titles.iter().all(|(_, t)| t == "planning…"));
+    s.finish_jobs();
+    let snap = s.snapshot();
+    assert!(!snap.preparing);
+    app.render(&mut model, &snap, 0.0).unwrap();
+    let draw = app.draw_list();
+    assert!(
+        draw.viewports
+            .iter()
+            .all(|v| !v.lines.is_empty() || !v.shapes.is_empty())
+    );
+    assert!(draw.titles.iter().all(|(_, t)| t != "planning…"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
