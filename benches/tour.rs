@@ -2,8 +2,8 @@
 //! step's `Load` — the session built for the step's scenario (its cycle solved), the step's
 //! commands applied and the first snapshot published ("switch"), and, for systems that plan on
 //! a thread of their own (the devil stick, the planned compass), until that plan has arrived
-//! ("ready"); and "revisit": the app's path, one session that has shown every step once and
-//! goes back to a step — its `Load` resumes the system kept with that configuration.
+//! ("ready"); and "revisit": the app's path, one session whose tour start prepared every
+//! configuration the tour uses — a step's `Load` resumes the system kept with it.
 
 use std::hint::black_box;
 
@@ -52,9 +52,20 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
-    // The app's path: the worker's one session, every step shown once (plans done), then a
-    // switch back to each step.
+    // The app's path: the worker's one session, the tour's configurations prepared at its
+    // start (`tour::start`) and their plans done, then a switch to each step from another.
     let mut s = Session::new(t.steps[0].config.clone());
+    let mut model = orbitscope::app::ui::UiModel::from_config(&t.steps[0].config);
+    let state = tour::TourState {
+        tour: std::sync::Arc::new(t.clone()),
+        index: 0,
+    };
+    for a in tour::start(state, &mut model) {
+        if let orbitscope::app::ui::UiAction::Command(c) = a {
+            s.apply(c);
+        }
+    }
+    s.finish_all_jobs();
     let show = |s: &mut Session, step: &orbitscope::panel::tour::TourStep| {
         s.apply(orbitscope::seam::Command::Load(Box::new(
             step.config.clone(),
@@ -64,10 +75,6 @@ fn benches(c: &mut Criterion) {
         }
         black_box(s.snapshot());
     };
-    for step in &t.steps {
-        show(&mut s, step);
-        s.finish_jobs();
-    }
     let mut seen = std::collections::HashSet::new();
     for (k, step) in t.steps.iter().enumerate() {
         if !seen.insert(step.config.scenario.name()) {

@@ -233,6 +233,23 @@ pub fn show(step: &TourStep, model: &mut UiModel) -> Vec<UiAction> {
     actions
 }
 
+/// Starts `state` in `model`: shows its step and asks the session to prepare every other
+/// configuration the tour uses (planned on their own threads while the first step is shown),
+/// so that a step switch later is at once.
+pub fn start(state: TourState, model: &mut UiModel) -> Vec<UiAction> {
+    let step = state.step().clone();
+    let mut configs: Vec<crate::seam::SessionConfig> = Vec::new();
+    for s in &state.tour.steps {
+        if !configs.contains(&s.config) {
+            configs.push(s.config.clone());
+        }
+    }
+    model.tour = Some(state);
+    let mut actions = show(&step, model);
+    actions.push(UiAction::Command(Command::Prepare(configs)));
+    actions
+}
+
 /// Goes `by` steps on (or back) and shows that step; nothing past either end.
 pub fn go(model: &mut UiModel, by: isize) -> Vec<UiAction> {
     let Some(t) = &mut model.tour else {

@@ -362,9 +362,7 @@ fn controls(
                     tour: std::sync::Arc::new(t),
                     index: 0,
                 };
-                let step = state.step().clone();
-                model.tour = Some(state);
-                actions.extend(crate::app::tour::show(&step, model));
+                actions.extend(crate::app::tour::start(state, model));
             }
             Err(e) => model.notice = Some(Status::error(format!("{e:#}"))),
         }

@@ -96,10 +96,9 @@ pub fn run_app(opts: AppOptions) -> anyhow::Result<()> {
     let mut ui = UiModel::from_config(&opts.config);
     let mut startup = Vec::new();
     if let Some(t) = &opts.tour {
-        let step = t.step().clone();
-        ui.tour = Some(t.clone());
-        // The session starts as the step's; its view options and requests follow.
-        startup = super::tour::show(&step, &mut ui);
+        // The session starts as the step's; its view options and requests follow, and the
+        // tour's other configurations are prepared.
+        startup = super::tour::start(t.clone(), &mut ui);
         startup.retain(|a| !matches!(a, UiAction::Load(_)));
     }
     let probe = opts.probe.as_deref().map(super::probe::ProbeWriter::new);

@@ -102,8 +102,12 @@ pub enum Command {
     /// Compute the running walker's linearization (what `orbitscope analyze compass
     /// --transverse` reports) on a thread of its own; it is kept current as the slope changes.
     ComputeLinearization,
-    /// Replace the session by a fresh one with this configuration (a scenario file opened).
+    /// Show this configuration (a scenario file opened, a tour step): a system kept with the
+    /// same configuration is resumed on its cycle, else one is started.
     Load(Box<SessionConfig>),
+    /// Start the systems of these configurations and keep them, planning on their own threads,
+    /// so that showing one later is at once (a tour's scenarios, when it starts).
+    Prepare(Vec<SessionConfig>),
     /// Stop the worker.
     Shutdown,
     /// Makes the worker panic (tests of the UI's survival).

@@ -17,8 +17,9 @@ use crate::seam::{
 
 /// Longest simulated time per advance, s (a stalled UI does not make the system jump).
 const MAX_ADVANCE_S: f64 = 0.25;
-/// Systems kept after a switch (each with its plan and its design), the oldest dropped first.
-pub const PARKED_MAX: usize = 8;
+/// Systems kept after a switch or prepared (each with its plan and its design), the oldest
+/// dropped first: room for every configuration of the lecture tour.
+pub const PARKED_MAX: usize = 16;
 
 /// A system left by a switch, with the configuration it would save.
 struct Parked {
@@ -35,6 +36,20 @@ impl Default for SessionConfig {
             systems: SystemConfigs::default(),
         }
     }
+}
+
+/// Whether a system showing `shown`, configured as `saved`, can show `scenario` configured by
+/// `systems`: the same system, the same configuration, and it says it can.
+fn fits(
+    scenario: Scenario,
+    systems: &SystemConfigs,
+    shown: Scenario,
+    saved: &SystemConfigs,
+    sys: &dyn LiveSystem,
+) -> bool {
+    registry::system_of(shown) == registry::system_of(scenario)
+        && saved.agree_with(systems)
+        && sys.serves(scenario)
 }
 
 /// The simulation of the scenario shown, advanced in real time.
@@ -117,6 +132,11 @@ impl Session {
                 self.playing = config.playing && self.active.can_run();
                 self.origin = *config;
             }
+            Command::Prepare(configs) => {
+                for c in configs {
+                    self.prepare(c.scenario, &c.systems);
+                }
+            }
             Command::Shutdown => {}
             Command::DebugPanic => panic!("debug panic requested"),
             other => self.apply_to_system(other),
@@ -192,17 +212,16 @@ impl Session {
     fn show(&mut self, scenario: Scenario, systems: SystemConfigs) {
         let mut configs = SystemConfigs::default();
         self.active.save(&mut configs);
-        let id = registry::system_of(scenario);
-        let fits = |shown: Scenario, saved: &SystemConfigs, sys: &dyn LiveSystem| {
-            registry::system_of(shown) == id && saved.agree_with(&systems) && sys.serves(scenario)
-        };
-        if fits(self.scenario, &configs, self.active.as_ref()) {
+        if fits(
+            scenario,
+            &systems,
+            self.scenario,
+            &configs,
+            self.active.as_ref(),
+        ) {
             self.active.enter(scenario);
         } else {
-            let kept = self
-                .parked
-                .iter()
-                .rposition(|p| fits(p.scenario, &p.configs, p.system.as_ref()));
+            let kept = self.kept(scenario, &systems);
             let next = match kept {
                 Some(k) => {
                     let mut sys = self.parked.remove(k).system;
@@ -211,16 +230,50 @@ impl Session {
                 }
                 None => registry::start(scenario, &systems),
             };
-            self.parked.push(Parked {
-                scenario: self.scenario,
-                configs,
-                system: std::mem::replace(&mut self.active, next),
-            });
-            if self.parked.len() > PARKED_MAX {
-                self.parked.remove(0);
-            }
+            let left = std::mem::replace(&mut self.active, next);
+            self.park(self.scenario, configs, left);
         }
         self.scenario = scenario;
+    }
+
+    /// The latest kept system that can show `scenario` configured by `systems`.
+    fn kept(&self, scenario: Scenario, systems: &SystemConfigs) -> Option<usize> {
+        self.parked
+            .iter()
+            .rposition(|p| fits(scenario, systems, p.scenario, &p.configs, p.system.as_ref()))
+    }
+
+    /// Keeps `system`, configured by `configs`, the oldest kept dropped past [`PARKED_MAX`].
+    fn park(&mut self, scenario: Scenario, configs: SystemConfigs, system: Box<dyn LiveSystem>) {
+        self.parked.push(Parked {
+            scenario,
+            configs,
+            system,
+        });
+        if self.parked.len() > PARKED_MAX {
+            self.parked.remove(0);
+        }
+    }
+
+    /// Starts and keeps the system of `scenario` configured by `systems`, unless one is kept
+    /// or shown already.
+    fn prepare(&mut self, scenario: Scenario, systems: &SystemConfigs) {
+        let mut shown = SystemConfigs::default();
+        self.active.save(&mut shown);
+        if fits(
+            scenario,
+            systems,
+            self.scenario,
+            &shown,
+            self.active.as_ref(),
+        ) || self.kept(scenario, systems).is_some()
+        {
+            return;
+        }
+        let system = registry::start(scenario, systems);
+        let mut configs = SystemConfigs::default();
+        system.save(&mut configs);
+        self.park(scenario, configs, system);
     }
 
     /// Shows the instant `t_s` (clamped to the recorded span): back to the checkpoint before
@@ -288,6 +341,15 @@ impl Session {
     /// plan), for deterministic captures and tests.
     pub fn finish_jobs(&mut self) {
         self.active.poll_jobs(true);
+    }
+
+    /// Waits for the work of every system, the kept ones too (the plans a tour's
+    /// [`Command::Prepare`] started), for tests.
+    pub fn finish_all_jobs(&mut self) {
+        self.active.poll_jobs(true);
+        for p in &mut self.parked {
+            p.system.poll_jobs(true);
+        }
     }
 
     /// The published view of the session.

@@ -118,3 +118,38 @@ fn loading_a_configuration_shown_before_resumes_it_without_planning_again() {
     assert_eq!(snap.t_s, 0.0);
     assert!(snap.playing);
 }
+
+#[test]
+fn a_prepared_configuration_is_planned_before_it_is_shown() {
+    let limping = orbitscope::scenario::load("compass-limping")
+        .unwrap()
+        .session_config(true);
+    let stick = orbitscope::scenario::load("devil-stick")
+        .unwrap()
+        .session_config(true);
+    let mut s = Session::new(
+        orbitscope::scenario::load("compass")
+            .unwrap()
+            .session_config(true),
+    );
+    // Without preparing, the limping cycle is planned when it is shown ...
+    let mut fresh = Session::new(s.config());
+    fresh.apply(Command::Load(Box::new(limping.clone())));
+    assert!(fresh.snapshot().preparing);
+    // ... prepared (twice: once is enough), it is planned while the compass walks.
+    s.apply(Command::Prepare(vec![
+        limping.clone(),
+        stick.clone(),
+        limping.clone(),
+    ]));
+    assert_eq!(s.snapshot().scenario, PASSIVE);
+    s.finish_all_jobs();
+    for c in [limping, stick] {
+        s.apply(Command::Load(Box::new(c.clone())));
+        let snap = s.snapshot();
+        assert_eq!(snap.scenario, c.scenario);
+        assert!(!snap.preparing, "{} was not prepared", c.scenario.name());
+        assert_ne!(snap.status.level, StatusLevel::Error, "{}", snap.status.text);
+        assert!(snap.playing && !snap.system.stopped());
+    }
+}

@@ -269,6 +269,18 @@ fn every_step_looks_the_same_whatever_was_shown_before() {
     let mut app = orbitscope::app::OffscreenApp::new(size).unwrap();
     let mut session = orbitscope::shell::Session::new(t.steps[0].config.clone());
     let mut model = UiModel::from_config(&t.steps[0].config);
+    // As the app starts a tour: every configuration it uses prepared at once.
+    for a in tour::start(
+        TourState {
+            tour: Arc::new(t.clone()),
+            index: 0,
+        },
+        &mut model,
+    ) {
+        if let UiAction::Command(c @ orbitscope::seam::Command::Prepare(_)) = a {
+            session.apply(c);
+        }
+    }
     let n = t.steps.len();
     let shared = Arc::new(t.clone());
     let mut wrong = Vec::new();
