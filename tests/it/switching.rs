@@ -149,7 +149,12 @@ fn a_prepared_configuration_is_planned_before_it_is_shown() {
         let snap = s.snapshot();
         assert_eq!(snap.scenario, c.scenario);
         assert!(!snap.preparing, "{} was not prepared", c.scenario.name());
-        assert_ne!(snap.status.level, StatusLevel::Error, "{}", snap.status.text);
+        assert_ne!(
+            snap.status.level,
+            StatusLevel::Error,
+            "{}",
+            snap.status.text
+        );
         assert!(snap.playing && !snap.system.stopped());
     }
 }

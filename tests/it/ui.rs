@@ -356,3 +356,73 @@ fn a_slope_beyond_the_sliders_range_is_shown_as_it_is() {
         h.state().actions
     );
 }
+
+/// The slope field keeps the unit typed (issue 35): "0.06 rad" is sent as exactly 0.06 rad,
+/// "2.865" as 2.865°; the lecture comparison then says what `analyze` says at that slope.
+#[test]
+fn the_slope_field_takes_radians_and_degrees_exactly_as_typed() {
+    use orbitscope::systems::compass::panel::{SLOPE_LABEL, parse_slope};
+    assert_eq!(parse_slope("0.05 rad"), Some((0.05, true)));
+    assert_eq!(parse_slope(" 2.865° "), Some((2.865, false)));
+    assert_eq!(parse_slope("2.865 deg"), Some((2.865, false)));
+    assert_eq!(parse_slope("2.865"), Some((2.865, false)));
+    assert_eq!(parse_slope("fast"), None);
+    assert_eq!(parse_slope("inf rad"), None);
+    // (Not the slope shown, 0.05 rad: typing it again changes nothing.)
+    for (typed, want_rad) in [("0.06 rad", 0.06), ("2.865", 2.865f64.to_radians())] {
+        let mut h = common::harness(UiModel::new(Default::default(), 1.0), None);
+        h.run();
+        // The slider's value field (a spin button of the slider's label), focused as by the
+        // keyboard or a screen reader: its text is edited — cleared, then typed.
+        let spin = egui::accesskit::Role::SpinButton;
+        h.get_by_role_and_label(spin, SLOPE_LABEL).focus();
+        h.run();
+        for _ in 0..12 {
+            h.key_press(egui::Key::Backspace);
+        }
+        h.run();
+        let edited = h.get_by_role_and_label(spin, SLOPE_LABEL);
+        assert_eq!(
+            egui_kittest::kittest::NodeT::accesskit_node(&edited)
+                .value()
+                .as_deref(),
+            Some("")
+        );
+        edited.type_text(typed);
+        h.run();
+        h.key_press(egui::Key::Enter);
+        h.run();
+        let sent: Vec<f64> = h
+            .state()
+            .actions
+            .iter()
+            .filter_map(|a| match a {
+                UiAction::Command(Command::SetSlope { slope_rad }) => Some(*slope_rad),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(
+            sent.last(),
+            Some(&want_rad),
+            "typed {typed:?}: sent {sent:?}"
+        );
+    }
+    // The slope row of the lecture comparison: the slope as the lecture prints it (to 0.01°)
+    // — 0.05 rad (2.8648°, what `analyze compass` uses) prints as 2.86° and differs; 2.865°
+    // and 2.87° print as 2.87° and agree. The same rule for the app and the command line.
+    for (slope_rad, agrees) in [
+        (0.05, false),
+        (2.865f64.to_radians(), true),
+        (2.87f64.to_radians(), true),
+    ] {
+        let p =
+            orbitscope::systems::compass::model::CompassParams::default().with_slope_rad(slope_rad);
+        let r = orbitscope::systems::compass::report::analyze_compass(&p).unwrap();
+        let row = r
+            .lecture_comparison
+            .iter()
+            .find(|i| i.quantity == "slope psi")
+            .unwrap();
+        assert_eq!(row.agrees, agrees, "{slope_rad} rad: {row:?}");
+    }
+}

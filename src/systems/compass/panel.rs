@@ -250,14 +250,23 @@ fn slope_slider(
     snap: Option<&Snapshot>,
     actions: &mut Vec<UiAction>,
 ) {
-    let slope = ui.add(
-        egui::Slider::new(slope_deg(model), SLOPE_RANGE_DEG)
-            .text(SLOPE_LABEL)
-            // A slope from the command line or a file outside the slider's range is shown as
-            // it is (the title and the panel say the same slope); dragging stays in the range.
-            .clamping(egui::SliderClamping::Edits)
-            .custom_formatter(|v, _| format!("{v:.3}")),
-    );
+    // A slope typed in radians ("0.05 rad") is sent exactly as typed, not through degrees.
+    let typed_rad = std::cell::Cell::new(None);
+    let slope = ui
+        .add(
+            egui::Slider::new(slope_deg(model), SLOPE_RANGE_DEG)
+                .text(SLOPE_LABEL)
+                // A slope from the command line or a file outside the slider's range is shown as
+                // it is (the title and the panel say the same slope); dragging stays in the range.
+                .clamping(egui::SliderClamping::Edits)
+                .custom_formatter(|v, _| format!("{v:.3}"))
+                .custom_parser(|text| {
+                    let (value, rad) = parse_slope(text)?;
+                    typed_rad.set(rad.then_some(value));
+                    Some(if rad { value.to_degrees() } else { value })
+                }),
+        )
+        .on_hover_text("degrees; type \"0.05 rad\" for radians (sent exactly as typed)");
     // A slope that was refused (no gait there): the slider follows the slope that was kept.
     if let Some(s) = snap
         && !slope.dragged()
@@ -269,9 +278,22 @@ fn slope_slider(
     }
     if slope.changed() {
         actions.push(UiAction::Command(Command::SetSlope {
-            slope_rad: slope_deg(model).to_radians(),
+            slope_rad: typed_rad.get().unwrap_or(slope_deg(model).to_radians()),
         }));
     }
+}
+
+/// A slope as typed in the slope field: a number of degrees ("2.865", "2.865°", "2.865 deg")
+/// or of radians ("0.05 rad"); the value and whether it is in radians.
+pub fn parse_slope(text: &str) -> Option<(f64, bool)> {
+    let t = text.trim();
+    let (number, rad) = if let Some(n) = t.strip_suffix("rad") {
+        (n, true)
+    } else {
+        (t.trim_end_matches('°').trim_end_matches("deg"), false)
+    };
+    let v: f64 = number.trim().parse().ok()?;
+    v.is_finite().then_some((v, rad))
 }
 
 /// The panel's setting of the slope slider (`slope_deg` of the compass's panel values).

@@ -330,10 +330,12 @@ fn lecture_comparison(
             params.slope_rad,
             params.slope_rad.to_degrees()
         ),
-        agrees: (params.slope_rad.to_degrees() - LECTURE_STATED_SLOPE_DEG).abs() < 0.005,
+        // As the lecture prints it (to 0.01°), like every other row: 0.05 rad (2.8648°)
+        // prints as 2.86°, 2.865° as 2.87°.
+        agrees: round_to(params.slope_rad.to_degrees(), 2) == LECTURE_STATED_SLOPE_DEG,
         explanation: format!(
             "Te = {} s at 0.05 rad (2.8648 deg) and {} s at exactly 2.87 deg; the printed 0.7324 s \
-             comes from 0.05 rad, which the lecture rounds to 2.87 deg",
+             comes from 0.05 rad, which the lecture prints as 2.87 deg (it is 2.86 deg to that precision)",
             t_rad.map_or("n/a".into(), |t| format!("{t:.6}")),
             t_stated.map_or("n/a".into(), |t| format!("{t:.6}")),
         ),
