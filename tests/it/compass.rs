@@ -357,7 +357,7 @@ fn report_lists_every_lecture_number() {
         .iter()
         .map(|i| i.quantity.as_str())
         .collect();
-    for q in ["slope psi", "Te", "m+", "cos(m+, f*(0))"] {
+    for q in ["slope ψ", "Te", "m+", "cos(m+, f*(0))"] {
         assert!(names.contains(&q), "{q} missing");
     }
     assert_eq!(names.iter().filter(|n| n.starts_with("f*(0)")).count(), 4);

@@ -421,7 +421,7 @@ fn the_slope_field_takes_radians_and_degrees_exactly_as_typed() {
         let row = r
             .lecture_comparison
             .iter()
-            .find(|i| i.quantity == "slope psi")
+            .find(|i| i.quantity == "slope ψ")
             .unwrap();
         assert_eq!(row.agrees, agrees, "{slope_rad} rad: {row:?}");
     }

@@ -224,6 +224,10 @@ pub fn measure_contraction(
     }
 }
 
+/// Subscript digits, for the components of a vector written as the lecture writes them
+/// (f*(0)₁ … f*(0)₄).
+const SUBSCRIPTS: [&str; 10] = ["₀", "₁", "₂", "₃", "₄", "₅", "₆", "₇", "₈", "₉"];
+
 fn round_to(x: f64, digits: i32) -> f64 {
     let s = 10f64.powi(digits);
     (x * s).round() / s
@@ -323,7 +327,7 @@ fn lecture_comparison(
         .map(|g| g.period_s)
         .ok();
     items.push(LectureItem {
-        quantity: "slope psi".into(),
+        quantity: "slope ψ".into(),
         lecture: "2.87 deg".into(),
         ours: format!(
             "{:.6} rad = {:.4} deg",
@@ -365,7 +369,7 @@ fn lecture_comparison(
             (false, format!("ours rounds to {rounded}"))
         };
         items.push(LectureItem {
-            quantity: format!("f*(0)[{i}] ({name})"),
+            quantity: format!("f*(0){} ({name})", SUBSCRIPTS[i + 1]),
             lecture: format!("{value}"),
             ours: format!("{:.6}", f0[i]),
             agrees,

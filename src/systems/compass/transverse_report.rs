@@ -255,7 +255,7 @@ pub fn analyze_transverse(gait: &Gait) -> Result<TransverseReport, TransverseErr
     }
     Ok(TransverseReport {
         vhc: VhcReport {
-            generator: "theta = q1, q2 = phi(theta) recovered from the cycle",
+            generator: "θ = q1, q2 = φ(θ) recovered from the cycle",
             annihilator: crate::systems::compass::transverse::ANNIHILATOR,
             phi_prime_mismatch: vhc.phi_prime_mismatch,
             samples: vhc.samples(41),

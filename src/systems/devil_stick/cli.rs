@@ -471,7 +471,7 @@ pub struct BasinArgs<'a> {
 
 /// The section's coordinates as axis labels (θ̇ as dθ: the font's combining dot does not show
 /// on θ).
-const SECTION_LABELS: [&str; 5] = ["δr", "δθ", "δṙ", "δdθ", "δφ̇"];
+const SECTION_LABELS: [&str; 5] = ["δr", "δθ", "δṙ", "δθ̇", "δφ̇"];
 /// Units of the section's coordinates (r, θ, ṙ, θ̇, φ̇).
 const SECTION_UNITS: [&str; 5] = ["m", "rad", "m/s", "rad/s", "rad/s"];
 /// Largest half-range accepted per coordinate (the hand's reach, a turn, …).

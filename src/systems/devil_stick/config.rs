@@ -22,7 +22,7 @@ pub static DESCRIPTOR: Descriptor = Descriptor {
         Axis::symmetric("δr", "m", 0.1, 0.0005),
         Axis::symmetric("δθ", "rad", 0.5, 0.001),
         Axis::symmetric("δṙ", "m/s", 1.0, 0.005),
-        Axis::symmetric("δdθ", "rad/s", 5.0, 0.01),
+        Axis::symmetric("δθ̇", "rad/s", 5.0, 0.01),
         Axis::symmetric("δφ̇", "rad/s", 5.0, 0.01),
     ],
     q: &[

@@ -923,13 +923,7 @@ fn every_control_of_every_scenario_does_what_it_says() {
         "the stick's simulation, views, title",
         app.title(),
     );
-    let rows = [
-        "δr (m)",
-        "δθ (rad)",
-        "δṙ (m/s)",
-        "δdθ (rad/s)",
-        "δφ̇ (rad/s)",
-    ];
+    let rows = ["δr (m)", "δθ (rad)", "δṙ (m/s)", "δθ̇ (rad/s)", "δφ̇ (rad/s)"];
     for (k, row) in rows.iter().enumerate() {
         type_into(&app, row, "0.002");
         app.wait(&format!("stick perturbation {k}"), 10.0, |p| {
