@@ -38,6 +38,13 @@ impl Default for SessionConfig {
     }
 }
 
+/// What `system` saves: the configuration that recreates it.
+fn saved(system: &dyn LiveSystem) -> SystemConfigs {
+    let mut configs = SystemConfigs::default();
+    system.save(&mut configs);
+    configs
+}
+
 /// Whether a system showing `shown`, configured as `saved`, can show `scenario` configured by
 /// `systems`: the same system, the same configuration, and it says it can.
 fn fits(
@@ -210,8 +217,7 @@ impl Session {
     /// Shows `scenario` configured by `systems`: a kept system of the same configuration that
     /// can show it is resumed and restarted on its cycle, else the system starts anew.
     fn show(&mut self, scenario: Scenario, systems: SystemConfigs) {
-        let mut configs = SystemConfigs::default();
-        self.active.save(&mut configs);
+        let configs = saved(self.active.as_ref());
         if fits(
             scenario,
             &systems,
@@ -258,8 +264,7 @@ impl Session {
     /// Starts and keeps the system of `scenario` configured by `systems`, unless one is kept
     /// or shown already.
     fn prepare(&mut self, scenario: Scenario, systems: &SystemConfigs) {
-        let mut shown = SystemConfigs::default();
-        self.active.save(&mut shown);
+        let shown = saved(self.active.as_ref());
         if fits(
             scenario,
             systems,
@@ -271,9 +276,7 @@ impl Session {
             return;
         }
         let system = registry::start(scenario, systems);
-        let mut configs = SystemConfigs::default();
-        system.save(&mut configs);
-        self.park(scenario, configs, system);
+        self.park(scenario, saved(system.as_ref()), system);
     }
 
     /// Shows the instant `t_s` (clamped to the recorded span): back to the checkpoint before

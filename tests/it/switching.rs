@@ -3,7 +3,7 @@
 //! the menu starts from the scenario's own file, with a fresh status and playing; loading a
 //! configuration shown before resumes its system instead of planning again.
 
-use orbitscope::seam::{Command, Snapshot, StatusLevel, SystemConfigs, SystemFrame};
+use orbitscope::seam::{Command, SessionConfig, Snapshot, StatusLevel, SystemConfigs, SystemFrame};
 use orbitscope::shell::Session;
 use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::{ACTUATED, PASSIVE};
@@ -23,6 +23,13 @@ fn every_built_in_saves_the_configuration_it_was_started_from() {
             loaded.systems
         );
     }
+}
+
+/// The built-in scenario `name`'s session, playing.
+fn playing(name: &str) -> SessionConfig {
+    orbitscope::scenario::load(name)
+        .unwrap()
+        .session_config(true)
 }
 
 /// Kicked hard and simulated for 10 s: it falls (an error in the status).
@@ -90,12 +97,8 @@ fn a_pick_from_the_menu_starts_clean_from_the_scenarios_own_file() {
 
 #[test]
 fn loading_a_configuration_shown_before_resumes_it_without_planning_again() {
-    let planned = orbitscope::scenario::load("compass-planned")
-        .unwrap()
-        .session_config(true);
-    let compass = orbitscope::scenario::load("compass")
-        .unwrap()
-        .session_config(true);
+    let planned = playing("compass-planned");
+    let compass = playing("compass");
     let mut s = Session::new(planned.clone());
     s.finish_jobs();
     let plan = s
@@ -121,17 +124,9 @@ fn loading_a_configuration_shown_before_resumes_it_without_planning_again() {
 
 #[test]
 fn a_prepared_configuration_is_planned_before_it_is_shown() {
-    let limping = orbitscope::scenario::load("compass-limping")
-        .unwrap()
-        .session_config(true);
-    let stick = orbitscope::scenario::load("devil-stick")
-        .unwrap()
-        .session_config(true);
-    let mut s = Session::new(
-        orbitscope::scenario::load("compass")
-            .unwrap()
-            .session_config(true),
-    );
+    let limping = playing("compass-limping");
+    let stick = playing("devil-stick");
+    let mut s = Session::new(playing("compass"));
     // Without preparing, the limping cycle is planned when it is shown ...
     let mut fresh = Session::new(s.config());
     fresh.apply(Command::Load(Box::new(limping.clone())));

@@ -51,6 +51,23 @@ fn a_slope_round_trip_through_10_degrees_stays_on_the_gait_family() {
             .is_some_and(|v| v.contains("Te = 0.7324 s, ρ = 0.5821"))
     });
     assert!(status, "the status line shows the gait");
+
+    // Radians typed into the same field: exactly 0.06 rad, shown as 3.438°.
+    type_into_as(
+        &app,
+        orbitscope::systems::compass::panel::SLOPE_LABEL,
+        "0.06 rad",
+        0.06f64.to_degrees(),
+    );
+    let p = app.wait("the gait at 0.06 rad", 60.0, |p| {
+        num(&p["snapshot"]["slope_rad"]) == 0.06
+    });
+    assert!(
+        snap_str(&p, "status").contains("3.438°"),
+        "{}",
+        snap_str(&p, "status")
+    );
+    app.save_screenshot("slope-0.06-rad");
 }
 
 /// Issue 13.4: "step" stops exactly at the impact, at x*(Te−), and the next press shows the

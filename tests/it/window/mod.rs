@@ -469,7 +469,16 @@ fn on_row(app: &XApp, role: &str, row_label: &str) -> Value {
 /// the typed number is typed into again (at most three times; the caller's own wait then says
 /// what the app did).
 fn type_into(app: &XApp, row_label: &str, text: &str) {
-    let wanted: f64 = text.parse().expect("a number to type");
+    type_into_as(
+        app,
+        row_label,
+        text,
+        text.parse().expect("a number to type"),
+    );
+}
+
+/// Types `text` into the value field on the row of `row_label` until it shows `wanted`.
+fn type_into_as(app: &XApp, row_label: &str, text: &str, wanted: f64) {
     for _ in 0..3 {
         let w = on_row(app, "SpinButton", row_label);
         app.click_widget(&w);
