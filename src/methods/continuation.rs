@@ -29,6 +29,7 @@
 
 use nalgebra::{Complex, DMatrix, SMatrix, SVector};
 
+use super::newton;
 use super::poincare::multipliers;
 
 /// The points z_0..z_{n−1}, the n returns' durations, the end point and the product
@@ -142,25 +143,7 @@ fn det<const D: usize>(m: &SMatrix<f64, D, D>) -> f64 {
     DMatrix::from_column_slice(D, D, m.as_slice()).determinant()
 }
 
-/// M⁻¹ if M is invertible (as [`det`]).
-fn inverse<const D: usize>(m: &SMatrix<f64, D, D>) -> Option<SMatrix<f64, D, D>> {
-    DMatrix::from_column_slice(D, D, m.as_slice())
-        .try_inverse()
-        .map(|i| SMatrix::from_column_slice(i.as_slice()))
-}
-
-/// Newton's stopping rule.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NewtonOptions {
-    /// Stop when |Pⁿ(z) − z| ≤ this.
-    pub tol: f64,
-    /// When the line search can lower the residual no further (the round-off floor of an
-    /// ill-conditioned return map), accept the orbit if the residual is ≤ this (≥ `tol`; the
-    /// orbit carries the residual reached).
-    pub stall_tol: f64,
-    /// Iteration limit.
-    pub max_iterations: usize,
-}
+pub use super::newton::NewtonOptions;
 
 /// The eigenvalues of J by decreasing modulus, ties broken by the real and then the
 /// imaginary part (so that a conjugate pair is listed + first).
@@ -175,8 +158,8 @@ pub fn sorted_multipliers<const D: usize>(j: &SMatrix<f64, D, D>) -> Vec<Complex
     ev
 }
 
-/// Newton shooting for a period-n orbit at parameter `p` from a guess, with a halving line
-/// search on |Pⁿ(z) − z|.
+/// Newton shooting for a period-n orbit at parameter `p` from a guess
+/// ([`super::newton::fixed_point`] on the n-fold return).
 pub fn find_periodic<const D: usize, F: ReturnFamily<D>>(
     family: &F,
     p: f64,
@@ -184,60 +167,28 @@ pub fn find_periodic<const D: usize, F: ReturnFamily<D>>(
     n: usize,
     opts: &NewtonOptions,
 ) -> Result<PeriodicOrbit<D>, F::Error> {
-    let id = SMatrix::<f64, D, D>::identity();
-    let mut z = *guess;
-    let (mut pts, mut dur, mut end, mut jac) = family.n_fold(p, &z, n)?;
-    let mut r = end - z;
-    let mut rn = r.norm();
-    let orbit = |points, step_durations_s, jacobian: SMatrix<f64, D, D>, iterations, residual| {
-        PeriodicOrbit {
-            parameter: p,
-            period: n,
-            points,
-            step_durations_s,
-            multipliers: family.eigenvalues(&jacobian),
-            jacobian,
-            iterations,
-            residual,
+    let fp = newton::fixed_point(guess, opts, |z| {
+        let (points, durations, end, jacobian) = family.n_fold(p, z, n)?;
+        Ok((end, jacobian, (points, durations)))
+    })
+    .map_err(|e| match e {
+        newton::NewtonError::Start(e) => e,
+        other => {
+            let near = other.last_iterate().copied().unwrap_or(*guess);
+            family.no_orbit(p, &near, other.reason())
         }
-    };
-    for it in 0..opts.max_iterations {
-        if rn <= opts.tol {
-            return Ok(orbit(pts, dur, jac, it, rn));
-        }
-        let Some(inv) = inverse(&(jac - id)) else {
-            return Err(family.no_orbit(
-                p,
-                &z,
-                "singular Newton matrix (a multiplier equals 1)".into(),
-            ));
-        };
-        let dz = -(inv * r);
-        let mut lambda = 1.0;
-        let mut accepted = false;
-        for _ in 0..12 {
-            let zt = z + dz * lambda;
-            if let Ok((pt, d, e, j)) = family.n_fold(p, &zt, n) {
-                let rt = e - zt;
-                if rt.norm().is_finite() && rt.norm() < rn {
-                    (z, pts, dur, end, jac) = (zt, pt, d, e, j);
-                    r = rt;
-                    rn = rt.norm();
-                    accepted = true;
-                    break;
-                }
-            }
-            lambda *= 0.5;
-        }
-        let _ = end;
-        if !accepted && rn <= opts.stall_tol {
-            return Ok(orbit(pts, dur, jac, it, rn));
-        }
-        if !accepted {
-            return Err(family.no_orbit(p, &z, format!("Newton stalled at residual {rn:.3e}")));
-        }
-    }
-    Err(family.no_orbit(p, &z, format!("no convergence (residual {rn:.3e})")))
+    })?;
+    let (points, step_durations_s) = fp.value;
+    Ok(PeriodicOrbit {
+        parameter: p,
+        period: n,
+        points,
+        step_durations_s,
+        multipliers: family.eigenvalues(&fp.jacobian),
+        jacobian: fp.jacobian,
+        iterations: fp.iterations,
+        residual: fp.residual,
+    })
 }
 
 /// Kinds of bifurcation on a branch.

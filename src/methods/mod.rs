@@ -13,6 +13,8 @@
 //! - [`continuation`]: period-n orbits of a one-parameter family of return maps by Newton
 //!   shooting, their natural-parameter continuation in the named parameter with bifurcation
 //!   location (period doubling, fold, complex pair turning real) and branch switching;
+//! - [`newton`]: Newton shooting for a fixed point of a map with its Jacobian, a halving line
+//!   search, used by every gait and cycle finder;
 //! - [`transverse`]: the hybrid transverse linearization (A(τ), B(τ), the jump L) from a
 //!   system's transverse coordinates, any n and number of inputs;
 //! - [`chebyshev`]: Chebyshev series (and piecewise ones) for smooth periodic data;
@@ -26,6 +28,7 @@ pub mod contact;
 pub mod continuation;
 pub mod lm;
 pub mod lqr;
+pub mod newton;
 pub mod poincare;
 pub mod taylor_tail;
 pub mod transverse;

@@ -16,6 +16,7 @@
 use nalgebra::{Complex, Matrix3, Matrix4, Matrix4x3, Vector3};
 
 use crate::dynamics::{HybridSim, HybridSystem, SimError, SimOptions, Variational};
+use crate::methods::newton::{self, NewtonError, NewtonOptions};
 use crate::systems::compass::model::{
     CompassBiped, CompassParams, CompassState, HEEL_STRIKE, ParamError,
 };
@@ -313,68 +314,36 @@ pub fn find_gait(
         near: [z[0], z[1], z[2]],
         reason,
     };
-    let eval = |z: &SectionPoint| -> Result<(SectionPoint, VariationalStep), GaitError> {
-        let vs = walk_step_variational(&model, &section_point(&model, z), opts)?;
-        Ok((section_coords(&vs.step.post) - z, vs))
+    let newton = NewtonOptions {
+        tol: opts.newton_tol,
+        stall_tol: opts.newton_tol,
+        max_iterations: opts.max_newton_iterations,
     };
-    let mut z = *guess;
-    let (mut r, mut vs) = eval(&z).map_err(|e| no_gait(&z, format!("first step failed: {e}")))?;
-    let mut rn = r.norm();
-    for it in 0..opts.max_newton_iterations {
-        if rn <= opts.newton_tol {
-            let jacobian = reduce_to_section(&vs.return_map_derivative);
-            return Ok(Gait {
-                params: *params,
-                fixed_point: section_point(&model, &z),
-                pre_impact: vs.step.pre,
-                period_s: vs.step.duration_s,
-                jacobian,
-                monodromy: vs.monodromy,
-                multipliers: eigenvalues_sorted(&jacobian),
-                iterations: it,
-                residual: rn,
-            });
-        }
-        let jac = reduce_to_section(&vs.return_map_derivative) - Matrix3::identity();
-        let Some(inv) = jac.try_inverse() else {
-            return Err(no_gait(
-                &z,
-                "singular Newton matrix (a multiplier equals 1: fold)".into(),
-            ));
-        };
-        let dz = -(inv * r);
-        // Damped step: halve until the residual decreases and the step simulates.
-        let mut lambda = 1.0;
-        let mut accepted = false;
-        for _ in 0..12 {
-            let zt = z + dz * lambda;
-            if let Ok((rt, vst)) = eval(&zt) {
-                let rtn = rt.norm();
-                if rtn.is_finite() && (rtn < rn || rtn <= opts.newton_tol) {
-                    z = zt;
-                    r = rt;
-                    rn = rtn;
-                    vs = vst;
-                    accepted = true;
-                    break;
-                }
-            }
-            lambda *= 0.5;
-        }
-        if !accepted {
-            return Err(no_gait(
-                &z,
-                format!("Newton stalled at residual {rn:.3e} after {it} iterations"),
-            ));
-        }
-    }
-    Err(no_gait(
-        &z,
-        format!(
-            "no convergence in {} iterations (residual {rn:.3e})",
-            opts.max_newton_iterations
+    let fp = newton::fixed_point(guess, &newton, |z| {
+        let vs = walk_step_variational(&model, &section_point(&model, z), opts)?;
+        let jacobian = reduce_to_section(&vs.return_map_derivative);
+        Ok::<_, GaitError>((section_coords(&vs.step.post), jacobian, vs))
+    })
+    .map_err(|e| match e {
+        NewtonError::Start(e) => no_gait(guess, format!("first step failed: {e}")),
+        NewtonError::Singular { z, .. } => no_gait(
+            &z,
+            "singular Newton matrix (a multiplier equals 1: fold)".into(),
         ),
-    ))
+        other => no_gait(other.last_iterate().unwrap_or(guess), other.reason()),
+    })?;
+    let vs = fp.value;
+    Ok(Gait {
+        params: *params,
+        fixed_point: section_point(&model, &fp.z),
+        pre_impact: vs.step.pre,
+        period_s: vs.step.duration_s,
+        jacobian: fp.jacobian,
+        monodromy: vs.monodromy,
+        multipliers: eigenvalues_sorted(&fp.jacobian),
+        iterations: fp.iterations,
+        residual: fp.residual,
+    })
 }
 
 /// Slope at which the default guess is known to lie in the basin of Newton's method, rad.

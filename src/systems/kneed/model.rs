@@ -32,6 +32,7 @@ use crate::dynamics::{
     CrossingDirection, EventRecord, FlowState, GuardInfo, GuardKind, HybridSim, HybridSystem,
     SimOptions,
 };
+use crate::methods::newton::{self, NewtonError, NewtonOptions};
 use crate::methods::poincare::Section;
 use crate::systems::linkage::gait::PostStrike;
 use crate::systems::linkage::hybrid::{
@@ -646,44 +647,39 @@ pub struct KneedGait {
     pub routes_distance: f64,
 }
 
-/// Newton on P(z) − z from `guess`, the Jacobian by the variational equations.
+/// Newton shooting on the stride map from `guess` ([`newton::fixed_point`]), the Jacobian by
+/// the variational equations.
 pub fn find_gait(
     w: &KneedWalker,
     guess: &Vector3<f64>,
     tol: f64,
 ) -> Result<KneedGait, StrideError> {
-    let mut z = *guess;
-    let mut residual = f64::INFINITY;
-    let mut iterations = 0;
-    for it in 1..=30 {
-        iterations = it;
-        let (s, j) = stride(w, &z, tol, true)?;
-        let r = s.z - z;
-        residual = r.norm();
-        if residual < 1e-11 {
-            break;
+    let newton = NewtonOptions {
+        tol: 1e-11,
+        stall_tol: 1e-9,
+        max_iterations: 30,
+    };
+    let fp = newton::fixed_point(guess, &newton, |z| {
+        let (s, j) = stride(w, z, tol, true)?;
+        Ok((s.z, j.unwrap_or_else(Matrix3::zeros), s))
+    })
+    .map_err(|e| match e {
+        NewtonError::Start(e) => e,
+        NewtonError::Singular { .. } => StrideError::Sim("singular Newton matrix".into()),
+        other => {
+            let (residual, iterations) = other.progress().unwrap_or((f64::NAN, 0));
+            StrideError::Sim(format!(
+                "no gait: Newton's residual stayed at {residual:.3e} after {iterations} iterations"
+            ))
         }
-        let a = j.unwrap_or_else(Matrix3::zeros) - Matrix3::identity();
-        let Some(step) = a.lu().solve(&r) else {
-            return Err(StrideError::Sim("singular Newton matrix".into()));
-        };
-        // Damped: keep the step within a tenth of the state's scale.
-        let scale = (0.1 * (1.0 + z.norm()) / step.norm()).min(1.0);
-        z -= step * scale;
-    }
-    if residual > 1e-9 {
-        return Err(StrideError::Sim(format!(
-            "no gait: Newton's residual stayed at {residual:.3e} after {iterations} iterations"
-        )));
-    }
-    let (s, j) = stride(w, &z, tol, true)?;
-    let j = j.unwrap_or_else(Matrix3::zeros);
+    })?;
+    let (z, j, s, iterations) = (fp.z, fp.jacobian, fp.value, fp.iterations);
     let jfd = stride_jacobian_fd(w, &z, 1e-6, tol)?;
     let mv = crate::methods::poincare::multipliers(&j);
     let mf = crate::methods::poincare::multipliers(&jfd);
     let pairs = |v: &[nalgebra::Complex<f64>]| v.iter().map(|c| [c.re, c.im]).collect();
     Ok(KneedGait {
-        residual: (s.z - z).norm(),
+        residual: fp.residual,
         z,
         stride: s,
         iterations,

@@ -17,9 +17,10 @@ use super::hybrid::LinkageSystem;
 use super::model::{Term, chain_position};
 use crate::dynamics::HybridSystem;
 use crate::dynamics::{HybridSim, SimOptions, StepOutcome};
+use crate::methods::newton::{self, NewtonError, NewtonOptions};
 use crate::methods::poincare::{
     ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
-    return_map, spectrum_distance,
+    spectrum_distance,
 };
 
 /// The post-strike section of a walking linkage with N links.
@@ -251,65 +252,35 @@ where
         guess: &SVector<f64, S>,
         opts: &ReturnOptions,
     ) -> Result<LinkageGaitReport<S, M>, GaitError> {
-        let mut z = section.coords(guess);
-        let mut residual = f64::INFINITY;
-        let report = |z: &SVector<f64, M>,
-                      r: &crate::methods::poincare::Return<S, M>,
-                      j: &SMatrix<f64, M, M>,
-                      residual: f64,
-                      it: usize|
-         -> Result<LinkageGaitReport<S, M>, GaitError> {
-            let fd = return_jacobian_fd(self, section, z, GAIT_FD_STEP, opts)?;
-            let (mv, mf) = (multipliers(j), multipliers(&fd));
-            Ok(LinkageGaitReport {
-                fixed_point: section.lift(z),
-                period_s: r.time_s,
-                residual,
-                iterations: it,
-                routes_distance: spectrum_distance(&mv, &mf),
-                multipliers: mv,
-                multipliers_fd: mf,
-            })
+        let newton = NewtonOptions {
+            tol: GAIT_RESIDUAL,
+            stall_tol: GAIT_RESIDUAL_FLOOR,
+            max_iterations: GAIT_ITERATIONS,
         };
-        for it in 0..40 {
-            let (r, j) = return_jacobian(self, section, &z, opts)?;
-            let res = r.z - z;
-            residual = res.norm();
-            if residual < GAIT_RESIDUAL {
-                return report(&z, &r, &j, residual, it);
-            }
-            let Some(inv) = (j - SMatrix::<f64, M, M>::identity()).try_inverse() else {
-                break;
-            };
-            // Damped: a full step from a rough guess can walk into a fall; halve it until the
-            // return exists and its residual falls.
-            let dz = inv * res;
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..12 {
-                let zt = z - dz * lambda;
-                if let Ok(rt) = return_map(self, section, &zt, opts)
-                    && (rt.z - zt).norm() < residual
-                {
-                    z = zt;
-                    accepted = true;
-                    break;
+        let fp = newton::fixed_point(&section.coords(guess), &newton, |z| {
+            let (r, j) = return_jacobian(self, section, z, opts)?;
+            Ok((r.z, j, r))
+        })
+        .map_err(|e| match e {
+            NewtonError::Start(e) => GaitError::Return(e),
+            other => {
+                let (residual, iterations) = other.progress().unwrap_or((f64::NAN, 0));
+                GaitError::NoConvergence {
+                    residual,
+                    iterations,
                 }
-                lambda *= 0.5;
             }
-            if !accepted {
-                // Newton cannot lower the residual any further: the round-off floor of an
-                // ill-conditioned model (the simplest walker's mass matrix has det ∝ β). Below
-                // GAIT_RESIDUAL_FLOOR that is the gait, its residual reported as reached.
-                if residual < GAIT_RESIDUAL_FLOOR {
-                    return report(&z, &r, &j, residual, it);
-                }
-                break;
-            }
-        }
-        Err(GaitError::NoConvergence {
-            residual,
-            iterations: 40,
+        })?;
+        let fd = return_jacobian_fd(self, section, &fp.z, GAIT_FD_STEP, opts)?;
+        let (mv, mf) = (multipliers(&fp.jacobian), multipliers(&fd));
+        Ok(LinkageGaitReport {
+            fixed_point: section.lift(&fp.z),
+            period_s: fp.value.time_s,
+            residual: fp.residual,
+            iterations: fp.iterations,
+            routes_distance: spectrum_distance(&mv, &mf),
+            multipliers: mv,
+            multipliers_fd: mf,
         })
     }
 }
@@ -421,6 +392,8 @@ where
 
 /// Newton's target residual |P(z) − z|.
 pub const GAIT_RESIDUAL: f64 = 1e-12;
+/// Newton steps at most.
+pub const GAIT_ITERATIONS: usize = 40;
 /// The residual accepted when Newton stalls above [`GAIT_RESIDUAL`] (round-off of an
 /// ill-conditioned model); the report carries the residual reached.
 pub const GAIT_RESIDUAL_FLOOR: f64 = 1e-9;
