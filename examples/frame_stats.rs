@@ -4,7 +4,8 @@
 //! textured triangles, covered pixels) and the time of the scene alone, the scene with each
 //! egui mesh alone, the whole frame without and with the read-back. Medians of 30 frames.
 //! With `FRAME_PNG=F`, the frame is also written to F; with `FRAME_NO_CACHE=1`, the region
-//! cache is off (every frame drawn in full).
+//! cache is off (every frame drawn in full); with `FRAME_PROFILE=standard|software`, that
+//! render profile instead of the adapter's.
 //! `-- WxH N` renders N whole frames and prints nothing: under `valgrind --tool=callgrind`,
 //! the count for N minus the count for 0, over N, is one frame's instructions (all threads).
 
@@ -51,7 +52,13 @@ fn main() -> anyhow::Result<()> {
         }
         None => [1280, 800],
     };
-    let mut app = OffscreenApp::new(size)?;
+    let profile = match std::env::var("FRAME_PROFILE").as_deref() {
+        Ok("standard") => Some(orbitscope::render::RenderProfile::Standard),
+        Ok("software") => Some(orbitscope::render::RenderProfile::Software),
+        Ok(other) => anyhow::bail!("FRAME_PROFILE={other:?}: standard or software"),
+        Err(_) => None,
+    };
+    let mut app = OffscreenApp::with_profile(size, profile)?;
     // FRAME_NO_CACHE=1: every frame drawn in full (the region cache off).
     app.set_cache_regions(std::env::var_os("FRAME_NO_CACHE").is_none());
     println!("adapter: {}", app.gpu.adapter_summary());

@@ -7,10 +7,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# System packages needed by the tests: the software Vulkan driver (lavapipe) for the real
-# rendering tests, a virtual X server for the windowed tests, xdotool for their synthetic
+# System packages needed by the tests: the software Vulkan driver (lavapipe) and Mesa's GL
+# driver with EGL (llvmpipe: libegl1, libegl-mesa0, libgl1-mesa-dri) for the real rendering
+# tests on two drivers, a virtual X server for the windowed tests, xdotool for their synthetic
 # input and x11-apps for xwd (the window's pixels read back from the X server).
-PACKAGES=(mesa-vulkan-drivers libvulkan1 xvfb xauth xdotool x11-apps)
+PACKAGES=(mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xauth xdotool
+    x11-apps)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -29,4 +31,7 @@ fi
 export NODEVICE_SELECT=1
 
 cargo test --release --all-targets --locked
+# The rendering and window tests again on the second driver, Mesa's GL (llvmpipe through EGL):
+# both render profiles, the software profile's routes byte for byte, the real window.
+WGPU_BACKEND=gl cargo test --release --locked --test it -- render:: window::
 cargo test --release --doc --locked

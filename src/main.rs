@@ -74,6 +74,11 @@ enum Command {
         /// (to measure what the cache saves, in the same run).
         #[arg(long)]
         no_region_cache: bool,
+        /// How frames are drawn: `standard` (egui-wgpu's renderer and egui's look, for a
+        /// GPU) or `software` (the region cache and a flat look, for a CPU rasterizer);
+        /// default: by the adapter (software on a CPU adapter such as llvmpipe).
+        #[arg(long, value_enum)]
+        render_profile: Option<orbitscope::render::RenderProfile>,
     },
     /// Open the interactive app (what `orbitscope` with no subcommand does).
     App {
@@ -98,6 +103,11 @@ enum Command {
         /// A tour file (TOML; `orbitscope tour --dump` writes the built-in one).
         #[arg(long)]
         tour_file: Option<PathBuf>,
+        /// How frames are drawn: `standard` (egui-wgpu's renderer and egui's look, for a
+        /// GPU) or `software` (the region cache and a flat look, for a CPU rasterizer);
+        /// default: by the adapter (software on a CPU adapter such as llvmpipe).
+        #[arg(long, value_enum)]
+        render_profile: Option<orbitscope::render::RenderProfile>,
     },
     /// The lecture as a live tour: its argument in order, each step a configured scene with a
     /// caption and its key formula; → / PageDown next, ← / PageUp back. With --export, every
@@ -128,6 +138,11 @@ enum Command {
         /// Print the built-in tour (a starting point for your own) and exit.
         #[arg(long)]
         dump: bool,
+        /// How frames are drawn: `standard` (egui-wgpu's renderer and egui's look, for a
+        /// GPU) or `software` (the region cache and a flat look, for a CPU rasterizer);
+        /// default: by the adapter (software on a CPU adapter such as llvmpipe).
+        #[arg(long, value_enum)]
+        render_profile: Option<orbitscope::render::RenderProfile>,
     },
     /// Render one frame of the app (scene, plots and panels) to a PNG file with no window.
     Screenshot {
@@ -164,6 +179,11 @@ enum Command {
         /// The view --svg writes: phase, multipliers or bottom-right.
         #[arg(long, default_value = "bottom-right", requires = "svg")]
         svg_view: String,
+        /// How frames are drawn: `standard` (egui-wgpu's renderer and egui's look, for a
+        /// GPU) or `software` (the region cache and a flat look, for a CPU rasterizer);
+        /// default: by the adapter (software on a CPU adapter such as llvmpipe).
+        #[arg(long, value_enum)]
+        render_profile: Option<orbitscope::render::RenderProfile>,
     },
     /// Record the app's frames over simulated time, offscreen and deterministic: an animated
     /// GIF, an MP4 (through ffmpeg) or a directory of numbered PNGs, for slides.
@@ -188,6 +208,11 @@ enum Command {
         /// FILE.gif, FILE.mp4 (needs ffmpeg) or DIR/ for frame_00000.png, ….
         #[arg(long)]
         out: PathBuf,
+        /// How frames are drawn: `standard` (egui-wgpu's renderer and egui's look, for a
+        /// GPU) or `software` (the region cache and a flat look, for a CPU rasterizer);
+        /// default: by the adapter (software on a CPU adapter such as llvmpipe).
+        #[arg(long, value_enum)]
+        render_profile: Option<orbitscope::render::RenderProfile>,
     },
 }
 
@@ -324,6 +349,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             probe,
             tour,
             tour_file,
+            render_profile,
         }) => {
             let tour = (tour || tour_file.is_some())
                 .then(|| tour_at(tour_file.as_deref(), 1))
@@ -337,6 +363,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                 screenshot_out,
                 probe,
                 tour,
+                render_profile,
             })
         }
         Some(Command::Tour {
@@ -348,6 +375,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             gif_fps,
             gif_size,
             dump,
+            render_profile,
         }) => {
             if dump {
                 orbitscope::out!("{}", orbitscope::app::tour::LECTURE_TOUR);
@@ -367,7 +395,8 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                             })
                         })
                         .transpose()?;
-                    let out = orbitscope::app::tour::export(&t.tour, &dir, size, gif)?;
+                    let out =
+                        orbitscope::app::tour::export(&t.tour, &dir, size, gif, render_profile)?;
                     orbitscope::outln!(
                         "wrote {n} steps of {} to {} ({}x{} px, {} animated as GIF) and {}",
                         t.tour.source,
@@ -382,6 +411,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
                 None => run_app(AppOptions {
                     config: t.step().config.clone(),
                     tour: Some(t),
+                    render_profile,
                     ..Default::default()
                 }),
             }
@@ -396,10 +426,12 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             out,
             svg,
             svg_view,
+            render_profile,
         }) => {
             let config = perturbed_config(&walker, perturb.as_deref())?;
             let report = capture(&CaptureOptions {
                 svg: svg.map(|p| (svg_view, p)),
+                render_profile,
                 config,
                 time_s,
                 size: parse_size(&size)?,
@@ -430,11 +462,13 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             perturb,
             picture,
             out,
+            render_profile,
         }) => {
             let config = perturbed_config(&walker, perturb.as_deref())?;
             let size = parse_size(&size)?;
             let r = orbitscope::app::record::record(&orbitscope::app::record::RecordOptions {
                 picture,
+                render_profile,
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
                 ..orbitscope::app::record::RecordOptions::new(
                     config,
@@ -463,6 +497,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             size,
             all_views,
             no_region_cache,
+            render_profile,
         }) => orbitscope::app::soak::soak(
             steps,
             frames,
@@ -470,6 +505,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
             orbitscope::app::soak::SoakViews {
                 all_views,
                 region_cache: !no_region_cache,
+                render_profile,
             },
         ),
         Some(Command::Methods) => {

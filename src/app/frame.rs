@@ -10,7 +10,7 @@ use super::ui::{UiAction, UiModel, draw_ui};
 use crate::render::draw::{DrawList, RectPx};
 use crate::render::offscreen::{Offscreen, write_png};
 use crate::render::scene::Layout;
-use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, Renderer};
+use crate::render::{EguiFrame, Gpu, OFFSCREEN_FORMAT, RenderProfile, Renderer};
 use crate::seam::{SessionConfig, Snapshot};
 use crate::shell::Session;
 
@@ -36,6 +36,8 @@ pub struct ComposedFrame {
     /// windows (each window's rectangle less its frame), then the views' legend boxes
     /// (opaque, on whole pixels). A region that meets an earlier one is not used.
     pub covered: Vec<[u32; 4]>,
+    /// The visible windows' rectangles, pixels (without their shadows).
+    pub windows: Vec<RectPx>,
 }
 
 /// Runs the UI and builds the scene into `draw`.
@@ -80,7 +82,8 @@ pub fn compose(
         .viewport_output
         .get(&egui::ViewportId::ROOT)
         .is_some_and(|v| v.repaint_delay.is_zero());
-    let mut covered = window_insides(ctx, out.pixels_per_point, size_px);
+    let windows = window_rects(ctx, out.pixels_per_point);
+    let mut covered = window_insides(ctx, &windows, out.pixels_per_point, size_px);
     covered.extend(draw.legends.iter().filter_map(|r| inside_px(r, size_px)));
     let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
     ComposedFrame {
@@ -92,23 +95,43 @@ pub fn compose(
         layout,
         pixels_per_point: out.pixels_per_point,
         covered,
+        windows,
     }
 }
 
-/// The insides of the visible windows (egui's middle layer), pixels: each window's rectangle
-/// less a margin of its corner radius and stroke, within the `size_px` target.
-fn window_insides(ctx: &egui::Context, ppp: f32, size_px: [u32; 2]) -> Vec<[u32; 4]> {
-    let style = ctx.global_style();
-    let r = style.visuals.window_corner_radius;
-    let margin =
-        f32::from(r.nw.max(r.ne).max(r.sw).max(r.se)) + style.visuals.window_stroke.width + 2.0;
+/// The visible windows' rectangles (egui's middle layer), pixels.
+fn window_rects(ctx: &egui::Context, ppp: f32) -> Vec<RectPx> {
     ctx.memory(|m| {
         m.layer_ids()
             .filter(|l| l.order == egui::Order::Middle && m.areas().is_visible(l))
             .filter_map(|l| m.area_rect(l.id))
-            .filter_map(|r| inside_px(&super::ui::to_px(r.shrink(margin), ppp), size_px))
+            .map(|r| super::ui::to_px(r, ppp))
             .collect()
     })
+}
+
+/// The insides of the `windows` (pixels), within the `size_px` target: each window's
+/// rectangle less a margin of its corner radius and stroke.
+fn window_insides(
+    ctx: &egui::Context,
+    windows: &[RectPx],
+    ppp: f32,
+    size_px: [u32; 2],
+) -> Vec<[u32; 4]> {
+    let style = ctx.global_style();
+    let r = style.visuals.window_corner_radius;
+    let margin = ppp
+        * (f32::from(r.nw.max(r.ne).max(r.sw).max(r.se)) + style.visuals.window_stroke.width + 2.0);
+    windows
+        .iter()
+        .map(|w| RectPx {
+            x: w.x + margin,
+            y: w.y + margin,
+            w: w.w - 2.0 * margin,
+            h: w.h - 2.0 * margin,
+        })
+        .filter_map(|r| inside_px(&r, size_px))
+        .collect()
 }
 
 /// The whole pixels inside `r`, within a `size_px` target.
@@ -133,14 +156,23 @@ pub struct OffscreenApp {
     /// Offer the panels to the renderer's region cache (the default; off: every frame
     /// drawn in full, the tests' other route).
     cache_regions: bool,
+    /// The UI's look by this profile instead of the renderer's (the tests compare the two
+    /// pipelines under one look).
+    look: Option<RenderProfile>,
 }
 
 impl OffscreenApp {
-    /// A renderer for `size` px images.
+    /// A renderer for `size` px images, drawing by the adapter's profile.
     pub fn new(size: [u32; 2]) -> anyhow::Result<Self> {
+        Self::with_profile(size, None)
+    }
+
+    /// A renderer for `size` px images, drawing by `profile` (`None`: the adapter's).
+    pub fn with_profile(size: [u32; 2], profile: Option<RenderProfile>) -> anyhow::Result<Self> {
         let gpu = Gpu::headless()?;
         let target = Offscreen::new(&gpu, size)?;
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        let profile = RenderProfile::choose(profile, &gpu.adapter.get_info());
+        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, profile);
         Ok(Self {
             gpu,
             renderer,
@@ -154,17 +186,33 @@ impl OffscreenApp {
             },
             draw: DrawList::default(),
             cache_regions: true,
+            look: None,
         })
     }
 
-    /// Draws egui with egui-wgpu's own pipeline (`true`) or orbitscope's pass (`false`, the
-    /// default): the tests' reference.
-    pub fn set_reference_egui(&mut self, on: bool) {
-        self.renderer.reference_egui = on;
+    /// Draws the next frames by `profile` (the UI's look follows it).
+    pub fn set_profile(&mut self, profile: RenderProfile) {
+        self.renderer.set_profile(&self.gpu.device, profile);
     }
 
-    /// Offers the panels to the renderer's region cache (`true`, the default) or draws every
-    /// frame in full (`false`).
+    /// The profile frames are drawn by.
+    pub fn profile(&self) -> RenderProfile {
+        self.renderer.profile()
+    }
+
+    /// Draws the UI with `look`'s look (flat or egui's) whatever the profile (`None`: the
+    /// profile's own).
+    pub fn set_look(&mut self, look: Option<RenderProfile>) {
+        self.look = look;
+    }
+
+    /// "adapter (backend, device type), P profile", for messages.
+    pub fn device_summary(&self) -> String {
+        self.gpu.summary(self.profile())
+    }
+
+    /// In the software profile: offers the panels to the renderer's region cache (`true`, the
+    /// default) or draws every frame in full (`false`).
     pub fn set_cache_regions(&mut self, on: bool) {
         self.cache_regions = on;
     }
@@ -219,6 +267,8 @@ impl OffscreenApp {
         let size = self.target.size();
         // Offscreen frames are a function of the snapshot: no wall-clock numbers.
         model.show_timings = false;
+        model.render_profile = self.look.unwrap_or(self.profile());
+        model.adapter_profile = RenderProfile::for_adapter(&self.gpu.adapter.get_info());
         compose(
             &self.ctx,
             crate::figure::quiet_input(size, 1.0, time_s),
@@ -297,11 +347,13 @@ pub struct CaptureOptions {
     /// Also write this 2-D view (a name of [`crate::render::scene::VIEW_NAMES`]) as SVG to the
     /// path.
     pub svg: Option<(String, PathBuf)>,
+    /// The render profile (`None`: the adapter's).
+    pub render_profile: Option<RenderProfile>,
 }
 
 /// What a capture did.
 pub struct CaptureReport {
-    /// The adapter used.
+    /// The adapter used and the render profile.
     pub adapter: String,
     /// The snapshot rendered.
     pub snapshot: Snapshot,
@@ -391,7 +443,7 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
         .collect();
     let snapshot = snapshot_after(opts.config.clone(), &commands, opts.time_s)?;
     let started = Instant::now();
-    let mut app = OffscreenApp::new(opts.size)?;
+    let mut app = OffscreenApp::with_profile(opts.size, opts.render_profile)?;
     let mut model = UiModel::from_config(&opts.config);
     model.scene.picture = picture.map(|p| p.name);
     let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
@@ -409,7 +461,7 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
         crate::figure::svg::write_svg(&doc, path)?;
     }
     Ok(CaptureReport {
-        adapter: app.gpu.adapter_summary(),
+        adapter: app.device_summary(),
         snapshot,
         layout,
         render_ms,

@@ -95,6 +95,8 @@ pub struct UiFacts<'a> {
     /// How the frame was drawn: whether the surface is a copy destination, and the regions
     /// the renderer's region cache gave and how many of them by transfers after the pass.
     pub render: RenderFacts,
+    /// The open windows' rectangles, pixels.
+    pub windows_px: &'a [crate::render::draw::RectPx],
 }
 
 /// How a frame was drawn (see [`UiFacts::render`]).
@@ -106,6 +108,8 @@ pub struct RenderFacts {
     pub cached_regions: usize,
     /// Those copied by transfers after the frame's pass.
     pub transferred: usize,
+    /// The profile the frame was drawn by.
+    pub profile: Option<crate::render::RenderProfile>,
 }
 
 /// The account of one frame.
@@ -180,7 +184,13 @@ pub fn frame_report(
             "surface_copy_dst": ui.render.surface_copy_dst,
             "cached_regions": ui.render.cached_regions,
             "transferred": ui.render.transferred,
+            "profile": ui.render.profile.map(|p| p.name()),
         }),
+        "windows_px": ui
+            .windows_px
+            .iter()
+            .map(|r| [r.x, r.y, r.w, r.h])
+            .collect::<Vec<_>>(),
         "snapshot": snapshot,
         "widgets": widgets,
     })

@@ -78,6 +78,8 @@ pub struct RecordOptions {
     pub commands: Vec<crate::seam::Command>,
     /// Simulated time of the first frame, s (the session is simulated there first).
     pub start_s: f64,
+    /// The render profile (`None`: the adapter's).
+    pub render_profile: Option<crate::render::RenderProfile>,
 }
 
 impl RecordOptions {
@@ -101,6 +103,7 @@ impl RecordOptions {
             view: None,
             commands: Vec::new(),
             start_s: 0.0,
+            render_profile: None,
         }
     }
 }
@@ -227,7 +230,7 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
         session.apply(c);
         session.finish_jobs();
     }
-    let mut app = OffscreenApp::new(opts.size)?;
+    let mut app = OffscreenApp::with_profile(opts.size, opts.render_profile)?;
     let mut model = match &opts.view {
         Some(m) => (**m).clone(),
         None => UiModel::from_config(&opts.config),
@@ -299,7 +302,7 @@ pub fn record(opts: &RecordOptions) -> Result<RecordReport> {
         frames,
         format,
         wall_s: started.elapsed().as_secs_f64(),
-        adapter: app.gpu.adapter_summary(),
+        adapter: app.device_summary(),
         status,
     })
 }

@@ -24,8 +24,11 @@ fn memory_kb() -> (u64, u64) {
 pub struct SoakViews {
     /// Every view on (the surface Z, x⊥(t), the linearization window, the tour's caption).
     pub all_views: bool,
-    /// The panels from the renderer's region cache (the app's way); off: drawn in full.
+    /// In the software profile: the panels from the renderer's region cache (the app's way);
+    /// off: drawn in full.
     pub region_cache: bool,
+    /// The render profile (`None`: the adapter's).
+    pub render_profile: Option<crate::render::RenderProfile>,
 }
 
 /// `orbitscope soak`: walks `steps` gait steps of the passive walker at the lecture's slope
@@ -68,7 +71,7 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
     );
     if frames > 0 {
         let mut session = Session::new(SessionConfig::default());
-        let mut app = crate::app::OffscreenApp::new(size_px)?;
+        let mut app = crate::app::OffscreenApp::with_profile(size_px, views.render_profile)?;
         app.set_cache_regions(views.region_cache);
         let mut ui = crate::app::UiModel::new(crate::systems::compass::PASSIVE, 1.0);
         if all_views {
@@ -105,7 +108,8 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
         let q = |p: f64| {
             sorted[((p * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
         };
-        if views.region_cache {
+        let software = app.profile() == crate::render::RenderProfile::Software;
+        if views.region_cache && software {
             let n = frames.max(1) as f64;
             crate::outln!(
                 "region cache: {:.2} panels and {:.2} windows per frame from the cache, {:.1} % of their rows drawn again",
@@ -115,16 +119,17 @@ pub fn soak(steps: usize, frames: usize, size_px: [u32; 2], views: SoakViews) ->
             );
         }
         crate::outln!(
-            "frames: {frames} of {}x{}{} in {:.1} s; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
+            "frames: {frames} of {}x{}{} in {:.1} s on {}; frame time p50 {:.2} ms, p95 {:.2} ms, p99 {:.2} ms, max {:.2} ms; walker at step {} (t = {:.1} s); RSS over the run {:?} kB",
             size_px[0],
             size_px[1],
-            match (all_views, views.region_cache) {
+            match (all_views, views.region_cache || !software) {
                 (true, true) => ", every view on",
                 (true, false) => ", every view on, no region cache",
                 (false, true) => "",
                 (false, false) => ", no region cache",
             },
             times.iter().sum::<f64>() / 1e3,
+            app.device_summary(),
             q(0.5),
             q(0.95),
             q(0.99),

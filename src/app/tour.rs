@@ -289,11 +289,17 @@ pub struct Exported {
 /// Renders every step of `tour` to `dir/step-NN.png` (at its `time_s`), with `gif` each
 /// animated step (`playing`) also to `dir/step-NN.gif`, and writes `dir/index.md` with the
 /// titles, captions, formulas and images.
-pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> Result<Exported> {
+pub fn export(
+    tour: &Tour,
+    dir: &Path,
+    size: [u32; 2],
+    gif: Option<GifSpec>,
+    profile: Option<crate::render::RenderProfile>,
+) -> Result<Exported> {
     // Built beside `dir` and moved into place at the end: a failed export leaves `dir` as it was.
     let out_dir = crate::output::OutDir::create(dir)?;
     let stage = out_dir.staging().to_path_buf();
-    let mut app = crate::app::OffscreenApp::new(size)?;
+    let mut app = crate::app::OffscreenApp::with_profile(size, profile)?;
     let mut images = Vec::with_capacity(tour.steps.len());
     let mut gifs = Vec::new();
     let mut index = format!("# {}\n\n", tour.source);
@@ -333,6 +339,7 @@ pub fn export(tour: &Tour, dir: &Path, size: [u32; 2], gif: Option<GifSpec>) -> 
                 view: Some(Box::new(model.clone())),
                 commands: step.commands.clone(),
                 start_s: step.spec.time_s,
+                render_profile: profile,
                 ..crate::app::record::RecordOptions::new(
                     step.config.clone(),
                     g.seconds,

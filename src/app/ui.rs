@@ -39,6 +39,9 @@ impl UiModel {
             values: BTreeMap::new(),
             maximized: None,
             presenter: false,
+            render_profile: crate::render::RenderProfile::Software,
+            render_profile_choice: None,
+            adapter_profile: crate::render::RenderProfile::Software,
         };
         m.seed(&SystemConfigs::default());
         m
@@ -117,29 +120,7 @@ pub fn draw_ui(
             Some(k)
         };
     }
-    let dark = !model.presenter;
-    let visuals = &ctx.global_style().visuals;
-    if visuals.dark_mode != dark || visuals.window_shadow != egui::Shadow::NONE {
-        let mut v = if dark {
-            egui::Visuals::dark()
-        } else {
-            egui::Visuals::light()
-        };
-        // No drop shadows under windows and popups: on a software rasterizer a window's
-        // blurred shadow cost more than the window (the linearization window's frame 62 →
-        // 36 ms, the tour caption's 46 → 30 ms on lavapipe; `cargo bench --bench render --
-        // frame_part`); the window keeps its border.
-        v.window_shadow = egui::Shadow::NONE;
-        v.popup_shadow = egui::Shadow::NONE;
-        // Square windows: the renderer keeps a window's inside from frame to frame and draws
-        // only the frame around it over the moving views; a rounded frame is a fan of long
-        // slivers across the whole window, each of them set up again in every piece of the
-        // ring around the kept inside (the linearization window's and the tour caption's
-        // frames: 8 M of the everything-on frame's instructions on lavapipe with the corners
-        // rounded).
-        v.window_corner_radius = egui::CornerRadius::ZERO;
-        ctx.set_visuals(v);
-    }
+    set_look(&ctx, !model.presenter, model.render_profile.flat_look());
 
     // The panels are not filled by egui: the renderer's clear colour is their background (a
     // full-height egui fill costs more than the whole scene on a software rasterizer).
@@ -683,6 +664,33 @@ fn view_overlays(
         .collect();
 }
 
+/// egui's visuals: dark or light, and flat in the software profile.
+fn set_look(ctx: &egui::Context, dark: bool, flat: bool) {
+    let mut v = if dark {
+        egui::Visuals::dark()
+    } else {
+        egui::Visuals::light()
+    };
+    if flat {
+        // No drop shadows under windows and popups: on a software rasterizer a window's
+        // blurred shadow cost more than the window (the linearization window's frame 62 →
+        // 36 ms, the tour caption's 46 → 30 ms on lavapipe; `cargo bench --bench render --
+        // frame_part`); the window keeps its border.
+        v.window_shadow = egui::Shadow::NONE;
+        v.popup_shadow = egui::Shadow::NONE;
+        // Square windows: the region cache keeps a window's inside from frame to frame and
+        // draws only the frame around it over the moving views; a rounded frame is a fan of
+        // long slivers across the whole window, each of them set up again in every piece of
+        // the ring around the kept inside (the linearization window's and the tour caption's
+        // frames: 8 M of the everything-on frame's instructions on lavapipe with the corners
+        // rounded).
+        v.window_corner_radius = egui::CornerRadius::ZERO;
+    }
+    if ctx.global_style().visuals != v {
+        ctx.set_visuals(v);
+    }
+}
+
 /// The presenter's controls: the light theme, the UI scale (Ctrl +/− too), full screen and
 /// how to maximize a view.
 fn presenting(ui: &mut egui::Ui, model: &mut UiModel, actions: &mut Vec<UiAction>) {
@@ -690,6 +698,7 @@ fn presenting(ui: &mut egui::Ui, model: &mut UiModel, actions: &mut Vec<UiAction
     ui.label(RichText::new("Presenting").strong());
     ui.checkbox(&mut model.presenter, "presenter theme")
         .on_hover_text("light panels for a projector, lines 1.6 × as thick");
+    render_profile_choice(ui, model, actions);
     ui.horizontal(|ui| {
         let zoom = ui.ctx().zoom_factor();
         if ui
@@ -727,6 +736,36 @@ fn presenting(ui: &mut egui::Ui, model: &mut UiModel, actions: &mut Vec<UiAction
         }
         ui.label(RichText::new("2-D views: scroll zooms, drag pans").small());
     });
+}
+
+/// The renderer's profile: the adapter's (automatic), standard or software.
+fn render_profile_choice(ui: &mut egui::Ui, model: &mut UiModel, actions: &mut Vec<UiAction>) {
+    use crate::render::RenderProfile;
+    let words = |c: Option<RenderProfile>| match c {
+        None => format!("automatic ({})", model.adapter_profile.name()),
+        Some(p) => p.name().to_string(),
+    };
+    let mut choice = model.render_profile_choice;
+    egui::ComboBox::from_label("renderer")
+        .selected_text(words(choice))
+        .show_ui(ui, |ui| {
+            for c in [
+                None,
+                Some(RenderProfile::Standard),
+                Some(RenderProfile::Software),
+            ] {
+                ui.selectable_value(&mut choice, c, words(c));
+            }
+        })
+        .response
+        .accessible_name("renderer")
+        .on_hover_text(
+            "standard: egui-wgpu's renderer and egui's look, for a GPU; software: the region cache and a flat look, for a CPU rasterizer; automatic: by the adapter",
+        );
+    if choice != model.render_profile_choice {
+        model.render_profile_choice = choice;
+        actions.push(UiAction::SetRenderProfile(choice));
+    }
 }
 
 /// Scroll, drag and right click on the 2-D view under the pointer (see [`view_overlays`]).

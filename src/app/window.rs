@@ -15,7 +15,7 @@ use super::ui::{UiAction, UiModel};
 use super::write_history_csv;
 use crate::render::draw::DrawList;
 use crate::render::offscreen::{Offscreen, write_png};
-use crate::render::{EguiFrame, Gpu, Renderer};
+use crate::render::{EguiFrame, Gpu, RenderProfile, Renderer};
 use crate::seam::{Command, SessionConfig, Snapshot, Status};
 use crate::shell::{WorkerError, WorkerHandle};
 
@@ -34,6 +34,8 @@ pub struct AppOptions {
     pub probe: Option<PathBuf>,
     /// Start in this tour, at its step (the session is that step's).
     pub tour: Option<super::tour::TourState>,
+    /// The render profile (`None`: the adapter's; the settings can change it).
+    pub render_profile: Option<RenderProfile>,
 }
 
 /// The session configuration of a scenario (built-in name or TOML file).
@@ -152,8 +154,11 @@ impl App {
                 .create_window(attrs)
                 .context("cannot create the window")?,
         );
+        // With the display: the GL backend (EGL) needs it to make a surface for the window.
         let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                Box::new(event_loop.owned_display_handle()),
+            ));
         let surface = instance
             .create_surface(window.clone())
             .context("cannot create a drawing surface for the window")?;
@@ -182,7 +187,12 @@ impl App {
         gpu.device.on_uncaptured_error(Arc::new(|e| {
             eprintln!("warning: GPU error: {e}");
         }));
-        let renderer = Renderer::new(&gpu.device, format);
+        let profile = RenderProfile::choose(self.opts.render_profile, &gpu.adapter.get_info());
+        self.ui.render_profile = profile;
+        self.ui.render_profile_choice = self.opts.render_profile;
+        self.ui.adapter_profile = RenderProfile::for_adapter(&gpu.adapter.get_info());
+        eprintln!("drawing on {}", gpu.summary(profile));
+        let renderer = Renderer::new(&gpu.device, format, profile);
         let ctx = egui::Context::default();
         crate::figure::fonts::install(&ctx);
         if self.probe.is_some() {
@@ -405,8 +415,10 @@ impl App {
                                 .contains(wgpu::TextureUsages::COPY_DST),
                             cached_regions: c.regions,
                             transferred: c.transfers,
+                            profile: Some(w.renderer.profile()),
                         }
                     },
+                    windows_px: &frame.windows,
                 },
                 self.snapshot.as_ref(),
                 &w.draw,
@@ -446,6 +458,15 @@ impl App {
                     }
                 }
                 UiAction::Screenshot => {} // after the frame is presented
+                UiAction::SetRenderProfile(choice) => {
+                    if let Some(w) = self.window.as_mut() {
+                        let p = RenderProfile::choose(choice, &w.gpu.adapter.get_info());
+                        w.renderer.set_profile(&w.gpu.device, p);
+                        self.ui.render_profile = p;
+                        self.ui.notice =
+                            Some(Status::info(format!("drawing on {}", w.gpu.summary(p))));
+                    }
+                }
                 UiAction::Record => match self.recording.as_mut() {
                     Some(rec) => rec.stop(),
                     None => {

@@ -253,7 +253,8 @@ pub fn render_plot_png(spec: &PlotSpec, size: [u32; 2], path: &Path) -> anyhow::
     let ([x0, x1], [y0, y1]) = (spec.x_range, spec.y_range);
     let gpu = Gpu::headless()?;
     let target = Offscreen::new(&gpu, size)?;
-    let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
+    let profile = crate::render::RenderProfile::for_adapter(&gpu.adapter.get_info());
+    let mut renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, profile);
     let mut draw = DrawList {
         viewports: vec![v],
         clear: [1.0, 1.0, 1.0, 1.0],

@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 
+use crate::render::RenderProfile;
 use crate::render::scene::SceneOptions;
 use crate::seam::{Command, Descriptor, Scenario, Status};
 
@@ -29,6 +30,8 @@ pub enum UiAction {
     ToggleFullscreen,
     /// Restart the session with this configuration (a tour step).
     Load(Box<crate::seam::SessionConfig>),
+    /// Draw by this render profile from the next frame on (`None`: the adapter's).
+    SetRenderProfile(Option<RenderProfile>),
 }
 
 /// State of the UI (what is not in the simulation).
@@ -64,6 +67,13 @@ pub struct UiModel {
     pub maximized: Option<usize>,
     /// The presenter theme: light panels for a projector, lines 1.6 × as thick.
     pub presenter: bool,
+    /// The profile the frames are drawn by (set by the window or the capture that draws
+    /// them); the software profile's look is flat.
+    pub render_profile: RenderProfile,
+    /// The user's choice of profile (`None`: the adapter's), as the settings show it.
+    pub render_profile_choice: Option<RenderProfile>,
+    /// The adapter's own profile (what "automatic" picks).
+    pub adapter_profile: RenderProfile,
 }
 
 /// What a system's descriptor-drawn controls show: its perturbation (applied at reset, and the

@@ -5,8 +5,11 @@
 //! - [`shapes`]: filled triangles (view backgrounds, ground, legs, masses, markers); clears.
 //! - [`lines`]: instanced thick segments (curves, axes, arrows), width in pixels.
 //! - [`planes`]: translucent, alpha-blended planes (section tangent planes).
-//! - egui, last: egui-wgpu keeps its textures, [`egui_pass`] draws its meshes; regions only
-//!   egui paints (the panels) come from [`region_cache`], redrawn where they changed.
+//! - egui, last, by the frame's [`RenderProfile`]: in the **standard** profile (every hardware
+//!   adapter) egui-wgpu's own renderer draws it; in the **software** profile (a CPU adapter:
+//!   lavapipe, llvmpipe) egui-wgpu keeps the textures, [`egui_pass`] draws the meshes with a
+//!   plain pipeline, and regions only egui paints (the panels, the windows' insides) come from
+//!   [`region_cache`], redrawn where they changed.
 //!
 //! The scene itself is built on the CPU by [`scene`] into a plain [`draw::DrawList`].
 
@@ -47,6 +50,49 @@ pub enum RenderError {
     /// A validation error raised by wgpu.
     #[error("GPU validation error: {0}")]
     Validation(String),
+}
+
+/// How a frame is drawn: chosen from the adapter ([`RenderProfile::for_adapter`]), or by the
+/// user (`--render-profile`, the app's settings).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RenderProfile {
+    /// egui-wgpu's renderer and egui's normal look (shadows, rounded windows): every frame
+    /// drawn in full, as a GPU does it best.
+    Standard,
+    /// For a software rasterizer: orbitscope's plain egui pipeline, the region cache and its
+    /// transfers, and the flat look they rely on (no shadows, square windows).
+    Software,
+}
+
+impl RenderProfile {
+    /// The software profile on a CPU adapter, the standard one on any other.
+    pub fn for_adapter(info: &wgpu::AdapterInfo) -> Self {
+        if info.device_type == wgpu::DeviceType::Cpu {
+            RenderProfile::Software
+        } else {
+            RenderProfile::Standard
+        }
+    }
+
+    /// `user`'s choice, else the adapter's.
+    pub fn choose(user: Option<RenderProfile>, info: &wgpu::AdapterInfo) -> Self {
+        user.unwrap_or_else(|| Self::for_adapter(info))
+    }
+
+    /// Its name ("standard", "software").
+    pub fn name(self) -> &'static str {
+        match self {
+            RenderProfile::Standard => "standard",
+            RenderProfile::Software => "software",
+        }
+    }
+
+    /// Whether egui is drawn flat (no shadows, square windows): the software profile's look,
+    /// which its region cache relies on.
+    pub fn flat_look(self) -> bool {
+        self == RenderProfile::Software
+    }
 }
 
 /// Instance, adapter, device and queue.
@@ -101,6 +147,11 @@ impl Gpu {
     pub fn adapter_summary(&self) -> String {
         let info = self.adapter.get_info();
         format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+
+    /// "name (backend, device type), P profile".
+    pub fn summary(&self, profile: RenderProfile) -> String {
+        format!("{}, {} profile", self.adapter_summary(), profile.name())
     }
 }
 
@@ -446,9 +497,9 @@ pub struct Renderer {
     planes: planes::PlanePass,
     egui: egui_wgpu::Renderer,
     egui_pass: egui_pass::EguiPass,
-    /// Draw egui with egui-wgpu's own pipeline instead of [`egui_pass`] (the reference the
-    /// tests compare the pass with, pixel for pixel).
-    pub reference_egui: bool,
+    /// How egui is drawn: by egui-wgpu ([`RenderProfile::Standard`]) or by [`egui_pass`] with
+    /// the region cache ([`RenderProfile::Software`]).
+    profile: RenderProfile,
     /// Copy the region cache's pixels by transfers after the frame's pass where the target
     /// is a copy destination (the default), else by a fragment shader inside it.
     pub transfer_copies: bool,
@@ -456,8 +507,8 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Pipelines for targets of `format`.
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+    /// Pipelines for targets of `format`, drawing by `profile`.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, profile: RenderProfile) -> Self {
         let uniforms = ViewUniforms::new(device);
         Self {
             shapes: shapes::ShapePass::new(device, format, &uniforms.layout),
@@ -472,10 +523,24 @@ impl Renderer {
                 },
             ),
             egui_pass: egui_pass::EguiPass::new(device, format),
-            reference_egui: false,
+            profile,
             transfer_copies: true,
             uniforms,
             format,
+        }
+    }
+
+    /// The profile frames are drawn by.
+    pub fn profile(&self) -> RenderProfile {
+        self.profile
+    }
+
+    /// Draws the next frames by `profile`; a change starts the region cache afresh (it did
+    /// not see the frames drawn the other way).
+    pub fn set_profile(&mut self, device: &wgpu::Device, profile: RenderProfile) {
+        if profile != self.profile {
+            self.egui_pass = egui_pass::EguiPass::new(device, self.format);
+            self.profile = profile;
         }
     }
 
@@ -515,12 +580,17 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
+        // The software profile draws egui by its own pass with the region cache; the standard
+        // one hands the meshes to egui-wgpu after the scene.
+        let own_egui = egui.is_some() && self.profile == RenderProfile::Software;
         if let Some(e) = &egui {
             for (id, deltas) in &e.textures_delta.set {
                 for delta in deltas {
                     self.egui.update_texture(device, queue, *id, delta);
                 }
             }
+        }
+        if let Some(e) = egui.as_ref().filter(|_| own_egui) {
             let scene_px: Vec<[u32; 4]> = scene
                 .viewports
                 .iter()
@@ -529,16 +599,8 @@ impl Renderer {
                 .filter_map(|r| view_scissor(&r, size))
                 .collect();
             let cache = egui_pass::CacheInput {
-                regions: if self.reference_egui {
-                    &[]
-                } else {
-                    e.cached_regions
-                },
-                covered: if self.reference_egui {
-                    &[]
-                } else {
-                    e.covered_regions
-                },
+                regions: e.cached_regions,
+                covered: e.covered_regions,
                 scene: &scene_px,
                 clear: scene.clear,
                 // A partial update (new glyphs in the atlas) writes only texels no triangle
@@ -568,7 +630,6 @@ impl Renderer {
         }
         let mut extra = Vec::new();
         // The region cache's pixels copied after the pass: the scene need not draw there.
-        let own_egui = egui.is_some() && !self.reference_egui;
         let hidden = if own_egui {
             self.egui_pass.overwritten()
         } else {
@@ -586,7 +647,7 @@ impl Renderer {
             // would run the vertex shader over every segment of the viewport again.
             self.lines.record(&mut pass, size, &[], scene, bg);
             self.planes.record(&mut pass, size, &hidden, scene, bg);
-            if let Some(e) = egui.as_ref().filter(|_| !self.reference_egui) {
+            if let Some(e) = egui.as_ref().filter(|_| own_egui) {
                 self.egui_pass
                     .record(&mut pass, &self.egui, e.primitives, size);
             }
@@ -595,7 +656,7 @@ impl Renderer {
             self.egui_pass
                 .record_copies(&mut encoder, target, &self.egui);
         }
-        if let Some(e) = egui.as_ref().filter(|_| self.reference_egui) {
+        if let Some(e) = egui.as_ref().filter(|_| !own_egui) {
             let screen = egui_wgpu::ScreenDescriptor {
                 size_in_pixels: size,
                 pixels_per_point: e.pixels_per_point,

@@ -29,8 +29,9 @@
 //! glyphs); a replaced or freed texture redraws everything. Tests: in `tests/it/render.rs`,
 //! `cached_regions_paint_what_a_direct_draw_paints` (48 frames of a walking session with
 //! layers, themes and windows switched, byte for byte against the same frames drawn in full,
-//! with the copies as transfers and as draws) and `egui_pass_paints_what_egui_wgpu_paints`
-//! (a fresh cache against egui-wgpu's own pipeline).
+//! with the copies as transfers and as draws) and
+//! `the_two_profiles_paint_the_same_frame_under_one_look` (a fresh cache against egui-wgpu's
+//! own renderer, the standard profile's, under one look).
 //!
 //! Where the target is a copy destination (the offscreen target; the window's surface where
 //! the driver allows), every copy is a transfer after the frame's pass (row copies: the

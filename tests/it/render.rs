@@ -404,13 +404,15 @@ fn dashes_run_across_the_vertices_of_a_polyline() {
     assert!(long.iter().all(|d| (d - 0.1).abs() < 1e-3), "{dashes:?}");
 }
 
-/// orbitscope draws egui's meshes with its own plain pipeline (`shaders/egui.wgsl`, solid
-/// triangles without the sampler); egui-wgpu's pipeline is the reference: the everything-on
-/// frame (windows, text, plots, the tour's caption), the presenter theme and the devil stick
-/// come out the same, byte for byte, both ways.
+/// The software profile draws egui's meshes with its own plain pipeline (`shaders/egui.wgsl`,
+/// solid triangles without the sampler) and the region cache; the standard profile draws them
+/// with egui-wgpu's renderer. Under one look (the flat one) the everything-on frame (windows,
+/// text, plots, the tour's caption), the presenter theme and the devil stick come out the
+/// same both ways, byte for byte.
 #[test]
-fn egui_pass_paints_what_egui_wgpu_paints() {
+fn the_two_profiles_paint_the_same_frame_under_one_look() {
     use orbitscope::app::frame::snapshot_after;
+    use orbitscope::render::RenderProfile;
     use orbitscope::seam::Command as Cmd;
     let lin = snapshot_after(SessionConfig::default(), &[Cmd::ComputeLinearization], 1.0)
         .expect("snapshot");
@@ -434,9 +436,11 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
     ];
     for (name, snap, setup) in cases {
         let mut frames = Vec::new();
-        for reference in [true, false] {
-            let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
-            app.set_reference_egui(reference);
+        for profile in [RenderProfile::Standard, RenderProfile::Software] {
+            let mut app = OffscreenApp::with_profile([W, H], Some(profile))
+                .expect("a GPU adapter (lavapipe in CI)");
+            app.set_look(Some(RenderProfile::Software));
+            assert_eq!(app.profile(), profile);
             let mut m = UiModel::new(Default::default(), 1.0);
             setup(&mut m);
             frames.push(app.render(&mut m, snap, 1.0).expect("render").0);
@@ -454,6 +458,70 @@ fn egui_pass_paints_what_egui_wgpu_paints() {
             distinct.len()
         );
     }
+}
+
+/// Each profile has its own look: the standard one egui's (windows with drop shadows and
+/// rounded corners), the software one flat. With every view on, the two frames differ, and
+/// only at the open windows (the linearization window and the tour's caption band is a
+/// panel, not a window) and their shadows; everything else, byte for byte the same.
+#[test]
+fn the_standard_look_differs_only_at_the_windows() {
+    use orbitscope::app::frame::snapshot_after;
+    use orbitscope::render::RenderProfile;
+    use orbitscope::seam::Command as Cmd;
+    let snap = snapshot_after(SessionConfig::default(), &[Cmd::ComputeLinearization], 1.0)
+        .expect("snapshot");
+    let mut frames = Vec::new();
+    let mut windows = Vec::new();
+    for profile in [RenderProfile::Standard, RenderProfile::Software] {
+        let mut app = OffscreenApp::with_profile([W, H], Some(profile)).expect("a GPU adapter");
+        let mut m = UiModel::new(Default::default(), 1.0);
+        m.every_view_on().expect("the tour");
+        app.render(&mut m, &snap, 1.0).expect("render");
+        let frame = app.compose(&mut m, &snap, 1.0);
+        windows = frame.windows.clone();
+        frames.push(app.render_composed(&frame).expect("render"));
+        if let Ok(dir) = std::env::var("ORBITSCOPE_TEST_PNG_DIR") {
+            let path = std::path::Path::new(&dir).join(format!("look-{}.png", profile.name()));
+            orbitscope::render::offscreen::write_png(&path, [W, H], frames.last().unwrap())
+                .unwrap();
+        }
+        assert_eq!(m.render_profile, profile, "the UI was told its look");
+    }
+    assert_eq!(windows.len(), 1, "the linearization window: {windows:?}");
+    // egui's window shadow reaches its offset plus blur plus spread beyond the window.
+    let shadow = egui::Visuals::dark().window_shadow;
+    let reach = (shadow.offset[0].abs().max(shadow.offset[1].abs()) as f32
+        + shadow.blur as f32
+        + shadow.spread as f32)
+        .max(1.0);
+    let near_a_window = |x: f32, y: f32| {
+        windows.iter().any(|w| {
+            x >= w.x - reach && x <= w.x + w.w + reach && y >= w.y - reach && y <= w.y + w.h + reach
+        })
+    };
+    let (mut differing, mut elsewhere) = (0, 0);
+    for (i, (a, b)) in frames[0]
+        .chunks_exact(4)
+        .zip(frames[1].chunks_exact(4))
+        .enumerate()
+    {
+        if a != b {
+            differing += 1;
+            let (x, y) = ((i as u32 % W) as f32 + 0.5, (i as u32 / W) as f32 + 0.5);
+            if !near_a_window(x, y) {
+                elsewhere += 1;
+            }
+        }
+    }
+    assert!(
+        differing > 500,
+        "the looks should differ (shadow, corners): {differing} pixels"
+    );
+    assert_eq!(
+        elsewhere, 0,
+        "{elsewhere} of {differing} differing pixels away from the windows"
+    );
 }
 
 /// RGBA pixels that differ between two images of one size.
@@ -571,4 +639,35 @@ fn cached_regions_paint_what_a_direct_draw_paints() {
         warm_rows * 10 < rows,
         "{warm_rows} of {rows} rows drawn again over {warm_frames} warm frames"
     );
+}
+
+/// The tests draw on the driver the test script asks for (`WGPU_BACKEND=gl`: Mesa's llvmpipe
+/// through EGL; `vulkan`: lavapipe) — wgpu does not fall back to another backend unseen — and a
+/// CPU adapter gets the software profile unless one is asked for.
+#[test]
+fn the_adapter_is_the_backend_asked_for_and_picks_its_profile() {
+    use orbitscope::render::RenderProfile;
+    let app = OffscreenApp::new([64, 64]).expect("a GPU adapter (lavapipe in CI)");
+    let info = app.gpu.adapter.get_info();
+    match std::env::var("WGPU_BACKEND").as_deref() {
+        Ok("gl") => assert_eq!(info.backend, wgpu::Backend::Gl, "{info:?}"),
+        Ok("vulkan") => assert_eq!(info.backend, wgpu::Backend::Vulkan, "{info:?}"),
+        _ => {}
+    }
+    let expected = if info.device_type == wgpu::DeviceType::Cpu {
+        RenderProfile::Software
+    } else {
+        RenderProfile::Standard
+    };
+    assert_eq!(app.profile(), expected, "{info:?}");
+    assert!(
+        app.device_summary()
+            .ends_with(&format!(", {} profile", expected.name())),
+        "{}",
+        app.device_summary()
+    );
+    for asked in [RenderProfile::Standard, RenderProfile::Software] {
+        let app = OffscreenApp::with_profile([64, 64], Some(asked)).expect("a GPU adapter");
+        assert_eq!(app.profile(), asked);
+    }
 }

@@ -12,7 +12,7 @@ fn every_step_of_the_lecture_tour_renders_and_differs_from_its_neighbours() {
     assert!(t.steps.len() >= 15, "{} steps", t.steps.len());
     let dir = std::env::temp_dir().join(format!("orbitscope-tour-{}", std::process::id()));
     let size = [640, 360];
-    let out = tour::export(&t, &dir, size, None).expect("export");
+    let out = tour::export(&t, &dir, size, None, None).expect("export");
     assert_eq!(out.images.len(), t.steps.len());
     let images: Vec<Vec<u8>> = out
         .images
@@ -52,8 +52,8 @@ fn every_step_of_the_lecture_tour_renders_and_differs_from_its_neighbours() {
         .collect();
     let again = std::env::temp_dir().join(format!("orbitscope-tour-again-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&again);
-    let second = tour::export(&t, &again, size, None).expect("export again");
-    let third = tour::export(&t, &dir, size, None).expect("export over the first");
+    let second = tour::export(&t, &again, size, None, None).expect("export again");
+    let third = tour::export(&t, &dir, size, None, None).expect("export over the first");
     for ((a_bytes, b), c) in first.iter().zip(&second.images).zip(&third.images) {
         assert!(
             *a_bytes == std::fs::read(b).unwrap(),
@@ -215,7 +215,7 @@ fn export_writes_a_gif_for_each_animated_step() {
         fps: 8,
         size: [320, 180],
     };
-    let out = tour::export(&t, &dir, [320, 180], Some(gif)).expect("export");
+    let out = tour::export(&t, &dir, [320, 180], Some(gif), None).expect("export");
     assert_eq!(out.gifs, [dir.join("step-01.gif")]);
     assert!(!dir.join("step-02.gif").exists());
     let index = std::fs::read_to_string(&out.index).unwrap();
@@ -260,7 +260,7 @@ fn every_step_looks_the_same_whatever_was_shown_before() {
     let t = tour::load(None).unwrap();
     let size = [480, 270];
     let dir = std::env::temp_dir().join(format!("orbitscope-tour-order-{}", std::process::id()));
-    let fresh: Vec<Vec<u8>> = tour::export(&t, &dir, size, None)
+    let fresh: Vec<Vec<u8>> = tour::export(&t, &dir, size, None, None)
         .unwrap()
         .images
         .iter()

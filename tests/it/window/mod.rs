@@ -79,7 +79,7 @@ mod toy;
 
 use orbitscope::render::scene::palette;
 use serde_json::Value;
-use xwindow::{XApp, point};
+use xwindow::{XApp, point, rect};
 
 fn u8s(c: [f32; 4]) -> [u8; 3] {
     [0, 1, 2].map(|i| (c[i] * 255.0).round() as u8)
@@ -1357,8 +1357,20 @@ fn the_record_button_records_the_running_window_as_a_gif() {
 /// window shows is what a full redraw paints.
 #[test]
 fn the_window_shows_what_a_full_redraw_paints() {
+    shows_what_a_full_redraw_paints("software");
+}
+
+/// The same in the standard profile (egui-wgpu's renderer, egui's look; nothing cached).
+#[test]
+fn the_standard_profile_window_shows_what_a_full_redraw_paints() {
+    shows_what_a_full_redraw_paints("standard");
+}
+
+/// Opens the tour and the linearization window, pauses, and returns the app once its frames
+/// are quiet (the pointer off every widget).
+fn quiet_linearization_window(name: &str, args: &[&str]) -> XApp {
     use orbitscope::systems::compass::panel::LINEARIZATION_LABEL;
-    let app = XApp::start("region-cache", &["--tour"]);
+    let app = XApp::start(name, args);
     app.wait("the walker", 30.0, |p| !p["snapshot"]["period_s"].is_null());
     let b = app.widget_where("the linearization button", |w| {
         w["label"].as_str() == Some(LINEARIZATION_LABEL)
@@ -1368,18 +1380,42 @@ fn the_window_shows_what_a_full_redraw_paints() {
         !p["snapshot"]["linearization"].is_null()
     });
     freeze(&app);
-    // The pointer off every widget (no hover), then a few quiet frames.
+    quiet(&app);
+    app
+}
+
+/// The pointer off every widget (no hover), then a few quiet frames.
+fn quiet(app: &XApp) {
     app.move_to(1275.0, 5.0);
     app.frames(5);
     std::thread::sleep(std::time::Duration::from_secs(2));
     app.frames(5);
-    // The three panels (the side panel, the tour's caption band, the status bar), the
-    // linearization window and the legends clear of it (two here) from the cache, by
-    // transfers where the surface takes copies (lavapipe's does), by draws in the pass where
-    // it does not.
+}
+
+fn shows_what_a_full_redraw_paints(profile: &str) {
+    let app = quiet_linearization_window(
+        &format!("full-redraw-{profile}"),
+        &["--tour", "--render-profile", profile],
+    );
+    if profile == "standard" {
+        let p = app.wait("the standard profile", 20.0, |p| {
+            p["render"]["profile"] == "standard"
+        });
+        assert_eq!(p["render"]["cached_regions"], 0, "{}", p["render"]);
+    } else {
+        check_cached_regions(&app);
+    }
+    compare_with_full_redraw(&app);
+}
+
+/// The three panels (the side panel, the tour's caption band, the status bar), the
+/// linearization window and the legends clear of it (two here) from the cache, by transfers
+/// where the surface takes copies (lavapipe's does), by draws in the pass where it does not.
+fn check_cached_regions(app: &XApp) {
     let p = app.wait("the cached regions", 20.0, |p| {
         p["render"]["cached_regions"].as_u64() == Some(6)
     });
+    assert_eq!(p["render"]["profile"], "software");
     let render = &p["render"];
     let expected = if render["surface_copy_dst"].as_bool() == Some(true) {
         6
@@ -1392,6 +1428,10 @@ fn the_window_shows_what_a_full_redraw_paints() {
         "regions copied after the pass: {render}"
     );
     eprintln!("the window's frame: {render}");
+}
+
+/// The X server's pixels equal those of the S key's screenshot (a frame drawn in full).
+fn compare_with_full_redraw(app: &XApp) {
     let shown = app.screenshot();
     app.key("s");
     let path = app.dir.join("orbitscope-1.png");
@@ -1422,5 +1462,98 @@ fn the_window_shows_what_a_full_redraw_paints() {
         0,
         "{differing} of {w}x{h} pixels differ between the window and its full redraw ({})",
         app.dir.display()
+    );
+}
+
+/// The settings' "renderer" menu switches the profile of the running window: from the
+/// adapter's (software on lavapipe) to standard the region cache stops and the open window
+/// takes egui's look (a drop shadow, rounded corners) — the screen changes only at that
+/// window, its shadow and the menu itself — and back to automatic the screen is again what
+/// it was, byte for byte.
+#[test]
+fn the_renderer_menu_switches_the_profile_of_the_running_window() {
+    let app = quiet_linearization_window("renderer-menu", &["--tour"]);
+    // The menu scrolled into view first: the side panel then stays put.
+    app.reveal(&app.widget("ComboBox", "renderer"));
+    quiet(&app);
+    check_cached_regions(&app);
+    let before = app.screenshot();
+    let pick = |entry: &str| {
+        app.click("ComboBox", "renderer");
+        app.click("Button", entry);
+        quiet(&app);
+    };
+    pick("standard");
+    let p = app.wait("the standard profile", 20.0, |p| {
+        p["render"]["profile"] == "standard" && p["render"]["cached_regions"] == 0
+    });
+    assert!(
+        p["notice"]
+            .as_str()
+            .is_some_and(|n| n.ends_with("standard profile")),
+        "{}",
+        p["notice"]
+    );
+    let windows = p["windows_px"].as_array().unwrap().clone();
+    assert_eq!(windows.len(), 1, "the linearization window: {windows:?}");
+    // The menu's row of the side panel (its label moves with the chosen entry's width).
+    let m = rect(&app.widget("ComboBox", "renderer"));
+    let menu = [
+        0.0,
+        m[1],
+        f64::from(orbitscope::render::scene::SIDE_PANEL_PT),
+        m[3] - m[1],
+    ];
+    let standard = app.screenshot();
+    standard.save_png(&app.dir.join("renderer-standard.png"));
+    let shadow = egui::Visuals::dark().window_shadow;
+    let reach = f64::from(shadow.offset[0].abs().max(shadow.offset[1].abs()))
+        + f64::from(shadow.blur)
+        + f64::from(shadow.spread);
+    let inside = |r: [f64; 4], m: f64, x: f64, y: f64| {
+        x >= r[0] - m && x <= r[0] + r[2] + m && y >= r[1] - m && y <= r[1] + r[3] + m
+    };
+    let win: [f64; 4] = std::array::from_fn(|i| windows[0][i].as_f64().unwrap());
+    // The status bar says which profile draws (its notice); the rest must not change.
+    let status_top = f64::from(before.h) - f64::from(orbitscope::render::scene::STATUS_BAR_PT);
+    let (mut at_window, mut elsewhere) = (0, 0);
+    for y in 0..before.h {
+        for x in 0..before.w {
+            let (fx, fy) = (x as f64 + 0.5, y as f64 + 0.5);
+            if before.px(fx, fy) != standard.px(fx, fy) {
+                if inside(win, reach, fx, fy) {
+                    at_window += 1;
+                } else if !inside(menu, 2.0, fx, fy) && fy < status_top {
+                    elsewhere += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        at_window > 500,
+        "egui's look at the window: {at_window} pixels changed"
+    );
+    assert_eq!(
+        elsewhere, 0,
+        "{elsewhere} pixels changed away from the window and the menu"
+    );
+    pick("automatic (software)");
+    app.wait("the software profile again", 20.0, |p| {
+        p["render"]["profile"] == "software"
+    });
+    check_cached_regions(&app);
+    let again = app.screenshot();
+    let mut differing = 0;
+    for y in 0..before.h {
+        for x in 0..before.w {
+            let (fx, fy) = (x as f64 + 0.5, y as f64 + 0.5);
+            if fy < status_top && before.px(fx, fy) != again.px(fx, fy) {
+                differing += 1;
+            }
+        }
+    }
+    assert_eq!(
+        differing, 0,
+        "back to automatic: {differing} pixels differ above the status bar"
     );
 }
