@@ -46,13 +46,19 @@ if command -v valgrind >/dev/null; then
         && target/release/examples/frame_stats 1280x800 0 >/dev/null 2>&1; then
         frames=20
         fbin=target/release/examples/frame_stats
-        ftotal() {
-            valgrind --tool=callgrind --callgrind-out-file="$counts.cg.frame.$1" "$fbin" 1280x800 "$1" 2>&1 \
-                | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
-        }
-        base=$(ftotal 0)
-        many=$(ftotal "$frames")
-        echo "frame $(( (many - base) / frames ))" >>"$counts"
+        # Each render profile (the software one is the adapter's here; the standard one is
+        # what a GPU gets, its cost on lavapipe stated, not budgeted).
+        for profile in software standard; do
+            FRAME_PROFILE=$profile target/release/examples/frame_stats 1280x800 0 >/dev/null 2>&1 || true
+            ftotal() {
+                FRAME_PROFILE=$profile valgrind --tool=callgrind \
+                    --callgrind-out-file="$counts.cg.frame.$profile.$1" "$fbin" 1280x800 "$1" 2>&1 \
+                    | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+            }
+            base=$(ftotal 0)
+            many=$(ftotal "$frames")
+            echo "frame_$profile $(( (many - base) / frames ))" >>"$counts"
+        done
     else
         echo "no GPU adapter: the table gets no frame instruction count" >&2
     fi
@@ -117,7 +123,8 @@ COUNTS = {
     "walk": "callgrind: one passive gait step, tol 1e-10",
     "open": "callgrind: one step with the controller off, tol 1e-11",
     "lqr": "callgrind: one step under the transverse LQR, tol 1e-11",
-    "frame": "callgrind: one everything-on app frame, 1280x800, lavapipe (all threads; examples/frame_stats)",
+    "frame_software": "callgrind: one everything-on app frame, 1280x800, lavapipe, software profile (all threads; examples/frame_stats)",
+    "frame_standard": "callgrind: the same frame in the standard profile (egui-wgpu, egui's look)",
 }
 
 def describe(full_id):
