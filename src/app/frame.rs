@@ -234,7 +234,7 @@ impl OffscreenApp {
     }
 
     /// What the renderer's region cache did in the last frame.
-    pub fn cache_stats(&self) -> crate::render::egui_pass::CacheStats {
+    pub fn cache_stats(&self) -> crate::render::region_cache::plan::CacheStats {
         self.renderer.cache_stats()
     }
 

@@ -555,7 +555,7 @@ impl Renderer {
     }
 
     /// What the region cache did in the last frame.
-    pub fn cache_stats(&self) -> egui_pass::CacheStats {
+    pub fn cache_stats(&self) -> region_cache::plan::CacheStats {
         self.egui_pass.cache_stats()
     }
 
@@ -598,7 +598,7 @@ impl Renderer {
                 .flatten()
                 .filter_map(|r| view_scissor(&r, size))
                 .collect();
-            let cache = egui_pass::CacheInput {
+            let cache = region_cache::plan::CacheInput {
                 regions: e.cached_regions,
                 covered: e.covered_regions,
                 scene: &scene_px,

@@ -43,11 +43,31 @@
 //! triangles that reach a panel (its separator line, a menu over it) are drawn over its copy
 //! in a small pass of their own. Without a copy destination the copies are draws in the pass,
 //! a panel's in place of its meshes and a window's after the last primitive.
+//!
+//! The cache is the software render profile's ([`crate::render::RenderProfile::Software`]);
+//! the standard profile draws every frame in full with egui-wgpu. [`plan`] decides, frame by
+//! frame, what the cache gives; this module holds its geometry, hashes and texture.
+//!
+//! **What the cache relies on, and what guards each** (a broken one shows as a pixel that
+//! differs from a direct draw; the byte-for-byte tests run on two drivers, Vulkan lavapipe
+//! and GL llvmpipe, `scripts/test.sh`):
+//!
+//! | invariant | guarded by |
+//! |---|---|
+//! | egui's font atlas keeps a texel of padding around every glyph: a partial atlas update changes no texel a drawn triangle sampled | `tests/it/render.rs` `cached_regions_paint_what_a_direct_draw_paints` (new glyphs appear as the tour's caption and the windows open); a replaced or freed texture redraws every band |
+//! | a panel's meshes are consecutive in egui's order and clipped inside it | checked each frame ([`plan::Plan`]'s region range: otherwise the panel is not cached) |
+//! | a window's inside is its rectangle less its corner radius, stroke and 2 px (`app::frame`'s window insides), covered by its opaque fill | checked each frame ([`covers`]: every pixel centre inside opaque triangles, else not cached); unit test `a_cover_needs_every_pixel_centre_inside_opaque_triangles` |
+//! | the rasterizer fills shared edges by the top-left rule and snaps vertices to 1/16 px | [`triangle_boxes`]' margin and [`covers`]' (unit test `a_triangle_box_holds_the_pixel_centres_it_may_cover`); the byte-for-byte tests on both drivers |
+//! | the egui pass's texture bind-group layout equals egui-wgpu's (it draws with egui-wgpu's bind groups) | wgpu's validation, an error in every render test's error scope; `the_two_profiles_paint_the_same_frame_under_one_look` |
+//! | the target is not sRGB (a copy would decode and encode every texel) | checked each frame: an sRGB target is not cached |
+//! | the flat look (no shadows, square windows) | the software profile's look (`app::ui`); with rounded windows the ring around a cached inside would be a fan of slivers, not wrong but slow |
+
+pub mod plan;
 
 use std::ops::Range;
 
 /// WGSL source.
-pub const WGSL: &str = include_str!("../../shaders/region_cache.wgsl");
+pub const WGSL: &str = include_str!("../../../shaders/region_cache.wgsl");
 
 /// Rows per band. Smaller bands redraw fewer pixels per change but hash tall triangles into
 /// more bands; a text line is ~14–18 px.
