@@ -191,6 +191,11 @@ pub fn frame_report(
             .iter()
             .map(|r| [r.x, r.y, r.w, r.h])
             .collect::<Vec<_>>(),
+        "legends_px": draw
+            .legends
+            .iter()
+            .map(|r| [r.x, r.y, r.w, r.h])
+            .collect::<Vec<_>>(),
         "snapshot": snapshot,
         "widgets": widgets,
     })

@@ -658,10 +658,20 @@ fn view_overlays(
     // The scene after every control of this pass has acted (the panels on the left, the
     // views' own clicks and camera drags), then its axes' text over it.
     build_scene(snap, &model.scene, layout, draw);
-    draw.legends = crate::figure::axes::paint(&painter, draw, ppp, model.scene.layers.legends)
-        .into_iter()
-        .map(|r| to_px(r, ppp))
-        .collect();
+    let fill = if model.render_profile.flat_look() {
+        crate::figure::axes::LegendFill::Opaque
+    } else {
+        crate::figure::axes::LegendFill::SeeThrough
+    };
+    draw.legends = crate::figure::axes::paint(
+        &painter,
+        draw,
+        ppp,
+        model.scene.layers.legends.then_some(fill),
+    )
+    .into_iter()
+    .map(|r| to_px(r, ppp))
+    .collect();
 }
 
 /// egui's visuals: dark or light, and flat in the software profile.

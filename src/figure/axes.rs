@@ -23,10 +23,24 @@ pub fn color32(c: Rgba) -> Color32 {
     Color32::from_rgba_unmultiplied(b(c[0]), b(c[1]), b(c[2]), b(c[3]))
 }
 
+/// How the legend boxes are filled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LegendFill {
+    /// [`LEGEND_FILL`], opaque: the software render profile's region cache keeps their pixels.
+    Opaque,
+    /// [`LEGEND_FILL_SEE_THROUGH`]: the curves under a box show through (the standard profile).
+    SeeThrough,
+}
+
 /// Paints the axes' text of every view of `draw` (px) at `ppp` px per point, and their
-/// legends if `legends`; returns the legends' boxes, points (opaque: the renderer may keep
-/// their pixels, see [`crate::render::region_cache`]).
-pub fn paint(painter: &egui::Painter, draw: &DrawList, ppp: f32, legends: bool) -> Vec<Rect> {
+/// legends if `legends` is given, filled so; returns the opaque legends' boxes, points (the
+/// renderer may keep their pixels, see [`crate::render::region_cache`]).
+pub fn paint(
+    painter: &egui::Painter,
+    draw: &DrawList,
+    ppp: f32,
+    legends: Option<LegendFill>,
+) -> Vec<Rect> {
     let mut boxes = Vec::new();
     for v in &draw.viewports {
         // A hidden view (another one maximized) has no text.
@@ -36,14 +50,14 @@ pub fn paint(painter: &egui::Painter, draw: &DrawList, ppp: f32, legends: bool) 
         }
         if let Some(a) = &v.axes {
             paint_2d(painter, v, a, ppp);
-            if legends {
-                boxes.extend(legend(painter, v, &a.legend, ppp));
+            if let Some(fill) = legends {
+                boxes.extend(legend(painter, v, &a.legend, ppp, fill));
             }
         }
         if let Some(a) = &v.axes3d {
             paint_3d(painter, v, a, ppp);
-            if legends {
-                boxes.extend(legend(painter, v, &a.legend, ppp));
+            if let Some(fill) = legends {
+                boxes.extend(legend(painter, v, &a.legend, ppp, fill));
             }
         }
     }
@@ -236,16 +250,20 @@ pub fn legend_corner(v: &ViewportDraw, size_px: [f32; 2], top_px: f32) -> (Align
 /// ~8 M of its 67 M instructions on lavapipe).
 pub const LEGEND_FILL: Color32 = Color32::WHITE;
 
+/// The see-through fill of a legend box: white at 84 %, the curves under it faint.
+pub const LEGEND_FILL_SEE_THROUGH: Color32 = Color32::from_rgba_premultiplied(214, 214, 214, 214);
+
 /// The legend box's border.
 pub const LEGEND_STROKE: Color32 = Color32::from_gray(190);
 
 /// The legend box of the view `v`, in the corner where it hides the least: each entry's
-/// swatch in its mark, then its name. Returns the box (points), if painted.
+/// swatch in its mark, then its name. Returns the box (points), if painted opaque.
 fn legend(
     painter: &egui::Painter,
     v: &ViewportDraw,
     entries: &[LegendEntry],
     ppp: f32,
+    fill: LegendFill,
 ) -> Option<Rect> {
     if entries.is_empty() {
         return None;
@@ -289,7 +307,13 @@ fn legend(
     // The fill and a pixel-wide border as plain quads (not egui's anti-aliased shapes, whose
     // feathering fades across the box's edge): every pixel of the box opaque and its own.
     let mut mesh = egui::Mesh::default();
-    mesh.add_colored_rect(rect, LEGEND_FILL);
+    mesh.add_colored_rect(
+        rect,
+        match fill {
+            LegendFill::Opaque => LEGEND_FILL,
+            LegendFill::SeeThrough => LEGEND_FILL_SEE_THROUGH,
+        },
+    );
     let px = 1.0 / ppp;
     for edge in [
         Rect::from_min_max(rect.min, Pos2::new(rect.max.x, rect.min.y + px)),
@@ -333,5 +357,5 @@ fn legend(
         }
         painter.galley(Pos2::new(x + swatch + gap, y - 0.5 * g.size().y), g, TEXT);
     }
-    Some(rect)
+    (fill == LegendFill::Opaque).then_some(rect)
 }

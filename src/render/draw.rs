@@ -279,7 +279,8 @@ pub struct DrawList {
     /// The views' titles as the app painted them (each view's rectangle and its text), for
     /// the vector figures.
     pub titles: Vec<(RectPx, String)>,
-    /// The views' legend boxes as the app painted them over the views (opaque), px.
+    /// The views' opaque legend boxes as the app painted them over the views, px (none where
+    /// they are see-through: the standard render profile).
     pub legends: Vec<RectPx>,
 }
 

@@ -461,9 +461,10 @@ fn the_two_profiles_paint_the_same_frame_under_one_look() {
 }
 
 /// Each profile has its own look: the standard one egui's (windows with drop shadows and
-/// rounded corners), the software one flat. With every view on, the two frames differ, and
-/// only at the open windows (the linearization window and the tour's caption band is a
-/// panel, not a window) and their shadows; everything else, byte for byte the same.
+/// rounded corners, see-through legend boxes), the software one flat (opaque legends, which
+/// its region cache keeps). With every view on, the two frames differ, and only at the open
+/// windows (the linearization window; the tour's caption band is a panel, not a window) with
+/// their shadows and in the legend boxes; everything else, byte for byte the same.
 #[test]
 fn the_standard_look_differs_only_at_the_windows() {
     use orbitscope::app::frame::snapshot_after;
@@ -473,6 +474,7 @@ fn the_standard_look_differs_only_at_the_windows() {
         .expect("snapshot");
     let mut frames = Vec::new();
     let mut windows = Vec::new();
+    let mut legends = Vec::new();
     for profile in [RenderProfile::Standard, RenderProfile::Software] {
         let mut app = OffscreenApp::with_profile([W, H], Some(profile)).expect("a GPU adapter");
         let mut m = UiModel::new(Default::default(), 1.0);
@@ -487,6 +489,13 @@ fn the_standard_look_differs_only_at_the_windows() {
                 .unwrap();
         }
         assert_eq!(m.render_profile, profile, "the UI was told its look");
+        // The opaque boxes the software look reports (the standard one's are see-through).
+        legends = app.draw_list().legends.clone();
+        assert_eq!(
+            legends.is_empty(),
+            profile == RenderProfile::Standard,
+            "{profile:?}: {legends:?}"
+        );
     }
     assert_eq!(windows.len(), 1, "the linearization window: {windows:?}");
     // egui's window shadow reaches its offset plus blur plus spread beyond the window.
@@ -500,7 +509,12 @@ fn the_standard_look_differs_only_at_the_windows() {
             x >= w.x - reach && x <= w.x + w.w + reach && y >= w.y - reach && y <= w.y + w.h + reach
         })
     };
-    let (mut differing, mut elsewhere) = (0, 0);
+    let in_a_legend = |x: f32, y: f32| {
+        legends
+            .iter()
+            .any(|r| x >= r.x && x <= r.x + r.w && y >= r.y && y <= r.y + r.h)
+    };
+    let (mut differing, mut elsewhere, mut at_legends) = (0, 0, 0);
     for (i, (a, b)) in frames[0]
         .chunks_exact(4)
         .zip(frames[1].chunks_exact(4))
@@ -509,7 +523,9 @@ fn the_standard_look_differs_only_at_the_windows() {
         if a != b {
             differing += 1;
             let (x, y) = ((i as u32 % W) as f32 + 0.5, (i as u32 / W) as f32 + 0.5);
-            if !near_a_window(x, y) {
+            if in_a_legend(x, y) && !near_a_window(x, y) {
+                at_legends += 1;
+            } else if !near_a_window(x, y) {
                 elsewhere += 1;
             }
         }
@@ -518,9 +534,13 @@ fn the_standard_look_differs_only_at_the_windows() {
         differing > 500,
         "the looks should differ (shadow, corners): {differing} pixels"
     );
+    assert!(
+        at_legends > 0,
+        "the see-through legends show the curves under them"
+    );
     assert_eq!(
         elsewhere, 0,
-        "{elsewhere} of {differing} differing pixels away from the windows"
+        "{elsewhere} of {differing} differing pixels away from the windows and the legends"
     );
 }
 
@@ -669,5 +689,23 @@ fn the_adapter_is_the_backend_asked_for_and_picks_its_profile() {
     for asked in [RenderProfile::Standard, RenderProfile::Software] {
         let app = OffscreenApp::with_profile([64, 64], Some(asked)).expect("a GPU adapter");
         assert_eq!(app.profile(), asked);
+    }
+    // Every kind of adapter: only a CPU one gets the software profile; a user's choice wins.
+    for (kind, profile) in [
+        (wgpu::DeviceType::DiscreteGpu, RenderProfile::Standard),
+        (wgpu::DeviceType::IntegratedGpu, RenderProfile::Standard),
+        (wgpu::DeviceType::VirtualGpu, RenderProfile::Standard),
+        (wgpu::DeviceType::Other, RenderProfile::Standard),
+        (wgpu::DeviceType::Cpu, RenderProfile::Software),
+    ] {
+        let adapter = wgpu::AdapterInfo {
+            device_type: kind,
+            ..info.clone()
+        };
+        assert_eq!(RenderProfile::for_adapter(&adapter), profile, "{kind:?}");
+        assert_eq!(RenderProfile::choose(None, &adapter), profile, "{kind:?}");
+        for asked in [RenderProfile::Standard, RenderProfile::Software] {
+            assert_eq!(RenderProfile::choose(Some(asked), &adapter), asked);
+        }
     }
 }

@@ -1411,7 +1411,7 @@ fn shows_what_a_full_redraw_paints(profile: &str) {
 /// The three panels (the side panel, the tour's caption band, the status bar), the
 /// linearization window and the legends clear of it (two here) from the cache, by transfers
 /// where the surface takes copies (lavapipe's does), by draws in the pass where it does not.
-fn check_cached_regions(app: &XApp) {
+fn check_cached_regions(app: &XApp) -> Value {
     let p = app.wait("the cached regions", 20.0, |p| {
         p["render"]["cached_regions"].as_u64() == Some(6)
     });
@@ -1428,6 +1428,7 @@ fn check_cached_regions(app: &XApp) {
         "regions copied after the pass: {render}"
     );
     eprintln!("the window's frame: {render}");
+    p
 }
 
 /// The X server's pixels equal those of the S key's screenshot (a frame drawn in full).
@@ -1466,17 +1467,24 @@ fn compare_with_full_redraw(app: &XApp) {
 }
 
 /// The settings' "renderer" menu switches the profile of the running window: from the
-/// adapter's (software on lavapipe) to standard the region cache stops and the open window
-/// takes egui's look (a drop shadow, rounded corners) — the screen changes only at that
-/// window, its shadow and the menu itself — and back to automatic the screen is again what
-/// it was, byte for byte.
+/// adapter's (software on lavapipe) to standard the region cache stops and the UI takes egui's
+/// look (the open window's drop shadow and rounded corners, see-through legend boxes) — the
+/// screen changes only at that window with its shadow, in the legend boxes and at the menu
+/// itself — and back to automatic the screen is again what it was, byte for byte.
 #[test]
 fn the_renderer_menu_switches_the_profile_of_the_running_window() {
     let app = quiet_linearization_window("renderer-menu", &["--tour"]);
     // The menu scrolled into view first: the side panel then stays put.
     app.reveal(&app.widget("ComboBox", "renderer"));
     quiet(&app);
-    check_cached_regions(&app);
+    let p = check_cached_regions(&app);
+    let legends: Vec<[f64; 4]> = p["legends_px"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| std::array::from_fn(|i| r[i].as_f64().unwrap()))
+        .collect();
+    assert!(!legends.is_empty(), "the software look's opaque legends");
     let before = app.screenshot();
     let pick = |entry: &str| {
         app.click("ComboBox", "renderer");
@@ -1516,13 +1524,15 @@ fn the_renderer_menu_switches_the_profile_of_the_running_window() {
     let win: [f64; 4] = std::array::from_fn(|i| windows[0][i].as_f64().unwrap());
     // The status bar says which profile draws (its notice); the rest must not change.
     let status_top = f64::from(before.h) - f64::from(orbitscope::render::scene::STATUS_BAR_PT);
-    let (mut at_window, mut elsewhere) = (0, 0);
+    let (mut at_window, mut at_legends, mut elsewhere) = (0, 0, 0);
     for y in 0..before.h {
         for x in 0..before.w {
             let (fx, fy) = (x as f64 + 0.5, y as f64 + 0.5);
             if before.px(fx, fy) != standard.px(fx, fy) {
                 if inside(win, reach, fx, fy) {
                     at_window += 1;
+                } else if legends.iter().any(|r| inside(*r, 0.0, fx, fy)) {
+                    at_legends += 1;
                 } else if !inside(menu, 2.0, fx, fy) && fy < status_top {
                     elsewhere += 1;
                 }
@@ -1533,9 +1543,10 @@ fn the_renderer_menu_switches_the_profile_of_the_running_window() {
         at_window > 500,
         "egui's look at the window: {at_window} pixels changed"
     );
+    assert!(at_legends > 0, "the see-through legends");
     assert_eq!(
         elsewhere, 0,
-        "{elsewhere} pixels changed away from the window and the menu"
+        "{elsewhere} pixels changed away from the window, the legends and the menu"
     );
     pick("automatic (software)");
     app.wait("the software profile again", 20.0, |p| {
