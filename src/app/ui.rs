@@ -139,6 +139,15 @@ pub fn draw_ui(
                     RichText::new(status.shown(model.show_timings))
                         .color(status_color(status.level, model.presenter)),
                 );
+                // The tour's plans still running in the background, counted at the right.
+                if let Some(line) = snap.and_then(preparing_line) {
+                    ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                        ui.label(
+                            RichText::new(line)
+                                .color(status_color(StatusLevel::Warning, model.presenter)),
+                        );
+                    });
+                }
             });
         });
 
@@ -672,6 +681,13 @@ fn view_overlays(
     .into_iter()
     .map(|r| to_px(r, ppp))
     .collect();
+}
+
+/// The tour's progress line (in the status bar) while the systems it prepared are still
+/// planning: "planning the tour: 5 of 8 systems ready…" (none once every one is).
+pub fn preparing_line(snap: &Snapshot) -> Option<String> {
+    let [ready, total] = snap.prepared?;
+    (ready < total).then(|| format!("planning the tour: {ready} of {total} systems ready…"))
 }
 
 /// egui's visuals: dark or light, and flat in the software profile.

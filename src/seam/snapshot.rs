@@ -125,6 +125,9 @@ pub struct Snapshot {
     /// The system is still planning what it runs ([`crate::seam::LiveSystem::preparing`]):
     /// its views show a card that says so, not a half-made cycle.
     pub preparing: bool,
+    /// The configurations the last [`crate::seam::Command::Prepare`] asked for: how many
+    /// of them are planned, of how many (none before a Prepare).
+    pub prepared: Option<[usize; 2]>,
 }
 
 impl Snapshot {

@@ -68,6 +68,8 @@ pub struct Session {
     parked: Vec<Parked>,
     /// The configuration loaded: the loaded file's scenario starts from it when picked.
     origin: SessionConfig,
+    /// What the last [`Command::Prepare`] asked for (its progress is in the snapshot).
+    prepared: Vec<(Scenario, SystemConfigs)>,
     playing: bool,
     speed: f64,
     seq: u64,
@@ -84,6 +86,7 @@ impl Session {
             speed: Self::speed_of(config.speed),
             active,
             parked: Vec::new(),
+            prepared: Vec::new(),
             origin: config,
             seq: 0,
         };
@@ -140,8 +143,13 @@ impl Session {
                 self.origin = *config;
             }
             Command::Prepare(configs) => {
+                self.prepared.clear();
                 for c in configs {
                     self.prepare(c.scenario, &c.systems);
+                    let asked = (c.scenario, c.systems.clone());
+                    if !self.prepared.contains(&asked) {
+                        self.prepared.push(asked);
+                    }
                 }
             }
             Command::Shutdown => {}
@@ -369,7 +377,38 @@ impl Session {
             system: self.active.frame(),
             timeline: self.active.timeline(),
             preparing: self.active.preparing(),
+            prepared: self.prepared_progress(),
         }
+    }
+
+    /// How many of the last Prepare's configurations are planned (shown or kept, and not
+    /// planning any more), of how many; one dropped past [`PARKED_MAX`] counts as not planned.
+    fn prepared_progress(&mut self) -> Option<[usize; 2]> {
+        if self.prepared.is_empty() {
+            return None;
+        }
+        for p in &mut self.parked {
+            p.system.poll_jobs(false);
+        }
+        let shown = saved(self.active.as_ref());
+        let ready = self
+            .prepared
+            .iter()
+            .filter(|(scenario, systems)| {
+                if fits(
+                    *scenario,
+                    systems,
+                    self.scenario,
+                    &shown,
+                    self.active.as_ref(),
+                ) {
+                    return !self.active.preparing();
+                }
+                self.kept(*scenario, systems)
+                    .is_some_and(|k| !self.parked[k].system.preparing())
+            })
+            .count();
+        Some([ready, self.prepared.len()])
     }
 
     /// After a panic inside the session: a fresh session on the same configuration, paused,

@@ -131,14 +131,33 @@ fn a_prepared_configuration_is_planned_before_it_is_shown() {
     let mut fresh = Session::new(s.config());
     fresh.apply(Command::Load(Box::new(limping.clone())));
     assert!(fresh.snapshot().preparing);
-    // ... prepared (twice: once is enough), it is planned while the compass walks.
+    // ... prepared (twice: once is enough), it is planned while the compass walks, and the
+    // snapshot counts the plans ready (the tour's band shows the count while some are not).
+    assert_eq!(s.snapshot().prepared, None, "nothing prepared yet");
     s.apply(Command::Prepare(vec![
         limping.clone(),
         stick.clone(),
         limping.clone(),
     ]));
-    assert_eq!(s.snapshot().scenario, PASSIVE);
+    let snap = s.snapshot();
+    assert_eq!(snap.scenario, PASSIVE);
+    let [ready, total] = snap.prepared.expect("a Prepare's progress");
+    assert_eq!(total, 2, "two configurations, one of them asked twice");
+    assert!(ready <= total);
+    assert_eq!(
+        orbitscope::app::ui::preparing_line(&snap).is_some(),
+        ready < total
+    );
     s.finish_all_jobs();
+    let snap = s.snapshot();
+    assert_eq!(snap.prepared, Some([2, 2]), "every plan ready");
+    assert_eq!(orbitscope::app::ui::preparing_line(&snap), None);
+    let mut halfway = snap.clone();
+    halfway.prepared = Some([1, 2]);
+    assert_eq!(
+        orbitscope::app::ui::preparing_line(&halfway).as_deref(),
+        Some("planning the tour: 1 of 2 systems ready…")
+    );
     for c in [limping, stick] {
         s.apply(Command::Load(Box::new(c.clone())));
         let snap = s.snapshot();

@@ -281,6 +281,9 @@ fn every_step_looks_the_same_whatever_was_shown_before() {
             session.apply(c);
         }
     }
+    // The tour once its plans are ready (until then its band counts them: a line the export,
+    // which plans each step on its own, does not show).
+    session.finish_all_jobs();
     let n = t.steps.len();
     let shared = Arc::new(t.clone());
     let mut wrong = Vec::new();
