@@ -2,8 +2,10 @@
 //! step's `Load` — the session built for the step's scenario (its cycle solved), the step's
 //! commands applied and the first snapshot published ("switch"), and, for systems that plan on
 //! a thread of their own (the devil stick, the planned compass), until that plan has arrived
-//! ("ready"); and "revisit": the app's path, one session whose tour start prepared every
-//! configuration the tour uses — a step's `Load` resumes the system kept with it.
+//! ("ready"); "prepare" and "prepare_ready": the tour's start, every configuration it uses
+//! prepared at once — how long that holds the worker, and until every plan is ready; and
+//! "revisit": the app's path, one session whose tour start prepared every configuration the
+//! tour uses — a step's `Load` resumes the system kept with it.
 
 use std::hint::black_box;
 
@@ -52,6 +54,56 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
+    // The tour's start on the worker: `Prepare` with every configuration the tour uses, from
+    // a fresh session on step 1 — "prepare": how long it holds the worker (the systems that
+    // solve their cycle on start do it there; the planners go on on their own threads), and
+    // "prepare_ready": until every plan has arrived.
+    let prepare = || {
+        let mut s = Session::new(t.steps[0].config.clone());
+        let mut model = orbitscope::app::ui::UiModel::from_config(&t.steps[0].config);
+        let state = tour::TourState {
+            tour: std::sync::Arc::new(t.clone()),
+            index: 0,
+        };
+        let cmds: Vec<_> = tour::start(state, &mut model)
+            .into_iter()
+            .filter_map(|a| match a {
+                orbitscope::app::ui::UiAction::Command(c) => Some(c),
+                _ => None,
+            })
+            .collect();
+        (s, cmds)
+    };
+    g.bench_function("prepare", |b| {
+        b.iter_custom(|n| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..n {
+                let (mut s, cmds) = prepare();
+                let started = std::time::Instant::now();
+                for c in cmds {
+                    s.apply(c);
+                }
+                total += started.elapsed();
+                s.finish_all_jobs();
+            }
+            total
+        })
+    });
+    g.bench_function("prepare_ready", |b| {
+        b.iter_custom(|n| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..n {
+                let (mut s, cmds) = prepare();
+                let started = std::time::Instant::now();
+                for c in cmds {
+                    s.apply(c);
+                }
+                s.finish_all_jobs();
+                total += started.elapsed();
+            }
+            total
+        })
+    });
     // The app's path: the worker's one session, the tour's configurations prepared at its
     // start (`tour::start`) and their plans done, then a switch to each step from another.
     let mut s = Session::new(t.steps[0].config.clone());
