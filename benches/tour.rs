@@ -59,7 +59,7 @@ fn benches(c: &mut Criterion) {
     // solve their cycle on start do it there; the planners go on on their own threads), and
     // "prepare_ready": until every plan has arrived.
     let prepare = || {
-        let mut s = Session::new(t.steps[0].config.clone());
+        let s = Session::new(t.steps[0].config.clone());
         let mut model = orbitscope::app::ui::UiModel::from_config(&t.steps[0].config);
         let state = tour::TourState {
             tour: std::sync::Arc::new(t.clone()),

@@ -5,6 +5,7 @@
 //! The simulation runs on the worker thread of [`crate::live`]; this module only sends commands
 //! and draws the snapshots it gets back.
 
+pub mod commands;
 pub mod frame;
 pub mod probe;
 pub mod record;
