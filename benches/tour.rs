@@ -74,36 +74,28 @@ fn benches(c: &mut Criterion) {
             .collect();
         (s, cmds)
     };
-    g.bench_function("prepare", |b| {
-        b.iter_custom(|n| {
-            let mut total = std::time::Duration::ZERO;
-            for _ in 0..n {
-                let (mut s, cmds) = prepare();
-                let started = std::time::Instant::now();
-                for c in cmds {
-                    s.apply(c);
+    // Timed up to the Prepare's return, or on until every plan is ready; the rest waited for
+    // outside the timing.
+    for (name, until_ready) in [("prepare", false), ("prepare_ready", true)] {
+        g.bench_function(name, |b| {
+            b.iter_custom(|n| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..n {
+                    let (mut s, cmds) = prepare();
+                    let started = std::time::Instant::now();
+                    for c in cmds {
+                        s.apply(c);
+                    }
+                    if until_ready {
+                        s.finish_all_jobs();
+                    }
+                    total += started.elapsed();
+                    s.finish_all_jobs();
                 }
-                total += started.elapsed();
-                s.finish_all_jobs();
-            }
-            total
-        })
-    });
-    g.bench_function("prepare_ready", |b| {
-        b.iter_custom(|n| {
-            let mut total = std::time::Duration::ZERO;
-            for _ in 0..n {
-                let (mut s, cmds) = prepare();
-                let started = std::time::Instant::now();
-                for c in cmds {
-                    s.apply(c);
-                }
-                s.finish_all_jobs();
-                total += started.elapsed();
-            }
-            total
-        })
-    });
+                total
+            })
+        });
+    }
     // The app's path: the worker's one session, the tour's configurations prepared at its
     // start (`tour::start`) and their plans done, then a switch to each step from another.
     let mut s = Session::new(t.steps[0].config.clone());

@@ -159,6 +159,8 @@ pub struct OffscreenApp {
     /// The UI's look by this profile instead of the renderer's (the tests compare the two
     /// pipelines under one look).
     look: Option<RenderProfile>,
+    /// The adapter's own profile (what the UI's "automatic" picks), found once.
+    adapter_profile: RenderProfile,
 }
 
 impl OffscreenApp {
@@ -171,7 +173,8 @@ impl OffscreenApp {
     pub fn with_profile(size: [u32; 2], profile: Option<RenderProfile>) -> anyhow::Result<Self> {
         let gpu = Gpu::headless()?;
         let target = Offscreen::new(&gpu, size)?;
-        let profile = RenderProfile::choose(profile, &gpu.adapter.get_info());
+        let adapter_profile = RenderProfile::for_adapter(&gpu.adapter.get_info());
+        let profile = profile.unwrap_or(adapter_profile);
         let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, profile);
         Ok(Self {
             gpu,
@@ -187,6 +190,7 @@ impl OffscreenApp {
             draw: DrawList::default(),
             cache_regions: true,
             look: None,
+            adapter_profile,
         })
     }
 
@@ -268,7 +272,7 @@ impl OffscreenApp {
         // Offscreen frames are a function of the snapshot: no wall-clock numbers.
         model.show_timings = false;
         model.render_profile = self.look.unwrap_or(self.profile());
-        model.adapter_profile = RenderProfile::for_adapter(&self.gpu.adapter.get_info());
+        model.adapter_profile = self.adapter_profile;
         compose(
             &self.ctx,
             crate::figure::quiet_input(size, 1.0, time_s),

@@ -70,6 +70,10 @@ pub struct Session {
     origin: SessionConfig,
     /// What the last [`Command::Prepare`] asked for (its progress is in the snapshot).
     prepared: Vec<(Scenario, SystemConfigs)>,
+    /// Every one of them was found planned (counted no more: the snapshot says so).
+    prepared_ready: bool,
+    /// Their count as the last snapshot published it.
+    prepared_shown: Option<[usize; 2]>,
     playing: bool,
     speed: f64,
     seq: u64,
@@ -87,6 +91,8 @@ impl Session {
             active,
             parked: Vec::new(),
             prepared: Vec::new(),
+            prepared_ready: false,
+            prepared_shown: None,
             origin: config,
             seq: 0,
         };
@@ -144,6 +150,7 @@ impl Session {
             }
             Command::Prepare(configs) => {
                 self.prepared.clear();
+                self.prepared_ready = false;
                 for c in configs {
                     self.prepare(c.scenario, &c.systems);
                     let asked = (c.scenario, c.systems.clone());
@@ -345,7 +352,9 @@ impl Session {
     /// True once after a result from another thread arrived (the worker then publishes a
     /// snapshot even while paused).
     pub fn take_news(&mut self) -> bool {
-        self.active.take_news()
+        // A prepared plan arriving is news too (the tour's count changes, paused or not).
+        let counted = !self.prepared_ready && self.prepared_progress() != self.prepared_shown;
+        self.active.take_news() | counted
     }
 
     /// Waits for the work started on other threads (the bifurcation diagram, the stick's
@@ -366,6 +375,7 @@ impl Session {
     /// The published view of the session.
     pub fn snapshot(&mut self) -> Snapshot {
         self.seq += 1;
+        self.prepared_shown = self.prepared_progress();
         self.active.poll_jobs(false);
         Snapshot {
             seq: self.seq,
@@ -377,7 +387,7 @@ impl Session {
             system: self.active.frame(),
             timeline: self.active.timeline(),
             preparing: self.active.preparing(),
-            prepared: self.prepared_progress(),
+            prepared: self.prepared_shown,
         }
     }
 
@@ -386,6 +396,10 @@ impl Session {
     fn prepared_progress(&mut self) -> Option<[usize; 2]> {
         if self.prepared.is_empty() {
             return None;
+        }
+        let total = self.prepared.len();
+        if self.prepared_ready {
+            return Some([total, total]);
         }
         for p in &mut self.parked {
             p.system.poll_jobs(false);
@@ -408,7 +422,8 @@ impl Session {
                     .is_some_and(|k| !self.parked[k].system.preparing())
             })
             .count();
-        Some([ready, self.prepared.len()])
+        self.prepared_ready = ready == total;
+        Some([ready, total])
     }
 
     /// After a panic inside the session: a fresh session on the same configuration, paused,

@@ -149,6 +149,12 @@ fn a_prepared_configuration_is_planned_before_it_is_shown() {
         ready < total
     );
     s.finish_all_jobs();
+    // A plan arriving is news: the worker publishes the new count even while paused.
+    assert!(
+        s.take_news() || ready == total,
+        "the count changed unpublished"
+    );
+    assert!(!s.take_news(), "news once");
     let snap = s.snapshot();
     assert_eq!(snap.prepared, Some([2, 2]), "every plan ready");
     assert_eq!(orbitscope::app::ui::preparing_line(&snap), None);

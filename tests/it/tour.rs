@@ -284,6 +284,8 @@ fn every_step_looks_the_same_whatever_was_shown_before() {
     // The tour once its plans are ready (until then its band counts them: a line the export,
     // which plans each step on its own, does not show).
     session.finish_all_jobs();
+    let [ready, total] = session.snapshot().prepared.expect("the tour's Prepare");
+    assert_eq!(ready, total, "every prepared configuration planned");
     let n = t.steps.len();
     let shared = Arc::new(t.clone());
     let mut wrong = Vec::new();

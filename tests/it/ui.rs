@@ -32,14 +32,8 @@ fn moving_the_slope_slider_sends_the_command_and_the_gait_arrives() {
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, SLOPE_LABEL);
     slider.click();
     h.run();
-    let slope_rad = h
-        .state()
-        .actions
-        .iter()
-        .find_map(|a| match a {
-            UiAction::Command(Command::SetSlope { slope_rad }) => Some(*slope_rad),
-            _ => None,
-        })
+    let slope_rad = *slopes_sent(&h.state().actions)
+        .first()
         .expect("the slider sent SetSlope");
     let (lo, hi) = (*SLOPE_RANGE_DEG.start(), *SLOPE_RANGE_DEG.end());
     let mid = 0.5 * (lo + hi);
@@ -392,15 +386,7 @@ fn the_slope_field_takes_radians_and_degrees_exactly_as_typed() {
         h.run();
         h.key_press(egui::Key::Enter);
         h.run();
-        let sent: Vec<f64> = h
-            .state()
-            .actions
-            .iter()
-            .filter_map(|a| match a {
-                UiAction::Command(Command::SetSlope { slope_rad }) => Some(*slope_rad),
-                _ => None,
-            })
-            .collect();
+        let sent = slopes_sent(&h.state().actions);
         assert_eq!(
             sent.last(),
             Some(&want_rad),
@@ -425,4 +411,15 @@ fn the_slope_field_takes_radians_and_degrees_exactly_as_typed() {
             .unwrap();
         assert_eq!(row.agrees, agrees, "{slope_rad} rad: {row:?}");
     }
+}
+
+/// The slopes the UI's actions sent (SetSlope), in order.
+fn slopes_sent(actions: &[UiAction]) -> Vec<f64> {
+    actions
+        .iter()
+        .filter_map(|a| match a {
+            UiAction::Command(Command::SetSlope { slope_rad }) => Some(*slope_rad),
+            _ => None,
+        })
+        .collect()
 }
