@@ -35,3 +35,12 @@ cargo test --release --all-targets --locked
 # both render profiles, the software profile's routes byte for byte, the real window.
 WGPU_BACKEND=gl cargo test --release --locked --test it -- render:: window::
 cargo test --release --doc --locked
+
+# The Python package, as a user installs it: a fresh virtual environment, `pip install ./python`
+# (pip fetches maturin and numpy from the registry and builds the bindings), pytest, and the
+# examples, compared with the command line built above.
+VENV=target/python-venv
+rm -rf "$VENV"
+python3 -m venv "$VENV"
+"$VENV/bin/pip" install --quiet ./python pytest scipy
+ORBITSCOPE_BIN="$PWD/target/release/orbitscope" "$VENV/bin/python" -m pytest -q python/tests

@@ -8,6 +8,7 @@
 //! pair: a Neimark–Sacker bifurcation).
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Result, bail};
@@ -148,6 +149,9 @@ fn cycle_at(
     }
 }
 
+/// The error of a sweep stopped before its end.
+const STOPPED: &str = "the sweep was stopped";
+
 /// The error of a value where the system reports no cycle at all (not one it failed to find).
 const NO_CYCLE: &str = "the system reports no cycle";
 
@@ -253,6 +257,24 @@ fn locate(
 
 /// Follows the cycle of the loaded scenario over `range`.
 pub fn sweep(sc: &LoadedScenario, range: &ParamRange) -> Result<ParamSweep> {
+    sweep_until(sc, range, &AtomicBool::new(false))
+}
+
+/// [`sweep`], given up (an error) once `stop` is set: each value not yet solved then is not.
+pub fn sweep_until(
+    sc: &LoadedScenario,
+    range: &ParamRange,
+    stop: &AtomicBool,
+) -> Result<ParamSweep> {
+    if range.values.len() < 2 || range.values.len() > MAX_VALUES {
+        bail!(
+            "a sweep needs 2..={MAX_VALUES} values, got {}",
+            range.values.len()
+        );
+    }
+    if let Some(v) = range.values.iter().find(|v| !v.is_finite()) {
+        bail!("a sweep's values must be finite numbers, got {v}");
+    }
     let started = Instant::now();
     let system: &dyn System = &*sc.system;
     let kind = sc.kind;
@@ -263,7 +285,12 @@ pub fn sweep(sc: &LoadedScenario, range: &ParamRange) -> Result<ParamSweep> {
             .set_params(kind, &[(range.name.as_str(), v)], &mut c)
             .map_err(|e| anyhow::anyhow!("--param: {e}"))?;
     }
-    let eval = |v: f64| cycle_at(system, kind, &sc.systems, &range.name, v);
+    let eval = |v: f64| {
+        if stop.load(Ordering::Relaxed) {
+            return Err(STOPPED.into());
+        }
+        cycle_at(system, kind, &sc.systems, &range.name, v)
+    };
     let cycles: Vec<Result<Cycle, String>> = range.values.par_iter().map(|&v| eval(v)).collect();
     if cycles
         .iter()
@@ -274,6 +301,9 @@ pub fn sweep(sc: &LoadedScenario, range: &ParamRange) -> Result<ParamSweep> {
             sc.source,
             kind.name()
         );
+    }
+    if stop.load(Ordering::Relaxed) {
+        bail!("{STOPPED}");
     }
     let whole = (range.values[range.values.len() - 1] - range.values[0]).abs();
 
@@ -300,6 +330,9 @@ pub fn sweep(sc: &LoadedScenario, range: &ParamRange) -> Result<ParamSweep> {
             )
         })
         .collect();
+    if stop.load(Ordering::Relaxed) {
+        bail!("{STOPPED}");
+    }
     let map = cycles
         .iter()
         .find_map(|c| c.as_ref().ok().map(|c| c.map.clone()));

@@ -128,3 +128,89 @@ pub trait Returns: Sync {
     /// What the cycle is called in a report ("gait", "planned cycle").
     fn what(&self) -> &'static str;
 }
+
+/// A walk of a return map from a start: every return's point and its distance to the cycle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReturnWalk {
+    /// The points, the start first (one per return walked).
+    pub z: Vec<Vec<f64>>,
+    /// |z − z*| of each point.
+    pub distances: Vec<f64>,
+    /// The return (1-based) whose start failed (fell, left its contact), if one did.
+    pub failed_at: Option<usize>,
+    /// The walk was stopped by `stop` before its steps were done.
+    pub stopped: bool,
+}
+
+/// The name of a section coordinate without its unit: `"phase (rad)"` → `"phase"`.
+pub fn bare(coord: &str) -> &str {
+    coord.split(" (").next().unwrap_or(coord).trim()
+}
+
+/// The cycle's point on the section of `returns` plus offsets by the coordinates' names
+/// (without their units, as [`bare`]); `what` names the option in errors.
+pub fn offset_start(
+    returns: &dyn Returns,
+    what: &str,
+    offsets: &[(String, f64)],
+) -> Result<Vec<f64>, String> {
+    let coords = returns.coords();
+    let mut z = returns.fixed_point();
+    if coords.len() != z.len() || z.is_empty() {
+        return Err(format!(
+            "a section of {} coordinates ({} named) is not one a walk takes",
+            z.len(),
+            coords.len()
+        ));
+    }
+    for (name, v) in offsets {
+        let Some(k) = coords.iter().position(|c| bare(c) == name) else {
+            let names: Vec<&str> = coords.iter().map(|c| bare(c)).collect();
+            return Err(format!(
+                "{what}: unknown name {name:?} (the section's are {})",
+                names.join(", ")
+            ));
+        };
+        if !v.is_finite() {
+            return Err(format!("{what}: {name} must be a finite number, got {v}"));
+        }
+        z[k] += v;
+    }
+    Ok(z)
+}
+
+/// Walks `returns` from `z0` for `steps` returns, or until a start fails or `stop` is set.
+pub fn walk(
+    returns: &dyn Returns,
+    z0: Vec<f64>,
+    steps: usize,
+    stop: &std::sync::atomic::AtomicBool,
+) -> ReturnWalk {
+    let z_star = returns.fixed_point();
+    let dist = |z: &[f64]| {
+        z.iter()
+            .zip(&z_star)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut w = ReturnWalk {
+        distances: vec![dist(&z0)],
+        z: vec![z0],
+        failed_at: None,
+        stopped: false,
+    };
+    for k in 1..=steps {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            w.stopped = true;
+            break;
+        }
+        let Some(next) = w.z.last().and_then(|z| returns.step(z)) else {
+            w.failed_at = Some(k);
+            break;
+        };
+        w.distances.push(dist(&next));
+        w.z.push(next);
+    }
+    w
+}

@@ -221,8 +221,8 @@ pub struct ReturnsBasinArgs {
 const CONVERGED: f64 = 1e-6;
 
 /// [`classify_by`] over a return map of plain numbers (section coordinates of 1 to 8
-/// dimensions).
-fn classify_returns(r: &dyn Returns, z_star: &[f64], z0: &[f64], max_returns: usize) -> Fate {
+/// dimensions): the fate of the start `z0`, walked up to `max_returns` returns.
+pub fn classify_returns(r: &dyn Returns, z_star: &[f64], z0: &[f64], max_returns: usize) -> Fate {
     fn go<const M: usize>(r: &dyn Returns, z_star: &[f64], z0: &[f64], max: usize) -> Fate {
         classify_by(
             |z: &SVector<f64, M>| {
@@ -250,6 +250,20 @@ fn classify_returns(r: &dyn Returns, z_star: &[f64], z0: &[f64], max_returns: us
     }
 }
 
+/// The fate of the start z* + `offsets` along the section's coordinates `axes`.
+pub fn classify_offset(
+    r: &dyn Returns,
+    z_star: &[f64],
+    axes: [usize; 2],
+    offsets: [f64; 2],
+    max_returns: usize,
+) -> Fate {
+    let mut z0 = z_star.to_vec();
+    z0[axes[0]] += offsets[0];
+    z0[axes[1]] += offsets[1];
+    classify_returns(r, z_star, &z0, max_returns)
+}
+
 /// `basin SYSTEM --scenario …` over the scenario's return map ([`crate::seam::System::returns`]):
 /// the slice through z* along two of the section's coordinates, every start classified.
 pub fn run_returns(sc: &LoadedScenario, a: &ReturnsBasinArgs) -> Result<()> {
@@ -275,11 +289,65 @@ pub fn walk_slice(
     o: &SliceBasinArgs,
     shard: crate::shard::ShardOptions,
 ) -> Result<()> {
+    let slice = returns_slice(
+        returns,
+        axes,
+        o.half_range.as_ref().map(|h| [h[0], h[1]]),
+        o.grid,
+    )?;
+    let (axes, half) = (slice.axes, slice.half_range);
+    let coords = returns.coords();
+    let z_star = returns.fixed_point();
+    let (xs, ys) = (slice.offsets(0), slice.offsets(1));
+    let started = std::time::Instant::now();
+    let bar = crate::output::progress_bar(o.grid, "rows");
+    let rows = shard.items(
+        o.grid,
+        |mine| {
+            classify_rows(mine, &xs, &ys, &|| bar.inc(1), |dx, dy| {
+                classify_offset(returns, &z_star, axes, [dx, dy], o.max_steps)
+            })
+        },
+        |row| check_fate_row(row, o.grid, o.max_steps),
+    )?;
+    bar.finish_and_clear();
+    let Some(rows) = rows else {
+        crate::verbs::report_shard(&shard, o.grid, "rows")?;
+        return Ok(());
+    };
+    let elapsed = started.elapsed().as_secs_f64();
+    let fates = SliceFates::of_rows(&slice, rows);
+    let labels = [
+        format!("δ{}", coords[axes[0]]),
+        format!("δ{}", coords[axes[1]]),
+    ];
+    let what = format!(
+        "a slice of its section through z*: {} ± {} and {} ± {}",
+        labels[0], half[0], labels[1], half[1]
+    );
+    o.report(
+        source,
+        returns.what(),
+        returns.period_and_radius(),
+        returns.words(),
+    )
+    .write(&fates, labels, [0.0, 0.0], &what, elapsed)
+}
+
+/// The slice through the cycle's point of `returns` that a basin classifies: along the
+/// coordinates named `axes` (by their names, with or without the unit; the return map's
+/// default slice without), over `half_range` (the default's without), `grid` starts a side.
+pub fn returns_slice(
+    returns: &dyn Returns,
+    axes: Option<&[String]>,
+    half_range: Option<[f64; 2]>,
+    grid: usize,
+) -> Result<Slice> {
     let coords = returns.coords();
     let z_star = returns.fixed_point();
     if !(1..=8).contains(&z_star.len()) || coords.len() != z_star.len() {
         bail!(
-            "{source}: a section of {} coordinates ({} named) is not one a basin walks",
+            "a section of {} coordinates ({} named) is not one a basin walks",
             z_star.len(),
             coords.len()
         );
@@ -312,49 +380,12 @@ pub fn walk_slice(
             axes
         }
     };
-    if let Some(h) = &o.half_range {
-        half = [h[0], h[1]];
+    if let Some(h) = half_range {
+        half = h;
     }
-    let slice = Slice {
+    Ok(Slice {
         axes,
         half_range: half,
-        grid: o.grid,
-    };
-    let (xs, ys) = (slice.offsets(0), slice.offsets(1));
-    let started = std::time::Instant::now();
-    let bar = crate::output::progress_bar(o.grid, "rows");
-    let rows = shard.items(
-        o.grid,
-        |mine| {
-            classify_rows(mine, &xs, &ys, &|| bar.inc(1), |dx, dy| {
-                let mut z0 = z_star.clone();
-                z0[axes[0]] += dx;
-                z0[axes[1]] += dy;
-                classify_returns(returns, &z_star, &z0, o.max_steps)
-            })
-        },
-        |row| check_fate_row(row, o.grid, o.max_steps),
-    )?;
-    bar.finish_and_clear();
-    let Some(rows) = rows else {
-        crate::verbs::report_shard(&shard, o.grid, "rows")?;
-        return Ok(());
-    };
-    let elapsed = started.elapsed().as_secs_f64();
-    let fates = SliceFates::of_rows(&slice, rows);
-    let labels = [
-        format!("δ{}", coords[axes[0]]),
-        format!("δ{}", coords[axes[1]]),
-    ];
-    let what = format!(
-        "a slice of its section through z*: {} ± {} and {} ± {}",
-        labels[0], half[0], labels[1], half[1]
-    );
-    o.report(
-        source,
-        returns.what(),
-        returns.period_and_radius(),
-        returns.words(),
-    )
-    .write(&fates, labels, [0.0, 0.0], &what, elapsed)
+        grid,
+    })
 }

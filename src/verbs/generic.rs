@@ -9,6 +9,9 @@ use clap::{ArgMatches, Command};
 use serde::Serialize;
 
 use super::{Loader, Verb, args, command, load_own, unanswered};
+use std::sync::atomic::AtomicBool;
+
+use crate::seam::cycle::{ReturnWalk, bare, offset_start, walk};
 use crate::seam::{Cycle, LoadedScenario, System};
 
 /// The generic command line of `system`.
@@ -179,11 +182,6 @@ struct Step {
     distance: f64,
 }
 
-/// The name of a coordinate without its unit: `"phase (rad)"` → `"phase"`.
-fn bare(coord: &str) -> &str {
-    coord.split(" (").next().unwrap_or(coord).trim()
-}
-
 fn simulate(sc: &LoadedScenario, a: &SimulateArgs) -> Result<()> {
     let returns = match sc.system.returns(sc.kind, &sc.systems) {
         None => bail!("{} scenarios have no return map to walk", sc.kind.name()),
@@ -191,74 +189,33 @@ fn simulate(sc: &LoadedScenario, a: &SimulateArgs) -> Result<()> {
     };
     let coords = returns.coords();
     let z_star = returns.fixed_point();
-    if coords.len() != z_star.len() || z_star.is_empty() {
-        bail!(
-            "{}: a section of {} coordinates ({} named) is not one simulate walks",
-            sc.source,
-            z_star.len(),
-            coords.len()
-        );
-    }
-    let mut z = z_star.clone();
-    if let Some(text) = &a.perturb {
-        for (name, v) in
+    let offsets = match &a.perturb {
+        Some(text) => {
             crate::seam::parse_assignments("--perturb", text).map_err(anyhow::Error::msg)?
-        {
-            let k = coords.iter().position(|c| bare(c) == name).ok_or_else(|| {
-                let names: Vec<&str> = coords.iter().map(|c| bare(c)).collect();
-                anyhow!(
-                    "--perturb: unknown name {name:?} (the section's are {})",
-                    names.join(", ")
-                )
-            })?;
-            z[k] += v;
         }
-    }
+        None => Vec::new(),
+    };
+    let z0 = offset_start(&*returns, "--perturb", &offsets).map_err(anyhow::Error::msg)?;
     if let Some(path) = &a.csv {
         crate::output::check_writable([path.as_path()])?;
     }
-    let dist = |z: &[f64]| {
-        z.iter()
-            .zip(&z_star)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
-    let mut steps = vec![Step {
-        step: 0,
-        z: z.clone(),
-        distance: dist(&z),
-    }];
-    let mut failed = None;
-    for k in 1..=a.steps {
-        match returns.step(&z) {
-            Some(next) => z = next,
-            None => {
-                failed = Some(k);
-                break;
-            }
-        }
-        steps.push(Step {
-            step: k,
+    let walked = walk(&*returns, z0, a.steps, &AtomicBool::new(false));
+    let failed = walked.failed_at;
+    let steps: Vec<Step> = walked
+        .z
+        .iter()
+        .zip(&walked.distances)
+        .enumerate()
+        .map(|(step, (z, &distance))| Step {
+            step,
             z: z.clone(),
-            distance: dist(&z),
-        });
-    }
+            distance,
+        })
+        .collect();
     let words = returns.words();
     // A walk that failed writes no file (its table says where it failed).
     if let (Some(path), None) = (&a.csv, failed) {
-        let mut cols = vec!["step".to_string()];
-        cols.extend(coords.iter().map(|c| bare(c).to_string()));
-        cols.push("distance".into());
-        let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
-        let mut t = crate::table::CsvTable::new(crate::output::OutFile::create(path)?, &cols)?;
-        for s in &steps {
-            let mut row = vec![s.step as f64];
-            row.extend(&s.z);
-            row.push(s.distance);
-            t.row(row)?;
-        }
-        t.finish()?.commit()?;
+        write_walk_csv(path, &coords, &walked)?;
     }
     if a.json {
         crate::outln!(
@@ -297,5 +254,23 @@ fn simulate(sc: &LoadedScenario, a: &SimulateArgs) -> Result<()> {
             words.count
         );
     }
+    Ok(())
+}
+
+/// Writes a walk of a return map as CSV (step, the section's coordinates by their bare names,
+/// distance), whole or not at all.
+pub fn write_walk_csv(path: &std::path::Path, coords: &[String], w: &ReturnWalk) -> Result<()> {
+    let mut cols = vec!["step".to_string()];
+    cols.extend(coords.iter().map(|c| bare(c).to_string()));
+    cols.push("distance".into());
+    let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut t = crate::table::CsvTable::new(crate::output::OutFile::create(path)?, &cols)?;
+    for (k, (z, d)) in w.z.iter().zip(&w.distances).enumerate() {
+        let mut row = vec![k as f64];
+        row.extend(z);
+        row.push(*d);
+        t.row(row)?;
+    }
+    t.finish()?.commit()?;
     Ok(())
 }

@@ -248,3 +248,84 @@ pub fn basin(params: &CompassParams, opts: &BasinOptions) -> Result<Basin, GaitE
     let all: Vec<usize> = (0..setup.row_count()).collect();
     Ok(setup.finish(setup.rows(&all, &|| {})))
 }
+
+/// The compass's return map on Γ+ in plain numbers, z = (q1, q̇1, q̇2) just after the heel
+/// strike: the passive step, or the closed loop's under the hip-torque LQR — what a basin and
+/// a walk of returns take (`System::returns`).
+pub struct CompassReturns {
+    model: CompassBiped,
+    controller: Option<super::lqr::CompassLqr>,
+    z_star: SectionPoint,
+    period_s: f64,
+    radius: f64,
+}
+
+impl CompassReturns {
+    /// The gait at `params.slope_rad` (cold start), with `controller` designed on it if
+    /// given (LQR weights).
+    pub fn new(
+        params: &CompassParams,
+        controller: Option<super::lqr::LqrWeights>,
+    ) -> Result<Self, String> {
+        let gait = find_gait_cold(params, &GaitOptions::default()).map_err(|e| e.to_string())?;
+        let model = CompassBiped::new(*params).map_err(|e| e.to_string())?;
+        let controller = controller
+            .map(|w| super::lqr::design_on(&gait, w))
+            .transpose()
+            .map_err(|e| e.to_string())?;
+        let radius = controller
+            .as_ref()
+            .map_or(gait.spectral_radius(), |d| d.riccati.closed_loop_radius());
+        Ok(Self {
+            model,
+            controller,
+            z_star: section_coords(&gait.fixed_point),
+            period_s: gait.period_s,
+            radius,
+        })
+    }
+}
+
+impl crate::seam::Returns for CompassReturns {
+    fn coords(&self) -> Vec<String> {
+        crate::systems::compass::gait::SECTION_NAMES
+            .map(String::from)
+            .to_vec()
+    }
+    fn fixed_point(&self) -> Vec<f64> {
+        self.z_star.as_slice().to_vec()
+    }
+    fn default_slice(&self) -> ([usize; 2], [f64; 2]) {
+        let o = BasinOptions::default();
+        ([1, 2], [o.range_dq1, o.range_dq2])
+    }
+    fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
+        let section = GammaPlus {
+            slope_rad: self.model.slope_rad(),
+        };
+        let z = SectionPoint::from_column_slice(z);
+        let r = match &self.controller {
+            Some(d) => {
+                let fb = super::lqr::TransverseFeedback::new(d, true);
+                let cl = crate::dynamics::control::ClosedLoop {
+                    plant: &self.model,
+                    feedback: &fb,
+                };
+                crate::methods::poincare::return_map(&cl, &section, &z, &step_options())
+            }
+            None => {
+                crate::methods::poincare::return_map(&self.model, &section, &z, &step_options())
+            }
+        };
+        r.ok().map(|r| r.z.as_slice().to_vec())
+    }
+    fn words(&self) -> crate::methods::basin::FateWords {
+        FATE_WORDS
+    }
+    fn period_and_radius(&self) -> (f64, f64) {
+        (self.period_s, self.radius)
+    }
+    fn what(&self) -> &'static str {
+        "gait"
+    }
+}

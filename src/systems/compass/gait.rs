@@ -148,6 +148,9 @@ pub fn section_point(model: &CompassBiped, z: &SectionPoint) -> CompassState {
     CompassState::new(z[0], z[1], -z[0] - 2.0 * model.slope_rad(), z[2])
 }
 
+/// The names of the coordinates on Γ+ ([`section_coords`]), with their units.
+pub const SECTION_NAMES: [&str; 3] = ["q1 (rad)", "dq1 (rad/s)", "dq2 (rad/s)"];
+
 /// Coordinates on Γ+ of a post-impact state.
 pub fn section_coords(x: &CompassState) -> SectionPoint {
     SectionPoint::new(x[0], x[1], x[3])

@@ -112,6 +112,18 @@ impl Model for Compass {
         Some(cycle(c, scenario == ACTUATED && c.controller_on))
     }
 
+    fn returns(
+        &self,
+        scenario: Scenario,
+        c: &CompassConfig,
+    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
+        let controller = (scenario == ACTUATED && c.controller_on).then_some(c.lqr_weights);
+        Some(
+            basin::CompassReturns::new(&c.params, controller)
+                .map(|r| Box::new(r) as Box<dyn crate::seam::Returns>),
+        )
+    }
+
     fn start(&self, scenario: Scenario, c: CompassConfig) -> Box<dyn LiveSystem> {
         live::start(&c, scenario == ACTUATED)
     }

@@ -350,7 +350,7 @@ pub fn returns(config: &PlannedConfig, jumps: usize) -> Result<PlannedReturns, S
 
 impl crate::seam::Returns for PlannedReturns {
     fn coords(&self) -> Vec<String> {
-        ["q1 (rad)", "dq1 (rad/s)", "dq2 (rad/s)"]
+        crate::systems::compass::gait::SECTION_NAMES
             .map(String::from)
             .to_vec()
     }

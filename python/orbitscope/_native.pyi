@@ -1,0 +1,160 @@
+"""Type stubs of orbitscope's native module (the Rust engine, by PyO3)."""
+
+from os import PathLike
+from typing import Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class OrbitscopeError(ValueError):
+    """A bad scenario, name or value, or a method that found no answer; the message is the
+    command line's one line."""
+
+def scenarios() -> list[str]:
+    """The names of the built-in scenarios, in menu order."""
+
+def load(name: Optional[str] = None, *, toml: Optional[str] = None) -> Scenario:
+    """A built-in scenario by name, a TOML file by path, or TOML text (``toml=``)."""
+
+class Scenario:
+    """A loaded scenario: one system configured by one file."""
+
+    @property
+    def kind(self) -> str:
+        """Its kind (menu entry): "compass", "devil-stick", "rimless-wheel", …"""
+    @property
+    def system(self) -> str:
+        """The registered system that serves it."""
+    @property
+    def source(self) -> str:
+        """The built-in's name, the path, or "<toml>"."""
+    @property
+    def description(self) -> str:
+        """The file's free text."""
+    @property
+    def params(self) -> dict[str, float]:
+        """Its named numbers as the file names them ("walker.slope_rad": 0.05, …)."""
+    def with_params(self, values: Mapping[str, float]) -> Scenario:
+        """This scenario with some named numbers set; an unknown name or a refused value raises."""
+    def cycle(self) -> Cycle:
+        """Its periodic cycle, found by the system's own method."""
+    def simulate(self, steps: int, perturb: Optional[Mapping[str, float]] = None) -> Walk:
+        """Walks the return map from the cycle's point plus offsets by coordinate name."""
+    def sweep(self, name: str, values: Union[Sequence[float], npt.NDArray[np.float64]]) -> Sweep:
+        """Follows the cycle over the named number `name` taking `values`."""
+    def basin(
+        self,
+        grid: int = 64,
+        max_steps: int = 50,
+        axes: Optional[tuple[str, str]] = None,
+        half_range: Optional[tuple[float, float]] = None,
+    ) -> Basin:
+        """Classifies the starts of a slice of the section through the cycle's point."""
+
+class Cycle:
+    """A periodic cycle as its system's method found it."""
+
+    @property
+    def period_s(self) -> float: ...
+    @property
+    def names(self) -> list[str]:
+        """The names of `x0`'s coordinates."""
+    @property
+    def x0(self) -> npt.NDArray[np.float64]:
+        """The state where the cycle crosses its section (just after the reset)."""
+    @property
+    def multipliers(self) -> npt.NDArray[np.complex128]:
+        """The return map's multipliers by decreasing modulus."""
+    @property
+    def spectral_radius(self) -> float: ...
+    @property
+    def map(self) -> str:
+        """Which return map the multipliers are of."""
+    @property
+    def physical(self) -> Optional[bool]:
+        """Whether the contact can carry the cycle out (None: not checked)."""
+    @property
+    def unphysical(self) -> Optional[list[str]]:
+        """Why it is not physical (empty when it is; None: not checked)."""
+    def to_json(self) -> str:
+        """The cycle as the command line's JSON."""
+
+class Walk:
+    """A walk of the return map: the points on the section, start first."""
+
+    @property
+    def coords(self) -> list[str]: ...
+    @property
+    def fixed_point(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def z(self) -> npt.NDArray[np.float64]:
+        """One row per return (row 0: the start), one column per coordinate."""
+    @property
+    def distances(self) -> npt.NDArray[np.float64]:
+        """|z − z*| of each row."""
+    @property
+    def failed_at(self) -> Optional[int]:
+        """The return (1-based) whose start failed, or None."""
+    def to_csv(self, path: Union[str, PathLike[str]]) -> None:
+        """Writes the walk as CSV, whole or not at all."""
+    def __len__(self) -> int: ...
+
+class Sweep:
+    """The cycle at each value of a named number and where its stability changes."""
+
+    @property
+    def param(self) -> str: ...
+    @property
+    def values(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def period_s(self) -> npt.NDArray[np.float64]:
+        """NaN where no cycle was found."""
+    @property
+    def spectral_radius(self) -> npt.NDArray[np.float64]:
+        """NaN where no cycle was found."""
+    @property
+    def leading(self) -> npt.NDArray[np.complex128]:
+        """The leading multiplier at each value (NaN where none)."""
+    @property
+    def cycles(self) -> list[Optional[Cycle]]: ...
+    @property
+    def errors(self) -> list[Optional[str]]: ...
+    @property
+    def crossings(self) -> list[dict[str, object]]:
+        """kind, at, bracket, between, stable_before, leading, bisections."""
+    @property
+    def seconds(self) -> float: ...
+    def to_json(self) -> str:
+        """The sweep as `orbitscope sweep --param … --json`."""
+    def __len__(self) -> int: ...
+
+class Basin:
+    """A classified slice of the section through the cycle's point."""
+
+    @property
+    def fates(self) -> npt.NDArray[np.int64]:
+        """fates[row, col]: the index of the fate in `names`."""
+    @property
+    def steps(self) -> npt.NDArray[np.int64]:
+        """Returns to converge, the other orbit's period, the return it fell in; 0 undecided."""
+    @property
+    def names(self) -> list[str]:
+        """converged, periodic, fell, rest, undecided."""
+    @property
+    def axes(self) -> tuple[str, str]:
+        """The coordinates of the columns and of the rows."""
+    @property
+    def coords(self) -> list[str]: ...
+    @property
+    def fixed_point(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def x_offsets(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def y_offsets(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def counts(self) -> dict[str, int]:
+        """converged, other_attractor, fell, undecided."""
+    @property
+    def seconds(self) -> float: ...

@@ -1,0 +1,745 @@
+//! `orbitscope._native`: orbitscope's engine for Python. The bindings are thin and name no
+//! system: a [`Scenario`] is a loaded scenario file (a built-in, a path or TOML text), and
+//! every call goes through the seam every system implements — its named numbers
+//! (`System::params`), its cycle (`System::cycle`), its return map (`System::returns`) — and
+//! through the generic methods above it (the walk of returns, the basin of a slice, the sweep
+//! over a named number), the same code the command line runs. Long calls run on a thread of
+//! their own with the GIL released; Ctrl-C stops them.
+
+use std::panic::AssertUnwindSafe;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
+use std::time::Duration;
+
+use numpy::ndarray::Array2;
+use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use orbitscope::methods::basin::{Fate, SliceFates, classify_rows};
+use orbitscope::param_sweep::{ParamRange, ParamSweep, sweep_until};
+use orbitscope::seam::cycle::{ReturnWalk, offset_start, walk};
+use orbitscope::seam::{Cycle as CoreCycle, LoadedScenario, Returns};
+use orbitscope::verbs::basin::{classify_offset, returns_slice};
+
+pyo3::create_exception!(
+    orbitscope,
+    OrbitscopeError,
+    PyValueError,
+    "An error of orbitscope: a bad scenario, name or value, or a method that found no answer. The message is the command line's one line."
+);
+
+/// The error of a one-line message.
+fn error(e: impl std::fmt::Display) -> PyErr {
+    OrbitscopeError::new_err(e.to_string())
+}
+
+/// How often a long call looks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Runs `work` on a thread of its own with the GIL released, looking for Ctrl-C meanwhile: on
+/// one, `work`'s stop flag is set, its thread is waited for and the KeyboardInterrupt raised.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> Result<T, String> + Send,
+) -> PyResult<T> {
+    let stop = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let stop = &stop;
+        scope.spawn(move || {
+            let got = std::panic::catch_unwind(AssertUnwindSafe(|| work(stop)));
+            let _ = tx.send(got);
+        });
+        let rx = Mutex::new(rx);
+        let wait = |timeout: Option<Duration>| {
+            let rx = rx.lock().unwrap_or_else(|p| p.into_inner());
+            match timeout {
+                Some(t) => rx.recv_timeout(t),
+                None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+            }
+        };
+        loop {
+            match py.detach(|| wait(Some(SIGNAL_POLL))) {
+                Ok(Ok(got)) => return got.map_err(error),
+                Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => {
+                    return Err(error("internal error: the computation panicked"));
+                }
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(interrupt) = py.check_signals() {
+                        stop.store(true, Ordering::Relaxed);
+                        let _ = py.detach(|| wait(None));
+                        return Err(interrupt);
+                    }
+                }
+            }
+        }
+    })
+}
+
+/// The names of the built-in scenarios, in menu order.
+#[pyfunction]
+fn scenarios() -> Vec<&'static str> {
+    orbitscope::registry::builtins()
+        .map(|b| b.scenario.name())
+        .collect()
+}
+
+/// Loads a scenario: a built-in by name (see `scenarios()`), a TOML file by path, or TOML
+/// text given as `toml=`.
+#[pyfunction]
+#[pyo3(signature = (name = None, *, toml = None))]
+fn load(name: Option<&str>, toml: Option<&str>) -> PyResult<Scenario> {
+    let sc = match (name, toml) {
+        (Some(n), None) => orbitscope::scenario::load(n).map_err(error)?,
+        (None, Some(text)) => orbitscope::scenario::parse("<toml>", text).map_err(error)?,
+        (Some(_), Some(_)) => return Err(error("load takes a name or path, or toml=, not both")),
+        (None, None) => {
+            return Err(error(format!(
+                "load needs a built-in name ({}), a path or toml=",
+                orbitscope::scenario::builtin_names()
+            )));
+        }
+    };
+    Ok(Scenario { sc })
+}
+
+/// A loaded scenario: one system configured by one file.
+#[pyclass(frozen, module = "orbitscope")]
+struct Scenario {
+    sc: LoadedScenario,
+}
+
+impl Scenario {
+    /// The scenario's return map, or why there is none.
+    fn returns(&self) -> Result<Box<dyn Returns>, String> {
+        let sc = &self.sc;
+        match sc.system.returns(sc.kind, &sc.systems) {
+            None => Err(format!(
+                "{} scenarios have no return map to walk",
+                sc.kind.name()
+            )),
+            Some(r) => r.map_err(|e| format!("{}: {e}", sc.source)),
+        }
+    }
+}
+
+#[pymethods]
+impl Scenario {
+    /// The scenario's kind (its menu entry): "compass", "devil-stick", "rimless-wheel", …
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.sc.kind.name()
+    }
+
+    /// The registered system that serves it.
+    #[getter]
+    fn system(&self) -> &'static str {
+        self.sc.system.id()
+    }
+
+    /// Where it came from: the built-in's name, the path, or "<toml>".
+    #[getter]
+    fn source(&self) -> &str {
+        &self.sc.source
+    }
+
+    /// The file's free text.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.sc.description
+    }
+
+    /// The scenario's named numbers as its file names them ("walker.slope_rad": 0.0525, …).
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, v) in self.sc.system.params(self.sc.kind, &self.sc.systems) {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
+    }
+
+    /// This scenario with some of its named numbers set (the others kept); an unknown name or
+    /// a value the system refuses raises, naming what is allowed.
+    fn with_params(&self, values: &Bound<'_, PyDict>) -> PyResult<Scenario> {
+        let mut pairs: Vec<(String, f64)> = Vec::new();
+        for (k, v) in values.iter() {
+            let name: String = k.extract()?;
+            let value: f64 = v
+                .extract()
+                .map_err(|_| error(format!("{name} must be a number, got {v}")))?;
+            pairs.push((name, value));
+        }
+        let refs: Vec<(&str, f64)> = pairs.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        let mut sc = self.sc.clone();
+        sc.system
+            .set_params(sc.kind, &refs, &mut sc.systems)
+            .map_err(error)?;
+        Ok(Scenario { sc })
+    }
+
+    /// The scenario's periodic cycle, found by the system's own method (Newton shooting, the
+    /// planner and the controller's design): the same numbers as `orbitscope sweep --param`'s
+    /// and the generic `analyze --json`.
+    fn cycle(&self, py: Python<'_>) -> PyResult<Cycle> {
+        let sc = &self.sc;
+        interruptible(py, |_| match sc.system.cycle(sc.kind, &sc.systems) {
+            None => Err(format!("{} scenarios report no cycle", sc.kind.name())),
+            Some(c) => c.map_err(|e| format!("{}: {e}", sc.source)),
+        })
+        .map(|c| Cycle { c })
+    }
+
+    /// Walks the return map `steps` times from the cycle's point on its section plus
+    /// `perturb` (offsets by the section's coordinate names, e.g. {"dq1": 0.05}); a start that
+    /// fails (a fall) ends the walk early (`failed_at`).
+    #[pyo3(signature = (steps, perturb = None))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        steps: usize,
+        perturb: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Walk> {
+        if !(1..=orbitscope::verbs::MAX_STEPS as usize).contains(&steps) {
+            return Err(error(format!(
+                "steps must be 1..={}, got {steps}",
+                orbitscope::verbs::MAX_STEPS
+            )));
+        }
+        let mut offsets = Vec::new();
+        if let Some(d) = perturb {
+            for (k, v) in d.iter() {
+                let name: String = k.extract()?;
+                let value: f64 = v
+                    .extract()
+                    .map_err(|_| error(format!("perturb: {name} must be a number, got {v}")))?;
+                offsets.push((name, value));
+            }
+        }
+        interruptible(py, |stop| {
+            let r = self.returns()?;
+            let z0 = offset_start(&*r, "perturb", &offsets)?;
+            let w = walk(&*r, z0, steps, stop);
+            Ok(Walk {
+                coords: r.coords(),
+                fixed_point: r.fixed_point(),
+                w,
+            })
+        })
+    }
+
+    /// Follows the cycle over the named number `name` taking `values` (in order): each
+    /// value solved by the system's method, the stability changes located by bisection.
+    fn sweep(&self, py: Python<'_>, name: &str, values: Vec<f64>) -> PyResult<Sweep> {
+        let range = ParamRange {
+            name: name.to_string(),
+            values,
+        };
+        let sc = &self.sc;
+        interruptible(py, |stop| {
+            sweep_until(sc, &range, stop).map_err(|e| format!("{e:#}"))
+        })
+        .map(|s| Sweep { s })
+    }
+
+    /// Classifies the starts of a slice of the section through the cycle's point: `grid`
+    /// starts a side along the coordinates `axes` (names; the system's default without) over
+    /// ± `half_range`, each walked up to `max_steps` returns.
+    #[pyo3(signature = (grid = 64, max_steps = 50, axes = None, half_range = None))]
+    fn basin(
+        &self,
+        py: Python<'_>,
+        grid: usize,
+        max_steps: usize,
+        axes: Option<[String; 2]>,
+        half_range: Option<[f64; 2]>,
+    ) -> PyResult<Basin> {
+        if !(1..=1024).contains(&grid) {
+            return Err(error(format!("grid must be 1..=1024, got {grid}")));
+        }
+        if !(1..=orbitscope::verbs::MAX_RETURNS as usize).contains(&max_steps) {
+            return Err(error(format!(
+                "max_steps must be 1..={}, got {max_steps}",
+                orbitscope::verbs::MAX_RETURNS
+            )));
+        }
+        if let Some(h) = half_range
+            && !h.iter().all(|v| v.is_finite() && *v > 0.0 && *v <= 20.0)
+        {
+            return Err(error(format!(
+                "half_range must be two numbers in (0, 20], got {h:?}"
+            )));
+        }
+        interruptible(py, |stop| {
+            let r = self.returns()?;
+            let slice = returns_slice(&*r, axes.as_ref().map(|a| &a[..]), half_range, grid)
+                .map_err(|e| format!("{e:#}"))?;
+            let z_star = r.fixed_point();
+            let (xs, ys) = (slice.offsets(0), slice.offsets(1));
+            let started = std::time::Instant::now();
+            let all: Vec<usize> = (0..grid).collect();
+            let rows = classify_rows(&all, &xs, &ys, &|| {}, |dx, dy| {
+                if stop.load(Ordering::Relaxed) {
+                    return Fate::Undecided;
+                }
+                classify_offset(&*r, &z_star, slice.axes, [dx, dy], max_steps)
+            });
+            if stop.load(Ordering::Relaxed) {
+                return Err("the basin was stopped".into());
+            }
+            let coords = r.coords();
+            Ok(Basin {
+                fates: SliceFates::of_rows(&slice, rows),
+                axes: [coords[slice.axes[0]].clone(), coords[slice.axes[1]].clone()],
+                fixed_point: z_star,
+                coords,
+                seconds: started.elapsed().as_secs_f64(),
+            })
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let params: Vec<String> = self
+            .sc
+            .system
+            .params(self.sc.kind, &self.sc.systems)
+            .iter()
+            .map(|(n, v)| format!("{n:?}: {v}"))
+            .collect();
+        format!(
+            "<orbitscope.Scenario {:?} (kind {:?}) params={{{}}}>",
+            self.sc.source,
+            self.sc.kind.name(),
+            params.join(", ")
+        )
+    }
+}
+
+/// A periodic cycle as its system's method found it.
+#[pyclass(frozen, module = "orbitscope")]
+struct Cycle {
+    c: CoreCycle,
+}
+
+#[pymethods]
+impl Cycle {
+    /// Time once around the cycle, s.
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.c.period_s
+    }
+
+    /// The names of the state's coordinates at the cycle's start (`x0`'s order).
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.c.start.iter().map(|(n, _)| n.clone()).collect()
+    }
+
+    /// The state where the cycle crosses its section (just after the reset).
+    #[getter]
+    fn x0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self.c.start.iter().map(|(_, v)| *v).collect();
+        v.into_pyarray(py)
+    }
+
+    /// The multipliers of the return map, complex, by decreasing modulus.
+    #[getter]
+    fn multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        let v: Vec<Complex64> = self
+            .c
+            .multipliers
+            .iter()
+            .map(|m| Complex64::new(m[0], m[1]))
+            .collect();
+        v.into_pyarray(py)
+    }
+
+    /// The largest modulus of the multipliers.
+    #[getter]
+    fn spectral_radius(&self) -> f64 {
+        self.c.spectral_radius()
+    }
+
+    /// Which return map the multipliers are of.
+    #[getter]
+    fn map(&self) -> &str {
+        &self.c.map
+    }
+
+    /// Whether the contact can carry the cycle out (None: its system does not check).
+    #[getter]
+    fn physical(&self) -> Option<bool> {
+        self.c.physical()
+    }
+
+    /// Why the cycle is not physical (empty when it is; None: not checked).
+    #[getter]
+    fn unphysical(&self) -> Option<Vec<String>> {
+        self.c.unphysical.clone()
+    }
+
+    /// The cycle as the command line's JSON (`cycle` of `analyze --json`).
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.c).map_err(error)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<orbitscope.Cycle period_s={:.10} spectral_radius={:.6} physical={}>",
+            self.c.period_s,
+            self.c.spectral_radius(),
+            match self.c.physical() {
+                Some(true) => "True",
+                Some(false) => "False",
+                None => "None",
+            }
+        )
+    }
+}
+
+/// A walk of the return map: the points on the section, start first.
+#[pyclass(frozen, module = "orbitscope")]
+struct Walk {
+    coords: Vec<String>,
+    fixed_point: Vec<f64>,
+    w: ReturnWalk,
+}
+
+#[pymethods]
+impl Walk {
+    /// The section's coordinates with their units (`z`'s columns).
+    #[getter]
+    fn coords(&self) -> Vec<String> {
+        self.coords.clone()
+    }
+
+    /// The cycle's point z* on the section.
+    #[getter]
+    fn fixed_point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.fixed_point.clone().into_pyarray(py)
+    }
+
+    /// The points, one row per return (row 0: the start).
+    #[getter]
+    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let n = self.fixed_point.len();
+        let flat: Vec<f64> = self.w.z.iter().flatten().copied().collect();
+        Array2::from_shape_vec((self.w.z.len(), n), flat)
+            .unwrap_or_else(|_| Array2::zeros((0, n)))
+            .into_pyarray(py)
+    }
+
+    /// |z − z*| of each point.
+    #[getter]
+    fn distances<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.w.distances.clone().into_pyarray(py)
+    }
+
+    /// The return (1-based) whose start failed, or None.
+    #[getter]
+    fn failed_at(&self) -> Option<usize> {
+        self.w.failed_at
+    }
+
+    /// Writes the walk as CSV (step, the coordinates, distance), whole or not at all.
+    fn to_csv(&self, path: std::path::PathBuf) -> PyResult<()> {
+        orbitscope::output::check_writable([path.as_path()])
+            .map_err(|e| error(format!("{e:#}")))?;
+        orbitscope::verbs::generic::write_walk_csv(&path, &self.coords, &self.w)
+            .map_err(|e| error(format!("{e:#}")))
+    }
+
+    fn __len__(&self) -> usize {
+        self.w.z.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<orbitscope.Walk {} returns, last |z − z*| = {:.3e}{}>",
+            self.w.z.len() - 1,
+            self.w.distances.last().copied().unwrap_or(f64::NAN),
+            self.w
+                .failed_at
+                .map_or(String::new(), |k| format!(", failed at return {k}"))
+        )
+    }
+}
+
+/// A sweep of a named number: the cycle at each value and where its stability changes.
+#[pyclass(frozen, module = "orbitscope")]
+struct Sweep {
+    s: ParamSweep,
+}
+
+impl Sweep {
+    /// One number of each point's cycle (NaN where there is none).
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&CoreCycle) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self
+            .s
+            .points
+            .iter()
+            .map(|p| p.cycle.as_ref().map_or(f64::NAN, &f))
+            .collect();
+        v.into_pyarray(py)
+    }
+}
+
+#[pymethods]
+impl Sweep {
+    /// The named number swept.
+    #[getter]
+    fn param(&self) -> &str {
+        &self.s.param.name
+    }
+
+    /// Its values.
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.s.param.values.clone().into_pyarray(py)
+    }
+
+    /// The period at each value, s (NaN where no cycle was found).
+    #[getter]
+    fn period_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |c| c.period_s)
+    }
+
+    /// The spectral radius at each value (NaN where no cycle was found).
+    #[getter]
+    fn spectral_radius<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, CoreCycle::spectral_radius)
+    }
+
+    /// The leading multiplier at each value (NaN where no cycle was found).
+    #[getter]
+    fn leading<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        let v: Vec<Complex64> = self
+            .s
+            .points
+            .iter()
+            .map(|p| {
+                p.cycle
+                    .as_ref()
+                    .and_then(CoreCycle::leading)
+                    .map_or(Complex64::new(f64::NAN, f64::NAN), |m| {
+                        Complex64::new(m[0], m[1])
+                    })
+            })
+            .collect();
+        v.into_pyarray(py)
+    }
+
+    /// The cycle at each value, or None where the method found none.
+    #[getter]
+    fn cycles(&self) -> Vec<Option<Cycle>> {
+        self.s
+            .points
+            .iter()
+            .map(|p| p.cycle.clone().map(|c| Cycle { c }))
+            .collect()
+    }
+
+    /// Why there is no cycle at each value (None where there is one).
+    #[getter]
+    fn errors(&self) -> Vec<Option<String>> {
+        self.s.points.iter().map(|p| p.error.clone()).collect()
+    }
+
+    /// The located changes of stability: kind ("period doubling", "fold or branch point",
+    /// "Neimark–Sacker", "cycle lost"), at, bracket, between, stable_before, leading.
+    #[getter]
+    fn crossings<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.s
+            .crossings
+            .iter()
+            .map(|c| {
+                let d = PyDict::new(py);
+                d.set_item("kind", &c.kind)?;
+                d.set_item("at", c.at)?;
+                d.set_item("bracket", (c.bracket[0], c.bracket[1]))?;
+                d.set_item("between", (c.between[0], c.between[1]))?;
+                d.set_item("stable_before", c.stable_before)?;
+                d.set_item("leading", Complex64::new(c.leading[0], c.leading[1]))?;
+                d.set_item("bisections", c.bisections)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Wall time of the sweep, s.
+    #[getter]
+    fn seconds(&self) -> f64 {
+        self.s.seconds
+    }
+
+    /// The sweep as the command line's `sweep --param … --json`.
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.s).map_err(error)
+    }
+
+    fn __len__(&self) -> usize {
+        self.s.points.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let kinds: Vec<String> = self
+            .s
+            .crossings
+            .iter()
+            .map(|c| format!("{} at {:.6}", c.kind, c.at))
+            .collect();
+        format!(
+            "<orbitscope.Sweep {} over {} values; {}>",
+            self.s.param.name,
+            self.s.points.len(),
+            if kinds.is_empty() {
+                "no change of stability".into()
+            } else {
+                kinds.join(", ")
+            }
+        )
+    }
+}
+
+/// The codes of `Basin.fates`, in order.
+const FATE_NAMES: [&str; 5] = ["converged", "periodic", "fell", "rest", "undecided"];
+
+/// A classified slice of the section.
+#[pyclass(frozen, module = "orbitscope")]
+struct Basin {
+    fates: SliceFates,
+    axes: [String; 2],
+    coords: Vec<String>,
+    fixed_point: Vec<f64>,
+    seconds: f64,
+}
+
+impl Basin {
+    /// One integer per cell (rows: the second axis' offsets; columns: the first's).
+    fn grid<'py>(&self, py: Python<'py>, f: impl Fn(&Fate) -> i64) -> Bound<'py, PyArray2<i64>> {
+        let rows = self.fates.fates.len();
+        let cols = self.fates.x_offsets.len();
+        let flat: Vec<i64> = self.fates.fates.iter().flatten().map(f).collect();
+        Array2::from_shape_vec((rows, cols), flat)
+            .unwrap_or_else(|_| Array2::zeros((0, 0)))
+            .into_pyarray(py)
+    }
+}
+
+#[pymethods]
+impl Basin {
+    /// Each start's fate, `fates[row, col]`, as a code: the index in `names`.
+    #[getter]
+    fn fates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        self.grid(py, |f| match f {
+            Fate::Converged(_) => 0,
+            Fate::Periodic(_) => 1,
+            Fate::Fell(_) => 2,
+            Fate::Rest(_) => 3,
+            Fate::Undecided => 4,
+        })
+    }
+
+    /// The count that goes with each fate: returns to converge, the other orbit's period,
+    /// the return it fell (or came to rest) in; 0 where undecided.
+    #[getter]
+    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        self.grid(py, |f| match *f {
+            Fate::Converged(k) | Fate::Periodic(k) | Fate::Fell(k) | Fate::Rest(k) => k as i64,
+            Fate::Undecided => 0,
+        })
+    }
+
+    /// The names of the fate codes.
+    #[getter]
+    fn names(&self) -> Vec<&'static str> {
+        FATE_NAMES.to_vec()
+    }
+
+    /// The two section coordinates the slice varies (columns, rows).
+    #[getter]
+    fn axes(&self) -> (String, String) {
+        (self.axes[0].clone(), self.axes[1].clone())
+    }
+
+    /// Every coordinate of the section.
+    #[getter]
+    fn coords(&self) -> Vec<String> {
+        self.coords.clone()
+    }
+
+    /// The cycle's point z* the slice goes through.
+    #[getter]
+    fn fixed_point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.fixed_point.clone().into_pyarray(py)
+    }
+
+    /// The offsets of the columns (along the first axis).
+    #[getter]
+    fn x_offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.fates.x_offsets.clone().into_pyarray(py)
+    }
+
+    /// The offsets of the rows (along the second axis).
+    #[getter]
+    fn y_offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.fates.y_offsets.clone().into_pyarray(py)
+    }
+
+    /// How many starts converged, went to another attractor (another periodic orbit or
+    /// rest), fell, or are undecided, as the command line's `counts`.
+    #[getter]
+    fn counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.fates.counts();
+        let d = PyDict::new(py);
+        for (k, name) in ["converged", "other_attractor", "fell", "undecided"]
+            .iter()
+            .enumerate()
+        {
+            d.set_item(name, c[k])?;
+        }
+        Ok(d)
+    }
+
+    /// Wall time, s.
+    #[getter]
+    fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    fn __repr__(&self) -> String {
+        let c = self.fates.counts();
+        let n: usize = c.iter().sum();
+        format!(
+            "<orbitscope.Basin {}×{} over ({}, {}): {} of {} converged>",
+            self.fates.x_offsets.len(),
+            self.fates.y_offsets.len(),
+            self.axes[0],
+            self.axes[1],
+            c[0],
+            n
+        )
+    }
+}
+
+/// The module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("OrbitscopeError", m.py().get_type::<OrbitscopeError>())?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_class::<Scenario>()?;
+    m.add_class::<Cycle>()?;
+    m.add_class::<Walk>()?;
+    m.add_class::<Sweep>()?;
+    m.add_class::<Basin>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

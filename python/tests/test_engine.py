@@ -1,0 +1,259 @@
+"""The Python package against the command line: the same engine, the same numbers."""
+
+import math
+import pathlib
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import orbitscope as ob
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BUILTINS = ob.scenarios()
+
+
+def test_the_built_ins_are_the_registry_s():
+    table = subprocess.run(
+        [str(ROOT / "target" / "release" / "orbitscope"), "methods"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    rows = [l.split("|")[1].strip() for l in table.splitlines() if l.startswith("| ")]
+    assert BUILTINS == rows[1:]  # past the header row
+
+
+def test_the_lecture_s_compass_gait():
+    c = ob.load("compass").cycle()
+    assert f"{c.period_s:.10f}" == "0.7324148444"
+    assert c.physical is True and c.unphysical == []
+    assert c.names == ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"]
+    assert c.x0.dtype == np.float64 and c.x0.shape == (4,)
+    assert c.multipliers.dtype == np.complex128 and c.multipliers.shape == (3,)
+    # by decreasing modulus, and the radius is the first's
+    mods = np.abs(c.multipliers)
+    assert np.all(np.diff(mods) <= 0)
+    assert c.spectral_radius == pytest.approx(mods[0], rel=0, abs=1e-15)
+    assert "period_s=0.7324148444" in repr(c)
+
+
+def test_the_rimless_wheel_meets_its_closed_forms_from_a_string():
+    # ω* = cot(2α) √(4 (g/l) sin α sin γ) just after a strike, and the multiplier cos²(2α),
+    # α = π/k (Coleman; Tedrake ch. "Walking"), at a slope the built-in does not use.
+    text = (ROOT / "assets" / "scenarios" / "rimless-wheel.toml").read_text()
+    assert "slope_rad = 0.08" in text
+    s = ob.load(toml=text.replace("slope_rad = 0.08", "slope_rad = 0.1"))
+    assert s.source == "<toml>" and s.kind == "rimless-wheel"
+    assert s.params["linkage.slope_rad"] == 0.1
+    c = s.cycle()
+    alpha, g, l, gamma = math.pi / 8, 9.81, 1.0, 0.1
+    omega = 1 / math.tan(2 * alpha) * math.sqrt(4 * g / l * math.sin(alpha) * math.sin(gamma))
+    assert abs(c.x0[c.names.index("dq0_rad_s")]) == pytest.approx(omega, abs=1e-9)
+    assert c.spectral_radius == pytest.approx(math.cos(2 * alpha) ** 2, abs=1e-9)
+
+
+def sweepable():
+    """(built-in, a named number, two values of it) for every built-in that names numbers and
+    reports a cycle."""
+    out = []
+    for name in BUILTINS:
+        s = ob.load(name)
+        if not s.params:
+            continue
+        p, v = next(iter(s.params.items()))
+        out.append((name, p, v))
+    return out
+
+
+@pytest.mark.parametrize("name,param,value", sweepable())
+def test_every_cycle_is_the_command_line_s(cli, name, param, value):
+    # `sweep --param` is the command line's generic route to every system's cycle.
+    a, b = value, (value * 1.01 if value else 1e-3)
+    got = cli("sweep", "--scenario", name, "--param", f"{param}={a!r}:{b!r}:2", "--json")
+    s = ob.load(name)
+    for point in got["points"]:
+        c = s.with_params({param: point["value"]}).cycle()
+        want = point["cycle"]
+        assert want is not None, point["error"]
+        assert c.period_s == pytest.approx(want["period_s"], rel=0, abs=1e-12)
+        assert c.names == [n for n, _ in want["start"]]
+        assert np.allclose(c.x0, [v for _, v in want["start"]], rtol=0, atol=1e-12)
+        assert np.allclose(c.multipliers, [complex(*m) for m in want["multipliers"]], rtol=0, atol=1e-12)
+        assert c.map == want["map"]
+        assert c.unphysical == want["unphysical"]
+
+
+def test_a_sweep_is_the_command_line_s(cli):
+    values = np.linspace(0.02, 0.09, 8)
+    sw = ob.load("compass").sweep("walker.slope_rad", values)
+    got = cli("sweep", "--scenario", "compass", "--param", "walker.slope_rad=0.02:0.09:8", "--json")
+    assert np.allclose(sw.values, [p["value"] for p in got["points"]], rtol=0, atol=1e-15)
+    want_rho = [max(math.hypot(*m) for m in p["cycle"]["multipliers"]) for p in got["points"]]
+    assert np.allclose(sw.spectral_radius, want_rho, rtol=0, atol=1e-12)
+    assert [c["kind"] for c in sw.crossings] == [c["kind"] for c in got["crossings"]]
+    assert sw.crossings[0]["kind"] == "period doubling"
+    assert sw.crossings[0]["at"] == pytest.approx(got["crossings"][0]["at"], abs=1e-12)
+    assert sw.values.dtype == np.float64 and sw.leading.dtype == np.complex128
+    assert len(sw) == 8 and all(isinstance(c, ob.Cycle) for c in sw.cycles)
+
+
+def test_a_walk_of_returns_is_the_command_line_s(cli):
+    got = cli("simulate", "--scenario", "bouncing-ball", "--steps", "6", "--perturb", "v=0.01", "--json")
+    w = ob.load("bouncing-ball").simulate(6, perturb={"v": 0.01})
+    assert w.coords == got["coords"]
+    assert w.z.shape == (7, 2) and w.z.dtype == np.float64
+    assert np.allclose(w.z, [s["z"] for s in got["steps"]], rtol=0, atol=1e-12)
+    assert np.allclose(w.distances, [s["distance"] for s in got["steps"]], rtol=0, atol=1e-12)
+    assert w.failed_at is None and len(w) == 7
+
+
+@pytest.mark.parametrize(
+    "name,first,last,rel",
+    [
+        # a real leading multiplier 0.616 far from the others (1.6e-5, 1.4e-8): the distance
+        # shrinks by it from the second step on, until the integration's noise (1e-10)
+        ("compass-planned", 4, 12, 1e-4),
+        # the closed loop's 0.114 beside a complex pair of modulus 0.026: over three steps
+        # the pair still moves the rate by (0.026/0.114)^3 ≈ 1 %
+        ("compass-lqr", 3, 6, 1e-2),
+    ],
+)
+def test_a_walk_shrinks_by_the_leading_multiplier(name, first, last, rel):
+    # A second route: the multipliers (the linearization) against the simulated returns.
+    s = ob.load(name)
+    w = s.simulate(last, perturb={"dq1": 1e-4})
+    rate = (w.distances[last] / w.distances[first]) ** (1 / (last - first))
+    assert rate == pytest.approx(s.cycle().spectral_radius, rel=rel)
+
+
+def test_a_basin_is_the_command_line_s(cli):
+    got = cli("basin", "compass", "--grid", "12", "--max-steps", "30", "--json")
+    b = ob.load("compass").basin(grid=12, max_steps=30)
+    names = b.names
+    want = np.array([[names.index(f) for f, _ in row] for row in got["fates"]])
+    assert b.fates.shape == (12, 12) and b.fates.dtype == np.int64
+    assert np.array_equal(b.fates, want)
+    assert np.array_equal(b.steps, np.array([[k for _, k in row] for row in got["fates"]]))
+    assert np.allclose(b.x_offsets, got["x_offsets"], rtol=0, atol=1e-15)
+    assert np.allclose(b.y_offsets, got["y_offsets"], rtol=0, atol=1e-15)
+    assert b.counts == got["counts"]
+    assert b.counts["converged"] > 0
+
+
+def test_writes_a_walk_whole(tmp_path):
+    w = ob.load("compass").simulate(3)
+    path = tmp_path / "walk.csv"
+    w.to_csv(path)
+    lines = path.read_text().splitlines()
+    assert lines[0] == "step,q1,dq1,dq2,distance" and len(lines) == 5
+    with pytest.raises(ob.OrbitscopeError):
+        w.to_csv(tmp_path / "no such folder" / "walk.csv")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["walk.csv"]
+
+
+@pytest.mark.parametrize(
+    "call,words",
+    [
+        (lambda: ob.load("no-such-scenario"), "no-such-scenario"),
+        (lambda: ob.load(), "needs a built-in name"),
+        (lambda: ob.load("compass", toml="x"), "not both"),
+        (lambda: ob.load(toml="[scenario]\nkind = 'nope'\n"), "kind"),
+        (lambda: ob.load(toml="not toml ["), "<toml>"),
+        (lambda: ob.load("compass").with_params({"walker.nope": 1.0}), "walker.slope_rad"),
+        (lambda: ob.load("compass").with_params({"walker.leg_mass_kg": -1.0}), "leg_mass_kg"),
+        (lambda: ob.load("compass").with_params({"walker.a_m": "long"}), "must be a number"),
+        (lambda: ob.load("toy").cycle(), "no cycle"),
+        (lambda: ob.load("toy").simulate(3), "no return map"),
+        (lambda: ob.load("compass").simulate(0), "steps"),
+        (lambda: ob.load("compass").simulate(3, perturb={"dq9": 0.1}), "dq1"),
+        (lambda: ob.load("compass").simulate(3, perturb={"dq1": float("nan")}), "finite"),
+        (lambda: ob.load("compass").sweep("walker.slope_rad", [0.05]), "2..="),
+        (lambda: ob.load("compass").sweep("walker.slope_rad", [0.05, float("inf")]), "finite"),
+        (lambda: ob.load("compass").sweep("walker.nope", [0.05, 0.06]), "walker.slope_rad"),
+        (lambda: ob.load("compass").basin(grid=0), "grid"),
+        (lambda: ob.load("compass").basin(max_steps=0), "max_steps"),
+        (lambda: ob.load("compass").basin(axes=("dq1", "dq1")), "different"),
+        (lambda: ob.load("compass").basin(axes=("dq1", "x")), "not a coordinate"),
+        (lambda: ob.load("compass").basin(half_range=(0.1, -1.0)), "half_range"),
+    ],
+)
+def test_errors_are_one_line_value_errors(call, words):
+    with pytest.raises(ob.OrbitscopeError) as e:
+        call()
+    assert isinstance(e.value, ValueError)
+    msg = str(e.value)
+    assert words in msg and "\n" not in msg.strip(), msg
+
+
+def test_with_params_keeps_the_original():
+    s = ob.load("compass")
+    t = s.with_params({"walker.slope_rad": 0.06})
+    assert s.params["walker.slope_rad"] == 0.05 and t.params["walker.slope_rad"] == 0.06
+    assert t.cycle().period_s != s.cycle().period_s
+    assert "walker.slope_rad" in repr(t)
+
+
+def test_long_calls_release_the_gil():
+    s = ob.load("compass-lqr")
+    done = threading.Event()
+    worker = threading.Thread(target=lambda: (s.basin(grid=64, max_steps=50), done.set()))
+    ticks = 0
+    started = time.time()
+    worker.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    elapsed = time.time() - started
+    # the main thread ran all along: a tick at least every 5 ms of the basin's
+    assert elapsed > 0.1 and ticks > elapsed / 0.005, (ticks, elapsed)
+
+
+def test_ctrl_c_stops_a_long_call():
+    script = (
+        "import orbitscope as ob, time\n"
+        "print('ready', flush=True)\n"
+        "t = time.time()\n"
+        "try:\n"
+        "    ob.load('compass').basin(grid=1024, max_steps=10000)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after', time.time() - t, flush=True)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    assert out.startswith("interrupted after"), out
+    assert float(out.split()[-1]) < 30
+
+
+def test_the_stubs_name_every_call():
+    import ast
+
+    stub = ast.parse((pathlib.Path(ob.__file__).parent / "_native.pyi").read_text())
+    stubbed = {
+        node.name: {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+        for node in stub.body
+        if isinstance(node, ast.ClassDef)
+    }
+    functions = {n.name for n in stub.body if isinstance(n, ast.FunctionDef)}
+    assert {"load", "scenarios"} <= functions
+    for cls in (ob.Scenario, ob.Cycle, ob.Walk, ob.Sweep, ob.Basin):
+        public = {n for n in dir(cls) if not n.startswith("_")}
+        assert public <= stubbed[cls.__name__], (cls.__name__, public - stubbed[cls.__name__])
+        for name in public:
+            assert getattr(cls, name).__doc__, (cls.__name__, name)
+
+
+def test_the_readme_s_command_prints_what_it_says():
+    readme = (ROOT / "README.md").read_text()
+    command = 'import orbitscope as ob; print(ob.load(\'compass\').cycle().period_s)'
+    assert f'v/bin/python -c "{command}"' in readme
+    out = subprocess.run([sys.executable, "-c", command], capture_output=True, text=True, check=True)
+    assert f"prints `{out.stdout.strip()}`" in readme
+    api = (ROOT / "python" / "README.md").read_text()
+    assert f"c.period_s                     # {out.stdout.strip()}" in api
