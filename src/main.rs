@@ -52,7 +52,7 @@ enum Command {
     },
     /// The app's commands: app, tour, screenshot, record, soak.
     #[command(flatten)]
-    App(orbitscope::app::commands::AppCommand),
+    App(Box<orbitscope::app::commands::AppCommand>),
 }
 
 #[derive(Subcommand, Debug)]
@@ -126,7 +126,7 @@ fn run_args(args: Vec<std::ffi::OsString>) -> Result<()> {
     let cli = Cli::from_arg_matches(&matches)?;
     match cli.command {
         None => orbitscope::app::commands::run_default(),
-        Some(Command::App(command)) => orbitscope::app::commands::run(command),
+        Some(Command::App(command)) => orbitscope::app::commands::run(*command),
         Some(Command::Methods) => {
             orbitscope::out!("{}", orbitscope::cli::methods_text());
             Ok(())

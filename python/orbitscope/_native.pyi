@@ -78,6 +78,9 @@ class Cycle:
     @property
     def unphysical(self) -> Optional[list[str]]:
         """Why it is not physical (empty when it is; None: not checked)."""
+    @property
+    def seconds(self) -> float:
+        """Wall time of the system's method, s, measured in the engine (NaN in a sweep)."""
     def to_json(self) -> str:
         """The cycle as the command line's JSON."""
 
@@ -158,3 +161,13 @@ class Basin:
         """converged, other_attractor, fell, undecided."""
     @property
     def seconds(self) -> float: ...
+
+def render(
+    scenario: Scenario,
+    time_s: float = 1.0,
+    size: tuple[int, int] = (1280, 720),
+    view: Optional[str] = None,
+    picture: Optional[str] = None,
+    perturb: Optional[str] = None,
+) -> npt.NDArray[np.uint8]:
+    """The app's frame of `scenario` at `time_s`, rendered offscreen: (H, W, 4) uint8."""

@@ -7,9 +7,9 @@
 //! their own with the GIL released; Ctrl-C stops them.
 
 use std::panic::AssertUnwindSafe;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::RecvTimeoutError;
+use std::sync::mpsc::{RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use numpy::ndarray::Array2;
@@ -39,44 +39,146 @@ fn error(e: impl std::fmt::Display) -> PyErr {
 /// How often a long call looks for Ctrl-C.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// Runs `work` on a thread of its own with the GIL released, looking for Ctrl-C meanwhile: on
-/// one, `work`'s stop flag is set, its thread is waited for and the KeyboardInterrupt raised.
-fn interruptible<T: Send>(
-    py: Python<'_>,
-    work: impl FnOnce(&AtomicBool) -> Result<T, String> + Send,
-) -> PyResult<T> {
-    let stop = AtomicBool::new(false);
-    std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::channel();
-        let stop = &stop;
-        scope.spawn(move || {
-            let got = std::panic::catch_unwind(AssertUnwindSafe(|| work(stop)));
-            let _ = tx.send(got);
-        });
-        let rx = Mutex::new(rx);
-        let wait = |timeout: Option<Duration>| {
-            let rx = rx.lock().unwrap_or_else(|p| p.into_inner());
-            match timeout {
-                Some(t) => rx.recv_timeout(t),
-                None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+/// How long a caller, and an idle thread of the bindings, poll their channel before they
+/// sleep on it: a short call's answer, and the next call in a loop, are then taken without
+/// waking a sleeping thread (tens of µs on a virtual machine).
+const SPIN: Duration = Duration::from_millis(1);
+
+/// The message on `rx`, polled for up to [`SPIN`] and then waited for up to `timeout` (or for
+/// ever).
+fn receive<T>(
+    rx: &std::sync::mpsc::Receiver<T>,
+    timeout: Option<Duration>,
+) -> Result<T, RecvTimeoutError> {
+    let started = std::time::Instant::now();
+    while started.elapsed() < SPIN {
+        match rx.try_recv() {
+            Ok(v) => return Ok(v),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                return Err(RecvTimeoutError::Disconnected);
             }
-        };
-        loop {
-            match py.detach(|| wait(Some(SIGNAL_POLL))) {
-                Ok(Ok(got)) => return got.map_err(error),
-                Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => {
-                    return Err(error("internal error: the computation panicked"));
-                }
-                Err(RecvTimeoutError::Timeout) => {
-                    if let Err(interrupt) = py.check_signals() {
-                        stop.store(true, Ordering::Relaxed);
-                        let _ = py.detach(|| wait(None));
-                        return Err(interrupt);
-                    }
+            Err(std::sync::mpsc::TryRecvError::Empty) => std::hint::spin_loop(),
+        }
+    }
+    match timeout {
+        Some(t) => rx.recv_timeout(t),
+        None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+    }
+}
+
+/// Work for a thread of the bindings' own.
+type Job = Box<dyn FnOnce() + Send>;
+
+/// The bindings' idle threads, each waiting for a job on its channel: a call reuses one (a
+/// thread is started only when every one is busy), so that a short call does not pay for a
+/// thread's start.
+static IDLE: Mutex<Vec<Sender<Job>>> = Mutex::new(Vec::new());
+
+/// Runs `job` on an idle thread of the bindings, or on a new one.
+fn run_on_worker(job: Job) -> std::io::Result<()> {
+    let idle = IDLE.lock().unwrap_or_else(PoisonError::into_inner).pop();
+    let job = match idle {
+        Some(tx) => match tx.send(job) {
+            Ok(()) => return Ok(()),
+            Err(back) => back.0,
+        },
+        None => job,
+    };
+    let (tx, rx) = std::sync::mpsc::channel::<Job>();
+    std::thread::Builder::new()
+        .name("orbitscope-call".into())
+        .spawn(move || {
+            let mut next = Some(job);
+            while let Some(job) = next.take() {
+                job();
+                IDLE.lock()
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .push(tx.clone());
+                next = receive(&rx, None).ok();
+            }
+        })
+        .map(|_| ())
+}
+
+/// Runs `work` on a thread of the bindings with the GIL released, looking for Ctrl-C
+/// meanwhile: on one, `work`'s stop flag is set, its end is waited for and the
+/// KeyboardInterrupt raised.
+fn interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> Result<T, String> + Send + 'static,
+) -> PyResult<T> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (tx, rx) = std::sync::mpsc::channel();
+    let flag = Arc::clone(&stop);
+    run_on_worker(Box::new(move || {
+        let got = std::panic::catch_unwind(AssertUnwindSafe(|| work(&flag)));
+        let _ = tx.send(got);
+    }))
+    .map_err(|e| error(format!("could not start a thread: {e}")))?;
+    let rx = Mutex::new(rx);
+    let wait = |timeout: Option<Duration>| {
+        receive(&rx.lock().unwrap_or_else(PoisonError::into_inner), timeout)
+    };
+    loop {
+        match py.detach(|| wait(Some(SIGNAL_POLL))) {
+            Ok(Ok(got)) => return got.map_err(error),
+            Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => {
+                return Err(error("internal error: the computation panicked"));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                if let Err(interrupt) = py.check_signals() {
+                    stop.store(true, Ordering::Relaxed);
+                    let _ = py.detach(|| wait(None));
+                    return Err(interrupt);
                 }
             }
         }
-    })
+    }
+}
+
+/// The return map of `sc`, or why there is none.
+fn returns_of(sc: &LoadedScenario) -> Result<Box<dyn Returns>, String> {
+    match sc.system.returns(sc.kind, &sc.systems) {
+        None => Err(format!(
+            "{} scenarios have no return map to walk",
+            sc.kind.name()
+        )),
+        Some(r) => r.map_err(|e| format!("{}: {e}", sc.source)),
+    }
+}
+
+/// A return map that gives up once `stop` is set: every return after it fails, so that a walk
+/// or a basin stops within one return of a Ctrl-C (its result is then dropped).
+struct Stoppable<'a> {
+    inner: &'a dyn Returns,
+    stop: &'a AtomicBool,
+}
+
+impl Returns for Stoppable<'_> {
+    fn coords(&self) -> Vec<String> {
+        self.inner.coords()
+    }
+    fn fixed_point(&self) -> Vec<f64> {
+        self.inner.fixed_point()
+    }
+    fn default_slice(&self) -> ([usize; 2], [f64; 2]) {
+        self.inner.default_slice()
+    }
+    fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
+        if self.stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        self.inner.step(z)
+    }
+    fn words(&self) -> orbitscope::methods::basin::FateWords {
+        self.inner.words()
+    }
+    fn period_and_radius(&self) -> (f64, f64) {
+        self.inner.period_and_radius()
+    }
+    fn what(&self) -> &'static str {
+        self.inner.what()
+    }
 }
 
 /// The names of the built-in scenarios, in menu order.
@@ -110,20 +212,6 @@ fn load(name: Option<&str>, toml: Option<&str>) -> PyResult<Scenario> {
 #[pyclass(frozen, module = "orbitscope")]
 struct Scenario {
     sc: LoadedScenario,
-}
-
-impl Scenario {
-    /// The scenario's return map, or why there is none.
-    fn returns(&self) -> Result<Box<dyn Returns>, String> {
-        let sc = &self.sc;
-        match sc.system.returns(sc.kind, &sc.systems) {
-            None => Err(format!(
-                "{} scenarios have no return map to walk",
-                sc.kind.name()
-            )),
-            Some(r) => r.map_err(|e| format!("{}: {e}", sc.source)),
-        }
-    }
 }
 
 #[pymethods]
@@ -185,12 +273,17 @@ impl Scenario {
     /// planner and the controller's design): the same numbers as `orbitscope sweep --param`'s
     /// and the generic `analyze --json`.
     fn cycle(&self, py: Python<'_>) -> PyResult<Cycle> {
-        let sc = &self.sc;
-        interruptible(py, |_| match sc.system.cycle(sc.kind, &sc.systems) {
-            None => Err(format!("{} scenarios report no cycle", sc.kind.name())),
-            Some(c) => c.map_err(|e| format!("{}: {e}", sc.source)),
+        let sc = self.sc.clone();
+        interruptible(py, move |_| {
+            let started = std::time::Instant::now();
+            match sc.system.cycle(sc.kind, &sc.systems) {
+                None => Err(format!("{} scenarios report no cycle", sc.kind.name())),
+                Some(c) => c
+                    .map(|c| (c, started.elapsed().as_secs_f64()))
+                    .map_err(|e| format!("{}: {e}", sc.source)),
+            }
         })
-        .map(|c| Cycle { c })
+        .map(|(c, seconds)| Cycle { c, seconds })
     }
 
     /// Walks the return map `steps` times from the cycle's point on its section plus
@@ -219,8 +312,9 @@ impl Scenario {
                 offsets.push((name, value));
             }
         }
-        interruptible(py, |stop| {
-            let r = self.returns()?;
+        let sc = self.sc.clone();
+        interruptible(py, move |stop| {
+            let r = returns_of(&sc)?;
             let z0 = offset_start(&*r, "perturb", &offsets)?;
             let w = walk(&*r, z0, steps, stop);
             Ok(Walk {
@@ -238,9 +332,9 @@ impl Scenario {
             name: name.to_string(),
             values,
         };
-        let sc = &self.sc;
-        interruptible(py, |stop| {
-            sweep_until(sc, &range, stop).map_err(|e| format!("{e:#}"))
+        let sc = self.sc.clone();
+        interruptible(py, move |stop| {
+            sweep_until(&sc, &range, stop).map_err(|e| format!("{e:#}"))
         })
         .map(|s| Sweep { s })
     }
@@ -273,19 +367,18 @@ impl Scenario {
                 "half_range must be two numbers in (0, 20], got {h:?}"
             )));
         }
-        interruptible(py, |stop| {
-            let r = self.returns()?;
+        let sc = self.sc.clone();
+        interruptible(py, move |stop| {
+            let r = returns_of(&sc)?;
             let slice = returns_slice(&*r, axes.as_ref().map(|a| &a[..]), half_range, grid)
                 .map_err(|e| format!("{e:#}"))?;
             let z_star = r.fixed_point();
             let (xs, ys) = (slice.offsets(0), slice.offsets(1));
             let started = std::time::Instant::now();
             let all: Vec<usize> = (0..grid).collect();
+            let stoppable = Stoppable { inner: &*r, stop };
             let rows = classify_rows(&all, &xs, &ys, &|| {}, |dx, dy| {
-                if stop.load(Ordering::Relaxed) {
-                    return Fate::Undecided;
-                }
-                classify_offset(&*r, &z_star, slice.axes, [dx, dy], max_steps)
+                classify_offset(&stoppable, &z_star, slice.axes, [dx, dy], max_steps)
             });
             if stop.load(Ordering::Relaxed) {
                 return Err("the basin was stopped".into());
@@ -322,6 +415,8 @@ impl Scenario {
 #[pyclass(frozen, module = "orbitscope")]
 struct Cycle {
     c: CoreCycle,
+    /// Wall time of the system's method, s (NaN where the cycle came with a sweep).
+    seconds: f64,
 }
 
 #[pymethods]
@@ -379,6 +474,13 @@ impl Cycle {
     #[getter]
     fn unphysical(&self) -> Option<Vec<String>> {
         self.c.unphysical.clone()
+    }
+
+    /// Wall time of the system's method that found it, s, measured in the engine (NaN for
+    /// the cycles of a sweep, which times itself as a whole).
+    #[getter]
+    fn seconds(&self) -> f64 {
+        self.seconds
     }
 
     /// The cycle as the command line's JSON (`cycle` of `analyze --json`).
@@ -542,7 +644,12 @@ impl Sweep {
         self.s
             .points
             .iter()
-            .map(|p| p.cycle.clone().map(|c| Cycle { c }))
+            .map(|p| {
+                p.cycle.clone().map(|c| Cycle {
+                    c,
+                    seconds: f64::NAN,
+                })
+            })
             .collect()
     }
 
@@ -729,12 +836,63 @@ impl Basin {
     }
 }
 
+/// Renders the app's frame of `scenario` at `time_s` offscreen (the software rasterizer where
+/// there is no GPU): every view, or the one `view` names filling the frame
+/// ("mechanism", "phase", "3d", "multipliers", "bottom-right"), with the bottom-right view's
+/// `picture` ("basin", "diagram", …) computed first, from the cycle plus `perturb` (the
+/// scenario's own words, as `orbitscope screenshot --perturb`). The pixels of
+/// `orbitscope screenshot`, as an (H, W, 4) uint8 array.
+#[pyfunction]
+#[pyo3(signature = (scenario, time_s = 1.0, size = (1280, 720), view = None, picture = None, perturb = None))]
+fn render<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    time_s: f64,
+    size: (u32, u32),
+    view: Option<String>,
+    picture: Option<String>,
+    perturb: Option<String>,
+) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+    let range = orbitscope::app::frame::SIZE_RANGE_PX;
+    if !(range.contains(&size.0) && range.contains(&size.1)) {
+        return Err(error(format!(
+            "size sides must lie in {}..={} px, got {size:?}",
+            range.start(),
+            range.end()
+        )));
+    }
+    let mut config = scenario.sc.session_config(true);
+    if let Some(p) = &perturb {
+        orbitscope::registry::system(config.scenario)
+            .set_perturbation(p, &mut config.systems)
+            .map_err(error)?;
+    }
+    let o = orbitscope::app::FrameOptions {
+        config,
+        time_s,
+        size: [size.0, size.1],
+        picture,
+        maximize: view,
+        render_profile: None,
+    };
+    let rgba = interruptible(py, move |_| {
+        orbitscope::app::render_frame(&o, None)
+            .map(|(rgba, _, _)| rgba)
+            .map_err(|e| format!("{e:#}"))
+    })?;
+    let (w, h) = (size.0 as usize, size.1 as usize);
+    numpy::ndarray::Array3::from_shape_vec((h, w, 4), rgba)
+        .map(|a| a.into_pyarray(py))
+        .map_err(error)
+}
+
 /// The module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OrbitscopeError", m.py().get_type::<OrbitscopeError>())?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_class::<Scenario>()?;
     m.add_class::<Cycle>()?;
     m.add_class::<Walk>()?;

@@ -228,7 +228,7 @@ def test_ctrl_c_stops_a_long_call():
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
     assert out.startswith("interrupted after"), out
-    assert float(out.split()[-1]) < 30
+    assert float(out.split()[-1]) < 5  # within a return of each start being walked
 
 
 def test_the_stubs_name_every_call():

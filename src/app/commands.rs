@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 
-use crate::app::{AppOptions, CaptureOptions, capture, run_app};
+use crate::app::{AppOptions, CaptureOptions, FrameOptions, capture, run_app};
 use crate::seam::SessionConfig;
 use crate::systems::compass::cli::WalkerArgs;
 
@@ -143,6 +143,10 @@ pub enum AppCommand {
         /// The view --svg writes: phase, multipliers or bottom-right.
         #[arg(long, default_value = "bottom-right", requires = "svg")]
         svg_view: String,
+        /// One view filling the frame, as a double click on it in the app: mechanism, phase,
+        /// 3d, multipliers or bottom-right.
+        #[arg(long)]
+        maximize: Option<String>,
         /// How frames are drawn: `standard` (egui-wgpu's renderer and egui's look, for a
         /// GPU) or `software` (the region cache and a flat look, for a CPU rasterizer);
         /// default: by the adapter (software on a CPU adapter such as llvmpipe).
@@ -276,21 +280,25 @@ pub fn run(command: AppCommand) -> Result<()> {
             out,
             svg,
             svg_view,
+            maximize,
             render_profile,
         } => {
             let config = perturbed_config(&walker, perturb.as_deref())?;
             let report = capture(&CaptureOptions {
-                svg: svg.map(|p| (svg_view, p)),
-                render_profile,
-                config,
-                time_s,
-                size: parse_size(&size)?,
-                out: out.clone(),
-                picture: if diagram {
-                    Some("diagram".to_string())
-                } else {
-                    picture
+                frame: FrameOptions {
+                    render_profile,
+                    config,
+                    time_s,
+                    size: parse_size(&size)?,
+                    picture: if diagram {
+                        Some("diagram".to_string())
+                    } else {
+                        picture
+                    },
+                    maximize,
                 },
+                svg: svg.map(|p| (svg_view, p)),
+                out: out.clone(),
             })?;
             crate::outln!(
                 "wrote {} ({}x{} px, t = {:.3} s, {}; rendered in {:.0} ms on {})",
@@ -364,7 +372,7 @@ fn parse_size(s: &str) -> Result<[u32; 2]> {
             .trim()
             .parse()
             .with_context(|| format!("--size must look like 1280x720, got {s:?}"))?;
-        if !(16..=8192).contains(&n) {
+        if !crate::app::frame::SIZE_RANGE_PX.contains(&n) {
             bail!("--size sides must lie in 16..=8192 px, got {s:?}");
         }
         Ok(n)

@@ -334,25 +334,49 @@ impl OffscreenApp {
     }
 }
 
-/// What `orbitscope screenshot` renders.
+/// The sides an offscreen frame may have, px.
+pub const SIZE_RANGE_PX: std::ops::RangeInclusive<u32> = 16..=8192;
+
+/// One frame to render offscreen: what `orbitscope screenshot` and the Python package's
+/// `render` draw.
 #[derive(Clone, Debug)]
-pub struct CaptureOptions {
+pub struct FrameOptions {
     /// The session (scenario, walker, slope).
     pub config: SessionConfig,
     /// Simulated time of the frame, s.
     pub time_s: f64,
     /// Image size, px.
     pub size: [u32; 2],
-    /// Output file.
-    pub out: PathBuf,
     /// The bottom-right view's picture by name (computed first), e.g. the walker's
     /// bifurcation diagram or the basin; `None`: the system's default picture.
     pub picture: Option<String>,
+    /// One view filling the frame (a name of [`crate::render::scene::VIEW_NAMES`]), as the
+    /// app's double click on a view; `None`: every view.
+    pub maximize: Option<String>,
+    /// The render profile (`None`: the adapter's).
+    pub render_profile: Option<RenderProfile>,
+}
+
+/// What `orbitscope screenshot` renders and writes.
+#[derive(Clone, Debug)]
+pub struct CaptureOptions {
+    /// The frame.
+    pub frame: FrameOptions,
+    /// Output file.
+    pub out: PathBuf,
     /// Also write this 2-D view (a name of [`crate::render::scene::VIEW_NAMES`]) as SVG to the
     /// path.
     pub svg: Option<(String, PathBuf)>,
-    /// The render profile (`None`: the adapter's).
-    pub render_profile: Option<RenderProfile>,
+}
+
+/// The index in [`crate::render::scene::VIEW_NAMES`] of the view `name` (`what` names the
+/// option in the error).
+fn view_index(what: &str, name: &str) -> anyhow::Result<usize> {
+    let names = crate::render::scene::VIEW_NAMES;
+    names
+        .iter()
+        .position(|n| *n == name)
+        .with_context(|| format!("{what} {name:?}: one of {}", names.join(", ")))
 }
 
 /// What a capture did.
@@ -412,27 +436,29 @@ pub fn advance_to(
     Ok(session.snapshot())
 }
 
-/// Renders the frame of `opts` and writes it as PNG.
-pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
-    if let Some((view, _)) = &opts.svg
-        && !crate::render::scene::VIEW_NAMES.contains(&view.as_str())
-    {
-        bail!(
-            "--svg-view {view:?}: one of {}",
-            crate::render::scene::VIEW_NAMES.join(", ")
-        );
+/// Renders the frame of `o` offscreen: its RGBA pixels (row by row, `o.size`), what was
+/// drawn, and the SVG of the 2-D view `svg_view` if one is asked for (an error, before any
+/// rendering, names a view or picture that does not exist).
+pub fn render_frame(
+    o: &FrameOptions,
+    svg_view: Option<&str>,
+) -> anyhow::Result<(Vec<u8>, CaptureReport, Option<svg::Document>)> {
+    if let Some(view) = svg_view {
+        view_index("--svg-view", view)?;
     }
-    crate::output::check_writable(
-        std::iter::once(opts.out.as_path()).chain(opts.svg.as_ref().map(|(_, p)| p.as_path())),
-    )?;
-    let views = crate::app::views::views_of(opts.config.scenario);
-    let picture = match opts.picture.as_deref() {
+    let maximized = o
+        .maximize
+        .as_deref()
+        .map(|v| view_index("--maximize", v))
+        .transpose()?;
+    let views = crate::app::views::views_of(o.config.scenario);
+    let picture = match o.picture.as_deref() {
         None => None,
         Some(name) => Some(views.picture(name).with_context(|| {
             let have: Vec<&str> = views.pictures().iter().map(|p| p.name).collect();
             format!(
                 "the {} scenario has no picture {name:?} (its pictures: {})",
-                opts.config.scenario.name(),
+                o.config.scenario.name(),
                 if have.is_empty() {
                     "none".to_string()
                 } else {
@@ -445,29 +471,40 @@ pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
         .and_then(|p| p.request.clone())
         .into_iter()
         .collect();
-    let snapshot = snapshot_after(opts.config.clone(), &commands, opts.time_s)?;
+    let snapshot = snapshot_after(o.config.clone(), &commands, o.time_s)?;
     let started = Instant::now();
-    let mut app = OffscreenApp::with_profile(opts.size, opts.render_profile)?;
-    let mut model = UiModel::from_config(&opts.config);
+    let mut app = OffscreenApp::with_profile(o.size, o.render_profile)?;
+    let mut model = UiModel::from_config(&o.config);
     model.scene.picture = picture.map(|p| p.name);
-    let (rgba, layout) = app.render(&mut model, &snapshot, opts.time_s)?;
+    model.maximized = maximized;
+    let (rgba, layout) = app.render(&mut model, &snapshot, o.time_s)?;
     let render_ms = started.elapsed().as_secs_f64() * 1e3;
-    // The SVG is made before either file is written: a view that is no plot writes nothing.
-    let svg = match &opts.svg {
-        Some((view, path)) => Some((
-            crate::figure::svg::frame_view_svg(app.draw_list(), &layout, view)?,
-            path,
-        )),
-        None => None,
-    };
-    write_png(&opts.out, opts.size, &rgba)?;
-    if let Some((doc, path)) = svg {
+    let svg = svg_view
+        .map(|view| crate::figure::svg::frame_view_svg(app.draw_list(), &layout, view))
+        .transpose()?;
+    Ok((
+        rgba,
+        CaptureReport {
+            adapter: app.device_summary(),
+            snapshot,
+            layout,
+            render_ms,
+        },
+        svg,
+    ))
+}
+
+/// Renders the frame of `opts` and writes it as PNG (and its SVG view): both files whole or
+/// not at all, none when the frame cannot be made.
+pub fn capture(opts: &CaptureOptions) -> anyhow::Result<CaptureReport> {
+    crate::output::check_writable(
+        std::iter::once(opts.out.as_path()).chain(opts.svg.as_ref().map(|(_, p)| p.as_path())),
+    )?;
+    let (rgba, report, svg) =
+        render_frame(&opts.frame, opts.svg.as_ref().map(|(v, _)| v.as_str()))?;
+    write_png(&opts.out, opts.frame.size, &rgba)?;
+    if let (Some(doc), Some((_, path))) = (svg, &opts.svg) {
         crate::figure::svg::write_svg(&doc, path)?;
     }
-    Ok(CaptureReport {
-        adapter: app.device_summary(),
-        snapshot,
-        layout,
-        render_ms,
-    })
+    Ok(report)
 }

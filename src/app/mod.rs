@@ -16,7 +16,8 @@ pub mod views;
 pub mod window;
 
 pub use frame::{
-    CaptureOptions, CaptureReport, OffscreenApp, advance_to, capture, snapshot_after, snapshot_at,
+    CaptureOptions, CaptureReport, FrameOptions, OffscreenApp, advance_to, capture, render_frame,
+    snapshot_after, snapshot_at,
 };
 pub use ui::{UiAction, UiModel};
 pub use window::{AppOptions, run_app};

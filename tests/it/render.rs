@@ -285,6 +285,48 @@ fn screenshot_command_writes_a_png_and_rejects_bad_paths() {
 }
 
 #[test]
+fn a_maximized_view_fills_the_frame_and_hides_the_others() {
+    let frame = |maximize: Option<&str>| {
+        let sc = orbitscope::scenario::load("compass").unwrap();
+        orbitscope::app::render_frame(
+            &orbitscope::app::FrameOptions {
+                config: sc.session_config(true),
+                time_s: 0.5,
+                size: [640, 400],
+                picture: None,
+                maximize: maximize.map(String::from),
+                render_profile: None,
+            },
+            None,
+        )
+        .unwrap()
+    };
+    let (all, whole, _) = frame(None);
+    let (one, phase, _) = frame(Some("phase"));
+    let views = phase.layout.views();
+    let area = |r: &orbitscope::render::draw::RectPx| r.w * r.h;
+    // The views' area beside the panels: the box around every view of the whole frame.
+    let all_views = whole.layout.views();
+    let x0 = all_views.iter().map(|r| r.x).fold(f32::MAX, f32::min);
+    let y0 = all_views.iter().map(|r| r.y).fold(f32::MAX, f32::min);
+    let x1 = all_views.iter().map(|r| r.x + r.w).fold(0.0, f32::max);
+    let y1 = all_views.iter().map(|r| r.y + r.h).fold(0.0, f32::max);
+    let views_area = (x1 - x0) * (y1 - y0);
+    assert!(
+        area(&views[1]) > 0.9 * views_area,
+        "{:?} of {views_area}",
+        views[1]
+    );
+    assert!(area(&all_views[1]) < 0.5 * views_area);
+    for (k, v) in views.iter().enumerate() {
+        if k != 1 {
+            assert!(v.w < 2.0 || v.h < 2.0, "view {k} shown: {v:?}");
+        }
+    }
+    assert_ne!(all, one);
+}
+
+#[test]
 fn rendering_is_deterministic_for_a_given_time() {
     let (a, _, _) = render(0.9);
     let (b, _, _) = render(0.9);

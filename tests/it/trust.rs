@@ -72,6 +72,11 @@ fn failing_commands_leave_existing_files_intact() {
             "not a 2-D plot",
         ),
         (
+            &["screenshot", "--out", "keep.png", "--maximize", "nope"],
+            1,
+            "--maximize \"nope\": one of mechanism, phase, 3d, multipliers, bottom-right",
+        ),
+        (
             &["screenshot", "--out", "keep.png", "--svg", "keep.png"],
             1,
             "keep.png is already an output of this command",
