@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates README.md's performance table from measurements on this machine: the criterion
+# Regenerates docs/performance.md's performance table from measurements on this machine: the criterion
 # benches (medians with their 95 % confidence interval) and valgrind's callgrind instruction
 # counts of the walking step and the closed-loop step (examples/instructions: N repetitions
 # minus 0, divided by N — counts that do not drift with the machine's noise).
@@ -9,7 +9,7 @@
 #   CRITERION_ARGS="--measurement-time 10" scripts/perf-table.sh
 #
 # The table lies between the markers `<!-- perf-table:start -->` and `<!-- perf-table:end -->`
-# in README.md; everything else in the README is left as it is. Only the benches run by this
+# in docs/performance.md; everything else in it is left as it is. Only the benches run by this
 # invocation are listed (older results in target/criterion may be of other code). Not part of
 # the test command.
 set -euo pipefail
@@ -166,13 +166,13 @@ if "lqr" in counts and "open" in counts:
     table += ["", f"Closed-loop step / the same step with the controller off: "
               f"{counts['lqr'] / counts['open']:.2f}x in instructions."]
 
-readme = pathlib.Path("README.md")
+readme = pathlib.Path("docs/performance.md")
 text = readme.read_text()
 start, end = "<!-- perf-table:start -->", "<!-- perf-table:end -->"
 if start not in text or end not in text:
-    sys.exit("README.md has no perf-table markers")
+    sys.exit("docs/performance.md has no perf-table markers")
 head, rest = text.split(start, 1)
 _, tail = rest.split(end, 1)
 readme.write_text(head + start + "\n" + "\n".join(table) + "\n" + end + tail)
-print(f"README.md: {len(rows)} benches, {len(counts)} instruction counts", file=sys.stderr)
+print(f"docs/performance.md: {len(rows)} benches, {len(counts)} instruction counts", file=sys.stderr)
 EOF

@@ -650,6 +650,28 @@ fn help_texts_name_what_is_there() {
     assert!(err.contains("unrecognized subcommand 'toy'"), "{err}");
 }
 
+/// A scenario's name where a system's goes points to `--scenario`, and what it points to runs.
+#[test]
+fn a_scenario_named_as_a_system_points_to_scenario() {
+    for (verb, name, system) in [
+        ("analyze", "rimless-wheel", "linkage"),
+        ("basin", "torso-biped", "linkage"),
+        ("simulate", "compass-planned", "planned-compass"),
+    ] {
+        let (code, _, err) = orbitscope(&[verb, name]);
+        assert_eq!(code, 1, "{err}");
+        assert_eq!(
+            err.trim(),
+            format!(
+                "error: {name} is a scenario (of the {system} system), not a system: `orbitscope {verb} --scenario {name}`"
+            )
+        );
+    }
+    let (code, out, err) = orbitscope(&["analyze", "--scenario", "rimless-wheel"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("rimless-wheel"), "{out}");
+}
+
 /// `scenario check` lets each registered system say what its file sets, and a section of
 /// another system is refused with where it belongs.
 #[test]

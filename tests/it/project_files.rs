@@ -1,6 +1,6 @@
 //! The files an open project is expected to have (issue 39): the two licenses the package
 //! declares, a citation whose version and licenses are the package's, and a contributing guide
-//! that names the test command the README gives.
+//! that names the test command the README gives; the README's commands and the docs' links.
 
 use std::path::Path;
 
@@ -40,4 +40,76 @@ fn the_contributing_guide_gives_the_readmes_test_command() {
             "CONTRIBUTING.md names the bench {bench}"
         );
     }
+}
+
+/// Every command of the README's "What you can do" runs as shown (an `app` command's options
+/// are checked by its `--help`: the window tests run the app itself).
+#[test]
+fn the_readmes_commands_run_as_shown() {
+    let readme = read("README.md");
+    let section = readme
+        .split("## What you can do")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("the README has a \"What you can do\" section");
+    let commands: Vec<&str> = section
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("orbitscope "))
+        .map(|l| l.split("  #").next().unwrap_or(l).trim())
+        .collect();
+    assert!(commands.len() >= 10, "{commands:?}");
+    let dir = std::env::temp_dir().join(format!("orbitscope-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for c in commands {
+        let mut args: Vec<&str> = c.split_whitespace().collect();
+        if args[0] == "app" {
+            args.push("--help");
+        }
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "orbitscope {c}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!o.stdout.is_empty(), "orbitscope {c} printed nothing");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every relative link of the README, the docs and the guides names a file that exists.
+#[test]
+fn the_docs_links_lead_somewhere() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![
+        root.join("README.md"),
+        root.join("CONTRIBUTING.md"),
+        root.join("CHANGELOG.md"),
+        root.join("python/README.md"),
+    ];
+    for e in std::fs::read_dir(root.join("docs")).unwrap() {
+        files.push(e.unwrap().path());
+    }
+    let mut checked = 0;
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for part in text.split("](").skip(1) {
+            let target = part.split(')').next().unwrap_or("");
+            let target = target.split('#').next().unwrap_or("");
+            if target.is_empty() || target.contains("://") {
+                continue;
+            }
+            let p = f.parent().unwrap().join(target);
+            assert!(
+                p.exists(),
+                "{}: the link {target} leads nowhere",
+                f.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 15, "{checked} links");
 }
