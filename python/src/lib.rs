@@ -526,12 +526,12 @@ impl Walk {
 
     /// The points, one row per return (row 0: the start).
     #[getter]
-    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.fixed_point.len();
         let flat: Vec<f64> = self.w.z.iter().flatten().copied().collect();
         Array2::from_shape_vec((self.w.z.len(), n), flat)
-            .unwrap_or_else(|_| Array2::zeros((0, n)))
-            .into_pyarray(py)
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| error(format!("internal error: a return of another size ({e})")))
     }
 
     /// |z − z*| of each point.
@@ -730,13 +730,17 @@ struct Basin {
 
 impl Basin {
     /// One integer per cell (rows: the second axis' offsets; columns: the first's).
-    fn grid<'py>(&self, py: Python<'py>, f: impl Fn(&Fate) -> i64) -> Bound<'py, PyArray2<i64>> {
+    fn grid<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&Fate) -> i64,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let rows = self.fates.fates.len();
         let cols = self.fates.x_offsets.len();
         let flat: Vec<i64> = self.fates.fates.iter().flatten().map(f).collect();
         Array2::from_shape_vec((rows, cols), flat)
-            .unwrap_or_else(|_| Array2::zeros((0, 0)))
-            .into_pyarray(py)
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| error(format!("internal error: a row of another length ({e})")))
     }
 }
 
@@ -744,7 +748,7 @@ impl Basin {
 impl Basin {
     /// Each start's fate, `fates[row, col]`, as a code: the index in `names`.
     #[getter]
-    fn fates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+    fn fates<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
         self.grid(py, |f| match f {
             Fate::Converged(_) => 0,
             Fate::Periodic(_) => 1,
@@ -757,7 +761,7 @@ impl Basin {
     /// The count that goes with each fate: returns to converge, the other orbit's period,
     /// the return it fell (or came to rest) in; 0 where undecided.
     #[getter]
-    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+    fn steps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
         self.grid(py, |f| match *f {
             Fate::Converged(k) | Fate::Periodic(k) | Fate::Fell(k) | Fate::Rest(k) => k as i64,
             Fate::Undecided => 0,
