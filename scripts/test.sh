@@ -42,5 +42,7 @@ cargo test --release --doc --locked
 VENV=target/python-venv
 rm -rf "$VENV"
 python3 -m venv "$VENV"
-"$VENV/bin/pip" install --quiet ./python pytest scipy
+"$VENV/bin/pip" install --quiet ./python pytest scipy cffconvert
 ORBITSCOPE_BIN="$PWD/target/release/orbitscope" "$VENV/bin/python" -m pytest -q python/tests
+# The citation file against the Citation File Format's schema.
+"$VENV/bin/cffconvert" --validate -i CITATION.cff

@@ -15,7 +15,7 @@ use orbitscope::scenario;
     name = "orbitscope",
     version,
     about = "Orbital stability of hybrid cycles",
-    after_help = "Analyses: orbitscope VERB SYSTEM [OPTIONS], e.g. `orbitscope analyze compass`, `orbitscope basin devil-stick --grid 64 --png b.png`; `orbitscope VERB --help` lists the systems that answer VERB."
+    after_help = "Analyses: orbitscope VERB SYSTEM [OPTIONS], e.g. `orbitscope analyze compass`, `orbitscope basin devil-stick --grid 64 --png b.png`; `orbitscope VERB --help` lists the systems that answer VERB; `orbitscope VERB --scenario NAME|FILE` runs VERB on a scenario; `orbitscope methods` says which verb runs on which scenario. The guides: README.md, docs/cli.md (every verb), docs/app.md, docs/scenarios.md, python/README.md."
 )]
 struct Cli {
     #[command(subcommand)]

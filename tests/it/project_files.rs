@@ -113,3 +113,24 @@ fn the_docs_links_lead_somewhere() {
     }
     assert!(checked >= 15, "{checked} links");
 }
+
+/// `orbitscope --help` points to the guides, and each one it names is there.
+#[test]
+fn the_help_points_to_guides_that_exist() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_orbitscope"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&o.stdout);
+    let named: Vec<&str> = help
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|w| w.ends_with(".md"))
+        .collect();
+    assert!(named.len() >= 4, "{help}");
+    for name in named {
+        assert!(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(name).exists(),
+            "--help names {name}"
+        );
+    }
+}
