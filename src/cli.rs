@@ -246,16 +246,17 @@ pub fn route_by_scenario(
         },
         Some(a) if a.starts_with("--scenario=") => a["--scenario=".len()..].to_string(),
         // A built-in scenario's name where a system's goes (`analyze rimless-wheel`).
-        Some(a)
-            if !registry::REGISTRY.iter().any(|e| e.cli.id() == a)
-                && crate::scenario::builtin_text(a).is_some() =>
-        {
-            let sc = crate::scenario::load(a).map_err(|e| e.to_string())?;
-            return Err(format!(
-                "{a} is a scenario (of the {} system), not a system: `orbitscope {} --scenario {a}`",
-                crate::registry::system_of(sc.kind),
-                verb.name()
-            ));
+        Some(a) if !registry::REGISTRY.iter().any(|e| e.cli.id() == a) => {
+            match registry::builtins().find(|b| b.scenario.name() == a) {
+                Some(b) => {
+                    return Err(format!(
+                        "{a} is a scenario (of the {} system), not a system: `orbitscope {} --scenario {a}`",
+                        registry::system_of(b.scenario),
+                        verb.name()
+                    ));
+                }
+                None => return Ok(args),
+            }
         }
         _ => return Ok(args),
     };
