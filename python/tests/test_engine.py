@@ -129,18 +129,47 @@ def test_a_walk_shrinks_by_the_leading_multiplier(name, first, last, rel):
     assert rate == pytest.approx(s.cycle().spectral_radius, rel=rel)
 
 
-def test_a_basin_is_the_command_line_s(cli):
-    got = cli("basin", "compass", "--grid", "12", "--max-steps", "30", "--json")
-    b = ob.load("compass").basin(grid=12, max_steps=30)
+# Each system's own `basin` command (its own code: the compass's Taylor-tail exit, the
+# linkages' rest and state-plane rules, the stick's closed loop) against the return map every
+# caller walks, cell by cell, on the command line's default slice or a narrower one
+# (--half-range) where the default holds no converged start.
+@pytest.mark.parametrize(
+    "name,grid,max_steps,half_range",
+    [
+        ("compass", 12, 30, None),
+        ("simplest-walker", 8, 30, [0.05, 0.05]),
+        ("compass-linkage", 8, 30, [0.3, 0.3]),
+        ("torso-biped", 6, 20, [0.2, 0.2]),
+        ("devil-stick", 6, 20, None),
+    ],
+)
+def test_a_basin_is_the_command_line_s(cli, name, grid, max_steps, half_range):
+    args = ["basin", "--scenario", name, "--grid", str(grid), "--max-steps", str(max_steps)]
+    if half_range:
+        args += ["--half-range", ",".join(map(str, half_range))]
+    got = cli(*args, "--json")
+    b = ob.load(name).basin(grid=grid, max_steps=max_steps, half_range=half_range)
     names = b.names
     want = np.array([[names.index(f) for f, _ in row] for row in got["fates"]])
-    assert b.fates.shape == (12, 12) and b.fates.dtype == np.int64
+    assert b.fates.shape == (grid, grid) and b.fates.dtype == np.int64
     assert np.array_equal(b.fates, want)
     assert np.array_equal(b.steps, np.array([[k for _, k in row] for row in got["fates"]]))
     assert np.allclose(b.x_offsets, got["x_offsets"], rtol=0, atol=1e-15)
     assert np.allclose(b.y_offsets, got["y_offsets"], rtol=0, atol=1e-15)
     assert b.counts == got["counts"]
-    assert b.counts["converged"] > 0
+    assert 0 < b.counts["converged"] < grid * grid
+
+
+def test_a_one_coordinate_section_has_no_slice_but_walks():
+    wheel = ob.load("rimless-wheel")
+    with pytest.raises(ob.OrbitscopeError, match="one coordinate"):
+        wheel.basin(grid=4)
+    w = wheel.simulate(5, perturb={"dq0": 1e-4})
+    assert w.coords == ["dq0 (rad/s)"] and w.failed_at is None
+    # One coordinate: near the cycle the distance shrinks by |λ| = cos² 2α per strike (the
+    # map's curvature moves the ratio by about 2.4e-5 at this distance).
+    lam = wheel.cycle().spectral_radius
+    assert np.allclose(w.distances[1:] / w.distances[:-1], lam, rtol=1e-4)
 
 
 def test_writes_a_walk_whole(tmp_path):

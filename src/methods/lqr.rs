@@ -113,6 +113,14 @@ impl<const N: usize, const M: usize> PeriodicRiccati<N, M> {
             .map(|c| c.norm())
             .fold(0.0, f64::max)
     }
+
+    /// Largest open-loop multiplier modulus.
+    pub fn open_loop_radius(&self) -> f64 {
+        self.open_loop_multipliers
+            .iter()
+            .map(|c| c.norm())
+            .fold(0.0, f64::max)
+    }
 }
 
 /// Geometric-mean contraction per period of a sequence of distances to a cycle, over the

@@ -127,6 +127,14 @@ pub trait Returns: Sync {
     fn period_and_radius(&self) -> (f64, f64);
     /// What the cycle is called in a report ("gait", "planned cycle").
     fn what(&self) -> &'static str;
+    /// The fate of the start `z0` walked up to `max_returns` returns, where the system tells
+    /// more than convergence, a fall and a periodic tail (a linkage that comes to rest);
+    /// `None` (the default): the same walk of [`Returns::step`] classified alike for every
+    /// system.
+    fn classify(&self, z0: &[f64], max_returns: usize) -> Option<crate::methods::basin::Fate> {
+        let _ = (z0, max_returns);
+        None
+    }
 }
 
 /// A walk of a return map from a start: every return's point and its distance to the cycle.

@@ -223,6 +223,9 @@ const CONVERGED: f64 = 1e-6;
 /// [`classify_by`] over a return map of plain numbers (section coordinates of 1 to 8
 /// dimensions): the fate of the start `z0`, walked up to `max_returns` returns.
 pub fn classify_returns(r: &dyn Returns, z_star: &[f64], z0: &[f64], max_returns: usize) -> Fate {
+    if let Some(fate) = r.classify(z0, max_returns) {
+        return fate;
+    }
     fn go<const M: usize>(r: &dyn Returns, z_star: &[f64], z0: &[f64], max: usize) -> Fate {
         classify_by(
             |z: &SVector<f64, M>| {
@@ -350,6 +353,12 @@ pub fn returns_slice(
             "a section of {} coordinates ({} named) is not one a basin walks",
             z_star.len(),
             coords.len()
+        );
+    }
+    if z_star.len() < 2 {
+        bail!(
+            "its section has one coordinate ({}): a basin's slice needs two to vary",
+            coords.join(", ")
         );
     }
     let (default_axes, mut half) = returns.default_slice();

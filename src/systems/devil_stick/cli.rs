@@ -473,7 +473,7 @@ pub struct BasinArgs<'a> {
 /// on θ).
 const SECTION_LABELS: [&str; 5] = ["δr", "δθ", "δṙ", "δθ̇", "δφ̇"];
 /// Units of the section's coordinates (r, θ, ṙ, θ̇, φ̇).
-const SECTION_UNITS: [&str; 5] = ["m", "rad", "m/s", "rad/s", "rad/s"];
+use super::returns::SECTION_UNITS;
 /// Largest half-range accepted per coordinate (the hand's reach, a turn, …).
 const SECTION_MAX_HALF: [f64; 5] = [0.5, 3.2, 5.0, 50.0, 50.0];
 /// A start is caught once within this of the cycle on φ = 0 (section coordinates).

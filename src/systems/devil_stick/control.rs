@@ -42,7 +42,7 @@ use crate::methods::lqr::{
 };
 use crate::methods::poincare::{
     ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
-    spectrum_distance,
+    return_map, spectrum_distance,
 };
 use crate::systems::devil_stick::model::{
     CONTACT_RESET, DevilStick, StickInput, StickParams, StickState, acceleration_parts,
@@ -1061,6 +1061,21 @@ fn return_options(ctrl: &StickController, tol: f64) -> ReturnOptions {
         sim: SimOptions::with_tol(tol),
         max_time_s: 3.0 * ctrl.plan.period_s,
     }
+}
+
+/// The next return to φ = 0 from the section point `z` under `mode` (integration tolerance
+/// `tol`): `None` where the stick drops or three periods pass without a reset.
+pub fn return_from(
+    ctrl: &StickController,
+    mode: StickMode,
+    z: &SVector<f64, 5>,
+    tol: f64,
+) -> Option<SVector<f64, 5>> {
+    let fb = StickFeedback::new(ctrl, mode);
+    let cl = closed_loop_of(ctrl, &fb);
+    return_map(&cl, &PhiZero, z, &return_options(ctrl, tol))
+        .ok()
+        .map(|r| r.z)
 }
 
 /// The closed loop's return map on φ = 0 at the cycle and its multipliers by two routes.

@@ -11,6 +11,7 @@ pub mod model;
 pub mod panel;
 pub mod propeller;
 pub mod report;
+pub mod returns;
 pub mod scenario;
 pub mod view;
 
@@ -96,6 +97,14 @@ impl Model for DevilStick {
 
     fn cycle(&self, _scenario: Scenario, c: &StickConfig) -> Option<Result<Cycle, String>> {
         Some(report::cycle(&c.scenario))
+    }
+
+    fn returns(
+        &self,
+        _scenario: Scenario,
+        c: &StickConfig,
+    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
+        Some(returns::StickReturns::new(&c.scenario).map(|r| Box::new(r) as _))
     }
 
     fn start(&self, _scenario: Scenario, c: StickConfig) -> Box<dyn LiveSystem> {

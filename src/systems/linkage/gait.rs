@@ -89,6 +89,12 @@ impl<const N: usize> PostStrike<N> {
         })
     }
 
+    /// The angle the section solves for from the foot's height (the one its coordinates
+    /// leave out).
+    pub fn solved(&self) -> usize {
+        self.solved
+    }
+
     /// The trailing foot's height above the slope, m.
     fn height<T: DualNum<Primitive = f64> + Copy>(&self, q: &[T; N]) -> T {
         let [x, y] = chain_position(&self.chain, q);

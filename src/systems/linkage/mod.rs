@@ -27,6 +27,7 @@ pub mod pose;
 
 /// Multipliers (re, im) as one line, as the linkage commands print them.
 pub(crate) use planned_cli::fmt as fmt_multipliers;
+pub mod returns;
 pub mod rimless;
 pub mod scenario;
 pub mod stabilize;
@@ -226,6 +227,15 @@ impl Model for Linkages {
     fn cycle(&self, scenario: Scenario, c: &LinkageConfig) -> Option<Result<Cycle, String>> {
         let d = c.description(scenario);
         Some(d.and_then(|d| cycle::cycle(scenario.name(), &d)))
+    }
+
+    fn returns(
+        &self,
+        scenario: Scenario,
+        c: &LinkageConfig,
+    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
+        let d = c.description(scenario);
+        Some(d.and_then(|d| returns::returns(scenario.name(), &d)))
     }
 
     fn start(&self, scenario: Scenario, c: LinkageConfig) -> Box<dyn LiveSystem> {

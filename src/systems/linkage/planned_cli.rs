@@ -13,7 +13,7 @@ use super::stabilize::{
 use super::vhc::{ConstraintTorque, LINKS, PlannedGait, plan};
 
 /// Plans and designs; the times of both, ms.
-fn planned(source: &str, sc: &LinkageScenario) -> Result<(Design, f64, f64)> {
+pub(super) fn planned(source: &str, sc: &LinkageScenario) -> Result<(Design, f64, f64)> {
     if sc.linkage.links.len() != LINKS {
         bail!(
             "{source}: a planned linkage has {LINKS} links here, the file has {}",
