@@ -40,8 +40,14 @@ class Scenario:
         """This scenario with some named numbers set; an unknown name or a refused value raises."""
     def cycle(self) -> Cycle:
         """Its periodic cycle, found by the system's own method."""
-    def simulate(self, steps: int, perturb: Optional[Mapping[str, float]] = None) -> Walk:
-        """Walks the return map from the cycle's point plus offsets by coordinate name."""
+    def simulate(
+        self,
+        steps: int,
+        perturb: Optional[Mapping[str, float]] = None,
+        tol: Optional[float] = None,
+    ) -> Walk:
+        """Walks the return map from the cycle's point plus offsets by coordinate name, each
+        return integrated to `tol` (the system's own without)."""
     def sweep(self, name: str, values: Union[Sequence[float], npt.NDArray[np.float64]]) -> Sweep:
         """Follows the cycle over the named number `name` taking `values`."""
     def basin(
@@ -72,6 +78,14 @@ class Cycle:
     @property
     def map(self) -> str:
         """Which return map the multipliers are of."""
+    @property
+    def route(self) -> str:
+        """How the system's method computed them: "variational", "transverse" or "differences"."""
+    def multipliers_by(self, route: str) -> npt.NDArray[np.complex128]:
+        """The multipliers by `route`: the cycle's own, or "differences" (eigenvalues of
+        `jacobian()`)."""
+    def jacobian(self, h_rel: float = 1e-5, tol: float = 1e-12) -> npt.NDArray[np.float64]:
+        """The return map's Jacobian at z* on the section's coordinates, by central differences."""
     @property
     def physical(self) -> Optional[bool]:
         """Whether the contact can carry the cycle out (None: not checked)."""

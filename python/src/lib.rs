@@ -170,6 +170,15 @@ impl Returns for Stoppable<'_> {
         }
         self.inner.step(z)
     }
+    /// The inner map's tolerance is set before it is wrapped (a borrowed map is not changed).
+    fn set_tol(&mut self, _tol: f64) {}
+    fn classify(&self, z0: &[f64], max_returns: usize) -> Option<Fate> {
+        // A stopped basin's cells fail at once (the result is dropped).
+        if self.stop.load(Ordering::Relaxed) {
+            return Some(Fate::Fell(1));
+        }
+        self.inner.classify(z0, max_returns)
+    }
     fn words(&self) -> orbitscope::methods::basin::FateWords {
         self.inner.words()
     }
@@ -283,19 +292,26 @@ impl Scenario {
                     .map_err(|e| format!("{}: {e}", sc.source)),
             }
         })
-        .map(|(c, seconds)| Cycle { c, seconds })
+        .map(|(c, seconds)| Cycle {
+            c,
+            seconds,
+            sc: Some(self.sc.clone()),
+        })
     }
 
     /// Walks the return map `steps` times from the cycle's point on its section plus
     /// `perturb` (offsets by the section's coordinate names, e.g. {"dq1": 0.05}); a start that
-    /// fails (a fall) ends the walk early (`failed_at`).
-    #[pyo3(signature = (steps, perturb = None))]
+    /// fails (a fall) ends the walk early (`failed_at`). Each return is integrated to `tol`
+    /// (relative and absolute; the system's own, what its basin uses, without).
+    #[pyo3(signature = (steps, perturb = None, tol = None))]
     fn simulate(
         &self,
         py: Python<'_>,
         steps: usize,
         perturb: Option<&Bound<'_, PyDict>>,
+        tol: Option<f64>,
     ) -> PyResult<Walk> {
+        let tol = tol.map(check_tol).transpose().map_err(error)?;
         if !(1..=orbitscope::verbs::MAX_STEPS as usize).contains(&steps) {
             return Err(error(format!(
                 "steps must be 1..={}, got {steps}",
@@ -314,7 +330,10 @@ impl Scenario {
         }
         let sc = self.sc.clone();
         interruptible(py, move |stop| {
-            let r = returns_of(&sc)?;
+            let mut r = returns_of(&sc)?;
+            if let Some(tol) = tol {
+                r.set_tol(tol);
+            }
             let z0 = offset_start(&*r, "perturb", &offsets)?;
             let w = walk(&*r, z0, steps, stop);
             Ok(Walk {
@@ -417,6 +436,42 @@ struct Cycle {
     c: CoreCycle,
     /// Wall time of the system's method, s (NaN where the cycle came with a sweep).
     seconds: f64,
+    /// The scenario it is of (none for a sweep's cycles): what the differences route walks.
+    sc: Option<LoadedScenario>,
+}
+
+/// The relative step of the differences route's central differences.
+const DIFFERENCES_STEP: f64 = 1e-5;
+/// The integration tolerance of the differences route's returns.
+const DIFFERENCES_TOL: f64 = 1e-12;
+
+/// Checks an integration tolerance asked for.
+fn check_tol(tol: f64) -> Result<f64, String> {
+    if tol.is_finite() && (1e-14..=1e-3).contains(&tol) {
+        Ok(tol)
+    } else {
+        Err(format!("tol must be in [1e-14, 1e-3], got {tol}"))
+    }
+}
+
+impl Cycle {
+    /// The return map's Jacobian at z* by central differences (relative step `h_rel`).
+    fn differences(&self, py: Python<'_>, h_rel: f64, tol: f64) -> PyResult<Vec<Vec<f64>>> {
+        let Some(sc) = self.sc.clone() else {
+            return Err(error(
+                "a sweep's cycle has no scenario of its own to walk: load the scenario at that value (with_params) and ask its cycle()",
+            ));
+        };
+        if !(h_rel.is_finite() && h_rel > 0.0 && h_rel <= 0.1) {
+            return Err(error(format!("h_rel must be in (0, 0.1], got {h_rel}")));
+        }
+        let tol = check_tol(tol).map_err(error)?;
+        interruptible(py, move |_| {
+            let mut r = returns_of(&sc)?;
+            r.set_tol(tol);
+            orbitscope::seam::cycle::jacobian_by_differences(&*r, h_rel)
+        })
+    }
 }
 
 #[pymethods]
@@ -462,6 +517,57 @@ impl Cycle {
     #[getter]
     fn map(&self) -> &str {
         &self.c.map
+    }
+
+    /// How the system's method computed `multipliers`: "variational" (variational equations
+    /// and saltation matrices), "transverse" (the transverse linearization's monodromy) or
+    /// "differences" (central differences of the simulated map).
+    #[getter]
+    fn route(&self) -> &'static str {
+        self.c.route.name()
+    }
+
+    /// The multipliers by `route`: the system's own (`self.route`), or "differences" — the
+    /// eigenvalues of `jacobian()`, central differences of the return map that `simulate`
+    /// walks, a route that knows nothing of the system's method.
+    fn multipliers_by<'py>(
+        &self,
+        py: Python<'py>,
+        route: &str,
+    ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+        let pairs = if route == self.c.route.name() {
+            self.c.multipliers.clone()
+        } else if route == "differences" {
+            orbitscope::seam::cycle::eigenvalues(&self.differences(
+                py,
+                DIFFERENCES_STEP,
+                DIFFERENCES_TOL,
+            )?)
+        } else {
+            return Err(error(format!(
+                "this cycle's multipliers are by {:?} or \"differences\", not {route:?}",
+                self.c.route.name()
+            )));
+        };
+        let v: Vec<Complex64> = pairs.iter().map(|m| Complex64::new(m[0], m[1])).collect();
+        Ok(v.into_pyarray(py))
+    }
+
+    /// The Jacobian of the return map at the cycle's point on its section (rows and columns
+    /// by the section's coordinates, `simulate().coords`), by central differences with the
+    /// step `h_rel` · max(1, |z_i|), each return integrated to `tol`.
+    #[pyo3(signature = (h_rel = DIFFERENCES_STEP, tol = DIFFERENCES_TOL))]
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        h_rel: f64,
+        tol: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let j = self.differences(py, h_rel, tol)?;
+        let m = j.len();
+        Array2::from_shape_vec((m, m), j.into_iter().flatten().collect())
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| error(format!("internal error: {e}")))
     }
 
     /// Whether the contact can carry the cycle out (None: its system does not check).
@@ -648,6 +754,7 @@ impl Sweep {
                 p.cycle.clone().map(|c| Cycle {
                     c,
                     seconds: f64::NAN,
+                    sc: None,
                 })
             })
             .collect()

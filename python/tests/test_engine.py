@@ -83,7 +83,57 @@ def test_every_cycle_is_the_command_line_s(cli, name, param, value):
         assert np.allclose(c.x0, [v for _, v in want["start"]], rtol=0, atol=1e-12)
         assert np.allclose(c.multipliers, [complex(*m) for m in want["multipliers"]], rtol=0, atol=1e-12)
         assert c.map == want["map"]
+        assert c.route == want["route"]
         assert c.unphysical == want["unphysical"]
+
+
+ROUTES = {"variational", "transverse", "differences"}
+
+
+@pytest.mark.parametrize("name", [n for n in BUILTINS if n != "toy"])
+def test_the_multipliers_by_differences_agree_with_the_system_s_own(name):
+    # A second route that knows nothing of the system's method: central differences of the
+    # return map that simulate() walks (h = 1e-5, returns integrated to 1e-12). Measured here:
+    # at most 3e-6 apart (the simplest walker's, whose own two routes differ by 2e-6; the
+    # compass LQR's transverse prediction against its nonlinear closed loop, 2e-6).
+    c = ob.load(name).cycle()
+    assert c.route in ROUTES
+    own = c.multipliers
+    by_differences = c.multipliers_by("differences")
+    assert np.array_equal(c.multipliers_by(c.route), own)
+    assert by_differences.dtype == np.complex128
+    j = c.jacobian()
+    assert j.shape == (len(by_differences),) * 2 and j.dtype == np.float64
+    # (numpy's and nalgebra's eigensolvers differ by about 3e-10 on the planned compass's
+    # near-zero multipliers, 1.4e-8 and 1.6e-5.)
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(j)), np.sort_complex(by_differences), atol=1e-8)
+    # Sorted by modulus; compare as sets (each own multiplier has a near one).
+    assert len(by_differences) >= len(own)
+    for m in own:
+        assert np.min(np.abs(by_differences - m)) < 1e-5 * max(1.0, abs(own[0]))
+
+
+def test_a_route_the_cycle_has_not_says_which_it_has():
+    c = ob.load("compass").cycle()
+    with pytest.raises(ob.OrbitscopeError, match='"variational" or "differences"'):
+        c.multipliers_by("transverse")
+    with pytest.raises(ob.OrbitscopeError, match="h_rel"):
+        c.jacobian(h_rel=0)
+    with pytest.raises(ob.OrbitscopeError, match="tol"):
+        c.jacobian(tol=1.0)
+    with pytest.raises(ob.OrbitscopeError, match="tol"):
+        ob.load("compass").simulate(3, tol=0.5)
+    sw = ob.load("compass").sweep("walker.slope_rad", [0.04, 0.05])
+    with pytest.raises(ob.OrbitscopeError, match="with_params"):
+        sw.cycles[0].multipliers_by("differences")
+
+
+def test_a_walk_at_another_tolerance_stays_on_the_same_walk():
+    s = ob.load("simplest-walker")
+    a = s.simulate(8, perturb={"dq1": 0.01})
+    b = s.simulate(8, perturb={"dq1": 0.01}, tol=1e-12)
+    assert not np.array_equal(a.z, b.z)
+    assert np.allclose(a.z, b.z, rtol=0, atol=1e-7)
 
 
 def test_a_sweep_is_the_command_line_s(cli):
@@ -286,3 +336,19 @@ def test_the_readme_s_command_prints_what_it_says():
     assert f"prints `{out.stdout.strip()}`" in readme
     api = (ROOT / "python" / "README.md").read_text()
     assert f"c.period_s                     # {out.stdout.strip()}" in api
+
+
+def test_the_api_guide_runs_as_shown(tmp_path, monkeypatch):
+    # Every line of python/README.md's API block, run in order in a fresh folder; where a
+    # line's comment shows a number of the engine's, the line gives it.
+    api = (ROOT / "python" / "README.md").read_text()
+    block = api.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(tmp_path)
+    env: dict = {}
+    for line in block.splitlines():
+        code = line.split("  #", 1)[0].rstrip()
+        if code:
+            exec(code, env)
+    assert env["c"].period_s == pytest.approx(0.732414844429073, abs=1e-15)
+    assert env["w"].z.shape == (21, 3) and env["b"].fates.shape == (64, 64)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frame.png", "walk.csv"]

@@ -18,6 +18,10 @@ pub struct Cycle {
     /// Which return map they are of ("the passive walker's step", "the closed loop's
     /// revolution").
     pub map: String,
+    /// How the system's method computed them: [`Route::Variational`] (variational equations
+    /// and saltation matrices), [`Route::Transverse`] (the transverse linearization's
+    /// monodromy) or [`Route::Differences`] (central differences of the simulated map).
+    pub route: Route,
     /// Why the cycle is not one the ground (the hand, the contact) can carry out: empty when
     /// it is physical, `None` where the system does not check its contact forces yet.
     pub unphysical: Option<Vec<String>>,
@@ -44,6 +48,64 @@ impl Cycle {
             .copied()
             .max_by(|a, b| a[0].hypot(a[1]).total_cmp(&b[0].hypot(b[1])))
     }
+}
+
+/// How a cycle's multipliers were computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Route {
+    /// The variational equations along the flow and the saltation matrix at each event.
+    Variational,
+    /// The monodromy of the transverse linearization (the Riccati design's prediction).
+    Transverse,
+    /// Central differences of the simulated return map.
+    Differences,
+}
+
+impl Route {
+    /// Its name: `variational`, `transverse`, `differences`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Route::Variational => "variational",
+            Route::Transverse => "transverse",
+            Route::Differences => "differences",
+        }
+    }
+}
+
+/// The Jacobian of `returns` at its fixed point by central differences, rows by the
+/// section's coordinates, with the step `h_rel` · max(1, |z_i|) per coordinate: a route to
+/// the multipliers that knows nothing of the system's own.
+pub fn jacobian_by_differences(returns: &dyn Returns, h_rel: f64) -> Result<Vec<Vec<f64>>, String> {
+    let z = returns.fixed_point();
+    let m = z.len();
+    let mut j = vec![vec![0.0; m]; m];
+    for c in 0..m {
+        let h = h_rel * z[c].abs().max(1.0);
+        let at = |sign: f64| {
+            let mut p = z.clone();
+            p[c] += sign * h;
+            returns.step(&p).filter(|v| v.len() == m).ok_or_else(|| {
+                format!(
+                    "the return from z* {} {h:.1e} along {} failed",
+                    if sign > 0.0 { "+" } else { "−" },
+                    returns.coords()[c]
+                )
+            })
+        };
+        let (a, b) = (at(1.0)?, at(-1.0)?);
+        for r in 0..m {
+            j[r][c] = (a[r] - b[r]) / (2.0 * h);
+        }
+    }
+    Ok(j)
+}
+
+/// The eigenvalues of a square matrix given by rows, `[re, im]` by decreasing modulus.
+pub fn eigenvalues(rows: &[Vec<f64>]) -> Vec<[f64; 2]> {
+    let m = rows.len();
+    let j = nalgebra::DMatrix::from_fn(m, m, |r, c| rows[r][c]);
+    pairs(j.complex_eigenvalues().as_slice())
 }
 
 /// Multipliers as `[re, im]` pairs sorted by decreasing modulus.
@@ -121,6 +183,9 @@ pub trait Returns: Sync {
     /// The next return from `z`; `None` where the start fails (falls, leaves its contact, or
     /// its return cannot be simulated).
     fn step(&self, z: &[f64]) -> Option<Vec<f64>>;
+    /// Integrates every return to the tolerance `tol` (relative and absolute) from now on,
+    /// instead of the system's own (what its basin uses).
+    fn set_tol(&mut self, tol: f64);
     /// How a basin's report speaks of one return and its fates.
     fn words(&self) -> crate::methods::basin::FateWords;
     /// The cycle's period, s, and the spectral radius of its return map.

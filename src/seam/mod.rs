@@ -18,7 +18,7 @@ pub mod system;
 pub mod timeline;
 
 pub use command::{Command, MAX_SPEED, MIN_SPEED, SessionConfig};
-pub use cycle::{Cycle, Named, Returns};
+pub use cycle::{Cycle, Named, Returns, Route};
 pub use file::{
     Header, LoadedScenario, NumOrList, ScenarioError, ScenarioFile, compact, compact_number,
     parse_assignments, set_if,

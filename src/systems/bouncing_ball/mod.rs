@@ -221,6 +221,7 @@ pub fn cycle_of(p: &BallParams, orbit: &crate::methods::continuation::PeriodicOr
         start: vec![("phase_rad".into(), z[0]), ("v_m_s".into(), z[1])],
         multipliers: crate::seam::cycle::pairs(&orbit.multipliers),
         map: "the impact map, bounce to bounce".into(),
+        route: crate::seam::Route::Variational,
         unphysical: Some(unphysical),
     }
 }
@@ -231,6 +232,7 @@ pub struct BallReturns {
     z_star: Vector2<f64>,
     period_s: f64,
     radius: f64,
+    tol: f64,
 }
 
 impl BallReturns {
@@ -242,6 +244,7 @@ impl BallReturns {
             z_star: orbit.points[0],
             period_s: orbit.step_durations_s[0],
             radius: orbit.spectral_radius(),
+            tol: TOL,
         })
     }
 }
@@ -263,13 +266,19 @@ impl Returns for BallReturns {
             &sys,
             &AfterImpact { params: p },
             &Vector2::new(z[0], z[1]),
-            &return_options(&p),
+            &ReturnOptions {
+                sim: SimOptions::with_tol(self.tol),
+                ..return_options(&p)
+            },
         )
         .ok()?;
         // A flight shorter than a thousandth of the table's period: the bounces are dying out
         // onto the table (chattering; the ball would then ride on the table until it
         // decelerates faster than g, a sticking phase this model does not follow): a fall.
         (r.time_s > 1e-3 / p.frequency_hz).then(|| r.z.as_slice().to_vec())
+    }
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
     fn words(&self) -> crate::methods::basin::FateWords {
         crate::methods::basin::FateWords {

@@ -258,6 +258,7 @@ pub struct CompassReturns {
     z_star: SectionPoint,
     period_s: f64,
     radius: f64,
+    tol: f64,
 }
 
 impl CompassReturns {
@@ -282,6 +283,7 @@ impl CompassReturns {
             z_star: section_coords(&gait.fixed_point),
             period_s: gait.period_s,
             radius,
+            tol: super::gait::WALK_TOL,
         })
     }
 }
@@ -304,6 +306,10 @@ impl crate::seam::Returns for CompassReturns {
             slope_rad: self.model.slope_rad(),
         };
         let z = SectionPoint::from_column_slice(z);
+        let opts = ReturnOptions {
+            sim: SimOptions::with_tol(self.tol),
+            ..step_options()
+        };
         let r = match &self.controller {
             Some(d) => {
                 let fb = super::lqr::TransverseFeedback::new(d, true);
@@ -311,13 +317,14 @@ impl crate::seam::Returns for CompassReturns {
                     plant: &self.model,
                     feedback: &fb,
                 };
-                crate::methods::poincare::return_map(&cl, &section, &z, &step_options())
+                crate::methods::poincare::return_map(&cl, &section, &z, &opts)
             }
-            None => {
-                crate::methods::poincare::return_map(&self.model, &section, &z, &step_options())
-            }
+            None => crate::methods::poincare::return_map(&self.model, &section, &z, &opts),
         };
         r.ok().map(|r| r.z.as_slice().to_vec())
+    }
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
     fn words(&self) -> crate::methods::basin::FateWords {
         FATE_WORDS

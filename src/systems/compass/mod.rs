@@ -138,14 +138,20 @@ fn cycle(c: &CompassConfig, controlled: bool) -> Result<Cycle, String> {
         .map_err(|e| e.to_string())?;
     let model = model::CompassBiped::new(c.params).map_err(|e| e.to_string())?;
     let validity = validity::check(&model, &gait.fixed_point, gait.period_s, None);
-    let (multipliers, map) = if controlled {
+    use crate::seam::Route;
+    let (multipliers, map, route) = if controlled {
         let d = lqr::design_on(&gait, c.lqr_weights).map_err(|e| e.to_string())?;
         (
             pairs(&d.riccati.closed_loop_multipliers),
             "the hip-torque LQR's closed loop (transverse linearization), per step",
+            Route::Transverse,
         )
     } else {
-        (pairs(&gait.multipliers), "the passive walker's step")
+        (
+            pairs(&gait.multipliers),
+            "the passive walker's step",
+            Route::Variational,
+        )
     };
     let names = ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"];
     Ok(crate::seam::Cycle {
@@ -157,6 +163,7 @@ fn cycle(c: &CompassConfig, controlled: bool) -> Result<Cycle, String> {
             .collect(),
         multipliers,
         map: map.into(),
+        route,
         unphysical: Some(validity.reasons),
     })
 }

@@ -252,15 +252,21 @@ pub fn cycle(sc: &super::scenario::StickScenario) -> Result<crate::seam::Cycle, 
     let plan = crate::systems::devil_stick::propeller::plan_propeller(&sc.params, &sc.spec)
         .map_err(|e| e.to_string())?;
     let ctrl = design_for(plan, sc.weights).map_err(|e| e.to_string())?;
-    let (multipliers, map) = if sc.controller_on {
+    use crate::seam::Route;
+    let (multipliers, map, route) = if sc.controller_on {
         let ret = crate::systems::devil_stick::control::closed_loop_return(&ctrl)
             .map_err(|e| e.to_string())?;
         let m: Vec<[f64; 2]> = ret.variational.iter().map(|&(re, im)| [re, im]).collect();
-        (m, "the transverse LQR's closed loop, per revolution")
+        (
+            m,
+            "the transverse LQR's closed loop, per revolution",
+            Route::Variational,
+        )
     } else {
         (
             crate::seam::cycle::pairs(&ctrl.riccati.open_loop_multipliers),
             "the open loop (transverse linearization), per revolution",
+            Route::Transverse,
         )
     };
     let mut multipliers = multipliers;
@@ -290,6 +296,7 @@ pub fn cycle(sc: &super::scenario::StickScenario) -> Result<crate::seam::Cycle, 
             .collect(),
         multipliers,
         map: map.into(),
+        route,
         unphysical: Some(unphysical),
     })
 }

@@ -23,6 +23,7 @@ pub struct StickReturns {
     mode: StickMode,
     z_star: SVector<f64, 5>,
     radius: f64,
+    tol: f64,
 }
 
 impl StickReturns {
@@ -44,6 +45,7 @@ impl StickReturns {
             mode,
             z_star,
             radius,
+            tol: BASIN_TOL,
         })
     }
 }
@@ -65,8 +67,11 @@ impl crate::seam::Returns for StickReturns {
     fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
         (z.len() == 5)
             .then(|| SVector::<f64, 5>::from_column_slice(z))
-            .and_then(|z| return_from(&self.ctrl, self.mode, &z, BASIN_TOL))
+            .and_then(|z| return_from(&self.ctrl, self.mode, &z, self.tol))
             .map(|z| z.as_slice().to_vec())
+    }
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
     fn words(&self) -> crate::methods::basin::FateWords {
         FATE_WORDS

@@ -207,6 +207,7 @@ fn cycle(c: &KneedConfig) -> Result<Cycle, String> {
             .collect(),
         multipliers,
         map: "the passive walker's stride (knee strike, then heel strike)".into(),
+        route: crate::seam::Route::Variational,
         unphysical: None,
     })
 }
@@ -232,6 +233,7 @@ pub struct KneedReturns {
     z_star: nalgebra::Vector3<f64>,
     period_s: f64,
     rho: f64,
+    tol: f64,
 }
 
 impl KneedReturns {
@@ -247,6 +249,7 @@ impl KneedReturns {
                 .fold(0.0, f64::max),
             period_s: g.stride.step_time_s,
             z_star: g.z,
+            tol: BASIN_TOL,
             walker,
         })
     }
@@ -273,9 +276,13 @@ impl Returns for KneedReturns {
 
     fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
         let z = nalgebra::Vector3::from_column_slice(z);
-        model::stride(&self.walker, &z, BASIN_TOL, false)
+        model::stride(&self.walker, &z, self.tol, false)
             .ok()
             .map(|(s, _)| s.z.as_slice().to_vec())
+    }
+
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
 
     fn words(&self) -> crate::methods::basin::FateWords {

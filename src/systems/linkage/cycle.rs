@@ -100,6 +100,7 @@ where
             .collect(),
         multipliers: crate::seam::cycle::pairs(&g.multipliers),
         map: "the passive walker's step".into(),
+        route: crate::seam::Route::Variational,
         unphysical: Some(validity.reasons),
     })
 }

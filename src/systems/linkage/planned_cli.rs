@@ -347,6 +347,7 @@ pub fn cycle(source: &str, sc: &LinkageScenario) -> Result<crate::seam::Cycle> {
             .collect(),
         multipliers,
         map: "the transverse LQR's closed loop, per step".into(),
+        route: crate::seam::Route::Variational,
         unphysical: None,
     })
 }

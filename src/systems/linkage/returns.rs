@@ -36,11 +36,11 @@ fn default_slice(m: usize) -> ([usize; 2], [f64; 2]) {
     ([m.saturating_sub(2), m.saturating_sub(1)], [0.5, 0.5])
 }
 
-/// How one return is simulated: the live walker's tolerance, five cycle periods without a
-/// strike is a failure.
-fn options(period_s: f64) -> ReturnOptions {
+/// How one return is simulated: to `tol` (the live walker's by default); five cycle periods
+/// without a strike is a failure.
+fn options(period_s: f64, tol: f64) -> ReturnOptions {
     ReturnOptions {
-        sim: SimOptions::with_tol(super::LIVE_TOL),
+        sim: SimOptions::with_tol(tol),
         max_time_s: 5.0 * period_s,
     }
 }
@@ -87,6 +87,7 @@ pub struct PassiveReturns<const N: usize, const S: usize, const M: usize> {
     z_star: SVector<f64, M>,
     period_s: f64,
     rho: f64,
+    tol: f64,
 }
 
 impl<const N: usize, const S: usize, const M: usize> PassiveReturns<N, S, M>
@@ -102,6 +103,7 @@ where
             z_star: section.coords(&g.fixed_point),
             rho: g.multipliers.first().map_or(f64::NAN, |c| c.norm()),
             period_s: g.period_s,
+            tol: super::LIVE_TOL,
             sys,
             section,
         })
@@ -123,7 +125,15 @@ where
         default_slice(M)
     }
     fn step(&self, z: &[f64]) -> Option<Vec<f64>> {
-        next_strike::<_, N, S, M>(&self.sys, &self.section, z, &options(self.period_s))
+        next_strike::<_, N, S, M>(
+            &self.sys,
+            &self.section,
+            z,
+            &options(self.period_s, self.tol),
+        )
+    }
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
     fn words(&self) -> FateWords {
         super::basin::FATE_WORDS
@@ -141,7 +151,7 @@ where
             &self.z_star,
             z0,
             max_returns,
-            self.period_s,
+            &options(self.period_s, self.tol),
         )
     }
 }
@@ -153,7 +163,7 @@ fn classify_on<H, const N: usize, const S: usize, const M: usize>(
     z_star: &SVector<f64, M>,
     z0: &[f64],
     max_returns: usize,
-    period_s: f64,
+    opts: &ReturnOptions,
 ) -> Option<Fate>
 where
     H: HybridSystem<S> + ?Sized,
@@ -161,15 +171,7 @@ where
 {
     (z0.len() == M).then(|| {
         let x0 = section.lift(&SVector::<f64, M>::from_column_slice(z0));
-        classify_state(
-            sys,
-            section,
-            z_star,
-            &x0,
-            max_returns,
-            CONVERGED,
-            &options(period_s),
-        )
+        classify_state(sys, section, z_star, &x0, max_returns, CONVERGED, opts)
     })
 }
 
@@ -180,6 +182,7 @@ pub struct PlannedReturns {
     section: PostStrike<{ super::vhc::LINKS }>,
     z_star: SVector<f64, { 2 * super::vhc::LINKS - 1 }>,
     rho: f64,
+    tol: f64,
 }
 
 impl PlannedReturns {
@@ -196,6 +199,7 @@ impl PlannedReturns {
             section,
             z_star,
             rho,
+            tol: super::LIVE_TOL,
         })
     }
 }
@@ -216,7 +220,15 @@ impl Returns for PlannedReturns {
             plant: self.design.transverse.system(),
             feedback: &fb,
         };
-        next_strike::<_, 3, 6, 5>(&cl, &self.section, z, &options(self.design.gait.period_s))
+        next_strike::<_, 3, 6, 5>(
+            &cl,
+            &self.section,
+            z,
+            &options(self.design.gait.period_s, self.tol),
+        )
+    }
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
     fn words(&self) -> FateWords {
         super::basin::FATE_WORDS
@@ -239,7 +251,7 @@ impl Returns for PlannedReturns {
             &self.z_star,
             z0,
             max_returns,
-            self.design.gait.period_s,
+            &options(self.design.gait.period_s, self.tol),
         )
     }
 }

@@ -302,6 +302,7 @@ pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle,
             .collect(),
         multipliers,
         map: format!("the computed-torque closed loop's cycle of {jumps} step(s)"),
+        route: crate::seam::Route::Differences,
         unphysical: None,
     })
 }
@@ -317,6 +318,7 @@ pub struct PlannedReturns {
     period_s: f64,
     rho: f64,
     jumps: usize,
+    tol: f64,
 }
 
 /// The default slice of a planned compass's basin: the rates (q̇1, q̇2) just after the strike,
@@ -345,6 +347,7 @@ pub fn returns(config: &PlannedConfig, jumps: usize) -> Result<PlannedReturns, S
         section,
         rho,
         jumps,
+        tol: CONTROLLED_WALK_TOL,
     })
 }
 
@@ -369,7 +372,7 @@ impl crate::seam::Returns for PlannedReturns {
         // torque turning singular, the step size collapsing: 7–10 s each before it gives up)
         // fails there instead of crawling on: on a 24 × 24 slice every fate is the one without
         // the limit (409 converged, 167 fell), in 7 s instead of 531 s on 2 cores.
-        let mut sim = crate::dynamics::SimOptions::with_tol(CONTROLLED_WALK_TOL);
+        let mut sim = crate::dynamics::SimOptions::with_tol(self.tol);
         sim.max_steps = BASIN_MAX_STEPS;
         let (x, _) = self
             .cycle
@@ -381,6 +384,10 @@ impl crate::seam::Returns for PlannedReturns {
             )
             .ok()?;
         Some(self.section.coords(&x).as_slice().to_vec())
+    }
+
+    fn set_tol(&mut self, tol: f64) {
+        self.tol = tol;
     }
 
     fn words(&self) -> crate::methods::basin::FateWords {
