@@ -45,9 +45,11 @@ class Scenario:
         steps: int,
         perturb: Optional[Mapping[str, float]] = None,
         tol: Optional[float] = None,
+        dt: Optional[float] = None,
     ) -> Walk:
         """Walks the return map from the cycle's point plus offsets by coordinate name, each
-        return integrated to `tol` (the system's own without)."""
+        return integrated to `tol` (the system's own without); the motion between the points
+        is sampled at the integrator's steps, or every `dt` s."""
     def sweep(self, name: str, values: Union[Sequence[float], npt.NDArray[np.float64]]) -> Sweep:
         """Follows the cycle over the named number `name` taking `values`."""
     def basin(
@@ -114,8 +116,22 @@ class Walk:
     @property
     def failed_at(self) -> Optional[int]:
         """The return (1-based) whose start failed, or None."""
-    def to_csv(self, path: Union[str, PathLike[str]]) -> None:
-        """Writes the walk as CSV, whole or not at all."""
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """The motion's sample times from the walk's start, s (each event twice)."""
+    @property
+    def x(self) -> npt.NDArray[np.float64]:
+        """The system's state at those times, one row each (columns: `state_names`)."""
+    @property
+    def state_names(self) -> list[str]: ...
+    @property
+    def events(self) -> npt.NDArray[np.float64]:
+        """The events' times from the walk's start, s."""
+    @property
+    def event_names(self) -> list[str]: ...
+    def to_csv(self, path: Union[str, PathLike[str]], motion: bool = False) -> None:
+        """Writes the walk as CSV (a row per return, or per sample of the motion), whole or
+        not at all."""
     def __len__(self) -> int: ...
 
 class Sweep:

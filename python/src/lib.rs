@@ -20,7 +20,7 @@ use pyo3::types::PyDict;
 
 use orbitscope::methods::basin::{Fate, SliceFates, classify_rows};
 use orbitscope::param_sweep::{ParamRange, ParamSweep, sweep_until};
-use orbitscope::seam::cycle::{ReturnWalk, offset_start, walk};
+use orbitscope::seam::cycle::{ReturnWalk, TracedWalk, offset_start, walk, walk_traced};
 use orbitscope::seam::{Cycle as CoreCycle, LoadedScenario, Returns};
 use orbitscope::verbs::basin::{classify_offset, returns_slice};
 
@@ -302,16 +302,24 @@ impl Scenario {
     /// Walks the return map `steps` times from the cycle's point on its section plus
     /// `perturb` (offsets by the section's coordinate names, e.g. {"dq1": 0.05}); a start that
     /// fails (a fall) ends the walk early (`failed_at`). Each return is integrated to `tol`
-    /// (relative and absolute; the system's own, what its basin uses, without).
-    #[pyo3(signature = (steps, perturb = None, tol = None))]
+    /// (relative and absolute; the system's own, what its basin uses, without). The motion
+    /// between the points (`t`, `x`, `events`) is sampled at the integrator's steps, or every
+    /// `dt` seconds from each return's start (the integrator's dense output: the same walk).
+    #[pyo3(signature = (steps, perturb = None, tol = None, dt = None))]
     fn simulate(
         &self,
         py: Python<'_>,
         steps: usize,
         perturb: Option<&Bound<'_, PyDict>>,
         tol: Option<f64>,
+        dt: Option<f64>,
     ) -> PyResult<Walk> {
         let tol = tol.map(check_tol).transpose().map_err(error)?;
+        if let Some(dt) = dt
+            && !(dt.is_finite() && (1e-6..=10.0).contains(&dt))
+        {
+            return Err(error(format!("dt must be in [1e-6, 10] s, got {dt}")));
+        }
         if !(1..=orbitscope::verbs::MAX_STEPS as usize).contains(&steps) {
             return Err(error(format!(
                 "steps must be 1..={}, got {steps}",
@@ -335,11 +343,15 @@ impl Scenario {
                 r.set_tol(tol);
             }
             let z0 = offset_start(&*r, "perturb", &offsets)?;
-            let w = walk(&*r, z0, steps, stop);
+            let (w, motion) = match walk_traced(&*r, z0.clone(), steps, dt, stop) {
+                Some(m) => (m.walk.clone(), Some(m)),
+                None => (walk(&*r, z0, steps, stop), None),
+            };
             Ok(Walk {
                 coords: r.coords(),
                 fixed_point: r.fixed_point(),
                 w,
+                motion,
             })
         })
     }
@@ -614,6 +626,17 @@ struct Walk {
     coords: Vec<String>,
     fixed_point: Vec<f64>,
     w: ReturnWalk,
+    /// The motion between the points, where the system traces its returns.
+    motion: Option<TracedWalk>,
+}
+
+impl Walk {
+    /// The motion, or why there is none.
+    fn motion(&self) -> PyResult<&TracedWalk> {
+        self.motion.as_ref().ok_or_else(|| {
+            error("this system gives the points of its returns only, not the motion between them (the planned compass walks its arcs under their own controllers)")
+        })
+    }
 }
 
 #[pymethods]
@@ -652,12 +675,56 @@ impl Walk {
         self.w.failed_at
     }
 
-    /// Writes the walk as CSV (step, the coordinates, distance), whole or not at all.
-    fn to_csv(&self, path: std::path::PathBuf) -> PyResult<()> {
+    /// The times of the motion's samples from the walk's start, s: every accepted step of
+    /// the integrator, and each event twice (before and after its reset).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(self.motion()?.t_s.clone().into_pyarray(py))
+    }
+
+    /// The system's state at those times, one row each (columns: `state_names`).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = self.motion()?;
+        let n = m.state_names.len();
+        let flat: Vec<f64> = m.x.iter().flatten().copied().collect();
+        Array2::from_shape_vec((m.x.len(), n), flat)
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| error(format!("internal error: a state of another size ({e})")))
+    }
+
+    /// The names of the state's columns in `x`.
+    #[getter]
+    fn state_names(&self) -> PyResult<Vec<String>> {
+        Ok(self.motion()?.state_names.clone())
+    }
+
+    /// The times of the events (impacts, resets, strikes) from the walk's start, s.
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t: Vec<f64> = self.motion()?.events.iter().map(|e| e.0).collect();
+        Ok(t.into_pyarray(py))
+    }
+
+    /// The events' names, in `events`' order.
+    #[getter]
+    fn event_names(&self) -> PyResult<Vec<String>> {
+        Ok(self.motion()?.events.iter().map(|e| e.1.clone()).collect())
+    }
+
+    /// Writes the walk as CSV, whole or not at all: one row per return (step, the section's
+    /// coordinates, distance), or with `motion=True` one row per sample of the motion (t_s,
+    /// the state, event: 1 on an event's two samples).
+    #[pyo3(signature = (path, motion = false))]
+    fn to_csv(&self, path: std::path::PathBuf, motion: bool) -> PyResult<()> {
+        let m = if motion { Some(self.motion()?) } else { None };
         orbitscope::output::check_writable([path.as_path()])
             .map_err(|e| error(format!("{e:#}")))?;
-        orbitscope::verbs::generic::write_walk_csv(&path, &self.coords, &self.w)
-            .map_err(|e| error(format!("{e:#}")))
+        match m {
+            Some(m) => orbitscope::verbs::generic::write_motion_csv(&path, m),
+            None => orbitscope::verbs::generic::write_walk_csv(&path, &self.coords, &self.w),
+        }
+        .map_err(|e| error(format!("{e:#}")))
     }
 
     fn __len__(&self) -> usize {

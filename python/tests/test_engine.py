@@ -351,4 +351,41 @@ def test_the_api_guide_runs_as_shown(tmp_path, monkeypatch):
             exec(code, env)
     assert env["c"].period_s == pytest.approx(0.732414844429073, abs=1e-15)
     assert env["w"].z.shape == (21, 3) and env["b"].fates.shape == (64, 64)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["frame.png", "walk.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frame.png", "motion.csv", "walk.csv"]
+
+
+@pytest.mark.parametrize("name", [n for n in BUILTINS if n not in ("toy", "compass-planned", "compass-limping")])
+def test_a_walk_gives_the_motion_between_its_points(name, tmp_path):
+    s = ob.load(name)
+    w = s.simulate(4)
+    n = len(w.state_names)
+    assert w.x.shape == (len(w.t), n) and w.x.dtype == np.float64 and n >= 2
+    assert w.t[0] == 0.0 and np.all(np.diff(w.t) >= 0)
+    assert len(w.events) >= 4 and w.events[-1] == w.t[-1] and len(w.event_names) == len(w.events)
+    # The start of the motion is the cycle's start (x0 names the same state).
+    c = s.cycle()
+    if w.state_names == c.names:
+        assert np.allclose(w.x[0], c.x0, rtol=0, atol=1e-9)
+    # Sampled on a grid: the same walk, dt apart between events.
+    g = s.simulate(4, dt=0.005)
+    assert np.array_equal(g.z, w.z)
+    at_event = np.isin(g.t, g.events)
+    inner = ~(at_event[1:] | at_event[:-1])
+    assert inner.sum() > 100 and np.allclose(np.diff(g.t)[inner], 0.005, rtol=0, atol=1e-9)
+    assert len(g.t) > len(w.t)
+    path = tmp_path / "motion.csv"
+    g.to_csv(path, motion=True)
+    rows = path.read_text().splitlines()
+    assert rows[0] == ",".join(["t_s", *g.state_names, "event"]) and len(rows) == len(g.t) + 1
+    assert sum(float(r.rsplit(",", 1)[1]) == 1.0 for r in rows[1:]) == 2 * len(g.events)
+
+
+def test_the_planned_compass_says_it_gives_its_points_only():
+    w = ob.load("compass-planned").simulate(2)
+    assert w.z.shape == (3, 3)
+    with pytest.raises(ob.OrbitscopeError, match="points of its returns only"):
+        w.t
+    with pytest.raises(ob.OrbitscopeError, match="points of its returns only"):
+        w.to_csv("never-written.csv", motion=True)
+    with pytest.raises(ob.OrbitscopeError, match="dt"):
+        ob.load("compass").simulate(2, dt=0)

@@ -314,6 +314,17 @@ pub struct HybridSim<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: 
     last_event_t_s: f64,
     short_events: u32,
     events: u64,
+    /// Samples of the dense output on a uniform grid, when asked for ([`Self::sample_every`]).
+    grid: Option<Grid<S>>,
+}
+
+/// Samples of a simulation's dense output at t0 + k·dt.
+struct Grid<S> {
+    t0_s: f64,
+    dt_s: f64,
+    /// The next sample's index k.
+    next: u64,
+    samples: Vec<(f64, S)>,
 }
 
 impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim<'a, H, S, N> {
@@ -336,6 +347,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
             last_event_t_s: f64::NEG_INFINITY,
             short_events: 0,
             events: 0,
+            grid: None,
         };
         sim.arm_all();
         // A start within `event_tol` of a guard that flows into its firing side is a crossing
@@ -480,6 +492,42 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         self.integ.t_old()
     }
 
+    /// From now on, samples the dense output at t + k·`dt_s` (k ≥ 1) as the steps pass them —
+    /// before each event up to (not at) its time — for [`Self::take_samples`]. The steps
+    /// themselves are unchanged (the dense output is the step's own interpolant).
+    pub fn sample_every(&mut self, dt_s: f64) {
+        self.grid = Some(Grid {
+            t0_s: self.integ.t(),
+            dt_s,
+            next: 1,
+            samples: Vec::new(),
+        });
+    }
+
+    /// The grid's samples taken since the last call (time, state), in order.
+    pub fn take_samples(&mut self) -> Vec<(f64, S)> {
+        self.grid
+            .as_mut()
+            .map_or_else(Vec::new, |g| std::mem::take(&mut g.samples))
+    }
+
+    /// Samples the grid's points in the last step up to `t_hi_s` (with it when `inclusive`).
+    fn sample_grid(&mut self, t_hi_s: f64, inclusive: bool) {
+        let Some(mut g) = self.grid.take() else {
+            return;
+        };
+        loop {
+            let t = g.t0_s + g.next as f64 * g.dt_s;
+            if !(t < t_hi_s || (inclusive && t == t_hi_s)) {
+                break;
+            }
+            let x = self.dense(t);
+            g.samples.push((t, x));
+            g.next += 1;
+        }
+        self.grid = Some(g);
+    }
+
     /// Takes one step, stopping at the first enabled guard crossing or at `t_end_s`.
     pub fn step(&mut self, t_end_s: f64) -> Result<StepOutcome<S>, SimError> {
         if self.integ.t() >= t_end_s {
@@ -584,6 +632,12 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         }
         self.h_prev = h_end;
         self.hdot_prev = hdot_end;
+        if self.grid.is_some() {
+            match first {
+                Some((t_ev, _)) => self.sample_grid(t_ev, false),
+                None => self.sample_grid(t_new, true),
+            }
+        }
         let Some((t_ev, i)) = first else {
             return Ok(if t_new >= t_end_s {
                 StepOutcome::EndTime

@@ -176,3 +176,107 @@ pub fn spectrum_distance(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
     }
     worst
 }
+
+/// A stretch of a hybrid motion as its samples: the state after every accepted step of the
+/// integrator (or on a uniform grid of the dense output) and on both sides of every event,
+/// from t = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Traced<const N: usize> {
+    /// The samples' times, s (an event's time twice: before and after its reset).
+    pub t_s: Vec<f64>,
+    /// The samples.
+    pub x: Vec<SVector<f64, N>>,
+    /// Every event on the way: its time and its guard (the last one ends the stretch).
+    pub events: Vec<(f64, usize)>,
+    /// The state just after the event that ended the stretch; `None` when it failed.
+    pub end: Option<SVector<f64, N>>,
+    /// Why it failed (a terminal guard, a guard out of turn, no event in time, the
+    /// integrator), if it did.
+    pub failure: Option<String>,
+}
+
+/// Simulates `sys` from `x0` at t = 0 with `sim`, sampling as [`Traced`] says, until an event
+/// that `rule(k, guard)` (the k-th event of the stretch, 0-based) ends (`Some(true)`) or fails
+/// (`Some(false)`); an event it passes (`None`) continues the stretch, up to `max_events`
+/// events in all, each within `window_s` of the last. With `sample_dt_s` the samples between
+/// events are the dense output's at every multiple of it instead of the integrator's steps.
+/// The integration is the one [`HybridSim::advance`] does from each event to the next, so the
+/// end equals the state a return map built on `advance` reaches.
+#[allow(clippy::too_many_arguments)]
+pub fn trace<H, const N: usize>(
+    sys: &H,
+    x0: SVector<f64, N>,
+    sim: crate::dynamics::SimOptions,
+    window_s: f64,
+    max_events: usize,
+    sample_dt_s: Option<f64>,
+    mut rule: impl FnMut(usize, usize) -> Option<bool>,
+) -> Traced<N>
+where
+    H: HybridSystem<N> + ?Sized,
+{
+    use crate::dynamics::StepOutcome;
+    let mut out = Traced {
+        t_s: vec![0.0],
+        x: vec![x0],
+        events: Vec::new(),
+        end: None,
+        failure: None,
+    };
+    let mut run = match HybridSim::new(sys, 0.0, x0, sim) {
+        Ok(run) => run,
+        Err(e) => {
+            out.failure = Some(e.to_string());
+            return out;
+        }
+    };
+    if let Some(dt) = sample_dt_s {
+        run.sample_every(dt);
+    }
+    let mut t_last = 0.0;
+    loop {
+        let stepped = run.step(t_last + window_s);
+        for (t, x) in run.take_samples() {
+            out.t_s.push(t);
+            out.x.push(x);
+        }
+        match stepped {
+            Ok(StepOutcome::InternalStep) => {
+                if sample_dt_s.is_none() {
+                    out.t_s.push(run.t());
+                    out.x.push(*run.state());
+                }
+            }
+            Ok(StepOutcome::Event(ev)) => {
+                let k = out.events.len();
+                out.events.push((ev.t_s, ev.guard));
+                out.t_s.extend([ev.t_s, ev.t_s]);
+                out.x.extend([ev.pre, ev.post]);
+                let name = sys.guards().get(ev.guard).map_or("an event", |g| g.name);
+                match rule(k, ev.guard) {
+                    Some(true) => {
+                        out.end = Some(ev.post);
+                        return out;
+                    }
+                    Some(false) => {
+                        out.failure = Some(format!("{name} at t = {:.4} s", ev.t_s));
+                        return out;
+                    }
+                    None if k + 1 >= max_events => {
+                        out.failure = Some(format!("{} events without the return's end", k + 1));
+                        return out;
+                    }
+                    None => t_last = ev.t_s,
+                }
+            }
+            Ok(StepOutcome::EndTime) => {
+                out.failure = Some(format!("no event within {window_s} s"));
+                return out;
+            }
+            Err(e) => {
+                out.failure = Some(e.to_string());
+                return out;
+            }
+        }
+    }
+}

@@ -200,6 +200,28 @@ pub trait Returns: Sync {
         let _ = (z0, max_returns);
         None
     }
+    /// The names of the system's state, the columns of a [`Trace`]'s rows (none where the
+    /// system traces no return).
+    fn state_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// One return from `z` traced: the state over time (at the integrator's steps, or every
+    /// `sample_dt_s` from the return's start) and the events on the way, ending where
+    /// [`Returns::step`] does; `None` (the default) where the system gives the points of its
+    /// returns only.
+    fn trace(&self, z: &[f64], sample_dt_s: Option<f64>) -> Option<Trace> {
+        let _ = (z, sample_dt_s);
+        None
+    }
+}
+
+/// |a − b|.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// A walk of a return map from a start: every return's point and its distance to the cycle.
@@ -260,13 +282,7 @@ pub fn walk(
     stop: &std::sync::atomic::AtomicBool,
 ) -> ReturnWalk {
     let z_star = returns.fixed_point();
-    let dist = |z: &[f64]| {
-        z.iter()
-            .zip(&z_star)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
+    let dist = |z: &[f64]| distance(z, &z_star);
     let mut w = ReturnWalk {
         distances: vec![dist(&z0)],
         z: vec![z0],
@@ -286,4 +302,105 @@ pub fn walk(
         w.z.push(next);
     }
     w
+}
+
+/// One return traced in plain numbers: the system's state over time, what [`Returns::trace`]
+/// gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// The samples' times from the return's start, s (an event's twice: before and after).
+    pub t_s: Vec<f64>,
+    /// The states (as [`Returns::state_names`] names them), one per time.
+    pub x: Vec<Vec<f64>>,
+    /// The events on the way: time and name (the last one ends the return).
+    pub events: Vec<(f64, String)>,
+    /// The next return's point on the section ([`Returns::step`]'s); `None` when it failed.
+    pub next: Option<Vec<f64>>,
+}
+
+impl Trace {
+    /// The plain trace of `traced` (guard names from `guards`), ending on the section point
+    /// `next` (`None`: failed).
+    pub fn of<const N: usize>(
+        traced: crate::methods::poincare::Traced<N>,
+        guards: &[crate::dynamics::GuardInfo],
+        next: Option<Vec<f64>>,
+    ) -> Self {
+        Self {
+            t_s: traced.t_s,
+            x: traced.x.iter().map(|x| x.as_slice().to_vec()).collect(),
+            events: traced
+                .events
+                .iter()
+                .map(|&(t, g)| (t, guards.get(g).map_or("event", |g| g.name).to_string()))
+                .collect(),
+            next,
+        }
+    }
+}
+
+/// A walk of a return map with the motion between its points: [`walk`]'s points and the
+/// state over time, every return's trace one after the other on one clock.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TracedWalk {
+    /// The points.
+    pub walk: ReturnWalk,
+    /// The state's names ([`Returns::state_names`]).
+    pub state_names: Vec<String>,
+    /// The samples' times from the walk's start, s.
+    pub t_s: Vec<f64>,
+    /// The states.
+    pub x: Vec<Vec<f64>>,
+    /// Every event: time from the walk's start and name.
+    pub events: Vec<(f64, String)>,
+}
+
+/// [`walk`] with the motion: each return traced ([`Returns::trace`], sampled every
+/// `sample_dt_s` from its start, or at the integrator's steps), its end the walk's next point;
+/// `None` where the system traces no return.
+pub fn walk_traced(
+    returns: &dyn Returns,
+    z0: Vec<f64>,
+    steps: usize,
+    sample_dt_s: Option<f64>,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Option<TracedWalk> {
+    let z_star = returns.fixed_point();
+    let dist = |z: &[f64]| distance(z, &z_star);
+    let mut out = TracedWalk {
+        walk: ReturnWalk {
+            distances: vec![dist(&z0)],
+            z: vec![z0],
+            failed_at: None,
+            stopped: false,
+        },
+        state_names: returns.state_names(),
+        t_s: Vec::new(),
+        x: Vec::new(),
+        events: Vec::new(),
+    };
+    let mut clock_s = 0.0;
+    for k in 1..=steps {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            out.walk.stopped = true;
+            break;
+        }
+        let z = out.walk.z.last()?;
+        let tr = returns.trace(z, sample_dt_s)?;
+        // A return's start is the last one's end: kept once.
+        let skip = usize::from(k > 1);
+        out.t_s
+            .extend(tr.t_s.iter().skip(skip).map(|t| clock_s + t));
+        out.x.extend(tr.x.into_iter().skip(skip));
+        out.events
+            .extend(tr.events.into_iter().map(|(t, n)| (clock_s + t, n)));
+        clock_s = out.t_s.last().copied().unwrap_or(clock_s);
+        let Some(next) = tr.next else {
+            out.walk.failed_at = Some(k);
+            break;
+        };
+        out.walk.distances.push(dist(&next));
+        out.walk.z.push(next);
+    }
+    Some(out)
 }

@@ -274,3 +274,27 @@ pub fn write_walk_csv(path: &std::path::Path, coords: &[String], w: &ReturnWalk)
     t.finish()?.commit()?;
     Ok(())
 }
+
+/// Writes a traced walk's motion as CSV, whole or not at all: `t_s`, the state's columns, and
+/// `event` (1 on the two samples of each event — before and after its reset — else 0).
+pub fn write_motion_csv(path: &std::path::Path, w: &crate::seam::cycle::TracedWalk) -> Result<()> {
+    let mut cols = vec!["t_s".to_string()];
+    cols.extend(w.state_names.iter().cloned());
+    cols.push("event".into());
+    let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut t = crate::table::CsvTable::new(crate::output::OutFile::create(path)?, &cols)?;
+    let mut events = w.events.iter().map(|e| e.0).peekable();
+    for (k, (t_s, x)) in w.t_s.iter().zip(&w.x).enumerate() {
+        // An event's two samples share its time; the second is the last of its pair.
+        let at_event = events.peek() == Some(t_s);
+        if at_event && w.t_s.get(k + 1) != Some(t_s) {
+            events.next();
+        }
+        let mut row = vec![*t_s];
+        row.extend(x);
+        row.push(f64::from(u8::from(at_event)));
+        t.row(row)?;
+    }
+    t.finish()?.commit()?;
+    Ok(())
+}

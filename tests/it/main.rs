@@ -42,6 +42,7 @@ mod switching;
 mod torso_biped;
 mod tour;
 mod toy_app;
+mod traced_returns;
 mod transverse;
 mod trust;
 mod ui;

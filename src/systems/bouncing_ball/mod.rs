@@ -280,6 +280,27 @@ impl Returns for BallReturns {
     fn set_tol(&mut self, tol: f64) {
         self.tol = tol;
     }
+    fn state_names(&self) -> Vec<String> {
+        ["y_m", "v_m_s", "phase_rad"].map(String::from).to_vec()
+    }
+    /// The flight traced as [`Returns::step`] walks it (a chattering one fails alike).
+    fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
+        use crate::dynamics::HybridSystem;
+        use crate::methods::poincare::Section;
+        let p = self.params;
+        let (sys, section) = (BallSystem { params: p }, AfterImpact { params: p });
+        let x0 = section.lift(&Vector2::new(*z.first()?, *z.get(1)?));
+        let o = return_options(&p);
+        let sim = SimOptions::with_tol(self.tol);
+        let traced =
+            crate::methods::poincare::trace(&sys, x0, sim, o.max_time_s, 1, dt, |_, _| Some(true));
+        let flight_s = traced.events.last().map_or(0.0, |e| e.0);
+        let next = traced
+            .end
+            .filter(|_| flight_s > 1e-3 / p.frequency_hz)
+            .map(|x| section.coords(&x).as_slice().to_vec());
+        Some(crate::seam::cycle::Trace::of(traced, sys.guards(), next))
+    }
     fn words(&self) -> crate::methods::basin::FateWords {
         crate::methods::basin::FateWords {
             caught: "converged",

@@ -288,6 +288,9 @@ impl CompassReturns {
     }
 }
 
+/// The walker's state (q1, q̇1, q2, q̇2), named as its cycle's start.
+pub const STATE_NAMES: [&str; 4] = ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"];
+
 impl crate::seam::Returns for CompassReturns {
     fn coords(&self) -> Vec<String> {
         crate::systems::compass::gait::SECTION_NAMES
@@ -325,6 +328,38 @@ impl crate::seam::Returns for CompassReturns {
     }
     fn set_tol(&mut self, tol: f64) {
         self.tol = tol;
+    }
+    fn state_names(&self) -> Vec<String> {
+        STATE_NAMES.map(String::from).to_vec()
+    }
+    /// The step traced as [`Self::step`] walks it (the first event ends it).
+    fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
+        use crate::dynamics::HybridSystem;
+        use crate::methods::poincare::{Section, trace};
+        let section = GammaPlus {
+            slope_rad: self.model.slope_rad(),
+        };
+        let x0 = section.lift(&SectionPoint::from_column_slice(z));
+        let o = step_options();
+        let sim = SimOptions::with_tol(self.tol);
+        let ends = |_: usize, _: usize| Some(true);
+        let traced = match &self.controller {
+            Some(d) => {
+                let fb = super::lqr::TransverseFeedback::new(d, true);
+                let cl = crate::dynamics::control::ClosedLoop {
+                    plant: &self.model,
+                    feedback: &fb,
+                };
+                trace(&cl, x0, sim, o.max_time_s, 1, dt, ends)
+            }
+            None => trace(&self.model, x0, sim, o.max_time_s, 1, dt, ends),
+        };
+        let next = traced.end.map(|x| section.coords(&x).as_slice().to_vec());
+        Some(crate::seam::cycle::Trace::of(
+            traced,
+            self.model.guards(),
+            next,
+        ))
     }
     fn words(&self) -> crate::methods::basin::FateWords {
         FATE_WORDS

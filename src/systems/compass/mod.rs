@@ -153,7 +153,7 @@ fn cycle(c: &CompassConfig, controlled: bool) -> Result<Cycle, String> {
             Route::Variational,
         )
     };
-    let names = ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"];
+    let names = basin::STATE_NAMES;
     Ok(crate::seam::Cycle {
         period_s: gait.period_s,
         start: names

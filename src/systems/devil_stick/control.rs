@@ -1078,6 +1078,31 @@ pub fn return_from(
         .map(|r| r.z)
 }
 
+/// One return from `z` traced as [`return_from`] walks it: the stick's state over time and
+/// the contact reset that ends it.
+pub fn trace_from(
+    ctrl: &StickController,
+    mode: StickMode,
+    z: &SVector<f64, 5>,
+    tol: f64,
+    dt: Option<f64>,
+) -> crate::seam::cycle::Trace {
+    let fb = StickFeedback::new(ctrl, mode);
+    let cl = closed_loop_of(ctrl, &fb);
+    let o = return_options(ctrl, tol);
+    let traced = crate::methods::poincare::trace(
+        &cl,
+        PhiZero.lift(z),
+        o.sim,
+        o.max_time_s,
+        1,
+        dt,
+        |_, _| Some(true),
+    );
+    let next = traced.end.map(|x| PhiZero.coords(&x).as_slice().to_vec());
+    crate::seam::cycle::Trace::of(traced, cl.guards(), next)
+}
+
 /// The closed loop's return map on φ = 0 at the cycle and its multipliers by two routes.
 pub fn closed_loop_return(ctrl: &StickController) -> Result<ClosedLoopReturn, StickControlError> {
     let fb = StickFeedback::new(ctrl, StickMode::Controlled);

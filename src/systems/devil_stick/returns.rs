@@ -73,6 +73,18 @@ impl crate::seam::Returns for StickReturns {
     fn set_tol(&mut self, tol: f64) {
         self.tol = tol;
     }
+    fn state_names(&self) -> Vec<String> {
+        super::frame::SAMPLE_COLUMNS[1..7]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+    fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
+        (z.len() == 5).then(|| {
+            let z = SVector::<f64, 5>::from_column_slice(z);
+            super::control::trace_from(&self.ctrl, self.mode, &z, self.tol, dt)
+        })
+    }
     fn words(&self) -> crate::methods::basin::FateWords {
         FATE_WORDS
     }

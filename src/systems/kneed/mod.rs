@@ -285,6 +285,34 @@ impl Returns for KneedReturns {
         self.tol = tol;
     }
 
+    fn state_names(&self) -> Vec<String> {
+        model::STATE_NAMES.map(String::from).to_vec()
+    }
+
+    /// The stride traced as [`Returns::step`] walks it: the knee strike within 10 s, then the
+    /// heel strike within 10 s of it; any other event first fails.
+    fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
+        use crate::dynamics::HybridSystem;
+        let x0 = self
+            .walker
+            .lift(&nalgebra::Vector3::from_column_slice(z.get(..3)?));
+        let opts = crate::dynamics::SimOptions::with_tol(self.tol);
+        let rule = |k: usize, guard: usize| match (k, guard) {
+            (0, model::KNEE_STRIKE) => None,
+            (1, model::HEEL_STRIKE) => Some(true),
+            _ => Some(false),
+        };
+        let traced = crate::methods::poincare::trace(&self.walker, x0, opts, 10.0, 2, dt, rule);
+        let next = traced
+            .end
+            .map(|x| self.walker.coords(&x).as_slice().to_vec());
+        Some(crate::seam::cycle::Trace::of(
+            traced,
+            self.walker.guards(),
+            next,
+        ))
+    }
+
     fn words(&self) -> crate::methods::basin::FateWords {
         FATE_WORDS
     }

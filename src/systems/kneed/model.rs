@@ -43,6 +43,17 @@ use crate::systems::linkage::model::{LinkSpec, Linkage, LinkageModel, solve};
 /// The state: (q0, q̇0, q1, q̇1, q2, q̇2, mode).
 pub type KneedState = SVector<f64, 7>;
 
+/// The state's names (the mode: 0 while the knee swings free, 1 once it is locked).
+pub const STATE_NAMES: [&str; 7] = [
+    "q0_rad",
+    "dq0_rad_s",
+    "q1_rad",
+    "dq1_rad_s",
+    "q2_rad",
+    "dq2_rad_s",
+    "mode",
+];
+
 /// Index of the knee-strike guard.
 pub const KNEE_STRIKE: usize = 0;
 /// Index of the fall guard (the hip reaches the slope).

@@ -45,6 +45,17 @@ fn options(period_s: f64, tol: f64) -> ReturnOptions {
     }
 }
 
+/// The state of the section point `z` (`None`: not one of `M` coordinates).
+fn lift_point<const N: usize, const S: usize, const M: usize>(
+    section: &PostStrike<N>,
+    z: &[f64],
+) -> Option<SVector<f64, S>>
+where
+    PostStrike<N>: Section<S, M>,
+{
+    (z.len() == M).then(|| section.lift(&SVector::<f64, M>::from_column_slice(z)))
+}
+
 /// The next gait strike's point on `section` from its point `z` (up to ten other strikes
 /// passed on the way); `None` on a fall, no strike in time, or a failed integration.
 fn next_strike<H, const N: usize, const S: usize, const M: usize>(
@@ -57,10 +68,7 @@ where
     H: HybridSystem<S> + ?Sized,
     PostStrike<N>: Section<S, M>,
 {
-    if z.len() != M {
-        return None;
-    }
-    let x0 = section.lift(&SVector::<f64, M>::from_column_slice(z));
+    let x0 = lift_point::<N, S, M>(section, z)?;
     let mut sim = HybridSim::new(sys, 0.0, x0, opts.sim).ok()?;
     let mut t_last = 0.0;
     for _ in 0..10 {
@@ -78,6 +86,33 @@ where
         }
     }
     None
+}
+
+/// One return from `z` traced as [`next_strike`] walks it.
+fn trace_strike<H, const N: usize, const S: usize, const M: usize>(
+    sys: &H,
+    section: &PostStrike<N>,
+    z: &[f64],
+    opts: &ReturnOptions,
+    dt: Option<f64>,
+) -> Option<crate::seam::cycle::Trace>
+where
+    H: HybridSystem<S> + ?Sized,
+    PostStrike<N>: Section<S, M>,
+{
+    let x0 = lift_point::<N, S, M>(section, z)?;
+    let rule = |_: usize, guard: usize| match guard {
+        FOOT_STRIKE => Some(true),
+        FALL => Some(false),
+        _ => None,
+    };
+    let traced = crate::methods::poincare::trace(sys, x0, opts.sim, opts.max_time_s, 10, dt, rule);
+    let next = traced
+        .end
+        .map(|x| section.coords(&x))
+        .filter(|z| z.iter().all(|v| v.is_finite()))
+        .map(|z| z.as_slice().to_vec());
+    Some(crate::seam::cycle::Trace::of(traced, sys.guards(), next))
 }
 
 /// The passive gait's return map of a linkage with `N` links (state `S`, section `M`).
@@ -131,6 +166,13 @@ where
             z,
             &options(self.period_s, self.tol),
         )
+    }
+    fn state_names(&self) -> Vec<String> {
+        super::cycle::state_names(N)
+    }
+    fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
+        let opts = options(self.period_s, self.tol);
+        trace_strike::<_, N, S, M>(&self.sys, &self.section, z, &opts, dt)
     }
     fn set_tol(&mut self, tol: f64) {
         self.tol = tol;
@@ -226,6 +268,18 @@ impl Returns for PlannedReturns {
             z,
             &options(self.design.gait.period_s, self.tol),
         )
+    }
+    fn state_names(&self) -> Vec<String> {
+        super::cycle::state_names(super::vhc::LINKS)
+    }
+    fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
+        let fb = super::stabilize::Stabilizer::lqr(&self.design);
+        let cl = ClosedLoop {
+            plant: self.design.transverse.system(),
+            feedback: &fb,
+        };
+        let opts = options(self.design.gait.period_s, self.tol);
+        trace_strike::<_, 3, 6, 5>(&cl, &self.section, z, &opts, dt)
     }
     fn set_tol(&mut self, tol: f64) {
         self.tol = tol;

@@ -295,7 +295,7 @@ pub fn cycle(config: &PlannedConfig, jumps: usize) -> Result<crate::seam::Cycle,
     multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
     Ok(crate::seam::Cycle {
         period_s: cycle.simulated_period_s,
-        start: ["q1_rad", "dq1_rad_s", "q2_rad", "dq2_rad_s"]
+        start: crate::systems::compass::basin::STATE_NAMES
             .iter()
             .zip(cycle.arcs[0].start_state)
             .map(|(n, v)| (n.to_string(), v))
