@@ -8,6 +8,8 @@ Every registered system and every scenario file is reached the same way::
     w = s.simulate(steps=20, perturb={"dq1": 0.05})
     sw = s.sweep("walker.slope_rad", numpy.linspace(0.01, 0.1, 50))
     b = s.basin(grid=64, max_steps=50)
+    lin = c.transverse()                # tau, A, B, L, A0: the hybrid transverse linearization
+    ctl = s.lqr(q=[1, 10, 1], r=[0.1])  # K(τ), P(τ), closed-loop multipliers, rho
     img = ob.render(s, time_s=2.3, size=(1280, 720), view="phase")   # (H, W, 4) uint8
 
 Errors raise :class:`OrbitscopeError` (a :class:`ValueError`) with the command line's
@@ -23,9 +25,11 @@ from . import _native
 from ._native import (
     Basin,
     Cycle,
+    Lqr,
     OrbitscopeError,
     Scenario,
     Sweep,
+    Transverse,
     Walk,
     __version__,
     load,
@@ -35,9 +39,11 @@ from ._native import (
 __all__ = [
     "Basin",
     "Cycle",
+    "Lqr",
     "OrbitscopeError",
     "Scenario",
     "Sweep",
+    "Transverse",
     "Walk",
     "__version__",
     "Image",

@@ -40,6 +40,11 @@ class Scenario:
         """This scenario with some named numbers set; an unknown name or a refused value raises."""
     def cycle(self) -> Cycle:
         """Its periodic cycle, found by the system's own method."""
+    def lqr(
+        self, q: Optional[Sequence[float]] = None, r: Optional[Sequence[float]] = None
+    ) -> Lqr:
+        """The hybrid transverse LQR on the cycle: diag Q (also at the jump) and diag R, the
+        scenario's own where not given."""
     def simulate(
         self,
         steps: int,
@@ -88,6 +93,8 @@ class Cycle:
         `jacobian()`)."""
     def jacobian(self, h_rel: float = 1e-5, tol: float = 1e-12) -> npt.NDArray[np.float64]:
         """The return map's Jacobian at z* on the section's coordinates, by central differences."""
+    def transverse(self) -> Transverse:
+        """The cycle's hybrid transverse linearization."""
     @property
     def physical(self) -> Optional[bool]:
         """Whether the contact can carry the cycle out (None: not checked)."""
@@ -162,6 +169,70 @@ class Sweep:
     def to_json(self) -> str:
         """The sweep as `orbitscope sweep --param … --json`."""
     def __len__(self) -> int: ...
+
+class Transverse:
+    """A cycle's hybrid transverse linearization: d/dτ x⊥ = A x⊥ + B u, x⊥(0+) = L x⊥(T−)."""
+
+    @property
+    def coords(self) -> list[str]:
+        """x⊥'s coordinates with their units."""
+    @property
+    def inputs(self) -> list[str]:
+        """u's inputs with their units (none for a passive walker)."""
+    @property
+    def tau(self) -> npt.NDArray[np.float64]:
+        """The samples' times on [0, T], s."""
+    @property
+    def A(self) -> npt.NDArray[np.float64]:
+        """A(τ), (k, n, n)."""
+    @property
+    def B(self) -> npt.NDArray[np.float64]:
+        """B(τ), (k, n, m)."""
+    @property
+    def L(self) -> npt.NDArray[np.float64]:
+        """The jump, (n, n)."""
+    @property
+    def A0(self) -> npt.NDArray[np.float64]:
+        """The open loop's monodromy L Φ⊥(T)."""
+    @property
+    def multipliers(self) -> npt.NDArray[np.complex128]:
+        """A0's eigenvalues by decreasing modulus."""
+    def to_json(self) -> str:
+        """As JSON."""
+
+class Lqr:
+    """The hybrid transverse LQR on a cycle: u = −K(τ) x⊥, K = R⁻¹ Bᵀ P."""
+
+    @property
+    def coords(self) -> list[str]: ...
+    @property
+    def inputs(self) -> list[str]: ...
+    @property
+    def Q(self) -> npt.NDArray[np.float64]:
+        """diag Q used (also at the jump)."""
+    @property
+    def R(self) -> npt.NDArray[np.float64]:
+        """diag R used."""
+    @property
+    def tau(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def K(self) -> npt.NDArray[np.float64]:
+        """The gains, (k, m, n)."""
+    @property
+    def P(self) -> npt.NDArray[np.float64]:
+        """The periodic Riccati solution, (k, n, n)."""
+    @property
+    def closed_loop_multipliers(self) -> npt.NDArray[np.complex128]: ...
+    @property
+    def open_loop_multipliers(self) -> npt.NDArray[np.complex128]: ...
+    @property
+    def rho(self) -> float:
+        """The closed loop's spectral radius."""
+    @property
+    def convergence(self) -> tuple[int, float]:
+        """Periods the Riccati iteration took, and its periodicity residual."""
+    def to_json(self) -> str:
+        """As JSON."""
 
 class Basin:
     """A classified slice of the section through the cycle's point."""

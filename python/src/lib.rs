@@ -12,8 +12,8 @@ use std::sync::mpsc::{RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
-use numpy::ndarray::Array2;
-use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -299,6 +299,26 @@ impl Scenario {
         })
     }
 
+    /// The hybrid transverse LQR designed on the scenario's cycle: `Q` (one weight per
+    /// transverse coordinate, also at the jump) and `R` (one per input) are the diagonals; the
+    /// scenario's own weights where not given. Where the system has no input to design for
+    /// (a passive walker without a motor, the ball), an error says so.
+    #[pyo3(name = "lqr", signature = (q = None, r = None))]
+    fn lqr_py(&self, py: Python<'_>, q: Option<Vec<f64>>, r: Option<Vec<f64>>) -> PyResult<Lqr> {
+        let sc = self.sc.clone();
+        let ask = orbitscope::seam::LqrAsk { q, r };
+        interruptible(py, move |_| {
+            match sc.system.lqr(sc.kind, &sc.systems, &ask) {
+                None => Err(format!(
+                    "{} scenarios have no input to design a transverse LQR for",
+                    sc.kind.name()
+                )),
+                Some(l) => l.map_err(|e| format!("{}: {e}", sc.source)),
+            }
+        })
+        .map(|l| Lqr { l })
+    }
+
     /// Walks the return map `steps` times from the cycle's point on its section plus
     /// `perturb` (offsets by the section's coordinate names, e.g. {"dq1": 0.05}); a start that
     /// fails (a fall) ends the walk early (`failed_at`). Each return is integrated to `tol`
@@ -563,6 +583,26 @@ impl Cycle {
         };
         let v: Vec<Complex64> = pairs.iter().map(|m| Complex64::new(m[0], m[1])).collect();
         Ok(v.into_pyarray(py))
+    }
+
+    /// The cycle's hybrid transverse linearization: A(τ), B(τ) along it, the jump L and the
+    /// monodromy A0 = L Φ⊥(T), whose eigenvalues are a third route to the multipliers.
+    fn transverse(&self, py: Python<'_>) -> PyResult<Transverse> {
+        let Some(sc) = self.sc.clone() else {
+            return Err(error(
+                "a sweep's cycle has no scenario of its own: load the scenario at that value (with_params) and ask its cycle()",
+            ));
+        };
+        interruptible(py, move |_| {
+            match sc.system.transverse(sc.kind, &sc.systems) {
+                None => Err(format!(
+                    "{} scenarios have no transverse linearization",
+                    sc.kind.name()
+                )),
+                Some(t) => t.map_err(|e| format!("{}: {e}", sc.source)),
+            }
+        })
+        .map(|t| Transverse { t })
     }
 
     /// The Jacobian of the return map at the cycle's point on its section (rows and columns
@@ -1065,6 +1105,200 @@ fn render<'py>(
 }
 
 /// The module.
+/// Samples of matrices as a (k, rows, cols) array.
+fn stack<'py>(
+    py: Python<'py>,
+    m: &[orbitscope::seam::transverse::Rows],
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let rows = m.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = m.iter().flatten().flatten().copied().collect();
+    Array3::from_shape_vec((m.len(), rows, cols), flat)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| error(format!("internal error: a matrix of another size ({e})")))
+}
+
+/// A matrix by rows as a 2-D array.
+fn matrix<'py>(
+    py: Python<'py>,
+    m: &orbitscope::seam::transverse::Rows,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let cols = m.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = m.iter().flatten().copied().collect();
+    Array2::from_shape_vec((m.len(), cols), flat)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| error(format!("internal error: a matrix of another size ({e})")))
+}
+
+/// `[re, im]` pairs as a complex array.
+fn complex<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray1<Complex64>> {
+    let v: Vec<Complex64> = v.iter().map(|m| Complex64::new(m[0], m[1])).collect();
+    v.into_pyarray(py)
+}
+
+/// A cycle's hybrid transverse linearization: d/dτ x⊥ = A(τ) x⊥ + B(τ) u along the cycle,
+/// x⊥(0+) = L x⊥(T−) at the jump.
+#[pyclass(frozen, module = "orbitscope")]
+struct Transverse {
+    t: orbitscope::seam::Transverse,
+}
+
+#[pymethods]
+impl Transverse {
+    /// The transverse coordinates x⊥ with their units (A's rows and columns).
+    #[getter]
+    fn coords(&self) -> Vec<String> {
+        self.t.coords.clone()
+    }
+
+    /// The inputs u with their units (B's columns; none for a passive walker).
+    #[getter]
+    fn inputs(&self) -> Vec<String> {
+        self.t.inputs.clone()
+    }
+
+    /// The samples' times τ on [0, T], s.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.t.tau_s.clone().into_pyarray(py)
+    }
+
+    /// A(τ) at the samples, (k, n, n).
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        stack(py, &self.t.a, self.t.coords.len())
+    }
+
+    /// B(τ) at the samples, (k, n, m).
+    #[getter(B)]
+    fn b<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        stack(py, &self.t.b, self.t.inputs.len())
+    }
+
+    /// The jump L: x⊥(T−) ↦ x⊥(0+), (n, n).
+    #[getter(L)]
+    fn l<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(py, &self.t.jump)
+    }
+
+    /// The open loop's monodromy A0 = L Φ⊥(T), on x⊥ just after the jump.
+    #[getter(A0)]
+    fn a0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(py, &self.t.monodromy)
+    }
+
+    /// A0's eigenvalues, complex, by decreasing modulus.
+    #[getter]
+    fn multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        complex(py, &self.t.multipliers)
+    }
+
+    /// As JSON.
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.t).map_err(error)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<orbitscope.Transverse x⊥ of {} coordinates, {} inputs, {} samples over {:.6} s>",
+            self.t.coords.len(),
+            self.t.inputs.len(),
+            self.t.tau_s.len(),
+            self.t.tau_s.last().copied().unwrap_or(f64::NAN)
+        )
+    }
+}
+
+/// The hybrid transverse LQR designed on a cycle: u = −K(τ) x⊥, K = R⁻¹ Bᵀ P from the
+/// periodic Riccati solution P(τ).
+#[pyclass(frozen, module = "orbitscope")]
+struct Lqr {
+    l: orbitscope::seam::Lqr,
+}
+
+#[pymethods]
+impl Lqr {
+    /// The transverse coordinates x⊥ (K's columns).
+    #[getter]
+    fn coords(&self) -> Vec<String> {
+        self.l.coords.clone()
+    }
+
+    /// The inputs u (K's rows).
+    #[getter]
+    fn inputs(&self) -> Vec<String> {
+        self.l.inputs.clone()
+    }
+
+    /// diag Q used (on x⊥, and at the jump).
+    #[getter(Q)]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.l.q.clone().into_pyarray(py)
+    }
+
+    /// diag R used (on u).
+    #[getter(R)]
+    fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.l.r.clone().into_pyarray(py)
+    }
+
+    /// The samples' times τ, s.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.l.tau_s.clone().into_pyarray(py)
+    }
+
+    /// The gains K(τ) at the samples, (k, m, n).
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        stack(py, &self.l.k, self.l.coords.len())
+    }
+
+    /// The Riccati solution P(τ) at the samples, (k, n, n).
+    #[getter(P)]
+    fn p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        stack(py, &self.l.p, self.l.coords.len())
+    }
+
+    /// The closed loop's multipliers (the linear monodromy L Φ_cl(T)), by decreasing modulus.
+    #[getter]
+    fn closed_loop_multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        complex(py, &self.l.closed_loop_multipliers)
+    }
+
+    /// The open loop's multipliers.
+    #[getter]
+    fn open_loop_multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        complex(py, &self.l.open_loop_multipliers)
+    }
+
+    /// The closed loop's spectral radius.
+    #[getter]
+    fn rho(&self) -> f64 {
+        self.l.closed_loop_radius()
+    }
+
+    /// Periods the Riccati iteration took, and its final periodicity residual.
+    #[getter]
+    fn convergence(&self) -> (usize, f64) {
+        (self.l.periods, self.l.periodicity_residual)
+    }
+
+    /// As JSON.
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.l).map_err(error)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<orbitscope.Lqr closed-loop rho={:.6} ({} inputs, {} samples)>",
+            self.l.closed_loop_radius(),
+            self.l.inputs.len(),
+            self.l.tau_s.len()
+        )
+    }
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OrbitscopeError", m.py().get_type::<OrbitscopeError>())?;
@@ -1076,6 +1310,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Walk>()?;
     m.add_class::<Sweep>()?;
     m.add_class::<Basin>()?;
+    m.add_class::<Transverse>()?;
+    m.add_class::<Lqr>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

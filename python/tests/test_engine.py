@@ -351,6 +351,11 @@ def test_the_api_guide_runs_as_shown(tmp_path, monkeypatch):
             exec(code, env)
     assert env["c"].period_s == pytest.approx(0.732414844429073, abs=1e-15)
     assert env["w"].z.shape == (21, 3) and env["b"].fates.shape == (64, 64)
+    lin, ctl = env["lin"], env["ctl"]
+    assert lin.coords == ["I (rad²/s²)", "y (rad)", "dy (rad/s)"] and lin.inputs == ["hip torque (N·m)"]
+    assert (lin.tau.shape, lin.A.shape, lin.B.shape) == ((2001,), (2001, 3, 3), (2001, 3, 1))
+    assert (ctl.K.shape, ctl.P.shape) == ((2001, 1, 3), (2001, 3, 3))
+    assert f"{ctl.rho:.3f}" == "0.181" and "0.181…" in api
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frame.png", "motion.csv", "walk.csv"]
 
 
@@ -389,3 +394,83 @@ def test_the_planned_compass_says_it_gives_its_points_only():
         w.to_csv("never-written.csv", motion=True)
     with pytest.raises(ob.OrbitscopeError, match="dt"):
         ob.load("compass").simulate(2, dt=0)
+
+
+TRANSVERSE = ["compass", "compass-lqr", "devil-stick", "compass-linkage", "rimless-wheel", "simplest-walker", "torso-biped"]
+
+
+@pytest.mark.parametrize("name", TRANSVERSE)
+def test_the_transverse_linearization_integrates_to_its_monodromy(name):
+    c = ob.load(name).cycle()
+    tr = c.transverse()
+    k, n, m = len(tr.tau), len(tr.coords), len(tr.inputs)
+    assert tr.A.shape == (k, n, n) and tr.B.shape == (k, n, m) and tr.L.shape == (n, n)
+    assert tr.A0.shape == (n, n) and tr.tau[0] == 0.0 and k >= 801
+    assert tr.tau[-1] == pytest.approx(c.period_s, rel=1e-6)
+    # A second route to A0 from the sampled A alone: Φ' = A Φ by Crank–Nicolson (second
+    # order), then L Φ(T). Measured: 4e-6 (compass) to 9e-5 (the simplest walker's 3.9 s).
+    phi = np.eye(n)
+    for j in range(k - 1):
+        h, a = tr.tau[j + 1] - tr.tau[j], 0.5 * (tr.A[j] + tr.A[j + 1])
+        phi = np.linalg.solve(np.eye(n) - 0.5 * h * a, (np.eye(n) + 0.5 * h * a) @ phi)
+    assert np.max(np.abs(tr.L @ phi - tr.A0)) < 2e-4 * max(1.0, np.max(np.abs(tr.A0)))
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(tr.A0)), np.sort_complex(tr.multipliers), atol=1e-9)
+    if name in ("compass", "compass-linkage", "rimless-wheel", "simplest-walker"):
+        # Passive cycles (the linearization is of the map whose multipliers the cycle gives):
+        # the transverse monodromy's eigenvalues are the return map's multipliers, a third
+        # route (the zero ones are the section's extra direction).
+        for mu in c.multipliers[np.abs(c.multipliers) > 1e-6]:
+            assert np.min(np.abs(tr.multipliers - mu)) < 1e-6
+
+
+@pytest.mark.parametrize("name", ["compass", "compass-lqr", "devil-stick", "torso-biped"])
+def test_an_lqr_s_gains_are_its_riccati_solution_s(name):
+    s = ob.load(name)
+    l = s.lqr()
+    tr = s.cycle().transverse()
+    k, n, m = len(l.tau), len(l.coords), len(l.inputs)
+    assert l.K.shape == (k, m, n) and l.P.shape == (k, n, n) and m >= 1
+    assert np.array_equal(l.tau, tr.tau)
+    # K = R⁻¹ Bᵀ P at every sample, from the linearization's own B.
+    want = np.einsum("ij,kjl->kil", np.diag(1.0 / l.R), np.einsum("kji,kjl->kil", tr.B, l.P))
+    assert np.allclose(l.K, want, rtol=1e-9, atol=1e-9 * np.max(np.abs(want)))
+    periods, residual = l.convergence
+    assert residual < 1e-10 and periods >= 1
+    assert l.rho < 1.0 and l.rho == pytest.approx(max(abs(l.closed_loop_multipliers)))
+
+
+def test_the_lqr_is_the_one_the_closed_loop_runs():
+    # compass-lqr's cycle reports the closed loop's transverse multipliers: the same design.
+    c = ob.load("compass-lqr").cycle()
+    assert c.route == "transverse"
+    assert np.allclose(ob.load("compass-lqr").lqr().closed_loop_multipliers, c.multipliers, rtol=0, atol=1e-12)
+    # The torso biped's and the stick's nonlinear closed loops (variational) against the
+    # linear prediction: measured 1e-6 apart.
+    for name in ["torso-biped", "devil-stick"]:
+        s = ob.load(name)
+        assert s.lqr().rho == pytest.approx(s.cycle().spectral_radius, rel=1e-4)
+
+
+def test_a_dearer_torque_gives_smaller_gains_and_a_slower_closed_loop():
+    s = ob.load("compass-lqr")
+    cheap, dear = s.lqr(r=[0.01]), s.lqr(r=[10.0])
+    assert list(cheap.R) == [0.01] and list(dear.R) == [10.0]
+    assert np.max(np.abs(dear.K)) < np.max(np.abs(cheap.K))
+    assert dear.rho > cheap.rho
+    assert list(s.lqr(q=[2.0, 20.0, 2.0]).Q) == [2.0, 20.0, 2.0]
+
+
+@pytest.mark.parametrize(
+    "call,words",
+    [
+        (lambda: ob.load("compass").lqr(q=[1.0]), "Q takes 3 numbers"),
+        (lambda: ob.load("compass").lqr(r=[-1.0]), "> 0"),
+        (lambda: ob.load("devil-stick").lqr(r=[1.0]), "R takes 2 numbers"),
+        (lambda: ob.load("simplest-walker").lqr(), "gait is passive"),
+        (lambda: ob.load("kneed-walker").lqr(), "no input"),
+        (lambda: ob.load("bouncing-ball").cycle().transverse(), "no transverse linearization"),
+    ],
+)
+def test_lqr_and_transverse_errors_say_why(call, words):
+    with pytest.raises(ob.OrbitscopeError, match=words):
+        call()

@@ -16,6 +16,7 @@ pub mod model;
 pub mod snapshot;
 pub mod system;
 pub mod timeline;
+pub mod transverse;
 
 pub use command::{Command, MAX_SPEED, MIN_SPEED, SessionConfig};
 pub use cycle::{Cycle, Named, Returns, Route};
@@ -28,3 +29,4 @@ pub use model::Model;
 pub use snapshot::{Snapshot, Status, StatusLevel, interpolate};
 pub use system::{Builtin, Config, Scenario, System, SystemConfigs, SystemRef, unknown_param};
 pub use timeline::{Mark, SAME_EVENT_S, Timeline};
+pub use transverse::{Lqr, LqrAsk, Transverse};

@@ -71,6 +71,25 @@ pub trait Model: Sync {
         let _ = (scenario, config);
         None
     }
+    /// The cycle's hybrid transverse linearization ([`System::transverse`]); none by default.
+    fn transverse(
+        &self,
+        scenario: Scenario,
+        config: &Self::Config,
+    ) -> Option<Result<super::Transverse, String>> {
+        let _ = (scenario, config);
+        None
+    }
+    /// The transverse LQR designed on the cycle ([`System::lqr`]); none by default.
+    fn lqr(
+        &self,
+        scenario: Scenario,
+        config: &Self::Config,
+        ask: &super::LqrAsk,
+    ) -> Option<Result<super::Lqr, String>> {
+        let _ = (scenario, config, ask);
+        None
+    }
     /// Starts the system on the menu entry `scenario` from `config`.
     fn start(&self, scenario: Scenario, config: Self::Config) -> Box<dyn LiveSystem>;
 }
@@ -137,6 +156,23 @@ impl<M: Model> System for M {
         configs: &SystemConfigs,
     ) -> Option<Result<Box<dyn Returns>, String>> {
         Model::returns(self, scenario, &configs.get())
+    }
+
+    fn transverse(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<super::Transverse, String>> {
+        Model::transverse(self, scenario, &configs.get())
+    }
+
+    fn lqr(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+        ask: &super::LqrAsk,
+    ) -> Option<Result<super::Lqr, String>> {
+        Model::lqr(self, scenario, &configs.get(), ask)
     }
 
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem> {

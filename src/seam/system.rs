@@ -71,6 +71,28 @@ pub trait System: Sync {
         let _ = (scenario, configs);
         None
     }
+    /// The hybrid transverse linearization of the scenario's cycle (A(τ), B(τ), the jump L,
+    /// the monodromy); `None` where the system has none.
+    fn transverse(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+    ) -> Option<Result<super::Transverse, String>> {
+        let _ = (scenario, configs);
+        None
+    }
+    /// The hybrid transverse LQR designed on the scenario's cycle with the weights `ask` asks
+    /// for (the scenario's own where it asks none); `None` where the system has no input to
+    /// design it for.
+    fn lqr(
+        &self,
+        scenario: Scenario,
+        configs: &SystemConfigs,
+        ask: &super::LqrAsk,
+    ) -> Option<Result<super::Lqr, String>> {
+        let _ = (scenario, configs, ask);
+        None
+    }
     /// Starts the system on the menu entry `scenario`, configured from `configs`.
     fn start(&self, scenario: Scenario, configs: &SystemConfigs) -> Box<dyn LiveSystem>;
 }

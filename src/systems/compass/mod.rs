@@ -112,6 +112,26 @@ impl Model for Compass {
         Some(cycle(c, scenario == ACTUATED && c.controller_on))
     }
 
+    /// The gait's hybrid transverse linearization with the hip torque as input (both entries:
+    /// the passive walker has the motor, switched off).
+    fn transverse(
+        &self,
+        _scenario: Scenario,
+        c: &CompassConfig,
+    ) -> Option<Result<crate::seam::Transverse, String>> {
+        Some(transverse_of(c))
+    }
+
+    /// The hip-torque LQR designed on the gait (Q also at the impact, as the app's sliders).
+    fn lqr(
+        &self,
+        _scenario: Scenario,
+        c: &CompassConfig,
+        ask: &crate::seam::LqrAsk,
+    ) -> Option<Result<crate::seam::Lqr, String>> {
+        Some(lqr_of(c, ask))
+    }
+
     fn returns(
         &self,
         scenario: Scenario,
@@ -127,6 +147,48 @@ impl Model for Compass {
     fn start(&self, scenario: Scenario, c: CompassConfig) -> Box<dyn LiveSystem> {
         live::start(&c, scenario == ACTUATED)
     }
+}
+
+/// x⊥ = [I, y, ẏ] of the compass's transverse linearization.
+const TRANSVERSE_COORDS: [&str; 3] = ["I (rad²/s²)", "y (rad)", "dy (rad/s)"];
+/// Its input.
+const HIP_TORQUE: [&str; 1] = ["hip torque (N·m)"];
+
+/// The gait's transverse linearization at the design's samples.
+fn transverse_of(c: &CompassConfig) -> Result<crate::seam::Transverse, String> {
+    let gait = gait::find_gait_cold(&c.params, &gait::GaitOptions::default())
+        .map_err(|e| e.to_string())?;
+    let model = model::CompassBiped::new(c.params).map_err(|e| e.to_string())?;
+    let vhc = transverse::CycleVhc::from_gait(&model, &gait).map_err(|e| e.to_string())?;
+    let tl = transverse::transverse_linearization(&model, &gait, &vhc, lqr::LQR_SAMPLES)
+        .map_err(|e| e.to_string())?;
+    let problem = lqr::lqr_problem(&tl, &c.lqr_weights);
+    Ok(crate::seam::Transverse::of(
+        &problem,
+        &tl.monodromy_post,
+        &TRANSVERSE_COORDS,
+        &HIP_TORQUE,
+    ))
+}
+
+/// The hip-torque LQR on the gait with the weights asked for (the scenario's without).
+fn lqr_of(c: &CompassConfig, ask: &crate::seam::LqrAsk) -> Result<crate::seam::Lqr, String> {
+    ask.check(3, 1)?;
+    let mut w = c.lqr_weights;
+    if let Some(q) = &ask.q {
+        w.q = [q[0], q[1], q[2]];
+        w.q_jump = w.q;
+    }
+    if let Some(r) = &ask.r {
+        w.r = r[0];
+    }
+    let d = lqr::design(&c.params, w).map_err(|e| e.to_string())?;
+    Ok(crate::seam::Lqr::of(
+        &lqr::lqr_problem(&d.linearization, &w),
+        &d.riccati,
+        &TRANSVERSE_COORDS,
+        &HIP_TORQUE,
+    ))
 }
 
 /// The walker's period-1 gait (Newton shooting from cold) with its physics checked; with

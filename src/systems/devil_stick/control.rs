@@ -448,14 +448,9 @@ pub fn retune(
     )
 }
 
-fn design_from(
-    plan: PropellerPlan,
-    lin: StickLinearization,
-    weights: StickLqrWeights,
-    p_end_guess: Option<M5>,
-) -> Result<StickController, StickControlError> {
-    weights.validate()?;
-    let prob = HybridLqrProblem::<5, 2> {
+/// The hybrid LQR problem of a linearization with these weights.
+pub fn lqr_problem(lin: &StickLinearization, weights: &StickLqrWeights) -> HybridLqrProblem<5, 2> {
+    HybridLqrProblem::<5, 2> {
         tau_s: lin.tau_s.clone(),
         a: lin.a.clone(),
         b: lin.b.clone(),
@@ -463,7 +458,17 @@ fn design_from(
         q: M5::from_diagonal(&weights.q.into()),
         r: SMatrix::<f64, 2, 2>::from_diagonal(&weights.r.into()),
         q_jump: M5::from_diagonal(&weights.q_jump.into()),
-    };
+    }
+}
+
+fn design_from(
+    plan: PropellerPlan,
+    lin: StickLinearization,
+    weights: StickLqrWeights,
+    p_end_guess: Option<M5>,
+) -> Result<StickController, StickControlError> {
+    weights.validate()?;
+    let prob = lqr_problem(&lin, &weights);
     let riccati = solve_periodic_riccati_from(&prob, 1e-12, 2000, p_end_guess)?;
     let phis: Vec<f64> = lin.states.iter().map(|x| x[2]).collect();
     let sampled = |i: usize, j: usize, phi: f64| -> f64 {

@@ -107,7 +107,75 @@ impl Model for DevilStick {
         Some(returns::StickReturns::new(&c.scenario).map(|r| Box::new(r) as _))
     }
 
+    /// The propeller cycle's transverse linearization on the PFL inputs v = (ÿ1, ÿ2).
+    fn transverse(
+        &self,
+        _scenario: Scenario,
+        c: &StickConfig,
+    ) -> Option<Result<crate::seam::Transverse, String>> {
+        let ctrl = designed(&c.scenario, None);
+        Some(ctrl.map(|(ctrl, w)| {
+            crate::seam::Transverse::of(
+                &control::lqr_problem(&ctrl.linearization, &w),
+                &ctrl.riccati.open_loop_monodromy,
+                &TRANSVERSE_COORDS,
+                &INPUTS,
+            )
+        }))
+    }
+
+    /// The transverse LQR on the propeller cycle (Q also at the reset).
+    fn lqr(
+        &self,
+        _scenario: Scenario,
+        c: &StickConfig,
+        ask: &crate::seam::LqrAsk,
+    ) -> Option<Result<crate::seam::Lqr, String>> {
+        Some(
+            ask.check(5, 2)
+                .and_then(|()| designed(&c.scenario, Some(ask)))
+                .map(|(ctrl, w)| {
+                    crate::seam::Lqr::of(
+                        &control::lqr_problem(&ctrl.linearization, &w),
+                        &ctrl.riccati,
+                        &TRANSVERSE_COORDS,
+                        &INPUTS,
+                    )
+                }),
+        )
+    }
+
     fn start(&self, _scenario: Scenario, c: StickConfig) -> Box<dyn LiveSystem> {
         live::start(&c)
     }
+}
+
+/// x⊥ = [I, y1, y2, ẏ1, ẏ2] of the stick's transverse linearization.
+const TRANSVERSE_COORDS: [&str; 5] = [
+    "I (rad²/s²)",
+    "y1 (m)",
+    "y2 (rad)",
+    "dy1 (m/s)",
+    "dy2 (rad/s)",
+];
+/// Its inputs after the partial feedback linearization.
+const INPUTS: [&str; 2] = ["v1 = ÿ1 (m/s²)", "v2 = ÿ2 (rad/s²)"];
+
+/// The scenario's cycle planned and its controller designed with the weights `ask` asks for
+/// (Q also at the reset; the scenario's own without).
+fn designed(
+    sc: &scenario::StickScenario,
+    ask: Option<&crate::seam::LqrAsk>,
+) -> Result<(control::StickController, control::StickLqrWeights), String> {
+    let mut w = sc.weights;
+    if let Some(q) = ask.and_then(|a| a.q.as_ref()) {
+        w.q = std::array::from_fn(|k| q[k]);
+        w.q_jump = w.q;
+    }
+    if let Some(r) = ask.and_then(|a| a.r.as_ref()) {
+        w.r = std::array::from_fn(|k| r[k]);
+    }
+    let plan = propeller::plan_propeller(&sc.params, &sc.spec).map_err(|e| e.to_string())?;
+    let ctrl = control::design_for(plan, w).map_err(|e| e.to_string())?;
+    Ok((ctrl, w))
 }

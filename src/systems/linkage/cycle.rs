@@ -141,3 +141,80 @@ impl crate::seam::Named for LinkageScenario {
         self.linkage.validate().map_err(|e| e.to_string())
     }
 }
+
+/// The inputs of a planned linkage's LQR: v = ÿ, one per motor of the constraint's outputs.
+fn planned_inputs(links: usize) -> Vec<String> {
+    (1..links)
+        .map(|j| format!("v{j} = ÿ{j} (rad/s²)"))
+        .collect()
+}
+
+/// The cycle's hybrid transverse linearization: the passive gait's (no input), or the planned
+/// cycle's on the partial feedback linearization's inputs v = ÿ.
+pub fn transverse(source: &str, sc: &LinkageScenario) -> Result<crate::seam::Transverse, String> {
+    use super::transverse::GaitTransverse;
+    fn passive<const N: usize, const S: usize, const M: usize>(
+        source: &str,
+        sc: &LinkageScenario,
+    ) -> Result<crate::seam::Transverse, String>
+    where
+        LinkageSystem<N>: LinkageGait<N, S, M> + GaitTransverse<S>,
+        PostStrike<N>: Section<S, M>,
+    {
+        let (g, sys, _) = gait_of::<N, S, M>(source, sc).map_err(|e| format!("{e:#}"))?;
+        sys.transverse_view(&g.fixed_point, g.period_s)
+            .map_err(|e| format!("{source}: {e}"))
+    }
+    if sc.plan.is_some() {
+        let (d, _, _) = super::planned_cli::planned(source, sc).map_err(|e| format!("{e:#}"))?;
+        let (coords, inputs) = (super::transverse::coord_names(3), planned_inputs(3));
+        return Ok(crate::seam::Transverse::of(
+            &super::stabilize::lqr_problem(&d.linearization, &d.weights),
+            &d.riccati.open_loop_monodromy,
+            &coords,
+            &inputs,
+        ));
+    }
+    match sc.linkage.links.len() {
+        1 => passive::<1, 2, 1>(source, sc),
+        2 => passive::<2, 4, 3>(source, sc),
+        3 => passive::<3, 6, 5>(source, sc),
+        n => Err(format!(
+            "{source}: linkages of 1 to 3 links only for now; it has {n}"
+        )),
+    }
+}
+
+/// The transverse LQR of a planned linkage's cycle with the weights `ask` asks for (its file's
+/// `[linkage.lqr]` without; Q also at the strike).
+pub fn lqr(
+    source: &str,
+    sc: &LinkageScenario,
+    ask: &crate::seam::LqrAsk,
+) -> Result<crate::seam::Lqr, String> {
+    let (Some(_), Some(weights)) = (&sc.plan, &sc.lqr) else {
+        return Err(format!(
+            "the transverse LQR is designed here on a planned cycle ([linkage.plan] with [linkage.lqr]); {source}'s gait is passive"
+        ));
+    };
+    let links = sc.linkage.links.len();
+    ask.check(2 * links - 1, links - 1)?;
+    let mut sc = sc.clone();
+    let mut w = weights.clone();
+    if let Some(q) = &ask.q {
+        w.q = q.clone();
+        w.q_jump = q.clone();
+    }
+    if let Some(r) = &ask.r {
+        w.r = r.clone();
+    }
+    sc.lqr = Some(w);
+    let (d, _, _) = super::planned_cli::planned(source, &sc).map_err(|e| format!("{e:#}"))?;
+    let (coords, inputs) = (super::transverse::coord_names(links), planned_inputs(links));
+    Ok(crate::seam::Lqr::of(
+        &super::stabilize::lqr_problem(&d.linearization, &d.weights),
+        &d.riccati,
+        &coords,
+        &inputs,
+    ))
+}

@@ -229,6 +229,25 @@ impl Model for Linkages {
         Some(d.and_then(|d| cycle::cycle(scenario.name(), &d)))
     }
 
+    fn transverse(
+        &self,
+        scenario: Scenario,
+        c: &LinkageConfig,
+    ) -> Option<Result<crate::seam::Transverse, String>> {
+        let d = c.description(scenario);
+        Some(d.and_then(|d| cycle::transverse(scenario.name(), &d)))
+    }
+
+    fn lqr(
+        &self,
+        scenario: Scenario,
+        c: &LinkageConfig,
+        ask: &crate::seam::LqrAsk,
+    ) -> Option<Result<crate::seam::Lqr, String>> {
+        let d = c.description(scenario);
+        Some(d.and_then(|d| cycle::lqr(scenario.name(), &d, ask)))
+    }
+
     fn returns(
         &self,
         scenario: Scenario,

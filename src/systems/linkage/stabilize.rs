@@ -331,16 +331,11 @@ pub fn design(
     design_on(transverse, lin, gait, weights)
 }
 
-/// [`design`] on a linearization already computed (retuning the weights reuses it).
-pub fn design_on(
-    transverse: Transverse,
-    lin: Linearization,
-    gait: &PlannedGait,
-    weights: &LqrSpec,
-) -> Result<Design, StabilizeError> {
+/// The hybrid LQR problem of a linearization with these weights.
+pub fn lqr_problem(lin: &Linearization, weights: &LqrSpec) -> HybridLqrProblem<K, INPUTS> {
     let diag =
         |v: &[f64]| SMatrix::<f64, K, K>::from_diagonal(&SVector::from_iterator(v.iter().copied()));
-    let prob = HybridLqrProblem::<K, INPUTS> {
+    HybridLqrProblem::<K, INPUTS> {
         tau_s: lin.tau_s.clone(),
         a: lin.a.clone(),
         b: lin.b.clone(),
@@ -350,7 +345,17 @@ pub fn design_on(
             weights.r.iter().copied(),
         )),
         q_jump: diag(&weights.q_jump),
-    };
+    }
+}
+
+/// [`design`] on a linearization already computed (retuning the weights reuses it).
+pub fn design_on(
+    transverse: Transverse,
+    lin: Linearization,
+    gait: &PlannedGait,
+    weights: &LqrSpec,
+) -> Result<Design, StabilizeError> {
+    let prob = lqr_problem(&lin, weights);
     let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
     // θ decreases along the step: gains as functions of θ by interpolation on the samples.
     let th: Vec<f64> = lin.states.iter().map(|x| x[0]).collect();

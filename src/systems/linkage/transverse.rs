@@ -21,9 +21,12 @@ use crate::methods::transverse::{TransverseCoordinates, a_b, jump};
 
 /// Chebyshev points of the recovered series.
 pub const NODES: usize = 96;
-/// Samples of A(τ) along the arc for Φ⊥ (the joint integration uses the exact A; these are
-/// kept for views).
+/// Samples of x⊥ along the arc for the recovery's check (the joint integration uses the exact
+/// A).
 pub const SAMPLES: usize = 201;
+/// Samples of A(τ) a script reads ([`CycleLinearization::a`]): ten per check sample, so that
+/// a second-order integration of the sampled A meets the monodromy to about 1e-4.
+pub const A_SAMPLES: usize = 10 * (SAMPLES - 1) + 1;
 
 /// The constraint recovered from a gait, for N links.
 #[derive(Clone, Debug)]
@@ -61,6 +64,18 @@ pub struct CycleLinearization<const K: usize> {
     pub multipliers: Vec<Complex<f64>>,
     /// Largest |x⊥| at the samples of the integrated cycle (0 up to the recovery's error).
     pub max_transverse_on_cycle: f64,
+    /// The samples' times τ on [0, Te], s.
+    pub tau_s: Vec<f64>,
+    /// A(τ) at the samples.
+    pub a: Vec<SMatrix<f64, K, K>>,
+}
+
+/// The names of x⊥ = [I, y_1.., ẏ_1..] for `links` links.
+pub fn coord_names(links: usize) -> Vec<String> {
+    let mut v = vec!["I (rad²/s²)".to_string()];
+    v.extend((1..links).map(|j| format!("y{j} (rad)")));
+    v.extend((1..links).map(|j| format!("dy{j} (rad/s)")));
+    v
 }
 
 /// The transverse monodromy's eigenvalues of a linkage's gait (for the generic commands).
@@ -72,6 +87,13 @@ pub trait GaitTransverse<const S: usize> {
         x0: &SVector<f64, S>,
         period_s: f64,
     ) -> Result<(Vec<Complex<f64>>, f64), CycleTransverseError>;
+    /// The whole linearization in plain numbers (A(τ) at the samples, no input: B has no
+    /// column).
+    fn transverse_view(
+        &self,
+        x0: &SVector<f64, S>,
+        period_s: f64,
+    ) -> Result<crate::seam::Transverse, CycleTransverseError>;
 }
 
 macro_rules! cycle_transverse {
@@ -82,6 +104,37 @@ macro_rules! cycle_transverse {
                 x0: &SVector<f64, $s>,
                 period_s: f64,
             ) -> Result<(Vec<Complex<f64>>, f64), CycleTransverseError> {
+                let lin = self.cycle_linearization(x0, period_s)?;
+                Ok((lin.multipliers, lin.max_transverse_on_cycle))
+            }
+
+            fn transverse_view(
+                &self,
+                x0: &SVector<f64, $s>,
+                period_s: f64,
+            ) -> Result<crate::seam::Transverse, CycleTransverseError> {
+                use crate::seam::transverse::rows;
+                let lin = self.cycle_linearization(x0, period_s)?;
+                Ok(crate::seam::Transverse {
+                    coords: coord_names($n),
+                    inputs: Vec::new(),
+                    tau_s: lin.tau_s.clone(),
+                    a: lin.a.iter().map(rows).collect(),
+                    b: lin.a.iter().map(|_| vec![Vec::new(); $k]).collect(),
+                    jump: rows(&lin.jump),
+                    monodromy: rows(&lin.monodromy),
+                    multipliers: crate::seam::cycle::pairs(&lin.multipliers),
+                })
+            }
+        }
+
+        impl LinkageSystem<$n> {
+            /// The linearization of the gait through `x0` (its strike located again).
+            fn cycle_linearization(
+                &self,
+                x0: &SVector<f64, $s>,
+                period_s: f64,
+            ) -> Result<CycleLinearization<$k>, CycleTransverseError> {
                 let err = |e: String| CycleTransverseError::Integration(e);
                 let mut sim = HybridSim::new(self, 0.0, *x0, SimOptions::with_tol(1e-12))
                     .map_err(|e| err(e.to_string()))?;
@@ -90,9 +143,7 @@ macro_rules! cycle_transverse {
                     Ok(_) => return Err(err("the gait's step did not end with its strike".into())),
                     Err(e) => return Err(err(e.to_string())),
                 };
-                let c = CycleConstraint::<$n>::from_gait(self, x0, &pre)?;
-                let lin = c.linearize(x0, period_s)?;
-                Ok((lin.multipliers, lin.max_transverse_on_cycle))
+                CycleConstraint::<$n>::from_gait(self, x0, &pre)?.linearize(x0, period_s)
             }
         }
 
@@ -229,20 +280,32 @@ macro_rules! cycle_transverse {
                 let mut ode =
                     Dop853::new(&mut rhs, 0.0, s0, opts).map_err(|e| err(e.to_string()))?;
                 let mut max_t: f64 = 0.0;
+                let mut tau_s = vec![0.0];
+                let mut a_samples = vec![a_b(self, x0).0];
                 // Within round-off of a target the dense output is used: a last step of a
                 // few ulps would be refused as a collapsed step size.
                 let slack = 1e-12 * te.max(1.0);
-                for k in 1..SAMPLES {
-                    let t = te * k as f64 / (SAMPLES - 1) as f64;
+                for k in 1..A_SAMPLES {
+                    // Every tenth sample is one of the check's, at its own time.
+                    let check = k % 10 == 0;
+                    let t = if check {
+                        te * (k / 10) as f64 / (SAMPLES - 1) as f64
+                    } else {
+                        te * k as f64 / (A_SAMPLES - 1) as f64
+                    };
                     while ode.t() < t - slack {
                         ode.step(&mut rhs, te).map_err(|e| err(e.to_string()))?;
                     }
                     let x: SVector<f64, $s> =
                         ode.dense(&mut rhs, t).fixed_rows::<$s>(0).into_owned();
-                    max_t = self
-                        .transverse(&x)
-                        .iter()
-                        .fold(max_t, |m, v| m.max(v.abs()));
+                    if check {
+                        max_t = self
+                            .transverse(&x)
+                            .iter()
+                            .fold(max_t, |m, v| m.max(v.abs()));
+                    }
+                    tau_s.push(t);
+                    a_samples.push(a_b(self, &x).0);
                 }
                 let end = ode.dense(&mut rhs, te);
                 let arc_transition =
@@ -257,6 +320,8 @@ macro_rules! cycle_transverse {
                     multipliers: crate::methods::poincare::multipliers(&monodromy),
                     monodromy,
                     max_transverse_on_cycle: max_t,
+                    tau_s,
+                    a: a_samples,
                 })
             }
         }
