@@ -9,6 +9,7 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
+use super::AppOptions;
 use super::frame::compose;
 use super::record::LiveRecording;
 use super::ui::{UiAction, UiModel};
@@ -18,25 +19,6 @@ use crate::render::offscreen::{Offscreen, write_png};
 use crate::render::{EguiFrame, Gpu, RenderProfile, Renderer};
 use crate::seam::{Command, SessionConfig, Snapshot, Status};
 use crate::shell::{WorkerError, WorkerHandle};
-
-/// Options of the windowed app.
-#[derive(Clone, Debug, Default)]
-pub struct AppOptions {
-    /// The session to start.
-    pub config: SessionConfig,
-    /// Exit (status 0) after this many frames (smoke tests).
-    pub exit_after_frames: Option<u64>,
-    /// Where the screenshot taken at exit (with `exit_after_frames`) or by S goes; default
-    /// `orbitscope-<n>.png` in the working directory.
-    pub screenshot_out: Option<PathBuf>,
-    /// Rewrite this file after every frame with an account of what the window shows
-    /// ([`super::probe`]; the real-window tests read it).
-    pub probe: Option<PathBuf>,
-    /// Start in this tour, at its step (the session is that step's).
-    pub tour: Option<super::tour::TourState>,
-    /// The render profile (`None`: the adapter's; the settings can change it).
-    pub render_profile: Option<RenderProfile>,
-}
 
 /// The session configuration of a scenario (built-in name or TOML file).
 pub fn open_scenario(name_or_path: &str) -> anyhow::Result<SessionConfig> {

@@ -332,7 +332,7 @@ impl crate::seam::Returns for CompassReturns {
     fn state_names(&self) -> Vec<String> {
         STATE_NAMES.map(String::from).to_vec()
     }
-    /// The step traced as [`Self::step`] walks it (the first event ends it).
+    /// The step traced as [`crate::seam::Returns::step`] walks it (the first event ends it).
     fn trace(&self, z: &[f64], dt: Option<f64>) -> Option<crate::seam::cycle::Trace> {
         use crate::dynamics::HybridSystem;
         use crate::methods::poincare::{Section, trace};
