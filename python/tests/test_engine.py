@@ -87,10 +87,10 @@ def test_every_cycle_is_the_command_line_s(cli, name, param, value):
         assert c.unphysical == want["unphysical"]
 
 
-ROUTES = {"variational", "transverse", "differences"}
+ROUTES = {"variational", "transverse", "differences", "closed form"}
 
 
-@pytest.mark.parametrize("name", [n for n in BUILTINS if n != "toy"])
+@pytest.mark.parametrize("name", BUILTINS)
 def test_the_multipliers_by_differences_agree_with_the_system_s_own(name):
     # A second route that knows nothing of the system's method: central differences of the
     # return map that simulate() walks (h = 1e-5, returns integrated to 1e-12). Measured here:
@@ -244,8 +244,9 @@ def test_writes_a_walk_whole(tmp_path):
         (lambda: ob.load("compass").with_params({"walker.nope": 1.0}), "walker.slope_rad"),
         (lambda: ob.load("compass").with_params({"walker.leg_mass_kg": -1.0}), "leg_mass_kg"),
         (lambda: ob.load("compass").with_params({"walker.a_m": "long"}), "must be a number"),
-        (lambda: ob.load("toy").cycle(), "no cycle"),
-        (lambda: ob.load("toy").simulate(3), "no return map"),
+        (lambda: ob.load("toy").basin(grid=4), "one coordinate"),
+        (lambda: ob.load("toy").lqr(), "no input"),
+        (lambda: ob.load("toy").sweep("x", [1.0, 2.0]), "no named parameters"),
         (lambda: ob.load("compass").simulate(0), "steps"),
         (lambda: ob.load("compass").simulate(3, perturb={"dq9": 0.1}), "dq1"),
         (lambda: ob.load("compass").simulate(3, perturb={"dq1": float("nan")}), "finite"),
@@ -359,7 +360,7 @@ def test_the_api_guide_runs_as_shown(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frame.png", "motion.csv", "walk.csv"]
 
 
-@pytest.mark.parametrize("name", [n for n in BUILTINS if n not in ("toy", "compass-planned", "compass-limping")])
+@pytest.mark.parametrize("name", [n for n in BUILTINS if n not in ("compass-planned", "compass-limping")])
 def test_a_walk_gives_the_motion_between_its_points(name, tmp_path):
     s = ob.load(name)
     w = s.simulate(4)
@@ -474,3 +475,22 @@ def test_a_dearer_torque_gives_smaller_gains_and_a_slower_closed_loop():
 def test_lqr_and_transverse_errors_say_why(call, words):
     with pytest.raises(ob.OrbitscopeError, match=words):
         call()
+
+
+def test_the_toy_s_cycle_is_its_closed_form_and_semi_stable():
+    # The lecture's toy: v* = 2πn + π/2, T = π, P′(v*) = 1 in closed form; the simulated map
+    # (the differences route) agrees, and the cycle attracts from above and repels below.
+    s = ob.load("toy")
+    c = s.cycle()
+    v = 2 * math.pi * 1 + math.pi / 2
+    assert (c.route, c.period_s, list(c.x0)) == ("closed form", math.pi, [0.0, v])
+    assert c.multipliers[0] == pytest.approx(1.0, abs=1e-12)
+    assert abs(c.multipliers_by("differences")[0] - 1.0) < 1e-7
+    above, below = s.simulate(30, perturb={"dv": 0.01}), s.simulate(3, perturb={"dv": -0.01})
+    assert np.all(np.diff(above.distances) < 0) and np.all(np.diff(below.distances) > 0)
+    # Slowly, by the second order: δ ↦ δ + P″(v*)/2 δ² with P″(v*) = 2 cos v* − v* sin v* = −v*.
+    assert above.distances[1] - above.distances[0] == pytest.approx(-v / 2 * 0.01**2, rel=2e-2)
+    # Each reset is v ↦ v sin v: the simulated walk against the closed form.
+    z = above.z[:, 0]
+    assert np.allclose(z[1:], z[:-1] * np.sin(z[:-1]), rtol=0, atol=1e-9)
+    assert np.allclose(np.diff(above.events), math.pi, atol=1e-9)

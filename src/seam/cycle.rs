@@ -51,8 +51,7 @@ impl Cycle {
 }
 
 /// How a cycle's multipliers were computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Route {
     /// The variational equations along the flow and the saltation matrix at each event.
     Variational,
@@ -60,15 +59,25 @@ pub enum Route {
     Transverse,
     /// Central differences of the simulated return map.
     Differences,
+    /// A closed form (the toy's P′(v*) = sin v* + v* cos v*).
+    ClosedForm,
+}
+
+impl Serialize for Route {
+    /// As its name.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
 }
 
 impl Route {
-    /// Its name: `variational`, `transverse`, `differences`.
+    /// Its name: `variational`, `transverse`, `differences`, `closed form`.
     pub fn name(self) -> &'static str {
         match self {
             Route::Variational => "variational",
             Route::Transverse => "transverse",
             Route::Differences => "differences",
+            Route::ClosedForm => "closed form",
         }
     }
 }

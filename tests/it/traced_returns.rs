@@ -7,9 +7,9 @@ use std::sync::atomic::AtomicBool;
 
 use orbitscope::seam::cycle::{walk, walk_traced};
 
-/// The built-ins whose returns are traced; the planned compass walks its arcs under their
-/// own controllers and gives the points only, and the toy has no return map.
-const UNTRACED: [&str; 3] = ["compass-planned", "compass-limping", "toy"];
+/// The built-ins whose returns are not traced: the planned compass walks its arcs under their
+/// own controllers and gives the points only.
+const UNTRACED: [&str; 2] = ["compass-planned", "compass-limping"];
 
 #[test]
 fn a_traced_return_ends_where_the_return_map_steps() {
@@ -59,7 +59,7 @@ fn a_traced_return_ends_where_the_return_map_steps() {
         assert_eq!((tr.t_s[k - 2], tr.t_s[k - 1]), (*t_end, *t_end), "{name}");
         assert!(tr.t_s.len() > 4, "{name}: {} samples", tr.t_s.len());
     }
-    assert_eq!(traced, 9, "the traced built-ins");
+    assert_eq!(traced, 10, "the traced built-ins");
 }
 
 #[test]
@@ -70,6 +70,7 @@ fn a_walk_of_traced_returns_is_the_walk_and_keeps_one_clock() {
         "simplest-walker",
         "kneed-walker",
         "bouncing-ball",
+        "toy",
     ] {
         let sc = orbitscope::scenario::load(name).unwrap();
         let r = sc.system.returns(sc.kind, &sc.systems).unwrap().unwrap();

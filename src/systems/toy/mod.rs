@@ -9,6 +9,7 @@ mod live;
 pub mod model;
 pub mod panel;
 pub mod planner;
+pub mod returns;
 pub mod scenario;
 pub mod view;
 
@@ -59,6 +60,22 @@ impl Model for Toy {
             .map_err(|allowed| format!("--perturb for the toy must be {allowed}, got {d}"))?;
         t.perturbation_rad_s = d;
         Ok(())
+    }
+
+    fn cycle(
+        &self,
+        _scenario: Scenario,
+        t: &ToySettings,
+    ) -> Option<Result<crate::seam::Cycle, String>> {
+        Some(Ok(returns::cycle(t)))
+    }
+
+    fn returns(
+        &self,
+        _scenario: Scenario,
+        t: &ToySettings,
+    ) -> Option<Result<Box<dyn crate::seam::Returns>, String>> {
+        Some(Ok(Box::new(returns::ToyReturns::new(t))))
     }
 
     fn start(&self, _scenario: Scenario, t: ToySettings) -> Box<dyn LiveSystem> {
