@@ -26,3 +26,20 @@ def test_a_cycle_costs_what_the_engine_takes():
     wall, engine = statistics.median(walls), statistics.median(inside)
     print(f"cycle(): {wall * 1e3:.3f} ms from Python, {engine * 1e3:.3f} ms in the engine")
     assert wall <= 1.1 * engine, (wall, engine)
+
+
+def test_a_basin_runs_on_every_core_as_the_command_line_s(cli):
+    # The same return map, the same rayon rows: from Python the basin takes what the command
+    # line's own timing says (measured on 2 cores: 0.43–0.44 s against 0.42 s for 32 × 32;
+    # with one thread 0.78 s against 0.84 s). Best of three each way, a 1.3× margin for a
+    # busy machine.
+    s = ob.load("kneed-walker")
+    args = ["basin", "--scenario", "kneed-walker", "--grid", "24", "--max-steps", "30", "--json"]
+    engine = min(cli(*args)["seconds"] for _ in range(3))
+    walls = []
+    for _ in range(3):
+        t = time.perf_counter()
+        s.basin(grid=24, max_steps=30)
+        walls.append(time.perf_counter() - t)
+    print(f"basin 24x24: {min(walls):.3f} s from Python, {engine:.3f} s in the command line")
+    assert min(walls) <= 1.3 * engine, (walls, engine)
