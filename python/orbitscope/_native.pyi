@@ -51,10 +51,12 @@ class Scenario:
         perturb: Optional[Mapping[str, float]] = None,
         tol: Optional[float] = None,
         dt: Optional[float] = None,
+        motion: Optional[bool] = None,
     ) -> Walk:
         """Walks the return map from the cycle's point plus offsets by coordinate name, each
         return integrated to `tol` (the system's own without); the motion between the points
-        is sampled at the integrator's steps, or every `dt` s."""
+        is sampled at the integrator's steps, or every `dt` s, and kept up to 2 million samples
+        (motion=True: an error beyond; motion=False: never kept)."""
     def sweep(self, name: str, values: Union[Sequence[float], npt.NDArray[np.float64]]) -> Sweep:
         """Follows the cycle over the named number `name` taking `values`."""
     def basin(

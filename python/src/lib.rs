@@ -324,8 +324,10 @@ impl Scenario {
     /// fails (a fall) ends the walk early (`failed_at`). Each return is integrated to `tol`
     /// (relative and absolute; the system's own, what its basin uses, without). The motion
     /// between the points (`t`, `x`, `events`) is sampled at the integrator's steps, or every
-    /// `dt` seconds from each return's start (the integrator's dense output: the same walk).
-    #[pyo3(signature = (steps, perturb = None, tol = None, dt = None))]
+    /// `dt` seconds from each return's start (the integrator's dense output: the same walk);
+    /// it is kept up to 2 million samples (`motion=None`: a longer walk keeps its points
+    /// only; `motion=True`: an error instead; `motion=False`: never kept).
+    #[pyo3(signature = (steps, perturb = None, tol = None, dt = None, motion = None))]
     fn simulate(
         &self,
         py: Python<'_>,
@@ -333,6 +335,7 @@ impl Scenario {
         perturb: Option<&Bound<'_, PyDict>>,
         tol: Option<f64>,
         dt: Option<f64>,
+        motion: Option<bool>,
     ) -> PyResult<Walk> {
         let tol = tol.map(check_tol).transpose().map_err(error)?;
         if let Some(dt) = dt
@@ -363,9 +366,14 @@ impl Scenario {
                 r.set_tol(tol);
             }
             let z0 = offset_start(&*r, "perturb", &offsets)?;
-            let (w, motion) = match walk_traced(&*r, z0.clone(), steps, dt, stop) {
-                Some(m) => (m.walk.clone(), Some(m)),
-                None => (walk(&*r, z0, steps, stop), None),
+            let traced = match motion {
+                Some(false) => Err("the motion was not asked for (motion=False)".to_string()),
+                _ => walk_traced(&*r, z0.clone(), steps, dt, MOTION_SAMPLES, stop),
+            };
+            let (w, motion) = match traced {
+                Ok(m) => (m.walk.clone(), Ok(m)),
+                Err(why) if motion == Some(true) => return Err(why),
+                Err(why) => (walk(&*r, z0, steps, stop), Err(why)),
             };
             Ok(Walk {
                 coords: r.coords(),
@@ -666,16 +674,18 @@ struct Walk {
     coords: Vec<String>,
     fixed_point: Vec<f64>,
     w: ReturnWalk,
-    /// The motion between the points, where the system traces its returns.
-    motion: Option<TracedWalk>,
+    /// The motion between the points, or why it was not kept.
+    motion: Result<TracedWalk, String>,
 }
+
+/// The most samples of a walk's motion kept (each a time and a state, one vector per sample:
+/// about 200 MB at most, for the kneed walker's seven numbers).
+const MOTION_SAMPLES: usize = 2_000_000;
 
 impl Walk {
     /// The motion, or why there is none.
     fn motion(&self) -> PyResult<&TracedWalk> {
-        self.motion.as_ref().ok_or_else(|| {
-            error("this system gives the points of its returns only, not the motion between them (the planned compass walks its arcs under their own controllers)")
-        })
+        self.motion.as_ref().map_err(error)
     }
 }
 

@@ -393,6 +393,10 @@ def test_the_planned_compass_says_it_gives_its_points_only():
         w.t
     with pytest.raises(ob.OrbitscopeError, match="points of its returns only"):
         w.to_csv("never-written.csv", motion=True)
+    with pytest.raises(ob.OrbitscopeError, match="points of its returns only"):
+        ob.load("compass-planned").simulate(2, motion=True)
+    with pytest.raises(ob.OrbitscopeError, match="not asked"):
+        ob.load("compass").simulate(2, motion=False).x
     with pytest.raises(ob.OrbitscopeError, match="dt"):
         ob.load("compass").simulate(2, dt=0)
 
@@ -494,3 +498,14 @@ def test_the_toy_s_cycle_is_its_closed_form_and_semi_stable():
     z = above.z[:, 0]
     assert np.allclose(z[1:], z[:-1] * np.sin(z[:-1]), rtol=0, atol=1e-9)
     assert np.allclose(np.diff(above.events), math.pi, atol=1e-9)
+
+
+def test_a_long_walk_keeps_its_points_and_says_why_not_its_motion():
+    # 2 million samples at most: 20 000 bounces of 0.2 s sampled every 1 ms would be 4 million.
+    s = ob.load("bouncing-ball")
+    w = s.simulate(20000, dt=1e-3)
+    assert len(w.z) == 20001
+    with pytest.raises(ob.OrbitscopeError, match="passed 2000000 samples"):
+        w.t
+    with pytest.raises(ob.OrbitscopeError, match="passed 2000000 samples"):
+        s.simulate(20000, dt=1e-3, motion=True)

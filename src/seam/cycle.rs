@@ -365,15 +365,20 @@ pub struct TracedWalk {
 }
 
 /// [`walk`] with the motion: each return traced ([`Returns::trace`], sampled every
-/// `sample_dt_s` from its start, or at the integrator's steps), its end the walk's next point;
-/// `None` where the system traces no return.
+/// `sample_dt_s` from its start, or at the integrator's steps), its end the walk's next point.
+/// Why there is no motion, where there is none: the system traces no return, or the motion
+/// passed `max_samples` samples (memory kept bounded: a long walk is asked without it).
 pub fn walk_traced(
     returns: &dyn Returns,
     z0: Vec<f64>,
     steps: usize,
     sample_dt_s: Option<f64>,
+    max_samples: usize,
     stop: &std::sync::atomic::AtomicBool,
-) -> Option<TracedWalk> {
+) -> Result<TracedWalk, String> {
+    let untraced = || {
+        "this system gives the points of its returns only, not the motion between them".to_string()
+    };
     let z_star = returns.fixed_point();
     let dist = |z: &[f64]| distance(z, &z_star);
     let mut out = TracedWalk {
@@ -394,8 +399,8 @@ pub fn walk_traced(
             out.walk.stopped = true;
             break;
         }
-        let z = out.walk.z.last()?;
-        let tr = returns.trace(z, sample_dt_s)?;
+        let z = out.walk.z.last().ok_or_else(untraced)?;
+        let tr = returns.trace(z, sample_dt_s).ok_or_else(untraced)?;
         // A return's start is the last one's end: kept once.
         let skip = usize::from(k > 1);
         out.t_s
@@ -404,6 +409,11 @@ pub fn walk_traced(
         out.events
             .extend(tr.events.into_iter().map(|(t, n)| (clock_s + t, n)));
         clock_s = out.t_s.last().copied().unwrap_or(clock_s);
+        if out.t_s.len() > max_samples {
+            return Err(format!(
+                "the motion was not kept: it passed {max_samples} samples at return {k} of {steps}"
+            ));
+        }
         let Some(next) = tr.next else {
             out.walk.failed_at = Some(k);
             break;
@@ -411,5 +421,5 @@ pub fn walk_traced(
         out.walk.distances.push(dist(&next));
         out.walk.z.push(next);
     }
-    Some(out)
+    Ok(out)
 }

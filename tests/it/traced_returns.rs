@@ -77,7 +77,7 @@ fn a_walk_of_traced_returns_is_the_walk_and_keeps_one_clock() {
         let mut z0 = r.fixed_point();
         *z0.last_mut().unwrap() += 0.02;
         let plain = walk(&*r, z0.clone(), 6, &stop);
-        let t = walk_traced(&*r, z0.clone(), 6, None, &stop).unwrap();
+        let t = walk_traced(&*r, z0.clone(), 6, None, 100_000, &stop).unwrap();
         assert_eq!(t.walk, plain, "{name}");
         assert!(t.t_s.windows(2).all(|w| w[1] >= w[0]), "{name}");
         // Each return ends at an event (the kneed walker's at its heel strike, after its knee
@@ -102,9 +102,15 @@ fn a_walk_sampled_on_a_grid_is_the_same_walk_and_its_samples_lie_on_the_flow() {
     let r = sc.system.returns(sc.kind, &sc.systems).unwrap().unwrap();
     let mut z0 = r.fixed_point();
     z0[2] += 0.02;
-    let steps_ = walk_traced(&*r, z0.clone(), 5, None, &stop).unwrap();
+    let steps_ = walk_traced(&*r, z0.clone(), 5, None, 100_000, &stop).unwrap();
     let dt = 0.01;
-    let grid = walk_traced(&*r, z0, 5, Some(dt), &stop).unwrap();
+    let grid = walk_traced(&*r, z0.clone(), 5, Some(dt), 100_000, &stop).unwrap();
+    // A motion past its budget is not kept, and says so.
+    let over = walk_traced(&*r, z0, 5, Some(dt), 100, &stop).unwrap_err();
+    assert!(
+        over.contains("passed 100 samples at return 2 of 5"),
+        "{over}"
+    );
     // The dense output is the steps' own interpolant: the walk is the same, bit for bit.
     assert_eq!(grid.walk, steps_.walk);
     assert!(grid.t_s.len() > 5 * 70, "{} samples", grid.t_s.len());
