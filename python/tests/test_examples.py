@@ -17,12 +17,18 @@ def example(name):
 
 
 def test_the_lecture_s_period_is_the_slope_in_radians(capsys):
-    c, at_287, sweep = example("lecture_compass").main()
+    c, at_287, sweep, lin, ctl = example("lecture_compass").main()
     # the lecture's Te ≈ 0.7324 s is ψ = 0.05 rad; its stated 2.87° gives 0.7325 s
     assert f"{c.period_s:.4f}" == "0.7324"
     assert f"{at_287.period_s:.4f}" == "0.7325"
     assert [x["kind"] for x in sweep.crossings] == ["period doubling"]
-    assert "period 0.7324148444 s" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "period 0.7324148444 s" in out
+    # A0's invariants are its eigenvalues', which are the step's multipliers (a third route).
+    lam = np.sort_complex(lin.multipliers)
+    assert np.trace(lin.A0) == pytest.approx(lam.sum().real, abs=1e-12)
+    assert np.allclose(lam, np.sort_complex(c.multipliers), atol=1e-6)
+    assert ctl.rho < c.spectral_radius and "closed-loop ρ = 0.181" in out
 
 
 def test_the_hip_mass_sweep_follows_one_stable_branch():
