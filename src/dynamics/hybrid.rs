@@ -492,9 +492,9 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         self.integ.t_old()
     }
 
-    /// From now on, samples the dense output at t + k·`dt_s` (k ≥ 1) as the steps pass them —
-    /// before each event up to (not at) its time — for [`Self::take_samples`]. The steps
-    /// themselves are unchanged (the dense output is the step's own interpolant).
+    /// From now on, samples the dense output at t + k·`dt_s` (k ≥ 1) as [`Self::step_sampled`]
+    /// passes them — before each event up to (not at) its time — for [`Self::take_samples`].
+    /// The steps themselves are unchanged (the dense output is the step's own interpolant).
     pub fn sample_every(&mut self, dt_s: f64) {
         self.grid = Some(Grid {
             t0_s: self.integ.t(),
@@ -530,6 +530,16 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
 
     /// Takes one step, stopping at the first enabled guard crossing or at `t_end_s`.
     pub fn step(&mut self, t_end_s: f64) -> Result<StepOutcome<S>, SimError> {
+        self.step_with::<false>(t_end_s)
+    }
+
+    /// [`Self::step`], sampling the grid of [`Self::sample_every`] on the way (the steps are
+    /// the same; [`Self::step`] itself has no sampling in it).
+    pub fn step_sampled(&mut self, t_end_s: f64) -> Result<StepOutcome<S>, SimError> {
+        self.step_with::<true>(t_end_s)
+    }
+
+    fn step_with<const SAMPLE: bool>(&mut self, t_end_s: f64) -> Result<StepOutcome<S>, SimError> {
         if self.integ.t() >= t_end_s {
             return Ok(StepOutcome::EndTime);
         }
@@ -632,7 +642,7 @@ impl<'a, H: HybridSystem<N> + ?Sized, S: FlowState<N>, const N: usize> HybridSim
         }
         self.h_prev = h_end;
         self.hdot_prev = hdot_end;
-        if self.grid.is_some() {
+        if SAMPLE && self.grid.is_some() {
             match first {
                 Some((t_ev, _)) => self.sample_grid(t_ev, false),
                 None => self.sample_grid(t_new, true),

@@ -235,7 +235,7 @@ where
     }
     let mut t_last = 0.0;
     loop {
-        let stepped = run.step(t_last + window_s);
+        let stepped = run.step_sampled(t_last + window_s);
         for (t, x) in run.take_samples() {
             out.t_s.push(t);
             out.x.push(x);
