@@ -370,16 +370,15 @@ impl Scenario {
                 Some(false) => Err("the motion was not asked for (motion=False)".to_string()),
                 _ => walk_traced(&*r, z0.clone(), steps, dt, MOTION_SAMPLES, stop),
             };
-            let (w, motion) = match traced {
-                Ok(m) => (m.walk.clone(), Ok(m)),
+            let walked = match traced {
+                Ok(m) => Ok(m),
                 Err(why) if motion == Some(true) => return Err(why),
-                Err(why) => (walk(&*r, z0, steps, stop), Err(why)),
+                Err(why) => Err((walk(&*r, z0, steps, stop), why)),
             };
             Ok(Walk {
                 coords: r.coords(),
                 fixed_point: r.fixed_point(),
-                w,
-                motion,
+                walked,
             })
         })
     }
@@ -673,9 +672,9 @@ impl Cycle {
 struct Walk {
     coords: Vec<String>,
     fixed_point: Vec<f64>,
-    w: ReturnWalk,
-    /// The motion between the points, or why it was not kept.
-    motion: Result<TracedWalk, String>,
+    /// The points with the motion between them, or the points alone and why the motion was
+    /// not kept.
+    walked: Result<TracedWalk, (ReturnWalk, String)>,
 }
 
 /// The most samples of a walk's motion kept (each a time and a state, one vector per sample:
@@ -683,9 +682,17 @@ struct Walk {
 const MOTION_SAMPLES: usize = 2_000_000;
 
 impl Walk {
+    /// The points.
+    fn walk(&self) -> &ReturnWalk {
+        match &self.walked {
+            Ok(m) => &m.walk,
+            Err((w, _)) => w,
+        }
+    }
+
     /// The motion, or why there is none.
     fn motion(&self) -> PyResult<&TracedWalk> {
-        self.motion.as_ref().map_err(error)
+        self.walked.as_ref().map_err(|(_, why)| error(why))
     }
 }
 
@@ -707,8 +714,8 @@ impl Walk {
     #[getter]
     fn z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.fixed_point.len();
-        let flat: Vec<f64> = self.w.z.iter().flatten().copied().collect();
-        Array2::from_shape_vec((self.w.z.len(), n), flat)
+        let flat: Vec<f64> = self.walk().z.iter().flatten().copied().collect();
+        Array2::from_shape_vec((self.walk().z.len(), n), flat)
             .map(|a| a.into_pyarray(py))
             .map_err(|e| error(format!("internal error: a return of another size ({e})")))
     }
@@ -716,13 +723,13 @@ impl Walk {
     /// |z − z*| of each point.
     #[getter]
     fn distances<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.w.distances.clone().into_pyarray(py)
+        self.walk().distances.clone().into_pyarray(py)
     }
 
     /// The return (1-based) whose start failed, or None.
     #[getter]
     fn failed_at(&self) -> Option<usize> {
-        self.w.failed_at
+        self.walk().failed_at
     }
 
     /// The times of the motion's samples from the walk's start, s: every accepted step of
@@ -772,21 +779,21 @@ impl Walk {
             .map_err(|e| error(format!("{e:#}")))?;
         match m {
             Some(m) => orbitscope::verbs::generic::write_motion_csv(&path, m),
-            None => orbitscope::verbs::generic::write_walk_csv(&path, &self.coords, &self.w),
+            None => orbitscope::verbs::generic::write_walk_csv(&path, &self.coords, self.walk()),
         }
         .map_err(|e| error(format!("{e:#}")))
     }
 
     fn __len__(&self) -> usize {
-        self.w.z.len()
+        self.walk().z.len()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "<orbitscope.Walk {} returns, last |z − z*| = {:.3e}{}>",
-            self.w.z.len() - 1,
-            self.w.distances.last().copied().unwrap_or(f64::NAN),
-            self.w
+            self.walk().z.len() - 1,
+            self.walk().distances.last().copied().unwrap_or(f64::NAN),
+            self.walk()
                 .failed_at
                 .map_or(String::new(), |k| format!(", failed at return {k}"))
         )
