@@ -20,9 +20,10 @@ use pyo3::types::PyDict;
 
 use orbitscope::methods::basin::{Fate, SliceFates, classify_rows};
 use orbitscope::param_sweep::{ParamRange, ParamSweep, sweep_until};
+use orbitscope::seam::basin::classify_offset;
 use orbitscope::seam::cycle::{ReturnWalk, TracedWalk, offset_start, walk, walk_traced};
 use orbitscope::seam::{Cycle as CoreCycle, LoadedScenario, Returns};
-use orbitscope::verbs::basin::{classify_offset, returns_slice};
+use orbitscope::verbs::basin::returns_slice;
 
 pyo3::create_exception!(
     orbitscope,

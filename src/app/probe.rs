@@ -152,6 +152,10 @@ pub fn frame_report(
                 "held": t.held,
             }))),
         );
+        // The basin's counts (converged, another attractor, failed, undecided), whatever the
+        // system.
+        o.insert("basin".into(), json!(s.basin.as_ref().map(|b| b.counts)));
+        o.insert("basin_pending".into(), json!(s.basin_pending));
         if let Value::Object(system) = s.system.probe() {
             o.extend(system);
         }

@@ -6,6 +6,7 @@
 
 use std::sync::Arc;
 
+use super::job::{BasinJob, BasinWork};
 use super::player::{Plant, Player};
 use crate::seam::{
     Command, Descriptor, Handled, LiveSystem, Playback, Scenario, Status, SystemConfigs,
@@ -76,6 +77,14 @@ pub trait Driver<const N: usize>: Send {
         let _ = block;
         false
     }
+    /// The basin of the running cycle on `grid` starts a side that the app computes
+    /// ([`Command::ComputeBasin`], run by [`Live`] on a thread of its own): what it is of and
+    /// the work ([`BasinWork::of_returns`] for a system's return map); the error completes
+    /// "basin not computed: …". None by default.
+    fn basin(&self, grid: usize) -> Result<BasinWork, String> {
+        let _ = grid;
+        Err("this system's app computes no basin".into())
+    }
     /// The plain data the views draw.
     fn frame(&self) -> Arc<dyn SystemFrame>;
     /// Writes the configuration that recreates the system.
@@ -90,6 +99,8 @@ pub struct Live<D, const N: usize> {
     /// The status its start ended with (once its plan arrived, where it plans): what a
     /// re-entry says again, as a fresh start would.
     started: Option<Status>,
+    /// The basin of the driver's cycle, once asked for.
+    basin: BasinJob,
 }
 
 impl<D, const N: usize> Live<D, N> {
@@ -102,6 +113,7 @@ impl<D, const N: usize> Live<D, N> {
             driver,
             news: false,
             started: None,
+            basin: BasinJob::default(),
         };
         live.note_start();
         live
@@ -150,14 +162,26 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
         self.driver.preparing()
     }
 
+    /// A kick and a basin are [`Live`]'s, the other commands the driver's.
     fn apply(&mut self, cmd: &Command) -> Handled {
-        let Command::Kick { dx } = cmd else {
-            return self.driver.apply(cmd);
-        };
-        let names = self.driver.descriptor().perturbation;
-        match self.driver.split() {
-            (player, Ok(plant)) => player.kick(&plant, names, dx),
-            (player, Err(why)) => player.say(Status::warning(format!("nothing to kick: {why}"))),
+        match *cmd {
+            Command::Kick { ref dx } => {
+                let names = self.driver.descriptor().perturbation;
+                match self.driver.split() {
+                    (player, Ok(plant)) => player.kick(&plant, names, dx),
+                    (player, Err(why)) => {
+                        player.say(Status::warning(format!("nothing to kick: {why}")))
+                    }
+                }
+            }
+            Command::ComputeBasin { grid } => {
+                let status = match self.driver.basin(grid) {
+                    Ok(w) => self.basin.start(w.what, grid, w.work),
+                    Err(e) => Status::error(format!("basin not computed: {e}")),
+                };
+                self.driver.player_mut().say(status);
+            }
+            _ => return self.driver.apply(cmd),
         }
         Handled::Done
     }
@@ -197,7 +221,11 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
     }
 
     fn poll_jobs(&mut self, block: bool) {
-        if self.driver.poll_jobs(block) {
+        let basin = self
+            .basin
+            .poll(block)
+            .map(|s| self.driver.player_mut().say(s));
+        if self.driver.poll_jobs(block) | basin.is_some() {
             // Arrived by itself (not waited for): the worker publishes it even while paused.
             self.news |= !block;
             self.note_start();
@@ -210,6 +238,10 @@ impl<const N: usize, D: Driver<N>> LiveSystem for Live<D, N> {
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
         self.driver.frame()
+    }
+
+    fn basin(&self) -> (Option<Arc<crate::methods::basin::BasinPicture>>, bool) {
+        (self.basin.picture.clone(), self.basin.pending())
     }
 
     fn save(&self, configs: &mut SystemConfigs) {

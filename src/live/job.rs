@@ -133,6 +133,31 @@ impl<T> Job<T> {
     }
 }
 
+/// A basin the app computes: what it is of ("the gait at ψ = 2.865°") and the work, run on a
+/// thread of its own by [`BasinJob::start`].
+pub struct BasinWork {
+    /// What the basin is of, completing "computing the basin of …".
+    pub what: String,
+    /// The work.
+    pub work: Box<dyn FnOnce() -> Result<crate::methods::basin::BasinPicture, String> + Send>,
+}
+
+impl BasinWork {
+    /// The basin of `returns` on its default slice, `grid` starts a side, each walked up to
+    /// `max_returns` returns ([`crate::seam::basin::picture`]).
+    pub fn of_returns(
+        what: String,
+        returns: Box<dyn crate::seam::Returns + Send>,
+        grid: usize,
+        max_returns: usize,
+    ) -> Self {
+        Self {
+            what,
+            work: Box::new(move || crate::seam::basin::picture(&*returns, grid, max_returns)),
+        }
+    }
+}
+
 /// A basin computed on its own thread for a system's bottom-right view: the job, and what the
 /// views show meanwhile and after.
 #[derive(Default)]

@@ -12,7 +12,7 @@ pub mod player;
 pub mod rewind;
 
 pub use driver::{Driver, Live, Parts, PlayerOf, Unstarted};
-pub use job::{BackgroundJob, BasinJob, Job, JobPoll};
+pub use job::{BackgroundJob, BasinJob, BasinWork, Job, JobPoll};
 pub use player::{Failure, Held, Motion, Plant, Player, Ran, Segment};
 pub use rewind::Rewind;
 

@@ -11,8 +11,8 @@ pub mod widgets;
 
 pub use model::{PanelValues, UiAction, UiModel};
 pub use widgets::{
-    BASIN_LABEL, WARN_COLOR, axis_grid, basin_picture, basin_title, help_entries, orbit_camera,
-    picture_switches, to_px, to_rect, weight_sliders,
+    BASIN_LABEL, WARN_COLOR, axis_grid, basin_picture, basin_ready, basin_title, help_entries,
+    orbit_camera, picture_switches, to_px, to_rect, weight_sliders,
 };
 
 use crate::render::draw::{DrawList, RectPx};

@@ -138,13 +138,9 @@ pub fn picture_switches(
 
 /// The title of a basin view: the colours and the counts (the slice's axes are in the status
 /// line's and the help's words).
-pub fn basin_title(
-    p: Option<&crate::methods::basin::BasinPicture>,
-    pending: bool,
-    fell: &str,
-) -> String {
-    match p {
-        _ if pending => "basin: computing on its own thread…".into(),
+pub fn basin_title(snap: Option<&crate::seam::Snapshot>, fell: &str) -> String {
+    match snap.and_then(|s| s.basin.as_deref()) {
+        _ if snap.is_some_and(|s| s.basin_pending) => "basin: computing on its own thread…".into(),
         Some(p) => {
             let [c, per, f, u] = p.counts;
             let n = (c + per + f + u).max(1) as f64;
@@ -156,6 +152,11 @@ pub fn basin_title(
         }
         None => "basin: not computed".into(),
     }
+}
+
+/// Whether the basin view has something to show: a basin computed or being computed.
+pub fn basin_ready(snap: Option<&crate::seam::Snapshot>) -> bool {
+    snap.is_some_and(|s| s.basin.is_some() || s.basin_pending)
 }
 
 /// Label of the basin switch (the window tests find it by this).

@@ -107,6 +107,11 @@ pub trait LiveSystem: Send {
     fn rewind(&mut self, t_s: f64, strictly_before: bool) -> bool {
         self.playback_mut().rewind(t_s, strictly_before)
     }
+    /// The basin of the running cycle computed in the app, once asked for
+    /// ([`Command::ComputeBasin`]), and whether one is being computed; none by default.
+    fn basin(&self) -> (Option<Arc<crate::methods::basin::BasinPicture>>, bool) {
+        (None, false)
+    }
     /// The user changed the motion now (a kick, a push, new gains, a parameter): the recorded
     /// future is no longer this motion's.
     fn branch(&mut self) {

@@ -8,6 +8,7 @@
 //! (`crate::live`), the systems, the registry and the shell name the seam; the seam names
 //! none of them, nor any GPU or UI crate.
 
+pub mod basin;
 pub mod command;
 pub mod cycle;
 pub mod file;

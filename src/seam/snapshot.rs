@@ -128,6 +128,11 @@ pub struct Snapshot {
     /// The configurations the last [`crate::seam::Command::Prepare`] asked for: how many
     /// of them are planned, of how many (none before a Prepare).
     pub prepared: Option<[usize; 2]>,
+    /// The basin of the running cycle, once computed ([`crate::seam::Command::ComputeBasin`]),
+    /// whatever the system.
+    pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
+    /// A basin is being computed.
+    pub basin_pending: bool,
 }
 
 impl Snapshot {

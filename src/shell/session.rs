@@ -377,6 +377,7 @@ impl Session {
         self.seq += 1;
         self.prepared_shown = self.prepared_progress();
         self.active.poll_jobs(false);
+        let (basin, basin_pending) = self.active.basin();
         Snapshot {
             seq: self.seq,
             scenario: self.scenario,
@@ -388,6 +389,8 @@ impl Session {
             timeline: self.active.timeline(),
             preparing: self.active.preparing(),
             prepared: self.prepared_shown,
+            basin,
+            basin_pending,
         }
     }
 

@@ -5,9 +5,9 @@
 //! section until it converges, falls, repeats another cycle or runs out of returns.
 
 use anyhow::{Result, bail};
-use nalgebra::SVector;
 
-use crate::methods::basin::{Fate, Slice, SliceFates, check_fate_row, classify_by, classify_rows};
+use crate::methods::basin::{Fate, Slice, SliceFates, check_fate_row, classify_rows};
+use crate::seam::basin::{classify_offset, slice_labels};
 use crate::seam::{LoadedScenario, Returns};
 
 /// The options of a basin on a slice of a section through a cycle.
@@ -217,56 +217,6 @@ pub struct ReturnsBasinArgs {
     pub slice: SliceBasinArgs,
 }
 
-/// Converged within this distance of z* (section coordinates), as every basin.
-const CONVERGED: f64 = 1e-6;
-
-/// [`classify_by`] over a return map of plain numbers (section coordinates of 1 to 8
-/// dimensions): the fate of the start `z0`, walked up to `max_returns` returns.
-pub fn classify_returns(r: &dyn Returns, z_star: &[f64], z0: &[f64], max_returns: usize) -> Fate {
-    if let Some(fate) = r.classify(z0, max_returns) {
-        return fate;
-    }
-    fn go<const M: usize>(r: &dyn Returns, z_star: &[f64], z0: &[f64], max: usize) -> Fate {
-        classify_by(
-            |z: &SVector<f64, M>| {
-                r.step(z.as_slice())
-                    .filter(|v| v.len() == M)
-                    .map(|v| SVector::from_column_slice(&v))
-            },
-            &SVector::from_column_slice(z_star),
-            &SVector::from_column_slice(z0),
-            max,
-            CONVERGED,
-            None,
-        )
-    }
-    match z_star.len() {
-        1 => go::<1>(r, z_star, z0, max_returns),
-        2 => go::<2>(r, z_star, z0, max_returns),
-        3 => go::<3>(r, z_star, z0, max_returns),
-        4 => go::<4>(r, z_star, z0, max_returns),
-        5 => go::<5>(r, z_star, z0, max_returns),
-        6 => go::<6>(r, z_star, z0, max_returns),
-        7 => go::<7>(r, z_star, z0, max_returns),
-        8 => go::<8>(r, z_star, z0, max_returns),
-        _ => Fate::Undecided,
-    }
-}
-
-/// The fate of the start z* + `offsets` along the section's coordinates `axes`.
-pub fn classify_offset(
-    r: &dyn Returns,
-    z_star: &[f64],
-    axes: [usize; 2],
-    offsets: [f64; 2],
-    max_returns: usize,
-) -> Fate {
-    let mut z0 = z_star.to_vec();
-    z0[axes[0]] += offsets[0];
-    z0[axes[1]] += offsets[1];
-    classify_returns(r, z_star, &z0, max_returns)
-}
-
 /// `basin SYSTEM --scenario …` over the scenario's return map ([`crate::seam::System::returns`]):
 /// the slice through z* along two of the section's coordinates, every start classified.
 pub fn run_returns(sc: &LoadedScenario, a: &ReturnsBasinArgs) -> Result<()> {
@@ -299,7 +249,6 @@ pub fn walk_slice(
         o.grid,
     )?;
     let (axes, half) = (slice.axes, slice.half_range);
-    let coords = returns.coords();
     let z_star = returns.fixed_point();
     let (xs, ys) = (slice.offsets(0), slice.offsets(1));
     let started = std::time::Instant::now();
@@ -320,10 +269,7 @@ pub fn walk_slice(
     };
     let elapsed = started.elapsed().as_secs_f64();
     let fates = SliceFates::of_rows(&slice, rows);
-    let labels = [
-        format!("δ{}", coords[axes[0]]),
-        format!("δ{}", coords[axes[1]]),
-    ];
+    let labels = slice_labels(returns, &slice);
     let what = format!(
         "a slice of its section through z*: {} ± {} and {} ± {}",
         labels[0], half[0], labels[1], half[1]
@@ -337,64 +283,12 @@ pub fn walk_slice(
     .write(&fates, labels, [0.0, 0.0], &what, elapsed)
 }
 
-/// The slice through the cycle's point of `returns` that a basin classifies: along the
-/// coordinates named `axes` (by their names, with or without the unit; the return map's
-/// default slice without), over `half_range` (the default's without), `grid` starts a side.
+/// [`crate::seam::basin::slice_of`] with the command line's error type.
 pub fn returns_slice(
     returns: &dyn Returns,
     axes: Option<&[String]>,
     half_range: Option<[f64; 2]>,
     grid: usize,
 ) -> Result<Slice> {
-    let coords = returns.coords();
-    let z_star = returns.fixed_point();
-    if !(1..=8).contains(&z_star.len()) || coords.len() != z_star.len() {
-        bail!(
-            "a section of {} coordinates ({} named) is not one a basin walks",
-            z_star.len(),
-            coords.len()
-        );
-    }
-    if z_star.len() < 2 {
-        bail!(
-            "its section has one coordinate ({}): a basin's slice needs two to vary",
-            coords.join(", ")
-        );
-    }
-    let (default_axes, mut half) = returns.default_slice();
-    let axes = match axes {
-        None => default_axes,
-        Some(names) => {
-            let find = |n: &str| {
-                coords
-                    .iter()
-                    .position(|c| c == n || c.split(' ').next() == Some(n))
-                    .ok_or_else(|| {
-                        anyhow::anyhow!(
-                            "--axes: {n} is not a coordinate of the section (it has {})",
-                            coords.join(", ")
-                        )
-                    })
-            };
-            if names.len() != 2 {
-                bail!(
-                    "--axes takes two coordinates, e.g. --axes {}",
-                    coords.join(",")
-                );
-            }
-            let axes = [find(&names[0])?, find(&names[1])?];
-            if axes[0] == axes[1] {
-                bail!("--axes must name two different coordinates");
-            }
-            axes
-        }
-    };
-    if let Some(h) = half_range {
-        half = h;
-    }
-    Ok(Slice {
-        axes,
-        half_range: half,
-        grid,
-    })
+    crate::seam::basin::slice_of(returns, axes, half_range, grid).map_err(anyhow::Error::msg)
 }

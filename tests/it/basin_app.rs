@@ -12,7 +12,6 @@ use orbitscope::render::draw::project_to_px;
 use orbitscope::render::scene::{basin_box, palette};
 use orbitscope::seam::{Command, SessionConfig, StatusLevel};
 use orbitscope::shell::Session;
-use orbitscope::systems::SnapshotFrames;
 use orbitscope::systems::compass::basin::{BasinOptions, FATE_WORDS, basin};
 use orbitscope::systems::compass::model::CompassParams;
 use orbitscope::systems::devil_stick::control::{closed_loop_basin, design};
@@ -22,7 +21,7 @@ use orbitscope::systems::devil_stick::scenario::StickScenario;
 fn the_walkers_basin_in_the_session_is_the_command_lines() {
     let mut s = Session::new(SessionConfig::default());
     s.apply(Command::ComputeBasin { grid: 12 });
-    assert!(s.snapshot().walker().basin_pending);
+    assert!(s.snapshot().basin_pending);
     s.finish_jobs();
     let snap = s.snapshot();
     assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
@@ -31,7 +30,7 @@ fn the_walkers_basin_in_the_session_is_the_command_lines() {
         "{}",
         snap.status.text
     );
-    let live = snap.walker().basin.clone().expect("a basin");
+    let live = snap.basin.clone().expect("a basin");
     // Second route: the command line's computation from a cold gait at the same slope.
     let b = basin(
         &CompassParams::default(),
@@ -56,17 +55,22 @@ fn the_walkers_basin_in_the_session_is_the_command_lines() {
     assert_eq!(live.counts, direct.counts);
     assert_eq!(live.names, direct.names);
     assert_eq!(live.x_range, [-0.4, 0.4]);
-    // Refused: a grid out of range, and the toy (no basin there).
+    // Refused: a grid out of range, and the toy (no basin in its app: its section has one
+    // coordinate), each with its reason.
     s.apply(Command::ComputeBasin { grid: 1 });
-    assert_eq!(s.snapshot().status.level, StatusLevel::Error);
+    let snap = s.snapshot();
+    assert_eq!(snap.status.level, StatusLevel::Error);
+    assert!(snap.status.text.contains("2..=256"), "{}", snap.status.text);
     s.apply(Command::SetScenario(orbitscope::systems::toy::SCENARIO));
     s.apply(Command::ComputeBasin { grid: 8 });
+    let snap = s.snapshot();
+    assert_eq!(snap.status.level, StatusLevel::Error);
     assert!(
-        s.snapshot()
-            .status
-            .text
-            .contains("belongs to another scenario")
+        snap.status.text.starts_with("basin not computed: "),
+        "{}",
+        snap.status.text
     );
+    assert!(snap.basin.is_none() && !snap.basin_pending);
 }
 
 #[test]
@@ -80,7 +84,7 @@ fn the_sticks_basin_in_the_session_is_its_closed_loops() {
     s.apply(Command::ComputeBasin { grid: 7 });
     s.finish_jobs();
     let snap = s.snapshot();
-    let live = snap.stick().unwrap().basin.clone().expect("a basin");
+    let live = snap.basin.clone().expect("a basin");
     let sc = StickScenario::default();
     let ctrl = design(&sc.params, &sc.spec, sc.weights).unwrap();
     let direct = closed_loop_basin(
@@ -112,7 +116,7 @@ fn the_basin_view_colours_each_cell_by_its_class() {
     s.apply(Command::ComputeBasin { grid: 16 });
     s.finish_jobs();
     let snap = s.snapshot();
-    let b = snap.walker().basin.clone().unwrap();
+    let b = snap.basin.clone().unwrap();
     let mut app = OffscreenApp::new([W, H]).expect("a GPU adapter (lavapipe in CI)");
     let mut model = UiModel::new(orbitscope::systems::compass::PASSIVE, 1.0);
     model.scene.picture = Some(orbitscope::render::scene::BASIN_PICTURE);

@@ -305,12 +305,12 @@ fn the_wheels_basin_in_the_session_is_the_command_lines_and_is_drawn() {
     use orbitscope::systems::linkage::basin::{basin, basin_plane};
     let mut s = session(RIMLESS_WHEEL);
     s.apply(Command::ComputeBasin { grid: 16 });
-    assert!(frame(&mut s).basin_pending);
+    assert!(s.snapshot().basin_pending);
     s.finish_jobs();
     let snap = s.snapshot();
     assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
+    let live = snap.basin.clone().expect("a basin");
     let f = frame(&mut s);
-    let live = f.basin.clone().expect("a basin");
     // Second route: the library's basin from a cold gait, on the same plane.
     let sc = orbitscope::systems::linkage::scenario::load("rimless-wheel").unwrap();
     let opts = orbitscope::methods::poincare::ReturnOptions {

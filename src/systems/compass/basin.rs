@@ -274,17 +274,27 @@ impl CompassReturns {
             .map(|w| super::lqr::design_on(&gait, w))
             .transpose()
             .map_err(|e| e.to_string())?;
+        Ok(Self::of(model, &gait, controller))
+    }
+
+    /// The return map of `model` through its `gait`, under `controller` (designed on that
+    /// gait) if given.
+    pub fn of(
+        model: CompassBiped,
+        gait: &super::gait::Gait,
+        controller: Option<super::lqr::CompassLqr>,
+    ) -> Self {
         let radius = controller
             .as_ref()
             .map_or(gait.spectral_radius(), |d| d.riccati.closed_loop_radius());
-        Ok(Self {
+        Self {
             model,
             controller,
             z_star: section_coords(&gait.fixed_point),
             period_s: gait.period_s,
             radius,
             tol: super::gait::WALK_TOL,
-        })
+        }
     }
 }
 

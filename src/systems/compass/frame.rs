@@ -45,11 +45,6 @@ pub struct CompassFrame {
     pub diagram: Option<Arc<SweepReport>>,
     /// A bifurcation diagram is being computed (on its own thread).
     pub diagram_pending: bool,
-    /// The basin of the gait on a slice of Γ+, once asked for
-    /// ([`crate::seam::Command::ComputeBasin`]).
-    pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
-    /// A basin is being computed (on its own thread).
-    pub basin_pending: bool,
     /// The walker's linearization and the lecture comparison, once asked for
     /// ([`crate::seam::Command::ComputeLinearization`]); its report says at which slope.
     pub linearization: Option<Arc<crate::systems::compass::linearization::LinearizationView>>,
@@ -126,8 +121,6 @@ impl SystemFrame for CompassFrame {
             "history_len": self.history.len(),
             "diagram": self.diagram.is_some(),
             "diagram_pending": self.diagram_pending,
-            "basin": self.basin.as_ref().map(|b| b.counts),
-            "basin_pending": self.basin_pending,
             "linearization": self.linearization.as_ref().map(|l| serde_json::json!({
                 "slope_rad": l.report.slope_rad,
                 "a0": l.transverse.as_ref().ok().map(|t| t.transverse.a0),

@@ -14,16 +14,14 @@ use super::frame::{CompassFrame, ControllerView, GaitView, Sample, WalkerPose};
 use crate::dynamics::ClosedLoop;
 use crate::dynamics::{SimError, SimOptions};
 use crate::live::{
-    BasinJob, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    BasinWork, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
     push_bounded,
 };
-use crate::methods::basin::{BasinPicture, Slice, basin_on_slice};
-use crate::methods::poincare::ReturnOptions;
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
-use crate::systems::compass::basin::{BasinOptions, FATE_WORDS};
+use crate::systems::compass::basin::{BasinOptions, CompassReturns};
+use crate::systems::compass::gait::WALK_TOL;
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
-use crate::systems::compass::gait::{GammaPlus, WALK_TOL, section_coords};
 use crate::systems::compass::linearization::LinearizationView;
 use crate::systems::compass::lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
@@ -63,8 +61,6 @@ struct CompassLive {
     /// The diagram being computed; its label ("0.5°..6° (111 slopes") is completed in the
     /// status line when it arrives.
     diagram_job: Job<SweepReport>,
-    /// The basin of the gait (of the closed loop in the actuated scenario).
-    basin: BasinJob,
     /// The walk: step after step, an impact at each heel strike.
     player: Player<4, Sample, Trail>,
     /// The walker's linearization, once asked for (kept current as the slope changes).
@@ -178,7 +174,6 @@ impl CompassLive {
             solves: 0,
             diagram: None,
             diagram_job: Job::default(),
-            basin: BasinJob::default(),
             // "step" gives up on a walker that does not strike within a step's longest time.
             player: Player::new(
                 SimOptions::with_tol(WALK_TOL),
@@ -299,66 +294,6 @@ impl CompassLive {
             )),
             Err(e) => Status::error(format!("bifurcation diagram not computed: {e}")),
         };
-    }
-
-    /// The basin of the session's gait on the slice of Γ+ that `orbitscope basin compass`
-    /// classifies (δq̇1, δq̇2 offsets, 50 steps, converged within 1e-6) — of the closed loop
-    /// when the hip-torque controller is on — on a thread of its own.
-    fn compute_basin(&mut self, grid: usize) {
-        let (Some(model), Some(g)) = (self.model.clone(), self.last_gait.as_ref()) else {
-            self.player.now.status =
-                Status::error("basin not computed: there is no gait to start from");
-            return;
-        };
-        let z_star = section_coords(&g.fixed_point);
-        let slope_rad = g.params.slope_rad;
-        let ctrl = self
-            .controller
-            .clone()
-            .filter(|_| self.actuated && self.controller_on);
-        let what = format!(
-            "the gait at ψ = {:.3}°{}",
-            slope_rad.to_degrees(),
-            if ctrl.is_some() {
-                " under the hip-torque LQR"
-            } else {
-                ""
-            }
-        );
-        let o = BasinOptions::default();
-        self.player.now.status = self.basin.start(what, grid, move || {
-            let started = Instant::now();
-            let section = GammaPlus { slope_rad };
-            let slice = Slice {
-                axes: [1, 2],
-                half_range: [o.range_dq1, o.range_dq2],
-                grid,
-            };
-            let opts = ReturnOptions {
-                sim: SimOptions::with_tol(WALK_TOL),
-                max_time_s: 3.0,
-            };
-            let fates = match &ctrl {
-                Some(d) => {
-                    let fb = TransverseFeedback::new(d, true);
-                    let cl = ClosedLoop {
-                        plant: &model,
-                        feedback: &fb,
-                    };
-                    basin_on_slice(&cl, &section, &z_star, &slice, o.max_steps, o.tol, &opts)
-                }
-                None => {
-                    basin_on_slice(&model, &section, &z_star, &slice, o.max_steps, o.tol, &opts)
-                }
-            };
-            Ok(BasinPicture::new(
-                &fates,
-                "δq̇1 offset (rad/s)".into(),
-                "δq̇2 offset (rad/s)".into(),
-                FATE_WORDS,
-                started.elapsed().as_secs_f64(),
-            ))
-        });
     }
 
     /// Starts the linearization at the current slope on a thread of its own, unless one for
@@ -552,8 +487,6 @@ impl CompassLive {
             }),
             diagram: self.diagram.clone(),
             diagram_pending: self.diagram_job.running(),
-            basin: self.basin.picture.clone(),
-            basin_pending: self.basin.pending(),
             linearization: self.linearization.clone(),
             linearization_pending: self.linearization_job.0.running(),
         }
@@ -627,7 +560,6 @@ impl Driver<4> for CompassLive {
                     self.compute_linearization();
                 }
             }
-            Command::ComputeBasin { grid } => self.compute_basin(grid),
             Command::ComputeLinearization => self.compute_linearization(),
             Command::SetPerturbation { ref dx } => self.perturbation = [dx[0], dx[1], dx[2], dx[3]],
             _ => return Handled::NotMine,
@@ -648,8 +580,37 @@ impl Driver<4> for CompassLive {
     fn poll_jobs(&mut self, block: bool) -> bool {
         let diagram = self.poll_diagram(block);
         let linearization = self.poll_linearization(block);
-        let basin = self.basin.poll(block).map(|s| self.player.now.status = s);
-        diagram || linearization || basin.is_some()
+        diagram || linearization
+    }
+
+    /// The basin of the gait on the slice of Γ+ that `orbitscope basin compass` classifies
+    /// (δq̇1, δq̇2 offsets, 50 steps, converged within 1e-6) — of the closed loop when the
+    /// hip-torque controller is on.
+    fn basin(&self, grid: usize) -> Result<BasinWork, String> {
+        let (Some(model), Some(g)) = (&self.model, &self.last_gait) else {
+            return Err("there is no gait to start from".into());
+        };
+        let ctrl = self
+            .controller
+            .clone()
+            .filter(|_| self.actuated && self.controller_on);
+        let what = format!(
+            "the gait at ψ = {:.3}°{}",
+            g.params.slope_rad.to_degrees(),
+            if ctrl.is_some() {
+                " under the hip-torque LQR"
+            } else {
+                ""
+            }
+        );
+        let returns = CompassReturns::of(model.clone(), g, ctrl);
+        let max_steps = BasinOptions::default().max_steps;
+        Ok(BasinWork::of_returns(
+            what,
+            Box::new(returns),
+            grid,
+            max_steps,
+        ))
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {

@@ -13,8 +13,8 @@ use super::view::{
     CONSTRAINT_PICTURE, DIAGRAM_PICTURE, STATE_LABELS, TRANSVERSE_PICTURE, diagram_slope_at,
 };
 use crate::panel::{
-    PanelValues, UiAction, UiModel, axis_grid, basin_picture, basin_title, help_entries,
-    orbit_camera, picture_switches, to_rect, weight_sliders,
+    PanelValues, UiAction, UiModel, axis_grid, basin_picture, basin_ready, basin_title,
+    help_entries, orbit_camera, picture_switches, to_rect, weight_sliders,
 };
 use crate::panel::{Picture, SystemViews, TitleFn};
 use crate::render::scene::{BASIN_PICTURE, Layout, SectionKind};
@@ -113,7 +113,7 @@ impl SystemViews for CompassViews {
         let w = walker(snap);
         let ready = |name: &str| match name {
             DIAGRAM_PICTURE => w.is_some_and(|w| w.diagram.is_some() || w.diagram_pending),
-            BASIN_PICTURE => w.is_some_and(|w| w.basin.is_some() || w.basin_pending),
+            BASIN_PICTURE => basin_ready(snap),
             _ => true,
         };
         picture_switches(ui, model, &PICTURES, ready, actions);
@@ -177,7 +177,7 @@ impl SystemViews for CompassViews {
 
     fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<CompassFrame>() {
-            super::view::build_compass_scene(f, opts, layout, out);
+            super::view::build_compass_scene(f, snap.basin.as_deref(), opts, layout, out);
         }
     }
 
@@ -497,15 +497,7 @@ fn overlays(
     };
     title(&layout.multipliers, mult_title.to_string());
     if model.scene.shows(BASIN_PICTURE) {
-        let w = walker(snap);
-        title(
-            &layout.reduced,
-            basin_title(
-                w.and_then(|w| w.basin.as_deref()),
-                w.is_some_and(|w| w.basin_pending),
-                "fell",
-            ),
-        );
+        title(&layout.reduced, basin_title(snap, "fell"));
         return;
     }
     if model.scene.shows(CONSTRAINT_PICTURE) {

@@ -165,6 +165,7 @@ pub fn phase_box(w: &CompassFrame) -> [f32; 4] {
 /// reduced dynamics (or the settling of the actuated walker, or the bifurcation diagram).
 pub fn build_compass_scene(
     w: &CompassFrame,
+    basin: Option<&crate::methods::basin::BasinPicture>,
     opts: &SceneOptions,
     layout: &Layout,
     out: &mut DrawList,
@@ -179,8 +180,8 @@ pub fn build_compass_scene(
     out.viewports
         .push(multiplier_view(w, &layout.multipliers, ppp));
     match (&w.diagram, opts.shows(DIAGRAM_PICTURE), &w.controller) {
-        _ if opts.shows(BASIN_PICTURE) && w.basin.is_some() => {
-            if let Some(b) = &w.basin {
+        _ if opts.shows(BASIN_PICTURE) && basin.is_some() => {
+            if let Some(b) = basin {
                 out.viewports.push(basin_view(b, &layout.reduced, ppp));
             }
         }

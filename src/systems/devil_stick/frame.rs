@@ -140,10 +140,6 @@ pub struct StickFrame {
     pub dropped: bool,
     /// The cycle is still being planned (on its own thread).
     pub planning: bool,
-    /// The closed loop's basin on a slice of φ = 0, once asked for.
-    pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
-    /// A basin is being computed (on its own thread).
-    pub basin_pending: bool,
 }
 
 impl SystemFrame for StickFrame {
@@ -193,8 +189,6 @@ impl SystemFrame for StickFrame {
             "time_since_reset_s": self.time_since_reset_s,
             "dropped": self.dropped,
             "planning": self.planning,
-            "basin": self.basin.as_ref().map(|b| b.counts),
-            "basin_pending": self.basin_pending,
             "controller_on": self.controller_on,
             "perturbation": self.perturbation,
             "history_len": self.history.len(),

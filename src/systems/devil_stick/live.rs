@@ -14,17 +14,18 @@ use super::frame::{StickControllerView, StickCycleView, StickFrame, StickSample}
 use super::scenario::StickScenario;
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
-    BasinJob, Driver, Failure, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    BasinWork, Driver, Failure, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
 };
-use crate::methods::basin::{BasinPicture, Slice};
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, StatusLevel, SystemFrame};
-use crate::systems::devil_stick::control::{FATE_WORDS, closed_loop_basin};
 use crate::systems::devil_stick::control::{
     SATURATION_CHECK_REVOLUTIONS, SaturationCheck, StickController, StickFeedback, StickMode,
     StickPerturbation, design, retune, scaled_norm, transverse,
 };
 use crate::systems::devil_stick::model::StickState;
+
+/// Revolutions a start of the app's basin is walked, at most.
+const APP_BASIN_REVOLUTIONS: usize = 50;
 
 /// History kept, samples (about eight revolutions at the integrator's step).
 const HISTORY_LEN: usize = 800;
@@ -49,8 +50,6 @@ struct StickLive {
     controller_view: Option<Arc<StickControllerView>>,
     /// The plan (the controller and its design time, ms) being made on its own thread.
     job: Job<(StickController, f64)>,
-    /// The closed loop's basin on a slice of φ = 0.
-    basin: BasinJob,
     perturbation: [f64; 5],
     /// The motion: revolution after revolution, a contact reset at each φ = 2π.
     player: Player<6, StickSample, ()>,
@@ -142,7 +141,6 @@ impl StickLive {
             cycle: None,
             controller_view: None,
             job: Job::default(),
-            basin: BasinJob::default(),
             perturbation: if perturbation.iter().all(|v| v.is_finite()) {
                 perturbation
             } else {
@@ -368,8 +366,6 @@ impl StickLive {
             perturbation: self.perturbation,
             dropped: self.ctrl.is_some() && now.stopped,
             planning: self.job.running(),
-            basin: self.basin.picture.clone(),
-            basin_pending: self.basin.pending(),
         }
     }
 }
@@ -414,7 +410,6 @@ impl Driver<6> for StickLive {
             Command::SetPerturbation { ref dx } => {
                 self.set_perturbation([dx[0], dx[1], dx[2], dx[3], dx[4]])
             }
-            Command::ComputeBasin { grid } => self.compute_basin(grid),
             _ => return Handled::NotMine,
         }
         Handled::Done
@@ -431,9 +426,24 @@ impl Driver<6> for StickLive {
     }
 
     fn poll_jobs(&mut self, block: bool) -> bool {
-        let plan = self.poll(block);
-        let basin = self.basin.poll(block).map(|s| self.player.now.status = s);
-        plan || basin.is_some()
+        self.poll(block)
+    }
+
+    /// The basin on the slice of φ = 0 that `orbitscope basin devil-stick` classifies by
+    /// default (kicks of φ̇ across, of θ down), 50 revolutions, caught within 1e-6 — of the
+    /// closed loop, or of the open loop while the controller is off.
+    fn basin(&self, grid: usize) -> Result<BasinWork, String> {
+        let Some(ctrl) = &self.ctrl else {
+            return Err("there is no cycle yet".into());
+        };
+        let returns = super::returns::StickReturns::of(ctrl.clone(), self.config.controller_on);
+        let what = format!("the {}", crate::seam::Returns::what(&returns));
+        Ok(BasinWork::of_returns(
+            what,
+            Box::new(returns),
+            grid,
+            APP_BASIN_REVOLUTIONS,
+        ))
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {
@@ -445,41 +455,5 @@ impl Driver<6> for StickLive {
             scenario: self.config,
             perturbation: self.perturbation,
         });
-    }
-}
-
-/// The app's slice of φ = 0 for the closed loop's basin: kicks of φ̇ (±1.5 rad/s) across and
-/// of θ (±0.3 rad) down, as `orbitscope basin devil-stick` by default; 50 revolutions, caught
-/// within 1e-6.
-const APP_BASIN: ([usize; 2], [f64; 2], usize, f64) = ([4, 1], [1.5, 0.3], 50, 1e-6);
-
-impl StickLive {
-    /// The closed loop's basin, on a thread of its own.
-    fn compute_basin(&mut self, grid: usize) {
-        let Some(ctrl) = self.ctrl.clone() else {
-            self.player.now.status = Status::error("basin not computed: there is no cycle yet");
-            return;
-        };
-        let (axes, half_range, revolutions, tol) = APP_BASIN;
-        self.player.now.status = self.basin.start(
-            "the propeller cycle under the LQR".into(),
-            grid,
-            move || {
-                let started = Instant::now();
-                let slice = Slice {
-                    axes,
-                    half_range,
-                    grid,
-                };
-                let fates = closed_loop_basin(&ctrl, &slice, revolutions, tol);
-                Ok(BasinPicture::new(
-                    &fates,
-                    "δφ̇ (rad/s)".into(),
-                    "δθ (rad)".into(),
-                    FATE_WORDS,
-                    started.elapsed().as_secs_f64(),
-                ))
-            },
-        );
     }
 }

@@ -12,7 +12,7 @@ use super::control::StickPerturbation;
 use super::frame::StickFrame;
 use super::view::{DEFAULT_AXES, FORCES_PICTURE, STICK_LABELS};
 use crate::panel::{
-    PanelValues, UiAction, UiModel, WARN_COLOR, axis_grid, basin_picture, basin_title,
+    PanelValues, UiAction, UiModel, WARN_COLOR, axis_grid, basin_picture, basin_ready, basin_title,
     help_entries, orbit_camera, picture_switches, weight_sliders,
 };
 use crate::panel::{Picture, SystemViews, TitleFn};
@@ -59,8 +59,7 @@ impl SystemViews for StickViews {
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "hand forces, normal and field");
         ui.checkbox(&mut l.footprints, "centre-of-mass trail");
-        let f = stick(snap);
-        let ready = |_: &str| f.is_some_and(|f| f.basin.is_some() || f.basin_pending);
+        let ready = |_: &str| basin_ready(snap);
         picture_switches(ui, model, &PICTURES, ready, actions);
     }
 
@@ -88,14 +87,14 @@ impl SystemViews for StickViews {
     fn overlays(&self, p: Panel<'_>, layout: &Layout, ppp: f32, title: &TitleFn) {
         let (ui, model, snap) = (p.ui, p.model, p.snap);
         if let Some(f) = stick(snap) {
-            stick_titles(f, model, layout, title);
+            stick_titles(f, snap, model, layout, title);
         }
         orbit_camera(ui, model, layout, ppp);
     }
 
     fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<StickFrame>() {
-            super::view::build_stick_scene(f, opts, layout, out);
+            super::view::build_stick_scene(f, snap.basin.as_deref(), opts, layout, out);
         }
     }
 
@@ -310,7 +309,13 @@ fn stick_numbers(ui: &mut egui::Ui, snap: Option<&Snapshot>, f: &StickFrame, sho
     }
 }
 
-fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleFn) {
+fn stick_titles(
+    f: &StickFrame,
+    snap: Option<&Snapshot>,
+    model: &UiModel,
+    layout: &Layout,
+    title: &TitleFn,
+) {
     let mode = if f.controller_on {
         "LQR on"
     } else {
@@ -332,10 +337,7 @@ fn stick_titles(f: &StickFrame, model: &UiModel, layout: &Layout, title: &TitleF
     );
     title(&layout.multipliers, "multipliers".to_string());
     if model.scene.shows(BASIN_PICTURE) {
-        title(
-            &layout.reduced,
-            basin_title(f.basin.as_deref(), f.basin_pending, "dropped"),
-        );
+        title(&layout.reduced, basin_title(snap, "dropped"));
         return;
     }
     if model.scene.shows(FORCES_PICTURE) {

@@ -33,20 +33,26 @@ impl StickReturns {
         let plan =
             super::propeller::plan_propeller(&sc.params, &sc.spec).map_err(|e| e.to_string())?;
         let ctrl = design_for(plan, sc.weights).map_err(|e| e.to_string())?;
-        let (mode, radius) = if sc.controller_on {
+        Ok(Self::of(ctrl, sc.controller_on))
+    }
+
+    /// The return map of the cycle `ctrl` was designed on: the closed loop's with
+    /// `controller_on`, the open loop's without.
+    pub fn of(ctrl: StickController, controller_on: bool) -> Self {
+        let (mode, radius) = if controller_on {
             (StickMode::Controlled, ctrl.closed_loop_radius())
         } else {
             (StickMode::OpenLoop, ctrl.riccati.open_loop_radius())
         };
         use crate::methods::poincare::Section;
         let z_star = super::control::PhiZero.coords(&ctrl.start());
-        Ok(Self {
+        Self {
             ctrl,
             mode,
             z_star,
             radius,
             tol: BASIN_TOL,
-        })
+        }
     }
 }
 

@@ -104,6 +104,7 @@ fn log_norm(v: f64) -> f64 {
 /// Builds the devil-stick scene.
 pub fn build_stick_scene(
     frame: &StickFrame,
+    basin: Option<&crate::methods::basin::BasinPicture>,
     opts: &SceneOptions,
     layout: &Layout,
     out: &mut DrawList,
@@ -119,7 +120,7 @@ pub fn build_stick_scene(
         .push(section_view(frame, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(frame, &layout.multipliers, ppp));
-    out.viewports.push(match &frame.basin {
+    out.viewports.push(match basin {
         Some(b) if opts.shows(crate::render::scene::BASIN_PICTURE) => {
             crate::render::scene::basin_view(b, &layout.reduced, ppp)
         }

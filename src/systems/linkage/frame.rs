@@ -123,10 +123,6 @@ pub struct LinkageFrame {
     pub at_rest: bool,
     /// Strikes other than the gait's since the last reset.
     pub other_strikes: usize,
-    /// The basin of the gait, once computed.
-    pub basin: Option<Arc<crate::methods::basin::BasinPicture>>,
-    /// A basin is being computed.
-    pub basin_pending: bool,
     /// The stance contact, world frame.
     pub contact: [f64; 2],
     /// Recent contacts (footprints), oldest first.
@@ -219,8 +215,6 @@ impl SystemFrame for LinkageFrame {
             "spectral_radius": self.gait.as_ref().map(|g| g.spectral_radius),
             "stopped": self.stopped,
             "at_rest": self.at_rest,
-            "basin": self.basin.is_some(),
-            "basin_pending": self.basin_pending,
             "other_strikes": self.other_strikes,
             "history_len": self.history.len(),
             "lqr_on": self.control.as_ref().map(|c| c.lqr_on),

@@ -25,7 +25,7 @@ use super::pose::Chains;
 use super::scenario::LinkageScenario;
 use crate::dynamics::{HybridSystem, SimError, SimOptions};
 use crate::live::{
-    BasinJob, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    BasinWork, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
     Unstarted, push_bounded,
 };
 use crate::methods::poincare::{ReturnOptions, Section};
@@ -81,8 +81,6 @@ struct Walker<const N: usize, const S: usize, const M: usize> {
     perturbation: [f64; S],
     /// The walk, strike after strike.
     player: Player<S, LinkageSample, Trail>,
-    /// The basin of the gait, computed on its own thread.
-    basin: BasinJob,
     /// A planned linkage's walker in closed loop with its controller (what is integrated
     /// instead of the passive `sys`).
     control: Option<Arc<dyn LiveLoop<S>>>,
@@ -236,7 +234,6 @@ where
                 MAX_STEP_S,
                 Trail::default(),
             ),
-            basin: BasinJob::default(),
             control: None,
             plan_job: Job::default(),
         };
@@ -464,51 +461,6 @@ where
         (&mut self.player, stride)
     }
 
-    /// The basin of the gait on the plane `orbitscope basin linkage` classifies (a slice of
-    /// the section's rates, or the stance's (q0, q̇0) plane for one link), up to
-    /// [`APP_BASIN_STRIKES`] strikes per start, on a thread of its own.
-    fn compute_basin(&mut self, grid: usize) {
-        let (Some(g), Some(section)) = (self.gait.clone(), self.section.clone()) else {
-            self.player.now.status =
-                Status::error("basin not computed: there is no gait to start from");
-            return;
-        };
-        let sys = self.sys.clone();
-        let what = format!(
-            "the {} gait at ψ = {:.3}°",
-            self.scenario.name(),
-            self.description.slope_rad.to_degrees()
-        );
-        self.player.now.status = self.basin.start(what, grid, move || {
-            let started = std::time::Instant::now();
-            let x_star = SVector::<f64, S>::from_column_slice(&g.fixed_point);
-            let plane = super::basin::basin_plane(M, &g.fixed_point, &g.cycle, None);
-            let opts = ReturnOptions {
-                sim: SimOptions::with_tol(LIVE_TOL),
-                max_time_s: 5.0 * g.period_s,
-            };
-            let fates = super::basin::basin::<N, S, M>(
-                sys.as_ref(),
-                &section,
-                &x_star,
-                &plane,
-                grid,
-                APP_BASIN_STRIKES,
-                1e-6,
-                &opts,
-            );
-            let ([xl, yl], target, _) = super::basin::plane_words(&plane, &g.fixed_point);
-            Ok(crate::methods::basin::BasinPicture::new(
-                &fates,
-                xl,
-                yl,
-                super::basin::FATE_WORDS,
-                started.elapsed().as_secs_f64(),
-            )
-            .with_target(target))
-        });
-    }
-
     /// The state after an impulse (N·s, world [x, y]) at the hip — the base of link 1, or
     /// the root's tip with one link: δq̇ = M⁻¹ Jᵀ P.
     fn pushed(&self, impulse_ns: [f64; 2]) -> Option<SVector<f64, S>> {
@@ -606,15 +558,6 @@ where
                     self.player.say(self.start_status());
                 }
             }
-            &Command::ComputeBasin { grid } => {
-                if self.control.is_some() {
-                    self.player.now.status = Status::warning(
-                        "the basin is computed for passive walkers; a planned linkage shows its controller's contraction (push it)",
-                    );
-                } else {
-                    self.compute_basin(grid);
-                }
-            }
             &Command::SetController(on) => match self.control.clone() {
                 Some(c) => {
                     self.install_loop(c.with_lqr(on));
@@ -669,9 +612,57 @@ where
     }
 
     fn poll_jobs(&mut self, block: bool) -> bool {
-        let plan = self.poll_plan(block);
-        let basin = self.basin.poll(block).map(|s| self.player.now.status = s);
-        plan || basin.is_some()
+        self.poll_plan(block)
+    }
+
+    /// The basin of the gait on the plane `orbitscope basin linkage` classifies (a slice of
+    /// the section's rates, or the stance's (q0, q̇0) plane for one link), up to
+    /// [`APP_BASIN_STRIKES`] strikes per start.
+    fn basin(&self, grid: usize) -> Result<BasinWork, String> {
+        if self.control.is_some() {
+            return Err("the app computes it for passive walkers; a planned linkage shows its controller's contraction (push it)".into());
+        }
+        let (Some(g), Some(section)) = (self.gait.clone(), self.section.clone()) else {
+            return Err("there is no gait to start from".into());
+        };
+        let sys = self.sys.clone();
+        let what = format!(
+            "the {} gait at ψ = {:.3}°",
+            self.scenario.name(),
+            self.description.slope_rad.to_degrees()
+        );
+        let work = move || {
+            let started = std::time::Instant::now();
+            let x_star = SVector::<f64, S>::from_column_slice(&g.fixed_point);
+            let plane = super::basin::basin_plane(M, &g.fixed_point, &g.cycle, None);
+            let opts = ReturnOptions {
+                sim: SimOptions::with_tol(LIVE_TOL),
+                max_time_s: 5.0 * g.period_s,
+            };
+            let fates = super::basin::basin::<N, S, M>(
+                sys.as_ref(),
+                &section,
+                &x_star,
+                &plane,
+                grid,
+                APP_BASIN_STRIKES,
+                1e-6,
+                &opts,
+            );
+            let ([xl, yl], target, _) = super::basin::plane_words(&plane, &g.fixed_point);
+            Ok(crate::methods::basin::BasinPicture::new(
+                &fates,
+                xl,
+                yl,
+                super::basin::FATE_WORDS,
+                started.elapsed().as_secs_f64(),
+            )
+            .with_target(target))
+        };
+        Ok(BasinWork {
+            what,
+            work: Box::new(work),
+        })
     }
 
     fn restart(&mut self) {
@@ -694,8 +685,6 @@ where
             step_phase_s: now.t_s - now.last_event_s,
             at_rest: now.trail.at_rest,
             other_strikes: now.trail.other_strikes,
-            basin: self.basin.picture.clone(),
-            basin_pending: self.basin.pending(),
             contact: now.trail.contact,
             footprints: now.trail.footprints.iter().copied().collect(),
             scale_m: self

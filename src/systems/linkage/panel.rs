@@ -16,8 +16,8 @@ use super::frame::{LinkageFrame, MAX_LINKS};
 use super::view::STATE_LABELS;
 use crate::panel::{Picture, SystemViews, TitleFn};
 use crate::panel::{
-    UiAction, UiModel, axis_grid, basin_picture, basin_title, help_entries, orbit_camera,
-    picture_switches, weight_sliders,
+    UiAction, UiModel, axis_grid, basin_picture, basin_ready, basin_title, help_entries,
+    orbit_camera, picture_switches, weight_sliders,
 };
 use crate::render::scene::{BASIN_PICTURE, Layout};
 use crate::seam::{Command, Snapshot};
@@ -127,8 +127,7 @@ impl SystemViews for LinkageViews {
     fn layer_switches(&self, p: Panel<'_>) {
         let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         ui.checkbox(&mut model.scene.layers.footprints, "footprints");
-        let f = linkage(snap);
-        let ready = |_: &str| f.is_some_and(|f| f.basin.is_some() || f.basin_pending);
+        let ready = |_: &str| basin_ready(snap);
         picture_switches(ui, model, &PICTURES, ready, actions);
     }
 
@@ -158,10 +157,7 @@ impl SystemViews for LinkageViews {
         if let Some(f) = linkage(snap) {
             for (rect, text) in super::view::view_titles(f, layout) {
                 if rect == layout.reduced && model.scene.shows(BASIN_PICTURE) {
-                    title(
-                        &rect,
-                        basin_title(f.basin.as_deref(), f.basin_pending, "fell"),
-                    );
+                    title(&rect, basin_title(snap, "fell"));
                 } else {
                     title(&rect, text);
                 }
@@ -220,7 +216,7 @@ impl SystemViews for LinkageViews {
 
     fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<LinkageFrame>() {
-            super::view::build_linkage_scene(f, opts, layout, out);
+            super::view::build_linkage_scene(f, snap.basin.as_deref(), opts, layout, out);
         }
     }
 }

@@ -64,6 +64,7 @@ pub fn axes_of(dof: usize, chosen: [usize; 3]) -> [usize; 3] {
 /// Builds the linkage's scene.
 pub fn build_linkage_scene(
     f: &LinkageFrame,
+    basin: Option<&crate::methods::basin::BasinPicture>,
     opts: &SceneOptions,
     layout: &Layout,
     out: &mut DrawList,
@@ -77,7 +78,7 @@ pub fn build_linkage_scene(
     out.viewports.push(state_view(f, opts, &layout.section3d));
     out.viewports
         .push(multiplier_view(f, &layout.multipliers, ppp));
-    match &f.basin {
+    match basin {
         Some(b) if opts.shows(BASIN_PICTURE) => {
             out.viewports.push(basin_view(b, &layout.reduced, ppp));
         }

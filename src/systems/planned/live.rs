@@ -290,8 +290,6 @@ impl PlannedLive {
             controller: None,
             diagram: None,
             diagram_pending: false,
-            basin: None,
-            basin_pending: false,
             linearization: None,
             linearization_pending: false,
         }

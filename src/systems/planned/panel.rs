@@ -218,7 +218,7 @@ impl SystemViews for PlannedViews {
 
     fn scene(&self, snap: &Snapshot, opts: &SceneOptions, layout: &Layout, out: &mut DrawList) {
         if let Some(f) = snap.frame::<PlannedFrame>() {
-            build_compass_scene(&f.walker, opts, layout, out);
+            build_compass_scene(&f.walker, snap.basin.as_deref(), opts, layout, out);
         }
     }
 

@@ -130,7 +130,7 @@ fn a_linkage_file_opens_in_the_window_and_its_controls_reach_it() {
     // The basin switch: rolling and standing, bottom right.
     app.click("CheckBox", orbitscope::app::ui::BASIN_LABEL);
     let p = app.wait("the wheel's basin", 60.0, |p| {
-        p["snapshot"]["linkage"]["basin"] == true
+        !p["snapshot"]["basin"].is_null()
     });
     app.frames(2);
     let img = app.screenshot();

@@ -318,7 +318,7 @@ fn the_basin_switch_draws_the_basin_of_each_system() {
     });
     app.click("CheckBox", orbitscope::app::ui::BASIN_LABEL);
     let p = app.wait("the stick's basin", 120.0, |p| {
-        !p["snapshot"]["stick"]["basin"].is_null()
+        !p["snapshot"]["basin"].is_null()
     });
     assert!(
         snap_str(&p, "status").contains("basin of the propeller cycle"),
