@@ -154,3 +154,100 @@ fn the_basin_view_colours_each_cell_by_its_class() {
     }
     assert!(checked >= 20, "{checked} cells checked");
 }
+
+/// The app's basin of every return map the app draws one of — the kneed walker's gait, the
+/// planned compass's cycle, the limp's — is what `orbitscope basin --scenario NAME` classifies
+/// there (the same slice, the same budget), cell for cell: the live cycle is the command line's.
+#[test]
+fn the_kneed_and_planned_app_basins_are_the_command_lines() {
+    use orbitscope::systems::{kneed, planned};
+    for (scenario, grid, returns) in [
+        (
+            kneed::KNEED_WALKER,
+            6,
+            orbitscope::systems::linkage::APP_BASIN_STRIKES,
+        ),
+        (planned::ONE_JUMP, 4, 50),
+        (planned::TWO_JUMPS, 3, 50),
+    ] {
+        let name = scenario.name();
+        let mut s = Session::new(SessionConfig {
+            scenario,
+            playing: false,
+            ..SessionConfig::default()
+        });
+        s.finish_jobs();
+        s.apply(Command::ComputeBasin { grid });
+        assert!(s.snapshot().basin_pending, "{name}");
+        s.finish_jobs();
+        let snap = s.snapshot();
+        assert_eq!(
+            snap.status.level,
+            StatusLevel::Info,
+            "{name}: {:?}",
+            snap.status
+        );
+        let live = snap.basin.clone().expect("a basin");
+        let (grid_s, returns_s) = (grid.to_string(), returns.to_string());
+        let (code, out, err) = common::orbitscope(&[
+            "basin",
+            "--scenario",
+            name,
+            "--grid",
+            &grid_s,
+            "--max-steps",
+            &returns_s,
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let kind = |f: &serde_json::Value| match f[0].as_str().unwrap() {
+            "converged" => 0,
+            "other" | "periodic" | "rest" => 1,
+            "fell" => 2,
+            _ => 3,
+        };
+        let cli: Vec<Vec<u8>> = v["fates"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|row| row.as_array().unwrap().iter().map(kind).collect())
+            .collect();
+        let app: Vec<Vec<u8>> = live
+            .cells
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|&c| match c {
+                        0..=2 => 0,
+                        3 => 1,
+                        4 | 5 => 2,
+                        _ => 3,
+                    })
+                    .collect()
+            })
+            .collect();
+        assert_eq!(app, cli, "{name}");
+        let c = &v["counts"];
+        assert_eq!(
+            live.counts,
+            ["converged", "other_attractor", "fell", "undecided"]
+                .map(|k| c[k].as_u64().unwrap() as usize),
+            "{name}"
+        );
+        // Both kinds of start occur: the slice is not all one fate.
+        assert!(
+            live.counts[0] > 0 && live.counts[2] > 0,
+            "{name}: {:?}",
+            live.counts
+        );
+        assert_eq!(
+            [live.x_range, live.y_range],
+            [0, 1].map(|k| {
+                let o = v[["x_offsets", "y_offsets"][k]].as_array().unwrap();
+                [o[0].as_f64().unwrap(), o[o.len() - 1].as_f64().unwrap()]
+            }),
+            "{name}"
+        );
+    }
+}

@@ -12,7 +12,8 @@ use nalgebra::Vector3;
 use super::model::{HEEL_STRIKE, KneedGait, KneedState, KneedWalker, find_gait};
 use crate::dynamics::{SimError, SimOptions};
 use crate::live::{
-    Driver, Failure, Held, Live, Motion, Parts, Plant, Player, Ran, Segment, push_bounded,
+    BasinWork, Driver, Failure, Held, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    push_bounded,
 };
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Status, SystemFrame};
@@ -326,6 +327,26 @@ impl Driver<7> for KneedLive {
 
     fn restart(&mut self) {
         self.restart_on_gait();
+    }
+
+    /// The basin on the slice of the post-heel-strike section `orbitscope basin kneed`
+    /// classifies (the rates q̇0, q̇1), up to the linkage app's strides per start.
+    fn basin(&self, grid: usize) -> Result<BasinWork, String> {
+        let (Some(w), Some((g, _))) = (&self.walker, &self.gait) else {
+            return Err("there is no gait to start from".into());
+        };
+        let what = format!(
+            "the kneed walker's gait at ψ = {:.3}°",
+            w.slope_rad().to_degrees()
+        );
+        let returns = super::KneedReturns::of(w.clone(), g);
+        let strides = crate::systems::linkage::APP_BASIN_STRIKES;
+        Ok(BasinWork::of_returns(
+            what,
+            Box::new(returns),
+            grid,
+            strides,
+        ))
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {

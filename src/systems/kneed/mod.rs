@@ -241,7 +241,12 @@ impl KneedReturns {
     pub fn new(walker: model::KneedWalker, guess: [f64; 3]) -> Result<Self, String> {
         let g = model::find_gait(&walker, &nalgebra::Vector3::from(guess), cli::KNEED_TOL)
             .map_err(|e| format!("kneed walker at slope {} rad: {e}", walker.slope_rad()))?;
-        Ok(Self {
+        Ok(Self::of(walker, &g))
+    }
+
+    /// The return map of `walker` through its gait `g`.
+    pub fn of(walker: model::KneedWalker, g: &model::KneedGait) -> Self {
+        Self {
             rho: g
                 .multipliers
                 .iter()
@@ -251,7 +256,7 @@ impl KneedReturns {
             z_star: g.z,
             tol: BASIN_TOL,
             walker,
-        })
+        }
     }
 }
 

@@ -23,6 +23,8 @@ impl crate::panel::SystemViews for KneedViews {
     delegate! {
         settings(p: Panel<'_>);
         controls(p: Panel<'_>);
+        layer_switches(p: Panel<'_>);
+        pictures() -> &'static [crate::panel::Picture];
         numbers(ui: &mut egui::Ui, model: &crate::panel::UiModel, snap: Option<&crate::seam::Snapshot>);
         help(ui: &mut egui::Ui);
         scene(snap: &crate::seam::Snapshot, opts: &crate::render::scene::SceneOptions, layout: &crate::render::scene::Layout, out: &mut crate::render::draw::DrawList);

@@ -38,7 +38,7 @@ pub mod view;
 
 pub use config::{LinkageConfig, descriptor};
 pub use frame::{LinkPose, LinkageFrame, LinkageGaitView, LinkageSample, MAX_LINKS, MAX_STATE};
-pub use live::{GAIT_TOL, LIVE_TOL};
+pub use live::{APP_BASIN_STRIKES, GAIT_TOL, LIVE_TOL};
 
 use crate::seam::{Builtin, Cycle, LiveSystem, Model, Scenario, ScenarioError, ScenarioFile};
 

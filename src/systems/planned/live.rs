@@ -11,7 +11,8 @@ use super::frame::{PlanView, PlannedFrame};
 use super::plan::{MAX_ARC_S, plan_view};
 use crate::dynamics::{ClosedLoop, SimError, SimOptions};
 use crate::live::{
-    Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment, push_bounded,
+    BasinWork, Driver, Failure, Held, Job, Live, Motion, Parts, Plant, Player, Ran, Segment,
+    push_bounded,
 };
 use crate::seam::SystemConfigs;
 use crate::seam::{Command, Descriptor, Handled, LiveSystem, Scenario, Status, SystemFrame};
@@ -355,6 +356,29 @@ impl Driver<4> for PlannedLive {
 
     fn poll_jobs(&mut self, block: bool) -> bool {
         self.poll_plan(block)
+    }
+
+    /// The basin on the slice of Γ+ `orbitscope basin --scenario compass-planned` classifies
+    /// (the rates just after the strike), each start walked under the computed torque up to
+    /// 50 steps.
+    fn basin(&self, grid: usize) -> Result<BasinWork, String> {
+        let (Some(model), Some(plan)) = (&self.model, &self.plan) else {
+            return Err("there is no planned cycle yet".into());
+        };
+        let rho = plan
+            .multipliers
+            .iter()
+            .map(|m| m[0].hypot(m[1]))
+            .fold(0.0, f64::max);
+        let what = format!(
+            "the planned cycle of {} arc{} at ψ = {:.3}°",
+            self.jumps,
+            if self.jumps == 1 { "" } else { "s" },
+            self.config.params.slope_rad.to_degrees()
+        );
+        let returns =
+            super::plan::PlannedReturns::of(model.clone(), plan.cycle.clone(), rho, self.jumps);
+        Ok(BasinWork::of_returns(what, Box::new(returns), grid, 50))
     }
 
     fn frame(&self) -> Arc<dyn SystemFrame> {

@@ -10,7 +10,10 @@ use egui::RichText;
 use super::DESCRIPTOR;
 use super::frame::PlannedFrame;
 use crate::panel::{Picture, SystemViews, TitleFn};
-use crate::panel::{UiModel, help_entries, orbit_camera, picture_switches};
+use crate::panel::{
+    UiModel, basin_picture, basin_ready, basin_title, help_entries, orbit_camera, picture_switches,
+};
+use crate::render::scene::BASIN_PICTURE;
 use crate::render::scene::Layout;
 use crate::seam::Snapshot;
 use crate::systems::compass::panel::{EQUAL_SCALES_LABEL, Z_SURFACE_LABEL, perturbation_controls};
@@ -18,8 +21,12 @@ use crate::systems::compass::view::{
     CONSTRAINT_PICTURE, DEFAULT_AXES, STATE_LABELS, TRANSVERSE_PICTURE, build_compass_scene,
 };
 
-/// The bottom-right pictures: every arc's constraint, and x⊥ against t.
-static PICTURES: [Picture; 2] = [
+/// Starts per side of the app's basin of the planned cycle (32²: about 9 s on 2 cores, every
+/// start walked under the computed torque).
+pub const APP_BASIN_GRID: usize = 32;
+
+/// The bottom-right pictures: every arc's constraint, x⊥ against t, and the basin.
+static PICTURES: [Picture; 3] = [
     Picture {
         name: CONSTRAINT_PICTURE,
         label: "constraints q2 = φk(q1) (bottom right)",
@@ -32,6 +39,7 @@ static PICTURES: [Picture; 2] = [
         hover: "the transverse coordinates about the current arc's constraint: kick the walker and watch the computed torque pull y, ẏ back while I (the zero dynamics) settles by the cycle's own multiplier",
         request: None,
     },
+    basin_picture(APP_BASIN_GRID),
 ];
 
 /// Title prefix of the Numbers panel's line with the jumps' distances (the tests find it).
@@ -61,14 +69,15 @@ impl SystemViews for PlannedViews {
     }
 
     fn layer_switches(&self, p: Panel<'_>) {
-        let (ui, model, actions) = (p.ui, p.model, p.actions);
+        let (ui, model, snap, actions) = (p.ui, p.model, p.snap, p.actions);
         let l = &mut model.scene.layers;
         ui.checkbox(&mut l.arrows, "normal m+ and field f*(0)");
         ui.checkbox(&mut l.footprints, "footprints");
         ui.checkbox(&mut l.z_surface, Z_SURFACE_LABEL)
             .on_hover_text("each arc's constraint surface Z_k about the cycle, γk± = Z_k ∩ Γ± and the impact's image F(γk−): on γk+ for one jump, on the next arc's γ+ (off its own) for the limping cycle");
         ui.checkbox(&mut l.equal_scales, EQUAL_SCALES_LABEL);
-        picture_switches(ui, model, &PICTURES, |_| true, actions);
+        let ready = |name: &str| name != BASIN_PICTURE || basin_ready(snap);
+        picture_switches(ui, model, &PICTURES, ready, actions);
     }
 
     fn pictures(&self) -> &'static [Picture] {
@@ -202,7 +211,9 @@ impl SystemViews for PlannedViews {
             &layout.multipliers,
             "multipliers of the closed loop".to_string(),
         );
-        let bottom = if model.scene.shows(CONSTRAINT_PICTURE) {
+        let bottom = if model.scene.shows(BASIN_PICTURE) {
+            basin_title(snap, "fell")
+        } else if model.scene.shows(CONSTRAINT_PICTURE) {
             "constraints q2 = φk(q1)".to_string()
         } else if model.scene.shows(TRANSVERSE_PICTURE) {
             "x⊥ = [I, y, ẏ] against t".to_string()
@@ -265,6 +276,10 @@ impl SystemViews for PlannedViews {
                 (
                     "x⊥ = [I, y, ẏ] against t (bottom right)",
                     "the transverse coordinates about the current arc's constraint.",
+                ),
+                (
+                    "basin of the cycle (bottom right)",
+                    "starts on the slice of Γ+ that `orbitscope basin --scenario compass-planned` classifies — the rates (q̇1 ± 0.5, q̇2 ± 2 rad/s) just after the strike — 32 × 32, each walked under the computed torque up to 50 steps: blue converged within 1e-6 (darker: fewer steps), red fell; black cross: the cycle.",
                 ),
             ],
         );

@@ -336,19 +336,27 @@ pub fn returns(config: &PlannedConfig, jumps: usize) -> Result<PlannedReturns, S
         .iter()
         .map(|m| m[0].hypot(m[1]))
         .fold(0.0, f64::max);
-    let section = GammaPlus {
-        slope_rad: config.params.slope_rad,
-    };
-    Ok(PlannedReturns {
-        z_star: section.coords(&cycle.arcs[0].start_state.into()),
-        period_s: cycle.simulated_period_s,
-        model,
-        cycle,
-        section,
-        rho,
-        jumps,
-        tol: CONTROLLED_WALK_TOL,
-    })
+    Ok(PlannedReturns::of(model, cycle, rho, jumps))
+}
+
+impl PlannedReturns {
+    /// The return map of `model` (at its slope) once around `cycle` of `jumps` arcs, whose
+    /// return map has the spectral radius `rho`.
+    pub fn of(model: CompassBiped, cycle: PlannedCycle, rho: f64, jumps: usize) -> Self {
+        let section = GammaPlus {
+            slope_rad: model.slope_rad(),
+        };
+        Self {
+            z_star: section.coords(&cycle.arcs[0].start_state.into()),
+            period_s: cycle.simulated_period_s,
+            model,
+            cycle,
+            section,
+            rho,
+            jumps,
+            tol: CONTROLLED_WALK_TOL,
+        }
+    }
 }
 
 impl crate::seam::Returns for PlannedReturns {

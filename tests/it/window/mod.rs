@@ -298,12 +298,7 @@ fn the_basin_switch_draws_the_basin_of_each_system() {
     let p = app.wait("the walker's basin", 60.0, |p| {
         !p["snapshot"]["basin"].is_null()
     });
-    let counts: Vec<u64> = p["snapshot"]["basin"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_u64().unwrap())
-        .collect();
+    let counts = basin_counts(&p);
     assert_eq!(counts.iter().sum::<u64>(), 64 * 64, "{counts:?}");
     let p = app.frames(3);
     let after = class_px(&p);
@@ -344,6 +339,57 @@ fn the_basin_switch_draws_the_basin_of_each_system() {
         shot.display()
     );
     eprintln!("the stick's forces in the window: {}", shot.display());
+    // The same switch in the systems whose basin is their return map's (one job for every
+    // system): the planned compass (32², walked under the computed torque) and the kneed
+    // walker (64², the linkage's panel).
+    let planned = |p: &Value| !p["snapshot"]["plan"].is_null();
+    let walking = |p: &Value| !p["snapshot"]["linkage"]["period_s"].is_null();
+    for (scenario, ready, grid, what) in [
+        (
+            "compass-planned",
+            &planned as &dyn Fn(&Value) -> bool,
+            32,
+            "the planned cycle of 1 arc",
+        ),
+        ("kneed-walker", &walking, 64, "the kneed walker's gait"),
+    ] {
+        pick_scenario(&app, scenario);
+        app.wait(&format!("{scenario} ready"), 60.0, |p| {
+            snap_str(p, "scenario") == scenario && ready(p)
+        });
+        let before = class_px(&app.frames(2));
+        app.click("CheckBox", orbitscope::app::ui::BASIN_LABEL);
+        let p = app.wait(&format!("the {scenario} basin"), 120.0, |p| {
+            snap_str(p, "scenario") == scenario && !p["snapshot"]["basin"].is_null()
+        });
+        let counts = basin_counts(&p);
+        assert_eq!(counts.iter().sum::<u64>(), grid * grid, "{counts:?}");
+        assert!(counts[0] > 0 && counts[2] > 0, "{scenario}: {counts:?}");
+        assert!(
+            snap_str(&p, "status").contains(&format!("basin of {what}")),
+            "{}",
+            snap_str(&p, "status")
+        );
+        let p = app.frames(3);
+        let shot = app.save_screenshot(&format!("{scenario}-basin"));
+        let after = class_px(&p);
+        assert!(
+            after > 5000 && after > 10 * before.max(1),
+            "{scenario}: basin pixels {before} → {after}: {}",
+            shot.display()
+        );
+        eprintln!("the {scenario} basin in the window: {}", shot.display());
+    }
+}
+
+/// The basin's counts in the probe (converged, another attractor, failed, undecided).
+fn basin_counts(p: &Value) -> Vec<u64> {
+    p["snapshot"]["basin"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect()
 }
 
 /// Types `value` into the slope field next to the slope slider and presses Enter.
