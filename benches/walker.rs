@@ -12,7 +12,11 @@
 //!   (rayon over rows).
 //! - `lqr/design_from_scratch_4.6deg`: gait (cold) + constraint + transverse linearization on
 //!   2001 points + periodic hybrid Riccati + gains, at a slope where the passive gait is
-//!   unstable; `lqr/closed_loop_one_step`: one step of the walker under the LQR torque.
+//!   unstable; `lqr/redesign_on_gait_4.6deg`: new weights designed anew on that gait (its
+//!   constraint, transverse linearization and Riccati solution), `lqr/retune_4.6deg`: the same
+//!   weights retuned (the Riccati sweeps from the design's P(T) on its linearization: what the
+//!   app's Q/R sliders call); `lqr/closed_loop_one_step`: one step of the walker under the LQR
+//!   torque.
 //! - `transverse/vhc_from_gait`: the constraint q2 = φ(q1) and the reduced-dynamics series
 //!   recovered from the gait (θ-parametrized integration, 128-point Chebyshev fits).
 //! - `transverse/linearization_1000`: A(τ), B(τ) on 1000 points, Φ⊥(Te) by integrating A, the
@@ -21,8 +25,9 @@
 //!   the planning equations + the computed-torque step that checks it); `torso/lqr_design`:
 //!   the reference θ̇*², the transverse linearization on 801 points, the periodic Riccati
 //!   solution and the gains' series; `torso/plan_and_design` both (issue 15's goal: ≤ 100 ms);
-//!   `torso/retune`: the Riccati solution and gains again on the same linearization (what a
-//!   change of Q or R costs); `torso/lqr_one_step`: one step under the LQR.
+//!   `torso/retune_from_q` and `torso/retune`: new weights' Riccati solution and gains on the
+//!   same linearization, the sweeps from Q and from the design's P(T) (what the app's sliders
+//!   call); `torso/lqr_one_step`: one step under the LQR.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -35,7 +40,7 @@ use orbitscope::systems::compass::continuation::{
 use orbitscope::systems::compass::gait::{
     GaitOptions, find_gait_cold, walk_step, walk_step_variational,
 };
-use orbitscope::systems::compass::lqr::{LqrWeights, design, walk_controlled};
+use orbitscope::systems::compass::lqr::{LqrWeights, design, design_on, retune, walk_controlled};
 use orbitscope::systems::compass::model::{CompassBiped, CompassParams};
 use orbitscope::systems::compass::transverse::{CycleVhc, transverse_linearization};
 
@@ -121,6 +126,18 @@ fn benches(c: &mut Criterion) {
         b.iter(|| design(black_box(&p46), LqrWeights::default()).expect("design"))
     });
     let d = design(&p46, LqrWeights::default()).expect("design");
+    // New weights (R halved) on the same gait: designed anew on it (its constraint and
+    // transverse linearization again), then retuned from the design's P(T).
+    let halved = LqrWeights {
+        r: 0.5 * LqrWeights::default().r,
+        ..LqrWeights::default()
+    };
+    g.bench_function("redesign_on_gait_4.6deg", |b| {
+        b.iter(|| design_on(&d.gait, black_box(halved)).expect("design"))
+    });
+    g.bench_function("retune_4.6deg", |b| {
+        b.iter(|| retune(&d, black_box(halved)).expect("retune"))
+    });
     let x0 = d.gait.fixed_point
         + orbitscope::systems::compass::model::CompassState::new(0.0, 0.02, 0.0, -0.05);
     g.bench_function("closed_loop_one_step", |b| {
@@ -167,17 +184,25 @@ fn torso(c: &mut Criterion) {
         })
     });
     let d = design(&sys, &gait, &weights).expect("design");
-    g.bench_function("retune", |b| {
-        b.iter(|| {
-            design_on(
-                d.transverse.clone(),
-                d.linearization.clone(),
-                &gait,
-                black_box(&weights),
-            )
-            .expect("design")
-        })
-    });
+    // New weights (R halved), the sweeps from Q, then from the design's P(T).
+    let halved = orbitscope::systems::linkage::scenario::LqrSpec {
+        r: weights.r.iter().map(|r| 0.5 * r).collect(),
+        ..weights.clone()
+    };
+    for (name, previous) in [("retune_from_q", None), ("retune", Some(&d.riccati))] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                design_on(
+                    d.transverse.clone(),
+                    d.linearization.clone(),
+                    &gait,
+                    black_box(&halved),
+                    previous,
+                )
+                .expect("design")
+            })
+        });
+    }
     let x0 = gait.start();
     let lqr = Stabilizer::lqr(&d);
     g.bench_function("lqr_one_step", |b| {

@@ -334,6 +334,23 @@ pub fn solve_periodic_riccati_from<const N: usize, const M: usize>(
     solve_periodic_riccati_by(prob, tol, max_periods, p_end_guess, true)
 }
 
+/// The periodicity every controller design asks of P (relative).
+pub const DESIGN_TOL: f64 = 1e-12;
+/// Periods a design's sweeps may take.
+pub const DESIGN_MAX_PERIODS: usize = 2000;
+
+/// The periodic solution every system's transverse LQR is designed with: of `prob` to
+/// [`DESIGN_TOL`], the sweeps started from the `previous` design's P(T) when there is one — a
+/// retune, new weights on the same linearization (the app's Q/R sliders): the same periodic
+/// solution in fewer periods than from Q.
+pub fn design_riccati<const N: usize, const M: usize>(
+    prob: &HybridLqrProblem<N, M>,
+    previous: Option<&PeriodicRiccati<N, M>>,
+) -> Result<PeriodicRiccati<N, M>, LqrError> {
+    let p_end = previous.and_then(|r| r.p.last().copied());
+    solve_periodic_riccati_from(prob, DESIGN_TOL, DESIGN_MAX_PERIODS, p_end)
+}
+
 /// [`solve_periodic_riccati_from`], choosing the iteration: `newton` = true (what the
 /// others use) takes Newton steps on P(Te−) once the sweeps settle; false, the plain fixed-point
 /// iteration of whole periods — the second route the tests compare it with.

@@ -234,3 +234,145 @@ fn newton_steps_reach_the_plain_iterations_periodic_solution() {
     };
     compare("devil stick", &stick);
 }
+
+/// One retune path for every transverse LQR (`methods::lqr::design_riccati`): new weights on a
+/// design's own linearization, the Riccati sweeps started from its P(T), give the design from
+/// scratch with those weights — the same periodic solution to the sweeps' 1e-12 (gains within
+/// 1e-9, relative; the same closed-loop multipliers) in no more periods — for the compass's hip
+/// torque, the torso biped's two motors and the devil stick's hands.
+#[test]
+fn every_lqr_retunes_from_its_previous_solution_to_the_design_from_scratch() {
+    use nalgebra::SMatrix;
+    use orbitscope::methods::lqr::PeriodicRiccati;
+    fn compare<const N: usize, const M: usize>(
+        what: &str,
+        warm: &PeriodicRiccati<N, M>,
+        cold: &PeriodicRiccati<N, M>,
+        before: &PeriodicRiccati<N, M>,
+    ) {
+        let rel = |a: &[SMatrix<f64, M, N>], b: &[SMatrix<f64, M, N>]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).norm() / y.norm().max(1e-300))
+                .fold(0.0, f64::max)
+        };
+        let d = rel(&warm.k, &cold.k);
+        assert!(d < 1e-9, "{what}: gains differ by {d:e} (relative)");
+        for (a, b) in warm
+            .closed_loop_multipliers
+            .iter()
+            .zip(&cold.closed_loop_multipliers)
+        {
+            assert!((a - b).norm() < 1e-9, "{what}: {a} vs {b}");
+        }
+        // The new weights changed the design.
+        let moved = rel(&cold.k, &before.k);
+        assert!(moved > 1e-3, "{what}: gains moved by {moved:e} only");
+        // Never more periods (the Newton steps on P(T) take the compass's 4 from either start;
+        // its retune saves the constraint and the linearization instead).
+        assert!(
+            warm.periods <= cold.periods,
+            "{what}: {} periods warm, {} from Q",
+            warm.periods,
+            cold.periods
+        );
+        eprintln!(
+            "{what}: retuned in {} periods from the previous P(T), {} from Q; gains within {d:.1e}",
+            warm.periods, cold.periods
+        );
+    }
+    // The compass past the period doubling, R halved.
+    let p = CompassParams::default().with_slope_rad(4.6f64.to_radians());
+    let d = design(&p, LqrWeights::default()).expect("design");
+    let halved = LqrWeights {
+        r: 0.5 * LqrWeights::default().r,
+        ..LqrWeights::default()
+    };
+    let warm = orbitscope::systems::compass::lqr::retune(&d, halved).expect("retune");
+    let cold = orbitscope::systems::compass::lqr::design_on(&d.gait, halved).expect("design");
+    assert_eq!(warm.linearization.a, cold.linearization.a);
+    compare("compass", &warm.riccati, &cold.riccati, &d.riccati);
+    // The torso biped's planned cycle, Q on the transverse coordinates doubled.
+    use orbitscope::systems::linkage::stabilize::{design as torso_design, design_on};
+    let sc = orbitscope::systems::linkage::scenario::load("torso-biped").expect("built in");
+    let sys = orbitscope::systems::linkage::gait::scenario_system::<3>(&sc).expect("valid");
+    let gait = orbitscope::systems::linkage::vhc::plan(&sys, sc.plan.as_ref().unwrap()).unwrap();
+    let weights = sc.lqr.clone().expect("an LQR");
+    let d = torso_design(&sys, &gait, &weights).expect("design");
+    let doubled = orbitscope::systems::linkage::scenario::LqrSpec {
+        q: weights.q.iter().map(|q| 2.0 * q).collect(),
+        ..weights.clone()
+    };
+    let on = |previous| {
+        design_on(
+            d.transverse.clone(),
+            d.linearization.clone(),
+            &gait,
+            &doubled,
+            previous,
+        )
+        .expect("design")
+    };
+    let (warm, cold) = (on(Some(&d.riccati)), on(None));
+    compare("torso biped", &warm.riccati, &cold.riccati, &d.riccati);
+    // The devil stick, R halved (its design from scratch plans the cycle again: the same).
+    use orbitscope::systems::devil_stick::control::{
+        StickLqrWeights, design as stick_design, retune,
+    };
+    let sc = orbitscope::systems::devil_stick::scenario::StickScenario::default();
+    let c = stick_design(&sc.params, &sc.spec, sc.weights).expect("design");
+    let halved = StickLqrWeights {
+        r: sc.weights.r.map(|r| 0.5 * r),
+        ..sc.weights
+    };
+    let warm = retune(&c, halved).expect("retune");
+    let cold = stick_design(&sc.params, &sc.spec, halved).expect("design");
+    compare("devil stick", &warm.riccati, &cold.riccati, &c.riccati);
+}
+
+/// The app's Q/R sliders on the compass-lqr entry retune its controller on the gait it walks:
+/// the status says so, and the closed loop is the design from scratch with those weights.
+#[test]
+fn the_compass_lqr_sliders_retune_the_walking_controller() {
+    use orbitscope::seam::{Command, SessionConfig, StatusLevel};
+    use orbitscope::shell::Session;
+    use orbitscope::systems::SnapshotFrames;
+    let mut s = Session::new(SessionConfig {
+        scenario: orbitscope::systems::compass::ACTUATED,
+        playing: false,
+        ..SessionConfig::default()
+    });
+    let before = s.snapshot().walker().controller.expect("a controller");
+    s.apply(Command::SetGains {
+        q: vec![2.0, 20.0, 2.0],
+        r: vec![0.5],
+    });
+    let snap = s.snapshot();
+    assert_eq!(snap.status.level, StatusLevel::Info, "{:?}", snap.status);
+    assert!(snap.status.text.contains("retuned"), "{}", snap.status.text);
+    let after = snap.walker().controller.expect("a controller");
+    assert_eq!((after.q, after.r), ([2.0, 20.0, 2.0], 0.5));
+    let gait = orbitscope::systems::compass::gait::find_gait_cold(
+        &snap.walker().params,
+        &Default::default(),
+    )
+    .unwrap();
+    let fresh = orbitscope::systems::compass::lqr::design_on(
+        &gait,
+        LqrWeights {
+            q: [2.0, 20.0, 2.0],
+            q_jump: [2.0, 20.0, 2.0],
+            r: 0.5,
+            ..LqrWeights::default()
+        },
+    )
+    .unwrap();
+    let rho = fresh.riccati.closed_loop_radius();
+    assert!(
+        (after.closed_loop_radius - rho).abs() < 1e-9
+            && (rho - before.closed_loop_radius).abs() > 1e-4,
+        "{} retuned, {rho} from scratch, {} before",
+        after.closed_loop_radius,
+        before.closed_loop_radius
+    );
+}

@@ -23,7 +23,9 @@ use crate::systems::compass::basin::{BasinOptions, CompassReturns};
 use crate::systems::compass::gait::WALK_TOL;
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, follow_gait};
 use crate::systems::compass::linearization::LinearizationView;
-use crate::systems::compass::lqr::{CompassLqr, LqrWeights, TransverseFeedback, design, design_on};
+use crate::systems::compass::lqr::{
+    self, CompassLqr, LqrWeights, TransverseFeedback, design, design_on,
+};
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use crate::systems::compass::sweep::{SweepOptions, SweepReport, sweep};
 use crate::systems::compass::transverse::CycleVhc;
@@ -371,26 +373,44 @@ impl CompassLive {
         true
     }
 
-    /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise).
+    /// Designs the hybrid transverse LQR for the actuated scenario (no-op otherwise), on the
+    /// session's own gait.
     fn redesign(&mut self) {
+        self.design(false);
+    }
+
+    /// New weights: the controller retuned on its gait from its Riccati solution (designed
+    /// anew where there is none yet).
+    fn retune(&mut self) {
+        self.design(true);
+    }
+
+    /// [`Self::redesign`], or with `retune` [`Self::retune`].
+    fn design(&mut self, retune: bool) {
         if !self.actuated {
             self.controller = None;
             return;
         }
+        let started = Instant::now();
         // On the session's own gait: the controller stabilizes the gait the views show.
-        let designed = match &self.last_gait {
-            Some(g) if self.gait.is_some() => design_on(g, self.weights),
-            _ => design(&self.params, self.weights),
+        let (designed, how) = match (&self.controller, &self.last_gait) {
+            (Some(c), _) if retune => (lqr::retune(c, self.weights), " retuned"),
+            (_, Some(g)) if self.gait.is_some() => (design_on(g, self.weights), ""),
+            _ => (design(&self.params, self.weights), ""),
         };
         match designed {
             Ok(d) => {
                 self.player.now.status = Status::info(format!(
-                    "hybrid transverse LQR at ψ = {:.3}°: open-loop ρ = {:.4}, closed-loop ρ = {:.4}",
+                    "hybrid transverse LQR{how} at ψ = {:.3}°: open-loop ρ = {:.4}, closed-loop ρ = {:.4}",
                     self.params.slope_rad.to_degrees(),
                     d.gait.spectral_radius(),
                     d.riccati.closed_loop_radius()
-                ));
+                ))
+                .took_ms(started.elapsed().as_secs_f64() * 1e3);
                 self.controller = Some(d);
+            }
+            Err(e) if retune => {
+                self.player.now.status = Status::error(format!("gains not changed: {e}"));
             }
             Err(e) => {
                 self.controller = None;
@@ -551,7 +571,7 @@ impl Driver<4> for CompassLive {
                 self.weights.q = q;
                 self.weights.q_jump = q;
                 self.weights.r = r[0];
-                self.redesign();
+                self.retune();
             }
             Command::SetSlope { slope_rad } => {
                 self.set_slope(slope_rad);

@@ -9,7 +9,7 @@ use nalgebra::{Matrix1, Matrix3, SMatrix, SVector};
 
 use crate::dynamics::{ClosedLoop, Feedback, HybridSim, SimOptions};
 use crate::methods::chebyshev::{Chebyshev, PiecewiseBundle};
-use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
+use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, design_riccati};
 use crate::systems::compass::gait::{Gait, GaitError, GaitOptions, find_gait_cold, section_coords};
 use crate::systems::compass::model::{CompassBiped, CompassParams, CompassState};
 use crate::systems::compass::transverse::{
@@ -151,8 +151,35 @@ pub fn design_on(gait: &Gait, weights: LqrWeights) -> Result<CompassLqr, Compass
             dq1: 0.0,
         }));
     }
+    design_with(model, gait, vhc, tl, weights, None)
+}
+
+/// A design retuned to new weights on its own gait and transverse linearization, the Riccati
+/// sweeps started from its P(T) ([`design_riccati`]): what the app's Q/R sliders call (the
+/// gait, its constraint and A, B do not depend on the weights).
+pub fn retune(d: &CompassLqr, weights: LqrWeights) -> Result<CompassLqr, CompassLqrError> {
+    design_with(
+        d.model.clone(),
+        d.gait.clone(),
+        d.vhc.clone(),
+        d.linearization.clone(),
+        weights,
+        Some(&d.riccati),
+    )
+}
+
+/// The design on a gait's constraint and transverse linearization (from `previous`'s P(T)
+/// when retuning).
+fn design_with(
+    model: CompassBiped,
+    gait: Gait,
+    vhc: CycleVhc,
+    tl: TransverseLinearization,
+    weights: LqrWeights,
+    previous: Option<&PeriodicRiccati<3, 1>>,
+) -> Result<CompassLqr, CompassLqrError> {
     let prob = lqr_problem(&tl, &weights);
-    let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
+    let riccati = design_riccati(&prob, previous)?;
     let (lo, hi) = (
         gait.pre_impact[0].min(gait.fixed_point[0]),
         gait.pre_impact[0].max(gait.fixed_point[0]),
@@ -173,7 +200,7 @@ pub fn design_on(gait: &Gait, weights: LqrWeights) -> Result<CompassLqr, Compass
         model,
         gait,
         vhc,
-        linearization: tl.clone(),
+        linearization: tl,
         riccati,
         weights,
     })

@@ -37,9 +37,7 @@ use crate::methods::basin::{RowsFn, Slice, SliceFates, SliceJob};
 use crate::methods::chebyshev::Chebyshev;
 use rayon::prelude::*;
 
-use crate::methods::lqr::{
-    HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati_from,
-};
+use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, design_riccati};
 use crate::methods::poincare::{
     ReturnError, ReturnOptions, Section, multipliers, return_jacobian, return_jacobian_fd,
     return_map, spectrum_distance,
@@ -444,7 +442,7 @@ pub fn retune(
         ctrl.plan.clone(),
         ctrl.linearization.clone(),
         weights,
-        ctrl.riccati.p.last().copied(),
+        Some(&ctrl.riccati),
     )
 }
 
@@ -465,11 +463,11 @@ fn design_from(
     plan: PropellerPlan,
     lin: StickLinearization,
     weights: StickLqrWeights,
-    p_end_guess: Option<M5>,
+    previous: Option<&PeriodicRiccati<5, 2>>,
 ) -> Result<StickController, StickControlError> {
     weights.validate()?;
     let prob = lqr_problem(&lin, &weights);
-    let riccati = solve_periodic_riccati_from(&prob, 1e-12, 2000, p_end_guess)?;
+    let riccati = design_riccati(&prob, previous)?;
     let phis: Vec<f64> = lin.states.iter().map(|x| x[2]).collect();
     let sampled = |i: usize, j: usize, phi: f64| -> f64 {
         let last = phis.len() - 1;

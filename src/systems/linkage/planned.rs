@@ -229,6 +229,7 @@ impl LiveLoop<6> for PlannedLoop {
             self.design.linearization.clone(),
             &self.design.gait,
             &weights,
+            Some(&self.design.riccati),
         )
         .map_err(|e| e.to_string())?;
         Ok(Arc::new(PlannedLoop::new(

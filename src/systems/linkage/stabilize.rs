@@ -39,7 +39,7 @@ use crate::dynamics::{
 };
 use crate::methods::chebyshev::Chebyshev;
 use crate::methods::lm::PlanError;
-use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, solve_periodic_riccati};
+use crate::methods::lqr::{HybridLqrProblem, LqrError, PeriodicRiccati, design_riccati};
 use crate::methods::poincare::{ReturnOptions, Section, multipliers, return_jacobian};
 use crate::methods::transverse::{TransverseCoordinates, a_b, hyper_dual_jacobians, jump};
 
@@ -328,7 +328,7 @@ pub fn design(
 ) -> Result<Design, StabilizeError> {
     let transverse = Transverse::new(sys, gait)?;
     let lin = linearize(&transverse, gait)?;
-    design_on(transverse, lin, gait, weights)
+    design_on(transverse, lin, gait, weights, None)
 }
 
 /// The hybrid LQR problem of a linearization with these weights.
@@ -348,15 +348,17 @@ pub fn lqr_problem(lin: &Linearization, weights: &LqrSpec) -> HybridLqrProblem<K
     }
 }
 
-/// [`design`] on a linearization already computed (retuning the weights reuses it).
+/// [`design`] on a linearization already computed; a retune (new weights on it) gives the
+/// `previous` design's Riccati solution, whose P(T) starts the sweeps ([`design_riccati`]).
 pub fn design_on(
     transverse: Transverse,
     lin: Linearization,
     gait: &PlannedGait,
     weights: &LqrSpec,
+    previous: Option<&PeriodicRiccati<K, INPUTS>>,
 ) -> Result<Design, StabilizeError> {
     let prob = lqr_problem(&lin, weights);
-    let riccati = solve_periodic_riccati(&prob, 1e-12, 2000)?;
+    let riccati = design_riccati(&prob, previous)?;
     // θ decreases along the step: gains as functions of θ by interpolation on the samples.
     let th: Vec<f64> = lin.states.iter().map(|x| x[0]).collect();
     if th.windows(2).any(|w| w[1] >= w[0]) {
