@@ -456,6 +456,26 @@ def test_the_lqr_is_the_one_the_closed_loop_runs():
         assert s.lqr().rho == pytest.approx(s.cycle().spectral_radius, rel=1e-4)
 
 
+def test_a_passive_gait_with_a_motor_has_its_transverse_lqr():
+    # The unstable passive gait (ρ = 1.198) stabilized through the hip motor: K = R⁻¹BᵀP with
+    # the motor's B, the open loop's multipliers are the gait's, and a dear torque moves the
+    # unstable multiplier λ to 1/λ (the expensive-control limit).
+    root = pathlib.Path(__file__).resolve().parents[2]
+    s = ob.load(str(root / "assets" / "examples" / "compass-linkage-hip-motor.toml"))
+    c = s.cycle()
+    rho = c.spectral_radius
+    assert rho == pytest.approx(1.1984781558, rel=1e-8)
+    tr = c.transverse()
+    assert tr.inputs == ["u_hip (N·m)"] and tr.B.shape == (len(tr.tau), 3, 1)
+    l = s.lqr()
+    want = np.einsum("ij,kjl->kil", np.diag(1.0 / l.R), np.einsum("kji,kjl->kil", tr.B, l.P))
+    assert np.allclose(l.K, want, rtol=1e-9, atol=1e-9 * np.max(np.abs(want)))
+    # (The Riccati's open loop integrates the sampled A(τ): 3.4e-6 off the variational ρ.)
+    assert max(abs(l.open_loop_multipliers)) == pytest.approx(rho, rel=1e-5)
+    assert l.rho == pytest.approx(0.5738, abs=1e-4)
+    assert s.lqr(r=[1e6]).rho == pytest.approx(1.0 / rho, rel=1e-2)
+
+
 def test_a_dearer_torque_gives_smaller_gains_and_a_slower_closed_loop():
     s = ob.load("compass-lqr")
     cheap, dear = s.lqr(r=[0.01]), s.lqr(r=[10.0])
@@ -471,7 +491,7 @@ def test_a_dearer_torque_gives_smaller_gains_and_a_slower_closed_loop():
         (lambda: ob.load("compass").lqr(q=[1.0]), "Q takes 3 numbers"),
         (lambda: ob.load("compass").lqr(r=[-1.0]), "> 0"),
         (lambda: ob.load("devil-stick").lqr(r=[1.0]), "R takes 2 numbers"),
-        (lambda: ob.load("simplest-walker").lqr(), "gait is passive"),
+        (lambda: ob.load("simplest-walker").lqr(), "acts through motors"),
         (lambda: ob.load("kneed-walker").lqr(), "no input"),
         (lambda: ob.load("bouncing-ball").cycle().transverse(), "no transverse linearization"),
     ],

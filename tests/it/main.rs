@@ -16,6 +16,7 @@ mod continuation;
 mod devil_stick;
 mod diagram_app;
 mod events;
+mod gait_lqr;
 mod kneed_walker;
 mod layering;
 mod linkage_app;

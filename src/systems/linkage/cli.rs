@@ -659,6 +659,9 @@ where
         .map(|(m, _)| crate::methods::poincare::spectrum_distance(m, &g.multipliers));
     let standing = standing_point::<N, S>(&sys, &g.fixed_point);
     let validity = super::validity::check(&sys, &g.fixed_point, g.period_s, None);
+    // A passive gait with motors and weights: its transverse LQR, by two routes.
+    let lqr = (sc.plan.is_none() && sc.lqr.is_some() && !sc.motors.is_empty())
+        .then(|| super::gait_lqr::report(source, sc, &Default::default()));
     if json {
         let v = serde_json::json!({
             "scenario": source,
@@ -684,6 +687,11 @@ where
                 Err(why) => serde_json::json!({ "none": why }),
             },
             "spectral_radius": g.multipliers.first().map(|c| c.norm()),
+            "lqr": match &lqr {
+                None => serde_json::Value::Null,
+                Some(Ok(r)) => serde_json::json!(r),
+                Some(Err(e)) => serde_json::json!({ "error": e }),
+            },
             "physical": validity.physical,
             "validity": validity,
         });
@@ -744,6 +752,37 @@ where
             transverse_distance.unwrap_or(f64::NAN)
         ),
         Err(e) => crate::outln!("  transverse linearization: {e}"),
+    }
+    match &lqr {
+        Some(Ok(r)) => {
+            let fmt_pairs = |v: &[[f64; 2]]| {
+                let c: Vec<Complex<f64>> = v.iter().map(|p| Complex::new(p[0], p[1])).collect();
+                fmt(&c)
+            };
+            let rho = r
+                .closed_loop_transverse
+                .iter()
+                .map(|p| p[0].hypot(p[1]))
+                .fold(0.0, f64::max);
+            crate::outln!(
+                "  transverse LQR through {} (Q = {:?}, R = {:?}): closed-loop spectral radius {rho:.6} ({})",
+                r.inputs.join(", "),
+                r.q,
+                r.r,
+                if rho < 1.0 { "stable" } else { "unstable" }
+            );
+            crate::outln!(
+                "    closed loop (transverse monodromy)   {}",
+                fmt_pairs(&r.closed_loop_transverse)
+            );
+            crate::outln!(
+                "    closed loop (return map, u = −K(θ) x⊥) {}  (agree to {:.1e})",
+                fmt_pairs(&r.closed_loop_return_map),
+                r.routes_distance
+            );
+        }
+        Some(Err(e)) => crate::outln!("  transverse LQR: {e}"),
+        None => {}
     }
     for line in validity.lines() {
         crate::outln!("  {line}");

@@ -149,8 +149,9 @@ fn planned_inputs(links: usize) -> Vec<String> {
         .collect()
 }
 
-/// The cycle's hybrid transverse linearization: the passive gait's (no input), or the planned
-/// cycle's on the partial feedback linearization's inputs v = ÿ.
+/// The cycle's hybrid transverse linearization: the passive gait's (on its motors' torques, no
+/// input without motors), or the planned cycle's on the partial feedback linearization's
+/// inputs v = ÿ.
 pub fn transverse(source: &str, sc: &LinkageScenario) -> Result<crate::seam::Transverse, String> {
     use super::transverse::GaitTransverse;
     fn passive<const N: usize, const S: usize, const M: usize>(
@@ -175,6 +176,9 @@ pub fn transverse(source: &str, sc: &LinkageScenario) -> Result<crate::seam::Tra
             &inputs,
         ));
     }
+    if !sc.motors.is_empty() {
+        return super::gait_lqr::transverse(source, sc);
+    }
     match sc.linkage.links.len() {
         1 => passive::<1, 2, 1>(source, sc),
         2 => passive::<2, 4, 3>(source, sc),
@@ -185,16 +189,20 @@ pub fn transverse(source: &str, sc: &LinkageScenario) -> Result<crate::seam::Tra
     }
 }
 
-/// The transverse LQR of a planned linkage's cycle with the weights `ask` asks for (its file's
+/// The transverse LQR of a planned linkage's cycle, or of a passive gait through the
+/// linkage's motors ([`super::gait_lqr`]), with the weights `ask` asks for (its file's
 /// `[linkage.lqr]` without; Q also at the strike).
 pub fn lqr(
     source: &str,
     sc: &LinkageScenario,
     ask: &crate::seam::LqrAsk,
 ) -> Result<crate::seam::Lqr, String> {
+    if sc.plan.is_none() && !sc.motors.is_empty() {
+        return super::gait_lqr::lqr(source, sc, ask);
+    }
     let (Some(_), Some(weights)) = (&sc.plan, &sc.lqr) else {
         return Err(format!(
-            "the transverse LQR is designed here on a planned cycle ([linkage.plan] with [linkage.lqr]); {source}'s gait is passive"
+            "the transverse LQR acts through motors: {source} has none ([[linkage.motor]] entries stabilize its passive gait; [linkage.plan] with [linkage.lqr] a planned cycle)"
         ));
     };
     let links = sc.linkage.links.len();

@@ -17,6 +17,7 @@ pub mod cycle;
 mod cycle_view;
 pub mod frame;
 pub mod gait;
+pub mod gait_lqr;
 pub mod hybrid;
 mod live;
 pub mod model;

@@ -524,7 +524,7 @@ pub fn read(file: &ScenarioFile<'_>) -> Result<LinkageScenario, ScenarioError> {
     let lqr = l
         .lqr
         .as_ref()
-        .map(|r| read_lqr(file, r, n, plan.is_some()))
+        .map(|r| read_lqr(file, r, n, motors.len(), plan.is_some()))
         .transpose()?;
     if lock.is_some() && (!l.other_strike.is_empty() || !motors.is_empty() || plan.is_some()) {
         return Err(file.range(
@@ -613,15 +613,16 @@ fn read_lqr(
     file: &ScenarioFile<'_>,
     r: &RawLqr,
     links: usize,
+    motors: usize,
     planned: bool,
 ) -> Result<LqrSpec, ScenarioError> {
     let s = "linkage.lqr";
-    if !planned {
+    if !planned && motors == 0 {
         return Err(file.range(
             s,
             "q",
-            "an LQR without [linkage.plan]",
-            "a [linkage.plan] section: the LQR stabilizes the planned cycle",
+            "an LQR without [linkage.plan] or motors",
+            "a [linkage.plan] section (the LQR stabilizes the planned cycle) or [[linkage.motor]] entries (it stabilizes the passive gait through them)",
         ));
     }
     let k = 2 * links - 1;
@@ -644,7 +645,7 @@ fn read_lqr(
         }
     };
     let q = check("q", &r.q, k, false)?;
-    let rr = check("r", &r.r, links - 1, true)?;
+    let rr = check("r", &r.r, motors, true)?;
     let q_jump = check("q_jump", &r.q_jump, k, false)?;
     if !(r.max_torque_nm.is_finite() && r.max_torque_nm > 0.0) {
         return Err(file.range(s, "max_torque_nm", r.max_torque_nm, "> 0 N·m"));

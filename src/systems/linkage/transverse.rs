@@ -15,6 +15,7 @@
 use nalgebra::{Complex, SMatrix, SVector};
 
 use super::hybrid::{FOOT_STRIKE, LinkageSystem};
+use crate::dynamics::control::ControlledField;
 use crate::dynamics::{Dop853, HybridSim, HybridSystem, IntegratorOptions, SimOptions};
 use crate::methods::chebyshev::Chebyshev;
 use crate::methods::transverse::{TransverseCoordinates, a_b, jump};
@@ -68,6 +69,9 @@ pub struct CycleLinearization<const K: usize> {
     pub tau_s: Vec<f64>,
     /// A(τ) at the samples.
     pub a: Vec<SMatrix<f64, K, K>>,
+    /// The cycle's state x*(τ) at the samples (where B(τ) of the motors is taken:
+    /// [`CycleConstraint::input_samples`]).
+    pub states: Vec<Vec<f64>>,
 }
 
 /// The names of x⊥ = [I, y_1.., ẏ_1..] for `links` links.
@@ -104,7 +108,7 @@ macro_rules! cycle_transverse {
                 x0: &SVector<f64, $s>,
                 period_s: f64,
             ) -> Result<(Vec<Complex<f64>>, f64), CycleTransverseError> {
-                let lin = self.cycle_linearization(x0, period_s)?;
+                let (_, lin) = self.gait_linearization(x0, period_s)?;
                 Ok((lin.multipliers, lin.max_transverse_on_cycle))
             }
 
@@ -114,7 +118,7 @@ macro_rules! cycle_transverse {
                 period_s: f64,
             ) -> Result<crate::seam::Transverse, CycleTransverseError> {
                 use crate::seam::transverse::rows;
-                let lin = self.cycle_linearization(x0, period_s)?;
+                let (_, lin) = self.gait_linearization(x0, period_s)?;
                 Ok(crate::seam::Transverse {
                     coords: coord_names($n),
                     inputs: Vec::new(),
@@ -129,12 +133,13 @@ macro_rules! cycle_transverse {
         }
 
         impl LinkageSystem<$n> {
-            /// The linearization of the gait through `x0` (its strike located again).
-            fn cycle_linearization(
+            /// The constraint and the linearization of the gait through `x0` (its strike
+            /// located again).
+            pub fn gait_linearization(
                 &self,
                 x0: &SVector<f64, $s>,
                 period_s: f64,
-            ) -> Result<CycleLinearization<$k>, CycleTransverseError> {
+            ) -> Result<(CycleConstraint<$n>, CycleLinearization<$k>), CycleTransverseError> {
                 let err = |e: String| CycleTransverseError::Integration(e);
                 let mut sim = HybridSim::new(self, 0.0, *x0, SimOptions::with_tol(1e-12))
                     .map_err(|e| err(e.to_string()))?;
@@ -143,7 +148,9 @@ macro_rules! cycle_transverse {
                     Ok(_) => return Err(err("the gait's step did not end with its strike".into())),
                     Err(e) => return Err(err(e.to_string())),
                 };
-                CycleConstraint::<$n>::from_gait(self, x0, &pre)?.linearize(x0, period_s)
+                let constraint = CycleConstraint::<$n>::from_gait(self, x0, &pre)?;
+                let lin = constraint.linearize(x0, period_s)?;
+                Ok((constraint, lin))
             }
         }
 
@@ -282,6 +289,7 @@ macro_rules! cycle_transverse {
                 let mut max_t: f64 = 0.0;
                 let mut tau_s = vec![0.0];
                 let mut a_samples = vec![a_b(self, x0).0];
+                let mut states = vec![x0.as_slice().to_vec()];
                 // Within round-off of a target the dense output is used: a last step of a
                 // few ulps would be refused as a collapsed step size.
                 let slack = 1e-12 * te.max(1.0);
@@ -306,6 +314,7 @@ macro_rules! cycle_transverse {
                     }
                     tau_s.push(t);
                     a_samples.push(a_b(self, &x).0);
+                    states.push(x.as_slice().to_vec());
                 }
                 let end = ode.dense(&mut rhs, te);
                 let arc_transition =
@@ -322,7 +331,39 @@ macro_rules! cycle_transverse {
                     max_transverse_on_cycle: max_t,
                     tau_s,
                     a: a_samples,
+                    states,
                 })
+            }
+
+            /// B(τ) = Dh ∂f/∂u of the linkage's `U` motors (u = 0 on the passive gait) at the
+            /// samples of `lin`.
+            pub fn input_samples<const U: usize>(
+                &self,
+                lin: &CycleLinearization<$k>,
+            ) -> Vec<SMatrix<f64, $k, U>>
+            where
+                LinkageSystem<$n>: ControlledField<$s, U>,
+            {
+                lin.states
+                    .iter()
+                    .map(|x| {
+                        let x = SVector::<f64, $s>::from_column_slice(x);
+                        let f = self.sys.field(0.0, &x);
+                        let (dh, _) = TransverseCoordinates::<$s, $k, 1>::jacobians(self, &x, &f);
+                        let (_, fu) = ControlledField::<$s, U>::field_u_jacobians(
+                            &self.sys,
+                            0.0,
+                            &x,
+                            &SVector::zeros(),
+                        );
+                        dh * fu
+                    })
+                    .collect()
+            }
+
+            /// The system whose gait this constraint is recovered from.
+            pub fn system(&self) -> &LinkageSystem<$n> {
+                &self.sys
             }
         }
 
