@@ -239,7 +239,8 @@ fn newton_steps_reach_the_plain_iterations_periodic_solution() {
 /// design's own linearization, the Riccati sweeps started from its P(T), give the design from
 /// scratch with those weights — the same periodic solution to the sweeps' 1e-12 (gains within
 /// 1e-9, relative; the same closed-loop multipliers) in no more periods — for the compass's hip
-/// torque, the torso biped's two motors and the devil stick's hands.
+/// torque, the torso biped's two motors, the devil stick's hands and a passive linkage gait's
+/// hip motor.
 #[test]
 fn every_lqr_retunes_from_its_previous_solution_to_the_design_from_scratch() {
     use nalgebra::SMatrix;
@@ -328,6 +329,24 @@ fn every_lqr_retunes_from_its_previous_solution_to_the_design_from_scratch() {
     let warm = retune(&c, halved).expect("retune");
     let cold = stick_design(&sc.params, &sc.spec, halved).expect("design");
     compare("devil stick", &warm.riccati, &cold.riccati, &c.riccati);
+    // A passive gait's LQR through its motor (the compass linkage's hip), R divided by 10.
+    use orbitscope::systems::linkage::gait_lqr::{GaitLqr, GaitLqrDesign};
+    let sc = orbitscope::systems::linkage::scenario::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/examples/compass-linkage-hip-motor.toml"
+    ))
+    .expect("the example reads");
+    let (g, sys, _) = orbitscope::systems::linkage::cycle::gait_of::<2, 4, 3>("hip", &sc).unwrap();
+    let w = sc.lqr.clone().unwrap();
+    let d = GaitLqr::<2, 3, 1>::design(&sys, &g.fixed_point, g.period_s, &w).expect("design");
+    let tenth = orbitscope::systems::linkage::scenario::LqrSpec {
+        r: w.r.iter().map(|r| 0.1 * r).collect(),
+        ..w.clone()
+    };
+    let warm = d.retuned(&tenth).expect("retune");
+    let cold =
+        GaitLqr::<2, 3, 1>::design(&sys, &g.fixed_point, g.period_s, &tenth).expect("design");
+    compare("hip-motor gait", &warm.riccati, &cold.riccati, &d.riccati);
 }
 
 /// The app's Q/R sliders on the compass-lqr entry retune its controller on the gait it walks:

@@ -39,20 +39,21 @@ fn the_toy_runs_in_the_window_and_shows_its_semi_stability() {
         p["snapshot"]["toy"]["cycle_n"] == 0
     });
     app.click("Button", "start below");
-    let p = app.wait("three resets from below", 30.0, |p| {
-        num(&p["snapshot"]["toy"]["perturbation"]) == -0.05
-            && num(&p["snapshot"]["toy"]["resets"]) >= 3.0
-    });
+    // (The click sends the perturbation, a reset and play: a snapshot between them shows the
+    // new perturbation over the old run, so the run is known new by its first iterate.)
+    let restarted = |p: &Value, dv: f64| {
+        let t = &p["snapshot"]["toy"];
+        let first = t["iterates"].get(0).map_or(f64::NAN, num) - num(&t["v_star"]);
+        num(&t["perturbation"]) == dv && (first - dv).abs() < 1e-9 && num(&t["resets"]) >= 3.0
+    };
+    let p = app.wait("three resets from below", 30.0, |p| restarted(p, -0.05));
     let e = side(&p);
     assert!(
         e.windows(2).all(|w| w[1] < w[0] && w[1] < 0.0),
         "below: away from the cycle {e:?}"
     );
     app.click("Button", "start above");
-    let p = app.wait("three resets from above", 30.0, |p| {
-        num(&p["snapshot"]["toy"]["perturbation"]) == 0.05
-            && num(&p["snapshot"]["toy"]["resets"]) >= 3.0
-    });
+    let p = app.wait("three resets from above", 30.0, |p| restarted(p, 0.05));
     let e = side(&p);
     assert!(
         e.windows(2).all(|w| 0.0 < w[1] && w[1] < w[0]),
