@@ -222,3 +222,33 @@ fn the_linearization_window_opens_with_a0_and_the_lecture_numbers() {
     app.click_widget(&b);
     app.wait("closed", 10.0, |p| !shown(p, "A0 = L Φ⊥(Te)"));
 }
+
+/// The compass-lqr weights in the real window: typing R retunes the walking controller on its
+/// gait (the status says so, the probe's R and closed-loop ρ follow, ρ moves as a dearer
+/// torque makes it slower) and the walker keeps walking.
+#[test]
+fn typing_r_retunes_the_walking_controller_in_the_window() {
+    let app = XApp::start("retune", &["--scenario", "compass-lqr"]);
+    let p = app.wait("the controller", 30.0, |p| {
+        !p["snapshot"]["controller"]["closed_loop_radius"].is_null()
+    });
+    let before = num(&p["snapshot"]["controller"]["closed_loop_radius"]);
+    type_into_as(&app, "R on torque", "10", 10.0);
+    let p = app.wait("retuned", 20.0, |p| {
+        snap_str(p, "status").contains("retuned") && num(&p["snapshot"]["controller"]["r"]) == 10.0
+    });
+    let after = num(&p["snapshot"]["controller"]["closed_loop_radius"]);
+    assert!(
+        after > before + 1e-3,
+        "ρ {before} → {after} with a dearer torque"
+    );
+    let steps = num(&p["snapshot"]["step_index"]);
+    let p = app.wait("walking on", 20.0, |p| {
+        num(&p["snapshot"]["step_index"]) >= steps + 3.0
+    });
+    assert!(p["snapshot"]["fallen"] == false);
+    eprintln!(
+        "retuned in the window: ρ {before:.4} → {after:.4}: {}",
+        app.save_screenshot("compass-lqr-retuned").display()
+    );
+}
